@@ -1,0 +1,88 @@
+cmake_minimum_required(VERSION 3.25)
+project(ssaoval VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(SSAOVAL_WERROR "Treat warnings as errors" OFF)
+option(SSAOVAL_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+
+# Truncation of messages into fixed buffers is intended (snprintf is bounded).
+add_compile_options(-Wall -Wextra -Wno-format-truncation)
+if(SSAOVAL_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(SSAOVAL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# M_PI and friends under strict C11.
+add_compile_definitions(_DEFAULT_SOURCE)
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+find_package(embree 3 REQUIRED)
+find_package(OpenEXR 3 REQUIRED)
+find_package(OpenImageIO REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(Threads REQUIRED)
+pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
+
+# Debian's OpenImageIO target names an opencv4 include folder that does not
+# exist; CMake refuses to generate until it is filtered out.
+foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+  get_target_property(dirs OpenImageIO::OpenImageIO ${prop})
+  if(dirs)
+    list(FILTER dirs EXCLUDE REGEX "opencv4")
+    set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${prop} "${dirs}")
+  endif()
+endforeach()
+
+configure_file(core/version.h.in ${CMAKE_BINARY_DIR}/generated/version.h @ONLY)
+
+# core: plain C shared by every module (errors, files, images, camera, rng).
+add_library(ssaoval_core STATIC
+  core/ao_error.c core/fsutil.c core/image.c core/image_exr.c core/image_oiio.cpp
+  core/camera.c core/progress.c core/jsonout.c)
+target_include_directories(ssaoval_core PUBLIC core ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(ssaoval_core PUBLIC OpenEXR::OpenEXRCore OpenImageIO::OpenImageIO
+  PkgConfig::CJSON Threads::Threads m)
+
+# scenes: glTF loading (tinygltf) and writing, camera selection.
+add_library(ssaoval_scenes STATIC scenes/scene.c scenes/scene_gltf.cpp scenes/scene_schema.c
+  scenes/scene_writer.c)
+target_include_directories(ssaoval_scenes PUBLIC scenes)
+target_link_libraries(ssaoval_scenes PUBLIC ssaoval_core PRIVATE TinyGLTF::TinyGLTF)
+
+# reference: ray-cast AO with Embree.
+add_library(ssaoval_reference STATIC reference/rtao.c reference/rtao_sampling.c)
+target_include_directories(ssaoval_reference PUBLIC reference)
+target_link_libraries(ssaoval_reference PUBLIC ssaoval_scenes PRIVATE embree)
+
+# ssao: the renderer under test, OpenGL on OSMesa.
+#add_subdirectory(ssao)
+
+# metrics: error, banding, noise (plain C, no GL, no Embree).
+#add_library(ssaoval_metrics STATIC metrics/metric.c metrics/metric_banding.c)
+#target_include_directories(ssaoval_metrics PUBLIC metrics)
+#target_link_libraries(ssaoval_metrics PUBLIC ssaoval_core)
+
+add_executable(ssaoval cli/main.c cli/cli_common.c cli/cmd_scene.c cli/cmd_reference.c)
+target_include_directories(ssaoval PRIVATE cli)
+target_link_libraries(ssaoval PRIVATE ssaoval_reference)
+
+add_executable(ssaoval-gen-scenes scenes/gen/gen_scenes.c)
+target_link_libraries(ssaoval-gen-scenes PRIVATE ssaoval_scenes)
+
+#add_subdirectory(bench)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

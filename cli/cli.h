@@ -1,0 +1,69 @@
+/* cli: flag parsing shared by the subcommands. The CLI only parses flags and
+ * calls the modules; errors are printed here, as "ssaoval: MSG". */
+#ifndef CLI_H
+#define CLI_H
+
+#include <getopt.h>
+
+#include "ao_error.h"
+#include "scene.h"
+
+/* Exit codes. */
+enum { CLI_OK = 0, CLI_FAIL = 1, CLI_USAGE = 2 };
+
+/* Prints "ssaoval: MSG" and returns err->code (1 or 2). */
+int cli_fail(const ao_error *err);
+/* Prints "ssaoval: CMD: MSG" for bad usage and returns 2. */
+int cli_usage_error(const char *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+/* The camera flags every rendering subcommand takes; option values from
+ * CLI_OPT_CAMERA. */
+enum {
+    CLI_OPT_CAMERA = 1000,
+    CLI_OPT_LOOK_FROM,
+    CLI_OPT_LOOK_AT,
+    CLI_OPT_UP,
+    CLI_OPT_YFOV,
+    CLI_OPT_AUTO_CAMERA,
+    CLI_OPT_SIZE,
+    CLI_OPT_NEAR,
+    CLI_OPT_FAR,
+    CLI_OPT_FIRST_FREE
+};
+#define CLI_CAMERA_OPTIONS                                                                   \
+    {"camera", required_argument, 0, CLI_OPT_CAMERA},                                       \
+        {"look-from", required_argument, 0, CLI_OPT_LOOK_FROM},                             \
+        {"look-at", required_argument, 0, CLI_OPT_LOOK_AT},                                 \
+        {"up", required_argument, 0, CLI_OPT_UP}, {"yfov", required_argument, 0, CLI_OPT_YFOV}, \
+        {"auto-camera", no_argument, 0, CLI_OPT_AUTO_CAMERA},                               \
+        {"size", required_argument, 0, CLI_OPT_SIZE},                                       \
+        {"near", required_argument, 0, CLI_OPT_NEAR}, {"far", required_argument, 0, CLI_OPT_FAR}
+#define CLI_CAMERA_HELP                                                                        \
+    "camera: --camera NAME|INDEX | --look-from X,Y,Z --look-at X,Y,Z [--up X,Y,Z] [--yfov DEG]\n" \
+    "        | --auto-camera;  --size WxH (640x360)  --near Z --far Z\n"
+
+/* Handles one camera option; returns 1 if it was one, 0 if not, -1 (with
+ * err set) when its value is bad. */
+int cli_camera_option(int opt, const char *arg, scene_camera_desc *cam, ao_error *err);
+/* Checks that --look-from and --look-at come together. */
+int cli_camera_check(const scene_camera_desc *cam, ao_error *err);
+
+/* Numbers with the flag named in errors. */
+int cli_parse_double(const char *flag, const char *arg, double *out, ao_error *err);
+int cli_parse_int(const char *flag, const char *arg, long lo, long hi, int *out, ao_error *err);
+/* A comma-separated list of up to max doubles; returns the count or -1. */
+int cli_parse_list(const char *flag, const char *arg, double *out, int max, ao_error *err);
+
+/* Loads the scene and resolves the camera, with the notice for a scene with
+ * no camera. Returns NULL with err set. */
+scene *cli_load_scene_camera(const char *path, const scene_load_desc *ld,
+                             const scene_camera_desc *cd, camera *cam, ao_error *err);
+
+/* Subcommands. */
+int cmd_scene_info(int argc, char **argv);
+int cmd_preview(int argc, char **argv);
+int cmd_reference(int argc, char **argv);
+int cmd_render(int argc, char **argv);
+int cmd_compare(int argc, char **argv);
+
+#endif

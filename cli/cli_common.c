@@ -1,0 +1,165 @@
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+
+int cli_fail(const ao_error *err)
+{
+    fprintf(stderr, "ssaoval: %s\n", err->msg);
+    return err->code == AO_ERR_INPUT ? CLI_USAGE : CLI_FAIL;
+}
+
+int cli_usage_error(const char *cmd, const char *fmt, ...)
+{
+    char buf[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    fprintf(stderr, "ssaoval: %s: %s (see 'ssaoval %s --help')\n", cmd, buf, cmd);
+    return CLI_USAGE;
+}
+
+int cli_parse_double(const char *flag, const char *arg, double *out, ao_error *err)
+{
+    char *end;
+    double v = strtod(arg, &end);
+    if (end == arg || *end != '\0' || !isfinite(v)) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: '%s' is not a finite number", flag, arg);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+int cli_parse_int(const char *flag, const char *arg, long lo, long hi, int *out, ao_error *err)
+{
+    char *end;
+    long v = strtol(arg, &end, 10);
+    if (end == arg || *end != '\0' || v < lo || v > hi) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: '%s' is not an integer in %ld..%ld", flag, arg, lo,
+                     hi);
+        return -1;
+    }
+    *out = (int)v;
+    return 0;
+}
+
+int cli_parse_list(const char *flag, const char *arg, double *out, int max, ao_error *err)
+{
+    int n = 0;
+    const char *p = arg;
+    for (;;) {
+        char *end;
+        double v = strtod(p, &end);
+        if (end == p || !isfinite(v) || (*end != ',' && *end != '\0')) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: '%s' is not a comma-separated list of numbers",
+                         flag, arg);
+            return -1;
+        }
+        if (n == max) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: at most %d values", flag, max);
+            return -1;
+        }
+        out[n++] = v;
+        if (*end == '\0')
+            return n;
+        p = end + 1;
+    }
+}
+
+int cli_camera_option(int opt, const char *arg, scene_camera_desc *cam, ao_error *err)
+{
+    switch (opt) {
+    case CLI_OPT_CAMERA:
+        cam->camera = arg;
+        return 1;
+    case CLI_OPT_LOOK_FROM:
+        cam->has_look |= 1;
+        return cli_parse_list("--look-from", arg, cam->look_from, 3, err) == 3
+                   ? 1
+                   : (ao_error_set(err, AO_ERR_INPUT, "--look-from: expected X,Y,Z"), -1);
+    case CLI_OPT_LOOK_AT:
+        cam->has_look |= 2;
+        return cli_parse_list("--look-at", arg, cam->look_at, 3, err) == 3
+                   ? 1
+                   : (ao_error_set(err, AO_ERR_INPUT, "--look-at: expected X,Y,Z"), -1);
+    case CLI_OPT_UP:
+        cam->has_up = 1;
+        return cli_parse_list("--up", arg, cam->up, 3, err) == 3
+                   ? 1
+                   : (ao_error_set(err, AO_ERR_INPUT, "--up: expected X,Y,Z"), -1);
+    case CLI_OPT_YFOV:
+        return cli_parse_double("--yfov", arg, &cam->yfov_deg, err) == 0 ? 1 : -1;
+    case CLI_OPT_AUTO_CAMERA:
+        cam->auto_camera = 1;
+        return 1;
+    case CLI_OPT_SIZE: {
+        int w = 0, h = 0;
+        char extra;
+        if (sscanf(arg, "%dx%d%c", &w, &h, &extra) != 2 || w <= 0 || h <= 0 || w > 16384 ||
+            h > 16384) {
+            ao_error_set(err, AO_ERR_INPUT, "--size: '%s' is not WxH (1..16384)", arg);
+            return -1;
+        }
+        cam->width = w, cam->height = h;
+        return 1;
+    }
+    case CLI_OPT_NEAR:
+        if (cli_parse_double("--near", arg, &cam->znear, err) != 0)
+            return -1;
+        if (!(cam->znear > 0)) {
+            ao_error_set(err, AO_ERR_INPUT, "--near: must be positive");
+            return -1;
+        }
+        return 1;
+    case CLI_OPT_FAR:
+        if (cli_parse_double("--far", arg, &cam->zfar, err) != 0)
+            return -1;
+        if (!(cam->zfar > 0)) {
+            ao_error_set(err, AO_ERR_INPUT, "--far: must be positive");
+            return -1;
+        }
+        return 1;
+    default:
+        return 0;
+    }
+}
+
+int cli_camera_check(const scene_camera_desc *cam, ao_error *err)
+{
+    if (cam->has_look == 1 || cam->has_look == 2) {
+        ao_error_set(err, AO_ERR_INPUT, "--look-from and --look-at go together");
+        return -1;
+    }
+    int ways = (cam->has_look != 0) + (cam->camera != NULL) + (cam->auto_camera != 0);
+    if (ways > 1) {
+        ao_error_set(err, AO_ERR_INPUT,
+                     "choose one of --camera, --look-from/--look-at and --auto-camera");
+        return -1;
+    }
+    return 0;
+}
+
+scene *cli_load_scene_camera(const char *path, const scene_load_desc *ld,
+                             const scene_camera_desc *cd, camera *cam, ao_error *err)
+{
+    if (cli_camera_check(cd, err) != 0)
+        return NULL;
+    scene *s = scene_load(path, ld, err);
+    if (!s)
+        return NULL;
+    int used_auto = 0;
+    if (scene_make_camera(s, cd, cam, &used_auto, err) != 0) {
+        ao_error_prefix(err, "%s: ", path);
+        scene_destroy(s);
+        return NULL;
+    }
+    if (used_auto)
+        fprintf(stderr, "ssaoval: %s: notice: the scene has no camera; using --auto-camera\n",
+                path);
+    return s;
+}

@@ -1,0 +1,198 @@
+/* ssaoval reference: ray-traced ground-truth AO. */
+#include <cjson/cJSON.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "jsonout.h"
+#include "rtao.h"
+#include "version.h"
+
+static const char help[] =
+    "usage: ssaoval reference SCENE [camera flags] --radius R[,R2,...] [--spp N | --stderr E]\n"
+    "                         [--seed S] [--threads T] -o OUT.exr [--png OUT.png]\n"
+    "AO(p) = 1/pi * int V_R(p,w) cos(theta) dw, 1 = unoccluded, by Embree rays on the\n"
+    "same camera and pixels as the SSAO renderer, with a per-pixel standard error.\n"
+    "  --radius R,...      AO radii, world units (default: the scene's ao_radius)\n"
+    "  --spp N             samples per pixel (256), rounded to replicates * 2^k\n"
+    "  --stderr E          add samples per pixel until its standard error < E\n"
+    "  --max-spp N         cap with --stderr (16384)\n"
+    "  --replicates M      independent randomisations for the error bars (16)\n"
+    "  --estimator cosine|uniform|obscurance   (cosine)\n"
+    "  --sampler sobol|random                  (sobol: Owen-scrambled Sobol')\n"
+    "  --normal face|shading                   (face)\n"
+    "  --seed S (0)  --threads T (all cores; output identical for any T)\n"
+    "  --reproducible      leave timings out of the header: identical bytes\n" CLI_CAMERA_HELP;
+
+enum {
+    OPT_RADIUS = CLI_OPT_FIRST_FREE,
+    OPT_SPP,
+    OPT_STDERR,
+    OPT_MAX_SPP,
+    OPT_REPLICATES,
+    OPT_ESTIMATOR,
+    OPT_SAMPLER,
+    OPT_NORMAL,
+    OPT_SEED,
+    OPT_THREADS,
+    OPT_REPRO,
+    OPT_PNG
+};
+
+int cmd_reference(int argc, char **argv)
+{
+    static const struct option opts[] = {CLI_CAMERA_OPTIONS,
+                                         {"radius", required_argument, 0, OPT_RADIUS},
+                                         {"spp", required_argument, 0, OPT_SPP},
+                                         {"stderr", required_argument, 0, OPT_STDERR},
+                                         {"max-spp", required_argument, 0, OPT_MAX_SPP},
+                                         {"replicates", required_argument, 0, OPT_REPLICATES},
+                                         {"estimator", required_argument, 0, OPT_ESTIMATOR},
+                                         {"sampler", required_argument, 0, OPT_SAMPLER},
+                                         {"normal", required_argument, 0, OPT_NORMAL},
+                                         {"seed", required_argument, 0, OPT_SEED},
+                                         {"threads", required_argument, 0, OPT_THREADS},
+                                         {"reproducible", no_argument, 0, OPT_REPRO},
+                                         {"png", required_argument, 0, OPT_PNG},
+                                         {"output", required_argument, 0, 'o'},
+                                         {"help", no_argument, 0, 'h'},
+                                         {0, 0, 0, 0}};
+    scene_camera_desc cd = {0};
+    rtao_desc d = {0};
+    const char *out = NULL, *png = NULL;
+    int repro = 0, opt, seed = 0;
+    ao_error err = {0};
+    optind = 1;
+    while ((opt = getopt_long(argc, argv, "o:h", opts, NULL)) != -1) {
+        int r = cli_camera_option(opt, optarg, &cd, &err);
+        if (r < 0)
+            return cli_fail(&err);
+        if (r > 0)
+            continue;
+        int bad = 0;
+        switch (opt) {
+        case OPT_RADIUS:
+            d.radius_count = cli_parse_list("--radius", optarg, d.radii, RTAO_MAX_RADII, &err);
+            bad = d.radius_count < 0;
+            for (int k = 0; !bad && k < d.radius_count; k++)
+                if (!(d.radii[k] > 0)) {
+                    ao_error_set(&err, AO_ERR_INPUT, "--radius: %g is not positive", d.radii[k]);
+                    bad = 1;
+                }
+            break;
+        case OPT_SPP:
+            bad = cli_parse_int("--spp", optarg, 2, 1 << 20, &d.spp, &err);
+            break;
+        case OPT_STDERR:
+            bad = cli_parse_double("--stderr", optarg, &d.target_stderr, &err);
+            if (!bad && !(d.target_stderr > 0)) {
+                ao_error_set(&err, AO_ERR_INPUT, "--stderr: must be positive");
+                bad = 1;
+            }
+            break;
+        case OPT_MAX_SPP:
+            bad = cli_parse_int("--max-spp", optarg, 2, 1 << 22, &d.max_spp, &err);
+            break;
+        case OPT_REPLICATES:
+            bad = cli_parse_int("--replicates", optarg, 2, 64, &d.replicates, &err);
+            break;
+        case OPT_ESTIMATOR:
+            if (strcmp(optarg, "cosine") == 0)
+                d.estimator = RTAO_COSINE;
+            else if (strcmp(optarg, "uniform") == 0)
+                d.estimator = RTAO_UNIFORM;
+            else if (strcmp(optarg, "obscurance") == 0)
+                d.estimator = RTAO_OBSCURANCE;
+            else
+                return cli_usage_error("reference", "--estimator: '%s' is not cosine, uniform or obscurance", optarg);
+            break;
+        case OPT_SAMPLER:
+            if (strcmp(optarg, "sobol") == 0)
+                d.sampler = RTAO_SOBOL_OWEN;
+            else if (strcmp(optarg, "random") == 0)
+                d.sampler = RTAO_RANDOM;
+            else
+                return cli_usage_error("reference", "--sampler: '%s' is not sobol or random", optarg);
+            break;
+        case OPT_NORMAL:
+            if (strcmp(optarg, "face") == 0)
+                d.normal = RTAO_NORMAL_FACE;
+            else if (strcmp(optarg, "shading") == 0)
+                d.normal = RTAO_NORMAL_SHADING;
+            else
+                return cli_usage_error("reference", "--normal: '%s' is not face or shading", optarg);
+            break;
+        case OPT_SEED:
+            bad = cli_parse_int("--seed", optarg, 0, 2147483647, &seed, &err);
+            d.seed = (uint32_t)seed;
+            break;
+        case OPT_THREADS:
+            bad = cli_parse_int("--threads", optarg, 1, 64, &d.threads, &err);
+            break;
+        case OPT_REPRO:
+            repro = 1;
+            break;
+        case OPT_PNG:
+            png = optarg;
+            break;
+        case 'o':
+            out = optarg;
+            break;
+        case 'h':
+            fputs(help, stdout);
+            return CLI_OK;
+        default:
+            return cli_usage_error("reference", "unknown flag");
+        }
+        if (bad)
+            return cli_fail(&err);
+    }
+    if (optind != argc - 1 || !out)
+        return cli_usage_error("reference", "expected SCENE and -o OUT.exr");
+    const char *path = argv[optind];
+    camera cam;
+    scene_load_desc ld = {.normals = d.normal == RTAO_NORMAL_SHADING};
+    scene *s = cli_load_scene_camera(path, &ld, &cd, &cam, &err);
+    if (!s)
+        return cli_fail(&err);
+    if (d.radius_count == 0) {
+        if (!s->defaults.has_ao_radius) {
+            scene_destroy(s);
+            return cli_usage_error("reference", "%s declares no ao_radius: give --radius", path);
+        }
+        d.radii[0] = s->defaults.ao_radius;
+        d.radius_count = 1;
+    }
+    d.progress = 1;
+    rtao_scene *rs = rtao_scene_create(s, d.threads, &err);
+    rtao_stats st;
+    image *img = rs ? rtao_render(rs, &cam, &d, &st, &err) : NULL;
+    int rc = CLI_OK;
+    if (!img) {
+        rc = cli_fail(&err);
+    } else {
+        image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
+        image_set_meta(img, "ssaoval.scene", path);
+        if (!repro)
+            image_set_metaf(img, "ssaoval.seconds", "%.3f", st.seconds);
+        char ao0[64], se0[64];
+        rtao_channel_names(&d, 0, ao0, se0);
+        const char *first[1] = {ao0};
+        if (png && image_write_png(img, first, 1, png, &err) != 0)
+            rc = cli_fail(&err);
+        if (rc == CLI_OK && image_write_exr(img, out, &err) != 0)
+            rc = cli_fail(&err);
+        if (rc == CLI_OK)
+            fprintf(stderr,
+                    "ssaoval: reference: %s: %llu rays in %.2f s (%.1f Mrays/s), spp %d..%d, "
+                    "max stderr %.4g\n",
+                    out, (unsigned long long)st.rays, st.seconds,
+                    (double)st.rays / 1e6 / (st.seconds + 1e-12), st.spp_min, st.spp_max,
+                    st.stderr_max);
+    }
+    image_destroy(img);
+    rtao_scene_destroy(rs);
+    scene_destroy(s);
+    return rc;
+}

@@ -1,0 +1,58 @@
+/* ssaoval: how far an SSAO renderer is from ray-traced ground truth.
+ * This file only dispatches to the subcommands (cmd_*.c). */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+#include "version.h"
+
+typedef struct command {
+    const char *name;
+    int (*run)(int argc, char **argv);
+    const char *summary;
+} command;
+
+static const command commands[] = {
+    {"scene-info", cmd_scene_info, "describe a glTF scene: triangles, bounds, cameras, entities"},
+    {"preview", cmd_preview, "depth and face normals of a scene by Embree primary rays"},
+    {"reference", cmd_reference, "ray-traced ground-truth AO with error bars (Embree)"},
+    //{"render", cmd_render, "the SSAO renderer under test (OpenGL on OSMesa)"},
+    //{"compare", cmd_compare, "error, banding and noise of an AO image against a reference"},
+};
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: ssaoval COMMAND [ARGS]   (ssaoval COMMAND --help for its flags)\n\n");
+    for (size_t i = 0; i < sizeof commands / sizeof *commands; i++)
+        fprintf(f, "  %-11s %s\n", commands[i].name, commands[i].summary);
+    fprintf(f, "\nexit status: 0 success, 1 internal failure, 2 bad usage or bad input\n");
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        usage(stderr);
+        return CLI_USAGE;
+    }
+    const char *cmd = argv[1];
+    if (strcmp(cmd, "help") == 0 || strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0) {
+        if (argc > 2)
+            for (size_t i = 0; i < sizeof commands / sizeof *commands; i++)
+                if (strcmp(argv[2], commands[i].name) == 0) {
+                    char help[] = "--help";
+                    char *args[] = {argv[2], help, NULL};
+                    return commands[i].run(2, args);
+                }
+        usage(stdout);
+        return CLI_OK;
+    }
+    if (strcmp(cmd, "--version") == 0 || strcmp(cmd, "version") == 0) {
+        printf("ssaoval %s\n", SSAOVAL_VERSION);
+        return CLI_OK;
+    }
+    for (size_t i = 0; i < sizeof commands / sizeof *commands; i++)
+        if (strcmp(cmd, commands[i].name) == 0)
+            return commands[i].run(argc - 1, argv + 1);
+    fprintf(stderr, "ssaoval: '%s' is not a command (see 'ssaoval help')\n", cmd);
+    return CLI_USAGE;
+}

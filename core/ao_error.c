@@ -1,0 +1,33 @@
+#include "ao_error.h"
+
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+void ao_error_set(ao_error *err, int code, const char *fmt, ...)
+{
+    if (!err || err->code != AO_OK)
+        return;
+    err->code = code;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err->msg, sizeof err->msg, fmt, ap);
+    va_end(ap);
+    /* Messages are one line: a library message with a newline is folded. */
+    for (char *p = err->msg; *p; p++)
+        if (*p == '\n' || *p == '\r')
+            *p = ' ';
+}
+
+void ao_error_prefix(ao_error *err, const char *fmt, ...)
+{
+    if (!err || err->code == AO_OK)
+        return;
+    char prefix[256], old[sizeof err->msg];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(prefix, sizeof prefix, fmt, ap);
+    va_end(ap);
+    memcpy(old, err->msg, sizeof old);
+    snprintf(err->msg, sizeof err->msg, "%s%s", prefix, old);
+}

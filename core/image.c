@@ -1,0 +1,154 @@
+#include "image.h"
+
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fsutil.h"
+
+image *image_create(int width, int height, ao_error *err)
+{
+    if (width <= 0 || height <= 0 || (int64_t)width * height > (int64_t)1 << 30) {
+        ao_error_set(err, AO_ERR_INPUT, "image size %dx%d is not valid", width, height);
+        return NULL;
+    }
+    image *img = calloc(1, sizeof *img);
+    if (!img) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return NULL;
+    }
+    img->width = width;
+    img->height = height;
+    return img;
+}
+
+void image_destroy(image *img)
+{
+    if (!img)
+        return;
+    for (int i = 0; i < img->channel_count; i++)
+        free(img->channels[i]);
+    for (int i = 0; i < img->meta_count; i++)
+        free(img->meta[i].value);
+    free(img);
+}
+
+float *image_channel(const image *img, const char *name)
+{
+    for (int i = 0; i < img->channel_count; i++)
+        if (strcmp(img->names[i], name) == 0)
+            return img->channels[i];
+    return NULL;
+}
+
+int image_remove_channel(image *img, const char *name)
+{
+    for (int i = 0; i < img->channel_count; i++)
+        if (strcmp(img->names[i], name) == 0) {
+            free(img->channels[i]);
+            for (int j = i + 1; j < img->channel_count; j++) {
+                img->channels[j - 1] = img->channels[j];
+                memcpy(img->names[j - 1], img->names[j], IMAGE_NAME_MAX);
+            }
+            img->channel_count--;
+            return 0;
+        }
+    return -1;
+}
+
+float *image_add_channel(image *img, const char *name, float fill)
+{
+    float *have = image_channel(img, name);
+    if (have)
+        return have;
+    if (img->channel_count == IMAGE_MAX_CHANNELS || strlen(name) >= IMAGE_NAME_MAX)
+        return NULL;
+    size_t n = (size_t)img->width * img->height;
+    float *data = malloc(n * sizeof *data);
+    if (!data)
+        return NULL;
+    for (size_t i = 0; i < n; i++)
+        data[i] = fill;
+    snprintf(img->names[img->channel_count], IMAGE_NAME_MAX, "%s", name);
+    img->channels[img->channel_count++] = data;
+    return data;
+}
+
+void image_set_meta(image *img, const char *key, const char *value)
+{
+    for (int i = 0; i < img->meta_count; i++)
+        if (strcmp(img->meta[i].key, key) == 0) {
+            char *copy = strdup(value);
+            if (copy) {
+                free(img->meta[i].value);
+                img->meta[i].value = copy;
+            }
+            return;
+        }
+    if (img->meta_count == IMAGE_MAX_META || strlen(key) >= IMAGE_NAME_MAX)
+        return;
+    char *copy = strdup(value);
+    if (!copy)
+        return;
+    image_meta *m = &img->meta[img->meta_count++];
+    snprintf(m->key, sizeof m->key, "%s", key);
+    m->value = copy;
+}
+
+void image_set_metaf(image *img, const char *key, const char *fmt, ...)
+{
+    char buf[4096];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    image_set_meta(img, key, buf);
+}
+
+const char *image_get_meta(const image *img, const char *key)
+{
+    for (int i = 0; i < img->meta_count; i++)
+        if (strcmp(img->meta[i].key, key) == 0)
+            return img->meta[i].value;
+    return NULL;
+}
+
+static unsigned char to_u8(float v)
+{
+    if (!(v > 0.0f)) /* NaN -> 0 */
+        return 0;
+    if (v >= 1.0f)
+        return 255;
+    return (unsigned char)(v * 255.0f + 0.5f);
+}
+
+int image_write_png(const image *img, const char *const *names, int count,
+                    const char *path, ao_error *err)
+{
+    if (count != 1 && count != 3) {
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: PNG takes 1 or 3 channels", path);
+        return -1;
+    }
+    const float *src[3];
+    for (int c = 0; c < count; c++) {
+        src[c] = image_channel(img, names[c]);
+        if (!src[c]) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: no channel '%s' to write", path, names[c]);
+            return -1;
+        }
+    }
+    size_t n = (size_t)img->width * img->height;
+    unsigned char *rgb = malloc(n * 3);
+    if (!rgb) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return -1;
+    }
+    for (size_t i = 0; i < n; i++)
+        for (int c = 0; c < 3; c++)
+            rgb[i * 3 + c] = to_u8(src[count == 1 ? 0 : c][i]);
+    int rc = image_write_png_rgb8(rgb, img->width, img->height, path, err);
+    free(rgb);
+    return rc;
+}

@@ -1,0 +1,71 @@
+/* image: a float image with named channels and string metadata.
+ *
+ * This is the interface between the renderers and the metrics: an AO image
+ * is an image with (at least) a channel "ao" holding visibility, 1 =
+ * unoccluded, 0 = fully occluded, and "mask" (1 = surface, 0 = background;
+ * background pixels hold a defined value, never NaN).
+ *
+ * Storage is planar: image_channel() returns width*height floats, row 0 at
+ * the top. One owner: image_create() / image_read() return an image that the
+ * caller frees with image_destroy(); channel pointers live as long as it.
+ *
+ * I/O: EXR through the OpenEXR C API (32-bit float, ZIP, metadata as string
+ * attributes); PNG through OpenImageIO (8-bit, value = round(255 * v) after
+ * clamping to [0, 1], no transfer curve: the encoding is "linear").
+ * Every write is atomic (temporary file, then rename).
+ */
+#ifndef IMAGE_H
+#define IMAGE_H
+
+#include "ao_error.h"
+
+#define IMAGE_MAX_CHANNELS 48
+#define IMAGE_MAX_META 96
+#define IMAGE_NAME_MAX 64
+
+typedef struct image_meta {
+    char key[IMAGE_NAME_MAX];
+    char *value; /* owned */
+} image_meta;
+
+typedef struct image {
+    int width, height;
+    int channel_count;
+    char names[IMAGE_MAX_CHANNELS][IMAGE_NAME_MAX];
+    float *channels[IMAGE_MAX_CHANNELS]; /* owned, width*height each */
+    int meta_count;
+    image_meta meta[IMAGE_MAX_META];
+} image;
+
+image *image_create(int width, int height, ao_error *err);
+void image_destroy(image *img);
+
+/* Adds a channel filled with `fill`; returns it, or the existing channel of
+ * that name. NULL when the table is full or memory runs out. */
+float *image_add_channel(image *img, const char *name, float fill);
+float *image_channel(const image *img, const char *name);
+/* Removes and frees a channel; returns 0, or -1 when there is none. */
+int image_remove_channel(image *img, const char *name);
+
+/* Metadata: set replaces an existing key. get returns NULL when absent. */
+void image_set_meta(image *img, const char *key, const char *value);
+void image_set_metaf(image *img, const char *key, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+const char *image_get_meta(const image *img, const char *key);
+
+/* EXR: every channel as 32-bit float, ZIP, metadata as string attributes. */
+int image_write_exr(const image *img, const char *path, ao_error *err);
+
+/* PNG of one channel (grey) or three channels (RGB), 8 bits, linear. */
+int image_write_png(const image *img, const char *const *channel_names, int count,
+                    const char *path, ao_error *err);
+/* PNG from interleaved 8-bit RGB (e.g. a heatmap). */
+int image_write_png_rgb8(const unsigned char *rgb, int width, int height,
+                         const char *path, ao_error *err);
+
+/* Reads an EXR (every channel, every string attribute) or a PNG (channels
+ * R, G, B, A as the file has them, in [0, 1], plus Y = mean of R, G, B for
+ * RGB files). Chosen by the file's magic number, not its name. */
+image *image_read(const char *path, ao_error *err);
+
+#endif

@@ -1,0 +1,102 @@
+// PNG (and any other non-EXR format) through OpenImageIO, behind image.h.
+// The only file of the suite that includes OpenImageIO.
+#include <OpenImageIO/imageio.h>
+
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+extern "C" {
+#include "fsutil.h"
+#include "image.h"
+image *image_read_exr(const char *path, ao_error *err);
+}
+
+using namespace OIIO;
+
+extern "C" int image_write_png_rgb8(const unsigned char *rgb, int width, int height,
+                                    const char *path, ao_error *err)
+{
+    char tmp[4096];
+    if (fs_temp_path(path, tmp, sizeof tmp) != 0) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: path too long", path);
+        return -1;
+    }
+    // The temporary name must keep the .png ending for OIIO to pick the format.
+    std::string tmpname = std::string(tmp) + ".png";
+    auto out = ImageOutput::create("png");
+    if (!out) {
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: OpenImageIO has no PNG writer", path);
+        return -1;
+    }
+    ImageSpec spec(width, height, 3, TypeDesc::UINT8);
+    spec.attribute("oiio:ColorSpace", "linear");
+    spec.attribute("Software", "ssaoval (8-bit, value = round(255 * v), no transfer curve)");
+    bool ok = out->open(tmpname, spec) && out->write_image(TypeDesc::UINT8, rgb) && out->close();
+    if (!ok) {
+        std::string msg = out->geterror();
+        std::remove(tmpname.c_str());
+        ao_error_set(err, AO_ERR_INPUT, "%s: cannot write PNG: %s", path, msg.c_str());
+        return -1;
+    }
+    return fs_commit(tmpname.c_str(), path, err);
+}
+
+static int is_exr(const char *path)
+{
+    unsigned char magic[4] = {0, 0, 0, 0};
+    FILE *f = std::fopen(path, "rb");
+    if (!f)
+        return 0;
+    size_t n = std::fread(magic, 1, 4, f);
+    std::fclose(f);
+    return n == 4 && magic[0] == 0x76 && magic[1] == 0x2f && magic[2] == 0x31 && magic[3] == 0x01;
+}
+
+extern "C" image *image_read(const char *path, ao_error *err)
+{
+    FILE *probe = std::fopen(path, "rb");
+    if (!probe) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: cannot open: %s", path, std::strerror(errno));
+        return nullptr;
+    }
+    std::fclose(probe);
+    if (is_exr(path))
+        return image_read_exr(path, err);
+
+    auto in = ImageInput::open(path);
+    if (!in) {
+        std::string msg = OIIO::geterror();
+        ao_error_set(err, AO_ERR_INPUT, "%s: not a readable image: %s", path, msg.c_str());
+        return nullptr;
+    }
+    const ImageSpec &spec = in->spec();
+    int w = spec.width, h = spec.height, nc = spec.nchannels;
+    image *img = image_create(w, h, err);
+    if (!img)
+        return nullptr;
+    std::vector<float> px((size_t)w * h * nc);
+    if (!in->read_image(0, 0, 0, nc, TypeDesc::FLOAT, px.data())) {
+        std::string msg = in->geterror();
+        image_destroy(img);
+        ao_error_set(err, AO_ERR_INPUT, "%s: cannot read pixels: %s", path, msg.c_str());
+        return nullptr;
+    }
+    // Grey files are named Y; RGB(A) files also get Y = mean of R, G, B.
+    static const char *rgba[] = {"R", "G", "B", "A"};
+    static const char *ya[] = {"Y", "A"};
+    for (int c = 0; c < nc && c < 4; c++) {
+        const char *name = nc <= 2 ? ya[c] : rgba[c];
+        float *dst = image_add_channel(img, name, 0.0f);
+        for (size_t i = 0; dst && i < (size_t)w * h; i++)
+            dst[i] = px[i * nc + c];
+    }
+    if (nc >= 3) {
+        float *y = image_add_channel(img, "Y", 0.0f);
+        for (size_t i = 0; y && i < (size_t)w * h; i++)
+            y[i] = (px[i * nc] + px[i * nc + 1] + px[i * nc + 2]) / 3.0f;
+    }
+    in->close();
+    return img;
+}

@@ -1,0 +1,148 @@
+#include "scene.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+void scene_destroy(scene *s)
+{
+    if (!s)
+        return;
+    free(s->positions);
+    free(s->normals);
+    free(s->indices);
+    free(s->entities);
+    free(s->cameras);
+    free(s);
+}
+
+uint32_t scene_ssao_triangle_count(const scene *s)
+{
+    uint32_t n = 0;
+    for (uint32_t i = 0; i < s->entity_count; i++)
+        if (s->entities[i].ssao)
+            n += s->entities[i].triangle_count;
+    return n;
+}
+
+/* Near and far planes that enclose the bounds as seen from the camera. */
+static void planes_from_bounds(const scene *s, camera *cam, double *znear, double *zfar)
+{
+    double far = 0.0;
+    for (int c = 0; c < 8; c++) {
+        double p[3];
+        for (int r = 0; r < 3; r++)
+            p[r] = ((c >> r) & 1 ? s->bounds_max[r] : s->bounds_min[r]) - s->origin[r];
+        double z = camera_view_depth(cam, p);
+        if (z > far)
+            far = z;
+    }
+    double extent = 0.0;
+    for (int r = 0; r < 3; r++)
+        extent = fmax(extent, s->bounds_max[r] - s->bounds_min[r]);
+    if (!(far > 0.0))
+        far = extent > 0 ? extent : 1.0;
+    far *= 1.01;
+    *zfar = far;
+    *znear = far * 1e-3;
+}
+
+static int find_camera(const scene *s, const char *want)
+{
+    for (uint32_t i = 0; i < s->camera_count; i++)
+        if (strcmp(s->cameras[i].name, want) == 0)
+            return (int)i;
+    char *end;
+    long idx = strtol(want, &end, 10);
+    if (*want && *end == '\0' && idx >= 0 && idx < (long)s->camera_count)
+        return (int)idx;
+    return -1;
+}
+
+int scene_make_camera(const scene *s, const scene_camera_desc *desc, camera *cam,
+                      int *used_auto, ao_error *err)
+{
+    memset(cam, 0, sizeof *cam);
+    cam->width = desc->width ? desc->width : 640;
+    cam->height = desc->height ? desc->height : 360;
+    if (cam->width <= 0 || cam->height <= 0 || cam->width > 16384 || cam->height > 16384) {
+        ao_error_set(err, AO_ERR_INPUT, "--size: %dx%d is out of range (1..16384)", cam->width,
+                     cam->height);
+        return -1;
+    }
+    double up[3] = {0, 1, 0};
+    if (desc->has_up)
+        memcpy(up, desc->up, sizeof up);
+    double yfov_deg = desc->yfov_deg > 0 ? desc->yfov_deg : 60.0;
+    if (!(yfov_deg > 0 && yfov_deg < 180)) {
+        ao_error_set(err, AO_ERR_INPUT, "--yfov: %g is out of range (0..180)", yfov_deg);
+        return -1;
+    }
+    double znear = 0, zfar = 0;
+    int auto_cam = desc->auto_camera;
+    if (used_auto)
+        *used_auto = 0;
+    if (desc->has_look) {
+        double eye[3], at[3];
+        for (int r = 0; r < 3; r++) {
+            eye[r] = desc->look_from[r] - s->origin[r];
+            at[r] = desc->look_at[r] - s->origin[r];
+        }
+        if (camera_look_at(cam, eye, at, up) != 0) {
+            ao_error_set(err, AO_ERR_INPUT,
+                         "--look-from/--look-at/--up: the view direction is zero or parallel to up");
+            return -1;
+        }
+        cam->yfov = yfov_deg * M_PI / 180.0;
+    } else if (!auto_cam && (desc->camera || s->camera_count > 0)) {
+        int idx = desc->camera ? find_camera(s, desc->camera) : 0;
+        if (idx < 0) {
+            ao_error_set(err, AO_ERR_INPUT, "--camera: no camera '%s' in the scene (%u cameras)",
+                         desc->camera, s->camera_count);
+            return -1;
+        }
+        const scene_camera *sc = &s->cameras[idx];
+        double at[3] = {sc->eye[0] + sc->forward[0], sc->eye[1] + sc->forward[1],
+                        sc->eye[2] + sc->forward[2]};
+        if (camera_look_at(cam, sc->eye, at, sc->up) != 0) {
+            ao_error_set(err, AO_ERR_INPUT, "cameras: '%s' has a degenerate transform", sc->name);
+            return -1;
+        }
+        cam->yfov = sc->yfov;
+        znear = sc->znear;
+        zfar = sc->zfar;
+    } else {
+        if (!auto_cam && used_auto)
+            *used_auto = 1;
+        /* Frame the bounding sphere from above and to one side. */
+        double radius = 0;
+        for (int r = 0; r < 3; r++)
+            radius += 0.25 * (s->bounds_max[r] - s->bounds_min[r]) *
+                      (s->bounds_max[r] - s->bounds_min[r]);
+        radius = sqrt(radius);
+        if (!(radius > 0))
+            radius = 1.0;
+        double fov = yfov_deg * M_PI / 180.0;
+        double aspect = (double)cam->width / cam->height;
+        double half = fmin(fov, 2 * atan(tan(fov / 2) * aspect)) / 2;
+        double dist = radius / sin(half);
+        double dir[3] = {0.55, 0.45, 0.70};
+        double len = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+        double eye[3], at[3] = {0, 0, 0};
+        for (int r = 0; r < 3; r++)
+            eye[r] = dir[r] / len * dist;
+        camera_look_at(cam, eye, at, up);
+        cam->yfov = fov;
+    }
+    double bnear, bfar;
+    planes_from_bounds(s, cam, &bnear, &bfar);
+    cam->znear = desc->znear > 0 ? desc->znear : znear > 0 ? znear : bnear;
+    cam->zfar = desc->zfar > 0 ? desc->zfar : zfar > 0 ? zfar : bfar;
+    if (!(cam->zfar > cam->znear)) {
+        ao_error_set(err, AO_ERR_INPUT, "--near/--far: far (%g) must exceed near (%g)", cam->zfar,
+                     cam->znear);
+        return -1;
+    }
+    return 0;
+}

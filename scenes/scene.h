@@ -1,0 +1,106 @@
+/* scene: triangles in world space, per entity, with cameras and the defaults
+ * a bundled scene declares.
+ *
+ * What it does: loads .gltf (external or embedded base64 buffers) and .glb
+ * through tinygltf (scene_gltf.cpp is the only file that includes it),
+ * applies the node hierarchy, turns TRIANGLES / TRIANGLE_STRIP /
+ * TRIANGLE_FAN primitives (indexed or not, any index type) into one indexed
+ * triangle list, and validates every accessor it reads.
+ * What it does not: textures, skins, morph targets, animation, sparse or
+ * compressed accessors (those are errors, not silent skips).
+ *
+ * Precision: positions are stored as float relative to scene.origin (the
+ * centre of the bounds, kept in double), so a room 1e6 from the world origin
+ * keeps its full float precision. Everything downstream works in these
+ * scene-relative coordinates.
+ *
+ * Ownership: scene_load() returns a scene the caller frees with
+ * scene_destroy(); every array in it belongs to the scene.
+ */
+#ifndef SCENE_H
+#define SCENE_H
+
+#include <stdint.h>
+
+#include "ao_error.h"
+#include "camera.h"
+
+typedef struct scene_entity {
+    char name[64];
+    int node;                 /* glTF node index */
+    int mesh;                 /* glTF mesh index */
+    int ssao;                 /* 1 = SSAO enabled (node extras "ssao", inherited, default 1) */
+    uint32_t first_triangle;  /* triangles [first, first + count) belong to it */
+    uint32_t triangle_count;
+    float base_color[3];      /* pbrMetallicRoughness.baseColorFactor (materials only) */
+} scene_entity;
+
+typedef struct scene_camera {
+    char name[64];
+    double yfov;              /* radians */
+    double aspect;            /* 0 = not declared */
+    double znear;
+    double zfar;              /* 0 = infinite (not declared) */
+    double eye[3];            /* relative to scene.origin */
+    double forward[3], up[3]; /* from the node's world transform */
+} scene_camera;
+
+/* Declared in the glTF scene's extras: {"ssaoval": {...}}. */
+typedef struct scene_defaults {
+    int has_ao_radius;
+    double ao_radius;         /* world units */
+    char params[256];         /* meaningful sweep parameters, comma-separated; "" = all */
+    char metrics[256];        /* meaningful metrics, comma-separated; "" = all */
+    char measures[64];        /* e.g. "false_occlusion": what the scene is for */
+    char description[256];
+} scene_defaults;
+
+typedef struct scene {
+    double origin[3];         /* world position that positions are relative to */
+    float *positions;         /* 3 per vertex, relative to origin (+1 float of padding) */
+    float *normals;           /* 3 per vertex, world; NULL unless asked for */
+    uint32_t *indices;        /* 3 per triangle */
+    uint32_t vertex_count;
+    uint32_t triangle_count;
+    scene_entity *entities;
+    uint32_t entity_count;
+    scene_camera *cameras;
+    uint32_t camera_count;
+    double bounds_min[3], bounds_max[3]; /* world */
+    uint32_t degenerate_count;   /* zero-area triangles, kept as the file has them */
+    uint32_t skipped_primitives; /* points and lines */
+    uint32_t skipped_cameras;    /* orthographic */
+    scene_defaults defaults;
+} scene;
+
+/* What to load beyond positions and indices (zero = the minimum). */
+typedef struct scene_load_desc {
+    int normals;   /* vertex normals (the Phong composite) */
+    int materials; /* base colours (the Phong composite) */
+} scene_load_desc;
+
+scene *scene_load(const char *path, const scene_load_desc *desc, ao_error *err);
+void scene_destroy(scene *s);
+
+/* Triangles of SSAO-enabled entities. */
+uint32_t scene_ssao_triangle_count(const scene *s);
+
+/* Camera selection, identical for every subcommand (see cli flags). */
+typedef struct scene_camera_desc {
+    const char *camera;        /* --camera NAME|INDEX; NULL = the scene's first */
+    int has_look;              /* --look-from/--look-at given */
+    double look_from[3], look_at[3];
+    int has_up;
+    double up[3];              /* 0 -> 0,1,0 */
+    double yfov_deg;           /* 0 -> 60 (look-from, auto) */
+    int auto_camera;           /* --auto-camera */
+    int width, height;         /* 0 -> 640x360 */
+    double znear, zfar;        /* 0 -> the camera's, else from the bounds */
+} scene_camera_desc;
+
+/* Resolves the desc against the scene into a camera. Sets *used_auto when the
+ * scene had no camera and the auto camera was used instead. */
+int scene_make_camera(const scene *s, const scene_camera_desc *desc, camera *cam,
+                      int *used_auto, ao_error *err);
+
+#endif

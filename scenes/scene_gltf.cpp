@@ -1,0 +1,610 @@
+// glTF loading through tinygltf, behind scene.h. The only file that includes
+// tinygltf (its implementation is already compiled into Debian's library).
+#include <tiny_gltf.h>
+
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+extern "C" {
+#include "scene.h"
+int scene_check_schema(const char *path, ao_error *err);
+}
+
+namespace {
+
+struct Loader {
+    Loader(const tinygltf::Model &m, const char *p, scene_load_desc d, ao_error *e)
+        : model(m), path(p), desc(d), err(e) {}
+    const tinygltf::Model &model;
+    const char *path;
+    scene_load_desc desc;
+    ao_error *err;
+    std::vector<double> world;       // 3 per vertex, world space, double
+    std::vector<float> normals;      // 3 per vertex when asked
+    std::vector<uint32_t> indices;
+    std::vector<scene_entity> entities;
+    std::vector<scene_camera> cameras; // eye in world space until the origin is known
+    std::vector<char> on_stack;
+    uint32_t degenerate = 0, skipped = 0, skipped_cameras = 0;
+    bool failed = false;
+
+    void fail(const char *fmt, ...) __attribute__((format(printf, 2, 3)))
+    {
+        if (failed)
+            return;
+        failed = true;
+        char buf[400];
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(buf, sizeof buf, fmt, ap);
+        va_end(ap);
+        ao_error_set(err, AO_ERR_INPUT, "%s: %s", path, buf);
+    }
+};
+
+using Mat4 = double[16]; // column-major
+
+void mat_identity(double m[16])
+{
+    for (int i = 0; i < 16; i++)
+        m[i] = (i % 5 == 0) ? 1.0 : 0.0;
+}
+
+void mat_mul(const double a[16], const double b[16], double out[16])
+{
+    double r[16];
+    for (int c = 0; c < 4; c++)
+        for (int row = 0; row < 4; row++) {
+            double s = 0;
+            for (int k = 0; k < 4; k++)
+                s += a[k * 4 + row] * b[c * 4 + k];
+            r[c * 4 + row] = s;
+        }
+    std::memcpy(out, r, sizeof r);
+}
+
+void node_local(const tinygltf::Node &n, double m[16])
+{
+    if (n.matrix.size() == 16) {
+        for (int i = 0; i < 16; i++)
+            m[i] = n.matrix[i];
+        return;
+    }
+    double t[3] = {0, 0, 0}, s[3] = {1, 1, 1}, q[4] = {0, 0, 0, 1};
+    for (size_t i = 0; i < 3 && i < n.translation.size(); i++)
+        t[i] = n.translation[i];
+    for (size_t i = 0; i < 3 && i < n.scale.size(); i++)
+        s[i] = n.scale[i];
+    for (size_t i = 0; i < 4 && i < n.rotation.size(); i++)
+        q[i] = n.rotation[i];
+    double x = q[0], y = q[1], z = q[2], w = q[3];
+    double r[9] = {1 - 2 * (y * y + z * z), 2 * (x * y + z * w),     2 * (x * z - y * w),
+                   2 * (x * y - z * w),     1 - 2 * (x * x + z * z), 2 * (y * z + x * w),
+                   2 * (x * z + y * w),     2 * (y * z - x * w),     1 - 2 * (x * x + y * y)};
+    for (int c = 0; c < 3; c++)
+        for (int row = 0; row < 3; row++)
+            m[c * 4 + row] = r[c * 3 + row] * s[c];
+    m[3] = m[7] = m[11] = 0;
+    m[12] = t[0], m[13] = t[1], m[14] = t[2], m[15] = 1;
+}
+
+// A checked view of an accessor's elements; `where` names it in errors.
+struct View {
+    const unsigned char *data = nullptr;
+    size_t stride = 0, count = 0;
+    int component = 0, ncomp = 0;
+};
+
+bool accessor_view(Loader &L, int index, const std::string &where, View &v)
+{
+    const tinygltf::Model &m = L.model;
+    if (index < 0 || (size_t)index >= m.accessors.size()) {
+        L.fail("%s: accessor %d does not exist", where.c_str(), index);
+        return false;
+    }
+    const tinygltf::Accessor &a = m.accessors[index];
+    std::string an = "accessors[" + std::to_string(index) + "]";
+    if (a.sparse.isSparse) {
+        L.fail("%s: sparse accessors are not supported", an.c_str());
+        return false;
+    }
+    if (a.bufferView < 0 || (size_t)a.bufferView >= m.bufferViews.size()) {
+        L.fail("%s.bufferView: buffer view %d does not exist", an.c_str(), a.bufferView);
+        return false;
+    }
+    const tinygltf::BufferView &bv = m.bufferViews[a.bufferView];
+    std::string bn = "bufferViews[" + std::to_string(a.bufferView) + "]";
+    if (bv.buffer < 0 || (size_t)bv.buffer >= m.buffers.size()) {
+        L.fail("%s.buffer: buffer %d does not exist", bn.c_str(), bv.buffer);
+        return false;
+    }
+    const tinygltf::Buffer &buf = m.buffers[bv.buffer];
+    if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset) {
+        L.fail("%s: bytes %zu..%zu lie outside buffers[%d] (%zu bytes)", bn.c_str(),
+               (size_t)bv.byteOffset, (size_t)(bv.byteOffset + bv.byteLength), bv.buffer,
+               buf.data.size());
+        return false;
+    }
+    int csize = tinygltf::GetComponentSizeInBytes(a.componentType);
+    int ncomp = tinygltf::GetNumComponentsInType(a.type);
+    if (csize <= 0 || ncomp <= 0) {
+        L.fail("%s: bad componentType or type", an.c_str());
+        return false;
+    }
+    size_t elem = (size_t)csize * ncomp;
+    size_t stride = bv.byteStride ? bv.byteStride : elem;
+    if (a.count > 0) {
+        size_t need = a.byteOffset + stride * (a.count - 1) + elem;
+        if (stride < elem || need > bv.byteLength || need < a.byteOffset) {
+            L.fail("%s: %zu elements need %zu bytes but %s has %zu", an.c_str(), (size_t)a.count,
+                   need, bn.c_str(), (size_t)bv.byteLength);
+            return false;
+        }
+    }
+    v.data = buf.data.data() + bv.byteOffset + a.byteOffset;
+    v.stride = stride;
+    v.count = a.count;
+    v.component = a.componentType;
+    v.ncomp = ncomp;
+    return true;
+}
+
+bool read_vec3(Loader &L, int acc, const std::string &where, std::vector<double> &out)
+{
+    View v;
+    if (!accessor_view(L, acc, where, v))
+        return false;
+    if (v.ncomp != 3 || v.component != TINYGLTF_COMPONENT_TYPE_FLOAT) {
+        L.fail("%s: must be VEC3 of FLOAT", where.c_str());
+        return false;
+    }
+    out.resize(v.count * 3);
+    for (size_t i = 0; i < v.count; i++) {
+        float f[3];
+        std::memcpy(f, v.data + i * v.stride, sizeof f);
+        for (int k = 0; k < 3; k++) {
+            if (!std::isfinite(f[k])) {
+                L.fail("%s: element %zu is not finite", where.c_str(), i);
+                return false;
+            }
+            out[i * 3 + k] = f[k];
+        }
+    }
+    return true;
+}
+
+bool read_indices(Loader &L, int acc, const std::string &where, std::vector<uint32_t> &out)
+{
+    View v;
+    if (!accessor_view(L, acc, where, v))
+        return false;
+    if (v.ncomp != 1 || (v.component != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+                         v.component != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+                         v.component != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)) {
+        L.fail("%s: must be SCALAR of UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT",
+               where.c_str());
+        return false;
+    }
+    out.resize(v.count);
+    for (size_t i = 0; i < v.count; i++) {
+        const unsigned char *p = v.data + i * v.stride;
+        if (v.component == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) {
+            out[i] = p[0];
+        } else if (v.component == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) {
+            uint16_t s;
+            std::memcpy(&s, p, 2);
+            out[i] = s;
+        } else {
+            std::memcpy(&out[i], p, 4);
+        }
+    }
+    return true;
+}
+
+void face_normal(const double *a, const double *b, const double *c, double n[3])
+{
+    double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    double e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+}
+
+void add_primitive(Loader &L, int mesh_index, int prim_index, const double xf[16],
+                   scene_entity &ent)
+{
+    const tinygltf::Primitive &p = L.model.meshes[mesh_index].primitives[prim_index];
+    std::string where =
+        "meshes[" + std::to_string(mesh_index) + "].primitives[" + std::to_string(prim_index) + "]";
+    if (p.extensions.count("KHR_draco_mesh_compression")) {
+        L.fail("%s: unsupported extension KHR_draco_mesh_compression", where.c_str());
+        return;
+    }
+    int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
+    if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+        mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+        L.skipped++;
+        return;
+    }
+    auto pos_it = p.attributes.find("POSITION");
+    if (pos_it == p.attributes.end()) {
+        L.fail("%s.attributes: no POSITION", where.c_str());
+        return;
+    }
+    std::vector<double> pos;
+    if (!read_vec3(L, pos_it->second, where + ".attributes.POSITION", pos))
+        return;
+    size_t nv = pos.size() / 3;
+    std::vector<uint32_t> idx;
+    if (p.indices >= 0) {
+        if (!read_indices(L, p.indices, where + ".indices", idx))
+            return;
+        for (size_t i = 0; i < idx.size(); i++)
+            if (idx[i] >= nv) {
+                L.fail("%s.indices: index %u at %zu is out of range (%zu vertices)",
+                       where.c_str(), idx[i], i, nv);
+                return;
+            }
+    } else {
+        idx.resize(nv);
+        for (size_t i = 0; i < nv; i++)
+            idx[i] = (uint32_t)i;
+    }
+    std::vector<uint32_t> tris;
+    if (mode == TINYGLTF_MODE_TRIANGLES) {
+        tris.assign(idx.begin(), idx.begin() + (idx.size() / 3) * 3);
+    } else {
+        for (size_t i = 0; i + 2 < idx.size(); i++) {
+            uint32_t a, b, c;
+            if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+                // Alternate the winding so that every triangle keeps the strip's.
+                a = idx[i + (i & 1)], b = idx[i + 1 - (i & 1)], c = idx[i + 2];
+            } else {
+                a = idx[0], b = idx[i + 1], c = idx[i + 2];
+            }
+            tris.push_back(a), tris.push_back(b), tris.push_back(c);
+        }
+    }
+    // To world space, in double.
+    size_t base = L.world.size() / 3;
+    L.world.resize((base + nv) * 3);
+    for (size_t i = 0; i < nv; i++) {
+        const double *q = &pos[i * 3];
+        for (int r = 0; r < 3; r++) {
+            double w = xf[r] * q[0] + xf[4 + r] * q[1] + xf[8 + r] * q[2] + xf[12 + r];
+            if (!std::isfinite(w)) {
+                L.fail("%s.attributes.POSITION: element %zu is not finite in world space",
+                       where.c_str(), i);
+                return;
+            }
+            L.world[(base + i) * 3 + r] = w;
+        }
+    }
+    if (base + nv > 0xffffffffu) {
+        L.fail("%s: more than 2^32 vertices", where.c_str());
+        return;
+    }
+    for (size_t t = 0; t < tris.size(); t += 3) {
+        const uint32_t a = tris[t], b = tris[t + 1], c = tris[t + 2];
+        double n[3];
+        face_normal(&L.world[(base + a) * 3], &L.world[(base + b) * 3], &L.world[(base + c) * 3],
+                    n);
+        if (n[0] == 0 && n[1] == 0 && n[2] == 0)
+            L.degenerate++;
+        L.indices.push_back((uint32_t)base + a);
+        L.indices.push_back((uint32_t)base + b);
+        L.indices.push_back((uint32_t)base + c);
+    }
+    ent.triangle_count += (uint32_t)(tris.size() / 3);
+
+    if (L.desc.normals) {
+        L.normals.resize((base + nv) * 3, 0.0f);
+        auto nit = p.attributes.find("NORMAL");
+        std::vector<double> nrm;
+        bool have = nit != p.attributes.end();
+        if (have && !read_vec3(L, nit->second, where + ".attributes.NORMAL", nrm))
+            return;
+        if (have && nrm.size() != pos.size()) {
+            L.fail("%s.attributes.NORMAL: count differs from POSITION", where.c_str());
+            return;
+        }
+        // Normals transform by the inverse transpose; the cofactor matrix is
+        // proportional to it, and the normal is renormalised anyway.
+        const double *m = xf;
+        double cof[9] = {m[5] * m[10] - m[6] * m[9],  m[6] * m[8] - m[4] * m[10],
+                         m[4] * m[9] - m[5] * m[8],   m[2] * m[9] - m[1] * m[10],
+                         m[0] * m[10] - m[2] * m[8],  m[1] * m[8] - m[0] * m[9],
+                         m[1] * m[6] - m[2] * m[5],   m[2] * m[4] - m[0] * m[6],
+                         m[0] * m[5] - m[1] * m[4]};
+        if (!have) {
+            // No normals in the file: smooth ones from the faces (area-weighted).
+            nrm.assign(pos.size(), 0.0);
+            for (size_t t = 0; t < tris.size(); t += 3) {
+                double n[3];
+                face_normal(&pos[tris[t] * 3], &pos[tris[t + 1] * 3], &pos[tris[t + 2] * 3], n);
+                for (int k = 0; k < 3; k++)
+                    for (int r = 0; r < 3; r++)
+                        nrm[tris[t + k] * 3 + r] += n[r];
+            }
+        }
+        for (size_t i = 0; i < nv; i++) {
+            const double *q = &nrm[i * 3];
+            double w[3];
+            for (int r = 0; r < 3; r++)
+                w[r] = cof[r * 3] * q[0] + cof[r * 3 + 1] * q[1] + cof[r * 3 + 2] * q[2];
+            double len = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+            for (int r = 0; r < 3; r++)
+                L.normals[(base + i) * 3 + r] = len > 0 ? (float)(w[r] / len) : (r == 1);
+        }
+    }
+    if (L.desc.materials && ent.triangle_count == tris.size() / 3 && p.material >= 0 &&
+        (size_t)p.material < L.model.materials.size()) {
+        const auto &f = L.model.materials[p.material].pbrMetallicRoughness.baseColorFactor;
+        for (int k = 0; k < 3 && (size_t)k < f.size(); k++)
+            ent.base_color[k] = (float)f[k];
+    }
+}
+
+bool extras_bool(const tinygltf::Value &extras, const char *key, int *out)
+{
+    if (!extras.IsObject() || !extras.Has(key))
+        return false;
+    const tinygltf::Value &v = extras.Get(key);
+    if (v.IsBool()) {
+        *out = v.Get<bool>();
+        return true;
+    }
+    return false;
+}
+
+void visit_node(Loader &L, int index, const double parent[16], int parent_ssao, int depth)
+{
+    if (L.failed)
+        return;
+    const tinygltf::Model &m = L.model;
+    if (index < 0 || (size_t)index >= m.nodes.size()) {
+        L.fail("nodes[%d]: node does not exist", index);
+        return;
+    }
+    if (L.on_stack[index] || depth > 1000) {
+        L.fail("nodes[%d]: the node hierarchy has a cycle", index);
+        return;
+    }
+    L.on_stack[index] = 1;
+    const tinygltf::Node &n = m.nodes[index];
+    double local[16], xf[16];
+    node_local(n, local);
+    mat_mul(parent, local, xf);
+    int ssao = parent_ssao;
+    if (n.extras.IsObject() && n.extras.Has("ssao") && !extras_bool(n.extras, "ssao", &ssao)) {
+        L.fail("nodes[%d].extras.ssao: must be true or false", index);
+        return;
+    }
+    if (n.mesh >= 0) {
+        if ((size_t)n.mesh >= m.meshes.size()) {
+            L.fail("nodes[%d].mesh: mesh %d does not exist", index, n.mesh);
+            return;
+        }
+        scene_entity e;
+        std::memset(&e, 0, sizeof e);
+        std::snprintf(e.name, sizeof e.name, "%s",
+                      n.name.empty() ? ("nodes[" + std::to_string(index) + "]").c_str()
+                                     : n.name.c_str());
+        e.node = index;
+        e.mesh = n.mesh;
+        e.ssao = ssao;
+        e.base_color[0] = e.base_color[1] = e.base_color[2] = 0.8f;
+        e.first_triangle = (uint32_t)(L.indices.size() / 3);
+        for (size_t p = 0; p < m.meshes[n.mesh].primitives.size() && !L.failed; p++)
+            add_primitive(L, n.mesh, (int)p, xf, e);
+        L.entities.push_back(e);
+    }
+    if (n.camera >= 0) {
+        if ((size_t)n.camera >= m.cameras.size()) {
+            L.fail("nodes[%d].camera: camera %d does not exist", index, n.camera);
+            return;
+        }
+        const tinygltf::Camera &c = m.cameras[n.camera];
+        if (c.type != "perspective") {
+            L.skipped_cameras++;
+        } else {
+            scene_camera sc;
+            std::memset(&sc, 0, sizeof sc);
+            std::snprintf(sc.name, sizeof sc.name, "%s",
+                          !c.name.empty() ? c.name.c_str()
+                          : !n.name.empty() ? n.name.c_str()
+                                            : ("cameras[" + std::to_string(n.camera) + "]").c_str());
+            sc.yfov = c.perspective.yfov;
+            sc.aspect = c.perspective.aspectRatio;
+            sc.znear = c.perspective.znear;
+            sc.zfar = c.perspective.zfar;
+            if (!(sc.yfov > 0 && sc.yfov < M_PI) || !(sc.znear > 0) ||
+                !(sc.zfar == 0 || sc.zfar > sc.znear)) {
+                L.fail("cameras[%d].perspective: yfov, znear or zfar out of range", n.camera);
+                return;
+            }
+            for (int r = 0; r < 3; r++) {
+                sc.eye[r] = xf[12 + r];
+                sc.forward[r] = -xf[8 + r];
+                sc.up[r] = xf[4 + r];
+            }
+            L.cameras.push_back(sc);
+        }
+    }
+    for (int child : n.children)
+        visit_node(L, child, xf, ssao, depth + 1);
+    L.on_stack[index] = 0;
+}
+
+// tinygltf insists on decoding images; the suite never needs them.
+bool skip_image(tinygltf::Image *, const int, std::string *, std::string *, int, int,
+                const unsigned char *, int, void *)
+{
+    return true;
+}
+
+void copy_list(const tinygltf::Value &v, char *out, size_t size)
+{
+    out[0] = '\0';
+    if (!v.IsArray())
+        return;
+    std::string s;
+    for (size_t i = 0; i < v.ArrayLen(); i++)
+        if (v.Get((int)i).IsString())
+            s += (s.empty() ? "" : ",") + v.Get((int)i).Get<std::string>();
+    std::snprintf(out, size, "%s", s.c_str());
+}
+
+void read_defaults(const tinygltf::Value &extras, scene_defaults &d)
+{
+    if (!extras.IsObject() || !extras.Has("ssaoval"))
+        return;
+    const tinygltf::Value &x = extras.Get("ssaoval");
+    if (x.Has("ao_radius") && x.Get("ao_radius").IsNumber()) {
+        d.has_ao_radius = 1;
+        d.ao_radius = x.Get("ao_radius").GetNumberAsDouble();
+    }
+    if (x.Has("params"))
+        copy_list(x.Get("params"), d.params, sizeof d.params);
+    if (x.Has("metrics"))
+        copy_list(x.Get("metrics"), d.metrics, sizeof d.metrics);
+    if (x.Has("measures") && x.Get("measures").IsString())
+        std::snprintf(d.measures, sizeof d.measures, "%s",
+                      x.Get("measures").Get<std::string>().c_str());
+    if (x.Has("description") && x.Get("description").IsString())
+        std::snprintf(d.description, sizeof d.description, "%s",
+                      x.Get("description").Get<std::string>().c_str());
+}
+
+std::string first_line(const std::string &s)
+{
+    size_t start = s.find_first_not_of(" \n\r\t");
+    if (start == std::string::npos)
+        return "unknown error";
+    size_t end = s.find('\n', start);
+    return s.substr(start, end == std::string::npos ? std::string::npos : end - start);
+}
+
+} // namespace
+
+extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, ao_error *err)
+{
+    scene_load_desc desc = desc_in ? *desc_in : scene_load_desc{};
+    FILE *f = std::fopen(path, "rb");
+    if (!f) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: cannot open: %s", path, std::strerror(errno));
+        return nullptr;
+    }
+    char magic[4] = {0, 0, 0, 0};
+    size_t got = std::fread(magic, 1, 4, f);
+    std::fclose(f);
+
+    if (scene_check_schema(path, err) != 0)
+        return nullptr;
+    tinygltf::Model model;
+    tinygltf::TinyGLTF gltf;
+    gltf.SetImageLoader(skip_image, nullptr);
+    std::string e, w;
+    bool ok = (got == 4 && std::memcmp(magic, "glTF", 4) == 0)
+                  ? gltf.LoadBinaryFromFile(&model, &e, &w, path)
+                  : gltf.LoadASCIIFromFile(&model, &e, &w, path);
+    if (!ok) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: %s", path, first_line(e).c_str());
+        return nullptr;
+    }
+
+    Loader L(model, path, desc, err);
+    L.on_stack.assign(model.nodes.size(), 0);
+    double identity[16];
+    mat_identity(identity);
+    std::vector<int> roots;
+    int si = model.defaultScene >= 0 ? model.defaultScene : (model.scenes.empty() ? -1 : 0);
+    if (si >= (int)model.scenes.size()) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: scene: scene %d does not exist", path, si);
+        return nullptr;
+    }
+    scene_defaults defaults;
+    std::memset(&defaults, 0, sizeof defaults);
+    if (si >= 0) {
+        roots = model.scenes[si].nodes;
+        read_defaults(model.scenes[si].extras, defaults);
+    } else {
+        // No scene: every node that is nobody's child is a root.
+        std::vector<char> child(model.nodes.size(), 0);
+        for (const auto &n : model.nodes)
+            for (int c : n.children)
+                if (c >= 0 && (size_t)c < child.size())
+                    child[c] = 1;
+        for (size_t i = 0; i < model.nodes.size(); i++)
+            if (!child[i])
+                roots.push_back((int)i);
+    }
+    for (int r : roots)
+        visit_node(L, r, identity, 1, 0);
+    if (L.failed)
+        return nullptr;
+    if (L.indices.empty()) {
+        ao_error_set(err, AO_ERR_INPUT,
+                     "%s: the scene has no triangles (%u point or line primitives skipped)", path,
+                     L.skipped);
+        return nullptr;
+    }
+
+    scene *s = (scene *)std::calloc(1, sizeof *s);
+    size_t nv = L.world.size() / 3;
+    if (!s) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return nullptr;
+    }
+    for (int r = 0; r < 3; r++) {
+        s->bounds_min[r] = HUGE_VAL;
+        s->bounds_max[r] = -HUGE_VAL;
+    }
+    for (size_t i = 0; i < nv; i++)
+        for (int r = 0; r < 3; r++) {
+            s->bounds_min[r] = std::fmin(s->bounds_min[r], L.world[i * 3 + r]);
+            s->bounds_max[r] = std::fmax(s->bounds_max[r], L.world[i * 3 + r]);
+        }
+    for (int r = 0; r < 3; r++)
+        s->origin[r] = 0.5 * (s->bounds_min[r] + s->bounds_max[r]);
+    // One float of padding: Embree reads vertex buffers with 16-byte loads.
+    s->positions = (float *)std::malloc((nv * 3 + 1) * sizeof(float));
+    s->indices = (uint32_t *)std::malloc(L.indices.size() * sizeof(uint32_t));
+    s->entities = (scene_entity *)std::calloc(L.entities.size() + 1, sizeof(scene_entity));
+    s->cameras = (scene_camera *)std::calloc(L.cameras.size() + 1, sizeof(scene_camera));
+    if (desc.normals)
+        s->normals = (float *)std::malloc((nv * 3 + 1) * sizeof(float));
+    if (!s->positions || !s->indices || !s->entities || !s->cameras ||
+        (desc.normals && !s->normals)) {
+        scene_destroy(s);
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: out of memory", path);
+        return nullptr;
+    }
+    for (size_t i = 0; i < nv * 3; i++)
+        s->positions[i] = (float)(L.world[i] - s->origin[i % 3]);
+    s->positions[nv * 3] = 0.0f;
+    if (desc.normals) {
+        std::memcpy(s->normals, L.normals.data(), nv * 3 * sizeof(float));
+        s->normals[nv * 3] = 0.0f;
+    }
+    std::memcpy(s->indices, L.indices.data(), L.indices.size() * sizeof(uint32_t));
+    std::memcpy(s->entities, L.entities.data(), L.entities.size() * sizeof(scene_entity));
+    for (size_t i = 0; i < L.cameras.size(); i++) {
+        s->cameras[i] = L.cameras[i];
+        for (int r = 0; r < 3; r++)
+            s->cameras[i].eye[r] -= s->origin[r];
+    }
+    s->vertex_count = (uint32_t)nv;
+    s->triangle_count = (uint32_t)(L.indices.size() / 3);
+    s->entity_count = (uint32_t)L.entities.size();
+    s->camera_count = (uint32_t)L.cameras.size();
+    s->degenerate_count = L.degenerate;
+    s->skipped_primitives = L.skipped;
+    s->skipped_cameras = L.skipped_cameras;
+    s->defaults = defaults;
+    return s;
+}

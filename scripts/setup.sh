@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Installs every Debian package ssaoval needs to build, test and report.
+# This is the only place the dependency list lives: README and .ci/run call it.
+# Idempotent: packages already present are left as they are.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config
+  libembree-dev        # reference/: ray-cast ground truth
+  libosmesa6-dev       # ssao/: OpenGL on llvmpipe, offscreen
+  libtinygltf-dev      # scenes/: glTF loading
+  libopenimageio-dev   # image/: PNG I/O
+  libopenexr-dev       # image/: EXR I/O (C API)
+  libcjson-dev         # settings files (sweep, gate) and JSON outputs
+  openimageio-tools    # iinfo/idiff, used by tests to read our files independently
+  assimp-testmodels    # tests/: third-party glTF corpus
+  gnuplot-nox          # reports/: plots
+  python3              # tests/: independent checks (corpus counts)
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing+=("$p")
+done
+if [ "${#missing[@]}" -eq 0 ]; then
+  echo "setup: all ${#packages[@]} packages present"
+  exit 0
+fi
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"

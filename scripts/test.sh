@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Sets up, builds and runs the whole test suite: once as a normal build, once
+# under AddressSanitizer + UndefinedBehaviorSanitizer.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+export MESA_SHADER_CACHE_DISABLE=true SSAOVAL_PROGRESS=0
+BUILD_DIR=build bash scripts/build.sh
+(cd build && ctest --output-on-failure -j2)
+if [ "${SSAOVAL_SKIP_SANITIZE:-0}" != 1 ]; then
+  BUILD_DIR=build-asan SANITIZE=1 bash scripts/build.sh
+  (cd build-asan && ctest --output-on-failure -j2)
+fi

@@ -1,0 +1,20 @@
+# Unit, analytic, metamorphic and end-to-end tests, all under ctest.
+set(TEST_ENV "MESA_SHADER_CACHE_DISABLE=true;SSAOVAL_PROGRESS=0;LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/lsan.supp;ASAN_OPTIONS=detect_leaks=1")
+
+function(ssaoval_test name)
+  add_executable(${name} ${name}.c)
+  target_link_libraries(${name} PRIVATE ${ARGN})
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "${TEST_ENV}")
+endfunction()
+
+ssaoval_test(test_scene ssaoval_scenes)
+ssaoval_test(test_image ssaoval_core)
+ssaoval_test(test_reference ssaoval_reference)
+target_compile_definitions(test_reference PRIVATE SSAOVAL_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes/bundled")
+
+# End-to-end: the CLI as a user runs it.
+#add_test(NAME cli_e2e COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_e2e.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
+add_test(NAME corpus COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/corpus.sh $<TARGET_FILE:ssaoval> ${CMAKE_CURRENT_SOURCE_DIR})
+add_test(NAME bundled_scenes_regenerate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/regenerate.sh $<TARGET_FILE:ssaoval-gen-scenes> ${CMAKE_SOURCE_DIR}/scenes/bundled)
+set_tests_properties(corpus bundled_scenes_regenerate PROPERTIES ENVIRONMENT "${TEST_ENV}")

@@ -1,0 +1,514 @@
+/* The reference renderer against closed forms, invariants and its own error
+ * bars. Tolerances come from the reported standard errors: with M
+ * replicates the ratio error / stderr follows Student's t with M - 1 degrees
+ * of freedom, so the fraction of pixels beyond k standard errors is checked
+ * against P(|t| > k) with a binomial allowance of 5 sigma. */
+#include <math.h>
+#include <string.h>
+
+#include "check.h"
+#include "rtao.h"
+#include "scene_writer.h"
+
+#define REPLICATES 16
+
+/* P(|t_nu| > x), by Simpson's rule on the density. */
+static double t_tail(double x, int nu)
+{
+    double c = exp(lgamma((nu + 1) / 2.0) - lgamma(nu / 2.0)) / sqrt(nu * M_PI);
+    int n = 20000;
+    double h = x / n, s = 0;
+    for (int i = 0; i <= n; i++) {
+        double t = i * h, f = c * pow(1 + t * t / nu, -(nu + 1) / 2.0);
+        s += f * (i == 0 || i == n ? 1 : (i % 2 ? 4 : 2));
+    }
+    return 1.0 - 2.0 * s * h / 3.0;
+}
+
+typedef double (*expected_fn)(const double p[3], const double n[3], void *ctx);
+
+typedef struct result {
+    int pixels, exact_pixels, beyond2, beyond4, exact_bad;
+    double mean_err, mean_bound;
+} result;
+
+/* Compares channel `ao` of img with expected(p) at every surface pixel
+ * where expected() is defined (returns a value >= 0). */
+static result compare(const image *img, const scene *s, const camera *cam, const char *ao,
+                      const char *se_name, expected_fn fn, void *ctx)
+{
+    result r = {0};
+    const char *spp_text = image_get_meta(img, "ssaoval.spp");
+    double spp = spp_text ? atof(spp_text) : 1;
+    const float *a = image_channel(img, ao), *se = image_channel(img, se_name),
+                *mask = image_channel(img, "mask"), *depth = image_channel(img, "depth");
+    const float *n[3] = {image_channel(img, "N.x"), image_channel(img, "N.y"),
+                         image_channel(img, "N.z")};
+    double sum_e = 0, sum_v = 0;
+    for (int y = 0; y < img->height; y++)
+        for (int x = 0; x < img->width; x++) {
+            size_t i = (size_t)y * img->width + x;
+            if (mask[i] == 0)
+                continue;
+            double o[3], d[3], p[3], nw[3];
+            camera_ray(cam, x + 0.5, y + 0.5, o, d);
+            double along = d[0] * cam->forward[0] + d[1] * cam->forward[1] + d[2] * cam->forward[2];
+            for (int k = 0; k < 3; k++) {
+                p[k] = o[k] + d[k] * depth[i] / along + s->origin[k];
+                nw[k] = n[0][i] * cam->right[k] + n[1][i] * cam->up[k] - n[2][i] * cam->forward[k];
+            }
+            double want = fn(p, nw, ctx);
+            if (want < 0)
+                continue;
+            double e = a[i] - want;
+            if (se[i] == 0) {
+                /* Every sample agreed. A pixel whose true AO is q away from
+                 * that value misses it in all N samples with probability
+                 * (1 - q)^N; allow q up to -ln(1e-3) / N. */
+                r.exact_pixels++;
+                r.exact_bad += fabs(e) > 6.91 / spp + 1e-6;
+                continue;
+            }
+            r.pixels++;
+            r.beyond2 += fabs(e) > 2 * se[i];
+            r.beyond4 += fabs(e) > 4 * se[i];
+            sum_e += e;
+            sum_v += (double)se[i] * se[i];
+        }
+    if (r.pixels) {
+        r.mean_err = sum_e / r.pixels;
+        r.mean_bound = 4 * sqrt(sum_v) / r.pixels;
+    }
+    return r;
+}
+
+static void check_result(const char *what, result r, int min_pixels)
+{
+    double p4 = t_tail(4, REPLICATES - 1);
+    int n = r.pixels;
+    double allow = n * p4 + 5 * sqrt(n * p4 * (1 - p4)) + 1;
+    CHECK(n + r.exact_pixels >= min_pixels, "%s: only %d pixels tested", what, n + r.exact_pixels);
+    CHECK(r.exact_bad == 0, "%s: %d pixels with stderr 0 are wrong", what, r.exact_bad);
+    CHECK(r.beyond4 <= allow, "%s: %d of %d pixels beyond 4 stderr (allowed %.1f)", what,
+          r.beyond4, n, allow);
+    CHECK(fabs(r.mean_err) <= r.mean_bound || n == 0, "%s: mean error %.3g beyond %.3g", what,
+          r.mean_err, r.mean_bound);
+    printf("  %-34s %6d px (+%d exact)  beyond 2se %.4f  beyond 4se %d  mean err %+.2e (bound %.1e)\n",
+           what, n, r.exact_pixels, n ? (double)r.beyond2 / n : 0, r.beyond4, r.mean_err,
+           r.mean_bound);
+}
+
+static scene *load(const char *path)
+{
+    ao_error err = {0};
+    scene *s = scene_load(path, NULL, &err);
+    CHECK(s != NULL, "load %s: %s", path, err.msg);
+    return s;
+}
+
+static image *render(const scene *s, const camera *cam, rtao_desc d)
+{
+    ao_error err = {0};
+    rtao_scene *rs = rtao_scene_create(s, 0, &err);
+    image *img = rs ? rtao_render(rs, cam, &d, NULL, &err) : NULL;
+    CHECK(img != NULL, "render: %s", err.msg);
+    rtao_scene_destroy(rs);
+    return img;
+}
+
+static camera look(const scene *s, double ex, double ey, double ez, double ax, double ay, double az,
+                   double upz, int w, int h, double fov)
+{
+    scene_camera_desc cd = {.has_look = 3, .look_from = {ex, ey, ez}, .look_at = {ax, ay, az},
+                            .has_up = upz != 0, .up = {0, upz != 0 ? 0 : 1, upz},
+                            .yfov_deg = fov, .width = w, .height = h};
+    camera cam;
+    ao_error err = {0};
+    CHECK(scene_make_camera(s, &cd, &cam, NULL, &err) == 0, "camera: %s", err.msg);
+    return cam;
+}
+
+static const char *write(const char *name, scene_writer *w)
+{
+    static char path[8][512];
+    static int slot;
+    char *p = path[slot++ % 8];
+    snprintf(p, 512, "%s/%s.gltf", check_tmpdir(), name);
+    ao_error err = {0};
+    CHECK(scene_writer_write(w, p, 0, &err) == 0, "%s", err.msg);
+    scene_writer_destroy(w);
+    return p;
+}
+
+static void add_quad(scene_writer *w, const char *name, const double c[3], const double u[3],
+                     const double v[3])
+{
+    scene_mesh m = {0};
+    scene_mesh_quad(&m, c, u, v);
+    scene_writer_node(w, name, scene_writer_mesh(w, name, &m, NULL), NULL, 1, 1);
+    scene_mesh_free(&m);
+}
+
+/* ---- closed forms ------------------------------------------------------ */
+
+static double one(const double p[3], const double n[3], void *ctx)
+{
+    (void)p, (void)n, (void)ctx;
+    return 1.0;
+}
+
+/* A point at distance x from an unbounded plane perpendicular to its own
+ * surface (floor beside a wall), cosine weighting: projecting the cosine
+ * lobe onto the unit disk makes directions uniform on the disk; those that
+ * hit the wall within R are the disk segment beyond c = x / R, of area
+ * acos(c) - c sqrt(1 - c^2). AO = 1 - that / pi. Uniform weighting: the
+ * horizontal component towards the wall is uniform on [-1, 1] over the
+ * hemisphere (as over the sphere, Archimedes), so the blocked fraction is
+ * (1 - c) / 2 and AO = (1 + c) / 2. For c >= 1 nothing is in reach: AO = 1. */
+typedef struct wall_ctx {
+    double R;
+    int uniform;
+} wall_ctx;
+
+static double wall_ao(const double p[3], const double n[3], void *vctx)
+{
+    wall_ctx *w = vctx;
+    /* Floor points see the wall at distance x, wall points the floor at y. */
+    double dist = n[1] > 0.5 ? p[0] : p[1];
+    if (dist < 1e-3)
+        return -1; /* the crease itself */
+    double c = dist / w->R;
+    if (c >= 1)
+        return 1.0;
+    return w->uniform ? (1 + c) / 2 : 1 - (acos(c) - c * sqrt(1 - c * c)) / M_PI;
+}
+
+/* Between two parallel planes h apart: a direction at polar angle theta
+ * reaches the other plane at h / cos(theta), within R when cos(theta) >
+ * h / R. Cosine weighting: cos(theta) has density 2 cos, P(cos < c) = c^2,
+ * AO = (h/R)^2. Uniform: cos(theta) is uniform, AO = h / R. */
+typedef struct plates_ctx {
+    double h, R;
+    int uniform;
+} plates_ctx;
+
+static double plates_ao(const double p[3], const double n[3], void *vctx)
+{
+    (void)p, (void)n;
+    plates_ctx *c = vctx;
+    double q = c->h / c->R;
+    return q >= 1 ? 1.0 : c->uniform ? q : q * q;
+}
+
+/* A sphere of radius r wholly above the tangent plane of p, its centre at
+ * distance d and at angle alpha from the normal: the cosine-weighted solid
+ * angle (Nusselt: the projected area on the unit disk) is (r/d)^2 cos(alpha),
+ * so AO = 1 - (r/d)^2 cos(alpha); under the centre (alpha = 0, d = D) this is
+ * 1 - (r/D)^2. Holds when R reaches every visible point of the sphere, i.e.
+ * R >= sqrt(d^2 - r^2). */
+typedef struct sphere_ctx {
+    double c[3], r;
+} sphere_ctx;
+
+static double sphere_ao(const double p[3], const double n[3], void *vctx)
+{
+    sphere_ctx *s = vctx;
+    if (n[1] < 0.99 || fabs(p[1]) > 1e-4)
+        return -1; /* only the floor */
+    double v[3] = {s->c[0] - p[0], s->c[1] - p[1], s->c[2] - p[2]};
+    double d = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    return 1 - (s->r / d) * (s->r / d) * (v[1] / d);
+}
+
+static void test_unoccluded(void)
+{
+    scene_writer *w = scene_writer_create();
+    add_quad(w, "floor", (double[]){0, 0, 0}, (double[]){0, 0, 500}, (double[]){500, 0, 0});
+    scene *s = load(write("plane", w));
+    if (!s)
+        return;
+    camera cam = look(s, 0, 2, 0, 0, 0, 0, -1, 48, 32, 60);
+    rtao_desc d = {.radii = {0.5, 50}, .radius_count = 2, .spp = 256};
+    image *img = render(s, &cam, d);
+    for (int k = 0; img && k < 2; k++) {
+        char an[64], sn[64];
+        rtao_channel_names(&d, k, an, sn);
+        result r = compare(img, s, &cam, an, sn, one, NULL);
+        CHECK(r.exact_pixels == 48 * 32 && r.exact_bad == 0, "plane R=%g: AO 1 exactly (%d exact, %d bad)",
+              d.radii[k], r.exact_pixels, r.exact_bad);
+    }
+    image_destroy(img);
+    scene_destroy(s);
+}
+
+static void test_wall(int uniform)
+{
+    scene_writer *w = scene_writer_create();
+    add_quad(w, "floor", (double[]){500, 0, 0}, (double[]){0, 0, 500}, (double[]){500, 0, 0});
+    add_quad(w, "wall", (double[]){0, 500, 0}, (double[]){0, 500, 0}, (double[]){0, 0, 500});
+    scene *s = load(write("wall", w));
+    if (!s)
+        return;
+    camera cam = look(s, 0.6, 2, 0, 0.6, 0, 0, -1, 96, 64, 30);
+    wall_ctx ctx = {1.0, uniform};
+    rtao_desc d = {.radii = {1.0}, .radius_count = 1, .spp = 1024,
+                   .estimator = uniform ? RTAO_UNIFORM : RTAO_COSINE, .seed = 3};
+    image *img = render(s, &cam, d);
+    if (img) {
+        result r = compare(img, s, &cam, "ao", "stderr", wall_ao, &ctx);
+        check_result(uniform ? "wall, uniform" : "wall, cosine", r, 4000);
+        /* Honest error bars: the fraction beyond 2 stderr is P(|t_15| > 2)
+         * (6.4%: 5% were the standard errors exact), within 4 binomial sigma. */
+        double p2 = t_tail(2, REPLICATES - 1), f = (double)r.beyond2 / r.pixels;
+        double sig = sqrt(p2 * (1 - p2) / r.pixels);
+        CHECK(fabs(f - p2) < 4 * sig, "coverage: %.4f beyond 2 stderr, expected %.4f +- %.4f", f, p2,
+              4 * sig);
+    }
+    image_destroy(img);
+    scene_destroy(s);
+}
+
+static void test_plates(int uniform)
+{
+    scene_writer *w = scene_writer_create();
+    add_quad(w, "lower", (double[]){0, 0, 0}, (double[]){0, 0, 500}, (double[]){500, 0, 0});
+    add_quad(w, "upper", (double[]){0, 0.4, 0}, (double[]){500, 0, 0}, (double[]){0, 0, 500});
+    scene *s = load(write("plates", w));
+    if (!s)
+        return;
+    camera cam = look(s, 0, 0.3, 0, 0, 0, 0, -1, 64, 48, 60);
+    plates_ctx ctx = {0.4, 1.0, uniform};
+    rtao_desc d = {.radii = {1.0}, .radius_count = 1, .spp = 512,
+                   .estimator = uniform ? RTAO_UNIFORM : RTAO_COSINE, .seed = 5};
+    image *img = render(s, &cam, d);
+    if (img)
+        check_result(uniform ? "plates, uniform" : "plates, cosine",
+                     compare(img, s, &cam, "ao", "stderr", plates_ao, &ctx), 3000);
+    image_destroy(img);
+    scene_destroy(s);
+}
+
+static void test_sphere(void)
+{
+    scene_writer *w = scene_writer_create();
+    add_quad(w, "floor", (double[]){0, 0, 0}, (double[]){0, 0, 200}, (double[]){200, 0, 0});
+    scene_mesh m = {0};
+    scene_mesh_sphere(&m, (double[]){0, 1.0, 0}, 0.5, 256, 128);
+    scene_writer_node(w, "sphere", scene_writer_mesh(w, "sphere", &m, NULL), NULL, 1, 1);
+    scene_mesh_free(&m);
+    scene *s = load(write("sphere", w));
+    if (!s)
+        return;
+    camera cam = look(s, 0, 3.5, 2.5, 0, 0, 0, 0, 96, 64, 50);
+    sphere_ctx ctx = {{0, 1.0, 0}, 0.5};
+    rtao_desc d = {.radii = {50.0}, .radius_count = 1, .spp = 512, .seed = 9};
+    image *img = render(s, &cam, d);
+    if (img)
+        check_result("sphere above a plane, cosine", compare(img, s, &cam, "ao", "stderr", sphere_ao, &ctx),
+                     3000);
+    image_destroy(img);
+    scene_destroy(s);
+}
+
+/* ---- invariants -------------------------------------------------------- */
+
+static const char *bundled(const char *name)
+{
+    static char path[4][512];
+    static int slot;
+    char *p = path[slot++ % 4];
+    snprintf(p, 512, "%s/%s.gltf", SSAOVAL_SCENES_DIR, name);
+    return p;
+}
+
+static image *render_bundled(const char *name, rtao_desc d, scene **out_scene, camera *cam)
+{
+    scene *s = load(bundled(name));
+    if (!s)
+        return NULL;
+    ao_error err = {0};
+    CHECK(scene_make_camera(s, &(scene_camera_desc){.width = 160, .height = 90}, cam, NULL, &err) == 0,
+          "%s", err.msg);
+    image *img = render(s, cam, d);
+    if (out_scene)
+        *out_scene = s;
+    else
+        scene_destroy(s);
+    return img;
+}
+
+static void test_scale_translation(void)
+{
+    camera c0, c1;
+    rtao_desc d = {.radii = {0.5}, .radius_count = 1, .spp = 256, .seed = 11};
+    image *base = render_bundled("room", d, NULL, &c0);
+    image *far = render_bundled("room_far", d, NULL, &c1);
+    size_t n = 160 * 90;
+    if (base && far)
+        CHECK(memcmp(image_channel(base, "ao"), image_channel(far, "ao"), n * 4) == 0,
+              "room 1e6 from the origin: identical AO (scene-relative coordinates)");
+    image_destroy(far);
+    static const struct { const char *name; double scale; } scaled[] = {{"room_1e-3", 1e-3},
+                                                                        {"room_1e3", 1e3}};
+    for (int k = 0; k < 2; k++) {
+        rtao_desc ds = d;
+        ds.radii[0] = 0.5 * scaled[k].scale;
+        image *img = render_bundled(scaled[k].name, ds, NULL, &c1);
+        if (!img || !base)
+            continue;
+        const float *a = image_channel(base, "ao"), *b = image_channel(img, "ao");
+        const float *sa = image_channel(base, "stderr"), *sb = image_channel(img, "stderr");
+        const float *ma = image_channel(base, "mask"), *mb = image_channel(img, "mask");
+        int beyond = 0, count = 0, mask_diff = 0;
+        double sum = 0;
+        for (size_t i = 0; i < n; i++) {
+            mask_diff += ma[i] != mb[i];
+            if (ma[i] == 0 || mb[i] == 0)
+                continue;
+            double e = fabs((double)a[i] - b[i]), bound = 4 * sqrt((double)sa[i] * sa[i] + (double)sb[i] * sb[i]);
+            beyond += e > bound + 1e-6;
+            sum += e;
+            count++;
+        }
+        /* Same seeds, same directions: only rounding differs; a pixel may
+         * still flip at a crease, which the t tail allows. */
+        double allow = count * t_tail(4, REPLICATES - 1) + 5 * sqrt(count * t_tail(4, REPLICATES - 1)) + 1;
+        CHECK(beyond <= allow, "%s: %d of %d pixels differ beyond 4 stderr", scaled[k].name, beyond, count);
+        CHECK(mask_diff <= 2, "%s: %d mask pixels differ", scaled[k].name, mask_diff);
+        printf("  %-34s mean |diff| %.2e over %d px, %d beyond 4se\n", scaled[k].name, sum / count, count,
+               beyond);
+        image_destroy(img);
+    }
+    image_destroy(base);
+}
+
+static void test_monotone_radius(void)
+{
+    camera cam;
+    rtao_desc d = {.radii = {0.25, 0.5, 1.0, 2.0}, .radius_count = 4, .spp = 128, .seed = 2};
+    image *img = render_bundled("room", d, NULL, &cam);
+    if (!img)
+        return;
+    int bad = 0;
+    for (int k = 0; k + 1 < 4; k++) {
+        char a0[64], s0[64], a1[64], s1[64];
+        rtao_channel_names(&d, k, a0, s0);
+        rtao_channel_names(&d, k + 1, a1, s1);
+        const float *a = image_channel(img, a0), *b = image_channel(img, a1);
+        for (int i = 0; i < 160 * 90; i++)
+            bad += b[i] > a[i];
+    }
+    CHECK(bad == 0, "a larger radius gave a larger AO at %d pixels", bad);
+    image_destroy(img);
+}
+
+static void test_added_occluder(void)
+{
+    /* The room with and without an extra block: same rays, so no pixel that
+     * shows the same surface may get brighter. */
+    scene_writer *w = scene_writer_create();
+    scene_mesh m = {0};
+    scene_mesh_box(&m, (double[]){-2.5, 0, -2.5}, (double[]){2.5, 3, 2.5}, 1);
+    scene_writer_node(w, "room", scene_writer_mesh(w, "room", &m, NULL), NULL, 1, 1);
+    scene_mesh_free(&m);
+    scene_writer_camera(w, "main", (double[]){0, 1.6, 2.3}, (double[]){0, 0.8, -1}, 65, 0.02, 12);
+    const char *p0 = write("room_empty", w);
+    w = scene_writer_create();
+    scene_mesh_box(&m, (double[]){-2.5, 0, -2.5}, (double[]){2.5, 3, 2.5}, 1);
+    scene_writer_node(w, "room", scene_writer_mesh(w, "room", &m, NULL), NULL, 1, 1);
+    scene_mesh_free(&m);
+    scene_mesh_box(&m, (double[]){-0.5, 0, -1.5}, (double[]){0.5, 0.6, -0.5}, 0);
+    scene_writer_node(w, "block", scene_writer_mesh(w, "block", &m, NULL), NULL, 1, 1);
+    scene_mesh_free(&m);
+    scene_writer_camera(w, "main", (double[]){0, 1.6, 2.3}, (double[]){0, 0.8, -1}, 65, 0.02, 12);
+    const char *p1 = write("room_block", w);
+    scene *s0 = load(p0), *s1 = load(p1);
+    if (!s0 || !s1)
+        return;
+    /* Both scenes have the same bounds, hence the same origin. */
+    camera cam;
+    scene_make_camera(s0, &(scene_camera_desc){.width = 160, .height = 90}, &cam, NULL, NULL);
+    rtao_desc d = {.radii = {1.0}, .radius_count = 1, .spp = 128, .seed = 4};
+    image *a = render(s0, &cam, d), *b = render(s1, &cam, d);
+    int bad = 0, same = 0, darker = 0;
+    for (int i = 0; a && b && i < 160 * 90; i++) {
+        const float *da = image_channel(a, "depth"), *db = image_channel(b, "depth");
+        if (da[i] != db[i])
+            continue;
+        same++;
+        bad += image_channel(b, "ao")[i] > image_channel(a, "ao")[i];
+        darker += image_channel(b, "ao")[i] < image_channel(a, "ao")[i];
+    }
+    CHECK(same > 10000 && bad == 0, "adding an occluder brightened %d of %d pixels", bad, same);
+    CHECK(darker > 100, "the occluder darkened only %d pixels", darker);
+    image_destroy(a);
+    image_destroy(b);
+    scene_destroy(s0);
+    scene_destroy(s1);
+}
+
+static void test_threads(void)
+{
+    scene *s = load(bundled("trees"));
+    if (!s)
+        return;
+    camera cam;
+    scene_make_camera(s, &(scene_camera_desc){.width = 120, .height = 68}, &cam, NULL, NULL);
+    rtao_desc d = {.radii = {0.3, 0.6}, .radius_count = 2, .spp = 64, .seed = 77, .threads = 1};
+    image *a = render(s, &cam, d);
+    d.threads = 2;
+    image *b = render(s, &cam, d);
+    d.target_stderr = 0.01;
+    d.max_spp = 1024;
+    d.threads = 1;
+    image *c = render(s, &cam, d);
+    d.threads = 2;
+    image *e = render(s, &cam, d);
+    int same = a && b && c && e && a->channel_count == b->channel_count;
+    for (int k = 0; same && k < a->channel_count; k++) {
+        same &= memcmp(a->channels[k], image_channel(b, a->names[k]), 120 * 68 * 4) == 0;
+        same &= memcmp(c->channels[k], image_channel(e, c->names[k]), 120 * 68 * 4) == 0;
+    }
+    CHECK(same, "1 and 2 threads give identical channels (fixed and adaptive)");
+    if (c) {
+        const char *capped = image_get_meta(c, "ssaoval.capped_pixels");
+        const float *se = image_channel(c, "stderr_r0.3");
+        int over = 0;
+        for (int i = 0; i < 120 * 68; i++)
+            over += se[i] >= 0.01f;
+        CHECK(capped && atoi(capped) == over, "adaptive: %d pixels above target, header says %s", over,
+              capped ? capped : "nothing");
+    }
+    image_destroy(a);
+    image_destroy(b);
+    image_destroy(c);
+    image_destroy(e);
+    scene_destroy(s);
+}
+
+static void test_offset_scales(void)
+{
+    float p[3] = {1.5f, -2.0f, 3.0f}, n[3] = {0, 1, 0}, o1[3], o2[3];
+    rtao_offset(p, n, 3.0f, o1);
+    float q[3] = {1.5e3f, -2.0e3f, 3.0e3f};
+    rtao_offset(q, n, 3.0e3f, o2);
+    double r1 = (o1[1] - p[1]) * 1e3, r2 = o2[1] - q[1];
+    CHECK(r1 > 0 && fabs(r1 - r2) / r1 < 0.02, "offset scales with the scene: %g vs %g", r1, r2);
+}
+
+int main(void)
+{
+    setvbuf(stdout, NULL, _IOLBF, 0);
+    test_unoccluded();
+    test_wall(0);
+    test_wall(1);
+    test_plates(0);
+    test_plates(1);
+    test_sphere();
+    test_scale_translation();
+    test_monotone_radius();
+    test_added_occluder();
+    test_threads();
+    test_offset_scales();
+    return check_finish();
+}

@@ -1,0 +1,261 @@
+/* Loader and camera tests: valid files (external and embedded buffers,
+ * strips, fans, index types, instancing, node transforms, ssao flags), each
+ * bad-input case with the element it must name, and the shared camera. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "check.h"
+#include "fsutil.h"
+#include "scene.h"
+#include "scene_writer.h"
+
+static char path_buf[8][512];
+
+static const char *tmp(int slot, const char *name)
+{
+    snprintf(path_buf[slot], sizeof path_buf[slot], "%s/%s", check_tmpdir(), name);
+    return path_buf[slot];
+}
+
+/* Writes a quad scene instanced twice (one instance SSAO-off, one scaled). */
+static void write_basic(const char *path, int embed)
+{
+    scene_writer *w = scene_writer_create();
+    scene_mesh m = {0};
+    scene_mesh_quad(&m, (double[]){0, 0, 0}, (double[]){1, 0, 0}, (double[]){0, 0, -1});
+    int id = scene_writer_mesh(w, "quad", &m, NULL);
+    scene_mesh_free(&m);
+    scene_writer_node(w, "a", id, NULL, 1, 1);
+    scene_writer_node(w, "b", id, (double[]){10, 0, 0}, 2, 0);
+    scene_writer_camera(w, "cam", (double[]){0, 5, 5}, (double[]){0, 0, 0}, 45, 0.1, 100);
+    scene_writer_extras(w, "{\"ao_radius\": 0.25, \"params\": [\"kernel\", \"radius\"]}");
+    ao_error err = {0};
+    CHECK(scene_writer_write(w, path, embed, &err) == 0, "%s", err.msg);
+    scene_writer_destroy(w);
+}
+
+/* Replaces the first occurrence of `from` in a file by `to`. */
+static void patch(const char *src, const char *dst, const char *from, const char *to)
+{
+    size_t n;
+    char *text = fs_read_all(src, &n, NULL);
+    char *at = text ? strstr(text, from) : NULL;
+    CHECK(at != NULL, "'%s' not found in %s", from, src);
+    if (!at) {
+        free(text);
+        return;
+    }
+    size_t out_cap = n + strlen(to) + 1;
+    char *out = malloc(out_cap);
+    size_t pre = (size_t)(at - text);
+    memcpy(out, text, pre);
+    strcpy(out + pre, to);
+    strcat(out, at + strlen(from));
+    fs_write_atomic(dst, out, strlen(out), NULL);
+    free(out);
+    free(text);
+}
+
+static void expect_error(const char *path, const char *needle, const char *what)
+{
+    ao_error err = {0};
+    scene *s = scene_load(path, NULL, &err);
+    CHECK(s == NULL && err.code == AO_ERR_INPUT, "%s: expected an input error", what);
+    CHECK(strstr(err.msg, needle) != NULL, "%s: message '%s' lacks '%s'", what, err.msg, needle);
+    CHECK(strstr(err.msg, path) != NULL, "%s: message '%s' does not name the file", what, err.msg);
+    CHECK(strchr(err.msg, '\n') == NULL, "%s: message is not one line", what);
+    scene_destroy(s);
+}
+
+static void test_valid(void)
+{
+    for (int embed = 0; embed <= 1; embed++) {
+        const char *p = tmp(0, embed ? "basic_embedded.gltf" : "basic.gltf");
+        write_basic(p, embed);
+        ao_error err = {0};
+        scene *s = scene_load(p, &(scene_load_desc){.normals = 1}, &err);
+        CHECK(s != NULL, "load: %s", err.msg);
+        if (!s)
+            continue;
+        CHECK(s->triangle_count == 4, "instanced quad: %u triangles", s->triangle_count);
+        CHECK(s->entity_count == 2, "entities %u", s->entity_count);
+        CHECK(s->entities[0].ssao == 1 && s->entities[1].ssao == 0, "ssao flags");
+        CHECK(scene_ssao_triangle_count(s) == 2, "ssao triangles");
+        CHECK(s->camera_count == 1 && strcmp(s->cameras[0].name, "cam") == 0, "camera");
+        CHECK(s->defaults.has_ao_radius && s->defaults.ao_radius == 0.25, "ao_radius");
+        CHECK(strcmp(s->defaults.params, "kernel,radius") == 0, "params '%s'", s->defaults.params);
+        /* Instance b: translated by 10 and scaled by 2 -> x in [8, 12]. */
+        CHECK(fabs(s->bounds_max[0] - 12) < 1e-9 && fabs(s->bounds_min[0] + 1) < 1e-9,
+              "bounds x %g..%g", s->bounds_min[0], s->bounds_max[0]);
+        CHECK(fabs(s->bounds_max[2] - 2) < 1e-9, "bounds z max %g", s->bounds_max[2]);
+        CHECK(s->normals && fabsf(s->normals[1] - 1.0f) < 1e-6f, "normal +y");
+        scene_destroy(s);
+    }
+}
+
+static void test_modes(void)
+{
+    const char *base = tmp(0, "modes.gltf");
+    /* A 4-vertex quad mesh written as 6 indices; re-declared as strip and
+     * fan over the first 4 indices (0 1 2 0 -> strip gives 2 triangles). */
+    scene_writer *w = scene_writer_create();
+    scene_mesh m = {0};
+    scene_mesh_quad(&m, (double[]){0, 0, 0}, (double[]){1, 0, 0}, (double[]){0, 1, 0});
+    scene_writer_node(w, "n", scene_writer_mesh(w, "q", &m, NULL), NULL, 1, 1);
+    scene_mesh_free(&m);
+    scene_writer_write(w, base, 1, NULL);
+    scene_writer_destroy(w);
+    const char *strip = tmp(1, "strip.gltf"), *fan = tmp(2, "fan.gltf"), *pts = tmp(3, "points.gltf");
+    patch(base, strip, "\"material\":", "\"mode\": 5, \"material\":");
+    patch(base, fan, "\"material\":", "\"mode\": 6, \"material\":");
+    patch(base, pts, "\"material\":", "\"mode\": 0, \"material\":");
+    ao_error err = {0};
+    scene *s = scene_load(strip, NULL, &err);
+    CHECK(s && s->triangle_count == 4, "strip of 6 indices -> 4 triangles (%s)", err.msg);
+    scene_destroy(s);
+    s = scene_load(fan, NULL, &err);
+    CHECK(s && s->triangle_count == 4, "fan of 6 indices -> 4 triangles");
+    scene_destroy(s);
+    expect_error(pts, "no triangles", "points only");
+    /* Non-indexed: drop the indices key. */
+    const char *noidx = tmp(4, "noindex.gltf");
+    patch(base, noidx, "\"indices\":", "\"_unused\":");
+    s = scene_load(noidx, NULL, &err);
+    CHECK(s && s->triangle_count == 1, "non-indexed 4 vertices -> 1 triangle");
+    scene_destroy(s);
+}
+
+static void test_bad_input(void)
+{
+    const char *good = tmp(0, "good.gltf");
+    write_basic(good, 1);
+    expect_error(tmp(1, "missing.gltf"), "cannot open", "missing file");
+
+    const char *p = tmp(1, "badjson.gltf");
+    fs_write_atomic(p, "{\"asset\": {\"version\": \"2.0\"", 27, NULL);
+    expect_error(p, "JSON", "bad JSON");
+
+    p = tmp(1, "range.gltf");
+    patch(good, p, "\"count\":\t6", "\"count\":\t600");
+    expect_error(p, "accessors[2]", "accessor out of range");
+
+    p = tmp(1, "badview.gltf");
+    patch(good, p, "\"bufferView\":\t2", "\"bufferView\":\t9");
+    expect_error(p, "accessors[2].bufferView", "buffer view out of range");
+
+    p = tmp(1, "badindex.gltf");
+    patch(good, p, "\"indices\":\t2", "\"indices\":\t7");
+    expect_error(p, "meshes[0].primitives[0].indices", "indices accessor missing");
+
+    p = tmp(1, "wrongtype.gltf");
+    patch(good, p, "\"name\":\t\"quad\"", "\"name\":\t5");
+    expect_error(p, "meshes[0].name", "wrong type");
+
+    p = tmp(1, "draco.gltf");
+    patch(good, p, "\"asset\":", "\"extensionsRequired\": [\"KHR_draco_mesh_compression\"], \"asset\":");
+    expect_error(p, "unsupported extension KHR_draco_mesh_compression", "draco");
+
+    p = tmp(1, "cycle.gltf");
+    patch(good, p, "\"mesh\":\t0", "\"mesh\":\t0, \"children\": [1]");
+    const char *q = tmp(2, "cycle2.gltf");
+    patch(p, q, "\"mesh\":\t0,\n", "\"children\": [0], \"mesh\":\t0,\n");
+    expect_error(q, "cycle", "node cycle");
+
+    /* NaN positions: a mesh whose first vertex is NaN. */
+    scene_writer *w = scene_writer_create();
+    scene_mesh m = {0};
+    scene_mesh_triangle(&m, (double[]){NAN, 0, 0}, (double[]){1, 0, 0}, (double[]){0, 1, 0});
+    scene_writer_node(w, "n", scene_writer_mesh(w, "nan", &m, NULL), NULL, 1, 1);
+    scene_mesh_free(&m);
+    p = tmp(1, "nan.gltf");
+    scene_writer_write(w, p, 1, NULL);
+    scene_writer_destroy(w);
+    expect_error(p, "meshes[0].primitives[0].attributes.POSITION", "NaN position");
+
+    /* A truncated .glb: header, a JSON chunk, then cut short. */
+    size_t n;
+    char *json = fs_read_all(good, &n, NULL);
+    size_t padded = (n + 3) & ~(size_t)3, total = 12 + 8 + padded;
+    unsigned char *glb = calloc(1, total);
+    uint32_t hdr[5] = {0x46546C67u, 2, (uint32_t)total, (uint32_t)padded, 0x4E4F534Au};
+    memcpy(glb, hdr, sizeof hdr);
+    memcpy(glb + 20, json, n);
+    memset(glb + 20 + n, ' ', padded - n);
+    p = tmp(1, "whole.glb");
+    fs_write_atomic(p, glb, total, NULL);
+    ao_error err = {0};
+    scene *s = scene_load(p, NULL, &err);
+    CHECK(s && s->triangle_count == 4, ".glb with embedded buffer loads: %s", err.msg);
+    scene_destroy(s);
+    p = tmp(1, "truncated.glb");
+    fs_write_atomic(p, glb, total / 2, NULL);
+    expect_error(p, "truncated", "truncated glb");
+    free(glb);
+    free(json);
+
+    /* A camera that does not exist. */
+    s = scene_load(good, NULL, &err);
+    camera cam;
+    ao_error cerr = {0};
+    CHECK(s && scene_make_camera(s, &(scene_camera_desc){.camera = "7"}, &cam, NULL, &cerr) != 0 &&
+              strstr(cerr.msg, "--camera") != NULL,
+          "missing camera index: '%s'", cerr.msg);
+    scene_destroy(s);
+}
+
+static void test_camera(void)
+{
+    camera cam = {.width = 640, .height = 360, .yfov = M_PI / 3, .znear = 0.1, .zfar = 100};
+    CHECK(camera_look_at(&cam, (double[]){1, 2, 3}, (double[]){1, 2, -7}, (double[]){0, 1, 0}) == 0,
+          "look_at");
+    /* The point straight ahead projects to the image centre. */
+    double px, py, depth;
+    CHECK(camera_project(&cam, (double[]){1, 2, -7}, &px, &py, &depth), "in front");
+    CHECK(fabs(px - 320) < 1e-9 && fabs(py - 180) < 1e-9 && fabs(depth - 10) < 1e-12,
+          "centre -> (%g, %g) depth %g", px, py, depth);
+    /* A point at the top edge of the view: y = z * tan(yfov/2) -> row 0. */
+    double top = 10 * tan(M_PI / 6);
+    camera_project(&cam, (double[]){1, 2 + top, -7}, &px, &py, NULL);
+    CHECK(fabs(py) < 1e-9 && fabs(px - 320) < 1e-9, "top edge -> row %g", py);
+    /* Pixel (x, y) centre ray passes through the point that projects there. */
+    double p[3] = {2.5, 0.7, -4.0};
+    camera_project(&cam, p, &px, &py, &depth);
+    double o[3], d[3];
+    camera_ray(&cam, px, py, o, d);
+    double t = (p[0] - o[0]) * d[0] + (p[1] - o[1]) * d[1] + (p[2] - o[2]) * d[2];
+    double miss = 0;
+    for (int k = 0; k < 3; k++)
+        miss += (o[k] + t * d[k] - p[k]) * (o[k] + t * d[k] - p[k]);
+    CHECK(sqrt(miss) < 1e-9, "ray misses the point by %g", sqrt(miss));
+    /* The GL matrices agree: clip -> NDC -> pixel gives the same position. */
+    double v[16], pr[16], vp[16];
+    camera_view_matrix(&cam, v);
+    camera_proj_matrix(&cam, 0, pr);
+    mat4_mul(pr, v, vp);
+    double c[4] = {0, 0, 0, 0}, h[4] = {p[0], p[1], p[2], 1};
+    for (int r = 0; r < 4; r++)
+        for (int k = 0; k < 4; k++)
+            c[r] += vp[k * 4 + r] * h[k];
+    double gx = (c[0] / c[3] * 0.5 + 0.5) * 640, gy = (0.5 - c[1] / c[3] * 0.5) * 360;
+    CHECK(fabs(gx - px) < 1e-6 && fabs(gy - py) < 1e-6, "GL projection (%g, %g) vs (%g, %g)", gx, gy,
+          px, py);
+    CHECK(fabs(c[3] - depth) < 1e-9, "clip w is the view depth");
+    double inv[16], id[16];
+    CHECK(mat4_invert(vp, inv) == 0, "invertible");
+    mat4_mul(vp, inv, id);
+    double worst = 0;
+    for (int i = 0; i < 16; i++)
+        worst = fmax(worst, fabs(id[i] - (i % 5 == 0)));
+    CHECK(worst < 1e-9, "inverse error %g", worst);
+}
+
+int main(void)
+{
+    setvbuf(stdout, NULL, _IOLBF, 0);
+    test_valid();
+    test_modes();
+    test_bad_input();
+    test_camera();
+    return check_finish();
+}
