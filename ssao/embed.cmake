@@ -1,0 +1,13 @@
+# Embeds text files as C string constants: cmake -DOUT=x.h -DFILES="a|b" -P embed.cmake
+set(text "/* Generated from ssao/shaders and ssao/default.pipe by embed.cmake. */\n")
+string(REPLACE "|" ";" FILES "${FILES}")
+foreach(f ${FILES})
+  get_filename_component(name ${f} NAME)
+  string(MAKE_C_IDENTIFIER ${name} id)
+  file(READ ${f} body)
+  string(REPLACE "\\" "\\\\" body "${body}")
+  string(REPLACE "\"" "\\\"" body "${body}")
+  string(REPLACE "\n" "\\n\"\n\"" body "${body}")
+  string(APPEND text "static const char ssao_src_${id}[] =\n\"${body}\";\n")
+endforeach()
+file(WRITE ${OUT} "${text}")

@@ -1,0 +1,681 @@
+#include "ssao.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fsutil.h"
+#include "progress.h"
+#include "ssao_embedded.h"
+#include "ssao_gl.h"
+#include "ssao_pipe.h"
+
+#define MAX_REPEAT 1000
+
+ssao_desc ssao_desc_resolve(ssao_desc d)
+{
+    if (d.kernel_size == 0)
+        d.kernel_size = 20;
+    if (d.radius == 0)
+        d.radius = 0.5;
+    if (!d.has_bias)
+        d.bias = 0.025, d.has_bias = 1;
+    if (d.noise_size == 0)
+        d.noise_size = 4;
+    if (d.blur_size == 0)
+        d.blur_size = 4;
+    if (!d.has_diffuse_k)
+        d.diffuse_k = 0.5, d.has_diffuse_k = 1;
+    if (d.repeat == 0)
+        d.repeat = 1;
+    return d;
+}
+
+int ssao_desc_check(const ssao_desc *d, ao_error *err)
+{
+    char buf[400] = "";
+    size_t n = 0;
+#define PROBLEM(...) n += (size_t)snprintf(buf + n, n < sizeof buf ? sizeof buf - n : 0, \
+                                           "%s", n ? "; " : ""), \
+                     n += (size_t)snprintf(buf + n, n < sizeof buf ? sizeof buf - n : 0, __VA_ARGS__)
+    if (d->kernel_size < 1 || d->kernel_size > 65536)
+        PROBLEM("--kernel: %d is outside 1..65536", d->kernel_size);
+    if (!(d->radius > 0) || !isfinite(d->radius))
+        PROBLEM("--radius: %g must be positive (a radius of 0 samples nothing)", d->radius);
+    if (!isfinite(d->bias))
+        PROBLEM("--bias: must be finite");
+    if (d->noise_size < -1 || d->noise_size > 64)
+        PROBLEM("--noise: %d is outside 1..64 (or off)", d->noise_size);
+    if (d->blur_size < -1 || d->blur_size > 32)
+        PROBLEM("--blur: %d is outside 1..32 (or off)", d->blur_size);
+    if (!(d->diffuse_k >= 0 && d->diffuse_k <= 1))
+        PROBLEM("--diffuse-k: %g is outside 0..1", d->diffuse_k);
+    if (d->reversed_z && d->depth_format != SSAO_DEPTH_F32)
+        PROBLEM("--reversed-z: needs --depth-format f32");
+    if (d->repeat < 1 || d->repeat > MAX_REPEAT)
+        PROBLEM("--repeat: %d is outside 1..%d", d->repeat, MAX_REPEAT);
+#undef PROBLEM
+    if (n) {
+        ao_error_set(err, AO_ERR_INPUT, "%s", buf);
+        return -1;
+    }
+    return 0;
+}
+
+struct ssao_renderer {
+    ssao_context *ctx;
+    const ssao_gl *gl;
+    ssao_desc d;
+    camera cam;
+    const scene *s;
+    ssao_pipe pipe;
+    int keep[PIPE_MAX_PASSES];
+    int width, height;
+    GLuint fbo[PIPE_MAX_PASSES], tex[PIPE_MAX_PASSES], program[PIPE_MAX_PASSES];
+    GLuint normal_tex;                /* AO pass attachment 1, when asked */
+    GLuint phong_depth, noao_fbo, noao_tex;
+    GLuint vao_empty, vao_mesh, vbo[3], ibo, kernel_ssbo, noise_tex;
+    GLsizei index_count;
+    float view_proj[16], proj[16], inv_proj[16];
+    double times[PIPE_MAX_PASSES][MAX_REPEAT];
+    char resources[512];
+};
+
+static const char *pass_source(pipe_shader s, int fragment)
+{
+    switch (s) {
+    case PIPE_DEPTH: return fragment ? ssao_src_depth_frag : ssao_src_depth_vert;
+    case PIPE_AO: return fragment ? ssao_src_ao_frag : ssao_src_fullscreen_vert;
+    case PIPE_BLUR: return fragment ? ssao_src_blur_frag : ssao_src_fullscreen_vert;
+    case PIPE_PHONG: return fragment ? ssao_src_phong_frag : ssao_src_phong_vert;
+    }
+    return "";
+}
+
+static GLuint compile(const ssao_gl *gl, pipe_shader which, ao_error *err)
+{
+    GLuint prog = gl->CreateProgram();
+    for (int stage = 0; stage < 2; stage++) {
+        GLuint sh = gl->CreateShader(stage ? GL_FRAGMENT_SHADER : GL_VERTEX_SHADER);
+        const char *src = pass_source(which, stage);
+        gl->ShaderSource(sh, 1, &src, NULL);
+        gl->CompileShader(sh);
+        GLint ok = 0;
+        gl->GetShaderiv(sh, GL_COMPILE_STATUS, &ok);
+        if (!ok) {
+            char log[512] = "";
+            gl->GetShaderInfoLog(sh, sizeof log, NULL, log);
+            ao_error_set(err, AO_ERR_INTERNAL, "shader compile failed: %s", log);
+            gl->DeleteShader(sh);
+            gl->DeleteProgram(prog);
+            return 0;
+        }
+        gl->AttachShader(prog, sh);
+        gl->DeleteShader(sh);
+    }
+    gl->LinkProgram(prog);
+    GLint ok = 0;
+    gl->GetProgramiv(prog, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[512] = "";
+        gl->GetProgramInfoLog(prog, sizeof log, NULL, log);
+        ao_error_set(err, AO_ERR_INTERNAL, "shader link failed: %s", log);
+        gl->DeleteProgram(prog);
+        return 0;
+    }
+    return prog;
+}
+
+static GLuint make_texture(const ssao_gl *gl, GLint internal, GLenum format, GLenum type, int w,
+                           int h, GLint filter, GLint wrap, const void *data)
+{
+    GLuint t;
+    gl->GenTextures(1, &t);
+    gl->BindTexture(GL_TEXTURE_2D, t);
+    gl->TexImage2D(GL_TEXTURE_2D, 0, internal, w, h, 0, format, type, data);
+    gl->TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, filter);
+    gl->TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, filter);
+    gl->TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, wrap);
+    gl->TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, wrap);
+    return t;
+}
+
+static GLuint make_fbo(const ssao_gl *gl, GLuint colour0, GLuint colour1, GLuint depth)
+{
+    GLuint f;
+    gl->GenFramebuffers(1, &f);
+    gl->BindFramebuffer(GL_FRAMEBUFFER, f);
+    GLenum bufs[2] = {GL_NONE, GL_NONE};
+    int n = 0;
+    if (colour0) {
+        gl->FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, colour0, 0);
+        bufs[n++] = GL_COLOR_ATTACHMENT0;
+    }
+    if (colour1) {
+        gl->FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, colour1, 0);
+        bufs[n++] = GL_COLOR_ATTACHMENT1;
+    }
+    if (depth)
+        gl->FramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, depth, 0);
+    gl->DrawBuffers(n ? n : 1, bufs);
+    return f;
+}
+
+static void to_float16(const double *m, float *out)
+{
+    for (int i = 0; i < 16; i++)
+        out[i] = (float)m[i];
+}
+
+static int upload_mesh(ssao_renderer *r, ao_error *err)
+{
+    const ssao_gl *gl = r->gl;
+    const scene *s = r->s;
+    uint32_t n = scene_ssao_triangle_count(s);
+    uint32_t *idx = malloc(((size_t)n * 3 + 1) * sizeof *idx);
+    float *colour = NULL;
+    int phong = r->d.want_phong;
+    if (phong)
+        colour = calloc((size_t)s->vertex_count * 3 + 1, sizeof *colour);
+    if (!idx || (phong && !colour)) {
+        free(idx);
+        free(colour);
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return -1;
+    }
+    size_t k = 0;
+    for (uint32_t e = 0; e < s->entity_count; e++) {
+        const scene_entity *ent = &s->entities[e];
+        if (!ent->ssao)
+            continue;
+        for (uint32_t t = ent->first_triangle; t < ent->first_triangle + ent->triangle_count; t++)
+            for (int c = 0; c < 3; c++) {
+                uint32_t v = s->indices[(size_t)t * 3 + c];
+                idx[k++] = v;
+                if (colour)
+                    memcpy(&colour[(size_t)v * 3], ent->base_color, 3 * sizeof(float));
+            }
+    }
+    r->index_count = (GLsizei)k;
+    gl->GenVertexArrays(1, &r->vao_mesh);
+    gl->BindVertexArray(r->vao_mesh);
+    gl->GenBuffers(3, r->vbo);
+    const float *arrays[3] = {s->positions, phong ? s->normals : NULL, colour};
+    for (int a = 0; a < 3; a++) {
+        if (!arrays[a])
+            continue;
+        gl->BindBuffer(GL_ARRAY_BUFFER, r->vbo[a]);
+        gl->BufferData(GL_ARRAY_BUFFER, (GLsizeiptr)s->vertex_count * 12, arrays[a], GL_STATIC_DRAW);
+        gl->EnableVertexAttribArray((GLuint)a);
+        gl->VertexAttribPointer((GLuint)a, 3, GL_FLOAT, GL_FALSE, 12, NULL);
+    }
+    gl->GenBuffers(1, &r->ibo);
+    gl->BindBuffer(GL_ELEMENT_ARRAY_BUFFER, r->ibo);
+    gl->BufferData(GL_ELEMENT_ARRAY_BUFFER, (GLsizeiptr)(k * sizeof *idx), idx, GL_STATIC_DRAW);
+    gl->BindVertexArray(0);
+    free(idx);
+    free(colour);
+    return 0;
+}
+
+ssao_renderer *ssao_renderer_create(const scene *s, const camera *cam, const ssao_desc *desc_in,
+                                    ao_error *err)
+{
+    ssao_desc d = ssao_desc_resolve(*desc_in);
+    if (ssao_desc_check(&d, err) != 0)
+        return NULL;
+    if (d.want_phong && !s->normals) {
+        ao_error_set(err, AO_ERR_INTERNAL, "the Phong composite needs the scene's normals");
+        return NULL;
+    }
+    ssao_renderer *r = calloc(1, sizeof *r);
+    if (!r) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return NULL;
+    }
+    r->d = d;
+    r->cam = *cam;
+    r->s = s;
+    r->width = cam->width;
+    r->height = cam->height;
+
+    /* The pipe: parse, pass a switched-off blur through, cull. */
+    const char *file = d.pipe_path ? d.pipe_path : "ssao/default.pipe";
+    char *text = d.pipe_path ? fs_read_all(d.pipe_path, NULL, err) : NULL;
+    int bad = d.pipe_path && !text;
+    bad = bad || ssao_pipe_parse(text ? text : ssao_src_default_pipe, file, &r->pipe, err) != 0;
+    free(text);
+    if (bad) {
+        free(r);
+        return NULL;
+    }
+    int ao_pass = -1, blur_pass = -1, phong_pass = -1;
+    for (int i = 0; i < r->pipe.pass_count; i++)
+        if (r->pipe.passes[i].ao && ao_pass < 0)
+            ao_pass = i;
+    if (ao_pass < 0) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: no pass has ao=yes", file);
+        free(r);
+        return NULL;
+    }
+    if (d.blur_size < 0)
+        for (int i = r->pipe.pass_count - 1; i >= 0; i--)
+            if (r->pipe.passes[i].shader == PIPE_BLUR) {
+                ssao_pipe_bypass(&r->pipe, i);
+                ao_pass -= i < ao_pass;
+            }
+    /* The AO map is the last r32f output derived from the AO pass. */
+    int ao_map = ao_pass;
+    for (int i = ao_pass + 1; i < r->pipe.pass_count; i++)
+        if (r->pipe.passes[i].shader == PIPE_BLUR)
+            ao_map = blur_pass = i;
+        else if (r->pipe.passes[i].shader == PIPE_PHONG && phong_pass < 0)
+            phong_pass = i;
+    const char *wanted[3];
+    int nw = 0;
+    wanted[nw++] = r->pipe.passes[ao_map].output;
+    wanted[nw++] = r->pipe.passes[ao_pass].output;
+    if (d.want_phong) {
+        if (phong_pass < 0) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: --phong needs a phong pass", file);
+            free(r);
+            return NULL;
+        }
+        wanted[nw++] = r->pipe.passes[phong_pass].output;
+    }
+    if (ssao_pipe_cull(&r->pipe, wanted, nw, r->keep, err) != 0) {
+        ao_error_prefix(err, "%s: ", file);
+        free(r);
+        return NULL;
+    }
+
+    r->ctx = ssao_context_create(r->width, r->height, d.threads, err);
+    if (!r->ctx) {
+        free(r);
+        return NULL;
+    }
+    const ssao_gl *gl = r->gl = ssao_context_gl(r->ctx);
+    if (d.reversed_z)
+        gl->ClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
+    double v[16], p[16], vp[16], ip[16];
+    camera_view_matrix(cam, v);
+    camera_proj_matrix(cam, d.reversed_z, p);
+    mat4_mul(p, v, vp);
+    mat4_invert(p, ip);
+    to_float16(vp, r->view_proj);
+    to_float16(p, r->proj);
+    to_float16(ip, r->inv_proj);
+    gl->GenVertexArrays(1, &r->vao_empty); /* a core profile needs a VAO even without attributes */
+    if (upload_mesh(r, err) != 0) {
+        ssao_renderer_destroy(r);
+        return NULL;
+    }
+
+    size_t rl = 0;
+    for (int i = 0; i < r->pipe.pass_count; i++) {
+        if (!r->keep[i])
+            continue;
+        pipe_pass *ps = &r->pipe.passes[i];
+        if (!(r->program[i] = compile(gl, ps->shader, err))) {
+            ssao_renderer_destroy(r);
+            return NULL;
+        }
+        const char *fmt = "";
+        if (ps->format == PIPE_FMT_DEPTH) {
+            int f32 = d.depth_format == SSAO_DEPTH_F32;
+            r->tex[i] = make_texture(gl, f32 ? GL_DEPTH_COMPONENT32F : GL_DEPTH_COMPONENT24,
+                                     GL_DEPTH_COMPONENT, f32 ? GL_FLOAT : GL_UNSIGNED_INT, r->width,
+                                     r->height, GL_NEAREST, GL_CLAMP_TO_EDGE, NULL);
+            r->fbo[i] = make_fbo(gl, 0, 0, r->tex[i]);
+            fmt = f32 ? "depth32f" : "depth24";
+        } else if (ps->format == PIPE_FMT_R32F) {
+            r->tex[i] = make_texture(gl, GL_R32F, GL_RED, GL_FLOAT, r->width, r->height, GL_NEAREST,
+                                     GL_CLAMP_TO_EDGE, NULL);
+            if (i == ao_pass && d.want_normals)
+                r->normal_tex = make_texture(gl, GL_RGBA32F, GL_RGBA, GL_FLOAT, r->width, r->height,
+                                             GL_NEAREST, GL_CLAMP_TO_EDGE, NULL);
+            r->fbo[i] = make_fbo(gl, r->tex[i], i == ao_pass ? r->normal_tex : 0, 0);
+            fmt = r->normal_tex && i == ao_pass ? "r32f+normals rgba32f" : "r32f";
+        } else {
+            r->tex[i] = make_texture(gl, GL_RGBA32F, GL_RGBA, GL_FLOAT, r->width, r->height,
+                                     GL_NEAREST, GL_CLAMP_TO_EDGE, NULL);
+            r->phong_depth = make_texture(gl, GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT, GL_FLOAT,
+                                          r->width, r->height, GL_NEAREST, GL_CLAMP_TO_EDGE, NULL);
+            r->fbo[i] = make_fbo(gl, r->tex[i], 0, r->phong_depth);
+            r->noao_tex = make_texture(gl, GL_RGBA32F, GL_RGBA, GL_FLOAT, r->width, r->height,
+                                       GL_NEAREST, GL_CLAMP_TO_EDGE, NULL);
+            r->noao_fbo = make_fbo(gl, r->noao_tex, 0, r->phong_depth);
+            fmt = "rgba32f";
+        }
+        if (gl->CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+            ao_error_set(err, AO_ERR_INTERNAL, "framebuffer %s is incomplete", ps->output);
+            ssao_renderer_destroy(r);
+            return NULL;
+        }
+        rl += (size_t)snprintf(r->resources + rl, rl < sizeof r->resources ? sizeof r->resources - rl : 0,
+                               "%s%s(%s %dx%d)", rl ? "," : "", ps->output, fmt, r->width, r->height);
+        if (ps->ao) {
+            /* The kernel in a storage buffer: any size, past the uniform limit. */
+            float *kernel = malloc((size_t)d.kernel_size * 4 * sizeof(float));
+            if (!kernel) {
+                ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+                ssao_renderer_destroy(r);
+                return NULL;
+            }
+            ssao_make_kernel(d.kernel_size, d.seed, kernel);
+            gl->GenBuffers(1, &r->kernel_ssbo);
+            gl->BindBuffer(GL_SHADER_STORAGE_BUFFER, r->kernel_ssbo);
+            gl->BufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)d.kernel_size * 16, kernel,
+                           GL_STATIC_DRAW);
+            free(kernel);
+            int ns = d.noise_size > 0 ? d.noise_size : 1;
+            float noise[64 * 64 * 2] = {1, 0};
+            if (d.noise_size > 0)
+                ssao_make_noise(ns, d.seed, noise);
+            r->noise_tex = make_texture(gl, GL_RG32F, GL_RG, GL_FLOAT, ns, ns, GL_NEAREST, GL_REPEAT,
+                                        noise);
+        }
+    }
+    if (gl->GetError() != GL_NO_ERROR) {
+        ao_error_set(err, AO_ERR_INTERNAL, "OpenGL error while building the pipeline");
+        ssao_renderer_destroy(r);
+        return NULL;
+    }
+    return r;
+}
+
+static GLint loc(const ssao_gl *gl, GLuint prog, const char *name)
+{
+    return gl->GetUniformLocation(prog, name);
+}
+
+static void draw_pass(ssao_renderer *r, int i, GLuint fbo, int ao_on)
+{
+    const ssao_gl *gl = r->gl;
+    const ssao_desc *d = &r->d;
+    pipe_pass *ps = &r->pipe.passes[i];
+    GLuint prog = r->program[i];
+    gl->BindFramebuffer(GL_FRAMEBUFFER, fbo);
+    gl->Viewport(0, 0, r->width, r->height);
+    gl->UseProgram(prog);
+    int uses_depth = ps->shader == PIPE_DEPTH || ps->shader == PIPE_PHONG;
+    if (uses_depth) {
+        gl->Enable(GL_DEPTH_TEST);
+        gl->DepthMask(GL_TRUE);
+        gl->DepthFunc(d->reversed_z ? GL_GREATER : GL_LESS);
+        gl->ClearDepth(d->reversed_z ? 0.0 : 1.0);
+    } else {
+        gl->Disable(GL_DEPTH_TEST);
+    }
+    if (ps->clear) {
+        gl->ClearColor(ps->shader == PIPE_PHONG ? 0.0f : 1.0f, 0, 0, 0);
+        gl->Clear(GL_COLOR_BUFFER_BIT | (uses_depth ? GL_DEPTH_BUFFER_BIT : 0));
+    }
+    /* Framebuffer inputs are bound as textures 0, 1, ... in order. */
+    int unit = 0;
+    for (int k = 0; k < ps->input_count; k++) {
+        int src = ssao_pipe_producer(&r->pipe, ps->inputs[k]);
+        if (src < 0)
+            continue;
+        gl->ActiveTexture(GL_TEXTURE0 + unit++);
+        gl->BindTexture(GL_TEXTURE_2D, r->tex[src]);
+    }
+    switch (ps->shader) {
+    case PIPE_DEPTH:
+    case PIPE_PHONG:
+        gl->UniformMatrix4fv(loc(gl, prog, "u_view_proj"), 1, GL_FALSE, r->view_proj);
+        if (ps->shader == PIPE_PHONG) {
+            gl->Uniform1i(loc(gl, prog, "u_ao_on"), ao_on);
+            gl->Uniform1f(loc(gl, prog, "u_diffuse_k"), (float)d->diffuse_k);
+            gl->Uniform3f(loc(gl, prog, "u_light_dir"), 0.4242641f, 0.8485281f, 0.3162278f);
+            gl->Uniform3f(loc(gl, prog, "u_eye"), (float)r->cam.eye[0], (float)r->cam.eye[1],
+                          (float)r->cam.eye[2]);
+            gl->Uniform2f(loc(gl, prog, "u_viewport"), (float)r->width, (float)r->height);
+        }
+        gl->BindVertexArray(r->vao_mesh);
+        gl->DrawElements(GL_TRIANGLES, r->index_count, GL_UNSIGNED_INT, NULL);
+        break;
+    case PIPE_AO:
+        gl->ActiveTexture(GL_TEXTURE1);
+        gl->BindTexture(GL_TEXTURE_2D, r->noise_tex);
+        gl->BindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->kernel_ssbo);
+        gl->UniformMatrix4fv(loc(gl, prog, "u_proj"), 1, GL_FALSE, r->proj);
+        gl->UniformMatrix4fv(loc(gl, prog, "u_inv_proj"), 1, GL_FALSE, r->inv_proj);
+        {
+            float ns = (float)(d->noise_size > 0 ? d->noise_size : 1);
+            gl->Uniform2f(loc(gl, prog, "u_noise_scale"), r->width / ns, r->height / ns);
+        }
+        gl->Uniform2f(loc(gl, prog, "u_texel"), 1.0f / r->width, 1.0f / r->height);
+        gl->Uniform1i(loc(gl, prog, "u_kernel_size"), d->kernel_size);
+        gl->Uniform1f(loc(gl, prog, "u_radius"), (float)d->radius);
+        gl->Uniform1f(loc(gl, prog, "u_bias"), (float)d->bias);
+        gl->Uniform1i(loc(gl, prog, "u_range_mode"), (int)d->range_check);
+        gl->Uniform1i(loc(gl, prog, "u_noise_on"), d->noise_size > 0);
+        gl->Uniform1i(loc(gl, prog, "u_reversed"), d->reversed_z);
+        gl->Uniform1i(loc(gl, prog, "u_normal_mode"), (int)d->normal_method);
+        gl->BindVertexArray(r->vao_empty);
+        gl->DrawArrays(GL_TRIANGLES, 0, 3);
+        break;
+    case PIPE_BLUR:
+        gl->Uniform1i(loc(gl, prog, "u_size"), d->blur_size);
+        gl->BindVertexArray(r->vao_empty);
+        gl->DrawArrays(GL_TRIANGLES, 0, 3);
+        break;
+    }
+}
+
+/* Reads a framebuffer attachment as float rows, flipped so row 0 is the top. */
+static void read_back(ssao_renderer *r, GLuint fbo, GLenum attachment, GLenum format, int comps,
+                      float *out)
+{
+    const ssao_gl *gl = r->gl;
+    gl->BindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
+    if (format != GL_DEPTH_COMPONENT)
+        gl->ReadBuffer(attachment);
+    gl->PixelStorei(GL_PACK_ALIGNMENT, 1);
+    size_t row = (size_t)r->width * comps;
+    float *tmp = malloc(row * r->height * sizeof *tmp);
+    if (!tmp)
+        return;
+    gl->ReadPixels(0, 0, r->width, r->height, format, GL_FLOAT, tmp);
+    for (int y = 0; y < r->height; y++)
+        memcpy(out + (size_t)y * row, tmp + (size_t)(r->height - 1 - y) * row, row * sizeof *out);
+    free(tmp);
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median(double *v, int n)
+{
+    qsort(v, (size_t)n, sizeof *v, cmp_double);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/* Texture fetches per pixel of one pass: machine-independent cost. */
+static double fetches_per_pixel(const ssao_renderer *r, const pipe_pass *ps)
+{
+    const ssao_desc *d = &r->d;
+    switch (ps->shader) {
+    case PIPE_AO:
+        return 1 + (d->normal_method == SSAO_NORMAL_NEAREST ? 4 : 0) + (d->noise_size > 0) +
+               d->kernel_size;
+    case PIPE_BLUR: return (double)d->blur_size * d->blur_size;
+    case PIPE_PHONG: return 1;
+    default: return 0;
+    }
+}
+
+image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
+{
+    const ssao_gl *gl = r->gl;
+    const ssao_desc *d = &r->d;
+    /* One warm-up frame (shader compilation happens at first use), then
+     * `repeat` timed frames, glFinish around each pass: llvmpipe's timer
+     * queries do not measure the work, which happens inside glFinish. */
+    for (int frame = -1; frame < d->repeat; frame++)
+        for (int i = 0; i < r->pipe.pass_count; i++) {
+            if (!r->keep[i])
+                continue;
+            gl->Finish();
+            double t0 = progress_now();
+            draw_pass(r, i, r->fbo[i], 1);
+            gl->Finish();
+            if (frame >= 0)
+                r->times[i][frame] = progress_now() - t0;
+        }
+    int phong = -1, ao_pass = -1, ao_map = -1, depth_pass = -1;
+    for (int i = 0; i < r->pipe.pass_count; i++) {
+        if (!r->keep[i])
+            continue;
+        pipe_shader sh = r->pipe.passes[i].shader;
+        if (sh == PIPE_PHONG)
+            phong = i;
+        if (sh == PIPE_DEPTH)
+            depth_pass = i;
+        if (r->pipe.passes[i].ao)
+            ao_pass = i;
+        if (sh == PIPE_AO || sh == PIPE_BLUR)
+            ao_map = i;
+    }
+    if (phong >= 0 && d->want_phong)
+        draw_pass(r, phong, r->noao_fbo, 0);
+    gl->Finish();
+    if (gl->GetError() != GL_NO_ERROR) {
+        ao_error_set(err, AO_ERR_INTERNAL, "OpenGL error while rendering");
+        return NULL;
+    }
+
+    image *img = image_create(r->width, r->height, err);
+    if (!img)
+        return NULL;
+    size_t n = (size_t)r->width * r->height;
+    float *ao = image_add_channel(img, "ao", 1.0f), *raw = image_add_channel(img, "ao_raw", 1.0f);
+    float *depth = image_add_channel(img, "depth", 0.0f), *mask = image_add_channel(img, "mask", 0.0f);
+    read_back(r, r->fbo[ao_map], GL_COLOR_ATTACHMENT0, GL_RED, 1, ao);
+    read_back(r, r->fbo[ao_pass], GL_COLOR_ATTACHMENT0, GL_RED, 1, raw);
+    if (depth_pass >= 0)
+        read_back(r, r->fbo[depth_pass], 0, GL_DEPTH_COMPONENT, 1, depth);
+    /* Window depth to view depth along the axis, in double. */
+    double nr = r->cam.znear, fr = r->cam.zfar;
+    for (size_t i = 0; i < n; i++) {
+        double w = depth[i];
+        int surface = d->reversed_z ? w > 0.0 : w < 1.0;
+        mask[i] = surface ? 1.0f : 0.0f;
+        if (!surface) {
+            depth[i] = 0.0f;
+            continue;
+        }
+        double z = d->reversed_z ? fr * nr / (w * (fr - nr) + nr)
+                                 : 2.0 * fr * nr / ((fr + nr) - (2.0 * w - 1.0) * (fr - nr));
+        depth[i] = (float)z;
+    }
+    if (d->want_normals && r->normal_tex) {
+        float *rgba = malloc(n * 4 * sizeof *rgba);
+        float *nx = image_add_channel(img, "N.x", 0), *ny = image_add_channel(img, "N.y", 0),
+              *nz = image_add_channel(img, "N.z", 0);
+        if (rgba) {
+            read_back(r, r->fbo[ao_pass], GL_COLOR_ATTACHMENT1, GL_RGBA, 4, rgba);
+            for (size_t i = 0; i < n; i++)
+                nx[i] = rgba[i * 4], ny[i] = rgba[i * 4 + 1], nz[i] = rgba[i * 4 + 2];
+        }
+        free(rgba);
+    }
+    if (d->want_phong && phong >= 0) {
+        float *rgba = malloc(n * 4 * sizeof *rgba);
+        static const char *names[2][3] = {{"phong.R", "phong.G", "phong.B"},
+                                          {"phong_noao.R", "phong_noao.G", "phong_noao.B"}};
+        for (int v = 0; rgba && v < 2; v++) {
+            read_back(r, v ? r->noao_fbo : r->fbo[phong], GL_COLOR_ATTACHMENT0, GL_RGBA, 4, rgba);
+            for (int c = 0; c < 3; c++) {
+                float *ch = image_add_channel(img, names[v][c], 0);
+                for (size_t i = 0; i < n; i++)
+                    ch[i] = rgba[i * 4 + c];
+            }
+        }
+        free(rgba);
+    }
+    /* Never a NaN: the AO of background pixels is 1, depth 0. */
+    for (size_t i = 0; i < n; i++)
+        if (mask[i] == 0.0f)
+            ao[i] = raw[i] = 1.0f;
+
+    image_set_meta(img, "ssaoval.renderer", "ssao (OpenGL, design ssao-pipeline.md)");
+    image_set_metaf(img, "ssaoval.kernel", "%d", d->kernel_size);
+    image_set_metaf(img, "ssaoval.radius", "%.9g", d->radius);
+    image_set_metaf(img, "ssaoval.bias", "%.9g", d->bias);
+    image_set_meta(img, "ssaoval.noise", d->noise_size > 0 ? "" : "off");
+    if (d->noise_size > 0)
+        image_set_metaf(img, "ssaoval.noise", "%d", d->noise_size);
+    image_set_meta(img, "ssaoval.blur", d->blur_size > 0 ? "" : "off");
+    if (d->blur_size > 0)
+        image_set_metaf(img, "ssaoval.blur", "%d (offsets %d..%d)", d->blur_size, -(d->blur_size / 2),
+                        d->blur_size - 1 - d->blur_size / 2);
+    static const char *ranges[] = {"smooth", "hard", "off"};
+    image_set_meta(img, "ssaoval.range_check", ranges[d->range_check]);
+    image_set_metaf(img, "ssaoval.diffuse_k", "%.9g", d->diffuse_k);
+    image_set_meta(img, "ssaoval.depth_format", d->depth_format == SSAO_DEPTH_F32 ? "f32" : "u24");
+    image_set_meta(img, "ssaoval.reversed_z", d->reversed_z ? "yes" : "no");
+    image_set_meta(img, "ssaoval.normals", d->normal_method == SSAO_NORMAL_NEAREST ? "nearest" : "derivatives");
+    image_set_metaf(img, "ssaoval.seed", "%u", d->seed);
+    image_set_metaf(img, "ssaoval.repeat", "%d", d->repeat);
+    char cam[512];
+    camera_describe(&r->cam, cam, sizeof cam);
+    image_set_meta(img, "ssaoval.camera", cam);
+    image_set_meta(img, "ssaoval.resources", r->resources);
+    image_set_meta(img, "ssaoval.gl_renderer", (const char *)gl->GetString(GL_RENDERER));
+    image_set_meta(img, "ssaoval.gl_version", (const char *)gl->GetString(GL_VERSION));
+    char passes[512] = "", timings[1024] = "", fetches[512] = "";
+    size_t pl = 0, tl = 0, fl = 0;
+    double total_fetch = 0, total_time = 0;
+    for (int i = 0; i < r->pipe.pass_count; i++) {
+        if (!r->keep[i])
+            continue;
+        pipe_pass *ps = &r->pipe.passes[i];
+        double med = median(r->times[i], d->repeat), f = fetches_per_pixel(r, ps);
+        total_time += med;
+        total_fetch += f;
+        pl += (size_t)snprintf(passes + pl, sizeof passes - pl, "%s%s", pl ? "," : "", ps->name);
+        tl += (size_t)snprintf(timings + tl, sizeof timings - tl, "%s%s=%.6f", tl ? "," : "", ps->name, med);
+        fl += (size_t)snprintf(fetches + fl, sizeof fetches - fl, "%s%s=%g", fl ? "," : "", ps->name, f);
+    }
+    image_set_meta(img, "ssaoval.passes", passes);
+    image_set_meta(img, "ssaoval.timing.pass_seconds", timings);
+    image_set_metaf(img, "ssaoval.timing.frame_seconds", "%.6f", total_time);
+    image_set_meta(img, "ssaoval.fetches.by_pass", fetches);
+    image_set_metaf(img, "ssaoval.fetches.per_pixel", "%g", total_fetch);
+    image_set_metaf(img, "ssaoval.fetches.per_frame", "%.0f", total_fetch * (double)n);
+    return img;
+}
+
+void ssao_renderer_destroy(ssao_renderer *r)
+{
+    if (!r)
+        return;
+    if (r->ctx) {
+        const ssao_gl *gl = r->gl;
+        for (int i = 0; i < PIPE_MAX_PASSES; i++) {
+            if (r->fbo[i])
+                gl->DeleteFramebuffers(1, &r->fbo[i]);
+            if (r->tex[i])
+                gl->DeleteTextures(1, &r->tex[i]);
+            if (r->program[i])
+                gl->DeleteProgram(r->program[i]);
+        }
+        GLuint t[4] = {r->normal_tex, r->phong_depth, r->noao_tex, r->noise_tex};
+        gl->DeleteTextures(4, t);
+        if (r->noao_fbo)
+            gl->DeleteFramebuffers(1, &r->noao_fbo);
+        gl->DeleteBuffers(3, r->vbo);
+        gl->DeleteBuffers(1, &r->ibo);
+        gl->DeleteBuffers(1, &r->kernel_ssbo);
+        gl->DeleteVertexArrays(1, &r->vao_mesh);
+        gl->DeleteVertexArrays(1, &r->vao_empty);
+        ssao_context_destroy(r->ctx);
+    }
+    free(r);
+}
