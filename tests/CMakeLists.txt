@@ -11,6 +11,8 @@ endfunction()
 ssaoval_test(test_scene ssaoval_scenes)
 ssaoval_test(test_image ssaoval_core)
 ssaoval_test(test_reference ssaoval_reference)
+ssaoval_test(test_ssao ssaoval_ssao ssaoval_reference)
+target_compile_definitions(test_ssao PRIVATE SSAOVAL_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes/bundled")
 target_compile_definitions(test_reference PRIVATE SSAOVAL_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes/bundled")
 
 # End-to-end: the CLI as a user runs it.

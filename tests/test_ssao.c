@@ -1,0 +1,290 @@
+/* The SSAO renderer: kernel and noise, an unoccluded plane, a room's
+ * corners, depth against the reference on every bundled scene, culling,
+ * determinism, and bad .pipe files. Runs headless (OSMesa, no display). */
+#include <math.h>
+#include <string.h>
+
+#include "check.h"
+#include "fsutil.h"
+#include "rtao.h"
+#include "scene_writer.h"
+#include "ssao.h"
+#include "ssao_pipe.h"
+
+static scene *load(const char *path, int normals)
+{
+    ao_error err = {0};
+    scene *s = scene_load(path, &(scene_load_desc){.normals = normals, .materials = normals}, &err);
+    CHECK(s != NULL, "load %s: %s", path, err.msg);
+    return s;
+}
+
+static image *render(const scene *s, const camera *cam, ssao_desc d)
+{
+    ao_error err = {0};
+    ssao_renderer *r = ssao_renderer_create(s, cam, &d, &err);
+    image *img = r ? ssao_renderer_render(r, &err) : NULL;
+    CHECK(img != NULL, "render: %s", err.msg);
+    ssao_renderer_destroy(r);
+    return img;
+}
+
+static void test_kernel_noise(void)
+{
+    for (int n = 1; n <= 4096; n *= 8) {
+        float *k = malloc((size_t)n * 16);
+        ssao_make_kernel(n, 42, k);
+        int bad = 0;
+        double inner = 0, outer = 0;
+        for (int i = 0; i < n; i++) {
+            float len = sqrtf(k[i * 4] * k[i * 4] + k[i * 4 + 1] * k[i * 4 + 1] + k[i * 4 + 2] * k[i * 4 + 2]);
+            float t = (float)i / n, scale = 0.1f + 0.9f * t * t;
+            bad += !(k[i * 4 + 2] >= 0) || len > scale * (1 + 1e-6f) || len > 1;
+            if (i < n / 4)
+                inner += len;
+            else if (i >= 3 * n / 4)
+                outer += len;
+        }
+        CHECK(bad == 0, "kernel %d: %d samples outside the hemisphere or the centre bias", n, bad);
+        if (n >= 64)
+            CHECK(outer > 4 * inner, "kernel %d: denser towards the centre (%g vs %g)", n, inner, outer);
+        free(k);
+    }
+    float noise[16 * 2];
+    ssao_make_noise(4, 1, noise);
+    int bad = 0;
+    for (int i = 0; i < 16; i++)
+        bad += fabsf(noise[i * 2] * noise[i * 2] + noise[i * 2 + 1] * noise[i * 2 + 1] - 1) > 1e-6f;
+    CHECK(bad == 0, "noise vectors have unit length in the tangent plane");
+}
+
+static void test_plane(void)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/plane.gltf", check_tmpdir());
+    scene_writer *w = scene_writer_create();
+    scene_mesh m = {0};
+    scene_mesh_quad(&m, (double[]){0, 0, 0}, (double[]){10, 0, 0}, (double[]){0, 10, 0});
+    scene_writer_node(w, "wall", scene_writer_mesh(w, "wall", &m, NULL), NULL, 1, 1);
+    scene_mesh_free(&m);
+    scene_writer_camera(w, "front", (double[]){0, 0, 3}, (double[]){0, 0, 0}, 60, 0.1, 20);
+    scene_writer_write(w, path, 1, NULL);
+    scene_writer_destroy(w);
+    scene *s = load(path, 0);
+    if (!s)
+        return;
+    camera cam;
+    scene_make_camera(s, &(scene_camera_desc){.width = 160, .height = 90}, &cam, NULL, NULL);
+    image *img = render(s, &cam, (ssao_desc){0});
+    if (img) {
+        /* Facing the camera, every kernel sample lies in front of the plane:
+         * no sample is occluded, except through depth error, which the bias
+         * (0.025) exceeds by orders of magnitude (float depth: ~1e-6 here). */
+        const float *ao = image_channel(img, "ao"), *raw = image_channel(img, "ao_raw");
+        int bad = 0;
+        for (int i = 0; i < 160 * 90; i++)
+            bad += raw[i] != 1.0f || ao[i] != 1.0f;
+        CHECK(bad == 0, "unoccluded plane: %d pixels below 1", bad);
+    }
+    image_destroy(img);
+    scene_destroy(s);
+}
+
+static void test_room_corners(void)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/box.gltf", check_tmpdir());
+    scene_writer *w = scene_writer_create();
+    scene_mesh m = {0};
+    scene_mesh_box(&m, (double[]){-2.5, 0, -2.5}, (double[]){2.5, 3, 2.5}, 1);
+    scene_writer_node(w, "room", scene_writer_mesh(w, "room", &m, NULL), NULL, 1, 1);
+    scene_mesh_free(&m);
+    scene_writer_camera(w, "in", (double[]){0, 1.5, 2.4}, (double[]){0, 1.5, -2.5}, 75, 0.05, 20);
+    scene_writer_write(w, path, 1, NULL);
+    scene_writer_destroy(w);
+    scene *s = load(path, 0);
+    if (!s)
+        return;
+    camera cam;
+    scene_make_camera(s, &(scene_camera_desc){.width = 320, .height = 180}, &cam, NULL, NULL);
+    image *img = render(s, &cam, (ssao_desc){.radius = 0.5, .kernel_size = 64});
+    if (img) {
+        const float *ao = image_channel(img, "ao");
+        /* Points on the back wall, 0.1 from its corners, and its middle. */
+        double probe[3][3] = {{-2.4, 0.1, -2.5}, {2.4, 2.9, -2.5}, {0, 1.5, -2.5}};
+        float v[3];
+        for (int k = 0; k < 3; k++) {
+            double p[3] = {probe[k][0] - s->origin[0], probe[k][1] - s->origin[1], probe[k][2] - s->origin[2]};
+            double px, py;
+            camera_project(&cam, p, &px, &py, NULL);
+            v[k] = ao[(size_t)py * 320 + (size_t)px];
+        }
+        CHECK(v[0] < v[2] - 0.05 && v[1] < v[2] - 0.05, "corners %g %g vs middle %g", v[0], v[1], v[2]);
+        CHECK(v[2] > 0.95, "middle of the wall %g is not unoccluded", v[2]);
+    }
+    image_destroy(img);
+    scene_destroy(s);
+}
+
+static void test_depth_matches_reference(void)
+{
+    static const char *names[] = {"corner", "sphere_plane", "plates", "room", "room_1e-3", "room_1e3",
+                                  "room_far", "trees", "open_plane", "thin_walls", "degenerate"};
+    for (size_t k = 0; k < sizeof names / sizeof *names; k++) {
+        char path[512];
+        snprintf(path, sizeof path, "%s/%s.gltf", SSAOVAL_SCENES_DIR, names[k]);
+        scene *s = load(path, 0);
+        if (!s)
+            continue;
+        camera cam;
+        scene_make_camera(s, &(scene_camera_desc){.width = 160, .height = 90}, &cam, NULL, NULL);
+        for (int fmt = 0; fmt < 3; fmt++) {
+            ssao_desc d = {.depth_format = fmt == 1 ? SSAO_DEPTH_U24 : SSAO_DEPTH_F32, .reversed_z = fmt == 2};
+            image *a = render(s, &cam, d);
+            ao_error err = {0};
+            rtao_scene *rs = rtao_scene_create(s, 0, &err);
+            image *b = rs ? rtao_render(rs, &cam, &(rtao_desc){0}, NULL, &err) : NULL;
+            rtao_scene_destroy(rs);
+            if (!a || !b) {
+                CHECK(0, "%s: %s", names[k], err.msg);
+                image_destroy(a);
+                image_destroy(b);
+                continue;
+            }
+            const float *da = image_channel(a, "depth"), *db = image_channel(b, "depth");
+            const float *ma = image_channel(a, "mask"), *mb = image_channel(b, "mask");
+            /* Depth-buffer precision: window depth w = A - B / z with
+             * B = f n / (f - n) (reversed-Z: w = B / z - C, the same slope), so
+             * dz = z^2 / B * dw. The rasteriser interpolates w in float across
+             * each triangle: dw = 2^-20 (16 ULPs at 1.0) bounds that for every
+             * format; 24-bit adds its quantisation (4 steps of 2^-24). */
+            double n = cam.znear, f = cam.zfar, B = f * n / (f - n);
+            double dw = 0x1p-20 + (fmt == 1 ? 4.0 / 16777215.0 : 0.0);
+            int tested = 0, bad = 0;
+            double worst = 0;
+            for (int y = 1; y < 89; y++)
+                for (int x = 1; x < 159; x++) {
+                    size_t i = (size_t)y * 160 + x;
+                    int away = 1;
+                    for (int dy = -1; dy <= 1; dy++)
+                        for (int dx = -1; dx <= 1; dx++) {
+                            size_t j = i + (size_t)(dy * 160 + dx);
+                            away &= ma[j] == 1 && mb[j] == 1 && fabs(db[j] - db[i]) < 0.05 * db[i];
+                        }
+                    if (!away)
+                        continue;
+                    double z = db[i], tol = z * z / B * dw + 4e-7 * z;
+                    tested++;
+                    worst = fmax(worst, fabs(da[i] - db[i]) / tol);
+                    bad += fabs(da[i] - db[i]) > tol;
+                }
+            static const char *fmts[] = {"f32", "u24", "reversed f32"};
+            CHECK(tested > 100 && bad == 0, "%s depth %s: %d of %d pixels beyond precision (worst %.2f x tol)",
+                  names[k], fmts[fmt], bad, tested, worst);
+            image_destroy(a);
+            image_destroy(b);
+        }
+        scene_destroy(s);
+    }
+}
+
+static void test_culling_and_determinism(void)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/room.gltf", SSAOVAL_SCENES_DIR);
+    scene *s = load(path, 1);
+    if (!s)
+        return;
+    camera cam;
+    scene_make_camera(s, &(scene_camera_desc){.width = 96, .height = 54}, &cam, NULL, NULL);
+    image *raw_only = render(s, &cam, (ssao_desc){.blur_size = -1});
+    if (raw_only) {
+        const char *res = image_get_meta(raw_only, "ssaoval.resources"), *passes = image_get_meta(raw_only, "ssaoval.passes");
+        CHECK(strstr(res, "AOBlur") == NULL && strstr(res, "Colour") == NULL, "AORaw only built '%s'", res);
+        CHECK(strcmp(passes, "DepthPrePass,AOPass") == 0, "passes '%s'", passes);
+        CHECK(memcmp(image_channel(raw_only, "ao"), image_channel(raw_only, "ao_raw"), 96 * 54 * 4) == 0,
+              "blur off: ao is ao_raw");
+    }
+    image *full = render(s, &cam, (ssao_desc){.want_phong = 1, .want_normals = 1});
+    if (full) {
+        const char *res = image_get_meta(full, "ssaoval.resources");
+        CHECK(strstr(res, "AOBlur") && strstr(res, "Colour"), "full pipe built '%s'", res);
+        CHECK(image_channel(full, "phong.R") && image_channel(full, "N.z"), "phong and normals written");
+        const float *nx = image_channel(full, "N.x"), *ny = image_channel(full, "N.y"),
+                    *nz = image_channel(full, "N.z"), *mask = image_channel(full, "mask");
+        int bad = 0;
+        for (int y = 0; y < 54; y++)
+            for (int x = 0; x < 96; x++) {
+                size_t i = (size_t)y * 96 + x;
+                double o[3], d[3];
+                camera_ray(&cam, x + 0.5, y + 0.5, o, d);
+                double vx = d[0] * cam.right[0] + d[1] * cam.right[1] + d[2] * cam.right[2];
+                double vy = d[0] * cam.up[0] + d[1] * cam.up[1] + d[2] * cam.up[2];
+                double vz = -(d[0] * cam.forward[0] + d[1] * cam.forward[1] + d[2] * cam.forward[2]);
+                bad += mask[i] > 0 && !(nx[i] * vx + ny[i] * vy + nz[i] * vz <= 1e-6);
+            }
+        CHECK(bad == 0, "reconstructed normals face the camera (%d not)", bad);
+    }
+    image *again = render(s, &cam, (ssao_desc){.want_phong = 1, .want_normals = 1});
+    image *other = render(s, &cam, (ssao_desc){.want_phong = 1, .want_normals = 1, .seed = 9});
+    if (full && again && other) {
+        int same = 1;
+        for (int k = 0; k < full->channel_count; k++)
+            same &= memcmp(full->channels[k], image_channel(again, full->names[k]), 96 * 54 * 4) == 0;
+        CHECK(same, "same seed, same bytes");
+        CHECK(memcmp(image_channel(full, "ao_raw"), image_channel(other, "ao_raw"), 96 * 54 * 4) != 0,
+              "another seed changes the image");
+    }
+    /* Kernel sizes past the uniform-array limit, and no rotation, no NaN. */
+    image *big = render(s, &cam, (ssao_desc){.kernel_size = 4096, .noise_size = -1, .blur_size = -1});
+    if (big) {
+        int nan = 0;
+        for (int k = 0; k < big->channel_count; k++)
+            for (int i = 0; i < 96 * 54; i++)
+                nan += !isfinite(big->channels[k][i]);
+        CHECK(nan == 0, "kernel 4096: %d non-finite values", nan);
+    }
+    image_destroy(big);
+    image_destroy(raw_only);
+    image_destroy(full);
+    image_destroy(again);
+    image_destroy(other);
+    scene_destroy(s);
+}
+
+static void test_bad_pipes(void)
+{
+    ssao_pipe p;
+    ao_error err = {0};
+    const char *text = "pass A clear=yes shader=depth inputs=entities:ssao output=D:depth colour=red\n"
+                       "pass B shader=sparkle inputs=D output=X:r32f\n"
+                       "pass C shader=blur inputs=Nope output=Y:r32f\n"
+                       "frobnicate\n";
+    CHECK(ssao_pipe_parse(text, "bad.pipe", &p, &err) != 0 && err.code == AO_ERR_INPUT, "bad pipe rejected");
+    CHECK(strstr(err.msg, "bad.pipe:1: key 'colour' is unknown") != NULL, "unknown key: %s", err.msg);
+    CHECK(strstr(err.msg, "bad.pipe:2: shader: 'sparkle'") != NULL, "bad shader: %s", err.msg);
+    CHECK(strstr(err.msg, "bad.pipe:3: inputs: 'Nope'") != NULL, "bad input: %s", err.msg);
+    CHECK(strstr(err.msg, "bad.pipe:4:") != NULL, "bad line: %s", err.msg);
+    CHECK(strchr(err.msg, '\n') == NULL, "one line");
+    ao_error e2 = {0};
+    CHECK(ssao_pipe_parse("pass A shader=ao inputs=entities:ssao output=X:depth\n", "w.pipe", &p, &e2) != 0 &&
+              strstr(e2.msg, "w.pipe:1: inputs") && strstr(e2.msg, "w.pipe:1: output"),
+          "wrong inputs and format: %s", e2.msg);
+    ao_error e3 = {0};
+    ssao_desc d = ssao_desc_resolve((ssao_desc){.radius = -1, .kernel_size = 70000});
+    CHECK(ssao_desc_check(&d, &e3) != 0 && strstr(e3.msg, "--radius") && strstr(e3.msg, "--kernel"),
+          "settings: every problem at once: %s", e3.msg);
+}
+
+int main(void)
+{
+    setvbuf(stdout, NULL, _IOLBF, 0);
+    unsetenv("DISPLAY");
+    test_kernel_noise();
+    test_bad_pipes();
+    test_plane();
+    test_room_corners();
+    test_culling_and_determinism();
+    test_depth_matches_reference();
+    return check_finish();
+}
