@@ -69,14 +69,14 @@ target_link_libraries(ssaoval_reference PUBLIC ssaoval_scenes PRIVATE embree)
 add_subdirectory(ssao)
 
 # metrics: error, banding, noise (plain C, no GL, no Embree).
-#add_library(ssaoval_metrics STATIC metrics/metric.c metrics/metric_banding.c)
-#target_include_directories(ssaoval_metrics PUBLIC metrics)
-#target_link_libraries(ssaoval_metrics PUBLIC ssaoval_core)
+add_library(ssaoval_metrics STATIC metrics/metric.c metrics/metric_banding.c)
+target_include_directories(ssaoval_metrics PUBLIC metrics)
+target_link_libraries(ssaoval_metrics PUBLIC ssaoval_core)
 
 add_executable(ssaoval cli/main.c cli/cli_common.c cli/cmd_scene.c cli/cmd_reference.c
-  cli/cmd_render.c)
+  cli/cmd_render.c cli/cmd_compare.c)
 target_include_directories(ssaoval PRIVATE cli)
-target_link_libraries(ssaoval PRIVATE ssaoval_reference ssaoval_ssao)
+target_link_libraries(ssaoval PRIVATE ssaoval_reference ssaoval_ssao ssaoval_metrics)
 
 add_executable(ssaoval-gen-scenes scenes/gen/gen_scenes.c)
 target_link_libraries(ssaoval-gen-scenes PRIVATE ssaoval_scenes)

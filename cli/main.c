@@ -17,7 +17,7 @@ static const command commands[] = {
     {"preview", cmd_preview, "depth and face normals of a scene by Embree primary rays"},
     {"reference", cmd_reference, "ray-traced ground-truth AO with error bars (Embree)"},
     {"render", cmd_render, "the SSAO renderer under test (OpenGL on OSMesa)"},
-    //{"compare", cmd_compare, "error, banding and noise of an AO image against a reference"},
+    {"compare", cmd_compare, "error, banding and noise of an AO image against a reference"},
 };
 
 static void usage(FILE *f)

@@ -1,0 +1,61 @@
+/* metric: error, banding and noise of an AO image against a reference.
+ *
+ * Plain C, no GL, no Embree: takes any two float images of the same size
+ * (AO as visibility, 1 = unoccluded), their masks, optionally depth (to
+ * exclude a band around depth discontinuities) and the reference's per-pixel
+ * standard error. Definitions and sources: metrics/README.md.
+ */
+#ifndef METRIC_H
+#define METRIC_H
+
+#include "ao_error.h"
+
+/* Zero means default. */
+typedef struct metric_desc {
+    int include_edges;       /* 0 -> exclude pixels near depth discontinuities */
+    double edge_jump;        /* 0 -> 0.05: relative depth jump that is an edge */
+    int edge_band;           /* 0 -> 1 pixel around each edge */
+    int allow_nonfinite;     /* 0 -> non-finite pixels are an error; 1 -> masked, counted */
+    int noise_period;        /* 0 -> 4: the rotation tile's period, pixels */
+} metric_desc;
+
+typedef struct metric_region {
+    long pixels;
+    double mae, rmse, bias, max_abs, p95_abs, p99_abs;
+} metric_region;
+
+typedef struct metric_result {
+    long valid_pixels;
+    long excluded_pixels, excluded_background, excluded_edges, excluded_nonfinite;
+    metric_region all, crease, open; /* crease: ref < 0.9; open: ref > 0.98 */
+    double psnr;            /* dB, peak 1; +inf when identical */
+    double ssim;
+    double banding;         /* banding(test) - banding(ref), floored at 0 */
+    double banding_test, banding_ref;
+    double noise;           /* Immerkaer sigma of the error image */
+    double periodic_noise;  /* RMS of the error's mean per tile phase */
+    double ref_noise;       /* RMS of ref stderr over valid pixels; NaN without one */
+    double rmse_corrected;  /* sqrt(max(0, rmse^2 - ref_noise^2)) */
+} metric_result;
+
+typedef struct metric_images {
+    int width, height;
+    const float *test, *ref;             /* required */
+    const float *test_mask, *ref_mask;   /* NULL = all surface */
+    const float *test_depth, *ref_depth; /* NULL = no edge band */
+    const float *ref_stderr;             /* NULL = no reference noise */
+} metric_images;
+
+int metric_compare(const metric_images *in, const metric_desc *desc, metric_result *out,
+                   ao_error *err);
+
+/* The banding index of one image over a mask (no reference): exported for
+ * the tests. */
+double metric_banding(const float *img, const unsigned char *valid, int w, int h);
+
+/* A diverging heatmap of test - ref (blue negative, red positive, white 0,
+ * background grey) with a colour bar along the bottom; rgb is w x (h + 12). */
+void metric_heatmap(const metric_images *in, const unsigned char *valid, double range,
+                    unsigned char *rgb);
+
+#endif
