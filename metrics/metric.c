@@ -71,7 +71,8 @@ static double ssim(const float *x, const float *y, const unsigned char *valid, i
                 }
             }
             mx /= W, my /= W;
-            double vx = fmax(0, xx / W - mx * mx), vy = fmax(0, yy / W - my * my);
+            /* Unclamped: for identical windows num and den are then equal bit for bit. */
+            double vx = xx / W - mx * mx, vy = yy / W - my * my;
             double cxy = xy / W - mx * my;
             double num = (2 * mx * my + C1) * (2 * cxy + C2);
             double den = (mx * mx + my * my + C1) * (vx + vy + C2);

@@ -59,7 +59,7 @@ static double one_scale(const float *img, const unsigned char *smooth, int w, in
                 double d = fabs((double)v[3] - v[2]);
                 if (d < 1.0 / 1024)
                     continue;
-                double flat = d / 8;
+                double flat = d / 16;
                 if (fabs((double)v[1] - v[0]) < flat && fabs((double)v[2] - v[1]) < flat &&
                     fabs((double)v[4] - v[3]) < flat && fabs((double)v[5] - v[4]) < flat)
                     sum[b] += d * d;

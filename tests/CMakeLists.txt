@@ -10,13 +10,14 @@ endfunction()
 
 ssaoval_test(test_scene ssaoval_scenes)
 ssaoval_test(test_image ssaoval_core)
+ssaoval_test(test_metrics ssaoval_metrics)
 ssaoval_test(test_reference ssaoval_reference)
 ssaoval_test(test_ssao ssaoval_ssao ssaoval_reference)
 target_compile_definitions(test_ssao PRIVATE SSAOVAL_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes/bundled")
 target_compile_definitions(test_reference PRIVATE SSAOVAL_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes/bundled")
 
 # End-to-end: the CLI as a user runs it.
-#add_test(NAME cli_e2e COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_e2e.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
+add_test(NAME cli_e2e COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_e2e.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME corpus COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/corpus.sh $<TARGET_FILE:ssaoval> ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME bundled_scenes_regenerate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/regenerate.sh $<TARGET_FILE:ssaoval-gen-scenes> ${CMAKE_SOURCE_DIR}/scenes/bundled)
-set_tests_properties(corpus bundled_scenes_regenerate PROPERTIES ENVIRONMENT "${TEST_ENV}")
+set_tests_properties(cli_e2e corpus bundled_scenes_regenerate PROPERTIES ENVIRONMENT "${TEST_ENV}")

@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# The CLI as a user runs it: help and version, the render -> reference ->
+# compare chain on a bundled scene, and bad input: a one-line error naming
+# the file and the field, exit 2, and no output file left behind.
+set -uo pipefail
+bin=$1 root=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+pass=0 fail=0
+ok() { pass=$((pass + 1)); }
+bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+
+# expect_error NEEDLE OUTFILE CMD...: exit 2, one line naming NEEDLE, no OUTFILE.
+expect_error() {
+  local needle=$1 out=$2; shift 2
+  local msg rc
+  msg=$("$@" 2>&1 >/dev/null); rc=$?
+  if [ "$rc" -ne 2 ]; then bad "$*: exit $rc, want 2 ($msg)"; return; fi
+  if [ "$(printf '%s\n' "$msg" | wc -l)" -ne 1 ]; then bad "$*: error is not one line: $msg"; return; fi
+  case "$msg" in ssaoval:*"$needle"*) ;; *) bad "$*: '$msg' lacks '$needle'"; return;; esac
+  if [ -n "$out" ] && ls "$out"* "$(dirname "$out")"/.*tmp* >/dev/null 2>&1; then bad "$*: left output behind"; return; fi
+  ok
+}
+
+"$bin" --version | grep -q '^ssaoval ' && ok || bad "--version"
+"$bin" help | grep -q 'render' && ok || bad "help"
+for c in scene-info preview reference render compare; do
+  "$bin" "$c" --help | grep -q "usage: ssaoval $c" && ok || bad "$c --help"
+done
+
+scene=$root/scenes/bundled/room.gltf
+"$bin" render "$scene" --size 96x54 -o "$tmp/s.exr" --png "$tmp/s.png" --phong-png "$tmp/p.png" 2>/dev/null \
+  && [ -s "$tmp/s.exr" ] && [ -s "$tmp/s.json" ] && [ -s "$tmp/p.png" ] && ok || bad "render"
+"$bin" reference "$scene" --size 96x54 --spp 64 -o "$tmp/r.exr" 2>/dev/null && [ -s "$tmp/r.exr" ] && ok || bad "reference"
+"$bin" compare "$tmp/s.exr" "$tmp/r.exr" --json "$tmp/c.json" --heatmap "$tmp/h.png" >/dev/null \
+  && python3 -c "import json,sys; d=json.load(open('$tmp/c.json')); sys.exit(0 if d['valid_pixels'] > 1000 and 0 < d['rmse'] < 0.5 and d['ref_noise'] > 0 else 1)" \
+  && [ -s "$tmp/h.png" ] && ok || bad "compare"
+# A PNG as the test image: any engine's AO buffer compares the same way.
+"$bin" compare "$tmp/s.png" "$tmp/r.exr" --channel Y >/dev/null && ok || bad "compare a PNG"
+# Identical images: psnr is null in JSON.
+"$bin" compare "$tmp/r.exr" "$tmp/r.exr" --json "$tmp/i.json" >/dev/null \
+  && python3 -c "import json,sys; d=json.load(open('$tmp/i.json')); sys.exit(0 if d['psnr'] is None and d['rmse'] == 0 and d['ssim'] == 1 else 1)" \
+  && ok || bad "identical compare"
+
+# Same seed, same bytes (--reproducible leaves out the timings).
+"$bin" reference "$scene" --size 64x36 --spp 32 --threads 1 --reproducible -o "$tmp/a.exr" 2>/dev/null
+"$bin" reference "$scene" --size 64x36 --spp 32 --threads 2 --reproducible -o "$tmp/b.exr" 2>/dev/null
+cmp -s "$tmp/a.exr" "$tmp/b.exr" && ok || bad "reference bytes differ between 1 and 2 threads"
+"$bin" render "$scene" --size 64x36 --reproducible -o "$tmp/c.exr" && "$bin" render "$scene" --size 64x36 --reproducible -o "$tmp/d.exr" \
+  && cmp -s "$tmp/c.exr" "$tmp/d.exr" && ok || bad "render bytes differ for the same seed"
+
+# Bad input.
+printf '{"asset": ' > "$tmp/broken.gltf"
+expect_error "broken.gltf" "$tmp/x1.exr" "$bin" render "$tmp/broken.gltf" -o "$tmp/x1.exr"
+expect_error "missing.gltf: cannot open" "$tmp/x2.exr" "$bin" reference "$tmp/missing.gltf" --radius 1 -o "$tmp/x2.exr"
+expect_error "--camera" "$tmp/x3.exr" "$bin" preview "$scene" --camera 9 -o "$tmp/x3.exr"
+expect_error "--radius" "$tmp/x4.exr" "$bin" render "$scene" --radius 0 -o "$tmp/x4.exr"
+expect_error "--size" "$tmp/x5.exr" "$bin" reference "$scene" --size 10 -o "$tmp/x5.exr"
+printf 'pass A shader=depth inputs=entities:ssao output=D:depth sparkle=1\n' > "$tmp/bad.pipe"
+expect_error "bad.pipe:1: key 'sparkle' is unknown" "$tmp/x6.exr" "$bin" render "$scene" --pipe "$tmp/bad.pipe" -o "$tmp/x6.exr"
+"$bin" reference "$scene" --size 32x18 --spp 16 -o "$tmp/small.exr" 2>/dev/null
+expect_error "differs" "$tmp/x7.json" "$bin" compare "$tmp/r.exr" "$tmp/small.exr" --json "$tmp/x7.json"
+expect_error "no channel 'nope'" "$tmp/x8.json" "$bin" compare "$tmp/r.exr" "$tmp/r.exr" --channel nope --json "$tmp/x8.json"
+expect_error "not a command" "" "$bin" frobnicate
+# A failed write keeps the file the user had.
+echo keep > "$tmp/keep.exr"
+"$bin" render "$tmp/broken.gltf" -o "$tmp/keep.exr" 2>/dev/null
+[ "$(cat "$tmp/keep.exr")" = keep ] && ok || bad "an existing output was overwritten by a failed run"
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
