@@ -173,7 +173,7 @@ typedef struct worker_stats {
 } worker_stats;
 
 /* Face normal of a scene triangle, in double for accuracy, normalised. */
-static void triangle_normal(const scene *s, uint32_t tri, double n[3], float *mag)
+static void triangle_normal(const scene *s, uint32_t tri, double n[3])
 {
     const uint32_t *t = &s->indices[(size_t)tri * 3];
     const float *a = &s->positions[(size_t)t[0] * 3], *b = &s->positions[(size_t)t[1] * 3],
@@ -186,10 +186,6 @@ static void triangle_normal(const scene *s, uint32_t tri, double n[3], float *ma
     double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     if (len > 0)
         n[0] /= len, n[1] /= len, n[2] /= len;
-    float m = 0;
-    for (int k = 0; k < 3; k++)
-        m = fmaxf(m, fmaxf(fabsf(a[k]), fmaxf(fabsf(b[k]), fabsf(c[k]))));
-    *mag = m;
 }
 
 static void shade_pixel(render_job *job, int x, int y, worker_stats *ws)
@@ -230,8 +226,7 @@ static void shade_pixel(render_job *job, int x, int y, worker_stats *ws)
     }
     uint32_t tri = rs->tri_map[rh.hit.primID];
     double n[3];
-    float mag;
-    triangle_normal(s, tri, n, &mag);
+    triangle_normal(s, tri, n);
     if (n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2] > 0)
         n[0] = -n[0], n[1] = -n[1], n[2] = -n[2];
     /* The hit point from barycentrics: more accurate than org + t * dir. */
@@ -259,7 +254,7 @@ static void shade_pixel(render_job *job, int x, int y, worker_stats *ws)
     /* p comes from exact float vertices through double arithmetic, so its
      * error is half an ULP of |p|: the offset scales with |p| alone. (The
      * triangle's own extent would bias AO near large quads.) */
-    mag = 0.0f;
+    float mag = 0.0f;
     for (int k = 0; k < 3; k++)
         mag = fmaxf(mag, fabsf(p[k]));
     float o[3];

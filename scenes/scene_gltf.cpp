@@ -46,25 +46,10 @@ struct Loader {
     }
 };
 
-using Mat4 = double[16]; // column-major
-
 void mat_identity(double m[16])
 {
     for (int i = 0; i < 16; i++)
         m[i] = (i % 5 == 0) ? 1.0 : 0.0;
-}
-
-void mat_mul(const double a[16], const double b[16], double out[16])
-{
-    double r[16];
-    for (int c = 0; c < 4; c++)
-        for (int row = 0; row < 4; row++) {
-            double s = 0;
-            for (int k = 0; k < 4; k++)
-                s += a[k * 4 + row] * b[c * 4 + k];
-            r[c * 4 + row] = s;
-        }
-    std::memcpy(out, r, sizeof r);
 }
 
 void node_local(const tinygltf::Node &n, double m[16])
@@ -378,7 +363,7 @@ void visit_node(Loader &L, int index, const double parent[16], int parent_ssao, 
     const tinygltf::Node &n = m.nodes[index];
     double local[16], xf[16];
     node_local(n, local);
-    mat_mul(parent, local, xf);
+    mat4_mul(parent, local, xf);
     int ssao = parent_ssao;
     if (n.extras.IsObject() && n.extras.Has("ssao") && !extras_bool(n.extras, "ssao", &ssao)) {
         L.fail("nodes[%d].extras.ssao: must be true or false", index);
