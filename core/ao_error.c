@@ -19,6 +19,23 @@ void ao_error_set(ao_error *err, int code, const char *fmt, ...)
             *p = ' ';
 }
 
+void ao_error_add(ao_error *err, int code, const char *fmt, ...)
+{
+    if (!err)
+        return;
+    char buf[sizeof err->msg];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    if (err->code == AO_OK) {
+        ao_error_set(err, code, "%s", buf);
+        return;
+    }
+    size_t len = strlen(err->msg);
+    snprintf(err->msg + len, sizeof err->msg - len, "; %s", buf);
+}
+
 void ao_error_prefix(ao_error *err, const char *fmt, ...)
 {
     if (!err || err->code == AO_OK)

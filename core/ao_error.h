@@ -25,6 +25,12 @@ typedef struct ao_error {
 void ao_error_set(ao_error *err, int code, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 
+/* Collects problems: the first sets err, later ones are appended after
+ * "; ", so one line reports every problem of a file at once (as Falcor's
+ * graph validation does). */
+void ao_error_add(ao_error *err, int code, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
 /* Prefixes an existing message with context ("FILE: ..."). */
 void ao_error_prefix(ao_error *err, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));

@@ -34,30 +34,26 @@ ssao_desc ssao_desc_resolve(ssao_desc d)
 
 int ssao_desc_check(const ssao_desc *d, ao_error *err)
 {
-    char buf[400] = "";
-    size_t n = 0;
-#define PROBLEM(...) n += (size_t)snprintf(buf + n, n < sizeof buf ? sizeof buf - n : 0, \
-                                           "%s", n ? "; " : ""), \
-                     n += (size_t)snprintf(buf + n, n < sizeof buf ? sizeof buf - n : 0, __VA_ARGS__)
+    ao_error all = {0}; /* every problem at once */
     if (d->kernel_size < 1 || d->kernel_size > 65536)
-        PROBLEM("--kernel: %d is outside 1..65536", d->kernel_size);
+        ao_error_add(&all, AO_ERR_INPUT, "--kernel: %d is outside 1..65536", d->kernel_size);
     if (!(d->radius > 0) || !isfinite(d->radius))
-        PROBLEM("--radius: %g must be positive (a radius of 0 samples nothing)", d->radius);
+        ao_error_add(&all, AO_ERR_INPUT, "--radius: %g must be positive (a radius of 0 samples nothing)",
+                     d->radius);
     if (!isfinite(d->bias))
-        PROBLEM("--bias: must be finite");
+        ao_error_add(&all, AO_ERR_INPUT, "--bias: must be finite");
     if (d->noise_size < -1 || d->noise_size > 64)
-        PROBLEM("--noise: %d is outside 1..64 (or off)", d->noise_size);
+        ao_error_add(&all, AO_ERR_INPUT, "--noise: %d is outside 1..64 (or off)", d->noise_size);
     if (d->blur_size < -1 || d->blur_size > 32)
-        PROBLEM("--blur: %d is outside 1..32 (or off)", d->blur_size);
+        ao_error_add(&all, AO_ERR_INPUT, "--blur: %d is outside 1..32 (or off)", d->blur_size);
     if (!(d->diffuse_k >= 0 && d->diffuse_k <= 1))
-        PROBLEM("--diffuse-k: %g is outside 0..1", d->diffuse_k);
+        ao_error_add(&all, AO_ERR_INPUT, "--diffuse-k: %g is outside 0..1", d->diffuse_k);
     if (d->reversed_z && d->depth_format != SSAO_DEPTH_F32)
-        PROBLEM("--reversed-z: needs --depth-format f32");
+        ao_error_add(&all, AO_ERR_INPUT, "--reversed-z: needs --depth-format f32");
     if (d->repeat < 1 || d->repeat > MAX_REPEAT)
-        PROBLEM("--repeat: %d is outside 1..%d", d->repeat, MAX_REPEAT);
-#undef PROBLEM
-    if (n) {
-        ao_error_set(err, AO_ERR_INPUT, "%s", buf);
+        ao_error_add(&all, AO_ERR_INPUT, "--repeat: %d is outside 1..%d", d->repeat, MAX_REPEAT);
+    if (all.code) {
+        ao_error_set(err, all.code, "%s", all.msg);
         return -1;
     }
     return 0;

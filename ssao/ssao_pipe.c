@@ -1,32 +1,7 @@
 #include "ssao_pipe.h"
 
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
-
-/* All problems of one file, joined into one line. */
-typedef struct problems {
-    char text[sizeof(((ao_error *)0)->msg)];
-    int count;
-} problems;
-
-static void problem(problems *pr, const char *file, int line, const char *fmt, ...)
-    __attribute__((format(printf, 4, 5)));
-
-static void problem(problems *pr, const char *file, int line, const char *fmt, ...)
-{
-    size_t len = strlen(pr->text);
-    if (len + 8 >= sizeof pr->text)
-        return;
-    len += (size_t)snprintf(pr->text + len, sizeof pr->text - len, "%s%s:%d: ",
-                            pr->count ? "; " : "", file, line);
-    va_list ap;
-    va_start(ap, fmt);
-    if (len < sizeof pr->text)
-        vsnprintf(pr->text + len, sizeof pr->text - len, fmt, ap);
-    va_end(ap);
-    pr->count++;
-}
 
 static int parse_bool(const char *v, int *out)
 {
@@ -45,7 +20,7 @@ static const pipe_format shader_output[] = {PIPE_FMT_DEPTH, PIPE_FMT_R32F, PIPE_
 static const int shader_entities[] = {1, 0, 0, 1};
 static const int shader_textures[] = {0, 1, 1, 1};
 
-static void parse_pass(char *line, int lineno, const char *file, pipe_pass *p, problems *pr)
+static void parse_pass(char *line, int lineno, const char *file, pipe_pass *p, ao_error *pr)
 {
     memset(p, 0, sizeof *p);
     p->line = lineno;
@@ -54,31 +29,31 @@ static void parse_pass(char *line, int lineno, const char *file, pipe_pass *p, p
     char *save = NULL, *tok = strtok_r(line, " \t\r", &save); /* "pass" */
     tok = strtok_r(NULL, " \t\r", &save);
     if (!tok || strchr(tok, '=')) {
-        problem(pr, file, lineno, "pass: a name must follow 'pass'");
+        ao_error_add(pr, AO_ERR_INPUT, "%s:%d: pass: a name must follow 'pass'", file, lineno);
         return;
     }
     snprintf(p->name, sizeof p->name, "%s", tok);
     while ((tok = strtok_r(NULL, " \t\r", &save))) {
         char *eq = strchr(tok, '=');
         if (!eq) {
-            problem(pr, file, lineno, "'%s': expected key=value", tok);
+            ao_error_add(pr, AO_ERR_INPUT, "%s:%d: '%s': expected key=value", file, lineno, tok);
             continue;
         }
         *eq = '\0';
         const char *key = tok, *val = eq + 1;
         if (strcmp(key, "clear") == 0) {
             if (parse_bool(val, &p->clear) != 0)
-                problem(pr, file, lineno, "clear: '%s' is not yes or no", val);
+                ao_error_add(pr, AO_ERR_INPUT, "%s:%d: clear: '%s' is not yes or no", file, lineno, val);
         } else if (strcmp(key, "ao") == 0) {
             if (parse_bool(val, &p->ao) != 0)
-                problem(pr, file, lineno, "ao: '%s' is not yes or no", val);
+                ao_error_add(pr, AO_ERR_INPUT, "%s:%d: ao: '%s' is not yes or no", file, lineno, val);
         } else if (strcmp(key, "shader") == 0) {
             int found = -1;
             for (int i = 0; i < 4; i++)
                 if (strcmp(val, shader_names[i]) == 0)
                     found = i;
             if (found < 0)
-                problem(pr, file, lineno, "shader: '%s' is not depth, ao, blur or phong", val);
+                ao_error_add(pr, AO_ERR_INPUT, "%s:%d: shader: '%s' is not depth, ao, blur or phong", file, lineno, val);
             else
                 p->shader = (pipe_shader)found, have_shader = 1;
         } else if (strcmp(key, "inputs") == 0) {
@@ -87,7 +62,7 @@ static void parse_pass(char *line, int lineno, const char *file, pipe_pass *p, p
             snprintf(buf, sizeof buf, "%s", val);
             for (char *in = strtok_r(buf, ",", &s2); in; in = strtok_r(NULL, ",", &s2)) {
                 if (p->input_count == PIPE_MAX_INPUTS) {
-                    problem(pr, file, lineno, "inputs: at most %d", PIPE_MAX_INPUTS);
+                    ao_error_add(pr, AO_ERR_INPUT, "%s:%d: inputs: at most %d", file, lineno, PIPE_MAX_INPUTS);
                     break;
                 }
                 snprintf(p->inputs[p->input_count++], PIPE_NAME_MAX, "%s", in);
@@ -99,27 +74,27 @@ static void parse_pass(char *line, int lineno, const char *file, pipe_pass *p, p
                 if (strcmp(colon + 1, format_names[i]) == 0)
                     fmt = i;
             if (!colon || fmt < 0) {
-                problem(pr, file, lineno, "output: '%s' is not NAME:depth|r32f|rgba32f", val);
+                ao_error_add(pr, AO_ERR_INPUT, "%s:%d: output: '%s' is not NAME:depth|r32f|rgba32f", file, lineno, val);
             } else {
                 snprintf(p->output, sizeof p->output, "%.*s", (int)(colon - val), val);
                 p->format = (pipe_format)fmt;
                 have_output = 1;
             }
         } else {
-            problem(pr, file, lineno, "key '%s' is unknown", key);
+            ao_error_add(pr, AO_ERR_INPUT, "%s:%d: key '%s' is unknown", file, lineno, key);
         }
     }
     if (!have_shader)
-        problem(pr, file, lineno, "pass %s: shader is missing", p->name);
+        ao_error_add(pr, AO_ERR_INPUT, "%s:%d: pass %s: shader is missing", file, lineno, p->name);
     if (!have_output)
-        problem(pr, file, lineno, "pass %s: output is missing", p->name);
+        ao_error_add(pr, AO_ERR_INPUT, "%s:%d: pass %s: output is missing", file, lineno, p->name);
     if (!have_inputs)
-        problem(pr, file, lineno, "pass %s: inputs is missing", p->name);
+        ao_error_add(pr, AO_ERR_INPUT, "%s:%d: pass %s: inputs is missing", file, lineno, p->name);
     if (have_shader && have_output && p->format != shader_output[p->shader])
-        problem(pr, file, lineno, "output: shader %s writes %s, not %s", shader_names[p->shader],
+        ao_error_add(pr, AO_ERR_INPUT, "%s:%d: output: shader %s writes %s, not %s", file, lineno, shader_names[p->shader],
                 format_names[shader_output[p->shader]], format_names[p->format]);
     if (have_shader && p->ao && p->shader != PIPE_AO)
-        problem(pr, file, lineno, "ao: only an ao shader pass takes the AO uniforms");
+        ao_error_add(pr, AO_ERR_INPUT, "%s:%d: ao: only an ao shader pass takes the AO uniforms", file, lineno);
 }
 
 int ssao_pipe_producer(const ssao_pipe *p, const char *output)
@@ -132,7 +107,7 @@ int ssao_pipe_producer(const ssao_pipe *p, const char *output)
 
 int ssao_pipe_parse(const char *text, const char *file, ssao_pipe *out, ao_error *err)
 {
-    problems pr = {{0}, 0};
+    ao_error pr = {0}; /* every problem of the file, one line */
     memset(out, 0, sizeof *out);
     int lineno = 0;
     const char *p = text;
@@ -150,17 +125,17 @@ int ssao_pipe_parse(const char *text, const char *file, ssao_pipe *out, ao_error
         if (sscanf(line, "%31s", first) != 1)
             continue;
         if (strcmp(first, "pass") != 0) {
-            problem(&pr, file, lineno, "'%s': lines start with 'pass'", first);
+            ao_error_add(&pr, AO_ERR_INPUT, "%s:%d: '%s': lines start with 'pass'", file, lineno, first);
             continue;
         }
         if (out->pass_count == PIPE_MAX_PASSES) {
-            problem(&pr, file, lineno, "at most %d passes", PIPE_MAX_PASSES);
+            ao_error_add(&pr, AO_ERR_INPUT, "%s:%d: at most %d passes", file, lineno, PIPE_MAX_PASSES);
             break;
         }
         parse_pass(line, lineno, file, &out->passes[out->pass_count++], &pr);
     }
-    if (out->pass_count == 0 && pr.count == 0)
-        problem(&pr, file, lineno, "no passes");
+    if (out->pass_count == 0 && pr.code == AO_OK)
+        ao_error_add(&pr, AO_ERR_INPUT, "%s:%d: no passes", file, lineno);
     /* References: entities, or outputs of earlier passes, of the right kind. */
     for (int i = 0; i < out->pass_count; i++) {
         pipe_pass *ps = &out->passes[i];
@@ -169,26 +144,26 @@ int ssao_pipe_parse(const char *text, const char *file, ssao_pipe *out, ao_error
             const char *in = ps->inputs[k];
             if (strncmp(in, "entities:", 9) == 0) {
                 if (strcmp(in + 9, "ssao") != 0)
-                    problem(&pr, file, ps->line, "inputs: '%s' is not entities:ssao", in);
+                    ao_error_add(&pr, AO_ERR_INPUT, "%s:%d: inputs: '%s' is not entities:ssao", file, ps->line, in);
                 entities++;
                 continue;
             }
             int src = ssao_pipe_producer(out, in);
             if (src < 0 || src >= i)
-                problem(&pr, file, ps->line, "inputs: '%s' is not the output of an earlier pass", in);
+                ao_error_add(&pr, AO_ERR_INPUT, "%s:%d: inputs: '%s' is not the output of an earlier pass", file, ps->line, in);
             textures++;
         }
         if (shader_entities[ps->shader] != entities || shader_textures[ps->shader] != textures)
-            problem(&pr, file, ps->line, "inputs: shader %s takes %s%s", shader_names[ps->shader],
+            ao_error_add(&pr, AO_ERR_INPUT, "%s:%d: inputs: shader %s takes %s%s", file, ps->line, shader_names[ps->shader],
                     shader_entities[ps->shader] ? "entities:ssao" : "",
                     shader_textures[ps->shader] ? (shader_entities[ps->shader] ? " and one framebuffer" : "one framebuffer") : "");
         for (int j = 0; j < i; j++)
             if (strcmp(out->passes[j].output, ps->output) == 0)
-                problem(&pr, file, ps->line, "output: '%s' is already written by pass %s", ps->output,
+                ao_error_add(&pr, AO_ERR_INPUT, "%s:%d: output: '%s' is already written by pass %s", file, ps->line, ps->output,
                         out->passes[j].name);
     }
-    if (pr.count) {
-        ao_error_set(err, AO_ERR_INPUT, "%s", pr.text);
+    if (pr.code) {
+        ao_error_set(err, pr.code, "%s", pr.msg);
         return -1;
     }
     return 0;
