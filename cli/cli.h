@@ -45,6 +45,14 @@ enum {
 /* Handles one camera option; returns 1 if it was one, 0 if not, -1 (with
  * err set) when its value is bad. */
 int cli_camera_option(int opt, const char *arg, scene_camera_desc *cam, ao_error *err);
+/* getopt_long for the rendering subcommands (short options -o FILE, -h):
+ * takes the camera flags into cam itself and returns the next other option,
+ * -1 at the end, or CLI_OPT_BAD with err set when a camera flag's value is
+ * bad. Set optind = 1 before the first call. */
+#define CLI_OPT_BAD (-2)
+int cli_getopt(int argc, char **argv, const struct option *opts, scene_camera_desc *cam,
+               ao_error *err);
+
 /* Checks that --look-from and --look-at come together. */
 int cli_camera_check(const scene_camera_desc *cam, ao_error *err);
 

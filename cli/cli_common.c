@@ -129,6 +129,21 @@ int cli_camera_option(int opt, const char *arg, scene_camera_desc *cam, ao_error
     }
 }
 
+int cli_getopt(int argc, char **argv, const struct option *opts, scene_camera_desc *cam,
+               ao_error *err)
+{
+    for (;;) {
+        int opt = getopt_long(argc, argv, "o:h", opts, NULL);
+        if (opt == -1)
+            return -1;
+        int r = cli_camera_option(opt, optarg, cam, err);
+        if (r < 0)
+            return CLI_OPT_BAD;
+        if (r == 0)
+            return opt;
+    }
+}
+
 int cli_camera_check(const scene_camera_desc *cam, ao_error *err)
 {
     if (cam->has_look == 1 || cam->has_look == 2) {

@@ -76,12 +76,9 @@ int cmd_render(int argc, char **argv)
     int verbose = 0, repro = 0, seed = 0, has_radius = 0, opt;
     ao_error err = {0};
     optind = 1;
-    while ((opt = getopt_long(argc, argv, "o:h", opts, NULL)) != -1) {
-        int r = cli_camera_option(opt, optarg, &cd, &err);
-        if (r < 0)
+    while ((opt = cli_getopt(argc, argv, opts, &cd, &err)) != -1) {
+        if (opt == CLI_OPT_BAD)
             return cli_fail(&err);
-        if (r > 0)
-            continue;
         int bad = 0;
         switch (opt) {
         case OPT_PIPE: d.pipe_path = optarg; break;

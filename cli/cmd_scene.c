@@ -144,12 +144,9 @@ int cmd_preview(int argc, char **argv)
     ao_error err = {0};
     int opt;
     optind = 1;
-    while ((opt = getopt_long(argc, argv, "o:h", opts, NULL)) != -1) {
-        int r = cli_camera_option(opt, optarg, &cd, &err);
-        if (r < 0)
+    while ((opt = cli_getopt(argc, argv, opts, &cd, &err)) != -1) {
+        if (opt == CLI_OPT_BAD)
             return cli_fail(&err);
-        if (r > 0)
-            continue;
         if (opt == 'o')
             out = optarg;
         else if (opt == 'p')
