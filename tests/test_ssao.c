@@ -19,6 +19,21 @@ static scene *load(const char *path, int normals)
     return s;
 }
 
+/* Writes a scene of one mesh (freed here) and one camera, and loads it. */
+static scene *one_mesh_scene(const char *name, scene_mesh *m, const double eye[3],
+                             const double at[3], double fov, double znear, double zfar)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s.gltf", check_tmpdir(), name);
+    scene_writer *w = scene_writer_create();
+    scene_writer_node(w, name, scene_writer_mesh(w, name, m, NULL), NULL, 1, 1);
+    scene_mesh_free(m);
+    scene_writer_camera(w, "main", eye, at, fov, znear, zfar);
+    scene_writer_write(w, path, 1, NULL);
+    scene_writer_destroy(w);
+    return load(path, 0);
+}
+
 static image *render(const scene *s, const camera *cam, ssao_desc d)
 {
     ao_error err = {0};
@@ -60,17 +75,9 @@ static void test_kernel_noise(void)
 
 static void test_plane(void)
 {
-    char path[512];
-    snprintf(path, sizeof path, "%s/plane.gltf", check_tmpdir());
-    scene_writer *w = scene_writer_create();
     scene_mesh m = {0};
     scene_mesh_quad(&m, (double[]){0, 0, 0}, (double[]){10, 0, 0}, (double[]){0, 10, 0});
-    scene_writer_node(w, "wall", scene_writer_mesh(w, "wall", &m, NULL), NULL, 1, 1);
-    scene_mesh_free(&m);
-    scene_writer_camera(w, "front", (double[]){0, 0, 3}, (double[]){0, 0, 0}, 60, 0.1, 20);
-    scene_writer_write(w, path, 1, NULL);
-    scene_writer_destroy(w);
-    scene *s = load(path, 0);
+    scene *s = one_mesh_scene("plane", &m, (double[]){0, 0, 3}, (double[]){0, 0, 0}, 60, 0.1, 20);
     if (!s)
         return;
     camera cam;
@@ -92,17 +99,9 @@ static void test_plane(void)
 
 static void test_room_corners(void)
 {
-    char path[512];
-    snprintf(path, sizeof path, "%s/box.gltf", check_tmpdir());
-    scene_writer *w = scene_writer_create();
     scene_mesh m = {0};
     scene_mesh_box(&m, (double[]){-2.5, 0, -2.5}, (double[]){2.5, 3, 2.5}, 1);
-    scene_writer_node(w, "room", scene_writer_mesh(w, "room", &m, NULL), NULL, 1, 1);
-    scene_mesh_free(&m);
-    scene_writer_camera(w, "in", (double[]){0, 1.5, 2.4}, (double[]){0, 1.5, -2.5}, 75, 0.05, 20);
-    scene_writer_write(w, path, 1, NULL);
-    scene_writer_destroy(w);
-    scene *s = load(path, 0);
+    scene *s = one_mesh_scene("box", &m, (double[]){0, 1.5, 2.4}, (double[]){0, 1.5, -2.5}, 75, 0.05, 20);
     if (!s)
         return;
     camera cam;
