@@ -604,13 +604,15 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
     image_set_metaf(img, "ssaoval.kernel", "%d", d->kernel_size);
     image_set_metaf(img, "ssaoval.radius", "%.9g", d->radius);
     image_set_metaf(img, "ssaoval.bias", "%.9g", d->bias);
-    image_set_meta(img, "ssaoval.noise", d->noise_size > 0 ? "" : "off");
     if (d->noise_size > 0)
         image_set_metaf(img, "ssaoval.noise", "%d", d->noise_size);
-    image_set_meta(img, "ssaoval.blur", d->blur_size > 0 ? "" : "off");
+    else
+        image_set_meta(img, "ssaoval.noise", "off");
     if (d->blur_size > 0)
         image_set_metaf(img, "ssaoval.blur", "%d (offsets %d..%d)", d->blur_size, -(d->blur_size / 2),
                         d->blur_size - 1 - d->blur_size / 2);
+    else
+        image_set_meta(img, "ssaoval.blur", "off");
     static const char *ranges[] = {"smooth", "hard", "off"};
     image_set_meta(img, "ssaoval.range_check", ranges[d->range_check]);
     image_set_metaf(img, "ssaoval.diffuse_k", "%.9g", d->diffuse_k);
