@@ -64,6 +64,11 @@ target_link_libraries(ssaoval_scenes PUBLIC ssaoval_core PRIVATE TinyGLTF::TinyG
 add_library(ssaoval_reference STATIC reference/rtao.c reference/rtao_sampling.c)
 target_include_directories(ssaoval_reference PUBLIC reference)
 target_link_libraries(ssaoval_reference PUBLIC ssaoval_scenes PRIVATE embree)
+# The sample generator is the reference's hot loop besides Embree; -O3 lets
+# GCC vectorise its 16 lanes; no errno branch on sqrtf and no trap semantics
+# (neither changes a value) let it if-convert the map
+# (bench/bench_reference measures it).
+set_source_files_properties(reference/rtao_sampling.c reference/rtao.c PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
 
 # ssao: the renderer under test, OpenGL on OSMesa.
 add_subdirectory(ssao)
@@ -81,9 +86,8 @@ target_link_libraries(ssaoval PRIVATE ssaoval_reference ssaoval_ssao ssaoval_met
 add_executable(ssaoval-gen-scenes scenes/gen/gen_scenes.c)
 target_link_libraries(ssaoval-gen-scenes PRIVATE ssaoval_scenes)
 
-#add_subdirectory(bench)
-
 include(CTest)
+add_subdirectory(bench)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()

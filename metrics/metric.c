@@ -4,10 +4,39 @@
 #include <stdlib.h>
 #include <string.h>
 
-static int cmp_double(const void *a, const void *b)
+/* The k-th smallest of a[0..n) (0-based), reordering a: Hoare's selection
+ * with a median-of-three pivot, O(n) expected. Percentiles of a 2-megapixel
+ * image need two of these, not a sort. */
+static double select_kth(double *a, size_t n, size_t k)
 {
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
+    size_t lo = 0, hi = n - 1;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        double x = a[lo], y = a[mid], z = a[hi];
+        double pivot = x < y ? (y < z ? y : (x < z ? z : x)) : (x < z ? x : (y < z ? z : y));
+        size_t i = lo, j = hi;
+        while (i <= j) {
+            while (a[i] < pivot)
+                i++;
+            while (a[j] > pivot)
+                j--;
+            if (i <= j) {
+                double t = a[i];
+                a[i] = a[j], a[j] = t;
+                i++;
+                if (j == 0)
+                    break;
+                j--;
+            }
+        }
+        if (k <= j)
+            hi = j;
+        else if (k >= i)
+            lo = i;
+        else
+            return a[k];
+    }
+    return a[k];
 }
 
 /* Error statistics over the pixels where sel[i] is set. */
@@ -34,51 +63,82 @@ static metric_region region_stats(const float *t, const float *r, const unsigned
     g.mae = sa / k;
     g.rmse = sqrt(s2 / k);
     g.bias = sb / k;
-    qsort(scratch, (size_t)k, sizeof *scratch, cmp_double);
-    /* Nearest-rank percentiles. */
-    g.p95_abs = scratch[(size_t)ceil(0.95 * k) - 1];
-    g.p99_abs = scratch[(size_t)ceil(0.99 * k) - 1];
+    /* Nearest-rank percentiles. Selecting the 99th leaves every smaller
+     * value below it, so the 95th is selected from that part alone. */
+    size_t r99 = (size_t)ceil(0.99 * k) - 1, r95 = (size_t)ceil(0.95 * k) - 1;
+    g.p99_abs = select_kth(scratch, (size_t)k, r99);
+    g.p95_abs = r95 < r99 ? select_kth(scratch, r99, r95) : g.p99_abs;
     return g;
 }
 
 /* SSIM (Wang et al. 2004): 11x11 Gaussian window, sigma 1.5, K1 0.01,
  * K2 0.03, dynamic range 1. Windows are normalised over valid pixels (a
- * masked convolution), and the map is averaged over valid pixels. */
+ * masked convolution), and the map is averaged over valid pixels.
+ *
+ * The window is separable and the mask is applied to the samples, so each
+ * of the six moments (weight, x, y, xx, yy, xy) is a horizontal pass then a
+ * vertical one: 22 taps a moment instead of 121. Horizontal rows live in a
+ * ring of 11, so memory is 66 rows, not six images. */
+#define SSIM_R 5
+#define SSIM_TAPS (2 * SSIM_R + 1)
+
+static void ssim_row(const float *x, const float *y, const unsigned char *valid, int w, int row,
+                     const double g[SSIM_TAPS], double *out /* 6 * w */)
+{
+    const float *xr = x + (size_t)row * w, *yr = y + (size_t)row * w;
+    const unsigned char *vr = valid + (size_t)row * w;
+    for (int px = 0; px < w; px++) {
+        double m[6] = {0};
+        int x0 = px - SSIM_R < 0 ? 0 : px - SSIM_R, x1 = px + SSIM_R >= w ? w - 1 : px + SSIM_R;
+        for (int j = x0; j <= x1; j++) {
+            if (!vr[j])
+                continue;
+            double wt = g[j - px + SSIM_R], a = xr[j], b = yr[j];
+            m[0] += wt, m[1] += wt * a, m[2] += wt * b;
+            m[3] += wt * a * a, m[4] += wt * b * b, m[5] += wt * a * b;
+        }
+        for (int q = 0; q < 6; q++)
+            out[(size_t)q * w + px] = m[q];
+    }
+}
+
 static double ssim(const float *x, const float *y, const unsigned char *valid, int w, int h)
 {
-    double g[11], C1 = 0.01 * 0.01, C2 = 0.03 * 0.03;
-    for (int i = 0; i < 11; i++)
-        g[i] = exp(-((i - 5) * (i - 5)) / (2 * 1.5 * 1.5));
+    double g[SSIM_TAPS], C1 = 0.01 * 0.01, C2 = 0.03 * 0.03;
+    for (int i = 0; i < SSIM_TAPS; i++)
+        g[i] = exp(-((i - SSIM_R) * (i - SSIM_R)) / (2 * 1.5 * 1.5));
+    double *ring = malloc((size_t)SSIM_TAPS * 6 * w * sizeof *ring);
+    if (!ring)
+        return NAN;
     double sum = 0;
     long count = 0;
-    for (int py = 0; py < h; py++)
+    int next_row = 0; /* the next horizontal row to compute */
+    for (int py = 0; py < h; py++) {
+        int y0 = py - SSIM_R < 0 ? 0 : py - SSIM_R, y1 = py + SSIM_R >= h ? h - 1 : py + SSIM_R;
+        for (; next_row <= y1; next_row++)
+            ssim_row(x, y, valid, w, next_row, g,
+                     ring + (size_t)(next_row % SSIM_TAPS) * 6 * w);
         for (int px = 0; px < w; px++) {
             if (!valid[(size_t)py * w + px])
                 continue;
-            double W = 0, mx = 0, my = 0, xx = 0, yy = 0, xy = 0;
-            for (int dy = -5; dy <= 5; dy++) {
-                int yy_ = py + dy;
-                if (yy_ < 0 || yy_ >= h)
-                    continue;
-                for (int dx = -5; dx <= 5; dx++) {
-                    int xx_ = px + dx;
-                    size_t j = (size_t)yy_ * w + xx_;
-                    if (xx_ < 0 || xx_ >= w || !valid[j])
-                        continue;
-                    double wt = g[dy + 5] * g[dx + 5], a = x[j], b = y[j];
-                    W += wt, mx += wt * a, my += wt * b;
-                    xx += wt * a * a, yy += wt * b * b, xy += wt * a * b;
-                }
+            double m[6] = {0};
+            for (int r = y0; r <= y1; r++) {
+                const double *hr = ring + (size_t)(r % SSIM_TAPS) * 6 * w;
+                double wt = g[r - py + SSIM_R];
+                for (int q = 0; q < 6; q++)
+                    m[q] += wt * hr[(size_t)q * w + px];
             }
-            mx /= W, my /= W;
+            double W = m[0], mx = m[1] / W, my = m[2] / W;
             /* Unclamped: for identical windows num and den are then equal bit for bit. */
-            double vx = xx / W - mx * mx, vy = yy / W - my * my;
-            double cxy = xy / W - mx * my;
+            double vx = m[3] / W - mx * mx, vy = m[4] / W - my * my;
+            double cxy = m[5] / W - mx * my;
             double num = (2 * mx * my + C1) * (2 * cxy + C2);
             double den = (mx * mx + my * my + C1) * (vx + vy + C2);
             sum += num == den ? 1.0 : num / den;
             count++;
         }
+    }
+    free(ring);
     return count ? sum / count : 1.0;
 }
 

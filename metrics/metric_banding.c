@@ -47,17 +47,19 @@ static double one_scale(const float *img, const unsigned char *smooth, int w, in
                 int x0 = x - 2 * sx, y0 = y - 2 * sy, x3 = x + 3 * sx, y3 = y + 3 * sy;
                 if (x0 < 0 || y0 < 0 || x3 >= w || y3 >= h)
                     continue;
+                size_t step = sy ? (size_t)w : 1, j0 = (size_t)y0 * w + x0;
+                /* The step itself first: most pixels have none, and need
+                 * no more loads. */
+                double d = fabs((double)img[j0 + 3 * step] - img[j0 + 2 * step]);
+                if (d < 1.0 / 1024)
+                    continue;
                 float v[6];
                 int ok = 1;
                 for (int k = 0; k < 6; k++) {
-                    size_t j = (size_t)(y0 + k * sy) * w + (x0 + k * sx);
-                    ok &= smooth[j];
-                    v[k] = img[j];
+                    ok &= smooth[j0 + k * step];
+                    v[k] = img[j0 + k * step];
                 }
                 if (!ok)
-                    continue;
-                double d = fabs((double)v[3] - v[2]);
-                if (d < 1.0 / 1024)
                     continue;
                 double flat = d / 16;
                 if (fabs((double)v[1] - v[0]) < flat && fabs((double)v[2] - v[1]) < flat &&
@@ -96,15 +98,21 @@ double metric_banding(const float *img, const unsigned char *valid, int w, int h
     double total = 0;
     int scales = 0;
     for (int s = 0; s < 3 && w >= 8 && h >= 8; s++) {
-        unsigned char *smooth = calloc((size_t)w * h, 1);
-        for (int y = 2; smooth && y < h - 2; y++)
+        /* Smooth: the whole 5x5 neighbourhood valid, as a horizontal then a
+         * vertical run of five. */
+        unsigned char *smooth = calloc((size_t)w * h, 1), *run = calloc((size_t)w * h, 1);
+        for (int y = 0; smooth && run && y < h; y++)
             for (int x = 2; x < w - 2; x++) {
-                int all = 1;
-                for (int dy = -2; dy <= 2; dy++)
-                    for (int dx = -2; dx <= 2; dx++)
-                        all &= ok[(size_t)(y + dy) * w + x + dx];
-                smooth[(size_t)y * w + x] = (unsigned char)all;
+                const unsigned char *o = ok + (size_t)y * w + x;
+                run[(size_t)y * w + x] = o[-2] & o[-1] & o[0] & o[1] & o[2];
             }
+        for (int y = 2; smooth && run && y < h - 2; y++)
+            for (int x = 2; x < w - 2; x++) {
+                const unsigned char *r = run + (size_t)y * w + x;
+                size_t W = (size_t)w;
+                smooth[(size_t)y * w + x] = r[-2 * W] & r[-W] & r[0] & r[W] & r[2 * W];
+            }
+        free(run);
         if (smooth)
             total += one_scale(cur, smooth, w, h);
         free(smooth);

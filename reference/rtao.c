@@ -289,51 +289,58 @@ static void shade_pixel(render_job *job, int x, int y, worker_stats *ws)
     }
     uint32_t start = 0, per = (uint32_t)(d->spp / reps), cap = (uint32_t)(d->max_spp / reps);
     double mean[RTAO_MAX_RADII], se[RTAO_MAX_RADII];
+    /* Embree writes only tfar and the hit of a packet: the rest is set once. */
+    struct RTCRayHit16 pk;
+    for (int l = 0; l < PACKET; l++) {
+        pk.ray.org_x[l] = o[0], pk.ray.org_y[l] = o[1], pk.ray.org_z[l] = o[2];
+        pk.ray.tnear[l] = 0.0f;
+        pk.ray.time[l] = 0.0f;
+        pk.ray.mask[l] = 0xffffffffu;
+        pk.ray.id[l] = (unsigned)l;
+        pk.ray.flags[l] = 0;
+    }
+    const float rmax = (float)job->rmax;
+    float radii[RTAO_MAX_RADII];
+    for (int k = 0; k < nr; k++)
+        radii[k] = (float)d->radii[k];
     for (;;) {
-        /* Trace points [start, per) of every replicate, PACKET rays at a time. */
+        /* Trace points [start, per) of every replicate, PACKET rays at a
+         * time. The lane loops have no branches, so that they vectorise. */
         for (int r = 0; r < reps; r++) {
             for (uint32_t i0 = start; i0 < per; i0 += PACKET) {
-                struct RTCRayHit16 pk;
                 int valid[PACKET] __attribute__((aligned(64)));
                 uint32_t lanes = per - i0 < PACKET ? per - i0 : PACKET;
+                float w[3][RTAO_BLOCK];
+                rtao_sample_block(d->sampler, d->estimator, i0, lanes, seeds[r], w);
                 for (uint32_t l = 0; l < PACKET; l++) {
                     valid[l] = l < lanes ? -1 : 0;
-                    float u = 0.5f, v = 0.5f, w[3];
-                    if (d->sampler == RTAO_RANDOM)
-                        rtao_random2(i0 + l, seeds[r], &u, &v);
-                    else
-                        rtao_sobol2(i0 + l, seeds[r], &u, &v);
-                    if (d->estimator == RTAO_UNIFORM)
-                        rtao_uniform_hemisphere(u, v, w);
-                    else
-                        rtao_cosine_hemisphere(u, v, w);
-                    pk.ray.org_x[l] = o[0], pk.ray.org_y[l] = o[1], pk.ray.org_z[l] = o[2];
-                    pk.ray.dir_x[l] = w[0] * tb[0] + w[1] * bb[0] + w[2] * hn[0];
-                    pk.ray.dir_y[l] = w[0] * tb[1] + w[1] * bb[1] + w[2] * hn[1];
-                    pk.ray.dir_z[l] = w[0] * tb[2] + w[1] * bb[2] + w[2] * hn[2];
-                    pk.ray.tnear[l] = 0.0f;
-                    pk.ray.tfar[l] = (float)job->rmax;
-                    pk.ray.time[l] = 0.0f;
-                    pk.ray.mask[l] = 0xffffffffu;
-                    pk.ray.id[l] = l;
-                    pk.ray.flags[l] = 0;
+                    pk.ray.dir_x[l] = w[0][l] * tb[0] + w[1][l] * bb[0] + w[2][l] * hn[0];
+                    pk.ray.dir_y[l] = w[0][l] * tb[1] + w[1][l] * bb[1] + w[2][l] * hn[1];
+                    pk.ray.dir_z[l] = w[0][l] * tb[2] + w[1][l] * bb[2] + w[2][l] * hn[2];
+                    pk.ray.tfar[l] = rmax;
                     pk.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
                     pk.hit.primID[l] = RTC_INVALID_GEOMETRY_ID;
                     pk.hit.instID[0][l] = RTC_INVALID_GEOMETRY_ID;
                 }
                 rtcIntersect16(valid, rs->bvh, &ctx, &pk);
                 ws->rays += lanes;
-                for (uint32_t l = 0; l < lanes; l++) {
-                    int hit = pk.hit.geomID[l] != RTC_INVALID_GEOMETRY_ID;
-                    double t = hit ? pk.ray.tfar[l] : INFINITY;
-                    for (int k = 0; k < nr; k++) {
-                        double R = d->radii[k], v;
-                        if (d->estimator == RTAO_OBSCURANCE)
-                            v = t >= R ? 1.0 : t / R;
-                        else
-                            v = t > R ? 1.0 : 0.0;
-                        sums[r][k] += v;
-                    }
+                /* Hit distance per lane; a miss (or an unused lane) is
+                 * unoccluded at every radius. */
+                float t[PACKET];
+                for (uint32_t l = 0; l < PACKET; l++)
+                    t[l] = (pk.hit.geomID[l] != RTC_INVALID_GEOMETRY_ID && l < lanes)
+                               ? pk.ray.tfar[l] : INFINITY;
+                for (int k = 0; k < nr; k++) {
+                    const float R = radii[k];
+                    float acc = 0.0f; /* at most 16 terms: exact for 0/1 */
+                    if (d->estimator == RTAO_OBSCURANCE)
+                        for (uint32_t l = 0; l < PACKET; l++)
+                            acc += t[l] >= R ? 1.0f : t[l] / R;
+                    else
+                        for (uint32_t l = 0; l < PACKET; l++)
+                            acc += t[l] > R ? 1.0f : 0.0f;
+                    /* Unused lanes counted 1 above; take them back off. */
+                    sums[r][k] += (double)acc - (double)(PACKET - lanes);
                 }
             }
         }

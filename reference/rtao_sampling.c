@@ -30,6 +30,18 @@ static uint32_t owen_scramble(uint32_t x, uint32_t seed)
     return reverse_bits(lk_permute(reverse_bits(x), seed));
 }
 
+/* Sobol's second dimension of point i, bit-reversed: the generator columns
+ * v_k = v_{k-1} ^ (v_{k-1} >> 1) from v_0 = 2^31, reversed, are
+ * r_k = r_{k-1} ^ (r_{k-1} << 1) from r_0 = 1. */
+static uint32_t sobol_y_reversed(uint32_t i)
+{
+    uint32_t y = 0, r = 1;
+    for (; i; i >>= 1, r ^= r << 1)
+        if (i & 1)
+            y ^= r;
+    return y;
+}
+
 void rtao_sobol2(uint32_t i, uint32_t seed, float *u, float *v)
 {
     /* Dimension 0: van der Corput (bit reversal). Dimension 1: Sobol's
@@ -54,25 +66,37 @@ void rtao_random2(uint32_t i, uint32_t seed, float *u, float *v)
     *v = (float)(uint32_t)((h >> 8) & 0xffffffu) * 0x1p-24f;
 }
 
+/* sin and cos of t in [-pi/4, pi/4] by their Taylor series to degree 9 and
+ * 10: the truncation error is below 2e-9, under float precision, at a
+ * fraction of the cost of sinf/cosf (which dominated the reference). */
+static inline void sincos_octant(float t, float *s, float *c)
+{
+    float t2 = t * t;
+    *s = t * (1.0f + t2 * (-1.0f / 6 + t2 * (1.0f / 120 + t2 * (-1.0f / 5040 + t2 * (1.0f / 362880)))));
+    *c = 1.0f + t2 * (-0.5f + t2 * (1.0f / 24 + t2 * (-1.0f / 720 + t2 * (1.0f / 40320 + t2 * (-1.0f / 3628800)))));
+}
+
+/* Concentric map of [0,1)^2 to the unit disk (Shirley and Chiu 1997), then
+ * lifted to the hemisphere. phi = t or pi/2 - t with |t| <= pi/4, so cos
+ * and sin of phi are those of t, swapped in the second case. Written with
+ * selects rather than branches: which case applies is a coin toss per
+ * sample, and mispredicted branches cost more than the map. */
+static inline void concentric_cosine(float u, float v, float d[3])
+{
+    float a = 2.0f * u - 1.0f, b = 2.0f * v - 1.0f;
+    int sw = fabsf(b) >= fabsf(a);
+    float num = sw ? a : b, den = sw ? b : a;
+    float s, c;
+    sincos_octant((float)M_PI_4 * (num / (den != 0.0f ? den : 1.0f)), &s, &c);
+    d[0] = den * (sw ? s : c);
+    d[1] = den * (sw ? c : s);
+    float z2 = 1.0f - d[0] * d[0] - d[1] * d[1];
+    d[2] = sqrtf(z2 > 0.0f ? z2 : 0.0f);
+}
+
 void rtao_cosine_hemisphere(float u, float v, float d[3])
 {
-    /* Concentric map of [0,1)^2 to the unit disk, then lift to the sphere. */
-    float a = 2.0f * u - 1.0f, b = 2.0f * v - 1.0f, r, phi;
-    if (a == 0.0f && b == 0.0f) {
-        d[0] = d[1] = 0.0f;
-        d[2] = 1.0f;
-        return;
-    }
-    if (fabsf(a) > fabsf(b)) {
-        r = a;
-        phi = (float)M_PI_4 * (b / a);
-    } else {
-        r = b;
-        phi = (float)M_PI_2 - (float)M_PI_4 * (a / b);
-    }
-    d[0] = r * cosf(phi);
-    d[1] = r * sinf(phi);
-    d[2] = sqrtf(fmaxf(0.0f, 1.0f - d[0] * d[0] - d[1] * d[1]));
+    concentric_cosine(u, v, d);
 }
 
 void rtao_uniform_hemisphere(float u, float v, float d[3])
@@ -94,4 +118,56 @@ void rtao_basis(const float n[3], float t[3], float b[3])
     b[0] = c;
     b[1] = sign + n[1] * n[1] * a;
     b[2] = -n[1];
+}
+
+/* Built twice, for AVX2 and for the baseline, and picked at load time: the
+ * lanes' 32-bit multiplies vectorise only from AVX2 on. */
+__attribute__((target_clones("avx2", "default")))
+void rtao_sample_block(rtao_sampler sampler, rtao_estimator estimator, uint32_t first,
+                       uint32_t count, uint32_t seed, float w[3][RTAO_BLOCK])
+{
+    uint32_t sx = (uint32_t)rng_hash64(seed), sy = (uint32_t)rng_hash64((uint64_t)seed + 0x51ed27u);
+    float u[RTAO_BLOCK], v[RTAO_BLOCK];
+    if (sampler == RTAO_RANDOM) {
+        for (uint32_t l = 0; l < RTAO_BLOCK; l++)
+            rtao_random2(first + l, seed, &u[l], &v[l]);
+    } else {
+        /* Sobol' is linear over GF(2): when first has no bit in common with
+         * any lane offset, point first + l has y = y(first) ^ y(l), so the
+         * 32-step loop runs once per block. x reversed is the index itself,
+         * so the Owen scramble of x needs one bit reversal instead of two.
+         * The points are identical to rtao_sobol2's. */
+        uint32_t yr[RTAO_BLOCK], span = 1;
+        while (span < count)
+            span <<= 1;
+        if ((first & (span - 1)) == 0) {
+            /* sobol_y_reversed(l) for l < 16. */
+            static const uint32_t low[RTAO_BLOCK] = {0, 1, 3, 2, 5, 4, 6, 7,
+                                                     15, 14, 12, 13, 10, 11, 9, 8};
+            uint32_t ybase = sobol_y_reversed(first);
+            for (uint32_t l = 0; l < RTAO_BLOCK; l++)
+                yr[l] = ybase ^ low[l];
+        } else {
+            for (uint32_t l = 0; l < RTAO_BLOCK; l++)
+                yr[l] = sobol_y_reversed(first + l);
+        }
+        /* Branch-free over the lanes, so that the compiler can vectorise. */
+        for (uint32_t l = 0; l < RTAO_BLOCK; l++) {
+            /* 24 bits, through int32 (exact, and SIMD-convertible). */
+            u[l] = (float)(int32_t)(reverse_bits(lk_permute(first + l, sx)) >> 8) * 0x1p-24f;
+            v[l] = (float)(int32_t)(reverse_bits(lk_permute(yr[l], sy)) >> 8) * 0x1p-24f;
+        }
+    }
+    float o[3];
+    if (estimator == RTAO_UNIFORM) {
+        for (uint32_t l = 0; l < RTAO_BLOCK; l++) {
+            rtao_uniform_hemisphere(u[l], v[l], o);
+            w[0][l] = o[0], w[1][l] = o[1], w[2][l] = o[2];
+        }
+    } else { /* the default: its own branch-free loop, which vectorises */
+        for (uint32_t l = 0; l < RTAO_BLOCK; l++) {
+            concentric_cosine(u[l], v[l], o);
+            w[0][l] = o[0], w[1][l] = o[1], w[2][l] = o[2];
+        }
+    }
 }

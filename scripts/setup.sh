@@ -16,6 +16,7 @@ packages=(
   assimp-testmodels    # tests/: third-party glTF corpus
   gnuplot-nox          # reports/: plots
   python3              # tests/: independent checks (corpus counts)
+  chromium             # tests/: the HTML report loaded in a real, headless browser
 )
 
 missing=()

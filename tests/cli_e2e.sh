@@ -46,6 +46,19 @@ scene=$root/scenes/bundled/room.gltf
 "$bin" reference "$scene" --size 64x36 --spp 32 --threads 1 --reproducible -o "$tmp/a.exr" 2>/dev/null
 "$bin" reference "$scene" --size 64x36 --spp 32 --threads 2 --reproducible -o "$tmp/b.exr" 2>/dev/null
 cmp -s "$tmp/a.exr" "$tmp/b.exr" && ok || bad "reference bytes differ between 1 and 2 threads"
+# The progress bar: on a terminal (script(1) gives one) it shows tiles,
+# rays/s and time left; with stderr not a terminal it draws nothing (the
+# one-line summary stays, for logs).
+if command -v script >/dev/null; then
+  env -u SSAOVAL_PROGRESS script -qec "'$bin' reference '$scene' --size 96x54 --spp 64 -o '$tmp/tty.exr'" /dev/null > "$tmp/tty.txt" 2>&1
+  grep -q 'reference' "$tmp/tty.txt" && grep -q 'Mrays/s' "$tmp/tty.txt" && grep -q 'left' "$tmp/tty.txt" \
+    && ok || bad "no progress bar on a terminal: $(tr '\r' '\n' < "$tmp/tty.txt" | tail -2)"
+  env -u SSAOVAL_PROGRESS "$bin" reference "$scene" --size 96x54 --spp 64 -o "$tmp/notty.exr" 2> "$tmp/notty.txt"
+  ! grep -q "$(printf '\r')\|left" "$tmp/notty.txt" && [ "$(wc -l < "$tmp/notty.txt")" -le 1 ] \
+    && ok || bad "progress written to a non-terminal: $(head -c 200 "$tmp/notty.txt")"
+else
+  bad "script(1) is missing (util-linux)"
+fi
 "$bin" render "$scene" --size 64x36 --reproducible -o "$tmp/c.exr" && "$bin" render "$scene" --size 64x36 --reproducible -o "$tmp/d.exr" \
   && cmp -s "$tmp/c.exr" "$tmp/d.exr" && ok || bad "render bytes differ for the same seed"
 

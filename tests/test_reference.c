@@ -8,6 +8,7 @@
 
 #include "check.h"
 #include "rtao.h"
+#include "rtao_sampling.h"
 #include "scene_writer.h"
 
 #define REPLICATES 16
@@ -496,6 +497,62 @@ static void test_offset_scales(void)
     CHECK(r1 > 0 && fabs(r1 - r2) / r1 < 0.02, "offset scales with the scene: %g vs %g", r1, r2);
 }
 
+/* The sampler: the vectorised block gives exactly the scalar points, every
+ * scramble keeps Sobol's (0,2)-net property (each 2^-a x 2^-(m-a) box of
+ * the unit square holds one of the first 2^m points), and the trig-free
+ * concentric map agrees with the one written with sinf/cosf. */
+static void test_sampler(void)
+{
+    int mismatched = 0, strata_bad = 0;
+    for (uint32_t seed = 0; seed < 8; seed++) {
+        const int m = 8, n = 1 << m;
+        float u[256], v[256];
+        for (uint32_t first = 0; first < (uint32_t)n; first += RTAO_BLOCK) {
+            float w[3][RTAO_BLOCK];
+            rtao_sample_block(RTAO_SOBOL_OWEN, RTAO_COSINE, first, RTAO_BLOCK, seed, w);
+            for (uint32_t l = 0; l < RTAO_BLOCK; l++) {
+                float d[3];
+                rtao_sobol2(first + l, seed, &u[first + l], &v[first + l]);
+                rtao_cosine_hemisphere(u[first + l], v[first + l], d);
+                mismatched += d[0] != w[0][l] || d[1] != w[1][l] || d[2] != w[2][l];
+            }
+        }
+        /* The slow path (first not aligned to the block) gives the same. */
+        float w[3][RTAO_BLOCK];
+        rtao_sample_block(RTAO_SOBOL_OWEN, RTAO_COSINE, 3, 5, seed, w);
+        for (uint32_t l = 0; l < 5; l++) {
+            float d[3];
+            rtao_cosine_hemisphere(u[3 + l], v[3 + l], d);
+            mismatched += d[0] != w[0][l] || d[1] != w[1][l] || d[2] != w[2][l];
+        }
+        for (int a = 0; a <= m; a++) {
+            int cells[256] = {0};
+            for (int i = 0; i < n; i++)
+                cells[(int)(u[i] * (1 << a)) * (1 << (m - a)) + (int)(v[i] * (1 << (m - a)))]++;
+            for (int c = 0; c < n; c++)
+                strata_bad += cells[c] != 1;
+        }
+    }
+    CHECK(mismatched == 0, "sample block equals the scalar sampler (%d differ)", mismatched);
+    CHECK(strata_bad == 0, "Owen-scrambled Sobol' keeps the (0,2)-net property (%d bad cells)",
+          strata_bad);
+    double worst = 0, worst_len = 0;
+    for (int i = 0; i < 4096; i++) {
+        float uu = (i % 64 + 0.37f) / 64.0f, vv = (i / 64 + 0.61f) / 64.0f, d[3];
+        rtao_cosine_hemisphere(uu, vv, d);
+        double a = 2.0 * uu - 1, b = 2.0 * vv - 1, r, phi;
+        if (fabs(a) > fabs(b))
+            r = a, phi = M_PI_4 * b / a;
+        else
+            r = b, phi = M_PI_2 - M_PI_4 * a / b;
+        worst = fmax(worst, fmax(fabs(d[0] - r * cos(phi)), fabs(d[1] - r * sin(phi))));
+        worst_len = fmax(worst_len, fabs(sqrt((double)d[0] * d[0] + (double)d[1] * d[1] +
+                                              (double)d[2] * d[2]) - 1.0));
+    }
+    CHECK(worst < 1e-6, "concentric map matches sin/cos within 1e-6 (worst %.3g)", worst);
+    CHECK(worst_len < 1e-6, "directions have unit length within 1e-6 (worst %.3g)", worst_len);
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
@@ -510,5 +567,6 @@ int main(void)
     test_added_occluder();
     test_threads();
     test_offset_scales();
+    test_sampler();
     return check_finish();
 }
