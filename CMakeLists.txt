@@ -74,14 +74,20 @@ set_source_files_properties(reference/rtao_sampling.c reference/rtao.c PROPERTIE
 add_subdirectory(ssao)
 
 # metrics: error, banding, noise (plain C, no GL, no Embree).
-add_library(ssaoval_metrics STATIC metrics/metric.c metrics/metric_banding.c)
+add_library(ssaoval_metrics STATIC metrics/metric.c metrics/metric_banding.c metrics/metric_json.c)
 target_include_directories(ssaoval_metrics PUBLIC metrics)
 target_link_libraries(ssaoval_metrics PUBLIC ssaoval_core)
 
+# reports: sweeps, the HTML report and CI gates (on top of everything above).
+add_library(ssaoval_reports STATIC reports/sweep_plan.c reports/sweep_run.c reports/report.c
+  reports/gate.c)
+target_include_directories(ssaoval_reports PUBLIC reports)
+target_link_libraries(ssaoval_reports PUBLIC ssaoval_reference ssaoval_ssao ssaoval_metrics)
+
 add_executable(ssaoval cli/main.c cli/cli_common.c cli/cmd_scene.c cli/cmd_reference.c
-  cli/cmd_render.c cli/cmd_compare.c)
+  cli/cmd_render.c cli/cmd_compare.c cli/cmd_sweep.c cli/cmd_report.c cli/cmd_gate.c)
 target_include_directories(ssaoval PRIVATE cli)
-target_link_libraries(ssaoval PRIVATE ssaoval_reference ssaoval_ssao ssaoval_metrics)
+target_link_libraries(ssaoval PRIVATE ssaoval_reports)
 
 add_executable(ssaoval-gen-scenes scenes/gen/gen_scenes.c)
 target_link_libraries(ssaoval-gen-scenes PRIVATE ssaoval_scenes)

@@ -73,5 +73,8 @@ int cmd_preview(int argc, char **argv);
 int cmd_reference(int argc, char **argv);
 int cmd_render(int argc, char **argv);
 int cmd_compare(int argc, char **argv);
+int cmd_sweep(int argc, char **argv);
+int cmd_report(int argc, char **argv);
+int cmd_gate(int argc, char **argv);
 
 #endif

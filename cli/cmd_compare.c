@@ -29,19 +29,6 @@ static const float *pick(const image *img, const char *want, const char *file, a
     return NULL;
 }
 
-static void add_region(cJSON *o, const char *prefix, const metric_region *g)
-{
-    char key[64];
-    static const char *names[] = {"mae", "rmse", "bias", "max_abs", "p95_abs", "p99_abs"};
-    double v[] = {g->mae, g->rmse, g->bias, g->max_abs, g->p95_abs, g->p99_abs};
-    for (int i = 0; i < 6; i++) {
-        snprintf(key, sizeof key, "%s%s", prefix, names[i]);
-        jsonout_number(o, key, g->pixels ? v[i] : NAN);
-    }
-    snprintf(key, sizeof key, "%spixels", prefix);
-    cJSON_AddNumberToObject(o, key, (double)g->pixels);
-}
-
 int cmd_compare(int argc, char **argv)
 {
     static const struct option opts[] = {{"channel", required_argument, 0, 'c'},
@@ -122,42 +109,17 @@ int cmd_compare(int argc, char **argv)
         cJSON_AddStringToObject(o, "test", tp);
         cJSON_AddStringToObject(o, "ref", rp);
         cJSON_AddStringToObject(o, "version", SSAOVAL_VERSION);
-        cJSON_AddNumberToObject(o, "valid_pixels", (double)m.valid_pixels);
-        cJSON *ex = cJSON_AddObjectToObject(o, "excluded_pixels");
-        cJSON_AddNumberToObject(ex, "total", (double)m.excluded_pixels);
-        cJSON_AddNumberToObject(ex, "background", (double)m.excluded_background);
-        cJSON_AddNumberToObject(ex, "edges", (double)m.excluded_edges);
-        cJSON_AddNumberToObject(ex, "nonfinite", (double)m.excluded_nonfinite);
-        add_region(o, "", &m.all);
-        jsonout_number(o, "psnr", m.psnr); /* null when the images are identical */
-        jsonout_number(o, "ssim", m.ssim);
-        jsonout_number(o, "banding", m.banding);
-        jsonout_number(o, "noise", m.noise);
-        jsonout_number(o, "periodic_noise", m.periodic_noise);
-        jsonout_number(o, "ref_noise", m.ref_noise);
-        jsonout_number(o, "rmse_corrected", m.rmse_corrected);
-        add_region(o, "crease_", &m.crease);
-        add_region(o, "open_", &m.open);
+        metric_result_to_json(&m, o);
         if (jsonout_write(o, json, &err) != 0)
             rc = cli_fail(&err);
         cJSON_Delete(o);
     }
     if (rc == CLI_OK && heat) {
-        size_t n = (size_t)in.width * in.height;
-        unsigned char *valid = malloc(n), *rgb = malloc(n * 3 + (size_t)in.width * 12 * 3);
-        for (size_t i = 0; valid && i < n; i++)
-            valid[i] = (!in.test_mask || in.test_mask[i] > 0.5f) && (!in.ref_mask || in.ref_mask[i] > 0.5f) &&
-                       isfinite(in.test[i]) && isfinite(in.ref[i]);
-        if (valid && rgb) {
-            metric_heatmap(&in, valid, m.all.max_abs, rgb);
-            if (image_write_png_rgb8(rgb, in.width, in.height + 12, heat, &err) != 0)
-                rc = cli_fail(&err);
-            else
-                printf("heatmap  %s: test - ref, blue -%.4f .. white 0 .. red +%.4f (bar along the bottom)\n",
-                       heat, m.all.max_abs, m.all.max_abs);
-        }
-        free(valid);
-        free(rgb);
+        if (metric_write_heatmap(&in, m.all.max_abs, heat, &err) != 0)
+            rc = cli_fail(&err);
+        else
+            printf("heatmap  %s: test - ref, blue -%.4f .. white 0 .. red +%.4f (bar along the bottom)\n",
+                   heat, m.all.max_abs, m.all.max_abs);
     }
     image_destroy(t);
     image_destroy(r);

@@ -138,7 +138,10 @@ image *image_read_exr(const char *path, ao_error *err)
         const exr_attribute_t *attr = NULL;
         if (exr_get_attribute_by_index(ctx, 0, EXR_ATTR_LIST_FILE_ORDER, i, &attr) ==
                 EXR_ERR_SUCCESS &&
-            attr->type == EXR_ATTR_STRING && attr->string && attr->string->str) {
+            attr->type == EXR_ATTR_STRING && attr->string && attr->string->str &&
+            /* "type" and "name" describe the file's parts, not the image:
+             * writing them back as metadata is an error in OpenEXR. */
+            strcmp(attr->name, "type") != 0 && strcmp(attr->name, "name") != 0) {
             char *v = malloc((size_t)attr->string->length + 1);
             if (!v)
                 continue;

@@ -42,3 +42,41 @@ cJSON *jsonout_read(const char *path, ao_error *err)
     free(text);
     return root;
 }
+
+int jsonout_check_keys(const cJSON *obj, const char *const *allowed, const char *file,
+                       const char *where, ao_error *err)
+{
+    if (!cJSON_IsObject(obj)) {
+        ao_error_add(err, AO_ERR_INPUT, "%s: %s: expected an object", file, where);
+        return 0;
+    }
+    int ok = 1;
+    for (const cJSON *c = obj->child; c; c = c->next) {
+        int known = 0;
+        for (int i = 0; allowed[i] && !known; i++)
+            known = strcmp(c->string, allowed[i]) == 0;
+        if (!known) {
+            ao_error_add(err, AO_ERR_INPUT, "%s: %s%s%s: unknown key", file, where,
+                         where[0] ? "." : "", c->string);
+            ok = 0;
+        }
+    }
+    return ok;
+}
+
+int jsonout_get_number(const cJSON *v, double lo, double hi, int integer, const char *file,
+                       const char *where, double *out, ao_error *err)
+{
+    if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble)) {
+        ao_error_add(err, AO_ERR_INPUT, "%s: %s: expected a number", file, where);
+        return 0;
+    }
+    double x = v->valuedouble;
+    if (x < lo || x > hi || (integer && x != floor(x))) {
+        ao_error_add(err, AO_ERR_INPUT, "%s: %s: %g is not %s in [%g, %g]", file, where, x,
+                     integer ? "an integer" : "a number", lo, hi);
+        return 0;
+    }
+    *out = x;
+    return 1;
+}

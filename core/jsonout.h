@@ -13,4 +13,13 @@ int jsonout_write(const cJSON *root, const char *path, ao_error *err);
 /* Parses a whole file; the error names the file and the byte offset. */
 cJSON *jsonout_read(const char *path, ao_error *err);
 
+/* Settings-file checks that report every problem at once (ao_error_add),
+ * as "FILE: WHERE.KEY: what is wrong". Each returns 1 when the value is good.
+ * Unknown keys of obj are problems: allowed is NULL-terminated. */
+int jsonout_check_keys(const cJSON *obj, const char *const *allowed, const char *file,
+                       const char *where, ao_error *err);
+/* A number in [lo, hi] (an integer when integer is set). */
+int jsonout_get_number(const cJSON *v, double lo, double hi, int integer, const char *file,
+                       const char *where, double *out, ao_error *err);
+
 #endif

@@ -166,6 +166,34 @@ static double immerkaer(const float *e, const unsigned char *valid, int w, int h
     return count ? sqrt(M_PI / 2) * sum / (6.0 * count) : 0.0;
 }
 
+/* Is there a depth discontinuity between pixel i and i + step (the next
+ * along x or y; pos is i's coordinate on that axis, len the axis length)?
+ * A mask change is one. Otherwise the step in 1/depth, which is linear
+ * across a plane in screen space, must be large (edge_jump relative to
+ * 1/depth) and not explained by the local slope: at least 4 times the
+ * steps on either side. So a plane seen at a grazing angle, whose depth
+ * grows fast but smoothly, is not an edge, and neither is a crease. */
+static int depth_jump(const float *dep, const float *m, size_t i, size_t step, int pos, int len,
+                      double edge_jump)
+{
+    size_t j = i + step;
+    if (m && (m[i] > 0.5f) != (m[j] > 0.5f))
+        return 1;
+    if (m && m[i] <= 0.5f)
+        return 0;
+    if (!(dep[i] > 0) || !(dep[j] > 0))
+        return dep[i] != dep[j];
+    double wi = 1.0 / dep[i], wj = 1.0 / dep[j], dw = fabs(wj - wi);
+    if (dw <= edge_jump * fmax(wi, wj))
+        return 0;
+    double before = 0, after = 0;
+    if (pos > 0 && (!m || m[i - step] > 0.5f) && dep[i - step] > 0)
+        before = fabs(wi - 1.0 / dep[i - step]);
+    if (pos + 2 < len && (!m || m[j + step] > 0.5f) && dep[j + step] > 0)
+        after = fabs(1.0 / dep[j + step] - wj);
+    return dw > 4.0 * fmax(before, after);
+}
+
 int metric_compare(const metric_images *in, const metric_desc *desc_in, metric_result *out,
                    ao_error *err)
 {
@@ -197,13 +225,8 @@ int metric_compare(const metric_images *in, const metric_desc *desc_in, metric_r
             for (int y = 0; y < h; y++)
                 for (int x = 0; x < w; x++) {
                     size_t i = (size_t)y * w + x;
-                    int jump = 0;
-                    if (x + 1 < w)
-                        jump |= (m && m[i] != m[i + 1]) ||
-                                fabs(dep[i] - dep[i + 1]) > d.edge_jump * fmin(dep[i], dep[i + 1]);
-                    if (y + 1 < h)
-                        jump |= (m && m[i] != m[i + w]) ||
-                                fabs(dep[i] - dep[i + w]) > d.edge_jump * fmin(dep[i], dep[i + w]);
+                    int jump = (x + 1 < w && depth_jump(dep, m, i, 1, x, w, d.edge_jump)) ||
+                               (y + 1 < h && depth_jump(dep, m, i, (size_t)w, y, h, d.edge_jump));
                     if (!jump)
                         continue;
                     for (int dy = -d.edge_band; dy <= d.edge_band + 1; dy++)

@@ -8,6 +8,8 @@
 #ifndef METRIC_H
 #define METRIC_H
 
+#include <cjson/cJSON.h>
+
 #include "ao_error.h"
 
 /* Zero means default. */
@@ -57,5 +59,12 @@ double metric_banding(const float *img, const unsigned char *valid, int w, int h
  * background grey) with a colour bar along the bottom; rgb is w x (h + 12). */
 void metric_heatmap(const metric_images *in, const unsigned char *valid, double range,
                     unsigned char *rgb);
+
+ /* Adds the result's keys (metrics/README.md) to a JSON object. */
+void metric_result_to_json(const metric_result *m, cJSON *obj);
+
+/* metric_heatmap() written as a PNG (atomically); range is the colour bar's
+ * half-width, usually the result's max_abs. */
+int metric_write_heatmap(const metric_images *in, double range, const char *path, ao_error *err);
 
 #endif

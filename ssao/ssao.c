@@ -215,6 +215,35 @@ static int upload_mesh(ssao_renderer *r, ao_error *err)
     return 0;
 }
 
+/* The kernel (in a storage buffer: any size, past the uniform limit) and
+ * the rotation texture, from the desc's sizes and seed; replaces old ones. */
+static int upload_samples(ssao_renderer *r, ao_error *err)
+{
+    const ssao_gl *gl = r->gl;
+    const ssao_desc *d = &r->d;
+    float *kernel = malloc((size_t)d->kernel_size * 4 * sizeof(float));
+    if (!kernel) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return -1;
+    }
+    ssao_make_kernel(d->kernel_size, d->seed, kernel);
+    if (r->kernel_ssbo)
+        gl->DeleteBuffers(1, &r->kernel_ssbo);
+    gl->GenBuffers(1, &r->kernel_ssbo);
+    gl->BindBuffer(GL_SHADER_STORAGE_BUFFER, r->kernel_ssbo);
+    gl->BufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)d->kernel_size * 16, kernel,
+                   GL_STATIC_DRAW);
+    free(kernel);
+    int ns = d->noise_size > 0 ? d->noise_size : 1;
+    float noise[64 * 64 * 2] = {1, 0};
+    if (d->noise_size > 0)
+        ssao_make_noise(ns, d->seed, noise);
+    if (r->noise_tex)
+        gl->DeleteTextures(1, &r->noise_tex);
+    r->noise_tex = make_texture(gl, GL_RG32F, GL_RG, GL_FLOAT, ns, ns, GL_NEAREST, GL_REPEAT, noise);
+    return 0;
+}
+
 ssao_renderer *ssao_renderer_create(const scene *s, const camera *cam, const ssao_desc *desc_in,
                                     ao_error *err)
 {
@@ -351,26 +380,9 @@ ssao_renderer *ssao_renderer_create(const scene *s, const camera *cam, const ssa
         }
         rl += (size_t)snprintf(r->resources + rl, rl < sizeof r->resources ? sizeof r->resources - rl : 0,
                                "%s%s(%s %dx%d)", rl ? "," : "", ps->output, fmt, r->width, r->height);
-        if (ps->ao) {
-            /* The kernel in a storage buffer: any size, past the uniform limit. */
-            float *kernel = malloc((size_t)d.kernel_size * 4 * sizeof(float));
-            if (!kernel) {
-                ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
-                ssao_renderer_destroy(r);
-                return NULL;
-            }
-            ssao_make_kernel(d.kernel_size, d.seed, kernel);
-            gl->GenBuffers(1, &r->kernel_ssbo);
-            gl->BindBuffer(GL_SHADER_STORAGE_BUFFER, r->kernel_ssbo);
-            gl->BufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)d.kernel_size * 16, kernel,
-                           GL_STATIC_DRAW);
-            free(kernel);
-            int ns = d.noise_size > 0 ? d.noise_size : 1;
-            float noise[64 * 64 * 2] = {1, 0};
-            if (d.noise_size > 0)
-                ssao_make_noise(ns, d.seed, noise);
-            r->noise_tex = make_texture(gl, GL_RG32F, GL_RG, GL_FLOAT, ns, ns, GL_NEAREST, GL_REPEAT,
-                                        noise);
+        if (ps->ao && upload_samples(r, err) != 0) {
+            ssao_renderer_destroy(r);
+            return NULL;
         }
     }
     if (gl->GetError() != GL_NO_ERROR) {
@@ -510,6 +522,10 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
 {
     const ssao_gl *gl = r->gl;
     const ssao_desc *d = &r->d;
+    if (ssao_context_make_current(r->ctx) != 0) {
+        ao_error_set(err, AO_ERR_INTERNAL, "cannot make the OSMesa context current");
+        return NULL;
+    }
     /* One warm-up frame (shader compilation happens at first use), then
      * `repeat` timed frames, glFinish around each pass: llvmpipe's timer
      * queries do not measure the work, which happens inside glFinish. */
@@ -650,11 +666,54 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
     return img;
 }
 
+uint64_t ssao_source_hash(void)
+{
+    const char *const src[] = {ssao_src_default_pipe, ssao_src_ao_frag,    ssao_src_blur_frag,
+                               ssao_src_depth_frag,   ssao_src_depth_vert, ssao_src_fullscreen_vert,
+                               ssao_src_phong_frag,   ssao_src_phong_vert};
+    uint64_t h = 0xcbf29ce484222325ull;
+    for (size_t i = 0; i < sizeof src / sizeof *src; i++)
+        for (const char *c = src[i]; *c; c++)
+            h = (h ^ (unsigned char)*c) * 0x100000001b3ull;
+    return h;
+}
+
+int ssao_renderer_retune(ssao_renderer *r, const ssao_desc *desc_in, ao_error *err)
+{
+    ssao_desc d = ssao_desc_resolve(*desc_in);
+    if (ssao_desc_check(&d, err) != 0)
+        return -1;
+    const ssao_desc *o = &r->d;
+    int same_pipe = (!o->pipe_path && !d.pipe_path) ||
+                    (o->pipe_path && d.pipe_path && strcmp(o->pipe_path, d.pipe_path) == 0);
+    if (!same_pipe || (o->blur_size < 0) != (d.blur_size < 0) || o->diffuse_k != d.diffuse_k ||
+        o->depth_format != d.depth_format || o->reversed_z != d.reversed_z ||
+        o->normal_method != d.normal_method || o->threads != d.threads ||
+        o->want_normals != d.want_normals || o->want_phong != d.want_phong) {
+        ao_error_set(err, AO_ERR_INPUT, "retune: the change needs a new renderer");
+        return -1;
+    }
+    if (ssao_context_make_current(r->ctx) != 0) {
+        ao_error_set(err, AO_ERR_INTERNAL, "cannot make the OSMesa context current");
+        return -1;
+    }
+    r->d = d;
+    if (upload_samples(r, err) != 0)
+        return -1;
+    if (r->gl->GetError() != GL_NO_ERROR) {
+        ao_error_set(err, AO_ERR_INTERNAL, "OpenGL error while retuning");
+        return -1;
+    }
+    return 0;
+}
+
 void ssao_renderer_destroy(ssao_renderer *r)
 {
     if (!r)
         return;
-    if (r->ctx) {
+    if (r->ctx && ssao_context_make_current(r->ctx) != 0) {
+        ssao_context_destroy(r->ctx); /* its objects go with it */
+    } else if (r->ctx) {
         const ssao_gl *gl = r->gl;
         for (int i = 0; i < PIPE_MAX_PASSES; i++) {
             if (r->fbo[i])

@@ -64,6 +64,16 @@ ssao_renderer *ssao_renderer_create(const scene *s, const camera *cam, const ssa
  * resources built, GL_RENDERER, GL_VERSION, per-pass median times, texture
  * fetches. */
 image *ssao_renderer_render(ssao_renderer *r, ao_error *err);
+/* A hash of the built-in shaders and pipe: what a cache of SSAO images keys
+ * on besides the settings, so that a shader change invalidates it. */
+uint64_t ssao_source_hash(void);
+
+/* Changes the settings that need no new pipeline: kernel size, radius,
+ * bias, noise size, range check, seed, repeat and the blur size (not blur
+ * on or off). The shaders stay compiled, which is what makes a sweep fast
+ * on llvmpipe; the image is the same as a new renderer's (a test checks).
+ * Returns -1 (err: "needs a new renderer") for any other change. */
+int ssao_renderer_retune(ssao_renderer *r, const ssao_desc *desc, ao_error *err);
 void ssao_renderer_destroy(ssao_renderer *r);
 
 #endif

@@ -8,6 +8,7 @@
 struct ssao_context {
     OSMesaContext osmesa;
     unsigned char *buffer; /* the default framebuffer OSMesa needs; unused */
+    int width, height;
     ssao_gl gl;
 };
 
@@ -27,6 +28,7 @@ ssao_context *ssao_context_create(int width, int height, int threads, ao_error *
         ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
         return NULL;
     }
+    ctx->width = width, ctx->height = height;
     ctx->osmesa = OSMesaCreateContextAttribs(attribs, NULL);
     ctx->buffer = malloc((size_t)width * height * 4);
     if (!ctx->osmesa || !ctx->buffer ||
@@ -50,6 +52,14 @@ ssao_context *ssao_context_create(int width, int height, int threads, ao_error *
         return NULL;
     }
     return ctx;
+}
+
+int ssao_context_make_current(ssao_context *ctx)
+{
+    if (OSMesaGetCurrentContext() == ctx->osmesa)
+        return 0;
+    return OSMesaMakeCurrent(ctx->osmesa, ctx->buffer, GL_UNSIGNED_BYTE, ctx->width,
+                             ctx->height) ? 0 : -1;
 }
 
 void ssao_context_destroy(ssao_context *ctx)

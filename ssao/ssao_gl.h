@@ -89,6 +89,9 @@ typedef struct ssao_context ssao_context;
  * LP_NUM_THREADS, which llvmpipe reads once, at the first context. */
 ssao_context *ssao_context_create(int width, int height, int threads, ao_error *err);
 void ssao_context_destroy(ssao_context *ctx);
+/* Several renderers may live at once (a sweep keeps one per pipeline
+ * shape): each makes its own context current before it touches GL. */
+int ssao_context_make_current(ssao_context *ctx);
 const ssao_gl *ssao_context_gl(const ssao_context *ctx);
 
 #endif

@@ -29,9 +29,39 @@ static metric_result run(const float *t, const float *r, int w, int h, int allow
     return m;
 }
 
+/* The edge band: a depth step is a discontinuity; a plane seen at a grazing
+ * angle (1/depth linear across the screen, depth growing ~30x over the
+ * image) and a crease (two planes meeting) are not. */
+static void test_edges(void)
+{
+    static float ao[W * H], grazing[W * H], step[W * H], crease[W * H];
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            int i = y * W + x;
+            ao[i] = 0.8f;
+            grazing[i] = (float)(1.0 / (1.0 - 0.0101 * y));
+            step[i] = x < W / 2 ? 2.0f : 3.0f;
+            crease[i] = (float)(x < W / 2 ? 4.0 + 0.05 * x : 4.0 + 0.05 * (W - x));
+        }
+    const float *depths[3] = {grazing, step, crease};
+    long want_min[3] = {0, 2 * H, 0}, want_max[3] = {0, 4 * H, 0};
+    const char *names[3] = {"grazing plane", "depth step", "crease"};
+    for (int k = 0; k < 3; k++) {
+        metric_images in = {.width = W, .height = H, .test = ao, .ref = ao,
+                            .test_depth = depths[k], .ref_depth = depths[k]};
+        metric_result m;
+        ao_error err = {0};
+        CHECK(metric_compare(&in, &(metric_desc){0}, &m, &err) == 0, "%s", err.msg);
+        CHECK(m.excluded_edges >= want_min[k] && m.excluded_edges <= want_max[k],
+              "%s: %ld edge pixels, want %ld..%ld", names[k], m.excluded_edges, want_min[k],
+              want_max[k]);
+    }
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
+    test_edges();
     static float a[W * H], b[W * H];
     for (int y = 0; y < H; y++)
         for (int x = 0; x < W; x++)

@@ -1,0 +1,80 @@
+/* ssaoval sweep: every setting of a sweep file on every scene, with
+ * metrics and timings; shards, jobs, resume and merge. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "sweep.h"
+
+static const char help[] =
+    "usage: ssaoval sweep SWEEP.json -o DIR [--jobs N] [--shard I/N] [--resume] [--cache DIR]\n"
+    "       ssaoval sweep --merge DIR... -o OUT\n"
+    "Renders each scene's reference once (cached by content hash in DIR/cache, or --cache),\n"
+    "then every point of the sweep: DIR/points/SCENE/ID.exr and .json, and DIR/results.json\n"
+    "and DIR/results.csv. --resume skips points already done; --shard I/N runs the points\n"
+    "with index %% N == I - 1; --merge combines shard folders. --jobs N renders N points at\n"
+    "once in separate processes (their timings then share the cores). The sweep file format:\n"
+    "reports/README.md.\n";
+
+int cmd_sweep(int argc, char **argv)
+{
+    static const struct option opts[] = {{"output", required_argument, 0, 'o'},
+                                         {"jobs", required_argument, 0, 'j'},
+                                         {"shard", required_argument, 0, 's'},
+                                         {"resume", no_argument, 0, 'r'},
+                                         {"cache", required_argument, 0, 'c'},
+                                         {"merge", no_argument, 0, 'm'},
+                                         {"help", no_argument, 0, 'h'},
+                                         {0, 0, 0, 0}};
+    sweep_run_desc d = {.progress = 1};
+    const char *out = NULL;
+    int merge = 0, opt;
+    ao_error err = {0};
+    optind = 1;
+    while ((opt = getopt_long(argc, argv, "o:h", opts, NULL)) != -1) {
+        switch (opt) {
+        case 'o': out = optarg; break;
+        case 'j':
+            if (cli_parse_int("--jobs", optarg, 1, 64, &d.jobs, &err) != 0)
+                return cli_fail(&err);
+            break;
+        case 's': {
+            char extra;
+            if (sscanf(optarg, "%d/%d%c", &d.shard_index, &d.shard_count, &extra) != 2 ||
+                d.shard_count < 1 || d.shard_index < 1 || d.shard_index > d.shard_count)
+                return cli_usage_error("sweep", "--shard: '%s' is not I/N with 1 <= I <= N",
+                                       optarg);
+            break;
+        }
+        case 'r': d.resume = 1; break;
+        case 'c': d.cache = optarg; break;
+        case 'm': merge = 1; break;
+        case 'h': fputs(help, stdout); return CLI_OK;
+        default: return cli_usage_error("sweep", "unknown flag");
+        }
+    }
+    if (!out)
+        return cli_usage_error("sweep", "-o DIR is required");
+    if (merge) {
+        if (optind >= argc)
+            return cli_usage_error("sweep", "--merge: expected shard folders");
+        if (sweep_merge((const char *const *)&argv[optind], argc - optind, out, &err) != 0)
+            return cli_fail(&err);
+        printf("merged %d folders into %s (results.json, results.csv)\n", argc - optind, out);
+        return CLI_OK;
+    }
+    if (optind != argc - 1)
+        return cli_usage_error("sweep", "expected one SWEEP.json");
+    sweep_plan *p = sweep_load(argv[optind], &err);
+    if (!p)
+        return cli_fail(&err);
+    int rc = sweep_run(p, out, &d, &err);
+    int points = p->point_count, scenes = p->scene_count;
+    sweep_plan_destroy(p);
+    if (rc != 0)
+        return cli_fail(&err);
+    printf("swept %d points on %d scenes into %s (results.json, results.csv)\n", points, scenes,
+           out);
+    return CLI_OK;
+}

@@ -1,0 +1,62 @@
+/* The JSON form of a metric_result (keys documented in metrics/README.md)
+ * and the heatmap as a PNG: shared by compare, sweep and report. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "image.h"
+#include "jsonout.h"
+#include "metric.h"
+
+static void add_region(cJSON *o, const char *prefix, const metric_region *g)
+{
+    char key[64];
+    static const char *names[] = {"mae", "rmse", "bias", "max_abs", "p95_abs", "p99_abs"};
+    double v[] = {g->mae, g->rmse, g->bias, g->max_abs, g->p95_abs, g->p99_abs};
+    for (int i = 0; i < 6; i++) {
+        snprintf(key, sizeof key, "%s%s", prefix, names[i]);
+        jsonout_number(o, key, g->pixels ? v[i] : NAN);
+    }
+    snprintf(key, sizeof key, "%spixels", prefix);
+    cJSON_AddNumberToObject(o, key, (double)g->pixels);
+}
+
+void metric_result_to_json(const metric_result *m, cJSON *o)
+{
+    cJSON_AddNumberToObject(o, "valid_pixels", (double)m->valid_pixels);
+    cJSON *ex = cJSON_AddObjectToObject(o, "excluded_pixels");
+    cJSON_AddNumberToObject(ex, "total", (double)m->excluded_pixels);
+    cJSON_AddNumberToObject(ex, "background", (double)m->excluded_background);
+    cJSON_AddNumberToObject(ex, "edges", (double)m->excluded_edges);
+    cJSON_AddNumberToObject(ex, "nonfinite", (double)m->excluded_nonfinite);
+    add_region(o, "", &m->all);
+    jsonout_number(o, "psnr", m->psnr); /* null when the images are identical */
+    jsonout_number(o, "ssim", m->ssim);
+    jsonout_number(o, "banding", m->banding);
+    jsonout_number(o, "noise", m->noise);
+    jsonout_number(o, "periodic_noise", m->periodic_noise);
+    jsonout_number(o, "ref_noise", m->ref_noise);
+    jsonout_number(o, "rmse_corrected", m->rmse_corrected);
+    add_region(o, "crease_", &m->crease);
+    add_region(o, "open_", &m->open);
+}
+
+int metric_write_heatmap(const metric_images *in, double range, const char *path, ao_error *err)
+{
+    size_t n = (size_t)in->width * in->height;
+    unsigned char *valid = malloc(n), *rgb = malloc(n * 3 + (size_t)in->width * 12 * 3);
+    int rc = -1;
+    if (!valid || !rgb) {
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: out of memory", path);
+    } else {
+        for (size_t i = 0; i < n; i++)
+            valid[i] = (!in->test_mask || in->test_mask[i] > 0.5f) &&
+                       (!in->ref_mask || in->ref_mask[i] > 0.5f) && isfinite(in->test[i]) &&
+                       isfinite(in->ref[i]);
+        metric_heatmap(in, valid, range, rgb);
+        rc = image_write_png_rgb8(rgb, in->width, in->height + 12, path, err);
+    }
+    free(valid);
+    free(rgb);
+    return rc;
+}

@@ -1,0 +1,732 @@
+/* report: DIR/index.html and DIR/report/ from a sweep folder. */
+#include "report.h"
+
+#include <cjson/cJSON.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/utsname.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "fsutil.h"
+#include "image.h"
+#include "jsonout.h"
+#include "metric.h"
+#include "rtao.h"
+#include "sweep.h"
+#include "version.h"
+
+/* Run-time budgets of the recommendation table, in multiples of the design
+ * default's frame time on the same scene and machine. */
+static const double BUDGETS[] = {0.5, 1.0, 2.0, 8.0};
+#define NBUDGETS (int)(sizeof BUDGETS / sizeof *BUDGETS)
+
+typedef struct row {
+    const cJSON *j;
+    const sweep_point *pt;
+    double err;          /* the scene's error metric */
+    double rmse, banding, noise, method, sampling, seconds;
+    int pareto;
+} row;
+
+typedef struct scene_rows {
+    const sweep_scene *sc;
+    char metric[32];     /* "rmse", or the scene's first meaningful metric */
+    int has_banding;     /* banding is meaningful here */
+    row *rows;
+    int n;
+    int def, best;       /* indices into rows, -1 when absent */
+    int block_n[7];      /* rows in each block of the scene's .dat */
+} scene_rows;
+
+static double jnum(const cJSON *o, const char *k)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
+    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+}
+
+static int lists(const char *list, const char *name)
+{
+    if (!list[0])
+        return 1;
+    size_t n = strlen(name);
+    for (const char *p = list; (p = strstr(p, name)); p += n)
+        if ((p == list || p[-1] == ',') && (p[n] == ',' || p[n] == '\0'))
+            return 1;
+    return 0;
+}
+
+/* "k20 n4 b4": the settings that differ across a scene, short. */
+static void short_label(const sweep_point *q, char *out, size_t size)
+{
+    char n[8], b[8];
+    snprintf(n, sizeof n, q->noise < 0 ? "-" : "%d", q->noise);
+    snprintf(b, sizeof b, q->blur < 0 ? "-" : "%d", q->blur);
+    static const char *const rc[] = {"", " hard", " off"};
+    char extra[48] = "";
+    if (q->radius_scale != 1.0)
+        snprintf(extra, sizeof extra, " r%gx", q->radius_scale);
+    if (q->bias != 0.025)
+        snprintf(extra + strlen(extra), sizeof extra - strlen(extra), " d%g", q->bias);
+    snprintf(out, size, "k%d n%s b%s%s%s", q->kernel, n, b, rc[q->range_check], extra);
+}
+
+/* Settings compete at the scene's declared radius: another radius is
+ * another quantity (AO of a different neighbourhood, against its own
+ * reference), shown in the radius plot but not ranked against these. */
+static int candidate(const sweep_point *q)
+{
+    return !q->converged && q->radius_scale == 1.0;
+}
+
+static void mark_pareto(row *r, int n)
+{
+    for (int i = 0; i < n; i++) {
+        r[i].pareto = isfinite(r[i].err) && isfinite(r[i].seconds);
+        for (int k = 0; k < n && r[i].pareto; k++)
+            if (k != i && isfinite(r[k].err) && isfinite(r[k].seconds) &&
+                r[k].seconds <= r[i].seconds && r[k].err <= r[i].err &&
+                (r[k].seconds < r[i].seconds || r[k].err < r[i].err))
+                r[i].pareto = 0;
+    }
+}
+
+static int by_time(const void *a, const void *b)
+{
+    const row *x = *(const row *const *)a, *y = *(const row *const *)b;
+    return (x->seconds > y->seconds) - (x->seconds < y->seconds);
+}
+
+static int by_kernel(const void *a, const void *b)
+{
+    const row *x = *(const row *const *)a, *y = *(const row *const *)b;
+    return (x->pt->kernel > y->pt->kernel) - (x->pt->kernel < y->pt->kernel);
+}
+
+static int by_radius(const void *a, const void *b)
+{
+    const row *x = *(const row *const *)a, *y = *(const row *const *)b;
+    return (x->pt->radius_scale > y->pt->radius_scale) - (x->pt->radius_scale < y->pt->radius_scale);
+}
+
+/* ---- images ------------------------------------------------------------- */
+
+/* SSAO, reference and signed error of one point, as PNGs in report/. */
+static int point_images(const char *dir, const sweep_plan *p, const row *r, ao_error *err)
+{
+    char path[1400], out[1400];
+    sweep_point_path(dir, p, r->pt, ".exr", path, sizeof path);
+    image *img = image_read(path, err);
+    if (!img)
+        return -1;
+    const cJSON *refp = cJSON_GetObjectItemCaseSensitive(r->j, "reference");
+    image *ref = cJSON_IsString(refp) ? image_read(refp->valuestring, err) : NULL;
+    if (!ref) {
+        if (err && !err->code)
+            ao_error_set(err, AO_ERR_INPUT, "%s: no reference recorded", path);
+        image_destroy(img);
+        return -1;
+    }
+    const char *name = p->scenes[r->pt->scene].name;
+    static const char *const ao[1] = {"ao"};
+    snprintf(out, sizeof out, "%s/report/%s-%s-ssao.png", dir, name, r->pt->id);
+    int rc = image_write_png(img, ao, 1, out, err);
+    /* The reference channel of this point's radius. */
+    char an[64] = "ao", sn[64] = "stderr";
+    const char *radii = image_get_meta(ref, "ssaoval.radii");
+    rtao_desc rd = {0};
+    for (const char *s = radii; s && *s && rd.radius_count < RTAO_MAX_RADII;) {
+        rd.radii[rd.radius_count++] = strtod(s, (char **)&s);
+        if (*s == ',')
+            s++;
+        else
+            break;
+    }
+    for (int k = 0; k < rd.radius_count; k++)
+        if (fabs(rd.radii[k] - r->pt->radius) <= 1e-9 * r->pt->radius)
+            rtao_channel_names(&rd, k, an, sn);
+    const char *const refch[1] = {an};
+    snprintf(out, sizeof out, "%s/report/%s-%s-ref.png", dir, name, r->pt->id);
+    rc = rc ? rc : image_write_png(ref, refch, 1, out, err);
+    metric_images in = {.width = img->width, .height = img->height,
+                        .test = image_channel(img, "ao"), .ref = image_channel(ref, an),
+                        .test_mask = image_channel(img, "mask"),
+                        .ref_mask = image_channel(ref, "mask")};
+    snprintf(out, sizeof out, "%s/report/%s-%s-heat.png", dir, name, r->pt->id);
+    if (rc == 0 && (!in.test || !in.ref)) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: channel %s missing", refp->valuestring, an);
+        rc = -1;
+    }
+    rc = rc ? rc : metric_write_heatmap(&in, jnum(cJSON_GetObjectItemCaseSensitive(r->j, "metrics"), "max_abs"), out, err);
+    image_destroy(img);
+    image_destroy(ref);
+    return rc;
+}
+
+/* ---- plots -------------------------------------------------------------- */
+
+static FILE *open_tmp(const char *path, char *tmp, size_t size, ao_error *err)
+{
+    FILE *f = fs_temp_path(path, tmp, size) == 0 ? fopen(tmp, "w") : NULL;
+    if (!f)
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write: %s", path, strerror(errno));
+    return f;
+}
+
+static int close_commit(FILE *f, const char *tmp, const char *path, ao_error *err)
+{
+    if (fclose(f) != 0) {
+        unlink(tmp);
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write: %s", path, strerror(errno));
+        return -1;
+    }
+    return fs_commit(tmp, path, err);
+}
+
+/* One data file per scene: a block per plot (gnuplot's index). */
+static int write_scene_data(const char *dir, scene_rows *s, ao_error *err)
+{
+    char path[1400], tmp[1500];
+    snprintf(path, sizeof path, "%s/report/%s.dat", dir, s->sc->name);
+    FILE *f = open_tmp(path, tmp, sizeof tmp, err);
+    if (!f)
+        return -1;
+    /* index 0: every setting; columns: ms err rmse banding noise kernel
+     * radius_scale method sampling pareto label */
+    fprintf(f, "# ms %s rmse banding noise kernel radius_scale method_rmse sampling_rmse pareto label\n",
+            s->metric);
+    for (int i = 0; i < s->n; i++) {
+        const row *r = &s->rows[i];
+        if (!candidate(r->pt))
+            continue;
+        char lab[64];
+        short_label(r->pt, lab, sizeof lab);
+        s->block_n[0]++;
+        fprintf(f, "%.6g %.6g %.6g %.6g %.6g %d %g %.6g %.6g %d \"%s\"\n", r->seconds * 1e3,
+                r->err, r->rmse, r->banding, r->noise, r->pt->kernel, r->pt->radius_scale,
+                r->method, r->sampling, r->pareto, lab);
+    }
+    /* index 1: the Pareto front, by time. */
+    fprintf(f, "\n\n");
+    row **front = malloc((size_t)(s->n ? s->n : 1) * sizeof *front);
+    int nf = 0;
+    for (int i = 0; front && i < s->n; i++)
+        if (s->rows[i].pareto && candidate(s->rows[i].pt))
+            front[nf++] = &s->rows[i];
+    if (front)
+        qsort(front, (size_t)nf, sizeof *front, by_time);
+    for (int i = 0; i < nf; i++) {
+        char lab[64];
+        short_label(front[i]->pt, lab, sizeof lab);
+        fprintf(f, "%.6g %.6g \"%s\"\n", front[i]->seconds * 1e3, front[i]->err, lab);
+    }
+    s->block_n[1] = nf;
+    free(front);
+    /* index 2..5: against kernel size, one block per noise/blur pair at the
+     * design's radius, range check and bias. */
+    static const int pairs[4][2] = {{4, 4}, {-1, 4}, {4, -1}, {-1, -1}};
+    const row **line = malloc((size_t)(s->n ? s->n : 1) * sizeof *line);
+    for (int pi = 0; pi < 4 && line; pi++) {
+        fprintf(f, "\n\n");
+        int nl = 0;
+        for (int i = 0; i < s->n; i++) {
+            const sweep_point *q = s->rows[i].pt;
+            if (!q->converged && q->radius_scale == 1.0 && q->range_check == 0 &&
+                q->bias == 0.025 && q->noise == pairs[pi][0] && q->blur == pairs[pi][1])
+                line[nl++] = &s->rows[i];
+        }
+        qsort(line, (size_t)nl, sizeof *line, by_kernel);
+        for (int i = 0; i < nl; i++)
+            fprintf(f, "%d %.6g %.6g %.6g\n", line[i]->pt->kernel, line[i]->err,
+                    line[i]->banding, line[i]->noise);
+        s->block_n[2 + pi] = nl;
+        if (nl == 0) /* keeps an empty block a block: gnuplot's index counts them */
+            fprintf(f, "NaN NaN NaN NaN\n");
+    }
+    /* index 6: against radius, the design's other settings. */
+    fprintf(f, "\n\n");
+    int nl = 0;
+    for (int i = 0; line && i < s->n; i++) {
+        const sweep_point *q = s->rows[i].pt;
+        if (!q->converged && q->kernel == 20 && q->noise == 4 && q->blur == 4 &&
+            q->range_check == 0 && q->bias == 0.025)
+            line[nl++] = &s->rows[i];
+    }
+    if (line)
+        qsort(line, (size_t)nl, sizeof *line, by_radius);
+    for (int i = 0; i < nl; i++)
+        fprintf(f, "%g %.6g %.6g %.6g\n", line[i]->pt->radius_scale, line[i]->err,
+                line[i]->banding, line[i]->noise);
+    s->block_n[6] = nl;
+    if (nl == 0)
+        fprintf(f, "NaN NaN NaN NaN\n");
+    free(line);
+    return close_commit(f, tmp, path, err);
+}
+
+/* Error, banding (when meaningful) and noise against one parameter, from
+ * the blocks [first, first + count) of the scene's data, one line each. */
+static void plot_panels(FILE *g, const scene_rows *s, int first, int count,
+                        const char *const *titles)
+{
+    static const char *const cols[3] = {"2", "3", "4"};
+    const char *names[3] = {s->metric, "banding", "noise"};
+    for (int c = 0; c < 3; c++) {
+        if (c == 1 && !s->has_banding)
+            continue;
+        fprintf(g, "set title '%s'; set ylabel '%s'\nplot ", names[c], names[c]);
+        for (int k = 0, lead = 1; k < count; k++)
+            if (s->block_n[first + k] > 0) {
+                fprintf(g, "%sdat index %d using 1:%s with linespoints pt 7 title '%s'",
+                        lead ? "" : ", ", first + k, cols[c], titles[k]);
+                lead = 0;
+            }
+        fputc('\n', g);
+    }
+}
+
+/* The scene's plots; one with no data is left out (and so is its figure). */
+static void plot_scene(FILE *g, const char *dir, const scene_rows *s)
+{
+    const char *n = s->sc->name, *m = s->metric;
+    int panels = s->has_banding ? 3 : 2;
+    fprintf(g, "dat = '%s/report/%s.dat'\n", dir, n);
+    if (s->block_n[0] > 0 && s->block_n[1] > 0) {
+        /* Error against time, Pareto front labelled. */
+        fprintf(g, "set output '%s/report/%s-time.png'\n", dir, n);
+        fprintf(g, "set title '%s: %s against frame time (Pareto front in red)'\n", n, m);
+        fprintf(g, "set xlabel 'frame time (ms, median of the timed frames)'; set ylabel '%s'\n", m);
+        fprintf(g, "set logscale x; set key top right\n");
+        fprintf(g, "plot dat index 0 using 1:2 with points pt 7 ps 0.8 lc rgb '#888888' title 'settings', \\\n"
+                   "     dat index 1 using 1:2 with linespoints pt 7 lw 2 lc rgb '#cc2222' title 'Pareto front', \\\n"
+                   "     dat index 1 using 1:2:3 with labels offset 0.8,0.6 left font ',8' notitle\n");
+        fprintf(g, "unset logscale x\n");
+    }
+    if (s->block_n[2] + s->block_n[3] + s->block_n[4] + s->block_n[5] > 0) {
+        static const char *const pairs[4] = {"noise 4, blur 4", "no noise, blur 4",
+                                             "noise 4, no blur", "no noise, no blur"};
+        fprintf(g, "set output '%s/report/%s-kernel.png'\n", dir, n);
+        fprintf(g, "set multiplot layout 1,%d title '%s: against kernel size (radius, range "
+                   "check, bias at the design values)'\n", panels, n);
+        fprintf(g, "set logscale x 2; set xlabel 'kernel size'; set key top right font ',8'\n");
+        plot_panels(g, s, 2, 4, pairs);
+        fprintf(g, "unset multiplot; unset logscale x\n");
+    }
+    if (s->block_n[6] > 0) {
+        static const char *const one[1] = {"kernel 20, noise 4, blur 4"};
+        fprintf(g, "set output '%s/report/%s-radius.png'\n", dir, n);
+        fprintf(g, "set multiplot layout 1,%d title '%s: against the radius (times the scene "
+                   "radius %g), each against its own reference'\n", panels, n, s->sc->ao_radius);
+        fprintf(g, "set xlabel 'radius / scene radius'; set key top right font ',8'\n");
+        plot_panels(g, s, 6, 1, one);
+        fprintf(g, "unset multiplot\n");
+    }
+    if (s->block_n[0] > 0) {
+        /* The method's bias beside the sampling error, per setting. */
+        fprintf(g, "set output '%s/report/%s-split.png'\n", dir, n);
+        fprintf(g, "set title '%s: error of the converged SSAO against ray tracing (the method) "
+                   "beside each setting''s distance from it (sampling)' font ',9'\n", n);
+        fprintf(g, "set style data histograms; set style histogram clustered gap 1; "
+                   "set style fill solid 0.8 border -1; set boxwidth 0.9\n");
+        fprintf(g, "set xtics rotate by -60 font ',7'; set xlabel ''; set ylabel 'rmse'; "
+                   "set key outside top center horizontal\n");
+        fprintf(g, "plot dat index 0 using 8:xtic(11) title 'method (converged vs ray traced)' "
+                   "lc rgb '#4477aa', '' index 0 using 9 title 'sampling (setting vs converged)' "
+                   "lc rgb '#ee8866'\n");
+        fprintf(g, "set style data points; set xtics norotate font ''; set key inside top right\n");
+    }
+}
+
+static int run_gnuplot(const char *gnuplot, const char *script, ao_error *err)
+{
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid == 0) {
+        execlp(gnuplot, gnuplot, script, (char *)NULL);
+        _exit(127);
+    }
+    int status = 0;
+    if (pid < 0 || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) ||
+        WEXITSTATUS(status) != 0) {
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: gnuplot failed (exit %d); is gnuplot installed?",
+                     script, WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+        return -1;
+    }
+    return 0;
+}
+
+/* ---- HTML ---------------------------------------------------------------- */
+
+static void html_escape(FILE *f, const char *s)
+{
+    for (; *s; s++)
+        switch (*s) {
+        case '<': fputs("&lt;", f); break;
+        case '>': fputs("&gt;", f); break;
+        case '&': fputs("&amp;", f); break;
+        case '"': fputs("&quot;", f); break;
+        default: fputc(*s, f);
+        }
+}
+
+static void settings_cell(FILE *f, const row *r, const char *scene)
+{
+    char lab[64];
+    short_label(r->pt, lab, sizeof lab);
+    fprintf(f, "<a href=\"points/%s/%s.json\" title=\"%s\">%s</a>", scene, r->pt->id, r->pt->id,
+            lab);
+}
+
+static void figure(FILE *f, const char *img, const char *link, const char *caption)
+{
+    fprintf(f, "<figure><a href=\"%s\"><img src=\"%s\" alt=\"%s\"></a><figcaption>%s</figcaption></figure>\n",
+            link, img, caption, caption);
+}
+
+static void recommendations(FILE *f, row *rows, int n, const char *metric, const char *scene,
+                            double base_seconds)
+{
+    fprintf(f, "<table><tr><th>Pareto-optimal setting</th><th>%s</th><th>frame ms</th>"
+               "<th>banding</th><th>noise</th></tr>\n", metric);
+    row **front = malloc((size_t)(n ? n : 1) * sizeof *front);
+    int nf = 0;
+    for (int i = 0; front && i < n; i++)
+        if (rows[i].pareto && candidate(rows[i].pt))
+            front[nf++] = &rows[i];
+    if (front)
+        qsort(front, (size_t)nf, sizeof *front, by_time);
+    for (int i = 0; i < nf; i++) {
+        fputs("<tr><td>", f);
+        if (scene)
+            settings_cell(f, front[i], scene);
+        else
+            fprintf(f, "%s", front[i]->pt->id);
+        fprintf(f, "</td><td>%.4f</td><td>%.2f</td><td>%.3g</td><td>%.4f</td></tr>\n",
+                front[i]->err, front[i]->seconds * 1e3, front[i]->banding, front[i]->noise);
+    }
+    free(front);
+    fputs("</table>\n", f);
+    if (!(base_seconds > 0))
+        return;
+    fprintf(f, "<table><tr><th>budget (x the default's %.2f ms)</th><th>best setting</th>"
+               "<th>%s</th><th>frame ms</th></tr>\n", base_seconds * 1e3, metric);
+    for (int b = 0; b < NBUDGETS; b++) {
+        const row *best = NULL;
+        for (int i = 0; i < n; i++)
+            if (candidate(rows[i].pt) && rows[i].seconds <= BUDGETS[b] * base_seconds &&
+                isfinite(rows[i].err) && (!best || rows[i].err < best->err))
+                best = &rows[i];
+        fprintf(f, "<tr><td>&le; %gx</td><td>", BUDGETS[b]);
+        if (!best) {
+            fputs("none fits</td><td></td><td></td></tr>\n", f);
+            continue;
+        }
+        if (scene)
+            settings_cell(f, best, scene);
+        else
+            fprintf(f, "%s", best->pt->id);
+        fprintf(f, "</td><td>%.4f</td><td>%.2f</td></tr>\n", best->err, best->seconds * 1e3);
+    }
+    fputs("</table>\n", f);
+}
+
+static void machine_line(FILE *f)
+{
+    struct utsname u;
+    char model[256] = "unknown CPU";
+    FILE *c = fopen("/proc/cpuinfo", "r");
+    char line[512];
+    while (c && fgets(line, sizeof line, c))
+        if (strncmp(line, "model name", 10) == 0 && strchr(line, ':')) {
+            snprintf(model, sizeof model, "%s", strchr(line, ':') + 2);
+            model[strcspn(model, "\n")] = '\0';
+            break;
+        }
+    if (c)
+        fclose(c);
+    if (uname(&u) == 0) {
+        html_escape(f, u.sysname), fputc(' ', f), html_escape(f, u.release), fputc(' ', f);
+        html_escape(f, u.machine);
+    }
+    fprintf(f, ", %ld cores, ", sysconf(_SC_NPROCESSORS_ONLN));
+    html_escape(f, model);
+}
+
+int report_write(const char *dir, const report_desc *d, ao_error *err)
+{
+    sweep_plan *p = sweep_load_plan(dir, err);
+    if (!p)
+        return -1;
+    char path[1400], tmp[1500];
+    snprintf(path, sizeof path, "%s/results.json", dir);
+    cJSON *res = jsonout_read(path, err);
+    const cJSON *rows_j = cJSON_GetObjectItemCaseSensitive(res, "rows");
+    if (res && !cJSON_IsArray(rows_j)) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: rows: expected a list (run ssaoval sweep first)",
+                     path);
+    }
+    scene_rows *sr = calloc((size_t)p->scene_count, sizeof *sr);
+    int rc = (res && cJSON_IsArray(rows_j) && sr) ? 0 : -1;
+    char gl[256] = "";
+    for (int si = 0; rc == 0 && si < p->scene_count; si++) {
+        scene_rows *s = &sr[si];
+        s->sc = &p->scenes[si];
+        snprintf(s->metric, sizeof s->metric, "rmse");
+        if (!lists(s->sc->metrics, "rmse"))
+            snprintf(s->metric, sizeof s->metric, "%.*s", (int)strcspn(s->sc->metrics, ","),
+                     s->sc->metrics);
+        s->has_banding = lists(s->sc->metrics, "banding");
+        s->rows = calloc((size_t)p->point_count, sizeof *s->rows);
+        s->def = s->best = -1;
+        for (const cJSON *j = rows_j->child; s->rows && j; j = j->next) {
+            const cJSON *sn = cJSON_GetObjectItemCaseSensitive(j, "scene");
+            const cJSON *id = cJSON_GetObjectItemCaseSensitive(j, "id");
+            if (!cJSON_IsString(sn) || !cJSON_IsString(id) || strcmp(sn->valuestring, s->sc->name))
+                continue;
+            const sweep_point *pt = NULL;
+            for (int k = 0; k < p->point_count && !pt; k++)
+                if (p->points[k].scene == si && strcmp(p->points[k].id, id->valuestring) == 0)
+                    pt = &p->points[k];
+            if (!pt)
+                continue;
+            row *r = &s->rows[s->n++];
+            const cJSON *m = cJSON_GetObjectItemCaseSensitive(j, "metrics");
+            const cJSON *sp = cJSON_GetObjectItemCaseSensitive(j, "error_split");
+            r->j = j, r->pt = pt;
+            r->err = jnum(m, s->metric), r->rmse = jnum(m, "rmse");
+            r->banding = jnum(m, "banding"), r->noise = jnum(m, "noise");
+            r->method = jnum(sp, "method_rmse"), r->sampling = jnum(sp, "sampling_rmse");
+            r->seconds = jnum(cJSON_GetObjectItemCaseSensitive(j, "timing"), "frame_seconds");
+            const cJSON *g = cJSON_GetObjectItemCaseSensitive(j, "gl_renderer");
+            if (!gl[0] && cJSON_IsString(g))
+                snprintf(gl, sizeof gl, "%s", g->valuestring);
+        }
+        /* The Pareto front among the settings: the converged point is a
+         * yardstick, not a candidate, so it sits out (err NaN) meanwhile. */
+        for (int i = 0; i < s->n; i++)
+            if (!candidate(s->rows[i].pt))
+                s->rows[i].err = NAN;
+        mark_pareto(s->rows, s->n);
+        for (int i = 0; i < s->n; i++) {
+            if (!candidate(s->rows[i].pt))
+                s->rows[i].err = jnum(cJSON_GetObjectItemCaseSensitive(s->rows[i].j, "metrics"),
+                                      s->metric);
+            if (s->rows[i].pt->is_default)
+                s->def = i;
+            if (candidate(s->rows[i].pt) && isfinite(s->rows[i].err) &&
+                (s->best < 0 || s->rows[i].err < s->rows[s->best].err))
+                s->best = i;
+        }
+    }
+    snprintf(path, sizeof path, "%s/report", dir);
+    if (rc == 0)
+        rc = fs_mkdirs(path, err);
+    for (int si = 0; rc == 0 && si < p->scene_count; si++) {
+        scene_rows *s = &sr[si];
+        if (s->n == 0)
+            continue;
+        rc = write_scene_data(dir, s, err);
+        if (rc == 0 && s->def >= 0)
+            rc = point_images(dir, p, &s->rows[s->def], err);
+        if (rc == 0 && s->best >= 0 && s->best != s->def)
+            rc = point_images(dir, p, &s->rows[s->best], err);
+    }
+
+    /* Over all scenes: each setting's mean error over the scenes that
+     * measure rmse and have it, and its mean frame time. */
+    row *all = calloc((size_t)(p->point_count ? p->point_count : 1), sizeof *all);
+    int nall = 0;
+    double all_base = NAN;
+    for (int si = 0; rc == 0 && all && si < p->scene_count; si++) {
+        if (strcmp(sr[si].metric, "rmse") != 0)
+            continue;
+        for (int i = 0; i < sr[si].n; i++) {
+            const row *r = &sr[si].rows[i];
+            if (!candidate(r->pt))
+                continue;
+            int k = 0;
+            while (k < nall && strcmp(all[k].pt->id, r->pt->id) != 0)
+                k++;
+            if (k == nall)
+                all[nall++] = (row){.pt = r->pt};
+            all[k].err += r->err, all[k].seconds += r->seconds;
+            all[k].banding += r->banding, all[k].noise += r->noise;
+            all[k].method += 1; /* the count */
+        }
+    }
+    int scenes_rmse = 0;
+    for (int si = 0; si < p->scene_count; si++)
+        scenes_rmse += strcmp(sr[si].metric, "rmse") == 0 && sr[si].n > 0;
+    for (int k = 0; k < nall; k++) {
+        if (all[k].method < scenes_rmse) /* not on every scene: not comparable */
+            all[k].err = NAN;
+        double c = all[k].method;
+        all[k].err /= c, all[k].seconds /= c, all[k].banding /= c, all[k].noise /= c;
+        if (all[k].pt->is_default)
+            all_base = all[k].seconds;
+    }
+    mark_pareto(all, nall);
+    if (rc == 0) {
+        snprintf(path, sizeof path, "%s/report/all.dat", dir);
+        FILE *f = open_tmp(path, tmp, sizeof tmp, err);
+        rc = f ? 0 : -1;
+        for (int k = 0; f && k < nall; k++)
+            if (isfinite(all[k].err)) {
+                char lab[64];
+                short_label(all[k].pt, lab, sizeof lab);
+                fprintf(f, "%.6g %.6g %d \"%s\"\n", all[k].seconds * 1e3, all[k].err,
+                        all[k].pareto, lab);
+            }
+        if (f)
+            rc = close_commit(f, tmp, path, err);
+    }
+
+    /* The plots, in one gnuplot run. */
+    snprintf(path, sizeof path, "%s/report/plots.gp", dir);
+    FILE *g = rc == 0 ? open_tmp(path, tmp, sizeof tmp, err) : NULL;
+    if (rc == 0 && !g)
+        rc = -1;
+    if (g) {
+        fprintf(g, "# Drawn by ssaoval report; rerun with: gnuplot %s\n", path);
+        fprintf(g, "set terminal pngcairo size 960,540 font 'DejaVu Sans,10'\nset grid\n");
+        for (int si = 0; si < p->scene_count; si++)
+            if (sr[si].n > 0)
+                plot_scene(g, dir, &sr[si]);
+        fprintf(g, "set output '%s/report/all-time.png'\n", dir);
+        fprintf(g, "set title 'All scenes that measure rmse: mean rmse against mean frame time "
+                   "(Pareto front labelled)'\nset logscale x; set xlabel 'frame time (ms)'; set ylabel 'mean rmse'\n");
+        fprintf(g, "plot '%s/report/all.dat' using 1:2 with points pt 7 lc rgb '#888888' title 'settings', "
+                   "'' using ($3 == 1 ? $1 : 1/0):2 with points pt 7 ps 1.4 lc rgb '#cc2222' title 'Pareto front', "
+                   "'' using ($3 == 1 ? $1 : 1/0):2:4 with labels offset 0.8,0.6 left font ',8' notitle\n", dir);
+        rc = close_commit(g, tmp, path, err);
+        if (rc == 0)
+            rc = run_gnuplot(d && d->gnuplot ? d->gnuplot : "gnuplot", path, err);
+    }
+
+    /* The page. */
+    snprintf(path, sizeof path, "%s/index.html", dir);
+    FILE *f = rc == 0 ? open_tmp(path, tmp, sizeof tmp, err) : NULL;
+    if (rc == 0 && !f)
+        rc = -1;
+    if (f) {
+        time_t now = time(NULL);
+        char date[64];
+        strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", gmtime(&now));
+        fputs("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
+              "<title>ssaoval report</title>\n<style>\n"
+              "body{font-family:sans-serif;max-width:1400px;margin:1em auto;padding:0 1em;color:#222}\n"
+              "figure{display:inline-block;margin:0.3em;vertical-align:top}\n"
+              "figure img{image-rendering:pixelated;width:384px;border:1px solid #ccc}\n"
+              "figure.plot img,div.plot img{width:720px;image-rendering:auto}\n"
+              "figcaption{font-size:85%;color:#555;max-width:384px}\n"
+              "table{border-collapse:collapse;margin:0.5em 1em 0.5em 0;display:inline-table;vertical-align:top}\n"
+              "td,th{border:1px solid #ccc;padding:2px 6px;font-size:90%;text-align:left}\n"
+              ".note{background:#f4f4e8;padding:0.5em;border-left:4px solid #aa8}\n"
+              "</style></head>\n<body>\n", f);
+        fputs("<h1>ssaoval: SSAO against ray-traced ground truth</h1>\n<p>", f);
+        fprintf(f, "ssaoval %s, generated %s. Machine: ", SSAOVAL_VERSION, date);
+        machine_line(f);
+        fputs(". GL renderer: ", f);
+        html_escape(f, gl[0] ? gl : "unknown");
+        fputs(". Sweep: ", f);
+        html_escape(f, p->source);
+        fprintf(f, " (<a href=\"plan.json\">plan</a>, <a href=\"results.csv\">results.csv</a>, "
+                   "<a href=\"results.json\">results.json</a>). Reference: standard error "
+                   "target %g per pixel, at most %d samples. Timings: median of %d frames, "
+                   "glFinish around each pass.</p>\n", p->ref_stderr, p->ref_max_spp, p->repeat);
+        fputs("<p>AO is visibility (1 = unoccluded); the signed error is SSAO minus reference "
+              "(red: SSAO too bright, blue: too dark; the bar gives the range). "
+              "<em>Method</em> error is the converged SSAO (a very large kernel, no rotation, "
+              "no blur) against ray tracing: what no sample count removes. <em>Sampling</em> "
+              "error is a setting's distance from the converged SSAO.</p>\n", f);
+        fputs("<h2>All scenes</h2>\n", f);
+        fputs("<div class=\"plot\">", f);
+        figure(f, "report/all-time.png", "report/all.dat",
+               "mean rmse against mean frame time over the scenes that measure rmse");
+        fputs("</div>\n", f);
+        recommendations(f, all, nall, "mean rmse", NULL, all_base);
+        for (int si = 0; si < p->scene_count; si++) {
+            scene_rows *s = &sr[si];
+            const char *n = s->sc->name;
+            fprintf(f, "<h2 id=\"%s\">%s</h2>\n<p>%s, %dx%d, radius %g", n, n, s->sc->path,
+                    s->sc->width, s->sc->height, s->sc->ao_radius);
+            if (s->sc->measures[0])
+                fprintf(f, "; measures <b>%s</b>", s->sc->measures);
+            fputs(".</p>\n", f);
+            if (strcmp(s->sc->measures, "false_occlusion") == 0)
+                fprintf(f, "<p class=\"note\">The truth here is AO = 1 everywhere: every "
+                           "darkening is false occlusion. The error shown is %s; banding does "
+                           "not apply.</p>\n", s->metric);
+            if (s->n == 0) {
+                fputs("<p>No results yet.</p>\n", f);
+                continue;
+            }
+            const int show[2] = {s->def, s->best};
+            for (int k = 0; k < 2; k++) {
+                if (show[k] < 0 || (k == 1 && s->best == s->def))
+                    continue;
+                const row *r = &s->rows[show[k]];
+                char img[1400], link[1400], cap[512], lab[64];
+                short_label(r->pt, lab, sizeof lab);
+                fprintf(f, "<h3>%s: %s (%s %.4f, %.2f ms)</h3>\n",
+                        k == 0 ? "Design default" : "Least error", lab, s->metric, r->err,
+                        r->seconds * 1e3);
+                snprintf(link, sizeof link, "points/%s/%s.exr", n, r->pt->id);
+                snprintf(img, sizeof img, "report/%s-%s-ssao.png", n, r->pt->id);
+                snprintf(cap, sizeof cap, "SSAO %s", r->pt->id);
+                figure(f, img, link, cap);
+                snprintf(img, sizeof img, "report/%s-%s-ref.png", n, r->pt->id);
+                const cJSON *refp = cJSON_GetObjectItemCaseSensitive(r->j, "reference");
+                snprintf(cap, sizeof cap, "reference (ray traced), radius %g", r->pt->radius);
+                figure(f, img, cJSON_IsString(refp) ? refp->valuestring : link, cap);
+                snprintf(img, sizeof img, "report/%s-%s-heat.png", n, r->pt->id);
+                snprintf(link, sizeof link, "points/%s/%s.json", n, r->pt->id);
+                snprintf(cap, sizeof cap, "signed error SSAO - reference, |max| %.3f",
+                         jnum(cJSON_GetObjectItemCaseSensitive(r->j, "metrics"), "max_abs"));
+                figure(f, img, link, cap);
+                if (k == 0) {
+                    snprintf(img, sizeof img, "points/%s/%s.phong_noao.png", n, r->pt->id);
+                    figure(f, img, img, "Phong composite, SSAO off");
+                    snprintf(img, sizeof img, "points/%s/%s.phong.png", n, r->pt->id);
+                    figure(f, img, img, "Phong composite, SSAO on");
+                }
+            }
+            char img[1400], dat[1400];
+            snprintf(dat, sizeof dat, "report/%s.dat", n);
+            fputs("<div>", f);
+            static const char *const kinds[4] = {"time", "kernel", "radius", "split"};
+            for (int k = 0; k < 4; k++) {
+                char file[1600];
+                snprintf(img, sizeof img, "report/%s-%s.png", n, kinds[k]);
+                snprintf(file, sizeof file, "%s/%s", dir, img);
+                if (!fs_exists(file))
+                    continue;
+                fprintf(f, "<figure class=\"plot\"><a href=\"%s\"><img src=\"%s\" alt=\"%s\"></a></figure>",
+                        dat, img, kinds[k]);
+            }
+            fputs("</div>\n", f);
+            double base = s->def >= 0 ? s->rows[s->def].seconds : NAN;
+            recommendations(f, s->rows, s->n, s->metric, n, base);
+        }
+        fputs("<script>\n// For tests and for readers: count images that failed to load.\n"
+              "window.addEventListener('load', function () {\n"
+              "  var imgs = document.images, broken = 0;\n"
+              "  for (var i = 0; i < imgs.length; i++)\n"
+              "    if (!imgs[i].complete || imgs[i].naturalWidth === 0) broken++;\n"
+              "  document.body.setAttribute('data-images', String(imgs.length));\n"
+              "  document.body.setAttribute('data-broken-images', String(broken));\n"
+              "});\n</script>\n</body></html>\n", f);
+        rc = close_commit(f, tmp, path, err);
+    }
+    for (int si = 0; sr && si < p->scene_count; si++)
+        free(sr[si].rows);
+    free(sr);
+    free(all);
+    cJSON_Delete(res);
+    sweep_plan_destroy(p);
+    return rc;
+}

@@ -1,0 +1,91 @@
+/* sweep: error against run time for every SSAO setting, on many scenes.
+ *
+ * A sweep file (JSON, reports/README.md) names scenes and lists of settings;
+ * sweep_load() expands it into a plan of points, deterministic in order.
+ * sweep_run() renders each scene's reference once for all the plan's radii
+ * (cached by content hash), then every point of its shard: the SSAO image,
+ * its metrics against the reference, its pass timings. Each point writes
+ * DIR/points/SCENE/ID.exr and then ID.json, both atomically, so a killed
+ * sweep loses at most the points in flight and --resume finishes it.
+ * sweep_collect() turns the finished points into DIR/results.json and .csv,
+ * with each setting's distance from the converged SSAO (a very large kernel,
+ * no rotation, no blur) beside the converged SSAO's own error: sampling
+ * error and the method's bias, apart.
+ *
+ * Ownership: a plan belongs to whoever loaded it (sweep_plan_destroy).
+ */
+#ifndef SWEEP_H
+#define SWEEP_H
+
+#include <stdint.h>
+
+#include "ao_error.h"
+#include "scene.h"
+
+typedef struct sweep_point {
+    int scene;           /* index into plan->scenes */
+    char id[96];         /* file-name-safe, unique within its scene */
+    int converged;       /* the converged SSAO of this radius */
+    int is_default;      /* the design's defaults */
+    int kernel;
+    double radius_scale; /* times the scene's ao_radius */
+    double radius;       /* world units */
+    int noise, blur;     /* -1 = off */
+    int range_check;     /* ssao_range */
+    double bias;
+} sweep_point;
+
+typedef struct sweep_scene {
+    char name[64];
+    char path[1024];     /* absolute */
+    char camera[64];     /* "" = the scene's first camera */
+    int width, height;
+    double ao_radius;    /* the scene's declared radius, else 0.5 */
+    char measures[64];   /* what the scene is for (from its extras) */
+    char metrics[256];   /* its meaningful metrics; "" = all */
+} sweep_scene;
+
+typedef struct sweep_plan {
+    char source[1024];   /* the sweep file */
+    sweep_scene *scenes;
+    int scene_count;
+    sweep_point *points; /* grouped by scene, the converged points first */
+    int point_count;
+    int repeat;          /* timed frames per point (median) */
+    uint32_t seed;       /* SSAO kernel and noise */
+    int converged_kernel;
+    double ref_stderr;   /* reference target standard error */
+    int ref_max_spp;
+    uint32_t ref_seed;
+} sweep_plan;
+
+/* Reads and expands a sweep file; every problem at once, naming the file
+ * and the key. */
+sweep_plan *sweep_load(const char *path, ao_error *err);
+/* Reads DIR/plan.json, which sweep_run writes (for resume, merge, report). */
+sweep_plan *sweep_load_plan(const char *dir, ao_error *err);
+void sweep_plan_destroy(sweep_plan *p);
+
+typedef struct sweep_run_desc {
+    int jobs;            /* 0 -> 1: points in parallel processes (timings then contend) */
+    int shard_index;     /* 1-based; with shard_count */
+    int shard_count;     /* 0 -> 1: this run takes points i with i % N == I - 1 */
+    int resume;          /* skip points whose JSON exists */
+    const char *cache;   /* NULL -> DIR/cache: references by content hash */
+    int progress;
+} sweep_run_desc;
+
+int sweep_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d, ao_error *err);
+
+/* DIR/results.json and DIR/results.csv from the points present. Returns the
+ * number of points missing, or -1 with err set. */
+int sweep_collect(const char *dir, ao_error *err);
+
+/* Combines shard folders (the same plan) into out, then collects. */
+int sweep_merge(const char *const *dirs, int count, const char *out, ao_error *err);
+
+/* "DIR/points/SCENE/ID" + suffix. */
+void sweep_point_path(const char *dir, const sweep_plan *p, const sweep_point *pt,
+                      const char *suffix, char *out, size_t size);
+
+#endif

@@ -1,0 +1,568 @@
+/* sweep_plan: the sweep file, checked and expanded into points; and the
+ * plan.json a run leaves behind. */
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "jsonout.h"
+#include "ssao.h"
+#include "sweep.h"
+
+#define MAX_VALUES 32
+
+/* The design's defaults (ssao-pipeline.md), the point every sweep keeps. */
+static const sweep_point DESIGN = {.kernel = 20, .radius_scale = 1.0, .noise = 4, .blur = 4,
+                                   .range_check = SSAO_RANGE_SMOOTH, .bias = 0.025};
+
+static const char *const RANGES[] = {"smooth", "hard", "off"};
+
+typedef struct axis {
+    const char *key;
+    double v[MAX_VALUES];
+    int n;
+    int in_grid;
+} axis;
+
+enum { AX_KERNEL, AX_RADIUS, AX_NOISE, AX_BLUR, AX_RANGE, AX_BIAS, AX_COUNT };
+
+static const char *const AXIS_KEYS[AX_COUNT] = {"kernel", "radius_scale", "noise",
+                                               "blur",   "range_check",  "bias"};
+
+static double design_value(int a)
+{
+    switch (a) {
+    case AX_KERNEL: return DESIGN.kernel;
+    case AX_RADIUS: return DESIGN.radius_scale;
+    case AX_NOISE: return DESIGN.noise;
+    case AX_BLUR: return DESIGN.blur;
+    case AX_RANGE: return DESIGN.range_check;
+    default: return DESIGN.bias;
+    }
+}
+
+/* One list of values: numbers, "off" for noise and blur, names for the
+ * range check. */
+static void read_axis(const cJSON *v, int a, const char *file, axis *ax, ao_error *err)
+{
+    char where[64];
+    snprintf(where, sizeof where, "ssao.%s", AXIS_KEYS[a]);
+    ax->key = AXIS_KEYS[a];
+    if (!v) {
+        ax->v[0] = design_value(a), ax->n = 1;
+        return;
+    }
+    if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) < 1 || cJSON_GetArraySize(v) > MAX_VALUES) {
+        ao_error_add(err, AO_ERR_INPUT, "%s: %s: expected a list of 1 to %d values", file, where,
+                     MAX_VALUES);
+        return;
+    }
+    int i = 0;
+    for (const cJSON *e = v->child; e; e = e->next, i++) {
+        char w[80];
+        snprintf(w, sizeof w, "%s[%d]", where, i);
+        double x = 0;
+        if (a == AX_RANGE) {
+            int k = -1;
+            for (int r = 0; r < 3 && cJSON_IsString(e); r++)
+                if (strcmp(e->valuestring, RANGES[r]) == 0)
+                    k = r;
+            if (k < 0) {
+                ao_error_add(err, AO_ERR_INPUT, "%s: %s: expected \"smooth\", \"hard\" or \"off\"",
+                             file, w);
+                continue;
+            }
+            x = k;
+        } else if ((a == AX_NOISE || a == AX_BLUR) && cJSON_IsString(e)) {
+            if (strcmp(e->valuestring, "off") != 0) {
+                ao_error_add(err, AO_ERR_INPUT, "%s: %s: expected a size or \"off\"", file, w);
+                continue;
+            }
+            x = -1;
+        } else if (a == AX_KERNEL) {
+            if (!jsonout_get_number(e, 1, 65536, 1, file, w, &x, err))
+                continue;
+        } else if (a == AX_NOISE || a == AX_BLUR) {
+            if (!jsonout_get_number(e, 1, 64, 1, file, w, &x, err))
+                continue;
+        } else if (a == AX_RADIUS) {
+            if (!jsonout_get_number(e, 1e-6, 1e6, 0, file, w, &x, err))
+                continue;
+        } else if (!jsonout_get_number(e, 0, 1e6, 0, file, w, &x, err)) {
+            continue;
+        }
+        ax->v[ax->n++] = x;
+    }
+}
+
+/* Does a scene declare this parameter meaningful? "" = all are. */
+static int scene_sweeps(const scene_defaults *d, const char *key)
+{
+    if (!d->params[0])
+        return 1;
+    const char *name = strcmp(key, "radius_scale") == 0 ? "radius" : key;
+    size_t n = strlen(name);
+    for (const char *p = d->params; (p = strstr(p, name)); p += n)
+        if ((p == d->params || p[-1] == ',') && (p[n] == ',' || p[n] == '\0'))
+            return 1;
+    return 0;
+}
+
+static void point_id(sweep_point *pt)
+{
+    char noise[16], blur[16];
+    if (pt->noise < 0)
+        snprintf(noise, sizeof noise, "off");
+    else
+        snprintf(noise, sizeof noise, "%d", pt->noise);
+    if (pt->blur < 0)
+        snprintf(blur, sizeof blur, "off");
+    else
+        snprintf(blur, sizeof blur, "%d", pt->blur);
+    if (pt->converged)
+        snprintf(pt->id, sizeof pt->id, "converged-rs%g", pt->radius_scale);
+    else
+        snprintf(pt->id, sizeof pt->id, "k%d-rs%g-n%s-b%s-%s-d%g", pt->kernel, pt->radius_scale,
+                 noise, blur, RANGES[pt->range_check], pt->bias);
+}
+
+static int same_settings(const sweep_point *a, const sweep_point *b)
+{
+    return a->converged == b->converged && a->kernel == b->kernel &&
+           a->radius_scale == b->radius_scale && a->noise == b->noise && a->blur == b->blur &&
+           a->range_check == b->range_check && a->bias == b->bias;
+}
+
+static int add_point(sweep_plan *p, int *cap, const sweep_point *pt)
+{
+    for (int i = 0; i < p->point_count; i++)
+        if (p->points[i].scene == pt->scene && same_settings(&p->points[i], pt))
+            return 1;
+    if (p->point_count == *cap) {
+        int nc = *cap ? *cap * 2 : 64;
+        sweep_point *np = realloc(p->points, (size_t)nc * sizeof *np);
+        if (!np)
+            return 0;
+        p->points = np, *cap = nc;
+    }
+    sweep_point *dst = &p->points[p->point_count++];
+    *dst = *pt;
+    point_id(dst);
+    return 1;
+}
+
+static void set_axis(sweep_point *pt, int a, double x)
+{
+    switch (a) {
+    case AX_KERNEL: pt->kernel = (int)x; break;
+    case AX_RADIUS: pt->radius_scale = x; break;
+    case AX_NOISE: pt->noise = (int)x; break;
+    case AX_BLUR: pt->blur = (int)x; break;
+    case AX_RANGE: pt->range_check = (int)x; break;
+    default: pt->bias = x; break;
+    }
+}
+
+/* The points of one scene: the full product over the grid axes (the others
+ * at the design's values), then each other axis varied alone from the
+ * design's defaults; then the converged point of every radius first. */
+static int expand_scene(sweep_plan *p, int *cap, int si, const axis *axes_in,
+                        const scene_defaults *sd)
+{
+    axis ax[AX_COUNT];
+    for (int a = 0; a < AX_COUNT; a++) {
+        ax[a] = axes_in[a];
+        if (!scene_sweeps(sd, ax[a].key))
+            ax[a].v[0] = design_value(a), ax[a].n = 1;
+    }
+    int first = p->point_count;
+    /* Converged points, one per radius, go first. */
+    for (int i = 0; i < ax[AX_RADIUS].n; i++) {
+        sweep_point c = DESIGN;
+        c.scene = si, c.converged = 1, c.radius_scale = ax[AX_RADIUS].v[i];
+        c.kernel = p->converged_kernel, c.noise = -1, c.blur = -1;
+        if (!add_point(p, cap, &c))
+            return 0;
+    }
+    sweep_point d = DESIGN;
+    d.scene = si, d.is_default = 1;
+    if (!add_point(p, cap, &d))
+        return 0;
+    int idx[AX_COUNT] = {0};
+    for (;;) {
+        sweep_point pt = DESIGN;
+        pt.scene = si;
+        for (int a = 0; a < AX_COUNT; a++)
+            if (ax[a].in_grid)
+                set_axis(&pt, a, ax[a].v[idx[a]]);
+        if (!add_point(p, cap, &pt))
+            return 0;
+        int a = 0;
+        for (; a < AX_COUNT; a++) {
+            if (!ax[a].in_grid)
+                continue;
+            if (++idx[a] < ax[a].n)
+                break;
+            idx[a] = 0;
+        }
+        if (a == AX_COUNT)
+            break;
+    }
+    for (int a = 0; a < AX_COUNT; a++) {
+        if (ax[a].in_grid)
+            continue;
+        for (int i = 0; i < ax[a].n; i++) {
+            sweep_point pt = DESIGN;
+            pt.scene = si;
+            set_axis(&pt, a, ax[a].v[i]);
+            if (!add_point(p, cap, &pt))
+                return 0;
+        }
+    }
+    for (int i = first; i < p->point_count; i++) {
+        sweep_point *pt = &p->points[i];
+        pt->radius = pt->radius_scale * p->scenes[si].ao_radius;
+        pt->is_default = !pt->converged && same_settings(pt, &(sweep_point){
+            .kernel = DESIGN.kernel, .radius_scale = 1.0, .noise = 4, .blur = 4,
+            .range_check = SSAO_RANGE_SMOOTH, .bias = DESIGN.bias});
+    }
+    return 1;
+}
+
+static void dir_of(const char *path, char *out, size_t size)
+{
+    const char *slash = strrchr(path, '/');
+    if (!slash)
+        snprintf(out, size, ".");
+    else
+        snprintf(out, size, "%.*s", (int)(slash - path), path);
+}
+
+static int read_size(const cJSON *v, const char *file, const char *where, int *w, int *h,
+                     ao_error *err)
+{
+    if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) != 2) {
+        ao_error_add(err, AO_ERR_INPUT, "%s: %s: expected [WIDTH, HEIGHT]", file, where);
+        return 0;
+    }
+    double a, b;
+    char wa[80], wb[80];
+    snprintf(wa, sizeof wa, "%s[0]", where);
+    snprintf(wb, sizeof wb, "%s[1]", where);
+    int ok = jsonout_get_number(cJSON_GetArrayItem(v, 0), 1, 8192, 1, file, wa, &a, err);
+    ok &= jsonout_get_number(cJSON_GetArrayItem(v, 1), 1, 8192, 1, file, wb, &b, err);
+    if (ok)
+        *w = (int)a, *h = (int)b;
+    return ok;
+}
+
+sweep_plan *sweep_load(const char *path, ao_error *err)
+{
+    cJSON *root = jsonout_read(path, err);
+    if (!root)
+        return NULL;
+    sweep_plan *p = calloc(1, sizeof *p);
+    ao_error e = {0};
+    static const char *const top_keys[] = {"description", "size", "scenes", "ssao",
+                                           "reference", "converged", NULL};
+    static const char *const scene_keys[] = {"file", "name", "camera", "size", NULL};
+    static const char *const ssao_keys[] = {"kernel", "radius_scale", "noise", "blur",
+                                            "range_check", "bias", "grid", "repeat", "seed",
+                                            NULL};
+    static const char *const ref_keys[] = {"stderr", "max_spp", "seed", NULL};
+    static const char *const conv_keys[] = {"kernel", NULL};
+    snprintf(p->source, sizeof p->source, "%s", path);
+    jsonout_check_keys(root, top_keys, path, "", &e);
+    int width = 320, height = 180;
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(root, "size");
+    if (v)
+        read_size(v, path, "size", &width, &height, &e);
+
+    /* SSAO lists. */
+    axis axes[AX_COUNT] = {0};
+    const cJSON *ss = cJSON_GetObjectItemCaseSensitive(root, "ssao");
+    if (ss)
+        jsonout_check_keys(ss, ssao_keys, path, "ssao", &e);
+    for (int a = 0; a < AX_COUNT; a++)
+        read_axis(cJSON_GetObjectItemCaseSensitive(ss, AXIS_KEYS[a]), a, path, &axes[a], &e);
+    const cJSON *grid = cJSON_GetObjectItemCaseSensitive(ss, "grid");
+    if (!grid) {
+        axes[AX_KERNEL].in_grid = axes[AX_NOISE].in_grid = axes[AX_BLUR].in_grid = 1;
+    } else if (!cJSON_IsArray(grid)) {
+        ao_error_add(&e, AO_ERR_INPUT, "%s: ssao.grid: expected a list of keys", path);
+    } else {
+        int i = 0;
+        for (const cJSON *g = grid->child; g; g = g->next, i++) {
+            int found = 0;
+            for (int a = 0; a < AX_COUNT; a++)
+                if (cJSON_IsString(g) && strcmp(g->valuestring, AXIS_KEYS[a]) == 0)
+                    axes[a].in_grid = found = 1;
+            if (!found)
+                ao_error_add(&e, AO_ERR_INPUT, "%s: ssao.grid[%d]: not one of kernel, "
+                             "radius_scale, noise, blur, range_check, bias", path, i);
+        }
+    }
+    double x;
+    p->repeat = 3;
+    if ((v = cJSON_GetObjectItemCaseSensitive(ss, "repeat")) &&
+        jsonout_get_number(v, 1, 1000, 1, path, "ssao.repeat", &x, &e))
+        p->repeat = (int)x;
+    p->seed = 1;
+    if ((v = cJSON_GetObjectItemCaseSensitive(ss, "seed")) &&
+        jsonout_get_number(v, 0, 4294967295.0, 1, path, "ssao.seed", &x, &e))
+        p->seed = (uint32_t)x;
+
+    /* Reference and converged SSAO. */
+    p->ref_stderr = 0.01, p->ref_max_spp = 1024, p->ref_seed = 1, p->converged_kernel = 1024;
+    const cJSON *ref = cJSON_GetObjectItemCaseSensitive(root, "reference");
+    if (ref && jsonout_check_keys(ref, ref_keys, path, "reference", &e)) {
+        if ((v = cJSON_GetObjectItemCaseSensitive(ref, "stderr")) &&
+            jsonout_get_number(v, 1e-5, 0.5, 0, path, "reference.stderr", &x, &e))
+            p->ref_stderr = x;
+        if ((v = cJSON_GetObjectItemCaseSensitive(ref, "max_spp")) &&
+            jsonout_get_number(v, 16, 1 << 20, 1, path, "reference.max_spp", &x, &e))
+            p->ref_max_spp = (int)x;
+        if ((v = cJSON_GetObjectItemCaseSensitive(ref, "seed")) &&
+            jsonout_get_number(v, 0, 4294967295.0, 1, path, "reference.seed", &x, &e))
+            p->ref_seed = (uint32_t)x;
+    }
+    const cJSON *conv = cJSON_GetObjectItemCaseSensitive(root, "converged");
+    if (conv && jsonout_check_keys(conv, conv_keys, path, "converged", &e) &&
+        (v = cJSON_GetObjectItemCaseSensitive(conv, "kernel")) &&
+        jsonout_get_number(v, 16, 65536, 1, path, "converged.kernel", &x, &e))
+        p->converged_kernel = (int)x;
+
+    /* Scenes: paths relative to the sweep file. */
+    const cJSON *scenes = cJSON_GetObjectItemCaseSensitive(root, "scenes");
+    if (!cJSON_IsArray(scenes) || cJSON_GetArraySize(scenes) < 1) {
+        ao_error_add(&e, AO_ERR_INPUT, "%s: scenes: expected a list of at least one scene", path);
+    } else {
+        int n = cJSON_GetArraySize(scenes);
+        p->scenes = calloc((size_t)n, sizeof *p->scenes);
+        char base[1024];
+        dir_of(path, base, sizeof base);
+        int i = 0;
+        for (const cJSON *s = scenes->child; s && p->scenes; s = s->next, i++) {
+            char where[32];
+            snprintf(where, sizeof where, "scenes[%d]", i);
+            if (!jsonout_check_keys(s, scene_keys, path, where, &e))
+                continue;
+            sweep_scene *sc = &p->scenes[p->scene_count];
+            const cJSON *f = cJSON_GetObjectItemCaseSensitive(s, "file");
+            if (!cJSON_IsString(f)) {
+                ao_error_add(&e, AO_ERR_INPUT, "%s: %s.file: expected a path", path, where);
+                continue;
+            }
+            char rel[2048];
+            if (f->valuestring[0] == '/')
+                snprintf(rel, sizeof rel, "%s", f->valuestring);
+            else
+                snprintf(rel, sizeof rel, "%s/%s", base, f->valuestring);
+            if (!realpath(rel, sc->path)) {
+                ao_error_add(&e, AO_ERR_INPUT, "%s: %s.file: cannot open '%s'", path, where,
+                             f->valuestring);
+                continue;
+            }
+            const cJSON *nm = cJSON_GetObjectItemCaseSensitive(s, "name");
+            if (nm && (!cJSON_IsString(nm) || !nm->valuestring[0] ||
+                       strcspn(nm->valuestring, "/ .") != strlen(nm->valuestring))) {
+                ao_error_add(&e, AO_ERR_INPUT, "%s: %s.name: expected a name without '/', "
+                             "' ' or '.'", path, where);
+                continue;
+            }
+            if (nm) {
+                snprintf(sc->name, sizeof sc->name, "%s", nm->valuestring);
+            } else {
+                const char *b = strrchr(sc->path, '/') + 1;
+                snprintf(sc->name, sizeof sc->name, "%.*s", (int)strcspn(b, "."), b);
+            }
+            const cJSON *cam = cJSON_GetObjectItemCaseSensitive(s, "camera");
+            if (cam && !cJSON_IsString(cam))
+                ao_error_add(&e, AO_ERR_INPUT, "%s: %s.camera: expected a name or index", path,
+                             where);
+            else if (cam)
+                snprintf(sc->camera, sizeof sc->camera, "%s", cam->valuestring);
+            sc->width = width, sc->height = height;
+            if ((v = cJSON_GetObjectItemCaseSensitive(s, "size"))) {
+                char ws[48];
+                snprintf(ws, sizeof ws, "%s.size", where);
+                read_size(v, path, ws, &sc->width, &sc->height, &e);
+            }
+            for (int k = 0; k < p->scene_count; k++)
+                if (strcmp(p->scenes[k].name, sc->name) == 0)
+                    ao_error_add(&e, AO_ERR_INPUT, "%s: %s.name: '%s' is used twice", path,
+                                 where, sc->name);
+            p->scene_count++;
+        }
+    }
+    cJSON_Delete(root);
+    if (e.code) {
+        ao_error_set(err, e.code, "%s", e.msg);
+        sweep_plan_destroy(p);
+        return NULL;
+    }
+    /* Each scene's declared radius and meaningful parameters. */
+    int cap = 0;
+    for (int si = 0; si < p->scene_count; si++) {
+        sweep_scene *sc = &p->scenes[si];
+        scene *s = scene_load(sc->path, NULL, err);
+        if (!s) {
+            sweep_plan_destroy(p);
+            return NULL;
+        }
+        sc->ao_radius = s->defaults.has_ao_radius ? s->defaults.ao_radius : 0.5;
+        snprintf(sc->measures, sizeof sc->measures, "%s", s->defaults.measures);
+        snprintf(sc->metrics, sizeof sc->metrics, "%s", s->defaults.metrics);
+        int ok = expand_scene(p, &cap, si, axes, &s->defaults);
+        scene_destroy(s);
+        if (!ok) {
+            ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+            sweep_plan_destroy(p);
+            return NULL;
+        }
+    }
+    return p;
+}
+
+void sweep_plan_destroy(sweep_plan *p)
+{
+    if (!p)
+        return;
+    free(p->scenes);
+    free(p->points);
+    free(p);
+}
+
+void sweep_point_path(const char *dir, const sweep_plan *p, const sweep_point *pt,
+                      const char *suffix, char *out, size_t size)
+{
+    snprintf(out, size, "%s/points/%s/%s%s", dir, p->scenes[pt->scene].name, pt->id, suffix);
+}
+
+/* ---- plan.json: the expanded plan, what resume, merge and report read --- */
+
+int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err);
+
+int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err)
+{
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "source", p->source);
+    cJSON_AddNumberToObject(o, "repeat", p->repeat);
+    cJSON_AddNumberToObject(o, "seed", p->seed);
+    cJSON_AddNumberToObject(o, "converged_kernel", p->converged_kernel);
+    cJSON_AddNumberToObject(o, "ref_stderr", p->ref_stderr);
+    cJSON_AddNumberToObject(o, "ref_max_spp", p->ref_max_spp);
+    cJSON_AddNumberToObject(o, "ref_seed", p->ref_seed);
+    cJSON *sc = cJSON_AddArrayToObject(o, "scenes");
+    for (int i = 0; i < p->scene_count; i++) {
+        const sweep_scene *s = &p->scenes[i];
+        cJSON *j = cJSON_CreateObject();
+        cJSON_AddStringToObject(j, "name", s->name);
+        cJSON_AddStringToObject(j, "path", s->path);
+        cJSON_AddStringToObject(j, "camera", s->camera);
+        cJSON_AddNumberToObject(j, "width", s->width);
+        cJSON_AddNumberToObject(j, "height", s->height);
+        cJSON_AddNumberToObject(j, "ao_radius", s->ao_radius);
+        cJSON_AddStringToObject(j, "measures", s->measures);
+        cJSON_AddStringToObject(j, "metrics", s->metrics);
+        cJSON_AddItemToArray(sc, j);
+    }
+    cJSON *pts = cJSON_AddArrayToObject(o, "points");
+    for (int i = 0; i < p->point_count; i++) {
+        const sweep_point *q = &p->points[i];
+        cJSON *j = cJSON_CreateObject();
+        cJSON_AddNumberToObject(j, "scene", q->scene);
+        cJSON_AddStringToObject(j, "id", q->id);
+        cJSON_AddBoolToObject(j, "converged", q->converged);
+        cJSON_AddBoolToObject(j, "is_default", q->is_default);
+        cJSON_AddNumberToObject(j, "kernel", q->kernel);
+        cJSON_AddNumberToObject(j, "radius_scale", q->radius_scale);
+        cJSON_AddNumberToObject(j, "radius", q->radius);
+        cJSON_AddNumberToObject(j, "noise", q->noise);
+        cJSON_AddNumberToObject(j, "blur", q->blur);
+        cJSON_AddNumberToObject(j, "range_check", q->range_check);
+        cJSON_AddNumberToObject(j, "bias", q->bias);
+        cJSON_AddItemToArray(pts, j);
+    }
+    char path[1200];
+    snprintf(path, sizeof path, "%s/plan.json", dir);
+    int rc = jsonout_write(o, path, err);
+    cJSON_Delete(o);
+    return rc;
+}
+
+static double num(const cJSON *o, const char *k)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
+    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+}
+
+static void str(const cJSON *o, const char *k, char *out, size_t size)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
+    snprintf(out, size, "%s", cJSON_IsString(v) ? v->valuestring : "");
+}
+
+sweep_plan *sweep_load_plan(const char *dir, ao_error *err)
+{
+    char path[1200];
+    snprintf(path, sizeof path, "%s/plan.json", dir);
+    cJSON *o = jsonout_read(path, err);
+    if (!o)
+        return NULL;
+    sweep_plan *p = calloc(1, sizeof *p);
+    const cJSON *sc = cJSON_GetObjectItemCaseSensitive(o, "scenes");
+    const cJSON *pts = cJSON_GetObjectItemCaseSensitive(o, "points");
+    int ns = cJSON_GetArraySize(sc), np = cJSON_GetArraySize(pts);
+    p->scenes = calloc((size_t)(ns ? ns : 1), sizeof *p->scenes);
+    p->points = calloc((size_t)(np ? np : 1), sizeof *p->points);
+    if (!cJSON_IsArray(sc) || !cJSON_IsArray(pts) || ns < 1 || !p->scenes || !p->points) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: scenes, points: not a plan written by ssaoval sweep",
+                     path);
+        cJSON_Delete(o);
+        sweep_plan_destroy(p);
+        return NULL;
+    }
+    str(o, "source", p->source, sizeof p->source);
+    p->repeat = (int)num(o, "repeat");
+    p->seed = (uint32_t)num(o, "seed");
+    p->converged_kernel = (int)num(o, "converged_kernel");
+    p->ref_stderr = num(o, "ref_stderr");
+    p->ref_max_spp = (int)num(o, "ref_max_spp");
+    p->ref_seed = (uint32_t)num(o, "ref_seed");
+    for (const cJSON *j = sc->child; j; j = j->next) {
+        sweep_scene *s = &p->scenes[p->scene_count++];
+        str(j, "name", s->name, sizeof s->name);
+        str(j, "path", s->path, sizeof s->path);
+        str(j, "camera", s->camera, sizeof s->camera);
+        str(j, "measures", s->measures, sizeof s->measures);
+        str(j, "metrics", s->metrics, sizeof s->metrics);
+        s->width = (int)num(j, "width");
+        s->height = (int)num(j, "height");
+        s->ao_radius = num(j, "ao_radius");
+    }
+    for (const cJSON *j = pts->child; j; j = j->next) {
+        sweep_point *q = &p->points[p->point_count++];
+        q->scene = (int)num(j, "scene");
+        str(j, "id", q->id, sizeof q->id);
+        q->converged = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(j, "converged"));
+        q->is_default = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(j, "is_default"));
+        q->kernel = (int)num(j, "kernel");
+        q->radius_scale = num(j, "radius_scale");
+        q->radius = num(j, "radius");
+        q->noise = (int)num(j, "noise");
+        q->blur = (int)num(j, "blur");
+        q->range_check = (int)num(j, "range_check");
+        q->bias = num(j, "bias");
+        if (q->scene < 0 || q->scene >= p->scene_count || !q->id[0]) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: points[%d]: bad scene or id", path,
+                         p->point_count - 1);
+            cJSON_Delete(o);
+            sweep_plan_destroy(p);
+            return NULL;
+        }
+    }
+    cJSON_Delete(o);
+    return p;
+}

@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# The report in a real browser: a toy sweep, ssaoval report, then headless
+# Chromium loads index.html from disk: no console message, every image
+# loaded (the page counts them on load), every linked file present, the
+# facts the page must state. Keeps a screenshot (SCREENSHOT, for CI).
+set -uo pipefail
+bin=$1 root=$2 shot=${3:-}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+pass=0 fail=0
+ok() { pass=$((pass + 1)); }
+bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+
+cat > "$tmp/toy.json" <<JSON
+{"size": [96, 54],
+ "scenes": [{"file": "$root/scenes/bundled/corner.gltf"},
+            {"file": "$root/scenes/bundled/open_plane.gltf"}],
+ "ssao": {"kernel": [8, 20, 64], "noise": [4, "off"], "blur": [4, "off"], "radius_scale": [0.5, 1],
+          "repeat": 1},
+ "reference": {"stderr": 0.05, "max_spp": 64}, "converged": {"kernel": 128}}
+JSON
+"$bin" sweep "$tmp/toy.json" -o "$tmp/r" > /dev/null 2>&1 || bad "sweep failed"
+"$bin" report "$tmp/r" > /dev/null 2> "$tmp/report.err" && [ -s "$tmp/r/index.html" ] && ok || bad "report: $(cat "$tmp/report.err")"
+page=$tmp/r/index.html
+
+# Every src and href that names a file exists (relative to the page or absolute).
+python3 - "$page" <<'PY' && ok || bad "the page links to missing files"
+import os, re, sys
+page = sys.argv[1]; base = os.path.dirname(page)
+html = open(page).read()
+refs = re.findall(r'(?:src|href)="([^"#]+)"', html)
+missing = [r for r in refs if not os.path.exists(r if r.startswith("/") else os.path.join(base, r))]
+print("\n".join("missing: " + m for m in missing))
+sys.exit(1 if missing or len(refs) < 20 else 0)
+PY
+for fact in "ssaoval 0" "GL renderer: llvmpipe" "Machine: Linux" "generated 20" "Pareto-optimal" "budget" \
+            "Phong composite, SSAO on" "false occlusion" "Least error"; do
+  grep -q "$fact" "$page" && ok || bad "the page does not state '$fact'"
+done
+# The open plane measures false occlusion only: no banding panel for it, and
+# the note says why.
+grep -q 'banding does not apply' "$page" && ok || bad "open plane: no note on banding"
+
+browser=$(command -v chromium || command -v chromium-browser || true)
+if [ -z "$browser" ]; then
+  bad "chromium is not installed (scripts/setup.sh installs it)"
+else
+  flags=(--headless --no-sandbox --disable-gpu --hide-scrollbars --enable-logging=stderr --log-level=0
+         --virtual-time-budget=10000 --user-data-dir="$tmp/profile")
+  timeout 120 "$browser" "${flags[@]}" --dump-dom "file://$page" > "$tmp/dom.html" 2> "$tmp/console.txt"
+  imgs=$(grep -o 'data-images="[0-9]*"' "$tmp/dom.html" | grep -o '[0-9]*')
+  broken=$(grep -o 'data-broken-images="[0-9]*"' "$tmp/dom.html" | grep -o '[0-9]*')
+  [ -n "$imgs" ] && [ "$imgs" -ge 10 ] && [ "$broken" = 0 ] && ok || bad "browser: ${imgs:-?} images, ${broken:-?} broken"
+  ! grep -q 'CONSOLE' "$tmp/console.txt" && ok || bad "console messages: $(grep CONSOLE "$tmp/console.txt" | head -3)"
+  if [ -n "$shot" ]; then
+    timeout 120 "$browser" "${flags[@]}" --window-size=1400,3000 --screenshot="$shot" "file://$page" > /dev/null 2>&1
+    [ -s "$shot" ] && ok || bad "no screenshot at $shot"
+  fi
+fi
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]

@@ -1,0 +1,127 @@
+#!/usr/bin/env bash
+# Sweeps as users run them, on a toy sweep: the reference cache, --jobs,
+# --shard and --merge, --resume after a point is lost and after SIGKILL and
+# SIGINT, scene-declared parameters, and bad sweep files (one line naming the
+# file and the key, exit 2, nothing written).
+set -uo pipefail
+bin=$1 root=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+pass=0 fail=0
+ok() { pass=$((pass + 1)); }
+bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+
+cat > "$tmp/toy.json" <<EOF
+{"size": [64, 36],
+ "scenes": [{"file": "$root/scenes/bundled/corner.gltf"},
+            {"file": "$root/scenes/bundled/open_plane.gltf", "name": "plane"}],
+ "ssao": {"kernel": [8, 32], "noise": [4, "off"], "blur": [4, "off"], "radius_scale": [1, 2],
+          "repeat": 1},
+ "reference": {"stderr": 0.05, "max_spp": 64},
+ "converged": {"kernel": 64}}
+EOF
+
+# metrics_of DIR: every point's metrics, timings left out (they are measurements).
+metrics_of() {
+  python3 - "$1" <<'PY'
+import json, sys
+rows = json.load(open(sys.argv[1] + "/results.json"))["rows"]
+for r in sorted(rows, key=lambda r: (r["scene"], r["id"])):
+    print(r["scene"], r["id"], json.dumps(r["metrics"], sort_keys=True), json.dumps(r["error_split"], sort_keys=True))
+PY
+}
+
+"$bin" sweep "$tmp/toy.json" -o "$tmp/a" > /dev/null 2> "$tmp/a.err" && [ -s "$tmp/a/results.csv" ] && ok || bad "sweep: $(cat "$tmp/a.err")"
+grep -q 'reference' "$tmp/a.err" && ok || bad "first sweep did not render its references"
+planned=$(python3 -c "import json; print(len(json.load(open('$tmp/a/plan.json'))['points']))")
+rows=$(python3 -c "import json; print(len(json.load(open('$tmp/a/results.json'))['rows']))")
+[ "$planned" = "$rows" ] && [ "$(($(wc -l < "$tmp/a/results.csv") - 1))" = "$rows" ] && ok || bad "results: $rows rows for $planned points"
+# The open plane declares kernel, radius, bias, range check: no noise or blur points.
+python3 - "$tmp/a/plan.json" <<'PY' && ok || bad "the open plane swept parameters it does not declare"
+import json, sys
+pts = [p for p in json.load(open(sys.argv[1]))["points"] if p["scene"] == 1 and not p["converged"]]
+sys.exit(0 if pts and all(p["noise"] == 4 and p["blur"] == 4 for p in pts) else 1)
+PY
+# Bias and sampling error apart: the converged point's own sampling error is 0.
+python3 - "$tmp/a/results.json" <<'PY' && ok || bad "converged points: method/sampling split wrong"
+import json, sys
+rows = json.load(open(sys.argv[1]))["rows"]
+conv = [r for r in rows if r["converged"]]
+sys.exit(0 if conv and all(r["error_split"]["sampling_rmse"] == 0 and
+                          abs(r["error_split"]["method_rmse"] - r["metrics"]["rmse"]) < 1e-12 for r in conv) else 1)
+PY
+
+# The reference cache: a second folder sharing it renders no reference.
+"$bin" sweep "$tmp/toy.json" -o "$tmp/b" --cache "$tmp/a/cache" --jobs 2 > /dev/null 2> "$tmp/b.err"
+! grep -q 'reference' "$tmp/b.err" && ok || bad "cached reference rendered again: $(cat "$tmp/b.err")"
+# --jobs 2 gives the same results as --jobs 1.
+[ "$(metrics_of "$tmp/a")" = "$(metrics_of "$tmp/b")" ] && ok || bad "--jobs 2 results differ from --jobs 1"
+
+# Shards and merge: the union is the whole sweep, with the same results.
+"$bin" sweep "$tmp/toy.json" -o "$tmp/s1" --shard 1/2 --cache "$tmp/a/cache" > /dev/null 2>&1
+"$bin" sweep "$tmp/toy.json" -o "$tmp/s2" --shard 2/2 --cache "$tmp/a/cache" > /dev/null 2>&1
+n1=$(python3 -c "import json; print(len(json.load(open('$tmp/s1/results.json'))['rows']))")
+n2=$(python3 -c "import json; print(len(json.load(open('$tmp/s2/results.json'))['rows']))")
+[ $((n1 + n2)) = "$planned" ] && [ "$n1" -gt 0 ] && [ "$n2" -gt 0 ] && ok || bad "shards hold $n1 + $n2 of $planned points"
+"$bin" sweep --merge "$tmp/s1" "$tmp/s2" -o "$tmp/m" > /dev/null && [ "$(metrics_of "$tmp/a")" = "$(metrics_of "$tmp/m")" ] \
+  && ok || bad "merged shards differ from one run"
+
+# --resume redoes exactly what is missing.
+victim=$(ls "$tmp/b/points/corner/"k8*.json | head -1)
+keep=$(ls "$tmp/b/points/corner/"k32*.json | head -1)
+before=$(stat -c %y "$keep")
+sleep 1
+rm "$victim"
+"$bin" sweep "$tmp/toy.json" -o "$tmp/b" --cache "$tmp/a/cache" --resume > /dev/null 2>&1
+[ -s "$victim" ] && [ "$(stat -c %y "$keep")" = "$before" ] && ok || bad "--resume did not redo exactly the missing point"
+[ "$(metrics_of "$tmp/a")" = "$(metrics_of "$tmp/b")" ] && ok || bad "resumed results differ"
+# --resume refuses a folder that holds another plan.
+sed 's/"kernel": \[8, 32\]/"kernel": [8, 16]/' "$tmp/toy.json" > "$tmp/other.json"
+msg=$("$bin" sweep "$tmp/other.json" -o "$tmp/b" --resume 2>&1 >/dev/null); rc=$?
+[ $rc = 2 ] && case "$msg" in *plan.json*--resume*) true;; *) false;; esac && ok || bad "--resume over another plan: exit $rc, $msg"
+
+# Killed sweeps: SIGKILL and SIGINT after some points, then --resume, give
+# the uninterrupted results; nothing finished is lost.
+for sig in KILL INT; do
+  out="$tmp/k$sig"
+  "$bin" sweep "$tmp/toy.json" -o "$out" --cache "$tmp/a/cache" > /dev/null 2>&1 &
+  pid=$!
+  for _ in $(seq 200); do
+    [ "$(ls "$out"/points/*/*.json 2>/dev/null | wc -l)" -ge 3 ] && break
+    sleep 0.05
+  done
+  kill -s $sig $pid 2>/dev/null; wait $pid 2>/dev/null
+  done_before=$(ls "$out"/points/*/*.json 2>/dev/null | wc -l)
+  for f in "$out"/points/*/*.json; do python3 -c "import json,sys; json.load(open(sys.argv[1]))" "$f" || bad "SIG$sig left a corrupt $f"; done
+  "$bin" sweep "$tmp/toy.json" -o "$out" --cache "$tmp/a/cache" --resume > /dev/null 2>&1
+  [ "$done_before" -ge 3 ] && [ "$(metrics_of "$tmp/a")" = "$(metrics_of "$out")" ] && ok || bad "SIG$sig then --resume: results differ ($done_before done before)"
+done
+
+# Bad sweep files: every problem in one line, exit 2, no output folder.
+expect_bad() {
+  local needle=$1 file=$2
+  local msg rc
+  msg=$("$bin" sweep "$file" -o "$tmp/never" 2>&1 >/dev/null); rc=$?
+  if [ $rc -ne 2 ]; then bad "$needle: exit $rc ($msg)"; return; fi
+  [ "$(printf '%s\n' "$msg" | wc -l)" -eq 1 ] || { bad "$needle: not one line: $msg"; return; }
+  case "$msg" in ssaoval:*"$needle"*) ;; *) bad "'$msg' lacks '$needle'"; return;; esac
+  [ ! -e "$tmp/never" ] || { bad "$needle: wrote output"; rm -rf "$tmp/never"; return; }
+  ok
+}
+printf '{"scenes": [{"file": "%s/scenes/bundled/corner.gltf"}], "ssao": {"kernal": [8]}}' "$root" > "$tmp/e1.json"
+expect_bad "ssao.kernal: unknown key" "$tmp/e1.json"
+printf '{"scenes": [{"file": "%s/scenes/bundled/corner.gltf"}], "ssao": {"kernel": [0, "x"], "noise": ["on"]}, "color": 1}' "$root" > "$tmp/e2.json"
+expect_bad "ssao.kernel[0]" "$tmp/e2.json"
+msg=$("$bin" sweep "$tmp/e2.json" -o "$tmp/never" 2>&1)
+case "$msg" in *"kernel[1]"*"noise[0]"*"color: unknown key"*|*"color: unknown key"*"kernel[1]"*"noise[0]"*) ok;; *) bad "not every problem reported: $msg";; esac
+printf '{"scenes": [{"file": "missing.gltf"}]}' > "$tmp/e3.json"
+expect_bad "scenes[0].file: cannot open" "$tmp/e3.json"
+printf '{"scenes": [' > "$tmp/e4.json"
+expect_bad "not valid JSON" "$tmp/e4.json"
+printf '{"scenes": [{"file": "%s/scenes/bundled/corner.gltf"}], "size": [64]}' "$root" > "$tmp/e5.json"
+expect_bad "size: expected [WIDTH, HEIGHT]" "$tmp/e5.json"
+msg=$("$bin" sweep "$tmp/toy.json" -o "$tmp/never" --shard 3/2 2>&1 >/dev/null); rc=$?
+[ $rc = 2 ] && ok || bad "--shard 3/2: exit $rc"
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
