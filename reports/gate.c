@@ -1,1 +1,540 @@
-/* placeholder */
+/* gate: thresholds and regression limits on sweep results. */
+#include "gate.h"
+
+#include <cjson/cJSON.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "fsutil.h"
+#include "image.h"
+#include "jsonout.h"
+#include "metric.h"
+#include "rtao.h"
+
+/* The metrics a gate may name: the point's metrics, its bias/sampling
+ * split, its frame time and texture fetches. */
+static const char *const METRICS[] = {
+    "valid_pixels", "mae", "rmse", "bias", "max_abs", "p95_abs", "p99_abs", "psnr", "ssim",
+    "banding", "noise", "periodic_noise", "ref_noise", "rmse_corrected", "crease_mae",
+    "crease_rmse", "crease_bias", "crease_max_abs", "crease_p95_abs", "crease_p99_abs",
+    "open_mae", "open_rmse", "open_bias", "open_max_abs", "open_p95_abs", "open_p99_abs",
+    "method_rmse", "method_bias", "sampling_rmse", "sampling_banding", "sampling_noise",
+    "frame_seconds", "fetches_per_pixel", NULL};
+
+static int known_metric(const char *name)
+{
+    for (int i = 0; METRICS[i]; i++)
+        if (strcmp(METRICS[i], name) == 0)
+            return 1;
+    return 0;
+}
+
+static double jnum(const cJSON *o, const char *k)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
+    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+}
+
+static double value_of(const cJSON *row, const char *name)
+{
+    const char *groups[] = {"metrics", "error_split", "timing"};
+    for (int g = 0; g < 3; g++) {
+        const cJSON *o = cJSON_GetObjectItemCaseSensitive(row, groups[g]);
+        const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, name);
+        if (v) {
+            /* PSNR is null for identical images: +inf, not missing. */
+            if (cJSON_IsNull(v) && strcmp(name, "psnr") == 0)
+                return INFINITY;
+            return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+        }
+    }
+    return jnum(row, name);
+}
+
+/* The standard error the reference's own noise puts on a mean-type error
+ * metric: ref_noise / sqrt(pixels) (the mean of N errors, each carrying the
+ * reference's per-pixel noise). 0 where no such estimate exists: frame
+ * times, banding, percentiles are then held to the relative limit alone. */
+static double noise_of(const cJSON *row, const char *name)
+{
+    const cJSON *m = cJSON_GetObjectItemCaseSensitive(row, "metrics");
+    double rn = jnum(m, "ref_noise");
+    const char *prefix = strncmp(name, "crease_", 7) == 0 ? "crease_"
+                         : strncmp(name, "open_", 5) == 0 ? "open_" : "";
+    const char *base = name + strlen(prefix);
+    if (!(rn >= 0) || (strcmp(base, "mae") && strcmp(base, "rmse") && strcmp(base, "bias") &&
+                       strcmp(base, "rmse_corrected")))
+        return 0;
+    char key[32];
+    snprintf(key, sizeof key, "%spixels", prefix);
+    double n = prefix[0] ? jnum(m, key) : jnum(m, "valid_pixels");
+    return n > 0 ? rn / sqrt(n) : 0;
+}
+
+/* ---- the gate file ------------------------------------------------------- */
+
+typedef struct limit {
+    char metric[32];
+    int kind;            /* 0 max, 1 min, 2 regression (may not grow), 3 stable (may not move) */
+    double value;        /* max/min: the limit; regression: relative growth */
+    double sigmas;       /* regression: allowed multiples of the noise */
+} limit;
+
+typedef struct gate {
+    char name[96];
+    char scene[64];      /* "*" = every scene */
+    const cJSON *select; /* NULL = every setting (not the converged points) */
+    limit *limits;
+    int nlimits;
+} gate;
+
+static const char *const LIMIT_KINDS[] = {"max", "min", "regression", "stable"};
+
+static const char *const SELECT_KEYS[] = {"id", "is_default", "converged", "kernel",
+                                          "radius_scale", "noise", "blur", "range_check",
+                                          "bias", NULL};
+
+static void read_limits(const cJSON *obj, int kind, const char *file, const char *where,
+                        gate *g, ao_error *e)
+{
+    if (!obj)
+        return;
+    if (!cJSON_IsObject(obj)) {
+        ao_error_add(e, AO_ERR_INPUT, "%s: %s: expected an object of metric limits", file, where);
+        return;
+    }
+    for (const cJSON *c = obj->child; c; c = c->next) {
+        char w[160];
+        snprintf(w, sizeof w, "%s.%s", where, c->string);
+        if (!known_metric(c->string)) {
+            ao_error_add(e, AO_ERR_INPUT, "%s: %s: unknown metric", file, w);
+            continue;
+        }
+        limit l = {.kind = kind};
+        snprintf(l.metric, sizeof l.metric, "%s", c->string);
+        if (kind < 2) {
+            if (!jsonout_get_number(c, -1e300, 1e300, 0, file, w, &l.value, e))
+                continue;
+        } else {
+            static const char *const reg_keys[] = {"relative", "sigmas", NULL};
+            if (!jsonout_check_keys(c, reg_keys, file, w, e))
+                continue;
+            const cJSON *r = cJSON_GetObjectItemCaseSensitive(c, "relative");
+            const cJSON *s = cJSON_GetObjectItemCaseSensitive(c, "sigmas");
+            char wr[200], ws[200];
+            snprintf(wr, sizeof wr, "%s.relative", w);
+            snprintf(ws, sizeof ws, "%s.sigmas", w);
+            if (!r && !s) {
+                ao_error_add(e, AO_ERR_INPUT, "%s: %s: give relative, sigmas or both", file, w);
+                continue;
+            }
+            if ((r && !jsonout_get_number(r, 0, 1e6, 0, file, wr, &l.value, e)) ||
+                (s && !jsonout_get_number(s, 0, 1e6, 0, file, ws, &l.sigmas, e)))
+                continue;
+        }
+        limit *nl = realloc(g->limits, (size_t)(g->nlimits + 1) * sizeof *nl);
+        if (!nl)
+            return;
+        g->limits = nl;
+        g->limits[g->nlimits++] = l;
+    }
+}
+
+static gate *read_gates(const cJSON *root, const char *file, int *count, ao_error *err)
+{
+    ao_error e = {0};
+    static const char *const top_keys[] = {"description", "gates", NULL};
+    static const char *const gate_keys[] = {"name", "scene", "select", "max", "min",
+                                            "regression", "stable", NULL};
+    jsonout_check_keys(root, top_keys, file, "", &e);
+    const cJSON *arr = cJSON_GetObjectItemCaseSensitive(root, "gates");
+    int n = cJSON_IsArray(arr) ? cJSON_GetArraySize(arr) : 0;
+    if (n == 0)
+        ao_error_add(&e, AO_ERR_INPUT, "%s: gates: expected a list of at least one gate", file);
+    gate *gs = calloc((size_t)(n ? n : 1), sizeof *gs);
+    int i = 0;
+    for (const cJSON *g = n ? arr->child : NULL; g && gs; g = g->next, i++) {
+        char where[32];
+        snprintf(where, sizeof where, "gates[%d]", i);
+        gate *dst = &gs[i];
+        snprintf(dst->name, sizeof dst->name, "%s", where);
+        snprintf(dst->scene, sizeof dst->scene, "*");
+        if (!jsonout_check_keys(g, gate_keys, file, where, &e) && !cJSON_IsObject(g))
+            continue; /* an object with unknown keys is still checked for more problems */
+        const cJSON *v = cJSON_GetObjectItemCaseSensitive(g, "name");
+        if (v && cJSON_IsString(v))
+            snprintf(dst->name, sizeof dst->name, "%s", v->valuestring);
+        else if (v)
+            ao_error_add(&e, AO_ERR_INPUT, "%s: %s.name: expected a string", file, where);
+        v = cJSON_GetObjectItemCaseSensitive(g, "scene");
+        if (v && cJSON_IsString(v))
+            snprintf(dst->scene, sizeof dst->scene, "%s", v->valuestring);
+        else if (v)
+            ao_error_add(&e, AO_ERR_INPUT, "%s: %s.scene: expected a scene name or \"*\"", file,
+                         where);
+        dst->select = cJSON_GetObjectItemCaseSensitive(g, "select");
+        if (dst->select) {
+            char w[48];
+            snprintf(w, sizeof w, "%s.select", where);
+            jsonout_check_keys(dst->select, SELECT_KEYS, file, w, &e);
+        }
+        char w[48];
+        snprintf(w, sizeof w, "%s.max", where);
+        read_limits(cJSON_GetObjectItemCaseSensitive(g, "max"), 0, file, w, dst, &e);
+        snprintf(w, sizeof w, "%s.min", where);
+        read_limits(cJSON_GetObjectItemCaseSensitive(g, "min"), 1, file, w, dst, &e);
+        for (int kind = 2; kind < 4; kind++) {
+            snprintf(w, sizeof w, "%s.%s", where, LIMIT_KINDS[kind]);
+            read_limits(cJSON_GetObjectItemCaseSensitive(g, LIMIT_KINDS[kind]), kind, file, w,
+                        dst, &e);
+        }
+        if (dst->nlimits == 0 && !e.code)
+            ao_error_add(&e, AO_ERR_INPUT, "%s: %s: no max, min, regression or stable limit",
+                         file, where);
+    }
+    if (e.code) {
+        ao_error_set(err, e.code, "%s", e.msg);
+        for (int k = 0; gs && k < n; k++)
+            free(gs[k].limits);
+        free(gs);
+        return NULL;
+    }
+    *count = n;
+    return gs;
+}
+
+/* Does a result row match the gate's scene and selector? */
+static int matches(const gate *g, const cJSON *row)
+{
+    const cJSON *sc = cJSON_GetObjectItemCaseSensitive(row, "scene");
+    if (strcmp(g->scene, "*") != 0 && (!cJSON_IsString(sc) || strcmp(sc->valuestring, g->scene)))
+        return 0;
+    int conv = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(row, "converged"));
+    if (!g->select)
+        return !conv;
+    const cJSON *set = cJSON_GetObjectItemCaseSensitive(row, "settings");
+    if (!cJSON_GetObjectItemCaseSensitive(g->select, "converged") && conv)
+        return 0;
+    for (const cJSON *c = g->select->child; c; c = c->next) {
+        const cJSON *have = cJSON_GetObjectItemCaseSensitive(row, c->string);
+        if (!have)
+            have = cJSON_GetObjectItemCaseSensitive(set, c->string);
+        if (!have)
+            return 0;
+        if (cJSON_IsBool(c)) {
+            if (cJSON_IsTrue(c) != cJSON_IsTrue(have))
+                return 0;
+        } else if (cJSON_IsNumber(c)) {
+            if (!cJSON_IsNumber(have) || have->valuedouble != c->valuedouble)
+                return 0;
+        } else if (cJSON_IsString(c)) {
+            if (!cJSON_IsString(have) || strcmp(have->valuestring, c->valuestring) != 0)
+                return 0;
+        } else {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static const cJSON *find_row(const cJSON *rows, const char *scene, const char *id)
+{
+    for (const cJSON *r = rows ? rows->child : NULL; r; r = r->next) {
+        const cJSON *s = cJSON_GetObjectItemCaseSensitive(r, "scene");
+        const cJSON *i = cJSON_GetObjectItemCaseSensitive(r, "id");
+        if (cJSON_IsString(s) && cJSON_IsString(i) && strcmp(s->valuestring, scene) == 0 &&
+            strcmp(i->valuestring, id) == 0)
+            return r;
+    }
+    return NULL;
+}
+
+/* ---- checks -------------------------------------------------------------- */
+
+typedef struct check {
+    char gate[96], scene[64], id[96], what[96];
+    double value, limit, margin;
+    int pass;
+    char note[300];
+} check;
+
+/* The heatmap of a failing point, in RESULTS_DIR/gate/. */
+static void failure_heatmap(const char *dir, const cJSON *row, check *c)
+{
+    char exr[1400], out[1400];
+    snprintf(exr, sizeof exr, "%s/points/%s/%s.exr", dir, c->scene, c->id);
+    const cJSON *refp = cJSON_GetObjectItemCaseSensitive(row, "reference");
+    ao_error e = {0};
+    image *img = image_read(exr, &e);
+    image *ref = img && cJSON_IsString(refp) ? image_read(refp->valuestring, &e) : NULL;
+    if (img && ref) {
+        char an[64] = "ao", sn[64] = "stderr";
+        const char *radii = image_get_meta(ref, "ssaoval.radii");
+        double r = jnum(cJSON_GetObjectItemCaseSensitive(row, "settings"), "radius");
+        rtao_desc rd = {0};
+        for (const char *s = radii; s && *s && rd.radius_count < RTAO_MAX_RADII;) {
+            rd.radii[rd.radius_count++] = strtod(s, (char **)&s);
+            if (*s != ',')
+                break;
+            s++;
+        }
+        for (int k = 0; k < rd.radius_count; k++)
+            if (fabs(rd.radii[k] - r) <= 1e-9 * r)
+                rtao_channel_names(&rd, k, an, sn);
+        metric_images in = {.width = img->width, .height = img->height,
+                            .test = image_channel(img, "ao"), .ref = image_channel(ref, an),
+                            .test_mask = image_channel(img, "mask"),
+                            .ref_mask = image_channel(ref, "mask")};
+        snprintf(out, sizeof out, "%s/gate", dir);
+        snprintf(c->note, sizeof c->note, "heatmap unavailable");
+        if (in.test && in.ref && fs_mkdirs(out, &e) == 0) {
+            snprintf(out, sizeof out, "%s/gate/%s-%s-heat.png", dir, c->scene, c->id);
+            double range = jnum(cJSON_GetObjectItemCaseSensitive(row, "metrics"), "max_abs");
+            if (metric_write_heatmap(&in, range, out, &e) == 0)
+                snprintf(c->note, sizeof c->note, "heatmap: %s", out);
+        }
+    } else {
+        snprintf(c->note, sizeof c->note, "heatmap unavailable: %s", e.msg);
+    }
+    image_destroy(img);
+    image_destroy(ref);
+}
+
+static void xml_escape(FILE *f, const char *s)
+{
+    for (; *s; s++)
+        switch (*s) {
+        case '<': fputs("&lt;", f); break;
+        case '>': fputs("&gt;", f); break;
+        case '&': fputs("&amp;", f); break;
+        case '"': fputs("&quot;", f); break;
+        default: fputc(*s, f);
+        }
+}
+
+static int write_junit(const char *path, const check *cs, int n, int failed, ao_error *err)
+{
+    char tmp[1500];
+    FILE *f = fs_temp_path(path, tmp, sizeof tmp) == 0 ? fopen(tmp, "w") : NULL;
+    if (!f) {
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write: %s", path, strerror(errno));
+        return -1;
+    }
+    fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    fprintf(f, "<testsuites><testsuite name=\"ssaoval gate\" tests=\"%d\" failures=\"%d\">\n", n,
+            failed);
+    for (int i = 0; i < n; i++) {
+        fputs("  <testcase classname=\"", f);
+        xml_escape(f, cs[i].scene);
+        fputs("\" name=\"", f);
+        xml_escape(f, cs[i].id);
+        fputs(": ", f);
+        xml_escape(f, cs[i].what);
+        fputs("\">", f);
+        if (!cs[i].pass) {
+            fprintf(f, "<failure message=\"value %.6g, limit %.6g, margin %.6g\">", cs[i].value,
+                    cs[i].limit, cs[i].margin);
+            xml_escape(f, cs[i].gate);
+            fputs(": ", f);
+            xml_escape(f, cs[i].note);
+            fputs("</failure>", f);
+        }
+        fputs("</testcase>\n", f);
+    }
+    fputs("</testsuite></testsuites>\n", f);
+    if (fclose(f) != 0) {
+        unlink(tmp);
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write: %s", path, strerror(errno));
+        return -1;
+    }
+    return fs_commit(tmp, path, err);
+}
+
+static int copy_file(const char *from, const char *to, ao_error *err)
+{
+    size_t size = 0;
+    char *data = fs_read_all(from, &size, err);
+    if (!data)
+        return -1;
+    int rc = fs_write_atomic(to, data, size, err);
+    free(data);
+    return rc;
+}
+
+int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_summary *out,
+             ao_error *err)
+{
+    char path[1400];
+    cJSON *groot = jsonout_read(gate_path, err);
+    if (!groot)
+        return -1;
+    int ngates = 0;
+    gate *gates = read_gates(groot, gate_path, &ngates, err);
+    if (!gates) {
+        cJSON_Delete(groot);
+        return -1;
+    }
+    snprintf(path, sizeof path, "%s/results.json", dir);
+    cJSON *res = fs_exists(path) ? jsonout_read(path, err) : NULL;
+    if (!res && err && !err->code)
+        ao_error_set(err, AO_ERR_INPUT, "%s: no results (run ssaoval sweep first)", path);
+    const cJSON *rows = cJSON_GetObjectItemCaseSensitive(res, "rows");
+    cJSON *base = NULL;
+    const cJSON *base_rows = NULL;
+    int have_base = 0;
+    if (res && d->baseline) {
+        snprintf(path, sizeof path, "%s/results.json", d->baseline);
+        if (fs_exists(path)) {
+            base = jsonout_read(path, err);
+            base_rows = cJSON_GetObjectItemCaseSensitive(base, "rows");
+            have_base = base != NULL;
+        } else if (!d->update_baseline) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: no baseline results (--update-baseline "
+                         "writes one)", path);
+        }
+    }
+    int rc = (res && cJSON_IsArray(rows) && (!d->baseline || have_base || d->update_baseline))
+                 ? 0 : -1;
+    if (rc == 0 && err && err->code)
+        rc = -1;
+    check *cs = NULL;
+    int n = 0, cap = 0, failed = 0;
+    for (int gi = 0; rc == 0 && gi < ngates; gi++) {
+        const gate *g = &gates[gi];
+        int matched = 0;
+        for (const cJSON *row = rows->child; row && rc == 0; row = row->next) {
+            if (!matches(g, row))
+                continue;
+            matched++;
+            const char *scene = cJSON_GetObjectItemCaseSensitive(row, "scene")->valuestring;
+            const char *id = cJSON_GetObjectItemCaseSensitive(row, "id")->valuestring;
+            const cJSON *brow = have_base ? find_row(base_rows, scene, id) : NULL;
+            for (int li = 0; li < g->nlimits; li++) {
+                const limit *l = &g->limits[li];
+                if (l->kind >= 2 && !have_base)
+                    continue; /* said once, below */
+                if (n == cap) {
+                    cap = cap ? cap * 2 : 64;
+                    check *nc = realloc(cs, (size_t)cap * sizeof *nc);
+                    if (!nc) {
+                        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+                        rc = -1;
+                        break;
+                    }
+                    cs = nc;
+                }
+                check *c = &cs[n++];
+                memset(c, 0, sizeof *c);
+                snprintf(c->gate, sizeof c->gate, "%s", g->name);
+                snprintf(c->scene, sizeof c->scene, "%s", scene);
+                snprintf(c->id, sizeof c->id, "%s", id);
+                c->value = value_of(row, l->metric);
+                if (l->kind == 0) {
+                    c->limit = l->value;
+                    c->margin = c->limit - c->value;
+                    snprintf(c->what, sizeof c->what, "%s <= %g", l->metric, l->value);
+                } else if (l->kind == 1) {
+                    c->limit = l->value;
+                    c->margin = c->value - c->limit;
+                    snprintf(c->what, sizeof c->what, "%s >= %g", l->metric, l->value);
+                } else if (!brow) {
+                    c->limit = c->margin = NAN;
+                    snprintf(c->what, sizeof c->what, "%s %s", l->metric, LIMIT_KINDS[l->kind]);
+                    snprintf(c->note, sizeof c->note, "the baseline has no such point");
+                } else {
+                    /* Allowed change: the larger of the relative limit and
+                     * sigmas times the noise of the two measurements. */
+                    double b = value_of(brow, l->metric);
+                    double noise = sqrt(pow(noise_of(row, l->metric), 2) +
+                                        pow(noise_of(brow, l->metric), 2));
+                    double allowed = fmax(l->value * fabs(b), l->sigmas * noise);
+                    if (l->kind == 2) {
+                        c->limit = b + allowed;
+                        c->margin = c->limit - c->value;
+                        snprintf(c->what, sizeof c->what, "%s <= baseline %.4g + %.3g",
+                                 l->metric, b, allowed);
+                    } else {
+                        c->limit = allowed;
+                        c->value = fabs(c->value - b);
+                        c->margin = allowed - c->value;
+                        snprintf(c->what, sizeof c->what, "|%s - baseline %.4g| <= %.3g",
+                                 l->metric, b, allowed);
+                    }
+                }
+                /* At the limit passes; a missing value never does. */
+                c->pass = isfinite(c->margin) ? c->margin >= 0
+                          : (isinf(c->value) && ((l->kind == 1 && c->value > 0) ||
+                                                 (l->kind == 0 && c->value < 0)));
+                if (!c->pass && !c->note[0] && isnan(c->value))
+                    snprintf(c->note, sizeof c->note, "%s was not measured", l->metric);
+                if (!c->pass) {
+                    failed++;
+                    if (!c->note[0])
+                        failure_heatmap(dir, row, c);
+                }
+            }
+        }
+        if (rc == 0 && matched == 0) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: %s: no result matches scene '%s' and its "
+                         "selector (missing results?)", gate_path, g->name, g->scene);
+            rc = -1;
+        }
+    }
+    if (rc == 0) {
+        printf("%-14s %-34s %-38s %10s %10s %10s  %s\n", "scene", "point", "check", "value",
+               "limit", "margin", "result");
+        for (int i = 0; i < n; i++) {
+            printf("%-14s %-34s %-38s %10.5g %10.5g %+10.4g  %s\n", cs[i].scene, cs[i].id,
+                   cs[i].what, cs[i].value, cs[i].limit, cs[i].margin,
+                   cs[i].pass ? "pass" : "FAIL");
+            if (!cs[i].pass && cs[i].note[0])
+                printf("%-14s   %s\n", "", cs[i].note);
+        }
+        int has_reg = 0;
+        for (int gi = 0; gi < ngates; gi++)
+            for (int li = 0; li < gates[gi].nlimits; li++)
+                has_reg |= gates[gi].limits[li].kind >= 2;
+        if (has_reg && !have_base)
+            printf("regression and stability limits skipped: %s\n",
+                   d->baseline ? "no baseline yet" : "no --baseline given");
+        printf("%d checks, %d failed: %s\n", n, failed, failed ? "FAIL" : "pass");
+    }
+    if (rc == 0 && d->junit)
+        rc = write_junit(d->junit, cs, n, failed, err);
+    if (rc == 0 && d->update_baseline) {
+        if (!d->baseline) {
+            ao_error_set(err, AO_ERR_INPUT, "--update-baseline: needs --baseline DIR");
+            rc = -1;
+        } else if (failed) {
+            printf("baseline not updated: the gate failed\n");
+        } else if (fs_mkdirs(d->baseline, err) != 0) {
+            rc = -1;
+        } else {
+            /* Each file is renamed into place whole: a reader sees the old
+             * baseline or the new one. plan.json first, results.json last. */
+            char from[1400], to[1400];
+            snprintf(from, sizeof from, "%s/plan.json", dir);
+            snprintf(to, sizeof to, "%s/plan.json", d->baseline);
+            rc = fs_exists(from) ? copy_file(from, to, err) : 0;
+            snprintf(from, sizeof from, "%s/results.json", dir);
+            snprintf(to, sizeof to, "%s/results.json", d->baseline);
+            rc = rc ? rc : copy_file(from, to, err);
+            if (rc == 0)
+                printf("baseline updated: %s\n", d->baseline);
+        }
+    }
+    if (out)
+        out->checks = n, out->failed = failed;
+    for (int gi = 0; gi < ngates; gi++)
+        free(gates[gi].limits);
+    free(gates);
+    free(cs);
+    cJSON_Delete(groot);
+    cJSON_Delete(res);
+    cJSON_Delete(base);
+    return rc != 0 ? -1 : failed ? 1 : 0;
+}

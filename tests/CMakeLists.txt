@@ -22,4 +22,7 @@ add_test(NAME corpus COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/corpus.sh $<TARGET
 add_test(NAME bundled_scenes_regenerate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/regenerate.sh $<TARGET_FILE:ssaoval-gen-scenes> ${CMAKE_SOURCE_DIR}/scenes/bundled)
 add_test(NAME sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME report_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_browser.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/report-screenshot.png)
-set_tests_properties(cli_e2e corpus bundled_scenes_regenerate sweep report_browser PROPERTIES ENVIRONMENT "${TEST_ENV}")
+add_test(NAME gate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gate.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
+add_test(NAME ci_gate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ci_gate.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(cli_e2e corpus bundled_scenes_regenerate sweep report_browser gate ci_gate
+  PROPERTIES ENVIRONMENT "${TEST_ENV}")

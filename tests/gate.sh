@@ -1,0 +1,114 @@
+#!/usr/bin/env bash
+# ssaoval gate as CI runs it: a pass, a fail (with its heatmap), a value
+# exactly at the limit, a regression caught against a baseline, a moved
+# value caught by a stability limit, JUnit XML, --update-baseline, missing
+# results and malformed gate files (exit 2, one line, every problem).
+set -uo pipefail
+bin=$1 root=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+pass=0 fail=0
+ok() { pass=$((pass + 1)); }
+bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+
+cat > "$tmp/toy.json" <<JSON
+{"size": [64, 36], "scenes": [{"file": "$root/scenes/bundled/corner.gltf"}],
+ "ssao": {"kernel": [8, 20], "noise": [4], "blur": [4], "repeat": 1},
+ "reference": {"stderr": 0.05, "max_spp": 64}, "converged": {"kernel": 64}}
+JSON
+"$bin" sweep "$tmp/toy.json" -o "$tmp/r" > /dev/null 2>&1 || bad "sweep failed"
+rmse=$(python3 -c "import json; print(repr([r for r in json.load(open('$tmp/r/results.json'))['rows'] if r['is_default']][0]['metrics']['rmse']))")
+
+gate() { printf '%s' "$1" > "$tmp/g.json"; shift; "$bin" gate "$tmp/g.json" "$@"; }
+
+out=$(gate '{"gates": [{"select": {"is_default": true}, "max": {"rmse": 0.9}, "min": {"ssim": 0.1}}]}' "$tmp/r"); rc=$?
+[ $rc = 0 ] && echo "$out" | grep -q '2 checks, 0 failed' && ok || bad "pass: exit $rc: $out"
+
+out=$(gate '{"gates": [{"select": {"is_default": true}, "max": {"rmse": 0.001}}]}' "$tmp/r" --junit "$tmp/j.xml"); rc=$?
+[ $rc = 1 ] && echo "$out" | grep -q 'FAIL' && ok || bad "fail: exit $rc: $out"
+heat=$(echo "$out" | sed -n 's/.*heatmap: //p')
+[ -n "$heat" ] && [ -s "$heat" ] && ok || bad "a failure names no heatmap file: $out"
+python3 - "$tmp/j.xml" <<'PY' && ok || bad "JUnit XML"
+import sys, xml.etree.ElementTree as E
+s = E.parse(sys.argv[1]).getroot().find("testsuite")
+cases = s.findall("testcase")
+sys.exit(0 if s.get("tests") == "1" and s.get("failures") == "1" and len(cases) == 1 and cases[0].find("failure") is not None else 1)
+PY
+
+# Exactly at the limit passes (the value printed with full precision).
+out=$(gate "{\"gates\": [{\"select\": {\"is_default\": true}, \"max\": {\"rmse\": $rmse}, \"min\": {\"rmse\": $rmse}}]}" "$tmp/r"); rc=$?
+[ $rc = 0 ] && ok || bad "a value at the limit failed: $out"
+
+# Regression against a baseline: a copy of the results with rmse 10% lower
+# is the baseline; the real results then grew by ~11% > 5%.
+mkdir -p "$tmp/base"
+python3 - "$tmp/r/results.json" "$tmp/base/results.json" 0.9 <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+for r in d["rows"]:
+    r["metrics"]["rmse"] *= float(sys.argv[3])
+json.dump(d, open(sys.argv[2], "w"))
+PY
+reg='{"gates": [{"regression": {"rmse": {"relative": 0.05, "sigmas": 3}}}]}'
+out=$(gate "$reg" "$tmp/r" --baseline "$tmp/base"); rc=$?
+[ $rc = 1 ] && echo "$out" | grep -q 'rmse <= baseline' && ok || bad "regression not caught: exit $rc: $out"
+# Within the allowance (2% lower baseline) it passes.
+python3 - "$tmp/r/results.json" "$tmp/base/results.json" 0.98 <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+for r in d["rows"]:
+    r["metrics"]["rmse"] *= float(sys.argv[3])
+json.dump(d, open(sys.argv[2], "w"))
+PY
+out=$(gate "$reg" "$tmp/r" --baseline "$tmp/base"); rc=$?
+[ $rc = 0 ] && ok || bad "a 2% change failed a 5% regression limit: $out"
+# A stability limit catches a move either way: a 10% higher baseline.
+python3 - "$tmp/r/results.json" "$tmp/base/results.json" 1.1 <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+for r in d["rows"]:
+    r["metrics"]["rmse"] *= float(sys.argv[3])
+json.dump(d, open(sys.argv[2], "w"))
+PY
+out=$(gate '{"gates": [{"stable": {"rmse": {"relative": 0.02}}}]}' "$tmp/r" --baseline "$tmp/base"); rc=$?
+[ $rc = 1 ] && ok || bad "stability limit missed an improvement-looking move: exit $rc"
+out=$(gate "$reg" "$tmp/r" --baseline "$tmp/base"); rc=$?
+[ $rc = 0 ] && ok || bad "regression limit failed an improvement: $out"
+
+# --update-baseline: writes a baseline when the gate passes, not when it fails.
+out=$(gate "$reg" "$tmp/r" --baseline "$tmp/new" --update-baseline); rc=$?
+[ $rc = 0 ] && cmp -s "$tmp/r/results.json" "$tmp/new/results.json" && ok || bad "--update-baseline: $out"
+out=$(gate '{"gates": [{"max": {"rmse": 0.001}}]}' "$tmp/r" --baseline "$tmp/base" --update-baseline); rc=$?
+[ $rc = 1 ] && ! cmp -s "$tmp/r/results.json" "$tmp/base/results.json" && ok || bad "a failing gate updated the baseline"
+
+# Bad input: exit 2, one line naming the file and the key.
+expect2() {
+  local needle=$1; shift
+  local msg rc
+  msg=$("$@" 2>&1 >/dev/null); rc=$?
+  [ $rc = 2 ] || { bad "$needle: exit $rc ($msg)"; return; }
+  [ "$(printf '%s\n' "$msg" | wc -l)" -eq 1 ] || { bad "$needle: not one line: $msg"; return; }
+  case "$msg" in ssaoval:*"$needle"*) ok;; *) bad "'$msg' lacks '$needle'";; esac
+}
+printf '{"gates": [{"max": {"rmse": 1}}]}' > "$tmp/ok.json"
+expect2 "results.json: no results" "$bin" gate "$tmp/ok.json" "$tmp/nowhere"
+expect2 "no baseline results" "$bin" gate "$tmp/ok.json" "$tmp/r" --baseline "$tmp/nobase"
+printf '{"gates": [{"max": {"rmsee": 1, "banding": "x"}, "colour": 1}], "extra": 2}' > "$tmp/bad.json"
+expect2 "gates[0].max.rmsee: unknown metric" "$bin" gate "$tmp/bad.json" "$tmp/r"
+msg=$("$bin" gate "$tmp/bad.json" "$tmp/r" 2>&1)
+missing=""
+for part in "gates[0].max.rmsee" "gates[0].max.banding: expected a number" "gates[0].colour: unknown key" "extra: unknown key"; do
+  case "$msg" in *"$part"*) ;; *) missing="$missing $part";; esac
+done
+[ -z "$missing" ] && ok || bad "not every problem at once (missing$missing): $msg"
+printf '{"gates": [{"scene": "nosuch", "max": {"rmse": 1}}]}' > "$tmp/none.json"
+expect2 "no result matches scene 'nosuch'" "$bin" gate "$tmp/none.json" "$tmp/r"
+printf '{"gates": [{"regression": {"rmse": {"percent": 5}}}]}' > "$tmp/reg.json"
+expect2 "regression.rmse.percent: unknown key" "$bin" gate "$tmp/reg.json" "$tmp/r"
+printf '{"gates": ' > "$tmp/trunc.json"
+expect2 "not valid JSON" "$bin" gate "$tmp/trunc.json" "$tmp/r"
+printf '{"gates": [{"name": "empty"}]}' > "$tmp/empty.json"
+expect2 "no max, min, regression or stable limit" "$bin" gate "$tmp/empty.json" "$tmp/r"
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
