@@ -80,13 +80,16 @@ target_link_libraries(ssaoval_metrics PUBLIC ssaoval_core)
 
 # reports: sweeps, the HTML report and CI gates (on top of everything above).
 add_library(ssaoval_reports STATIC reports/sweep_plan.c reports/sweep_run.c reports/report.c
-  reports/gate.c)
+  reports/gate.c reports/stability.c)
 target_include_directories(ssaoval_reports PUBLIC reports)
 target_link_libraries(ssaoval_reports PUBLIC ssaoval_reference ssaoval_ssao ssaoval_metrics)
 
 add_executable(ssaoval cli/main.c cli/cli_common.c cli/cmd_scene.c cli/cmd_reference.c
-  cli/cmd_render.c cli/cmd_compare.c cli/cmd_sweep.c cli/cmd_report.c cli/cmd_gate.c)
+  cli/cmd_render.c cli/cmd_compare.c cli/cmd_sweep.c cli/cmd_report.c cli/cmd_gate.c
+  cli/cmd_stability.c)
 target_include_directories(ssaoval PRIVATE cli)
+# The bundled scenes, where stability finds them by default (--scenes DIR otherwise).
+target_compile_definitions(ssaoval PRIVATE SSAOVAL_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes/bundled")
 target_link_libraries(ssaoval PRIVATE ssaoval_reports)
 
 add_executable(ssaoval-gen-scenes scenes/gen/gen_scenes.c)

@@ -21,6 +21,7 @@ static const command commands[] = {
     {"sweep", cmd_sweep, "every SSAO setting of a sweep file: metrics and timings"},
     {"report", cmd_report, "the static HTML report of a sweep folder"},
     {"gate", cmd_gate, "pass or fail a sweep's results against thresholds and a baseline"},
+    {"stability", cmd_stability, "the stiff and extreme cases: where each renderer breaks"},
 };
 
 static void usage(FILE *f)

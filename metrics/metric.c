@@ -194,6 +194,22 @@ static int depth_jump(const float *dep, const float *m, size_t i, size_t step, i
     return dw > 4.0 * fmax(before, after);
 }
 
+void metric_edge_map(const float *depth, const float *mask, int w, int h, double edge_jump,
+                     unsigned char *edge)
+{
+    if (!(edge_jump > 0))
+        edge_jump = 0.05;
+    memset(edge, 0, (size_t)w * h);
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            size_t i = (size_t)y * w + x;
+            if (x + 1 < w && depth_jump(depth, mask, i, 1, x, w, edge_jump))
+                edge[i] = edge[i + 1] = 1;
+            if (y + 1 < h && depth_jump(depth, mask, i, (size_t)w, y, h, edge_jump))
+                edge[i] = edge[i + w] = 1;
+        }
+}
+
 int metric_compare(const metric_images *in, const metric_desc *desc_in, metric_result *out,
                    ao_error *err)
 {
@@ -216,27 +232,26 @@ int metric_compare(const metric_images *in, const metric_desc *desc_in, metric_r
         return -1;
     }
     /* Depth discontinuities in either image, dilated by edge_band. */
-    if (!d.include_edges)
+    if (!d.include_edges) {
+        unsigned char *jump = sel; /* free until the regions below */
         for (int pass = 0; pass < 2; pass++) {
             const float *dep = pass ? in->ref_depth : in->test_depth;
-            const float *m = pass ? in->ref_mask : in->test_mask;
             if (!dep)
                 continue;
+            metric_edge_map(dep, pass ? in->ref_mask : in->test_mask, w, h, d.edge_jump, jump);
             for (int y = 0; y < h; y++)
                 for (int x = 0; x < w; x++) {
-                    size_t i = (size_t)y * w + x;
-                    int jump = (x + 1 < w && depth_jump(dep, m, i, 1, x, w, d.edge_jump)) ||
-                               (y + 1 < h && depth_jump(dep, m, i, (size_t)w, y, h, d.edge_jump));
-                    if (!jump)
+                    if (!jump[(size_t)y * w + x])
                         continue;
-                    for (int dy = -d.edge_band; dy <= d.edge_band + 1; dy++)
-                        for (int dx = -d.edge_band; dx <= d.edge_band + 1; dx++) {
+                    for (int dy = -d.edge_band; dy <= d.edge_band; dy++)
+                        for (int dx = -d.edge_band; dx <= d.edge_band; dx++) {
                             int yy = y + dy, xx = x + dx;
                             if (xx >= 0 && yy >= 0 && xx < w && yy < h)
                                 edge[(size_t)yy * w + xx] = 1;
                         }
                 }
         }
+    }
     for (size_t i = 0; i < n; i++) {
         int surface = (!in->test_mask || in->test_mask[i] > 0.5f) && (!in->ref_mask || in->ref_mask[i] > 0.5f);
         int finite = isfinite(in->test[i]) && isfinite(in->ref[i]);

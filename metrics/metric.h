@@ -60,7 +60,12 @@ double metric_banding(const float *img, const unsigned char *valid, int w, int h
 void metric_heatmap(const metric_images *in, const unsigned char *valid, double range,
                     unsigned char *rgb);
 
- /* Adds the result's keys (metrics/README.md) to a JSON object. */
+/* Marks both pixels of every depth discontinuity (the criterion of the
+ * edge band: metrics/README.md); mask may be NULL; edge_jump 0 -> 0.05. */
+void metric_edge_map(const float *depth, const float *mask, int w, int h, double edge_jump,
+                     unsigned char *edge);
+
+/* Adds the result's keys (metrics/README.md) to a JSON object. */
 void metric_result_to_json(const metric_result *m, cJSON *obj);
 
 /* metric_heatmap() written as a PNG (atomically); range is the colour bar's

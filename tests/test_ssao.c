@@ -275,6 +275,51 @@ static void test_bad_pipes(void)
           "settings: every problem at once: %s", e3.msg);
 }
 
+/* Retuning a live renderer gives the bytes a new renderer gives, with a
+ * second renderer alive in between (each makes its own context current);
+ * a change of pipeline shape is refused. */
+static void test_retune(void)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/corner.gltf", SSAOVAL_SCENES_DIR);
+    scene *s = load(path, 0);
+    if (!s)
+        return;
+    camera cam;
+    scene_make_camera(s, &(scene_camera_desc){.width = 80, .height = 45}, &cam, NULL, NULL);
+    ao_error err = {0};
+    ssao_desc a = {.kernel_size = 8, .seed = 3}, b = {.kernel_size = 48, .radius = 0.8,
+                                                     .noise_size = 2, .blur_size = 2,
+                                                     .range_check = SSAO_RANGE_HARD, .seed = 9,
+                                                     .has_bias = 1, .bias = 0.01};
+    ssao_renderer *r = ssao_renderer_create(s, &cam, &a, &err);
+    ssao_renderer *other = ssao_renderer_create(s, &cam, &(ssao_desc){.blur_size = -1}, &err);
+    CHECK(r && other, "renderers: %s", err.msg);
+    if (r && other) {
+        image *first = ssao_renderer_render(r, &err), *mid = ssao_renderer_render(other, &err);
+        CHECK(ssao_renderer_retune(r, &b, &err) == 0, "retune: %s", err.msg);
+        image *tuned = ssao_renderer_render(r, &err), *fresh = render(s, &cam, b);
+        CHECK(first && mid && tuned && fresh, "renders: %s", err.msg);
+        if (tuned && fresh) {
+            const char *ch[2] = {"ao", "ao_raw"};
+            for (int c = 0; c < 2; c++)
+                CHECK(memcmp(image_channel(tuned, ch[c]), image_channel(fresh, ch[c]),
+                             80 * 45 * sizeof(float)) == 0,
+                      "retuned %s equals a new renderer's", ch[c]);
+            CHECK(strcmp(image_get_meta(tuned, "ssaoval.kernel"), "48") == 0,
+                  "retuned metadata says kernel %s", image_get_meta(tuned, "ssaoval.kernel"));
+        }
+        ao_error e2 = {0};
+        CHECK(ssao_renderer_retune(r, &(ssao_desc){.blur_size = -1}, &e2) != 0 &&
+                  strstr(e2.msg, "new renderer"),
+              "blur on to off needs a new renderer (%s)", e2.msg);
+        image_destroy(first), image_destroy(mid), image_destroy(tuned), image_destroy(fresh);
+    }
+    ssao_renderer_destroy(other);
+    ssao_renderer_destroy(r);
+    scene_destroy(s);
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
@@ -284,6 +329,7 @@ int main(void)
     test_plane();
     test_room_corners();
     test_culling_and_determinism();
+    test_retune();
     test_depth_matches_reference();
     return check_finish();
 }

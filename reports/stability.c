@@ -1,0 +1,495 @@
+/* stability: the stiff and extreme cases, side by side. */
+#include "stability.h"
+
+#include <cjson/cJSON.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "fsutil.h"
+#include "image.h"
+#include "jsonout.h"
+#include "metric.h"
+#include "progress.h"
+#include "rtao.h"
+#include "scene.h"
+#include "ssao.h"
+
+typedef struct stab_case {
+    const char *name, *scene, *what;
+    double scale;        /* 0 -> 1: the scene scaled in memory (radius alike) */
+    double far_over_near;/* 0 -> the scene's own planes */
+    double radius_scale; /* 0 -> 1: times the scene's radius */
+    int kernel, noise, blur;
+    ssao_range range;
+    int same_as;         /* 1 + the case whose reference this one must equal; 0 none */
+    int halo;            /* measure the halo at depth discontinuities */
+    int open;            /* the truth is AO = 1: false occlusion by distance */
+    int scale_bias;      /* scale the depth bias with the scene, too */
+} stab_case;
+
+/* Zero means "as the scene declares it". */
+#define CASE(n, sc, w, ...) {.name = n, .scene = sc, .what = w, __VA_ARGS__}
+static const stab_case CASES[] = {
+    CASE("open_plane_grazing", "open_plane", "the open plane out to the far plane", .open = 1),
+    CASE("open_plane_nf_1e2", "open_plane", "far/near = 1e2", .far_over_near = 1e2, .open = 1),
+    CASE("open_plane_nf_1e3", "open_plane", "far/near = 1e3", .far_over_near = 1e3, .open = 1),
+    CASE("open_plane_nf_1e4", "open_plane", "far/near = 1e4", .far_over_near = 1e4, .open = 1),
+    CASE("open_plane_nf_1e5", "open_plane", "far/near = 1e5", .far_over_near = 1e5, .open = 1),
+    CASE("open_plane_nf_1e6", "open_plane", "far/near = 1e6", .far_over_near = 1e6, .open = 1),
+#define ROOM 6 /* the index of the room as bundled: the invariance yardstick */
+    CASE("room", "room", "the box room as bundled"),
+    CASE("room_nf_1e2", "room", "far/near = 1e2", .far_over_near = 1e2),
+    CASE("room_nf_1e4", "room", "far/near = 1e4", .far_over_near = 1e4),
+    CASE("room_nf_1e6", "room", "far/near = 1e6", .far_over_near = 1e6),
+    CASE("room_scale_1e-4", "room", "scene and radius scaled by 1e-4", .scale = 1e-4, .same_as = ROOM + 1),
+    CASE("room_scale_1e4", "room", "scene and radius scaled by 1e4", .scale = 1e4, .same_as = ROOM + 1),
+    CASE("room_scale_1e-4_bias", "room", "scaled by 1e-4, the depth bias too", .scale = 1e-4,
+         .same_as = ROOM + 1, .scale_bias = 1),
+    CASE("room_scale_1e4_bias", "room", "scaled by 1e4, the depth bias too", .scale = 1e4,
+         .same_as = ROOM + 1, .scale_bias = 1),
+    CASE("room_far", "room_far", "the room 1e6 from the origin", .same_as = ROOM + 1),
+    CASE("thin_walls_smooth", "thin_walls", "range check smooth", .range = SSAO_RANGE_SMOOTH, .halo = 1),
+    CASE("thin_walls_hard", "thin_walls", "range check hard", .range = SSAO_RANGE_HARD, .halo = 1),
+    CASE("thin_walls_off", "thin_walls", "range check off", .range = SSAO_RANGE_OFF, .halo = 1),
+    CASE("room_radius_subpixel", "room", "radius 1e-3 x: under a pixel", .radius_scale = 1e-3),
+    CASE("room_radius_screen", "room", "radius 100 x: past the screen", .radius_scale = 100),
+    CASE("room_kernel_1", "room", "kernel 1, noise and blur off", .kernel = 1, .noise = -1, .blur = -1),
+    CASE("room_kernel_4096", "room", "kernel 4096, noise and blur off", .kernel = 4096, .noise = -1,
+         .blur = -1),
+    CASE("degenerate", "degenerate", "needle, zero-area, coplanar overlapping triangles"),
+};
+#undef CASE
+#define NCASES (int)(sizeof CASES / sizeof *CASES)
+
+typedef struct variant {
+    const char *name;
+    ssao_depth_format depth;
+    int reversed;
+    ssao_normal_method normals;
+} variant;
+
+static const variant VARIANTS[] = {
+    {"f32", SSAO_DEPTH_F32, 0, SSAO_NORMAL_DERIVATIVES},
+    {"u24", SSAO_DEPTH_U24, 0, SSAO_NORMAL_DERIVATIVES},
+    {"reversed_z", SSAO_DEPTH_F32, 1, SSAO_NORMAL_DERIVATIVES},
+    {"nearest_normals", SSAO_DEPTH_F32, 0, SSAO_NORMAL_NEAREST},
+};
+#define NVARIANTS (int)(sizeof VARIANTS / sizeof *VARIANTS)
+#define DIST_BINS 6
+
+/* Scales a loaded scene about the world origin: every position, the bounds,
+ * the cameras and the declared radius. Positions stay relative to the
+ * (scaled) origin, so float precision is that of the scaled file. */
+static void scale_scene(scene *s, double k)
+{
+    for (uint32_t i = 0; i < s->vertex_count * 3; i++)
+        s->positions[i] = (float)(s->positions[i] * k);
+    for (int a = 0; a < 3; a++) {
+        s->origin[a] *= k;
+        s->bounds_min[a] *= k;
+        s->bounds_max[a] *= k;
+    }
+    for (uint32_t c = 0; c < s->camera_count; c++) {
+        for (int a = 0; a < 3; a++)
+            s->cameras[c].eye[a] *= k;
+        s->cameras[c].znear *= k;
+        s->cameras[c].zfar *= k;
+    }
+    if (s->defaults.has_ao_radius)
+        s->defaults.ao_radius *= k;
+}
+
+static long count_nonfinite(const image *img)
+{
+    long n = 0;
+    size_t np = (size_t)img->width * img->height;
+    for (int c = 0; c < img->channel_count; c++)
+        for (size_t i = 0; i < np; i++)
+            n += !isfinite(img->channels[c][i]);
+    return n;
+}
+
+/* Mean width, in pixels, of the false darkening (SSAO below the reference
+ * by more than 0.05) in the 2..16 pixels around depth discontinuities of
+ * the reference: dark pixels there / edge pixels. */
+static double halo_width(const float *ssao, const float *ref, const float *depth,
+                         const float *mask, int w, int h)
+{
+    size_t n = (size_t)w * h;
+    unsigned char *edge = malloc(n);
+    int *dist = malloc(n * sizeof *dist);
+    if (!edge || !dist) {
+        free(edge), free(dist);
+        return NAN;
+    }
+    metric_edge_map(depth, mask, w, h, 0, edge);
+    long edges = 0, dark = 0;
+    /* Chessboard distance to the nearest edge pixel: two passes. */
+    for (size_t i = 0; i < n; i++)
+        dist[i] = edge[i] ? 0 : 1 << 20, edges += edge[i];
+    for (int pass = 0; pass < 2; pass++)
+        for (int k = 0; k < h * w; k++) {
+            int i = pass ? (int)n - 1 - k : k, x = i % w, y = i / w, best = dist[i];
+            for (int dy = -1; dy <= 1; dy++)
+                for (int dx = -1; dx <= 1; dx++) {
+                    int xx = x + dx, yy = y + dy;
+                    if (xx >= 0 && yy >= 0 && xx < w && yy < h && dist[yy * w + xx] + 1 < best)
+                        best = dist[yy * w + xx] + 1;
+                }
+            dist[i] = best;
+        }
+    for (size_t i = 0; i < n; i++)
+        if (mask[i] > 0.5f && dist[i] >= 2 && dist[i] <= 16 && ssao[i] < ref[i] - 0.05f)
+            dark++;
+    free(edge), free(dist);
+    return edges ? (double)dark / (double)edges : 0.0;
+}
+
+/* Mean of 1 - AO per view-depth bin (log-spaced over the surface). */
+static void by_distance(const float *ao, const float *depth, const float *mask, size_t n,
+                        double lo, double hi, double out[DIST_BINS])
+{
+    double sum[DIST_BINS] = {0}, cnt[DIST_BINS] = {0};
+    for (size_t i = 0; i < n; i++) {
+        if (mask[i] <= 0.5f || !(depth[i] > 0))
+            continue;
+        int b = hi > lo ? (int)(DIST_BINS * log(depth[i] / lo) / log(hi / lo)) : 0;
+        b = b < 0 ? 0 : b >= DIST_BINS ? DIST_BINS - 1 : b;
+        sum[b] += 1.0 - ao[i], cnt[b] += 1;
+    }
+    for (int b = 0; b < DIST_BINS; b++)
+        out[b] = cnt[b] > 0 ? sum[b] / cnt[b] : NAN;
+}
+
+typedef struct case_result {
+    image *ref, *unit_ssao;
+    double ref_seconds;
+} case_result;
+
+static int write_png(const image *img, const char *ch, const char *path, ao_error *err)
+{
+    const char *names[1] = {ch};
+    return image_write_png(img, names, 1, path, err);
+}
+
+int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *err)
+{
+    int w = d->width > 0 ? d->width : 160, h = d->height > 0 ? d->height : 90;
+    char path[1400], sub[1400];
+    snprintf(sub, sizeof sub, "%s/stability", dir);
+    if (fs_mkdirs(sub, err) != 0)
+        return -1;
+    stab_summary s = {0};
+    cJSON *root = cJSON_CreateObject();
+    cJSON_AddNumberToObject(root, "width", w);
+    cJSON_AddNumberToObject(root, "height", h);
+    cJSON *cases = cJSON_AddArrayToObject(root, "cases");
+    image *refs[NCASES] = {0};
+    image *f32_ssao[NCASES] = {0};
+    progress *prog = d->progress ? progress_begin("stability", (uint64_t)NCASES) : NULL;
+    int rc = 0;
+    for (int ci = 0; ci < NCASES && rc == 0; ci++) {
+        const stab_case *c = &CASES[ci];
+        snprintf(path, sizeof path, "%s/%s.gltf", d->scenes_dir, c->scene);
+        scene *sc = scene_load(path, NULL, err);
+        if (!sc) {
+            rc = -1;
+            break;
+        }
+        if (c->scale > 0)
+            scale_scene(sc, c->scale);
+        camera cam;
+        scene_camera_desc cd = {.width = w, .height = h};
+        if ((rc = scene_make_camera(sc, &cd, &cam, NULL, err)) == 0 && c->far_over_near > 0) {
+            cd.zfar = cam.zfar, cd.znear = cam.zfar / c->far_over_near;
+            rc = scene_make_camera(sc, &cd, &cam, NULL, err);
+        }
+        double radius = (sc->defaults.has_ao_radius ? sc->defaults.ao_radius : 0.5) *
+                        (c->radius_scale > 0 ? c->radius_scale : 1.0);
+        rtao_scene *rs = rc == 0 ? rtao_scene_create(sc, 0, err) : NULL;
+        rtao_desc rd = {.radii = {radius}, .radius_count = 1,
+                        .spp = d->ref_spp > 0 ? d->ref_spp : 256, .seed = 7};
+        rtao_stats st;
+        image *ref = rs ? rtao_render(rs, &cam, &rd, &st, err) : NULL;
+        rtao_scene_destroy(rs);
+        if (!ref) {
+            scene_destroy(sc);
+            rc = -1;
+            break;
+        }
+        refs[ci] = ref;
+        s.cases++;
+        cJSON *cj = cJSON_CreateObject();
+        cJSON_AddItemToArray(cases, cj);
+        cJSON_AddStringToObject(cj, "case", c->name);
+        cJSON_AddStringToObject(cj, "scene", c->scene);
+        cJSON_AddStringToObject(cj, "what", c->what);
+        jsonout_number(cj, "radius", radius);
+        jsonout_number(cj, "near", cam.znear);
+        jsonout_number(cj, "far", cam.zfar);
+        long ref_bad = count_nonfinite(ref);
+        s.nonfinite += ref_bad;
+        cJSON_AddNumberToObject(cj, "reference_nonfinite", (double)ref_bad);
+        snprintf(path, sizeof path, "%s/%s-ref.exr", sub, c->name);
+        rc = image_write_exr(ref, path, err);
+        const float *rao = image_channel(ref, "ao"), *rse = image_channel(ref, "stderr");
+        const float *rmask = image_channel(ref, "mask"), *rdepth = image_channel(ref, "depth");
+        size_t np = (size_t)w * h;
+        double dlo = INFINITY, dhi = 0;
+        for (size_t i = 0; i < np; i++)
+            if (rmask[i] > 0.5f && rdepth[i] > 0)
+                dlo = fmin(dlo, rdepth[i]), dhi = fmax(dhi, rdepth[i]);
+        if (c->open) {
+            double bins[DIST_BINS];
+            by_distance(rao, rdepth, rmask, np, dlo, dhi, bins);
+            cJSON *b = cJSON_AddArrayToObject(cj, "reference_false_occlusion_by_distance");
+            for (int k = 0; k < DIST_BINS; k++)
+                cJSON_AddItemToArray(b, isfinite(bins[k]) ? cJSON_CreateNumber(bins[k]) : cJSON_CreateNull());
+            cJSON *edges = cJSON_AddArrayToObject(cj, "distance_bin_edges");
+            for (int k = 0; k <= DIST_BINS && dhi > dlo; k++)
+                cJSON_AddItemToArray(edges, cJSON_CreateNumber(dlo * pow(dhi / dlo, (double)k / DIST_BINS)));
+        }
+        /* The reference must not change with scale or translation beyond
+         * its own noise: pixels that differ by more than 4 combined
+         * standard errors (P(|t_15| > 4) = 0.1%). */
+        if (c->same_as && refs[c->same_as - 1]) {
+            const image *u = refs[c->same_as - 1];
+            const float *uao = image_channel(u, "ao"), *use = image_channel(u, "stderr");
+            const float *umask = image_channel(u, "mask");
+            long beyond = 0, both = 0, mask_diff = 0;
+            double sdiff = 0;
+            for (size_t i = 0; i < np; i++) {
+                mask_diff += (umask[i] > 0.5f) != (rmask[i] > 0.5f);
+                if (umask[i] <= 0.5f || rmask[i] <= 0.5f)
+                    continue;
+                double e = fabs((double)uao[i] - rao[i]);
+                double se = sqrt((double)use[i] * use[i] + (double)rse[i] * rse[i]);
+                beyond += e > 4 * se && e > 1e-6;
+                sdiff += e, both++;
+            }
+            double frac = both ? (double)beyond / both : 0;
+            int holds = frac <= 0.01 && mask_diff <= (long)(np / 1000);
+            s.invariance_failures += !holds;
+            cJSON *inv = cJSON_AddObjectToObject(cj, "reference_invariance");
+            cJSON_AddStringToObject(inv, "against", CASES[c->same_as - 1].name);
+            jsonout_number(inv, "mean_abs_diff", both ? sdiff / both : 0);
+            jsonout_number(inv, "fraction_beyond_4se", frac);
+            cJSON_AddNumberToObject(inv, "mask_pixels_differ", (double)mask_diff);
+            cJSON_AddBoolToObject(inv, "holds", holds);
+        }
+        cJSON *vars = cJSON_AddArrayToObject(cj, "variants");
+        double worst = -1;
+        int worst_v = 0;
+        for (int vi = 0; vi < NVARIANTS && rc == 0; vi++) {
+            const variant *v = &VARIANTS[vi];
+            /* The design's depth bias is in world units: 0.025 unless the
+             * case scales it with the scene. */
+            double bias = 0.025 * (c->scale_bias && c->scale > 0 ? c->scale : 1.0);
+            ssao_desc sd = {.kernel_size = c->kernel, .radius = radius, .has_bias = 1,
+                            .bias = bias, .noise_size = c->noise,
+                            .blur_size = c->blur, .range_check = c->range,
+                            .depth_format = v->depth, .reversed_z = v->reversed,
+                            .normal_method = v->normals, .seed = 1, .repeat = 1};
+            ssao_renderer *r = ssao_renderer_create(sc, &cam, &sd, err);
+            image *img = r ? ssao_renderer_render(r, err) : NULL;
+            ssao_renderer_destroy(r);
+            if (!img) {
+                rc = -1;
+                break;
+            }
+            s.renders++;
+            cJSON *vj = cJSON_CreateObject();
+            cJSON_AddItemToArray(vars, vj);
+            cJSON_AddStringToObject(vj, "variant", v->name);
+            long bad = count_nonfinite(img);
+            s.nonfinite += bad;
+            cJSON_AddNumberToObject(vj, "nonfinite", (double)bad);
+            metric_images in = {.width = w, .height = h, .test = image_channel(img, "ao"),
+                                .ref = rao, .test_mask = image_channel(img, "mask"),
+                                .ref_mask = rmask, .test_depth = image_channel(img, "depth"),
+                                .ref_depth = rdepth, .ref_stderr = rse};
+            metric_result m;
+            metric_desc md = {.allow_nonfinite = 1};
+            ao_error merr = {0};
+            if (metric_compare(&in, &md, &m, &merr) == 0) {
+                jsonout_number(vj, "rmse", m.all.rmse);
+                jsonout_number(vj, "bias", m.all.bias);
+                jsonout_number(vj, "p99_abs", m.all.p99_abs);
+                cJSON_AddNumberToObject(vj, "valid_pixels", (double)m.valid_pixels);
+                /* False occlusion: darkening where the reference is open. */
+                double fo = 0;
+                long no = 0;
+                for (size_t i = 0; i < np; i++)
+                    if (in.test_mask[i] > 0.5f && rmask[i] > 0.5f && rao[i] > 0.98f &&
+                        isfinite(in.test[i]))
+                        fo += fmax(0.0, (double)rao[i] - in.test[i]), no++;
+                jsonout_number(vj, "false_occlusion", no ? fo / no : NAN);
+                if (m.all.rmse > worst)
+                    worst = m.all.rmse, worst_v = vi;
+            } else {
+                cJSON_AddStringToObject(vj, "metrics_error", merr.msg);
+            }
+            if (c->open) {
+                double bins[DIST_BINS];
+                by_distance(in.test, rdepth, rmask, np, dlo, dhi, bins);
+                cJSON *b = cJSON_AddArrayToObject(vj, "false_occlusion_by_distance");
+                for (int k = 0; k < DIST_BINS; k++)
+                    cJSON_AddItemToArray(b, isfinite(bins[k]) ? cJSON_CreateNumber(bins[k]) : cJSON_CreateNull());
+            }
+            if (c->halo)
+                jsonout_number(vj, "halo_width_px",
+                               halo_width(in.test, rao, rdepth, rmask, w, h));
+            /* How much the SSAO changes with scale or translation. */
+            if (c->same_as && f32_ssao[c->same_as - 1] && vi == 0) {
+                const float *u = image_channel(f32_ssao[c->same_as - 1], "ao");
+                double s2 = 0;
+                for (size_t i = 0; i < np; i++)
+                    s2 += ((double)u[i] - in.test[i]) * ((double)u[i] - in.test[i]);
+                jsonout_number(vj, "ssao_rmse_vs_unit", sqrt(s2 / (double)np));
+            }
+            snprintf(path, sizeof path, "%s/%s-%s.exr", sub, c->name, v->name);
+            rc = image_write_exr(img, path, err);
+            if (vi == 0)
+                f32_ssao[ci] = img;
+            else
+                image_destroy(img);
+        }
+        /* Images of the worst variant. */
+        if (rc == 0 && worst >= 0) {
+            cJSON_AddStringToObject(cj, "worst_variant", VARIANTS[worst_v].name);
+            snprintf(path, sizeof path, "%s/%s-%s.exr", sub, c->name, VARIANTS[worst_v].name);
+            image *img = image_read(path, err);
+            if (!img)
+                rc = -1;
+            snprintf(path, sizeof path, "%s/%s-worst-ssao.png", sub, c->name);
+            rc = rc ? rc : write_png(img, "ao", path, err);
+            snprintf(path, sizeof path, "%s/%s-ref.png", sub, c->name);
+            rc = rc ? rc : write_png(ref, "ao", path, err);
+            if (rc == 0) {
+                metric_images in = {.width = w, .height = h, .test = image_channel(img, "ao"),
+                                    .ref = rao, .test_mask = image_channel(img, "mask"),
+                                    .ref_mask = rmask};
+                snprintf(path, sizeof path, "%s/%s-worst-heat.png", sub, c->name);
+                rc = metric_write_heatmap(&in, fmax(worst * 3, 0.05), path, err);
+            }
+            image_destroy(img);
+        }
+        scene_destroy(sc);
+        progress_add(prog, 1, 0);
+    }
+    progress_end(prog);
+    for (int ci = 0; ci < NCASES; ci++)
+        image_destroy(refs[ci]), image_destroy(f32_ssao[ci]);
+    cJSON_AddNumberToObject(root, "renders", s.renders);
+    cJSON_AddNumberToObject(root, "nonfinite", (double)s.nonfinite);
+    cJSON_AddNumberToObject(root, "invariance_failures", s.invariance_failures);
+    snprintf(path, sizeof path, "%s/stability.json", dir);
+    if (rc == 0)
+        rc = jsonout_write(root, path, err);
+
+    /* The report section. */
+    snprintf(path, sizeof path, "%s/stability.html", dir);
+    char tmp[1500];
+    FILE *f = rc == 0 && fs_temp_path(path, tmp, sizeof tmp) == 0 ? fopen(tmp, "w") : NULL;
+    if (rc == 0 && !f) {
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write: %s", path, strerror(errno));
+        rc = -1;
+    }
+    if (f) {
+        fprintf(f, "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+                   "<title>ssaoval stability</title><style>body{font-family:sans-serif;"
+                   "max-width:1400px;margin:1em auto;padding:0 1em}table{border-collapse:"
+                   "collapse;margin:0.5em 0}td,th{border:1px solid #ccc;padding:2px 6px;"
+                   "font-size:90%%}img{image-rendering:pixelated;width:320px;border:1px solid "
+                   "#ccc}.bad{background:#fbb}</style></head><body>\n");
+        fprintf(f, "<h1>Stiff and extreme cases</h1>\n<p>%dx%d; every case's reference and "
+                   "SSAO in four variants. Non-finite values over every channel of every "
+                   "output: <b>%ld</b>. Reference invariance failures: <b>%d</b>. Data: "
+                   "<a href=\"stability.json\">stability.json</a>, images and EXRs in "
+                   "stability/.</p>\n", w, h, s.nonfinite, s.invariance_failures);
+        fprintf(f, "<table><tr><th>case</th><th>what</th>");
+        for (int vi = 0; vi < NVARIANTS; vi++)
+            fprintf(f, "<th>%s rmse</th><th>%s false occl.</th>", VARIANTS[vi].name,
+                    VARIANTS[vi].name);
+        fprintf(f, "<th>halo px (f32)</th><th>reference invariance</th><th>NaN/inf</th></tr>\n");
+        for (const cJSON *cj = cases->child; cj; cj = cj->next) {
+            const cJSON *vars = cJSON_GetObjectItemCaseSensitive(cj, "variants");
+            fprintf(f, "<tr><td><a href=\"#%s\">%s</a></td><td>%s</td>",
+                    cJSON_GetObjectItemCaseSensitive(cj, "case")->valuestring,
+                    cJSON_GetObjectItemCaseSensitive(cj, "case")->valuestring,
+                    cJSON_GetObjectItemCaseSensitive(cj, "what")->valuestring);
+            long bad = (long)cJSON_GetObjectItemCaseSensitive(cj, "reference_nonfinite")->valuedouble;
+            double halo = NAN;
+            for (const cJSON *vj = vars ? vars->child : NULL; vj; vj = vj->next) {
+                const cJSON *r = cJSON_GetObjectItemCaseSensitive(vj, "rmse");
+                const cJSON *fo = cJSON_GetObjectItemCaseSensitive(vj, "false_occlusion");
+                fprintf(f, "<td>%.4f</td><td>%.4f</td>", cJSON_IsNumber(r) ? r->valuedouble : NAN,
+                        cJSON_IsNumber(fo) ? fo->valuedouble : NAN);
+                bad += (long)cJSON_GetObjectItemCaseSensitive(vj, "nonfinite")->valuedouble;
+                const cJSON *hw = cJSON_GetObjectItemCaseSensitive(vj, "halo_width_px");
+                if (vj == vars->child && cJSON_IsNumber(hw))
+                    halo = hw->valuedouble;
+            }
+            const cJSON *inv = cJSON_GetObjectItemCaseSensitive(cj, "reference_invariance");
+            fprintf(f, isfinite(halo) ? "<td>%.2f</td>" : "<td></td>", halo);
+            if (inv)
+                fprintf(f, "<td class=\"%s\">%s: %.2f%% beyond 4 se</td>",
+                        cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(inv, "holds")) ? "" : "bad",
+                        cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(inv, "holds")) ? "holds" : "BREAKS",
+                        100 * cJSON_GetObjectItemCaseSensitive(inv, "fraction_beyond_4se")->valuedouble);
+            else
+                fputs("<td></td>", f);
+            fprintf(f, "<td class=\"%s\">%ld</td></tr>\n", bad ? "bad" : "", bad);
+        }
+        fputs("</table>\n", f);
+        for (const cJSON *cj = cases->child; cj; cj = cj->next) {
+            const char *name = cJSON_GetObjectItemCaseSensitive(cj, "case")->valuestring;
+            const cJSON *wv = cJSON_GetObjectItemCaseSensitive(cj, "worst_variant");
+            fprintf(f, "<h2 id=\"%s\">%s</h2><p>%s; worst variant: %s</p>\n", name, name,
+                    cJSON_GetObjectItemCaseSensitive(cj, "what")->valuestring,
+                    cJSON_IsString(wv) ? wv->valuestring : "-");
+            fprintf(f, "<a href=\"stability/%s-ref.exr\"><img src=\"stability/%s-ref.png\" "
+                       "alt=\"reference\"></a>", name, name);
+            if (cJSON_IsString(wv))
+                fprintf(f, "<a href=\"stability/%s-%s.exr\"><img src=\"stability/%s-worst-ssao.png\" "
+                           "alt=\"worst SSAO\"></a><img src=\"stability/%s-worst-heat.png\" "
+                           "alt=\"signed error\">", name, wv->valuestring, name, name);
+            const cJSON *edges = cJSON_GetObjectItemCaseSensitive(cj, "distance_bin_edges");
+            if (edges) {
+                fputs("<table><tr><th>mean 1 - AO by view depth</th>", f);
+                for (int k = 0; k + 1 < cJSON_GetArraySize(edges); k++)
+                    fprintf(f, "<th>%.3g..%.3g</th>", cJSON_GetArrayItem(edges, k)->valuedouble,
+                            cJSON_GetArrayItem(edges, k + 1)->valuedouble);
+                fputs("</tr><tr><td>reference</td>", f);
+                const cJSON *rb = cJSON_GetObjectItemCaseSensitive(cj, "reference_false_occlusion_by_distance");
+                for (const cJSON *b = rb ? rb->child : NULL; b; b = b->next)
+                    fprintf(f, "<td>%.4f</td>", cJSON_IsNumber(b) ? b->valuedouble : NAN);
+                fputs("</tr>", f);
+                for (const cJSON *vj = cJSON_GetObjectItemCaseSensitive(cj, "variants")->child; vj; vj = vj->next) {
+                    fprintf(f, "<tr><td>%s</td>", cJSON_GetObjectItemCaseSensitive(vj, "variant")->valuestring);
+                    const cJSON *vb = cJSON_GetObjectItemCaseSensitive(vj, "false_occlusion_by_distance");
+                    for (const cJSON *b = vb ? vb->child : NULL; b; b = b->next)
+                        fprintf(f, "<td>%.4f</td>", cJSON_IsNumber(b) ? b->valuedouble : NAN);
+                    fputs("</tr>", f);
+                }
+                fputs("</table>\n", f);
+            }
+        }
+        fputs("</body></html>\n", f);
+        if (fclose(f) != 0) {
+            unlink(tmp);
+            ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write", path);
+            rc = -1;
+        } else {
+            rc = fs_commit(tmp, path, err);
+        }
+    }
+    cJSON_Delete(root);
+    if (sum)
+        *sum = s;
+    return rc;
+}
