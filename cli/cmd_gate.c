@@ -10,8 +10,9 @@ static const char help[] =
     "Checks a sweep's results (RESULTS_DIR/results.json) against the limits of a gate file\n"
     "and, with --baseline, against the results of an earlier sweep. Prints every check: value,\n"
     "limit, margin, pass or fail (a failure names its heatmap). --junit writes JUnit XML, one\n"
-    "testcase per check. --update-baseline copies the results into BASE_DIR when the gate\n"
-    "passes. Exit: 0 pass, 1 a check failed, 2 bad input. Format: reports/README.md.\n";
+    "testcase per check. --update-baseline copies the results into BASE_DIR when every max\n"
+    "and min limit passes. Exit: 0 pass, 1 a check failed, 2 bad input. Format:\n"
+    "reports/README.md.\n";
 
 int cmd_gate(int argc, char **argv)
 {

@@ -120,3 +120,45 @@ int fs_exists(const char *path)
     struct stat st;
     return stat(path, &st) == 0;
 }
+
+FILE *fs_open_temp(const char *path, char *tmp, size_t tmp_size, ao_error *err)
+{
+    FILE *f = fs_temp_path(path, tmp, tmp_size) == 0 ? fopen(tmp, "w") : NULL;
+    if (!f)
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write: %s", path, strerror(errno));
+    return f;
+}
+
+int fs_close_commit(FILE *f, const char *tmp, const char *path, ao_error *err)
+{
+    int bad = ferror(f);
+    if (fclose(f) != 0 || bad) {
+        unlink(tmp);
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write: %s", path, strerror(errno));
+        return -1;
+    }
+    return fs_commit(tmp, path, err);
+}
+
+int fs_copy(const char *from, const char *to, ao_error *err)
+{
+    size_t size = 0;
+    char *data = fs_read_all(from, &size, err);
+    if (!data)
+        return -1;
+    int rc = fs_write_atomic(to, data, size, err);
+    free(data);
+    return rc;
+}
+
+void fs_puts_escaped(FILE *f, const char *s)
+{
+    for (; *s; s++)
+        switch (*s) {
+        case '<': fputs("&lt;", f); break;
+        case '>': fputs("&gt;", f); break;
+        case '&': fputs("&amp;", f); break;
+        case '"': fputs("&quot;", f); break;
+        default: fputc(*s, f);
+        }
+}

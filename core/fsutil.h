@@ -9,6 +9,7 @@
 #define FSUTIL_H
 
 #include <stddef.h>
+#include <stdio.h>
 #include "ao_error.h"
 
 /* Fills tmp with a unique temporary name beside path ("DIR/.NAME.tmp.PID.N").
@@ -28,5 +29,14 @@ char *fs_read_all(const char *path, size_t *size, ao_error *err);
 int fs_mkdirs(const char *path, ao_error *err);
 
 int fs_exists(const char *path);
+/* A stream to write path through a temporary file: fs_open_temp() opens
+ * it (NULL with err set), fs_close_commit() closes it and renames it over
+ * path, or removes it and sets err when any write failed. */
+FILE *fs_open_temp(const char *path, char *tmp, size_t tmp_size, ao_error *err);
+int fs_close_commit(FILE *f, const char *tmp, const char *path, ao_error *err);
+/* Copies a file atomically. */
+int fs_copy(const char *from, const char *to, ao_error *err);
+/* Writes s with &, <, > and " escaped: for HTML and XML text and attributes. */
+void fs_puts_escaped(FILE *f, const char *s);
 
 #endif

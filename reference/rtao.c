@@ -69,6 +69,24 @@ void rtao_channel_names(const rtao_desc *d, int i, char ao[64], char se[64])
     }
 }
 
+void rtao_channels_of(const image *ref, double r, char ao[64], char se[64])
+{
+    rtao_desc rd = {0};
+    const char *s = image_get_meta(ref, "ssaoval.radii");
+    while (s && *s && rd.radius_count < RTAO_MAX_RADII) {
+        char *end;
+        rd.radii[rd.radius_count++] = strtod(s, &end);
+        if (*end != ',')
+            break;
+        s = end + 1;
+    }
+    snprintf(ao, 64, "ao");
+    snprintf(se, 64, "stderr");
+    for (int k = 0; k < rd.radius_count; k++)
+        if (fabs(rd.radii[k] - r) <= 1e-9 * fabs(r))
+            rtao_channel_names(&rd, k, ao, se);
+}
+
 void rtao_offset(const float p[3], const float n[3], float mag, float out[3])
 {
     float d = mag * 0x1p-17f;

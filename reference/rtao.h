@@ -89,6 +89,11 @@ image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc, rta
 /* The channel names of radius i: "ao"/"stderr" for one radius. */
 void rtao_channel_names(const rtao_desc *d, int i, char ao[64], char se[64]);
 
+/* The channel names of radius r in a reference image read back from disk
+ * (from its "ssaoval.radii" header); "ao"/"stderr" when it has one radius
+ * or none matches within 1e-9 relative. */
+void rtao_channels_of(const image *ref, double r, char ao[64], char se[64]);
+
 /* Moves p off the surface along n by an amount proportional to the
  * magnitude of the coordinates it was computed from (mag), so that the
  * offset scales with the scene: 2^-17 * mag, i.e. 64 float ULPs at mag. */

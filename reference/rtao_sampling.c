@@ -120,9 +120,12 @@ void rtao_basis(const float n[3], float t[3], float b[3])
     b[2] = -n[1];
 }
 
-/* Built twice, for AVX2 and for the baseline, and picked at load time: the
- * lanes' 32-bit multiplies vectorise only from AVX2 on. */
+/* Built twice by GCC, for AVX2 and for the baseline, and picked at load
+ * time: the lanes' 32-bit multiplies vectorise only from AVX2 on. (Clang 14
+ * emits no symbol for a cloned extern function: one build there.) */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 __attribute__((target_clones("avx2", "default")))
+#endif
 void rtao_sample_block(rtao_sampler sampler, rtao_estimator estimator, uint32_t first,
                        uint32_t count, uint32_t seed, float w[3][RTAO_BLOCK])
 {

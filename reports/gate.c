@@ -272,19 +272,9 @@ static void failure_heatmap(const char *dir, const cJSON *row, check *c)
     image *img = image_read(exr, &e);
     image *ref = img && cJSON_IsString(refp) ? image_read(refp->valuestring, &e) : NULL;
     if (img && ref) {
-        char an[64] = "ao", sn[64] = "stderr";
-        const char *radii = image_get_meta(ref, "ssaoval.radii");
-        double r = jnum(cJSON_GetObjectItemCaseSensitive(row, "settings"), "radius");
-        rtao_desc rd = {0};
-        for (const char *s = radii; s && *s && rd.radius_count < RTAO_MAX_RADII;) {
-            rd.radii[rd.radius_count++] = strtod(s, (char **)&s);
-            if (*s != ',')
-                break;
-            s++;
-        }
-        for (int k = 0; k < rd.radius_count; k++)
-            if (fabs(rd.radii[k] - r) <= 1e-9 * r)
-                rtao_channel_names(&rd, k, an, sn);
+        char an[64], sn[64];
+        rtao_channels_of(ref, jnum(cJSON_GetObjectItemCaseSensitive(row, "settings"), "radius"),
+                         an, sn);
         metric_images in = {.width = img->width, .height = img->height,
                             .test = image_channel(img, "ao"), .ref = image_channel(ref, an),
                             .test_mask = image_channel(img, "mask"),
@@ -304,64 +294,49 @@ static void failure_heatmap(const char *dir, const cJSON *row, check *c)
     image_destroy(ref);
 }
 
-static void xml_escape(FILE *f, const char *s)
-{
-    for (; *s; s++)
-        switch (*s) {
-        case '<': fputs("&lt;", f); break;
-        case '>': fputs("&gt;", f); break;
-        case '&': fputs("&amp;", f); break;
-        case '"': fputs("&quot;", f); break;
-        default: fputc(*s, f);
-        }
-}
-
 static int write_junit(const char *path, const check *cs, int n, int failed, ao_error *err)
 {
     char tmp[1500];
-    FILE *f = fs_temp_path(path, tmp, sizeof tmp) == 0 ? fopen(tmp, "w") : NULL;
-    if (!f) {
-        ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write: %s", path, strerror(errno));
+    FILE *f = fs_open_temp(path, tmp, sizeof tmp, err);
+    if (!f)
         return -1;
-    }
     fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     fprintf(f, "<testsuites><testsuite name=\"ssaoval gate\" tests=\"%d\" failures=\"%d\">\n", n,
             failed);
     for (int i = 0; i < n; i++) {
         fputs("  <testcase classname=\"", f);
-        xml_escape(f, cs[i].scene);
+        fs_puts_escaped(f, cs[i].scene);
         fputs("\" name=\"", f);
-        xml_escape(f, cs[i].id);
+        fs_puts_escaped(f, cs[i].id);
         fputs(": ", f);
-        xml_escape(f, cs[i].what);
+        fs_puts_escaped(f, cs[i].what);
         fputs("\">", f);
         if (!cs[i].pass) {
             fprintf(f, "<failure message=\"value %.6g, limit %.6g, margin %.6g\">", cs[i].value,
                     cs[i].limit, cs[i].margin);
-            xml_escape(f, cs[i].gate);
+            fs_puts_escaped(f, cs[i].gate);
             fputs(": ", f);
-            xml_escape(f, cs[i].note);
+            fs_puts_escaped(f, cs[i].note);
             fputs("</failure>", f);
         }
         fputs("</testcase>\n", f);
     }
     fputs("</testsuite></testsuites>\n", f);
-    if (fclose(f) != 0) {
-        unlink(tmp);
-        ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write: %s", path, strerror(errno));
-        return -1;
-    }
-    return fs_commit(tmp, path, err);
+    return fs_close_commit(f, tmp, path, err);
 }
 
-static int copy_file(const char *from, const char *to, ao_error *err)
+int gate_check_file(const char *gate_path, ao_error *err)
 {
-    size_t size = 0;
-    char *data = fs_read_all(from, &size, err);
-    if (!data)
+    cJSON *root = jsonout_read(gate_path, err);
+    if (!root)
         return -1;
-    int rc = fs_write_atomic(to, data, size, err);
-    free(data);
+    int n = 0;
+    gate *gates = read_gates(root, gate_path, &n, err);
+    for (int i = 0; gates && i < n; i++)
+        free(gates[i].limits);
+    int rc = gates ? 0 : -1;
+    free(gates);
+    cJSON_Delete(root);
     return rc;
 }
 
@@ -402,7 +377,7 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_su
     if (rc == 0 && err && err->code)
         rc = -1;
     check *cs = NULL;
-    int n = 0, cap = 0, failed = 0;
+    int n = 0, cap = 0, failed = 0, failed_absolute = 0;
     for (int gi = 0; rc == 0 && gi < ngates; gi++) {
         const gate *g = &gates[gi];
         int matched = 0;
@@ -473,6 +448,7 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_su
                     snprintf(c->note, sizeof c->note, "%s was not measured", l->metric);
                 if (!c->pass) {
                     failed++;
+                    failed_absolute += l->kind < 2;
                     if (!c->note[0])
                         failure_heatmap(dir, row, c);
                 }
@@ -509,8 +485,10 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_su
         if (!d->baseline) {
             ao_error_set(err, AO_ERR_INPUT, "--update-baseline: needs --baseline DIR");
             rc = -1;
-        } else if (failed) {
-            printf("baseline not updated: the gate failed\n");
+        } else if (failed_absolute) {
+            /* Regression and stability checks compare with the baseline
+             * being replaced: only the absolute limits hold an update back. */
+            printf("baseline not updated: %d absolute limit(s) failed\n", failed_absolute);
         } else if (fs_mkdirs(d->baseline, err) != 0) {
             rc = -1;
         } else {
@@ -519,10 +497,10 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_su
             char from[1400], to[1400];
             snprintf(from, sizeof from, "%s/plan.json", dir);
             snprintf(to, sizeof to, "%s/plan.json", d->baseline);
-            rc = fs_exists(from) ? copy_file(from, to, err) : 0;
+            rc = fs_exists(from) ? fs_copy(from, to, err) : 0;
             snprintf(from, sizeof from, "%s/results.json", dir);
             snprintf(to, sizeof to, "%s/results.json", d->baseline);
-            rc = rc ? rc : copy_file(from, to, err);
+            rc = rc ? rc : fs_copy(from, to, err);
             if (rc == 0)
                 printf("baseline updated: %s\n", d->baseline);
         }

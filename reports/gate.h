@@ -18,7 +18,9 @@
 typedef struct gate_desc {
     const char *baseline;        /* NULL: regression limits are skipped (and said so) */
     const char *junit;           /* NULL: no JUnit XML */
-    int update_baseline;         /* write the results as the baseline when the gate passes */
+    int update_baseline;         /* write the results as the baseline when every max and min
+                                  * limit passes (regression and stability checks compare
+                                  * with the baseline being replaced, so they do not count) */
 } gate_desc;
 
 typedef struct gate_summary {
@@ -29,5 +31,8 @@ typedef struct gate_summary {
  * or a failure to write). */
 int gate_run(const char *gate_path, const char *results_dir, const gate_desc *d,
              gate_summary *out, ao_error *err);
+
+/* Reads and checks a gate file alone (every problem at once): 0 or -1. */
+int gate_check_file(const char *gate_path, ao_error *err);
 
 #endif

@@ -136,19 +136,8 @@ static int point_images(const char *dir, const sweep_plan *p, const row *r, ao_e
     snprintf(out, sizeof out, "%s/report/%s-%s-ssao.png", dir, name, r->pt->id);
     int rc = image_write_png(img, ao, 1, out, err);
     /* The reference channel of this point's radius. */
-    char an[64] = "ao", sn[64] = "stderr";
-    const char *radii = image_get_meta(ref, "ssaoval.radii");
-    rtao_desc rd = {0};
-    for (const char *s = radii; s && *s && rd.radius_count < RTAO_MAX_RADII;) {
-        rd.radii[rd.radius_count++] = strtod(s, (char **)&s);
-        if (*s == ',')
-            s++;
-        else
-            break;
-    }
-    for (int k = 0; k < rd.radius_count; k++)
-        if (fabs(rd.radii[k] - r->pt->radius) <= 1e-9 * r->pt->radius)
-            rtao_channel_names(&rd, k, an, sn);
+    char an[64], sn[64];
+    rtao_channels_of(ref, r->pt->radius, an, sn);
     const char *const refch[1] = {an};
     snprintf(out, sizeof out, "%s/report/%s-%s-ref.png", dir, name, r->pt->id);
     rc = rc ? rc : image_write_png(ref, refch, 1, out, err);
@@ -169,30 +158,12 @@ static int point_images(const char *dir, const sweep_plan *p, const row *r, ao_e
 
 /* ---- plots -------------------------------------------------------------- */
 
-static FILE *open_tmp(const char *path, char *tmp, size_t size, ao_error *err)
-{
-    FILE *f = fs_temp_path(path, tmp, size) == 0 ? fopen(tmp, "w") : NULL;
-    if (!f)
-        ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write: %s", path, strerror(errno));
-    return f;
-}
-
-static int close_commit(FILE *f, const char *tmp, const char *path, ao_error *err)
-{
-    if (fclose(f) != 0) {
-        unlink(tmp);
-        ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write: %s", path, strerror(errno));
-        return -1;
-    }
-    return fs_commit(tmp, path, err);
-}
-
 /* One data file per scene: a block per plot (gnuplot's index). */
 static int write_scene_data(const char *dir, scene_rows *s, ao_error *err)
 {
     char path[1400], tmp[1500];
     snprintf(path, sizeof path, "%s/report/%s.dat", dir, s->sc->name);
-    FILE *f = open_tmp(path, tmp, sizeof tmp, err);
+    FILE *f = fs_open_temp(path, tmp, sizeof tmp, err);
     if (!f)
         return -1;
     /* index 0: every setting; columns: ms err rmse banding noise kernel
@@ -265,7 +236,7 @@ static int write_scene_data(const char *dir, scene_rows *s, ao_error *err)
     if (nl == 0)
         fprintf(f, "NaN NaN NaN NaN\n");
     free(line);
-    return close_commit(f, tmp, path, err);
+    return fs_close_commit(f, tmp, path, err);
 }
 
 /* Error, banding (when meaningful) and noise against one parameter, from
@@ -361,18 +332,6 @@ static int run_gnuplot(const char *gnuplot, const char *script, ao_error *err)
 
 /* ---- HTML ---------------------------------------------------------------- */
 
-static void html_escape(FILE *f, const char *s)
-{
-    for (; *s; s++)
-        switch (*s) {
-        case '<': fputs("&lt;", f); break;
-        case '>': fputs("&gt;", f); break;
-        case '&': fputs("&amp;", f); break;
-        case '"': fputs("&quot;", f); break;
-        default: fputc(*s, f);
-        }
-}
-
 static void settings_cell(FILE *f, const row *r, const char *scene)
 {
     char lab[64];
@@ -449,11 +408,11 @@ static void machine_line(FILE *f)
     if (c)
         fclose(c);
     if (uname(&u) == 0) {
-        html_escape(f, u.sysname), fputc(' ', f), html_escape(f, u.release), fputc(' ', f);
-        html_escape(f, u.machine);
+        fs_puts_escaped(f, u.sysname), fputc(' ', f), fs_puts_escaped(f, u.release), fputc(' ', f);
+        fs_puts_escaped(f, u.machine);
     }
     fprintf(f, ", %ld cores, ", sysconf(_SC_NPROCESSORS_ONLN));
-    html_escape(f, model);
+    fs_puts_escaped(f, model);
 }
 
 int report_write(const char *dir, const report_desc *d, ao_error *err)
@@ -572,7 +531,7 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
     mark_pareto(all, nall);
     if (rc == 0) {
         snprintf(path, sizeof path, "%s/report/all.dat", dir);
-        FILE *f = open_tmp(path, tmp, sizeof tmp, err);
+        FILE *f = fs_open_temp(path, tmp, sizeof tmp, err);
         rc = f ? 0 : -1;
         for (int k = 0; f && k < nall; k++)
             if (isfinite(all[k].err)) {
@@ -582,12 +541,12 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
                         all[k].pareto, lab);
             }
         if (f)
-            rc = close_commit(f, tmp, path, err);
+            rc = fs_close_commit(f, tmp, path, err);
     }
 
     /* The plots, in one gnuplot run. */
     snprintf(path, sizeof path, "%s/report/plots.gp", dir);
-    FILE *g = rc == 0 ? open_tmp(path, tmp, sizeof tmp, err) : NULL;
+    FILE *g = rc == 0 ? fs_open_temp(path, tmp, sizeof tmp, err) : NULL;
     if (rc == 0 && !g)
         rc = -1;
     if (g) {
@@ -602,14 +561,14 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
         fprintf(g, "plot '%s/report/all.dat' using 1:2 with points pt 7 lc rgb '#888888' title 'settings', "
                    "'' using ($3 == 1 ? $1 : 1/0):2 with points pt 7 ps 1.4 lc rgb '#cc2222' title 'Pareto front', "
                    "'' using ($3 == 1 ? $1 : 1/0):2:4 with labels offset 0.8,0.6 left font ',8' notitle\n", dir);
-        rc = close_commit(g, tmp, path, err);
+        rc = fs_close_commit(g, tmp, path, err);
         if (rc == 0)
             rc = run_gnuplot(d && d->gnuplot ? d->gnuplot : "gnuplot", path, err);
     }
 
     /* The page. */
     snprintf(path, sizeof path, "%s/index.html", dir);
-    FILE *f = rc == 0 ? open_tmp(path, tmp, sizeof tmp, err) : NULL;
+    FILE *f = rc == 0 ? fs_open_temp(path, tmp, sizeof tmp, err) : NULL;
     if (rc == 0 && !f)
         rc = -1;
     if (f) {
@@ -631,9 +590,9 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
         fprintf(f, "ssaoval %s, generated %s. Machine: ", SSAOVAL_VERSION, date);
         machine_line(f);
         fputs(". GL renderer: ", f);
-        html_escape(f, gl[0] ? gl : "unknown");
+        fs_puts_escaped(f, gl[0] ? gl : "unknown");
         fputs(". Sweep: ", f);
-        html_escape(f, p->source);
+        fs_puts_escaped(f, p->source);
         fprintf(f, " (<a href=\"plan.json\">plan</a>, <a href=\"results.csv\">results.csv</a>, "
                    "<a href=\"results.json\">results.json</a>). Reference: standard error "
                    "target %g per pixel, at most %d samples. Timings: median of %d frames, "
@@ -720,7 +679,7 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
               "  document.body.setAttribute('data-images', String(imgs.length));\n"
               "  document.body.setAttribute('data-broken-images', String(broken));\n"
               "});\n</script>\n</body></html>\n", f);
-        rc = close_commit(f, tmp, path, err);
+        rc = fs_close_commit(f, tmp, path, err);
     }
     for (int si = 0; sr && si < p->scene_count; si++)
         free(sr[si].rows);

@@ -394,11 +394,9 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
     /* The report section. */
     snprintf(path, sizeof path, "%s/stability.html", dir);
     char tmp[1500];
-    FILE *f = rc == 0 && fs_temp_path(path, tmp, sizeof tmp) == 0 ? fopen(tmp, "w") : NULL;
-    if (rc == 0 && !f) {
-        ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write: %s", path, strerror(errno));
+    FILE *f = rc == 0 ? fs_open_temp(path, tmp, sizeof tmp, err) : NULL;
+    if (rc == 0 && !f)
         rc = -1;
-    }
     if (f) {
         fprintf(f, "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
                    "<title>ssaoval stability</title><style>body{font-family:sans-serif;"
@@ -480,13 +478,7 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
             }
         }
         fputs("</body></html>\n", f);
-        if (fclose(f) != 0) {
-            unlink(tmp);
-            ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write", path);
-            rc = -1;
-        } else {
-            rc = fs_commit(tmp, path, err);
-        }
+        rc = fs_close_commit(f, tmp, path, err);
     }
     cJSON_Delete(root);
     if (sum)

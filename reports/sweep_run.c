@@ -571,13 +571,9 @@ int sweep_collect(const char *dir, ao_error *err)
     /* The same rows, flat, for spreadsheets. */
     char tmp[1500];
     snprintf(path, sizeof path, "%s/results.csv", dir);
-    FILE *f = NULL;
-    if (rc == 0 && fs_temp_path(path, tmp, sizeof tmp) == 0)
-        f = fopen(tmp, "w");
-    if (rc == 0 && !f) {
-        ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write: %s", path, strerror(errno));
+    FILE *f = rc == 0 ? fs_open_temp(path, tmp, sizeof tmp, err) : NULL;
+    if (rc == 0 && !f)
         rc = -1;
-    }
     if (f) {
         fputs("scene,id,converged,is_default", f);
         for (size_t i = 0; i < sizeof CSV_SETTINGS / sizeof *CSV_SETTINGS; i++)
@@ -611,28 +607,11 @@ int sweep_collect(const char *dir, ao_error *err)
             csv_value(f, cJSON_GetObjectItemCaseSensitive(row, "fetches_per_pixel"));
             fputc('\n', f);
         }
-        if (fclose(f) != 0) {
-            ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write: %s", path, strerror(errno));
-            unlink(tmp);
-            rc = -1;
-        } else {
-            rc = fs_commit(tmp, path, err);
-        }
+        rc = fs_close_commit(f, tmp, path, err);
     }
     cJSON_Delete(root);
     sweep_plan_destroy(p);
     return rc == 0 ? missing : -1;
-}
-
-static int copy_file(const char *from, const char *to, ao_error *err)
-{
-    size_t size = 0;
-    char *data = fs_read_all(from, &size, err);
-    if (!data)
-        return -1;
-    int rc = fs_write_atomic(to, data, size, err);
-    free(data);
-    return rc;
 }
 
 int sweep_merge(const char *const *dirs, int count, const char *out, ao_error *err)
@@ -681,7 +660,7 @@ int sweep_merge(const char *const *dirs, int count, const char *out, ao_error *e
                 sweep_point_path(dirs[i], first, q, suffixes[s], from, sizeof from);
                 sweep_point_path(out, first, q, suffixes[s], path, sizeof path);
                 if (fs_exists(from))
-                    rc = copy_file(from, path, err);
+                    rc = fs_copy(from, path, err);
             }
         }
     sweep_plan_destroy(first);

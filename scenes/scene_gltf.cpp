@@ -241,7 +241,8 @@ void add_primitive(Loader &L, int mesh_index, int prim_index, const double xf[16
     }
     std::vector<uint32_t> tris;
     if (mode == TINYGLTF_MODE_TRIANGLES) {
-        tris.assign(idx.begin(), idx.begin() + (idx.size() / 3) * 3);
+        tris.swap(idx); // no copy: at 10M triangles a copy is 120 MB of peak memory
+        tris.resize((tris.size() / 3) * 3);
     } else {
         for (size_t i = 0; i + 2 < idx.size(); i++) {
             uint32_t a, b, c;
@@ -273,6 +274,7 @@ void add_primitive(Loader &L, int mesh_index, int prim_index, const double xf[16
         L.fail("%s: more than 2^32 vertices", where.c_str());
         return;
     }
+    L.indices.reserve(L.indices.size() + tris.size());
     for (size_t t = 0; t < tris.size(); t += 3) {
         const uint32_t a = tris[t], b = tris[t + 1], c = tris[t + 2];
         double n[3];
@@ -532,6 +534,9 @@ extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, a
         visit_node(L, r, identity, 1, 0);
     if (L.failed)
         return nullptr;
+    // Everything is copied out of the file's buffers: free them before the
+    // scene's own arrays are made, which lowers the peak for large files.
+    std::vector<tinygltf::Buffer>().swap(model.buffers);
     if (L.indices.empty()) {
         ao_error_set(err, AO_ERR_INPUT,
                      "%s: the scene has no triangles (%u point or line primitives skipped)", path,

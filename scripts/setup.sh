@@ -17,6 +17,7 @@ packages=(
   gnuplot-nox          # reports/: plots
   python3              # tests/: independent checks (corpus counts)
   chromium             # tests/: the HTML report loaded in a real, headless browser
+  clang libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer
 )
 
 missing=()

@@ -4,23 +4,7 @@
 # the file and the field, exit 2, and no output file left behind.
 set -uo pipefail
 bin=$1 root=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
-
-# expect_error NEEDLE OUTFILE CMD...: exit 2, one line naming NEEDLE, no OUTFILE.
-expect_error() {
-  local needle=$1 out=$2; shift 2
-  local msg rc
-  msg=$("$@" 2>&1 >/dev/null); rc=$?
-  if [ "$rc" -ne 2 ]; then bad "$*: exit $rc, want 2 ($msg)"; return; fi
-  if [ "$(printf '%s\n' "$msg" | wc -l)" -ne 1 ]; then bad "$*: error is not one line: $msg"; return; fi
-  case "$msg" in ssaoval:*"$needle"*) ;; *) bad "$*: '$msg' lacks '$needle'"; return;; esac
-  if [ -n "$out" ] && ls "$out"* "$(dirname "$out")"/.*tmp* >/dev/null 2>&1; then bad "$*: left output behind"; return; fi
-  ok
-}
+. "$(dirname "$0")/lib.sh"
 
 "$bin" --version | grep -q '^ssaoval ' && ok || bad "--version"
 "$bin" help | grep -q 'render' && ok || bad "help"
@@ -80,5 +64,4 @@ echo keep > "$tmp/keep.exr"
 "$bin" render "$tmp/broken.gltf" -o "$tmp/keep.exr" 2>/dev/null
 [ "$(cat "$tmp/keep.exr")" = keep ] && ok || bad "an existing output was overwritten by a failed run"
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

@@ -5,11 +5,7 @@
 # results and malformed gate files (exit 2, one line, every problem).
 set -uo pipefail
 bin=$1 root=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+. "$(dirname "$0")/lib.sh"
 
 cat > "$tmp/toy.json" <<JSON
 {"size": [64, 36], "scenes": [{"file": "$root/scenes/bundled/corner.gltf"}],
@@ -75,26 +71,23 @@ out=$(gate '{"gates": [{"stable": {"rmse": {"relative": 0.02}}}]}' "$tmp/r" --ba
 out=$(gate "$reg" "$tmp/r" --baseline "$tmp/base"); rc=$?
 [ $rc = 0 ] && ok || bad "regression limit failed an improvement: $out"
 
-# --update-baseline: writes a baseline when the gate passes, not when it fails.
+# --update-baseline: writes a baseline when the absolute limits pass (even
+# past a regression against the old one: that is what an intended change
+# looks like), not when an absolute limit fails.
 out=$(gate "$reg" "$tmp/r" --baseline "$tmp/new" --update-baseline); rc=$?
 [ $rc = 0 ] && cmp -s "$tmp/r/results.json" "$tmp/new/results.json" && ok || bad "--update-baseline: $out"
 out=$(gate '{"gates": [{"max": {"rmse": 0.001}}]}' "$tmp/r" --baseline "$tmp/base" --update-baseline); rc=$?
-[ $rc = 1 ] && ! cmp -s "$tmp/r/results.json" "$tmp/base/results.json" && ok || bad "a failing gate updated the baseline"
+[ $rc = 1 ] && ! cmp -s "$tmp/r/results.json" "$tmp/base/results.json" && ok || bad "a failing absolute limit updated the baseline"
+cp "$tmp/base/results.json" "$tmp/old.json"
+out=$(gate '{"gates": [{"stable": {"rmse": {"relative": 0.001}}, "max": {"rmse": 0.9}}]}' "$tmp/r" --baseline "$tmp/base" --update-baseline); rc=$?
+[ $rc = 1 ] && cmp -s "$tmp/r/results.json" "$tmp/base/results.json" && ok || bad "an intended change (stability check failing) did not update the baseline: exit $rc"
 
 # Bad input: exit 2, one line naming the file and the key.
-expect2() {
-  local needle=$1; shift
-  local msg rc
-  msg=$("$@" 2>&1 >/dev/null); rc=$?
-  [ $rc = 2 ] || { bad "$needle: exit $rc ($msg)"; return; }
-  [ "$(printf '%s\n' "$msg" | wc -l)" -eq 1 ] || { bad "$needle: not one line: $msg"; return; }
-  case "$msg" in ssaoval:*"$needle"*) ok;; *) bad "'$msg' lacks '$needle'";; esac
-}
 printf '{"gates": [{"max": {"rmse": 1}}]}' > "$tmp/ok.json"
-expect2 "results.json: no results" "$bin" gate "$tmp/ok.json" "$tmp/nowhere"
-expect2 "no baseline results" "$bin" gate "$tmp/ok.json" "$tmp/r" --baseline "$tmp/nobase"
+expect_error "results.json: no results" "" "$bin" gate "$tmp/ok.json" "$tmp/nowhere"
+expect_error "no baseline results" "" "$bin" gate "$tmp/ok.json" "$tmp/r" --baseline "$tmp/nobase"
 printf '{"gates": [{"max": {"rmsee": 1, "banding": "x"}, "colour": 1}], "extra": 2}' > "$tmp/bad.json"
-expect2 "gates[0].max.rmsee: unknown metric" "$bin" gate "$tmp/bad.json" "$tmp/r"
+expect_error "gates[0].max.rmsee: unknown metric" "" "$bin" gate "$tmp/bad.json" "$tmp/r"
 msg=$("$bin" gate "$tmp/bad.json" "$tmp/r" 2>&1)
 missing=""
 for part in "gates[0].max.rmsee" "gates[0].max.banding: expected a number" "gates[0].colour: unknown key" "extra: unknown key"; do
@@ -102,13 +95,12 @@ for part in "gates[0].max.rmsee" "gates[0].max.banding: expected a number" "gate
 done
 [ -z "$missing" ] && ok || bad "not every problem at once (missing$missing): $msg"
 printf '{"gates": [{"scene": "nosuch", "max": {"rmse": 1}}]}' > "$tmp/none.json"
-expect2 "no result matches scene 'nosuch'" "$bin" gate "$tmp/none.json" "$tmp/r"
+expect_error "no result matches scene 'nosuch'" "" "$bin" gate "$tmp/none.json" "$tmp/r"
 printf '{"gates": [{"regression": {"rmse": {"percent": 5}}}]}' > "$tmp/reg.json"
-expect2 "regression.rmse.percent: unknown key" "$bin" gate "$tmp/reg.json" "$tmp/r"
+expect_error "regression.rmse.percent: unknown key" "" "$bin" gate "$tmp/reg.json" "$tmp/r"
 printf '{"gates": ' > "$tmp/trunc.json"
-expect2 "not valid JSON" "$bin" gate "$tmp/trunc.json" "$tmp/r"
+expect_error "not valid JSON" "" "$bin" gate "$tmp/trunc.json" "$tmp/r"
 printf '{"gates": [{"name": "empty"}]}' > "$tmp/empty.json"
-expect2 "no max, min, regression or stable limit" "$bin" gate "$tmp/empty.json" "$tmp/r"
+expect_error "no max, min, regression or stable limit" "" "$bin" gate "$tmp/empty.json" "$tmp/r"
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

@@ -5,11 +5,7 @@
 # facts the page must state. Keeps a screenshot (SCREENSHOT, for CI).
 set -uo pipefail
 bin=$1 root=$2 shot=${3:-}
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+. "$(dirname "$0")/lib.sh"
 
 cat > "$tmp/toy.json" <<JSON
 {"size": [96, 54],
@@ -57,5 +53,4 @@ else
     [ -s "$shot" ] && ok || bad "no screenshot at $shot"
   fi
 fi
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

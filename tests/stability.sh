@@ -5,11 +5,7 @@
 # of any output EXR it wrote. The HTML names every case.
 set -uo pipefail
 bin=$1
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+. "$(dirname "$0")/lib.sh"
 
 "$bin" stability -o "$tmp/s" --size 48x27 --spp 32 > "$tmp/out.txt" 2>&1; rc=$?
 [ $rc = 0 ] && ok || bad "stability: exit $rc: $(cat "$tmp/out.txt")"
@@ -35,5 +31,4 @@ ok = ok and all("halo_width_px" in v for c in d["cases"] if c["case"].startswith
 ok = ok and all(c["reference_invariance"]["holds"] for c in d["cases"] if "reference_invariance" in c)
 sys.exit(0 if ok else 1)
 PY
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

@@ -5,11 +5,7 @@
 # file and the key, exit 2, nothing written).
 set -uo pipefail
 bin=$1 root=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+. "$(dirname "$0")/lib.sh"
 
 cat > "$tmp/toy.json" <<EOF
 {"size": [64, 36],
@@ -98,30 +94,19 @@ for sig in KILL INT; do
 done
 
 # Bad sweep files: every problem in one line, exit 2, no output folder.
-expect_bad() {
-  local needle=$1 file=$2
-  local msg rc
-  msg=$("$bin" sweep "$file" -o "$tmp/never" 2>&1 >/dev/null); rc=$?
-  if [ $rc -ne 2 ]; then bad "$needle: exit $rc ($msg)"; return; fi
-  [ "$(printf '%s\n' "$msg" | wc -l)" -eq 1 ] || { bad "$needle: not one line: $msg"; return; }
-  case "$msg" in ssaoval:*"$needle"*) ;; *) bad "'$msg' lacks '$needle'"; return;; esac
-  [ ! -e "$tmp/never" ] || { bad "$needle: wrote output"; rm -rf "$tmp/never"; return; }
-  ok
-}
 printf '{"scenes": [{"file": "%s/scenes/bundled/corner.gltf"}], "ssao": {"kernal": [8]}}' "$root" > "$tmp/e1.json"
-expect_bad "ssao.kernal: unknown key" "$tmp/e1.json"
+expect_error "ssao.kernal: unknown key" "$tmp/never" "$bin" sweep "$tmp/e1.json" -o "$tmp/never"
 printf '{"scenes": [{"file": "%s/scenes/bundled/corner.gltf"}], "ssao": {"kernel": [0, "x"], "noise": ["on"]}, "color": 1}' "$root" > "$tmp/e2.json"
-expect_bad "ssao.kernel[0]" "$tmp/e2.json"
+expect_error "ssao.kernel[0]" "$tmp/never" "$bin" sweep "$tmp/e2.json" -o "$tmp/never"
 msg=$("$bin" sweep "$tmp/e2.json" -o "$tmp/never" 2>&1)
 case "$msg" in *"kernel[1]"*"noise[0]"*"color: unknown key"*|*"color: unknown key"*"kernel[1]"*"noise[0]"*) ok;; *) bad "not every problem reported: $msg";; esac
 printf '{"scenes": [{"file": "missing.gltf"}]}' > "$tmp/e3.json"
-expect_bad "scenes[0].file: cannot open" "$tmp/e3.json"
+expect_error "scenes[0].file: cannot open" "$tmp/never" "$bin" sweep "$tmp/e3.json" -o "$tmp/never"
 printf '{"scenes": [' > "$tmp/e4.json"
-expect_bad "not valid JSON" "$tmp/e4.json"
+expect_error "not valid JSON" "$tmp/never" "$bin" sweep "$tmp/e4.json" -o "$tmp/never"
 printf '{"scenes": [{"file": "%s/scenes/bundled/corner.gltf"}], "size": [64]}' "$root" > "$tmp/e5.json"
-expect_bad "size: expected [WIDTH, HEIGHT]" "$tmp/e5.json"
+expect_error "size: expected [WIDTH, HEIGHT]" "$tmp/never" "$bin" sweep "$tmp/e5.json" -o "$tmp/never"
 msg=$("$bin" sweep "$tmp/toy.json" -o "$tmp/never" --shard 3/2 2>&1 >/dev/null); rc=$?
 [ $rc = 2 ] && ok || bad "--shard 3/2: exit $rc"
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

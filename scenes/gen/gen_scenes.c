@@ -8,6 +8,7 @@
  */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "scene_writer.h"
@@ -211,10 +212,58 @@ static int degenerate(void)
     return finish(w, "degenerate");
 }
 
+/* A large terrain for memory and load-time measurements (not bundled): an
+ * N x N grid of shared vertices over a gentle height field, 2 (N-1)^2
+ * triangles; N = 2237 gives 10 million. */
+static int big_grid(long n, const char *name)
+{
+    if (n < 2 || n > 65535) {
+        fprintf(stderr, "ssaoval-gen-scenes: --grid: N must be in 2..65535\n");
+        return 1;
+    }
+    scene_mesh m = {0};
+    m.vertex_count = m.vertex_cap = (uint32_t)(n * n);
+    m.index_count = m.index_cap = (uint32_t)((n - 1) * (n - 1) * 6);
+    m.positions = malloc((size_t)m.vertex_cap * 3 * sizeof(float));
+    m.normals = malloc((size_t)m.vertex_cap * 3 * sizeof(float));
+    m.indices = malloc((size_t)m.index_cap * sizeof(uint32_t));
+    if (!m.positions || !m.normals || !m.indices) {
+        fprintf(stderr, "ssaoval-gen-scenes: out of memory\n");
+        scene_mesh_free(&m);
+        return 1;
+    }
+    double step = 100.0 / (double)(n - 1);
+    for (long j = 0; j < n; j++)
+        for (long i = 0; i < n; i++) {
+            float *p = &m.positions[(size_t)(j * n + i) * 3], *q = &m.normals[(size_t)(j * n + i) * 3];
+            double x = i * step - 50, z = j * step - 50;
+            p[0] = (float)x, p[1] = (float)(0.5 * sin(0.3 * x) * cos(0.2 * z)), p[2] = (float)z;
+            q[0] = 0, q[1] = 1, q[2] = 0;
+        }
+    size_t k = 0;
+    for (long j = 0; j + 1 < n; j++)
+        for (long i = 0; i + 1 < n; i++) {
+            uint32_t a = (uint32_t)(j * n + i), b = a + 1, c = a + (uint32_t)n, d = c + 1;
+            uint32_t tri[6] = {a, c, b, b, c, d};
+            memcpy(&m.indices[k], tri, sizeof tri);
+            k += 6;
+        }
+    scene_writer *w = scene_writer_create();
+    add_mesh(w, "terrain", &m, grey, NULL, 1, 1);
+    scene_writer_camera(w, "main", (double[]){0, 20, 60}, (double[]){0, 0, 0}, 60, 0.1, 500);
+    scene_writer_extras(w, "{\"ao_radius\": 1.0, \"description\": \"a large terrain grid for "
+                           "memory measurements\"}");
+    return finish(w, name);
+}
+
 int main(int argc, char **argv)
 {
+    if (argc == 4 && strcmp(argv[1], "--grid") == 0) {
+        out_dir = argv[3];
+        return big_grid(atol(argv[2]), "big_grid") ? 1 : 0;
+    }
     if (argc != 2) {
-        fprintf(stderr, "usage: ssaoval-gen-scenes OUT_DIR\n");
+        fprintf(stderr, "usage: ssaoval-gen-scenes OUT_DIR | --grid N OUT_DIR\n");
         return 2;
     }
     out_dir = argv[1];
