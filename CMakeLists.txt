@@ -87,6 +87,8 @@ add_subdirectory(ssao)
 # metrics: error, banding, noise (plain C, no GL, no Embree).
 add_library(ssaoval_metrics STATIC metrics/metric.c metrics/metric_banding.c metrics/metric_json.c)
 target_include_directories(ssaoval_metrics PUBLIC metrics)
+# bench/bench_metrics: -O3 vectorises the SSIM and banding loops (values unchanged).
+set_source_files_properties(metrics/metric.c metrics/metric_banding.c PROPERTIES COMPILE_OPTIONS "-O3")
 target_link_libraries(ssaoval_metrics PUBLIC ssaoval_core)
 
 # reports: sweeps, the HTML report and CI gates (on top of everything above).

@@ -77,28 +77,40 @@ static metric_region region_stats(const float *t, const float *r, const unsigned
  *
  * The window is separable and the mask is applied to the samples, so each
  * of the six moments (weight, x, y, xx, yy, xy) is a horizontal pass then a
- * vertical one: 22 taps a moment instead of 121. Horizontal rows live in a
- * ring of 11, so memory is 66 rows, not six images. */
+ * vertical one: 22 taps a moment instead of 121. Every loop runs along a
+ * row with nothing but arithmetic in it, so that it vectorises; horizontal
+ * rows live in a ring of 11, so memory is 66 rows, not six images. */
 #define SSIM_R 5
 #define SSIM_TAPS (2 * SSIM_R + 1)
 
+/* The six horizontally filtered moments of one row into out (6 x w). */
 static void ssim_row(const float *x, const float *y, const unsigned char *valid, int w, int row,
-                     const double g[SSIM_TAPS], double *out /* 6 * w */)
+                     const double g[SSIM_TAPS], double *pad /* 6 x (w + 2R) */, double *out)
 {
+    const size_t pw = (size_t)w + 2 * SSIM_R;
     const float *xr = x + (size_t)row * w, *yr = y + (size_t)row * w;
     const unsigned char *vr = valid + (size_t)row * w;
-    for (int px = 0; px < w; px++) {
-        double m[6] = {0};
-        int x0 = px - SSIM_R < 0 ? 0 : px - SSIM_R, x1 = px + SSIM_R >= w ? w - 1 : px + SSIM_R;
-        for (int j = x0; j <= x1; j++) {
-            if (!vr[j])
-                continue;
-            double wt = g[j - px + SSIM_R], a = xr[j], b = yr[j];
-            m[0] += wt, m[1] += wt * a, m[2] += wt * b;
-            m[3] += wt * a * a, m[4] += wt * b * b, m[5] += wt * a * b;
+    /* Masked samples, zero-padded by R on both sides (outside = invalid). */
+    for (size_t q = 0; q < 6; q++)
+        memset(pad + q * pw, 0, pw * sizeof *pad);
+    for (int j = 0; j < w; j++) {
+        int on = vr[j] != 0; /* invalid pixels may hold NaN: zero them, not scale them */
+        double a = on ? xr[j] : 0.0, b = on ? yr[j] : 0.0;
+        size_t k = (size_t)j + SSIM_R;
+        pad[k] = on, pad[pw + k] = a, pad[2 * pw + k] = b;
+        pad[3 * pw + k] = a * a, pad[4 * pw + k] = b * b, pad[5 * pw + k] = a * b;
+    }
+    for (size_t q = 0; q < 6; q++) {
+        double *o = out + q * (size_t)w;
+        const double *in = pad + q * pw;
+        for (int px = 0; px < w; px++)
+            o[px] = 0.0;
+        for (int t = 0; t < SSIM_TAPS; t++) {
+            const double gt = g[t];
+            const double *src = in + t;
+            for (int px = 0; px < w; px++)
+                o[px] += gt * src[px];
         }
-        for (int q = 0; q < 6; q++)
-            out[(size_t)q * w + px] = m[q];
     }
 }
 
@@ -107,38 +119,44 @@ static double ssim(const float *x, const float *y, const unsigned char *valid, i
     double g[SSIM_TAPS], C1 = 0.01 * 0.01, C2 = 0.03 * 0.03;
     for (int i = 0; i < SSIM_TAPS; i++)
         g[i] = exp(-((i - SSIM_R) * (i - SSIM_R)) / (2 * 1.5 * 1.5));
-    double *ring = malloc((size_t)SSIM_TAPS * 6 * w * sizeof *ring);
-    if (!ring)
+    size_t row6 = 6 * (size_t)w;
+    double *ring = malloc((size_t)SSIM_TAPS * row6 * sizeof *ring);
+    double *pad = malloc(6 * ((size_t)w + 2 * SSIM_R) * sizeof *pad);
+    double *m = malloc(row6 * sizeof *m);
+    if (!ring || !pad || !m) {
+        free(ring), free(pad), free(m);
         return NAN;
+    }
     double sum = 0;
     long count = 0;
     int next_row = 0; /* the next horizontal row to compute */
     for (int py = 0; py < h; py++) {
         int y0 = py - SSIM_R < 0 ? 0 : py - SSIM_R, y1 = py + SSIM_R >= h ? h - 1 : py + SSIM_R;
         for (; next_row <= y1; next_row++)
-            ssim_row(x, y, valid, w, next_row, g,
-                     ring + (size_t)(next_row % SSIM_TAPS) * 6 * w);
+            ssim_row(x, y, valid, w, next_row, g, pad, ring + (size_t)(next_row % SSIM_TAPS) * row6);
+        for (size_t i = 0; i < row6; i++)
+            m[i] = 0.0;
+        for (int r = y0; r <= y1; r++) {
+            const double *hr = ring + (size_t)(r % SSIM_TAPS) * row6;
+            const double wt = g[r - py + SSIM_R];
+            for (size_t i = 0; i < row6; i++)
+                m[i] += wt * hr[i];
+        }
+        const unsigned char *vr = valid + (size_t)py * w;
         for (int px = 0; px < w; px++) {
-            if (!valid[(size_t)py * w + px])
+            if (!vr[px])
                 continue;
-            double m[6] = {0};
-            for (int r = y0; r <= y1; r++) {
-                const double *hr = ring + (size_t)(r % SSIM_TAPS) * 6 * w;
-                double wt = g[r - py + SSIM_R];
-                for (int q = 0; q < 6; q++)
-                    m[q] += wt * hr[(size_t)q * w + px];
-            }
-            double W = m[0], mx = m[1] / W, my = m[2] / W;
+            double W = m[px], mx = m[w + px] / W, my = m[2 * (size_t)w + px] / W;
             /* Unclamped: for identical windows num and den are then equal bit for bit. */
-            double vx = m[3] / W - mx * mx, vy = m[4] / W - my * my;
-            double cxy = m[5] / W - mx * my;
+            double vx = m[3 * (size_t)w + px] / W - mx * mx, vy = m[4 * (size_t)w + px] / W - my * my;
+            double cxy = m[5 * (size_t)w + px] / W - mx * my;
             double num = (2 * mx * my + C1) * (2 * cxy + C2);
             double den = (mx * mx + my * my + C1) * (vx + vy + C2);
             sum += num == den ? 1.0 : num / den;
             count++;
         }
     }
-    free(ring);
+    free(ring), free(pad), free(m);
     return count ? sum / count : 1.0;
 }
 
@@ -183,9 +201,12 @@ static int depth_jump(const float *dep, const float *m, size_t i, size_t step, i
         return 0;
     if (!(dep[i] > 0) || !(dep[j] > 0))
         return dep[i] != dep[j];
-    double wi = 1.0 / dep[i], wj = 1.0 / dep[j], dw = fabs(wj - wi);
-    if (dw <= edge_jump * fmax(wi, wj))
+    /* |1/a - 1/b| > k max(1/a, 1/b) is |a - b| > k max(a, b): tested
+     * first, without a division, since most neighbours pass it. */
+    double a = dep[i], b = dep[j];
+    if (fabs(a - b) <= edge_jump * fmax(a, b))
         return 0;
+    double wi = 1.0 / a, wj = 1.0 / b, dw = fabs(wj - wi);
     double before = 0, after = 0;
     if (pos > 0 && (!m || m[i - step] > 0.5f) && dep[i - step] > 0)
         before = fabs(wi - 1.0 / dep[i - step]);
