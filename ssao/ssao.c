@@ -75,6 +75,7 @@ struct ssao_renderer {
     GLsizei index_count;
     float view_proj[16], proj[16], inv_proj[16];
     double times[PIPE_MAX_PASSES][MAX_REPEAT];
+    int warm;                         /* has rendered a frame: shaders are compiled */
     char resources[512];
 };
 
@@ -526,10 +527,12 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
         ao_error_set(err, AO_ERR_INTERNAL, "cannot make the OSMesa context current");
         return NULL;
     }
-    /* One warm-up frame (shader compilation happens at first use), then
-     * `repeat` timed frames, glFinish around each pass: llvmpipe's timer
-     * queries do not measure the work, which happens inside glFinish. */
-    for (int frame = -1; frame < d->repeat; frame++)
+    /* One warm-up frame on a renderer's first render (llvmpipe compiles
+     * shaders at first use; a retuned renderer changes only uniforms and
+     * buffers, so it is warm already), then `repeat` timed frames, glFinish
+     * around each pass: llvmpipe's timer queries do not measure the work,
+     * which happens inside glFinish. */
+    for (int frame = r->warm ? 0 : -1; frame < d->repeat; frame++)
         for (int i = 0; i < r->pipe.pass_count; i++) {
             if (!r->keep[i])
                 continue;
@@ -557,6 +560,7 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
     if (phong >= 0 && d->want_phong)
         draw_pass(r, phong, r->noao_fbo, 0);
     gl->Finish();
+    r->warm = 1;
     if (gl->GetError() != GL_NO_ERROR) {
         ao_error_set(err, AO_ERR_INTERNAL, "OpenGL error while rendering");
         return NULL;
