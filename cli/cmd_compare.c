@@ -96,8 +96,11 @@ int cmd_compare(int argc, char **argv)
     }
     printf("pixels   %ld valid, %ld excluded (%ld background, %ld edges, %ld non-finite)\n", m.valid_pixels,
            m.excluded_pixels, m.excluded_background, m.excluded_edges, m.excluded_nonfinite);
-    printf("error    mae %.5f  rmse %.5f  bias %+.5f  max %.4f  p95 %.4f  p99 %.4f\n", m.all.mae, m.all.rmse,
-           m.all.bias, m.all.max_abs, m.all.p95_abs, m.all.p99_abs);
+    if (m.valid_pixels == 0)
+        printf("error    none: no valid pixels to compare (the JSON has null)\n");
+    else
+        printf("error    mae %.5f  rmse %.5f  bias %+.5f  max %.4f  p95 %.4f  p99 %.4f\n", m.all.mae,
+               m.all.rmse, m.all.bias, m.all.max_abs, m.all.p95_abs, m.all.p99_abs);
     printf("creases  rmse %.5f  bias %+.5f (%ld px)   open  rmse %.5f  bias %+.5f (%ld px)\n", m.crease.rmse,
            m.crease.bias, m.crease.pixels, m.open.rmse, m.open.bias, m.open.pixels);
     printf("quality  psnr %.2f dB  ssim %.4f  banding %.4f  noise %.5f  periodic %.5f\n", m.psnr, m.ssim,

@@ -316,9 +316,12 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
             metric_desc md = {.allow_nonfinite = 1};
             ao_error merr = {0};
             if (metric_compare(&in, &md, &m, &merr) == 0) {
-                jsonout_number(vj, "rmse", m.all.rmse);
-                jsonout_number(vj, "bias", m.all.bias);
-                jsonout_number(vj, "p99_abs", m.all.p99_abs);
+                /* No valid pixel (a near plane that clips all but an edge):
+                 * the errors are undefined, null in JSON, not 0. */
+                double none = m.valid_pixels ? 0.0 : NAN;
+                jsonout_number(vj, "rmse", m.all.rmse + none);
+                jsonout_number(vj, "bias", m.all.bias + none);
+                jsonout_number(vj, "p99_abs", m.all.p99_abs + none);
                 cJSON_AddNumberToObject(vj, "valid_pixels", (double)m.valid_pixels);
                 /* False occlusion: darkening where the reference is open. */
                 double fo = 0;
@@ -328,7 +331,7 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
                         isfinite(in.test[i]))
                         fo += fmax(0.0, (double)rao[i] - in.test[i]), no++;
                 jsonout_number(vj, "false_occlusion", no ? fo / no : NAN);
-                if (m.all.rmse > worst)
+                if (m.valid_pixels && m.all.rmse > worst)
                     worst = m.all.rmse, worst_v = vi;
             } else {
                 cJSON_AddStringToObject(vj, "metrics_error", merr.msg);
