@@ -442,47 +442,41 @@ void sweep_point_path(const char *dir, const sweep_plan *p, const sweep_point *p
 
 /* ---- plan.json: the expanded plan, what resume, merge and report read --- */
 
+/* Its fields, each written and read back through one table. */
+#define PLAN_NUMBERS(X) X(repeat) X(seed) X(converged_kernel) X(ref_stderr) X(ref_max_spp) X(ref_seed)
+#define SCENE_NUMBERS(X) X(width) X(height) X(ao_radius)
+#define SCENE_STRINGS(X) X(name) X(path) X(camera) X(measures) X(metrics)
+#define POINT_NUMBERS(X)                                                                      \
+    X(scene) X(converged) X(is_default) X(kernel) X(radius_scale) X(radius) X(noise) X(blur) \
+    X(range_check) X(bias)
+
 int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err);
 
 int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err)
 {
+#define PUT_NUMBER(f) cJSON_AddNumberToObject(j, #f, (double)q->f);
+#define PUT_STRING(f) cJSON_AddStringToObject(j, #f, q->f);
     cJSON *o = cJSON_CreateObject();
-    cJSON_AddStringToObject(o, "source", p->source);
-    cJSON_AddNumberToObject(o, "repeat", p->repeat);
-    cJSON_AddNumberToObject(o, "seed", p->seed);
-    cJSON_AddNumberToObject(o, "converged_kernel", p->converged_kernel);
-    cJSON_AddNumberToObject(o, "ref_stderr", p->ref_stderr);
-    cJSON_AddNumberToObject(o, "ref_max_spp", p->ref_max_spp);
-    cJSON_AddNumberToObject(o, "ref_seed", p->ref_seed);
+    {
+        cJSON *j = o;
+        const sweep_plan *q = p;
+        PUT_STRING(source)
+        PLAN_NUMBERS(PUT_NUMBER)
+    }
     cJSON *sc = cJSON_AddArrayToObject(o, "scenes");
     for (int i = 0; i < p->scene_count; i++) {
-        const sweep_scene *s = &p->scenes[i];
+        const sweep_scene *q = &p->scenes[i];
         cJSON *j = cJSON_CreateObject();
-        cJSON_AddStringToObject(j, "name", s->name);
-        cJSON_AddStringToObject(j, "path", s->path);
-        cJSON_AddStringToObject(j, "camera", s->camera);
-        cJSON_AddNumberToObject(j, "width", s->width);
-        cJSON_AddNumberToObject(j, "height", s->height);
-        cJSON_AddNumberToObject(j, "ao_radius", s->ao_radius);
-        cJSON_AddStringToObject(j, "measures", s->measures);
-        cJSON_AddStringToObject(j, "metrics", s->metrics);
+        SCENE_STRINGS(PUT_STRING)
+        SCENE_NUMBERS(PUT_NUMBER)
         cJSON_AddItemToArray(sc, j);
     }
     cJSON *pts = cJSON_AddArrayToObject(o, "points");
     for (int i = 0; i < p->point_count; i++) {
         const sweep_point *q = &p->points[i];
         cJSON *j = cJSON_CreateObject();
-        cJSON_AddNumberToObject(j, "scene", q->scene);
-        cJSON_AddStringToObject(j, "id", q->id);
-        cJSON_AddBoolToObject(j, "converged", q->converged);
-        cJSON_AddBoolToObject(j, "is_default", q->is_default);
-        cJSON_AddNumberToObject(j, "kernel", q->kernel);
-        cJSON_AddNumberToObject(j, "radius_scale", q->radius_scale);
-        cJSON_AddNumberToObject(j, "radius", q->radius);
-        cJSON_AddNumberToObject(j, "noise", q->noise);
-        cJSON_AddNumberToObject(j, "blur", q->blur);
-        cJSON_AddNumberToObject(j, "range_check", q->range_check);
-        cJSON_AddNumberToObject(j, "bias", q->bias);
+        PUT_STRING(id)
+        POINT_NUMBERS(PUT_NUMBER)
         cJSON_AddItemToArray(pts, j);
     }
     char path[1200];
@@ -492,10 +486,13 @@ int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err)
     return rc;
 }
 
+/* A number of plan.json; 0 when absent or not a finite number (never NaN:
+ * many of these land in ints). */
 static double num(const cJSON *o, const char *k)
 {
     const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
-    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+    return cJSON_IsNumber(v) && isfinite(v->valuedouble) && fabs(v->valuedouble) < 4.3e9
+               ? v->valuedouble : 0.0;
 }
 
 static void str(const cJSON *o, const char *k, char *out, size_t size)
@@ -524,37 +521,23 @@ sweep_plan *sweep_load_plan(const char *dir, ao_error *err)
         sweep_plan_destroy(p);
         return NULL;
     }
-    str(o, "source", p->source, sizeof p->source);
-    p->repeat = (int)num(o, "repeat");
-    p->seed = (uint32_t)num(o, "seed");
-    p->converged_kernel = (int)num(o, "converged_kernel");
-    p->ref_stderr = num(o, "ref_stderr");
-    p->ref_max_spp = (int)num(o, "ref_max_spp");
-    p->ref_seed = (uint32_t)num(o, "ref_seed");
+#define GET_NUMBER(f) q->f = num(j, #f);
+#define GET_STRING(f) str(j, #f, q->f, sizeof q->f);
+    {
+        const cJSON *j = o;
+        sweep_plan *q = p;
+        GET_STRING(source)
+        PLAN_NUMBERS(GET_NUMBER)
+    }
     for (const cJSON *j = sc->child; j; j = j->next) {
-        sweep_scene *s = &p->scenes[p->scene_count++];
-        str(j, "name", s->name, sizeof s->name);
-        str(j, "path", s->path, sizeof s->path);
-        str(j, "camera", s->camera, sizeof s->camera);
-        str(j, "measures", s->measures, sizeof s->measures);
-        str(j, "metrics", s->metrics, sizeof s->metrics);
-        s->width = (int)num(j, "width");
-        s->height = (int)num(j, "height");
-        s->ao_radius = num(j, "ao_radius");
+        sweep_scene *q = &p->scenes[p->scene_count++];
+        SCENE_STRINGS(GET_STRING)
+        SCENE_NUMBERS(GET_NUMBER)
     }
     for (const cJSON *j = pts->child; j; j = j->next) {
         sweep_point *q = &p->points[p->point_count++];
-        q->scene = (int)num(j, "scene");
-        str(j, "id", q->id, sizeof q->id);
-        q->converged = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(j, "converged"));
-        q->is_default = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(j, "is_default"));
-        q->kernel = (int)num(j, "kernel");
-        q->radius_scale = num(j, "radius_scale");
-        q->radius = num(j, "radius");
-        q->noise = (int)num(j, "noise");
-        q->blur = (int)num(j, "blur");
-        q->range_check = (int)num(j, "range_check");
-        q->bias = num(j, "bias");
+        GET_STRING(id)
+        POINT_NUMBERS(GET_NUMBER)
         if (q->scene < 0 || q->scene >= p->scene_count || !q->id[0]) {
             ao_error_set(err, AO_ERR_INPUT, "%s: points[%d]: bad scene or id", path,
                          p->point_count - 1);

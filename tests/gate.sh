@@ -17,6 +17,17 @@ rmse=$(python3 -c "import json; print(repr([r for r in json.load(open('$tmp/r/re
 
 gate() { printf '%s' "$1" > "$tmp/g.json"; shift; "$bin" gate "$tmp/g.json" "$@"; }
 
+# scaled_baseline F: $tmp/base/results.json is the results with every rmse times F.
+scaled_baseline() {
+  python3 - "$tmp/r/results.json" "$tmp/base/results.json" "$1" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+for r in d["rows"]:
+    r["metrics"]["rmse"] *= float(sys.argv[3])
+json.dump(d, open(sys.argv[2], "w"))
+PY
+}
+
 out=$(gate '{"gates": [{"select": {"is_default": true}, "max": {"rmse": 0.9}, "min": {"ssim": 0.1}}]}' "$tmp/r"); rc=$?
 [ $rc = 0 ] && echo "$out" | grep -q '2 checks, 0 failed' && ok || bad "pass: exit $rc: $out"
 
@@ -38,34 +49,16 @@ out=$(gate "{\"gates\": [{\"select\": {\"is_default\": true}, \"max\": {\"rmse\"
 # Regression against a baseline: a copy of the results with rmse 10% lower
 # is the baseline; the real results then grew by ~11% > 5%.
 mkdir -p "$tmp/base"
-python3 - "$tmp/r/results.json" "$tmp/base/results.json" 0.9 <<'PY'
-import json, sys
-d = json.load(open(sys.argv[1]))
-for r in d["rows"]:
-    r["metrics"]["rmse"] *= float(sys.argv[3])
-json.dump(d, open(sys.argv[2], "w"))
-PY
+scaled_baseline 0.9
 reg='{"gates": [{"regression": {"rmse": {"relative": 0.05, "sigmas": 3}}}]}'
 out=$(gate "$reg" "$tmp/r" --baseline "$tmp/base"); rc=$?
 [ $rc = 1 ] && echo "$out" | grep -q 'rmse <= baseline' && ok || bad "regression not caught: exit $rc: $out"
 # Within the allowance (2% lower baseline) it passes.
-python3 - "$tmp/r/results.json" "$tmp/base/results.json" 0.98 <<'PY'
-import json, sys
-d = json.load(open(sys.argv[1]))
-for r in d["rows"]:
-    r["metrics"]["rmse"] *= float(sys.argv[3])
-json.dump(d, open(sys.argv[2], "w"))
-PY
+scaled_baseline 0.98
 out=$(gate "$reg" "$tmp/r" --baseline "$tmp/base"); rc=$?
 [ $rc = 0 ] && ok || bad "a 2% change failed a 5% regression limit: $out"
 # A stability limit catches a move either way: a 10% higher baseline.
-python3 - "$tmp/r/results.json" "$tmp/base/results.json" 1.1 <<'PY'
-import json, sys
-d = json.load(open(sys.argv[1]))
-for r in d["rows"]:
-    r["metrics"]["rmse"] *= float(sys.argv[3])
-json.dump(d, open(sys.argv[2], "w"))
-PY
+scaled_baseline 1.1
 out=$(gate '{"gates": [{"stable": {"rmse": {"relative": 0.02}}}]}' "$tmp/r" --baseline "$tmp/base"); rc=$?
 [ $rc = 1 ] && ok || bad "stability limit missed an improvement-looking move: exit $rc"
 out=$(gate "$reg" "$tmp/r" --baseline "$tmp/base"); rc=$?
