@@ -602,6 +602,11 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
               "<em>Method</em> error is the converged SSAO (a very large kernel, no rotation, "
               "no blur) against ray tracing: what no sample count removes. <em>Sampling</em> "
               "error is a setting's distance from the converged SSAO.</p>\n", f);
+        char stab[1400];
+        snprintf(stab, sizeof stab, "%s/stability.html", dir);
+        if (fs_exists(stab))
+            fputs("<p>Stiff and extreme cases (ssaoval stability): "
+                  "<a href=\"stability.html\">stability.html</a>.</p>\n", f);
         fputs("<h2>All scenes</h2>\n", f);
         fputs("<div class=\"plot\">", f);
         figure(f, "report/all-time.png", "report/all.dat",

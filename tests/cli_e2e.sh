@@ -8,7 +8,7 @@ bin=$1 root=$2
 
 "$bin" --version | grep -q '^ssaoval ' && ok || bad "--version"
 "$bin" help | grep -q 'render' && ok || bad "help"
-for c in scene-info preview reference render compare; do
+for c in scene-info preview reference render compare sweep report gate stability; do
   "$bin" "$c" --help | grep -q "usage: ssaoval $c" && ok || bad "$c --help"
 done
 
