@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "fsutil.h"
 #include "version.h"
 
 typedef struct command {
@@ -34,6 +35,7 @@ static void usage(FILE *f)
 
 int main(int argc, char **argv)
 {
+    fs_remove_temps_on_signals(); /* Ctrl-C leaves no half-written file behind */
     if (argc < 2) {
         usage(stderr);
         return CLI_USAGE;

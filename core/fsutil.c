@@ -2,12 +2,20 @@
 #include "fsutil.h"
 
 #include <errno.h>
+#include <signal.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+/* The last temporary names handed out, for the signal handler: on SIGINT,
+ * SIGTERM or SIGHUP it unlinks them all and dies of the signal. A name
+ * whose file was renamed into place already no longer exists, so the
+ * finished outputs are untouched; only writes in flight go. */
+#define TEMP_RING 16
+static char temp_ring[TEMP_RING][1024];
 
 int fs_temp_path(const char *path, char *tmp, size_t tmp_size)
 {
@@ -18,7 +26,32 @@ int fs_temp_path(const char *path, char *tmp, size_t tmp_size)
     const char *base = slash ? slash + 1 : path;
     int len = snprintf(tmp, tmp_size, "%.*s.%s.tmp.%ld.%u", dir_len, path, base,
                        (long)getpid(), n);
-    return (len < 0 || (size_t)len >= tmp_size) ? -1 : 0;
+    if (len < 0 || (size_t)len >= tmp_size)
+        return -1;
+    if ((size_t)len < sizeof temp_ring[0])
+        memcpy(temp_ring[n % TEMP_RING], tmp, (size_t)len + 1);
+    return 0;
+}
+
+static void remove_temps_and_die(int sig)
+{
+    for (int i = 0; i < TEMP_RING; i++)
+        if (temp_ring[i][0])
+            unlink(temp_ring[i]);
+    signal(sig, SIG_DFL);
+    raise(sig);
+}
+
+void fs_remove_temps_on_signals(void)
+{
+    const int sigs[] = {SIGINT, SIGTERM, SIGHUP};
+    for (size_t i = 0; i < sizeof sigs / sizeof *sigs; i++) {
+        struct sigaction sa;
+        memset(&sa, 0, sizeof sa);
+        sa.sa_handler = remove_temps_and_die;
+        sigemptyset(&sa.sa_mask);
+        sigaction(sigs[i], &sa, NULL);
+    }
 }
 
 int fs_commit(const char *tmp, const char *path, ao_error *err)

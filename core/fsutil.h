@@ -16,6 +16,11 @@
  * Returns 0, or -1 when the name does not fit. */
 int fs_temp_path(const char *path, char *tmp, size_t tmp_size);
 
+/* Installs handlers for SIGINT, SIGTERM and SIGHUP that remove the
+ * temporary files of writes in flight, then let the signal kill the
+ * process as it would have. (SIGKILL cannot be caught: its leftovers are
+ * hidden files that nothing reads or renames.) */
+void fs_remove_temps_on_signals(void);
 /* Renames tmp over path; on failure removes tmp and sets err. */
 int fs_commit(const char *tmp, const char *path, ao_error *err);
 

@@ -620,7 +620,13 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
                     s->sc->width, s->sc->height, s->sc->ao_radius);
             if (s->sc->measures[0])
                 fprintf(f, "; measures <b>%s</b>", s->sc->measures);
-            fputs(".</p>\n", f);
+            fputs(".", f);
+            if (s->sc->description[0]) {
+                fputs(" ", f);
+                fs_puts_escaped(f, s->sc->description);
+                fputs(".", f);
+            }
+            fputs("</p>\n", f);
             if (strcmp(s->sc->measures, "false_occlusion") == 0)
                 fprintf(f, "<p class=\"note\">The truth here is AO = 1 everywhere: every "
                            "darkening is false occlusion. The error shown is %s; banding does "

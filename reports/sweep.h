@@ -42,6 +42,7 @@ typedef struct sweep_scene {
     int width, height;
     double ao_radius;    /* the scene's declared radius, else 0.5 */
     char measures[64];   /* what the scene is for (from its extras) */
+    char description[256]; /* its extras' description */
     char metrics[256];   /* its meaningful metrics; "" = all */
 } sweep_scene;
 

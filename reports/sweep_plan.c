@@ -413,6 +413,7 @@ sweep_plan *sweep_load(const char *path, ao_error *err)
         }
         sc->ao_radius = s->defaults.has_ao_radius ? s->defaults.ao_radius : 0.5;
         snprintf(sc->measures, sizeof sc->measures, "%s", s->defaults.measures);
+        snprintf(sc->description, sizeof sc->description, "%s", s->defaults.description);
         snprintf(sc->metrics, sizeof sc->metrics, "%s", s->defaults.metrics);
         int ok = expand_scene(p, &cap, si, axes, &s->defaults);
         scene_destroy(s);
@@ -445,7 +446,7 @@ void sweep_point_path(const char *dir, const sweep_plan *p, const sweep_point *p
 /* Its fields, each written and read back through one table. */
 #define PLAN_NUMBERS(X) X(repeat) X(seed) X(converged_kernel) X(ref_stderr) X(ref_max_spp) X(ref_seed)
 #define SCENE_NUMBERS(X) X(width) X(height) X(ao_radius)
-#define SCENE_STRINGS(X) X(name) X(path) X(camera) X(measures) X(metrics)
+#define SCENE_STRINGS(X) X(name) X(path) X(camera) X(measures) X(metrics) X(description)
 #define POINT_NUMBERS(X)                                                                      \
     X(scene) X(converged) X(is_default) X(kernel) X(radius_scale) X(radius) X(noise) X(blur) \
     X(range_check) X(bias)

@@ -1,6 +1,12 @@
 /* Image I/O: EXR round trips bit-exact with names and metadata, PNG 8-bit
  * encoding, atomic writes that leave nothing behind on failure. */
 #include <dirent.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
@@ -21,9 +27,44 @@ static int count_files(const char *dir)
     return n;
 }
 
+/* Ctrl-C in the middle of a write: a child opens an atomic stream, writes,
+ * and interrupts itself before the commit. It must die of SIGINT, leave no
+ * temporary file, and leave an earlier file of that name as it was. */
+static void test_interrupted_write(void)
+{
+    char dir[512], path[600];
+    snprintf(dir, sizeof dir, "%s/interrupt", check_tmpdir());
+    mkdir(dir, 0755);
+    snprintf(path, sizeof path, "%s/out.txt", dir);
+    CHECK(fs_write_atomic(path, "old\n", 4, NULL) == 0, "first write");
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid == 0) {
+        fs_remove_temps_on_signals();
+        char tmp[700];
+        FILE *f = fs_open_temp(path, tmp, sizeof tmp, NULL);
+        if (!f)
+            _exit(3);
+        fputs("half of a new file", f);
+        fflush(f);
+        raise(SIGINT);
+        _exit(4); /* not reached */
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    CHECK(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT, "the child died of SIGINT (status %d)",
+          status);
+    CHECK(count_files(dir) == 1, "no temporary file left (%d entries)", count_files(dir));
+    size_t n = 0;
+    char *text = fs_read_all(path, &n, NULL);
+    CHECK(text && n == 4 && memcmp(text, "old\n", 4) == 0, "the earlier file is intact");
+    free(text);
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
+    test_interrupted_write();
     char path[512], png[512];
     snprintf(path, sizeof path, "%s/img.exr", check_tmpdir());
     snprintf(png, sizeof png, "%s/img.png", check_tmpdir());
