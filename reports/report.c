@@ -31,6 +31,8 @@ typedef struct row {
     double err;          /* the scene's error metric */
     double rmse, banding, noise, method, sampling, seconds;
     int pareto;
+    int n;               /* seeds averaged into this row */
+    double err2, err_sd; /* sum of err^2 while adding; the spread over seeds */
 } row;
 
 typedef struct scene_rows {
@@ -41,6 +43,7 @@ typedef struct scene_rows {
     int n;
     int def, best;       /* indices into rows, -1 when absent */
     int block_n[7];      /* rows in each block of the scene's .dat */
+    int seeds;           /* the most seeds behind one row */
 } scene_rows;
 
 static double jnum(const cJSON *o, const char *k)
@@ -78,6 +81,13 @@ static void short_label(const sweep_point *q, char *out, size_t size)
 /* Settings compete at the scene's declared radius: another radius is
  * another quantity (AO of a different neighbourhood, against its own
  * reference), shown in the radius plot but not ranked against these. */
+static int same_but_seed(const sweep_point *a, const sweep_point *b)
+{
+    return a->converged == b->converged && a->kernel == b->kernel &&
+           a->radius_scale == b->radius_scale && a->noise == b->noise && a->blur == b->blur &&
+           a->range_check == b->range_check && a->bias == b->bias;
+}
+
 static int candidate(const sweep_point *q)
 {
     return !q->converged && q->radius_scale == 1.0;
@@ -287,7 +297,7 @@ static void plot_scene(FILE *g, const char *dir, const scene_rows *s)
         plot_panels(g, s, 2, 4, pairs);
         fprintf(g, "unset multiplot; unset logscale x\n");
     }
-    if (s->block_n[6] > 0) {
+    if (s->block_n[6] > 1) { /* a line needs two radii */
         static const char *const one[1] = {"kernel 20, noise 4, blur 4"};
         fprintf(g, "set output '%s/report/%s-radius.png'\n", dir, n);
         fprintf(g, "set multiplot layout 1,%d title '%s: against the radius (times the scene "
@@ -346,11 +356,25 @@ static void figure(FILE *f, const char *img, const char *link, const char *capti
             link, img, caption, caption);
 }
 
-static void recommendations(FILE *f, row *rows, int n, const char *metric, const char *scene,
-                            double base_seconds)
+/* "0.1234", or "0.1234 ± 0.0056" for a row averaged over seeds. */
+static void err_cell(FILE *f, const row *r)
 {
+    if (r->n > 1 && isfinite(r->err_sd))
+        fprintf(f, "%.4f &plusmn; %.4f", r->err, r->err_sd);
+    else
+        fprintf(f, "%.4f", r->err);
+}
+
+static void recommendations(FILE *f, row *rows, int n, const char *metric, const char *scene,
+                            double base_seconds, int seeds)
+{
+    char head[96];
+    if (seeds > 1)
+        snprintf(head, sizeof head, "%s (mean &plusmn; sd over %d seeds)", metric, seeds);
+    else
+        snprintf(head, sizeof head, "%s", metric);
     fprintf(f, "<table><tr><th>Pareto-optimal setting</th><th>%s</th><th>frame ms</th>"
-               "<th>banding</th><th>noise</th></tr>\n", metric);
+               "<th>banding</th><th>noise</th></tr>\n", head);
     row **front = malloc((size_t)(n ? n : 1) * sizeof *front);
     int nf = 0;
     for (int i = 0; front && i < n; i++)
@@ -364,15 +388,17 @@ static void recommendations(FILE *f, row *rows, int n, const char *metric, const
             settings_cell(f, front[i], scene);
         else
             fprintf(f, "%s", front[i]->pt->id);
-        fprintf(f, "</td><td>%.4f</td><td>%.2f</td><td>%.3g</td><td>%.4f</td></tr>\n",
-                front[i]->err, front[i]->seconds * 1e3, front[i]->banding, front[i]->noise);
+        fputs("</td><td>", f);
+        err_cell(f, front[i]);
+        fprintf(f, "</td><td>%.2f</td><td>%.3g</td><td>%.4f</td></tr>\n",
+                front[i]->seconds * 1e3, front[i]->banding, front[i]->noise);
     }
     free(front);
     fputs("</table>\n", f);
     if (!(base_seconds > 0))
         return;
     fprintf(f, "<table><tr><th>budget (x the default's %.2f ms)</th><th>best setting</th>"
-               "<th>%s</th><th>frame ms</th></tr>\n", base_seconds * 1e3, metric);
+               "<th>%s</th><th>frame ms</th></tr>\n", base_seconds * 1e3, head);
     for (int b = 0; b < NBUDGETS; b++) {
         const row *best = NULL;
         for (int i = 0; i < n; i++)
@@ -388,7 +414,9 @@ static void recommendations(FILE *f, row *rows, int n, const char *metric, const
             settings_cell(f, best, scene);
         else
             fprintf(f, "%s", best->pt->id);
-        fprintf(f, "</td><td>%.4f</td><td>%.2f</td></tr>\n", best->err, best->seconds * 1e3);
+        fputs("</td><td>", f);
+        err_cell(f, best);
+        fprintf(f, "</td><td>%.2f</td></tr>\n", best->seconds * 1e3);
     }
     fputs("</table>\n", f);
 }
@@ -452,17 +480,40 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
                     pt = &p->points[k];
             if (!pt)
                 continue;
-            row *r = &s->rows[s->n++];
             const cJSON *m = cJSON_GetObjectItemCaseSensitive(j, "metrics");
             const cJSON *sp = cJSON_GetObjectItemCaseSensitive(j, "error_split");
-            r->j = j, r->pt = pt;
-            r->err = jnum(m, s->metric), r->rmse = jnum(m, "rmse");
-            r->banding = jnum(m, "banding"), r->noise = jnum(m, "noise");
-            r->method = jnum(sp, "method_rmse"), r->sampling = jnum(sp, "sampling_rmse");
-            r->seconds = jnum(cJSON_GetObjectItemCaseSensitive(j, "timing"), "frame_seconds");
+            row v = {.j = j, .pt = pt, .n = 1};
+            v.err = jnum(m, s->metric), v.rmse = jnum(m, "rmse");
+            v.banding = jnum(m, "banding"), v.noise = jnum(m, "noise");
+            v.method = jnum(sp, "method_rmse"), v.sampling = jnum(sp, "sampling_rmse");
+            v.seconds = jnum(cJSON_GetObjectItemCaseSensitive(j, "timing"), "frame_seconds");
+            v.err2 = v.err * v.err;
+            /* A further seed of settings seen already joins their row: a
+             * setting is its mean over seeds, with their spread. */
+            row *r = NULL;
+            for (int k = 0; !pt->first_seed && k < s->n && !r; k++)
+                if (same_but_seed(s->rows[k].pt, pt))
+                    r = &s->rows[k];
+            if (!r) {
+                s->rows[s->n++] = v;
+            } else {
+                r->n++, r->err += v.err, r->err2 += v.err2, r->rmse += v.rmse;
+                r->banding += v.banding, r->noise += v.noise, r->sampling += v.sampling;
+                r->seconds += v.seconds;
+            }
             const cJSON *g = cJSON_GetObjectItemCaseSensitive(j, "gl_renderer");
             if (!gl[0] && cJSON_IsString(g))
                 snprintf(gl, sizeof gl, "%s", g->valuestring);
+        }
+        for (int i = 0; i < s->n; i++) {
+            row *r = &s->rows[i];
+            double c = r->n;
+            r->err /= c, r->rmse /= c, r->banding /= c, r->noise /= c, r->sampling /= c;
+            r->seconds /= c;
+            r->err_sd = r->n > 1 ? sqrt(fmax(0.0, (r->err2 / c - r->err * r->err) * c / (c - 1)))
+                                 : NAN;
+            if (r->n > s->seeds)
+                s->seeds = r->n;
         }
         /* The Pareto front among the settings: the converged point is a
          * yardstick, not a candidate, so it sits out (err NaN) meanwhile. */
@@ -514,17 +565,17 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
                 all[nall++] = (row){.pt = r->pt};
             all[k].err += r->err, all[k].seconds += r->seconds;
             all[k].banding += r->banding, all[k].noise += r->noise;
-            all[k].method += 1; /* the count */
+            all[k].method += 1; /* here: the number of scenes (n stays 0: no seed spread) */
         }
     }
     int scenes_rmse = 0;
     for (int si = 0; si < p->scene_count; si++)
         scenes_rmse += strcmp(sr[si].metric, "rmse") == 0 && sr[si].n > 0;
     for (int k = 0; k < nall; k++) {
-        if (all[k].method < scenes_rmse) /* not on every scene: not comparable */
-            all[k].err = NAN;
         double c = all[k].method;
         all[k].err /= c, all[k].seconds /= c, all[k].banding /= c, all[k].noise /= c;
+        if (c < scenes_rmse) /* not on every scene: not comparable */
+            all[k].err = NAN;
         if (all[k].pt->is_default)
             all_base = all[k].seconds;
     }
@@ -612,7 +663,7 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
         figure(f, "report/all-time.png", "report/all.dat",
                "mean rmse against mean frame time over the scenes that measure rmse");
         fputs("</div>\n", f);
-        recommendations(f, all, nall, "mean rmse", NULL, all_base);
+        recommendations(f, all, nall, "mean rmse", NULL, all_base, 1);
         for (int si = 0; si < p->scene_count; si++) {
             scene_rows *s = &sr[si];
             const char *n = s->sc->name;
@@ -642,9 +693,12 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
                 const row *r = &s->rows[show[k]];
                 char img[1400], link[1400], cap[512], lab[64];
                 short_label(r->pt, lab, sizeof lab);
-                fprintf(f, "<h3>%s: %s (%s %.4f, %.2f ms)</h3>\n",
-                        k == 0 ? "Design default" : "Least error", lab, s->metric, r->err,
-                        r->seconds * 1e3);
+                fprintf(f, "<h3>%s: %s (%s ", k == 0 ? "Design default" : "Least error", lab,
+                        s->metric);
+                err_cell(f, r);
+                fprintf(f, ", %.2f ms)</h3>\n", r->seconds * 1e3);
+                if (r->n > 1)
+                    fprintf(f, "<p>Images: seed %u of the %d averaged.</p>\n", r->pt->seed, r->n);
                 snprintf(link, sizeof link, "points/%s/%s.exr", n, r->pt->id);
                 snprintf(img, sizeof img, "report/%s-%s-ssao.png", n, r->pt->id);
                 snprintf(cap, sizeof cap, "SSAO %s", r->pt->id);
@@ -680,7 +734,7 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
             }
             fputs("</div>\n", f);
             double base = s->def >= 0 ? s->rows[s->def].seconds : NAN;
-            recommendations(f, s->rows, s->n, s->metric, n, base);
+            recommendations(f, s->rows, s->n, s->metric, n, base, s->seeds);
         }
         fputs("<script>\n// For tests and for readers: count images that failed to load.\n"
               "window.addEventListener('load', function () {\n"

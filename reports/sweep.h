@@ -33,6 +33,8 @@ typedef struct sweep_point {
     int noise, blur;     /* -1 = off */
     int range_check;     /* ssao_range */
     double bias;
+    uint32_t seed;       /* kernel and noise; one of plan->seeds */
+    int first_seed;      /* seed == plan->seeds[0]: the point that speaks for its settings */
 } sweep_point;
 
 typedef struct sweep_scene {
@@ -53,7 +55,9 @@ typedef struct sweep_plan {
     sweep_point *points; /* grouped by scene, the converged points first */
     int point_count;
     int repeat;          /* timed frames per point (median) */
-    uint32_t seed;       /* SSAO kernel and noise */
+    uint32_t seed;       /* SSAO kernel and noise: seeds[0] */
+    uint32_t seeds[16];  /* every setting is rendered with each: a setting's spread */
+    int seed_count;      /*   over seeds is how much one random kernel decides */
     int converged_kernel;
     double ref_stderr;   /* reference target standard error */
     int ref_max_spp;

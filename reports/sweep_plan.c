@@ -125,13 +125,18 @@ static void point_id(sweep_point *pt)
     else
         snprintf(pt->id, sizeof pt->id, "k%d-rs%g-n%s-b%s-%s-d%g", pt->kernel, pt->radius_scale,
                  noise, blur, RANGES[pt->range_check], pt->bias);
+    /* The first seed's ids carry no seed: a one-seed sweep's ids stay short. */
+    if (!pt->first_seed) {
+        size_t n = strlen(pt->id);
+        snprintf(pt->id + n, sizeof pt->id - n, "-s%u", pt->seed);
+    }
 }
 
 static int same_settings(const sweep_point *a, const sweep_point *b)
 {
     return a->converged == b->converged && a->kernel == b->kernel &&
            a->radius_scale == b->radius_scale && a->noise == b->noise && a->blur == b->blur &&
-           a->range_check == b->range_check && a->bias == b->bias;
+           a->range_check == b->range_check && a->bias == b->bias && a->seed == b->seed;
 }
 
 static int add_point(sweep_plan *p, int *cap, const sweep_point *pt)
@@ -177,21 +182,23 @@ static int expand_scene(sweep_plan *p, int *cap, int si, const axis *axes_in,
             ax[a].v[0] = design_value(a), ax[a].n = 1;
     }
     int first = p->point_count;
+    sweep_point design = DESIGN;
+    design.seed = p->seeds[0], design.first_seed = 1;
     /* Converged points, one per radius, go first. */
     for (int i = 0; i < ax[AX_RADIUS].n; i++) {
-        sweep_point c = DESIGN;
+        sweep_point c = design;
         c.scene = si, c.converged = 1, c.radius_scale = ax[AX_RADIUS].v[i];
         c.kernel = p->converged_kernel, c.noise = -1, c.blur = -1;
         if (!add_point(p, cap, &c))
             return 0;
     }
-    sweep_point d = DESIGN;
+    sweep_point d = design;
     d.scene = si, d.is_default = 1;
     if (!add_point(p, cap, &d))
         return 0;
     int idx[AX_COUNT] = {0};
     for (;;) {
-        sweep_point pt = DESIGN;
+        sweep_point pt = design;
         pt.scene = si;
         for (int a = 0; a < AX_COUNT; a++)
             if (ax[a].in_grid)
@@ -213,19 +220,31 @@ static int expand_scene(sweep_plan *p, int *cap, int si, const axis *axes_in,
         if (ax[a].in_grid)
             continue;
         for (int i = 0; i < ax[a].n; i++) {
-            sweep_point pt = DESIGN;
+            sweep_point pt = design;
             pt.scene = si;
             set_axis(&pt, a, ax[a].v[i]);
             if (!add_point(p, cap, &pt))
                 return 0;
         }
     }
+    /* Every setting again with each further seed (not the converged
+     * points: a yardstick needs one). */
+    int last = p->point_count;
+    for (int k = 1; k < p->seed_count; k++)
+        for (int i = first; i < last; i++) {
+            if (p->points[i].converged)
+                continue;
+            sweep_point pt = p->points[i];
+            pt.seed = p->seeds[k], pt.first_seed = 0;
+            if (!add_point(p, cap, &pt))
+                return 0;
+        }
     for (int i = first; i < p->point_count; i++) {
         sweep_point *pt = &p->points[i];
         pt->radius = pt->radius_scale * p->scenes[si].ao_radius;
-        pt->is_default = !pt->converged && same_settings(pt, &(sweep_point){
+        pt->is_default = !pt->converged && pt->first_seed && same_settings(pt, &(sweep_point){
             .kernel = DESIGN.kernel, .radius_scale = 1.0, .noise = 4, .blur = 4,
-            .range_check = SSAO_RANGE_SMOOTH, .bias = DESIGN.bias});
+            .range_check = SSAO_RANGE_SMOOTH, .bias = DESIGN.bias, .seed = p->seeds[0]});
     }
     return 1;
 }
@@ -308,10 +327,30 @@ sweep_plan *sweep_load(const char *path, ao_error *err)
     if ((v = cJSON_GetObjectItemCaseSensitive(ss, "repeat")) &&
         jsonout_get_number(v, 1, 1000, 1, path, "ssao.repeat", &x, &e))
         p->repeat = (int)x;
-    p->seed = 1;
-    if ((v = cJSON_GetObjectItemCaseSensitive(ss, "seed")) &&
-        jsonout_get_number(v, 0, 4294967295.0, 1, path, "ssao.seed", &x, &e))
-        p->seed = (uint32_t)x;
+    /* "seed": one seed, or a list: every setting is rendered with each. */
+    p->seeds[0] = 1, p->seed_count = 1;
+    if ((v = cJSON_GetObjectItemCaseSensitive(ss, "seed")) && cJSON_IsArray(v)) {
+        int n = cJSON_GetArraySize(v), i = 0;
+        if (n < 1 || n > 16)
+            ao_error_add(&e, AO_ERR_INPUT, "%s: ssao.seed: expected 1 to 16 seeds", path);
+        p->seed_count = 0;
+        for (const cJSON *c = v->child; c && i < 16; c = c->next, i++) {
+            char w[48];
+            snprintf(w, sizeof w, "ssao.seed[%d]", i);
+            if (!jsonout_get_number(c, 0, 4294967295.0, 1, path, w, &x, &e))
+                continue;
+            for (int k = 0; k < p->seed_count; k++)
+                if (p->seeds[k] == (uint32_t)x)
+                    ao_error_add(&e, AO_ERR_INPUT, "%s: %s: seed %u is listed twice", path, w,
+                                 (uint32_t)x);
+            p->seeds[p->seed_count++] = (uint32_t)x;
+        }
+        if (p->seed_count == 0)
+            p->seeds[0] = 1, p->seed_count = 1;
+    } else if (v && jsonout_get_number(v, 0, 4294967295.0, 1, path, "ssao.seed", &x, &e)) {
+        p->seeds[0] = (uint32_t)x;
+    }
+    p->seed = p->seeds[0];
 
     /* Reference and converged SSAO. */
     p->ref_stderr = 0.01, p->ref_max_spp = 1024, p->ref_seed = 1, p->converged_kernel = 1024;
@@ -449,7 +488,7 @@ void sweep_point_path(const char *dir, const sweep_plan *p, const sweep_point *p
 #define SCENE_STRINGS(X) X(name) X(path) X(camera) X(measures) X(metrics) X(description)
 #define POINT_NUMBERS(X)                                                                      \
     X(scene) X(converged) X(is_default) X(kernel) X(radius_scale) X(radius) X(noise) X(blur) \
-    X(range_check) X(bias)
+    X(range_check) X(bias) X(seed) X(first_seed)
 
 int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err);
 

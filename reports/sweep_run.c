@@ -211,6 +211,7 @@ static cJSON *settings_json(const sweep_point *q)
         cJSON_AddNumberToObject(s, "blur", q->blur);
     cJSON_AddStringToObject(s, "range_check", RANGE_NAMES[q->range_check]);
     cJSON_AddNumberToObject(s, "bias", q->bias);
+    cJSON_AddNumberToObject(s, "seed", q->seed);
     return s;
 }
 
@@ -249,7 +250,7 @@ static int run_point(const sweep_plan *p, const sweep_point *q, const scene_ctx 
 {
     ssao_desc d = {.kernel_size = q->kernel, .radius = q->radius, .has_bias = 1,
                    .bias = q->bias, .noise_size = q->noise, .blur_size = q->blur,
-                   .range_check = (ssao_range)q->range_check, .seed = p->seed,
+                   .range_check = (ssao_range)q->range_check, .seed = q->seed,
                    .repeat = q->converged ? 1 : p->repeat, .want_phong = q->is_default};
     /* The converged image is a yardstick, not a setting anyone would ship:
      * one timed frame is enough. */
@@ -260,7 +261,7 @@ static int run_point(const sweep_plan *p, const sweep_point *q, const scene_ctx 
          * reference: cached by the scene, camera, settings and shaders. */
         char key[256];
         snprintf(key, sizeof key, "k%d|r%.17g|b%.17g|rc%d|s%u|sh%016llx|v%s", q->kernel, q->radius,
-                 q->bias, q->range_check, p->seed, (unsigned long long)ssao_source_hash(),
+                 q->bias, q->range_check, q->seed, (unsigned long long)ssao_source_hash(),
                  SSAOVAL_VERSION);
         snprintf(conv_path, sizeof conv_path, "%s/conv-%s-%016llx.exr", c->cache,
                  p->scenes[q->scene].name, (unsigned long long)fnv1a(c->scene_hash, key, strlen(key)));
@@ -470,10 +471,10 @@ static double jnum(const cJSON *o, const char *k)
 
 /* The columns of results.csv: settings, then metrics, then cost. */
 static const char *const CSV_SETTINGS[] = {"kernel", "radius_scale", "radius", "noise", "blur",
-                                           "range_check", "bias"};
+                                           "range_check", "bias", "seed"};
 /* Named apart from the metrics of the same name (noise, bias). */
 static const char *const CSV_SETTING_COLUMNS[] = {"kernel", "radius_scale", "radius", "noise_size",
-                                                  "blur_size", "range_check", "depth_bias"};
+                                                  "blur_size", "range_check", "depth_bias", "seed"};
 static const char *const CSV_METRICS[] = {
     "valid_pixels", "mae", "rmse", "bias", "max_abs", "p95_abs", "p99_abs", "psnr", "ssim",
     "banding", "noise", "periodic_noise", "ref_noise", "rmse_corrected", "crease_rmse",

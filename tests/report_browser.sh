@@ -12,7 +12,7 @@ cat > "$tmp/toy.json" <<JSON
  "scenes": [{"file": "$root/scenes/bundled/corner.gltf"},
             {"file": "$root/scenes/bundled/open_plane.gltf"}],
  "ssao": {"kernel": [8, 20, 64], "noise": [4, "off"], "blur": [4, "off"], "radius_scale": [0.5, 1],
-          "repeat": 1},
+          "repeat": 1, "seed": [1, 2]},
  "reference": {"stderr": 0.05, "max_spp": 64}, "converged": {"kernel": 128}}
 JSON
 "$bin" sweep "$tmp/toy.json" -o "$tmp/r" > /dev/null 2>&1 || bad "sweep failed"
@@ -29,7 +29,7 @@ missing = [r for r in refs if not os.path.exists(r if r.startswith("/") else os.
 print("\n".join("missing: " + m for m in missing))
 sys.exit(1 if missing or len(refs) < 20 else 0)
 PY
-for fact in "ssaoval 0" "GL renderer: llvmpipe" "Machine: Linux" "generated 20" "Pareto-optimal" "budget" \
+for fact in "ssaoval 0" "GL renderer: llvmpipe" "Machine: Linux" "generated 20" "Pareto-optimal" "budget" "sd over 2 seeds" \
             "Phong composite, SSAO on" "false occlusion" "Least error"; do
   grep -q "$fact" "$page" && ok || bad "the page does not state '$fact'"
 done

@@ -47,6 +47,22 @@ sys.exit(0 if conv and all(r["error_split"]["sampling_rmse"] == 0 and
                           abs(r["error_split"]["method_rmse"] - r["metrics"]["rmse"]) < 1e-12 for r in conv) else 1)
 PY
 
+# Several seeds: every setting once per seed (ids of further seeds end in
+# -sN), the converged points once; each row records its seed.
+sed 's/"repeat": 1}/"repeat": 1, "seed": [1, 5]}/' "$tmp/toy.json" > "$tmp/seeds.json"
+"$bin" sweep "$tmp/seeds.json" -o "$tmp/sd" --cache "$tmp/a/cache" > /dev/null 2>&1
+python3 - "$tmp/a/plan.json" "$tmp/sd/results.json" <<'PY' && ok || bad "two seeds: wrong points"
+import json, sys
+one = json.load(open(sys.argv[1]))["points"]
+rows = json.load(open(sys.argv[2]))["rows"]
+conv = sum(p["converged"] for p in one)
+ids = {(r["scene"], r["id"]) for r in rows}
+ok = len(rows) == conv + 2 * (len(one) - conv)
+ok = ok and all((r["id"].endswith("-s5")) == (r["settings"]["seed"] == 5) for r in rows)
+ok = ok and all(r["settings"]["seed"] == 1 for r in rows if r["converged"])
+sys.exit(0 if ok and len(ids) == len(rows) else 1)
+PY
+
 # The reference cache: a second folder sharing it renders no reference.
 "$bin" sweep "$tmp/toy.json" -o "$tmp/b" --cache "$tmp/a/cache" --jobs 2 > /dev/null 2> "$tmp/b.err"
 ! grep -q 'reference' "$tmp/b.err" && ok || bad "cached reference rendered again: $(cat "$tmp/b.err")"
