@@ -19,12 +19,13 @@ static const char help[] =
     "Channels default to 'ao' (EXR) or 'Y' (PNG); masks, depth and stderr are used when present.\n"
     "JSON keys and their definitions: metrics/README.md.\n";
 
-static const float *pick(const image *img, const char *want, const char *file, ao_error *err)
+/* The channel to compare: the one asked for, else "ao" (EXR) or "Y" (PNG). */
+static const char *pick(const image *img, const char *want, const char *file, ao_error *err)
 {
     const char *names[3] = {want, want ? NULL : "ao", want ? NULL : "Y"};
     for (int i = 0; i < 3; i++)
         if (names[i] && image_channel(img, names[i]))
-            return image_channel(img, names[i]);
+            return names[i];
     ao_error_set(err, AO_ERR_INPUT, "%s: no channel '%s'", file, want ? want : "ao");
     return NULL;
 }
@@ -71,17 +72,9 @@ int cmd_compare(int argc, char **argv)
         ao_error_set(&err, AO_ERR_INPUT, "%s: size %dx%d differs from %s (%dx%d)", tp, t->width, t->height,
                      rp, r->width, r->height);
     } else if (t && r) {
-        in = (metric_images){.width = t->width, .height = t->height,
-                             .test = pick(t, tch, tp, &err), .ref = pick(r, rch, rp, &err),
-                             .test_mask = image_channel(t, "mask"), .ref_mask = image_channel(r, "mask"),
-                             .test_depth = image_channel(t, "depth"), .ref_depth = image_channel(r, "depth")};
-        if (in.ref) {
-            /* The stderr channel that goes with the chosen reference channel. */
-            char se[80] = "stderr";
-            if (rch && strncmp(rch, "ao", 2) == 0)
-                snprintf(se, sizeof se, "stderr%s", rch + 2);
-            in.ref_stderr = image_channel(r, se);
-        }
+        const char *tc = pick(t, tch, tp, &err), *rc2 = pick(r, rch, rp, &err);
+        if (tc && rc2)
+            in = metric_images_of(t, tc, r, rc2);
     }
     metric_result m;
     if (err.code || metric_compare(&in, &md, &m, &err) != 0) {

@@ -11,6 +11,7 @@
 #include <cjson/cJSON.h>
 
 #include "ao_error.h"
+#include "image.h"
 
 /* Zero means default. */
 typedef struct metric_desc {
@@ -59,6 +60,15 @@ double metric_banding(const float *img, const unsigned char *valid, int w, int h
  * background grey) with a colour bar along the bottom; rgb is w x (h + 12). */
 void metric_heatmap(const metric_images *in, const unsigned char *valid, double range,
                     unsigned char *rgb);
+
+/* The comparison of two images as the suite writes them: test_channel
+ * (NULL: "ao") of test against ref_channel (NULL: "ao") of ref, with each
+ * one's "mask" and "depth" and the reference's standard error that goes
+ * with its channel ("stderr" for "ao", "stderr_r0.5" for "ao_r0.5").
+ * Pointers into the images; test and ref are NULL when a channel is missing
+ * or the sizes differ. */
+metric_images metric_images_of(const image *test, const char *test_channel, const image *ref,
+                               const char *ref_channel);
 
 /* Marks both pixels of every depth discontinuity (the criterion of the
  * edge band: metrics/README.md); mask may be NULL; edge_jump 0 -> 0.05. */

@@ -3,6 +3,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "image.h"
 #include "jsonout.h"
@@ -39,6 +40,26 @@ void metric_result_to_json(const metric_result *m, cJSON *o)
     jsonout_number(o, "rmse_corrected", m->rmse_corrected);
     add_region(o, "crease_", &m->crease);
     add_region(o, "open_", &m->open);
+}
+
+metric_images metric_images_of(const image *test, const char *test_channel, const image *ref,
+                               const char *ref_channel)
+{
+    const char *rc = ref_channel ? ref_channel : "ao";
+    char se[IMAGE_NAME_MAX + 8] = "";
+    if (strncmp(rc, "ao", 2) == 0)
+        snprintf(se, sizeof se, "stderr%s", rc + 2);
+    metric_images in = {.width = test->width, .height = test->height,
+                        .test = image_channel(test, test_channel ? test_channel : "ao"),
+                        .ref = image_channel(ref, rc),
+                        .test_mask = image_channel(test, "mask"),
+                        .ref_mask = image_channel(ref, "mask"),
+                        .test_depth = image_channel(test, "depth"),
+                        .ref_depth = image_channel(ref, "depth"),
+                        .ref_stderr = se[0] ? image_channel(ref, se) : NULL};
+    if (test->width != ref->width || test->height != ref->height)
+        in.test = in.ref = NULL;
+    return in;
 }
 
 int metric_write_heatmap(const metric_images *in, double range, const char *path, ao_error *err)

@@ -275,10 +275,7 @@ static void failure_heatmap(const char *dir, const cJSON *row, check *c)
         char an[64], sn[64];
         rtao_channels_of(ref, jnum(cJSON_GetObjectItemCaseSensitive(row, "settings"), "radius"),
                          an, sn);
-        metric_images in = {.width = img->width, .height = img->height,
-                            .test = image_channel(img, "ao"), .ref = image_channel(ref, an),
-                            .test_mask = image_channel(img, "mask"),
-                            .ref_mask = image_channel(ref, "mask")};
+        metric_images in = metric_images_of(img, NULL, ref, an);
         snprintf(out, sizeof out, "%s/gate", dir);
         snprintf(c->note, sizeof c->note, "heatmap unavailable");
         if (in.test && in.ref && fs_mkdirs(out, &e) == 0) {

@@ -31,7 +31,7 @@ typedef struct row {
     double err;          /* the scene's error metric */
     double rmse, banding, noise, method, sampling, seconds;
     int pareto;
-    int n;               /* seeds averaged into this row */
+    int n;               /* seeds averaged into this row (scenes, in the all-scenes table) */
     double err2, err_sd; /* sum of err^2 while adding; the spread over seeds */
 } row;
 
@@ -151,10 +151,7 @@ static int point_images(const char *dir, const sweep_plan *p, const row *r, ao_e
     const char *const refch[1] = {an};
     snprintf(out, sizeof out, "%s/report/%s-%s-ref.png", dir, name, r->pt->id);
     rc = rc ? rc : image_write_png(ref, refch, 1, out, err);
-    metric_images in = {.width = img->width, .height = img->height,
-                        .test = image_channel(img, "ao"), .ref = image_channel(ref, an),
-                        .test_mask = image_channel(img, "mask"),
-                        .ref_mask = image_channel(ref, "mask")};
+    metric_images in = metric_images_of(img, NULL, ref, an);
     snprintf(out, sizeof out, "%s/report/%s-%s-heat.png", dir, name, r->pt->id);
     if (rc == 0 && (!in.test || !in.ref)) {
         ao_error_set(err, AO_ERR_INPUT, "%s: channel %s missing", refp->valuestring, an);
@@ -561,18 +558,19 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
             int k = 0;
             while (k < nall && strcmp(all[k].pt->id, r->pt->id) != 0)
                 k++;
+            /* n counts the scenes here; err_sd NaN: no spread is shown. */
             if (k == nall)
-                all[nall++] = (row){.pt = r->pt};
+                all[nall++] = (row){.pt = r->pt, .err_sd = NAN};
             all[k].err += r->err, all[k].seconds += r->seconds;
             all[k].banding += r->banding, all[k].noise += r->noise;
-            all[k].method += 1; /* here: the number of scenes (n stays 0: no seed spread) */
+            all[k].n++;
         }
     }
     int scenes_rmse = 0;
     for (int si = 0; si < p->scene_count; si++)
         scenes_rmse += strcmp(sr[si].metric, "rmse") == 0 && sr[si].n > 0;
     for (int k = 0; k < nall; k++) {
-        double c = all[k].method;
+        double c = all[k].n;
         all[k].err /= c, all[k].seconds /= c, all[k].banding /= c, all[k].noise /= c;
         if (c < scenes_rmse) /* not on every scene: not comparable */
             all[k].err = NAN;

@@ -308,10 +308,7 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
             long bad = count_nonfinite(img);
             s.nonfinite += bad;
             cJSON_AddNumberToObject(vj, "nonfinite", (double)bad);
-            metric_images in = {.width = w, .height = h, .test = image_channel(img, "ao"),
-                                .ref = rao, .test_mask = image_channel(img, "mask"),
-                                .ref_mask = rmask, .test_depth = image_channel(img, "depth"),
-                                .ref_depth = rdepth, .ref_stderr = rse};
+            metric_images in = metric_images_of(img, NULL, ref, NULL);
             metric_result m;
             metric_desc md = {.allow_nonfinite = 1};
             ao_error merr = {0};
@@ -373,9 +370,7 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
             snprintf(path, sizeof path, "%s/%s-ref.png", sub, c->name);
             rc = rc ? rc : write_png(ref, "ao", path, err);
             if (rc == 0) {
-                metric_images in = {.width = w, .height = h, .test = image_channel(img, "ao"),
-                                    .ref = rao, .test_mask = image_channel(img, "mask"),
-                                    .ref_mask = rmask};
+                metric_images in = metric_images_of(img, NULL, ref, NULL);
                 snprintf(path, sizeof path, "%s/%s-worst-heat.png", sub, c->name);
                 rc = metric_write_heatmap(&in, fmax(worst * 3, 0.05), path, err);
             }

@@ -67,6 +67,8 @@ typedef struct sweep_plan {
 /* Reads and expands a sweep file; every problem at once, naming the file
  * and the key. */
 sweep_plan *sweep_load(const char *path, ao_error *err);
+/* Writes DIR/plan.json (sweep_run and sweep_merge do). */
+int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err);
 /* Reads DIR/plan.json, which sweep_run writes (for resume, merge, report). */
 sweep_plan *sweep_load_plan(const char *dir, ao_error *err);
 void sweep_plan_destroy(sweep_plan *p);

@@ -16,8 +16,6 @@
 static const sweep_point DESIGN = {.kernel = 20, .radius_scale = 1.0, .noise = 4, .blur = 4,
                                    .range_check = SSAO_RANGE_SMOOTH, .bias = 0.025};
 
-static const char *const RANGES[] = {"smooth", "hard", "off"};
-
 typedef struct axis {
     const char *key;
     double v[MAX_VALUES];
@@ -66,7 +64,7 @@ static void read_axis(const cJSON *v, int a, const char *file, axis *ax, ao_erro
         if (a == AX_RANGE) {
             int k = -1;
             for (int r = 0; r < 3 && cJSON_IsString(e); r++)
-                if (strcmp(e->valuestring, RANGES[r]) == 0)
+                if (strcmp(e->valuestring, ssao_range_name((ssao_range)r)) == 0)
                     k = r;
             if (k < 0) {
                 ao_error_add(err, AO_ERR_INPUT, "%s: %s: expected \"smooth\", \"hard\" or \"off\"",
@@ -124,7 +122,7 @@ static void point_id(sweep_point *pt)
         snprintf(pt->id, sizeof pt->id, "converged-rs%g", pt->radius_scale);
     else
         snprintf(pt->id, sizeof pt->id, "k%d-rs%g-n%s-b%s-%s-d%g", pt->kernel, pt->radius_scale,
-                 noise, blur, RANGES[pt->range_check], pt->bias);
+                 noise, blur, ssao_range_name((ssao_range)pt->range_check), pt->bias);
     /* The first seed's ids carry no seed: a one-seed sweep's ids stay short. */
     if (!pt->first_seed) {
         size_t n = strlen(pt->id);
@@ -489,8 +487,6 @@ void sweep_point_path(const char *dir, const sweep_plan *p, const sweep_point *p
 #define POINT_NUMBERS(X)                                                                      \
     X(scene) X(converged) X(is_default) X(kernel) X(radius_scale) X(radius) X(noise) X(blur) \
     X(range_check) X(bias) X(seed) X(first_seed)
-
-int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err);
 
 int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err)
 {

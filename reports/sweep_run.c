@@ -21,8 +21,6 @@
 #include "sweep.h"
 #include "version.h"
 
-int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err);
-
 /* ---- the reference cache ------------------------------------------------ */
 
 static uint64_t fnv1a(uint64_t h, const void *data, size_t n)
@@ -95,8 +93,8 @@ static int scene_radii(const sweep_plan *p, int si, rtao_desc *rd, ao_error *err
 }
 
 /* Loads the scene and its camera, and finds or renders its reference. */
-static int scene_open(const sweep_plan *p, int si, const char *cache, int want_ref,
-                      scene_ctx *c, ao_error *err)
+static int scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx *c,
+                      ao_error *err)
 {
     const sweep_scene *sc = &p->scenes[si];
     memset(c, 0, sizeof *c);
@@ -115,8 +113,6 @@ static int scene_open(const sweep_plan *p, int si, const char *cache, int want_r
                         .seed = p->ref_seed};
     if (scene_radii(p, si, &c->rd, err) != 0)
         return -1;
-    if (!want_ref)
-        return 0;
     /* Content hash of everything the reference depends on. */
     uint64_t h = hash_scene_files(0xcbf29ce484222325ull, sc->path, err);
     if (err && err->code)
@@ -171,29 +167,19 @@ static double meta_num(const image *img, const char *key)
 }
 
 /* Compares channel ao of test with the reference channels of radius r. */
-static int compare_to_ref(const image *test, const image *ref, const rtao_desc *rd, double r,
-                          metric_images *in, metric_result *m, ao_error *err)
+static int compare_to_ref(const image *test, const image *ref, double r, metric_result *m,
+                          ao_error *err)
 {
-    char an[64] = "ao", sn[64] = "stderr";
-    for (int k = 0; k < rd->radius_count; k++)
-        if (rd->radii[k] == r)
-            rtao_channel_names(rd, k, an, sn);
-    *in = (metric_images){.width = test->width, .height = test->height,
-                          .test = image_channel(test, "ao"), .ref = image_channel(ref, an),
-                          .test_mask = image_channel(test, "mask"),
-                          .ref_mask = image_channel(ref, "mask"),
-                          .test_depth = image_channel(test, "depth"),
-                          .ref_depth = image_channel(ref, "depth"),
-                          .ref_stderr = image_channel(ref, sn)};
-    if (!in->test || !in->ref || test->width != ref->width || test->height != ref->height) {
+    char an[64], sn[64];
+    rtao_channels_of(ref, r, an, sn);
+    metric_images in = metric_images_of(test, NULL, ref, an);
+    if (!in.test || !in.ref) {
         ao_error_set(err, AO_ERR_INTERNAL, "reference channel %s missing or size differs", an);
         return -1;
     }
     metric_desc md = {0};
-    return metric_compare(in, &md, m, err);
+    return metric_compare(&in, &md, m, err);
 }
-
-static const char *const RANGE_NAMES[] = {"smooth", "hard", "off"};
 
 static cJSON *settings_json(const sweep_point *q)
 {
@@ -209,7 +195,7 @@ static cJSON *settings_json(const sweep_point *q)
         cJSON_AddStringToObject(s, "blur", "off");
     else
         cJSON_AddNumberToObject(s, "blur", q->blur);
-    cJSON_AddStringToObject(s, "range_check", RANGE_NAMES[q->range_check]);
+    cJSON_AddStringToObject(s, "range_check", ssao_range_name((ssao_range)q->range_check));
     cJSON_AddNumberToObject(s, "bias", q->bias);
     cJSON_AddNumberToObject(s, "seed", q->seed);
     return s;
@@ -293,9 +279,8 @@ static int run_point(const sweep_plan *p, const sweep_point *q, const scene_ctx 
         for (int k = 0; k < 3; k++)
             image_remove_channel(img, on[k]), image_remove_channel(img, off[k]);
     }
-    metric_images in;
     metric_result m;
-    rc = rc ? rc : compare_to_ref(img, c->ref, &c->rd, q->radius, &in, &m, err);
+    rc = rc ? rc : compare_to_ref(img, c->ref, q->radius, &m, err);
     if (rc == 0) {
         sweep_point_path(dir, p, q, ".exr", path, sizeof path);
         rc = image_write_exr(img, path, err);
@@ -449,7 +434,7 @@ int sweep_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d, ao_
             break;
         }
         scene_ctx c;
-        rc = scene_open(p, si, cache, 1, &c, err);
+        rc = scene_open(p, si, cache, &c, err);
         if (rc == 0)
             rc = run_points(p, todo, n, &c, dir, d->jobs, prog, err);
         scene_close(&c);
@@ -538,16 +523,8 @@ int sweep_collect(const char *dir, ao_error *err)
                 sweep_point_path(dir, p, q, ".exr", path, sizeof path);
                 image *img = image_read(path, &e);
                 metric_result m;
-                metric_images in = {0};
-                if (img && img->width == conv[k]->width && img->height == conv[k]->height) {
-                    in = (metric_images){.width = img->width, .height = img->height,
-                                         .test = image_channel(img, "ao"),
-                                         .ref = image_channel(conv[k], "ao"),
-                                         .test_mask = image_channel(img, "mask"),
-                                         .ref_mask = image_channel(conv[k], "mask"),
-                                         .test_depth = image_channel(img, "depth"),
-                                         .ref_depth = image_channel(conv[k], "depth")};
-                }
+                metric_images in = img ? metric_images_of(img, NULL, conv[k], NULL)
+                                       : (metric_images){0};
                 metric_desc md = {0};
                 if (in.test && in.ref && metric_compare(&in, &md, &m, &e) == 0) {
                     jsonout_number(split, "sampling_rmse", m.all.rmse);

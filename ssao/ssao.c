@@ -13,6 +13,12 @@
 
 #define MAX_REPEAT 1000
 
+const char *ssao_range_name(ssao_range r)
+{
+    static const char *const names[] = {"smooth", "hard", "off"};
+    return (unsigned)r < 3 ? names[r] : "?";
+}
+
 ssao_desc ssao_desc_resolve(ssao_desc d)
 {
     if (d.kernel_size == 0)
@@ -633,8 +639,7 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
                         d->blur_size - 1 - d->blur_size / 2);
     else
         image_set_meta(img, "ssaoval.blur", "off");
-    static const char *ranges[] = {"smooth", "hard", "off"};
-    image_set_meta(img, "ssaoval.range_check", ranges[d->range_check]);
+    image_set_meta(img, "ssaoval.range_check", ssao_range_name(d->range_check));
     image_set_metaf(img, "ssaoval.diffuse_k", "%.9g", d->diffuse_k);
     image_set_meta(img, "ssaoval.depth_format", d->depth_format == SSAO_DEPTH_F32 ? "f32" : "u24");
     image_set_meta(img, "ssaoval.reversed_z", d->reversed_z ? "yes" : "no");

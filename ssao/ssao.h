@@ -21,6 +21,8 @@
 #include "scene.h"
 
 typedef enum ssao_range { SSAO_RANGE_SMOOTH = 0, SSAO_RANGE_HARD = 1, SSAO_RANGE_OFF = 2 } ssao_range;
+/* "smooth", "hard", "off": the names every file and flag uses. */
+const char *ssao_range_name(ssao_range r);
 typedef enum ssao_depth_format { SSAO_DEPTH_F32 = 0, SSAO_DEPTH_U24 = 1 } ssao_depth_format;
 typedef enum ssao_normal_method { SSAO_NORMAL_DERIVATIVES = 0, SSAO_NORMAL_NEAREST = 1 } ssao_normal_method;
 
