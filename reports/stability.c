@@ -255,7 +255,11 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
         }
         /* The reference must not change with scale or translation beyond
          * its own noise: pixels that differ by more than 4 combined
-         * standard errors (P(|t_15| > 4) = 0.1%). */
+         * standard errors are allowed at the rate P(|t_15| > 4) = 0.00116
+         * (16 replicates; conservative for a difference of two estimates),
+         * plus 5 binomial sigmas. The masks are geometry, not noise: a
+         * silhouette pixel may flip under the float rounding of scaled
+         * vertices, so 0.1% of the pixels may differ. */
         if (c->same_as && refs[c->same_as - 1]) {
             const image *u = refs[c->same_as - 1];
             const float *uao = image_channel(u, "ao"), *use = image_channel(u, "stderr");
@@ -272,12 +276,16 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
                 sdiff += e, both++;
             }
             double frac = both ? (double)beyond / both : 0;
-            int holds = frac <= 0.01 && mask_diff <= (long)(np / 1000);
+            const double p_tail = 0.00116;
+            double allowed = both * p_tail + 5.0 * sqrt(both * p_tail * (1.0 - p_tail));
+            int holds = beyond <= allowed && mask_diff <= (long)(np / 1000);
             s.invariance_failures += !holds;
             cJSON *inv = cJSON_AddObjectToObject(cj, "reference_invariance");
             cJSON_AddStringToObject(inv, "against", CASES[c->same_as - 1].name);
             jsonout_number(inv, "mean_abs_diff", both ? sdiff / both : 0);
             jsonout_number(inv, "fraction_beyond_4se", frac);
+            jsonout_number(inv, "pixels_beyond_4se", (double)beyond);
+            jsonout_number(inv, "pixels_allowed", allowed);
             cJSON_AddNumberToObject(inv, "mask_pixels_differ", (double)mask_diff);
             cJSON_AddBoolToObject(inv, "holds", holds);
         }
