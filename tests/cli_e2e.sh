@@ -59,6 +59,9 @@ expect_error "bad.pipe:1: key 'sparkle' is unknown" "$tmp/x6.exr" "$bin" render 
 expect_error "differs" "$tmp/x7.json" "$bin" compare "$tmp/r.exr" "$tmp/small.exr" --json "$tmp/x7.json"
 expect_error "no channel 'nope'" "$tmp/x8.json" "$bin" compare "$tmp/r.exr" "$tmp/r.exr" --channel nope --json "$tmp/x8.json"
 expect_error "not a command" "" "$bin" frobnicate
+expect_error "nowhere/plan.json: cannot open" "$tmp/nowhere" "$bin" report "$tmp/nowhere"
+expect_error "--size: '3x3'" "$tmp/st" "$bin" stability -o "$tmp/st" --size 3x3
+expect_error "nowhere/plan.json: cannot open" "$tmp/merged" "$bin" sweep --merge "$tmp/nowhere" -o "$tmp/merged"
 # A failed write keeps the file the user had.
 echo keep > "$tmp/keep.exr"
 "$bin" render "$tmp/broken.gltf" -o "$tmp/keep.exr" 2>/dev/null
