@@ -104,9 +104,12 @@ static int bare_primary(const bare_scene *b, const camera *cam, int x, int y,
     return rh->hit.geomID != RTC_INVALID_GEOMETRY_ID;
 }
 
+/* `ref` is rtao's own image of these rays: pixels it proved unoccluded
+ * (stderr 0) trace no AO ray there, and none here. */
 static int bare_prepare(const bare_scene *b, const camera *cam, const rtao_desc *d,
-                        bare_rays *out)
+                        const image *ref, bare_rays *out)
 {
+    const float *se = image_channel(ref, "stderr");
     size_t np = (size_t)cam->width * cam->height;
     out->spp = d->spp;
     out->org = malloc(np * 3 * sizeof(float));
@@ -118,7 +121,7 @@ static int bare_prepare(const bare_scene *b, const camera *cam, const rtao_desc 
         for (int x = 0; x < cam->width; x++) {
             size_t pix = (size_t)y * cam->width + x;
             struct RTCRayHit rh;
-            if (!bare_primary(b, cam, x, y, &rh)) {
+            if (!bare_primary(b, cam, x, y, &rh) || (se && se[pix] == 0.0f)) {
                 out->org[pix * 3] = NAN;
                 continue;
             }
@@ -135,13 +138,17 @@ static int bare_prepare(const bare_scene *b, const camera *cam, const rtao_desc 
             rtao_offset(p, n, mag, &out->org[pix * 3]);
             rtao_basis(n, t, bt);
             float *dst = &out->dirs[pix * (size_t)d->spp * 3];
+            /* The replicates: consecutive blocks of one scrambled sequence
+             * (or, with independent_replicates, one scramble each). */
             for (int r = 0; r < d->replicates; r++) {
-                uint32_t seed = (uint32_t)rng_hash3(d->seed, pix, (uint64_t)r);
+                int ind = d->independent_replicates;
+                uint32_t seed = (uint32_t)rng_hash3(d->seed, pix, ind ? (uint64_t)r : 0);
+                uint32_t first = ind ? 0 : (uint32_t)(r * per);
                 for (int i0 = 0; i0 < per; i0 += RTAO_BLOCK) {
                     float w[3][RTAO_BLOCK];
                     int lanes = per - i0 < RTAO_BLOCK ? per - i0 : RTAO_BLOCK;
-                    rtao_sample_block(d->sampler, d->estimator, (uint32_t)i0, (uint32_t)lanes,
-                                      seed, w);
+                    rtao_sample_block(d->sampler, d->estimator, first + (uint32_t)i0,
+                                      (uint32_t)lanes, seed, w);
                     for (int l = 0; l < lanes; l++, dst += 3)
                         for (int k = 0; k < 3; k++)
                             dst[k] = w[0][l] * t[k] + w[1][l] * bt[k] + w[2][l] * n[k];
@@ -222,6 +229,95 @@ static double bare_run(const bare_scene *b, const camera *cam, const bare_rays *
     return (double)atomic_load(&job.rays) / secs;
 }
 
+/* ---- one long sequence, and image noise ---------------------------------- */
+
+/* AO of radius R from one Owen-scrambled Sobol' sequence of n points per
+ * pixel (no replicates, hence no error bar): the noise floor that splitting
+ * the same rays into replicates pays against. Not timed. */
+static void single_sequence(const bare_scene *b, const camera *cam, int n, float R,
+                            uint32_t seed, float *ao)
+{
+    struct RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    for (int y = 0; y < cam->height; y++)
+        for (int x = 0; x < cam->width; x++) {
+            size_t pix = (size_t)y * cam->width + x;
+            struct RTCRayHit rh;
+            ao[pix] = 1.0f;
+            if (!bare_primary(b, cam, x, y, &rh))
+                continue;
+            float nn[3] = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
+            float len = sqrtf(nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2]);
+            float side = nn[0] * rh.ray.dir_x + nn[1] * rh.ray.dir_y + nn[2] * rh.ray.dir_z;
+            for (int k = 0; k < 3; k++)
+                nn[k] = (side > 0 ? -nn[k] : nn[k]) / len;
+            float p[3] = {rh.ray.org_x + rh.ray.tfar * rh.ray.dir_x,
+                          rh.ray.org_y + rh.ray.tfar * rh.ray.dir_y,
+                          rh.ray.org_z + rh.ray.tfar * rh.ray.dir_z};
+            float mag = fmaxf(fabsf(p[0]), fmaxf(fabsf(p[1]), fabsf(p[2]))), o[3], t[3], bt[3];
+            rtao_offset(p, nn, mag, o);
+            rtao_basis(nn, t, bt);
+            uint32_t s = (uint32_t)rng_hash3(seed, pix, 999);
+            int vis = 0;
+            for (int i0 = 0; i0 < n; i0 += RTAO_BLOCK) {
+                float w[3][RTAO_BLOCK];
+                rtao_sample_block(RTAO_SOBOL_OWEN, RTAO_COSINE, (uint32_t)i0, RTAO_BLOCK, s, w);
+                struct RTCRayHit16 pk;
+                int valid[16] __attribute__((aligned(64)));
+                for (int l = 0; l < 16; l++) {
+                    valid[l] = -1;
+                    pk.ray.org_x[l] = o[0], pk.ray.org_y[l] = o[1], pk.ray.org_z[l] = o[2];
+                    pk.ray.dir_x[l] = w[0][l] * t[0] + w[1][l] * bt[0] + w[2][l] * nn[0];
+                    pk.ray.dir_y[l] = w[0][l] * t[1] + w[1][l] * bt[1] + w[2][l] * nn[1];
+                    pk.ray.dir_z[l] = w[0][l] * t[2] + w[1][l] * bt[2] + w[2][l] * nn[2];
+                    pk.ray.tnear[l] = 0.0f, pk.ray.tfar[l] = R;
+                    pk.ray.time[l] = 0.0f, pk.ray.mask[l] = 0xffffffffu;
+                    pk.ray.id[l] = (unsigned)l, pk.ray.flags[l] = 0;
+                    pk.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
+                }
+                rtcIntersect16(valid, b->bvh, &ctx, &pk);
+                for (int l = 0; l < 16; l++)
+                    vis += pk.hit.geomID[l] == RTC_INVALID_GEOMETRY_ID;
+            }
+            ao[pix] = (float)vis / (float)n;
+        }
+}
+
+
+/* The rmse of ao against truth over the surface pixels the truth does not
+ * prove exact, and (se given) the fractions beyond 2 and 4 stderr. */
+typedef struct noise_figures {
+    double rmse, beyond2, beyond4;
+    int pixels;
+} noise_figures;
+
+static noise_figures image_noise(const float *ao, const float *se, const image *truth)
+{
+    const float *t = image_channel(truth, "ao"), *ts = image_channel(truth, "stderr"),
+                *m = image_channel(truth, "mask");
+    noise_figures f = {0};
+    double s2 = 0;
+    int b2 = 0, b4 = 0;
+    for (int i = 0; i < truth->width * truth->height; i++) {
+        if (m[i] == 0 || ts[i] == 0)
+            continue;
+        double e = (double)ao[i] - t[i];
+        s2 += e * e;
+        f.pixels++;
+        if (se) {
+            /* The truth's own error adds in quadrature. */
+            double s = sqrt((double)se[i] * se[i] + (double)ts[i] * ts[i]);
+            b2 += fabs(e) > 2 * s;
+            b4 += fabs(e) > 4 * s;
+        }
+    }
+    if (f.pixels) {
+        f.rmse = sqrt(s2 / f.pixels);
+        f.beyond2 = (double)b2 / f.pixels, f.beyond4 = (double)b4 / f.pixels;
+    }
+    return f;
+}
+
 /* ---- helpers ------------------------------------------------------------ */
 
 static int load(const char *dir, const char *name, int w, int h, scene **s, camera *cam)
@@ -249,16 +345,20 @@ static double scene_radius(const scene *s)
     return s->defaults.has_ao_radius ? s->defaults.ao_radius : 0.5;
 }
 
-static int render(rtao_scene *rs, const camera *cam, const rtao_desc *d, rtao_stats *st)
+static image *render_image(rtao_scene *rs, const camera *cam, const rtao_desc *d, rtao_stats *st)
 {
     ao_error err = {0};
     image *img = rtao_render(rs, cam, d, st, &err);
-    if (!img) {
+    if (!img)
         fprintf(stderr, "bench_reference: %s\n", err.msg);
-        return 0;
-    }
+    return img;
+}
+
+static int render(rtao_scene *rs, const camera *cam, const rtao_desc *d, rtao_stats *st)
+{
+    image *img = render_image(rs, cam, d, st);
     image_destroy(img);
-    return 1;
+    return img != NULL;
 }
 
 static const char *const SCENES[] = {"corner",     "sphere_plane", "plates", "room",
@@ -307,11 +407,14 @@ int main(int argc, char **argv)
             fprintf(stderr, "bench_reference: %s: %s\n", SCENES[si], err.msg);
             return 1;
         }
+        /* Every surface pixel traced (no proof of no occlusion): the same
+         * rays as the bare loop; part 4 measures what the proof saves. */
         rtao_desc d = {.radii = {scene_radius(s)}, .radius_count = 1, .spp = spp,
-                       .threads = threads};
+                       .threads = threads, .no_exact = 1};
         rtao_desc resolved = rtao_desc_resolve(d);
         bare_rays rays;
-        if (!bare_prepare(&b, &cam, &resolved, &rays)) {
+        image *own = render_image(rs, &cam, &d, NULL);
+        if (!own || !bare_prepare(&b, &cam, &resolved, own, &rays)) {
             fprintf(stderr, "bench_reference: out of memory\n");
             return 1;
         }
@@ -330,12 +433,13 @@ int main(int argc, char **argv)
         bench_report_row(&rep, "rays_per_second", SCENES[si], best_rtao, best_bare, ratio);
         free(rays.org);
         free(rays.dirs);
+        image_destroy(own);
         bare_destroy(&b);
         rtao_scene_destroy(rs);
         scene_destroy(s);
     }
-    printf("worst ratio %.2f (target >= 0.80)\n\n", worst);
-    bench_report_summary(&rep, "rays_per_second_worst_ratio", worst, 0.8, worst >= 0.8);
+    printf("worst ratio %.2f (target >= 0.90)\n\n", worst);
+    bench_report_summary(&rep, "rays_per_second_worst_ratio", worst, 0.9, worst >= 0.9);
 
     /* 2. Rays to a standard error of 0.005: Sobol'-Owen against random,
      * from three first passes. The first pass is paid by every pixel,
@@ -344,7 +448,7 @@ int main(int argc, char **argv)
      * bars allow, and the headline. */
     const char *se_scenes[] = {"room", "corner", "trees"};
     const int starts[] = {16, 32, 64};
-    printf("%-12s %6s %14s %14s %7s %s\n", "scene", "first", "sobol rays", "random rays", "ratio",
+    printf("%-12s %6s %14s %14s %7s %s\n", "scene", "pilot", "sobol rays", "random rays", "ratio",
            "(stderr 0.005; capped pixels sobol/random)");
     double worst_se = INFINITY;
     for (size_t si = 0; si < sizeof se_scenes / sizeof *se_scenes; si++) {
@@ -357,7 +461,7 @@ int main(int argc, char **argv)
         if (!rs)
             return 1;
         for (size_t k = 0; k < sizeof starts / sizeof *starts; k++) {
-            rtao_desc d = {.radii = {scene_radius(s)}, .radius_count = 1, .spp = starts[k],
+            rtao_desc d = {.radii = {scene_radius(s)}, .radius_count = 1, .pilot_spp = starts[k],
                            .target_stderr = 0.005, .max_spp = 1 << 17, .threads = threads};
             rtao_stats so, ra;
             if (!render(rs, &cam, &d, &so))
@@ -366,7 +470,7 @@ int main(int argc, char **argv)
             if (!render(rs, &cam, &d, &ra))
                 return 1;
             double ratio = (double)ra.rays / (double)so.rays;
-            if (k == 0)
+            if (starts[k] == 64) /* the default pilot */
                 worst_se = fmin(worst_se, ratio);
             printf("%-12s %6d %14llu %14llu %7.2f %llu/%llu\n", se_scenes[si], starts[k],
                    (unsigned long long)so.rays, (unsigned long long)ra.rays, ratio,
@@ -379,7 +483,7 @@ int main(int argc, char **argv)
         rtao_scene_destroy(rs);
         scene_destroy(s);
     }
-    printf("worst ratio from a first pass of 16: %.2f (target >= 4)\n\n", worst_se);
+    printf("worst ratio from the default pilot of 64: %.2f (target >= 4)\n\n", worst_se);
     bench_report_summary(&rep, "sobol_vs_random_worst_ratio", worst_se, 4.0, worst_se >= 4.0);
 
     /* 3. Four radii from one pass against the largest alone. */
@@ -413,6 +517,102 @@ int main(int argc, char **argv)
         bench_report_summary(&rep, "four_radii_vs_one_ratio", ratio, 1.3, ratio <= 1.3);
         rtao_scene_destroy(rs);
         scene_destroy(s);
+    }
+    /* 4. The proof of no occlusion: time with it against without it (every
+     * surface pixel traced). */
+    printf("%-12s %10s %10s %7s %s\n", "scene", "proof s", "no proof s", "speedup",
+           "(pixel-radii proven exact)");
+    for (size_t si = 0; si < sizeof SCENES / sizeof *SCENES; si++) {
+        scene *s;
+        camera cam;
+        if (!load(dir, SCENES[si], w, h, &s, &cam))
+            return 1;
+        ao_error err = {0};
+        rtao_scene *rs = rtao_scene_create(s, threads, &err);
+        if (!rs)
+            return 1;
+        rtao_desc with = {.radii = {scene_radius(s)}, .radius_count = 1, .spp = spp,
+                          .threads = threads};
+        rtao_desc without = with;
+        without.no_exact = 1;
+        double ta = INFINITY, tb = INFINITY;
+        rtao_stats st = {0};
+        for (int r = 0; r < rounds; r++) {
+            if (!render(rs, &cam, &with, &st))
+                return 1;
+            ta = fmin(ta, st.seconds);
+            rtao_stats st2;
+            if (!render(rs, &cam, &without, &st2))
+                return 1;
+            tb = fmin(tb, st2.seconds);
+        }
+        printf("%-12s %10.3f %10.3f %7.2f %llu\n", SCENES[si], ta, tb, tb / ta,
+               (unsigned long long)st.exact);
+        bench_report_row(&rep, "exact_proof_speedup", SCENES[si], tb, ta, tb / ta);
+        rtao_scene_destroy(rs);
+        scene_destroy(s);
+    }
+    printf("\n");
+
+    /* 5. Replicates at equal rays: per-image noise against a converged
+     * truth (16 x 1024 samples) for 2, 4, 8 and 16 replicates and for one
+     * long sequence, and the calibration of each error bar (fraction beyond
+     * 2 and 4 stderr against Student's t). */
+    {
+        const char *rs_scenes[] = {"corner", "room", "trees"};
+        const int reps_list[] = {2, 4, 8, 16};
+        const int rays_list[] = {256, 1024};
+        printf("%-8s %5s %7s %9s %7s %9s %9s %9s %9s\n", "scene", "rays", "reps", "rmse",
+               "ratio", "beyond2", "t", "beyond4", "t");
+        for (size_t si = 0; si < sizeof rs_scenes / sizeof *rs_scenes; si++) {
+            scene *s;
+            camera cam;
+            if (!load(dir, rs_scenes[si], w / 2, h / 2, &s, &cam))
+                return 1;
+            ao_error err = {0};
+            rtao_scene *rs = rtao_scene_create(s, threads, &err);
+            bare_scene b;
+            if (!rs || !bare_create(&b, s))
+                return 1;
+            double R = scene_radius(s);
+            rtao_desc td = {.radii = {R}, .radius_count = 1, .spp = 16 * 1024, .replicates = 16,
+                            .seed = 12345, .threads = threads};
+            image *truth = render_image(rs, &cam, &td, NULL);
+            float *single = malloc((size_t)cam.width * cam.height * sizeof *single);
+            if (!truth || !single)
+                return 1;
+            for (size_t ni = 0; ni < sizeof rays_list / sizeof *rays_list; ni++) {
+                int n = rays_list[ni];
+                single_sequence(&b, &cam, n, (float)R, 77, single);
+                noise_figures one = image_noise(single, NULL, truth);
+                printf("%-8s %5d %7s %9.5f %7.2f\n", rs_scenes[si], n, "1 seq", one.rmse, 1.0);
+                for (size_t ri = 0; ri < 2 * sizeof reps_list / sizeof *reps_list; ri++) {
+                    int reps = reps_list[ri / 2], blocks = ri % 2;
+                    rtao_desc d = {.radii = {R}, .radius_count = 1, .spp = n, .replicates = reps,
+                                   .seed = 77, .threads = threads, .independent_replicates = !blocks};
+                    image *img = render_image(rs, &cam, &d, NULL);
+                    if (!img)
+                        return 1;
+                    noise_figures f = image_noise(image_channel(img, "ao"),
+                                                  image_channel(img, "stderr"), truth);
+                    double ratio = f.rmse / one.rmse;
+                    printf("%-8s %5d %3d %s %9.5f %7.2f %9.4f %9.4f %9.4f %9.4f\n", rs_scenes[si], n,
+                           reps, blocks ? "blk" : "ind", f.rmse, ratio, f.beyond2,
+                           rtao_t_tail(2, reps - 1), f.beyond4, rtao_t_tail(4, reps - 1));
+                    char name[80];
+                    snprintf(name, sizeof name, "%s-%d-rays-%d-%s", rs_scenes[si], n, reps,
+                             blocks ? "blocks" : "independent");
+                    bench_report_row(&rep, "noise_vs_one_sequence", name, f.rmse, one.rmse, ratio);
+                    image_destroy(img);
+                }
+            }
+            free(single);
+            image_destroy(truth);
+            bare_destroy(&b);
+            rtao_scene_destroy(rs);
+            scene_destroy(s);
+        }
+        printf("\n");
     }
     return bench_report_end(&rep, json_path) ? 0 : 1;
 }

@@ -13,12 +13,16 @@ static const char help[] =
     "usage: ssaoval reference SCENE [camera flags] --radius R[,R2,...] [--spp N | --stderr E]\n"
     "                         [--seed S] [--threads T] -o OUT.exr [--png OUT.png]\n"
     "AO(p) = 1/pi * int V_R(p,w) cos(theta) dw, 1 = unoccluded, by Embree rays on the\n"
-    "same camera and pixels as the SSAO renderer, with a per-pixel standard error.\n"
+    "same camera and pixels as the SSAO renderer, with a per-pixel standard error:\n"
+    "stderr 0 only where no geometry within R can occlude (proven, no ray traced);\n"
+    "elsewhere error/stderr is no wider than Student's t with M-1 degrees of freedom\n"
+    "(reference/README.md).\n"
     "  --radius R,...      AO radii, world units (default: the scene's ao_radius)\n"
     "  --spp N             samples per pixel (256), rounded to replicates * 2^k\n"
-    "  --stderr E          add samples per pixel until its standard error < E\n"
+    "  --stderr E          adaptive: a pilot pass decides each pixel's count for a\n"
+    "                      standard error below E, fresh samples give the estimate\n"
     "  --max-spp N         cap with --stderr (16384)\n"
-    "  --replicates M      independent randomisations for the error bars (16)\n"
+    "  --replicates M      blocks of the sequence behind the error bar (8)\n"
     "  --estimator cosine|uniform|obscurance   (cosine)\n"
     "  --sampler sobol|random                  (sobol: Owen-scrambled Sobol')\n"
     "  --normal face|shading                   (face)\n"
@@ -180,13 +184,24 @@ int cmd_reference(int argc, char **argv)
             rc = cli_fail(&err);
         if (rc == CLI_OK && image_write_exr(img, out, &err) != 0)
             rc = cli_fail(&err);
-        if (rc == CLI_OK)
+        if (rc == CLI_OK) {
             fprintf(stderr,
                     "ssaoval: reference: %s: %llu rays in %.2f s (%.1f Mrays/s), spp %d..%d, "
                     "max stderr %.4g\n",
                     out, (unsigned long long)st.rays, st.seconds,
                     (double)st.rays / 1e6 / (st.seconds + 1e-12), st.spp_min, st.spp_max,
                     st.stderr_max);
+            /* What the error bars rest on (reference/README.md). */
+            fprintf(stderr,
+                    "ssaoval: reference: error bars: %llu pixel-radii exact (proven "
+                    "unoccluded), %llu at the granularity floor",
+                    (unsigned long long)st.exact, (unsigned long long)st.floored);
+            if (d.target_stderr > 0)
+                fprintf(stderr, ", %llu capped at --max-spp above the target, %llu above it "
+                                "below the cap", (unsigned long long)st.capped_pixels,
+                        (unsigned long long)st.over_target_pixels);
+            fputc('\n', stderr);
+        }
     }
     image_destroy(img);
     rtao_scene_destroy(rs);

@@ -37,7 +37,7 @@ static void on_embree_error(void *user, enum RTCError code, const char *msg)
 rtao_desc rtao_desc_resolve(rtao_desc d)
 {
     if (d.replicates <= 0)
-        d.replicates = 16;
+        d.replicates = 8;
     if (d.replicates < 2)
         d.replicates = 2;
     if (d.spp <= 0)
@@ -51,6 +51,14 @@ rtao_desc rtao_desc_resolve(rtao_desc d)
     d.spp = per * d.replicates;
     if (d.max_spp < d.spp)
         d.max_spp = d.spp;
+    if (d.pilot_spp <= 0)
+        d.pilot_spp = 64;
+    per = 1;
+    while (per * d.replicates < d.pilot_spp)
+        per *= 2;
+    d.pilot_spp = per * d.replicates;
+    if (d.pilot_spp > d.max_spp)
+        d.pilot_spp = d.max_spp;
     if (d.threads <= 0) {
         long n = sysconf(_SC_NPROCESSORS_ONLN);
         d.threads = n > 0 ? (int)n : 1;
@@ -85,6 +93,21 @@ void rtao_channels_of(const image *ref, double r, char ao[64], char se[64])
     for (int k = 0; k < rd.radius_count; k++)
         if (fabs(rd.radii[k] - r) <= 1e-9 * fabs(r))
             rtao_channel_names(&rd, k, ao, se);
+}
+
+double rtao_t_tail(double x, int nu)
+{
+    /* Simpson's rule on the density over [0, x]. */
+    if (nu < 1 || !(x > 0))
+        return 1.0;
+    double c = exp(lgamma((nu + 1) / 2.0) - lgamma(nu / 2.0)) / sqrt(nu * M_PI);
+    int n = 20000;
+    double h = x / n, s = 0;
+    for (int i = 0; i <= n; i++) {
+        double t = i * h, f = c * pow(1 + t * t / nu, -(nu + 1) / 2.0);
+        s += f * (i == 0 || i == n ? 1 : (i % 2 ? 4 : 2));
+    }
+    return fmax(0.0, 1.0 - 2.0 * s * h / 3.0);
 }
 
 void rtao_offset(const float p[3], const float n[3], float mag, float out[3])
@@ -186,7 +209,10 @@ typedef struct render_job {
 
 typedef struct worker_stats {
     uint64_t rays;
-    uint64_t capped;
+    uint64_t capped;     /* at max_spp, still above the target */
+    uint64_t over;       /* below max_spp and above the target (the pilot guessed low) */
+    uint64_t exact;      /* pixel-radii proven unoccluded: no ray traced */
+    uint64_t floored;    /* pixel-radii whose spread was below the granularity floor */
     double stderr_max;
 } worker_stats;
 
@@ -206,21 +232,34 @@ static void triangle_normal(const scene *s, uint32_t tri, double n[3])
         n[0] /= len, n[1] /= len, n[2] /= len;
 }
 
-static void shade_pixel(render_job *job, int x, int y, worker_stats *ws)
+/* What the primary ray found at a surface pixel: the AO rays' origin and
+ * frame. */
+typedef struct pixel_hit {
+    float o[3];      /* origin of the AO rays, off the surface */
+    float offset;    /* how far o is off the surface, along the face normal */
+    float lift;      /* hits of rays leaving the surface count from this high above o */
+    float ng[3];     /* face normal, towards the camera */
+    float hn[3];     /* hemisphere axis: face or shading normal */
+    float tb[3], bb[3];
+} pixel_hit;
+
+/* The primary ray of pixel (x, y): writes mask, depth and normal, and fills
+ * *h. Returns 0 for background (ao 1, stderr 0 and the rest 0: never NaN). */
+static int primary_hit(render_job *job, int x, int y, pixel_hit *h, worker_stats *ws)
 {
     const rtao_scene *rs = job->rs;
     const scene *s = rs->src;
-    const rtao_desc *d = &job->d;
-    size_t pix = (size_t)y * job->cam->width + x;
+    const camera *cam = job->cam;
+    size_t pix = (size_t)y * cam->width + x;
     double org[3], dir[3];
-    camera_ray(job->cam, x + 0.5, y + 0.5, org, dir);
+    camera_ray(cam, x + 0.5, y + 0.5, org, dir);
 
     struct RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     struct RTCRayHit rh;
     rh.ray.org_x = (float)org[0], rh.ray.org_y = (float)org[1], rh.ray.org_z = (float)org[2];
     rh.ray.dir_x = (float)dir[0], rh.ray.dir_y = (float)dir[1], rh.ray.dir_z = (float)dir[2];
-    rh.ray.tnear = (float)job->cam->znear;
+    rh.ray.tnear = (float)cam->znear;
     rh.ray.tfar = INFINITY;
     rh.ray.time = 0.0f;
     rh.ray.mask = 0xffffffffu;
@@ -232,15 +271,13 @@ static void shade_pixel(render_job *job, int x, int y, worker_stats *ws)
     rtcIntersect1(rs->bvh, &ctx, &rh);
     ws->rays++;
 
-    /* Background: mask 0, ao 1, everything else 0: defined, never NaN. */
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
         job->mask[pix] = 0.0f;
-        for (int k = 0; k < d->radius_count; k++)
+        for (int k = 0; k < job->d.radius_count; k++)
             job->ao[k][pix] = 1.0f, job->se[k][pix] = 0.0f;
         job->depth[pix] = 0.0f;
         job->nx[pix] = job->ny[pix] = job->nz[pix] = 0.0f;
-        job->spp[pix] = 0;
-        return;
+        return 0;
     }
     uint32_t tri = rs->tri_map[rh.hit.primID];
     double n[3];
@@ -249,36 +286,42 @@ static void shade_pixel(render_job *job, int x, int y, worker_stats *ws)
         n[0] = -n[0], n[1] = -n[1], n[2] = -n[2];
     /* The hit point from barycentrics: more accurate than org + t * dir. */
     const uint32_t *ti = &s->indices[(size_t)tri * 3];
-    const float *va = &s->positions[(size_t)ti[0] * 3], *vb = &s->positions[(size_t)ti[1] * 3],
-                *vc = &s->positions[(size_t)ti[2] * 3];
+    const float *v[3] = {&s->positions[(size_t)ti[0] * 3], &s->positions[(size_t)ti[1] * 3],
+                         &s->positions[(size_t)ti[2] * 3]};
     double bu = rh.hit.u, bv = rh.hit.v, bw = 1.0 - bu - bv;
     double pd[3];
     for (int k = 0; k < 3; k++)
-        pd[k] = bw * va[k] + bu * vb[k] + bv * vc[k];
+        pd[k] = bw * v[0][k] + bu * v[1][k] + bv * v[2][k];
     job->mask[pix] = 1.0f;
-    job->depth[pix] = (float)camera_view_depth(job->cam, pd);
-    const camera *cam = job->cam;
+    job->depth[pix] = (float)camera_view_depth(cam, pd);
     job->nx[pix] = (float)(n[0] * cam->right[0] + n[1] * cam->right[1] + n[2] * cam->right[2]);
     job->ny[pix] = (float)(n[0] * cam->up[0] + n[1] * cam->up[1] + n[2] * cam->up[2]);
-    job->nz[pix] =
-        (float)-(n[0] * cam->forward[0] + n[1] * cam->forward[1] + n[2] * cam->forward[2]);
-    if (d->radius_count == 0) {
-        job->spp[pix] = 0;
-        return;
-    }
+    job->nz[pix] = (float)-(n[0] * cam->forward[0] + n[1] * cam->forward[1] + n[2] * cam->forward[2]);
 
     float p[3] = {(float)pd[0], (float)pd[1], (float)pd[2]};
     float ng[3] = {(float)n[0], (float)n[1], (float)n[2]};
-    /* p comes from exact float vertices through double arithmetic, so its
-     * error is half an ULP of |p|: the offset scales with |p| alone. (The
-     * triangle's own extent would bias AO near large quads.) */
-    float mag = 0.0f;
-    for (int k = 0; k < 3; k++)
+    /* Two errors separate a ray from its own surface: p's rounding (half an
+     * ULP of |p|), which the offset along the face normal covers with room
+     * to spare, and Embree's, which finds the plane of a triangle from its
+     * vertices relative to the ray origin: a few ULPs of their reach from p.
+     * The offset cannot cover the second without biasing AO near large
+     * triangles (a 500-unit quad would lift every origin by 3e-4), so rays
+     * leaving the surface instead ignore hits lower than `lift` above it:
+     * that is where its plane and its coplanar neighbours are met by
+     * mistake. Near the scene's centre on a large triangle the offset alone
+     * would let rays hit their own plane. */
+    float mag = 0.0f, reach = 0.0f;
+    for (int k = 0; k < 3; k++) {
         mag = fmaxf(mag, fabsf(p[k]));
-    float o[3];
-    rtao_offset(p, ng, mag, o);
-    float hn[3] = {ng[0], ng[1], ng[2]};
-    if (d->normal == RTAO_NORMAL_SHADING && s->normals) {
+        for (int c = 0; c < 3; c++)
+            reach = fmaxf(reach, fabsf(v[c][k] - p[k]));
+    }
+    rtao_offset(p, ng, mag, h->o);
+    h->offset = fmaxf(mag * 0x1p-17f, 0x1p-100f);
+    h->lift = fmaxf(reach * 0x1p-21f - h->offset, 0.0f);
+    memcpy(h->ng, ng, sizeof ng);
+    memcpy(h->hn, ng, sizeof ng);
+    if (job->d.normal == RTAO_NORMAL_SHADING && s->normals) {
         const float *na = &s->normals[(size_t)ti[0] * 3], *nb = &s->normals[(size_t)ti[1] * 3],
                     *nc = &s->normals[(size_t)ti[2] * 3];
         float sn[3], len = 0;
@@ -291,26 +334,144 @@ static void shade_pixel(render_job *job, int x, int y, worker_stats *ws)
             /* Shading normals face the same side as the face normal. */
             float sd = sn[0] * ng[0] + sn[1] * ng[1] + sn[2] * ng[2];
             for (int k = 0; k < 3; k++)
-                hn[k] = (sd < 0 ? -sn[k] : sn[k]) / len;
+                h->hn[k] = (sd < 0 ? -sn[k] : sn[k]) / len;
         }
     }
-    float tb[3], bb[3];
-    rtao_basis(hn, tb, bb);
+    rtao_basis(h->hn, h->tb, h->bb);
+    return 1;
+}
 
-    const int reps = d->replicates, nr = d->radius_count;
-    double sums[64][RTAO_MAX_RADII];
-    uint32_t seeds[64];
-    for (int r = 0; r < reps; r++) {
-        seeds[r] = (uint32_t)rng_hash3(d->seed, pix, (uint64_t)r);
-        for (int k = 0; k < nr; k++)
-            sums[r][k] = 0.0;
+/* ---- proof of no occlusion ---------------------------------------------- */
+
+/* The closest point of triangle abc to p (Ericson, Real-Time Collision
+ * Detection, 5.1.5), as a squared distance. */
+static double point_triangle_dist2(const double p[3], const double a[3], const double b[3],
+                                   const double c[3])
+{
+    double ab[3], ac[3], ap[3], q[3];
+    for (int k = 0; k < 3; k++)
+        ab[k] = b[k] - a[k], ac[k] = c[k] - a[k], ap[k] = p[k] - a[k];
+#define DOT(u, w) ((u)[0] * (w)[0] + (u)[1] * (w)[1] + (u)[2] * (w)[2])
+    double d1 = DOT(ab, ap), d2 = DOT(ac, ap);
+    double bp[3], cp[3];
+    for (int k = 0; k < 3; k++)
+        bp[k] = p[k] - b[k], cp[k] = p[k] - c[k];
+    double d3 = DOT(ab, bp), d4 = DOT(ac, bp), d5 = DOT(ab, cp), d6 = DOT(ac, cp);
+#undef DOT
+    double vc = d1 * d4 - d3 * d2, vb = d5 * d2 - d1 * d6, va = d3 * d6 - d5 * d4;
+    if (d1 <= 0 && d2 <= 0) {
+        memcpy(q, a, sizeof q);
+    } else if (d3 >= 0 && d4 <= d3) {
+        memcpy(q, b, sizeof q);
+    } else if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+        double t = d1 / (d1 - d3);
+        for (int k = 0; k < 3; k++)
+            q[k] = a[k] + t * ab[k];
+    } else if (d6 >= 0 && d5 <= d6) {
+        memcpy(q, c, sizeof q);
+    } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+        double t = d2 / (d2 - d6);
+        for (int k = 0; k < 3; k++)
+            q[k] = a[k] + t * ac[k];
+    } else if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+        double t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        for (int k = 0; k < 3; k++)
+            q[k] = b[k] + t * (c[k] - b[k]);
+    } else {
+        double den = va + vb + vc;
+        double v = den != 0 ? vb / den : 0, w = den != 0 ? vc / den : 0;
+        for (int k = 0; k < 3; k++)
+            q[k] = a[k] + ab[k] * v + ac[k] * w;
     }
-    uint32_t start = 0, per = (uint32_t)(d->spp / reps), cap = (uint32_t)(d->max_spp / reps);
-    double mean[RTAO_MAX_RADII], se[RTAO_MAX_RADII];
+    double e = 0;
+    for (int k = 0; k < 3; k++)
+        e += (p[k] - q[k]) * (p[k] - q[k]);
+    return e;
+}
+
+typedef struct clearance_query {
+    const rtao_scene *rs;
+    double o[3], n[3];
+    double below;  /* a triangle whose vertices all lie lower than this under o cannot be hit */
+    double best2;  /* squared distance of the closest triangle that could block */
+    double stop2;  /* closer than this, no radius is exact: the search may stop */
+} clearance_query;
+
+/* Embree calls this for every triangle whose bounds meet the query sphere.
+ * A triangle that lies wholly below the hemisphere's base plane (the
+ * surface's own triangle, coplanar neighbours, a convex surface's next
+ * facets) cannot meet a ray leaving o into the hemisphere; any other one
+ * within the radius could. */
+static bool clearance_fn(struct RTCPointQueryFunctionArguments *a)
+{
+    clearance_query *q = a->userPtr;
+    const scene *s = q->rs->src;
+    const uint32_t *t = &s->indices[(size_t)q->rs->tri_map[a->primID] * 3];
+    double v[3][3], top = -INFINITY;
+    for (int c = 0; c < 3; c++) {
+        double hgt = 0;
+        for (int k = 0; k < 3; k++) {
+            v[c][k] = s->positions[(size_t)t[c] * 3 + k];
+            hgt += (v[c][k] - q->o[k]) * q->n[k];
+        }
+        top = fmax(top, hgt);
+    }
+    if (top < q->below)
+        return false;
+    double d2 = point_triangle_dist2(q->o, v[0], v[1], v[2]);
+    if (d2 >= q->best2)
+        return false;
+    q->best2 = d2;
+    /* Below the smallest radius the answer is known: shrink the search to
+     * nothing. */
+    a->query->radius = d2 < q->stop2 ? 0.0f : (float)(sqrt(d2) * (1 + 1e-6));
+    return true;
+}
+
+/* The distance from the AO origin to the closest geometry that could
+ * occlude any direction of the hemisphere, searched up to rmax (INFINITY
+ * when there is none within it). Every radius below it is exactly
+ * unoccluded: AO 1, with no error at all. */
+static double clearance(const render_job *job, const pixel_hit *h)
+{
+    /* Rays ignore what lies below `lift` (above o) when the hemisphere is
+     * the face normal's; a shading normal's lets some rays run into the
+     * surface, so there only the base plane itself counts. */
+    int face = h->hn[0] == h->ng[0] && h->hn[1] == h->ng[1] && h->hn[2] == h->ng[2];
+    double below = face && h->lift > 0 ? 0.5 * h->lift : -0.5 * h->offset;
+    clearance_query q = {.rs = job->rs, .below = below};
+    for (int k = 0; k < 3; k++)
+        q.o[k] = h->o[k], q.n[k] = h->hn[k];
+    double reach = job->rmax * (1 + 1e-5) + h->offset, rmin = job->rmax;
+    for (int k = 0; k < job->d.radius_count; k++)
+        rmin = fmin(rmin, job->d.radii[k]);
+    q.best2 = reach * reach;
+    q.stop2 = rmin * rmin;
+    struct RTCPointQuery pq = {.x = h->o[0], .y = h->o[1], .z = h->o[2], .time = 0,
+                               .radius = (float)reach};
+    struct RTCPointQueryContext qc;
+    rtcInitPointQueryContext(&qc);
+    rtcPointQuery(job->rs->bvh, &pq, &qc, clearance_fn, &q);
+    return q.best2 < reach * reach ? sqrt(q.best2) : INFINITY;
+}
+
+/* ---- the AO estimate -------------------------------------------------- */
+
+/* Traces the points of each replicate r, [r * stride, r * stride + per) of
+ * the randomisation seeds[r], and sets, per radius, the replicate's sum of
+ * visibilities in sums. */
+static void trace_replicates(const render_job *job, const pixel_hit *h, const uint32_t *seeds,
+                             uint32_t stride, uint32_t per, double sums[][RTAO_MAX_RADII],
+                             worker_stats *ws)
+{
+    const rtao_desc *d = &job->d;
+    const int reps = d->replicates, nr = d->radius_count;
+    struct RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
     /* Embree writes only tfar and the hit of a packet: the rest is set once. */
     struct RTCRayHit16 pk;
     for (int l = 0; l < PACKET; l++) {
-        pk.ray.org_x[l] = o[0], pk.ray.org_y[l] = o[1], pk.ray.org_z[l] = o[2];
+        pk.ray.org_x[l] = h->o[0], pk.ray.org_y[l] = h->o[1], pk.ray.org_z[l] = h->o[2];
         pk.ray.tnear[l] = 0.0f;
         pk.ray.time[l] = 0.0f;
         pk.ray.mask[l] = 0xffffffffu;
@@ -321,80 +482,192 @@ static void shade_pixel(render_job *job, int x, int y, worker_stats *ws)
     float radii[RTAO_MAX_RADII];
     for (int k = 0; k < nr; k++)
         radii[k] = (float)d->radii[k];
-    for (;;) {
-        /* Trace points [start, per) of every replicate, PACKET rays at a
-         * time. The lane loops have no branches, so that they vectorise. */
-        for (int r = 0; r < reps; r++) {
-            for (uint32_t i0 = start; i0 < per; i0 += PACKET) {
-                int valid[PACKET] __attribute__((aligned(64)));
-                uint32_t lanes = per - i0 < PACKET ? per - i0 : PACKET;
-                float w[3][RTAO_BLOCK];
-                rtao_sample_block(d->sampler, d->estimator, i0, lanes, seeds[r], w);
+    const float *tb = h->tb, *bb = h->bb, *hn = h->hn, *ng = h->ng, lift = h->lift;
+    for (int r = 0; r < reps; r++) {
+        for (int k = 0; k < nr; k++)
+            sums[r][k] = 0.0;
+        /* PACKET rays at a time; the lane loops have no branches, so that
+         * they vectorise. */
+        for (uint32_t i0 = 0; i0 < per; i0 += PACKET) {
+            int valid[PACKET] __attribute__((aligned(64)));
+            uint32_t lanes = per - i0 < PACKET ? per - i0 : PACKET;
+            float w[3][RTAO_BLOCK];
+            rtao_sample_block(d->sampler, d->estimator, (uint32_t)r * stride + i0, lanes,
+                              seeds[r], w);
+            for (uint32_t l = 0; l < PACKET; l++) {
+                valid[l] = l < lanes ? -1 : 0;
+                pk.ray.dir_x[l] = w[0][l] * tb[0] + w[1][l] * bb[0] + w[2][l] * hn[0];
+                pk.ray.dir_y[l] = w[0][l] * tb[1] + w[1][l] * bb[1] + w[2][l] * hn[1];
+                pk.ray.dir_z[l] = w[0][l] * tb[2] + w[1][l] * bb[2] + w[2][l] * hn[2];
+                pk.ray.tfar[l] = rmax;
+                pk.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
+                pk.hit.primID[l] = RTC_INVALID_GEOMETRY_ID;
+                pk.hit.instID[0][l] = RTC_INVALID_GEOMETRY_ID;
+            }
+            if (lift > 0)
                 for (uint32_t l = 0; l < PACKET; l++) {
-                    valid[l] = l < lanes ? -1 : 0;
-                    pk.ray.dir_x[l] = w[0][l] * tb[0] + w[1][l] * bb[0] + w[2][l] * hn[0];
-                    pk.ray.dir_y[l] = w[0][l] * tb[1] + w[1][l] * bb[1] + w[2][l] * hn[1];
-                    pk.ray.dir_z[l] = w[0][l] * tb[2] + w[1][l] * bb[2] + w[2][l] * hn[2];
-                    pk.ray.tfar[l] = rmax;
-                    pk.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
-                    pk.hit.primID[l] = RTC_INVALID_GEOMETRY_ID;
-                    pk.hit.instID[0][l] = RTC_INVALID_GEOMETRY_ID;
+                    float up = pk.ray.dir_x[l] * ng[0] + pk.ray.dir_y[l] * ng[1] +
+                               pk.ray.dir_z[l] * ng[2];
+                    pk.ray.tnear[l] = up > 0 ? fminf(lift / up, rmax) : 0.0f;
                 }
-                rtcIntersect16(valid, rs->bvh, &ctx, &pk);
-                ws->rays += lanes;
-                /* Hit distance per lane; a miss (or an unused lane) is
-                 * unoccluded at every radius. */
-                float t[PACKET];
-                for (uint32_t l = 0; l < PACKET; l++)
-                    t[l] = (pk.hit.geomID[l] != RTC_INVALID_GEOMETRY_ID && l < lanes)
-                               ? pk.ray.tfar[l] : INFINITY;
-                for (int k = 0; k < nr; k++) {
-                    const float R = radii[k];
-                    float acc = 0.0f; /* at most 16 terms: exact for 0/1 */
-                    if (d->estimator == RTAO_OBSCURANCE)
-                        for (uint32_t l = 0; l < PACKET; l++)
-                            acc += t[l] >= R ? 1.0f : t[l] / R;
-                    else
-                        for (uint32_t l = 0; l < PACKET; l++)
-                            acc += t[l] > R ? 1.0f : 0.0f;
-                    /* Unused lanes counted 1 above; take them back off. */
-                    sums[r][k] += (double)acc - (double)(PACKET - lanes);
-                }
+            rtcIntersect16(valid, job->rs->bvh, &ctx, &pk);
+            ws->rays += lanes;
+            /* Hit distance per lane; a miss (or an unused lane) is
+             * unoccluded at every radius. */
+            float t[PACKET];
+            for (uint32_t l = 0; l < PACKET; l++)
+                t[l] = (pk.hit.geomID[l] != RTC_INVALID_GEOMETRY_ID && l < lanes) ? pk.ray.tfar[l]
+                                                                                  : INFINITY;
+            for (int k = 0; k < nr; k++) {
+                const float R = radii[k];
+                float acc = 0.0f; /* at most 16 terms: exact for 0/1 */
+                if (d->estimator == RTAO_OBSCURANCE)
+                    for (uint32_t l = 0; l < PACKET; l++)
+                        acc += t[l] >= R ? 1.0f : t[l] / R;
+                else
+                    for (uint32_t l = 0; l < PACKET; l++)
+                        acc += t[l] > R ? 1.0f : 0.0f;
+                /* Unused lanes counted 1 above; take them back off. */
+                sums[r][k] += (double)acc - (double)(PACKET - lanes);
             }
         }
-        double worst = 0;
-        for (int k = 0; k < nr; k++) {
-            double m = 0, m2 = 0;
-            for (int r = 0; r < reps; r++) {
-                double e = sums[r][k] / per;
-                m += e;
-            }
-            m /= reps;
-            for (int r = 0; r < reps; r++) {
-                double e = sums[r][k] / per - m;
-                m2 += e * e;
-            }
-            mean[k] = m;
-            se[k] = sqrt(m2 / (reps - 1) / reps);
-            if (se[k] > worst)
-                worst = se[k];
-        }
-        if (d->target_stderr > 0 && worst > d->target_stderr && per < cap) {
-            start = per;
-            per = per * 2 > cap ? cap : per * 2;
+    }
+}
+
+/* The estimate of radius k from the replicate sums: the mean of the
+ * replicate means, and its standard error, never below the granularity
+ * floor 1 / (2 per sqrt(reps)) (rtao.h). Returns 1 when the floor applied. */
+static int estimate(const double sums[][RTAO_MAX_RADII], int reps, uint32_t per, int k,
+                    double *mean, double *se)
+{
+    double m = 0, m2 = 0;
+    for (int r = 0; r < reps; r++)
+        m += sums[r][k] / per;
+    m /= reps;
+    for (int r = 0; r < reps; r++) {
+        double e = sums[r][k] / per - m;
+        m2 += e * e;
+    }
+    *mean = m;
+    *se = sqrt(m2 / (reps - 1) / reps);
+    double floor = 0.5 / (per * sqrt((double)reps));
+    if (*se < floor) {
+        *se = floor;
+        return 1;
+    }
+    return 0;
+}
+
+/* The replicates of one pass over a pixel. By default they are consecutive
+ * blocks of `per` points of one scrambled sequence (one seed, stride per):
+ * their mean is that sequence's mean, with its low-discrepancy noise, and
+ * their spread is wider than independent replicates' (blocks of one
+ * scrambled net are negatively correlated), so the error bar stays on the
+ * safe side. Independent replicates (each its own scramble of points
+ * [0, per)) are kept for the benchmark that compares the two. */
+static uint32_t replicate_seeds(const rtao_desc *d, size_t pix, uint64_t pass, uint32_t per,
+                                uint32_t *seeds)
+{
+    for (int r = 0; r < d->replicates; r++)
+        seeds[r] = (uint32_t)rng_hash3(d->seed, pix,
+                                       (d->independent_replicates ? (uint64_t)r : 0) + pass * 64);
+    return d->independent_replicates ? 0 : per;
+}
+
+/* Samples per replicate of the estimating pass. With a target standard
+ * error a pilot pass of its own samples decides it; the estimate then uses
+ * fresh samples, so its error bar is that of a fixed sample count (the
+ * decision depends on the pilot alone, never on the estimate's own spread:
+ * stopping when a noisy spread happens to be small would make it
+ * overconfident). The count is the one at which independent samples would
+ * reach the target from the pilot's spread (low discrepancy does better,
+ * so most pixels end below it), and at least the one whose granularity
+ * floor is below the target. */
+static uint32_t samples_per_replicate(const render_job *job, const pixel_hit *h, size_t pix,
+                                      const int *exact, worker_stats *ws)
+{
+    const rtao_desc *d = &job->d;
+    const int reps = d->replicates;
+    uint32_t per = (uint32_t)(d->spp / reps), cap = (uint32_t)(d->max_spp / reps);
+    if (!(d->target_stderr > 0))
+        return per;
+    uint32_t pilot = (uint32_t)(d->pilot_spp / reps);
+    uint32_t seeds[64];
+    double sums[64][RTAO_MAX_RADII];
+    uint32_t stride = replicate_seeds(d, pix, 1, pilot, seeds);
+    trace_replicates(job, h, seeds, stride, pilot, sums, ws);
+    double need = 0; /* samples per replicate */
+    for (int k = 0; k < d->radius_count; k++) {
+        if (exact[k])
+            continue;
+        double m = 0, m2 = 0;
+        for (int r = 0; r < reps; r++)
+            m += sums[r][k] / pilot;
+        m /= reps;
+        for (int r = 0; r < reps; r++)
+            m2 += (sums[r][k] / pilot - m) * (sums[r][k] / pilot - m);
+        double var1 = m2 / (reps - 1) * pilot; /* one sample's variance, as if independent */
+        need = fmax(need, var1 / (reps * d->target_stderr * d->target_stderr));
+        need = fmax(need, 0.5 / (sqrt((double)reps) * d->target_stderr));
+    }
+    per = pilot;
+    while (per < need && per < cap)
+        per *= 2;
+    return per < cap ? per : cap;
+}
+
+static void ao_estimate(render_job *job, const pixel_hit *h, size_t pix, worker_stats *ws)
+{
+    const rtao_desc *d = &job->d;
+    const int reps = d->replicates, nr = d->radius_count;
+    int exact[RTAO_MAX_RADII], all_exact = 1;
+    double clear = d->no_exact ? 0.0 : clearance(job, h);
+    for (int k = 0; k < nr; k++) {
+        exact[k] = d->radii[k] < clear;
+        all_exact &= exact[k];
+        ws->exact += (uint64_t)exact[k];
+    }
+    if (all_exact) {
+        for (int k = 0; k < nr; k++)
+            job->ao[k][pix] = 1.0f, job->se[k][pix] = 0.0f;
+        job->spp[pix] = 0;
+        return;
+    }
+    uint32_t per = samples_per_replicate(job, h, pix, exact, ws);
+    uint32_t seeds[64];
+    double sums[64][RTAO_MAX_RADII];
+    uint32_t stride = replicate_seeds(d, pix, 0, per, seeds);
+    trace_replicates(job, h, seeds, stride, per, sums, ws);
+    double worst = 0;
+    for (int k = 0; k < nr; k++) {
+        if (exact[k]) {
+            job->ao[k][pix] = 1.0f, job->se[k][pix] = 0.0f;
             continue;
         }
-        if (d->target_stderr > 0 && worst > d->target_stderr)
+        double mean, se;
+        ws->floored += (uint64_t)estimate(sums, reps, per, k, &mean, &se);
+        job->ao[k][pix] = (float)mean;
+        job->se[k][pix] = (float)se;
+        worst = fmax(worst, se);
+    }
+    if (d->target_stderr > 0 && worst > d->target_stderr) {
+        if (per * (uint32_t)reps >= (uint32_t)d->max_spp)
             ws->capped++;
-        if (worst > ws->stderr_max)
-            ws->stderr_max = worst;
-        break;
+        else
+            ws->over++;
     }
-    for (int k = 0; k < nr; k++) {
-        job->ao[k][pix] = (float)mean[k];
-        job->se[k][pix] = (float)se[k];
-    }
+    ws->stderr_max = fmax(ws->stderr_max, worst);
     job->spp[pix] = per * (uint32_t)reps;
+}
+
+static void shade_pixel(render_job *job, int x, int y, worker_stats *ws)
+{
+    size_t pix = (size_t)y * job->cam->width + x;
+    pixel_hit h;
+    job->spp[pix] = 0;
+    if (!primary_hit(job, x, y, &h, ws) || job->d.radius_count == 0)
+        return;
+    ao_estimate(job, &h, pix, ws);
 }
 
 static void *worker(void *arg)
@@ -512,6 +785,9 @@ image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc_in,
             continue;
         st.rays += all[i]->rays;
         st.capped_pixels += all[i]->capped;
+        st.over_target_pixels += all[i]->over;
+        st.exact += all[i]->exact;
+        st.floored += all[i]->floored;
         if (all[i]->stderr_max > st.stderr_max)
             st.stderr_max = all[i]->stderr_max;
         free(all[i]);
@@ -553,6 +829,12 @@ image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc_in,
     image_set_metaf(img, "ssaoval.spp_reached", "%d..%d", st.spp_min, st.spp_max);
     image_set_metaf(img, "ssaoval.stderr_max", "%.6g", st.stderr_max);
     image_set_metaf(img, "ssaoval.capped_pixels", "%llu", (unsigned long long)st.capped_pixels);
+    image_set_metaf(img, "ssaoval.over_target_pixels", "%llu",
+                    (unsigned long long)st.over_target_pixels);
+    image_set_metaf(img, "ssaoval.exact_pixel_radii", "%llu", (unsigned long long)st.exact);
+    image_set_metaf(img, "ssaoval.floored_pixel_radii", "%llu", (unsigned long long)st.floored);
+    image_set_metaf(img, "ssaoval.pilot_spp", "%d", d->target_stderr > 0 ? d->pilot_spp : 0);
+    image_set_meta(img, "ssaoval.stderr_rule", RTAO_STDERR_RULE);
     image_set_metaf(img, "ssaoval.rays", "%llu", (unsigned long long)st.rays);
     image_set_meta(img, "ssaoval.background", "mask=0 ao=1 stderr=0 depth=0 N=0");
     if (stats)

@@ -11,12 +11,42 @@
  * the SSAO depth pre-pass. Every radius is scored from one set of closest-hit
  * rays traced to the largest radius.
  *
- * Error bars: each pixel's samples form `replicates` independent Owen
- * scrambles of Sobol' points; the pixel value is the mean of the replicate
- * means and `stderr` their standard deviation / sqrt(replicates). With a
- * target standard error, pixels double their samples until they reach it or
- * the cap.
- *
+ * Error bars (the rule is recorded in every image's ssaoval.stderr_rule):
+ * - Exact pixels. An Embree point query around the AO origin finds the
+ *   closest triangle that could block any direction of the hemisphere (one
+ *   not wholly below its base plane). A radius below that distance is
+ *   unoccluded with certainty: AO 1, stderr 0, and no AO ray is traced.
+ *   stderr 0 means exactly this and nothing else.
+ * - Every other pixel: its N samples are one Owen-scrambled Sobol'
+ *   sequence, cut into `replicates` consecutive blocks of n = N / replicates
+ *   points (each block is itself a scrambled net, each point uniform). The
+ *   value is the mean of all N (the whole sequence's low-discrepancy
+ *   error), `stderr` the blocks' standard deviation / sqrt(replicates).
+ *   Blocks of one scrambled net are negatively correlated, so this spread
+ *   overstates the error of the whole: error / stderr is no wider than
+ *   Student's t with replicates - 1 degrees of freedom, and P(|t| > k)
+ *   bounds the rate of pixels beyond k standard errors (tests/ and bench/
+ *   measure it). Splitting the same rays into independent scrambles instead
+ *   (the old scheme, independent_replicates) costs 1.8-2.2x the noise at 16
+ *   replicates (bench_reference, part 5).
+ * - Granularity floor: stderr is never below 1 / (2 n sqrt(replicates)),
+ *   n samples per replicate. A binary visibility's replicate mean moves in
+ *   steps of 1/n, and where the integrand is one-dimensional in the net's
+ *   stratification (parallel plates, uniform weighting) each replicate is
+ *   within one step of the truth: its spread is then a Bernoulli's, whose
+ *   sample estimate is 0 or far too small when the step's odds are near 0
+ *   or 1 (the Wald interval's failure). The floor is the largest standard
+ *   error such a mean can have. It also covers pixels where every sample
+ *   agreed: a region of measure q is missed by all N = n * replicates
+ *   samples with probability about exp(-q N), so 4 floors (q = 8 / N with
+ *   16 replicates) are missed with probability exp(-8).
+ * - With a target standard error (adaptive): a pilot pass of pilot_spp
+ *   samples of its own decides the sample count (the count at which
+ *   independent samples would reach the target, at least the one whose
+ *   floor does, a power of two per replicate, at most max_spp); the
+ *   estimate then comes from fresh samples, so its error bar is that of a
+ *   fixed count. Pixels that end above the target are counted (capped at
+ *   max_spp, or over: the pilot guessed low) and keep their honest stderr.
  * Lifecycle (as Embree's tutorials): rtao_scene_create() makes the device
  * and the BVH of one scene; rtao_render() may be called many times on it;
  * rtao_scene_destroy() releases both. Images returned belong to the caller.
@@ -56,7 +86,11 @@ typedef struct rtao_desc {
     int spp;                      /* 0 -> 256 samples per pixel (rounded to replicates * 2^k) */
     double target_stderr;         /* 0 -> fixed spp; else double samples until below */
     int max_spp;                  /* 0 -> 16384: the cap with target_stderr */
-    int replicates;               /* 0 -> 16 independent randomisations (>= 2) */
+    int replicates;               /* 0 -> 8 blocks for the error bar (>= 2; bench part 5) */
+    int pilot_spp;                /* 0 -> 64: the pilot pass with target_stderr */
+    int no_exact;                 /* 1 = skip the proof of no occlusion (benchmarks compare) */
+    int independent_replicates;   /* 1 = each replicate its own scramble (benchmarks compare);
+                                   * 0: consecutive blocks of one scrambled sequence */
     uint32_t seed;                /* any value, 0 included */
     int threads;                  /* 0 -> all cores; the output does not depend on it */
     rtao_estimator estimator;
@@ -73,7 +107,16 @@ typedef struct rtao_stats {
     int spp_min, spp_max;   /* samples reached over surface pixels */
     double stderr_max;      /* largest reported standard error */
     uint64_t capped_pixels; /* pixels that hit max_spp above the target */
+    uint64_t over_target_pixels; /* below max_spp yet above the target (the pilot guessed low) */
+    uint64_t exact;         /* pixel-radii proven unoccluded (stderr 0, no AO ray) */
+    uint64_t floored;       /* pixel-radii whose stderr is the granularity floor */
 } rtao_stats;
+
+/* The error-bar rule, as recorded in the EXR header. */
+#define RTAO_STDERR_RULE                                                                     \
+    "stderr 0 = proven unoccluded (point query); else replicate spread, error/stderr ~ "    \
+    "Student t(replicates-1), floor 1/(2 n sqrt(replicates)); adaptive: pilot decides n, "   \
+    "fresh samples estimate"
 
 typedef struct rtao_scene rtao_scene;
 
@@ -93,6 +136,11 @@ void rtao_channel_names(const rtao_desc *d, int i, char ao[64], char se[64]);
  * (from its "ssaoval.radii" header); "ao"/"stderr" when it has one radius
  * or none matches within 1e-9 relative. */
 void rtao_channels_of(const image *ref, double r, char ao[64], char se[64]);
+
+/* P(|t_nu| > x) for Student's t with nu degrees of freedom: the rate of
+ * pixels beyond x standard errors that an image of replicates = nu + 1
+ * claims at most (the tests, the benchmark and stability check it). */
+double rtao_t_tail(double x, int nu);
 
 /* Moves p off the surface along n by an amount proportional to the
  * magnitude of the coordinates it was computed from (mag), so that the

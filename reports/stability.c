@@ -255,8 +255,8 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
         }
         /* The reference must not change with scale or translation beyond
          * its own noise: pixels that differ by more than 4 combined
-         * standard errors are allowed at the rate P(|t_15| > 4) = 0.00116
-         * (16 replicates; conservative for a difference of two estimates),
+         * standard errors are allowed at the rate P(|t| > 4) of the
+         * reference's replicates (conservative for a difference of two),
          * plus 5 binomial sigmas. The masks are geometry, not noise: a
          * silhouette pixel may flip under the float rounding of scaled
          * vertices, so 0.1% of the pixels may differ. */
@@ -276,7 +276,8 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
                 sdiff += e, both++;
             }
             double frac = both ? (double)beyond / both : 0;
-            const double p_tail = 0.00116;
+            const char *reps = image_get_meta(u, "ssaoval.replicates");
+            const double p_tail = rtao_t_tail(4, (reps ? atoi(reps) : 2) - 1);
             double allowed = both * p_tail + 5.0 * sqrt(both * p_tail * (1.0 - p_tail));
             int holds = beyond <= allowed && mask_diff <= (long)(np / 1000);
             s.invariance_failures += !holds;

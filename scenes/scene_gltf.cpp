@@ -299,8 +299,12 @@ void add_primitive(Loader &L, int mesh_index, int prim_index, const double xf[16
             L.fail("%s.attributes.NORMAL: count differs from POSITION", where.c_str());
             return;
         }
-        // Normals transform by the inverse transpose; the cofactor matrix is
-        // proportional to it, and the normal is renormalised anyway.
+        // Normals transform by the inverse transpose A^-T of the upper 3x3 A.
+        // The cofactor matrix C equals det(A) A^-T, so C n, renormalised and
+        // multiplied by the sign of det(A), is the transformed normal. (Its
+        // transpose, the adjugate, is det(A) A^-1: right only for normals of
+        // unrotated nodes, mirrored for rotated ones.) xf is column-major:
+        // A[r][c] = xf[c * 4 + r]; cof[] below holds C column by column.
         const double *m = xf;
         double cof[9] = {m[5] * m[10] - m[6] * m[9],  m[6] * m[8] - m[4] * m[10],
                          m[4] * m[9] - m[5] * m[8],   m[2] * m[9] - m[1] * m[10],
@@ -318,11 +322,13 @@ void add_primitive(Loader &L, int mesh_index, int prim_index, const double xf[16
                         nrm[tris[t + k] * 3 + r] += n[r];
             }
         }
+        const double det = m[0] * cof[0] + m[4] * cof[3] + m[8] * cof[6];
+        const double sign = det < 0 ? -1.0 : 1.0;
         for (size_t i = 0; i < nv; i++) {
             const double *q = &nrm[i * 3];
             double w[3];
             for (int r = 0; r < 3; r++)
-                w[r] = cof[r * 3] * q[0] + cof[r * 3 + 1] * q[1] + cof[r * 3 + 2] * q[2];
+                w[r] = sign * (cof[r] * q[0] + cof[3 + r] * q[1] + cof[6 + r] * q[2]);
             double len = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
             for (int r = 0; r < 3; r++)
                 L.normals[(base + i) * 3 + r] = len > 0 ? (float)(w[r] / len) : (r == 1);

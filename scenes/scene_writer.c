@@ -312,6 +312,17 @@ int scene_writer_node(scene_writer *w, const char *name, int mesh, const double 
     return add_root_node(w, node);
 }
 
+int scene_writer_node_matrix(scene_writer *w, const char *name, int mesh, const double m[16])
+{
+    cJSON *node = cJSON_CreateObject();
+    cJSON_AddStringToObject(node, "name", name);
+    cJSON_AddNumberToObject(node, "mesh", mesh);
+    cJSON *mat = cJSON_AddArrayToObject(node, "matrix");
+    for (int k = 0; k < 16; k++)
+        cJSON_AddItemToArray(mat, cJSON_CreateNumber(m[k]));
+    return add_root_node(w, node);
+}
+
 int scene_writer_camera(scene_writer *w, const char *name, const double eye[3],
                         const double target[3], double yfov_deg, double znear, double zfar)
 {

@@ -49,6 +49,9 @@ int scene_writer_mesh(scene_writer *w, const char *name, const scene_mesh *m,
  * ssao = 0 writes extras {"ssao": false}. */
 int scene_writer_node(scene_writer *w, const char *name, int mesh, const double translation[3],
                       double scale, int ssao);
+/* Adds a root node instancing `mesh` with a full 4x4 transform, column-major
+ * as glTF's "matrix" (m[12..14] is the translation). */
+int scene_writer_node_matrix(scene_writer *w, const char *name, int mesh, const double m[16]);
 /* Adds a perspective camera node looking from eye to target (up +y). */
 int scene_writer_camera(scene_writer *w, const char *name, const double eye[3],
                         const double target[3], double yfov_deg, double znear, double zfar);

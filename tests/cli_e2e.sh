@@ -38,7 +38,9 @@ if command -v script >/dev/null; then
   grep -q 'reference' "$tmp/tty.txt" && grep -q 'Mrays/s' "$tmp/tty.txt" && grep -q 'left' "$tmp/tty.txt" \
     && ok || bad "no progress bar on a terminal: $(tr '\r' '\n' < "$tmp/tty.txt" | tail -2)"
   env -u SSAOVAL_PROGRESS "$bin" reference "$scene" --size 96x54 --spp 64 -o "$tmp/notty.exr" 2> "$tmp/notty.txt"
-  ! grep -q "$(printf '\r')\|left" "$tmp/notty.txt" && [ "$(wc -l < "$tmp/notty.txt")" -le 1 ] \
+  # Two summary lines (rays; what the error bars rest on), no progress.
+  ! grep -q "$(printf '\r')\|left" "$tmp/notty.txt" && [ "$(wc -l < "$tmp/notty.txt")" -le 2 ] \
+    && grep -q 'pixel-radii exact' "$tmp/notty.txt" \
     && ok || bad "progress written to a non-terminal: $(head -c 200 "$tmp/notty.txt")"
 else
   bad "script(1) is missing (util-linux)"

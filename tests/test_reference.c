@@ -1,8 +1,10 @@
 /* The reference renderer against closed forms, invariants and its own error
  * bars. Tolerances come from the reported standard errors: with M
  * replicates the ratio error / stderr follows Student's t with M - 1 degrees
- * of freedom, so the fraction of pixels beyond k standard errors is checked
- * against P(|t| > k) with a binomial allowance of 5 sigma. */
+ * of freedom (the granularity floor only widens it), so the fraction of
+ * pixels beyond k standard errors may not exceed P(|t| > k) by more than a
+ * binomial allowance of 5 sigma; a pixel with stderr 0 claims to be exact
+ * and must be. */
 #include <math.h>
 #include <string.h>
 
@@ -11,25 +13,13 @@
 #include "rtao_sampling.h"
 #include "scene_writer.h"
 
-#define REPLICATES 16
 
-/* P(|t_nu| > x), by Simpson's rule on the density. */
-static double t_tail(double x, int nu)
-{
-    double c = exp(lgamma((nu + 1) / 2.0) - lgamma(nu / 2.0)) / sqrt(nu * M_PI);
-    int n = 20000;
-    double h = x / n, s = 0;
-    for (int i = 0; i <= n; i++) {
-        double t = i * h, f = c * pow(1 + t * t / nu, -(nu + 1) / 2.0);
-        s += f * (i == 0 || i == n ? 1 : (i % 2 ? 4 : 2));
-    }
-    return 1.0 - 2.0 * s * h / 3.0;
-}
 
 typedef double (*expected_fn)(const double p[3], const double n[3], void *ctx);
 
 typedef struct result {
     int pixels, exact_pixels, beyond2, beyond4, exact_bad;
+    int replicates;
     double mean_err, mean_bound;
 } result;
 
@@ -39,8 +29,8 @@ static result compare(const image *img, const scene *s, const camera *cam, const
                       const char *se_name, expected_fn fn, void *ctx)
 {
     result r = {0};
-    const char *spp_text = image_get_meta(img, "ssaoval.spp");
-    double spp = spp_text ? atof(spp_text) : 1;
+    const char *reps = image_get_meta(img, "ssaoval.replicates");
+    r.replicates = reps ? atoi(reps) : 0;
     const float *a = image_channel(img, ao), *se = image_channel(img, se_name),
                 *mask = image_channel(img, "mask"), *depth = image_channel(img, "depth");
     const float *n[3] = {image_channel(img, "N.x"), image_channel(img, "N.y"),
@@ -63,11 +53,9 @@ static result compare(const image *img, const scene *s, const camera *cam, const
                 continue;
             double e = a[i] - want;
             if (se[i] == 0) {
-                /* Every sample agreed. A pixel whose true AO is q away from
-                 * that value misses it in all N samples with probability
-                 * (1 - q)^N; allow q up to -ln(1e-3) / N. */
+                /* Claimed exact (proven unoccluded): float rounding only. */
                 r.exact_pixels++;
-                r.exact_bad += fabs(e) > 6.91 / spp + 1e-6;
+                r.exact_bad += fabs(e) > 1e-6;
                 continue;
             }
             r.pixels++;
@@ -83,20 +71,30 @@ static result compare(const image *img, const scene *s, const camera *cam, const
     return r;
 }
 
+/* At most n * p plus 5 binomial sigma (and one pixel). */
+static double allowance(int n, double p)
+{
+    return n * p + 5 * sqrt(n * p * (1 - p)) + 1;
+}
+
 static void check_result(const char *what, result r, int min_pixels)
 {
-    double p4 = t_tail(4, REPLICATES - 1);
     int n = r.pixels;
-    double allow = n * p4 + 5 * sqrt(n * p4 * (1 - p4)) + 1;
+    CHECK(r.replicates >= 2, "%s: the image records %d replicates", what, r.replicates);
+    if (r.replicates < 2)
+        return;
+    double p2 = rtao_t_tail(2, r.replicates - 1), p4 = rtao_t_tail(4, r.replicates - 1);
     CHECK(n + r.exact_pixels >= min_pixels, "%s: only %d pixels tested", what, n + r.exact_pixels);
     CHECK(r.exact_bad == 0, "%s: %d pixels with stderr 0 are wrong", what, r.exact_bad);
-    CHECK(r.beyond4 <= allow, "%s: %d of %d pixels beyond 4 stderr (allowed %.1f)", what,
-          r.beyond4, n, allow);
+    CHECK(r.beyond2 <= allowance(n, p2), "%s: %d of %d pixels beyond 2 stderr (allowed %.1f)",
+          what, r.beyond2, n, allowance(n, p2));
+    CHECK(r.beyond4 <= allowance(n, p4), "%s: %d of %d pixels beyond 4 stderr (allowed %.1f)",
+          what, r.beyond4, n, allowance(n, p4));
     CHECK(fabs(r.mean_err) <= r.mean_bound || n == 0, "%s: mean error %.3g beyond %.3g", what,
           r.mean_err, r.mean_bound);
-    printf("  %-34s %6d px (+%d exact)  beyond 2se %.4f  beyond 4se %d  mean err %+.2e (bound %.1e)\n",
-           what, n, r.exact_pixels, n ? (double)r.beyond2 / n : 0, r.beyond4, r.mean_err,
-           r.mean_bound);
+    printf("  %-46s %5d px (+%4d exact)  beyond 2se %.4f (t %.4f)  beyond 4se %.4f (t %.4f)  "
+           "mean err %+.1e\n", what, n, r.exact_pixels, n ? (double)r.beyond2 / n : 0, p2,
+           n ? (double)r.beyond4 / n : 0, p4, r.mean_err);
 }
 
 static scene *load(const char *path)
@@ -209,6 +207,7 @@ static double plates_ao(const double p[3], const double n[3], void *vctx)
  * R >= sqrt(d^2 - r^2). */
 typedef struct sphere_ctx {
     double c[3], r;
+    int uniform;
 } sphere_ctx;
 
 static double sphere_ao(const double p[3], const double n[3], void *vctx)
@@ -218,6 +217,10 @@ static double sphere_ao(const double p[3], const double n[3], void *vctx)
         return -1; /* only the floor */
     double v[3] = {s->c[0] - p[0], s->c[1] - p[1], s->c[2] - p[2]};
     double d = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    /* Uniform weighting: the cone of half-angle asin(r/d) subtends
+     * 2 pi (1 - cos), so AO = cos = sqrt(1 - (r/d)^2). */
+    if (s->uniform)
+        return sqrt(1 - (s->r / d) * (s->r / d));
     return 1 - (s->r / d) * (s->r / d) * (v[1] / d);
 }
 
@@ -242,72 +245,207 @@ static void test_unoccluded(void)
     scene_destroy(s);
 }
 
-static void test_wall(int uniform)
+/* Calibration: every closed form, both weightings, fixed and adaptive
+ * sample counts. Fixed counts are chosen to be small, where a floor or a
+ * poor spread estimate would show. */
+typedef enum form { FORM_WALL, FORM_PLATES, FORM_SPHERE } form;
+
+static void test_calibration(form f, int uniform, int adaptive)
 {
     scene_writer *w = scene_writer_create();
-    add_quad(w, "floor", (double[]){500, 0, 0}, (double[]){0, 0, 500}, (double[]){500, 0, 0});
-    add_quad(w, "wall", (double[]){0, 500, 0}, (double[]){0, 500, 0}, (double[]){0, 0, 500});
-    scene *s = load(write("wall", w));
+    camera cam;
+    wall_ctx wc = {1.0, uniform};
+    plates_ctx pc = {0.4, 1.0, uniform};
+    sphere_ctx sc = {{0, 1.0, 0}, 0.5, uniform};
+    expected_fn fn = NULL;
+    void *ctx = NULL;
+    double radius = 1.0;
+    const char *name = f == FORM_WALL ? "wall" : f == FORM_PLATES ? "plates" : "sphere";
+    if (f == FORM_WALL) {
+        add_quad(w, "floor", (double[]){500, 0, 0}, (double[]){0, 0, 500}, (double[]){500, 0, 0});
+        add_quad(w, "wall", (double[]){0, 500, 0}, (double[]){0, 500, 0}, (double[]){0, 0, 500});
+        fn = wall_ao, ctx = &wc;
+    } else if (f == FORM_PLATES) {
+        add_quad(w, "lower", (double[]){0, 0, 0}, (double[]){0, 0, 500}, (double[]){500, 0, 0});
+        add_quad(w, "upper", (double[]){0, 0.4, 0}, (double[]){500, 0, 0}, (double[]){0, 0, 500});
+        fn = plates_ao, ctx = &pc;
+    } else {
+        add_quad(w, "floor", (double[]){0, 0, 0}, (double[]){0, 0, 200}, (double[]){200, 0, 0});
+        scene_mesh m = {0};
+        scene_mesh_sphere(&m, (double[]){0, 1.0, 0}, 0.5, 256, 128);
+        scene_writer_node(w, "sphere", scene_writer_mesh(w, "sphere", &m, NULL), NULL, 1, 1);
+        scene_mesh_free(&m);
+        fn = sphere_ao, ctx = &sc, radius = 50.0;
+    }
+    scene *s = load(write(name, w));
     if (!s)
         return;
-    camera cam = look(s, 0.6, 2, 0, 0.6, 0, 0, -1, 96, 64, 30);
-    wall_ctx ctx = {1.0, uniform};
-    rtao_desc d = {.radii = {1.0}, .radius_count = 1, .spp = 1024,
-                   .estimator = uniform ? RTAO_UNIFORM : RTAO_COSINE, .seed = 3};
+    if (f == FORM_WALL)
+        cam = look(s, 0.6, 2, 0, 0.6, 0, 0, -1, 96, 64, 30);
+    else if (f == FORM_PLATES)
+        cam = look(s, 0, 0.3, 0, 0, 0, 0, -1, 64, 48, 60);
+    else
+        cam = look(s, 0, 3.5, 2.5, 0, 0, 0, 0, 96, 64, 50);
+    rtao_desc d = {.radii = {radius}, .radius_count = 1, .spp = 256,
+                   .estimator = uniform ? RTAO_UNIFORM : RTAO_COSINE, .seed = 3 + (unsigned)f};
+    if (adaptive)
+        d.target_stderr = 0.01, d.max_spp = 4096;
     image *img = render(s, &cam, d);
-    if (img) {
-        result r = compare(img, s, &cam, "ao", "stderr", wall_ao, &ctx);
-        check_result(uniform ? "wall, uniform" : "wall, cosine", r, 4000);
-        /* Honest error bars: the fraction beyond 2 stderr is P(|t_15| > 2)
-         * (6.4%: 5% were the standard errors exact), within 4 binomial sigma. */
-        double p2 = t_tail(2, REPLICATES - 1), f = (double)r.beyond2 / r.pixels;
-        double sig = sqrt(p2 * (1 - p2) / r.pixels);
-        CHECK(fabs(f - p2) < 4 * sig, "coverage: %.4f beyond 2 stderr, expected %.4f +- %.4f", f, p2,
-              4 * sig);
+    char what[96];
+    snprintf(what, sizeof what, "%s, %s, %s", name, uniform ? "uniform" : "cosine",
+             adaptive ? "adaptive 0.01" : "256 spp");
+    if (img)
+        check_result(what, compare(img, s, &cam, "ao", "stderr", fn, ctx), 3000);
+    if (img && adaptive) {
+        /* The pilot decides the count: what ends above the target is said. */
+        const float *se = image_channel(img, "stderr");
+        int over = 0;
+        for (int i = 0; i < img->width * img->height; i++)
+            over += se[i] > 0.01f;
+        const char *c = image_get_meta(img, "ssaoval.capped_pixels"),
+                   *o = image_get_meta(img, "ssaoval.over_target_pixels");
+        CHECK(c && o && atoi(c) + atoi(o) == over, "%s: %d pixels above target, header %s + %s",
+              what, over, c ? c : "-", o ? o : "-");
     }
     image_destroy(img);
     scene_destroy(s);
 }
 
-static void test_plates(int uniform)
+/* ---- closed forms under node transforms -------------------------------- */
+
+/* The same closed forms with the geometry placed by a node that rotates
+ * about three axes, scales non-uniformly and translates: the file holds
+ * local positions and NORMAL attributes, the loader must apply the node's
+ * matrix to positions and its inverse transpose to normals. The closed
+ * forms are evaluated in the node's rotated frame, where the geometry is
+ * axis-aligned and its distances are the scaled ones. */
+typedef struct placed_ctx {
+    double R[3][3], T[3]; /* world = T + R * frame */
+    expected_fn inner;
+    void *inner_ctx;
+} placed_ctx;
+
+static void placed_rotation(double ax, double ay, double az, double R[3][3])
 {
-    scene_writer *w = scene_writer_create();
-    add_quad(w, "lower", (double[]){0, 0, 0}, (double[]){0, 0, 500}, (double[]){500, 0, 0});
-    add_quad(w, "upper", (double[]){0, 0.4, 0}, (double[]){500, 0, 0}, (double[]){0, 0, 500});
-    scene *s = load(write("plates", w));
-    if (!s)
-        return;
-    camera cam = look(s, 0, 0.3, 0, 0, 0, 0, -1, 64, 48, 60);
-    plates_ctx ctx = {0.4, 1.0, uniform};
-    rtao_desc d = {.radii = {1.0}, .radius_count = 1, .spp = 512,
-                   .estimator = uniform ? RTAO_UNIFORM : RTAO_COSINE, .seed = 5};
-    image *img = render(s, &cam, d);
-    if (img)
-        check_result(uniform ? "plates, uniform" : "plates, cosine",
-                     compare(img, s, &cam, "ao", "stderr", plates_ao, &ctx), 3000);
-    image_destroy(img);
-    scene_destroy(s);
+    double cx = cos(ax), sx = sin(ax), cy = cos(ay), sy = sin(ay), cz = cos(az), sz = sin(az);
+    double Rx[3][3] = {{1, 0, 0}, {0, cx, -sx}, {0, sx, cx}};
+    double Ry[3][3] = {{cy, 0, sy}, {0, 1, 0}, {-sy, 0, cy}};
+    double Rz[3][3] = {{cz, -sz, 0}, {sz, cz, 0}, {0, 0, 1}};
+    double t[3][3];
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) {
+            t[r][c] = 0;
+            for (int k = 0; k < 3; k++)
+                t[r][c] += Ry[r][k] * Rx[k][c];
+        }
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) {
+            R[r][c] = 0;
+            for (int k = 0; k < 3; k++)
+                R[r][c] += Rz[r][k] * t[k][c];
+        }
 }
 
-static void test_sphere(void)
+static void placed_to_world(const placed_ctx *pc, const double f[3], int point, double w[3])
 {
+    for (int r = 0; r < 3; r++)
+        w[r] = (point ? pc->T[r] : 0) + pc->R[r][0] * f[0] + pc->R[r][1] * f[1] + pc->R[r][2] * f[2];
+}
+
+static double placed_ao(const double p[3], const double n[3], void *vctx)
+{
+    placed_ctx *pc = vctx;
+    double q[3], m[3];
+    for (int c = 0; c < 3; c++) {
+        q[c] = m[c] = 0;
+        for (int r = 0; r < 3; r++) {
+            q[c] += pc->R[r][c] * (p[r] - pc->T[r]);
+            m[c] += pc->R[r][c] * n[r];
+        }
+    }
+    return pc->inner(q, m, pc->inner_ctx);
+}
+
+/* The node matrix (column-major) T * R * diag(S). */
+static void placed_matrix(const placed_ctx *pc, const double S[3], double m[16])
+{
+    memset(m, 0, 16 * sizeof *m);
+    for (int r = 0; r < 3; r++) {
+        for (int c = 0; c < 3; c++)
+            m[c * 4 + r] = pc->R[r][c] * S[c];
+        m[12 + r] = pc->T[r];
+    }
+    m[15] = 1;
+}
+
+static void add_placed_quad(scene_writer *w, const char *name, const placed_ctx *pc,
+                            const double S[3], const double c[3], const double u[3],
+                            const double v[3])
+{
+    scene_mesh q = {0};
+    scene_mesh_quad(&q, c, u, v);
+    double m[16];
+    placed_matrix(pc, S, m);
+    scene_writer_node_matrix(w, name, scene_writer_mesh(w, name, &q, NULL), m);
+    scene_mesh_free(&q);
+}
+
+static void test_placed(int plates)
+{
+    placed_ctx pc = {.T = {3.0, -1.5, 2.0}};
+    placed_rotation(0.7, -0.4, 1.1, pc.R);
+    /* Non-uniform: the distances that matter scale by S[0] (to the wall) and
+     * S[1] (between the plates). */
+    const double S[3] = {1.3, 0.6, 0.9};
     scene_writer *w = scene_writer_create();
-    add_quad(w, "floor", (double[]){0, 0, 0}, (double[]){0, 0, 200}, (double[]){200, 0, 0});
-    scene_mesh m = {0};
-    scene_mesh_sphere(&m, (double[]){0, 1.0, 0}, 0.5, 256, 128);
-    scene_writer_node(w, "sphere", scene_writer_mesh(w, "sphere", &m, NULL), NULL, 1, 1);
-    scene_mesh_free(&m);
-    scene *s = load(write("sphere", w));
+    wall_ctx wc = {1.0, 0};
+    plates_ctx ptc = {0.5 * S[1], 1.0, 0};
+    double eye_f[3], at_f[3], up_f[3] = {0, 0, -1};
+    if (!plates) {
+        /* Floor y = 0 for x > 0 and wall x = 0, in the local frame. */
+        add_placed_quad(w, "floor", &pc, S, (double[]){400, 0, 0}, (double[]){0, 0, 400},
+                        (double[]){400, 0, 0});
+        add_placed_quad(w, "wall", &pc, S, (double[]){0, 400, 0}, (double[]){0, 400, 0},
+                        (double[]){0, 0, 400});
+        pc.inner = wall_ao, pc.inner_ctx = &wc;
+        memcpy(eye_f, (double[]){0.6, 2, 0}, sizeof eye_f);
+        memcpy(at_f, (double[]){0.6, 0, 0}, sizeof at_f);
+    } else {
+        add_placed_quad(w, "lower", &pc, S, (double[]){0, 0, 0}, (double[]){0, 0, 400},
+                        (double[]){400, 0, 0});
+        add_placed_quad(w, "upper", &pc, S, (double[]){0, 0.5, 0}, (double[]){400, 0, 0},
+                        (double[]){0, 0, 400});
+        pc.inner = plates_ao, pc.inner_ctx = &ptc;
+        memcpy(eye_f, (double[]){0, 0.2, 0}, sizeof eye_f);
+        memcpy(at_f, (double[]){0, 0, 0}, sizeof at_f);
+    }
+    ao_error err = {0};
+    scene *s = scene_load(write(plates ? "placed_plates" : "placed_corner", w),
+                          &(scene_load_desc){.normals = 1}, &err);
+    CHECK(s != NULL, "load: %s", err.msg);
     if (!s)
         return;
-    camera cam = look(s, 0, 3.5, 2.5, 0, 0, 0, 0, 96, 64, 50);
-    sphere_ctx ctx = {{0, 1.0, 0}, 0.5};
-    rtao_desc d = {.radii = {50.0}, .radius_count = 1, .spp = 512, .seed = 9};
-    image *img = render(s, &cam, d);
-    if (img)
-        check_result("sphere above a plane, cosine", compare(img, s, &cam, "ao", "stderr", sphere_ao, &ctx),
-                     3000);
-    image_destroy(img);
+    double eye[3], at[3], up[3];
+    placed_to_world(&pc, eye_f, 1, eye);
+    placed_to_world(&pc, at_f, 1, at);
+    placed_to_world(&pc, up_f, 0, up);
+    scene_camera_desc cd = {.has_look = 1, .look_from = {eye[0], eye[1], eye[2]},
+                            .look_at = {at[0], at[1], at[2]}, .has_up = 1,
+                            .up = {up[0], up[1], up[2]}, .yfov_deg = plates ? 60 : 30,
+                            .width = 96, .height = 64, .znear = 0.01};
+    camera cam;
+    CHECK(scene_make_camera(s, &cd, &cam, NULL, &err) == 0, "camera: %s", err.msg);
+    for (int shading = 0; shading < 2; shading++) {
+        rtao_desc d = {.radii = {1.0}, .radius_count = 1, .spp = 512, .seed = 21,
+                       .normal = shading ? RTAO_NORMAL_SHADING : RTAO_NORMAL_FACE};
+        image *img = render(s, &cam, d);
+        char what[96];
+        snprintf(what, sizeof what, "%s, rotated+scaled node, %s normals",
+                 plates ? "plates" : "corner", shading ? "shading" : "face");
+        if (img)
+            check_result(what, compare(img, s, &cam, "ao", "stderr", placed_ao, &pc), 3000);
+        image_destroy(img);
+    }
     scene_destroy(s);
 }
 
@@ -373,7 +511,8 @@ static void test_scale_translation(void)
         }
         /* Same seeds, same directions: only rounding differs; a pixel may
          * still flip at a crease, which the t tail allows. */
-        double allow = count * t_tail(4, REPLICATES - 1) + 5 * sqrt(count * t_tail(4, REPLICATES - 1)) + 1;
+        const char *reps = image_get_meta(base, "ssaoval.replicates");
+        double allow = allowance(count, rtao_t_tail(4, (reps ? atoi(reps) : 2) - 1));
         CHECK(beyond <= allow, "%s: %d of %d pixels differ beyond 4 stderr", scaled[k].name, beyond, count);
         CHECK(mask_diff <= 2, "%s: %d mask pixels differ", scaled[k].name, mask_diff);
         printf("  %-34s mean |diff| %.2e over %d px, %d beyond 4se\n", scaled[k].name, sum / count, count,
@@ -473,12 +612,14 @@ static void test_threads(void)
     CHECK(same, "1 and 2 threads give identical channels (fixed and adaptive)");
     if (c) {
         const char *capped = image_get_meta(c, "ssaoval.capped_pixels");
-        const float *se = image_channel(c, "stderr_r0.3");
+        const char *over_h = image_get_meta(c, "ssaoval.over_target_pixels");
+        const float *s3 = image_channel(c, "stderr_r0.3"), *s6 = image_channel(c, "stderr_r0.6");
         int over = 0;
         for (int i = 0; i < 120 * 68; i++)
-            over += se[i] >= 0.01f;
-        CHECK(capped && atoi(capped) == over, "adaptive: %d pixels above target, header says %s", over,
-              capped ? capped : "nothing");
+            over += s3[i] > 0.01f || s6[i] > 0.01f;
+        CHECK(capped && over_h && atoi(capped) + atoi(over_h) == over,
+              "adaptive: %d pixels above target, header says %s + %s", over,
+              capped ? capped : "nothing", over_h ? over_h : "nothing");
     }
     image_destroy(a);
     image_destroy(b);
@@ -553,15 +694,29 @@ static void test_sampler(void)
     CHECK(worst_len < 1e-6, "directions have unit length within 1e-6 (worst %.3g)", worst_len);
 }
 
+/* The t tail against values in closed form: t_1 is Cauchy (P(|t| > 1) =
+ * 1/2), t_2 has P(|t| > x) = 1 - x / sqrt(2 + x^2). */
+static void test_t_tail(void)
+{
+    CHECK(fabs(rtao_t_tail(1, 1) - 0.5) < 1e-6, "P(|t_1| > 1) = %.7f", rtao_t_tail(1, 1));
+    for (double x = 0.5; x < 5; x += 1.5)
+        CHECK(fabs(rtao_t_tail(x, 2) - (1 - x / sqrt(2 + x * x))) < 1e-6, "P(|t_2| > %g) = %.7f", x,
+              rtao_t_tail(x, 2));
+    CHECK(fabs(rtao_t_tail(2, 1000) - 0.0455) < 5e-4, "t_1000 is nearly normal: %.4f",
+          rtao_t_tail(2, 1000));
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
+    test_t_tail();
     test_unoccluded();
-    test_wall(0);
-    test_wall(1);
-    test_plates(0);
-    test_plates(1);
-    test_sphere();
+    for (int f = FORM_WALL; f <= FORM_SPHERE; f++)
+        for (int uniform = 0; uniform < 2; uniform++)
+            for (int adaptive = 0; adaptive < 2; adaptive++)
+                test_calibration((form)f, uniform, adaptive);
+    test_placed(0);
+    test_placed(1);
     test_scale_translation();
     test_monotone_radius();
     test_added_occluder();

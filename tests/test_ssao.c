@@ -320,6 +320,86 @@ static void test_retune(void)
     scene_destroy(s);
 }
 
+/* The Phong composite lights a plane placed by a rotating, non-uniformly
+ * scaling node exactly as its twin written in world space: both have the
+ * same world positions, and normals transform by the inverse transpose (a
+ * node's plain matrix or its inverse would tilt or mirror them). */
+static void test_phong_rotated_node(void)
+{
+    const double ax = 0.9, ay = -0.6, az = 0.5, S[3] = {1.5, 0.7, 2.0}, h = 1.0;
+    double cx = cos(ax), sx = sin(ax), cy = cos(ay), sy = sin(ay), cz = cos(az), sz = sin(az);
+    /* R = Rz * Ry * Rx */
+    double R[3][3] = {{cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx},
+                      {sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx},
+                      {-sy, cy * sx, cy * cx}};
+    double u[3], v[3], nw[3];
+    for (int r = 0; r < 3; r++) {
+        u[r] = R[r][0] * S[0] * h;
+        v[r] = R[r][1] * S[1] * h;
+        nw[r] = R[r][2];
+    }
+    char path[2][512];
+    for (int twin = 0; twin < 2; twin++) {
+        snprintf(path[twin], sizeof path[twin], "%s/phong_%s.gltf", check_tmpdir(),
+                 twin ? "node" : "world");
+        scene_writer *w = scene_writer_create();
+        scene_mesh m = {0};
+        if (twin == 0) {
+            scene_mesh_quad(&m, (double[]){0, 0, 0}, u, v);
+            scene_writer_node(w, "plane", scene_writer_mesh(w, "plane", &m, NULL), NULL, 1, 1);
+        } else {
+            scene_mesh_quad(&m, (double[]){0, 0, 0}, (double[]){h, 0, 0}, (double[]){0, h, 0});
+            double mat[16] = {0};
+            for (int r = 0; r < 3; r++)
+                for (int c = 0; c < 3; c++)
+                    mat[c * 4 + r] = R[r][c] * S[c];
+            mat[15] = 1;
+            scene_writer_node_matrix(w, "plane", scene_writer_mesh(w, "plane", &m, NULL), mat);
+        }
+        scene_mesh_free(&m);
+        /* Seen from the side the light is on, so that the diffuse term lights it. */
+        const double L[3] = {0.4242641, 0.8485281, 0.3162278};
+        double side = nw[0] * L[0] + nw[1] * L[1] + nw[2] * L[2] >= 0 ? 1 : -1;
+        double eye[3] = {3 * side * nw[0] + 0.3, 3 * side * nw[1] + 0.2, 3 * side * nw[2]};
+        scene_writer_camera(w, "main", eye, (double[]){0, 0, 0}, 40, 0.1, 20);
+        scene_writer_write(w, path[twin], 1, NULL);
+        scene_writer_destroy(w);
+    }
+    scene *a = load(path[0], 1), *b = load(path[1], 1);
+    if (!a || !b)
+        return;
+    camera ca, cb;
+    ao_error err = {0};
+    CHECK(scene_make_camera(a, &(scene_camera_desc){.width = 64, .height = 48}, &ca, NULL, &err) == 0 &&
+          scene_make_camera(b, &(scene_camera_desc){.width = 64, .height = 48}, &cb, NULL, &err) == 0,
+          "camera: %s", err.msg);
+    ssao_desc d = {.want_phong = 1};
+    image *ia = render(a, &ca, d), *ib = render(b, &cb, d);
+    if (ia && ib) {
+        const float *ra = image_channel(ia, "phong_noao.R"), *rb = image_channel(ib, "phong_noao.R");
+        const float *ma = image_channel(ia, "mask");
+        double worst = 0, lit = 0;
+        int n = 0;
+        for (int i = 0; i < 64 * 48; i++) {
+            if (ma[i] == 0)
+                continue;
+            worst = fmax(worst, fabs((double)ra[i] - rb[i]));
+            lit += ra[i];
+            n++;
+        }
+        CHECK(n > 500, "the plane covers %d pixels", n);
+        CHECK(n > 0 && lit / n > 0.3, "the twin in world space is lit (mean %.3f)", n ? lit / n : 0);
+        /* 8-bit-like rounding at most: the two differ only by float rounding
+         * of positions and normals. */
+        CHECK(worst < 2e-3, "Phong of the node-placed plane differs from its world twin by %.4f",
+              worst);
+    }
+    image_destroy(ia);
+    image_destroy(ib);
+    scene_destroy(a);
+    scene_destroy(b);
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
@@ -330,6 +410,7 @@ int main(void)
     test_room_corners();
     test_culling_and_determinism();
     test_retune();
+    test_phong_rotated_node();
     test_depth_matches_reference();
     return check_finish();
 }
