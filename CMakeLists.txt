@@ -60,7 +60,7 @@ configure_file(core/version.h.in ${CMAKE_BINARY_DIR}/generated/version.h @ONLY)
 # core: plain C shared by every module (errors, files, images, camera, rng).
 add_library(ssaoval_core STATIC
   core/ao_error.c core/fsutil.c core/image.c core/image_exr.c core/image_oiio.cpp
-  core/camera.c core/progress.c core/jsonout.c)
+  core/camera.c core/progress.c core/jsonout.c core/strlist.c)
 target_include_directories(ssaoval_core PUBLIC core ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(ssaoval_core PUBLIC OpenEXR::OpenEXRCore OpenImageIO::OpenImageIO
   PkgConfig::CJSON Threads::Threads m)
@@ -71,10 +71,14 @@ add_library(ssaoval_scenes STATIC scenes/scene.c scenes/scene_gltf.cpp scenes/sc
 target_include_directories(ssaoval_scenes PUBLIC scenes)
 target_link_libraries(ssaoval_scenes PUBLIC ssaoval_core PRIVATE TinyGLTF::TinyGLTF)
 
-# reference: ray-cast AO with Embree.
+# reference: ray-cast AO with Embree; its settings and channel names alone
+# (rtao_desc) build without Embree, for reports/.
+add_library(ssaoval_rtao_desc STATIC reference/rtao_desc.c)
+target_include_directories(ssaoval_rtao_desc PUBLIC reference)
+target_link_libraries(ssaoval_rtao_desc PUBLIC ssaoval_core)
 add_library(ssaoval_reference STATIC reference/rtao.c reference/rtao_sampling.c)
 target_include_directories(ssaoval_reference PUBLIC reference)
-target_link_libraries(ssaoval_reference PUBLIC ssaoval_scenes PRIVATE embree)
+target_link_libraries(ssaoval_reference PUBLIC ssaoval_scenes ssaoval_rtao_desc PRIVATE embree)
 # The sample generator is the reference's hot loop besides Embree; -O3 lets
 # GCC vectorise its 16 lanes; no errno branch on sqrtf and no trap semantics
 # (neither changes a value) let it if-convert the map
@@ -91,11 +95,19 @@ target_include_directories(ssaoval_metrics PUBLIC metrics)
 set_source_files_properties(metrics/metric.c metrics/metric_banding.c PROPERTIES COMPILE_OPTIONS "-O3")
 target_link_libraries(ssaoval_metrics PUBLIC ssaoval_core)
 
-# reports: sweeps, the HTML report and CI gates (on top of everything above).
-add_library(ssaoval_reports STATIC reports/sweep_plan.c reports/sweep_run.c reports/report.c
-  reports/gate.c reports/stability.c)
+# reports: plan expansion, collect and merge, the HTML report and CI gates.
+# Plain C: no GL, no Embree (only the renderers' settings and names).
+add_library(ssaoval_reports STATIC reports/sweep_plan.c reports/sweep_collect.c
+  reports/report_model.c reports/report.c reports/gate.c)
 target_include_directories(ssaoval_reports PUBLIC reports)
-target_link_libraries(ssaoval_reports PUBLIC ssaoval_reference ssaoval_ssao ssaoval_metrics)
+target_link_libraries(ssaoval_reports PUBLIC ssaoval_scenes ssaoval_metrics ssaoval_ssao_desc
+  ssaoval_rtao_desc)
+
+# runner: what drives the renderers: sweep execution (references, points,
+# cache, jobs, shards) and the stability cases.
+add_library(ssaoval_runner STATIC runner/sweep_run.c runner/stability.c)
+target_include_directories(ssaoval_runner PUBLIC runner)
+target_link_libraries(ssaoval_runner PUBLIC ssaoval_reports ssaoval_reference ssaoval_ssao)
 
 add_executable(ssaoval cli/main.c cli/cli_common.c cli/cmd_scene.c cli/cmd_reference.c
   cli/cmd_render.c cli/cmd_compare.c cli/cmd_sweep.c cli/cmd_report.c cli/cmd_gate.c
@@ -103,7 +115,7 @@ add_executable(ssaoval cli/main.c cli/cli_common.c cli/cmd_scene.c cli/cmd_refer
 target_include_directories(ssaoval PRIVATE cli)
 # The bundled scenes, where stability finds them by default (--scenes DIR otherwise).
 target_compile_definitions(ssaoval PRIVATE SSAOVAL_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes/bundled")
-target_link_libraries(ssaoval PRIVATE ssaoval_reports)
+target_link_libraries(ssaoval PRIVATE ssaoval_runner)
 
 add_executable(ssaoval-gen-scenes scenes/gen/gen_scenes.c)
 target_link_libraries(ssaoval-gen-scenes PRIVATE ssaoval_scenes)

@@ -14,6 +14,28 @@ static const char help[] =
     "and min limit passes. Exit: 0 pass, 1 a check failed, 2 bad input. Format:\n"
     "reports/README.md.\n";
 
+/* One row per check; a failure's note (its heatmap, or why) under it. */
+static void print_result(const gate_result *r, const gate_desc *d)
+{
+    printf("%-14s %-34s %-38s %10s %10s %10s  %s\n", "scene", "point", "check", "value",
+           "limit", "margin", "result");
+    for (int i = 0; i < r->count; i++) {
+        const gate_check *c = &r->checks[i];
+        printf("%-14s %-34s %-38s %10.5g %10.5g %+10.4g  %s\n", c->scene, c->id, c->what,
+               c->value, c->limit, c->margin, c->pass ? "pass" : "FAIL");
+        if (!c->pass && c->note[0])
+            printf("%-14s   %s\n", "", c->note);
+    }
+    if (r->regression_skipped)
+        printf("regression and stability limits skipped: %s\n",
+               d->baseline ? "no baseline yet" : "no --baseline given");
+    printf("%d checks, %d failed: %s\n", r->count, r->failed, r->failed ? "FAIL" : "pass");
+    if (r->baseline_updated < 0)
+        printf("baseline not updated: %d absolute limit(s) failed\n", r->failed_absolute);
+    else if (r->baseline_updated > 0)
+        printf("baseline updated: %s\n", d->baseline);
+}
+
 int cmd_gate(int argc, char **argv)
 {
     static const struct option opts[] = {{"baseline", required_argument, 0, 'b'},
@@ -36,10 +58,11 @@ int cmd_gate(int argc, char **argv)
     if (optind != argc - 2)
         return cli_usage_error("gate", "expected GATES.json and RESULTS_DIR");
     ao_error err = {0};
-    int rc = gate_run(argv[optind], argv[optind + 1], &d, NULL, &err);
-    if (rc < 0) {
-        fflush(stdout);
+    gate_result r = {0};
+    int rc = gate_run(argv[optind], argv[optind + 1], &d, &r, &err);
+    if (rc < 0)
         return cli_fail(&err);
-    }
+    print_result(&r, &d);
+    gate_result_free(&r);
     return rc == 0 ? CLI_OK : CLI_FAIL;
 }

@@ -13,7 +13,7 @@ static const char help[] =
     "usage: ssaoval render SCENE [camera flags] [--pipe FILE.pipe] [--kernel N] [--radius R]\n"
     "                      [--bias B] [--noise N|off] [--blur N|off] [--range-check smooth|hard|off]\n"
     "                      [--seed S] [--repeat K] -o OUT.exr [--png OUT.png]\n"
-    "The SSAO of ssao-pipeline.md in OpenGL on OSMesa (llvmpipe). Writes OUT.exr (ao, ao_raw,\n"
+    "The SSAO of ssao/README.md in OpenGL on OSMesa (llvmpipe). Writes OUT.exr (ao, ao_raw,\n"
     "depth, mask, ...) and OUT.json (settings, per-pass median times, texture fetches).\n"
     "  --kernel N (20)  --radius R (the scene's ao_radius, else 0.5)  --bias B (0.025)\n"
     "  --noise N|off (4: 4x4 rotation texture)  --blur N|off (4: 4x4 box)\n"

@@ -5,7 +5,7 @@
 #include <string.h>
 
 #include "cli.h"
-#include "sweep.h"
+#include "sweep_run.h"
 
 static const char help[] =
     "usage: ssaoval sweep SWEEP.json -o DIR [--jobs N] [--shard I/N] [--resume] [--cache DIR]\n"
@@ -69,12 +69,18 @@ int cmd_sweep(int argc, char **argv)
     sweep_plan *p = sweep_load(argv[optind], &err);
     if (!p)
         return cli_fail(&err);
-    int rc = sweep_run(p, out, &d, &err);
+    sweep_run_stats st;
+    int rc = sweep_run(p, out, &d, &st, &err);
     int points = p->point_count, scenes = p->scene_count;
     sweep_plan_destroy(p);
     if (rc != 0)
         return cli_fail(&err);
     printf("swept %d points on %d scenes into %s (results.json, results.csv)\n", points, scenes,
            out);
+    printf("points: %d rendered, %d already done (--resume), %d left to other shards\n",
+           st.points_run, st.points_skipped, st.points_missing);
+    printf("references: %d rendered (%.1f s), %d from the cache; converged SSAO: %d rendered, "
+           "%d from the cache\n", st.references_rendered, st.reference_seconds,
+           st.references_cached, st.converged_rendered, st.converged_cached);
     return CLI_OK;
 }

@@ -80,3 +80,15 @@ int jsonout_get_number(const cJSON *v, double lo, double hi, int integer, const 
     *out = x;
     return 1;
 }
+
+double jsonout_num(const cJSON *obj, const char *name)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(obj, name);
+    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+}
+
+const char *jsonout_str(const cJSON *obj, const char *name)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(obj, name);
+    return cJSON_IsString(v) ? v->valuestring : NULL;
+}

@@ -8,6 +8,11 @@
 #include "ao_error.h"
 
 cJSON *jsonout_number(cJSON *obj, const char *name, double v);
+/* obj's number `name`; NaN when obj or the key is missing or not a number
+ * (null included). */
+double jsonout_num(const cJSON *obj, const char *name);
+/* obj's string `name`, or NULL. */
+const char *jsonout_str(const cJSON *obj, const char *name);
 /* Pretty-prints and writes atomically. */
 int jsonout_write(const cJSON *root, const char *path, ao_error *err);
 /* Parses a whole file; the error names the file and the byte offset. */

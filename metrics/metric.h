@@ -9,6 +9,7 @@
 #define METRIC_H
 
 #include <cjson/cJSON.h>
+#include <math.h>
 
 #include "ao_error.h"
 #include "image.h"
@@ -74,6 +75,46 @@ metric_images metric_images_of(const image *test, const char *test_channel, cons
  * edge band: metrics/README.md); mask may be NULL; edge_jump 0 -> 0.05. */
 void metric_edge_map(const float *depth, const float *mask, int w, int h, double edge_jump,
                      unsigned char *edge);
+
+/* Every number of a result by name, one table for all who name them: the
+ * JSON keys (metric_result_to_json), the metrics a gate may limit, and
+ * results.csv's columns (those with csv 1, in this order). A new metric is
+ * one line here. X(name, csv, value of `const metric_result *m`); a region
+ * with no pixels has no values (NaN, written as null). */
+#define METRIC_REGION_VALUE(g, f) ((g).pixels ? (g).f : NAN)
+#define METRIC_FIELDS(X)                                                      \
+    X(valid_pixels, 1, (double)m->valid_pixels)                               \
+    X(mae, 1, METRIC_REGION_VALUE(m->all, mae))                               \
+    X(rmse, 1, METRIC_REGION_VALUE(m->all, rmse))                             \
+    X(bias, 1, METRIC_REGION_VALUE(m->all, bias))                             \
+    X(max_abs, 1, METRIC_REGION_VALUE(m->all, max_abs))                       \
+    X(p95_abs, 1, METRIC_REGION_VALUE(m->all, p95_abs))                       \
+    X(p99_abs, 1, METRIC_REGION_VALUE(m->all, p99_abs))                       \
+    X(pixels, 0, (double)m->all.pixels)                                       \
+    X(psnr, 1, m->psnr) /* null when the images are identical */             \
+    X(ssim, 1, m->ssim)                                                       \
+    X(banding, 1, m->banding)                                                 \
+    X(noise, 1, m->noise)                                                     \
+    X(periodic_noise, 1, m->periodic_noise)                                   \
+    X(ref_noise, 1, m->ref_noise)                                             \
+    X(rmse_corrected, 1, m->rmse_corrected)                                   \
+    X(crease_mae, 0, METRIC_REGION_VALUE(m->crease, mae))                     \
+    X(crease_rmse, 1, METRIC_REGION_VALUE(m->crease, rmse))                   \
+    X(crease_bias, 1, METRIC_REGION_VALUE(m->crease, bias))                   \
+    X(crease_max_abs, 0, METRIC_REGION_VALUE(m->crease, max_abs))             \
+    X(crease_p95_abs, 0, METRIC_REGION_VALUE(m->crease, p95_abs))             \
+    X(crease_p99_abs, 0, METRIC_REGION_VALUE(m->crease, p99_abs))             \
+    X(crease_pixels, 0, (double)m->crease.pixels)                             \
+    X(open_rmse, 1, METRIC_REGION_VALUE(m->open, rmse))                       \
+    X(open_bias, 1, METRIC_REGION_VALUE(m->open, bias))                       \
+    X(open_mae, 1, METRIC_REGION_VALUE(m->open, mae))                         \
+    X(open_max_abs, 0, METRIC_REGION_VALUE(m->open, max_abs))                 \
+    X(open_p95_abs, 0, METRIC_REGION_VALUE(m->open, p95_abs))                 \
+    X(open_p99_abs, 0, METRIC_REGION_VALUE(m->open, p99_abs))                 \
+    X(open_pixels, 0, (double)m->open.pixels)
+
+/* 1 when name is a METRIC_FIELDS name. */
+int metric_is_field(const char *name);
 
 /* Adds the result's keys (metrics/README.md) to a JSON object. */
 void metric_result_to_json(const metric_result *m, cJSON *obj);

@@ -9,37 +9,24 @@
 #include "jsonout.h"
 #include "metric.h"
 
-static void add_region(cJSON *o, const char *prefix, const metric_region *g)
-{
-    char key[64];
-    static const char *names[] = {"mae", "rmse", "bias", "max_abs", "p95_abs", "p99_abs"};
-    double v[] = {g->mae, g->rmse, g->bias, g->max_abs, g->p95_abs, g->p99_abs};
-    for (int i = 0; i < 6; i++) {
-        snprintf(key, sizeof key, "%s%s", prefix, names[i]);
-        jsonout_number(o, key, g->pixels ? v[i] : NAN);
-    }
-    snprintf(key, sizeof key, "%spixels", prefix);
-    cJSON_AddNumberToObject(o, key, (double)g->pixels);
-}
-
 void metric_result_to_json(const metric_result *m, cJSON *o)
 {
-    cJSON_AddNumberToObject(o, "valid_pixels", (double)m->valid_pixels);
+#define PUT(name, csv, value) jsonout_number(o, #name, (value));
+    METRIC_FIELDS(PUT)
+#undef PUT
     cJSON *ex = cJSON_AddObjectToObject(o, "excluded_pixels");
     cJSON_AddNumberToObject(ex, "total", (double)m->excluded_pixels);
     cJSON_AddNumberToObject(ex, "background", (double)m->excluded_background);
     cJSON_AddNumberToObject(ex, "edges", (double)m->excluded_edges);
     cJSON_AddNumberToObject(ex, "nonfinite", (double)m->excluded_nonfinite);
-    add_region(o, "", &m->all);
-    jsonout_number(o, "psnr", m->psnr); /* null when the images are identical */
-    jsonout_number(o, "ssim", m->ssim);
-    jsonout_number(o, "banding", m->banding);
-    jsonout_number(o, "noise", m->noise);
-    jsonout_number(o, "periodic_noise", m->periodic_noise);
-    jsonout_number(o, "ref_noise", m->ref_noise);
-    jsonout_number(o, "rmse_corrected", m->rmse_corrected);
-    add_region(o, "crease_", &m->crease);
-    add_region(o, "open_", &m->open);
+}
+
+int metric_is_field(const char *name)
+{
+#define IS(n, csv, value) if (strcmp(name, #n) == 0) return 1;
+    METRIC_FIELDS(IS)
+#undef IS
+    return 0;
 }
 
 metric_images metric_images_of(const image *test, const char *test_channel, const image *ref,

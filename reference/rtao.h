@@ -50,6 +50,10 @@
  * Lifecycle (as Embree's tutorials): rtao_scene_create() makes the device
  * and the BVH of one scene; rtao_render() may be called many times on it;
  * rtao_scene_destroy() releases both. Images returned belong to the caller.
+ * Borrowed: an rtao_scene keeps pointers into the scene it was made from
+ * (Embree shares its positions buffer; the renderer reads its indices and
+ * normals), so the scene must outlive the rtao_scene and stay unchanged.
+ * The settings (rtao_desc) and channel names live in rtao_desc.h (no Embree).
  */
 #ifndef RTAO_H
 #define RTAO_H
@@ -59,47 +63,8 @@
 #include "ao_error.h"
 #include "camera.h"
 #include "image.h"
+#include "rtao_desc.h"
 #include "scene.h"
-
-#define RTAO_MAX_RADII 16
-
-typedef enum rtao_estimator {
-    RTAO_COSINE = 0,    /* the AO integral (pbrt-v4, OSPRay, Cycles) */
-    RTAO_UNIFORM = 1,   /* uniform hemisphere weighting */
-    RTAO_OBSCURANCE = 2 /* cosine weighting, rho(d) = min(d / R, 1) */
-} rtao_estimator;
-
-typedef enum rtao_sampler {
-    RTAO_SOBOL_OWEN = 0, /* low discrepancy (default) */
-    RTAO_RANDOM = 1      /* independent uniform samples */
-} rtao_sampler;
-
-typedef enum rtao_normal {
-    RTAO_NORMAL_FACE = 0,   /* geometric normal: what SSAO reconstructs */
-    RTAO_NORMAL_SHADING = 1 /* interpolated vertex normal (needs normals) */
-} rtao_normal;
-
-/* Zero means default for every field. */
-typedef struct rtao_desc {
-    double radii[RTAO_MAX_RADII]; /* world units, > 0 */
-    int radius_count;             /* 0 -> primary rays only (depth, normals) */
-    int spp;                      /* 0 -> 256 samples per pixel (rounded to replicates * 2^k) */
-    double target_stderr;         /* 0 -> fixed spp; else double samples until below */
-    int max_spp;                  /* 0 -> 16384: the cap with target_stderr */
-    int replicates;               /* 0 -> 8 blocks for the error bar (>= 2; bench part 5) */
-    int pilot_spp;                /* 0 -> 64: the pilot pass with target_stderr */
-    int no_exact;                 /* 1 = skip the proof of no occlusion (benchmarks compare) */
-    int independent_replicates;   /* 1 = each replicate its own scramble (benchmarks compare);
-                                   * 0: consecutive blocks of one scrambled sequence */
-    uint32_t seed;                /* any value, 0 included */
-    int threads;                  /* 0 -> all cores; the output does not depend on it */
-    rtao_estimator estimator;
-    rtao_sampler sampler;
-    rtao_normal normal;
-    int progress;                 /* 1 = progress bar (only on a terminal) */
-} rtao_desc;
-
-rtao_desc rtao_desc_resolve(rtao_desc d);
 
 typedef struct rtao_stats {
     uint64_t rays;          /* primary and AO rays */
@@ -112,12 +77,6 @@ typedef struct rtao_stats {
     uint64_t floored;       /* pixel-radii whose stderr is the granularity floor */
 } rtao_stats;
 
-/* The error-bar rule, as recorded in the EXR header. */
-#define RTAO_STDERR_RULE                                                                     \
-    "stderr 0 = proven unoccluded (point query); else replicate spread, error/stderr ~ "    \
-    "Student t(replicates-1), floor 1/(2 n sqrt(replicates)); adaptive: pilot decides n, "   \
-    "fresh samples estimate"
-
 typedef struct rtao_scene rtao_scene;
 
 rtao_scene *rtao_scene_create(const scene *s, int threads, ao_error *err);
@@ -128,19 +87,6 @@ void rtao_scene_destroy(rtao_scene *rs);
  * `stats` may be NULL. */
 image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc, rtao_stats *stats,
                    ao_error *err);
-
-/* The channel names of radius i: "ao"/"stderr" for one radius. */
-void rtao_channel_names(const rtao_desc *d, int i, char ao[64], char se[64]);
-
-/* The channel names of radius r in a reference image read back from disk
- * (from its "ssaoval.radii" header); "ao"/"stderr" when it has one radius
- * or none matches within 1e-9 relative. */
-void rtao_channels_of(const image *ref, double r, char ao[64], char se[64]);
-
-/* P(|t_nu| > x) for Student's t with nu degrees of freedom: the rate of
- * pixels beyond x standard errors that an image of replicates = nu + 1
- * claims at most (the tests, the benchmark and stability check it). */
-double rtao_t_tail(double x, int nu);
 
 /* Moves p off the surface along n by an amount proportional to the
  * magnitude of the coordinates it was computed from (mag), so that the

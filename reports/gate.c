@@ -13,30 +13,19 @@
 #include "image.h"
 #include "jsonout.h"
 #include "metric.h"
-#include "rtao.h"
+#include "rtao_desc.h"
+#include "sweep.h"
 
 /* The metrics a gate may name: the point's metrics, its bias/sampling
- * split, its frame time and texture fetches. */
-static const char *const METRICS[] = {
-    "valid_pixels", "mae", "rmse", "bias", "max_abs", "p95_abs", "p99_abs", "psnr", "ssim",
-    "banding", "noise", "periodic_noise", "ref_noise", "rmse_corrected", "crease_mae",
-    "crease_rmse", "crease_bias", "crease_max_abs", "crease_p95_abs", "crease_p99_abs",
-    "open_mae", "open_rmse", "open_bias", "open_max_abs", "open_p95_abs", "open_p99_abs",
-    "method_rmse", "method_bias", "sampling_rmse", "sampling_banding", "sampling_noise",
-    "frame_seconds", "fetches_per_pixel", NULL};
-
+ * split, its frame time and texture fetches (one table each, metric.h and
+ * sweep.h). */
 static int known_metric(const char *name)
 {
-    for (int i = 0; METRICS[i]; i++)
-        if (strcmp(METRICS[i], name) == 0)
-            return 1;
-    return 0;
-}
-
-static double jnum(const cJSON *o, const char *k)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
-    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+#define IS(n) if (strcmp(name, #n) == 0) return 1;
+    SWEEP_SPLIT_FIELDS(IS)
+    SWEEP_COST_FIELDS(IS)
+#undef IS
+    return metric_is_field(name);
 }
 
 static double value_of(const cJSON *row, const char *name)
@@ -52,7 +41,7 @@ static double value_of(const cJSON *row, const char *name)
             return cJSON_IsNumber(v) ? v->valuedouble : NAN;
         }
     }
-    return jnum(row, name);
+    return jsonout_num(row, name);
 }
 
 /* The standard error the reference's own noise puts on a mean-type error
@@ -62,7 +51,7 @@ static double value_of(const cJSON *row, const char *name)
 static double noise_of(const cJSON *row, const char *name)
 {
     const cJSON *m = cJSON_GetObjectItemCaseSensitive(row, "metrics");
-    double rn = jnum(m, "ref_noise");
+    double rn = jsonout_num(m, "ref_noise");
     const char *prefix = strncmp(name, "crease_", 7) == 0 ? "crease_"
                          : strncmp(name, "open_", 5) == 0 ? "open_" : "";
     const char *base = name + strlen(prefix);
@@ -71,7 +60,7 @@ static double noise_of(const cJSON *row, const char *name)
         return 0;
     char key[32];
     snprintf(key, sizeof key, "%spixels", prefix);
-    double n = prefix[0] ? jnum(m, key) : jnum(m, "valid_pixels");
+    double n = prefix[0] ? jsonout_num(m, key) : jsonout_num(m, "valid_pixels");
     return n > 0 ? rn / sqrt(n) : 0;
 }
 
@@ -79,9 +68,9 @@ static double noise_of(const cJSON *row, const char *name)
 
 typedef struct limit {
     char metric[32];
-    int kind;            /* 0 max, 1 min, 2 regression (may not grow), 3 stable (may not move) */
-    double value;        /* max/min: the limit; regression: relative growth */
-    double sigmas;       /* regression: allowed multiples of the noise */
+    gate_kind kind;
+    double value;        /* max/min: the limit; regression, stable: relative change */
+    double sigmas;       /* regression, stable: allowed multiples of the noise */
 } limit;
 
 typedef struct gate {
@@ -92,13 +81,21 @@ typedef struct gate {
     int nlimits;
 } gate;
 
-static const char *const LIMIT_KINDS[] = {"max", "min", "regression", "stable"};
+/* The gate file's key of each kind. */
+static const char *const LIMIT_KINDS[] = {[GATE_MAX] = "max", [GATE_MIN] = "min",
+                                          [GATE_REGRESSION] = "regression",
+                                          [GATE_STABLE] = "stable"};
+
+static int is_absolute(gate_kind k)
+{
+    return k == GATE_MAX || k == GATE_MIN;
+}
 
 static const char *const SELECT_KEYS[] = {"id", "is_default", "converged", "kernel",
                                           "radius_scale", "noise", "blur", "range_check",
                                           "bias", NULL};
 
-static void read_limits(const cJSON *obj, int kind, const char *file, const char *where,
+static void read_limits(const cJSON *obj, gate_kind kind, const char *file, const char *where,
                         gate *g, ao_error *e)
 {
     if (!obj)
@@ -116,7 +113,7 @@ static void read_limits(const cJSON *obj, int kind, const char *file, const char
         }
         limit l = {.kind = kind};
         snprintf(l.metric, sizeof l.metric, "%s", c->string);
-        if (kind < 2) {
+        if (is_absolute(kind)) {
             if (!jsonout_get_number(c, -1e300, 1e300, 0, file, w, &l.value, e))
                 continue;
         } else {
@@ -182,12 +179,8 @@ static gate *read_gates(const cJSON *root, const char *file, int *count, ao_erro
             snprintf(w, sizeof w, "%s.select", where);
             jsonout_check_keys(dst->select, SELECT_KEYS, file, w, &e);
         }
-        char w[48];
-        snprintf(w, sizeof w, "%s.max", where);
-        read_limits(cJSON_GetObjectItemCaseSensitive(g, "max"), 0, file, w, dst, &e);
-        snprintf(w, sizeof w, "%s.min", where);
-        read_limits(cJSON_GetObjectItemCaseSensitive(g, "min"), 1, file, w, dst, &e);
-        for (int kind = 2; kind < 4; kind++) {
+        for (gate_kind kind = GATE_MAX; kind <= GATE_STABLE; kind++) {
+            char w[48];
             snprintf(w, sizeof w, "%s.%s", where, LIMIT_KINDS[kind]);
             read_limits(cJSON_GetObjectItemCaseSensitive(g, LIMIT_KINDS[kind]), kind, file, w,
                         dst, &e);
@@ -255,12 +248,43 @@ static const cJSON *find_row(const cJSON *rows, const char *scene, const char *i
 
 /* ---- checks -------------------------------------------------------------- */
 
-typedef struct check {
-    char gate[96], scene[64], id[96], what[96];
-    double value, limit, margin;
-    int pass;
-    char note[300];
-} check;
+typedef gate_check check;
+
+void gate_evaluate(gate_check *c, gate_kind kind, const char *metric, double limit_value,
+                   double relative, double sigmas, double value, double base, double noise)
+{
+    c->kind = kind;
+    c->value = value;
+    if (kind == GATE_MAX) {
+        c->limit = limit_value;
+        c->margin = c->limit - value;
+        snprintf(c->what, sizeof c->what, "%s <= %g", metric, limit_value);
+    } else if (kind == GATE_MIN) {
+        c->limit = limit_value;
+        c->margin = value - c->limit;
+        snprintf(c->what, sizeof c->what, "%s >= %g", metric, limit_value);
+    } else {
+        /* Allowed change: the larger of the relative limit and sigmas times
+         * the noise of the two measurements. */
+        double allowed = fmax(relative * fabs(base), sigmas * noise);
+        if (kind == GATE_REGRESSION) {
+            c->limit = base + allowed;
+            c->margin = c->limit - value;
+            snprintf(c->what, sizeof c->what, "%s <= baseline %.4g + %.3g", metric, base,
+                     allowed);
+        } else {
+            c->limit = allowed;
+            c->value = fabs(value - base);
+            c->margin = allowed - c->value;
+            snprintf(c->what, sizeof c->what, "|%s - baseline %.4g| <= %.3g", metric, base,
+                     allowed);
+        }
+    }
+    /* At the limit passes; a missing value never does. */
+    c->pass = isfinite(c->margin) ? c->margin >= 0
+              : (isinf(c->value) && ((kind == GATE_MIN && c->value > 0) ||
+                                     (kind == GATE_MAX && c->value < 0)));
+}
 
 /* The heatmap of a failing point, in RESULTS_DIR/gate/. */
 static void failure_heatmap(const char *dir, const cJSON *row, check *c)
@@ -273,14 +297,14 @@ static void failure_heatmap(const char *dir, const cJSON *row, check *c)
     image *ref = img && cJSON_IsString(refp) ? image_read(refp->valuestring, &e) : NULL;
     if (img && ref) {
         char an[64], sn[64];
-        rtao_channels_of(ref, jnum(cJSON_GetObjectItemCaseSensitive(row, "settings"), "radius"),
+        rtao_channels_of(ref, jsonout_num(cJSON_GetObjectItemCaseSensitive(row, "settings"), "radius"),
                          an, sn);
         metric_images in = metric_images_of(img, NULL, ref, an);
         snprintf(out, sizeof out, "%s/gate", dir);
         snprintf(c->note, sizeof c->note, "heatmap unavailable");
         if (in.test && in.ref && fs_mkdirs(out, &e) == 0) {
             snprintf(out, sizeof out, "%s/gate/%s-%s-heat.png", dir, c->scene, c->id);
-            double range = jnum(cJSON_GetObjectItemCaseSensitive(row, "metrics"), "max_abs");
+            double range = jsonout_num(cJSON_GetObjectItemCaseSensitive(row, "metrics"), "max_abs");
             if (metric_write_heatmap(&in, range, out, &e) == 0)
                 snprintf(c->note, sizeof c->note, "heatmap: %s", out);
         }
@@ -322,6 +346,12 @@ static int write_junit(const char *path, const check *cs, int n, int failed, ao_
     return fs_close_commit(f, tmp, path, err);
 }
 
+void gate_result_free(gate_result *r)
+{
+    if (r)
+        free(r->checks), r->checks = NULL, r->count = 0;
+}
+
 int gate_check_file(const char *gate_path, ao_error *err)
 {
     cJSON *root = jsonout_read(gate_path, err);
@@ -337,7 +367,7 @@ int gate_check_file(const char *gate_path, ao_error *err)
     return rc;
 }
 
-int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_summary *out,
+int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_result *out,
              ao_error *err)
 {
     char path[1400];
@@ -387,8 +417,8 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_su
             const cJSON *brow = have_base ? find_row(base_rows, scene, id) : NULL;
             for (int li = 0; li < g->nlimits; li++) {
                 const limit *l = &g->limits[li];
-                if (l->kind >= 2 && !have_base)
-                    continue; /* said once, below */
+                if (!is_absolute(l->kind) && !have_base)
+                    continue; /* said once, in the result */
                 if (n == cap) {
                     cap = cap ? cap * 2 : 64;
                     check *nc = realloc(cs, (size_t)cap * sizeof *nc);
@@ -404,48 +434,24 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_su
                 snprintf(c->gate, sizeof c->gate, "%s", g->name);
                 snprintf(c->scene, sizeof c->scene, "%s", scene);
                 snprintf(c->id, sizeof c->id, "%s", id);
-                c->value = value_of(row, l->metric);
-                if (l->kind == 0) {
-                    c->limit = l->value;
-                    c->margin = c->limit - c->value;
-                    snprintf(c->what, sizeof c->what, "%s <= %g", l->metric, l->value);
-                } else if (l->kind == 1) {
-                    c->limit = l->value;
-                    c->margin = c->value - c->limit;
-                    snprintf(c->what, sizeof c->what, "%s >= %g", l->metric, l->value);
-                } else if (!brow) {
+                double v = value_of(row, l->metric);
+                if (!is_absolute(l->kind) && !brow) {
+                    c->kind = l->kind;
+                    c->value = v;
                     c->limit = c->margin = NAN;
                     snprintf(c->what, sizeof c->what, "%s %s", l->metric, LIMIT_KINDS[l->kind]);
                     snprintf(c->note, sizeof c->note, "the baseline has no such point");
                 } else {
-                    /* Allowed change: the larger of the relative limit and
-                     * sigmas times the noise of the two measurements. */
-                    double b = value_of(brow, l->metric);
-                    double noise = sqrt(pow(noise_of(row, l->metric), 2) +
-                                        pow(noise_of(brow, l->metric), 2));
-                    double allowed = fmax(l->value * fabs(b), l->sigmas * noise);
-                    if (l->kind == 2) {
-                        c->limit = b + allowed;
-                        c->margin = c->limit - c->value;
-                        snprintf(c->what, sizeof c->what, "%s <= baseline %.4g + %.3g",
-                                 l->metric, b, allowed);
-                    } else {
-                        c->limit = allowed;
-                        c->value = fabs(c->value - b);
-                        c->margin = allowed - c->value;
-                        snprintf(c->what, sizeof c->what, "|%s - baseline %.4g| <= %.3g",
-                                 l->metric, b, allowed);
-                    }
+                    double noise = brow ? sqrt(pow(noise_of(row, l->metric), 2) +
+                                               pow(noise_of(brow, l->metric), 2)) : 0;
+                    gate_evaluate(c, l->kind, l->metric, l->value, l->value, l->sigmas, v,
+                                  brow ? value_of(brow, l->metric) : NAN, noise);
                 }
-                /* At the limit passes; a missing value never does. */
-                c->pass = isfinite(c->margin) ? c->margin >= 0
-                          : (isinf(c->value) && ((l->kind == 1 && c->value > 0) ||
-                                                 (l->kind == 0 && c->value < 0)));
                 if (!c->pass && !c->note[0] && isnan(c->value))
                     snprintf(c->note, sizeof c->note, "%s was not measured", l->metric);
                 if (!c->pass) {
                     failed++;
-                    failed_absolute += l->kind < 2;
+                    failed_absolute += is_absolute(l->kind);
                     if (!c->note[0])
                         failure_heatmap(dir, row, c);
                 }
@@ -457,25 +463,11 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_su
             rc = -1;
         }
     }
-    if (rc == 0) {
-        printf("%-14s %-34s %-38s %10s %10s %10s  %s\n", "scene", "point", "check", "value",
-               "limit", "margin", "result");
-        for (int i = 0; i < n; i++) {
-            printf("%-14s %-34s %-38s %10.5g %10.5g %+10.4g  %s\n", cs[i].scene, cs[i].id,
-                   cs[i].what, cs[i].value, cs[i].limit, cs[i].margin,
-                   cs[i].pass ? "pass" : "FAIL");
-            if (!cs[i].pass && cs[i].note[0])
-                printf("%-14s   %s\n", "", cs[i].note);
-        }
-        int has_reg = 0;
-        for (int gi = 0; gi < ngates; gi++)
-            for (int li = 0; li < gates[gi].nlimits; li++)
-                has_reg |= gates[gi].limits[li].kind >= 2;
-        if (has_reg && !have_base)
-            printf("regression and stability limits skipped: %s\n",
-                   d->baseline ? "no baseline yet" : "no --baseline given");
-        printf("%d checks, %d failed: %s\n", n, failed, failed ? "FAIL" : "pass");
-    }
+    int has_reg = 0;
+    for (int gi = 0; gi < ngates; gi++)
+        for (int li = 0; li < gates[gi].nlimits; li++)
+            has_reg |= !is_absolute(gates[gi].limits[li].kind);
+    int updated = 0;
     if (rc == 0 && d->junit)
         rc = write_junit(d->junit, cs, n, failed, err);
     if (rc == 0 && d->update_baseline) {
@@ -485,7 +477,7 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_su
         } else if (failed_absolute) {
             /* Regression and stability checks compare with the baseline
              * being replaced: only the absolute limits hold an update back. */
-            printf("baseline not updated: %d absolute limit(s) failed\n", failed_absolute);
+            updated = -1;
         } else if (fs_mkdirs(d->baseline, err) != 0) {
             rc = -1;
         } else {
@@ -498,12 +490,16 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_su
             snprintf(from, sizeof from, "%s/results.json", dir);
             snprintf(to, sizeof to, "%s/results.json", d->baseline);
             rc = rc ? rc : fs_copy(from, to, err);
-            if (rc == 0)
-                printf("baseline updated: %s\n", d->baseline);
+            updated = rc == 0;
         }
     }
-    if (out)
-        out->checks = n, out->failed = failed;
+    if (out && rc == 0) {
+        *out = (gate_result){.checks = cs, .count = n, .failed = failed,
+                             .failed_absolute = failed_absolute,
+                             .regression_skipped = has_reg && !have_base,
+                             .baseline_updated = updated};
+        cs = NULL;
+    }
     for (int gi = 0; gi < ngates; gi++)
         free(gates[gi].limits);
     free(gates);

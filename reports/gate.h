@@ -4,8 +4,9 @@
  * points (a selector on the settings), limits on any metric ("max", "min")
  * and regression limits against a baseline results folder: a metric may grow
  * by at most max(relative * |baseline|, sigmas * the statistical noise of
- * the two measurements). Every check is printed as a row (value, limit,
- * margin, pass or fail); failures name the heatmap of the failing image.
+ * the two measurements). gate_run() returns every check (value, limit,
+ * margin, pass or fail) for the caller to print; failures name the heatmap
+ * of the failing image, written to RESULTS_DIR/gate/.
  *
  * Outcome: 0 every check passed, 1 a check failed, 2 bad input (missing
  * results, a malformed gate file, a selector that matches nothing).
@@ -23,14 +24,45 @@ typedef struct gate_desc {
                                   * with the baseline being replaced, so they do not count) */
 } gate_desc;
 
-typedef struct gate_summary {
-    int checks, failed;
-} gate_summary;
+typedef enum gate_kind {
+    GATE_MAX,        /* value <= limit */
+    GATE_MIN,        /* value >= limit */
+    GATE_REGRESSION, /* value <= baseline + allowance */
+    GATE_STABLE      /* |value - baseline| <= allowance */
+} gate_kind;
+
+typedef struct gate_check {
+    char gate[96], scene[64], id[96];
+    char what[96];       /* "rmse <= 0.2", "rmse <= baseline 0.1 + 0.003" */
+    gate_kind kind;
+    double value;        /* GATE_STABLE: |value - baseline| */
+    double limit, margin; /* margin >= 0 passes; NaN when a value is missing */
+    int pass;
+    char note[300];      /* why it failed, or its heatmap */
+} gate_check;
+
+typedef struct gate_result {
+    gate_check *checks;      /* owned: gate_result_free() */
+    int count, failed;
+    int failed_absolute;     /* of which max/min limits */
+    int regression_skipped;  /* regression or stable limits given, no baseline read */
+    int baseline_updated;    /* 1 updated, -1 held back by a failed max/min, 0 not asked */
+} gate_result;
 
 /* Returns 0 (all pass), 1 (a check failed), or -1 with err set (bad input
- * or a failure to write). */
+ * or a failure to write). out is filled whenever the result is 0 or 1. */
 int gate_run(const char *gate_path, const char *results_dir, const gate_desc *d,
-             gate_summary *out, ao_error *err);
+             gate_result *out, ao_error *err);
+void gate_result_free(gate_result *r);
+
+/* One check's arithmetic. MAX/MIN: limit_value is the limit. REGRESSION and
+ * STABLE: the allowance is max(relative * |base|, sigmas * noise), noise the
+ * combined standard error of the two measurements. A value exactly at the
+ * limit passes; a missing (NaN) value never does; an infinite one passes
+ * only on its right side (PSNR +inf against a minimum). Sets kind, value,
+ * limit, margin, pass and what. */
+void gate_evaluate(gate_check *c, gate_kind kind, const char *metric, double limit_value,
+                   double relative, double sigmas, double value, double base, double noise);
 
 /* Reads and checks a gate file alone (every problem at once): 0 or -1. */
 int gate_check_file(const char *gate_path, ao_error *err);

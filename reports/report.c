@@ -16,52 +16,20 @@
 #include "image.h"
 #include "jsonout.h"
 #include "metric.h"
-#include "rtao.h"
+#include "report_model.h"
+#include "rtao_desc.h"
 #include "sweep.h"
 #include "version.h"
 
-/* Run-time budgets of the recommendation table, in multiples of the design
- * default's frame time on the same scene and machine. */
-static const double BUDGETS[] = {0.5, 1.0, 2.0, 8.0};
-#define NBUDGETS (int)(sizeof BUDGETS / sizeof *BUDGETS)
-
-typedef struct row {
-    const cJSON *j;
-    const sweep_point *pt;
-    double err;          /* the scene's error metric */
-    double rmse, banding, noise, method, sampling, seconds;
-    int pareto;
-    int n;               /* seeds averaged into this row (scenes, in the all-scenes table) */
-    double err2, err_sd; /* sum of err^2 while adding; the spread over seeds */
-} row;
-
-typedef struct scene_rows {
-    const sweep_scene *sc;
-    char metric[32];     /* "rmse", or the scene's first meaningful metric */
-    int has_banding;     /* banding is meaningful here */
-    row *rows;
-    int n;
-    int def, best;       /* indices into rows, -1 when absent */
-    int block_n[7];      /* rows in each block of the scene's .dat */
-    int seeds;           /* the most seeds behind one row */
-} scene_rows;
-
-static double jnum(const cJSON *o, const char *k)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
-    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
-}
-
-static int lists(const char *list, const char *name)
-{
-    if (!list[0])
-        return 1;
-    size_t n = strlen(name);
-    for (const char *p = list; (p = strstr(p, name)); p += n)
-        if ((p == list || p[-1] == ',') && (p[n] == ',' || p[n] == '\0'))
-            return 1;
-    return 0;
-}
+/* The blocks of a scene's .dat file, one per plot line (gnuplot's index). */
+typedef enum dat_block {
+    BLOCK_SETTINGS,     /* every candidate setting */
+    BLOCK_FRONT,        /* the Pareto front, by time */
+    BLOCK_KERNEL_FIRST, /* against kernel size: one block per noise/blur pair */
+    BLOCK_KERNEL_LAST = BLOCK_KERNEL_FIRST + 3,
+    BLOCK_RADIUS,       /* against radius, the design's other settings */
+    BLOCK_COUNT
+} dat_block;
 
 /* "k20 n4 b4": the settings that differ across a scene, short. */
 static void short_label(const sweep_point *q, char *out, size_t size)
@@ -69,64 +37,39 @@ static void short_label(const sweep_point *q, char *out, size_t size)
     char n[8], b[8];
     snprintf(n, sizeof n, q->noise < 0 ? "-" : "%d", q->noise);
     snprintf(b, sizeof b, q->blur < 0 ? "-" : "%d", q->blur);
-    static const char *const rc[] = {"", " hard", " off"};
-    char extra[48] = "";
+    const sweep_point D = sweep_design_point(0);
+    char extra[64] = "";
+    if (q->range_check != D.range_check)
+        snprintf(extra, sizeof extra, " %s", ssao_range_name(q->range_check));
     if (q->radius_scale != 1.0)
-        snprintf(extra, sizeof extra, " r%gx", q->radius_scale);
-    if (q->bias != 0.025)
+        snprintf(extra + strlen(extra), sizeof extra - strlen(extra), " r%gx", q->radius_scale);
+    if (q->bias != D.bias)
         snprintf(extra + strlen(extra), sizeof extra - strlen(extra), " d%g", q->bias);
-    snprintf(out, size, "k%d n%s b%s%s%s", q->kernel, n, b, rc[q->range_check], extra);
-}
-
-/* Settings compete at the scene's declared radius: another radius is
- * another quantity (AO of a different neighbourhood, against its own
- * reference), shown in the radius plot but not ranked against these. */
-static int same_but_seed(const sweep_point *a, const sweep_point *b)
-{
-    return a->converged == b->converged && a->kernel == b->kernel &&
-           a->radius_scale == b->radius_scale && a->noise == b->noise && a->blur == b->blur &&
-           a->range_check == b->range_check && a->bias == b->bias;
-}
-
-static int candidate(const sweep_point *q)
-{
-    return !q->converged && q->radius_scale == 1.0;
-}
-
-static void mark_pareto(row *r, int n)
-{
-    for (int i = 0; i < n; i++) {
-        r[i].pareto = isfinite(r[i].err) && isfinite(r[i].seconds);
-        for (int k = 0; k < n && r[i].pareto; k++)
-            if (k != i && isfinite(r[k].err) && isfinite(r[k].seconds) &&
-                r[k].seconds <= r[i].seconds && r[k].err <= r[i].err &&
-                (r[k].seconds < r[i].seconds || r[k].err < r[i].err))
-                r[i].pareto = 0;
-    }
+    snprintf(out, size, "k%d n%s b%s%s", q->kernel, n, b, extra);
 }
 
 static int by_time(const void *a, const void *b)
 {
-    const row *x = *(const row *const *)a, *y = *(const row *const *)b;
+    const report_row *x = *(const report_row *const *)a, *y = *(const report_row *const *)b;
     return (x->seconds > y->seconds) - (x->seconds < y->seconds);
 }
 
 static int by_kernel(const void *a, const void *b)
 {
-    const row *x = *(const row *const *)a, *y = *(const row *const *)b;
+    const report_row *x = *(const report_row *const *)a, *y = *(const report_row *const *)b;
     return (x->pt->kernel > y->pt->kernel) - (x->pt->kernel < y->pt->kernel);
 }
 
 static int by_radius(const void *a, const void *b)
 {
-    const row *x = *(const row *const *)a, *y = *(const row *const *)b;
+    const report_row *x = *(const report_row *const *)a, *y = *(const report_row *const *)b;
     return (x->pt->radius_scale > y->pt->radius_scale) - (x->pt->radius_scale < y->pt->radius_scale);
 }
 
 /* ---- images ------------------------------------------------------------- */
 
 /* SSAO, reference and signed error of one point, as PNGs in report/. */
-static int point_images(const char *dir, const sweep_plan *p, const row *r, ao_error *err)
+static int point_images(const char *dir, const sweep_plan *p, const report_row *r, ao_error *err)
 {
     char path[1400], out[1400];
     sweep_point_path(dir, p, r->pt, ".exr", path, sizeof path);
@@ -157,7 +100,7 @@ static int point_images(const char *dir, const sweep_plan *p, const row *r, ao_e
         ao_error_set(err, AO_ERR_INPUT, "%s: channel %s missing", refp->valuestring, an);
         rc = -1;
     }
-    rc = rc ? rc : metric_write_heatmap(&in, jnum(cJSON_GetObjectItemCaseSensitive(r->j, "metrics"), "max_abs"), out, err);
+    rc = rc ? rc : metric_write_heatmap(&in, jsonout_num(cJSON_GetObjectItemCaseSensitive(r->j, "metrics"), "max_abs"), out, err);
     image_destroy(img);
     image_destroy(ref);
     return rc;
@@ -166,7 +109,7 @@ static int point_images(const char *dir, const sweep_plan *p, const row *r, ao_e
 /* ---- plots -------------------------------------------------------------- */
 
 /* One data file per scene: a block per plot (gnuplot's index). */
-static int write_scene_data(const char *dir, scene_rows *s, ao_error *err)
+static int write_scene_data(const char *dir, const report_scene *s, int *blocks, ao_error *err)
 {
     char path[1400], tmp[1500];
     snprintf(path, sizeof path, "%s/report/%s.dat", dir, s->sc->name);
@@ -178,22 +121,22 @@ static int write_scene_data(const char *dir, scene_rows *s, ao_error *err)
     fprintf(f, "# ms %s rmse banding noise kernel radius_scale method_rmse sampling_rmse pareto label\n",
             s->metric);
     for (int i = 0; i < s->n; i++) {
-        const row *r = &s->rows[i];
-        if (!candidate(r->pt))
+        const report_row *r = &s->rows[i];
+        if (!report_candidate(r->pt))
             continue;
         char lab[64];
         short_label(r->pt, lab, sizeof lab);
-        s->block_n[0]++;
+        blocks[BLOCK_SETTINGS]++;
         fprintf(f, "%.6g %.6g %.6g %.6g %.6g %d %g %.6g %.6g %d \"%s\"\n", r->seconds * 1e3,
                 r->err, r->rmse, r->banding, r->noise, r->pt->kernel, r->pt->radius_scale,
                 r->method, r->sampling, r->pareto, lab);
     }
     /* index 1: the Pareto front, by time. */
     fprintf(f, "\n\n");
-    row **front = malloc((size_t)(s->n ? s->n : 1) * sizeof *front);
+    const report_row **front = malloc((size_t)(s->n ? s->n : 1) * sizeof *front);
     int nf = 0;
     for (int i = 0; front && i < s->n; i++)
-        if (s->rows[i].pareto && candidate(s->rows[i].pt))
+        if (s->rows[i].pareto && report_candidate(s->rows[i].pt))
             front[nf++] = &s->rows[i];
     if (front)
         qsort(front, (size_t)nf, sizeof *front, by_time);
@@ -202,26 +145,27 @@ static int write_scene_data(const char *dir, scene_rows *s, ao_error *err)
         short_label(front[i]->pt, lab, sizeof lab);
         fprintf(f, "%.6g %.6g \"%s\"\n", front[i]->seconds * 1e3, front[i]->err, lab);
     }
-    s->block_n[1] = nf;
+    blocks[BLOCK_FRONT] = nf;
     free(front);
     /* index 2..5: against kernel size, one block per noise/blur pair at the
      * design's radius, range check and bias. */
-    static const int pairs[4][2] = {{4, 4}, {-1, 4}, {4, -1}, {-1, -1}};
-    const row **line = malloc((size_t)(s->n ? s->n : 1) * sizeof *line);
+    const sweep_point D = sweep_design_point(0);
+    const int pairs[4][2] = {{D.noise, D.blur}, {-1, D.blur}, {D.noise, -1}, {-1, -1}};
+    const report_row **line = malloc((size_t)(s->n ? s->n : 1) * sizeof *line);
     for (int pi = 0; pi < 4 && line; pi++) {
         fprintf(f, "\n\n");
         int nl = 0;
         for (int i = 0; i < s->n; i++) {
             const sweep_point *q = s->rows[i].pt;
-            if (!q->converged && q->radius_scale == 1.0 && q->range_check == 0 &&
-                q->bias == 0.025 && q->noise == pairs[pi][0] && q->blur == pairs[pi][1])
+            if (!q->converged && q->radius_scale == 1.0 && q->range_check == D.range_check &&
+                q->bias == D.bias && q->noise == pairs[pi][0] && q->blur == pairs[pi][1])
                 line[nl++] = &s->rows[i];
         }
         qsort(line, (size_t)nl, sizeof *line, by_kernel);
         for (int i = 0; i < nl; i++)
             fprintf(f, "%d %.6g %.6g %.6g\n", line[i]->pt->kernel, line[i]->err,
                     line[i]->banding, line[i]->noise);
-        s->block_n[2 + pi] = nl;
+        blocks[BLOCK_KERNEL_FIRST + pi] = nl;
         if (nl == 0) /* keeps an empty block a block: gnuplot's index counts them */
             fprintf(f, "NaN NaN NaN NaN\n");
     }
@@ -230,8 +174,8 @@ static int write_scene_data(const char *dir, scene_rows *s, ao_error *err)
     int nl = 0;
     for (int i = 0; line && i < s->n; i++) {
         const sweep_point *q = s->rows[i].pt;
-        if (!q->converged && q->kernel == 20 && q->noise == 4 && q->blur == 4 &&
-            q->range_check == 0 && q->bias == 0.025)
+        if (!q->converged && q->kernel == D.kernel && q->noise == D.noise && q->blur == D.blur &&
+            q->range_check == D.range_check && q->bias == D.bias)
             line[nl++] = &s->rows[i];
     }
     if (line)
@@ -239,7 +183,7 @@ static int write_scene_data(const char *dir, scene_rows *s, ao_error *err)
     for (int i = 0; i < nl; i++)
         fprintf(f, "%g %.6g %.6g %.6g\n", line[i]->pt->radius_scale, line[i]->err,
                 line[i]->banding, line[i]->noise);
-    s->block_n[6] = nl;
+    blocks[BLOCK_RADIUS] = nl;
     if (nl == 0)
         fprintf(f, "NaN NaN NaN NaN\n");
     free(line);
@@ -248,7 +192,7 @@ static int write_scene_data(const char *dir, scene_rows *s, ao_error *err)
 
 /* Error, banding (when meaningful) and noise against one parameter, from
  * the blocks [first, first + count) of the scene's data, one line each. */
-static void plot_panels(FILE *g, const scene_rows *s, int first, int count,
+static void plot_panels(FILE *g, const report_scene *s, const int *blocks, int first, int count,
                         const char *const *titles)
 {
     static const char *const cols[3] = {"2", "3", "4"};
@@ -258,7 +202,7 @@ static void plot_panels(FILE *g, const scene_rows *s, int first, int count,
             continue;
         fprintf(g, "set title '%s'; set ylabel '%s'\nplot ", names[c], names[c]);
         for (int k = 0, lead = 1; k < count; k++)
-            if (s->block_n[first + k] > 0) {
+            if (blocks[first + k] > 0) {
                 fprintf(g, "%sdat index %d using 1:%s with linespoints pt 7 title '%s'",
                         lead ? "" : ", ", first + k, cols[c], titles[k]);
                 lead = 0;
@@ -268,12 +212,12 @@ static void plot_panels(FILE *g, const scene_rows *s, int first, int count,
 }
 
 /* The scene's plots; one with no data is left out (and so is its figure). */
-static void plot_scene(FILE *g, const char *dir, const scene_rows *s)
+static void plot_scene(FILE *g, const char *dir, const report_scene *s, const int *blocks)
 {
     const char *n = s->sc->name, *m = s->metric;
     int panels = s->has_banding ? 3 : 2;
     fprintf(g, "dat = '%s/report/%s.dat'\n", dir, n);
-    if (s->block_n[0] > 0 && s->block_n[1] > 0) {
+    if (blocks[BLOCK_SETTINGS] > 0 && blocks[BLOCK_FRONT] > 0) {
         /* Error against time, Pareto front labelled. */
         fprintf(g, "set output '%s/report/%s-time.png'\n", dir, n);
         fprintf(g, "set title '%s: %s against frame time (Pareto front in red)'\n", n, m);
@@ -284,26 +228,35 @@ static void plot_scene(FILE *g, const char *dir, const scene_rows *s)
                    "     dat index 1 using 1:2:3 with labels offset 0.8,0.6 left font ',8' notitle\n");
         fprintf(g, "unset logscale x\n");
     }
-    if (s->block_n[2] + s->block_n[3] + s->block_n[4] + s->block_n[5] > 0) {
-        static const char *const pairs[4] = {"noise 4, blur 4", "no noise, blur 4",
-                                             "noise 4, no blur", "no noise, no blur"};
+    if (blocks[BLOCK_KERNEL_FIRST] + blocks[BLOCK_KERNEL_FIRST + 1] + blocks[BLOCK_KERNEL_FIRST + 2] +
+            blocks[BLOCK_KERNEL_LAST] > 0) {
+        const sweep_point D = sweep_design_point(0);
+        char t[4][48];
+        snprintf(t[0], sizeof t[0], "noise %d, blur %d", D.noise, D.blur);
+        snprintf(t[1], sizeof t[1], "no noise, blur %d", D.blur);
+        snprintf(t[2], sizeof t[2], "noise %d, no blur", D.noise);
+        snprintf(t[3], sizeof t[3], "no noise, no blur");
+        const char *const pairs[4] = {t[0], t[1], t[2], t[3]};
         fprintf(g, "set output '%s/report/%s-kernel.png'\n", dir, n);
         fprintf(g, "set multiplot layout 1,%d title '%s: against kernel size (radius, range "
                    "check, bias at the design values)'\n", panels, n);
         fprintf(g, "set logscale x 2; set xlabel 'kernel size'; set key top right font ',8'\n");
-        plot_panels(g, s, 2, 4, pairs);
+        plot_panels(g, s, blocks, BLOCK_KERNEL_FIRST, 4, pairs);
         fprintf(g, "unset multiplot; unset logscale x\n");
     }
-    if (s->block_n[6] > 1) { /* a line needs two radii */
-        static const char *const one[1] = {"kernel 20, noise 4, blur 4"};
+    if (blocks[BLOCK_RADIUS] > 1) { /* a line needs two radii */
+        const sweep_point D = sweep_design_point(0);
+        char t[64];
+        snprintf(t, sizeof t, "kernel %d, noise %d, blur %d", D.kernel, D.noise, D.blur);
+        const char *const one[1] = {t};
         fprintf(g, "set output '%s/report/%s-radius.png'\n", dir, n);
         fprintf(g, "set multiplot layout 1,%d title '%s: against the radius (times the scene "
                    "radius %g), each against its own reference'\n", panels, n, s->sc->ao_radius);
         fprintf(g, "set xlabel 'radius / scene radius'; set key top right font ',8'\n");
-        plot_panels(g, s, 6, 1, one);
+        plot_panels(g, s, blocks, BLOCK_RADIUS, 1, one);
         fprintf(g, "unset multiplot\n");
     }
-    if (s->block_n[0] > 0) {
+    if (blocks[BLOCK_SETTINGS] > 0) {
         /* The method's bias beside the sampling error, per setting. */
         fprintf(g, "set output '%s/report/%s-split.png'\n", dir, n);
         fprintf(g, "set title '%s: error of the converged SSAO against ray tracing (the method) "
@@ -339,7 +292,7 @@ static int run_gnuplot(const char *gnuplot, const char *script, ao_error *err)
 
 /* ---- HTML ---------------------------------------------------------------- */
 
-static void settings_cell(FILE *f, const row *r, const char *scene)
+static void settings_cell(FILE *f, const report_row *r, const char *scene)
 {
     char lab[64];
     short_label(r->pt, lab, sizeof lab);
@@ -354,7 +307,7 @@ static void figure(FILE *f, const char *img, const char *link, const char *capti
 }
 
 /* "0.1234", or "0.1234 ± 0.0056" for a row averaged over seeds. */
-static void err_cell(FILE *f, const row *r)
+static void err_cell(FILE *f, const report_row *r)
 {
     if (r->n > 1 && isfinite(r->err_sd))
         fprintf(f, "%.4f &plusmn; %.4f", r->err, r->err_sd);
@@ -362,7 +315,7 @@ static void err_cell(FILE *f, const row *r)
         fprintf(f, "%.4f", r->err);
 }
 
-static void recommendations(FILE *f, row *rows, int n, const char *metric, const char *scene,
+static void recommendations(FILE *f, const report_row *rows, int n, const char *metric, const char *scene,
                             double base_seconds, int seeds)
 {
     char head[96];
@@ -372,10 +325,10 @@ static void recommendations(FILE *f, row *rows, int n, const char *metric, const
         snprintf(head, sizeof head, "%s", metric);
     fprintf(f, "<table><tr><th>Pareto-optimal setting</th><th>%s</th><th>frame ms</th>"
                "<th>banding</th><th>noise</th></tr>\n", head);
-    row **front = malloc((size_t)(n ? n : 1) * sizeof *front);
+    const report_row **front = malloc((size_t)(n ? n : 1) * sizeof *front);
     int nf = 0;
     for (int i = 0; front && i < n; i++)
-        if (rows[i].pareto && candidate(rows[i].pt))
+        if (rows[i].pareto && report_candidate(rows[i].pt))
             front[nf++] = &rows[i];
     if (front)
         qsort(front, (size_t)nf, sizeof *front, by_time);
@@ -396,13 +349,9 @@ static void recommendations(FILE *f, row *rows, int n, const char *metric, const
         return;
     fprintf(f, "<table><tr><th>budget (x the default's %.2f ms)</th><th>best setting</th>"
                "<th>%s</th><th>frame ms</th></tr>\n", base_seconds * 1e3, head);
-    for (int b = 0; b < NBUDGETS; b++) {
-        const row *best = NULL;
-        for (int i = 0; i < n; i++)
-            if (candidate(rows[i].pt) && rows[i].seconds <= BUDGETS[b] * base_seconds &&
-                isfinite(rows[i].err) && (!best || rows[i].err < best->err))
-                best = &rows[i];
-        fprintf(f, "<tr><td>&le; %gx</td><td>", BUDGETS[b]);
+    for (int b = 0; b < REPORT_NBUDGETS; b++) {
+        const report_row *best = report_budget_best(rows, n, REPORT_BUDGETS[b] * base_seconds);
+        fprintf(f, "<tr><td>&le; %gx</td><td>", REPORT_BUDGETS[b]);
         if (!best) {
             fputs("none fits</td><td></td><td></td></tr>\n", f);
             continue;
@@ -442,142 +391,32 @@ static void machine_line(FILE *f)
 
 int report_write(const char *dir, const report_desc *d, ao_error *err)
 {
-    sweep_plan *p = sweep_load_plan(dir, err);
-    if (!p)
+    report_model *m = report_model_load(dir, err);
+    if (!m)
         return -1;
+    const sweep_plan *p = m->plan;
+    report_scene *sr = m->scenes;
+    const report_row *all = m->all;
+    int nall = m->nall;
     char path[1400], tmp[1500];
-    snprintf(path, sizeof path, "%s/results.json", dir);
-    cJSON *res = jsonout_read(path, err);
-    const cJSON *rows_j = cJSON_GetObjectItemCaseSensitive(res, "rows");
-    if (res && !cJSON_IsArray(rows_j)) {
-        ao_error_set(err, AO_ERR_INPUT, "%s: rows: expected a list (run ssaoval sweep first)",
-                     path);
-    }
-    scene_rows *sr = calloc((size_t)p->scene_count, sizeof *sr);
-    int rc = (res && cJSON_IsArray(rows_j) && sr) ? 0 : -1;
-    char gl[256] = "";
-    for (int si = 0; rc == 0 && si < p->scene_count; si++) {
-        scene_rows *s = &sr[si];
-        s->sc = &p->scenes[si];
-        snprintf(s->metric, sizeof s->metric, "rmse");
-        if (!lists(s->sc->metrics, "rmse"))
-            snprintf(s->metric, sizeof s->metric, "%.*s", (int)strcspn(s->sc->metrics, ","),
-                     s->sc->metrics);
-        s->has_banding = lists(s->sc->metrics, "banding");
-        s->rows = calloc((size_t)p->point_count, sizeof *s->rows);
-        s->def = s->best = -1;
-        for (const cJSON *j = rows_j->child; s->rows && j; j = j->next) {
-            const cJSON *sn = cJSON_GetObjectItemCaseSensitive(j, "scene");
-            const cJSON *id = cJSON_GetObjectItemCaseSensitive(j, "id");
-            if (!cJSON_IsString(sn) || !cJSON_IsString(id) || strcmp(sn->valuestring, s->sc->name))
-                continue;
-            const sweep_point *pt = NULL;
-            for (int k = 0; k < p->point_count && !pt; k++)
-                if (p->points[k].scene == si && strcmp(p->points[k].id, id->valuestring) == 0)
-                    pt = &p->points[k];
-            if (!pt)
-                continue;
-            const cJSON *m = cJSON_GetObjectItemCaseSensitive(j, "metrics");
-            const cJSON *sp = cJSON_GetObjectItemCaseSensitive(j, "error_split");
-            row v = {.j = j, .pt = pt, .n = 1};
-            v.err = jnum(m, s->metric), v.rmse = jnum(m, "rmse");
-            v.banding = jnum(m, "banding"), v.noise = jnum(m, "noise");
-            v.method = jnum(sp, "method_rmse"), v.sampling = jnum(sp, "sampling_rmse");
-            v.seconds = jnum(cJSON_GetObjectItemCaseSensitive(j, "timing"), "frame_seconds");
-            v.err2 = v.err * v.err;
-            /* A further seed of settings seen already joins their row: a
-             * setting is its mean over seeds, with their spread. */
-            row *r = NULL;
-            for (int k = 0; !pt->first_seed && k < s->n && !r; k++)
-                if (same_but_seed(s->rows[k].pt, pt))
-                    r = &s->rows[k];
-            if (!r) {
-                s->rows[s->n++] = v;
-            } else {
-                r->n++, r->err += v.err, r->err2 += v.err2, r->rmse += v.rmse;
-                r->banding += v.banding, r->noise += v.noise, r->sampling += v.sampling;
-                r->seconds += v.seconds;
-            }
-            const cJSON *g = cJSON_GetObjectItemCaseSensitive(j, "gl_renderer");
-            if (!gl[0] && cJSON_IsString(g))
-                snprintf(gl, sizeof gl, "%s", g->valuestring);
-        }
-        for (int i = 0; i < s->n; i++) {
-            row *r = &s->rows[i];
-            double c = r->n;
-            r->err /= c, r->rmse /= c, r->banding /= c, r->noise /= c, r->sampling /= c;
-            r->seconds /= c;
-            r->err_sd = r->n > 1 ? sqrt(fmax(0.0, (r->err2 / c - r->err * r->err) * c / (c - 1)))
-                                 : NAN;
-            if (r->n > s->seeds)
-                s->seeds = r->n;
-        }
-        /* The Pareto front among the settings: the converged point is a
-         * yardstick, not a candidate, so it sits out (err NaN) meanwhile. */
-        for (int i = 0; i < s->n; i++)
-            if (!candidate(s->rows[i].pt))
-                s->rows[i].err = NAN;
-        mark_pareto(s->rows, s->n);
-        for (int i = 0; i < s->n; i++) {
-            if (!candidate(s->rows[i].pt))
-                s->rows[i].err = jnum(cJSON_GetObjectItemCaseSensitive(s->rows[i].j, "metrics"),
-                                      s->metric);
-            if (s->rows[i].pt->is_default)
-                s->def = i;
-            if (candidate(s->rows[i].pt) && isfinite(s->rows[i].err) &&
-                (s->best < 0 || s->rows[i].err < s->rows[s->best].err))
-                s->best = i;
-        }
-    }
+    /* Rows in each block of each scene's .dat: a plot with no data is left out. */
+    int (*blocks)[BLOCK_COUNT] = calloc((size_t)p->scene_count, sizeof *blocks);
+    int rc = blocks ? 0 : -1;
+    if (!blocks)
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
     snprintf(path, sizeof path, "%s/report", dir);
     if (rc == 0)
         rc = fs_mkdirs(path, err);
     for (int si = 0; rc == 0 && si < p->scene_count; si++) {
-        scene_rows *s = &sr[si];
+        report_scene *s = &sr[si];
         if (s->n == 0)
             continue;
-        rc = write_scene_data(dir, s, err);
+        rc = write_scene_data(dir, s, blocks[si], err);
         if (rc == 0 && s->def >= 0)
             rc = point_images(dir, p, &s->rows[s->def], err);
         if (rc == 0 && s->best >= 0 && s->best != s->def)
             rc = point_images(dir, p, &s->rows[s->best], err);
     }
-
-    /* Over all scenes: each setting's mean error over the scenes that
-     * measure rmse and have it, and its mean frame time. */
-    row *all = calloc((size_t)(p->point_count ? p->point_count : 1), sizeof *all);
-    int nall = 0;
-    double all_base = NAN;
-    for (int si = 0; rc == 0 && all && si < p->scene_count; si++) {
-        if (strcmp(sr[si].metric, "rmse") != 0)
-            continue;
-        for (int i = 0; i < sr[si].n; i++) {
-            const row *r = &sr[si].rows[i];
-            if (!candidate(r->pt))
-                continue;
-            int k = 0;
-            while (k < nall && strcmp(all[k].pt->id, r->pt->id) != 0)
-                k++;
-            /* n counts the scenes here; err_sd NaN: no spread is shown. */
-            if (k == nall)
-                all[nall++] = (row){.pt = r->pt, .err_sd = NAN};
-            all[k].err += r->err, all[k].seconds += r->seconds;
-            all[k].banding += r->banding, all[k].noise += r->noise;
-            all[k].n++;
-        }
-    }
-    int scenes_rmse = 0;
-    for (int si = 0; si < p->scene_count; si++)
-        scenes_rmse += strcmp(sr[si].metric, "rmse") == 0 && sr[si].n > 0;
-    for (int k = 0; k < nall; k++) {
-        double c = all[k].n;
-        all[k].err /= c, all[k].seconds /= c, all[k].banding /= c, all[k].noise /= c;
-        if (c < scenes_rmse) /* not on every scene: not comparable */
-            all[k].err = NAN;
-        if (all[k].pt->is_default)
-            all_base = all[k].seconds;
-    }
-    mark_pareto(all, nall);
     if (rc == 0) {
         snprintf(path, sizeof path, "%s/report/all.dat", dir);
         FILE *f = fs_open_temp(path, tmp, sizeof tmp, err);
@@ -603,7 +442,7 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
         fprintf(g, "set terminal pngcairo size 960,540 font 'DejaVu Sans,10'\nset grid\n");
         for (int si = 0; si < p->scene_count; si++)
             if (sr[si].n > 0)
-                plot_scene(g, dir, &sr[si]);
+                plot_scene(g, dir, &sr[si], blocks[si]);
         fprintf(g, "set output '%s/report/all-time.png'\n", dir);
         fprintf(g, "set title 'All scenes that measure rmse: mean rmse against mean frame time "
                    "(Pareto front labelled)'\nset logscale x; set xlabel 'frame time (ms)'; set ylabel 'mean rmse'\n");
@@ -639,7 +478,7 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
         fprintf(f, "ssaoval %s, generated %s. Machine: ", SSAOVAL_VERSION, date);
         machine_line(f);
         fputs(". GL renderer: ", f);
-        fs_puts_escaped(f, gl[0] ? gl : "unknown");
+        fs_puts_escaped(f, m->gl_renderer[0] ? m->gl_renderer : "unknown");
         fputs(". Sweep: ", f);
         fs_puts_escaped(f, p->source);
         fprintf(f, " (<a href=\"plan.json\">plan</a>, <a href=\"results.csv\">results.csv</a>, "
@@ -661,9 +500,9 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
         figure(f, "report/all-time.png", "report/all.dat",
                "mean rmse against mean frame time over the scenes that measure rmse");
         fputs("</div>\n", f);
-        recommendations(f, all, nall, "mean rmse", NULL, all_base, 1);
+        recommendations(f, all, nall, "mean rmse", NULL, m->all_base, 1);
         for (int si = 0; si < p->scene_count; si++) {
-            scene_rows *s = &sr[si];
+            report_scene *s = &sr[si];
             const char *n = s->sc->name;
             fprintf(f, "<h2 id=\"%s\">%s</h2>\n<p>%s, %dx%d, radius %g", n, n, s->sc->path,
                     s->sc->width, s->sc->height, s->sc->ao_radius);
@@ -688,7 +527,7 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
             for (int k = 0; k < 2; k++) {
                 if (show[k] < 0 || (k == 1 && s->best == s->def))
                     continue;
-                const row *r = &s->rows[show[k]];
+                const report_row *r = &s->rows[show[k]];
                 char img[1400], link[1400], cap[512], lab[64];
                 short_label(r->pt, lab, sizeof lab);
                 fprintf(f, "<h3>%s: %s (%s ", k == 0 ? "Design default" : "Least error", lab,
@@ -708,7 +547,7 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
                 snprintf(img, sizeof img, "report/%s-%s-heat.png", n, r->pt->id);
                 snprintf(link, sizeof link, "points/%s/%s.json", n, r->pt->id);
                 snprintf(cap, sizeof cap, "signed error SSAO - reference, |max| %.3f",
-                         jnum(cJSON_GetObjectItemCaseSensitive(r->j, "metrics"), "max_abs"));
+                         jsonout_num(cJSON_GetObjectItemCaseSensitive(r->j, "metrics"), "max_abs"));
                 figure(f, img, link, cap);
                 if (k == 0) {
                     snprintf(img, sizeof img, "points/%s/%s.phong_noao.png", n, r->pt->id);
@@ -744,11 +583,7 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
               "});\n</script>\n</body></html>\n", f);
         rc = fs_close_commit(f, tmp, path, err);
     }
-    for (int si = 0; sr && si < p->scene_count; si++)
-        free(sr[si].rows);
-    free(sr);
-    free(all);
-    cJSON_Delete(res);
-    sweep_plan_destroy(p);
+    free(blocks);
+    report_model_destroy(m);
     return rc;
 }

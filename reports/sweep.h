@@ -1,16 +1,13 @@
 /* sweep: error against run time for every SSAO setting, on many scenes.
  *
- * A sweep file (JSON, reports/README.md) names scenes and lists of settings;
- * sweep_load() expands it into a plan of points, deterministic in order.
- * sweep_run() renders each scene's reference once for all the plan's radii
- * (cached by content hash), then every point of its shard: the SSAO image,
- * its metrics against the reference, its pass timings. Each point writes
- * DIR/points/SCENE/ID.exr and then ID.json, both atomically, so a killed
- * sweep loses at most the points in flight and --resume finishes it.
+ * The plain-C half of a sweep (no GL, no Embree): a sweep file (JSON,
+ * reports/README.md) names scenes and lists of settings; sweep_load()
+ * expands it into a plan of points, deterministic in order, and plan.json
+ * keeps it beside the results. runner/sweep_run.h renders the points;
  * sweep_collect() turns the finished points into DIR/results.json and .csv,
  * with each setting's distance from the converged SSAO (a very large kernel,
  * no rotation, no blur) beside the converged SSAO's own error: sampling
- * error and the method's bias, apart.
+ * error and the method's bias, apart. sweep_merge() joins shard folders.
  *
  * Ownership: a plan belongs to whoever loaded it (sweep_plan_destroy).
  */
@@ -21,6 +18,7 @@
 
 #include "ao_error.h"
 #include "scene.h"
+#include "ssao_desc.h"
 
 typedef struct sweep_point {
     int scene;           /* index into plan->scenes */
@@ -31,7 +29,7 @@ typedef struct sweep_point {
     double radius_scale; /* times the scene's ao_radius */
     double radius;       /* world units */
     int noise, blur;     /* -1 = off */
-    int range_check;     /* ssao_range */
+    ssao_range range_check;
     double bias;
     uint32_t seed;       /* kernel and noise; one of plan->seeds */
     int first_seed;      /* seed == plan->seeds[0]: the point that speaks for its settings */
@@ -73,16 +71,12 @@ int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err);
 sweep_plan *sweep_load_plan(const char *dir, ao_error *err);
 void sweep_plan_destroy(sweep_plan *p);
 
-typedef struct sweep_run_desc {
-    int jobs;            /* 0 -> 1: points in parallel processes (timings then contend) */
-    int shard_index;     /* 1-based; with shard_count */
-    int shard_count;     /* 0 -> 1: this run takes points i with i % N == I - 1 */
-    int resume;          /* skip points whose JSON exists */
-    const char *cache;   /* NULL -> DIR/cache: references by content hash */
-    int progress;
-} sweep_run_desc;
-
-int sweep_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d, ao_error *err);
+/* What a result row carries besides its metrics (metric.h's METRIC_FIELDS):
+ * the error split (under "error_split") and the cost, each a name a gate
+ * may limit and a column of results.csv, in this order. */
+#define SWEEP_SPLIT_FIELDS(X) \
+    X(method_rmse) X(method_bias) X(sampling_rmse) X(sampling_banding) X(sampling_noise)
+#define SWEEP_COST_FIELDS(X) X(frame_seconds) X(fetches_per_pixel)
 
 /* DIR/results.json and DIR/results.csv from the points present. Returns the
  * number of points missing, or -1 with err set. */
@@ -90,6 +84,14 @@ int sweep_collect(const char *dir, ao_error *err);
 
 /* Combines shard folders (the same plan) into out, then collects. */
 int sweep_merge(const char *const *dirs, int count, const char *out, ao_error *err);
+
+/* The design's settings (ssao_desc_resolve of a zero desc) as a point of
+ * the given seed, radius scale 1, not converged. */
+sweep_point sweep_design_point(uint32_t seed);
+
+/* Same settings: kernel, radius scale, noise, blur, range check, bias and
+ * whether converged; the seed too when with_seed. */
+int sweep_same_settings(const sweep_point *a, const sweep_point *b, int with_seed);
 
 /* "DIR/points/SCENE/ID" + suffix. */
 void sweep_point_path(const char *dir, const sweep_plan *p, const sweep_point *pt,

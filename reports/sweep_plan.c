@@ -7,14 +7,28 @@
 #include <string.h>
 
 #include "jsonout.h"
-#include "ssao.h"
+#include "ssao_desc.h"
+#include "strlist.h"
 #include "sweep.h"
 
 #define MAX_VALUES 32
 
-/* The design's defaults (ssao-pipeline.md), the point every sweep keeps. */
-static const sweep_point DESIGN = {.kernel = 20, .radius_scale = 1.0, .noise = 4, .blur = 4,
-                                   .range_check = SSAO_RANGE_SMOOTH, .bias = 0.025};
+sweep_point sweep_design_point(uint32_t seed)
+{
+    /* The renderer's own defaults (ssao/README.md): the point every sweep keeps. */
+    ssao_desc d = ssao_desc_resolve((ssao_desc){0});
+    return (sweep_point){.kernel = d.kernel_size, .radius_scale = 1.0, .noise = d.noise_size,
+                         .blur = d.blur_size, .range_check = d.range_check, .bias = d.bias,
+                         .seed = seed, .first_seed = 1};
+}
+
+int sweep_same_settings(const sweep_point *a, const sweep_point *b, int with_seed)
+{
+    return a->converged == b->converged && a->kernel == b->kernel &&
+           a->radius_scale == b->radius_scale && a->noise == b->noise && a->blur == b->blur &&
+           a->range_check == b->range_check && a->bias == b->bias &&
+           (!with_seed || a->seed == b->seed);
+}
 
 typedef struct axis {
     const char *key;
@@ -30,13 +44,14 @@ static const char *const AXIS_KEYS[AX_COUNT] = {"kernel", "radius_scale", "noise
 
 static double design_value(int a)
 {
+    sweep_point d = sweep_design_point(0);
     switch (a) {
-    case AX_KERNEL: return DESIGN.kernel;
-    case AX_RADIUS: return DESIGN.radius_scale;
-    case AX_NOISE: return DESIGN.noise;
-    case AX_BLUR: return DESIGN.blur;
-    case AX_RANGE: return DESIGN.range_check;
-    default: return DESIGN.bias;
+    case AX_KERNEL: return d.kernel;
+    case AX_RADIUS: return d.radius_scale;
+    case AX_NOISE: return d.noise;
+    case AX_BLUR: return d.blur;
+    case AX_RANGE: return d.range_check;
+    default: return d.bias;
     }
 }
 
@@ -62,11 +77,8 @@ static void read_axis(const cJSON *v, int a, const char *file, axis *ax, ao_erro
         snprintf(w, sizeof w, "%s[%d]", where, i);
         double x = 0;
         if (a == AX_RANGE) {
-            int k = -1;
-            for (int r = 0; r < 3 && cJSON_IsString(e); r++)
-                if (strcmp(e->valuestring, ssao_range_name((ssao_range)r)) == 0)
-                    k = r;
-            if (k < 0) {
+            ssao_range k;
+            if (!cJSON_IsString(e) || ssao_range_from_name(e->valuestring, &k) != 0) {
                 ao_error_add(err, AO_ERR_INPUT, "%s: %s: expected \"smooth\", \"hard\" or \"off\"",
                              file, w);
                 continue;
@@ -97,14 +109,7 @@ static void read_axis(const cJSON *v, int a, const char *file, axis *ax, ao_erro
 /* Does a scene declare this parameter meaningful? "" = all are. */
 static int scene_sweeps(const scene_defaults *d, const char *key)
 {
-    if (!d->params[0])
-        return 1;
-    const char *name = strcmp(key, "radius_scale") == 0 ? "radius" : key;
-    size_t n = strlen(name);
-    for (const char *p = d->params; (p = strstr(p, name)); p += n)
-        if ((p == d->params || p[-1] == ',') && (p[n] == ',' || p[n] == '\0'))
-            return 1;
-    return 0;
+    return strlist_has(d->params, strcmp(key, "radius_scale") == 0 ? "radius" : key);
 }
 
 static void point_id(sweep_point *pt)
@@ -122,7 +127,7 @@ static void point_id(sweep_point *pt)
         snprintf(pt->id, sizeof pt->id, "converged-rs%g", pt->radius_scale);
     else
         snprintf(pt->id, sizeof pt->id, "k%d-rs%g-n%s-b%s-%s-d%g", pt->kernel, pt->radius_scale,
-                 noise, blur, ssao_range_name((ssao_range)pt->range_check), pt->bias);
+                 noise, blur, ssao_range_name(pt->range_check), pt->bias);
     /* The first seed's ids carry no seed: a one-seed sweep's ids stay short. */
     if (!pt->first_seed) {
         size_t n = strlen(pt->id);
@@ -130,17 +135,10 @@ static void point_id(sweep_point *pt)
     }
 }
 
-static int same_settings(const sweep_point *a, const sweep_point *b)
-{
-    return a->converged == b->converged && a->kernel == b->kernel &&
-           a->radius_scale == b->radius_scale && a->noise == b->noise && a->blur == b->blur &&
-           a->range_check == b->range_check && a->bias == b->bias && a->seed == b->seed;
-}
-
 static int add_point(sweep_plan *p, int *cap, const sweep_point *pt)
 {
     for (int i = 0; i < p->point_count; i++)
-        if (p->points[i].scene == pt->scene && same_settings(&p->points[i], pt))
+        if (p->points[i].scene == pt->scene && sweep_same_settings(&p->points[i], pt, 1))
             return 1;
     if (p->point_count == *cap) {
         int nc = *cap ? *cap * 2 : 64;
@@ -162,7 +160,7 @@ static void set_axis(sweep_point *pt, int a, double x)
     case AX_RADIUS: pt->radius_scale = x; break;
     case AX_NOISE: pt->noise = (int)x; break;
     case AX_BLUR: pt->blur = (int)x; break;
-    case AX_RANGE: pt->range_check = (int)x; break;
+    case AX_RANGE: pt->range_check = (ssao_range)x; break;
     default: pt->bias = x; break;
     }
 }
@@ -180,8 +178,7 @@ static int expand_scene(sweep_plan *p, int *cap, int si, const axis *axes_in,
             ax[a].v[0] = design_value(a), ax[a].n = 1;
     }
     int first = p->point_count;
-    sweep_point design = DESIGN;
-    design.seed = p->seeds[0], design.first_seed = 1;
+    const sweep_point design = sweep_design_point(p->seeds[0]);
     /* Converged points, one per radius, go first. */
     for (int i = 0; i < ax[AX_RADIUS].n; i++) {
         sweep_point c = design;
@@ -240,9 +237,7 @@ static int expand_scene(sweep_plan *p, int *cap, int si, const axis *axes_in,
     for (int i = first; i < p->point_count; i++) {
         sweep_point *pt = &p->points[i];
         pt->radius = pt->radius_scale * p->scenes[si].ao_radius;
-        pt->is_default = !pt->converged && pt->first_seed && same_settings(pt, &(sweep_point){
-            .kernel = DESIGN.kernel, .radius_scale = 1.0, .noise = 4, .blur = 4,
-            .range_check = SSAO_RANGE_SMOOTH, .bias = DESIGN.bias, .seed = p->seeds[0]});
+        pt->is_default = !pt->converged && pt->first_seed && sweep_same_settings(pt, &design, 1);
     }
     return 1;
 }
@@ -448,7 +443,8 @@ sweep_plan *sweep_load(const char *path, ao_error *err)
             sweep_plan_destroy(p);
             return NULL;
         }
-        sc->ao_radius = s->defaults.has_ao_radius ? s->defaults.ao_radius : 0.5;
+        sc->ao_radius = s->defaults.has_ao_radius ? s->defaults.ao_radius
+                                                  : ssao_desc_resolve((ssao_desc){0}).radius;
         snprintf(sc->measures, sizeof sc->measures, "%s", s->defaults.measures);
         snprintf(sc->description, sizeof sc->description, "%s", s->defaults.description);
         snprintf(sc->metrics, sizeof sc->metrics, "%s", s->defaults.metrics);

@@ -11,59 +11,6 @@
 #include "ssao_gl.h"
 #include "ssao_pipe.h"
 
-#define MAX_REPEAT 1000
-
-const char *ssao_range_name(ssao_range r)
-{
-    static const char *const names[] = {"smooth", "hard", "off"};
-    return (unsigned)r < 3 ? names[r] : "?";
-}
-
-ssao_desc ssao_desc_resolve(ssao_desc d)
-{
-    if (d.kernel_size == 0)
-        d.kernel_size = 20;
-    if (d.radius == 0)
-        d.radius = 0.5;
-    if (!d.has_bias)
-        d.bias = 0.025, d.has_bias = 1;
-    if (d.noise_size == 0)
-        d.noise_size = 4;
-    if (d.blur_size == 0)
-        d.blur_size = 4;
-    if (!d.has_diffuse_k)
-        d.diffuse_k = 0.5, d.has_diffuse_k = 1;
-    if (d.repeat == 0)
-        d.repeat = 1;
-    return d;
-}
-
-int ssao_desc_check(const ssao_desc *d, ao_error *err)
-{
-    ao_error all = {0}; /* every problem at once */
-    if (d->kernel_size < 1 || d->kernel_size > 65536)
-        ao_error_add(&all, AO_ERR_INPUT, "--kernel: %d is outside 1..65536", d->kernel_size);
-    if (!(d->radius > 0) || !isfinite(d->radius))
-        ao_error_add(&all, AO_ERR_INPUT, "--radius: %g must be positive (a radius of 0 samples nothing)",
-                     d->radius);
-    if (!isfinite(d->bias))
-        ao_error_add(&all, AO_ERR_INPUT, "--bias: must be finite");
-    if (d->noise_size < -1 || d->noise_size > 64)
-        ao_error_add(&all, AO_ERR_INPUT, "--noise: %d is outside 1..64 (or off)", d->noise_size);
-    if (d->blur_size < -1 || d->blur_size > 32)
-        ao_error_add(&all, AO_ERR_INPUT, "--blur: %d is outside 1..32 (or off)", d->blur_size);
-    if (!(d->diffuse_k >= 0 && d->diffuse_k <= 1))
-        ao_error_add(&all, AO_ERR_INPUT, "--diffuse-k: %g is outside 0..1", d->diffuse_k);
-    if (d->reversed_z && d->depth_format != SSAO_DEPTH_F32)
-        ao_error_add(&all, AO_ERR_INPUT, "--reversed-z: needs --depth-format f32");
-    if (d->repeat < 1 || d->repeat > MAX_REPEAT)
-        ao_error_add(&all, AO_ERR_INPUT, "--repeat: %d is outside 1..%d", d->repeat, MAX_REPEAT);
-    if (all.code) {
-        ao_error_set(err, all.code, "%s", all.msg);
-        return -1;
-    }
-    return 0;
-}
 
 struct ssao_renderer {
     ssao_context *ctx;
@@ -80,7 +27,7 @@ struct ssao_renderer {
     GLuint vao_empty, vao_mesh, vbo[3], ibo, kernel_ssbo, noise_tex;
     GLsizei index_count;
     float view_proj[16], proj[16], inv_proj[16];
-    double times[PIPE_MAX_PASSES][MAX_REPEAT];
+    double times[PIPE_MAX_PASSES][SSAO_MAX_REPEAT];
     int warm;                         /* has rendered a frame: shaders are compiled */
     char resources[512];
 };
@@ -626,7 +573,7 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
         if (mask[i] == 0.0f)
             ao[i] = raw[i] = 1.0f;
 
-    image_set_meta(img, "ssaoval.renderer", "ssao (OpenGL, design ssao-pipeline.md)");
+    image_set_meta(img, "ssaoval.renderer", "ssao (OpenGL, design ssao/README.md)");
     image_set_metaf(img, "ssaoval.kernel", "%d", d->kernel_size);
     image_set_metaf(img, "ssaoval.radius", "%.9g", d->radius);
     image_set_metaf(img, "ssaoval.bias", "%.9g", d->bias);

@@ -1,14 +1,19 @@
 /* ssao: the SSAO renderer under test, OpenGL 4.5 core on OSMesa (llvmpipe).
  *
- * Implements ../shared/design/ssao-pipeline.md: a .pipe file of passes (depth
+ * Implements the design in ssao/README.md: a .pipe file of passes (depth
  * pre-pass, AO pass, box blur, Phong composite), culled back from the
  * requested outputs; kernel and noise from a seeded generator; AO written as
- * 32-bit float visibility (1 = unoccluded).
+ * 32-bit float visibility (1 = unoccluded). The settings (ssao_desc) live
+ * in ssao_desc.h, which needs no GL.
  *
  * Lifecycle: ssao_renderer_create() compiles the pipe for one scene, camera
  * and settings; ssao_renderer_render() draws (1 + repeat frames) and returns
  * a new image the caller owns; ssao_renderer_destroy() releases GL objects
  * and the context.
+ * Borrowed: the renderer keeps pointers to the scene `s` (its triangles,
+ * uploaded at create, and its normals and colours) and to the desc's
+ * pipe_path string; both must outlive the renderer. The camera and the
+ * rest of the desc are copied.
  */
 #ifndef SSAO_H
 #define SSAO_H
@@ -19,38 +24,7 @@
 #include "camera.h"
 #include "image.h"
 #include "scene.h"
-
-typedef enum ssao_range { SSAO_RANGE_SMOOTH = 0, SSAO_RANGE_HARD = 1, SSAO_RANGE_OFF = 2 } ssao_range;
-/* "smooth", "hard", "off": the names every file and flag uses. */
-const char *ssao_range_name(ssao_range r);
-typedef enum ssao_depth_format { SSAO_DEPTH_F32 = 0, SSAO_DEPTH_U24 = 1 } ssao_depth_format;
-typedef enum ssao_normal_method { SSAO_NORMAL_DERIVATIVES = 0, SSAO_NORMAL_NEAREST = 1 } ssao_normal_method;
-
-/* Zero means default for every field (see ssao_desc_resolve). */
-typedef struct ssao_desc {
-    int kernel_size;        /* 0 -> 20; 1..65536 */
-    double radius;          /* 0 -> 0.5 world units; negative is an error */
-    int has_bias;
-    double bias;            /* has_bias ? bias : 0.025 (view-space depth units) */
-    int noise_size;         /* 0 -> 4 (4x4 texture); -1 = off (no rotation) */
-    int blur_size;          /* 0 -> 4 (4x4 box); -1 = off */
-    ssao_range range_check; /* 0 -> smooth: smoothstep(0, 1, radius / |dz|) */
-    int has_diffuse_k;
-    double diffuse_k;       /* has ? k : 0.5: diffuse * mix(1, AO, k) */
-    ssao_depth_format depth_format; /* 0 -> 32-bit float */
-    int reversed_z;         /* needs the float depth format */
-    ssao_normal_method normal_method;
-    uint32_t seed;          /* kernel and noise */
-    int repeat;             /* 0 -> 1 timed frame after one warm-up frame */
-    int threads;            /* 0 -> llvmpipe's default */
-    int want_normals;       /* output N.x, N.y, N.z */
-    int want_phong;         /* output the Phong composite with and without AO */
-    const char *pipe_path;  /* NULL -> the built-in ssao/default.pipe */
-} ssao_desc;
-
-ssao_desc ssao_desc_resolve(ssao_desc d);
-/* Validates a resolved desc; every problem at once, "; "-separated. */
-int ssao_desc_check(const ssao_desc *d, ao_error *err);
+#include "ssao_desc.h"
 
 /* The kernel (xyz + padding, 4 floats each) and the noise vectors (xy). */
 void ssao_make_kernel(int n, uint32_t seed, float *out4);

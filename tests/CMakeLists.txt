@@ -13,6 +13,11 @@ ssaoval_test(test_image ssaoval_core)
 ssaoval_test(test_metrics ssaoval_metrics)
 ssaoval_test(test_reference ssaoval_reference)
 ssaoval_test(test_ssao ssaoval_ssao ssaoval_reference)
+# reports/ alone, no renderer: it links only if reports/ needs neither GL nor Embree.
+ssaoval_test(test_reports ssaoval_reports)
+target_compile_definitions(test_reports PRIVATE SSAOVAL_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes/bundled")
+ssaoval_test(test_runner ssaoval_runner)
+target_compile_definitions(test_runner PRIVATE SSAOVAL_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes/bundled")
 target_compile_definitions(test_ssao PRIVATE SSAOVAL_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes/bundled")
 target_compile_definitions(test_reference PRIVATE SSAOVAL_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes/bundled")
 

@@ -27,8 +27,8 @@ for r in sorted(rows, key=lambda r: (r["scene"], r["id"])):
 PY
 }
 
-"$bin" sweep "$tmp/toy.json" -o "$tmp/a" > /dev/null 2> "$tmp/a.err" && [ -s "$tmp/a/results.csv" ] && ok || bad "sweep: $(cat "$tmp/a.err")"
-grep -q 'reference' "$tmp/a.err" && ok || bad "first sweep did not render its references"
+"$bin" sweep "$tmp/toy.json" -o "$tmp/a" > "$tmp/a.out" 2> "$tmp/a.err" && [ -s "$tmp/a/results.csv" ] && ok || bad "sweep: $(cat "$tmp/a.err")"
+grep -q 'references: [1-9][0-9]* rendered' "$tmp/a.out" && ok || bad "first sweep did not render its references: $(cat "$tmp/a.out")"
 planned=$(python3 -c "import json; print(len(json.load(open('$tmp/a/plan.json'))['points']))")
 rows=$(python3 -c "import json; print(len(json.load(open('$tmp/a/results.json'))['rows']))")
 [ "$planned" = "$rows" ] && [ "$(($(wc -l < "$tmp/a/results.csv") - 1))" = "$rows" ] && ok || bad "results: $rows rows for $planned points"
@@ -64,8 +64,9 @@ sys.exit(0 if ok and len(ids) == len(rows) else 1)
 PY
 
 # The reference cache: a second folder sharing it renders no reference.
-"$bin" sweep "$tmp/toy.json" -o "$tmp/b" --cache "$tmp/a/cache" --jobs 2 > /dev/null 2> "$tmp/b.err"
-! grep -q 'reference' "$tmp/b.err" && ok || bad "cached reference rendered again: $(cat "$tmp/b.err")"
+"$bin" sweep "$tmp/toy.json" -o "$tmp/b" --cache "$tmp/a/cache" --jobs 2 > "$tmp/b.out" 2> "$tmp/b.err"
+grep -q 'references: 0 rendered (0.0 s), [1-9][0-9]* from the cache; converged SSAO: 0 rendered' "$tmp/b.out" \
+  && ok || bad "cached reference rendered again: $(cat "$tmp/b.out" "$tmp/b.err")"
 # --jobs 2 gives the same results as --jobs 1.
 [ "$(metrics_of "$tmp/a")" = "$(metrics_of "$tmp/b")" ] && ok || bad "--jobs 2 results differ from --jobs 1"
 

@@ -1,5 +1,5 @@
 #version 450 core
-// The AO pass of the design (ssao-pipeline.md), step by step.
+// The AO pass of the design (ssao/README.md), step by step.
 layout(binding = 0) uniform sampler2D u_depth;
 layout(binding = 1) uniform sampler2D u_noise;
 layout(std430, binding = 0) readonly buffer Kernel { vec4 u_kernel[]; };

@@ -1,5 +1,5 @@
 /* sweep_run: references (cached by content hash), points, shards, jobs,
- * resume; and sweep_collect / sweep_merge. */
+ * resume. */
 #include <cjson/cJSON.h>
 #include <dirent.h>
 #include <errno.h>
@@ -19,6 +19,7 @@
 #include "rtao.h"
 #include "ssao.h"
 #include "sweep.h"
+#include "sweep_run.h"
 #include "version.h"
 
 /* ---- the reference cache ------------------------------------------------ */
@@ -94,7 +95,7 @@ static int scene_radii(const sweep_plan *p, int si, rtao_desc *rd, ao_error *err
 
 /* Loads the scene and its camera, and finds or renders its reference. */
 static int scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx *c,
-                      ao_error *err)
+                      sweep_run_stats *stats, ao_error *err)
 {
     const sweep_scene *sc = &p->scenes[si];
     memset(c, 0, sizeof *c);
@@ -134,8 +135,10 @@ static int scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx 
     if (fs_exists(c->ref_path)) {
         ao_error rerr = {0};
         c->ref = image_read(c->ref_path, &rerr);
-        if (c->ref)
+        if (c->ref) {
+            stats->references_cached++;
             return 0; /* an unreadable cache entry is rendered again */
+        }
     }
     rtao_scene *rs = rtao_scene_create(c->s, 0, err);
     if (!rs)
@@ -146,9 +149,9 @@ static int scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx 
     rtao_scene_destroy(rs);
     if (!c->ref)
         return -1;
+    stats->references_rendered++;
+    stats->reference_seconds += st.seconds;
     image_set_meta(c->ref, "ssaoval.cache_key", key);
-    fprintf(stderr, "ssaoval: sweep: %s: reference %.1f s, %llu rays, spp %d..%d\n", sc->name,
-            st.seconds, (unsigned long long)st.rays, st.spp_min, st.spp_max);
     return image_write_exr(c->ref, c->ref_path, err);
 }
 
@@ -195,7 +198,7 @@ static cJSON *settings_json(const sweep_point *q)
         cJSON_AddStringToObject(s, "blur", "off");
     else
         cJSON_AddNumberToObject(s, "blur", q->blur);
-    cJSON_AddStringToObject(s, "range_check", ssao_range_name((ssao_range)q->range_check));
+    cJSON_AddStringToObject(s, "range_check", ssao_range_name(q->range_check));
     cJSON_AddNumberToObject(s, "bias", q->bias);
     cJSON_AddNumberToObject(s, "seed", q->seed);
     return s;
@@ -231,26 +234,32 @@ static void renderer_cache_clear(renderer_cache *rc)
         ssao_renderer_destroy(rc->slot[i]), rc->slot[i] = NULL;
 }
 
+/* The converged SSAO is a yardstick, deterministic like the reference:
+ * cached by the scene, camera, settings and shaders. */
+static void conv_cache_path(const sweep_plan *p, const sweep_point *q, const scene_ctx *c,
+                            char *out, size_t size)
+{
+    char key[256];
+    snprintf(key, sizeof key, "k%d|r%.17g|b%.17g|rc%d|s%u|sh%016llx|v%s", q->kernel, q->radius,
+             q->bias, (int)q->range_check, q->seed, (unsigned long long)ssao_source_hash(),
+             SSAOVAL_VERSION);
+    snprintf(out, size, "%s/conv-%s-%016llx.exr", c->cache, p->scenes[q->scene].name,
+             (unsigned long long)fnv1a(c->scene_hash, key, strlen(key)));
+}
+
 static int run_point(const sweep_plan *p, const sweep_point *q, const scene_ctx *c,
                      renderer_cache *cache, const char *dir, ao_error *err)
 {
     ssao_desc d = {.kernel_size = q->kernel, .radius = q->radius, .has_bias = 1,
                    .bias = q->bias, .noise_size = q->noise, .blur_size = q->blur,
-                   .range_check = (ssao_range)q->range_check, .seed = q->seed,
+                   .range_check = q->range_check, .seed = q->seed,
                    .repeat = q->converged ? 1 : p->repeat, .want_phong = q->is_default};
     /* The converged image is a yardstick, not a setting anyone would ship:
      * one timed frame is enough. */
     char path[1400], conv_path[1400] = "";
     image *img = NULL;
     if (q->converged) {
-        /* The converged SSAO is a yardstick, deterministic like the
-         * reference: cached by the scene, camera, settings and shaders. */
-        char key[256];
-        snprintf(key, sizeof key, "k%d|r%.17g|b%.17g|rc%d|s%u|sh%016llx|v%s", q->kernel, q->radius,
-                 q->bias, q->range_check, q->seed, (unsigned long long)ssao_source_hash(),
-                 SSAOVAL_VERSION);
-        snprintf(conv_path, sizeof conv_path, "%s/conv-%s-%016llx.exr", c->cache,
-                 p->scenes[q->scene].name, (unsigned long long)fnv1a(c->scene_hash, key, strlen(key)));
+        conv_cache_path(p, q, c, conv_path, sizeof conv_path);
         ao_error cerr = {0};
         img = fs_exists(conv_path) ? image_read(conv_path, &cerr) : NULL;
     }
@@ -371,8 +380,10 @@ static int run_points(const sweep_plan *p, const int *todo, int n, const scene_c
     return 0;
 }
 
-int sweep_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d, ao_error *err)
+int sweep_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
+              sweep_run_stats *stats_out, ao_error *err)
 {
+    sweep_run_stats st = {0}, *stats = &st;
     int shards = d->shard_count > 0 ? d->shard_count : 1, shard = d->shard_index;
     if (shards > 1 && (shard < 1 || shard > shards)) {
         ao_error_set(err, AO_ERR_INPUT, "--shard: %d/%d is not in 1..%d", shard, shards, shards);
@@ -416,8 +427,12 @@ int sweep_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d, ao_
     }
     int total = 0;
     for (int i = 0; i < p->point_count; i++)
-        if ((shards <= 1 || i % shards == shard - 1) && !(d->resume && point_done(p, &p->points[i], dir)))
-            total++;
+        if (shards <= 1 || i % shards == shard - 1) {
+            if (d->resume && point_done(p, &p->points[i], dir))
+                stats->points_skipped++;
+            else
+                total++;
+        }
     progress *prog = d->progress ? progress_begin("sweep", (uint64_t)(total ? total : 1)) : NULL;
     int rc = 0;
     for (int si = 0; si < p->scene_count && rc == 0; si++) {
@@ -434,7 +449,19 @@ int sweep_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d, ao_
             break;
         }
         scene_ctx c;
-        rc = scene_open(p, si, cache, &c, err);
+        rc = scene_open(p, si, cache, &c, stats, err);
+        /* Converged points found in the cache (counted here: with jobs they
+         * are read in the children). */
+        for (int i = 0; rc == 0 && i < n; i++)
+            if (p->points[todo[i]].converged) {
+                char cp[1400];
+                conv_cache_path(p, &p->points[todo[i]], &c, cp, sizeof cp);
+                if (fs_exists(cp))
+                    stats->converged_cached++;
+                else
+                    stats->converged_rendered++;
+            }
+        stats->points_run += n;
         if (rc == 0)
             rc = run_points(p, todo, n, &c, dir, d->jobs, prog, err);
         scene_close(&c);
@@ -443,204 +470,11 @@ int sweep_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d, ao_
     free(todo);
     if (rc != 0)
         return -1;
-    return sweep_collect(dir, err) < 0 ? -1 : 0;
-}
-
-/* ---- results ------------------------------------------------------------ */
-
-static double jnum(const cJSON *o, const char *k)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
-    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
-}
-
-/* The columns of results.csv: settings, then metrics, then cost. */
-static const char *const CSV_SETTINGS[] = {"kernel", "radius_scale", "radius", "noise", "blur",
-                                           "range_check", "bias", "seed"};
-/* Named apart from the metrics of the same name (noise, bias). */
-static const char *const CSV_SETTING_COLUMNS[] = {"kernel", "radius_scale", "radius", "noise_size",
-                                                  "blur_size", "range_check", "depth_bias", "seed"};
-static const char *const CSV_METRICS[] = {
-    "valid_pixels", "mae", "rmse", "bias", "max_abs", "p95_abs", "p99_abs", "psnr", "ssim",
-    "banding", "noise", "periodic_noise", "ref_noise", "rmse_corrected", "crease_rmse",
-    "crease_bias", "open_rmse", "open_bias", "open_mae"};
-
-static void csv_value(FILE *f, const cJSON *v)
-{
-    if (cJSON_IsNumber(v))
-        fprintf(f, ",%.9g", v->valuedouble);
-    else if (cJSON_IsString(v))
-        fprintf(f, ",%s", v->valuestring);
-    else
-        fputc(',', f);
-}
-
-int sweep_collect(const char *dir, ao_error *err)
-{
-    sweep_plan *p = sweep_load_plan(dir, err);
-    if (!p)
+    int missing = sweep_collect(dir, err);
+    if (missing < 0)
         return -1;
-    cJSON *rows = cJSON_CreateArray();
-    int missing = 0;
-    char path[1400];
-    for (int si = 0; si < p->scene_count; si++) {
-        /* The converged image of each radius: the yardstick of sampling error. */
-        image *conv[RTAO_MAX_RADII] = {0};
-        double conv_r[RTAO_MAX_RADII];
-        cJSON *conv_m[RTAO_MAX_RADII] = {0};
-        int nconv = 0;
-        for (int i = 0; i < p->point_count; i++) {
-            const sweep_point *q = &p->points[i];
-            if (q->scene != si || !q->converged || nconv == RTAO_MAX_RADII)
-                continue;
-            sweep_point_path(dir, p, q, ".exr", path, sizeof path);
-            ao_error e = {0};
-            conv[nconv] = fs_exists(path) ? image_read(path, &e) : NULL;
-            sweep_point_path(dir, p, q, ".json", path, sizeof path);
-            conv_m[nconv] = fs_exists(path) ? jsonout_read(path, &e) : NULL;
-            conv_r[nconv++] = q->radius;
-        }
-        for (int i = 0; i < p->point_count; i++) {
-            const sweep_point *q = &p->points[i];
-            if (q->scene != si)
-                continue;
-            sweep_point_path(dir, p, q, ".json", path, sizeof path);
-            ao_error e = {0};
-            cJSON *row = fs_exists(path) ? jsonout_read(path, &e) : NULL;
-            if (!row) {
-                missing++;
-                continue;
-            }
-            /* Bias and sampling error apart. */
-            int k = 0;
-            while (k < nconv && conv_r[k] != q->radius)
-                k++;
-            cJSON *split = cJSON_AddObjectToObject(row, "error_split");
-            if (k < nconv && conv[k] && conv_m[k]) {
-                const cJSON *cm = cJSON_GetObjectItemCaseSensitive(conv_m[k], "metrics");
-                jsonout_number(split, "method_rmse", jnum(cm, "rmse"));
-                jsonout_number(split, "method_bias", jnum(cm, "bias"));
-                sweep_point_path(dir, p, q, ".exr", path, sizeof path);
-                image *img = image_read(path, &e);
-                metric_result m;
-                metric_images in = img ? metric_images_of(img, NULL, conv[k], NULL)
-                                       : (metric_images){0};
-                metric_desc md = {0};
-                if (in.test && in.ref && metric_compare(&in, &md, &m, &e) == 0) {
-                    jsonout_number(split, "sampling_rmse", m.all.rmse);
-                    jsonout_number(split, "sampling_banding", m.banding);
-                    jsonout_number(split, "sampling_noise", m.noise);
-                }
-                image_destroy(img);
-            }
-            cJSON_AddItemToArray(rows, row);
-        }
-        for (int k = 0; k < nconv; k++)
-            image_destroy(conv[k]), cJSON_Delete(conv_m[k]);
-    }
-    cJSON *root = cJSON_CreateObject();
-    cJSON_AddStringToObject(root, "version", SSAOVAL_VERSION);
-    cJSON_AddNumberToObject(root, "points_planned", p->point_count);
-    cJSON_AddNumberToObject(root, "points_missing", missing);
-    cJSON_AddItemToObject(root, "rows", rows);
-    snprintf(path, sizeof path, "%s/results.json", dir);
-    int rc = jsonout_write(root, path, err);
-
-    /* The same rows, flat, for spreadsheets. */
-    char tmp[1500];
-    snprintf(path, sizeof path, "%s/results.csv", dir);
-    FILE *f = rc == 0 ? fs_open_temp(path, tmp, sizeof tmp, err) : NULL;
-    if (rc == 0 && !f)
-        rc = -1;
-    if (f) {
-        fputs("scene,id,converged,is_default", f);
-        for (size_t i = 0; i < sizeof CSV_SETTINGS / sizeof *CSV_SETTINGS; i++)
-            fprintf(f, ",%s", CSV_SETTING_COLUMNS[i]);
-        for (size_t i = 0; i < sizeof CSV_METRICS / sizeof *CSV_METRICS; i++)
-            fprintf(f, ",%s", CSV_METRICS[i]);
-        fputs(",method_rmse,method_bias,sampling_rmse,sampling_banding,sampling_noise", f);
-        fputs(",frame_seconds,depth_seconds,ao_seconds,blur_seconds,fetches_per_pixel\n", f);
-        for (const cJSON *row = rows->child; row; row = row->next) {
-            const cJSON *s = cJSON_GetObjectItemCaseSensitive(row, "settings");
-            const cJSON *m = cJSON_GetObjectItemCaseSensitive(row, "metrics");
-            const cJSON *cv = cJSON_GetObjectItemCaseSensitive(row, "error_split");
-            const cJSON *t = cJSON_GetObjectItemCaseSensitive(row, "timing");
-            const cJSON *ps = cJSON_GetObjectItemCaseSensitive(t, "pass_seconds");
-            fprintf(f, "%s,%s,%d,%d", cJSON_GetObjectItemCaseSensitive(row, "scene")->valuestring,
-                    cJSON_GetObjectItemCaseSensitive(row, "id")->valuestring,
-                    cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(row, "converged")),
-                    cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(row, "is_default")));
-            for (size_t i = 0; i < sizeof CSV_SETTINGS / sizeof *CSV_SETTINGS; i++)
-                csv_value(f, cJSON_GetObjectItemCaseSensitive(s, CSV_SETTINGS[i]));
-            for (size_t i = 0; i < sizeof CSV_METRICS / sizeof *CSV_METRICS; i++)
-                csv_value(f, cJSON_GetObjectItemCaseSensitive(m, CSV_METRICS[i]));
-            static const char *const split[] = {"method_rmse", "method_bias", "sampling_rmse",
-                                                "sampling_banding", "sampling_noise"};
-            for (int i = 0; i < 5; i++)
-                csv_value(f, cJSON_GetObjectItemCaseSensitive(cv, split[i]));
-            csv_value(f, cJSON_GetObjectItemCaseSensitive(t, "frame_seconds"));
-            static const char *const passes[] = {"DepthPrePass", "AOPass", "AOBlur"};
-            for (int i = 0; i < 3; i++)
-                csv_value(f, cJSON_GetObjectItemCaseSensitive(ps, passes[i]));
-            csv_value(f, cJSON_GetObjectItemCaseSensitive(row, "fetches_per_pixel"));
-            fputc('\n', f);
-        }
-        rc = fs_close_commit(f, tmp, path, err);
-    }
-    cJSON_Delete(root);
-    sweep_plan_destroy(p);
-    return rc == 0 ? missing : -1;
-}
-
-int sweep_merge(const char *const *dirs, int count, const char *out, ao_error *err)
-{
-    sweep_plan *first = NULL;
-    for (int i = 0; i < count; i++) {
-        sweep_plan *p = sweep_load_plan(dirs[i], err);
-        if (!p) {
-            sweep_plan_destroy(first);
-            return -1;
-        }
-        int same = !first || first->point_count == p->point_count;
-        for (int k = 0; first && same && k < p->point_count; k++)
-            same = strcmp(first->points[k].id, p->points[k].id) == 0;
-        if (!same) {
-            ao_error_set(err, AO_ERR_INPUT, "%s/plan.json: not the plan of %s/plan.json "
-                         "(shards must come from one sweep file)", dirs[i], dirs[0]);
-            sweep_plan_destroy(p);
-            sweep_plan_destroy(first);
-            return -1;
-        }
-        if (!first)
-            first = p;
-        else
-            sweep_plan_destroy(p);
-    }
-    if (!first) {
-        ao_error_set(err, AO_ERR_INPUT, "--merge: no folders given");
-        return -1;
-    }
-    char path[1400], from[1400];
-    int rc = fs_mkdirs(out, err);
-    if (rc == 0)
-        rc = sweep_write_plan(first, out, err);
-    for (int i = 0; rc == 0 && i < count; i++)
-        for (int k = 0; rc == 0 && k < first->point_count; k++) {
-            const sweep_point *q = &first->points[k];
-            sweep_point_path(dirs[i], first, q, ".json", from, sizeof from);
-            if (!fs_exists(from) || strcmp(dirs[i], out) == 0)
-                continue;
-            snprintf(path, sizeof path, "%s/points/%s", out, first->scenes[q->scene].name);
-            rc = fs_mkdirs(path, err);
-            static const char *const suffixes[] = {".exr", ".phong.png", ".phong_noao.png",
-                                                   ".json"}; /* JSON last */
-            for (int s = 0; rc == 0 && s < 4; s++) {
-                sweep_point_path(dirs[i], first, q, suffixes[s], from, sizeof from);
-                sweep_point_path(out, first, q, suffixes[s], path, sizeof path);
-                if (fs_exists(from))
-                    rc = fs_copy(from, path, err);
-            }
-        }
-    sweep_plan_destroy(first);
-    return rc == 0 ? (sweep_collect(out, err) < 0 ? -1 : 0) : -1;
+    stats->points_missing = missing;
+    if (stats_out)
+        *stats_out = st;
+    return 0;
 }

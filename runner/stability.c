@@ -25,7 +25,7 @@ typedef struct stab_case {
     double radius_scale; /* 0 -> 1: times the scene's radius */
     int kernel, noise, blur;
     ssao_range range;
-    int same_as;         /* 1 + the case whose reference this one must equal; 0 none */
+    const char *same_as; /* the case whose reference this one must equal; NULL none */
     int halo;            /* measure the halo at depth discontinuities */
     int open;            /* the truth is AO = 1: false occlusion by distance */
     int scale_bias;      /* scale the depth bias with the scene, too */
@@ -40,18 +40,17 @@ static const stab_case CASES[] = {
     CASE("open_plane_nf_1e4", "open_plane", "far/near = 1e4", .far_over_near = 1e4, .open = 1),
     CASE("open_plane_nf_1e5", "open_plane", "far/near = 1e5", .far_over_near = 1e5, .open = 1),
     CASE("open_plane_nf_1e6", "open_plane", "far/near = 1e6", .far_over_near = 1e6, .open = 1),
-#define ROOM 6 /* the index of the room as bundled: the invariance yardstick */
     CASE("room", "room", "the box room as bundled"),
     CASE("room_nf_1e2", "room", "far/near = 1e2", .far_over_near = 1e2),
     CASE("room_nf_1e4", "room", "far/near = 1e4", .far_over_near = 1e4),
     CASE("room_nf_1e6", "room", "far/near = 1e6", .far_over_near = 1e6),
-    CASE("room_scale_1e-4", "room", "scene and radius scaled by 1e-4", .scale = 1e-4, .same_as = ROOM + 1),
-    CASE("room_scale_1e4", "room", "scene and radius scaled by 1e4", .scale = 1e4, .same_as = ROOM + 1),
+    CASE("room_scale_1e-4", "room", "scene and radius scaled by 1e-4", .scale = 1e-4, .same_as = "room"),
+    CASE("room_scale_1e4", "room", "scene and radius scaled by 1e4", .scale = 1e4, .same_as = "room"),
     CASE("room_scale_1e-4_bias", "room", "scaled by 1e-4, the depth bias too", .scale = 1e-4,
-         .same_as = ROOM + 1, .scale_bias = 1),
+         .same_as = "room", .scale_bias = 1),
     CASE("room_scale_1e4_bias", "room", "scaled by 1e4, the depth bias too", .scale = 1e4,
-         .same_as = ROOM + 1, .scale_bias = 1),
-    CASE("room_far", "room_far", "the room 1e6 from the origin", .same_as = ROOM + 1),
+         .same_as = "room", .scale_bias = 1),
+    CASE("room_far", "room_far", "the room 1e6 from the origin", .same_as = "room"),
     CASE("thin_walls_smooth", "thin_walls", "range check smooth", .range = SSAO_RANGE_SMOOTH, .halo = 1),
     CASE("thin_walls_hard", "thin_walls", "range check hard", .range = SSAO_RANGE_HARD, .halo = 1),
     CASE("thin_walls_off", "thin_walls", "range check off", .range = SSAO_RANGE_OFF, .halo = 1),
@@ -64,6 +63,16 @@ static const stab_case CASES[] = {
 };
 #undef CASE
 #define NCASES (int)(sizeof CASES / sizeof *CASES)
+
+/* The index of the case named name (an earlier one: it is rendered first),
+ * or -1. */
+static int case_index(const char *name)
+{
+    for (int i = 0; name && i < NCASES; i++)
+        if (strcmp(CASES[i].name, name) == 0)
+            return i;
+    return -1;
+}
 
 typedef struct variant {
     const char *name;
@@ -176,235 +185,126 @@ static int write_png(const image *img, const char *ch, const char *path, ao_erro
     return image_write_png(img, names, 1, path, err);
 }
 
-int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *err)
+/* The reference must not change with scale or translation beyond its own
+ * noise: pixels that differ by more than 4 combined standard errors are
+ * allowed at the rate P(|t| > 4) of the reference's replicates
+ * (conservative for a difference of two), plus 5 binomial sigmas. The masks
+ * are geometry, not noise: a silhouette pixel may flip under the float
+ * rounding of scaled vertices, so 0.1% of the pixels may differ. Adds
+ * "reference_invariance" to cj; returns whether it holds. */
+static int check_invariance(const image *u, const image *ref, const char *against, cJSON *cj)
 {
-    int w = d->width > 0 ? d->width : 160, h = d->height > 0 ? d->height : 90;
-    char path[1400], sub[1400];
-    snprintf(sub, sizeof sub, "%s/stability", dir);
-    if (fs_mkdirs(sub, err) != 0)
-        return -1;
-    stab_summary s = {0};
-    cJSON *root = cJSON_CreateObject();
-    cJSON_AddNumberToObject(root, "width", w);
-    cJSON_AddNumberToObject(root, "height", h);
-    cJSON *cases = cJSON_AddArrayToObject(root, "cases");
-    image *refs[NCASES] = {0};
-    image *f32_ssao[NCASES] = {0};
-    progress *prog = d->progress ? progress_begin("stability", (uint64_t)NCASES) : NULL;
-    int rc = 0;
-    for (int ci = 0; ci < NCASES && rc == 0; ci++) {
-        const stab_case *c = &CASES[ci];
-        snprintf(path, sizeof path, "%s/%s.gltf", d->scenes_dir, c->scene);
-        scene *sc = scene_load(path, NULL, err);
-        if (!sc) {
-            rc = -1;
-            break;
-        }
-        if (c->scale > 0)
-            scale_scene(sc, c->scale);
-        camera cam;
-        scene_camera_desc cd = {.width = w, .height = h};
-        if ((rc = scene_make_camera(sc, &cd, &cam, NULL, err)) == 0 && c->far_over_near > 0) {
-            cd.zfar = cam.zfar, cd.znear = cam.zfar / c->far_over_near;
-            rc = scene_make_camera(sc, &cd, &cam, NULL, err);
-        }
-        double radius = (sc->defaults.has_ao_radius ? sc->defaults.ao_radius : 0.5) *
-                        (c->radius_scale > 0 ? c->radius_scale : 1.0);
-        rtao_scene *rs = rc == 0 ? rtao_scene_create(sc, 0, err) : NULL;
-        rtao_desc rd = {.radii = {radius}, .radius_count = 1,
-                        .spp = d->ref_spp > 0 ? d->ref_spp : 256, .seed = 7};
-        rtao_stats st;
-        image *ref = rs ? rtao_render(rs, &cam, &rd, &st, err) : NULL;
-        rtao_scene_destroy(rs);
-        if (!ref) {
-            scene_destroy(sc);
-            rc = -1;
-            break;
-        }
-        refs[ci] = ref;
-        s.cases++;
-        cJSON *cj = cJSON_CreateObject();
-        cJSON_AddItemToArray(cases, cj);
-        cJSON_AddStringToObject(cj, "case", c->name);
-        cJSON_AddStringToObject(cj, "scene", c->scene);
-        cJSON_AddStringToObject(cj, "what", c->what);
-        jsonout_number(cj, "radius", radius);
-        jsonout_number(cj, "near", cam.znear);
-        jsonout_number(cj, "far", cam.zfar);
-        long ref_bad = count_nonfinite(ref);
-        s.nonfinite += ref_bad;
-        cJSON_AddNumberToObject(cj, "reference_nonfinite", (double)ref_bad);
-        snprintf(path, sizeof path, "%s/%s-ref.exr", sub, c->name);
-        rc = image_write_exr(ref, path, err);
-        const float *rao = image_channel(ref, "ao"), *rse = image_channel(ref, "stderr");
-        const float *rmask = image_channel(ref, "mask"), *rdepth = image_channel(ref, "depth");
-        size_t np = (size_t)w * h;
-        double dlo = INFINITY, dhi = 0;
-        for (size_t i = 0; i < np; i++)
-            if (rmask[i] > 0.5f && rdepth[i] > 0)
-                dlo = fmin(dlo, rdepth[i]), dhi = fmax(dhi, rdepth[i]);
-        if (c->open) {
-            double bins[DIST_BINS];
-            by_distance(rao, rdepth, rmask, np, dlo, dhi, bins);
-            cJSON *b = cJSON_AddArrayToObject(cj, "reference_false_occlusion_by_distance");
-            for (int k = 0; k < DIST_BINS; k++)
-                cJSON_AddItemToArray(b, isfinite(bins[k]) ? cJSON_CreateNumber(bins[k]) : cJSON_CreateNull());
-            cJSON *edges = cJSON_AddArrayToObject(cj, "distance_bin_edges");
-            for (int k = 0; k <= DIST_BINS && dhi > dlo; k++)
-                cJSON_AddItemToArray(edges, cJSON_CreateNumber(dlo * pow(dhi / dlo, (double)k / DIST_BINS)));
-        }
-        /* The reference must not change with scale or translation beyond
-         * its own noise: pixels that differ by more than 4 combined
-         * standard errors are allowed at the rate P(|t| > 4) of the
-         * reference's replicates (conservative for a difference of two),
-         * plus 5 binomial sigmas. The masks are geometry, not noise: a
-         * silhouette pixel may flip under the float rounding of scaled
-         * vertices, so 0.1% of the pixels may differ. */
-        if (c->same_as && refs[c->same_as - 1]) {
-            const image *u = refs[c->same_as - 1];
-            const float *uao = image_channel(u, "ao"), *use = image_channel(u, "stderr");
-            const float *umask = image_channel(u, "mask");
-            long beyond = 0, both = 0, mask_diff = 0;
-            double sdiff = 0;
-            for (size_t i = 0; i < np; i++) {
-                mask_diff += (umask[i] > 0.5f) != (rmask[i] > 0.5f);
-                if (umask[i] <= 0.5f || rmask[i] <= 0.5f)
-                    continue;
-                double e = fabs((double)uao[i] - rao[i]);
-                double se = sqrt((double)use[i] * use[i] + (double)rse[i] * rse[i]);
-                beyond += e > 4 * se && e > 1e-6;
-                sdiff += e, both++;
-            }
-            double frac = both ? (double)beyond / both : 0;
-            const char *reps = image_get_meta(u, "ssaoval.replicates");
-            const double p_tail = rtao_t_tail(4, (reps ? atoi(reps) : 2) - 1);
-            double allowed = both * p_tail + 5.0 * sqrt(both * p_tail * (1.0 - p_tail));
-            int holds = beyond <= allowed && mask_diff <= (long)(np / 1000);
-            s.invariance_failures += !holds;
-            cJSON *inv = cJSON_AddObjectToObject(cj, "reference_invariance");
-            cJSON_AddStringToObject(inv, "against", CASES[c->same_as - 1].name);
-            jsonout_number(inv, "mean_abs_diff", both ? sdiff / both : 0);
-            jsonout_number(inv, "fraction_beyond_4se", frac);
-            jsonout_number(inv, "pixels_beyond_4se", (double)beyond);
-            jsonout_number(inv, "pixels_allowed", allowed);
-            cJSON_AddNumberToObject(inv, "mask_pixels_differ", (double)mask_diff);
-            cJSON_AddBoolToObject(inv, "holds", holds);
-        }
-        cJSON *vars = cJSON_AddArrayToObject(cj, "variants");
-        double worst = -1;
-        int worst_v = 0;
-        for (int vi = 0; vi < NVARIANTS && rc == 0; vi++) {
-            const variant *v = &VARIANTS[vi];
-            /* The design's depth bias is in world units: 0.025 unless the
-             * case scales it with the scene. */
-            double bias = 0.025 * (c->scale_bias && c->scale > 0 ? c->scale : 1.0);
-            ssao_desc sd = {.kernel_size = c->kernel, .radius = radius, .has_bias = 1,
-                            .bias = bias, .noise_size = c->noise,
-                            .blur_size = c->blur, .range_check = c->range,
-                            .depth_format = v->depth, .reversed_z = v->reversed,
-                            .normal_method = v->normals, .seed = 1, .repeat = 1};
-            ssao_renderer *r = ssao_renderer_create(sc, &cam, &sd, err);
-            image *img = r ? ssao_renderer_render(r, err) : NULL;
-            ssao_renderer_destroy(r);
-            if (!img) {
-                rc = -1;
-                break;
-            }
-            s.renders++;
-            cJSON *vj = cJSON_CreateObject();
-            cJSON_AddItemToArray(vars, vj);
-            cJSON_AddStringToObject(vj, "variant", v->name);
-            long bad = count_nonfinite(img);
-            s.nonfinite += bad;
-            cJSON_AddNumberToObject(vj, "nonfinite", (double)bad);
-            metric_images in = metric_images_of(img, NULL, ref, NULL);
-            metric_result m;
-            metric_desc md = {.allow_nonfinite = 1};
-            ao_error merr = {0};
-            if (metric_compare(&in, &md, &m, &merr) == 0) {
-                /* No valid pixel (a near plane that clips all but an edge):
-                 * the errors are undefined, null in JSON, not 0. */
-                double none = m.valid_pixels ? 0.0 : NAN;
-                jsonout_number(vj, "rmse", m.all.rmse + none);
-                jsonout_number(vj, "bias", m.all.bias + none);
-                jsonout_number(vj, "p99_abs", m.all.p99_abs + none);
-                cJSON_AddNumberToObject(vj, "valid_pixels", (double)m.valid_pixels);
-                /* False occlusion: darkening where the reference is open. */
-                double fo = 0;
-                long no = 0;
-                for (size_t i = 0; i < np; i++)
-                    if (in.test_mask[i] > 0.5f && rmask[i] > 0.5f && rao[i] > 0.98f &&
-                        isfinite(in.test[i]))
-                        fo += fmax(0.0, (double)rao[i] - in.test[i]), no++;
-                jsonout_number(vj, "false_occlusion", no ? fo / no : NAN);
-                if (m.valid_pixels && m.all.rmse > worst)
-                    worst = m.all.rmse, worst_v = vi;
-            } else {
-                cJSON_AddStringToObject(vj, "metrics_error", merr.msg);
-            }
-            if (c->open) {
-                double bins[DIST_BINS];
-                by_distance(in.test, rdepth, rmask, np, dlo, dhi, bins);
-                cJSON *b = cJSON_AddArrayToObject(vj, "false_occlusion_by_distance");
-                for (int k = 0; k < DIST_BINS; k++)
-                    cJSON_AddItemToArray(b, isfinite(bins[k]) ? cJSON_CreateNumber(bins[k]) : cJSON_CreateNull());
-            }
-            if (c->halo)
-                jsonout_number(vj, "halo_width_px",
-                               halo_width(in.test, rao, rdepth, rmask, w, h));
-            /* How much the SSAO changes with scale or translation. */
-            if (c->same_as && f32_ssao[c->same_as - 1] && vi == 0) {
-                const float *u = image_channel(f32_ssao[c->same_as - 1], "ao");
-                double s2 = 0;
-                for (size_t i = 0; i < np; i++)
-                    s2 += ((double)u[i] - in.test[i]) * ((double)u[i] - in.test[i]);
-                jsonout_number(vj, "ssao_rmse_vs_unit", sqrt(s2 / (double)np));
-            }
-            snprintf(path, sizeof path, "%s/%s-%s.exr", sub, c->name, v->name);
-            rc = image_write_exr(img, path, err);
-            if (vi == 0)
-                f32_ssao[ci] = img;
-            else
-                image_destroy(img);
-        }
-        /* Images of the worst variant. */
-        if (rc == 0 && worst >= 0) {
-            cJSON_AddStringToObject(cj, "worst_variant", VARIANTS[worst_v].name);
-            snprintf(path, sizeof path, "%s/%s-%s.exr", sub, c->name, VARIANTS[worst_v].name);
-            image *img = image_read(path, err);
-            if (!img)
-                rc = -1;
-            snprintf(path, sizeof path, "%s/%s-worst-ssao.png", sub, c->name);
-            rc = rc ? rc : write_png(img, "ao", path, err);
-            snprintf(path, sizeof path, "%s/%s-ref.png", sub, c->name);
-            rc = rc ? rc : write_png(ref, "ao", path, err);
-            if (rc == 0) {
-                metric_images in = metric_images_of(img, NULL, ref, NULL);
-                snprintf(path, sizeof path, "%s/%s-worst-heat.png", sub, c->name);
-                rc = metric_write_heatmap(&in, fmax(worst * 3, 0.05), path, err);
-            }
-            image_destroy(img);
-        }
-        scene_destroy(sc);
-        progress_add(prog, 1, 0);
+    size_t np = (size_t)ref->width * ref->height;
+    const float *uao = image_channel(u, "ao"), *use = image_channel(u, "stderr");
+    const float *umask = image_channel(u, "mask");
+    const float *rao = image_channel(ref, "ao"), *rse = image_channel(ref, "stderr");
+    const float *rmask = image_channel(ref, "mask");
+    long beyond = 0, both = 0, mask_diff = 0;
+    double sdiff = 0;
+    for (size_t i = 0; i < np; i++) {
+        mask_diff += (umask[i] > 0.5f) != (rmask[i] > 0.5f);
+        if (umask[i] <= 0.5f || rmask[i] <= 0.5f)
+            continue;
+        double e = fabs((double)uao[i] - rao[i]);
+        double se = sqrt((double)use[i] * use[i] + (double)rse[i] * rse[i]);
+        beyond += e > 4 * se && e > 1e-6;
+        sdiff += e, both++;
     }
-    progress_end(prog);
-    for (int ci = 0; ci < NCASES; ci++)
-        image_destroy(refs[ci]), image_destroy(f32_ssao[ci]);
-    cJSON_AddNumberToObject(root, "renders", s.renders);
-    cJSON_AddNumberToObject(root, "nonfinite", (double)s.nonfinite);
-    cJSON_AddNumberToObject(root, "invariance_failures", s.invariance_failures);
-    snprintf(path, sizeof path, "%s/stability.json", dir);
-    if (rc == 0)
-        rc = jsonout_write(root, path, err);
+    double frac = both ? (double)beyond / both : 0;
+    const char *reps = image_get_meta(u, "ssaoval.replicates");
+    const double p_tail = rtao_t_tail(4, (reps ? atoi(reps) : 2) - 1);
+    double allowed = both * p_tail + 5.0 * sqrt(both * p_tail * (1.0 - p_tail));
+    int holds = beyond <= allowed && mask_diff <= (long)(np / 1000);
+    cJSON *inv = cJSON_AddObjectToObject(cj, "reference_invariance");
+    cJSON_AddStringToObject(inv, "against", against);
+    jsonout_number(inv, "mean_abs_diff", both ? sdiff / both : 0);
+    jsonout_number(inv, "fraction_beyond_4se", frac);
+    jsonout_number(inv, "pixels_beyond_4se", (double)beyond);
+    jsonout_number(inv, "pixels_allowed", allowed);
+    cJSON_AddNumberToObject(inv, "mask_pixels_differ", (double)mask_diff);
+    cJSON_AddBoolToObject(inv, "holds", holds);
+    return holds;
+}
 
-    /* The report section. */
+/* One SSAO variant's figures against the case's reference, into vj;
+ * returns its rmse (NaN when it has no valid pixel or no metrics). */
+static double measure_variant(const stab_case *c, const image *img, const image *ref,
+                              const image *unit_ssao, double dlo, double dhi, cJSON *vj)
+{
+    int w = ref->width, h = ref->height;
+    size_t np = (size_t)w * h;
+    const float *rao = image_channel(ref, "ao");
+    const float *rmask = image_channel(ref, "mask"), *rdepth = image_channel(ref, "depth");
+    double rmse = NAN;
+    metric_images in = metric_images_of(img, NULL, ref, NULL);
+    metric_result m;
+    metric_desc md = {.allow_nonfinite = 1};
+    ao_error merr = {0};
+    if (metric_compare(&in, &md, &m, &merr) == 0) {
+        /* No valid pixel (a near plane that clips all but an edge):
+         * the errors are undefined, null in JSON, not 0. */
+        double none = m.valid_pixels ? 0.0 : NAN;
+        jsonout_number(vj, "rmse", m.all.rmse + none);
+        jsonout_number(vj, "bias", m.all.bias + none);
+        jsonout_number(vj, "p99_abs", m.all.p99_abs + none);
+        cJSON_AddNumberToObject(vj, "valid_pixels", (double)m.valid_pixels);
+        /* False occlusion: darkening where the reference is open. */
+        double fo = 0;
+        long no = 0;
+        for (size_t i = 0; i < np; i++)
+            if (in.test_mask[i] > 0.5f && rmask[i] > 0.5f && rao[i] > 0.98f &&
+                isfinite(in.test[i]))
+                fo += fmax(0.0, (double)rao[i] - in.test[i]), no++;
+        jsonout_number(vj, "false_occlusion", no ? fo / no : NAN);
+        if (m.valid_pixels)
+            rmse = m.all.rmse;
+    } else {
+        cJSON_AddStringToObject(vj, "metrics_error", merr.msg);
+    }
+    if (c->open) {
+        double bins[DIST_BINS];
+        by_distance(in.test, rdepth, rmask, np, dlo, dhi, bins);
+        cJSON *b = cJSON_AddArrayToObject(vj, "false_occlusion_by_distance");
+        for (int k = 0; k < DIST_BINS; k++)
+            cJSON_AddItemToArray(b, isfinite(bins[k]) ? cJSON_CreateNumber(bins[k]) : cJSON_CreateNull());
+    }
+    if (c->halo)
+        jsonout_number(vj, "halo_width_px",
+                       halo_width(in.test, rao, rdepth, rmask, w, h));
+    /* How much the SSAO changes with scale or translation. */
+    if (unit_ssao) {
+        const float *u = image_channel(unit_ssao, "ao");
+        double s2 = 0;
+        for (size_t i = 0; i < np; i++)
+            s2 += ((double)u[i] - in.test[i]) * ((double)u[i] - in.test[i]);
+        jsonout_number(vj, "ssao_rmse_vs_unit", sqrt(s2 / (double)np));
+    }
+    return rmse;
+}
+
+/* A table cell of a JSON number; "n/a" where there is none (JSON null:
+ * nothing was measured, e.g. no valid pixel). */
+static void number_cell(FILE *f, const cJSON *v, const char *fmt)
+{
+    fputs("<td>", f);
+    if (cJSON_IsNumber(v) && isfinite(v->valuedouble))
+        fprintf(f, fmt, v->valuedouble);
+    else
+        fputs("n/a", f);
+    fputs("</td>", f);
+}
+
+/* DIR/stability.html from the stability.json model. */
+static int write_html(const char *dir, const cJSON *root, const stab_summary *s, int w, int h,
+                      ao_error *err)
+{
+    char path[1400], tmp[1500];
     snprintf(path, sizeof path, "%s/stability.html", dir);
-    char tmp[1500];
-    FILE *f = rc == 0 ? fs_open_temp(path, tmp, sizeof tmp, err) : NULL;
-    if (rc == 0 && !f)
-        rc = -1;
-    if (f) {
+    const cJSON *cases = cJSON_GetObjectItemCaseSensitive(root, "cases");
+    FILE *f = fs_open_temp(path, tmp, sizeof tmp, err);
+    if (!f)
+        return -1;
+    {
         fprintf(f, "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
                    "<title>ssaoval stability</title><style>body{font-family:sans-serif;"
                    "max-width:1400px;margin:1em auto;padding:0 1em}table{border-collapse:"
@@ -415,7 +315,7 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
                    "SSAO in four variants. Non-finite values over every channel of every "
                    "output: <b>%ld</b>. Reference invariance failures: <b>%d</b>. Data: "
                    "<a href=\"stability.json\">stability.json</a>, images and EXRs in "
-                   "stability/.</p>\n", w, h, s.nonfinite, s.invariance_failures);
+                   "stability/.</p>\n", w, h, s->nonfinite, s->invariance_failures);
         fprintf(f, "<table><tr><th>case</th><th>what</th>");
         for (int vi = 0; vi < NVARIANTS; vi++)
             fprintf(f, "<th>%s rmse</th><th>%s false occl.</th>", VARIANTS[vi].name,
@@ -432,8 +332,8 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
             for (const cJSON *vj = vars ? vars->child : NULL; vj; vj = vj->next) {
                 const cJSON *r = cJSON_GetObjectItemCaseSensitive(vj, "rmse");
                 const cJSON *fo = cJSON_GetObjectItemCaseSensitive(vj, "false_occlusion");
-                fprintf(f, "<td>%.4f</td><td>%.4f</td>", cJSON_IsNumber(r) ? r->valuedouble : NAN,
-                        cJSON_IsNumber(fo) ? fo->valuedouble : NAN);
+                number_cell(f, r, "%.4f");
+                number_cell(f, fo, "%.4f");
                 bad += (long)cJSON_GetObjectItemCaseSensitive(vj, "nonfinite")->valuedouble;
                 const cJSON *hw = cJSON_GetObjectItemCaseSensitive(vj, "halo_width_px");
                 if (vj == vars->child && cJSON_IsNumber(hw))
@@ -472,21 +372,176 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
                 fputs("</tr><tr><td>reference</td>", f);
                 const cJSON *rb = cJSON_GetObjectItemCaseSensitive(cj, "reference_false_occlusion_by_distance");
                 for (const cJSON *b = rb ? rb->child : NULL; b; b = b->next)
-                    fprintf(f, "<td>%.4f</td>", cJSON_IsNumber(b) ? b->valuedouble : NAN);
+                    number_cell(f, b, "%.4f");
                 fputs("</tr>", f);
                 for (const cJSON *vj = cJSON_GetObjectItemCaseSensitive(cj, "variants")->child; vj; vj = vj->next) {
                     fprintf(f, "<tr><td>%s</td>", cJSON_GetObjectItemCaseSensitive(vj, "variant")->valuestring);
                     const cJSON *vb = cJSON_GetObjectItemCaseSensitive(vj, "false_occlusion_by_distance");
                     for (const cJSON *b = vb ? vb->child : NULL; b; b = b->next)
-                        fprintf(f, "<td>%.4f</td>", cJSON_IsNumber(b) ? b->valuedouble : NAN);
+                        number_cell(f, b, "%.4f");
                     fputs("</tr>", f);
                 }
                 fputs("</table>\n", f);
             }
         }
         fputs("</body></html>\n", f);
-        rc = fs_close_commit(f, tmp, path, err);
     }
+    return fs_close_commit(f, tmp, path, err);
+}
+
+int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *err)
+{
+    int w = d->width > 0 ? d->width : 160, h = d->height > 0 ? d->height : 90;
+    char path[1400], sub[1400];
+    snprintf(sub, sizeof sub, "%s/stability", dir);
+    if (fs_mkdirs(sub, err) != 0)
+        return -1;
+    stab_summary s = {0};
+    cJSON *root = cJSON_CreateObject();
+    cJSON_AddNumberToObject(root, "width", w);
+    cJSON_AddNumberToObject(root, "height", h);
+    cJSON *cases = cJSON_AddArrayToObject(root, "cases");
+    image *refs[NCASES] = {0};
+    image *f32_ssao[NCASES] = {0};
+    progress *prog = d->progress ? progress_begin("stability", (uint64_t)NCASES) : NULL;
+    int rc = 0;
+    for (int ci = 0; ci < NCASES && rc == 0; ci++) {
+        const stab_case *c = &CASES[ci];
+        snprintf(path, sizeof path, "%s/%s.gltf", d->scenes_dir, c->scene);
+        scene *sc = scene_load(path, NULL, err);
+        if (!sc) {
+            rc = -1;
+            break;
+        }
+        if (c->scale > 0)
+            scale_scene(sc, c->scale);
+        camera cam;
+        scene_camera_desc cd = {.width = w, .height = h};
+        if ((rc = scene_make_camera(sc, &cd, &cam, NULL, err)) == 0 && c->far_over_near > 0) {
+            cd.zfar = cam.zfar, cd.znear = cam.zfar / c->far_over_near;
+            rc = scene_make_camera(sc, &cd, &cam, NULL, err);
+        }
+        double radius = (sc->defaults.has_ao_radius ? sc->defaults.ao_radius
+                                                    : ssao_desc_resolve((ssao_desc){0}).radius) *
+                        (c->radius_scale > 0 ? c->radius_scale : 1.0);
+        rtao_scene *rs = rc == 0 ? rtao_scene_create(sc, 0, err) : NULL;
+        rtao_desc rd = {.radii = {radius}, .radius_count = 1,
+                        .spp = d->ref_spp > 0 ? d->ref_spp : 256, .seed = 7};
+        rtao_stats st;
+        image *ref = rs ? rtao_render(rs, &cam, &rd, &st, err) : NULL;
+        rtao_scene_destroy(rs);
+        if (!ref) {
+            scene_destroy(sc);
+            rc = -1;
+            break;
+        }
+        refs[ci] = ref;
+        s.cases++;
+        cJSON *cj = cJSON_CreateObject();
+        cJSON_AddItemToArray(cases, cj);
+        cJSON_AddStringToObject(cj, "case", c->name);
+        cJSON_AddStringToObject(cj, "scene", c->scene);
+        cJSON_AddStringToObject(cj, "what", c->what);
+        jsonout_number(cj, "radius", radius);
+        jsonout_number(cj, "near", cam.znear);
+        jsonout_number(cj, "far", cam.zfar);
+        long ref_bad = count_nonfinite(ref);
+        s.nonfinite += ref_bad;
+        cJSON_AddNumberToObject(cj, "reference_nonfinite", (double)ref_bad);
+        snprintf(path, sizeof path, "%s/%s-ref.exr", sub, c->name);
+        rc = image_write_exr(ref, path, err);
+        const float *rao = image_channel(ref, "ao");
+        const float *rmask = image_channel(ref, "mask"), *rdepth = image_channel(ref, "depth");
+        size_t np = (size_t)w * h;
+        double dlo = INFINITY, dhi = 0;
+        for (size_t i = 0; i < np; i++)
+            if (rmask[i] > 0.5f && rdepth[i] > 0)
+                dlo = fmin(dlo, rdepth[i]), dhi = fmax(dhi, rdepth[i]);
+        if (c->open) {
+            double bins[DIST_BINS];
+            by_distance(rao, rdepth, rmask, np, dlo, dhi, bins);
+            cJSON *b = cJSON_AddArrayToObject(cj, "reference_false_occlusion_by_distance");
+            for (int k = 0; k < DIST_BINS; k++)
+                cJSON_AddItemToArray(b, isfinite(bins[k]) ? cJSON_CreateNumber(bins[k]) : cJSON_CreateNull());
+            cJSON *edges = cJSON_AddArrayToObject(cj, "distance_bin_edges");
+            for (int k = 0; k <= DIST_BINS && dhi > dlo; k++)
+                cJSON_AddItemToArray(edges, cJSON_CreateNumber(dlo * pow(dhi / dlo, (double)k / DIST_BINS)));
+        }
+        int same = case_index(c->same_as);
+        if (same >= 0 && same < ci && refs[same])
+            s.invariance_failures += !check_invariance(refs[same], ref, CASES[same].name, cj);
+        cJSON *vars = cJSON_AddArrayToObject(cj, "variants");
+        double worst = -1;
+        int worst_v = 0;
+        for (int vi = 0; vi < NVARIANTS && rc == 0; vi++) {
+            const variant *v = &VARIANTS[vi];
+            /* The design's depth bias is in world units, unscaled unless the
+             * case scales it with the scene. */
+            double bias = ssao_desc_resolve((ssao_desc){0}).bias *
+                          (c->scale_bias && c->scale > 0 ? c->scale : 1.0);
+            ssao_desc sd = {.kernel_size = c->kernel, .radius = radius, .has_bias = 1,
+                            .bias = bias, .noise_size = c->noise,
+                            .blur_size = c->blur, .range_check = c->range,
+                            .depth_format = v->depth, .reversed_z = v->reversed,
+                            .normal_method = v->normals, .seed = 1, .repeat = 1};
+            ssao_renderer *r = ssao_renderer_create(sc, &cam, &sd, err);
+            image *img = r ? ssao_renderer_render(r, err) : NULL;
+            ssao_renderer_destroy(r);
+            if (!img) {
+                rc = -1;
+                break;
+            }
+            s.renders++;
+            cJSON *vj = cJSON_CreateObject();
+            cJSON_AddItemToArray(vars, vj);
+            cJSON_AddStringToObject(vj, "variant", v->name);
+            long bad = count_nonfinite(img);
+            s.nonfinite += bad;
+            cJSON_AddNumberToObject(vj, "nonfinite", (double)bad);
+            double rmse = measure_variant(c, img, ref, same >= 0 && same < ci && vi == 0 ? f32_ssao[same] : NULL,
+                                          dlo, dhi, vj);
+            if (isfinite(rmse) && rmse > worst)
+                worst = rmse, worst_v = vi;
+            snprintf(path, sizeof path, "%s/%s-%s.exr", sub, c->name, v->name);
+            rc = image_write_exr(img, path, err);
+            if (vi == 0)
+                f32_ssao[ci] = img;
+            else
+                image_destroy(img);
+        }
+        /* Images of the worst variant. */
+        if (rc == 0 && worst >= 0) {
+            cJSON_AddStringToObject(cj, "worst_variant", VARIANTS[worst_v].name);
+            snprintf(path, sizeof path, "%s/%s-%s.exr", sub, c->name, VARIANTS[worst_v].name);
+            image *img = image_read(path, err);
+            if (!img)
+                rc = -1;
+            snprintf(path, sizeof path, "%s/%s-worst-ssao.png", sub, c->name);
+            rc = rc ? rc : write_png(img, "ao", path, err);
+            snprintf(path, sizeof path, "%s/%s-ref.png", sub, c->name);
+            rc = rc ? rc : write_png(ref, "ao", path, err);
+            if (rc == 0) {
+                metric_images in = metric_images_of(img, NULL, ref, NULL);
+                snprintf(path, sizeof path, "%s/%s-worst-heat.png", sub, c->name);
+                rc = metric_write_heatmap(&in, fmax(worst * 3, 0.05), path, err);
+            }
+            image_destroy(img);
+        }
+        scene_destroy(sc);
+        progress_add(prog, 1, 0);
+    }
+    progress_end(prog);
+    for (int ci = 0; ci < NCASES; ci++)
+        image_destroy(refs[ci]), image_destroy(f32_ssao[ci]);
+    cJSON_AddNumberToObject(root, "renders", s.renders);
+    cJSON_AddNumberToObject(root, "nonfinite", (double)s.nonfinite);
+    cJSON_AddNumberToObject(root, "invariance_failures", s.invariance_failures);
+    snprintf(path, sizeof path, "%s/stability.json", dir);
+    if (rc == 0)
+        rc = jsonout_write(root, path, err);
+
+    if (rc == 0)
+        rc = write_html(dir, root, &s, w, h, err);
     cJSON_Delete(root);
     if (sum)
         *sum = s;

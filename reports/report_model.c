@@ -1,0 +1,224 @@
+/* report_model: the report's numbers, from plan.json and results.json. */
+#include "report_model.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "jsonout.h"
+#include "strlist.h"
+
+const double REPORT_BUDGETS[REPORT_NBUDGETS] = {0.5, 1.0, 2.0, 8.0};
+
+int report_candidate(const sweep_point *q)
+{
+    return !q->converged && q->radius_scale == 1.0;
+}
+
+void report_mark_pareto(report_row *r, int n)
+{
+    for (int i = 0; i < n; i++) {
+        r[i].pareto = isfinite(r[i].err) && isfinite(r[i].seconds);
+        for (int k = 0; k < n && r[i].pareto; k++)
+            if (k != i && isfinite(r[k].err) && isfinite(r[k].seconds) &&
+                r[k].seconds <= r[i].seconds && r[k].err <= r[i].err &&
+                (r[k].seconds < r[i].seconds || r[k].err < r[i].err))
+                r[i].pareto = 0;
+    }
+}
+
+const report_row *report_budget_best(const report_row *rows, int n, double budget_seconds)
+{
+    const report_row *best = NULL;
+    for (int i = 0; i < n; i++)
+        if (report_candidate(rows[i].pt) && rows[i].seconds <= budget_seconds &&
+            isfinite(rows[i].err) && (!best || rows[i].err < best->err))
+            best = &rows[i];
+    return best;
+}
+
+void report_scene_add(report_scene *s, const report_row *v)
+{
+    report_row *r = NULL;
+    for (int k = 0; !v->pt->first_seed && k < s->n && !r; k++)
+        if (sweep_same_settings(s->rows[k].pt, v->pt, 0))
+            r = &s->rows[k];
+    if (!r) {
+        s->rows[s->n] = *v;
+        s->rows[s->n].n = 1;
+        s->rows[s->n].err2 = v->err * v->err;
+        s->n++;
+        return;
+    }
+    r->n++, r->err += v->err, r->err2 += v->err * v->err, r->rmse += v->rmse;
+    r->banding += v->banding, r->noise += v->noise, r->sampling += v->sampling;
+    r->seconds += v->seconds;
+}
+
+void report_scene_finish(report_scene *s)
+{
+    s->def = s->best = -1;
+    for (int i = 0; i < s->n; i++) {
+        report_row *r = &s->rows[i];
+        double c = r->n;
+        r->err /= c, r->rmse /= c, r->banding /= c, r->noise /= c, r->sampling /= c;
+        r->seconds /= c;
+        r->err_sd = r->n > 1 ? sqrt(fmax(0.0, (r->err2 / c - r->err * r->err) * c / (c - 1)))
+                             : NAN;
+        if (r->n > s->seeds)
+            s->seeds = r->n;
+    }
+    /* The Pareto front among the settings: the converged point is a
+     * yardstick, not a candidate, so it sits out (err NaN) meanwhile. */
+    double *keep = malloc((size_t)(s->n > 0 ? s->n : 1) * sizeof *keep);
+    for (int i = 0; keep && i < s->n; i++) {
+        keep[i] = s->rows[i].err;
+        if (!report_candidate(s->rows[i].pt))
+            s->rows[i].err = NAN;
+    }
+    report_mark_pareto(s->rows, s->n);
+    for (int i = 0; keep && i < s->n; i++) {
+        s->rows[i].err = keep[i];
+        if (s->rows[i].pt->is_default)
+            s->def = i;
+        if (report_candidate(s->rows[i].pt) && isfinite(s->rows[i].err) &&
+            (s->best < 0 || s->rows[i].err < s->rows[s->best].err))
+            s->best = i;
+    }
+    free(keep);
+}
+
+/* The rows of scene si from the results. */
+static int load_scene(report_model *m, int si, const cJSON *rows_j)
+{
+    const sweep_plan *p = m->plan;
+    report_scene *s = &m->scenes[si];
+    s->sc = &p->scenes[si];
+    snprintf(s->metric, sizeof s->metric, "rmse");
+    if (!strlist_has(s->sc->metrics, "rmse"))
+        snprintf(s->metric, sizeof s->metric, "%.*s", (int)strcspn(s->sc->metrics, ","),
+                 s->sc->metrics);
+    s->has_banding = strlist_has(s->sc->metrics, "banding");
+    s->rows = calloc((size_t)(p->point_count ? p->point_count : 1), sizeof *s->rows);
+    if (!s->rows)
+        return -1;
+    for (const cJSON *j = rows_j->child; j; j = j->next) {
+        const char *sn = jsonout_str(j, "scene"), *id = jsonout_str(j, "id");
+        if (!sn || !id || strcmp(sn, s->sc->name) != 0)
+            continue;
+        const sweep_point *pt = NULL;
+        for (int k = 0; k < p->point_count && !pt; k++)
+            if (p->points[k].scene == si && strcmp(p->points[k].id, id) == 0)
+                pt = &p->points[k];
+        if (!pt)
+            continue;
+        const cJSON *mj = cJSON_GetObjectItemCaseSensitive(j, "metrics");
+        const cJSON *sp = cJSON_GetObjectItemCaseSensitive(j, "error_split");
+        report_row v = {.j = j, .pt = pt};
+        v.err = jsonout_num(mj, s->metric), v.rmse = jsonout_num(mj, "rmse");
+        v.banding = jsonout_num(mj, "banding"), v.noise = jsonout_num(mj, "noise");
+        v.method = jsonout_num(sp, "method_rmse"), v.sampling = jsonout_num(sp, "sampling_rmse");
+        v.seconds = jsonout_num(cJSON_GetObjectItemCaseSensitive(j, "timing"), "frame_seconds");
+        report_scene_add(s, &v);
+        const char *gl = jsonout_str(j, "gl_renderer");
+        if (!m->gl_renderer[0] && gl)
+            snprintf(m->gl_renderer, sizeof m->gl_renderer, "%s", gl);
+    }
+    report_scene_finish(s);
+    return 0;
+}
+
+/* Over all scenes: each setting's mean error over the scenes that measure
+ * rmse and have it, and its mean frame time. */
+static int load_all_scenes(report_model *m)
+{
+    const sweep_plan *p = m->plan;
+    m->all = calloc((size_t)(p->point_count ? p->point_count : 1), sizeof *m->all);
+    m->all_base = NAN;
+    if (!m->all)
+        return -1;
+    report_row *all = m->all;
+    int nall = 0, scenes_rmse = 0;
+    for (int si = 0; si < p->scene_count; si++) {
+        const report_scene *s = &m->scenes[si];
+        if (strcmp(s->metric, "rmse") != 0)
+            continue;
+        scenes_rmse += s->n > 0;
+        for (int i = 0; i < s->n; i++) {
+            const report_row *r = &s->rows[i];
+            if (!report_candidate(r->pt))
+                continue;
+            int k = 0;
+            while (k < nall && strcmp(all[k].pt->id, r->pt->id) != 0)
+                k++;
+            /* n counts the scenes here; err_sd NaN: no spread is shown. */
+            if (k == nall)
+                all[nall++] = (report_row){.pt = r->pt, .err_sd = NAN};
+            all[k].err += r->err, all[k].seconds += r->seconds;
+            all[k].banding += r->banding, all[k].noise += r->noise;
+            all[k].n++;
+        }
+    }
+    for (int k = 0; k < nall; k++) {
+        double c = all[k].n;
+        all[k].err /= c, all[k].seconds /= c, all[k].banding /= c, all[k].noise /= c;
+        if (c < scenes_rmse) /* not on every scene: not comparable */
+            all[k].err = NAN;
+        if (all[k].pt->is_default)
+            m->all_base = all[k].seconds;
+    }
+    report_mark_pareto(all, nall);
+    m->nall = nall;
+    return 0;
+}
+
+report_model *report_model_load(const char *dir, ao_error *err)
+{
+    report_model *m = calloc(1, sizeof *m);
+    if (!m) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return NULL;
+    }
+    m->plan = sweep_load_plan(dir, err);
+    if (!m->plan) {
+        report_model_destroy(m);
+        return NULL;
+    }
+    char path[1400];
+    snprintf(path, sizeof path, "%s/results.json", dir);
+    m->results = jsonout_read(path, err);
+    const cJSON *rows_j = cJSON_GetObjectItemCaseSensitive(m->results, "rows");
+    if (!m->results || !cJSON_IsArray(rows_j)) {
+        if (m->results)
+            ao_error_set(err, AO_ERR_INPUT, "%s: rows: expected a list (run ssaoval sweep first)",
+                         path);
+        report_model_destroy(m);
+        return NULL;
+    }
+    m->scenes = calloc((size_t)m->plan->scene_count, sizeof *m->scenes);
+    int rc = m->scenes ? 0 : -1;
+    for (int si = 0; rc == 0 && si < m->plan->scene_count; si++)
+        rc = load_scene(m, si, rows_j);
+    if (rc == 0)
+        rc = load_all_scenes(m);
+    if (rc != 0) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        report_model_destroy(m);
+        return NULL;
+    }
+    return m;
+}
+
+void report_model_destroy(report_model *m)
+{
+    if (!m)
+        return;
+    for (int si = 0; m->scenes && si < m->plan->scene_count; si++)
+        free(m->scenes[si].rows);
+    free(m->scenes);
+    free(m->all);
+    cJSON_Delete(m->results);
+    sweep_plan_destroy(m->plan);
+    free(m);
+}

@@ -1,0 +1,39 @@
+/* sweep_run: renders a sweep plan (reports/sweep.h) into a folder.
+ *
+ * Renders each scene's reference once for all the plan's radii (cached by
+ * content hash), then every point of its shard: the SSAO image, its metrics
+ * against the reference, its pass timings. Each point writes
+ * DIR/points/SCENE/ID.exr and then ID.json, both atomically, so a killed
+ * sweep loses at most the points in flight and --resume finishes it; then
+ * sweep_collect() writes the results.
+ */
+#ifndef SWEEP_RUN_H
+#define SWEEP_RUN_H
+
+#include "ao_error.h"
+#include "sweep.h"
+
+typedef struct sweep_run_desc {
+    int jobs;            /* 0 -> 1: points in parallel processes (timings then contend) */
+    int shard_index;     /* 1-based; with shard_count */
+    int shard_count;     /* 0 -> 1: this run takes points i with i % N == I - 1 */
+    int resume;          /* skip points whose JSON exists */
+    const char *cache;   /* NULL -> DIR/cache: references by content hash */
+    int progress;
+} sweep_run_desc;
+
+/* What a run did, for the caller to report and the tests to check. */
+typedef struct sweep_run_stats {
+    int points_run;           /* rendered by this run */
+    int points_skipped;       /* --resume: already done */
+    int references_rendered, references_cached;
+    int converged_rendered, converged_cached;
+    double reference_seconds; /* spent rendering references */
+    int points_missing;       /* after collecting: planned, not done (other shards) */
+} sweep_run_stats;
+
+/* stats may be NULL. */
+int sweep_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
+              sweep_run_stats *stats, ao_error *err);
+
+#endif

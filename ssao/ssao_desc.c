@@ -1,0 +1,67 @@
+/* ssao_desc: resolving and checking the SSAO settings (no GL). */
+#include "ssao_desc.h"
+
+#include <math.h>
+#include <string.h>
+
+const char *ssao_range_name(ssao_range r)
+{
+    static const char *const names[] = {"smooth", "hard", "off"};
+    return (unsigned)r < 3 ? names[r] : "?";
+}
+
+ssao_desc ssao_desc_resolve(ssao_desc d)
+{
+    if (d.kernel_size == 0)
+        d.kernel_size = 20;
+    if (d.radius == 0)
+        d.radius = 0.5;
+    if (!d.has_bias)
+        d.bias = 0.025, d.has_bias = 1;
+    if (d.noise_size == 0)
+        d.noise_size = 4;
+    if (d.blur_size == 0)
+        d.blur_size = 4;
+    if (!d.has_diffuse_k)
+        d.diffuse_k = 0.5, d.has_diffuse_k = 1;
+    if (d.repeat == 0)
+        d.repeat = 1;
+    return d;
+}
+
+int ssao_desc_check(const ssao_desc *d, ao_error *err)
+{
+    ao_error all = {0}; /* every problem at once */
+    if (d->kernel_size < 1 || d->kernel_size > 65536)
+        ao_error_add(&all, AO_ERR_INPUT, "--kernel: %d is outside 1..65536", d->kernel_size);
+    if (!(d->radius > 0) || !isfinite(d->radius))
+        ao_error_add(&all, AO_ERR_INPUT, "--radius: %g must be positive (a radius of 0 samples nothing)",
+                     d->radius);
+    if (!isfinite(d->bias))
+        ao_error_add(&all, AO_ERR_INPUT, "--bias: must be finite");
+    if (d->noise_size < -1 || d->noise_size > 64)
+        ao_error_add(&all, AO_ERR_INPUT, "--noise: %d is outside 1..64 (or off)", d->noise_size);
+    if (d->blur_size < -1 || d->blur_size > 32)
+        ao_error_add(&all, AO_ERR_INPUT, "--blur: %d is outside 1..32 (or off)", d->blur_size);
+    if (!(d->diffuse_k >= 0 && d->diffuse_k <= 1))
+        ao_error_add(&all, AO_ERR_INPUT, "--diffuse-k: %g is outside 0..1", d->diffuse_k);
+    if (d->reversed_z && d->depth_format != SSAO_DEPTH_F32)
+        ao_error_add(&all, AO_ERR_INPUT, "--reversed-z: needs --depth-format f32");
+    if (d->repeat < 1 || d->repeat > SSAO_MAX_REPEAT)
+        ao_error_add(&all, AO_ERR_INPUT, "--repeat: %d is outside 1..%d", d->repeat, SSAO_MAX_REPEAT);
+    if (all.code) {
+        ao_error_set(err, all.code, "%s", all.msg);
+        return -1;
+    }
+    return 0;
+}
+
+int ssao_range_from_name(const char *name, ssao_range *out)
+{
+    for (int r = SSAO_RANGE_SMOOTH; r <= SSAO_RANGE_OFF; r++)
+        if (name && strcmp(name, ssao_range_name((ssao_range)r)) == 0) {
+            *out = (ssao_range)r;
+            return 0;
+        }
+    return -1;
+}

@@ -1,0 +1,54 @@
+/* ssao_desc: the settings of the SSAO renderer, plain C (no GL), so that
+ * the sweep, the report and the gate derive the design's defaults from the
+ * renderer's own resolve instead of typing them again.
+ *
+ * The design's defaults are ssao_desc_resolve((ssao_desc){0}): kernel 20,
+ * radius 0.5, bias 0.025, 4x4 noise, 4x4 blur, smooth range check
+ * (ssao/README.md).
+ */
+#ifndef SSAO_DESC_H
+#define SSAO_DESC_H
+
+#include <stdint.h>
+
+#include "ao_error.h"
+
+#define SSAO_MAX_REPEAT 1000
+
+typedef enum ssao_range { SSAO_RANGE_SMOOTH = 0, SSAO_RANGE_HARD = 1, SSAO_RANGE_OFF = 2 } ssao_range;
+/* "smooth", "hard", "off": the names every file and flag uses. */
+const char *ssao_range_name(ssao_range r);
+typedef enum ssao_depth_format { SSAO_DEPTH_F32 = 0, SSAO_DEPTH_U24 = 1 } ssao_depth_format;
+typedef enum ssao_normal_method { SSAO_NORMAL_DERIVATIVES = 0, SSAO_NORMAL_NEAREST = 1 } ssao_normal_method;
+
+/* Zero means default for every field (see ssao_desc_resolve). */
+typedef struct ssao_desc {
+    int kernel_size;        /* 0 -> 20; 1..65536 */
+    double radius;          /* 0 -> 0.5 world units; negative is an error */
+    int has_bias;
+    double bias;            /* has_bias ? bias : 0.025 (view-space depth units) */
+    int noise_size;         /* 0 -> 4 (4x4 texture); -1 = off (no rotation) */
+    int blur_size;          /* 0 -> 4 (4x4 box); -1 = off */
+    ssao_range range_check; /* 0 -> smooth: smoothstep(0, 1, radius / |dz|) */
+    int has_diffuse_k;
+    double diffuse_k;       /* has ? k : 0.5: diffuse * mix(1, AO, k) */
+    ssao_depth_format depth_format; /* 0 -> 32-bit float */
+    int reversed_z;         /* needs the float depth format */
+    ssao_normal_method normal_method;
+    uint32_t seed;          /* kernel and noise */
+    int repeat;             /* 0 -> 1 timed frame after one warm-up frame */
+    int threads;            /* 0 -> llvmpipe's default */
+    int want_normals;       /* output N.x, N.y, N.z */
+    int want_phong;         /* output the Phong composite with and without AO */
+    const char *pipe_path;  /* NULL -> the built-in ssao/default.pipe */
+} ssao_desc;
+
+ssao_desc ssao_desc_resolve(ssao_desc d);
+/* Validates a resolved desc; every problem at once, "; "-separated. */
+int ssao_desc_check(const ssao_desc *d, ao_error *err);
+
+/* The range check of a name ("smooth", "hard", "off"): 0, or -1 when the
+ * name is none of them. */
+int ssao_range_from_name(const char *name, ssao_range *out);
+
+#endif

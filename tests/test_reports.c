@@ -1,0 +1,196 @@
+/* The plain-C half of reports/, with no sweep run and no renderer linked
+ * (this program links ssaoval_reports alone: were reports/ to call GL or
+ * Embree, it would not link). Gate arithmetic, the Pareto front, the budget
+ * table, seed averaging and plan expansion, each against hand-worked
+ * answers. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "check.h"
+#include "gate.h"
+#include "report_model.h"
+#include "ssao_desc.h"
+#include "sweep.h"
+
+static gate_check eval(gate_kind k, double limit, double rel, double sig, double v, double base,
+                       double noise)
+{
+    gate_check c = {0};
+    gate_evaluate(&c, k, "rmse", limit, rel, sig, v, base, noise);
+    return c;
+}
+
+static void test_gate_arithmetic(void)
+{
+    /* max / min: at the limit passes, beyond it fails. */
+    CHECK(eval(GATE_MAX, 0.2, 0, 0, 0.2, NAN, 0).pass, "value == max passes");
+    CHECK(!eval(GATE_MAX, 0.2, 0, 0, nextafter(0.2, 1), NAN, 0).pass, "value just above max fails");
+    gate_check c = eval(GATE_MAX, 0.2, 0, 0, 0.15, NAN, 0);
+    CHECK(c.pass && fabs(c.margin - 0.05) < 1e-15, "max margin = limit - value (%g)", c.margin);
+    CHECK(eval(GATE_MIN, 0.9, 0, 0, 0.9, NAN, 0).pass, "value == min passes");
+    CHECK(!eval(GATE_MIN, 0.9, 0, 0, 0.89, NAN, 0).pass, "value below min fails");
+    /* Missing values never pass; +inf passes a minimum only (PSNR of
+     * identical images), -inf a maximum only. */
+    CHECK(!eval(GATE_MAX, 0.2, 0, 0, NAN, NAN, 0).pass, "NaN against max fails");
+    CHECK(!eval(GATE_MIN, 0.2, 0, 0, NAN, NAN, 0).pass, "NaN against min fails");
+    CHECK(eval(GATE_MIN, 30, 0, 0, INFINITY, NAN, 0).pass, "+inf passes a minimum");
+    CHECK(!eval(GATE_MAX, 30, 0, 0, INFINITY, NAN, 0).pass, "+inf fails a maximum");
+
+    /* Regression: allowance max(relative |base|, sigmas noise). */
+    c = eval(GATE_REGRESSION, 0, 0.1, 3, 0.11, 0.1, 0.001);
+    CHECK(fabs(c.limit - 0.11) < 1e-15 && c.pass, "relative allowance 10%% of 0.1: limit %g", c.limit);
+    c = eval(GATE_REGRESSION, 0, 0.01, 3, 0.1045, 0.1, 0.002);
+    CHECK(fabs(c.limit - 0.106) < 1e-15 && c.pass, "noise allowance 3 x 0.002 wins: limit %g", c.limit);
+    CHECK(!eval(GATE_REGRESSION, 0, 0.01, 3, 0.1061, 0.1, 0.002).pass, "beyond the noise allowance fails");
+    CHECK(eval(GATE_REGRESSION, 0, 0.1, 0, 0.05, 0.1, 0).pass, "an improvement passes a regression check");
+    /* Binary-exact numbers, so that "at the limit" is exactly at it. */
+    c = eval(GATE_REGRESSION, 0, 0.5, 0, 0.375, 0.25, 0);
+    CHECK(c.pass && c.margin == 0, "exactly at the regression limit passes (margin %g)", c.margin);
+    CHECK(!eval(GATE_REGRESSION, 0, 0.5, 0, nextafter(0.375, 1), 0.25, 0).pass,
+          "just above the regression limit fails");
+    /* Stable: the same allowance both ways. */
+    c = eval(GATE_STABLE, 0, 0.25, 0, 0.375, 0.5, 0);
+    CHECK(c.pass && c.value == 0.125 && c.margin == 0, "stable: a drop exactly at the allowance passes (value %g)", c.value);
+    CHECK(eval(GATE_STABLE, 0, 0.25, 0, 0.625, 0.5, 0).pass, "stable: a rise exactly at the allowance passes");
+    CHECK(!eval(GATE_STABLE, 0, 0.25, 0, 0.37, 0.5, 0).pass, "stable: a drop beyond the allowance fails");
+    CHECK(!eval(GATE_STABLE, 0, 0.25, 0, 0.63, 0.5, 0).pass, "stable: a rise beyond the allowance fails");
+    CHECK(!eval(GATE_REGRESSION, 0, 0.1, 0, 0.1, NAN, 0).pass, "no baseline value: fails, never passes");
+}
+
+static sweep_point pt(int kernel, int converged, double radius_scale)
+{
+    sweep_point p = sweep_design_point(1);
+    p.kernel = kernel, p.converged = converged, p.radius_scale = radius_scale;
+    return p;
+}
+
+static void test_pareto_and_budgets(void)
+{
+    sweep_point p[6] = {pt(8, 0, 1), pt(20, 0, 1), pt(64, 0, 1), pt(512, 0, 1), pt(1024, 1, 1),
+                        pt(20, 0, 2)};
+    /* (time, error): 8 (1, 0.30), 20 (2, 0.20), 64 (4, 0.25: beaten by 20),
+     * 512 (8, 0.10), a NaN row, and one as fast and as good as 20 (a tie on
+     * both: neither beats the other). */
+    report_row r[6] = {{.pt = &p[0], .seconds = 1, .err = 0.30}, {.pt = &p[1], .seconds = 2, .err = 0.20},
+                       {.pt = &p[2], .seconds = 4, .err = 0.25}, {.pt = &p[3], .seconds = 8, .err = 0.10},
+                       {.pt = &p[4], .seconds = 3, .err = NAN}, {.pt = &p[5], .seconds = 2, .err = 0.20}};
+    report_mark_pareto(r, 6);
+    int want[6] = {1, 1, 0, 1, 0, 1}, bad = 0;
+    for (int i = 0; i < 6; i++)
+        bad += r[i].pareto != want[i];
+    CHECK(bad == 0, "Pareto front: %d rows marked wrong", bad);
+    /* Budgets: the least error within the time; the converged point and
+     * another radius never compete. */
+    r[4].err = 0.0; /* a converged yardstick with the least error of all */
+    const report_row *b = report_budget_best(r, 6, 2.0);
+    CHECK(b == &r[1], "budget 2: kernel 20 (got %d)", b ? b->pt->kernel : -1);
+    b = report_budget_best(r, 6, 100.0);
+    CHECK(b == &r[3], "budget 100: kernel 512, not the converged point (got %d)", b ? b->pt->kernel : -1);
+    CHECK(report_budget_best(r, 6, 0.5) == NULL, "budget 0.5: nothing fits");
+    CHECK(!report_candidate(&p[4]) && !report_candidate(&p[5]) && report_candidate(&p[0]),
+          "candidates: not converged, the scene's radius");
+}
+
+static void test_seed_averaging(void)
+{
+    sweep_point a = pt(20, 0, 1), b = pt(20, 0, 1), c = pt(8, 0, 1);
+    a.is_default = 1;
+    b.seed = 5, b.first_seed = 0;
+    report_row rows[3];
+    report_scene s = {.rows = rows};
+    report_scene_add(&s, &(report_row){.pt = &a, .err = 0.10, .seconds = 1.0, .rmse = 0.10});
+    report_scene_add(&s, &(report_row){.pt = &c, .err = 0.30, .seconds = 0.5, .rmse = 0.30});
+    report_scene_add(&s, &(report_row){.pt = &b, .err = 0.14, .seconds = 3.0, .rmse = 0.14});
+    report_scene_finish(&s);
+    CHECK(s.n == 2 && s.seeds == 2, "two settings, one of two seeds (n %d, seeds %d)", s.n, s.seeds);
+    CHECK(fabs(rows[0].err - 0.12) < 1e-12 && fabs(rows[0].seconds - 2.0) < 1e-12,
+          "the mean over seeds: err %g, seconds %g", rows[0].err, rows[0].seconds);
+    /* sd of {0.10, 0.14} = 0.02 * sqrt(2) */
+    CHECK(fabs(rows[0].err_sd - 0.02 * sqrt(2.0)) < 1e-12, "the spread over seeds: %g", rows[0].err_sd);
+    CHECK(isnan(rows[1].err_sd), "one seed: no spread");
+    CHECK(s.best == 0 && s.def == 0, "best and default: the kernel 20 row (best %d, def %d)", s.best, s.def);
+}
+
+static sweep_plan *plan_of(const char *json)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/sweep.json", check_tmpdir());
+    FILE *f = fopen(path, "w");
+    fputs(json, f);
+    fclose(f);
+    ao_error err = {0};
+    sweep_plan *p = sweep_load(path, &err);
+    CHECK(p != NULL, "sweep_load: %s", err.msg);
+    return p;
+}
+
+static int count(const sweep_plan *p, int scene, int converged)
+{
+    int n = 0;
+    for (int i = 0; i < p->point_count; i++)
+        n += p->points[i].scene == scene && p->points[i].converged == converged;
+    return n;
+}
+
+static void test_plan_expansion(void)
+{
+    char json[2048];
+    /* Grid kernel x noise x blur (3 x 2 x 2 = 12, the design point among
+     * them), then bias and range check varied alone from the design (2 new
+     * each), radius 0.5 and 1 (1 new point, 2 converged); the open plane
+     * declares no noise or blur, so its grid is the kernels alone. */
+    snprintf(json, sizeof json,
+             "{\"size\": [32, 18], \"scenes\": [{\"file\": \"%s/corner.gltf\"}, "
+             "{\"file\": \"%s/open_plane.gltf\"}], \"ssao\": {\"kernel\": [8, 20, 64], "
+             "\"noise\": [4, \"off\"], \"blur\": [4, \"off\"], \"bias\": [0, 0.025, 0.1], "
+             "\"range_check\": [\"smooth\", \"hard\", \"off\"], \"radius_scale\": [0.5, 1]}}",
+             SSAOVAL_SCENES_DIR, SSAOVAL_SCENES_DIR);
+    sweep_plan *p = plan_of(json);
+    if (!p)
+        return;
+    CHECK(count(p, 0, 1) == 2 && count(p, 1, 1) == 2, "a converged point per radius (%d, %d)",
+          count(p, 0, 1), count(p, 1, 1));
+    CHECK(count(p, 0, 0) == 12 + 2 + 2 + 1, "corner: %d settings, want 17", count(p, 0, 0));
+    CHECK(count(p, 1, 0) == 3 + 2 + 2 + 1, "open plane: %d settings, want 8", count(p, 1, 0));
+    CHECK(p->points[0].converged && p->points[1].converged, "converged points first");
+    const sweep_point D = sweep_design_point(1);
+    int defaults = 0, off_grid_bad = 0;
+    for (int i = 0; i < p->point_count; i++) {
+        const sweep_point *q = &p->points[i];
+        defaults += q->is_default;
+        /* A point off the grid moves one axis alone from the design. */
+        int moved = (q->bias != D.bias) + (q->range_check != D.range_check) +
+                    (q->radius_scale != D.radius_scale);
+        int on_grid = q->kernel != D.kernel || q->noise != D.noise || q->blur != D.blur;
+        off_grid_bad += !q->converged && (moved > 1 || (moved && on_grid));
+    }
+    CHECK(defaults == 2, "one design default per scene (%d)", defaults);
+    CHECK(off_grid_bad == 0, "%d points move more than one axis off the grid", off_grid_bad);
+    ssao_desc r = ssao_desc_resolve((ssao_desc){0});
+    CHECK(D.kernel == r.kernel_size && D.noise == r.noise_size && D.blur == r.blur_size &&
+          D.bias == r.bias && D.range_check == r.range_check,
+          "the design point is the renderer's resolved zero desc");
+    sweep_plan_destroy(p);
+
+    /* Seeds: every setting once per seed, the converged points once. */
+    snprintf(json, sizeof json,
+             "{\"scenes\": [{\"file\": \"%s/corner.gltf\"}], \"ssao\": {\"kernel\": [8, 20], "
+             "\"noise\": [4], \"blur\": [4], \"seed\": [1, 2, 3]}}", SSAOVAL_SCENES_DIR);
+    p = plan_of(json);
+    if (!p)
+        return;
+    CHECK(count(p, 0, 1) == 1 && count(p, 0, 0) == 2 * 3, "seeds: %d converged, %d settings",
+          count(p, 0, 1), count(p, 0, 0));
+    sweep_plan_destroy(p);
+}
+
+int main(void)
+{
+    setvbuf(stdout, NULL, _IOLBF, 0);
+    test_gate_arithmetic();
+    test_pareto_and_budgets();
+    test_seed_averaging();
+    test_plan_expansion();
+    return check_finish();
+}
