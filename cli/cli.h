@@ -62,10 +62,24 @@ int cli_parse_int(const char *flag, const char *arg, long lo, long hi, int *out,
 /* A comma-separated list of up to max doubles; returns the count or -1. */
 int cli_parse_list(const char *flag, const char *arg, double *out, int max, ao_error *err);
 
+/* A module's message about a camera field ("size: ...") as the flag that
+ * sets it ("--size: ..."): modules name their fields, the CLI its flags. */
+void cli_field_to_flag(ao_error *err);
+
+/* Checks the outputs a command was given before it does any work: an EXR
+ * path ending in .exr, PNG paths in .png, each in a folder that exists and
+ * may be written (any may be NULL). */
+int cli_check_outputs(const char *exr, const char *png, const char *png2, ao_error *err);
+
 /* Loads the scene and resolves the camera, with the notice for a scene with
  * no camera. Returns NULL with err set. */
 scene *cli_load_scene_camera(const char *path, const scene_load_desc *ld,
                              const scene_camera_desc *cd, camera *cam, ao_error *err);
+
+/* Records in img's header (ssaoval.reproduce) the command that makes it
+ * again: cmd, the scene, the camera and the resolved settings flags. */
+struct image;
+void cli_record_reproduce(struct image *img, const char *cmd, const char *scene_path);
 
 /* Subcommands. */
 int cmd_scene_info(int argc, char **argv);

@@ -5,6 +5,8 @@
 #include <string.h>
 
 #include "cli.h"
+#include "image.h"
+#include "fsutil.h"
 
 int cli_fail(const ao_error *err)
 {
@@ -93,7 +95,15 @@ int cli_camera_option(int opt, const char *arg, scene_camera_desc *cam, ao_error
                    ? 1
                    : (ao_error_set(err, AO_ERR_INPUT, "--up: expected X,Y,Z"), -1);
     case CLI_OPT_YFOV:
-        return cli_parse_double("--yfov", arg, &cam->yfov_deg, err) == 0 ? 1 : -1;
+        /* 0 means "the default" inside the desc: a 0 given here is refused,
+         * never replaced. */
+        if (cli_parse_double("--yfov", arg, &cam->yfov_deg, err) != 0)
+            return -1;
+        if (!(cam->yfov_deg > 0 && cam->yfov_deg < 180)) {
+            ao_error_set(err, AO_ERR_INPUT, "--yfov: %s is outside (0, 180) degrees", arg);
+            return -1;
+        }
+        return 1;
     case CLI_OPT_AUTO_CAMERA:
         cam->auto_camera = 1;
         return 1;
@@ -159,6 +169,27 @@ int cli_camera_check(const scene_camera_desc *cam, ao_error *err)
     return 0;
 }
 
+void cli_field_to_flag(ao_error *err)
+{
+    /* The camera's fields, as scene_make_camera names them, and the flags
+     * that set them. */
+    static const struct { const char *field, *flag; } map[] = {
+        {"camera: ", "--camera: "}, {"size: ", "--size: "}, {"yfov: ", "--yfov: "},
+        {"look_from/look_at/up: ", "--look-from/--look-at/--up: "},
+        {"near/far: ", "--near/--far: "}};
+    if (!err)
+        return;
+    for (size_t i = 0; i < sizeof map / sizeof *map; i++) {
+        size_t n = strlen(map[i].field);
+        if (strncmp(err->msg, map[i].field, n) == 0) {
+            char rest[sizeof err->msg];
+            snprintf(rest, sizeof rest, "%s", err->msg + n);
+            snprintf(err->msg, sizeof err->msg, "%s%s", map[i].flag, rest);
+            return;
+        }
+    }
+}
+
 scene *cli_load_scene_camera(const char *path, const scene_load_desc *ld,
                              const scene_camera_desc *cd, camera *cam, ao_error *err)
 {
@@ -169,6 +200,7 @@ scene *cli_load_scene_camera(const char *path, const scene_load_desc *ld,
         return NULL;
     int used_auto = 0;
     if (scene_make_camera(s, cd, cam, &used_auto, err) != 0) {
+        cli_field_to_flag(err);
         ao_error_prefix(err, "%s: ", path);
         scene_destroy(s);
         return NULL;
@@ -177,4 +209,40 @@ scene *cli_load_scene_camera(const char *path, const scene_load_desc *ld,
         fprintf(stderr, "ssaoval: %s: notice: the scene has no camera; using --auto-camera\n",
                 path);
     return s;
+}
+
+int cli_check_outputs(const char *exr, const char *png, const char *png2, ao_error *err)
+{
+    if (exr && (fs_check_ending(exr, ".exr", "EXR", err) != 0 || fs_check_writable(exr, err) != 0))
+        return -1;
+    const char *pngs[2] = {png, png2};
+    for (int i = 0; i < 2; i++)
+        if (pngs[i] && (fs_check_ending(pngs[i], ".png", "PNG", err) != 0 ||
+                        fs_check_writable(pngs[i], err) != 0))
+            return -1;
+    return 0;
+}
+
+void cli_record_reproduce(image *img, const char *cmd, const char *scene_path)
+{
+    /* The command that makes this image again, every flag resolved. The
+     * scene path is single-quoted for a shell (a quote inside is closed,
+     * escaped and reopened). */
+    char quoted[2200];
+    size_t n = 0;
+    quoted[n++] = '\'';
+    for (const char *c = scene_path; *c && n + 5 < sizeof quoted; c++) {
+        if (*c == '\'') {
+            memcpy(quoted + n, "'\\''", 4);
+            n += 4;
+        } else {
+            quoted[n++] = *c;
+        }
+    }
+    quoted[n++] = '\'';
+    quoted[n] = '\0';
+    const char *cam = image_get_meta(img, "ssaoval.camera_flags");
+    const char *set = image_get_meta(img, "ssaoval.settings_flags");
+    image_set_metaf(img, "ssaoval.reproduce", "ssaoval %s %s %s %s", cmd, quoted, cam ? cam : "",
+                    set ? set : "");
 }

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "fsutil.h"
 #include "image.h"
 #include "jsonout.h"
 #include "metric.h"
@@ -14,10 +15,87 @@
 static const char help[] =
     "usage: ssaoval compare TEST.exr|.png REF.exr|.png [--channel NAME] [--ref-channel NAME]\n"
     "                       [--edges exclude|include] [--allow-nonfinite] [--json OUT.json]\n"
-    "                       [--heatmap OUT.png]\n"
+    "                       [--heatmap OUT.png] [--force]\n"
     "Compares any AO image (visibility, 1 = unoccluded) with a reference of the same size.\n"
     "Channels default to 'ao' (EXR) or 'Y' (PNG); masks, depth and stderr are used when present.\n"
-    "JSON keys and their definitions: metrics/README.md.\n";
+    "When both images record what produced them (ssaoval's EXR headers), the scene's files,\n"
+    "the camera and the radius must agree: a difference is an error (exit 2) unless --force.\n"
+    "No valid pixel to compare is an error too. JSON keys: metrics/README.md.\n";
+
+/* A number for the screen, "n/a" when there is none (up to 16 per line). */
+static const char *fmt_value(double v, const char *fmt)
+{
+    static char ring[16][32];
+    static int slot;
+    char *b = ring[slot++ % 16];
+    if (isfinite(v))
+        snprintf(b, 32, fmt, v);
+    else
+        snprintf(b, 32, "n/a");
+    return b;
+}
+#define V(v, fmt) fmt_value((v), (fmt))
+#define REGION(g, f) ((g).pixels ? (g).f : NAN)
+
+/* Two recorded cameras agree when their words agree and their numbers
+ * agree to 1e-9 (a camera rebuilt from its recorded flags differs in the
+ * last bits of its basis, and renders the same pixels). */
+static int same_camera(const char *a, const char *b)
+{
+    while (*a && *b) {
+        char *ea, *eb;
+        double x = strtod(a, &ea), y = strtod(b, &eb);
+        if (ea != a && eb != b) {
+            if (fabs(x - y) > 1e-9 * fmax(1.0, fmax(fabs(x), fabs(y))))
+                return 0;
+            a = ea, b = eb;
+        } else if (ea != a || eb != b || *a != *b) {
+            return 0;
+        } else {
+            a++, b++;
+        }
+    }
+    return *a == *b;
+}
+
+/* Do the two images measure the same thing? Each key is checked when both
+ * headers have it (images from other engines carry none). Returns 0, or -1
+ * with err naming the key and both values. */
+static int same_provenance(const image *t, const char *tp, const image *r, const char *rp,
+                           ao_error *err)
+{
+    static const struct { const char *key, *what; } keys[] = {
+        {"ssaoval.scene_hash", "scene files (content hash)"},
+        {"ssaoval.camera", "camera"}};
+    for (size_t i = 0; i < sizeof keys / sizeof *keys; i++) {
+        const char *a = image_get_meta(t, keys[i].key), *b = image_get_meta(r, keys[i].key);
+        int differ = a && b && (i == 1 ? !same_camera(a, b) : strcmp(a, b) != 0);
+        if (differ) {
+            ao_error_set(err, AO_ERR_INPUT, "%s vs %s: %s differ (%s: %s; %s: %s); --force "
+                         "compares them anyway", tp, rp, keys[i].what, keys[i].key, a, keys[i].key,
+                         b);
+            return -1;
+        }
+    }
+    /* The test's radius must be one of the reference's. */
+    const char *tr = image_get_meta(t, "ssaoval.radius"), *rr = image_get_meta(r, "ssaoval.radii");
+    if (tr && rr && rr[0]) {
+        double want = atof(tr);
+        int found = 0;
+        for (const char *q = rr; q && *q;) {
+            char *end;
+            double v = strtod(q, &end);
+            found |= fabs(v - want) <= 1e-6 * fabs(want);
+            q = *end == ',' ? end + 1 : NULL;
+        }
+        if (!found) {
+            ao_error_set(err, AO_ERR_INPUT, "%s vs %s: radius %s is not one of the reference's "
+                         "(%s); --force compares them anyway", tp, rp, tr, rr);
+            return -1;
+        }
+    }
+    return 0;
+}
 
 /* The channel to compare: the one asked for, else "ao" (EXR) or "Y" (PNG). */
 static const char *pick(const image *img, const char *want, const char *file, ao_error *err)
@@ -38,11 +116,12 @@ int cmd_compare(int argc, char **argv)
                                          {"allow-nonfinite", no_argument, 0, 'n'},
                                          {"json", required_argument, 0, 'j'},
                                          {"heatmap", required_argument, 0, 'm'},
+                                         {"force", no_argument, 0, 'f'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
     const char *tch = NULL, *rch = NULL, *json = NULL, *heat = NULL;
     metric_desc md = {0};
-    int opt;
+    int opt, force = 0;
     optind = 1;
     while ((opt = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
         switch (opt) {
@@ -56,6 +135,7 @@ int cmd_compare(int argc, char **argv)
         case 'n': md.allow_nonfinite = 1; break;
         case 'j': json = optarg; break;
         case 'm': heat = optarg; break;
+        case 'f': force = 1; break;
         case 'h': fputs(help, stdout); return CLI_OK;
         default: return cli_usage_error("compare", "unknown flag");
         }
@@ -64,6 +144,11 @@ int cmd_compare(int argc, char **argv)
         return cli_usage_error("compare", "expected TEST and REF images");
     const char *tp = argv[optind], *rp = argv[optind + 1];
     ao_error err = {0};
+    /* Outputs are checked before anything is read, and written only once
+     * every number is known: a failure leaves no file behind. */
+    if (cli_check_outputs(NULL, heat, NULL, &err) != 0 ||
+        (json && fs_check_writable(json, &err) != 0))
+        return cli_fail(&err);
     image *t = image_read(tp, &err);
     image *r = t ? image_read(rp, &err) : NULL;
     int rc = CLI_OK;
@@ -72,7 +157,15 @@ int cmd_compare(int argc, char **argv)
         ao_error_set(&err, AO_ERR_INPUT, "%s: size %dx%d differs from %s (%dx%d)", tp, t->width, t->height,
                      rp, r->width, r->height);
     } else if (t && r) {
-        const char *tc = pick(t, tch, tp, &err), *rc2 = pick(r, rch, rp, &err);
+        ao_error perr = {0};
+        if (same_provenance(t, tp, r, rp, &perr) != 0) {
+            if (!force)
+                ao_error_set(&err, perr.code, "%s", perr.msg);
+            else
+                fprintf(stderr, "ssaoval: compare: warning: %s\n", perr.msg);
+        }
+        const char *tc = err.code ? NULL : pick(t, tch, tp, &err);
+        const char *rc2 = err.code ? NULL : pick(r, rch, rp, &err);
         if (tc && rc2)
             in = metric_images_of(t, tc, r, rc2);
     }
@@ -87,35 +180,46 @@ int cmd_compare(int argc, char **argv)
         image_destroy(r);
         return rc;
     }
+    if (m.valid_pixels == 0) {
+        /* Nothing was measured: no number is the honest answer. */
+        ao_error_set(&err, AO_ERR_INPUT, "%s vs %s: no valid pixel to compare (%ld background, "
+                     "%ld edges, %ld non-finite): no output written", tp, rp,
+                     m.excluded_background, m.excluded_edges, m.excluded_nonfinite);
+        image_destroy(t);
+        image_destroy(r);
+        return cli_fail(&err);
+    }
     printf("pixels   %ld valid, %ld excluded (%ld background, %ld edges, %ld non-finite)\n", m.valid_pixels,
            m.excluded_pixels, m.excluded_background, m.excluded_edges, m.excluded_nonfinite);
-    if (m.valid_pixels == 0)
-        printf("error    none: no valid pixels to compare (the JSON has null)\n");
-    else
-        printf("error    mae %.5f  rmse %.5f  bias %+.5f  max %.4f  p95 %.4f  p99 %.4f\n", m.all.mae,
-               m.all.rmse, m.all.bias, m.all.max_abs, m.all.p95_abs, m.all.p99_abs);
-    printf("creases  rmse %.5f  bias %+.5f (%ld px)   open  rmse %.5f  bias %+.5f (%ld px)\n", m.crease.rmse,
-           m.crease.bias, m.crease.pixels, m.open.rmse, m.open.bias, m.open.pixels);
-    printf("quality  psnr %.2f dB  ssim %.4f  banding %.4f  noise %.5f  periodic %.5f\n", m.psnr, m.ssim,
-           m.banding, m.noise, m.periodic_noise);
+    printf("error    mae %s  rmse %s  bias %s  max %s  p95 %s  p99 %s\n", V(m.all.mae, "%.5f"),
+           V(m.all.rmse, "%.5f"), V(m.all.bias, "%+.5f"), V(m.all.max_abs, "%.4f"),
+           V(m.all.p95_abs, "%.4f"), V(m.all.p99_abs, "%.4f"));
+    printf("creases  rmse %s  bias %s (%ld px)   open  rmse %s  bias %s (%ld px)\n",
+           V(REGION(m.crease, rmse), "%.5f"), V(REGION(m.crease, bias), "%+.5f"), m.crease.pixels,
+           V(REGION(m.open, rmse), "%.5f"), V(REGION(m.open, bias), "%+.5f"), m.open.pixels);
+    printf("quality  psnr %s dB  ssim %s  banding %s  noise %s  periodic %s\n",
+           isinf(m.psnr) && m.psnr > 0 ? "inf (identical)" : V(m.psnr, "%.2f"), V(m.ssim, "%.4f"),
+           V(m.banding, "%.4f"), V(m.noise, "%.5f"), V(m.periodic_noise, "%.5f"));
     if (!isnan(m.ref_noise))
-        printf("ref      noise %.5f  rmse_corrected %.5f\n", m.ref_noise, m.rmse_corrected);
-    if (json) {
-        cJSON *o = cJSON_CreateObject();
-        cJSON_AddStringToObject(o, "test", tp);
-        cJSON_AddStringToObject(o, "ref", rp);
-        cJSON_AddStringToObject(o, "version", SSAOVAL_VERSION);
-        metric_result_to_json(&m, o);
-        if (jsonout_write(o, json, &err) != 0)
-            rc = cli_fail(&err);
-        cJSON_Delete(o);
-    }
-    if (rc == CLI_OK && heat) {
+        printf("ref      noise %s  rmse_corrected %s\n", V(m.ref_noise, "%.5f"),
+               V(m.rmse_corrected, "%.5f"));
+    if (heat) {
         if (metric_write_heatmap(&in, m.all.max_abs, heat, &err) != 0)
             rc = cli_fail(&err);
         else
             printf("heatmap  %s: test - ref, blue -%.4f .. white 0 .. red +%.4f (bar along the bottom)\n",
                    heat, m.all.max_abs, m.all.max_abs);
+    }
+    if (rc == CLI_OK && json) {
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddStringToObject(o, "test", tp);
+        cJSON_AddStringToObject(o, "ref", rp);
+        cJSON_AddStringToObject(o, "version", SSAOVAL_VERSION);
+        cJSON_AddBoolToObject(o, "forced", force);
+        metric_result_to_json(&m, o);
+        if (jsonout_write(o, json, &err) != 0)
+            rc = cli_fail(&err);
+        cJSON_Delete(o);
     }
     image_destroy(t);
     image_destroy(r);

@@ -1,4 +1,5 @@
 /* ssaoval gate: sweep results against thresholds and a baseline, for CI. */
+#include <math.h>
 #include <stdio.h>
 
 #include "cli.h"
@@ -14,6 +15,16 @@ static const char help[] =
     "and min limit passes. Exit: 0 pass, 1 a check failed, 2 bad input. Format:\n"
     "reports/README.md.\n";
 
+/* "%.5g" of v, or "n/a" where nothing was measured. */
+static const char *num(char *buf, size_t size, const char *fmt, double v)
+{
+    if (isfinite(v))
+        snprintf(buf, size, fmt, v);
+    else
+        snprintf(buf, size, "n/a");
+    return buf;
+}
+
 /* One row per check; a failure's note (its heatmap, or why) under it. */
 static void print_result(const gate_result *r, const gate_desc *d)
 {
@@ -21,14 +32,18 @@ static void print_result(const gate_result *r, const gate_desc *d)
            "limit", "margin", "result");
     for (int i = 0; i < r->count; i++) {
         const gate_check *c = &r->checks[i];
-        printf("%-14s %-34s %-38s %10.5g %10.5g %+10.4g  %s\n", c->scene, c->id, c->what,
-               c->value, c->limit, c->margin, c->pass ? "pass" : "FAIL");
+        char v[32], l[32], m[32];
+        printf("%-14s %-34s %-38s %10s %10s %10s  %s\n", c->scene, c->id, c->what,
+               num(v, sizeof v, "%.5g", c->value), num(l, sizeof l, "%.5g", c->limit),
+               num(m, sizeof m, "%+.4g", c->margin), c->pass ? "pass" : "FAIL");
         if (!c->pass && c->note[0])
             printf("%-14s   %s\n", "", c->note);
     }
     if (r->regression_skipped)
         printf("regression and stability limits skipped: %s\n",
-               d->baseline ? "no baseline yet" : "no --baseline given");
+               r->baseline_other_plan ? "the baseline comes from another plan"
+               : d->baseline          ? "no baseline yet"
+                                      : "no --baseline given");
     printf("%d checks, %d failed: %s\n", r->count, r->failed, r->failed ? "FAIL" : "pass");
     if (r->baseline_updated < 0)
         printf("baseline not updated: %d absolute limit(s) failed\n", r->failed_absolute);

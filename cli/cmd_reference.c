@@ -151,6 +151,8 @@ int cmd_reference(int argc, char **argv)
     }
     if (optind != argc - 1 || !out)
         return cli_usage_error("reference", "expected SCENE and -o OUT.exr");
+    if (cli_check_outputs(out, png, NULL, &err) != 0)
+        return cli_fail(&err);
     const char *path = argv[optind];
     camera cam;
     scene_load_desc ld = {.normals = d.normal == RTAO_NORMAL_SHADING};
@@ -166,6 +168,15 @@ int cmd_reference(int argc, char **argv)
         d.radius_count = 1;
     }
     d.progress = 1;
+    /* Sample counts are whole nets per block: say what a given count
+     * became, never change it silently. */
+    rtao_desc rd = rtao_desc_resolve(d);
+    if (d.spp > 0 && rd.spp != d.spp)
+        fprintf(stderr, "ssaoval: reference: notice: --spp %d is used as %d (%d blocks x 2^k)\n",
+                d.spp, rd.spp, rd.replicates);
+    if (d.max_spp > 0 && rd.max_spp != d.max_spp)
+        fprintf(stderr, "ssaoval: reference: notice: --max-spp %d is used as %d (%d blocks x "
+                        "2^k, rounded down)\n", d.max_spp, rd.max_spp, rd.replicates);
     rtao_scene *rs = rtao_scene_create(s, d.threads, &err);
     rtao_stats st;
     image *img = rs ? rtao_render(rs, &cam, &d, &st, &err) : NULL;
@@ -175,6 +186,7 @@ int cmd_reference(int argc, char **argv)
     } else {
         image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
         image_set_meta(img, "ssaoval.scene", path);
+        cli_record_reproduce(img, "reference", path);
         if (!repro)
             image_set_metaf(img, "ssaoval.seconds", "%.3f", st.seconds);
         char ao0[64], se0[64];

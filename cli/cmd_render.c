@@ -130,6 +130,8 @@ int cmd_render(int argc, char **argv)
     }
     if (optind != argc - 1 || !out)
         return cli_usage_error("render", "expected SCENE and -o OUT.exr");
+    if (cli_check_outputs(out, png, phong_png, &err) != 0)
+        return cli_fail(&err);
     const char *path = argv[optind];
     camera cam;
     scene_load_desc ld = {.normals = d.want_phong, .materials = d.want_phong};
@@ -146,6 +148,7 @@ int cmd_render(int argc, char **argv)
     } else {
         image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
         image_set_meta(img, "ssaoval.scene", path);
+        cli_record_reproduce(img, "render", path);
         if (repro)
             for (int i = img->meta_count - 1; i >= 0; i--)
                 if (strncmp(img->meta[i].key, "ssaoval.timing.", 15) == 0)

@@ -161,6 +161,8 @@ int cmd_preview(int argc, char **argv)
     }
     if (optind != argc - 1 || !out)
         return cli_usage_error("preview", "expected SCENE and -o OUT.exr");
+    if (cli_check_outputs(out, png, NULL, &err) != 0)
+        return cli_fail(&err);
     camera cam;
     scene *s = cli_load_scene_camera(argv[optind], NULL, &cd, &cam, &err);
     if (!s)

@@ -59,9 +59,14 @@ int cmd_sweep(int argc, char **argv)
     if (merge) {
         if (optind >= argc)
             return cli_usage_error("sweep", "--merge: expected shard folders");
-        if (sweep_merge((const char *const *)&argv[optind], argc - optind, out, &err) != 0)
+        int missing = sweep_merge((const char *const *)&argv[optind], argc - optind, out, &err);
+        if (missing < 0)
             return cli_fail(&err);
         printf("merged %d folders into %s (results.json, results.csv)\n", argc - optind, out);
+        if (missing > 0)
+            fprintf(stderr, "ssaoval: sweep --merge: %s: %d planned points are missing: the "
+                            "shards given do not cover the plan (merge the rest in too)\n",
+                    out, missing);
         return CLI_OK;
     }
     if (optind != argc - 1)

@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -67,6 +68,8 @@ int fs_commit(const char *tmp, const char *path, ao_error *err)
 
 int fs_write_atomic(const char *path, const void *data, size_t size, ao_error *err)
 {
+    if (fs_check_writable(path, err) != 0)
+        return -1;
     char tmp[4096];
     if (fs_temp_path(path, tmp, sizeof tmp) != 0) {
         ao_error_set(err, AO_ERR_INPUT, "%s: path too long", path);
@@ -156,6 +159,8 @@ int fs_exists(const char *path)
 
 FILE *fs_open_temp(const char *path, char *tmp, size_t tmp_size, ao_error *err)
 {
+    if (fs_check_writable(path, err) != 0)
+        return NULL;
     FILE *f = fs_temp_path(path, tmp, tmp_size) == 0 ? fopen(tmp, "w") : NULL;
     if (!f)
         ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write: %s", path, strerror(errno));
@@ -194,4 +199,44 @@ void fs_puts_escaped(FILE *f, const char *s)
         case '"': fputs("&quot;", f); break;
         default: fputc(*s, f);
         }
+}
+
+int fs_check_writable(const char *path, ao_error *err)
+{
+    char dir[4096];
+    const char *slash = strrchr(path, '/');
+    if (!path[0] || (slash && slash[1] == '\0')) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: not a file name", path);
+        return -1;
+    }
+    if (!slash)
+        snprintf(dir, sizeof dir, ".");
+    else if (slash == path)
+        snprintf(dir, sizeof dir, "/");
+    else
+        snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
+    struct stat st;
+    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: cannot write: no folder %s", path, dir);
+        return -1;
+    }
+    if (access(dir, W_OK) != 0) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: cannot write: folder %s: %s", path, dir,
+                     strerror(errno));
+        return -1;
+    }
+    if (stat(path, &st) == 0 && S_ISDIR(st.st_mode)) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: is a folder, not a file", path);
+        return -1;
+    }
+    return 0;
+}
+
+int fs_check_ending(const char *path, const char *ext, const char *what, ao_error *err)
+{
+    size_t n = strlen(path), e = strlen(ext);
+    if (n > e && strcasecmp(path + n - e, ext) == 0)
+        return 0;
+    ao_error_set(err, AO_ERR_INPUT, "%s: %s files must end in %s", path, what, ext);
+    return -1;
 }

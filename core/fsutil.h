@@ -21,6 +21,16 @@ int fs_temp_path(const char *path, char *tmp, size_t tmp_size);
  * process as it would have. (SIGKILL cannot be caught: its leftovers are
  * hidden files that nothing reads or renames.) */
 void fs_remove_temps_on_signals(void);
+/* 0 when path's folder exists and may be written to; else -1 with err
+ * naming path (not a temporary name) and the reason. Every writer checks
+ * this first, so that a bad output path fails before any work is lost and
+ * with a message about the user's own path. */
+int fs_check_writable(const char *path, ao_error *err);
+
+/* 0 when path ends in ext (".exr"; any case); else -1 with err: an output
+ * written under another ending would be misread by every other tool. */
+int fs_check_ending(const char *path, const char *ext, const char *what, ao_error *err);
+
 /* Renames tmp over path; on failure removes tmp and sets err. */
 int fs_commit(const char *tmp, const char *path, ao_error *err);
 

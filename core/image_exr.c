@@ -27,6 +27,8 @@ static int exr_fail(ao_error *err, int code, const char *path, const char *what,
 
 int image_write_exr(const image *img, const char *path, ao_error *err)
 {
+    if (fs_check_ending(path, ".exr", "EXR", err) != 0 || fs_check_writable(path, err) != 0)
+        return -1;
     char tmp[4096];
     if (fs_temp_path(path, tmp, sizeof tmp) != 0) {
         ao_error_set(err, AO_ERR_INPUT, "%s: path too long", path);

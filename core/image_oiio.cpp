@@ -18,6 +18,8 @@ using namespace OIIO;
 extern "C" int image_write_png_rgb8(const unsigned char *rgb, int width, int height,
                                     const char *path, ao_error *err)
 {
+    if (fs_check_ending(path, ".png", "PNG", err) != 0 || fs_check_writable(path, err) != 0)
+        return -1;
     char tmp[4096];
     if (fs_temp_path(path, tmp, sizeof tmp) != 0) {
         ao_error_set(err, AO_ERR_INPUT, "%s: path too long", path);

@@ -748,8 +748,11 @@ image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc_in,
     image_set_metaf(img, "ssaoval.target_stderr", "%.9g", d->target_stderr);
     image_set_metaf(img, "ssaoval.max_spp", "%d", d->max_spp);
     image_set_metaf(img, "ssaoval.seed", "%u", d->seed);
-    camera_describe(cam, buf, sizeof buf);
+    scene_describe_camera(rs->src, cam, buf, sizeof buf);
     image_set_meta(img, "ssaoval.camera", buf);
+    scene_camera_flags(rs->src, cam, buf, sizeof buf);
+    image_set_meta(img, "ssaoval.camera_flags", buf);
+    image_set_metaf(img, "ssaoval.scene_hash", "%016llx", (unsigned long long)rs->src->content_hash);
     image_set_metaf(img, "ssaoval.spp_reached", "%d..%d", st.spp_min, st.spp_max);
     image_set_metaf(img, "ssaoval.stderr_max", "%.6g", st.stderr_max);
     image_set_metaf(img, "ssaoval.capped_pixels", "%llu", (unsigned long long)st.capped_pixels);
@@ -759,6 +762,8 @@ image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc_in,
     image_set_metaf(img, "ssaoval.floored_pixel_radii", "%llu", (unsigned long long)st.floored);
     image_set_metaf(img, "ssaoval.pilot_spp", "%d", d->target_stderr > 0 ? d->pilot_spp : 0);
     image_set_meta(img, "ssaoval.stderr_rule", RTAO_STDERR_RULE);
+    rtao_desc_flags(d, buf, sizeof buf);
+    image_set_meta(img, "ssaoval.settings_flags", buf);
     image_set_metaf(img, "ssaoval.rays", "%llu", (unsigned long long)st.rays);
     image_set_meta(img, "ssaoval.background", "mask=0 ao=1 stderr=0 depth=0 N=0");
     if (stats)

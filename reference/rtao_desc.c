@@ -23,8 +23,11 @@ rtao_desc rtao_desc_resolve(rtao_desc d)
     while (per * d.replicates < d.spp)
         per *= 2;
     d.spp = per * d.replicates;
-    if (d.max_spp < d.spp)
-        d.max_spp = d.spp;
+    /* The cap, likewise, rounded down: a cap is never exceeded. */
+    per = 1;
+    while (2 * per * d.replicates <= d.max_spp)
+        per *= 2;
+    d.max_spp = per * d.replicates;
     if (d.pilot_spp <= 0)
         d.pilot_spp = 64;
     per = 1;
@@ -84,3 +87,26 @@ double rtao_t_tail(double x, int nu)
     return fmax(0.0, 1.0 - 2.0 * s * h / 3.0);
 }
 
+
+void rtao_desc_flags(const rtao_desc *d, char *buf, int size)
+{
+    int n = snprintf(buf, (size_t)size, "--radius ");
+    for (int k = 0; k < d->radius_count && n > 0 && n < size; k++)
+        n += snprintf(buf + n, (size_t)(size - n), "%s%.17g", k ? "," : "", d->radii[k]);
+    if (n <= 0 || n >= size)
+        return;
+    if (d->target_stderr > 0)
+        n += snprintf(buf + n, (size_t)(size - n), " --stderr %.17g --max-spp %d",
+                      d->target_stderr, d->max_spp);
+    else
+        n += snprintf(buf + n, (size_t)(size - n), " --spp %d", d->spp);
+    if (n > 0 && n < size)
+        snprintf(buf + n, (size_t)(size - n),
+                 " --replicates %d --estimator %s --sampler %s --normal %s --seed %u",
+                 d->replicates,
+                 d->estimator == RTAO_UNIFORM      ? "uniform"
+                 : d->estimator == RTAO_OBSCURANCE ? "obscurance"
+                                                   : "cosine",
+                 d->sampler == RTAO_RANDOM ? "random" : "sobol",
+                 d->normal == RTAO_NORMAL_SHADING ? "shading" : "face", d->seed);
+}

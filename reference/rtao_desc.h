@@ -33,7 +33,8 @@ typedef struct rtao_desc {
     int radius_count;             /* 0 -> primary rays only (depth, normals) */
     int spp;                      /* 0 -> 256 samples per pixel (rounded to replicates * 2^k) */
     double target_stderr;         /* 0 -> fixed spp; else double samples until below */
-    int max_spp;                  /* 0 -> 16384: the cap with target_stderr */
+    int max_spp;                  /* 0 -> 16384: the cap with target_stderr, rounded down to
+                                   * replicates * 2^k */
     int replicates;               /* 0 -> 8 blocks for the error bar (>= 2; bench part 5) */
     int pilot_spp;                /* 0 -> 64: the pilot pass with target_stderr */
     int no_exact;                 /* 1 = skip the proof of no occlusion (benchmarks compare) */
@@ -48,6 +49,9 @@ typedef struct rtao_desc {
 } rtao_desc;
 
 rtao_desc rtao_desc_resolve(rtao_desc d);
+/* The reference flags that give a resolved desc again ("--radius 0.5 --spp
+ * 256 ..."), for the header's record of how to reproduce an image. */
+void rtao_desc_flags(const rtao_desc *d, char *buf, int size);
 
 /* The error-bar rule, as recorded in the EXR header. */
 #define RTAO_STDERR_RULE                                                                     \

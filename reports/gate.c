@@ -333,8 +333,14 @@ static int write_junit(const char *path, const check *cs, int n, int failed, ao_
         fs_puts_escaped(f, cs[i].what);
         fputs("\">", f);
         if (!cs[i].pass) {
-            fprintf(f, "<failure message=\"value %.6g, limit %.6g, margin %.6g\">", cs[i].value,
-                    cs[i].limit, cs[i].margin);
+            char v[32] = "n/a", l[32] = "n/a", m[32] = "n/a";
+            if (isfinite(cs[i].value))
+                snprintf(v, sizeof v, "%.6g", cs[i].value);
+            if (isfinite(cs[i].limit))
+                snprintf(l, sizeof l, "%.6g", cs[i].limit);
+            if (isfinite(cs[i].margin))
+                snprintf(m, sizeof m, "%.6g", cs[i].margin);
+            fprintf(f, "<failure message=\"value %s, limit %s, margin %s\">", v, l, m);
             fs_puts_escaped(f, cs[i].gate);
             fputs(": ", f);
             fs_puts_escaped(f, cs[i].note);
@@ -367,6 +373,30 @@ int gate_check_file(const char *gate_path, ao_error *err)
     return rc;
 }
 
+/* The baseline must come from a plan whose results can be compared with
+ * these: the same scenes (files), views, sizes, seeds and reference. */
+static int check_baseline_plan(const char *dir, const char *baseline, ao_error *err)
+{
+    ao_error e = {0};
+    sweep_plan *a = sweep_load_plan(dir, &e);
+    if (!a) {
+        ao_error_set(err, AO_ERR_INPUT, "%s", e.msg);
+        return -1;
+    }
+    sweep_plan *b = sweep_load_plan(baseline, &e);
+    char what[700] = "";
+    int rc = b ? sweep_plan_joinable(a, b, SWEEP_JOIN_BASELINE, what, sizeof what) : -1;
+    if (!b)
+        ao_error_set(err, AO_ERR_INPUT, "--baseline: %s", e.msg);
+    else if (rc != 0)
+        ao_error_set(err, AO_ERR_INPUT, "%s/plan.json: the baseline comes from another plan "
+                     "than %s/plan.json (%s): refresh it with --update-baseline", baseline, dir,
+                     what);
+    sweep_plan_destroy(a);
+    sweep_plan_destroy(b);
+    return rc;
+}
+
 int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_result *out,
              ao_error *err)
 {
@@ -387,7 +417,7 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_re
     const cJSON *rows = cJSON_GetObjectItemCaseSensitive(res, "rows");
     cJSON *base = NULL;
     const cJSON *base_rows = NULL;
-    int have_base = 0;
+    int have_base = 0, base_replaced_other_plan = 0;
     if (res && d->baseline) {
         snprintf(path, sizeof path, "%s/results.json", d->baseline);
         if (fs_exists(path)) {
@@ -403,6 +433,33 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_re
                  ? 0 : -1;
     if (rc == 0 && err && err->code)
         rc = -1;
+    if (rc == 0 && !cJSON_IsArray(rows))
+        rc = -1;
+    /* Every row names its scene and point: a hand-edited or truncated file
+     * is bad input, never a crash or a silent skip. */
+    int ri = 0;
+    for (const cJSON *row = rc == 0 ? rows->child : NULL; row && rc == 0; row = row->next, ri++)
+        if (!jsonout_str(row, "scene") || !jsonout_str(row, "id")) {
+            ao_error_set(err, AO_ERR_INPUT, "%s/results.json: rows[%d]: no scene or id (not "
+                         "written by ssaoval sweep?)", dir, ri);
+            rc = -1;
+        }
+    /* A baseline from another plan (size, scenes, views, reference) would
+     * pass or fail for the wrong reasons. */
+    if (rc == 0 && have_base) {
+        ao_error perr = {0};
+        if (check_baseline_plan(dir, d->baseline, &perr) != 0) {
+            if (!d->update_baseline) {
+                ao_error_set(err, perr.code, "%s", perr.msg);
+                rc = -1;
+            } else {
+                /* Replacing a baseline of another plan: nothing to compare
+                 * with, so its regression checks are skipped (and said so). */
+                have_base = 0;
+                base_replaced_other_plan = 1;
+            }
+        }
+    }
     check *cs = NULL;
     int n = 0, cap = 0, failed = 0, failed_absolute = 0;
     for (int gi = 0; rc == 0 && gi < ngates; gi++) {
@@ -412,9 +469,18 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_re
             if (!matches(g, row))
                 continue;
             matched++;
-            const char *scene = cJSON_GetObjectItemCaseSensitive(row, "scene")->valuestring;
-            const char *id = cJSON_GetObjectItemCaseSensitive(row, "id")->valuestring;
+            const char *scene = jsonout_str(row, "scene"), *id = jsonout_str(row, "id");
             const cJSON *brow = have_base ? find_row(base_rows, scene, id) : NULL;
+            int needs_base = 0;
+            for (int li = 0; li < g->nlimits; li++)
+                needs_base |= !is_absolute(g->limits[li].kind);
+            if (have_base && needs_base && !brow) {
+                ao_error_set(err, AO_ERR_INPUT, "%s/results.json: no point %s/%s, which %s: %s "
+                             "checks against it (refresh the baseline with --update-baseline)",
+                             d->baseline, scene, id, gate_path, g->name);
+                rc = -1;
+                break;
+            }
             for (int li = 0; li < g->nlimits; li++) {
                 const limit *l = &g->limits[li];
                 if (!is_absolute(l->kind) && !have_base)
@@ -497,6 +563,7 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_re
         *out = (gate_result){.checks = cs, .count = n, .failed = failed,
                              .failed_absolute = failed_absolute,
                              .regression_skipped = has_reg && !have_base,
+                             .baseline_other_plan = base_replaced_other_plan,
                              .baseline_updated = updated};
         cs = NULL;
     }

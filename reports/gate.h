@@ -46,6 +46,7 @@ typedef struct gate_result {
     int count, failed;
     int failed_absolute;     /* of which max/min limits */
     int regression_skipped;  /* regression or stable limits given, no baseline read */
+    int baseline_other_plan; /* --update-baseline over a baseline of another plan */
     int baseline_updated;    /* 1 updated, -1 held back by a failed max/min, 0 not asked */
 } gate_result;
 

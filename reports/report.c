@@ -306,13 +306,22 @@ static void figure(FILE *f, const char *img, const char *link, const char *capti
             link, img, caption, caption);
 }
 
+/* A number in the page; "n/a" where none was measured (never "nan"). */
+static void put_num(FILE *f, const char *fmt, double v)
+{
+    if (isfinite(v))
+        fprintf(f, fmt, v);
+    else
+        fputs("n/a", f);
+}
+
 /* "0.1234", or "0.1234 ± 0.0056" for a row averaged over seeds. */
 static void err_cell(FILE *f, const report_row *r)
 {
     if (r->n > 1 && isfinite(r->err_sd))
-        fprintf(f, "%.4f &plusmn; %.4f", r->err, r->err_sd);
+        put_num(f, "%.4f", r->err), fputs(" &plusmn; ", f), put_num(f, "%.4f", r->err_sd);
     else
-        fprintf(f, "%.4f", r->err);
+        put_num(f, "%.4f", r->err);
 }
 
 static void recommendations(FILE *f, const report_row *rows, int n, const char *metric, const char *scene,
@@ -340,8 +349,13 @@ static void recommendations(FILE *f, const report_row *rows, int n, const char *
             fprintf(f, "%s", front[i]->pt->id);
         fputs("</td><td>", f);
         err_cell(f, front[i]);
-        fprintf(f, "</td><td>%.2f</td><td>%.3g</td><td>%.4f</td></tr>\n",
-                front[i]->seconds * 1e3, front[i]->banding, front[i]->noise);
+        fputs("</td><td>", f);
+        put_num(f, "%.2f", front[i]->seconds * 1e3);
+        fputs("</td><td>", f);
+        put_num(f, "%.3g", front[i]->banding);
+        fputs("</td><td>", f);
+        put_num(f, "%.4f", front[i]->noise);
+        fputs("</td></tr>\n", f);
     }
     free(front);
     fputs("</table>\n", f);
@@ -362,7 +376,9 @@ static void recommendations(FILE *f, const report_row *rows, int n, const char *
             fprintf(f, "%s", best->pt->id);
         fputs("</td><td>", f);
         err_cell(f, best);
-        fprintf(f, "</td><td>%.2f</td></tr>\n", best->seconds * 1e3);
+        fputs("</td><td>", f);
+        put_num(f, "%.2f", best->seconds * 1e3);
+        fputs("</td></tr>\n", f);
     }
     fputs("</table>\n", f);
 }
@@ -533,7 +549,9 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
                 fprintf(f, "<h3>%s: %s (%s ", k == 0 ? "Design default" : "Least error", lab,
                         s->metric);
                 err_cell(f, r);
-                fprintf(f, ", %.2f ms)</h3>\n", r->seconds * 1e3);
+                fputs(", ", f);
+                put_num(f, "%.2f", r->seconds * 1e3);
+                fputs(" ms)</h3>\n", f);
                 if (r->n > 1)
                     fprintf(f, "<p>Images: seed %u of the %d averaged.</p>\n", r->pt->seed, r->n);
                 snprintf(link, sizeof link, "points/%s/%s.exr", n, r->pt->id);

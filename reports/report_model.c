@@ -196,6 +196,18 @@ report_model *report_model_load(const char *dir, ao_error *err)
         report_model_destroy(m);
         return NULL;
     }
+    /* A report of part of a plan would rank what happens to be there. */
+    double missing = jsonout_num(m->results, "points_missing");
+    if (!(missing == 0)) {
+        char count[32] = "some";
+        if (isfinite(missing))
+            snprintf(count, sizeof count, "%.0f", missing);
+        ao_error_set(err, AO_ERR_INPUT, "%s: %s of %d planned points are missing (an unfinished "
+                     "sweep, or one shard): finish it with ssaoval sweep --resume, or merge the "
+                     "shards first (ssaoval sweep --merge)", path, count, m->plan->point_count);
+        report_model_destroy(m);
+        return NULL;
+    }
     m->scenes = calloc((size_t)m->plan->scene_count, sizeof *m->scenes);
     int rc = m->scenes ? 0 : -1;
     for (int si = 0; rc == 0 && si < m->plan->scene_count; si++)

@@ -44,10 +44,14 @@ typedef struct sweep_scene {
     char measures[64];   /* what the scene is for (from its extras) */
     char description[256]; /* its extras' description */
     char metrics[256];   /* its meaningful metrics; "" = all */
+    char params[256];    /* its meaningful parameters; "" = all */
+    char scene_hash[20]; /* content hash of the scene's files (scene.content_hash, hex) */
+    char camera_world[512]; /* the resolved camera, world coordinates (scene_describe_camera) */
 } sweep_scene;
 
 typedef struct sweep_plan {
     char source[1024];   /* the sweep file */
+    char version[32];    /* of the ssaoval that expanded it */
     sweep_scene *scenes;
     int scene_count;
     sweep_point *points; /* grouped by scene, the converged points first */
@@ -67,6 +71,18 @@ typedef struct sweep_plan {
 sweep_plan *sweep_load(const char *path, ao_error *err);
 /* Writes DIR/plan.json (sweep_run and sweep_merge do). */
 int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err);
+/* What two plans must share for their results to be joined. */
+typedef enum sweep_join {
+    SWEEP_JOIN_SAME,     /* resume, merge: the same plan, point for point, same version */
+    SWEEP_JOIN_BASELINE  /* gate --baseline: the same scenes, views, sizes, seeds and
+                          * reference; the points and the version may differ */
+} sweep_join;
+
+/* 0 when a and b may be joined; else -1, with the first difference that
+ * changes results in `what` ("size: 224x126 here, 96x54 there"). */
+int sweep_plan_joinable(const sweep_plan *a, const sweep_plan *b, sweep_join how, char *what,
+                        size_t size);
+
 /* Reads DIR/plan.json, which sweep_run writes (for resume, merge, report). */
 sweep_plan *sweep_load_plan(const char *dir, ao_error *err);
 void sweep_plan_destroy(sweep_plan *p);
@@ -82,7 +98,9 @@ void sweep_plan_destroy(sweep_plan *p);
  * number of points missing, or -1 with err set. */
 int sweep_collect(const char *dir, ao_error *err);
 
-/* Combines shard folders (the same plan) into out, then collects. */
+/* Combines shard folders (the same plan, sweep_plan_joinable) into out,
+ * then collects. Returns the number of planned points still missing, or -1
+ * with err set. */
 int sweep_merge(const char *const *dirs, int count, const char *out, ao_error *err);
 
 /* The design's settings (ssao_desc_resolve of a zero desc) as a point of

@@ -166,12 +166,11 @@ int sweep_merge(const char *const *dirs, int count, const char *out, ao_error *e
             sweep_plan_destroy(first);
             return -1;
         }
-        int same = !first || first->point_count == p->point_count;
-        for (int k = 0; first && same && k < p->point_count; k++)
-            same = strcmp(first->points[k].id, p->points[k].id) == 0;
-        if (!same) {
-            ao_error_set(err, AO_ERR_INPUT, "%s/plan.json: not the plan of %s/plan.json "
-                         "(shards must come from one sweep file)", dirs[i], dirs[0]);
+        char what[700];
+        if (first && sweep_plan_joinable(first, p, SWEEP_JOIN_SAME, what, sizeof what) != 0) {
+            ao_error_set(err, AO_ERR_INPUT, "%s/plan.json: not the plan of %s/plan.json (%s): "
+                         "shards must come from one sweep file and one ssaoval", dirs[i], dirs[0],
+                         what);
             sweep_plan_destroy(p);
             sweep_plan_destroy(first);
             return -1;
@@ -207,5 +206,5 @@ int sweep_merge(const char *const *dirs, int count, const char *out, ao_error *e
             }
         }
     sweep_plan_destroy(first);
-    return rc == 0 ? (sweep_collect(out, err) < 0 ? -1 : 0) : -1;
+    return rc == 0 ? sweep_collect(out, err) : -1;
 }

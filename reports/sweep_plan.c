@@ -10,6 +10,7 @@
 #include "ssao_desc.h"
 #include "strlist.h"
 #include "sweep.h"
+#include "version.h"
 
 #define MAX_VALUES 32
 
@@ -107,7 +108,7 @@ static void read_axis(const cJSON *v, int a, const char *file, axis *ax, ao_erro
 }
 
 /* Does a scene declare this parameter meaningful? "" = all are. */
-static int scene_sweeps(const scene_defaults *d, const char *key)
+static int scene_sweeps(const sweep_scene *d, const char *key)
 {
     return strlist_has(d->params, strcmp(key, "radius_scale") == 0 ? "radius" : key);
 }
@@ -169,7 +170,7 @@ static void set_axis(sweep_point *pt, int a, double x)
  * at the design's values), then each other axis varied alone from the
  * design's defaults; then the converged point of every radius first. */
 static int expand_scene(sweep_plan *p, int *cap, int si, const axis *axes_in,
-                        const scene_defaults *sd)
+                        const sweep_scene *sd)
 {
     axis ax[AX_COUNT];
     for (int a = 0; a < AX_COUNT; a++) {
@@ -267,6 +268,39 @@ static int read_size(const cJSON *v, const char *file, const char *where, int *w
     if (ok)
         *w = (int)a, *h = (int)b;
     return ok;
+}
+
+/* Loads scene si: its content hash, its camera in world coordinates, its
+ * declared radius, parameters, metrics and purpose. A problem is added to
+ * all, named by the sweep file and key. */
+static int describe_scene(sweep_plan *p, int si, ao_error *all)
+{
+    sweep_scene *sc = &p->scenes[si];
+    ao_error e = {0};
+    scene *s = scene_load(sc->path, NULL, &e);
+    if (!s) {
+        ao_error_add(all, e.code, "%s: scenes[%d].file: %s", p->source, si, e.msg);
+        return -1;
+    }
+    scene_camera_desc cd = {.camera = sc->camera[0] ? sc->camera : NULL, .width = sc->width,
+                            .height = sc->height};
+    camera cam;
+    int rc = scene_make_camera(s, &cd, &cam, NULL, &e);
+    if (rc != 0) {
+        ao_error_add(all, e.code, "%s: scenes[%d].camera: %s", p->source, si, e.msg);
+    } else {
+        scene_describe_camera(s, &cam, sc->camera_world, sizeof sc->camera_world);
+        snprintf(sc->scene_hash, sizeof sc->scene_hash, "%016llx",
+                 (unsigned long long)s->content_hash);
+    }
+    sc->ao_radius = s->defaults.has_ao_radius ? s->defaults.ao_radius
+                                              : ssao_desc_resolve((ssao_desc){0}).radius;
+    snprintf(sc->params, sizeof sc->params, "%s", s->defaults.params);
+    snprintf(sc->measures, sizeof sc->measures, "%s", s->defaults.measures);
+    snprintf(sc->description, sizeof sc->description, "%s", s->defaults.description);
+    snprintf(sc->metrics, sizeof sc->metrics, "%s", s->defaults.metrics);
+    scene_destroy(s);
+    return rc;
 }
 
 sweep_plan *sweep_load(const char *path, ao_error *err)
@@ -434,28 +468,26 @@ sweep_plan *sweep_load(const char *path, ao_error *err)
         sweep_plan_destroy(p);
         return NULL;
     }
-    /* Each scene's declared radius and meaningful parameters. */
+    /* Each scene loaded, its view resolved and its declarations read, every
+     * problem of every scene at once, before anything is rendered or
+     * written. */
+    snprintf(p->version, sizeof p->version, "%s", SSAOVAL_VERSION);
+    ao_error all = {0};
+    for (int si = 0; si < p->scene_count; si++)
+        if (describe_scene(p, si, &all) != 0 && all.code == AO_ERR_INTERNAL)
+            break;
+    if (all.code) {
+        ao_error_set(err, all.code, "%s", all.msg);
+        sweep_plan_destroy(p);
+        return NULL;
+    }
     int cap = 0;
-    for (int si = 0; si < p->scene_count; si++) {
-        sweep_scene *sc = &p->scenes[si];
-        scene *s = scene_load(sc->path, NULL, err);
-        if (!s) {
-            sweep_plan_destroy(p);
-            return NULL;
-        }
-        sc->ao_radius = s->defaults.has_ao_radius ? s->defaults.ao_radius
-                                                  : ssao_desc_resolve((ssao_desc){0}).radius;
-        snprintf(sc->measures, sizeof sc->measures, "%s", s->defaults.measures);
-        snprintf(sc->description, sizeof sc->description, "%s", s->defaults.description);
-        snprintf(sc->metrics, sizeof sc->metrics, "%s", s->defaults.metrics);
-        int ok = expand_scene(p, &cap, si, axes, &s->defaults);
-        scene_destroy(s);
-        if (!ok) {
+    for (int si = 0; si < p->scene_count; si++)
+        if (!expand_scene(p, &cap, si, axes, &p->scenes[si])) {
             ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
             sweep_plan_destroy(p);
             return NULL;
         }
-    }
     return p;
 }
 
@@ -479,7 +511,9 @@ void sweep_point_path(const char *dir, const sweep_plan *p, const sweep_point *p
 /* Its fields, each written and read back through one table. */
 #define PLAN_NUMBERS(X) X(repeat) X(seed) X(converged_kernel) X(ref_stderr) X(ref_max_spp) X(ref_seed)
 #define SCENE_NUMBERS(X) X(width) X(height) X(ao_radius)
-#define SCENE_STRINGS(X) X(name) X(path) X(camera) X(measures) X(metrics) X(description)
+#define SCENE_STRINGS(X) \
+    X(name) X(path) X(camera) X(measures) X(metrics) X(params) X(description) X(scene_hash) \
+    X(camera_world)
 #define POINT_NUMBERS(X)                                                                      \
     X(scene) X(converged) X(is_default) X(kernel) X(radius_scale) X(radius) X(noise) X(blur) \
     X(range_check) X(bias) X(seed) X(first_seed)
@@ -493,7 +527,11 @@ int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err)
         cJSON *j = o;
         const sweep_plan *q = p;
         PUT_STRING(source)
+        PUT_STRING(version)
         PLAN_NUMBERS(PUT_NUMBER)
+        cJSON *seeds = cJSON_AddArrayToObject(j, "seeds");
+        for (int k = 0; k < q->seed_count; k++)
+            cJSON_AddItemToArray(seeds, cJSON_CreateNumber(q->seeds[k]));
     }
     cJSON *sc = cJSON_AddArrayToObject(o, "scenes");
     for (int i = 0; i < p->scene_count; i++) {
@@ -559,7 +597,12 @@ sweep_plan *sweep_load_plan(const char *dir, ao_error *err)
         const cJSON *j = o;
         sweep_plan *q = p;
         GET_STRING(source)
+        GET_STRING(version)
         PLAN_NUMBERS(GET_NUMBER)
+        const cJSON *seeds = cJSON_GetObjectItemCaseSensitive(j, "seeds");
+        for (const cJSON *k = cJSON_IsArray(seeds) ? seeds->child : NULL; k && q->seed_count < 16;
+             k = k->next)
+            q->seeds[q->seed_count++] = cJSON_IsNumber(k) ? (uint32_t)k->valuedouble : 0;
     }
     for (const cJSON *j = sc->child; j; j = j->next) {
         sweep_scene *q = &p->scenes[p->scene_count++];
@@ -580,4 +623,57 @@ sweep_plan *sweep_load_plan(const char *dir, ao_error *err)
     }
     cJSON_Delete(o);
     return p;
+}
+
+/* ---- joining results ---------------------------------------------------- */
+
+int sweep_plan_joinable(const sweep_plan *a, const sweep_plan *b, sweep_join how, char *what,
+                        size_t size)
+{
+#define DIFF(...) return snprintf(what, size, __VA_ARGS__), -1
+    if (how == SWEEP_JOIN_SAME && strcmp(a->version, b->version) != 0)
+        DIFF("version: %s here, %s there", a->version, b->version);
+    if (a->scene_count != b->scene_count)
+        DIFF("scenes: %d here, %d there", a->scene_count, b->scene_count);
+    for (int i = 0; i < a->scene_count; i++) {
+        const sweep_scene *x = &a->scenes[i], *y = &b->scenes[i];
+        if (strcmp(x->name, y->name) != 0)
+            DIFF("scenes[%d].name: %s here, %s there", i, x->name, y->name);
+        if (strcmp(x->scene_hash, y->scene_hash) != 0)
+            DIFF("scenes[%d] (%s): the scene's files differ (content hash %s here, %s there)", i,
+                 x->name, x->scene_hash, y->scene_hash);
+        if (x->width != y->width || x->height != y->height)
+            DIFF("scenes[%d] (%s).size: %dx%d here, %dx%d there", i, x->name, x->width,
+                 x->height, y->width, y->height);
+        if (strcmp(x->camera_world, y->camera_world) != 0)
+            DIFF("scenes[%d] (%s): the camera differs (%s here, %s there)", i, x->name,
+                 x->camera_world, y->camera_world);
+        if (x->ao_radius != y->ao_radius)
+            DIFF("scenes[%d] (%s): radius %.9g here, %.9g there", i, x->name, x->ao_radius,
+                 y->ao_radius);
+    }
+    if (a->ref_stderr != b->ref_stderr || a->ref_max_spp != b->ref_max_spp ||
+        a->ref_seed != b->ref_seed)
+        DIFF("reference: stderr %g, max_spp %d, seed %u here; %g, %d, %u there", a->ref_stderr,
+             a->ref_max_spp, a->ref_seed, b->ref_stderr, b->ref_max_spp, b->ref_seed);
+    if (a->seed_count != b->seed_count || memcmp(a->seeds, b->seeds, (size_t)a->seed_count * sizeof *a->seeds))
+        DIFF("ssao.seed: %d seeds from %u here, %d from %u there", a->seed_count, a->seeds[0],
+             b->seed_count, b->seeds[0]);
+    if (a->converged_kernel != b->converged_kernel)
+        DIFF("converged.kernel: %d here, %d there", a->converged_kernel, b->converged_kernel);
+    if (how == SWEEP_JOIN_BASELINE)
+        return 0;
+    if (a->repeat != b->repeat)
+        DIFF("ssao.repeat: %d here, %d there", a->repeat, b->repeat);
+    if (a->point_count != b->point_count)
+        DIFF("points: %d here, %d there", a->point_count, b->point_count);
+    for (int i = 0; i < a->point_count; i++) {
+        const sweep_point *x = &a->points[i], *y = &b->points[i];
+        if (x->scene != y->scene || strcmp(x->id, y->id) != 0 || x->radius != y->radius ||
+            !sweep_same_settings(x, y, 1))
+            DIFF("points[%d]: %s/%s here, %s/%s there", i, a->scenes[x->scene].name, x->id,
+                 b->scenes[y->scene].name, y->id);
+    }
+    return 0;
+#undef DIFF
 }

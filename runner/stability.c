@@ -393,6 +393,15 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
 {
     int w = d->width > 0 ? d->width : 160, h = d->height > 0 ? d->height : 90;
     char path[1400], sub[1400];
+    /* Every case's scene must be there before anything is created. */
+    for (int ci = 0; ci < NCASES; ci++) {
+        snprintf(path, sizeof path, "%s/%s.gltf", d->scenes_dir, CASES[ci].scene);
+        if (!fs_exists(path)) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: no such scene (case %s; --scenes names the "
+                         "folder of the bundled scenes)", path, CASES[ci].name);
+            return -1;
+        }
+    }
     snprintf(sub, sizeof sub, "%s/stability", dir);
     if (fs_mkdirs(sub, err) != 0)
         return -1;
@@ -417,8 +426,12 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
             scale_scene(sc, c->scale);
         camera cam;
         scene_camera_desc cd = {.width = w, .height = h};
+        /* A near/far ratio keeps the camera's near plane and moves the far
+         * one: moving the near plane out instead clipped the grazing plane
+         * down to nothing at 1e2 (no valid pixel: a case that measured
+         * nothing). */
         if ((rc = scene_make_camera(sc, &cd, &cam, NULL, err)) == 0 && c->far_over_near > 0) {
-            cd.zfar = cam.zfar, cd.znear = cam.zfar / c->far_over_near;
+            cd.znear = cam.znear, cd.zfar = cam.znear * c->far_over_near;
             rc = scene_make_camera(sc, &cd, &cam, NULL, err);
         }
         double radius = (sc->defaults.has_ao_radius ? sc->defaults.ao_radius

@@ -32,35 +32,6 @@ static uint64_t fnv1a(uint64_t h, const void *data, size_t n)
     return h;
 }
 
-/* The scene's bytes: the glTF file and every external buffer it names. */
-static uint64_t hash_scene_files(uint64_t h, const char *path, ao_error *err)
-{
-    size_t size = 0;
-    char *text = fs_read_all(path, &size, err);
-    if (!text)
-        return 0;
-    h = fnv1a(h, text, size);
-    cJSON *root = size > 4 && memcmp(text, "glTF", 4) != 0 ? cJSON_ParseWithLength(text, size)
-                                                           : NULL;
-    free(text);
-    const cJSON *bufs = cJSON_GetObjectItemCaseSensitive(root, "buffers");
-    char dir[1024];
-    snprintf(dir, sizeof dir, "%.*s", (int)(strrchr(path, '/') - path), path);
-    for (const cJSON *b = bufs ? bufs->child : NULL; b; b = b->next) {
-        const cJSON *uri = cJSON_GetObjectItemCaseSensitive(b, "uri");
-        if (!cJSON_IsString(uri) || strncmp(uri->valuestring, "data:", 5) == 0)
-            continue;
-        char bp[2100];
-        snprintf(bp, sizeof bp, "%s/%s", dir, uri->valuestring);
-        char *bin = fs_read_all(bp, &size, NULL);
-        if (bin)
-            h = fnv1a(h, bin, size);
-        free(bin);
-    }
-    cJSON_Delete(root);
-    return h;
-}
-
 typedef struct scene_ctx {
     scene *s;
     camera cam;
@@ -115,9 +86,7 @@ static int scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx 
     if (scene_radii(p, si, &c->rd, err) != 0)
         return -1;
     /* Content hash of everything the reference depends on. */
-    uint64_t h = hash_scene_files(0xcbf29ce484222325ull, sc->path, err);
-    if (err && err->code)
-        return -1;
+    uint64_t h = c->s->content_hash;
     char key[2048];
     char camdesc[512];
     camera_describe(&c->cam, camdesc, sizeof camdesc);
@@ -152,6 +121,8 @@ static int scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx 
     stats->references_rendered++;
     stats->reference_seconds += st.seconds;
     image_set_meta(c->ref, "ssaoval.cache_key", key);
+    image_set_meta(c->ref, "ssaoval.version", SSAOVAL_VERSION);
+    image_set_meta(c->ref, "ssaoval.scene", sc->path);
     return image_write_exr(c->ref, c->ref_path, err);
 }
 
@@ -202,6 +173,37 @@ static cJSON *settings_json(const sweep_point *q)
     cJSON_AddNumberToObject(s, "bias", q->bias);
     cJSON_AddNumberToObject(s, "seed", q->seed);
     return s;
+}
+
+/* What produced a point: the tool, the scene's files, the camera in world
+ * coordinates, the SSAO's shaders and GL renderer, and the reference it is
+ * measured against, as the images record them. */
+static cJSON *provenance_json(const image *img, const image *ref, const char *ref_path)
+{
+    static const char *const ssao_keys[] = {"scene_hash", "camera", "shader_hash", "pipe",
+                                            "gl_renderer", "gl_version", "depth_format",
+                                            "reversed_z", "normals", "diffuse_k"};
+    static const char *const ref_keys[] = {"radii", "spp", "replicates", "target_stderr",
+                                           "max_spp", "pilot_spp", "seed", "estimator",
+                                           "sampler", "normal", "stderr_rule", "camera"};
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "version", SSAOVAL_VERSION);
+    char key[64];
+    for (size_t i = 0; i < sizeof ssao_keys / sizeof *ssao_keys; i++) {
+        snprintf(key, sizeof key, "ssaoval.%s", ssao_keys[i]);
+        const char *v = image_get_meta(img, key);
+        if (v)
+            cJSON_AddStringToObject(o, ssao_keys[i], v);
+    }
+    cJSON *r = cJSON_AddObjectToObject(o, "reference");
+    cJSON_AddStringToObject(r, "path", ref_path);
+    for (size_t i = 0; i < sizeof ref_keys / sizeof *ref_keys; i++) {
+        snprintf(key, sizeof key, "ssaoval.%s", ref_keys[i]);
+        const char *v = image_get_meta(ref, key);
+        if (v)
+            cJSON_AddStringToObject(r, ref_keys[i], v);
+    }
+    return o;
 }
 
 /* "A=1,B=2" -> {"A": 1, "B": 2} */
@@ -291,6 +293,8 @@ static int run_point(const sweep_plan *p, const sweep_point *q, const scene_ctx 
     metric_result m;
     rc = rc ? rc : compare_to_ref(img, c->ref, q->radius, &m, err);
     if (rc == 0) {
+        image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
+        image_set_meta(img, "ssaoval.scene", p->scenes[q->scene].path);
         sweep_point_path(dir, p, q, ".exr", path, sizeof path);
         rc = image_write_exr(img, path, err);
     }
@@ -313,6 +317,7 @@ static int run_point(const sweep_plan *p, const sweep_point *q, const scene_ctx 
         cJSON_AddStringToObject(o, "gl_renderer", gl ? gl : "");
         cJSON_AddStringToObject(o, "reference", c->ref_path);
         cJSON_AddStringToObject(o, "version", SSAOVAL_VERSION);
+        cJSON_AddItemToObject(o, "provenance", provenance_json(img, c->ref, c->ref_path));
         sweep_point_path(dir, p, q, ".json", path, sizeof path);
         rc = jsonout_write(o, path, err); /* last: its presence marks the point done */
         cJSON_Delete(o);
@@ -394,6 +399,24 @@ int sweep_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
         snprintf(cache, sizeof cache, "%s", d->cache);
     else
         snprintf(cache, sizeof cache, "%s/cache", dir);
+    /* A folder holds one plan: resuming with another plan would mix
+     * results. Anything that changes a number counts (size, seeds,
+     * reference, scenes' files, cameras, radii, points, version). */
+    snprintf(path, sizeof path, "%s/plan.json", dir);
+    if (d->resume && fs_exists(path)) {
+        ao_error perr = {0};
+        sweep_plan *old = sweep_load_plan(dir, &perr);
+        char what[700] = "";
+        if (!old)
+            snprintf(what, sizeof what, "%s", perr.msg);
+        int joinable = old && sweep_plan_joinable(p, old, SWEEP_JOIN_SAME, what, sizeof what) == 0;
+        sweep_plan_destroy(old);
+        if (!joinable) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: --resume: the folder holds another plan (%s); "
+                         "use a new folder", path, what);
+            return -1;
+        }
+    }
     if (fs_mkdirs(dir, err) != 0 || fs_mkdirs(cache, err) != 0)
         return -1;
     /* Points record their reference's path: absolute, so that a report
@@ -401,23 +424,6 @@ int sweep_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
     char abs_cache[PATH_MAX];
     if (realpath(cache, abs_cache))
         snprintf(cache, sizeof cache, "%s", abs_cache);
-    /* A folder holds one plan: resuming with another sweep file would mix
-     * results. */
-    snprintf(path, sizeof path, "%s/plan.json", dir);
-    if (fs_exists(path)) {
-        ao_error perr = {0};
-        sweep_plan *old = sweep_load_plan(dir, &perr);
-        int same = old && old->point_count == p->point_count;
-        for (int i = 0; same && i < p->point_count; i++)
-            same = strcmp(old->points[i].id, p->points[i].id) == 0 &&
-                   old->points[i].scene == p->points[i].scene;
-        sweep_plan_destroy(old);
-        if (!same && d->resume) {
-            ao_error_set(err, AO_ERR_INPUT, "%s: --resume: the folder holds another sweep's "
-                         "plan; use a new folder", path);
-            return -1;
-        }
-    }
     if (sweep_write_plan(p, dir, err) != 0)
         return -1;
     int *todo = malloc((size_t)(p->point_count ? p->point_count : 1) * sizeof *todo);

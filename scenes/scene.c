@@ -67,7 +67,7 @@ int scene_make_camera(const scene *s, const scene_camera_desc *desc, camera *cam
     cam->width = desc->width ? desc->width : 640;
     cam->height = desc->height ? desc->height : 360;
     if (cam->width <= 0 || cam->height <= 0 || cam->width > 16384 || cam->height > 16384) {
-        ao_error_set(err, AO_ERR_INPUT, "--size: %dx%d is out of range (1..16384)", cam->width,
+        ao_error_set(err, AO_ERR_INPUT, "size: %dx%d is out of range (1..16384)", cam->width,
                      cam->height);
         return -1;
     }
@@ -76,7 +76,7 @@ int scene_make_camera(const scene *s, const scene_camera_desc *desc, camera *cam
         memcpy(up, desc->up, sizeof up);
     double yfov_deg = desc->yfov_deg > 0 ? desc->yfov_deg : 60.0;
     if (!(yfov_deg > 0 && yfov_deg < 180)) {
-        ao_error_set(err, AO_ERR_INPUT, "--yfov: %g is out of range (0..180)", yfov_deg);
+        ao_error_set(err, AO_ERR_INPUT, "yfov: %g degrees is out of range (0..180)", yfov_deg);
         return -1;
     }
     double znear = 0, zfar = 0;
@@ -91,14 +91,14 @@ int scene_make_camera(const scene *s, const scene_camera_desc *desc, camera *cam
         }
         if (camera_look_at(cam, eye, at, up) != 0) {
             ao_error_set(err, AO_ERR_INPUT,
-                         "--look-from/--look-at/--up: the view direction is zero or parallel to up");
+                         "look_from/look_at/up: the view direction is zero or parallel to up");
             return -1;
         }
         cam->yfov = yfov_deg * M_PI / 180.0;
     } else if (!auto_cam && (desc->camera || s->camera_count > 0)) {
         int idx = desc->camera ? find_camera(s, desc->camera) : 0;
         if (idx < 0) {
-            ao_error_set(err, AO_ERR_INPUT, "--camera: no camera '%s' in the scene (%u cameras)",
+            ao_error_set(err, AO_ERR_INPUT, "camera: no camera '%s' in the scene (%u cameras)",
                          desc->camera, s->camera_count);
             return -1;
         }
@@ -140,9 +140,56 @@ int scene_make_camera(const scene *s, const scene_camera_desc *desc, camera *cam
     cam->znear = desc->znear > 0 ? desc->znear : znear > 0 ? znear : bnear;
     cam->zfar = desc->zfar > 0 ? desc->zfar : zfar > 0 ? zfar : bfar;
     if (!(cam->zfar > cam->znear)) {
-        ao_error_set(err, AO_ERR_INPUT, "--near/--far: far (%g) must exceed near (%g)", cam->zfar,
+        ao_error_set(err, AO_ERR_INPUT, "near/far: far (%g) must exceed near (%g)", cam->zfar,
                      cam->znear);
         return -1;
     }
     return 0;
+}
+
+uint64_t scene_hash_bytes(uint64_t h, const void *data, size_t n)
+{
+    const unsigned char *b = data;
+    for (size_t i = 0; i < n; i++)
+        h = (h ^ b[i]) * 0x100000001b3ull;
+    return h;
+}
+
+uint64_t scene_hash_file(uint64_t h, const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return scene_hash_bytes(h, "missing:", 8); /* a missing buffer changes the hash too */
+    static const size_t CHUNK = 1 << 20;
+    unsigned char *buf = malloc(CHUNK);
+    size_t n;
+    while (buf && (n = fread(buf, 1, CHUNK, f)) > 0)
+        h = scene_hash_bytes(h, buf, n);
+    free(buf);
+    fclose(f);
+    return h;
+}
+
+void scene_describe_camera(const scene *s, const camera *cam, char *buf, int size)
+{
+    snprintf(buf, (size_t)size,
+             "size=%dx%d eye=%.17g,%.17g,%.17g forward=%.17g,%.17g,%.17g up=%.17g,%.17g,%.17g "
+             "yfov_deg=%.17g near=%.17g far=%.17g",
+             cam->width, cam->height, cam->eye[0] + s->origin[0], cam->eye[1] + s->origin[1],
+             cam->eye[2] + s->origin[2], cam->forward[0], cam->forward[1], cam->forward[2],
+             cam->up[0], cam->up[1], cam->up[2], cam->yfov * 180.0 / M_PI, cam->znear, cam->zfar);
+}
+
+void scene_camera_flags(const scene *s, const camera *cam, char *buf, int size)
+{
+    double e[3], a[3];
+    for (int k = 0; k < 3; k++) {
+        e[k] = cam->eye[k] + s->origin[k];
+        a[k] = e[k] + cam->forward[k];
+    }
+    snprintf(buf, (size_t)size,
+             "--look-from %.17g,%.17g,%.17g --look-at %.17g,%.17g,%.17g --up %.17g,%.17g,%.17g "
+             "--yfov %.17g --near %.17g --far %.17g --size %dx%d",
+             e[0], e[1], e[2], a[0], a[1], a[2], cam->up[0], cam->up[1], cam->up[2],
+             cam->yfov * 180.0 / M_PI, cam->znear, cam->zfar, cam->width, cam->height);
 }

@@ -20,6 +20,7 @@
 #ifndef SCENE_H
 #define SCENE_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "ao_error.h"
@@ -71,6 +72,8 @@ typedef struct scene {
     uint32_t skipped_primitives; /* points and lines */
     uint32_t skipped_cameras;    /* orthographic */
     scene_defaults defaults;
+    uint64_t content_hash;       /* FNV-1a 64 of the file and every external buffer and
+                                  * image it names: what outputs record and caches key on */
 } scene;
 
 /* What to load beyond positions and indices (zero = the minimum). */
@@ -81,6 +84,22 @@ typedef struct scene_load_desc {
 
 scene *scene_load(const char *path, const scene_load_desc *desc, ao_error *err);
 void scene_destroy(scene *s);
+
+/* FNV-1a 64 of a file's bytes, continuing from h (SCENE_HASH_SEED to
+ * start); a file that cannot be read leaves h as it was, but for a marker. */
+#define SCENE_HASH_SEED 0xcbf29ce484222325ull
+uint64_t scene_hash_file(uint64_t h, const char *path);
+/* FNV-1a 64 of bytes, continuing from h. */
+uint64_t scene_hash_bytes(uint64_t h, const void *data, size_t n);
+
+/* The camera in world coordinates (the scene's origin added back), as every
+ * output records it: "size=WxH eye=X,Y,Z forward=... up=... yfov_deg=...
+ * near=... far=...". */
+void scene_describe_camera(const scene *s, const camera *cam, char *buf, int size);
+/* The camera flags that make the same camera again on this scene:
+ * "--look-from X,Y,Z --look-at X,Y,Z --up X,Y,Z --yfov D --near N --far F
+ * --size WxH". */
+void scene_camera_flags(const scene *s, const camera *cam, char *buf, int size);
 
 /* Triangles of SSAO-enabled entities. */
 uint32_t scene_ssao_triangle_count(const scene *s);

@@ -440,37 +440,80 @@ bool skip_image(tinygltf::Image *, const int, std::string *, std::string *, int,
     return true;
 }
 
-void copy_list(const tinygltf::Value &v, char *out, size_t size)
+// A list of names; anything else is a problem, named by key.
+void copy_list(const tinygltf::Value &v, const std::string &where, char *out, size_t size,
+               ao_error *e)
 {
     out[0] = '\0';
-    if (!v.IsArray())
+    if (!v.IsArray()) {
+        ao_error_add(e, AO_ERR_INPUT, "%s: expected a list of names", where.c_str());
         return;
+    }
     std::string s;
-    for (size_t i = 0; i < v.ArrayLen(); i++)
-        if (v.Get((int)i).IsString())
-            s += (s.empty() ? "" : ",") + v.Get((int)i).Get<std::string>();
+    for (size_t i = 0; i < v.ArrayLen(); i++) {
+        if (!v.Get((int)i).IsString()) {
+            ao_error_add(e, AO_ERR_INPUT, "%s[%zu]: expected a name", where.c_str(), i);
+            continue;
+        }
+        s += (s.empty() ? "" : ",") + v.Get((int)i).Get<std::string>();
+    }
+    if (s.size() >= size)
+        ao_error_add(e, AO_ERR_INPUT, "%s: longer than %zu characters", where.c_str(), size - 1);
     std::snprintf(out, size, "%s", s.c_str());
 }
 
-void read_defaults(const tinygltf::Value &extras, scene_defaults &d)
+// The scene's extras {"ssaoval": {...}}: every key checked, every problem
+// reported at once, naming the file and the key.
+void read_defaults(const tinygltf::Value &extras, const char *path, int si, scene_defaults &d,
+                   ao_error *err)
 {
     if (!extras.IsObject() || !extras.Has("ssaoval"))
         return;
     const tinygltf::Value &x = extras.Get("ssaoval");
-    if (x.Has("ao_radius") && x.Get("ao_radius").IsNumber()) {
-        d.has_ao_radius = 1;
-        d.ao_radius = x.Get("ao_radius").GetNumberAsDouble();
+    std::string base = std::string(path) + ": scenes[" + std::to_string(si) + "].extras.ssaoval";
+    ao_error e = {};
+    if (!x.IsObject()) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: expected an object", base.c_str());
+        return;
+    }
+    static const char *const keys[] = {"ao_radius", "params", "metrics", "measures",
+                                       "description"};
+    for (const std::string &k : x.Keys()) {
+        bool known = false;
+        for (const char *kk : keys)
+            known |= k == kk;
+        if (!known)
+            ao_error_add(&e, AO_ERR_INPUT, "%s.%s: unknown key (ao_radius, params, metrics, "
+                         "measures, description)", base.c_str(), k.c_str());
+    }
+    if (x.Has("ao_radius")) {
+        const tinygltf::Value &r = x.Get("ao_radius");
+        double v = r.IsNumber() ? r.GetNumberAsDouble() : NAN;
+        if (!(v > 0) || !std::isfinite(v)) {
+            ao_error_add(&e, AO_ERR_INPUT, "%s.ao_radius: expected a positive number of world "
+                         "units", base.c_str());
+        } else {
+            d.has_ao_radius = 1;
+            d.ao_radius = v;
+        }
     }
     if (x.Has("params"))
-        copy_list(x.Get("params"), d.params, sizeof d.params);
+        copy_list(x.Get("params"), base + ".params", d.params, sizeof d.params, &e);
     if (x.Has("metrics"))
-        copy_list(x.Get("metrics"), d.metrics, sizeof d.metrics);
-    if (x.Has("measures") && x.Get("measures").IsString())
-        std::snprintf(d.measures, sizeof d.measures, "%s",
-                      x.Get("measures").Get<std::string>().c_str());
-    if (x.Has("description") && x.Get("description").IsString())
-        std::snprintf(d.description, sizeof d.description, "%s",
-                      x.Get("description").Get<std::string>().c_str());
+        copy_list(x.Get("metrics"), base + ".metrics", d.metrics, sizeof d.metrics, &e);
+    const struct { const char *key; char *out; size_t size; } strs[] = {
+        {"measures", d.measures, sizeof d.measures},
+        {"description", d.description, sizeof d.description}};
+    for (const auto &t : strs) {
+        if (!x.Has(t.key))
+            continue;
+        if (!x.Get(t.key).IsString())
+            ao_error_add(&e, AO_ERR_INPUT, "%s.%s: expected a string", base.c_str(), t.key);
+        else
+            std::snprintf(t.out, t.size, "%s", x.Get(t.key).Get<std::string>().c_str());
+    }
+    if (e.code)
+        ao_error_set(err, e.code, "%s", e.msg);
 }
 
 std::string first_line(const std::string &s)
@@ -510,6 +553,20 @@ extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, a
         return nullptr;
     }
 
+    // The scene's content hash: the file and every external file it names.
+    uint64_t content = scene_hash_file(SCENE_HASH_SEED, path);
+    {
+        std::string dir = path;
+        size_t slash = dir.find_last_of('/');
+        dir = slash == std::string::npos ? std::string(".") : dir.substr(0, slash);
+        for (const auto &b : model.buffers)
+            if (!b.uri.empty() && b.uri.compare(0, 5, "data:") != 0)
+                content = scene_hash_file(content, (dir + "/" + b.uri).c_str());
+        for (const auto &im : model.images)
+            if (!im.uri.empty() && im.uri.compare(0, 5, "data:") != 0)
+                content = scene_hash_file(content, (dir + "/" + im.uri).c_str());
+    }
+
     Loader L(model, path, desc, err);
     L.on_stack.assign(model.nodes.size(), 0);
     double identity[16];
@@ -524,7 +581,12 @@ extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, a
     std::memset(&defaults, 0, sizeof defaults);
     if (si >= 0) {
         roots = model.scenes[si].nodes;
-        read_defaults(model.scenes[si].extras, defaults);
+        ao_error xe = {};
+        read_defaults(model.scenes[si].extras, path, si, defaults, &xe);
+        if (xe.code) {
+            ao_error_set(err, xe.code, "%s", xe.msg);
+            return nullptr;
+        }
     } else {
         // No scene: every node that is nobody's child is a root.
         std::vector<char> child(model.nodes.size(), 0);
@@ -602,5 +664,6 @@ extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, a
     s->skipped_primitives = L.skipped;
     s->skipped_cameras = L.skipped_cameras;
     s->defaults = defaults;
+    s->content_hash = content;
     return s;
 }

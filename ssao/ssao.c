@@ -593,9 +593,16 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
     image_set_meta(img, "ssaoval.normals", d->normal_method == SSAO_NORMAL_NEAREST ? "nearest" : "derivatives");
     image_set_metaf(img, "ssaoval.seed", "%u", d->seed);
     image_set_metaf(img, "ssaoval.repeat", "%d", d->repeat);
-    char cam[512];
-    camera_describe(&r->cam, cam, sizeof cam);
+    char cam[1024];
+    scene_describe_camera(r->s, &r->cam, cam, sizeof cam);
     image_set_meta(img, "ssaoval.camera", cam);
+    scene_camera_flags(r->s, &r->cam, cam, sizeof cam);
+    image_set_meta(img, "ssaoval.camera_flags", cam);
+    image_set_metaf(img, "ssaoval.scene_hash", "%016llx", (unsigned long long)r->s->content_hash);
+    image_set_metaf(img, "ssaoval.shader_hash", "%016llx", (unsigned long long)ssao_source_hash());
+    image_set_meta(img, "ssaoval.pipe", r->d.pipe_path ? r->d.pipe_path : "built-in");
+    ssao_desc_flags(&r->d, cam, sizeof cam);
+    image_set_meta(img, "ssaoval.settings_flags", cam);
     image_set_meta(img, "ssaoval.resources", r->resources);
     image_set_meta(img, "ssaoval.gl_renderer", (const char *)gl->GetString(GL_RENDERER));
     image_set_meta(img, "ssaoval.gl_version", (const char *)gl->GetString(GL_VERSION));

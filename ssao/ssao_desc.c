@@ -2,6 +2,7 @@
 #include "ssao_desc.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 const char *ssao_range_name(ssao_range r)
@@ -64,4 +65,24 @@ int ssao_range_from_name(const char *name, ssao_range *out)
             return 0;
         }
     return -1;
+}
+
+void ssao_desc_flags(const ssao_desc *d, char *buf, int size)
+{
+    char noise[16], blur[16];
+    snprintf(noise, sizeof noise, d->noise_size < 0 ? "off" : "%d", d->noise_size);
+    snprintf(blur, sizeof blur, d->blur_size < 0 ? "off" : "%d", d->blur_size);
+    int n = snprintf(buf, (size_t)size,
+                     "--kernel %d --radius %.17g --bias %.17g --noise %s --blur %s "
+                     "--range-check %s --diffuse-k %.17g --depth-format %s --normals %s "
+                     "--seed %u --repeat %d",
+                     d->kernel_size, d->radius, d->bias, noise, blur,
+                     ssao_range_name(d->range_check), d->diffuse_k,
+                     d->depth_format == SSAO_DEPTH_U24 ? "u24" : "f32",
+                     d->normal_method == SSAO_NORMAL_NEAREST ? "nearest" : "derivatives", d->seed,
+                     d->repeat);
+    if (d->reversed_z && n > 0 && n < size)
+        n += snprintf(buf + n, (size_t)(size - n), " --reversed-z");
+    if (d->pipe_path && n > 0 && n < size)
+        snprintf(buf + n, (size_t)(size - n), " --pipe %s", d->pipe_path);
 }

@@ -47,6 +47,10 @@ ssao_desc ssao_desc_resolve(ssao_desc d);
 /* Validates a resolved desc; every problem at once, "; "-separated. */
 int ssao_desc_check(const ssao_desc *d, ao_error *err);
 
+/* The render flags that give a resolved desc again ("--kernel 20 --radius
+ * 0.5 ..."), for the header's record of how to reproduce an image. */
+void ssao_desc_flags(const ssao_desc *d, char *buf, int size);
+
 /* The range check of a name ("smooth", "hard", "off"): 0, or -1 when the
  * name is none of them. */
 int ssao_range_from_name(const char *name, ssao_range *out);

@@ -17,8 +17,10 @@ rmse=$(python3 -c "import json; print(repr([r for r in json.load(open('$tmp/r/re
 
 gate() { printf '%s' "$1" > "$tmp/g.json"; shift; "$bin" gate "$tmp/g.json" "$@"; }
 
-# scaled_baseline F: $tmp/base/results.json is the results with every rmse times F.
+# scaled_baseline F: $tmp/base/results.json is the results with every rmse times F
+# (beside the plan they came from).
 scaled_baseline() {
+  mkdir -p "$tmp/base" && cp "$tmp/r/plan.json" "$tmp/base/plan.json"
   python3 - "$tmp/r/results.json" "$tmp/base/results.json" "$1" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))

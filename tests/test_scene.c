@@ -199,7 +199,7 @@ static void test_bad_input(void)
     camera cam;
     ao_error cerr = {0};
     CHECK(s && scene_make_camera(s, &(scene_camera_desc){.camera = "7"}, &cam, NULL, &cerr) != 0 &&
-              strstr(cerr.msg, "--camera") != NULL,
+              strstr(cerr.msg, "camera: ") == cerr.msg,
           "missing camera index: '%s'", cerr.msg);
     scene_destroy(s);
 }
