@@ -91,5 +91,6 @@ int cmd_sweep(int argc, char **argv);
 int cmd_report(int argc, char **argv);
 int cmd_gate(int argc, char **argv);
 int cmd_stability(int argc, char **argv);
+int cmd_gl_info(int argc, char **argv);
 
 #endif

@@ -20,12 +20,17 @@ static const char help[] =
     "  --depth-format f32|u24 (f32)  --reversed-z  --normals derivatives|nearest\n"
     "  --diffuse-k K (0.5)  --threads T (llvmpipe)  --with-normals (N.x, N.y, N.z)\n"
     "  --phong (composite with and without AO)  --phong-png OUT.png (the two side by side)\n"
-    "  --verbose (passes and resources built)  --reproducible (no timings: identical bytes)\n" CLI_CAMERA_HELP;
+    "  --verbose (passes and resources built)  --reproducible (no timings: identical bytes)\n"
+    "  --gl osmesa|egl (osmesa: llvmpipe on the CPU; egl: a headless EGL device, a GPU)\n"
+    "  --gpu N|surfaceless (0: the first EGL device; ssaoval gl-info lists them)\n"
+    "  --timer auto|finish|query (auto: GPU timer queries on hardware, glFinish wall time\n"
+    "                      on llvmpipe, whose timer queries do not measure its work)\n" CLI_CAMERA_HELP;
 
 enum {
     OPT_PIPE = CLI_OPT_FIRST_FREE, OPT_KERNEL, OPT_RADIUS, OPT_BIAS, OPT_NOISE, OPT_BLUR,
     OPT_RANGE, OPT_SEED, OPT_REPEAT, OPT_DEPTH, OPT_REVERSED, OPT_NORMALS, OPT_DIFFK,
-    OPT_THREADS, OPT_WITH_NORMALS, OPT_PHONG, OPT_PHONG_PNG, OPT_PNG, OPT_VERBOSE, OPT_REPRO
+    OPT_THREADS, OPT_WITH_NORMALS, OPT_PHONG, OPT_PHONG_PNG, OPT_PNG, OPT_VERBOSE, OPT_REPRO,
+    OPT_GL, OPT_GPU, OPT_TIMER
 };
 
 static int parse_size_or_off(const char *flag, const char *arg, int *out, ao_error *err)
@@ -69,6 +74,8 @@ int cmd_render(int argc, char **argv)
         {"with-normals", no_argument, 0, OPT_WITH_NORMALS}, {"phong", no_argument, 0, OPT_PHONG},
         {"phong-png", required_argument, 0, OPT_PHONG_PNG}, {"png", required_argument, 0, OPT_PNG},
         {"verbose", no_argument, 0, OPT_VERBOSE}, {"reproducible", no_argument, 0, OPT_REPRO},
+        {"gl", required_argument, 0, OPT_GL}, {"gpu", required_argument, 0, OPT_GPU},
+        {"timer", required_argument, 0, OPT_TIMER},
         {"output", required_argument, 0, 'o'}, {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
     scene_camera_desc cd = {0};
     ssao_desc d = {0};
@@ -120,6 +127,20 @@ int cmd_render(int argc, char **argv)
         case OPT_PHONG_PNG: phong_png = optarg; d.want_phong = 1; break;
         case OPT_PNG: png = optarg; break;
         case OPT_VERBOSE: verbose = 1; break;
+        case OPT_GL:
+            if (ssao_gl_from_name(optarg, NULL, &d, &err) != 0)
+                return cli_usage_error("render", "--gl: '%s' is not osmesa or egl", optarg);
+            break;
+        case OPT_GPU:
+            if (ssao_gl_from_name(NULL, optarg, &d, &err) != 0)
+                return cli_usage_error("render", "--gpu: '%s' is not a device index or surfaceless", optarg);
+            break;
+        case OPT_TIMER:
+            if (strcmp(optarg, "auto") == 0) d.timer = SSAO_TIMER_AUTO;
+            else if (strcmp(optarg, "finish") == 0) d.timer = SSAO_TIMER_FINISH;
+            else if (strcmp(optarg, "query") == 0) d.timer = SSAO_TIMER_QUERY;
+            else return cli_usage_error("render", "--timer: '%s' is not auto, finish or query", optarg);
+            break;
         case OPT_REPRO: repro = 1; break;
         case 'o': out = optarg; break;
         case 'h': fputs(help, stdout); return CLI_OK;

@@ -3,10 +3,12 @@
 #include <string.h>
 
 #include "cli.h"
+#include "ssao_desc.h"
 #include "stability.h"
 
 static const char help[] =
-    "usage: ssaoval stability -o DIR [--size WxH] [--spp N] [--scenes DIR]\n"
+    "usage: ssaoval stability -o DIR [--size WxH] [--spp N] [--scenes DIR] [--gl osmesa|egl]\n"
+    "                         [--gpu N|surfaceless]\n"
     "Runs the stiff and extreme cases (grazing open plane, near/far 1e2..1e6, the room at\n"
     "1e-4 and 1e4 scale and 1e6 from the origin, thin walls with the range check on and off,\n"
     "sub-pixel and screen-sized radii, kernels 1 and 4096, degenerate triangles) with the\n"
@@ -21,6 +23,8 @@ int cmd_stability(int argc, char **argv)
                                          {"size", required_argument, 0, 's'},
                                          {"spp", required_argument, 0, 'p'},
                                          {"scenes", required_argument, 0, 'd'},
+                                         {"gl", required_argument, 0, 'g'},
+                                         {"gpu", required_argument, 0, 'G'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
     stab_desc d = {.scenes_dir = SSAOVAL_SCENES_DIR, .progress = 1};
@@ -43,6 +47,15 @@ int cmd_stability(int argc, char **argv)
                 return cli_fail(&err);
             break;
         case 'd': d.scenes_dir = optarg; break;
+        case 'g':
+        case 'G': {
+            ssao_desc sd = {.gl = d.gl, .gpu = d.gpu};
+            if (ssao_gl_from_name(opt == 'g' ? optarg : NULL, opt == 'G' ? optarg : NULL, &sd,
+                                  &err) != 0)
+                return cli_usage_error("stability", "--%s: %s", opt == 'g' ? "gl" : "gpu", err.msg);
+            d.gl = sd.gl, d.gpu = sd.gpu;
+            break;
+        }
         case 'h': fputs(help, stdout); return CLI_OK;
         default: return cli_usage_error("stability", "unknown flag");
         }

@@ -17,12 +17,13 @@ static const command commands[] = {
     {"scene-info", cmd_scene_info, "describe a glTF scene: triangles, bounds, cameras, entities"},
     {"preview", cmd_preview, "depth and face normals of a scene by Embree primary rays"},
     {"reference", cmd_reference, "ray-traced ground-truth AO with error bars (Embree)"},
-    {"render", cmd_render, "the SSAO renderer under test (OpenGL on OSMesa)"},
+    {"render", cmd_render, "the SSAO renderer under test (OpenGL on OSMesa, or EGL)"},
     {"compare", cmd_compare, "error, banding and noise of an AO image against a reference"},
     {"sweep", cmd_sweep, "every SSAO setting of a sweep file: metrics and timings"},
     {"report", cmd_report, "the static HTML report of a sweep folder"},
     {"gate", cmd_gate, "pass or fail a sweep's results against thresholds and a baseline"},
     {"stability", cmd_stability, "the stiff and extreme cases: where each renderer breaks"},
+    {"gl-info", cmd_gl_info, "the GL backends and devices the SSAO renderer can use (OSMesa, EGL)"},
 };
 
 static void usage(FILE *f)

@@ -433,8 +433,11 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_re
                  ? 0 : -1;
     if (rc == 0 && err && err->code)
         rc = -1;
-    if (rc == 0 && !cJSON_IsArray(rows))
+    if (res && !cJSON_IsArray(rows)) {
+        ao_error_set(err, AO_ERR_INPUT, "%s/results.json: rows: expected a list (not written by "
+                     "ssaoval sweep?)", dir);
         rc = -1;
+    }
     /* Every row names its scene and point: a hand-edited or truncated file
      * is bad input, never a crash or a silent skip. */
     int ri = 0;

@@ -500,7 +500,9 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
         fprintf(f, " (<a href=\"plan.json\">plan</a>, <a href=\"results.csv\">results.csv</a>, "
                    "<a href=\"results.json\">results.json</a>). Reference: standard error "
                    "target %g per pixel, at most %d samples. Timings: median of %d frames, "
-                   "glFinish around each pass.</p>\n", p->ref_stderr, p->ref_max_spp, p->repeat);
+                   "timed on ", p->ref_stderr, p->ref_max_spp, p->repeat);
+        fs_puts_escaped(f, m->timed_on);
+        fputs(".</p>\n", f);
         fputs("<p>AO is visibility (1 = unoccluded); the signed error is SSAO minus reference "
               "(red: SSAO too bright, blue: too dark; the bar gives the range). "
               "<em>Method</em> error is the converged SSAO (a very large kernel, no rotation, "

@@ -208,6 +208,28 @@ report_model *report_model_load(const char *dir, ao_error *err)
         report_model_destroy(m);
         return NULL;
     }
+    /* One renderer and one timing method: times from llvmpipe and from a GPU,
+     * or from glFinish and from timer queries, are not one axis. */
+    int ri = 0, first = -1;
+    for (const cJSON *j = rows_j->child; j; j = j->next, ri++) {
+        if (cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(j, "converged")))
+            continue; /* a yardstick: its time is on no front */
+        const char *gl = jsonout_str(j, "gl_renderer");
+        const char *method = jsonout_str(cJSON_GetObjectItemCaseSensitive(j, "timing"), "method");
+        char here[512];
+        snprintf(here, sizeof here, "%s, %s", gl ? gl : "unknown renderer",
+                 method && method[0] ? method : "glfinish-wall");
+        if (first < 0) {
+            first = ri;
+            snprintf(m->timed_on, sizeof m->timed_on, "%s", here);
+        } else if (strcmp(here, m->timed_on) != 0) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d]: timed on %s, rows[%d] on %s: one "
+                         "Pareto front of times needs one renderer and one timing method "
+                         "(report each apart)", path, ri, here, first, m->timed_on);
+            report_model_destroy(m);
+            return NULL;
+        }
+    }
     m->scenes = calloc((size_t)m->plan->scene_count, sizeof *m->scenes);
     int rc = m->scenes ? 0 : -1;
     for (int si = 0; rc == 0 && si < m->plan->scene_count; si++)

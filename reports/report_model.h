@@ -48,6 +48,7 @@ typedef struct report_model {
     int nall;
     double all_base;         /* the design default's mean frame time */
     char gl_renderer[256];
+    char timed_on[512];      /* "GL renderer, timing method" of every row */
 } report_model;
 
 report_model *report_model_load(const char *dir, ao_error *err);

@@ -57,6 +57,8 @@ typedef struct sweep_plan {
     sweep_point *points; /* grouped by scene, the converged points first */
     int point_count;
     int repeat;          /* timed frames per point (median) */
+    ssao_gl_backend gl;  /* "gl": "osmesa" (default) or "egl" */
+    int gpu;             /* "gpu": the EGL device, -1 = "surfaceless" */
     uint32_t seed;       /* SSAO kernel and noise: seeds[0] */
     uint32_t seeds[16];  /* every setting is rendered with each: a setting's spread */
     int seed_count;      /*   over seeds is how much one random kernel decides */

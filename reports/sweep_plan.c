@@ -311,7 +311,7 @@ sweep_plan *sweep_load(const char *path, ao_error *err)
     sweep_plan *p = calloc(1, sizeof *p);
     ao_error e = {0};
     static const char *const top_keys[] = {"description", "size", "scenes", "ssao",
-                                           "reference", "converged", NULL};
+                                           "reference", "converged", "gl", "gpu", NULL};
     static const char *const scene_keys[] = {"file", "name", "camera", "size", NULL};
     static const char *const ssao_keys[] = {"kernel", "radius_scale", "noise", "blur",
                                             "range_check", "bias", "grid", "repeat", "seed",
@@ -378,6 +378,24 @@ sweep_plan *sweep_load(const char *path, ao_error *err)
         p->seeds[0] = (uint32_t)x;
     }
     p->seed = p->seeds[0];
+
+    /* The GL backend the SSAO points are rendered and timed on. */
+    const cJSON *glv = cJSON_GetObjectItemCaseSensitive(root, "gl");
+    const cJSON *gpuv = cJSON_GetObjectItemCaseSensitive(root, "gpu");
+    if (glv || gpuv) {
+        char gpu_text[32] = "";
+        if (cJSON_IsNumber(gpuv))
+            snprintf(gpu_text, sizeof gpu_text, "%g", gpuv->valuedouble);
+        else if (cJSON_IsString(gpuv))
+            snprintf(gpu_text, sizeof gpu_text, "%s", gpuv->valuestring);
+        ssao_desc gd = {0};
+        ao_error ge = {0};
+        if ((glv && !cJSON_IsString(glv)) || (gpuv && !gpu_text[0]) ||
+            ssao_gl_from_name(glv ? glv->valuestring : NULL, gpuv ? gpu_text : NULL, &gd, &ge) != 0)
+            ao_error_add(&e, AO_ERR_INPUT, "%s: gl, gpu: expected \"osmesa\" or \"egl\", and a "
+                         "device index or \"surfaceless\"%s%s", path, ge.msg[0] ? ": " : "", ge.msg);
+        p->gl = gd.gl, p->gpu = gd.gpu;
+    }
 
     /* Reference and converged SSAO. */
     p->ref_stderr = 0.01, p->ref_max_spp = 1024, p->ref_seed = 1, p->converged_kernel = 1024;
@@ -509,7 +527,8 @@ void sweep_point_path(const char *dir, const sweep_plan *p, const sweep_point *p
 /* ---- plan.json: the expanded plan, what resume, merge and report read --- */
 
 /* Its fields, each written and read back through one table. */
-#define PLAN_NUMBERS(X) X(repeat) X(seed) X(converged_kernel) X(ref_stderr) X(ref_max_spp) X(ref_seed)
+#define PLAN_NUMBERS(X) \
+    X(repeat) X(seed) X(converged_kernel) X(ref_stderr) X(ref_max_spp) X(ref_seed) X(gl) X(gpu)
 #define SCENE_NUMBERS(X) X(width) X(height) X(ao_radius)
 #define SCENE_STRINGS(X) \
     X(name) X(path) X(camera) X(measures) X(metrics) X(params) X(description) X(scene_hash) \
@@ -665,6 +684,10 @@ int sweep_plan_joinable(const sweep_plan *a, const sweep_plan *b, sweep_join how
         return 0;
     if (a->repeat != b->repeat)
         DIFF("ssao.repeat: %d here, %d there", a->repeat, b->repeat);
+    if (a->gl != b->gl || a->gpu != b->gpu)
+        DIFF("gl, gpu: timed on another backend or device (%s %d here, %s %d there)",
+             a->gl == SSAO_GL_EGL ? "egl" : "osmesa", a->gpu, b->gl == SSAO_GL_EGL ? "egl" : "osmesa",
+             b->gpu);
     if (a->point_count != b->point_count)
         DIFF("points: %d here, %d there", a->point_count, b->point_count);
     for (int i = 0; i < a->point_count; i++) {

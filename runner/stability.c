@@ -496,7 +496,8 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
                             .bias = bias, .noise_size = c->noise,
                             .blur_size = c->blur, .range_check = c->range,
                             .depth_format = v->depth, .reversed_z = v->reversed,
-                            .normal_method = v->normals, .seed = 1, .repeat = 1};
+                            .normal_method = v->normals, .seed = 1, .repeat = 1,
+                            .gl = d->gl, .gpu = d->gpu};
             ssao_renderer *r = ssao_renderer_create(sc, &cam, &sd, err);
             image *img = r ? ssao_renderer_render(r, err) : NULL;
             ssao_renderer_destroy(r);

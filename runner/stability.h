@@ -15,12 +15,15 @@
 #define STABILITY_H
 
 #include "ao_error.h"
+#include "ssao_desc.h"
 
 typedef struct stab_desc {
     int width, height;      /* 0 -> 160x90 */
     const char *scenes_dir; /* the bundled scenes */
     int ref_spp;            /* 0 -> 256 */
     int progress;
+    ssao_gl_backend gl;     /* 0 -> OSMesa */
+    int gpu;                /* EGL device; -1 = surfaceless */
 } stab_desc;
 
 typedef struct stab_summary {

@@ -242,9 +242,11 @@ static void conv_cache_path(const sweep_plan *p, const sweep_point *q, const sce
                             char *out, size_t size)
 {
     char key[256];
-    snprintf(key, sizeof key, "k%d|r%.17g|b%.17g|rc%d|s%u|sh%016llx|v%s", q->kernel, q->radius,
-             q->bias, (int)q->range_check, q->seed, (unsigned long long)ssao_source_hash(),
-             SSAOVAL_VERSION);
+    /* The backend too: a GPU's converged image is the yardstick of that
+     * GPU's points (rasterisers may differ in their last bits). */
+    snprintf(key, sizeof key, "k%d|r%.17g|b%.17g|rc%d|s%u|sh%016llx|v%s|gl%d.%d", q->kernel,
+             q->radius, q->bias, (int)q->range_check, q->seed,
+             (unsigned long long)ssao_source_hash(), SSAOVAL_VERSION, (int)p->gl, p->gpu);
     snprintf(out, size, "%s/conv-%s-%016llx.exr", c->cache, p->scenes[q->scene].name,
              (unsigned long long)fnv1a(c->scene_hash, key, strlen(key)));
 }
@@ -255,7 +257,8 @@ static int run_point(const sweep_plan *p, const sweep_point *q, const scene_ctx 
     ssao_desc d = {.kernel_size = q->kernel, .radius = q->radius, .has_bias = 1,
                    .bias = q->bias, .noise_size = q->noise, .blur_size = q->blur,
                    .range_check = q->range_check, .seed = q->seed,
-                   .repeat = q->converged ? 1 : p->repeat, .want_phong = q->is_default};
+                   .repeat = q->converged ? 1 : p->repeat, .want_phong = q->is_default,
+                   .gl = p->gl, .gpu = p->gpu};
     /* The converged image is a yardstick, not a setting anyone would ship:
      * one timed frame is enough. */
     char path[1400], conv_path[1400] = "";
@@ -312,9 +315,14 @@ static int run_point(const sweep_plan *p, const sweep_point *q, const scene_ctx 
         cJSON_AddItemToObject(t, "pass_seconds",
                               pairs_json(image_get_meta(img, "ssaoval.timing.pass_seconds")));
         cJSON_AddNumberToObject(t, "repeat", p->repeat);
+        const char *method = image_get_meta(img, "ssaoval.timing.method");
+        cJSON_AddStringToObject(t, "method", method ? method : "");
+        jsonout_number(t, "wall_frame_seconds", meta_num(img, "ssaoval.timing.wall_frame"));
         jsonout_number(o, "fetches_per_pixel", meta_num(img, "ssaoval.fetches.per_pixel"));
         const char *gl = image_get_meta(img, "ssaoval.gl_renderer");
         cJSON_AddStringToObject(o, "gl_renderer", gl ? gl : "");
+        const char *backend = image_get_meta(img, "ssaoval.gl_backend");
+        cJSON_AddStringToObject(o, "gl_backend", backend ? backend : "");
         cJSON_AddStringToObject(o, "reference", c->ref_path);
         cJSON_AddStringToObject(o, "version", SSAOVAL_VERSION);
         cJSON_AddItemToObject(o, "provenance", provenance_json(img, c->ref, c->ref_path));

@@ -12,11 +12,11 @@ seconds=${1:-15}
 build=build-fuzz
 CC=clang CXX=clang++ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSSAOVAL_FUZZ=ON \
   -DBUILD_TESTING=OFF > /dev/null
-cmake --build "$build" -j"$(nproc)" --target fuzz_gltf fuzz_pipe fuzz_sweep fuzz_gate > /dev/null
+cmake --build "$build" -j"$(nproc)" --target fuzz_gltf fuzz_pipe fuzz_sweep fuzz_gate fuzz_results > /dev/null
 mkdir -p "$build/crashes"
 export ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp SSAOVAL_PROGRESS=0
 status=0
-for t in gltf pipe sweep gate; do
+for t in gltf pipe sweep gate results; do
   corpus=$build/corpus/$t
   mkdir -p "$corpus"
   seeds=(tests/fuzz/$t)

@@ -8,6 +8,7 @@ packages=(
   build-essential cmake pkg-config
   libembree-dev        # reference/: ray-cast ground truth
   libosmesa6-dev       # ssao/: OpenGL on llvmpipe, offscreen
+  libegl-dev libegl-mesa0  # ssao/: the EGL backend (headers; Mesa's EGL for its tests)
   libtinygltf-dev      # scenes/: glTF loading
   libopenimageio-dev   # image/: PNG I/O
   libopenexr-dev       # image/: EXR I/O (C API)
@@ -17,6 +18,7 @@ packages=(
   gnuplot-nox          # reports/: plots
   python3              # tests/: independent checks (corpus counts)
   chromium             # tests/: the HTML report loaded in a real, headless browser
+  parallel             # tests/: shards of a sweep run through GNU parallel, then merged
   clang libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer
 )
 

@@ -14,4 +14,5 @@ target_include_directories(ssaoval_ssao_desc PUBLIC .)
 target_link_libraries(ssaoval_ssao_desc PUBLIC ssaoval_core)
 add_library(ssaoval_ssao STATIC ssao.c ssao_gl.c ssao_pipe.c ssao_kernel.c ${EMBEDDED})
 target_include_directories(ssaoval_ssao PUBLIC . PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(ssaoval_ssao PUBLIC ssaoval_scenes ssaoval_ssao_desc PRIVATE PkgConfig::OSMESA)
+# libEGL is opened at run time (ssao_gl.c): only its headers are needed here.
+target_link_libraries(ssaoval_ssao PUBLIC ssaoval_scenes ssaoval_ssao_desc PRIVATE PkgConfig::OSMESA ${CMAKE_DL_LIBS})

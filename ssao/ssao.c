@@ -10,6 +10,7 @@
 #include "ssao_embedded.h"
 #include "ssao_gl.h"
 #include "ssao_pipe.h"
+#include "version.h"
 
 
 struct ssao_renderer {
@@ -27,7 +28,10 @@ struct ssao_renderer {
     GLuint vao_empty, vao_mesh, vbo[3], ibo, kernel_ssbo, noise_tex;
     GLsizei index_count;
     float view_proj[16], proj[16], inv_proj[16];
-    double times[PIPE_MAX_PASSES][SSAO_MAX_REPEAT];
+    double times[PIPE_MAX_PASSES][SSAO_MAX_REPEAT];      /* by the timing method */
+    double wall[PIPE_MAX_PASSES][SSAO_MAX_REPEAT];       /* glFinish wall time, always */
+    GLuint queries[PIPE_MAX_PASSES];  /* GL_TIME_ELAPSED, with timer queries */
+    int use_queries;                  /* the timing method: GPU timer queries */
     int warm;                         /* has rendered a frame: shaders are compiled */
     char resources[512];
 };
@@ -269,12 +273,17 @@ ssao_renderer *ssao_renderer_create(const scene *s, const camera *cam, const ssa
         return NULL;
     }
 
-    r->ctx = ssao_context_create(r->width, r->height, d.threads, err);
+    r->ctx = ssao_context_create(r->width, r->height, d.threads, d.gl, d.gpu, err);
     if (!r->ctx) {
         free(r);
         return NULL;
     }
     const ssao_gl *gl = r->gl = ssao_context_gl(r->ctx);
+    {
+        const char *rn = (const char *)gl->GetString(GL_RENDERER);
+        int software = rn && (strstr(rn, "llvmpipe") || strstr(rn, "softpipe"));
+        r->use_queries = d.timer == SSAO_TIMER_QUERY || (d.timer == SSAO_TIMER_AUTO && !software);
+    }
     if (d.reversed_z)
         gl->ClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
     double v[16], p[16], vp[16], ip[16];
@@ -477,24 +486,38 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
     const ssao_gl *gl = r->gl;
     const ssao_desc *d = &r->d;
     if (ssao_context_make_current(r->ctx) != 0) {
-        ao_error_set(err, AO_ERR_INTERNAL, "cannot make the OSMesa context current");
+        ao_error_set(err, AO_ERR_INTERNAL, "cannot make the GL context current");
         return NULL;
     }
     /* One warm-up frame on a renderer's first render (llvmpipe compiles
      * shaders at first use; a retuned renderer changes only uniforms and
      * buffers, so it is warm already), then `repeat` timed frames, glFinish
-     * around each pass: llvmpipe's timer queries do not measure the work,
-     * which happens inside glFinish. */
+     * around each pass. On llvmpipe the work happens inside glFinish and
+     * its timer queries do not measure it, so the wall time is the measure;
+     * on hardware a GL_TIME_ELAPSED query around each pass is, read once
+     * the pass is finished (the wall time is kept beside it). */
+    if (r->use_queries && !r->queries[0])
+        gl->GenQueries(PIPE_MAX_PASSES, r->queries);
     for (int frame = r->warm ? 0 : -1; frame < d->repeat; frame++)
         for (int i = 0; i < r->pipe.pass_count; i++) {
             if (!r->keep[i])
                 continue;
             gl->Finish();
             double t0 = progress_now();
+            if (r->use_queries)
+                gl->BeginQuery(GL_TIME_ELAPSED, r->queries[i]);
             draw_pass(r, i, r->fbo[i], 1);
+            if (r->use_queries)
+                gl->EndQuery(GL_TIME_ELAPSED);
             gl->Finish();
-            if (frame >= 0)
-                r->times[i][frame] = progress_now() - t0;
+            if (frame < 0)
+                continue;
+            r->wall[i][frame] = r->times[i][frame] = progress_now() - t0;
+            if (r->use_queries) {
+                GLuint64 ns = 0;
+                gl->GetQueryObjectui64v(r->queries[i], GL_QUERY_RESULT, &ns);
+                r->times[i][frame] = (double)ns * 1e-9;
+            }
         }
     int phong = -1, ao_pass = -1, ao_map = -1, depth_pass = -1;
     for (int i = 0; i < r->pipe.pass_count; i++) {
@@ -574,6 +597,7 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
             ao[i] = raw[i] = 1.0f;
 
     image_set_meta(img, "ssaoval.renderer", "ssao (OpenGL, design ssao/README.md)");
+    image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
     image_set_metaf(img, "ssaoval.kernel", "%d", d->kernel_size);
     image_set_metaf(img, "ssaoval.radius", "%.9g", d->radius);
     image_set_metaf(img, "ssaoval.bias", "%.9g", d->bias);
@@ -606,15 +630,22 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
     image_set_meta(img, "ssaoval.resources", r->resources);
     image_set_meta(img, "ssaoval.gl_renderer", (const char *)gl->GetString(GL_RENDERER));
     image_set_meta(img, "ssaoval.gl_version", (const char *)gl->GetString(GL_VERSION));
-    char passes[512] = "", timings[1024] = "", fetches[512] = "";
-    size_t pl = 0, tl = 0, fl = 0;
-    double total_fetch = 0, total_time = 0;
+    image_set_meta(img, "ssaoval.gl_backend", ssao_context_backend(r->ctx));
+    image_set_meta(img, "ssaoval.timing.method",
+                   r->use_queries ? "gpu-timer-query (GL_TIME_ELAPSED per pass)"
+                                  : "glfinish-wall (glFinish around each pass)");
+    char passes[512] = "", timings[1024] = "", fetches[512] = "", walls[1024] = "";
+    size_t pl = 0, tl = 0, fl = 0, wl = 0;
+    double total_fetch = 0, total_time = 0, total_wall = 0;
     for (int i = 0; i < r->pipe.pass_count; i++) {
         if (!r->keep[i])
             continue;
         pipe_pass *ps = &r->pipe.passes[i];
         double med = median(r->times[i], d->repeat), f = fetches_per_pixel(r, ps);
+        double wmed = median(r->wall[i], d->repeat);
         total_time += med;
+        total_wall += wmed;
+        wl += (size_t)snprintf(walls + wl, sizeof walls - wl, "%s%s=%.6f", wl ? "," : "", ps->name, wmed);
         total_fetch += f;
         pl += (size_t)snprintf(passes + pl, sizeof passes - pl, "%s%s", pl ? "," : "", ps->name);
         tl += (size_t)snprintf(timings + tl, sizeof timings - tl, "%s%s=%.6f", tl ? "," : "", ps->name, med);
@@ -623,6 +654,8 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
     image_set_meta(img, "ssaoval.passes", passes);
     image_set_meta(img, "ssaoval.timing.pass_seconds", timings);
     image_set_metaf(img, "ssaoval.timing.frame_seconds", "%.6f", total_time);
+    image_set_meta(img, "ssaoval.timing.wall_passes", walls);
+    image_set_metaf(img, "ssaoval.timing.wall_frame", "%.6f", total_wall);
     image_set_meta(img, "ssaoval.fetches.by_pass", fetches);
     image_set_metaf(img, "ssaoval.fetches.per_pixel", "%g", total_fetch);
     image_set_metaf(img, "ssaoval.fetches.per_frame", "%.0f", total_fetch * (double)n);
@@ -652,12 +685,13 @@ int ssao_renderer_retune(ssao_renderer *r, const ssao_desc *desc_in, ao_error *e
     if (!same_pipe || (o->blur_size < 0) != (d.blur_size < 0) || o->diffuse_k != d.diffuse_k ||
         o->depth_format != d.depth_format || o->reversed_z != d.reversed_z ||
         o->normal_method != d.normal_method || o->threads != d.threads ||
-        o->want_normals != d.want_normals || o->want_phong != d.want_phong) {
+        o->want_normals != d.want_normals || o->want_phong != d.want_phong || o->gl != d.gl ||
+        o->gpu != d.gpu || o->timer != d.timer) {
         ao_error_set(err, AO_ERR_INPUT, "retune: the change needs a new renderer");
         return -1;
     }
     if (ssao_context_make_current(r->ctx) != 0) {
-        ao_error_set(err, AO_ERR_INTERNAL, "cannot make the OSMesa context current");
+        ao_error_set(err, AO_ERR_INTERNAL, "cannot make the GL context current");
         return -1;
     }
     r->d = d;
@@ -693,6 +727,8 @@ void ssao_renderer_destroy(ssao_renderer *r)
         gl->DeleteBuffers(3, r->vbo);
         gl->DeleteBuffers(1, &r->ibo);
         gl->DeleteBuffers(1, &r->kernel_ssbo);
+        if (r->queries[0])
+            gl->DeleteQueries(PIPE_MAX_PASSES, r->queries);
         gl->DeleteVertexArrays(1, &r->vao_mesh);
         gl->DeleteVertexArrays(1, &r->vao_empty);
         ssao_context_destroy(r->ctx);

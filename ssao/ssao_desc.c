@@ -3,6 +3,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 const char *ssao_range_name(ssao_range r)
@@ -83,6 +84,42 @@ void ssao_desc_flags(const ssao_desc *d, char *buf, int size)
                      d->repeat);
     if (d->reversed_z && n > 0 && n < size)
         n += snprintf(buf + n, (size_t)(size - n), " --reversed-z");
+    if (d->gl == SSAO_GL_EGL && n > 0 && n < size) {
+        if (d->gpu < 0)
+            n += snprintf(buf + n, (size_t)(size - n), " --gl egl --gpu surfaceless");
+        else
+            n += snprintf(buf + n, (size_t)(size - n), " --gl egl --gpu %d", d->gpu);
+    }
+    if (d->timer != SSAO_TIMER_AUTO && n > 0 && n < size)
+        n += snprintf(buf + n, (size_t)(size - n), " --timer %s",
+                      d->timer == SSAO_TIMER_QUERY ? "query" : "finish");
     if (d->pipe_path && n > 0 && n < size)
         snprintf(buf + n, (size_t)(size - n), " --pipe %s", d->pipe_path);
+}
+
+int ssao_gl_from_name(const char *gl, const char *gpu, ssao_desc *d, ao_error *err)
+{
+    if (gl && strcmp(gl, "osmesa") == 0) {
+        d->gl = SSAO_GL_OSMESA;
+    } else if (gl && strcmp(gl, "egl") == 0) {
+        d->gl = SSAO_GL_EGL;
+    } else if (gl) {
+        ao_error_set(err, AO_ERR_INPUT, "gl: '%s' is not osmesa or egl", gl);
+        return -1;
+    }
+    if (!gpu)
+        return 0;
+    if (strcmp(gpu, "surfaceless") == 0) {
+        d->gpu = -1;
+        return 0;
+    }
+    char *end;
+    long v = strtol(gpu, &end, 10);
+    if (end == gpu || *end || v < 0 || v > 31) {
+        ao_error_set(err, AO_ERR_INPUT, "gpu: '%s' is not a device index 0..31 or surfaceless",
+                     gpu);
+        return -1;
+    }
+    d->gpu = (int)v;
+    return 0;
 }

@@ -19,6 +19,10 @@ typedef enum ssao_range { SSAO_RANGE_SMOOTH = 0, SSAO_RANGE_HARD = 1, SSAO_RANGE
 /* "smooth", "hard", "off": the names every file and flag uses. */
 const char *ssao_range_name(ssao_range r);
 typedef enum ssao_depth_format { SSAO_DEPTH_F32 = 0, SSAO_DEPTH_U24 = 1 } ssao_depth_format;
+typedef enum ssao_gl_backend { SSAO_GL_OSMESA = 0, SSAO_GL_EGL = 1 } ssao_gl_backend;
+/* How passes are timed: auto is GPU timer queries on hardware and glFinish
+ * wall time on llvmpipe (whose timer queries do not measure its work). */
+typedef enum ssao_timer { SSAO_TIMER_AUTO = 0, SSAO_TIMER_FINISH = 1, SSAO_TIMER_QUERY = 2 } ssao_timer;
 typedef enum ssao_normal_method { SSAO_NORMAL_DERIVATIVES = 0, SSAO_NORMAL_NEAREST = 1 } ssao_normal_method;
 
 /* Zero means default for every field (see ssao_desc_resolve). */
@@ -41,6 +45,9 @@ typedef struct ssao_desc {
     int want_normals;       /* output N.x, N.y, N.z */
     int want_phong;         /* output the Phong composite with and without AO */
     const char *pipe_path;  /* NULL -> the built-in ssao/default.pipe */
+    ssao_gl_backend gl;     /* 0 -> OSMesa */
+    int gpu;                /* EGL: the device index (0 the first); -1 = surfaceless */
+    ssao_timer timer;       /* 0 -> auto */
 } ssao_desc;
 
 ssao_desc ssao_desc_resolve(ssao_desc d);
@@ -50,6 +57,10 @@ int ssao_desc_check(const ssao_desc *d, ao_error *err);
 /* The render flags that give a resolved desc again ("--kernel 20 --radius
  * 0.5 ..."), for the header's record of how to reproduce an image. */
 void ssao_desc_flags(const ssao_desc *d, char *buf, int size);
+
+/* The backend and device of their names: gl "osmesa" or "egl", gpu a
+ * device index or "surfaceless" (either may be NULL: unchanged). */
+int ssao_gl_from_name(const char *gl, const char *gpu, ssao_desc *d, ao_error *err);
 
 /* The range check of a name ("smooth", "hard", "off"): 0, or -1 when the
  * name is none of them. */

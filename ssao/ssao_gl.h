@@ -1,4 +1,10 @@
-/* ssao_gl: the one GL function loader, and the offscreen context.
+/* ssao_gl: the one GL function loader, and the offscreen context, on one
+ * of two backends with the same GL 4.5 core code and shaders:
+ * - OSMesa (the default, and all the tests need): Mesa's llvmpipe on the CPU.
+ * - EGL, headless: a device of EGL_EXT_platform_device (a GPU through its
+ *   driver's EGL vendor library, or Mesa's software device), or Mesa's
+ *   surfaceless platform. libEGL is opened at run time (dlopen), so that a
+ *   build and every OSMesa run work without it.
  *
  * libOSMesa exports GL entry points only up to 3.2 and its GetProcAddress
  * returns non-NULL even for names that do not exist, so every function is
@@ -13,6 +19,7 @@
 #include <GL/glext.h>
 
 #include "ao_error.h"
+#include "ssao_desc.h"
 
 /* X(return type, name without the gl prefix, parameter list) */
 #define SSAO_GL_FUNCTIONS(X)                                                                 \
@@ -75,7 +82,12 @@
     X(void, Uniform2f, (GLint, GLfloat, GLfloat))                                            \
     X(void, Uniform3f, (GLint, GLfloat, GLfloat, GLfloat))                                   \
     X(void, UniformMatrix4fv, (GLint, GLsizei, GLboolean, const GLfloat *))                  \
-    X(void, ClipControl, (GLenum, GLenum))
+    X(void, ClipControl, (GLenum, GLenum))                                                   \
+    X(void, GenQueries, (GLsizei, GLuint *))                                                 \
+    X(void, DeleteQueries, (GLsizei, const GLuint *))                                        \
+    X(void, BeginQuery, (GLenum, GLuint))                                                    \
+    X(void, EndQuery, (GLenum))                                                              \
+    X(void, GetQueryObjectui64v, (GLuint, GLenum, GLuint64 *))
 
 typedef struct ssao_gl {
 #define SSAO_GL_MEMBER(ret, name, args) ret(APIENTRY *name) args;
@@ -85,13 +97,31 @@ typedef struct ssao_gl {
 
 typedef struct ssao_context ssao_context;
 
-/* A 4.5 core-profile offscreen context (OSMesa, llvmpipe). threads > 0 sets
+/* A 4.5 core-profile offscreen context on backend gl (ssao_desc.h); gpu
+ * picks the EGL device (-1: the surfaceless platform). threads > 0 sets
  * LP_NUM_THREADS, which llvmpipe reads once, at the first context. */
-ssao_context *ssao_context_create(int width, int height, int threads, ao_error *err);
+ssao_context *ssao_context_create(int width, int height, int threads, ssao_gl_backend gl,
+                                  int gpu, ao_error *err);
 void ssao_context_destroy(ssao_context *ctx);
 /* Several renderers may live at once (a sweep keeps one per pipeline
  * shape): each makes its own context current before it touches GL. */
 int ssao_context_make_current(ssao_context *ctx);
 const ssao_gl *ssao_context_gl(const ssao_context *ctx);
+/* What gl-info lists: each backend and device, what its context reports,
+ * or why it gave none. */
+typedef struct ssao_gl_device {
+    ssao_gl_backend backend;
+    int gpu;                 /* EGL: the device index, -1 the surfaceless platform */
+    char device[128];        /* EGL: its DRM device file, when it has one */
+    char extensions[512];    /* EGL: the device's extensions */
+    char vendor[128], renderer[256], version[128];
+    char error[512];         /* why no context could be made ("" when one was) */
+} ssao_gl_device;
+/* OSMesa, the EGL surfaceless platform, then every EGL device; returns the
+ * count filled (at most max). */
+int ssao_gl_devices(ssao_gl_device *out, int max, ao_error *err);
+
+/* "osmesa", "egl device N" or "egl surfaceless". */
+const char *ssao_context_backend(const ssao_context *ctx);
 
 #endif

@@ -29,7 +29,8 @@ add_test(NAME sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep.sh $<TARGET_F
 add_test(NAME report_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_browser.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/report-screenshot.png)
 add_test(NAME gate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gate.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME ci_gate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ci_gate.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+add_test(NAME distributed COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/distributed.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME provenance COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/provenance.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME stability COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stability.sh $<TARGET_FILE:ssaoval>)
-set_tests_properties(cli_e2e corpus bundled_scenes_regenerate sweep report_browser gate ci_gate stability provenance
+set_tests_properties(cli_e2e corpus bundled_scenes_regenerate sweep report_browser gate ci_gate stability provenance distributed
   PROPERTIES ENVIRONMENT "${TEST_ENV}")

@@ -8,7 +8,7 @@ bin=$1 root=$2
 
 "$bin" --version | grep -q '^ssaoval ' && ok || bad "--version"
 "$bin" help | grep -q 'render' && ok || bad "help"
-for c in scene-info preview reference render compare sweep report gate stability; do
+for c in scene-info preview reference render compare sweep report gate stability gl-info; do
   "$bin" "$c" --help | grep -q "usage: ssaoval $c" && ok || bad "$c --help"
 done
 
@@ -64,6 +64,17 @@ expect_error "not a command" "" "$bin" frobnicate
 expect_error "nowhere/plan.json: cannot open" "$tmp/nowhere" "$bin" report "$tmp/nowhere"
 expect_error "--size: '3x3'" "$tmp/st" "$bin" stability -o "$tmp/st" --size 3x3
 expect_error "nowhere/plan.json: cannot open" "$tmp/merged" "$bin" sweep --merge "$tmp/nowhere" -o "$tmp/merged"
+# gl-info lists OSMesa, and Mesa's EGL software device where EGL is there.
+out=$("$bin" gl-info)
+echo "$out" | grep -q -- '--gl osmesa .*llvmpipe.*4\.5' && ok || bad "gl-info: no OSMesa line: $out"
+if ldconfig -p | grep -q 'libEGL_mesa'; then
+  echo "$out" | grep -q -- '--gl egl --gpu 0 .*llvmpipe' && echo "$out" | grep -q -- '--gl egl --gpu surfaceless .*llvmpipe' \
+    && ok || bad "gl-info: Mesa's EGL device or surfaceless platform missing: $out"
+fi
+"$bin" gl-info --json | python3 -c "import json,sys; d=json.load(sys.stdin); sys.exit(0 if d and d[0]['renderer'] else 1)" \
+  && ok || bad "gl-info --json"
+expect_error "--gl: 'vulkan'" "$tmp/v.exr" "$bin" render "$scene" --gl vulkan -o "$tmp/v.exr"
+
 # A failed write keeps the file the user had.
 echo keep > "$tmp/keep.exr"
 "$bin" render "$tmp/broken.gltf" -o "$tmp/keep.exr" 2>/dev/null

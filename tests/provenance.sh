@@ -122,6 +122,27 @@ PY
 printf '{"gates": [{"max": {"rmse": 1}}]}' > "$tmp/g2.json"
 expect_error "rows[0]: no scene" "" "$bin" gate "$tmp/g2.json" "$tmp/noscene"
 
+# The EGL backend in a sweep file gives the same numbers (both llvmpipe);
+# a report refuses points timed on two renderers on one front.
+if "$bin" gl-info | grep -q -- '--gl egl --gpu 0 .*llvmpipe'; then
+  sed 's/"size": \[48, 27\],/"size": [48, 27], "gl": "egl", "gpu": 0,/' "$tmp/ok.json" > "$tmp/egl.json"
+  "$bin" sweep "$tmp/egl.json" -o "$tmp/egl" --cache "$tmp/sw/cache" > /dev/null 2>&1 && ok || bad "egl sweep failed"
+  python3 - "$tmp/sw" "$tmp/egl" <<'PY' && ok || bad "egl sweep metrics differ from osmesa's"
+import json, sys
+a, b = (sorted(json.load(open(d + "/results.json"))["rows"], key=lambda r: (r["scene"], r["id"])) for d in sys.argv[1:])
+sys.exit(0 if [r["metrics"] for r in a] == [r["metrics"] for r in b] and
+         all(r["gl_backend"] == "egl device 0" for r in b) else 1)
+PY
+fi
+mkdir -p "$tmp/mixed" && cp -r "$tmp/sw/plan.json" "$tmp/sw/points" "$tmp/mixed/"
+python3 - "$tmp/sw/results.json" "$tmp/mixed/results.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1])); d["rows"][-1]["gl_renderer"] = "NVIDIA H100/PCIe/SSE2"
+json.dump(d, open(sys.argv[2], "w"))
+PY
+expect_error "one Pareto front of times needs one renderer" "$tmp/mixed/index.html" "$bin" report "$tmp/mixed"
+expect_error "--gpu 9" "$tmp/g9.exr" "$bin" render "$scenes/corner.gltf" --gl egl --gpu 9 -o "$tmp/g9.exr"
+
 # No nan or inf in anything a user reads.
 "$bin" report "$tmp/sw" > /dev/null 2>&1 && ok || bad "report failed"
 ! grep -qiw "nan\|inf" "$tmp/sw/index.html" "$tmp/sw/results.csv" && ok || bad "nan/inf in the report or CSV"

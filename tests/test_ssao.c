@@ -400,6 +400,65 @@ static void test_phong_rotated_node(void)
     scene_destroy(b);
 }
 
+/* The EGL backend runs the same GL code and shaders: on Mesa's software
+ * device and on the surfaceless platform (both llvmpipe) it gives the same
+ * bytes as OSMesa, in every channel. Where there is no EGL at all (no
+ * libEGL, no device) the check is skipped, saying so: OSMesa is the only
+ * backend the suite requires. */
+static void test_gl_backends(void)
+{
+    scene *s = load(SSAOVAL_SCENES_DIR "/room.gltf", 1);
+    if (!s)
+        return;
+    camera cam;
+    ao_error err = {0};
+    CHECK(scene_make_camera(s, &(scene_camera_desc){.width = 96, .height = 54}, &cam, NULL, &err) == 0,
+          "camera: %s", err.msg);
+    ssao_desc d = {.want_phong = 1, .want_normals = 1, .seed = 3};
+    image *base = render(s, &cam, d);
+    const int gpus[2] = {0, -1};
+    for (int k = 0; k < 2 && base; k++) {
+        ssao_desc e = d;
+        e.gl = SSAO_GL_EGL, e.gpu = gpus[k];
+        ao_error eerr = {0};
+        ssao_renderer *r = ssao_renderer_create(s, &cam, &e, &eerr);
+        if (!r && (strstr(eerr.msg, "no EGL library") || strstr(eerr.msg, "no EGL device"))) {
+            printf("  SKIP EGL %s: %s\n", gpus[k] < 0 ? "surfaceless" : "device 0", eerr.msg);
+            continue;
+        }
+        image *img = r ? ssao_renderer_render(r, &eerr) : NULL;
+        CHECK(img != NULL, "EGL %s: %s", gpus[k] < 0 ? "surfaceless" : "device 0", eerr.msg);
+        int same = img && img->channel_count == base->channel_count;
+        for (int c = 0; same && c < base->channel_count; c++) {
+            const float *o = image_channel(img, base->names[c]);
+            same = o && memcmp(o, base->channels[c], (size_t)96 * 54 * sizeof(float)) == 0;
+        }
+        CHECK(same, "EGL %s gives the bytes of OSMesa in every channel",
+              gpus[k] < 0 ? "surfaceless" : "device 0");
+        const char *method = img ? image_get_meta(img, "ssaoval.timing.method") : NULL;
+        CHECK(method && strncmp(method, "glfinish-wall", 13) == 0,
+              "llvmpipe through EGL is timed with glFinish (%s)", method ? method : "nothing");
+        image_destroy(img);
+        ssao_renderer_destroy(r);
+    }
+    /* Timer queries, asked for: every pass gets a time, and the wall time
+     * is kept beside it. */
+    ssao_desc q = d;
+    q.timer = SSAO_TIMER_QUERY;
+    image *img = render(s, &cam, q);
+    if (img) {
+        const char *m = image_get_meta(img, "ssaoval.timing.method");
+        const char *w = image_get_meta(img, "ssaoval.timing.wall_frame");
+        CHECK(m && strncmp(m, "gpu-timer-query", 15) == 0 && w && atof(w) > 0,
+              "--timer query: method %s, wall %s", m ? m : "-", w ? w : "-");
+        CHECK(memcmp(image_channel(img, "ao"), image_channel(base, "ao"), (size_t)96 * 54 * 4) == 0,
+              "timing does not change the image");
+    }
+    image_destroy(img);
+    image_destroy(base);
+    scene_destroy(s);
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
@@ -411,6 +470,7 @@ int main(void)
     test_culling_and_determinism();
     test_retune();
     test_phong_rotated_node();
+    test_gl_backends();
     test_depth_matches_reference();
     return check_finish();
 }
