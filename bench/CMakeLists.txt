@@ -6,7 +6,7 @@ target_include_directories(ssaoval_bench_util PUBLIC .)
 target_link_libraries(ssaoval_bench_util PUBLIC ssaoval_core)
 
 add_executable(bench_reference bench_reference.c)
-target_link_libraries(bench_reference PRIVATE ssaoval_reference ssaoval_bench_util embree)
+target_link_libraries(bench_reference PRIVATE ssaoval_reference ssaoval_ssao_desc ssaoval_bench_util embree)
 target_compile_definitions(bench_reference PRIVATE
   SSAOVAL_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes/bundled")
 

@@ -33,6 +33,7 @@
 #include "rng.h"
 #include "rtao_sampling.h"
 #include "scene.h"
+#include "ssao_desc.h"
 
 /* ---- the bare loop ------------------------------------------------------ */
 
@@ -342,7 +343,8 @@ static int load(const char *dir, const char *name, int w, int h, scene **s, came
 
 static double scene_radius(const scene *s)
 {
-    return s->defaults.has_ao_radius ? s->defaults.ao_radius : 0.5;
+    return s->defaults.has_ao_radius ? s->defaults.ao_radius
+                                     : ssao_desc_resolve((ssao_desc){0}).radius;
 }
 
 static image *render_image(rtao_scene *rs, const camera *cam, const rtao_desc *d, rtao_stats *st)

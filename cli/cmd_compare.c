@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #include "cli.h"
 #include "fsutil.h"
@@ -18,7 +19,8 @@ static const char help[] =
     "                       [--heatmap OUT.png] [--force]\n"
     "Compares any AO image (visibility, 1 = unoccluded) with a reference of the same size.\n"
     "Channels default to 'ao' (EXR) or 'Y' (PNG); masks, depth and stderr are used when present.\n"
-    "When both images record what produced them (ssaoval's EXR headers), the scene's files,\n"
+    "PNG/JPEG values are decoded from sRGB unless the file says linear (--decode auto|srgb|\n"
+    "linear). When both images record what produced them (ssaoval's EXR headers), the scene's files,\n"
     "the camera and the radius must agree: a difference is an error (exit 2) unless --force.\n"
     "No valid pixel to compare is an error too. JSON keys: metrics/README.md.\n";
 
@@ -56,6 +58,33 @@ static int same_camera(const char *a, const char *b)
         }
     }
     return *a == *b;
+}
+
+/* Images from other engines: 8-bit PNG and JPEG hold sRGB-encoded values
+ * by convention. decode: 0 auto (sRGB unless the file says linear, as
+ * ssaoval's own PNGs do), 1 sRGB, 2 as stored. Decodes the channel in
+ * place and says what it did. */
+static void decode_channel(image *img, const char *ch, const char *file, int decode)
+{
+    const char *fmt = image_get_meta(img, "file.format");
+    if (!fmt || strcmp(fmt, "openexr") == 0)
+        return; /* EXR is linear float by definition */
+    const char *cs = image_get_meta(img, "file.colorspace");
+    const char *sw = image_get_meta(img, "file.software");
+    int says_linear = (cs && strcasecmp(cs, "linear") == 0) || (sw && strncmp(sw, "ssaoval", 7) == 0);
+    int srgb = decode == 1 || (decode == 0 && !says_linear);
+    if (!srgb) {
+        printf("decode   %s: values as stored (%s)\n", file,
+               decode == 2 ? "--decode linear" : "the file says linear");
+        return;
+    }
+    float *v = image_channel(img, ch);
+    for (size_t i = 0; v && i < (size_t)img->width * img->height; i++) {
+        float x = v[i];
+        v[i] = x <= 0.04045f ? x / 12.92f : powf((x + 0.055f) / 1.055f, 2.4f);
+    }
+    printf("decode   %s: sRGB to linear (the %s convention; --decode linear keeps the stored "
+           "values)\n", file, fmt);
 }
 
 /* Do the two images measure the same thing? Each key is checked when both
@@ -104,7 +133,11 @@ static const char *pick(const image *img, const char *want, const char *file, ao
     for (int i = 0; i < 3; i++)
         if (names[i] && image_channel(img, names[i]))
             return names[i];
-    ao_error_set(err, AO_ERR_INPUT, "%s: no channel '%s'", file, want ? want : "ao");
+    char has[400] = "";
+    for (int c = 0; c < img->channel_count; c++)
+        snprintf(has + strlen(has), sizeof has - strlen(has), "%s%s", c ? ", " : "", img->names[c]);
+    ao_error_set(err, AO_ERR_INPUT, "%s: no channel '%s' (it has %s)", file, want ? want : "ao",
+                 has[0] ? has : "none");
     return NULL;
 }
 
@@ -117,11 +150,12 @@ int cmd_compare(int argc, char **argv)
                                          {"json", required_argument, 0, 'j'},
                                          {"heatmap", required_argument, 0, 'm'},
                                          {"force", no_argument, 0, 'f'},
+                                         {"decode", required_argument, 0, 'd'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
     const char *tch = NULL, *rch = NULL, *json = NULL, *heat = NULL;
     metric_desc md = {0};
-    int opt, force = 0;
+    int opt, force = 0, decode = 0;
     optind = 1;
     while ((opt = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
         switch (opt) {
@@ -136,6 +170,12 @@ int cmd_compare(int argc, char **argv)
         case 'j': json = optarg; break;
         case 'm': heat = optarg; break;
         case 'f': force = 1; break;
+        case 'd':
+            if (strcmp(optarg, "auto") == 0) decode = 0;
+            else if (strcmp(optarg, "srgb") == 0) decode = 1;
+            else if (strcmp(optarg, "linear") == 0) decode = 2;
+            else return cli_usage_error("compare", "--decode: '%s' is not auto, srgb or linear", optarg);
+            break;
         case 'h': fputs(help, stdout); return CLI_OK;
         default: return cli_usage_error("compare", "unknown flag");
         }
@@ -166,8 +206,11 @@ int cmd_compare(int argc, char **argv)
         }
         const char *tc = err.code ? NULL : pick(t, tch, tp, &err);
         const char *rc2 = err.code ? NULL : pick(r, rch, rp, &err);
-        if (tc && rc2)
+        if (tc && rc2) {
+            decode_channel(t, tc, tp, decode);
+            decode_channel(r, rc2, rp, decode);
             in = metric_images_of(t, tc, r, rc2);
+        }
     }
     metric_result m;
     if (err.code || metric_compare(&in, &md, &m, &err) != 0) {
@@ -203,6 +246,12 @@ int cmd_compare(int argc, char **argv)
     if (!isnan(m.ref_noise))
         printf("ref      noise %s  rmse_corrected %s\n", V(m.ref_noise, "%.5f"),
                V(m.rmse_corrected, "%.5f"));
+    /* Where the reference is open (AO ~ 1), visibility should be near 1 too;
+     * an error near -1 there is occlusion stored instead of visibility. */
+    if (m.open.pixels > 0 && m.open.bias < -0.5)
+        fprintf(stderr, "ssaoval: compare: warning: %s looks inverted: mean error %.3f where the "
+                        "reference is unoccluded (occlusion stored instead of visibility? AO here "
+                        "is 1 = unoccluded)\n", tp, m.open.bias);
     if (heat) {
         if (metric_write_heatmap(&in, m.all.max_abs, heat, &err) != 0)
             rc = cli_fail(&err);

@@ -15,7 +15,7 @@ static const char help[] =
     "                      [--seed S] [--repeat K] -o OUT.exr [--png OUT.png]\n"
     "The SSAO of ssao/README.md in OpenGL on OSMesa (llvmpipe). Writes OUT.exr (ao, ao_raw,\n"
     "depth, mask, ...) and OUT.json (settings, per-pass median times, texture fetches).\n"
-    "  --kernel N (20)  --radius R (the scene's ao_radius, else 0.5)  --bias B (0.025)\n"
+    "  --kernel N (20)  --radius R (the scene's ao_radius; required without one)  --bias B (0.025)\n"
     "  --noise N|off (4: 4x4 rotation texture)  --blur N|off (4: 4x4 box)\n"
     "  --depth-format f32|u24 (f32)  --reversed-z  --normals derivatives|nearest\n"
     "  --diffuse-k K (0.5)  --threads T (llvmpipe)  --with-normals (N.x, N.y, N.z)\n"
@@ -159,8 +159,15 @@ int cmd_render(int argc, char **argv)
     scene *s = cli_load_scene_camera(path, &ld, &cd, &cam, &err);
     if (!s)
         return cli_fail(&err);
-    if (!has_radius && s->defaults.has_ao_radius)
+    if (!has_radius && s->defaults.has_ao_radius) {
         d.radius = s->defaults.ao_radius;
+    } else if (!has_radius) {
+        /* A default radius would be noise on a scene of another scale. */
+        scene_destroy(s);
+        return cli_usage_error("render", "%s declares no ao_radius: give --radius (world units)",
+                               path);
+    }
+    d.progress = 1;
     ssao_renderer *r = ssao_renderer_create(s, &cam, &d, &err);
     image *img = r ? ssao_renderer_render(r, &err) : NULL;
     int rc = CLI_OK;

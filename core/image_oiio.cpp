@@ -99,6 +99,14 @@ extern "C" image *image_read(const char *path, ao_error *err)
         for (size_t i = 0; y && i < (size_t)w * h; i++)
             y[i] = (px[i * nc] + px[i * nc + 1] + px[i * nc + 2]) / 3.0f;
     }
+    // What the file says its values are: 8-bit PNG and JPEG are sRGB-encoded
+    // by convention unless they say otherwise (ssaoval's own PNGs say linear).
+    std::string cs = spec.get_string_attribute("oiio:ColorSpace");
+    std::string sw = spec.get_string_attribute("Software");
+    image_set_meta(img, "file.format", in->format_name());
+    image_set_meta(img, "file.colorspace", cs.c_str());
+    image_set_meta(img, "file.bits", spec.format.size() == 1 ? "8" : spec.format.size() == 2 ? "16" : "32");
+    image_set_meta(img, "file.software", sw.c_str());
     in->close();
     return img;
 }

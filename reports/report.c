@@ -217,19 +217,29 @@ static void plot_scene(FILE *g, const char *dir, const report_scene *s, const in
     const char *n = s->sc->name, *m = s->metric;
     int panels = s->has_banding ? 3 : 2;
     fprintf(g, "dat = '%s/report/%s.dat'\n", dir, n);
-    if (blocks[BLOCK_SETTINGS] > 0 && blocks[BLOCK_FRONT] > 0) {
+    /* A plot of one point says nothing: every plot needs two. */
+    if (blocks[BLOCK_SETTINGS] > 1 && blocks[BLOCK_FRONT] > 0) {
         /* Error against time, Pareto front labelled. */
         fprintf(g, "set output '%s/report/%s-time.png'\n", dir, n);
         fprintf(g, "set title '%s: %s against frame time (Pareto front in red)'\n", n, m);
         fprintf(g, "set xlabel 'frame time (ms, median of the timed frames)'; set ylabel '%s'\n", m);
         fprintf(g, "set logscale x; set key top right\n");
+        /* Labels of the front alternately above and below its points, so
+         * that neighbours do not overlap (an empty series is never
+         * plotted: gnuplot 5.4 can crash on one). */
         fprintf(g, "plot dat index 0 using 1:2 with points pt 7 ps 0.8 lc rgb '#888888' title 'settings', \\\n"
                    "     dat index 1 using 1:2 with linespoints pt 7 lw 2 lc rgb '#cc2222' title 'Pareto front', \\\n"
-                   "     dat index 1 using 1:2:3 with labels offset 0.8,0.6 left font ',8' notitle\n");
+                   "     dat index 1 every 2 using 1:2:3 with labels offset 0.8,0.7 left font ',8' notitle");
+        if (blocks[BLOCK_FRONT] > 1)
+            fprintf(g, ", \\\n     dat index 1 every 2::1 using 1:2:3 with labels offset 0.8,-0.9 left "
+                       "font ',8' notitle");
+        fputc('\n', g);
         fprintf(g, "unset logscale x\n");
     }
-    if (blocks[BLOCK_KERNEL_FIRST] + blocks[BLOCK_KERNEL_FIRST + 1] + blocks[BLOCK_KERNEL_FIRST + 2] +
-            blocks[BLOCK_KERNEL_LAST] > 0) {
+    int kernel_line = 0; /* a line of two kernels at least */
+    for (int b = BLOCK_KERNEL_FIRST; b <= BLOCK_KERNEL_LAST; b++)
+        kernel_line |= blocks[b] > 1;
+    if (kernel_line) {
         const sweep_point D = sweep_design_point(0);
         char t[4][48];
         snprintf(t[0], sizeof t[0], "noise %d, blur %d", D.noise, D.blur);
@@ -256,7 +266,7 @@ static void plot_scene(FILE *g, const char *dir, const report_scene *s, const in
         plot_panels(g, s, blocks, BLOCK_RADIUS, 1, one);
         fprintf(g, "unset multiplot\n");
     }
-    if (blocks[BLOCK_SETTINGS] > 0) {
+    if (blocks[BLOCK_SETTINGS] > 1) {
         /* The method's bias beside the sampling error, per setting. */
         fprintf(g, "set output '%s/report/%s-split.png'\n", dir, n);
         fprintf(g, "set title '%s: error of the converged SSAO against ray tracing (the method) "
@@ -272,19 +282,35 @@ static void plot_scene(FILE *g, const char *dir, const report_scene *s, const in
     }
 }
 
-static int run_gnuplot(const char *gnuplot, const char *script, ao_error *err)
+/* Runs gnuplot on the script with its output in log (warnings are for the
+ * log, not the terminal); a failure is an error naming gnuplot's last line. */
+static int run_gnuplot(const char *gnuplot, const char *script, const char *log, ao_error *err)
 {
     fflush(NULL);
     pid_t pid = fork();
     if (pid == 0) {
+        FILE *l = freopen(log, "w", stderr);
+        if (l)
+            dup2(fileno(stderr), STDOUT_FILENO);
         execlp(gnuplot, gnuplot, script, (char *)NULL);
+        fprintf(stderr, "cannot run %s: %s\n", gnuplot, strerror(errno));
         _exit(127);
     }
     int status = 0;
     if (pid < 0 || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) ||
         WEXITSTATUS(status) != 0) {
-        ao_error_set(err, AO_ERR_INTERNAL, "%s: gnuplot failed (exit %d); is gnuplot installed?",
-                     script, WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+        char last[300] = "";
+        FILE *l = fopen(log, "r");
+        char line[300];
+        while (l && fgets(line, sizeof line, l))
+            if (line[0] != '\n')
+                snprintf(last, sizeof last, "%s", line);
+        if (l)
+            fclose(l);
+        last[strcspn(last, "\n")] = '\0';
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: gnuplot failed (exit %d): %s (the whole log: %s)",
+                     script, WIFEXITED(status) ? WEXITSTATUS(status) : -1,
+                     last[0] ? last : "no output; is gnuplot installed?", log);
         return -1;
     }
     return 0;
@@ -405,77 +431,20 @@ static void machine_line(FILE *f)
     fs_puts_escaped(f, model);
 }
 
-int report_write(const char *dir, const report_desc *d, ao_error *err)
+/* DIR/index.html from the model: the header, the all-scenes section and a
+ * section per scene, with the figures report_write drew. */
+static int write_page(const char *dir, const report_model *m, int all_points, ao_error *err)
 {
-    report_model *m = report_model_load(dir, err);
-    if (!m)
-        return -1;
     const sweep_plan *p = m->plan;
-    report_scene *sr = m->scenes;
+    const report_scene *sr = m->scenes;
     const report_row *all = m->all;
-    int nall = m->nall;
+    int nall = m->nall, rc = 0;
     char path[1400], tmp[1500];
-    /* Rows in each block of each scene's .dat: a plot with no data is left out. */
-    int (*blocks)[BLOCK_COUNT] = calloc((size_t)p->scene_count, sizeof *blocks);
-    int rc = blocks ? 0 : -1;
-    if (!blocks)
-        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
-    snprintf(path, sizeof path, "%s/report", dir);
-    if (rc == 0)
-        rc = fs_mkdirs(path, err);
-    for (int si = 0; rc == 0 && si < p->scene_count; si++) {
-        report_scene *s = &sr[si];
-        if (s->n == 0)
-            continue;
-        rc = write_scene_data(dir, s, blocks[si], err);
-        if (rc == 0 && s->def >= 0)
-            rc = point_images(dir, p, &s->rows[s->def], err);
-        if (rc == 0 && s->best >= 0 && s->best != s->def)
-            rc = point_images(dir, p, &s->rows[s->best], err);
-    }
-    if (rc == 0) {
-        snprintf(path, sizeof path, "%s/report/all.dat", dir);
-        FILE *f = fs_open_temp(path, tmp, sizeof tmp, err);
-        rc = f ? 0 : -1;
-        for (int k = 0; f && k < nall; k++)
-            if (isfinite(all[k].err)) {
-                char lab[64];
-                short_label(all[k].pt, lab, sizeof lab);
-                fprintf(f, "%.6g %.6g %d \"%s\"\n", all[k].seconds * 1e3, all[k].err,
-                        all[k].pareto, lab);
-            }
-        if (f)
-            rc = fs_close_commit(f, tmp, path, err);
-    }
-
-    /* The plots, in one gnuplot run. */
-    snprintf(path, sizeof path, "%s/report/plots.gp", dir);
-    FILE *g = rc == 0 ? fs_open_temp(path, tmp, sizeof tmp, err) : NULL;
-    if (rc == 0 && !g)
-        rc = -1;
-    if (g) {
-        fprintf(g, "# Drawn by ssaoval report; rerun with: gnuplot %s\n", path);
-        fprintf(g, "set terminal pngcairo size 960,540 font 'DejaVu Sans,10'\nset grid\n");
-        for (int si = 0; si < p->scene_count; si++)
-            if (sr[si].n > 0)
-                plot_scene(g, dir, &sr[si], blocks[si]);
-        fprintf(g, "set output '%s/report/all-time.png'\n", dir);
-        fprintf(g, "set title 'All scenes that measure rmse: mean rmse against mean frame time "
-                   "(Pareto front labelled)'\nset logscale x; set xlabel 'frame time (ms)'; set ylabel 'mean rmse'\n");
-        fprintf(g, "plot '%s/report/all.dat' using 1:2 with points pt 7 lc rgb '#888888' title 'settings', "
-                   "'' using ($3 == 1 ? $1 : 1/0):2 with points pt 7 ps 1.4 lc rgb '#cc2222' title 'Pareto front', "
-                   "'' using ($3 == 1 ? $1 : 1/0):2:4 with labels offset 0.8,0.6 left font ',8' notitle\n", dir);
-        rc = fs_close_commit(g, tmp, path, err);
-        if (rc == 0)
-            rc = run_gnuplot(d && d->gnuplot ? d->gnuplot : "gnuplot", path, err);
-    }
-
-    /* The page. */
     snprintf(path, sizeof path, "%s/index.html", dir);
-    FILE *f = rc == 0 ? fs_open_temp(path, tmp, sizeof tmp, err) : NULL;
-    if (rc == 0 && !f)
-        rc = -1;
-    if (f) {
+    FILE *f = fs_open_temp(path, tmp, sizeof tmp, err);
+    if (!f)
+        return -1;
+    {
         time_t now = time(NULL);
         char date[64];
         strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", gmtime(&now));
@@ -514,13 +483,15 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
             fputs("<p>Stiff and extreme cases (ssaoval stability): "
                   "<a href=\"stability.html\">stability.html</a>.</p>\n", f);
         fputs("<h2>All scenes</h2>\n", f);
-        fputs("<div class=\"plot\">", f);
-        figure(f, "report/all-time.png", "report/all.dat",
-               "mean rmse against mean frame time over the scenes that measure rmse");
-        fputs("</div>\n", f);
+        if (all_points > 1) {
+            fputs("<div class=\"plot\">", f);
+            figure(f, "report/all-time.png", "report/all.dat",
+                   "mean rmse against mean frame time over the scenes that measure rmse");
+            fputs("</div>\n", f);
+        }
         recommendations(f, all, nall, "mean rmse", NULL, m->all_base, 1);
         for (int si = 0; si < p->scene_count; si++) {
-            report_scene *s = &sr[si];
+            const report_scene *s = &sr[si];
             const char *n = s->sc->name;
             fprintf(f, "<h2 id=\"%s\">%s</h2>\n<p>%s, %dx%d, radius %g", n, n, s->sc->path,
                     s->sc->width, s->sc->height, s->sc->ao_radius);
@@ -603,6 +574,84 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
               "});\n</script>\n</body></html>\n", f);
         rc = fs_close_commit(f, tmp, path, err);
     }
+    return rc;
+}
+
+int report_write(const char *dir, const report_desc *d, ao_error *err)
+{
+    report_model *m = report_model_load(dir, err);
+    if (!m)
+        return -1;
+    const sweep_plan *p = m->plan;
+    report_scene *sr = m->scenes;
+    const report_row *all = m->all;
+    int nall = m->nall;
+    char path[1400], tmp[1500];
+    /* Rows in each block of each scene's .dat: a plot with no data is left out. */
+    int (*blocks)[BLOCK_COUNT] = calloc((size_t)p->scene_count, sizeof *blocks);
+    int all_points = 0; /* settings with a mean over every scene that measures rmse */
+    int rc = blocks ? 0 : -1;
+    if (!blocks)
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+    snprintf(path, sizeof path, "%s/report", dir);
+    if (rc == 0)
+        rc = fs_mkdirs(path, err);
+    for (int si = 0; rc == 0 && si < p->scene_count; si++) {
+        report_scene *s = &sr[si];
+        if (s->n == 0)
+            continue;
+        rc = write_scene_data(dir, s, blocks[si], err);
+        if (rc == 0 && s->def >= 0)
+            rc = point_images(dir, p, &s->rows[s->def], err);
+        if (rc == 0 && s->best >= 0 && s->best != s->def)
+            rc = point_images(dir, p, &s->rows[s->best], err);
+    }
+    if (rc == 0) {
+        snprintf(path, sizeof path, "%s/report/all.dat", dir);
+        FILE *f = fs_open_temp(path, tmp, sizeof tmp, err);
+        rc = f ? 0 : -1;
+        for (int k = 0; f && k < nall; k++)
+            if (isfinite(all[k].err)) {
+                all_points++;
+                char lab[64];
+                short_label(all[k].pt, lab, sizeof lab);
+                fprintf(f, "%.6g %.6g %d \"%s\"\n", all[k].seconds * 1e3, all[k].err,
+                        all[k].pareto, lab);
+            }
+        if (f)
+            rc = fs_close_commit(f, tmp, path, err);
+    }
+
+    /* The plots, in one gnuplot run. */
+    snprintf(path, sizeof path, "%s/report/plots.gp", dir);
+    FILE *g = rc == 0 ? fs_open_temp(path, tmp, sizeof tmp, err) : NULL;
+    if (rc == 0 && !g)
+        rc = -1;
+    if (g) {
+        fprintf(g, "# Drawn by ssaoval report; rerun with: gnuplot %s\n", path);
+        fprintf(g, "set terminal pngcairo size 960,540 font 'DejaVu Sans,10'\nset grid\n");
+        for (int si = 0; si < p->scene_count; si++)
+            if (sr[si].n > 0)
+                plot_scene(g, dir, &sr[si], blocks[si]);
+        if (all_points > 1) {
+            fprintf(g, "set output '%s/report/all-time.png'\n", dir);
+            fprintf(g, "set title 'All scenes that measure rmse: mean rmse against mean frame time "
+                       "(Pareto front labelled)'\nset logscale x; set xlabel 'frame time (ms)'; set ylabel 'mean rmse'\n");
+            fprintf(g, "plot '%s/report/all.dat' using 1:2 with points pt 7 lc rgb '#888888' title 'settings', "
+                       "'' using ($3 == 1 ? $1 : 1/0):2 with points pt 7 ps 1.4 lc rgb '#cc2222' title 'Pareto front', "
+                       "'' using ($3 == 1 ? $1 : 1/0):2:4 with labels offset 0.8,0.7 left font ',8' notitle\n", dir);
+        }
+        rc = fs_close_commit(g, tmp, path, err);
+        {
+            char log[1400];
+            snprintf(log, sizeof log, "%s/report/gnuplot.log", dir);
+            if (rc == 0)
+                rc = run_gnuplot(d && d->gnuplot ? d->gnuplot : "gnuplot", path, log, err);
+        }
+    }
+
+    if (rc == 0)
+        rc = write_page(dir, m, all_points, err);
     free(blocks);
     report_model_destroy(m);
     return rc;

@@ -20,6 +20,14 @@
 #include "scene.h"
 #include "ssao_desc.h"
 
+/* The SSAO settings of a sweep file that has no "ssao" block: the design's
+ * settings and a grid around them, as reports/sweeps/default.json. */
+#define SWEEP_DEFAULT_SSAO                                                                  \
+    "{\"kernel\": [8, 20, 64, 512], \"noise\": [4, \"off\"], \"blur\": [4, \"off\"],"       \
+    " \"grid\": [\"kernel\", \"noise\", \"blur\"], \"radius_scale\": [0.5, 1, 2],"           \
+    " \"range_check\": [\"smooth\", \"hard\", \"off\"], \"bias\": [0, 0.025, 0.1],"        \
+    " \"repeat\": 3, \"seed\": 1}"
+
 typedef struct sweep_point {
     int scene;           /* index into plan->scenes */
     char id[96];         /* file-name-safe, unique within its scene */
@@ -35,10 +43,19 @@ typedef struct sweep_point {
     int first_seed;      /* seed == plan->seeds[0]: the point that speaks for its settings */
 } sweep_point;
 
+/* One view of one scene: every view of a sweep file's scene is its own
+ * sweep_scene (its own reference, rows and images), named SCENE-VIEW. */
 typedef struct sweep_scene {
     char name[64];
     char path[1024];     /* absolute */
-    char camera[64];     /* "" = the scene's first camera */
+    char view[64];       /* the view's name; "" when the scene has one default view */
+    char camera[64];     /* a glTF camera name or index; "" = the first (or the pose) */
+    char pose[512];      /* "from=X,Y,Z at=X,Y,Z up=X,Y,Z yfov=D near=N far=F" (0: default),
+                          * world coordinates, as the CLI's --look-from...; "" = none */
+    double radius_given;    /* the sweep file's "radius" (world units); 0 = none */
+    double radius_fraction; /* its "radius_fraction" (of the bounding-box diagonal); 0 = none */
+    int declared;        /* bits: which of params, metrics, measures, description the
+                          * sweep file declared (over the scene's extras) */
     int width, height;
     double ao_radius;    /* the scene's declared radius, else 0.5 */
     char measures[64];   /* what the scene is for (from its extras) */
@@ -104,6 +121,9 @@ int sweep_collect(const char *dir, ao_error *err);
  * then collects. Returns the number of planned points still missing, or -1
  * with err set. */
 int sweep_merge(const char *const *dirs, int count, const char *out, ao_error *err);
+
+/* The camera desc of a view (its glTF camera or its pose), at its size. */
+void sweep_scene_camera_desc(const sweep_scene *sc, scene_camera_desc *cd);
 
 /* The design's settings (ssao_desc_resolve of a zero desc) as a point of
  * the given seed, radius scale 1, not converged. */

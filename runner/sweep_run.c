@@ -74,8 +74,8 @@ static int scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx 
     c->s = scene_load(sc->path, &ld, err);
     if (!c->s)
         return -1;
-    scene_camera_desc cd = {.camera = sc->camera[0] ? sc->camera : NULL, .width = sc->width,
-                            .height = sc->height};
+    scene_camera_desc cd;
+    sweep_scene_camera_desc(sc, &cd);
     int used_auto = 0;
     if (scene_make_camera(c->s, &cd, &c->cam, &used_auto, err) != 0) {
         ao_error_prefix(err, "%s: ", sc->path);

@@ -498,6 +498,11 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
      * the pass is finished (the wall time is kept beside it). */
     if (r->use_queries && !r->queries[0])
         gl->GenQueries(PIPE_MAX_PASSES, r->queries);
+    int kept = 0;
+    for (int i = 0; i < r->pipe.pass_count; i++)
+        kept += r->keep[i];
+    progress *prog = d->progress ? progress_begin("render", (uint64_t)(kept * (d->repeat + !r->warm)))
+                                 : NULL;
     for (int frame = r->warm ? 0 : -1; frame < d->repeat; frame++)
         for (int i = 0; i < r->pipe.pass_count; i++) {
             if (!r->keep[i])
@@ -510,6 +515,7 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
             if (r->use_queries)
                 gl->EndQuery(GL_TIME_ELAPSED);
             gl->Finish();
+            progress_add(prog, 1, 0);
             if (frame < 0)
                 continue;
             r->wall[i][frame] = r->times[i][frame] = progress_now() - t0;
@@ -519,6 +525,7 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
                 r->times[i][frame] = (double)ns * 1e-9;
             }
         }
+    progress_end(prog);
     int phong = -1, ao_pass = -1, ao_map = -1, depth_pass = -1;
     for (int i = 0; i < r->pipe.pass_count; i++) {
         if (!r->keep[i])

@@ -44,6 +44,7 @@ typedef struct ssao_desc {
     int threads;            /* 0 -> llvmpipe's default */
     int want_normals;       /* output N.x, N.y, N.z */
     int want_phong;         /* output the Phong composite with and without AO */
+    int progress;           /* 1 = a progress line per pass drawn (only on a terminal) */
     const char *pipe_path;  /* NULL -> the built-in ssao/default.pipe */
     ssao_gl_backend gl;     /* 0 -> OSMesa */
     int gpu;                /* EGL: the device index (0 the first); -1 = surfaceless */

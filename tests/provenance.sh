@@ -43,6 +43,37 @@ expect_error "no valid pixel" "$tmp/sky.json" "$bin" compare "$tmp/sky.exr" "$tm
 # A bad heatmap path writes no JSON either.
 expect_error "no folder" "$tmp/j.json" "$bin" compare "$tmp/a.exr" "$tmp/b.exr" --json "$tmp/j.json" --heatmap /nonexistent/h.png
 
+# ---- images from other engines: sRGB PNGs, inverted AO, missing channels ---
+"$bin" reference "$scenes/corner.gltf" --size 48x27 --spp 256 -o "$tmp/cref.exr" 2>/dev/null
+iinfo -v "$tmp/cref.exr" > /dev/null || bad "no reference"
+# An 8-bit PNG as another engine writes it: the AO sRGB-encoded, no colour
+# space said; and one that stores occlusion instead of visibility.
+python3 - "$tmp/cref.exr" "$tmp" <<'PY'
+import subprocess, sys, struct, zlib
+ref, tmp = sys.argv[1], sys.argv[2]
+# The reference's ao channel as text, through OpenImageIO's tools.
+out = subprocess.run(["oiiotool", ref, "--ch", "ao", "-o", tmp + "/ao.txt.exr"], capture_output=True)
+vals = subprocess.run(["oiiotool", "--dumpdata:empty=1", tmp + "/ao.txt.exr"], capture_output=True, text=True).stdout
+px = [float(l.split(":")[-1]) for l in vals.splitlines() if l.strip().startswith("Pixel")]
+def srgb(v):
+    return 12.92 * v if v <= 0.0031308 else 1.055 * v ** (1 / 2.4) - 0.055
+def png(path, values, w=48, h=27):
+    raw = b"".join(b"\0" + bytes(int(round(255 * min(1, max(0, values[y * w + x])))) for x in range(w)) for y in range(h))
+    chunk = lambda t, d: struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d) & 0xffffffff)
+    open(path, "wb").write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 0, 0, 0, 0)) +
+                           chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+png(tmp + "/engine.png", [srgb(v) for v in px])
+png(tmp + "/inverted.png", [srgb(1 - v) for v in px])
+PY
+out=$("$bin" compare "$tmp/engine.png" "$tmp/cref.exr" 2>&1)
+echo "$out" | grep -q "sRGB to linear" && ok || bad "compare did not say it decodes sRGB: $out"
+rmse=$(echo "$out" | sed -n 's/.*rmse \([0-9.]*\) .*/\1/p' | head -1)
+lin=$("$bin" compare "$tmp/engine.png" "$tmp/cref.exr" --decode linear 2>&1 | sed -n 's/.*rmse \([0-9.]*\) .*/\1/p' | head -1)
+python3 -c "import sys; a, b = float('$rmse'), float('$lin'); sys.exit(0 if a < 0.01 and b > 3 * a else 1)" \
+  && ok || bad "sRGB decoding: rmse $rmse decoded, $lin as stored (want < 0.01 and far more)"
+"$bin" compare "$tmp/inverted.png" "$tmp/cref.exr" 2>&1 >/dev/null | grep -q "looks inverted" && ok || bad "no warning for an inverted image"
+expect_error "(it has " "" "$bin" compare "$tmp/a.exr" "$tmp/b.exr" --channel occlusion
+
 # ---- values are used or refused -------------------------------------------
 expect_error "--yfov" "$tmp/y.exr" "$bin" preview "$scenes/room.gltf" --look-from 0,1,2 --look-at 0,1,0 --yfov 0 -o "$tmp/y.exr"
 expect_error "must end in .exr" "$tmp/a.txt" "$bin" render "$scenes/room.gltf" -o "$tmp/a.txt"
@@ -142,6 +173,15 @@ json.dump(d, open(sys.argv[2], "w"))
 PY
 expect_error "one Pareto front of times needs one renderer" "$tmp/mixed/index.html" "$bin" report "$tmp/mixed"
 expect_error "--gpu 9" "$tmp/g9.exr" "$bin" render "$scenes/corner.gltf" --gl egl --gpu 9 -o "$tmp/g9.exr"
+
+# A sweep of one setting: a report without one-point plots, and nothing
+# from gnuplot on the terminal (its log is in report/).
+sed 's/"kernel": \[8\]/"kernel": [20]/' "$tmp/ok.json" > "$tmp/one.json"
+"$bin" sweep "$tmp/one.json" -o "$tmp/one" --cache "$tmp/sw/cache" > /dev/null 2>&1
+out=$("$bin" report "$tmp/one" 2>&1); rc=$?
+[ $rc = 0 ] && [ "$(echo "$out" | wc -l)" = 1 ] && [ -e "$tmp/one/report/gnuplot.log" ] \
+  && ok || bad "report of one setting: exit $rc: $out"
+! ls "$tmp"/one/report/*-time.png "$tmp/one/report/all-time.png" >/dev/null 2>&1 && ok || bad "a plot of one point was drawn"
 
 # No nan or inf in anything a user reads.
 "$bin" report "$tmp/sw" > /dev/null 2>&1 && ok || bad "report failed"

@@ -11,6 +11,7 @@
 #include "gate.h"
 #include "report_model.h"
 #include "ssao_desc.h"
+#include "scene_writer.h"
 #include "sweep.h"
 
 static gate_check eval(gate_kind k, double limit, double rel, double sig, double v, double base,
@@ -185,6 +186,114 @@ static void test_plan_expansion(void)
     sweep_plan_destroy(p);
 }
 
+
+static int same_points(const sweep_plan *a, const sweep_plan *b)
+{
+    if (a->point_count != b->point_count)
+        return 0;
+    for (int i = 0; i < a->point_count; i++)
+        if (strcmp(a->points[i].id, b->points[i].id) != 0 ||
+            !sweep_same_settings(&a->points[i], &b->points[i], 1))
+            return 0;
+    return 1;
+}
+
+/* A researcher's own scene: no extras, no camera. */
+static const char *plain_scene(void)
+{
+    static char path[512];
+    snprintf(path, sizeof path, "%s/plain.gltf", check_tmpdir());
+    scene_writer *w = scene_writer_create();
+    scene_mesh m = {0};
+    scene_mesh_box(&m, (double[]){-20, 0, -20}, (double[]){20, 6, 20}, 1);
+    scene_writer_node(w, "hall", scene_writer_mesh(w, "hall", &m, NULL), NULL, 1, 1);
+    scene_mesh_free(&m);
+    ao_error err = {0};
+    CHECK(scene_writer_write(w, path, 0, &err) == 0, "write: %s", err.msg);
+    scene_writer_destroy(w);
+    return path;
+}
+
+static void test_real_scene_declarations(void)
+{
+    char json[4096];
+    /* No ssao block: the default sweep's grid. */
+    char def[512];
+    snprintf(def, sizeof def, "%s/../../reports/sweeps/default.json", SSAOVAL_SCENES_DIR);
+    ao_error err = {0};
+    sweep_plan *full = sweep_load(def, &err);
+    CHECK(full != NULL, "default.json: %s", err.msg);
+    snprintf(json, sizeof json, "{\"size\": [224, 126], \"scenes\": [");
+    for (int i = 0; full && i < full->scene_count; i++)
+        snprintf(json + strlen(json), sizeof json - strlen(json), "%s{\"file\": \"%s\"}",
+                 i ? ", " : "", full->scenes[i].path);
+    snprintf(json + strlen(json), sizeof json - strlen(json),
+             "], \"reference\": {\"stderr\": 0.01, \"max_spp\": 1024, \"seed\": 1}, "
+             "\"converged\": {\"kernel\": 1024}}");
+    sweep_plan *bare = full ? plan_of(json) : NULL;
+    CHECK(bare && full && same_points(bare, full) && bare->point_count > 100,
+          "no ssao block: the default sweep's %d points (got %d)", full ? full->point_count : -1,
+          bare ? bare->point_count : -1);
+    sweep_plan_destroy(bare);
+    sweep_plan_destroy(full);
+
+    const char *plain = plain_scene();
+    /* Without a radius anywhere: refused, naming the keys to add. */
+    snprintf(json, sizeof json, "{\"scenes\": [{\"file\": \"%s\"}], \"ssao\": {\"kernel\": [8]}}", plain);
+    char path[512];
+    snprintf(path, sizeof path, "%s/sweep.json", check_tmpdir());
+    FILE *f = fopen(path, "w");
+    fputs(json, f);
+    fclose(f);
+    ao_error e2 = {0};
+    sweep_plan *p = sweep_load(path, &e2);
+    CHECK(!p && strstr(e2.msg, "scenes[0]") && strstr(e2.msg, "radius_fraction"),
+          "no radius: refused, naming the keys (%s)", e2.msg);
+    sweep_plan_destroy(p);
+
+    /* Views (a pose, a camera-less scene), a radius fraction of the
+     * diagonal, and declarations that narrow what is swept and measured. */
+    snprintf(json, sizeof json,
+             "{\"size\": [32, 18], \"scenes\": [{\"file\": \"%s\", \"name\": \"hall\", "
+             "\"radius_fraction\": 0.01, \"params\": [\"kernel\"], \"metrics\": [\"rmse\", \"bias\"], "
+             "\"measures\": \"crease\", \"description\": \"a hall\", \"views\": ["
+             "{\"name\": \"corner\", \"look_from\": [15, 2, 15], \"look_at\": [19, 0.5, 19]}, "
+             "{\"name\": \"floor\", \"look_from\": [0, 3, 0], \"look_at\": [5, 0, 5], \"yfov\": 50}]}], "
+             "\"ssao\": {\"kernel\": [8, 20], \"noise\": [4, \"off\"], \"blur\": [4]}}", plain);
+    p = plan_of(json);
+    if (p) {
+        CHECK(p->scene_count == 2 && strcmp(p->scenes[0].name, "hall-corner") == 0 &&
+              strcmp(p->scenes[1].name, "hall-floor") == 0, "a row set per view (%d: %s)",
+              p->scene_count, p->scene_count ? p->scenes[0].name : "-");
+        CHECK(p->scene_count == 2 && strcmp(p->scenes[0].camera_world, p->scenes[1].camera_world) != 0,
+              "each view its own camera");
+        double diag = sqrt(40.0 * 40 + 6.0 * 6 + 40.0 * 40);
+        CHECK(fabs(p->scenes[0].ao_radius - 0.01 * diag) < 1e-9, "radius_fraction: %g of %g",
+              p->scenes[0].ao_radius, diag);
+        CHECK(strcmp(p->scenes[0].metrics, "rmse,bias") == 0 && strcmp(p->scenes[0].measures, "crease") == 0 &&
+              strcmp(p->scenes[0].description, "a hall") == 0, "declarations kept: %s / %s",
+              p->scenes[0].metrics, p->scenes[0].measures);
+        /* params ["kernel"]: noise stays at the design's, so 2 kernels. */
+        CHECK(count(p, 0, 0) == 2, "params [kernel]: %d settings, want 2", count(p, 0, 0));
+        sweep_plan_destroy(p);
+    }
+    /* A glTF camera as a number, and a bad metric name. */
+    snprintf(json, sizeof json, "{\"scenes\": [{\"file\": \"%s/room.gltf\", \"camera\": 0}], "
+             "\"ssao\": {\"kernel\": [8]}}", SSAOVAL_SCENES_DIR);
+    p = plan_of(json);
+    CHECK(p && strcmp(p->scenes[0].camera, "0") == 0, "camera 0 as a number");
+    sweep_plan_destroy(p);
+    snprintf(json, sizeof json, "{\"scenes\": [{\"file\": \"%s/room.gltf\", \"metrics\": [\"rmse\", \"rsme\"]}]}",
+             SSAOVAL_SCENES_DIR);
+    f = fopen(path, "w");
+    fputs(json, f);
+    fclose(f);
+    ao_error e3 = {0};
+    p = sweep_load(path, &e3);
+    CHECK(!p && strstr(e3.msg, "scenes[0].metrics[1]"), "a misspelt metric is named: %s", e3.msg);
+    sweep_plan_destroy(p);
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
@@ -192,5 +301,6 @@ int main(void)
     test_pareto_and_budgets();
     test_seed_averaging();
     test_plan_expansion();
+    test_real_scene_declarations();
     return check_finish();
 }
