@@ -21,6 +21,66 @@
 #include "sweep.h"
 #include "version.h"
 
+/* The viewer: each .viewer shows one point's SSAO, reference or signed
+ * error in one canvas, flipped in place (buttons, or keys 1 2 3 / s r e),
+ * zoomed with nearest-neighbour pixels (+ and -), with the values of the
+ * pixel under the cursor. Plain JavaScript, offline. Opened as
+ * index.html#selftest the page exercises its first viewer and records what
+ * it showed in body attributes (tests/report_browser.sh reads them). */
+#define VIEWER_JS                                                                               \
+    "<script>\n"                                                                                \
+    "(function () {\n"                                                                          \
+    "  function floats(b64) { var s = atob(b64), u = new Uint8Array(s.length);\n"               \
+    "    for (var i = 0; i < s.length; i++) u[i] = s.charCodeAt(i);\n"                           \
+    "    return new Float32Array(u.buffer); }\n"                                                 \
+    "  function setup(el) {\n"                                                                  \
+    "    var d = (window.ssaovalData || {})[el.getAttribute('data-key')]; if (!d) return null;\n" \
+    "    var L = {ssao: floats(d.ssao), ref: floats(d.ref), err: floats(d.err)}, range = 1e-6;\n" \
+    "    for (var i = 0; i < L.err.length; i++) if (L.err[i] === L.err[i]) range = Math.max(range, Math.abs(L.err[i]));\n" \
+    "    var c = el.querySelector('canvas'), g = c.getContext('2d', {willReadFrequently: true}); c.width = d.w; c.height = d.h;\n" \
+    "    var v = {layer: 'ssao', zoom: 3, canvas: c, el: el};\n"                                \
+    "    function draw() { var im = g.createImageData(d.w, d.h), a = L[v.layer];\n"             \
+    "      for (var i = 0; i < a.length; i++) { var x = a[i], r, gg, b;\n"                        \
+    "        if (!(x === x)) { r = gg = b = 128; }\n"                                              \
+    "        else if (v.layer === 'err') { var t = Math.max(-1, Math.min(1, x / range));\n"     \
+    "          r = t > 0 ? 255 : 255 * (1 + t); b = t < 0 ? 255 : 255 * (1 - t); gg = 255 * (1 - Math.abs(t)); }\n" \
+    "        else { r = gg = b = 255 * Math.max(0, Math.min(1, x)); }\n"                        \
+    "        im.data[4 * i] = r; im.data[4 * i + 1] = gg; im.data[4 * i + 2] = b; im.data[4 * i + 3] = 255; }\n" \
+    "      g.putImageData(im, 0, 0); c.style.width = (d.w * v.zoom) + 'px';\n"                   \
+    "      el.querySelectorAll('button[data-layer]').forEach(function (bt) {\n"                   \
+    "        bt.className = bt.getAttribute('data-layer') === v.layer ? 'on' : ''; }); }\n"    \
+    "    v.show = function (layer) { v.layer = layer; draw(); };\n"                               \
+    "    v.zoomBy = function (k) { v.zoom = Math.max(1, Math.min(16, v.zoom + k)); draw(); };\n"   \
+    "    el.querySelectorAll('button[data-layer]').forEach(function (bt) { bt.onclick = function () { v.show(bt.getAttribute('data-layer')); }; });\n" \
+    "    el.querySelectorAll('button[data-zoom]').forEach(function (bt) { bt.onclick = function () { v.zoomBy(+bt.getAttribute('data-zoom')); }; });\n" \
+    "    el.addEventListener('keydown', function (e) { var m = {'1': 'ssao', s: 'ssao', '2': 'ref', r: 'ref', '3': 'err', e: 'err'};\n" \
+    "      if (m[e.key]) v.show(m[e.key]); else if (e.key === '+' || e.key === '=') v.zoomBy(1); else if (e.key === '-') v.zoomBy(-1); });\n" \
+    "    function fmt(x) { return x === x ? x.toFixed(4) : 'n/a'; }\n"                         \
+    "    c.addEventListener('mousemove', function (e) { var b = c.getBoundingClientRect();\n"   \
+    "      var x = Math.floor((e.clientX - b.left) / b.width * d.w), y = Math.floor((e.clientY - b.top) / b.height * d.h);\n" \
+    "      if (x < 0 || y < 0 || x >= d.w || y >= d.h) return; var i = y * d.w + x;\n"          \
+    "      el.querySelector('.readout').textContent = 'pixel ' + x + ',' + y + ': ssao ' + fmt(L.ssao[i]) +\n" \
+    "        '  ref ' + fmt(L.ref[i]) + '  error ' + fmt(L.err[i]); });\n"                        \
+    "    draw(); return v; }\n"                                                                 \
+    "  window.addEventListener('load', function () {\n"                                       \
+    "    var vs = [], els = document.querySelectorAll('.viewer');\n"                           \
+    "    for (var i = 0; i < els.length; i++) { var v = setup(els[i]); if (v) vs.push(v); }\n"  \
+    "    document.body.setAttribute('data-viewers', String(vs.length));\n"                     \
+    "    if (location.hash !== '#selftest' || !vs.length) return;\n"                           \
+    "    var v = vs[0], c = v.canvas, g = c.getContext('2d', {willReadFrequently: true});\n"                                \
+    "    function sum() { var p = g.getImageData(0, 0, c.width, c.height).data, s = 0;\n"       \
+    "      for (var i = 0; i < p.length; i += 4) s += p[i] * 3 + p[i + 1] * 5 + p[i + 2] * 7; return s; }\n" \
+    "    var a = sum(); v.el.dispatchEvent(new KeyboardEvent('keydown', {key: '3'})); var b = sum();\n" \
+    "    var w0 = c.style.width; v.el.dispatchEvent(new KeyboardEvent('keydown', {key: '+'}));\n" \
+    "    var r = c.getBoundingClientRect();\n"                                                 \
+    "    c.dispatchEvent(new MouseEvent('mousemove', {clientX: r.left + r.width / 2, clientY: r.top + r.height / 2}));\n" \
+    "    document.body.setAttribute('data-flip-changed', String(a !== b && v.layer === 'err'));\n" \
+    "    document.body.setAttribute('data-zoom-changed', String(c.style.width !== w0));\n"     \
+    "    document.body.setAttribute('data-readout', v.el.querySelector('.readout').textContent);\n" \
+    "  });\n"                                                                                   \
+    "})();\n"                                                                                   \
+    "</script>\n"
+
 /* The blocks of a scene's .dat file, one per plot line (gnuplot's index). */
 typedef enum dat_block {
     BLOCK_SETTINGS,     /* every candidate setting */
@@ -68,6 +128,54 @@ static int by_radius(const void *a, const void *b)
 
 /* ---- images ------------------------------------------------------------- */
 
+/* Floats as base64 of their little-endian bytes (what the viewer decodes
+ * with atob into a Float32Array). */
+static void put_base64_floats(FILE *f, const float *v, size_t n)
+{
+    static const char b64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    const unsigned char *b = (const unsigned char *)v;
+    size_t len = n * sizeof(float);
+    for (size_t i = 0; i < len; i += 3) {
+        unsigned x = (unsigned)b[i] << 16 | (i + 1 < len ? (unsigned)b[i + 1] << 8 : 0) |
+                     (i + 2 < len ? b[i + 2] : 0);
+        fputc(b64[x >> 18 & 63], f);
+        fputc(b64[x >> 12 & 63], f);
+        fputc(i + 1 < len ? b64[x >> 6 & 63] : '=', f);
+        fputc(i + 2 < len ? b64[x & 63] : '=', f);
+    }
+}
+
+/* report/NAME-ID-data.js: the point's SSAO, reference, signed error and
+ * mask as floats, for the viewer (a script, so that the page works from
+ * disk, where a browser fetches nothing). Masked-out pixels carry NaN. */
+static int write_viewer_data(const char *dir, const char *key, const metric_images *in,
+                             ao_error *err)
+{
+    char path[1400], tmp[1500];
+    snprintf(path, sizeof path, "%s/report/%s-data.js", dir, key);
+    FILE *f = fs_open_temp(path, tmp, sizeof tmp, err);
+    if (!f)
+        return -1;
+    size_t n = (size_t)in->width * in->height;
+    float *e = malloc((n ? n : 1) * sizeof *e);
+    for (size_t i = 0; e && i < n; i++) {
+        int valid = (!in->test_mask || in->test_mask[i] > 0.5f) &&
+                    (!in->ref_mask || in->ref_mask[i] > 0.5f);
+        e[i] = valid ? in->test[i] - in->ref[i] : NAN;
+    }
+    fprintf(f, "(window.ssaovalData = window.ssaovalData || {})[\"%s\"] = {w: %d, h: %d,\n", key,
+            in->width, in->height);
+    const struct { const char *name; const float *v; } layers[3] = {
+        {"ssao", in->test}, {"ref", in->ref}, {"err", e}};
+    for (int k = 0; k < 3 && e; k++) {
+        fprintf(f, " %s: \"", layers[k].name);
+        put_base64_floats(f, layers[k].v, n);
+        fputs(k < 2 ? "\",\n" : "\"};\n", f);
+    }
+    free(e);
+    return fs_close_commit(f, tmp, path, err);
+}
+
 /* SSAO, reference and signed error of one point, as PNGs in report/. */
 static int point_images(const char *dir, const sweep_plan *p, const report_row *r, ao_error *err)
 {
@@ -101,6 +209,9 @@ static int point_images(const char *dir, const sweep_plan *p, const report_row *
         rc = -1;
     }
     rc = rc ? rc : metric_write_heatmap(&in, jsonout_num(cJSON_GetObjectItemCaseSensitive(r->j, "metrics"), "max_abs"), out, err);
+    char key[200];
+    snprintf(key, sizeof key, "%s-%s", name, r->pt->id);
+    rc = rc ? rc : write_viewer_data(dir, key, &in, err);
     image_destroy(img);
     image_destroy(ref);
     return rc;
@@ -458,6 +569,9 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
               "table{border-collapse:collapse;margin:0.5em 1em 0.5em 0;display:inline-table;vertical-align:top}\n"
               "td,th{border:1px solid #ccc;padding:2px 6px;font-size:90%;text-align:left}\n"
               ".note{background:#f4f4e8;padding:0.5em;border-left:4px solid #aa8}\n"
+              ".viewer{margin:0.3em 0 0.8em;outline:none}.viewer canvas{image-rendering:pixelated;"
+              "border:1px solid #ccc;display:block;cursor:crosshair}"
+              ".vbar button.on{background:#335;color:#fff}.readout{font-family:monospace;margin-left:1em}\n"
               "</style></head>\n<body>\n", f);
         fputs("<h1>ssaoval: SSAO against ray-traced ground truth</h1>\n<p>", f);
         fprintf(f, "ssaoval %s, generated %s. Machine: ", SSAOVAL_VERSION, date);
@@ -540,6 +654,15 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
                 snprintf(cap, sizeof cap, "signed error SSAO - reference, |max| %.3f",
                          jsonout_num(cJSON_GetObjectItemCaseSensitive(r->j, "metrics"), "max_abs"));
                 figure(f, img, link, cap);
+                /* The pixel-peeping viewer of the same three images. */
+                fprintf(f, "<div class=\"viewer\" tabindex=\"0\" data-key=\"%s-%s\">"
+                           "<div class=\"vbar\"><button data-layer=\"ssao\">SSAO (1)</button>"
+                           "<button data-layer=\"ref\">reference (2)</button>"
+                           "<button data-layer=\"err\">signed error (3)</button> zoom "
+                           "<button data-zoom=\"-1\">&minus;</button><button data-zoom=\"1\">+</button> "
+                           "<span class=\"readout\">point at a pixel</span></div>"
+                           "<canvas></canvas></div>\n<script src=\"report/%s-%s-data.js\"></script>\n",
+                        n, r->pt->id, n, r->pt->id);
                 if (k == 0) {
                     snprintf(img, sizeof img, "points/%s/%s.phong_noao.png", n, r->pt->id);
                     figure(f, img, img, "Phong composite, SSAO off");
@@ -564,6 +687,7 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
             double base = s->def >= 0 ? s->rows[s->def].seconds : NAN;
             recommendations(f, s->rows, s->n, s->metric, n, base, s->seeds);
         }
+        fputs(VIEWER_JS, f);
         fputs("<script>\n// For tests and for readers: count images that failed to load.\n"
               "window.addEventListener('load', function () {\n"
               "  var imgs = document.images, broken = 0;\n"

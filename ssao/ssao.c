@@ -47,22 +47,54 @@ static const char *pass_source(pipe_shader s, int fragment)
     return "";
 }
 
-static GLuint compile(const ssao_gl *gl, pipe_shader which, ao_error *err)
+/* A driver's compile log ("0:12(3): error: ...") with the user's file
+ * and line in front, on one line. */
+static void user_shader_error(const char *file, const char *log, ao_error *err)
 {
+    int line = 0, col = 0;
+    const char *msg = log;
+    if (sscanf(log, "0:%d(%d):", &line, &col) == 2) {
+        msg = strchr(log, ':');
+        msg = msg ? strchr(msg + 1, ':') : NULL;
+        msg = msg ? msg + 1 : log;
+    }
+    while (*msg == ' ')
+        msg++;
+    char one[400];
+    snprintf(one, sizeof one, "%s", msg);
+    one[strcspn(one, "\n")] = '\0';
+    if (line > 0)
+        ao_error_set(err, AO_ERR_INPUT, "%s:%d: %s", file, line, one);
+    else
+        ao_error_set(err, AO_ERR_INPUT, "%s: %s", file, one);
+}
+
+/* The program of a pass: the built-in shaders, or for an ao pass with
+ * fragment=FILE the user's fragment shader behind the full-screen vertex
+ * shader. A user shader that does not compile or link is bad input. */
+static GLuint compile(const ssao_gl *gl, const pipe_pass *ps, ao_error *err)
+{
+    char *user = NULL;
+    if (ps->fragment[0] && !(user = fs_read_all(ps->fragment, NULL, err)))
+        return 0;
     GLuint prog = gl->CreateProgram();
     for (int stage = 0; stage < 2; stage++) {
         GLuint sh = gl->CreateShader(stage ? GL_FRAGMENT_SHADER : GL_VERTEX_SHADER);
-        const char *src = pass_source(which, stage);
+        const char *src = stage && user ? user : pass_source(ps->shader, stage);
         gl->ShaderSource(sh, 1, &src, NULL);
         gl->CompileShader(sh);
         GLint ok = 0;
         gl->GetShaderiv(sh, GL_COMPILE_STATUS, &ok);
         if (!ok) {
-            char log[512] = "";
+            char log[1024] = "";
             gl->GetShaderInfoLog(sh, sizeof log, NULL, log);
-            ao_error_set(err, AO_ERR_INTERNAL, "shader compile failed: %s", log);
+            if (stage && user)
+                user_shader_error(ps->fragment, log, err);
+            else
+                ao_error_set(err, AO_ERR_INTERNAL, "shader compile failed: %s", log);
             gl->DeleteShader(sh);
             gl->DeleteProgram(prog);
+            free(user);
             return 0;
         }
         gl->AttachShader(prog, sh);
@@ -72,12 +104,17 @@ static GLuint compile(const ssao_gl *gl, pipe_shader which, ao_error *err)
     GLint ok = 0;
     gl->GetProgramiv(prog, GL_LINK_STATUS, &ok);
     if (!ok) {
-        char log[512] = "";
+        char log[1024] = "";
         gl->GetProgramInfoLog(prog, sizeof log, NULL, log);
-        ao_error_set(err, AO_ERR_INTERNAL, "shader link failed: %s", log);
+        if (user)
+            user_shader_error(ps->fragment, log, err);
+        else
+            ao_error_set(err, AO_ERR_INTERNAL, "shader link failed: %s", log);
         gl->DeleteProgram(prog);
+        free(user);
         return 0;
     }
+    free(user);
     return prog;
 }
 
@@ -305,7 +342,7 @@ ssao_renderer *ssao_renderer_create(const scene *s, const camera *cam, const ssa
         if (!r->keep[i])
             continue;
         pipe_pass *ps = &r->pipe.passes[i];
-        if (!(r->program[i] = compile(gl, ps->shader, err))) {
+        if (!(r->program[i] = compile(gl, ps, err))) {
             ssao_renderer_destroy(r);
             return NULL;
         }
@@ -425,6 +462,9 @@ static void draw_pass(ssao_renderer *r, int i, GLuint fbo, int ao_on)
         gl->Uniform1i(loc(gl, prog, "u_noise_on"), d->noise_size > 0);
         gl->Uniform1i(loc(gl, prog, "u_reversed"), d->reversed_z);
         gl->Uniform1i(loc(gl, prog, "u_normal_mode"), (int)d->normal_method);
+        for (int u = 0; u < r->pipe.passes[i].uniform_count; u++)
+            gl->Uniform1f(loc(gl, prog, r->pipe.passes[i].uniform_names[u]),
+                          r->pipe.passes[i].uniform_values[u]);
         gl->BindVertexArray(r->vao_empty);
         gl->DrawArrays(GL_TRIANGLES, 0, 3);
         break;
@@ -632,6 +672,14 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
     image_set_metaf(img, "ssaoval.scene_hash", "%016llx", (unsigned long long)r->s->content_hash);
     image_set_metaf(img, "ssaoval.shader_hash", "%016llx", (unsigned long long)ssao_source_hash());
     image_set_meta(img, "ssaoval.pipe", r->d.pipe_path ? r->d.pipe_path : "built-in");
+    for (int i = 0; i < r->pipe.pass_count; i++)
+        if (r->keep[i] && r->pipe.passes[i].fragment[0]) {
+            /* The user's shader is part of what produced the image. */
+            image_set_meta(img, "ssaoval.ao_fragment", r->pipe.passes[i].fragment);
+            image_set_metaf(img, "ssaoval.ao_fragment_hash", "%016llx",
+                            (unsigned long long)scene_hash_file(SCENE_HASH_SEED,
+                                                                r->pipe.passes[i].fragment));
+        }
     ssao_desc_flags(&r->d, cam, sizeof cam);
     image_set_meta(img, "ssaoval.settings_flags", cam);
     image_set_meta(img, "ssaoval.resources", r->resources);

@@ -1,6 +1,7 @@
 #include "ssao_pipe.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static int parse_bool(const char *v, int *out)
@@ -80,10 +81,33 @@ static void parse_pass(char *line, int lineno, const char *file, pipe_pass *p, a
                 p->format = (pipe_format)fmt;
                 have_output = 1;
             }
+        } else if (strcmp(key, "fragment") == 0) {
+            /* Relative to the pipe file's folder. */
+            const char *slash = strrchr(file, '/');
+            if (val[0] == '/' || !slash)
+                snprintf(p->fragment, sizeof p->fragment, "%s", val);
+            else
+                snprintf(p->fragment, sizeof p->fragment, "%.*s/%s", (int)(slash - file), file, val);
+        } else if (strncmp(key, "uniform.", 8) == 0) {
+            char *end;
+            double v = strtod(val, &end);
+            if (!key[8] || strlen(key + 8) >= PIPE_NAME_MAX || end == val || *end)
+                ao_error_add(pr, AO_ERR_INPUT, "%s:%d: %s: expected uniform.NAME=NUMBER", file,
+                             lineno, key);
+            else if (p->uniform_count == PIPE_MAX_UNIFORMS)
+                ao_error_add(pr, AO_ERR_INPUT, "%s:%d: %s: at most %d uniforms", file, lineno,
+                             key, PIPE_MAX_UNIFORMS);
+            else {
+                snprintf(p->uniform_names[p->uniform_count], PIPE_NAME_MAX, "%s", key + 8);
+                p->uniform_values[p->uniform_count++] = (float)v;
+            }
         } else {
             ao_error_add(pr, AO_ERR_INPUT, "%s:%d: key '%s' is unknown", file, lineno, key);
         }
     }
+    if ((p->fragment[0] || p->uniform_count) && have_shader && p->shader != PIPE_AO)
+        ao_error_add(pr, AO_ERR_INPUT, "%s:%d: fragment, uniform.*: only an ao pass takes its "
+                     "own shader", file, lineno);
     if (!have_shader)
         ao_error_add(pr, AO_ERR_INPUT, "%s:%d: pass %s: shader is missing", file, lineno, p->name);
     if (!have_output)

@@ -3,6 +3,7 @@
  * Format: one pass per line, in the order they run; '#' starts a comment.
  *   pass NAME clear=yes|no shader=depth|ao|blur|phong [ao=yes|no]
  *        inputs=A[,B] output=NAME:depth|r32f|rgba32f
+ *        [fragment=FILE.frag] [uniform.NAME=VALUE ...]   (ao passes: your own shader)
  * An input is `entities:ssao` (the SSAO-enabled entities) or the output of
  * an earlier pass, bound as a texture. Every problem in a file is reported
  * at once, each with its file, line and key; unknown keys are errors.
@@ -17,6 +18,7 @@
 #define PIPE_MAX_PASSES 16
 #define PIPE_MAX_INPUTS 4
 #define PIPE_NAME_MAX 32
+#define PIPE_MAX_UNIFORMS 8
 
 typedef enum pipe_shader { PIPE_DEPTH, PIPE_AO, PIPE_BLUR, PIPE_PHONG } pipe_shader;
 typedef enum pipe_format { PIPE_FMT_DEPTH, PIPE_FMT_R32F, PIPE_FMT_RGBA32F } pipe_format;
@@ -31,6 +33,11 @@ typedef struct pipe_pass {
     char output[PIPE_NAME_MAX];
     pipe_format format;
     int line;
+    char fragment[1024];    /* an ao pass's own fragment shader, relative to the pipe
+                             * file's folder as given; "" = the built-in */
+    int uniform_count;      /* its own float uniforms, set from the pipe */
+    char uniform_names[PIPE_MAX_UNIFORMS][PIPE_NAME_MAX];
+    float uniform_values[PIPE_MAX_UNIFORMS];
 } pipe_pass;
 
 typedef struct ssao_pipe {

@@ -48,6 +48,18 @@ else
   broken=$(grep -o 'data-broken-images="[0-9]*"' "$tmp/dom.html" | grep -o '[0-9]*')
   [ -n "$imgs" ] && [ "$imgs" -ge 10 ] && [ "$broken" = 0 ] && ok || bad "browser: ${imgs:-?} images, ${broken:-?} broken"
   ! grep -q 'CONSOLE' "$tmp/console.txt" && ok || bad "console messages: $(grep CONSOLE "$tmp/console.txt" | head -3)"
+  # The pixel-peeping viewer: one per shown point; opened as #selftest the
+  # page flips its first viewer to the error (key 3), zooms (key +) and
+  # points at the centre pixel: what the canvas shows and the readout must
+  # change.
+  timeout 120 "$browser" "${flags[@]}" --dump-dom "file://$page#selftest" > "$tmp/self.html" 2> "$tmp/self.txt"
+  viewers=$(grep -o 'data-viewers="[0-9]*"' "$tmp/self.html" | grep -o '[0-9]*')
+  [ -n "$viewers" ] && [ "$viewers" -ge 4 ] && ok || bad "viewers: ${viewers:-none}"
+  grep -q 'data-flip-changed="true"' "$tmp/self.html" && ok || bad "flipping the viewer changed nothing"
+  grep -q 'data-zoom-changed="true"' "$tmp/self.html" && ok || bad "zooming the viewer changed nothing"
+  grep -q 'data-readout="pixel [0-9]*,[0-9]*: ssao [0-9.]*  ref [0-9.]*  error' "$tmp/self.html" \
+    && ok || bad "no pixel readout: $(grep -o 'data-readout="[^"]*"' "$tmp/self.html")"
+  ! grep -q 'CONSOLE' "$tmp/self.txt" && ok || bad "console messages in the viewer: $(grep CONSOLE "$tmp/self.txt" | head -3)"
   if [ -n "$shot" ]; then
     timeout 120 "$browser" "${flags[@]}" --window-size=1400,3000 --screenshot="$shot" "file://$page" > /dev/null 2>&1
     [ -s "$shot" ] && ok || bad "no screenshot at $shot"

@@ -459,6 +459,98 @@ static void test_gl_backends(void)
     scene_destroy(s);
 }
 
+/* A researcher's own AO shader, named by an ao pass of a .pipe file: a copy
+ * of the design's shader gives the built-in's bytes, a constant shader its
+ * constant, a pipe uniform reaches the shader, and one that does not
+ * compile is bad input naming its file and line. */
+static void write_text(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    CHECK(f != NULL, "cannot write %s", path);
+    if (f)
+        fputs(text, f), fclose(f);
+}
+
+static void test_user_shader(void)
+{
+    scene *s = load(SSAOVAL_SCENES_DIR "/room.gltf", 0);
+    if (!s)
+        return;
+    camera cam;
+    scene_make_camera(s, &(scene_camera_desc){.width = 64, .height = 36}, &cam, NULL, NULL);
+    char pipe[512], frag[512];
+    ao_error err = {0};
+    char *design = fs_read_all(SSAOVAL_SCENES_DIR "/../../ssao/shaders/ao.frag", NULL, &err);
+    CHECK(design != NULL, "ao.frag: %s", err.msg);
+    static const char *const cases[3] = {"copy", "constant", "broken"};
+    image *base = render(s, &cam, (ssao_desc){.seed = 5});
+    for (int k = 0; k < 3 && design && base; k++) {
+        snprintf(frag, sizeof frag, "%s/%s.frag", check_tmpdir(), cases[k]);
+        snprintf(pipe, sizeof pipe, "%s/%s.pipe", check_tmpdir(), cases[k]);
+        write_text(frag, k == 0 ? design
+                         : k == 1 ? "#version 450 core\nuniform float u_level;\n"
+                                    "layout(location = 0) out float o_ao;\n"
+                                    "void main() { o_ao = u_level; }\n"
+                                  : "#version 450 core\nlayout(location = 0) out float o_ao;\n"
+                                    "void main() { o_ao = 0.25 }\n");
+        char text[1024];
+        snprintf(text, sizeof text,
+                 "pass DepthPrePass clear=yes shader=depth inputs=entities:ssao output=DepthBuffer:depth\n"
+                 "pass AOPass clear=yes shader=ao ao=yes inputs=DepthBuffer output=AORaw:r32f "
+                 "fragment=%s.frag uniform.u_level=0.375\n"
+                 "pass AOBlur clear=yes shader=blur inputs=AORaw output=AOBlur:r32f\n", cases[k]);
+        write_text(pipe, text);
+        ssao_desc d = {.seed = 5, .pipe_path = pipe};
+        ao_error e2 = {0};
+        ssao_renderer *r = ssao_renderer_create(s, &cam, &d, &e2);
+        image *img = r ? ssao_renderer_render(r, &e2) : NULL;
+        if (k == 0) {
+            int same = img != NULL;
+            static const char *const ch[2] = {"ao", "ao_raw"};
+            for (int c = 0; same && c < 2; c++)
+                same = memcmp(image_channel(img, ch[c]), image_channel(base, ch[c]), 64 * 36 * 4) == 0;
+            CHECK(same, "the design's shader as a user file gives the built-in's bytes (%s)", e2.msg);
+            CHECK(img && image_get_meta(img, "ssaoval.ao_fragment_hash"),
+                  "the user's shader is recorded with its hash");
+        } else if (k == 1) {
+            int bad = !img;
+            const float *raw = img ? image_channel(img, "ao_raw") : NULL;
+            for (int i = 0; raw && i < 64 * 36; i++)
+                bad += raw[i] != 0.375f;
+            CHECK(bad == 0, "a constant shader gives its constant from the pipe's uniform (%d off; %s)",
+                  bad, e2.msg);
+        } else {
+            char want[600];
+            snprintf(want, sizeof want, "%s:3: ", frag);
+            CHECK(!img && e2.code == AO_ERR_INPUT && strstr(e2.msg, want) == e2.msg && !strchr(e2.msg, '\n'),
+                  "a shader that does not compile: exit 2 naming file and line ('%s')", e2.msg);
+        }
+        image_destroy(img);
+        ssao_renderer_destroy(r);
+    }
+    /* The documented example runs, and gives visibility. */
+    snprintf(pipe, sizeof pipe, "%s/example.pipe", check_tmpdir());
+    write_text(pipe, "pass DepthPrePass clear=yes shader=depth inputs=entities:ssao output=DepthBuffer:depth\n"
+                     "pass AOPass clear=yes shader=ao ao=yes inputs=DepthBuffer output=AORaw:r32f "
+                     "fragment=" SSAOVAL_SCENES_DIR "/../../ssao/examples/ao_minimal.frag uniform.u_strength=1\n");
+    ao_error e3 = {0};
+    ssao_renderer *r = ssao_renderer_create(s, &cam, &(ssao_desc){.pipe_path = pipe}, &e3);
+    image *ex = r ? ssao_renderer_render(r, &e3) : NULL;
+    int out = !ex;
+    double lo = 1;
+    for (int i = 0; ex && i < 64 * 36; i++) {
+        float v = image_channel(ex, "ao")[i];
+        out += !(v >= 0 && v <= 1);
+        lo = fmin(lo, v);
+    }
+    CHECK(out == 0 && lo < 0.9, "ssao/examples/ao_minimal.frag runs and darkens (min %.3f; %s)", lo, e3.msg);
+    image_destroy(ex);
+    ssao_renderer_destroy(r);
+    free(design);
+    image_destroy(base);
+    scene_destroy(s);
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
@@ -471,6 +563,7 @@ int main(void)
     test_retune();
     test_phong_rotated_node();
     test_gl_backends();
+    test_user_shader();
     test_depth_matches_reference();
     return check_finish();
 }
