@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job on the bundled default scenes: sets up, builds, runs the
 # default sweep (reports/sweeps/default.json: the design's settings and a
-# grid around them, on the bundled scenes that measure SSAO quality) and
+# grid around them, on the bundled scenes that measure SSAO quality and the
+# real scenes of scenes/real/) and
 # writes its report. Output in out/ (or $1): index.html (open it in a
 # browser, offline), results.csv, results.json, points/, report/.
 # References are cached in out/cache by content hash: a rerun re-renders

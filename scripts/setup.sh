@@ -14,7 +14,8 @@ packages=(
   libopenexr-dev       # image/: EXR I/O (C API)
   libcjson-dev         # settings files (sweep, gate) and JSON outputs
   openimageio-tools    # iinfo/idiff, used by tests to read our files independently
-  assimp-testmodels    # tests/: third-party glTF corpus
+  assimp-testmodels    # tests/: third-party glTF corpus; scenes/real/ comes from it
+  assimp-utils         # scripts/convert-scenes.sh: the IFC house to glTF
   gnuplot-nox          # reports/: plots
   python3              # tests/: independent checks (corpus counts)
   chromium             # tests/: the HTML report loaded in a real, headless browser

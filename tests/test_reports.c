@@ -9,6 +9,7 @@
 
 #include "check.h"
 #include "gate.h"
+#include "jsonout.h"
 #include "report_model.h"
 #include "ssao_desc.h"
 #include "scene_writer.h"
@@ -126,6 +127,14 @@ static sweep_plan *plan_of(const char *json)
     return p;
 }
 
+static sweep_plan *plan_of_file(const char *path)
+{
+    ao_error err = {0};
+    sweep_plan *p = sweep_load(path, &err);
+    CHECK(p != NULL, "sweep_load %s: %s", path, err.msg);
+    return p;
+}
+
 static int count(const sweep_plan *p, int scene, int converged)
 {
     int n = 0;
@@ -217,23 +226,33 @@ static const char *plain_scene(void)
 static void test_real_scene_declarations(void)
 {
     char json[4096];
-    /* No ssao block: the default sweep's grid. */
+    /* No ssao block: the default sweep's grid, the same as default.json's
+     * ssao block, point for point. */
     char def[512];
     snprintf(def, sizeof def, "%s/../../reports/sweeps/default.json", SSAOVAL_SCENES_DIR);
     ao_error err = {0};
-    sweep_plan *full = sweep_load(def, &err);
-    CHECK(full != NULL, "default.json: %s", err.msg);
-    snprintf(json, sizeof json, "{\"size\": [224, 126], \"scenes\": [");
-    for (int i = 0; full && i < full->scene_count; i++)
-        snprintf(json + strlen(json), sizeof json - strlen(json), "%s{\"file\": \"%s\"}",
-                 i ? ", " : "", full->scenes[i].path);
-    snprintf(json + strlen(json), sizeof json - strlen(json),
-             "], \"reference\": {\"stderr\": 0.01, \"max_spp\": 1024, \"seed\": 1}, "
-             "\"converged\": {\"kernel\": 1024}}");
-    sweep_plan *bare = full ? plan_of(json) : NULL;
-    CHECK(bare && full && same_points(bare, full) && bare->point_count > 100,
-          "no ssao block: the default sweep's %d points (got %d)", full ? full->point_count : -1,
+    cJSON *dj = jsonout_read(def, &err), *builtin = cJSON_Parse(SWEEP_DEFAULT_SSAO);
+    CHECK(dj && builtin && cJSON_Compare(cJSON_GetObjectItemCaseSensitive(dj, "ssao"), builtin, 1),
+          "SWEEP_DEFAULT_SSAO is default.json's ssao block (%s)", err.msg);
+    char *block = dj ? cJSON_PrintUnformatted(cJSON_GetObjectItemCaseSensitive(dj, "ssao")) : NULL;
+    snprintf(json, sizeof json, "{\"scenes\": [{\"file\": \"%s/corner.gltf\"}], \"ssao\": %s}",
+             SSAOVAL_SCENES_DIR, block ? block : "{}");
+    sweep_plan *full = plan_of(json);
+    snprintf(json, sizeof json, "{\"scenes\": [{\"file\": \"%s/corner.gltf\"}]}", SSAOVAL_SCENES_DIR);
+    sweep_plan *bare = plan_of(json);
+    CHECK(bare && full && same_points(bare, full) && bare->point_count > 20,
+          "no ssao block: the default grid's %d points (got %d)", full ? full->point_count : -1,
           bare ? bare->point_count : -1);
+    /* The default sweep itself loads, real scenes and their views included. */
+    sweep_plan *main_job = plan_of_file(def);
+    int views = 0;
+    for (int i = 0; main_job && i < main_job->scene_count; i++)
+        views += main_job->scenes[i].view[0] != 0;
+    CHECK(main_job && views == 4, "default.json: %d real views (want haus and engine, two each)", views);
+    sweep_plan_destroy(main_job);
+    cJSON_free(block);
+    cJSON_Delete(dj);
+    cJSON_Delete(builtin);
     sweep_plan_destroy(bare);
     sweep_plan_destroy(full);
 
