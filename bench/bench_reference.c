@@ -105,6 +105,26 @@ static int bare_primary(const bare_scene *b, const camera *cam, int x, int y,
     return rh->hit.geomID != RTC_INVALID_GEOMETRY_ID;
 }
 
+/* The AO rays' origin and face normal (towards the camera) of pixel (x, y),
+ * as the reference makes them; 0 for background. */
+static int bare_surface(const bare_scene *b, const camera *cam, int x, int y, float o[3],
+                        float n[3])
+{
+    struct RTCRayHit rh;
+    if (!bare_primary(b, cam, x, y, &rh))
+        return 0;
+    n[0] = rh.hit.Ng_x, n[1] = rh.hit.Ng_y, n[2] = rh.hit.Ng_z;
+    float len = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    float side = n[0] * rh.ray.dir_x + n[1] * rh.ray.dir_y + n[2] * rh.ray.dir_z;
+    for (int k = 0; k < 3; k++)
+        n[k] = (side > 0 ? -n[k] : n[k]) / len;
+    float p[3] = {rh.ray.org_x + rh.ray.tfar * rh.ray.dir_x,
+                  rh.ray.org_y + rh.ray.tfar * rh.ray.dir_y,
+                  rh.ray.org_z + rh.ray.tfar * rh.ray.dir_z};
+    rtao_offset(p, n, fmaxf(fabsf(p[0]), fmaxf(fabsf(p[1]), fabsf(p[2]))), o);
+    return 1;
+}
+
 /* `ref` is rtao's own image of these rays: pixels it proved unoccluded
  * (stderr 0) trace no AO ray there, and none here. */
 static int bare_prepare(const bare_scene *b, const camera *cam, const rtao_desc *d,
@@ -121,22 +141,11 @@ static int bare_prepare(const bare_scene *b, const camera *cam, const rtao_desc 
     for (int y = 0; y < cam->height; y++)
         for (int x = 0; x < cam->width; x++) {
             size_t pix = (size_t)y * cam->width + x;
-            struct RTCRayHit rh;
-            if (!bare_primary(b, cam, x, y, &rh) || (se && se[pix] == 0.0f)) {
+            float n[3], t[3], bt[3];
+            if ((se && se[pix] == 0.0f) || !bare_surface(b, cam, x, y, &out->org[pix * 3], n)) {
                 out->org[pix * 3] = NAN;
                 continue;
             }
-            float n[3] = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
-            float len = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-            float side = n[0] * rh.ray.dir_x + n[1] * rh.ray.dir_y + n[2] * rh.ray.dir_z;
-            for (int k = 0; k < 3; k++)
-                n[k] = (side > 0 ? -n[k] : n[k]) / len;
-            float p[3] = {rh.ray.org_x + rh.ray.tfar * rh.ray.dir_x,
-                          rh.ray.org_y + rh.ray.tfar * rh.ray.dir_y,
-                          rh.ray.org_z + rh.ray.tfar * rh.ray.dir_z};
-            float mag = fmaxf(fabsf(p[0]), fmaxf(fabsf(p[1]), fabsf(p[2])));
-            float t[3], bt[3];
-            rtao_offset(p, n, mag, &out->org[pix * 3]);
             rtao_basis(n, t, bt);
             float *dst = &out->dirs[pix * (size_t)d->spp * 3];
             /* The replicates: consecutive blocks of one scrambled sequence
@@ -243,20 +252,10 @@ static void single_sequence(const bare_scene *b, const camera *cam, int n, float
     for (int y = 0; y < cam->height; y++)
         for (int x = 0; x < cam->width; x++) {
             size_t pix = (size_t)y * cam->width + x;
-            struct RTCRayHit rh;
+            float nn[3], o[3], t[3], bt[3];
             ao[pix] = 1.0f;
-            if (!bare_primary(b, cam, x, y, &rh))
+            if (!bare_surface(b, cam, x, y, o, nn))
                 continue;
-            float nn[3] = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
-            float len = sqrtf(nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2]);
-            float side = nn[0] * rh.ray.dir_x + nn[1] * rh.ray.dir_y + nn[2] * rh.ray.dir_z;
-            for (int k = 0; k < 3; k++)
-                nn[k] = (side > 0 ? -nn[k] : nn[k]) / len;
-            float p[3] = {rh.ray.org_x + rh.ray.tfar * rh.ray.dir_x,
-                          rh.ray.org_y + rh.ray.tfar * rh.ray.dir_y,
-                          rh.ray.org_z + rh.ray.tfar * rh.ray.dir_z};
-            float mag = fmaxf(fabsf(p[0]), fmaxf(fabsf(p[1]), fabsf(p[2]))), o[3], t[3], bt[3];
-            rtao_offset(p, nn, mag, o);
             rtao_basis(nn, t, bt);
             uint32_t s = (uint32_t)rng_hash3(seed, pix, 999);
             int vis = 0;
