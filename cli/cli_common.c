@@ -246,3 +246,12 @@ void cli_record_reproduce(image *img, const char *cmd, const char *scene_path)
     image_set_metaf(img, "ssaoval.reproduce", "ssaoval %s %s %s %s", cmd, quoted, cam ? cam : "",
                     set ? set : "");
 }
+
+const char *cli_number(char *buf, size_t size, const char *fmt, double v)
+{
+    if (isfinite(v))
+        snprintf(buf, size, fmt, v);
+    else
+        snprintf(buf, size, "n/a");
+    return buf;
+}

@@ -29,12 +29,7 @@ static const char *fmt_value(double v, const char *fmt)
 {
     static char ring[16][32];
     static int slot;
-    char *b = ring[slot++ % 16];
-    if (isfinite(v))
-        snprintf(b, 32, fmt, v);
-    else
-        snprintf(b, 32, "n/a");
-    return b;
+    return cli_number(ring[slot++ % 16], sizeof ring[0], fmt, v);
 }
 #define V(v, fmt) fmt_value((v), (fmt))
 #define REGION(g, f) ((g).pixels ? (g).f : NAN)

@@ -1,5 +1,4 @@
 /* ssaoval gate: sweep results against thresholds and a baseline, for CI. */
-#include <math.h>
 #include <stdio.h>
 
 #include "cli.h"
@@ -15,16 +14,6 @@ static const char help[] =
     "and min limit passes. Exit: 0 pass, 1 a check failed, 2 bad input. Format:\n"
     "reports/README.md.\n";
 
-/* "%.5g" of v, or "n/a" where nothing was measured. */
-static const char *num(char *buf, size_t size, const char *fmt, double v)
-{
-    if (isfinite(v))
-        snprintf(buf, size, fmt, v);
-    else
-        snprintf(buf, size, "n/a");
-    return buf;
-}
-
 /* One row per check; a failure's note (its heatmap, or why) under it. */
 static void print_result(const gate_result *r, const gate_desc *d)
 {
@@ -34,8 +23,8 @@ static void print_result(const gate_result *r, const gate_desc *d)
         const gate_check *c = &r->checks[i];
         char v[32], l[32], m[32];
         printf("%-14s %-34s %-38s %10s %10s %10s  %s\n", c->scene, c->id, c->what,
-               num(v, sizeof v, "%.5g", c->value), num(l, sizeof l, "%.5g", c->limit),
-               num(m, sizeof m, "%+.4g", c->margin), c->pass ? "pass" : "FAIL");
+               cli_number(v, sizeof v, "%.5g", c->value), cli_number(l, sizeof l, "%.5g", c->limit),
+               cli_number(m, sizeof m, "%+.4g", c->margin), c->pass ? "pass" : "FAIL");
         if (!c->pass && c->note[0])
             printf("%-14s   %s\n", "", c->note);
     }

@@ -459,11 +459,10 @@ static void trace_replicates(const render_job *job, const pixel_hit *h, const ui
     }
 }
 
-/* The estimate of radius k from the replicate sums: the mean of the
- * replicate means, and its standard error, never below the granularity
- * floor 1 / (2 per sqrt(reps)) (rtao.h). Returns 1 when the floor applied. */
-static int estimate(const double sums[][RTAO_MAX_RADII], int reps, uint32_t per, int k,
-                    double *mean, double *se)
+/* Radius k's mean of the replicate means, and their standard error as
+ * measured (the spread / sqrt(reps), before any floor). */
+static double replicate_spread(const double sums[][RTAO_MAX_RADII], int reps, uint32_t per,
+                               int k, double *mean)
 {
     double m = 0, m2 = 0;
     for (int r = 0; r < reps; r++)
@@ -474,7 +473,16 @@ static int estimate(const double sums[][RTAO_MAX_RADII], int reps, uint32_t per,
         m2 += e * e;
     }
     *mean = m;
-    *se = sqrt(m2 / (reps - 1) / reps);
+    return sqrt(m2 / (reps - 1) / reps);
+}
+
+/* The estimate of radius k from the replicate sums: the mean of the
+ * replicate means, and its standard error, never below the granularity
+ * floor 1 / (2 per sqrt(reps)) (rtao.h). Returns 1 when the floor applied. */
+static int estimate(const double sums[][RTAO_MAX_RADII], int reps, uint32_t per, int k,
+                    double *mean, double *se)
+{
+    *se = replicate_spread(sums, reps, per, k, mean);
     double floor = 0.5 / (per * sqrt((double)reps));
     if (*se < floor) {
         *se = floor;
@@ -525,13 +533,8 @@ static uint32_t samples_per_replicate(const render_job *job, const pixel_hit *h,
     for (int k = 0; k < d->radius_count; k++) {
         if (exact[k])
             continue;
-        double m = 0, m2 = 0;
-        for (int r = 0; r < reps; r++)
-            m += sums[r][k] / pilot;
-        m /= reps;
-        for (int r = 0; r < reps; r++)
-            m2 += (sums[r][k] / pilot - m) * (sums[r][k] / pilot - m);
-        double var1 = m2 / (reps - 1) * pilot; /* one sample's variance, as if independent */
+        double mean, se = replicate_spread(sums, reps, pilot, k, &mean);
+        double var1 = se * se * reps * pilot; /* one sample's variance, as if independent */
         need = fmax(need, var1 / (reps * d->target_stderr * d->target_stderr));
         need = fmax(need, 0.5 / (sqrt((double)reps) * d->target_stderr));
     }

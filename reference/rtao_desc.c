@@ -8,6 +8,15 @@
 #include <string.h>
 #include <unistd.h>
 
+/* The least replicates * 2^k that is at least n: whole Sobol' nets. */
+static int whole_nets(int n, int replicates)
+{
+    int per = 1;
+    while (per * replicates < n)
+        per *= 2;
+    return per * replicates;
+}
+
 rtao_desc rtao_desc_resolve(rtao_desc d)
 {
     if (d.replicates <= 0)
@@ -19,21 +28,15 @@ rtao_desc rtao_desc_resolve(rtao_desc d)
     if (d.max_spp <= 0)
         d.max_spp = 16384;
     /* Per-replicate counts are powers of two: each is then a whole Sobol' net. */
-    int per = 1;
-    while (per * d.replicates < d.spp)
-        per *= 2;
-    d.spp = per * d.replicates;
+    d.spp = whole_nets(d.spp, d.replicates);
     /* The cap, likewise, rounded down: a cap is never exceeded. */
-    per = 1;
+    int per = 1;
     while (2 * per * d.replicates <= d.max_spp)
         per *= 2;
     d.max_spp = per * d.replicates;
     if (d.pilot_spp <= 0)
         d.pilot_spp = 64;
-    per = 1;
-    while (per * d.replicates < d.pilot_spp)
-        per *= 2;
-    d.pilot_spp = per * d.replicates;
+    d.pilot_spp = whole_nets(d.pilot_spp, d.replicates);
     if (d.pilot_spp > d.max_spp)
         d.pilot_spp = d.max_spp;
     if (d.threads <= 0) {

@@ -317,13 +317,14 @@ static int describe_scene(sweep_plan *p, int si, ao_error *all)
     }
     /* The radius: the sweep file's, else the scene's extras; a scene with
      * neither is refused (a default radius is noise on a 740-unit model). */
+    double diag = 0;
+    for (int k = 0; k < 3; k++)
+        diag += (s->bounds_max[k] - s->bounds_min[k]) * (s->bounds_max[k] - s->bounds_min[k]);
+    diag = sqrt(diag);
     if (sc->radius_given > 0) {
         sc->ao_radius = sc->radius_given;
     } else if (sc->radius_fraction > 0) {
-        double diag = 0;
-        for (int k = 0; k < 3; k++)
-            diag += (s->bounds_max[k] - s->bounds_min[k]) * (s->bounds_max[k] - s->bounds_min[k]);
-        sc->ao_radius = sc->radius_fraction * sqrt(diag);
+        sc->ao_radius = sc->radius_fraction * diag;
         if (!(sc->ao_radius > 0)) {
             ao_error_add(all, AO_ERR_INPUT, "%s: scenes[%d].radius_fraction: the scene has no "
                          "extent; give radius in world units", p->source, si);
@@ -334,10 +335,7 @@ static int describe_scene(sweep_plan *p, int si, ao_error *all)
     } else {
         ao_error_add(all, AO_ERR_INPUT, "%s: scenes[%d]: %s declares no ao_radius: add "
                      "\"radius\" (world units) or \"radius_fraction\" (of the bounding-box "
-                     "diagonal, %.4g here)", p->source, si, sc->path,
-                     sqrt(pow(s->bounds_max[0] - s->bounds_min[0], 2) +
-                          pow(s->bounds_max[1] - s->bounds_min[1], 2) +
-                          pow(s->bounds_max[2] - s->bounds_min[2], 2)));
+                     "diagonal, %.4g here)", p->source, si, sc->path, diag);
         rc = -1;
     }
     /* Declarations: the sweep file's, over the extras. */

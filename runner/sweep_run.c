@@ -24,14 +24,6 @@
 
 /* ---- the reference cache ------------------------------------------------ */
 
-static uint64_t fnv1a(uint64_t h, const void *data, size_t n)
-{
-    const unsigned char *b = data;
-    for (size_t i = 0; i < n; i++)
-        h = (h ^ b[i]) * 0x100000001b3ull;
-    return h;
-}
-
 typedef struct scene_ctx {
     scene *s;
     camera cam;
@@ -90,15 +82,15 @@ static int scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx 
     char key[2048];
     char camdesc[512];
     camera_describe(&c->cam, camdesc, sizeof camdesc);
-    c->scene_hash = fnv1a(fnv1a(h, camdesc, strlen(camdesc)), &sc->width, sizeof sc->width);
-    c->scene_hash = fnv1a(c->scene_hash, &sc->height, sizeof sc->height);
+    c->scene_hash = scene_hash_bytes(scene_hash_bytes(h, camdesc, strlen(camdesc)), &sc->width, sizeof sc->width);
+    c->scene_hash = scene_hash_bytes(c->scene_hash, &sc->height, sizeof sc->height);
     snprintf(c->cache, sizeof c->cache, "%s", cache);
     int len = snprintf(key, sizeof key, "%s|%dx%d|stderr=%.9g|max=%d|seed=%u|v=%s|", camdesc,
                        sc->width, sc->height, p->ref_stderr, p->ref_max_spp, p->ref_seed,
                        SSAOVAL_VERSION);
     for (int k = 0; k < c->rd.radius_count && len < (int)sizeof key - 32; k++)
         len += snprintf(key + len, sizeof key - (size_t)len, "%.17g,", c->rd.radii[k]);
-    h = fnv1a(h, key, strlen(key));
+    h = scene_hash_bytes(h, key, strlen(key));
     snprintf(c->ref_path, sizeof c->ref_path, "%s/ref-%s-%016llx.exr", cache, sc->name,
              (unsigned long long)h);
     if (fs_exists(c->ref_path)) {
@@ -248,7 +240,7 @@ static void conv_cache_path(const sweep_plan *p, const sweep_point *q, const sce
              q->radius, q->bias, (int)q->range_check, q->seed,
              (unsigned long long)ssao_source_hash(), SSAOVAL_VERSION, (int)p->gl, p->gpu);
     snprintf(out, size, "%s/conv-%s-%016llx.exr", c->cache, p->scenes[q->scene].name,
-             (unsigned long long)fnv1a(c->scene_hash, key, strlen(key)));
+             (unsigned long long)scene_hash_bytes(c->scene_hash, key, strlen(key)));
 }
 
 static int run_point(const sweep_plan *p, const sweep_point *q, const scene_ctx *c,

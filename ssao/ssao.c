@@ -722,10 +722,9 @@ uint64_t ssao_source_hash(void)
     const char *const src[] = {ssao_src_default_pipe, ssao_src_ao_frag,    ssao_src_blur_frag,
                                ssao_src_depth_frag,   ssao_src_depth_vert, ssao_src_fullscreen_vert,
                                ssao_src_phong_frag,   ssao_src_phong_vert};
-    uint64_t h = 0xcbf29ce484222325ull;
+    uint64_t h = SCENE_HASH_SEED;
     for (size_t i = 0; i < sizeof src / sizeof *src; i++)
-        for (const char *c = src[i]; *c; c++)
-            h = (h ^ (unsigned char)*c) * 0x100000001b3ull;
+        h = scene_hash_bytes(h, src[i], strlen(src[i]));
     return h;
 }
 
