@@ -15,6 +15,14 @@ static void print_info(const char *path, const scene *s)
     printf("triangles    %u (%u with SSAO on), %u degenerate (zero area, kept)\n",
            s->triangle_count, scene_ssao_triangle_count(s), s->degenerate_count);
     printf("vertices     %u\n", s->vertex_count);
+    if (s->mask_count) {
+        printf("alpha masks  %u (%u triangles cut by them, in both renderers)\n", s->mask_count,
+               s->masked_triangles);
+        for (uint32_t i = 0; i < s->mask_count; i++)
+            printf("  [%u] materials[%d]  %dx%d texels  cutoff %.3g  factor %.3g\n", i,
+                   s->masks[i].material, s->masks[i].width, s->masks[i].height,
+                   s->masks[i].cutoff, s->masks[i].factor);
+    }
     if (s->skipped_primitives)
         printf("skipped      %u primitives that are points or lines\n", s->skipped_primitives);
     printf("bounds       min %.9g %.9g %.9g  max %.9g %.9g %.9g\n", s->bounds_min[0],
@@ -62,6 +70,8 @@ static cJSON *info_json(const char *path, const scene *s)
     cJSON_AddNumberToObject(o, "degenerate_triangles", s->degenerate_count);
     cJSON_AddNumberToObject(o, "vertices", s->vertex_count);
     cJSON_AddNumberToObject(o, "skipped_primitives", s->skipped_primitives);
+    cJSON_AddNumberToObject(o, "alpha_masks", s->mask_count);
+    cJSON_AddNumberToObject(o, "masked_triangles", s->masked_triangles);
     cJSON *b = cJSON_AddObjectToObject(o, "bounds");
     cJSON_AddItemToObject(b, "min", cJSON_CreateDoubleArray(s->bounds_min, 3));
     cJSON_AddItemToObject(b, "max", cJSON_CreateDoubleArray(s->bounds_max, 3));

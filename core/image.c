@@ -127,11 +127,11 @@ static unsigned char to_u8(float v)
 int image_write_png(const image *img, const char *const *names, int count,
                     const char *path, ao_error *err)
 {
-    if (count != 1 && count != 3) {
-        ao_error_set(err, AO_ERR_INTERNAL, "%s: PNG takes 1 or 3 channels", path);
+    if (count != 1 && count != 3 && count != 4) {
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: PNG takes 1, 3 or 4 channels", path);
         return -1;
     }
-    const float *src[3];
+    const float *src[4];
     for (int c = 0; c < count; c++) {
         src[c] = image_channel(img, names[c]);
         if (!src[c]) {
@@ -140,15 +140,17 @@ int image_write_png(const image *img, const char *const *names, int count,
         }
     }
     size_t n = (size_t)img->width * img->height;
-    unsigned char *rgb = malloc(n * 3);
+    /* Grey is written as RGB, as it always was; RGBA as it is. */
+    int out = count == 4 ? 4 : 3;
+    unsigned char *rgb = malloc(n * out);
     if (!rgb) {
         ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
         return -1;
     }
     for (size_t i = 0; i < n; i++)
-        for (int c = 0; c < 3; c++)
-            rgb[i * 3 + c] = to_u8(src[count == 1 ? 0 : c][i]);
-    int rc = image_write_png_rgb8(rgb, img->width, img->height, path, err);
+        for (int c = 0; c < out; c++)
+            rgb[i * out + c] = to_u8(src[count == 1 ? 0 : c][i]);
+    int rc = image_write_png8(rgb, img->width, img->height, out, path, err);
     free(rgb);
     return rc;
 }

@@ -56,12 +56,16 @@ const char *image_get_meta(const image *img, const char *key);
 /* EXR: every channel as 32-bit float, ZIP, metadata as string attributes. */
 int image_write_exr(const image *img, const char *path, ao_error *err);
 
-/* PNG of one channel (grey) or three channels (RGB), 8 bits, linear. */
+/* PNG of one channel (grey), three (RGB) or four (RGBA), 8 bits, linear. */
 int image_write_png(const image *img, const char *const *channel_names, int count,
                     const char *path, ao_error *err);
 /* PNG from interleaved 8-bit RGB (e.g. a heatmap). */
 int image_write_png_rgb8(const unsigned char *rgb, int width, int height,
                          const char *path, ao_error *err);
+/* PNG from interleaved 8-bit pixels of 1 to 4 channels (grey, grey+alpha,
+ * RGB, RGBA). */
+int image_write_png8(const unsigned char *px, int width, int height, int channels,
+                     const char *path, ao_error *err);
 
 /* Reads an EXR (every channel, every string attribute) or a PNG (channels
  * R, G, B, A as the file has them, in [0, 1], plus Y = mean of R, G, B for

@@ -18,6 +18,12 @@ using namespace OIIO;
 extern "C" int image_write_png_rgb8(const unsigned char *rgb, int width, int height,
                                     const char *path, ao_error *err)
 {
+    return image_write_png8(rgb, width, height, 3, path, err);
+}
+
+extern "C" int image_write_png8(const unsigned char *rgb, int width, int height, int channels,
+                                const char *path, ao_error *err)
+{
     if (fs_check_ending(path, ".png", "PNG", err) != 0 || fs_check_writable(path, err) != 0)
         return -1;
     char tmp[4096];
@@ -32,7 +38,7 @@ extern "C" int image_write_png_rgb8(const unsigned char *rgb, int width, int hei
         ao_error_set(err, AO_ERR_INTERNAL, "%s: OpenImageIO has no PNG writer", path);
         return -1;
     }
-    ImageSpec spec(width, height, 3, TypeDesc::UINT8);
+    ImageSpec spec(width, height, channels, TypeDesc::UINT8);
     spec.attribute("oiio:ColorSpace", "linear");
     spec.attribute("Software", "ssaoval (8-bit, value = round(255 * v), no transfer curve)");
     bool ok = out->open(tmpname, spec) && out->write_image(TypeDesc::UINT8, rgb) && out->close();

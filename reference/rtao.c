@@ -44,6 +44,27 @@ void rtao_offset(const float p[3], const float n[3], float mag, float out[3])
         out[k] = p[k] + d * n[k];
 }
 
+/* Alpha masks: a hit on a masked triangle where its mask cuts it is no hit,
+ * for camera and AO rays alike (the depth pre-pass discards the same
+ * fragments). The clearance query ignores masks: it may then prove fewer
+ * pixels exact, never a wrong one. */
+static void mask_filter(const struct RTCFilterFunctionNArguments *args)
+{
+    const rtao_scene *rs = args->geometryUserPtr;
+    /* RTCHitN is structure-of-arrays; its accessors are C++ only
+     * (rtcore_ray.h): u at [3N + i], v at [4N + i], primID at [5N + i]. */
+    const unsigned N = args->N;
+    const float *hf = (const float *)args->hit;
+    const unsigned *hu = (const unsigned *)args->hit;
+    for (unsigned i = 0; i < N; i++) {
+        if (args->valid[i] != -1)
+            continue;
+        uint32_t tri = rs->tri_map[hu[5 * N + i]];
+        if (!scene_mask_keeps(rs->src, tri, hf[3 * N + i], hf[4 * N + i]))
+            args->valid[i] = 0;
+    }
+}
+
 rtao_scene *rtao_scene_create(const scene *s, int threads, ao_error *err)
 {
     rtao_scene *rs = calloc(1, sizeof *rs);
@@ -91,6 +112,11 @@ rtao_scene *rtao_scene_create(const scene *s, int threads, ao_error *err)
                                    s->positions, 0, 3 * sizeof(float), s->vertex_count);
         rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, rs->indices,
                                    0, 3 * sizeof(uint32_t), rs->triangle_count);
+        if (s->masked_triangles > 0) {
+            rtcSetGeometryUserData(geom, rs);
+            rtcSetGeometryIntersectFilterFunction(geom, mask_filter);
+            rtcSetGeometryOccludedFilterFunction(geom, mask_filter);
+        }
         rtcCommitGeometry(geom);
         rtcAttachGeometry(rs->bvh, geom);
         rtcReleaseGeometry(geom);

@@ -14,7 +14,60 @@ void scene_destroy(scene *s)
     free(s->indices);
     free(s->entities);
     free(s->cameras);
+    free(s->uvs);
+    free(s->triangle_mask);
+    for (uint32_t i = 0; i < s->mask_count; i++)
+        free(s->masks[i].alpha);
+    free(s->masks);
     free(s);
+}
+
+/* One axis of GL_NEAREST's texel choice (the OpenGL 4.5 spec, 8.14.2):
+ * floor(coord * size), then wrapped. */
+static int wrap_texel(float coord, int size, scene_wrap wrap)
+{
+    float f = floorf(coord * (float)size);
+    /* Far outside any sane range: pin it rather than overflow the int. */
+    if (!(f > -1e8f && f < 1e8f))
+        f = 0.0f;
+    int i = (int)f;
+    switch (wrap) {
+    case SCENE_WRAP_CLAMP:
+        return i < 0 ? 0 : i >= size ? size - 1 : i;
+    case SCENE_WRAP_MIRROR: {
+        int m = i % (2 * size);
+        if (m < 0)
+            m += 2 * size;
+        m -= size;
+        return (size - 1) - (m >= 0 ? m : -(1 + m));
+    }
+    case SCENE_WRAP_REPEAT:
+    default: {
+        int m = i % size;
+        return m < 0 ? m + size : m;
+    }
+    }
+}
+
+int scene_mask_texel(const scene_mask *m, float u, float v)
+{
+    return wrap_texel(v, m->height, m->wrap_t) * m->width + wrap_texel(u, m->width, m->wrap_s);
+}
+
+int scene_mask_keeps(const scene *s, uint32_t tri, float b1, float b2)
+{
+    if (!s->triangle_mask || s->triangle_mask[tri] < 0)
+        return 1;
+    const scene_mask *m = &s->masks[s->triangle_mask[tri]];
+    const uint32_t *t = &s->indices[(size_t)tri * 3];
+    const float *a = &s->uvs[(size_t)t[0] * 2], *b = &s->uvs[(size_t)t[1] * 2],
+                *c = &s->uvs[(size_t)t[2] * 2];
+    const float b0 = 1.0f - b1 - b2;
+    float u = b0 * a[0] + b1 * b[0] + b2 * c[0];
+    float v = b0 * a[1] + b1 * b[1] + b2 * c[1];
+    /* The same arithmetic as the depth pre-pass's fragment shader. */
+    float alpha = m->factor * ((float)m->alpha[scene_mask_texel(m, u, v)] / 255.0f);
+    return alpha >= m->cutoff;
 }
 
 uint32_t scene_ssao_triangle_count(const scene *s)

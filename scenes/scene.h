@@ -6,8 +6,14 @@
  * applies the node hierarchy, turns TRIANGLES / TRIANGLE_STRIP /
  * TRIANGLE_FAN primitives (indexed or not, any index type) into one indexed
  * triangle list, and validates every accessor it reads.
- * What it does not: textures, skins, morph targets, animation, sparse or
- * compressed accessors (those are errors, not silent skips).
+ * Alpha masks: materials with alphaMode MASK (or BLEND, treated as MASK at
+ * 0.5) cut their triangles where baseColorFactor's alpha times the alpha of
+ * baseColorTexture (through TEXCOORD_n) is below alphaCutoff. Both renderers
+ * must cut the same geometry, so the mask is sampled one way for both
+ * (scene_mask_keeps): the nearest texel, no mipmaps, the sampler's wrap
+ * modes; the sampler's filters and vertex colours' alpha are ignored.
+ * What it does not: colour textures, skins, morph targets, animation, sparse
+ * accessors, KHR_texture_transform (those are errors, not silent skips).
  *
  * Precision: positions are stored as float relative to scene.origin (the
  * centre of the bounds, kept in double), so a room 1e6 from the world origin
@@ -35,6 +41,18 @@ typedef struct scene_entity {
     uint32_t triangle_count;
     float base_color[3];      /* pbrMetallicRoughness.baseColorFactor (materials only) */
 } scene_entity;
+
+/* An alpha mask: the alpha of one material's baseColorTexture (or 1x1 of
+ * 255 where it has none), times `factor`, kept where >= cutoff. */
+typedef enum { SCENE_WRAP_REPEAT, SCENE_WRAP_CLAMP, SCENE_WRAP_MIRROR } scene_wrap;
+typedef struct scene_mask {
+    int material;             /* glTF material index */
+    int width, height;        /* texels */
+    uint8_t *alpha;           /* width * height; row 0 is the image's top (v = 0) */
+    float factor;             /* baseColorFactor[3] */
+    float cutoff;             /* alphaCutoff (0.5 by default and for BLEND) */
+    scene_wrap wrap_s, wrap_t;
+} scene_mask;
 
 typedef struct scene_camera {
     char name[64];
@@ -72,6 +90,12 @@ typedef struct scene {
     uint32_t skipped_primitives; /* points and lines */
     uint32_t skipped_cameras;    /* orthographic */
     scene_defaults defaults;
+    /* Alpha-masked triangles (all NULL / 0 when the scene has none). */
+    float *uvs;                  /* 2 per vertex: the mask's TEXCOORD_n */
+    int32_t *triangle_mask;      /* per triangle: index into masks, -1 = opaque */
+    scene_mask *masks;
+    uint32_t mask_count;
+    uint32_t masked_triangles;
     uint64_t content_hash;       /* FNV-1a 64 of the file and every external buffer and
                                   * image it names: what outputs record and caches key on */
 } scene;
@@ -100,6 +124,13 @@ void scene_describe_camera(const scene *s, const camera *cam, char *buf, int siz
  * "--look-from X,Y,Z --look-at X,Y,Z --up X,Y,Z --yfov D --near N --far F
  * --size WxH". */
 void scene_camera_flags(const scene *s, const camera *cam, char *buf, int size);
+
+/* Whether triangle `tri` is there at barycentrics (b1, b2) (the weights of
+ * its second and third vertices, Embree's u and v): 1 for opaque triangles,
+ * else the mask's test at the interpolated texture coordinate. */
+int scene_mask_keeps(const scene *s, uint32_t tri, float b1, float b2);
+/* The texel of a mask at (u, v), as OpenGL's GL_NEAREST picks it. */
+int scene_mask_texel(const scene_mask *m, float u, float v);
 
 /* Triangles of SSAO-enabled entities. */
 uint32_t scene_ssao_triangle_count(const scene *s);

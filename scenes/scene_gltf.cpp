@@ -26,11 +26,23 @@ struct Loader {
     std::vector<double> world;       // 3 per vertex, world space, double
     std::vector<float> normals;      // 3 per vertex when asked
     std::vector<uint32_t> indices;
+    std::vector<float> uvs;          // 2 per vertex once a masked primitive is seen
+    std::vector<int32_t> tri_mask;   // per triangle: mask index or -1
+    std::vector<scene_mask> masks;   // alpha owned here until moved into the scene
+    std::vector<int> material_mask;  // per material: -2 not yet read, -1 opaque, else mask
+    std::vector<int> material_texcoord; // per material: the mask's TEXCOORD set, -1 none
+    const std::vector<std::vector<unsigned char>> *image_bytes = nullptr;
     std::vector<scene_entity> entities;
     std::vector<scene_camera> cameras; // eye in world space until the origin is known
     std::vector<char> on_stack;
     uint32_t degenerate = 0, skipped = 0, skipped_cameras = 0;
     bool failed = false;
+
+    ~Loader()
+    {
+        for (auto &m : masks)
+            std::free(m.alpha);
+    }
 
     void fail(const char *fmt, ...) __attribute__((format(printf, 2, 3)))
     {
@@ -45,6 +57,15 @@ struct Loader {
         ao_error_set(err, AO_ERR_INPUT, "%s: %s", path, buf);
     }
 };
+
+std::string first_line(const std::string &s)
+{
+    size_t start = s.find_first_not_of(" \n\r\t");
+    if (start == std::string::npos)
+        return "unknown error";
+    size_t end = s.find('\n', start);
+    return s.substr(start, end == std::string::npos ? std::string::npos : end - start);
+}
 
 void mat_identity(double m[16])
 {
@@ -199,6 +220,140 @@ void face_normal(const double *a, const double *b, const double *c, double n[3])
     n[2] = e1[0] * e2[1] - e1[1] * e2[0];
 }
 
+// Texture coordinates: VEC2 of FLOAT, or of normalised UNSIGNED_BYTE/SHORT.
+bool read_uv(Loader &L, int acc, const std::string &where, std::vector<float> &out)
+{
+    View v;
+    if (!accessor_view(L, acc, where, v))
+        return false;
+    int c = v.component;
+    if (v.ncomp != 2 || (c != TINYGLTF_COMPONENT_TYPE_FLOAT &&
+                         c != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+                         c != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT)) {
+        L.fail("%s: must be VEC2 of FLOAT, UNSIGNED_BYTE or UNSIGNED_SHORT", where.c_str());
+        return false;
+    }
+    out.resize(v.count * 2);
+    for (size_t i = 0; i < v.count; i++) {
+        const unsigned char *p = v.data + i * v.stride;
+        for (int k = 0; k < 2; k++) {
+            float f;
+            if (c == TINYGLTF_COMPONENT_TYPE_FLOAT) {
+                std::memcpy(&f, p + 4 * k, 4);
+            } else if (c == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) {
+                f = p[k] / 255.0f;
+            } else {
+                uint16_t u16;
+                std::memcpy(&u16, p + 2 * k, 2);
+                f = u16 / 65535.0f;
+            }
+            if (!std::isfinite(f)) {
+                L.fail("%s: element %zu is not finite", where.c_str(), i);
+                return false;
+            }
+            out[i * 2 + k] = f;
+        }
+    }
+    return true;
+}
+
+scene_wrap wrap_mode(int gl)
+{
+    return gl == 33071 ? SCENE_WRAP_CLAMP : gl == 33648 ? SCENE_WRAP_MIRROR : SCENE_WRAP_REPEAT;
+}
+
+// The mask of material `mi`: -1 when it is opaque, else an index into
+// L.masks (read once per material). *texcoord gets the TEXCOORD set it reads.
+int material_mask(Loader &L, int mi, int *texcoord)
+{
+    const tinygltf::Model &m = L.model;
+    *texcoord = -1;
+    if (mi < 0 || (size_t)mi >= m.materials.size())
+        return -1;
+    if (L.material_mask[mi] != -2) {
+        *texcoord = L.material_texcoord[mi];
+        return L.material_mask[mi];
+    }
+    const tinygltf::Material &mat = m.materials[mi];
+    const auto &pbr = mat.pbrMetallicRoughness;
+    L.material_mask[mi] = -1;
+    if (mat.alphaMode != "MASK" && mat.alphaMode != "BLEND")
+        return -1;
+    std::string where = "materials[" + std::to_string(mi) + "]";
+    scene_mask mk;
+    std::memset(&mk, 0, sizeof mk);
+    mk.material = mi;
+    mk.factor = pbr.baseColorFactor.size() == 4 ? (float)pbr.baseColorFactor[3] : 1.0f;
+    mk.cutoff = mat.alphaMode == "MASK" ? (float)mat.alphaCutoff : 0.5f;
+    mk.width = mk.height = 1;
+    int tex = pbr.baseColorTexture.index;
+    if (tex < 0 && mk.factor >= mk.cutoff)
+        return -1; // uniformly kept: nothing to cut
+    std::vector<uint8_t> alpha(1, 255);
+    if (tex >= 0) {
+        if (pbr.baseColorTexture.extensions.count("KHR_texture_transform")) {
+            L.fail("%s.pbrMetallicRoughness.baseColorTexture: unsupported extension "
+                   "KHR_texture_transform on a masked material", where.c_str());
+            return -1;
+        }
+        if ((size_t)tex >= m.textures.size()) {
+            L.fail("%s.pbrMetallicRoughness.baseColorTexture.index: texture %d does not exist",
+                   where.c_str(), tex);
+            return -1;
+        }
+        const tinygltf::Texture &t = m.textures[tex];
+        std::string tw = "textures[" + std::to_string(tex) + "]";
+        if (t.source < 0 || (size_t)t.source >= m.images.size()) {
+            L.fail("%s.source: image %d does not exist", tw.c_str(), t.source);
+            return -1;
+        }
+        if ((size_t)t.source >= L.image_bytes->size() || (*L.image_bytes)[t.source].empty()) {
+            const std::string &uri = m.images[t.source].uri;
+            L.fail("images[%d]: cannot read the alpha mask of %s%s%s%s", t.source, where.c_str(),
+                   uri.empty() ? "" : " from '", uri.size() > 200 ? "(data)" : uri.c_str(),
+                   uri.empty() ? "" : "'");
+            return -1;
+        }
+        if (t.sampler >= 0 && (size_t)t.sampler < m.samplers.size()) {
+            mk.wrap_s = wrap_mode(m.samplers[t.sampler].wrapS);
+            mk.wrap_t = wrap_mode(m.samplers[t.sampler].wrapT);
+        }
+        const std::vector<unsigned char> &bytes = (*L.image_bytes)[t.source];
+        tinygltf::Image img;
+        std::string e, w;
+        if (!tinygltf::LoadImageData(&img, t.source, &e, &w, 0, 0, bytes.data(), (int)bytes.size(),
+                                     nullptr) ||
+            img.width <= 0 || img.height <= 0 || img.component <= 0 ||
+            (img.bits != 8 && img.bits != 16) ||
+            img.image.size() < (size_t)img.width * img.height * img.component * (img.bits / 8)) {
+            L.fail("images[%d]: cannot decode the alpha mask of %s: %s", t.source, where.c_str(),
+                   first_line(e).c_str());
+            return -1;
+        }
+        mk.width = img.width, mk.height = img.height;
+        alpha.assign((size_t)img.width * img.height, 255);
+        // Grey+alpha or RGBA carry alpha in their last channel; others are opaque.
+        if (img.component == 2 || img.component == 4) {
+            size_t bpc = (size_t)img.bits / 8, px = (size_t)img.component * bpc;
+            for (size_t i = 0; i < alpha.size(); i++) {
+                const unsigned char *a = &img.image[i * px + (img.component - 1) * bpc];
+                // 16-bit: the high byte (stb returns host order).
+                alpha[i] = bpc == 1 ? a[0] : (uint8_t)(((unsigned)a[0] | (unsigned)a[1] << 8) >> 8);
+            }
+        }
+        L.material_texcoord[mi] = *texcoord = pbr.baseColorTexture.texCoord;
+    }
+    mk.alpha = (uint8_t *)std::malloc(alpha.size());
+    if (!mk.alpha) {
+        L.fail("out of memory");
+        return -1;
+    }
+    std::memcpy(mk.alpha, alpha.data(), alpha.size());
+    L.masks.push_back(mk);
+    L.material_mask[mi] = (int)L.masks.size() - 1;
+    return L.material_mask[mi];
+}
+
 void add_primitive(Loader &L, int mesh_index, int prim_index, const double xf[16],
                    scene_entity &ent)
 {
@@ -287,6 +442,31 @@ void add_primitive(Loader &L, int mesh_index, int prim_index, const double xf[16
         L.indices.push_back((uint32_t)base + c);
     }
     ent.triangle_count += (uint32_t)(tris.size() / 3);
+
+    int texcoord = -1;
+    int mask = material_mask(L, p.material, &texcoord);
+    if (L.failed)
+        return;
+    if (mask >= 0 || !L.uvs.empty())
+        L.uvs.resize((base + nv) * 2, 0.0f);
+    if (mask >= 0 && texcoord >= 0) {
+        std::string an = "TEXCOORD_" + std::to_string(texcoord);
+        auto it = p.attributes.find(an);
+        if (it == p.attributes.end()) {
+            L.fail("%s.attributes: no %s for the alpha mask of materials[%d]", where.c_str(),
+                   an.c_str(), p.material);
+            return;
+        }
+        std::vector<float> uv;
+        if (!read_uv(L, it->second, where + ".attributes." + an, uv))
+            return;
+        if (uv.size() / 2 != nv) {
+            L.fail("%s.attributes.%s: count differs from POSITION", where.c_str(), an.c_str());
+            return;
+        }
+        std::memcpy(&L.uvs[base * 2], uv.data(), uv.size() * sizeof(float));
+    }
+    L.tri_mask.insert(L.tri_mask.end(), tris.size() / 3, mask);
 
     if (L.desc.normals) {
         L.normals.resize((base + nv) * 3, 0.0f);
@@ -433,10 +613,18 @@ void visit_node(Loader &L, int index, const double parent[16], int parent_ssao, 
     L.on_stack[index] = 0;
 }
 
-// tinygltf insists on decoding images; the suite never needs them.
-bool skip_image(tinygltf::Image *, const int, std::string *, std::string *, int, int,
-                const unsigned char *, int, void *)
+// tinygltf decodes every image as it reads the file; the suite needs only
+// the alpha of masked materials, so it keeps the encoded bytes and decodes
+// those alone (material_mask).
+bool keep_image_bytes(tinygltf::Image *, const int index, std::string *, std::string *, int, int,
+                      const unsigned char *bytes, int size, void *user)
 {
+    auto *all = static_cast<std::vector<std::vector<unsigned char>> *>(user);
+    if (index < 0)
+        return true;
+    if ((size_t)index >= all->size())
+        all->resize((size_t)index + 1);
+    (*all)[index].assign(bytes, bytes + (size > 0 ? size : 0));
     return true;
 }
 
@@ -516,14 +704,6 @@ void read_defaults(const tinygltf::Value &extras, const char *path, int si, scen
         ao_error_set(err, e.code, "%s", e.msg);
 }
 
-std::string first_line(const std::string &s)
-{
-    size_t start = s.find_first_not_of(" \n\r\t");
-    if (start == std::string::npos)
-        return "unknown error";
-    size_t end = s.find('\n', start);
-    return s.substr(start, end == std::string::npos ? std::string::npos : end - start);
-}
 
 } // namespace
 
@@ -543,7 +723,8 @@ extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, a
         return nullptr;
     tinygltf::Model model;
     tinygltf::TinyGLTF gltf;
-    gltf.SetImageLoader(skip_image, nullptr);
+    std::vector<std::vector<unsigned char>> image_bytes;
+    gltf.SetImageLoader(keep_image_bytes, &image_bytes);
     std::string e, w;
     bool ok = (got == 4 && std::memcmp(magic, "glTF", 4) == 0)
                   ? gltf.LoadBinaryFromFile(&model, &e, &w, path)
@@ -569,6 +750,9 @@ extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, a
 
     Loader L(model, path, desc, err);
     L.on_stack.assign(model.nodes.size(), 0);
+    L.material_mask.assign(model.materials.size(), -2);
+    L.material_texcoord.assign(model.materials.size(), -1);
+    L.image_bytes = &image_bytes;
     double identity[16];
     mat_identity(identity);
     std::vector<int> roots;
@@ -605,6 +789,7 @@ extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, a
     // Everything is copied out of the file's buffers: free them before the
     // scene's own arrays are made, which lowers the peak for large files.
     std::vector<tinygltf::Buffer>().swap(model.buffers);
+    std::vector<std::vector<unsigned char>>().swap(image_bytes);
     if (L.indices.empty()) {
         ao_error_set(err, AO_ERR_INPUT,
                      "%s: the scene has no triangles (%u point or line primitives skipped)", path,
@@ -665,5 +850,25 @@ extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, a
     s->skipped_cameras = L.skipped_cameras;
     s->defaults = defaults;
     s->content_hash = content;
+    if (!L.masks.empty()) {
+        L.uvs.resize(nv * 2, 0.0f);
+        s->uvs = (float *)std::malloc(nv * 2 * sizeof(float));
+        s->triangle_mask = (int32_t *)std::malloc(L.tri_mask.size() * sizeof(int32_t));
+        s->masks = (scene_mask *)std::calloc(L.masks.size(), sizeof(scene_mask));
+        if (!s->uvs || !s->triangle_mask || !s->masks) {
+            scene_destroy(s);
+            ao_error_set(err, AO_ERR_INTERNAL, "%s: out of memory", path);
+            return nullptr;
+        }
+        std::memcpy(s->uvs, L.uvs.data(), nv * 2 * sizeof(float));
+        std::memcpy(s->triangle_mask, L.tri_mask.data(), L.tri_mask.size() * sizeof(int32_t));
+        for (size_t i = 0; i < L.masks.size(); i++) {
+            s->masks[i] = L.masks[i];
+            L.masks[i].alpha = nullptr; // the scene owns it now
+        }
+        s->mask_count = (uint32_t)L.masks.size();
+        for (int32_t m : L.tri_mask)
+            s->masked_triangles += m >= 0;
+    }
     return s;
 }

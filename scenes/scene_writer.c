@@ -251,6 +251,18 @@ static int add_accessor(scene_writer *w, const void *data, size_t size, int comp
 int scene_writer_mesh(scene_writer *w, const char *name, const scene_mesh *m,
                       const float colour[3])
 {
+    return scene_writer_mesh_masked(w, name, m, colour, NULL);
+}
+
+static cJSON *array_of(cJSON *root, const char *key)
+{
+    cJSON *a = cJSON_GetObjectItemCaseSensitive(root, key);
+    return a ? a : cJSON_AddArrayToObject(root, key);
+}
+
+int scene_writer_mesh_masked(scene_writer *w, const char *name, const scene_mesh *m,
+                             const float colour[3], const scene_writer_mask *mask)
+{
     int pos = add_accessor(w, m->positions, (size_t)m->vertex_count * 12, 5126, m->vertex_count,
                            "VEC3", 34962, m->positions);
     int nrm = add_accessor(w, m->normals, (size_t)m->vertex_count * 12, 5126, m->vertex_count,
@@ -265,8 +277,35 @@ int scene_writer_mesh(scene_writer *w, const char *name, const scene_mesh *m,
         memcpy(c, colour, sizeof c);
     for (int k = 0; k < 3; k++)
         cJSON_AddItemToArray(bc, cJSON_CreateNumber(c[k]));
-    cJSON_AddItemToArray(bc, cJSON_CreateNumber(1));
+    cJSON_AddItemToArray(bc, cJSON_CreateNumber(mask && mask->factor > 0 ? mask->factor : 1));
     cJSON_AddNumberToObject(pbr, "metallicFactor", 0);
+    int uv = -1;
+    if (mask) {
+        cJSON_AddStringToObject(mat, "alphaMode", mask->alpha_mode ? mask->alpha_mode : "MASK");
+        if (mask->cutoff > 0)
+            cJSON_AddNumberToObject(mat, "alphaCutoff", mask->cutoff);
+        if (mask->image_uri) {
+            cJSON *images = array_of(w->root, "images"), *textures = array_of(w->root, "textures");
+            cJSON *samplers = array_of(w->root, "samplers");
+            cJSON *im = cJSON_CreateObject();
+            cJSON_AddStringToObject(im, "uri", mask->image_uri);
+            cJSON_AddItemToArray(images, im);
+            cJSON *sm = cJSON_CreateObject();
+            cJSON_AddNumberToObject(sm, "magFilter", 9728); /* NEAREST: as both renderers sample */
+            cJSON_AddNumberToObject(sm, "minFilter", 9728);
+            cJSON_AddNumberToObject(sm, "wrapS", mask->wrap ? mask->wrap : 10497);
+            cJSON_AddNumberToObject(sm, "wrapT", mask->wrap ? mask->wrap : 10497);
+            cJSON_AddItemToArray(samplers, sm);
+            cJSON *tx = cJSON_CreateObject();
+            cJSON_AddNumberToObject(tx, "source", cJSON_GetArraySize(images) - 1);
+            cJSON_AddNumberToObject(tx, "sampler", cJSON_GetArraySize(samplers) - 1);
+            cJSON_AddItemToArray(textures, tx);
+            cJSON *bt = cJSON_AddObjectToObject(pbr, "baseColorTexture");
+            cJSON_AddNumberToObject(bt, "index", cJSON_GetArraySize(textures) - 1);
+            uv = add_accessor(w, mask->uvs, (size_t)m->vertex_count * 8, 5126, m->vertex_count,
+                              "VEC2", 34962, NULL);
+        }
+    }
     cJSON_AddItemToArray(w->materials, mat);
 
     cJSON *mesh = cJSON_CreateObject();
@@ -276,6 +315,8 @@ int scene_writer_mesh(scene_writer *w, const char *name, const scene_mesh *m,
     cJSON *attr = cJSON_AddObjectToObject(prim, "attributes");
     cJSON_AddNumberToObject(attr, "POSITION", pos);
     cJSON_AddNumberToObject(attr, "NORMAL", nrm);
+    if (uv >= 0)
+        cJSON_AddNumberToObject(attr, "TEXCOORD_0", uv);
     cJSON_AddNumberToObject(prim, "indices", idx);
     cJSON_AddNumberToObject(prim, "material", cJSON_GetArraySize(w->materials) - 1);
     cJSON_AddItemToArray(prims, prim);

@@ -45,6 +45,18 @@ void scene_writer_destroy(scene_writer *w);
 /* Adds a mesh with one primitive; returns its index. colour may be NULL. */
 int scene_writer_mesh(scene_writer *w, const char *name, const scene_mesh *m,
                       const float colour[3]);
+/* An alpha-masked material for scene_writer_mesh_masked (zero = default). */
+typedef struct scene_writer_mask {
+    const char *alpha_mode; /* NULL = "MASK"; "BLEND"; "OPAQUE" (the same file, uncut) */
+    double cutoff;          /* 0 = 0.5 (not written) */
+    double factor;          /* baseColorFactor's alpha; 0 = 1 */
+    const char *image_uri;  /* the texture, relative to the .gltf; NULL = none */
+    int wrap;               /* sampler wrapS and wrapT (GL enum); 0 = REPEAT */
+    const float *uvs;       /* TEXCOORD_0, 2 per vertex of the mesh (with image_uri) */
+} scene_writer_mask;
+/* As scene_writer_mesh, with an alpha-masked material. */
+int scene_writer_mesh_masked(scene_writer *w, const char *name, const scene_mesh *m,
+                             const float colour[3], const scene_writer_mask *mask);
 /* Adds a root node instancing `mesh` at a translation and uniform scale.
  * ssao = 0 writes extras {"ssao": false}. */
 int scene_writer_node(scene_writer *w, const char *name, int mesh, const double translation[3],

@@ -25,8 +25,14 @@ struct ssao_renderer {
     GLuint fbo[PIPE_MAX_PASSES], tex[PIPE_MAX_PASSES], program[PIPE_MAX_PASSES];
     GLuint normal_tex;                /* AO pass attachment 1, when asked */
     GLuint phong_depth, noao_fbo, noao_tex;
-    GLuint vao_empty, vao_mesh, vbo[3], ibo, kernel_ssbo, noise_tex;
-    GLsizei index_count;
+    GLuint vao_empty, vao_mesh, vbo[4], ibo, kernel_ssbo, noise_tex;
+    /* The mesh's draws: opaque triangles first, then one draw per alpha
+     * mask (its texture on unit MASK_UNIT, its fragments discarded where
+     * the scene's mask cuts them). */
+    struct mesh_draw { GLsizei first, count; int mask; } *draws;
+    int draw_count;
+    GLuint *mask_tex;
+    GLsizei mask_tex_count;
     float view_proj[16], proj[16], inv_proj[16];
     double times[PIPE_MAX_PASSES][SSAO_MAX_REPEAT];      /* by the timing method */
     double wall[PIPE_MAX_PASSES][SSAO_MAX_REPEAT];       /* glFinish wall time, always */
@@ -159,6 +165,35 @@ static void to_float16(const double *m, float *out)
         out[i] = (float)m[i];
 }
 
+/* Texture unit of the alpha masks: above every framebuffer input. */
+#define MASK_UNIT 7
+
+static int upload_masks(ssao_renderer *r)
+{
+    const ssao_gl *gl = r->gl;
+    const scene *s = r->s;
+    if (s->mask_count == 0)
+        return 0;
+    r->mask_tex = calloc(s->mask_count, sizeof *r->mask_tex);
+    if (!r->mask_tex)
+        return -1;
+    r->mask_tex_count = (GLsizei)s->mask_count;
+    static const GLint wraps[] = {GL_REPEAT, GL_CLAMP_TO_EDGE, GL_MIRRORED_REPEAT};
+    gl->PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    for (uint32_t m = 0; m < s->mask_count; m++) {
+        const scene_mask *mk = &s->masks[m];
+        /* Row 0 of the image is v = 0 and GL's first row is t = 0: uploaded
+         * as it is, the texture samples as glTF says (and as
+         * scene_mask_texel does). GL_NEAREST, no mipmaps: the same texel
+         * for both renderers. */
+        r->mask_tex[m] = make_texture(gl, GL_R8, GL_RED, GL_UNSIGNED_BYTE, mk->width, mk->height,
+                                      GL_NEAREST, wraps[mk->wrap_s], mk->alpha);
+        gl->TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, wraps[mk->wrap_t]);
+    }
+    gl->PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    return 0;
+}
+
 static int upload_mesh(ssao_renderer *r, ao_error *err)
 {
     const ssao_gl *gl = r->gl;
@@ -169,37 +204,50 @@ static int upload_mesh(ssao_renderer *r, ao_error *err)
     int phong = r->d.want_phong;
     if (phong)
         colour = calloc((size_t)s->vertex_count * 3 + 1, sizeof *colour);
-    if (!idx || (phong && !colour)) {
+    r->draws = calloc((size_t)s->mask_count + 1, sizeof *r->draws);
+    if (!idx || (phong && !colour) || !r->draws || upload_masks(r) != 0) {
         free(idx);
         free(colour);
         ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
         return -1;
     }
+    /* One pass per draw: the opaque triangles (mask -1), then each mask's. */
     size_t k = 0;
-    for (uint32_t e = 0; e < s->entity_count; e++) {
-        const scene_entity *ent = &s->entities[e];
-        if (!ent->ssao)
-            continue;
-        for (uint32_t t = ent->first_triangle; t < ent->first_triangle + ent->triangle_count; t++)
-            for (int c = 0; c < 3; c++) {
-                uint32_t v = s->indices[(size_t)t * 3 + c];
-                idx[k++] = v;
-                if (colour)
-                    memcpy(&colour[(size_t)v * 3], ent->base_color, 3 * sizeof(float));
+    for (int m = -1; m < (int)s->mask_count; m++) {
+        size_t first = k;
+        for (uint32_t e = 0; e < s->entity_count; e++) {
+            const scene_entity *ent = &s->entities[e];
+            if (!ent->ssao)
+                continue;
+            for (uint32_t t = ent->first_triangle; t < ent->first_triangle + ent->triangle_count;
+                 t++) {
+                if ((s->triangle_mask ? s->triangle_mask[t] : -1) != m)
+                    continue;
+                for (int c = 0; c < 3; c++) {
+                    uint32_t v = s->indices[(size_t)t * 3 + c];
+                    idx[k++] = v;
+                    if (colour)
+                        memcpy(&colour[(size_t)v * 3], ent->base_color, 3 * sizeof(float));
+                }
             }
+        }
+        if (k > first)
+            r->draws[r->draw_count++] =
+                (struct mesh_draw){(GLsizei)first, (GLsizei)(k - first), m};
     }
-    r->index_count = (GLsizei)k;
     gl->GenVertexArrays(1, &r->vao_mesh);
     gl->BindVertexArray(r->vao_mesh);
-    gl->GenBuffers(3, r->vbo);
-    const float *arrays[3] = {s->positions, phong ? s->normals : NULL, colour};
-    for (int a = 0; a < 3; a++) {
+    gl->GenBuffers(4, r->vbo);
+    const float *arrays[4] = {s->positions, phong ? s->normals : NULL, colour, s->uvs};
+    for (int a = 0; a < 4; a++) {
         if (!arrays[a])
             continue;
+        int comps = a == 3 ? 2 : 3;
         gl->BindBuffer(GL_ARRAY_BUFFER, r->vbo[a]);
-        gl->BufferData(GL_ARRAY_BUFFER, (GLsizeiptr)s->vertex_count * 12, arrays[a], GL_STATIC_DRAW);
+        gl->BufferData(GL_ARRAY_BUFFER, (GLsizeiptr)s->vertex_count * comps * 4, arrays[a],
+                       GL_STATIC_DRAW);
         gl->EnableVertexAttribArray((GLuint)a);
-        gl->VertexAttribPointer((GLuint)a, 3, GL_FLOAT, GL_FALSE, 12, NULL);
+        gl->VertexAttribPointer((GLuint)a, comps, GL_FLOAT, GL_FALSE, comps * 4, NULL);
     }
     gl->GenBuffers(1, &r->ibo);
     gl->BindBuffer(GL_ELEMENT_ARRAY_BUFFER, r->ibo);
@@ -208,6 +256,27 @@ static int upload_mesh(ssao_renderer *r, ao_error *err)
     free(idx);
     free(colour);
     return 0;
+}
+
+/* Draws the mesh for the depth and Phong passes: each draw with its mask. */
+static void draw_mesh(ssao_renderer *r, GLuint prog)
+{
+    const ssao_gl *gl = r->gl;
+    gl->BindVertexArray(r->vao_mesh);
+    GLint masked = gl->GetUniformLocation(prog, "u_masked");
+    for (int i = 0; i < r->draw_count; i++) {
+        const struct mesh_draw *dw = &r->draws[i];
+        gl->Uniform1i(masked, dw->mask >= 0);
+        if (dw->mask >= 0) {
+            const scene_mask *mk = &r->s->masks[dw->mask];
+            gl->ActiveTexture(GL_TEXTURE0 + MASK_UNIT);
+            gl->BindTexture(GL_TEXTURE_2D, r->mask_tex[dw->mask]);
+            gl->Uniform1f(gl->GetUniformLocation(prog, "u_mask_factor"), mk->factor);
+            gl->Uniform1f(gl->GetUniformLocation(prog, "u_mask_cutoff"), mk->cutoff);
+        }
+        gl->DrawElements(GL_TRIANGLES, dw->count, GL_UNSIGNED_INT,
+                         (const void *)((size_t)dw->first * sizeof(uint32_t)));
+    }
 }
 
 /* The kernel (in a storage buffer: any size, past the uniform limit) and
@@ -441,8 +510,7 @@ static void draw_pass(ssao_renderer *r, int i, GLuint fbo, int ao_on)
                           (float)r->cam.eye[2]);
             gl->Uniform2f(loc(gl, prog, "u_viewport"), (float)r->width, (float)r->height);
         }
-        gl->BindVertexArray(r->vao_mesh);
-        gl->DrawElements(GL_TRIANGLES, r->index_count, GL_UNSIGNED_INT, NULL);
+        draw_mesh(r, prog);
         break;
     case PIPE_AO:
         gl->ActiveTexture(GL_TEXTURE1);
@@ -778,7 +846,9 @@ void ssao_renderer_destroy(ssao_renderer *r)
         gl->DeleteTextures(4, t);
         if (r->noao_fbo)
             gl->DeleteFramebuffers(1, &r->noao_fbo);
-        gl->DeleteBuffers(3, r->vbo);
+        gl->DeleteBuffers(4, r->vbo);
+        if (r->mask_tex)
+            gl->DeleteTextures(r->mask_tex_count, r->mask_tex);
         gl->DeleteBuffers(1, &r->ibo);
         gl->DeleteBuffers(1, &r->kernel_ssbo);
         if (r->queries[0])
@@ -787,5 +857,7 @@ void ssao_renderer_destroy(ssao_renderer *r)
         gl->DeleteVertexArrays(1, &r->vao_empty);
         ssao_context_destroy(r->ctx);
     }
+    free(r->draws);
+    free(r->mask_tex);
     free(r);
 }

@@ -11,6 +11,7 @@
 #include "check.h"
 #include "rtao.h"
 #include "rtao_sampling.h"
+#include "masked_scene.h"
 #include "scene_writer.h"
 
 
@@ -706,6 +707,85 @@ static void test_t_tail(void)
           rtao_t_tail(2, 1000));
 }
 
+/* ---- alpha masks ---------------------------------------------------------- */
+
+/* The cosine-weighted view factor, from a point on the floor, of the part
+ * of the plate's plane over [0, a] x [0, b] relative to the point, at height
+ * h (the classic differential-area-to-parallel-rectangle form factor; odd in
+ * a and in b, so any rectangle is four corner terms). */
+static double corner_factor(double a, double b, double h)
+{
+    double A = a / h, B = b / h, sa = sqrt(1 + A * A), sb = sqrt(1 + B * B);
+    return (A / sa * atan(B / sa) + B / sb * atan(A / sb)) / (2 * M_PI);
+}
+
+/* AO on the floor under the checker plate, every cell within the radius:
+ * 1 minus the view factors of the opaque cells. The plate's own top sees
+ * nothing: 1. */
+static double masked_plate_ao(const double p[3], const double n[3], void *ctx)
+{
+    (void)n;
+    int invert = *(const int *)ctx;
+    if (p[1] > 0.5 * MASKED_HEIGHT)
+        return 1.0;
+    double occ = 0;
+    for (int j = 0; j < MASKED_CELLS; j++)
+        for (int i = 0; i < MASKED_CELLS; i++) {
+            if (!masked_cell_opaque(i, j, invert))
+                continue;
+            double x0 = -MASKED_HALF + i - p[0], x1 = x0 + 1, z0 = -MASKED_HALF + j - p[2],
+                   z1 = z0 + 1, h = MASKED_HEIGHT;
+            occ += corner_factor(x1, z1, h) - corner_factor(x0, z1, h) -
+                   corner_factor(x1, z0, h) + corner_factor(x0, z0, h);
+        }
+    return 1.0 - occ;
+}
+
+/* A checkerboard-masked plate over a floor: the reference ignores the
+ * masked half of the plate (camera rays see the floor through it, AO rays
+ * pass it) and its AO is the closed form of the opaque cells alone. The
+ * same file with alphaMode OPAQUE shows the whole plate; BLEND is MASK at
+ * 0.5, so the same image. */
+static void test_alpha_mask(void)
+{
+    int invert = 0;
+    scene *s = load(masked_scene_write("masked_plate", "MASK", invert));
+    scene *opaque = load(masked_scene_write("opaque_plate", "OPAQUE", invert));
+    scene *blend = load(masked_scene_write("blend_plate", "BLEND", invert));
+    if (!s || !opaque || !blend)
+        goto out;
+    CHECK(s->mask_count == 1 && s->masked_triangles == 2 && opaque->mask_count == 0,
+          "masks: %u (%u triangles), opaque file %u", s->mask_count, s->masked_triangles,
+          opaque->mask_count);
+    camera cam = look(s, 0.37, 6, 0.23, 0.37, 0, 0.23, -1, 96, 96, 70);
+    rtao_desc d = {.radii = {50}, .radius_count = 1, .spp = 256, .seed = 5};
+    image *img = render(s, &cam, d), *op = render(opaque, &cam, d), *bl = render(blend, &cam, d);
+    if (img)
+        check_result("checker-masked plate over a floor, cosine",
+                     compare(img, s, &cam, "ao", "stderr", masked_plate_ao, &invert), 3000);
+    if (img && op && bl) {
+        int inside = 0, inside_op = 0;
+        int wrong = masked_scene_wrong(img, s, &cam, invert, 0, &inside);
+        int opaque_wrong = masked_scene_wrong(op, opaque, &cam, invert, 1, &inside_op);
+        CHECK(inside > 4000 && wrong == 0, "mask: %d of %d plate pixels see the wrong surface",
+              wrong, inside);
+        CHECK(inside_op == inside && opaque_wrong == 0,
+              "alphaMode OPAQUE: %d of %d plate pixels see through", opaque_wrong, inside_op);
+        const float *dm = image_channel(img, "depth");
+        size_t n = (size_t)96 * 96;
+        CHECK(memcmp(image_channel(img, "ao"), image_channel(bl, "ao"), n * 4) == 0 &&
+                  memcmp(dm, image_channel(bl, "depth"), n * 4) == 0,
+              "alphaMode BLEND is MASK at 0.5: the same image");
+    }
+    image_destroy(img);
+    image_destroy(op);
+    image_destroy(bl);
+out:
+    scene_destroy(s);
+    scene_destroy(opaque);
+    scene_destroy(blend);
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
@@ -717,6 +797,7 @@ int main(void)
                 test_calibration((form)f, uniform, adaptive);
     test_placed(0);
     test_placed(1);
+    test_alpha_mask();
     test_scale_translation();
     test_monotone_radius();
     test_added_occluder();

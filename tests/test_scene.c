@@ -8,6 +8,7 @@
 #include "check.h"
 #include "fsutil.h"
 #include "scene.h"
+#include "masked_scene.h"
 #include "scene_writer.h"
 
 static char path_buf[8][512];
@@ -204,6 +205,84 @@ static void test_bad_input(void)
     scene_destroy(s);
 }
 
+/* Alpha masks: what the loader reads from a masked material (the texture's
+ * alpha, texture coordinates, wrap modes, BLEND as MASK at 0.5), the texel
+ * rule both renderers share (OpenGL's GL_NEAREST), and the masked files it
+ * refuses, each with the element named. */
+static void test_masks(void)
+{
+    const char *path = masked_scene_write("loader_mask", "MASK", 0);
+    ao_error err = {0};
+    scene *s = scene_load(path, NULL, &err);
+    CHECK(s != NULL, "masked scene: %s", err.msg);
+    if (s) {
+        CHECK(s->mask_count == 1 && s->masked_triangles == 2 && s->uvs && s->triangle_mask,
+              "one mask on the plate's two triangles (%u, %u)", s->mask_count,
+              s->masked_triangles);
+        const scene_mask *m = &s->masks[0];
+        int pattern = m->width == MASKED_CELLS && m->height == MASKED_CELLS;
+        for (int j = 0; pattern && j < MASKED_CELLS; j++)
+            for (int i = 0; i < MASKED_CELLS; i++)
+                pattern &= m->alpha[j * MASKED_CELLS + i] == (masked_cell_opaque(i, j, 0) ? 255 : 0);
+        CHECK(pattern && m->cutoff == 0.5f && m->factor == 1.0f && m->wrap_s == SCENE_WRAP_REPEAT,
+              "the mask is the texture's alpha, cutoff 0.5 by default");
+        /* The plate's first triangle has corners (u, v) = (0,0), (1,0), (1,1):
+         * barycentrics (b1, b2) give (u, v) = (b1 + b2, b2). */
+        int keeps = 1;
+        for (int j = 0; j < MASKED_CELLS; j++)
+            for (int i = j; i < MASKED_CELLS; i++) { /* below the diagonal u >= v */
+                float u = (i + 0.5f) / MASKED_CELLS, v = (j + 0.5f) / MASKED_CELLS;
+                if (i == j)
+                    u += 0.2f / MASKED_CELLS; /* off the diagonal */
+                uint32_t tri = s->triangle_count - 2;
+                keeps &= scene_mask_keeps(s, tri, u - v, v) == masked_cell_opaque(i, j, 0);
+            }
+        CHECK(keeps, "scene_mask_keeps follows the checker at every cell of the first triangle");
+        CHECK(scene_mask_keeps(s, 0, 0.3f, 0.3f) == 1, "opaque triangles are always kept");
+    }
+    scene_destroy(s);
+
+    /* GL_NEAREST's wrap rules (OpenGL 4.5, 8.14.2) on 4 texels. */
+    scene_mask w = {.width = 4, .height = 1};
+    static const struct { float u; int repeat, clamp, mirror; } cases[] = {
+        {0.1f, 0, 0, 0},   {0.99f, 3, 3, 3},  {1.1f, 0, 3, 3},   {-0.1f, 3, 0, 0},
+        {-1.1f, 3, 0, 3},  {2.3f, 1, 3, 1},   {1.6f, 2, 3, 1},   {-0.6f, 1, 0, 2}};
+    int wrap_ok = 1;
+    for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
+        w.wrap_s = SCENE_WRAP_REPEAT;
+        wrap_ok &= scene_mask_texel(&w, cases[k].u, 0) == cases[k].repeat;
+        w.wrap_s = SCENE_WRAP_CLAMP;
+        wrap_ok &= scene_mask_texel(&w, cases[k].u, 0) == cases[k].clamp;
+        w.wrap_s = SCENE_WRAP_MIRROR;
+        int got = scene_mask_texel(&w, cases[k].u, 0);
+        if (got != cases[k].mirror)
+            printf("  mirror u=%g: texel %d, expected %d\n", cases[k].u, got, cases[k].mirror);
+        wrap_ok &= got == cases[k].mirror;
+    }
+    CHECK(wrap_ok, "REPEAT, CLAMP_TO_EDGE and MIRRORED_REPEAT pick GL's texels");
+
+    /* BLEND: cut at 0.5 whatever alphaCutoff says. */
+    const char *p = tmp(1, "mask_blend.gltf");
+    patch(path, p, "\"alphaMode\":\t\"MASK\"", "\"alphaMode\": \"BLEND\", \"alphaCutoff\": 0.9");
+    s = scene_load(p, NULL, &err);
+    CHECK(s && s->mask_count == 1 && s->masks[0].cutoff == 0.5f, "BLEND is a mask at 0.5: %s",
+          err.msg);
+    scene_destroy(s);
+
+    p = tmp(1, "mask_no_uv.gltf");
+    patch(path, p, "\"TEXCOORD_0\"", "\"TEXCOORD_1\"");
+    expect_error(p, "meshes[1].primitives[0].attributes: no TEXCOORD_0", "masked without UVs");
+
+    p = tmp(1, "mask_transform.gltf");
+    patch(path, p, "\"index\":\t0", "\"index\": 0, \"extensions\": {\"KHR_texture_transform\": {}}");
+    expect_error(p, "baseColorTexture: unsupported extension KHR_texture_transform",
+                 "masked with a texture transform");
+
+    p = tmp(1, "mask_bad_image.gltf");
+    patch(path, p, "_mask.png\"", "_mask.png.missing\"");
+    expect_error(p, "mask.png.missing", "masked with a missing image");
+}
+
 static void test_camera(void)
 {
     camera cam = {.width = 640, .height = 360, .yfov = M_PI / 3, .znear = 0.1, .zfar = 100};
@@ -256,6 +335,7 @@ int main(void)
     test_valid();
     test_modes();
     test_bad_input();
+    test_masks();
     test_camera();
     return check_finish();
 }

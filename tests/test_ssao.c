@@ -6,6 +6,7 @@
 
 #include "check.h"
 #include "fsutil.h"
+#include "masked_scene.h"
 #include "rtao.h"
 #include "scene_writer.h"
 #include "ssao.h"
@@ -95,6 +96,47 @@ static void test_plane(void)
     }
     image_destroy(img);
     scene_destroy(s);
+}
+
+/* The depth pre-pass cuts alpha-masked triangles where the reference does:
+ * looking down on the checker-masked plate, the floor shows through the cut
+ * cells and only there; the same file with alphaMode OPAQUE shows the plate
+ * everywhere. The Phong composite's pass cuts them too. */
+static void test_alpha_mask(void)
+{
+    for (int opaque = 0; opaque < 2; opaque++) {
+        scene *s = load(masked_scene_write(opaque ? "ssao_opaque_plate" : "ssao_masked_plate",
+                                           opaque ? "OPAQUE" : "MASK", 0), 1);
+        if (!s)
+            continue;
+        camera cam;
+        scene_camera_desc cd = {.has_look = 3, .look_from = {0.37, 6, 0.23},
+                                .look_at = {0.37, 0, 0.23}, .has_up = 1, .up = {0, 0, -1},
+                                .yfov_deg = 70, .width = 96, .height = 96};
+        ao_error err = {0};
+        CHECK(scene_make_camera(s, &cd, &cam, NULL, &err) == 0, "camera: %s", err.msg);
+        image *img = render(s, &cam, (ssao_desc){.radius = 2.0, .want_phong = 1});
+        if (img) {
+            int inside = 0, wrong = masked_scene_wrong(img, s, &cam, 0, opaque, &inside);
+            CHECK(inside > 4000 && wrong == 0, "SSAO depth, %s: %d of %d plate pixels see the "
+                  "wrong surface", opaque ? "opaque" : "masked", wrong, inside);
+            /* The Phong pass cuts them as well: without AO, the dark floor
+             * (0.2) and the light plate (0.8) are told apart by colour,
+             * and each pixel's colour must be its depth's surface. */
+            const float *r = image_channel(img, "phong_noao.R"), *depth = image_channel(img, "depth");
+            int np = 0, nf = 0, mixed = 0;
+            for (int i = 0; r && i < 96 * 96; i++) {
+                int plate = depth[i] < 5.5f;
+                np += plate, nf += !plate;
+                mixed += plate != (r[i] > 0.3f);
+            }
+            CHECK(r && mixed == 0 && np > 1000 && (opaque ? nf < 200 : nf > 1000),
+                  "Phong, %s: %d of %d plate and %d floor pixels in the other's colour",
+                  opaque ? "opaque" : "masked", mixed, np, nf);
+        }
+        image_destroy(img);
+        scene_destroy(s);
+    }
 }
 
 static void test_room_corners(void)
@@ -558,6 +600,7 @@ int main(void)
     test_kernel_noise();
     test_bad_pipes();
     test_plane();
+    test_alpha_mask();
     test_room_corners();
     test_culling_and_determinism();
     test_retune();

@@ -11,9 +11,17 @@ uniform vec2 u_viewport;
 in vec3 v_normal;
 in vec3 v_colour;
 in vec3 v_position;
+in vec2 v_uv;
+// Alpha masks: cut as the depth pre-pass cuts them (depth.frag).
+layout(binding = 7) uniform sampler2D u_mask;
+uniform int u_masked;
+uniform float u_mask_factor;
+uniform float u_mask_cutoff;
 layout(location = 0) out vec4 o_colour;
 void main()
 {
+    if (u_masked != 0 && u_mask_factor * texture(u_mask, v_uv).r < u_mask_cutoff)
+        discard;
     float ao = u_ao_on == 1 ? texture(u_ao, gl_FragCoord.xy / u_viewport).r : 1.0;
     vec3 n = normalize(v_normal);
     vec3 v = normalize(u_eye - v_position);
