@@ -42,6 +42,8 @@ find_package(embree 3 REQUIRED)
 find_package(OpenEXR 3 REQUIRED)
 find_package(OpenImageIO REQUIRED)
 find_package(TinyGLTF REQUIRED)
+find_package(draco REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 find_package(Threads REQUIRED)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 
@@ -65,11 +67,21 @@ target_include_directories(ssaoval_core PUBLIC core ${CMAKE_BINARY_DIR}/generate
 target_link_libraries(ssaoval_core PUBLIC OpenEXR::OpenEXRCore OpenImageIO::OpenImageIO
   PkgConfig::CJSON Threads::Threads m)
 
-# scenes: glTF loading (tinygltf) and writing, camera selection.
-add_library(ssaoval_scenes STATIC scenes/scene.c scenes/scene_gltf.cpp scenes/scene_schema.c
-  scenes/scene_writer.c)
+# scenes: glTF loading (tinygltf; Draco meshes through libdraco) and writing,
+# camera selection.
+add_library(ssaoval_scenes STATIC scenes/scene.c scenes/scene_gltf.cpp scenes/scene_draco.cpp
+  scenes/scene_schema.c scenes/scene_writer.c)
 target_include_directories(ssaoval_scenes PUBLIC scenes)
-target_link_libraries(ssaoval_scenes PUBLIC ssaoval_core PRIVATE TinyGLTF::TinyGLTF)
+# Draco links statically, after stb: Debian's libdraco carries its own copy of
+# tinygltf (another version, another layout) and of stb. Linked as a shared
+# library, its tinygltf can interpose Debian's libtinygltf (whichever loads
+# first wins: 'FS callback[s] not set', or worse); as an archive, only the
+# decoder's members are pulled, provided libtinygltf's stb symbols are
+# already resolved by libstb when the archive is scanned (under --as-needed
+# libstb would not count, nothing of ours calling it: hence no-as-needed).
+target_link_libraries(ssaoval_scenes PUBLIC ssaoval_core
+  PRIVATE TinyGLTF::TinyGLTF "-Wl,--push-state,--no-as-needed" PkgConfig::STB
+  "-Wl,--pop-state" draco::draco_static)
 
 # reference: ray-cast AO with Embree; its settings and channel names alone
 # (rtao_desc) build without Embree, for reports/.

@@ -15,6 +15,9 @@ static void print_info(const char *path, const scene *s)
     printf("triangles    %u (%u with SSAO on), %u degenerate (zero area, kept)\n",
            s->triangle_count, scene_ssao_triangle_count(s), s->degenerate_count);
     printf("vertices     %u\n", s->vertex_count);
+    if (s->draco_position_step > 0)
+        printf("draco        positions quantised, step up to %.6g (local units)\n",
+               s->draco_position_step);
     if (s->mask_count) {
         printf("alpha masks  %u (%u triangles cut by them, in both renderers)\n", s->mask_count,
                s->masked_triangles);
@@ -71,6 +74,7 @@ static cJSON *info_json(const char *path, const scene *s)
     cJSON_AddNumberToObject(o, "vertices", s->vertex_count);
     cJSON_AddNumberToObject(o, "skipped_primitives", s->skipped_primitives);
     cJSON_AddNumberToObject(o, "alpha_masks", s->mask_count);
+    cJSON_AddNumberToObject(o, "draco_position_step", s->draco_position_step);
     cJSON_AddNumberToObject(o, "masked_triangles", s->masked_triangles);
     cJSON *b = cJSON_AddObjectToObject(o, "bounds");
     cJSON_AddItemToObject(b, "min", cJSON_CreateDoubleArray(s->bounds_min, 3));
@@ -178,7 +182,8 @@ int cmd_preview(int argc, char **argv)
     if (!s)
         return cli_fail(&err);
     rtao_scene *rs = rtao_scene_create(s, 0, &err);
-    rtao_desc d = {0};
+    /* Primary rays only; a progress line on a terminal for large sizes. */
+    rtao_desc d = {.progress = 1, .progress_label = "preview"};
     image *img = rs ? rtao_render(rs, &cam, &d, NULL, &err) : NULL;
     int rc = CLI_OK;
     if (img) {

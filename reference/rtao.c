@@ -714,7 +714,9 @@ image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc_in,
     job->tiles_x = (cam->width + TILE - 1) / TILE;
     job->tile_count = job->tiles_x * ((cam->height + TILE - 1) / TILE);
     atomic_init(&job->next_tile, 0);
-    job->prog = d->progress ? progress_begin("reference", (uint64_t)job->tile_count) : NULL;
+    job->prog = d->progress ? progress_begin(d->progress_label ? d->progress_label : "reference",
+                                             (uint64_t)job->tile_count)
+                            : NULL;
 
     double t0 = progress_now();
     int nthreads = d->threads > 64 ? 64 : d->threads;

@@ -46,6 +46,7 @@ typedef struct rtao_desc {
     rtao_sampler sampler;
     rtao_normal normal;
     int progress;                 /* 1 = progress bar (only on a terminal) */
+    const char *progress_label;   /* its label; NULL = "reference" */
 } rtao_desc;
 
 rtao_desc rtao_desc_resolve(rtao_desc d);

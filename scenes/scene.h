@@ -96,6 +96,9 @@ typedef struct scene {
     scene_mask *masks;
     uint32_t mask_count;
     uint32_t masked_triangles;
+    double draco_position_step;  /* Draco-compressed meshes: the largest quantisation step of
+                                  * their positions (local units; 0 = none): each coordinate
+                                  * is within half a step of what was encoded */
     uint64_t content_hash;       /* FNV-1a 64 of the file and every external buffer and
                                   * image it names: what outputs record and caches key on */
 } scene;

@@ -2,6 +2,11 @@
 // tinygltf (its implementation is already compiled into Debian's library).
 #include <tiny_gltf.h>
 
+#include "scene_draco.h"
+
+#include <cjson/cJSON.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -10,6 +15,7 @@
 #include <vector>
 
 extern "C" {
+#include "fsutil.h"
 #include "scene.h"
 int scene_check_schema(const char *path, ao_error *err);
 }
@@ -36,6 +42,7 @@ struct Loader {
     std::vector<scene_camera> cameras; // eye in world space until the origin is known
     std::vector<char> on_stack;
     uint32_t degenerate = 0, skipped = 0, skipped_cameras = 0;
+    double draco_step = 0;
     bool failed = false;
 
     ~Loader()
@@ -105,6 +112,34 @@ struct View {
     int component = 0, ncomp = 0;
 };
 
+// The bytes of buffer view `index`, checked against its buffer; `where`
+// names the field that refers to it.
+bool buffer_view_bytes(Loader &L, int index, const std::string &where, const unsigned char **data,
+                       size_t *size)
+{
+    const tinygltf::Model &m = L.model;
+    if (index < 0 || (size_t)index >= m.bufferViews.size()) {
+        L.fail("%s: buffer view %d does not exist", where.c_str(), index);
+        return false;
+    }
+    const tinygltf::BufferView &bv = m.bufferViews[index];
+    std::string bn = "bufferViews[" + std::to_string(index) + "]";
+    if (bv.buffer < 0 || (size_t)bv.buffer >= m.buffers.size()) {
+        L.fail("%s.buffer: buffer %d does not exist", bn.c_str(), bv.buffer);
+        return false;
+    }
+    const tinygltf::Buffer &buf = m.buffers[bv.buffer];
+    if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset) {
+        L.fail("%s: bytes %zu..%zu lie outside buffers[%d] (%zu bytes)", bn.c_str(),
+               (size_t)bv.byteOffset, (size_t)(bv.byteOffset + bv.byteLength), bv.buffer,
+               buf.data.size());
+        return false;
+    }
+    *data = buf.data.data() + bv.byteOffset;
+    *size = bv.byteLength;
+    return true;
+}
+
 bool accessor_view(Loader &L, int index, const std::string &where, View &v)
 {
     const tinygltf::Model &m = L.model;
@@ -118,23 +153,12 @@ bool accessor_view(Loader &L, int index, const std::string &where, View &v)
         L.fail("%s: sparse accessors are not supported", an.c_str());
         return false;
     }
-    if (a.bufferView < 0 || (size_t)a.bufferView >= m.bufferViews.size()) {
-        L.fail("%s.bufferView: buffer view %d does not exist", an.c_str(), a.bufferView);
+    const unsigned char *bytes;
+    size_t nbytes;
+    if (!buffer_view_bytes(L, a.bufferView, an + ".bufferView", &bytes, &nbytes))
         return false;
-    }
     const tinygltf::BufferView &bv = m.bufferViews[a.bufferView];
     std::string bn = "bufferViews[" + std::to_string(a.bufferView) + "]";
-    if (bv.buffer < 0 || (size_t)bv.buffer >= m.buffers.size()) {
-        L.fail("%s.buffer: buffer %d does not exist", bn.c_str(), bv.buffer);
-        return false;
-    }
-    const tinygltf::Buffer &buf = m.buffers[bv.buffer];
-    if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset) {
-        L.fail("%s: bytes %zu..%zu lie outside buffers[%d] (%zu bytes)", bn.c_str(),
-               (size_t)bv.byteOffset, (size_t)(bv.byteOffset + bv.byteLength), bv.buffer,
-               buf.data.size());
-        return false;
-    }
     int csize = tinygltf::GetComponentSizeInBytes(a.componentType);
     int ncomp = tinygltf::GetNumComponentsInType(a.type);
     if (csize <= 0 || ncomp <= 0) {
@@ -151,7 +175,7 @@ bool accessor_view(Loader &L, int index, const std::string &where, View &v)
             return false;
         }
     }
-    v.data = buf.data.data() + bv.byteOffset + a.byteOffset;
+    v.data = bytes + a.byteOffset;
     v.stride = stride;
     v.count = a.count;
     v.component = a.componentType;
@@ -354,20 +378,156 @@ int material_mask(Loader &L, int mi, int *texcoord)
     return L.material_mask[mi];
 }
 
+// Where a primitive's attributes come from: its accessors, or for those the
+// KHR_draco_mesh_compression extension names, its decoded Draco mesh (the
+// accessors then give only the count, which must match).
+struct PrimitiveSource {
+    Loader &L;
+    const tinygltf::Primitive &p;
+    std::string where;
+    bool draco = false;
+    DracoMesh dm;
+    std::map<std::string, int> draco_ids; // attribute name -> Draco unique id
+
+    PrimitiveSource(Loader &l, const tinygltf::Primitive &prim, std::string w)
+        : L(l), p(prim), where(std::move(w)) {}
+
+    bool open()
+    {
+        auto it = p.extensions.find("KHR_draco_mesh_compression");
+        if (it == p.extensions.end())
+            return true;
+        draco = true;
+        const tinygltf::Value &x = it->second;
+        std::string xw = where + ".extensions.KHR_draco_mesh_compression";
+        if (!x.IsObject() || !x.Has("bufferView") || !x.Get("bufferView").IsInt() ||
+            !x.Has("attributes") || !x.Get("attributes").IsObject()) {
+            L.fail("%s: needs a bufferView and an attributes object", xw.c_str());
+            return false;
+        }
+        const tinygltf::Value &attrs = x.Get("attributes");
+        for (const std::string &k : attrs.Keys()) {
+            if (!attrs.Get(k).IsInt()) {
+                L.fail("%s.attributes.%s: expected a Draco attribute id", xw.c_str(), k.c_str());
+                return false;
+            }
+            draco_ids[k] = attrs.Get(k).Get<int>();
+        }
+        const unsigned char *bytes;
+        size_t size;
+        if (!buffer_view_bytes(L, x.Get("bufferView").Get<int>(), xw + ".bufferView", &bytes, &size))
+            return false;
+        std::string why;
+        if (!draco_decode(bytes, size, dm, &why)) {
+            L.fail("%s: %s", xw.c_str(), why.c_str());
+            return false;
+        }
+        L.draco_step = std::max(L.draco_step, dm.position_step);
+        return true;
+    }
+
+    // The Draco values of attribute `name` (comps floats per point), or
+    // nullptr when it is not compressed; fails (and returns nullptr) on a
+    // mismatch with its accessor.
+    const std::vector<float> *draco_values(const std::string &name, int comps, bool *failed)
+    {
+        *failed = false;
+        auto id = draco_ids.find(name);
+        if (!draco || id == draco_ids.end())
+            return nullptr;
+        std::string aw = where + ".attributes." + name;
+        auto v = dm.values.find(id->second);
+        if (v == dm.values.end() || dm.components[id->second] != comps) {
+            L.fail("%s: Draco attribute %d is missing or has not %d components", aw.c_str(),
+                   id->second, comps);
+            *failed = true;
+            return nullptr;
+        }
+        auto acc = p.attributes.find(name);
+        if (acc != p.attributes.end() && acc->second >= 0 &&
+            (size_t)acc->second < L.model.accessors.size() &&
+            L.model.accessors[acc->second].count != dm.points) {
+            L.fail("%s: accessor count %zu differs from the Draco mesh's %zu points", aw.c_str(),
+                   (size_t)L.model.accessors[acc->second].count, dm.points);
+            *failed = true;
+            return nullptr;
+        }
+        return &v->second;
+    }
+
+    bool vec3(const std::string &name, int accessor, std::vector<double> &out)
+    {
+        bool failed;
+        const std::vector<float> *d = draco_values(name, 3, &failed);
+        if (failed)
+            return false;
+        if (!d)
+            return read_vec3(L, accessor, where + ".attributes." + name, out);
+        out.resize(d->size());
+        for (size_t i = 0; i < d->size(); i++) {
+            if (!std::isfinite((*d)[i])) {
+                L.fail("%s.attributes.%s: element %zu is not finite", where.c_str(), name.c_str(),
+                       i / 3);
+                return false;
+            }
+            out[i] = (*d)[i];
+        }
+        return true;
+    }
+
+    bool uv(const std::string &name, int accessor, std::vector<float> &out)
+    {
+        bool failed;
+        const std::vector<float> *d = draco_values(name, 2, &failed);
+        if (failed)
+            return false;
+        if (!d)
+            return read_uv(L, accessor, where + ".attributes." + name, out);
+        out = *d;
+        return true;
+    }
+
+    bool indices(std::vector<uint32_t> &out, size_t nv)
+    {
+        if (draco) {
+            out = dm.indices;
+            return true;
+        }
+        if (p.indices < 0) {
+            out.resize(nv);
+            for (size_t i = 0; i < nv; i++)
+                out[i] = (uint32_t)i;
+            return true;
+        }
+        if (!read_indices(L, p.indices, where + ".indices", out))
+            return false;
+        for (size_t i = 0; i < out.size(); i++)
+            if (out[i] >= nv) {
+                L.fail("%s.indices: index %u at %zu is out of range (%zu vertices)", where.c_str(),
+                       out[i], i, nv);
+                return false;
+            }
+        return true;
+    }
+};
+
 void add_primitive(Loader &L, int mesh_index, int prim_index, const double xf[16],
                    scene_entity &ent)
 {
     const tinygltf::Primitive &p = L.model.meshes[mesh_index].primitives[prim_index];
     std::string where =
         "meshes[" + std::to_string(mesh_index) + "].primitives[" + std::to_string(prim_index) + "]";
-    if (p.extensions.count("KHR_draco_mesh_compression")) {
-        L.fail("%s: unsupported extension KHR_draco_mesh_compression", where.c_str());
+    PrimitiveSource src(L, p, where);
+    if (!src.open())
         return;
-    }
     int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
     if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
         mode != TINYGLTF_MODE_TRIANGLE_FAN) {
         L.skipped++;
+        return;
+    }
+    if (src.draco && mode != TINYGLTF_MODE_TRIANGLES) {
+        L.fail("%s.mode: a Draco-compressed primitive must be TRIANGLES", where.c_str());
         return;
     }
     auto pos_it = p.attributes.find("POSITION");
@@ -376,24 +536,12 @@ void add_primitive(Loader &L, int mesh_index, int prim_index, const double xf[16
         return;
     }
     std::vector<double> pos;
-    if (!read_vec3(L, pos_it->second, where + ".attributes.POSITION", pos))
+    if (!src.vec3("POSITION", pos_it->second, pos))
         return;
     size_t nv = pos.size() / 3;
     std::vector<uint32_t> idx;
-    if (p.indices >= 0) {
-        if (!read_indices(L, p.indices, where + ".indices", idx))
-            return;
-        for (size_t i = 0; i < idx.size(); i++)
-            if (idx[i] >= nv) {
-                L.fail("%s.indices: index %u at %zu is out of range (%zu vertices)",
-                       where.c_str(), idx[i], i, nv);
-                return;
-            }
-    } else {
-        idx.resize(nv);
-        for (size_t i = 0; i < nv; i++)
-            idx[i] = (uint32_t)i;
-    }
+    if (!src.indices(idx, nv))
+        return;
     std::vector<uint32_t> tris;
     if (mode == TINYGLTF_MODE_TRIANGLES) {
         tris.swap(idx); // no copy: at 10M triangles a copy is 120 MB of peak memory
@@ -458,7 +606,7 @@ void add_primitive(Loader &L, int mesh_index, int prim_index, const double xf[16
             return;
         }
         std::vector<float> uv;
-        if (!read_uv(L, it->second, where + ".attributes." + an, uv))
+        if (!src.uv(an, it->second, uv))
             return;
         if (uv.size() / 2 != nv) {
             L.fail("%s.attributes.%s: count differs from POSITION", where.c_str(), an.c_str());
@@ -473,7 +621,7 @@ void add_primitive(Loader &L, int mesh_index, int prim_index, const double xf[16
         auto nit = p.attributes.find("NORMAL");
         std::vector<double> nrm;
         bool have = nit != p.attributes.end();
-        if (have && !read_vec3(L, nit->second, where + ".attributes.NORMAL", nrm))
+        if (have && !src.vec3("NORMAL", nit->second, nrm))
             return;
         if (have && nrm.size() != pos.size()) {
             L.fail("%s.attributes.NORMAL: count differs from POSITION", where.c_str());
@@ -705,6 +853,72 @@ void read_defaults(const tinygltf::Value &extras, const char *path, int si, scen
 }
 
 
+// tinygltf, built without Draco, refuses a primitive whose indices accessor
+// has no buffer view, which is how Draco primitives are written. Their faces
+// come from the Draco mesh, so those primitives lose "indices" in the
+// document tinygltf reads: `out` gets the file's bytes with that change
+// (.glb: the JSON chunk replaced). False (and `out` empty) when the file has
+// no Draco primitive or cannot be read this way: then it is read as it is.
+bool without_draco_indices(const char *path, bool glb, std::string &out)
+{
+    out.clear();
+    size_t n = 0;
+    char *bytes = fs_read_all(path, &n, nullptr);
+    if (!bytes)
+        return false;
+    std::string file(bytes, n);
+    std::free(bytes);
+    if (file.find("KHR_draco_mesh_compression") == std::string::npos)
+        return false;
+    size_t json_at = 0, json_len = file.size();
+    if (glb) {
+        uint32_t h[5];
+        if (file.size() < 20)
+            return false;
+        std::memcpy(h, file.data(), sizeof h);
+        if (h[4] != 0x4E4F534Au || (size_t)h[3] > file.size() - 20)
+            return false;
+        json_at = 20, json_len = h[3];
+    }
+    cJSON *root = cJSON_ParseWithLength(file.data() + json_at, json_len);
+    if (!root)
+        return false;
+    bool changed = false;
+    cJSON *mesh;
+    cJSON_ArrayForEach(mesh, cJSON_GetObjectItemCaseSensitive(root, "meshes"))
+    {
+        cJSON *prim;
+        cJSON_ArrayForEach(prim, cJSON_GetObjectItemCaseSensitive(mesh, "primitives"))
+        {
+            cJSON *ext = cJSON_GetObjectItemCaseSensitive(prim, "extensions");
+            if (cJSON_GetObjectItemCaseSensitive(ext, "KHR_draco_mesh_compression") &&
+                cJSON_GetObjectItemCaseSensitive(prim, "indices")) {
+                cJSON_DeleteItemFromObjectCaseSensitive(prim, "indices");
+                changed = true;
+            }
+        }
+    }
+    char *json = changed ? cJSON_PrintUnformatted(root) : nullptr;
+    cJSON_Delete(root);
+    if (!json)
+        return false;
+    std::string text(json);
+    std::free(json);
+    if (!glb) {
+        out = text;
+        return true;
+    }
+    while (text.size() % 4)
+        text += ' ';
+    std::string rest = file.substr(json_at + json_len);
+    uint32_t h[5] = {0x46546C67u, 2, (uint32_t)(20 + text.size() + rest.size()),
+                     (uint32_t)text.size(), 0x4E4F534Au};
+    out.assign(reinterpret_cast<const char *>(h), sizeof h);
+    out += text;
+    out += rest;
+    return true;
+}
+
 } // namespace
 
 extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, ao_error *err)
@@ -726,9 +940,23 @@ extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, a
     std::vector<std::vector<unsigned char>> image_bytes;
     gltf.SetImageLoader(keep_image_bytes, &image_bytes);
     std::string e, w;
-    bool ok = (got == 4 && std::memcmp(magic, "glTF", 4) == 0)
-                  ? gltf.LoadBinaryFromFile(&model, &e, &w, path)
-                  : gltf.LoadASCIIFromFile(&model, &e, &w, path);
+    bool glb = got == 4 && std::memcmp(magic, "glTF", 4) == 0;
+    std::string patched;
+    bool ok;
+    if (without_draco_indices(path, glb, patched)) {
+        std::string dir = path;
+        size_t slash = dir.find_last_of('/');
+        dir = slash == std::string::npos ? std::string(".") : dir.substr(0, slash);
+        ok = glb ? gltf.LoadBinaryFromMemory(&model, &e, &w,
+                                             reinterpret_cast<const unsigned char *>(patched.data()),
+                                             (unsigned)patched.size(), dir)
+                 : gltf.LoadASCIIFromString(&model, &e, &w, patched.data(),
+                                            (unsigned)patched.size(), dir);
+        std::string().swap(patched);
+    } else {
+        ok = glb ? gltf.LoadBinaryFromFile(&model, &e, &w, path)
+                 : gltf.LoadASCIIFromFile(&model, &e, &w, path);
+    }
     if (!ok) {
         ao_error_set(err, AO_ERR_INPUT, "%s: %s", path, first_line(e).c_str());
         return nullptr;
@@ -781,6 +1009,13 @@ extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, a
         for (size_t i = 0; i < model.nodes.size(); i++)
             if (!child[i])
                 roots.push_back((int)i);
+    }
+    // Every buffer view must lie inside its buffer, read or not: a file
+    // that says otherwise is broken, whichever attributes a command asks for.
+    for (size_t i = 0; i < model.bufferViews.size() && !L.failed; i++) {
+        const unsigned char *bytes;
+        size_t size;
+        buffer_view_bytes(L, (int)i, "bufferViews[" + std::to_string(i) + "]", &bytes, &size);
     }
     for (int r : roots)
         visit_node(L, r, identity, 1, 0);
@@ -850,6 +1085,7 @@ extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, a
     s->skipped_cameras = L.skipped_cameras;
     s->defaults = defaults;
     s->content_hash = content;
+    s->draco_position_step = L.draco_step;
     if (!L.masks.empty()) {
         L.uvs.resize(nv * 2, 0.0f);
         s->uvs = (float *)std::malloc(nv * 2 * sizeof(float));

@@ -270,8 +270,7 @@ int scene_check_schema(const char *path, ao_error *err)
     cJSON_ArrayForEach(e, req)
     {
         if (rc == 0 && cJSON_IsString(e) &&
-            (strcmp(e->valuestring, "KHR_draco_mesh_compression") == 0 ||
-             strcmp(e->valuestring, "EXT_meshopt_compression") == 0 ||
+            (strcmp(e->valuestring, "EXT_meshopt_compression") == 0 ||
              strcmp(e->valuestring, "KHR_mesh_quantization") == 0)) {
             ao_error_set(err, AO_ERR_INPUT, "%s: extensionsRequired: unsupported extension %s",
                          path, e->valuestring);

@@ -10,6 +10,8 @@ packages=(
   libosmesa6-dev       # ssao/: OpenGL on llvmpipe, offscreen
   libegl-dev libegl-mesa0  # ssao/: the EGL backend (headers; Mesa's EGL for its tests)
   libtinygltf-dev      # scenes/: glTF loading
+  libdraco-dev         # scenes/: KHR_draco_mesh_compression (decoding, in the loader only)
+  libstb-dev           # scenes/: stb for libtinygltf, linked ahead of the Draco archive
   libopenimageio-dev   # image/: PNG I/O
   libopenexr-dev       # image/: EXR I/O (C API)
   libcjson-dev         # settings files (sweep, gate) and JSON outputs
@@ -23,16 +25,29 @@ packages=(
   clang libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer
 )
 
+# Node.js and npm run the Khronos glTF validator (tests/validator.sh); a
+# machine that already has them (from Debian or elsewhere) keeps its own.
+command -v npm > /dev/null || packages+=(nodejs npm)
+
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing+=("$p")
 done
 if [ "${#missing[@]}" -eq 0 ]; then
   echo "setup: all ${#packages[@]} packages present"
-  exit 0
+else
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -q
+  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
-SUDO=""
-[ "$(id -u)" -eq 0 ] || SUDO="sudo"
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -q
-$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+
+# npm packages, pinned by their lock file: the Khronos glTF validator.
+validator="$(cd "$(dirname "$0")/.." && pwd)/tests/validator"
+stamp="$validator/node_modules/.ssaoval-installed-lock"
+if ! cmp -s "$validator/package-lock.json" "$stamp"; then
+  (cd "$validator" && npm ci --no-audit --no-fund --loglevel=error)
+  cp "$validator/package-lock.json" "$stamp"
+fi
+echo "setup: npm packages of tests/validator present"

@@ -9,6 +9,13 @@ function(ssaoval_test name)
 endfunction()
 
 ssaoval_test(test_scene ssaoval_scenes)
+# The Draco decoder against meshes encoded by libdraco in the test (C++).
+# Its encoder comes from ssaoval_scenes' own link of the Draco archive, which
+# must stay after libtinygltf and libstb (see the top CMakeLists.txt).
+add_executable(test_draco test_draco.cpp)
+target_link_libraries(test_draco PRIVATE ssaoval_scenes)
+add_test(NAME test_draco COMMAND test_draco)
+set_tests_properties(test_draco PROPERTIES ENVIRONMENT "${TEST_ENV}")
 ssaoval_test(test_image ssaoval_core)
 ssaoval_test(test_metrics ssaoval_metrics)
 ssaoval_test(test_reference ssaoval_reference)
@@ -31,6 +38,7 @@ add_test(NAME gate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gate.sh $<TARGET_FIL
 add_test(NAME ci_gate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ci_gate.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 add_test(NAME distributed COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/distributed.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME provenance COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/provenance.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
+add_test(NAME validator COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/validator.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME stability COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stability.sh $<TARGET_FILE:ssaoval>)
-set_tests_properties(cli_e2e corpus bundled_scenes_regenerate sweep report_browser gate ci_gate stability provenance distributed
+set_tests_properties(cli_e2e corpus bundled_scenes_regenerate sweep report_browser gate ci_gate stability provenance distributed validator
   PROPERTIES ENVIRONMENT "${TEST_ENV}")

@@ -37,6 +37,15 @@ if command -v script >/dev/null; then
   env -u SSAOVAL_PROGRESS script -qec "'$bin' reference '$scene' --size 96x54 --spp 64 -o '$tmp/tty.exr'" /dev/null > "$tmp/tty.txt" 2>&1
   grep -q 'reference' "$tmp/tty.txt" && grep -q 'Mrays/s' "$tmp/tty.txt" && grep -q 'left' "$tmp/tty.txt" \
     && ok || bad "no progress bar on a terminal: $(tr '\r' '\n' < "$tmp/tty.txt" | tail -2)"
+  # render and preview show theirs too, each under its own name.
+  env -u SSAOVAL_PROGRESS script -qec "'$bin' render '$scene' --size 96x54 -o '$tmp/tty_r.exr'" /dev/null > "$tmp/tty_r.txt" 2>&1
+  grep -q "$(printf '\rrender')" "$tmp/tty_r.txt" && [ -s "$tmp/tty_r.exr" ] \
+    && ok || bad "render: no progress line on a terminal: $(tr '\r' '\n' < "$tmp/tty_r.txt" | tail -2)"
+  env -u SSAOVAL_PROGRESS script -qec "'$bin' preview '$scene' --size 96x54 -o '$tmp/tty_p.exr'" /dev/null > "$tmp/tty_p.txt" 2>&1
+  grep -q "$(printf '\rpreview')" "$tmp/tty_p.txt" && [ -s "$tmp/tty_p.exr" ] \
+    && ok || bad "preview: no progress line on a terminal: $(tr '\r' '\n' < "$tmp/tty_p.txt" | tail -2)"
+  env -u SSAOVAL_PROGRESS "$bin" preview "$scene" --size 96x54 -o "$tmp/notty_p.exr" 2> "$tmp/notty_p.txt"
+  [ ! -s "$tmp/notty_p.txt" ] && ok || bad "preview wrote to a non-terminal: $(head -c 200 "$tmp/notty_p.txt")"
   env -u SSAOVAL_PROGRESS "$bin" reference "$scene" --size 96x54 --spp 64 -o "$tmp/notty.exr" 2> "$tmp/notty.txt"
   # Two summary lines (rays; what the error bars rest on), no progress.
   ! grep -q "$(printf '\r')\|left" "$tmp/notty.txt" && [ "$(wc -l < "$tmp/notty.txt")" -le 2 ] \

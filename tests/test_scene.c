@@ -153,9 +153,16 @@ static void test_bad_input(void)
     patch(good, p, "\"name\":\t\"quad\"", "\"name\":\t5");
     expect_error(p, "meshes[0].name", "wrong type");
 
-    p = tmp(1, "draco.gltf");
-    patch(good, p, "\"asset\":", "\"extensionsRequired\": [\"KHR_draco_mesh_compression\"], \"asset\":");
-    expect_error(p, "unsupported extension KHR_draco_mesh_compression", "draco");
+    p = tmp(1, "meshopt.gltf");
+    patch(good, p, "\"asset\":", "\"extensionsRequired\": [\"EXT_meshopt_compression\"], \"asset\":");
+    expect_error(p, "unsupported extension EXT_meshopt_compression", "meshopt");
+
+    /* A Draco primitive whose buffer view is no Draco stream. */
+    p = tmp(1, "draco_bad.gltf");
+    patch(good, p, "\"indices\":\t2", "\"indices\": 2, \"extensions\": {\"KHR_draco_mesh_compression\": "
+          "{\"bufferView\": 0, \"attributes\": {\"POSITION\": 0}}}");
+    expect_error(p, "meshes[0].primitives[0].extensions.KHR_draco_mesh_compression: Draco:",
+                 "a bad Draco stream");
 
     p = tmp(1, "cycle.gltf");
     patch(good, p, "\"mesh\":\t0", "\"mesh\":\t0, \"children\": [1]");
@@ -283,6 +290,120 @@ static void test_masks(void)
     expect_error(p, "mask.png.missing", "masked with a missing image");
 }
 
+/* Draco: the compressed and the plain copy of Khronos' 2CylinderEngine (in
+ * assimp-testmodels) hold the same triangles. The encoder dropped the
+ * plain copy's zero-area triangles and quantised positions; every other
+ * triangle must be there, vertex for vertex in its winding order, within a
+ * quantisation step per coordinate (see below), plus float rounding. */
+typedef struct tri9 { float v[9]; float cx; } tri9;
+
+static int cmp_tri9(const void *a, const void *b)
+{
+    float x = ((const tri9 *)a)->cx, y = ((const tri9 *)b)->cx;
+    return (x > y) - (x < y);
+}
+
+static void entity_tris(const scene *s, const scene_entity *e, int skip_degenerate, tri9 **out,
+                        size_t *n)
+{
+    *out = malloc(((size_t)e->triangle_count + 1) * sizeof **out);
+    *n = 0;
+    for (uint32_t t = e->first_triangle; t < e->first_triangle + e->triangle_count; t++) {
+        tri9 tr;
+        for (int k = 0; k < 3; k++)
+            for (int c = 0; c < 3; c++)
+                tr.v[k * 3 + c] = (float)(s->positions[(size_t)s->indices[t * 3 + k] * 3 + c] +
+                                          s->origin[c]);
+        double e1[3], e2[3];
+        for (int c = 0; c < 3; c++)
+            e1[c] = tr.v[3 + c] - tr.v[c], e2[c] = tr.v[6 + c] - tr.v[c];
+        double cr = fabs(e1[1] * e2[2] - e1[2] * e2[1]) + fabs(e1[2] * e2[0] - e1[0] * e2[2]) +
+                    fabs(e1[0] * e2[1] - e1[1] * e2[0]);
+        if (skip_degenerate && cr == 0)
+            continue;
+        tr.cx = (tr.v[0] + tr.v[3] + tr.v[6]) / 3;
+        (*out)[(*n)++] = tr;
+    }
+    qsort(*out, *n, sizeof **out, cmp_tri9);
+}
+
+/* How many triangles of a (sorted by centroid x) have no triangle in b
+ * with every vertex within tol, in the same winding (any rotation). */
+static size_t unmatched_tris(const tri9 *a, size_t na, const tri9 *b, size_t nb, double tol)
+{
+    size_t missing = 0;
+    for (size_t i = 0; i < na; i++) {
+        size_t lo = 0, hi = nb; /* the first centroid >= a's - tol */
+        while (lo < hi) {
+            size_t mid = (lo + hi) / 2;
+            if (b[mid].cx < a[i].cx - tol)
+                lo = mid + 1;
+            else
+                hi = mid;
+        }
+        int found = 0;
+        for (size_t j = lo; j < nb && b[j].cx <= a[i].cx + tol && !found; j++)
+            for (int rot = 0; rot < 3 && !found; rot++) {
+                int ok = 1;
+                for (int k = 0; k < 9 && ok; k++)
+                    ok = fabsf(a[i].v[k] - b[j].v[((k / 3 + rot) % 3) * 3 + k % 3]) <= tol;
+                found = ok;
+            }
+        missing += !found;
+    }
+    return missing;
+}
+
+static void test_draco(void)
+{
+    const char *plain_path =
+        "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb";
+    const char *draco_path = "/usr/share/assimp/models/glTF2/draco/2CylinderEngine.gltf";
+    ao_error err = {0};
+    scene *plain = scene_load(plain_path, NULL, &err);
+    CHECK(plain != NULL, "plain engine: %s", err.msg);
+    scene *dr = scene_load(draco_path, NULL, &err);
+    CHECK(dr != NULL, "Draco engine: %s", err.msg);
+    if (!plain || !dr) {
+        scene_destroy(plain);
+        scene_destroy(dr);
+        return;
+    }
+    CHECK(dr->draco_position_step > 0 && plain->draco_position_step == 0,
+          "the Draco copy reports its quantisation step (%g)", dr->draco_position_step);
+    CHECK(plain->entity_count == dr->entity_count, "entities: %u plain, %u Draco",
+          plain->entity_count, dr->entity_count);
+    double mag = 0;
+    for (int c = 0; c < 3; c++)
+        mag = fmax(mag, fmax(fabs(plain->bounds_min[c]), fabs(plain->bounds_max[c])));
+    /* Every node of this file has unit scale: local steps are world steps.
+     * The Draco copy was not encoded from the plain copy's floats (its
+     * accessors' bounds lie 0.124 outside the plain ones on every axis) and
+     * sits up to 0.62 of a step from them, so one step is allowed here; the
+     * decoder's own half-step precision is test_draco's (a known mesh,
+     * encoded in the test). */
+    const double tol = dr->draco_position_step + 8 * 0x1p-23 * mag;
+    size_t kept = 0, matched = 0, draco_total = 0, unmatched_back = 0;
+    for (uint32_t e = 0; e < plain->entity_count && e < dr->entity_count; e++) {
+        tri9 *a, *b;
+        size_t na, nb;
+        entity_tris(plain, &plain->entities[e], 1, &a, &na);
+        entity_tris(dr, &dr->entities[e], 0, &b, &nb);
+        kept += na, draco_total += nb;
+        matched += na - unmatched_tris(a, na, b, nb, tol);
+        unmatched_back += unmatched_tris(b, nb, a, na, tol);
+        free(a);
+        free(b);
+    }
+    printf("  Draco engine: %zu of %zu non-degenerate triangles matched (%zu in the Draco copy), "
+           "tolerance %.4g\n", matched, kept, draco_total, tol);
+    CHECK(kept > 100000 && matched == kept && draco_total == kept && unmatched_back == 0,
+          "Draco and plain copies: %zu of %zu triangles matched, %zu decoded, %zu of them "
+          "unmatched", matched, kept, draco_total, unmatched_back);
+    scene_destroy(plain);
+    scene_destroy(dr);
+}
+
 static void test_camera(void)
 {
     camera cam = {.width = 640, .height = 360, .yfov = M_PI / 3, .znear = 0.1, .zfar = 100};
@@ -336,6 +457,7 @@ int main(void)
     test_modes();
     test_bad_input();
     test_masks();
+    test_draco();
     test_camera();
     return check_finish();
 }
