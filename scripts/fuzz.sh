@@ -25,7 +25,7 @@ for t in gltf pipe sweep gate results; do
     mkdir -p "$extra"
     find /usr/share/assimp/models/glTF2 -name '*.gltf' -o -name '*.glb' | head -200 |
       while read -r f; do cp -f "$f" "$extra/$(echo "$f" | md5sum | cut -c1-12)-$(basename "$f")"; done
-    seeds+=("$extra")
+    seeds+=("$extra" tests/gltf_cases)
   fi
   echo "fuzz_$t: ${seconds}s"
   if ! "$build/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=4096 \
