@@ -12,10 +12,15 @@
 static const char help[] =
     "usage: ssaoval render SCENE [camera flags] [--pipe FILE.pipe] [--kernel N] [--radius R]\n"
     "                      [--bias B] [--noise N|off] [--blur N|off] [--range-check smooth|hard|off]\n"
-    "                      [--seed S] [--repeat K] -o OUT.exr [--png OUT.png]\n"
+    "                      [--seed S] [--repeat K] [--method ssao|hbao|gtao] -o OUT.exr [--png OUT.png]\n"
     "The SSAO of ssao/README.md in OpenGL on OSMesa (llvmpipe). Writes OUT.exr (ao, ao_raw,\n"
     "depth, mask, ...) and OUT.json (settings, per-pass median times, texture fetches).\n"
+    "  --method ssao|hbao|gtao (ssao: the design's; HBAO and GTAO from their papers, ssao/README.md)\n"
     "  --kernel N (20)  --radius R (the scene's ao_radius; required without one)  --bias B (0.025)\n"
+    "  HBAO: --directions N (8)  --steps N (4 per direction)  --angle-bias RAD (0.1)\n"
+    "  GTAO: --slices N (4)  --steps N (4 per side)  --falloff F (0.615 of the radius)\n"
+    "  SSAO remedies for false occlusion: --bias-depth K (bias + K * view depth; 0)\n"
+    "                      --normal-offset F (kernel origin + F * radius along the normal; 0)\n"
     "  --noise N|off (4: 4x4 rotation texture)  --blur N|off (4: 4x4 box)\n"
     "  --depth-format f32|u24 (f32)  --reversed-z  --normals derivatives|nearest\n"
     "  --diffuse-k K (0.5)  --threads T (llvmpipe)  --with-normals (N.x, N.y, N.z)\n"
@@ -30,7 +35,8 @@ enum {
     OPT_PIPE = CLI_OPT_FIRST_FREE, OPT_KERNEL, OPT_RADIUS, OPT_BIAS, OPT_NOISE, OPT_BLUR,
     OPT_RANGE, OPT_SEED, OPT_REPEAT, OPT_DEPTH, OPT_REVERSED, OPT_NORMALS, OPT_DIFFK,
     OPT_THREADS, OPT_WITH_NORMALS, OPT_PHONG, OPT_PHONG_PNG, OPT_PNG, OPT_VERBOSE, OPT_REPRO,
-    OPT_GL, OPT_GPU, OPT_TIMER
+    OPT_GL, OPT_GPU, OPT_TIMER, OPT_METHOD, OPT_DIRECTIONS, OPT_SLICES, OPT_STEPS, OPT_ANGLE_BIAS,
+    OPT_FALLOFF, OPT_BIAS_DEPTH, OPT_NORMAL_OFFSET
 };
 
 static int parse_size_or_off(const char *flag, const char *arg, int *out, ao_error *err)
@@ -75,12 +81,19 @@ int cmd_render(int argc, char **argv)
         {"phong-png", required_argument, 0, OPT_PHONG_PNG}, {"png", required_argument, 0, OPT_PNG},
         {"verbose", no_argument, 0, OPT_VERBOSE}, {"reproducible", no_argument, 0, OPT_REPRO},
         {"gl", required_argument, 0, OPT_GL}, {"gpu", required_argument, 0, OPT_GPU},
-        {"timer", required_argument, 0, OPT_TIMER},
+        {"timer", required_argument, 0, OPT_TIMER}, {"method", required_argument, 0, OPT_METHOD},
+        {"directions", required_argument, 0, OPT_DIRECTIONS},
+        {"slices", required_argument, 0, OPT_SLICES}, {"steps", required_argument, 0, OPT_STEPS},
+        {"angle-bias", required_argument, 0, OPT_ANGLE_BIAS},
+        {"falloff", required_argument, 0, OPT_FALLOFF},
+        {"bias-depth", required_argument, 0, OPT_BIAS_DEPTH},
+        {"normal-offset", required_argument, 0, OPT_NORMAL_OFFSET},
         {"output", required_argument, 0, 'o'}, {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
     scene_camera_desc cd = {0};
     ssao_desc d = {0};
     const char *out = NULL, *png = NULL, *phong_png = NULL;
     int verbose = 0, repro = 0, seed = 0, has_radius = 0, opt;
+    const char *dir_flag = NULL; /* --directions or --slices, as given */
     ao_error err = {0};
     optind = 1;
     while ((opt = cli_getopt(argc, argv, opts, &cd, &err)) != -1) {
@@ -141,6 +154,20 @@ int cmd_render(int argc, char **argv)
             else if (strcmp(optarg, "query") == 0) d.timer = SSAO_TIMER_QUERY;
             else return cli_usage_error("render", "--timer: '%s' is not auto, finish or query", optarg);
             break;
+        case OPT_METHOD:
+            if (ssao_method_from_name(optarg, &d.method) != 0)
+                return cli_usage_error("render", "--method: '%s' is not ssao, hbao or gtao", optarg);
+            break;
+        case OPT_DIRECTIONS:
+        case OPT_SLICES:
+            dir_flag = opt == OPT_SLICES ? "--slices" : "--directions";
+            bad = cli_parse_int(dir_flag, optarg, 1, 64, &d.directions, &err);
+            break;
+        case OPT_STEPS: bad = cli_parse_int("--steps", optarg, 1, 256, &d.steps, &err); break;
+        case OPT_ANGLE_BIAS: bad = cli_parse_double("--angle-bias", optarg, &d.angle_bias, &err); d.has_angle_bias = 1; break;
+        case OPT_FALLOFF: bad = cli_parse_double("--falloff", optarg, &d.falloff, &err); d.has_falloff = 1; break;
+        case OPT_BIAS_DEPTH: bad = cli_parse_double("--bias-depth", optarg, &d.bias_depth, &err); break;
+        case OPT_NORMAL_OFFSET: bad = cli_parse_double("--normal-offset", optarg, &d.normal_offset, &err); break;
         case OPT_REPRO: repro = 1; break;
         case 'o': out = optarg; break;
         case 'h': fputs(help, stdout); return CLI_OK;
@@ -151,6 +178,12 @@ int cmd_render(int argc, char **argv)
     }
     if (optind != argc - 1 || !out)
         return cli_usage_error("render", "expected SCENE and -o OUT.exr");
+    /* HBAO has directions, GTAO slices: the same count, not the same flag. */
+    if (dir_flag && d.method != SSAO_METHOD_SSAO &&
+        strcmp(dir_flag, d.method == SSAO_METHOD_GTAO ? "--slices" : "--directions") != 0)
+        return cli_usage_error("render", "%s: not a setting of --method %s (it has %s)", dir_flag,
+                               ssao_method_name(d.method),
+                               d.method == SSAO_METHOD_GTAO ? "--slices" : "--directions");
     if (cli_check_outputs(out, png, phong_png, &err) != 0)
         return cli_fail(&err);
     const char *path = argv[optind];

@@ -42,15 +42,30 @@ struct ssao_renderer {
     char resources[512];
 };
 
-static const char *pass_source(pipe_shader s, int fragment)
+/* The built-in sources of a pass stage: up to two strings, compiled as one
+ * (HBAO and GTAO behind what they share, horizon_common.glsl). */
+static int pass_sources(pipe_shader s, int fragment, ssao_method method, const char *src[2])
 {
+    src[1] = NULL;
     switch (s) {
-    case PIPE_DEPTH: return fragment ? ssao_src_depth_frag : ssao_src_depth_vert;
-    case PIPE_AO: return fragment ? ssao_src_ao_frag : ssao_src_fullscreen_vert;
-    case PIPE_BLUR: return fragment ? ssao_src_blur_frag : ssao_src_fullscreen_vert;
-    case PIPE_PHONG: return fragment ? ssao_src_phong_frag : ssao_src_phong_vert;
+    case PIPE_DEPTH: src[0] = fragment ? ssao_src_depth_frag : ssao_src_depth_vert; return 1;
+    case PIPE_AO:
+        if (!fragment) {
+            src[0] = ssao_src_fullscreen_vert;
+            return 1;
+        }
+        if (method == SSAO_METHOD_SSAO) {
+            src[0] = ssao_src_ao_frag;
+            return 1;
+        }
+        src[0] = ssao_src_horizon_common_glsl;
+        src[1] = method == SSAO_METHOD_HBAO ? ssao_src_hbao_frag : ssao_src_gtao_frag;
+        return 2;
+    case PIPE_BLUR: src[0] = fragment ? ssao_src_blur_frag : ssao_src_fullscreen_vert; return 1;
+    case PIPE_PHONG: src[0] = fragment ? ssao_src_phong_frag : ssao_src_phong_vert; return 1;
     }
-    return "";
+    src[0] = "";
+    return 1;
 }
 
 /* A driver's compile log ("0:12(3): error: ...") with the user's file
@@ -78,7 +93,7 @@ static void user_shader_error(const char *file, const char *log, ao_error *err)
 /* The program of a pass: the built-in shaders, or for an ao pass with
  * fragment=FILE the user's fragment shader behind the full-screen vertex
  * shader. A user shader that does not compile or link is bad input. */
-static GLuint compile(const ssao_gl *gl, const pipe_pass *ps, ao_error *err)
+static GLuint compile(const ssao_gl *gl, const pipe_pass *ps, ssao_method method, ao_error *err)
 {
     char *user = NULL;
     if (ps->fragment[0] && !(user = fs_read_all(ps->fragment, NULL, err)))
@@ -86,8 +101,9 @@ static GLuint compile(const ssao_gl *gl, const pipe_pass *ps, ao_error *err)
     GLuint prog = gl->CreateProgram();
     for (int stage = 0; stage < 2; stage++) {
         GLuint sh = gl->CreateShader(stage ? GL_FRAGMENT_SHADER : GL_VERTEX_SHADER);
-        const char *src = stage && user ? user : pass_source(ps->shader, stage);
-        gl->ShaderSource(sh, 1, &src, NULL);
+        const char *src[2] = {user, NULL};
+        int count = stage && user ? 1 : pass_sources(ps->shader, stage, method, src);
+        gl->ShaderSource(sh, count, src, NULL);
         gl->CompileShader(sh);
         GLint ok = 0;
         gl->GetShaderiv(sh, GL_COMPILE_STATUS, &ok);
@@ -411,7 +427,7 @@ ssao_renderer *ssao_renderer_create(const scene *s, const camera *cam, const ssa
         if (!r->keep[i])
             continue;
         pipe_pass *ps = &r->pipe.passes[i];
-        if (!(r->program[i] = compile(gl, ps, err))) {
+        if (!(r->program[i] = compile(gl, ps, r->d.method, err))) {
             ssao_renderer_destroy(r);
             return NULL;
         }
@@ -530,6 +546,12 @@ static void draw_pass(ssao_renderer *r, int i, GLuint fbo, int ao_on)
         gl->Uniform1i(loc(gl, prog, "u_noise_on"), d->noise_size > 0);
         gl->Uniform1i(loc(gl, prog, "u_reversed"), d->reversed_z);
         gl->Uniform1i(loc(gl, prog, "u_normal_mode"), (int)d->normal_method);
+        gl->Uniform1f(loc(gl, prog, "u_bias_depth"), (float)d->bias_depth);
+        gl->Uniform1f(loc(gl, prog, "u_normal_offset"), (float)d->normal_offset);
+        gl->Uniform1i(loc(gl, prog, "u_directions"), d->directions);
+        gl->Uniform1i(loc(gl, prog, "u_steps"), d->steps);
+        gl->Uniform1f(loc(gl, prog, "u_angle_bias"), (float)d->angle_bias);
+        gl->Uniform1f(loc(gl, prog, "u_falloff"), (float)d->falloff);
         for (int u = 0; u < r->pipe.passes[i].uniform_count; u++)
             gl->Uniform1f(loc(gl, prog, r->pipe.passes[i].uniform_names[u]),
                           r->pipe.passes[i].uniform_values[u]);
@@ -580,9 +602,13 @@ static double fetches_per_pixel(const ssao_renderer *r, const pipe_pass *ps)
 {
     const ssao_desc *d = &r->d;
     switch (ps->shader) {
-    case PIPE_AO:
-        return 1 + (d->normal_method == SSAO_NORMAL_NEAREST ? 4 : 0) + (d->noise_size > 0) +
-               d->kernel_size;
+    case PIPE_AO: {
+        double base = 1 + (d->normal_method == SSAO_NORMAL_NEAREST ? 4 : 0) + (d->noise_size > 0);
+        if (ps->fragment[0] || d->method == SSAO_METHOD_SSAO)
+            return base + d->kernel_size;
+        /* Horizon methods: every step of every direction (GTAO: both sides). */
+        return base + (double)d->directions * d->steps * (d->method == SSAO_METHOD_GTAO ? 2 : 1);
+    }
     case PIPE_BLUR: return (double)d->blur_size * d->blur_size;
     case PIPE_PHONG: return 1;
     default: return 0;
@@ -713,6 +739,20 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
 
     image_set_meta(img, "ssaoval.renderer", "ssao (OpenGL, design ssao/README.md)");
     image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
+    image_set_meta(img, "ssaoval.method", ssao_method_name(d->method));
+    if (d->method != SSAO_METHOD_SSAO) {
+        image_set_metaf(img, d->method == SSAO_METHOD_GTAO ? "ssaoval.slices" : "ssaoval.directions",
+                        "%d", d->directions);
+        image_set_metaf(img, "ssaoval.steps", "%d", d->steps);
+        if (d->method == SSAO_METHOD_HBAO)
+            image_set_metaf(img, "ssaoval.angle_bias", "%.9g", d->angle_bias);
+        else
+            image_set_metaf(img, "ssaoval.falloff", "%.9g", d->falloff);
+    }
+    if (d->bias_depth != 0)
+        image_set_metaf(img, "ssaoval.bias_depth", "%.9g", d->bias_depth);
+    if (d->normal_offset != 0)
+        image_set_metaf(img, "ssaoval.normal_offset", "%.9g", d->normal_offset);
     image_set_metaf(img, "ssaoval.kernel", "%d", d->kernel_size);
     image_set_metaf(img, "ssaoval.radius", "%.9g", d->radius);
     image_set_metaf(img, "ssaoval.bias", "%.9g", d->bias);
@@ -789,7 +829,9 @@ uint64_t ssao_source_hash(void)
 {
     const char *const src[] = {ssao_src_default_pipe, ssao_src_ao_frag,    ssao_src_blur_frag,
                                ssao_src_depth_frag,   ssao_src_depth_vert, ssao_src_fullscreen_vert,
-                               ssao_src_phong_frag,   ssao_src_phong_vert};
+                               ssao_src_phong_frag,   ssao_src_phong_vert,
+                               ssao_src_horizon_common_glsl, ssao_src_hbao_frag,
+                               ssao_src_gtao_frag};
     uint64_t h = SCENE_HASH_SEED;
     for (size_t i = 0; i < sizeof src / sizeof *src; i++)
         h = scene_hash_bytes(h, src[i], strlen(src[i]));
@@ -808,7 +850,7 @@ int ssao_renderer_retune(ssao_renderer *r, const ssao_desc *desc_in, ao_error *e
         o->depth_format != d.depth_format || o->reversed_z != d.reversed_z ||
         o->normal_method != d.normal_method || o->threads != d.threads ||
         o->want_normals != d.want_normals || o->want_phong != d.want_phong || o->gl != d.gl ||
-        o->gpu != d.gpu || o->timer != d.timer) {
+        o->gpu != d.gpu || o->timer != d.timer || o->method != d.method) {
         ao_error_set(err, AO_ERR_INPUT, "retune: the change needs a new renderer");
         return -1;
     }

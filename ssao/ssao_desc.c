@@ -12,8 +12,34 @@ const char *ssao_range_name(ssao_range r)
     return (unsigned)r < 3 ? names[r] : "?";
 }
 
+const char *ssao_method_name(ssao_method m)
+{
+    static const char *const names[] = {"ssao", "hbao", "gtao"};
+    return (unsigned)m < SSAO_METHOD_COUNT ? names[m] : "?";
+}
+
+int ssao_method_from_name(const char *name, ssao_method *out)
+{
+    for (int m = 0; m < SSAO_METHOD_COUNT; m++)
+        if (name && strcmp(name, ssao_method_name((ssao_method)m)) == 0) {
+            *out = (ssao_method)m;
+            return 0;
+        }
+    return -1;
+}
+
 ssao_desc ssao_desc_resolve(ssao_desc d)
 {
+    if (d.method == SSAO_METHOD_HBAO || d.method == SSAO_METHOD_GTAO) {
+        if (d.directions == 0)
+            d.directions = d.method == SSAO_METHOD_HBAO ? 8 : 4;
+        if (d.steps == 0)
+            d.steps = 4;
+    }
+    if (d.method == SSAO_METHOD_HBAO && !d.has_angle_bias)
+        d.angle_bias = 0.1, d.has_angle_bias = 1;
+    if (d.method == SSAO_METHOD_GTAO && !d.has_falloff)
+        d.falloff = 0.615, d.has_falloff = 1;
     if (d.kernel_size == 0)
         d.kernel_size = 20;
     if (d.radius == 0)
@@ -49,6 +75,34 @@ int ssao_desc_check(const ssao_desc *d, ao_error *err)
         ao_error_add(&all, AO_ERR_INPUT, "--diffuse-k: %g is outside 0..1", d->diffuse_k);
     if (d->reversed_z && d->depth_format != SSAO_DEPTH_F32)
         ao_error_add(&all, AO_ERR_INPUT, "--reversed-z: needs --depth-format f32");
+    if ((unsigned)d->method >= SSAO_METHOD_COUNT)
+        ao_error_add(&all, AO_ERR_INPUT, "--method: unknown (ssao, hbao, gtao)");
+    const char *dirs = d->method == SSAO_METHOD_GTAO ? "--slices" : "--directions";
+    if (d->method == SSAO_METHOD_SSAO) {
+        if (d->directions || d->steps)
+            ao_error_add(&all, AO_ERR_INPUT, "--directions, --slices, --steps: only for --method "
+                         "hbao or gtao");
+    } else {
+        if (d->directions < 1 || d->directions > 64)
+            ao_error_add(&all, AO_ERR_INPUT, "%s: %d is outside 1..64", dirs, d->directions);
+        if (d->steps < 1 || d->steps > 256)
+            ao_error_add(&all, AO_ERR_INPUT, "--steps: %d is outside 1..256", d->steps);
+        if (d->bias_depth != 0 || d->normal_offset != 0)
+            ao_error_add(&all, AO_ERR_INPUT, "--bias-depth, --normal-offset: only for --method ssao");
+    }
+    if (d->has_angle_bias && d->method != SSAO_METHOD_HBAO)
+        ao_error_add(&all, AO_ERR_INPUT, "--angle-bias: only for --method hbao");
+    else if (d->has_angle_bias && !(d->angle_bias >= 0 && d->angle_bias < M_PI / 2))
+        ao_error_add(&all, AO_ERR_INPUT, "--angle-bias: %g is outside [0, pi/2) radians",
+                     d->angle_bias);
+    if (d->has_falloff && d->method != SSAO_METHOD_GTAO)
+        ao_error_add(&all, AO_ERR_INPUT, "--falloff: only for --method gtao");
+    else if (d->has_falloff && !(d->falloff > 0 && d->falloff <= 1))
+        ao_error_add(&all, AO_ERR_INPUT, "--falloff: %g is outside (0, 1]", d->falloff);
+    if (!(d->bias_depth >= 0 && d->bias_depth <= 1))
+        ao_error_add(&all, AO_ERR_INPUT, "--bias-depth: %g is outside 0..1", d->bias_depth);
+    if (!(d->normal_offset >= 0 && d->normal_offset <= 1))
+        ao_error_add(&all, AO_ERR_INPUT, "--normal-offset: %g is outside 0..1", d->normal_offset);
     if (d->repeat < 1 || d->repeat > SSAO_MAX_REPEAT)
         ao_error_add(&all, AO_ERR_INPUT, "--repeat: %d is outside 1..%d", d->repeat, SSAO_MAX_REPEAT);
     if (all.code) {
@@ -84,6 +138,18 @@ void ssao_desc_flags(const ssao_desc *d, char *buf, int size)
                      d->repeat);
     if (d->reversed_z && n > 0 && n < size)
         n += snprintf(buf + n, (size_t)(size - n), " --reversed-z");
+    /* The design's SSAO as it always was; the others, and the remedies,
+     * only when chosen (so the design's records stay as they were). */
+    if (d->method == SSAO_METHOD_HBAO && n > 0 && n < size)
+        n += snprintf(buf + n, (size_t)(size - n), " --method hbao --directions %d --steps %d "
+                      "--angle-bias %.17g", d->directions, d->steps, d->angle_bias);
+    if (d->method == SSAO_METHOD_GTAO && n > 0 && n < size)
+        n += snprintf(buf + n, (size_t)(size - n), " --method gtao --slices %d --steps %d "
+                      "--falloff %.17g", d->directions, d->steps, d->falloff);
+    if (d->bias_depth != 0 && n > 0 && n < size)
+        n += snprintf(buf + n, (size_t)(size - n), " --bias-depth %.17g", d->bias_depth);
+    if (d->normal_offset != 0 && n > 0 && n < size)
+        n += snprintf(buf + n, (size_t)(size - n), " --normal-offset %.17g", d->normal_offset);
     if (d->gl == SSAO_GL_EGL && n > 0 && n < size) {
         if (d->gpu < 0)
             n += snprintf(buf + n, (size_t)(size - n), " --gl egl --gpu surfaceless");

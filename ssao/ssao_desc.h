@@ -24,6 +24,13 @@ typedef enum ssao_gl_backend { SSAO_GL_OSMESA = 0, SSAO_GL_EGL = 1 } ssao_gl_bac
  * wall time on llvmpipe (whose timer queries do not measure its work). */
 typedef enum ssao_timer { SSAO_TIMER_AUTO = 0, SSAO_TIMER_FINISH = 1, SSAO_TIMER_QUERY = 2 } ssao_timer;
 typedef enum ssao_normal_method { SSAO_NORMAL_DERIVATIVES = 0, SSAO_NORMAL_NEAREST = 1 } ssao_normal_method;
+/* The AO pass's estimator: the design's SSAO (hemisphere kernel), HBAO
+ * (Bavoil et al. 2008) or GTAO (Jimenez et al. 2016); ssao/README.md. */
+typedef enum ssao_method { SSAO_METHOD_SSAO = 0, SSAO_METHOD_HBAO = 1, SSAO_METHOD_GTAO = 2 } ssao_method;
+#define SSAO_METHOD_COUNT 3
+/* "ssao", "hbao", "gtao". */
+const char *ssao_method_name(ssao_method m);
+int ssao_method_from_name(const char *name, ssao_method *out);
 
 /* Zero means default for every field (see ssao_desc_resolve). */
 typedef struct ssao_desc {
@@ -39,6 +46,17 @@ typedef struct ssao_desc {
     ssao_depth_format depth_format; /* 0 -> 32-bit float */
     int reversed_z;         /* needs the float depth format */
     ssao_normal_method normal_method;
+    ssao_method method;     /* 0 -> the design's SSAO */
+    /* HBAO and GTAO (zero = the method's default; an error for SSAO): */
+    int directions;         /* HBAO directions 0 -> 8, GTAO slices 0 -> 4; 1..64 */
+    int steps;              /* HBAO samples per direction, GTAO per side: 0 -> 4; 1..256 */
+    int has_angle_bias;
+    double angle_bias;      /* HBAO: has ? bias : 0.1 rad, in [0, pi/2) */
+    int has_falloff;
+    double falloff;         /* GTAO: has ? f : 0.615, the part of the radius samples fade over */
+    /* Remedies for false occlusion of the design's SSAO (0 = off, as the design): */
+    double bias_depth;      /* the bias grows by bias_depth * view depth; 0..1 */
+    double normal_offset;   /* kernel origin moved along the normal by this * radius; 0..1 */
     uint32_t seed;          /* kernel and noise */
     int repeat;             /* 0 -> 1 timed frame after one warm-up frame */
     int threads;            /* 0 -> llvmpipe's default */

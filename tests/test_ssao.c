@@ -6,6 +6,7 @@
 
 #include "check.h"
 #include "fsutil.h"
+#include "closed_forms.h"
 #include "masked_scene.h"
 #include "rtao.h"
 #include "scene_writer.h"
@@ -83,18 +84,24 @@ static void test_plane(void)
         return;
     camera cam;
     scene_make_camera(s, &(scene_camera_desc){.width = 160, .height = 90}, &cam, NULL, NULL);
-    image *img = render(s, &cam, (ssao_desc){0});
-    if (img) {
+    for (int method = 0; method < SSAO_METHOD_COUNT; method++) {
+        image *img = render(s, &cam, (ssao_desc){.method = (ssao_method)method});
+        if (!img)
+            continue;
         /* Facing the camera, every kernel sample lies in front of the plane:
          * no sample is occluded, except through depth error, which the bias
-         * (0.025) exceeds by orders of magnitude (float depth: ~1e-6 here). */
+         * (0.025) exceeds by orders of magnitude (float depth: ~1e-6 here).
+         * HBAO's samples lie in the tangent plane, below its angle bias
+         * (sin 0.1); GTAO's horizons are the tangent plane, whose arc is its
+         * own normaliser (ssao/shaders/gtao.frag): exactly 1 for each. */
         const float *ao = image_channel(img, "ao"), *raw = image_channel(img, "ao_raw");
         int bad = 0;
         for (int i = 0; i < 160 * 90; i++)
             bad += raw[i] != 1.0f || ao[i] != 1.0f;
-        CHECK(bad == 0, "unoccluded plane: %d pixels below 1", bad);
+        CHECK(bad == 0, "%s: unoccluded plane: %d pixels below 1",
+              ssao_method_name((ssao_method)method), bad);
+        image_destroy(img);
     }
-    image_destroy(img);
     scene_destroy(s);
 }
 
@@ -148,8 +155,13 @@ static void test_room_corners(void)
         return;
     camera cam;
     scene_make_camera(s, &(scene_camera_desc){.width = 320, .height = 180}, &cam, NULL, NULL);
-    image *img = render(s, &cam, (ssao_desc){.radius = 0.5, .kernel_size = 64});
-    if (img) {
+    for (int method = 0; method < SSAO_METHOD_COUNT; method++) {
+        ssao_desc d = {.radius = 0.5, .method = (ssao_method)method};
+        if (method == SSAO_METHOD_SSAO)
+            d.kernel_size = 64;
+        image *img = render(s, &cam, d);
+        if (!img)
+            continue;
         const float *ao = image_channel(img, "ao");
         /* Points on the back wall, 0.1 from its corners, and its middle. */
         double probe[3][3] = {{-2.4, 0.1, -2.5}, {2.4, 2.9, -2.5}, {0, 1.5, -2.5}};
@@ -160,10 +172,131 @@ static void test_room_corners(void)
             camera_project(&cam, p, &px, &py, NULL);
             v[k] = ao[(size_t)py * 320 + (size_t)px];
         }
-        CHECK(v[0] < v[2] - 0.05 && v[1] < v[2] - 0.05, "corners %g %g vs middle %g", v[0], v[1], v[2]);
-        CHECK(v[2] > 0.95, "middle of the wall %g is not unoccluded", v[2]);
+        const char *name = ssao_method_name((ssao_method)method);
+        CHECK(v[0] < v[2] - 0.05 && v[1] < v[2] - 0.05, "%s: corners %g %g vs middle %g", name,
+              v[0], v[1], v[2]);
+        CHECK(v[2] > 0.95, "%s: middle of the wall %g is not unoccluded", name, v[2]);
+        image_destroy(img);
     }
-    image_destroy(img);
+    scene_destroy(s);
+}
+
+/* Every estimator on every bundled scene, the stiff ones included (1e-3 and
+ * 1e3 scales, far from the origin, thin walls, degenerate triangles, a
+ * grazing plane): finite visibility in [0, 1] at every pixel. */
+static void test_methods_finite(void)
+{
+    static const char *names[] = {"corner", "sphere_plane", "plates", "room", "room_1e-3", "room_1e3",
+                                  "room_far", "trees", "open_plane", "thin_walls", "degenerate"};
+    for (size_t k = 0; k < sizeof names / sizeof *names; k++) {
+        char path[512];
+        snprintf(path, sizeof path, "%s/%s.gltf", SSAOVAL_SCENES_DIR, names[k]);
+        scene *s = load(path, 0);
+        if (!s)
+            continue;
+        camera cam;
+        scene_make_camera(s, &(scene_camera_desc){.width = 96, .height = 54}, &cam, NULL, NULL);
+        for (int method = SSAO_METHOD_HBAO; method < SSAO_METHOD_COUNT; method++) {
+            for (int fmt = 0; fmt < 2; fmt++) {
+                ssao_desc d = {.method = (ssao_method)method, .radius = s->defaults.ao_radius,
+                               .depth_format = fmt ? SSAO_DEPTH_U24 : SSAO_DEPTH_F32};
+                image *img = render(s, &cam, d);
+                if (!img)
+                    continue;
+                int bad = 0;
+                for (int c = 0; c < 2; c++) {
+                    const float *a = image_channel(img, c ? "ao_raw" : "ao");
+                    for (int i = 0; i < 96 * 54; i++)
+                        bad += !(a[i] >= 0.0f && a[i] <= 1.0f);
+                }
+                CHECK(bad == 0, "%s on %s (%s depth): %d values NaN or outside [0, 1]",
+                      ssao_method_name((ssao_method)method), names[k], fmt ? "u24" : "f32", bad);
+                image_destroy(img);
+            }
+        }
+        scene_destroy(s);
+    }
+}
+
+/* The method error on the closed-form corner (a floor meeting a wall: AO
+ * at distance x from the wall, cosine-weighted, is 1 - (acos c - c
+ * sqrt(1 - c^2)) / pi with c = x / R): each estimator at its converged
+ * setting (SSAO kernel 512; HBAO 32 directions x 32 steps; GTAO 16 slices x
+ * 32 steps; no noise, no blur) against it, away from the crease and the
+ * silhouettes. GTAO targets this very quantity; its gap is reported (and
+ * in ssao/README.md), and bounded by what was measured there plus 0.005, so
+ * that a change to the shader that widens it fails here. */
+static void test_method_error_corner(void)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/corner.gltf", SSAOVAL_SCENES_DIR);
+    scene *s = load(path, 0);
+    if (!s)
+        return;
+    camera cam;
+    scene_make_camera(s, &(scene_camera_desc){.width = 160, .height = 90}, &cam, NULL, NULL);
+    const double R = s->defaults.ao_radius;
+    wall_ctx wc = {R, 0};
+    /* The converged settings, and GTAO without its falloff (a hard cut at
+     * the radius, as the reference): the gap the falloff makes, apart. The
+     * bounds are the measured mean gaps (ssao/README.md, "Method error on the
+     * corner") plus 0.005. */
+    static const struct { ssao_method m; double falloff; double gap; } runs[] = {
+        {SSAO_METHOD_SSAO, 0, 0.0195}, {SSAO_METHOD_HBAO, 0, 0.0144}, {SSAO_METHOD_GTAO, 0, 0.0186},
+        {SSAO_METHOD_GTAO, 0.01, 0.0017}};
+    for (size_t k = 0; k < sizeof runs / sizeof *runs; k++) {
+        int method = runs[k].m;
+        ssao_desc d = {.method = runs[k].m, .radius = R, .noise_size = -1, .blur_size = -1};
+        if (method == SSAO_METHOD_SSAO)
+            d.kernel_size = 512;
+        else
+            d.directions = method == SSAO_METHOD_HBAO ? 32 : 16, d.steps = 32;
+        if (runs[k].falloff > 0)
+            d.falloff = runs[k].falloff, d.has_falloff = 1;
+        char what[64];
+        snprintf(what, sizeof what, "%s%s", ssao_method_name(runs[k].m),
+                 runs[k].falloff > 0 ? " (falloff 0.01)" : "");
+        image *img = render(s, &cam, d);
+        if (!img)
+            continue;
+        const float *ao = image_channel(img, "ao"), *depth = image_channel(img, "depth"),
+                    *mask = image_channel(img, "mask");
+        double sum = 0, sum2 = 0;
+        int n = 0;
+        for (int y = 1; y < 89; y++)
+            for (int x = 1; x < 159; x++) {
+                size_t i = (size_t)y * 160 + x;
+                if (mask[i] == 0)
+                    continue;
+                int edge = 0; /* a neighbour off the surface or at another depth */
+                for (int k = 0; k < 4; k++) {
+                    size_t j = k == 0 ? i - 1 : k == 1 ? i + 1 : k == 2 ? i - 160 : i + 160;
+                    edge |= mask[j] == 0 || fabsf(depth[j] - depth[i]) > 0.05f * depth[i];
+                }
+                if (edge)
+                    continue;
+                double o[3], dir[3], p[3];
+                camera_ray(&cam, x + 0.5, y + 0.5, o, dir);
+                double along = dir[0] * cam.forward[0] + dir[1] * cam.forward[1] + dir[2] * cam.forward[2];
+                for (int k = 0; k < 3; k++)
+                    p[k] = o[k] + dir[k] * depth[i] / along + s->origin[k];
+                double nrm[3] = {0, p[1] < 1e-3 ? 1.0 : 0.0, 0};
+                if (!(p[1] < 1e-3) && !(p[0] < 1e-3))
+                    continue; /* neither plane (depth precision) */
+                double want = wall_ao(p, nrm, &wc);
+                if (want < 0 || (p[1] < 1e-3 ? p[0] : p[1]) < 0.02 * R)
+                    continue; /* the crease */
+                double e = ao[i] - want;
+                sum += e, sum2 += e * e, n++;
+            }
+        double mean = n ? sum / n : 0, rmse = n ? sqrt(sum2 / n) : 0;
+        printf("  method error on the corner, %-20s converged: mean %+.4f  rmse %.4f  (%d px)\n",
+               what, mean, rmse, n);
+        CHECK(n > 5000, "%s: only %d corner pixels", what, n);
+        CHECK(fabs(mean) <= runs[k].gap + 0.005, "%s: mean gap %+.4f beyond the documented %.4f",
+              what, mean, runs[k].gap);
+        image_destroy(img);
+    }
     scene_destroy(s);
 }
 
@@ -601,6 +734,8 @@ int main(void)
     test_bad_pipes();
     test_plane();
     test_alpha_mask();
+    test_methods_finite();
+    test_method_error_corner();
     test_room_corners();
     test_culling_and_determinism();
     test_retune();

@@ -15,6 +15,10 @@ uniform int u_range_mode;     // 0 smooth, 1 hard, 2 off
 uniform int u_noise_on;
 uniform int u_reversed;       // reversed-Z: depth 1 at near, 0 at far, clip z in [0, 1]
 uniform int u_normal_mode;    // 0 dFdx/dFdy, 1 per-axis nearest neighbour
+// Remedies for false occlusion, off (0) in the design: a bias that grows
+// with view depth, and the kernel's origin moved along the normal.
+uniform float u_bias_depth;   // bias += u_bias_depth * view depth
+uniform float u_normal_offset; // origin += N * u_normal_offset * u_radius
 
 in vec2 v_uv;
 layout(location = 0) out float o_ao;     // visibility: 1 = unoccluded
@@ -72,9 +76,12 @@ void main()
     vec3 B = cross(N, T);
     mat3 TBN = mat3(T, B, N);
 
+    // Zero remedies leave the design's arithmetic exactly as it was.
+    float bias = u_bias_depth != 0.0 ? u_bias + u_bias_depth * -P.z : u_bias;
+    vec3 O = u_normal_offset != 0.0 ? P + N * (u_normal_offset * u_radius) : P;
     float occlusion = 0.0;
     for (int i = 0; i < u_kernel_size; i++) {
-        vec3 S = P + TBN * u_kernel[i].xyz * u_radius;
+        vec3 S = O + TBN * u_kernel[i].xyz * u_radius;
         vec4 clip = u_proj * vec4(S, 1.0);
         vec2 uv = clip.xy / clip.w * 0.5 + 0.5;
         float stored = view_at(uv).z;
@@ -82,7 +89,7 @@ void main()
         float w = u_range_mode == 0 ? smoothstep(0.0, 1.0, u_radius / dz)
                 : u_range_mode == 1 ? (dz < u_radius ? 1.0 : 0.0)
                                     : 1.0;
-        occlusion += (stored >= S.z + u_bias ? 1.0 : 0.0) * w;
+        occlusion += (stored >= S.z + bias ? 1.0 : 0.0) * w;
     }
     o_ao = 1.0 - occlusion / float(u_kernel_size);
     o_normal = vec4(N, 1.0);
