@@ -84,7 +84,7 @@ int cmd_sweep(int argc, char **argv)
            out);
     printf("points: %d rendered, %d already done (--resume), %d left to other shards\n",
            st.points_run, st.points_skipped, st.points_missing);
-    printf("references: %d rendered (%.1f s), %d from the cache; converged SSAO: %d rendered, "
+    printf("references: %d rendered (%.1f s), %d from the cache; converged points: %d rendered, "
            "%d from the cache\n", st.references_rendered, st.reference_seconds,
            st.references_cached, st.converged_rendered, st.converged_cached);
     return CLI_OK;

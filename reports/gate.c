@@ -91,9 +91,10 @@ static int is_absolute(gate_kind k)
     return k == GATE_MAX || k == GATE_MIN;
 }
 
-static const char *const SELECT_KEYS[] = {"id", "is_default", "converged", "kernel",
+static const char *const SELECT_KEYS[] = {"id", "is_default", "converged", "method", "kernel",
                                           "radius_scale", "noise", "blur", "range_check",
-                                          "bias", NULL};
+                                          "bias", "directions", "slices", "steps",
+                                          "angle_bias", "falloff", NULL};
 
 static void read_limits(const cJSON *obj, gate_kind kind, const char *file, const char *where,
                         gate *g, ao_error *e)

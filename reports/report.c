@@ -91,12 +91,27 @@ typedef enum dat_block {
     BLOCK_COUNT
 } dat_block;
 
-/* "k20 n4 b4": the settings that differ across a scene, short. */
+/* "k20 n4 b4", "hbao d8x4 n4 b4", "gtao s4x4 n4 b4": the settings that
+ * differ across a scene, short; every method but the design's says its
+ * name first. */
 static void short_label(const sweep_point *q, char *out, size_t size)
 {
     char n[8], b[8];
     snprintf(n, sizeof n, q->noise < 0 ? "-" : "%d", q->noise);
     snprintf(b, sizeof b, q->blur < 0 ? "-" : "%d", q->blur);
+    if (q->method != SSAO_METHOD_SSAO) {
+        const sweep_point M = sweep_method_point(q->method, 0);
+        char extra[64] = "";
+        if (q->radius_scale != 1.0)
+            snprintf(extra, sizeof extra, " r%gx", q->radius_scale);
+        if (q->method == SSAO_METHOD_HBAO && q->angle_bias != M.angle_bias)
+            snprintf(extra + strlen(extra), sizeof extra - strlen(extra), " ab%g", q->angle_bias);
+        if (q->method == SSAO_METHOD_GTAO && q->falloff != M.falloff)
+            snprintf(extra + strlen(extra), sizeof extra - strlen(extra), " f%g", q->falloff);
+        snprintf(out, size, "%s %s%dx%d n%s b%s%s", ssao_method_name(q->method),
+                 q->method == SSAO_METHOD_HBAO ? "d" : "s", q->directions, q->steps, n, b, extra);
+        return;
+    }
     const sweep_point D = sweep_design_point(0);
     char extra[64] = "";
     if (q->range_check != D.range_check)
@@ -268,8 +283,9 @@ static int write_scene_data(const char *dir, const report_scene *s, int *blocks,
         int nl = 0;
         for (int i = 0; i < s->n; i++) {
             const sweep_point *q = s->rows[i].pt;
-            if (!q->converged && q->radius_scale == 1.0 && q->range_check == D.range_check &&
-                q->bias == D.bias && q->noise == pairs[pi][0] && q->blur == pairs[pi][1])
+            if (!q->converged && q->method == SSAO_METHOD_SSAO && q->radius_scale == 1.0 &&
+                q->range_check == D.range_check && q->bias == D.bias &&
+                q->noise == pairs[pi][0] && q->blur == pairs[pi][1])
                 line[nl++] = &s->rows[i];
         }
         qsort(line, (size_t)nl, sizeof *line, by_kernel);
@@ -285,8 +301,9 @@ static int write_scene_data(const char *dir, const report_scene *s, int *blocks,
     int nl = 0;
     for (int i = 0; line && i < s->n; i++) {
         const sweep_point *q = s->rows[i].pt;
-        if (!q->converged && q->kernel == D.kernel && q->noise == D.noise && q->blur == D.blur &&
-            q->range_check == D.range_check && q->bias == D.bias)
+        if (!q->converged && q->method == SSAO_METHOD_SSAO && q->kernel == D.kernel &&
+            q->noise == D.noise && q->blur == D.blur && q->range_check == D.range_check &&
+            q->bias == D.bias)
             line[nl++] = &s->rows[i];
     }
     if (line)
@@ -380,8 +397,9 @@ static void plot_scene(FILE *g, const char *dir, const report_scene *s, const in
     if (blocks[BLOCK_SETTINGS] > 1) {
         /* The method's bias beside the sampling error, per setting. */
         fprintf(g, "set output '%s/report/%s-split.png'\n", dir, n);
-        fprintf(g, "set title '%s: error of the converged SSAO against ray tracing (the method) "
-                   "beside each setting''s distance from it (sampling)' font ',9'\n", n);
+        fprintf(g, "set title '%s: error of each method''s converged setting against ray "
+                   "tracing (the method) beside each setting''s distance from it (sampling)' "
+                   "font ',9'\n", n);
         fprintf(g, "set style data histograms; set style histogram clustered gap 1; "
                    "set style fill solid 0.8 border -1; set boxwidth 0.9\n");
         fprintf(g, "set xtics rotate by -60 font ',7'; set xlabel ''; set ylabel 'rmse'; "
@@ -588,9 +606,11 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
         fputs(".</p>\n", f);
         fputs("<p>AO is visibility (1 = unoccluded); the signed error is SSAO minus reference "
               "(red: SSAO too bright, blue: too dark; the bar gives the range). "
-              "<em>Method</em> error is the converged SSAO (a very large kernel, no rotation, "
-              "no blur) against ray tracing: what no sample count removes. <em>Sampling</em> "
-              "error is a setting's distance from the converged SSAO.</p>\n", f);
+              "<em>Method</em> error is a method's converged setting (SSAO: a very large "
+              "kernel; HBAO, GTAO: 32 directions or 16 slices of 32 steps; no rotation, no "
+              "blur) against ray tracing: what no sample count removes. <em>Sampling</em> "
+              "error is a setting's distance from its method's converged setting. Settings "
+              "of HBAO and GTAO are labelled with their method (ssao/README.md).</p>\n", f);
         char stab[1400];
         snprintf(stab, sizeof stab, "%s/stability.html", dir);
         if (fs_exists(stab))
@@ -643,7 +663,9 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
                     fprintf(f, "<p>Images: seed %u of the %d averaged.</p>\n", r->pt->seed, r->n);
                 snprintf(link, sizeof link, "points/%s/%s.exr", n, r->pt->id);
                 snprintf(img, sizeof img, "report/%s-%s-ssao.png", n, r->pt->id);
-                snprintf(cap, sizeof cap, "SSAO %s", r->pt->id);
+                snprintf(cap, sizeof cap, "%s %s",
+                         r->pt->method == SSAO_METHOD_SSAO ? "SSAO" : ssao_method_name(r->pt->method),
+                         r->pt->id);
                 figure(f, img, link, cap);
                 snprintf(img, sizeof img, "report/%s-%s-ref.png", n, r->pt->id);
                 const cJSON *refp = cJSON_GetObjectItemCaseSensitive(r->j, "reference");

@@ -21,12 +21,15 @@
 #include "ssao_desc.h"
 
 /* The SSAO settings of a sweep file that has no "ssao" block: the design's
- * settings and a grid around them, as reports/sweeps/default.json. */
+ * settings and a grid around them, HBAO and GTAO beside them, as
+ * reports/sweeps/default.json. */
 #define SWEEP_DEFAULT_SSAO                                                                  \
     "{\"kernel\": [8, 20, 64, 512], \"noise\": [4, \"off\"], \"blur\": [4, \"off\"],"       \
     " \"grid\": [\"kernel\", \"noise\", \"blur\"], \"radius_scale\": [0.5, 1, 2],"           \
     " \"range_check\": [\"smooth\", \"hard\", \"off\"], \"bias\": [0, 0.025, 0.1],"        \
-    " \"repeat\": 3, \"seed\": 1}"
+    " \"repeat\": 3, \"seed\": 1, \"method\": [\"ssao\", \"hbao\", \"gtao\"],"              \
+    " \"hbao\": {\"directions\": [4, 8], \"steps\": [4], \"radius_scale\": [1]},"            \
+    " \"gtao\": {\"slices\": [2, 4], \"steps\": [4], \"radius_scale\": [1]}}"
 
 typedef struct sweep_point {
     int scene;           /* index into plan->scenes */
@@ -41,6 +44,12 @@ typedef struct sweep_point {
     double bias;
     uint32_t seed;       /* kernel and noise; one of plan->seeds */
     int first_seed;      /* seed == plan->seeds[0]: the point that speaks for its settings */
+    ssao_method method;  /* the estimator; HBAO and GTAO use the four below instead of
+                          * kernel, range check and bias (0 for SSAO) */
+    int directions;      /* HBAO directions, GTAO slices */
+    int steps;
+    double angle_bias;   /* HBAO */
+    double falloff;      /* GTAO */
 } sweep_point;
 
 /* One view of one scene: every view of a sweep file's scene is its own
@@ -80,6 +89,8 @@ typedef struct sweep_plan {
     uint32_t seeds[16];  /* every setting is rendered with each: a setting's spread */
     int seed_count;      /*   over seeds is how much one random kernel decides */
     int converged_kernel;
+    ssao_method methods[SSAO_METHOD_COUNT]; /* "ssao.method": the estimators swept */
+    int method_count;
     double ref_stderr;   /* reference target standard error */
     int ref_max_spp;
     uint32_t ref_seed;
@@ -128,9 +139,15 @@ void sweep_scene_camera_desc(const sweep_scene *sc, scene_camera_desc *cd);
 /* The design's settings (ssao_desc_resolve of a zero desc) as a point of
  * the given seed, radius scale 1, not converged. */
 sweep_point sweep_design_point(uint32_t seed);
+/* A method's default settings (ssao_desc_resolve with only the method set). */
+sweep_point sweep_method_point(ssao_method method, uint32_t seed);
+/* The SSAO settings of a point, at its radius (for the runner and the
+ * report's labels). */
+ssao_desc sweep_point_desc(const sweep_point *q);
 
-/* Same settings: kernel, radius scale, noise, blur, range check, bias and
- * whether converged; the seed too when with_seed. */
+/* Same settings: method, kernel (or directions and steps), radius scale,
+ * noise, blur, range check, bias (or angle bias, falloff) and whether
+ * converged; the seed too when with_seed. */
 int sweep_same_settings(const sweep_point *a, const sweep_point *b, int with_seed);
 
 /* "DIR/points/SCENE/ID" + suffix. */

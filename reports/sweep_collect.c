@@ -17,11 +17,14 @@
 /* ---- results ------------------------------------------------------------ */
 
 /* The columns of results.csv: settings, then metrics, then cost. */
-static const char *const CSV_SETTINGS[] = {"kernel", "radius_scale", "radius", "noise", "blur",
-                                           "range_check", "bias", "seed"};
+static const char *const CSV_SETTINGS[] = {"method", "kernel", "radius_scale", "radius", "noise",
+                                           "blur", "range_check", "bias", "seed", "directions",
+                                           "slices", "steps", "angle_bias", "falloff"};
 /* Named apart from the metrics of the same name (noise, bias). */
-static const char *const CSV_SETTING_COLUMNS[] = {"kernel", "radius_scale", "radius", "noise_size",
-                                                  "blur_size", "range_check", "depth_bias", "seed"};
+static const char *const CSV_SETTING_COLUMNS[] = {"method", "kernel", "radius_scale", "radius",
+                                                  "noise_size", "blur_size", "range_check",
+                                                  "depth_bias", "seed", "directions", "slices",
+                                                  "steps", "angle_bias", "falloff"};
 #define CSV_METRIC(name, csv, value) csv ? #name : NULL,
 static const char *const CSV_METRICS[] = {METRIC_FIELDS(CSV_METRIC)};
 #undef CSV_METRIC
@@ -48,15 +51,19 @@ int sweep_collect(const char *dir, ao_error *err)
     int missing = 0;
     char path[1400];
     for (int si = 0; si < p->scene_count; si++) {
-        /* The converged image of each radius: the yardstick of sampling error. */
-        image *conv[RTAO_MAX_RADII] = {0};
-        double conv_r[RTAO_MAX_RADII];
-        cJSON *conv_m[RTAO_MAX_RADII] = {0};
+        /* The converged image of each method and radius: the yardstick of
+         * sampling error, and the method's own error. */
+        enum { MAX_CONV = RTAO_MAX_RADII * SSAO_METHOD_COUNT };
+        image *conv[MAX_CONV] = {0};
+        double conv_r[MAX_CONV];
+        ssao_method conv_method[MAX_CONV];
+        cJSON *conv_m[MAX_CONV] = {0};
         int nconv = 0;
         for (int i = 0; i < p->point_count; i++) {
             const sweep_point *q = &p->points[i];
-            if (q->scene != si || !q->converged || nconv == RTAO_MAX_RADII)
+            if (q->scene != si || !q->converged || nconv == MAX_CONV)
                 continue;
+            conv_method[nconv] = q->method;
             sweep_point_path(dir, p, q, ".exr", path, sizeof path);
             ao_error e = {0};
             conv[nconv] = fs_exists(path) ? image_read(path, &e) : NULL;
@@ -77,7 +84,7 @@ int sweep_collect(const char *dir, ao_error *err)
             }
             /* Bias and sampling error apart. */
             int k = 0;
-            while (k < nconv && conv_r[k] != q->radius)
+            while (k < nconv && (conv_r[k] != q->radius || conv_method[k] != q->method))
                 k++;
             cJSON *split = cJSON_AddObjectToObject(row, "error_split");
             if (k < nconv && conv[k] && conv_m[k]) {

@@ -16,20 +16,53 @@
 
 #define MAX_VALUES 32
 
+sweep_point sweep_method_point(ssao_method method, uint32_t seed)
+{
+    /* The renderer's own defaults (ssao/README.md). */
+    ssao_desc d = ssao_desc_resolve((ssao_desc){.method = method});
+    sweep_point pt = {.kernel = d.kernel_size, .radius_scale = 1.0, .noise = d.noise_size,
+                      .blur = d.blur_size, .range_check = d.range_check, .bias = d.bias,
+                      .seed = seed, .first_seed = 1, .method = method};
+    if (method != SSAO_METHOD_SSAO) {
+        /* Kernel, range check and bias are not theirs: held at 0. */
+        pt.kernel = 0, pt.range_check = SSAO_RANGE_SMOOTH, pt.bias = 0;
+        pt.directions = d.directions, pt.steps = d.steps;
+        pt.angle_bias = method == SSAO_METHOD_HBAO ? d.angle_bias : 0;
+        pt.falloff = method == SSAO_METHOD_GTAO ? d.falloff : 0;
+    }
+    return pt;
+}
+
 sweep_point sweep_design_point(uint32_t seed)
 {
-    /* The renderer's own defaults (ssao/README.md): the point every sweep keeps. */
-    ssao_desc d = ssao_desc_resolve((ssao_desc){0});
-    return (sweep_point){.kernel = d.kernel_size, .radius_scale = 1.0, .noise = d.noise_size,
-                         .blur = d.blur_size, .range_check = d.range_check, .bias = d.bias,
-                         .seed = seed, .first_seed = 1};
+    /* The design's SSAO: the point every sweep keeps. */
+    return sweep_method_point(SSAO_METHOD_SSAO, seed);
+}
+
+ssao_desc sweep_point_desc(const sweep_point *q)
+{
+    ssao_desc d = {.method = q->method, .radius = q->radius, .noise_size = q->noise,
+                   .blur_size = q->blur, .seed = q->seed};
+    if (q->method == SSAO_METHOD_SSAO) {
+        d.kernel_size = q->kernel, d.has_bias = 1, d.bias = q->bias;
+        d.range_check = q->range_check;
+    } else {
+        d.directions = q->directions, d.steps = q->steps;
+        if (q->method == SSAO_METHOD_HBAO)
+            d.angle_bias = q->angle_bias, d.has_angle_bias = 1;
+        else
+            d.falloff = q->falloff, d.has_falloff = 1;
+    }
+    return d;
 }
 
 int sweep_same_settings(const sweep_point *a, const sweep_point *b, int with_seed)
 {
-    return a->converged == b->converged && a->kernel == b->kernel &&
+    return a->converged == b->converged && a->method == b->method && a->kernel == b->kernel &&
            a->radius_scale == b->radius_scale && a->noise == b->noise && a->blur == b->blur &&
            a->range_check == b->range_check && a->bias == b->bias &&
+           a->directions == b->directions && a->steps == b->steps &&
+           a->angle_bias == b->angle_bias && a->falloff == b->falloff &&
            (!with_seed || a->seed == b->seed);
 }
 
@@ -40,33 +73,70 @@ typedef struct axis {
     int in_grid;
 } axis;
 
-enum { AX_KERNEL, AX_RADIUS, AX_NOISE, AX_BLUR, AX_RANGE, AX_BIAS, AX_COUNT };
+enum {
+    AX_KERNEL, AX_RADIUS, AX_NOISE, AX_BLUR, AX_RANGE, AX_BIAS, /* the design's SSAO */
+    AX_DIRECTIONS, AX_STEPS, AX_ANGLE_BIAS, AX_FALLOFF,         /* HBAO and GTAO */
+    AX_COUNT
+};
 
-static const char *const AXIS_KEYS[AX_COUNT] = {"kernel", "radius_scale", "noise",
-                                               "blur",   "range_check",  "bias"};
+static const char *const AXIS_KEYS[AX_COUNT] = {
+    "kernel", "radius_scale", "noise", "blur", "range_check", "bias",
+    "directions", "steps", "angle_bias", "falloff"};
 
-static double design_value(int a)
+/* The axes of each method, in its block of the sweep file ("ssao", or
+ * "hbao" and "gtao" inside it); radius_scale is the ssao block's for all. */
+static int method_has_axis(ssao_method m, int a)
 {
-    sweep_point d = sweep_design_point(0);
-    switch (a) {
-    case AX_KERNEL: return d.kernel;
-    case AX_RADIUS: return d.radius_scale;
-    case AX_NOISE: return d.noise;
-    case AX_BLUR: return d.blur;
-    case AX_RANGE: return d.range_check;
-    default: return d.bias;
+    switch (m) {
+    case SSAO_METHOD_HBAO:
+        return a == AX_NOISE || a == AX_BLUR || a == AX_DIRECTIONS || a == AX_STEPS ||
+               a == AX_ANGLE_BIAS;
+    case SSAO_METHOD_GTAO:
+        return a == AX_NOISE || a == AX_BLUR || a == AX_DIRECTIONS || a == AX_STEPS ||
+               a == AX_FALLOFF;
+    default:
+        return a <= AX_BIAS;
     }
 }
 
+/* GTAO calls its directions slices. */
+static const char *axis_key(ssao_method m, int a)
+{
+    return m == SSAO_METHOD_GTAO && a == AX_DIRECTIONS ? "slices" : AXIS_KEYS[a];
+}
+
+static double point_value(const sweep_point *d, int a)
+{
+    switch (a) {
+    case AX_KERNEL: return d->kernel;
+    case AX_RADIUS: return d->radius_scale;
+    case AX_NOISE: return d->noise;
+    case AX_BLUR: return d->blur;
+    case AX_RANGE: return d->range_check;
+    case AX_BIAS: return d->bias;
+    case AX_DIRECTIONS: return d->directions;
+    case AX_STEPS: return d->steps;
+    case AX_ANGLE_BIAS: return d->angle_bias;
+    default: return d->falloff;
+    }
+}
+
+static double design_value(ssao_method m, int a)
+{
+    sweep_point d = sweep_method_point(m, 0);
+    return point_value(&d, a);
+}
+
 /* One list of values: numbers, "off" for noise and blur, names for the
- * range check. */
-static void read_axis(const cJSON *v, int a, const char *file, axis *ax, ao_error *err)
+ * range check. `block` names where it is ("ssao", "ssao.hbao", ...). */
+static void read_axis(const cJSON *v, ssao_method m, int a, const char *block, const char *file,
+                      axis *ax, ao_error *err)
 {
     char where[64];
-    snprintf(where, sizeof where, "ssao.%s", AXIS_KEYS[a]);
-    ax->key = AXIS_KEYS[a];
+    snprintf(where, sizeof where, "%s.%s", block, axis_key(m, a));
+    ax->key = axis_key(m, a);
     if (!v) {
-        ax->v[0] = design_value(a), ax->n = 1;
+        ax->v[0] = design_value(m, a), ax->n = 1;
         return;
     }
     if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) < 1 || cJSON_GetArraySize(v) > MAX_VALUES) {
@@ -96,11 +166,20 @@ static void read_axis(const cJSON *v, int a, const char *file, axis *ax, ao_erro
         } else if (a == AX_KERNEL) {
             if (!jsonout_get_number(e, 1, 65536, 1, file, w, &x, err))
                 continue;
-        } else if (a == AX_NOISE || a == AX_BLUR) {
+        } else if (a == AX_NOISE || a == AX_BLUR || a == AX_DIRECTIONS) {
             if (!jsonout_get_number(e, 1, 64, 1, file, w, &x, err))
+                continue;
+        } else if (a == AX_STEPS) {
+            if (!jsonout_get_number(e, 1, 256, 1, file, w, &x, err))
                 continue;
         } else if (a == AX_RADIUS) {
             if (!jsonout_get_number(e, 1e-6, 1e6, 0, file, w, &x, err))
+                continue;
+        } else if (a == AX_ANGLE_BIAS) {
+            if (!jsonout_get_number(e, 0, 1.5, 0, file, w, &x, err))
+                continue;
+        } else if (a == AX_FALLOFF) {
+            if (!jsonout_get_number(e, 1e-6, 1, 0, file, w, &x, err))
                 continue;
         } else if (!jsonout_get_number(e, 0, 1e6, 0, file, w, &x, err)) {
             continue;
@@ -109,10 +188,21 @@ static void read_axis(const cJSON *v, int a, const char *file, axis *ax, ao_erro
     }
 }
 
-/* Does a scene declare this parameter meaningful? "" = all are. */
+/* Does a scene declare this parameter meaningful? "" = all are. A scene's
+ * "kernel" (the sample count), "bias" and "range_check" (how near samples
+ * must be) stand for HBAO's and GTAO's counterparts too, which it may also
+ * name itself. */
 static int scene_sweeps(const sweep_scene *d, const char *key)
 {
-    return strlist_has(d->params, strcmp(key, "radius_scale") == 0 ? "radius" : key);
+    static const char *const alias[][2] = {
+        {"radius_scale", "radius"}, {"directions", "kernel"}, {"slices", "kernel"},
+        {"steps", "kernel"},        {"angle_bias", "bias"},   {"falloff", "range_check"}};
+    if (strlist_has(d->params, key))
+        return 1;
+    for (size_t i = 0; i < sizeof alias / sizeof *alias; i++)
+        if (strcmp(key, alias[i][0]) == 0)
+            return strlist_has(d->params, alias[i][1]);
+    return 0;
 }
 
 static void point_id(sweep_point *pt)
@@ -126,8 +216,19 @@ static void point_id(sweep_point *pt)
         snprintf(blur, sizeof blur, "off");
     else
         snprintf(blur, sizeof blur, "%d", pt->blur);
-    if (pt->converged)
+    /* The design's SSAO keeps the ids it always had; the others say their
+     * method first. */
+    const char *m = ssao_method_name(pt->method);
+    if (pt->converged && pt->method == SSAO_METHOD_SSAO)
         snprintf(pt->id, sizeof pt->id, "converged-rs%g", pt->radius_scale);
+    else if (pt->converged)
+        snprintf(pt->id, sizeof pt->id, "%s-converged-rs%g", m, pt->radius_scale);
+    else if (pt->method == SSAO_METHOD_HBAO)
+        snprintf(pt->id, sizeof pt->id, "hbao-d%d-st%d-rs%g-n%s-b%s-ab%g", pt->directions,
+                 pt->steps, pt->radius_scale, noise, blur, pt->angle_bias);
+    else if (pt->method == SSAO_METHOD_GTAO)
+        snprintf(pt->id, sizeof pt->id, "gtao-sl%d-st%d-rs%g-n%s-b%s-f%g", pt->directions,
+                 pt->steps, pt->radius_scale, noise, blur, pt->falloff);
     else
         snprintf(pt->id, sizeof pt->id, "k%d-rs%g-n%s-b%s-%s-d%g", pt->kernel, pt->radius_scale,
                  noise, blur, ssao_range_name(pt->range_check), pt->bias);
@@ -164,34 +265,49 @@ static void set_axis(sweep_point *pt, int a, double x)
     case AX_NOISE: pt->noise = (int)x; break;
     case AX_BLUR: pt->blur = (int)x; break;
     case AX_RANGE: pt->range_check = (ssao_range)x; break;
-    default: pt->bias = x; break;
+    case AX_BIAS: pt->bias = x; break;
+    case AX_DIRECTIONS: pt->directions = (int)x; break;
+    case AX_STEPS: pt->steps = (int)x; break;
+    case AX_ANGLE_BIAS: pt->angle_bias = x; break;
+    default: pt->falloff = x; break;
     }
 }
 
-/* The points of one scene: the full product over the grid axes (the others
- * at the design's values), then each other axis varied alone from the
- * design's defaults; then the converged point of every radius first. */
-static int expand_scene(sweep_plan *p, int *cap, int si, const axis *axes_in,
-                        const sweep_scene *sd)
+/* The converged setting of a method: its sample counts far beyond any
+ * setting's, no rotation, no blur (the method's own error alone). */
+static void make_converged(const sweep_plan *p, sweep_point *c)
+{
+    c->converged = 1, c->noise = -1, c->blur = -1;
+    if (c->method == SSAO_METHOD_SSAO)
+        c->kernel = p->converged_kernel;
+    else
+        c->directions = c->method == SSAO_METHOD_HBAO ? 32 : 16, c->steps = 32;
+}
+
+/* The points of one scene and method: the full product over the grid axes
+ * (the others at the method's defaults), then each other axis varied alone
+ * from those defaults; the converged point of every radius first. */
+static int expand_method(sweep_plan *p, int *cap, int si, ssao_method m, const axis *axes_in,
+                         const sweep_scene *sd)
 {
     axis ax[AX_COUNT];
     for (int a = 0; a < AX_COUNT; a++) {
         ax[a] = axes_in[a];
+        if (!method_has_axis(m, a) && a != AX_RADIUS)
+            ax[a].v[0] = design_value(m, a), ax[a].n = 1, ax[a].in_grid = 0;
         if (!scene_sweeps(sd, ax[a].key))
-            ax[a].v[0] = design_value(a), ax[a].n = 1;
+            ax[a].v[0] = design_value(m, a), ax[a].n = 1;
     }
-    int first = p->point_count;
-    const sweep_point design = sweep_design_point(p->seeds[0]);
-    /* Converged points, one per radius, go first. */
+    const sweep_point design = sweep_method_point(m, p->seeds[0]);
     for (int i = 0; i < ax[AX_RADIUS].n; i++) {
         sweep_point c = design;
-        c.scene = si, c.converged = 1, c.radius_scale = ax[AX_RADIUS].v[i];
-        c.kernel = p->converged_kernel, c.noise = -1, c.blur = -1;
+        c.scene = si, c.radius_scale = ax[AX_RADIUS].v[i];
+        make_converged(p, &c);
         if (!add_point(p, cap, &c))
             return 0;
     }
     sweep_point d = design;
-    d.scene = si, d.is_default = 1;
+    d.scene = si;
     if (!add_point(p, cap, &d))
         return 0;
     int idx[AX_COUNT] = {0};
@@ -225,8 +341,18 @@ static int expand_scene(sweep_plan *p, int *cap, int si, const axis *axes_in,
                 return 0;
         }
     }
-    /* Every setting again with each further seed (not the converged
-     * points: a yardstick needs one). */
+    return 1;
+}
+
+/* Every method's points of one scene, then every setting again with each
+ * further seed (not the converged points: a yardstick needs one). */
+static int expand_scene(sweep_plan *p, int *cap, int si, axis axes[][AX_COUNT],
+                        const sweep_scene *sd)
+{
+    int first = p->point_count;
+    for (int k = 0; k < p->method_count; k++)
+        if (!expand_method(p, cap, si, p->methods[k], axes[p->methods[k]], sd))
+            return 0;
     int last = p->point_count;
     for (int k = 1; k < p->seed_count; k++)
         for (int i = first; i < last; i++) {
@@ -237,6 +363,7 @@ static int expand_scene(sweep_plan *p, int *cap, int si, const axis *axes_in,
             if (!add_point(p, cap, &pt))
                 return 0;
         }
+    const sweep_point design = sweep_design_point(p->seeds[0]);
     for (int i = first; i < p->point_count; i++) {
         sweep_point *pt = &p->points[i];
         pt->radius = pt->radius_scale * p->scenes[si].ao_radius;
@@ -586,6 +713,101 @@ static void read_scene(sweep_plan *p, const cJSON *s, int i, const char *file, c
     }
 }
 
+/* "ssao.method": the estimators to sweep (["ssao"] when absent); a block
+ * "hbao" or "gtao" for a method not listed is an error, not ignored. */
+static void read_methods(sweep_plan *p, const cJSON *ss, const char *file, ao_error *err)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(ss, "method");
+    p->methods[0] = SSAO_METHOD_SSAO, p->method_count = 1;
+    if (v) {
+        p->method_count = 0;
+        if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) < 1)
+            ao_error_add(err, AO_ERR_INPUT, "%s: ssao.method: expected a list of \"ssao\", "
+                         "\"hbao\", \"gtao\"", file);
+        int i = 0;
+        for (const cJSON *c = cJSON_IsArray(v) ? v->child : NULL; c; c = c->next, i++) {
+            ssao_method m;
+            if (!cJSON_IsString(c) || ssao_method_from_name(c->valuestring, &m) != 0) {
+                ao_error_add(err, AO_ERR_INPUT, "%s: ssao.method[%d]: expected \"ssao\", "
+                             "\"hbao\" or \"gtao\"", file, i);
+                continue;
+            }
+            int dup = 0;
+            for (int k = 0; k < p->method_count; k++)
+                dup |= p->methods[k] == m;
+            if (dup)
+                ao_error_add(err, AO_ERR_INPUT, "%s: ssao.method[%d]: %s is listed twice", file, i,
+                             c->valuestring);
+            else if (p->method_count < SSAO_METHOD_COUNT)
+                p->methods[p->method_count++] = m;
+        }
+        if (p->method_count == 0)
+            p->methods[0] = SSAO_METHOD_SSAO, p->method_count = 1;
+    }
+    for (int m = SSAO_METHOD_HBAO; m < SSAO_METHOD_COUNT; m++) {
+        int listed = 0;
+        for (int k = 0; k < p->method_count; k++)
+            listed |= (int)p->methods[k] == m;
+        if (!listed && cJSON_GetObjectItemCaseSensitive(ss, ssao_method_name((ssao_method)m)))
+            ao_error_add(err, AO_ERR_INPUT, "%s: ssao.%s: settings of a method that "
+                         "ssao.method does not list", file, ssao_method_name((ssao_method)m));
+    }
+}
+
+/* A method's lists and grid from its block (`name`: "ssao", "ssao.hbao",
+ * ...); absent lists hold the method's default. */
+static void read_method_axes(ssao_method m, const cJSON *block, const char *name,
+                             const char *file, axis ax[AX_COUNT], ao_error *err)
+{
+    if (m != SSAO_METHOD_SSAO && block) {
+        static const char *const hbao_keys[] = {"directions", "steps", "angle_bias", "noise",
+                                                "blur", "radius_scale", "grid", NULL};
+        static const char *const gtao_keys[] = {"slices", "steps", "falloff", "noise", "blur",
+                                                "radius_scale", "grid", NULL};
+        if (!cJSON_IsObject(block))
+            ao_error_add(err, AO_ERR_INPUT, "%s: %s: expected an object of lists", file, name);
+        else
+            jsonout_check_keys(block, m == SSAO_METHOD_HBAO ? hbao_keys : gtao_keys, file, name,
+                               err);
+    }
+    for (int a = 0; a < AX_COUNT; a++) {
+        int own = method_has_axis(m, a) || a == AX_RADIUS;
+        const cJSON *v = own && cJSON_IsObject(block)
+                             ? cJSON_GetObjectItemCaseSensitive(block, axis_key(m, a))
+                             : NULL;
+        read_axis(v, m, a, name, file, &ax[a], err);
+    }
+    const cJSON *grid = cJSON_IsObject(block) ? cJSON_GetObjectItemCaseSensitive(block, "grid") : NULL;
+    if (!grid) {
+        /* By default the sample counts, and for SSAO its noise and blur. */
+        if (m == SSAO_METHOD_SSAO)
+            ax[AX_KERNEL].in_grid = ax[AX_NOISE].in_grid = ax[AX_BLUR].in_grid = 1;
+        else
+            ax[AX_DIRECTIONS].in_grid = ax[AX_STEPS].in_grid = 1;
+        return;
+    }
+    if (!cJSON_IsArray(grid)) {
+        ao_error_add(err, AO_ERR_INPUT, "%s: %s.grid: expected a list of keys", file, name);
+        return;
+    }
+    int i = 0;
+    for (const cJSON *g = grid->child; g; g = g->next, i++) {
+        int found = 0;
+        for (int a = 0; a < AX_COUNT; a++)
+            if ((method_has_axis(m, a) || a == AX_RADIUS) && cJSON_IsString(g) &&
+                strcmp(g->valuestring, axis_key(m, a)) == 0)
+                ax[a].in_grid = found = 1;
+        if (!found) {
+            char keys[160] = "";
+            for (int a = 0; a < AX_COUNT; a++)
+                if (method_has_axis(m, a) || a == AX_RADIUS)
+                    snprintf(keys + strlen(keys), sizeof keys - strlen(keys), "%s%s",
+                             keys[0] ? ", " : "", axis_key(m, a));
+            ao_error_add(err, AO_ERR_INPUT, "%s: %s.grid[%d]: not one of %s", file, name, i, keys);
+        }
+    }
+}
+
 sweep_plan *sweep_load(const char *path, ao_error *err)
 {
     cJSON *root = jsonout_read(path, err);
@@ -597,7 +819,7 @@ sweep_plan *sweep_load(const char *path, ao_error *err)
                                            "reference", "converged", "gl", "gpu", NULL};
     static const char *const ssao_keys[] = {"kernel", "radius_scale", "noise", "blur",
                                             "range_check", "bias", "grid", "repeat", "seed",
-                                            NULL};
+                                            "method", "hbao", "gtao", NULL};
     static const char *const ref_keys[] = {"stderr", "max_spp", "seed", NULL};
     static const char *const conv_keys[] = {"kernel", NULL};
     snprintf(p->source, sizeof p->source, "%s", path);
@@ -608,7 +830,7 @@ sweep_plan *sweep_load(const char *path, ao_error *err)
         read_size(v, path, "size", &width, &height, &e);
 
     /* SSAO lists. */
-    axis axes[AX_COUNT] = {0};
+    axis axes[SSAO_METHOD_COUNT][AX_COUNT] = {{{0}}};
     const cJSON *ss = cJSON_GetObjectItemCaseSensitive(root, "ssao");
     /* No ssao block: the default sweep's grid (reports/sweeps/default.json
      * spells out the same; a test holds them equal), not two points. */
@@ -617,23 +839,29 @@ sweep_plan *sweep_load(const char *path, ao_error *err)
         ss = grid_default;
     else
         jsonout_check_keys(ss, ssao_keys, path, "ssao", &e);
-    for (int a = 0; a < AX_COUNT; a++)
-        read_axis(cJSON_GetObjectItemCaseSensitive(ss, AXIS_KEYS[a]), a, path, &axes[a], &e);
-    const cJSON *grid = cJSON_GetObjectItemCaseSensitive(ss, "grid");
-    if (!grid) {
-        axes[AX_KERNEL].in_grid = axes[AX_NOISE].in_grid = axes[AX_BLUR].in_grid = 1;
-    } else if (!cJSON_IsArray(grid)) {
-        ao_error_add(&e, AO_ERR_INPUT, "%s: ssao.grid: expected a list of keys", path);
-    } else {
-        int i = 0;
-        for (const cJSON *g = grid->child; g; g = g->next, i++) {
+    read_methods(p, ss, path, &e);
+    for (int m = 0; m < SSAO_METHOD_COUNT; m++) {
+        const cJSON *block = m == SSAO_METHOD_SSAO ? ss
+                             : cJSON_GetObjectItemCaseSensitive(ss, ssao_method_name((ssao_method)m));
+        char name[16];
+        snprintf(name, sizeof name, m == SSAO_METHOD_SSAO ? "ssao" : "ssao.%s",
+                 ssao_method_name((ssao_method)m));
+        read_method_axes((ssao_method)m, block, name, path, axes[m], &e);
+        /* The ssao block's radii for every method, or a part of them: each
+         * radius has its reference. */
+        const cJSON *rs = cJSON_IsObject(block) && m != SSAO_METHOD_SSAO
+                              ? cJSON_GetObjectItemCaseSensitive(block, "radius_scale")
+                              : NULL;
+        if (m != SSAO_METHOD_SSAO && !rs)
+            axes[m][AX_RADIUS] = axes[SSAO_METHOD_SSAO][AX_RADIUS];
+        for (int i = 0; rs && i < axes[m][AX_RADIUS].n; i++) {
             int found = 0;
-            for (int a = 0; a < AX_COUNT; a++)
-                if (cJSON_IsString(g) && strcmp(g->valuestring, AXIS_KEYS[a]) == 0)
-                    axes[a].in_grid = found = 1;
+            for (int k = 0; k < axes[SSAO_METHOD_SSAO][AX_RADIUS].n; k++)
+                found |= axes[m][AX_RADIUS].v[i] == axes[SSAO_METHOD_SSAO][AX_RADIUS].v[k];
             if (!found)
-                ao_error_add(&e, AO_ERR_INPUT, "%s: ssao.grid[%d]: not one of kernel, "
-                             "radius_scale, noise, blur, range_check, bias", path, i);
+                ao_error_add(&e, AO_ERR_INPUT, "%s: %s.radius_scale[%d]: %g is not in "
+                             "ssao.radius_scale (each radius has its reference)", path, name, i,
+                             axes[m][AX_RADIUS].v[i]);
         }
     }
     double x;
@@ -771,7 +999,8 @@ void sweep_point_path(const char *dir, const sweep_plan *p, const sweep_point *p
     X(scene_hash) X(camera_world)
 #define POINT_NUMBERS(X)                                                                      \
     X(scene) X(converged) X(is_default) X(kernel) X(radius_scale) X(radius) X(noise) X(blur) \
-    X(range_check) X(bias) X(seed) X(first_seed)
+    X(range_check) X(bias) X(seed) X(first_seed) X(method) X(directions) X(steps)            \
+    X(angle_bias) X(falloff)
 
 int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err)
 {
@@ -787,6 +1016,9 @@ int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err)
         cJSON *seeds = cJSON_AddArrayToObject(j, "seeds");
         for (int k = 0; k < q->seed_count; k++)
             cJSON_AddItemToArray(seeds, cJSON_CreateNumber(q->seeds[k]));
+        cJSON *methods = cJSON_AddArrayToObject(j, "methods");
+        for (int k = 0; k < q->method_count; k++)
+            cJSON_AddItemToArray(methods, cJSON_CreateString(ssao_method_name(q->methods[k])));
     }
     cJSON *sc = cJSON_AddArrayToObject(o, "scenes");
     for (int i = 0; i < p->scene_count; i++) {
@@ -858,6 +1090,14 @@ sweep_plan *sweep_load_plan(const char *dir, ao_error *err)
         for (const cJSON *k = cJSON_IsArray(seeds) ? seeds->child : NULL; k && q->seed_count < 16;
              k = k->next)
             q->seeds[q->seed_count++] = cJSON_IsNumber(k) ? (uint32_t)k->valuedouble : 0;
+        const cJSON *methods = cJSON_GetObjectItemCaseSensitive(j, "methods");
+        for (const cJSON *k = cJSON_IsArray(methods) ? methods->child : NULL;
+             k && q->method_count < SSAO_METHOD_COUNT; k = k->next)
+            if (cJSON_IsString(k) && ssao_method_from_name(k->valuestring,
+                                                          &q->methods[q->method_count]) == 0)
+                q->method_count++;
+        if (q->method_count == 0) /* a plan from before methods: the design's alone */
+            q->methods[0] = SSAO_METHOD_SSAO, q->method_count = 1;
     }
     for (const cJSON *j = sc->child; j; j = j->next) {
         sweep_scene *q = &p->scenes[p->scene_count++];

@@ -150,7 +150,9 @@ static int compare_to_ref(const image *test, const image *ref, double r, metric_
 static cJSON *settings_json(const sweep_point *q)
 {
     cJSON *s = cJSON_CreateObject();
-    cJSON_AddNumberToObject(s, "kernel", q->kernel);
+    cJSON_AddStringToObject(s, "method", ssao_method_name(q->method));
+    if (q->method == SSAO_METHOD_SSAO)
+        cJSON_AddNumberToObject(s, "kernel", q->kernel);
     cJSON_AddNumberToObject(s, "radius_scale", q->radius_scale);
     cJSON_AddNumberToObject(s, "radius", q->radius);
     if (q->noise < 0)
@@ -161,8 +163,18 @@ static cJSON *settings_json(const sweep_point *q)
         cJSON_AddStringToObject(s, "blur", "off");
     else
         cJSON_AddNumberToObject(s, "blur", q->blur);
-    cJSON_AddStringToObject(s, "range_check", ssao_range_name(q->range_check));
-    cJSON_AddNumberToObject(s, "bias", q->bias);
+    if (q->method == SSAO_METHOD_SSAO) {
+        cJSON_AddStringToObject(s, "range_check", ssao_range_name(q->range_check));
+        cJSON_AddNumberToObject(s, "bias", q->bias);
+    } else {
+        cJSON_AddNumberToObject(s, q->method == SSAO_METHOD_GTAO ? "slices" : "directions",
+                                q->directions);
+        cJSON_AddNumberToObject(s, "steps", q->steps);
+        if (q->method == SSAO_METHOD_HBAO)
+            cJSON_AddNumberToObject(s, "angle_bias", q->angle_bias);
+        else
+            cJSON_AddNumberToObject(s, "falloff", q->falloff);
+    }
     cJSON_AddNumberToObject(s, "seed", q->seed);
     return s;
 }
@@ -219,12 +231,12 @@ static cJSON *pairs_json(const char *text)
  * (blur on or off, Phong composite or not): the others are retuned, so the
  * shaders compile once per scene, not once per point. */
 typedef struct renderer_cache {
-    ssao_renderer *slot[4];
+    ssao_renderer *slot[4 * SSAO_METHOD_COUNT]; /* by method, Phong, blur */
 } renderer_cache;
 
 static void renderer_cache_clear(renderer_cache *rc)
 {
-    for (int i = 0; i < 4; i++)
+    for (int i = 0; i < 4 * SSAO_METHOD_COUNT; i++)
         ssao_renderer_destroy(rc->slot[i]), rc->slot[i] = NULL;
 }
 
@@ -236,9 +248,13 @@ static void conv_cache_path(const sweep_plan *p, const sweep_point *q, const sce
     char key[256];
     /* The backend too: a GPU's converged image is the yardstick of that
      * GPU's points (rasterisers may differ in their last bits). */
-    snprintf(key, sizeof key, "k%d|r%.17g|b%.17g|rc%d|s%u|sh%016llx|v%s|gl%d.%d", q->kernel,
-             q->radius, q->bias, (int)q->range_check, q->seed,
-             (unsigned long long)ssao_source_hash(), SSAOVAL_VERSION, (int)p->gl, p->gpu);
+    int n = snprintf(key, sizeof key, "k%d|r%.17g|b%.17g|rc%d|s%u|sh%016llx|v%s|gl%d.%d",
+                     q->kernel, q->radius, q->bias, (int)q->range_check, q->seed,
+                     (unsigned long long)ssao_source_hash(), SSAOVAL_VERSION, (int)p->gl, p->gpu);
+    /* The design's keys as they were; other methods' with their settings. */
+    if (q->method != SSAO_METHOD_SSAO && n > 0 && (size_t)n < sizeof key)
+        snprintf(key + n, sizeof key - (size_t)n, "|m%d|d%d|st%d|ab%.17g|f%.17g", (int)q->method,
+                 q->directions, q->steps, q->angle_bias, q->falloff);
     snprintf(out, size, "%s/conv-%s-%016llx.exr", c->cache, p->scenes[q->scene].name,
              (unsigned long long)scene_hash_bytes(c->scene_hash, key, strlen(key)));
 }
@@ -246,11 +262,10 @@ static void conv_cache_path(const sweep_plan *p, const sweep_point *q, const sce
 static int run_point(const sweep_plan *p, const sweep_point *q, const scene_ctx *c,
                      renderer_cache *cache, const char *dir, ao_error *err)
 {
-    ssao_desc d = {.kernel_size = q->kernel, .radius = q->radius, .has_bias = 1,
-                   .bias = q->bias, .noise_size = q->noise, .blur_size = q->blur,
-                   .range_check = q->range_check, .seed = q->seed,
-                   .repeat = q->converged ? 1 : p->repeat, .want_phong = q->is_default,
-                   .gl = p->gl, .gpu = p->gpu};
+    ssao_desc d = sweep_point_desc(q);
+    d.repeat = q->converged ? 1 : p->repeat;
+    d.want_phong = q->is_default;
+    d.gl = p->gl, d.gpu = p->gpu;
     /* The converged image is a yardstick, not a setting anyone would ship:
      * one timed frame is enough. */
     char path[1400], conv_path[1400] = "";
@@ -261,7 +276,8 @@ static int run_point(const sweep_plan *p, const sweep_point *q, const scene_ctx 
         img = fs_exists(conv_path) ? image_read(conv_path, &cerr) : NULL;
     }
     if (!img) {
-        ssao_renderer **r = &cache->slot[(q->is_default ? 2 : 0) + (q->blur < 0)];
+        ssao_renderer **r =
+            &cache->slot[4 * (int)q->method + (q->is_default ? 2 : 0) + (q->blur < 0)];
         if (*r && ssao_renderer_retune(*r, &d, err) != 0)
             return -1;
         if (!*r && !(*r = ssao_renderer_create(c->s, &c->cam, &d, err)))

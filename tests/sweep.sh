@@ -65,7 +65,7 @@ PY
 
 # The reference cache: a second folder sharing it renders no reference.
 "$bin" sweep "$tmp/toy.json" -o "$tmp/b" --cache "$tmp/a/cache" --jobs 2 > "$tmp/b.out" 2> "$tmp/b.err"
-grep -q 'references: 0 rendered (0.0 s), [1-9][0-9]* from the cache; converged SSAO: 0 rendered' "$tmp/b.out" \
+grep -q 'references: 0 rendered (0.0 s), [1-9][0-9]* from the cache; converged points: 0 rendered' "$tmp/b.out" \
   && ok || bad "cached reference rendered again: $(cat "$tmp/b.out" "$tmp/b.err")"
 # --jobs 2 gives the same results as --jobs 1.
 [ "$(metrics_of "$tmp/a")" = "$(metrics_of "$tmp/b")" ] && ok || bad "--jobs 2 results differ from --jobs 1"

@@ -195,6 +195,87 @@ static void test_plan_expansion(void)
     sweep_plan_destroy(p);
 }
 
+/* "method": each estimator's points from its own lists, its own converged
+ * point per radius, one radius list for all; the design's SSAO points keep
+ * their ids. Bad method settings are refused with the key named. */
+static void test_methods_axis(void)
+{
+    char json[2048];
+    snprintf(json, sizeof json,
+             "{\"size\": [32, 18], \"scenes\": [{\"file\": \"%s/corner.gltf\"}], "
+             "\"ssao\": {\"kernel\": [8, 20], \"noise\": [4], \"blur\": [4], "
+             "\"radius_scale\": [0.5, 1], \"method\": [\"ssao\", \"hbao\", \"gtao\"], "
+             "\"hbao\": {\"directions\": [4, 8], \"steps\": [2, 4], \"angle_bias\": [0.1, 0.3]}, "
+             "\"gtao\": {\"slices\": [2, 4], \"steps\": [4], \"falloff\": [0.615, 1]}}}",
+             SSAOVAL_SCENES_DIR);
+    sweep_plan *p = plan_of(json);
+    if (!p)
+        return;
+    int conv[SSAO_METHOD_COUNT] = {0}, set[SSAO_METHOD_COUNT] = {0}, bad = 0, ssao_ids = 0;
+    for (int i = 0; i < p->point_count; i++) {
+        const sweep_point *q = &p->points[i];
+        (q->converged ? conv : set)[q->method]++;
+        /* Each point is a valid desc of its method. */
+        ao_error e = {0};
+        ssao_desc d = ssao_desc_resolve(sweep_point_desc(q));
+        bad += ssao_desc_check(&d, &e) != 0;
+        const char *mn = ssao_method_name(q->method);
+        if (q->method == SSAO_METHOD_SSAO)
+            ssao_ids += q->id[0] == 'k' || strncmp(q->id, "converged-", 10) == 0;
+        else
+            bad += strncmp(q->id, mn, strlen(mn)) != 0;
+    }
+    CHECK(bad == 0, "%d points are not valid descs of their method, or lack its name", bad);
+    CHECK(conv[0] == 2 && conv[1] == 2 && conv[2] == 2, "a converged point per method and "
+          "radius (%d %d %d)", conv[0], conv[1], conv[2]);
+    /* SSAO: kernels 8, 20 and radius 0.5 alone. HBAO: directions x steps
+     * (4), angle bias 0.3 and radius 0.5 alone. GTAO: slices (2), falloff 1
+     * and radius 0.5 alone. */
+    CHECK(set[0] == 3 && set[1] == 6 && set[2] == 4, "settings per method: %d %d %d, want 3 6 4",
+          set[0], set[1], set[2]);
+    CHECK(ssao_ids == conv[0] + set[0], "the design's SSAO keeps its ids");
+    int defaults = 0;
+    for (int i = 0; i < p->point_count; i++)
+        defaults += p->points[i].is_default && p->points[i].method == SSAO_METHOD_SSAO;
+    CHECK(defaults == 1, "one design default (the design's SSAO): %d", defaults);
+    sweep_plan_destroy(p);
+
+    /* Without "method", the design's SSAO alone, as before. */
+    snprintf(json, sizeof json,
+             "{\"scenes\": [{\"file\": \"%s/corner.gltf\"}], \"ssao\": {\"kernel\": [8, 20]}}",
+             SSAOVAL_SCENES_DIR);
+    p = plan_of(json);
+    int others = 0;
+    for (int i = 0; p && i < p->point_count; i++)
+        others += p->points[i].method != SSAO_METHOD_SSAO;
+    CHECK(p && others == 0 && p->method_count == 1, "no method list: SSAO alone (%d others)",
+          others);
+    sweep_plan_destroy(p);
+
+    /* Refused, each with the file and the key. */
+    static const struct { const char *ssao; const char *needle; } bad_files[] = {
+        {"\"method\": [\"ssao\", \"vxao\"]", "ssao.method[1]: expected"},
+        {"\"method\": [\"hbao\", \"hbao\"]", "ssao.method[1]: hbao is listed twice"},
+        {"\"hbao\": {\"directions\": [4]}", "ssao.hbao: settings of a method that ssao.method"},
+        {"\"method\": [\"gtao\"], \"gtao\": {\"directions\": [4]}", "ssao.gtao.directions: unknown"},
+        {"\"method\": [\"gtao\"], \"gtao\": {\"slices\": [0]}", "ssao.gtao.slices[0]"},
+        {"\"method\": [\"hbao\"], \"hbao\": {\"angle_bias\": [2]}", "ssao.hbao.angle_bias[0]"},
+        {"\"method\": [\"hbao\"], \"hbao\": {\"grid\": [\"kernel\"]}", "ssao.hbao.grid[0]: not one of"}};
+    for (size_t k = 0; k < sizeof bad_files / sizeof *bad_files; k++) {
+        char path[512];
+        snprintf(path, sizeof path, "%s/bad-method.json", check_tmpdir());
+        FILE *f = fopen(path, "w");
+        fprintf(f, "{\"scenes\": [{\"file\": \"%s/corner.gltf\"}], \"ssao\": {%s}}",
+                SSAOVAL_SCENES_DIR, bad_files[k].ssao);
+        fclose(f);
+        ao_error err = {0};
+        sweep_plan *bp = sweep_load(path, &err);
+        CHECK(!bp && err.code == AO_ERR_INPUT && strstr(err.msg, bad_files[k].needle) &&
+                  strstr(err.msg, path),
+              "'%s': want '%s', got '%s'", bad_files[k].ssao, bad_files[k].needle, err.msg);
+        sweep_plan_destroy(bp);
+    }
+}
 
 static int same_points(const sweep_plan *a, const sweep_plan *b)
 {
@@ -320,6 +401,7 @@ int main(void)
     test_pareto_and_budgets();
     test_seed_averaging();
     test_plan_expansion();
+    test_methods_axis();
     test_real_scene_declarations();
     return check_finish();
 }
