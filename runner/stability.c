@@ -74,18 +74,33 @@ static int case_index(const char *name)
     return -1;
 }
 
+/* The remedies' settings (ssao_desc bias_depth, normal_offset). */
+#define STAB_BIAS_DEPTH 5e-3
+#define STAB_NORMAL_OFFSET 0.25
+
 typedef struct variant {
     const char *name;
     ssao_depth_format depth;
     int reversed;
     ssao_normal_method normals;
+    ssao_method method;     /* HBAO and GTAO at their defaults, beside the design's SSAO */
+    double bias_depth;      /* the design's SSAO with a remedy for false occlusion */
+    double normal_offset;
 } variant;
 
+/* The depth formats and normals of the design's SSAO; its two remedies for
+ * false occlusion at a distance (a bias proportional to view depth, the
+ * kernel's origin moved off the surface); and the other estimators. */
 static const variant VARIANTS[] = {
-    {"f32", SSAO_DEPTH_F32, 0, SSAO_NORMAL_DERIVATIVES},
-    {"u24", SSAO_DEPTH_U24, 0, SSAO_NORMAL_DERIVATIVES},
-    {"reversed_z", SSAO_DEPTH_F32, 1, SSAO_NORMAL_DERIVATIVES},
-    {"nearest_normals", SSAO_DEPTH_F32, 0, SSAO_NORMAL_NEAREST},
+    {"f32", SSAO_DEPTH_F32, 0, SSAO_NORMAL_DERIVATIVES, SSAO_METHOD_SSAO, 0, 0},
+    {"u24", SSAO_DEPTH_U24, 0, SSAO_NORMAL_DERIVATIVES, SSAO_METHOD_SSAO, 0, 0},
+    {"reversed_z", SSAO_DEPTH_F32, 1, SSAO_NORMAL_DERIVATIVES, SSAO_METHOD_SSAO, 0, 0},
+    {"nearest_normals", SSAO_DEPTH_F32, 0, SSAO_NORMAL_NEAREST, SSAO_METHOD_SSAO, 0, 0},
+    {"bias_depth", SSAO_DEPTH_F32, 0, SSAO_NORMAL_DERIVATIVES, SSAO_METHOD_SSAO, STAB_BIAS_DEPTH, 0},
+    {"normal_offset", SSAO_DEPTH_F32, 0, SSAO_NORMAL_DERIVATIVES, SSAO_METHOD_SSAO, 0,
+     STAB_NORMAL_OFFSET},
+    {"hbao", SSAO_DEPTH_F32, 0, SSAO_NORMAL_DERIVATIVES, SSAO_METHOD_HBAO, 0, 0},
+    {"gtao", SSAO_DEPTH_F32, 0, SSAO_NORMAL_DERIVATIVES, SSAO_METHOD_GTAO, 0, 0},
 };
 #define NVARIANTS (int)(sizeof VARIANTS / sizeof *VARIANTS)
 #define DIST_BINS 6
@@ -247,6 +262,8 @@ static double measure_variant(const stab_case *c, const image *img, const image 
         jsonout_number(vj, "rmse", m.all.rmse + none);
         jsonout_number(vj, "bias", m.all.bias + none);
         jsonout_number(vj, "p99_abs", m.all.p99_abs + none);
+        /* Corner accuracy: where the reference is occluded (ref < 0.9). */
+        jsonout_number(vj, "crease_rmse", m.crease.pixels ? m.crease.rmse : NAN);
         cJSON_AddNumberToObject(vj, "valid_pixels", (double)m.valid_pixels);
         /* False occlusion: darkening where the reference is open. */
         double fo = 0;
@@ -312,10 +329,13 @@ static int write_html(const char *dir, const cJSON *root, const stab_summary *s,
                    "font-size:90%%}img{image-rendering:pixelated;width:320px;border:1px solid "
                    "#ccc}.bad{background:#fbb}</style></head><body>\n");
         fprintf(f, "<h1>Stiff and extreme cases</h1>\n<p>%dx%d; every case's reference and "
-                   "SSAO in four variants. Non-finite values over every channel of every "
+                   "SSAO in %d variants (depth formats and normals; the remedies bias_depth: "
+                   "bias + %g x view depth, normal_offset: the kernel's origin %g x radius "
+                   "along the normal; HBAO and GTAO at their defaults). Non-finite values over every channel of every "
                    "output: <b>%ld</b>. Reference invariance failures: <b>%d</b>. Data: "
                    "<a href=\"stability.json\">stability.json</a>, images and EXRs in "
-                   "stability/.</p>\n", w, h, s->nonfinite, s->invariance_failures);
+                   "stability/.</p>\n", w, h, NVARIANTS, STAB_BIAS_DEPTH, STAB_NORMAL_OFFSET,
+                s->nonfinite, s->invariance_failures);
         fprintf(f, "<table><tr><th>case</th><th>what</th>");
         for (int vi = 0; vi < NVARIANTS; vi++)
             fprintf(f, "<th>%s rmse</th><th>%s false occl.</th>", VARIANTS[vi].name,
@@ -497,7 +517,10 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
                             .blur_size = c->blur, .range_check = c->range,
                             .depth_format = v->depth, .reversed_z = v->reversed,
                             .normal_method = v->normals, .seed = 1, .repeat = 1,
-                            .gl = d->gl, .gpu = d->gpu};
+                            .gl = d->gl, .gpu = d->gpu, .method = v->method,
+                            .bias_depth = v->bias_depth, .normal_offset = v->normal_offset};
+            if (v->method != SSAO_METHOD_SSAO) /* theirs are not the kernel's settings */
+                sd.kernel_size = 0, sd.range_check = SSAO_RANGE_SMOOTH, sd.has_bias = 0;
             ssao_renderer *r = ssao_renderer_create(sc, &cam, &sd, err);
             image *img = r ? ssao_renderer_render(r, err) : NULL;
             ssao_renderer_destroy(r);

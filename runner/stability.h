@@ -6,8 +6,10 @@
  * room at 1e-4 and 1e4 scale and 1e6 from the origin, thin walls with the
  * range check on and off (halo width), sub-pixel and larger-than-screen
  * radii, kernel sizes 1 and 4096 with blur and noise off, and degenerate
- * triangles. Each case renders its reference and the SSAO in four variants
- * (f32 depth, u24 depth, reversed-Z, nearest-neighbour normals), counts
+ * triangles. Each case renders its reference and the SSAO in eight variants
+ * (f32 depth, u24 depth, reversed-Z, nearest-neighbour normals; the design's
+ * SSAO with a depth-proportional bias, and with a normal offset; HBAO;
+ * GTAO), counts
  * non-finite values in every channel of every output, and writes
  * DIR/stability.json, DIR/stability.html and the images in DIR/stability/.
  */
