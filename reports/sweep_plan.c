@@ -591,8 +591,9 @@ static void read_scene(sweep_plan *p, const cJSON *s, int i, const char *file, c
     static const char *const scene_keys[] = {"file", "name", "camera", "views", "size", "radius",
                                              "radius_fraction", "params", "metrics", "measures",
                                              "description", NULL};
-    static const char *const PARAMS[] = {"kernel", "radius", "noise", "blur", "range_check",
-                                         "bias", NULL};
+    static const char *const PARAMS[] = {"kernel",     "radius", "noise",  "blur",
+                                         "range_check", "bias",  "directions", "slices",
+                                         "steps",      "angle_bias", "falloff", NULL};
 #define METRIC_NAME(name, csv, value) #name,
     static const char *const METRICS[] = {METRIC_FIELDS(METRIC_NAME) NULL};
 #undef METRIC_NAME

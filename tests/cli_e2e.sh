@@ -64,6 +64,16 @@ expect_error "missing.gltf: cannot open" "$tmp/x2.exr" "$bin" reference "$tmp/mi
 expect_error "--camera" "$tmp/x3.exr" "$bin" preview "$scene" --camera 9 -o "$tmp/x3.exr"
 expect_error "--radius" "$tmp/x4.exr" "$bin" render "$scene" --radius 0 -o "$tmp/x4.exr"
 expect_error "--size" "$tmp/x5.exr" "$bin" reference "$scene" --size 10 -o "$tmp/x5.exr"
+# The estimators' settings: each refused with its flag, one line, no output.
+expect_error "--method: 'vxao'" "$tmp/m1.exr" "$bin" render "$scene" --method vxao -o "$tmp/m1.exr"
+expect_error "--slices: not a setting of --method hbao" "$tmp/m2.exr" "$bin" render "$scene" --method hbao --slices 4 -o "$tmp/m2.exr"
+expect_error "--angle-bias: only for --method hbao" "$tmp/m3.exr" "$bin" render "$scene" --angle-bias 0.2 -o "$tmp/m3.exr"
+expect_error "--steps: '0' is not an integer in 1..256" "$tmp/m4.exr" "$bin" render "$scene" --method gtao --steps 0 -o "$tmp/m4.exr"
+expect_error "--bias-depth, --normal-offset: only for --method ssao" "$tmp/m5.exr" "$bin" render "$scene" --method gtao --normal-offset 0.1 -o "$tmp/m5.exr"
+# Each method's image says what made it, and its record makes it again.
+"$bin" render "$scene" --size 64x36 --method gtao --slices 2 --reproducible -o "$tmp/g.exr" 2>/dev/null
+python3 -c "import json,sys; d=json.load(open('$tmp/g.json')); sys.exit(not (d['ssaoval.method'] == 'gtao' and d['ssaoval.slices'] == '2' and '--method gtao --slices 2' in d['ssaoval.settings_flags']))" \
+  && ok || bad "gtao: OUT.json does not record the method, its slices and the flags"
 printf 'pass A shader=depth inputs=entities:ssao output=D:depth sparkle=1\n' > "$tmp/bad.pipe"
 expect_error "bad.pipe:1: key 'sparkle' is unknown" "$tmp/x6.exr" "$bin" render "$scene" --pipe "$tmp/bad.pipe" -o "$tmp/x6.exr"
 "$bin" reference "$scene" --size 32x18 --spp 16 -o "$tmp/small.exr" 2>/dev/null
