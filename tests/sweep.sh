@@ -126,4 +126,29 @@ expect_error "size: expected [WIDTH, HEIGHT]" "$tmp/never" "$bin" sweep "$tmp/e5
 msg=$("$bin" sweep "$tmp/toy.json" -o "$tmp/never" --shard 3/2 2>&1 >/dev/null); rc=$?
 [ $rc = 2 ] && ok || bad "--shard 3/2: exit $rc"
 
+# Methods side by side: each its own converged point, its rows labelled by
+# method in results.csv and the report's plots; converged points are
+# yardsticks, never candidates.
+cat > "$tmp/methods.json" <<EOF
+{"size": [64, 36], "scenes": [{"file": "$root/scenes/bundled/corner.gltf"}],
+ "ssao": {"kernel": [8], "noise": [4], "blur": [4], "repeat": 1, "method": ["ssao", "hbao", "gtao"],
+          "hbao": {"directions": [4], "steps": [2]}, "gtao": {"slices": [2], "steps": [2]}},
+ "reference": {"stderr": 0.05, "max_spp": 64}, "converged": {"kernel": 64}}
+EOF
+"$bin" sweep "$tmp/methods.json" -o "$tmp/m" > /dev/null 2>&1 && "$bin" report "$tmp/m" > /dev/null 2>&1 \
+  && ok || bad "a sweep across methods failed"
+python3 - "$tmp/m" <<'PY' && ok || bad "methods: rows, converged points or labels missing"
+import csv, json, sys
+d = sys.argv[1]
+rows = list(csv.DictReader(open(d + "/results.csv")))
+methods = {r["method"] for r in rows}
+conv = {r["method"] for r in rows if r["converged"] == "1"}
+dat = open(d + "/report/corner.dat").read()  # every setting, labelled, for the plots
+html = open(d + "/index.html").read()
+split_ok = all(r["method_rmse"] for r in rows if r["converged"] == "0")
+ok = methods == {"ssao", "hbao", "gtao"} and conv == methods and split_ok
+ok = ok and "hbao d4x2" in dat and "gtao s2x2" in dat and "hbao-converged-rs1" not in html
+sys.exit(0 if ok else 1)
+PY
+
 finish
