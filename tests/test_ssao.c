@@ -21,6 +21,23 @@ static scene *load(const char *path, int normals)
     return s;
 }
 
+/* The bundled scenes every renderer test walks (the stiff ones included). */
+static const char *const BUNDLED[] = {"corner", "sphere_plane", "plates", "room", "room_1e-3",
+                                      "room_1e3", "room_far", "trees", "open_plane",
+                                      "thin_walls", "degenerate"};
+#define NBUNDLED (sizeof BUNDLED / sizeof *BUNDLED)
+
+/* A bundled scene by name, with its own camera at w x h. */
+static scene *load_bundled(const char *name, int normals, int w, int h, camera *cam)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s.gltf", SSAOVAL_SCENES_DIR, name);
+    scene *s = load(path, normals);
+    if (s)
+        scene_make_camera(s, &(scene_camera_desc){.width = w, .height = h}, cam, NULL, NULL);
+    return s;
+}
+
 /* Writes a scene of one mesh (freed here) and one camera, and loads it. */
 static scene *one_mesh_scene(const char *name, scene_mesh *m, const double eye[3],
                              const double at[3], double fov, double znear, double zfar)
@@ -186,16 +203,11 @@ static void test_room_corners(void)
  * grazing plane): finite visibility in [0, 1] at every pixel. */
 static void test_methods_finite(void)
 {
-    static const char *names[] = {"corner", "sphere_plane", "plates", "room", "room_1e-3", "room_1e3",
-                                  "room_far", "trees", "open_plane", "thin_walls", "degenerate"};
-    for (size_t k = 0; k < sizeof names / sizeof *names; k++) {
-        char path[512];
-        snprintf(path, sizeof path, "%s/%s.gltf", SSAOVAL_SCENES_DIR, names[k]);
-        scene *s = load(path, 0);
+    for (size_t k = 0; k < NBUNDLED; k++) {
+        camera cam;
+        scene *s = load_bundled(BUNDLED[k], 0, 96, 54, &cam);
         if (!s)
             continue;
-        camera cam;
-        scene_make_camera(s, &(scene_camera_desc){.width = 96, .height = 54}, &cam, NULL, NULL);
         for (int method = SSAO_METHOD_HBAO; method < SSAO_METHOD_COUNT; method++) {
             for (int fmt = 0; fmt < 2; fmt++) {
                 ssao_desc d = {.method = (ssao_method)method, .radius = s->defaults.ao_radius,
@@ -210,7 +222,7 @@ static void test_methods_finite(void)
                         bad += !(a[i] >= 0.0f && a[i] <= 1.0f);
                 }
                 CHECK(bad == 0, "%s on %s (%s depth): %d values NaN or outside [0, 1]",
-                      ssao_method_name((ssao_method)method), names[k], fmt ? "u24" : "f32", bad);
+                      ssao_method_name((ssao_method)method), BUNDLED[k], fmt ? "u24" : "f32", bad);
                 image_destroy(img);
             }
         }
@@ -228,13 +240,10 @@ static void test_methods_finite(void)
  * that a change to the shader that widens it fails here. */
 static void test_method_error_corner(void)
 {
-    char path[512];
-    snprintf(path, sizeof path, "%s/corner.gltf", SSAOVAL_SCENES_DIR);
-    scene *s = load(path, 0);
+    camera cam;
+    scene *s = load_bundled("corner", 0, 160, 90, &cam);
     if (!s)
         return;
-    camera cam;
-    scene_make_camera(s, &(scene_camera_desc){.width = 160, .height = 90}, &cam, NULL, NULL);
     const double R = s->defaults.ao_radius;
     wall_ctx wc = {R, 0};
     /* The converged settings, and GTAO without its falloff (a hard cut at
@@ -302,16 +311,11 @@ static void test_method_error_corner(void)
 
 static void test_depth_matches_reference(void)
 {
-    static const char *names[] = {"corner", "sphere_plane", "plates", "room", "room_1e-3", "room_1e3",
-                                  "room_far", "trees", "open_plane", "thin_walls", "degenerate"};
-    for (size_t k = 0; k < sizeof names / sizeof *names; k++) {
-        char path[512];
-        snprintf(path, sizeof path, "%s/%s.gltf", SSAOVAL_SCENES_DIR, names[k]);
-        scene *s = load(path, 0);
+    for (size_t k = 0; k < NBUNDLED; k++) {
+        camera cam;
+        scene *s = load_bundled(BUNDLED[k], 0, 160, 90, &cam);
         if (!s)
             continue;
-        camera cam;
-        scene_make_camera(s, &(scene_camera_desc){.width = 160, .height = 90}, &cam, NULL, NULL);
         for (int fmt = 0; fmt < 3; fmt++) {
             ssao_desc d = {.depth_format = fmt == 1 ? SSAO_DEPTH_U24 : SSAO_DEPTH_F32, .reversed_z = fmt == 2};
             image *a = render(s, &cam, d);
@@ -320,7 +324,7 @@ static void test_depth_matches_reference(void)
             image *b = rs ? rtao_render(rs, &cam, &(rtao_desc){0}, NULL, &err) : NULL;
             rtao_scene_destroy(rs);
             if (!a || !b) {
-                CHECK(0, "%s: %s", names[k], err.msg);
+                CHECK(0, "%s: %s", BUNDLED[k], err.msg);
                 image_destroy(a);
                 image_destroy(b);
                 continue;
@@ -354,7 +358,7 @@ static void test_depth_matches_reference(void)
                 }
             static const char *fmts[] = {"f32", "u24", "reversed f32"};
             CHECK(tested > 100 && bad == 0, "%s depth %s: %d of %d pixels beyond precision (worst %.2f x tol)",
-                  names[k], fmts[fmt], bad, tested, worst);
+                  BUNDLED[k], fmts[fmt], bad, tested, worst);
             image_destroy(a);
             image_destroy(b);
         }
