@@ -409,6 +409,107 @@ static int write_html(const char *dir, const cJSON *root, const stab_summary *s,
     return fs_close_commit(f, tmp, path, err);
 }
 
+/* A case's scene (scaled as the case says) and camera (its far plane moved
+ * for a near/far ratio), and its AO radius. */
+static scene *case_scene(const stab_case *c, const stab_desc *d, int w, int h, camera *cam,
+                         double *radius, ao_error *err)
+{
+    char path[1400];
+    snprintf(path, sizeof path, "%s/%s.gltf", d->scenes_dir, c->scene);
+    scene *sc = scene_load(path, NULL, err);
+    if (!sc)
+        return NULL;
+    if (c->scale > 0)
+        scale_scene(sc, c->scale);
+    scene_camera_desc cd = {.width = w, .height = h};
+    /* A near/far ratio keeps the camera's near plane and moves the far
+     * one: moving the near plane out instead clipped the grazing plane
+     * down to nothing at 1e2 (no valid pixel: a case that measured
+     * nothing). */
+    int rc = scene_make_camera(sc, &cd, cam, NULL, err);
+    if (rc == 0 && c->far_over_near > 0) {
+        cd.znear = cam->znear, cd.zfar = cam->znear * c->far_over_near;
+        rc = scene_make_camera(sc, &cd, cam, NULL, err);
+    }
+    if (rc != 0) {
+        scene_destroy(sc);
+        return NULL;
+    }
+    *radius = (sc->defaults.has_ao_radius ? sc->defaults.ao_radius
+                                          : ssao_desc_resolve((ssao_desc){0}).radius) *
+              (c->radius_scale > 0 ? c->radius_scale : 1.0);
+    return sc;
+}
+
+/* The reference's own figures into cj: non-finite values, and for the open
+ * cases its darkening by view depth over [*dlo, *dhi] (the surface's range,
+ * set here for the variants' bins too). */
+static long reference_figures(const stab_case *c, const image *ref, cJSON *cj, double *dlo,
+                              double *dhi)
+{
+    long bad = count_nonfinite(ref);
+    cJSON_AddNumberToObject(cj, "reference_nonfinite", (double)bad);
+    const float *rao = image_channel(ref, "ao");
+    const float *rmask = image_channel(ref, "mask"), *rdepth = image_channel(ref, "depth");
+    size_t np = (size_t)ref->width * ref->height;
+    *dlo = INFINITY, *dhi = 0;
+    for (size_t i = 0; i < np; i++)
+        if (rmask[i] > 0.5f && rdepth[i] > 0)
+            *dlo = fmin(*dlo, rdepth[i]), *dhi = fmax(*dhi, rdepth[i]);
+    if (c->open) {
+        double bins[DIST_BINS];
+        by_distance(rao, rdepth, rmask, np, *dlo, *dhi, bins);
+        cJSON *b = cJSON_AddArrayToObject(cj, "reference_false_occlusion_by_distance");
+        for (int k = 0; k < DIST_BINS; k++)
+            cJSON_AddItemToArray(b, isfinite(bins[k]) ? cJSON_CreateNumber(bins[k]) : cJSON_CreateNull());
+        cJSON *edges = cJSON_AddArrayToObject(cj, "distance_bin_edges");
+        for (int k = 0; k <= DIST_BINS && *dhi > *dlo; k++)
+            cJSON_AddItemToArray(edges, cJSON_CreateNumber(*dlo * pow(*dhi / *dlo, (double)k / DIST_BINS)));
+    }
+    return bad;
+}
+
+/* The SSAO desc of a case in a variant. */
+static ssao_desc variant_desc(const stab_case *c, const variant *v, const stab_desc *d,
+                              double radius)
+{
+    /* The design's depth bias is in world units, unscaled unless the case
+     * scales it with the scene. */
+    double bias = ssao_desc_resolve((ssao_desc){0}).bias *
+                  (c->scale_bias && c->scale > 0 ? c->scale : 1.0);
+    ssao_desc sd = {.kernel_size = c->kernel, .radius = radius, .has_bias = 1, .bias = bias,
+                    .noise_size = c->noise, .blur_size = c->blur, .range_check = c->range,
+                    .depth_format = v->depth, .reversed_z = v->reversed,
+                    .normal_method = v->normals, .seed = 1, .repeat = 1, .gl = d->gl,
+                    .gpu = d->gpu, .method = v->method, .bias_depth = v->bias_depth,
+                    .normal_offset = v->normal_offset};
+    if (v->method != SSAO_METHOD_SSAO) /* theirs are not the kernel's settings */
+        sd.kernel_size = 0, sd.range_check = SSAO_RANGE_SMOOTH, sd.has_bias = 0;
+    return sd;
+}
+
+/* The worst variant's images beside the reference's: its AO and the signed
+ * error, for the page. */
+static int worst_images(const char *sub, const stab_case *c, const image *ref, int worst_v,
+                        double worst, ao_error *err)
+{
+    char path[1400];
+    snprintf(path, sizeof path, "%s/%s-%s.exr", sub, c->name, VARIANTS[worst_v].name);
+    image *img = image_read(path, err);
+    int rc = img ? 0 : -1;
+    snprintf(path, sizeof path, "%s/%s-worst-ssao.png", sub, c->name);
+    rc = rc ? rc : write_png(img, "ao", path, err);
+    snprintf(path, sizeof path, "%s/%s-ref.png", sub, c->name);
+    rc = rc ? rc : write_png(ref, "ao", path, err);
+    if (rc == 0) {
+        metric_images in = metric_images_of(img, NULL, ref, NULL);
+        snprintf(path, sizeof path, "%s/%s-worst-heat.png", sub, c->name);
+        rc = metric_write_heatmap(&in, fmax(worst * 3, 0.05), path, err);
+    }
+    image_destroy(img);
+    return rc;
+}
+
 int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *err)
 {
     int w = d->width > 0 ? d->width : 160, h = d->height > 0 ? d->height : 90;
@@ -436,28 +537,10 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
     int rc = 0;
     for (int ci = 0; ci < NCASES && rc == 0; ci++) {
         const stab_case *c = &CASES[ci];
-        snprintf(path, sizeof path, "%s/%s.gltf", d->scenes_dir, c->scene);
-        scene *sc = scene_load(path, NULL, err);
-        if (!sc) {
-            rc = -1;
-            break;
-        }
-        if (c->scale > 0)
-            scale_scene(sc, c->scale);
         camera cam;
-        scene_camera_desc cd = {.width = w, .height = h};
-        /* A near/far ratio keeps the camera's near plane and moves the far
-         * one: moving the near plane out instead clipped the grazing plane
-         * down to nothing at 1e2 (no valid pixel: a case that measured
-         * nothing). */
-        if ((rc = scene_make_camera(sc, &cd, &cam, NULL, err)) == 0 && c->far_over_near > 0) {
-            cd.znear = cam.znear, cd.zfar = cam.znear * c->far_over_near;
-            rc = scene_make_camera(sc, &cd, &cam, NULL, err);
-        }
-        double radius = (sc->defaults.has_ao_radius ? sc->defaults.ao_radius
-                                                    : ssao_desc_resolve((ssao_desc){0}).radius) *
-                        (c->radius_scale > 0 ? c->radius_scale : 1.0);
-        rtao_scene *rs = rc == 0 ? rtao_scene_create(sc, 0, err) : NULL;
+        double radius = 0;
+        scene *sc = case_scene(c, d, w, h, &cam, &radius, err);
+        rtao_scene *rs = sc ? rtao_scene_create(sc, 0, err) : NULL;
         rtao_desc rd = {.radii = {radius}, .radius_count = 1,
                         .spp = d->ref_spp > 0 ? d->ref_spp : 256, .seed = 7};
         rtao_stats st;
@@ -478,28 +561,10 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
         jsonout_number(cj, "radius", radius);
         jsonout_number(cj, "near", cam.znear);
         jsonout_number(cj, "far", cam.zfar);
-        long ref_bad = count_nonfinite(ref);
-        s.nonfinite += ref_bad;
-        cJSON_AddNumberToObject(cj, "reference_nonfinite", (double)ref_bad);
+        double dlo, dhi;
+        s.nonfinite += reference_figures(c, ref, cj, &dlo, &dhi);
         snprintf(path, sizeof path, "%s/%s-ref.exr", sub, c->name);
         rc = image_write_exr(ref, path, err);
-        const float *rao = image_channel(ref, "ao");
-        const float *rmask = image_channel(ref, "mask"), *rdepth = image_channel(ref, "depth");
-        size_t np = (size_t)w * h;
-        double dlo = INFINITY, dhi = 0;
-        for (size_t i = 0; i < np; i++)
-            if (rmask[i] > 0.5f && rdepth[i] > 0)
-                dlo = fmin(dlo, rdepth[i]), dhi = fmax(dhi, rdepth[i]);
-        if (c->open) {
-            double bins[DIST_BINS];
-            by_distance(rao, rdepth, rmask, np, dlo, dhi, bins);
-            cJSON *b = cJSON_AddArrayToObject(cj, "reference_false_occlusion_by_distance");
-            for (int k = 0; k < DIST_BINS; k++)
-                cJSON_AddItemToArray(b, isfinite(bins[k]) ? cJSON_CreateNumber(bins[k]) : cJSON_CreateNull());
-            cJSON *edges = cJSON_AddArrayToObject(cj, "distance_bin_edges");
-            for (int k = 0; k <= DIST_BINS && dhi > dlo; k++)
-                cJSON_AddItemToArray(edges, cJSON_CreateNumber(dlo * pow(dhi / dlo, (double)k / DIST_BINS)));
-        }
         int same = case_index(c->same_as);
         if (same >= 0 && same < ci && refs[same])
             s.invariance_failures += !check_invariance(refs[same], ref, CASES[same].name, cj);
@@ -508,19 +573,7 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
         int worst_v = 0;
         for (int vi = 0; vi < NVARIANTS && rc == 0; vi++) {
             const variant *v = &VARIANTS[vi];
-            /* The design's depth bias is in world units, unscaled unless the
-             * case scales it with the scene. */
-            double bias = ssao_desc_resolve((ssao_desc){0}).bias *
-                          (c->scale_bias && c->scale > 0 ? c->scale : 1.0);
-            ssao_desc sd = {.kernel_size = c->kernel, .radius = radius, .has_bias = 1,
-                            .bias = bias, .noise_size = c->noise,
-                            .blur_size = c->blur, .range_check = c->range,
-                            .depth_format = v->depth, .reversed_z = v->reversed,
-                            .normal_method = v->normals, .seed = 1, .repeat = 1,
-                            .gl = d->gl, .gpu = d->gpu, .method = v->method,
-                            .bias_depth = v->bias_depth, .normal_offset = v->normal_offset};
-            if (v->method != SSAO_METHOD_SSAO) /* theirs are not the kernel's settings */
-                sd.kernel_size = 0, sd.range_check = SSAO_RANGE_SMOOTH, sd.has_bias = 0;
+            ssao_desc sd = variant_desc(c, v, d, radius);
             ssao_renderer *r = ssao_renderer_create(sc, &cam, &sd, err);
             image *img = r ? ssao_renderer_render(r, err) : NULL;
             ssao_renderer_destroy(r);
@@ -546,23 +599,9 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
             else
                 image_destroy(img);
         }
-        /* Images of the worst variant. */
         if (rc == 0 && worst >= 0) {
             cJSON_AddStringToObject(cj, "worst_variant", VARIANTS[worst_v].name);
-            snprintf(path, sizeof path, "%s/%s-%s.exr", sub, c->name, VARIANTS[worst_v].name);
-            image *img = image_read(path, err);
-            if (!img)
-                rc = -1;
-            snprintf(path, sizeof path, "%s/%s-worst-ssao.png", sub, c->name);
-            rc = rc ? rc : write_png(img, "ao", path, err);
-            snprintf(path, sizeof path, "%s/%s-ref.png", sub, c->name);
-            rc = rc ? rc : write_png(ref, "ao", path, err);
-            if (rc == 0) {
-                metric_images in = metric_images_of(img, NULL, ref, NULL);
-                snprintf(path, sizeof path, "%s/%s-worst-heat.png", sub, c->name);
-                rc = metric_write_heatmap(&in, fmax(worst * 3, 0.05), path, err);
-            }
-            image_destroy(img);
+            rc = worst_images(sub, c, ref, worst_v, worst, err);
         }
         scene_destroy(sc);
         progress_add(prog, 1, 0);
