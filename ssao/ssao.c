@@ -615,14 +615,11 @@ static double fetches_per_pixel(const ssao_renderer *r, const pipe_pass *ps)
     }
 }
 
-image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
+/* One warm-up frame on a renderer's first render, then the timed frames. */
+static void run_frames(ssao_renderer *r)
 {
     const ssao_gl *gl = r->gl;
     const ssao_desc *d = &r->d;
-    if (ssao_context_make_current(r->ctx) != 0) {
-        ao_error_set(err, AO_ERR_INTERNAL, "cannot make the GL context current");
-        return NULL;
-    }
     /* One warm-up frame on a renderer's first render (llvmpipe compiles
      * shaders at first use; a retuned renderer changes only uniforms and
      * buffers, so it is warm already), then `repeat` timed frames, glFinish
@@ -660,29 +657,14 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
             }
         }
     progress_end(prog);
-    int phong = -1, ao_pass = -1, ao_map = -1, depth_pass = -1;
-    for (int i = 0; i < r->pipe.pass_count; i++) {
-        if (!r->keep[i])
-            continue;
-        pipe_shader sh = r->pipe.passes[i].shader;
-        if (sh == PIPE_PHONG)
-            phong = i;
-        if (sh == PIPE_DEPTH)
-            depth_pass = i;
-        if (r->pipe.passes[i].ao)
-            ao_pass = i;
-        if (sh == PIPE_AO || sh == PIPE_BLUR)
-            ao_map = i;
-    }
-    if (phong >= 0 && d->want_phong)
-        draw_pass(r, phong, r->noao_fbo, 0);
-    gl->Finish();
-    r->warm = 1;
-    if (gl->GetError() != GL_NO_ERROR) {
-        ao_error_set(err, AO_ERR_INTERNAL, "OpenGL error while rendering");
-        return NULL;
-    }
+}
 
+/* The image of the passes' outputs: AO (blurred and raw), view depth and
+ * mask, the normals and the Phong composites when asked. */
+static image *read_outputs(ssao_renderer *r, int ao_map, int ao_pass, int depth_pass, int phong,
+                           ao_error *err)
+{
+    const ssao_desc *d = &r->d;
     image *img = image_create(r->width, r->height, err);
     if (!img)
         return NULL;
@@ -737,6 +719,15 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
         if (mask[i] == 0.0f)
             ao[i] = raw[i] = 1.0f;
 
+    return img;
+}
+
+/* What produced the image: the settings, the camera, the scene, the
+ * shaders and the pipe. */
+static void record_settings(const ssao_renderer *r, image *img)
+{
+    const ssao_gl *gl = r->gl;
+    const ssao_desc *d = &r->d;
     image_set_meta(img, "ssaoval.renderer", "ssao (OpenGL, design ssao/README.md)");
     image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
     image_set_meta(img, "ssaoval.method", ssao_method_name(d->method));
@@ -794,6 +785,13 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
     image_set_meta(img, "ssaoval.gl_renderer", (const char *)gl->GetString(GL_RENDERER));
     image_set_meta(img, "ssaoval.gl_version", (const char *)gl->GetString(GL_VERSION));
     image_set_meta(img, "ssaoval.gl_backend", ssao_context_backend(r->ctx));
+}
+
+/* How it was timed, per pass, and its texture fetches. */
+static void record_timing(ssao_renderer *r, image *img)
+{
+    const ssao_desc *d = &r->d;
+    size_t n = (size_t)r->width * r->height;
     image_set_meta(img, "ssaoval.timing.method",
                    r->use_queries ? "gpu-timer-query (GL_TIME_ELAPSED per pass)"
                                   : "glfinish-wall (glFinish around each pass)");
@@ -822,6 +820,45 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
     image_set_meta(img, "ssaoval.fetches.by_pass", fetches);
     image_set_metaf(img, "ssaoval.fetches.per_pixel", "%g", total_fetch);
     image_set_metaf(img, "ssaoval.fetches.per_frame", "%.0f", total_fetch * (double)n);
+}
+
+image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
+{
+    const ssao_gl *gl = r->gl;
+    const ssao_desc *d = &r->d;
+    if (ssao_context_make_current(r->ctx) != 0) {
+        ao_error_set(err, AO_ERR_INTERNAL, "cannot make the GL context current");
+        return NULL;
+    }
+    run_frames(r);
+    int phong = -1, ao_pass = -1, ao_map = -1, depth_pass = -1;
+    for (int i = 0; i < r->pipe.pass_count; i++) {
+        if (!r->keep[i])
+            continue;
+        pipe_shader sh = r->pipe.passes[i].shader;
+        if (sh == PIPE_PHONG)
+            phong = i;
+        if (sh == PIPE_DEPTH)
+            depth_pass = i;
+        if (r->pipe.passes[i].ao)
+            ao_pass = i;
+        if (sh == PIPE_AO || sh == PIPE_BLUR)
+            ao_map = i;
+    }
+    if (phong >= 0 && d->want_phong)
+        draw_pass(r, phong, r->noao_fbo, 0);
+    gl->Finish();
+    r->warm = 1;
+    if (gl->GetError() != GL_NO_ERROR) {
+        ao_error_set(err, AO_ERR_INTERNAL, "OpenGL error while rendering");
+        return NULL;
+    }
+
+    image *img = read_outputs(r, ao_map, ao_pass, depth_pass, phong, err);
+    if (!img)
+        return NULL;
+    record_settings(r, img);
+    record_timing(r, img);
     return img;
 }
 
