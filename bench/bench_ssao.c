@@ -175,7 +175,7 @@ int main(int argc, char **argv)
     bench_report_begin(&rep, "bench_ssao");
     part_estimators(&rep, w, h, rounds);
     part_masks(&rep, w, h, rounds);
-    int rc = bench_report_end(&rep, json_path) == 0 ? 0 : 1;
+    int rc = bench_report_end(&rep, json_path) ? 0 : 1;
     /* masked_scene.h's files: its folder, left to the system's /tmp cleaning
      * like the tests'; a failed write there is its CHECK's. */
     return rc || check_failed;

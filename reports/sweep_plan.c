@@ -809,6 +809,81 @@ static void read_method_axes(ssao_method m, const cJSON *block, const char *name
     }
 }
 
+/* A method's radii: the ssao block's, or a part of them in its own block
+ * (each radius has its reference). */
+static void method_radii(ssao_method m, const cJSON *block, const char *name, const char *path,
+                         axis axes[][AX_COUNT], ao_error *e)
+{
+    if (m == SSAO_METHOD_SSAO)
+        return;
+    const cJSON *rs = cJSON_IsObject(block) ? cJSON_GetObjectItemCaseSensitive(block, "radius_scale")
+                                            : NULL;
+    if (!rs) {
+        axes[m][AX_RADIUS] = axes[SSAO_METHOD_SSAO][AX_RADIUS];
+        return;
+    }
+    for (int i = 0; i < axes[m][AX_RADIUS].n; i++) {
+        int found = 0;
+        for (int k = 0; k < axes[SSAO_METHOD_SSAO][AX_RADIUS].n; k++)
+            found |= axes[m][AX_RADIUS].v[i] == axes[SSAO_METHOD_SSAO][AX_RADIUS].v[k];
+        if (!found)
+            ao_error_add(e, AO_ERR_INPUT, "%s: %s.radius_scale[%d]: %g is not in "
+                         "ssao.radius_scale (each radius has its reference)", path, name, i,
+                         axes[m][AX_RADIUS].v[i]);
+    }
+}
+
+/* "ssao.seed": one seed, or a list: every setting is rendered with each. */
+static void read_seeds(sweep_plan *p, const cJSON *v, const char *path, ao_error *err)
+{
+    double x;
+    p->seeds[0] = 1, p->seed_count = 1;
+    if (v && cJSON_IsArray(v)) {
+        int n = cJSON_GetArraySize(v), i = 0;
+        if (n < 1 || n > 16)
+            ao_error_add(err, AO_ERR_INPUT, "%s: ssao.seed: expected 1 to 16 seeds", path);
+        p->seed_count = 0;
+        for (const cJSON *c = v->child; c && i < 16; c = c->next, i++) {
+            char w[48];
+            snprintf(w, sizeof w, "ssao.seed[%d]", i);
+            if (!jsonout_get_number(c, 0, 4294967295.0, 1, path, w, &x, err))
+                continue;
+            for (int k = 0; k < p->seed_count; k++)
+                if (p->seeds[k] == (uint32_t)x)
+                    ao_error_add(err, AO_ERR_INPUT, "%s: %s: seed %u is listed twice", path, w,
+                                 (uint32_t)x);
+            p->seeds[p->seed_count++] = (uint32_t)x;
+        }
+        if (p->seed_count == 0)
+            p->seeds[0] = 1, p->seed_count = 1;
+    } else if (v && jsonout_get_number(v, 0, 4294967295.0, 1, path, "ssao.seed", &x, err)) {
+        p->seeds[0] = (uint32_t)x;
+    }
+    p->seed = p->seeds[0];
+}
+
+/* "gl", "gpu": the GL backend the SSAO points are rendered and timed on. */
+static void read_gl(sweep_plan *p, const cJSON *root, const char *path, ao_error *e)
+{
+    const cJSON *glv = cJSON_GetObjectItemCaseSensitive(root, "gl");
+    const cJSON *gpuv = cJSON_GetObjectItemCaseSensitive(root, "gpu");
+    if (glv || gpuv) {
+        char gpu_text[32] = "";
+        if (cJSON_IsNumber(gpuv))
+            snprintf(gpu_text, sizeof gpu_text, "%g", gpuv->valuedouble);
+        else if (cJSON_IsString(gpuv))
+            snprintf(gpu_text, sizeof gpu_text, "%s", gpuv->valuestring);
+        ssao_desc gd = {0};
+        ao_error ge = {0};
+        if ((glv && !cJSON_IsString(glv)) || (gpuv && !gpu_text[0]) ||
+            ssao_gl_from_name(glv ? glv->valuestring : NULL, gpuv ? gpu_text : NULL, &gd, &ge) != 0)
+            ao_error_add(e, AO_ERR_INPUT, "%s: gl, gpu: expected \"osmesa\" or \"egl\", and a "
+                         "device index or \"surfaceless\"%s%s", path, ge.msg[0] ? ": " : "", ge.msg);
+        p->gl = gd.gl, p->gpu = gd.gpu;
+    }
+
+}
+
 sweep_plan *sweep_load(const char *path, ao_error *err)
 {
     cJSON *root = jsonout_read(path, err);
@@ -848,70 +923,16 @@ sweep_plan *sweep_load(const char *path, ao_error *err)
         snprintf(name, sizeof name, m == SSAO_METHOD_SSAO ? "ssao" : "ssao.%s",
                  ssao_method_name((ssao_method)m));
         read_method_axes((ssao_method)m, block, name, path, axes[m], &e);
-        /* The ssao block's radii for every method, or a part of them: each
-         * radius has its reference. */
-        const cJSON *rs = cJSON_IsObject(block) && m != SSAO_METHOD_SSAO
-                              ? cJSON_GetObjectItemCaseSensitive(block, "radius_scale")
-                              : NULL;
-        if (m != SSAO_METHOD_SSAO && !rs)
-            axes[m][AX_RADIUS] = axes[SSAO_METHOD_SSAO][AX_RADIUS];
-        for (int i = 0; rs && i < axes[m][AX_RADIUS].n; i++) {
-            int found = 0;
-            for (int k = 0; k < axes[SSAO_METHOD_SSAO][AX_RADIUS].n; k++)
-                found |= axes[m][AX_RADIUS].v[i] == axes[SSAO_METHOD_SSAO][AX_RADIUS].v[k];
-            if (!found)
-                ao_error_add(&e, AO_ERR_INPUT, "%s: %s.radius_scale[%d]: %g is not in "
-                             "ssao.radius_scale (each radius has its reference)", path, name, i,
-                             axes[m][AX_RADIUS].v[i]);
-        }
+        method_radii((ssao_method)m, block, name, path, axes, &e);
     }
     double x;
     p->repeat = 3;
     if ((v = cJSON_GetObjectItemCaseSensitive(ss, "repeat")) &&
         jsonout_get_number(v, 1, 1000, 1, path, "ssao.repeat", &x, &e))
         p->repeat = (int)x;
-    /* "seed": one seed, or a list: every setting is rendered with each. */
-    p->seeds[0] = 1, p->seed_count = 1;
-    if ((v = cJSON_GetObjectItemCaseSensitive(ss, "seed")) && cJSON_IsArray(v)) {
-        int n = cJSON_GetArraySize(v), i = 0;
-        if (n < 1 || n > 16)
-            ao_error_add(&e, AO_ERR_INPUT, "%s: ssao.seed: expected 1 to 16 seeds", path);
-        p->seed_count = 0;
-        for (const cJSON *c = v->child; c && i < 16; c = c->next, i++) {
-            char w[48];
-            snprintf(w, sizeof w, "ssao.seed[%d]", i);
-            if (!jsonout_get_number(c, 0, 4294967295.0, 1, path, w, &x, &e))
-                continue;
-            for (int k = 0; k < p->seed_count; k++)
-                if (p->seeds[k] == (uint32_t)x)
-                    ao_error_add(&e, AO_ERR_INPUT, "%s: %s: seed %u is listed twice", path, w,
-                                 (uint32_t)x);
-            p->seeds[p->seed_count++] = (uint32_t)x;
-        }
-        if (p->seed_count == 0)
-            p->seeds[0] = 1, p->seed_count = 1;
-    } else if (v && jsonout_get_number(v, 0, 4294967295.0, 1, path, "ssao.seed", &x, &e)) {
-        p->seeds[0] = (uint32_t)x;
-    }
-    p->seed = p->seeds[0];
+    read_seeds(p, cJSON_GetObjectItemCaseSensitive(ss, "seed"), path, &e);
 
-    /* The GL backend the SSAO points are rendered and timed on. */
-    const cJSON *glv = cJSON_GetObjectItemCaseSensitive(root, "gl");
-    const cJSON *gpuv = cJSON_GetObjectItemCaseSensitive(root, "gpu");
-    if (glv || gpuv) {
-        char gpu_text[32] = "";
-        if (cJSON_IsNumber(gpuv))
-            snprintf(gpu_text, sizeof gpu_text, "%g", gpuv->valuedouble);
-        else if (cJSON_IsString(gpuv))
-            snprintf(gpu_text, sizeof gpu_text, "%s", gpuv->valuestring);
-        ssao_desc gd = {0};
-        ao_error ge = {0};
-        if ((glv && !cJSON_IsString(glv)) || (gpuv && !gpu_text[0]) ||
-            ssao_gl_from_name(glv ? glv->valuestring : NULL, gpuv ? gpu_text : NULL, &gd, &ge) != 0)
-            ao_error_add(&e, AO_ERR_INPUT, "%s: gl, gpu: expected \"osmesa\" or \"egl\", and a "
-                         "device index or \"surfaceless\"%s%s", path, ge.msg[0] ? ": " : "", ge.msg);
-        p->gl = gd.gl, p->gpu = gd.gpu;
-    }
+    read_gl(p, root, path, &e);
 
     /* Reference and converged SSAO. */
     p->ref_stderr = 0.01, p->ref_max_spp = 1024, p->ref_seed = 1, p->converged_kernel = 1024;
