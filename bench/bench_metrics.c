@@ -23,18 +23,8 @@ int main(int argc, char **argv)
 {
     int w = 1920, h = 1080, rounds = 5;
     const char *json_path = NULL;
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--size") && i + 1 < argc)
-            sscanf(argv[++i], "%dx%d", &w, &h);
-        else if (!strcmp(argv[i], "--rounds") && i + 1 < argc)
-            rounds = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--json") && i + 1 < argc)
-            json_path = argv[++i];
-        else {
-            fprintf(stderr, "usage: %s [--size WxH] [--rounds N] [--json OUT]\n", argv[0]);
-            return 2;
-        }
-    }
+    if (bench_args(argc, argv, &w, &h, &rounds, &json_path) != 0)
+        return 2;
     size_t n = (size_t)w * h;
     float *ref = malloc(n * sizeof(float)), *test = malloc(n * sizeof(float));
     float *mask = malloc(n * sizeof(float)), *depth = malloc(n * sizeof(float));

@@ -1,6 +1,8 @@
 #include "bench_util.h"
 
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 #include <sys/utsname.h>
 #include <unistd.h>
 
@@ -47,6 +49,23 @@ void bench_report_summary(bench_report *r, const char *what, double value, doubl
     jsonout_number(o, "target", target);
     cJSON_AddBoolToObject(o, "met", met);
     cJSON_AddItemToArray(r->summary, o);
+}
+
+int bench_args(int argc, char **argv, int *w, int *h, int *rounds, const char **json)
+{
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--size") && i + 1 < argc && sscanf(argv[i + 1], "%dx%d", w, h) == 2)
+            i++;
+        else if (!strcmp(argv[i], "--rounds") && i + 1 < argc && (*rounds = atoi(argv[++i])) > 0)
+            continue;
+        else if (!strcmp(argv[i], "--json") && i + 1 < argc)
+            *json = argv[++i];
+        else {
+            fprintf(stderr, "usage: %s [--size WxH] [--rounds N] [--json OUT]\n", argv[0]);
+            return 2;
+        }
+    }
+    return 0;
 }
 
 int bench_report_end(bench_report *r, const char *path)

@@ -15,6 +15,9 @@ typedef struct bench_report {
 } bench_report;
 
 double bench_now(void);
+/* The flags every benchmark takes: --size WxH, --rounds N, --json OUT (each
+ * left as given when absent). 0, or 2 after printing the usage line. */
+int bench_args(int argc, char **argv, int *w, int *h, int *rounds, const char **json);
 void bench_report_begin(bench_report *r, const char *name);
 void bench_report_row(bench_report *r, const char *what, const char *name, double measured,
                       double baseline, double ratio);
