@@ -34,5 +34,7 @@ if(BUILD_TESTING)
      $<TARGET_FILE:bench_reference> --size 32x18 --spp 32 --rounds 1 --json bench_reference_smoke.json && \
      $<TARGET_FILE:bench_ssao> --size 48x27 --rounds 1 --json bench_ssao_smoke.json && \
      python3 -c 'import json; [json.load(open(f))[\"summary\"] for f in (\"bench_metrics_smoke.json\", \"bench_reference_smoke.json\", \"bench_ssao_smoke.json\")]'")
-  set_tests_properties(bench_smoke PROPERTIES ENVIRONMENT "SSAOVAL_PROGRESS=0;MESA_SHADER_CACHE_DISABLE=true")
+  # bench_ssao renders with OSMesa: the same suppressions of its own leaks as the tests.
+  set_tests_properties(bench_smoke PROPERTIES ENVIRONMENT
+    "SSAOVAL_PROGRESS=0;MESA_SHADER_CACHE_DISABLE=true;LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/lsan.supp")
 endif()
