@@ -81,17 +81,11 @@ rtao_scene *rtao_scene_create(const scene *s, int threads, ao_error *err)
         ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
         return NULL;
     }
-    for (uint32_t e = 0; e < s->entity_count; e++) {
-        const scene_entity *ent = &s->entities[e];
-        if (!ent->ssao)
-            continue;
-        for (uint32_t t = ent->first_triangle; t < ent->first_triangle + ent->triangle_count;
-             t++) {
-            memcpy(&rs->indices[rs->triangle_count * 3], &s->indices[(size_t)t * 3],
-                   3 * sizeof(uint32_t));
-            rs->tri_map[rs->triangle_count++] = t;
-        }
-    }
+    scene_ssao_triangles(s, rs->tri_map, NULL);
+    rs->triangle_count = n;
+    for (uint32_t i = 0; i < n; i++)
+        memcpy(&rs->indices[(size_t)i * 3], &s->indices[(size_t)rs->tri_map[i] * 3],
+               3 * sizeof(uint32_t));
     char cfg[64];
     snprintf(cfg, sizeof cfg, "threads=%d", threads > 0 ? threads : 0);
     rs->device = rtcNewDevice(cfg);

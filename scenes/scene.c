@@ -79,6 +79,22 @@ uint32_t scene_ssao_triangle_count(const scene *s)
     return n;
 }
 
+void scene_ssao_triangles(const scene *s, uint32_t *tri, uint32_t *entity)
+{
+    size_t k = 0;
+    for (uint32_t e = 0; e < s->entity_count; e++) {
+        const scene_entity *ent = &s->entities[e];
+        if (!ent->ssao)
+            continue;
+        for (uint32_t t = ent->first_triangle; t < ent->first_triangle + ent->triangle_count;
+             t++, k++) {
+            tri[k] = t;
+            if (entity)
+                entity[k] = e;
+        }
+    }
+}
+
 /* Near and far planes that enclose the bounds as seen from the camera. */
 static void planes_from_bounds(const scene *s, camera *cam, double *znear, double *zfar)
 {

@@ -137,6 +137,9 @@ int scene_mask_texel(const scene_mask *m, float u, float v);
 
 /* Triangles of SSAO-enabled entities. */
 uint32_t scene_ssao_triangle_count(const scene *s);
+/* Those triangles, in entity order, into tri (scene_ssao_triangle_count of
+ * them), and the entity of each into entity when it is not NULL. */
+void scene_ssao_triangles(const scene *s, uint32_t *tri, uint32_t *entity);
 
 /* Camera selection, identical for every subcommand (see cli flags). */
 typedef struct scene_camera_desc {

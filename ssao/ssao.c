@@ -216,41 +216,40 @@ static int upload_mesh(ssao_renderer *r, ao_error *err)
     const scene *s = r->s;
     uint32_t n = scene_ssao_triangle_count(s);
     uint32_t *idx = malloc(((size_t)n * 3 + 1) * sizeof *idx);
+    uint32_t *tri = malloc(((size_t)n + 1) * sizeof *tri), *ent = malloc(((size_t)n + 1) * sizeof *ent);
+    size_t *at = calloc((size_t)s->mask_count + 2, sizeof *at);
     float *colour = NULL;
     int phong = r->d.want_phong;
     if (phong)
         colour = calloc((size_t)s->vertex_count * 3 + 1, sizeof *colour);
     r->draws = calloc((size_t)s->mask_count + 1, sizeof *r->draws);
-    if (!idx || (phong && !colour) || !r->draws || upload_masks(r) != 0) {
-        free(idx);
-        free(colour);
+    if (!idx || !tri || !ent || !at || (phong && !colour) || !r->draws || upload_masks(r) != 0) {
+        free(idx), free(tri), free(ent), free(at), free(colour);
         ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
         return -1;
     }
-    /* One pass per draw: the opaque triangles (mask -1), then each mask's. */
-    size_t k = 0;
-    for (int m = -1; m < (int)s->mask_count; m++) {
-        size_t first = k;
-        for (uint32_t e = 0; e < s->entity_count; e++) {
-            const scene_entity *ent = &s->entities[e];
-            if (!ent->ssao)
-                continue;
-            for (uint32_t t = ent->first_triangle; t < ent->first_triangle + ent->triangle_count;
-                 t++) {
-                if ((s->triangle_mask ? s->triangle_mask[t] : -1) != m)
-                    continue;
-                for (int c = 0; c < 3; c++) {
-                    uint32_t v = s->indices[(size_t)t * 3 + c];
-                    idx[k++] = v;
-                    if (colour)
-                        memcpy(&colour[(size_t)v * 3], ent->base_color, 3 * sizeof(float));
-                }
-            }
-        }
-        if (k > first)
-            r->draws[r->draw_count++] =
-                (struct mesh_draw){(GLsizei)first, (GLsizei)(k - first), m};
+    /* One draw per mask, the opaque triangles (mask -1) first, each in
+     * entity order: counted, then placed (slot m + 1 is mask m's). */
+    scene_ssao_triangles(s, tri, ent);
+    for (uint32_t i = 0; i < n; i++)
+        at[(s->triangle_mask ? s->triangle_mask[tri[i]] : -1) + 2]++;
+    for (uint32_t m = 0; m <= s->mask_count; m++) {
+        if (at[m + 1] > 0)
+            r->draws[r->draw_count++] = (struct mesh_draw){(GLsizei)(at[m] * 3),
+                                                           (GLsizei)(at[m + 1] * 3), (int)m - 1};
+        at[m + 1] += at[m]; /* at[m]: where slot m's triangles start */
     }
+    for (uint32_t i = 0; i < n; i++) {
+        size_t k = 3 * at[(s->triangle_mask ? s->triangle_mask[tri[i]] : -1) + 1]++;
+        for (int c = 0; c < 3; c++) {
+            uint32_t v = s->indices[(size_t)tri[i] * 3 + c];
+            idx[k + c] = v;
+            if (colour)
+                memcpy(&colour[(size_t)v * 3], s->entities[ent[i]].base_color, 3 * sizeof(float));
+        }
+    }
+    size_t k = (size_t)n * 3;
+    free(tri), free(ent), free(at);
     gl->GenVertexArrays(1, &r->vao_mesh);
     gl->BindVertexArray(r->vao_mesh);
     gl->GenBuffers(4, r->vbo);
