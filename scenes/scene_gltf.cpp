@@ -463,15 +463,9 @@ struct PrimitiveSource {
             return false;
         if (!d)
             return read_vec3(L, accessor, where + ".attributes." + name, out);
-        out.resize(d->size());
-        for (size_t i = 0; i < d->size(); i++) {
-            if (!std::isfinite((*d)[i])) {
-                L.fail("%s.attributes.%s: element %zu is not finite", where.c_str(), name.c_str(),
-                       i / 3);
-                return false;
-            }
-            out[i] = (*d)[i];
-        }
+        if (!all_finite(name, *d, 3))
+            return false;
+        out.assign(d->begin(), d->end());
         return true;
     }
 
@@ -483,14 +477,28 @@ struct PrimitiveSource {
             return false;
         if (!d)
             return read_uv(L, accessor, where + ".attributes." + name, out);
+        if (!all_finite(name, *d, 2))
+            return false;
         out = *d;
+        return true;
+    }
+
+    // Decoded values are checked as the accessors' are: finite.
+    bool all_finite(const std::string &name, const std::vector<float> &v, int comps)
+    {
+        for (size_t i = 0; i < v.size(); i++)
+            if (!std::isfinite(v[i])) {
+                L.fail("%s.attributes.%s: element %zu is not finite", where.c_str(), name.c_str(),
+                       i / comps);
+                return false;
+            }
         return true;
     }
 
     bool indices(std::vector<uint32_t> &out, size_t nv)
     {
         if (draco) {
-            out = dm.indices;
+            out.swap(dm.indices); // read once: no copy of a large mesh's faces
             return true;
         }
         if (p.indices < 0) {
@@ -941,12 +949,13 @@ extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, a
     gltf.SetImageLoader(keep_image_bytes, &image_bytes);
     std::string e, w;
     bool glb = got == 4 && std::memcmp(magic, "glTF", 4) == 0;
+    // The folder external files are named relative to.
+    std::string dir = path;
+    size_t slash = dir.find_last_of('/');
+    dir = slash == std::string::npos ? std::string(".") : dir.substr(0, slash);
     std::string patched;
     bool ok;
     if (without_draco_indices(path, glb, patched)) {
-        std::string dir = path;
-        size_t slash = dir.find_last_of('/');
-        dir = slash == std::string::npos ? std::string(".") : dir.substr(0, slash);
         ok = glb ? gltf.LoadBinaryFromMemory(&model, &e, &w,
                                              reinterpret_cast<const unsigned char *>(patched.data()),
                                              (unsigned)patched.size(), dir)
@@ -964,17 +973,12 @@ extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, a
 
     // The scene's content hash: the file and every external file it names.
     uint64_t content = scene_hash_file(SCENE_HASH_SEED, path);
-    {
-        std::string dir = path;
-        size_t slash = dir.find_last_of('/');
-        dir = slash == std::string::npos ? std::string(".") : dir.substr(0, slash);
-        for (const auto &b : model.buffers)
-            if (!b.uri.empty() && b.uri.compare(0, 5, "data:") != 0)
-                content = scene_hash_file(content, (dir + "/" + b.uri).c_str());
-        for (const auto &im : model.images)
-            if (!im.uri.empty() && im.uri.compare(0, 5, "data:") != 0)
-                content = scene_hash_file(content, (dir + "/" + im.uri).c_str());
-    }
+    for (const auto &b : model.buffers)
+        if (!b.uri.empty() && b.uri.compare(0, 5, "data:") != 0)
+            content = scene_hash_file(content, (dir + "/" + b.uri).c_str());
+    for (const auto &im : model.images)
+        if (!im.uri.empty() && im.uri.compare(0, 5, "data:") != 0)
+            content = scene_hash_file(content, (dir + "/" + im.uri).c_str());
 
     Loader L(model, path, desc, err);
     L.on_stack.assign(model.nodes.size(), 0);
