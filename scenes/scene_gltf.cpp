@@ -771,16 +771,28 @@ void visit_node(Loader &L, int index, const double parent[16], int parent_ssao, 
 
 // tinygltf decodes every image as it reads the file; the suite needs only
 // the alpha of masked materials, so it keeps the encoded bytes and decodes
-// those alone (material_mask).
+// those alone (material_mask). Materials are read before images, so a file
+// with no masked material keeps none.
+struct ImageKeeper {
+    const tinygltf::Model *model = nullptr;
+    int any_masked = -1; // -1: not yet looked
+    std::vector<std::vector<unsigned char>> bytes;
+};
+
 bool keep_image_bytes(tinygltf::Image *, const int index, std::string *, std::string *, int, int,
                       const unsigned char *bytes, int size, void *user)
 {
-    auto *all = static_cast<std::vector<std::vector<unsigned char>> *>(user);
-    if (index < 0)
+    auto *k = static_cast<ImageKeeper *>(user);
+    if (k->any_masked < 0) {
+        k->any_masked = 0;
+        for (const auto &m : k->model->materials)
+            k->any_masked |= m.alphaMode == "MASK" || m.alphaMode == "BLEND";
+    }
+    if (index < 0 || !k->any_masked)
         return true;
-    if ((size_t)index >= all->size())
-        all->resize((size_t)index + 1);
-    (*all)[index].assign(bytes, bytes + (size > 0 ? size : 0));
+    if ((size_t)index >= k->bytes.size())
+        k->bytes.resize((size_t)index + 1);
+    k->bytes[index].assign(bytes, bytes + (size > 0 ? size : 0));
     return true;
 }
 
@@ -945,8 +957,9 @@ extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, a
         return nullptr;
     tinygltf::Model model;
     tinygltf::TinyGLTF gltf;
-    std::vector<std::vector<unsigned char>> image_bytes;
-    gltf.SetImageLoader(keep_image_bytes, &image_bytes);
+    ImageKeeper images;
+    images.model = &model;
+    gltf.SetImageLoader(keep_image_bytes, &images);
     std::string e, w;
     bool glb = got == 4 && std::memcmp(magic, "glTF", 4) == 0;
     // The folder external files are named relative to.
@@ -984,7 +997,7 @@ extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, a
     L.on_stack.assign(model.nodes.size(), 0);
     L.material_mask.assign(model.materials.size(), -2);
     L.material_texcoord.assign(model.materials.size(), -1);
-    L.image_bytes = &image_bytes;
+    L.image_bytes = &images.bytes;
     double identity[16];
     mat_identity(identity);
     std::vector<int> roots;
@@ -1028,7 +1041,7 @@ extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, a
     // Everything is copied out of the file's buffers: free them before the
     // scene's own arrays are made, which lowers the peak for large files.
     std::vector<tinygltf::Buffer>().swap(model.buffers);
-    std::vector<std::vector<unsigned char>>().swap(image_bytes);
+    std::vector<std::vector<unsigned char>>().swap(images.bytes);
     if (L.indices.empty()) {
         ao_error_set(err, AO_ERR_INPUT,
                      "%s: the scene has no triangles (%u point or line primitives skipped)", path,
