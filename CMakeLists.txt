@@ -62,7 +62,7 @@ configure_file(core/version.h.in ${CMAKE_BINARY_DIR}/generated/version.h @ONLY)
 # core: plain C shared by every module (errors, files, images, camera, rng).
 add_library(ssaoval_core STATIC
   core/ao_error.c core/fsutil.c core/image.c core/image_exr.c core/image_oiio.cpp
-  core/camera.c core/progress.c core/jsonout.c core/strlist.c)
+  core/camera.c core/progress.c core/jsonout.c core/strlist.c core/escape.c)
 target_include_directories(ssaoval_core PUBLIC core ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(ssaoval_core PUBLIC OpenEXR::OpenEXRCore OpenImageIO::OpenImageIO
   PkgConfig::CJSON Threads::Threads m)

@@ -1,3 +1,5 @@
+#include <ctype.h>
+#include <errno.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -6,6 +8,7 @@
 
 #include "cli.h"
 #include "image.h"
+#include "escape.h"
 #include "fsutil.h"
 
 int cli_fail(const ao_error *err)
@@ -108,14 +111,17 @@ int cli_camera_option(int opt, const char *arg, scene_camera_desc *cam, ao_error
         cam->auto_camera = 1;
         return 1;
     case CLI_OPT_SIZE: {
-        int w = 0, h = 0;
-        char extra;
-        if (sscanf(arg, "%dx%d%c", &w, &h, &extra) != 2 || w <= 0 || h <= 0 || w > 16384 ||
-            h > 16384) {
-            ao_error_set(err, AO_ERR_INPUT, "--size: '%s' is not WxH (1..16384)", arg);
+        /* Digits only, each side parsed with its range (sscanf's %d would
+         * wrap 4294967336 to 40). */
+        char *x = NULL, *end = NULL;
+        errno = 0;
+        long w = isdigit((unsigned char)arg[0]) ? strtol(arg, &x, 10) : 0;
+        long h = x && *x == 'x' && isdigit((unsigned char)x[1]) ? strtol(x + 1, &end, 10) : 0;
+        if (errno || !end || *end || w < 1 || h < 1 || w > IMAGE_MAX_SIDE || h > IMAGE_MAX_SIDE) {
+            ao_error_set(err, AO_ERR_INPUT, "--size: '%s' is not WxH (1..%d)", arg, IMAGE_MAX_SIDE);
             return -1;
         }
-        cam->width = w, cam->height = h;
+        cam->width = (int)w, cam->height = (int)h;
         return 1;
     }
     case CLI_OPT_NEAR:
@@ -225,22 +231,11 @@ int cli_check_outputs(const char *exr, const char *png, const char *png2, ao_err
 
 void cli_record_reproduce(image *img, const char *cmd, const char *scene_path)
 {
-    /* The command that makes this image again, every flag resolved. The
-     * scene path is single-quoted for a shell (a quote inside is closed,
-     * escaped and reopened). */
-    char quoted[2200];
-    size_t n = 0;
-    quoted[n++] = '\'';
-    for (const char *c = scene_path; *c && n + 5 < sizeof quoted; c++) {
-        if (*c == '\'') {
-            memcpy(quoted + n, "'\\''", 4);
-            n += 4;
-        } else {
-            quoted[n++] = *c;
-        }
-    }
-    quoted[n++] = '\'';
-    quoted[n] = '\0';
+    /* The command that makes this image again, every flag resolved; every
+     * path one shell word (esc_shell), so that pasting it runs ssaoval and
+     * nothing else. */
+    char quoted[4200];
+    esc_shell(quoted, sizeof quoted, scene_path);
     const char *cam = image_get_meta(img, "ssaoval.camera_flags");
     const char *set = image_get_meta(img, "ssaoval.settings_flags");
     image_set_metaf(img, "ssaoval.reproduce", "ssaoval %s %s %s %s", cmd, quoted, cam ? cam : "",

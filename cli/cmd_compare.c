@@ -218,6 +218,19 @@ int cmd_compare(int argc, char **argv)
         image_destroy(r);
         return rc;
     }
+    if (m.mask_disagree_fraction > METRIC_MAX_MASK_DISAGREE) {
+        /* The two do not see the same surface: a number would compare
+         * different things. */
+        fprintf(stderr, "ssaoval: compare: %s%s vs %s: the masks disagree on %ld pixels, %.1f%% "
+                        "of the surface (over %.0f%%): the images do not show the same geometry\n",
+                force ? "warning: " : "", tp, rp, m.mask_disagree,
+                100 * m.mask_disagree_fraction, 100 * METRIC_MAX_MASK_DISAGREE);
+        if (!force) {
+            image_destroy(t);
+            image_destroy(r);
+            return CLI_USAGE;
+        }
+    }
     if (m.valid_pixels == 0) {
         /* Nothing was measured: no number is the honest answer. */
         ao_error_set(&err, AO_ERR_INPUT, "%s vs %s: no valid pixel to compare (%ld background, "

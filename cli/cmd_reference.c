@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "fsutil.h"
 #include "jsonout.h"
 #include "rtao.h"
 #include "version.h"
@@ -192,9 +193,12 @@ int cmd_reference(int argc, char **argv)
         char ao0[64], se0[64];
         rtao_channel_names(&d, 0, ao0, se0);
         const char *first[1] = {ao0};
+        fs_stage_begin(); /* the PNG and the EXR: both or neither */
         if (png && image_write_png(img, first, 1, png, &err) != 0)
             rc = cli_fail(&err);
         if (rc == CLI_OK && image_write_exr(img, out, &err) != 0)
+            rc = cli_fail(&err);
+        if (fs_stage_end(rc == CLI_OK, &err) != 0)
             rc = cli_fail(&err);
         if (rc == CLI_OK) {
             fprintf(stderr,

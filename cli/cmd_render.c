@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "fsutil.h"
 #include "jsonout.h"
 #include "ssao.h"
 #include "version.h"
@@ -26,6 +27,8 @@ static const char help[] =
     "  --diffuse-k K (0.5)  --threads T (llvmpipe)  --with-normals (N.x, N.y, N.z)\n"
     "  --phong (composite with and without AO)  --phong-png OUT.png (the two side by side)\n"
     "  --verbose (passes and resources built)  --reproducible (no timings: identical bytes)\n"
+    "  --clamp-ao (AO outside [0, 1] or NaN, from a user shader say, clamped and counted in\n"
+    "                      ssaoval.ao_clamped; without it such AO is an error)\n"
     "  --gl osmesa|egl (osmesa: llvmpipe on the CPU; egl: a headless EGL device, a GPU)\n"
     "  --gpu N|surfaceless (0: the first EGL device; ssaoval gl-info lists them)\n"
     "  --timer auto|finish|query (auto: GPU timer queries on hardware, glFinish wall time\n"
@@ -34,7 +37,7 @@ static const char help[] =
 enum {
     OPT_PIPE = CLI_OPT_FIRST_FREE, OPT_KERNEL, OPT_RADIUS, OPT_BIAS, OPT_NOISE, OPT_BLUR,
     OPT_RANGE, OPT_SEED, OPT_REPEAT, OPT_DEPTH, OPT_REVERSED, OPT_NORMALS, OPT_DIFFK,
-    OPT_THREADS, OPT_WITH_NORMALS, OPT_PHONG, OPT_PHONG_PNG, OPT_PNG, OPT_VERBOSE, OPT_REPRO,
+    OPT_THREADS, OPT_WITH_NORMALS, OPT_PHONG, OPT_PHONG_PNG, OPT_PNG, OPT_VERBOSE, OPT_REPRO, OPT_CLAMP_AO,
     OPT_GL, OPT_GPU, OPT_TIMER, OPT_METHOD, OPT_DIRECTIONS, OPT_SLICES, OPT_STEPS, OPT_ANGLE_BIAS,
     OPT_FALLOFF, OPT_BIAS_DEPTH, OPT_NORMAL_OFFSET
 };
@@ -80,6 +83,7 @@ int cmd_render(int argc, char **argv)
         {"with-normals", no_argument, 0, OPT_WITH_NORMALS}, {"phong", no_argument, 0, OPT_PHONG},
         {"phong-png", required_argument, 0, OPT_PHONG_PNG}, {"png", required_argument, 0, OPT_PNG},
         {"verbose", no_argument, 0, OPT_VERBOSE}, {"reproducible", no_argument, 0, OPT_REPRO},
+        {"clamp-ao", no_argument, 0, OPT_CLAMP_AO},
         {"gl", required_argument, 0, OPT_GL}, {"gpu", required_argument, 0, OPT_GPU},
         {"timer", required_argument, 0, OPT_TIMER}, {"method", required_argument, 0, OPT_METHOD},
         {"directions", required_argument, 0, OPT_DIRECTIONS},
@@ -169,6 +173,7 @@ int cmd_render(int argc, char **argv)
         case OPT_BIAS_DEPTH: bad = cli_parse_double("--bias-depth", optarg, &d.bias_depth, &err); break;
         case OPT_NORMAL_OFFSET: bad = cli_parse_double("--normal-offset", optarg, &d.normal_offset, &err); break;
         case OPT_REPRO: repro = 1; break;
+        case OPT_CLAMP_AO: d.clamp_ao = 1; break;
         case 'o': out = optarg; break;
         case 'h': fputs(help, stdout); return CLI_OK;
         default: return cli_usage_error("render", "unknown flag");
@@ -219,6 +224,7 @@ int cmd_render(int argc, char **argv)
                     image_get_meta(img, "ssaoval.passes"), image_get_meta(img, "ssaoval.resources"),
                     image_get_meta(img, "ssaoval.timing.frame_seconds"));
         const char *ao[1] = {"ao"};
+        fs_stage_begin(); /* the PNGs, the EXR and its JSON: all or none */
         if (png && image_write_png(img, ao, 1, png, &err) != 0)
             rc = cli_fail(&err);
         if (rc == CLI_OK && phong_png) {
@@ -243,6 +249,8 @@ int cmd_render(int argc, char **argv)
         if (rc == CLI_OK && image_write_exr(img, out, &err) != 0)
             rc = cli_fail(&err);
         if (rc == CLI_OK && write_sidecar(img, side, &err) != 0)
+            rc = cli_fail(&err);
+        if (fs_stage_end(rc == CLI_OK, &err) != 0)
             rc = cli_fail(&err);
     }
     image_destroy(img);

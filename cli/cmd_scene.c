@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "fsutil.h"
 #include "jsonout.h"
 #include "rtao.h"
 #include "version.h"
@@ -199,12 +200,15 @@ int cmd_preview(int argc, char **argv)
             for (int k = 0; k < 3; k++)
                 c[k][i] = mask[i] > 0 ? n[k][i] * 0.5f + 0.5f : 0.0f;
         const char *names[3] = {"preview.R", "preview.G", "preview.B"};
+        fs_stage_begin(); /* the PNG and the EXR: both or neither */
         if (png && image_write_png(img, names, 3, png, &err) != 0)
             rc = cli_fail(&err);
         /* The colour channels are for the PNG only. */
         for (int k = 0; k < 3; k++)
             image_remove_channel(img, names[k]);
         if (rc == CLI_OK && image_write_exr(img, out, &err) != 0)
+            rc = cli_fail(&err);
+        if (fs_stage_end(rc == CLI_OK, &err) != 0)
             rc = cli_fail(&err);
     } else {
         rc = cli_fail(&err);

@@ -9,12 +9,14 @@
 
 static const char help[] =
     "usage: ssaoval sweep SWEEP.json -o DIR [--jobs N] [--shard I/N] [--resume] [--cache DIR]\n"
+    "                     [--max-points N]\n"
     "       ssaoval sweep --merge DIR... -o OUT\n"
     "Renders each scene's reference once (cached by content hash in DIR/cache, or --cache),\n"
     "then every point of the sweep: DIR/points/SCENE/ID.exr and .json, and DIR/results.json\n"
     "and DIR/results.csv. --resume skips points already done; --shard I/N runs the points\n"
     "with index %% N == I - 1; --merge combines shard folders. --jobs N renders N points at\n"
-    "once in separate processes (their timings then share the cores). The sweep file format:\n"
+    "once in separate processes (their timings then share the cores). A plan of more than\n"
+    "20000 points is refused unless --max-points allows it. The sweep file format:\n"
     "reports/README.md.\n";
 
 int cmd_sweep(int argc, char **argv)
@@ -25,11 +27,12 @@ int cmd_sweep(int argc, char **argv)
                                          {"resume", no_argument, 0, 'r'},
                                          {"cache", required_argument, 0, 'c'},
                                          {"merge", no_argument, 0, 'm'},
+                                         {"max-points", required_argument, 0, 'M'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
     sweep_run_desc d = {.progress = 1};
     const char *out = NULL;
-    int merge = 0, opt;
+    int merge = 0, max_points = SWEEP_MAX_POINTS, opt;
     ao_error err = {0};
     optind = 1;
     while ((opt = getopt_long(argc, argv, "o:h", opts, NULL)) != -1) {
@@ -50,6 +53,10 @@ int cmd_sweep(int argc, char **argv)
         case 'r': d.resume = 1; break;
         case 'c': d.cache = optarg; break;
         case 'm': merge = 1; break;
+        case 'M':
+            if (cli_parse_int("--max-points", optarg, 1, 100000000, &max_points, &err) != 0)
+                return cli_fail(&err);
+            break;
         case 'h': fputs(help, stdout); return CLI_OK;
         default: return cli_usage_error("sweep", "unknown flag");
         }
@@ -71,7 +78,7 @@ int cmd_sweep(int argc, char **argv)
     }
     if (optind != argc - 1)
         return cli_usage_error("sweep", "expected one SWEEP.json");
-    sweep_plan *p = sweep_load(argv[optind], &err);
+    sweep_plan *p = sweep_load_max(argv[optind], max_points, &err);
     if (!p)
         return cli_fail(&err);
     sweep_run_stats st;

@@ -1,6 +1,7 @@
 /* ssaoval: how far an SSAO renderer is from ray-traced ground truth.
  * This file only dispatches to the subcommands (cmd_*.c). */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "cli.h"
@@ -31,12 +32,33 @@ static void usage(FILE *f)
     fprintf(f, "usage: ssaoval COMMAND [ARGS]   (ssaoval COMMAND --help for its flags)\n\n");
     for (size_t i = 0; i < sizeof commands / sizeof *commands; i++)
         fprintf(f, "  %-11s %s\n", commands[i].name, commands[i].summary);
+    fprintf(f, "\n  --allow-outside-files  (with any command) let a glTF's uris name files outside\n"
+               "                         its folder (refused by default; also "
+               "SSAOVAL_ALLOW_OUTSIDE_FILES=1)\n");
     fprintf(f, "\nexit status: 0 success, 1 internal failure, 2 bad usage or bad input\n");
+}
+
+/* --allow-outside-files, anywhere before "--", is taken out of argv and
+ * passed on as the environment variable the loader reads: so that it
+ * reaches every scene load, the sweep's shards and jobs included. */
+static int take_allow_outside(int argc, char **argv)
+{
+    int out = 0;
+    for (int i = 0, stop = 0; i < argc; i++) {
+        stop |= strcmp(argv[i], "--") == 0;
+        if (!stop && strcmp(argv[i], "--allow-outside-files") == 0)
+            setenv("SSAOVAL_ALLOW_OUTSIDE_FILES", "1", 1);
+        else
+            argv[out++] = argv[i];
+    }
+    argv[out] = NULL;
+    return out;
 }
 
 int main(int argc, char **argv)
 {
     fs_remove_temps_on_signals(); /* Ctrl-C leaves no half-written file behind */
+    argc = take_allow_outside(argc, argv);
     if (argc < 2) {
         usage(stderr);
         return CLI_USAGE;

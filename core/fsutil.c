@@ -2,6 +2,8 @@
 #include "fsutil.h"
 
 #include <errno.h>
+#include <fcntl.h>
+#include <stdint.h>
 #include <signal.h>
 #include <stdatomic.h>
 #include <stdio.h>
@@ -18,7 +20,8 @@
 #define TEMP_RING 16
 static char temp_ring[TEMP_RING][1024];
 
-int fs_temp_path(const char *path, char *tmp, size_t tmp_size)
+/* The next temporary name beside path; 0, or -1 when it does not fit. */
+static int temp_name(const char *path, char *tmp, size_t tmp_size)
 {
     static atomic_uint counter;
     unsigned n = atomic_fetch_add(&counter, 1);
@@ -32,6 +35,28 @@ int fs_temp_path(const char *path, char *tmp, size_t tmp_size)
     if ((size_t)len < sizeof temp_ring[0])
         memcpy(temp_ring[n % TEMP_RING], tmp, (size_t)len + 1);
     return 0;
+}
+
+int fs_create_temp(const char *path, char *tmp, size_t tmp_size, ao_error *err)
+{
+    /* A name that exists already (planted, or left by a killed run) is
+     * passed over; after this many there is something wrong with the folder. */
+    for (int tries = 0; tries < 64; tries++) {
+        if (temp_name(path, tmp, tmp_size) != 0) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: path too long", path);
+            return -1;
+        }
+        int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+        if (fd >= 0)
+            return fd;
+        if (errno != EEXIST) {
+            ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write: %s", path, strerror(errno));
+            return -1;
+        }
+    }
+    ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write: 64 temporary names beside it exist",
+                 path);
+    return -1;
 }
 
 static void remove_temps_and_die(int sig)
@@ -55,12 +80,53 @@ void fs_remove_temps_on_signals(void)
     }
 }
 
+static _Thread_local struct {
+    int on, count, overflow;
+    char tmp[FS_STAGE_MAX][1024], path[FS_STAGE_MAX][1024];
+} stage;
+
+void fs_stage_begin(void)
+{
+    stage.on = 1, stage.count = 0, stage.overflow = 0;
+}
+
+int fs_stage_end(int commit, ao_error *err)
+{
+    int rc = 0;
+    stage.on = 0;
+    if (commit && stage.overflow) {
+        ao_error_set(err, AO_ERR_INTERNAL, "more than %d outputs staged at once", FS_STAGE_MAX);
+        commit = 0, rc = -1;
+    }
+    for (int i = 0; i < stage.count; i++) {
+        if (commit && rc == 0) {
+            rc = fs_commit(stage.tmp[i], stage.path[i], err);
+            continue;
+        }
+        unlink(stage.tmp[i]);
+    }
+    stage.count = 0;
+    return rc;
+}
+
 int fs_commit(const char *tmp, const char *path, ao_error *err)
 {
+    if (stage.on) {
+        if (stage.count == FS_STAGE_MAX || strlen(tmp) >= sizeof stage.tmp[0] ||
+            strlen(path) >= sizeof stage.path[0]) {
+            stage.overflow = 1;
+            unlink(tmp);
+            ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot stage another output", path);
+            return -1;
+        }
+        snprintf(stage.tmp[stage.count], sizeof stage.tmp[0], "%s", tmp);
+        snprintf(stage.path[stage.count++], sizeof stage.path[0], "%s", path);
+        return 0;
+    }
     if (rename(tmp, path) != 0) {
         int en = errno; /* remove() may change errno */
         remove(tmp);
-        ao_error_set(err, AO_ERR_INPUT, "%s: cannot write: %s", path, strerror(en));
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write: %s", path, strerror(en));
         return -1;
     }
     return 0;
@@ -71,57 +137,123 @@ int fs_write_atomic(const char *path, const void *data, size_t size, ao_error *e
     if (fs_check_writable(path, err) != 0)
         return -1;
     char tmp[4096];
-    if (fs_temp_path(path, tmp, sizeof tmp) != 0) {
-        ao_error_set(err, AO_ERR_INPUT, "%s: path too long", path);
+    int fd = fs_create_temp(path, tmp, sizeof tmp, err);
+    if (fd < 0)
         return -1;
+    const char *p = data;
+    size_t left = size;
+    int en = 0;
+    while (left > 0) {
+        ssize_t w = write(fd, p, left);
+        if (w < 0 && errno == EINTR)
+            continue;
+        if (w <= 0) {
+            en = w < 0 ? errno : ENOSPC;
+            break;
+        }
+        p += w, left -= (size_t)w;
     }
-    FILE *f = fopen(tmp, "wb");
-    if (!f) {
-        ao_error_set(err, AO_ERR_INPUT, "%s: cannot write: %s", path, strerror(errno));
-        return -1;
-    }
-    size_t wrote = fwrite(data, 1, size, f);
-    int bad = (wrote != size) | (fflush(f) != 0);
-    bad |= fclose(f) != 0;
-    if (bad) {
-        remove(tmp);
-        ao_error_set(err, AO_ERR_INPUT, "%s: write failed (disk full?)", path);
+    if (close(fd) != 0 && !en)
+        en = errno;
+    if (en) {
+        unlink(tmp);
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: write failed: %s", path, strerror(en));
         return -1;
     }
     return fs_commit(tmp, path, err);
 }
 
-char *fs_read_all(const char *path, size_t *size, ao_error *err)
+int fs_open_regular(const char *path, size_t max, size_t *size, ao_error *err)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f) {
+    /* O_NONBLOCK: opening a FIFO for reading would wait for a writer. */
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) {
         ao_error_set(err, AO_ERR_INPUT, "%s: cannot open: %s", path, strerror(errno));
-        return NULL;
+        return -1;
     }
-    size_t cap = 1 << 16, len = 0;
-    char *buf = malloc(cap);
+    struct stat st;
+    if (fstat(fd, &st) != 0) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: cannot read: %s", path, strerror(errno));
+        close(fd);
+        return -1;
+    }
+    if (!S_ISREG(st.st_mode)) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: not a regular file (%s)", path,
+                     S_ISDIR(st.st_mode)    ? "a folder"
+                     : S_ISFIFO(st.st_mode) ? "a FIFO"
+                     : S_ISSOCK(st.st_mode) ? "a socket"
+                                            : "a device");
+        close(fd);
+        return -1;
+    }
+    if ((uintmax_t)st.st_size > max) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: %jd bytes, over the limit of %zu MiB for this file",
+                     path, (intmax_t)st.st_size, max >> 20);
+        close(fd);
+        return -1;
+    }
+    int flags = fcntl(fd, F_GETFL);
+    if (flags >= 0)
+        fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);
+    if (size)
+        *size = (size_t)st.st_size;
+    return fd;
+}
+
+int fs_check_regular(const char *path, size_t max, ao_error *err)
+{
+    int fd = fs_open_regular(path, max, NULL, err);
+    if (fd < 0)
+        return -1;
+    close(fd);
+    return 0;
+}
+
+char *fs_read_all(const char *path, size_t max, size_t *size, ao_error *err)
+{
+    size_t expect = 0;
+    int fd = fs_open_regular(path, max, &expect, err);
+    if (fd < 0)
+        return NULL;
+    /* The file may change while it is read: never past max, whatever it
+     * said its size was. */
+    size_t cap = expect + 1, len = 0;
+    char *buf = malloc(cap + 1);
     for (;;) {
         if (!buf) {
-            fclose(f);
+            close(fd);
             ao_error_set(err, AO_ERR_INTERNAL, "%s: out of memory", path);
             return NULL;
         }
-        len += fread(buf + len, 1, cap - len - 1, f);
-        if (len < cap - 1)
-            break;
-        cap *= 2;
-        char *grown = realloc(buf, cap);
-        if (!grown)
+        ssize_t got = read(fd, buf + len, cap - len);
+        if (got < 0 && errno == EINTR)
+            continue;
+        if (got < 0) {
+            int en = errno;
             free(buf);
-        buf = grown;
+            close(fd);
+            ao_error_set(err, AO_ERR_INPUT, "%s: read error: %s", path, strerror(en));
+            return NULL;
+        }
+        if (got == 0)
+            break;
+        len += (size_t)got;
+        if (len > max) {
+            free(buf);
+            close(fd);
+            ao_error_set(err, AO_ERR_INPUT, "%s: grew over the limit of %zu MiB while read",
+                         path, max >> 20);
+            return NULL;
+        }
+        if (len == cap) {
+            cap *= 2;
+            char *grown = realloc(buf, cap + 1);
+            if (!grown)
+                free(buf);
+            buf = grown;
+        }
     }
-    int failed = ferror(f);
-    fclose(f);
-    if (failed) {
-        free(buf);
-        ao_error_set(err, AO_ERR_INPUT, "%s: read error", path);
-        return NULL;
-    }
+    close(fd);
     buf[len] = '\0';
     if (size)
         *size = len;
@@ -161,9 +293,15 @@ FILE *fs_open_temp(const char *path, char *tmp, size_t tmp_size, ao_error *err)
 {
     if (fs_check_writable(path, err) != 0)
         return NULL;
-    FILE *f = fs_temp_path(path, tmp, tmp_size) == 0 ? fopen(tmp, "w") : NULL;
-    if (!f)
+    int fd = fs_create_temp(path, tmp, tmp_size, err);
+    if (fd < 0)
+        return NULL;
+    FILE *f = fdopen(fd, "w");
+    if (!f) {
         ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot write: %s", path, strerror(errno));
+        close(fd);
+        unlink(tmp);
+    }
     return f;
 }
 
@@ -181,24 +319,12 @@ int fs_close_commit(FILE *f, const char *tmp, const char *path, ao_error *err)
 int fs_copy(const char *from, const char *to, ao_error *err)
 {
     size_t size = 0;
-    char *data = fs_read_all(from, &size, err);
+    char *data = fs_read_all(from, FS_MAX_SCENE_FILE, &size, err);
     if (!data)
         return -1;
     int rc = fs_write_atomic(to, data, size, err);
     free(data);
     return rc;
-}
-
-void fs_puts_escaped(FILE *f, const char *s)
-{
-    for (; *s; s++)
-        switch (*s) {
-        case '<': fputs("&lt;", f); break;
-        case '>': fputs("&gt;", f); break;
-        case '&': fputs("&amp;", f); break;
-        case '"': fputs("&quot;", f); break;
-        default: fputc(*s, f);
-        }
 }
 
 int fs_check_writable(const char *path, ao_error *err)

@@ -12,9 +12,13 @@
 #include <stdio.h>
 #include "ao_error.h"
 
-/* Fills tmp with a unique temporary name beside path ("DIR/.NAME.tmp.PID.N").
- * Returns 0, or -1 when the name does not fit. */
-int fs_temp_path(const char *path, char *tmp, size_t tmp_size);
+/* Creates a new temporary file beside path ("DIR/.NAME.tmp.PID.N") and
+ * returns its descriptor, open for writing, with its name in tmp; -1 with
+ * err set. The file is created exclusively and never through a link
+ * (O_CREAT|O_EXCL|O_NOFOLLOW): a name planted in the folder, a symbolic
+ * link to a victim file say, is skipped for the next name, never written
+ * through. Every writer of the suite writes through such a descriptor. */
+int fs_create_temp(const char *path, char *tmp, size_t tmp_size, ao_error *err);
 
 /* Installs handlers for SIGINT, SIGTERM and SIGHUP that remove the
  * temporary files of writes in flight, then let the signal kill the
@@ -31,14 +35,40 @@ int fs_check_writable(const char *path, ao_error *err);
  * written under another ending would be misread by every other tool. */
 int fs_check_ending(const char *path, const char *ext, const char *what, ao_error *err);
 
-/* Renames tmp over path; on failure removes tmp and sets err. */
+/* Renames tmp over path; on failure removes tmp and sets err. Between
+ * fs_stage_begin() and fs_stage_end() it only records the pair. */
 int fs_commit(const char *tmp, const char *path, ao_error *err);
+
+/* Several outputs as one (an EXR and its JSON, an EXR and its PNGs):
+ * after fs_stage_begin(), every write is complete in its temporary file
+ * but renamed into place only by fs_stage_end(1, err); fs_stage_end(0,
+ * NULL), or a failure, removes every temporary file instead. So either all
+ * of a command's outputs appear, or none does and the user's old files are
+ * as they were. Per thread; at most FS_STAGE_MAX files. */
+#define FS_STAGE_MAX 16
+void fs_stage_begin(void);
+int fs_stage_end(int commit, ao_error *err);
 
 /* Writes size bytes atomically. */
 int fs_write_atomic(const char *path, const void *data, size_t size, ao_error *err);
 
-/* Reads a whole file, NUL-terminated; *size excludes the NUL. Caller frees. */
-char *fs_read_all(const char *path, size_t *size, ao_error *err);
+/* Size caps of what the suite reads (README, "Limits"): a file over its
+ * cap is bad input, refused before it is read. */
+#define FS_MAX_CONFIG ((size_t)16 << 20)     /* sweep, gate, .pipe, shader source */
+#define FS_MAX_JSON ((size_t)1 << 30)        /* plan, results, baseline, a point's record */
+#define FS_MAX_SCENE_FILE ((size_t)2 << 30)  /* a .gltf/.glb, or a buffer or image it names */
+
+/* Opens path for reading when it is a regular file of at most max bytes:
+ * a folder, FIFO, socket or device is bad input (exit 2, naming it), and
+ * is never waited on (the open does not block). Returns the descriptor
+ * and the size, or -1 with err set. */
+int fs_open_regular(const char *path, size_t max, size_t *size, ao_error *err);
+/* 0 when path is a regular file of at most max bytes (as fs_open_regular). */
+int fs_check_regular(const char *path, size_t max, ao_error *err);
+
+/* Reads a whole regular file of at most max bytes, NUL-terminated; *size
+ * excludes the NUL. Caller frees. */
+char *fs_read_all(const char *path, size_t max, size_t *size, ao_error *err);
 
 /* mkdir -p. */
 int fs_mkdirs(const char *path, ao_error *err);
@@ -51,7 +81,5 @@ FILE *fs_open_temp(const char *path, char *tmp, size_t tmp_size, ao_error *err);
 int fs_close_commit(FILE *f, const char *tmp, const char *path, ao_error *err);
 /* Copies a file atomically. */
 int fs_copy(const char *from, const char *to, ao_error *err);
-/* Writes s with &, <, > and " escaped: for HTML and XML text and attributes. */
-void fs_puts_escaped(FILE *f, const char *s);
 
 #endif

@@ -8,12 +8,19 @@
 
 #include "fsutil.h"
 
+int image_check_size(const char *path, int64_t width, int64_t height, ao_error *err)
+{
+    if (width >= 1 && height >= 1 && width <= IMAGE_MAX_SIDE && height <= IMAGE_MAX_SIDE)
+        return 0;
+    ao_error_set(err, AO_ERR_INPUT, "%s: image size %lldx%lld is outside 1..%d on a side", path,
+                 (long long)width, (long long)height, IMAGE_MAX_SIDE);
+    return -1;
+}
+
 image *image_create(int width, int height, ao_error *err)
 {
-    if (width <= 0 || height <= 0 || (int64_t)width * height > (int64_t)1 << 30) {
-        ao_error_set(err, AO_ERR_INPUT, "image size %dx%d is not valid", width, height);
+    if (image_check_size("image", width, height, err) != 0)
         return NULL;
-    }
     image *img = calloc(1, sizeof *img);
     if (!img) {
         ao_error_set(err, AO_ERR_INTERNAL, "out of memory");

@@ -17,9 +17,14 @@
 #ifndef IMAGE_H
 #define IMAGE_H
 
+#include <stdint.h>
+
 #include "ao_error.h"
 
 #define IMAGE_MAX_CHANNELS 48
+/* The largest side of an image read or made, as --size allows: a file that
+ * declares more is refused from its header, before it is decoded. */
+#define IMAGE_MAX_SIDE 16384
 #define IMAGE_MAX_META 96
 #define IMAGE_NAME_MAX 64
 
@@ -38,6 +43,9 @@ typedef struct image {
 } image;
 
 image *image_create(int width, int height, ao_error *err);
+/* 0 when width x height is 1..IMAGE_MAX_SIDE on each side; else -1 with
+ * err naming path (what a reader checks in a file's header). */
+int image_check_size(const char *path, int64_t width, int64_t height, ao_error *err);
 void image_destroy(image *img);
 
 /* Adds a channel filled with `fill`; returns it, or the existing channel of

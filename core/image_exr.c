@@ -1,8 +1,10 @@
 /* EXR reading and writing through the OpenEXR C API (OpenEXRCore). */
+#include <errno.h>
 #include <openexr.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "fsutil.h"
 #include "image.h"
@@ -25,22 +27,47 @@ static int exr_fail(ao_error *err, int code, const char *path, const char *what,
     return -1;
 }
 
+/* The EXR is written through the descriptor fs_create_temp made (never by
+ * name, which a link could redirect). */
+static int64_t exr_write_fd(exr_const_context_t ctx, void *user, const void *buf, uint64_t sz,
+                            uint64_t offset, exr_stream_error_func_ptr_t error_cb)
+{
+    int fd = *(const int *)user;
+    const char *p = buf;
+    uint64_t done = 0;
+    while (done < sz) {
+        ssize_t w = pwrite(fd, p + done, (size_t)(sz - done), (off_t)(offset + done));
+        if (w < 0 && errno == EINTR)
+            continue;
+        if (w <= 0) {
+            error_cb(ctx, EXR_ERR_WRITE_IO, "%s", w < 0 ? strerror(errno) : "no space left");
+            return -1;
+        }
+        done += (uint64_t)w;
+    }
+    return (int64_t)done;
+}
+
 int image_write_exr(const image *img, const char *path, ao_error *err)
 {
     if (fs_check_ending(path, ".exr", "EXR", err) != 0 || fs_check_writable(path, err) != 0)
         return -1;
     char tmp[4096];
-    if (fs_temp_path(path, tmp, sizeof tmp) != 0) {
-        ao_error_set(err, AO_ERR_INPUT, "%s: path too long", path);
+    int fd = fs_create_temp(path, tmp, sizeof tmp, err);
+    if (fd < 0)
         return -1;
-    }
     exr_last_msg[0] = '\0';
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
     init.error_handler_fn = exr_on_error;
+    init.user_data = &fd;
+    init.write_fn = exr_write_fd;
     exr_context_t ctx = NULL;
     exr_result_t rv = exr_start_write(&ctx, tmp, EXR_WRITE_FILE_DIRECTLY, &init);
-    if (rv != EXR_ERR_SUCCESS)
-        return exr_fail(err, AO_ERR_INPUT, path, "cannot write", rv);
+    if (rv != EXR_ERR_SUCCESS) {
+        close(fd);
+        unlink(tmp);
+        return exr_fail(err, AO_ERR_INTERNAL, path, "cannot write", rv);
+    }
 
     int part = 0, ok = 1;
     ok &= exr_add_part(ctx, "ssaoval", EXR_STORAGE_SCANLINE, &part) == EXR_ERR_SUCCESS;
@@ -86,9 +113,10 @@ int image_write_exr(const image *img, const char *path, ao_error *err)
     if (started)
         exr_encoding_destroy(ctx, &enc);
     rv = exr_finish(&ctx);
-    if (!ok || rv != EXR_ERR_SUCCESS) {
-        remove(tmp);
-        return exr_fail(err, AO_ERR_INPUT, path, "EXR write failed", rv);
+    int closed = close(fd) == 0;
+    if (!ok || rv != EXR_ERR_SUCCESS || !closed) {
+        unlink(tmp);
+        return exr_fail(err, AO_ERR_INTERNAL, path, "EXR write failed", rv);
     }
     return fs_commit(tmp, path, err);
 }
@@ -97,9 +125,13 @@ image *image_read_exr(const char *path, ao_error *err);
 
 image *image_read_exr(const char *path, ao_error *err)
 {
+    if (fs_check_regular(path, FS_MAX_SCENE_FILE, err) != 0)
+        return NULL;
     exr_last_msg[0] = '\0';
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
     init.error_handler_fn = exr_on_error;
+    /* Refused in the header, before any pixel memory is taken. */
+    init.max_image_width = init.max_image_height = IMAGE_MAX_SIDE;
     exr_context_t ctx = NULL;
     exr_result_t rv = exr_start_read(&ctx, path, &init);
     if (rv != EXR_ERR_SUCCESS) {
@@ -120,6 +152,9 @@ image *image_read_exr(const char *path, ao_error *err)
         ao_error_set(err, AO_ERR_INPUT, "%s: only scanline EXR files are read", path);
         goto done;
     }
+    if (image_check_size(path, (int64_t)dw.max.x - dw.min.x + 1,
+                         (int64_t)dw.max.y - dw.min.y + 1, err) != 0)
+        goto done;
     img = image_create(dw.max.x - dw.min.x + 1, dw.max.y - dw.min.y + 1, err);
     if (!img)
         goto done;

@@ -1,5 +1,6 @@
 // PNG (and any other non-EXR format) through OpenImageIO, behind image.h.
 // The only file of the suite that includes OpenImageIO.
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <cstdio>
@@ -26,29 +27,25 @@ extern "C" int image_write_png8(const unsigned char *rgb, int width, int height,
 {
     if (fs_check_ending(path, ".png", "PNG", err) != 0 || fs_check_writable(path, err) != 0)
         return -1;
-    char tmp[4096];
-    if (fs_temp_path(path, tmp, sizeof tmp) != 0) {
-        ao_error_set(err, AO_ERR_INPUT, "%s: path too long", path);
-        return -1;
-    }
-    // The temporary name must keep the .png ending for OIIO to pick the format.
-    std::string tmpname = std::string(tmp) + ".png";
+    // Encoded in memory, then written as any other file is (fs_write_atomic:
+    // a temporary file created exclusively, never through a link, renamed).
     auto out = ImageOutput::create("png");
     if (!out) {
         ao_error_set(err, AO_ERR_INTERNAL, "%s: OpenImageIO has no PNG writer", path);
         return -1;
     }
+    Filesystem::IOVecOutput mem;
     ImageSpec spec(width, height, channels, TypeDesc::UINT8);
     spec.attribute("oiio:ColorSpace", "linear");
     spec.attribute("Software", "ssaoval (8-bit, value = round(255 * v), no transfer curve)");
-    bool ok = out->open(tmpname, spec) && out->write_image(TypeDesc::UINT8, rgb) && out->close();
+    bool ok = out->set_ioproxy(&mem) && out->open("image.png", spec) &&
+              out->write_image(TypeDesc::UINT8, rgb) && out->close();
     if (!ok) {
         std::string msg = out->geterror();
-        std::remove(tmpname.c_str());
-        ao_error_set(err, AO_ERR_INPUT, "%s: cannot write PNG: %s", path, msg.c_str());
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot encode PNG: %s", path, msg.c_str());
         return -1;
     }
-    return fs_commit(tmpname.c_str(), path, err);
+    return fs_write_atomic(path, mem.buffer().data(), mem.buffer().size(), err);
 }
 
 static int is_exr(const char *path)
@@ -64,12 +61,8 @@ static int is_exr(const char *path)
 
 extern "C" image *image_read(const char *path, ao_error *err)
 {
-    FILE *probe = std::fopen(path, "rb");
-    if (!probe) {
-        ao_error_set(err, AO_ERR_INPUT, "%s: cannot open: %s", path, std::strerror(errno));
+    if (fs_check_regular(path, FS_MAX_SCENE_FILE, err) != 0)
         return nullptr;
-    }
-    std::fclose(probe);
     if (is_exr(path))
         return image_read_exr(path, err);
 
@@ -81,6 +74,13 @@ extern "C" image *image_read(const char *path, ao_error *err)
     }
     const ImageSpec &spec = in->spec();
     int w = spec.width, h = spec.height, nc = spec.nchannels;
+    // The header's size, checked before the pixels are decoded.
+    if (image_check_size(path, w, h, err) != 0)
+        return nullptr;
+    if (nc < 1 || nc > 16) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: %d channels (1 to 16 are read)", path, nc);
+        return nullptr;
+    }
     image *img = image_create(w, h, err);
     if (!img)
         return nullptr;

@@ -27,10 +27,10 @@ int jsonout_write(const cJSON *root, const char *path, ao_error *err)
     return rc;
 }
 
-cJSON *jsonout_read(const char *path, ao_error *err)
+cJSON *jsonout_read(const char *path, size_t max, ao_error *err)
 {
     size_t size = 0;
-    char *text = fs_read_all(path, &size, err);
+    char *text = fs_read_all(path, max, &size, err);
     if (!text)
         return NULL;
     const char *end = NULL;
@@ -38,6 +38,17 @@ cJSON *jsonout_read(const char *path, ao_error *err)
     if (!root) {
         long at = end ? (long)(end - text) : 0;
         ao_error_set(err, AO_ERR_INPUT, "%s: not valid JSON (near byte %ld)", path, at);
+    } else {
+        /* One document and nothing after it: a second one glued on (two
+         * writers, a concatenation) is not silently dropped. */
+        while (end < text + size && strchr(" \t\r\n", *end))
+            end++;
+        if (end < text + size) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: text after the JSON document (byte %ld)", path,
+                         (long)(end - text));
+            cJSON_Delete(root);
+            root = NULL;
+        }
     }
     free(text);
     return root;

@@ -4,8 +4,10 @@
 #define JSONOUT_H
 
 #include <cjson/cJSON.h>
+#include <stddef.h>
 
 #include "ao_error.h"
+#include "fsutil.h" /* the size caps of jsonout_read */
 
 cJSON *jsonout_number(cJSON *obj, const char *name, double v);
 /* obj's number `name`; NaN when obj or the key is missing or not a number
@@ -15,8 +17,10 @@ double jsonout_num(const cJSON *obj, const char *name);
 const char *jsonout_str(const cJSON *obj, const char *name);
 /* Pretty-prints and writes atomically. */
 int jsonout_write(const cJSON *root, const char *path, ao_error *err);
-/* Parses a whole file; the error names the file and the byte offset. */
-cJSON *jsonout_read(const char *path, ao_error *err);
+/* Parses a whole file of at most max bytes (FS_MAX_CONFIG, FS_MAX_JSON):
+ * one JSON document and nothing after it; the error names the file and
+ * the byte offset. */
+cJSON *jsonout_read(const char *path, size_t max, ao_error *err);
 
 /* Settings-file checks that report every problem at once (ao_error_add),
  * as "FILE: WHERE.KEY: what is wrong". Each returns 1 when the value is good.

@@ -10,7 +10,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     const char *path = fuzz_write_input(data, size, "input.gltf");
     ao_error err = {0};
-    scene_load_desc ld = {.normals = 1, .materials = 1};
+    /* The input's folder links to the bundled scenes' buffers (outside it):
+     * allowed here, so that the seeds load; the refusal has its own test. */
+    scene_load_desc ld = {.normals = 1, .materials = 1, .allow_outside = 1};
     scene *s = scene_load(path, &ld, &err);
     if (s) {
         camera cam;

@@ -295,6 +295,15 @@ int metric_compare(const metric_images *in, const metric_desc *desc_in, metric_r
         e[i] = valid[i] ? in->test[i] - in->ref[i] : 0.0f;
     }
     out->excluded_pixels = out->excluded_background + out->excluded_nonfinite + out->excluded_edges;
+    if (in->test_mask && in->ref_mask) {
+        long any = 0;
+        for (size_t i = 0; i < n; i++) {
+            int a = in->test_mask[i] > 0.5f, b = in->ref_mask[i] > 0.5f;
+            any += a || b;
+            out->mask_disagree += a != b;
+        }
+        out->mask_disagree_fraction = any ? (double)out->mask_disagree / (double)any : 0.0;
+    }
     out->all = region_stats(in->test, in->ref, valid, n, scratch);
     for (size_t i = 0; i < n; i++)
         sel[i] = valid[i] && in->ref[i] < 0.9f;

@@ -31,6 +31,10 @@ typedef struct metric_region {
 typedef struct metric_result {
     long valid_pixels;
     long excluded_pixels, excluded_background, excluded_edges, excluded_nonfinite;
+    /* Pixels that one image calls surface and the other background (both
+     * masks given), and the fraction of all surface pixels they are. */
+    long mask_disagree;
+    double mask_disagree_fraction;
     metric_region all, crease, open; /* crease: ref < 0.9; open: ref > 0.98 */
     double psnr;            /* dB, peak 1; +inf when identical */
     double ssim;
@@ -111,7 +115,15 @@ void metric_edge_map(const float *depth, const float *mask, int w, int h, double
     X(open_max_abs, 0, METRIC_REGION_VALUE(m->open, max_abs))                 \
     X(open_p95_abs, 0, METRIC_REGION_VALUE(m->open, p95_abs))                 \
     X(open_p99_abs, 0, METRIC_REGION_VALUE(m->open, p99_abs))                 \
-    X(open_pixels, 0, (double)m->open.pixels)
+    X(open_pixels, 0, (double)m->open.pixels)                                 \
+    X(mask_disagree, 0, (double)m->mask_disagree)
+
+/* The most of the surface (the union of both masks) that two images may
+ * disagree on before a comparison is no comparison: beyond it they do not
+ * see the same geometry (a camera or scale one renderer cannot represent,
+ * another scene, a flipped image), and compare and sweep refuse to score
+ * them (metrics/README.md). Silhouettes alone disagree on far fewer. */
+#define METRIC_MAX_MASK_DISAGREE 0.01
 
 /* 1 when name is a METRIC_FIELDS name. */
 int metric_is_field(const char *name);

@@ -9,6 +9,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "escape.h"
 #include "fsutil.h"
 #include "image.h"
 #include "jsonout.h"
@@ -327,11 +328,11 @@ static int write_junit(const char *path, const check *cs, int n, int failed, ao_
             failed);
     for (int i = 0; i < n; i++) {
         fputs("  <testcase classname=\"", f);
-        fs_puts_escaped(f, cs[i].scene);
+        esc_html(f, cs[i].scene);
         fputs("\" name=\"", f);
-        fs_puts_escaped(f, cs[i].id);
+        esc_html(f, cs[i].id);
         fputs(": ", f);
-        fs_puts_escaped(f, cs[i].what);
+        esc_html(f, cs[i].what);
         fputs("\">", f);
         if (!cs[i].pass) {
             char v[32] = "n/a", l[32] = "n/a", m[32] = "n/a";
@@ -342,9 +343,9 @@ static int write_junit(const char *path, const check *cs, int n, int failed, ao_
             if (isfinite(cs[i].margin))
                 snprintf(m, sizeof m, "%.6g", cs[i].margin);
             fprintf(f, "<failure message=\"value %s, limit %s, margin %s\">", v, l, m);
-            fs_puts_escaped(f, cs[i].gate);
+            esc_html(f, cs[i].gate);
             fputs(": ", f);
-            fs_puts_escaped(f, cs[i].note);
+            esc_html(f, cs[i].note);
             fputs("</failure>", f);
         }
         fputs("</testcase>\n", f);
@@ -361,7 +362,7 @@ void gate_result_free(gate_result *r)
 
 int gate_check_file(const char *gate_path, ao_error *err)
 {
-    cJSON *root = jsonout_read(gate_path, err);
+    cJSON *root = jsonout_read(gate_path, FS_MAX_CONFIG, err);
     if (!root)
         return -1;
     int n = 0;
@@ -402,7 +403,7 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_re
              ao_error *err)
 {
     char path[1400];
-    cJSON *groot = jsonout_read(gate_path, err);
+    cJSON *groot = jsonout_read(gate_path, FS_MAX_CONFIG, err);
     if (!groot)
         return -1;
     int ngates = 0;
@@ -412,7 +413,7 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_re
         return -1;
     }
     snprintf(path, sizeof path, "%s/results.json", dir);
-    cJSON *res = fs_exists(path) ? jsonout_read(path, err) : NULL;
+    cJSON *res = fs_exists(path) ? jsonout_read(path, FS_MAX_JSON, err) : NULL;
     if (!res && err && !err->code)
         ao_error_set(err, AO_ERR_INPUT, "%s: no results (run ssaoval sweep first)", path);
     const cJSON *rows = cJSON_GetObjectItemCaseSensitive(res, "rows");
@@ -422,7 +423,7 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_re
     if (res && d->baseline) {
         snprintf(path, sizeof path, "%s/results.json", d->baseline);
         if (fs_exists(path)) {
-            base = jsonout_read(path, err);
+            base = jsonout_read(path, FS_MAX_JSON, err);
             base_rows = cJSON_GetObjectItemCaseSensitive(base, "rows");
             have_base = base != NULL;
         } else if (!d->update_baseline) {

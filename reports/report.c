@@ -12,6 +12,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "escape.h"
 #include "fsutil.h"
 #include "image.h"
 #include "jsonout.h"
@@ -168,31 +169,41 @@ static int write_viewer_data(const char *dir, const char *key, const metric_imag
 {
     char path[1400], tmp[1500];
     snprintf(path, sizeof path, "%s/report/%s-data.js", dir, key);
-    FILE *f = fs_open_temp(path, tmp, sizeof tmp, err);
-    if (!f)
-        return -1;
     size_t n = (size_t)in->width * in->height;
     float *e = malloc((n ? n : 1) * sizeof *e);
-    for (size_t i = 0; e && i < n; i++) {
+    /* The key as a JSON string, through the JSON library: whatever it
+     * holds stays a string. */
+    cJSON *k = cJSON_CreateString(key);
+    char *kj = k ? cJSON_PrintUnformatted(k) : NULL;
+    cJSON_Delete(k);
+    FILE *f = e && kj ? fs_open_temp(path, tmp, sizeof tmp, err) : NULL;
+    if (!f) {
+        if (!e || !kj)
+            ao_error_set(err, AO_ERR_INTERNAL, "%s: out of memory", path);
+        free(e), free(kj);
+        return -1;
+    }
+    for (size_t i = 0; i < n; i++) {
         int valid = (!in->test_mask || in->test_mask[i] > 0.5f) &&
                     (!in->ref_mask || in->ref_mask[i] > 0.5f);
         e[i] = valid ? in->test[i] - in->ref[i] : NAN;
     }
-    fprintf(f, "(window.ssaovalData = window.ssaovalData || {})[\"%s\"] = {w: %d, h: %d,\n", key,
+    fprintf(f, "(window.ssaovalData = window.ssaovalData || {})[%s] = {w: %d, h: %d,\n", kj,
             in->width, in->height);
     const struct { const char *name; const float *v; } layers[3] = {
         {"ssao", in->test}, {"ref", in->ref}, {"err", e}};
-    for (int k = 0; k < 3 && e; k++) {
-        fprintf(f, " %s: \"", layers[k].name);
-        put_base64_floats(f, layers[k].v, n);
-        fputs(k < 2 ? "\",\n" : "\"};\n", f);
+    for (int c = 0; c < 3; c++) {
+        fprintf(f, " %s: \"", layers[c].name);
+        put_base64_floats(f, layers[c].v, n);
+        fputs(c < 2 ? "\",\n" : "\"};\n", f);
     }
-    free(e);
+    free(e), free(kj);
     return fs_close_commit(f, tmp, path, err);
 }
 
 /* SSAO, reference and signed error of one point, as PNGs in report/. */
-static int point_images(const char *dir, const sweep_plan *p, const report_row *r, ao_error *err)
+static int point_images(const char *dir, const sweep_plan *p, const report_scene *s,
+                        const report_row *r, ao_error *err)
 {
     char path[1400], out[1400];
     sweep_point_path(dir, p, r->pt, ".exr", path, sizeof path);
@@ -207,7 +218,7 @@ static int point_images(const char *dir, const sweep_plan *p, const report_row *
         image_destroy(img);
         return -1;
     }
-    const char *name = p->scenes[r->pt->scene].name;
+    const char *name = s->stem;
     static const char *const ao[1] = {"ao"};
     snprintf(out, sizeof out, "%s/report/%s-%s-ssao.png", dir, name, r->pt->id);
     int rc = image_write_png(img, ao, 1, out, err);
@@ -238,7 +249,7 @@ static int point_images(const char *dir, const sweep_plan *p, const report_row *
 static int write_scene_data(const char *dir, const report_scene *s, int *blocks, ao_error *err)
 {
     char path[1400], tmp[1500];
-    snprintf(path, sizeof path, "%s/report/%s.dat", dir, s->sc->name);
+    snprintf(path, sizeof path, "%s/report/%s.dat", dir, s->stem);
     FILE *f = fs_open_temp(path, tmp, sizeof tmp, err);
     if (!f)
         return -1;
@@ -328,28 +339,45 @@ static void plot_panels(FILE *g, const report_scene *s, const int *blocks, int f
     for (int c = 0; c < 3; c++) {
         if (c == 1 && !s->has_banding)
             continue;
-        fprintf(g, "set title '%s'; set ylabel '%s'\nplot ", names[c], names[c]);
+        fputs("set title ", g), esc_gnuplot(g, names[c]);
+        fputs("; set ylabel ", g), esc_gnuplot(g, names[c]);
+        fputs("\nplot ", g);
         for (int k = 0, lead = 1; k < count; k++)
             if (blocks[first + k] > 0) {
-                fprintf(g, "%sdat index %d using 1:%s with linespoints pt 7 title '%s'",
-                        lead ? "" : ", ", first + k, cols[c], titles[k]);
+                fprintf(g, "%sdat index %d using 1:%s with linespoints pt 7 title ",
+                        lead ? "" : ", ", first + k, cols[c]);
+                esc_gnuplot(g, titles[k]);
                 lead = 0;
             }
         fputc('\n', g);
     }
 }
 
-/* The scene's plots; one with no data is left out (and so is its figure). */
-static void plot_scene(FILE *g, const char *dir, const report_scene *s, const int *blocks)
+/* "set title 'SCENE: WHAT'" (or multiplot's "title ..."), the scene's
+ * name as data: gnuplot runs in report/ and names its files by stems. */
+static void plot_title(FILE *g, const char *cmd, const char *scene, const char *what,
+                       const char *font)
 {
-    const char *n = s->sc->name, *m = s->metric;
+    char t[1024];
+    snprintf(t, sizeof t, "%s: %s", scene, what);
+    fprintf(g, "%s ", cmd);
+    esc_gnuplot(g, t);
+    fprintf(g, "%s\n", font);
+}
+
+/* The scene's plots; one with no data is left out (and so is its figure). */
+static void plot_scene(FILE *g, const report_scene *s, const int *blocks)
+{
+    const char *n = s->sc->name, *st = s->stem, *m = s->metric;
+    char what[256];
     int panels = s->has_banding ? 3 : 2;
-    fprintf(g, "dat = '%s/report/%s.dat'\n", dir, n);
+    fprintf(g, "dat = '%s.dat'\n", st);
     /* A plot of one point says nothing: every plot needs two. */
     if (blocks[BLOCK_SETTINGS] > 1 && blocks[BLOCK_FRONT] > 0) {
         /* Error against time, Pareto front labelled. */
-        fprintf(g, "set output '%s/report/%s-time.png'\n", dir, n);
-        fprintf(g, "set title '%s: %s against frame time (Pareto front in red)'\n", n, m);
+        fprintf(g, "set output '%s-time.png'\n", st);
+        snprintf(what, sizeof what, "%s against frame time (Pareto front in red)", m);
+        plot_title(g, "set title", n, what, "");
         fprintf(g, "set xlabel 'frame time (ms, median of the timed frames)'; set ylabel '%s'\n", m);
         fprintf(g, "set logscale x; set key top right\n");
         /* Labels of the front alternately above and below its points, so
@@ -375,9 +403,10 @@ static void plot_scene(FILE *g, const char *dir, const report_scene *s, const in
         snprintf(t[2], sizeof t[2], "noise %d, no blur", D.noise);
         snprintf(t[3], sizeof t[3], "no noise, no blur");
         const char *const pairs[4] = {t[0], t[1], t[2], t[3]};
-        fprintf(g, "set output '%s/report/%s-kernel.png'\n", dir, n);
-        fprintf(g, "set multiplot layout 1,%d title '%s: against kernel size (radius, range "
-                   "check, bias at the design values)'\n", panels, n);
+        fprintf(g, "set output '%s-kernel.png'\n", st);
+        fprintf(g, "set multiplot layout 1,%d", panels);
+        plot_title(g, " title", n, "against kernel size (radius, range check, bias at the "
+                   "design values)", "");
         fprintf(g, "set logscale x 2; set xlabel 'kernel size'; set key top right font ',8'\n");
         plot_panels(g, s, blocks, BLOCK_KERNEL_FIRST, 4, pairs);
         fprintf(g, "unset multiplot; unset logscale x\n");
@@ -387,19 +416,21 @@ static void plot_scene(FILE *g, const char *dir, const report_scene *s, const in
         char t[64];
         snprintf(t, sizeof t, "kernel %d, noise %d, blur %d", D.kernel, D.noise, D.blur);
         const char *const one[1] = {t};
-        fprintf(g, "set output '%s/report/%s-radius.png'\n", dir, n);
-        fprintf(g, "set multiplot layout 1,%d title '%s: against the radius (times the scene "
-                   "radius %g), each against its own reference'\n", panels, n, s->sc->ao_radius);
+        fprintf(g, "set output '%s-radius.png'\n", st);
+        fprintf(g, "set multiplot layout 1,%d", panels);
+        snprintf(what, sizeof what, "against the radius (times the scene radius %g), each "
+                 "against its own reference", s->sc->ao_radius);
+        plot_title(g, " title", n, what, "");
         fprintf(g, "set xlabel 'radius / scene radius'; set key top right font ',8'\n");
         plot_panels(g, s, blocks, BLOCK_RADIUS, 1, one);
         fprintf(g, "unset multiplot\n");
     }
     if (blocks[BLOCK_SETTINGS] > 1) {
         /* The method's bias beside the sampling error, per setting. */
-        fprintf(g, "set output '%s/report/%s-split.png'\n", dir, n);
-        fprintf(g, "set title '%s: error of each method''s converged setting against ray "
-                   "tracing (the method) beside each setting''s distance from it (sampling)' "
-                   "font ',9'\n", n);
+        fprintf(g, "set output '%s-split.png'\n", st);
+        plot_title(g, "set title", n, "error of each method's converged setting against ray "
+                   "tracing (the method) beside each setting's distance from it (sampling)",
+                   " font ',9'");
         fprintf(g, "set style data histograms; set style histogram clustered gap 1; "
                    "set style fill solid 0.8 border -1; set boxwidth 0.9\n");
         fprintf(g, "set xtics rotate by -60 font ',7'; set xlabel ''; set ylabel 'rmse'; "
@@ -412,8 +443,11 @@ static void plot_scene(FILE *g, const char *dir, const report_scene *s, const in
 }
 
 /* Runs gnuplot on the script with its output in log (warnings are for the
- * log, not the terminal); a failure is an error naming gnuplot's last line. */
-static int run_gnuplot(const char *gnuplot, const char *script, const char *log, ao_error *err)
+ * log, not the terminal); a failure is an error naming gnuplot's last line.
+ * gnuplot runs inside the script's folder, so that the script names its
+ * files by the stems report/ gives them, never by a path from outside. */
+static int run_gnuplot(const char *gnuplot, const char *folder, const char *script,
+                       const char *log, ao_error *err)
 {
     fflush(NULL);
     pid_t pid = fork();
@@ -421,7 +455,11 @@ static int run_gnuplot(const char *gnuplot, const char *script, const char *log,
         FILE *l = freopen(log, "w", stderr);
         if (l)
             dup2(fileno(stderr), STDOUT_FILENO);
-        execlp(gnuplot, gnuplot, script, (char *)NULL);
+        if (chdir(folder) != 0) {
+            fprintf(stderr, "cannot enter %s: %s\n", folder, strerror(errno));
+            _exit(127);
+        }
+        execlp(gnuplot, gnuplot, "plots.gp", (char *)NULL);
         fprintf(stderr, "cannot run %s: %s\n", gnuplot, strerror(errno));
         _exit(127);
     }
@@ -447,18 +485,68 @@ static int run_gnuplot(const char *gnuplot, const char *script, const char *log,
 
 /* ---- HTML ---------------------------------------------------------------- */
 
-static void settings_cell(FILE *f, const report_row *r, const char *scene)
+/* Every name and path in the page is data: text and attributes through
+ * esc_html, each component of a link through esc_url. */
+
+/* "points/SCENE/IDSUFFIX", the scene's name and the id percent-encoded. */
+static void point_url(char *out, size_t size, const char *scene, const char *id,
+                      const char *suffix)
 {
-    char lab[64];
-    short_label(r->pt, lab, sizeof lab);
-    fprintf(f, "<a href=\"points/%s/%s.json\" title=\"%s\">%s</a>", scene, r->pt->id, r->pt->id,
-            lab);
+    char sn[200], in[300];
+    esc_url_to(sn, sizeof sn, scene);
+    esc_url_to(in, sizeof in, id);
+    snprintf(out, size, "points/%s/%s%s", sn, in, suffix);
 }
 
+/* "report/STEM-IDSUFFIX": the stem is plain already, the id is encoded. */
+static void report_url(char *out, size_t size, const char *stem, const char *id,
+                       const char *suffix)
+{
+    char in[300];
+    esc_url_to(in, sizeof in, id);
+    snprintf(out, size, "report/%s-%s%s", stem, in, suffix);
+}
+
+/* A path as a relative URL: each component encoded, the slashes kept (a
+ * path from a results file cannot become "javascript:" or leave the
+ * attribute). */
+static void path_url(char *out, size_t size, const char *path)
+{
+    size_t n = 0;
+    out[0] = '\0';
+    while (*path && n + 1 < size) {
+        size_t len = strcspn(path, "/");
+        char part[1024];
+        snprintf(part, sizeof part, "%.*s", (int)len, path);
+        if (esc_url_to(out + n, size - n, part) != 0)
+            return;
+        n += strlen(out + n);
+        path += len;
+        if (*path == '/' && n + 1 < size)
+            out[n++] = '/', out[n] = '\0', path++;
+    }
+}
+
+static void settings_cell(FILE *f, const report_row *r, const char *scene)
+{
+    char lab[64], url[700];
+    short_label(r->pt, lab, sizeof lab);
+    point_url(url, sizeof url, scene, r->pt->id, ".json");
+    fprintf(f, "<a href=\"%s\" title=\"", url);
+    esc_html(f, r->pt->id);
+    fputs("\">", f);
+    esc_html(f, lab);
+    fputs("</a>", f);
+}
+
+/* img and link are URLs already (point_url, report_url, path_url). */
 static void figure(FILE *f, const char *img, const char *link, const char *caption)
 {
-    fprintf(f, "<figure><a href=\"%s\"><img src=\"%s\" alt=\"%s\"></a><figcaption>%s</figcaption></figure>\n",
-            link, img, caption, caption);
+    fputs("<figure><a href=\"", f), esc_html(f, link);
+    fputs("\"><img src=\"", f), esc_html(f, img);
+    fputs("\" alt=\"", f), esc_html(f, caption);
+    fputs("\"></a><figcaption>", f), esc_html(f, caption);
+    fputs("</figcaption></figure>\n", f);
 }
 
 /* A number in the page; "n/a" where none was measured (never "nan"). */
@@ -501,7 +589,7 @@ static void recommendations(FILE *f, const report_row *rows, int n, const char *
         if (scene)
             settings_cell(f, front[i], scene);
         else
-            fprintf(f, "%s", front[i]->pt->id);
+            esc_html(f, front[i]->pt->id);
         fputs("</td><td>", f);
         err_cell(f, front[i]);
         fputs("</td><td>", f);
@@ -528,7 +616,7 @@ static void recommendations(FILE *f, const report_row *rows, int n, const char *
         if (scene)
             settings_cell(f, best, scene);
         else
-            fprintf(f, "%s", best->pt->id);
+            esc_html(f, best->pt->id);
         fputs("</td><td>", f);
         err_cell(f, best);
         fputs("</td><td>", f);
@@ -553,11 +641,107 @@ static void machine_line(FILE *f)
     if (c)
         fclose(c);
     if (uname(&u) == 0) {
-        fs_puts_escaped(f, u.sysname), fputc(' ', f), fs_puts_escaped(f, u.release), fputc(' ', f);
-        fs_puts_escaped(f, u.machine);
+        esc_html(f, u.sysname), fputc(' ', f), esc_html(f, u.release), fputc(' ', f);
+        esc_html(f, u.machine);
     }
     fprintf(f, ", %ld cores, ", sysconf(_SC_NPROCESSORS_ONLN));
-    fs_puts_escaped(f, model);
+    esc_html(f, model);
+}
+
+/* One shown point (the design default, k = 0, or the least error): its
+ * images, the viewer and, for the default, the Phong composites. */
+static void point_section(FILE *f, const report_scene *s, const report_row *r, int k)
+{
+    const char *n = s->sc->name;
+    char img[800], link[1400], cap[512], lab[64];
+    short_label(r->pt, lab, sizeof lab);
+    fprintf(f, "<h3>%s: %s (%s ", k == 0 ? "Design default" : "Least error", lab, s->metric);
+    err_cell(f, r);
+    fputs(", ", f);
+    put_num(f, "%.2f", r->seconds * 1e3);
+    fputs(" ms)</h3>\n", f);
+    if (r->n > 1)
+        fprintf(f, "<p>Images: seed %u of the %d averaged.</p>\n", r->pt->seed, r->n);
+    point_url(link, sizeof link, n, r->pt->id, ".exr");
+    report_url(img, sizeof img, s->stem, r->pt->id, "-ssao.png");
+    snprintf(cap, sizeof cap, "%s %s",
+             r->pt->method == SSAO_METHOD_SSAO ? "SSAO" : ssao_method_name(r->pt->method),
+             r->pt->id);
+    figure(f, img, link, cap);
+    report_url(img, sizeof img, s->stem, r->pt->id, "-ref.png");
+    const cJSON *refp = cJSON_GetObjectItemCaseSensitive(r->j, "reference");
+    if (cJSON_IsString(refp))
+        path_url(link, sizeof link, refp->valuestring);
+    snprintf(cap, sizeof cap, "reference (ray traced), radius %g", r->pt->radius);
+    figure(f, img, link, cap);
+    report_url(img, sizeof img, s->stem, r->pt->id, "-heat.png");
+    point_url(link, sizeof link, n, r->pt->id, ".json");
+    snprintf(cap, sizeof cap, "signed error SSAO - reference, |max| %.3f",
+             jsonout_num(cJSON_GetObjectItemCaseSensitive(r->j, "metrics"), "max_abs"));
+    figure(f, img, link, cap);
+    /* The pixel-peeping viewer of the same three images. */
+    char key[300];
+    snprintf(key, sizeof key, "%s-%s", s->stem, r->pt->id);
+    fputs("<div class=\"viewer\" tabindex=\"0\" data-key=\"", f);
+    esc_html(f, key);
+    fputs("\"><div class=\"vbar\"><button data-layer=\"ssao\">SSAO (1)</button>"
+          "<button data-layer=\"ref\">reference (2)</button>"
+          "<button data-layer=\"err\">signed error (3)</button> zoom "
+          "<button data-zoom=\"-1\">&minus;</button><button data-zoom=\"1\">+</button> "
+          "<span class=\"readout\">point at a pixel</span></div>"
+          "<canvas></canvas></div>\n", f);
+    report_url(img, sizeof img, s->stem, r->pt->id, "-data.js");
+    fprintf(f, "<script src=\"%s\"></script>\n", img);
+    if (k == 0) {
+        point_url(link, sizeof link, n, r->pt->id, ".phong_noao.png");
+        figure(f, link, link, "Phong composite, SSAO off");
+        point_url(link, sizeof link, n, r->pt->id, ".phong.png");
+        figure(f, link, link, "Phong composite, SSAO on");
+    }
+}
+
+/* A scene's section: what it is, its shown points, its plots and tables. */
+static void scene_section(FILE *f, const char *dir, const report_scene *s)
+{
+    const char *n = s->sc->name;
+    fputs("<h2 id=\"", f), esc_html(f, n);
+    fputs("\">", f), esc_html(f, n);
+    fputs("</h2>\n<p>", f), esc_html(f, s->sc->path);
+    fprintf(f, ", %dx%d, radius %g", s->sc->width, s->sc->height, s->sc->ao_radius);
+    if (s->sc->measures[0])
+        fputs("; measures <b>", f), esc_html(f, s->sc->measures), fputs("</b>", f);
+    fputs(".", f);
+    if (s->sc->description[0]) {
+        fputs(" ", f);
+        esc_html(f, s->sc->description);
+        fputs(".", f);
+    }
+    fputs("</p>\n", f);
+    if (strcmp(s->sc->measures, "false_occlusion") == 0)
+        fprintf(f, "<p class=\"note\">The truth here is AO = 1 everywhere: every "
+                   "darkening is false occlusion. The error shown is %s; banding does "
+                   "not apply.</p>\n", s->metric);
+    if (s->n == 0) {
+        fputs("<p>No results yet.</p>\n", f);
+        return;
+    }
+    if (s->def >= 0)
+        point_section(f, s, &s->rows[s->def], 0);
+    if (s->best >= 0 && s->best != s->def)
+        point_section(f, s, &s->rows[s->best], 1);
+    fputs("<div>", f);
+    static const char *const kinds[4] = {"time", "kernel", "radius", "split"};
+    for (int k = 0; k < 4; k++) {
+        char file[1600];
+        snprintf(file, sizeof file, "%s/report/%s-%s.png", dir, s->stem, kinds[k]);
+        if (!fs_exists(file))
+            continue;
+        fprintf(f, "<figure class=\"plot\"><a href=\"report/%s.dat\"><img src=\"report/%s-%s.png\" "
+                   "alt=\"%s\"></a></figure>", s->stem, s->stem, kinds[k], kinds[k]);
+    }
+    fputs("</div>\n", f);
+    double base = s->def >= 0 ? s->rows[s->def].seconds : NAN;
+    recommendations(f, s->rows, s->n, s->metric, n, base, s->seeds);
 }
 
 /* DIR/index.html from the model: the header, the all-scenes section and a
@@ -595,14 +779,14 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
         fprintf(f, "ssaoval %s, generated %s. Machine: ", SSAOVAL_VERSION, date);
         machine_line(f);
         fputs(". GL renderer: ", f);
-        fs_puts_escaped(f, m->gl_renderer[0] ? m->gl_renderer : "unknown");
+        esc_html(f, m->gl_renderer[0] ? m->gl_renderer : "unknown");
         fputs(". Sweep: ", f);
-        fs_puts_escaped(f, p->source);
+        esc_html(f, p->source);
         fprintf(f, " (<a href=\"plan.json\">plan</a>, <a href=\"results.csv\">results.csv</a>, "
                    "<a href=\"results.json\">results.json</a>). Reference: standard error "
                    "target %g per pixel, at most %d samples. Timings: median of %d frames, "
                    "timed on ", p->ref_stderr, p->ref_max_spp, p->repeat);
-        fs_puts_escaped(f, m->timed_on);
+        esc_html(f, m->timed_on);
         fputs(".</p>\n", f);
         fputs("<p>AO is visibility (1 = unoccluded); the signed error is SSAO minus reference "
               "(red: SSAO too bright, blue: too dark; the bar gives the range). "
@@ -624,91 +808,8 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
             fputs("</div>\n", f);
         }
         recommendations(f, all, nall, "mean rmse", NULL, m->all_base, 1);
-        for (int si = 0; si < p->scene_count; si++) {
-            const report_scene *s = &sr[si];
-            const char *n = s->sc->name;
-            fprintf(f, "<h2 id=\"%s\">%s</h2>\n<p>%s, %dx%d, radius %g", n, n, s->sc->path,
-                    s->sc->width, s->sc->height, s->sc->ao_radius);
-            if (s->sc->measures[0])
-                fprintf(f, "; measures <b>%s</b>", s->sc->measures);
-            fputs(".", f);
-            if (s->sc->description[0]) {
-                fputs(" ", f);
-                fs_puts_escaped(f, s->sc->description);
-                fputs(".", f);
-            }
-            fputs("</p>\n", f);
-            if (strcmp(s->sc->measures, "false_occlusion") == 0)
-                fprintf(f, "<p class=\"note\">The truth here is AO = 1 everywhere: every "
-                           "darkening is false occlusion. The error shown is %s; banding does "
-                           "not apply.</p>\n", s->metric);
-            if (s->n == 0) {
-                fputs("<p>No results yet.</p>\n", f);
-                continue;
-            }
-            const int show[2] = {s->def, s->best};
-            for (int k = 0; k < 2; k++) {
-                if (show[k] < 0 || (k == 1 && s->best == s->def))
-                    continue;
-                const report_row *r = &s->rows[show[k]];
-                char img[1400], link[1400], cap[512], lab[64];
-                short_label(r->pt, lab, sizeof lab);
-                fprintf(f, "<h3>%s: %s (%s ", k == 0 ? "Design default" : "Least error", lab,
-                        s->metric);
-                err_cell(f, r);
-                fputs(", ", f);
-                put_num(f, "%.2f", r->seconds * 1e3);
-                fputs(" ms)</h3>\n", f);
-                if (r->n > 1)
-                    fprintf(f, "<p>Images: seed %u of the %d averaged.</p>\n", r->pt->seed, r->n);
-                snprintf(link, sizeof link, "points/%s/%s.exr", n, r->pt->id);
-                snprintf(img, sizeof img, "report/%s-%s-ssao.png", n, r->pt->id);
-                snprintf(cap, sizeof cap, "%s %s",
-                         r->pt->method == SSAO_METHOD_SSAO ? "SSAO" : ssao_method_name(r->pt->method),
-                         r->pt->id);
-                figure(f, img, link, cap);
-                snprintf(img, sizeof img, "report/%s-%s-ref.png", n, r->pt->id);
-                const cJSON *refp = cJSON_GetObjectItemCaseSensitive(r->j, "reference");
-                snprintf(cap, sizeof cap, "reference (ray traced), radius %g", r->pt->radius);
-                figure(f, img, cJSON_IsString(refp) ? refp->valuestring : link, cap);
-                snprintf(img, sizeof img, "report/%s-%s-heat.png", n, r->pt->id);
-                snprintf(link, sizeof link, "points/%s/%s.json", n, r->pt->id);
-                snprintf(cap, sizeof cap, "signed error SSAO - reference, |max| %.3f",
-                         jsonout_num(cJSON_GetObjectItemCaseSensitive(r->j, "metrics"), "max_abs"));
-                figure(f, img, link, cap);
-                /* The pixel-peeping viewer of the same three images. */
-                fprintf(f, "<div class=\"viewer\" tabindex=\"0\" data-key=\"%s-%s\">"
-                           "<div class=\"vbar\"><button data-layer=\"ssao\">SSAO (1)</button>"
-                           "<button data-layer=\"ref\">reference (2)</button>"
-                           "<button data-layer=\"err\">signed error (3)</button> zoom "
-                           "<button data-zoom=\"-1\">&minus;</button><button data-zoom=\"1\">+</button> "
-                           "<span class=\"readout\">point at a pixel</span></div>"
-                           "<canvas></canvas></div>\n<script src=\"report/%s-%s-data.js\"></script>\n",
-                        n, r->pt->id, n, r->pt->id);
-                if (k == 0) {
-                    snprintf(img, sizeof img, "points/%s/%s.phong_noao.png", n, r->pt->id);
-                    figure(f, img, img, "Phong composite, SSAO off");
-                    snprintf(img, sizeof img, "points/%s/%s.phong.png", n, r->pt->id);
-                    figure(f, img, img, "Phong composite, SSAO on");
-                }
-            }
-            char img[1400], dat[1400];
-            snprintf(dat, sizeof dat, "report/%s.dat", n);
-            fputs("<div>", f);
-            static const char *const kinds[4] = {"time", "kernel", "radius", "split"};
-            for (int k = 0; k < 4; k++) {
-                char file[1600];
-                snprintf(img, sizeof img, "report/%s-%s.png", n, kinds[k]);
-                snprintf(file, sizeof file, "%s/%s", dir, img);
-                if (!fs_exists(file))
-                    continue;
-                fprintf(f, "<figure class=\"plot\"><a href=\"%s\"><img src=\"%s\" alt=\"%s\"></a></figure>",
-                        dat, img, kinds[k]);
-            }
-            fputs("</div>\n", f);
-            double base = s->def >= 0 ? s->rows[s->def].seconds : NAN;
-            recommendations(f, s->rows, s->n, s->metric, n, base, s->seeds);
-        }
+        for (int si = 0; si < p->scene_count; si++)
+            scene_section(f, dir, &sr[si]);
         fputs(VIEWER_JS, f);
         fputs("<script>\n// For tests and for readers: count images that failed to load.\n"
               "window.addEventListener('load', function () {\n"
@@ -748,9 +849,9 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
             continue;
         rc = write_scene_data(dir, s, blocks[si], err);
         if (rc == 0 && s->def >= 0)
-            rc = point_images(dir, p, &s->rows[s->def], err);
+            rc = point_images(dir, p, s, &s->rows[s->def], err);
         if (rc == 0 && s->best >= 0 && s->best != s->def)
-            rc = point_images(dir, p, &s->rows[s->best], err);
+            rc = point_images(dir, p, s, &s->rows[s->best], err);
     }
     if (rc == 0) {
         snprintf(path, sizeof path, "%s/report/all.dat", dir);
@@ -774,25 +875,27 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
     if (rc == 0 && !g)
         rc = -1;
     if (g) {
-        fprintf(g, "# Drawn by ssaoval report; rerun with: gnuplot %s\n", path);
-        fprintf(g, "set terminal pngcairo size 960,540 font 'DejaVu Sans,10'\nset grid\n");
+        /* Names are data: no enhanced-text markup in titles. */
+        fputs("# Drawn by ssaoval report; rerun inside this folder with: gnuplot plots.gp\n"
+              "set terminal pngcairo noenhanced size 960,540 font 'DejaVu Sans,10'\nset grid\n", g);
         for (int si = 0; si < p->scene_count; si++)
             if (sr[si].n > 0)
-                plot_scene(g, dir, &sr[si], blocks[si]);
+                plot_scene(g, &sr[si], blocks[si]);
         if (all_points > 1) {
-            fprintf(g, "set output '%s/report/all-time.png'\n", dir);
+            fputs("set output 'all-time.png'\n", g);
             fprintf(g, "set title 'All scenes that measure rmse: mean rmse against mean frame time "
                        "(Pareto front labelled)'\nset logscale x; set xlabel 'frame time (ms)'; set ylabel 'mean rmse'\n");
-            fprintf(g, "plot '%s/report/all.dat' using 1:2 with points pt 7 lc rgb '#888888' title 'settings', "
-                       "'' using ($3 == 1 ? $1 : 1/0):2 with points pt 7 ps 1.4 lc rgb '#cc2222' title 'Pareto front', "
-                       "'' using ($3 == 1 ? $1 : 1/0):2:4 with labels offset 0.8,0.7 left font ',8' notitle\n", dir);
+            fputs("plot 'all.dat' using 1:2 with points pt 7 lc rgb '#888888' title 'settings', "
+                  "'' using ($3 == 1 ? $1 : 1/0):2 with points pt 7 ps 1.4 lc rgb '#cc2222' title 'Pareto front', "
+                  "'' using ($3 == 1 ? $1 : 1/0):2:4 with labels offset 0.8,0.7 left font ',8' notitle\n", g);
         }
         rc = fs_close_commit(g, tmp, path, err);
         {
-            char log[1400];
+            char log[1400], folder[1400];
             snprintf(log, sizeof log, "%s/report/gnuplot.log", dir);
+            snprintf(folder, sizeof folder, "%s/report", dir);
             if (rc == 0)
-                rc = run_gnuplot(d && d->gnuplot ? d->gnuplot : "gnuplot", path, log, err);
+                rc = run_gnuplot(d && d->gnuplot ? d->gnuplot : "gnuplot", folder, path, log, err);
         }
     }
 

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "escape.h"
 #include "jsonout.h"
 #include "strlist.h"
 
@@ -95,6 +96,7 @@ static int load_scene(report_model *m, int si, const cJSON *rows_j)
     const sweep_plan *p = m->plan;
     report_scene *s = &m->scenes[si];
     s->sc = &p->scenes[si];
+    esc_file_stem(s->stem, sizeof s->stem, s->sc->name, si);
     snprintf(s->metric, sizeof s->metric, "rmse");
     if (!strlist_has(s->sc->metrics, "rmse"))
         snprintf(s->metric, sizeof s->metric, "%.*s", (int)strcspn(s->sc->metrics, ","),
@@ -187,7 +189,7 @@ report_model *report_model_load(const char *dir, ao_error *err)
     }
     char path[1400];
     snprintf(path, sizeof path, "%s/results.json", dir);
-    m->results = jsonout_read(path, err);
+    m->results = jsonout_read(path, FS_MAX_JSON, err);
     const cJSON *rows_j = cJSON_GetObjectItemCaseSensitive(m->results, "rows");
     if (!m->results || !cJSON_IsArray(rows_j)) {
         if (m->results)

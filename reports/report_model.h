@@ -32,6 +32,7 @@ typedef struct report_row {
 
 typedef struct report_scene {
     const sweep_scene *sc;
+    char stem[64];           /* its files' names in report/ (esc_file_stem): never the raw name */
     char metric[32];         /* "rmse", or the scene's first meaningful metric */
     int has_banding;         /* banding is meaningful here */
     report_row *rows;

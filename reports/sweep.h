@@ -99,6 +99,12 @@ typedef struct sweep_plan {
 /* Reads and expands a sweep file; every problem at once, naming the file
  * and the key. */
 sweep_plan *sweep_load(const char *path, ao_error *err);
+/* The most points a plan may have unless the user allows more (sweep
+ * --max-points N): a sweep file's grid multiplies quickly, and a plan of
+ * millions of points is almost always a mistake, found before any work. */
+#define SWEEP_MAX_POINTS 20000
+/* sweep_load with another limit (0: SWEEP_MAX_POINTS). */
+sweep_plan *sweep_load_max(const char *path, int max_points, ao_error *err);
 /* Writes DIR/plan.json (sweep_run and sweep_merge do). */
 int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err);
 /* What two plans must share for their results to be joined. */

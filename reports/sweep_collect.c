@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "escape.h"
 #include "fsutil.h"
 #include "jsonout.h"
 #include "metric.h"
@@ -32,14 +33,14 @@ static const char *const CSV_METRICS[] = {METRIC_FIELDS(CSV_METRIC)};
 static const char *const CSV_SPLIT[] = {SWEEP_SPLIT_FIELDS(NAME_OF)};
 #undef NAME_OF
 
+/* ",VALUE": a number as itself, a string as an RFC 4180 field (esc_csv). */
 static void csv_value(FILE *f, const cJSON *v)
 {
+    fputc(',', f);
     if (cJSON_IsNumber(v))
-        fprintf(f, ",%.9g", v->valuedouble);
+        fprintf(f, "%.9g", v->valuedouble);
     else if (cJSON_IsString(v))
-        fprintf(f, ",%s", v->valuestring);
-    else
-        fputc(',', f);
+        esc_csv(f, v->valuestring);
 }
 
 int sweep_collect(const char *dir, ao_error *err)
@@ -68,7 +69,7 @@ int sweep_collect(const char *dir, ao_error *err)
             ao_error e = {0};
             conv[nconv] = fs_exists(path) ? image_read(path, &e) : NULL;
             sweep_point_path(dir, p, q, ".json", path, sizeof path);
-            conv_m[nconv] = fs_exists(path) ? jsonout_read(path, &e) : NULL;
+            conv_m[nconv] = fs_exists(path) ? jsonout_read(path, FS_MAX_JSON, &e) : NULL;
             conv_r[nconv++] = q->radius;
         }
         for (int i = 0; i < p->point_count; i++) {
@@ -77,7 +78,7 @@ int sweep_collect(const char *dir, ao_error *err)
                 continue;
             sweep_point_path(dir, p, q, ".json", path, sizeof path);
             ao_error e = {0};
-            cJSON *row = fs_exists(path) ? jsonout_read(path, &e) : NULL;
+            cJSON *row = fs_exists(path) ? jsonout_read(path, FS_MAX_JSON, &e) : NULL;
             if (!row) {
                 missing++;
                 continue;
@@ -139,9 +140,9 @@ int sweep_collect(const char *dir, ao_error *err)
             const cJSON *cv = cJSON_GetObjectItemCaseSensitive(row, "error_split");
             const cJSON *t = cJSON_GetObjectItemCaseSensitive(row, "timing");
             const cJSON *ps = cJSON_GetObjectItemCaseSensitive(t, "pass_seconds");
-            fprintf(f, "%s,%s,%d,%d", cJSON_GetObjectItemCaseSensitive(row, "scene")->valuestring,
-                    cJSON_GetObjectItemCaseSensitive(row, "id")->valuestring,
-                    cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(row, "converged")),
+            esc_csv(f, jsonout_str(row, "scene") ? jsonout_str(row, "scene") : "");
+            csv_value(f, cJSON_GetObjectItemCaseSensitive(row, "id"));
+            fprintf(f, ",%d,%d", cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(row, "converged")),
                     cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(row, "is_default")));
             for (size_t i = 0; i < sizeof CSV_SETTINGS / sizeof *CSV_SETTINGS; i++)
                 csv_value(f, cJSON_GetObjectItemCaseSensitive(s, CSV_SETTINGS[i]));

@@ -239,21 +239,98 @@ static void point_id(sweep_point *pt)
     }
 }
 
-static int add_point(sweep_plan *p, int *cap, const sweep_point *pt)
+/* The plan's points while they are made: their array's room, and a hash
+ * set of (scene, settings, seed) so that each new point is checked against
+ * the others in constant time (a sweep of a million points plans in
+ * seconds, not hours), and the most points the plan may hold. */
+typedef struct point_set {
+    int cap;
+    int *slots;    /* index + 1 into plan->points; 0 = empty */
+    size_t nslots; /* a power of two, at least twice the points */
+    int max_points;
+    int over;      /* a point past max_points was refused */
+} point_set;
+
+static uint64_t mix(uint64_t h, uint64_t v)
 {
-    for (int i = 0; i < p->point_count; i++)
-        if (p->points[i].scene == pt->scene && sweep_same_settings(&p->points[i], pt, 1))
-            return 1;
-    if (p->point_count == *cap) {
-        int nc = *cap ? *cap * 2 : 64;
+    h ^= v + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+    return h;
+}
+
+static uint64_t dbits(double x)
+{
+    uint64_t u;
+    x = x == 0 ? 0 : x; /* -0 as +0: they compare equal */
+    memcpy(&u, &x, sizeof u);
+    return u;
+}
+
+/* Over exactly the fields sweep_same_settings compares (with the seed). */
+static uint64_t point_hash(const sweep_point *q)
+{
+    uint64_t h = (uint64_t)q->scene;
+    h = mix(h, (uint64_t)q->converged), h = mix(h, (uint64_t)q->method);
+    h = mix(h, (uint64_t)q->kernel), h = mix(h, dbits(q->radius_scale));
+    h = mix(h, (uint64_t)(int64_t)q->noise), h = mix(h, (uint64_t)(int64_t)q->blur);
+    h = mix(h, (uint64_t)q->range_check), h = mix(h, dbits(q->bias));
+    h = mix(h, (uint64_t)q->directions), h = mix(h, (uint64_t)q->steps);
+    h = mix(h, dbits(q->angle_bias)), h = mix(h, dbits(q->falloff));
+    return mix(h, q->seed);
+}
+
+/* The slot of pt's settings: the point already there, or an empty one. */
+static size_t find_slot(const sweep_plan *p, const point_set *ps, const sweep_point *pt)
+{
+    size_t i = (size_t)point_hash(pt) & (ps->nslots - 1);
+    for (;; i = (i + 1) & (ps->nslots - 1)) {
+        int k = ps->slots[i] - 1;
+        if (k < 0 || (p->points[k].scene == pt->scene && sweep_same_settings(&p->points[k], pt, 1)))
+            return i;
+    }
+}
+
+static int grow_set(const sweep_plan *p, point_set *ps)
+{
+    size_t n = ps->nslots ? ps->nslots * 2 : 256;
+    int *old = ps->slots;
+    size_t old_n = ps->nslots;
+    ps->slots = calloc(n, sizeof *ps->slots);
+    if (!ps->slots) {
+        ps->slots = old;
+        return 0;
+    }
+    ps->nslots = n;
+    for (size_t i = 0; i < old_n; i++)
+        if (old[i])
+            ps->slots[find_slot(p, ps, &p->points[old[i] - 1])] = old[i];
+    free(old);
+    return 1;
+}
+
+/* Adds pt unless a point of the same scene and settings is there; 0 when
+ * memory runs out or the plan would pass ps->max_points (ps->over set). */
+static int add_point(sweep_plan *p, point_set *ps, const sweep_point *pt)
+{
+    if ((size_t)p->point_count * 2 >= ps->nslots && !grow_set(p, ps))
+        return 0;
+    size_t slot = find_slot(p, ps, pt);
+    if (ps->slots[slot])
+        return 1;
+    if (p->point_count >= ps->max_points) {
+        ps->over = 1;
+        return 0;
+    }
+    if (p->point_count == ps->cap) {
+        int nc = ps->cap ? ps->cap * 2 : 64;
         sweep_point *np = realloc(p->points, (size_t)nc * sizeof *np);
         if (!np)
             return 0;
-        p->points = np, *cap = nc;
+        p->points = np, ps->cap = nc;
     }
-    sweep_point *dst = &p->points[p->point_count++];
+    sweep_point *dst = &p->points[p->point_count];
     *dst = *pt;
     point_id(dst);
+    ps->slots[slot] = ++p->point_count;
     return 1;
 }
 
@@ -287,7 +364,7 @@ static void make_converged(const sweep_plan *p, sweep_point *c)
 /* The points of one scene and method: the full product over the grid axes
  * (the others at the method's defaults), then each other axis varied alone
  * from those defaults; the converged point of every radius first. */
-static int expand_method(sweep_plan *p, int *cap, int si, ssao_method m, const axis *axes_in,
+static int expand_method(sweep_plan *p, point_set *cap, int si, ssao_method m, const axis *axes_in,
                          const sweep_scene *sd)
 {
     axis ax[AX_COUNT];
@@ -346,7 +423,7 @@ static int expand_method(sweep_plan *p, int *cap, int si, ssao_method m, const a
 
 /* Every method's points of one scene, then every setting again with each
  * further seed (not the converged points: a yardstick needs one). */
-static int expand_scene(sweep_plan *p, int *cap, int si, axis axes[][AX_COUNT],
+static int expand_scene(sweep_plan *p, point_set *cap, int si, axis axes[][AX_COUNT],
                         const sweep_scene *sd)
 {
     int first = p->point_count;
@@ -886,7 +963,12 @@ static void read_gl(sweep_plan *p, const cJSON *root, const char *path, ao_error
 
 sweep_plan *sweep_load(const char *path, ao_error *err)
 {
-    cJSON *root = jsonout_read(path, err);
+    return sweep_load_max(path, 0, err);
+}
+
+sweep_plan *sweep_load_max(const char *path, int max_points, ao_error *err)
+{
+    cJSON *root = jsonout_read(path, FS_MAX_CONFIG, err);
     if (!root)
         return NULL;
     sweep_plan *p = calloc(1, sizeof *p);
@@ -985,13 +1067,19 @@ sweep_plan *sweep_load(const char *path, ao_error *err)
         sweep_plan_destroy(p);
         return NULL;
     }
-    int cap = 0;
+    point_set ps = {.max_points = max_points > 0 ? max_points : SWEEP_MAX_POINTS};
     for (int si = 0; si < p->scene_count; si++)
-        if (!expand_scene(p, &cap, si, axes, &p->scenes[si])) {
-            ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        if (!expand_scene(p, &ps, si, axes, &p->scenes[si])) {
+            if (ps.over)
+                ao_error_set(err, AO_ERR_INPUT, "%s: the plan has more than %d points (the "
+                             "limit; --max-points N allows more)", path, ps.max_points);
+            else
+                ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+            free(ps.slots);
             sweep_plan_destroy(p);
             return NULL;
         }
+    free(ps.slots);
     return p;
 }
 
@@ -1084,7 +1172,7 @@ sweep_plan *sweep_load_plan(const char *dir, ao_error *err)
 {
     char path[1200];
     snprintf(path, sizeof path, "%s/plan.json", dir);
-    cJSON *o = jsonout_read(path, err);
+    cJSON *o = jsonout_read(path, FS_MAX_JSON, err);
     if (!o)
         return NULL;
     sweep_plan *p = calloc(1, sizeof *p);

@@ -144,7 +144,16 @@ static int compare_to_ref(const image *test, const image *ref, double r, metric_
         return -1;
     }
     metric_desc md = {0};
-    return metric_compare(&in, &md, m, err);
+    if (metric_compare(&in, &md, m, err) != 0)
+        return -1;
+    if (m->mask_disagree_fraction > METRIC_MAX_MASK_DISAGREE) {
+        ao_error_set(err, AO_ERR_INPUT, "SSAO and the reference disagree on what is surface at "
+                     "%ld pixels, %.1f%% of it (over %.0f%%): this view is outside what one of "
+                     "them renders", m->mask_disagree, 100 * m->mask_disagree_fraction,
+                     100 * METRIC_MAX_MASK_DISAGREE);
+        return -1;
+    }
+    return 0;
 }
 
 static cJSON *settings_json(const sweep_point *q)
@@ -291,6 +300,7 @@ static int run_point(const sweep_plan *p, const sweep_point *q, const scene_ctx 
         }
     }
     int rc = 0;
+    fs_stage_begin(); /* the PNGs, the EXR and the JSON of the point: all or none */
     if (q->is_default) {
         static const char *const on[3] = {"phong.R", "phong.G", "phong.B"};
         static const char *const off[3] = {"phong_noao.R", "phong_noao.G", "phong_noao.B"};
@@ -338,6 +348,8 @@ static int run_point(const sweep_plan *p, const sweep_point *q, const scene_ctx 
         rc = jsonout_write(o, path, err); /* last: its presence marks the point done */
         cJSON_Delete(o);
     }
+    if (fs_stage_end(rc == 0, err) != 0)
+        rc = -1;
     image_destroy(img);
     return rc;
 }

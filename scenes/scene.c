@@ -4,6 +4,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
+
+#include "fsutil.h"
 
 void scene_destroy(scene *s)
 {
@@ -158,6 +161,15 @@ int scene_make_camera(const scene *s, const scene_camera_desc *desc, camera *cam
             eye[r] = desc->look_from[r] - s->origin[r];
             at[r] = desc->look_at[r] - s->origin[r];
         }
+        /* Before any arithmetic on them: a square of 1e300 is infinite. */
+        for (int r = 0; r < 3; r++)
+            if (!(fabs(eye[r]) <= SCENE_MAX_COORD && fabs(at[r]) <= SCENE_MAX_COORD)) {
+                ao_error_set(err, AO_ERR_INPUT, "look_from/look_at/up: %g is %g from the "
+                             "scene's centre, over the %g both renderers hold in float",
+                             fabs(eye[r]) > SCENE_MAX_COORD ? desc->look_from[r] : desc->look_at[r],
+                             fmax(fabs(eye[r]), fabs(at[r])), SCENE_MAX_COORD);
+                return -1;
+            }
         if (camera_look_at(cam, eye, at, up) != 0) {
             ao_error_set(err, AO_ERR_INPUT,
                          "look_from/look_at/up: the view direction is zero or parallel to up");
@@ -172,13 +184,21 @@ int scene_make_camera(const scene *s, const scene_camera_desc *desc, camera *cam
             return -1;
         }
         const scene_camera *sc = &s->cameras[idx];
+        /* The glTF camera's own up is its orientation: another up would be
+         * another camera. Its field of view may be widened or narrowed. */
+        if (desc->has_up) {
+            ao_error_set(err, AO_ERR_INPUT, "look_from/look_at/up: up does not apply to the "
+                         "glTF camera '%s' (give look_from and look_at for a camera of your own)",
+                         sc->name);
+            return -1;
+        }
         double at[3] = {sc->eye[0] + sc->forward[0], sc->eye[1] + sc->forward[1],
                         sc->eye[2] + sc->forward[2]};
         if (camera_look_at(cam, sc->eye, at, sc->up) != 0) {
             ao_error_set(err, AO_ERR_INPUT, "cameras: '%s' has a degenerate transform", sc->name);
             return -1;
         }
-        cam->yfov = sc->yfov;
+        cam->yfov = desc->yfov_deg > 0 ? yfov_deg * M_PI / 180.0 : sc->yfov;
         znear = sc->znear;
         zfar = sc->zfar;
     } else {
@@ -213,6 +233,43 @@ int scene_make_camera(const scene *s, const scene_camera_desc *desc, camera *cam
                      cam->znear);
         return -1;
     }
+    return scene_check_range(s, cam, err);
+}
+
+int scene_check_range(const scene *s, const camera *cam, ao_error *err)
+{
+    double extent = 0, dist = 0;
+    for (int r = 0; r < 3; r++) {
+        extent = fmax(extent, fmax(fabs(s->bounds_max[r] - s->origin[r]),
+                                   fabs(s->bounds_min[r] - s->origin[r])));
+        dist += cam->eye[r] * cam->eye[r];
+    }
+    dist = sqrt(dist);
+    if (!(extent <= SCENE_MAX_COORD)) {
+        ao_error_set(err, AO_ERR_INPUT, "bounds: the scene reaches %g from its centre, over the "
+                     "%g both renderers hold in float", extent, SCENE_MAX_COORD);
+        return -1;
+    }
+    if (!(dist <= SCENE_MAX_COORD)) {
+        ao_error_set(err, AO_ERR_INPUT, "look_from/look_at/up: the eye is %g from the scene's "
+                     "centre, over the %g both renderers hold in float", dist, SCENE_MAX_COORD);
+        return -1;
+    }
+    /* Window depth is about 1 - near/z: past z/near = 1e7 a float holds
+     * 1.0 exactly and SSAO sees background where there is surface. What
+     * counts is the deepest surface there can be (the bounds, up to far),
+     * not far itself: a far plane set far away costs nothing. A ratio made
+     * as near * 1e6 may round a hair above 1e6. */
+    camera c = *cam;
+    double bnear, bfar;
+    planes_from_bounds(s, &c, &bnear, &bfar);
+    double deepest = fmin(cam->zfar, bfar);
+    if (!(deepest / cam->znear <= SCENE_MAX_DEPTH_RATIO * (1 + 1e-9))) {
+        ao_error_set(err, AO_ERR_INPUT, "near/far: the scene lies to depth %g with near %g, a "
+                     "ratio of %g, over the %g SSAO's depth buffer resolves (raise near)",
+                     deepest, cam->znear, deepest / cam->znear, SCENE_MAX_DEPTH_RATIO);
+        return -1;
+    }
     return 0;
 }
 
@@ -226,16 +283,18 @@ uint64_t scene_hash_bytes(uint64_t h, const void *data, size_t n)
 
 uint64_t scene_hash_file(uint64_t h, const char *path)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f)
+    /* Only regular files, never waited on: the loader has refused any other
+     * before the hash is taken, but the hash must not hang either. */
+    int fd = fs_open_regular(path, FS_MAX_SCENE_FILE, NULL, NULL);
+    if (fd < 0)
         return scene_hash_bytes(h, "missing:", 8); /* a missing buffer changes the hash too */
     static const size_t CHUNK = 1 << 20;
     unsigned char *buf = malloc(CHUNK);
-    size_t n;
-    while (buf && (n = fread(buf, 1, CHUNK, f)) > 0)
-        h = scene_hash_bytes(h, buf, n);
+    ssize_t n;
+    while (buf && (n = read(fd, buf, CHUNK)) > 0)
+        h = scene_hash_bytes(h, buf, (size_t)n);
     free(buf);
-    fclose(f);
+    close(fd);
     return h;
 }
 

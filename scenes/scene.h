@@ -107,7 +107,17 @@ typedef struct scene {
 typedef struct scene_load_desc {
     int normals;   /* vertex normals (the Phong composite) */
     int materials; /* base colours (the Phong composite) */
+    /* Files named by a uri (buffers, images) may lie outside the scene's
+     * folder. Off by default: a scene from someone else, rendered in CI,
+     * must not read /etc/passwd or a user's keys into a buffer (and a
+     * recorded scene hash must not depend on files no one sent). Also
+     * on when SSAOVAL_ALLOW_OUTSIDE_FILES=1 (ssaoval --allow-outside-files). */
+    int allow_outside;
 } scene_load_desc;
+
+/* An alpha mask's texture is decoded whole, as RGBA: at most this many
+ * texels a side (256 MiB), checked in the file's header before decoding. */
+#define SCENE_MAX_MASK_SIDE 8192
 
 scene *scene_load(const char *path, const scene_load_desc *desc, ao_error *err);
 void scene_destroy(scene *s);
@@ -118,6 +128,17 @@ void scene_destroy(scene *s);
 uint64_t scene_hash_file(uint64_t h, const char *path);
 /* FNV-1a 64 of bytes, continuing from h. */
 uint64_t scene_hash_bytes(uint64_t h, const void *data, size_t n);
+
+/* What both renderers represent: every coordinate relative to the scene's
+ * centre within SCENE_MAX_COORD (float: seven digits, squares far inside
+ * its range, and Embree's asserts far away), and the deepest surface (the
+ * bounds' farthest corner, up to far) within SCENE_MAX_DEPTH_RATIO times
+ * near (SSAO's depth buffer; the largest ratio the stability cases show
+ * resolving). scene_make_camera checks them; beyond
+ * them a command is refused (exit 2), never scored. */
+#define SCENE_MAX_COORD 1e9
+#define SCENE_MAX_DEPTH_RATIO 1e6
+int scene_check_range(const scene *s, const camera *cam, ao_error *err);
 
 /* The camera in world coordinates (the scene's origin added back), as every
  * output records it: "size=WxH eye=X,Y,Z forward=... up=... yfov_deg=...

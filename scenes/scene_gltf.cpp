@@ -1,6 +1,8 @@
 // glTF loading through tinygltf, behind scene.h. The only file that includes
 // tinygltf (its implementation is already compiled into Debian's library).
 #include <tiny_gltf.h>
+// Only the header: the decoder is libstb's (for an image's size from its header).
+#include <stb_image.h>
 
 #include "scene_draco.h"
 
@@ -14,8 +16,13 @@
 #include <string>
 #include <vector>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 extern "C" {
 #include "fsutil.h"
+#include "image.h"
 #include "scene.h"
 int scene_check_schema(const char *path, ao_error *err);
 }
@@ -343,6 +350,19 @@ int material_mask(Loader &L, int mi, int *texcoord)
             mk.wrap_t = wrap_mode(m.samplers[t.sampler].wrapT);
         }
         const std::vector<unsigned char> &bytes = (*L.image_bytes)[t.source];
+        // The image's size from its header, before it is decoded: a small
+        // file may declare a huge image.
+        int iw = 0, ih = 0, ic = 0;
+        if (!stbi_info_from_memory(bytes.data(), (int)bytes.size(), &iw, &ih, &ic)) {
+            L.fail("images[%d]: cannot decode the alpha mask of %s: %s", t.source, where.c_str(),
+                   stbi_failure_reason());
+            return -1;
+        }
+        if (iw > SCENE_MAX_MASK_SIDE || ih > SCENE_MAX_MASK_SIDE || iw < 1 || ih < 1) {
+            L.fail("images[%d]: the alpha mask of %s is %dx%d, outside 1..%d on a side",
+                   t.source, where.c_str(), iw, ih, SCENE_MAX_MASK_SIDE);
+            return -1;
+        }
         tinygltf::Image img;
         std::string e, w;
         if (!tinygltf::LoadImageData(&img, t.source, &e, &w, 0, 0, bytes.data(), (int)bytes.size(),
@@ -585,7 +605,6 @@ void add_primitive(Loader &L, int mesh_index, int prim_index, const double xf[16
         L.fail("%s: more than 2^32 vertices", where.c_str());
         return;
     }
-    L.indices.reserve(L.indices.size() + tris.size());
     for (size_t t = 0; t < tris.size(); t += 3) {
         const uint32_t a = tris[t], b = tris[t + 1], c = tris[t + 2];
         double n[3];
@@ -883,7 +902,7 @@ bool without_draco_indices(const char *path, bool glb, std::string &out)
 {
     out.clear();
     size_t n = 0;
-    char *bytes = fs_read_all(path, &n, nullptr);
+    char *bytes = fs_read_all(path, FS_MAX_SCENE_FILE, &n, nullptr);
     if (!bytes)
         return false;
     std::string file(bytes, n);
@@ -939,24 +958,111 @@ bool without_draco_indices(const char *path, bool glb, std::string &out)
     return true;
 }
 
+// Every file tinygltf opens goes through these: only regular files, each
+// under its size cap (fs_read_all), never waited on, and none outside the
+// scene's folder unless the user allows it: a scene from someone else must
+// not read /etc/passwd (or a folder, a FIFO, a device) into a buffer.
+struct FileGuard {
+    std::string main;      // the glTF itself, wherever the user put it
+    std::string folder;    // realpath of its folder
+    bool allow_outside = false;
+    std::string refused;   // the first refusal, for the error message
+};
+
+bool guarded_exists(const std::string &path, void *)
+{
+    struct stat st;
+    return stat(path.c_str(), &st) == 0; // the read says what is wrong with it
+}
+
+std::string guarded_expand(const std::string &path, void *)
+{
+    return path; // no ~ or $VAR: a uri names a file, nothing else
+}
+
+bool guarded_read(std::vector<unsigned char> *out, std::string *err, const std::string &path,
+                  void *user)
+{
+    auto *g = static_cast<FileGuard *>(user);
+    auto refuse = [&](const std::string &why) {
+        if (g->refused.empty())
+            g->refused = why;
+        if (err)
+            *err += why;
+        return false;
+    };
+    if (path != g->main && !g->allow_outside) {
+        char *real = realpath(path.c_str(), nullptr);
+        std::string r = real ? real : "";
+        std::free(real);
+        if (r.empty())
+            return refuse(path + ": cannot open: " + std::strerror(errno));
+        if (r.compare(0, g->folder.size() + 1, g->folder + "/") != 0)
+            return refuse(path + ": outside the scene's folder " + g->folder +
+                          " (--allow-outside-files reads it)");
+    }
+    ao_error e = {};
+    size_t n = 0;
+    char *bytes = fs_read_all(path.c_str(), FS_MAX_SCENE_FILE, &n, &e);
+    if (!bytes)
+        return refuse(e.msg);
+    out->assign(bytes, bytes + n);
+    std::free(bytes);
+    return true;
+}
+
+bool refuse_write(std::string *err, const std::string &path, const std::vector<unsigned char> &,
+                  void *)
+{
+    if (err)
+        *err += path + ": the loader writes nothing";
+    return false;
+}
+
+scene *load(const char *path, const scene_load_desc &desc, ao_error *err);
+
 } // namespace
 
+// Memory failures anywhere in tinygltf or the loader are one line, never an
+// abort: a hostile file can ask for more than there is.
 extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, ao_error *err)
 {
-    scene_load_desc desc = desc_in ? *desc_in : scene_load_desc{};
-    FILE *f = std::fopen(path, "rb");
-    if (!f) {
-        ao_error_set(err, AO_ERR_INPUT, "%s: cannot open: %s", path, std::strerror(errno));
+    try {
+        return load(path, desc_in ? *desc_in : scene_load_desc{}, err);
+    } catch (const std::bad_alloc &) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: out of memory while loading (the file asks for more "
+                     "than this machine has)", path);
+    } catch (const std::exception &x) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: cannot load: %s", path, x.what());
+    }
+    return nullptr;
+}
+
+namespace {
+
+scene *load(const char *path, const scene_load_desc &desc, ao_error *err)
+{
+    ao_error oe = {};
+    int fd = fs_open_regular(path, FS_MAX_SCENE_FILE, nullptr, &oe);
+    if (fd < 0) {
+        ao_error_set(err, AO_ERR_INPUT, "%s", oe.msg);
         return nullptr;
     }
     char magic[4] = {0, 0, 0, 0};
-    size_t got = std::fread(magic, 1, 4, f);
-    std::fclose(f);
+    ssize_t got = read(fd, magic, 4);
+    close(fd);
 
     if (scene_check_schema(path, err) != 0)
         return nullptr;
     tinygltf::Model model;
     tinygltf::TinyGLTF gltf;
+    FileGuard guard;
+    guard.main = path;
+    const char *env = std::getenv("SSAOVAL_ALLOW_OUTSIDE_FILES");
+    guard.allow_outside = desc.allow_outside != 0 || (env && std::strcmp(env, "1") == 0);
+    tinygltf::FsCallbacks fs = {guarded_exists, guarded_expand, guarded_read, refuse_write,
+                                &guard};
+    gltf.SetFsCallbacks(fs);
     ImageKeeper images;
     images.model = &model;
     gltf.SetImageLoader(keep_image_bytes, &images);
@@ -966,6 +1072,15 @@ extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, a
     std::string dir = path;
     size_t slash = dir.find_last_of('/');
     dir = slash == std::string::npos ? std::string(".") : dir.substr(0, slash);
+    if (dir.empty())
+        dir = "/";
+    {
+        char *real = realpath(dir.c_str(), nullptr);
+        guard.folder = real ? real : dir;
+        std::free(real);
+        if (guard.folder == "/")
+            guard.folder.clear(); // every path is under "/": the prefix is "/"
+    }
     std::string patched;
     bool ok;
     if (without_draco_indices(path, glb, patched)) {
@@ -980,7 +1095,8 @@ extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, a
                  : gltf.LoadASCIIFromFile(&model, &e, &w, path);
     }
     if (!ok) {
-        ao_error_set(err, AO_ERR_INPUT, "%s: %s", path, first_line(e).c_str());
+        ao_error_set(err, AO_ERR_INPUT, "%s: %s", path,
+                     guard.refused.empty() ? first_line(e).c_str() : guard.refused.c_str());
         return nullptr;
     }
 
@@ -1125,3 +1241,5 @@ extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, a
     }
     return s;
 }
+
+} // namespace

@@ -221,7 +221,7 @@ static int check_refs(const cJSON *root, const char *file, ao_error *err)
 static char *json_text(const char *path, size_t *size, ao_error *err)
 {
     size_t n = 0;
-    char *data = fs_read_all(path, &n, err);
+    char *data = fs_read_all(path, FS_MAX_SCENE_FILE, &n, err);
     if (!data)
         return NULL;
     if (n >= 4 && memcmp(data, "glTF", 4) == 0) {

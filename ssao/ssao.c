@@ -96,7 +96,7 @@ static void user_shader_error(const char *file, const char *log, ao_error *err)
 static GLuint compile(const ssao_gl *gl, const pipe_pass *ps, ssao_method method, ao_error *err)
 {
     char *user = NULL;
-    if (ps->fragment[0] && !(user = fs_read_all(ps->fragment, NULL, err)))
+    if (ps->fragment[0] && !(user = fs_read_all(ps->fragment, FS_MAX_CONFIG, NULL, err)))
         return 0;
     GLuint prog = gl->CreateProgram();
     for (int stage = 0; stage < 2; stage++) {
@@ -346,7 +346,7 @@ ssao_renderer *ssao_renderer_create(const scene *s, const camera *cam, const ssa
 
     /* The pipe: parse, pass a switched-off blur through, cull. */
     const char *file = d.pipe_path ? d.pipe_path : "ssao/default.pipe";
-    char *text = d.pipe_path ? fs_read_all(d.pipe_path, NULL, err) : NULL;
+    char *text = d.pipe_path ? fs_read_all(d.pipe_path, FS_MAX_CONFIG, NULL, err) : NULL;
     int bad = d.pipe_path && !text;
     bad = bad || ssao_pipe_parse(text ? text : ssao_src_default_pipe, file, &r->pipe, err) != 0;
     free(text);
@@ -658,6 +658,54 @@ static void run_frames(ssao_renderer *r)
     progress_end(prog);
 }
 
+/* The AO pass's shader, as errors name it. */
+static const char *ao_shader_name(const ssao_renderer *r)
+{
+    for (int i = 0; i < r->pipe.pass_count; i++)
+        if (r->keep[i] && r->pipe.passes[i].fragment[0])
+            return r->pipe.passes[i].fragment;
+    return r->d.method == SSAO_METHOD_HBAO   ? "the built-in hbao.frag"
+           : r->d.method == SSAO_METHOD_GTAO ? "the built-in gtao.frag"
+                                             : "the built-in ao.frag";
+}
+
+/* Every surface pixel's AO, blurred and raw, is a visibility in [0, 1]:
+ * whatever shader made it, a NaN or a 7.5 never reaches a metric. With
+ * clamp_ao they are clamped (NaN to 0) and counted in the header. */
+static int check_ao(const ssao_renderer *r, image *img, float *ao, float *raw, const float *mask,
+                    size_t n, ao_error *err)
+{
+    long bad = 0, nonfinite = 0;
+    size_t first = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (mask[i] == 0.0f)
+            continue;
+        float *v[2] = {&ao[i], &raw[i]};
+        for (int k = 0; k < 2; k++) {
+            if (*v[k] >= 0.0f && *v[k] <= 1.0f)
+                continue;
+            if (!bad++)
+                first = i;
+            nonfinite += !isfinite(*v[k]);
+            if (r->d.clamp_ao)
+                *v[k] = isnan(*v[k]) ? 0.0f : *v[k] < 0.0f ? 0.0f : 1.0f;
+        }
+    }
+    if (r->d.clamp_ao) {
+        image_set_metaf(img, "ssaoval.ao_clamped", "%ld", bad);
+        return 0;
+    }
+    if (!bad)
+        return 0;
+    int user = strstr(ao_shader_name(r), "the built-in") != ao_shader_name(r);
+    ao_error_set(err, user ? AO_ERR_INPUT : AO_ERR_INTERNAL,
+                 "%s: %ld AO values outside [0, 1] (%ld not finite), the first at pixel (%zu, "
+                 "%zu): AO is visibility in [0, 1] (--clamp-ao clamps and records them)",
+                 ao_shader_name(r), bad, nonfinite, first % (size_t)r->width,
+                 first / (size_t)r->width);
+    return -1;
+}
+
 /* The image of the passes' outputs: AO (blurred and raw), view depth and
  * mask, the normals and the Phong composites when asked. */
 static image *read_outputs(ssao_renderer *r, int ao_map, int ao_pass, int depth_pass, int phong,
@@ -717,7 +765,10 @@ static image *read_outputs(ssao_renderer *r, int ao_map, int ao_pass, int depth_
     for (size_t i = 0; i < n; i++)
         if (mask[i] == 0.0f)
             ao[i] = raw[i] = 1.0f;
-
+    if (check_ao(r, img, ao, raw, mask, n, err) != 0) {
+        image_destroy(img);
+        return NULL;
+    }
     return img;
 }
 
@@ -778,6 +829,20 @@ static void record_settings(const ssao_renderer *r, image *img)
                             (unsigned long long)scene_hash_file(SCENE_HASH_SEED,
                                                                 r->pipe.passes[i].fragment));
         }
+    /* The pipe's own uniforms and the pipe file's bytes: an edited value is
+     * another image, and says so. */
+    char uni[1024] = "";
+    size_t ul = 0;
+    for (int i = 0; i < r->pipe.pass_count; i++)
+        for (int u = 0; r->keep[i] && u < r->pipe.passes[i].uniform_count && ul < sizeof uni; u++)
+            ul += (size_t)snprintf(uni + ul, sizeof uni - ul, "%s%s.%s=%.9g", ul ? "," : "",
+                                   r->pipe.passes[i].name, r->pipe.passes[i].uniform_names[u],
+                                   r->pipe.passes[i].uniform_values[u]);
+    if (uni[0])
+        image_set_meta(img, "ssaoval.pipe_uniforms", uni);
+    if (r->d.pipe_path)
+        image_set_metaf(img, "ssaoval.pipe_hash", "%016llx",
+                        (unsigned long long)scene_hash_file(SCENE_HASH_SEED, r->d.pipe_path));
     ssao_desc_flags(&r->d, cam, sizeof cam);
     image_set_meta(img, "ssaoval.settings_flags", cam);
     image_set_meta(img, "ssaoval.resources", r->resources);

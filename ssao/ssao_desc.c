@@ -6,6 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "escape.h"
+
 const char *ssao_range_name(ssao_range r)
 {
     static const char *const names[] = {"smooth", "hard", "off"};
@@ -65,6 +67,8 @@ int ssao_desc_check(const ssao_desc *d, ao_error *err)
     if (!(d->radius > 0) || !isfinite(d->radius))
         ao_error_add(&all, AO_ERR_INPUT, "--radius: %g must be positive (a radius of 0 samples nothing)",
                      d->radius);
+    else if (d->radius > 1e9) /* SCENE_MAX_COORD: what both renderers hold in float */
+        ao_error_add(&all, AO_ERR_INPUT, "--radius: %g is over the limit of 1e9", d->radius);
     if (!isfinite(d->bias))
         ao_error_add(&all, AO_ERR_INPUT, "--bias: must be finite");
     if (d->noise_size < -1 || d->noise_size > 64)
@@ -159,8 +163,14 @@ void ssao_desc_flags(const ssao_desc *d, char *buf, int size)
     if (d->timer != SSAO_TIMER_AUTO && n > 0 && n < size)
         n += snprintf(buf + n, (size_t)(size - n), " --timer %s",
                       d->timer == SSAO_TIMER_QUERY ? "query" : "finish");
-    if (d->pipe_path && n > 0 && n < size)
-        snprintf(buf + n, (size_t)(size - n), " --pipe %s", d->pipe_path);
+    if (d->clamp_ao && n > 0 && n < size)
+        n += snprintf(buf + n, (size_t)(size - n), " --clamp-ao");
+    if (d->pipe_path && n > 0 && n < size) {
+        /* A path is one shell word, whatever it holds (';', '$', spaces). */
+        char q[2100];
+        esc_shell(q, sizeof q, d->pipe_path);
+        snprintf(buf + n, (size_t)(size - n), " --pipe %s", q);
+    }
 }
 
 int ssao_gl_from_name(const char *gl, const char *gpu, ssao_desc *d, ao_error *err)

@@ -67,6 +67,10 @@ typedef struct ssao_desc {
     ssao_gl_backend gl;     /* 0 -> OSMesa */
     int gpu;                /* EGL: the device index (0 the first); -1 = surfaceless */
     ssao_timer timer;       /* 0 -> auto */
+    /* AO outside [0, 1] or not finite on a surface pixel (a user shader's
+     * NaN, a 7.5) is an error naming the shader; clamp_ao instead clamps
+     * it into [0, 1] (NaN to 0) and records how many (ssaoval.ao_clamped). */
+    int clamp_ao;
 } ssao_desc;
 
 ssao_desc ssao_desc_resolve(ssao_desc d);

@@ -1,5 +1,7 @@
 #include "ssao_pipe.h"
 
+#include <float.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -94,6 +96,10 @@ static void parse_pass(char *line, int lineno, const char *file, pipe_pass *p, a
             if (!key[8] || strlen(key + 8) >= PIPE_NAME_MAX || end == val || *end)
                 ao_error_add(pr, AO_ERR_INPUT, "%s:%d: %s: expected uniform.NAME=NUMBER", file,
                              lineno, key);
+            /* As a flag's value: a float a shader can hold (no nan, inf, 1e999). */
+            else if (!isfinite(v) || fabs(v) > FLT_MAX)
+                ao_error_add(pr, AO_ERR_INPUT, "%s:%d: %s: '%s' is not a finite float", file,
+                             lineno, key, val);
             else if (p->uniform_count == PIPE_MAX_UNIFORMS)
                 ao_error_add(pr, AO_ERR_INPUT, "%s:%d: %s: at most %d uniforms", file, lineno,
                              key, PIPE_MAX_UNIFORMS);

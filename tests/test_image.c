@@ -56,7 +56,7 @@ static void test_interrupted_write(void)
           status);
     CHECK(count_files(dir) == 1, "no temporary file left (%d entries)", count_files(dir));
     size_t n = 0;
-    char *text = fs_read_all(path, &n, NULL);
+    char *text = fs_read_all(path, FS_MAX_JSON, &n, NULL);
     CHECK(text && n == 4 && memcmp(text, "old\n", 4) == 0, "the earlier file is intact");
     free(text);
 }
@@ -139,7 +139,7 @@ int main(void)
     CHECK(mis == NULL, "reading a missing file fails");
     /* Reading a corrupt EXR: an error, not a crash. */
     size_t n;
-    char *bytes = fs_read_all(path, &n, NULL);
+    char *bytes = fs_read_all(path, FS_MAX_JSON, &n, NULL);
     char cut[600];
     snprintf(cut, sizeof cut, "%s/cut.exr", check_tmpdir());
     fs_write_atomic(cut, bytes, n / 2, NULL);

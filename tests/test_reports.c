@@ -312,7 +312,7 @@ static void test_real_scene_declarations(void)
     char def[512];
     snprintf(def, sizeof def, "%s/../../reports/sweeps/default.json", SSAOVAL_SCENES_DIR);
     ao_error err = {0};
-    cJSON *dj = jsonout_read(def, &err), *builtin = cJSON_Parse(SWEEP_DEFAULT_SSAO);
+    cJSON *dj = jsonout_read(def, FS_MAX_CONFIG, &err), *builtin = cJSON_Parse(SWEEP_DEFAULT_SSAO);
     CHECK(dj && builtin && cJSON_Compare(cJSON_GetObjectItemCaseSensitive(dj, "ssao"), builtin, 1),
           "SWEEP_DEFAULT_SSAO is default.json's ssao block (%s)", err.msg);
     char *block = dj ? cJSON_PrintUnformatted(cJSON_GetObjectItemCaseSensitive(dj, "ssao")) : NULL;

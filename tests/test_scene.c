@@ -40,7 +40,7 @@ static void write_basic(const char *path, int embed)
 static void patch(const char *src, const char *dst, const char *from, const char *to)
 {
     size_t n;
-    char *text = fs_read_all(src, &n, NULL);
+    char *text = fs_read_all(src, FS_MAX_JSON, &n, NULL);
     char *at = text ? strstr(text, from) : NULL;
     CHECK(at != NULL, "'%s' not found in %s", from, src);
     if (!at) {
@@ -183,7 +183,7 @@ static void test_bad_input(void)
 
     /* A truncated .glb: header, a JSON chunk, then cut short. */
     size_t n;
-    char *json = fs_read_all(good, &n, NULL);
+    char *json = fs_read_all(good, FS_MAX_JSON, &n, NULL);
     size_t padded = (n + 3) & ~(size_t)3, total = 12 + 8 + padded;
     unsigned char *glb = calloc(1, total);
     uint32_t hdr[5] = {0x46546C67u, 2, (uint32_t)total, (uint32_t)padded, 0x4E4F534Au};

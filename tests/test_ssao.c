@@ -659,7 +659,7 @@ static void test_user_shader(void)
     scene_make_camera(s, &(scene_camera_desc){.width = 64, .height = 36}, &cam, NULL, NULL);
     char pipe[512], frag[512];
     ao_error err = {0};
-    char *design = fs_read_all(SSAOVAL_SCENES_DIR "/../../ssao/shaders/ao.frag", NULL, &err);
+    char *design = fs_read_all(SSAOVAL_SCENES_DIR "/../../ssao/shaders/ao.frag", FS_MAX_CONFIG, NULL, &err);
     CHECK(design != NULL, "ao.frag: %s", err.msg);
     static const char *const cases[3] = {"copy", "constant", "broken"};
     image *base = render(s, &cam, (ssao_desc){.seed = 5});
