@@ -234,6 +234,29 @@ out = subprocess.run(['oiiotool', '$tmp/n.exr', '--ch', 'ao', '--printstats'], c
 sys.exit(0 if 'NaN' not in out.split('Stats Min')[1].split('\n')[0] else 1)" \
   && ok || bad "--clamp-ao: not clamped, or not recorded"
 
+# llvmpipe's loop cap (ssao/README.md): 65535 iterations per invocation,
+# then the loop ends without a word. The documented figure, checked.
+cat > "$tmp/loop.frag" <<'EOF'
+#version 450 core
+uniform float u_n;
+in vec2 v_uv;
+layout(location = 0) out float o_ao;
+void main()
+{
+    float c = 0.0;
+    for (int i = 0; i < int(u_n); i++)
+        c += 1.0;
+    o_ao = c / u_n;
+}
+EOF
+max_ao_raw() { oiiotool "$1" --ch ao_raw --printstats 2>/dev/null | sed -n 's/.*Stats Max: \([0-9.]*\).*/\1/p'; }
+for n in 60000 100000; do
+  sed "s#output=AORaw:r32f\$#output=AORaw:r32f fragment=loop.frag uniform.u_n=$n#" "$root/ssao/default.pipe" > "$tmp/loop$n.pipe"
+  "$bin" render "$room" --size 8x4 --blur off --pipe "$tmp/loop$n.pipe" -o "$tmp/loop$n.exr" > /dev/null 2>&1
+done
+[ "$(max_ao_raw "$tmp/loop60000.exr")" = 1.000000 ] && [ "$(max_ao_raw "$tmp/loop100000.exr")" = 0.655350 ] \
+  && ok || bad "llvmpipe's loop cap is not the 65535 iterations ssao/README.md documents"
+
 # ---- 6. all or nothing; I/O failures exit 1; flags without overflow --------
 expect_error "--size: '4294967336x18' is not WxH" "$tmp/o.exr" "$bin" render "$room" --size 4294967336x18 -o "$tmp/o.exr"
 expect_error "up does not apply to the glTF camera" "$tmp/o.exr" "$bin" render "$room" --size 32x18 --up 0,0,1 -o "$tmp/o.exr"
