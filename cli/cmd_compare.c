@@ -121,6 +121,45 @@ static int same_provenance(const image *t, const char *tp, const image *r, const
     return 0;
 }
 
+/* A channel that holds something other than AO (depth, a mask, a
+ * reference's standard error, normals, a colour composite) compared as AO
+ * gives a number that means nothing. */
+static int not_ao(const char *ch)
+{
+    static const char *const prefixes[] = {"depth", "mask", "stderr", "spp", "N.", "phong",
+                                           "preview"};
+    for (size_t i = 0; i < sizeof prefixes / sizeof *prefixes; i++)
+        if (strncmp(ch, prefixes[i], strlen(prefixes[i])) == 0)
+            return 1;
+    return 0;
+}
+
+/* The channels' own radii must agree: "ao_rR" of a reference is the AO of
+ * radius R, the test's radius is in its header. */
+static int check_channels(const image *t, const char *tc, const char *tp, const char *rc,
+                          const char *rp, ao_error *err)
+{
+    const char *bad = not_ao(tc) ? tc : not_ao(rc) ? rc : NULL;
+    if (bad) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: channel '%s' is not AO (compare ao, ao_raw, "
+                     "ao_rR or an engine's Y/R/G/B); --force compares it anyway",
+                     bad == tc ? tp : rp, bad);
+        return -1;
+    }
+    const char *tr = image_get_meta(t, "ssaoval.radius");
+    if (tr && strncmp(rc, "ao_r", 4) == 0) {
+        double want = atof(tr), have = atof(rc + 4);
+        /* Channel names carry %g: six significant digits. */
+        if (!(fabs(have - want) <= 1e-5 * fabs(want))) {
+            ao_error_set(err, AO_ERR_INPUT, "%s vs %s: the test's radius is %s, channel '%s' is "
+                         "the reference's AO of radius %g; --force compares them anyway", tp, rp,
+                         tr, rc, have);
+            return -1;
+        }
+    }
+    return 0;
+}
+
 /* The channel to compare: the one asked for, else "ao" (EXR) or "Y" (PNG). */
 static const char *pick(const image *img, const char *want, const char *file, ao_error *err)
 {
@@ -201,6 +240,13 @@ int cmd_compare(int argc, char **argv)
         }
         const char *tc = err.code ? NULL : pick(t, tch, tp, &err);
         const char *rc2 = err.code ? NULL : pick(r, rch, rp, &err);
+        ao_error cerr = {0};
+        if (tc && rc2 && check_channels(t, tc, tp, rc2, rp, &cerr) != 0) {
+            if (!force)
+                ao_error_set(&err, cerr.code, "%s", cerr.msg), tc = NULL;
+            else
+                fprintf(stderr, "ssaoval: compare: warning: %s\n", cerr.msg);
+        }
         if (tc && rc2) {
             decode_channel(t, tc, tp, decode);
             decode_channel(r, rc2, rp, decode);

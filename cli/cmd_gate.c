@@ -6,12 +6,15 @@
 
 static const char help[] =
     "usage: ssaoval gate GATES.json RESULTS_DIR [--baseline BASE_DIR] [--junit OUT.xml]\n"
-    "                    [--update-baseline]\n"
+    "                    [--update-baseline] [--allow-missing] [--skip-regression]\n"
     "Checks a sweep's results (RESULTS_DIR/results.json) against the limits of a gate file\n"
     "and, with --baseline, against the results of an earlier sweep. Prints every check: value,\n"
     "limit, margin, pass or fail (a failure names its heatmap). --junit writes JUnit XML, one\n"
     "testcase per check. --update-baseline copies the results into BASE_DIR when every max\n"
-    "and min limit passes. Exit: 0 pass, 1 a check failed, 2 bad input. Format:\n"
+    "and min limit passes (exit 0 when it updated). Every planned point (plan.json) must have\n"
+    "a result, or the gate is refused; --allow-missing gates what is there and fails each\n"
+    "missing point. Regression and stable limits need --baseline; --skip-regression skips\n"
+    "them instead (JUnit <skipped>). Exit: 0 pass, 1 a check failed, 2 bad input. Format:\n"
     "reports/README.md.\n";
 
 /* One row per check; a failure's note (its heatmap, or why) under it. */
@@ -24,7 +27,8 @@ static void print_result(const gate_result *r, const gate_desc *d)
         char v[32], l[32], m[32];
         printf("%-14s %-34s %-38s %10s %10s %10s  %s\n", c->scene, c->id, c->what,
                cli_number(v, sizeof v, "%.5g", c->value), cli_number(l, sizeof l, "%.5g", c->limit),
-               cli_number(m, sizeof m, "%+.4g", c->margin), c->pass ? "pass" : "FAIL");
+               cli_number(m, sizeof m, "%+.4g", c->margin),
+               c->skipped ? "skipped" : c->pass ? "pass" : "FAIL");
         if (!c->pass && c->note[0])
             printf("%-14s   %s\n", "", c->note);
     }
@@ -45,6 +49,8 @@ int cmd_gate(int argc, char **argv)
     static const struct option opts[] = {{"baseline", required_argument, 0, 'b'},
                                          {"junit", required_argument, 0, 'j'},
                                          {"update-baseline", no_argument, 0, 'u'},
+                                         {"allow-missing", no_argument, 0, 'a'},
+                                         {"skip-regression", no_argument, 0, 's'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
     gate_desc d = {0};
@@ -55,6 +61,8 @@ int cmd_gate(int argc, char **argv)
         case 'b': d.baseline = optarg; break;
         case 'j': d.junit = optarg; break;
         case 'u': d.update_baseline = 1; break;
+        case 'a': d.allow_missing = 1; break;
+        case 's': d.skip_regression = 1; break;
         case 'h': fputs(help, stdout); return CLI_OK;
         default: return cli_usage_error("gate", "unknown flag");
         }
@@ -67,6 +75,10 @@ int cmd_gate(int argc, char **argv)
     if (rc < 0)
         return cli_fail(&err);
     print_result(&r, &d);
+    /* An update asked for and made is success: the regression checks
+     * compared with the baseline it replaced. */
+    if (r.baseline_updated > 0)
+        rc = 0;
     gate_result_free(&r);
     return rc == 0 ? CLI_OK : CLI_FAIL;
 }

@@ -94,5 +94,9 @@ int cmd_sweep(int argc, char **argv)
     printf("references: %d rendered (%.1f s), %d from the cache; converged points: %d rendered, "
            "%d from the cache\n", st.references_rendered, st.reference_seconds,
            st.references_cached, st.converged_rendered, st.converged_cached);
+    if (st.references_refused)
+        fprintf(stderr, "ssaoval: sweep: warning: %d cached references recorded another key "
+                        "than their name's (copied over, or stale) and were rendered again\n",
+                st.references_refused);
     return CLI_OK;
 }

@@ -350,6 +350,13 @@ int metric_compare(const metric_images *in, const metric_desc *desc_in, metric_r
     }
     double rn = isnan(out->ref_noise) ? 0 : out->ref_noise;
     out->rmse_corrected = sqrt(fmax(0, out->all.rmse * out->all.rmse - rn * rn));
+    if (out->valid_pixels == 0) {
+        /* Nothing measured, nothing scored: an empty image is not a
+         * perfect one (ssim 1, banding 0, noise 0 would pass any gate). */
+        out->psnr = out->ssim = out->noise = out->periodic_noise = NAN;
+        out->banding = out->banding_test = out->banding_ref = NAN;
+        out->ref_noise = out->rmse_corrected = NAN;
+    }
     free(valid), free(edge), free(sel), free(scratch), free(e);
     return 0;
 }

@@ -334,7 +334,11 @@ static int write_junit(const char *path, const check *cs, int n, int failed, ao_
         fputs(": ", f);
         esc_html(f, cs[i].what);
         fputs("\">", f);
-        if (!cs[i].pass) {
+        if (cs[i].skipped) {
+            fputs("<skipped message=\"", f);
+            esc_html(f, cs[i].note);
+            fputs("\"/>", f);
+        } else if (!cs[i].pass) {
             char v[32] = "n/a", l[32] = "n/a", m[32] = "n/a";
             if (isfinite(cs[i].value))
                 snprintf(v, sizeof v, "%.6g", cs[i].value);
@@ -377,6 +381,37 @@ int gate_check_file(const char *gate_path, ao_error *err)
 
 /* The baseline must come from a plan whose results can be compared with
  * these: the same scenes (files), views, sizes, seeds and reference. */
+static int has_regression_limits(const gate *gates, int ngates)
+{
+    for (int gi = 0; gi < ngates; gi++)
+        for (int li = 0; li < gates[gi].nlimits; li++)
+            if (!is_absolute(gates[gi].limits[li].kind))
+                return 1;
+    return 0;
+}
+
+/* A new, zeroed check of gate/scene/id at the end of *cs; NULL when memory
+ * runs out. */
+static check *add_check(check **cs, int *n, int *cap, const char *gate, const char *scene,
+                        const char *id, ao_error *err)
+{
+    if (*n == *cap) {
+        int nc = *cap ? *cap * 2 : 64;
+        check *grown = realloc(*cs, (size_t)nc * sizeof *grown);
+        if (!grown) {
+            ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+            return NULL;
+        }
+        *cs = grown, *cap = nc;
+    }
+    check *c = &(*cs)[(*n)++];
+    memset(c, 0, sizeof *c);
+    snprintf(c->gate, sizeof c->gate, "%s", gate);
+    snprintf(c->scene, sizeof c->scene, "%s", scene);
+    snprintf(c->id, sizeof c->id, "%s", id);
+    return c;
+}
+
 static int check_baseline_plan(const char *dir, const char *baseline, ao_error *err)
 {
     ao_error e = {0};
@@ -431,24 +466,38 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_re
                          "writes one)", path);
         }
     }
-    int rc = (res && cJSON_IsArray(rows) && (!d->baseline || have_base || d->update_baseline))
-                 ? 0 : -1;
+    int rc = (res && (!d->baseline || have_base || d->update_baseline)) ? 0 : -1;
     if (rc == 0 && err && err->code)
         rc = -1;
-    if (res && !cJSON_IsArray(rows)) {
-        ao_error_set(err, AO_ERR_INPUT, "%s/results.json: rows: expected a list (not written by "
-                     "ssaoval sweep?)", dir);
-        rc = -1;
-    }
-    /* Every row names its scene and point: a hand-edited or truncated file
-     * is bad input, never a crash or a silent skip. */
-    int ri = 0;
-    for (const cJSON *row = rc == 0 ? rows->child : NULL; row && rc == 0; row = row->next, ri++)
-        if (!jsonout_str(row, "scene") || !jsonout_str(row, "id")) {
-            ao_error_set(err, AO_ERR_INPUT, "%s/results.json: rows[%d]: no scene or id (not "
-                         "written by ssaoval sweep?)", dir, ri);
+    /* Green means every planned point was measured: the rows against the
+     * plan, each value in its domain (a hand-edited, truncated or partial
+     * file is bad input, never a crash, a silent skip or a pass). */
+    int missing = 0;
+    char first_missing[300] = "";
+    sweep_plan *plan = NULL;
+    if (rc == 0) {
+        ao_error perr = {0};
+        plan = sweep_load_plan(dir, &perr);
+        snprintf(path, sizeof path, "%s/results.json", dir);
+        if (!plan)
+            ao_error_set(err, AO_ERR_INPUT, "%s", perr.msg), rc = -1;
+        else if (sweep_check_results(plan, res, path, &missing, first_missing,
+                                     sizeof first_missing, err) != 0)
+            rc = -1;
+        else if (missing && !d->allow_missing) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: %d of %d planned points have no result (%s%s): "
+                         "run or merge the missing ones, or gate what is there with "
+                         "--allow-missing (each missing point then fails)", path, missing,
+                         plan->point_count, first_missing, missing > 3 ? ", ..." : "");
             rc = -1;
         }
+    }
+    if (rc == 0 && !d->baseline && !d->skip_regression && has_regression_limits(gates, ngates)) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: has regression or stable limits and no --baseline "
+                     "was given: give one, or --skip-regression (each such check then a JUnit "
+                     "<skipped>)", gate_path);
+        rc = -1;
+    }
     /* A baseline from another plan (size, scenes, views, reference) would
      * pass or fail for the wrong reasons. */
     if (rc == 0 && have_base) {
@@ -488,23 +537,23 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_re
             }
             for (int li = 0; li < g->nlimits; li++) {
                 const limit *l = &g->limits[li];
-                if (!is_absolute(l->kind) && !have_base)
-                    continue; /* said once, in the result */
-                if (n == cap) {
-                    cap = cap ? cap * 2 : 64;
-                    check *nc = realloc(cs, (size_t)cap * sizeof *nc);
-                    if (!nc) {
-                        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
-                        rc = -1;
-                        break;
-                    }
-                    cs = nc;
+                check *c = add_check(&cs, &n, &cap, g->name, scene, id, err);
+                if (!c) {
+                    rc = -1;
+                    break;
                 }
-                check *c = &cs[n++];
-                memset(c, 0, sizeof *c);
-                snprintf(c->gate, sizeof c->gate, "%s", g->name);
-                snprintf(c->scene, sizeof c->scene, "%s", scene);
-                snprintf(c->id, sizeof c->id, "%s", id);
+                if (!is_absolute(l->kind) && !have_base) {
+                    /* Asked for (--skip-regression) or nothing to compare
+                     * with yet: a skipped testcase, never a silent one. */
+                    c->kind = l->kind, c->skipped = 1, c->pass = 1;
+                    c->value = value_of(row, l->metric), c->limit = c->margin = NAN;
+                    snprintf(c->what, sizeof c->what, "%s %s", l->metric, LIMIT_KINDS[l->kind]);
+                    snprintf(c->note, sizeof c->note, "skipped: %s",
+                             base_replaced_other_plan ? "the baseline comes from another plan"
+                             : d->baseline            ? "no baseline yet"
+                                                      : "no --baseline (--skip-regression)");
+                    continue;
+                }
                 double v = value_of(row, l->metric);
                 if (!is_absolute(l->kind) && !brow) {
                     c->kind = l->kind;
@@ -528,16 +577,30 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_re
                 }
             }
         }
-        if (rc == 0 && matched == 0) {
+        if (rc == 0 && matched == 0 && !missing) {
             ao_error_set(err, AO_ERR_INPUT, "%s: %s: no result matches scene '%s' and its "
                          "selector (missing results?)", gate_path, g->name, g->scene);
             rc = -1;
         }
     }
-    int has_reg = 0;
-    for (int gi = 0; gi < ngates; gi++)
-        for (int li = 0; li < gates[gi].nlimits; li++)
-            has_reg |= !is_absolute(gates[gi].limits[li].kind);
+    /* --allow-missing: each planned point without a result is a failed check. */
+    for (int i = 0; rc == 0 && plan && missing && i < plan->point_count; i++) {
+        const sweep_point *q = &plan->points[i];
+        const char *sn = plan->scenes[q->scene].name;
+        if (find_row(rows, sn, q->id))
+            continue;
+        check *c = add_check(&cs, &n, &cap, "planned points", sn, q->id, err);
+        if (!c) {
+            rc = -1;
+            break;
+        }
+        c->kind = GATE_MAX, c->value = c->limit = c->margin = NAN;
+        snprintf(c->what, sizeof c->what, "measured");
+        snprintf(c->note, sizeof c->note, "planned in plan.json, no result (--allow-missing)");
+        failed++, failed_absolute++;
+    }
+    sweep_plan_destroy(plan);
+    int has_reg = has_regression_limits(gates, ngates);
     int updated = 0;
     if (rc == 0 && d->junit)
         rc = write_junit(d->junit, cs, n, failed, err);

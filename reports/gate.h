@@ -17,7 +17,11 @@
 #include "ao_error.h"
 
 typedef struct gate_desc {
-    const char *baseline;        /* NULL: regression limits are skipped (and said so) */
+    const char *baseline;        /* NULL: regression limits are an error, unless skip_regression */
+    int skip_regression;         /* no baseline: each regression/stable check is skipped
+                                  * (a JUnit <skipped>), not an error */
+    int allow_missing;           /* planned points without a result: each a failed check,
+                                  * not an error */
     const char *junit;           /* NULL: no JUnit XML */
     int update_baseline;         /* write the results as the baseline when every max and min
                                   * limit passes (regression and stability checks compare
@@ -38,6 +42,7 @@ typedef struct gate_check {
     double value;        /* GATE_STABLE: |value - baseline| */
     double limit, margin; /* margin >= 0 passes; NaN when a value is missing */
     int pass;
+    int skipped;         /* a regression/stable check with nothing to compare with */
     char note[300];      /* why it failed, or its heatmap */
 } gate_check;
 

@@ -191,22 +191,20 @@ report_model *report_model_load(const char *dir, ao_error *err)
     snprintf(path, sizeof path, "%s/results.json", dir);
     m->results = jsonout_read(path, FS_MAX_JSON, err);
     const cJSON *rows_j = cJSON_GetObjectItemCaseSensitive(m->results, "rows");
-    if (!m->results || !cJSON_IsArray(rows_j)) {
-        if (m->results)
-            ao_error_set(err, AO_ERR_INPUT, "%s: rows: expected a list (run ssaoval sweep first)",
-                         path);
+    /* Every value in its domain, every row a planned point, once: a report
+     * of part of a plan would rank what happens to be there. */
+    int missing = 0;
+    char first_missing[300] = "";
+    if (!m->results || sweep_check_results(m->plan, m->results, path, &missing, first_missing,
+                                           sizeof first_missing, err) != 0) {
         report_model_destroy(m);
         return NULL;
     }
-    /* A report of part of a plan would rank what happens to be there. */
-    double missing = jsonout_num(m->results, "points_missing");
-    if (!(missing == 0)) {
-        char count[32] = "some";
-        if (isfinite(missing))
-            snprintf(count, sizeof count, "%.0f", missing);
-        ao_error_set(err, AO_ERR_INPUT, "%s: %s of %d planned points are missing (an unfinished "
-                     "sweep, or one shard): finish it with ssaoval sweep --resume, or merge the "
-                     "shards first (ssaoval sweep --merge)", path, count, m->plan->point_count);
+    if (missing) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: %d of %d planned points are missing (%s%s: an "
+                     "unfinished sweep, or one shard): finish it with ssaoval sweep --resume, or "
+                     "merge the shards first (ssaoval sweep --merge)", path, missing,
+                     m->plan->point_count, first_missing, missing > 3 ? ", ..." : "");
         report_model_destroy(m);
         return NULL;
     }

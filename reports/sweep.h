@@ -139,6 +139,17 @@ int sweep_collect(const char *dir, ao_error *err);
  * with err set. */
 int sweep_merge(const char *const *dirs, int count, const char *out, ao_error *err);
 
+/* What results.json must be before anything gates or reports on it: its
+ * rows a list, each row a planned point (scene, id) and none twice, every
+ * value in its domain (errors non-negative, ssim at most 1, counts
+ * non-negative integers, numbers finite or null), points_planned and
+ * points_missing non-negative integers. *missing gets the planned points
+ * without a row, first_missing the first few of them ("scene/id, ...").
+ * Returns 0, or -1 with err naming the file and rows[i].KEY. */
+struct cJSON;
+int sweep_check_results(const sweep_plan *p, const struct cJSON *results, const char *file,
+                        int *missing, char *first_missing, size_t first_size, ao_error *err);
+
 /* The camera desc of a view (its glTF camera or its pose), at its size. */
 void sweep_scene_camera_desc(const sweep_scene *sc, scene_camera_desc *cd);
 

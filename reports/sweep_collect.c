@@ -165,6 +165,152 @@ int sweep_collect(const char *dir, ao_error *err)
     return rc == 0 ? missing : -1;
 }
 
+/* ---- results, checked on read -------------------------------------------- */
+
+/* A metric's domain: counts are non-negative integers; signed errors (bias)
+ * and psnr any finite number; ssim in [-1, 1]; every other metric an error
+ * magnitude or spread, non-negative. */
+static const char *metric_domain_error(const char *key, double v)
+{
+    size_t n = strlen(key);
+    int count = strcmp(key, "valid_pixels") == 0 || (n >= 6 && strcmp(key + n - 6, "pixels") == 0) ||
+                strcmp(key, "mask_disagree") == 0;
+    int is_signed = strcmp(key, "psnr") == 0 || (n >= 4 && strcmp(key + n - 4, "bias") == 0);
+    if (!isfinite(v))
+        return "not finite";
+    if (count && (v < 0 || v != floor(v)))
+        return "not a non-negative integer";
+    if (strcmp(key, "ssim") == 0 && !(v >= -1 && v <= 1))
+        return "outside [-1, 1]";
+    if (!count && !is_signed && strcmp(key, "ssim") != 0 && v < 0)
+        return "negative";
+    return NULL;
+}
+
+static int check_row(const cJSON *row, int i, const char *file, ao_error *err)
+{
+    if (!cJSON_IsObject(row) || !jsonout_str(row, "scene") || !jsonout_str(row, "id")) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d]: expected an object with a scene and an id",
+                     file, i);
+        return -1;
+    }
+    const cJSON *m = cJSON_GetObjectItemCaseSensitive(row, "metrics");
+    if (!cJSON_IsObject(m)) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d].metrics: expected an object", file, i);
+        return -1;
+    }
+    for (const cJSON *v = m->child; v; v = v->next) {
+        /* excluded_pixels: {total, background, edges, nonfinite}, counts. */
+        if (strcmp(v->string, "excluded_pixels") == 0 && cJSON_IsObject(v)) {
+            for (const cJSON *c = v->child; c; c = c->next)
+                if (!cJSON_IsNumber(c) || metric_domain_error("pixels", c->valuedouble)) {
+                    ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d].metrics.excluded_pixels.%s: "
+                                 "expected a non-negative integer", file, i, c->string);
+                    return -1;
+                }
+            continue;
+        }
+        const char *why = cJSON_IsNull(v) ? NULL
+                          : !cJSON_IsNumber(v) ? "expected a number or null"
+                                               : metric_domain_error(v->string, v->valuedouble);
+        if (why) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d].metrics.%s: %s", file, i, v->string, why);
+            return -1;
+        }
+    }
+    const cJSON *t = cJSON_GetObjectItemCaseSensitive(row, "timing");
+    const struct { const cJSON *obj; const char *key, *where; } nums[] = {
+        {row, "fetches_per_pixel", ""}, {t, "frame_seconds", "timing."},
+        {t, "wall_frame_seconds", "timing."}};
+    for (size_t k = 0; k < sizeof nums / sizeof *nums; k++) {
+        const cJSON *v = cJSON_GetObjectItemCaseSensitive(nums[k].obj, nums[k].key);
+        if (v && !cJSON_IsNull(v) && !(cJSON_IsNumber(v) && isfinite(v->valuedouble) &&
+                                       v->valuedouble >= 0)) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d].%s%s: expected a non-negative number "
+                         "or null", file, i, nums[k].where, nums[k].key);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+static int by_key(const void *a, const void *b)
+{
+    return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
+int sweep_check_results(const sweep_plan *p, const cJSON *results, const char *file,
+                        int *missing, char *first_missing, size_t first_size, ao_error *err)
+{
+    const cJSON *rows = cJSON_GetObjectItemCaseSensitive(results, "rows");
+    if (!cJSON_IsArray(rows)) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: rows: expected a list (not written by ssaoval "
+                     "sweep?)", file);
+        return -1;
+    }
+    static const char *const counts[] = {"points_planned", "points_missing"};
+    for (int k = 0; k < 2; k++) {
+        const cJSON *v = cJSON_GetObjectItemCaseSensitive(results, counts[k]);
+        if (v && !(cJSON_IsNumber(v) && v->valuedouble >= 0 &&
+                   v->valuedouble == floor(v->valuedouble))) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: %s: expected a non-negative integer", file,
+                         counts[k]);
+            return -1;
+        }
+    }
+    /* The plan's points as sorted "scene\nid" keys; each row finds its own
+     * and marks it (a second row of the same point is a duplicate). */
+    size_t np = (size_t)p->point_count, klen = sizeof p->scenes[0].name + sizeof p->points[0].id;
+    char *keys = malloc(np * klen + 1), **sorted = malloc((np + 1) * sizeof *sorted);
+    unsigned char *seen = calloc(np + 1, 1);
+    int rc = keys && sorted && seen ? 0 : -1;
+    if (rc)
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+    for (size_t i = 0; rc == 0 && i < np; i++) {
+        sorted[i] = keys + i * klen;
+        snprintf(sorted[i], klen, "%s\n%s", p->scenes[p->points[i].scene].name, p->points[i].id);
+    }
+    if (rc == 0)
+        qsort(sorted, np, sizeof *sorted, by_key);
+    int ri = 0;
+    for (const cJSON *row = rc == 0 ? rows->child : NULL; row; row = row->next, ri++) {
+        if ((rc = check_row(row, ri, file, err)) != 0)
+            break;
+        char want[sizeof p->scenes[0].name + sizeof p->points[0].id + 2];
+        snprintf(want, sizeof want, "%s\n%s", jsonout_str(row, "scene"), jsonout_str(row, "id"));
+        const char *w = want;
+        char **hit = np ? bsearch(&w, sorted, np, sizeof *sorted, by_key) : NULL;
+        if (!hit) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d]: point %s/%s is not in plan.json", file,
+                         ri, jsonout_str(row, "scene"), jsonout_str(row, "id"));
+            rc = -1;
+            break;
+        }
+        if (seen[hit - sorted]++) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d]: point %s/%s appears twice", file, ri,
+                         jsonout_str(row, "scene"), jsonout_str(row, "id"));
+            rc = -1;
+            break;
+        }
+    }
+    if (rc == 0) {
+        *missing = 0;
+        if (first_size)
+            first_missing[0] = '\0';
+        for (size_t i = 0; i < np; i++)
+            if (!seen[i] && (*missing)++ < 3 && first_size) {
+                size_t at = strlen(first_missing);
+                snprintf(first_missing + at, first_size - at, "%s%.*s/%s", at ? ", " : "",
+                         (int)strcspn(sorted[i], "\n"), sorted[i],
+                         sorted[i] + strcspn(sorted[i], "\n") + 1);
+            }
+        /* The rows are the truth: a stale points_missing (rows deleted
+         * by hand) does not hide a missing point. */
+    }
+    free(keys), free(sorted), free(seen);
+    return rc;
+}
+
 int sweep_merge(const char *const *dirs, int count, const char *out, ao_error *err)
 {
     sweep_plan *first = NULL;

@@ -8,6 +8,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -56,6 +58,25 @@ static int scene_radii(const sweep_plan *p, int si, rtao_desc *rd, ao_error *err
     return 0;
 }
 
+/* A view that sees almost no surface measures nothing: refused before any
+ * SSAO point is rendered (SWEEP_MIN_SURFACE). */
+static int check_view_surface(const sweep_scene *sc, const image *ref, ao_error *err)
+{
+    const float *mask = image_channel(ref, "mask");
+    size_t n = (size_t)ref->width * ref->height;
+    long surface = 0;
+    for (size_t i = 0; mask && i < n; i++)
+        surface += mask[i] > 0.5f;
+    long need = (long)fmax(SWEEP_MIN_SURFACE_PIXELS, SWEEP_MIN_SURFACE_FRACTION * (double)n);
+    if (mask && surface < need) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: view '%s' sees surface at %ld of %zu pixels, under "
+                     "the minimum of %ld: it looks past the scene or starts inside it",
+                     sc->path, sc->view[0] ? sc->view : sc->name, surface, n, need);
+        return -1;
+    }
+    return 0;
+}
+
 /* Loads the scene and its camera, and finds or renders its reference. */
 static int scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx *c,
                       sweep_run_stats *stats, ao_error *err)
@@ -96,10 +117,19 @@ static int scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx 
     if (fs_exists(c->ref_path)) {
         ao_error rerr = {0};
         c->ref = image_read(c->ref_path, &rerr);
-        if (c->ref) {
-            stats->references_cached++;
-            return 0; /* an unreadable cache entry is rendered again */
-        }
+        /* An entry proves itself: the key it records, and the scene's
+         * content hash, must be this point's (a file copied over another's
+         * name, or a hash collision, is rendered again). */
+        const char *rk = c->ref ? image_get_meta(c->ref, "ssaoval.cache_key") : NULL;
+        const char *rh = c->ref ? image_get_meta(c->ref, "ssaoval.scene_hash") : NULL;
+        char want_hash[20];
+        snprintf(want_hash, sizeof want_hash, "%016llx", (unsigned long long)c->s->content_hash);
+        if (c->ref && rk && strcmp(rk, key) == 0 && (!rh || strcmp(rh, want_hash) == 0))
+            return check_view_surface(sc, c->ref, err) != 0 ? -1 : (stats->references_cached++, 0);
+        if (c->ref)
+            stats->references_refused++;
+        image_destroy(c->ref); /* unreadable or not this key: rendered again */
+        c->ref = NULL;
     }
     rtao_scene *rs = rtao_scene_create(c->s, 0, err);
     if (!rs)
@@ -115,6 +145,8 @@ static int scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx 
     image_set_meta(c->ref, "ssaoval.cache_key", key);
     image_set_meta(c->ref, "ssaoval.version", SSAOVAL_VERSION);
     image_set_meta(c->ref, "ssaoval.scene", sc->path);
+    if (check_view_surface(sc, c->ref, err) != 0)
+        return -1;
     return image_write_exr(c->ref, c->ref_path, err);
 }
 
@@ -413,8 +445,55 @@ static int run_points(const sweep_plan *p, const int *todo, int n, const scene_c
     return 0;
 }
 
+/* One writer per folder: an exclusive flock on DIR/.ssaoval.lock, which
+ * holds the writer's pid. The kernel drops the lock when the process dies,
+ * SIGKILL included, so no lock is ever stale. Returns the descriptor, or
+ * -1 with err naming the pid of the sweep that holds it. */
+static int lock_folder(const char *dir, ao_error *err)
+{
+    char path[1400];
+    snprintf(path, sizeof path, "%s/.ssaoval.lock", dir);
+    int fd = open(path, O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0666);
+    if (fd < 0) {
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot lock: %s", path, strerror(errno));
+        return -1;
+    }
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        char pid[32] = "";
+        ssize_t n = pread(fd, pid, sizeof pid - 1, 0);
+        pid[n > 0 ? n : 0] = '\0';
+        pid[strcspn(pid, "\n")] = '\0';
+        close(fd);
+        ao_error_set(err, AO_ERR_INPUT, "%s: another sweep (pid %s) is writing this folder: "
+                     "wait for it, or use another -o", dir, pid[0] ? pid : "unknown");
+        return -1;
+    }
+    char pid[32];
+    int n = snprintf(pid, sizeof pid, "%ld\n", (long)getpid());
+    if (ftruncate(fd, 0) != 0 || pwrite(fd, pid, (size_t)n, 0) != n) {
+        /* The lock holds without the pid: only the message would lack it. */
+    }
+    return fd;
+}
+
+static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
+                      sweep_run_stats *stats_out, ao_error *err);
+
 int sweep_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
               sweep_run_stats *stats_out, ao_error *err)
+{
+    if (fs_mkdirs(dir, err) != 0)
+        return -1;
+    int lock = lock_folder(dir, err);
+    if (lock < 0)
+        return -1;
+    int rc = run_locked(p, dir, d, stats_out, err);
+    close(lock); /* and with it the lock */
+    return rc;
+}
+
+static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
+                      sweep_run_stats *stats_out, ao_error *err)
 {
     sweep_run_stats st = {0}, *stats = &st;
     int shards = d->shard_count > 0 ? d->shard_count : 1, shard = d->shard_index;

@@ -27,12 +27,19 @@ typedef struct sweep_run_stats {
     int points_run;           /* rendered by this run */
     int points_skipped;       /* --resume: already done */
     int references_rendered, references_cached;
+    int references_refused;   /* cache entries whose recorded key was another's: rendered again */
     int converged_rendered, converged_cached;
     double reference_seconds; /* spent rendering references */
     int points_missing;       /* after collecting: planned, not done (other shards) */
 } sweep_run_stats;
 
-/* stats may be NULL. */
+/* A view must see surface on at least this many pixels and this fraction
+ * of them, or the sweep refuses it (exit 2) before rendering its points. */
+#define SWEEP_MIN_SURFACE_PIXELS 64
+#define SWEEP_MIN_SURFACE_FRACTION 0.01
+
+/* One sweep at a time writes DIR: a second is refused (exit 2, naming the
+ * first's pid); the lock dies with its process. stats may be NULL. */
 int sweep_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
               sweep_run_stats *stats, ao_error *err);
 

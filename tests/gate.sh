@@ -75,7 +75,7 @@ out=$(gate '{"gates": [{"max": {"rmse": 0.001}}]}' "$tmp/r" --baseline "$tmp/bas
 [ $rc = 1 ] && ! cmp -s "$tmp/r/results.json" "$tmp/base/results.json" && ok || bad "a failing absolute limit updated the baseline"
 cp "$tmp/base/results.json" "$tmp/old.json"
 out=$(gate '{"gates": [{"stable": {"rmse": {"relative": 0.001}}, "max": {"rmse": 0.9}}]}' "$tmp/r" --baseline "$tmp/base" --update-baseline); rc=$?
-[ $rc = 1 ] && cmp -s "$tmp/r/results.json" "$tmp/base/results.json" && ok || bad "an intended change (stability check failing) did not update the baseline: exit $rc"
+[ $rc = 0 ] && cmp -s "$tmp/r/results.json" "$tmp/base/results.json" && ok || bad "an intended change (stability check failing) did not update the baseline: exit $rc"
 
 # Bad input: exit 2, one line naming the file and the key.
 printf '{"gates": [{"max": {"rmse": 1}}]}' > "$tmp/ok.json"

@@ -1,0 +1,124 @@
+#!/usr/bin/env bash
+# Verdicts you can bet on: no gate or report passes on incomplete, mixed or
+# impossible results. Missing points, rows outside the plan, impossible
+# values, regression limits with no baseline, a view that sees nothing, two
+# sweeps in one folder, a reference channel of another radius, a cache
+# entry copied over another's.
+set -uo pipefail
+bin=$1 root=$2
+. "$(dirname "$0")/lib.sh"
+export SSAOVAL_PROGRESS=0
+corner=$root/scenes/bundled/corner.gltf
+
+cat > "$tmp/toy.json" <<JSON
+{"size": [48, 27], "scenes": [{"file": "$corner"}],
+ "ssao": {"kernel": [8, 20], "noise": [4], "blur": [4], "repeat": 1},
+ "reference": {"stderr": 0.05, "max_spp": 32}, "converged": {"kernel": 32}}
+JSON
+"$bin" sweep "$tmp/toy.json" -o "$tmp/r" > /dev/null 2>&1 || bad "sweep failed"
+printf '{"gates": [{"max": {"rmse": 1}}]}' > "$tmp/max.json"
+"$bin" gate "$tmp/max.json" "$tmp/r" > /dev/null && ok || bad "a complete sweep does not pass"
+
+# edited DIR PYTHON: a copy of $tmp/r as DIR, its results.json changed by
+# the Python statements (d is the document).
+edited() {
+  rm -rf "$1"; cp -r "$tmp/r" "$1"
+  python3 - "$1/results.json" "$2" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+exec(sys.argv[2])
+json.dump(d, open(sys.argv[1], "w"))
+PY
+}
+
+# ---- complete or refused ----------------------------------------------------
+edited "$tmp/gone" 'del d["rows"][1]'
+expect_error "1 of 3 planned points have no result" "" "$bin" gate "$tmp/max.json" "$tmp/gone"
+expect_error "1 of 3 planned points are missing" "" "$bin" report "$tmp/gone"
+out=$("$bin" gate "$tmp/max.json" "$tmp/gone" --allow-missing --junit "$tmp/gone.xml"); rc=$?
+[ $rc = 1 ] && echo "$out" | grep -q 'measured.*FAIL' && grep -q '<failure' "$tmp/gone.xml" && ok \
+  || bad "--allow-missing: a missing point is not a failed check (exit $rc)"
+edited "$tmp/extra" 'r = dict(d["rows"][0]); r["id"] = "k99-not-planned"; d["rows"].append(r)'
+expect_error "k99-not-planned is not in plan.json" "" "$bin" gate "$tmp/max.json" "$tmp/extra"
+expect_error "k99-not-planned is not in plan.json" "" "$bin" report "$tmp/extra"
+edited "$tmp/dup" 'd["rows"].append(d["rows"][0])'
+expect_error "appears twice" "" "$bin" gate "$tmp/max.json" "$tmp/dup"
+# A shard's half merged alone: merge writes and says so; gate refuses it.
+"$bin" sweep "$tmp/toy.json" -o "$tmp/s1" --shard 1/2 > /dev/null 2>&1
+"$bin" sweep --merge "$tmp/s1" -o "$tmp/m" > /dev/null 2> "$tmp/merge.err"
+grep -q "planned points are missing" "$tmp/merge.err" && ok || bad "merge of one shard did not say points are missing"
+expect_error "planned points have no result" "" "$bin" gate "$tmp/max.json" "$tmp/m"
+
+# ---- values checked on read ---------------------------------------------------
+edited "$tmp/v1" 'd["rows"][0]["metrics"]["rmse"] = -0.5'
+expect_error "rows[0].metrics.rmse: negative" "" "$bin" gate "$tmp/max.json" "$tmp/v1"
+edited "$tmp/v2" 'd["rows"][0]["metrics"]["rmse"] = -1e308'
+expect_error "rows[0].metrics.rmse: negative" "" "$bin" gate "$tmp/max.json" "$tmp/v2"
+edited "$tmp/v3" 'd["rows"][0]["metrics"]["ssim"] = 1.5'
+expect_error "rows[0].metrics.ssim: outside [-1, 1]" "" "$bin" gate "$tmp/max.json" "$tmp/v3"
+edited "$tmp/v4" 'd["rows"][0]["metrics"]["valid_pixels"] = 10.5'
+expect_error "rows[0].metrics.valid_pixels: not a non-negative integer" "" "$bin" gate "$tmp/max.json" "$tmp/v4"
+edited "$tmp/v5" 'd["rows"][0]["fetches_per_pixel"] = "many"'
+expect_error "rows[0].fetches_per_pixel: expected a non-negative number" "" "$bin" gate "$tmp/max.json" "$tmp/v5"
+edited "$tmp/v6" 'd["points_missing"] = -5'
+expect_error "points_missing: expected a non-negative integer" "" "$bin" gate "$tmp/max.json" "$tmp/v6"
+edited "$tmp/v7" 'd["rows"][0]["metrics"] = None'
+expect_error "rows[0].metrics: expected an object" "" "$bin" gate "$tmp/max.json" "$tmp/v7"
+rm -rf "$tmp/v8"; cp -r "$tmp/r" "$tmp/v8"; printf '{"rows": []}' >> "$tmp/v8/results.json"
+expect_error "text after the JSON document" "" "$bin" gate "$tmp/max.json" "$tmp/v8"
+
+# ---- no silent skips ------------------------------------------------------------
+printf '{"gates": [{"max": {"rmse": 1}, "regression": {"rmse": {"relative": 0.05}}}]}' > "$tmp/reg.json"
+expect_error "has regression or stable limits and no --baseline" "" "$bin" gate "$tmp/reg.json" "$tmp/r"
+"$bin" gate "$tmp/reg.json" "$tmp/r" --skip-regression --junit "$tmp/skip.xml" > "$tmp/skip.out"; rc=$?
+[ $rc = 0 ] && grep -q 'skipped' "$tmp/skip.out" && grep -q '<skipped message=' "$tmp/skip.xml" \
+  && python3 -c "import xml.dom.minidom as m; m.parse('$tmp/skip.xml')" && ok \
+  || bad "--skip-regression: no JUnit <skipped> (exit $rc)"
+
+# ---- nothing measured, nothing passed ---------------------------------------------
+cat > "$tmp/sky.json" <<JSON
+{"size": [48, 27], "scenes": [{"file": "$corner", "views": [{"name": "sky", "look_from": [0, 1, 0], "look_at": [0, 50, 0.01]}]}],
+ "ssao": {"kernel": [8], "repeat": 1}, "reference": {"stderr": 0.05, "max_spp": 16}, "converged": {"kernel": 16}}
+JSON
+expect_error "view 'sky' sees surface at" "" "$bin" sweep "$tmp/sky.json" -o "$tmp/sky"
+[ -z "$(ls "$tmp/sky/points"/*/*.json 2>/dev/null)" ] && ok || bad "a view that sees nothing was scored"
+# compare of two images with no valid pixel: no number at all.
+"$bin" render "$corner" --look-from 0,1,0 --look-at 0,50,0.01 --size 32x18 -o "$tmp/sky_s.exr" > /dev/null 2>&1
+"$bin" reference "$corner" --look-from 0,1,0 --look-at 0,50,0.01 --size 32x18 --spp 4 -o "$tmp/sky_r.exr" > /dev/null 2>&1
+expect_error "no valid pixel to compare" "" "$bin" compare "$tmp/sky_s.exr" "$tmp/sky_r.exr"
+
+# ---- one writer per folder ----------------------------------------------------------
+# Another writer holds the folder's lock (flock(1) -o stands in for a sweep in
+# flight, deterministically): a sweep there is refused, naming its pid.
+command -v flock > /dev/null || bad "flock(1) (util-linux) is missing"
+mkdir -p "$tmp/busy"; echo 4242 > "$tmp/busy/.ssaoval.lock"
+flock -o "$tmp/busy/.ssaoval.lock" sleep 30 &
+holder=$!
+for _ in $(seq 50); do flock -n "$tmp/busy/.ssaoval.lock" true 2>/dev/null || break; sleep 0.1; done
+expect_error "another sweep (pid 4242) is writing this folder" "" "$bin" sweep "$tmp/toy.json" -o "$tmp/busy"
+[ ! -e "$tmp/busy/plan.json" ] && ok || bad "a refused sweep wrote plan.json"
+# The holder killed (SIGKILL): the kernel drops the lock, nothing is stale.
+kill -9 $holder; wait $holder 2>/dev/null
+"$bin" sweep "$tmp/toy.json" -o "$tmp/busy" > /dev/null 2>&1 && grep -qx "[0-9]*" "$tmp/busy/.ssaoval.lock" && ok \
+  || bad "a killed writer's lock was stale"
+
+# ---- compare: the radius and the channel ----------------------------------------------
+"$bin" reference "$corner" --size 32x18 --spp 8 --radius 0.375,0.75 -o "$tmp/two.exr" > /dev/null 2>&1
+"$bin" render "$corner" --size 32x18 --radius 0.75 -o "$tmp/t75.exr" > /dev/null 2>&1
+expect_error "the test's radius is 0.75, channel 'ao_r0.375'" "" "$bin" compare "$tmp/t75.exr" "$tmp/two.exr" --ref-channel ao_r0.375
+expect_error "channel 'stderr_r0.75' is not AO" "" "$bin" compare "$tmp/t75.exr" "$tmp/two.exr" --ref-channel stderr_r0.75
+"$bin" compare "$tmp/t75.exr" "$tmp/two.exr" --ref-channel ao_r0.75 > /dev/null && ok || bad "compare of the right radius refused"
+
+# ---- cache entries prove themselves ---------------------------------------------------
+cat > "$tmp/two_scenes.json" <<JSON
+{"size": [48, 27], "scenes": [{"file": "$corner"}, {"file": "$root/scenes/bundled/room.gltf"}],
+ "ssao": {"kernel": [8], "repeat": 1}, "reference": {"stderr": 0.05, "max_spp": 16}, "converged": {"kernel": 16}}
+JSON
+"$bin" sweep "$tmp/two_scenes.json" -o "$tmp/c1" > /dev/null 2>&1
+a=$(ls "$tmp/c1/cache"/ref-corner-*.exr) b=$(ls "$tmp/c1/cache"/ref-room-*.exr)
+cp "$b" "$a"
+"$bin" sweep "$tmp/two_scenes.json" -o "$tmp/c2" --cache "$tmp/c1/cache" > "$tmp/c2.out" 2> "$tmp/c2.err"
+grep -q 'references: 1 rendered' "$tmp/c2.out" && grep -q 'recorded another key' "$tmp/c2.err" && ok \
+  || bad "a reference copied over another's was used: $(cat "$tmp/c2.out" "$tmp/c2.err")"
+
+finish
