@@ -58,11 +58,24 @@ foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
 endforeach()
 
 configure_file(core/version.h.in ${CMAKE_BINARY_DIR}/generated/version.h @ONLY)
+# The build's identity: a hash of the sources compiled in, remade whenever
+# one changes (core/build_id.h).
+file(GLOB_RECURSE SSAOVAL_ID_SOURCES CONFIGURE_DEPENDS
+  core/*.c core/*.h core/*.cpp core/*.in scenes/*.c scenes/*.h scenes/*.cpp
+  ssao/*.c ssao/*.h ssao/*.frag ssao/*.vert ssao/*.glsl ssao/*.pipe
+  reference/*.c reference/*.h metrics/*.c metrics/*.h reports/*.c reports/*.h
+  runner/*.c runner/*.h cli/*.c cli/*.h)
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/generated/build_id.c
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR}
+          -DOUT=${CMAKE_BINARY_DIR}/generated/build_id.c -P ${CMAKE_SOURCE_DIR}/core/build_id.cmake
+  DEPENDS ${SSAOVAL_ID_SOURCES} ${CMAKE_SOURCE_DIR}/CMakeLists.txt core/build_id.cmake
+  COMMENT "ssaoval build id")
 
 # core: plain C shared by every module (errors, files, images, camera, rng).
 add_library(ssaoval_core STATIC
   core/ao_error.c core/fsutil.c core/image.c core/image_exr.c core/image_oiio.cpp
-  core/camera.c core/progress.c core/jsonout.c core/strlist.c core/escape.c)
+  core/camera.c core/progress.c core/jsonout.c core/strlist.c core/escape.c
+  ${CMAKE_BINARY_DIR}/generated/build_id.c)
 target_include_directories(ssaoval_core PUBLIC core ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(ssaoval_core PUBLIC OpenEXR::OpenEXRCore OpenImageIO::OpenImageIO
   PkgConfig::CJSON Threads::Threads m)

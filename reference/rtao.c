@@ -13,6 +13,7 @@
 #include "progress.h"
 #include "rng.h"
 #include "rtao_sampling.h"
+#include "build_id.h"
 #include "version.h"
 
 #define TILE 16
@@ -760,6 +761,7 @@ image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc_in,
     char buf[1024];
     image_set_meta(img, "ssaoval.renderer", "reference (Embree ray-cast AO)");
     image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
+    image_set_meta(img, "ssaoval.build", ssaoval_build_id);
     image_set_meta(img, "ssaoval.estimator", estimator_name(d->estimator));
     image_set_meta(img, "ssaoval.sampler",
                    d->sampler == RTAO_RANDOM ? "independent-random" : "sobol-owen");

@@ -498,6 +498,19 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_re
                      "<skipped>)", gate_path);
         rc = -1;
     }
+    /* The baseline's values are checked as the results' are (its missing
+     * points are named where a check needs them). */
+    if (rc == 0 && have_base) {
+        ao_error berr = {0};
+        sweep_plan *bp = sweep_load_plan(d->baseline, &berr);
+        int bmissing = 0;
+        snprintf(path, sizeof path, "%s/results.json", d->baseline);
+        if (!bp || sweep_check_results(bp, base, path, &bmissing, NULL, 0, &berr) != 0) {
+            ao_error_set(err, AO_ERR_INPUT, "--baseline: %s", berr.msg);
+            rc = -1;
+        }
+        sweep_plan_destroy(bp);
+    }
     /* A baseline from another plan (size, scenes, views, reference) would
      * pass or fail for the wrong reasons. */
     if (rc == 0 && have_base) {

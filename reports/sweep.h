@@ -78,6 +78,7 @@ typedef struct sweep_scene {
 typedef struct sweep_plan {
     char source[1024];   /* the sweep file */
     char version[32];    /* of the ssaoval that expanded it */
+    char build[24];      /* its build id (build_id.h): resume and merge need the same */
     sweep_scene *scenes;
     int scene_count;
     sweep_point *points; /* grouped by scene, the converged points first */

@@ -273,8 +273,24 @@ int sweep_check_results(const sweep_plan *p, const cJSON *results, const char *f
     if (rc == 0)
         qsort(sorted, np, sizeof *sorted, by_key);
     int ri = 0;
+    const cJSON *first_row = rows->child;
     for (const cJSON *row = rc == 0 ? rows->child : NULL; row; row = row->next, ri++) {
         if ((rc = check_row(row, ri, file, err)) != 0)
+            break;
+        /* One result set, one build and one set of shaders: rows of two
+         * (a resume or merge by hand) are two experiments. */
+        static const char *const same[] = {"build", "shader_hash"};
+        for (int k = 0; k < 2 && rc == 0; k++) {
+            const char *a = jsonout_str(cJSON_GetObjectItemCaseSensitive(first_row, "provenance"), same[k]);
+            const char *b = jsonout_str(cJSON_GetObjectItemCaseSensitive(row, "provenance"), same[k]);
+            if ((a || b) && (!a || !b || strcmp(a, b) != 0)) {
+                ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d].provenance.%s: %s, rows[0] has %s: "
+                             "results of two builds are mixed", file, ri, same[k],
+                             b ? b : "none", a ? a : "none");
+                rc = -1;
+            }
+        }
+        if (rc)
             break;
         char want[sizeof p->scenes[0].name + sizeof p->points[0].id + 2];
         snprintf(want, sizeof want, "%s\n%s", jsonout_str(row, "scene"), jsonout_str(row, "id"));

@@ -12,6 +12,7 @@
 #include "ssao_desc.h"
 #include "strlist.h"
 #include "sweep.h"
+#include "build_id.h"
 #include "version.h"
 
 #define MAX_VALUES 32
@@ -1058,6 +1059,7 @@ sweep_plan *sweep_load_max(const char *path, int max_points, ao_error *err)
      * problem of every scene at once, before anything is rendered or
      * written. */
     snprintf(p->version, sizeof p->version, "%s", SSAOVAL_VERSION);
+    snprintf(p->build, sizeof p->build, "%s", ssaoval_build_id);
     ao_error all = {0};
     for (int si = 0; si < p->scene_count; si++)
         if (describe_scene(p, si, &all) != 0 && all.code == AO_ERR_INTERNAL)
@@ -1122,6 +1124,7 @@ int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err)
         const sweep_plan *q = p;
         PUT_STRING(source)
         PUT_STRING(version)
+        PUT_STRING(build)
         PLAN_NUMBERS(PUT_NUMBER)
         cJSON *seeds = cJSON_AddArrayToObject(j, "seeds");
         for (int k = 0; k < q->seed_count; k++)
@@ -1195,6 +1198,7 @@ sweep_plan *sweep_load_plan(const char *dir, ao_error *err)
         sweep_plan *q = p;
         GET_STRING(source)
         GET_STRING(version)
+        GET_STRING(build)
         PLAN_NUMBERS(GET_NUMBER)
         const cJSON *seeds = cJSON_GetObjectItemCaseSensitive(j, "seeds");
         for (const cJSON *k = cJSON_IsArray(seeds) ? seeds->child : NULL; k && q->seed_count < 16;
@@ -1238,6 +1242,12 @@ int sweep_plan_joinable(const sweep_plan *a, const sweep_plan *b, sweep_join how
 #define DIFF(...) return snprintf(what, size, __VA_ARGS__), -1
     if (how == SWEEP_JOIN_SAME && strcmp(a->version, b->version) != 0)
         DIFF("version: %s here, %s there", a->version, b->version);
+    /* Another build may render other numbers under the same version: its
+     * points are not this one's (resume and merge refuse; a baseline may
+     * come from another build, which is what it is for). */
+    if (how == SWEEP_JOIN_SAME && strcmp(a->build, b->build) != 0)
+        DIFF("build: %s here, %s there (another ssaoval build: its shaders or code differ)",
+             a->build[0] ? a->build : "none recorded", b->build[0] ? b->build : "none recorded");
     if (a->scene_count != b->scene_count)
         DIFF("scenes: %d here, %d there", a->scene_count, b->scene_count);
     for (int i = 0; i < a->scene_count; i++) {

@@ -22,6 +22,7 @@
 #include "ssao.h"
 #include "sweep.h"
 #include "sweep_run.h"
+#include "build_id.h"
 #include "version.h"
 
 /* ---- the reference cache ------------------------------------------------ */
@@ -233,6 +234,7 @@ static cJSON *provenance_json(const image *img, const image *ref, const char *re
                                            "sampler", "normal", "stderr_rule", "camera"};
     cJSON *o = cJSON_CreateObject();
     cJSON_AddStringToObject(o, "version", SSAOVAL_VERSION);
+    cJSON_AddStringToObject(o, "build", ssaoval_build_id);
     char key[64];
     for (size_t i = 0; i < sizeof ssao_keys / sizeof *ssao_keys; i++) {
         snprintf(key, sizeof key, "ssaoval.%s", ssao_keys[i]);

@@ -10,6 +10,7 @@
 #include "ssao_embedded.h"
 #include "ssao_gl.h"
 #include "ssao_pipe.h"
+#include "build_id.h"
 #include "version.h"
 
 
@@ -780,6 +781,7 @@ static void record_settings(const ssao_renderer *r, image *img)
     const ssao_desc *d = &r->d;
     image_set_meta(img, "ssaoval.renderer", "ssao (OpenGL, design ssao/README.md)");
     image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
+    image_set_meta(img, "ssaoval.build", ssaoval_build_id);
     image_set_meta(img, "ssaoval.method", ssao_method_name(d->method));
     if (d->method != SSAO_METHOD_SSAO) {
         image_set_metaf(img, d->method == SSAO_METHOD_GTAO ? "ssaoval.slices" : "ssaoval.directions",

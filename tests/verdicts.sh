@@ -49,6 +49,22 @@ expect_error "appears twice" "" "$bin" gate "$tmp/max.json" "$tmp/dup"
 grep -q "planned points are missing" "$tmp/merge.err" && ok || bad "merge of one shard did not say points are missing"
 expect_error "planned points have no result" "" "$bin" gate "$tmp/max.json" "$tmp/m"
 
+# ---- another build is another experiment ----------------------------------------------
+# A folder swept by another build (its plan records another build id): no
+# resume into it, no merge with it; rows of two builds in one results set
+# are refused.
+rm -rf "$tmp/old"; cp -r "$tmp/r" "$tmp/old"
+python3 - "$tmp/old/plan.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1])); d["build"] = "0123456789abcdef"; json.dump(d, open(sys.argv[1], "w"))
+PY
+expect_error "build: " "" "$bin" sweep "$tmp/toy.json" -o "$tmp/old" --resume
+expect_error "build: " "$tmp/mixed" "$bin" sweep --merge "$tmp/r" "$tmp/old" -o "$tmp/mixed"
+edited "$tmp/twobuilds" 'd["rows"][1]["provenance"]["build"] = "0123456789abcdef"'
+expect_error "rows[1].provenance.build: 0123456789abcdef" "" "$bin" gate "$tmp/max.json" "$tmp/twobuilds"
+grep -q '"build"' "$tmp/r/plan.json" && iinfo -v "$(ls "$tmp"/r/points/*/*.exr | head -1)" | grep -q 'ssaoval.build:' \
+  && ok || bad "the build id is not recorded in plan.json and the EXR headers"
+
 # ---- values checked on read ---------------------------------------------------
 edited "$tmp/v1" 'd["rows"][0]["metrics"]["rmse"] = -0.5'
 expect_error "rows[0].metrics.rmse: negative" "" "$bin" gate "$tmp/max.json" "$tmp/v1"
