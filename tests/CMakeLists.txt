@@ -1,5 +1,5 @@
 # Unit, analytic, metamorphic and end-to-end tests, all under ctest.
-set(TEST_ENV "MESA_SHADER_CACHE_DISABLE=true;SSAOVAL_PROGRESS=0;LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/lsan.supp;ASAN_OPTIONS=detect_leaks=1")
+set(TEST_ENV "MESA_SHADER_CACHE_DISABLE=true;SSAOVAL_PROGRESS=0;LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/lsan.supp:print_suppressions=0;ASAN_OPTIONS=detect_leaks=1")
 
 function(ssaoval_test name)
   add_executable(${name} ${name}.c)
