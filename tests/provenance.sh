@@ -37,9 +37,10 @@ expect_error "camera differ" "$tmp/c.json" "$bin" compare "$tmp/a.exr" "$tmp/oth
 expect_error "radius" "$tmp/c.json" "$bin" compare "$tmp/a.exr" "$tmp/r025.exr" --json "$tmp/c.json"
 "$bin" reference "$scenes/corner.gltf" --size 96x54 --spp 32 -o "$tmp/corner.exr" 2>/dev/null
 expect_error "scene files" "$tmp/c.json" "$bin" compare "$tmp/a.exr" "$tmp/corner.exr" --json "$tmp/c.json"
-# No valid pixel: exit 2 and no JSON (it would say ssim 1 and psnr inf).
+# A channel that is not AO (a preview's mask) is no comparison: exit 2 and
+# no JSON. (No valid pixel at all: tests/verdicts.sh.)
 "$bin" preview "$scenes/room.gltf" --size 96x54 --look-from 0,50,0 --look-at 0,100,0 --up 0,0,1 -o "$tmp/sky.exr" 2>/dev/null
-expect_error "no valid pixel" "$tmp/sky.json" "$bin" compare "$tmp/sky.exr" "$tmp/sky.exr" --json "$tmp/sky.json" --channel mask --ref-channel mask
+expect_error "channel 'mask' is not AO" "$tmp/sky.json" "$bin" compare "$tmp/sky.exr" "$tmp/sky.exr" --json "$tmp/sky.json" --channel mask --ref-channel mask
 # A bad heatmap path writes no JSON either.
 expect_error "no folder" "$tmp/j.json" "$bin" compare "$tmp/a.exr" "$tmp/b.exr" --json "$tmp/j.json" --heatmap /nonexistent/h.png
 
@@ -151,7 +152,7 @@ for r in d["rows"]: r.pop("scene")
 json.dump(d, open(sys.argv[2], "w"))
 PY
 printf '{"gates": [{"max": {"rmse": 1}}]}' > "$tmp/g2.json"
-expect_error "rows[0]: no scene" "" "$bin" gate "$tmp/g2.json" "$tmp/noscene"
+expect_error "rows[0]: expected an object with a scene and an id" "" "$bin" gate "$tmp/g2.json" "$tmp/noscene"
 
 # The EGL backend in a sweep file gives the same numbers (both llvmpipe);
 # a report refuses points timed on two renderers on one front.
