@@ -257,6 +257,7 @@ void gate_evaluate(gate_check *c, gate_kind kind, const char *metric, double lim
 {
     c->kind = kind;
     c->value = value;
+    snprintf(c->metric, sizeof c->metric, "%s", metric);
     if (kind == GATE_MAX) {
         c->limit = limit_value;
         c->margin = c->limit - value;
@@ -323,17 +324,29 @@ static int write_junit(const char *path, const check *cs, int n, int failed, ao_
     FILE *f = fs_open_temp(path, tmp, sizeof tmp, err);
     if (!f)
         return -1;
+    int skipped = 0;
+    for (int i = 0; i < n; i++)
+        skipped += cs[i].skipped;
     fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    fprintf(f, "<testsuites><testsuite name=\"ssaoval gate\" tests=\"%d\" failures=\"%d\">\n", n,
-            failed);
+    fprintf(f, "<testsuites><testsuite name=\"ssaoval gate\" tests=\"%d\" failures=\"%d\" "
+               "skipped=\"%d\" time=\"0\">\n", n, failed, skipped);
+    /* Names that stay the same from run to run and baseline to baseline
+     * (gate, scene, point, metric and kind: no value), so that a CI's test
+     * history follows each check; the values go in the messages. */
+    static const char *const kinds[] = {[GATE_MAX] = "max", [GATE_MIN] = "min",
+                                        [GATE_REGRESSION] = "regression",
+                                        [GATE_STABLE] = "stable"};
     for (int i = 0; i < n; i++) {
         fputs("  <testcase classname=\"", f);
+        esc_html(f, cs[i].gate);
+        fputs(".", f);
         esc_html(f, cs[i].scene);
         fputs("\" name=\"", f);
         esc_html(f, cs[i].id);
         fputs(": ", f);
-        esc_html(f, cs[i].what);
-        fputs("\">", f);
+        esc_html(f, cs[i].metric);
+        fprintf(f, " %s\" time=\"0\">", strcmp(cs[i].what, "measured") == 0 ? "measured"
+                                                                             : kinds[cs[i].kind]);
         if (cs[i].skipped) {
             fputs("<skipped message=\"", f);
             esc_html(f, cs[i].note);
@@ -346,7 +359,9 @@ static int write_junit(const char *path, const check *cs, int n, int failed, ao_
                 snprintf(l, sizeof l, "%.6g", cs[i].limit);
             if (isfinite(cs[i].margin))
                 snprintf(m, sizeof m, "%.6g", cs[i].margin);
-            fprintf(f, "<failure message=\"value %s, limit %s, margin %s\">", v, l, m);
+            fprintf(f, "<failure message=\"value %s, limit %s, margin %s: ", v, l, m);
+            esc_html(f, cs[i].what);
+            fputs("\">", f);
             esc_html(f, cs[i].gate);
             fputs(": ", f);
             esc_html(f, cs[i].note);
@@ -434,226 +449,253 @@ static int check_baseline_plan(const char *dir, const char *baseline, ao_error *
     return rc;
 }
 
-int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_result *out,
-             ao_error *err)
+/* What one gate run reads and makes, passed between its steps. */
+typedef struct gate_run_ctx {
+    const char *gate_path, *dir;
+    const gate_desc *d;
+    gate *gates;
+    int ngates;
+    cJSON *res, *base;              /* results.json and the baseline's (owned) */
+    const cJSON *rows, *base_rows;
+    int have_base, base_replaced_other_plan;
+    sweep_plan *plan;               /* the results' (owned) */
+    int missing;                    /* planned points without a result */
+    check *cs;                      /* the checks (owned until handed to the result) */
+    int n, cap, failed, failed_absolute;
+} gate_run_ctx;
+
+/* Reads the results and the baseline, and checks them before any verdict:
+ * green means every planned point was measured, by one build, with values
+ * in their domains (a hand-edited, truncated or partial file is bad input,
+ * never a crash, a silent skip or a pass). */
+static int read_inputs(gate_run_ctx *g, ao_error *err)
 {
+    const gate_desc *d = g->d;
     char path[1400];
-    cJSON *groot = jsonout_read(gate_path, FS_MAX_CONFIG, err);
-    if (!groot)
-        return -1;
-    int ngates = 0;
-    gate *gates = read_gates(groot, gate_path, &ngates, err);
-    if (!gates) {
-        cJSON_Delete(groot);
-        return -1;
-    }
-    snprintf(path, sizeof path, "%s/results.json", dir);
-    cJSON *res = fs_exists(path) ? jsonout_read(path, FS_MAX_JSON, err) : NULL;
-    if (!res && err && !err->code)
+    snprintf(path, sizeof path, "%s/results.json", g->dir);
+    g->res = fs_exists(path) ? jsonout_read(path, FS_MAX_JSON, err) : NULL;
+    if (!g->res) {
         ao_error_set(err, AO_ERR_INPUT, "%s: no results (run ssaoval sweep first)", path);
-    const cJSON *rows = cJSON_GetObjectItemCaseSensitive(res, "rows");
-    cJSON *base = NULL;
-    const cJSON *base_rows = NULL;
-    int have_base = 0, base_replaced_other_plan = 0;
-    if (res && d->baseline) {
-        snprintf(path, sizeof path, "%s/results.json", d->baseline);
-        if (fs_exists(path)) {
-            base = jsonout_read(path, FS_MAX_JSON, err);
-            base_rows = cJSON_GetObjectItemCaseSensitive(base, "rows");
-            have_base = base != NULL;
-        } else if (!d->update_baseline) {
-            ao_error_set(err, AO_ERR_INPUT, "%s: no baseline results (--update-baseline "
-                         "writes one)", path);
-        }
+        return -1;
     }
-    int rc = (res && (!d->baseline || have_base || d->update_baseline)) ? 0 : -1;
-    if (rc == 0 && err && err->code)
-        rc = -1;
-    /* Green means every planned point was measured: the rows against the
-     * plan, each value in its domain (a hand-edited, truncated or partial
-     * file is bad input, never a crash, a silent skip or a pass). */
-    int missing = 0;
+    g->rows = cJSON_GetObjectItemCaseSensitive(g->res, "rows");
+    ao_error perr = {0};
+    g->plan = sweep_load_plan(g->dir, &perr);
     char first_missing[300] = "";
-    sweep_plan *plan = NULL;
-    if (rc == 0) {
-        ao_error perr = {0};
-        plan = sweep_load_plan(dir, &perr);
-        snprintf(path, sizeof path, "%s/results.json", dir);
-        if (!plan)
-            ao_error_set(err, AO_ERR_INPUT, "%s", perr.msg), rc = -1;
-        else if (sweep_check_results(plan, res, path, &missing, first_missing,
-                                     sizeof first_missing, err) != 0)
-            rc = -1;
-        else if (missing && !d->allow_missing) {
-            ao_error_set(err, AO_ERR_INPUT, "%s: %d of %d planned points have no result (%s%s): "
-                         "run or merge the missing ones, or gate what is there with "
-                         "--allow-missing (each missing point then fails)", path, missing,
-                         plan->point_count, first_missing, missing > 3 ? ", ..." : "");
-            rc = -1;
-        }
+    if (!g->plan) {
+        ao_error_set(err, AO_ERR_INPUT, "%s", perr.msg);
+        return -1;
     }
-    if (rc == 0 && !d->baseline && !d->skip_regression && has_regression_limits(gates, ngates)) {
+    if (sweep_check_results(g->plan, g->res, path, &g->missing, first_missing,
+                            sizeof first_missing, err) != 0)
+        return -1;
+    if (g->missing && !d->allow_missing) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: %d of %d planned points have no result (%s%s): "
+                     "run or merge the missing ones, or gate what is there with "
+                     "--allow-missing (each missing point then fails)", path, g->missing,
+                     g->plan->point_count, first_missing, g->missing > 3 ? ", ..." : "");
+        return -1;
+    }
+    if (!d->baseline && !d->skip_regression && has_regression_limits(g->gates, g->ngates)) {
         ao_error_set(err, AO_ERR_INPUT, "%s: has regression or stable limits and no --baseline "
                      "was given: give one, or --skip-regression (each such check then a JUnit "
-                     "<skipped>)", gate_path);
-        rc = -1;
+                     "<skipped>)", g->gate_path);
+        return -1;
     }
+    if (!d->baseline)
+        return 0;
+    snprintf(path, sizeof path, "%s/results.json", d->baseline);
+    if (!fs_exists(path)) {
+        if (d->update_baseline)
+            return 0; /* the first baseline */
+        ao_error_set(err, AO_ERR_INPUT, "%s: no baseline results (--update-baseline writes one)",
+                     path);
+        return -1;
+    }
+    if (!(g->base = jsonout_read(path, FS_MAX_JSON, err)))
+        return -1;
+    g->base_rows = cJSON_GetObjectItemCaseSensitive(g->base, "rows");
+    g->have_base = 1;
     /* The baseline's values are checked as the results' are (its missing
      * points are named where a check needs them). */
-    if (rc == 0 && have_base) {
-        ao_error berr = {0};
-        sweep_plan *bp = sweep_load_plan(d->baseline, &berr);
-        int bmissing = 0;
-        snprintf(path, sizeof path, "%s/results.json", d->baseline);
-        if (!bp || sweep_check_results(bp, base, path, &bmissing, NULL, 0, &berr) != 0) {
-            ao_error_set(err, AO_ERR_INPUT, "--baseline: %s", berr.msg);
-            rc = -1;
-        }
-        sweep_plan_destroy(bp);
+    ao_error berr = {0};
+    sweep_plan *bp = sweep_load_plan(d->baseline, &berr);
+    int bmissing = 0, rc = 0;
+    if (!bp || sweep_check_results(bp, g->base, path, &bmissing, NULL, 0, &berr) != 0) {
+        ao_error_set(err, AO_ERR_INPUT, "--baseline: %s", berr.msg);
+        rc = -1;
     }
+    sweep_plan_destroy(bp);
     /* A baseline from another plan (size, scenes, views, reference) would
      * pass or fail for the wrong reasons. */
-    if (rc == 0 && have_base) {
-        ao_error perr = {0};
-        if (check_baseline_plan(dir, d->baseline, &perr) != 0) {
-            if (!d->update_baseline) {
-                ao_error_set(err, perr.code, "%s", perr.msg);
-                rc = -1;
-            } else {
-                /* Replacing a baseline of another plan: nothing to compare
-                 * with, so its regression checks are skipped (and said so). */
-                have_base = 0;
-                base_replaced_other_plan = 1;
-            }
+    if (rc == 0 && check_baseline_plan(g->dir, d->baseline, &perr) != 0) {
+        if (!d->update_baseline) {
+            ao_error_set(err, perr.code, "%s", perr.msg);
+            rc = -1;
+        } else {
+            /* Replacing a baseline of another plan: nothing to compare
+             * with, so its regression checks are skipped (and said so). */
+            g->have_base = 0;
+            g->base_replaced_other_plan = 1;
         }
     }
-    check *cs = NULL;
-    int n = 0, cap = 0, failed = 0, failed_absolute = 0;
-    for (int gi = 0; rc == 0 && gi < ngates; gi++) {
-        const gate *g = &gates[gi];
-        int matched = 0;
-        for (const cJSON *row = rows->child; row && rc == 0; row = row->next) {
-            if (!matches(g, row))
+    return rc;
+}
+
+/* One limit of a gate on one row: a check, evaluated (or skipped). */
+static int check_limit(gate_run_ctx *g, const gate *gt, const limit *l, const cJSON *row,
+                       const cJSON *brow, ao_error *err)
+{
+    const char *scene = jsonout_str(row, "scene"), *id = jsonout_str(row, "id");
+    check *c = add_check(&g->cs, &g->n, &g->cap, gt->name, scene, id, err);
+    if (!c)
+        return -1;
+    snprintf(c->metric, sizeof c->metric, "%s", l->metric);
+    double v = value_of(row, l->metric);
+    if (!is_absolute(l->kind) && !g->have_base) {
+        /* Asked for (--skip-regression) or nothing to compare with yet: a
+         * skipped testcase, never a silent one. */
+        c->kind = l->kind, c->skipped = 1, c->pass = 1;
+        c->value = v, c->limit = c->margin = NAN;
+        snprintf(c->what, sizeof c->what, "%s %s", l->metric, LIMIT_KINDS[l->kind]);
+        snprintf(c->note, sizeof c->note, "skipped: %s",
+                 g->base_replaced_other_plan ? "the baseline comes from another plan"
+                 : g->d->baseline            ? "no baseline yet"
+                                             : "no --baseline (--skip-regression)");
+        return 0;
+    }
+    if (!is_absolute(l->kind) && !brow) {
+        c->kind = l->kind;
+        c->value = v;
+        c->limit = c->margin = NAN;
+        snprintf(c->what, sizeof c->what, "%s %s", l->metric, LIMIT_KINDS[l->kind]);
+        snprintf(c->note, sizeof c->note, "the baseline has no such point");
+    } else {
+        double noise = brow ? sqrt(pow(noise_of(row, l->metric), 2) +
+                                   pow(noise_of(brow, l->metric), 2)) : 0;
+        gate_evaluate(c, l->kind, l->metric, l->value, l->value, l->sigmas, v,
+                      brow ? value_of(brow, l->metric) : NAN, noise);
+    }
+    if (!c->pass && !c->note[0] && isnan(c->value))
+        snprintf(c->note, sizeof c->note, "%s was not measured", l->metric);
+    if (!c->pass) {
+        g->failed++;
+        g->failed_absolute += is_absolute(l->kind);
+        if (!c->note[0])
+            failure_heatmap(g->dir, row, c);
+    }
+    return 0;
+}
+
+/* Every gate's limits on every row it selects; then, with --allow-missing,
+ * each planned point without a result as a failed check. */
+static int evaluate(gate_run_ctx *g, ao_error *err)
+{
+    for (int gi = 0; gi < g->ngates; gi++) {
+        const gate *gt = &g->gates[gi];
+        int matched = 0, needs_base = 0;
+        for (int li = 0; li < gt->nlimits; li++)
+            needs_base |= !is_absolute(gt->limits[li].kind);
+        for (const cJSON *row = g->rows->child; row; row = row->next) {
+            if (!matches(gt, row))
                 continue;
             matched++;
             const char *scene = jsonout_str(row, "scene"), *id = jsonout_str(row, "id");
-            const cJSON *brow = have_base ? find_row(base_rows, scene, id) : NULL;
-            int needs_base = 0;
-            for (int li = 0; li < g->nlimits; li++)
-                needs_base |= !is_absolute(g->limits[li].kind);
-            if (have_base && needs_base && !brow) {
+            const cJSON *brow = g->have_base ? find_row(g->base_rows, scene, id) : NULL;
+            if (g->have_base && needs_base && !brow) {
                 ao_error_set(err, AO_ERR_INPUT, "%s/results.json: no point %s/%s, which %s: %s "
                              "checks against it (refresh the baseline with --update-baseline)",
-                             d->baseline, scene, id, gate_path, g->name);
-                rc = -1;
-                break;
+                             g->d->baseline, scene, id, g->gate_path, gt->name);
+                return -1;
             }
-            for (int li = 0; li < g->nlimits; li++) {
-                const limit *l = &g->limits[li];
-                check *c = add_check(&cs, &n, &cap, g->name, scene, id, err);
-                if (!c) {
-                    rc = -1;
-                    break;
-                }
-                if (!is_absolute(l->kind) && !have_base) {
-                    /* Asked for (--skip-regression) or nothing to compare
-                     * with yet: a skipped testcase, never a silent one. */
-                    c->kind = l->kind, c->skipped = 1, c->pass = 1;
-                    c->value = value_of(row, l->metric), c->limit = c->margin = NAN;
-                    snprintf(c->what, sizeof c->what, "%s %s", l->metric, LIMIT_KINDS[l->kind]);
-                    snprintf(c->note, sizeof c->note, "skipped: %s",
-                             base_replaced_other_plan ? "the baseline comes from another plan"
-                             : d->baseline            ? "no baseline yet"
-                                                      : "no --baseline (--skip-regression)");
-                    continue;
-                }
-                double v = value_of(row, l->metric);
-                if (!is_absolute(l->kind) && !brow) {
-                    c->kind = l->kind;
-                    c->value = v;
-                    c->limit = c->margin = NAN;
-                    snprintf(c->what, sizeof c->what, "%s %s", l->metric, LIMIT_KINDS[l->kind]);
-                    snprintf(c->note, sizeof c->note, "the baseline has no such point");
-                } else {
-                    double noise = brow ? sqrt(pow(noise_of(row, l->metric), 2) +
-                                               pow(noise_of(brow, l->metric), 2)) : 0;
-                    gate_evaluate(c, l->kind, l->metric, l->value, l->value, l->sigmas, v,
-                                  brow ? value_of(brow, l->metric) : NAN, noise);
-                }
-                if (!c->pass && !c->note[0] && isnan(c->value))
-                    snprintf(c->note, sizeof c->note, "%s was not measured", l->metric);
-                if (!c->pass) {
-                    failed++;
-                    failed_absolute += is_absolute(l->kind);
-                    if (!c->note[0])
-                        failure_heatmap(dir, row, c);
-                }
-            }
+            for (int li = 0; li < gt->nlimits; li++)
+                if (check_limit(g, gt, &gt->limits[li], row, brow, err) != 0)
+                    return -1;
         }
-        if (rc == 0 && matched == 0 && !missing) {
+        if (matched == 0 && !g->missing) {
             ao_error_set(err, AO_ERR_INPUT, "%s: %s: no result matches scene '%s' and its "
-                         "selector (missing results?)", gate_path, g->name, g->scene);
-            rc = -1;
+                         "selector (missing results?)", g->gate_path, gt->name, gt->scene);
+            return -1;
         }
     }
-    /* --allow-missing: each planned point without a result is a failed check. */
-    for (int i = 0; rc == 0 && plan && missing && i < plan->point_count; i++) {
-        const sweep_point *q = &plan->points[i];
-        const char *sn = plan->scenes[q->scene].name;
-        if (find_row(rows, sn, q->id))
+    for (int i = 0; g->missing && i < g->plan->point_count; i++) {
+        const sweep_point *q = &g->plan->points[i];
+        const char *sn = g->plan->scenes[q->scene].name;
+        if (find_row(g->rows, sn, q->id))
             continue;
-        check *c = add_check(&cs, &n, &cap, "planned points", sn, q->id, err);
-        if (!c) {
-            rc = -1;
-            break;
-        }
+        check *c = add_check(&g->cs, &g->n, &g->cap, "planned points", sn, q->id, err);
+        if (!c)
+            return -1;
         c->kind = GATE_MAX, c->value = c->limit = c->margin = NAN;
         snprintf(c->what, sizeof c->what, "measured");
+        snprintf(c->metric, sizeof c->metric, "a result");
         snprintf(c->note, sizeof c->note, "planned in plan.json, no result (--allow-missing)");
-        failed++, failed_absolute++;
+        g->failed++, g->failed_absolute++;
     }
-    sweep_plan_destroy(plan);
-    int has_reg = has_regression_limits(gates, ngates);
-    int updated = 0;
+    return 0;
+}
+
+/* --update-baseline: the results become the baseline when every absolute
+ * limit passed (*updated 1; -1 when one failed). */
+static int update_baseline(const gate_run_ctx *g, int *updated, ao_error *err)
+{
+    const gate_desc *d = g->d;
+    if (!d->baseline) {
+        ao_error_set(err, AO_ERR_INPUT, "--update-baseline: needs --baseline DIR");
+        return -1;
+    }
+    if (g->failed_absolute) {
+        /* Regression and stability checks compare with the baseline being
+         * replaced: only the absolute limits hold an update back. */
+        *updated = -1;
+        return 0;
+    }
+    if (fs_mkdirs(d->baseline, err) != 0)
+        return -1;
+    /* Each file is renamed into place whole: a reader sees the old baseline
+     * or the new one. plan.json first, results.json last. */
+    char from[1400], to[1400];
+    snprintf(from, sizeof from, "%s/plan.json", g->dir);
+    snprintf(to, sizeof to, "%s/plan.json", d->baseline);
+    int rc = fs_exists(from) ? fs_copy(from, to, err) : 0;
+    snprintf(from, sizeof from, "%s/results.json", g->dir);
+    snprintf(to, sizeof to, "%s/results.json", d->baseline);
+    rc = rc ? rc : fs_copy(from, to, err);
+    *updated = rc == 0;
+    return rc;
+}
+
+int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_result *out,
+             ao_error *err)
+{
+    gate_run_ctx g = {.gate_path = gate_path, .dir = dir, .d = d};
+    cJSON *groot = jsonout_read(gate_path, FS_MAX_CONFIG, err);
+    if (!groot)
+        return -1;
+    g.gates = read_gates(groot, gate_path, &g.ngates, err);
+    int rc = g.gates ? 0 : -1, updated = 0;
+    rc = rc ? rc : read_inputs(&g, err);
+    rc = rc ? rc : evaluate(&g, err);
     if (rc == 0 && d->junit)
-        rc = write_junit(d->junit, cs, n, failed, err);
-    if (rc == 0 && d->update_baseline) {
-        if (!d->baseline) {
-            ao_error_set(err, AO_ERR_INPUT, "--update-baseline: needs --baseline DIR");
-            rc = -1;
-        } else if (failed_absolute) {
-            /* Regression and stability checks compare with the baseline
-             * being replaced: only the absolute limits hold an update back. */
-            updated = -1;
-        } else if (fs_mkdirs(d->baseline, err) != 0) {
-            rc = -1;
-        } else {
-            /* Each file is renamed into place whole: a reader sees the old
-             * baseline or the new one. plan.json first, results.json last. */
-            char from[1400], to[1400];
-            snprintf(from, sizeof from, "%s/plan.json", dir);
-            snprintf(to, sizeof to, "%s/plan.json", d->baseline);
-            rc = fs_exists(from) ? fs_copy(from, to, err) : 0;
-            snprintf(from, sizeof from, "%s/results.json", dir);
-            snprintf(to, sizeof to, "%s/results.json", d->baseline);
-            rc = rc ? rc : fs_copy(from, to, err);
-            updated = rc == 0;
-        }
-    }
+        rc = write_junit(d->junit, g.cs, g.n, g.failed, err);
+    if (rc == 0 && d->update_baseline)
+        rc = update_baseline(&g, &updated, err);
     if (out && rc == 0) {
-        *out = (gate_result){.checks = cs, .count = n, .failed = failed,
-                             .failed_absolute = failed_absolute,
-                             .regression_skipped = has_reg && !have_base,
-                             .baseline_other_plan = base_replaced_other_plan,
+        *out = (gate_result){.checks = g.cs, .count = g.n, .failed = g.failed,
+                             .failed_absolute = g.failed_absolute,
+                             .regression_skipped =
+                                 has_regression_limits(g.gates, g.ngates) && !g.have_base,
+                             .baseline_other_plan = g.base_replaced_other_plan,
                              .baseline_updated = updated};
-        cs = NULL;
+        g.cs = NULL;
     }
-    for (int gi = 0; gi < ngates; gi++)
-        free(gates[gi].limits);
-    free(gates);
-    free(cs);
+    for (int gi = 0; g.gates && gi < g.ngates; gi++)
+        free(g.gates[gi].limits);
+    free(g.gates);
+    free(g.cs);
+    sweep_plan_destroy(g.plan);
     cJSON_Delete(groot);
-    cJSON_Delete(res);
-    cJSON_Delete(base);
-    return rc != 0 ? -1 : failed ? 1 : 0;
+    cJSON_Delete(g.res);
+    cJSON_Delete(g.base);
+    return rc != 0 ? -1 : g.failed ? 1 : 0;
 }

@@ -38,6 +38,7 @@ typedef enum gate_kind {
 typedef struct gate_check {
     char gate[96], scene[64], id[96];
     char what[96];       /* "rmse <= 0.2", "rmse <= baseline 0.1 + 0.003" */
+    char metric[32];     /* "rmse": with gate, scene, id and kind, the check's stable name */
     gate_kind kind;
     double value;        /* GATE_STABLE: |value - baseline| */
     double limit, margin; /* margin >= 0 passes; NaN when a value is missing */

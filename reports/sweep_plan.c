@@ -13,6 +13,7 @@
 #include "strlist.h"
 #include "sweep.h"
 #include "build_id.h"
+#include "image.h"
 #include "version.h"
 
 #define MAX_VALUES 32
@@ -470,8 +471,9 @@ static int read_size(const cJSON *v, const char *file, const char *where, int *w
     char wa[80], wb[80];
     snprintf(wa, sizeof wa, "%s[0]", where);
     snprintf(wb, sizeof wb, "%s[1]", where);
-    int ok = jsonout_get_number(cJSON_GetArrayItem(v, 0), 1, 8192, 1, file, wa, &a, err);
-    ok &= jsonout_get_number(cJSON_GetArrayItem(v, 1), 1, 8192, 1, file, wb, &b, err);
+    /* The limit --size has (one table: image.h). */
+    int ok = jsonout_get_number(cJSON_GetArrayItem(v, 0), 1, IMAGE_MAX_SIDE, 1, file, wa, &a, err);
+    ok &= jsonout_get_number(cJSON_GetArrayItem(v, 1), 1, IMAGE_MAX_SIDE, 1, file, wb, &b, err);
     if (ok)
         *w = (int)a, *h = (int)b;
     return ok;
@@ -627,6 +629,13 @@ static int read_view(const cJSON *v, const char *file, const char *where, sweep_
         snprintf(w, sizeof w, "%s.%s", where, nums[k].key);
         if (n)
             ok &= jsonout_get_number(n, nums[k].lo, nums[k].hi, 0, file, w, nums[k].out, e);
+    }
+    /* --up 0,0,0 is refused: so is its sweep form (a zero up would
+     * otherwise mean "no up given"). */
+    if (ok && cJSON_GetObjectItemCaseSensitive(v, "up") && vec[2][0] == 0 && vec[2][1] == 0 &&
+        vec[2][2] == 0) {
+        ao_error_add(e, AO_ERR_INPUT, "%s: %s.up: [0, 0, 0] is not a direction", file, where);
+        ok = 0;
     }
     if (!ok)
         return -1;

@@ -91,6 +91,32 @@ expect_error "has regression or stable limits and no --baseline" "" "$bin" gate 
   && python3 -c "import xml.dom.minidom as m; m.parse('$tmp/skip.xml')" && ok \
   || bad "--skip-regression: no JUnit <skipped> (exit $rc)"
 
+# JUnit: names without values (the same after a baseline update), unique,
+# valid XML whatever a gate's name holds, a time on every testcase.
+mkdir -p "$tmp/b1" "$tmp/b2"
+for b in b1 b2; do cp "$tmp/r/plan.json" "$tmp/$b/"; done
+edited "$tmp/b1" 'pass'; rm -rf "$tmp/b1/points"
+cp "$tmp/r/results.json" "$tmp/b1/results.json"
+python3 - "$tmp/r/results.json" "$tmp/b2/results.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+for r in d["rows"]:
+    r["metrics"]["rmse"] *= 1.01
+json.dump(d, open(sys.argv[2], "w"))
+PY
+python3 -c 'import json, sys; json.dump({"gates": [{"name": "ctl\x01<&>\"", "max": {"rmse": 1}, "regression": {"rmse": {"relative": 0.5}}}]}, open(sys.argv[1], "w"))' "$tmp/j.json"
+"$bin" gate "$tmp/j.json" "$tmp/r" --baseline "$tmp/b1" --junit "$tmp/j1.xml" > /dev/null
+"$bin" gate "$tmp/j.json" "$tmp/r" --baseline "$tmp/b2" --junit "$tmp/j2.xml" > /dev/null
+python3 - "$tmp/j1.xml" "$tmp/j2.xml" <<'PY' && ok || bad "JUnit names hold values, repeat, or the XML is invalid"
+import sys, xml.etree.ElementTree as E
+names = []
+for f in sys.argv[1:]:
+    cases = E.parse(f).getroot().iter("testcase")
+    names.append([(c.get("classname"), c.get("name")) for c in cases if c.get("time") is not None])
+a, b = names
+sys.exit(0 if a and a == b and len(set(a)) == len(a) else 1)
+PY
+
 # ---- nothing measured, nothing passed ---------------------------------------------
 cat > "$tmp/sky.json" <<JSON
 {"size": [48, 27], "scenes": [{"file": "$corner", "views": [{"name": "sky", "look_from": [0, 1, 0], "look_at": [0, 50, 0.01]}]}],
