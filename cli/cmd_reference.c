@@ -45,6 +45,51 @@ enum {
     OPT_PNG
 };
 
+/* The image's record, its outputs (the PNG and the EXR: both or neither)
+ * and the summary of what its error bars rest on. Returns the exit status. */
+static int write_outputs(image *img, const rtao_desc *dp, const rtao_stats *sp, const char *path,
+                         const char *out, const char *png, int repro)
+{
+    const rtao_desc d = *dp;
+    const rtao_stats st = *sp;
+    ao_error err = {0};
+    int rc = CLI_OK;
+    image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
+    image_set_meta(img, "ssaoval.scene", path);
+    cli_record_reproduce(img, "reference", path);
+    if (!repro)
+        image_set_metaf(img, "ssaoval.seconds", "%.3f", st.seconds);
+    char ao0[64], se0[64];
+    rtao_channel_names(&d, 0, ao0, se0);
+    const char *first[1] = {ao0};
+    fs_stage_begin(); /* the PNG and the EXR: both or neither */
+    if (png && image_write_png(img, first, 1, png, &err) != 0)
+        rc = cli_fail(&err);
+    if (rc == CLI_OK && image_write_exr(img, out, &err) != 0)
+        rc = cli_fail(&err);
+    if (fs_stage_end(rc == CLI_OK, &err) != 0)
+        rc = cli_fail(&err);
+    if (rc == CLI_OK) {
+        fprintf(stderr,
+                "ssaoval: reference: %s: %llu rays in %.2f s (%.1f Mrays/s), spp %d..%d, "
+                "max stderr %.4g\n",
+                out, (unsigned long long)st.rays, st.seconds,
+                (double)st.rays / 1e6 / (st.seconds + 1e-12), st.spp_min, st.spp_max,
+                st.stderr_max);
+        /* What the error bars rest on (reference/README.md). */
+        fprintf(stderr,
+                "ssaoval: reference: error bars: %llu pixel-radii exact (proven "
+                "unoccluded), %llu at the granularity floor",
+                (unsigned long long)st.exact, (unsigned long long)st.floored);
+        if (d.target_stderr > 0)
+            fprintf(stderr, ", %llu capped at --max-spp above the target, %llu above it "
+                            "below the cap", (unsigned long long)st.capped_pixels,
+                    (unsigned long long)st.over_target_pixels);
+        fputc('\n', stderr);
+    }
+    return rc;
+}
+
 int cmd_reference(int argc, char **argv)
 {
     static const struct option opts[] = {CLI_CAMERA_OPTIONS,
@@ -185,39 +230,7 @@ int cmd_reference(int argc, char **argv)
     if (!img) {
         rc = cli_fail(&err);
     } else {
-        image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
-        image_set_meta(img, "ssaoval.scene", path);
-        cli_record_reproduce(img, "reference", path);
-        if (!repro)
-            image_set_metaf(img, "ssaoval.seconds", "%.3f", st.seconds);
-        char ao0[64], se0[64];
-        rtao_channel_names(&d, 0, ao0, se0);
-        const char *first[1] = {ao0};
-        fs_stage_begin(); /* the PNG and the EXR: both or neither */
-        if (png && image_write_png(img, first, 1, png, &err) != 0)
-            rc = cli_fail(&err);
-        if (rc == CLI_OK && image_write_exr(img, out, &err) != 0)
-            rc = cli_fail(&err);
-        if (fs_stage_end(rc == CLI_OK, &err) != 0)
-            rc = cli_fail(&err);
-        if (rc == CLI_OK) {
-            fprintf(stderr,
-                    "ssaoval: reference: %s: %llu rays in %.2f s (%.1f Mrays/s), spp %d..%d, "
-                    "max stderr %.4g\n",
-                    out, (unsigned long long)st.rays, st.seconds,
-                    (double)st.rays / 1e6 / (st.seconds + 1e-12), st.spp_min, st.spp_max,
-                    st.stderr_max);
-            /* What the error bars rest on (reference/README.md). */
-            fprintf(stderr,
-                    "ssaoval: reference: error bars: %llu pixel-radii exact (proven "
-                    "unoccluded), %llu at the granularity floor",
-                    (unsigned long long)st.exact, (unsigned long long)st.floored);
-            if (d.target_stderr > 0)
-                fprintf(stderr, ", %llu capped at --max-spp above the target, %llu above it "
-                                "below the cap", (unsigned long long)st.capped_pixels,
-                        (unsigned long long)st.over_target_pixels);
-            fputc('\n', stderr);
-        }
+        rc = write_outputs(img, &d, &st, path, out, png, repro);
     }
     image_destroy(img);
     rtao_scene_destroy(rs);

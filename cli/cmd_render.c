@@ -69,6 +69,56 @@ static int write_sidecar(const image *img, const char *path, ao_error *err)
     return rc;
 }
 
+/* The image's record, then its outputs: the PNGs, the EXR and its JSON,
+ * all or none (fs_stage). Returns the exit status. */
+static int write_outputs(image *img, const char *path, const char *out, const char *png,
+                         const char *phong_png, int repro, int verbose)
+{
+    ao_error err = {0};
+    int rc = CLI_OK;
+    image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
+    image_set_meta(img, "ssaoval.scene", path);
+    cli_record_reproduce(img, "render", path);
+    if (repro)
+        for (int i = img->meta_count - 1; i >= 0; i--)
+            if (strncmp(img->meta[i].key, "ssaoval.timing.", 15) == 0)
+                image_set_meta(img, img->meta[i].key, "omitted (--reproducible)");
+    if (verbose)
+        fprintf(stderr, "ssaoval: render: passes %s; resources %s; frame %s s\n",
+                image_get_meta(img, "ssaoval.passes"), image_get_meta(img, "ssaoval.resources"),
+                image_get_meta(img, "ssaoval.timing.frame_seconds"));
+    const char *ao[1] = {"ao"};
+    fs_stage_begin(); /* the PNGs, the EXR and its JSON: all or none */
+    if (png && image_write_png(img, ao, 1, png, &err) != 0)
+        rc = cli_fail(&err);
+    if (rc == CLI_OK && phong_png) {
+        /* SSAO off (left) and on (right), as the design's comparison. */
+        int w = img->width, h = img->height;
+        unsigned char *rgb = malloc((size_t)w * 2 * h * 3);
+        static const char *names[2][3] = {{"phong_noao.R", "phong_noao.G", "phong_noao.B"},
+                                          {"phong.R", "phong.G", "phong.B"}};
+        for (int y = 0; rgb && y < h; y++)
+            for (int x = 0; x < 2 * w; x++)
+                for (int c = 0; c < 3; c++) {
+                    float v = image_channel(img, names[x / w][c])[(size_t)y * w + x % w];
+                    v = v < 0 ? 0 : v > 1 ? 1 : v;
+                    rgb[((size_t)y * 2 * w + x) * 3 + c] = (unsigned char)(v * 255.0f + 0.5f);
+                }
+        if (!rgb || image_write_png_rgb8(rgb, 2 * w, h, phong_png, &err) != 0)
+            rc = cli_fail(&err);
+        free(rgb);
+    }
+    char side[4096];
+    sidecar_path(out, side, sizeof side);
+    if (rc == CLI_OK && image_write_exr(img, out, &err) != 0)
+        rc = cli_fail(&err);
+    if (rc == CLI_OK && write_sidecar(img, side, &err) != 0)
+        rc = cli_fail(&err);
+    if (fs_stage_end(rc == CLI_OK, &err) != 0)
+        rc = cli_fail(&err);
+    return rc;
+}
+
 int cmd_render(int argc, char **argv)
 {
     static const struct option opts[] = {
@@ -212,46 +262,7 @@ int cmd_render(int argc, char **argv)
     if (!img) {
         rc = cli_fail(&err);
     } else {
-        image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
-        image_set_meta(img, "ssaoval.scene", path);
-        cli_record_reproduce(img, "render", path);
-        if (repro)
-            for (int i = img->meta_count - 1; i >= 0; i--)
-                if (strncmp(img->meta[i].key, "ssaoval.timing.", 15) == 0)
-                    image_set_meta(img, img->meta[i].key, "omitted (--reproducible)");
-        if (verbose)
-            fprintf(stderr, "ssaoval: render: passes %s; resources %s; frame %s s\n",
-                    image_get_meta(img, "ssaoval.passes"), image_get_meta(img, "ssaoval.resources"),
-                    image_get_meta(img, "ssaoval.timing.frame_seconds"));
-        const char *ao[1] = {"ao"};
-        fs_stage_begin(); /* the PNGs, the EXR and its JSON: all or none */
-        if (png && image_write_png(img, ao, 1, png, &err) != 0)
-            rc = cli_fail(&err);
-        if (rc == CLI_OK && phong_png) {
-            /* SSAO off (left) and on (right), as the design's comparison. */
-            int w = img->width, h = img->height;
-            unsigned char *rgb = malloc((size_t)w * 2 * h * 3);
-            static const char *names[2][3] = {{"phong_noao.R", "phong_noao.G", "phong_noao.B"},
-                                              {"phong.R", "phong.G", "phong.B"}};
-            for (int y = 0; rgb && y < h; y++)
-                for (int x = 0; x < 2 * w; x++)
-                    for (int c = 0; c < 3; c++) {
-                        float v = image_channel(img, names[x / w][c])[(size_t)y * w + x % w];
-                        v = v < 0 ? 0 : v > 1 ? 1 : v;
-                        rgb[((size_t)y * 2 * w + x) * 3 + c] = (unsigned char)(v * 255.0f + 0.5f);
-                    }
-            if (!rgb || image_write_png_rgb8(rgb, 2 * w, h, phong_png, &err) != 0)
-                rc = cli_fail(&err);
-            free(rgb);
-        }
-        char side[4096];
-        sidecar_path(out, side, sizeof side);
-        if (rc == CLI_OK && image_write_exr(img, out, &err) != 0)
-            rc = cli_fail(&err);
-        if (rc == CLI_OK && write_sidecar(img, side, &err) != 0)
-            rc = cli_fail(&err);
-        if (fs_stage_end(rc == CLI_OK, &err) != 0)
-            rc = cli_fail(&err);
+        rc = write_outputs(img, path, out, png, phong_png, repro, verbose);
     }
     image_destroy(img);
     ssao_renderer_destroy(r);
