@@ -285,21 +285,43 @@ static void renderer_cache_clear(renderer_cache *rc)
 
 /* The converged SSAO is a yardstick, deterministic like the reference:
  * cached by the scene, camera, settings and shaders. */
+/* The longest converged-cache key (conv_cache_path). */
+#define CONV_KEY_SIZE 256
+
 static void conv_cache_path(const sweep_plan *p, const sweep_point *q, const scene_ctx *c,
-                            char *out, size_t size)
+                            char *out, size_t size, char key[CONV_KEY_SIZE])
 {
-    char key[256];
     /* The backend too: a GPU's converged image is the yardstick of that
      * GPU's points (rasterisers may differ in their last bits). */
-    int n = snprintf(key, sizeof key, "k%d|r%.17g|b%.17g|rc%d|s%u|sh%016llx|v%s|gl%d.%d",
+    int n = snprintf(key, CONV_KEY_SIZE, "k%d|r%.17g|b%.17g|rc%d|s%u|sh%016llx|v%s|gl%d.%d",
                      q->kernel, q->radius, q->bias, (int)q->range_check, q->seed,
                      (unsigned long long)ssao_source_hash(), SSAOVAL_VERSION, (int)p->gl, p->gpu);
     /* The design's keys as they were; other methods' with their settings. */
-    if (q->method != SSAO_METHOD_SSAO && n > 0 && (size_t)n < sizeof key)
-        snprintf(key + n, sizeof key - (size_t)n, "|m%d|d%d|st%d|ab%.17g|f%.17g", (int)q->method,
+    if (q->method != SSAO_METHOD_SSAO && n > 0 && (size_t)n < CONV_KEY_SIZE)
+        snprintf(key + n, CONV_KEY_SIZE - (size_t)n, "|m%d|d%d|st%d|ab%.17g|f%.17g", (int)q->method,
                  q->directions, q->steps, q->angle_bias, q->falloff);
     snprintf(out, size, "%s/conv-%s-%016llx.exr", c->cache, p->scenes[q->scene].name,
              (unsigned long long)scene_hash_bytes(c->scene_hash, key, strlen(key)));
+}
+
+/* The converged image of q from the cache, or NULL. An entry proves
+ * itself, as a reference does: its recorded key and scene hash must be
+ * this point's, or it is rendered again. path and key get the entry's. */
+static image *conv_cached(const sweep_plan *p, const sweep_point *q, const scene_ctx *c,
+                          char *path, size_t size, char key[CONV_KEY_SIZE])
+{
+    conv_cache_path(p, q, c, path, size, key);
+    ao_error cerr = {0};
+    image *img = fs_exists(path) ? image_read(path, &cerr) : NULL;
+    const char *rk = img ? image_get_meta(img, "ssaoval.cache_key") : NULL;
+    const char *rh = img ? image_get_meta(img, "ssaoval.scene_hash") : NULL;
+    char want_hash[20];
+    snprintf(want_hash, sizeof want_hash, "%016llx", (unsigned long long)c->s->content_hash);
+    if (img && !(rk && strcmp(rk, key) == 0 && rh && strcmp(rh, want_hash) == 0)) {
+        image_destroy(img);
+        img = NULL;
+    }
+    return img;
 }
 
 static int run_point(const sweep_plan *p, const sweep_point *q, const scene_ctx *c,
@@ -311,13 +333,8 @@ static int run_point(const sweep_plan *p, const sweep_point *q, const scene_ctx 
     d.gl = p->gl, d.gpu = p->gpu;
     /* The converged image is a yardstick, not a setting anyone would ship:
      * one timed frame is enough. */
-    char path[1400], conv_path[1400] = "";
-    image *img = NULL;
-    if (q->converged) {
-        conv_cache_path(p, q, c, conv_path, sizeof conv_path);
-        ao_error cerr = {0};
-        img = fs_exists(conv_path) ? image_read(conv_path, &cerr) : NULL;
-    }
+    char path[1400], conv_path[1400] = "", conv_key[256] = "";
+    image *img = q->converged ? conv_cached(p, q, c, conv_path, sizeof conv_path, conv_key) : NULL;
     if (!img) {
         ssao_renderer **r =
             &cache->slot[4 * (int)q->method + (q->is_default ? 2 : 0) + (q->blur < 0)];
@@ -328,6 +345,8 @@ static int run_point(const sweep_plan *p, const sweep_point *q, const scene_ctx 
         img = ssao_renderer_render(*r, err);
         if (!img)
             return -1;
+        if (conv_path[0])
+            image_set_meta(img, "ssaoval.cache_key", conv_key);
         if (conv_path[0] && image_write_exr(img, conv_path, err) != 0) {
             image_destroy(img);
             return -1;
@@ -569,12 +588,11 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
          * are read in the children). */
         for (int i = 0; rc == 0 && i < n; i++)
             if (p->points[todo[i]].converged) {
-                char cp[1400];
-                conv_cache_path(p, &p->points[todo[i]], &c, cp, sizeof cp);
-                if (fs_exists(cp))
-                    stats->converged_cached++;
-                else
-                    stats->converged_rendered++;
+                char cp[1400], key[256];
+                image *hit = conv_cached(p, &p->points[todo[i]], &c, cp, sizeof cp, key);
+                stats->converged_cached += hit != NULL;
+                stats->converged_rendered += hit == NULL;
+                image_destroy(hit);
             }
         stats->points_run += n;
         if (rc == 0)

@@ -159,8 +159,11 @@ JSON
 "$bin" sweep "$tmp/two_scenes.json" -o "$tmp/c1" > /dev/null 2>&1
 a=$(ls "$tmp/c1/cache"/ref-corner-*.exr) b=$(ls "$tmp/c1/cache"/ref-room-*.exr)
 cp "$b" "$a"
+a=$(ls "$tmp/c1/cache"/conv-corner-*.exr) b=$(ls "$tmp/c1/cache"/conv-room-*.exr)
+cp "$b" "$a"
 "$bin" sweep "$tmp/two_scenes.json" -o "$tmp/c2" --cache "$tmp/c1/cache" > "$tmp/c2.out" 2> "$tmp/c2.err"
-grep -q 'references: 1 rendered' "$tmp/c2.out" && grep -q 'recorded another key' "$tmp/c2.err" && ok \
-  || bad "a reference copied over another's was used: $(cat "$tmp/c2.out" "$tmp/c2.err")"
+grep -q 'references: 1 rendered' "$tmp/c2.out" && grep -q 'recorded another key' "$tmp/c2.err" \
+  && grep -q 'converged points: 1 rendered, 1 from the cache' "$tmp/c2.out" && ok \
+  || bad "a cache entry copied over another's was used: $(cat "$tmp/c2.out" "$tmp/c2.err")"
 
 finish
