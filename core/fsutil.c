@@ -2,6 +2,7 @@
 #include "fsutil.h"
 
 #include <errno.h>
+#include <limits.h>
 #include <fcntl.h>
 #include <stdint.h>
 #include <signal.h>
@@ -258,6 +259,37 @@ char *fs_read_all(const char *path, size_t max, size_t *size, ao_error *err)
     if (size)
         *size = len;
     return buf;
+}
+
+int fs_relative(const char *from_dir, const char *path, char *out, size_t size)
+{
+    char a[PATH_MAX], b[PATH_MAX];
+    snprintf(out, size, "%s", path);
+    if (!realpath(from_dir, a) || !realpath(path, b))
+        return -1;
+    /* The common leading components, then one ".." per component of a
+     * left over and the rest of b. */
+    size_t common = 0, i = 0;
+    for (;; i++) {
+        int end_a = a[i] == '\0' || a[i] == '/', end_b = b[i] == '\0' || b[i] == '/';
+        if (end_a && end_b)
+            common = i;
+        if (a[i] != b[i] || a[i] == '\0')
+            break;
+    }
+    if (a[i] == '\0' && b[i] == '/')
+        common = i;
+    size_t n = 0;
+    for (const char *c = a + common; *c; c++)
+        if (*c == '/' && n + 4 < size)
+            memcpy(out + n, "../", 3), n += 3;
+    const char *rest = b + common + (b[common] == '/');
+    int len = snprintf(out + n, size - n, "%s", rest);
+    if (len < 0 || (size_t)len >= size - n) {
+        snprintf(out, size, "%s", path);
+        return -1;
+    }
+    return 0;
 }
 
 int fs_mkdirs(const char *path, ao_error *err)

@@ -70,6 +70,11 @@ int fs_check_regular(const char *path, size_t max, ao_error *err);
  * excludes the NUL. Caller frees. */
 char *fs_read_all(const char *path, size_t max, size_t *size, ao_error *err);
 
+/* path relative to the folder from_dir ("../scenes/room.gltf"), both
+ * resolved first; 0, or -1 (out then holds path as given) when either
+ * cannot be resolved or it does not fit. */
+int fs_relative(const char *from_dir, const char *path, char *out, size_t size);
+
 /* mkdir -p. */
 int fs_mkdirs(const char *path, ao_error *err);
 

@@ -653,14 +653,47 @@ static int update_baseline(const gate_run_ctx *g, int *updated, ao_error *err)
     if (fs_mkdirs(d->baseline, err) != 0)
         return -1;
     /* Each file is renamed into place whole: a reader sees the old baseline
-     * or the new one. plan.json first, results.json last. */
+     * or the new one. plan.json first, results.json last. A baseline is
+     * committed and read on other machines: no absolute path of this one
+     * goes into it (scene paths relative to the baseline, references by
+     * their file name: the cache does not travel with it). */
     char from[1400], to[1400];
     snprintf(from, sizeof from, "%s/plan.json", g->dir);
     snprintf(to, sizeof to, "%s/plan.json", d->baseline);
-    int rc = fs_exists(from) ? fs_copy(from, to, err) : 0;
-    snprintf(from, sizeof from, "%s/results.json", g->dir);
+    cJSON *plan = jsonout_read(from, FS_MAX_JSON, err);
+    int rc = plan ? 0 : -1;
+    const cJSON *sc;
+    cJSON_ArrayForEach(sc, cJSON_GetObjectItemCaseSensitive(plan, "scenes"))
+    {
+        const char *p = jsonout_str(sc, "path");
+        char rel[1400];
+        if (p && fs_relative(d->baseline, p, rel, sizeof rel) == 0)
+            cJSON_ReplaceItemInObjectCaseSensitive((cJSON *)sc, "path", cJSON_CreateString(rel));
+    }
+    rc = rc ? rc : jsonout_write(plan, to, err);
+    cJSON_Delete(plan);
+    cJSON *res = rc ? NULL : cJSON_Duplicate(g->res, 1);
+    const cJSON *row;
+    cJSON_ArrayForEach(row, cJSON_GetObjectItemCaseSensitive(res, "rows"))
+    {
+        cJSON *owners[2] = {(cJSON *)row, cJSON_GetObjectItemCaseSensitive(
+                                              cJSON_GetObjectItemCaseSensitive(row, "provenance"),
+                                              "reference")};
+        static const char *const keys[2] = {"reference", "path"};
+        for (int k = 0; k < 2; k++) {
+            const char *p = jsonout_str(owners[k], keys[k]);
+            if (p && strchr(p, '/'))
+                cJSON_ReplaceItemInObjectCaseSensitive(owners[k], keys[k],
+                                                       cJSON_CreateString(strrchr(p, '/') + 1));
+        }
+    }
     snprintf(to, sizeof to, "%s/results.json", d->baseline);
-    rc = rc ? rc : fs_copy(from, to, err);
+    if (rc == 0 && !res) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        rc = -1;
+    }
+    rc = rc ? rc : jsonout_write(res, to, err);
+    cJSON_Delete(res);
     *updated = rc == 0;
     return rc;
 }
