@@ -117,6 +117,21 @@ a, b = names
 sys.exit(0 if a and a == b and len(set(a)) == len(a) else 1)
 PY
 
+# --update-baseline writes a baseline another machine can read: no absolute
+# path of this one in it; and the update made is exit 0.
+"$bin" gate "$tmp/max.json" "$tmp/r" --baseline "$tmp/newbase" --update-baseline > /dev/null; rc=$?
+python3 - "$tmp/newbase" <<'PY' && [ $rc = 0 ] && ok || bad "the baseline holds absolute paths (exit $rc)"
+import json, os, sys
+plan = json.load(open(sys.argv[1] + "/plan.json"))
+rows = json.load(open(sys.argv[1] + "/results.json"))["rows"]
+paths = [s["path"] for s in plan["scenes"]] + [r["reference"] for r in rows] \
+      + [r["provenance"]["reference"]["path"] for r in rows]
+ok = all(not p.startswith("/") for p in paths)
+# and the scene paths resolve from the baseline's folder
+ok = ok and all(os.path.exists(os.path.join(sys.argv[1], s["path"])) for s in plan["scenes"])
+sys.exit(0 if ok else 1)
+PY
+
 # ---- nothing measured, nothing passed ---------------------------------------------
 cat > "$tmp/sky.json" <<JSON
 {"size": [48, 27], "scenes": [{"file": "$corner", "views": [{"name": "sky", "look_from": [0, 1, 0], "look_at": [0, 50, 0.01]}]}],
