@@ -58,6 +58,8 @@ typedef struct sweep_scene {
     char name[64];
     char path[1024];     /* absolute */
     char view[64];       /* the view's name; "" when the scene has one default view */
+    char where[96];      /* the sweep file's element of this view ("scenes[2].views[1]");
+                          * not kept in plan.json */
     char camera[64];     /* a glTF camera name or index; "" = the first (or the pose) */
     char pose[512];      /* "from=X,Y,Z at=X,Y,Z up=X,Y,Z yfov=D near=N far=F" (0: default),
                           * world coordinates, as the CLI's --look-from...; "" = none */

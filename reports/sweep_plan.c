@@ -508,7 +508,8 @@ static int describe_scene(sweep_plan *p, int si, ao_error *all)
     ao_error e = {0};
     scene *s = scene_load(sc->path, NULL, &e);
     if (!s) {
-        ao_error_add(all, e.code, "%s: scenes[%d].file: %s", p->source, si, e.msg);
+        ao_error_add(all, e.code, "%s: %.*s.file: %s", p->source, (int)strcspn(sc->where, "."),
+                     sc->where, e.msg);
         return -1;
     }
     scene_camera_desc cd;
@@ -516,7 +517,8 @@ static int describe_scene(sweep_plan *p, int si, ao_error *all)
     camera cam;
     int rc = scene_make_camera(s, &cd, &cam, NULL, &e);
     if (rc != 0) {
-        ao_error_add(all, e.code, "%s: scenes[%d].camera: %s", p->source, si, e.msg);
+        ao_error_add(all, e.code, "%s: %s: %s", p->source, sc->where[0] ? sc->where : "scenes",
+                     e.msg);
     } else {
         scene_describe_camera(s, &cam, sc->camera_world, sizeof sc->camera_world);
         snprintf(sc->scene_hash, sizeof sc->scene_hash, "%016llx",
@@ -776,6 +778,8 @@ static void read_scene(sweep_plan *p, const cJSON *s, int i, const char *file, c
             snprintf(w, sizeof w, "%s.views[%d]", where, k);
         else
             snprintf(w, sizeof w, "%s.camera", where);
+        /* What errors about this view name: the element that made it. */
+        snprintf(one.where, sizeof one.where, "%s", views || cam ? w : where);
         if (view && read_view(view, file, w, &one, vname, sizeof vname, e) != 0)
             continue;
         if (views) {

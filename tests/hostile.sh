@@ -203,7 +203,7 @@ expect_error "over the 1e+09" "$tmp/c.exr" "$bin" reference "$corner" --look-fro
 expect_error "over the 1e+09" "$tmp/c.exr" "$bin" render "$corner" --look-from 1e19,0,0 --look-at 0,0,0 --size 32x18 -o "$tmp/c.exr"
 expect_error "over the 1e+06 SSAO's depth buffer resolves" "$tmp/c.exr" "$bin" render "$corner" --near 1e-7 --size 32x18 -o "$tmp/c.exr"
 printf '{"size": [32, 18], "scenes": [{"file": "%s", "views": [{"name": "far", "look_from": [1e300, 0, 0], "look_at": [0, 0, 0]}]}]}\n' "$corner" > "$tmp/far.json"
-expect_error "over the 1e+09" "$tmp/far" "$bin" sweep "$tmp/far.json" -o "$tmp/far"
+expect_error "scenes[0].views[0]: look_from/look_at/up: 1e+300 is 1e+300 from the scene's centre, over the 1e+09" "$tmp/far" "$bin" sweep "$tmp/far.json" -o "$tmp/far"
 expect_error "--radius: 1e+12 is over the limit" "$tmp/c.exr" "$bin" render "$corner" --radius 1e12 --size 32x18 -o "$tmp/c.exr"
 # Two images that do not show the same surface are not scored.
 "$bin" reference "$room" --size 32x18 --spp 8 -o "$tmp/rref.exr" 2>/dev/null
