@@ -231,15 +231,7 @@ int cli_check_outputs(const char *exr, const char *png, const char *png2, ao_err
 
 void cli_record_reproduce(image *img, const char *cmd, const char *scene_path)
 {
-    /* The command that makes this image again, every flag resolved; every
-     * path one shell word (esc_shell), so that pasting it runs ssaoval and
-     * nothing else. */
-    char quoted[4200];
-    esc_shell(quoted, sizeof quoted, scene_path);
-    const char *cam = image_get_meta(img, "ssaoval.camera_flags");
-    const char *set = image_get_meta(img, "ssaoval.settings_flags");
-    image_set_metaf(img, "ssaoval.reproduce", "ssaoval %s %s %s %s", cmd, quoted, cam ? cam : "",
-                    set ? set : "");
+    image_record_reproduce(img, cmd, scene_path);
 }
 
 const char *cli_number(char *buf, size_t size, const char *fmt, double v)

@@ -1,11 +1,13 @@
 #include "image.h"
 
+#include <limits.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "escape.h"
 #include "fsutil.h"
 
 int image_check_size(const char *path, int64_t width, int64_t height, ao_error *err)
@@ -160,4 +162,14 @@ int image_write_png(const image *img, const char *const *names, int count,
     int rc = image_write_png8(rgb, img->width, img->height, out, path, err);
     free(rgb);
     return rc;
+}
+
+void image_record_reproduce(image *img, const char *cmd, const char *scene_path)
+{
+    char abs[PATH_MAX], quoted[4200];
+    esc_shell(quoted, sizeof quoted, realpath(scene_path, abs) ? abs : scene_path);
+    const char *cam = image_get_meta(img, "ssaoval.camera_flags");
+    const char *set = image_get_meta(img, "ssaoval.settings_flags");
+    image_set_metaf(img, "ssaoval.reproduce", "ssaoval %s %s %s %s", cmd, quoted, cam ? cam : "",
+                    set ? set : "");
 }

@@ -60,6 +60,12 @@ void image_set_meta(image *img, const char *key, const char *value);
 void image_set_metaf(image *img, const char *key, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 const char *image_get_meta(const image *img, const char *key);
+/* Records ssaoval.reproduce: "ssaoval CMD SCENE CAMERA-FLAGS SETTINGS-FLAGS",
+ * the command that makes img again (from its ssaoval.camera_flags and
+ * ssaoval.settings_flags), the scene as an absolute path and every word
+ * shell-quoted, so that it runs from any folder and runs nothing else
+ * (ssaoval reproduce FILE.exr re-runs and checks it). */
+void image_record_reproduce(image *img, const char *cmd, const char *scene_path);
 
 /* EXR: every channel as 32-bit float, ZIP, metadata as string attributes. */
 int image_write_exr(const image *img, const char *path, ao_error *err);

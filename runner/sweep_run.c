@@ -369,6 +369,7 @@ static int run_point(const sweep_plan *p, const sweep_point *q, const scene_ctx 
     if (rc == 0) {
         image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
         image_set_meta(img, "ssaoval.scene", p->scenes[q->scene].path);
+        image_record_reproduce(img, "render", p->scenes[q->scene].path);
         sweep_point_path(dir, p, q, ".exr", path, sizeof path);
         rc = image_write_exr(img, path, err);
     }

@@ -1,6 +1,7 @@
 /* ssao_desc: resolving and checking the SSAO settings (no GL). */
 #include "ssao_desc.h"
 
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -165,10 +166,15 @@ void ssao_desc_flags(const ssao_desc *d, char *buf, int size)
                       d->timer == SSAO_TIMER_QUERY ? "query" : "finish");
     if (d->clamp_ao && n > 0 && n < size)
         n += snprintf(buf + n, (size_t)(size - n), " --clamp-ao");
+    /* The outputs asked for are part of what made the file's channels. */
+    if (d->want_phong && n > 0 && n < size)
+        n += snprintf(buf + n, (size_t)(size - n), " --phong");
+    if (d->want_normals && n > 0 && n < size)
+        n += snprintf(buf + n, (size_t)(size - n), " --with-normals");
     if (d->pipe_path && n > 0 && n < size) {
         /* A path is one shell word, whatever it holds (';', '$', spaces). */
-        char q[2100];
-        esc_shell(q, sizeof q, d->pipe_path);
+        char q[2100], abs[PATH_MAX];
+        esc_shell(q, sizeof q, realpath(d->pipe_path, abs) ? abs : d->pipe_path);
         snprintf(buf + n, (size_t)(size - n), " --pipe %s", q);
     }
 }

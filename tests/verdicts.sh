@@ -159,6 +159,22 @@ kill -9 $holder; wait $holder 2>/dev/null
 "$bin" sweep "$tmp/toy.json" -o "$tmp/busy" > /dev/null 2>&1 && grep -qx "[0-9]*" "$tmp/busy/.ssaoval.lock" && ok \
   || bad "a killed writer's lock was stale"
 
+# ---- ssaoval reproduce ----------------------------------------------------------------
+# A sweep point's EXR records its command (absolute paths, any folder);
+# reproduce re-runs it and finds the same pixels; a changed pixel is exit
+# 1; a changed scene file is exit 2 before anything runs.
+pt=$(ls "$tmp"/r/points/corner/k8-*.exr | head -1)
+(cd / && "$bin" reproduce "$pt" -o "$tmp/again.exr" > "$tmp/rep.out" 2>/dev/null) && grep -q '^identical' "$tmp/rep.out" \
+  && ok || bad "reproduce of a sweep point: $(cat "$tmp/rep.out")"
+oiiotool "$pt" --addc 0.001 -o "$tmp/tampered.exr"
+"$bin" reproduce "$tmp/tampered.exr" -o "$tmp/again2.exr" > "$tmp/rep2.out" 2>/dev/null; rc=$?
+[ $rc = 1 ] && grep -q '^differs: channel ao' "$tmp/rep2.out" && ok || bad "reproduce missed a changed pixel (exit $rc)"
+mkdir -p "$tmp/sc"; cp "$corner" "$root/scenes/bundled/corner.bin" "$tmp/sc/"
+"$bin" reference "$tmp/sc/corner.gltf" --size 32x18 --spp 8 -o "$tmp/sc.exr" 2>/dev/null
+"$bin" reproduce "$tmp/sc.exr" -o "$tmp/sc2.exr" > /dev/null 2>&1 && ok || bad "reproduce of a reference"
+printf ' ' >> "$tmp/sc/corner.gltf"
+expect_error "the scene's files changed since" "$tmp/sc3.exr" "$bin" reproduce "$tmp/sc.exr" -o "$tmp/sc3.exr"
+
 # ---- compare: the radius and the channel ----------------------------------------------
 "$bin" reference "$corner" --size 32x18 --spp 8 --radius 0.375,0.75 -o "$tmp/two.exr" > /dev/null 2>&1
 "$bin" render "$corner" --size 32x18 --radius 0.75 -o "$tmp/t75.exr" > /dev/null 2>&1

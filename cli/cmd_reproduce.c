@@ -1,0 +1,196 @@
+/* ssaoval reproduce: an image made again from its own record
+ * (ssaoval.reproduce), after checking that what made it is still here: the
+ * same scene files and, for SSAO, the same shaders. Then the two images are
+ * compared pixel for pixel: identical is exit 0, any difference exit 1. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "fsutil.h"
+#include "image.h"
+#include "ssao.h"
+
+static const char help[] =
+    "usage: ssaoval reproduce FILE.exr -o OUT.exr\n"
+    "Re-runs the command FILE.exr records (ssaoval.reproduce: render, reference or preview)\n"
+    "into OUT.exr, after checking that the scene's files (ssaoval.scene_hash) and, for SSAO,\n"
+    "the shaders (ssaoval.shader_hash) are the ones that made it (exit 2 if not). Then says\n"
+    "whether every channel's pixels are identical (exit 0) or not (exit 1, naming the first\n"
+    "channel that differs, how many pixels and by how much).\n";
+
+#define MAX_WORDS 96
+
+/* Splits a command as esc_shell quotes it: words separated by spaces, each
+ * plain or '...' parts joined by \' (no other shell syntax is accepted, so
+ * nothing in a record can do more than name arguments). Returns the count,
+ * or -1. Words point into buf (a copy of cmd, modified). */
+static int split_words(char *buf, char **words, int max)
+{
+    int n = 0;
+    char *r = buf, *w = buf;
+    while (*r) {
+        while (*r == ' ')
+            r++;
+        if (!*r)
+            break;
+        if (n == max)
+            return -1;
+        words[n++] = w;
+        while (*r && *r != ' ') {
+            if (*r == '\'') {
+                for (r++; *r && *r != '\''; r++)
+                    *w++ = *r;
+                if (*r != '\'')
+                    return -1; /* unclosed */
+                r++;
+            } else if (r[0] == '\\' && r[1] == '\'') {
+                *w++ = '\'';
+                r += 2;
+            } else if (strchr("\"\\$`;&|<>()*?[]#~{}!\t\n", *r)) {
+                return -1; /* shell syntax esc_shell never writes */
+            } else {
+                *w++ = *r++;
+            }
+        }
+        if (*r)
+            r++;
+        *w++ = '\0';
+    }
+    return n;
+}
+
+/* 0 when header key of a equals the same key of b (or b lacks it). */
+static int same_meta(const image *a, const image *b, const char *key)
+{
+    const char *x = image_get_meta(a, key), *y = image_get_meta(b, key);
+    return !x || !y || strcmp(x, y) == 0 ? 0 : -1;
+}
+
+/* Every channel of was, bit for bit (NaN equals NaN), in now; but the
+ * view-space normals N.*, which the camera re-made from its printed flags
+ * (look-from, look-at: a basis that rounds again, to 1e-16) may move by
+ * float rounding near 0: they are allowed 1e-6, the AO, its error bars,
+ * depth and mask none. */
+static int compare_pixels(const image *was, const image *now, const char *path)
+{
+    if (was->width != now->width || was->height != now->height) {
+        printf("differs: %s is %dx%d, the original %dx%d\n", path, now->width, now->height,
+               was->width, was->height);
+        return CLI_FAIL;
+    }
+    size_t n = (size_t)was->width * was->height;
+    for (int c = 0; c < was->channel_count; c++) {
+        const float *a = was->channels[c], *b = image_channel(now, was->names[c]);
+        if (!b) {
+            printf("differs: %s has no channel %s\n", path, was->names[c]);
+            return CLI_FAIL;
+        }
+        double allowed = strncmp(was->names[c], "N.", 2) == 0 ? 1e-6 : 0;
+        size_t diff = 0;
+        double worst = 0;
+        for (size_t i = 0; i < n; i++)
+            if (memcmp(&a[i], &b[i], sizeof *a) != 0 && !(isnan(a[i]) && isnan(b[i])) &&
+                !(fabs((double)a[i] - b[i]) <= allowed)) {
+                diff++;
+                worst = fmax(worst, fabs((double)a[i] - b[i]));
+            }
+        if (diff) {
+            printf("differs: channel %s at %zu of %zu pixels, by up to %.9g\n", was->names[c],
+                   diff, n, worst);
+            return CLI_FAIL;
+        }
+    }
+    printf("identical: %d channels of %dx%d pixels\n", was->channel_count, was->width,
+           was->height);
+    return CLI_OK;
+}
+
+int cmd_reproduce(int argc, char **argv)
+{
+    static const struct option opts[] = {{"output", required_argument, 0, 'o'},
+                                         {"help", no_argument, 0, 'h'},
+                                         {0, 0, 0, 0}};
+    const char *out = NULL;
+    int opt;
+    optind = 1;
+    while ((opt = getopt_long(argc, argv, "o:h", opts, NULL)) != -1) {
+        switch (opt) {
+        case 'o': out = optarg; break;
+        case 'h': fputs(help, stdout); return CLI_OK;
+        default: return cli_usage_error("reproduce", "unknown flag");
+        }
+    }
+    if (optind != argc - 1 || !out)
+        return cli_usage_error("reproduce", "expected FILE.exr and -o OUT.exr");
+    const char *file = argv[optind];
+    ao_error err = {0};
+    if (cli_check_outputs(out, NULL, NULL, &err) != 0)
+        return cli_fail(&err);
+    image *was = image_read(file, &err);
+    if (!was)
+        return cli_fail(&err);
+    const char *rec = image_get_meta(was, "ssaoval.reproduce");
+    char buf[8192];
+    char *words[MAX_WORDS + 4];
+    int n = rec && strlen(rec) < sizeof buf ? (snprintf(buf, sizeof buf, "%s", rec),
+                                               split_words(buf, words, MAX_WORDS))
+                                            : -1;
+    int known = n >= 3 && strcmp(words[0], "ssaoval") == 0 &&
+                (strcmp(words[1], "render") == 0 || strcmp(words[1], "reference") == 0 ||
+                 strcmp(words[1], "preview") == 0);
+    if (!known) {
+        image_destroy(was);
+        ao_error_set(&err, AO_ERR_INPUT, "%s: ssaoval.reproduce: %s", file,
+                     rec ? "not a command this ssaoval re-runs" : "none recorded");
+        return cli_fail(&err);
+    }
+    /* What made it must be what is here. */
+    scene *s = scene_load(words[2], NULL, &err);
+    char hash[20] = "";
+    if (s)
+        snprintf(hash, sizeof hash, "%016llx", (unsigned long long)s->content_hash);
+    scene_destroy(s);
+    const char *was_hash = image_get_meta(was, "ssaoval.scene_hash");
+    char shader[20];
+    snprintf(shader, sizeof shader, "%016llx", (unsigned long long)ssao_source_hash());
+    const char *was_shader = image_get_meta(was, "ssaoval.shader_hash");
+    if (!err.code && was_hash && strcmp(was_hash, hash) != 0)
+        ao_error_set(&err, AO_ERR_INPUT, "%s: the scene's files changed since %s was made "
+                     "(ssaoval.scene_hash %s, now %s)", words[2], file, was_hash, hash);
+    if (!err.code && strcmp(words[1], "render") == 0 && was_shader &&
+        strcmp(was_shader, shader) != 0)
+        ao_error_set(&err, AO_ERR_INPUT, "%s: made by other SSAO shaders (ssaoval.shader_hash "
+                     "%s, this build's %s)", file, was_shader, shader);
+    if (err.code) {
+        image_destroy(was);
+        return cli_fail(&err);
+    }
+    /* The recorded command, with this output; timings left out. */
+    char o[] = "-o", repro[] = "--reproducible";
+    int wc = n - 1;
+    char **args = words + 1;
+    args[wc++] = o;
+    args[wc++] = (char *)out;
+    if (strcmp(words[1], "preview") != 0)
+        args[wc++] = repro;
+    args[wc] = NULL;
+    fprintf(stderr, "ssaoval: reproduce: %s\n", rec);
+    int rc = strcmp(args[0], "render") == 0      ? cmd_render(wc, args)
+             : strcmp(args[0], "reference") == 0 ? cmd_reference(wc, args)
+                                                 : cmd_preview(wc, args);
+    image *now = rc == CLI_OK ? image_read(out, &err) : NULL;
+    if (rc == CLI_OK && !now)
+        rc = cli_fail(&err);
+    if (now) {
+        rc = compare_pixels(was, now, out);
+        if (rc == CLI_OK && same_meta(was, now, "ssaoval.settings_flags") != 0) {
+            printf("differs: the same pixels, but other settings in the header\n");
+            rc = CLI_FAIL;
+        }
+    }
+    image_destroy(now);
+    image_destroy(was);
+    return rc;
+}
