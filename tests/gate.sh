@@ -70,12 +70,22 @@ out=$(gate "$reg" "$tmp/r" --baseline "$tmp/base"); rc=$?
 # past a regression against the old one: that is what an intended change
 # looks like), not when an absolute limit fails.
 out=$(gate "$reg" "$tmp/r" --baseline "$tmp/new" --update-baseline); rc=$?
-[ $rc = 0 ] && cmp -s "$tmp/r/results.json" "$tmp/new/results.json" && ok || bad "--update-baseline: $out"
+# same_results A B: the same rows and metrics (a baseline is written
+# portable: its paths differ from the results').
+same_results() {
+  python3 - "$1" "$2" <<'PY'
+import json, sys
+a, b = (json.load(open(f))["rows"] for f in sys.argv[1:])
+key = lambda rows: sorted((r["scene"], r["id"], json.dumps(r["metrics"], sort_keys=True)) for r in rows)
+sys.exit(0 if key(a) == key(b) else 1)
+PY
+}
+[ $rc = 0 ] && same_results "$tmp/r/results.json" "$tmp/new/results.json" && ok || bad "--update-baseline: $out"
 out=$(gate '{"gates": [{"max": {"rmse": 0.001}}]}' "$tmp/r" --baseline "$tmp/base" --update-baseline); rc=$?
-[ $rc = 1 ] && ! cmp -s "$tmp/r/results.json" "$tmp/base/results.json" && ok || bad "a failing absolute limit updated the baseline"
+[ $rc = 1 ] && ! same_results "$tmp/r/results.json" "$tmp/base/results.json" && ok || bad "a failing absolute limit updated the baseline"
 cp "$tmp/base/results.json" "$tmp/old.json"
 out=$(gate '{"gates": [{"stable": {"rmse": {"relative": 0.001}}, "max": {"rmse": 0.9}}]}' "$tmp/r" --baseline "$tmp/base" --update-baseline); rc=$?
-[ $rc = 0 ] && cmp -s "$tmp/r/results.json" "$tmp/base/results.json" && ok || bad "an intended change (stability check failing) did not update the baseline: exit $rc"
+[ $rc = 0 ] && same_results "$tmp/r/results.json" "$tmp/base/results.json" && ok || bad "an intended change (stability check failing) did not update the baseline: exit $rc"
 
 # Bad input: exit 2, one line naming the file and the key.
 printf '{"gates": [{"max": {"rmse": 1}}]}' > "$tmp/ok.json"
