@@ -27,7 +27,7 @@ static const char help[] =
     "  --estimator cosine|uniform|obscurance   (cosine)\n"
     "  --sampler sobol|random                  (sobol: Owen-scrambled Sobol')\n"
     "  --normal face|shading                   (face)\n"
-    "  --seed S (0)  --threads T (all cores; output identical for any T)\n"
+    "  --seed S (1, as a sweep's reference)  --threads T (all cores; output identical for any T)\n"
     "  --reproducible      leave timings out of the header: identical bytes\n" CLI_CAMERA_HELP;
 
 enum {
@@ -112,6 +112,7 @@ int cmd_reference(int argc, char **argv)
     rtao_desc d = {0};
     const char *out = NULL, *png = NULL;
     int repro = 0, opt, seed = 0;
+    d.seed = RTAO_DEFAULT_SEED;
     ao_error err = {0};
     optind = 1;
     while ((opt = cli_getopt(argc, argv, opts, &cd, &err)) != -1) {

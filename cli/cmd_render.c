@@ -147,6 +147,7 @@ int cmd_render(int argc, char **argv)
     ssao_desc d = {0};
     const char *out = NULL, *png = NULL, *phong_png = NULL;
     int verbose = 0, repro = 0, seed = 0, has_radius = 0, opt;
+    d.seed = SSAO_DEFAULT_SEED;
     const char *dir_flag = NULL; /* --directions or --slices, as given */
     ao_error err = {0};
     optind = 1;

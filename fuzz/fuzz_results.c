@@ -2,11 +2,13 @@
  * (the input is the two texts, split at the first NUL byte), read by the
  * gate, the report's model and the plan comparison that resume, merge and
  * baseline use. Bad input must give one line naming what is wrong, never a
- * crash. */
+ * crash; and a folder the gate accepts must be refused once one of its
+ * values is made impossible (mutate_values). */
 #include <stdio.h>
 #include <string.h>
 
 #include "fuzz_util.h"
+#include "jsonout.h"
 #include "gate.h"
 #include "report_model.h"
 #include "sweep.h"
@@ -14,6 +16,61 @@
 static int bad_message(const ao_error *e)
 {
     return !e->code || !e->msg[0] || strchr(e->msg, '\n') != NULL;
+}
+
+/* Values, not bytes: a results set the gate accepts, with one value made
+ * impossible (which, by the input's last byte), must be refused by the
+ * gate and by the report's model, never passed. */
+static void mutate_values(const char *dir, const char *gate_path, uint8_t pick)
+{
+    char path[1100];
+    snprintf(path, sizeof path, "%s/results.json", dir);
+    ao_error e = {0};
+    cJSON *root = jsonout_read(path, FS_MAX_JSON, &e);
+    cJSON *rows = cJSON_GetObjectItemCaseSensitive(root, "rows");
+    int n = cJSON_GetArraySize(rows);
+    if (!root || n < 1) {
+        cJSON_Delete(root);
+        return;
+    }
+    cJSON *row = cJSON_GetArrayItem(rows, (pick >> 3) % n);
+    cJSON *m = cJSON_GetObjectItemCaseSensitive(row, "metrics");
+    switch (pick & 7) {
+    case 0: cJSON_DeleteItemFromObject(m, "rmse"), cJSON_AddNumberToObject(m, "rmse", -0.5); break;
+    case 1: cJSON_DeleteItemFromObject(m, "ssim"), cJSON_AddNumberToObject(m, "ssim", 1.5); break;
+    case 2:
+        cJSON_DeleteItemFromObject(m, "valid_pixels");
+        cJSON_AddNumberToObject(m, "valid_pixels", 10.5);
+        break;
+    case 3: cJSON_AddItemToArray(rows, cJSON_Duplicate(row, 1)); break;
+    case 4:
+        cJSON_DeleteItemFromObject(row, "id");
+        cJSON_AddStringToObject(row, "id", "not-in-the-plan");
+        break;
+    case 5: cJSON_DeleteItemFromArray(rows, (pick >> 3) % n); break;
+    case 6:
+        cJSON_DeleteItemFromObject(row, "fetches_per_pixel");
+        cJSON_AddStringToObject(row, "fetches_per_pixel", "many");
+        break;
+    default:
+        cJSON_DeleteItemFromObject(root, "points_missing");
+        cJSON_AddNumberToObject(root, "points_missing", -5);
+        break;
+    }
+    int written = jsonout_write(root, path, &e) == 0;
+    cJSON_Delete(root);
+    if (!written)
+        return;
+    ao_error e1 = {0};
+    gate_result r = {0};
+    gate_desc d = {0};
+    if (gate_run(gate_path, dir, &d, &r, &e1) >= 0)
+        __builtin_trap(); /* an impossible value passed the gate */
+    gate_result_free(&r);
+    ao_error e2 = {0};
+    report_model *rm = report_model_load(dir, &e2);
+    if (rm)
+        __builtin_trap(); /* and reached a report */
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -36,6 +93,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (rc < 0 && bad_message(&e))
         __builtin_trap();
     gate_result_free(&r);
+    int accepted = rc >= 0;
 
     ao_error e2 = {0};
     report_model *m = report_model_load(dir, &e2);
@@ -51,5 +109,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (p && sweep_plan_joinable(p, p, SWEEP_JOIN_SAME, what, sizeof what) != 0)
         __builtin_trap(); /* a plan always joins itself */
     sweep_plan_destroy(p);
+    if (accepted && size > 0)
+        mutate_values(dir, gate_path, data[size - 1]);
     return 0;
 }

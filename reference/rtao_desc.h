@@ -27,6 +27,9 @@ typedef enum rtao_normal {
     RTAO_NORMAL_SHADING = 1 /* interpolated vertex normal (needs normals) */
 } rtao_normal;
 
+/* The seed reference and a sweep's reference use when none is given. */
+#define RTAO_DEFAULT_SEED 1
+
 /* Zero means default for every field. */
 typedef struct rtao_desc {
     double radii[RTAO_MAX_RADII]; /* world units, > 0 */
@@ -40,7 +43,8 @@ typedef struct rtao_desc {
     int no_exact;                 /* 1 = skip the proof of no occlusion (benchmarks compare) */
     int independent_replicates;   /* 1 = each replicate its own scramble (benchmarks compare);
                                    * 0: consecutive blocks of one scrambled sequence */
-    uint32_t seed;                /* any value, 0 included */
+    uint32_t seed;                /* any value, 0 included; reference and a sweep
+                                   * default to RTAO_DEFAULT_SEED */
     int threads;                  /* 0 -> all cores; the output does not depend on it */
     rtao_estimator estimator;
     rtao_sampler sampler;

@@ -9,6 +9,7 @@
 
 #include "jsonout.h"
 #include "metric.h"
+#include "rtao_desc.h"
 #include "ssao_desc.h"
 #include "strlist.h"
 #include "sweep.h"
@@ -928,7 +929,7 @@ static void method_radii(ssao_method m, const cJSON *block, const char *name, co
 static void read_seeds(sweep_plan *p, const cJSON *v, const char *path, ao_error *err)
 {
     double x;
-    p->seeds[0] = 1, p->seed_count = 1;
+    p->seeds[0] = SSAO_DEFAULT_SEED, p->seed_count = 1;
     if (v && cJSON_IsArray(v)) {
         int n = cJSON_GetArraySize(v), i = 0;
         if (n < 1 || n > 16)
@@ -946,7 +947,7 @@ static void read_seeds(sweep_plan *p, const cJSON *v, const char *path, ao_error
             p->seeds[p->seed_count++] = (uint32_t)x;
         }
         if (p->seed_count == 0)
-            p->seeds[0] = 1, p->seed_count = 1;
+            p->seeds[0] = SSAO_DEFAULT_SEED, p->seed_count = 1;
     } else if (v && jsonout_get_number(v, 0, 4294967295.0, 1, path, "ssao.seed", &x, err)) {
         p->seeds[0] = (uint32_t)x;
     }
@@ -1031,7 +1032,7 @@ sweep_plan *sweep_load_max(const char *path, int max_points, ao_error *err)
     read_gl(p, root, path, &e);
 
     /* Reference and converged SSAO. */
-    p->ref_stderr = 0.01, p->ref_max_spp = 1024, p->ref_seed = 1, p->converged_kernel = 1024;
+    p->ref_stderr = 0.01, p->ref_max_spp = 1024, p->ref_seed = RTAO_DEFAULT_SEED, p->converged_kernel = 1024;
     const cJSON *ref = cJSON_GetObjectItemCaseSensitive(root, "reference");
     if (ref && jsonout_check_keys(ref, ref_keys, path, "reference", &e)) {
         if ((v = cJSON_GetObjectItemCaseSensitive(ref, "stderr")) &&

@@ -32,6 +32,10 @@ typedef enum ssao_method { SSAO_METHOD_SSAO = 0, SSAO_METHOD_HBAO = 1, SSAO_METH
 const char *ssao_method_name(ssao_method m);
 int ssao_method_from_name(const char *name, ssao_method *out);
 
+/* The seed render and a sweep use when none is given: one default, so that
+ * a render without --seed is the sweep's point without "seed". */
+#define SSAO_DEFAULT_SEED 1
+
 /* Zero means default for every field (see ssao_desc_resolve). */
 typedef struct ssao_desc {
     int kernel_size;        /* 0 -> 20; 1..65536 */
@@ -57,7 +61,8 @@ typedef struct ssao_desc {
     /* Remedies for false occlusion of the design's SSAO (0 = off, as the design): */
     double bias_depth;      /* the bias grows by bias_depth * view depth; 0..1 */
     double normal_offset;   /* kernel origin moved along the normal by this * radius; 0..1 */
-    uint32_t seed;          /* kernel and noise */
+    uint32_t seed;          /* kernel and noise (any value, 0 included; render and a
+                             * sweep default to SSAO_DEFAULT_SEED) */
     int repeat;             /* 0 -> 1 timed frame after one warm-up frame */
     int threads;            /* 0 -> llvmpipe's default */
     int want_normals;       /* output N.x, N.y, N.z */

@@ -175,6 +175,15 @@ mkdir -p "$tmp/sc"; cp "$corner" "$root/scenes/bundled/corner.bin" "$tmp/sc/"
 printf ' ' >> "$tmp/sc/corner.gltf"
 expect_error "the scene's files changed since" "$tmp/sc3.exr" "$bin" reproduce "$tmp/sc.exr" -o "$tmp/sc3.exr"
 
+# One default seed: a render without --seed is a sweep point without "seed".
+"$bin" render "$corner" --size 32x18 -o "$tmp/seed.exr" > /dev/null 2>&1
+"$bin" reference "$corner" --size 32x18 --spp 8 -o "$tmp/rseed.exr" > /dev/null 2>&1
+[ "$(iinfo -v "$tmp/seed.exr" | sed -n 's/.*ssaoval.seed: "\(.*\)"/\1/p')" = \
+  "$(python3 -c "import json; print(json.load(open('$tmp/r/plan.json'))['seeds'][0])")" ] \
+  && [ "$(iinfo -v "$tmp/rseed.exr" | sed -n 's/.*ssaoval.seed: "\(.*\)"/\1/p')" = \
+       "$(python3 -c "import json; print(json.load(open('$tmp/r/plan.json'))['ref_seed'])")" ] \
+  && ok || bad "render's or reference's default seed is not the sweep's"
+
 # ---- compare: the radius and the channel ----------------------------------------------
 "$bin" reference "$corner" --size 32x18 --spp 8 --radius 0.375,0.75 -o "$tmp/two.exr" > /dev/null 2>&1
 "$bin" render "$corner" --size 32x18 --radius 0.75 -o "$tmp/t75.exr" > /dev/null 2>&1
