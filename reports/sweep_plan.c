@@ -1185,6 +1185,52 @@ static void str(const cJSON *o, const char *k, char *out, size_t size)
     snprintf(out, size, "%s", cJSON_IsString(v) ? v->valuestring : "");
 }
 
+/* A name that is safe as one folder or file name (points/NAME/ID.exr). */
+static int file_name_safe(const char *s)
+{
+    return s[0] && !strchr(s, '/') && strcmp(s, ".") != 0 && strcmp(s, "..") != 0;
+}
+
+/* A plan is read from a folder anyone may have edited: its values must be
+ * in the domains the planner gives them (every point's settings through
+ * ssao_desc_check, the check every render flag goes through), and its
+ * names safe as folder names (a merge writes points/NAME/ID.*). */
+static int check_plan(const sweep_plan *p, const char *path, ao_error *err)
+{
+    for (int i = 0; i < p->scene_count; i++) {
+        const sweep_scene *s = &p->scenes[i];
+        const char *why = !file_name_safe(s->name) ? "name: not a file name"
+                          : s->width < 1 || s->height < 1 || s->width > IMAGE_MAX_SIDE ||
+                                  s->height > IMAGE_MAX_SIDE
+                              ? "width, height: outside 1..16384"
+                          : !(s->ao_radius > 0 && s->ao_radius <= 1e9) ? "ao_radius: not in (0, 1e9]"
+                                                                        : NULL;
+        if (why) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: scenes[%d].%s", path, i, why);
+            return -1;
+        }
+    }
+    for (int i = 0; i < p->point_count; i++) {
+        const sweep_point *q = &p->points[i];
+        if (!file_name_safe(q->id)) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: points[%d].id: not a file name", path, i);
+            return -1;
+        }
+        ao_error e = {0};
+        /* Before resolving: 0 there means "the default", which a plan, all
+         * of whose settings are explicit, never writes. */
+        if (q->method == SSAO_METHOD_SSAO ? q->kernel < 1 : q->directions < 1 || q->steps < 1)
+            ao_error_set(&e, AO_ERR_INPUT, "kernel, directions, steps: a count below 1");
+        ssao_desc d = ssao_desc_resolve(sweep_point_desc(q));
+        if (e.code || !(q->radius > 0 && q->radius <= 1e9) || ssao_desc_check(&d, &e) != 0) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: points[%d] (%s): %s", path, i, q->id,
+                         e.code ? e.msg : "radius: not in (0, 1e9]");
+            return -1;
+        }
+    }
+    return 0;
+}
+
 sweep_plan *sweep_load_plan(const char *dir, ao_error *err)
 {
     char path[1200];
@@ -1245,6 +1291,10 @@ sweep_plan *sweep_load_plan(const char *dir, ao_error *err)
         }
     }
     cJSON_Delete(o);
+    if (check_plan(p, path, err) != 0) {
+        sweep_plan_destroy(p);
+        return NULL;
+    }
     return p;
 }
 

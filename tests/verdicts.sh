@@ -83,6 +83,26 @@ expect_error "rows[0].metrics: expected an object" "" "$bin" gate "$tmp/max.json
 rm -rf "$tmp/v8"; cp -r "$tmp/r" "$tmp/v8"; printf '{"rows": []}' >> "$tmp/v8/results.json"
 expect_error "text after the JSON document" "" "$bin" gate "$tmp/max.json" "$tmp/v8"
 
+# plan.json is checked on read too: names safe as folder names (a merge
+# writes points/NAME/), every point's settings through the flags' check.
+plan_edited() {
+  rm -rf "$1"; cp -r "$tmp/r" "$1"
+  python3 - "$1/plan.json" "$2" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+exec(sys.argv[2])
+json.dump(d, open(sys.argv[1], "w"))
+PY
+}
+plan_edited "$tmp/p1" 'd["scenes"][0]["name"] = ".."'
+expect_error "scenes[0].name: not a file name" "" "$bin" gate "$tmp/max.json" "$tmp/p1"
+plan_edited "$tmp/p2" 'd["points"][1]["noise"] = 999'
+expect_error "--noise: 999 is outside 1..64" "" "$bin" report "$tmp/p2"
+plan_edited "$tmp/p4" 'd["points"][1]["kernel"] = 0'
+expect_error "a count below 1" "" "$bin" gate "$tmp/max.json" "$tmp/p4"
+plan_edited "$tmp/p3" 'd["scenes"][0]["width"] = 100000'
+expect_error "scenes[0].width, height: outside 1..16384" "$tmp/p3m" "$bin" sweep --merge "$tmp/p3" -o "$tmp/p3m"
+
 # ---- no silent skips ------------------------------------------------------------
 printf '{"gates": [{"max": {"rmse": 1}, "regression": {"rmse": {"relative": 0.05}}}]}' > "$tmp/reg.json"
 expect_error "has regression or stable limits and no --baseline" "" "$bin" gate "$tmp/reg.json" "$tmp/r"
