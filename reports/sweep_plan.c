@@ -981,6 +981,8 @@ sweep_plan *sweep_load(const char *path, ao_error *err)
     return sweep_load_max(path, 0, err);
 }
 
+static int check_plan(const sweep_plan *p, const char *path, ao_error *err);
+
 sweep_plan *sweep_load_max(const char *path, int max_points, ao_error *err)
 {
     cJSON *root = jsonout_read(path, FS_MAX_CONFIG, err);
@@ -1096,6 +1098,12 @@ sweep_plan *sweep_load_max(const char *path, int max_points, ao_error *err)
             return NULL;
         }
     free(ps.slots);
+    /* Every point through the same checks as a plan read back (and so as
+     * render's flags): one validation path for settings. */
+    if (check_plan(p, path, err) != 0) {
+        sweep_plan_destroy(p);
+        return NULL;
+    }
     return p;
 }
 
