@@ -19,11 +19,11 @@ JSON
 printf '{"gates": [{"max": {"rmse": 1}}]}' > "$tmp/max.json"
 "$bin" gate "$tmp/max.json" "$tmp/r" > /dev/null && ok || bad "a complete sweep does not pass"
 
-# edited DIR PYTHON: a copy of $tmp/r as DIR, its results.json changed by
-# the Python statements (d is the document).
+# edited DIR PYTHON [FILE]: a copy of $tmp/r as DIR, its FILE (results.json)
+# changed by the Python statements (d is the document).
 edited() {
   rm -rf "$1"; cp -r "$tmp/r" "$1"
-  python3 - "$1/results.json" "$2" <<'PY'
+  python3 - "$1/${3:-results.json}" "$2" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
 exec(sys.argv[2])
@@ -85,15 +85,7 @@ expect_error "text after the JSON document" "" "$bin" gate "$tmp/max.json" "$tmp
 
 # plan.json is checked on read too: names safe as folder names (a merge
 # writes points/NAME/), every point's settings through the flags' check.
-plan_edited() {
-  rm -rf "$1"; cp -r "$tmp/r" "$1"
-  python3 - "$1/plan.json" "$2" <<'PY'
-import json, sys
-d = json.load(open(sys.argv[1]))
-exec(sys.argv[2])
-json.dump(d, open(sys.argv[1], "w"))
-PY
-}
+plan_edited() { edited "$1" "$2" plan.json; }
 plan_edited "$tmp/p1" 'd["scenes"][0]["name"] = ".."'
 expect_error "scenes[0].name: not a file name" "" "$bin" gate "$tmp/max.json" "$tmp/p1"
 plan_edited "$tmp/p2" 'd["points"][1]["noise"] = 999'
