@@ -102,7 +102,7 @@ int cli_camera_option(int opt, const char *arg, scene_camera_desc *cam, ao_error
          * never replaced. */
         if (cli_parse_double("--yfov", arg, &cam->yfov_deg, err) != 0)
             return -1;
-        if (!(cam->yfov_deg > 0 && cam->yfov_deg < 180)) {
+        if (!(cam->yfov_deg > 0 && cam->yfov_deg < SCENE_MAX_YFOV_DEG)) {
             ao_error_set(err, AO_ERR_INPUT, "--yfov: %s is outside (0, 180) degrees", arg);
             return -1;
         }

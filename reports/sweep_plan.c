@@ -1,5 +1,6 @@
 /* sweep_plan: the sweep file, checked and expanded into points; and the
  * plan.json a run leaves behind. */
+#include <float.h>
 #include <limits.h>
 #include <stddef.h>
 #include <math.h>
@@ -625,7 +626,10 @@ static int read_view(const cJSON *v, const char *file, const char *where, sweep_
         }
     }
     const struct { const char *key; double lo, hi; double *out; } nums[] = {
-        {"yfov", 1e-3, 179.9, &yfov}, {"near", 1e-300, 1e300, &znear}, {"far", 1e-300, 1e300, &zfar}};
+        /* The limits of the flags (scene.h's table): scene_make_camera then
+         * holds a pose to them as it holds --yfov, --near and --far. */
+        {"yfov", DBL_MIN, nextafter(SCENE_MAX_YFOV_DEG, 0), &yfov},
+        {"near", DBL_MIN, DBL_MAX, &znear}, {"far", DBL_MIN, DBL_MAX, &zfar}};
     for (size_t k = 0; k < sizeof nums / sizeof *nums; k++) {
         const cJSON *n = cJSON_GetObjectItemCaseSensitive(v, nums[k].key);
         char w[160];
@@ -728,7 +732,7 @@ static void read_scene(sweep_plan *p, const cJSON *s, int i, const char *file, c
     }
     if ((v = cJSON_GetObjectItemCaseSensitive(s, "radius"))) {
         snprintf(w, sizeof w, "%s.radius", where);
-        jsonout_get_number(v, 1e-30, 1e30, 0, file, w, &sc.radius_given, e);
+        jsonout_get_number(v, DBL_MIN, SCENE_MAX_RADIUS, 0, file, w, &sc.radius_given, e);
     }
     if ((v = cJSON_GetObjectItemCaseSensitive(s, "radius_fraction"))) {
         snprintf(w, sizeof w, "%s.radius_fraction", where);

@@ -147,8 +147,9 @@ int scene_make_camera(const scene *s, const scene_camera_desc *desc, camera *cam
     if (desc->has_up)
         memcpy(up, desc->up, sizeof up);
     double yfov_deg = desc->yfov_deg > 0 ? desc->yfov_deg : 60.0;
-    if (!(yfov_deg > 0 && yfov_deg < 180)) {
-        ao_error_set(err, AO_ERR_INPUT, "yfov: %g degrees is out of range (0..180)", yfov_deg);
+    if (!(yfov_deg > 0 && yfov_deg < SCENE_MAX_YFOV_DEG)) {
+        ao_error_set(err, AO_ERR_INPUT, "yfov: %g degrees is out of range (0..%g)", yfov_deg,
+                     SCENE_MAX_YFOV_DEG);
         return -1;
     }
     double znear = 0, zfar = 0;

@@ -138,6 +138,13 @@ uint64_t scene_hash_bytes(uint64_t h, const void *data, size_t n);
  * them a command is refused (exit 2), never scored. */
 #define SCENE_MAX_COORD 1e9
 #define SCENE_MAX_DEPTH_RATIO 1e6
+/* The one table of camera and radius limits, for a flag and a sweep key
+ * alike (cli/cli_common.c, reports/sweep_plan.c, scene_make_camera,
+ * ssao_desc_check): yfov in (0, SCENE_MAX_YFOV_DEG) degrees, near and far
+ * positive and finite, a radius in (0, SCENE_MAX_RADIUS]; sizes 1 to
+ * IMAGE_MAX_SIDE (image.h). */
+#define SCENE_MAX_YFOV_DEG 180.0
+#define SCENE_MAX_RADIUS SCENE_MAX_COORD
 int scene_check_range(const scene *s, const camera *cam, ao_error *err);
 
 /* The camera in world coordinates (the scene's origin added back), as every

@@ -68,7 +68,7 @@ int ssao_desc_check(const ssao_desc *d, ao_error *err)
     if (!(d->radius > 0) || !isfinite(d->radius))
         ao_error_add(&all, AO_ERR_INPUT, "--radius: %g must be positive (a radius of 0 samples nothing)",
                      d->radius);
-    else if (d->radius > 1e9) /* SCENE_MAX_COORD: what both renderers hold in float */
+    else if (d->radius > 1e9) /* SCENE_MAX_RADIUS (scene.h): what both renderers hold */
         ao_error_add(&all, AO_ERR_INPUT, "--radius: %g is over the limit of 1e9", d->radius);
     if (!isfinite(d->bias))
         ao_error_add(&all, AO_ERR_INPUT, "--bias: must be finite");

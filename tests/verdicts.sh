@@ -95,6 +95,17 @@ expect_error "a count below 1" "" "$bin" gate "$tmp/max.json" "$tmp/p4"
 plan_edited "$tmp/p3" 'd["scenes"][0]["width"] = 100000'
 expect_error "scenes[0].width, height: outside 1..16384" "$tmp/p3m" "$bin" sweep --merge "$tmp/p3" -o "$tmp/p3m"
 
+# One table of limits (scene.h) for a flag and a sweep key: a yfov render
+# takes, a sweep's view takes too (and at 179.95 degrees the two renderers
+# then disagree on what is surface: refused as such, not scored).
+"$bin" render "$corner" --look-from 1,1,1 --look-at 0,0,0 --yfov 179.95 --size 32x18 -o "$tmp/wide.exr" > /dev/null 2>&1 \
+  && ok || bad "render refused --yfov 179.95"
+cat > "$tmp/wide.json" <<JSON
+{"size": [32, 18], "scenes": [{"file": "$corner", "views": [{"name": "w", "look_from": [1, 1, 1], "look_at": [0, 0, 0], "yfov": 179.95}]}],
+ "ssao": {"kernel": [8], "repeat": 1}, "reference": {"stderr": 0.1, "max_spp": 16}, "converged": {"kernel": 16}}
+JSON
+expect_error "disagree on what is surface" "" "$bin" sweep "$tmp/wide.json" -o "$tmp/wide"
+
 # ---- no silent skips ------------------------------------------------------------
 printf '{"gates": [{"max": {"rmse": 1}, "regression": {"rmse": {"relative": 0.05}}}]}' > "$tmp/reg.json"
 expect_error "has regression or stable limits and no --baseline" "" "$bin" gate "$tmp/reg.json" "$tmp/r"
