@@ -78,6 +78,18 @@ static int check_view_surface(const sweep_scene *sc, const image *ref, ao_error 
     return 0;
 }
 
+/* A cache entry proves itself: the key it records, and the scene's
+ * content hash, must be the ones its name promises (a file copied over
+ * another's name, a stale entry, a hash collision is rendered again). */
+static int cache_entry_is(const image *entry, const char *key, const scene *s)
+{
+    const char *rk = image_get_meta(entry, "ssaoval.cache_key");
+    const char *rh = image_get_meta(entry, "ssaoval.scene_hash");
+    char want[20];
+    snprintf(want, sizeof want, "%016llx", (unsigned long long)s->content_hash);
+    return rk && strcmp(rk, key) == 0 && rh && strcmp(rh, want) == 0;
+}
+
 /* Loads the scene and its camera, and finds or renders its reference. */
 static int scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx *c,
                       sweep_run_stats *stats, ao_error *err)
@@ -118,14 +130,7 @@ static int scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx 
     if (fs_exists(c->ref_path)) {
         ao_error rerr = {0};
         c->ref = image_read(c->ref_path, &rerr);
-        /* An entry proves itself: the key it records, and the scene's
-         * content hash, must be this point's (a file copied over another's
-         * name, or a hash collision, is rendered again). */
-        const char *rk = c->ref ? image_get_meta(c->ref, "ssaoval.cache_key") : NULL;
-        const char *rh = c->ref ? image_get_meta(c->ref, "ssaoval.scene_hash") : NULL;
-        char want_hash[20];
-        snprintf(want_hash, sizeof want_hash, "%016llx", (unsigned long long)c->s->content_hash);
-        if (c->ref && rk && strcmp(rk, key) == 0 && (!rh || strcmp(rh, want_hash) == 0))
+        if (c->ref && cache_entry_is(c->ref, key, c->s))
             return check_view_surface(sc, c->ref, err) != 0 ? -1 : (stats->references_cached++, 0);
         if (c->ref)
             stats->references_refused++;
@@ -313,11 +318,7 @@ static image *conv_cached(const sweep_plan *p, const sweep_point *q, const scene
     conv_cache_path(p, q, c, path, size, key);
     ao_error cerr = {0};
     image *img = fs_exists(path) ? image_read(path, &cerr) : NULL;
-    const char *rk = img ? image_get_meta(img, "ssaoval.cache_key") : NULL;
-    const char *rh = img ? image_get_meta(img, "ssaoval.scene_hash") : NULL;
-    char want_hash[20];
-    snprintf(want_hash, sizeof want_hash, "%016llx", (unsigned long long)c->s->content_hash);
-    if (img && !(rk && strcmp(rk, key) == 0 && rh && strcmp(rh, want_hash) == 0)) {
+    if (img && !cache_entry_is(img, key, c->s)) {
         image_destroy(img);
         img = NULL;
     }
