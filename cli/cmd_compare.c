@@ -16,13 +16,14 @@
 static const char help[] =
     "usage: ssaoval compare TEST.exr|.png REF.exr|.png [--channel NAME] [--ref-channel NAME]\n"
     "                       [--edges exclude|include] [--allow-nonfinite] [--json OUT.json]\n"
-    "                       [--heatmap OUT.png] [--force]\n"
+    "                       [--heatmap OUT.png] [--banding-map OUT.png] [--force]\n"
     "Compares any AO image (visibility, 1 = unoccluded) with a reference of the same size.\n"
     "Channels default to 'ao' (EXR) or 'Y' (PNG); masks, depth and stderr are used when present.\n"
     "PNG/JPEG values are decoded from sRGB unless the file says linear (--decode auto|srgb|\n"
     "linear). When both images record what produced them (ssaoval's EXR headers), the scene's files,\n"
     "the camera and the radius must agree: a difference is an error (exit 2) unless --force.\n"
-    "No valid pixel to compare is an error too. JSON keys: metrics/README.md.\n";
+    "No valid pixel to compare is an error too. JSON keys: metrics/README.md.\n"
+    "--banding-map: where the banding index found band edges (red: TEST's, blue: REF's).\n";
 
 /* A number for the screen, "n/a" when there is none (up to 16 per line). */
 static const char *fmt_value(double v, const char *fmt)
@@ -183,11 +184,12 @@ int cmd_compare(int argc, char **argv)
                                          {"allow-nonfinite", no_argument, 0, 'n'},
                                          {"json", required_argument, 0, 'j'},
                                          {"heatmap", required_argument, 0, 'm'},
+                                         {"banding-map", required_argument, 0, 'b'},
                                          {"force", no_argument, 0, 'f'},
                                          {"decode", required_argument, 0, 'd'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
-    const char *tch = NULL, *rch = NULL, *json = NULL, *heat = NULL;
+    const char *tch = NULL, *rch = NULL, *json = NULL, *heat = NULL, *band = NULL;
     metric_desc md = {0};
     int opt, force = 0, decode = 0;
     optind = 1;
@@ -203,6 +205,7 @@ int cmd_compare(int argc, char **argv)
         case 'n': md.allow_nonfinite = 1; break;
         case 'j': json = optarg; break;
         case 'm': heat = optarg; break;
+        case 'b': band = optarg; break;
         case 'f': force = 1; break;
         case 'd':
             if (strcmp(optarg, "auto") == 0) decode = 0;
@@ -220,7 +223,7 @@ int cmd_compare(int argc, char **argv)
     ao_error err = {0};
     /* Outputs are checked before anything is read, and written only once
      * every number is known: a failure leaves no file behind. */
-    if (cli_check_outputs(NULL, heat, NULL, &err) != 0 ||
+    if (cli_check_outputs(NULL, heat, band, &err) != 0 ||
         (json && fs_check_writable(json, &err) != 0))
         return cli_fail(&err);
     image *t = image_read(tp, &err);
@@ -312,6 +315,12 @@ int cmd_compare(int argc, char **argv)
         else
             printf("heatmap  %s: test - ref, blue -%.4f .. white 0 .. red +%.4f (bar along the bottom)\n",
                    heat, m.all.max_abs, m.all.max_abs);
+    }
+    if (rc == CLI_OK && band) {
+        if (metric_write_banding_map(&in, &md, band, &err) != 0)
+            rc = cli_fail(&err);
+        else
+            printf("banding  %s: band edges found, red in TEST, blue in REF\n", band);
     }
     if (rc == CLI_OK && json) {
         cJSON *o = cJSON_CreateObject();

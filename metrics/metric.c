@@ -231,16 +231,63 @@ void metric_edge_map(const float *depth, const float *mask, int w, int h, double
         }
 }
 
-int metric_compare(const metric_images *in, const metric_desc *desc_in, metric_result *out,
-                   ao_error *err)
+/* Depth discontinuities in either image, dilated by edge_band, marked in
+ * edge (zeroed by the caller); jump is scratch of the same size. */
+static void edge_band(const metric_images *in, const metric_desc *d, unsigned char *jump, unsigned char *edge)
 {
-    metric_desc d = desc_in ? *desc_in : (metric_desc){0};
+    int w = in->width, h = in->height;
+    for (int pass = 0; pass < 2; pass++) {
+        const float *dep = pass ? in->ref_depth : in->test_depth;
+        if (!dep)
+            continue;
+        metric_edge_map(dep, pass ? in->ref_mask : in->test_mask, w, h, d->edge_jump, jump);
+        for (int y = 0; y < h; y++)
+            for (int x = 0; x < w; x++) {
+                if (!jump[(size_t)y * w + x])
+                    continue;
+                for (int dy = -d->edge_band; dy <= d->edge_band; dy++)
+                    for (int dx = -d->edge_band; dx <= d->edge_band; dx++) {
+                        int yy = y + dy, xx = x + dx;
+                        if (xx >= 0 && yy >= 0 && xx < w && yy < h)
+                            edge[(size_t)yy * w + xx] = 1;
+                    }
+            }
+    }
+}
+
+static metric_desc resolve(const metric_desc *desc)
+{
+    metric_desc d = desc ? *desc : (metric_desc){0};
     if (d.edge_jump <= 0)
         d.edge_jump = 0.05;
     if (d.edge_band <= 0)
         d.edge_band = 1;
     if (d.noise_period <= 0)
         d.noise_period = 4;
+    return d;
+}
+
+int metric_valid_map(const metric_images *in, const metric_desc *desc, unsigned char *valid)
+{
+    metric_desc d = resolve(desc);
+    size_t n = (size_t)in->width * in->height;
+    unsigned char *jump = calloc(n, 1);
+    if (!jump)
+        return -1;
+    memset(valid, 0, n);
+    if (!d.include_edges)
+        edge_band(in, &d, jump, valid);
+    for (size_t i = 0; i < n; i++)
+        valid[i] = !valid[i] && (!in->test_mask || in->test_mask[i] > 0.5f) &&
+                   (!in->ref_mask || in->ref_mask[i] > 0.5f) && isfinite(in->test[i]) && isfinite(in->ref[i]);
+    free(jump);
+    return 0;
+}
+
+int metric_compare(const metric_images *in, const metric_desc *desc_in, metric_result *out,
+                   ao_error *err)
+{
+    metric_desc d = resolve(desc_in);
     memset(out, 0, sizeof *out);
     int w = in->width, h = in->height;
     size_t n = (size_t)w * h;
@@ -252,27 +299,8 @@ int metric_compare(const metric_images *in, const metric_desc *desc_in, metric_r
         ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
         return -1;
     }
-    /* Depth discontinuities in either image, dilated by edge_band. */
-    if (!d.include_edges) {
-        unsigned char *jump = sel; /* free until the regions below */
-        for (int pass = 0; pass < 2; pass++) {
-            const float *dep = pass ? in->ref_depth : in->test_depth;
-            if (!dep)
-                continue;
-            metric_edge_map(dep, pass ? in->ref_mask : in->test_mask, w, h, d.edge_jump, jump);
-            for (int y = 0; y < h; y++)
-                for (int x = 0; x < w; x++) {
-                    if (!jump[(size_t)y * w + x])
-                        continue;
-                    for (int dy = -d.edge_band; dy <= d.edge_band; dy++)
-                        for (int dx = -d.edge_band; dx <= d.edge_band; dx++) {
-                            int yy = y + dy, xx = x + dx;
-                            if (xx >= 0 && yy >= 0 && xx < w && yy < h)
-                                edge[(size_t)yy * w + xx] = 1;
-                        }
-                }
-        }
-    }
+    if (!d.include_edges)
+        edge_band(in, &d, sel, edge);
     for (size_t i = 0; i < n; i++) {
         int surface = (!in->test_mask || in->test_mask[i] > 0.5f) && (!in->ref_mask || in->ref_mask[i] > 0.5f);
         int finite = isfinite(in->test[i]) && isfinite(in->ref[i]);

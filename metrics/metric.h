@@ -61,6 +61,11 @@ int metric_compare(const metric_images *in, const metric_desc *desc, metric_resu
  * the tests. */
 double metric_banding(const float *img, const unsigned char *valid, int w, int h);
 
+/* The same, and where map (w x h) is given, where it found band edges: each
+ * counted edge's contrast (times 1000, as the index) added over the pixels
+ * it stands for at its scale. */
+double metric_banding_map(const float *img, const unsigned char *valid, int w, int h, float *map);
+
 /* A diverging heatmap of test - ref (blue negative, red positive, white 0,
  * background grey) with a colour bar along the bottom; rgb is w x (h + 12). */
 void metric_heatmap(const metric_images *in, const unsigned char *valid, double range,
@@ -74,6 +79,17 @@ void metric_heatmap(const metric_images *in, const unsigned char *valid, double 
  * or the sizes differ. */
 metric_images metric_images_of(const image *test, const char *test_channel, const image *ref,
                                const char *ref_channel);
+
+/* The pixels metric_compare scores (metrics/README.md, "Pixels"), non-finite
+ * ones left out: valid is w x h. -1 when out of memory. */
+int metric_valid_map(const metric_images *in, const metric_desc *desc, unsigned char *valid);
+
+/* Where the banding index found band edges, as a PNG (atomically): the
+ * test image in grey, its band edges in red, the reference's (subtracted in
+ * the full-reference index) in blue, the stronger the more opaque; over the
+ * pixels desc scores. */
+int metric_write_banding_map(const metric_images *in, const metric_desc *desc, const char *path,
+                             ao_error *err);
 
 /* Marks both pixels of every depth discontinuity (the criterion of the
  * edge band: metrics/README.md); mask may be NULL; edge_jump 0 -> 0.05. */

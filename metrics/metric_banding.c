@@ -1,24 +1,36 @@
 /* Banding: false contours where the image should be smooth, in the spirit
  * of Netflix's CAMBI (Tandon et al. 2021: contrast-aware multiscale banding
- * index), adapted to float AO in [0, 1]:
- * - smooth region: valid pixels (the caller's mask) whose whole 5x5
- *   neighbourhood is valid;
- * - a band edge is a step d between two neighbours (horizontal or vertical)
- *   with d >= 1/1024, flanked on both sides by plateaus: the two steps before
- *   and the two after are each below d / 8 (CAMBI's "a value next to a small
- *   step" becomes "a step between flat runs");
- * - its contrast is d^2; the map is pooled per 16 x 16 block as the sum of
- *   contrasts over the block's smooth pixels, divided by their number;
- * - scales 1, 2 and 4 (box downsampling), as CAMBI's multiscale;
- * - pooling over the worst 20% of blocks at each scale, then the mean over
- *   scales, times 1000.
- * Noise does not read as banding: random steps rarely have flat runs on both
- * sides. */
+ * index), adapted to float AO in [0, 1]. CAMBI counts neighbouring
+ * quantised levels in a window, so a band edge counts whether it is sharp or
+ * spread over a few pixels; AO is float, where a smooth ramp must not read as
+ * a staircase of levels, so here a band edge is found as CAMBI's "two levels
+ * side by side" in one dimension:
+ * - a band edge is a rise (or fall) D over a span of 1 to 4 pixels, flanked
+ *   by flat runs of three pixels on both sides (each step of the flanks at
+ *   most |D| / 8), with |D| >= 1/512 (half an 8-bit display level); the
+ *   span's first and last steps are steep (above |D| / 8) and the inner ones
+ *   do not turn back, so each edge is found once, at its tightest span;
+ * - it is coherent: a contour is a line, so the row (or column) beside it
+ *   has an edge of the same sign, within a factor of 2 of D, within 2 pixels
+ *   along the scan; isolated steps (noise) do not count;
+ * - its contrast is D^2 * 2 / (1 + span): a sharp edge counts fully, one
+ *   blurred over 4 pixels 0.4 at that scale (a soft edge is less visible, not
+ *   invisible);
+ * - scanned horizontally and vertically at scales 1, 2 and 4 (box
+ *   downsampling, where a blurred edge becomes sharp again); pooled per
+ *   16 x 16 block as the sum of contrasts over the block's smooth pixels
+ *   (5 x 5 valid) divided by their number; the worst 20% of blocks at each
+ *   scale are averaged, then the scales; times 1000.
+ * A smooth ramp has no flat flanks and noise no coherent flat-flanked steps,
+ * so neither reads as banding (metrics/README.md gives the figures). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "metric.h"
+
+enum { MAX_SPAN = 12, FLANK = 2, REACH = 2, SCALES = 3, BLOCK = 16 };
+#define MIN_STEP (1.0 / 512)
 
 static int cmp_desc(const void *a, const void *b)
 {
@@ -26,96 +38,156 @@ static int cmp_desc(const void *a, const void *b)
     return (x < y) - (x > y);
 }
 
-static double one_scale(const float *img, const unsigned char *smooth, int w, int h)
+/* The band edge whose span starts at v[0] along stride s, at most max_span
+ * long (the caller has checked v[-2 s] .. v[0] valid and keeps
+ * v[(max_span + 2) s] inside the line): its signed rise, 0 for none, and its
+ * span. Every step of a span rises with D, steeply (above the flat
+ * threshold |D| / (4 span)), so the span is the edge's tightest and never
+ * bridges a plateau; the span ends at the first step that does not rise. */
+static inline float edge_at(const float *v, const unsigned char *ok, ptrdiff_t s, int max_span, int *span)
 {
-    int bw = (w + 15) / 16, bh = (h + 15) / 16;
-    double *sum = calloc((size_t)bw * bh, sizeof *sum), *count = calloc((size_t)bw * bh, sizeof *count);
-    if (!sum || !count) {
-        free(sum);
-        free(count);
+    double first = (double)v[s] - v[0];
+    double a = fabs((double)v[0] - v[-s]), b = fabs((double)v[-s] - v[-2 * s]);
+    /* Each flank step is at most flat, which is below every step. */
+    if (fabs(first) <= MIN_STEP / 8 || a >= fabs(first) || b >= fabs(first))
         return 0;
-    }
-    for (int y = 0; y < h; y++)
-        for (int x = 0; x < w; x++) {
-            size_t i = (size_t)y * w + x;
-            if (!smooth[i])
-                continue;
-            size_t b = (size_t)(y / 16) * bw + x / 16;
-            count[b] += 1;
-            for (int dir = 0; dir < 2; dir++) {
-                int sx = dir == 0, sy = dir == 1;
-                int x0 = x - 2 * sx, y0 = y - 2 * sy, x3 = x + 3 * sx, y3 = y + 3 * sy;
-                if (x0 < 0 || y0 < 0 || x3 >= w || y3 >= h)
-                    continue;
-                size_t step = sy ? (size_t)w : 1, j0 = (size_t)y0 * w + x0;
-                /* The step itself first: most pixels have none, and need
-                 * no more loads. */
-                double d = fabs((double)img[j0 + 3 * step] - img[j0 + 2 * step]);
-                if (d < 1.0 / 1024)
-                    continue;
-                float v[6];
-                int ok = 1;
-                for (int k = 0; k < 6; k++) {
-                    ok &= smooth[j0 + k * step];
-                    v[k] = img[j0 + k * step];
-                }
-                if (!ok)
-                    continue;
-                double flat = d / 16;
-                if (fabs((double)v[1] - v[0]) < flat && fabs((double)v[2] - v[1]) < flat &&
-                    fabs((double)v[4] - v[3]) < flat && fabs((double)v[5] - v[4]) < flat)
-                    sum[b] += d * d;
-            }
+    double sign = first > 0 ? 1 : -1, before = a > b ? a : b;
+    double D = 0, steepest_low = INFINITY; /* the span's least rise */
+    for (int L = 1; L <= max_span; L++) {
+        double step = sign * ((double)v[L * s] - v[(L - 1) * s]);
+        if (step <= 0 || !ok[L * s])
+            return 0;
+        D += step;
+        steepest_low = step < steepest_low ? step : steepest_low;
+        double flat = D / (4 * L);
+        if (D < MIN_STEP || before > flat || steepest_low <= flat)
+            continue;
+        if (!ok[(L + 1) * s] || !ok[(L + 2) * s])
+            return 0;
+        if (fabs((double)v[(L + 1) * s] - v[L * s]) <= flat && fabs((double)v[(L + 2) * s] - v[(L + 1) * s]) <= flat) {
+            *span = L;
+            return (float)(sign * D);
         }
-    int n = 0;
+    }
+    return 0;
+}
+
+/* One scale: the pooled index, and where map is given, each counted edge's
+ * contrast added to map (full size fw x fh) over the pixels it stands for. */
+static double one_scale(const float *img, const unsigned char *ok, const unsigned char *smooth, int w, int h,
+                        int scale, float *map, int fw, int fh)
+{
+    size_t n = (size_t)w * h;
+    int block = BLOCK / scale, bw = (w + block - 1) / block, bh = (h + block - 1) / block;
+    double *sum = calloc((size_t)bw * bh, sizeof *sum), *count = calloc((size_t)bw * bh, sizeof *count);
+    float *edge = calloc(2 * n, sizeof *edge); /* [dir][pixel]: signed rise at the span's centre */
+    unsigned char *span = calloc(2 * n, 1);
+    double pooled = 0;
+    if (!sum || !count || !edge || !span)
+        goto done;
+    for (int dir = 0; dir < 2; dir++) {
+        ptrdiff_t s = dir ? w : 1;
+        for (int y = 0; y < h; y++)
+            for (int x = 0; x < w; x++) {
+                int along = dir ? y : x, len = dir ? h : w;
+                if (along < FLANK || along + 1 + FLANK >= len)
+                    continue;
+                size_t i = (size_t)y * w + x;
+                if (!ok[i] || !ok[i - s] || !ok[i - 2 * s])
+                    continue;
+                int L = 0, room = len - 1 - FLANK - along;
+                float D = edge_at(img + i, ok + i, s, room < MAX_SPAN ? room : MAX_SPAN, &L);
+                if (D) {
+                    size_t c = i + (size_t)((L + 1) / 2) * s;
+                    edge[dir * n + c] = D;
+                    span[dir * n + c] = (unsigned char)L;
+                }
+            }
+    }
+    for (size_t i = 0; i < n; i++)
+        if (smooth[i])
+            count[(i / w / block) * bw + (i % w) / block] += 1;
+    for (int dir = 0; dir < 2; dir++) {
+        const float *e = edge + dir * n;
+        for (int y = 0; y < h; y++)
+            for (int x = 0; x < w; x++) {
+                size_t i = (size_t)y * w + x;
+                float D = e[i];
+                if (!D || !smooth[i])
+                    continue;
+                /* Coherence: the neighbouring line across the scan. */
+                int coherent = 0;
+                for (int side = -1; side <= 1 && !coherent; side += 2) {
+                    int px = dir ? x + side : x, py = dir ? y : y + side;
+                    if (px < 0 || py < 0 || px >= w || py >= h)
+                        continue;
+                    for (int k = -REACH; k <= REACH && !coherent; k++) {
+                        int qx = dir ? px : px + k, qy = dir ? py + k : py;
+                        if (qx < 0 || qy < 0 || qx >= w || qy >= h)
+                            continue;
+                        float o = e[(size_t)qy * w + qx];
+                        coherent = o * D > 0 && fabsf(o) <= 2 * fabsf(D) && 2 * fabsf(o) >= fabsf(D);
+                    }
+                }
+                if (!coherent)
+                    continue;
+                double c = (double)D * D * 4.0 / (3 + span[dir * n + i]) / scale;
+                sum[(size_t)(y / block) * bw + x / block] += c;
+                if (map)
+                    for (int yy = y * scale; yy < (y + 1) * scale && yy < fh; yy++)
+                        for (int xx = x * scale; xx < (x + 1) * scale && xx < fw; xx++)
+                            map[(size_t)yy * fw + xx] += (float)(1000.0 * c);
+            }
+    }
+    int blocks = 0;
     for (int b = 0; b < bw * bh; b++)
         if (count[b] > 0)
-            sum[n++] = sum[b] / count[b];
-    double pooled = 0;
-    if (n > 0) {
-        qsort(sum, (size_t)n, sizeof *sum, cmp_desc);
-        int top = n / 5 > 0 ? n / 5 : 1;
+            sum[blocks++] = sum[b] / count[b];
+    if (blocks > 0) {
+        qsort(sum, (size_t)blocks, sizeof *sum, cmp_desc);
+        int top = blocks / 5 > 0 ? blocks / 5 : 1;
         for (int b = 0; b < top; b++)
             pooled += sum[b];
         pooled /= top;
     }
+done:
     free(sum);
     free(count);
+    free(edge);
+    free(span);
     return pooled;
 }
 
-double metric_banding(const float *img, const unsigned char *valid, int w, int h)
+double metric_banding_map(const float *img, const unsigned char *valid, int w, int h, float *map)
 {
+    int fw = w, fh = h;
     float *cur = malloc((size_t)w * h * sizeof *cur);
-    unsigned char *ok = malloc((size_t)w * h);
-    if (!cur || !ok) {
-        free(cur);
-        free(ok);
-        return 0;
-    }
-    memcpy(cur, img, (size_t)w * h * sizeof *cur);
-    memcpy(ok, valid, (size_t)w * h);
+    unsigned char *ok = malloc((size_t)w * h), *smooth = malloc((size_t)w * h), *run = malloc((size_t)w * h);
     double total = 0;
     int scales = 0;
-    for (int s = 0; s < 3 && w >= 8 && h >= 8; s++) {
+    if (map)
+        memset(map, 0, (size_t)w * h * sizeof *map);
+    if (!cur || !ok || !smooth || !run)
+        goto done;
+    memcpy(cur, img, (size_t)w * h * sizeof *cur);
+    memcpy(ok, valid, (size_t)w * h);
+    for (int s = 0, scale = 1; s < SCALES && w >= 8 && h >= 8; s++, scale *= 2) {
         /* Smooth: the whole 5x5 neighbourhood valid, as a horizontal then a
          * vertical run of five. */
-        unsigned char *smooth = calloc((size_t)w * h, 1), *run = calloc((size_t)w * h, 1);
-        for (int y = 0; smooth && run && y < h; y++)
+        memset(smooth, 0, (size_t)w * h);
+        memset(run, 0, (size_t)w * h);
+        for (int y = 0; y < h; y++)
             for (int x = 2; x < w - 2; x++) {
                 const unsigned char *o = ok + (size_t)y * w + x;
                 run[(size_t)y * w + x] = o[-2] & o[-1] & o[0] & o[1] & o[2];
             }
-        for (int y = 2; smooth && run && y < h - 2; y++)
+        for (int y = 2; y < h - 2; y++)
             for (int x = 2; x < w - 2; x++) {
                 const unsigned char *r = run + (size_t)y * w + x;
                 size_t W = (size_t)w;
                 smooth[(size_t)y * w + x] = r[-2 * W] & r[-W] & r[0] & r[W] & r[2 * W];
             }
-        free(run);
-        if (smooth)
-            total += one_scale(cur, smooth, w, h);
-        free(smooth);
+        total += one_scale(cur, ok, smooth, w, h, scale, map, fw, fh);
         scales++;
         /* Box-downsample by 2; a coarse pixel is valid when all four are. */
         int nw = w / 2, nh = h / 2;
@@ -129,7 +201,15 @@ double metric_banding(const float *img, const unsigned char *valid, int w, int h
             }
         w = nw, h = nh;
     }
+done:
     free(cur);
     free(ok);
+    free(smooth);
+    free(run);
     return scales ? 1000.0 * total / scales : 0.0;
+}
+
+double metric_banding(const float *img, const unsigned char *valid, int w, int h)
+{
+    return metric_banding_map(img, valid, w, h, NULL);
 }

@@ -68,3 +68,38 @@ int metric_write_heatmap(const metric_images *in, double range, const char *path
     free(rgb);
     return rc;
 }
+
+int metric_write_banding_map(const metric_images *in, const metric_desc *desc, const char *path,
+                             ao_error *err)
+{
+    int w = in->width, h = in->height;
+    size_t n = (size_t)w * h;
+    unsigned char *valid = malloc(n), *rgb = malloc(n * 3);
+    float *mt = malloc(n * sizeof *mt), *mr = malloc(n * sizeof *mr);
+    int rc = -1;
+    if (!valid || !rgb || !mt || !mr || metric_valid_map(in, desc, valid) != 0) {
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: out of memory", path);
+    } else {
+        metric_banding_map(in->test, valid, w, h, mt);
+        metric_banding_map(in->ref, valid, w, h, mr);
+        for (size_t i = 0; i < n; i++) {
+            unsigned char *o = &rgb[i * 3];
+            if (!valid[i]) {
+                o[0] = o[1] = o[2] = 96;
+                continue;
+            }
+            /* An edge of a 1/20 step (one sample of the default kernel)
+             * at full contrast is 2.5: opaque from there. */
+            double g = 80 + 150 * fmin(1, fmax(0, in->test[i]));
+            double at = mt[i] > 0 ? fmin(1, 0.35 + sqrt(mt[i] / 2.5)) : 0;
+            double ar = mr[i] > 0 ? fmin(1, 0.35 + sqrt(mr[i] / 2.5)) : 0;
+            double r = g, gg = g, b = g;
+            r = r * (1 - at) + 230 * at, gg = gg * (1 - at) + 30 * at, b = b * (1 - at) + 30 * at;
+            r = r * (1 - ar) + 30 * ar, gg = gg * (1 - ar) + 80 * ar, b = b * (1 - ar) + 230 * ar;
+            o[0] = (unsigned char)(r + 0.5), o[1] = (unsigned char)(gg + 0.5), o[2] = (unsigned char)(b + 0.5);
+        }
+        rc = image_write_png_rgb8(rgb, w, h, path, err);
+    }
+    free(valid), free(rgb), free(mt), free(mr);
+    return rc;
+}

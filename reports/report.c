@@ -235,6 +235,8 @@ static int point_images(const char *dir, const sweep_plan *p, const report_scene
         rc = -1;
     }
     rc = rc ? rc : metric_write_heatmap(&in, jsonout_num(cJSON_GetObjectItemCaseSensitive(r->j, "metrics"), "max_abs"), out, err);
+    snprintf(out, sizeof out, "%s/report/%s-%s-band.png", dir, name, r->pt->id);
+    rc = rc ? rc : metric_write_banding_map(&in, NULL, out, err);
     char key[200];
     snprintf(key, sizeof key, "%s-%s", name, r->pt->id);
     rc = rc ? rc : write_viewer_data(dir, key, &in, err);
@@ -676,9 +678,15 @@ static void point_section(FILE *f, const report_scene *s, const report_row *r, i
     figure(f, img, link, cap);
     report_url(img, sizeof img, s->stem, r->pt->id, "-heat.png");
     point_url(link, sizeof link, n, r->pt->id, ".json");
-    snprintf(cap, sizeof cap, "signed error SSAO - reference, |max| %.3f",
-             jsonout_num(cJSON_GetObjectItemCaseSensitive(r->j, "metrics"), "max_abs"));
+    const cJSON *mj = cJSON_GetObjectItemCaseSensitive(r->j, "metrics");
+    snprintf(cap, sizeof cap, "signed error SSAO - reference, |max| %.3f", jsonout_num(mj, "max_abs"));
     figure(f, img, link, cap);
+    if (s->has_banding) {
+        report_url(img, sizeof img, s->stem, r->pt->id, "-band.png");
+        snprintf(cap, sizeof cap, "band edges found: red SSAO's, blue the reference's (banding %.3g)",
+                 jsonout_num(mj, "banding"));
+        figure(f, img, img, cap);
+    }
     /* The pixel-peeping viewer of the same three images. */
     char key[300];
     snprintf(key, sizeof key, "%s-%s", s->stem, r->pt->id);

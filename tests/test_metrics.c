@@ -58,10 +58,102 @@ static void test_edges(void)
     }
 }
 
+/* A box blur of b x b pixels (b = 1: a copy), clamped at the borders, as
+ * the SSAO's blur pass. */
+static void box_blur(const float *in, float *out, int w, int h, int b)
+{
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            double sum = 0;
+            for (int dy = -b / 2; dy < b - b / 2; dy++)
+                for (int dx = -b / 2; dx < b - b / 2; dx++) {
+                    int sx = x + dx < 0 ? 0 : x + dx >= w ? w - 1 : x + dx;
+                    int sy = y + dy < 0 ? 0 : y + dy >= h ? h - 1 : y + dy;
+                    sum += in[sy * w + sx];
+                }
+            out[y * w + x] = (float)(sum / (b * b));
+        }
+}
+
+/* Staircases of known step and width, as SSAO without rotation draws them:
+ * bands 16 pixels wide, steps of 1/20 (one sample of a 20-sample kernel),
+ * contours slanted (one pixel in four rows). */
+enum { SW = 256, SH = 128 };
+static void staircase(float *img, double step, int width)
+{
+    for (int y = 0; y < SH; y++)
+        for (int x = 0; x < SW; x++)
+            img[y * SW + x] = (float)(0.3 + step * floor((x + y / 4) / (double)width));
+}
+
+static void test_staircases(void)
+{
+    static float st[SW * SH], bl[SW * SH], ramp[SW * SH], noisy[SW * SH];
+    static unsigned char valid[SW * SH];
+    memset(valid, 1, sizeof valid);
+    for (int y = 0; y < SH; y++)
+        for (int x = 0; x < SW; x++)
+            ramp[y * SW + x] = (float)(0.3 + 0.05 * (x + y / 4.0) / 16.0);
+    CHECK(metric_banding(ramp, valid, SW, SH) == 0, "a smooth ramp reads as banding %g",
+          metric_banding(ramp, valid, SW, SH));
+    double steps[] = {0.01, 0.05}, prev_step = 0;
+    for (int k = 0; k < 2; k++) {
+        staircase(st, steps[k], 16);
+        double prev = INFINITY, sharp = 0;
+        int blurs[] = {1, 2, 4, 8};
+        for (int b = 0; b < 4; b++) {
+            box_blur(st, bl, SW, SH, blurs[b]);
+            double band = metric_banding(bl, valid, SW, SH);
+            metric_result m = run(bl, ramp, SW, SH, 0);
+            printf("  staircase step %.2f width 16, box %d: banding %.4f (full-reference %.4f)\n", steps[k],
+                   blurs[b], band, m.banding);
+            if (b == 0)
+                sharp = band;
+            CHECK(band < prev, "step %g: banding %g under box %d does not fall (previous %g)", steps[k], band,
+                  blurs[b], prev);
+            /* Not to 0 at the first blur: a band blurred over 8 pixels is
+             * still plain to see. */
+            CHECK(band > 0.2 * sharp, "step %g: banding %g under box %d, below a fifth of the sharp %g",
+                  steps[k], band, blurs[b], sharp);
+            CHECK(fabs(m.banding - band) < 1e-12, "the smooth ramp as reference subtracts nothing");
+            prev = band;
+        }
+        CHECK(sharp > prev_step, "a larger step (%g) reads as more banding", steps[k]);
+        prev_step = sharp;
+    }
+    /* Noise over the staircase hides it, the more the stronger; pure noise
+     * is none. Noise of sigma adds 2 sigma^2 to an edge's contrast D^2 on
+     * average, which is all it may add while the edges are still found. */
+    staircase(st, 0.05, 16);
+    double sigmas[] = {0, 0.002, 0.005, 0.01, 0.02, 0.05}, sharp = 0;
+    for (int k = 0; k < 6; k++) {
+        rng_pcg32 r = rng_pcg32_seed(41 + k, 5);
+        for (int i = 0; i < SW * SH; i++)
+            noisy[i] = st[i] + (float)(sigmas[k] * gauss(&r));
+        double band = metric_banding(noisy, valid, SW, SH);
+        for (int i = 0; i < SW * SH; i++)
+            noisy[i] = ramp[i] + (float)(sigmas[k] * gauss(&r));
+        double pure = metric_banding(noisy, valid, SW, SH);
+        printf("  staircase step 0.05 + noise sigma %.3f: banding %.4f; the ramp + that noise %.4f\n",
+               sigmas[k], band, pure);
+        if (k == 0)
+            sharp = band;
+        double rise = 1 + 2 * sigmas[k] * sigmas[k] / (0.05 * 0.05);
+        CHECK(band <= sharp * rise * 1.02, "noise %g raised the staircase's banding to %g (sharp %g)", sigmas[k],
+              band, sharp);
+        if (sigmas[k] >= 0.01)
+            CHECK(band < sharp, "noise %g does not hide the staircase at all (%g, sharp %g)", sigmas[k], band, sharp);
+        if (sigmas[k] >= 0.05)
+            CHECK(band < 0.1 * sharp, "noise as strong as the step hides it (%g, sharp %g)", band, sharp);
+        CHECK(pure < 0.01 * sharp, "noise %g alone reads as banding %g", sigmas[k], pure);
+    }
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
     test_edges();
+    test_staircases();
     static float a[W * H], b[W * H];
     for (int y = 0; y < H; y++)
         for (int x = 0; x < W; x++)
