@@ -34,7 +34,7 @@ static void print_result(const gate_result *r, const gate_desc *d)
     }
     if (r->regression_skipped)
         printf("regression and stability limits skipped: %s\n",
-               r->baseline_other_plan ? "the baseline comes from another plan"
+               r->baseline_other_plan ? "the baseline comes from another plan or metric definitions"
                : d->baseline          ? "no baseline yet"
                                       : "no --baseline given");
     printf("%d checks, %d failed: %s\n", r->count, r->failed, r->failed ? "FAIL" : "pass");

@@ -365,7 +365,7 @@ int metric_compare(const metric_images *in, const metric_desc *desc_in, metric_r
         out->periodic_noise = used ? sqrt(s2 / used) : 0;
     }
     free(ph);
-    out->banding_test = metric_banding(in->test, valid, w, h);
+    out->banding_test = metric_banding_map(in->test, in->ref, valid, w, h, NULL);
     out->banding_ref = metric_banding(in->ref, valid, w, h);
     out->banding = fmax(0, out->banding_test - out->banding_ref);
     out->ref_noise = NAN;

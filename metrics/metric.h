@@ -61,10 +61,13 @@ int metric_compare(const metric_images *in, const metric_desc *desc, metric_resu
  * the tests. */
 double metric_banding(const float *img, const unsigned char *valid, int w, int h);
 
-/* The same, and where map (w x h) is given, where it found band edges: each
- * counted edge's contrast (times 1000, as the index) added over the pixels
- * it stands for at its scale. */
-double metric_banding_map(const float *img, const unsigned char *valid, int w, int h, float *map);
+/* The same against a reference (NULL: none): an edge where the reference
+ * rises by half as much over the same span is the scene's, not counted; and
+ * where map (w x h) is given, where it found band edges: each counted edge's
+ * contrast (times 1000, as the index) added over the pixels it stands for at
+ * its scale. */
+double metric_banding_map(const float *img, const float *ref, const unsigned char *valid, int w, int h,
+                          float *map);
 
 /* A diverging heatmap of test - ref (blue negative, red positive, white 0,
  * background grey) with a colour bar along the bottom; rgb is w x (h + 12). */
@@ -140,6 +143,12 @@ void metric_edge_map(const float *depth, const float *mask, int w, int h, double
  * another scene, a flipped image), and compare and sweep refuse to score
  * them (metrics/README.md). Silhouettes alone disagree on far fewer. */
 #define METRIC_MAX_MASK_DISAGREE 0.01
+
+/* The version of these definitions, in every result's provenance: a
+ * baseline measured under another is not compared with (the gate refuses
+ * it). 1: the first; 2: banding sees band edges blurred over up to 12
+ * pixels, against the reference's slope (metrics/README.md). */
+#define METRIC_DEFINITIONS 2
 
 /* 1 when name is a METRIC_FIELDS name. */
 int metric_is_field(const char *name);

@@ -10,6 +10,10 @@
  *   most |D| / 8), with |D| >= 1/512 (half an 8-bit display level); the
  *   span's first and last steps are steep (above |D| / 8) and the inner ones
  *   do not turn back, so each edge is found once, at its tightest span;
+ * - it is false: against a reference, the reference rises by less than
+ *   3/4 |D| over the same span (a gentle slope that the bands quantise, not
+ *   a rim the scene has); scales below 32 pixels a side are skipped (a
+ *   small object's rim is all they see);
  * - it is coherent: a contour is a line, so the row (or column) beside it
  *   has an edge of the same sign, within a factor of 2 of D, within 2 pixels
  *   along the scan; isolated steps (noise) do not count;
@@ -29,8 +33,9 @@
 
 #include "metric.h"
 
-enum { MAX_SPAN = 12, FLANK = 2, REACH = 2, SCALES = 3, BLOCK = 16 };
+enum { MAX_SPAN = 12, FLANK = 2, REACH = 2, SCALES = 3, BLOCK = 16, MIN_SIDE = 32 };
 #define MIN_STEP (1.0 / 512)
+#define REF_FOLLOW 0.75f
 
 static int cmp_desc(const void *a, const void *b)
 {
@@ -47,11 +52,17 @@ static int cmp_desc(const void *a, const void *b)
 static inline float edge_at(const float *v, const unsigned char *ok, ptrdiff_t s, int max_span, int *span)
 {
     double first = (double)v[s] - v[0];
-    double a = fabs((double)v[0] - v[-s]), b = fabs((double)v[-s] - v[-2 * s]);
-    /* Each flank step is at most flat, which is below every step. */
-    if (fabs(first) <= MIN_STEP / 8 || a >= fabs(first) || b >= fabs(first))
+    if (fabs(first) <= MIN_STEP / 8)
         return 0;
-    double sign = first > 0 ? 1 : -1, before = a > b ? a : b;
+    /* Each flank step is at most flat, which is below every step. */
+    double before = 0;
+    for (int k = 1; k <= FLANK; k++) {
+        double a = fabs((double)v[(1 - k) * s] - v[-k * s]);
+        if (a >= fabs(first))
+            return 0;
+        before = a > before ? a : before;
+    }
+    double sign = first > 0 ? 1 : -1;
     double D = 0, steepest_low = INFINITY; /* the span's least rise */
     for (int L = 1; L <= max_span; L++) {
         double step = sign * ((double)v[L * s] - v[(L - 1) * s]);
@@ -62,9 +73,13 @@ static inline float edge_at(const float *v, const unsigned char *ok, ptrdiff_t s
         double flat = D / (4 * L);
         if (D < MIN_STEP || before > flat || steepest_low <= flat)
             continue;
-        if (!ok[(L + 1) * s] || !ok[(L + 2) * s])
-            return 0;
-        if (fabs((double)v[(L + 1) * s] - v[L * s]) <= flat && fabs((double)v[(L + 2) * s] - v[(L + 1) * s]) <= flat) {
+        int after = 1;
+        for (int k = 1; k <= FLANK && after; k++) {
+            if (!ok[(L + k) * s])
+                return 0;
+            after = fabs((double)v[(L + k) * s] - v[(L + k - 1) * s]) <= flat;
+        }
+        if (after) {
             *span = L;
             return (float)(sign * D);
         }
@@ -74,7 +89,7 @@ static inline float edge_at(const float *v, const unsigned char *ok, ptrdiff_t s
 
 /* One scale: the pooled index, and where map is given, each counted edge's
  * contrast added to map (full size fw x fh) over the pixels it stands for. */
-static double one_scale(const float *img, const unsigned char *ok, const unsigned char *smooth, int w, int h,
+static double one_scale(const float *img, const float *ref, const unsigned char *ok, const unsigned char *smooth, int w, int h,
                         int scale, float *map, int fw, int fh)
 {
     size_t n = (size_t)w * h;
@@ -93,10 +108,20 @@ static double one_scale(const float *img, const unsigned char *ok, const unsigne
                 if (along < FLANK || along + 1 + FLANK >= len)
                     continue;
                 size_t i = (size_t)y * w + x;
-                if (!ok[i] || !ok[i - s] || !ok[i - 2 * s])
+                int valid = 1;
+                for (int k = 0; k <= FLANK; k++)
+                    valid &= ok[i - k * s];
+                if (!valid)
                     continue;
                 int L = 0, room = len - 1 - FLANK - along;
                 float D = edge_at(img + i, ok + i, s, room < MAX_SPAN ? room : MAX_SPAN, &L);
+                /* A false contour is a step where the reference is a gentle
+                 * slope; where the reference rises nearly as much over the
+                 * same span (a contact shadow's rim, a crease), the step is
+                 * the scene's: error if drawn wrong, not banding. */
+                if (D && ref &&
+                    fabsf(ref[i + (size_t)L * s] - ref[i]) >= REF_FOLLOW * fabsf(D))
+                    D = 0;
                 if (D) {
                     size_t c = i + (size_t)((L + 1) / 2) * s;
                     edge[dir * n + c] = D;
@@ -158,20 +183,26 @@ done:
     return pooled;
 }
 
-double metric_banding_map(const float *img, const unsigned char *valid, int w, int h, float *map)
+double metric_banding_map(const float *img, const float *ref, const unsigned char *valid, int w, int h, float *map)
 {
     int fw = w, fh = h;
-    float *cur = malloc((size_t)w * h * sizeof *cur);
-    unsigned char *ok = malloc((size_t)w * h), *smooth = malloc((size_t)w * h), *run = malloc((size_t)w * h);
+    size_t n0 = (size_t)w * h;
+    float *cur = malloc(n0 * sizeof *cur), *cref = ref ? malloc(n0 * sizeof *cref) : NULL;
+    unsigned char *ok = malloc(n0), *smooth = malloc(n0), *run = malloc(n0);
     double total = 0;
     int scales = 0;
     if (map)
-        memset(map, 0, (size_t)w * h * sizeof *map);
-    if (!cur || !ok || !smooth || !run)
+        memset(map, 0, n0 * sizeof *map);
+    if (!cur || !ok || !smooth || !run || (ref && !cref))
         goto done;
-    memcpy(cur, img, (size_t)w * h * sizeof *cur);
-    memcpy(ok, valid, (size_t)w * h);
-    for (int s = 0, scale = 1; s < SCALES && w >= 8 && h >= 8; s++, scale *= 2) {
+    memcpy(cur, img, n0 * sizeof *cur);
+    if (ref)
+        memcpy(cref, ref, n0 * sizeof *cref);
+    memcpy(ok, valid, n0);
+    /* A scale needs room for a band: flat runs, a span and the 5x5 smooth
+     * test; below MIN_SIDE pixels a small object's rim is all it sees. */
+    for (int s = 0, scale = 1; s < SCALES && (s == 0 || (w >= MIN_SIDE && h >= MIN_SIDE)) && w >= 8 && h >= 8;
+         s++, scale *= 2) {
         /* Smooth: the whole 5x5 neighbourhood valid, as a horizontal then a
          * vertical run of five. */
         memset(smooth, 0, (size_t)w * h);
@@ -187,22 +218,23 @@ double metric_banding_map(const float *img, const unsigned char *valid, int w, i
                 size_t W = (size_t)w;
                 smooth[(size_t)y * w + x] = r[-2 * W] & r[-W] & r[0] & r[W] & r[2 * W];
             }
-        total += one_scale(cur, ok, smooth, w, h, scale, map, fw, fh);
+        total += one_scale(cur, cref, ok, smooth, w, h, scale, map, fw, fh);
         scales++;
         /* Box-downsample by 2; a coarse pixel is valid when all four are. */
         int nw = w / 2, nh = h / 2;
         for (int y = 0; y < nh; y++)
             for (int x = 0; x < nw; x++) {
                 size_t a = (size_t)(2 * y) * w + 2 * x, b = a + (size_t)w;
-                float v = 0.25f * (cur[a] + cur[a + 1] + cur[b] + cur[b + 1]);
-                unsigned char o = ok[a] & ok[a + 1] & ok[b] & ok[b + 1];
-                cur[(size_t)y * nw + x] = v;
-                ok[(size_t)y * nw + x] = o;
+                cur[(size_t)y * nw + x] = 0.25f * (cur[a] + cur[a + 1] + cur[b] + cur[b + 1]);
+                if (cref)
+                    cref[(size_t)y * nw + x] = 0.25f * (cref[a] + cref[a + 1] + cref[b] + cref[b + 1]);
+                ok[(size_t)y * nw + x] = ok[a] & ok[a + 1] & ok[b] & ok[b + 1];
             }
         w = nw, h = nh;
     }
 done:
     free(cur);
+    free(cref);
     free(ok);
     free(smooth);
     free(run);
@@ -211,5 +243,5 @@ done:
 
 double metric_banding(const float *img, const unsigned char *valid, int w, int h)
 {
-    return metric_banding_map(img, valid, w, h, NULL);
+    return metric_banding_map(img, NULL, valid, w, h, NULL);
 }

@@ -449,6 +449,16 @@ static int check_baseline_plan(const char *dir, const char *baseline, ao_error *
     return rc;
 }
 
+/* The metric definitions rows were measured under (provenance.metrics;
+ * rows before it was recorded: 1). One per result set (sweep_check_results). */
+static int metrics_version(const cJSON *rows)
+{
+    const cJSON *first = rows ? rows->child : NULL;
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(first, "provenance"),
+                                                      "metrics");
+    return cJSON_IsNumber(v) ? (int)v->valuedouble : 1;
+}
+
 /* What one gate run reads and makes, passed between its steps. */
 typedef struct gate_run_ctx {
     const char *gate_path, *dir;
@@ -526,9 +536,16 @@ static int read_inputs(gate_run_ctx *g, ao_error *err)
         rc = -1;
     }
     sweep_plan_destroy(bp);
-    /* A baseline from another plan (size, scenes, views, reference) would
-     * pass or fail for the wrong reasons. */
-    if (rc == 0 && check_baseline_plan(g->dir, d->baseline, &perr) != 0) {
+    /* A baseline from another plan (size, scenes, views, reference), or
+     * measured under other metric definitions, would pass or fail for the
+     * wrong reasons. */
+    if (rc == 0 && check_baseline_plan(g->dir, d->baseline, &perr) == 0 &&
+        metrics_version(g->base_rows) != metrics_version(g->rows))
+        ao_error_set(&perr, AO_ERR_INPUT, "%s/results.json: the baseline's metrics follow definitions "
+                     "version %d, %s/results.json's version %d (metrics/README.md): refresh it with "
+                     "--update-baseline", d->baseline, metrics_version(g->base_rows), g->dir,
+                     metrics_version(g->rows));
+    if (rc == 0 && perr.code) {
         if (!d->update_baseline) {
             ao_error_set(err, perr.code, "%s", perr.msg);
             rc = -1;
@@ -559,7 +576,7 @@ static int check_limit(gate_run_ctx *g, const gate *gt, const limit *l, const cJ
         c->value = v, c->limit = c->margin = NAN;
         snprintf(c->what, sizeof c->what, "%s %s", l->metric, LIMIT_KINDS[l->kind]);
         snprintf(c->note, sizeof c->note, "skipped: %s",
-                 g->base_replaced_other_plan ? "the baseline comes from another plan"
+                 g->base_replaced_other_plan ? "the baseline comes from another plan or metric definitions"
                  : g->d->baseline            ? "no baseline yet"
                                              : "no --baseline (--skip-regression)");
         return 0;

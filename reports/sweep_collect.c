@@ -239,6 +239,17 @@ static int by_key(const void *a, const void *b)
     return strcmp(*(const char *const *)a, *(const char *const *)b);
 }
 
+/* A row's provenance value as text (numbers too), NULL when absent. */
+static const char *prov_text(const cJSON *row, const char *key, char *buf, size_t size)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(row, "provenance"), key);
+    if (cJSON_IsNumber(v)) {
+        snprintf(buf, size, "%g", v->valuedouble);
+        return buf;
+    }
+    return cJSON_IsString(v) ? v->valuestring : NULL;
+}
+
 int sweep_check_results(const sweep_plan *p, const cJSON *results, const char *file,
                         int *missing, char *first_missing, size_t first_size, ao_error *err)
 {
@@ -279,10 +290,11 @@ int sweep_check_results(const sweep_plan *p, const cJSON *results, const char *f
             break;
         /* One result set, one build and one set of shaders: rows of two
          * (a resume or merge by hand) are two experiments. */
-        static const char *const same[] = {"build", "shader_hash"};
-        for (int k = 0; k < 2 && rc == 0; k++) {
-            const char *a = jsonout_str(cJSON_GetObjectItemCaseSensitive(first_row, "provenance"), same[k]);
-            const char *b = jsonout_str(cJSON_GetObjectItemCaseSensitive(row, "provenance"), same[k]);
+        static const char *const same[] = {"build", "shader_hash", "metrics"};
+        for (int k = 0; k < 3 && rc == 0; k++) {
+            char an[32], bn[32];
+            const char *a = prov_text(first_row, same[k], an, sizeof an);
+            const char *b = prov_text(row, same[k], bn, sizeof bn);
             if ((a || b) && (!a || !b || strcmp(a, b) != 0)) {
                 ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d].provenance.%s: %s, rows[0] has %s: "
                              "results of two builds are mixed", file, ri, same[k],

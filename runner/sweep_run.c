@@ -240,6 +240,7 @@ static cJSON *provenance_json(const image *img, const image *ref, const char *re
     cJSON *o = cJSON_CreateObject();
     cJSON_AddStringToObject(o, "version", SSAOVAL_VERSION);
     cJSON_AddStringToObject(o, "build", ssaoval_build_id);
+    cJSON_AddNumberToObject(o, "metrics", METRIC_DEFINITIONS);
     char key[64];
     for (size_t i = 0; i < sizeof ssao_keys / sizeof *ssao_keys; i++) {
         snprintf(key, sizeof key, "ssaoval.%s", ssao_keys[i]);

@@ -91,13 +91,14 @@ static void test_staircases(void)
     static float st[SW * SH], bl[SW * SH], ramp[SW * SH], noisy[SW * SH];
     static unsigned char valid[SW * SH];
     memset(valid, 1, sizeof valid);
-    for (int y = 0; y < SH; y++)
-        for (int x = 0; x < SW; x++)
-            ramp[y * SW + x] = (float)(0.3 + 0.05 * (x + y / 4.0) / 16.0);
-    CHECK(metric_banding(ramp, valid, SW, SH) == 0, "a smooth ramp reads as banding %g",
-          metric_banding(ramp, valid, SW, SH));
     double steps[] = {0.01, 0.05}, prev_step = 0;
     for (int k = 0; k < 2; k++) {
+        /* The smooth truth the staircase quantises. */
+        for (int y = 0; y < SH; y++)
+            for (int x = 0; x < SW; x++)
+                ramp[y * SW + x] = (float)(0.3 + steps[k] * ((x + y / 4.0) / 16.0 - 0.5));
+        CHECK(metric_banding(ramp, valid, SW, SH) == 0, "a smooth ramp reads as banding %g",
+              metric_banding(ramp, valid, SW, SH));
         staircase(st, steps[k], 16);
         double prev = INFINITY, sharp = 0;
         int blurs[] = {1, 2, 4, 8};
@@ -115,12 +116,22 @@ static void test_staircases(void)
              * still plain to see. */
             CHECK(band > 0.2 * sharp, "step %g: banding %g under box %d, below a fifth of the sharp %g",
                   steps[k], band, blurs[b], sharp);
-            CHECK(fabs(m.banding - band) < 1e-12, "the smooth ramp as reference subtracts nothing");
+            /* Against the ramp it quantises: a gentle slope, whose own
+             * banding is 0: the edges count as they do alone. */
+            CHECK(m.banding <= band && m.banding >= 0.9 * band, "step %g, box %d: %g against the ramp, %g alone",
+                  steps[k], blurs[b], m.banding, band);
             prev = band;
         }
         CHECK(sharp > prev_step, "a larger step (%g) reads as more banding", steps[k]);
         prev_step = sharp;
     }
+    /* A step the scene has (a shadow's rim: the reference rises as much over
+     * the same pixels) is not a false contour, however sharp. */
+    staircase(st, 0.05, 16);
+    metric_result same = run(st, st, SW, SH, 0);
+    CHECK(metric_banding(st, valid, SW, SH) > 0.1 && same.banding == 0 && same.banding_test == 0,
+          "steps the reference has: banding %g (test's own %g) against itself", same.banding, same.banding_test);
+
     /* Noise over the staircase hides it, the more the stronger; pure noise
      * is none. Noise of sigma adds 2 sigma^2 to an edge's contrast D^2 on
      * average, which is all it may add while the edges are still found. */

@@ -140,6 +140,20 @@ a, b = names
 sys.exit(0 if a and a == b and len(set(a)) == len(a) else 1)
 PY
 
+# A baseline measured under other metric definitions (before banding saw
+# blurred edges: no provenance.metrics) is not compared with.
+mkdir -p "$tmp/b3"; cp "$tmp/r/plan.json" "$tmp/b3/"
+python3 - "$tmp/r/results.json" "$tmp/b3/results.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+for r in d["rows"]:
+    del r["provenance"]["metrics"]
+json.dump(d, open(sys.argv[2], "w"))
+PY
+expect_error "metrics follow definitions version 1" "" "$bin" gate "$tmp/j.json" "$tmp/r" --baseline "$tmp/b3"
+edited "$tmp/twodefs" 'd["rows"][1]["provenance"]["metrics"] = 1'
+expect_error "rows[1].provenance.metrics: 1, rows[0] has 2" "" "$bin" gate "$tmp/max.json" "$tmp/twodefs"
+
 # --update-baseline writes a baseline another machine can read: no absolute
 # path of this one in it; and the update made is exit 0.
 "$bin" gate "$tmp/max.json" "$tmp/r" --baseline "$tmp/newbase" --update-baseline > /dev/null; rc=$?
