@@ -31,8 +31,9 @@ static const char help[] =
     "                      ssaoval.ao_clamped; without it such AO is an error)\n"
     "  --gl osmesa|egl (osmesa: llvmpipe on the CPU; egl: a headless EGL device, a GPU)\n"
     "  --gpu N|surfaceless (0: the first EGL device; ssaoval gl-info lists them)\n"
-    "  --timer auto|finish|query (auto: GPU timer queries on hardware, glFinish wall time\n"
-    "                      on llvmpipe, whose timer queries do not measure its work)\n" CLI_CAMERA_HELP;
+    "  --timer auto|cpu|finish|query (auto: GPU timer queries on hardware; on llvmpipe, whose\n"
+    "                      timer queries do not measure its work, the process's CPU time (cpu);\n"
+    "                      finish: wall time between glFinish calls)\n" CLI_CAMERA_HELP;
 
 enum {
     OPT_PIPE = CLI_OPT_FIRST_FREE, OPT_KERNEL, OPT_RADIUS, OPT_BIAS, OPT_NOISE, OPT_BLUR,
@@ -207,7 +208,8 @@ int cmd_render(int argc, char **argv)
             if (strcmp(optarg, "auto") == 0) d.timer = SSAO_TIMER_AUTO;
             else if (strcmp(optarg, "finish") == 0) d.timer = SSAO_TIMER_FINISH;
             else if (strcmp(optarg, "query") == 0) d.timer = SSAO_TIMER_QUERY;
-            else return cli_usage_error("render", "--timer: '%s' is not auto, finish or query", optarg);
+            else if (strcmp(optarg, "cpu") == 0) d.timer = SSAO_TIMER_CPU;
+            else return cli_usage_error("render", "--timer: '%s' is not auto, cpu, finish or query", optarg);
             break;
         case OPT_METHOD:
             if (ssao_method_from_name(optarg, &d.method) != 0)

@@ -256,9 +256,9 @@ static int write_scene_data(const char *dir, const report_scene *s, int *blocks,
     if (!f)
         return -1;
     /* index 0: every setting; columns: ms err rmse banding noise kernel
-     * radius_scale method sampling pareto label */
-    fprintf(f, "# ms %s rmse banding noise kernel radius_scale method_rmse sampling_rmse pareto label\n",
-            s->metric);
+     * radius_scale method sampling pareto label ms_lo ms_hi fetches */
+    fprintf(f, "# ms %s rmse banding noise kernel radius_scale method_rmse sampling_rmse pareto label "
+               "ms_lo ms_hi fetches_per_pixel\n", s->metric);
     for (int i = 0; i < s->n; i++) {
         const report_row *r = &s->rows[i];
         if (!report_candidate(r->pt))
@@ -266,9 +266,9 @@ static int write_scene_data(const char *dir, const report_scene *s, int *blocks,
         char lab[64];
         short_label(r->pt, lab, sizeof lab);
         blocks[BLOCK_SETTINGS]++;
-        fprintf(f, "%.6g %.6g %.6g %.6g %.6g %d %g %.6g %.6g %d \"%s\"\n", r->seconds * 1e3,
+        fprintf(f, "%.6g %.6g %.6g %.6g %.6g %d %g %.6g %.6g %d \"%s\" %.6g %.6g %.6g\n", r->seconds * 1e3,
                 r->err, r->rmse, r->banding, r->noise, r->pt->kernel, r->pt->radius_scale,
-                r->method, r->sampling, r->pareto, lab);
+                r->method, r->sampling, r->pareto, lab, r->t_lo * 1e3, r->t_hi * 1e3, r->fetches);
     }
     /* index 1: the Pareto front, by time. */
     fprintf(f, "\n\n");
@@ -380,18 +380,32 @@ static void plot_scene(FILE *g, const report_scene *s, const int *blocks)
         fprintf(g, "set output '%s-time.png'\n", st);
         snprintf(what, sizeof what, "%s against frame time (Pareto front in red)", m);
         plot_title(g, "set title", n, what, "");
-        fprintf(g, "set xlabel 'frame time (ms, median of the timed frames)'; set ylabel '%s'\n", m);
+        fprintf(g, "set xlabel 'frame time (ms: the AO passes, median of the interleaved rounds; "
+                   "bars: the interval ties are judged by)'; set ylabel '%s'\n", m);
         fprintf(g, "set logscale x; set key top right\n");
         /* Labels of the front alternately above and below its points, so
          * that neighbours do not overlap (an empty series is never
          * plotted: gnuplot 5.4 can crash on one). */
-        fprintf(g, "plot dat index 0 using 1:2 with points pt 7 ps 0.8 lc rgb '#888888' title 'settings', \\\n"
+        fprintf(g, "plot dat index 0 using 1:2:12:13 with xerrorbars pt 7 ps 0.8 lc rgb '#888888' title 'settings', \\\n"
                    "     dat index 1 using 1:2 with linespoints pt 7 lw 2 lc rgb '#cc2222' title 'Pareto front', \\\n"
                    "     dat index 1 every 2 using 1:2:3 with labels offset 0.8,0.7 left font ',8' notitle");
         if (blocks[BLOCK_FRONT] > 1)
             fprintf(g, ", \\\n     dat index 1 every 2::1 using 1:2:3 with labels offset 0.8,-0.9 left "
                        "font ',8' notitle");
         fputc('\n', g);
+        fprintf(g, "unset logscale x\n");
+    }
+    if (blocks[BLOCK_SETTINGS] > 1) {
+        /* The cost no machine changes: error against texture fetches. */
+        fprintf(g, "set output '%s-fetches.png'\n", st);
+        snprintf(what, sizeof what, "%s against texture fetches per pixel (the machine-independent "
+                 "cost; Pareto front by time in red)", m);
+        plot_title(g, "set title", n, what, "");
+        fprintf(g, "set xlabel 'texture fetches per pixel (AO passes)'; set ylabel '%s'\n", m);
+        fprintf(g, "set logscale x; set key top right\n");
+        fprintf(g, "plot dat index 0 using 14:2 with points pt 7 ps 0.8 lc rgb '#888888' title 'settings', \\\n"
+                   "     dat index 0 using ($10 > 0 ? $14 : 1/0):2 with points pt 7 ps 1.2 lc rgb '#cc2222' "
+                   "title 'on the time front'\n");
         fprintf(g, "unset logscale x\n");
     }
     int kernel_line = 0; /* a line of two kernels at least */
@@ -569,33 +583,50 @@ static void err_cell(FILE *f, const report_row *r)
         put_num(f, "%.4f", r->err);
 }
 
+/* A time with its interval: "2.31 (2.20-2.45)" ms. */
+static void time_cell(FILE *f, const report_row *r)
+{
+    put_num(f, "%.2f", r->seconds * 1e3);
+    if (r->t_hi > r->t_lo)
+        fprintf(f, " <small>(%.2f&ndash;%.2f)</small>", r->t_lo * 1e3, r->t_hi * 1e3);
+}
+
+static void setting_name(FILE *f, const report_row *r, const char *scene)
+{
+    if (scene)
+        settings_cell(f, r, scene);
+    else
+        esc_html(f, r->pt->id);
+}
+
 static void recommendations(FILE *f, const report_row *rows, int n, const char *metric, const char *scene,
-                            double base_seconds, int seeds)
+                            const report_row *def, int seeds)
 {
     char head[96];
     if (seeds > 1)
         snprintf(head, sizeof head, "%s (mean &plusmn; sd over %d seeds)", metric, seeds);
     else
         snprintf(head, sizeof head, "%s", metric);
-    fprintf(f, "<table><tr><th>Pareto-optimal setting</th><th>%s</th><th>frame ms</th>"
-               "<th>banding</th><th>noise</th></tr>\n", head);
+    fprintf(f, "<table><tr><th>Pareto-optimal setting</th><th>%s</th><th>frame ms (interval)</th>"
+               "<th>fetches/px</th><th>banding</th><th>noise</th></tr>\n", head);
     const report_row **front = malloc((size_t)(n ? n : 1) * sizeof *front);
-    int nf = 0;
+    int nf = 0, ties = 0;
     for (int i = 0; front && i < n; i++)
         if (rows[i].pareto && report_candidate(rows[i].pt))
-            front[nf++] = &rows[i];
+            front[nf++] = &rows[i], ties += rows[i].pareto == 2;
     if (front)
         qsort(front, (size_t)nf, sizeof *front, by_time);
     for (int i = 0; i < nf; i++) {
         fputs("<tr><td>", f);
-        if (scene)
-            settings_cell(f, front[i], scene);
-        else
-            esc_html(f, front[i]->pt->id);
+        setting_name(f, front[i], scene);
+        if (front[i]->pareto == 2)
+            fputs(" <em>(tie)</em>", f);
         fputs("</td><td>", f);
         err_cell(f, front[i]);
         fputs("</td><td>", f);
-        put_num(f, "%.2f", front[i]->seconds * 1e3);
+        time_cell(f, front[i]);
+        fputs("</td><td>", f);
+        put_num(f, "%g", front[i]->fetches);
         fputs("</td><td>", f);
         put_num(f, "%.3g", front[i]->banding);
         fputs("</td><td>", f);
@@ -604,28 +635,41 @@ static void recommendations(FILE *f, const report_row *rows, int n, const char *
     }
     free(front);
     fputs("</table>\n", f);
-    if (!(base_seconds > 0))
+    if (ties)
+        fprintf(f, "<p>A <em>tie</em> is on the front only because the spread cannot tell: another "
+                   "setting is better by the point values, but not beyond its times' interval "
+                   "(the rounds' quartiles, at least %g%% either side) or its error's uncertainty "
+                   "(2 standard errors).</p>\n", REPORT_TIME_TIE * 100);
+    if (!def || !(def->seconds > 0))
         return;
     fprintf(f, "<table><tr><th>budget (x the default's %.2f ms)</th><th>best setting</th>"
-               "<th>%s</th><th>frame ms</th></tr>\n", base_seconds * 1e3, head);
+               "<th>%s</th><th>frame ms (interval)</th><th>as good within the error's uncertainty"
+               "</th></tr>\n", def->seconds * 1e3, head);
     for (int b = 0; b < REPORT_NBUDGETS; b++) {
-        const report_row *best = report_budget_best(rows, n, REPORT_BUDGETS[b] * base_seconds);
+        report_pick pk = report_budget_pick(rows, n, def, REPORT_BUDGETS[b]);
         fprintf(f, "<tr><td>&le; %gx</td><td>", REPORT_BUDGETS[b]);
-        if (!best) {
-            fputs("none fits</td><td></td><td></td></tr>\n", f);
+        if (!pk.best) {
+            fputs("none fits with confidence</td><td></td><td></td><td></td></tr>\n", f);
             continue;
         }
-        if (scene)
-            settings_cell(f, best, scene);
-        else
-            esc_html(f, best->pt->id);
+        setting_name(f, pk.best, scene);
         fputs("</td><td>", f);
-        err_cell(f, best);
+        err_cell(f, pk.best);
         fputs("</td><td>", f);
-        put_num(f, "%.2f", best->seconds * 1e3);
+        time_cell(f, pk.best);
+        fputs("</td><td>", f);
+        for (int t = 0; t < pk.nties; t++) {
+            fputs(t ? ", " : "", f);
+            setting_name(f, pk.ties[t], scene);
+        }
+        if (pk.more_ties)
+            fprintf(f, " and %d more", pk.more_ties);
         fputs("</td></tr>\n", f);
     }
     fputs("</table>\n", f);
+    fputs("<p>A budget's pick fits with confidence (its upper time over the default's lower is "
+          "within the budget); among the fitting settings whose error cannot be told from the "
+          "least, the pick has the fewest texture fetches, and the others are listed.</p>\n", f);
 }
 
 static void machine_line(FILE *f)
@@ -738,8 +782,8 @@ static void scene_section(FILE *f, const char *dir, const report_scene *s)
     if (s->best >= 0 && s->best != s->def)
         point_section(f, s, &s->rows[s->best], 1);
     fputs("<div>", f);
-    static const char *const kinds[4] = {"time", "kernel", "radius", "split"};
-    for (int k = 0; k < 4; k++) {
+    static const char *const kinds[5] = {"time", "fetches", "kernel", "radius", "split"};
+    for (int k = 0; k < 5; k++) {
         char file[1600];
         snprintf(file, sizeof file, "%s/report/%s-%s.png", dir, s->stem, kinds[k]);
         if (!fs_exists(file))
@@ -748,8 +792,56 @@ static void scene_section(FILE *f, const char *dir, const report_scene *s)
                    "alt=\"%s\"></a></figure>", s->stem, s->stem, kinds[k], kinds[k]);
     }
     fputs("</div>\n", f);
-    double base = s->def >= 0 ? s->rows[s->def].seconds : NAN;
-    recommendations(f, s->rows, s->n, s->metric, n, base, s->seeds);
+    recommendations(f, s->rows, s->n, s->metric, n, s->def >= 0 ? &s->rows[s->def] : NULL, s->seeds);
+}
+
+/* One table's verdicts as data: the front (ties marked) and each budget's
+ * pick with its ties. */
+static cJSON *verdicts_json(const report_row *rows, int n, const report_row *def)
+{
+    cJSON *o = cJSON_CreateObject(), *front = cJSON_AddArrayToObject(o, "front");
+    for (int i = 0; i < n; i++)
+        if (rows[i].pareto && report_candidate(rows[i].pt)) {
+            cJSON *e = cJSON_CreateObject();
+            cJSON_AddStringToObject(e, "id", rows[i].pt->id);
+            cJSON_AddBoolToObject(e, "tie", rows[i].pareto == 2);
+            cJSON_AddItemToArray(front, e);
+        }
+    cJSON *budgets = cJSON_AddArrayToObject(o, "budgets");
+    for (int b = 0; def && b < REPORT_NBUDGETS; b++) {
+        report_pick pk = report_budget_pick(rows, n, def, REPORT_BUDGETS[b]);
+        cJSON *e = cJSON_CreateObject();
+        cJSON_AddNumberToObject(e, "budget", REPORT_BUDGETS[b]);
+        if (pk.best)
+            cJSON_AddStringToObject(e, "pick", pk.best->pt->id);
+        else
+            cJSON_AddNullToObject(e, "pick");
+        cJSON *t = cJSON_AddArrayToObject(e, "ties");
+        for (int k = 0; k < pk.nties; k++)
+            cJSON_AddItemToArray(t, cJSON_CreateString(pk.ties[k]->pt->id));
+        cJSON_AddNumberToObject(e, "more_ties", pk.more_ties);
+        cJSON_AddItemToArray(budgets, e);
+    }
+    return o;
+}
+
+/* DIR/report/verdicts.json: what the page recommends, for a script (or a
+ * test of stability) to compare between runs. */
+static int write_verdicts(const char *dir, const report_model *m, ao_error *err)
+{
+    cJSON *o = cJSON_CreateObject(), *scenes = cJSON_AddObjectToObject(o, "scenes");
+    for (int si = 0; si < m->plan->scene_count; si++) {
+        const report_scene *s = &m->scenes[si];
+        if (s->n > 0)
+            cJSON_AddItemToObject(scenes, s->sc->name,
+                                  verdicts_json(s->rows, s->n, s->def >= 0 ? &s->rows[s->def] : NULL));
+    }
+    cJSON_AddItemToObject(o, "all_scenes", verdicts_json(m->all, m->nall, m->all_def));
+    char path[1400];
+    snprintf(path, sizeof path, "%s/report/verdicts.json", dir);
+    int rc = jsonout_write(o, path, err);
+    cJSON_Delete(o);
+    return rc;
 }
 
 /* DIR/index.html from the model: the header, the all-scenes section and a
@@ -815,7 +907,7 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
                    "mean rmse against mean frame time over the scenes that measure rmse");
             fputs("</div>\n", f);
         }
-        recommendations(f, all, nall, "mean rmse", NULL, m->all_base, 1);
+        recommendations(f, all, nall, "mean rmse", NULL, m->all_def, 1);
         for (int si = 0; si < p->scene_count; si++)
             scene_section(f, dir, &sr[si]);
         fputs(VIEWER_JS, f);
@@ -907,6 +999,8 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
         }
     }
 
+    if (rc == 0)
+        rc = write_verdicts(dir, m, err);
     if (rc == 0)
         rc = write_page(dir, m, all_points, err);
     free(blocks);

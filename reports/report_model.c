@@ -17,26 +17,84 @@ int report_candidate(const sweep_point *q)
     return !q->converged && q->radius_scale == 1.0;
 }
 
+void report_row_spread(report_row *r)
+{
+    double lo = r->t_lo > 0 ? r->t_lo : r->seconds, hi = r->t_hi > 0 ? r->t_hi : r->seconds;
+    r->t_lo = fmin(lo, r->seconds * (1 - REPORT_TIME_TIE));
+    r->t_hi = fmax(hi, r->seconds * (1 + REPORT_TIME_TIE));
+}
+
+int report_time_cmp(const report_row *a, const report_row *b)
+{
+    return a->t_hi < b->t_lo ? -1 : b->t_hi < a->t_lo ? 1 : 0;
+}
+
+int report_err_cmp(const report_row *a, const report_row *b)
+{
+    double u = 2 * sqrt(a->err_u * a->err_u + b->err_u * b->err_u);
+    return a->err + u < b->err ? -1 : b->err + u < a->err ? 1 : 0;
+}
+
+static int comparable(const report_row *r)
+{
+    return isfinite(r->err) && isfinite(r->seconds);
+}
+
 void report_mark_pareto(report_row *r, int n)
 {
     for (int i = 0; i < n; i++) {
-        r[i].pareto = isfinite(r[i].err) && isfinite(r[i].seconds);
-        for (int k = 0; k < n && r[i].pareto; k++)
-            if (k != i && isfinite(r[k].err) && isfinite(r[k].seconds) &&
-                r[k].seconds <= r[i].seconds && r[k].err <= r[i].err &&
-                (r[k].seconds < r[i].seconds || r[k].err < r[i].err))
-                r[i].pareto = 0;
+        r[i].pareto = comparable(&r[i]);
+        for (int k = 0; k < n && r[i].pareto; k++) {
+            if (k == i || !comparable(&r[k]))
+                continue;
+            int t = report_time_cmp(&r[k], &r[i]), e = report_err_cmp(&r[k], &r[i]);
+            if (t <= 0 && e <= 0 && (t < 0 || e < 0))
+                r[i].pareto = 0; /* beaten with confidence */
+            else if (r[k].seconds <= r[i].seconds && r[k].err <= r[i].err &&
+                     (r[k].seconds < r[i].seconds || r[k].err < r[i].err))
+                r[i].pareto = 2; /* beaten by the point values only: a tie */
+        }
     }
 }
 
-const report_row *report_budget_best(const report_row *rows, int n, double budget_seconds)
+/* Deterministic among ties: fewer fetches, then the id. */
+static int tie_order(const report_row *a, const report_row *b)
 {
-    const report_row *best = NULL;
-    for (int i = 0; i < n; i++)
-        if (report_candidate(rows[i].pt) && rows[i].seconds <= budget_seconds &&
-            isfinite(rows[i].err) && (!best || rows[i].err < best->err))
-            best = &rows[i];
-    return best;
+    if (a->fetches != b->fetches)
+        return a->fetches < b->fetches ? -1 : 1;
+    return strcmp(a->pt->id, b->pt->id);
+}
+
+report_pick report_budget_pick(const report_row *rows, int n, const report_row *def, double budget)
+{
+    report_pick pk = {0};
+    const report_row *least = NULL;
+    int *fits = calloc((size_t)(n > 0 ? n : 1), sizeof *fits);
+    if (!fits)
+        return pk;
+    for (int i = 0; i < n; i++) {
+        const report_row *r = &rows[i];
+        if (!report_candidate(r->pt) || !isfinite(r->err) || !isfinite(r->seconds))
+            continue;
+        /* The default against itself is exactly 1x, whatever its spread. */
+        fits[i] = !def ? r->t_hi <= budget : r == def ? budget >= 1 : r->t_hi <= budget * def->t_lo;
+        if (fits[i] && (!least || r->err < least->err))
+            least = r;
+    }
+    /* The pick: among the fitting settings whose error cannot be told from
+     * the least, by tie_order. */
+    for (int i = 0; least && i < n; i++)
+        if (fits[i] && report_err_cmp(&rows[i], least) == 0 && (!pk.best || tie_order(&rows[i], pk.best) < 0))
+            pk.best = &rows[i];
+    for (int i = 0; pk.best && i < n; i++)
+        if (fits[i] && &rows[i] != pk.best && report_err_cmp(&rows[i], least) == 0) {
+            if (pk.nties < REPORT_MAX_TIES)
+                pk.ties[pk.nties++] = &rows[i];
+            else
+                pk.more_ties++;
+        }
+    free(fits);
+    return pk;
 }
 
 void report_scene_add(report_scene *s, const report_row *v)
@@ -54,7 +112,8 @@ void report_scene_add(report_scene *s, const report_row *v)
     }
     r->n++, r->err += v->err, r->err2 += v->err * v->err, r->rmse += v->rmse;
     r->banding += v->banding, r->noise += v->noise, r->sampling += v->sampling;
-    r->seconds += v->seconds;
+    r->seconds += v->seconds, r->t_lo += v->t_lo, r->t_hi += v->t_hi;
+    r->err_u = fmax(r->err_u, v->err_u);
 }
 
 void report_scene_finish(report_scene *s)
@@ -64,9 +123,14 @@ void report_scene_finish(report_scene *s)
         report_row *r = &s->rows[i];
         double c = r->n;
         r->err /= c, r->rmse /= c, r->banding /= c, r->noise /= c, r->sampling /= c;
-        r->seconds /= c;
+        r->seconds /= c, r->t_lo /= c, r->t_hi /= c;
         r->err_sd = r->n > 1 ? sqrt(fmax(0.0, (r->err2 / c - r->err * r->err) * c / (c - 1)))
                              : NAN;
+        /* The mean over seeds carries their spread / sqrt(seeds); the
+         * reference's noise is each seed's (err_u while adding). */
+        if (r->n > 1)
+            r->err_u = sqrt(r->err_u * r->err_u + r->err_sd * r->err_sd / c);
+        report_row_spread(r);
         if (r->n > s->seeds)
             s->seeds = r->n;
     }
@@ -121,7 +185,17 @@ static int load_scene(report_model *m, int si, const cJSON *rows_j)
         v.err = jsonout_num(mj, s->metric), v.rmse = jsonout_num(mj, "rmse");
         v.banding = jsonout_num(mj, "banding"), v.noise = jsonout_num(mj, "noise");
         v.method = jsonout_num(sp, "method_rmse"), v.sampling = jsonout_num(sp, "sampling_rmse");
-        v.seconds = jsonout_num(cJSON_GetObjectItemCaseSensitive(j, "timing"), "frame_seconds");
+        const cJSON *tj = cJSON_GetObjectItemCaseSensitive(j, "timing");
+        v.seconds = jsonout_num(tj, "frame_seconds");
+        v.t_lo = jsonout_num(tj, "frame_q1"), v.t_hi = jsonout_num(tj, "frame_q3");
+        if (!(v.t_lo <= v.seconds && v.t_hi >= v.seconds)) /* results before the rounds' spread */
+            v.t_lo = v.t_hi = v.seconds;
+        v.fetches = jsonout_num(j, "fetches_per_pixel");
+        /* A mean error over N pixels carries the reference's noise /
+         * sqrt(N) (gate.c's allowance); a percentile or SSIM: unknown, 0. */
+        double rn = jsonout_num(mj, "ref_noise"), px = jsonout_num(mj, "valid_pixels");
+        v.err_u = (strcmp(s->metric, "rmse") == 0 || strcmp(s->metric, "mae") == 0) && rn >= 0 && px > 0
+                      ? rn / sqrt(px) : 0;
         report_scene_add(s, &v);
         const char *gl = jsonout_str(j, "gl_renderer");
         if (!m->gl_renderer[0] && gl)
@@ -137,7 +211,6 @@ static int load_all_scenes(report_model *m)
 {
     const sweep_plan *p = m->plan;
     m->all = calloc((size_t)(p->point_count ? p->point_count : 1), sizeof *m->all);
-    m->all_base = NAN;
     if (!m->all)
         return -1;
     report_row *all = m->all;
@@ -158,6 +231,8 @@ static int load_all_scenes(report_model *m)
             if (k == nall)
                 all[nall++] = (report_row){.pt = r->pt, .err_sd = NAN};
             all[k].err += r->err, all[k].seconds += r->seconds;
+            all[k].t_lo += r->t_lo, all[k].t_hi += r->t_hi, all[k].fetches += r->fetches;
+            all[k].err_u += r->err_u * r->err_u;
             all[k].banding += r->banding, all[k].noise += r->noise;
             all[k].n++;
         }
@@ -165,10 +240,12 @@ static int load_all_scenes(report_model *m)
     for (int k = 0; k < nall; k++) {
         double c = all[k].n;
         all[k].err /= c, all[k].seconds /= c, all[k].banding /= c, all[k].noise /= c;
+        all[k].t_lo /= c, all[k].t_hi /= c, all[k].fetches /= c;
+        all[k].err_u = sqrt(all[k].err_u) / c; /* of a mean of c independent errors */
         if (c < scenes_rmse) /* not on every scene: not comparable */
             all[k].err = NAN;
         if (all[k].pt->is_default)
-            m->all_base = all[k].seconds;
+            m->all_def = &all[k];
     }
     report_mark_pareto(all, nall);
     m->nall = nall;

@@ -20,15 +20,36 @@
 #define REPORT_NBUDGETS 4
 extern const double REPORT_BUDGETS[REPORT_NBUDGETS];
 
+/* Times closer than this fraction are ties whatever their rounds' spread
+ * says: the least run-to-run change of a time ratio on a shared machine
+ * (measured: reports/README.md, "Timing"). */
+#define REPORT_TIME_TIE 0.05
+
 typedef struct report_row {
     const cJSON *j;          /* the result row (its first seed's) */
     const sweep_point *pt;
     double err;              /* the scene's error metric */
     double rmse, banding, noise, method, sampling, seconds;
-    int pareto;
+    double t_lo, t_hi;       /* the time's interval: its rounds' quartiles, at least
+                              * REPORT_TIME_TIE either side (report_row_spread) */
+    double err_u;            /* the error's standard uncertainty: the reference's noise
+                              * and the seeds' spread (0 when unknown) */
+    double fetches;          /* texture fetches per pixel: the cost no machine changes */
+    int pareto;              /* 1: on the front; 2: on it only within the spread (a tie) */
     int n;                   /* seeds averaged into this row (scenes, in the all-scenes table) */
     double err2, err_sd;     /* sum of err^2 while adding; the spread over seeds */
 } report_row;
+
+/* A budget's pick: the least error among the settings whose time is within
+ * the budget with confidence, and the others within it whose error cannot
+ * be told from the pick's (the pick among them: the fewest fetches, then
+ * the id, so that noise in the times never decides it). */
+#define REPORT_MAX_TIES 8
+typedef struct report_pick {
+    const report_row *best;  /* NULL: none fits */
+    const report_row *ties[REPORT_MAX_TIES];
+    int nties, more_ties;    /* listed, and beyond those listed */
+} report_pick;
 
 typedef struct report_scene {
     const sweep_scene *sc;
@@ -47,7 +68,7 @@ typedef struct report_model {
     report_scene *scenes;    /* one per plan scene */
     report_row *all;         /* over the scenes that measure rmse */
     int nall;
-    double all_base;         /* the design default's mean frame time */
+    const report_row *all_def; /* the design default among them; NULL when absent */
     char gl_renderer[256];
     char timed_on[512];      /* "GL renderer, timing method" of every row */
 } report_model;
@@ -65,9 +86,23 @@ void report_scene_add(report_scene *s, const report_row *v);
 /* Averages the seeds, their spread, the Pareto front among candidates, the
  * default and the least-error row. */
 void report_scene_finish(report_scene *s);
-/* Marks rows no other row beats in both error and time (NaN never is). */
+/* Widens a row's time interval to at least REPORT_TIME_TIE either side of
+ * its time (t_lo, t_hi 0: its time alone). */
+void report_row_spread(report_row *r);
+/* -1, 0 or 1: a's time is below b's with confidence (the intervals do not
+ * overlap), a tie, or above. */
+int report_time_cmp(const report_row *a, const report_row *b);
+/* The same for errors: apart by more than 2 standard uncertainties of the
+ * difference. */
+int report_err_cmp(const report_row *a, const report_row *b);
+/* Marks the front: a row is off it when another is better with confidence
+ * in error or time and no worse (within the spread) in the other; on it (1),
+ * or on it only because the spread cannot tell (2: no row beats it with
+ * confidence, but one does by the point values). NaN never is. */
 void report_mark_pareto(report_row *r, int n);
-/* The least-error candidate whose time fits the budget, or NULL. */
-const report_row *report_budget_best(const report_row *rows, int n, double budget_seconds);
+/* The pick of a budget: budget times the default's time (def), with
+ * confidence: a setting's upper time over the default's lower is at most
+ * the budget. def NULL: budget is in seconds. */
+report_pick report_budget_pick(const report_row *rows, int n, const report_row *def, double budget);
 
 #endif

@@ -229,6 +229,50 @@ static cJSON *settings_json(const sweep_point *q)
 /* What produced a point: the tool, the scene's files, the camera in world
  * coordinates, the SSAO's shaders and GL renderer, and the reference it is
  * measured against, as the images record them. */
+/* "A=1,B=2" -> {"A": 1, "B": 2} */
+static cJSON *pairs_json(const char *text)
+{
+    cJSON *o = cJSON_CreateObject();
+    char buf[1024];
+    snprintf(buf, sizeof buf, "%s", text ? text : "");
+    for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok;
+         tok = strtok_r(NULL, ",", &save)) {
+        char *eq = strchr(tok, '=');
+        if (eq) {
+            *eq = '\0';
+            cJSON_AddNumberToObject(o, tok, atof(eq + 1));
+        }
+    }
+    return o;
+}
+
+/* A point's timing (reports/README.md, "Timing"): the median frame time of
+ * the AO's passes by the renderer's clock and its quartiles over the
+ * rounds, the same by wall and CPU clock, the composite apart, per pass. */
+static cJSON *timing_json(const image *img, const sweep_plan *p)
+{
+    static const char *const nums[][2] = {
+        {"frame_seconds", "frame_seconds"}, {"frame_q1", "frame_q1"},       {"frame_q3", "frame_q3"},
+        {"wall_frame_seconds", "wall_frame"}, {"wall_q1", "wall_q1"},       {"wall_q3", "wall_q3"},
+        {"cpu_frame_seconds", "cpu_frame"}, {"cpu_q1", "cpu_q1"},           {"cpu_q3", "cpu_q3"},
+        {"composite_seconds", "composite"}, {"rounds", "rounds"}};
+    cJSON *t = cJSON_CreateObject();
+    char key[64];
+    for (size_t i = 0; i < sizeof nums / sizeof *nums; i++) {
+        snprintf(key, sizeof key, "ssaoval.timing.%s", nums[i][1]);
+        jsonout_number(t, nums[i][0], meta_num(img, key));
+    }
+    cJSON_AddItemToObject(t, "pass_seconds", pairs_json(image_get_meta(img, "ssaoval.timing.pass_seconds")));
+    cJSON_AddNumberToObject(t, "repeat", p->repeat);
+    static const char *const strs[] = {"method", "clock", "order"};
+    for (size_t i = 0; i < 3; i++) {
+        snprintf(key, sizeof key, "ssaoval.timing.%s", strs[i]);
+        const char *v = image_get_meta(img, key);
+        cJSON_AddStringToObject(t, strs[i], v ? v : "");
+    }
+    return t;
+}
+
 static cJSON *provenance_json(const image *img, const image *ref, const char *ref_path)
 {
     static const char *const ssao_keys[] = {"scene_hash", "camera", "shader_hash", "pipe",
@@ -255,23 +299,6 @@ static cJSON *provenance_json(const image *img, const image *ref, const char *re
         const char *v = image_get_meta(ref, key);
         if (v)
             cJSON_AddStringToObject(r, ref_keys[i], v);
-    }
-    return o;
-}
-
-/* "A=1,B=2" -> {"A": 1, "B": 2} */
-static cJSON *pairs_json(const char *text)
-{
-    cJSON *o = cJSON_CreateObject();
-    char buf[1024];
-    snprintf(buf, sizeof buf, "%s", text ? text : "");
-    for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok;
-         tok = strtok_r(NULL, ",", &save)) {
-        char *eq = strchr(tok, '=');
-        if (eq) {
-            *eq = '\0';
-            cJSON_AddNumberToObject(o, tok, atof(eq + 1));
-        }
     }
     return o;
 }
@@ -326,34 +353,86 @@ static image *conv_cached(const sweep_plan *p, const sweep_point *q, const scene
     return img;
 }
 
-static int run_point(const sweep_plan *p, const sweep_point *q, const scene_ctx *c,
-                     renderer_cache *cache, const char *dir, ao_error *err)
+/* The renderer slot of a point: one per method and pipeline shape. */
+static ssao_renderer **slot_of(renderer_cache *cache, const sweep_point *q)
+{
+    return &cache->slot[4 * (int)q->method + (q->is_default ? 2 : 0) + (q->blur < 0)];
+}
+
+static ssao_desc point_desc(const sweep_plan *p, const sweep_point *q)
 {
     ssao_desc d = sweep_point_desc(q);
-    d.repeat = q->converged ? 1 : p->repeat;
+    /* The image is drawn once; its time comes from the interleaved rounds
+     * (time_rounds). The converged image is a yardstick, not a setting
+     * anyone would ship: its one frame is its time. */
+    d.repeat = 1;
     d.want_phong = q->is_default;
     d.gl = p->gl, d.gpu = p->gpu;
-    /* The converged image is a yardstick, not a setting anyone would ship:
-     * one timed frame is enough. */
-    char path[1400], conv_path[1400] = "", conv_key[256] = "";
+    return d;
+}
+
+/* A point's image: rendered, or the converged one from the cache. *timed
+ * says whether its time is to be measured in rounds; if so, the render's
+ * own timed frame is its first round (*first): the points of a batch are
+ * rendered in turn, which is a round already. */
+static image *render_point(const sweep_plan *p, const sweep_point *q, const scene_ctx *c,
+                           renderer_cache *cache, int *timed, ssao_frame_time *first, ao_error *err)
+{
+    ssao_desc d = point_desc(p, q);
+    char conv_path[1400] = "", conv_key[256] = "";
+    *timed = 0;
     image *img = q->converged ? conv_cached(p, q, c, conv_path, sizeof conv_path, conv_key) : NULL;
-    if (!img) {
-        ssao_renderer **r =
-            &cache->slot[4 * (int)q->method + (q->is_default ? 2 : 0) + (q->blur < 0)];
-        if (*r && ssao_renderer_retune(*r, &d, err) != 0)
-            return -1;
-        if (!*r && !(*r = ssao_renderer_create(c->s, &c->cam, &d, err)))
-            return -1;
-        img = ssao_renderer_render(*r, err);
-        if (!img)
-            return -1;
-        if (conv_path[0])
-            image_set_meta(img, "ssaoval.cache_key", conv_key);
-        if (conv_path[0] && image_write_exr(img, conv_path, err) != 0) {
+    if (img)
+        return img;
+    ssao_renderer **r = slot_of(cache, q);
+    if (*r && ssao_renderer_retune(*r, &d, err) != 0)
+        return NULL;
+    if (!*r && !(*r = ssao_renderer_create(c->s, &c->cam, &d, err)))
+        return NULL;
+    if (!(img = ssao_renderer_render(*r, err)))
+        return NULL;
+    if (conv_path[0]) {
+        image_set_meta(img, "ssaoval.cache_key", conv_key);
+        if (image_write_exr(img, conv_path, err) != 0) {
             image_destroy(img);
-            return -1;
+            return NULL;
         }
     }
+    *timed = !q->converged;
+    if (*timed)
+        *first = ssao_renderer_frames(*r)[0];
+    return img;
+}
+
+/* Times the points of a batch in rounds of one frame each, in turn, every
+ * other round in reverse (A B C C B A A B C): drift within a round and
+ * other processes hit every setting alike, and no setting is always first
+ * after another's (reports/README.md, "Timing"). frames[k * rounds + r]. */
+static int time_rounds(const sweep_plan *p, const sweep_point *const *pts, const int *timed, int n,
+                       renderer_cache *cache, int rounds, ssao_frame_time *frames, ao_error *err)
+{
+    for (int r = 1; r < rounds; r++) /* round 0: the renders (render_point) */
+        for (int j = 0; j < n; j++) {
+            int k = r % 2 ? n - 1 - j : j;
+            if (!timed[k])
+                continue;
+            ssao_desc d = point_desc(p, pts[k]);
+            ssao_renderer *rr = *slot_of(cache, pts[k]);
+            if (ssao_renderer_retune(rr, &d, err) != 0 ||
+                ssao_renderer_time_frame(rr, &frames[(size_t)k * rounds + r], err) != 0) {
+                ao_error_prefix(err, "%s: ", pts[k]->id);
+                return -1;
+            }
+        }
+    return 0;
+}
+
+/* Scores a point's image against the reference and writes it: its PNGs,
+ * EXR and JSON, all or none. */
+static int finish_point(const sweep_plan *p, const sweep_point *q, const scene_ctx *c, image *img,
+                        const char *dir, ao_error *err)
+{
+    char path[1400];
     int rc = 0;
     fs_stage_begin(); /* the PNGs, the EXR and the JSON of the point: all or none */
     if (q->is_default) {
@@ -384,14 +463,7 @@ static int run_point(const sweep_plan *p, const sweep_point *q, const scene_ctx 
         cJSON_AddItemToObject(o, "settings", settings_json(q));
         cJSON *mj = cJSON_AddObjectToObject(o, "metrics");
         metric_result_to_json(&m, mj);
-        cJSON *t = cJSON_AddObjectToObject(o, "timing");
-        jsonout_number(t, "frame_seconds", meta_num(img, "ssaoval.timing.frame_seconds"));
-        cJSON_AddItemToObject(t, "pass_seconds",
-                              pairs_json(image_get_meta(img, "ssaoval.timing.pass_seconds")));
-        cJSON_AddNumberToObject(t, "repeat", p->repeat);
-        const char *method = image_get_meta(img, "ssaoval.timing.method");
-        cJSON_AddStringToObject(t, "method", method ? method : "");
-        jsonout_number(t, "wall_frame_seconds", meta_num(img, "ssaoval.timing.wall_frame"));
+        cJSON_AddItemToObject(o, "timing", timing_json(img, p));
         jsonout_number(o, "fetches_per_pixel", meta_num(img, "ssaoval.fetches.per_pixel"));
         const char *gl = image_get_meta(img, "ssaoval.gl_renderer");
         cJSON_AddStringToObject(o, "gl_renderer", gl ? gl : "");
@@ -406,7 +478,58 @@ static int run_point(const sweep_plan *p, const sweep_point *q, const scene_ctx 
     }
     if (fs_stage_end(rc == 0, err) != 0)
         rc = -1;
-    image_destroy(img);
+    return rc;
+}
+
+/* The images a batch keeps while its rounds are timed: at most this many
+ * bytes (an estimate: twelve float channels a pixel), at least one point. */
+#define BATCH_BYTES ((size_t)512 << 20)
+
+/* Runs points in batches: each batch's images are rendered, then timed in
+ * interleaved rounds, then scored and written. A point's JSON is written
+ * only once its time is known, so an interrupted batch is run again whole. */
+static int run_batches(const sweep_plan *p, const int *todo, int n, int stride, int first,
+                       const scene_ctx *c, const char *dir, progress *prog, ao_error *err)
+{
+    const sweep_scene *sc = &p->scenes[p->points[todo[0]].scene]; /* one scene's points */
+    size_t per = (size_t)sc->width * sc->height * 12 * sizeof(float);
+    int batch = (int)(BATCH_BYTES / (per ? per : 1));
+    batch = batch < 1 ? 1 : batch > 256 ? 256 : batch;
+    int rounds = p->repeat > 0 ? p->repeat : 1;
+    const sweep_point **pts = malloc((size_t)batch * sizeof *pts);
+    image **imgs = calloc((size_t)batch, sizeof *imgs);
+    int *timed = calloc((size_t)batch, sizeof *timed);
+    ssao_frame_time *frames = calloc((size_t)batch * rounds, sizeof *frames);
+    renderer_cache cache = {0};
+    int rc = pts && imgs && timed && frames ? 0 : -1;
+    if (rc)
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+    for (int i0 = first; rc == 0 && i0 < n; i0 += batch * stride) {
+        int m = 0;
+        for (int i = i0; i < n && m < batch; i += stride)
+            pts[m++] = &p->points[todo[i]];
+        for (int k = 0; k < m && rc == 0; k++)
+            if (!(imgs[k] = render_point(p, pts[k], c, &cache, &timed[k], &frames[(size_t)k * rounds], err)))
+                rc = -1, ao_error_prefix(err, "%s: ", pts[k]->id);
+        rc = rc ? rc : time_rounds(p, pts, timed, m, &cache, rounds, frames, err);
+        int nt = 0;
+        for (int k = 0; k < m; k++)
+            nt += timed[k];
+        char order[96];
+        snprintf(order, sizeof order, "interleaved over %d settings", nt);
+        for (int k = 0; k < m && rc == 0; k++) {
+            if (timed[k])
+                ssao_renderer_record_timing(*slot_of(&cache, pts[k]), &frames[(size_t)k * rounds], rounds,
+                                            order, imgs[k]);
+            if ((rc = finish_point(p, pts[k], c, imgs[k], dir, err)) != 0)
+                ao_error_prefix(err, "%s: ", pts[k]->id);
+            progress_add(prog, 1, 0);
+        }
+        for (int k = 0; k < m; k++)
+            image_destroy(imgs[k]), imgs[k] = NULL;
+    }
+    renderer_cache_clear(&cache);
+    free(pts), free(imgs), free(timed), free(frames);
     return rc;
 }
 
@@ -423,15 +546,9 @@ static int run_points(const sweep_plan *p, const int *todo, int n, const scene_c
                       const char *dir, int jobs, progress *prog, ao_error *err)
 {
     if (jobs <= 1 || n <= 1) {
-        renderer_cache cache = {0};
-        int rc = 0;
-        for (int i = 0; i < n && rc == 0; i++) {
-            if ((rc = run_point(p, &p->points[todo[i]], c, &cache, dir, err)) != 0)
-                ao_error_prefix(err, "%s: %s: ", p->scenes[p->points[todo[i]].scene].name,
-                                p->points[todo[i]].id);
-            progress_add(prog, 1, 0);
-        }
-        renderer_cache_clear(&cache);
+        int rc = run_batches(p, todo, n, 1, 0, c, dir, prog, err);
+        if (rc)
+            ao_error_prefix(err, "%s: ", p->scenes[p->points[todo[0]].scene].name);
         return rc;
     }
     fflush(NULL);
@@ -441,14 +558,10 @@ static int run_points(const sweep_plan *p, const int *todo, int n, const scene_c
         pid_t pid = fork();
         if (pid == 0) {
             ao_error e = {0};
-            renderer_cache cache = {0};
-            for (int i = w; i < n; i += jobs)
-                if (run_point(p, &p->points[todo[i]], c, &cache, dir, &e) != 0) {
-                    fprintf(stderr, "ssaoval: %s: %s: %s\n", p->scenes[p->points[todo[i]].scene].name,
-                            p->points[todo[i]].id, e.msg);
-                    _exit(e.code ? e.code : 1);
-                }
-            renderer_cache_clear(&cache);
+            if (run_batches(p, todo, n, jobs, w, c, dir, NULL, &e) != 0) {
+                fprintf(stderr, "ssaoval: %s: %s\n", p->scenes[p->points[todo[0]].scene].name, e.msg);
+                _exit(e.code ? e.code : 1);
+            }
             _exit(0);
         }
         if (pid > 0)

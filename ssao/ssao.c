@@ -4,12 +4,15 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "fsutil.h"
 #include "progress.h"
 #include "ssao_embedded.h"
 #include "ssao_gl.h"
 #include "ssao_pipe.h"
+
+_Static_assert(SSAO_TIMED_PASSES == PIPE_MAX_PASSES, "a timed frame holds every pass");
 #include "build_id.h"
 #include "version.h"
 
@@ -35,10 +38,10 @@ struct ssao_renderer {
     GLuint *mask_tex;
     GLsizei mask_tex_count;
     float view_proj[16], proj[16], inv_proj[16];
-    double times[PIPE_MAX_PASSES][SSAO_MAX_REPEAT];      /* by the timing method */
-    double wall[PIPE_MAX_PASSES][SSAO_MAX_REPEAT];       /* glFinish wall time, always */
+    ssao_frame_time *frames;          /* the last render's timed frames (repeat) */
     GLuint queries[PIPE_MAX_PASSES];  /* GL_TIME_ELAPSED, with timer queries */
-    int use_queries;                  /* the timing method: GPU timer queries */
+    int use_queries;                  /* GPU timer queries are the measure */
+    int use_cpu;                      /* the process's CPU time is the measure */
     int warm;                         /* has rendered a frame: shaders are compiled */
     char resources[512];
 };
@@ -405,6 +408,7 @@ ssao_renderer *ssao_renderer_create(const scene *s, const camera *cam, const ssa
         const char *rn = (const char *)gl->GetString(GL_RENDERER);
         int software = rn && (strstr(rn, "llvmpipe") || strstr(rn, "softpipe"));
         r->use_queries = d.timer == SSAO_TIMER_QUERY || (d.timer == SSAO_TIMER_AUTO && !software);
+        r->use_cpu = d.timer == SSAO_TIMER_CPU || (d.timer == SSAO_TIMER_AUTO && software);
     }
     if (d.reversed_z)
         gl->ClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
@@ -591,12 +595,6 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 /* Texture fetches per pixel of one pass: machine-independent cost. */
 static double fetches_per_pixel(const ssao_renderer *r, const pipe_pass *ps)
 {
@@ -615,48 +613,91 @@ static double fetches_per_pixel(const ssao_renderer *r, const pipe_pass *ps)
     }
 }
 
-/* One warm-up frame on a renderer's first render, then the timed frames. */
-static void run_frames(ssao_renderer *r)
+static double cpu_now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* One frame of the kept passes, each between glFinish calls: its wall
+ * time, the process's CPU time (llvmpipe's threads are the process's: on a
+ * CPU rasteriser the work is CPU time, which waiting for another process
+ * does not inflate) and, with timer queries, the GPU's time. With t NULL,
+ * an untimed frame. */
+static void draw_frame(ssao_renderer *r, ssao_frame_time *t)
 {
     const ssao_gl *gl = r->gl;
-    const ssao_desc *d = &r->d;
-    /* One warm-up frame on a renderer's first render (llvmpipe compiles
-     * shaders at first use; a retuned renderer changes only uniforms and
-     * buffers, so it is warm already), then `repeat` timed frames, glFinish
-     * around each pass. On llvmpipe the work happens inside glFinish and
-     * its timer queries do not measure it, so the wall time is the measure;
-     * on hardware a GL_TIME_ELAPSED query around each pass is, read once
-     * the pass is finished (the wall time is kept beside it). */
-    if (r->use_queries && !r->queries[0])
-        gl->GenQueries(PIPE_MAX_PASSES, r->queries);
-    int kept = 0;
-    for (int i = 0; i < r->pipe.pass_count; i++)
-        kept += r->keep[i];
-    progress *prog = d->progress ? progress_begin("render", (uint64_t)(kept * (d->repeat + !r->warm)))
-                                 : NULL;
-    for (int frame = r->warm ? 0 : -1; frame < d->repeat; frame++)
-        for (int i = 0; i < r->pipe.pass_count; i++) {
-            if (!r->keep[i])
-                continue;
-            gl->Finish();
-            double t0 = progress_now();
-            if (r->use_queries)
-                gl->BeginQuery(GL_TIME_ELAPSED, r->queries[i]);
-            draw_pass(r, i, r->fbo[i], 1);
-            if (r->use_queries)
-                gl->EndQuery(GL_TIME_ELAPSED);
-            gl->Finish();
-            progress_add(prog, 1, 0);
-            if (frame < 0)
-                continue;
-            r->wall[i][frame] = r->times[i][frame] = progress_now() - t0;
-            if (r->use_queries) {
-                GLuint64 ns = 0;
-                gl->GetQueryObjectui64v(r->queries[i], GL_QUERY_RESULT, &ns);
-                r->times[i][frame] = (double)ns * 1e-9;
-            }
+    if (t)
+        memset(t, 0, sizeof *t);
+    for (int i = 0; i < r->pipe.pass_count; i++) {
+        if (!r->keep[i])
+            continue;
+        gl->Finish();
+        double w0 = progress_now(), c0 = cpu_now();
+        if (t && r->use_queries)
+            gl->BeginQuery(GL_TIME_ELAPSED, r->queries[i]);
+        draw_pass(r, i, r->fbo[i], 1);
+        if (t && r->use_queries)
+            gl->EndQuery(GL_TIME_ELAPSED);
+        gl->Finish();
+        if (!t)
+            continue;
+        double wall = progress_now() - w0, cpu = cpu_now() - c0, gpu = 0;
+        if (r->use_queries) {
+            GLuint64 ns = 0;
+            gl->GetQueryObjectui64v(r->queries[i], GL_QUERY_RESULT, &ns);
+            gpu = (double)ns * 1e-9;
         }
+        double by = r->use_queries ? gpu : r->use_cpu ? cpu : wall;
+        t->pass[i] = by;
+        /* Like for like: the frame is the AO's own passes; the composite is
+         * what a renderer does with AO, timed apart. */
+        if (r->pipe.passes[i].shader == PIPE_PHONG) {
+            t->composite_seconds += by;
+        } else {
+            t->seconds += by, t->wall += wall, t->cpu += cpu;
+        }
+    }
+}
+
+/* One warm-up frame on a renderer's first render (llvmpipe compiles
+ * shaders at first use; a retuned renderer changes only uniforms and
+ * buffers, so it is warm already), then `repeat` timed frames. */
+static int run_frames(ssao_renderer *r)
+{
+    const ssao_desc *d = &r->d;
+    if (r->use_queries && !r->queries[0])
+        r->gl->GenQueries(PIPE_MAX_PASSES, r->queries);
+    free(r->frames);
+    if (!(r->frames = calloc((size_t)d->repeat, sizeof *r->frames)))
+        return -1;
+    progress *prog = d->progress ? progress_begin("render", (uint64_t)(d->repeat + !r->warm)) : NULL;
+    for (int frame = r->warm ? 0 : -1; frame < d->repeat; frame++) {
+        draw_frame(r, frame < 0 ? NULL : &r->frames[frame]);
+        progress_add(prog, 1, 0);
+    }
     progress_end(prog);
+    return 0;
+}
+
+int ssao_renderer_time_frame(ssao_renderer *r, ssao_frame_time *t, ao_error *err)
+{
+    if (ssao_context_make_current(r->ctx) != 0) {
+        ao_error_set(err, AO_ERR_INTERNAL, "cannot make the GL context current");
+        return -1;
+    }
+    if (r->use_queries && !r->queries[0])
+        r->gl->GenQueries(PIPE_MAX_PASSES, r->queries);
+    if (!r->warm)
+        draw_frame(r, NULL);
+    r->warm = 1;
+    draw_frame(r, t);
+    if (r->gl->GetError() != GL_NO_ERROR) {
+        ao_error_set(err, AO_ERR_INTERNAL, "OpenGL error while timing a frame");
+        return -1;
+    }
+    return 0;
 }
 
 /* The AO pass's shader, as errors name it. */
@@ -853,39 +894,98 @@ static void record_settings(const ssao_renderer *r, image *img)
     image_set_meta(img, "ssaoval.gl_backend", ssao_context_backend(r->ctx));
 }
 
-/* How it was timed, per pass, and its texture fetches. */
-static void record_timing(ssao_renderer *r, image *img)
+/* Texture fetches per pixel, per pass and in all: the cost that does not
+ * depend on the machine. Like the frame time, the AO's passes; the
+ * composite's are listed by pass only. */
+static void record_fetches(ssao_renderer *r, image *img)
 {
-    const ssao_desc *d = &r->d;
     size_t n = (size_t)r->width * r->height;
-    image_set_meta(img, "ssaoval.timing.method",
-                   r->use_queries ? "gpu-timer-query (GL_TIME_ELAPSED per pass)"
-                                  : "glfinish-wall (glFinish around each pass)");
-    char passes[512] = "", timings[1024] = "", fetches[512] = "", walls[1024] = "";
-    size_t pl = 0, tl = 0, fl = 0, wl = 0;
-    double total_fetch = 0, total_time = 0, total_wall = 0;
+    char passes[512] = "", fetches[512] = "";
+    size_t pl = 0, fl = 0;
+    double total = 0;
     for (int i = 0; i < r->pipe.pass_count; i++) {
         if (!r->keep[i])
             continue;
         pipe_pass *ps = &r->pipe.passes[i];
-        double med = median(r->times[i], d->repeat), f = fetches_per_pixel(r, ps);
-        double wmed = median(r->wall[i], d->repeat);
-        total_time += med;
-        total_wall += wmed;
-        wl += (size_t)snprintf(walls + wl, sizeof walls - wl, "%s%s=%.6f", wl ? "," : "", ps->name, wmed);
-        total_fetch += f;
+        double f = fetches_per_pixel(r, ps);
+        if (ps->shader != PIPE_PHONG)
+            total += f;
         pl += (size_t)snprintf(passes + pl, sizeof passes - pl, "%s%s", pl ? "," : "", ps->name);
-        tl += (size_t)snprintf(timings + tl, sizeof timings - tl, "%s%s=%.6f", tl ? "," : "", ps->name, med);
         fl += (size_t)snprintf(fetches + fl, sizeof fetches - fl, "%s%s=%g", fl ? "," : "", ps->name, f);
     }
     image_set_meta(img, "ssaoval.passes", passes);
-    image_set_meta(img, "ssaoval.timing.pass_seconds", timings);
-    image_set_metaf(img, "ssaoval.timing.frame_seconds", "%.6f", total_time);
-    image_set_meta(img, "ssaoval.timing.wall_passes", walls);
-    image_set_metaf(img, "ssaoval.timing.wall_frame", "%.6f", total_wall);
     image_set_meta(img, "ssaoval.fetches.by_pass", fetches);
-    image_set_metaf(img, "ssaoval.fetches.per_pixel", "%g", total_fetch);
-    image_set_metaf(img, "ssaoval.fetches.per_frame", "%.0f", total_fetch * (double)n);
+    image_set_metaf(img, "ssaoval.fetches.per_pixel", "%g", total);
+    image_set_metaf(img, "ssaoval.fetches.per_frame", "%.0f", total * (double)n);
+}
+
+/* The median and the quartiles of n values (sorted in place; linear
+ * interpolation between order statistics). */
+static void quartiles(double *v, int n, double q[3])
+{
+    qsort(v, (size_t)n, sizeof *v, cmp_double);
+    for (int k = 0; k < 3; k++) {
+        double at = (n - 1) * 0.25 * (k + 1);
+        int lo = (int)floor(at), hi = lo + 1 < n ? lo + 1 : lo;
+        q[k] = n ? v[lo] + (at - lo) * (v[hi] - v[lo]) : NAN;
+    }
+}
+
+const ssao_frame_time *ssao_renderer_frames(const ssao_renderer *r)
+{
+    return r->frames;
+}
+
+const char *ssao_renderer_clock(const ssao_renderer *r)
+{
+    return r->use_queries ? "gpu-timer-query" : r->use_cpu ? "process-cpu" : "glfinish-wall";
+}
+
+void ssao_renderer_record_timing(const ssao_renderer *r, const ssao_frame_time *frames, int n,
+                                 const char *order, image *img)
+{
+    double *v = malloc((size_t)(n > 0 ? n : 1) * sizeof *v), q[3];
+    if (!v)
+        return;
+    image_set_meta(img, "ssaoval.timing.method",
+                   r->use_queries ? "gpu-timer-query (GL_TIME_ELAPSED per pass)"
+                   : r->use_cpu   ? "process-cpu (the process's CPU time, glFinish around each pass)"
+                                  : "glfinish-wall (glFinish around each pass)");
+    image_set_meta(img, "ssaoval.timing.clock", ssao_renderer_clock(r));
+    image_set_meta(img, "ssaoval.timing.order", order);
+    image_set_metaf(img, "ssaoval.timing.rounds", "%d", n);
+    /* Per frame, then the median and quartiles over frames: the spread is
+     * the frames', not a sum of the passes'. */
+    static const char *const keys[4][2] = {{"frame_seconds", "frame"},
+                                           {"wall_frame", "wall"},
+                                           {"cpu_frame", "cpu"},
+                                           {"composite", "composite"}};
+    for (int k = 0; k < 4; k++) {
+        for (int f = 0; f < n; f++)
+            v[f] = k == 0 ? frames[f].seconds : k == 1 ? frames[f].wall : k == 2 ? frames[f].cpu
+                                                                              : frames[f].composite_seconds;
+        quartiles(v, n, q);
+        char key[96];
+        snprintf(key, sizeof key, "ssaoval.timing.%s", keys[k][0]);
+        image_set_metaf(img, key, "%.6f", q[1]);
+        snprintf(key, sizeof key, "ssaoval.timing.%s_q1", keys[k][1]);
+        image_set_metaf(img, key, "%.6f", q[0]);
+        snprintf(key, sizeof key, "ssaoval.timing.%s_q3", keys[k][1]);
+        image_set_metaf(img, key, "%.6f", q[2]);
+    }
+    char timings[1024] = "";
+    size_t tl = 0;
+    for (int i = 0; i < r->pipe.pass_count; i++) {
+        if (!r->keep[i])
+            continue;
+        for (int f = 0; f < n; f++)
+            v[f] = frames[f].pass[i];
+        quartiles(v, n, q);
+        tl += (size_t)snprintf(timings + tl, sizeof timings - tl, "%s%s=%.6f", tl ? "," : "",
+                               r->pipe.passes[i].name, q[1]);
+    }
+    image_set_meta(img, "ssaoval.timing.pass_seconds", timings);
+    free(v);
 }
 
 image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
@@ -896,7 +996,10 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
         ao_error_set(err, AO_ERR_INTERNAL, "cannot make the GL context current");
         return NULL;
     }
-    run_frames(r);
+    if (run_frames(r) != 0) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return NULL;
+    }
     int phong = -1, ao_pass = -1, ao_map = -1, depth_pass = -1;
     for (int i = 0; i < r->pipe.pass_count; i++) {
         if (!r->keep[i])
@@ -924,7 +1027,8 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
     if (!img)
         return NULL;
     record_settings(r, img);
-    record_timing(r, img);
+    record_fetches(r, img);
+    ssao_renderer_record_timing(r, r->frames, d->repeat, "consecutive", img);
     return img;
 }
 
@@ -1004,5 +1108,6 @@ void ssao_renderer_destroy(ssao_renderer *r)
     }
     free(r->draws);
     free(r->mask_tex);
+    free(r->frames);
     free(r);
 }

@@ -52,4 +52,30 @@ uint64_t ssao_source_hash(void);
 int ssao_renderer_retune(ssao_renderer *r, const ssao_desc *desc, ao_error *err);
 void ssao_renderer_destroy(ssao_renderer *r);
 
+/* Timing that survives a shared machine (reports/README.md, "Timing"): a
+ * sweep renders each setting's image, then times rounds of one frame per
+ * setting in turn (A B C A B C), so drift and other processes hit all
+ * settings alike, and records the rounds in each image. */
+#define SSAO_TIMED_PASSES 16
+typedef struct ssao_frame_time {
+    /* The AO's own passes (depth pre-pass, AO, blur), by the renderer's
+     * clock (ssao_renderer_clock), and by the wall and CPU clocks. */
+    double seconds, wall, cpu;
+    double composite_seconds;        /* the Phong composite, timed apart */
+    double pass[SSAO_TIMED_PASSES];  /* by the renderer's clock; kept passes only */
+} ssao_frame_time;
+
+/* One timed frame with the renderer's current settings (after a retune,
+ * say); a renderer that has drawn nothing yet draws an untimed frame first. */
+int ssao_renderer_time_frame(ssao_renderer *r, ssao_frame_time *t, ao_error *err);
+/* Records n frames' timing in img: ssaoval.timing.frame_seconds (median),
+ * its quartiles (frame_q1, frame_q3), the same by wall and CPU clock, the
+ * composite apart (composite), per-pass medians, the clock, the rounds and their order. */
+void ssao_renderer_record_timing(const ssao_renderer *r, const ssao_frame_time *frames, int n,
+                                 const char *order, image *img);
+/* The last render's timed frames (its repeat of them), or NULL. */
+const ssao_frame_time *ssao_renderer_frames(const ssao_renderer *r);
+/* "gpu-timer-query", "process-cpu" or "glfinish-wall". */
+const char *ssao_renderer_clock(const ssao_renderer *r);
+
 #endif

@@ -163,7 +163,7 @@ void ssao_desc_flags(const ssao_desc *d, char *buf, int size)
     }
     if (d->timer != SSAO_TIMER_AUTO && n > 0 && n < size)
         n += snprintf(buf + n, (size_t)(size - n), " --timer %s",
-                      d->timer == SSAO_TIMER_QUERY ? "query" : "finish");
+                      d->timer == SSAO_TIMER_QUERY ? "query" : d->timer == SSAO_TIMER_CPU ? "cpu" : "finish");
     if (d->clamp_ao && n > 0 && n < size)
         n += snprintf(buf + n, (size_t)(size - n), " --clamp-ao");
     /* The outputs asked for are part of what made the file's channels. */

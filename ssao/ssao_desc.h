@@ -20,9 +20,16 @@ typedef enum ssao_range { SSAO_RANGE_SMOOTH = 0, SSAO_RANGE_HARD = 1, SSAO_RANGE
 const char *ssao_range_name(ssao_range r);
 typedef enum ssao_depth_format { SSAO_DEPTH_F32 = 0, SSAO_DEPTH_U24 = 1 } ssao_depth_format;
 typedef enum ssao_gl_backend { SSAO_GL_OSMESA = 0, SSAO_GL_EGL = 1 } ssao_gl_backend;
-/* How passes are timed: auto is GPU timer queries on hardware and glFinish
- * wall time on llvmpipe (whose timer queries do not measure its work). */
-typedef enum ssao_timer { SSAO_TIMER_AUTO = 0, SSAO_TIMER_FINISH = 1, SSAO_TIMER_QUERY = 2 } ssao_timer;
+/* How passes are timed: auto is GPU timer queries on hardware and the
+ * process's CPU time on llvmpipe (whose timer queries do not measure its
+ * work, and whose work is CPU time: reports/README.md, "Timing"); finish is
+ * the wall clock between glFinish calls. */
+typedef enum ssao_timer {
+    SSAO_TIMER_AUTO = 0,
+    SSAO_TIMER_FINISH = 1,
+    SSAO_TIMER_QUERY = 2,
+    SSAO_TIMER_CPU = 3
+} ssao_timer;
 typedef enum ssao_normal_method { SSAO_NORMAL_DERIVATIVES = 0, SSAO_NORMAL_NEAREST = 1 } ssao_normal_method;
 /* The AO pass's estimator: the design's SSAO (hemisphere kernel), HBAO
  * (Bavoil et al. 2008) or GTAO (Jimenez et al. 2016); ssao/README.md. */

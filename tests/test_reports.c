@@ -77,6 +77,8 @@ static void test_pareto_and_budgets(void)
     report_row r[6] = {{.pt = &p[0], .seconds = 1, .err = 0.30}, {.pt = &p[1], .seconds = 2, .err = 0.20},
                        {.pt = &p[2], .seconds = 4, .err = 0.25}, {.pt = &p[3], .seconds = 8, .err = 0.10},
                        {.pt = &p[4], .seconds = 3, .err = NAN}, {.pt = &p[5], .seconds = 2, .err = 0.20}};
+    for (int i = 0; i < 6; i++)
+        report_row_spread(&r[i]);
     report_mark_pareto(r, 6);
     int want[6] = {1, 1, 0, 1, 0, 1}, bad = 0;
     for (int i = 0; i < 6; i++)
@@ -85,13 +87,73 @@ static void test_pareto_and_budgets(void)
     /* Budgets: the least error within the time; the converged point and
      * another radius never compete. */
     r[4].err = 0.0; /* a converged yardstick with the least error of all */
-    const report_row *b = report_budget_best(r, 6, 2.0);
-    CHECK(b == &r[1], "budget 2: kernel 20 (got %d)", b ? b->pt->kernel : -1);
-    b = report_budget_best(r, 6, 100.0);
-    CHECK(b == &r[3], "budget 100: kernel 512, not the converged point (got %d)", b ? b->pt->kernel : -1);
-    CHECK(report_budget_best(r, 6, 0.5) == NULL, "budget 0.5: nothing fits");
+    report_pick b = report_budget_pick(r, 6, NULL, 2.2);
+    CHECK(b.best == &r[1] && b.nties == 0, "budget 2.2 s: kernel 20 (got %d)", b.best ? b.best->pt->kernel : -1);
+    b = report_budget_pick(r, 6, NULL, 100.0);
+    CHECK(b.best == &r[3], "budget 100: kernel 512, not the converged point (got %d)", b.best ? b.best->pt->kernel : -1);
+    CHECK(report_budget_pick(r, 6, NULL, 0.5).best == NULL, "budget 0.5: nothing fits");
+    /* Within budget with confidence: 2 s with a 5% floor is not within 2 s. */
+    b = report_budget_pick(r, 6, NULL, 2.0);
+    CHECK(b.best == &r[0], "budget 2 s: kernel 20's 2 s is not within it with confidence (got %d)",
+          b.best ? b.best->pt->kernel : -1);
     CHECK(!report_candidate(&p[4]) && !report_candidate(&p[5]) && report_candidate(&p[0]),
           "candidates: not converged, the scene's radius");
+}
+
+/* Ties: times within their intervals, errors within their uncertainty. */
+static void test_ties(void)
+{
+    sweep_point p[8];
+    for (int i = 0; i < 8; i++) {
+        p[i] = pt(8 + i, 0, 1);
+        snprintf(p[i].id, sizeof p[i].id, "s%d", i);
+    }
+    report_row r[8] = {
+        /* 0, 1: times tied (2% apart), 1 better in error with confidence:
+         * 1 beats 0 though not faster. */
+        {.pt = &p[0], .seconds = 1.00, .err = 0.20}, {.pt = &p[1], .seconds = 1.02, .err = 0.10},
+        /* 2, 3: errors tied (0.0001 apart, uncertainty 0.001), 2 twice as
+         * fast: 2 beats 3. */
+        {.pt = &p[2], .seconds = 3.0, .err = 0.0900, .err_u = 0.001},
+        {.pt = &p[3], .seconds = 6.0, .err = 0.0901, .err_u = 0.001},
+        /* 4, 5: tied in both, 5 better by the point values: 4 stays, as a
+         * tie; interval from the rounds wider than the floor. */
+        {.pt = &p[4], .seconds = 10.0, .err = 0.050, .err_u = 0.01, .t_lo = 9.0, .t_hi = 11.0},
+        {.pt = &p[5], .seconds = 9.8, .err = 0.049, .err_u = 0.01, .t_lo = 9.0, .t_hi = 11.0},
+        /* 6, 7: for the budget: the default (2 s) and one at 1.8 s whose
+         * interval reaches 2.1 s. */
+        {.pt = &p[6], .seconds = 2.0, .err = 0.15, .t_lo = 1.9, .t_hi = 2.1},
+        {.pt = &p[7], .seconds = 1.8, .err = 0.12, .t_lo = 1.7, .t_hi = 2.1}};
+    for (int i = 0; i < 8; i++)
+        report_row_spread(&r[i]);
+    CHECK(report_time_cmp(&r[0], &r[1]) == 0 && report_err_cmp(&r[1], &r[0]) < 0, "0, 1: time tie, error apart");
+    CHECK(report_err_cmp(&r[2], &r[3]) == 0 && report_time_cmp(&r[2], &r[3]) < 0, "2, 3: error tie, time apart");
+    report_mark_pareto(r, 8);
+    CHECK(r[0].pareto == 0 && r[1].pareto == 1, "a tie in time and a better error beats (%d %d)", r[0].pareto,
+          r[1].pareto);
+    CHECK(r[3].pareto == 0, "a tie in error and a faster time beats (%d)", r[3].pareto);
+    CHECK(r[4].pareto == 2 && r[5].pareto == 1, "tied in both: on the front as a tie (%d %d)", r[4].pareto,
+          r[5].pareto);
+    /* The default fits 1x exactly; 7 (1.8 s, up to 2.1 s) does not fit 1x
+     * of the default (down to 1.9 s) with confidence, and fits 2x. */
+    report_pick b = report_budget_pick(r + 6, 2, &r[6], 1.0);
+    CHECK(b.best == &r[6], "1x: the default itself (got %s)", b.best ? b.best->pt->id : "none");
+    b = report_budget_pick(r + 6, 2, &r[6], 2.0);
+    CHECK(b.best == &r[7], "2x: the better one (got %s)", b.best ? b.best->pt->id : "none");
+    /* Ties in a budget: errors within the uncertainty; the pick is the one
+     * with fewer fetches whatever the times or the order. */
+    report_row t[3] = {{.pt = &p[0], .seconds = 1.0, .err = 0.100, .err_u = 0.01, .fetches = 30},
+                       {.pt = &p[1], .seconds = 1.1, .err = 0.101, .err_u = 0.01, .fetches = 20},
+                       {.pt = &p[2], .seconds = 0.5, .err = 0.300, .fetches = 5}};
+    for (int i = 0; i < 3; i++)
+        report_row_spread(&t[i]);
+    b = report_budget_pick(t, 3, NULL, 10);
+    CHECK(b.best == &t[1] && b.nties == 1 && b.ties[0] == &t[0],
+          "tied errors: the fewest fetches picked, the other listed (got %s, %d ties)",
+          b.best ? b.best->pt->id : "none", b.nties);
+    report_row u[3] = {t[1], t[0], t[2]};
+    report_pick b2 = report_budget_pick(u, 3, NULL, 10);
+    CHECK(b2.best && strcmp(b2.best->pt->id, b.best->pt->id) == 0, "the pick does not depend on the order");
 }
 
 static void test_seed_averaging(void)
@@ -399,6 +461,7 @@ int main(void)
     setvbuf(stdout, NULL, _IOLBF, 0);
     test_gate_arithmetic();
     test_pareto_and_budgets();
+    test_ties();
     test_seed_averaging();
     test_plan_expansion();
     test_methods_axis();

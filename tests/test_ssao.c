@@ -615,8 +615,8 @@ static void test_gl_backends(void)
         CHECK(same, "EGL %s gives the bytes of OSMesa in every channel",
               gpus[k] < 0 ? "surfaceless" : "device 0");
         const char *method = img ? image_get_meta(img, "ssaoval.timing.method") : NULL;
-        CHECK(method && strncmp(method, "glfinish-wall", 13) == 0,
-              "llvmpipe through EGL is timed with glFinish (%s)", method ? method : "nothing");
+        CHECK(method && strncmp(method, "process-cpu", 11) == 0,
+              "llvmpipe through EGL is timed by CPU time (%s)", method ? method : "nothing");
         image_destroy(img);
         ssao_renderer_destroy(r);
     }
@@ -632,6 +632,33 @@ static void test_gl_backends(void)
               "--timer query: method %s, wall %s", m ? m : "-", w ? w : "-");
         CHECK(memcmp(image_channel(img, "ao"), image_channel(base, "ao"), (size_t)96 * 54 * 4) == 0,
               "timing does not change the image");
+    }
+    image_destroy(img);
+    /* Like for like: the frame time is the AO's own passes; the Phong
+     * composite is timed apart (one frame: the frame is the sum of its
+     * passes). */
+    ssao_desc ph = d;
+    ph.want_phong = 1, ph.repeat = 1;
+    img = render(s, &cam, ph);
+    if (img) {
+        const char *ps = image_get_meta(img, "ssaoval.timing.pass_seconds");
+        double sum = 0, phong = -1;
+        for (const char *c = ps; c && *c;) {
+            const char *eq = strchr(c, '=');
+            if (!eq)
+                break;
+            double v = atof(eq + 1);
+            if (strncmp(c, "Phong=", 6) == 0)
+                phong = v;
+            else
+                sum += v;
+            c = strchr(eq, ',');
+            c = c ? c + 1 : NULL;
+        }
+        double frame = atof(image_get_meta(img, "ssaoval.timing.frame_seconds"));
+        double comp = atof(image_get_meta(img, "ssaoval.timing.composite"));
+        CHECK(phong > 0 && fabs(comp - phong) < 2e-6 && fabs(frame - sum) < 5e-6,
+              "composite %g apart from the frame %g (passes: %s)", comp, frame, ps ? ps : "-");
     }
     image_destroy(img);
     image_destroy(base);
