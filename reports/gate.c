@@ -47,10 +47,19 @@ static double value_of(const cJSON *row, const char *name)
 
 /* The standard error the reference's own noise puts on a mean-type error
  * metric: ref_noise / sqrt(pixels) (the mean of N errors, each carrying the
- * reference's per-pixel noise). 0 where no such estimate exists: frame
- * times, banding, percentiles are then held to the relative limit alone. */
+ * reference's per-pixel noise); for a frame time, its rounds' spread. 0
+ * where no such estimate exists: banding, percentiles are then held to the
+ * relative limit alone. */
 static double noise_of(const cJSON *row, const char *name)
 {
+    if (strcmp(name, "frame_seconds") == 0) {
+        /* A median over R rounds: its standard error from the rounds'
+         * spread, sigma ~ IQR / 1.349 for a normal spread, and the median's
+         * 1.2533 sigma / sqrt(R) (0 for rows without quartiles). */
+        const cJSON *t = cJSON_GetObjectItemCaseSensitive(row, "timing");
+        double q1 = jsonout_num(t, "frame_q1"), q3 = jsonout_num(t, "frame_q3"), r = jsonout_num(t, "rounds");
+        return q3 >= q1 && r >= 1 ? 1.2533 * (q3 - q1) / 1.349 / sqrt(r) : 0;
+    }
     const cJSON *m = cJSON_GetObjectItemCaseSensitive(row, "metrics");
     double rn = jsonout_num(m, "ref_noise");
     const char *prefix = strncmp(name, "crease_", 7) == 0 ? "crease_"
@@ -459,6 +468,12 @@ static int metrics_version(const cJSON *rows)
     return cJSON_IsNumber(v) ? (int)v->valuedouble : 1;
 }
 
+/* One timing-limited metric needs times measured alike. */
+static int is_time(const char *metric)
+{
+    return strcmp(metric, "frame_seconds") == 0;
+}
+
 /* What one gate run reads and makes, passed between its steps. */
 typedef struct gate_run_ctx {
     const char *gate_path, *dir;
@@ -473,6 +488,45 @@ typedef struct gate_run_ctx {
     check *cs;                      /* the checks (owned until handed to the result) */
     int n, cap, failed, failed_absolute;
 } gate_run_ctx;
+
+/* Times compare only when measured alike: the same GL renderer, backend
+ * and clock (a GPU's time against llvmpipe's, or wall against CPU time, says
+ * nothing about the SSAO). Checked when a gate limits a time against the
+ * baseline; err names what differs. */
+static void timing_comparable(gate_run_ctx *g, ao_error *err)
+{
+    int needed = 0;
+    for (int gi = 0; gi < g->ngates; gi++)
+        for (int li = 0; li < g->gates[gi].nlimits; li++)
+            needed |= !is_absolute(g->gates[gi].limits[li].kind) && is_time(g->gates[gi].limits[li].metric);
+    const cJSON *a = NULL, *b = NULL;
+    for (const cJSON *r = g->rows ? g->rows->child : NULL; r && !a; r = r->next)
+        if (!cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(r, "converged")))
+            a = r;
+    for (const cJSON *r = g->base_rows ? g->base_rows->child : NULL; r && !b; r = r->next)
+        if (!cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(r, "converged")))
+            b = r;
+    if (!needed || !a || !b)
+        return;
+    static const char *const keys[][2] = {{"", "gl_renderer"}, {"", "gl_backend"}, {"timing", "clock"}};
+    for (int k = 0; k < 3; k++) {
+        const cJSON *oa = keys[k][0][0] ? cJSON_GetObjectItemCaseSensitive(a, keys[k][0]) : a;
+        const cJSON *ob = keys[k][0][0] ? cJSON_GetObjectItemCaseSensitive(b, keys[k][0]) : b;
+        const char *va = jsonout_str(oa, keys[k][1]), *vb = jsonout_str(ob, keys[k][1]);
+        /* Rows from before the clock was recorded were timed by wall clock. */
+        if (k == 2) {
+            va = va && va[0] ? va : "glfinish-wall";
+            vb = vb && vb[0] ? vb : "glfinish-wall";
+        }
+        if (!va || !vb || strcmp(va, vb) != 0) {
+            ao_error_set(err, AO_ERR_INPUT, "%s/results.json: times measured with %s %s, the baseline's "
+                         "with %s: frame times compare only on one renderer, backend and clock (drop the "
+                         "time limits, or make the baseline on this machine)", g->dir, keys[k][1],
+                         va ? va : "none", vb ? vb : "none");
+            return;
+        }
+    }
+}
 
 /* Reads the results and the baseline, and checks them before any verdict:
  * green means every planned point was measured, by one build, with values
@@ -545,6 +599,8 @@ static int read_inputs(gate_run_ctx *g, ao_error *err)
                      "version %d, %s/results.json's version %d (metrics/README.md): refresh it with "
                      "--update-baseline", d->baseline, metrics_version(g->base_rows), g->dir,
                      metrics_version(g->rows));
+    if (rc == 0 && !perr.code)
+        timing_comparable(g, &perr);
     if (rc == 0 && perr.code) {
         if (!d->update_baseline) {
             ao_error_set(err, perr.code, "%s", perr.msg);
@@ -598,7 +654,12 @@ static int check_limit(gate_run_ctx *g, const gate *gt, const limit *l, const cJ
     if (!c->pass) {
         g->failed++;
         g->failed_absolute += is_absolute(l->kind);
-        if (!c->note[0])
+        /* A slow frame has no picture: no heatmap for a time. */
+        if (!c->note[0] && is_time(l->metric))
+            snprintf(c->note, sizeof c->note, "frame time (%s clock)",
+                     jsonout_str(cJSON_GetObjectItemCaseSensitive(row, "timing"), "clock")
+                         ? jsonout_str(cJSON_GetObjectItemCaseSensitive(row, "timing"), "clock") : "unknown");
+        else if (!c->note[0])
             failure_heatmap(g->dir, row, c);
     }
     return 0;

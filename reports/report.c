@@ -637,26 +637,28 @@ static void recommendations(FILE *f, const report_row *rows, int n, const char *
     fputs("</table>\n", f);
     if (ties)
         fprintf(f, "<p>A <em>tie</em> is on the front only because the spread cannot tell: another "
-                   "setting is better by the point values, but not beyond its times' interval "
-                   "(the rounds' quartiles, at least %g%% either side) or its error's uncertainty "
-                   "(2 standard errors).</p>\n", REPORT_TIME_TIE * 100);
+                   "setting is no worse within the spread (the times' intervals: the rounds' "
+                   "quartiles, at least %g%% either side; the error's 2 standard errors) and "
+                   "better by a point value, but not faster beyond the spread while no worse, nor "
+                   "of the same cost and better.</p>\n",
+                REPORT_TIME_TIE * 100);
     if (!def || !(def->seconds > 0))
         return;
     fprintf(f, "<table><tr><th>budget (x the default's %.2f ms)</th><th>best setting</th>"
-               "<th>%s</th><th>frame ms (interval)</th><th>as good within the error's uncertainty"
-               "</th></tr>\n", def->seconds * 1e3, head);
+               "<th>%s</th><th>frame ms (interval)</th><th>ties: as good within the error's "
+               "uncertainty, or might fit and as good</th></tr>\n", def->seconds * 1e3, head);
     for (int b = 0; b < REPORT_NBUDGETS; b++) {
         report_pick pk = report_budget_pick(rows, n, def, REPORT_BUDGETS[b]);
         fprintf(f, "<tr><td>&le; %gx</td><td>", REPORT_BUDGETS[b]);
-        if (!pk.best) {
-            fputs("none fits with confidence</td><td></td><td></td><td></td></tr>\n", f);
-            continue;
+        if (pk.best) {
+            setting_name(f, pk.best, scene);
+            fputs("</td><td>", f);
+            err_cell(f, pk.best);
+            fputs("</td><td>", f);
+            time_cell(f, pk.best);
+        } else {
+            fputs("none fits with confidence</td><td></td><td>", f);
         }
-        setting_name(f, pk.best, scene);
-        fputs("</td><td>", f);
-        err_cell(f, pk.best);
-        fputs("</td><td>", f);
-        time_cell(f, pk.best);
         fputs("</td><td>", f);
         for (int t = 0; t < pk.nties; t++) {
             fputs(t ? ", " : "", f);
@@ -669,7 +671,9 @@ static void recommendations(FILE *f, const report_row *rows, int n, const char *
     fputs("</table>\n", f);
     fputs("<p>A budget's pick fits with confidence (its upper time over the default's lower is "
           "within the budget); among the fitting settings whose error cannot be told from the "
-          "least, the pick has the fewest texture fetches, and the others are listed.</p>\n", f);
+          "least, the pick has the fewest texture fetches. Its ties are the others among those, "
+          "and the settings at least as good whose time might fit (the budget within their "
+          "spread): a run on a quieter machine may pick one of them.</p>\n", f);
 }
 
 static void machine_line(FILE *f)

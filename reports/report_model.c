@@ -40,6 +40,25 @@ static int comparable(const report_row *r)
     return isfinite(r->err) && isfinite(r->seconds);
 }
 
+/* Two settings that read as many textures in the same passes cost the same
+ * by construction (kernel variants of bias, radius, range check): their
+ * times are equal, whatever the noise says. */
+static int same_cost(const report_row *a, const report_row *b)
+{
+    return a->fetches > 0 && a->fetches == b->fetches && a->pt->method == b->pt->method &&
+           (a->pt->blur < 0) == (b->pt->blur < 0);
+}
+
+/* k beats i with confidence: no slower for sure (faster beyond the spread,
+ * or the same cost) and no worse in error, better in one of them. */
+static int beats(const report_row *k, const report_row *i)
+{
+    int t = report_time_cmp(k, i), e = report_err_cmp(k, i);
+    if (same_cost(k, i))
+        return e < 0;
+    return t < 0 && e <= 0;
+}
+
 void report_mark_pareto(report_row *r, int n)
 {
     for (int i = 0; i < n; i++) {
@@ -47,12 +66,11 @@ void report_mark_pareto(report_row *r, int n)
         for (int k = 0; k < n && r[i].pareto; k++) {
             if (k == i || !comparable(&r[k]))
                 continue;
-            int t = report_time_cmp(&r[k], &r[i]), e = report_err_cmp(&r[k], &r[i]);
-            if (t <= 0 && e <= 0 && (t < 0 || e < 0))
-                r[i].pareto = 0; /* beaten with confidence */
-            else if (r[k].seconds <= r[i].seconds && r[k].err <= r[i].err &&
+            if (beats(&r[k], &r[i]))
+                r[i].pareto = 0;
+            else if (report_time_cmp(&r[k], &r[i]) <= 0 && report_err_cmp(&r[k], &r[i]) <= 0 &&
                      (r[k].seconds < r[i].seconds || r[k].err < r[i].err))
-                r[i].pareto = 2; /* beaten by the point values only: a tie */
+                r[i].pareto = 2; /* no worse within the spread, better by a point value: a tie */
         }
     }
 }
@@ -65,6 +83,17 @@ static int tie_order(const report_row *a, const report_row *b)
     return strcmp(a->pt->id, b->pt->id);
 }
 
+/* Whether a row's time fits budget x the default's: 1 with confidence, 0
+ * for sure not, -1 within the spread of it. */
+static int fits_budget(const report_row *r, const report_row *def, double budget)
+{
+    if (!def)
+        return r->t_hi <= budget ? 1 : r->t_lo > budget ? 0 : -1;
+    if (r == def) /* the default against itself is exactly 1x */
+        return budget >= 1;
+    return r->t_hi <= budget * def->t_lo ? 1 : r->t_lo > budget * def->t_hi ? 0 : -1;
+}
+
 report_pick report_budget_pick(const report_row *rows, int n, const report_row *def, double budget)
 {
     report_pick pk = {0};
@@ -74,25 +103,30 @@ report_pick report_budget_pick(const report_row *rows, int n, const report_row *
         return pk;
     for (int i = 0; i < n; i++) {
         const report_row *r = &rows[i];
-        if (!report_candidate(r->pt) || !isfinite(r->err) || !isfinite(r->seconds))
-            continue;
-        /* The default against itself is exactly 1x, whatever its spread. */
-        fits[i] = !def ? r->t_hi <= budget : r == def ? budget >= 1 : r->t_hi <= budget * def->t_lo;
-        if (fits[i] && (!least || r->err < least->err))
+        fits[i] = report_candidate(r->pt) && isfinite(r->err) && isfinite(r->seconds)
+                      ? fits_budget(r, def, budget) : 0;
+        if (fits[i] == 1 && (!least || r->err < least->err))
             least = r;
     }
-    /* The pick: among the fitting settings whose error cannot be told from
-     * the least, by tie_order. */
+    /* The pick: among the settings that fit with confidence, those whose
+     * error cannot be told from the least, by tie_order. */
     for (int i = 0; least && i < n; i++)
-        if (fits[i] && report_err_cmp(&rows[i], least) == 0 && (!pk.best || tie_order(&rows[i], pk.best) < 0))
+        if (fits[i] == 1 && report_err_cmp(&rows[i], least) == 0 && (!pk.best || tie_order(&rows[i], pk.best) < 0))
             pk.best = &rows[i];
-    for (int i = 0; pk.best && i < n; i++)
-        if (fits[i] && &rows[i] != pk.best && report_err_cmp(&rows[i], least) == 0) {
-            if (pk.nties < REPORT_MAX_TIES)
-                pk.ties[pk.nties++] = &rows[i];
-            else
-                pk.more_ties++;
-        }
+    /* Its ties: the others among those, and the settings that might fit
+     * (the budget within their spread) and are as good or better (all of
+     * them when none fits for sure). */
+    for (int i = 0; i < n; i++) {
+        int tie = &rows[i] != pk.best &&
+                  ((fits[i] == 1 && least && report_err_cmp(&rows[i], least) == 0) ||
+                   (fits[i] == -1 && (!least || report_err_cmp(&rows[i], least) <= 0)));
+        if (!tie)
+            continue;
+        if (pk.nties < REPORT_MAX_TIES)
+            pk.ties[pk.nties++] = &rows[i];
+        else
+            pk.more_ties++;
+    }
     free(fits);
     return pk;
 }

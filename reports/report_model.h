@@ -23,7 +23,7 @@ extern const double REPORT_BUDGETS[REPORT_NBUDGETS];
 /* Times closer than this fraction are ties whatever their rounds' spread
  * says: the least run-to-run change of a time ratio on a shared machine
  * (measured: reports/README.md, "Timing"). */
-#define REPORT_TIME_TIE 0.05
+#define REPORT_TIME_TIE 0.10
 
 typedef struct report_row {
     const cJSON *j;          /* the result row (its first seed's) */
@@ -41,9 +41,11 @@ typedef struct report_row {
 } report_row;
 
 /* A budget's pick: the least error among the settings whose time is within
- * the budget with confidence, and the others within it whose error cannot
- * be told from the pick's (the pick among them: the fewest fetches, then
- * the id, so that noise in the times never decides it). */
+ * the budget with confidence (the pick among those whose errors cannot be
+ * told apart: the fewest fetches, then the id, so that noise in the times
+ * never decides it), and its ties: the others among those, and the settings
+ * as good or better that might fit (their time within the spread of the
+ * budget). */
 #define REPORT_MAX_TIES 8
 typedef struct report_pick {
     const report_row *best;  /* NULL: none fits */
@@ -95,10 +97,12 @@ int report_time_cmp(const report_row *a, const report_row *b);
 /* The same for errors: apart by more than 2 standard uncertainties of the
  * difference. */
 int report_err_cmp(const report_row *a, const report_row *b);
-/* Marks the front: a row is off it when another is better with confidence
- * in error or time and no worse (within the spread) in the other; on it (1),
- * or on it only because the spread cannot tell (2: no row beats it with
- * confidence, but one does by the point values). NaN never is. */
+/* Marks the front: a row is off it when another beats it with confidence:
+ * faster beyond the spread and no worse in error (within its uncertainty),
+ * or of the same cost (the same fetches in the same passes) and better in
+ * error; on it (1), or on it only because the spread cannot tell (2: no row
+ * beats it with confidence, but one is no worse within the spread and better
+ * by a point value). NaN never is. */
 void report_mark_pareto(report_row *r, int n);
 /* The pick of a budget: budget times the default's time (def), with
  * confidence: a setting's upper time over the default's lower is at most

@@ -24,7 +24,7 @@
  * settings and a grid around them, HBAO and GTAO beside them, as
  * reports/sweeps/default.json. */
 #define SWEEP_DEFAULT_SSAO                                                                  \
-    "{\"kernel\": [8, 20, 64, 512], \"noise\": [4, \"off\"], \"blur\": [4, \"off\"],"       \
+    "{\"kernel\": [8, 20, 64, 128], \"noise\": [4, \"off\"], \"blur\": [4, \"off\"],"       \
     " \"grid\": [\"kernel\", \"noise\", \"blur\"], \"radius_scale\": [0.5, 1, 2],"           \
     " \"range_check\": [\"smooth\", \"hard\", \"off\"], \"bias\": [0, 0.025, 0.1],"        \
     " \"repeat\": 3, \"seed\": 1, \"method\": [\"ssao\", \"hbao\", \"gtao\"],"              \

@@ -408,12 +408,17 @@ static image *render_point(const sweep_plan *p, const sweep_point *q, const scen
  * other round in reverse (A B C C B A A B C): drift within a round and
  * other processes hit every setting alike, and no setting is always first
  * after another's (reports/README.md, "Timing"). frames[k * rounds + r]. */
+int sweep_round_slot(int round, int j, int n)
+{
+    return round % 2 ? n - 1 - j : j;
+}
+
 static int time_rounds(const sweep_plan *p, const sweep_point *const *pts, const int *timed, int n,
                        renderer_cache *cache, int rounds, ssao_frame_time *frames, ao_error *err)
 {
     for (int r = 1; r < rounds; r++) /* round 0: the renders (render_point) */
         for (int j = 0; j < n; j++) {
-            int k = r % 2 ? n - 1 - j : j;
+            int k = sweep_round_slot(r, j, n);
             if (!timed[k])
                 continue;
             ssao_desc d = point_desc(p, pts[k]);

@@ -38,6 +38,11 @@ typedef struct sweep_run_stats {
 #define SWEEP_MIN_SURFACE_PIXELS 64
 #define SWEEP_MIN_SURFACE_FRACTION 0.01
 
+/* The interleaved rounds (reports/README.md, "Timing"): the j-th setting
+ * timed in round r of a batch of n, every other round reversed
+ * (A B C, C B A, A B C). */
+int sweep_round_slot(int round, int j, int n);
+
 /* One sweep at a time writes DIR: a second is refused (exit 2, naming the
  * first's pid); the lock dies with its process. stats may be NULL. */
 int sweep_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,

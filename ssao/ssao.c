@@ -920,7 +920,9 @@ static void record_fetches(ssao_renderer *r, image *img)
 }
 
 /* The median and the quartiles of n values (sorted in place; linear
- * interpolation between order statistics). */
+ * interpolation between order statistics); with fewer than 5 values the
+ * least and the greatest stand for the quartiles: a quartile of 3 values
+ * is barely an estimate, and narrower than the spread between runs. */
 static void quartiles(double *v, int n, double q[3])
 {
     qsort(v, (size_t)n, sizeof *v, cmp_double);
@@ -929,6 +931,8 @@ static void quartiles(double *v, int n, double q[3])
         int lo = (int)floor(at), hi = lo + 1 < n ? lo + 1 : lo;
         q[k] = n ? v[lo] + (at - lo) * (v[hi] - v[lo]) : NAN;
     }
+    if (n > 0 && n < 5)
+        q[0] = v[0], q[2] = v[n - 1];
 }
 
 const ssao_frame_time *ssao_renderer_frames(const ssao_renderer *r)

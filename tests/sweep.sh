@@ -47,6 +47,29 @@ sys.exit(0 if conv and all(r["error_split"]["sampling_rmse"] == 0 and
                           abs(r["error_split"]["method_rmse"] - r["metrics"]["rmse"]) < 1e-12 for r in conv) else 1)
 PY
 
+# Timing: the AO passes interleaved over each scene's settings in rounds,
+# with their quartiles; the composite apart; the converged yardstick one
+# consecutive frame.
+sed 's/"repeat": 1}/"repeat": 3}/' "$tmp/toy.json" > "$tmp/rounds.json"
+"$bin" sweep "$tmp/rounds.json" -o "$tmp/rd" --cache "$tmp/a/cache" > /dev/null 2>&1
+python3 - "$tmp/rd/results.json" <<'PY' && ok || bad "rounds: timing not interleaved, or no spread"
+import json, sys
+rows = json.load(open(sys.argv[1]))["rows"]
+ok = True
+for r in rows:
+    t = r["timing"]
+    if r["converged"]:
+        ok &= t["rounds"] == 1 and t["order"] == "consecutive"
+        continue
+    n = sum(1 for x in rows if x["scene"] == r["scene"] and not x["converged"])
+    ok &= t["rounds"] == 3 and t["order"] == f"interleaved over {n} settings"
+    ok &= 0 < t["frame_q1"] <= t["frame_seconds"] <= t["frame_q3"]
+    ok &= t["clock"] == "process-cpu" and t["cpu_frame_seconds"] == t["frame_seconds"]
+    ok &= "Phong" not in t["pass_seconds"] or (r["is_default"] and t["composite_seconds"] > 0)
+    ok &= r["is_default"] or t["composite_seconds"] == 0
+sys.exit(0 if ok else 1)
+PY
+
 # Several seeds: every setting once per seed (ids of further seeds end in
 # -sN), the converged points once; each row records its seed.
 sed 's/"repeat": 1}/"repeat": 1, "seed": [1, 5]}/' "$tmp/toy.json" > "$tmp/seeds.json"

@@ -109,35 +109,40 @@ static void test_ties(void)
         snprintf(p[i].id, sizeof p[i].id, "s%d", i);
     }
     report_row r[8] = {
-        /* 0, 1: times tied (2% apart), 1 better in error with confidence:
-         * 1 beats 0 though not faster. */
-        {.pt = &p[0], .seconds = 1.00, .err = 0.20}, {.pt = &p[1], .seconds = 1.02, .err = 0.10},
+        /* 0, 1: the same cost (fetches, passes), 1 better in error with
+         * confidence: 1 beats 0, whatever their noisy times say. */
+        {.pt = &p[0], .seconds = 1.00, .err = 0.20, .fetches = 38}, {.pt = &p[1], .seconds = 1.02, .err = 0.10, .fetches = 38},
         /* 2, 3: errors tied (0.0001 apart, uncertainty 0.001), 2 twice as
          * fast: 2 beats 3. */
-        {.pt = &p[2], .seconds = 3.0, .err = 0.0900, .err_u = 0.001},
-        {.pt = &p[3], .seconds = 6.0, .err = 0.0901, .err_u = 0.001},
-        /* 4, 5: tied in both, 5 better by the point values: 4 stays, as a
+        {.pt = &p[2], .seconds = 3.0, .err = 0.0900, .err_u = 0.001, .fetches = 40},
+        {.pt = &p[3], .seconds = 6.0, .err = 0.0901, .err_u = 0.001, .fetches = 80},
+        /* 4, 5: times tied (another cost), 5 better in error and faster by
+         * the point values: 5 might still be the slower, so 4 stays, as a
          * tie; interval from the rounds wider than the floor. */
-        {.pt = &p[4], .seconds = 10.0, .err = 0.050, .err_u = 0.01, .t_lo = 9.0, .t_hi = 11.0},
-        {.pt = &p[5], .seconds = 9.8, .err = 0.049, .err_u = 0.01, .t_lo = 9.0, .t_hi = 11.0},
+        {.pt = &p[4], .seconds = 10.0, .err = 0.050, .t_lo = 9.0, .t_hi = 11.0, .fetches = 60},
+        {.pt = &p[5], .seconds = 9.8, .err = 0.040, .t_lo = 9.0, .t_hi = 11.0, .fetches = 70},
         /* 6, 7: for the budget: the default (2 s) and one at 1.8 s whose
          * interval reaches 2.1 s. */
-        {.pt = &p[6], .seconds = 2.0, .err = 0.15, .t_lo = 1.9, .t_hi = 2.1},
-        {.pt = &p[7], .seconds = 1.8, .err = 0.12, .t_lo = 1.7, .t_hi = 2.1}};
+        {.pt = &p[6], .seconds = 2.0, .err = 0.15, .t_lo = 1.9, .t_hi = 2.1, .fetches = 90},
+        {.pt = &p[7], .seconds = 1.8, .err = 0.12, .t_lo = 1.7, .t_hi = 2.1, .fetches = 95}};
     for (int i = 0; i < 8; i++)
         report_row_spread(&r[i]);
     CHECK(report_time_cmp(&r[0], &r[1]) == 0 && report_err_cmp(&r[1], &r[0]) < 0, "0, 1: time tie, error apart");
     CHECK(report_err_cmp(&r[2], &r[3]) == 0 && report_time_cmp(&r[2], &r[3]) < 0, "2, 3: error tie, time apart");
     report_mark_pareto(r, 8);
-    CHECK(r[0].pareto == 0 && r[1].pareto == 1, "a tie in time and a better error beats (%d %d)", r[0].pareto,
+    CHECK(r[0].pareto == 0 && r[1].pareto == 1, "the same cost and a better error beats (%d %d)", r[0].pareto,
           r[1].pareto);
     CHECK(r[3].pareto == 0, "a tie in error and a faster time beats (%d)", r[3].pareto);
-    CHECK(r[4].pareto == 2 && r[5].pareto == 1, "tied in both: on the front as a tie (%d %d)", r[4].pareto,
-          r[5].pareto);
+    CHECK(r[4].pareto == 2 && r[5].pareto == 1, "a tie in time is no confident win: on the front as a tie (%d %d)",
+          r[4].pareto, r[5].pareto);
     /* The default fits 1x exactly; 7 (1.8 s, up to 2.1 s) does not fit 1x
      * of the default (down to 1.9 s) with confidence, and fits 2x. */
     report_pick b = report_budget_pick(r + 6, 2, &r[6], 1.0);
-    CHECK(b.best == &r[6], "1x: the default itself (got %s)", b.best ? b.best->pt->id : "none");
+    CHECK(b.best == &r[6] && b.nties == 1 && b.ties[0] == &r[7],
+          "1x: the default itself, the better one that might fit its tie (got %s, %d ties)",
+          b.best ? b.best->pt->id : "none", b.nties);
+    b = report_budget_pick(r + 7, 1, &r[6], 1.0);
+    CHECK(!b.best && b.nties == 1, "none fits for sure: no pick, the one that might fit listed");
     b = report_budget_pick(r + 6, 2, &r[6], 2.0);
     CHECK(b.best == &r[7], "2x: the better one (got %s)", b.best ? b.best->pt->id : "none");
     /* Ties in a budget: errors within the uncertainty; the pick is the one

@@ -15,9 +15,28 @@ static sweep_run_stats run(const sweep_plan *p, const char *dir, sweep_run_desc 
     return st;
 }
 
+/* Interleaved rounds: every setting once per round, A B C then C B A, so
+ * that no setting is always timed right after the same one. */
+static void test_rounds(void)
+{
+    char seq[64] = "";
+    for (int r = 0; r < 3; r++)
+        for (int j = 0; j < 3; j++)
+            seq[strlen(seq)] = (char)('A' + sweep_round_slot(r, j, 3));
+    CHECK(strcmp(seq, "ABCCBAABC") == 0, "rounds of 3 settings: %s", seq);
+    for (int n = 1; n <= 7; n++)
+        for (int r = 0; r < 4; r++) {
+            int seen = 0;
+            for (int j = 0; j < n; j++)
+                seen |= 1 << sweep_round_slot(r, j, n);
+            CHECK(seen == (1 << n) - 1, "round %d of %d settings: each once", r, n);
+        }
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
+    test_rounds();
     char path[512], a[512], b[512], cache[600];
     snprintf(path, sizeof path, "%s/toy.json", check_tmpdir());
     snprintf(a, sizeof a, "%s/a", check_tmpdir());

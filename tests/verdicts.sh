@@ -154,6 +154,51 @@ expect_error "metrics follow definitions version 1" "" "$bin" gate "$tmp/j.json"
 edited "$tmp/twodefs" 'd["rows"][1]["provenance"]["metrics"] = 1'
 expect_error "rows[1].provenance.metrics: 1, rows[0] has 2" "" "$bin" gate "$tmp/max.json" "$tmp/twodefs"
 
+# Timing gates: the allowance comes from the two runs' spreads; times of
+# another renderer or clock are not compared; a slow frame names no heatmap.
+printf '{"gates": [{"regression": {"frame_seconds": {"relative": 0, "sigmas": 3}}}]}' > "$tmp/tg.json"
+mkdir -p "$tmp/tb"; cp "$tmp/r/plan.json" "$tmp/tb/"
+spread() { # FILE SCALE: each time times SCALE, its quartiles 10% either side over 5 rounds
+  python3 - "$tmp/r/results.json" "$1" "$2" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+for r in d["rows"]:
+    t = r["timing"]; f = t["frame_seconds"] * float(sys.argv[3])
+    t.update(frame_seconds=f, frame_q1=0.9 * f, frame_q3=1.1 * f, rounds=5)
+json.dump(d, open(sys.argv[2], "w"))
+PY
+}
+spread "$tmp/tb/results.json" 1.0
+edited "$tmp/t3" 'pass'; spread "$tmp/t3/results.json" 1.03
+"$bin" gate "$tmp/tg.json" "$tmp/t3" --baseline "$tmp/tb" > "$tmp/t3.out" && ok \
+  || bad "3% slower within a 20% interquartile spread failed: $(grep FAIL "$tmp/t3.out" | head -1)"
+edited "$tmp/t4" 'pass'; spread "$tmp/t4/results.json" 1.5
+"$bin" gate "$tmp/tg.json" "$tmp/t4" --baseline "$tmp/tb" > "$tmp/t4.out"; rc=$?
+[ $rc = 1 ] && grep -q 'FAIL.*frame time' "$tmp/t4.out" && [ ! -d "$tmp/t4/gate" ] && ok \
+  || bad "1.5x slower: exit $rc, or a heatmap named for a time"
+edited "$tmp/t5" 'pass'
+python3 - "$tmp/tb/results.json" "$tmp/tb2.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+for r in d["rows"]:
+    r["gl_renderer"] = "NVIDIA H100/PCIe/SSE2"
+json.dump(d, open(sys.argv[2], "w"))
+PY
+mkdir -p "$tmp/tb2"; cp "$tmp/r/plan.json" "$tmp/tb2/"; mv "$tmp/tb2.json" "$tmp/tb2/results.json"
+expect_error "times measured with gl_renderer" "" "$bin" gate "$tmp/tg.json" "$tmp/t5" --baseline "$tmp/tb2"
+python3 - "$tmp/tb/results.json" "$tmp/tb3.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+for r in d["rows"]:
+    r["timing"]["clock"] = "glfinish-wall"
+json.dump(d, open(sys.argv[2], "w"))
+PY
+mkdir -p "$tmp/tb3"; cp "$tmp/r/plan.json" "$tmp/tb3/"; mv "$tmp/tb3.json" "$tmp/tb3/results.json"
+expect_error "times measured with clock process-cpu, the baseline's with glfinish-wall" "" \
+  "$bin" gate "$tmp/tg.json" "$tmp/t5" --baseline "$tmp/tb3"
+# The same baseline for an error limit alone is fine: only times need one clock.
+"$bin" gate "$tmp/j.json" "$tmp/r" --baseline "$tmp/tb3" > /dev/null && ok || bad "an rmse gate refused a baseline of another clock"
+
 # --update-baseline writes a baseline another machine can read: no absolute
 # path of this one in it; and the update made is exit 0.
 "$bin" gate "$tmp/max.json" "$tmp/r" --baseline "$tmp/newbase" --update-baseline > /dev/null; rc=$?
