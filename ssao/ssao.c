@@ -94,6 +94,58 @@ static void user_shader_error(const char *file, const char *log, ao_error *err)
         ao_error_set(err, AO_ERR_INPUT, "%s: %s", file, one);
 }
 
+/* The uniforms the renderer sets in every ao pass (draw_pass): a user
+ * shader may use any of them, and needs none from the pipe. */
+static const char *const AO_UNIFORMS[] = {
+    "u_proj",       "u_inv_proj",    "u_noise_scale", "u_texel",      "u_kernel_size", "u_radius",
+    "u_bias",       "u_range_mode",  "u_noise_on",    "u_reversed",   "u_normal_mode", "u_bias_depth",
+    "u_normal_offset", "u_directions", "u_steps",     "u_angle_bias", "u_falloff"};
+
+static int is_sampler(GLenum type)
+{
+    return type == GL_SAMPLER_2D || type == GL_SAMPLER_2D_SHADOW || type == GL_SAMPLER_CUBE ||
+           type == GL_SAMPLER_3D || type == GL_INT_SAMPLER_2D || type == GL_UNSIGNED_INT_SAMPLER_2D;
+}
+
+/* A user shader's uniforms against the pipe's: every uniform.NAME the pipe
+ * sets must be an active uniform of the linked program (a typo would set
+ * nothing: AO 1 everywhere, silently), and every active uniform of the
+ * program that neither the renderer nor the pipe sets is an error too (it
+ * would read 0). Samplers are bound by unit, not set. */
+static int check_user_uniforms(const ssao_gl *gl, const pipe_pass *ps, const char *pipe_file, GLuint prog,
+                               ao_error *err)
+{
+    for (int u = 0; u < ps->uniform_count; u++)
+        if (gl->GetUniformLocation(prog, ps->uniform_names[u]) < 0) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: pass %s: uniform.%s: %s has no active uniform of that "
+                         "name (a typo? or declared and never used, which the compiler removes)",
+                         pipe_file ? pipe_file : "the pipe", ps->name, ps->uniform_names[u], ps->fragment);
+            return -1;
+        }
+    GLint count = 0;
+    gl->GetProgramiv(prog, GL_ACTIVE_UNIFORMS, &count);
+    for (GLint k = 0; k < count; k++) {
+        char name[PIPE_NAME_MAX + 16] = "";
+        GLint size = 0;
+        GLenum type = 0;
+        gl->GetActiveUniform(prog, (GLuint)k, sizeof name, NULL, &size, &type, name);
+        if (is_sampler(type) || strncmp(name, "gl_", 3) == 0)
+            continue;
+        int set = 0;
+        for (size_t i = 0; i < sizeof AO_UNIFORMS / sizeof *AO_UNIFORMS && !set; i++)
+            set = strcmp(name, AO_UNIFORMS[i]) == 0;
+        for (int u = 0; u < ps->uniform_count && !set; u++)
+            set = strcmp(name, ps->uniform_names[u]) == 0;
+        if (!set) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: uniform %s is used but nothing sets it: give it a value "
+                         "in %s's pass %s (uniform.%s=VALUE)", ps->fragment, name,
+                         pipe_file ? pipe_file : "the pipe", ps->name, name);
+            return -1;
+        }
+    }
+    return 0;
+}
+
 /* The program of a pass: the built-in shaders, or for an ao pass with
  * fragment=FILE the user's fragment shader behind the full-screen vertex
  * shader. A user shader that does not compile or link is bad input. */
@@ -431,7 +483,8 @@ ssao_renderer *ssao_renderer_create(const scene *s, const camera *cam, const ssa
         if (!r->keep[i])
             continue;
         pipe_pass *ps = &r->pipe.passes[i];
-        if (!(r->program[i] = compile(gl, ps, r->d.method, err))) {
+        if (!(r->program[i] = compile(gl, ps, r->d.method, err)) ||
+            (ps->fragment[0] && check_user_uniforms(gl, ps, d.pipe_path, r->program[i], err) != 0)) {
             ssao_renderer_destroy(r);
             return NULL;
         }

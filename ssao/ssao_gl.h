@@ -77,6 +77,7 @@
     X(void, DeleteProgram, (GLuint))                                                         \
     X(void, UseProgram, (GLuint))                                                            \
     X(GLint, GetUniformLocation, (GLuint, const GLchar *))                                   \
+    X(void, GetActiveUniform, (GLuint, GLuint, GLsizei, GLsizei *, GLint *, GLenum *, GLchar *)) \
     X(void, Uniform1i, (GLint, GLint))                                                       \
     X(void, Uniform1f, (GLint, GLfloat))                                                     \
     X(void, Uniform2f, (GLint, GLfloat, GLfloat))                                            \

@@ -213,6 +213,17 @@ expect_error "--radius: 1e+12 is over the limit" "$tmp/c.exr" "$bin" render "$co
 # (the scene files differ too: with --force only the mask refusal is left)
 grep -q "masks disagree" "$tmp/mask.err" && [ $rc = 2 ] && ok || bad "compare scored two different surfaces: $(cat "$tmp/mask.err")"
 
+# A user shader's uniforms, checked against the linked program: a misspelt
+# one (it would set nothing: AO 1 everywhere) and one the shader uses that
+# nothing sets (it would read 0) are exit 2 naming them.
+cp "$root/ssao/examples/ao_minimal.frag" "$tmp/mine.frag"
+sed "s#output=AORaw:r32f\$#output=AORaw:r32f fragment=mine.frag uniform.u_strenght=1#" "$root/ssao/default.pipe" > "$tmp/typo.pipe"
+expect_error "uniform.u_strenght: $tmp/mine.frag has no active uniform of that name" "$tmp/t.exr" \
+  "$bin" render "$room" --size 32x18 --pipe "$tmp/typo.pipe" -o "$tmp/t.exr"
+sed "s#output=AORaw:r32f\$#output=AORaw:r32f fragment=mine.frag#" "$root/ssao/default.pipe" > "$tmp/unset.pipe"
+expect_error "uniform u_strength is used but nothing sets it" "$tmp/t.exr" \
+  "$bin" render "$room" --size 32x18 --pipe "$tmp/unset.pipe" -o "$tmp/t.exr"
+
 # ---- 5. no NaN from any source --------------------------------------------
 sed 's/o_ao = clamp(1.0 - u_strength \* occ \/ 4.0, 0.0, 1.0);/o_ao = u_strength * 7.5; if (P.x > 0.0) o_ao = 0.0 \/ 0.0;/' \
   "$root/ssao/examples/ao_minimal.frag" > "$tmp/nan.frag"

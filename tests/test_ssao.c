@@ -703,8 +703,9 @@ static void test_user_shader(void)
         snprintf(text, sizeof text,
                  "pass DepthPrePass clear=yes shader=depth inputs=entities:ssao output=DepthBuffer:depth\n"
                  "pass AOPass clear=yes shader=ao ao=yes inputs=DepthBuffer output=AORaw:r32f "
-                 "fragment=%s.frag uniform.u_level=0.375\n"
-                 "pass AOBlur clear=yes shader=blur inputs=AORaw output=AOBlur:r32f\n", cases[k]);
+                 "fragment=%s.frag%s\n"
+                 "pass AOBlur clear=yes shader=blur inputs=AORaw output=AOBlur:r32f\n", cases[k],
+                 k == 1 ? " uniform.u_level=0.375" : "");
         write_text(pipe, text);
         ssao_desc d = {.seed = 5, .pipe_path = pipe};
         ao_error e2 = {0};

@@ -174,7 +174,7 @@ edited "$tmp/t3" 'pass'; spread "$tmp/t3/results.json" 1.03
   || bad "3% slower within a 20% interquartile spread failed: $(grep FAIL "$tmp/t3.out" | head -1)"
 edited "$tmp/t4" 'pass'; spread "$tmp/t4/results.json" 1.5
 "$bin" gate "$tmp/tg.json" "$tmp/t4" --baseline "$tmp/tb" > "$tmp/t4.out"; rc=$?
-[ $rc = 1 ] && grep -q 'FAIL.*frame time' "$tmp/t4.out" && [ ! -d "$tmp/t4/gate" ] && ok \
+[ $rc = 1 ] && grep -q 'FAIL' "$tmp/t4.out" && grep -q 'frame time (process-cpu clock)' "$tmp/t4.out" && [ ! -d "$tmp/t4/gate" ] && ok \
   || bad "1.5x slower: exit $rc, or a heatmap named for a time"
 edited "$tmp/t5" 'pass'
 python3 - "$tmp/tb/results.json" "$tmp/tb2.json" <<'PY'
