@@ -256,9 +256,9 @@ static int write_scene_data(const char *dir, const report_scene *s, int *blocks,
     if (!f)
         return -1;
     /* index 0: every setting; columns: ms err rmse banding noise kernel
-     * radius_scale method sampling pareto label ms_lo ms_hi fetches */
+     * radius_scale method sampling pareto label ms_lo ms_hi fetches default */
     fprintf(f, "# ms %s rmse banding noise kernel radius_scale method_rmse sampling_rmse pareto label "
-               "ms_lo ms_hi fetches_per_pixel\n", s->metric);
+               "ms_lo ms_hi fetches_per_pixel is_default\n", s->metric);
     for (int i = 0; i < s->n; i++) {
         const report_row *r = &s->rows[i];
         if (!report_candidate(r->pt))
@@ -266,9 +266,10 @@ static int write_scene_data(const char *dir, const report_scene *s, int *blocks,
         char lab[64];
         short_label(r->pt, lab, sizeof lab);
         blocks[BLOCK_SETTINGS]++;
-        fprintf(f, "%.6g %.6g %.6g %.6g %.6g %d %g %.6g %.6g %d \"%s\" %.6g %.6g %.6g\n", r->seconds * 1e3,
+        fprintf(f, "%.6g %.6g %.6g %.6g %.6g %d %g %.6g %.6g %d \"%s\" %.6g %.6g %.6g %d\n", r->seconds * 1e3,
                 r->err, r->rmse, r->banding, r->noise, r->pt->kernel, r->pt->radius_scale,
-                r->method, r->sampling, r->pareto, lab, r->t_lo * 1e3, r->t_hi * 1e3, r->fetches);
+                r->method, r->sampling, r->pareto, lab, r->t_lo * 1e3, r->t_hi * 1e3, r->fetches,
+                r->pt->is_default);
     }
     /* index 1: the Pareto front, by time. */
     fprintf(f, "\n\n");
@@ -382,12 +383,14 @@ static void plot_scene(FILE *g, const report_scene *s, const int *blocks)
         plot_title(g, "set title", n, what, "");
         fprintf(g, "set xlabel 'frame time (ms: the AO passes, median of the interleaved rounds; "
                    "bars: the interval ties are judged by)'; set ylabel '%s'\n", m);
-        fprintf(g, "set logscale x; set key top right\n");
+        fprintf(g, "set logscale x; set key outside right top\n");
         /* Labels of the front alternately above and below its points, so
          * that neighbours do not overlap (an empty series is never
          * plotted: gnuplot 5.4 can crash on one). */
         fprintf(g, "plot dat index 0 using 1:2:12:13 with xerrorbars pt 7 ps 0.8 lc rgb '#888888' title 'settings', \\\n"
                    "     dat index 1 using 1:2 with linespoints pt 7 lw 2 lc rgb '#cc2222' title 'Pareto front', \\\n"
+                   "     dat index 0 using ($15 > 0 ? $1 : 1/0):2 with points pt 12 ps 2.5 lw 2 lc rgb '#2255cc' "
+                   "title 'design default', \\\n"
                    "     dat index 1 every 2 using 1:2:3 with labels offset 0.8,0.7 left font ',8' notitle");
         if (blocks[BLOCK_FRONT] > 1)
             fprintf(g, ", \\\n     dat index 1 every 2::1 using 1:2:3 with labels offset 0.8,-0.9 left "
@@ -402,10 +405,12 @@ static void plot_scene(FILE *g, const report_scene *s, const int *blocks)
                  "cost; Pareto front by time in red)", m);
         plot_title(g, "set title", n, what, "");
         fprintf(g, "set xlabel 'texture fetches per pixel (AO passes)'; set ylabel '%s'\n", m);
-        fprintf(g, "set logscale x; set key top right\n");
+        fprintf(g, "set logscale x; set key outside right top\n");
         fprintf(g, "plot dat index 0 using 14:2 with points pt 7 ps 0.8 lc rgb '#888888' title 'settings', \\\n"
                    "     dat index 0 using ($10 > 0 ? $14 : 1/0):2 with points pt 7 ps 1.2 lc rgb '#cc2222' "
-                   "title 'on the time front'\n");
+                   "title 'on the time front', \\\n"
+                   "     dat index 0 using ($15 > 0 ? $14 : 1/0):2 with points pt 12 ps 2.5 lw 2 lc rgb '#2255cc' "
+                   "title 'design default'\n");
         fprintf(g, "unset logscale x\n");
     }
     int kernel_line = 0; /* a line of two kernels at least */
@@ -423,7 +428,7 @@ static void plot_scene(FILE *g, const report_scene *s, const int *blocks)
         fprintf(g, "set multiplot layout 1,%d", panels);
         plot_title(g, " title", n, "against kernel size (radius, range check, bias at the "
                    "design values)", "");
-        fprintf(g, "set logscale x 2; set xlabel 'kernel size'; set key top right font ',8'\n");
+        fprintf(g, "set logscale x 2; set xlabel 'kernel size'; set key inside top right font ',8'\n");
         plot_panels(g, s, blocks, BLOCK_KERNEL_FIRST, 4, pairs);
         fprintf(g, "unset multiplot; unset logscale x\n");
     }
@@ -437,7 +442,7 @@ static void plot_scene(FILE *g, const report_scene *s, const int *blocks)
         snprintf(what, sizeof what, "against the radius (times the scene radius %g), each "
                  "against its own reference", s->sc->ao_radius);
         plot_title(g, " title", n, what, "");
-        fprintf(g, "set xlabel 'radius / scene radius'; set key top right font ',8'\n");
+        fprintf(g, "set xlabel 'radius / scene radius'; set key inside top right font ',8'\n");
         plot_panels(g, s, blocks, BLOCK_RADIUS, 1, one);
         fprintf(g, "unset multiplot\n");
     }
@@ -591,12 +596,21 @@ static void time_cell(FILE *f, const report_row *r)
         fprintf(f, " <small>(%.2f&ndash;%.2f)</small>", r->t_lo * 1e3, r->t_hi * 1e3);
 }
 
+/* One name per setting: its short label, the full id on hover (and the
+ * link to its JSON within a scene). */
 static void setting_name(FILE *f, const report_row *r, const char *scene)
 {
-    if (scene)
+    if (scene) {
         settings_cell(f, r, scene);
-    else
-        esc_html(f, r->pt->id);
+        return;
+    }
+    char lab[64];
+    short_label(r->pt, lab, sizeof lab);
+    fputs("<span title=\"", f);
+    esc_html(f, r->pt->id);
+    fputs("\">", f);
+    esc_html(f, lab);
+    fputs("</span>", f);
 }
 
 static void recommendations(FILE *f, const report_row *rows, int n, const char *metric, const char *scene,
@@ -879,7 +893,22 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
               "border:1px solid #ccc;display:block;cursor:crosshair}"
               ".vbar button.on{background:#335;color:#fff}.readout{font-family:monospace;margin-left:1em}\n"
               "</style></head>\n<body>\n", f);
-        fputs("<h1>ssaoval: SSAO against ray-traced ground truth</h1>\n<p>", f);
+        fputs("<h1>ssaoval: SSAO against ray-traced ground truth</h1>\n", f);
+        if (p->description[0]) {
+            fputs("<p class=\"note\">", f);
+            esc_html(f, p->description);
+            fputs("</p>\n", f);
+        }
+        /* Views of scenes: a view is its own row set; scenes are files. */
+        int files = 0;
+        for (int i = 0; i < p->scene_count; i++) {
+            int seen = 0;
+            for (int k = 0; k < i && !seen; k++)
+                seen = strcmp(p->scenes[k].path, p->scenes[i].path) == 0;
+            files += !seen;
+        }
+        fprintf(f, "<p>%d settings on %d view%s of %d scene%s. ", p->point_count, p->scene_count,
+                p->scene_count == 1 ? "" : "s", files, files == 1 ? "" : "s");
         fprintf(f, "ssaoval %s, generated %s. Machine: ", SSAOVAL_VERSION, date);
         machine_line(f);
         fputs(". GL renderer: ", f);
@@ -888,7 +917,8 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
         esc_html(f, p->source);
         fprintf(f, " (<a href=\"plan.json\">plan</a>, <a href=\"results.csv\">results.csv</a>, "
                    "<a href=\"results.json\">results.json</a>). Reference: standard error "
-                   "target %g per pixel, at most %d samples. Timings: median of %d frames, "
+                   "target %g per pixel, at most %d samples. Timings: the AO passes, median of %d "
+                   "rounds interleaved over each view's settings (reports/README.md, \"Timing\"), "
                    "timed on ", p->ref_stderr, p->ref_max_spp, p->repeat);
         esc_html(f, m->timed_on);
         fputs(".</p>\n", f);
@@ -966,8 +996,8 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
                 all_points++;
                 char lab[64];
                 short_label(all[k].pt, lab, sizeof lab);
-                fprintf(f, "%.6g %.6g %d \"%s\"\n", all[k].seconds * 1e3, all[k].err,
-                        all[k].pareto, lab);
+                fprintf(f, "%.6g %.6g %d \"%s\" %d\n", all[k].seconds * 1e3, all[k].err,
+                        all[k].pareto, lab, all[k].pt->is_default);
             }
         if (f)
             rc = fs_close_commit(f, tmp, path, err);
@@ -989,8 +1019,10 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
             fputs("set output 'all-time.png'\n", g);
             fprintf(g, "set title 'All scenes that measure rmse: mean rmse against mean frame time "
                        "(Pareto front labelled)'\nset logscale x; set xlabel 'frame time (ms)'; set ylabel 'mean rmse'\n");
-            fputs("plot 'all.dat' using 1:2 with points pt 7 lc rgb '#888888' title 'settings', "
-                  "'' using ($3 == 1 ? $1 : 1/0):2 with points pt 7 ps 1.4 lc rgb '#cc2222' title 'Pareto front', "
+            fputs("set key outside right top\n"
+                  "plot 'all.dat' using 1:2 with points pt 7 lc rgb '#888888' title 'settings', "
+                  "'' using ($3 > 0 ? $1 : 1/0):2 with points pt 7 ps 1.4 lc rgb '#cc2222' title 'Pareto front', "
+                  "'' using ($5 > 0 ? $1 : 1/0):2 with points pt 12 ps 2.5 lw 2 lc rgb '#2255cc' title 'design default', "
                   "'' using ($3 == 1 ? $1 : 1/0):2:4 with labels offset 0.8,0.7 left font ',8' notitle\n", g);
         }
         rc = fs_close_commit(g, tmp, path, err);

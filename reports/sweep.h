@@ -79,6 +79,7 @@ typedef struct sweep_scene {
 
 typedef struct sweep_plan {
     char source[1024];   /* the sweep file */
+    char description[1024]; /* its "description" (free text, shown by the report) */
     char version[32];    /* of the ssaoval that expanded it */
     char build[24];      /* its build id (build_id.h): resume and merge need the same */
     sweep_scene *scenes;

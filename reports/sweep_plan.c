@@ -1003,6 +1003,11 @@ sweep_plan *sweep_load_max(const char *path, int max_points, ao_error *err)
     static const char *const conv_keys[] = {"kernel", NULL};
     snprintf(p->source, sizeof p->source, "%s", path);
     jsonout_check_keys(root, top_keys, path, "", &e);
+    const cJSON *desc = cJSON_GetObjectItemCaseSensitive(root, "description");
+    if (desc && !cJSON_IsString(desc))
+        ao_error_add(&e, AO_ERR_INPUT, "%s: description: expected a string", path);
+    else if (desc)
+        snprintf(p->description, sizeof p->description, "%s", desc->valuestring);
     int width = 320, height = 180;
     const cJSON *v = cJSON_GetObjectItemCaseSensitive(root, "size");
     if (v)
@@ -1149,6 +1154,7 @@ int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err)
         cJSON *j = o;
         const sweep_plan *q = p;
         PUT_STRING(source)
+        PUT_STRING(description)
         PUT_STRING(version)
         PUT_STRING(build)
         PLAN_NUMBERS(PUT_NUMBER)
@@ -1269,6 +1275,7 @@ sweep_plan *sweep_load_plan(const char *dir, ao_error *err)
         const cJSON *j = o;
         sweep_plan *q = p;
         GET_STRING(source)
+        GET_STRING(description)
         GET_STRING(version)
         GET_STRING(build)
         PLAN_NUMBERS(GET_NUMBER)

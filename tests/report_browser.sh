@@ -8,7 +8,7 @@ bin=$1 root=$2 shot=${3:-}
 . "$(dirname "$0")/lib.sh"
 
 cat > "$tmp/toy.json" <<JSON
-{"size": [96, 54],
+{"description": "A toy sweep <of> two views & their story", "size": [96, 54],
  "scenes": [{"file": "$root/scenes/bundled/corner.gltf"},
             {"file": "$root/scenes/bundled/open_plane.gltf"}],
  "ssao": {"kernel": [8, 20, 64], "noise": [4, "off"], "blur": [4, "off"], "radius_scale": [0.5, 1],
@@ -30,9 +30,20 @@ print("\n".join("missing: " + m for m in missing))
 sys.exit(1 if missing or len(refs) < 20 else 0)
 PY
 for fact in "ssaoval 0" "GL renderer: llvmpipe" "Machine: Linux" "generated 20" "Pareto-optimal" "budget" "sd over 2 seeds" \
-            "Phong composite, SSAO on" "false occlusion" "Least error"; do
-  grep -q "$fact" "$page" && ok || bad "the page does not state '$fact'"
+            "Phong composite, SSAO on" "false occlusion" "Least error" "A toy sweep &lt;of&gt; two views &amp; their story" \
+            "on 2 views of 2 scenes" "band edges found" "-band.png" "-fetches.png" "frame ms (interval)" \
+            "interleaved over each view"; do
+  grep -qF -- "$fact" "$page" && ok || bad "the page does not state '$fact'"
 done
+# What the page recommends, as data: every view's front and budget picks.
+python3 - "$tmp/r/report/verdicts.json" <<'PY' && ok || bad "report/verdicts.json: missing or incomplete"
+import json, sys
+v = json.load(open(sys.argv[1]))
+ok = set(v["scenes"]) == {"corner", "open_plane"} and all(
+    x["front"] and len(x["budgets"]) == 4 and all("pick" in b and "ties" in b for b in x["budgets"])
+    for x in v["scenes"].values())
+sys.exit(0 if ok else 1)
+PY
 # The open plane measures false occlusion only: no banding panel for it, and
 # the note says why.
 grep -q 'banding does not apply' "$page" && ok || bad "open plane: no note on banding"
