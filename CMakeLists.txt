@@ -136,7 +136,8 @@ target_link_libraries(ssaoval_runner PUBLIC ssaoval_reports ssaoval_reference ss
 
 add_executable(ssaoval cli/main.c cli/cli_common.c cli/cmd_scene.c cli/cmd_reference.c
   cli/cmd_render.c cli/cmd_compare.c cli/cmd_sweep.c cli/cmd_report.c cli/cmd_gate.c
-  cli/cmd_stability.c cli/cmd_gl_info.c cli/cmd_reproduce.c)
+  cli/cmd_stability.c cli/cmd_gl_info.c cli/cmd_reproduce.c
+  cli/cmd_views.c)
 target_include_directories(ssaoval PRIVATE cli)
 # The bundled scenes, where stability finds them by default (--scenes DIR otherwise).
 target_compile_definitions(ssaoval PRIVATE SSAOVAL_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes/bundled")

@@ -95,5 +95,6 @@ int cmd_gate(int argc, char **argv);
 int cmd_stability(int argc, char **argv);
 int cmd_gl_info(int argc, char **argv);
 int cmd_reproduce(int argc, char **argv);
+int cmd_views(int argc, char **argv);
 
 #endif

@@ -24,6 +24,7 @@ static const command commands[] = {
     {"report", cmd_report, "the static HTML report of a sweep folder"},
     {"gate", cmd_gate, "pass or fail a sweep's results against thresholds and a baseline"},
     {"stability", cmd_stability, "the stiff and extreme cases: where each renderer breaks"},
+    {"views", cmd_views, "propose views worth measuring AO in, for a scene without cameras"},
     {"reproduce", cmd_reproduce, "make an image again from its own record, and check the pixels"},
     {"gl-info", cmd_gl_info, "the GL backends and devices the SSAO renderer can use (OSMesa, EGL)"},
 };

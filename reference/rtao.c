@@ -644,6 +644,58 @@ static const char *estimator_name(rtao_estimator e)
     return e == RTAO_UNIFORM ? "uniform" : e == RTAO_OBSCURANCE ? "obscurance-linear" : "cosine";
 }
 
+double rtao_cast(const rtao_scene *rs, const double org[3], const double dir[3], int *back)
+{
+    struct RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    struct RTCRayHit rh;
+    rh.ray.org_x = (float)org[0], rh.ray.org_y = (float)org[1], rh.ray.org_z = (float)org[2];
+    rh.ray.dir_x = (float)dir[0], rh.ray.dir_y = (float)dir[1], rh.ray.dir_z = (float)dir[2];
+    rh.ray.tnear = 0.0f;
+    rh.ray.tfar = INFINITY;
+    rh.ray.time = 0.0f;
+    rh.ray.mask = 0xffffffffu;
+    rh.ray.id = 0;
+    rh.ray.flags = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(rs->bvh, &ctx, &rh);
+    if (back)
+        *back = 0;
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
+        return INFINITY;
+    double n[3];
+    triangle_normal(rs->src, rs->tri_map[rh.hit.primID], n);
+    if (back)
+        *back = n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2] > 0;
+    return rh.ray.tfar;
+}
+
+void rtao_probe(const rtao_scene *rs, const double p[3], int *hits, int *backs, double *nearest)
+{
+    double d[RTAO_PROBE_RAYS][3];
+    int k = 0;
+    for (int a = 0; a < 3; a++)
+        for (int sg = -1; sg <= 1; sg += 2, k++)
+            d[k][0] = d[k][1] = d[k][2] = 0, d[k][a] = sg;
+    for (int x = -1; x <= 1; x += 2)
+        for (int y = -1; y <= 1; y += 2)
+            for (int z = -1; z <= 1; z += 2, k++)
+                d[k][0] = x / sqrt(3.0), d[k][1] = y / sqrt(3.0), d[k][2] = z / sqrt(3.0);
+    *hits = *backs = 0;
+    *nearest = INFINITY;
+    for (k = 0; k < RTAO_PROBE_RAYS; k++) {
+        int back = 0;
+        double t = rtao_cast(rs, p, d[k], &back);
+        if (isfinite(t)) {
+            (*hits)++;
+            *backs += back;
+            *nearest = fmin(*nearest, t);
+        }
+    }
+}
+
 image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc_in,
                    rtao_stats *stats, ao_error *err)
 {

@@ -91,6 +91,20 @@ image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc, rta
 /* Moves p off the surface along n by an amount proportional to the
  * magnitude of the coordinates it was computed from (mag), so that the
  * offset scales with the scene: 2^-17 * mag, i.e. 64 float ULPs at mag. */
+/* The first surface along a ray from org (scene-relative) in the unit
+ * direction dir: its distance, INFINITY when none; *back (may be NULL) is 1
+ * when the ray meets the surface's back (it started inside a closed solid,
+ * or behind a one-sided wall). Probes for ssaoval views and the sweep's
+ * check of a view's eye; thread-safe. */
+double rtao_cast(const rtao_scene *rs, const double org[3], const double dir[3], int *back);
+
+/* A point's surroundings, by RTAO_PROBE_RAYS rays (the 6 axes and the 8
+ * diagonals of a cube): how many meet a surface, how many of those meet its
+ * back, and the nearest surface (INFINITY when none). Most rays meeting
+ * backs: the point is inside a closed solid. */
+#define RTAO_PROBE_RAYS 14
+void rtao_probe(const rtao_scene *rs, const double p[3], int *hits, int *backs, double *nearest);
+
 void rtao_offset(const float p[3], const float n[3], float mag, float out[3]);
 
 #endif

@@ -63,6 +63,15 @@ static int scene_radii(const sweep_plan *p, int si, rtao_desc *rd, ao_error *err
  * SSAO point is rendered (SWEEP_MIN_SURFACE). */
 static int check_view_surface(const sweep_scene *sc, const image *ref, ao_error *err)
 {
+    /* An eye whose probe rays mostly meet the backs of surfaces stands
+     * inside a closed solid (or behind one-sided walls): warned, named;
+     * refused below when it sees too little. */
+    const char *eb = image_get_meta(ref, "ssaoval.eye_backs");
+    int backs = 0, rays = 0;
+    if (eb && sscanf(eb, "%d/%d", &backs, &rays) == 2 && rays > 0 && 2 * backs > rays)
+        fprintf(stderr, "ssaoval: warning: %s: view '%s' starts inside geometry (%d of %d probe rays "
+                        "meet the back of a surface)\n", sc->path, sc->view[0] ? sc->view : sc->name,
+                backs, rays);
     const float *mask = image_channel(ref, "mask");
     size_t n = (size_t)ref->width * ref->height;
     long surface = 0;
@@ -143,9 +152,15 @@ static int scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx 
     rtao_stats st;
     c->rd.progress = 0;
     c->ref = rtao_render(rs, &c->cam, &c->rd, &st, err);
+    int hits = 0, backs = 0;
+    double nearest;
+    rtao_probe(rs, c->cam.eye, &hits, &backs, &nearest);
     rtao_scene_destroy(rs);
     if (!c->ref)
         return -1;
+    /* Where the eye stands, kept with the reference (a cached one says it
+     * again without a BVH): check_view_surface warns of an eye inside. */
+    image_set_metaf(c->ref, "ssaoval.eye_backs", "%d/%d", backs, RTAO_PROBE_RAYS);
     stats->references_rendered++;
     stats->reference_seconds += st.seconds;
     image_set_meta(c->ref, "ssaoval.cache_key", key);

@@ -30,6 +30,7 @@ target_compile_definitions(test_reference PRIVATE SSAOVAL_SCENES_DIR="${CMAKE_SO
 
 # End-to-end: the CLI as a user runs it.
 add_test(NAME cli_e2e COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_e2e.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
+add_test(NAME views COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/views.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME corpus COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/corpus.sh $<TARGET_FILE:ssaoval> ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME bundled_scenes_regenerate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/regenerate.sh $<TARGET_FILE:ssaoval-gen-scenes> ${CMAKE_SOURCE_DIR}/scenes/bundled)
 add_test(NAME sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
@@ -42,5 +43,5 @@ add_test(NAME validator COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/validator.sh $<
 add_test(NAME hostile COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME verdicts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/verdicts.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME stability COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stability.sh $<TARGET_FILE:ssaoval>)
-set_tests_properties(cli_e2e corpus bundled_scenes_regenerate sweep report_browser gate ci_gate stability provenance distributed validator hostile verdicts
+set_tests_properties(cli_e2e corpus views bundled_scenes_regenerate sweep report_browser gate ci_gate stability provenance distributed validator hostile verdicts
   PROPERTIES ENVIRONMENT "${TEST_ENV}")

@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# ssaoval views: views worth measuring AO in, for scenes without cameras:
+# on the bundled room (inside) and on a third-party model of Debian's assimp
+# corpus (around it), each with at least the documented valid fraction,
+# ready to paste into a sweep (which then runs), the same for a seed; and a
+# view that starts inside a solid flagged by the sweep.
+set -uo pipefail
+bin=$1 root=$2
+. "$(dirname "$0")/lib.sh"
+export SSAOVAL_PROGRESS=0
+room=$root/scenes/bundled/room.gltf
+engine=/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb
+
+# valid_at_least OUT MIN COUNT: COUNT views printed, each "valid P%" >= MIN.
+valid_at_least() {
+  python3 - "$1" "$2" "$3" <<'PY'
+import re, sys
+text = open(sys.argv[1]).read()
+v = [int(x) for x in re.findall(r"valid (\d+)% at", text)]
+sys.exit(0 if len(v) == int(sys.argv[3]) and min(v) >= int(sys.argv[2]) else 1)
+PY
+}
+
+"$bin" views "$room" -n 3 --size 96x54 --sheet "$tmp/sheet.png" > "$tmp/room.out" 2>&1; rc=$?
+[ $rc = 0 ] && valid_at_least "$tmp/room.out" 50 3 && grep -q 'inside, 1.60 above the floor' "$tmp/room.out" && ok \
+  || bad "room: exit $rc, or views under 50% valid: $(cat "$tmp/room.out")"
+iinfo "$tmp/sheet.png" 2>/dev/null | grep -qE '496 x +98,' && ok || bad "the contact sheet: $(iinfo "$tmp/sheet.png" 2>&1)"
+
+# --json: a sweep file's views, the same bytes for the same seed.
+"$bin" views "$room" -n 3 --json > "$tmp/v1.json" && "$bin" views "$room" -n 3 --json > "$tmp/v2.json" \
+  && cmp -s "$tmp/v1.json" "$tmp/v2.json" && ok || bad "views --json differs between two runs of one seed"
+python3 - "$tmp/v1.json" "$room" "$tmp/sw.json" <<'PY' || bad "--json is not a views array"
+import json, sys
+views = json.load(open(sys.argv[1]))["views"]
+assert len(views) == 3 and all(set(v) == {"name", "look_from", "look_at", "yfov"} for v in views)
+json.dump({"size": [48, 27], "scenes": [{"file": sys.argv[2], "views": views}],
+           "ssao": {"kernel": [8], "noise": [4], "blur": [4], "repeat": 1},
+           "reference": {"stderr": 0.05, "max_spp": 16}, "converged": {"kernel": 16}}, open(sys.argv[3], "w"))
+PY
+"$bin" sweep "$tmp/sw.json" -o "$tmp/sw" > /dev/null 2> "$tmp/sw.err" && ! grep -q warning "$tmp/sw.err" && ok \
+  || bad "the proposed views do not sweep cleanly: $(cat "$tmp/sw.err")"
+
+# A third-party object with no inside: views around it, most pixels surface.
+if [ -f "$engine" ]; then
+  "$bin" views "$engine" -n 2 --size 96x54 > "$tmp/engine.out" 2>&1; rc=$?
+  [ $rc = 0 ] && valid_at_least "$tmp/engine.out" 50 2 && grep -q 'around the object' "$tmp/engine.out" && ok \
+    || bad "2CylinderEngine: exit $rc: $(cat "$tmp/engine.out")"
+else
+  bad "$engine missing (scripts/setup.sh installs assimp-testmodels)"
+fi
+
+# A view that starts inside a solid (the bundled sphere) is flagged by name.
+cat > "$tmp/inside.json" <<JSON
+{"size": [48, 27], "scenes": [{"file": "$root/scenes/bundled/sphere_plane.gltf",
+  "views": [{"name": "in_sphere", "look_from": [0, 0.5, 0], "look_at": [1, 0.5, 0]}]}],
+ "ssao": {"kernel": [8], "repeat": 1}, "reference": {"stderr": 0.05, "max_spp": 16}, "converged": {"kernel": 16}}
+JSON
+"$bin" sweep "$tmp/inside.json" -o "$tmp/in" > /dev/null 2> "$tmp/in.err"
+grep -q "view 'in_sphere' starts inside geometry" "$tmp/in.err" && ok || bad "a view inside the sphere was not flagged: $(cat "$tmp/in.err")"
+
+expect_error "-n: " "" "$bin" views "$room" -n 0
+expect_error "$tmp/none.gltf" "" "$bin" views "$tmp/none.gltf"
+finish
