@@ -18,6 +18,7 @@
 #include "jsonout.h"
 #include "metric.h"
 #include "report_model.h"
+#include "report_svg.h"
 #include "rtao_desc.h"
 #include "sweep.h"
 #include "version.h"
@@ -92,37 +93,6 @@ typedef enum dat_block {
     BLOCK_COUNT
 } dat_block;
 
-/* "k20 n4 b4", "hbao d8x4 n4 b4", "gtao s4x4 n4 b4": the settings that
- * differ across a scene, short; every method but the design's says its
- * name first. */
-static void short_label(const sweep_point *q, char *out, size_t size)
-{
-    char n[8], b[8];
-    snprintf(n, sizeof n, q->noise < 0 ? "-" : "%d", q->noise);
-    snprintf(b, sizeof b, q->blur < 0 ? "-" : "%d", q->blur);
-    if (q->method != SSAO_METHOD_SSAO) {
-        const sweep_point M = sweep_method_point(q->method, 0);
-        char extra[64] = "";
-        if (q->radius_scale != 1.0)
-            snprintf(extra, sizeof extra, " r%gx", q->radius_scale);
-        if (q->method == SSAO_METHOD_HBAO && q->angle_bias != M.angle_bias)
-            snprintf(extra + strlen(extra), sizeof extra - strlen(extra), " ab%g", q->angle_bias);
-        if (q->method == SSAO_METHOD_GTAO && q->falloff != M.falloff)
-            snprintf(extra + strlen(extra), sizeof extra - strlen(extra), " f%g", q->falloff);
-        snprintf(out, size, "%s %s%dx%d n%s b%s%s", ssao_method_name(q->method),
-                 q->method == SSAO_METHOD_HBAO ? "d" : "s", q->directions, q->steps, n, b, extra);
-        return;
-    }
-    const sweep_point D = sweep_design_point(0);
-    char extra[64] = "";
-    if (q->range_check != D.range_check)
-        snprintf(extra, sizeof extra, " %s", ssao_range_name(q->range_check));
-    if (q->radius_scale != 1.0)
-        snprintf(extra + strlen(extra), sizeof extra - strlen(extra), " r%gx", q->radius_scale);
-    if (q->bias != D.bias)
-        snprintf(extra + strlen(extra), sizeof extra - strlen(extra), " d%g", q->bias);
-    snprintf(out, size, "k%d n%s b%s%s", q->kernel, n, b, extra);
-}
 
 static int by_time(const void *a, const void *b)
 {
@@ -245,6 +215,47 @@ static int point_images(const char *dir, const sweep_plan *p, const report_scene
     return rc;
 }
 
+/* What the interactive plot opens: every candidate's SSAO as a PNG (the
+ * sweep writes points/SCENE/ID.ao.png; for a folder swept before it did, one
+ * is made in report/) and the reference at the scene's radius (report_svg.h). */
+static int candidate_images(const char *dir, const sweep_plan *p, const report_scene *s, ao_error *err)
+{
+    char path[1400], out[1400];
+    int rc = 0, have_ref = 0;
+    static const char *const ao[1] = {"ao"};
+    for (int i = 0; rc == 0 && i < s->n; i++) {
+        const report_row *r = &s->rows[i];
+        if (!report_candidate(r->pt))
+            continue;
+        sweep_point_path(dir, p, r->pt, ".ao.png", out, sizeof out);
+        int need_png = !fs_exists(out);
+        snprintf(out, sizeof out, "%s/report/%s-%s-ssao.png", dir, s->stem, r->pt->id);
+        need_png &= !fs_exists(out);
+        if (need_png) {
+            sweep_point_path(dir, p, r->pt, ".exr", path, sizeof path);
+            image *img = image_read(path, err);
+            if (!img)
+                return -1;
+            rc = image_write_png(img, ao, 1, out, err);
+            image_destroy(img);
+        }
+        const cJSON *refp = cJSON_GetObjectItemCaseSensitive(r->j, "reference");
+        if (rc == 0 && !have_ref && cJSON_IsString(refp)) {
+            image *ref = image_read(refp->valuestring, err);
+            if (!ref)
+                return -1;
+            char an[64], sn[64];
+            rtao_channels_of(ref, r->pt->radius, an, sn);
+            const char *const refch[1] = {an};
+            snprintf(out, sizeof out, "%s/report/%s-ref.png", dir, s->stem);
+            rc = image_write_png(ref, refch, 1, out, err);
+            image_destroy(ref);
+            have_ref = 1;
+        }
+    }
+    return rc;
+}
+
 /* ---- plots -------------------------------------------------------------- */
 
 /* One data file per scene: a block per plot (gnuplot's index). */
@@ -264,7 +275,7 @@ static int write_scene_data(const char *dir, const report_scene *s, int *blocks,
         if (!report_candidate(r->pt))
             continue;
         char lab[64];
-        short_label(r->pt, lab, sizeof lab);
+        report_short_label(r->pt, lab, sizeof lab);
         blocks[BLOCK_SETTINGS]++;
         fprintf(f, "%.6g %.6g %.6g %.6g %.6g %d %g %.6g %.6g %d \"%s\" %.6g %.6g %.6g %d\n", r->seconds * 1e3,
                 r->err, r->rmse, r->banding, r->noise, r->pt->kernel, r->pt->radius_scale,
@@ -282,7 +293,7 @@ static int write_scene_data(const char *dir, const report_scene *s, int *blocks,
         qsort(front, (size_t)nf, sizeof *front, by_time);
     for (int i = 0; i < nf; i++) {
         char lab[64];
-        short_label(front[i]->pt, lab, sizeof lab);
+        report_short_label(front[i]->pt, lab, sizeof lab);
         fprintf(f, "%.6g %.6g \"%s\"\n", front[i]->seconds * 1e3, front[i]->err, lab);
     }
     blocks[BLOCK_FRONT] = nf;
@@ -509,24 +520,7 @@ static int run_gnuplot(const char *gnuplot, const char *folder, const char *scri
 /* Every name and path in the page is data: text and attributes through
  * esc_html, each component of a link through esc_url. */
 
-/* "points/SCENE/IDSUFFIX", the scene's name and the id percent-encoded. */
-static void point_url(char *out, size_t size, const char *scene, const char *id,
-                      const char *suffix)
-{
-    char sn[200], in[300];
-    esc_url_to(sn, sizeof sn, scene);
-    esc_url_to(in, sizeof in, id);
-    snprintf(out, size, "points/%s/%s%s", sn, in, suffix);
-}
 
-/* "report/STEM-IDSUFFIX": the stem is plain already, the id is encoded. */
-static void report_url(char *out, size_t size, const char *stem, const char *id,
-                       const char *suffix)
-{
-    char in[300];
-    esc_url_to(in, sizeof in, id);
-    snprintf(out, size, "report/%s-%s%s", stem, in, suffix);
-}
 
 /* A path as a relative URL: each component encoded, the slashes kept (a
  * path from a results file cannot become "javascript:" or leave the
@@ -551,8 +545,8 @@ static void path_url(char *out, size_t size, const char *path)
 static void settings_cell(FILE *f, const report_row *r, const char *scene)
 {
     char lab[64], url[700];
-    short_label(r->pt, lab, sizeof lab);
-    point_url(url, sizeof url, scene, r->pt->id, ".json");
+    report_short_label(r->pt, lab, sizeof lab);
+    report_point_url(url, sizeof url, scene, r->pt->id, ".json");
     fprintf(f, "<a href=\"%s\" title=\"", url);
     esc_html(f, r->pt->id);
     fputs("\">", f);
@@ -605,7 +599,7 @@ static void setting_name(FILE *f, const report_row *r, const char *scene)
         return;
     }
     char lab[64];
-    short_label(r->pt, lab, sizeof lab);
+    report_short_label(r->pt, lab, sizeof lab);
     fputs("<span title=\"", f);
     esc_html(f, r->pt->id);
     fputs("\">", f);
@@ -718,7 +712,7 @@ static void point_section(FILE *f, const report_scene *s, const report_row *r, i
 {
     const char *n = s->sc->name;
     char img[800], link[1400], cap[512], lab[64];
-    short_label(r->pt, lab, sizeof lab);
+    report_short_label(r->pt, lab, sizeof lab);
     fprintf(f, "<h3>%s: %s (%s ", k == 0 ? "Design default" : "Least error", lab, s->metric);
     err_cell(f, r);
     fputs(", ", f);
@@ -726,25 +720,25 @@ static void point_section(FILE *f, const report_scene *s, const report_row *r, i
     fputs(" ms)</h3>\n", f);
     if (r->n > 1)
         fprintf(f, "<p>Images: seed %u of the %d averaged.</p>\n", r->pt->seed, r->n);
-    point_url(link, sizeof link, n, r->pt->id, ".exr");
-    report_url(img, sizeof img, s->stem, r->pt->id, "-ssao.png");
+    report_point_url(link, sizeof link, n, r->pt->id, ".exr");
+    report_file_url(img, sizeof img, s->stem, r->pt->id, "-ssao.png");
     snprintf(cap, sizeof cap, "%s %s",
              r->pt->method == SSAO_METHOD_SSAO ? "SSAO" : ssao_method_name(r->pt->method),
              r->pt->id);
     figure(f, img, link, cap);
-    report_url(img, sizeof img, s->stem, r->pt->id, "-ref.png");
+    report_file_url(img, sizeof img, s->stem, r->pt->id, "-ref.png");
     const cJSON *refp = cJSON_GetObjectItemCaseSensitive(r->j, "reference");
     if (cJSON_IsString(refp))
         path_url(link, sizeof link, refp->valuestring);
     snprintf(cap, sizeof cap, "reference (ray traced), radius %g", r->pt->radius);
     figure(f, img, link, cap);
-    report_url(img, sizeof img, s->stem, r->pt->id, "-heat.png");
-    point_url(link, sizeof link, n, r->pt->id, ".json");
+    report_file_url(img, sizeof img, s->stem, r->pt->id, "-heat.png");
+    report_point_url(link, sizeof link, n, r->pt->id, ".json");
     const cJSON *mj = cJSON_GetObjectItemCaseSensitive(r->j, "metrics");
     snprintf(cap, sizeof cap, "signed error SSAO - reference, |max| %.3f", jsonout_num(mj, "max_abs"));
     figure(f, img, link, cap);
     if (s->has_banding) {
-        report_url(img, sizeof img, s->stem, r->pt->id, "-band.png");
+        report_file_url(img, sizeof img, s->stem, r->pt->id, "-band.png");
         snprintf(cap, sizeof cap, "band edges found: red SSAO's, blue the reference's (banding %.3g)",
                  jsonout_num(mj, "banding"));
         figure(f, img, img, cap);
@@ -760,12 +754,12 @@ static void point_section(FILE *f, const report_scene *s, const report_row *r, i
           "<button data-zoom=\"-1\">&minus;</button><button data-zoom=\"1\">+</button> "
           "<span class=\"readout\">point at a pixel</span></div>"
           "<canvas></canvas></div>\n", f);
-    report_url(img, sizeof img, s->stem, r->pt->id, "-data.js");
+    report_file_url(img, sizeof img, s->stem, r->pt->id, "-data.js");
     fprintf(f, "<script src=\"%s\"></script>\n", img);
     if (k == 0) {
-        point_url(link, sizeof link, n, r->pt->id, ".phong_noao.png");
+        report_point_url(link, sizeof link, n, r->pt->id, ".phong_noao.png");
         figure(f, link, link, "Phong composite, SSAO off");
-        point_url(link, sizeof link, n, r->pt->id, ".phong.png");
+        report_point_url(link, sizeof link, n, r->pt->id, ".phong.png");
         figure(f, link, link, "Phong composite, SSAO on");
     }
 }
@@ -776,7 +770,16 @@ static void scene_section(FILE *f, const char *dir, const report_scene *s)
     const char *n = s->sc->name;
     fputs("<h2 id=\"", f), esc_html(f, n);
     fputs("\">", f), esc_html(f, n);
-    fputs("</h2>\n<p>", f), esc_html(f, s->sc->path);
+    fputs("</h2>\n", f);
+    /* The view at a glance: its reference, small. */
+    char thumb[1600];
+    snprintf(thumb, sizeof thumb, "%s/report/%s-ref.png", dir, s->stem);
+    if (fs_exists(thumb))
+        fprintf(f, "<img class=\"thumb\" src=\"report/%s-ref.png\" alt=\"the view\" "
+                   "style=\"float:right;width:192px;image-rendering:auto;border:1px solid #ccc\">", s->stem);
+    fputs("<p>", f), esc_html(f, s->sc->path);
+    if (s->sc->view[0])
+        fputs(", view <b>", f), esc_html(f, s->sc->view), fputs("</b>", f);
     fprintf(f, ", %dx%d, radius %g", s->sc->width, s->sc->height, s->sc->ao_radius);
     if (s->sc->measures[0])
         fputs("; measures <b>", f), esc_html(f, s->sc->measures), fputs("</b>", f);
@@ -810,6 +813,7 @@ static void scene_section(FILE *f, const char *dir, const report_scene *s)
                    "alt=\"%s\"></a></figure>", s->stem, s->stem, kinds[k], kinds[k]);
     }
     fputs("</div>\n", f);
+    report_svg_plot(f, dir, s);
     recommendations(f, s->rows, s->n, s->metric, n, s->def >= 0 ? &s->rows[s->def] : NULL, s->seeds);
 }
 
@@ -945,11 +949,12 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
         for (int si = 0; si < p->scene_count; si++)
             scene_section(f, dir, &sr[si]);
         fputs(VIEWER_JS, f);
+        fputs(REPORT_SVG_JS, f);
         fputs("<script>\n// For tests and for readers: count images that failed to load.\n"
               "window.addEventListener('load', function () {\n"
               "  var imgs = document.images, broken = 0;\n"
               "  for (var i = 0; i < imgs.length; i++)\n"
-              "    if (!imgs[i].complete || imgs[i].naturalWidth === 0) broken++;\n"
+              "    if (imgs[i].getAttribute('src') && (!imgs[i].complete || imgs[i].naturalWidth === 0)) broken++;\n"
               "  document.body.setAttribute('data-images', String(imgs.length));\n"
               "  document.body.setAttribute('data-broken-images', String(broken));\n"
               "});\n</script>\n</body></html>\n", f);
@@ -986,6 +991,8 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
             rc = point_images(dir, p, s, &s->rows[s->def], err);
         if (rc == 0 && s->best >= 0 && s->best != s->def)
             rc = point_images(dir, p, s, &s->rows[s->best], err);
+        if (rc == 0)
+            rc = candidate_images(dir, p, s, err);
     }
     if (rc == 0) {
         snprintf(path, sizeof path, "%s/report/all.dat", dir);
@@ -995,7 +1002,7 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
             if (isfinite(all[k].err)) {
                 all_points++;
                 char lab[64];
-                short_label(all[k].pt, lab, sizeof lab);
+                report_short_label(all[k].pt, lab, sizeof lab);
                 fprintf(f, "%.6g %.6g %d \"%s\" %d\n", all[k].seconds * 1e3, all[k].err,
                         all[k].pareto, lab, all[k].pt->is_default);
             }

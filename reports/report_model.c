@@ -367,3 +367,54 @@ void report_model_destroy(report_model *m)
     sweep_plan_destroy(m->plan);
     free(m);
 }
+
+/* "k20 n4 b4", "hbao d8x4 n4 b4", "gtao s4x4 n4 b4": the settings that
+ * differ across a scene, short; every method but the design's says its
+ * name first. */
+void report_short_label(const sweep_point *q, char *out, size_t size)
+{
+    char n[8], b[8];
+    snprintf(n, sizeof n, q->noise < 0 ? "-" : "%d", q->noise);
+    snprintf(b, sizeof b, q->blur < 0 ? "-" : "%d", q->blur);
+    if (q->method != SSAO_METHOD_SSAO) {
+        const sweep_point M = sweep_method_point(q->method, 0);
+        char extra[64] = "";
+        if (q->radius_scale != 1.0)
+            snprintf(extra, sizeof extra, " r%gx", q->radius_scale);
+        if (q->method == SSAO_METHOD_HBAO && q->angle_bias != M.angle_bias)
+            snprintf(extra + strlen(extra), sizeof extra - strlen(extra), " ab%g", q->angle_bias);
+        if (q->method == SSAO_METHOD_GTAO && q->falloff != M.falloff)
+            snprintf(extra + strlen(extra), sizeof extra - strlen(extra), " f%g", q->falloff);
+        snprintf(out, size, "%s %s%dx%d n%s b%s%s", ssao_method_name(q->method),
+                 q->method == SSAO_METHOD_HBAO ? "d" : "s", q->directions, q->steps, n, b, extra);
+        return;
+    }
+    const sweep_point D = sweep_design_point(0);
+    char extra[64] = "";
+    if (q->range_check != D.range_check)
+        snprintf(extra, sizeof extra, " %s", ssao_range_name(q->range_check));
+    if (q->radius_scale != 1.0)
+        snprintf(extra + strlen(extra), sizeof extra - strlen(extra), " r%gx", q->radius_scale);
+    if (q->bias != D.bias)
+        snprintf(extra + strlen(extra), sizeof extra - strlen(extra), " d%g", q->bias);
+    snprintf(out, size, "k%d n%s b%s%s", q->kernel, n, b, extra);
+}
+
+/* "points/SCENE/IDSUFFIX", the scene's name and the id percent-encoded. */
+void report_point_url(char *out, size_t size, const char *scene, const char *id,
+                      const char *suffix)
+{
+    char sn[200], in[300];
+    esc_url_to(sn, sizeof sn, scene);
+    esc_url_to(in, sizeof in, id);
+    snprintf(out, size, "points/%s/%s%s", sn, in, suffix);
+}
+
+/* "report/STEM-IDSUFFIX": the stem is plain already, the id is encoded. */
+void report_file_url(char *out, size_t size, const char *stem, const char *id,
+                       const char *suffix)
+{
+    char in[300];
+    esc_url_to(in, sizeof in, id);
+    snprintf(out, size, "report/%s-%s%s", stem, in, suffix);
+}

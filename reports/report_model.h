@@ -109,4 +109,12 @@ void report_mark_pareto(report_row *r, int n);
  * the budget. def NULL: budget is in seconds. */
 report_pick report_budget_pick(const report_row *rows, int n, const report_row *def, double budget);
 
+/* One name per setting: "k20 n4 b4", "hbao d8x4 n4 b4" (what differs across
+ * a scene, short); plots and tables use it, the full id on hover. */
+void report_short_label(const sweep_point *q, char *out, size_t size);
+/* "points/SCENE/IDSUFFIX", each component percent-encoded. */
+void report_point_url(char *out, size_t size, const char *scene, const char *id, const char *suffix);
+/* "report/STEM-IDSUFFIX": the stem is plain already, the id is encoded. */
+void report_file_url(char *out, size_t size, const char *stem, const char *id, const char *suffix);
+
 #endif

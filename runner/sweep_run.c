@@ -465,6 +465,11 @@ static int finish_point(const sweep_plan *p, const sweep_point *q, const scene_c
         for (int k = 0; k < 3; k++)
             image_remove_channel(img, on[k]), image_remove_channel(img, off[k]);
     }
+    if (!q->converged) { /* what the report's plot opens (report_svg.h) */
+        static const char *const ao[1] = {"ao"};
+        sweep_point_path(dir, p, q, ".ao.png", path, sizeof path);
+        rc |= image_write_png(img, ao, 1, path, err);
+    }
     metric_result m;
     rc = rc ? rc : compare_to_ref(img, c->ref, q->radius, &m, err);
     if (rc == 0) {

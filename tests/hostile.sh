@@ -66,7 +66,7 @@ class P(html.parser.HTMLParser):
 p = P(); p.feed(page)
 bad = []
 # Only the page's own tags: none from the strings (img onerror, b, script inline).
-if p.tags.count("img") != page.count("<img src="):
+if p.tags.count("img") != page.count("<img "):
     bad.append("img")
 if "<b>sweep" in page or "onerror=alert" in page.replace("&lt;img src=x onerror=alert(3)&gt;", ""):
     bad.append("raw markup")

@@ -35,6 +35,18 @@ for fact in "ssaoval 0" "GL renderer: llvmpipe" "Machine: Linux" "generated 20" 
             "interleaved over each view"; do
   grep -qF -- "$fact" "$page" && ok || bad "the page does not state '$fact'"
 done
+# One interactive plot per view, a point per candidate setting, each naming
+# its setting and linking to its JSON and images (which exist).
+python3 - "$page" <<'PY' && ok || bad "the interactive plots: missing points or images"
+import os, re, sys
+page = sys.argv[1]; base = os.path.dirname(page); html = open(page).read()
+plots = html.count('<div class="svgplot">')
+pts = re.findall(r'<a class="pt" href="([^"]+)" data-img="([^"]+)" data-ref="([^"]+)" data-label="([^"]+)"', html)
+files = {f for p in pts for f in p[:3]}
+ok = plots == 2 and len(pts) >= 10 and all(os.path.exists(os.path.join(base, f)) for f in files)
+ok = ok and 'the design default' in html and html.count('class="frontlabel"') >= 2
+sys.exit(0 if ok else 1)
+PY
 # What the page recommends, as data: every view's front and budget picks.
 python3 - "$tmp/r/report/verdicts.json" <<'PY' && ok || bad "report/verdicts.json: missing or incomplete"
 import json, sys
@@ -71,6 +83,11 @@ else
   grep -q 'data-readout="pixel [0-9]*,[0-9]*: ssao [0-9.]*  ref [0-9.]*  error' "$tmp/self.html" \
     && ok || bad "no pixel readout: $(grep -o 'data-readout="[^"]*"' "$tmp/self.html")"
   ! grep -q 'CONSOLE' "$tmp/self.txt" && ok || bad "console messages in the viewer: $(grep CONSOLE "$tmp/self.txt" | head -3)"
+  # The interactive plot: hovering a point names it, clicking opens its
+  # images (the image loads), in the page's self-test.
+  grep -q 'data-plot-hover="true"' "$tmp/self.html" && ok || bad "hovering a plotted point named nothing"
+  grep -q 'data-plot-click="true"' "$tmp/self.html" && grep -q 'data-plot-click-image="true"' "$tmp/self.html" \
+    && ok || bad "clicking a plotted point did not open its image"
   if [ -n "$shot" ]; then
     timeout 120 "$browser" "${flags[@]}" --window-size=1400,3000 --screenshot="$shot" "file://$page" > /dev/null 2>&1
     [ -s "$shot" ] && ok || bad "no screenshot at $shot"

@@ -1,0 +1,186 @@
+/* report_svg: a scene's error against frame time as an SVG in the page, for
+ * hovering and clicking (the gnuplot PNGs beside it are for print):
+ * hovering a point names its setting, error, time and fetches; clicking
+ * opens its images (SSAO, reference) in place, or its JSON without
+ * JavaScript. Plain SVG and a few lines of script, so the page still opens
+ * offline from disk. */
+#include "report_svg.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "escape.h"
+#include "fsutil.h"
+#include "sweep.h"
+
+enum { SVG_W = 720, SVG_H = 380, ML = 64, MR = 16, MT = 16, MB = 44 };
+
+static int by_seconds(const void *a, const void *b)
+{
+    const report_row *x = *(const report_row *const *)a, *y = *(const report_row *const *)b;
+    return (x->seconds > y->seconds) - (x->seconds < y->seconds);
+}
+
+/* A "nice" step for about n ticks over span. */
+static double tick_step(double span, int n)
+{
+    double raw = span / n, p = pow(10, floor(log10(raw))), f = raw / p;
+    return (f < 1.5 ? 1 : f < 3.5 ? 2 : f < 7.5 ? 5 : 10) * p;
+}
+
+void report_svg_plot(FILE *f, const char *dir, const report_scene *s)
+{
+    const report_row **rows = malloc((size_t)(s->n ? s->n : 1) * sizeof *rows);
+    int n = 0;
+    double t0 = INFINITY, t1 = -INFINITY, e0 = INFINITY, e1 = -INFINITY;
+    for (int i = 0; rows && i < s->n; i++) {
+        const report_row *r = &s->rows[i];
+        if (!report_candidate(r->pt) || !(r->seconds > 0) || !isfinite(r->err))
+            continue;
+        rows[n++] = r;
+        t0 = fmin(t0, r->seconds), t1 = fmax(t1, r->seconds), e0 = fmin(e0, r->err), e1 = fmax(e1, r->err);
+    }
+    if (n < 2) {
+        free(rows);
+        return;
+    }
+    qsort(rows, (size_t)n, sizeof *rows, by_seconds);
+    double lx0 = log10(t0 * 1e3) - 0.05, lx1 = log10(t1 * 1e3) + 0.05, pad = 0.05 * (e1 - e0 + 1e-9);
+    e0 -= pad, e1 += pad;
+    double pw = SVG_W - ML - MR, ph = SVG_H - MT - MB;
+#define X(sec) (ML + (log10((sec) * 1e3) - lx0) / (lx1 - lx0) * pw)
+#define Y(err) (MT + (e1 - (err)) / (e1 - e0) * ph)
+    fprintf(f, "<div class=\"svgplot\"><svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" "
+               "viewBox=\"0 0 %d %d\" role=\"img\" aria-label=\"", SVG_W, SVG_H, SVG_W, SVG_H);
+    esc_html(f, s->metric);
+    fputs(" against frame time\">\n<rect x=\"0\" y=\"0\" width=\"100%\" height=\"100%\" fill=\"#fff\"/>\n", f);
+    /* Axes and ticks: decades (and 2, 5) of ms; a nice step of error. */
+    fprintf(f, "<g stroke=\"#ccc\" font-size=\"10\" fill=\"#444\">\n");
+    for (int d = (int)floor(lx0); d <= (int)ceil(lx1); d++)
+        for (int m = 1; m <= 5; m += m == 1 ? 1 : 3) {
+            double l = d + log10(m);
+            if (l < lx0 || l > lx1)
+                continue;
+            double x = ML + (l - lx0) / (lx1 - lx0) * pw;
+            fprintf(f, "<line x1=\"%.1f\" y1=\"%d\" x2=\"%.1f\" y2=\"%d\"/><text x=\"%.1f\" y=\"%d\" "
+                       "stroke=\"none\" text-anchor=\"middle\">%g</text>\n", x, MT, x, SVG_H - MB, x,
+                    SVG_H - MB + 14, pow(10, l));
+        }
+    double step = tick_step(e1 - e0, 5);
+    for (double e = ceil(e0 / step) * step; e <= e1; e += step)
+        fprintf(f, "<line x1=\"%d\" y1=\"%.1f\" x2=\"%d\" y2=\"%.1f\"/><text x=\"%d\" y=\"%.1f\" "
+                   "stroke=\"none\" text-anchor=\"end\">%.3g</text>\n", ML, Y(e), SVG_W - MR, Y(e), ML - 4,
+                Y(e) + 3, e);
+    fprintf(f, "<text x=\"%d\" y=\"%d\" stroke=\"none\" text-anchor=\"middle\">frame time (ms, log)</text>"
+               "<text x=\"12\" y=\"%d\" stroke=\"none\" transform=\"rotate(-90 12 %d)\" text-anchor=\"middle\">",
+            ML + (int)pw / 2, SVG_H - 8, MT + (int)ph / 2, MT + (int)ph / 2);
+    esc_html(f, s->metric);
+    fputs("</text></g>\n", f);
+    /* The front as a line, under the points: its confident members, which
+     * fall in error as time grows (the ties are hollow marks beside it). */
+    fputs("<polyline fill=\"none\" stroke=\"#cc2222\" stroke-width=\"1.5\" points=\"", f);
+    for (int i = 0; i < n; i++)
+        if (rows[i]->pareto == 1)
+            fprintf(f, "%.1f,%.1f ", X(rows[i]->seconds), Y(rows[i]->err));
+    fputs("\"/>\n", f);
+    for (int i = 0; i < n; i++) {
+        const report_row *r = rows[i];
+        char lab[64], json[700], img[700], ref[700];
+        report_short_label(r->pt, lab, sizeof lab);
+        report_point_url(json, sizeof json, s->sc->name, r->pt->id, ".json");
+        /* The sweep's PNG of the point, else the one the report made. */
+        char at[1400];
+        snprintf(at, sizeof at, "%s/points/%s/%s.ao.png", dir, s->sc->name, r->pt->id);
+        report_point_url(img, sizeof img, s->sc->name, r->pt->id, ".ao.png");
+        if (!fs_exists(at))
+            report_file_url(img, sizeof img, s->stem, r->pt->id, "-ssao.png");
+        snprintf(ref, sizeof ref, "report/%s-ref.png", s->stem); /* every candidate's radius */
+        double x = X(r->seconds), y = Y(r->err);
+        fprintf(f, "<a class=\"pt\" href=\"%s\" data-img=\"%s\" data-ref=\"%s\" data-label=\"", json, img, ref);
+        esc_html(f, lab);
+        fprintf(f, "\" data-text=\"");
+        esc_html(f, lab);
+        fprintf(f, ": %s %.4g, %.2f ms (%.2f to %.2f), %g fetches/px%s%s\">", s->metric, r->err,
+                r->seconds * 1e3, r->t_lo * 1e3, r->t_hi * 1e3, r->fetches,
+                r->pareto == 1 ? ", on the front" : r->pareto == 2 ? ", on the front (tie)" : "",
+                r->pt->is_default ? ", the design default" : "");
+        if (r->pt->is_default)
+            fprintf(f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"10\" height=\"10\" transform=\"rotate(45 %.1f %.1f)\" "
+                       "fill=\"none\" stroke=\"#2255cc\" stroke-width=\"2\"/>", x - 5, y - 5, x, y);
+        fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%d\" fill=\"%s\" stroke=\"%s\" stroke-width=\"1.5\"><title>",
+                x, y, r->pareto ? 5 : 3, r->pareto == 1 ? "#cc2222" : r->pareto == 2 ? "#fff" : "#888",
+                r->pareto ? "#cc2222" : "#888");
+        esc_html(f, r->pt->id);
+        fputs("</title></circle></a>\n", f);
+    }
+    /* Labels of the front where they fit: above its point, else below it,
+     * never over a label drawn already (the table carries the rest). */
+    double (*box)[3] = malloc((size_t)n * sizeof *box); /* x, y, width of each drawn label */
+    int nbox = 0;
+    for (int i = 0; box && i < n; i++) {
+        const report_row *r = rows[i];
+        if (!r->pareto)
+            continue;
+        char lab[64];
+        report_short_label(r->pt, lab, sizeof lab);
+        double wlab = 6.0 * (double)strlen(lab), x = X(r->seconds) + 7, y = 0;
+        if (x + wlab > SVG_W)
+            x -= wlab + 14;
+        int placed = 0;
+        for (int below = 0; below < 2 && !placed; below++) {
+            y = Y(r->err) + (below ? 14 : -6);
+            placed = 1;
+            for (int k = 0; k < nbox && placed; k++)
+                placed = !(x < box[k][0] + box[k][2] && x + wlab > box[k][0] && fabs(y - box[k][1]) < 12);
+        }
+        if (!placed)
+            continue;
+        box[nbox][0] = x, box[nbox][1] = y, box[nbox][2] = wlab, nbox++;
+        fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"10\" fill=\"#a11\" class=\"frontlabel\">", x, y);
+        esc_html(f, lab);
+        fputs("</text>\n", f);
+    }
+    free(box);
+#undef X
+#undef Y
+    fputs("</svg><div class=\"svgread\">hover a point for its setting; click it for its images</div></div>\n", f);
+    free(rows);
+}
+
+const char REPORT_SVG_JS[] =
+    "<div id=\"ptbox\" style=\"display:none;position:fixed;top:8%;left:8%;right:8%;background:#fff;"
+    "border:2px solid #335;padding:0.6em;z-index:9;box-shadow:0 4px 20px #0006\"><div id=\"pttext\"></div>"
+    "<img id=\"ptimg\" alt=\"SSAO\" style=\"width:45%;image-rendering:pixelated\"> "
+    "<img id=\"ptref\" alt=\"reference\" style=\"width:45%;image-rendering:pixelated\">"
+    "<p><a id=\"ptjson\" href=\"#\">its JSON</a> &middot; click anywhere to close</p></div>\n"
+    "<script>\n"
+    "(function () {\n"
+    "  var box = document.getElementById('ptbox');\n"
+    "  box.addEventListener('click', function () { box.style.display = 'none'; });\n"
+    "  document.querySelectorAll('.svgplot').forEach(function (p) {\n"
+    "    var read = p.querySelector('.svgread');\n"
+    "    p.querySelectorAll('a.pt').forEach(function (a) {\n"
+    "      a.addEventListener('mouseover', function () { read.textContent = a.getAttribute('data-text'); });\n"
+    "      a.addEventListener('click', function (e) { e.preventDefault();\n"
+    "        document.getElementById('pttext').textContent = a.getAttribute('data-text');\n"
+    "        document.getElementById('ptimg').src = a.getAttribute('data-img');\n"
+    "        document.getElementById('ptref').src = a.getAttribute('data-ref');\n"
+    "        document.getElementById('ptjson').href = a.getAttribute('href');\n"
+    "        box.style.display = 'block'; });\n"
+    "    });\n"
+    "  });\n"
+    "  window.addEventListener('load', function () {\n"
+    "    if (location.hash !== '#selftest') return;\n"
+    "    var a = document.querySelector('.svgplot a.pt'); if (!a) return;\n"
+    "    a.dispatchEvent(new MouseEvent('mouseover', {bubbles: true}));\n"
+    "    var said = a.closest('.svgplot').querySelector('.svgread').textContent;\n"
+    "    document.body.setAttribute('data-plot-hover', String(said === a.getAttribute('data-text')));\n"
+    "    a.dispatchEvent(new MouseEvent('click', {bubbles: true, cancelable: true}));\n"
+    "    var img = document.getElementById('ptimg');\n"
+    "    img.addEventListener('load', function () { document.body.setAttribute('data-plot-click-image', String(img.naturalWidth > 0)); });\n"
+    "    document.body.setAttribute('data-plot-click', String(box.style.display === 'block' &&\n"
+    "      img.getAttribute('src') === a.getAttribute('data-img')));\n"
+    "  });\n"
+    "})();\n"
+    "</script>\n";
