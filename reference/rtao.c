@@ -163,6 +163,26 @@ typedef struct worker_stats {
 } worker_stats;
 
 /* Face normal of a scene triangle, in double for accuracy, normalised. */
+/* The first surface along one ray, from tnear on (primary rays, probes). */
+static void first_hit(const rtao_scene *rs, const double org[3], const double dir[3], float tnear,
+                      struct RTCRayHit *rh)
+{
+    struct RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    rh->ray.org_x = (float)org[0], rh->ray.org_y = (float)org[1], rh->ray.org_z = (float)org[2];
+    rh->ray.dir_x = (float)dir[0], rh->ray.dir_y = (float)dir[1], rh->ray.dir_z = (float)dir[2];
+    rh->ray.tnear = tnear;
+    rh->ray.tfar = INFINITY;
+    rh->ray.time = 0.0f;
+    rh->ray.mask = 0xffffffffu;
+    rh->ray.id = 0;
+    rh->ray.flags = 0;
+    rh->hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh->hit.primID = RTC_INVALID_GEOMETRY_ID;
+    rh->hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(rs->bvh, &ctx, rh);
+}
+
 static void triangle_normal(const scene *s, uint32_t tri, double n[3])
 {
     const uint32_t *t = &s->indices[(size_t)tri * 3];
@@ -200,21 +220,8 @@ static int primary_hit(render_job *job, int x, int y, pixel_hit *h, worker_stats
     double org[3], dir[3];
     camera_ray(cam, x + 0.5, y + 0.5, org, dir);
 
-    struct RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
     struct RTCRayHit rh;
-    rh.ray.org_x = (float)org[0], rh.ray.org_y = (float)org[1], rh.ray.org_z = (float)org[2];
-    rh.ray.dir_x = (float)dir[0], rh.ray.dir_y = (float)dir[1], rh.ray.dir_z = (float)dir[2];
-    rh.ray.tnear = (float)cam->znear;
-    rh.ray.tfar = INFINITY;
-    rh.ray.time = 0.0f;
-    rh.ray.mask = 0xffffffffu;
-    rh.ray.id = 0;
-    rh.ray.flags = 0;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(rs->bvh, &ctx, &rh);
+    first_hit(rs, org, dir, (float)cam->znear, &rh);
     ws->rays++;
 
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
@@ -646,21 +653,8 @@ static const char *estimator_name(rtao_estimator e)
 
 double rtao_cast(const rtao_scene *rs, const double org[3], const double dir[3], int *back)
 {
-    struct RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
     struct RTCRayHit rh;
-    rh.ray.org_x = (float)org[0], rh.ray.org_y = (float)org[1], rh.ray.org_z = (float)org[2];
-    rh.ray.dir_x = (float)dir[0], rh.ray.dir_y = (float)dir[1], rh.ray.dir_z = (float)dir[2];
-    rh.ray.tnear = 0.0f;
-    rh.ray.tfar = INFINITY;
-    rh.ray.time = 0.0f;
-    rh.ray.mask = 0xffffffffu;
-    rh.ray.id = 0;
-    rh.ray.flags = 0;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(rs->bvh, &ctx, &rh);
+    first_hit(rs, org, dir, 0.0f, &rh);
     if (back)
         *back = 0;
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
