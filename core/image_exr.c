@@ -73,6 +73,9 @@ int image_write_exr(const image *img, const char *path, ao_error *err)
     ok &= exr_add_part(ctx, "ssaoval", EXR_STORAGE_SCANLINE, &part) == EXR_ERR_SUCCESS;
     ok &= exr_initialize_required_attr_simple(ctx, part, img->width, img->height,
                                               EXR_COMPRESSION_ZIP) == EXR_ERR_SUCCESS;
+    /* zlib's fastest level: a sweep writes hundreds of these, and level 6
+     * took a tenth of a warm main job for files a few percent smaller. */
+    ok &= exr_set_zip_compression_level(ctx, part, 1) == EXR_ERR_SUCCESS;
     for (int c = 0; ok && c < img->channel_count; c++)
         ok &= exr_add_channel(ctx, part, img->names[c], EXR_PIXEL_FLOAT,
                               EXR_PERCEPTUALLY_LINEAR, 1, 1) == EXR_ERR_SUCCESS;
