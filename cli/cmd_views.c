@@ -29,6 +29,9 @@ static const char help[] =
 /* What a proposed view must see: surface on at least this fraction of its
  * pixels (as a sweep demands at least 1%, and 64 pixels). */
 #define VIEWS_MIN_VALID 0.5
+/* An eye inside stands in a space whose probe rays meet surfaces this far
+ * away on average, at least (a fraction of the scene's diagonal). */
+#define INSIDE_MIN_EXTENT 0.1
 enum { PROBE_W = 64, PROBE_H = 36, MAX_EYES = 48, YAWS = 8 };
 
 typedef struct view {
@@ -87,32 +90,39 @@ static image *judge(rtao_scene *rs, const view *v, double yfov, int w, int h, do
 /* Candidate eyes inside the scene: points in free space (clearance from
  * every surface) that most directions see a surface from (enclosed), lifted
  * to a person's eye height above the floor below them. */
-static int inside_eyes(const rtao_scene *rs, const scene *s, uint32_t seed, double clearance, view *out, int cap)
+static int inside_eyes(const rtao_scene *rs, const scene *s, uint32_t seed, double clearance, double diag,
+                       view *out, int cap)
 {
     double lo[3], hi[3];
     for (int a = 0; a < 3; a++)
         lo[a] = s->bounds_min[a] - s->origin[a], hi[a] = s->bounds_max[a] - s->origin[a];
     rng_pcg32 r = rng_pcg32_seed(seed, 11);
     int n = 0;
-    for (int tries = 0; tries < 2000 && n < cap; tries++) {
+    int tries = 0;
+    double extent = 0;
+    for (; tries < 2000 && n < cap; tries++) {
         double p[3];
         for (int a = 0; a < 3; a++)
             p[a] = lo[a] + (hi[a] - lo[a]) * (rng_pcg32_next(&r) + 0.5) / 4294967296.0;
         int hits, backs;
         double nearest;
-        rtao_probe(rs, p, &hits, &backs, &nearest);
+        rtao_probe(rs, p, &hits, &backs, &nearest, &extent);
         if (hits < 12 || backs * 2 > hits || nearest < clearance)
             continue; /* outside, inside a solid, or too close to a wall */
         const double down[3] = {0, -1, 0}, upv[3] = {0, 1, 0};
         double f = rtao_cast(rs, p, down, NULL), c = rtao_cast(rs, p, upv, NULL);
         if (!isfinite(f) || !isfinite(c))
             continue;
-        /* A person's eyes: 1.6 above the floor in a room tall enough for
-         * one (glTF is in metres), else halfway up. */
-        double gap = f + c, lift = gap >= 2.0 ? fmin(1.6, gap - clearance) : 0.5 * gap;
+        /* A person's eyes: 1.6 above the floor in a room of a person's
+         * size (2 to 20 tall: glTF is in metres), else halfway up (a model
+         * in other units). */
+        double gap = f + c, lift = gap >= 2.0 && gap <= 20.0 ? fmin(1.6, gap - clearance) : 0.5 * gap;
         view v = {.eye = {p[0], p[1] - f + lift, p[2]}, .inside = 1, .floor_gap = lift};
-        rtao_probe(rs, v.eye, &hits, &backs, &nearest);
-        if (hits < 12 || backs * 2 > hits || nearest < 0.5 * clearance)
+        rtao_probe(rs, v.eye, &hits, &backs, &nearest, &extent);
+        /* A place to stand: an enclosure a good part of the scene across (a
+         * room of a level or a house), not a pocket of a machine (a
+         * cylinder's bore, seen from outside instead). */
+        if (hits < 12 || backs * 2 > hits || nearest < 0.5 * clearance || extent < INSIDE_MIN_EXTENT * diag)
             continue;
         v.clearance = nearest;
         out[n++] = v;
@@ -145,7 +155,7 @@ static int around_eyes(const rtao_scene *rs, const scene *s, double yfov_deg, do
                     v.eye[a] = c[a] + dist * d[a], v.dir[a] = -d[a];
                 int hits, backs;
                 double nearest;
-                rtao_probe(rs, v.eye, &hits, &backs, &nearest);
+                rtao_probe(rs, v.eye, &hits, &backs, &nearest, NULL);
                 if (nearest < clearance)
                     continue;
                 v.clearance = isfinite(nearest) ? nearest : dist;
@@ -291,7 +301,7 @@ int cmd_views(int argc, char **argv)
         radius = s->defaults.has_ao_radius ? s->defaults.ao_radius : 0.01 * diag;
     double clearance = fmax(2 * radius, 0.02 * diag);
     view *cand = calloc((size_t)MAX_EYES * YAWS, sizeof *cand), *eyes = calloc(MAX_EYES, sizeof *eyes);
-    int ne = cand && eyes ? inside_eyes(rs, s, seed, clearance, eyes, MAX_EYES) : 0, nc = 0;
+    int ne = cand && eyes ? inside_eyes(rs, s, seed, clearance, diag, eyes, MAX_EYES) : 0, nc = 0;
     int inside = ne >= 1;
     if (!inside)
         ne = eyes ? around_eyes(rs, s, yfov, clearance, eyes, MAX_EYES) : 0;
@@ -341,7 +351,7 @@ int cmd_views(int argc, char **argv)
             printf("%s  --look-from %.4g,%.4g,%.4g --look-at %.4g,%.4g,%.4g --yfov %g\n", name, from[0], from[1],
                    from[2], at[0], at[1], at[2], yfov);
             if (v->inside)
-                printf("        valid %.0f%% at %dx%d; inside, %.2f above the floor, %.2f from the nearest "
+                printf("        valid %.0f%% at %dx%d; inside, %.3g above the floor, %.3g from the nearest "
                        "surface; %.0f%% of the pixels in crease or contact shadow\n",
                        100 * valid, w, h, v->floor_gap, v->clearance, 100 * structure);
             else

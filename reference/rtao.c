@@ -666,7 +666,8 @@ double rtao_cast(const rtao_scene *rs, const double org[3], const double dir[3],
     return rh.ray.tfar;
 }
 
-void rtao_probe(const rtao_scene *rs, const double p[3], int *hits, int *backs, double *nearest)
+void rtao_probe(const rtao_scene *rs, const double p[3], int *hits, int *backs, double *nearest,
+                double *mean_hit)
 {
     double d[RTAO_PROBE_RAYS][3];
     int k = 0;
@@ -679,6 +680,7 @@ void rtao_probe(const rtao_scene *rs, const double p[3], int *hits, int *backs, 
                 d[k][0] = x / sqrt(3.0), d[k][1] = y / sqrt(3.0), d[k][2] = z / sqrt(3.0);
     *hits = *backs = 0;
     *nearest = INFINITY;
+    double sum = 0;
     for (k = 0; k < RTAO_PROBE_RAYS; k++) {
         int back = 0;
         double t = rtao_cast(rs, p, d[k], &back);
@@ -686,8 +688,11 @@ void rtao_probe(const rtao_scene *rs, const double p[3], int *hits, int *backs, 
             (*hits)++;
             *backs += back;
             *nearest = fmin(*nearest, t);
+            sum += t;
         }
     }
+    if (mean_hit)
+        *mean_hit = *hits ? sum / *hits : INFINITY;
 }
 
 image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc_in,

@@ -100,10 +100,12 @@ double rtao_cast(const rtao_scene *rs, const double org[3], const double dir[3],
 
 /* A point's surroundings, by RTAO_PROBE_RAYS rays (the 6 axes and the 8
  * diagonals of a cube): how many meet a surface, how many of those meet its
- * back, and the nearest surface (INFINITY when none). Most rays meeting
- * backs: the point is inside a closed solid. */
+ * back, the nearest surface and (mean_hit, may be NULL) the mean distance of
+ * those met (INFINITY when none): the size of the space it stands in. Most
+ * rays meeting backs: the point is inside a closed solid. */
 #define RTAO_PROBE_RAYS 14
-void rtao_probe(const rtao_scene *rs, const double p[3], int *hits, int *backs, double *nearest);
+void rtao_probe(const rtao_scene *rs, const double p[3], int *hits, int *backs, double *nearest,
+                double *mean_hit);
 
 void rtao_offset(const float p[3], const float n[3], float mag, float out[3]);
 

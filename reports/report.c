@@ -922,8 +922,8 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
         fprintf(f, " (<a href=\"plan.json\">plan</a>, <a href=\"results.csv\">results.csv</a>, "
                    "<a href=\"results.json\">results.json</a>). Reference: standard error "
                    "target %g per pixel, at most %d samples. Timings: the AO passes, median of %d "
-                   "rounds interleaved over each view's settings (reports/README.md, \"Timing\"), "
-                   "timed on ", p->ref_stderr, p->ref_max_spp, p->repeat);
+                   "round%s interleaved over each view's settings (reports/README.md, \"Timing\"), "
+                   "timed on ", p->ref_stderr, p->ref_max_spp, p->repeat, p->repeat == 1 ? "" : "s");
         esc_html(f, m->timed_on);
         fputs(".</p>\n", f);
         fputs("<p>AO is visibility (1 = unoccluded); the signed error is SSAO minus reference "

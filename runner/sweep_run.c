@@ -154,7 +154,7 @@ static int scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx 
     c->ref = rtao_render(rs, &c->cam, &c->rd, &st, err);
     int hits = 0, backs = 0;
     double nearest;
-    rtao_probe(rs, c->cam.eye, &hits, &backs, &nearest);
+    rtao_probe(rs, c->cam.eye, &hits, &backs, &nearest, NULL);
     rtao_scene_destroy(rs);
     if (!c->ref)
         return -1;

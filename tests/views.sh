@@ -22,7 +22,7 @@ PY
 }
 
 "$bin" views "$room" -n 3 --size 96x54 --sheet "$tmp/sheet.png" > "$tmp/room.out" 2>&1; rc=$?
-[ $rc = 0 ] && valid_at_least "$tmp/room.out" 50 3 && grep -q 'inside, 1.60 above the floor' "$tmp/room.out" && ok \
+[ $rc = 0 ] && valid_at_least "$tmp/room.out" 50 3 && grep -q 'inside, 1.6 above the floor' "$tmp/room.out" && ok \
   || bad "room: exit $rc, or views under 50% valid: $(cat "$tmp/room.out")"
 iinfo "$tmp/sheet.png" 2>/dev/null | grep -qE '496 x +98,' && ok || bad "the contact sheet: $(iinfo "$tmp/sheet.png" 2>&1)"
 
@@ -40,10 +40,29 @@ PY
 "$bin" sweep "$tmp/sw.json" -o "$tmp/sw" > /dev/null 2> "$tmp/sw.err" && ! grep -q warning "$tmp/sw.err" && ok \
   || bad "the proposed views do not sweep cleanly: $(cat "$tmp/sw.err")"
 
-# A third-party object with no inside: views around it, most pixels surface.
+# Scale: the room at 1e-3 and at 1e3 gets the same views, scaled (each eye
+# halfway up a room not of a person's size).
+"$bin" views "$root/scenes/bundled/room_1e-3.gltf" -n 2 --json > "$tmp/small.json" 2>&1 \
+  && "$bin" views "$root/scenes/bundled/room_1e3.gltf" -n 2 --json > "$tmp/large.json" 2>&1 \
+  && python3 - "$tmp/small.json" "$tmp/large.json" <<'PY' && ok || bad "views are not scale-invariant: $(cat "$tmp/small.json" "$tmp/large.json" | head -20)"
+import json, sys
+a, b = (json.load(open(f))["views"] for f in sys.argv[1:])
+ok = len(a) == len(b) == 2
+for u, v in zip(a, b):
+    for k in ("look_from", "look_at"):
+        ok &= all(abs(y - 1e6 * x) <= 1e-4 * max(1.0, abs(y)) for x, y in zip(u[k], v[k]))
+sys.exit(0 if ok else 1)
+PY
+
+# A bundled object with no inside (a sphere on a plane): views around it.
+"$bin" views "$root/scenes/bundled/sphere_plane.gltf" -n 2 --size 96x54 > "$tmp/sphere.out" 2>&1; rc=$?
+[ $rc = 0 ] && valid_at_least "$tmp/sphere.out" 50 2 && grep -q 'around the object' "$tmp/sphere.out" && ok \
+  || bad "sphere_plane: exit $rc: $(cat "$tmp/sphere.out")"
+# A third-party model: most pixels surface (inside its casings, which are a
+# tenth of it across, or around it).
 if [ -f "$engine" ]; then
   "$bin" views "$engine" -n 2 --size 96x54 > "$tmp/engine.out" 2>&1; rc=$?
-  [ $rc = 0 ] && valid_at_least "$tmp/engine.out" 50 2 && grep -q 'around the object' "$tmp/engine.out" && ok \
+  [ $rc = 0 ] && valid_at_least "$tmp/engine.out" 50 2 && ok \
     || bad "2CylinderEngine: exit $rc: $(cat "$tmp/engine.out")"
 else
   bad "$engine missing (scripts/setup.sh installs assimp-testmodels)"
