@@ -328,6 +328,10 @@ int cmd_views(int argc, char **argv)
                      "(tried %d)", path, 100 * VIEWS_MIN_VALID, nc);
         rc = cli_fail(&err);
     }
+    if (rc == CLI_OK && np < n)
+        fprintf(stderr, "ssaoval: views: %s: %d of the %d views asked for pass (the others see surface on "
+                        "under %.0f%% of their pixels, or stand too close to one chosen)\n", path, np, n,
+                100 * VIEWS_MIN_VALID);
     image **sheet_imgs = calloc((size_t)n, sizeof *sheet_imgs);
     cJSON *views = cJSON_CreateArray();
     for (int k = 0; rc == CLI_OK && k < np; k++) {
