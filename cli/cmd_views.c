@@ -47,27 +47,27 @@ static double dot3(const double a[3], const double b[3])
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-static int make_cam(const double eye[3], const double dir[3], double yfov_deg, int w, int h, double diag,
-                    camera *cam)
+/* A view's camera, made as a sweep will make it from the printed flags
+ * (world coordinates, near and far from the bounds), so that what is judged
+ * here is what the sweep renders. */
+static int make_cam(const scene *s, const view *v, double yfov_deg, int w, int h, camera *cam, ao_error *err)
 {
-    double at[3] = {eye[0] + dir[0], eye[1] + dir[1], eye[2] + dir[2]}, up[3] = {0, 1, 0};
-    if (camera_look_at(cam, eye, at, up) != 0)
-        return -1;
-    cam->width = w, cam->height = h;
-    cam->yfov = yfov_deg * M_PI / 180.0;
-    cam->znear = diag * 1e-4;
-    cam->zfar = diag * 4;
-    return 0;
+    scene_camera_desc cd = {.has_look = 1, .yfov_deg = yfov_deg, .width = w, .height = h};
+    for (int a = 0; a < 3; a++)
+        cd.look_from[a] = v->eye[a] + s->origin[a], cd.look_at[a] = cd.look_from[a] + v->dir[a];
+    int used_auto = 0;
+    return scene_make_camera(s, &cd, cam, &used_auto, err);
 }
 
 /* The reference AO of a view at w x h: its valid (surface) fraction and the
  * fraction of pixels whose AO is neither open nor black (0.02 < 1 - AO <
  * 0.9: creases, contact shadows, corners). The image when keep. */
-static image *judge(rtao_scene *rs, const view *v, double yfov, int w, int h, double diag, double radius,
+static image *judge(rtao_scene *rs, const scene *s, const view *v, double yfov, int w, int h, double radius,
                     uint32_t seed, int spp, double *valid, double *structure, ao_error *err)
 {
     camera cam;
-    if (make_cam(v->eye, v->dir, yfov, w, h, diag, &cam) != 0) {
+    ao_error cerr = {0};
+    if (make_cam(s, v, yfov, w, h, &cam, &cerr) != 0) { /* no camera: judged as seeing nothing */
         *valid = *structure = 0;
         return NULL;
     }
@@ -314,7 +314,7 @@ int cmd_views(int argc, char **argv)
                 double yaw = 2 * M_PI * k / YAWS, pitch = -15 * M_PI / 180;
                 v.dir[0] = cos(pitch) * cos(yaw), v.dir[1] = sin(pitch), v.dir[2] = cos(pitch) * sin(yaw);
             }
-            image *img = judge(rs, &v, yfov, PROBE_W, PROBE_H, diag, radius, seed, 16, &v.valid, &v.structure, &err);
+            image *img = judge(rs, s, &v, yfov, PROBE_W, PROBE_H, radius, seed, 16, &v.valid, &v.structure, &err);
             if (!img && err.code)
                 break;
             image_destroy(img);
@@ -338,13 +338,13 @@ int cmd_views(int argc, char **argv)
         view *v = &cand[pick[k]];
         /* The valid fraction at the size asked for, as a sweep measures it. */
         double valid, structure;
-        image *img = judge(rs, v, yfov, w, h, diag, radius, seed, 32, &valid, &structure, &err);
+        image *img = judge(rs, s, v, yfov, w, h, radius, seed, 32, &valid, &structure, &err);
         if (!img) {
             rc = cli_fail(&err);
             break;
         }
         if (sheet)
-            sheet_imgs[k] = judge(rs, v, yfov, 160, 90, diag, radius, seed, 32, &(double){0}, &(double){0}, &err);
+            sheet_imgs[k] = judge(rs, s, v, yfov, 160, 90, radius, seed, 32, &(double){0}, &(double){0}, &err);
         image_destroy(img);
         double from[3], at[3];
         for (int a = 0; a < 3; a++)

@@ -62,7 +62,7 @@ int metric_compare(const metric_images *in, const metric_desc *desc, metric_resu
 double metric_banding(const float *img, const unsigned char *valid, int w, int h);
 
 /* The same against a reference (NULL: none): an edge where the reference
- * rises by half as much over the same span is the scene's, not counted; and
+ * rises by 3/4 as much over the same span is the scene's, not counted; and
  * where map (w x h) is given, where it found band edges: each counted edge's
  * contrast (times 1000, as the index) added over the pixels it stands for at
  * its scale. */

@@ -5,26 +5,29 @@
  * spread over a few pixels; AO is float, where a smooth ramp must not read as
  * a staircase of levels, so here a band edge is found as CAMBI's "two levels
  * side by side" in one dimension:
- * - a band edge is a rise (or fall) D over a span of 1 to 4 pixels, flanked
- *   by flat runs of three pixels on both sides (each step of the flanks at
- *   most |D| / 8), with |D| >= 1/512 (half an 8-bit display level); the
- *   span's first and last steps are steep (above |D| / 8) and the inner ones
- *   do not turn back, so each edge is found once, at its tightest span;
+ * - a band edge is a rise (or fall) D over a span of 1 to 12 pixels whose
+ *   every step rises with D by more than flat = |D| / (4 span), flanked by
+ *   flat runs of three pixels on both sides (each step at most flat), with
+ *   |D| >= 1/512 (half an 8-bit display level): a box blur of b pixels makes
+ *   a step a ramp of span b, found the same; a span never bridges a plateau,
+ *   so each edge is found once, at its tightest span;
  * - it is false: against a reference, the reference rises by less than
  *   3/4 |D| over the same span (a gentle slope that the bands quantise, not
- *   a rim the scene has); scales below 32 pixels a side are skipped (a
- *   small object's rim is all they see);
+ *   a rim the scene has);
  * - it is coherent: a contour is a line, so the row (or column) beside it
  *   has an edge of the same sign, within a factor of 2 of D, within 2 pixels
  *   along the scan; isolated steps (noise) do not count;
- * - its contrast is D^2 * 2 / (1 + span): a sharp edge counts fully, one
- *   blurred over 4 pixels 0.4 at that scale (a soft edge is less visible, not
- *   invisible);
+ * - its contrast is D^2 * 4 / (3 + span): a sharp edge counts fully, one
+ *   blurred over 4 pixels 4/7 at that scale (a soft edge is less visible,
+ *   not invisible);
  * - scanned horizontally and vertically at scales 1, 2 and 4 (box
- *   downsampling, where a blurred edge becomes sharp again); pooled per
- *   16 x 16 block as the sum of contrasts over the block's smooth pixels
- *   (5 x 5 valid) divided by their number; the worst 20% of blocks at each
- *   scale are averaged, then the scales; times 1000.
+ *   downsampling, where a blurred edge becomes sharp again; a scale under 32
+ *   pixels a side is skipped: a small object's rim is all it would see);
+ *   pooled per block of 16 x 16 full-size pixels as the sum of contrasts
+ *   over the block's smooth pixels (5 x 5 valid), divided by their number and
+ *   by the scale (an edge counts per length of contour at every scale); the
+ *   worst 20% of blocks at each scale are averaged, then the scales; times
+ *   1000.
  * A smooth ramp has no flat flanks and noise no coherent flat-flanked steps,
  * so neither reads as banding (metrics/README.md gives the figures). */
 #include <math.h>

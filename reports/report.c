@@ -765,7 +765,7 @@ static void point_section(FILE *f, const report_scene *s, const report_row *r, i
 }
 
 /* A scene's section: what it is, its shown points, its plots and tables. */
-static void scene_section(FILE *f, const char *dir, const report_scene *s)
+static void scene_section(FILE *f, const char *dir, const sweep_plan *p, const report_scene *s)
 {
     const char *n = s->sc->name;
     fputs("<h2 id=\"", f), esc_html(f, n);
@@ -813,7 +813,7 @@ static void scene_section(FILE *f, const char *dir, const report_scene *s)
                    "alt=\"%s\"></a></figure>", s->stem, s->stem, kinds[k], kinds[k]);
     }
     fputs("</div>\n", f);
-    report_svg_plot(f, dir, s);
+    report_svg_plot(f, dir, p, s);
     recommendations(f, s->rows, s->n, s->metric, n, s->def >= 0 ? &s->rows[s->def] : NULL, s->seeds);
 }
 
@@ -947,7 +947,7 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
         }
         recommendations(f, all, nall, "mean rmse", NULL, m->all_def, 1);
         for (int si = 0; si < p->scene_count; si++)
-            scene_section(f, dir, &sr[si]);
+            scene_section(f, dir, p, &sr[si]);
         fputs(VIEWER_JS, f);
         fputs(REPORT_SVG_JS, f);
         fputs("<script>\n// For tests and for readers: count images that failed to load.\n"

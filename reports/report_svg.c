@@ -29,7 +29,7 @@ static double tick_step(double span, int n)
     return (f < 1.5 ? 1 : f < 3.5 ? 2 : f < 7.5 ? 5 : 10) * p;
 }
 
-void report_svg_plot(FILE *f, const char *dir, const report_scene *s)
+void report_svg_plot(FILE *f, const char *dir, const sweep_plan *p, const report_scene *s)
 {
     const report_row **rows = malloc((size_t)(s->n ? s->n : 1) * sizeof *rows);
     int n = 0;
@@ -91,7 +91,7 @@ void report_svg_plot(FILE *f, const char *dir, const report_scene *s)
         report_point_url(json, sizeof json, s->sc->name, r->pt->id, ".json");
         /* The sweep's PNG of the point, else the one the report made. */
         char at[1400];
-        snprintf(at, sizeof at, "%s/points/%s/%s.ao.png", dir, s->sc->name, r->pt->id);
+        sweep_point_path(dir, p, r->pt, ".ao.png", at, sizeof at);
         report_point_url(img, sizeof img, s->sc->name, r->pt->id, ".ao.png");
         if (!fs_exists(at))
             report_file_url(img, sizeof img, s->stem, r->pt->id, "-ssao.png");

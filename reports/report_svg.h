@@ -10,9 +10,9 @@
 
 #include "report_model.h"
 
-/* Nothing for a scene of fewer than two candidates; dir: the sweep folder
- * (where each point's image is). */
-void report_svg_plot(FILE *f, const char *dir, const report_scene *s);
+/* Nothing for a scene of fewer than two candidates; dir and p: the sweep
+ * folder and its plan (where each point's image is). */
+void report_svg_plot(FILE *f, const char *dir, const sweep_plan *p, const report_scene *s);
 /* The script (and its image box) every plot needs, once per page; its
  * #selftest mode drives the first plot's first point (tests/report_browser.sh). */
 extern const char REPORT_SVG_JS[];

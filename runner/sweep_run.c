@@ -241,9 +241,6 @@ static cJSON *settings_json(const sweep_point *q)
     return s;
 }
 
-/* What produced a point: the tool, the scene's files, the camera in world
- * coordinates, the SSAO's shaders and GL renderer, and the reference it is
- * measured against, as the images record them. */
 /* "A=1,B=2" -> {"A": 1, "B": 2} */
 static cJSON *pairs_json(const char *text)
 {
@@ -288,6 +285,9 @@ static cJSON *timing_json(const image *img, const sweep_plan *p)
     return t;
 }
 
+/* What produced a point: the tool, the scene's files, the camera in world
+ * coordinates, the SSAO's shaders and GL renderer, and the reference it is
+ * measured against, as the images record them. */
 static cJSON *provenance_json(const image *img, const image *ref, const char *ref_path)
 {
     static const char *const ssao_keys[] = {"scene_hash", "camera", "shader_hash", "pipe",
@@ -331,11 +331,11 @@ static void renderer_cache_clear(renderer_cache *rc)
         ssao_renderer_destroy(rc->slot[i]), rc->slot[i] = NULL;
 }
 
-/* The converged SSAO is a yardstick, deterministic like the reference:
- * cached by the scene, camera, settings and shaders. */
 /* The longest converged-cache key (conv_cache_path). */
 #define CONV_KEY_SIZE 256
 
+/* The converged SSAO is a yardstick, deterministic like the reference:
+ * cached by the scene, camera, settings and shaders. */
 static void conv_cache_path(const sweep_plan *p, const sweep_point *q, const scene_ctx *c,
                             char *out, size_t size, char key[CONV_KEY_SIZE])
 {
@@ -394,7 +394,7 @@ static image *render_point(const sweep_plan *p, const sweep_point *q, const scen
                            renderer_cache *cache, int *timed, ssao_frame_time *first, ao_error *err)
 {
     ssao_desc d = point_desc(p, q);
-    char conv_path[1400] = "", conv_key[256] = "";
+    char conv_path[1400] = "", conv_key[CONV_KEY_SIZE] = "";
     *timed = 0;
     image *img = q->converged ? conv_cached(p, q, c, conv_path, sizeof conv_path, conv_key) : NULL;
     if (img)
@@ -729,7 +729,7 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
          * are read in the children). */
         for (int i = 0; rc == 0 && i < n; i++)
             if (p->points[todo[i]].converged) {
-                char cp[1400], key[256];
+                char cp[1400], key[CONV_KEY_SIZE];
                 image *hit = conv_cached(p, &p->points[todo[i]], &c, cp, sizeof cp, key);
                 stats->converged_cached += hit != NULL;
                 stats->converged_rendered += hit == NULL;

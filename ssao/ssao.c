@@ -681,6 +681,8 @@ static double cpu_now(void)
 static void draw_frame(ssao_renderer *r, ssao_frame_time *t)
 {
     const ssao_gl *gl = r->gl;
+    if (t && r->use_queries && !r->queries[0]) /* made once, at the first timed frame */
+        gl->GenQueries(PIPE_MAX_PASSES, r->queries);
     if (t)
         memset(t, 0, sizeof *t);
     for (int i = 0; i < r->pipe.pass_count; i++) {
@@ -720,8 +722,6 @@ static void draw_frame(ssao_renderer *r, ssao_frame_time *t)
 static int run_frames(ssao_renderer *r)
 {
     const ssao_desc *d = &r->d;
-    if (r->use_queries && !r->queries[0])
-        r->gl->GenQueries(PIPE_MAX_PASSES, r->queries);
     free(r->frames);
     if (!(r->frames = calloc((size_t)d->repeat, sizeof *r->frames)))
         return -1;
@@ -740,8 +740,6 @@ int ssao_renderer_time_frame(ssao_renderer *r, ssao_frame_time *t, ao_error *err
         ao_error_set(err, AO_ERR_INTERNAL, "cannot make the GL context current");
         return -1;
     }
-    if (r->use_queries && !r->queries[0])
-        r->gl->GenQueries(PIPE_MAX_PASSES, r->queries);
     if (!r->warm)
         draw_frame(r, NULL);
     r->warm = 1;
