@@ -134,7 +134,10 @@ static void test_staircases(void)
 
     /* Noise over the staircase hides it, the more the stronger; pure noise
      * is none. Noise of sigma adds 2 sigma^2 to an edge's contrast D^2 on
-     * average, which is all it may add while the edges are still found. */
+     * average, and lets a few edges that just missed the steepness or flank
+     * tests qualify: measured +1.7% +- 0.3% (8 seeds) at sigma 0.002, beyond
+     * the 0.3% of 2 sigma^2. The 2% allowed for that is this measurement,
+     * not a bound derived from the definition (metrics/README.md). */
     staircase(st, 0.05, 16);
     double sigmas[] = {0, 0.002, 0.005, 0.01, 0.02, 0.05}, sharp = 0;
     for (int k = 0; k < 6; k++) {
