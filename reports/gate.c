@@ -499,31 +499,31 @@ static void timing_comparable(gate_run_ctx *g, ao_error *err)
     for (int gi = 0; gi < g->ngates; gi++)
         for (int li = 0; li < g->gates[gi].nlimits; li++)
             needed |= !is_absolute(g->gates[gi].limits[li].kind) && is_time(g->gates[gi].limits[li].metric);
-    const cJSON *a = NULL, *b = NULL;
-    for (const cJSON *r = g->rows ? g->rows->child : NULL; r && !a; r = r->next)
-        if (!cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(r, "converged")))
-            a = r;
-    for (const cJSON *r = g->base_rows ? g->base_rows->child : NULL; r && !b; r = r->next)
-        if (!cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(r, "converged")))
-            b = r;
-    if (!needed || !a || !b)
-        return;
+    /* Every point against its baseline point: a merge of shards timed on
+     * two machines has rows of both. */
     static const char *const keys[][2] = {{"", "gl_renderer"}, {"", "gl_backend"}, {"timing", "clock"}};
-    for (int k = 0; k < 3; k++) {
-        const cJSON *oa = keys[k][0][0] ? cJSON_GetObjectItemCaseSensitive(a, keys[k][0]) : a;
-        const cJSON *ob = keys[k][0][0] ? cJSON_GetObjectItemCaseSensitive(b, keys[k][0]) : b;
-        const char *va = jsonout_str(oa, keys[k][1]), *vb = jsonout_str(ob, keys[k][1]);
-        /* Rows from before the clock was recorded were timed by wall clock. */
-        if (k == 2) {
-            va = va && va[0] ? va : "glfinish-wall";
-            vb = vb && vb[0] ? vb : "glfinish-wall";
-        }
-        if (!va || !vb || strcmp(va, vb) != 0) {
-            ao_error_set(err, AO_ERR_INPUT, "%s/results.json: times measured with %s %s, the baseline's "
-                         "with %s: frame times compare only on one renderer, backend and clock (drop the "
-                         "time limits, or make the baseline on this machine)", g->dir, keys[k][1],
-                         va ? va : "none", vb ? vb : "none");
-            return;
+    for (const cJSON *a = needed && g->rows ? g->rows->child : NULL; a; a = a->next) {
+        if (cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(a, "converged")))
+            continue;
+        const char *scene = jsonout_str(a, "scene"), *id = jsonout_str(a, "id");
+        const cJSON *b = find_row(g->base_rows, scene, id);
+        for (int k = 0; b && k < 3; k++) {
+            const cJSON *oa = keys[k][0][0] ? cJSON_GetObjectItemCaseSensitive(a, keys[k][0]) : a;
+            const cJSON *ob = keys[k][0][0] ? cJSON_GetObjectItemCaseSensitive(b, keys[k][0]) : b;
+            const char *va = jsonout_str(oa, keys[k][1]), *vb = jsonout_str(ob, keys[k][1]);
+            /* Rows from before the clock was recorded were timed by wall clock. */
+            if (k == 2) {
+                va = va && va[0] ? va : "glfinish-wall";
+                vb = vb && vb[0] ? vb : "glfinish-wall";
+            }
+            if (!va || !vb || strcmp(va, vb) != 0) {
+                ao_error_set(err, AO_ERR_INPUT, "%s/results.json: %s/%s: times measured with %s %s, the "
+                             "baseline's with %s: frame times compare only on one renderer, backend and "
+                             "clock (drop the time limits, or make the baseline on this machine)", g->dir,
+                             scene ? scene : "?", id ? id : "?", keys[k][1], va ? va : "none",
+                             vb ? vb : "none");
+                return;
+            }
         }
     }
 }

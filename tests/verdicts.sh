@@ -196,6 +196,16 @@ PY
 mkdir -p "$tmp/tb3"; cp "$tmp/r/plan.json" "$tmp/tb3/"; mv "$tmp/tb3.json" "$tmp/tb3/results.json"
 expect_error "times measured with clock process-cpu, the baseline's with glfinish-wall" "" \
   "$bin" gate "$tmp/tg.json" "$tmp/t5" --baseline "$tmp/tb3"
+# One point of another machine (a merge of shards) is enough.
+python3 - "$tmp/tb/results.json" "$tmp/tb4.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+timed = [r for r in d["rows"] if not r["converged"]]
+timed[-1]["gl_renderer"] = "NVIDIA H100/PCIe/SSE2"
+json.dump(d, open(sys.argv[2], "w"))
+PY
+mkdir -p "$tmp/tb4"; cp "$tmp/r/plan.json" "$tmp/tb4/"; mv "$tmp/tb4.json" "$tmp/tb4/results.json"
+expect_error "times measured with gl_renderer" "" "$bin" gate "$tmp/tg.json" "$tmp/t5" --baseline "$tmp/tb4"
 # The same baseline for an error limit alone is fine: only times need one clock.
 "$bin" gate "$tmp/j.json" "$tmp/r" --baseline "$tmp/tb3" > /dev/null && ok || bad "an rmse gate refused a baseline of another clock"
 
