@@ -104,7 +104,7 @@ static int is_absolute(gate_kind k)
 static const char *const SELECT_KEYS[] = {"id", "is_default", "converged", "method", "kernel",
                                           "radius_scale", "noise", "blur", "range_check",
                                           "bias", "directions", "slices", "steps",
-                                          "angle_bias", "falloff", NULL};
+                                          "angle_bias", "falloff", "renderer", "params", NULL};
 
 static void read_limits(const cJSON *obj, gate_kind kind, const char *file, const char *where,
                         gate *g, ao_error *e)
@@ -211,6 +211,8 @@ static gate *read_gates(const cJSON *root, const char *file, int *count, ao_erro
     return gs;
 }
 
+static int matches_object(const cJSON *sel, const cJSON *row, const cJSON *set);
+
 /* Does a result row match the gate's scene and selector? */
 static int matches(const gate *g, const cJSON *row)
 {
@@ -223,12 +225,24 @@ static int matches(const gate *g, const cJSON *row)
     const cJSON *set = cJSON_GetObjectItemCaseSensitive(row, "settings");
     if (!cJSON_GetObjectItemCaseSensitive(g->select, "converged") && conv)
         return 0;
-    for (const cJSON *c = g->select->child; c; c = c->next) {
-        const cJSON *have = cJSON_GetObjectItemCaseSensitive(row, c->string);
+    return matches_object(g->select, row, set);
+}
+
+/* Every key of sel has its value in the row or its settings; "params" (a
+ * renderer of the sweep's own) an object of its parameters' values. */
+static int matches_object(const cJSON *sel, const cJSON *row, const cJSON *set)
+{
+    for (const cJSON *c = sel->child; c; c = c->next) {
+        const cJSON *have = row ? cJSON_GetObjectItemCaseSensitive(row, c->string) : NULL;
         if (!have)
             have = cJSON_GetObjectItemCaseSensitive(set, c->string);
         if (!have)
             return 0;
+        if (cJSON_IsObject(c)) {
+            if (!cJSON_IsObject(have) || !matches_object(c, NULL, have))
+                return 0;
+            continue;
+        }
         if (cJSON_IsBool(c)) {
             if (cJSON_IsTrue(c) != cJSON_IsTrue(have))
                 return 0;

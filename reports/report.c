@@ -275,7 +275,7 @@ static int write_scene_data(const char *dir, const report_scene *s, int *blocks,
         if (!report_candidate(r->pt))
             continue;
         char lab[64];
-        report_short_label(r->pt, lab, sizeof lab);
+        report_short_label(r->plan, r->pt, lab, sizeof lab);
         blocks[BLOCK_SETTINGS]++;
         fprintf(f, "%.6g %.6g %.6g %.6g %.6g %d %g %.6g %.6g %d \"%s\" %.6g %.6g %.6g %d\n", r->seconds * 1e3,
                 r->err, r->rmse, r->banding, r->noise, r->pt->kernel, r->pt->radius_scale,
@@ -293,7 +293,7 @@ static int write_scene_data(const char *dir, const report_scene *s, int *blocks,
         qsort(front, (size_t)nf, sizeof *front, by_time);
     for (int i = 0; i < nf; i++) {
         char lab[64];
-        report_short_label(front[i]->pt, lab, sizeof lab);
+        report_short_label(front[i]->plan, front[i]->pt, lab, sizeof lab);
         fprintf(f, "%.6g %.6g \"%s\"\n", front[i]->seconds * 1e3, front[i]->err, lab);
     }
     blocks[BLOCK_FRONT] = nf;
@@ -308,7 +308,7 @@ static int write_scene_data(const char *dir, const report_scene *s, int *blocks,
         int nl = 0;
         for (int i = 0; i < s->n; i++) {
             const sweep_point *q = s->rows[i].pt;
-            if (!q->converged && q->method == SSAO_METHOD_SSAO && q->radius_scale == 1.0 &&
+            if (!q->converged && !q->renderer && q->method == SSAO_METHOD_SSAO && q->radius_scale == 1.0 &&
                 q->range_check == D.range_check && q->bias == D.bias &&
                 q->noise == pairs[pi][0] && q->blur == pairs[pi][1])
                 line[nl++] = &s->rows[i];
@@ -326,7 +326,7 @@ static int write_scene_data(const char *dir, const report_scene *s, int *blocks,
     int nl = 0;
     for (int i = 0; line && i < s->n; i++) {
         const sweep_point *q = s->rows[i].pt;
-        if (!q->converged && q->method == SSAO_METHOD_SSAO && q->kernel == D.kernel &&
+        if (!q->converged && !q->renderer && q->method == SSAO_METHOD_SSAO && q->kernel == D.kernel &&
             q->noise == D.noise && q->blur == D.blur && q->range_check == D.range_check &&
             q->bias == D.bias)
             line[nl++] = &s->rows[i];
@@ -545,7 +545,7 @@ static void path_url(char *out, size_t size, const char *path)
 static void settings_cell(FILE *f, const report_row *r, const char *scene)
 {
     char lab[64], url[700];
-    report_short_label(r->pt, lab, sizeof lab);
+    report_short_label(r->plan, r->pt, lab, sizeof lab);
     report_point_url(url, sizeof url, scene, r->pt->id, ".json");
     fprintf(f, "<a href=\"%s\" title=\"", url);
     esc_html(f, r->pt->id);
@@ -599,7 +599,7 @@ static void setting_name(FILE *f, const report_row *r, const char *scene)
         return;
     }
     char lab[64];
-    report_short_label(r->pt, lab, sizeof lab);
+    report_short_label(r->plan, r->pt, lab, sizeof lab);
     fputs("<span title=\"", f);
     esc_html(f, r->pt->id);
     fputs("\">", f);
@@ -712,7 +712,7 @@ static void point_section(FILE *f, const report_scene *s, const report_row *r, i
 {
     const char *n = s->sc->name;
     char img[800], link[1400], cap[512], lab[64];
-    report_short_label(r->pt, lab, sizeof lab);
+    report_short_label(r->plan, r->pt, lab, sizeof lab);
     fprintf(f, "<h3>%s: %s (%s ", k == 0 ? "Design default" : "Least error", lab, s->metric);
     err_cell(f, r);
     fputs(", ", f);
@@ -723,7 +723,8 @@ static void point_section(FILE *f, const report_scene *s, const report_row *r, i
     report_point_url(link, sizeof link, n, r->pt->id, ".exr");
     report_file_url(img, sizeof img, s->stem, r->pt->id, "-ssao.png");
     snprintf(cap, sizeof cap, "%s %s",
-             r->pt->method == SSAO_METHOD_SSAO ? "SSAO" : ssao_method_name(r->pt->method),
+             r->pt->method == SSAO_METHOD_SSAO && !r->pt->renderer
+                 ? "SSAO" : sweep_point_method(r->plan, r->pt),
              r->pt->id);
     figure(f, img, link, cap);
     report_file_url(img, sizeof img, s->stem, r->pt->id, "-ref.png");
@@ -924,7 +925,12 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
                    "target %g per pixel, at most %d samples. Timings: the AO passes, median of %d "
                    "round%s interleaved over each view's settings (reports/README.md, \"Timing\"), "
                    "timed on ", p->ref_stderr, p->ref_max_spp, p->repeat, p->repeat == 1 ? "" : "s");
-        esc_html(f, m->timed_on);
+        esc_html(f, m->timed_on[0] ? m->timed_on : "no GL renderer");
+        if (m->timed_own[0]) {
+            fputs(". Renderers of the sweep's own that are commands report their own time, "
+                  "one run per point, on the same axis: ", f);
+            esc_html(f, m->timed_own);
+        }
         fputs(".</p>\n", f);
         fputs("<p>AO is visibility (1 = unoccluded); the signed error is SSAO minus reference "
               "(red: SSAO too bright, blue: too dark; the bar gives the range). "
@@ -932,7 +938,9 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
               "kernel; HBAO, GTAO: 32 directions or 16 slices of 32 steps; no rotation, no "
               "blur) against ray tracing: what no sample count removes. <em>Sampling</em> "
               "error is a setting's distance from its method's converged setting. Settings "
-              "of HBAO and GTAO are labelled with their method (ssao/README.md).</p>\n", f);
+              "of HBAO and GTAO are labelled with their method (ssao/README.md); those of "
+              "the sweep's own methods (a shader of ssao.custom, a command of renderers) with "
+              "their name and parameters, their converged setting the sweep file's.</p>\n", f);
         char stab[1400];
         snprintf(stab, sizeof stab, "%s/stability.html", dir);
         if (fs_exists(stab))
@@ -1002,7 +1010,7 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
             if (isfinite(all[k].err)) {
                 all_points++;
                 char lab[64];
-                report_short_label(all[k].pt, lab, sizeof lab);
+                report_short_label(all[k].plan, all[k].pt, lab, sizeof lab);
                 fprintf(f, "%.6g %.6g %d \"%s\" %d\n", all[k].seconds * 1e3, all[k].err,
                         all[k].pareto, lab, all[k].pt->is_default);
             }

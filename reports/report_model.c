@@ -46,7 +46,7 @@ static int comparable(const report_row *r)
 static int same_cost(const report_row *a, const report_row *b)
 {
     return a->fetches > 0 && a->fetches == b->fetches && a->pt->method == b->pt->method &&
-           (a->pt->blur < 0) == (b->pt->blur < 0);
+           a->pt->renderer == 0 && b->pt->renderer == 0 && (a->pt->blur < 0) == (b->pt->blur < 0);
 }
 
 /* k beats i with confidence: no slower for sure (faster beyond the spread,
@@ -215,7 +215,7 @@ static int load_scene(report_model *m, int si, const cJSON *rows_j)
             continue;
         const cJSON *mj = cJSON_GetObjectItemCaseSensitive(j, "metrics");
         const cJSON *sp = cJSON_GetObjectItemCaseSensitive(j, "error_split");
-        report_row v = {.j = j, .pt = pt};
+        report_row v = {.j = j, .pt = pt, .plan = m->plan};
         v.err = jsonout_num(mj, s->metric), v.rmse = jsonout_num(mj, "rmse");
         v.banding = jsonout_num(mj, "banding"), v.noise = jsonout_num(mj, "noise");
         v.method = jsonout_num(sp, "method_rmse"), v.sampling = jsonout_num(sp, "sampling_rmse");
@@ -263,7 +263,7 @@ static int load_all_scenes(report_model *m)
                 k++;
             /* n counts the scenes here; err_sd NaN: no spread is shown. */
             if (k == nall)
-                all[nall++] = (report_row){.pt = r->pt, .err_sd = NAN};
+                all[nall++] = (report_row){.pt = r->pt, .plan = r->plan, .err_sd = NAN};
             all[k].err += r->err, all[k].seconds += r->seconds;
             all[k].t_lo += r->t_lo, all[k].t_hi += r->t_hi, all[k].fetches += r->fetches;
             all[k].err_u += r->err_u * r->err_u;
@@ -327,6 +327,21 @@ report_model *report_model_load(const char *dir, ao_error *err)
             continue; /* a yardstick: its time is on no front */
         const char *gl = jsonout_str(j, "gl_renderer");
         const char *method = jsonout_str(cJSON_GetObjectItemCaseSensitive(j, "timing"), "method");
+        const cJSON *set = cJSON_GetObjectItemCaseSensitive(j, "settings");
+        const char *kind = jsonout_str(set, "renderer");
+        if (kind && strcmp(kind, "command") == 0) {
+            /* A command reports its own time (its "timing"): said beside the
+             * GL renderer's, once per renderer, not refused. */
+            const char *name = jsonout_str(set, "method");
+            char own[160];
+            snprintf(own, sizeof own, "%s: %s%s", name ? name : "?", method ? method : "wall",
+                     method && strcmp(method, "wall") == 0 ? " (wall clock of the whole command)" : "");
+            if (!strstr(m->timed_own, own))
+                snprintf(m->timed_own + strlen(m->timed_own),
+                         sizeof m->timed_own - strlen(m->timed_own), "%s%s",
+                         m->timed_own[0] ? "; " : "", own);
+            continue;
+        }
         char here[512];
         snprintf(here, sizeof here, "%s, %s", gl ? gl : "unknown renderer",
                  method && method[0] ? method : "glfinish-wall");
@@ -371,11 +386,27 @@ void report_model_destroy(report_model *m)
 /* "k20 n4 b4", "hbao d8x4 n4 b4", "gtao s4x4 n4 b4": the settings that
  * differ across a scene, short; every method but the design's says its
  * name first. */
-void report_short_label(const sweep_point *q, char *out, size_t size)
+void report_short_label(const sweep_plan *p, const sweep_point *q, char *out, size_t size)
 {
     char n[8], b[8];
     snprintf(n, sizeof n, q->noise < 0 ? "-" : "%d", q->noise);
     snprintf(b, sizeof b, q->blur < 0 ? "-" : "%d", q->blur);
+    const sweep_renderer *own = p ? sweep_point_renderer(p, q) : NULL;
+    if (own) {
+        /* Its name, then what it was given: a shader's kernel, noise and
+         * blur where they are not the design's, every parameter. */
+        const sweep_point D = sweep_design_point(0);
+        size_t k = (size_t)snprintf(out, size, "%s", own->name);
+        if (own->kind == SWEEP_RENDERER_SHADER && (q->kernel != D.kernel || q->noise != D.noise ||
+                                                   q->blur != D.blur))
+            k += (size_t)snprintf(out + k, k < size ? size - k : 0, " k%d n%s b%s", q->kernel, n, b);
+        if (q->radius_scale != 1.0)
+            k += (size_t)snprintf(out + k, k < size ? size - k : 0, " r%gx", q->radius_scale);
+        for (int i = 0; i < own->param_count; i++)
+            k += (size_t)snprintf(out + k, k < size ? size - k : 0, " %s=%g", own->params[i],
+                                  q->params[i]);
+        return;
+    }
     if (q->method != SSAO_METHOD_SSAO) {
         const sweep_point M = sweep_method_point(q->method, 0);
         char extra[64] = "";

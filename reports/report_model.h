@@ -28,6 +28,7 @@ extern const double REPORT_BUDGETS[REPORT_NBUDGETS];
 typedef struct report_row {
     const cJSON *j;          /* the result row (its first seed's) */
     const sweep_point *pt;
+    const sweep_plan *plan;  /* pt's (its renderer's name and parameters) */
     double err;              /* the scene's error metric */
     double rmse, banding, noise, method, sampling, seconds;
     double t_lo, t_hi;       /* the time's interval: its rounds' quartiles, at least
@@ -73,6 +74,7 @@ typedef struct report_model {
     const report_row *all_def; /* the design default among them; NULL when absent */
     char gl_renderer[256];
     char timed_on[512];      /* "GL renderer, timing method" of every row */
+    char timed_own[512];     /* "NAME: its timing" of each command renderer's rows */
 } report_model;
 
 report_model *report_model_load(const char *dir, ao_error *err);
@@ -109,9 +111,10 @@ void report_mark_pareto(report_row *r, int n);
  * the budget. def NULL: budget is in seconds. */
 report_pick report_budget_pick(const report_row *rows, int n, const report_row *def, double budget);
 
-/* One name per setting: "k20 n4 b4", "hbao d8x4 n4 b4" (what differs across
- * a scene, short); plots and tables use it, the full id on hover. */
-void report_short_label(const sweep_point *q, char *out, size_t size);
+/* One name per setting: "k20 n4 b4", "hbao d8x4 n4 b4", "mine u_strength=1"
+ * (what differs across a scene, short); plots and tables use it, the full
+ * id on hover. */
+void report_short_label(const sweep_plan *p, const sweep_point *q, char *out, size_t size);
 /* "points/SCENE/IDSUFFIX", each component percent-encoded. */
 void report_point_url(char *out, size_t size, const char *scene, const char *id, const char *suffix);
 /* "report/STEM-IDSUFFIX": the stem is plain already, the id is encoded. */

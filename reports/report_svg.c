@@ -87,7 +87,7 @@ void report_svg_plot(FILE *f, const char *dir, const sweep_plan *p, const report
     for (int i = 0; i < n; i++) {
         const report_row *r = rows[i];
         char lab[64], json[700], img[700], ref[700];
-        report_short_label(r->pt, lab, sizeof lab);
+        report_short_label(r->plan, r->pt, lab, sizeof lab);
         report_point_url(json, sizeof json, s->sc->name, r->pt->id, ".json");
         /* The sweep's PNG of the point, else the one the report made. */
         char at[1400];
@@ -101,8 +101,11 @@ void report_svg_plot(FILE *f, const char *dir, const sweep_plan *p, const report
         esc_html(f, lab);
         fprintf(f, "\" data-text=\"");
         esc_html(f, lab);
-        fprintf(f, ": %s %.4g, %.2f ms (%.2f to %.2f), %g fetches/px%s%s\">", s->metric, r->err,
-                r->seconds * 1e3, r->t_lo * 1e3, r->t_hi * 1e3, r->fetches,
+        char fetches[48] = "fetches unknown"; /* a user shader's, a command's */
+        if (isfinite(r->fetches))
+            snprintf(fetches, sizeof fetches, "%g fetches/px", r->fetches);
+        fprintf(f, ": %s %.4g, %.2f ms (%.2f to %.2f), %s%s%s\">", s->metric, r->err,
+                r->seconds * 1e3, r->t_lo * 1e3, r->t_hi * 1e3, fetches,
                 r->pareto == 1 ? ", on the front" : r->pareto == 2 ? ", on the front (tie)" : "",
                 r->pt->is_default ? ", the design default" : "");
         if (r->pt->is_default)
@@ -123,7 +126,7 @@ void report_svg_plot(FILE *f, const char *dir, const sweep_plan *p, const report
         if (!r->pareto)
             continue;
         char lab[64];
-        report_short_label(r->pt, lab, sizeof lab);
+        report_short_label(r->plan, r->pt, lab, sizeof lab);
         double wlab = 6.0 * (double)strlen(lab), x = X(r->seconds) + 7, y = 0;
         if (x + wlab > SVG_W)
             x -= wlab + 14;

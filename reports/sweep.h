@@ -31,9 +31,60 @@
     " \"hbao\": {\"directions\": [4, 8], \"steps\": [4], \"radius_scale\": [1]},"            \
     " \"gtao\": {\"slices\": [2, 4], \"steps\": [4], \"radius_scale\": [1]}}"
 
+/* A sweep's own renderers (reports/README.md, "Your own AO"): a user AO
+ * shader run by the built-in renderer ("ssao.custom"), or a command that
+ * draws the AO image itself ("renderers"). Each has its parameters (a
+ * shader's uniforms, a command's placeholders), swept as axes. */
+#define SWEEP_MAX_RENDERERS 8
+#define SWEEP_MAX_PARAMS 8
+#define SWEEP_MAX_ARGS 48
+#define SWEEP_NAME_MAX 32
+/* A command's time per point unless its "timeout" says another (seconds):
+ * past it, its process group is killed and the sweep stops (exit 1). */
+#define SWEEP_COMMAND_TIMEOUT 600
+/* The placeholders a command's words and output may use besides its own
+ * parameters ({NAME}); reports/README.md says what each is. */
+#define SWEEP_PLACEHOLDERS                                                                 \
+    "scene", "out", "camera", "width", "height", "look_from", "look_at", "up", "yfov",     \
+        "yfov_deg", "near", "far", "view_matrix", "proj_matrix", "radius", "seed", "point"
+
+typedef enum sweep_renderer_kind {
+    SWEEP_RENDERER_SHADER = 1,  /* the built-in renderer with the user's AO pass */
+    SWEEP_RENDERER_COMMAND = 2  /* an external program, run per point */
+} sweep_renderer_kind;
+
+typedef struct sweep_renderer {
+    char name[SWEEP_NAME_MAX];   /* what ssao.method lists; ids start with it */
+    sweep_renderer_kind kind;
+    int param_count;
+    char params[SWEEP_MAX_PARAMS][SWEEP_NAME_MAX];
+    double defaults[SWEEP_MAX_PARAMS];  /* each parameter's first value */
+    int has_converged;           /* "converged": the method's own error apart */
+    double converged[SWEEP_MAX_PARAMS]; /* the converged setting's values */
+    int converged_kernel;        /* a shader's: u_kernel_size there (0: its default) */
+    /* Shader: */
+    char pipe[1024];             /* its pipe file (absolute); "" = the built-in pipe */
+    char fragment[1024];         /* the ao pass's fragment (absolute); "" = the pipe's */
+    /* Command (runner/external.h): */
+    int argc;
+    char argv[SWEEP_MAX_ARGS][512]; /* with {placeholders}; argv[0] found on PATH or
+                                     * relative to the sweep file */
+    char output[512];            /* the image it writes: "{out}.exr" */
+    char channel[32];            /* the AO channel of that image */
+    int decode_srgb;             /* "decode": "srgb" (else linear) */
+    char timing[64];             /* "wall", "header:KEY" or "json:KEY" */
+    double timeout;              /* seconds per point */
+    /* What draws its pixels, hashed (hex): the shader and pipe files, or
+     * the command's words and every file they name. An edited shader or
+     * script is another renderer: never taken from a cache or a resume. */
+    char source_hash[20];
+} sweep_renderer;
+
 typedef struct sweep_point {
     int scene;           /* index into plan->scenes */
-    char id[96];         /* file-name-safe, unique within its scene */
+    char id[160];        /* file-name-safe, unique within its scene */
+    int renderer;        /* 0: the built-in renderer's `method`; k: plan->renderers[k - 1] */
+    double params[SWEEP_MAX_PARAMS]; /* that renderer's parameters, in its order */
     int converged;       /* the converged SSAO of this radius */
     int is_default;      /* the design's defaults */
     int kernel;
@@ -95,6 +146,8 @@ typedef struct sweep_plan {
     int converged_kernel;
     ssao_method methods[SSAO_METHOD_COUNT]; /* "ssao.method": the estimators swept */
     int method_count;
+    sweep_renderer renderers[SWEEP_MAX_RENDERERS]; /* the sweep's own, all swept */
+    int renderer_count;
     double ref_stderr;   /* reference target standard error */
     int ref_max_spp;
     uint32_t ref_seed;
@@ -113,7 +166,10 @@ sweep_plan *sweep_load_max(const char *path, int max_points, ao_error *err);
 int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err);
 /* What two plans must share for their results to be joined. */
 typedef enum sweep_join {
-    SWEEP_JOIN_SAME,     /* resume, merge: the same plan, point for point, same version */
+    SWEEP_JOIN_SAME,     /* merge: the same plan, point for point, same version, the same
+                          * sources of the sweep's own renderers */
+    SWEEP_JOIN_RESUME,   /* resume: the same, but a renderer's sources may have changed
+                          * (its points are rendered again: sweep_point_stale) */
     SWEEP_JOIN_BASELINE  /* gate --baseline: the same scenes, views, sizes, seeds and
                           * reference; the points and the version may differ */
 } sweep_join;
@@ -170,6 +226,11 @@ ssao_desc sweep_point_desc(const sweep_point *q);
  * noise, blur, range check, bias (or angle bias, falloff) and whether
  * converged; the seed too when with_seed. */
 int sweep_same_settings(const sweep_point *a, const sweep_point *b, int with_seed);
+
+/* The renderer of a point (NULL: the built-in one), and the name of its
+ * method: "ssao", "hbao", "gtao" or the sweep's own. */
+const sweep_renderer *sweep_point_renderer(const sweep_plan *p, const sweep_point *q);
+const char *sweep_point_method(const sweep_plan *p, const sweep_point *q);
 
 /* "DIR/points/SCENE/ID" + suffix. */
 void sweep_point_path(const char *dir, const sweep_plan *p, const sweep_point *pt,

@@ -54,10 +54,11 @@ int sweep_collect(const char *dir, ao_error *err)
     for (int si = 0; si < p->scene_count; si++) {
         /* The converged image of each method and radius: the yardstick of
          * sampling error, and the method's own error. */
-        enum { MAX_CONV = RTAO_MAX_RADII * SSAO_METHOD_COUNT };
+        enum { MAX_CONV = RTAO_MAX_RADII * (SSAO_METHOD_COUNT + SWEEP_MAX_RENDERERS) };
         image *conv[MAX_CONV] = {0};
         double conv_r[MAX_CONV];
         ssao_method conv_method[MAX_CONV];
+        int conv_renderer[MAX_CONV];
         cJSON *conv_m[MAX_CONV] = {0};
         int nconv = 0;
         for (int i = 0; i < p->point_count; i++) {
@@ -65,6 +66,7 @@ int sweep_collect(const char *dir, ao_error *err)
             if (q->scene != si || !q->converged || nconv == MAX_CONV)
                 continue;
             conv_method[nconv] = q->method;
+            conv_renderer[nconv] = q->renderer;
             sweep_point_path(dir, p, q, ".exr", path, sizeof path);
             ao_error e = {0};
             conv[nconv] = fs_exists(path) ? image_read(path, &e) : NULL;
@@ -85,7 +87,8 @@ int sweep_collect(const char *dir, ao_error *err)
             }
             /* Bias and sampling error apart. */
             int k = 0;
-            while (k < nconv && (conv_r[k] != q->radius || conv_method[k] != q->method))
+            while (k < nconv && (conv_r[k] != q->radius || conv_method[k] != q->method ||
+                                 conv_renderer[k] != q->renderer))
                 k++;
             cJSON *split = cJSON_AddObjectToObject(row, "error_split");
             if (k < nconv && conv[k] && conv_m[k]) {
@@ -133,7 +136,7 @@ int sweep_collect(const char *dir, ao_error *err)
                 fprintf(f, ",%s", CSV_METRICS[i]);
         for (size_t i = 0; i < sizeof CSV_SPLIT / sizeof *CSV_SPLIT; i++)
             fprintf(f, ",%s", CSV_SPLIT[i]);
-        fputs(",frame_seconds,depth_seconds,ao_seconds,blur_seconds,fetches_per_pixel\n", f);
+        fputs(",frame_seconds,depth_seconds,ao_seconds,blur_seconds,fetches_per_pixel,params\n", f);
         for (const cJSON *row = rows->child; row; row = row->next) {
             const cJSON *s = cJSON_GetObjectItemCaseSensitive(row, "settings");
             const cJSON *m = cJSON_GetObjectItemCaseSensitive(row, "metrics");
@@ -156,6 +159,15 @@ int sweep_collect(const char *dir, ao_error *err)
             for (int i = 0; i < 3; i++)
                 csv_value(f, cJSON_GetObjectItemCaseSensitive(ps, passes[i]));
             csv_value(f, cJSON_GetObjectItemCaseSensitive(row, "fetches_per_pixel"));
+            /* A renderer of the sweep's own: its parameters, "NAME=VALUE ...". */
+            char params[512] = "";
+            const cJSON *pj = cJSON_GetObjectItemCaseSensitive(s, "params");
+            for (const cJSON *v = cJSON_IsObject(pj) ? pj->child : NULL; v; v = v->next)
+                if (cJSON_IsNumber(v))
+                    snprintf(params + strlen(params), sizeof params - strlen(params), "%s%s=%.9g",
+                             params[0] ? " " : "", v->string, v->valuedouble);
+            fputc(',', f);
+            esc_csv(f, params);
             fputc('\n', f);
         }
         rc = fs_close_commit(f, tmp, path, err);
@@ -284,16 +296,23 @@ int sweep_check_results(const sweep_plan *p, const cJSON *results, const char *f
     if (rc == 0)
         qsort(sorted, np, sizeof *sorted, by_key);
     int ri = 0;
-    const cJSON *first_row = rows->child;
+    const cJSON *first_row = rows->child, *first_gl = NULL;
     for (const cJSON *row = rc == 0 ? rows->child : NULL; row; row = row->next, ri++) {
         if ((rc = check_row(row, ri, file, err)) != 0)
             break;
         /* One result set, one build and one set of shaders: rows of two
-         * (a resume or merge by hand) are two experiments. */
+         * (a resume or merge by hand) are two experiments. A command's
+         * rows have no shaders of ours (their renderer_hash says theirs). */
+        const char *kind = jsonout_str(cJSON_GetObjectItemCaseSensitive(row, "settings"), "renderer");
+        int command = kind && strcmp(kind, "command") == 0;
+        if (!command && !first_gl)
+            first_gl = row;
         static const char *const same[] = {"build", "shader_hash", "metrics"};
         for (int k = 0; k < 3 && rc == 0; k++) {
+            if (k == 1 && command)
+                continue;
             char an[32], bn[32];
-            const char *a = prov_text(first_row, same[k], an, sizeof an);
+            const char *a = prov_text(k == 1 ? first_gl : first_row, same[k], an, sizeof an);
             const char *b = prov_text(row, same[k], bn, sizeof bn);
             if ((a || b) && (!a || !b || strcmp(a, b) != 0)) {
                 ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d].provenance.%s: %s, rows[0] has %s: "

@@ -1,14 +1,18 @@
 /* sweep_plan: the sweep file, checked and expanded into points; and the
  * plan.json a run leaves behind. */
+#include <ctype.h>
 #include <float.h>
 #include <limits.h>
+#include <sys/stat.h>
 #include <stddef.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "fsutil.h"
 #include "jsonout.h"
+#include "ssao_pipe.h"
 #include "metric.h"
 #include "rtao_desc.h"
 #include "ssao_desc.h"
@@ -35,6 +39,33 @@ sweep_point sweep_method_point(ssao_method method, uint32_t seed)
         pt.falloff = method == SSAO_METHOD_GTAO ? d.falloff : 0;
     }
     return pt;
+}
+
+/* The first point of a sweep's own renderer: its parameters at their
+ * first values; a shader's built-in settings are the design's, a command's
+ * none (the renderer draws its own). */
+static sweep_point renderer_point(const sweep_plan *p, int ri, uint32_t seed)
+{
+    const sweep_renderer *r = &p->renderers[ri];
+    sweep_point pt = {.radius_scale = 1.0, .noise = -1, .blur = -1, .seed = seed,
+                      .first_seed = 1};
+    if (r->kind == SWEEP_RENDERER_SHADER)
+        pt = sweep_method_point(SSAO_METHOD_SSAO, seed);
+    pt.renderer = ri + 1;
+    memcpy(pt.params, r->defaults, sizeof pt.params);
+    return pt;
+}
+
+const sweep_renderer *sweep_point_renderer(const sweep_plan *p, const sweep_point *q)
+{
+    return q->renderer > 0 && q->renderer <= p->renderer_count ? &p->renderers[q->renderer - 1]
+                                                              : NULL;
+}
+
+const char *sweep_point_method(const sweep_plan *p, const sweep_point *q)
+{
+    const sweep_renderer *r = sweep_point_renderer(p, q);
+    return r ? r->name : ssao_method_name(q->method);
 }
 
 sweep_point sweep_design_point(uint32_t seed)
@@ -67,6 +98,7 @@ int sweep_same_settings(const sweep_point *a, const sweep_point *b, int with_see
            a->range_check == b->range_check && a->bias == b->bias &&
            a->directions == b->directions && a->steps == b->steps &&
            a->angle_bias == b->angle_bias && a->falloff == b->falloff &&
+           a->renderer == b->renderer && memcmp(a->params, b->params, sizeof a->params) == 0 &&
            (!with_seed || a->seed == b->seed);
 }
 
@@ -80,8 +112,12 @@ typedef struct axis {
 enum {
     AX_KERNEL, AX_RADIUS, AX_NOISE, AX_BLUR, AX_RANGE, AX_BIAS, /* the design's SSAO */
     AX_DIRECTIONS, AX_STEPS, AX_ANGLE_BIAS, AX_FALLOFF,         /* HBAO and GTAO */
-    AX_COUNT
+    AX_COUNT,
+    AX_ALL = AX_COUNT + SWEEP_MAX_PARAMS /* then a renderer's own parameters */
 };
+/* What a plan's methods are while it is read: the built-in estimators
+ * (0 .. SSAO_METHOD_COUNT - 1), then the sweep's own renderers. */
+#define KM_COUNT (SSAO_METHOD_COUNT + SWEEP_MAX_RENDERERS)
 
 static const char *const AXIS_KEYS[AX_COUNT] = {
     "kernel", "radius_scale", "noise", "blur", "range_check", "bias",
@@ -89,8 +125,20 @@ static const char *const AXIS_KEYS[AX_COUNT] = {
 
 /* The axes of each method, in its block of the sweep file ("ssao", or
  * "hbao" and "gtao" inside it); radius_scale is the ssao block's for all. */
-static int method_has_axis(ssao_method m, int a)
+static int method_has_axis(const sweep_plan *p, int km, int a)
 {
+    if (km >= SSAO_METHOD_COUNT) {
+        const sweep_renderer *r = &p->renderers[km - SSAO_METHOD_COUNT];
+        if (a >= AX_COUNT)
+            return a - AX_COUNT < r->param_count;
+        /* A shader may read the design's kernel and noise and be blurred;
+         * a command draws what it draws. */
+        return a == AX_RADIUS || (r->kind == SWEEP_RENDERER_SHADER &&
+                                  (a == AX_KERNEL || a == AX_NOISE || a == AX_BLUR));
+    }
+    if (a >= AX_COUNT)
+        return 0;
+    ssao_method m = (ssao_method)km;
     switch (m) {
     case SSAO_METHOD_HBAO:
         return a == AX_NOISE || a == AX_BLUR || a == AX_DIRECTIONS || a == AX_STEPS ||
@@ -104,13 +152,18 @@ static int method_has_axis(ssao_method m, int a)
 }
 
 /* GTAO calls its directions slices. */
-static const char *axis_key(ssao_method m, int a)
+static const char *axis_key(const sweep_plan *p, int km, int a)
 {
-    return m == SSAO_METHOD_GTAO && a == AX_DIRECTIONS ? "slices" : AXIS_KEYS[a];
+    if (a >= AX_COUNT)
+        return km >= SSAO_METHOD_COUNT ? p->renderers[km - SSAO_METHOD_COUNT].params[a - AX_COUNT]
+                                       : "";
+    return km == SSAO_METHOD_GTAO && a == AX_DIRECTIONS ? "slices" : AXIS_KEYS[a];
 }
 
 static double point_value(const sweep_point *d, int a)
 {
+    if (a >= AX_COUNT)
+        return d->params[a - AX_COUNT];
     switch (a) {
     case AX_KERNEL: return d->kernel;
     case AX_RADIUS: return d->radius_scale;
@@ -125,22 +178,28 @@ static double point_value(const sweep_point *d, int a)
     }
 }
 
-static double design_value(ssao_method m, int a)
+static sweep_point kind_point(const sweep_plan *p, int km, uint32_t seed)
 {
-    sweep_point d = sweep_method_point(m, 0);
+    return km >= SSAO_METHOD_COUNT ? renderer_point(p, km - SSAO_METHOD_COUNT, seed)
+                                   : sweep_method_point((ssao_method)km, seed);
+}
+
+static double design_value(const sweep_plan *p, int km, int a)
+{
+    sweep_point d = kind_point(p, km, 0);
     return point_value(&d, a);
 }
 
 /* One list of values: numbers, "off" for noise and blur, names for the
  * range check. `block` names where it is ("ssao", "ssao.hbao", ...). */
-static void read_axis(const cJSON *v, ssao_method m, int a, const char *block, const char *file,
-                      axis *ax, ao_error *err)
+static void read_axis(const sweep_plan *p, const cJSON *v, int km, int a, const char *block,
+                      const char *file, axis *ax, ao_error *err)
 {
-    char where[64];
-    snprintf(where, sizeof where, "%s.%s", block, axis_key(m, a));
-    ax->key = axis_key(m, a);
+    char where[128];
+    snprintf(where, sizeof where, "%s.%s", block, axis_key(p, km, a));
+    ax->key = axis_key(p, km, a);
     if (!v) {
-        ax->v[0] = design_value(m, a), ax->n = 1;
+        ax->v[0] = design_value(p, km, a), ax->n = 1;
         return;
     }
     if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) < 1 || cJSON_GetArraySize(v) > MAX_VALUES) {
@@ -150,7 +209,7 @@ static void read_axis(const cJSON *v, ssao_method m, int a, const char *block, c
     }
     int i = 0;
     for (const cJSON *e = v->child; e; e = e->next, i++) {
-        char w[80];
+        char w[160];
         snprintf(w, sizeof w, "%s[%d]", where, i);
         double x = 0;
         if (a == AX_RANGE) {
@@ -167,6 +226,10 @@ static void read_axis(const cJSON *v, ssao_method m, int a, const char *block, c
                 continue;
             }
             x = -1;
+        } else if (a >= AX_COUNT) {
+            /* A shader's float uniform, a command's number. */
+            if (!jsonout_get_number(e, -1e30, 1e30, 0, file, w, &x, err))
+                continue;
         } else if (a == AX_KERNEL) {
             if (!jsonout_get_number(e, 1, 65536, 1, file, w, &x, err))
                 continue;
@@ -209,8 +272,36 @@ static int scene_sweeps(const sweep_scene *d, const char *key)
     return 0;
 }
 
-static void point_id(sweep_point *pt)
+/* "NAME-rs1-u_strength0.5": a sweep's own renderer's points say its name
+ * and every parameter (a shader's kernel, noise and blur too). */
+static void renderer_point_id(const sweep_plan *p, sweep_point *pt)
 {
+    const sweep_renderer *r = &p->renderers[pt->renderer - 1];
+    size_t n = 0, size = sizeof pt->id;
+#define ADD(...) n += (size_t)snprintf(pt->id + n, n < size ? size - n : 0, __VA_ARGS__)
+    if (pt->converged) {
+        ADD("%s-converged-rs%g", r->name, pt->radius_scale);
+    } else {
+        ADD("%s-rs%g", r->name, pt->radius_scale);
+        if (r->kind == SWEEP_RENDERER_SHADER) {
+            ADD("-k%d", pt->kernel);
+            ADD(pt->noise < 0 ? "-noff" : "-n%d", pt->noise);
+            ADD(pt->blur < 0 ? "-boff" : "-b%d", pt->blur);
+        }
+        for (int k = 0; k < r->param_count; k++)
+            ADD("-%s%g", r->params[k], pt->params[k]);
+    }
+    if (!pt->first_seed)
+        ADD("-s%u", pt->seed);
+#undef ADD
+}
+
+static void point_id(const sweep_plan *p, sweep_point *pt)
+{
+    if (pt->renderer) {
+        renderer_point_id(p, pt);
+        return;
+    }
     char noise[16], blur[16];
     if (pt->noise < 0)
         snprintf(noise, sizeof noise, "off");
@@ -279,6 +370,9 @@ static uint64_t point_hash(const sweep_point *q)
     h = mix(h, (uint64_t)q->range_check), h = mix(h, dbits(q->bias));
     h = mix(h, (uint64_t)q->directions), h = mix(h, (uint64_t)q->steps);
     h = mix(h, dbits(q->angle_bias)), h = mix(h, dbits(q->falloff));
+    h = mix(h, (uint64_t)q->renderer);
+    for (int k = 0; k < SWEEP_MAX_PARAMS; k++)
+        h = mix(h, dbits(q->params[k]));
     return mix(h, q->seed);
 }
 
@@ -333,13 +427,17 @@ static int add_point(sweep_plan *p, point_set *ps, const sweep_point *pt)
     }
     sweep_point *dst = &p->points[p->point_count];
     *dst = *pt;
-    point_id(dst);
+    point_id(p, dst);
     ps->slots[slot] = ++p->point_count;
     return 1;
 }
 
 static void set_axis(sweep_point *pt, int a, double x)
 {
+    if (a >= AX_COUNT) {
+        pt->params[a - AX_COUNT] = x;
+        return;
+    }
     switch (a) {
     case AX_KERNEL: pt->kernel = (int)x; break;
     case AX_RADIUS: pt->radius_scale = x; break;
@@ -359,6 +457,15 @@ static void set_axis(sweep_point *pt, int a, double x)
 static void make_converged(const sweep_plan *p, sweep_point *c)
 {
     c->converged = 1, c->noise = -1, c->blur = -1;
+    if (c->renderer) {
+        /* The sweep file's converged setting: its parameters, a shader's
+         * kernel, no rotation, no blur. */
+        const sweep_renderer *r = &p->renderers[c->renderer - 1];
+        memcpy(c->params, r->converged, sizeof c->params);
+        if (r->kind == SWEEP_RENDERER_SHADER && r->converged_kernel > 0)
+            c->kernel = r->converged_kernel;
+        return;
+    }
     if (c->method == SSAO_METHOD_SSAO)
         c->kernel = p->converged_kernel;
     else
@@ -368,19 +475,22 @@ static void make_converged(const sweep_plan *p, sweep_point *c)
 /* The points of one scene and method: the full product over the grid axes
  * (the others at the method's defaults), then each other axis varied alone
  * from those defaults; the converged point of every radius first. */
-static int expand_method(sweep_plan *p, point_set *cap, int si, ssao_method m, const axis *axes_in,
+static int expand_method(sweep_plan *p, point_set *cap, int si, int km, const axis *axes_in,
                          const sweep_scene *sd)
 {
-    axis ax[AX_COUNT];
-    for (int a = 0; a < AX_COUNT; a++) {
+    axis ax[AX_ALL];
+    for (int a = 0; a < AX_ALL; a++) {
         ax[a] = axes_in[a];
-        if (!method_has_axis(m, a) && a != AX_RADIUS)
-            ax[a].v[0] = design_value(m, a), ax[a].n = 1, ax[a].in_grid = 0;
-        if (!scene_sweeps(sd, ax[a].key))
-            ax[a].v[0] = design_value(m, a), ax[a].n = 1;
+        if (!method_has_axis(p, km, a) && a != AX_RADIUS)
+            ax[a].v[0] = design_value(p, km, a), ax[a].n = 1, ax[a].in_grid = 0;
+        /* A scene's "params" speak of the built-in settings; a renderer's
+         * own are swept wherever it is. */
+        if (a < AX_COUNT && !scene_sweeps(sd, ax[a].key))
+            ax[a].v[0] = design_value(p, km, a), ax[a].n = 1;
     }
-    const sweep_point design = sweep_method_point(m, p->seeds[0]);
-    for (int i = 0; i < ax[AX_RADIUS].n; i++) {
+    const sweep_point design = kind_point(p, km, p->seeds[0]);
+    int converged = km < SSAO_METHOD_COUNT || p->renderers[km - SSAO_METHOD_COUNT].has_converged;
+    for (int i = 0; converged && i < ax[AX_RADIUS].n; i++) {
         sweep_point c = design;
         c.scene = si, c.radius_scale = ax[AX_RADIUS].v[i];
         make_converged(p, &c);
@@ -391,27 +501,27 @@ static int expand_method(sweep_plan *p, point_set *cap, int si, ssao_method m, c
     d.scene = si;
     if (!add_point(p, cap, &d))
         return 0;
-    int idx[AX_COUNT] = {0};
+    int idx[AX_ALL] = {0};
     for (;;) {
         sweep_point pt = design;
         pt.scene = si;
-        for (int a = 0; a < AX_COUNT; a++)
+        for (int a = 0; a < AX_ALL; a++)
             if (ax[a].in_grid)
                 set_axis(&pt, a, ax[a].v[idx[a]]);
         if (!add_point(p, cap, &pt))
             return 0;
         int a = 0;
-        for (; a < AX_COUNT; a++) {
+        for (; a < AX_ALL; a++) {
             if (!ax[a].in_grid)
                 continue;
             if (++idx[a] < ax[a].n)
                 break;
             idx[a] = 0;
         }
-        if (a == AX_COUNT)
+        if (a == AX_ALL)
             break;
     }
-    for (int a = 0; a < AX_COUNT; a++) {
+    for (int a = 0; a < AX_ALL; a++) {
         if (ax[a].in_grid)
             continue;
         for (int i = 0; i < ax[a].n; i++) {
@@ -427,12 +537,15 @@ static int expand_method(sweep_plan *p, point_set *cap, int si, ssao_method m, c
 
 /* Every method's points of one scene, then every setting again with each
  * further seed (not the converged points: a yardstick needs one). */
-static int expand_scene(sweep_plan *p, point_set *cap, int si, axis axes[][AX_COUNT],
+static int expand_scene(sweep_plan *p, point_set *cap, int si, axis axes[][AX_ALL],
                         const sweep_scene *sd)
 {
     int first = p->point_count;
     for (int k = 0; k < p->method_count; k++)
-        if (!expand_method(p, cap, si, p->methods[k], axes[p->methods[k]], sd))
+        if (!expand_method(p, cap, si, (int)p->methods[k], axes[p->methods[k]], sd))
+            return 0;
+    for (int k = 0; k < p->renderer_count; k++)
+        if (!expand_method(p, cap, si, SSAO_METHOD_COUNT + k, axes[SSAO_METHOD_COUNT + k], sd))
             return 0;
     int last = p->point_count;
     for (int k = 1; k < p->seed_count; k++)
@@ -810,11 +923,317 @@ static void read_scene(sweep_plan *p, const cJSON *s, int i, const char *file, c
     }
 }
 
+/* ---- the sweep's own renderers ------------------------------------------ */
+
+/* A name a renderer, a uniform or a parameter may have: a C (and GLSL)
+ * identifier, which is safe in ids, file names, CSV and HTML as it is. */
+static int is_identifier(const char *s)
+{
+    if (!s[0] || strlen(s) >= SWEEP_NAME_MAX || !(isalpha((unsigned char)s[0]) || s[0] == '_'))
+        return 0;
+    for (const char *c = s; *c; c++)
+        if (!isalnum((unsigned char)*c) && *c != '_')
+            return 0;
+    return 1;
+}
+
+/* A renderer block's parameters: a shader's "uniforms", a command's "params". */
+static const cJSON *renderer_params(const cJSON *block)
+{
+    const cJSON *u = cJSON_GetObjectItemCaseSensitive(block, "uniforms");
+    return u ? u : cJSON_GetObjectItemCaseSensitive(block, "params");
+}
+
+/* "file": relative to the sweep file's folder; absolute in the plan. */
+static int resolve_file(const cJSON *v, const char *base, const char *file, const char *where,
+                        char *out, size_t size, ao_error *e)
+{
+    if (!cJSON_IsString(v) || !v->valuestring[0]) {
+        ao_error_add(e, AO_ERR_INPUT, "%s: %s: expected a path", file, where);
+        return -1;
+    }
+    char rel[2048], abs[PATH_MAX];
+    snprintf(rel, sizeof rel, v->valuestring[0] == '/' ? "%s%s" : "%s/%s",
+             v->valuestring[0] == '/' ? "" : base, v->valuestring);
+    ao_error fe = {0};
+    if (!realpath(rel, abs) || fs_check_regular(abs, FS_MAX_CONFIG, &fe) != 0 ||
+        strlen(abs) >= size) {
+        ao_error_add(e, AO_ERR_INPUT, "%s: %s: cannot open '%s'", file, where, v->valuestring);
+        return -1;
+    }
+    snprintf(out, size, "%s", abs);
+    return 0;
+}
+
+/* A file a command names, into the renderer's hash: its bytes, or for a
+ * large one (a program, not a script) its path, size and time. */
+static uint64_t hash_named_file(uint64_t h, const char *path)
+{
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode))
+        return h;
+    if (st.st_size <= (off_t)FS_MAX_CONFIG)
+        return scene_hash_file(h, path);
+    char id[1200];
+    snprintf(id, sizeof id, "%s|%lld|%lld", path, (long long)st.st_size, (long long)st.st_mtime);
+    return scene_hash_bytes(h, id, strlen(id));
+}
+
+static void read_shader(sweep_renderer *r, const cJSON *b, const char *base, const char *file,
+                        const char *where, ao_error *e)
+{
+    char w[160];
+    const cJSON *frag = cJSON_GetObjectItemCaseSensitive(b, "fragment");
+    const cJSON *pipe = cJSON_GetObjectItemCaseSensitive(b, "pipe");
+    if (!frag == !pipe) {
+        ao_error_add(e, AO_ERR_INPUT, "%s: %s: give \"fragment\" (your AO pass's shader) or "
+                     "\"pipe\" (a pipe file whose ao pass runs it), one of them", file, where);
+        return;
+    }
+    uint64_t h = SCENE_HASH_SEED;
+    if (frag) {
+        snprintf(w, sizeof w, "%s.fragment", where);
+        if (resolve_file(frag, base, file, w, r->fragment, sizeof r->fragment, e) == 0)
+            h = scene_hash_file(scene_hash_bytes(h, "fragment", 8), r->fragment);
+    } else {
+        snprintf(w, sizeof w, "%s.pipe", where);
+        if (resolve_file(pipe, base, file, w, r->pipe, sizeof r->pipe, e) != 0)
+            return;
+        /* The pipe and every shader it names: an edit to either is another
+         * renderer. */
+        h = scene_hash_file(scene_hash_bytes(h, "pipe", 4), r->pipe);
+        char *text = fs_read_all(r->pipe, FS_MAX_CONFIG, NULL, NULL);
+        ssao_pipe sp;
+        ao_error pe = {0};
+        if (!text || ssao_pipe_parse(text, r->pipe, &sp, &pe) != 0) {
+            ao_error_add(e, AO_ERR_INPUT, "%s: %s: %s", file, w, pe.msg[0] ? pe.msg : "unreadable");
+        } else {
+            int user = 0;
+            for (int i = 0; i < sp.pass_count; i++)
+                if (sp.passes[i].fragment[0])
+                    h = scene_hash_file(h, sp.passes[i].fragment), user = 1;
+            if (!user)
+                ao_error_add(e, AO_ERR_INPUT, "%s: %s: no pass of the pipe runs a shader of yours "
+                             "(fragment=FILE): it is the built-in ssao", file, w);
+        }
+        free(text);
+    }
+    snprintf(r->source_hash, sizeof r->source_hash, "%016llx", (unsigned long long)h);
+}
+
+/* Every {NAME} of a word one the runner fills in: a placeholder or one of
+ * the renderer's parameters (a typo would reach the command as it is). */
+static void check_placeholders(const sweep_renderer *r, const char *word, const char *file,
+                               const char *where, const char *key, ao_error *e)
+{
+    static const char *const known[] = {SWEEP_PLACEHOLDERS};
+    for (const char *c = strchr(word, '{'); c; c = strchr(c + 1, '{')) {
+        size_t n = strcspn(c + 1, "}");
+        if (c[1 + n] != '}') {
+            ao_error_add(e, AO_ERR_INPUT, "%s: %s.%s: '%s': a '{' without its '}'", file, where,
+                         key, word);
+            return;
+        }
+        int ok = 0;
+        for (size_t i = 0; i < sizeof known / sizeof *known && !ok; i++)
+            ok = strlen(known[i]) == n && strncmp(c + 1, known[i], n) == 0;
+        for (int i = 0; i < r->param_count && !ok; i++)
+            ok = strlen(r->params[i]) == n && strncmp(c + 1, r->params[i], n) == 0;
+        if (!ok)
+            ao_error_add(e, AO_ERR_INPUT, "%s: %s.%s: {%.*s}: not a placeholder (reports/README.md, "
+                         "\"Your own AO\") or one of its params", file, where, key, (int)n, c + 1);
+    }
+}
+
+static void read_command(sweep_renderer *r, const cJSON *b, const char *base, const char *file,
+                         const char *where, ao_error *e)
+{
+    char w[160];
+    const cJSON *cmd = cJSON_GetObjectItemCaseSensitive(b, "command");
+    int n = cJSON_IsArray(cmd) ? cJSON_GetArraySize(cmd) : 0;
+    if (n < 1 || n > SWEEP_MAX_ARGS) {
+        ao_error_add(e, AO_ERR_INPUT, "%s: %s.command: expected a list of 1 to %d words (no "
+                     "shell: each word is one argument)", file, where, SWEEP_MAX_ARGS);
+        return;
+    }
+    uint64_t h = SCENE_HASH_SEED;
+    int i = 0;
+    for (const cJSON *c = cmd->child; c; c = c->next, i++) {
+        if (!cJSON_IsString(c) || !c->valuestring[0] || strlen(c->valuestring) >= sizeof r->argv[0]) {
+            ao_error_add(e, AO_ERR_INPUT, "%s: %s.command[%d]: expected a word of 1 to %zu "
+                         "characters", file, where, i, sizeof r->argv[0] - 1);
+            continue;
+        }
+        /* "./x" and "../x" are the sweep file's neighbours, as its scenes are. */
+        const char *word = c->valuestring;
+        if (strncmp(word, "./", 2) == 0 || strncmp(word, "../", 3) == 0)
+            snprintf(r->argv[i], sizeof r->argv[i], "%s/%s", base, word);
+        else
+            snprintf(r->argv[i], sizeof r->argv[i], "%s", word);
+        h = scene_hash_bytes(h, r->argv[i], strlen(r->argv[i]) + 1);
+        h = hash_named_file(h, r->argv[i]);
+    }
+    r->argc = n;
+    static const struct { const char *key, *def; size_t off, size; } strs[] = {
+        {"output", "{out}.exr", offsetof(sweep_renderer, output), sizeof r->output},
+        {"channel", "R", offsetof(sweep_renderer, channel), sizeof r->channel},
+        {"timing", "wall", offsetof(sweep_renderer, timing), sizeof r->timing}};
+    for (size_t k = 0; k < sizeof strs / sizeof *strs; k++) {
+        const cJSON *v = cJSON_GetObjectItemCaseSensitive(b, strs[k].key);
+        char *dst = (char *)r + strs[k].off;
+        snprintf(w, sizeof w, "%s.%s", where, strs[k].key);
+        if (v && (!cJSON_IsString(v) || !v->valuestring[0] || strlen(v->valuestring) >= strs[k].size))
+            ao_error_add(e, AO_ERR_INPUT, "%s: %s: expected a string", file, w);
+        snprintf(dst, strs[k].size, "%s", cJSON_IsString(v) ? v->valuestring : strs[k].def);
+    }
+    for (int k = 0; k <= r->argc; k++)
+        check_placeholders(r, k < r->argc ? r->argv[k] : r->output, file, where,
+                           k < r->argc ? "command" : "output", e);
+    if (!strstr(r->output, "{out}"))
+        ao_error_add(e, AO_ERR_INPUT, "%s: %s.output: must contain {out} (the runner's path for "
+                     "the point's image)", file, where);
+    if (strcmp(r->timing, "wall") != 0 &&
+        !((strncmp(r->timing, "header:", 7) == 0 || strncmp(r->timing, "json:", 5) == 0) &&
+          strchr(r->timing, ':')[1]))
+        ao_error_add(e, AO_ERR_INPUT, "%s: %s.timing: expected \"wall\", \"header:KEY\" or "
+                     "\"json:KEY\"", file, where);
+    const cJSON *dec = cJSON_GetObjectItemCaseSensitive(b, "decode");
+    if (dec && !(cJSON_IsString(dec) && (strcmp(dec->valuestring, "linear") == 0 ||
+                                         strcmp(dec->valuestring, "srgb") == 0)))
+        ao_error_add(e, AO_ERR_INPUT, "%s: %s.decode: expected \"linear\" or \"srgb\"", file, where);
+    r->decode_srgb = dec && cJSON_IsString(dec) && strcmp(dec->valuestring, "srgb") == 0;
+    r->timeout = SWEEP_COMMAND_TIMEOUT;
+    const cJSON *to = cJSON_GetObjectItemCaseSensitive(b, "timeout");
+    snprintf(w, sizeof w, "%s.timeout", where);
+    if (to)
+        jsonout_get_number(to, 0.1, 86400, 0, file, w, &r->timeout, e);
+    /* How it is read and timed is part of what it is. */
+    char how[700];
+    snprintf(how, sizeof how, "%s|%s|%d|%s", r->output, r->channel, r->decode_srgb, r->timing);
+    h = scene_hash_bytes(h, how, strlen(how));
+    snprintf(r->source_hash, sizeof r->source_hash, "%016llx", (unsigned long long)h);
+}
+
+/* "ssao.custom" (user shaders) and "renderers" (commands): each a method
+ * of the sweep's own, its parameters' names in the order given. blocks[k]
+ * gets renderer k's block, for its lists (read_method_axes). */
+static void read_own_renderers(sweep_plan *p, const cJSON *custom, const cJSON *cmds,
+                               const char *base, const char *file, const cJSON **blocks,
+                               ao_error *e)
+{
+    static const char *const shader_keys[] = {"fragment", "pipe", "uniforms", "grid", "converged",
+                                              "kernel", "noise", "blur", "radius_scale", NULL};
+    static const char *const command_keys[] = {"command", "output", "channel", "decode",
+                                               "params", "grid", "converged", "timing",
+                                               "timeout", "radius_scale", NULL};
+    for (int kind = SWEEP_RENDERER_SHADER; kind <= SWEEP_RENDERER_COMMAND; kind++) {
+        const cJSON *set = kind == SWEEP_RENDERER_SHADER ? custom : cmds;
+        const char *setname = kind == SWEEP_RENDERER_SHADER ? "ssao.custom" : "renderers";
+        if (!set)
+            continue;
+        if (!cJSON_IsObject(set)) {
+            ao_error_add(e, AO_ERR_INPUT, "%s: %s: expected an object of named methods", file, setname);
+            continue;
+        }
+        for (const cJSON *b = set->child; b; b = b->next) {
+            char where[96];
+            snprintf(where, sizeof where, "%s.%.40s", setname, b->string);
+            int builtin = 0;
+            ssao_method m;
+            builtin = ssao_method_from_name(b->string, &m) == 0 || strcmp(b->string, "converged") == 0;
+            for (int k = 0; k < p->renderer_count; k++)
+                builtin |= strcmp(p->renderers[k].name, b->string) == 0;
+            if (!is_identifier(b->string) || builtin) {
+                ao_error_add(e, AO_ERR_INPUT, "%s: %s: expected a new name of letters, digits and "
+                             "'_' (not ssao, hbao, gtao, converged or one used already)", file, where);
+                continue;
+            }
+            if (!cJSON_IsObject(b) ||
+                !jsonout_check_keys(b, kind == SWEEP_RENDERER_SHADER ? shader_keys : command_keys,
+                                    file, where, e))
+                continue;
+            if (p->renderer_count == SWEEP_MAX_RENDERERS) {
+                ao_error_add(e, AO_ERR_INPUT, "%s: %s: more than %d methods of the sweep's own",
+                             file, where, SWEEP_MAX_RENDERERS);
+                return;
+            }
+            sweep_renderer *r = &p->renderers[p->renderer_count];
+            memset(r, 0, sizeof *r);
+            snprintf(r->name, sizeof r->name, "%s", b->string);
+            r->kind = (sweep_renderer_kind)kind;
+            const cJSON *params = renderer_params(b);
+            const char *pkey = kind == SWEEP_RENDERER_SHADER ? "uniforms" : "params";
+            if (params && !cJSON_IsObject(params))
+                ao_error_add(e, AO_ERR_INPUT, "%s: %s.%s: expected an object of lists", file,
+                             where, pkey);
+            for (const cJSON *u = cJSON_IsObject(params) ? params->child : NULL; u; u = u->next) {
+                if (!is_identifier(u->string) || strncmp(u->string, "gl_", 3) == 0) {
+                    ao_error_add(e, AO_ERR_INPUT, "%s: %s.%s.%.40s: expected a name of letters, "
+                                 "digits and '_'", file, where, pkey, u->string);
+                    continue;
+                }
+                if (r->param_count == SWEEP_MAX_PARAMS) {
+                    ao_error_add(e, AO_ERR_INPUT, "%s: %s.%s: more than %d", file, where, pkey,
+                                 SWEEP_MAX_PARAMS);
+                    break;
+                }
+                snprintf(r->params[r->param_count++], SWEEP_NAME_MAX, "%s", u->string);
+            }
+            if (kind == SWEEP_RENDERER_SHADER)
+                read_shader(r, b, base, file, where, e);
+            else
+                read_command(r, b, base, file, where, e);
+            blocks[p->renderer_count++] = b;
+        }
+    }
+}
+
+/* A renderer's defaults (each list's first value) and its "converged"
+ * setting, once its lists are read. */
+static void read_renderer_converged(sweep_renderer *r, const cJSON *b, const axis *ax,
+                                    const char *file, const char *where, ao_error *e)
+{
+    for (int k = 0; k < r->param_count; k++)
+        r->defaults[k] = r->converged[k] = ax[AX_COUNT + k].v[0];
+    const cJSON *c = cJSON_GetObjectItemCaseSensitive(b, "converged");
+    if (!c)
+        return;
+    char w[160];
+    snprintf(w, sizeof w, "%s.converged", where);
+    if (!cJSON_IsObject(c) || !c->child) {
+        ao_error_add(e, AO_ERR_INPUT, "%s: %s: expected an object of the converged setting's "
+                     "values", file, w);
+        return;
+    }
+    r->has_converged = 1;
+    for (const cJSON *v = c->child; v; v = v->next) {
+        char wv[240];
+        snprintf(wv, sizeof wv, "%s.%.40s", w, v->string);
+        double x;
+        if (r->kind == SWEEP_RENDERER_SHADER && strcmp(v->string, "kernel") == 0) {
+            if (jsonout_get_number(v, 1, 65536, 1, file, wv, &x, e))
+                r->converged_kernel = (int)x;
+            continue;
+        }
+        int k = 0;
+        while (k < r->param_count && strcmp(r->params[k], v->string) != 0)
+            k++;
+        if (k == r->param_count) {
+            ao_error_add(e, AO_ERR_INPUT, "%s: %s: not one of its %s%s", file, wv,
+                         r->kind == SWEEP_RENDERER_SHADER ? "uniforms (or kernel)" : "params", "");
+            continue;
+        }
+        if (jsonout_get_number(v, -1e30, 1e30, 0, file, wv, &x, e))
+            r->converged[k] = x;
+    }
+}
+
 /* "ssao.method": the estimators to sweep (["ssao"] when absent); a block
  * "hbao" or "gtao" for a method not listed is an error, not ignored. */
 static void read_methods(sweep_plan *p, const cJSON *ss, const char *file, ao_error *err)
 {
     const cJSON *v = cJSON_GetObjectItemCaseSensitive(ss, "method");
+    int listed[SWEEP_MAX_RENDERERS] = {0};
     p->methods[0] = SSAO_METHOD_SSAO, p->method_count = 1;
     if (v) {
         p->method_count = 0;
@@ -824,9 +1243,19 @@ static void read_methods(sweep_plan *p, const cJSON *ss, const char *file, ao_er
         int i = 0;
         for (const cJSON *c = cJSON_IsArray(v) ? v->child : NULL; c; c = c->next, i++) {
             ssao_method m;
+            int own = -1;
+            for (int k = 0; cJSON_IsString(c) && k < p->renderer_count; k++)
+                if (strcmp(c->valuestring, p->renderers[k].name) == 0)
+                    own = k;
+            if (own >= 0) {
+                if (listed[own]++)
+                    ao_error_add(err, AO_ERR_INPUT, "%s: ssao.method[%d]: %s is listed twice",
+                                 file, i, c->valuestring);
+                continue;
+            }
             if (!cJSON_IsString(c) || ssao_method_from_name(c->valuestring, &m) != 0) {
                 ao_error_add(err, AO_ERR_INPUT, "%s: ssao.method[%d]: expected \"ssao\", "
-                             "\"hbao\" or \"gtao\"", file, i);
+                             "\"hbao\", \"gtao\" or a method of ssao.custom or renderers", file, i);
                 continue;
             }
             int dup = 0;
@@ -838,9 +1267,20 @@ static void read_methods(sweep_plan *p, const cJSON *ss, const char *file, ao_er
             else if (p->method_count < SSAO_METHOD_COUNT)
                 p->methods[p->method_count++] = m;
         }
-        if (p->method_count == 0)
+        int own = 0;
+        for (int k = 0; k < p->renderer_count; k++)
+            own += listed[k] > 0;
+        if (p->method_count == 0 && !own)
             p->methods[0] = SSAO_METHOD_SSAO, p->method_count = 1;
     }
+    /* A renderer of the sweep's own that ssao.method leaves out is a
+     * mistake, not a thing to skip in silence. */
+    for (int k = 0; k < p->renderer_count; k++)
+        if (!listed[k])
+            ao_error_add(err, AO_ERR_INPUT, "%s: %s.%s: a method that ssao.method does not list",
+                         file, p->renderers[k].kind == SWEEP_RENDERER_SHADER ? "ssao.custom"
+                                                                             : "renderers",
+                         p->renderers[k].name);
     for (int m = SSAO_METHOD_HBAO; m < SSAO_METHOD_COUNT; m++) {
         int listed = 0;
         for (int k = 0; k < p->method_count; k++)
@@ -853,10 +1293,11 @@ static void read_methods(sweep_plan *p, const cJSON *ss, const char *file, ao_er
 
 /* A method's lists and grid from its block (`name`: "ssao", "ssao.hbao",
  * ...); absent lists hold the method's default. */
-static void read_method_axes(ssao_method m, const cJSON *block, const char *name,
-                             const char *file, axis ax[AX_COUNT], ao_error *err)
+static void read_method_axes(const sweep_plan *p, int km, const cJSON *block, const char *name,
+                             const char *file, axis ax[AX_ALL], ao_error *err)
 {
-    if (m != SSAO_METHOD_SSAO && block) {
+    ssao_method m = km < SSAO_METHOD_COUNT ? (ssao_method)km : SSAO_METHOD_SSAO;
+    if (km > SSAO_METHOD_SSAO && km < SSAO_METHOD_COUNT && block) {
         static const char *const hbao_keys[] = {"directions", "steps", "angle_bias", "noise",
                                                 "blur", "radius_scale", "grid", NULL};
         static const char *const gtao_keys[] = {"slices", "steps", "falloff", "noise", "blur",
@@ -867,17 +1308,27 @@ static void read_method_axes(ssao_method m, const cJSON *block, const char *name
             jsonout_check_keys(block, m == SSAO_METHOD_HBAO ? hbao_keys : gtao_keys, file, name,
                                err);
     }
-    for (int a = 0; a < AX_COUNT; a++) {
-        int own = method_has_axis(m, a) || a == AX_RADIUS;
-        const cJSON *v = own && cJSON_IsObject(block)
-                             ? cJSON_GetObjectItemCaseSensitive(block, axis_key(m, a))
+    const cJSON *params = km >= SSAO_METHOD_COUNT ? renderer_params(block) : NULL;
+    for (int a = 0; a < AX_ALL; a++) {
+        int own = method_has_axis(p, km, a) || a == AX_RADIUS;
+        const cJSON *from = a >= AX_COUNT ? params : block;
+        const cJSON *v = own && cJSON_IsObject(from)
+                             ? cJSON_GetObjectItemCaseSensitive(from, axis_key(p, km, a))
                              : NULL;
-        read_axis(v, m, a, name, file, &ax[a], err);
+        char where[96];
+        snprintf(where, sizeof where, "%s%s", name,
+                 a < AX_COUNT ? "" : cJSON_GetObjectItemCaseSensitive(block, "uniforms") ? ".uniforms"
+                                                                                      : ".params");
+        read_axis(p, v, km, a, where, file, &ax[a], err);
     }
     const cJSON *grid = cJSON_IsObject(block) ? cJSON_GetObjectItemCaseSensitive(block, "grid") : NULL;
     if (!grid) {
-        /* By default the sample counts, and for SSAO its noise and blur. */
-        if (m == SSAO_METHOD_SSAO)
+        /* By default the sample counts, and for SSAO its noise and blur;
+         * a renderer's own parameters, all of them. */
+        if (km >= SSAO_METHOD_COUNT)
+            for (int a = AX_COUNT; a < AX_ALL; a++)
+                ax[a].in_grid = method_has_axis(p, km, a);
+        else if (m == SSAO_METHOD_SSAO)
             ax[AX_KERNEL].in_grid = ax[AX_NOISE].in_grid = ax[AX_BLUR].in_grid = 1;
         else
             ax[AX_DIRECTIONS].in_grid = ax[AX_STEPS].in_grid = 1;
@@ -890,16 +1341,16 @@ static void read_method_axes(ssao_method m, const cJSON *block, const char *name
     int i = 0;
     for (const cJSON *g = grid->child; g; g = g->next, i++) {
         int found = 0;
-        for (int a = 0; a < AX_COUNT; a++)
-            if ((method_has_axis(m, a) || a == AX_RADIUS) && cJSON_IsString(g) &&
-                strcmp(g->valuestring, axis_key(m, a)) == 0)
+        for (int a = 0; a < AX_ALL; a++)
+            if ((method_has_axis(p, km, a) || a == AX_RADIUS) && cJSON_IsString(g) &&
+                strcmp(g->valuestring, axis_key(p, km, a)) == 0)
                 ax[a].in_grid = found = 1;
         if (!found) {
-            char keys[160] = "";
-            for (int a = 0; a < AX_COUNT; a++)
-                if (method_has_axis(m, a) || a == AX_RADIUS)
+            char keys[400] = "";
+            for (int a = 0; a < AX_ALL; a++)
+                if (method_has_axis(p, km, a) || a == AX_RADIUS)
                     snprintf(keys + strlen(keys), sizeof keys - strlen(keys), "%s%s",
-                             keys[0] ? ", " : "", axis_key(m, a));
+                             keys[0] ? ", " : "", axis_key(p, km, a));
             ao_error_add(err, AO_ERR_INPUT, "%s: %s.grid[%d]: not one of %s", file, name, i, keys);
         }
     }
@@ -907,8 +1358,8 @@ static void read_method_axes(ssao_method m, const cJSON *block, const char *name
 
 /* A method's radii: the ssao block's, or a part of them in its own block
  * (each radius has its reference). */
-static void method_radii(ssao_method m, const cJSON *block, const char *name, const char *path,
-                         axis axes[][AX_COUNT], ao_error *e)
+static void method_radii(int m, const cJSON *block, const char *name, const char *path,
+                         axis axes[][AX_ALL], ao_error *e)
 {
     if (m == SSAO_METHOD_SSAO)
         return;
@@ -995,10 +1446,11 @@ sweep_plan *sweep_load_max(const char *path, int max_points, ao_error *err)
     sweep_plan *p = calloc(1, sizeof *p);
     ao_error e = {0};
     static const char *const top_keys[] = {"description", "size", "scenes", "ssao",
-                                           "reference", "converged", "gl", "gpu", NULL};
+                                           "reference", "converged", "gl", "gpu",
+                                           "renderers", NULL};
     static const char *const ssao_keys[] = {"kernel", "radius_scale", "noise", "blur",
                                             "range_check", "bias", "grid", "repeat", "seed",
-                                            "method", "hbao", "gtao", NULL};
+                                            "method", "hbao", "gtao", "custom", NULL};
     static const char *const ref_keys[] = {"stderr", "max_spp", "seed", NULL};
     static const char *const conv_keys[] = {"kernel", NULL};
     snprintf(p->source, sizeof p->source, "%s", path);
@@ -1014,7 +1466,7 @@ sweep_plan *sweep_load_max(const char *path, int max_points, ao_error *err)
         read_size(v, path, "size", &width, &height, &e);
 
     /* SSAO lists. */
-    axis axes[SSAO_METHOD_COUNT][AX_COUNT] = {{{0}}};
+    axis axes[KM_COUNT][AX_ALL] = {{{0}}};
     const cJSON *ss = cJSON_GetObjectItemCaseSensitive(root, "ssao");
     /* No ssao block: the default sweep's grid (reports/sweeps/default.json
      * spells out the same; a test holds them equal), not two points. */
@@ -1023,15 +1475,30 @@ sweep_plan *sweep_load_max(const char *path, int max_points, ao_error *err)
         ss = grid_default;
     else
         jsonout_check_keys(ss, ssao_keys, path, "ssao", &e);
+    char sweep_dir[1024];
+    dir_of(path, sweep_dir, sizeof sweep_dir);
+    const cJSON *own_blocks[SWEEP_MAX_RENDERERS] = {0};
+    read_own_renderers(p, cJSON_GetObjectItemCaseSensitive(ss, "custom"),
+                       cJSON_GetObjectItemCaseSensitive(root, "renderers"), sweep_dir, path,
+                       own_blocks, &e);
     read_methods(p, ss, path, &e);
-    for (int m = 0; m < SSAO_METHOD_COUNT; m++) {
+    for (int m = 0; m < SSAO_METHOD_COUNT + p->renderer_count; m++) {
+        const sweep_renderer *r = m >= SSAO_METHOD_COUNT ? &p->renderers[m - SSAO_METHOD_COUNT] : NULL;
         const cJSON *block = m == SSAO_METHOD_SSAO ? ss
-                             : cJSON_GetObjectItemCaseSensitive(ss, ssao_method_name((ssao_method)m));
-        char name[16];
-        snprintf(name, sizeof name, m == SSAO_METHOD_SSAO ? "ssao" : "ssao.%s",
-                 ssao_method_name((ssao_method)m));
-        read_method_axes((ssao_method)m, block, name, path, axes[m], &e);
-        method_radii((ssao_method)m, block, name, path, axes, &e);
+                             : r ? own_blocks[m - SSAO_METHOD_COUNT]
+                                 : cJSON_GetObjectItemCaseSensitive(ss, ssao_method_name((ssao_method)m));
+        char name[96];
+        if (r)
+            snprintf(name, sizeof name, "%s.%s",
+                     r->kind == SWEEP_RENDERER_SHADER ? "ssao.custom" : "renderers", r->name);
+        else
+            snprintf(name, sizeof name, m == SSAO_METHOD_SSAO ? "ssao" : "ssao.%s",
+                     ssao_method_name((ssao_method)m));
+        read_method_axes(p, m, block, name, path, axes[m], &e);
+        method_radii(m, block, name, path, axes, &e);
+        if (r)
+            read_renderer_converged(&p->renderers[m - SSAO_METHOD_COUNT], block, axes[m], path,
+                                    name, &e);
     }
     double x;
     p->repeat = 3;
@@ -1143,12 +1610,39 @@ void sweep_point_path(const char *dir, const sweep_plan *p, const sweep_point *p
 #define POINT_NUMBERS(X)                                                                      \
     X(scene) X(converged) X(is_default) X(kernel) X(radius_scale) X(radius) X(noise) X(blur) \
     X(range_check) X(bias) X(seed) X(first_seed) X(method) X(directions) X(steps)            \
-    X(angle_bias) X(falloff)
+    X(angle_bias) X(falloff) X(renderer)
+#define PUT_NUMBER(f) cJSON_AddNumberToObject(j, #f, (double)q->f);
+#define PUT_STRING(f) cJSON_AddStringToObject(j, #f, q->f);
+
+/* A renderer of the sweep's own, as plan.json keeps it: what joins compare
+ * and reports name. Its command is kept to be read, never run from here
+ * (a plan is read from a folder anyone may have edited). */
+#define RENDERER_NUMBERS(X) X(kind) X(param_count) X(has_converged) X(converged_kernel) \
+    X(argc) X(decode_srgb) X(timeout)
+#define RENDERER_STRINGS(X) X(name) X(pipe) X(fragment) X(output) X(channel) X(timing) \
+    X(source_hash)
+
+static cJSON *renderer_to_json(const sweep_renderer *q)
+{
+    cJSON *j = cJSON_CreateObject();
+    RENDERER_STRINGS(PUT_STRING)
+    RENDERER_NUMBERS(PUT_NUMBER)
+    cJSON *a = cJSON_AddArrayToObject(j, "params");
+    cJSON *d = cJSON_AddArrayToObject(j, "defaults");
+    cJSON *c = cJSON_AddArrayToObject(j, "converged");
+    for (int k = 0; k < q->param_count; k++) {
+        cJSON_AddItemToArray(a, cJSON_CreateString(q->params[k]));
+        cJSON_AddItemToArray(d, cJSON_CreateNumber(q->defaults[k]));
+        cJSON_AddItemToArray(c, cJSON_CreateNumber(q->converged[k]));
+    }
+    cJSON *v = cJSON_AddArrayToObject(j, "command");
+    for (int k = 0; k < q->argc; k++)
+        cJSON_AddItemToArray(v, cJSON_CreateString(q->argv[k]));
+    return j;
+}
 
 int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err)
 {
-#define PUT_NUMBER(f) cJSON_AddNumberToObject(j, #f, (double)q->f);
-#define PUT_STRING(f) cJSON_AddStringToObject(j, #f, q->f);
     cJSON *o = cJSON_CreateObject();
     {
         cJSON *j = o;
@@ -1164,6 +1658,9 @@ int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err)
         cJSON *methods = cJSON_AddArrayToObject(j, "methods");
         for (int k = 0; k < q->method_count; k++)
             cJSON_AddItemToArray(methods, cJSON_CreateString(ssao_method_name(q->methods[k])));
+        cJSON *rs = cJSON_AddArrayToObject(j, "renderers");
+        for (int k = 0; k < q->renderer_count; k++)
+            cJSON_AddItemToArray(rs, renderer_to_json(&q->renderers[k]));
     }
     cJSON *sc = cJSON_AddArrayToObject(o, "scenes");
     for (int i = 0; i < p->scene_count; i++) {
@@ -1179,6 +1676,12 @@ int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err)
         cJSON *j = cJSON_CreateObject();
         PUT_STRING(id)
         POINT_NUMBERS(PUT_NUMBER)
+        if (q->renderer) {
+            const sweep_renderer *r = &p->renderers[q->renderer - 1];
+            cJSON *pa = cJSON_AddArrayToObject(j, "params");
+            for (int k = 0; k < r->param_count; k++)
+                cJSON_AddItemToArray(pa, cJSON_CreateNumber(q->params[k]));
+        }
         cJSON_AddItemToArray(pts, j);
     }
     char path[1200];
@@ -1228,11 +1731,38 @@ static int check_plan(const sweep_plan *p, const char *path, ao_error *err)
             return -1;
         }
     }
+    for (int i = 0; i < p->renderer_count; i++) {
+        const sweep_renderer *r = &p->renderers[i];
+        int ok = is_identifier(r->name) && r->param_count >= 0 &&
+                 (r->kind == SWEEP_RENDERER_SHADER || r->kind == SWEEP_RENDERER_COMMAND);
+        for (int k = 0; ok && k < r->param_count; k++)
+            ok = is_identifier(r->params[k]);
+        if (!ok) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: renderers[%d]: a name, kind or parameter that "
+                         "ssaoval never writes", path, i);
+            return -1;
+        }
+    }
     for (int i = 0; i < p->point_count; i++) {
         const sweep_point *q = &p->points[i];
         if (!file_name_safe(q->id)) {
             ao_error_set(err, AO_ERR_INPUT, "%s: points[%d].id: not a file name", path, i);
             return -1;
+        }
+        if (q->renderer < 0 || q->renderer > p->renderer_count) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: points[%d] (%s).renderer: not one of the plan's",
+                         path, i, q->id);
+            return -1;
+        }
+        const sweep_renderer *r = sweep_point_renderer(p, q);
+        if (r && r->kind == SWEEP_RENDERER_COMMAND) {
+            /* Its settings are its parameters: the built-in ones are not its. */
+            if (!(q->radius > 0 && q->radius <= 1e9)) {
+                ao_error_set(err, AO_ERR_INPUT, "%s: points[%d] (%s): radius: not in (0, 1e9]",
+                             path, i, q->id);
+                return -1;
+            }
+            continue;
         }
         ao_error e = {0};
         /* Before resolving: 0 there means "the default", which a plan, all
@@ -1247,6 +1777,41 @@ static int check_plan(const sweep_plan *p, const char *path, ao_error *err)
         }
     }
     return 0;
+}
+
+#define GET_NUMBER(f) q->f = num(j, #f);
+#define GET_STRING(f) str(j, #f, q->f, sizeof q->f);
+
+static void renderer_from_json(const cJSON *j, sweep_renderer *q)
+{
+    memset(q, 0, sizeof *q);
+    RENDERER_STRINGS(GET_STRING)
+    q->kind = (sweep_renderer_kind)num(j, "kind");
+    q->param_count = (int)num(j, "param_count");
+    q->has_converged = (int)num(j, "has_converged");
+    q->converged_kernel = (int)num(j, "converged_kernel");
+    q->argc = (int)num(j, "argc");
+    q->decode_srgb = (int)num(j, "decode_srgb");
+    q->timeout = num(j, "timeout");
+    if (q->param_count < 0 || q->param_count > SWEEP_MAX_PARAMS)
+        q->param_count = -1; /* check_plan refuses it */
+    const cJSON *a = cJSON_GetObjectItemCaseSensitive(j, "params");
+    const cJSON *d = cJSON_GetObjectItemCaseSensitive(j, "defaults");
+    const cJSON *c = cJSON_GetObjectItemCaseSensitive(j, "converged");
+    for (int k = 0; k < q->param_count; k++) {
+        const cJSON *ak = cJSON_GetArrayItem(a, k), *dk = cJSON_GetArrayItem(d, k),
+                    *ck = cJSON_GetArrayItem(c, k);
+        snprintf(q->params[k], sizeof q->params[k], "%s", cJSON_IsString(ak) ? ak->valuestring : "");
+        q->defaults[k] = cJSON_IsNumber(dk) && isfinite(dk->valuedouble) ? dk->valuedouble : 0;
+        q->converged[k] = cJSON_IsNumber(ck) && isfinite(ck->valuedouble) ? ck->valuedouble : 0;
+    }
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(j, "command");
+    if (q->argc < 0 || q->argc > SWEEP_MAX_ARGS)
+        q->argc = 0;
+    for (int k = 0; k < q->argc; k++) {
+        const cJSON *w = cJSON_GetArrayItem(v, k);
+        snprintf(q->argv[k], sizeof q->argv[k], "%s", cJSON_IsString(w) ? w->valuestring : "");
+    }
 }
 
 sweep_plan *sweep_load_plan(const char *dir, ao_error *err)
@@ -1269,8 +1834,6 @@ sweep_plan *sweep_load_plan(const char *dir, ao_error *err)
         sweep_plan_destroy(p);
         return NULL;
     }
-#define GET_NUMBER(f) q->f = num(j, #f);
-#define GET_STRING(f) str(j, #f, q->f, sizeof q->f);
     {
         const cJSON *j = o;
         sweep_plan *q = p;
@@ -1289,7 +1852,11 @@ sweep_plan *sweep_load_plan(const char *dir, ao_error *err)
             if (cJSON_IsString(k) && ssao_method_from_name(k->valuestring,
                                                           &q->methods[q->method_count]) == 0)
                 q->method_count++;
-        if (q->method_count == 0) /* a plan from before methods: the design's alone */
+        const cJSON *rs = cJSON_GetObjectItemCaseSensitive(j, "renderers");
+        for (const cJSON *k = cJSON_IsArray(rs) ? rs->child : NULL;
+             k && q->renderer_count < SWEEP_MAX_RENDERERS; k = k->next)
+            renderer_from_json(k, &q->renderers[q->renderer_count++]);
+        if (q->method_count == 0 && q->renderer_count == 0) /* a plan from before methods */
             q->methods[0] = SSAO_METHOD_SSAO, q->method_count = 1;
     }
     for (const cJSON *j = sc->child; j; j = j->next) {
@@ -1301,6 +1868,11 @@ sweep_plan *sweep_load_plan(const char *dir, ao_error *err)
         sweep_point *q = &p->points[p->point_count++];
         GET_STRING(id)
         POINT_NUMBERS(GET_NUMBER)
+        const cJSON *pa = cJSON_GetObjectItemCaseSensitive(j, "params");
+        int k = 0;
+        for (const cJSON *v = cJSON_IsArray(pa) ? pa->child : NULL; v && k < SWEEP_MAX_PARAMS;
+             v = v->next)
+            q->params[k++] = cJSON_IsNumber(v) && isfinite(v->valuedouble) ? v->valuedouble : 0;
         if (q->scene < 0 || q->scene >= p->scene_count || !q->id[0]) {
             ao_error_set(err, AO_ERR_INPUT, "%s: points[%d]: bad scene or id", path,
                          p->point_count - 1);
@@ -1323,12 +1895,12 @@ int sweep_plan_joinable(const sweep_plan *a, const sweep_plan *b, sweep_join how
                         size_t size)
 {
 #define DIFF(...) return snprintf(what, size, __VA_ARGS__), -1
-    if (how == SWEEP_JOIN_SAME && strcmp(a->version, b->version) != 0)
+    if (how != SWEEP_JOIN_BASELINE && strcmp(a->version, b->version) != 0)
         DIFF("version: %s here, %s there", a->version, b->version);
     /* Another build may render other numbers under the same version: its
      * points are not this one's (resume and merge refuse; a baseline may
      * come from another build, which is what it is for). */
-    if (how == SWEEP_JOIN_SAME && strcmp(a->build, b->build) != 0)
+    if (how != SWEEP_JOIN_BASELINE && strcmp(a->build, b->build) != 0)
         DIFF("build: %s here, %s there (another ssaoval build: its shaders or code differ)",
              a->build[0] ? a->build : "none recorded", b->build[0] ? b->build : "none recorded");
     if (a->scene_count != b->scene_count)
@@ -1367,6 +1939,18 @@ int sweep_plan_joinable(const sweep_plan *a, const sweep_plan *b, sweep_join how
         DIFF("gl, gpu: timed on another backend or device (%s %d here, %s %d there)",
              a->gl == SSAO_GL_EGL ? "egl" : "osmesa", a->gpu, b->gl == SSAO_GL_EGL ? "egl" : "osmesa",
              b->gpu);
+    if (a->renderer_count != b->renderer_count)
+        DIFF("methods of the sweep's own: %d here, %d there", a->renderer_count, b->renderer_count);
+    for (int i = 0; i < a->renderer_count; i++) {
+        const sweep_renderer *x = &a->renderers[i], *y = &b->renderers[i];
+        if (strcmp(x->name, y->name) != 0 || x->kind != y->kind || x->param_count != y->param_count)
+            DIFF("renderers[%d]: %s here, %s there", i, x->name, y->name);
+        /* Shards of one sweep come from one shader and one command; a
+         * resume renders the points of an edited one again instead. */
+        if (how == SWEEP_JOIN_SAME && strcmp(x->source_hash, y->source_hash) != 0)
+            DIFF("%s: its sources differ (hash %s here, %s there: the shader, pipe or script "
+                 "was edited)", x->name, x->source_hash, y->source_hash);
+    }
     if (a->point_count != b->point_count)
         DIFF("points: %d here, %d there", a->point_count, b->point_count);
     for (int i = 0; i < a->point_count; i++) {

@@ -14,6 +14,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "external.h"
 #include "fsutil.h"
 #include "jsonout.h"
 #include "metric.h"
@@ -209,22 +210,50 @@ static int compare_to_ref(const image *test, const image *ref, double r, metric_
     return 0;
 }
 
-static cJSON *settings_json(const sweep_point *q)
+/* A noise or blur size, or "off" (-1). */
+static void add_size(cJSON *s, const char *key, int v)
 {
+    if (v < 0)
+        cJSON_AddStringToObject(s, key, "off");
+    else
+        cJSON_AddNumberToObject(s, key, v);
+}
+
+/* A sweep's own renderer's settings: its name as the method, its radius,
+ * a shader's built-in settings, and each parameter by its name (a gate
+ * selects on them as on any setting). */
+static cJSON *renderer_settings_json(const sweep_renderer *r, const sweep_point *q)
+{
+    cJSON *s = cJSON_CreateObject();
+    cJSON_AddStringToObject(s, "method", r->name);
+    cJSON_AddStringToObject(s, "renderer", r->kind == SWEEP_RENDERER_SHADER ? "shader" : "command");
+    cJSON_AddNumberToObject(s, "radius_scale", q->radius_scale);
+    cJSON_AddNumberToObject(s, "radius", q->radius);
+    if (r->kind == SWEEP_RENDERER_SHADER) {
+        cJSON_AddNumberToObject(s, "kernel", q->kernel);
+        add_size(s, "noise", q->noise);
+        add_size(s, "blur", q->blur);
+    }
+    cJSON *pj = cJSON_AddObjectToObject(s, "params");
+    for (int k = 0; k < r->param_count; k++)
+        cJSON_AddNumberToObject(pj, r->params[k], q->params[k]);
+    cJSON_AddNumberToObject(s, "seed", q->seed);
+    return s;
+}
+
+static cJSON *settings_json(const sweep_plan *p, const sweep_point *q)
+{
+    const sweep_renderer *r = sweep_point_renderer(p, q);
+    if (r)
+        return renderer_settings_json(r, q);
     cJSON *s = cJSON_CreateObject();
     cJSON_AddStringToObject(s, "method", ssao_method_name(q->method));
     if (q->method == SSAO_METHOD_SSAO)
         cJSON_AddNumberToObject(s, "kernel", q->kernel);
     cJSON_AddNumberToObject(s, "radius_scale", q->radius_scale);
     cJSON_AddNumberToObject(s, "radius", q->radius);
-    if (q->noise < 0)
-        cJSON_AddStringToObject(s, "noise", "off");
-    else
-        cJSON_AddNumberToObject(s, "noise", q->noise);
-    if (q->blur < 0)
-        cJSON_AddStringToObject(s, "blur", "off");
-    else
-        cJSON_AddNumberToObject(s, "blur", q->blur);
+    add_size(s, "noise", q->noise);
+    add_size(s, "blur", q->blur);
     if (q->method == SSAO_METHOD_SSAO) {
         cJSON_AddStringToObject(s, "range_check", ssao_range_name(q->range_check));
         cJSON_AddNumberToObject(s, "bias", q->bias);
@@ -291,8 +320,10 @@ static cJSON *timing_json(const image *img, const sweep_plan *p)
 static cJSON *provenance_json(const image *img, const image *ref, const char *ref_path)
 {
     static const char *const ssao_keys[] = {"scene_hash", "camera", "shader_hash", "pipe",
-                                            "gl_renderer", "gl_version", "depth_format",
-                                            "reversed_z", "normals", "diffuse_k"};
+                                            "pipe_hash", "pipe_uniforms", "ao_fragment",
+                                            "ao_fragment_hash", "renderer", "renderer_hash",
+                                            "command", "gl_renderer", "gl_version",
+                                            "depth_format", "reversed_z", "normals", "diffuse_k"};
     static const char *const ref_keys[] = {"radii", "spp", "replicates", "target_stderr",
                                            "max_spp", "pilot_spp", "seed", "estimator",
                                            "sampler", "normal", "stderr_rule", "camera"};
@@ -321,18 +352,19 @@ static cJSON *provenance_json(const image *img, const image *ref, const char *re
 /* Renderers kept across the points of a scene, one per pipeline shape
  * (blur on or off, Phong composite or not): the others are retuned, so the
  * shaders compile once per scene, not once per point. */
+#define RENDERER_SLOTS (4 * (SSAO_METHOD_COUNT + SWEEP_MAX_RENDERERS))
 typedef struct renderer_cache {
-    ssao_renderer *slot[4 * SSAO_METHOD_COUNT]; /* by method, Phong, blur */
+    ssao_renderer *slot[RENDERER_SLOTS]; /* by method (or shader of the sweep's), Phong, blur */
 } renderer_cache;
 
 static void renderer_cache_clear(renderer_cache *rc)
 {
-    for (int i = 0; i < 4 * SSAO_METHOD_COUNT; i++)
+    for (int i = 0; i < RENDERER_SLOTS; i++)
         ssao_renderer_destroy(rc->slot[i]), rc->slot[i] = NULL;
 }
 
 /* The longest converged-cache key (conv_cache_path). */
-#define CONV_KEY_SIZE 256
+#define CONV_KEY_SIZE 512
 
 /* The converged SSAO is a yardstick, deterministic like the reference:
  * cached by the scene, camera, settings and shaders. */
@@ -346,8 +378,15 @@ static void conv_cache_path(const sweep_plan *p, const sweep_point *q, const sce
                      (unsigned long long)ssao_source_hash(), SSAOVAL_VERSION, (int)p->gl, p->gpu);
     /* The design's keys as they were; other methods' with their settings. */
     if (q->method != SSAO_METHOD_SSAO && n > 0 && (size_t)n < CONV_KEY_SIZE)
-        snprintf(key + n, CONV_KEY_SIZE - (size_t)n, "|m%d|d%d|st%d|ab%.17g|f%.17g", (int)q->method,
-                 q->directions, q->steps, q->angle_bias, q->falloff);
+        n += snprintf(key + n, CONV_KEY_SIZE - (size_t)n, "|m%d|d%d|st%d|ab%.17g|f%.17g",
+                      (int)q->method, q->directions, q->steps, q->angle_bias, q->falloff);
+    /* A user shader: its sources and uniforms (an edited shader is never
+     * taken from the cache). */
+    const sweep_renderer *own = sweep_point_renderer(p, q);
+    if (own && n > 0 && (size_t)n < CONV_KEY_SIZE)
+        n += snprintf(key + n, CONV_KEY_SIZE - (size_t)n, "|%s|%s", own->name, own->source_hash);
+    for (int k = 0; own && k < own->param_count && n > 0 && (size_t)n < CONV_KEY_SIZE; k++)
+        n += snprintf(key + n, CONV_KEY_SIZE - (size_t)n, "|%.9g", q->params[k]);
     snprintf(out, size, "%s/conv-%s-%016llx.exr", c->cache, p->scenes[q->scene].name,
              (unsigned long long)scene_hash_bytes(c->scene_hash, key, strlen(key)));
 }
@@ -371,12 +410,23 @@ static image *conv_cached(const sweep_plan *p, const sweep_point *q, const scene
 /* The renderer slot of a point: one per method and pipeline shape. */
 static ssao_renderer **slot_of(renderer_cache *cache, const sweep_point *q)
 {
-    return &cache->slot[4 * (int)q->method + (q->is_default ? 2 : 0) + (q->blur < 0)];
+    int m = q->renderer ? SSAO_METHOD_COUNT + q->renderer - 1 : (int)q->method;
+    return &cache->slot[4 * m + (q->is_default ? 2 : 0) + (q->blur < 0)];
 }
 
 static ssao_desc point_desc(const sweep_plan *p, const sweep_point *q)
 {
     ssao_desc d = sweep_point_desc(q);
+    const sweep_renderer *own = sweep_point_renderer(p, q);
+    if (own) { /* a user shader: its pipe or fragment, its uniforms */
+        d.pipe_path = own->pipe[0] ? own->pipe : NULL;
+        d.ao_fragment = own->fragment[0] ? own->fragment : NULL;
+        d.uniform_count = own->param_count;
+        for (int k = 0; k < own->param_count; k++) {
+            snprintf(d.uniform_names[k], sizeof d.uniform_names[k], "%s", own->params[k]);
+            d.uniform_values[k] = (float)q->params[k];
+        }
+    }
     /* The image is drawn once; its time comes from the interleaved rounds
      * (time_rounds). The converged image is a yardstick, not a setting
      * anyone would ship: its one frame is its time. */
@@ -391,19 +441,40 @@ static ssao_desc point_desc(const sweep_plan *p, const sweep_point *q)
  * own timed frame is its first round (*first): the points of a batch are
  * rendered in turn, which is a round already. */
 static image *render_point(const sweep_plan *p, const sweep_point *q, const scene_ctx *c,
-                           renderer_cache *cache, int *timed, ssao_frame_time *first, ao_error *err)
+                           const char *dir, renderer_cache *cache, int *timed,
+                           ssao_frame_time *first, ao_error *err)
 {
+    *timed = 0;
+    const sweep_renderer *own = sweep_point_renderer(p, q);
+    if (own && own->kind == SWEEP_RENDERER_COMMAND) {
+        /* One run, timed by the renderer's own report (its "timing"). */
+        char work[1400];
+        sweep_point_path(dir, p, q, ".work", work, sizeof work);
+        ext_job j = {.r = own, .scene_path = p->scenes[q->scene].path, .s = c->s, .cam = &c->cam,
+                     .radius = q->radius, .seed = q->seed, .params = q->params, .point = q->id,
+                     .work = work, .ref = c->ref};
+        image *img = NULL;
+        if (ext_render(&j, &img, err) != 0)
+            return NULL;
+        image_set_meta(img, "ssaoval.scene_hash", p->scenes[q->scene].scene_hash);
+        char camdesc[512];
+        camera_describe(&c->cam, camdesc, sizeof camdesc);
+        image_set_meta(img, "ssaoval.camera", camdesc);
+        return img;
+    }
     ssao_desc d = point_desc(p, q);
     char conv_path[1400] = "", conv_key[CONV_KEY_SIZE] = "";
-    *timed = 0;
     image *img = q->converged ? conv_cached(p, q, c, conv_path, sizeof conv_path, conv_key) : NULL;
     if (img)
         return img;
     ssao_renderer **r = slot_of(cache, q);
     if (*r && ssao_renderer_retune(*r, &d, err) != 0)
         return NULL;
-    if (!*r && !(*r = ssao_renderer_create(c->s, &c->cam, &d, err)))
+    if (!*r && !(*r = ssao_renderer_create(c->s, &c->cam, &d, err))) {
+        if (own) /* a typo'd uniform, a shader that does not compile: say whose */
+            ao_error_prefix(err, "%s: ssao.custom.%s: ", p->source, own->name);
         return NULL;
+    }
     if (!(img = ssao_renderer_render(*r, err)))
         return NULL;
     if (conv_path[0]) {
@@ -485,7 +556,7 @@ static int finish_point(const sweep_plan *p, const sweep_point *q, const scene_c
         cJSON_AddStringToObject(o, "id", q->id);
         cJSON_AddBoolToObject(o, "converged", q->converged);
         cJSON_AddBoolToObject(o, "is_default", q->is_default);
-        cJSON_AddItemToObject(o, "settings", settings_json(q));
+        cJSON_AddItemToObject(o, "settings", settings_json(p, q));
         cJSON *mj = cJSON_AddObjectToObject(o, "metrics");
         metric_result_to_json(&m, mj);
         cJSON_AddItemToObject(o, "timing", timing_json(img, p));
@@ -496,6 +567,9 @@ static int finish_point(const sweep_plan *p, const sweep_point *q, const scene_c
         cJSON_AddStringToObject(o, "gl_backend", backend ? backend : "");
         cJSON_AddStringToObject(o, "reference", c->ref_path);
         cJSON_AddStringToObject(o, "version", SSAOVAL_VERSION);
+        const sweep_renderer *own = sweep_point_renderer(p, q);
+        if (own) /* what resume compares: an edited shader or script is rendered again */
+            cJSON_AddStringToObject(o, "renderer_hash", own->source_hash);
         cJSON_AddItemToObject(o, "provenance", provenance_json(img, c->ref, c->ref_path));
         sweep_point_path(dir, p, q, ".json", path, sizeof path);
         rc = jsonout_write(o, path, err); /* last: its presence marks the point done */
@@ -534,7 +608,8 @@ static int run_batches(const sweep_plan *p, const int *todo, int n, int stride, 
         for (int i = i0; i < n && m < batch; i += stride)
             pts[m++] = &p->points[todo[i]];
         for (int k = 0; k < m && rc == 0; k++)
-            if (!(imgs[k] = render_point(p, pts[k], c, &cache, &timed[k], &frames[(size_t)k * rounds], err)))
+            if (!(imgs[k] = render_point(p, pts[k], c, dir, &cache, &timed[k],
+                                         &frames[(size_t)k * rounds], err)))
                 rc = -1, ao_error_prefix(err, "%s: ", pts[k]->id);
         rc = rc ? rc : time_rounds(p, pts, timed, m, &cache, rounds, frames, err);
         int nt = 0;
@@ -558,11 +633,25 @@ static int run_batches(const sweep_plan *p, const int *todo, int n, int stride, 
     return rc;
 }
 
-static int point_done(const sweep_plan *p, const sweep_point *q, const char *dir)
+/* Done: its JSON is there, and for a renderer of the sweep's own, made by
+ * the same sources (an edited shader or script: rendered again). */
+static int point_done(const sweep_plan *p, const sweep_point *q, const char *dir, int *stale)
 {
     char path[1400];
     sweep_point_path(dir, p, q, ".json", path, sizeof path);
-    return fs_exists(path);
+    if (!fs_exists(path))
+        return 0;
+    const sweep_renderer *own = sweep_point_renderer(p, q);
+    if (!own)
+        return 1;
+    ao_error e = {0};
+    cJSON *o = jsonout_read(path, FS_MAX_JSON, &e);
+    const char *h = o ? jsonout_str(o, "renderer_hash") : NULL;
+    int same = h && strcmp(h, own->source_hash) == 0;
+    cJSON_Delete(o);
+    if (!same && stale)
+        (*stale)++;
+    return same;
 }
 
 /* Runs the listed points, in this process or spread over `jobs` children
@@ -678,7 +767,7 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
         char what[700] = "";
         if (!old)
             snprintf(what, sizeof what, "%s", perr.msg);
-        int joinable = old && sweep_plan_joinable(p, old, SWEEP_JOIN_SAME, what, sizeof what) == 0;
+        int joinable = old && sweep_plan_joinable(p, old, SWEEP_JOIN_RESUME, what, sizeof what) == 0;
         sweep_plan_destroy(old);
         if (!joinable) {
             ao_error_set(err, AO_ERR_INPUT, "%s: --resume: the folder holds another plan (%s); "
@@ -701,20 +790,45 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
         return -1;
     }
     int total = 0;
+    /* Done or not, once: reading a renderer's points' JSON is not free. */
+    char *done = calloc((size_t)(p->point_count ? p->point_count : 1), 1);
+    if (!done) {
+        free(todo);
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return -1;
+    }
     for (int i = 0; i < p->point_count; i++)
         if (shards <= 1 || i % shards == shard - 1) {
-            if (d->resume && point_done(p, &p->points[i], dir))
+            if (d->resume && (done[i] = (char)point_done(p, &p->points[i], dir, &stats->points_stale)))
                 stats->points_skipped++;
             else
                 total++;
         }
+    if (stats->points_stale)
+        fprintf(stderr, "ssaoval: --resume: %d points of the sweep's own renderers were made by "
+                "other sources (an edited shader, pipe or script): rendered again\n",
+                stats->points_stale);
+    /* Every command renderer draws the bundled corner first: one whose
+     * image is upside down or a pixel off is refused before it costs a
+     * sweep. */
+    for (int k = 0; k < p->renderer_count; k++) {
+        int needed = 0;
+        for (int i = 0; i < p->point_count && !needed; i++)
+            needed = p->points[i].renderer == k + 1 && !done[i] &&
+                     (shards <= 1 || i % shards == shard - 1);
+        if (needed && p->renderers[k].kind == SWEEP_RENDERER_COMMAND &&
+            ext_check_conventions(&p->renderers[k], d->scenes_dir ? d->scenes_dir : SWEEP_SCENES_DIR,
+                                  cache, err) != 0) {
+            free(todo), free(done);
+            return -1;
+        }
+    }
     progress *prog = d->progress ? progress_begin("sweep", (uint64_t)(total ? total : 1)) : NULL;
     int rc = 0;
     for (int si = 0; si < p->scene_count && rc == 0; si++) {
         int n = 0;
         for (int i = 0; i < p->point_count; i++)
-            if (p->points[i].scene == si && (shards <= 1 || i % shards == shard - 1) &&
-                !(d->resume && point_done(p, &p->points[i], dir)))
+            if (p->points[i].scene == si && (shards <= 1 || i % shards == shard - 1) && !done[i])
                 todo[n++] = i;
         if (n == 0)
             continue;
@@ -742,6 +856,7 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
     }
     progress_end(prog);
     free(todo);
+    free(done);
     if (rc != 0)
         return -1;
     int missing = sweep_collect(dir, err);

@@ -19,6 +19,8 @@ typedef struct sweep_run_desc {
     int shard_count;     /* 0 -> 1: this run takes points i with i % N == I - 1 */
     int resume;          /* skip points whose JSON exists */
     const char *cache;   /* NULL -> DIR/cache: references by content hash */
+    const char *scenes_dir; /* the bundled scenes (the convention check's corner);
+                             * NULL -> SWEEP_SCENES_DIR */
     int progress;
 } sweep_run_desc;
 
@@ -26,6 +28,7 @@ typedef struct sweep_run_desc {
 typedef struct sweep_run_stats {
     int points_run;           /* rendered by this run */
     int points_skipped;       /* --resume: already done */
+    int points_stale;         /* --resume: done by other sources of their renderer: again */
     int references_rendered, references_cached;
     int references_refused;   /* cache entries whose recorded key was another's: rendered again */
     int converged_rendered, converged_cached;

@@ -25,6 +25,17 @@ packages=(
   clang libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer
 )
 
+# The worked examples of an external renderer (scripts/engines/: Blender's
+# Cycles and EEVEE) and their tests: `setup.sh --engines` (the test command
+# does; the main job does not need them, and they are large).
+if [ "${1:-}" = --engines ]; then
+  packages+=(
+    blender            # scripts/engines/blender_ao.py: Cycles' and EEVEE's AO
+    python3-numpy      # Blender's glTF importer
+    xvfb xauth         # EEVEE needs a display: xvfb-run gives it one (llvmpipe)
+  )
+fi
+
 # Node.js and npm run the Khronos glTF validator (tests/validator.sh); a
 # machine that already has them (from Debian or elsewhere) keeps its own.
 command -v npm > /dev/null || packages+=(nodejs npm)

@@ -5,7 +5,7 @@
 # default 15 each; 0 skips it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
+bash scripts/setup.sh --engines
 export MESA_SHADER_CACHE_DISABLE=true SSAOVAL_PROGRESS=0
 BUILD_DIR=build bash scripts/build.sh
 (cd build && ctest --output-on-failure -j2)

@@ -379,6 +379,39 @@ static int upload_samples(ssao_renderer *r, ao_error *err)
     return 0;
 }
 
+/* The desc's own AO shader and uniforms over the pipe's ao pass (a
+ * sweep's user method): its fragment instead of the pass's, its values
+ * over the pass's of the same name, the others added. */
+static int apply_desc_shader(pipe_pass *ps, const ssao_desc *d, const char *file, ao_error *err)
+{
+    if (d->ao_fragment) {
+        if (strlen(d->ao_fragment) >= sizeof ps->fragment) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: the fragment shader's path is too long", d->ao_fragment);
+            return -1;
+        }
+        snprintf(ps->fragment, sizeof ps->fragment, "%s", d->ao_fragment);
+    }
+    for (int u = 0; u < d->uniform_count; u++) {
+        int k = 0;
+        while (k < ps->uniform_count && strcmp(ps->uniform_names[k], d->uniform_names[u]) != 0)
+            k++;
+        if (k == PIPE_MAX_UNIFORMS) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: pass %s: more than %d uniforms with the sweep's",
+                         file, ps->name, PIPE_MAX_UNIFORMS);
+            return -1;
+        }
+        if (k == ps->uniform_count)
+            snprintf(ps->uniform_names[ps->uniform_count++], PIPE_NAME_MAX, "%s", d->uniform_names[u]);
+        ps->uniform_values[k] = d->uniform_values[u];
+    }
+    if ((d->ao_fragment || d->uniform_count) && !ps->fragment[0]) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: pass %s: uniforms of a user shader, but the pass runs "
+                     "the built-in one (give a fragment shader)", file, ps->name);
+        return -1;
+    }
+    return 0;
+}
+
 ssao_renderer *ssao_renderer_create(const scene *s, const camera *cam, const ssao_desc *desc_in,
                                     ao_error *err)
 {
@@ -416,6 +449,10 @@ ssao_renderer *ssao_renderer_create(const scene *s, const camera *cam, const ssa
             ao_pass = i;
     if (ao_pass < 0) {
         ao_error_set(err, AO_ERR_INPUT, "%s: no pass has ao=yes", file);
+        free(r);
+        return NULL;
+    }
+    if (apply_desc_shader(&r->pipe.passes[ao_pass], &d, file, err) != 0) {
         free(r);
         return NULL;
     }
@@ -655,7 +692,9 @@ static double fetches_per_pixel(const ssao_renderer *r, const pipe_pass *ps)
     switch (ps->shader) {
     case PIPE_AO: {
         double base = 1 + (d->normal_method == SSAO_NORMAL_NEAREST ? 4 : 0) + (d->noise_size > 0);
-        if (ps->fragment[0] || d->method == SSAO_METHOD_SSAO)
+        if (ps->fragment[0])
+            return NAN; /* a user's shader reads what it reads: unknown, never guessed */
+        if (d->method == SSAO_METHOD_SSAO)
             return base + d->kernel_size;
         /* Horizon methods: every step of every direction (GTAO: both sides). */
         return base + (double)d->directions * d->steps * (d->method == SSAO_METHOD_GTAO ? 2 : 1);
@@ -1108,6 +1147,13 @@ int ssao_renderer_retune(ssao_renderer *r, const ssao_desc *desc_in, ao_error *e
     const ssao_desc *o = &r->d;
     int same_pipe = (!o->pipe_path && !d.pipe_path) ||
                     (o->pipe_path && d.pipe_path && strcmp(o->pipe_path, d.pipe_path) == 0);
+    same_pipe = same_pipe && ((!o->ao_fragment && !d.ao_fragment) ||
+                              (o->ao_fragment && d.ao_fragment &&
+                               strcmp(o->ao_fragment, d.ao_fragment) == 0));
+    /* The same uniforms, other values: set at the next draw. */
+    same_pipe = same_pipe && o->uniform_count == d.uniform_count;
+    for (int u = 0; same_pipe && u < d.uniform_count; u++)
+        same_pipe = strcmp(o->uniform_names[u], d.uniform_names[u]) == 0;
     if (!same_pipe || (o->blur_size < 0) != (d.blur_size < 0) || o->diffuse_k != d.diffuse_k ||
         o->depth_format != d.depth_format || o->reversed_z != d.reversed_z ||
         o->normal_method != d.normal_method || o->threads != d.threads ||
@@ -1121,6 +1167,12 @@ int ssao_renderer_retune(ssao_renderer *r, const ssao_desc *desc_in, ao_error *e
         return -1;
     }
     r->d = d;
+    for (int i = 0; i < r->pipe.pass_count; i++)
+        if (r->pipe.passes[i].ao) { /* the first ao pass, as at create */
+            if (apply_desc_shader(&r->pipe.passes[i], &d, "the pipe", err) != 0)
+                return -1;
+            break;
+        }
     if (upload_samples(r, err) != 0)
         return -1;
     if (r->gl->GetError() != GL_NO_ERROR) {

@@ -14,6 +14,9 @@
 #include "ao_error.h"
 
 #define SSAO_MAX_REPEAT 1000
+/* A user AO shader's own float uniforms, at most (a pipe's or a desc's). */
+#define SSAO_MAX_UNIFORMS 8
+#define SSAO_UNIFORM_NAME_MAX 32
 
 typedef enum ssao_range { SSAO_RANGE_SMOOTH = 0, SSAO_RANGE_HARD = 1, SSAO_RANGE_OFF = 2 } ssao_range;
 /* "smooth", "hard", "off": the names every file and flag uses. */
@@ -76,6 +79,14 @@ typedef struct ssao_desc {
     int want_phong;         /* output the Phong composite with and without AO */
     int progress;           /* 1 = a progress line per pass drawn (only on a terminal) */
     const char *pipe_path;  /* NULL -> the built-in ssao/default.pipe */
+    /* A user AO shader given beside (or instead of) a pipe file, as a
+     * sweep's own method gives it: ao_fragment replaces the ao pass's
+     * fragment shader (NULL: the pipe's); each uniform here is set over the
+     * pipe's value of that name, or added to the pipe's. */
+    const char *ao_fragment;
+    int uniform_count;
+    char uniform_names[SSAO_MAX_UNIFORMS][SSAO_UNIFORM_NAME_MAX];
+    float uniform_values[SSAO_MAX_UNIFORMS];
     ssao_gl_backend gl;     /* 0 -> OSMesa */
     int gpu;                /* EGL: the device index (0 the first); -1 = surfaceless */
     ssao_timer timer;       /* 0 -> auto */

@@ -14,11 +14,12 @@
 #define SSAO_PIPE_H
 
 #include "ao_error.h"
+#include "ssao_desc.h"
 
 #define PIPE_MAX_PASSES 16
 #define PIPE_MAX_INPUTS 4
 #define PIPE_NAME_MAX 32
-#define PIPE_MAX_UNIFORMS 8
+#define PIPE_MAX_UNIFORMS SSAO_MAX_UNIFORMS
 
 typedef enum pipe_shader { PIPE_DEPTH, PIPE_AO, PIPE_BLUR, PIPE_PHONG } pipe_shader;
 typedef enum pipe_format { PIPE_FMT_DEPTH, PIPE_FMT_R32F, PIPE_FMT_RGBA32F } pipe_format;

@@ -41,7 +41,9 @@ add_test(NAME distributed COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/distributed.s
 add_test(NAME provenance COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/provenance.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME validator COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/validator.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME hostile COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
+add_test(NAME own_ao COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/own_ao.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
+add_test(NAME engines COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/engines.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME verdicts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/verdicts.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME stability COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stability.sh $<TARGET_FILE:ssaoval>)
-set_tests_properties(cli_e2e corpus views bundled_scenes_regenerate sweep report_browser gate ci_gate stability provenance distributed validator hostile verdicts
+set_tests_properties(cli_e2e corpus views bundled_scenes_regenerate sweep report_browser gate ci_gate stability provenance distributed validator hostile verdicts own_ao engines
   PROPERTIES ENVIRONMENT "${TEST_ENV}")

@@ -1,0 +1,612 @@
+/* external: a command as a renderer; its runs, its images, its conventions. */
+#include <cjson/cJSON.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <stdarg.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "external.h"
+#include "fsutil.h"
+#include "jsonout.h"
+#include "rtao.h"
+
+/* ---- placeholders ------------------------------------------------------- */
+
+typedef struct ext_values {
+    char names[32][SWEEP_NAME_MAX];
+    char values[32][1024];
+    int n;
+} ext_values;
+
+static void put(ext_values *v, const char *name, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static void put(ext_values *v, const char *name, const char *fmt, ...)
+{
+    if (v->n == 32)
+        return;
+    snprintf(v->names[v->n], sizeof v->names[0], "%s", name);
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(v->values[v->n], sizeof v->values[0], fmt, ap);
+    va_end(ap);
+    v->n++;
+}
+
+static void put_matrix(ext_values *v, const char *name, const double m[16])
+{
+    char buf[1024];
+    size_t n = 0;
+    for (int i = 0; i < 16; i++)
+        n += (size_t)snprintf(buf + n, sizeof buf - n, "%s%.17g", i ? ", " : "[", m[i]);
+    snprintf(buf + n, sizeof buf - n, "]");
+    put(v, name, "%s", buf);
+}
+
+/* The camera in world coordinates: the suite's is relative to the scene's
+ * origin (camera.h). */
+static camera world_camera(const ext_job *j)
+{
+    camera c = *j->cam;
+    for (int k = 0; k < 3; k++)
+        c.eye[k] += j->s ? j->s->origin[k] : 0;
+    return c;
+}
+
+static void fill_values(const ext_job *j, const char *out, const char *camera_json, ext_values *v)
+{
+    camera c = world_camera(j);
+    double view[16], proj[16];
+    camera_view_matrix(&c, view);
+    camera_proj_matrix(&c, 0, proj);
+    v->n = 0;
+    put(v, "scene", "%s", j->scene_path);
+    put(v, "out", "%s", out);
+    put(v, "camera", "%s", camera_json);
+    put(v, "width", "%d", c.width);
+    put(v, "height", "%d", c.height);
+    put(v, "look_from", "%.17g,%.17g,%.17g", c.eye[0], c.eye[1], c.eye[2]);
+    put(v, "look_at", "%.17g,%.17g,%.17g", c.eye[0] + c.forward[0], c.eye[1] + c.forward[1],
+        c.eye[2] + c.forward[2]);
+    put(v, "up", "%.17g,%.17g,%.17g", c.up[0], c.up[1], c.up[2]);
+    put(v, "yfov", "%.17g", c.yfov);
+    put(v, "yfov_deg", "%.17g", c.yfov * 180 / M_PI);
+    put(v, "near", "%.17g", c.znear);
+    put(v, "far", "%.17g", c.zfar);
+    put_matrix(v, "view_matrix", view);
+    put_matrix(v, "proj_matrix", proj);
+    put(v, "radius", "%.17g", j->radius);
+    put(v, "seed", "%u", j->seed);
+    put(v, "point", "%s", j->point);
+    for (int k = 0; k < j->r->param_count; k++)
+        put(v, j->r->params[k], "%.17g", j->params[k]);
+}
+
+/* word with every {NAME} replaced; -1 when it does not fit. */
+static int substitute(const char *word, const ext_values *v, char *out, size_t size)
+{
+    size_t n = 0;
+    for (const char *c = word; *c;) {
+        const char *end = *c == '{' ? strchr(c, '}') : NULL;
+        int k = -1;
+        for (int i = 0; end && i < v->n && k < 0; i++)
+            if (strlen(v->names[i]) == (size_t)(end - c - 1) &&
+                strncmp(c + 1, v->names[i], (size_t)(end - c - 1)) == 0)
+                k = i;
+        const char *add = k >= 0 ? v->values[k] : c;
+        size_t len = k >= 0 ? strlen(add) : 1;
+        if (n + len >= size)
+            return -1;
+        memcpy(out + n, add, len);
+        n += len;
+        c = k >= 0 ? end + 1 : c + 1;
+    }
+    out[n] = '\0';
+    return 0;
+}
+
+/* camera.json: every placeholder's value, numbers as numbers. */
+static int write_camera_json(const ext_values *v, const char *path, ao_error *err)
+{
+    cJSON *o = cJSON_CreateObject();
+    for (int i = 0; i < v->n; i++) {
+        const char *s = v->values[i];
+        if (s[0] == '[' || strchr(s, ',')) {
+            char buf[1100];
+            snprintf(buf, sizeof buf, s[0] == '[' ? "%s" : "[%s]", s);
+            cJSON *a = cJSON_Parse(buf);
+            if (a) {
+                cJSON_AddItemToObject(o, v->names[i], a);
+                continue;
+            }
+        }
+        char *end = NULL;
+        double x = strtod(s, &end);
+        if (s[0] && end && !*end && strcmp(v->names[i], "point") != 0)
+            cJSON_AddNumberToObject(o, v->names[i], x);
+        else
+            cJSON_AddStringToObject(o, v->names[i], s);
+    }
+    int rc = jsonout_write(o, path, err);
+    cJSON_Delete(o);
+    return rc;
+}
+
+/* ---- running it --------------------------------------------------------- */
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* The last non-empty line of a file (a command's stderr), at most size - 1
+ * characters of it. */
+static void last_line(const char *path, char *out, size_t size)
+{
+    out[0] = '\0';
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return;
+    char buf[4096];
+    if (fseek(f, 0, SEEK_END) == 0) {
+        long len = ftell(f);
+        fseek(f, len > (long)sizeof buf - 1 ? len - (long)sizeof buf + 1 : 0, SEEK_SET);
+    }
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[n] = '\0';
+    while (n > 0 && (buf[n - 1] == '\n' || buf[n - 1] == '\r' || buf[n - 1] == ' '))
+        buf[--n] = '\0';
+    const char *start = strrchr(buf, '\n');
+    start = start ? start + 1 : buf;
+    /* Only printable characters reach a message. */
+    size_t k = 0;
+    for (const char *c = start; *c && k + 1 < size; c++)
+        out[k++] = (unsigned char)*c >= 32 && *c != 127 ? *c : '?';
+    out[k] = '\0';
+}
+
+/* Runs argv with stdout and stderr to files, in its own process group,
+ * killed past timeout seconds. Returns the wait status, or -1 (timeout:
+ * *timed_out = 1). */
+static int run_command(char *const *argv, const char *out_log, const char *err_log, double timeout,
+                       int *timed_out, double *wall, ao_error *err)
+{
+    *timed_out = 0;
+    fflush(NULL);
+    double t0 = now();
+    pid_t pid = fork();
+    if (pid < 0) {
+        ao_error_set(err, AO_ERR_INTERNAL, "fork: %s", strerror(errno));
+        return -1;
+    }
+    if (pid == 0) {
+        setpgid(0, 0);
+        int in = open("/dev/null", O_RDONLY);
+        int o = open(out_log, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        int e = open(err_log, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        if (in < 0 || o < 0 || e < 0)
+            _exit(126);
+        dup2(in, 0), dup2(o, 1), dup2(e, 2);
+        execvp(argv[0], argv);
+        fprintf(stderr, "cannot run %s: %s\n", argv[0], strerror(errno));
+        _exit(127);
+    }
+    setpgid(pid, pid); /* both sides: whichever runs first */
+    int status = 0;
+    for (;;) {
+        pid_t w = waitpid(pid, &status, WNOHANG);
+        if (w == pid)
+            break;
+        if (w < 0 && errno != EINTR) {
+            ao_error_set(err, AO_ERR_INTERNAL, "waitpid: %s", strerror(errno));
+            return -1;
+        }
+        if (now() - t0 > timeout) {
+            kill(-pid, SIGKILL);
+            while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
+                ;
+            *timed_out = 1;
+            *wall = now() - t0;
+            return -1;
+        }
+        struct timespec ts = {0, 5 * 1000 * 1000};
+        nanosleep(&ts, NULL);
+    }
+    *wall = now() - t0;
+    /* Whatever it left running in its group goes with it. */
+    kill(-pid, SIGKILL);
+    return status;
+}
+
+static double srgb_to_linear(double c)
+{
+    return c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4);
+}
+
+/* The time the renderer reports: wall, a header attribute of its image, or
+ * a number of {out}.json. NaN when it reports none (an error). */
+static double reported_time(const sweep_renderer *r, const image *img, const char *out, double wall,
+                            ao_error *err)
+{
+    if (strcmp(r->timing, "wall") == 0)
+        return wall;
+    const char *key = strchr(r->timing, ':') + 1;
+    double t = NAN;
+    if (strncmp(r->timing, "header:", 7) == 0) {
+        const char *v = image_get_meta(img, "ssaoval.timing.reported");
+        char *end = NULL;
+        t = v ? strtod(v, &end) : NAN;
+        if (!v || end == v)
+            t = NAN;
+        if (isnan(t))
+            ao_error_set(err, AO_ERR_INTERNAL, "timing %s: the image has no number %s in its header",
+                         r->timing, key);
+    } else {
+        char path[1200];
+        snprintf(path, sizeof path, "%s.json", out);
+        ao_error je = {0};
+        cJSON *o = jsonout_read(path, FS_MAX_JSON, &je);
+        const cJSON *v = o ? cJSON_GetObjectItemCaseSensitive(o, key) : NULL;
+        t = cJSON_IsNumber(v) ? v->valuedouble : NAN;
+        if (isnan(t))
+            ao_error_set(err, AO_ERR_INTERNAL, "timing %s: %s has no number %s%s%s", r->timing,
+                         path, key, je.msg[0] ? ": " : "", je.msg);
+        cJSON_Delete(o);
+    }
+    if (!isnan(t) && !(t >= 0 && t < 1e9)) {
+        ao_error_set(err, AO_ERR_INTERNAL, "timing %s: %g is not a time in seconds", r->timing, t);
+        t = NAN;
+    }
+    return t;
+}
+
+/* The command's image as the suite's: checked, decoded, on the reference's
+ * surface. */
+static image *take_image(const ext_job *j, const char *path, ao_error *err)
+{
+    const sweep_renderer *r = j->r;
+    if (!fs_exists(path)) {
+        ao_error_set(err, AO_ERR_INTERNAL, "it exited 0 but wrote no %s", path);
+        return NULL;
+    }
+    image *in = image_read(path, err);
+    if (!in)
+        return NULL;
+    image *img = NULL;
+    const float *src = image_channel(in, r->channel);
+    if (in->width != j->cam->width || in->height != j->cam->height) {
+        ao_error_set(err, AO_ERR_INTERNAL, "%s is %dx%d, not the %dx%d it was asked for", path,
+                     in->width, in->height, j->cam->width, j->cam->height);
+    } else if (!src) {
+        char names[256] = "";
+        for (int c = 0; c < in->channel_count; c++)
+            snprintf(names + strlen(names), sizeof names - strlen(names), "%s%s", c ? ", " : "",
+                     in->names[c]);
+        ao_error_set(err, AO_ERR_INTERNAL, "%s has no channel %s (it has %s)", path, r->channel,
+                     names);
+    } else if ((img = image_create(in->width, in->height, err))) {
+        size_t n = (size_t)in->width * in->height;
+        float *ao = image_add_channel(img, "ao", 0);
+        const float *mask = j->ref ? image_channel(j->ref, "mask") : NULL;
+        long nonfinite = 0, outside = 0;
+        for (size_t i = 0; ao && i < n; i++) {
+            double v = src[i];
+            if (!isfinite(v)) {
+                nonfinite++;
+                continue;
+            }
+            if (r->decode_srgb)
+                v = srgb_to_linear(v < 0 ? 0 : v > 1 ? 1 : v);
+            /* Within a float's rounding of [0, 1], it is in it. */
+            if ((!mask || mask[i] > 0.5f) && (v < -1e-4 || v > 1 + 1e-4))
+                outside++;
+            ao[i] = (float)(v < 0 ? 0 : v > 1 ? 1 : v);
+        }
+        if (nonfinite || outside) {
+            ao_error_set(err, AO_ERR_INTERNAL, "%s: %ld values not finite, %ld surface values "
+                         "outside [0, 1] in channel %s (AO is a visibility, 1 = unoccluded)",
+                         path, nonfinite, outside, r->channel);
+            image_destroy(img);
+            img = NULL;
+        }
+        static const char *const copy[] = {"mask", "depth"};
+        for (int k = 0; img && j->ref && k < 2; k++) {
+            const float *c = image_channel(j->ref, copy[k]);
+            float *d = c ? image_add_channel(img, copy[k], 0) : NULL;
+            if (d)
+                memcpy(d, c, n * sizeof *d);
+        }
+        /* Its header's time (header:KEY), kept under a name of ours: the
+         * engine's own attributes are its, not this image's. */
+        const char *key = strncmp(r->timing, "header:", 7) == 0 ? r->timing + 7 : NULL;
+        const char *v = key ? image_get_meta(in, key) : NULL;
+        if (img && v)
+            image_set_meta(img, "ssaoval.timing.reported", v);
+    }
+    image_destroy(in);
+    return img;
+}
+
+int ext_render(const ext_job *j, image **out_img, ao_error *err)
+{
+    const sweep_renderer *r = j->r;
+    *out_img = NULL;
+    char out[1100], cam_json[1200], out_log[1200], err_log[1200], image_path[2048];
+    snprintf(out, sizeof out, "%s/%s", j->work, j->point);
+    snprintf(cam_json, sizeof cam_json, "%s/camera.json", j->work);
+    snprintf(out_log, sizeof out_log, "%s/stdout.txt", j->work);
+    snprintf(err_log, sizeof err_log, "%s/stderr.txt", j->work);
+    if (fs_mkdirs(j->work, err) != 0)
+        return -1;
+    ext_values *v = calloc(1, sizeof *v);
+    char(*words)[2048] = calloc(SWEEP_MAX_ARGS, sizeof *words);
+    char *argv[SWEEP_MAX_ARGS + 1] = {0};
+    int rc = v && words ? 0 : -1;
+    if (rc)
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+    if (rc == 0) {
+        fill_values(j, out, cam_json, v);
+        rc = write_camera_json(v, cam_json, err);
+    }
+    for (int k = 0; rc == 0 && k < r->argc; k++) {
+        if (substitute(r->argv[k], v, words[k], sizeof words[k]) != 0) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: command[%d]: too long with its values", r->name, k);
+            rc = -1;
+        }
+        argv[k] = words[k];
+    }
+    if (rc == 0 && substitute(r->output, v, image_path, sizeof image_path) != 0) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: output: too long with its values", r->name);
+        rc = -1;
+    }
+    if (rc == 0)
+        remove(image_path); /* never a stale image of an earlier run */
+    int timed_out = 0, status = 0;
+    double wall = 0;
+    if (rc == 0)
+        status = run_command(argv, out_log, err_log, r->timeout, &timed_out, &wall, err);
+    char last[300] = "";
+    if (rc == 0 && (status < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)) {
+        last_line(err_log, last, sizeof last);
+        if (timed_out)
+            ao_error_set(err, AO_ERR_INTERNAL, "%s timed out after %.0f s (its timeout; "
+                         "\"timeout\": seconds allows more)%s%s", r->name, r->timeout,
+                         last[0] ? "; its last line: " : "", last);
+        else if (status >= 0)
+            ao_error_set(err, AO_ERR_INTERNAL, "%s failed (%s %d)%s%s", r->name,
+                         WIFEXITED(status) ? "exit" : "signal",
+                         WIFEXITED(status) ? WEXITSTATUS(status) : WTERMSIG(status),
+                         last[0] ? ": " : "", last);
+        rc = -1;
+    }
+    image *img = NULL;
+    if (rc == 0 && !(img = take_image(j, image_path, err))) {
+        ao_error_prefix(err, "%s: ", r->name);
+        rc = -1;
+    }
+    if (rc == 0) {
+        double t = reported_time(r, img, out, wall, err);
+        if (isnan(t)) {
+            ao_error_prefix(err, "%s: ", r->name);
+            rc = -1;
+        } else {
+            image_set_metaf(img, "ssaoval.timing.frame_seconds", "%.9g", t);
+            image_set_metaf(img, "ssaoval.timing.wall_frame", "%.9g", wall);
+            image_set_meta(img, "ssaoval.timing.clock", r->timing);
+            image_set_meta(img, "ssaoval.timing.method", r->timing);
+            image_set_meta(img, "ssaoval.timing.order", "one run per point");
+            image_set_meta(img, "ssaoval.timing.rounds", "1");
+        }
+    }
+    if (rc == 0) {
+        char cmdline[4096];
+        size_t n = 0;
+        for (int k = 0; k < r->argc && n < sizeof cmdline; k++)
+            n += (size_t)snprintf(cmdline + n, sizeof cmdline - n, "%s%s", k ? " " : "", argv[k]);
+        image_set_meta(img, "ssaoval.renderer", r->name);
+        image_set_meta(img, "ssaoval.renderer_hash", r->source_hash);
+        image_set_meta(img, "ssaoval.command", cmdline);
+        image_set_meta(img, "ssaoval.gl_renderer", "");
+        *out_img = img;
+        /* Its files are of no use once its image is ours; a failure's are
+         * kept for whoever looks into it. */
+        remove(image_path), remove(cam_json), remove(out_log), remove(err_log);
+        snprintf(image_path, sizeof image_path, "%s.json", out);
+        remove(image_path);
+        rmdir(j->work);
+    } else {
+        image_destroy(img);
+        size_t n = strlen(err->msg);
+        snprintf(err->msg + n, sizeof err->msg - n, " (its files: %s)", j->work);
+    }
+    free(v);
+    free(words);
+    return rc;
+}
+
+/* ---- conventions -------------------------------------------------------- */
+
+/* A likely mistake: how the renderer's image would relate to the truth. */
+typedef enum mistake {
+    AS_IS, FLIPPED, MIRRORED, LEFT, RIGHT, UP, DOWN, OTHER_FOV, MISTAKE_COUNT
+} mistake;
+
+static const char *const MISTAKE_TEXT[MISTAKE_COUNT] = {
+    [AS_IS] = "as it is",
+    [FLIPPED] = "upside down: its row 0 is the bottom (the suite's row 0 is the top of the image)",
+    [MIRRORED] = "mirrored left to right (a handedness or an x axis the other way)",
+    [LEFT] = "one pixel to the left (pixel centres at x, not x + 0.5?)",
+    [RIGHT] = "one pixel to the right (pixel centres at x, not x + 0.5?)",
+    [UP] = "one pixel up (pixel centres at y, not y + 0.5?)",
+    [DOWN] = "one pixel down (pixel centres at y, not y + 0.5?)",
+    [OTHER_FOV] = "drawn with yfov as the horizontal field of view (the suite's yfov is vertical)"};
+
+/* The value the renderer's image would hold at (x, y) if it made mistake m
+ * and were otherwise right: the reference there. -1 when out of the image. */
+static int source_pixel(mistake m, int x, int y, int w, int h)
+{
+    switch (m) {
+    case FLIPPED: y = h - 1 - y; break;
+    case MIRRORED: x = w - 1 - x; break;
+    case LEFT: x = x + 1; break;
+    case RIGHT: x = x - 1; break;
+    case UP: y = y + 1; break;
+    case DOWN: y = y - 1; break;
+    default: break;
+    }
+    return x < 0 || y < 0 || x >= w || y >= h ? -1 : y * w + x;
+}
+
+/* How well the image's structure fits each mistake's expectation: the
+ * cosine between the image's gradient field and the expected image's,
+ * over interior pixels that are surface (and away from its edge) under
+ * every reading. Gradients, not values: a renderer's own error (a bias,
+ * a smooth over- or under-darkening) is smooth and adds little gradient,
+ * while a crease or contact line moved by a pixel, or drawn upside down,
+ * moves the largest gradients of the image. */
+static void score_mistakes(const float *img, const image *ref, const image *ref_fov, double radius,
+                           double score[])
+{
+    int w = ref->width, h = ref->height;
+    char an[64], sn[64];
+    rtao_channels_of(ref, radius, an, sn);
+    const float *ra = image_channel(ref, an), *rm = image_channel(ref, "mask");
+    const float *fa = image_channel(ref_fov, an), *fm = image_channel(ref_fov, "mask");
+    double dot[MISTAKE_COUNT] = {0}, ee[MISTAKE_COUNT] = {0}, ii = 0;
+    for (int y = 2; y < h - 2; y++)
+        for (int x = 2; x < w - 2; x++) {
+            /* The pixel and its four neighbours: surface under every reading. */
+            int ok = 1;
+            for (int dy = -1; dy <= 1 && ok; dy++)
+                for (int dx = -1; dx <= 1 && ok; dx++) {
+                    if (dx && dy)
+                        continue;
+                    int i = (y + dy) * w + x + dx;
+                    ok = fm[i] > 0.5f && rm[i] > 0.5f;
+                    for (int m = 0; ok && m < MISTAKE_COUNT; m++) {
+                        int k = m == OTHER_FOV ? i : source_pixel((mistake)m, x + dx, y + dy, w, h);
+                        ok = k >= 0 && rm[k] > 0.5f;
+                    }
+                }
+            if (!ok)
+                continue;
+            int i = y * w + x;
+            double gx = img[i + 1] - img[i - 1], gy = img[i + w] - img[i - w];
+            ii += gx * gx + gy * gy;
+            for (int m = 0; m < MISTAKE_COUNT; m++) {
+                double ex, ey;
+                if (m == OTHER_FOV) {
+                    ex = fa[i + 1] - fa[i - 1], ey = fa[i + w] - fa[i - w];
+                } else {
+                    /* The expectation at (x, y) is the reference at the
+                     * mistake's source pixel; its gradient by differences
+                     * of the expectation itself. */
+                    double xp = ra[source_pixel((mistake)m, x + 1, y, w, h)];
+                    double xm = ra[source_pixel((mistake)m, x - 1, y, w, h)];
+                    double yp = ra[source_pixel((mistake)m, x, y + 1, w, h)];
+                    double ym = ra[source_pixel((mistake)m, x, y - 1, w, h)];
+                    ex = xp - xm, ey = yp - ym;
+                }
+                dot[m] += gx * ex + gy * ey;
+                ee[m] += ex * ex + ey * ey;
+            }
+        }
+    for (int m = 0; m < MISTAKE_COUNT; m++)
+        score[m] = ii > 0 && ee[m] > 0 ? dot[m] / sqrt(ii * ee[m]) : NAN;
+}
+
+/* The check: the bundled room (its boxes put creases and contact lines
+ * all over the image, off the centre: the corner's one crease through the
+ * middle cannot tell a field-of-view axis or a pixel apart), at a size that
+ * is not square (so that the field-of-view axis shows), its radius and
+ * reference. */
+#define CHECK_W 120
+#define CHECK_H 80
+#define CHECK_MARGIN 0.05
+
+int ext_check_conventions(const sweep_renderer *r, const char *scenes_dir, const char *cache_dir,
+                          ao_error *err)
+{
+    char scene_path[1200], verdict[1400], work[1400];
+    snprintf(scene_path, sizeof scene_path, "%s/room.gltf", scenes_dir);
+    snprintf(verdict, sizeof verdict, "%s/conventions-%s-%s.json", cache_dir, r->name, r->source_hash);
+    snprintf(work, sizeof work, "%s/conventions-%s.work", cache_dir, r->name);
+    if (fs_exists(verdict))
+        return 0; /* this renderer, these sources: passed before */
+    scene_load_desc ld = {.normals = 1};
+    scene *s = scene_load(scene_path, &ld, err);
+    if (!s)
+        return -1;
+    scene_camera_desc cd = {.width = CHECK_W, .height = CHECK_H};
+    camera cam, cam_fov;
+    int used_auto = 0, rc = scene_make_camera(s, &cd, &cam, &used_auto, err);
+    double radius = s->defaults.has_ao_radius ? s->defaults.ao_radius : 0.5;
+    image *ref = NULL, *ref_fov = NULL, *img = NULL;
+    rtao_scene *rs = rc == 0 ? rtao_scene_create(s, 0, err) : NULL;
+    if (rs) {
+        rtao_desc rd = {.radii = {radius}, .radius_count = 1, .spp = 512, .seed = 1};
+        rtao_stats st;
+        cam_fov = cam;
+        /* The image a renderer draws when it takes yfov for the horizontal
+         * field of view: its vertical one is narrower by the aspect. */
+        cam_fov.yfov = 2 * atan(tan(cam.yfov / 2) * CHECK_H / CHECK_W);
+        ref = rtao_render(rs, &cam, &rd, &st, err);
+        ref_fov = ref ? rtao_render(rs, &cam_fov, &rd, &st, err) : NULL;
+        rtao_scene_destroy(rs);
+    }
+    rc = ref && ref_fov ? 0 : -1;
+    if (rc == 0) {
+        double defaults[SWEEP_MAX_PARAMS];
+        memcpy(defaults, r->defaults, sizeof defaults);
+        ext_job j = {.r = r, .scene_path = scene_path, .s = s, .cam = &cam, .radius = radius,
+                     .seed = 1, .params = defaults, .point = "conventions", .work = work,
+                     .ref = ref};
+        rc = ext_render(&j, &img, err);
+        if (rc)
+            ao_error_prefix(err, "the convention check (the bundled room): ");
+    }
+    if (rc == 0) {
+        double score[MISTAKE_COUNT];
+        score_mistakes(image_channel(img, "ao"), ref, ref_fov, radius, score);
+        /* A mistake fits when it explains the image's structure better
+         * than the image as drawn, beyond the margin an honest renderer's
+         * noise and bias leave (measured: reports/README.md, "Conventions"). */
+        int best = AS_IS;
+        for (int m = 1; m < MISTAKE_COUNT; m++)
+            if (score[m] > score[best] + (best == AS_IS ? CHECK_MARGIN : 0))
+                best = m;
+        if (best != AS_IS) {
+            ao_error_set(err, AO_ERR_INPUT, "renderers.%s: its image of the bundled room is %s: "
+                         "its structure fits the reference read that way (%.3f) better than as "
+                         "drawn (%.3f); fix the renderer's camera (reports/README.md, "
+                         "\"Conventions\")", r->name, MISTAKE_TEXT[best], score[best], score[AS_IS]);
+            rc = -1;
+        } else {
+            cJSON *o = cJSON_CreateObject();
+            cJSON_AddStringToObject(o, "renderer", r->name);
+            cJSON_AddStringToObject(o, "source_hash", r->source_hash);
+            cJSON *ms = cJSON_AddObjectToObject(o, "gradient_fit");
+            static const char *const key[MISTAKE_COUNT] = {"as_is", "flipped", "mirrored", "left",
+                                                           "right", "up", "down", "other_fov"};
+            for (int m = 0; m < MISTAKE_COUNT; m++)
+                jsonout_number(ms, key[m], score[m]);
+            rc = jsonout_write(o, verdict, err);
+            cJSON_Delete(o);
+        }
+    }
+    image_destroy(img);
+    image_destroy(ref);
+    image_destroy(ref_fov);
+    scene_destroy(s);
+    return rc;
+}

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# An external renderer for tests/own_ao.sh: the suite's own SSAO run as a
+# command (ssaoval render), told the camera through the sweep's
+# placeholders, then, by MODE, made wrong the ways a real engine's camera
+# goes wrong, or made to fail.
+#   ssao_wrapper.sh MODE SSAOVAL SCENE OUT FROM AT UP YFOV_DEG NEAR FAR W H RADIUS KERNEL
+# MODE: ok | flip | mirror | shift | fov | size | inf, or fail | hang (at
+# kernel 32 only: the convention check, at the first kernel, passes)
+set -euo pipefail
+mode=$1 ssaoval=$2 scene=$3 out=$4 from=$5 at=$6 up=$7 yfov=$8 near=$9 far=${10}
+w=${11} h=${12} radius=${13} kernel=${14}
+if [ "$kernel" = 32 ]; then
+  case "$mode" in
+    fail) echo "wrapper: the engine could not load $scene" >&2; exit 3 ;;
+    hang) echo "wrapper: hanging" >&2; exec sleep 600 ;;
+  esac
+fi
+size="${w}x${h}"
+[ "$mode" = size ] && size="$((w + 1))x${h}"
+if [ "$mode" = fov ]; then
+  # The other axis: yfov taken as the horizontal field of view.
+  yfov=$(python3 -c "import math; print(2*math.degrees(math.atan(math.tan(math.radians($yfov)/2)*$h/$w)))")
+fi
+"$ssaoval" render "$scene" --look-from "$from" --look-at "$at" --up "$up" --yfov "$yfov" \
+  --near "$near" --far "$far" --size "$size" --radius "$radius" --kernel "$kernel" \
+  --reproducible -o "$out.raw.exr" > /dev/null
+case "$mode" in
+  flip) oiiotool "$out.raw.exr" --ch ao --flip -o "$out.exr" ;;
+  mirror) oiiotool "$out.raw.exr" --ch ao --flop -o "$out.exr" ;;
+  shift) oiiotool "$out.raw.exr" --ch ao --cshift +1+0 -o "$out.exr" ;;
+  inf) oiiotool "$out.raw.exr" --ch ao --mulc 0 --powc -1 -o "$out.exr" ;;
+  *) oiiotool "$out.raw.exr" --ch ao -o "$out.exr" ;;
+esac
+rm -f "$out.raw.exr"

@@ -1,0 +1,130 @@
+#!/usr/bin/env bash
+# Bring your own AO (reports/README.md, "Your own AO"): a user shader swept
+# over a uniform end to end (report, gate); a typo'd uniform refused; an
+# edited shader rendered again on resume; an external renderer that is a
+# small wrapper script; one that flips, mirrors, shifts or takes the other
+# field-of-view axis, refused by the convention check; one that fails,
+# hangs, draws the wrong size or infinities, reported (exit 1, naming the
+# point and its last line of stderr) and timed out.
+set -uo pipefail
+bin=$1 root=$2
+. "$(dirname "$0")/lib.sh"
+export SSAOVAL_PROGRESS=0
+corner=$root/scenes/bundled/corner.gltf
+wrapper=$root/tests/engines/ssao_wrapper.sh
+cp "$root/ssao/examples/ao_minimal.frag" "$tmp/mine.frag"
+
+# ---- a user shader, a uniform as an axis -----------------------------------
+cat > "$tmp/own.json" <<JSON
+{"size": [64, 36], "scenes": [{"file": "$corner"}],
+ "reference": {"stderr": 0.05, "max_spp": 64},
+ "ssao": {"method": ["ssao", "mine"], "kernel": [8], "noise": [4], "blur": [4], "repeat": 2,
+   "custom": {"mine": {"fragment": "mine.frag", "uniforms": {"u_strength": [0.5, 1, 2]},
+                       "converged": {"u_strength": 1}}}}}
+JSON
+"$bin" sweep "$tmp/own.json" -o "$tmp/own" > /dev/null 2> "$tmp/own.err" && ok || bad "own shader sweep: $(cat "$tmp/own.err")"
+python3 - "$tmp/own/results.json" <<'PY' && ok || bad "own shader rows"
+import json, sys
+rows = {r["id"]: r for r in json.load(open(sys.argv[1]))["rows"]}
+mine = [r for r in rows.values() if r["settings"]["method"] == "mine"]
+# three strengths and the converged point, each its own image and metrics
+assert sorted(r["settings"]["params"]["u_strength"] for r in mine) == [0.5, 1, 1, 2], mine
+assert "mine-converged-rs1" in rows
+strong = rows["mine-rs1-k20-n4-b4-u_strength2"]["metrics"]["bias"]
+weak = rows["mine-rs1-k20-n4-b4-u_strength0.5"]["metrics"]["bias"]
+assert strong < weak, (strong, weak)          # more strength, darker
+split = rows["mine-rs1-k20-n4-b4-u_strength1"]["error_split"]
+assert split["method_rmse"] == rows["mine-converged-rs1"]["metrics"]["rmse"]
+assert rows["mine-rs1-k20-n4-b4-u_strength1"]["renderer_hash"]
+assert rows["mine-rs1-k20-n4-b4-u_strength1"]["fetches_per_pixel"] is None  # unknown, not guessed
+PY
+"$bin" report "$tmp/own" > /dev/null 2>&1 && grep -q 'mine u_strength=2' "$tmp/own/index.html" && ok \
+  || bad "the report lacks the user method"
+cat > "$tmp/gate.json" <<'JSON'
+{"gates": [{"name": "mine", "select": {"method": "mine", "params": {"u_strength": 2}}, "max": {"rmse": 0.01}}]}
+JSON
+out=$("$bin" gate "$tmp/gate.json" "$tmp/own" 2>&1); rc=$?
+[ $rc = 1 ] && printf '%s' "$out" | grep -q 'mine-rs1-k20-n4-b4-u_strength2.*FAIL' \
+  && [ "$(printf '%s\n' "$out" | grep -c 'rmse <=')" = 1 ] && ok || bad "gate on the user method: exit $rc: $out"
+
+# A typo'd uniform: exit 2 naming it, and the method.
+sed 's/"u_strength": \[0.5, 1, 2\]/"u_strenght": [1]/; s/"converged": {"u_strength": 1}/"converged": {"u_strenght": 1}/' \
+  "$tmp/own.json" > "$tmp/typo.json"
+expect_error "ssao.custom.mine: the pipe: pass AOPass: uniform.u_strenght" "" "$bin" sweep "$tmp/typo.json" -o "$tmp/typo"
+# A converged setting of a uniform that is not listed: refused before anything runs.
+sed 's/"converged": {"u_strength": 1}/"converged": {"u_strong": 1}/' "$tmp/own.json" > "$tmp/conv.json"
+expect_error "ssao.custom.mine.converged.u_strong: not one of its uniforms" "$tmp/conv" "$bin" sweep "$tmp/conv.json" -o "$tmp/conv"
+# A method declared and not listed.
+sed 's/"method": \["ssao", "mine"\]/"method": ["ssao"]/' "$tmp/own.json" > "$tmp/unlisted.json"
+expect_error "ssao.custom.mine: a method that ssao.method does not list" "$tmp/unlisted" "$bin" sweep "$tmp/unlisted.json" -o "$tmp/unlisted"
+
+# An edited shader: its points (and only its) rendered again on resume, and
+# the converged one never taken from the cache.
+before=$(python3 -c "import json; print(json.load(open('$tmp/own/points/corner/mine-rs1-k20-n4-b4-u_strength1.json'))['metrics']['rmse'])")
+sed -i 's/o_ao = clamp(1.0 - u_strength \* occ \/ 4.0, 0.0, 1.0);/o_ao = clamp(1.0 - u_strength * occ \/ 2.0, 0.0, 1.0);/' "$tmp/mine.frag"
+"$bin" sweep "$tmp/own.json" -o "$tmp/own" --resume > "$tmp/resume.out" 2> "$tmp/resume.err"; rc=$?
+after=$(python3 -c "import json; print(json.load(open('$tmp/own/points/corner/mine-rs1-k20-n4-b4-u_strength1.json'))['metrics']['rmse'])")
+[ $rc = 0 ] && grep -q '4 points of the sweep.s own renderers were made by other sources' "$tmp/resume.err" \
+  && grep -q 'points: 4 rendered, 3 already done' "$tmp/resume.out" \
+  && grep -q 'converged points: 1 rendered, 0 from the cache' "$tmp/resume.out" && [ "$before" != "$after" ] && ok \
+  || bad "resume after an edit: exit $rc, rmse $before -> $after: $(cat "$tmp/resume.out" "$tmp/resume.err")"
+# A merge of shards from two versions of the shader is refused.
+mkdir -p "$tmp/m1" && cp "$tmp/own/plan.json" "$tmp/m1/" && sed -i 's/"source_hash":\t"[0-9a-f]*"/"source_hash":\t"0000000000000000"/' "$tmp/m1/plan.json"
+expect_error "mine: its sources differ" "$tmp/merged" "$bin" sweep --merge "$tmp/own" "$tmp/m1" -o "$tmp/merged"
+
+# ---- an external renderer: a wrapper script --------------------------------
+ext_sweep() { # MODE FILE
+  cat > "$2" <<JSON
+{"size": [64, 36], "scenes": [{"file": "$corner"}], "reference": {"stderr": 0.05, "max_spp": 64},
+ "ssao": {"method": ["ssao", "wrapped"], "kernel": [8], "noise": [4], "blur": [4], "repeat": 1},
+ "renderers": {"wrapped": {"command": ["$wrapper", "$1", "$bin", "{scene}", "{out}", "{look_from}",
+    "{look_at}", "{up}", "{yfov_deg}", "{near}", "{far}", "{width}", "{height}", "{radius}", "{kernel}"],
+    "channel": "ao", "params": {"kernel": [8, 32]}, "converged": {"kernel": 256}, "timeout": 5}}}
+JSON
+}
+ext_sweep ok "$tmp/ext.json"
+"$bin" sweep "$tmp/ext.json" -o "$tmp/ext" --jobs 2 > /dev/null 2> "$tmp/ext.err" && ok || bad "external sweep: $(cat "$tmp/ext.err")"
+python3 - "$tmp/ext/results.json" <<'PY' && ok || bad "external rows"
+import json, sys
+rows = {r["id"]: r for r in json.load(open(sys.argv[1]))["rows"]}
+w = rows["wrapped-rs1-kernel8"]
+b = rows["k8-rs1-n4-b4-smooth-d0.025"]
+# The same renderer through the command: the same pixels, the same metrics.
+assert abs(w["metrics"]["rmse"] - b["metrics"]["rmse"]) < 1e-6, (w["metrics"]["rmse"], b["metrics"]["rmse"])
+assert w["timing"]["clock"] == "wall" and w["timing"]["frame_seconds"] > 0
+assert rows["wrapped-rs1-kernel32"]["error_split"]["sampling_rmse"] >= 0
+assert w["provenance"]["renderer"] == "wrapped" and "ssao_wrapper.sh" in w["provenance"]["command"]
+PY
+"$bin" report "$tmp/ext" > /dev/null 2>&1 && grep -q 'wrapped kernel=32' "$tmp/ext/index.html" \
+  && grep -q 'wrapped: wall (wall clock of the whole command)' "$tmp/ext/index.html" && ok || bad "report of an external renderer"
+
+# The convention check refuses a renderer with the wrong camera, naming it.
+for case in "flip:upside down" "mirror:mirrored left to right" "shift:one pixel to the right" \
+            "fov:drawn with yfov as the horizontal field of view"; do
+  ext_sweep "${case%%:*}" "$tmp/c.json"
+  expect_error "renderers.wrapped: its image of the bundled room is ${case#*:}" "$tmp/c/points" "$bin" sweep "$tmp/c.json" -o "$tmp/c"
+  rm -rf "$tmp/c"
+done
+
+# Failures: exit 1, the point, the command's last line of stderr; a hang is
+# killed at its timeout; a wrong size and infinities are refused.
+fails() { # MODE NEEDLE
+  ext_sweep "$1" "$tmp/f.json"
+  local t0=$SECONDS msg rc
+  msg=$("$bin" sweep "$tmp/f.json" -o "$tmp/f" 2>&1 >/dev/null); rc=$?
+  [ $rc = 1 ] && printf '%s' "$msg" | grep -q "wrapped-rs1-kernel32" && printf '%s' "$msg" | grep -q "$2" \
+    && [ $((SECONDS - t0)) -lt 60 ] && [ ! -e "$tmp/f/points/corner/wrapped-rs1-kernel32.json" ] && ok \
+    || bad "$1: exit $rc: $msg"
+  rm -rf "$tmp/f"
+}
+fails fail "wrapped failed (exit 3): wrapper: the engine could not load"
+fails hang "wrapped timed out after 5 s"
+ext_sweep size "$tmp/s.json"
+expect_error_1() { local msg rc; msg=$("$@" 2>&1 >/dev/null); rc=$?; [ $rc = 1 ] && printf '%s' "$msg" | grep -q "$needle" && ok || bad "$*: exit $rc: $msg"; }
+needle="is 121x80, not the 120x80" expect_error_1 "$bin" sweep "$tmp/s.json" -o "$tmp/s"
+ext_sweep inf "$tmp/i.json"
+needle="values not finite" expect_error_1 "$bin" sweep "$tmp/i.json" -o "$tmp/i"
+# A placeholder that is not one: refused at plan time.
+ext_sweep ok "$tmp/p.json" && sed -i 's/{kernel}"\]/{kernle}"]/' "$tmp/p.json"
+expect_error "renderers.wrapped.command: {kernle}: not a placeholder" "$tmp/p" "$bin" sweep "$tmp/p.json" -o "$tmp/p"
+finish
