@@ -141,9 +141,11 @@ int cmd_reproduce(int argc, char **argv)
                 (strcmp(words[1], "render") == 0 || strcmp(words[1], "reference") == 0 ||
                  strcmp(words[1], "preview") == 0);
     if (!known) {
+        const char *by = image_get_meta(was, "ssaoval.made_by");
+        ao_error_set(&err, AO_ERR_INPUT, "%s: ssaoval.reproduce: %s%s%s", file,
+                     rec ? "not a command this ssaoval re-runs" : "none recorded",
+                     by ? ": made by " : "", by ? by : "");
         image_destroy(was);
-        ao_error_set(&err, AO_ERR_INPUT, "%s: ssaoval.reproduce: %s", file,
-                     rec ? "not a command this ssaoval re-runs" : "none recorded");
         return cli_fail(&err);
     }
     /* What made it must be what is here. */

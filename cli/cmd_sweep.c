@@ -14,10 +14,13 @@ static const char help[] =
     "Renders each scene's reference once (cached by content hash in DIR/cache, or --cache),\n"
     "then every point of the sweep: DIR/points/SCENE/ID.exr and .json, and DIR/results.json\n"
     "and DIR/results.csv. --resume skips points already done; --shard I/N runs the points\n"
-    "with index %% N == I - 1; --merge combines shard folders. --jobs N renders N points at\n"
+    "with index % N == I - 1; --merge combines shard folders. --jobs N renders N points at\n"
     "once in separate processes (their timings then share the cores). A plan of more than\n"
     "20000 points is refused unless --max-points allows it. The sweep file format:\n"
-    "reports/README.md.\n";
+    "reports/README.md. Methods of your own (reports/README.md, \"Your own AO\"): a shader\n"
+    "(ssao.custom) or a command (renderers: run once per point, --jobs N at once, killed\n"
+    "past its timeout; it first draws the bundled room, and a flipped, mirrored, shifted\n"
+    "or wrong-fov image is refused). --resume renders the points of an edited one again.\n";
 
 int cmd_sweep(int argc, char **argv)
 {

@@ -60,8 +60,20 @@ int fs_create_temp(const char *path, char *tmp, size_t tmp_size, ao_error *err)
     return -1;
 }
 
+/* A command the runner waits for (runner/external.c), in a process group
+ * of its own: an interrupted sweep takes it along instead of leaving it
+ * rendering. */
+static volatile sig_atomic_t child_group;
+
+void fs_kill_group_on_signals(long pgid)
+{
+    child_group = (sig_atomic_t)pgid;
+}
+
 static void remove_temps_and_die(int sig)
 {
+    if (child_group > 0)
+        kill(-(pid_t)child_group, SIGKILL);
     for (int i = 0; i < TEMP_RING; i++)
         if (temp_ring[i][0])
             unlink(temp_ring[i]);

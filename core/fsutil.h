@@ -25,6 +25,9 @@ int fs_create_temp(const char *path, char *tmp, size_t tmp_size, ao_error *err);
  * process as it would have. (SIGKILL cannot be caught: its leftovers are
  * hidden files that nothing reads or renames.) */
 void fs_remove_temps_on_signals(void);
+/* The process group the same signals kill first (a command being waited
+ * for); 0: none. */
+void fs_kill_group_on_signals(long pgid);
 /* 0 when path's folder exists and may be written to; else -1 with err
  * naming path (not a temporary name) and the reason. Every writer checks
  * this first, so that a bad output path fails before any work is lost and

@@ -1089,9 +1089,12 @@ static void read_command(sweep_renderer *r, const cJSON *b, const char *base, co
     for (int k = 0; k <= r->argc; k++)
         check_placeholders(r, k < r->argc ? r->argv[k] : r->output, file, where,
                            k < r->argc ? "command" : "output", e);
-    if (!strstr(r->output, "{out}"))
-        ao_error_add(e, AO_ERR_INPUT, "%s: %s.output: must contain {out} (the runner's path for "
-                     "the point's image)", file, where);
+    /* The runner reads and then removes this file: it stays beside {out},
+     * in the point's own folder, whatever the sweep file says. */
+    if (strncmp(r->output, "{out}", 5) != 0 || strchr(r->output + 5, '/') ||
+        strchr(r->output + 5, '{'))
+        ao_error_add(e, AO_ERR_INPUT, "%s: %s.output: expected {out} and an ending (\"{out}.exr\", "
+                     "\"{out}_ao.png\"): the image is read from the point's own folder", file, where);
     if (strcmp(r->timing, "wall") != 0 &&
         !((strncmp(r->timing, "header:", 7) == 0 || strncmp(r->timing, "json:", 5) == 0) &&
           strchr(r->timing, ':')[1]))

@@ -202,6 +202,7 @@ static int run_command(char *const *argv, const char *out_log, const char *err_l
         _exit(127);
     }
     setpgid(pid, pid); /* both sides: whichever runs first */
+    fs_kill_group_on_signals(pid);
     int status = 0;
     for (;;) {
         pid_t w = waitpid(pid, &status, WNOHANG);
@@ -215,6 +216,7 @@ static int run_command(char *const *argv, const char *out_log, const char *err_l
             kill(-pid, SIGKILL);
             while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
                 ;
+            fs_kill_group_on_signals(0);
             *timed_out = 1;
             *wall = now() - t0;
             return -1;
@@ -225,6 +227,7 @@ static int run_command(char *const *argv, const char *out_log, const char *err_l
     *wall = now() - t0;
     /* Whatever it left running in its group goes with it. */
     kill(-pid, SIGKILL);
+    fs_kill_group_on_signals(0);
     return status;
 }
 
@@ -540,7 +543,8 @@ int ext_check_conventions(const sweep_renderer *r, const char *scenes_dir, const
     char scene_path[1200], verdict[1400], work[1400];
     snprintf(scene_path, sizeof scene_path, "%s/room.gltf", scenes_dir);
     snprintf(verdict, sizeof verdict, "%s/conventions-%s-%s.json", cache_dir, r->name, r->source_hash);
-    snprintf(work, sizeof work, "%s/conventions-%s.work", cache_dir, r->name);
+    /* Shards may share a cache: each its own work folder. */
+    snprintf(work, sizeof work, "%s/conventions-%s-%ld.work", cache_dir, r->name, (long)getpid());
     if (fs_exists(verdict))
         return 0; /* this renderer, these sources: passed before */
     scene_load_desc ld = {.normals = 1};

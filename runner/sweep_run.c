@@ -546,7 +546,14 @@ static int finish_point(const sweep_plan *p, const sweep_point *q, const scene_c
     if (rc == 0) {
         image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
         image_set_meta(img, "ssaoval.scene", p->scenes[q->scene].path);
-        image_record_reproduce(img, "render", p->scenes[q->scene].path);
+        const sweep_renderer *maker = sweep_point_renderer(p, q);
+        if (!maker) /* render's flags make it again; a sweep's own renderer's do not */
+            image_record_reproduce(img, "render", p->scenes[q->scene].path);
+        else
+            image_set_metaf(img, "ssaoval.made_by", "%s %s of the sweep %s (ssaoval sweep "
+                            "--resume makes it again)", maker->kind == SWEEP_RENDERER_SHADER
+                            ? "the shader of ssao.custom" : "the command of renderers",
+                            maker->name, p->source);
         sweep_point_path(dir, p, q, ".exr", path, sizeof path);
         rc = image_write_exr(img, path, err);
     }

@@ -17,7 +17,7 @@ s["size"] = [64, 36]
 s["scenes"] = [{"file": root + "/scenes/bundled/corner.gltf"}]
 s["ssao"].update({"kernel": [8], "repeat": 1, "seed": [1, 2]})
 for r in s["renderers"].values():
-    r["command"] = [root + "/scripts/engines/blender_ao.py" if w == "./blender_ao.py" else w
+    r["command"] = [root + "/scripts/engines/" + w[2:] if w.startswith("./") else w
                     for w in r["command"]]
     r.pop("converged", None)
 s["renderers"]["cycles"]["params"] = {"samples": [256]}
@@ -49,7 +49,7 @@ import json, sys
 rows = {r["id"]: r for r in json.load(open(sys.argv[1]))["rows"]}
 e = rows["eevee-rs1-distance1-samples16"]
 assert e["timing"]["clock"] == "json:render_seconds" and e["timing"]["frame_seconds"] > 0
-assert 0 < e["metrics"]["rmse"] < 0.5 and e["provenance"]["command"].startswith("xvfb-run")
+assert 0 < e["metrics"]["rmse"] < 0.5 and "eevee.sh" in e["provenance"]["command"]
 PY
 "$bin" report "$tmp/bl" > "$tmp/report.out" 2>&1 && grep -q 'eevee distance=1 samples=16' "$tmp/bl/index.html" && ok \
   || bad "the report lacks EEVEE: $(cat "$tmp/report.out")"

@@ -47,6 +47,10 @@ out=$("$bin" gate "$tmp/gate.json" "$tmp/own" 2>&1); rc=$?
 [ $rc = 1 ] && printf '%s' "$out" | grep -q 'mine-rs1-k20-n4-b4-u_strength2.*FAIL' \
   && [ "$(printf '%s\n' "$out" | grep -c 'rmse <=')" = 1 ] && ok || bad "gate on the user method: exit $rc: $out"
 
+# Its image says what made it; reproduce, which re-runs render's flags, refuses it.
+expect_error "none recorded: made by the shader of ssao.custom mine" "$tmp/rep.exr" \
+  "$bin" reproduce "$tmp/own/points/corner/mine-rs1-k20-n4-b4-u_strength1.exr" -o "$tmp/rep.exr"
+
 # A typo'd uniform: exit 2 naming it, and the method.
 sed 's/"u_strength": \[0.5, 1, 2\]/"u_strenght": [1]/; s/"converged": {"u_strength": 1}/"converged": {"u_strenght": 1}/' \
   "$tmp/own.json" > "$tmp/typo.json"
@@ -124,6 +128,22 @@ expect_error_1() { local msg rc; msg=$("$@" 2>&1 >/dev/null); rc=$?; [ $rc = 1 ]
 needle="is 121x80, not the 120x80" expect_error_1 "$bin" sweep "$tmp/s.json" -o "$tmp/s"
 ext_sweep inf "$tmp/i.json"
 needle="values not finite" expect_error_1 "$bin" sweep "$tmp/i.json" -o "$tmp/i"
+# Ctrl-C (SIGINT) takes the command along: its process group is killed.
+ext_sweep hang "$tmp/h.json" && sed -i 's/"timeout": 5/"timeout": 120/' "$tmp/h.json"
+WRAPPER_PIDFILE=$tmp/hang.pid "$bin" sweep "$tmp/h.json" -o "$tmp/h" > /dev/null 2>&1 &
+sweeper=$!
+for _ in $(seq 1 200); do [ -s "$tmp/hang.pid" ] && break; sleep 0.1; done
+kill -INT $sweeper; wait $sweeper; rc=$?
+sleep 0.2
+hung=$(cat "$tmp/hang.pid" 2>/dev/null)
+# gone, or a zombie its new parent has yet to reap: not running either way
+alive() { local st; st=$(ps -o stat= -p "$1" 2>/dev/null); [ -n "$st" ] && [ "${st#Z}" = "$st" ]; }
+[ -n "$hung" ] && [ $rc = 130 ] && ! alive "$hung" && ok \
+  || { bad "after SIGINT: exit $rc, the command's process ${hung:-?} still runs"; kill "$hung" 2>/dev/null; }
+# The image is read from the point's own folder and removed after: an
+# output elsewhere is refused.
+ext_sweep ok "$tmp/o.json" && sed -i 's|"channel": "ao",|"channel": "ao", "output": "{out}/../../../victim.exr",|' "$tmp/o.json"
+expect_error "renderers.wrapped.output: expected {out} and an ending" "$tmp/o" "$bin" sweep "$tmp/o.json" -o "$tmp/o"
 # A placeholder that is not one: refused at plan time.
 ext_sweep ok "$tmp/p.json" && sed -i 's/{kernel}"\]/{kernle}"]/' "$tmp/p.json"
 expect_error "renderers.wrapped.command: {kernle}: not a placeholder" "$tmp/p" "$bin" sweep "$tmp/p.json" -o "$tmp/p"

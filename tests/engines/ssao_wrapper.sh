@@ -12,7 +12,9 @@ w=${11} h=${12} radius=${13} kernel=${14}
 if [ "$kernel" = 32 ]; then
   case "$mode" in
     fail) echo "wrapper: the engine could not load $scene" >&2; exit 3 ;;
-    hang) echo "wrapper: hanging" >&2; exec sleep 600 ;;
+    hang) echo "wrapper: hanging" >&2
+          [ -n "${WRAPPER_PIDFILE:-}" ] && echo $$ > "$WRAPPER_PIDFILE"
+          exec sleep 600 ;;
   esac
 fi
 size="${w}x${h}"
