@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "fsutil.h"
 #include "jsonout.h"
@@ -979,6 +980,22 @@ static uint64_t hash_named_file(uint64_t h, const char *path)
     return scene_hash_bytes(h, id, strlen(id));
 }
 
+/* The file execvp would run for a bare name: the first PATH entry that
+ * has it, hashed as a named file is. */
+static uint64_t hash_program(uint64_t h, const char *name)
+{
+    const char *path = getenv("PATH");
+    char dirs[4096];
+    snprintf(dirs, sizeof dirs, "%s", path ? path : "/usr/bin:/bin");
+    for (char *save = NULL, *d = strtok_r(dirs, ":", &save); d; d = strtok_r(NULL, ":", &save)) {
+        char full[PATH_MAX];
+        snprintf(full, sizeof full, "%s/%s", d, name);
+        if (access(full, X_OK) == 0)
+            return hash_named_file(h, full);
+    }
+    return h;
+}
+
 static void read_shader(sweep_renderer *r, const cJSON *b, const char *base, const char *file,
                         const char *where, ao_error *e)
 {
@@ -1072,6 +1089,8 @@ static void read_command(sweep_renderer *r, const cJSON *b, const char *base, co
             snprintf(r->argv[i], sizeof r->argv[i], "%s", word);
         h = scene_hash_bytes(h, r->argv[i], strlen(r->argv[i]) + 1);
         h = hash_named_file(h, r->argv[i]);
+        if (i == 0 && !strchr(r->argv[0], '/'))
+            h = hash_program(h, r->argv[0]); /* the program PATH finds: another version, another renderer */
     }
     r->argc = n;
     static const struct { const char *key, *def; size_t off, size; } strs[] = {

@@ -116,9 +116,14 @@ static int substitute(const char *word, const ext_values *v, char *out, size_t s
 static int write_camera_json(const ext_values *v, const char *path, ao_error *err)
 {
     cJSON *o = cJSON_CreateObject();
+    static const char *const vectors[] = {"look_from", "look_at", "up", "view_matrix",
+                                          "proj_matrix"};
     for (int i = 0; i < v->n; i++) {
         const char *s = v->values[i];
-        if (s[0] == '[' || strchr(s, ',')) {
+        int vector = 0;
+        for (size_t k = 0; k < sizeof vectors / sizeof *vectors; k++)
+            vector |= strcmp(v->names[i], vectors[k]) == 0;
+        if (vector) {
             char buf[1100];
             snprintf(buf, sizeof buf, s[0] == '[' ? "%s" : "[%s]", s);
             cJSON *a = cJSON_Parse(buf);
@@ -127,9 +132,12 @@ static int write_camera_json(const ext_values *v, const char *path, ao_error *er
                 continue;
             }
         }
+        /* A path or an id is a string whatever it looks like. */
+        int text = strcmp(v->names[i], "point") == 0 || strcmp(v->names[i], "scene") == 0 ||
+                   strcmp(v->names[i], "out") == 0 || strcmp(v->names[i], "camera") == 0;
         char *end = NULL;
         double x = strtod(s, &end);
-        if (s[0] && end && !*end && strcmp(v->names[i], "point") != 0)
+        if (s[0] && end && !*end && !text)
             cJSON_AddNumberToObject(o, v->names[i], x);
         else
             cJSON_AddStringToObject(o, v->names[i], s);

@@ -82,8 +82,8 @@ ext_sweep() { # MODE FILE
 {"size": [64, 36], "scenes": [{"file": "$corner"}], "reference": {"stderr": 0.05, "max_spp": 64},
  "ssao": {"method": ["ssao", "wrapped"], "kernel": [8], "noise": [4], "blur": [4], "repeat": 1},
  "renderers": {"wrapped": {"command": ["$wrapper", "$1", "$bin", "{scene}", "{out}", "{look_from}",
-    "{look_at}", "{up}", "{yfov_deg}", "{near}", "{far}", "{width}", "{height}", "{radius}", "{kernel}"],
-    "channel": "ao", "params": {"kernel": [8, 32]}, "converged": {"kernel": 256}, "timeout": 5}}}
+    "{look_at}", "{up}", "{yfov_deg}", "{near}", "{far}", "{width}", "{height}", "{radius}", "{kernel}", "{camera}"],
+    "channel": "ao", "params": {"kernel": [8, 32]}, "converged": {"kernel": 256}, "timeout": 120}}}
 JSON
 }
 ext_sweep ok "$tmp/ext.json"
@@ -114,25 +114,28 @@ done
 # killed at its timeout; a wrong size and infinities are refused.
 fails() { # MODE NEEDLE
   ext_sweep "$1" "$tmp/f.json"
+  # A hang is killed at its timeout: short, but room for the renders before
+  # it (under ASan, on a busy machine).
+  sed -i 's/"timeout": 120/"timeout": 15/' "$tmp/f.json"
   local t0=$SECONDS msg rc
   msg=$("$bin" sweep "$tmp/f.json" -o "$tmp/f" 2>&1 >/dev/null); rc=$?
   [ $rc = 1 ] && printf '%s' "$msg" | grep -q "wrapped-rs1-kernel32" && printf '%s' "$msg" | grep -q "$2" \
-    && [ $((SECONDS - t0)) -lt 60 ] && [ ! -e "$tmp/f/points/corner/wrapped-rs1-kernel32.json" ] && ok \
+    && [ $((SECONDS - t0)) -lt 150 ] && [ ! -e "$tmp/f/points/corner/wrapped-rs1-kernel32.json" ] && ok \
     || bad "$1: exit $rc: $msg"
   rm -rf "$tmp/f"
 }
 fails fail "wrapped failed (exit 3): wrapper: the engine could not load"
-fails hang "wrapped timed out after 5 s"
+fails hang "wrapped timed out after 15 s"
 ext_sweep size "$tmp/s.json"
 expect_error_1() { local msg rc; msg=$("$@" 2>&1 >/dev/null); rc=$?; [ $rc = 1 ] && printf '%s' "$msg" | grep -q "$needle" && ok || bad "$*: exit $rc: $msg"; }
 needle="is 121x80, not the 120x80" expect_error_1 "$bin" sweep "$tmp/s.json" -o "$tmp/s"
 ext_sweep inf "$tmp/i.json"
 needle="values not finite" expect_error_1 "$bin" sweep "$tmp/i.json" -o "$tmp/i"
 # Ctrl-C (SIGINT) takes the command along: its process group is killed.
-ext_sweep hang "$tmp/h.json" && sed -i 's/"timeout": 5/"timeout": 120/' "$tmp/h.json"
+ext_sweep hang "$tmp/h.json"
 WRAPPER_PIDFILE=$tmp/hang.pid "$bin" sweep "$tmp/h.json" -o "$tmp/h" > /dev/null 2>&1 &
 sweeper=$!
-for _ in $(seq 1 200); do [ -s "$tmp/hang.pid" ] && break; sleep 0.1; done
+for _ in $(seq 1 900); do [ -s "$tmp/hang.pid" ] && break; sleep 0.1; done
 kill -INT $sweeper; wait $sweeper; rc=$?
 sleep 0.2
 hung=$(cat "$tmp/hang.pid" 2>/dev/null)
@@ -145,6 +148,6 @@ alive() { local st; st=$(ps -o stat= -p "$1" 2>/dev/null); [ -n "$st" ] && [ "${
 ext_sweep ok "$tmp/o.json" && sed -i 's|"channel": "ao",|"channel": "ao", "output": "{out}/../../../victim.exr",|' "$tmp/o.json"
 expect_error "renderers.wrapped.output: expected {out} and an ending" "$tmp/o" "$bin" sweep "$tmp/o.json" -o "$tmp/o"
 # A placeholder that is not one: refused at plan time.
-ext_sweep ok "$tmp/p.json" && sed -i 's/{kernel}"\]/{kernle}"]/' "$tmp/p.json"
+ext_sweep ok "$tmp/p.json" && sed -i 's/{kernel}"/{kernle}"/' "$tmp/p.json"
 expect_error "renderers.wrapped.command: {kernle}: not a placeholder" "$tmp/p" "$bin" sweep "$tmp/p.json" -o "$tmp/p"
 finish

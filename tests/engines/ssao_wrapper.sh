@@ -3,12 +3,24 @@
 # command (ssaoval render), told the camera through the sweep's
 # placeholders, then, by MODE, made wrong the ways a real engine's camera
 # goes wrong, or made to fail.
-#   ssao_wrapper.sh MODE SSAOVAL SCENE OUT FROM AT UP YFOV_DEG NEAR FAR W H RADIUS KERNEL
+#   ssao_wrapper.sh MODE SSAOVAL SCENE OUT FROM AT UP YFOV_DEG NEAR FAR W H RADIUS KERNEL [CAMERA.json]
 # MODE: ok | flip | mirror | shift | fov | size | inf, or fail | hang (at
 # kernel 32 only: the convention check, at the first kernel, passes)
 set -euo pipefail
 mode=$1 ssaoval=$2 scene=$3 out=$4 from=$5 at=$6 up=$7 yfov=$8 near=$9 far=${10}
-w=${11} h=${12} radius=${13} kernel=${14}
+w=${11} h=${12} radius=${13} kernel=${14} camera=${15:-}
+# {camera}: the same values, as JSON of the types its readers expect.
+if [ -n "$camera" ]; then
+  python3 - "$camera" "$w" "$from" "$scene" <<'PY' || { echo "wrapper: bad camera.json" >&2; exit 4; }
+import json, sys
+c = json.load(open(sys.argv[1]))
+assert c["width"] == int(sys.argv[2]) and c["scene"] == sys.argv[4]
+assert c["look_from"] == [float(x) for x in sys.argv[3].split(",")]
+assert all(len(c[k]) == 3 for k in ("look_from", "look_at", "up"))
+assert all(len(c[k]) == 16 and all(isinstance(x, (int, float)) for x in c[k]) for k in ("view_matrix", "proj_matrix"))
+assert isinstance(c["point"], str) and isinstance(c["yfov"], float) and c["kernel"] >= 1
+PY
+fi
 if [ "$kernel" = 32 ]; then
   case "$mode" in
     fail) echo "wrapper: the engine could not load $scene" >&2; exit 3 ;;
