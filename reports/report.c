@@ -928,7 +928,7 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
         esc_html(f, m->timed_on[0] ? m->timed_on : "no GL renderer");
         if (m->timed_own[0]) {
             fputs(". Renderers of the sweep's own that are commands report their own time, "
-                  "one run per point, on the same axis: ", f);
+                  "in the same interleaved rounds, on the same axis: ", f);
             esc_html(f, m->timed_own);
         }
         fputs(".</p>\n", f);

@@ -333,9 +333,8 @@ report_model *report_model_load(const char *dir, ao_error *err)
             /* A command reports its own time (its "timing"): said beside the
              * GL renderer's, once per renderer, not refused. */
             const char *name = jsonout_str(set, "method");
-            char own[160];
-            snprintf(own, sizeof own, "%s: %s%s", name ? name : "?", method ? method : "wall",
-                     method && strcmp(method, "wall") == 0 ? " (wall clock of the whole command)" : "");
+            char own[200];
+            snprintf(own, sizeof own, "%s: %s", name ? name : "?", method ? method : "unknown");
             if (!strstr(m->timed_own, own))
                 snprintf(m->timed_own + strlen(m->timed_own),
                          sizeof m->timed_own - strlen(m->timed_own), "%s%s",

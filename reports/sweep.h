@@ -72,8 +72,9 @@ typedef struct sweep_renderer {
     char output[512];            /* the image it writes: "{out}.exr" */
     char channel[32];            /* the AO channel of that image */
     int decode_srgb;             /* "decode": "srgb" (else linear) */
-    char timing[64];             /* "wall", "header:KEY" or "json:KEY" */
-    double timeout;              /* seconds per point */
+    char timing[64];             /* "wall", "cpu" (its CPU time), "header:KEY" or "json:KEY" */
+    double timeout;              /* seconds per run */
+    int repeat;                  /* runs per point, interleaved (0: ssao.repeat) */
     /* What draws its pixels, hashed (hex): the shader and pipe files, or
      * the command's words and every file they name. An edited shader or
      * script is another renderer: never taken from a cache or a resume. */

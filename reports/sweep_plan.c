@@ -1114,11 +1114,11 @@ static void read_command(sweep_renderer *r, const cJSON *b, const char *base, co
         strchr(r->output + 5, '{'))
         ao_error_add(e, AO_ERR_INPUT, "%s: %s.output: expected {out} and an ending (\"{out}.exr\", "
                      "\"{out}_ao.png\"): the image is read from the point's own folder", file, where);
-    if (strcmp(r->timing, "wall") != 0 &&
+    if (strcmp(r->timing, "wall") != 0 && strcmp(r->timing, "cpu") != 0 &&
         !((strncmp(r->timing, "header:", 7) == 0 || strncmp(r->timing, "json:", 5) == 0) &&
           strchr(r->timing, ':')[1]))
-        ao_error_add(e, AO_ERR_INPUT, "%s: %s.timing: expected \"wall\", \"header:KEY\" or "
-                     "\"json:KEY\"", file, where);
+        ao_error_add(e, AO_ERR_INPUT, "%s: %s.timing: expected \"wall\", \"cpu\", \"header:KEY\" "
+                     "or \"json:KEY\"", file, where);
     const cJSON *dec = cJSON_GetObjectItemCaseSensitive(b, "decode");
     if (dec && !(cJSON_IsString(dec) && (strcmp(dec->valuestring, "linear") == 0 ||
                                          strcmp(dec->valuestring, "srgb") == 0)))
@@ -1129,6 +1129,11 @@ static void read_command(sweep_renderer *r, const cJSON *b, const char *base, co
     snprintf(w, sizeof w, "%s.timeout", where);
     if (to)
         jsonout_get_number(to, 0.1, 86400, 0, file, w, &r->timeout, e);
+    const cJSON *rp = cJSON_GetObjectItemCaseSensitive(b, "repeat");
+    double x;
+    snprintf(w, sizeof w, "%s.repeat", where);
+    if (rp && jsonout_get_number(rp, 1, 1000, 1, file, w, &x, e))
+        r->repeat = (int)x;
     /* How it is read and timed is part of what it is. */
     char how[700];
     snprintf(how, sizeof how, "%s|%s|%d|%s", r->output, r->channel, r->decode_srgb, r->timing);
@@ -1147,7 +1152,7 @@ static void read_own_renderers(sweep_plan *p, const cJSON *custom, const cJSON *
                                               "kernel", "noise", "blur", "radius_scale", NULL};
     static const char *const command_keys[] = {"command", "output", "channel", "decode",
                                                "params", "grid", "converged", "timing",
-                                               "timeout", "radius_scale", NULL};
+                                               "timeout", "repeat", "radius_scale", NULL};
     for (int kind = SWEEP_RENDERER_SHADER; kind <= SWEEP_RENDERER_COMMAND; kind++) {
         const cJSON *set = kind == SWEEP_RENDERER_SHADER ? custom : cmds;
         const char *setname = kind == SWEEP_RENDERER_SHADER ? "ssao.custom" : "renderers";
@@ -1640,7 +1645,7 @@ void sweep_point_path(const char *dir, const sweep_plan *p, const sweep_point *p
  * and reports name. Its command is kept to be read, never run from here
  * (a plan is read from a folder anyone may have edited). */
 #define RENDERER_NUMBERS(X) X(kind) X(param_count) X(has_converged) X(converged_kernel) \
-    X(argc) X(decode_srgb) X(timeout)
+    X(argc) X(decode_srgb) X(timeout) X(repeat)
 #define RENDERER_STRINGS(X) X(name) X(pipe) X(fragment) X(output) X(channel) X(timing) \
     X(source_hash)
 
@@ -1815,6 +1820,7 @@ static void renderer_from_json(const cJSON *j, sweep_renderer *q)
     q->argc = (int)num(j, "argc");
     q->decode_srgb = (int)num(j, "decode_srgb");
     q->timeout = num(j, "timeout");
+    q->repeat = (int)num(j, "repeat");
     if (q->param_count < 0 || q->param_count > SWEEP_MAX_PARAMS)
         q->param_count = -1; /* check_plan refuses it */
     const cJSON *a = cJSON_GetObjectItemCaseSensitive(j, "params");

@@ -17,6 +17,8 @@
 #include "fsutil.h"
 #include "jsonout.h"
 #include "rtao.h"
+#include "ssao.h"
+#include <sys/resource.h>
 
 /* ---- placeholders ------------------------------------------------------- */
 
@@ -187,8 +189,9 @@ static void last_line(const char *path, char *out, size_t size)
  * killed past timeout seconds. Returns the wait status, or -1 (timeout:
  * *timed_out = 1). */
 static int run_command(char *const *argv, const char *out_log, const char *err_log, double timeout,
-                       int *timed_out, double *wall, ao_error *err)
+                       int *timed_out, double *wall, double *cpu, ao_error *err)
 {
+    *cpu = NAN;
     *timed_out = 0;
     fflush(NULL);
     double t0 = now();
@@ -213,9 +216,16 @@ static int run_command(char *const *argv, const char *out_log, const char *err_l
     fs_kill_group_on_signals(pid);
     int status = 0;
     for (;;) {
-        pid_t w = waitpid(pid, &status, WNOHANG);
-        if (w == pid)
+        struct rusage ru;
+        pid_t w = wait4(pid, &status, WNOHANG, &ru);
+        if (w == pid) {
+            /* Its own CPU time and its waited-for children's (a script's
+             * renderer): the clock that waiting for another process does
+             * not inflate. */
+            *cpu = (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec +
+                   (double)ru.ru_stime.tv_sec + 1e-6 * (double)ru.ru_stime.tv_usec;
             break;
+        }
         if (w < 0 && errno != EINTR) {
             ao_error_set(err, AO_ERR_INTERNAL, "waitpid: %s", strerror(errno));
             return -1;
@@ -247,10 +257,12 @@ static double srgb_to_linear(double c)
 /* The time the renderer reports: wall, a header attribute of its image, or
  * a number of {out}.json. NaN when it reports none (an error). */
 static double reported_time(const sweep_renderer *r, const image *img, const char *out, double wall,
-                            ao_error *err)
+                            double cpu, ao_error *err)
 {
     if (strcmp(r->timing, "wall") == 0)
         return wall;
+    if (strcmp(r->timing, "cpu") == 0)
+        return cpu;
     const char *key = strchr(r->timing, ':') + 1;
     double t = NAN;
     if (strncmp(r->timing, "header:", 7) == 0) {
@@ -383,9 +395,9 @@ int ext_render(const ext_job *j, image **out_img, ao_error *err)
     if (rc == 0)
         remove(image_path); /* never a stale image of an earlier run */
     int timed_out = 0, status = 0;
-    double wall = 0;
+    double wall = 0, cpu = NAN;
     if (rc == 0)
-        status = run_command(argv, out_log, err_log, r->timeout, &timed_out, &wall, err);
+        status = run_command(argv, out_log, err_log, r->timeout, &timed_out, &wall, &cpu, err);
     char last[300] = "";
     if (rc == 0 && (status < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)) {
         last_line(err_log, last, sizeof last);
@@ -406,17 +418,15 @@ int ext_render(const ext_job *j, image **out_img, ao_error *err)
         rc = -1;
     }
     if (rc == 0) {
-        double t = reported_time(r, img, out, wall, err);
+        double t = reported_time(r, img, out, wall, cpu, err);
         if (isnan(t)) {
             ao_error_prefix(err, "%s: ", r->name);
             rc = -1;
         } else {
-            image_set_metaf(img, "ssaoval.timing.frame_seconds", "%.9g", t);
-            image_set_metaf(img, "ssaoval.timing.wall_frame", "%.9g", wall);
-            image_set_meta(img, "ssaoval.timing.clock", r->timing);
-            image_set_meta(img, "ssaoval.timing.method", r->timing);
-            image_set_meta(img, "ssaoval.timing.order", "one run per point");
-            image_set_meta(img, "ssaoval.timing.rounds", "1");
+            ssao_frame_time one = {.seconds = t, .wall = wall, .cpu = cpu};
+            if (j->time)
+                *j->time = one;
+            ext_record_times(r, &one, 1, "one run", img);
         }
     }
     if (rc == 0) {
@@ -443,6 +453,36 @@ int ext_render(const ext_job *j, image **out_img, ao_error *err)
     free(v);
     free(words);
     return rc;
+}
+
+void ext_record_times(const sweep_renderer *r, const ssao_frame_time *runs, int n, const char *order,
+                      image *img)
+{
+    double v[64], q[3];
+    n = n > 64 ? 64 : n;
+    image_set_meta(img, "ssaoval.timing.clock", r->timing);
+    image_set_metaf(img, "ssaoval.timing.method", "%s (%s, the command's report)", r->timing,
+                    strcmp(r->timing, "wall") == 0  ? "the wall clock around the whole command"
+                    : strcmp(r->timing, "cpu") == 0 ? "the command's CPU time, its children's too"
+                                                    : "its own number");
+    image_set_meta(img, "ssaoval.timing.order", order);
+    image_set_metaf(img, "ssaoval.timing.rounds", "%d", n);
+    static const char *const keys[3][2] = {{"frame_seconds", "frame"}, {"wall_frame", "wall"},
+                                           {"cpu_frame", "cpu"}};
+    for (int k = 0; k < 3; k++) {
+        for (int i = 0; i < n; i++)
+            v[i] = k == 0 ? runs[i].seconds : k == 1 ? runs[i].wall : runs[i].cpu;
+        ssao_quartiles(v, n, q);
+        char key[96];
+        snprintf(key, sizeof key, "ssaoval.timing.%s", keys[k][0]);
+        image_set_metaf(img, key, "%.9g", q[1]);
+        if (n > 1) { /* one run has no spread to say */
+            snprintf(key, sizeof key, "ssaoval.timing.%s_q1", keys[k][1]);
+            image_set_metaf(img, key, "%.9g", q[0]);
+            snprintf(key, sizeof key, "ssaoval.timing.%s_q3", keys[k][1]);
+            image_set_metaf(img, key, "%.9g", q[2]);
+        }
+    }
 }
 
 /* ---- conventions -------------------------------------------------------- */

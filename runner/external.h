@@ -23,6 +23,7 @@
 #include "camera.h"
 #include "image.h"
 #include "scene.h"
+#include "ssao.h"
 #include "sweep.h"
 
 typedef struct ext_job {
@@ -36,6 +37,7 @@ typedef struct ext_job {
     const char *point;        /* the point's id, for {point} and messages */
     const char *work;         /* a folder of its own: {out}, camera.json, stdout, stderr */
     const image *ref;         /* its mask and depth are the result's; NULL: none */
+    ssao_frame_time *time;    /* NULL, or gets the run's times: reported, wall, CPU */
 } ext_job;
 
 /* Runs the job; *out gets the image ("ao", "mask", "depth" and metadata:
@@ -44,6 +46,12 @@ typedef struct ext_job {
  * "timing"). Failure: -1, err naming the point and the command's last line
  * of stderr (AO_ERR_RUNTIME: exit 1). */
 int ext_render(const ext_job *job, image **out, ao_error *err);
+
+/* Records n runs' times in img as the built-in renderer records its
+ * rounds (ssaoval.timing.*: the median of the reported time, its
+ * quartiles over the runs, the same by wall and CPU clock). */
+void ext_record_times(const sweep_renderer *r, const ssao_frame_time *runs, int n, const char *order,
+                      image *img);
 
 /* Draws the bundled room (scenes_dir/room.gltf) with r at its first
  * parameters and compares it with the reference under each likely mistake;

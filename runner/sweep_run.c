@@ -436,6 +436,35 @@ static ssao_desc point_desc(const sweep_plan *p, const sweep_point *q)
     return d;
 }
 
+/* One run of a command point's renderer (runner/external.h); img NULL:
+ * only its time is wanted (a further round). */
+static int run_command_point(const sweep_plan *p, const sweep_point *q, const scene_ctx *c,
+                             const char *dir, ssao_frame_time *t, image **img, ao_error *err)
+{
+    char work[1400];
+    sweep_point_path(dir, p, q, ".work", work, sizeof work);
+    ext_job j = {.r = sweep_point_renderer(p, q), .scene_path = p->scenes[q->scene].path,
+                 .s = c->s, .cam = &c->cam, .radius = q->radius, .seed = q->seed,
+                 .params = q->params, .point = q->id, .work = work, .ref = c->ref, .time = t};
+    image *out = NULL;
+    if (ext_render(&j, &out, err) != 0)
+        return -1;
+    if (img)
+        *img = out;
+    else
+        image_destroy(out);
+    return 0;
+}
+
+/* The rounds a point is timed in: a command's own "repeat", at most the
+ * plan's. */
+static int point_rounds(const sweep_plan *p, const sweep_point *q, int rounds)
+{
+    const sweep_renderer *own = sweep_point_renderer(p, q);
+    return own && own->kind == SWEEP_RENDERER_COMMAND && own->repeat > 0 && own->repeat < rounds
+               ? own->repeat : rounds;
+}
+
 /* A point's image: rendered, or the converged one from the cache. *timed
  * says whether its time is to be measured in rounds; if so, the render's
  * own timed frame is its first round (*first): the points of a batch are
@@ -447,15 +476,13 @@ static image *render_point(const sweep_plan *p, const sweep_point *q, const scen
     *timed = 0;
     const sweep_renderer *own = sweep_point_renderer(p, q);
     if (own && own->kind == SWEEP_RENDERER_COMMAND) {
-        /* One run, timed by the renderer's own report (its "timing"). */
-        char work[1400];
-        sweep_point_path(dir, p, q, ".work", work, sizeof work);
-        ext_job j = {.r = own, .scene_path = p->scenes[q->scene].path, .s = c->s, .cam = &c->cam,
-                     .radius = q->radius, .seed = q->seed, .params = q->params, .point = q->id,
-                     .work = work, .ref = c->ref};
+        /* Its first run, timed by the renderer's own report (its
+         * "timing"): the first of its rounds, as a render is (the
+         * converged one's one run is its time). */
         image *img = NULL;
-        if (ext_render(&j, &img, err) != 0)
+        if (run_command_point(p, q, c, dir, first, &img, err) != 0)
             return NULL;
+        *timed = !q->converged;
         image_set_meta(img, "ssaoval.scene_hash", p->scenes[q->scene].scene_hash);
         char camdesc[512];
         camera_describe(&c->cam, camdesc, sizeof camdesc);
@@ -500,13 +527,23 @@ int sweep_round_slot(int round, int j, int n)
 }
 
 static int time_rounds(const sweep_plan *p, const sweep_point *const *pts, const int *timed, int n,
-                       renderer_cache *cache, int rounds, ssao_frame_time *frames, ao_error *err)
+                       renderer_cache *cache, const scene_ctx *c, const char *dir, int rounds,
+                       ssao_frame_time *frames, ao_error *err)
 {
     for (int r = 1; r < rounds; r++) /* round 0: the renders (render_point) */
         for (int j = 0; j < n; j++) {
             int k = sweep_round_slot(r, j, n);
-            if (!timed[k])
+            if (!timed[k] || r >= point_rounds(p, pts[k], rounds))
                 continue;
+            const sweep_renderer *own = sweep_point_renderer(p, pts[k]);
+            if (own && own->kind == SWEEP_RENDERER_COMMAND) {
+                if (run_command_point(p, pts[k], c, dir, &frames[(size_t)k * rounds + r], NULL,
+                                      err) != 0) {
+                    ao_error_prefix(err, "%s: ", pts[k]->id);
+                    return -1;
+                }
+                continue;
+            }
             ssao_desc d = point_desc(p, pts[k]);
             ssao_renderer *rr = *slot_of(cache, pts[k]);
             if (ssao_renderer_retune(rr, &d, err) != 0 ||
@@ -618,14 +655,18 @@ static int run_batches(const sweep_plan *p, const int *todo, int n, int stride, 
             if (!(imgs[k] = render_point(p, pts[k], c, dir, &cache, &timed[k],
                                          &frames[(size_t)k * rounds], err)))
                 rc = -1, ao_error_prefix(err, "%s: ", pts[k]->id);
-        rc = rc ? rc : time_rounds(p, pts, timed, m, &cache, rounds, frames, err);
+        rc = rc ? rc : time_rounds(p, pts, timed, m, &cache, c, dir, rounds, frames, err);
         int nt = 0;
         for (int k = 0; k < m; k++)
             nt += timed[k];
         char order[96];
         snprintf(order, sizeof order, "interleaved over %d settings", nt);
         for (int k = 0; k < m && rc == 0; k++) {
-            if (timed[k])
+            const sweep_renderer *own = sweep_point_renderer(p, pts[k]);
+            if (timed[k] && own && own->kind == SWEEP_RENDERER_COMMAND)
+                ext_record_times(own, &frames[(size_t)k * rounds], point_rounds(p, pts[k], rounds),
+                                 order, imgs[k]);
+            else if (timed[k])
                 ssao_renderer_record_timing(*slot_of(&cache, pts[k]), &frames[(size_t)k * rounds], rounds,
                                             order, imgs[k]);
             if ((rc = finish_point(p, pts[k], c, imgs[k], dir, err)) != 0)

@@ -1013,7 +1013,7 @@ static void record_fetches(ssao_renderer *r, image *img)
  * interpolation between order statistics); with fewer than 5 values the
  * least and the greatest stand for the quartiles: a quartile of 3 values
  * is barely an estimate, and narrower than the spread between runs. */
-static void quartiles(double *v, int n, double q[3])
+void ssao_quartiles(double *v, int n, double q[3])
 {
     qsort(v, (size_t)n, sizeof *v, cmp_double);
     for (int k = 0; k < 3; k++) {
@@ -1058,7 +1058,7 @@ void ssao_renderer_record_timing(const ssao_renderer *r, const ssao_frame_time *
         for (int f = 0; f < n; f++)
             v[f] = k == 0 ? frames[f].seconds : k == 1 ? frames[f].wall : k == 2 ? frames[f].cpu
                                                                               : frames[f].composite_seconds;
-        quartiles(v, n, q);
+        ssao_quartiles(v, n, q);
         char key[96];
         snprintf(key, sizeof key, "ssaoval.timing.%s", keys[k][0]);
         image_set_metaf(img, key, "%.6f", q[1]);
@@ -1074,7 +1074,7 @@ void ssao_renderer_record_timing(const ssao_renderer *r, const ssao_frame_time *
             continue;
         for (int f = 0; f < n; f++)
             v[f] = frames[f].pass[i];
-        quartiles(v, n, q);
+        ssao_quartiles(v, n, q);
         tl += (size_t)snprintf(timings + tl, sizeof timings - tl, "%s%s=%.6f", tl ? "," : "",
                                r->pipe.passes[i].name, q[1]);
     }

@@ -73,6 +73,9 @@ int ssao_renderer_time_frame(ssao_renderer *r, ssao_frame_time *t, ao_error *err
  * composite apart (composite), per-pass medians, the clock, the rounds and their order. */
 void ssao_renderer_record_timing(const ssao_renderer *r, const ssao_frame_time *frames, int n,
                                  const char *order, image *img);
+/* The median and quartiles of n values (sorted in place); with fewer than
+ * 5 the least and the greatest stand for the quartiles. q: Q1, median, Q3. */
+void ssao_quartiles(double *v, int n, double q[3]);
 /* The last render's timed frames (its repeat of them), or NULL. */
 const ssao_frame_time *ssao_renderer_frames(const ssao_renderer *r);
 /* "gpu-timer-query", "process-cpu" or "glfinish-wall". */

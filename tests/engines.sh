@@ -48,7 +48,7 @@ python3 - "$tmp/bl/results.json" <<'PY' && ok || bad "EEVEE's row"
 import json, sys
 rows = {r["id"]: r for r in json.load(open(sys.argv[1]))["rows"]}
 e = rows["eevee-rs1-distance1-samples16"]
-assert e["timing"]["clock"] == "json:render_seconds" and e["timing"]["frame_seconds"] > 0
+assert e["timing"]["clock"] == "json:render_cpu_seconds" and e["timing"]["frame_seconds"] > 0
 assert 0 < e["metrics"]["rmse"] < 0.5 and "eevee.sh" in e["provenance"]["command"]
 PY
 "$bin" report "$tmp/bl" > "$tmp/report.out" 2>&1 && grep -q 'eevee distance=1 samples=16' "$tmp/bl/index.html" && ok \

@@ -87,6 +87,9 @@ ext_sweep() { # MODE FILE
 JSON
 }
 ext_sweep ok "$tmp/ext.json"
+# Timed by its CPU time (its children's: the render it runs), in 3 rounds
+# interleaved with the other settings', for its spread.
+sed -i 's/"repeat": 1}/"repeat": 3}/; s/"timeout": 120/"timeout": 120, "timing": "cpu"/' "$tmp/ext.json"
 "$bin" sweep "$tmp/ext.json" -o "$tmp/ext" --jobs 2 > /dev/null 2> "$tmp/ext.err" && ok || bad "external sweep: $(cat "$tmp/ext.err")"
 python3 - "$tmp/ext/results.json" <<'PY' && ok || bad "external rows"
 import json, sys
@@ -95,12 +98,15 @@ w = rows["wrapped-rs1-kernel8"]
 b = rows["k8-rs1-n4-b4-smooth-d0.025"]
 # The same renderer through the command: the same pixels, the same metrics.
 assert abs(w["metrics"]["rmse"] - b["metrics"]["rmse"]) < 1e-6, (w["metrics"]["rmse"], b["metrics"]["rmse"])
-assert w["timing"]["clock"] == "wall" and w["timing"]["frame_seconds"] > 0
+t = w["timing"]
+assert t["clock"] == "cpu" and t["rounds"] == 3 and 0 < t["frame_q1"] <= t["frame_seconds"] <= t["frame_q3"], t
+assert t["order"].startswith("interleaved over") and t["wall_frame_seconds"] > 0, t
+assert rows["wrapped-converged-rs1"]["timing"]["rounds"] == 1
 assert rows["wrapped-rs1-kernel32"]["error_split"]["sampling_rmse"] >= 0
 assert w["provenance"]["renderer"] == "wrapped" and "ssao_wrapper.sh" in w["provenance"]["command"]
 PY
 "$bin" report "$tmp/ext" > /dev/null 2>&1 && grep -q 'wrapped kernel=32' "$tmp/ext/index.html" \
-  && grep -q 'wrapped: wall (wall clock of the whole command)' "$tmp/ext/index.html" && ok || bad "report of an external renderer"
+  && grep -q 'wrapped: cpu' "$tmp/ext/index.html" && ok || bad "report of an external renderer"
 
 # The convention check refuses a renderer with the wrong camera, naming it.
 for case in "flip:upside down" "mirror:mirrored left to right" "shift:one pixel to the right" \

@@ -8,9 +8,12 @@
 #       --up X,Y,Z --yfov RAD --near N --far F --width W --height H --radius R \
 #       [--samples N] [--distance D] [--seed S]
 #
-# Writes OUT.exr (channel R: AO, 1 = unoccluded) and OUT.json
-# ({"render_seconds": ...}: the render alone, not Blender's start or the
-# scene's import). Coordinates are glTF's (+Y up); Blender's importer turns
+# Writes OUT.exr (channel R: AO, 1 = unoccluded) and OUT.json: the render
+# alone (not Blender's start or the scene's import) by the wall clock
+# (render_seconds) and by the process's CPU time (render_cpu_seconds: every
+# thread's, llvmpipe's under EEVEE too; the clock the suite's own SSAO is
+# timed by on llvmpipe, and one that waiting for other processes does not
+# inflate). Coordinates are glTF's (+Y up); Blender's importer turns
 # them to +Z up, and so does this script for the camera.
 import argparse
 import json
@@ -112,12 +115,12 @@ def main():
     scene.render.image_settings.color_depth = "32"
     scene.render.filepath = a.out + ".exr"
     scene.render.use_file_extension = False
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     bpy.ops.render.render(write_still=True)
-    seconds = time.perf_counter() - t0
+    seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
     with open(a.out + ".json", "w") as f:
-        json.dump({"render_seconds": seconds, "engine": a.engine, "samples": a.samples,
-                   "blender": bpy.app.version_string}, f)
+        json.dump({"render_seconds": seconds, "render_cpu_seconds": cpu, "engine": a.engine,
+                   "samples": a.samples, "blender": bpy.app.version_string}, f)
 
 
 main()
