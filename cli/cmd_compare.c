@@ -75,10 +75,8 @@ static void decode_channel(image *img, const char *ch, const char *file, int dec
         return;
     }
     float *v = image_channel(img, ch);
-    for (size_t i = 0; v && i < (size_t)img->width * img->height; i++) {
-        float x = v[i];
-        v[i] = x <= 0.04045f ? x / 12.92f : powf((x + 0.055f) / 1.055f, 2.4f);
-    }
+    for (size_t i = 0; v && i < (size_t)img->width * img->height; i++)
+        v[i] = image_srgb_to_linear(v[i]);
     printf("decode   %s: sRGB to linear (the %s convention; --decode linear keeps the stored "
            "values)\n", file, fmt);
 }

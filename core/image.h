@@ -81,6 +81,10 @@ int image_write_png_rgb8(const unsigned char *rgb, int width, int height,
 int image_write_png8(const unsigned char *px, int width, int height, int channels,
                      const char *path, ao_error *err);
 
+/* An sRGB-encoded value in [0, 1] as linear light (the sRGB transfer
+ * function's inverse): what a PNG's values mean unless it says linear. */
+float image_srgb_to_linear(float v);
+
 /* Reads an EXR (every channel, every string attribute) or a PNG (channels
  * R, G, B, A as the file has them, in [0, 1], plus Y = mean of R, G, B for
  * RGB files). Chosen by the file's magic number, not its name. */

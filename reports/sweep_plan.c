@@ -1165,9 +1165,8 @@ static void read_own_renderers(sweep_plan *p, const cJSON *custom, const cJSON *
         for (const cJSON *b = set->child; b; b = b->next) {
             char where[96];
             snprintf(where, sizeof where, "%s.%.40s", setname, b->string);
-            int builtin = 0;
             ssao_method m;
-            builtin = ssao_method_from_name(b->string, &m) == 0 || strcmp(b->string, "converged") == 0;
+            int builtin = ssao_method_from_name(b->string, &m) == 0 || strcmp(b->string, "converged") == 0;
             for (int k = 0; k < p->renderer_count; k++)
                 builtin |= strcmp(p->renderers[k].name, b->string) == 0;
             if (!is_identifier(b->string) || builtin) {
@@ -1246,8 +1245,8 @@ static void read_renderer_converged(sweep_renderer *r, const cJSON *b, const axi
         while (k < r->param_count && strcmp(r->params[k], v->string) != 0)
             k++;
         if (k == r->param_count) {
-            ao_error_add(e, AO_ERR_INPUT, "%s: %s: not one of its %s%s", file, wv,
-                         r->kind == SWEEP_RENDERER_SHADER ? "uniforms (or kernel)" : "params", "");
+            ao_error_add(e, AO_ERR_INPUT, "%s: %s: not one of its %s", file, wv,
+                         r->kind == SWEEP_RENDERER_SHADER ? "uniforms (or kernel)" : "params");
             continue;
         }
         if (jsonout_get_number(v, -1e30, 1e30, 0, file, wv, &x, e))
@@ -1336,17 +1335,16 @@ static void read_method_axes(const sweep_plan *p, int km, const cJSON *block, co
                                err);
     }
     const cJSON *params = km >= SSAO_METHOD_COUNT ? renderer_params(block) : NULL;
+    char params_where[96]; /* "NAME.uniforms" or "NAME.params" */
+    snprintf(params_where, sizeof params_where, "%s.%s", name,
+             cJSON_GetObjectItemCaseSensitive(block, "uniforms") ? "uniforms" : "params");
     for (int a = 0; a < AX_ALL; a++) {
         int own = method_has_axis(p, km, a) || a == AX_RADIUS;
         const cJSON *from = a >= AX_COUNT ? params : block;
         const cJSON *v = own && cJSON_IsObject(from)
                              ? cJSON_GetObjectItemCaseSensitive(from, axis_key(p, km, a))
                              : NULL;
-        char where[96];
-        snprintf(where, sizeof where, "%s%s", name,
-                 a < AX_COUNT ? "" : cJSON_GetObjectItemCaseSensitive(block, "uniforms") ? ".uniforms"
-                                                                                      : ".params");
-        read_axis(p, v, km, a, where, file, &ax[a], err);
+        read_axis(p, v, km, a, a < AX_COUNT ? name : params_where, file, &ax[a], err);
     }
     const cJSON *grid = cJSON_IsObject(block) ? cJSON_GetObjectItemCaseSensitive(block, "grid") : NULL;
     if (!grid) {
@@ -1813,14 +1811,7 @@ static void renderer_from_json(const cJSON *j, sweep_renderer *q)
 {
     memset(q, 0, sizeof *q);
     RENDERER_STRINGS(GET_STRING)
-    q->kind = (sweep_renderer_kind)num(j, "kind");
-    q->param_count = (int)num(j, "param_count");
-    q->has_converged = (int)num(j, "has_converged");
-    q->converged_kernel = (int)num(j, "converged_kernel");
-    q->argc = (int)num(j, "argc");
-    q->decode_srgb = (int)num(j, "decode_srgb");
-    q->timeout = num(j, "timeout");
-    q->repeat = (int)num(j, "repeat");
+    RENDERER_NUMBERS(GET_NUMBER)
     if (q->param_count < 0 || q->param_count > SWEEP_MAX_PARAMS)
         q->param_count = -1; /* check_plan refuses it */
     const cJSON *a = cJSON_GetObjectItemCaseSensitive(j, "params");

@@ -16,6 +16,7 @@
 #include "external.h"
 #include "fsutil.h"
 #include "jsonout.h"
+#include "progress.h"
 #include "rtao.h"
 #include "ssao.h"
 #include <sys/resource.h>
@@ -151,13 +152,6 @@ static int write_camera_json(const ext_values *v, const char *path, ao_error *er
 
 /* ---- running it --------------------------------------------------------- */
 
-static double now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
 /* The last non-empty line of a file (a command's stderr), at most size - 1
  * characters of it. */
 static void last_line(const char *path, char *out, size_t size)
@@ -194,7 +188,7 @@ static int run_command(char *const *argv, const char *out_log, const char *err_l
     *cpu = NAN;
     *timed_out = 0;
     fflush(NULL);
-    double t0 = now();
+    double t0 = progress_now();
     pid_t pid = fork();
     if (pid < 0) {
         ao_error_set(err, AO_ERR_INTERNAL, "fork: %s", strerror(errno));
@@ -230,32 +224,27 @@ static int run_command(char *const *argv, const char *out_log, const char *err_l
             ao_error_set(err, AO_ERR_INTERNAL, "waitpid: %s", strerror(errno));
             return -1;
         }
-        if (now() - t0 > timeout) {
+        if (progress_now() - t0 > timeout) {
             kill(-pid, SIGKILL);
             while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
                 ;
             fs_kill_group_on_signals(0);
             *timed_out = 1;
-            *wall = now() - t0;
+            *wall = progress_now() - t0;
             return -1;
         }
         struct timespec ts = {0, 5 * 1000 * 1000};
         nanosleep(&ts, NULL);
     }
-    *wall = now() - t0;
+    *wall = progress_now() - t0;
     /* Whatever it left running in its group goes with it. */
     kill(-pid, SIGKILL);
     fs_kill_group_on_signals(0);
     return status;
 }
 
-static double srgb_to_linear(double c)
-{
-    return c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4);
-}
-
-/* The time the renderer reports: wall, a header attribute of its image, or
- * a number of {out}.json. NaN when it reports none (an error). */
+/* The time the renderer reports: wall, CPU, a header attribute of its
+ * image, or a number of {out}.json. NaN when it reports none (an error). */
 static double reported_time(const sweep_renderer *r, const image *img, const char *out, double wall,
                             double cpu, ao_error *err)
 {
@@ -329,7 +318,7 @@ static image *take_image(const ext_job *j, const char *path, ao_error *err)
                 continue;
             }
             if (r->decode_srgb)
-                v = srgb_to_linear(v < 0 ? 0 : v > 1 ? 1 : v);
+                v = image_srgb_to_linear((float)(v < 0 ? 0 : v > 1 ? 1 : v));
             /* Within a float's rounding of [0, 1], it is in it. */
             if ((!mask || mask[i] > 0.5f) && (v < -1e-4 || v > 1 + 1e-4))
                 outside++;
@@ -618,10 +607,8 @@ int ext_check_conventions(const sweep_renderer *r, const char *scenes_dir, const
     }
     rc = ref && ref_fov ? 0 : -1;
     if (rc == 0) {
-        double defaults[SWEEP_MAX_PARAMS];
-        memcpy(defaults, r->defaults, sizeof defaults);
         ext_job j = {.r = r, .scene_path = scene_path, .s = s, .cam = &cam, .radius = radius,
-                     .seed = 1, .params = defaults, .point = "conventions", .work = work,
+                     .seed = 1, .params = r->defaults, .point = "conventions", .work = work,
                      .ref = ref};
         rc = ext_render(&j, &img, err);
         if (rc)

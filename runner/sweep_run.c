@@ -791,6 +791,12 @@ int sweep_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
     return rc;
 }
 
+/* Point i is this shard's (--shard I/N: i % N == I - 1). */
+static int in_shard(int i, int shards, int shard)
+{
+    return shards <= 1 || i % shards == shard - 1;
+}
+
 static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
                       sweep_run_stats *stats_out, ao_error *err)
 {
@@ -846,7 +852,7 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
         return -1;
     }
     for (int i = 0; i < p->point_count; i++)
-        if (shards <= 1 || i % shards == shard - 1) {
+        if (in_shard(i, shards, shard)) {
             if (d->resume && (done[i] = (char)point_done(p, &p->points[i], dir, &stats->points_stale)))
                 stats->points_skipped++;
             else
@@ -856,14 +862,14 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
         fprintf(stderr, "ssaoval: --resume: %d points of the sweep's own renderers were made by "
                 "other sources (an edited shader, pipe or script): rendered again\n",
                 stats->points_stale);
-    /* Every command renderer draws the bundled corner first: one whose
+    /* Every command renderer draws the bundled room first: one whose
      * image is upside down or a pixel off is refused before it costs a
      * sweep. */
     for (int k = 0; k < p->renderer_count; k++) {
         int needed = 0;
         for (int i = 0; i < p->point_count && !needed; i++)
             needed = p->points[i].renderer == k + 1 && !done[i] &&
-                     (shards <= 1 || i % shards == shard - 1);
+                     in_shard(i, shards, shard);
         if (needed && p->renderers[k].kind == SWEEP_RENDERER_COMMAND &&
             ext_check_conventions(&p->renderers[k], d->scenes_dir ? d->scenes_dir : SWEEP_SCENES_DIR,
                                   cache, err) != 0) {
@@ -876,7 +882,7 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
     for (int si = 0; si < p->scene_count && rc == 0; si++) {
         int n = 0;
         for (int i = 0; i < p->point_count; i++)
-            if (p->points[i].scene == si && (shards <= 1 || i % shards == shard - 1) && !done[i])
+            if (p->points[i].scene == si && in_shard(i, shards, shard) && !done[i])
                 todo[n++] = i;
         if (n == 0)
             continue;

@@ -19,7 +19,7 @@ typedef struct sweep_run_desc {
     int shard_count;     /* 0 -> 1: this run takes points i with i % N == I - 1 */
     int resume;          /* skip points whose JSON exists */
     const char *cache;   /* NULL -> DIR/cache: references by content hash */
-    const char *scenes_dir; /* the bundled scenes (the convention check's corner);
+    const char *scenes_dir; /* the bundled scenes (the convention check's room);
                              * NULL -> SWEEP_SCENES_DIR */
     int progress;
 } sweep_run_desc;
