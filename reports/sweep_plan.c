@@ -252,6 +252,22 @@ static void read_axis(const sweep_plan *p, const cJSON *v, int km, int a, const 
         } else if (!jsonout_get_number(e, 0, 1e6, 0, file, w, &x, err)) {
             continue;
         }
+        /* Ids write values as %g: two values that print alike would be one
+         * id, and the second point's files would overwrite the first's. */
+        int clash = -1;
+        for (int k = 0; k < ax->n && clash < 0; k++) {
+            char a[32], b[32];
+            snprintf(a, sizeof a, "%g", ax->v[k]);
+            snprintf(b, sizeof b, "%g", x);
+            if (ax->v[k] != x && strcmp(a, b) == 0)
+                clash = k;
+        }
+        if (clash >= 0) {
+            ao_error_add(err, AO_ERR_INPUT, "%s: %s: %.15g and %.15g (%s[%d]) agree to 6 digits, "
+                         "which is all a point's id says: give values that differ sooner", file, w,
+                         x, ax->v[clash], where, clash);
+            continue;
+        }
         ax->v[ax->n++] = x;
     }
 }

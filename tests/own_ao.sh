@@ -58,6 +58,9 @@ expect_error "ssao.custom.mine: the pipe: pass AOPass: uniform.u_strenght" "" "$
 # A converged setting of a uniform that is not listed: refused before anything runs.
 sed 's/"converged": {"u_strength": 1}/"converged": {"u_strong": 1}/' "$tmp/own.json" > "$tmp/conv.json"
 expect_error "ssao.custom.mine.converged.u_strong: not one of its uniforms" "$tmp/conv" "$bin" sweep "$tmp/conv.json" -o "$tmp/conv"
+# Two values one id would not tell apart (ids say 6 digits): refused, not overwritten.
+sed 's/"u_strength": \[0.5, 1, 2\]/"u_strength": [0.1234567, 0.1234568]/' "$tmp/own.json" > "$tmp/clash.json"
+expect_error "ssao.custom.mine.uniforms.u_strength[1]: 0.1234568 and 0.1234567" "$tmp/clash" "$bin" sweep "$tmp/clash.json" -o "$tmp/clash"
 # A method declared and not listed.
 sed 's/"method": \["ssao", "mine"\]/"method": ["ssao"]/' "$tmp/own.json" > "$tmp/unlisted.json"
 expect_error "ssao.custom.mine: a method that ssao.method does not list" "$tmp/unlisted" "$bin" sweep "$tmp/unlisted.json" -o "$tmp/unlisted"
