@@ -574,6 +574,22 @@ static void score_mistakes(const float *img, const image *ref, const image *ref_
 #define CHECK_H 80
 #define CHECK_MARGIN 0.05
 
+/* A cached verdict proves itself, as a cached reference does: the
+ * renderer and sources it records must be these (a file copied over
+ * another's name is checked again). */
+static int verdict_is(const char *path, const sweep_renderer *r)
+{
+    if (!fs_exists(path))
+        return 0;
+    ao_error e = {0};
+    cJSON *o = jsonout_read(path, FS_MAX_JSON, &e);
+    const char *name = o ? jsonout_str(o, "renderer") : NULL;
+    const char *hash = o ? jsonout_str(o, "source_hash") : NULL;
+    int same = name && hash && strcmp(name, r->name) == 0 && strcmp(hash, r->source_hash) == 0;
+    cJSON_Delete(o);
+    return same;
+}
+
 int ext_check_conventions(const sweep_renderer *r, const char *scenes_dir, const char *cache_dir,
                           ao_error *err)
 {
@@ -582,7 +598,7 @@ int ext_check_conventions(const sweep_renderer *r, const char *scenes_dir, const
     snprintf(verdict, sizeof verdict, "%s/conventions-%s-%s.json", cache_dir, r->name, r->source_hash);
     /* Shards may share a cache: each its own work folder. */
     snprintf(work, sizeof work, "%s/conventions-%s-%ld.work", cache_dir, r->name, (long)getpid());
-    if (fs_exists(verdict))
+    if (verdict_is(verdict, r))
         return 0; /* this renderer, these sources: passed before */
     scene_load_desc ld = {.normals = 1};
     scene *s = scene_load(scene_path, &ld, err);

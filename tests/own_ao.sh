@@ -111,6 +111,15 @@ PY
 "$bin" report "$tmp/ext" > /dev/null 2>&1 && grep -q 'wrapped kernel=32' "$tmp/ext/index.html" \
   && grep -q 'wrapped: cpu' "$tmp/ext/index.html" && ok || bad "report of an external renderer"
 
+# A cached verdict proves itself: the passing one copied over a flipped
+# renderer's name is not taken, and the flipped one is refused again.
+ext_sweep flip "$tmp/cf.json"
+"$bin" sweep "$tmp/cf.json" -o "$tmp/cf" > /dev/null 2>&1 # refused, its plan written
+flip_hash=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['renderers'][0]['source_hash'])" "$tmp/cf/plan.json")
+cp "$tmp"/ext/cache/conventions-wrapped-*.json "$tmp/cf/cache/conventions-wrapped-$flip_hash.json"
+expect_error "renderers.wrapped: its image of the bundled room is upside down" "$tmp/cf/points/corner/wrapped" \
+  "$bin" sweep "$tmp/cf.json" -o "$tmp/cf"
+
 # The convention check refuses a renderer with the wrong camera, naming it.
 for case in "flip:upside down" "mirror:mirrored left to right" "shift:one pixel to the right" \
             "fov:drawn with yfov as the horizontal field of view"; do
