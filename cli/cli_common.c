@@ -13,7 +13,11 @@
 
 int cli_fail(const ao_error *err)
 {
-    fprintf(stderr, "ssaoval: %s\n", err->msg);
+    /* Messages name files, scenes and values from outside: one line, with
+     * no control character that a terminal or a CI log would obey. */
+    fputs("ssaoval: ", stderr);
+    esc_terminal(stderr, err->msg);
+    fputs("\n", stderr);
     return err->code == AO_ERR_INPUT ? CLI_USAGE : CLI_FAIL;
 }
 

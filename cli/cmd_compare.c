@@ -224,6 +224,16 @@ int cmd_compare(int argc, char **argv)
     if (cli_check_outputs(NULL, heat, band, &err) != 0 ||
         (json && fs_check_writable(json, &err) != 0))
         return cli_fail(&err);
+    /* Both headers before either image is decoded: a small file claiming
+     * 16384x16384 against a 640x360 reference is refused at once. */
+    int tw, th, tc, rw, rh, rcn;
+    if (image_read_info(tp, &tw, &th, &tc, &err) != 0 || image_read_info(rp, &rw, &rh, &rcn, &err) != 0)
+        return cli_fail(&err);
+    if (tw != rw || th != rh) {
+        ao_error_set(&err, AO_ERR_INPUT, "%s: size %dx%d differs from %s (%dx%d)", tp, tw, th, rp,
+                     rw, rh);
+        return cli_fail(&err);
+    }
     image *t = image_read(tp, &err);
     image *r = t ? image_read(rp, &err) : NULL;
     int rc = CLI_OK;

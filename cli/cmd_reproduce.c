@@ -18,7 +18,9 @@ static const char help[] =
     "into OUT.exr, after checking that the scene's files (ssaoval.scene_hash) and, for SSAO,\n"
     "the shaders (ssaoval.shader_hash) are the ones that made it (exit 2 if not). Then says\n"
     "whether every channel's pixels are identical (exit 0) or not (exit 1, naming the first\n"
-    "channel that differs, how many pixels and by how much).\n";
+    "channel that differs, how many pixels and by how much). Only OUT.exr (and its JSON) is\n"
+    "written: outputs the record names (--png, --phong-png) are dropped, and a record that\n"
+    "asks for more work than a sweep's largest points is refused.\n";
 
 #define MAX_WORDS 96
 
@@ -59,6 +61,58 @@ static int split_words(char *buf, char **words, int max)
         *w++ = '\0';
     }
     return n;
+}
+
+/* The recorded words that name outputs (dropped: reproduce writes -o
+ * alone, never a path a received file chose) or timings (dropped: the
+ * run is --reproducible), each followed by its value. */
+static const char *const DROPPED[] = {"-o", "--output", "--png", "--phong-png", "--repeat", NULL};
+
+/* The most work a record may ask for (README, "Input from someone else"):
+ * pixels x kernel samples (SSAO) or pixels x samples per pixel (the
+ * reference). A sweep's default points are far below: 640x360 at kernel
+ * 512 is 1.2e8 fetches, a reference of 1024 spp 2.4e8 rays. */
+#define REPRODUCE_MAX_FETCHES 8.6e9
+#define REPRODUCE_MAX_RAYS 2.2e9
+
+/* Drops DROPPED from the words in place and checks the work they ask for;
+ * the new count, or -1 with err set. */
+static int filter_words(char **args, int n, const char *file, ao_error *err)
+{
+    int w = 0, width = 640, height = 360;
+    double samples = 1;
+    for (int i = 0; i < n; i++) {
+        char *a = args[i], *eq = strchr(a, '=');
+        size_t len = eq ? (size_t)(eq - a) : strlen(a);
+        int dropped = 0;
+        for (int k = 0; DROPPED[k] && !dropped; k++)
+            dropped = strlen(DROPPED[k]) == len && strncmp(a, DROPPED[k], len) == 0;
+        const char *value = eq ? eq + 1 : i + 1 < n ? args[i + 1] : "";
+        int takes_next = !eq && a[0] == '-' && i + 1 < n && args[i + 1][0] != '-';
+        if (strncmp(a, "--size", len) == 0 && len == 6 &&
+            sscanf(value, "%dx%d", &width, &height) != 2)
+            width = height = 0;
+        if ((len == 8 && strncmp(a, "--kernel", 8) == 0) || (len == 5 && strncmp(a, "--spp", 5) == 0) ||
+            (len == 9 && strncmp(a, "--max-spp", 9) == 0))
+            samples = fmax(samples, atof(value));
+        if (dropped) {
+            i += takes_next;
+            continue;
+        }
+        args[w++] = a;
+    }
+    int reference = strcmp(args[0], "reference") == 0;
+    if (reference && samples == 1)
+        samples = 1024; /* --stderr's default max_spp */
+    double work = (double)width * height * samples, most = reference ? REPRODUCE_MAX_RAYS
+                                                                   : REPRODUCE_MAX_FETCHES;
+    if (!(work <= most)) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: ssaoval.reproduce: asks for %.3g %s (%dx%d, %g "
+                     "samples), over the %.3g reproduce runs", file, work,
+                     reference ? "rays" : "texel fetches", width, height, samples, most);
+        return -1;
+    }
+    return w;
 }
 
 /* 0 when header key of a equals the same key of b (or b lacks it). */
@@ -158,6 +212,11 @@ int cmd_reproduce(int argc, char **argv)
     char shader[20];
     snprintf(shader, sizeof shader, "%016llx", (unsigned long long)ssao_source_hash());
     const char *was_shader = image_get_meta(was, "ssaoval.shader_hash");
+    /* A record without the hashes that prove what made it proves nothing. */
+    if (!err.code && (!was_hash || (strcmp(words[1], "render") == 0 && !was_shader)))
+        ao_error_set(&err, AO_ERR_INPUT, "%s: %s: none recorded, so nothing says the scene and "
+                     "shaders are the ones that made it", file,
+                     !was_hash ? "ssaoval.scene_hash" : "ssaoval.shader_hash");
     if (!err.code && was_hash && strcmp(was_hash, hash) != 0)
         ao_error_set(&err, AO_ERR_INPUT, "%s: the scene's files changed since %s was made "
                      "(ssaoval.scene_hash %s, now %s)", words[2], file, was_hash, hash);
@@ -169,10 +228,14 @@ int cmd_reproduce(int argc, char **argv)
         image_destroy(was);
         return cli_fail(&err);
     }
-    /* The recorded command, with this output; timings left out. */
+    /* The recorded command, with this output alone; timings left out. */
     char o[] = "-o", repro[] = "--reproducible";
-    int wc = n - 1;
     char **args = words + 1;
+    int wc = filter_words(args, n - 1, file, &err);
+    if (wc < 0) {
+        image_destroy(was);
+        return cli_fail(&err);
+    }
     args[wc++] = o;
     args[wc++] = (char *)out;
     if (strcmp(words[1], "preview") != 0)

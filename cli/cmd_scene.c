@@ -7,12 +7,28 @@
 #include "cli.h"
 #include "fsutil.h"
 #include "jsonout.h"
+#include "escape.h"
 #include "rtao.h"
 #include "version.h"
 
+/* A string of the scene's (a name, its extras) as terminal-safe text in
+ * a field of at least width characters: a glTF from someone else can move
+ * no cursor and start no CI workflow command. */
+static void safe(const char *v, int width)
+{
+    char buf[1024];
+    FILE *m = fmemopen(buf, sizeof buf, "w");
+    if (!m)
+        return;
+    esc_terminal(m, v);
+    fclose(m);
+    buf[sizeof buf - 1] = '\0';
+    printf("%-*s", width, buf);
+}
+
 static void print_info(const char *path, const scene *s)
 {
-    printf("scene        %s\n", path);
+    fputs("scene        ", stdout), safe(path, 0), fputs("\n", stdout);
     printf("triangles    %u (%u with SSAO on), %u degenerate (zero area, kept)\n",
            s->triangle_count, scene_ssao_triangle_count(s), s->degenerate_count);
     printf("vertices     %u\n", s->vertex_count);
@@ -38,15 +54,17 @@ static void print_info(const char *path, const scene *s)
     printf("\n");
     for (uint32_t i = 0; i < s->camera_count; i++) {
         const scene_camera *c = &s->cameras[i];
-        printf("  [%u] %-20s yfov %.4g deg  near %.6g  far %s%.6g  eye %.6g %.6g %.6g\n", i,
-               c->name, c->yfov * 57.29577951308232, c->znear, c->zfar > 0 ? "" : "inf ",
+        printf("  [%u] ", i), safe(c->name, 20);
+        printf(" yfov %.4g deg  near %.6g  far %s%.6g  eye %.6g %.6g %.6g\n",
+               c->yfov * 57.29577951308232, c->znear, c->zfar > 0 ? "" : "inf ",
                c->zfar, c->eye[0] + s->origin[0], c->eye[1] + s->origin[1],
                c->eye[2] + s->origin[2]);
     }
     printf("entities     %u\n", s->entity_count);
     for (uint32_t i = 0; i < s->entity_count; i++) {
         const scene_entity *e = &s->entities[i];
-        printf("  [%u] %-24s mesh %-3d triangles %-8u ssao %s\n", i, e->name, e->mesh,
+        printf("  [%u] ", i), safe(e->name, 24);
+        printf(" mesh %-3d triangles %-8u ssao %s\n", e->mesh,
                e->triangle_count, e->ssao ? "on" : "off");
     }
     const scene_defaults *d = &s->defaults;
@@ -55,13 +73,13 @@ static void print_info(const char *path, const scene *s)
         if (d->has_ao_radius)
             printf("  ao_radius  %.9g\n", d->ao_radius);
         if (d->params[0])
-            printf("  params     %s\n", d->params);
+            fputs("  params     ", stdout), safe(d->params, 0), fputs("\n", stdout);
         if (d->metrics[0])
-            printf("  metrics    %s\n", d->metrics);
+            fputs("  metrics    ", stdout), safe(d->metrics, 0), fputs("\n", stdout);
         if (d->measures[0])
-            printf("  measures   %s\n", d->measures);
+            fputs("  measures   ", stdout), safe(d->measures, 0), fputs("\n", stdout);
         if (d->description[0])
-            printf("  about      %s\n", d->description);
+            fputs("  about      ", stdout), safe(d->description, 0), fputs("\n", stdout);
     }
 }
 

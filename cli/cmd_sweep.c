@@ -9,7 +9,7 @@
 
 static const char help[] =
     "usage: ssaoval sweep SWEEP.json -o DIR [--jobs N] [--shard I/N] [--resume] [--cache DIR]\n"
-    "                     [--max-points N]\n"
+    "                     [--max-points N] [--allow-commands]\n"
     "       ssaoval sweep --merge DIR... -o OUT\n"
     "Renders each scene's reference once (cached by content hash in DIR/cache, or --cache),\n"
     "then every point of the sweep: DIR/points/SCENE/ID.exr and .json, and DIR/results.json\n"
@@ -20,7 +20,10 @@ static const char help[] =
     "reports/README.md. Methods of your own (reports/README.md, \"Your own AO\"): a shader\n"
     "(ssao.custom) or a command (renderers: run once per point, --jobs N at once, killed\n"
     "past its timeout; it first draws the bundled room, and a flipped, mirrored, shifted\n"
-    "or wrong-fov image is refused). --resume renders the points of an edited one again.\n";
+    "or wrong-fov image is refused). --resume renders the points of an edited one again.\n"
+    "A sweep file with renderers runs their programs as you: it is refused unless\n"
+    "--allow-commands (or SSAOVAL_ALLOW_COMMANDS=1) says you trust it. Never allow it for\n"
+    "a sweep file from a pull request: it would run whatever the request wrote.\n";
 
 int cmd_sweep(int argc, char **argv)
 {
@@ -31,11 +34,13 @@ int cmd_sweep(int argc, char **argv)
                                          {"cache", required_argument, 0, 'c'},
                                          {"merge", no_argument, 0, 'm'},
                                          {"max-points", required_argument, 0, 'M'},
+                                         {"allow-commands", no_argument, 0, 'A'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
     sweep_run_desc d = {.progress = 1};
     const char *out = NULL;
-    int merge = 0, max_points = SWEEP_MAX_POINTS, opt;
+    const char *env = getenv("SSAOVAL_ALLOW_COMMANDS");
+    int merge = 0, max_points = SWEEP_MAX_POINTS, opt, allow_commands = env && strcmp(env, "1") == 0;
     ao_error err = {0};
     optind = 1;
     while ((opt = getopt_long(argc, argv, "o:h", opts, NULL)) != -1) {
@@ -60,6 +65,7 @@ int cmd_sweep(int argc, char **argv)
             if (cli_parse_int("--max-points", optarg, 1, 100000000, &max_points, &err) != 0)
                 return cli_fail(&err);
             break;
+        case 'A': allow_commands = 1; break;
         case 'h': fputs(help, stdout); return CLI_OK;
         default: return cli_usage_error("sweep", "unknown flag");
         }
@@ -84,6 +90,20 @@ int cmd_sweep(int argc, char **argv)
     sweep_plan *p = sweep_load_max(argv[optind], max_points, &err);
     if (!p)
         return cli_fail(&err);
+    /* A sweep file is input from someone else (a pull request's): the
+     * programs it names run only with the user's consent. */
+    char commands[600] = "";
+    for (int k = 0; k < p->renderer_count; k++)
+        if (p->renderers[k].kind == SWEEP_RENDERER_COMMAND)
+            snprintf(commands + strlen(commands), sizeof commands - strlen(commands), "%s%s (%s)",
+                     commands[0] ? ", " : "", p->renderers[k].name, p->renderers[k].argv[0]);
+    if (commands[0] && !allow_commands) {
+        ao_error_set(&err, AO_ERR_INPUT, "%s: renderers: runs programs as you: %s; run it only if "
+                     "you trust the file, with --allow-commands (or SSAOVAL_ALLOW_COMMANDS=1)",
+                     argv[optind], commands);
+        sweep_plan_destroy(p);
+        return cli_fail(&err);
+    }
     sweep_run_stats st;
     int rc = sweep_run(p, out, &d, &st, &err);
     int points = p->point_count, scenes = p->scene_count;

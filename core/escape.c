@@ -133,6 +133,36 @@ void esc_csv(FILE *f, const char *s)
         fputc('"', f);
 }
 
+void esc_markdown_cell(FILE *f, const char *s)
+{
+    for (const unsigned char *c = (const unsigned char *)s; *c; c++) {
+        if (*c < 0x20 || *c == 0x7f)
+            fputc(' ', f);
+        else if (*c == '<')
+            fputs("&lt;", f);
+        else if (*c == '>')
+            fputs("&gt;", f);
+        else if (*c == '&')
+            fputs("&amp;", f);
+        else if (strchr("|\\`*_[]", *c))
+            fputc('\\', f), fputc(*c, f);
+        else
+            fputc(*c, f);
+    }
+}
+
+void esc_terminal(FILE *f, const char *s)
+{
+    for (const unsigned char *c = (const unsigned char *)s; *c; c++) {
+        if ((*c < 0x20 && *c != '\t') || *c == 0x7f)
+            fprintf(f, "\\x%02X", *c);
+        else if (*c == '\\')
+            fputs("\\\\", f);
+        else
+            fputc(*c, f);
+    }
+}
+
 int esc_is_plain(const char *s)
 {
     if (!s[0])

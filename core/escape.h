@@ -8,6 +8,8 @@
  *   esc_gnuplot   a single-quoted gnuplot string
  *   esc_shell     one POSIX shell word (single-quoted)
  *   esc_csv       one RFC 4180 field, with spreadsheet formulas disarmed
+ *   esc_markdown_cell  one cell of a Markdown table
+ *   esc_terminal  a terminal line or a CI log's
  *
  * Control characters other than tab and newline have no place in any of
  * these outputs: the writers that cannot carry them (gnuplot, shell, URL)
@@ -39,6 +41,15 @@ int esc_shell(char *out, size_t size, const char *s);
  * prefixed with ' when it starts with = + - @ tab or CR, which a
  * spreadsheet would otherwise take for a formula (OWASP's advice). */
 void esc_csv(FILE *f, const char *s);
+/* A Markdown table cell (a CI job page): | \ ` * _ [ ] < > & escaped, so
+ * that the text can end no cell, start no markup and open no HTML; CR,
+ * LF and other control characters as a space. */
+void esc_markdown_cell(FILE *f, const char *s);
+/* Text for a terminal or a CI log: control characters (ESC, CR, BEL, DEL,
+ * ...) as \xNN, so that a name from a file can move no cursor, clear no
+ * line and start no "::error::" workflow command on a line of its own; a
+ * backslash as \\. Tab and printable bytes (UTF-8 too) as they are. */
+void esc_terminal(FILE *f, const char *s);
 /* 1 when s is non-empty and every byte is A-Z a-z 0-9 - or _: a name
  * that is the same as a file name, a URL component, an HTML id and a
  * gnuplot string. */

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -399,7 +400,101 @@ int fs_check_writable(const char *path, ao_error *err)
         ao_error_set(err, AO_ERR_INPUT, "%s: is a folder, not a file", path);
         return -1;
     }
+    /* A FIFO, socket or device where an output goes is someone's: the
+     * rename would replace it with a file. (A symbolic link is replaced
+     * itself, its target untouched.) */
+    if (lstat(path, &st) == 0 && !S_ISREG(st.st_mode) && !S_ISLNK(st.st_mode)) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: not a regular file (%s): not replaced", path,
+                     S_ISFIFO(st.st_mode) ? "a FIFO" : S_ISSOCK(st.st_mode) ? "a socket" : "a device");
+        return -1;
+    }
     return 0;
+}
+
+int fs_mkdirs_real(const char *root, const char *path, ao_error *err)
+{
+    if (fs_mkdirs(path, err) != 0)
+        return -1;
+    size_t n = strlen(root);
+    if (strncmp(path, root, n) != 0 || (path[n] && path[n] != '/'))
+        return 0; /* not under root: the user's own folders */
+    char buf[4096];
+    snprintf(buf, sizeof buf, "%s", path);
+    for (size_t i = n + 1; i <= strlen(path); i++) {
+        if (buf[i] != '/' && buf[i] != '\0')
+            continue;
+        char c = buf[i];
+        buf[i] = '\0';
+        struct stat st;
+        if (lstat(buf, &st) != 0 || !S_ISDIR(st.st_mode)) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: %s where ssaoval keeps a folder of its own: "
+                         "remove it", buf, S_ISLNK(st.st_mode) ? "a symbolic link" : "not a folder");
+            return -1;
+        }
+        buf[i] = c;
+    }
+    return 0;
+}
+
+int fs_create_fresh(const char *path, ao_error *err)
+{
+    /* Whatever is there (a planted link, hard link or FIFO) loses its name
+     * alone; its target is never opened. */
+    if (unlink(path) != 0 && errno != ENOENT) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: cannot replace: %s", path, strerror(errno));
+        return -1;
+    }
+    int fd = open(path, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd < 0)
+        ao_error_set(err, AO_ERR_INPUT, "%s: cannot create: %s", path, strerror(errno));
+    return fd;
+}
+
+int fs_is_regular_inside(const char *path, const char *dir)
+{
+    struct stat st;
+    char rp[PATH_MAX], rd[PATH_MAX];
+    if (lstat(path, &st) != 0 || !S_ISREG(st.st_mode) || !realpath(path, rp) || !realpath(dir, rd))
+        return 0;
+    size_t n = strlen(rd);
+    return strncmp(rp, rd, n) == 0 && (rp[n] == '/' || (n == 1 && rd[0] == '/'));
+}
+
+int fs_lock_folder(const char *dir, const char *what, ao_error *err)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/.ssaoval.lock", dir);
+    /* O_NOFOLLOW: never a planted link's target. A hard link to another
+     * file is left as it is: the pid is written only into a lock file of
+     * one link, ours. */
+    int fd = open(path, O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK, 0666);
+    struct stat st;
+    if (fd >= 0 && (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || st.st_nlink != 1)) {
+        close(fd);
+        ao_error_set(err, AO_ERR_INPUT, "%s: not a lock file of ssaoval's (%s): remove it", path,
+                     S_ISREG(st.st_mode) ? "a hard link to another file" : "not a regular file");
+        return -1;
+    }
+    if (fd < 0) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: cannot lock: %s", path, strerror(errno));
+        return -1;
+    }
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        char pid[32] = "";
+        ssize_t n = pread(fd, pid, sizeof pid - 1, 0);
+        pid[n > 0 ? n : 0] = '\0';
+        pid[strcspn(pid, "\n")] = '\0';
+        close(fd);
+        ao_error_set(err, AO_ERR_INPUT, "%s: another ssaoval (pid %s) is writing this folder: "
+                     "wait for it, or use another -o", dir, pid[0] ? pid : "unknown");
+        return -1;
+    }
+    char pid[64];
+    int n = snprintf(pid, sizeof pid, "%ld %s\n", (long)getpid(), what);
+    if (ftruncate(fd, 0) != 0 || pwrite(fd, pid, (size_t)n, 0) != n) {
+        /* The lock holds without the pid: only the message would lack it. */
+    }
+    return fd;
 }
 
 int fs_check_ending(const char *path, const char *ext, const char *what, ao_error *err)

@@ -87,6 +87,24 @@ int fs_exists(const char *path);
  * path, or removes it and sets err when any write failed. */
 FILE *fs_open_temp(const char *path, char *tmp, size_t tmp_size, ao_error *err);
 int fs_close_commit(FILE *f, const char *tmp, const char *path, ao_error *err);
+/* fs_mkdirs, then every folder of path below root (a folder ssaoval makes
+ * inside its output: points/SCENE, report/, a work folder) must be a real
+ * folder: a symbolic link planted there is refused (exit 2), never
+ * followed out of the output. */
+int fs_mkdirs_real(const char *root, const char *path, ao_error *err);
+/* A new file at path for writing (a command's stdout and stderr): whatever
+ * had the name (a link, hard link, FIFO) is unlinked first, never opened;
+ * the descriptor, or -1 with err set. */
+int fs_create_fresh(const char *path, ao_error *err);
+/* 1 when path is a regular file, not a symbolic link, whose real path lies
+ * inside the folder dir (what a merge copies, what a report reads). */
+int fs_is_regular_inside(const char *path, const char *dir);
+/* One writer per folder: an exclusive flock on DIR/.ssaoval.lock, which
+ * holds the writer's pid and `what` ("sweep", "merge"). The kernel drops
+ * the lock when the process dies, SIGKILL included, so no lock is stale.
+ * Returns the descriptor (close it to unlock), or -1 with err naming the
+ * pid that holds it. */
+int fs_lock_folder(const char *dir, const char *what, ao_error *err);
 /* Copies a file atomically. */
 int fs_copy(const char *from, const char *to, ao_error *err);
 

@@ -20,6 +20,19 @@ int image_check_size(const char *path, int64_t width, int64_t height, ao_error *
     return -1;
 }
 
+int image_check_budget(const char *path, int64_t width, int64_t height, int channels,
+                       ao_error *err)
+{
+    uint64_t bytes = (uint64_t)width * (uint64_t)height * (uint64_t)(channels > 0 ? channels : 1) * 4;
+    if (bytes <= IMAGE_MAX_BYTES)
+        return 0;
+    ao_error_set(err, AO_ERR_INPUT, "%s: %lldx%lld with %d channels would take %llu MiB to "
+                 "decode, over the limit of %llu MiB", path, (long long)width, (long long)height,
+                 channels, (unsigned long long)(bytes >> 20),
+                 (unsigned long long)(IMAGE_MAX_BYTES >> 20));
+    return -1;
+}
+
 image *image_create(int width, int height, ao_error *err)
 {
     if (image_check_size("image", width, height, err) != 0)

@@ -89,5 +89,17 @@ float image_srgb_to_linear(float v);
  * R, G, B, A as the file has them, in [0, 1], plus Y = mean of R, G, B for
  * RGB files). Chosen by the file's magic number, not its name. */
 image *image_read(const char *path, ao_error *err);
+/* The most memory an image read may decode into (README, "Bounded reads"):
+ * width x height x channels x 4 bytes, checked in the header before any
+ * pixel memory is taken. A file's sides alone are not a bound: 1 KB of
+ * EXR may claim 48 channels of 16384 x 16384. */
+#define IMAGE_MAX_BYTES ((uint64_t)2 << 30)
+/* 0 when w x h x channels floats fit IMAGE_MAX_BYTES; else -1 with err
+ * naming path and what it would take. */
+int image_check_budget(const char *path, int64_t width, int64_t height, int channels,
+                       ao_error *err);
+/* A file's size and channel count from its header alone (nothing decoded):
+ * what a reader of two images checks of both before decoding either. */
+int image_read_info(const char *path, int *width, int *height, int *channels, ao_error *err);
 
 #endif

@@ -125,6 +125,34 @@ int image_write_exr(const image *img, const char *path, ao_error *err)
 }
 
 image *image_read_exr(const char *path, ao_error *err);
+int image_read_info_exr(const char *path, int *width, int *height, int *channels, ao_error *err);
+
+int image_read_info_exr(const char *path, int *width, int *height, int *channels, ao_error *err)
+{
+    exr_last_msg[0] = '\0';
+    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    init.error_handler_fn = exr_on_error;
+    init.max_image_width = init.max_image_height = IMAGE_MAX_SIDE;
+    exr_context_t ctx = NULL;
+    exr_result_t rv = exr_start_read(&ctx, path, &init);
+    if (rv != EXR_ERR_SUCCESS) {
+        exr_fail(err, AO_ERR_INPUT, path, "not a readable EXR", rv);
+        return -1;
+    }
+    exr_attr_box2i_t dw;
+    const exr_attr_chlist_t *chlist = NULL;
+    int rc = 0;
+    if (exr_get_data_window(ctx, 0, &dw) != EXR_ERR_SUCCESS ||
+        exr_get_channels(ctx, 0, &chlist) != EXR_ERR_SUCCESS) {
+        exr_fail(err, AO_ERR_INPUT, path, "bad EXR header", EXR_ERR_FILE_BAD_HEADER);
+        rc = -1;
+    } else {
+        *width = dw.max.x - dw.min.x + 1, *height = dw.max.y - dw.min.y + 1;
+        *channels = chlist->num_channels;
+    }
+    exr_finish(&ctx);
+    return rc;
+}
 
 image *image_read_exr(const char *path, ao_error *err)
 {
@@ -156,7 +184,9 @@ image *image_read_exr(const char *path, ao_error *err)
         goto done;
     }
     if (image_check_size(path, (int64_t)dw.max.x - dw.min.x + 1,
-                         (int64_t)dw.max.y - dw.min.y + 1, err) != 0)
+                         (int64_t)dw.max.y - dw.min.y + 1, err) != 0 ||
+        image_check_budget(path, (int64_t)dw.max.x - dw.min.x + 1, (int64_t)dw.max.y - dw.min.y + 1,
+                           chlist->num_channels, err) != 0)
         goto done;
     img = image_create(dw.max.x - dw.min.x + 1, dw.max.y - dw.min.y + 1, err);
     if (!img)

@@ -12,6 +12,7 @@ extern "C" {
 #include "fsutil.h"
 #include "image.h"
 image *image_read_exr(const char *path, ao_error *err);
+int image_read_info_exr(const char *path, int *width, int *height, int *channels, ao_error *err);
 }
 
 using namespace OIIO;
@@ -59,12 +60,50 @@ static int is_exr(const char *path)
     return n == 4 && magic[0] == 0x76 && magic[1] == 0x2f && magic[2] == 0x31 && magic[3] == 0x01;
 }
 
+extern "C" int image_read_info(const char *path, int *width, int *height, int *channels,
+                               ao_error *err)
+{
+    if (fs_check_regular(path, FS_MAX_SCENE_FILE, err) != 0)
+        return -1;
+    if (is_exr(path))
+        return image_read_info_exr(path, width, height, channels, err) != 0 ||
+                       image_check_size(path, *width, *height, err) != 0
+                   ? -1 : 0;
+    try {
+        auto in = ImageInput::open(path);
+        if (!in) {
+            std::string msg = OIIO::geterror();
+            ao_error_set(err, AO_ERR_INPUT, "%s: not a readable image: %s", path, msg.c_str());
+            return -1;
+        }
+        *width = in->spec().width, *height = in->spec().height, *channels = in->spec().nchannels;
+        in->close();
+        return image_check_size(path, *width, *height, err);
+    } catch (const std::bad_alloc &) {
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: out of memory reading its header", path);
+        return -1;
+    }
+}
+
+static image *read_oiio(const char *path, ao_error *err);
+
 extern "C" image *image_read(const char *path, ao_error *err)
 {
     if (fs_check_regular(path, FS_MAX_SCENE_FILE, err) != 0)
         return nullptr;
     if (is_exr(path))
         return image_read_exr(path, err);
+    // Out of memory is said as such (exit 1), never an abort.
+    try {
+        return read_oiio(path, err);
+    } catch (const std::bad_alloc &) {
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: out of memory decoding it", path);
+        return nullptr;
+    }
+}
+
+static image *read_oiio(const char *path, ao_error *err)
+{
 
     auto in = ImageInput::open(path);
     if (!in) {
@@ -81,6 +120,9 @@ extern "C" image *image_read(const char *path, ao_error *err)
         ao_error_set(err, AO_ERR_INPUT, "%s: %d channels (1 to 16 are read)", path, nc);
         return nullptr;
     }
+    // The decode buffer and the channels made from it (up to 5: R G B A Y).
+    if (image_check_budget(path, w, h, nc + (nc < 4 ? nc : 4) + (nc >= 3), err) != 0)
+        return nullptr;
     image *img = image_create(w, h, err);
     if (!img)
         return nullptr;

@@ -27,14 +27,93 @@ int jsonout_write(const cJSON *root, const char *path, ao_error *err)
     return rc;
 }
 
+static int by_name(const void *a, const void *b)
+{
+    return strcmp((*(const cJSON *const *)a)->string, (*(const cJSON *const *)b)->string);
+}
+
+/* The first key that appears twice in one object, anywhere under node:
+ * 1 with its place ("gates[0].max") in where, 0 when none, -1 when out
+ * of memory. Parsers disagree on which of two keys wins (cJSON the first,
+ * Python's json the last), so a file that has two is ambiguous: refused. */
+static int find_duplicate(const cJSON *node, char *where, size_t size, size_t at)
+{
+    int n = 0, i = 0;
+    for (const cJSON *c = node->child; c; c = c->next)
+        n++;
+    if (cJSON_IsObject(node) && n > 1) {
+        const cJSON **kids = malloc((size_t)n * sizeof *kids);
+        if (!kids)
+            return -1;
+        for (const cJSON *c = node->child; c; c = c->next)
+            kids[i++] = c;
+        qsort(kids, (size_t)n, sizeof *kids, by_name);
+        const cJSON *dup = NULL;
+        for (i = 1; i < n && !dup; i++)
+            if (strcmp(kids[i - 1]->string, kids[i]->string) == 0)
+                dup = kids[i];
+        free(kids);
+        if (dup) {
+            snprintf(where + at, size - at, "%s%s", at ? "." : "", dup->string);
+            return 1;
+        }
+    }
+    i = 0;
+    for (const cJSON *c = node->child; c; c = c->next, i++) {
+        if (!cJSON_IsObject(c) && !cJSON_IsArray(c))
+            continue;
+        size_t len = at;
+        if (cJSON_IsObject(node))
+            len += (size_t)snprintf(where + at, size - at, "%s%s", at ? "." : "", c->string);
+        else
+            len += (size_t)snprintf(where + at, size - at, "[%d]", i);
+        int r = find_duplicate(c, where, size, len < size ? len : size - 1);
+        if (r)
+            return r;
+        where[at] = '\0';
+    }
+    return 0;
+}
+
+/* cJSON says NULL both for bad JSON and for memory it could not have: its
+ * allocations are watched, so that the one is not reported as the other. */
+static _Thread_local int json_out_of_memory;
+static void *json_malloc(size_t n)
+{
+    void *p = malloc(n);
+    json_out_of_memory |= !p;
+    return p;
+}
+
 cJSON *jsonout_read(const char *path, size_t max, ao_error *err)
 {
+    static cJSON_Hooks hooks = {json_malloc, free};
+    cJSON_InitHooks(&hooks);
+    json_out_of_memory = 0;
     size_t size = 0;
     char *text = fs_read_all(path, max, &size, err);
     if (!text)
         return NULL;
     const char *end = NULL;
     cJSON *root = cJSON_ParseWithLengthOpts(text, size, &end, 0);
+    if (!root && json_out_of_memory) {
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: out of memory parsing its %zu bytes of JSON", path,
+                     size);
+        free(text);
+        return NULL;
+    }
+    char where[512] = "";
+    int dup = root ? find_duplicate(root, where, sizeof where, 0) : 0;
+    if (dup) {
+        if (dup < 0)
+            ao_error_set(err, AO_ERR_INTERNAL, "%s: out of memory", path);
+        else
+            ao_error_set(err, AO_ERR_INPUT, "%s: %s: a key given twice (which one counts is "
+                         "ambiguous: give it once)", path, where);
+        cJSON_Delete(root);
+        free(text);
+        return NULL;
+    }
     if (!root) {
         long at = end ? (long)(end - text) : 0;
         ao_error_set(err, AO_ERR_INPUT, "%s: not valid JSON (near byte %ld)", path, at);

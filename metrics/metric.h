@@ -99,43 +99,55 @@ int metric_write_banding_map(const metric_images *in, const metric_desc *desc, c
 void metric_edge_map(const float *depth, const float *mask, int w, int h, double edge_jump,
                      unsigned char *edge);
 
+/* Which way a metric is better: what a regression is (a gate's
+ * "regression" limit: a rise of an error, a fall of psnr or ssim, a bias
+ * moving away from 0). A count (pixels) is no quality: it has none, and a
+ * gate may only hold it "stable". */
+typedef enum metric_direction {
+    METRIC_NONE,   /* a count: no better direction */
+    METRIC_LOWER,  /* an error, a spread, a cost */
+    METRIC_HIGHER, /* psnr, ssim */
+    METRIC_ZERO    /* a signed error: |value| lower */
+} metric_direction;
+
 /* Every number of a result by name, one table for all who name them: the
- * JSON keys (metric_result_to_json), the metrics a gate may limit, and
- * results.csv's columns (those with csv 1, in this order). A new metric is
- * one line here. X(name, csv, value of `const metric_result *m`); a region
- * with no pixels has no values (NaN, written as null). */
+ * JSON keys (metric_result_to_json), the metrics a gate may limit and which
+ * way each is better, and results.csv's columns (those with csv 1, in this
+ * order). A new metric is one line here. X(name, csv, direction, value of
+ * `const metric_result *m`); a region with no pixels has no values (NaN,
+ * written as null). */
 #define METRIC_REGION_VALUE(g, f) ((g).pixels ? (g).f : NAN)
-#define METRIC_FIELDS(X)                                                      \
-    X(valid_pixels, 1, (double)m->valid_pixels)                               \
-    X(mae, 1, METRIC_REGION_VALUE(m->all, mae))                               \
-    X(rmse, 1, METRIC_REGION_VALUE(m->all, rmse))                             \
-    X(bias, 1, METRIC_REGION_VALUE(m->all, bias))                             \
-    X(max_abs, 1, METRIC_REGION_VALUE(m->all, max_abs))                       \
-    X(p95_abs, 1, METRIC_REGION_VALUE(m->all, p95_abs))                       \
-    X(p99_abs, 1, METRIC_REGION_VALUE(m->all, p99_abs))                       \
-    X(pixels, 0, (double)m->all.pixels)                                       \
-    X(psnr, 1, m->psnr) /* null when the images are identical */             \
-    X(ssim, 1, m->ssim)                                                       \
-    X(banding, 1, m->banding)                                                 \
-    X(noise, 1, m->noise)                                                     \
-    X(periodic_noise, 1, m->periodic_noise)                                   \
-    X(ref_noise, 1, m->ref_noise)                                             \
-    X(rmse_corrected, 1, m->rmse_corrected)                                   \
-    X(crease_mae, 0, METRIC_REGION_VALUE(m->crease, mae))                     \
-    X(crease_rmse, 1, METRIC_REGION_VALUE(m->crease, rmse))                   \
-    X(crease_bias, 1, METRIC_REGION_VALUE(m->crease, bias))                   \
-    X(crease_max_abs, 0, METRIC_REGION_VALUE(m->crease, max_abs))             \
-    X(crease_p95_abs, 0, METRIC_REGION_VALUE(m->crease, p95_abs))             \
-    X(crease_p99_abs, 0, METRIC_REGION_VALUE(m->crease, p99_abs))             \
-    X(crease_pixels, 0, (double)m->crease.pixels)                             \
-    X(open_rmse, 1, METRIC_REGION_VALUE(m->open, rmse))                       \
-    X(open_bias, 1, METRIC_REGION_VALUE(m->open, bias))                       \
-    X(open_mae, 1, METRIC_REGION_VALUE(m->open, mae))                         \
-    X(open_max_abs, 0, METRIC_REGION_VALUE(m->open, max_abs))                 \
-    X(open_p95_abs, 0, METRIC_REGION_VALUE(m->open, p95_abs))                 \
-    X(open_p99_abs, 0, METRIC_REGION_VALUE(m->open, p99_abs))                 \
-    X(open_pixels, 0, (double)m->open.pixels)                                 \
-    X(mask_disagree, 0, (double)m->mask_disagree)
+#define METRIC_FIELDS(X)                                                               \
+    X(valid_pixels, 1, METRIC_NONE, (double)m->valid_pixels)                           \
+    X(mae, 1, METRIC_LOWER, METRIC_REGION_VALUE(m->all, mae))                          \
+    X(rmse, 1, METRIC_LOWER, METRIC_REGION_VALUE(m->all, rmse))                        \
+    X(bias, 1, METRIC_ZERO, METRIC_REGION_VALUE(m->all, bias))                         \
+    X(max_abs, 1, METRIC_LOWER, METRIC_REGION_VALUE(m->all, max_abs))                  \
+    X(p95_abs, 1, METRIC_LOWER, METRIC_REGION_VALUE(m->all, p95_abs))                  \
+    X(p99_abs, 1, METRIC_LOWER, METRIC_REGION_VALUE(m->all, p99_abs))                  \
+    X(pixels, 0, METRIC_NONE, (double)m->all.pixels)                                   \
+    X(psnr, 1, METRIC_HIGHER, m->psnr) /* null when the images are identical */       \
+    X(ssim, 1, METRIC_HIGHER, m->ssim)                                                 \
+    X(banding, 1, METRIC_LOWER, m->banding)                                            \
+    X(noise, 1, METRIC_LOWER, m->noise)                                                \
+    X(periodic_noise, 1, METRIC_LOWER, m->periodic_noise)                              \
+    X(ref_noise, 1, METRIC_LOWER, m->ref_noise)                                        \
+    X(rmse_corrected, 1, METRIC_LOWER, m->rmse_corrected)                              \
+    X(crease_mae, 0, METRIC_LOWER, METRIC_REGION_VALUE(m->crease, mae))                \
+    X(crease_rmse, 1, METRIC_LOWER, METRIC_REGION_VALUE(m->crease, rmse))              \
+    X(crease_bias, 1, METRIC_ZERO, METRIC_REGION_VALUE(m->crease, bias))               \
+    X(crease_max_abs, 0, METRIC_LOWER, METRIC_REGION_VALUE(m->crease, max_abs))        \
+    X(crease_p95_abs, 0, METRIC_LOWER, METRIC_REGION_VALUE(m->crease, p95_abs))        \
+    X(crease_p99_abs, 0, METRIC_LOWER, METRIC_REGION_VALUE(m->crease, p99_abs))        \
+    X(crease_pixels, 0, METRIC_NONE, (double)m->crease.pixels)                         \
+    X(open_rmse, 1, METRIC_LOWER, METRIC_REGION_VALUE(m->open, rmse))                  \
+    X(open_bias, 1, METRIC_ZERO, METRIC_REGION_VALUE(m->open, bias))                   \
+    X(open_mae, 1, METRIC_LOWER, METRIC_REGION_VALUE(m->open, mae))                    \
+    X(open_max_abs, 0, METRIC_LOWER, METRIC_REGION_VALUE(m->open, max_abs))            \
+    X(open_p95_abs, 0, METRIC_LOWER, METRIC_REGION_VALUE(m->open, p95_abs))            \
+    X(open_p99_abs, 0, METRIC_LOWER, METRIC_REGION_VALUE(m->open, p99_abs))            \
+    X(open_pixels, 0, METRIC_NONE, (double)m->open.pixels)                             \
+    X(mask_disagree, 0, METRIC_LOWER, (double)m->mask_disagree)
 
 /* The most of the surface (the union of both masks) that two images may
  * disagree on before a comparison is no comparison: beyond it they do not
@@ -152,6 +164,8 @@ void metric_edge_map(const float *depth, const float *mask, int w, int h, double
 
 /* 1 when name is a METRIC_FIELDS name. */
 int metric_is_field(const char *name);
+/* A METRIC_FIELDS name's direction (METRIC_NONE for other names). */
+metric_direction metric_direction_of(const char *name);
 
 /* Adds the result's keys (metrics/README.md) to a JSON object. */
 void metric_result_to_json(const metric_result *m, cJSON *obj);

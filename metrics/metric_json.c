@@ -11,7 +11,7 @@
 
 void metric_result_to_json(const metric_result *m, cJSON *o)
 {
-#define PUT(name, csv, value) jsonout_number(o, #name, (value));
+#define PUT(name, csv, dir, value) jsonout_number(o, #name, (value));
     METRIC_FIELDS(PUT)
 #undef PUT
     cJSON *ex = cJSON_AddObjectToObject(o, "excluded_pixels");
@@ -23,10 +23,18 @@ void metric_result_to_json(const metric_result *m, cJSON *o)
 
 int metric_is_field(const char *name)
 {
-#define IS(n, csv, value) if (strcmp(name, #n) == 0) return 1;
+#define IS(n, csv, dir, value) if (strcmp(name, #n) == 0) return 1;
     METRIC_FIELDS(IS)
 #undef IS
     return 0;
+}
+
+metric_direction metric_direction_of(const char *name)
+{
+#define DIR(n, csv, dir, value) if (strcmp(name, #n) == 0) return dir;
+    METRIC_FIELDS(DIR)
+#undef DIR
+    return METRIC_NONE;
 }
 
 metric_images metric_images_of(const image *test, const char *test_channel, const image *ref,

@@ -22,11 +22,20 @@
  * sweep.h). */
 static int known_metric(const char *name)
 {
-#define IS(n) if (strcmp(name, #n) == 0) return 1;
+#define IS(n, dir) if (strcmp(name, #n) == 0) return 1;
     SWEEP_SPLIT_FIELDS(IS)
     SWEEP_COST_FIELDS(IS)
 #undef IS
     return metric_is_field(name);
+}
+
+metric_direction gate_metric_direction(const char *name)
+{
+#define DIR(n, dir) if (strcmp(name, #n) == 0) return dir;
+    SWEEP_SPLIT_FIELDS(DIR)
+    SWEEP_COST_FIELDS(DIR)
+#undef DIR
+    return metric_direction_of(name);
 }
 
 static double value_of(const cJSON *row, const char *name)
@@ -124,6 +133,11 @@ static void read_limits(const cJSON *obj, gate_kind kind, const char *file, cons
         }
         limit l = {.kind = kind};
         snprintf(l.metric, sizeof l.metric, "%s", c->string);
+        if (kind == GATE_REGRESSION && gate_metric_direction(c->string) == METRIC_NONE) {
+            ao_error_add(e, AO_ERR_INPUT, "%s: %s: a count, better neither way: no regression "
+                         "of it exists (limit it with max, min or stable)", file, w);
+            continue;
+        }
         if (is_absolute(kind)) {
             if (!jsonout_get_number(c, -1e300, 1e300, 0, file, w, &l.value, e))
                 continue;
@@ -174,10 +188,17 @@ static gate *read_gates(const cJSON *root, const char *file, int *count, ao_erro
         if (!jsonout_check_keys(g, gate_keys, file, where, &e) && !cJSON_IsObject(g))
             continue; /* an object with unknown keys is still checked for more problems */
         const cJSON *v = cJSON_GetObjectItemCaseSensitive(g, "name");
-        if (v && cJSON_IsString(v))
+        if (v && cJSON_IsString(v) && strlen(v->valuestring) < sizeof dst->name)
             snprintf(dst->name, sizeof dst->name, "%s", v->valuestring);
         else if (v)
-            ao_error_add(&e, AO_ERR_INPUT, "%s: %s.name: expected a string", file, where);
+            ao_error_add(&e, AO_ERR_INPUT, "%s: %s.name: expected a string of at most %zu "
+                         "characters", file, where, sizeof dst->name - 1);
+        /* A check's name in CI is its gate's: two gates of one name would
+         * be one test history. */
+        for (int k = 0; k < i; k++)
+            if (strcmp(gs[k].name, dst->name) == 0)
+                ao_error_add(&e, AO_ERR_INPUT, "%s: %s.name: '%s' is the name of gates[%d] too: "
+                             "give each gate its own", file, where, dst->name, k);
         v = cJSON_GetObjectItemCaseSensitive(g, "scene");
         if (v && cJSON_IsString(v))
             snprintf(dst->scene, sizeof dst->scene, "%s", v->valuestring);
@@ -293,7 +314,23 @@ void gate_evaluate(gate_check *c, gate_kind kind, const char *metric, double lim
         /* Allowed change: the larger of the relative limit and sigmas times
          * the noise of the two measurements. */
         double allowed = fmax(relative * fabs(base), sigmas * noise);
-        if (kind == GATE_REGRESSION) {
+        metric_direction dir = gate_metric_direction(metric);
+        if (kind == GATE_REGRESSION && dir == METRIC_HIGHER) {
+            /* psnr, ssim: a regression is a fall. A baseline of +inf
+             * (identical images) is held only by +inf. */
+            c->limit = base - allowed;
+            c->margin = isinf(base) && base > 0 ? (value == base ? 0 : -INFINITY) : value - c->limit;
+            snprintf(c->what, sizeof c->what, "%s >= baseline %.4g - %.3g", metric, base,
+                     allowed);
+        } else if (kind == GATE_REGRESSION && dir == METRIC_ZERO) {
+            /* A signed error (bias): a regression moves it away from 0,
+             * either way. */
+            c->value = fabs(value);
+            c->limit = fabs(base) + allowed;
+            c->margin = c->limit - c->value;
+            snprintf(c->what, sizeof c->what, "|%s| <= |baseline %.4g| + %.3g", metric, base,
+                     allowed);
+        } else if (kind == GATE_REGRESSION) {
             c->limit = base + allowed;
             c->margin = c->limit - value;
             snprintf(c->what, sizeof c->what, "%s <= baseline %.4g + %.3g", metric, base,
@@ -307,9 +344,9 @@ void gate_evaluate(gate_check *c, gate_kind kind, const char *metric, double lim
         }
     }
     /* At the limit passes; a missing value never does. */
-    c->pass = isfinite(c->margin) ? c->margin >= 0
-              : (isinf(c->value) && ((kind == GATE_MIN && c->value > 0) ||
-                                     (kind == GATE_MAX && c->value < 0)));
+    c->pass = c->margin >= 0 /* +inf too: psnr rising to +inf, a max against -inf */
+              || (isinf(c->value) && ((kind == GATE_MIN && c->value > 0) ||
+                                      (kind == GATE_MAX && c->value < 0)));
 }
 
 /* The heatmap of a failing point, in RESULTS_DIR/gate/. */
@@ -341,6 +378,31 @@ static void failure_heatmap(const char *dir, const cJSON *row, check *c)
     image_destroy(ref);
 }
 
+/* A check's value, limit and margin as text ("n/a" when missing). */
+static void check_numbers(const check *c, char v[32], char l[32], char m[32])
+{
+    snprintf(v, 32, "n/a"), snprintf(l, 32, "n/a"), snprintf(m, 32, "n/a");
+    if (!isnan(c->value))
+        snprintf(v, 32, "%.6g", c->value);
+    if (!isnan(c->limit))
+        snprintf(l, 32, "%.6g", c->limit);
+    if (!isnan(c->margin))
+        snprintf(m, 32, "%+.6g", c->margin);
+}
+
+static const char *const CHECK_KINDS[] = {[GATE_MAX] = "max", [GATE_MIN] = "min",
+                                          [GATE_REGRESSION] = "regression",
+                                          [GATE_STABLE] = "stable"};
+
+static const char *check_kind(const check *c)
+{
+    return strcmp(c->what, "measured") == 0 ? "measured" : CHECK_KINDS[c->kind];
+}
+
+/* JUnit as Jenkins (the xunit plugin's junit-10 schema), GitLab and GitHub
+ * read it: every attribute the schema requires (errors included), and a
+ * failure's text that says it all, since some viewers show only the body
+ * (GitLab drops the message attribute). */
 static int write_junit(const char *path, const check *cs, int n, int failed, ao_error *err)
 {
     char tmp[1500];
@@ -351,48 +413,89 @@ static int write_junit(const char *path, const check *cs, int n, int failed, ao_
     for (int i = 0; i < n; i++)
         skipped += cs[i].skipped;
     fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    fprintf(f, "<testsuites><testsuite name=\"ssaoval gate\" tests=\"%d\" failures=\"%d\" "
-               "skipped=\"%d\" time=\"0\">\n", n, failed, skipped);
+    fprintf(f, "<testsuites name=\"ssaoval gate\" tests=\"%d\" failures=\"%d\" errors=\"0\" "
+               "time=\"0\">\n<testsuite name=\"ssaoval gate\" tests=\"%d\" failures=\"%d\" "
+               "errors=\"0\" skipped=\"%d\" time=\"0\">\n", n, failed, n, failed, skipped);
     /* Names that stay the same from run to run and baseline to baseline
      * (gate, scene, point, metric and kind: no value), so that a CI's test
      * history follows each check; the values go in the messages. */
-    static const char *const kinds[] = {[GATE_MAX] = "max", [GATE_MIN] = "min",
-                                        [GATE_REGRESSION] = "regression",
-                                        [GATE_STABLE] = "stable"};
     for (int i = 0; i < n; i++) {
+        const check *c = &cs[i];
         fputs("  <testcase classname=\"", f);
-        esc_html(f, cs[i].gate);
+        esc_html(f, c->gate);
         fputs(".", f);
-        esc_html(f, cs[i].scene);
+        esc_html(f, c->scene);
         fputs("\" name=\"", f);
-        esc_html(f, cs[i].id);
+        esc_html(f, c->id);
         fputs(": ", f);
-        esc_html(f, cs[i].metric);
-        fprintf(f, " %s\" time=\"0\">", strcmp(cs[i].what, "measured") == 0 ? "measured"
-                                                                             : kinds[cs[i].kind]);
-        if (cs[i].skipped) {
+        esc_html(f, c->metric);
+        fprintf(f, " %s\" time=\"0\">", check_kind(c));
+        if (c->skipped) {
             fputs("<skipped message=\"", f);
-            esc_html(f, cs[i].note);
+            esc_html(f, c->note);
             fputs("\"/>", f);
-        } else if (!cs[i].pass) {
-            char v[32] = "n/a", l[32] = "n/a", m[32] = "n/a";
-            if (isfinite(cs[i].value))
-                snprintf(v, sizeof v, "%.6g", cs[i].value);
-            if (isfinite(cs[i].limit))
-                snprintf(l, sizeof l, "%.6g", cs[i].limit);
-            if (isfinite(cs[i].margin))
-                snprintf(m, sizeof m, "%.6g", cs[i].margin);
-            fprintf(f, "<failure message=\"value %s, limit %s, margin %s: ", v, l, m);
-            esc_html(f, cs[i].what);
-            fputs("\">", f);
-            esc_html(f, cs[i].gate);
-            fputs(": ", f);
-            esc_html(f, cs[i].note);
+        } else if (!c->pass) {
+            char v[32], l[32], m[32];
+            check_numbers(c, v, l, m);
+            fprintf(f, "<failure type=\"%s\" message=\"%s %s: value %s, limit %s, margin %s\">",
+                    check_kind(c), c->metric, check_kind(c), v, l, m);
+            fputs("gate: ", f);
+            esc_html(f, c->gate);
+            fputs("\npoint: ", f);
+            esc_html(f, c->scene);
+            fputs("/", f);
+            esc_html(f, c->id);
+            fputs("\ncheck: ", f);
+            esc_html(f, c->what);
+            fprintf(f, "\nvalue: %s\nlimit: %s\nmargin: %s\n", v, l, m);
+            if (c->note[0]) {
+                esc_html(f, c->note);
+                fputs("\n", f);
+            }
             fputs("</failure>", f);
         }
         fputs("</testcase>\n", f);
     }
-    fputs("</testsuite></testsuites>\n", f);
+    fputs("</testsuite>\n</testsuites>\n", f);
+    return fs_close_commit(f, tmp, path, err);
+}
+
+/* A Markdown summary for a CI job's page (GitHub's $GITHUB_STEP_SUMMARY):
+ * the totals, then every failed check with its numbers. */
+static int write_summary_md(const char *path, const check *cs, int n, int failed, ao_error *err)
+{
+    char tmp[1500];
+    FILE *f = fs_open_temp(path, tmp, sizeof tmp, err);
+    if (!f)
+        return -1;
+    int skipped = 0;
+    for (int i = 0; i < n; i++)
+        skipped += cs[i].skipped;
+    fprintf(f, "### ssaoval gate: %s\n\n%d checks: %d passed, %d failed, %d skipped.\n",
+            failed ? "FAIL" : "pass", n, n - failed - skipped, failed, skipped);
+    if (failed) {
+        fputs("\n| gate | point | check | value | limit | margin | note |\n"
+              "|---|---|---|---|---|---|---|\n", f);
+        for (int i = 0; i < n; i++) {
+            const check *c = &cs[i];
+            if (c->pass)
+                continue;
+            char v[32], l[32], m[32];
+            check_numbers(c, v, l, m);
+            const char *cells[] = {c->gate, c->scene, c->id, c->what, c->note};
+            fputs("| ", f);
+            for (int k = 0; k < 5; k++) {
+                if (k == 2)
+                    fputs("/", f);
+                else if (k)
+                    fputs(" | ", f);
+                esc_markdown_cell(f, cells[k]);
+                if (k == 3)
+                    fprintf(f, " | %s | %s | %s", v, l, m);
+            }
+            fputs(" |\n", f);
+        }
+    }
     return fs_close_commit(f, tmp, path, err);
 }
 
@@ -600,14 +703,18 @@ static int read_inputs(gate_run_ctx *g, ao_error *err)
     sweep_plan *bp = sweep_load_plan(d->baseline, &berr);
     int bmissing = 0, rc = 0;
     if (!bp || sweep_check_results(bp, g->base, path, &bmissing, NULL, 0, &berr) != 0) {
-        ao_error_set(err, AO_ERR_INPUT, "--baseline: %s", berr.msg);
-        rc = -1;
+        /* --update-baseline replaces it like one of another plan (its
+         * checks skipped, and said so); anything else refuses it. */
+        if (d->update_baseline)
+            ao_error_set(&perr, AO_ERR_INPUT, "--baseline: %s", berr.msg);
+        else
+            ao_error_set(err, AO_ERR_INPUT, "--baseline: %s", berr.msg), rc = -1;
     }
     sweep_plan_destroy(bp);
     /* A baseline from another plan (size, scenes, views, reference), or
      * measured under other metric definitions, would pass or fail for the
      * wrong reasons. */
-    if (rc == 0 && check_baseline_plan(g->dir, d->baseline, &perr) == 0 &&
+    if (rc == 0 && !perr.code && check_baseline_plan(g->dir, d->baseline, &perr) == 0 &&
         metrics_version(g->base_rows) != metrics_version(g->rows))
         ao_error_set(&perr, AO_ERR_INPUT, "%s/results.json: the baseline's metrics follow definitions "
                      "version %d, %s/results.json's version %d (metrics/README.md): refresh it with "
@@ -754,6 +861,11 @@ static int update_baseline(const gate_run_ctx *g, int *updated, ao_error *err)
     snprintf(to, sizeof to, "%s/plan.json", d->baseline);
     cJSON *plan = jsonout_read(from, FS_MAX_JSON, err);
     int rc = plan ? 0 : -1;
+    /* The sweep file too: a path of this machine's means nothing on another. */
+    const char *src = jsonout_str(plan, "source");
+    char rel_src[1400];
+    if (src && fs_relative(d->baseline, src, rel_src, sizeof rel_src) == 0)
+        cJSON_ReplaceItemInObjectCaseSensitive(plan, "source", cJSON_CreateString(rel_src));
     const cJSON *sc;
     cJSON_ArrayForEach(sc, cJSON_GetObjectItemCaseSensitive(plan, "scenes"))
     {
@@ -794,6 +906,11 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_re
              ao_error *err)
 {
     gate_run_ctx g = {.gate_path = gate_path, .dir = dir, .d = d};
+    /* Where the JUnit goes, checked before any work (a FIFO or device there
+     * is someone's, and is not replaced). */
+    if ((d->junit && fs_check_writable(d->junit, err) != 0) ||
+        (d->summary_md && fs_check_writable(d->summary_md, err) != 0))
+        return -1;
     cJSON *groot = jsonout_read(gate_path, FS_MAX_CONFIG, err);
     if (!groot)
         return -1;
@@ -803,6 +920,8 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_re
     rc = rc ? rc : evaluate(&g, err);
     if (rc == 0 && d->junit)
         rc = write_junit(d->junit, g.cs, g.n, g.failed, err);
+    if (rc == 0 && d->summary_md)
+        rc = write_summary_md(d->summary_md, g.cs, g.n, g.failed, err);
     if (rc == 0 && d->update_baseline)
         rc = update_baseline(&g, &updated, err);
     if (out && rc == 0) {

@@ -23,6 +23,7 @@ typedef struct gate_desc {
     int allow_missing;           /* planned points without a result: each a failed check,
                                   * not an error */
     const char *junit;           /* NULL: no JUnit XML */
+    const char *summary_md;      /* NULL: no Markdown summary (a CI job page's) */
     int update_baseline;         /* write the results as the baseline when every max and min
                                   * limit passes (regression and stability checks compare
                                   * with the baseline being replaced, so they do not count) */
@@ -31,7 +32,10 @@ typedef struct gate_desc {
 typedef enum gate_kind {
     GATE_MAX,        /* value <= limit */
     GATE_MIN,        /* value >= limit */
-    GATE_REGRESSION, /* value <= baseline + allowance */
+    GATE_REGRESSION, /* no worse than baseline by more than the allowance, in the
+                      * metric's direction (gate_metric_direction): an error
+                      * <= baseline + allowance, psnr and ssim >= baseline -
+                      * allowance, |bias| <= |baseline| + allowance */
     GATE_STABLE      /* |value - baseline| <= allowance */
 } gate_kind;
 
@@ -70,6 +74,11 @@ void gate_result_free(gate_result *r);
  * limit, margin, pass and what. */
 void gate_evaluate(gate_check *c, gate_kind kind, const char *metric, double limit_value,
                    double relative, double sigmas, double value, double base, double noise);
+
+/* Which way a metric a gate may name is better (metric.h's table, and
+ * sweep.h's for the split and the cost): what a "regression" of it is. */
+#include "metric.h"
+metric_direction gate_metric_direction(const char *name);
 
 /* Reads and checks a gate file alone (every problem at once): 0 or -1. */
 int gate_check_file(const char *gate_path, ao_error *err);

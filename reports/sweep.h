@@ -14,6 +14,7 @@
 #ifndef SWEEP_H
 #define SWEEP_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "ao_error.h"
@@ -104,6 +105,14 @@ typedef struct sweep_point {
     double falloff;      /* GTAO */
 } sweep_point;
 
+/* A point's numbers as plan.json keeps them (its scene index and id
+ * aside), in this order: plan.json and the point's record
+ * (sweep_point_record) both follow it. */
+#define SWEEP_POINT_NUMBERS(X)                                                             \
+    X(converged) X(is_default) X(kernel) X(radius_scale) X(radius) X(noise) X(blur)        \
+    X(range_check) X(bias) X(seed) X(first_seed) X(method) X(directions) X(steps)          \
+    X(angle_bias) X(falloff) X(renderer)
+
 /* One view of one scene: every view of a sweep file's scene is its own
  * sweep_scene (its own reference, rows and images), named SCENE-VIEW. */
 typedef struct sweep_scene {
@@ -184,12 +193,14 @@ int sweep_plan_joinable(const sweep_plan *a, const sweep_plan *b, sweep_join how
 sweep_plan *sweep_load_plan(const char *dir, ao_error *err);
 void sweep_plan_destroy(sweep_plan *p);
 
-/* What a result row carries besides its metrics (metric.h's METRIC_FIELDS):
+/* What a result row carries besides its metrics (metric.h's METRIC_FIELDS),
+ * each X(name, metric_direction):
  * the error split (under "error_split") and the cost, each a name a gate
  * may limit and a column of results.csv, in this order. */
-#define SWEEP_SPLIT_FIELDS(X) \
-    X(method_rmse) X(method_bias) X(sampling_rmse) X(sampling_banding) X(sampling_noise)
-#define SWEEP_COST_FIELDS(X) X(frame_seconds) X(fetches_per_pixel)
+#define SWEEP_SPLIT_FIELDS(X)                                                          \
+    X(method_rmse, METRIC_LOWER) X(method_bias, METRIC_ZERO) X(sampling_rmse, METRIC_LOWER) \
+    X(sampling_banding, METRIC_LOWER) X(sampling_noise, METRIC_LOWER)
+#define SWEEP_COST_FIELDS(X) X(frame_seconds, METRIC_LOWER) X(fetches_per_pixel, METRIC_LOWER)
 
 /* DIR/results.json and DIR/results.csv from the points present. Returns the
  * number of points missing, or -1 with err set. */
@@ -232,6 +243,19 @@ int sweep_same_settings(const sweep_point *a, const sweep_point *b, int with_see
  * method: "ssao", "hbao", "gtao" or the sweep's own. */
 const sweep_renderer *sweep_point_renderer(const sweep_plan *p, const sweep_point *q);
 const char *sweep_point_method(const sweep_plan *p, const sweep_point *q);
+
+/* What a point's files were made for: the build, the scene's content
+ * hash, size and camera, the reference's and the timing's settings, the
+ * point's own settings and its renderer's sources, as strings. The runner
+ * writes it into each point's JSON ("made_for"), so into every row of
+ * results.json; whatever takes a point file for a point of a plan (resume,
+ * collect, merge, gate, report) first asks sweep_point_record_check. */
+struct cJSON *sweep_point_record(const sweep_plan *p, const sweep_point *q);
+/* 0 when `record` (a row's "made_for") is the record of point q of plan p;
+ * else -1 with the first difference in `what` ("size: 96x54 in the point's
+ * file, 160x90 in plan.json"). */
+int sweep_point_record_check(const sweep_plan *p, const sweep_point *q,
+                             const struct cJSON *record, char *what, size_t size);
 
 /* "DIR/points/SCENE/ID" + suffix. */
 void sweep_point_path(const char *dir, const sweep_plan *p, const sweep_point *pt,

@@ -5,7 +5,10 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <limits.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "escape.h"
 #include "fsutil.h"
@@ -26,10 +29,10 @@ static const char *const CSV_SETTING_COLUMNS[] = {"method", "kernel", "radius_sc
                                                   "noise_size", "blur_size", "range_check",
                                                   "depth_bias", "seed", "directions", "slices",
                                                   "steps", "angle_bias", "falloff"};
-#define CSV_METRIC(name, csv, value) csv ? #name : NULL,
+#define CSV_METRIC(name, csv, dir, value) csv ? #name : NULL,
 static const char *const CSV_METRICS[] = {METRIC_FIELDS(CSV_METRIC)};
 #undef CSV_METRIC
-#define NAME_OF(name) #name,
+#define NAME_OF(name, dir) #name,
 static const char *const CSV_SPLIT[] = {SWEEP_SPLIT_FIELDS(NAME_OF)};
 #undef NAME_OF
 
@@ -43,13 +46,34 @@ static void csv_value(FILE *f, const cJSON *v)
         esc_csv(f, v->valuestring);
 }
 
+/* A point's JSON if it is there and was made for this point of the plan
+ * (sweep_point_record_check); NULL otherwise: a file another build, size
+ * or camera made is no result of this plan, so it counts as missing. The
+ * first such file is named in `first`, and counted in *foreign. */
+static cJSON *point_json(const sweep_plan *p, const sweep_point *q, const char *path, int *foreign,
+                         char *first, size_t first_size)
+{
+    ao_error e = {0};
+    cJSON *o = fs_exists(path) ? jsonout_read(path, FS_MAX_JSON, &e) : NULL;
+    char what[800];
+    if (o && sweep_point_record_check(p, q, cJSON_GetObjectItemCaseSensitive(o, "made_for"), what,
+                                      sizeof what) != 0) {
+        if (foreign && (*foreign)++ == 0 && first_size)
+            snprintf(first, first_size, "%s: %s", path, what);
+        cJSON_Delete(o);
+        o = NULL;
+    }
+    return o;
+}
+
 int sweep_collect(const char *dir, ao_error *err)
 {
     sweep_plan *p = sweep_load_plan(dir, err);
     if (!p)
         return -1;
     cJSON *rows = cJSON_CreateArray();
-    int missing = 0;
+    int missing = 0, foreign = 0;
+    char foreign_first[1200] = "";
     char path[1400];
     for (int si = 0; si < p->scene_count; si++) {
         /* The converged image of each method and radius: the yardstick of
@@ -71,7 +95,7 @@ int sweep_collect(const char *dir, ao_error *err)
             ao_error e = {0};
             conv[nconv] = fs_exists(path) ? image_read(path, &e) : NULL;
             sweep_point_path(dir, p, q, ".json", path, sizeof path);
-            conv_m[nconv] = fs_exists(path) ? jsonout_read(path, FS_MAX_JSON, &e) : NULL;
+            conv_m[nconv] = point_json(p, q, path, NULL, NULL, 0);
             conv_r[nconv++] = q->radius;
         }
         for (int i = 0; i < p->point_count; i++) {
@@ -80,7 +104,7 @@ int sweep_collect(const char *dir, ao_error *err)
                 continue;
             sweep_point_path(dir, p, q, ".json", path, sizeof path);
             ao_error e = {0};
-            cJSON *row = fs_exists(path) ? jsonout_read(path, FS_MAX_JSON, &e) : NULL;
+            cJSON *row = point_json(p, q, path, &foreign, foreign_first, sizeof foreign_first);
             if (!row) {
                 missing++;
                 continue;
@@ -117,6 +141,10 @@ int sweep_collect(const char *dir, ao_error *err)
     cJSON_AddStringToObject(root, "version", SSAOVAL_VERSION);
     cJSON_AddNumberToObject(root, "points_planned", p->point_count);
     cJSON_AddNumberToObject(root, "points_missing", missing);
+    if (foreign) { /* missing because their files are another plan's: say which */
+        cJSON_AddNumberToObject(root, "points_foreign", foreign);
+        cJSON_AddStringToObject(root, "first_foreign", foreign_first);
+    }
     cJSON_AddItemToObject(root, "rows", rows);
     snprintf(path, sizeof path, "%s/results.json", dir);
     int rc = jsonout_write(root, path, err);
@@ -339,6 +367,19 @@ int sweep_check_results(const sweep_plan *p, const cJSON *results, const char *f
             rc = -1;
             break;
         }
+        /* The row is the plan's point, made by the plan's build at its
+         * size, camera and settings: not a row of another experiment that
+         * happens to share its name. */
+        const sweep_point *q = &p->points[(*hit - keys) / klen];
+        char what[800];
+        if (sweep_point_record_check(p, q, cJSON_GetObjectItemCaseSensitive(row, "made_for"), what,
+                                     sizeof what) != 0) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d] (%s/%s): not made for plan.json's point: "
+                         "%s (run the sweep again, or --resume, to render it for this plan)", file,
+                         ri, jsonout_str(row, "scene"), jsonout_str(row, "id"), what);
+            rc = -1;
+            break;
+        }
     }
     if (rc == 0) {
         *missing = 0;
@@ -355,6 +396,67 @@ int sweep_check_results(const sweep_plan *p, const cJSON *results, const char *f
          * by hand) does not hide a missing point. */
     }
     free(keys), free(sorted), free(seen);
+    return rc;
+}
+
+/* A shard's point into out: its JSON only when made for this point of the
+ * plan, each of its files only a regular file inside the shard (a link to
+ * a key file is not copied into a folder others read), its reference
+ * copied into out/cache so that the merged folder stands alone. */
+static int merge_point(const sweep_plan *p, const sweep_point *q, const char *shard,
+                       const char *out, ao_error *err)
+{
+    char from[1400], path[1400], what[800];
+    sweep_point_path(shard, p, q, ".json", from, sizeof from);
+    cJSON *o = jsonout_read(from, FS_MAX_JSON, err);
+    if (!o)
+        return -1;
+    int rc = 0;
+    if (sweep_point_record_check(p, q, cJSON_GetObjectItemCaseSensitive(o, "made_for"), what,
+                                 sizeof what) != 0) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: not made for the plan's point: %s", from, what);
+        rc = -1;
+    }
+    snprintf(path, sizeof path, "%s/points/%s", out, p->scenes[q->scene].name);
+    rc = rc ? rc : fs_mkdirs_real(out, path, err);
+    static const char *const suffixes[] = {".exr", ".ao.png", ".phong.png", ".phong_noao.png"};
+    for (int s = 0; rc == 0 && s < 4; s++) {
+        sweep_point_path(shard, p, q, suffixes[s], from, sizeof from);
+        sweep_point_path(out, p, q, suffixes[s], path, sizeof path);
+        struct stat st;
+        if (lstat(from, &st) != 0)
+            continue;
+        if (!fs_is_regular_inside(from, shard)) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: not a regular file inside %s (a link?): not "
+                         "merged", from, shard);
+            rc = -1;
+        } else {
+            rc = fs_copy(from, path, err);
+        }
+    }
+    /* The reference: a regular file, named as the cache names them. */
+    const char *ref = jsonout_str(o, "reference");
+    const char *base = ref ? strrchr(ref, '/') : NULL;
+    base = base ? base + 1 : ref;
+    if (rc == 0 && ref) {
+        char cache[1400], to[1400], abs_to[PATH_MAX];
+        snprintf(cache, sizeof cache, "%s/cache", out);
+        snprintf(to, sizeof to, "%s/%s", cache, base);
+        struct stat st;
+        if (strncmp(base, "ref-", 4) != 0 || strlen(base) < 9 || strcmp(base + strlen(base) - 4, ".exr") != 0 ||
+            lstat(ref, &st) != 0 || !S_ISREG(st.st_mode)) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: reference %s: not a regular file", from, ref);
+            rc = -1;
+        }
+        rc = rc ? rc : fs_mkdirs_real(out, cache, err);
+        if (rc == 0 && !fs_exists(to))
+            rc = fs_copy(ref, to, err);
+        if (rc == 0 && realpath(to, abs_to))
+            cJSON_ReplaceItemInObjectCaseSensitive(o, "reference", cJSON_CreateString(abs_to));
+    }
+    sweep_point_path(out, p, q, ".json", path, sizeof path);
+    rc = rc ? rc : jsonout_write(o, path, err); /* last: its presence marks the point */
+    cJSON_Delete(o);
     return rc;
 }
 
@@ -385,8 +487,11 @@ int sweep_merge(const char *const *dirs, int count, const char *out, ao_error *e
         ao_error_set(err, AO_ERR_INPUT, "--merge: no folders given");
         return -1;
     }
-    char path[1400], from[1400];
-    int rc = fs_mkdirs(out, err);
+    char from[1400];
+    int rc = fs_mkdirs(out, err), lock = -1;
+    /* One writer: a sweep writing into out, or a second merge, is refused. */
+    if (rc == 0 && (lock = fs_lock_folder(out, "merge", err)) < 0)
+        rc = -1;
     if (rc == 0)
         rc = sweep_write_plan(first, out, err);
     for (int i = 0; rc == 0 && i < count; i++)
@@ -395,17 +500,11 @@ int sweep_merge(const char *const *dirs, int count, const char *out, ao_error *e
             sweep_point_path(dirs[i], first, q, ".json", from, sizeof from);
             if (!fs_exists(from) || strcmp(dirs[i], out) == 0)
                 continue;
-            snprintf(path, sizeof path, "%s/points/%s", out, first->scenes[q->scene].name);
-            rc = fs_mkdirs(path, err);
-            static const char *const suffixes[] = {".exr", ".phong.png", ".phong_noao.png",
-                                                   ".json"}; /* JSON last */
-            for (int s = 0; rc == 0 && s < 4; s++) {
-                sweep_point_path(dirs[i], first, q, suffixes[s], from, sizeof from);
-                sweep_point_path(out, first, q, suffixes[s], path, sizeof path);
-                if (fs_exists(from))
-                    rc = fs_copy(from, path, err);
-            }
+            rc = merge_point(first, q, dirs[i], out, err);
         }
+    int missing = rc == 0 ? sweep_collect(out, err) : -1;
+    if (lock >= 0)
+        close(lock); /* and with it the lock */
     sweep_plan_destroy(first);
-    return rc == 0 ? sweep_collect(out, err) : -1;
+    return missing;
 }

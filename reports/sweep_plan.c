@@ -818,7 +818,7 @@ static void read_scene(sweep_plan *p, const cJSON *s, int i, const char *file, c
     static const char *const PARAMS[] = {"kernel",     "radius", "noise",  "blur",
                                          "range_check", "bias",  "directions", "slices",
                                          "steps",      "angle_bias", "falloff", NULL};
-#define METRIC_NAME(name, csv, value) #name,
+#define METRIC_NAME(name, csv, dir, value) #name,
     static const char *const METRICS[] = {METRIC_FIELDS(METRIC_NAME) NULL};
 #undef METRIC_NAME
     char where[32];
@@ -1648,10 +1648,7 @@ void sweep_point_path(const char *dir, const sweep_plan *p, const sweep_point *p
 #define SCENE_STRINGS(X) \
     X(name) X(path) X(view) X(camera) X(pose) X(measures) X(metrics) X(params) X(description) \
     X(scene_hash) X(camera_world)
-#define POINT_NUMBERS(X)                                                                      \
-    X(scene) X(converged) X(is_default) X(kernel) X(radius_scale) X(radius) X(noise) X(blur) \
-    X(range_check) X(bias) X(seed) X(first_seed) X(method) X(directions) X(steps)            \
-    X(angle_bias) X(falloff) X(renderer)
+#define POINT_NUMBERS(X) X(scene) SWEEP_POINT_NUMBERS(X)
 #define PUT_NUMBER(f) cJSON_AddNumberToObject(j, #f, (double)q->f);
 #define PUT_STRING(f) cJSON_AddStringToObject(j, #f, q->f);
 

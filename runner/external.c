@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/prctl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -189,16 +190,23 @@ static int run_command(char *const *argv, const char *out_log, const char *err_l
     *timed_out = 0;
     fflush(NULL);
     double t0 = progress_now();
-    pid_t pid = fork();
+    pid_t parent = getpid(), pid = fork();
     if (pid < 0) {
         ao_error_set(err, AO_ERR_INTERNAL, "fork: %s", strerror(errno));
         return -1;
     }
     if (pid == 0) {
         setpgid(0, 0);
+        /* The command dies with the sweep that waits for it, SIGKILL too. */
+        prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (getppid() != parent)
+            _exit(126);
         int in = open("/dev/null", O_RDONLY);
-        int o = open(out_log, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        int e = open(err_log, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        /* The logs are made anew: a link, hard link or FIFO planted at
+         * their names is unlinked, never written through or waited on. */
+        ao_error le = {0};
+        int o = fs_create_fresh(out_log, &le);
+        int e = fs_create_fresh(err_log, &le);
         if (in < 0 || o < 0 || e < 0)
             _exit(126);
         dup2(in, 0), dup2(o, 1), dup2(e, 2);
@@ -358,6 +366,13 @@ int ext_render(const ext_job *j, image **out_img, ao_error *err)
     snprintf(cam_json, sizeof cam_json, "%s/camera.json", j->work);
     snprintf(out_log, sizeof out_log, "%s/stdout.txt", j->work);
     snprintf(err_log, sizeof err_log, "%s/stderr.txt", j->work);
+    /* The work folder is ours: a link planted at its name (points/ may be
+     * shared, a cache's names predictable) is replaced, never entered. */
+    struct stat st;
+    if (lstat(j->work, &st) == 0 && !S_ISDIR(st.st_mode) && unlink(j->work) != 0) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: cannot replace: %s", j->work, strerror(errno));
+        return -1;
+    }
     if (fs_mkdirs(j->work, err) != 0)
         return -1;
     ext_values *v = calloc(1, sizeof *v);
@@ -597,9 +612,14 @@ int ext_check_conventions(const sweep_renderer *r, const char *scenes_dir, const
     snprintf(scene_path, sizeof scene_path, "%s/room.gltf", scenes_dir);
     snprintf(verdict, sizeof verdict, "%s/conventions-%s-%s.json", cache_dir, r->name, r->source_hash);
     /* Shards may share a cache: each its own work folder. */
-    snprintf(work, sizeof work, "%s/conventions-%s-%ld.work", cache_dir, r->name, (long)getpid());
     if (verdict_is(verdict, r))
         return 0; /* this renderer, these sources: passed before */
+    snprintf(work, sizeof work, "%s/conventions-%s-XXXXXX", cache_dir, r->name);
+    if (!mkdtemp(work)) { /* a name no one could plant a link at beforehand */
+        ao_error_set(err, AO_ERR_INPUT, "%s: cannot make a work folder: %s", cache_dir,
+                     strerror(errno));
+        return -1;
+    }
     scene_load_desc ld = {.normals = 1};
     scene *s = scene_load(scene_path, &ld, err);
     if (!s)

@@ -11,6 +11,8 @@
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -612,8 +614,10 @@ static int finish_point(const sweep_plan *p, const sweep_point *q, const scene_c
         cJSON_AddStringToObject(o, "reference", c->ref_path);
         cJSON_AddStringToObject(o, "version", SSAOVAL_VERSION);
         const sweep_renderer *own = sweep_point_renderer(p, q);
-        if (own) /* what resume compares: an edited shader or script is rendered again */
+        if (own) /* an edited shader or script is rendered again (made_for says it too) */
             cJSON_AddStringToObject(o, "renderer_hash", own->source_hash);
+        /* What resume, collect, merge, gate and report check it against. */
+        cJSON_AddItemToObject(o, "made_for", sweep_point_record(p, q));
         cJSON_AddItemToObject(o, "provenance", provenance_json(img, c->ref, c->ref_path));
         sweep_point_path(dir, p, q, ".json", path, sizeof path);
         rc = jsonout_write(o, path, err); /* last: its presence marks the point done */
@@ -681,24 +685,26 @@ static int run_batches(const sweep_plan *p, const int *todo, int n, int stride, 
     return rc;
 }
 
-/* Done: its JSON is there, and for a renderer of the sweep's own, made by
- * the same sources (an edited shader or script: rendered again). */
-static int point_done(const sweep_plan *p, const sweep_point *q, const char *dir, int *stale)
+/* Done: its JSON is there and was made for this point of this plan (the
+ * same build, scene files, size, camera, reference, settings and, for a
+ * renderer of the sweep's own, the same sources). Anything else is
+ * rendered again, counted in *stale, the first reason in stale_why. */
+static int point_done(const sweep_plan *p, const sweep_point *q, const char *dir, int *stale,
+                      char *stale_why, size_t why_size)
 {
     char path[1400];
     sweep_point_path(dir, p, q, ".json", path, sizeof path);
     if (!fs_exists(path))
         return 0;
-    const sweep_renderer *own = sweep_point_renderer(p, q);
-    if (!own)
-        return 1;
     ao_error e = {0};
     cJSON *o = jsonout_read(path, FS_MAX_JSON, &e);
-    const char *h = o ? jsonout_str(o, "renderer_hash") : NULL;
-    int same = h && strcmp(h, own->source_hash) == 0;
+    char what[800] = "";
+    int same = o && sweep_point_record_check(p, q, cJSON_GetObjectItemCaseSensitive(o, "made_for"),
+                                             what, sizeof what) == 0;
     cJSON_Delete(o);
-    if (!same && stale)
-        (*stale)++;
+    if (!same && (*stale)++ == 0)
+        snprintf(stale_why, why_size, "%s/%s: %s", p->scenes[q->scene].name, q->id,
+                 o ? what : e.msg);
     return same;
 }
 
@@ -714,11 +720,16 @@ static int run_points(const sweep_plan *p, const int *todo, int n, const scene_c
         return rc;
     }
     fflush(NULL);
-    pid_t kids[64];
+    pid_t kids[64], parent = getpid();
     int started = 0;
     for (int w = 0; w < jobs && w < 64; w++) {
         pid_t pid = fork();
         if (pid == 0) {
+            /* A worker dies with its sweep (a kill -9 of it included): none
+             * writes on, holding the folder's lock, for a parent that is gone. */
+            prctl(PR_SET_PDEATHSIG, SIGKILL);
+            if (getppid() != parent)
+                _exit(1);
             ao_error e = {0};
             if (run_batches(p, todo, n, jobs, w, c, dir, NULL, &e) != 0) {
                 fprintf(stderr, "ssaoval: %s: %s\n", p->scenes[p->points[todo[0]].scene].name, e.msg);
@@ -744,37 +755,6 @@ static int run_points(const sweep_plan *p, const int *todo, int n, const scene_c
     return 0;
 }
 
-/* One writer per folder: an exclusive flock on DIR/.ssaoval.lock, which
- * holds the writer's pid. The kernel drops the lock when the process dies,
- * SIGKILL included, so no lock is ever stale. Returns the descriptor, or
- * -1 with err naming the pid of the sweep that holds it. */
-static int lock_folder(const char *dir, ao_error *err)
-{
-    char path[1400];
-    snprintf(path, sizeof path, "%s/.ssaoval.lock", dir);
-    int fd = open(path, O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0666);
-    if (fd < 0) {
-        ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot lock: %s", path, strerror(errno));
-        return -1;
-    }
-    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
-        char pid[32] = "";
-        ssize_t n = pread(fd, pid, sizeof pid - 1, 0);
-        pid[n > 0 ? n : 0] = '\0';
-        pid[strcspn(pid, "\n")] = '\0';
-        close(fd);
-        ao_error_set(err, AO_ERR_INPUT, "%s: another sweep (pid %s) is writing this folder: "
-                     "wait for it, or use another -o", dir, pid[0] ? pid : "unknown");
-        return -1;
-    }
-    char pid[32];
-    int n = snprintf(pid, sizeof pid, "%ld\n", (long)getpid());
-    if (ftruncate(fd, 0) != 0 || pwrite(fd, pid, (size_t)n, 0) != n) {
-        /* The lock holds without the pid: only the message would lack it. */
-    }
-    return fd;
-}
-
 static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
                       sweep_run_stats *stats_out, ao_error *err);
 
@@ -783,7 +763,7 @@ int sweep_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
 {
     if (fs_mkdirs(dir, err) != 0)
         return -1;
-    int lock = lock_folder(dir, err);
+    int lock = fs_lock_folder(dir, "sweep", err);
     if (lock < 0)
         return -1;
     int rc = run_locked(p, dir, d, stats_out, err);
@@ -853,15 +833,15 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
     }
     for (int i = 0; i < p->point_count; i++)
         if (in_shard(i, shards, shard)) {
-            if (d->resume && (done[i] = (char)point_done(p, &p->points[i], dir, &stats->points_stale)))
+            if (d->resume && (done[i] = (char)point_done(p, &p->points[i], dir, &stats->points_stale,
+                                                         stats->stale_first, sizeof stats->stale_first)))
                 stats->points_skipped++;
             else
                 total++;
         }
     if (stats->points_stale)
-        fprintf(stderr, "ssaoval: --resume: %d points of the sweep's own renderers were made by "
-                "other sources (an edited shader, pipe or script): rendered again\n",
-                stats->points_stale);
+        fprintf(stderr, "ssaoval: --resume: %d point files were not made for this plan (the "
+                "first, %s): rendered again\n", stats->points_stale, stats->stale_first);
     /* Every command renderer draws the bundled room first: one whose
      * image is upside down or a pixel off is refused before it costs a
      * sweep. */
@@ -887,7 +867,7 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
         if (n == 0)
             continue;
         snprintf(path, sizeof path, "%s/points/%s", dir, p->scenes[si].name);
-        if (fs_mkdirs(path, err) != 0) {
+        if (fs_mkdirs_real(dir, path, err) != 0) {
             rc = -1;
             break;
         }

@@ -28,7 +28,9 @@ typedef struct sweep_run_desc {
 typedef struct sweep_run_stats {
     int points_run;           /* rendered by this run */
     int points_skipped;       /* --resume: already done */
-    int points_stale;         /* --resume: done by other sources of their renderer: again */
+    int points_stale;         /* --resume: files made for another plan, build or renderer
+                               * source (sweep_point_record_check): rendered again */
+    char stale_first[900];    /*   the first of them and what differs */
     int references_rendered, references_cached;
     int references_refused;   /* cache entries whose recorded key was another's: rendered again */
     int converged_rendered, converged_cached;

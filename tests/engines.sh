@@ -8,6 +8,8 @@ set -uo pipefail
 bin=$1 root=$2
 . "$(dirname "$0")/lib.sh"
 export SSAOVAL_PROGRESS=0
+# These sweep files are ours: their commands run with consent.
+export SSAOVAL_ALLOW_COMMANDS=1
 # The sweep file of the README, at a test's size: one scene, fewer settings.
 python3 - "$root/scripts/engines/blender.json" "$tmp/bl.json" "$root" <<'PY'
 import json, sys

@@ -31,7 +31,7 @@ PY
 }
 
 out=$(gate '{"gates": [{"select": {"is_default": true}, "max": {"rmse": 0.9}, "min": {"ssim": 0.1}}]}' "$tmp/r"); rc=$?
-[ $rc = 0 ] && echo "$out" | grep -q '2 checks, 0 failed' && ok || bad "pass: exit $rc: $out"
+[ $rc = 0 ] && echo "$out" | grep -q '2 checks, 2 passed, 0 failed, 0 skipped: pass' && ok || bad "pass: exit $rc: $out"
 
 out=$(gate '{"gates": [{"select": {"is_default": true}, "max": {"rmse": 0.001}}]}' "$tmp/r" --junit "$tmp/j.xml"); rc=$?
 [ $rc = 1 ] && echo "$out" | grep -q 'FAIL' && ok || bad "fail: exit $rc: $out"

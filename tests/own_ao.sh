@@ -10,6 +10,8 @@ set -uo pipefail
 bin=$1 root=$2
 . "$(dirname "$0")/lib.sh"
 export SSAOVAL_PROGRESS=0
+# These sweep files are ours: their commands run with consent.
+export SSAOVAL_ALLOW_COMMANDS=1
 corner=$root/scenes/bundled/corner.gltf
 wrapper=$root/tests/engines/ssao_wrapper.sh
 cp "$root/ssao/examples/ao_minimal.frag" "$tmp/mine.frag"
@@ -71,7 +73,7 @@ before=$(python3 -c "import json; print(json.load(open('$tmp/own/points/corner/m
 sed -i 's/o_ao = clamp(1.0 - u_strength \* occ \/ 4.0, 0.0, 1.0);/o_ao = clamp(1.0 - u_strength * occ \/ 2.0, 0.0, 1.0);/' "$tmp/mine.frag"
 "$bin" sweep "$tmp/own.json" -o "$tmp/own" --resume > "$tmp/resume.out" 2> "$tmp/resume.err"; rc=$?
 after=$(python3 -c "import json; print(json.load(open('$tmp/own/points/corner/mine-rs1-k20-n4-b4-u_strength1.json'))['metrics']['rmse'])")
-[ $rc = 0 ] && grep -q '4 points of the sweep.s own renderers were made by other sources' "$tmp/resume.err" \
+[ $rc = 0 ] && grep -q '4 point files were not made for this plan (the first, corner/mine-.*made_for.renderer_hash' "$tmp/resume.err" \
   && grep -q 'points: 4 rendered, 3 already done' "$tmp/resume.out" \
   && grep -q 'converged points: 1 rendered, 0 from the cache' "$tmp/resume.out" && [ "$before" != "$after" ] && ok \
   || bad "resume after an edit: exit $rc, rmse $before -> $after: $(cat "$tmp/resume.out" "$tmp/resume.err")"

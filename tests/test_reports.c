@@ -58,6 +58,33 @@ static void test_gate_arithmetic(void)
     CHECK(!eval(GATE_STABLE, 0, 0.25, 0, 0.37, 0.5, 0).pass, "stable: a drop beyond the allowance fails");
     CHECK(!eval(GATE_STABLE, 0, 0.25, 0, 0.63, 0.5, 0).pass, "stable: a rise beyond the allowance fails");
     CHECK(!eval(GATE_REGRESSION, 0, 0.1, 0, 0.1, NAN, 0).pass, "no baseline value: fails, never passes");
+
+    /* Each metric's direction: higher-is-better metrics regress by falling,
+     * a signed error by moving away from 0; a count has no regression. */
+    gate_check h = {0};
+    gate_evaluate(&h, GATE_REGRESSION, "psnr", 0, 0.001, 0, 29.9, 30, 0);
+    CHECK(!h.pass, "psnr falling 0.33%% fails a 0.1%% regression (limit %g)", h.limit);
+    gate_evaluate(&h, GATE_REGRESSION, "psnr", 0, 0.001, 0, 31, 30, 0);
+    CHECK(h.pass, "psnr rising passes a regression check");
+    gate_evaluate(&h, GATE_REGRESSION, "psnr", 0, 0.001, 0, INFINITY, 30, 0);
+    CHECK(h.pass, "psnr rising to +inf (identical images) passes");
+    gate_evaluate(&h, GATE_REGRESSION, "psnr", 0, 0.001, 0, 40, INFINITY, 0);
+    CHECK(!h.pass, "a baseline of +inf psnr is held only by +inf");
+    gate_evaluate(&h, GATE_REGRESSION, "ssim", 0, 0.01, 0, 0.9, 0.95, 0);
+    CHECK(!h.pass, "ssim falling fails");
+    gate_evaluate(&h, GATE_REGRESSION, "ssim", 0, 0.01, 0, 0.99, 0.95, 0);
+    CHECK(h.pass, "ssim rising passes");
+    gate_evaluate(&h, GATE_REGRESSION, "bias", 0, 0.1, 0, -0.05, 0.02, 0);
+    CHECK(!h.pass, "a bias moving from +0.02 to -0.05 fails");
+    gate_evaluate(&h, GATE_REGRESSION, "bias", 0, 0.1, 0, -0.01, -0.02, 0);
+    CHECK(h.pass, "a bias moving towards 0 passes");
+    gate_evaluate(&h, GATE_STABLE, "ssim", 0, 0.01, 0, 0.99, 0.95, 0);
+    CHECK(!h.pass, "stable is two-sided whatever the direction");
+    CHECK(gate_metric_direction("psnr") == METRIC_HIGHER && gate_metric_direction("rmse") == METRIC_LOWER &&
+              gate_metric_direction("method_bias") == METRIC_ZERO &&
+              gate_metric_direction("frame_seconds") == METRIC_LOWER &&
+              gate_metric_direction("valid_pixels") == METRIC_NONE,
+          "the directions come from the metric tables");
 }
 
 static sweep_point pt(int kernel, int converged, double radius_scale)

@@ -244,11 +244,11 @@ mkdir -p "$tmp/busy"; echo 4242 > "$tmp/busy/.ssaoval.lock"
 flock -o "$tmp/busy/.ssaoval.lock" sleep 30 &
 holder=$!
 for _ in $(seq 50); do flock -n "$tmp/busy/.ssaoval.lock" true 2>/dev/null || break; sleep 0.1; done
-expect_error "another sweep (pid 4242) is writing this folder" "" "$bin" sweep "$tmp/toy.json" -o "$tmp/busy"
+expect_error "another ssaoval (pid 4242) is writing this folder" "" "$bin" sweep "$tmp/toy.json" -o "$tmp/busy"
 [ ! -e "$tmp/busy/plan.json" ] && ok || bad "a refused sweep wrote plan.json"
 # The holder killed (SIGKILL): the kernel drops the lock, nothing is stale.
 kill -9 $holder; wait $holder 2>/dev/null
-"$bin" sweep "$tmp/toy.json" -o "$tmp/busy" > /dev/null 2>&1 && grep -qx "[0-9]*" "$tmp/busy/.ssaoval.lock" && ok \
+"$bin" sweep "$tmp/toy.json" -o "$tmp/busy" > /dev/null 2>&1 && grep -qx "[0-9]* sweep" "$tmp/busy/.ssaoval.lock" && ok \
   || bad "a killed writer's lock was stale"
 
 # ---- ssaoval reproduce ----------------------------------------------------------------
