@@ -118,8 +118,8 @@ int cmd_sweep(int argc, char **argv)
            "%d from the cache\n", st.references_rendered, st.reference_seconds,
            st.references_cached, st.converged_rendered, st.converged_cached);
     if (st.references_refused)
-        fprintf(stderr, "ssaoval: sweep: warning: %d cached references recorded another key "
-                        "than their name's (copied over, or stale) and were rendered again\n",
-                st.references_refused);
+        fprintf(stderr, "ssaoval: sweep: warning: %d cache entries recorded another key, scene "
+                        "hash or pixel checksum than their name's (copied over, edited, corrupted "
+                        "or stale) and were rendered again\n", st.references_refused);
     return CLI_OK;
 }

@@ -411,6 +411,12 @@ int fs_check_writable(const char *path, ao_error *err)
     return 0;
 }
 
+unsigned long long fs_physical_memory(void)
+{
+    long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+    return pages > 0 && page > 0 ? (unsigned long long)pages * (unsigned long long)page : 0;
+}
+
 int fs_mkdirs_real(const char *root, const char *path, ao_error *err)
 {
     if (fs_mkdirs(path, err) != 0)

@@ -61,6 +61,10 @@ int fs_write_atomic(const char *path, const void *data, size_t size, ao_error *e
 #define FS_MAX_JSON ((size_t)1 << 30)        /* plan, results, baseline, a point's record */
 #define FS_MAX_SCENE_FILE ((size_t)2 << 30)  /* a .gltf/.glb, or a buffer or image it names */
 
+/* The machine's physical memory in bytes (what the JSON reader's and a
+ * sweep's memory budgets are held to); 0 when unknown. */
+unsigned long long fs_physical_memory(void);
+
 /* Opens path for reading when it is a regular file of at most max bytes:
  * a folder, FIFO, socket or device is bad input (exit 2, naming it), and
  * is never waited on (the open does not block). Returns the descriptor

@@ -33,6 +33,30 @@ int image_check_budget(const char *path, int64_t width, int64_t height, int chan
     return -1;
 }
 
+void image_pixels_hash(const image *img, char out[17])
+{
+    /* The channels in name order (a file's order is its writer's): an
+     * insertion sort of at most IMAGE_MAX_CHANNELS. */
+    int order[IMAGE_MAX_CHANNELS];
+    for (int c = 0; c < img->channel_count; c++) {
+        int k = c;
+        for (; k > 0 && strcmp(img->names[order[k - 1]], img->names[c]) > 0; k--)
+            order[k] = order[k - 1];
+        order[k] = c;
+    }
+    uint64_t h = 1469598103934665603ull;
+    size_t n = (size_t)img->width * img->height * sizeof(float);
+    for (int k = 0; k < img->channel_count; k++) {
+        const unsigned char *name = (const unsigned char *)img->names[order[k]];
+        for (size_t i = 0; i <= strlen((const char *)name); i++)
+            h = (h ^ name[i]) * 1099511628211ull;
+        const unsigned char *px = (const unsigned char *)img->channels[order[k]];
+        for (size_t i = 0; i < n; i++)
+            h = (h ^ px[i]) * 1099511628211ull;
+    }
+    snprintf(out, 17, "%016llx", (unsigned long long)h);
+}
+
 image *image_create(int width, int height, ao_error *err)
 {
     if (image_check_size("image", width, height, err) != 0)

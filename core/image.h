@@ -89,6 +89,12 @@ float image_srgb_to_linear(float v);
  * R, G, B, A as the file has them, in [0, 1], plus Y = mean of R, G, B for
  * RGB files). Chosen by the file's magic number, not its name. */
 image *image_read(const char *path, ao_error *err);
+/* A checksum of every channel's pixels (FNV-1a 64 over the channels in
+ * name order: their names and their floats' bytes), as 16 hex digits:
+ * what a cache entry records beside its key, so that an entry whose pixels
+ * were edited or corrupted, headers kept, is rendered again. */
+void image_pixels_hash(const image *img, char out[17]);
+
 /* The most memory an image read may decode into (README, "Bounded reads"):
  * width x height x channels x 4 bytes, checked in the header before any
  * pixel memory is taken. A file's sides alone are not a bound: 1 KB of

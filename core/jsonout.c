@@ -27,6 +27,9 @@ int jsonout_write(const cJSON *root, const char *path, ao_error *err)
     return rc;
 }
 
+/* The most memory cJSON takes per byte of input (jsonout_read). */
+#define JSON_PARSE_FACTOR 48
+
 static int by_name(const void *a, const void *b)
 {
     return strcmp((*(const cJSON *const *)a)->string, (*(const cJSON *const *)b)->string);
@@ -94,6 +97,19 @@ cJSON *jsonout_read(const char *path, size_t max, ao_error *err)
     char *text = fs_read_all(path, max, &size, err);
     if (!text)
         return NULL;
+    /* The parser's memory, not the file's size, is what runs out: cJSON
+     * takes about 4 times a results.json's size, and up to 40 times for
+     * a file of short numbers ([1,1,...]: a 64-byte item per 2 bytes),
+     * measured. A large file whose worst case exceeds the machine is
+     * refused before parsing, not half-parsed into a swap storm. */
+    unsigned long long mem = fs_physical_memory();
+    if (size > FS_MAX_CONFIG && mem && (unsigned long long)size * JSON_PARSE_FACTOR > mem) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: %zu MiB of JSON may take up to %d times that to "
+                     "parse, more than this machine's %llu MiB", path, size >> 20,
+                     JSON_PARSE_FACTOR, mem >> 20);
+        free(text);
+        return NULL;
+    }
     const char *end = NULL;
     cJSON *root = cJSON_ParseWithLengthOpts(text, size, &end, 0);
     if (!root && json_out_of_memory) {

@@ -64,10 +64,15 @@ static double noise_of(const cJSON *row, const char *name)
     if (strcmp(name, "frame_seconds") == 0) {
         /* A median over R rounds: its standard error from the rounds'
          * spread, sigma ~ IQR / 1.349 for a normal spread, and the median's
-         * 1.2533 sigma / sqrt(R) (0 for rows without quartiles). */
+         * 1.2533 sigma / sqrt(R) (0 for rows without quartiles); and what
+         * no run's own rounds show, the movement of a point's time from
+         * one identical run to the next (GATE_TIME_RUN_TO_RUN). */
         const cJSON *t = cJSON_GetObjectItemCaseSensitive(row, "timing");
         double q1 = jsonout_num(t, "frame_q1"), q3 = jsonout_num(t, "frame_q3"), r = jsonout_num(t, "rounds");
-        return q3 >= q1 && r >= 1 ? 1.2533 * (q3 - q1) / 1.349 / sqrt(r) : 0;
+        double v = jsonout_num(t, "frame_seconds");
+        double within = q3 >= q1 && r >= 1 ? 1.2533 * (q3 - q1) / 1.349 / sqrt(r) : 0;
+        double between = v > 0 ? GATE_TIME_RUN_TO_RUN * v : 0;
+        return sqrt(within * within + between * between);
     }
     const cJSON *m = cJSON_GetObjectItemCaseSensitive(row, "metrics");
     double rn = jsonout_num(m, "ref_noise");
@@ -365,7 +370,7 @@ static void failure_heatmap(const char *dir, const cJSON *row, check *c)
         metric_images in = metric_images_of(img, NULL, ref, an);
         snprintf(out, sizeof out, "%s/gate", dir);
         snprintf(c->note, sizeof c->note, "heatmap unavailable");
-        if (in.test && in.ref && fs_mkdirs(out, &e) == 0) {
+        if (in.test && in.ref && fs_mkdirs_real(dir, out, &e) == 0) {
             snprintf(out, sizeof out, "%s/gate/%s-%s-heat.png", dir, c->scene, c->id);
             double range = jsonout_num(cJSON_GetObjectItemCaseSensitive(row, "metrics"), "max_abs");
             if (metric_write_heatmap(&in, range, out, &e) == 0)
@@ -606,6 +611,14 @@ typedef struct gate_run_ctx {
     int n, cap, failed, failed_absolute;
 } gate_run_ctx;
 
+/* A string or a number as text; NULL when absent. */
+static const char *json_text(const cJSON *v, char *buf, size_t size)
+{
+    if (cJSON_IsNumber(v))
+        return snprintf(buf, size, "%g", v->valuedouble), buf;
+    return cJSON_IsString(v) ? v->valuestring : NULL;
+}
+
 /* Times compare only when measured alike: the same GL renderer, backend
  * and clock (a GPU's time against llvmpipe's, or wall against CPU time, says
  * nothing about the SSAO). Checked when a gate limits a time against the
@@ -618,27 +631,34 @@ static void timing_comparable(gate_run_ctx *g, ao_error *err)
             needed |= !is_absolute(g->gates[gi].limits[li].kind) && is_time(g->gates[gi].limits[li].metric);
     /* Every point against its baseline point: a merge of shards timed on
      * two machines has rows of both. */
-    static const char *const keys[][2] = {{"", "gl_renderer"}, {"", "gl_backend"}, {"timing", "clock"}};
+    static const char *const keys[][2] = {
+        {"", "gl_renderer"},     {"", "gl_backend"},         {"timing", "clock"},
+        {"machine", "cpu"},      {"machine", "cores"},       {"machine", "lp_num_threads"},
+        {"machine", "gl_version"}};
+    enum { NKEYS = sizeof keys / sizeof *keys };
     for (const cJSON *a = needed && g->rows ? g->rows->child : NULL; a; a = a->next) {
         if (cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(a, "converged")))
             continue;
         const char *scene = jsonout_str(a, "scene"), *id = jsonout_str(a, "id");
         const cJSON *b = find_row(g->base_rows, scene, id);
-        for (int k = 0; b && k < 3; k++) {
+        for (int k = 0; b && k < NKEYS; k++) {
             const cJSON *oa = keys[k][0][0] ? cJSON_GetObjectItemCaseSensitive(a, keys[k][0]) : a;
             const cJSON *ob = keys[k][0][0] ? cJSON_GetObjectItemCaseSensitive(b, keys[k][0]) : b;
-            const char *va = jsonout_str(oa, keys[k][1]), *vb = jsonout_str(ob, keys[k][1]);
+            char na[32], nb[32];
+            const char *va = json_text(cJSON_GetObjectItemCaseSensitive(oa, keys[k][1]), na, sizeof na);
+            const char *vb = json_text(cJSON_GetObjectItemCaseSensitive(ob, keys[k][1]), nb, sizeof nb);
             /* Rows from before the clock was recorded were timed by wall clock. */
             if (k == 2) {
                 va = va && va[0] ? va : "glfinish-wall";
                 vb = vb && vb[0] ? vb : "glfinish-wall";
             }
             if (!va || !vb || strcmp(va, vb) != 0) {
-                ao_error_set(err, AO_ERR_INPUT, "%s/results.json: %s/%s: times measured with %s %s, the "
-                             "baseline's with %s: frame times compare only on one renderer, backend and "
-                             "clock (drop the time limits, or make the baseline on this machine)", g->dir,
-                             scene ? scene : "?", id ? id : "?", keys[k][1], va ? va : "none",
-                             vb ? vb : "none");
+                ao_error_set(err, AO_ERR_INPUT, "%s/results.json: %s/%s: times measured with %s%s%s "
+                             "'%s', the baseline's with '%s': frame times compare only on one machine "
+                             "(CPU, cores, threads), renderer, backend and clock (drop the time limits, "
+                             "or make the baseline on this machine)", g->dir, scene ? scene : "?",
+                             id ? id : "?", keys[k][0], keys[k][0][0] ? "." : "", keys[k][1],
+                             va ? va : "none", vb ? vb : "none");
                 return;
             }
         }

@@ -66,6 +66,13 @@ int gate_run(const char *gate_path, const char *results_dir, const gate_desc *d,
              gate_result *out, ao_error *err);
 void gate_result_free(gate_result *r);
 
+/* How much one point's frame time moves between two identical runs on
+ * one machine, relative (a standard deviation), beyond what its rounds'
+ * spread shows: part of every frame_seconds noise, so that a time gate
+ * passes reruns of the same build. Measured by bench/gate_timing.sh on
+ * this project's 2-core machines (reports/README.md, "Timing"). */
+#define GATE_TIME_RUN_TO_RUN 0.15
+
 /* One check's arithmetic. MAX/MIN: limit_value is the limit. REGRESSION and
  * STABLE: the allowance is max(relative * |base|, sigmas * noise), noise the
  * combined standard error of the two measurements. A value exactly at the

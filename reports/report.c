@@ -171,6 +171,34 @@ static int write_viewer_data(const char *dir, const char *key, const metric_imag
     return fs_close_commit(f, tmp, path, err);
 }
 
+/* A row's reference: only a file the sweep's cache would hold (a regular
+ * file named ref-*.exr, an image that records its cache key). A results
+ * folder is input from someone else, and the reference's pixels go into
+ * the page: a row naming another file of the machine is refused. */
+static image *read_reference(const cJSON *row, ao_error *err)
+{
+    const cJSON *refp = cJSON_GetObjectItemCaseSensitive(row, "reference");
+    const char *path = cJSON_IsString(refp) ? refp->valuestring : NULL;
+    const char *base = path ? strrchr(path, '/') : NULL;
+    base = base ? base + 1 : path;
+    size_t n = base ? strlen(base) : 0;
+    if (!path || n < 9 || strncmp(base, "ref-", 4) != 0 || strcmp(base + n - 4, ".exr") != 0) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: %s/%s: reference: %s", "results.json",
+                     jsonout_str(row, "scene") ? jsonout_str(row, "scene") : "?",
+                     jsonout_str(row, "id") ? jsonout_str(row, "id") : "?",
+                     path ? "not a reference of a sweep's cache (ref-*.exr)" : "none recorded");
+        return NULL;
+    }
+    image *ref = image_read(path, err);
+    if (ref && !image_get_meta(ref, "ssaoval.cache_key")) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: not a reference of a sweep's cache (no "
+                     "ssaoval.cache_key)", path);
+        image_destroy(ref);
+        ref = NULL;
+    }
+    return ref;
+}
+
 /* SSAO, reference and signed error of one point, as PNGs in report/. */
 static int point_images(const char *dir, const sweep_plan *p, const report_scene *s,
                         const report_row *r, ao_error *err)
@@ -181,10 +209,8 @@ static int point_images(const char *dir, const sweep_plan *p, const report_scene
     if (!img)
         return -1;
     const cJSON *refp = cJSON_GetObjectItemCaseSensitive(r->j, "reference");
-    image *ref = cJSON_IsString(refp) ? image_read(refp->valuestring, err) : NULL;
+    image *ref = read_reference(r->j, err);
     if (!ref) {
-        if (err && !err->code)
-            ao_error_set(err, AO_ERR_INPUT, "%s: no reference recorded", path);
         image_destroy(img);
         return -1;
     }
@@ -241,7 +267,7 @@ static int candidate_images(const char *dir, const sweep_plan *p, const report_s
         }
         const cJSON *refp = cJSON_GetObjectItemCaseSensitive(r->j, "reference");
         if (rc == 0 && !have_ref && cJSON_IsString(refp)) {
-            image *ref = image_read(refp->valuestring, err);
+            image *ref = read_reference(r->j, err);
             if (!ref)
                 return -1;
             char an[64], sn[64];
@@ -989,7 +1015,7 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
         ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
     snprintf(path, sizeof path, "%s/report", dir);
     if (rc == 0)
-        rc = fs_mkdirs(path, err);
+        rc = fs_mkdirs_real(dir, path, err); /* report/ a real folder: a planted link is not written through */
     for (int si = 0; rc == 0 && si < p->scene_count; si++) {
         report_scene *s = &sr[si];
         if (s->n == 0)

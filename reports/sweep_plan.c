@@ -1,6 +1,7 @@
 /* sweep_plan: the sweep file, checked and expanded into points; and the
  * plan.json a run leaves behind. */
 #include <ctype.h>
+#include <dirent.h>
 #include <float.h>
 #include <limits.h>
 #include <sys/stat.h>
@@ -1012,6 +1013,97 @@ static uint64_t hash_program(uint64_t h, const char *name)
     return h;
 }
 
+/* A folder a command reads (its "inputs"), into the renderer's hash: every
+ * regular file below it, in name order, by its path relative to the folder
+ * and its bytes (hash_named_file); links are not followed. At most
+ * INPUT_MAX_FILES files: a command's inputs are its scripts and data, not
+ * a disk. Returns the hash, or sets *too_many. */
+#define INPUT_MAX_FILES 10000
+static int by_string(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+static uint64_t hash_folder(uint64_t h, const char *dir, int depth, int *files, int *too_many)
+{
+    DIR *d = depth < 32 ? opendir(dir) : NULL;
+    if (!d)
+        return h;
+    char **names = NULL;
+    int n = 0;
+    for (struct dirent *e; (e = readdir(d)) != NULL && !*too_many;) {
+        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
+            continue;
+        char **grown = n <= INPUT_MAX_FILES ? realloc(names, (size_t)(n + 1) * sizeof *names) : NULL;
+        if (!grown || !(grown[n] = strdup(e->d_name))) {
+            *too_many = 1; /* past the cap, or out of memory: refused either way */
+            names = grown ? grown : names;
+            break;
+        }
+        names = grown, n++;
+    }
+    closedir(d);
+    if (n)
+        qsort(names, (size_t)n, sizeof *names, by_string);
+    for (int i = 0; i < n && !*too_many; i++) {
+        char path[PATH_MAX];
+        snprintf(path, sizeof path, "%s/%s", dir, names[i]);
+        struct stat st;
+        if (lstat(path, &st) != 0)
+            continue;
+        h = scene_hash_bytes(h, names[i], strlen(names[i]) + 1);
+        if (S_ISDIR(st.st_mode))
+            h = hash_folder(h, path, depth + 1, files, too_many);
+        else if (S_ISREG(st.st_mode) && (*too_many = ++*files > INPUT_MAX_FILES) == 0)
+            h = hash_named_file(h, path);
+    }
+    for (int i = 0; i < n; i++)
+        free(names[i]);
+    free(names);
+    return h;
+}
+
+/* "inputs": the files and folders a command reads that no word of it names
+ * (a config, a data folder): hashed as its words' files are, so that an
+ * edit renders its points again. Files named nowhere are not hashed. */
+static uint64_t read_inputs(const cJSON *b, const char *base, const char *file, const char *where,
+                            uint64_t h, ao_error *e)
+{
+    const cJSON *in = cJSON_GetObjectItemCaseSensitive(b, "inputs");
+    if (!in)
+        return h;
+    if (!cJSON_IsArray(in)) {
+        ao_error_add(e, AO_ERR_INPUT, "%s: %s.inputs: expected a list of files and folders", file,
+                     where);
+        return h;
+    }
+    int i = 0;
+    for (const cJSON *c = in->child; c; c = c->next, i++) {
+        char path[PATH_MAX];
+        struct stat st;
+        if (!cJSON_IsString(c) || !c->valuestring[0]) {
+            ao_error_add(e, AO_ERR_INPUT, "%s: %s.inputs[%d]: expected a path", file, where, i);
+            continue;
+        }
+        if (c->valuestring[0] == '/')
+            snprintf(path, sizeof path, "%s", c->valuestring);
+        else
+            snprintf(path, sizeof path, "%s/%s", base, c->valuestring);
+        if (stat(path, &st) != 0 || !(S_ISREG(st.st_mode) || S_ISDIR(st.st_mode))) {
+            ao_error_add(e, AO_ERR_INPUT, "%s: %s.inputs[%d]: %s: no such file or folder", file,
+                         where, i, path);
+            continue;
+        }
+        h = scene_hash_bytes(h, c->valuestring, strlen(c->valuestring) + 1);
+        int files = 0, too_many = 0;
+        h = S_ISDIR(st.st_mode) ? hash_folder(h, path, 0, &files, &too_many) : hash_named_file(h, path);
+        if (too_many)
+            ao_error_add(e, AO_ERR_INPUT, "%s: %s.inputs[%d]: %s: more than %d files", file, where,
+                         i, path, INPUT_MAX_FILES);
+    }
+    return h;
+}
+
 static void read_shader(sweep_renderer *r, const cJSON *b, const char *base, const char *file,
                         const char *where, ao_error *e)
 {
@@ -1150,6 +1242,7 @@ static void read_command(sweep_renderer *r, const cJSON *b, const char *base, co
     snprintf(w, sizeof w, "%s.repeat", where);
     if (rp && jsonout_get_number(rp, 1, 1000, 1, file, w, &x, e))
         r->repeat = (int)x;
+    h = read_inputs(b, base, file, where, h, e);
     /* How it is read and timed is part of what it is. */
     char how[700];
     snprintf(how, sizeof how, "%s|%s|%d|%s", r->output, r->channel, r->decode_srgb, r->timing);
@@ -1168,7 +1261,8 @@ static void read_own_renderers(sweep_plan *p, const cJSON *custom, const cJSON *
                                               "kernel", "noise", "blur", "radius_scale", NULL};
     static const char *const command_keys[] = {"command", "output", "channel", "decode",
                                                "params", "grid", "converged", "timing",
-                                               "timeout", "repeat", "radius_scale", NULL};
+                                               "timeout", "repeat", "radius_scale", "inputs",
+                                               NULL};
     for (int kind = SWEEP_RENDERER_SHADER; kind <= SWEEP_RENDERER_COMMAND; kind++) {
         const cJSON *set = kind == SWEEP_RENDERER_SHADER ? custom : cmds;
         const char *setname = kind == SWEEP_RENDERER_SHADER ? "ssao.custom" : "renderers";

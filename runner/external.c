@@ -589,9 +589,25 @@ static void score_mistakes(const float *img, const image *ref, const image *ref_
 #define CHECK_H 80
 #define CHECK_MARGIN 0.05
 
+static const char *const VERDICT_KEYS[MISTAKE_COUNT] = {"as_is", "flipped", "mirrored", "left",
+                                                         "right", "up", "down", "other_fov"};
+
+/* The checksum a verdict carries over what it says: the renderer, its
+ * sources and every score (16 hex digits). */
+static void verdict_checksum(const sweep_renderer *r, const double score[MISTAKE_COUNT], char out[17])
+{
+    char text[1024];
+    int n = snprintf(text, sizeof text, "%s|%s", r->name, r->source_hash);
+    for (int m = 0; m < MISTAKE_COUNT && n > 0 && (size_t)n < sizeof text; m++)
+        n += snprintf(text + n, sizeof text - (size_t)n, "|%.17g", score[m]);
+    snprintf(out, 17, "%016llx", (unsigned long long)scene_hash_bytes(SCENE_HASH_SEED, text, strlen(text)));
+}
+
 /* A cached verdict proves itself, as a cached reference does: the
  * renderer and sources it records must be these (a file copied over
- * another's name is checked again). */
+ * another's name is checked again), its scores must pass as they would
+ * today, and its checksum must be theirs (a hand-written verdict is
+ * checked again). */
 static int verdict_is(const char *path, const sweep_renderer *r)
 {
     if (!fs_exists(path))
@@ -600,7 +616,17 @@ static int verdict_is(const char *path, const sweep_renderer *r)
     cJSON *o = jsonout_read(path, FS_MAX_JSON, &e);
     const char *name = o ? jsonout_str(o, "renderer") : NULL;
     const char *hash = o ? jsonout_str(o, "source_hash") : NULL;
-    int same = name && hash && strcmp(name, r->name) == 0 && strcmp(hash, r->source_hash) == 0;
+    const char *sum = o ? jsonout_str(o, "checksum") : NULL;
+    int same = name && hash && sum && strcmp(name, r->name) == 0 && strcmp(hash, r->source_hash) == 0;
+    const cJSON *fit = o ? cJSON_GetObjectItemCaseSensitive(o, "gradient_fit") : NULL;
+    double score[MISTAKE_COUNT];
+    for (int m = 0; same && m < MISTAKE_COUNT; m++)
+        same = !isnan(score[m] = jsonout_num(fit, VERDICT_KEYS[m]));
+    for (int m = 1; same && m < MISTAKE_COUNT; m++)
+        same = !(score[m] > score[AS_IS] + CHECK_MARGIN);
+    char want[17];
+    if (same)
+        verdict_checksum(r, score, want), same = strcmp(want, sum) == 0;
     cJSON_Delete(o);
     return same;
 }
@@ -671,10 +697,11 @@ int ext_check_conventions(const sweep_renderer *r, const char *scenes_dir, const
             cJSON_AddStringToObject(o, "renderer", r->name);
             cJSON_AddStringToObject(o, "source_hash", r->source_hash);
             cJSON *ms = cJSON_AddObjectToObject(o, "gradient_fit");
-            static const char *const key[MISTAKE_COUNT] = {"as_is", "flipped", "mirrored", "left",
-                                                           "right", "up", "down", "other_fov"};
             for (int m = 0; m < MISTAKE_COUNT; m++)
-                jsonout_number(ms, key[m], score[m]);
+                cJSON_AddNumberToObject(ms, VERDICT_KEYS[m], score[m]);
+            char sum[17];
+            verdict_checksum(r, score, sum);
+            cJSON_AddStringToObject(o, "checksum", sum);
             rc = jsonout_write(o, verdict, err);
             cJSON_Delete(o);
         }

@@ -1,5 +1,6 @@
 /* sweep_run: references (cached by content hash), points, shards, jobs,
  * resume. */
+#define _GNU_SOURCE /* sched_getaffinity, CPU_COUNT */
 #include <cjson/cJSON.h>
 #include <dirent.h>
 #include <errno.h>
@@ -14,6 +15,7 @@
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include "external.h"
@@ -97,9 +99,26 @@ static int cache_entry_is(const image *entry, const char *key, const scene *s)
 {
     const char *rk = image_get_meta(entry, "ssaoval.cache_key");
     const char *rh = image_get_meta(entry, "ssaoval.scene_hash");
-    char want[20];
+    const char *rp = image_get_meta(entry, "ssaoval.pixels_hash");
+    char want[20], pixels[17];
     snprintf(want, sizeof want, "%016llx", (unsigned long long)s->content_hash);
-    return rk && strcmp(rk, key) == 0 && rh && strcmp(rh, want) == 0;
+    if (!rk || strcmp(rk, key) != 0 || !rh || strcmp(rh, want) != 0 || !rp)
+        return 0;
+    /* Its pixels as they were written: an entry edited or corrupted with
+     * its headers kept is no yardstick. */
+    image_pixels_hash(entry, pixels);
+    return strcmp(rp, pixels) == 0;
+}
+
+/* Writes a cache entry: its key, and the checksum of its pixels that
+ * cache_entry_is checks. */
+static int cache_write(image *entry, const char *key, const char *path, ao_error *err)
+{
+    char pixels[17];
+    image_set_meta(entry, "ssaoval.cache_key", key);
+    image_pixels_hash(entry, pixels);
+    image_set_meta(entry, "ssaoval.pixels_hash", pixels);
+    return image_write_exr(entry, path, err);
 }
 
 /* Loads the scene and its camera, and finds or renders its reference. */
@@ -166,12 +185,11 @@ static int scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx 
     image_set_metaf(c->ref, "ssaoval.eye_backs", "%d/%d", backs, RTAO_PROBE_RAYS);
     stats->references_rendered++;
     stats->reference_seconds += st.seconds;
-    image_set_meta(c->ref, "ssaoval.cache_key", key);
     image_set_meta(c->ref, "ssaoval.version", SSAOVAL_VERSION);
     image_set_meta(c->ref, "ssaoval.scene", sc->path);
     if (check_view_surface(sc, c->ref, err) != 0)
         return -1;
-    return image_write_exr(c->ref, c->ref_path, err);
+    return cache_write(c->ref, key, c->ref_path, err);
 }
 
 static void scene_close(scene_ctx *c)
@@ -289,6 +307,40 @@ static cJSON *pairs_json(const char *text)
     return o;
 }
 
+/* What a time was measured on (reports/README.md, "Timing"): the CPU's
+ * model, the cores this process may run on (its affinity: a `taskset -c
+ * 0` run has 1), llvmpipe's thread count (LP_NUM_THREADS, "" when unset),
+ * the GL renderer and version. Times compare only between rows that agree
+ * on all of them. */
+static cJSON *machine_json(const image *img)
+{
+    cJSON *m = cJSON_CreateObject();
+    char model[256] = "";
+    FILE *f = fopen("/proc/cpuinfo", "r");
+    for (char line[512]; f && !model[0] && fgets(line, sizeof line, f);)
+        if (strncmp(line, "model name", 10) == 0 && strchr(line, ':')) {
+            const char *v = strchr(line, ':') + 1;
+            v += strspn(v, " \t");
+            snprintf(model, sizeof model, "%.*s", (int)strcspn(v, "\n"), v);
+        }
+    if (f)
+        fclose(f);
+    cJSON_AddStringToObject(m, "cpu", model);
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    cJSON_AddNumberToObject(m, "cores", sched_getaffinity(0, sizeof set, &set) == 0
+                                            ? CPU_COUNT(&set) : sysconf(_SC_NPROCESSORS_ONLN));
+    const char *lp = getenv("LP_NUM_THREADS");
+    cJSON_AddStringToObject(m, "lp_num_threads", lp ? lp : "");
+    static const char *const gl[][2] = {{"gl_renderer", "ssaoval.gl_renderer"},
+                                        {"gl_version", "ssaoval.gl_version"}};
+    for (int k = 0; k < 2; k++) {
+        const char *v = image_get_meta(img, gl[k][1]);
+        cJSON_AddStringToObject(m, gl[k][0], v ? v : "");
+    }
+    return m;
+}
+
 /* A point's timing (reports/README.md, "Timing"): the median frame time of
  * the AO's passes by the renderer's clock and its quartiles over the
  * rounds, the same by wall and CPU clock, the composite apart, per pass. */
@@ -397,7 +449,7 @@ static void conv_cache_path(const sweep_plan *p, const sweep_point *q, const sce
  * itself, as a reference does: its recorded key and scene hash must be
  * this point's, or it is rendered again. path and key get the entry's. */
 static image *conv_cached(const sweep_plan *p, const sweep_point *q, const scene_ctx *c,
-                          char *path, size_t size, char key[CONV_KEY_SIZE])
+                          char *path, size_t size, char key[CONV_KEY_SIZE], int *refused)
 {
     conv_cache_path(p, q, c, path, size, key);
     ao_error cerr = {0};
@@ -405,6 +457,8 @@ static image *conv_cached(const sweep_plan *p, const sweep_point *q, const scene
     if (img && !cache_entry_is(img, key, c->s)) {
         image_destroy(img);
         img = NULL;
+        if (refused)
+            (*refused)++;
     }
     return img;
 }
@@ -493,7 +547,7 @@ static image *render_point(const sweep_plan *p, const sweep_point *q, const scen
     }
     ssao_desc d = point_desc(p, q);
     char conv_path[1400] = "", conv_key[CONV_KEY_SIZE] = "";
-    image *img = q->converged ? conv_cached(p, q, c, conv_path, sizeof conv_path, conv_key) : NULL;
+    image *img = q->converged ? conv_cached(p, q, c, conv_path, sizeof conv_path, conv_key, NULL) : NULL;
     if (img)
         return img;
     ssao_renderer **r = slot_of(cache, q);
@@ -507,8 +561,7 @@ static image *render_point(const sweep_plan *p, const sweep_point *q, const scen
     if (!(img = ssao_renderer_render(*r, err)))
         return NULL;
     if (conv_path[0]) {
-        image_set_meta(img, "ssaoval.cache_key", conv_key);
-        if (image_write_exr(img, conv_path, err) != 0) {
+        if (cache_write(img, conv_key, conv_path, err) != 0) {
             image_destroy(img);
             return NULL;
         }
@@ -606,6 +659,7 @@ static int finish_point(const sweep_plan *p, const sweep_point *q, const scene_c
         cJSON *mj = cJSON_AddObjectToObject(o, "metrics");
         metric_result_to_json(&m, mj);
         cJSON_AddItemToObject(o, "timing", timing_json(img, p));
+        cJSON_AddItemToObject(o, "machine", machine_json(img));
         jsonout_number(o, "fetches_per_pixel", meta_num(img, "ssaoval.fetches.per_pixel"));
         const char *gl = image_get_meta(img, "ssaoval.gl_renderer");
         cJSON_AddStringToObject(o, "gl_renderer", gl ? gl : "");
@@ -786,6 +840,29 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
         ao_error_set(err, AO_ERR_INPUT, "--shard: %d/%d is not in 1..%d", shard, shards, shards);
         return -1;
     }
+    /* What --jobs workers hold at once, before any work: each keeps a
+     * batch of images (at least one point's, twelve float channels a
+     * pixel: the estimate run_batches uses), so 64 jobs at 16384x16384 is
+     * refused here, not by the kernel's OOM killer an hour in. */
+    int jobs = d->jobs > 1 ? d->jobs : 1;
+    unsigned long long mem = fs_physical_memory(), worst = 0;
+    for (int i = 0; i < p->scene_count; i++) {
+        unsigned long long per = (unsigned long long)p->scenes[i].width * p->scenes[i].height * 12 *
+                                 sizeof(float);
+        unsigned long long batch = per ? BATCH_BYTES / per : 1, points = 0;
+        for (int k = 0; k < p->point_count; k++)
+            points += p->points[k].scene == i;
+        batch = batch < 1 ? 1 : batch > 256 ? 256 : batch; /* as run_batches */
+        batch = batch < points ? batch : points;
+        worst = per * batch > worst ? per * batch : worst;
+    }
+    if (mem && jobs > 1 && worst * (unsigned long long)jobs > mem) {
+        ao_error_set(err, AO_ERR_INPUT, "--jobs %d: each job holds up to %llu MiB of images at "
+                     "these sizes, %llu MiB in all, more than this machine's %llu MiB: use fewer "
+                     "jobs or smaller sizes", jobs, worst >> 20, (worst * (unsigned long long)jobs) >> 20,
+                     mem >> 20);
+        return -1;
+    }
     char cache[1200], path[1400];
     if (d->cache)
         snprintf(cache, sizeof cache, "%s", d->cache);
@@ -878,7 +955,8 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
         for (int i = 0; rc == 0 && i < n; i++)
             if (p->points[todo[i]].converged) {
                 char cp[1400], key[CONV_KEY_SIZE];
-                image *hit = conv_cached(p, &p->points[todo[i]], &c, cp, sizeof cp, key);
+                image *hit = conv_cached(p, &p->points[todo[i]], &c, cp, sizeof cp, key,
+                                         &stats->references_refused);
                 stats->converged_cached += hit != NULL;
                 stats->converged_rendered += hit == NULL;
                 image_destroy(hit);

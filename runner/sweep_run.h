@@ -32,7 +32,8 @@ typedef struct sweep_run_stats {
                                * source (sweep_point_record_check): rendered again */
     char stale_first[900];    /*   the first of them and what differs */
     int references_rendered, references_cached;
-    int references_refused;   /* cache entries whose recorded key was another's: rendered again */
+    int references_refused;   /* cache entries (references, converged images) whose recorded
+                               * key, scene hash or pixel checksum was not theirs: rendered again */
     int converged_rendered, converged_cached;
     double reference_seconds; /* spent rendering references */
     int points_missing;       /* after collecting: planned, not done (other shards) */

@@ -20,6 +20,7 @@ packages=(
   assimp-utils         # scripts/convert-scenes.sh: the IFC house to glTF
   gnuplot-nox          # reports/: plots
   python3              # tests/: independent checks (corpus counts)
+  libxml2-utils        # tests/: xmllint checks the gate's JUnit against tests/junit/
   chromium             # tests/: the HTML report loaded in a real, headless browser
   parallel             # tests/: shards of a sweep run through GNU parallel, then merged
   clang libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer

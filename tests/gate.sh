@@ -43,6 +43,32 @@ s = E.parse(sys.argv[1]).getroot().find("testsuite")
 cases = s.findall("testcase")
 sys.exit(0 if s.get("tests") == "1" and s.get("failures") == "1" and len(cases) == 1 and cases[0].find("failure") is not None else 1)
 PY
+# What CI viewers show: the attributes the Jenkins schema requires (checked
+# by xmllint against the project's statement of them), and a failure's text
+# that says the metric, the point, the value, the limit and the margin (GitLab
+# shows the text alone).
+command -v xmllint > /dev/null || bad "xmllint (libxml2-utils) is missing: scripts/setup.sh installs it"
+xmllint --noout --schema "$root/tests/junit/jenkins-junit.xsd" "$tmp/j.xml" 2> "$tmp/xsd.err" && ok \
+  || bad "JUnit fails the schema: $(cat "$tmp/xsd.err")"
+python3 - "$tmp/j.xml" <<'PY' && ok || bad "JUnit failure text"
+import sys, xml.etree.ElementTree as E
+f = E.parse(sys.argv[1]).getroot().find("testsuite").find("testcase").find("failure")
+t = f.text
+sys.exit(0 if all(k in t for k in ("gate: gates[0]", "point: corner/", "check: rmse <= 0.001",
+                                   "value: 0.", "limit: 0.001", "margin: -"))
+         and "margin" in f.get("message") else 1)
+PY
+echo "$out" | grep -q '^gate: gates\[0\]$' && ok || bad "the console does not name the gate: $out"
+out=$(gate '{"gates": [{"select": {"is_default": true}, "max": {"rmse": 0.001}}, {"name": "later", "regression": {"rmse": {"relative": 0.1}}}]}' "$tmp/r" --skip-regression --summary-md "$tmp/sum.md" --junit "$tmp/j2.xml"); rc=$?
+[ $rc = 1 ] && echo "$out" | grep -q '3 checks, 0 passed, 1 failed, 2 skipped: FAIL' && ok || bad "skips counted: $out"
+grep -q '3 checks: 0 passed, 1 failed, 2 skipped' "$tmp/sum.md" && grep -qF '| gates\[0\] | corner/' "$tmp/sum.md" \
+  && ok || bad "summary-md: $(cat "$tmp/sum.md")"
+xmllint --noout --schema "$root/tests/junit/jenkins-junit.xsd" "$tmp/j2.xml" 2> /dev/null && ok || bad "JUnit with a skip fails the schema"
+expect_error "gates[1].name: 'a' is the name of gates[0] too" "" \
+  gate '{"gates": [{"name": "a", "max": {"rmse": 1}}, {"name": "a", "max": {"rmse": 2}}]}' "$tmp/r"
+long=$(printf 'n%.0s' $(seq 120))
+expect_error "gates[0].name: expected a string of at most 95 characters" "" \
+  gate "{\"gates\": [{\"name\": \"$long\", \"max\": {\"rmse\": 1}}]}" "$tmp/r"
 
 # Exactly at the limit passes (the value printed with full precision).
 out=$(gate "{\"gates\": [{\"select\": {\"is_default\": true}, \"max\": {\"rmse\": $rmse}, \"min\": {\"rmse\": $rmse}}]}" "$tmp/r"); rc=$?

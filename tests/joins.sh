@@ -56,6 +56,18 @@ json.dump(o, open(sys.argv[1], "w"))
 PY
 expect_error "made_for.build: '0123456789abcdef' in the point's file" "" "$bin" gate "$tmp/gate.json" "$tmp/b"
 
+# A forged cache entry (its AO set to 1, its headers kept) is no yardstick:
+# its pixel checksum is not the one it records, so it is rendered again.
+ref=$(ls "$tmp"/a/cache/ref-*.exr | head -1)
+chans=$(iinfo -v "$ref" | sed -n 's/^ *channel list: //p' | tr -d ' ' | tr ',' '\n' \
+        | sed 's/^\(ao.*\)$/\1=1.0/' | paste -sd, -)
+oiiotool "$ref" --ch "$chans" -o "$tmp/forged.exr" 2>/dev/null && cp "$tmp/forged.exr" "$ref"
+"$bin" sweep "$tmp/large.json" -o "$tmp/a2" --cache "$tmp/a/cache" > /dev/null 2> "$tmp/forged.err" \
+  && grep -q "1 cache entries recorded another key, scene hash or pixel checksum" "$tmp/forged.err" \
+  && [ "$(python3 -c "import json; print(json.load(open('$tmp/a2/results.json'))['rows'][0]['metrics']['rmse'])")" \
+     = "$(python3 -c "import json; print(json.load(open('$tmp/a/results.json'))['rows'][0]['metrics']['rmse'])")" ] \
+  && ok || bad "a forged reference was used: $(cat "$tmp/forged.err")"
+
 # ---- 2. merge: one writer, checked points, no links, a folder that stands alone
 "$bin" sweep "$tmp/small.json" -o "$tmp/s1" --shard 1/2 > /dev/null 2>&1 && ok || bad "shard 1"
 "$bin" sweep "$tmp/small.json" -o "$tmp/s2" --shard 2/2 > /dev/null 2>&1 && ok || bad "shard 2"
@@ -103,6 +115,21 @@ done
 printf '{"gates": [{"name": "n", "regression": {"valid_pixels": {"relative": 0.1}}}]}\n' > "$tmp/count.json"
 expect_error "valid_pixels: a count, better neither way" "" "$bin" gate "$tmp/count.json" "$tmp/a" --baseline "$tmp/a"
 
+# Times compare only on one machine: a baseline of one core is not a run's
+# of two (the cores are recorded per point), and identical runs pass the
+# documented default time gate.
+printf '{"gates": [{"name": "t", "regression": {"frame_seconds": {"sigmas": 3}}}]}\n' > "$tmp/time.json"
+"$bin" gate "$tmp/time.json" "$tmp/a" --baseline "$tmp/a" > /dev/null 2>&1 && ok || bad "a run gated against itself on time"
+cp -r "$tmp/a" "$tmp/onecore"
+python3 - "$tmp/onecore/results.json" <<'PY'
+import json, sys
+o = json.load(open(sys.argv[1]))
+for r in o["rows"]:
+    r["machine"]["cores"] = 1
+json.dump(o, open(sys.argv[1], "w"))
+PY
+expect_error "times measured with machine.cores '" "" "$bin" gate "$tmp/time.json" "$tmp/a" --baseline "$tmp/onecore"
+
 # ---- 5. a sweep file that runs a program needs consent ----------------------
 cat > "$tmp/cmd.json" <<JSON
 {"size": [48, 27], "scenes": [{"file": "$corner"}], "ssao": {"method": ["x"], "repeat": 1},
@@ -124,6 +151,24 @@ expect_error "fifo.xml: not a regular file (a FIFO): not replaced" "" \
 [ -p "$tmp/fifo.xml" ] && ok || bad "--junit replaced a FIFO"
 mkdir -p "$tmp/h" && ln "$tmp/key" "$tmp/h/.ssaoval.lock" && expect_error "a hard link to another file" "" "$bin" sweep "$tmp/small.json" -o "$tmp/h"
 [ "$(cat "$tmp/key")" = secret ] && ok || bad "a hard-linked lock file's target was written"
+
+# Jobs that cannot fit are refused before any work.
+sed 's/"size": \[48, 27\]/"size": [16384, 16384]/' "$tmp/small.json" > "$tmp/huge.json"
+expect_error "--jobs 64: each job holds up to" "$tmp/hj" "$bin" sweep "$tmp/huge.json" -o "$tmp/hj" --jobs 64
+# A scene's names and extras reach a terminal or a CI log as text, never as
+# control sequences or a workflow command on a line of its own.
+python3 - "$corner" "$tmp/esc" <<'PY'
+import json, os, shutil, sys
+d = json.load(open(sys.argv[1])); os.makedirs(sys.argv[2], exist_ok=True)
+for b in d["buffers"]:
+    shutil.copy(os.path.join(os.path.dirname(sys.argv[1]), b["uri"]), sys.argv[2])
+d["scenes"][0].setdefault("extras", {})["ssaoval"] = {"description": "a\x1b[2J\r\n::error::pwned", "ao_radius": 0.5}
+d["nodes"][0]["name"] = "n\x1b]0;title\x07"
+json.dump(d, open(sys.argv[2] + "/esc.gltf", "w"))
+PY
+"$bin" scene-info "$tmp/esc/esc.gltf" > "$tmp/esc.out" 2>&1
+! grep -q $'\x1b' "$tmp/esc.out" && ! grep -q '^::error::' "$tmp/esc.out" && grep -q 'a\\x1B\[2J\\x0D\\x0A::error::pwned' "$tmp/esc.out" \
+  && ok || bad "scene-info printed control characters: $(cat -v "$tmp/esc.out")"
 
 # ---- 7. reproduce writes only -o, and needs its hashes ----------------------
 "$bin" render "$corner" --size 48x27 --kernel 8 -o "$tmp/r.exr" > /dev/null 2>&1 && ok || bad "render"

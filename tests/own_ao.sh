@@ -121,6 +121,35 @@ flip_hash=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['ren
 cp "$tmp"/ext/cache/conventions-wrapped-*.json "$tmp/cf/cache/conventions-wrapped-$flip_hash.json"
 expect_error "renderers.wrapped: its image of the bundled room is upside down" "$tmp/cf/points/corner/wrapped" \
   "$bin" sweep "$tmp/cf.json" -o "$tmp/cf"
+# A hand-written verdict (its name and sources right, scores and checksum
+# left out) is checked again too.
+printf '{"renderer": "wrapped", "source_hash": "%s"}\n' "$flip_hash" > "$tmp/cf/cache/conventions-wrapped-$flip_hash.json"
+expect_error "renderers.wrapped: its image of the bundled room is upside down" "$tmp/cf/points/corner/wrapped" \
+  "$bin" sweep "$tmp/cf.json" -o "$tmp/cf"
+
+# A file the command reads that no word names: listed in "inputs", an edit
+# of it is another renderer (its points rendered again on resume; a merge
+# across the edit refused).
+python3 - "$tmp/ext.json" "$tmp/in.json" "$tmp" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+s["renderers"]["wrapped"]["inputs"] = [sys.argv[3] + "/helper.conf"]
+s["renderers"]["wrapped"]["params"] = {"kernel": [8]}
+s["renderers"]["wrapped"].pop("converged", None)
+s["ssao"]["method"] = ["wrapped"]
+json.dump(s, open(sys.argv[2], "w"))
+PY
+echo "a = 1" > "$tmp/helper.conf"
+"$bin" sweep "$tmp/in.json" -o "$tmp/in" > /dev/null 2>&1 && ok || bad "a sweep with inputs"
+h1=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['renderers'][0]['source_hash'])" "$tmp/in/plan.json")
+echo "a = 2" > "$tmp/helper.conf"
+"$bin" sweep "$tmp/in.json" -o "$tmp/in" --resume > "$tmp/in.out" 2>&1
+h2=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['renderers'][0]['source_hash'])" "$tmp/in/plan.json")
+[ "$h1" != "$h2" ] && grep -q 'points: 1 rendered, 0 already done' "$tmp/in.out" && ok \
+  || bad "an edited input was not seen: $h1 $h2 $(cat "$tmp/in.out")"
+sed 's|helper.conf"|missing.conf"|' "$tmp/in.json" > "$tmp/in2.json"
+expect_error "renderers.wrapped.inputs[0]: $tmp/missing.conf: no such file or folder" "$tmp/in2" \
+  "$bin" sweep "$tmp/in2.json" -o "$tmp/in2"
 
 # The convention check refuses a renderer with the wrong camera, naming it.
 for case in "flip:upside down" "mirror:mirrored left to right" "shift:one pixel to the right" \
