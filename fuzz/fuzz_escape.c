@@ -163,6 +163,46 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     for (const char *p = stem; *p; p++)
         CHECK(strchr("-_.", *p) || (*p >= 'A' && *p <= 'Z') || (*p >= 'a' && *p <= 'z') ||
               (*p >= '0' && *p <= '9'));
+    /* A terminal or a CI log: no control byte but tab, and the input read
+     * back from its \\ and \\xNN escapes. */
+    char *t = written(esc_terminal, s, &n);
+    k = 0;
+    for (size_t i = 0; i < n; i++, k++) {
+        unsigned char c = (unsigned char)t[i];
+        CHECK((c >= 0x20 && c != 0x7f) || c == '\t');
+        if (c == '\\') {
+            CHECK(i + 1 < n);
+            if (t[i + 1] == '\\') {
+                CHECK(s[k] == '\\');
+                i++;
+            } else {
+                CHECK(t[i + 1] == 'x' && i + 3 < n);
+                int a = hex(t[i + 2]), b = hex(t[i + 3]);
+                CHECK(a >= 0 && b >= 0 && (char)(a * 16 + b) == s[k]);
+                i += 3;
+            }
+        } else {
+            CHECK(c == (unsigned char)s[k]);
+        }
+    }
+    CHECK(k == len);
+    free(t);
+
+    /* A Markdown table cell: no control byte, no raw < or >, and every |
+     * (which would end the cell) escaped. */
+    char *md = written(esc_markdown_cell, s, &n);
+    for (size_t i = 0; i < n; i++) {
+        unsigned char c = (unsigned char)md[i];
+        CHECK(c >= 0x20 && c != 0x7f && c != '<' && c != '>');
+        if (c == '|') {
+            size_t bs = 0;
+            for (size_t j = i; j > 0 && md[j - 1] == '\\'; j--)
+                bs++;
+            CHECK(bs % 2 == 1); /* preceded by an odd run of backslashes: escaped */
+        }
+    }
+    free(md);
+
     free(s);
     return 0;
 }

@@ -33,9 +33,14 @@ static void mutate_values(const char *dir, const char *gate_path, uint8_t pick)
         cJSON_Delete(root);
         return;
     }
-    cJSON *row = cJSON_GetArrayItem(rows, (pick >> 3) % n);
+    cJSON *row = cJSON_GetArrayItem(rows, (pick / 9) % n);
     cJSON *m = cJSON_GetObjectItemCaseSensitive(row, "metrics");
-    switch (pick & 7) {
+    cJSON *made = cJSON_GetObjectItemCaseSensitive(row, "made_for");
+    switch (pick % 9) {
+    case 8: /* a row another build, size or camera made */
+        cJSON_DeleteItemFromObject(made, "size");
+        cJSON_AddStringToObject(made, "size", "1x1");
+        break;
     case 0: cJSON_DeleteItemFromObject(m, "rmse"), cJSON_AddNumberToObject(m, "rmse", -0.5); break;
     case 1: cJSON_DeleteItemFromObject(m, "ssim"), cJSON_AddNumberToObject(m, "ssim", 1.5); break;
     case 2:
@@ -47,12 +52,12 @@ static void mutate_values(const char *dir, const char *gate_path, uint8_t pick)
         cJSON_DeleteItemFromObject(row, "id");
         cJSON_AddStringToObject(row, "id", "not-in-the-plan");
         break;
-    case 5: cJSON_DeleteItemFromArray(rows, (pick >> 3) % n); break;
+    case 5: cJSON_DeleteItemFromArray(rows, (pick / 9) % n); break;
     case 6:
         cJSON_DeleteItemFromObject(row, "fetches_per_pixel");
         cJSON_AddStringToObject(row, "fetches_per_pixel", "many");
         break;
-    default:
+    case 7:
         cJSON_DeleteItemFromObject(root, "points_missing");
         cJSON_AddNumberToObject(root, "points_missing", -5);
         break;
@@ -110,6 +115,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         __builtin_trap(); /* a plan always joins itself */
     sweep_plan_destroy(p);
     if (accepted && size > 0)
-        mutate_values(dir, gate_path, data[size - 1]);
+        mutate_values(dir, gate_path, (uint8_t)(data[size - 1] + size)); /* the size too: a
+                                                                          * seed picks by padding */
     return 0;
 }

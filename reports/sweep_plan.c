@@ -16,6 +16,7 @@
 #include "jsonout.h"
 #include "ssao_pipe.h"
 #include "metric.h"
+#include "rng.h"
 #include "rtao_desc.h"
 #include "ssao_desc.h"
 #include "strlist.h"
@@ -391,7 +392,11 @@ static uint64_t point_hash(const sweep_point *q)
     h = mix(h, (uint64_t)q->renderer);
     for (int k = 0; k < SWEEP_MAX_PARAMS; k++)
         h = mix(h, dbits(q->params[k]));
-    return mix(h, q->seed);
+    /* mix() moves a double's high bits (where 0.5, 1, 1.5 differ) little
+     * into the low ones the table indexes by: without this finaliser, a
+     * grid of such values fell into a few long probe runs (100,000 points
+     * planned in 156 s instead of a second). */
+    return rng_hash64(mix(h, q->seed));
 }
 
 /* The slot of pt's settings: the point already there, or an empty one. */

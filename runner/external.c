@@ -180,6 +180,34 @@ static void last_line(const char *path, char *out, size_t size)
     out[k] = '\0';
 }
 
+/* Every process of ours that outlived its command: with this process a
+ * child subreaper, whatever a command left running, even in a session of
+ * its own (setsid), is our child once the command is gone; each is
+ * killed and reaped, and their own children after them. */
+static void kill_orphans(void)
+{
+    for (int round = 0; round < 64; round++) {
+        char path[64], buf[4096];
+        snprintf(path, sizeof path, "/proc/self/task/%ld/children", (long)getpid());
+        FILE *f = fopen(path, "r");
+        size_t n = f ? fread(buf, 1, sizeof buf - 1, f) : 0;
+        if (f)
+            fclose(f);
+        buf[n] = '\0';
+        int killed = 0;
+        for (char *save = NULL, *t = strtok_r(buf, " \n", &save); t; t = strtok_r(NULL, " \n", &save)) {
+            pid_t pid = (pid_t)atol(t);
+            if (pid > 0 && kill(pid, SIGKILL) == 0) {
+                while (waitpid(pid, NULL, 0) < 0 && errno == EINTR)
+                    ;
+                killed++;
+            }
+        }
+        if (!killed)
+            return;
+    }
+}
+
 /* Runs argv with stdout and stderr to files, in its own process group,
  * killed past timeout seconds. Returns the wait status, or -1 (timeout:
  * *timed_out = 1). */
@@ -189,6 +217,10 @@ static int run_command(char *const *argv, const char *out_log, const char *err_l
     *cpu = NAN;
     *timed_out = 0;
     fflush(NULL);
+    /* What the command leaves behind is reparented to us, not to init
+     * (kill_orphans). Only the process that runs commands (a --jobs worker,
+     * or the sweep without jobs) is one; its other children are none. */
+    prctl(PR_SET_CHILD_SUBREAPER, 1);
     double t0 = progress_now();
     pid_t parent = getpid(), pid = fork();
     if (pid < 0) {
@@ -237,6 +269,7 @@ static int run_command(char *const *argv, const char *out_log, const char *err_l
             while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
                 ;
             fs_kill_group_on_signals(0);
+            kill_orphans();
             *timed_out = 1;
             *wall = progress_now() - t0;
             return -1;
@@ -245,9 +278,11 @@ static int run_command(char *const *argv, const char *out_log, const char *err_l
         nanosleep(&ts, NULL);
     }
     *wall = progress_now() - t0;
-    /* Whatever it left running in its group goes with it. */
+    /* Whatever it left running in its group goes with it, and whatever
+     * left the group (setsid) too. */
     kill(-pid, SIGKILL);
     fs_kill_group_on_signals(0);
+    kill_orphans();
     return status;
 }
 

@@ -23,6 +23,8 @@ packages=(
   libxml2-utils        # tests/: xmllint checks the gate's JUnit against tests/junit/
   chromium             # tests/: the HTML report loaded in a real, headless browser
   parallel             # tests/: shards of a sweep run through GNU parallel, then merged
+  slurmctld slurmd slurm-client munge  # tests/slurm.sh: README's Slurm job array on a one-node
+                                       # cluster the test starts itself (its own ports and key)
   clang libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer
 )
 

@@ -41,6 +41,7 @@ add_test(NAME distributed COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/distributed.s
 add_test(NAME provenance COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/provenance.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME validator COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/validator.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME joins COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/joins.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
+add_test(NAME slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME hostile COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME own_ao COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/own_ao.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME engines COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/engines.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})

@@ -197,6 +197,19 @@ print(json.dumps({"scenes": [{"file": sys.argv[1]}],
                            "grid": ["kernel", "bias", "noise", "blur"]}}))
 PY
 expect_error "more than 20000 points" "$tmp/big" bounded "$bin" sweep "$tmp/big.json" -o "$tmp/big"
+# A renderer's parameters on a grid of half-integers (whose doubles differ
+# only in their high bits): 100,000 points planned within the bound too
+# (the point set's hash once let them collide: 156 s), then refused for
+# want of consent to run the command.
+python3 - "$corner" > "$tmp/params.json" <<'PY'
+import json, sys
+print(json.dumps({"scenes": [{"file": sys.argv[1]}], "ssao": {"method": ["x"]},
+                  "renderers": {"x": {"command": ["/bin/true"] + ["{p%d}" % i for i in range(5)],
+                                      "params": {"p%d" % i: [v * 0.5 for v in range(10)] for i in range(5)},
+                                      "grid": ["p%d" % i for i in range(5)]}}}))
+PY
+expect_error "renderers: runs programs as you" "$tmp/params" bounded env -u SSAOVAL_ALLOW_COMMANDS \
+  "$bin" sweep "$tmp/params.json" -o "$tmp/params" --max-points 200000
 
 # ---- 4. coordinates the renderers hold ------------------------------------
 expect_error "over the 1e+09" "$tmp/c.exr" "$bin" reference "$corner" --look-from 1e19,0,0 --look-at 0,0,0 --size 32x18 --radius 0.5 -o "$tmp/c.exr"

@@ -192,6 +192,23 @@ hung=$(cat "$tmp/hang.pid" 2>/dev/null)
 alive() { local st; st=$(ps -o stat= -p "$1" 2>/dev/null); [ -n "$st" ] && [ "${st#Z}" = "$st" ]; }
 [ -n "$hung" ] && [ $rc = 130 ] && ! alive "$hung" && ok \
   || { bad "after SIGINT: exit $rc, the command's process ${hung:-?} still runs"; kill "$hung" 2>/dev/null; }
+# A kill -9 of the sweep takes its command along too (a parent-death
+# signal), and a process the command left in a session of its own dies
+# with the command.
+rm -f "$tmp/hang.pid"
+ext_sweep hang "$tmp/h9.json"
+WRAPPER_PIDFILE=$tmp/hang.pid "$bin" sweep "$tmp/h9.json" -o "$tmp/h9" > /dev/null 2>&1 &
+sweeper=$!
+for _ in $(seq 1 900); do [ -s "$tmp/hang.pid" ] && break; sleep 0.1; done
+kill -9 $sweeper; wait $sweeper 2>/dev/null
+sleep 0.3
+hung=$(cat "$tmp/hang.pid" 2>/dev/null)
+[ -n "$hung" ] && ! alive "$hung" && ok || { bad "after kill -9 of the sweep, its command ${hung:-?} still runs"; kill "$hung" 2>/dev/null; }
+rm -f "$tmp/hang.pid"
+ext_sweep orphan "$tmp/or.json"
+WRAPPER_PIDFILE=$tmp/hang.pid "$bin" sweep "$tmp/or.json" -o "$tmp/or" > /dev/null 2>&1 && ok || bad "a sweep whose command leaves a process"
+orphan=$(cat "$tmp/hang.pid" 2>/dev/null)
+[ -n "$orphan" ] && ! alive "$orphan" && ok || { bad "a command's setsid child ${orphan:-?} outlived it"; kill "$orphan" 2>/dev/null; }
 # The image is read from the point's own folder and removed after: an
 # output elsewhere is refused.
 ext_sweep ok "$tmp/o.json" && sed -i 's|"channel": "ao",|"channel": "ao", "output": "{out}/../../../victim.exr",|' "$tmp/o.json"

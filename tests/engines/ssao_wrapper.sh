@@ -4,7 +4,7 @@
 # placeholders, then, by MODE, made wrong the ways a real engine's camera
 # goes wrong, or made to fail.
 #   ssao_wrapper.sh MODE SSAOVAL SCENE OUT FROM AT UP YFOV_DEG NEAR FAR W H RADIUS KERNEL [CAMERA.json]
-# MODE: ok | flip | mirror | shift | fov | size | inf, or fail | hang (at
+# MODE: ok | flip | mirror | shift | fov | size | inf | orphan, or fail | hang (at
 # kernel 32 only: the convention check, at the first kernel, passes)
 set -euo pipefail
 mode=$1 ssaoval=$2 scene=$3 out=$4 from=$5 at=$6 up=$7 yfov=$8 near=$9 far=${10}
@@ -28,6 +28,12 @@ if [ "$kernel" = 32 ]; then
           [ -n "${WRAPPER_PIDFILE:-}" ] && echo $$ > "$WRAPPER_PIDFILE"
           exec sleep 600 ;;
   esac
+fi
+# orphan: leaves a process of its own session running (its pid in
+# WRAPPER_PIDFILE), then draws as ok does.
+if [ "$mode" = orphan ]; then
+  setsid sleep 600 < /dev/null > /dev/null 2>&1 &
+  [ -n "${WRAPPER_PIDFILE:-}" ] && echo $! > "$WRAPPER_PIDFILE"
 fi
 size="${w}x${h}"
 [ "$mode" = size ] && size="$((w + 1))x${h}"
