@@ -87,6 +87,24 @@ rm "$png" && ln -s "$tmp/key" "$png"
 expect_error "not a regular file inside" "" "$bin" sweep --merge "$tmp/s1" "$tmp/s2" -o "$tmp/m2"
 [ ! -e "$tmp/m2/points/corner/$(basename "$png")" ] && ok || bad "merge copied a link's target"
 
+# --jobs workers die with their sweep: after a kill -9 of it, the folder's
+# lock is free at once (no worker holds it on) and a resume completes it.
+cat > "$tmp/slow.json" <<JSON
+{"size": [320, 180], "scenes": [{"file": "$corner"}, {"file": "$root/scenes/bundled/room.gltf"}],
+ "ssao": {"kernel": [64, 128, 256], "noise": [4, "off"], "blur": [4, "off"], "grid": ["kernel", "noise", "blur"],
+          "repeat": 3},
+ "reference": {"stderr": 0.05, "max_spp": 64}, "converged": {"kernel": 64}}
+JSON
+"$bin" sweep "$tmp/slow.json" -o "$tmp/k9" --jobs 2 > /dev/null 2>&1 &
+sweeper=$!
+# Killed once the workers are at work (the first point written), not yet done.
+for _ in $(seq 300); do ls "$tmp"/k9/points/corner/*.json > /dev/null 2>&1 && break; sleep 0.05; done
+kill -9 $sweeper; wait $sweeper 2> /dev/null
+[ ! -s "$tmp/k9/results.json" ] && ok || bad "the sweep had finished before its kill -9: the check checked nothing"
+sleep 0.2
+flock -n "$tmp/k9/.ssaoval.lock" true && ok || bad "a worker held the lock after its sweep's kill -9"
+[ -z "$(pgrep -f "sweep $tmp/slow.json")" ] && ok || { bad "workers outlived their sweep"; pkill -9 -f "sweep $tmp/slow.json"; }
+
 # ---- 3. keys given twice ----------------------------------------------------
 printf '{"gates": [{"name": "g", "max": {"rmse": 1}, "max": {"rmse": 0.01}}]}\n' > "$tmp/dup.json"
 expect_error "dup.json: gates[0].max: a key given twice" "" "$bin" gate "$tmp/dup.json" "$tmp/a"
