@@ -105,6 +105,20 @@ sleep 0.2
 flock -n "$tmp/k9/.ssaoval.lock" true && ok || bad "a worker held the lock after its sweep's kill -9"
 [ -z "$(pgrep -f "sweep $tmp/slow.json")" ] && ok || { bad "workers outlived their sweep"; pkill -9 -f "sweep $tmp/slow.json"; }
 
+# The report reads a row's reference only from a sweep's cache (ref-*.exr
+# recording its cache key): a results folder naming another file of the
+# machine is refused, its pixels never put into the page.
+cp -r "$tmp/a" "$tmp/refpath"
+cp "$(ls "$tmp"/a/points/corner/*.exr | head -1)" "$tmp/private.exr"
+python3 - "$tmp/refpath/results.json" "$tmp/private.exr" <<'PY'
+import json, sys
+o = json.load(open(sys.argv[1]))
+for r in o["rows"]:
+    r["reference"] = sys.argv[2]
+json.dump(o, open(sys.argv[1], "w"))
+PY
+expect_error "reference: not a reference of a sweep's cache" "" "$bin" report "$tmp/refpath"
+
 # ---- 3. keys given twice ----------------------------------------------------
 printf '{"gates": [{"name": "g", "max": {"rmse": 1}, "max": {"rmse": 0.01}}]}\n' > "$tmp/dup.json"
 expect_error "dup.json: gates[0].max: a key given twice" "" "$bin" gate "$tmp/dup.json" "$tmp/a"

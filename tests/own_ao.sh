@@ -209,6 +209,18 @@ ext_sweep orphan "$tmp/or.json"
 WRAPPER_PIDFILE=$tmp/hang.pid "$bin" sweep "$tmp/or.json" -o "$tmp/or" > /dev/null 2>&1 && ok || bad "a sweep whose command leaves a process"
 orphan=$(cat "$tmp/hang.pid" 2>/dev/null)
 [ -n "$orphan" ] && ! alive "$orphan" && ok || { bad "a command's setsid child ${orphan:-?} outlived it"; kill "$orphan" 2>/dev/null; }
+# Links and FIFOs planted in a point's work folder: a link at the folder
+# is replaced (the folder it points at keeps its files), a FIFO at its
+# stderr is replaced (never waited on past the timeout).
+ext_sweep ok "$tmp/w.json"
+mkdir -p "$tmp/w/points/corner" "$tmp/victim"
+for f in stdout.txt stderr.txt camera.json; do echo keep > "$tmp/victim/$f"; done
+ln -s "$tmp/victim" "$tmp/w/points/corner/wrapped-rs1-kernel8.work"
+mkdir -p "$tmp/w/points/corner/wrapped-rs1-kernel32.work"
+mkfifo "$tmp/w/points/corner/wrapped-rs1-kernel32.work/stderr.txt"
+timeout 100 "$bin" sweep "$tmp/w.json" -o "$tmp/w" > /dev/null 2> "$tmp/w.err" && ok || bad "a sweep over planted links: $(cat "$tmp/w.err")"
+[ "$(cat "$tmp/victim/stdout.txt" "$tmp/victim/stderr.txt" "$tmp/victim/camera.json")" = "$(printf 'keep\nkeep\nkeep')" ] \
+  && ok || bad "a planted work-folder link's target was written or deleted: $(ls -l "$tmp/victim")"
 # The image is read from the point's own folder and removed after: an
 # output elsewhere is refused.
 ext_sweep ok "$tmp/o.json" && sed -i 's|"channel": "ao",|"channel": "ao", "output": "{out}/../../../victim.exr",|' "$tmp/o.json"

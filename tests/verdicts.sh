@@ -172,10 +172,16 @@ spread "$tmp/tb/results.json" 1.0
 edited "$tmp/t3" 'pass'; spread "$tmp/t3/results.json" 1.03
 "$bin" gate "$tmp/tg.json" "$tmp/t3" --baseline "$tmp/tb" > "$tmp/t3.out" && ok \
   || bad "3% slower within a 20% interquartile spread failed: $(grep FAIL "$tmp/t3.out" | head -1)"
+# Beyond the rounds' spread and the run-to-run movement (0.15 of a time
+# each side: reports/gate.h): 1.5x is within what identical runs do here,
+# 2.5x is not.
 edited "$tmp/t4" 'pass'; spread "$tmp/t4/results.json" 1.5
+"$bin" gate "$tmp/tg.json" "$tmp/t4" --baseline "$tmp/tb" > "$tmp/t4.out" && ok \
+  || bad "1.5x slower failed, though identical runs move that much: $(grep FAIL "$tmp/t4.out" | head -1)"
+edited "$tmp/t4" 'pass'; spread "$tmp/t4/results.json" 2.5
 "$bin" gate "$tmp/tg.json" "$tmp/t4" --baseline "$tmp/tb" > "$tmp/t4.out"; rc=$?
 [ $rc = 1 ] && grep -q 'FAIL' "$tmp/t4.out" && grep -q 'frame time (process-cpu clock)' "$tmp/t4.out" && [ ! -d "$tmp/t4/gate" ] && ok \
-  || bad "1.5x slower: exit $rc, or a heatmap named for a time"
+  || bad "2.5x slower: exit $rc, or a heatmap named for a time"
 edited "$tmp/t5" 'pass'
 python3 - "$tmp/tb/results.json" "$tmp/tb2.json" <<'PY'
 import json, sys
@@ -194,7 +200,7 @@ for r in d["rows"]:
 json.dump(d, open(sys.argv[2], "w"))
 PY
 mkdir -p "$tmp/tb3"; cp "$tmp/r/plan.json" "$tmp/tb3/"; mv "$tmp/tb3.json" "$tmp/tb3/results.json"
-expect_error "times measured with clock process-cpu, the baseline's with glfinish-wall" "" \
+expect_error "times measured with timing.clock 'process-cpu', the baseline's with 'glfinish-wall'" "" \
   "$bin" gate "$tmp/tg.json" "$tmp/t5" --baseline "$tmp/tb3"
 # One point of another machine (a merge of shards) is enough.
 python3 - "$tmp/tb/results.json" "$tmp/tb4.json" <<'PY'
