@@ -127,7 +127,9 @@ int image_write_exr(const image *img, const char *path, ao_error *err)
 image *image_read_exr(const char *path, ao_error *err);
 int image_read_info_exr(const char *path, int *width, int *height, int *channels, ao_error *err);
 
-int image_read_info_exr(const char *path, int *width, int *height, int *channels, ao_error *err)
+/* Opens path for reading, its sides refused in the header past
+ * IMAGE_MAX_SIDE, before any pixel memory is taken; NULL with err set. */
+static exr_context_t exr_open(const char *path, ao_error *err)
 {
     exr_last_msg[0] = '\0';
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
@@ -137,8 +139,16 @@ int image_read_info_exr(const char *path, int *width, int *height, int *channels
     exr_result_t rv = exr_start_read(&ctx, path, &init);
     if (rv != EXR_ERR_SUCCESS) {
         exr_fail(err, AO_ERR_INPUT, path, "not a readable EXR", rv);
-        return -1;
+        return NULL;
     }
+    return ctx;
+}
+
+int image_read_info_exr(const char *path, int *width, int *height, int *channels, ao_error *err)
+{
+    exr_context_t ctx = exr_open(path, err);
+    if (!ctx)
+        return -1;
     exr_attr_box2i_t dw;
     const exr_attr_chlist_t *chlist = NULL;
     int rc = 0;
@@ -158,17 +168,9 @@ image *image_read_exr(const char *path, ao_error *err)
 {
     if (fs_check_regular(path, FS_MAX_SCENE_FILE, err) != 0)
         return NULL;
-    exr_last_msg[0] = '\0';
-    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-    init.error_handler_fn = exr_on_error;
-    /* Refused in the header, before any pixel memory is taken. */
-    init.max_image_width = init.max_image_height = IMAGE_MAX_SIDE;
-    exr_context_t ctx = NULL;
-    exr_result_t rv = exr_start_read(&ctx, path, &init);
-    if (rv != EXR_ERR_SUCCESS) {
-        exr_fail(err, AO_ERR_INPUT, path, "not a readable EXR", rv);
+    exr_context_t ctx = exr_open(path, err);
+    if (!ctx)
         return NULL;
-    }
     image *img = NULL;
     exr_attr_box2i_t dw;
     const exr_attr_chlist_t *chlist = NULL;

@@ -404,6 +404,14 @@ static const char *check_kind(const check *c)
     return strcmp(c->what, "measured") == 0 ? "measured" : CHECK_KINDS[c->kind];
 }
 
+static int skipped_of(const check *cs, int n)
+{
+    int skipped = 0;
+    for (int i = 0; i < n; i++)
+        skipped += cs[i].skipped;
+    return skipped;
+}
+
 /* JUnit as Jenkins (the xunit plugin's junit-10 schema), GitLab and GitHub
  * read it: every attribute the schema requires (errors included), and a
  * failure's text that says it all, since some viewers show only the body
@@ -414,9 +422,7 @@ static int write_junit(const char *path, const check *cs, int n, int failed, ao_
     FILE *f = fs_open_temp(path, tmp, sizeof tmp, err);
     if (!f)
         return -1;
-    int skipped = 0;
-    for (int i = 0; i < n; i++)
-        skipped += cs[i].skipped;
+    int skipped = skipped_of(cs, n);
     fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     fprintf(f, "<testsuites name=\"ssaoval gate\" tests=\"%d\" failures=\"%d\" errors=\"0\" "
                "time=\"0\">\n<testsuite name=\"ssaoval gate\" tests=\"%d\" failures=\"%d\" "
@@ -473,9 +479,7 @@ static int write_summary_md(const char *path, const check *cs, int n, int failed
     FILE *f = fs_open_temp(path, tmp, sizeof tmp, err);
     if (!f)
         return -1;
-    int skipped = 0;
-    for (int i = 0; i < n; i++)
-        skipped += cs[i].skipped;
+    int skipped = skipped_of(cs, n);
     fprintf(f, "### ssaoval gate: %s\n\n%d checks: %d passed, %d failed, %d skipped.\n",
             failed ? "FAIL" : "pass", n, n - failed - skipped, failed, skipped);
     if (failed) {
