@@ -75,32 +75,43 @@ static const char *const DROPPED[] = {"-o", "--output", "--png", "--phong-png", 
 #define REPRODUCE_MAX_FETCHES 8.6e9
 #define REPRODUCE_MAX_RAYS 2.2e9
 
-/* Drops DROPPED from the words in place and checks the work they ask for;
- * the new count, or -1 with err set. */
+/* The word a (its name: len bytes, before any '=') is the flag name. */
+static int flag_is(const char *a, size_t len, const char *name)
+{
+    return strlen(name) == len && strncmp(a, name, len) == 0;
+}
+
+/* Drops DROPPED from the words in place and checks the work they ask for:
+ * the pixels times the most samples a pixel takes (SSAO's kernel, HBAO's
+ * directions x steps, GTAO's slices x steps x its two sides, the
+ * reference's samples); the new count, or -1 with err set. */
 static int filter_words(char **args, int n, const char *file, ao_error *err)
 {
     int w = 0, width = 640, height = 360;
-    double samples = 1;
+    double samples = 1, directions = 0, steps = 0;
     for (int i = 0; i < n; i++) {
         char *a = args[i], *eq = strchr(a, '=');
         size_t len = eq ? (size_t)(eq - a) : strlen(a);
         int dropped = 0;
         for (int k = 0; DROPPED[k] && !dropped; k++)
-            dropped = strlen(DROPPED[k]) == len && strncmp(a, DROPPED[k], len) == 0;
+            dropped = flag_is(a, len, DROPPED[k]);
         const char *value = eq ? eq + 1 : i + 1 < n ? args[i + 1] : "";
         int takes_next = !eq && a[0] == '-' && i + 1 < n && args[i + 1][0] != '-';
-        if (strncmp(a, "--size", len) == 0 && len == 6 &&
-            sscanf(value, "%dx%d", &width, &height) != 2)
+        if (flag_is(a, len, "--size") && sscanf(value, "%dx%d", &width, &height) != 2)
             width = height = 0;
-        if ((len == 8 && strncmp(a, "--kernel", 8) == 0) || (len == 5 && strncmp(a, "--spp", 5) == 0) ||
-            (len == 9 && strncmp(a, "--max-spp", 9) == 0))
+        if (flag_is(a, len, "--kernel") || flag_is(a, len, "--spp") || flag_is(a, len, "--max-spp"))
             samples = fmax(samples, atof(value));
+        if (flag_is(a, len, "--directions") || flag_is(a, len, "--slices"))
+            directions = atof(value);
+        if (flag_is(a, len, "--steps"))
+            steps = atof(value);
         if (dropped) {
             i += takes_next;
             continue;
         }
         args[w++] = a;
     }
+    samples = fmax(samples, 2 * directions * steps);
     int reference = strcmp(args[0], "reference") == 0;
     if (reference && samples == 1)
         samples = 1024; /* --stderr's default max_spp */

@@ -448,21 +448,21 @@ static int write_junit(const char *path, const check *cs, int n, int failed, ao_
         } else if (!c->pass) {
             char v[32], l[32], m[32];
             check_numbers(c, v, l, m);
-            fprintf(f, "<failure type=\"%s\" message=\"%s %s: value %s, limit %s, margin %s\">",
-                    check_kind(c), c->metric, check_kind(c), v, l, m);
-            fputs("gate: ", f);
-            esc_html(f, c->gate);
-            fputs("\npoint: ", f);
-            esc_html(f, c->scene);
-            fputs("/", f);
-            esc_html(f, c->id);
-            fputs("\ncheck: ", f);
-            esc_html(f, c->what);
-            fprintf(f, "\nvalue: %s\nlimit: %s\nmargin: %s\n", v, l, m);
-            if (c->note[0]) {
-                esc_html(f, c->note);
-                fputs("\n", f);
-            }
+            fprintf(f, "<failure type=\"%s\" message=\"", check_kind(c));
+            esc_html(f, c->metric);
+            fprintf(f, " %s: value %s, limit %s, margin %s\">", check_kind(c), v, l, m);
+            char point[sizeof c->scene + sizeof c->id + 1];
+            snprintf(point, sizeof point, "%s/%s", c->scene, c->id);
+            const char *const lines[][2] = {{"gate: ", c->gate}, {"point: ", point},
+                                            {"check: ", c->what}, {"value: ", v},
+                                            {"limit: ", l},       {"margin: ", m},
+                                            {"", c->note}};
+            for (size_t k = 0; k < sizeof lines / sizeof *lines; k++)
+                if (lines[k][1][0]) {
+                    fputs(lines[k][0], f);
+                    esc_html(f, lines[k][1]);
+                    fputs("\n", f);
+                }
             fputs("</failure>", f);
         }
         fputs("</testcase>\n", f);

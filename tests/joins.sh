@@ -214,6 +214,10 @@ expect_error "ssaoval.scene_hash: none recorded" "$tmp/again3.exr" "$bin" reprod
 oiiotool "$tmp/r.exr" --attrib ssaoval.reproduce "$rec --size 16384x16384 --kernel 4096 --repeat 1000" \
   -o "$tmp/r4.exr" 2>/dev/null
 expect_error "over the" "$tmp/again4.exr" "$bin" reproduce "$tmp/r4.exr" -o "$tmp/again4.exr"
+# HBAO's samples are its directions times its steps: bounded the same way.
+oiiotool "$tmp/r.exr" --attrib ssaoval.reproduce "$rec --size 4096x4096 --method hbao --directions 64 --steps 256" \
+  -o "$tmp/r5.exr" 2>/dev/null
+expect_error "over the" "$tmp/again5.exr" "$bin" reproduce "$tmp/r5.exr" -o "$tmp/again5.exr"
 
 # ---- 8. bounded decoding ----------------------------------------------------
 python3 - "$tmp" <<'PY'
