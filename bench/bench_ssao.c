@@ -63,14 +63,20 @@ static void part_estimators(bench_report *rep, int w, int h, int rounds)
     printf("1. AO pass against the design's SSAO (%dx%d, best of %d rounds of 5 frames)\n", w, h,
            rounds);
     static const char *const scenes[] = {"room", "corner"};
-    const struct { const char *name; ssao_desc d; } descs[] = {
-        {"ssao k20", {0}},
-        {"hbao 8x4", {.method = SSAO_METHOD_HBAO}},
-        {"gtao 4x4", {.method = SSAO_METHOD_GTAO}},
-        {"hbao 5x4 (20 samples)", {.method = SSAO_METHOD_HBAO, .directions = 5, .steps = 4}},
-        {"gtao 5x2x2 (20 samples)", {.method = SSAO_METHOD_GTAO, .directions = 5, .steps = 2}},
-    };
-    enum { N = sizeof descs / sizeof *descs };
+    /* Every method at its defaults (the table's), then HBAO and GTAO at
+     * the design's 20 samples. */
+    enum { N = SSAO_METHOD_COUNT + 2 };
+    struct { char name[64]; ssao_desc d; } descs[N];
+    for (int m = 0; m < SSAO_METHOD_COUNT; m++) {
+        descs[m].d = ssao_desc_resolve((ssao_desc){.method = (ssao_method)m});
+        snprintf(descs[m].name, sizeof descs[m].name, "%s %g", ssao_method_name((ssao_method)m),
+                 ssao_desc_samples(&descs[m].d));
+        descs[m].d.radius = 0, descs[m].d.noise_size = 0, descs[m].d.blur_size = 0;
+    }
+    descs[N - 2].d = (ssao_desc){.method = SSAO_METHOD_HBAO, .param = {5, 4}, .param_given = 3};
+    snprintf(descs[N - 2].name, sizeof descs[N - 2].name, "hbao 5x4 (20 samples)");
+    descs[N - 1].d = (ssao_desc){.method = SSAO_METHOD_GTAO, .param = {5, 2}, .param_given = 3};
+    snprintf(descs[N - 1].name, sizeof descs[N - 1].name, "gtao 5x2x2 (20 samples)");
     for (size_t si = 0; si < sizeof scenes / sizeof *scenes; si++) {
         char path[512];
         snprintf(path, sizeof path, "%s/%s.gltf", SSAOVAL_SCENES_DIR, scenes[si]);

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "rng.h"
 #include "image.h"
 #include "escape.h"
 #include "fsutil.h"
@@ -55,6 +56,28 @@ int cli_parse_int(const char *flag, const char *arg, long lo, long hi, int *out,
     }
     *out = (int)v;
     return 0;
+}
+
+int cli_parse_seed(const char *flag, const char *arg, uint32_t *out, ao_error *err)
+{
+    char *end;
+    errno = 0;
+    unsigned long long v = strtoull(arg, &end, 10);
+    if (end == arg || *end != '\0' || arg[0] == '-' || errno || v > (unsigned long long)RNG_SEED_MAX) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: '%s' is not an integer in 0..%.0f", flag, arg,
+                     RNG_SEED_MAX);
+        return -1;
+    }
+    *out = (uint32_t)v;
+    return 0;
+}
+
+void cli_flag_of(const char *key, char *out, size_t size)
+{
+    snprintf(out, size, "--%s", key);
+    for (char *c = out; *c; c++)
+        if (*c == '_')
+            *c = '-';
 }
 
 int cli_parse_list(const char *flag, const char *arg, double *out, int max, ao_error *err)

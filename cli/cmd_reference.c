@@ -111,7 +111,7 @@ int cmd_reference(int argc, char **argv)
     scene_camera_desc cd = {0};
     rtao_desc d = {0};
     const char *out = NULL, *png = NULL;
-    int repro = 0, opt, seed = 0;
+    int repro = 0, opt;
     d.seed = RTAO_DEFAULT_SEED;
     ao_error err = {0};
     optind = 1;
@@ -172,8 +172,7 @@ int cmd_reference(int argc, char **argv)
                 return cli_usage_error("reference", "--normal: '%s' is not face or shading", optarg);
             break;
         case OPT_SEED:
-            bad = cli_parse_int("--seed", optarg, 0, 2147483647, &seed, &err);
-            d.seed = (uint32_t)seed;
+            bad = cli_parse_seed("--seed", optarg, &d.seed, &err);
             break;
         case OPT_THREADS:
             bad = cli_parse_int("--threads", optarg, 1, 64, &d.threads, &err);

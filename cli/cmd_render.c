@@ -10,19 +10,19 @@
 #include "ssao.h"
 #include "version.h"
 
-static const char help[] =
-    "usage: ssaoval render SCENE [camera flags] [--pipe FILE.pipe] [--kernel N] [--radius R]\n"
-    "                      [--bias B] [--noise N|off] [--blur N|off] [--range-check smooth|hard|off]\n"
-    "                      [--seed S] [--repeat K] [--method ssao|hbao|gtao] -o OUT.exr [--png OUT.png]\n"
+static const char help_head[] =
+    "usage: ssaoval render SCENE [camera flags] [--pipe FILE.pipe] [--method NAME] [its settings]\n"
+    "                      [--radius R] [--noise N|off] [--blur N|off] [--seed S] [--repeat K]\n"
+    "                      -o OUT.exr [--png OUT.png]\n"
     "The SSAO of ssao/README.md in OpenGL on OSMesa (llvmpipe). Writes OUT.exr (ao, ao_raw,\n"
     "depth, mask, ...) and OUT.json (settings, per-pass median times, texture fetches).\n"
-    "  --method ssao|hbao|gtao (ssao: the design's; HBAO and GTAO from their papers, ssao/README.md)\n"
-    "  --kernel N (20)  --radius R (the scene's ao_radius; required without one)  --bias B (0.025)\n"
-    "  HBAO: --directions N (8)  --steps N (4 per direction)  --angle-bias RAD (0.1)\n"
-    "  GTAO: --slices N (4)  --steps N (4 per side)  --falloff F (0.615 of the radius)\n"
+    "  --method NAME (ssao: the design's), and each method's settings (default):\n";
+static const char help_tail[] =
+    "  --radius R (the scene's ao_radius; required without one)\n"
     "  SSAO remedies for false occlusion: --bias-depth K (bias + K * view depth; 0)\n"
     "                      --normal-offset F (kernel origin + F * radius along the normal; 0)\n"
     "  --noise N|off (4: 4x4 rotation texture)  --blur N|off (4: 4x4 box)\n"
+    "  --seed S (0..4294967295; 1)\n"
     "  --depth-format f32|u24 (f32)  --reversed-z  --normals derivatives|nearest\n"
     "  --diffuse-k K (0.5)  --threads T (llvmpipe)  --with-normals (N.x, N.y, N.z)\n"
     "  --phong (composite with and without AO)  --phong-png OUT.png (the two side by side)\n"
@@ -35,13 +35,115 @@ static const char help[] =
     "                      timer queries do not measure its work, the process's CPU time (cpu);\n"
     "                      finish: wall time between glFinish calls)\n" CLI_CAMERA_HELP;
 
+/* The help's method lines, from the method table. */
+static void print_help(void)
+{
+    fputs(help_head, stdout);
+    for (int m = 0; m < SSAO_METHOD_COUNT; m++) {
+        const ssao_method_info *mi = &SSAO_METHODS[m];
+        printf("    %s: %s\n", mi->name, mi->title);
+        for (int k = 0; k < mi->param_count; k++) {
+            const ssao_param *sp = &mi->param[k];
+            char flag[48], v[40];
+            cli_flag_of(sp->key, flag, sizeof flag);
+            ssao_param_format(sp, sp->def, 0, v, sizeof v);
+            printf("      %-16s %-7s %s (%s)\n", flag,
+                   sp->type == SSAO_PARAM_RANGE ? "NAME" : sp->type == SSAO_PARAM_INT ? "N" : "X",
+                   sp->help, v);
+        }
+    }
+    fputs(help_tail, stdout);
+}
+
 enum {
-    OPT_PIPE = CLI_OPT_FIRST_FREE, OPT_KERNEL, OPT_RADIUS, OPT_BIAS, OPT_NOISE, OPT_BLUR,
-    OPT_RANGE, OPT_SEED, OPT_REPEAT, OPT_DEPTH, OPT_REVERSED, OPT_NORMALS, OPT_DIFFK,
+    OPT_PIPE = CLI_OPT_FIRST_FREE, OPT_RADIUS, OPT_NOISE, OPT_BLUR, OPT_SEED, OPT_REPEAT, OPT_DEPTH, OPT_REVERSED, OPT_NORMALS, OPT_DIFFK,
     OPT_THREADS, OPT_WITH_NORMALS, OPT_PHONG, OPT_PHONG_PNG, OPT_PNG, OPT_VERBOSE, OPT_REPRO, OPT_CLAMP_AO,
-    OPT_GL, OPT_GPU, OPT_TIMER, OPT_METHOD, OPT_DIRECTIONS, OPT_SLICES, OPT_STEPS, OPT_ANGLE_BIAS,
-    OPT_FALLOFF, OPT_BIAS_DEPTH, OPT_NORMAL_OFFSET
+    OPT_GL, OPT_GPU, OPT_TIMER, OPT_METHOD, OPT_BIAS_DEPTH, OPT_NORMAL_OFFSET,
+    OPT_SETTING /* then each method setting's flag (method_flags) */
 };
+
+/* The flags of every method's settings, each key once ("steps" is HBAO's
+ * and GTAO's): the static options, then these, then the terminator. */
+#define MAX_SETTING_FLAGS (SSAO_METHOD_COUNT * SSAO_METHOD_MAX_PARAMS)
+typedef struct setting_flags {
+    int count;
+    const char *key[MAX_SETTING_FLAGS];
+    char name[MAX_SETTING_FLAGS][48];  /* "range-check" */
+    const char *arg[MAX_SETTING_FLAGS]; /* as given, or NULL */
+} setting_flags;
+
+static void method_flags(const struct option *fixed, struct option *all, setting_flags *sf)
+{
+    int n = 0;
+    for (; fixed[n].name; n++)
+        all[n] = fixed[n];
+    for (int m = 0; m < SSAO_METHOD_COUNT; m++)
+        for (int k = 0; k < SSAO_METHODS[m].param_count; k++) {
+            const char *key = SSAO_METHODS[m].param[k].key;
+            int seen = 0;
+            for (int i = 0; i < sf->count; i++)
+                seen |= strcmp(sf->key[i], key) == 0;
+            if (seen || sf->count == MAX_SETTING_FLAGS)
+                continue;
+            cli_flag_of(key, sf->name[sf->count], sizeof sf->name[0]);
+            sf->key[sf->count] = key;
+            all[n++] = (struct option){sf->name[sf->count] + 2, required_argument, 0,
+                                       OPT_SETTING + sf->count};
+            sf->count++;
+        }
+    all[n] = (struct option){0, 0, 0, 0};
+}
+
+/* The methods that have a setting: "hbao or gtao". */
+static void methods_with(const char *key, char *out, size_t size)
+{
+    const char *names[SSAO_METHOD_COUNT];
+    int n = 0;
+    for (int m = 0; m < SSAO_METHOD_COUNT; m++)
+        if (ssao_method_param((ssao_method)m, key) >= 0)
+            names[n++] = SSAO_METHODS[m].name;
+    out[0] = '\0';
+    for (int i = 0; i < n; i++) {
+        size_t l = strlen(out);
+        snprintf(out + l, size - l, "%s%s", i == 0 ? "" : i == n - 1 ? " or " : ", ", names[i]);
+    }
+}
+
+/* The given settings onto the desc's method: each must be one of its own
+ * and in its range. */
+static int apply_settings(const setting_flags *sf, int method_given, ssao_desc *d, ao_error *err)
+{
+    const ssao_method_info *mi = ssao_method_get(d->method);
+    for (int i = 0; i < sf->count; i++) {
+        if (!sf->arg[i])
+            continue;
+        int k = ssao_method_param(d->method, sf->key[i]);
+        char why[160];
+        if (k < 0) {
+            if (method_given) {
+                char own[160] = "";
+                for (int j = 0; j < mi->param_count; j++) {
+                    char f[48];
+                    cli_flag_of(mi->param[j].key, f, sizeof f);
+                    snprintf(own + strlen(own), sizeof own - strlen(own), "%s%s", j ? ", " : "", f);
+                }
+                ao_error_set(err, AO_ERR_INPUT, "%s: not a setting of --method %s (it has %s)",
+                             sf->name[i], mi->name, own);
+            } else {
+                methods_with(sf->key[i], why, sizeof why);
+                ao_error_set(err, AO_ERR_INPUT, "%s: only for --method %s", sf->name[i], why);
+            }
+            return -1;
+        }
+        double v;
+        if (ssao_param_parse(&mi->param[k], sf->arg[i], &v, why, sizeof why) != 0) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: %s", sf->name[i], why);
+            return -1;
+        }
+        ssao_desc_set(d, sf->key[i], v);
+    }
+    return 0;
+}
 
 static int parse_size_or_off(const char *flag, const char *arg, int *out, ao_error *err)
 {
@@ -122,12 +224,12 @@ static int write_outputs(image *img, const char *path, const char *out, const ch
 
 int cmd_render(int argc, char **argv)
 {
-    static const struct option opts[] = {
+    static const struct option fixed[] = {
         CLI_CAMERA_OPTIONS,
-        {"pipe", required_argument, 0, OPT_PIPE}, {"kernel", required_argument, 0, OPT_KERNEL},
-        {"radius", required_argument, 0, OPT_RADIUS}, {"bias", required_argument, 0, OPT_BIAS},
+        {"pipe", required_argument, 0, OPT_PIPE},
+        {"radius", required_argument, 0, OPT_RADIUS},
         {"noise", required_argument, 0, OPT_NOISE}, {"blur", required_argument, 0, OPT_BLUR},
-        {"range-check", required_argument, 0, OPT_RANGE}, {"seed", required_argument, 0, OPT_SEED},
+        {"seed", required_argument, 0, OPT_SEED},
         {"repeat", required_argument, 0, OPT_REPEAT}, {"depth-format", required_argument, 0, OPT_DEPTH},
         {"reversed-z", no_argument, 0, OPT_REVERSED}, {"normals", required_argument, 0, OPT_NORMALS},
         {"diffuse-k", required_argument, 0, OPT_DIFFK}, {"threads", required_argument, 0, OPT_THREADS},
@@ -137,19 +239,17 @@ int cmd_render(int argc, char **argv)
         {"clamp-ao", no_argument, 0, OPT_CLAMP_AO},
         {"gl", required_argument, 0, OPT_GL}, {"gpu", required_argument, 0, OPT_GPU},
         {"timer", required_argument, 0, OPT_TIMER}, {"method", required_argument, 0, OPT_METHOD},
-        {"directions", required_argument, 0, OPT_DIRECTIONS},
-        {"slices", required_argument, 0, OPT_SLICES}, {"steps", required_argument, 0, OPT_STEPS},
-        {"angle-bias", required_argument, 0, OPT_ANGLE_BIAS},
-        {"falloff", required_argument, 0, OPT_FALLOFF},
         {"bias-depth", required_argument, 0, OPT_BIAS_DEPTH},
         {"normal-offset", required_argument, 0, OPT_NORMAL_OFFSET},
         {"output", required_argument, 0, 'o'}, {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
+    struct option opts[sizeof fixed / sizeof *fixed + MAX_SETTING_FLAGS];
+    setting_flags sf = {0};
+    method_flags(fixed, opts, &sf);
     scene_camera_desc cd = {0};
     ssao_desc d = {0};
     const char *out = NULL, *png = NULL, *phong_png = NULL;
-    int verbose = 0, repro = 0, seed = 0, has_radius = 0, opt;
+    int verbose = 0, repro = 0, has_radius = 0, method_given = 0, opt;
     d.seed = SSAO_DEFAULT_SEED;
-    const char *dir_flag = NULL; /* --directions or --slices, as given */
     ao_error err = {0};
     optind = 1;
     while ((opt = cli_getopt(argc, argv, opts, &cd, &err)) != -1) {
@@ -158,7 +258,6 @@ int cmd_render(int argc, char **argv)
         int bad = 0;
         switch (opt) {
         case OPT_PIPE: d.pipe_path = optarg; break;
-        case OPT_KERNEL: bad = cli_parse_int("--kernel", optarg, 1, 65536, &d.kernel_size, &err); break;
         case OPT_RADIUS:
             bad = cli_parse_double("--radius", optarg, &d.radius, &err);
             if (!bad && !(d.radius > 0)) {
@@ -167,16 +266,9 @@ int cmd_render(int argc, char **argv)
             }
             has_radius = 1;
             break;
-        case OPT_BIAS: bad = cli_parse_double("--bias", optarg, &d.bias, &err); d.has_bias = 1; break;
         case OPT_NOISE: bad = parse_size_or_off("--noise", optarg, &d.noise_size, &err); break;
         case OPT_BLUR: bad = parse_size_or_off("--blur", optarg, &d.blur_size, &err); break;
-        case OPT_RANGE:
-            if (strcmp(optarg, "smooth") == 0) d.range_check = SSAO_RANGE_SMOOTH;
-            else if (strcmp(optarg, "hard") == 0) d.range_check = SSAO_RANGE_HARD;
-            else if (strcmp(optarg, "off") == 0) d.range_check = SSAO_RANGE_OFF;
-            else return cli_usage_error("render", "--range-check: '%s' is not smooth, hard or off", optarg);
-            break;
-        case OPT_SEED: bad = cli_parse_int("--seed", optarg, 0, 2147483647, &seed, &err); d.seed = (uint32_t)seed; break;
+        case OPT_SEED: bad = cli_parse_seed("--seed", optarg, &d.seed, &err); break;
         case OPT_REPEAT: bad = cli_parse_int("--repeat", optarg, 1, 1000, &d.repeat, &err); break;
         case OPT_DEPTH:
             if (strcmp(optarg, "f32") == 0) d.depth_format = SSAO_DEPTH_F32;
@@ -213,35 +305,30 @@ int cmd_render(int argc, char **argv)
             break;
         case OPT_METHOD:
             if (ssao_method_from_name(optarg, &d.method) != 0)
-                return cli_usage_error("render", "--method: '%s' is not ssao, hbao or gtao", optarg);
+                return cli_usage_error("render", "--method: '%s' is not %s", optarg,
+                                       ssao_method_names());
+            method_given = 1;
             break;
-        case OPT_DIRECTIONS:
-        case OPT_SLICES:
-            dir_flag = opt == OPT_SLICES ? "--slices" : "--directions";
-            bad = cli_parse_int(dir_flag, optarg, 1, 64, &d.directions, &err);
-            break;
-        case OPT_STEPS: bad = cli_parse_int("--steps", optarg, 1, 256, &d.steps, &err); break;
-        case OPT_ANGLE_BIAS: bad = cli_parse_double("--angle-bias", optarg, &d.angle_bias, &err); d.has_angle_bias = 1; break;
-        case OPT_FALLOFF: bad = cli_parse_double("--falloff", optarg, &d.falloff, &err); d.has_falloff = 1; break;
         case OPT_BIAS_DEPTH: bad = cli_parse_double("--bias-depth", optarg, &d.bias_depth, &err); break;
         case OPT_NORMAL_OFFSET: bad = cli_parse_double("--normal-offset", optarg, &d.normal_offset, &err); break;
         case OPT_REPRO: repro = 1; break;
         case OPT_CLAMP_AO: d.clamp_ao = 1; break;
         case 'o': out = optarg; break;
-        case 'h': fputs(help, stdout); return CLI_OK;
-        default: return cli_usage_error("render", "unknown flag");
+        case 'h': print_help(); return CLI_OK;
+        default:
+            if (opt >= OPT_SETTING && opt < OPT_SETTING + sf.count) {
+                sf.arg[opt - OPT_SETTING] = optarg;
+                break;
+            }
+            return cli_usage_error("render", "unknown flag");
         }
         if (bad)
             return cli_fail(&err);
     }
     if (optind != argc - 1 || !out)
         return cli_usage_error("render", "expected SCENE and -o OUT.exr");
-    /* HBAO has directions, GTAO slices: the same count, not the same flag. */
-    if (dir_flag && d.method != SSAO_METHOD_SSAO &&
-        strcmp(dir_flag, d.method == SSAO_METHOD_GTAO ? "--slices" : "--directions") != 0)
-        return cli_usage_error("render", "%s: not a setting of --method %s (it has %s)", dir_flag,
-                               ssao_method_name(d.method),
-                               d.method == SSAO_METHOD_GTAO ? "--slices" : "--directions");
+    if (apply_settings(&sf, method_given, &d, &err) != 0)
+        return cli_usage_error("render", "%s", err.msg);
     if (cli_check_outputs(out, png, phong_png, &err) != 0)
         return cli_fail(&err);
     const char *path = argv[optind];

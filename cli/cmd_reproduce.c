@@ -82,13 +82,32 @@ static int flag_is(const char *a, size_t len, const char *name)
 }
 
 /* Drops DROPPED from the words in place and checks the work they ask for:
- * the pixels times the most samples a pixel takes (SSAO's kernel, HBAO's
- * directions x steps, GTAO's slices x steps x its two sides, the
- * reference's samples); the new count, or -1 with err set. */
+ * the pixels times the most samples a pixel takes (the method's, by its
+ * table: SSAO's kernel, HBAO's directions x steps, ...; the reference's
+ * samples); the new count, or -1 with err set. */
+typedef struct pending_settings {
+    int n;
+    const char *key[SSAO_SETTING_KEYS_MAX];
+    double v[SSAO_SETTING_KEYS_MAX];
+} pending_settings;
+
+static void pending_set(pending_settings *p, const char *key, double v)
+{
+    for (int i = 0; i < p->n; i++)
+        if (strcmp(p->key[i], key) == 0) {
+            p->v[i] = v;
+            return;
+        }
+    if (p->n < SSAO_SETTING_KEYS_MAX)
+        p->key[p->n] = key, p->v[p->n++] = v;
+}
+
 static int filter_words(char **args, int n, const char *file, ao_error *err)
 {
+    pending_settings pend = {0}, *pending = &pend;
     int w = 0, width = 640, height = 360;
-    double samples = 1, directions = 0, steps = 0;
+    double samples = 1;
+    ssao_desc d = {0}; /* the method's settings the words give */
     for (int i = 0; i < n; i++) {
         char *a = args[i], *eq = strchr(a, '=');
         size_t len = eq ? (size_t)(eq - a) : strlen(a);
@@ -99,19 +118,27 @@ static int filter_words(char **args, int n, const char *file, ao_error *err)
         int takes_next = !eq && a[0] == '-' && i + 1 < n && args[i + 1][0] != '-';
         if (flag_is(a, len, "--size") && sscanf(value, "%dx%d", &width, &height) != 2)
             width = height = 0;
-        if (flag_is(a, len, "--kernel") || flag_is(a, len, "--spp") || flag_is(a, len, "--max-spp"))
+        if (flag_is(a, len, "--spp") || flag_is(a, len, "--max-spp"))
             samples = fmax(samples, atof(value));
-        if (flag_is(a, len, "--directions") || flag_is(a, len, "--slices"))
-            directions = atof(value);
-        if (flag_is(a, len, "--steps"))
-            steps = atof(value);
+        if (flag_is(a, len, "--method") && ssao_method_from_name(value, &d.method) != 0)
+            d.method = SSAO_METHOD_SSAO;
+        for (int m = 0; m < SSAO_METHOD_COUNT; m++)
+            for (int k = 0; k < SSAO_METHODS[m].param_count; k++) {
+                char flag[48];
+                cli_flag_of(SSAO_METHODS[m].param[k].key, flag, sizeof flag);
+                if (flag_is(a, len, flag) && SSAO_METHODS[m].param[k].type != SSAO_PARAM_RANGE)
+                    pending_set(pending, SSAO_METHODS[m].param[k].key, atof(value));
+            }
         if (dropped) {
             i += takes_next;
             continue;
         }
         args[w++] = a;
     }
-    samples = fmax(samples, 2 * directions * steps);
+    /* The words' settings onto the method they name (in any order). */
+    for (int k = 0; k < pending->n; k++)
+        ssao_desc_set(&d, pending->key[k], pending->v[k]);
+    samples = fmax(samples, ssao_desc_samples(&d));
     int reference = strcmp(args[0], "reference") == 0;
     if (reference && samples == 1)
         samples = 1024; /* --stderr's default max_spp */

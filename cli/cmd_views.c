@@ -265,9 +265,8 @@ int cmd_views(int argc, char **argv)
             radius = x;
             break;
         case OPT_SEED:
-            if (cli_parse_int("--seed", optarg, 0, 2147483647, &v, &err) != 0)
+            if (cli_parse_seed("--seed", optarg, &seed, &err) != 0)
                 return cli_fail(&err);
-            seed = (uint32_t)v;
             break;
         case OPT_JSON: json = 1; break;
         case OPT_SHEET: sheet = optarg; break;

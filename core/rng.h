@@ -10,6 +10,10 @@
 
 #include <stdint.h>
 
+/* Every seed a user gives (the kernel's, the reference's) is any 32-bit
+ * value: the render flags, a sweep file and a record take the same range. */
+#define RNG_SEED_MAX 4294967295.0
+
 typedef struct rng_pcg32 {
     uint64_t state, inc;
 } rng_pcg32;

@@ -115,10 +115,22 @@ static int is_absolute(gate_kind k)
     return k == GATE_MAX || k == GATE_MIN;
 }
 
-static const char *const SELECT_KEYS[] = {"id", "is_default", "converged", "method", "kernel",
-                                          "radius_scale", "noise", "blur", "range_check",
-                                          "bias", "directions", "slices", "steps",
-                                          "angle_bias", "falloff", "renderer", "params", NULL};
+/* What a gate may select on: a row's settings (every method's, by its
+ * table), the point's flags and a renderer's parameters. */
+static const char *const SELECT_FIXED[] = {"id", "is_default", "converged", "method",
+                                           "radius_scale", "noise", "blur", "renderer", "params"};
+static const char *const *select_keys(void)
+{
+    static const char *keys[16 + SSAO_SETTING_KEYS_MAX + 1];
+    if (!keys[0]) {
+        int n = 0;
+        for (size_t i = 0; i < sizeof SELECT_FIXED / sizeof *SELECT_FIXED; i++)
+            keys[n++] = SELECT_FIXED[i];
+        n += ssao_method_setting_keys(keys + n);
+        keys[n] = NULL;
+    }
+    return keys;
+}
 
 static void read_limits(const cJSON *obj, gate_kind kind, const char *file, const char *where,
                         gate *g, ao_error *e)
@@ -214,7 +226,7 @@ static gate *read_gates(const cJSON *root, const char *file, int *count, ao_erro
         if (dst->select) {
             char w[48];
             snprintf(w, sizeof w, "%s.select", where);
-            jsonout_check_keys(dst->select, SELECT_KEYS, file, w, &e);
+            jsonout_check_keys(dst->select, select_keys(), file, w, &e);
         }
         for (gate_kind kind = GATE_MAX; kind <= GATE_STABLE; kind++) {
             char w[48];

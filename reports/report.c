@@ -100,10 +100,28 @@ static int by_time(const void *a, const void *b)
     return (x->seconds > y->seconds) - (x->seconds < y->seconds);
 }
 
+/* A point's sample count: a built-in method's first setting (the design's
+ * kernel), a user shader's kernel. */
+static int sample_count(const sweep_point *q)
+{
+    return q->renderer ? q->kernel : (int)q->params[0];
+}
+
+/* The design's SSAO at the design's settings but (maybe) its kernel. */
+static int design_but_kernel(const sweep_point *q, const sweep_point *D)
+{
+    if (q->converged || q->renderer || q->method != SSAO_METHOD_SSAO)
+        return 0;
+    for (int k = 1; k < SWEEP_MAX_PARAMS; k++)
+        if (q->params[k] != D->params[k])
+            return 0;
+    return 1;
+}
+
 static int by_kernel(const void *a, const void *b)
 {
     const report_row *x = *(const report_row *const *)a, *y = *(const report_row *const *)b;
-    return (x->pt->kernel > y->pt->kernel) - (x->pt->kernel < y->pt->kernel);
+    return (sample_count(x->pt) > sample_count(y->pt)) - (sample_count(x->pt) < sample_count(y->pt));
 }
 
 static int by_radius(const void *a, const void *b)
@@ -304,7 +322,7 @@ static int write_scene_data(const char *dir, const report_scene *s, int *blocks,
         report_short_label(r->plan, r->pt, lab, sizeof lab);
         blocks[BLOCK_SETTINGS]++;
         fprintf(f, "%.6g %.6g %.6g %.6g %.6g %d %g %.6g %.6g %d \"%s\" %.6g %.6g %.6g %d\n", r->seconds * 1e3,
-                r->err, r->rmse, r->banding, r->noise, r->pt->kernel, r->pt->radius_scale,
+                r->err, r->rmse, r->banding, r->noise, sample_count(r->pt), r->pt->radius_scale,
                 r->method, r->sampling, r->pareto, lab, r->t_lo * 1e3, r->t_hi * 1e3, r->fetches,
                 r->pt->is_default);
     }
@@ -334,14 +352,13 @@ static int write_scene_data(const char *dir, const report_scene *s, int *blocks,
         int nl = 0;
         for (int i = 0; i < s->n; i++) {
             const sweep_point *q = s->rows[i].pt;
-            if (!q->converged && !q->renderer && q->method == SSAO_METHOD_SSAO && q->radius_scale == 1.0 &&
-                q->range_check == D.range_check && q->bias == D.bias &&
+            if (design_but_kernel(q, &D) && q->radius_scale == 1.0 &&
                 q->noise == pairs[pi][0] && q->blur == pairs[pi][1])
                 line[nl++] = &s->rows[i];
         }
         qsort(line, (size_t)nl, sizeof *line, by_kernel);
         for (int i = 0; i < nl; i++)
-            fprintf(f, "%d %.6g %.6g %.6g\n", line[i]->pt->kernel, line[i]->err,
+            fprintf(f, "%d %.6g %.6g %.6g\n", sample_count(line[i]->pt), line[i]->err,
                     line[i]->banding, line[i]->noise);
         blocks[BLOCK_KERNEL_FIRST + pi] = nl;
         if (nl == 0) /* keeps an empty block a block: gnuplot's index counts them */
@@ -352,9 +369,8 @@ static int write_scene_data(const char *dir, const report_scene *s, int *blocks,
     int nl = 0;
     for (int i = 0; line && i < s->n; i++) {
         const sweep_point *q = s->rows[i].pt;
-        if (!q->converged && !q->renderer && q->method == SSAO_METHOD_SSAO && q->kernel == D.kernel &&
-            q->noise == D.noise && q->blur == D.blur && q->range_check == D.range_check &&
-            q->bias == D.bias)
+        if (design_but_kernel(q, &D) && q->params[0] == D.params[0] && q->noise == D.noise &&
+            q->blur == D.blur)
             line[nl++] = &s->rows[i];
     }
     if (line)
@@ -472,7 +488,7 @@ static void plot_scene(FILE *g, const report_scene *s, const int *blocks)
     if (blocks[BLOCK_RADIUS] > 1) { /* a line needs two radii */
         const sweep_point D = sweep_design_point(0);
         char t[64];
-        snprintf(t, sizeof t, "kernel %d, noise %d, blur %d", D.kernel, D.noise, D.blur);
+        snprintf(t, sizeof t, "kernel %d, noise %d, blur %d", sample_count(&D), D.noise, D.blur);
         const char *const one[1] = {t};
         fprintf(g, "set output '%s-radius.png'\n", st);
         fprintf(g, "set multiplot layout 1,%d", panels);

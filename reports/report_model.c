@@ -382,7 +382,7 @@ void report_model_destroy(report_model *m)
     free(m);
 }
 
-/* "k20 n4 b4", "hbao d8x4 n4 b4", "gtao s4x4 n4 b4": the settings that
+/* "k20 n4 b4", "hbao d8x4 n4 b4", "gtao sl4x4 n4 b4": the settings that
  * differ across a scene, short; every method but the design's says its
  * name first. */
 void report_short_label(const sweep_plan *p, const sweep_point *q, char *out, size_t size)
@@ -396,7 +396,7 @@ void report_short_label(const sweep_plan *p, const sweep_point *q, char *out, si
          * blur where they are not the design's, every parameter. */
         const sweep_point D = sweep_design_point(0);
         size_t k = (size_t)snprintf(out, size, "%s", own->name);
-        if (own->kind == SWEEP_RENDERER_SHADER && (q->kernel != D.kernel || q->noise != D.noise ||
+        if (own->kind == SWEEP_RENDERER_SHADER && (q->kernel != (int)D.params[0] || q->noise != D.noise ||
                                                    q->blur != D.blur))
             k += (size_t)snprintf(out + k, k < size ? size - k : 0, " k%d n%s b%s", q->kernel, n, b);
         if (q->radius_scale != 1.0)
@@ -406,28 +406,29 @@ void report_short_label(const sweep_plan *p, const sweep_point *q, char *out, si
                                   q->params[i]);
         return;
     }
-    if (q->method != SSAO_METHOD_SSAO) {
-        const sweep_point M = sweep_method_point(q->method, 0);
-        char extra[64] = "";
-        if (q->radius_scale != 1.0)
-            snprintf(extra, sizeof extra, " r%gx", q->radius_scale);
-        if (q->method == SSAO_METHOD_HBAO && q->angle_bias != M.angle_bias)
-            snprintf(extra + strlen(extra), sizeof extra - strlen(extra), " ab%g", q->angle_bias);
-        if (q->method == SSAO_METHOD_GTAO && q->falloff != M.falloff)
-            snprintf(extra + strlen(extra), sizeof extra - strlen(extra), " f%g", q->falloff);
-        snprintf(out, size, "%s %s%dx%d n%s b%s%s", ssao_method_name(q->method),
-                 q->method == SSAO_METHOD_HBAO ? "d" : "s", q->directions, q->steps, n, b, extra);
-        return;
-    }
-    const sweep_point D = sweep_design_point(0);
-    char extra[64] = "";
-    if (q->range_check != D.range_check)
-        snprintf(extra, sizeof extra, " %s", ssao_range_name(q->range_check));
+    /* A built-in method: its name (not the design's), its early settings
+     * as "d8x4", noise and blur, then the radius and each late setting
+     * that is not the method's default. */
+    const ssao_method_info *mi = ssao_method_get(q->method);
+    const sweep_point M = sweep_method_point(q->method, 0);
+    size_t k = (size_t)snprintf(out, size, "%s%s", q->method == SSAO_METHOD_SSAO ? "" : mi->name,
+                                q->method == SSAO_METHOD_SSAO ? "" : " ");
+    for (int i = 0, first = 1; i < mi->param_count; i++)
+        if (!mi->param[i].late) {
+            char v[40];
+            ssao_param_format(&mi->param[i], q->params[i], 0, v, sizeof v);
+            k += (size_t)snprintf(out + k, k < size ? size - k : 0, "%s%s", first ? mi->param[i].tag : "x", v);
+            first = 0;
+        }
+    k += (size_t)snprintf(out + k, k < size ? size - k : 0, " n%s b%s", n, b);
     if (q->radius_scale != 1.0)
-        snprintf(extra + strlen(extra), sizeof extra - strlen(extra), " r%gx", q->radius_scale);
-    if (q->bias != D.bias)
-        snprintf(extra + strlen(extra), sizeof extra - strlen(extra), " d%g", q->bias);
-    snprintf(out, size, "k%d n%s b%s%s", q->kernel, n, b, extra);
+        k += (size_t)snprintf(out + k, k < size ? size - k : 0, " r%gx", q->radius_scale);
+    for (int i = 0; i < mi->param_count; i++)
+        if (mi->param[i].late && q->params[i] != M.params[i]) {
+            char v[40];
+            ssao_param_format(&mi->param[i], q->params[i], 0, v, sizeof v);
+            k += (size_t)snprintf(out + k, k < size ? size - k : 0, " %s%s", mi->param[i].tag, v);
+        }
 }
 
 /* "points/SCENE/IDSUFFIX", the scene's name and the id percent-encoded. */

@@ -28,9 +28,10 @@
     "{\"kernel\": [8, 20, 64, 128], \"noise\": [4, \"off\"], \"blur\": [4, \"off\"],"       \
     " \"grid\": [\"kernel\", \"noise\", \"blur\"], \"radius_scale\": [0.5, 1, 2],"           \
     " \"range_check\": [\"smooth\", \"hard\", \"off\"], \"bias\": [0, 0.025, 0.1],"        \
-    " \"repeat\": 3, \"seed\": 1, \"method\": [\"ssao\", \"hbao\", \"gtao\"],"              \
+    " \"repeat\": 3, \"seed\": 1, \"method\": [\"ssao\", \"hbao\", \"gtao\", \"alchemy\"],"              \
     " \"hbao\": {\"directions\": [4, 8], \"steps\": [4], \"radius_scale\": [1]},"            \
-    " \"gtao\": {\"slices\": [2, 4], \"steps\": [4], \"radius_scale\": [1]}}"
+    " \"gtao\": {\"slices\": [2, 4], \"steps\": [4], \"radius_scale\": [1]},"          \
+    " \"alchemy\": {\"samples\": [8, 16], \"radius_scale\": [1]}}"
 
 /* A sweep's own renderers (reports/README.md, "Your own AO"): a user AO
  * shader run by the built-in renderer ("ssao.custom"), or a command that
@@ -86,32 +87,30 @@ typedef struct sweep_point {
     int scene;           /* index into plan->scenes */
     char id[160];        /* file-name-safe, unique within its scene */
     int renderer;        /* 0: the built-in renderer's `method`; k: plan->renderers[k - 1] */
-    double params[SWEEP_MAX_PARAMS]; /* that renderer's parameters, in its order */
-    int converged;       /* the converged SSAO of this radius */
+    ssao_method method;  /* the built-in renderer's estimator (a user shader runs as ssao) */
+    /* Renderer 0: the method's settings in its table's order (ssao_method.h:
+     * SSAO_METHODS[method].param); a renderer of the sweep's own: its
+     * parameters, in its order. */
+    double params[SWEEP_MAX_PARAMS];
+    int converged;       /* the method's converged twin of this radius */
     int is_default;      /* the design's defaults */
-    int kernel;
+    int kernel;          /* a user shader's hemisphere kernel (u_kernel_size); else 0 */
     double radius_scale; /* times the scene's ao_radius */
     double radius;       /* world units */
     int noise, blur;     /* -1 = off */
-    ssao_range range_check;
-    double bias;
     uint32_t seed;       /* kernel and noise; one of plan->seeds */
     int first_seed;      /* seed == plan->seeds[0]: the point that speaks for its settings */
-    ssao_method method;  /* the estimator; HBAO and GTAO use the four below instead of
-                          * kernel, range check and bias (0 for SSAO) */
-    int directions;      /* HBAO directions, GTAO slices */
-    int steps;
-    double angle_bias;   /* HBAO */
-    double falloff;      /* GTAO */
 } sweep_point;
 
-/* A point's numbers as plan.json keeps them (its scene index and id
- * aside), in this order: plan.json and the point's record
+/* A point's numbers as plan.json keeps them (its scene index, id and
+ * params aside), in this order: plan.json and the point's record
  * (sweep_point_record) both follow it. */
 #define SWEEP_POINT_NUMBERS(X)                                                             \
     X(converged) X(is_default) X(kernel) X(radius_scale) X(radius) X(noise) X(blur)        \
-    X(range_check) X(bias) X(seed) X(first_seed) X(method) X(directions) X(steps)          \
-    X(angle_bias) X(falloff) X(renderer)
+    X(seed) X(first_seed) X(method) X(renderer)
+/* plan.json's "format": a plan of another is refused by name (format 1,
+ * before the method table, kept each method's settings by field). */
+#define SWEEP_PLAN_FORMAT 2
 
 /* One view of one scene: every view of a sweep file's scene is its own
  * sweep_scene (its own reference, rows and images), named SCENE-VIEW. */

@@ -20,15 +20,33 @@
 
 /* ---- results ------------------------------------------------------------ */
 
-/* The columns of results.csv: settings, then metrics, then cost. */
-static const char *const CSV_SETTINGS[] = {"method", "kernel", "radius_scale", "radius", "noise",
-                                           "blur", "range_check", "bias", "seed", "directions",
-                                           "slices", "steps", "angle_bias", "falloff"};
-/* Named apart from the metrics of the same name (noise, bias). */
-static const char *const CSV_SETTING_COLUMNS[] = {"method", "kernel", "radius_scale", "radius",
-                                                  "noise_size", "blur_size", "range_check",
-                                                  "depth_bias", "seed", "directions", "slices",
-                                                  "steps", "angle_bias", "falloff"};
+/* The columns of results.csv: settings (what all methods share, then
+ * every method's by its table), then metrics, then cost. */
+static const char *const CSV_COMMON[] = {"method", "radius_scale", "radius", "noise", "blur",
+                                         "seed"};
+/* A setting's column where a metric has its name (noise, bias). */
+static const char *csv_column(const char *key)
+{
+    static const char *const renamed[][2] = {
+        {"noise", "noise_size"}, {"blur", "blur_size"}, {"bias", "depth_bias"}};
+    for (size_t i = 0; i < sizeof renamed / sizeof *renamed; i++)
+        if (strcmp(key, renamed[i][0]) == 0)
+            return renamed[i][1];
+    return key;
+}
+
+/* Every setting's key, in column order; returns the count. */
+static int csv_settings(const char *keys[])
+{
+    int n = 0;
+    for (size_t i = 0; i < sizeof CSV_COMMON / sizeof *CSV_COMMON; i++)
+        keys[n++] = CSV_COMMON[i];
+    const char *own[SSAO_SETTING_KEYS_MAX];
+    int no = ssao_method_setting_keys(own);
+    for (int i = 0; i < no; i++)
+        keys[n++] = own[i];
+    return n;
+}
 #define CSV_METRIC(name, csv, dir, value) csv ? #name : NULL,
 static const char *const CSV_METRICS[] = {METRIC_FIELDS(CSV_METRIC)};
 #undef CSV_METRIC
@@ -156,9 +174,11 @@ int sweep_collect(const char *dir, ao_error *err)
     if (rc == 0 && !f)
         rc = -1;
     if (f) {
+        const char *settings[16 + SSAO_SETTING_KEYS_MAX];
+        int nset = csv_settings(settings);
         fputs("scene,id,converged,is_default", f);
-        for (size_t i = 0; i < sizeof CSV_SETTINGS / sizeof *CSV_SETTINGS; i++)
-            fprintf(f, ",%s", CSV_SETTING_COLUMNS[i]);
+        for (int i = 0; i < nset; i++)
+            fprintf(f, ",%s", csv_column(settings[i]));
         for (size_t i = 0; i < sizeof CSV_METRICS / sizeof *CSV_METRICS; i++)
             if (CSV_METRICS[i])
                 fprintf(f, ",%s", CSV_METRICS[i]);
@@ -175,8 +195,8 @@ int sweep_collect(const char *dir, ao_error *err)
             csv_value(f, cJSON_GetObjectItemCaseSensitive(row, "id"));
             fprintf(f, ",%d,%d", cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(row, "converged")),
                     cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(row, "is_default")));
-            for (size_t i = 0; i < sizeof CSV_SETTINGS / sizeof *CSV_SETTINGS; i++)
-                csv_value(f, cJSON_GetObjectItemCaseSensitive(s, CSV_SETTINGS[i]));
+            for (int i = 0; i < nset; i++)
+                csv_value(f, cJSON_GetObjectItemCaseSensitive(s, settings[i]));
             for (size_t i = 0; i < sizeof CSV_METRICS / sizeof *CSV_METRICS; i++)
                 if (CSV_METRICS[i])
                     csv_value(f, cJSON_GetObjectItemCaseSensitive(m, CSV_METRICS[i]));

@@ -29,31 +29,27 @@
 
 sweep_point sweep_method_point(ssao_method method, uint32_t seed)
 {
-    /* The renderer's own defaults (ssao/README.md). */
+    /* The renderer's own defaults (ssao/README.md, ssao_method.c). */
     ssao_desc d = ssao_desc_resolve((ssao_desc){.method = method});
-    sweep_point pt = {.kernel = d.kernel_size, .radius_scale = 1.0, .noise = d.noise_size,
-                      .blur = d.blur_size, .range_check = d.range_check, .bias = d.bias,
+    sweep_point pt = {.radius_scale = 1.0, .noise = d.noise_size, .blur = d.blur_size,
                       .seed = seed, .first_seed = 1, .method = method};
-    if (method != SSAO_METHOD_SSAO) {
-        /* Kernel, range check and bias are not theirs: held at 0. */
-        pt.kernel = 0, pt.range_check = SSAO_RANGE_SMOOTH, pt.bias = 0;
-        pt.directions = d.directions, pt.steps = d.steps;
-        pt.angle_bias = method == SSAO_METHOD_HBAO ? d.angle_bias : 0;
-        pt.falloff = method == SSAO_METHOD_GTAO ? d.falloff : 0;
-    }
+    for (int k = 0; k < SSAO_METHODS[method].param_count; k++)
+        pt.params[k] = d.param[k];
     return pt;
 }
 
 /* The first point of a sweep's own renderer: its parameters at their
- * first values; a shader's built-in settings are the design's, a command's
- * none (the renderer draws its own). */
+ * first values; a shader runs as the design's SSAO (its kernel, noise and
+ * blur), a command draws what it draws. */
 static sweep_point renderer_point(const sweep_plan *p, int ri, uint32_t seed)
 {
     const sweep_renderer *r = &p->renderers[ri];
     sweep_point pt = {.radius_scale = 1.0, .noise = -1, .blur = -1, .seed = seed,
                       .first_seed = 1};
-    if (r->kind == SWEEP_RENDERER_SHADER)
-        pt = sweep_method_point(SSAO_METHOD_SSAO, seed);
+    if (r->kind == SWEEP_RENDERER_SHADER) {
+        ssao_desc d = ssao_desc_resolve((ssao_desc){0});
+        pt.kernel = ssao_desc_kernel(&d), pt.noise = d.noise_size, pt.blur = d.blur_size;
+    }
     pt.renderer = ri + 1;
     memcpy(pt.params, r->defaults, sizeof pt.params);
     return pt;
@@ -81,15 +77,13 @@ ssao_desc sweep_point_desc(const sweep_point *q)
 {
     ssao_desc d = {.method = q->method, .radius = q->radius, .noise_size = q->noise,
                    .blur_size = q->blur, .seed = q->seed};
-    if (q->method == SSAO_METHOD_SSAO) {
-        d.kernel_size = q->kernel, d.has_bias = 1, d.bias = q->bias;
-        d.range_check = q->range_check;
-    } else {
-        d.directions = q->directions, d.steps = q->steps;
-        if (q->method == SSAO_METHOD_HBAO)
-            d.angle_bias = q->angle_bias, d.has_angle_bias = 1;
-        else
-            d.falloff = q->falloff, d.has_falloff = 1;
+    const ssao_method_info *mi = ssao_method_get(q->method);
+    if (q->renderer == 0 && mi) {
+        for (int k = 0; k < mi->param_count; k++)
+            d.param[k] = q->params[k];
+        d.param_given = (1u << mi->param_count) - 1;
+    } else if (q->kernel > 0) {
+        ssao_desc_set(&d, "kernel", q->kernel); /* a user shader's kernel */
     }
     return d;
 }
@@ -98,9 +92,6 @@ int sweep_same_settings(const sweep_point *a, const sweep_point *b, int with_see
 {
     return a->converged == b->converged && a->method == b->method && a->kernel == b->kernel &&
            a->radius_scale == b->radius_scale && a->noise == b->noise && a->blur == b->blur &&
-           a->range_check == b->range_check && a->bias == b->bias &&
-           a->directions == b->directions && a->steps == b->steps &&
-           a->angle_bias == b->angle_bias && a->falloff == b->falloff &&
            a->renderer == b->renderer && memcmp(a->params, b->params, sizeof a->params) == 0 &&
            (!with_seed || a->seed == b->seed);
 }
@@ -112,72 +103,59 @@ typedef struct axis {
     int in_grid;
 } axis;
 
-enum {
-    AX_KERNEL, AX_RADIUS, AX_NOISE, AX_BLUR, AX_RANGE, AX_BIAS, /* the design's SSAO */
-    AX_DIRECTIONS, AX_STEPS, AX_ANGLE_BIAS, AX_FALLOFF,         /* HBAO and GTAO */
-    AX_COUNT,
-    AX_ALL = AX_COUNT + SWEEP_MAX_PARAMS /* then a renderer's own parameters */
-};
+/* A method's axes: what every method has, a user shader's kernel, then
+ * the point's params[] (a built-in method's settings, by its table; a
+ * renderer's own parameters). */
+enum { AX_RADIUS, AX_NOISE, AX_BLUR, AX_KERNEL, AX_PARAM, AX_ALL = AX_PARAM + SWEEP_MAX_PARAMS };
 /* What a plan's methods are while it is read: the built-in estimators
  * (0 .. SSAO_METHOD_COUNT - 1), then the sweep's own renderers. */
 #define KM_COUNT (SSAO_METHOD_COUNT + SWEEP_MAX_RENDERERS)
+_Static_assert(SSAO_METHOD_MAX_PARAMS <= SWEEP_MAX_PARAMS, "a method's settings fit params[]");
 
-static const char *const AXIS_KEYS[AX_COUNT] = {
-    "kernel", "radius_scale", "noise", "blur", "range_check", "bias",
-    "directions", "steps", "angle_bias", "falloff"};
+static const char *const AXIS_KEYS[AX_PARAM] = {"radius_scale", "noise", "blur", "kernel"};
+
+/* The built-in method's table parameter of axis a, or NULL. */
+static const ssao_param *method_param(int km, int a)
+{
+    if (km >= SSAO_METHOD_COUNT || a < AX_PARAM)
+        return NULL;
+    const ssao_method_info *mi = &SSAO_METHODS[km];
+    return a - AX_PARAM < mi->param_count ? &mi->param[a - AX_PARAM] : NULL;
+}
 
 /* The axes of each method, in its block of the sweep file ("ssao", or
- * "hbao" and "gtao" inside it); radius_scale is the ssao block's for all. */
+ * "hbao" and the others inside it); radius_scale is the ssao block's for all. */
 static int method_has_axis(const sweep_plan *p, int km, int a)
 {
     if (km >= SSAO_METHOD_COUNT) {
         const sweep_renderer *r = &p->renderers[km - SSAO_METHOD_COUNT];
-        if (a >= AX_COUNT)
-            return a - AX_COUNT < r->param_count;
+        if (a >= AX_PARAM)
+            return a - AX_PARAM < r->param_count;
         /* A shader may read the design's kernel and noise and be blurred;
          * a command draws what it draws. */
-        return a == AX_RADIUS || (r->kind == SWEEP_RENDERER_SHADER &&
-                                  (a == AX_KERNEL || a == AX_NOISE || a == AX_BLUR));
+        return a == AX_RADIUS || r->kind == SWEEP_RENDERER_SHADER;
     }
-    if (a >= AX_COUNT)
-        return 0;
-    ssao_method m = (ssao_method)km;
-    switch (m) {
-    case SSAO_METHOD_HBAO:
-        return a == AX_NOISE || a == AX_BLUR || a == AX_DIRECTIONS || a == AX_STEPS ||
-               a == AX_ANGLE_BIAS;
-    case SSAO_METHOD_GTAO:
-        return a == AX_NOISE || a == AX_BLUR || a == AX_DIRECTIONS || a == AX_STEPS ||
-               a == AX_FALLOFF;
-    default:
-        return a <= AX_BIAS;
-    }
+    return a == AX_RADIUS || a == AX_NOISE || a == AX_BLUR || method_param(km, a) != NULL;
 }
 
-/* GTAO calls its directions slices. */
 static const char *axis_key(const sweep_plan *p, int km, int a)
 {
-    if (a >= AX_COUNT)
-        return km >= SSAO_METHOD_COUNT ? p->renderers[km - SSAO_METHOD_COUNT].params[a - AX_COUNT]
-                                       : "";
-    return km == SSAO_METHOD_GTAO && a == AX_DIRECTIONS ? "slices" : AXIS_KEYS[a];
+    if (a < AX_PARAM)
+        return AXIS_KEYS[a];
+    if (km >= SSAO_METHOD_COUNT)
+        return p->renderers[km - SSAO_METHOD_COUNT].params[a - AX_PARAM];
+    const ssao_param *mp = method_param(km, a);
+    return mp ? mp->key : "";
 }
 
 static double point_value(const sweep_point *d, int a)
 {
-    if (a >= AX_COUNT)
-        return d->params[a - AX_COUNT];
     switch (a) {
-    case AX_KERNEL: return d->kernel;
     case AX_RADIUS: return d->radius_scale;
     case AX_NOISE: return d->noise;
     case AX_BLUR: return d->blur;
-    case AX_RANGE: return d->range_check;
-    case AX_BIAS: return d->bias;
-    case AX_DIRECTIONS: return d->directions;
-    case AX_STEPS: return d->steps;
-    case AX_ANGLE_BIAS: return d->angle_bias;
-    default: return d->falloff;
+    case AX_KERNEL: return d->kernel;
+    default: return d->params[a - AX_PARAM];
     }
 }
 
@@ -215,7 +193,8 @@ static void read_axis(const sweep_plan *p, const cJSON *v, int km, int a, const 
         char w[160];
         snprintf(w, sizeof w, "%s[%d]", where, i);
         double x = 0;
-        if (a == AX_RANGE) {
+        const ssao_param *mp = method_param(km, a);
+        if (mp && mp->type == SSAO_PARAM_RANGE) {
             ssao_range k;
             if (!cJSON_IsString(e) || ssao_range_from_name(e->valuestring, &k) != 0) {
                 ao_error_add(err, AO_ERR_INPUT, "%s: %s: expected \"smooth\", \"hard\" or \"off\"",
@@ -229,29 +208,23 @@ static void read_axis(const sweep_plan *p, const cJSON *v, int km, int a, const 
                 continue;
             }
             x = -1;
-        } else if (a >= AX_COUNT) {
+        } else if (mp) {
+            /* The range the render flag takes (one table: ssao_method.c). */
+            if (!jsonout_get_number(e, mp->min, mp->max, mp->type == SSAO_PARAM_INT, file, w, &x,
+                                    err))
+                continue;
+        } else if (a >= AX_PARAM) {
             /* A shader's float uniform, a command's number. */
             if (!jsonout_get_number(e, -1e30, 1e30, 0, file, w, &x, err))
                 continue;
         } else if (a == AX_KERNEL) {
-            if (!jsonout_get_number(e, 1, 65536, 1, file, w, &x, err))
+            const ssao_param *kp = &SSAO_METHODS[SSAO_METHOD_SSAO].param[0];
+            if (!jsonout_get_number(e, kp->min, kp->max, 1, file, w, &x, err))
                 continue;
-        } else if (a == AX_NOISE || a == AX_BLUR || a == AX_DIRECTIONS) {
+        } else if (a == AX_NOISE || a == AX_BLUR) {
             if (!jsonout_get_number(e, 1, 64, 1, file, w, &x, err))
                 continue;
-        } else if (a == AX_STEPS) {
-            if (!jsonout_get_number(e, 1, 256, 1, file, w, &x, err))
-                continue;
-        } else if (a == AX_RADIUS) {
-            if (!jsonout_get_number(e, 1e-6, 1e6, 0, file, w, &x, err))
-                continue;
-        } else if (a == AX_ANGLE_BIAS) {
-            if (!jsonout_get_number(e, 0, 1.5, 0, file, w, &x, err))
-                continue;
-        } else if (a == AX_FALLOFF) {
-            if (!jsonout_get_number(e, 1e-6, 1, 0, file, w, &x, err))
-                continue;
-        } else if (!jsonout_get_number(e, 0, 1e6, 0, file, w, &x, err)) {
+        } else if (!jsonout_get_number(e, 1e-6, 1e6, 0, file, w, &x, err)) { /* radius_scale */
             continue;
         }
         /* Ids write values as %g: two values that print alike would be one
@@ -276,19 +249,16 @@ static void read_axis(const sweep_plan *p, const cJSON *v, int km, int a, const 
 
 /* Does a scene declare this parameter meaningful? "" = all are. A scene's
  * "kernel" (the sample count), "bias" and "range_check" (how near samples
- * must be) stand for HBAO's and GTAO's counterparts too, which it may also
- * name itself. */
-static int scene_sweeps(const sweep_scene *d, const char *key)
+ * must be) stand for the other methods' counterparts too (each setting's
+ * scene_alias in ssao_method.c), which it may also name itself. */
+static int scene_sweeps(const sweep_scene *d, int km, int a, const char *key)
 {
-    static const char *const alias[][2] = {
-        {"radius_scale", "radius"}, {"directions", "kernel"}, {"slices", "kernel"},
-        {"steps", "kernel"},        {"angle_bias", "bias"},   {"falloff", "range_check"}};
     if (strlist_has(d->params, key))
         return 1;
-    for (size_t i = 0; i < sizeof alias / sizeof *alias; i++)
-        if (strcmp(key, alias[i][0]) == 0)
-            return strlist_has(d->params, alias[i][1]);
-    return 0;
+    if (a == AX_RADIUS)
+        return strlist_has(d->params, "radius");
+    const ssao_param *mp = method_param(km, a);
+    return mp && mp->scene_alias && strlist_has(d->params, mp->scene_alias);
 }
 
 /* "NAME-rs1-u_strength0.5": a sweep's own renderer's points say its name
@@ -315,42 +285,42 @@ static void renderer_point_id(const sweep_plan *p, sweep_point *pt)
 #undef ADD
 }
 
+/* A built-in method's point: its prefix, its early settings, radius,
+ * noise and blur, its late settings ("hbao-d8-st4-rs1-n4-b4-ab0.1"; the
+ * design's SSAO "k20-rs1-n4-b4-smooth-d0.025", as its ids always were). */
 static void point_id(const sweep_plan *p, sweep_point *pt)
 {
     if (pt->renderer) {
         renderer_point_id(p, pt);
         return;
     }
-    char noise[16], blur[16];
-    if (pt->noise < 0)
-        snprintf(noise, sizeof noise, "off");
-    else
-        snprintf(noise, sizeof noise, "%d", pt->noise);
-    if (pt->blur < 0)
-        snprintf(blur, sizeof blur, "off");
-    else
-        snprintf(blur, sizeof blur, "%d", pt->blur);
-    /* The design's SSAO keeps the ids it always had; the others say their
-     * method first. */
-    const char *m = ssao_method_name(pt->method);
-    if (pt->converged && pt->method == SSAO_METHOD_SSAO)
-        snprintf(pt->id, sizeof pt->id, "converged-rs%g", pt->radius_scale);
-    else if (pt->converged)
-        snprintf(pt->id, sizeof pt->id, "%s-converged-rs%g", m, pt->radius_scale);
-    else if (pt->method == SSAO_METHOD_HBAO)
-        snprintf(pt->id, sizeof pt->id, "hbao-d%d-st%d-rs%g-n%s-b%s-ab%g", pt->directions,
-                 pt->steps, pt->radius_scale, noise, blur, pt->angle_bias);
-    else if (pt->method == SSAO_METHOD_GTAO)
-        snprintf(pt->id, sizeof pt->id, "gtao-sl%d-st%d-rs%g-n%s-b%s-f%g", pt->directions,
-                 pt->steps, pt->radius_scale, noise, blur, pt->falloff);
-    else
-        snprintf(pt->id, sizeof pt->id, "k%d-rs%g-n%s-b%s-%s-d%g", pt->kernel, pt->radius_scale,
-                 noise, blur, ssao_range_name(pt->range_check), pt->bias);
-    /* The first seed's ids carry no seed: a one-seed sweep's ids stay short. */
-    if (!pt->first_seed) {
-        size_t n = strlen(pt->id);
-        snprintf(pt->id + n, sizeof pt->id - n, "-s%u", pt->seed);
+    const ssao_method_info *mi = &SSAO_METHODS[pt->method];
+    size_t n = 0, size = sizeof pt->id;
+#define ADD(...) n += (size_t)snprintf(pt->id + n, n < size ? size - n : 0, __VA_ARGS__)
+    ADD("%s", mi->id_prefix);
+    if (pt->converged) {
+        ADD("converged-rs%g", pt->radius_scale);
+    } else {
+        for (int late = 0; late < 2; late++) {
+            if (late) {
+                ADD("-rs%g", pt->radius_scale);
+                ADD(pt->noise < 0 ? "-noff" : "-n%d", pt->noise);
+                ADD(pt->blur < 0 ? "-boff" : "-b%d", pt->blur);
+            }
+            for (int k = 0, first = 1; k < mi->param_count; k++) {
+                if (mi->param[k].late != late)
+                    continue;
+                char v[40];
+                ssao_param_format(&mi->param[k], pt->params[k], 0, v, sizeof v);
+                ADD("%s%s%s", late || !first ? "-" : "", mi->param[k].tag, v);
+                first = 0;
+            }
+        }
     }
+    /* The first seed's ids carry no seed: a one-seed sweep's ids stay short. */
+    if (!pt->first_seed)
+        ADD("-s%u", pt->seed);
+#undef ADD
 }
 
 /* The plan's points while they are made: their array's room, and a hash
@@ -386,9 +356,6 @@ static uint64_t point_hash(const sweep_point *q)
     h = mix(h, (uint64_t)q->converged), h = mix(h, (uint64_t)q->method);
     h = mix(h, (uint64_t)q->kernel), h = mix(h, dbits(q->radius_scale));
     h = mix(h, (uint64_t)(int64_t)q->noise), h = mix(h, (uint64_t)(int64_t)q->blur);
-    h = mix(h, (uint64_t)q->range_check), h = mix(h, dbits(q->bias));
-    h = mix(h, (uint64_t)q->directions), h = mix(h, (uint64_t)q->steps);
-    h = mix(h, dbits(q->angle_bias)), h = mix(h, dbits(q->falloff));
     h = mix(h, (uint64_t)q->renderer);
     for (int k = 0; k < SWEEP_MAX_PARAMS; k++)
         h = mix(h, dbits(q->params[k]));
@@ -457,26 +424,19 @@ static int add_point(sweep_plan *p, point_set *ps, const sweep_point *pt)
 
 static void set_axis(sweep_point *pt, int a, double x)
 {
-    if (a >= AX_COUNT) {
-        pt->params[a - AX_COUNT] = x;
-        return;
-    }
     switch (a) {
-    case AX_KERNEL: pt->kernel = (int)x; break;
     case AX_RADIUS: pt->radius_scale = x; break;
     case AX_NOISE: pt->noise = (int)x; break;
     case AX_BLUR: pt->blur = (int)x; break;
-    case AX_RANGE: pt->range_check = (ssao_range)x; break;
-    case AX_BIAS: pt->bias = x; break;
-    case AX_DIRECTIONS: pt->directions = (int)x; break;
-    case AX_STEPS: pt->steps = (int)x; break;
-    case AX_ANGLE_BIAS: pt->angle_bias = x; break;
-    default: pt->falloff = x; break;
+    case AX_KERNEL: pt->kernel = (int)x; break;
+    default: pt->params[a - AX_PARAM] = x; break;
     }
 }
 
 /* The converged setting of a method: its sample counts far beyond any
- * setting's, no rotation, no blur (the method's own error alone). */
+ * setting's (the table's converged values; the sweep's converged.kernel
+ * for the design's kernel), no rotation, no blur (the method's own error
+ * alone). */
 static void make_converged(const sweep_plan *p, sweep_point *c)
 {
     c->converged = 1, c->noise = -1, c->blur = -1;
@@ -489,10 +449,10 @@ static void make_converged(const sweep_plan *p, sweep_point *c)
             c->kernel = r->converged_kernel;
         return;
     }
-    if (c->method == SSAO_METHOD_SSAO)
-        c->kernel = p->converged_kernel;
-    else
-        c->directions = c->method == SSAO_METHOD_HBAO ? 32 : 16, c->steps = 32;
+    const ssao_method_info *mi = &SSAO_METHODS[c->method];
+    for (int k = 0; k < mi->param_count; k++)
+        if (mi->param[k].converged > 0)
+            c->params[k] = mi->kernel && k == 0 ? p->converged_kernel : mi->param[k].converged;
 }
 
 /* The points of one scene and method: the full product over the grid axes
@@ -508,7 +468,9 @@ static int expand_method(sweep_plan *p, point_set *cap, int si, int km, const ax
             ax[a].v[0] = design_value(p, km, a), ax[a].n = 1, ax[a].in_grid = 0;
         /* A scene's "params" speak of the built-in settings; a renderer's
          * own are swept wherever it is. */
-        if (a < AX_COUNT && !scene_sweeps(sd, ax[a].key))
+        if (method_has_axis(p, km, a) &&
+            a < AX_PARAM + (km < SSAO_METHOD_COUNT ? SWEEP_MAX_PARAMS : 0) &&
+            !scene_sweeps(sd, km, a, ax[a].key))
             ax[a].v[0] = design_value(p, km, a), ax[a].n = 1;
     }
     const sweep_point design = kind_point(p, km, p->seeds[0]);
@@ -1335,7 +1297,7 @@ static void read_renderer_converged(sweep_renderer *r, const cJSON *b, const axi
                                     const char *file, const char *where, ao_error *e)
 {
     for (int k = 0; k < r->param_count; k++)
-        r->defaults[k] = r->converged[k] = ax[AX_COUNT + k].v[0];
+        r->defaults[k] = r->converged[k] = ax[AX_PARAM + k].v[0];
     const cJSON *c = cJSON_GetObjectItemCaseSensitive(b, "converged");
     if (!c)
         return;
@@ -1379,8 +1341,8 @@ static void read_methods(sweep_plan *p, const cJSON *ss, const char *file, ao_er
     if (v) {
         p->method_count = 0;
         if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) < 1)
-            ao_error_add(err, AO_ERR_INPUT, "%s: ssao.method: expected a list of \"ssao\", "
-                         "\"hbao\", \"gtao\"", file);
+            ao_error_add(err, AO_ERR_INPUT, "%s: ssao.method: expected a list of methods (%s)",
+                         file, ssao_method_names());
         int i = 0;
         for (const cJSON *c = cJSON_IsArray(v) ? v->child : NULL; c; c = c->next, i++) {
             ssao_method m;
@@ -1395,8 +1357,8 @@ static void read_methods(sweep_plan *p, const cJSON *ss, const char *file, ao_er
                 continue;
             }
             if (!cJSON_IsString(c) || ssao_method_from_name(c->valuestring, &m) != 0) {
-                ao_error_add(err, AO_ERR_INPUT, "%s: ssao.method[%d]: expected \"ssao\", "
-                             "\"hbao\", \"gtao\" or a method of ssao.custom or renderers", file, i);
+                ao_error_add(err, AO_ERR_INPUT, "%s: ssao.method[%d]: expected one of %s or a "
+                             "method of ssao.custom or renderers", file, i, ssao_method_names());
                 continue;
             }
             int dup = 0;
@@ -1422,7 +1384,7 @@ static void read_methods(sweep_plan *p, const cJSON *ss, const char *file, ao_er
                          file, p->renderers[k].kind == SWEEP_RENDERER_SHADER ? "ssao.custom"
                                                                              : "renderers",
                          p->renderers[k].name);
-    for (int m = SSAO_METHOD_HBAO; m < SSAO_METHOD_COUNT; m++) {
+    for (int m = SSAO_METHOD_SSAO + 1; m < SSAO_METHOD_COUNT; m++) {
         int listed = 0;
         for (int k = 0; k < p->method_count; k++)
             listed |= (int)p->methods[k] == m;
@@ -1437,17 +1399,16 @@ static void read_methods(sweep_plan *p, const cJSON *ss, const char *file, ao_er
 static void read_method_axes(const sweep_plan *p, int km, const cJSON *block, const char *name,
                              const char *file, axis ax[AX_ALL], ao_error *err)
 {
-    ssao_method m = km < SSAO_METHOD_COUNT ? (ssao_method)km : SSAO_METHOD_SSAO;
     if (km > SSAO_METHOD_SSAO && km < SSAO_METHOD_COUNT && block) {
-        static const char *const hbao_keys[] = {"directions", "steps", "angle_bias", "noise",
-                                                "blur", "radius_scale", "grid", NULL};
-        static const char *const gtao_keys[] = {"slices", "steps", "falloff", "noise", "blur",
-                                                "radius_scale", "grid", NULL};
+        /* Its own block ("ssao.hbao"): its settings and what all share. */
+        const ssao_method_info *mi = &SSAO_METHODS[km];
+        const char *keys[SSAO_METHOD_MAX_PARAMS + 5] = {"noise", "blur", "radius_scale", "grid"};
+        for (int k = 0; k < mi->param_count; k++)
+            keys[4 + k] = mi->param[k].key;
         if (!cJSON_IsObject(block))
             ao_error_add(err, AO_ERR_INPUT, "%s: %s: expected an object of lists", file, name);
         else
-            jsonout_check_keys(block, m == SSAO_METHOD_HBAO ? hbao_keys : gtao_keys, file, name,
-                               err);
+            jsonout_check_keys(block, keys, file, name, err);
     }
     const cJSON *params = km >= SSAO_METHOD_COUNT ? renderer_params(block) : NULL;
     char params_where[96]; /* "NAME.uniforms" or "NAME.params" */
@@ -1455,23 +1416,24 @@ static void read_method_axes(const sweep_plan *p, int km, const cJSON *block, co
              cJSON_GetObjectItemCaseSensitive(block, "uniforms") ? "uniforms" : "params");
     for (int a = 0; a < AX_ALL; a++) {
         int own = method_has_axis(p, km, a) || a == AX_RADIUS;
-        const cJSON *from = a >= AX_COUNT ? params : block;
+        int own_param = km >= SSAO_METHOD_COUNT && a >= AX_PARAM;
+        const cJSON *from = own_param ? params : block;
         const cJSON *v = own && cJSON_IsObject(from)
                              ? cJSON_GetObjectItemCaseSensitive(from, axis_key(p, km, a))
                              : NULL;
-        read_axis(p, v, km, a, a < AX_COUNT ? name : params_where, file, &ax[a], err);
+        read_axis(p, v, km, a, own_param ? params_where : name, file, &ax[a], err);
     }
     const cJSON *grid = cJSON_IsObject(block) ? cJSON_GetObjectItemCaseSensitive(block, "grid") : NULL;
     if (!grid) {
-        /* By default the sample counts, and for SSAO its noise and blur;
-         * a renderer's own parameters, all of them. */
-        if (km >= SSAO_METHOD_COUNT)
-            for (int a = AX_COUNT; a < AX_ALL; a++)
-                ax[a].in_grid = method_has_axis(p, km, a);
-        else if (m == SSAO_METHOD_SSAO)
-            ax[AX_KERNEL].in_grid = ax[AX_NOISE].in_grid = ax[AX_BLUR].in_grid = 1;
-        else
-            ax[AX_DIRECTIONS].in_grid = ax[AX_STEPS].in_grid = 1;
+        /* By default the sample counts, and for the design's SSAO its
+         * noise and blur; a renderer's own parameters, all of them. */
+        for (int a = AX_PARAM; a < AX_ALL; a++) {
+            const ssao_param *mp = method_param(km, a);
+            ax[a].in_grid = km >= SSAO_METHOD_COUNT ? method_has_axis(p, km, a)
+                                                    : mp && mp->converged > 0;
+        }
+        if (km < SSAO_METHOD_COUNT && SSAO_METHODS[km].kernel)
+            ax[AX_NOISE].in_grid = ax[AX_BLUR].in_grid = 1;
         return;
     }
     if (!cJSON_IsArray(grid)) {
@@ -1533,7 +1495,7 @@ static void read_seeds(sweep_plan *p, const cJSON *v, const char *path, ao_error
         for (const cJSON *c = v->child; c && i < 16; c = c->next, i++) {
             char w[48];
             snprintf(w, sizeof w, "ssao.seed[%d]", i);
-            if (!jsonout_get_number(c, 0, 4294967295.0, 1, path, w, &x, err))
+            if (!jsonout_get_number(c, 0, RNG_SEED_MAX, 1, path, w, &x, err))
                 continue;
             for (int k = 0; k < p->seed_count; k++)
                 if (p->seeds[k] == (uint32_t)x)
@@ -1543,7 +1505,7 @@ static void read_seeds(sweep_plan *p, const cJSON *v, const char *path, ao_error
         }
         if (p->seed_count == 0)
             p->seeds[0] = SSAO_DEFAULT_SEED, p->seed_count = 1;
-    } else if (v && jsonout_get_number(v, 0, 4294967295.0, 1, path, "ssao.seed", &x, err)) {
+    } else if (v && jsonout_get_number(v, 0, RNG_SEED_MAX, 1, path, "ssao.seed", &x, err)) {
         p->seeds[0] = (uint32_t)x;
     }
     p->seed = p->seeds[0];
@@ -1584,13 +1546,24 @@ sweep_plan *sweep_load_max(const char *path, int max_points, ao_error *err)
     if (!root)
         return NULL;
     sweep_plan *p = calloc(1, sizeof *p);
+    if (!p) {
+        cJSON_Delete(root);
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return NULL;
+    }
     ao_error e = {0};
     static const char *const top_keys[] = {"description", "size", "scenes", "ssao",
                                            "reference", "converged", "gl", "gpu",
                                            "renderers", NULL};
-    static const char *const ssao_keys[] = {"kernel", "radius_scale", "noise", "blur",
-                                            "range_check", "bias", "grid", "repeat", "seed",
-                                            "method", "hbao", "gtao", "custom", NULL};
+    /* The ssao block: the design's settings, what all methods share, and
+     * each other method's block by its name. */
+    const char *ssao_keys[16 + 2 * SSAO_METHOD_COUNT] = {"radius_scale", "noise", "blur", "grid",
+                                                         "repeat", "seed", "method", "custom"};
+    int nk = 8;
+    for (int k = 0; k < SSAO_METHODS[SSAO_METHOD_SSAO].param_count; k++)
+        ssao_keys[nk++] = SSAO_METHODS[SSAO_METHOD_SSAO].param[k].key;
+    for (int m = SSAO_METHOD_SSAO + 1; m < SSAO_METHOD_COUNT; m++)
+        ssao_keys[nk++] = SSAO_METHODS[m].name;
     static const char *const ref_keys[] = {"stderr", "max_spp", "seed", NULL};
     static const char *const conv_keys[] = {"kernel", NULL};
     snprintf(p->source, sizeof p->source, "%s", path);
@@ -1660,7 +1633,7 @@ sweep_plan *sweep_load_max(const char *path, int max_points, ao_error *err)
             jsonout_get_number(v, 16, 1 << 20, 1, path, "reference.max_spp", &x, &e))
             p->ref_max_spp = (int)x;
         if ((v = cJSON_GetObjectItemCaseSensitive(ref, "seed")) &&
-            jsonout_get_number(v, 0, 4294967295.0, 1, path, "reference.seed", &x, &e))
+            jsonout_get_number(v, 0, RNG_SEED_MAX, 1, path, "reference.seed", &x, &e))
             p->ref_seed = (uint32_t)x;
     }
     const cJSON *conv = cJSON_GetObjectItemCaseSensitive(root, "converged");
@@ -1784,6 +1757,7 @@ int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err)
     {
         cJSON *j = o;
         const sweep_plan *q = p;
+        cJSON_AddNumberToObject(j, "format", SWEEP_PLAN_FORMAT);
         PUT_STRING(source)
         PUT_STRING(description)
         PUT_STRING(version)
@@ -1813,12 +1787,11 @@ int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err)
         cJSON *j = cJSON_CreateObject();
         PUT_STRING(id)
         POINT_NUMBERS(PUT_NUMBER)
-        if (q->renderer) {
-            const sweep_renderer *r = &p->renderers[q->renderer - 1];
-            cJSON *pa = cJSON_AddArrayToObject(j, "params");
-            for (int k = 0; k < r->param_count; k++)
-                cJSON_AddItemToArray(pa, cJSON_CreateNumber(q->params[k]));
-        }
+        const sweep_renderer *r = sweep_point_renderer(p, q);
+        int n = r ? r->param_count : SSAO_METHODS[q->method].param_count;
+        cJSON *pa = cJSON_AddArrayToObject(j, "params");
+        for (int k = 0; k < n; k++)
+            cJSON_AddItemToArray(pa, cJSON_CreateNumber(q->params[k]));
         cJSON_AddItemToArray(pts, j);
     }
     char path[1200];
@@ -1902,10 +1875,10 @@ static int check_plan(const sweep_plan *p, const char *path, ao_error *err)
             continue;
         }
         ao_error e = {0};
-        /* Before resolving: 0 there means "the default", which a plan, all
-         * of whose settings are explicit, never writes. */
-        if (q->method == SSAO_METHOD_SSAO ? q->kernel < 1 : q->directions < 1 || q->steps < 1)
-            ao_error_set(&e, AO_ERR_INPUT, "kernel, directions, steps: a count below 1");
+        /* A user shader's kernel: 0 would mean "the default", which a plan,
+         * all of whose settings are explicit, never writes. */
+        if (r && q->kernel < 1)
+            ao_error_set(&e, AO_ERR_INPUT, "kernel: a count below 1");
         ssao_desc d = ssao_desc_resolve(sweep_point_desc(q));
         if (e.code || !(q->radius > 0 && q->radius <= 1e9) || ssao_desc_check(&d, &e) != 0) {
             ao_error_set(err, AO_ERR_INPUT, "%s: points[%d] (%s): %s", path, i, q->id,
@@ -1952,7 +1925,24 @@ sweep_plan *sweep_load_plan(const char *dir, ao_error *err)
     cJSON *o = jsonout_read(path, FS_MAX_JSON, err);
     if (!o)
         return NULL;
+    /* A plan of another format stores settings another way: refused by
+     * name, never half-read. */
+    const cJSON *fv = cJSON_GetObjectItemCaseSensitive(o, "format");
+    if (!cJSON_IsNumber(fv) || fv->valuedouble != SWEEP_PLAN_FORMAT) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: format: %s, not %d (plan.json of %s; this ssaoval "
+                     "reads only its own: run the sweep again into a new folder)", path,
+                     cJSON_IsNumber(fv) ? "another" : "none", SWEEP_PLAN_FORMAT,
+                     cJSON_IsNumber(fv) ? "another ssaoval"
+                                        : "an ssaoval before the method table");
+        cJSON_Delete(o);
+        return NULL;
+    }
     sweep_plan *p = calloc(1, sizeof *p);
+    if (!p) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        cJSON_Delete(o);
+        return NULL;
+    }
     const cJSON *sc = cJSON_GetObjectItemCaseSensitive(o, "scenes");
     const cJSON *pts = cJSON_GetObjectItemCaseSensitive(o, "points");
     int ns = cJSON_GetArraySize(sc), np = cJSON_GetArraySize(pts);

@@ -11,7 +11,8 @@
 #include "sweep.h"
 
 /* The point's settings as one canonical string: every number plan.json
- * keeps (round-trip exact), then its renderer's parameters. */
+ * keeps (round-trip exact), then its method's settings or its renderer's
+ * parameters, by name. */
 static void point_text(const sweep_plan *p, const sweep_point *q, char *out, size_t size)
 {
     size_t at = 0;
@@ -21,8 +22,11 @@ static void point_text(const sweep_plan *p, const sweep_point *q, char *out, siz
     SWEEP_POINT_NUMBERS(ADD)
 #undef ADD
     const sweep_renderer *r = sweep_point_renderer(p, q);
-    for (int k = 0; r && k < r->param_count && at < size; k++)
-        at += (size_t)snprintf(out + at, size - at, " %s=%.17g", r->params[k], q->params[k]);
+    const ssao_method_info *mi = r ? NULL : ssao_method_get(q->method);
+    int n = r ? r->param_count : mi ? mi->param_count : 0;
+    for (int k = 0; k < n && at < size; k++)
+        at += (size_t)snprintf(out + at, size - at, " %s=%.17g", r ? r->params[k] : mi->param[k].key,
+                               q->params[k]);
 }
 
 /* The record's keys, in the order a difference is named. */

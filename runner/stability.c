@@ -91,7 +91,7 @@ typedef struct variant {
 /* The depth formats and normals of the design's SSAO; its two remedies for
  * false occlusion at a distance (a bias proportional to view depth, the
  * kernel's origin moved off the surface); and the other estimators. */
-static const variant VARIANTS[] = {
+static const variant DESIGN_VARIANTS[] = {
     {"f32", SSAO_DEPTH_F32, 0, SSAO_NORMAL_DERIVATIVES, SSAO_METHOD_SSAO, 0, 0},
     {"u24", SSAO_DEPTH_U24, 0, SSAO_NORMAL_DERIVATIVES, SSAO_METHOD_SSAO, 0, 0},
     {"reversed_z", SSAO_DEPTH_F32, 1, SSAO_NORMAL_DERIVATIVES, SSAO_METHOD_SSAO, 0, 0},
@@ -99,10 +99,18 @@ static const variant VARIANTS[] = {
     {"bias_depth", SSAO_DEPTH_F32, 0, SSAO_NORMAL_DERIVATIVES, SSAO_METHOD_SSAO, STAB_BIAS_DEPTH, 0},
     {"normal_offset", SSAO_DEPTH_F32, 0, SSAO_NORMAL_DERIVATIVES, SSAO_METHOD_SSAO, 0,
      STAB_NORMAL_OFFSET},
-    {"hbao", SSAO_DEPTH_F32, 0, SSAO_NORMAL_DERIVATIVES, SSAO_METHOD_HBAO, 0, 0},
-    {"gtao", SSAO_DEPTH_F32, 0, SSAO_NORMAL_DERIVATIVES, SSAO_METHOD_GTAO, 0, 0},
 };
-#define NVARIANTS (int)(sizeof VARIANTS / sizeof *VARIANTS)
+#define NDESIGN (int)(sizeof DESIGN_VARIANTS / sizeof *DESIGN_VARIANTS)
+/* Then every other method of ssao_method.h at its defaults, by its name. */
+#define NVARIANTS (NDESIGN + SSAO_METHOD_COUNT - 1)
+
+static variant variant_at(int vi)
+{
+    if (vi < NDESIGN)
+        return DESIGN_VARIANTS[vi];
+    ssao_method m = (ssao_method)(vi - NDESIGN + 1);
+    return (variant){ssao_method_name(m), SSAO_DEPTH_F32, 0, SSAO_NORMAL_DERIVATIVES, m, 0, 0};
+}
 #define DIST_BINS 6
 
 /* Scales a loaded scene about the world origin: every position, the bounds,
@@ -338,8 +346,8 @@ static int write_html(const char *dir, const cJSON *root, const stab_summary *s,
                 s->nonfinite, s->invariance_failures);
         fprintf(f, "<table><tr><th>case</th><th>what</th>");
         for (int vi = 0; vi < NVARIANTS; vi++)
-            fprintf(f, "<th>%s rmse</th><th>%s false occl.</th>", VARIANTS[vi].name,
-                    VARIANTS[vi].name);
+            fprintf(f, "<th>%s rmse</th><th>%s false occl.</th>", variant_at(vi).name,
+                    variant_at(vi).name);
         fprintf(f, "<th>halo px (f32)</th><th>reference invariance</th><th>NaN/inf</th></tr>\n");
         for (const cJSON *cj = cases->child; cj; cj = cj->next) {
             const cJSON *vars = cJSON_GetObjectItemCaseSensitive(cj, "variants");
@@ -475,16 +483,19 @@ static ssao_desc variant_desc(const stab_case *c, const variant *v, const stab_d
 {
     /* The design's depth bias is in world units, unscaled unless the case
      * scales it with the scene. */
-    double bias = ssao_desc_resolve((ssao_desc){0}).bias *
+    double bias = ssao_desc_get(&(ssao_desc){0}, "bias", 0) *
                   (c->scale_bias && c->scale > 0 ? c->scale : 1.0);
-    ssao_desc sd = {.kernel_size = c->kernel, .radius = radius, .has_bias = 1, .bias = bias,
-                    .noise_size = c->noise, .blur_size = c->blur, .range_check = c->range,
+    ssao_desc sd = {.radius = radius, .noise_size = c->noise, .blur_size = c->blur,
                     .depth_format = v->depth, .reversed_z = v->reversed,
                     .normal_method = v->normals, .seed = 1, .repeat = 1, .gl = d->gl,
                     .gpu = d->gpu, .method = v->method, .bias_depth = v->bias_depth,
                     .normal_offset = v->normal_offset};
-    if (v->method != SSAO_METHOD_SSAO) /* theirs are not the kernel's settings */
-        sd.kernel_size = 0, sd.range_check = SSAO_RANGE_SMOOTH, sd.has_bias = 0;
+    if (v->method == SSAO_METHOD_SSAO) { /* the others keep their own defaults */
+        if (c->kernel)
+            ssao_desc_set(&sd, "kernel", c->kernel);
+        ssao_desc_set(&sd, "bias", bias);
+        ssao_desc_set(&sd, "range_check", c->range);
+    }
     return sd;
 }
 
@@ -494,7 +505,7 @@ static int worst_images(const char *sub, const stab_case *c, const image *ref, i
                         double worst, ao_error *err)
 {
     char path[1400];
-    snprintf(path, sizeof path, "%s/%s-%s.exr", sub, c->name, VARIANTS[worst_v].name);
+    snprintf(path, sizeof path, "%s/%s-%s.exr", sub, c->name, variant_at(worst_v).name);
     image *img = image_read(path, err);
     int rc = img ? 0 : -1;
     snprintf(path, sizeof path, "%s/%s-worst-ssao.png", sub, c->name);
@@ -572,7 +583,7 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
         double worst = -1;
         int worst_v = 0;
         for (int vi = 0; vi < NVARIANTS && rc == 0; vi++) {
-            const variant *v = &VARIANTS[vi];
+            const variant vv = variant_at(vi), *v = &vv;
             ssao_desc sd = variant_desc(c, v, d, radius);
             ssao_renderer *r = ssao_renderer_create(sc, &cam, &sd, err);
             image *img = r ? ssao_renderer_render(r, err) : NULL;
@@ -600,7 +611,7 @@ int stab_run(const char *dir, const stab_desc *d, stab_summary *sum, ao_error *e
                 image_destroy(img);
         }
         if (rc == 0 && worst >= 0) {
-            cJSON_AddStringToObject(cj, "worst_variant", VARIANTS[worst_v].name);
+            cJSON_AddStringToObject(cj, "worst_variant", variant_at(worst_v).name);
             rc = worst_images(sub, c, ref, worst_v, worst, err);
         }
         scene_destroy(sc);

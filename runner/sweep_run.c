@@ -266,26 +266,19 @@ static cJSON *settings_json(const sweep_plan *p, const sweep_point *q)
     const sweep_renderer *r = sweep_point_renderer(p, q);
     if (r)
         return renderer_settings_json(r, q);
+    /* The method's settings by their keys (its table), then what all share. */
+    const ssao_method_info *mi = ssao_method_get(q->method);
     cJSON *s = cJSON_CreateObject();
-    cJSON_AddStringToObject(s, "method", ssao_method_name(q->method));
-    if (q->method == SSAO_METHOD_SSAO)
-        cJSON_AddNumberToObject(s, "kernel", q->kernel);
+    cJSON_AddStringToObject(s, "method", mi->name);
+    for (int k = 0; k < mi->param_count; k++)
+        if (mi->param[k].type == SSAO_PARAM_RANGE)
+            cJSON_AddStringToObject(s, mi->param[k].key, ssao_range_name((ssao_range)q->params[k]));
+        else
+            cJSON_AddNumberToObject(s, mi->param[k].key, q->params[k]);
     cJSON_AddNumberToObject(s, "radius_scale", q->radius_scale);
     cJSON_AddNumberToObject(s, "radius", q->radius);
     add_size(s, "noise", q->noise);
     add_size(s, "blur", q->blur);
-    if (q->method == SSAO_METHOD_SSAO) {
-        cJSON_AddStringToObject(s, "range_check", ssao_range_name(q->range_check));
-        cJSON_AddNumberToObject(s, "bias", q->bias);
-    } else {
-        cJSON_AddNumberToObject(s, q->method == SSAO_METHOD_GTAO ? "slices" : "directions",
-                                q->directions);
-        cJSON_AddNumberToObject(s, "steps", q->steps);
-        if (q->method == SSAO_METHOD_HBAO)
-            cJSON_AddNumberToObject(s, "angle_bias", q->angle_bias);
-        else
-            cJSON_AddNumberToObject(s, "falloff", q->falloff);
-    }
     cJSON_AddNumberToObject(s, "seed", q->seed);
     return s;
 }
@@ -427,13 +420,13 @@ static void conv_cache_path(const sweep_plan *p, const sweep_point *q, const sce
 {
     /* The backend too: a GPU's converged image is the yardstick of that
      * GPU's points (rasterisers may differ in their last bits). */
-    int n = snprintf(key, CONV_KEY_SIZE, "k%d|r%.17g|b%.17g|rc%d|s%u|sh%016llx|v%s|gl%d.%d",
-                     q->kernel, q->radius, q->bias, (int)q->range_check, q->seed,
+    int n = snprintf(key, CONV_KEY_SIZE, "m%d|k%d|r%.17g|s%u|sh%016llx|v%s|gl%d.%d",
+                     (int)q->method, q->kernel, q->radius, q->seed,
                      (unsigned long long)ssao_source_hash(), SSAOVAL_VERSION, (int)p->gl, p->gpu);
-    /* The design's keys as they were; other methods' with their settings. */
-    if (q->method != SSAO_METHOD_SSAO && n > 0 && (size_t)n < CONV_KEY_SIZE)
-        n += snprintf(key + n, CONV_KEY_SIZE - (size_t)n, "|m%d|d%d|st%d|ab%.17g|f%.17g",
-                      (int)q->method, q->directions, q->steps, q->angle_bias, q->falloff);
+    /* The method's settings, every one (its table's). */
+    for (int k = 0; q->renderer == 0 && k < SSAO_METHODS[q->method].param_count && n > 0 &&
+                    (size_t)n < CONV_KEY_SIZE; k++)
+        n += snprintf(key + n, CONV_KEY_SIZE - (size_t)n, "|%.17g", q->params[k]);
     /* A user shader: its sources and uniforms (an edited shader is never
      * taken from the cache). */
     const sweep_renderer *own = sweep_point_renderer(p, q);

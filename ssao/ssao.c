@@ -46,8 +46,18 @@ struct ssao_renderer {
     char resources[512];
 };
 
+/* An embedded file by its name ("" when none: a table entry naming a file
+ * that ssao/shaders lacks fails to compile, with the name in the error). */
+static const char *embedded(const char *name)
+{
+    for (size_t i = 0; name && i < sizeof ssao_embedded / sizeof *ssao_embedded; i++)
+        if (strcmp(ssao_embedded[i].name, name) == 0)
+            return ssao_embedded[i].text;
+    return "";
+}
+
 /* The built-in sources of a pass stage: up to two strings, compiled as one
- * (HBAO and GTAO behind what they share, horizon_common.glsl). */
+ * (a method's shader behind its prelude: horizon_common.glsl). */
 static int pass_sources(pipe_shader s, int fragment, ssao_method method, const char *src[2])
 {
     src[1] = NULL;
@@ -58,12 +68,13 @@ static int pass_sources(pipe_shader s, int fragment, ssao_method method, const c
             src[0] = ssao_src_fullscreen_vert;
             return 1;
         }
-        if (method == SSAO_METHOD_SSAO) {
-            src[0] = ssao_src_ao_frag;
+        const ssao_method_info *mi = ssao_method_get(method);
+        if (!mi->prelude) {
+            src[0] = embedded(mi->fragment);
             return 1;
         }
-        src[0] = ssao_src_horizon_common_glsl;
-        src[1] = method == SSAO_METHOD_HBAO ? ssao_src_hbao_frag : ssao_src_gtao_frag;
+        src[0] = embedded(mi->prelude);
+        src[1] = embedded(mi->fragment);
         return 2;
     case PIPE_BLUR: src[0] = fragment ? ssao_src_blur_frag : ssao_src_fullscreen_vert; return 1;
     case PIPE_PHONG: src[0] = fragment ? ssao_src_phong_frag : ssao_src_phong_vert; return 1;
@@ -97,9 +108,8 @@ static void user_shader_error(const char *file, const char *log, ao_error *err)
 /* The uniforms the renderer sets in every ao pass (draw_pass): a user
  * shader may use any of them, and needs none from the pipe. */
 static const char *const AO_UNIFORMS[] = {
-    "u_proj",       "u_inv_proj",    "u_noise_scale", "u_texel",      "u_kernel_size", "u_radius",
-    "u_bias",       "u_range_mode",  "u_noise_on",    "u_reversed",   "u_normal_mode", "u_bias_depth",
-    "u_normal_offset", "u_directions", "u_steps",     "u_angle_bias", "u_falloff"};
+    "u_proj",    "u_inv_proj",    "u_noise_scale", "u_texel",       "u_radius",
+    "u_noise_on", "u_reversed",   "u_normal_mode", "u_bias_depth",  "u_normal_offset"};
 
 static int is_sampler(GLenum type)
 {
@@ -134,6 +144,10 @@ static int check_user_uniforms(const ssao_gl *gl, const pipe_pass *ps, const cha
         int set = 0;
         for (size_t i = 0; i < sizeof AO_UNIFORMS / sizeof *AO_UNIFORMS && !set; i++)
             set = strcmp(name, AO_UNIFORMS[i]) == 0;
+        /* A user shader runs as the design's SSAO: its settings' uniforms. */
+        const ssao_method_info *mi = &SSAO_METHODS[SSAO_METHOD_SSAO];
+        for (int k = 0; k < mi->param_count && !set; k++)
+            set = strcmp(name, mi->param[k].uniform) == 0;
         for (int u = 0; u < ps->uniform_count && !set; u++)
             set = strcmp(name, ps->uniform_names[u]) == 0;
         if (!set) {
@@ -356,17 +370,18 @@ static int upload_samples(ssao_renderer *r, ao_error *err)
 {
     const ssao_gl *gl = r->gl;
     const ssao_desc *d = &r->d;
-    float *kernel = malloc((size_t)d->kernel_size * 4 * sizeof(float));
+    int kernel_size = ssao_desc_kernel(d);
+    float *kernel = malloc((size_t)kernel_size * 4 * sizeof(float));
     if (!kernel) {
         ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
         return -1;
     }
-    ssao_make_kernel(d->kernel_size, d->seed, kernel);
+    ssao_make_kernel(kernel_size, d->seed, kernel);
     if (r->kernel_ssbo)
         gl->DeleteBuffers(1, &r->kernel_ssbo);
     gl->GenBuffers(1, &r->kernel_ssbo);
     gl->BindBuffer(GL_SHADER_STORAGE_BUFFER, r->kernel_ssbo);
-    gl->BufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)d->kernel_size * 16, kernel,
+    gl->BufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)kernel_size * 16, kernel,
                    GL_STATIC_DRAW);
     free(kernel);
     int ns = d->noise_size > 0 ? d->noise_size : 1;
@@ -633,19 +648,21 @@ static void draw_pass(ssao_renderer *r, int i, GLuint fbo, int ao_on)
             gl->Uniform2f(loc(gl, prog, "u_noise_scale"), r->width / ns, r->height / ns);
         }
         gl->Uniform2f(loc(gl, prog, "u_texel"), 1.0f / r->width, 1.0f / r->height);
-        gl->Uniform1i(loc(gl, prog, "u_kernel_size"), d->kernel_size);
+        /* The method's parameters (ssao_method.h); a user shader, run
+         * as the design's SSAO, has the kernel's (u_kernel_size). */
+        const ssao_method_info *mi = ssao_method_get(d->method);
+        for (int k = 0; k < mi->param_count; k++) {
+            if (mi->param[k].type == SSAO_PARAM_REAL)
+                gl->Uniform1f(loc(gl, prog, mi->param[k].uniform), (float)d->param[k]);
+            else
+                gl->Uniform1i(loc(gl, prog, mi->param[k].uniform), (int)d->param[k]);
+        }
         gl->Uniform1f(loc(gl, prog, "u_radius"), (float)d->radius);
-        gl->Uniform1f(loc(gl, prog, "u_bias"), (float)d->bias);
-        gl->Uniform1i(loc(gl, prog, "u_range_mode"), (int)d->range_check);
         gl->Uniform1i(loc(gl, prog, "u_noise_on"), d->noise_size > 0);
         gl->Uniform1i(loc(gl, prog, "u_reversed"), d->reversed_z);
         gl->Uniform1i(loc(gl, prog, "u_normal_mode"), (int)d->normal_method);
         gl->Uniform1f(loc(gl, prog, "u_bias_depth"), (float)d->bias_depth);
         gl->Uniform1f(loc(gl, prog, "u_normal_offset"), (float)d->normal_offset);
-        gl->Uniform1i(loc(gl, prog, "u_directions"), d->directions);
-        gl->Uniform1i(loc(gl, prog, "u_steps"), d->steps);
-        gl->Uniform1f(loc(gl, prog, "u_angle_bias"), (float)d->angle_bias);
-        gl->Uniform1f(loc(gl, prog, "u_falloff"), (float)d->falloff);
         for (int u = 0; u < r->pipe.passes[i].uniform_count; u++)
             gl->Uniform1f(loc(gl, prog, r->pipe.passes[i].uniform_names[u]),
                           r->pipe.passes[i].uniform_values[u]);
@@ -694,10 +711,7 @@ static double fetches_per_pixel(const ssao_renderer *r, const pipe_pass *ps)
         double base = 1 + (d->normal_method == SSAO_NORMAL_NEAREST ? 4 : 0) + (d->noise_size > 0);
         if (ps->fragment[0])
             return NAN; /* a user's shader reads what it reads: unknown, never guessed */
-        if (d->method == SSAO_METHOD_SSAO)
-            return base + d->kernel_size;
-        /* Horizon methods: every step of every direction (GTAO: both sides). */
-        return base + (double)d->directions * d->steps * (d->method == SSAO_METHOD_GTAO ? 2 : 1);
+        return base + ssao_desc_samples(d);
     }
     case PIPE_BLUR: return (double)d->blur_size * d->blur_size;
     case PIPE_PHONG: return 1;
@@ -796,9 +810,9 @@ static const char *ao_shader_name(const ssao_renderer *r)
     for (int i = 0; i < r->pipe.pass_count; i++)
         if (r->keep[i] && r->pipe.passes[i].fragment[0])
             return r->pipe.passes[i].fragment;
-    return r->d.method == SSAO_METHOD_HBAO   ? "the built-in hbao.frag"
-           : r->d.method == SSAO_METHOD_GTAO ? "the built-in gtao.frag"
-                                             : "the built-in ao.frag";
+    static char name[64];
+    snprintf(name, sizeof name, "the built-in %s", ssao_method_get(r->d.method)->fragment);
+    return name;
 }
 
 /* Every surface pixel's AO, blurred and raw, is a visibility in [0, 1]:
@@ -914,22 +928,21 @@ static void record_settings(const ssao_renderer *r, image *img)
     image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
     image_set_meta(img, "ssaoval.build", ssaoval_build_id);
     image_set_meta(img, "ssaoval.method", ssao_method_name(d->method));
-    if (d->method != SSAO_METHOD_SSAO) {
-        image_set_metaf(img, d->method == SSAO_METHOD_GTAO ? "ssaoval.slices" : "ssaoval.directions",
-                        "%d", d->directions);
-        image_set_metaf(img, "ssaoval.steps", "%d", d->steps);
-        if (d->method == SSAO_METHOD_HBAO)
-            image_set_metaf(img, "ssaoval.angle_bias", "%.9g", d->angle_bias);
+    const ssao_method_info *mi = ssao_method_get(d->method);
+    for (int k = 0; k < mi->param_count; k++) {
+        char key[64], v[40];
+        snprintf(key, sizeof key, "ssaoval.%s", mi->param[k].key);
+        if (mi->param[k].type == SSAO_PARAM_REAL)
+            snprintf(v, sizeof v, "%.9g", d->param[k]);
         else
-            image_set_metaf(img, "ssaoval.falloff", "%.9g", d->falloff);
+            ssao_param_format(&mi->param[k], d->param[k], 0, v, sizeof v);
+        image_set_meta(img, key, v);
     }
     if (d->bias_depth != 0)
         image_set_metaf(img, "ssaoval.bias_depth", "%.9g", d->bias_depth);
     if (d->normal_offset != 0)
         image_set_metaf(img, "ssaoval.normal_offset", "%.9g", d->normal_offset);
-    image_set_metaf(img, "ssaoval.kernel", "%d", d->kernel_size);
     image_set_metaf(img, "ssaoval.radius", "%.9g", d->radius);
-    image_set_metaf(img, "ssaoval.bias", "%.9g", d->bias);
     if (d->noise_size > 0)
         image_set_metaf(img, "ssaoval.noise", "%d", d->noise_size);
     else
@@ -939,7 +952,6 @@ static void record_settings(const ssao_renderer *r, image *img)
                         d->blur_size - 1 - d->blur_size / 2);
     else
         image_set_meta(img, "ssaoval.blur", "off");
-    image_set_meta(img, "ssaoval.range_check", ssao_range_name(d->range_check));
     image_set_metaf(img, "ssaoval.diffuse_k", "%.9g", d->diffuse_k);
     image_set_meta(img, "ssaoval.depth_format", d->depth_format == SSAO_DEPTH_F32 ? "f32" : "u24");
     image_set_meta(img, "ssaoval.reversed_z", d->reversed_z ? "yes" : "no");
@@ -1128,14 +1140,13 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
 
 uint64_t ssao_source_hash(void)
 {
-    const char *const src[] = {ssao_src_default_pipe, ssao_src_ao_frag,    ssao_src_blur_frag,
-                               ssao_src_depth_frag,   ssao_src_depth_vert, ssao_src_fullscreen_vert,
-                               ssao_src_phong_frag,   ssao_src_phong_vert,
-                               ssao_src_horizon_common_glsl, ssao_src_hbao_frag,
-                               ssao_src_gtao_frag};
+    /* Every embedded file, names too: a new shader is in the hash by
+     * being in ssao/shaders, never by a list that may forget it. */
     uint64_t h = SCENE_HASH_SEED;
-    for (size_t i = 0; i < sizeof src / sizeof *src; i++)
-        h = scene_hash_bytes(h, src[i], strlen(src[i]));
+    for (size_t i = 0; i < sizeof ssao_embedded / sizeof *ssao_embedded; i++) {
+        h = scene_hash_bytes(h, ssao_embedded[i].name, strlen(ssao_embedded[i].name));
+        h = scene_hash_bytes(h, ssao_embedded[i].text, strlen(ssao_embedded[i].text));
+    }
     return h;
 }
 

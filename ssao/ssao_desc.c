@@ -15,40 +15,14 @@ const char *ssao_range_name(ssao_range r)
     return (unsigned)r < 3 ? names[r] : "?";
 }
 
-const char *ssao_method_name(ssao_method m)
-{
-    static const char *const names[] = {"ssao", "hbao", "gtao"};
-    return (unsigned)m < SSAO_METHOD_COUNT ? names[m] : "?";
-}
-
-int ssao_method_from_name(const char *name, ssao_method *out)
-{
-    for (int m = 0; m < SSAO_METHOD_COUNT; m++)
-        if (name && strcmp(name, ssao_method_name((ssao_method)m)) == 0) {
-            *out = (ssao_method)m;
-            return 0;
-        }
-    return -1;
-}
-
 ssao_desc ssao_desc_resolve(ssao_desc d)
 {
-    if (d.method == SSAO_METHOD_HBAO || d.method == SSAO_METHOD_GTAO) {
-        if (d.directions == 0)
-            d.directions = d.method == SSAO_METHOD_HBAO ? 8 : 4;
-        if (d.steps == 0)
-            d.steps = 4;
-    }
-    if (d.method == SSAO_METHOD_HBAO && !d.has_angle_bias)
-        d.angle_bias = 0.1, d.has_angle_bias = 1;
-    if (d.method == SSAO_METHOD_GTAO && !d.has_falloff)
-        d.falloff = 0.615, d.has_falloff = 1;
-    if (d.kernel_size == 0)
-        d.kernel_size = 20;
+    const ssao_method_info *mi = ssao_method_get(d.method);
+    for (int i = 0; mi && i < mi->param_count; i++)
+        if (!(d.param_given & 1u << i))
+            d.param[i] = mi->param[i].def, d.param_given |= 1u << i;
     if (d.radius == 0)
         d.radius = 0.5;
-    if (!d.has_bias)
-        d.bias = 0.025, d.has_bias = 1;
     if (d.noise_size == 0)
         d.noise_size = 4;
     if (d.blur_size == 0)
@@ -60,18 +34,74 @@ ssao_desc ssao_desc_resolve(ssao_desc d)
     return d;
 }
 
+int ssao_desc_set(ssao_desc *d, const char *key, double v)
+{
+    int i = ssao_method_param(d->method, key);
+    if (i < 0)
+        return -1;
+    d->param[i] = v, d->param_given |= 1u << i;
+    return 0;
+}
+
+double ssao_desc_get(const ssao_desc *d, const char *key, double otherwise)
+{
+    int i = ssao_method_param(d->method, key);
+    if (i < 0)
+        return otherwise;
+    return d->param_given & 1u << i ? d->param[i] : SSAO_METHODS[d->method].param[i].def;
+}
+
+int ssao_desc_kernel(const ssao_desc *d)
+{
+    const ssao_method_info *mi = ssao_method_get(d->method);
+    if (!mi || !mi->kernel)
+        return 1;
+    return (int)(d->param_given & 1u ? d->param[0] : mi->param[0].def);
+}
+
+double ssao_desc_samples(const ssao_desc *d)
+{
+    const ssao_method_info *mi = ssao_method_get(d->method);
+    if (!mi)
+        return 0;
+    double v[SSAO_METHOD_MAX_PARAMS];
+    for (int i = 0; i < mi->param_count; i++)
+        v[i] = d->param_given & 1u << i ? d->param[i] : mi->param[i].def;
+    return mi->samples(v);
+}
+
+/* "--range-check" of "range_check". */
+static void flag_of(const char *key, char *out, size_t size)
+{
+    snprintf(out, size, "--%s", key);
+    for (char *c = out; *c; c++)
+        if (*c == '_')
+            *c = '-';
+}
+
 int ssao_desc_check(const ssao_desc *d, ao_error *err)
 {
     ao_error all = {0}; /* every problem at once */
-    if (d->kernel_size < 1 || d->kernel_size > 65536)
-        ao_error_add(&all, AO_ERR_INPUT, "--kernel: %d is outside 1..65536", d->kernel_size);
+    const ssao_method_info *mi = ssao_method_get(d->method);
+    if (!mi)
+        ao_error_add(&all, AO_ERR_INPUT, "--method: unknown (%s)", ssao_method_names());
+    for (int i = 0; mi && i < mi->param_count; i++) {
+        char flag[48], why[96], v[32];
+        flag_of(mi->param[i].key, flag, sizeof flag);
+        ssao_param_format(&mi->param[i], d->param[i], 0, v, sizeof v);
+        if (mi->param[i].type == SSAO_PARAM_REAL)
+            snprintf(v, sizeof v, "%g", d->param[i]);
+        if (ssao_param_check(&mi->param[i], d->param[i], why, sizeof why) != 0)
+            ao_error_add(&all, AO_ERR_INPUT, "%s: %s is not %s", flag, v, why);
+    }
+    if (mi && (d->param_given >> mi->param_count) != 0)
+        ao_error_add(&all, AO_ERR_INPUT, "--method %s: has %d settings, more were given", mi->name,
+                     mi->param_count);
     if (!(d->radius > 0) || !isfinite(d->radius))
         ao_error_add(&all, AO_ERR_INPUT, "--radius: %g must be positive (a radius of 0 samples nothing)",
                      d->radius);
     else if (d->radius > 1e9) /* SCENE_MAX_RADIUS (scene.h): what both renderers hold */
         ao_error_add(&all, AO_ERR_INPUT, "--radius: %g is over the limit of 1e9", d->radius);
-    if (!isfinite(d->bias))
-        ao_error_add(&all, AO_ERR_INPUT, "--bias: must be finite");
     if (d->noise_size < -1 || d->noise_size > 64)
         ao_error_add(&all, AO_ERR_INPUT, "--noise: %d is outside 1..64 (or off)", d->noise_size);
     if (d->blur_size < -1 || d->blur_size > 32)
@@ -80,30 +110,10 @@ int ssao_desc_check(const ssao_desc *d, ao_error *err)
         ao_error_add(&all, AO_ERR_INPUT, "--diffuse-k: %g is outside 0..1", d->diffuse_k);
     if (d->reversed_z && d->depth_format != SSAO_DEPTH_F32)
         ao_error_add(&all, AO_ERR_INPUT, "--reversed-z: needs --depth-format f32");
-    if ((unsigned)d->method >= SSAO_METHOD_COUNT)
-        ao_error_add(&all, AO_ERR_INPUT, "--method: unknown (ssao, hbao, gtao)");
-    const char *dirs = d->method == SSAO_METHOD_GTAO ? "--slices" : "--directions";
-    if (d->method == SSAO_METHOD_SSAO) {
-        if (d->directions || d->steps)
-            ao_error_add(&all, AO_ERR_INPUT, "--directions, --slices, --steps: only for --method "
-                         "hbao or gtao");
-    } else {
-        if (d->directions < 1 || d->directions > 64)
-            ao_error_add(&all, AO_ERR_INPUT, "%s: %d is outside 1..64", dirs, d->directions);
-        if (d->steps < 1 || d->steps > 256)
-            ao_error_add(&all, AO_ERR_INPUT, "--steps: %d is outside 1..256", d->steps);
-        if (d->bias_depth != 0 || d->normal_offset != 0)
-            ao_error_add(&all, AO_ERR_INPUT, "--bias-depth, --normal-offset: only for --method ssao");
-    }
-    if (d->has_angle_bias && d->method != SSAO_METHOD_HBAO)
-        ao_error_add(&all, AO_ERR_INPUT, "--angle-bias: only for --method hbao");
-    else if (d->has_angle_bias && !(d->angle_bias >= 0 && d->angle_bias < M_PI / 2))
-        ao_error_add(&all, AO_ERR_INPUT, "--angle-bias: %g is outside [0, pi/2) radians",
-                     d->angle_bias);
-    if (d->has_falloff && d->method != SSAO_METHOD_GTAO)
-        ao_error_add(&all, AO_ERR_INPUT, "--falloff: only for --method gtao");
-    else if (d->has_falloff && !(d->falloff > 0 && d->falloff <= 1))
-        ao_error_add(&all, AO_ERR_INPUT, "--falloff: %g is outside (0, 1]", d->falloff);
+    /* The remedies move the hemisphere kernel: a method of its own has none. */
+    if (mi && !mi->kernel && (d->bias_depth != 0 || d->normal_offset != 0))
+        ao_error_add(&all, AO_ERR_INPUT, "--bias-depth, --normal-offset: only for --method %s",
+                     SSAO_METHODS[SSAO_METHOD_SSAO].name);
     if (!(d->bias_depth >= 0 && d->bias_depth <= 1))
         ao_error_add(&all, AO_ERR_INPUT, "--bias-depth: %g is outside 0..1", d->bias_depth);
     if (!(d->normal_offset >= 0 && d->normal_offset <= 1))
@@ -132,25 +142,28 @@ void ssao_desc_flags(const ssao_desc *d, char *buf, int size)
     char noise[16], blur[16];
     snprintf(noise, sizeof noise, d->noise_size < 0 ? "off" : "%d", d->noise_size);
     snprintf(blur, sizeof blur, d->blur_size < 0 ? "off" : "%d", d->blur_size);
-    int n = snprintf(buf, (size_t)size,
-                     "--kernel %d --radius %.17g --bias %.17g --noise %s --blur %s "
-                     "--range-check %s --diffuse-k %.17g --depth-format %s --normals %s "
-                     "--seed %u --repeat %d",
-                     d->kernel_size, d->radius, d->bias, noise, blur,
-                     ssao_range_name(d->range_check), d->diffuse_k,
-                     d->depth_format == SSAO_DEPTH_U24 ? "u24" : "f32",
-                     d->normal_method == SSAO_NORMAL_NEAREST ? "nearest" : "derivatives", d->seed,
-                     d->repeat);
+    /* The method and its settings first (the design's SSAO says no
+     * --method: it is the default), then what every method shares. */
+    const ssao_method_info *mi = ssao_method_get(d->method);
+    int n = 0;
+    if (mi && d->method != SSAO_METHOD_SSAO)
+        n = snprintf(buf, (size_t)size, "--method %s ", mi->name);
+    for (int i = 0; mi && i < mi->param_count && n >= 0 && n < size; i++) {
+        char flag[48], v[40];
+        flag_of(mi->param[i].key, flag, sizeof flag);
+        ssao_param_format(&mi->param[i], d->param[i], 1, v, sizeof v);
+        n += snprintf(buf + n, (size_t)(size - n), "%s %s ", flag, v);
+    }
+    if (n >= 0 && n < size)
+        n += snprintf(buf + n, (size_t)(size - n),
+                      "--radius %.17g --noise %s --blur %s --diffuse-k %.17g --depth-format %s "
+                      "--normals %s --seed %u --repeat %d",
+                      d->radius, noise, blur, d->diffuse_k,
+                      d->depth_format == SSAO_DEPTH_U24 ? "u24" : "f32",
+                      d->normal_method == SSAO_NORMAL_NEAREST ? "nearest" : "derivatives", d->seed,
+                      d->repeat);
     if (d->reversed_z && n > 0 && n < size)
         n += snprintf(buf + n, (size_t)(size - n), " --reversed-z");
-    /* The design's SSAO as it always was; the others, and the remedies,
-     * only when chosen (so the design's records stay as they were). */
-    if (d->method == SSAO_METHOD_HBAO && n > 0 && n < size)
-        n += snprintf(buf + n, (size_t)(size - n), " --method hbao --directions %d --steps %d "
-                      "--angle-bias %.17g", d->directions, d->steps, d->angle_bias);
-    if (d->method == SSAO_METHOD_GTAO && n > 0 && n < size)
-        n += snprintf(buf + n, (size_t)(size - n), " --method gtao --slices %d --steps %d "
-                      "--falloff %.17g", d->directions, d->steps, d->falloff);
     if (d->bias_depth != 0 && n > 0 && n < size)
         n += snprintf(buf + n, (size_t)(size - n), " --bias-depth %.17g", d->bias_depth);
     if (d->normal_offset != 0 && n > 0 && n < size)

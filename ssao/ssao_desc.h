@@ -12,6 +12,7 @@
 #include <stdint.h>
 
 #include "ao_error.h"
+#include "ssao_method.h"
 
 #define SSAO_MAX_REPEAT 1000
 /* A user AO shader's own float uniforms, at most (a pipe's or a desc's). */
@@ -34,40 +35,26 @@ typedef enum ssao_timer {
     SSAO_TIMER_CPU = 3
 } ssao_timer;
 typedef enum ssao_normal_method { SSAO_NORMAL_DERIVATIVES = 0, SSAO_NORMAL_NEAREST = 1 } ssao_normal_method;
-/* The AO pass's estimator: the design's SSAO (hemisphere kernel), HBAO
- * (Bavoil et al. 2008) or GTAO (Jimenez et al. 2016); ssao/README.md. */
-typedef enum ssao_method { SSAO_METHOD_SSAO = 0, SSAO_METHOD_HBAO = 1, SSAO_METHOD_GTAO = 2 } ssao_method;
-#define SSAO_METHOD_COUNT 3
-/* "ssao", "hbao", "gtao". */
-const char *ssao_method_name(ssao_method m);
-int ssao_method_from_name(const char *name, ssao_method *out);
-
 /* The seed render and a sweep use when none is given: one default, so that
  * a render without --seed is the sweep's point without "seed". */
 #define SSAO_DEFAULT_SEED 1
 
 /* Zero means default for every field (see ssao_desc_resolve). */
 typedef struct ssao_desc {
-    int kernel_size;        /* 0 -> 20; 1..65536 */
+    ssao_method method;     /* 0 -> the design's SSAO (ssao_method.h) */
+    /* The method's parameters in its table's order (SSAO_METHODS[method]):
+     * param[i] counts when bit i of param_given is set, else the method's
+     * default. ssao_desc_set sets one by its key. */
+    double param[SSAO_METHOD_MAX_PARAMS];
+    unsigned param_given;
     double radius;          /* 0 -> 0.5 world units; negative is an error */
-    int has_bias;
-    double bias;            /* has_bias ? bias : 0.025 (view-space depth units) */
     int noise_size;         /* 0 -> 4 (4x4 texture); -1 = off (no rotation) */
     int blur_size;          /* 0 -> 4 (4x4 box); -1 = off */
-    ssao_range range_check; /* 0 -> smooth: smoothstep(0, 1, radius / |dz|) */
     int has_diffuse_k;
     double diffuse_k;       /* has ? k : 0.5: diffuse * mix(1, AO, k) */
     ssao_depth_format depth_format; /* 0 -> 32-bit float */
     int reversed_z;         /* needs the float depth format */
     ssao_normal_method normal_method;
-    ssao_method method;     /* 0 -> the design's SSAO */
-    /* HBAO and GTAO (zero = the method's default; an error for SSAO): */
-    int directions;         /* HBAO directions 0 -> 8, GTAO slices 0 -> 4; 1..64 */
-    int steps;              /* HBAO samples per direction, GTAO per side: 0 -> 4; 1..256 */
-    int has_angle_bias;
-    double angle_bias;      /* HBAO: has ? bias : 0.1 rad, in [0, pi/2) */
-    int has_falloff;
-    double falloff;         /* GTAO: has ? f : 0.615, the part of the radius samples fade over */
     /* Remedies for false occlusion of the design's SSAO (0 = off, as the design): */
     double bias_depth;      /* the bias grows by bias_depth * view depth; 0..1 */
     double normal_offset;   /* kernel origin moved along the normal by this * radius; 0..1 */
@@ -97,6 +84,17 @@ typedef struct ssao_desc {
 } ssao_desc;
 
 ssao_desc ssao_desc_resolve(ssao_desc d);
+/* Sets the parameter `key` of the desc's method: 0, or -1 when the method
+ * has none of that key. */
+int ssao_desc_set(ssao_desc *d, const char *key, double v);
+/* A parameter of the desc's method by its key (resolved: given or the
+ * default), or `otherwise` when the method has none of that key. */
+double ssao_desc_get(const ssao_desc *d, const char *key, double otherwise);
+/* The hemisphere kernel's size: the first parameter of a method that has
+ * one (the design's SSAO), else 1 (a user shader may read it). */
+int ssao_desc_kernel(const ssao_desc *d);
+/* The AO pass's texture fetches per pixel of the method's samples. */
+double ssao_desc_samples(const ssao_desc *d);
 /* Validates a resolved desc; every problem at once, "; "-separated. */
 int ssao_desc_check(const ssao_desc *d, ao_error *err);
 

@@ -11,14 +11,18 @@ bin=$1
 [ $rc = 0 ] && ok || bad "stability: exit $rc: $(cat "$tmp/out.txt")"
 n=$(ls "$tmp"/s/stability/*.exr 2>/dev/null | wc -l)
 cases=$(python3 -c "import json; print(len(json.load(open('$tmp/s/stability.json'))['cases']))")
-[ "$n" -eq $((cases * 9)) ] && ok || bad "$n EXRs for $cases cases (want a reference and 8 variants each)"
+# A reference and one image per variant: the design's six (depth formats,
+# normals, remedies) and one per other method of ssao/ssao_method.c.
+methods=$("$bin" render --help | grep -c '^    [a-z]*: ')
+[ "$methods" -ge 4 ] || bad "render --help lists $methods methods"
+[ "$n" -eq $((cases * (1 + 6 + methods - 1))) ] && ok || bad "$n EXRs for $cases cases (want a reference and $((6 + methods - 1)) variants each)"
 # One iinfo over every file; each "Stats NanCount:" / "InfCount:" line lists one count per channel.
 iinfo --stats "$tmp"/s/stability/*.exr > "$tmp/stats.txt" 2>&1
 lines=$(grep -c 'Stats NanCount:' "$tmp/stats.txt")
 dirty=$(grep -E 'Stats (NanCount|InfCount):' "$tmp/stats.txt" | tr -s ' ' '\n' | grep -cE '^[1-9][0-9]*$')
 [ "$lines" = "$n" ] || bad "iinfo read $lines of $n files"
 [ "$dirty" = 0 ] && ok || bad "$dirty channels with NaN or infinity"
-python3 - "$tmp/s/stability.json" "$tmp/s/stability.html" <<'PY' && ok || bad "stability.json/html incomplete"
+python3 - "$tmp/s/stability.json" "$tmp/s/stability.html" "$((6 + methods - 1))" <<'PY' && ok || bad "stability.json/html incomplete"
 import json, sys
 d = json.load(open(sys.argv[1])); html = open(sys.argv[2]).read()
 names = [c["case"] for c in d["cases"]]
@@ -26,7 +30,7 @@ need = {"open_plane_grazing", "open_plane_nf_1e6", "room_scale_1e-4", "room_scal
         "thin_walls_off", "room_radius_subpixel", "room_radius_screen", "room_kernel_1",
         "room_kernel_4096", "degenerate"}
 ok = need <= set(names) and all(n in html for n in names) and d["nonfinite"] == 0
-ok = ok and all(len(c["variants"]) == 8 for c in d["cases"])
+ok = ok and all(len(c["variants"]) == int(sys.argv[3]) for c in d["cases"])
 ok = ok and all("halo_width_px" in v for c in d["cases"] if c["case"].startswith("thin_walls") for v in c["variants"])
 ok = ok and all(c["reference_invariance"]["holds"] for c in d["cases"] if "reference_invariance" in c)
 sys.exit(0 if ok else 1)
@@ -45,7 +49,7 @@ base = fo[("open_plane_nf_1e5", "f32")]
 ok = base > 0.01
 ok = ok and fo[("open_plane_nf_1e5", "bias_depth")] < base and fo[("open_plane_nf_1e5", "normal_offset")] < base
 ok = ok and all(fo[(c, m)] == 0 for c in ("open_plane_grazing", "open_plane_nf_1e5", "open_plane_nf_1e6")
-                for m in ("hbao", "gtao"))
+                for m in ("hbao", "gtao", "alchemy"))
 print("  open plane 1e5: false occlusion f32 %.4f, bias_depth %.4f, normal_offset %.4f" %
       (base, fo[("open_plane_nf_1e5", "bias_depth")], fo[("open_plane_nf_1e5", "normal_offset")]))
 sys.exit(0 if ok else 1)

@@ -139,7 +139,10 @@ expect_error "ssao.kernal: unknown key" "$tmp/never" "$bin" sweep "$tmp/e1.json"
 printf '{"scenes": [{"file": "%s/scenes/bundled/corner.gltf"}], "ssao": {"kernel": [0, "x"], "noise": ["on"]}, "color": 1}' "$root" > "$tmp/e2.json"
 expect_error "ssao.kernel[0]" "$tmp/never" "$bin" sweep "$tmp/e2.json" -o "$tmp/never"
 msg=$("$bin" sweep "$tmp/e2.json" -o "$tmp/never" 2>&1)
-case "$msg" in *"kernel[1]"*"noise[0]"*"color: unknown key"*|*"color: unknown key"*"kernel[1]"*"noise[0]"*) ok;; *) bad "not every problem reported: $msg";; esac
+case "$msg" in *"kernel[0]"*) ;; *) msg="";; esac
+case "$msg" in *"kernel[1]"*) ;; *) msg="";; esac
+case "$msg" in *"noise[0]"*) ;; *) msg="";; esac
+case "$msg" in *"color: unknown key"*) ok;; *) bad "not every problem reported: $("$bin" sweep "$tmp/e2.json" -o "$tmp/never" 2>&1)";; esac
 printf '{"scenes": [{"file": "missing.gltf"}]}' > "$tmp/e3.json"
 expect_error "scenes[0].file: cannot open" "$tmp/never" "$bin" sweep "$tmp/e3.json" -o "$tmp/never"
 printf '{"scenes": [' > "$tmp/e4.json"
@@ -170,7 +173,7 @@ dat = open(d + "/report/corner.dat").read()  # every setting, labelled, for the 
 html = open(d + "/index.html").read()
 split_ok = all(r["method_rmse"] for r in rows if r["converged"] == "0")
 ok = methods == {"ssao", "hbao", "gtao"} and conv == methods and split_ok
-ok = ok and "hbao d4x2" in dat and "gtao s2x2" in dat and "hbao-converged-rs1" not in html
+ok = ok and "hbao d4x2" in dat and "gtao sl2x2" in dat and "hbao-converged-rs1" not in html
 sys.exit(0 if ok else 1)
 PY
 

@@ -264,16 +264,18 @@ static void test_plan_expansion(void)
         const sweep_point *q = &p->points[i];
         defaults += q->is_default;
         /* A point off the grid moves one axis alone from the design. */
-        int moved = (q->bias != D.bias) + (q->range_check != D.range_check) +
+        /* The design's settings by its table: kernel, range check, bias. */
+        int moved = (q->params[2] != D.params[2]) + (q->params[1] != D.params[1]) +
                     (q->radius_scale != D.radius_scale);
-        int on_grid = q->kernel != D.kernel || q->noise != D.noise || q->blur != D.blur;
+        int on_grid = q->params[0] != D.params[0] || q->noise != D.noise || q->blur != D.blur;
         off_grid_bad += !q->converged && (moved > 1 || (moved && on_grid));
     }
     CHECK(defaults == 2, "one design default per scene (%d)", defaults);
     CHECK(off_grid_bad == 0, "%d points move more than one axis off the grid", off_grid_bad);
     ssao_desc r = ssao_desc_resolve((ssao_desc){0});
-    CHECK(D.kernel == r.kernel_size && D.noise == r.noise_size && D.blur == r.blur_size &&
-          D.bias == r.bias && D.range_check == r.range_check,
+    CHECK(D.params[0] == ssao_desc_kernel(&r) && D.noise == r.noise_size && D.blur == r.blur_size &&
+          D.params[2] == ssao_desc_get(&r, "bias", -1) &&
+          D.params[1] == ssao_desc_get(&r, "range_check", -1) && D.params[2] == 0.025,
           "the design point is the renderer's resolved zero desc");
     sweep_plan_destroy(p);
 

@@ -175,7 +175,7 @@ static void test_room_corners(void)
     for (int method = 0; method < SSAO_METHOD_COUNT; method++) {
         ssao_desc d = {.radius = 0.5, .method = (ssao_method)method};
         if (method == SSAO_METHOD_SSAO)
-            d.kernel_size = 64;
+            ssao_desc_set(&d, "kernel", 64);
         image *img = render(s, &cam, d);
         if (!img)
             continue;
@@ -252,16 +252,17 @@ static void test_method_error_corner(void)
      * corner") plus 0.005. */
     static const struct { ssao_method m; double falloff; double gap; } runs[] = {
         {SSAO_METHOD_SSAO, 0, 0.0195}, {SSAO_METHOD_HBAO, 0, 0.0144}, {SSAO_METHOD_GTAO, 0, 0.0186},
-        {SSAO_METHOD_GTAO, 0.01, 0.0017}};
+        {SSAO_METHOD_GTAO, 0.01, 0.0017}, {SSAO_METHOD_ALCHEMY, 0, 0.0117}};
     for (size_t k = 0; k < sizeof runs / sizeof *runs; k++) {
-        int method = runs[k].m;
         ssao_desc d = {.method = runs[k].m, .radius = R, .noise_size = -1, .blur_size = -1};
-        if (method == SSAO_METHOD_SSAO)
-            d.kernel_size = 512;
-        else
-            d.directions = method == SSAO_METHOD_HBAO ? 32 : 16, d.steps = 32;
+        /* The converged setting: every sample count at the table's value
+         * (the design's kernel at 512). */
+        const ssao_method_info *mi = ssao_method_get(runs[k].m);
+        for (int i = 0; i < mi->param_count; i++)
+            if (mi->param[i].converged > 0)
+                ssao_desc_set(&d, mi->param[i].key, mi->kernel ? 512 : mi->param[i].converged);
         if (runs[k].falloff > 0)
-            d.falloff = runs[k].falloff, d.has_falloff = 1;
+            ssao_desc_set(&d, "falloff", runs[k].falloff);
         char what[64];
         snprintf(what, sizeof what, "%s%s", ssao_method_name(runs[k].m),
                  runs[k].falloff > 0 ? " (falloff 0.01)" : "");
@@ -414,7 +415,7 @@ static void test_culling_and_determinism(void)
               "another seed changes the image");
     }
     /* Kernel sizes past the uniform-array limit, and no rotation, no NaN. */
-    image *big = render(s, &cam, (ssao_desc){.kernel_size = 4096, .noise_size = -1, .blur_size = -1});
+    image *big = render(s, &cam, (ssao_desc){.param = {4096}, .param_given = 1, .noise_size = -1, .blur_size = -1});
     if (big) {
         int nan = 0;
         for (int k = 0; k < big->channel_count; k++)
@@ -449,7 +450,7 @@ static void test_bad_pipes(void)
               strstr(e2.msg, "w.pipe:1: inputs") && strstr(e2.msg, "w.pipe:1: output"),
           "wrong inputs and format: %s", e2.msg);
     ao_error e3 = {0};
-    ssao_desc d = ssao_desc_resolve((ssao_desc){.radius = -1, .kernel_size = 70000});
+    ssao_desc d = ssao_desc_resolve((ssao_desc){.radius = -1, .param = {70000}, .param_given = 1});
     CHECK(ssao_desc_check(&d, &e3) != 0 && strstr(e3.msg, "--radius") && strstr(e3.msg, "--kernel"),
           "settings: every problem at once: %s", e3.msg);
 }
@@ -467,10 +468,10 @@ static void test_retune(void)
     camera cam;
     scene_make_camera(s, &(scene_camera_desc){.width = 80, .height = 45}, &cam, NULL, NULL);
     ao_error err = {0};
-    ssao_desc a = {.kernel_size = 8, .seed = 3}, b = {.kernel_size = 48, .radius = 0.8,
-                                                     .noise_size = 2, .blur_size = 2,
-                                                     .range_check = SSAO_RANGE_HARD, .seed = 9,
-                                                     .has_bias = 1, .bias = 0.01};
+    /* The design's kernel, range check and bias: its table's order. */
+    ssao_desc a = {.param = {8}, .param_given = 1, .seed = 3},
+              b = {.param = {48, SSAO_RANGE_HARD, 0.01}, .param_given = 7, .radius = 0.8,
+                   .noise_size = 2, .blur_size = 2, .seed = 9};
     ssao_renderer *r = ssao_renderer_create(s, &cam, &a, &err);
     ssao_renderer *other = ssao_renderer_create(s, &cam, &(ssao_desc){.blur_size = -1}, &err);
     CHECK(r && other, "renderers: %s", err.msg);

@@ -90,8 +90,8 @@ plan_edited "$tmp/p1" 'd["scenes"][0]["name"] = ".."'
 expect_error "scenes[0].name: not a file name" "" "$bin" gate "$tmp/max.json" "$tmp/p1"
 plan_edited "$tmp/p2" 'd["points"][1]["noise"] = 999'
 expect_error "--noise: 999 is outside 1..64" "" "$bin" report "$tmp/p2"
-plan_edited "$tmp/p4" 'd["points"][1]["kernel"] = 0'
-expect_error "a count below 1" "" "$bin" gate "$tmp/max.json" "$tmp/p4"
+plan_edited "$tmp/p4" 'd["points"][1]["params"][0] = 0'
+expect_error "--kernel: 0 is not an integer in 1..65536" "" "$bin" gate "$tmp/max.json" "$tmp/p4"
 plan_edited "$tmp/p3" 'd["scenes"][0]["width"] = 100000'
 expect_error "scenes[0].width, height: outside 1..16384" "$tmp/p3m" "$bin" sweep --merge "$tmp/p3" -o "$tmp/p3m"
 
