@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "escape.h"
 #include "sweep_run.h"
 
 static const char help[] =
@@ -25,6 +26,15 @@ static const char help[] =
     "--allow-commands (or SSAOVAL_ALLOW_COMMANDS=1) says you trust it. Never allow it for\n"
     "a sweep file from a pull request: it would run whatever the request wrote.\n";
 
+/* The runner's warnings, one line each. */
+static void print_warning(void *ctx, const char *line)
+{
+    (void)ctx;
+    fputs("ssaoval: warning: ", stderr);
+    esc_terminal(stderr, line);
+    fputc('\n', stderr);
+}
+
 int cmd_sweep(int argc, char **argv)
 {
     static const struct option opts[] = {{"output", required_argument, 0, 'o'},
@@ -37,7 +47,7 @@ int cmd_sweep(int argc, char **argv)
                                          {"allow-commands", no_argument, 0, 'A'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
-    sweep_run_desc d = {.progress = 1};
+    sweep_run_desc d = {.progress = 1, .warn = print_warning};
     const char *out = NULL;
     const char *env = getenv("SSAOVAL_ALLOW_COMMANDS");
     int merge = 0, max_points = SWEEP_MAX_POINTS, opt, allow_commands = env && strcmp(env, "1") == 0;

@@ -497,31 +497,13 @@ int ext_render(const ext_job *j, image **out_img, ao_error *err)
 void ext_record_times(const sweep_renderer *r, const ssao_frame_time *runs, int n, const char *order,
                       image *img)
 {
-    double v[64], q[3];
-    n = n > 64 ? 64 : n;
-    image_set_meta(img, "ssaoval.timing.clock", r->timing);
-    image_set_metaf(img, "ssaoval.timing.method", "%s (%s, the command's report)", r->timing,
-                    strcmp(r->timing, "wall") == 0  ? "the wall clock around the whole command"
-                    : strcmp(r->timing, "cpu") == 0 ? "the command's CPU time, its children's too"
-                                                    : "its own number");
-    image_set_meta(img, "ssaoval.timing.order", order);
-    image_set_metaf(img, "ssaoval.timing.rounds", "%d", n);
-    static const char *const keys[3][2] = {{"frame_seconds", "frame"}, {"wall_frame", "wall"},
-                                           {"cpu_frame", "cpu"}};
-    for (int k = 0; k < 3; k++) {
-        for (int i = 0; i < n; i++)
-            v[i] = k == 0 ? runs[i].seconds : k == 1 ? runs[i].wall : runs[i].cpu;
-        ssao_quartiles(v, n, q);
-        char key[96];
-        snprintf(key, sizeof key, "ssaoval.timing.%s", keys[k][0]);
-        image_set_metaf(img, key, "%.9g", q[1]);
-        if (n > 1) { /* one run has no spread to say */
-            snprintf(key, sizeof key, "ssaoval.timing.%s_q1", keys[k][1]);
-            image_set_metaf(img, key, "%.9g", q[0]);
-            snprintf(key, sizeof key, "ssaoval.timing.%s_q3", keys[k][1]);
-            image_set_metaf(img, key, "%.9g", q[2]);
-        }
-    }
+    char method[160];
+    snprintf(method, sizeof method, "%s (%s, the command's report)", r->timing,
+             strcmp(r->timing, "wall") == 0  ? "the wall clock around the whole command"
+             : strcmp(r->timing, "cpu") == 0 ? "the command's CPU time, its children's too"
+                                             : "its own number");
+    ssao_clock clk = {.clock = r->timing, .method = method};
+    ssao_timing_write(img, runs, n, &clk, order);
 }
 
 /* ---- conventions -------------------------------------------------------- */

@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include "external.h"
+#include "point_renderer.h"
 #include "fsutil.h"
 #include "jsonout.h"
 #include "metric.h"
@@ -27,20 +28,11 @@
 #include "ssao.h"
 #include "sweep.h"
 #include "sweep_run.h"
+#include "sweep_scene.h"
 #include "build_id.h"
 #include "version.h"
 
 /* ---- the reference cache ------------------------------------------------ */
-
-typedef struct scene_ctx {
-    scene *s;
-    camera cam;
-    image *ref;
-    rtao_desc rd;
-    char ref_path[1400];
-    char cache[1200];
-    uint64_t scene_hash; /* scene bytes and camera */
-} scene_ctx;
 
 static int scene_radii(const sweep_plan *p, int si, rtao_desc *rd, ao_error *err)
 {
@@ -66,17 +58,21 @@ static int scene_radii(const sweep_plan *p, int si, rtao_desc *rd, ao_error *err
 
 /* A view that sees almost no surface measures nothing: refused before any
  * SSAO point is rendered (SWEEP_MIN_SURFACE). */
-static int check_view_surface(const sweep_scene *sc, const image *ref, ao_error *err)
+static int check_view_surface(const sweep_scene *sc, const image *ref, const sweep_run_desc *d,
+                              ao_error *err)
 {
     /* An eye whose probe rays mostly meet the backs of surfaces stands
      * inside a closed solid (or behind one-sided walls): warned, named;
      * refused below when it sees too little. */
     const char *eb = image_get_meta(ref, "ssaoval.eye_backs");
     int backs = 0, rays = 0;
-    if (eb && sscanf(eb, "%d/%d", &backs, &rays) == 2 && rays > 0 && 2 * backs > rays)
-        fprintf(stderr, "ssaoval: warning: %s: view '%s' starts inside geometry (%d of %d probe rays "
-                        "meet the back of a surface)\n", sc->path, sc->view[0] ? sc->view : sc->name,
-                backs, rays);
+    if (eb && sscanf(eb, "%d/%d", &backs, &rays) == 2 && rays > 0 && 2 * backs > rays && d->warn) {
+        char line[1400];
+        snprintf(line, sizeof line, "%s: view '%s' starts inside geometry (%d of %d probe rays "
+                 "meet the back of a surface)", sc->path, sc->view[0] ? sc->view : sc->name, backs,
+                 rays);
+        d->warn(d->warn_ctx, line);
+    }
     const float *mask = image_channel(ref, "mask");
     size_t n = (size_t)ref->width * ref->height;
     long surface = 0;
@@ -95,7 +91,7 @@ static int check_view_surface(const sweep_scene *sc, const image *ref, ao_error 
 /* A cache entry proves itself: the key it records, and the scene's
  * content hash, must be the ones its name promises (a file copied over
  * another's name, a stale entry, a hash collision is rendered again). */
-static int cache_entry_is(const image *entry, const char *key, const scene *s)
+int sweep_cache_entry_is(const image *entry, const char *key, const scene *s)
 {
     const char *rk = image_get_meta(entry, "ssaoval.cache_key");
     const char *rh = image_get_meta(entry, "ssaoval.scene_hash");
@@ -112,7 +108,7 @@ static int cache_entry_is(const image *entry, const char *key, const scene *s)
 
 /* Writes a cache entry: its key, and the checksum of its pixels that
  * cache_entry_is checks. */
-static int cache_write(image *entry, const char *key, const char *path, ao_error *err)
+int sweep_cache_write(image *entry, const char *key, const char *path, ao_error *err)
 {
     char pixels[17];
     image_set_meta(entry, "ssaoval.cache_key", key);
@@ -123,7 +119,7 @@ static int cache_write(image *entry, const char *key, const char *path, ao_error
 
 /* Loads the scene and its camera, and finds or renders its reference. */
 static int scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx *c,
-                      sweep_run_stats *stats, ao_error *err)
+                      const sweep_run_desc *d, sweep_run_stats *stats, ao_error *err)
 {
     const sweep_scene *sc = &p->scenes[si];
     memset(c, 0, sizeof *c);
@@ -161,8 +157,8 @@ static int scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx 
     if (fs_exists(c->ref_path)) {
         ao_error rerr = {0};
         c->ref = image_read(c->ref_path, &rerr);
-        if (c->ref && cache_entry_is(c->ref, key, c->s))
-            return check_view_surface(sc, c->ref, err) != 0 ? -1 : (stats->references_cached++, 0);
+        if (c->ref && sweep_cache_entry_is(c->ref, key, c->s))
+            return check_view_surface(sc, c->ref, d, err) != 0 ? -1 : (stats->references_cached++, 0);
         if (c->ref)
             stats->references_refused++;
         image_destroy(c->ref); /* unreadable or not this key: rendered again */
@@ -187,9 +183,9 @@ static int scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx 
     stats->reference_seconds += st.seconds;
     image_set_meta(c->ref, "ssaoval.version", SSAOVAL_VERSION);
     image_set_meta(c->ref, "ssaoval.scene", sc->path);
-    if (check_view_surface(sc, c->ref, err) != 0)
+    if (check_view_surface(sc, c->ref, d, err) != 0)
         return -1;
-    return cache_write(c->ref, key, c->ref_path, err);
+    return sweep_cache_write(c->ref, key, c->ref_path, err);
 }
 
 static void scene_close(scene_ctx *c)
@@ -228,59 +224,6 @@ static int compare_to_ref(const image *test, const image *ref, double r, metric_
         return -1;
     }
     return 0;
-}
-
-/* A noise or blur size, or "off" (-1). */
-static void add_size(cJSON *s, const char *key, int v)
-{
-    if (v < 0)
-        cJSON_AddStringToObject(s, key, "off");
-    else
-        cJSON_AddNumberToObject(s, key, v);
-}
-
-/* A sweep's own renderer's settings: its name as the method, its radius,
- * a shader's built-in settings, and each parameter by its name (a gate
- * selects on them as on any setting). */
-static cJSON *renderer_settings_json(const sweep_renderer *r, const sweep_point *q)
-{
-    cJSON *s = cJSON_CreateObject();
-    cJSON_AddStringToObject(s, "method", r->name);
-    cJSON_AddStringToObject(s, "renderer", r->kind == SWEEP_RENDERER_SHADER ? "shader" : "command");
-    cJSON_AddNumberToObject(s, "radius_scale", q->radius_scale);
-    cJSON_AddNumberToObject(s, "radius", q->radius);
-    if (r->kind == SWEEP_RENDERER_SHADER) {
-        cJSON_AddNumberToObject(s, "kernel", q->kernel);
-        add_size(s, "noise", q->noise);
-        add_size(s, "blur", q->blur);
-    }
-    cJSON *pj = cJSON_AddObjectToObject(s, "params");
-    for (int k = 0; k < r->param_count; k++)
-        cJSON_AddNumberToObject(pj, r->params[k], q->params[k]);
-    cJSON_AddNumberToObject(s, "seed", q->seed);
-    return s;
-}
-
-static cJSON *settings_json(const sweep_plan *p, const sweep_point *q)
-{
-    const sweep_renderer *r = sweep_point_renderer(p, q);
-    if (r)
-        return renderer_settings_json(r, q);
-    /* The method's settings by their keys (its table), then what all share. */
-    const ssao_method_info *mi = ssao_method_get(q->method);
-    cJSON *s = cJSON_CreateObject();
-    cJSON_AddStringToObject(s, "method", mi->name);
-    for (int k = 0; k < mi->param_count; k++)
-        if (mi->param[k].type == SSAO_PARAM_RANGE)
-            cJSON_AddStringToObject(s, mi->param[k].key, ssao_range_name((ssao_range)q->params[k]));
-        else
-            cJSON_AddNumberToObject(s, mi->param[k].key, q->params[k]);
-    cJSON_AddNumberToObject(s, "radius_scale", q->radius_scale);
-    cJSON_AddNumberToObject(s, "radius", q->radius);
-    add_size(s, "noise", q->noise);
-    add_size(s, "blur", q->blur);
-    cJSON_AddNumberToObject(s, "seed", q->seed);
-    return s;
 }
 
 /* "A=1,B=2" -> {"A": 1, "B": 2} */
@@ -396,175 +339,6 @@ static cJSON *provenance_json(const image *img, const image *ref, const char *re
     return o;
 }
 
-/* Renderers kept across the points of a scene, one per pipeline shape
- * (blur on or off, Phong composite or not): the others are retuned, so the
- * shaders compile once per scene, not once per point. */
-#define RENDERER_SLOTS (4 * (SSAO_METHOD_COUNT + SWEEP_MAX_RENDERERS))
-typedef struct renderer_cache {
-    ssao_renderer *slot[RENDERER_SLOTS]; /* by method (or shader of the sweep's), Phong, blur */
-} renderer_cache;
-
-static void renderer_cache_clear(renderer_cache *rc)
-{
-    for (int i = 0; i < RENDERER_SLOTS; i++)
-        ssao_renderer_destroy(rc->slot[i]), rc->slot[i] = NULL;
-}
-
-/* The longest converged-cache key (conv_cache_path). */
-#define CONV_KEY_SIZE 512
-
-/* The converged SSAO is a yardstick, deterministic like the reference:
- * cached by the scene, camera, settings and shaders. */
-static void conv_cache_path(const sweep_plan *p, const sweep_point *q, const scene_ctx *c,
-                            char *out, size_t size, char key[CONV_KEY_SIZE])
-{
-    /* The backend too: a GPU's converged image is the yardstick of that
-     * GPU's points (rasterisers may differ in their last bits). */
-    int n = snprintf(key, CONV_KEY_SIZE, "m%d|k%d|r%.17g|s%u|sh%016llx|v%s|gl%d.%d",
-                     (int)q->method, q->kernel, q->radius, q->seed,
-                     (unsigned long long)ssao_source_hash(), SSAOVAL_VERSION, (int)p->gl, p->gpu);
-    /* The method's settings, every one (its table's). */
-    for (int k = 0; q->renderer == 0 && k < SSAO_METHODS[q->method].param_count && n > 0 &&
-                    (size_t)n < CONV_KEY_SIZE; k++)
-        n += snprintf(key + n, CONV_KEY_SIZE - (size_t)n, "|%.17g", q->params[k]);
-    /* A user shader: its sources and uniforms (an edited shader is never
-     * taken from the cache). */
-    const sweep_renderer *own = sweep_point_renderer(p, q);
-    if (own && n > 0 && (size_t)n < CONV_KEY_SIZE)
-        n += snprintf(key + n, CONV_KEY_SIZE - (size_t)n, "|%s|%s", own->name, own->source_hash);
-    for (int k = 0; own && k < own->param_count && n > 0 && (size_t)n < CONV_KEY_SIZE; k++)
-        n += snprintf(key + n, CONV_KEY_SIZE - (size_t)n, "|%.9g", q->params[k]);
-    snprintf(out, size, "%s/conv-%s-%016llx.exr", c->cache, p->scenes[q->scene].name,
-             (unsigned long long)scene_hash_bytes(c->scene_hash, key, strlen(key)));
-}
-
-/* The converged image of q from the cache, or NULL. An entry proves
- * itself, as a reference does: its recorded key and scene hash must be
- * this point's, or it is rendered again. path and key get the entry's. */
-static image *conv_cached(const sweep_plan *p, const sweep_point *q, const scene_ctx *c,
-                          char *path, size_t size, char key[CONV_KEY_SIZE], int *refused)
-{
-    conv_cache_path(p, q, c, path, size, key);
-    ao_error cerr = {0};
-    image *img = fs_exists(path) ? image_read(path, &cerr) : NULL;
-    if (img && !cache_entry_is(img, key, c->s)) {
-        image_destroy(img);
-        img = NULL;
-        if (refused)
-            (*refused)++;
-    }
-    return img;
-}
-
-/* The renderer slot of a point: one per method and pipeline shape. */
-static ssao_renderer **slot_of(renderer_cache *cache, const sweep_point *q)
-{
-    int m = q->renderer ? SSAO_METHOD_COUNT + q->renderer - 1 : (int)q->method;
-    return &cache->slot[4 * m + (q->is_default ? 2 : 0) + (q->blur < 0)];
-}
-
-static ssao_desc point_desc(const sweep_plan *p, const sweep_point *q)
-{
-    ssao_desc d = sweep_point_desc(q);
-    const sweep_renderer *own = sweep_point_renderer(p, q);
-    if (own) { /* a user shader: its pipe or fragment, its uniforms */
-        d.pipe_path = own->pipe[0] ? own->pipe : NULL;
-        d.ao_fragment = own->fragment[0] ? own->fragment : NULL;
-        d.uniform_count = own->param_count;
-        for (int k = 0; k < own->param_count; k++) {
-            snprintf(d.uniform_names[k], sizeof d.uniform_names[k], "%s", own->params[k]);
-            d.uniform_values[k] = (float)q->params[k];
-        }
-    }
-    /* The image is drawn once; its time comes from the interleaved rounds
-     * (time_rounds). The converged image is a yardstick, not a setting
-     * anyone would ship: its one frame is its time. */
-    d.repeat = 1;
-    d.want_phong = q->is_default;
-    d.gl = p->gl, d.gpu = p->gpu;
-    return d;
-}
-
-/* One run of a command point's renderer (runner/external.h); img NULL:
- * only its time is wanted (a further round). */
-static int run_command_point(const sweep_plan *p, const sweep_point *q, const scene_ctx *c,
-                             const char *dir, ssao_frame_time *t, image **img, ao_error *err)
-{
-    char work[1400];
-    sweep_point_path(dir, p, q, ".work", work, sizeof work);
-    ext_job j = {.r = sweep_point_renderer(p, q), .scene_path = p->scenes[q->scene].path,
-                 .s = c->s, .cam = &c->cam, .radius = q->radius, .seed = q->seed,
-                 .params = q->params, .point = q->id, .work = work, .ref = c->ref, .time = t};
-    image *out = NULL;
-    if (ext_render(&j, &out, err) != 0)
-        return -1;
-    if (img)
-        *img = out;
-    else
-        image_destroy(out);
-    return 0;
-}
-
-/* The rounds a point is timed in: a command's own "repeat", at most the
- * plan's. */
-static int point_rounds(const sweep_plan *p, const sweep_point *q, int rounds)
-{
-    const sweep_renderer *own = sweep_point_renderer(p, q);
-    return own && own->kind == SWEEP_RENDERER_COMMAND && own->repeat > 0 && own->repeat < rounds
-               ? own->repeat : rounds;
-}
-
-/* A point's image: rendered, or the converged one from the cache. *timed
- * says whether its time is to be measured in rounds; if so, the render's
- * own timed frame is its first round (*first): the points of a batch are
- * rendered in turn, which is a round already. */
-static image *render_point(const sweep_plan *p, const sweep_point *q, const scene_ctx *c,
-                           const char *dir, renderer_cache *cache, int *timed,
-                           ssao_frame_time *first, ao_error *err)
-{
-    *timed = 0;
-    const sweep_renderer *own = sweep_point_renderer(p, q);
-    if (own && own->kind == SWEEP_RENDERER_COMMAND) {
-        /* Its first run, timed by the renderer's own report (its
-         * "timing"): the first of its rounds, as a render is (the
-         * converged one's one run is its time). */
-        image *img = NULL;
-        if (run_command_point(p, q, c, dir, first, &img, err) != 0)
-            return NULL;
-        *timed = !q->converged;
-        image_set_meta(img, "ssaoval.scene_hash", p->scenes[q->scene].scene_hash);
-        char camdesc[512];
-        camera_describe(&c->cam, camdesc, sizeof camdesc);
-        image_set_meta(img, "ssaoval.camera", camdesc);
-        return img;
-    }
-    ssao_desc d = point_desc(p, q);
-    char conv_path[1400] = "", conv_key[CONV_KEY_SIZE] = "";
-    image *img = q->converged ? conv_cached(p, q, c, conv_path, sizeof conv_path, conv_key, NULL) : NULL;
-    if (img)
-        return img;
-    ssao_renderer **r = slot_of(cache, q);
-    if (*r && ssao_renderer_retune(*r, &d, err) != 0)
-        return NULL;
-    if (!*r && !(*r = ssao_renderer_create(c->s, &c->cam, &d, err))) {
-        if (own) /* a typo'd uniform, a shader that does not compile: say whose */
-            ao_error_prefix(err, "%s: ssao.custom.%s: ", p->source, own->name);
-        return NULL;
-    }
-    if (!(img = ssao_renderer_render(*r, err)))
-        return NULL;
-    if (conv_path[0]) {
-        if (cache_write(img, conv_key, conv_path, err) != 0) {
-            image_destroy(img);
-            return NULL;
-        }
-    }
-    *timed = !q->converged;
-    if (*timed)
-        *first = ssao_renderer_frames(*r)[0];
-    return img;
-}
-
 /* Times the points of a batch in rounds of one frame each, in turn, every
  * other round in reverse (A B C C B A A B C): drift within a round and
  * other processes hit every setting alike, and no setting is always first
@@ -575,27 +349,15 @@ int sweep_round_slot(int round, int j, int n)
 }
 
 static int time_rounds(const sweep_plan *p, const sweep_point *const *pts, const int *timed, int n,
-                       renderer_cache *cache, const scene_ctx *c, const char *dir, int rounds,
-                       ssao_frame_time *frames, ao_error *err)
+                       point_renderers *rs, int rounds, ssao_frame_time *frames, ao_error *err)
 {
-    for (int r = 1; r < rounds; r++) /* round 0: the renders (render_point) */
+    for (int r = 1; r < rounds; r++) /* round 0: the renders */
         for (int j = 0; j < n; j++) {
             int k = sweep_round_slot(r, j, n);
-            if (!timed[k] || r >= point_rounds(p, pts[k], rounds))
+            const point_renderer *pr = point_renderer_of(p, pts[k]);
+            if (!timed[k] || r >= pr->rounds(p, pts[k], rounds))
                 continue;
-            const sweep_renderer *own = sweep_point_renderer(p, pts[k]);
-            if (own && own->kind == SWEEP_RENDERER_COMMAND) {
-                if (run_command_point(p, pts[k], c, dir, &frames[(size_t)k * rounds + r], NULL,
-                                      err) != 0) {
-                    ao_error_prefix(err, "%s: ", pts[k]->id);
-                    return -1;
-                }
-                continue;
-            }
-            ssao_desc d = point_desc(p, pts[k]);
-            ssao_renderer *rr = *slot_of(cache, pts[k]);
-            if (ssao_renderer_retune(rr, &d, err) != 0 ||
-                ssao_renderer_time_frame(rr, &frames[(size_t)k * rounds + r], err) != 0) {
+            if (pr->time_round(rs, pts[k], &frames[(size_t)k * rounds + r], err) != 0) {
                 ao_error_prefix(err, "%s: ", pts[k]->id);
                 return -1;
             }
@@ -631,14 +393,7 @@ static int finish_point(const sweep_plan *p, const sweep_point *q, const scene_c
     if (rc == 0) {
         image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
         image_set_meta(img, "ssaoval.scene", p->scenes[q->scene].path);
-        const sweep_renderer *maker = sweep_point_renderer(p, q);
-        if (!maker) /* render's flags make it again; a sweep's own renderer's do not */
-            image_record_reproduce(img, "render", p->scenes[q->scene].path);
-        else
-            image_set_metaf(img, "ssaoval.made_by", "%s %s of the sweep %s (ssaoval sweep "
-                            "--resume makes it again)", maker->kind == SWEEP_RENDERER_SHADER
-                            ? "the shader of ssao.custom" : "the command of renderers",
-                            maker->name, p->source);
+        point_renderer_of(p, q)->record_provenance(p, q, img);
         sweep_point_path(dir, p, q, ".exr", path, sizeof path);
         rc = image_write_exr(img, path, err);
     }
@@ -648,7 +403,7 @@ static int finish_point(const sweep_plan *p, const sweep_point *q, const scene_c
         cJSON_AddStringToObject(o, "id", q->id);
         cJSON_AddBoolToObject(o, "converged", q->converged);
         cJSON_AddBoolToObject(o, "is_default", q->is_default);
-        cJSON_AddItemToObject(o, "settings", settings_json(p, q));
+        cJSON_AddItemToObject(o, "settings", point_renderer_of(p, q)->settings(p, q));
         cJSON *mj = cJSON_AddObjectToObject(o, "metrics");
         metric_result_to_json(&m, mj);
         cJSON_AddItemToObject(o, "timing", timing_json(img, p));
@@ -694,8 +449,8 @@ static int run_batches(const sweep_plan *p, const int *todo, int n, int stride, 
     image **imgs = calloc((size_t)batch, sizeof *imgs);
     int *timed = calloc((size_t)batch, sizeof *timed);
     ssao_frame_time *frames = calloc((size_t)batch * rounds, sizeof *frames);
-    renderer_cache cache = {0};
-    int rc = pts && imgs && timed && frames ? 0 : -1;
+    point_renderers *rs = point_renderers_open(p, c, dir);
+    int rc = pts && imgs && timed && frames && rs ? 0 : -1;
     if (rc)
         ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
     for (int i0 = first; rc == 0 && i0 < n; i0 += batch * stride) {
@@ -703,23 +458,20 @@ static int run_batches(const sweep_plan *p, const int *todo, int n, int stride, 
         for (int i = i0; i < n && m < batch; i += stride)
             pts[m++] = &p->points[todo[i]];
         for (int k = 0; k < m && rc == 0; k++)
-            if (!(imgs[k] = render_point(p, pts[k], c, dir, &cache, &timed[k],
-                                         &frames[(size_t)k * rounds], err)))
+            if (!(imgs[k] = point_renderer_of(p, pts[k])->render(rs, pts[k], &timed[k],
+                                                                 &frames[(size_t)k * rounds], err)))
                 rc = -1, ao_error_prefix(err, "%s: ", pts[k]->id);
-        rc = rc ? rc : time_rounds(p, pts, timed, m, &cache, c, dir, rounds, frames, err);
+        rc = rc ? rc : time_rounds(p, pts, timed, m, rs, rounds, frames, err);
         int nt = 0;
         for (int k = 0; k < m; k++)
             nt += timed[k];
         char order[96];
         snprintf(order, sizeof order, "interleaved over %d settings", nt);
         for (int k = 0; k < m && rc == 0; k++) {
-            const sweep_renderer *own = sweep_point_renderer(p, pts[k]);
-            if (timed[k] && own && own->kind == SWEEP_RENDERER_COMMAND)
-                ext_record_times(own, &frames[(size_t)k * rounds], point_rounds(p, pts[k], rounds),
-                                 order, imgs[k]);
-            else if (timed[k])
-                ssao_renderer_record_timing(*slot_of(&cache, pts[k]), &frames[(size_t)k * rounds], rounds,
-                                            order, imgs[k]);
+            const point_renderer *pr = point_renderer_of(p, pts[k]);
+            if (timed[k])
+                pr->record_timing(rs, pts[k], &frames[(size_t)k * rounds],
+                                  pr->rounds(p, pts[k], rounds), order, imgs[k]);
             if ((rc = finish_point(p, pts[k], c, imgs[k], dir, err)) != 0)
                 ao_error_prefix(err, "%s: ", pts[k]->id);
             progress_add(prog, 1, 0);
@@ -727,7 +479,7 @@ static int run_batches(const sweep_plan *p, const int *todo, int n, int stride, 
         for (int k = 0; k < m; k++)
             image_destroy(imgs[k]), imgs[k] = NULL;
     }
-    renderer_cache_clear(&cache);
+    point_renderers_close(rs);
     free(pts), free(imgs), free(timed), free(frames);
     return rc;
 }
@@ -769,9 +521,16 @@ static int run_points(const sweep_plan *p, const int *todo, int n, const scene_c
     fflush(NULL);
     pid_t kids[64], parent = getpid();
     int started = 0;
+    /* A worker's error comes back through its pipe: the runner prints
+     * nothing, the caller says the first. */
+    int pipes[64];
     for (int w = 0; w < jobs && w < 64; w++) {
+        int fd[2];
+        if (pipe(fd) != 0)
+            break;
         pid_t pid = fork();
         if (pid == 0) {
+            close(fd[0]);
             /* A worker dies with its sweep (a kill -9 of it included): none
              * writes on, holding the folder's lock, for a parent that is gone. */
             prctl(PR_SET_PDEATHSIG, SIGKILL);
@@ -779,24 +538,44 @@ static int run_points(const sweep_plan *p, const int *todo, int n, const scene_c
                 _exit(1);
             ao_error e = {0};
             if (run_batches(p, todo, n, jobs, w, c, dir, NULL, &e) != 0) {
-                fprintf(stderr, "ssaoval: %s: %s\n", p->scenes[p->points[todo[0]].scene].name, e.msg);
+                ssize_t put = write(fd[1], e.msg, strlen(e.msg));
+                (void)put; /* a parent that cannot read it still sees the exit status */
                 _exit(e.code ? e.code : 1);
             }
             _exit(0);
         }
+        close(fd[1]);
         if (pid > 0)
-            kids[started++] = pid;
+            pipes[started] = fd[0], kids[started++] = pid;
+        else
+            close(fd[0]);
     }
-    int failed = 0;
+    int failed = 0, code = 0;
+    char first[sizeof err->msg] = "";
     for (int i = 0; i < started; i++) {
+        char msg[sizeof err->msg];
+        size_t got = 0;
+        ssize_t r;
+        while (got < sizeof msg - 1 &&
+               ((r = read(pipes[i], msg + got, sizeof msg - 1 - got)) > 0 || (r < 0 && errno == EINTR)))
+            got += r > 0 ? (size_t)r : 0;
+        msg[got] = '\0';
+        close(pipes[i]);
         int status = 0;
         while (waitpid(kids[i], &status, 0) < 0 && errno == EINTR)
             ;
-        failed |= !WIFEXITED(status) || WEXITSTATUS(status) != 0;
+        int bad = !WIFEXITED(status) || WEXITSTATUS(status) != 0;
+        if (bad && !failed) {
+            snprintf(first, sizeof first, "%s", got ? msg : "a job died without a message");
+            code = WIFEXITED(status) && WEXITSTATUS(status) ? WEXITSTATUS(status) : AO_ERR_INTERNAL;
+        }
+        failed |= bad;
     }
     progress_add(prog, (uint64_t)n, 0);
     if (failed || started == 0) {
-        ao_error_set(err, AO_ERR_INTERNAL, "sweep: a job failed (its message is above)");
+        ao_error_set(err, failed ? code : AO_ERR_INTERNAL, "%s: %s",
+                     p->scenes[p->points[todo[0]].scene].name,
+                     failed ? first : "sweep: no job could be started");
         return -1;
     }
     return 0;
@@ -909,9 +688,12 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
             else
                 total++;
         }
-    if (stats->points_stale)
-        fprintf(stderr, "ssaoval: --resume: %d point files were not made for this plan (the "
-                "first, %s): rendered again\n", stats->points_stale, stats->stale_first);
+    if (stats->points_stale && d->warn) {
+        char line[1200];
+        snprintf(line, sizeof line, "--resume: %d point files were not made for this plan (the "
+                 "first, %s): rendered again", stats->points_stale, stats->stale_first);
+        d->warn(d->warn_ctx, line);
+    }
     /* Every command renderer draws the bundled room first: one whose
      * image is upside down or a pixel off is refused before it costs a
      * sweep. */
@@ -920,7 +702,8 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
         for (int i = 0; i < p->point_count && !needed; i++)
             needed = p->points[i].renderer == k + 1 && !done[i] &&
                      in_shard(i, shards, shard);
-        if (needed && p->renderers[k].kind == SWEEP_RENDERER_COMMAND &&
+        const sweep_point own = {.renderer = k + 1};
+        if (needed && point_renderer_of(p, &own)->runs_program &&
             ext_check_conventions(&p->renderers[k], d->scenes_dir ? d->scenes_dir : SWEEP_SCENES_DIR,
                                   cache, err) != 0) {
             free(todo), free(done);
@@ -942,14 +725,14 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
             break;
         }
         scene_ctx c;
-        rc = scene_open(p, si, cache, &c, stats, err);
+        rc = scene_open(p, si, cache, &c, d, stats, err);
         /* Converged points found in the cache (counted here: with jobs they
          * are read in the children). */
         for (int i = 0; rc == 0 && i < n; i++)
             if (p->points[todo[i]].converged) {
-                char cp[1400], key[CONV_KEY_SIZE];
-                image *hit = conv_cached(p, &p->points[todo[i]], &c, cp, sizeof cp, key,
-                                         &stats->references_refused);
+                char cp[1400], key[POINT_CONV_KEY_SIZE];
+                image *hit = point_converged_cached(p, &p->points[todo[i]], &c, cp, sizeof cp, key,
+                                                    &stats->references_refused);
                 stats->converged_cached += hit != NULL;
                 stats->converged_rendered += hit == NULL;
                 image_destroy(hit);

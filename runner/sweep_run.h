@@ -22,6 +22,11 @@ typedef struct sweep_run_desc {
     const char *scenes_dir; /* the bundled scenes (the convention check's room);
                              * NULL -> SWEEP_SCENES_DIR */
     int progress;
+    /* Where a warning goes (a view that starts inside geometry, point files
+     * a resume renders again), one line each: the caller prints; NULL: none.
+     * The runner itself prints nothing. */
+    void (*warn)(void *ctx, const char *line);
+    void *warn_ctx;
 } sweep_run_desc;
 
 /* What a run did, for the caller to report and the tests to check. */

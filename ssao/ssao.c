@@ -1,6 +1,7 @@
 #include "ssao.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -1047,51 +1048,75 @@ const char *ssao_renderer_clock(const ssao_renderer *r)
     return r->use_queries ? "gpu-timer-query" : r->use_cpu ? "process-cpu" : "glfinish-wall";
 }
 
-void ssao_renderer_record_timing(const ssao_renderer *r, const ssao_frame_time *frames, int n,
-                                 const char *order, image *img)
+void ssao_timing_write(image *img, const ssao_frame_time *frames, int n, const ssao_clock *clk,
+                       const char *order)
 {
     double *v = malloc((size_t)(n > 0 ? n : 1) * sizeof *v), q[3];
     if (!v)
         return;
-    image_set_meta(img, "ssaoval.timing.method",
-                   r->use_queries ? "gpu-timer-query (GL_TIME_ELAPSED per pass)"
-                   : r->use_cpu   ? "process-cpu (the process's CPU time, glFinish around each pass)"
-                                  : "glfinish-wall (glFinish around each pass)");
-    image_set_meta(img, "ssaoval.timing.clock", ssao_renderer_clock(r));
+    image_set_meta(img, "ssaoval.timing.method", clk->method);
+    image_set_meta(img, "ssaoval.timing.clock", clk->clock);
     image_set_meta(img, "ssaoval.timing.order", order);
     image_set_metaf(img, "ssaoval.timing.rounds", "%d", n);
     /* Per frame, then the median and quartiles over frames: the spread is
      * the frames', not a sum of the passes'. */
-    static const char *const keys[4][2] = {{"frame_seconds", "frame"},
-                                           {"wall_frame", "wall"},
-                                           {"cpu_frame", "cpu"},
-                                           {"composite", "composite"}};
-    for (int k = 0; k < 4; k++) {
+    static const struct { const char *median, *quartile; size_t field; } keys[] = {
+        {"frame_seconds", "frame", offsetof(ssao_frame_time, seconds)},
+        {"wall_frame", "wall", offsetof(ssao_frame_time, wall)},
+        {"cpu_frame", "cpu", offsetof(ssao_frame_time, cpu)},
+        {"composite", "composite", offsetof(ssao_frame_time, composite_seconds)}};
+    for (size_t k = 0; k < sizeof keys / sizeof *keys; k++) {
+        if (k == 3 && !clk->composite)
+            continue;
         for (int f = 0; f < n; f++)
-            v[f] = k == 0 ? frames[f].seconds : k == 1 ? frames[f].wall : k == 2 ? frames[f].cpu
-                                                                              : frames[f].composite_seconds;
+            memcpy(&v[f], (const char *)&frames[f] + keys[k].field, sizeof v[f]);
         ssao_quartiles(v, n, q);
         char key[96];
-        snprintf(key, sizeof key, "ssaoval.timing.%s", keys[k][0]);
+        snprintf(key, sizeof key, "ssaoval.timing.%s", keys[k].median);
         image_set_metaf(img, key, "%.6f", q[1]);
-        snprintf(key, sizeof key, "ssaoval.timing.%s_q1", keys[k][1]);
+        snprintf(key, sizeof key, "ssaoval.timing.%s_q1", keys[k].quartile);
         image_set_metaf(img, key, "%.6f", q[0]);
-        snprintf(key, sizeof key, "ssaoval.timing.%s_q3", keys[k][1]);
+        snprintf(key, sizeof key, "ssaoval.timing.%s_q3", keys[k].quartile);
         image_set_metaf(img, key, "%.6f", q[2]);
     }
     char timings[1024] = "";
     size_t tl = 0;
-    for (int i = 0; i < r->pipe.pass_count; i++) {
-        if (!r->keep[i])
-            continue;
+    for (int i = 0; i < clk->pass_count && tl < sizeof timings; i++) {
         for (int f = 0; f < n; f++)
             v[f] = frames[f].pass[i];
         ssao_quartiles(v, n, q);
         tl += (size_t)snprintf(timings + tl, sizeof timings - tl, "%s%s=%.6f", tl ? "," : "",
-                               r->pipe.passes[i].name, q[1]);
+                               clk->pass_names[i], q[1]);
     }
-    image_set_meta(img, "ssaoval.timing.pass_seconds", timings);
+    if (clk->pass_count > 0)
+        image_set_meta(img, "ssaoval.timing.pass_seconds", timings);
     free(v);
+}
+
+void ssao_renderer_record_timing(const ssao_renderer *r, const ssao_frame_time *frames, int n,
+                                 const char *order, image *img)
+{
+    /* frames[].pass[] holds every pass's slot; the kept ones are written. */
+    ssao_clock clk = {.clock = ssao_renderer_clock(r), .composite = 1,
+                      .method = r->use_queries ? "gpu-timer-query (GL_TIME_ELAPSED per pass)"
+                                : r->use_cpu   ? "process-cpu (the process's CPU time, glFinish "
+                                                 "around each pass)"
+                                               : "glfinish-wall (glFinish around each pass)"};
+    ssao_frame_time *kept = malloc((size_t)(n > 0 ? n : 1) * sizeof *kept);
+    if (!kept)
+        return;
+    for (int f = 0; f < n; f++) {
+        kept[f] = frames[f];
+        int c = 0;
+        for (int i = 0; i < r->pipe.pass_count; i++)
+            if (r->keep[i])
+                kept[f].pass[c++] = frames[f].pass[i];
+    }
+    for (int i = 0; i < r->pipe.pass_count && clk.pass_count < SSAO_TIMED_PASSES; i++)
+        if (r->keep[i])
+            clk.pass_names[clk.pass_count++] = r->pipe.passes[i].name;
+    ssao_timing_write(img, kept, n, &clk, order);
+    free(kept);
 }
 
 image *ssao_renderer_render(ssao_renderer *r, ao_error *err)

@@ -68,7 +68,21 @@ typedef struct ssao_frame_time {
 /* One timed frame with the renderer's current settings (after a retune,
  * say); a renderer that has drawn nothing yet draws an untimed frame first. */
 int ssao_renderer_time_frame(ssao_renderer *r, ssao_frame_time *t, ao_error *err);
-/* Records n frames' timing in img: ssaoval.timing.frame_seconds (median),
+/* The clock a renderer timed frames with: its name ("process-cpu",
+ * "wall", ...), what it measures, and the passes it timed apart. */
+typedef struct ssao_clock {
+    const char *clock, *method;
+    int composite;                   /* frames[].composite_seconds is measured */
+    int pass_count;
+    const char *pass_names[SSAO_TIMED_PASSES]; /* frames[].pass[i]'s */
+} ssao_clock;
+/* The one writer of a point's timing (ssaoval.timing.*: the median frame
+ * time and its quartiles over n frames, by the clock, the wall and the CPU;
+ * the composite and the passes when the clock has them): the built-in
+ * renderer's rounds and a command's runs alike. */
+void ssao_timing_write(image *img, const ssao_frame_time *frames, int n, const ssao_clock *clk,
+                       const char *order);
+/* Records n frames' timing in img (ssao_timing_write with its clock): ssaoval.timing.frame_seconds (median),
  * its quartiles (frame_q1, frame_q3), the same by wall and CPU clock, the
  * composite apart (composite), per-pass medians, the clock, the rounds and their order. */
 void ssao_renderer_record_timing(const ssao_renderer *r, const ssao_frame_time *frames, int n,

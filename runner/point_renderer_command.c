@@ -1,0 +1,81 @@
+/* point_renderer_command: a point drawn by a command of the sweep's
+ * "renderers" (runner/external.h), run once per round. */
+#include <stdio.h>
+
+#include "external.h"
+#include "point_renderer.h"
+
+/* One run of q's command; img NULL: only its time is wanted (a round). */
+static int run_once(point_renderers *rs, const sweep_point *q, ssao_frame_time *t, image **img,
+                    ao_error *err)
+{
+    const sweep_plan *p = rs->p;
+    char work[1400];
+    sweep_point_path(rs->dir, p, q, ".work", work, sizeof work);
+    ext_job j = {.r = sweep_point_renderer(p, q), .scene_path = p->scenes[q->scene].path,
+                 .s = rs->c->s, .cam = &rs->c->cam, .radius = q->radius, .seed = q->seed,
+                 .params = q->params, .point = q->id, .work = work, .ref = rs->c->ref, .time = t};
+    image *out = NULL;
+    if (ext_render(&j, &out, err) != 0)
+        return -1;
+    if (img)
+        *img = out;
+    else
+        image_destroy(out);
+    return 0;
+}
+
+/* Its first run, timed by the command's own report (its "timing"): the
+ * first of its rounds (a converged twin's one run is its time). */
+static image *command_render(point_renderers *rs, const sweep_point *q, int *timed,
+                             ssao_frame_time *first, ao_error *err)
+{
+    image *img = NULL;
+    *timed = 0;
+    if (run_once(rs, q, first, &img, err) != 0)
+        return NULL;
+    *timed = !q->converged;
+    image_set_meta(img, "ssaoval.scene_hash", rs->p->scenes[q->scene].scene_hash);
+    char camdesc[512];
+    camera_describe(&rs->c->cam, camdesc, sizeof camdesc);
+    image_set_meta(img, "ssaoval.camera", camdesc);
+    return img;
+}
+
+static int command_time_round(point_renderers *rs, const sweep_point *q, ssao_frame_time *t,
+                              ao_error *err)
+{
+    return run_once(rs, q, t, NULL, err);
+}
+
+/* A command's own "repeat", at most the plan's. */
+static int command_rounds(const sweep_plan *p, const sweep_point *q, int rounds)
+{
+    const sweep_renderer *own = sweep_point_renderer(p, q);
+    return own->repeat > 0 && own->repeat < rounds ? own->repeat : rounds;
+}
+
+static void command_record_timing(point_renderers *rs, const sweep_point *q,
+                                  const ssao_frame_time *frames, int n, const char *order,
+                                  image *img)
+{
+    ext_record_times(sweep_point_renderer(rs->p, q), frames, n, order, img);
+}
+
+static void command_provenance(const sweep_plan *p, const sweep_point *q, image *img)
+{
+    image_set_metaf(img, "ssaoval.made_by", "the command of renderers %s of the sweep %s "
+                    "(ssaoval sweep --resume makes it again)",
+                    sweep_point_renderer(p, q)->name, p->source);
+}
+
+static cJSON *command_settings(const sweep_plan *p, const sweep_point *q)
+{
+    return point_renderer_own_settings(p, q, 0);
+}
+
+const point_renderer POINT_RENDERER_COMMAND = {
+    .kind = "command", .runs_program = 1, .render = command_render,
+    .time_round = command_time_round, .rounds = command_rounds,
+    .record_timing = command_record_timing, .record_provenance = command_provenance,
+    .settings = command_settings, .own_mask = 0};

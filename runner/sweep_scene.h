@@ -1,0 +1,32 @@
+/* sweep_scene: what the runner holds of one view while its points are
+ * drawn (its scene, camera and reference), and the proof a cache entry
+ * carries. Private to runner/. */
+#ifndef SWEEP_SCENE_H
+#define SWEEP_SCENE_H
+
+#include <stdint.h>
+
+#include "camera.h"
+#include "image.h"
+#include "rtao.h"
+#include "scene.h"
+
+typedef struct scene_ctx {
+    scene *s;
+    camera cam;
+    image *ref;
+    rtao_desc rd;
+    char ref_path[1400];
+    char cache[1200];
+    uint64_t scene_hash; /* scene bytes and camera */
+} scene_ctx;
+
+/* A cache entry proves itself: the key it records, the scene's content
+ * hash and the checksum of its pixels must be the ones its name promises
+ * (a file copied over another's name, a stale entry, a hash collision is
+ * rendered again). */
+int sweep_cache_entry_is(const image *entry, const char *key, const scene *s);
+/* Writes a cache entry with its key and the checksum of its pixels. */
+int sweep_cache_write(image *entry, const char *key, const char *path, ao_error *err);
+
+#endif
