@@ -317,6 +317,9 @@ int cmd_compare(int argc, char **argv)
         fprintf(stderr, "ssaoval: compare: warning: %s looks inverted: mean error %.3f where the "
                         "reference is unoccluded (occlusion stored instead of visibility? AO here "
                         "is 1 = unoccluded)\n", tp, m.open.bias);
+    /* The heatmap, the banding map and the JSON: all or none (fs_stage),
+     * and what a user already has is kept when one of them fails. */
+    fs_stage_begin();
     if (heat) {
         if (metric_write_heatmap(&in, m.all.max_abs, heat, &err) != 0)
             rc = cli_fail(&err);
@@ -341,6 +344,8 @@ int cmd_compare(int argc, char **argv)
             rc = cli_fail(&err);
         cJSON_Delete(o);
     }
+    if (fs_stage_end(rc == CLI_OK, &err) != 0)
+        rc = cli_fail(&err);
     image_destroy(t);
     image_destroy(r);
     return rc;

@@ -6,7 +6,25 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-static int check_passed, check_failed;
+static int check_passed, check_failed, check_skipped;
+
+/* A check that needs what scripts/setup.sh installs (Mesa's EGL, say): where
+ * setup ran, its absence is a failure; SSAOVAL_ALLOW_SKIP=1 counts it
+ * skipped, and the count is printed. */
+#define CHECK_SKIP(...)                                                                      \
+    do {                                                                                     \
+        const char *allow_ = getenv("SSAOVAL_ALLOW_SKIP");                                   \
+        if (allow_ && allow_[0] == '1' && !allow_[1]) {                                      \
+            check_skipped++;                                                                 \
+            printf("SKIP %s:%d: ", __FILE__, __LINE__);                                      \
+        } else {                                                                             \
+            check_failed++;                                                                  \
+            printf("FAIL %s:%d: (scripts/setup.sh installs it; SSAOVAL_ALLOW_SKIP=1 skips) ", \
+                   __FILE__, __LINE__);                                                      \
+        }                                                                                    \
+        printf(__VA_ARGS__);                                                                 \
+        printf("\n");                                                                        \
+    } while (0)
 
 #define CHECK(cond, ...)                                                                     \
     do {                                                                                     \
@@ -22,7 +40,7 @@ static int check_passed, check_failed;
 
 static inline int check_finish(void)
 {
-    printf("%d passed, %d failed\n", check_passed, check_failed);
+    printf("%d passed, %d failed, %d skipped\n", check_passed, check_failed, check_skipped);
     fflush(stdout);
     return check_failed ? 1 : 0;
 }

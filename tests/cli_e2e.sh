@@ -6,6 +6,16 @@ set -uo pipefail
 bin=$1 root=$2
 . "$(dirname "$0")/lib.sh"
 
+# A check that needs a tool setup installs fails without it, unless
+# SSAOVAL_ALLOW_SKIP=1; then it is counted, and the count printed.
+lib=$(dirname "$0")/lib.sh
+out=$(SSAOVAL_ALLOW_SKIP=0 bash -c ". '$lib'; skip 'a tool is missing'; finish")
+rc=$?
+[ $rc != 0 ] && echo "$out" | grep -q '0 passed, 1 failed, 0 skipped' && ok || bad "a missing tool passed: $out"
+out=$(SSAOVAL_ALLOW_SKIP=1 bash -c ". '$lib'; skip 'a tool is missing'; finish")
+rc=$?
+[ $rc = 0 ] && echo "$out" | grep -q '0 passed, 0 failed, 1 skipped' && ok || bad "SSAOVAL_ALLOW_SKIP=1 did not skip: $out"
+
 "$bin" --version | grep -q '^ssaoval ' && ok || bad "--version"
 "$bin" help | grep -q 'render' && ok || bad "help"
 for c in scene-info preview reference render compare sweep report gate stability gl-info; do
@@ -52,7 +62,7 @@ if command -v script >/dev/null; then
     && grep -q 'pixel-radii exact' "$tmp/notty.txt" \
     && ok || bad "progress written to a non-terminal: $(head -c 200 "$tmp/notty.txt")"
 else
-  bad "script(1) is missing (util-linux)"
+  skip "script(1) is missing (util-linux)"
 fi
 "$bin" render "$scene" --size 64x36 --reproducible -o "$tmp/c.exr" && "$bin" render "$scene" --size 64x36 --reproducible -o "$tmp/d.exr" \
   && cmp -s "$tmp/c.exr" "$tmp/d.exr" && ok || bad "render bytes differ for the same seed"
@@ -89,6 +99,8 @@ echo "$out" | grep -q -- '--gl osmesa .*llvmpipe.*4\.5' && ok || bad "gl-info: n
 if ldconfig -p | grep -q 'libEGL_mesa'; then
   echo "$out" | grep -q -- '--gl egl --gpu 0 .*llvmpipe' && echo "$out" | grep -q -- '--gl egl --gpu surfaceless .*llvmpipe' \
     && ok || bad "gl-info: Mesa's EGL device or surfaceless platform missing: $out"
+else
+  skip "libEGL_mesa is missing (libegl-mesa0): gl-info's EGL lines are not checked"
 fi
 "$bin" gl-info --json | python3 -c "import json,sys; d=json.load(sys.stdin); sys.exit(0 if d and d[0]['renderer'] else 1)" \
   && ok || bad "gl-info --json"

@@ -103,6 +103,8 @@ for (const f of fs.readdirSync(dir).filter((f) => f.endsWith("-data.js"))) {
 }
 process.exit(n > 0 ? 0 : 1);
 JS
+else
+  skip "node is missing: the viewer data scripts are not checked"
 fi
 python3 - "$out" "$name" <<'PY' && ok || bad "results.csv: a name shifted the columns or stayed a formula"
 import csv, sys

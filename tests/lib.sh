@@ -2,9 +2,19 @@
 # tally and the bad-input check. Source it after setting -uo pipefail.
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
+pass=0 fail=0 skipped=0
 ok() { pass=$((pass + 1)); }
 bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+# skip WHY: a check that needs a tool scripts/setup.sh installs. Where setup
+# ran, a missing tool is a broken install, and fails; SSAOVAL_ALLOW_SKIP=1
+# (a machine that lacks it on purpose) counts it skipped instead, and says so.
+skip() {
+  if [ "${SSAOVAL_ALLOW_SKIP:-0}" = 1 ]; then
+    echo "SKIP: $* (SSAOVAL_ALLOW_SKIP=1)"; skipped=$((skipped + 1))
+  else
+    bad "$* (scripts/setup.sh installs it; SSAOVAL_ALLOW_SKIP=1 skips this check)"
+  fi
+}
 
 # expect_error NEEDLE OUT CMD...: exit 2, one line "ssaoval: ...NEEDLE...",
 # and nothing left at OUT (a file or folder; "" to skip that check), not
@@ -22,6 +32,6 @@ expect_error() {
 
 # finish: the tally, and the exit status ctest reads.
 finish() {
-  echo "$pass passed, $fail failed"
+  echo "$pass passed, $fail failed, $skipped skipped"
   [ "$fail" -eq 0 ]
 }

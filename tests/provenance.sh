@@ -165,6 +165,8 @@ a, b = (sorted(json.load(open(d + "/results.json"))["rows"], key=lambda r: (r["s
 sys.exit(0 if [r["metrics"] for r in a] == [r["metrics"] for r in b] and
          all(r["gl_backend"] == "egl device 0" for r in b) else 1)
 PY
+else
+  skip "no EGL device (Mesa's, libegl-mesa0): the EGL sweep is not checked"
 fi
 mkdir -p "$tmp/mixed" && cp -r "$tmp/sw/plan.json" "$tmp/sw/points" "$tmp/mixed/"
 python3 - "$tmp/sw/results.json" "$tmp/mixed/results.json" <<'PY'

@@ -9,7 +9,7 @@ bin=$1 root=$2
 . "$(dirname "$0")/lib.sh"
 export SSAOVAL_PROGRESS=0
 for p in slurmctld slurmd sbatch sinfo munged; do
-  command -v "$p" > /dev/null || { bad "$p is missing (scripts/setup.sh installs Slurm and munge)"; finish; exit; }
+  command -v "$p" > /dev/null || { skip "$p is missing (Slurm and munge)"; finish; exit; }
 done
 [ "$(id -u)" = 0 ] || { bad "the test cluster is started as root (CI runs as root)"; finish; exit; }
 

@@ -603,7 +603,7 @@ static void test_gl_backends(void)
         ao_error eerr = {0};
         ssao_renderer *r = ssao_renderer_create(s, &cam, &e, &eerr);
         if (!r && (strstr(eerr.msg, "no EGL library") || strstr(eerr.msg, "no EGL device"))) {
-            printf("  SKIP EGL %s: %s\n", gpus[k] < 0 ? "surfaceless" : "device 0", eerr.msg);
+            CHECK_SKIP("EGL %s: %s", gpus[k] < 0 ? "surfaceless" : "device 0", eerr.msg);
             continue;
         }
         image *img = r ? ssao_renderer_render(r, &eerr) : NULL;

@@ -245,7 +245,7 @@ expect_error "no valid pixel to compare" "" "$bin" compare "$tmp/sky_s.exr" "$tm
 # ---- one writer per folder ----------------------------------------------------------
 # Another writer holds the folder's lock (flock(1) -o stands in for a sweep in
 # flight, deterministically): a sweep there is refused, naming its pid.
-command -v flock > /dev/null || bad "flock(1) (util-linux) is missing"
+command -v flock > /dev/null || skip "flock(1) (util-linux) is missing"
 mkdir -p "$tmp/busy"; echo 4242 > "$tmp/busy/.ssaoval.lock"
 flock -o "$tmp/busy/.ssaoval.lock" sleep 30 &
 holder=$!
