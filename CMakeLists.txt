@@ -124,7 +124,8 @@ target_link_libraries(ssaoval_metrics PUBLIC ssaoval_core)
 # Plain C: no GL, no Embree (only the renderers' settings and names).
 add_library(ssaoval_reports STATIC reports/sweep_plan.c reports/sweep_points.c
   reports/sweep_scenes.c reports/sweep_own.c reports/sweep_load.c reports/sweep_collect.c reports/sweep_record.c
-  reports/report_model.c reports/report.c reports/report_svg.c reports/gate.c)
+  reports/report_model.c reports/report.c reports/report_images.c reports/report_plots.c
+  reports/report_svg.c reports/gate.c reports/gate_file.c reports/gate_output.c)
 target_include_directories(ssaoval_reports PUBLIC reports)
 target_link_libraries(ssaoval_reports PUBLIC ssaoval_scenes ssaoval_metrics ssaoval_ssao_desc
   ssaoval_rtao_desc)

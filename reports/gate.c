@@ -16,11 +16,12 @@
 #include "metric.h"
 #include "rtao_desc.h"
 #include "sweep.h"
+#include "gate_internal.h"
 
 /* The metrics a gate may name: the point's metrics, its bias/sampling
  * split, its frame time and texture fetches (one table each, metric.h and
  * sweep.h). */
-static int known_metric(const char *name)
+int gate_known_metric(const char *name)
 {
 #define IS(n, dir) if (strcmp(name, #n) == 0) return 1;
     SWEEP_SPLIT_FIELDS(IS)
@@ -88,230 +89,8 @@ static double noise_of(const cJSON *row, const char *name)
     return n > 0 ? rn / sqrt(n) : 0;
 }
 
-/* ---- the gate file ------------------------------------------------------- */
-
-typedef struct limit {
-    char metric[32];
-    gate_kind kind;
-    double value;        /* max/min: the limit; regression, stable: relative change */
-    double sigmas;       /* regression, stable: allowed multiples of the noise */
-} limit;
-
-typedef struct gate {
-    char name[96];
-    char scene[64];      /* "*" = every scene */
-    const cJSON *select; /* NULL = every setting (not the converged points) */
-    limit *limits;
-    int nlimits;
-} gate;
-
-/* The gate file's key of each kind. */
-static const char *const LIMIT_KINDS[] = {[GATE_MAX] = "max", [GATE_MIN] = "min",
-                                          [GATE_REGRESSION] = "regression",
-                                          [GATE_STABLE] = "stable"};
-
-static int is_absolute(gate_kind k)
-{
-    return k == GATE_MAX || k == GATE_MIN;
-}
-
-/* What a gate may select on: a row's settings (every method's, by its
- * table), the point's flags and a renderer's parameters. */
-static const char *const SELECT_FIXED[] = {"id", "is_default", "converged", "method",
-                                           "radius_scale", "noise", "blur", "renderer", "params"};
-static const char *const *select_keys(void)
-{
-    static const char *keys[16 + SSAO_SETTING_KEYS_MAX + 1];
-    if (!keys[0]) {
-        int n = 0;
-        for (size_t i = 0; i < sizeof SELECT_FIXED / sizeof *SELECT_FIXED; i++)
-            keys[n++] = SELECT_FIXED[i];
-        n += ssao_method_setting_keys(keys + n);
-        keys[n] = NULL;
-    }
-    return keys;
-}
-
-static void read_limits(const cJSON *obj, gate_kind kind, const char *file, const char *where,
-                        gate *g, ao_error *e)
-{
-    if (!obj)
-        return;
-    if (!cJSON_IsObject(obj)) {
-        ao_error_add(e, AO_ERR_INPUT, "%s: %s: expected an object of metric limits", file, where);
-        return;
-    }
-    for (const cJSON *c = obj->child; c; c = c->next) {
-        char w[160];
-        snprintf(w, sizeof w, "%s.%s", where, c->string);
-        if (!known_metric(c->string)) {
-            ao_error_add(e, AO_ERR_INPUT, "%s: %s: unknown metric", file, w);
-            continue;
-        }
-        limit l = {.kind = kind};
-        snprintf(l.metric, sizeof l.metric, "%s", c->string);
-        if (kind == GATE_REGRESSION && gate_metric_direction(c->string) == METRIC_NONE) {
-            ao_error_add(e, AO_ERR_INPUT, "%s: %s: a count, better neither way: no regression "
-                         "of it exists (limit it with max, min or stable)", file, w);
-            continue;
-        }
-        if (is_absolute(kind)) {
-            if (!jsonout_get_number(c, -1e300, 1e300, 0, file, w, &l.value, e))
-                continue;
-        } else {
-            static const char *const reg_keys[] = {"relative", "sigmas", NULL};
-            if (!jsonout_check_keys(c, reg_keys, file, w, e))
-                continue;
-            const cJSON *r = cJSON_GetObjectItemCaseSensitive(c, "relative");
-            const cJSON *s = cJSON_GetObjectItemCaseSensitive(c, "sigmas");
-            char wr[200], ws[200];
-            snprintf(wr, sizeof wr, "%s.relative", w);
-            snprintf(ws, sizeof ws, "%s.sigmas", w);
-            if (!r && !s) {
-                ao_error_add(e, AO_ERR_INPUT, "%s: %s: give relative, sigmas or both", file, w);
-                continue;
-            }
-            if ((r && !jsonout_get_number(r, 0, 1e6, 0, file, wr, &l.value, e)) ||
-                (s && !jsonout_get_number(s, 0, 1e6, 0, file, ws, &l.sigmas, e)))
-                continue;
-        }
-        limit *nl = realloc(g->limits, (size_t)(g->nlimits + 1) * sizeof *nl);
-        if (!nl)
-            return;
-        g->limits = nl;
-        g->limits[g->nlimits++] = l;
-    }
-}
-
-static gate *read_gates(const cJSON *root, const char *file, int *count, ao_error *err)
-{
-    ao_error e = {0};
-    static const char *const top_keys[] = {"description", "gates", NULL};
-    static const char *const gate_keys[] = {"name", "scene", "select", "max", "min",
-                                            "regression", "stable", NULL};
-    jsonout_check_keys(root, top_keys, file, "", &e);
-    const cJSON *arr = cJSON_GetObjectItemCaseSensitive(root, "gates");
-    int n = cJSON_IsArray(arr) ? cJSON_GetArraySize(arr) : 0;
-    if (n == 0)
-        ao_error_add(&e, AO_ERR_INPUT, "%s: gates: expected a list of at least one gate", file);
-    gate *gs = calloc((size_t)(n ? n : 1), sizeof *gs);
-    int i = 0;
-    for (const cJSON *g = n ? arr->child : NULL; g && gs; g = g->next, i++) {
-        char where[32];
-        snprintf(where, sizeof where, "gates[%d]", i);
-        gate *dst = &gs[i];
-        snprintf(dst->name, sizeof dst->name, "%s", where);
-        snprintf(dst->scene, sizeof dst->scene, "*");
-        if (!jsonout_check_keys(g, gate_keys, file, where, &e) && !cJSON_IsObject(g))
-            continue; /* an object with unknown keys is still checked for more problems */
-        const cJSON *v = cJSON_GetObjectItemCaseSensitive(g, "name");
-        if (v && cJSON_IsString(v) && strlen(v->valuestring) < sizeof dst->name)
-            snprintf(dst->name, sizeof dst->name, "%s", v->valuestring);
-        else if (v)
-            ao_error_add(&e, AO_ERR_INPUT, "%s: %s.name: expected a string of at most %zu "
-                         "characters", file, where, sizeof dst->name - 1);
-        /* A check's name in CI is its gate's: two gates of one name would
-         * be one test history. */
-        for (int k = 0; k < i; k++)
-            if (strcmp(gs[k].name, dst->name) == 0)
-                ao_error_add(&e, AO_ERR_INPUT, "%s: %s.name: '%s' is the name of gates[%d] too: "
-                             "give each gate its own", file, where, dst->name, k);
-        v = cJSON_GetObjectItemCaseSensitive(g, "scene");
-        if (v && cJSON_IsString(v))
-            snprintf(dst->scene, sizeof dst->scene, "%s", v->valuestring);
-        else if (v)
-            ao_error_add(&e, AO_ERR_INPUT, "%s: %s.scene: expected a scene name or \"*\"", file,
-                         where);
-        dst->select = cJSON_GetObjectItemCaseSensitive(g, "select");
-        if (dst->select) {
-            char w[48];
-            snprintf(w, sizeof w, "%s.select", where);
-            jsonout_check_keys(dst->select, select_keys(), file, w, &e);
-        }
-        for (gate_kind kind = GATE_MAX; kind <= GATE_STABLE; kind++) {
-            char w[48];
-            snprintf(w, sizeof w, "%s.%s", where, LIMIT_KINDS[kind]);
-            read_limits(cJSON_GetObjectItemCaseSensitive(g, LIMIT_KINDS[kind]), kind, file, w,
-                        dst, &e);
-        }
-        if (dst->nlimits == 0 && !e.code)
-            ao_error_add(&e, AO_ERR_INPUT, "%s: %s: no max, min, regression or stable limit",
-                         file, where);
-    }
-    if (e.code) {
-        ao_error_set(err, e.code, "%s", e.msg);
-        for (int k = 0; gs && k < n; k++)
-            free(gs[k].limits);
-        free(gs);
-        return NULL;
-    }
-    *count = n;
-    return gs;
-}
-
-static int matches_object(const cJSON *sel, const cJSON *row, const cJSON *set);
-
-/* Does a result row match the gate's scene and selector? */
-static int matches(const gate *g, const cJSON *row)
-{
-    const cJSON *sc = cJSON_GetObjectItemCaseSensitive(row, "scene");
-    if (strcmp(g->scene, "*") != 0 && (!cJSON_IsString(sc) || strcmp(sc->valuestring, g->scene)))
-        return 0;
-    int conv = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(row, "converged"));
-    if (!g->select)
-        return !conv;
-    const cJSON *set = cJSON_GetObjectItemCaseSensitive(row, "settings");
-    if (!cJSON_GetObjectItemCaseSensitive(g->select, "converged") && conv)
-        return 0;
-    return matches_object(g->select, row, set);
-}
-
-/* Every key of sel has its value in the row or its settings; "params" (a
- * renderer of the sweep's own) an object of its parameters' values. */
-static int matches_object(const cJSON *sel, const cJSON *row, const cJSON *set)
-{
-    for (const cJSON *c = sel->child; c; c = c->next) {
-        const cJSON *have = row ? cJSON_GetObjectItemCaseSensitive(row, c->string) : NULL;
-        if (!have)
-            have = cJSON_GetObjectItemCaseSensitive(set, c->string);
-        if (!have)
-            return 0;
-        if (cJSON_IsObject(c)) {
-            if (!cJSON_IsObject(have) || !matches_object(c, NULL, have))
-                return 0;
-            continue;
-        }
-        if (cJSON_IsBool(c)) {
-            if (cJSON_IsTrue(c) != cJSON_IsTrue(have))
-                return 0;
-        } else if (cJSON_IsNumber(c)) {
-            if (!cJSON_IsNumber(have) || have->valuedouble != c->valuedouble)
-                return 0;
-        } else if (cJSON_IsString(c)) {
-            if (!cJSON_IsString(have) || strcmp(have->valuestring, c->valuestring) != 0)
-                return 0;
-        } else {
-            return 0;
-        }
-    }
-    return 1;
-}
-
-static const cJSON *find_row(const cJSON *rows, const char *scene, const char *id)
-{
-    for (const cJSON *r = rows ? rows->child : NULL; r; r = r->next) {
-        const cJSON *s = cJSON_GetObjectItemCaseSensitive(r, "scene");
-        const cJSON *i = cJSON_GetObjectItemCaseSensitive(r, "id");
-        if (cJSON_IsString(s) && cJSON_IsString(i) && strcmp(s->valuestring, scene) == 0 &&
-            strcmp(i->valuestring, id) == 0)
-            return r;
-    }
-    return NULL;
-}
-
 /* ---- checks -------------------------------------------------------------- */
 
-typedef gate_check check;
 
 void gate_evaluate(gate_check *c, gate_kind kind, const char *metric, double limit_value,
                    double relative, double sigmas, double value, double base, double noise)
@@ -367,159 +146,6 @@ void gate_evaluate(gate_check *c, gate_kind kind, const char *metric, double lim
 }
 
 /* The heatmap of a failing point, in RESULTS_DIR/gate/. */
-static void failure_heatmap(const char *dir, const cJSON *row, check *c)
-{
-    char exr[1400], out[1400];
-    snprintf(exr, sizeof exr, "%s/points/%s/%s.exr", dir, c->scene, c->id);
-    const cJSON *refp = cJSON_GetObjectItemCaseSensitive(row, "reference");
-    ao_error e = {0};
-    image *img = image_read(exr, &e);
-    image *ref = img && cJSON_IsString(refp) ? image_read(refp->valuestring, &e) : NULL;
-    if (img && ref) {
-        char an[64], sn[64];
-        rtao_channels_of(ref, jsonout_num(cJSON_GetObjectItemCaseSensitive(row, "settings"), "radius"),
-                         an, sn);
-        metric_images in = metric_images_of(img, NULL, ref, an);
-        snprintf(out, sizeof out, "%s/gate", dir);
-        snprintf(c->note, sizeof c->note, "heatmap unavailable");
-        if (in.test && in.ref && fs_mkdirs_real(dir, out, &e) == 0) {
-            snprintf(out, sizeof out, "%s/gate/%s-%s-heat.png", dir, c->scene, c->id);
-            double range = jsonout_num(cJSON_GetObjectItemCaseSensitive(row, "metrics"), "max_abs");
-            if (metric_write_heatmap(&in, range, out, &e) == 0)
-                snprintf(c->note, sizeof c->note, "heatmap: %s", out);
-        }
-    } else {
-        snprintf(c->note, sizeof c->note, "heatmap unavailable: %s", e.msg);
-    }
-    image_destroy(img);
-    image_destroy(ref);
-}
-
-/* A check's value, limit and margin as text ("n/a" when missing). */
-static void check_numbers(const check *c, char v[32], char l[32], char m[32])
-{
-    snprintf(v, 32, "n/a"), snprintf(l, 32, "n/a"), snprintf(m, 32, "n/a");
-    if (!isnan(c->value))
-        snprintf(v, 32, "%.6g", c->value);
-    if (!isnan(c->limit))
-        snprintf(l, 32, "%.6g", c->limit);
-    if (!isnan(c->margin))
-        snprintf(m, 32, "%+.6g", c->margin);
-}
-
-static const char *const CHECK_KINDS[] = {[GATE_MAX] = "max", [GATE_MIN] = "min",
-                                          [GATE_REGRESSION] = "regression",
-                                          [GATE_STABLE] = "stable"};
-
-static const char *check_kind(const check *c)
-{
-    return strcmp(c->what, "measured") == 0 ? "measured" : CHECK_KINDS[c->kind];
-}
-
-static int skipped_of(const check *cs, int n)
-{
-    int skipped = 0;
-    for (int i = 0; i < n; i++)
-        skipped += cs[i].skipped;
-    return skipped;
-}
-
-/* JUnit as Jenkins (the xunit plugin's junit-10 schema), GitLab and GitHub
- * read it: every attribute the schema requires (errors included), and a
- * failure's text that says it all, since some viewers show only the body
- * (GitLab drops the message attribute). */
-static int write_junit(const char *path, const check *cs, int n, int failed, ao_error *err)
-{
-    char tmp[1500];
-    FILE *f = fs_open_temp(path, tmp, sizeof tmp, err);
-    if (!f)
-        return -1;
-    int skipped = skipped_of(cs, n);
-    fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    fprintf(f, "<testsuites name=\"ssaoval gate\" tests=\"%d\" failures=\"%d\" errors=\"0\" "
-               "time=\"0\">\n<testsuite name=\"ssaoval gate\" tests=\"%d\" failures=\"%d\" "
-               "errors=\"0\" skipped=\"%d\" time=\"0\">\n", n, failed, n, failed, skipped);
-    /* Names that stay the same from run to run and baseline to baseline
-     * (gate, scene, point, metric and kind: no value), so that a CI's test
-     * history follows each check; the values go in the messages. */
-    for (int i = 0; i < n; i++) {
-        const check *c = &cs[i];
-        fputs("  <testcase classname=\"", f);
-        esc_html(f, c->gate);
-        fputs(".", f);
-        esc_html(f, c->scene);
-        fputs("\" name=\"", f);
-        esc_html(f, c->id);
-        fputs(": ", f);
-        esc_html(f, c->metric);
-        fprintf(f, " %s\" time=\"0\">", check_kind(c));
-        if (c->skipped) {
-            fputs("<skipped message=\"", f);
-            esc_html(f, c->note);
-            fputs("\"/>", f);
-        } else if (!c->pass) {
-            char v[32], l[32], m[32];
-            check_numbers(c, v, l, m);
-            fprintf(f, "<failure type=\"%s\" message=\"", check_kind(c));
-            esc_html(f, c->metric);
-            fprintf(f, " %s: value %s, limit %s, margin %s\">", check_kind(c), v, l, m);
-            char point[sizeof c->scene + sizeof c->id + 1];
-            snprintf(point, sizeof point, "%s/%s", c->scene, c->id);
-            const char *const lines[][2] = {{"gate: ", c->gate}, {"point: ", point},
-                                            {"check: ", c->what}, {"value: ", v},
-                                            {"limit: ", l},       {"margin: ", m},
-                                            {"", c->note}};
-            for (size_t k = 0; k < sizeof lines / sizeof *lines; k++)
-                if (lines[k][1][0]) {
-                    fputs(lines[k][0], f);
-                    esc_html(f, lines[k][1]);
-                    fputs("\n", f);
-                }
-            fputs("</failure>", f);
-        }
-        fputs("</testcase>\n", f);
-    }
-    fputs("</testsuite>\n</testsuites>\n", f);
-    return fs_close_commit(f, tmp, path, err);
-}
-
-/* A Markdown summary for a CI job's page (GitHub's $GITHUB_STEP_SUMMARY):
- * the totals, then every failed check with its numbers. */
-static int write_summary_md(const char *path, const check *cs, int n, int failed, ao_error *err)
-{
-    char tmp[1500];
-    FILE *f = fs_open_temp(path, tmp, sizeof tmp, err);
-    if (!f)
-        return -1;
-    int skipped = skipped_of(cs, n);
-    fprintf(f, "### ssaoval gate: %s\n\n%d checks: %d passed, %d failed, %d skipped.\n",
-            failed ? "FAIL" : "pass", n, n - failed - skipped, failed, skipped);
-    if (failed) {
-        fputs("\n| gate | point | check | value | limit | margin | note |\n"
-              "|---|---|---|---|---|---|---|\n", f);
-        for (int i = 0; i < n; i++) {
-            const check *c = &cs[i];
-            if (c->pass)
-                continue;
-            char v[32], l[32], m[32];
-            check_numbers(c, v, l, m);
-            const char *cells[] = {c->gate, c->scene, c->id, c->what, c->note};
-            fputs("| ", f);
-            for (int k = 0; k < 5; k++) {
-                if (k == 2)
-                    fputs("/", f);
-                else if (k)
-                    fputs(" | ", f);
-                esc_markdown_cell(f, cells[k]);
-                if (k == 3)
-                    fprintf(f, " | %s | %s | %s", v, l, m);
-            }
-            fputs(" |\n", f);
-        }
-    }
-    return fs_close_commit(f, tmp, path, err);
-}
-
 void gate_result_free(gate_result *r)
 {
     if (r)
@@ -532,7 +158,7 @@ int gate_check_file(const char *gate_path, ao_error *err)
     if (!root)
         return -1;
     int n = 0;
-    gate *gates = read_gates(root, gate_path, &n, err);
+    gate *gates = gate_read_file(root, gate_path, &n, err);
     for (int i = 0; gates && i < n; i++)
         free(gates[i].limits);
     int rc = gates ? 0 : -1;
@@ -547,7 +173,7 @@ static int has_regression_limits(const gate *gates, int ngates)
 {
     for (int gi = 0; gi < ngates; gi++)
         for (int li = 0; li < gates[gi].nlimits; li++)
-            if (!is_absolute(gates[gi].limits[li].kind))
+            if (!gate_is_absolute(gates[gi].limits[li].kind))
                 return 1;
     return 0;
 }
@@ -644,7 +270,7 @@ static void timing_comparable(gate_run_ctx *g, ao_error *err)
     int needed = 0;
     for (int gi = 0; gi < g->ngates; gi++)
         for (int li = 0; li < g->gates[gi].nlimits; li++)
-            needed |= !is_absolute(g->gates[gi].limits[li].kind) && is_time(g->gates[gi].limits[li].metric);
+            needed |= !gate_is_absolute(g->gates[gi].limits[li].kind) && is_time(g->gates[gi].limits[li].metric);
     /* Every point against its baseline point: a merge of shards timed on
      * two machines has rows of both. */
     static const char *const keys[][2] = {
@@ -656,7 +282,7 @@ static void timing_comparable(gate_run_ctx *g, ao_error *err)
         if (cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(a, "converged")))
             continue;
         const char *scene = jsonout_str(a, "scene"), *id = jsonout_str(a, "id");
-        const cJSON *b = find_row(g->base_rows, scene, id);
+        const cJSON *b = gate_find_row(g->base_rows, scene, id);
         for (int k = 0; b && k < NKEYS; k++) {
             const cJSON *oa = keys[k][0][0] ? cJSON_GetObjectItemCaseSensitive(a, keys[k][0]) : a;
             const cJSON *ob = keys[k][0][0] ? cJSON_GetObjectItemCaseSensitive(b, keys[k][0]) : b;
@@ -782,23 +408,23 @@ static int check_limit(gate_run_ctx *g, const gate *gt, const limit *l, const cJ
         return -1;
     snprintf(c->metric, sizeof c->metric, "%s", l->metric);
     double v = value_of(row, l->metric);
-    if (!is_absolute(l->kind) && !g->have_base) {
+    if (!gate_is_absolute(l->kind) && !g->have_base) {
         /* Asked for (--skip-regression) or nothing to compare with yet: a
          * skipped testcase, never a silent one. */
         c->kind = l->kind, c->skipped = 1, c->pass = 1;
         c->value = v, c->limit = c->margin = NAN;
-        snprintf(c->what, sizeof c->what, "%s %s", l->metric, LIMIT_KINDS[l->kind]);
+        snprintf(c->what, sizeof c->what, "%s %s", l->metric, GATE_LIMIT_KINDS[l->kind]);
         snprintf(c->note, sizeof c->note, "skipped: %s",
                  g->base_replaced_other_plan ? "the baseline comes from another plan or metric definitions"
                  : g->d->baseline            ? "no baseline yet"
                                              : "no --baseline (--skip-regression)");
         return 0;
     }
-    if (!is_absolute(l->kind) && !brow) {
+    if (!gate_is_absolute(l->kind) && !brow) {
         c->kind = l->kind;
         c->value = v;
         c->limit = c->margin = NAN;
-        snprintf(c->what, sizeof c->what, "%s %s", l->metric, LIMIT_KINDS[l->kind]);
+        snprintf(c->what, sizeof c->what, "%s %s", l->metric, GATE_LIMIT_KINDS[l->kind]);
         snprintf(c->note, sizeof c->note, "the baseline has no such point");
     } else {
         double noise = brow ? sqrt(pow(noise_of(row, l->metric), 2) +
@@ -810,14 +436,14 @@ static int check_limit(gate_run_ctx *g, const gate *gt, const limit *l, const cJ
         snprintf(c->note, sizeof c->note, "%s was not measured", l->metric);
     if (!c->pass) {
         g->failed++;
-        g->failed_absolute += is_absolute(l->kind);
+        g->failed_absolute += gate_is_absolute(l->kind);
         /* A slow frame has no picture: no heatmap for a time. */
         if (!c->note[0] && is_time(l->metric))
             snprintf(c->note, sizeof c->note, "frame time (%s clock)",
                      jsonout_str(cJSON_GetObjectItemCaseSensitive(row, "timing"), "clock")
                          ? jsonout_str(cJSON_GetObjectItemCaseSensitive(row, "timing"), "clock") : "unknown");
         else if (!c->note[0])
-            failure_heatmap(g->dir, row, c);
+            gate_failure_heatmap(g->dir, row, c);
     }
     return 0;
 }
@@ -830,13 +456,13 @@ static int evaluate(gate_run_ctx *g, ao_error *err)
         const gate *gt = &g->gates[gi];
         int matched = 0, needs_base = 0;
         for (int li = 0; li < gt->nlimits; li++)
-            needs_base |= !is_absolute(gt->limits[li].kind);
+            needs_base |= !gate_is_absolute(gt->limits[li].kind);
         for (const cJSON *row = g->rows->child; row; row = row->next) {
-            if (!matches(gt, row))
+            if (!gate_matches(gt, row))
                 continue;
             matched++;
             const char *scene = jsonout_str(row, "scene"), *id = jsonout_str(row, "id");
-            const cJSON *brow = g->have_base ? find_row(g->base_rows, scene, id) : NULL;
+            const cJSON *brow = g->have_base ? gate_find_row(g->base_rows, scene, id) : NULL;
             if (g->have_base && needs_base && !brow) {
                 ao_error_set(err, AO_ERR_INPUT, "%s/results.json: no point %s/%s, which %s: %s "
                              "checks against it (refresh the baseline with --update-baseline)",
@@ -856,7 +482,7 @@ static int evaluate(gate_run_ctx *g, ao_error *err)
     for (int i = 0; g->missing && i < g->plan->point_count; i++) {
         const sweep_point *q = &g->plan->points[i];
         const char *sn = g->plan->scenes[q->scene].name;
-        if (find_row(g->rows, sn, q->id))
+        if (gate_find_row(g->rows, sn, q->id))
             continue;
         check *c = add_check(&g->cs, &g->n, &g->cap, "planned points", sn, q->id, err);
         if (!c)
@@ -950,14 +576,14 @@ int gate_run(const char *gate_path, const char *dir, const gate_desc *d, gate_re
     cJSON *groot = jsonout_read(gate_path, FS_MAX_CONFIG, err);
     if (!groot)
         return -1;
-    g.gates = read_gates(groot, gate_path, &g.ngates, err);
+    g.gates = gate_read_file(groot, gate_path, &g.ngates, err);
     int rc = g.gates ? 0 : -1, updated = 0;
     rc = rc ? rc : read_inputs(&g, err);
     rc = rc ? rc : evaluate(&g, err);
     if (rc == 0 && d->junit)
-        rc = write_junit(d->junit, g.cs, g.n, g.failed, err);
+        rc = gate_write_junit(d->junit, g.cs, g.n, g.failed, err);
     if (rc == 0 && d->summary_md)
-        rc = write_summary_md(d->summary_md, g.cs, g.n, g.failed, err);
+        rc = gate_write_summary_md(d->summary_md, g.cs, g.n, g.failed, err);
     if (rc == 0 && d->update_baseline)
         rc = update_baseline(&g, &updated, err);
     if (out && rc == 0) {
