@@ -132,8 +132,10 @@ target_link_libraries(ssaoval_reports PUBLIC ssaoval_scenes ssaoval_metrics ssao
 
 # runner: what drives the renderers: sweep execution (references, points,
 # cache, jobs, shards) and the stability cases.
-add_library(ssaoval_runner STATIC runner/sweep_run.c runner/point_renderer.c
-  runner/point_renderer_gl.c runner/point_renderer_command.c runner/stability.c runner/external.c)
+add_library(ssaoval_runner STATIC runner/sweep_run.c runner/sweep_scene.c runner/sweep_point.c
+  runner/point_renderer.c
+  runner/point_renderer_gl.c runner/point_renderer_command.c runner/stability.c runner/external.c
+  runner/external_check.c runner/view_finder.c)
 target_compile_definitions(ssaoval_runner PRIVATE SWEEP_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes/bundled")
 target_include_directories(ssaoval_runner PUBLIC runner)
 target_link_libraries(ssaoval_runner PUBLIC ssaoval_reports ssaoval_reference ssaoval_ssao)

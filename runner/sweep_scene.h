@@ -10,6 +10,7 @@
 #include "image.h"
 #include "rtao.h"
 #include "scene.h"
+#include "sweep.h"
 
 typedef struct scene_ctx {
     scene *s;
@@ -28,5 +29,18 @@ typedef struct scene_ctx {
 int sweep_cache_entry_is(const image *entry, const char *key, const scene *s);
 /* Writes a cache entry with its key and the checksum of its pixels. */
 int sweep_cache_write(image *entry, const char *key, const char *path, ao_error *err);
+
+struct sweep_run_desc;
+struct sweep_run_stats;
+/* Loads view si's scene and camera, and finds its reference in the cache
+ * or renders it (checking the view sees enough surface). */
+int sweep_scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx *c,
+                     const struct sweep_run_desc *d, struct sweep_run_stats *stats, ao_error *err);
+void sweep_scene_close(scene_ctx *c);
+
+/* Scores a point's image against the view's reference and writes it: its
+ * PNGs, EXR and JSON, all or none (sweep_point.c). */
+int sweep_point_finish(const sweep_plan *p, const sweep_point *q, const scene_ctx *c, image *img,
+                       const char *dir, ao_error *err);
 
 #endif

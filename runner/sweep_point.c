@@ -1,0 +1,243 @@
+/* sweep_point: a drawn point scored against its reference and written: its
+ * PNGs, EXR and JSON (settings, metrics, timing, machine, provenance). */
+#define _GNU_SOURCE /* sched_getaffinity, CPU_COUNT */
+#include <cjson/cJSON.h>
+#include <dirent.h>
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <sched.h>
+#include <unistd.h>
+
+#include "external.h"
+#include "point_renderer.h"
+#include "fsutil.h"
+#include "jsonout.h"
+#include "metric.h"
+#include "progress.h"
+#include "rtao.h"
+#include "ssao.h"
+#include "sweep.h"
+#include "sweep_run.h"
+#include "sweep_scene.h"
+#include "build_id.h"
+#include "version.h"
+
+/* ---- one point ---------------------------------------------------------- */
+
+static double meta_num(const image *img, const char *key)
+{
+    const char *v = image_get_meta(img, key);
+    return v ? atof(v) : NAN;
+}
+
+/* Compares channel ao of test with the reference channels of radius r. */
+static int compare_to_ref(const image *test, const image *ref, double r, metric_result *m,
+                          ao_error *err)
+{
+    char an[64], sn[64];
+    rtao_channels_of(ref, r, an, sn);
+    metric_images in = metric_images_of(test, NULL, ref, an);
+    if (!in.test || !in.ref) {
+        ao_error_set(err, AO_ERR_INTERNAL, "reference channel %s missing or size differs", an);
+        return -1;
+    }
+    metric_desc md = {0};
+    if (metric_compare(&in, &md, m, err) != 0)
+        return -1;
+    if (m->mask_disagree_fraction > METRIC_MAX_MASK_DISAGREE) {
+        ao_error_set(err, AO_ERR_INPUT, "SSAO and the reference disagree on what is surface at "
+                     "%ld pixels, %.1f%% of it (over %.0f%%): this view is outside what one of "
+                     "them renders", m->mask_disagree, 100 * m->mask_disagree_fraction,
+                     100 * METRIC_MAX_MASK_DISAGREE);
+        return -1;
+    }
+    return 0;
+}
+
+/* "A=1,B=2" -> {"A": 1, "B": 2} */
+static cJSON *pairs_json(const char *text)
+{
+    cJSON *o = cJSON_CreateObject();
+    char buf[1024];
+    snprintf(buf, sizeof buf, "%s", text ? text : "");
+    for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok;
+         tok = strtok_r(NULL, ",", &save)) {
+        char *eq = strchr(tok, '=');
+        if (eq) {
+            *eq = '\0';
+            cJSON_AddNumberToObject(o, tok, atof(eq + 1));
+        }
+    }
+    return o;
+}
+
+/* What a time was measured on (reports/README.md, "Timing"): the CPU's
+ * model, the cores this process may run on (its affinity: a `taskset -c
+ * 0` run has 1), llvmpipe's thread count (LP_NUM_THREADS, "" when unset),
+ * the GL renderer and version. Times compare only between rows that agree
+ * on all of them. */
+static cJSON *machine_json(const image *img)
+{
+    cJSON *m = cJSON_CreateObject();
+    char model[256] = "";
+    FILE *f = fopen("/proc/cpuinfo", "r");
+    for (char line[512]; f && !model[0] && fgets(line, sizeof line, f);)
+        if (strncmp(line, "model name", 10) == 0 && strchr(line, ':')) {
+            const char *v = strchr(line, ':') + 1;
+            v += strspn(v, " \t");
+            snprintf(model, sizeof model, "%.*s", (int)strcspn(v, "\n"), v);
+        }
+    if (f)
+        fclose(f);
+    cJSON_AddStringToObject(m, "cpu", model);
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    cJSON_AddNumberToObject(m, "cores", sched_getaffinity(0, sizeof set, &set) == 0
+                                            ? CPU_COUNT(&set) : sysconf(_SC_NPROCESSORS_ONLN));
+    const char *lp = getenv("LP_NUM_THREADS");
+    cJSON_AddStringToObject(m, "lp_num_threads", lp ? lp : "");
+    static const char *const gl[][2] = {{"gl_renderer", "ssaoval.gl_renderer"},
+                                        {"gl_version", "ssaoval.gl_version"}};
+    for (int k = 0; k < 2; k++) {
+        const char *v = image_get_meta(img, gl[k][1]);
+        cJSON_AddStringToObject(m, gl[k][0], v ? v : "");
+    }
+    return m;
+}
+
+/* A point's timing (reports/README.md, "Timing"): the median frame time of
+ * the AO's passes by the renderer's clock and its quartiles over the
+ * rounds, the same by wall and CPU clock, the composite apart, per pass. */
+static cJSON *timing_json(const image *img, const sweep_plan *p)
+{
+    static const char *const nums[][2] = {
+        {"frame_seconds", "frame_seconds"}, {"frame_q1", "frame_q1"},       {"frame_q3", "frame_q3"},
+        {"wall_frame_seconds", "wall_frame"}, {"wall_q1", "wall_q1"},       {"wall_q3", "wall_q3"},
+        {"cpu_frame_seconds", "cpu_frame"}, {"cpu_q1", "cpu_q1"},           {"cpu_q3", "cpu_q3"},
+        {"composite_seconds", "composite"}, {"rounds", "rounds"}};
+    cJSON *t = cJSON_CreateObject();
+    char key[64];
+    for (size_t i = 0; i < sizeof nums / sizeof *nums; i++) {
+        snprintf(key, sizeof key, "ssaoval.timing.%s", nums[i][1]);
+        jsonout_number(t, nums[i][0], meta_num(img, key));
+    }
+    cJSON_AddItemToObject(t, "pass_seconds", pairs_json(image_get_meta(img, "ssaoval.timing.pass_seconds")));
+    cJSON_AddNumberToObject(t, "repeat", p->repeat);
+    static const char *const strs[] = {"method", "clock", "order"};
+    for (size_t i = 0; i < 3; i++) {
+        snprintf(key, sizeof key, "ssaoval.timing.%s", strs[i]);
+        const char *v = image_get_meta(img, key);
+        cJSON_AddStringToObject(t, strs[i], v ? v : "");
+    }
+    return t;
+}
+
+/* What produced a point: the tool, the scene's files, the camera in world
+ * coordinates, the SSAO's shaders and GL renderer, and the reference it is
+ * measured against, as the images record them. */
+static cJSON *provenance_json(const image *img, const image *ref, const char *ref_path)
+{
+    static const char *const ssao_keys[] = {"scene_hash", "camera", "shader_hash", "pipe",
+                                            "pipe_hash", "pipe_uniforms", "ao_fragment",
+                                            "ao_fragment_hash", "renderer", "renderer_hash",
+                                            "command", "gl_renderer", "gl_version",
+                                            "depth_format", "reversed_z", "normals", "diffuse_k"};
+    static const char *const ref_keys[] = {"radii", "spp", "replicates", "target_stderr",
+                                           "max_spp", "pilot_spp", "seed", "estimator",
+                                           "sampler", "normal", "stderr_rule", "camera"};
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "version", SSAOVAL_VERSION);
+    cJSON_AddStringToObject(o, "build", ssaoval_build_id);
+    cJSON_AddNumberToObject(o, "metrics", METRIC_DEFINITIONS);
+    char key[64];
+    for (size_t i = 0; i < sizeof ssao_keys / sizeof *ssao_keys; i++) {
+        snprintf(key, sizeof key, "ssaoval.%s", ssao_keys[i]);
+        const char *v = image_get_meta(img, key);
+        if (v)
+            cJSON_AddStringToObject(o, ssao_keys[i], v);
+    }
+    cJSON *r = cJSON_AddObjectToObject(o, "reference");
+    cJSON_AddStringToObject(r, "path", ref_path);
+    for (size_t i = 0; i < sizeof ref_keys / sizeof *ref_keys; i++) {
+        snprintf(key, sizeof key, "ssaoval.%s", ref_keys[i]);
+        const char *v = image_get_meta(ref, key);
+        if (v)
+            cJSON_AddStringToObject(r, ref_keys[i], v);
+    }
+    return o;
+}
+
+/* Scores a point's image against the reference and writes it: its PNGs,
+ * EXR and JSON, all or none. */
+int sweep_point_finish(const sweep_plan *p, const sweep_point *q, const scene_ctx *c, image *img,
+                        const char *dir, ao_error *err)
+{
+    char path[1400];
+    int rc = 0;
+    fs_stage_begin(); /* the PNGs, the EXR and the JSON of the point: all or none */
+    if (q->is_default) {
+        static const char *const on[3] = {"phong.R", "phong.G", "phong.B"};
+        static const char *const off[3] = {"phong_noao.R", "phong_noao.G", "phong_noao.B"};
+        sweep_point_path(dir, p, q, ".phong.png", path, sizeof path);
+        rc |= image_write_png(img, on, 3, path, err);
+        sweep_point_path(dir, p, q, ".phong_noao.png", path, sizeof path);
+        rc |= image_write_png(img, off, 3, path, err);
+        for (int k = 0; k < 3; k++)
+            image_remove_channel(img, on[k]), image_remove_channel(img, off[k]);
+    }
+    if (!q->converged) { /* what the report's plot opens (report_svg.h) */
+        static const char *const ao[1] = {"ao"};
+        sweep_point_path(dir, p, q, ".ao.png", path, sizeof path);
+        rc |= image_write_png(img, ao, 1, path, err);
+    }
+    metric_result m;
+    rc = rc ? rc : compare_to_ref(img, c->ref, q->radius, &m, err);
+    if (rc == 0) {
+        image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
+        image_set_meta(img, "ssaoval.scene", p->scenes[q->scene].path);
+        point_renderer_of(p, q)->record_provenance(p, q, img);
+        sweep_point_path(dir, p, q, ".exr", path, sizeof path);
+        rc = image_write_exr(img, path, err);
+    }
+    if (rc == 0) {
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddStringToObject(o, "scene", p->scenes[q->scene].name);
+        cJSON_AddStringToObject(o, "id", q->id);
+        cJSON_AddBoolToObject(o, "converged", q->converged);
+        cJSON_AddBoolToObject(o, "is_default", q->is_default);
+        cJSON_AddItemToObject(o, "settings", point_renderer_of(p, q)->settings(p, q));
+        cJSON *mj = cJSON_AddObjectToObject(o, "metrics");
+        metric_result_to_json(&m, mj);
+        cJSON_AddItemToObject(o, "timing", timing_json(img, p));
+        cJSON_AddItemToObject(o, "machine", machine_json(img));
+        jsonout_number(o, "fetches_per_pixel", meta_num(img, "ssaoval.fetches.per_pixel"));
+        const char *gl = image_get_meta(img, "ssaoval.gl_renderer");
+        cJSON_AddStringToObject(o, "gl_renderer", gl ? gl : "");
+        const char *backend = image_get_meta(img, "ssaoval.gl_backend");
+        cJSON_AddStringToObject(o, "gl_backend", backend ? backend : "");
+        cJSON_AddStringToObject(o, "reference", c->ref_path);
+        cJSON_AddStringToObject(o, "version", SSAOVAL_VERSION);
+        const sweep_renderer *own = sweep_point_renderer(p, q);
+        if (own) /* an edited shader or script is rendered again (made_for says it too) */
+            cJSON_AddStringToObject(o, "renderer_hash", own->source_hash);
+        /* What resume, collect, merge, gate and report check it against. */
+        cJSON_AddItemToObject(o, "made_for", sweep_point_record(p, q));
+        cJSON_AddItemToObject(o, "provenance", provenance_json(img, c->ref, c->ref_path));
+        sweep_point_path(dir, p, q, ".json", path, sizeof path);
+        rc = jsonout_write(o, path, err); /* last: its presence marks the point done */
+        cJSON_Delete(o);
+    }
+    if (fs_stage_end(rc == 0, err) != 0)
+        rc = -1;
+    return rc;
+}
