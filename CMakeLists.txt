@@ -74,7 +74,7 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/generated/build_id.c
 # core: plain C shared by every module (errors, files, images, camera, rng).
 add_library(ssaoval_core STATIC
   core/ao_error.c core/fsutil.c core/image.c core/image_exr.c core/image_oiio.cpp
-  core/camera.c core/progress.c core/jsonout.c core/strlist.c core/escape.c
+  core/camera.c core/progress.c core/jsonout.c core/strlist.c core/escape.c core/meta_keys.c
   ${CMAKE_BINARY_DIR}/generated/build_id.c)
 target_include_directories(ssaoval_core PUBLIC core ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(ssaoval_core PUBLIC OpenEXR::OpenEXRCore OpenImageIO::OpenImageIO

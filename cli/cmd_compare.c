@@ -7,6 +7,7 @@
 #include <strings.h>
 
 #include "cli.h"
+#include "meta_keys.h"
 #include "fsutil.h"
 #include "image.h"
 #include "jsonout.h"
@@ -88,8 +89,8 @@ static int same_provenance(const image *t, const char *tp, const image *r, const
                            ao_error *err)
 {
     static const struct { const char *key, *what; } keys[] = {
-        {"ssaoval.scene_hash", "scene files (content hash)"},
-        {"ssaoval.camera", "camera"}};
+        {META_SCENE_HASH, "scene files (content hash)"},
+        {META_CAMERA, "camera"}};
     for (size_t i = 0; i < sizeof keys / sizeof *keys; i++) {
         const char *a = image_get_meta(t, keys[i].key), *b = image_get_meta(r, keys[i].key);
         int differ = a && b && (i == 1 ? !same_camera(a, b) : strcmp(a, b) != 0);
@@ -101,7 +102,7 @@ static int same_provenance(const image *t, const char *tp, const image *r, const
         }
     }
     /* The test's radius must be one of the reference's. */
-    const char *tr = image_get_meta(t, "ssaoval.radius"), *rr = image_get_meta(r, "ssaoval.radii");
+    const char *tr = image_get_meta(t, META_RADIUS), *rr = image_get_meta(r, META_RADII);
     if (tr && rr && rr[0]) {
         double want = atof(tr);
         int found = 0;
@@ -145,7 +146,7 @@ static int check_channels(const image *t, const char *tc, const char *tp, const 
                      bad == tc ? tp : rp, bad);
         return -1;
     }
-    const char *tr = image_get_meta(t, "ssaoval.radius");
+    const char *tr = image_get_meta(t, META_RADIUS);
     if (tr && strncmp(rc, "ao_r", 4) == 0) {
         double want = atof(tr), have = atof(rc + 4);
         /* Channel names carry %g: six significant digits. */

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "meta_keys.h"
 #include "fsutil.h"
 #include "jsonout.h"
 #include "rtao.h"
@@ -54,11 +55,11 @@ static int write_outputs(image *img, const rtao_desc *dp, const rtao_stats *sp, 
     const rtao_stats st = *sp;
     ao_error err = {0};
     int rc = CLI_OK;
-    image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
-    image_set_meta(img, "ssaoval.scene", path);
+    image_set_meta(img, META_VERSION, SSAOVAL_VERSION);
+    image_set_meta(img, META_SCENE, path);
     cli_record_reproduce(img, "reference", path);
     if (!repro)
-        image_set_metaf(img, "ssaoval.seconds", "%.3f", st.seconds);
+        image_set_metaf(img, META_SECONDS, "%.3f", st.seconds);
     char ao0[64], se0[64];
     rtao_channel_names(&d, 0, ao0, se0);
     const char *first[1] = {ao0};

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "meta_keys.h"
 #include "fsutil.h"
 #include "jsonout.h"
 #include "ssao.h"
@@ -179,8 +180,8 @@ static int write_outputs(image *img, const char *path, const char *out, const ch
 {
     ao_error err = {0};
     int rc = CLI_OK;
-    image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
-    image_set_meta(img, "ssaoval.scene", path);
+    image_set_meta(img, META_VERSION, SSAOVAL_VERSION);
+    image_set_meta(img, META_SCENE, path);
     cli_record_reproduce(img, "render", path);
     if (repro)
         for (int i = img->meta_count - 1; i >= 0; i--)
@@ -188,8 +189,8 @@ static int write_outputs(image *img, const char *path, const char *out, const ch
                 image_set_meta(img, img->meta[i].key, "omitted (--reproducible)");
     if (verbose)
         fprintf(stderr, "ssaoval: render: passes %s; resources %s; frame %s s\n",
-                image_get_meta(img, "ssaoval.passes"), image_get_meta(img, "ssaoval.resources"),
-                image_get_meta(img, "ssaoval.timing.frame_seconds"));
+                image_get_meta(img, META_PASSES), image_get_meta(img, META_RESOURCES),
+                image_get_meta(img, META_TIMING_FRAME_SECONDS));
     const char *ao[1] = {"ao"};
     fs_stage_begin(); /* the PNGs, the EXR and its JSON: all or none */
     if (png && image_write_png(img, ao, 1, png, &err) != 0)

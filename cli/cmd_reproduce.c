@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "meta_keys.h"
 #include "fsutil.h"
 #include "image.h"
 #include "ssao.h"
@@ -223,7 +224,7 @@ int cmd_reproduce(int argc, char **argv)
     image *was = image_read(file, &err);
     if (!was)
         return cli_fail(&err);
-    const char *rec = image_get_meta(was, "ssaoval.reproduce");
+    const char *rec = image_get_meta(was, META_REPRODUCE);
     char buf[8192];
     char *words[MAX_WORDS + 4];
     int n = rec && strlen(rec) < sizeof buf ? (snprintf(buf, sizeof buf, "%s", rec),
@@ -233,7 +234,7 @@ int cmd_reproduce(int argc, char **argv)
                 (strcmp(words[1], "render") == 0 || strcmp(words[1], "reference") == 0 ||
                  strcmp(words[1], "preview") == 0);
     if (!known) {
-        const char *by = image_get_meta(was, "ssaoval.made_by");
+        const char *by = image_get_meta(was, META_MADE_BY);
         ao_error_set(&err, AO_ERR_INPUT, "%s: ssaoval.reproduce: %s%s%s", file,
                      rec ? "not a command this ssaoval re-runs" : "none recorded",
                      by ? ": made by " : "", by ? by : "");
@@ -246,15 +247,15 @@ int cmd_reproduce(int argc, char **argv)
     if (s)
         snprintf(hash, sizeof hash, "%016llx", (unsigned long long)s->content_hash);
     scene_destroy(s);
-    const char *was_hash = image_get_meta(was, "ssaoval.scene_hash");
+    const char *was_hash = image_get_meta(was, META_SCENE_HASH);
     char shader[20];
     snprintf(shader, sizeof shader, "%016llx", (unsigned long long)ssao_source_hash());
-    const char *was_shader = image_get_meta(was, "ssaoval.shader_hash");
+    const char *was_shader = image_get_meta(was, META_SHADER_HASH);
     /* A record without the hashes that prove what made it proves nothing. */
     if (!err.code && (!was_hash || (strcmp(words[1], "render") == 0 && !was_shader)))
         ao_error_set(&err, AO_ERR_INPUT, "%s: %s: none recorded, so nothing says the scene and "
                      "shaders are the ones that made it", file,
-                     !was_hash ? "ssaoval.scene_hash" : "ssaoval.shader_hash");
+                     !was_hash ? META_SCENE_HASH : META_SHADER_HASH);
     if (!err.code && was_hash && strcmp(was_hash, hash) != 0)
         ao_error_set(&err, AO_ERR_INPUT, "%s: the scene's files changed since %s was made "
                      "(ssaoval.scene_hash %s, now %s)", words[2], file, was_hash, hash);
@@ -288,7 +289,7 @@ int cmd_reproduce(int argc, char **argv)
         rc = cli_fail(&err);
     if (now) {
         rc = compare_pixels(was, now, out);
-        if (rc == CLI_OK && same_meta(was, now, "ssaoval.settings_flags") != 0) {
+        if (rc == CLI_OK && same_meta(was, now, META_SETTINGS_FLAGS) != 0) {
             printf("differs: the same pixels, but other settings in the header\n");
             rc = CLI_FAIL;
         }

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "meta_keys.h"
 #include "fsutil.h"
 #include "jsonout.h"
 #include "escape.h"
@@ -206,8 +207,8 @@ int cmd_preview(int argc, char **argv)
     image *img = rs ? rtao_render(rs, &cam, &d, NULL, &err) : NULL;
     int rc = CLI_OK;
     if (img) {
-        image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
-        image_set_meta(img, "ssaoval.scene", argv[optind]);
+        image_set_meta(img, META_VERSION, SSAOVAL_VERSION);
+        image_set_meta(img, META_SCENE, argv[optind]);
         /* Normals as colour for the PNG: n * 0.5 + 0.5, background black. */
         float *c[3] = {image_add_channel(img, "preview.R", 0), image_add_channel(img, "preview.G", 0),
                        image_add_channel(img, "preview.B", 0)};

@@ -1,4 +1,5 @@
 #include "image.h"
+#include "meta_keys.h"
 
 #include <limits.h>
 #include <stdarg.h>
@@ -211,8 +212,8 @@ void image_record_reproduce(image *img, const char *cmd, const char *scene_path)
 {
     char abs[PATH_MAX], quoted[4200];
     esc_shell(quoted, sizeof quoted, realpath(scene_path, abs) ? abs : scene_path);
-    const char *cam = image_get_meta(img, "ssaoval.camera_flags");
-    const char *set = image_get_meta(img, "ssaoval.settings_flags");
-    image_set_metaf(img, "ssaoval.reproduce", "ssaoval %s %s %s %s", cmd, quoted, cam ? cam : "",
+    const char *cam = image_get_meta(img, META_CAMERA_FLAGS);
+    const char *set = image_get_meta(img, META_SETTINGS_FLAGS);
+    image_set_metaf(img, META_REPRODUCE, "ssaoval %s %s %s %s", cmd, quoted, cam ? cam : "",
                     set ? set : "");
 }

@@ -1,5 +1,6 @@
 #define _GNU_SOURCE
 #include "rtao.h"
+#include "meta_keys.h"
 
 #include <embree3/rtcore.h>
 #include <math.h>
@@ -810,42 +811,42 @@ image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc_in,
         st.spp_min = 0;
 
     char buf[1024];
-    image_set_meta(img, "ssaoval.renderer", "reference (Embree ray-cast AO)");
-    image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
-    image_set_meta(img, "ssaoval.build", ssaoval_build_id);
-    image_set_meta(img, "ssaoval.estimator", estimator_name(d->estimator));
-    image_set_meta(img, "ssaoval.sampler",
+    image_set_meta(img, META_RENDERER, "reference (Embree ray-cast AO)");
+    image_set_meta(img, META_VERSION, SSAOVAL_VERSION);
+    image_set_meta(img, META_BUILD, ssaoval_build_id);
+    image_set_meta(img, META_ESTIMATOR, estimator_name(d->estimator));
+    image_set_meta(img, META_SAMPLER,
                    d->sampler == RTAO_RANDOM ? "independent-random" : "sobol-owen");
-    image_set_meta(img, "ssaoval.normal", d->normal == RTAO_NORMAL_SHADING ? "shading" : "face");
+    image_set_meta(img, META_NORMAL, d->normal == RTAO_NORMAL_SHADING ? "shading" : "face");
     buf[0] = '\0';
     for (int k = 0; k < d->radius_count; k++) {
         size_t len = strlen(buf);
         snprintf(buf + len, sizeof buf - len, "%s%.9g", k ? "," : "", d->radii[k]);
     }
-    image_set_meta(img, "ssaoval.radii", buf);
-    image_set_metaf(img, "ssaoval.spp", "%d", d->spp);
-    image_set_metaf(img, "ssaoval.replicates", "%d", d->replicates);
-    image_set_metaf(img, "ssaoval.target_stderr", "%.9g", d->target_stderr);
-    image_set_metaf(img, "ssaoval.max_spp", "%d", d->max_spp);
-    image_set_metaf(img, "ssaoval.seed", "%u", d->seed);
+    image_set_meta(img, META_RADII, buf);
+    image_set_metaf(img, META_SPP, "%d", d->spp);
+    image_set_metaf(img, META_REPLICATES, "%d", d->replicates);
+    image_set_metaf(img, META_TARGET_STDERR, "%.9g", d->target_stderr);
+    image_set_metaf(img, META_MAX_SPP, "%d", d->max_spp);
+    image_set_metaf(img, META_SEED, "%u", d->seed);
     scene_describe_camera(rs->src, cam, buf, sizeof buf);
-    image_set_meta(img, "ssaoval.camera", buf);
+    image_set_meta(img, META_CAMERA, buf);
     scene_camera_flags(rs->src, cam, buf, sizeof buf);
-    image_set_meta(img, "ssaoval.camera_flags", buf);
-    image_set_metaf(img, "ssaoval.scene_hash", "%016llx", (unsigned long long)rs->src->content_hash);
-    image_set_metaf(img, "ssaoval.spp_reached", "%d..%d", st.spp_min, st.spp_max);
-    image_set_metaf(img, "ssaoval.stderr_max", "%.6g", st.stderr_max);
-    image_set_metaf(img, "ssaoval.capped_pixels", "%llu", (unsigned long long)st.capped_pixels);
-    image_set_metaf(img, "ssaoval.over_target_pixels", "%llu",
+    image_set_meta(img, META_CAMERA_FLAGS, buf);
+    image_set_metaf(img, META_SCENE_HASH, "%016llx", (unsigned long long)rs->src->content_hash);
+    image_set_metaf(img, META_SPP_REACHED, "%d..%d", st.spp_min, st.spp_max);
+    image_set_metaf(img, META_STDERR_MAX, "%.6g", st.stderr_max);
+    image_set_metaf(img, META_CAPPED_PIXELS, "%llu", (unsigned long long)st.capped_pixels);
+    image_set_metaf(img, META_OVER_TARGET_PIXELS, "%llu",
                     (unsigned long long)st.over_target_pixels);
-    image_set_metaf(img, "ssaoval.exact_pixel_radii", "%llu", (unsigned long long)st.exact);
-    image_set_metaf(img, "ssaoval.floored_pixel_radii", "%llu", (unsigned long long)st.floored);
-    image_set_metaf(img, "ssaoval.pilot_spp", "%d", d->target_stderr > 0 ? d->pilot_spp : 0);
-    image_set_meta(img, "ssaoval.stderr_rule", RTAO_STDERR_RULE);
+    image_set_metaf(img, META_EXACT_PIXEL_RADII, "%llu", (unsigned long long)st.exact);
+    image_set_metaf(img, META_FLOORED_PIXEL_RADII, "%llu", (unsigned long long)st.floored);
+    image_set_metaf(img, META_PILOT_SPP, "%d", d->target_stderr > 0 ? d->pilot_spp : 0);
+    image_set_meta(img, META_STDERR_RULE, RTAO_STDERR_RULE);
     rtao_desc_flags(d, buf, sizeof buf);
-    image_set_meta(img, "ssaoval.settings_flags", buf);
-    image_set_metaf(img, "ssaoval.rays", "%llu", (unsigned long long)st.rays);
-    image_set_meta(img, "ssaoval.background", "mask=0 ao=1 stderr=0 depth=0 N=0");
+    image_set_meta(img, META_SETTINGS_FLAGS, buf);
+    image_set_metaf(img, META_RAYS, "%llu", (unsigned long long)st.rays);
+    image_set_meta(img, META_BACKGROUND, "mask=0 ao=1 stderr=0 depth=0 N=0");
     if (stats)
         *stats = st;
     free(job->spp);

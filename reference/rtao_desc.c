@@ -1,6 +1,7 @@
 /* rtao_desc: resolving the reference's settings, its channel names and the
  * t tail its error bars are judged by (no Embree). */
 #include "rtao_desc.h"
+#include "meta_keys.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -60,7 +61,7 @@ void rtao_channel_names(const rtao_desc *d, int i, char ao[64], char se[64])
 void rtao_channels_of(const image *ref, double r, char ao[64], char se[64])
 {
     rtao_desc rd = {0};
-    const char *s = image_get_meta(ref, "ssaoval.radii");
+    const char *s = image_get_meta(ref, META_RADII);
     while (s && *s && rd.radius_count < RTAO_MAX_RADII) {
         char *end;
         rd.radii[rd.radius_count++] = strtod(s, &end);

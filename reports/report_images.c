@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "escape.h"
+#include "meta_keys.h"
 #include "fsutil.h"
 #include "image.h"
 #include "jsonout.h"
@@ -101,7 +102,7 @@ image *report_read_reference(const cJSON *row, ao_error *err)
         return NULL;
     }
     image *ref = image_read(path, err);
-    if (ref && !image_get_meta(ref, "ssaoval.cache_key")) {
+    if (ref && !image_get_meta(ref, META_CACHE_KEY)) {
         ao_error_set(err, AO_ERR_INPUT, "%s: not a reference of a sweep's cache (no "
                      "ssaoval.cache_key)", path);
         image_destroy(ref);

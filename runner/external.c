@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "external.h"
+#include "meta_keys.h"
 #include "fsutil.h"
 #include "jsonout.h"
 #include "progress.h"
@@ -298,7 +299,7 @@ static double reported_time(const sweep_renderer *r, const image *img, const cha
     const char *key = strchr(r->timing, ':') + 1;
     double t = NAN;
     if (strncmp(r->timing, "header:", 7) == 0) {
-        const char *v = image_get_meta(img, "ssaoval.timing.reported");
+        const char *v = image_get_meta(img, META_TIMING_REPORTED);
         char *end = NULL;
         t = v ? strtod(v, &end) : NAN;
         if (!v || end == v)
@@ -386,7 +387,7 @@ static image *take_image(const ext_job *j, const char *path, ao_error *err)
         const char *key = strncmp(r->timing, "header:", 7) == 0 ? r->timing + 7 : NULL;
         const char *v = key ? image_get_meta(in, key) : NULL;
         if (img && v)
-            image_set_meta(img, "ssaoval.timing.reported", v);
+            image_set_meta(img, META_TIMING_REPORTED, v);
     }
     image_destroy(in);
     return img;
@@ -473,10 +474,10 @@ int ext_render(const ext_job *j, image **out_img, ao_error *err)
         size_t n = 0;
         for (int k = 0; k < r->argc && n < sizeof cmdline; k++)
             n += (size_t)snprintf(cmdline + n, sizeof cmdline - n, "%s%s", k ? " " : "", argv[k]);
-        image_set_meta(img, "ssaoval.renderer", r->name);
-        image_set_meta(img, "ssaoval.renderer_hash", r->source_hash);
-        image_set_meta(img, "ssaoval.command", cmdline);
-        image_set_meta(img, "ssaoval.gl_renderer", "");
+        image_set_meta(img, META_RENDERER, r->name);
+        image_set_meta(img, META_RENDERER_HASH, r->source_hash);
+        image_set_meta(img, META_COMMAND, cmdline);
+        image_set_meta(img, META_GL_RENDERER, "");
         *out_img = img;
         /* Its files are of no use once its image is ours; a failure's are
          * kept for whoever looks into it. */

@@ -3,6 +3,7 @@
 #include <stdio.h>
 
 #include "external.h"
+#include "meta_keys.h"
 #include "point_renderer.h"
 
 /* One run of q's command; img NULL: only its time is wanted (a round). */
@@ -35,10 +36,10 @@ static image *command_render(point_renderers *rs, const sweep_point *q, int *tim
     if (run_once(rs, q, first, &img, err) != 0)
         return NULL;
     *timed = !q->converged;
-    image_set_meta(img, "ssaoval.scene_hash", rs->p->scenes[q->scene].scene_hash);
+    image_set_meta(img, META_SCENE_HASH, rs->p->scenes[q->scene].scene_hash);
     char camdesc[512];
     camera_describe(&rs->c->cam, camdesc, sizeof camdesc);
-    image_set_meta(img, "ssaoval.camera", camdesc);
+    image_set_meta(img, META_CAMERA, camdesc);
     return img;
 }
 
@@ -64,7 +65,7 @@ static void command_record_timing(point_renderers *rs, const sweep_point *q,
 
 static void command_provenance(const sweep_plan *p, const sweep_point *q, image *img)
 {
-    image_set_metaf(img, "ssaoval.made_by", "the command of renderers %s of the sweep %s "
+    image_set_metaf(img, META_MADE_BY, "the command of renderers %s of the sweep %s "
                     "(ssaoval sweep --resume makes it again)",
                     sweep_point_renderer(p, q)->name, p->source);
 }

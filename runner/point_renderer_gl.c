@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "fsutil.h"
+#include "meta_keys.h"
 #include "point_renderer.h"
 #include "version.h"
 
@@ -139,7 +140,7 @@ static void method_provenance(const sweep_plan *p, const sweep_point *q, image *
 
 static void shader_provenance(const sweep_plan *p, const sweep_point *q, image *img)
 {
-    image_set_metaf(img, "ssaoval.made_by", "the shader of ssao.custom %s of the sweep %s "
+    image_set_metaf(img, META_MADE_BY, "the shader of ssao.custom %s of the sweep %s "
                     "(ssaoval sweep --resume makes it again)",
                     sweep_point_renderer(p, q)->name, p->source);
 }

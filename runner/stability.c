@@ -1,5 +1,6 @@
 /* stability: the stiff and extreme cases, side by side. */
 #include "stability.h"
+#include "meta_keys.h"
 
 #include <cjson/cJSON.h>
 #include <errno.h>
@@ -234,7 +235,7 @@ static int check_invariance(const image *u, const image *ref, const char *agains
         sdiff += e, both++;
     }
     double frac = both ? (double)beyond / both : 0;
-    const char *reps = image_get_meta(u, "ssaoval.replicates");
+    const char *reps = image_get_meta(u, META_REPLICATES);
     const double p_tail = rtao_t_tail(4, (reps ? atoi(reps) : 2) - 1);
     double allowed = both * p_tail + 5.0 * sqrt(both * p_tail * (1.0 - p_tail));
     int holds = beyond <= allowed && mask_diff <= (long)(np / 1000);

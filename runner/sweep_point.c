@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include "external.h"
+#include "meta_keys.h"
 #include "point_renderer.h"
 #include "fsutil.h"
 #include "jsonout.h"
@@ -106,8 +107,8 @@ static cJSON *machine_json(const image *img)
                                             ? CPU_COUNT(&set) : sysconf(_SC_NPROCESSORS_ONLN));
     const char *lp = getenv("LP_NUM_THREADS");
     cJSON_AddStringToObject(m, "lp_num_threads", lp ? lp : "");
-    static const char *const gl[][2] = {{"gl_renderer", "ssaoval.gl_renderer"},
-                                        {"gl_version", "ssaoval.gl_version"}};
+    static const char *const gl[][2] = {{"gl_renderer", META_GL_RENDERER},
+                                        {"gl_version", META_GL_VERSION}};
     for (int k = 0; k < 2; k++) {
         const char *v = image_get_meta(img, gl[k][1]);
         cJSON_AddStringToObject(m, gl[k][0], v ? v : "");
@@ -131,7 +132,7 @@ static cJSON *timing_json(const image *img, const sweep_plan *p)
         snprintf(key, sizeof key, "ssaoval.timing.%s", nums[i][1]);
         jsonout_number(t, nums[i][0], meta_num(img, key));
     }
-    cJSON_AddItemToObject(t, "pass_seconds", pairs_json(image_get_meta(img, "ssaoval.timing.pass_seconds")));
+    cJSON_AddItemToObject(t, "pass_seconds", pairs_json(image_get_meta(img, META_TIMING_PASS_SECONDS)));
     cJSON_AddNumberToObject(t, "repeat", p->repeat);
     static const char *const strs[] = {"method", "clock", "order"};
     for (size_t i = 0; i < 3; i++) {
@@ -203,8 +204,8 @@ int sweep_point_finish(const sweep_plan *p, const sweep_point *q, const scene_ct
     metric_result m;
     rc = rc ? rc : compare_to_ref(img, c->ref, q->radius, &m, err);
     if (rc == 0) {
-        image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
-        image_set_meta(img, "ssaoval.scene", p->scenes[q->scene].path);
+        image_set_meta(img, META_VERSION, SSAOVAL_VERSION);
+        image_set_meta(img, META_SCENE, p->scenes[q->scene].path);
         point_renderer_of(p, q)->record_provenance(p, q, img);
         sweep_point_path(dir, p, q, ".exr", path, sizeof path);
         rc = image_write_exr(img, path, err);
@@ -220,10 +221,10 @@ int sweep_point_finish(const sweep_plan *p, const sweep_point *q, const scene_ct
         metric_result_to_json(&m, mj);
         cJSON_AddItemToObject(o, "timing", timing_json(img, p));
         cJSON_AddItemToObject(o, "machine", machine_json(img));
-        jsonout_number(o, "fetches_per_pixel", meta_num(img, "ssaoval.fetches.per_pixel"));
-        const char *gl = image_get_meta(img, "ssaoval.gl_renderer");
+        jsonout_number(o, "fetches_per_pixel", meta_num(img, META_FETCHES_PER_PIXEL));
+        const char *gl = image_get_meta(img, META_GL_RENDERER);
         cJSON_AddStringToObject(o, "gl_renderer", gl ? gl : "");
-        const char *backend = image_get_meta(img, "ssaoval.gl_backend");
+        const char *backend = image_get_meta(img, META_GL_BACKEND);
         cJSON_AddStringToObject(o, "gl_backend", backend ? backend : "");
         cJSON_AddStringToObject(o, "reference", c->ref_path);
         cJSON_AddStringToObject(o, "version", SSAOVAL_VERSION);

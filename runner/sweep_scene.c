@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include "external.h"
+#include "meta_keys.h"
 #include "point_renderer.h"
 #include "fsutil.h"
 #include "jsonout.h"
@@ -64,7 +65,7 @@ static int check_view_surface(const sweep_scene *sc, const image *ref, const swe
     /* An eye whose probe rays mostly meet the backs of surfaces stands
      * inside a closed solid (or behind one-sided walls): warned, named;
      * refused below when it sees too little. */
-    const char *eb = image_get_meta(ref, "ssaoval.eye_backs");
+    const char *eb = image_get_meta(ref, META_EYE_BACKS);
     int backs = 0, rays = 0;
     if (eb && sscanf(eb, "%d/%d", &backs, &rays) == 2 && rays > 0 && 2 * backs > rays && d->warn) {
         char line[1400];
@@ -93,9 +94,9 @@ static int check_view_surface(const sweep_scene *sc, const image *ref, const swe
  * another's name, a stale entry, a hash collision is rendered again). */
 int sweep_cache_entry_is(const image *entry, const char *key, const scene *s)
 {
-    const char *rk = image_get_meta(entry, "ssaoval.cache_key");
-    const char *rh = image_get_meta(entry, "ssaoval.scene_hash");
-    const char *rp = image_get_meta(entry, "ssaoval.pixels_hash");
+    const char *rk = image_get_meta(entry, META_CACHE_KEY);
+    const char *rh = image_get_meta(entry, META_SCENE_HASH);
+    const char *rp = image_get_meta(entry, META_PIXELS_HASH);
     char want[20], pixels[17];
     snprintf(want, sizeof want, "%016llx", (unsigned long long)s->content_hash);
     if (!rk || strcmp(rk, key) != 0 || !rh || strcmp(rh, want) != 0 || !rp)
@@ -111,9 +112,9 @@ int sweep_cache_entry_is(const image *entry, const char *key, const scene *s)
 int sweep_cache_write(image *entry, const char *key, const char *path, ao_error *err)
 {
     char pixels[17];
-    image_set_meta(entry, "ssaoval.cache_key", key);
+    image_set_meta(entry, META_CACHE_KEY, key);
     image_pixels_hash(entry, pixels);
-    image_set_meta(entry, "ssaoval.pixels_hash", pixels);
+    image_set_meta(entry, META_PIXELS_HASH, pixels);
     return image_write_exr(entry, path, err);
 }
 
@@ -178,11 +179,11 @@ int sweep_scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx *
         return -1;
     /* Where the eye stands, kept with the reference (a cached one says it
      * again without a BVH): check_view_surface warns of an eye inside. */
-    image_set_metaf(c->ref, "ssaoval.eye_backs", "%d/%d", backs, RTAO_PROBE_RAYS);
+    image_set_metaf(c->ref, META_EYE_BACKS, "%d/%d", backs, RTAO_PROBE_RAYS);
     stats->references_rendered++;
     stats->reference_seconds += st.seconds;
-    image_set_meta(c->ref, "ssaoval.version", SSAOVAL_VERSION);
-    image_set_meta(c->ref, "ssaoval.scene", sc->path);
+    image_set_meta(c->ref, META_VERSION, SSAOVAL_VERSION);
+    image_set_meta(c->ref, META_SCENE, sc->path);
     if (check_view_surface(sc, c->ref, d, err) != 0)
         return -1;
     return sweep_cache_write(c->ref, key, c->ref_path, err);

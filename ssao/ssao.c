@@ -1,4 +1,5 @@
 #include "ssao.h"
+#include "meta_keys.h"
 
 #include <math.h>
 #include <stddef.h>
@@ -839,7 +840,7 @@ static int check_ao(const ssao_renderer *r, image *img, float *ao, float *raw, c
         }
     }
     if (r->d.clamp_ao) {
-        image_set_metaf(img, "ssaoval.ao_clamped", "%ld", bad);
+        image_set_metaf(img, META_AO_CLAMPED, "%ld", bad);
         return 0;
     }
     if (!bad)
@@ -925,10 +926,10 @@ static void record_settings(const ssao_renderer *r, image *img)
 {
     const ssao_gl *gl = r->gl;
     const ssao_desc *d = &r->d;
-    image_set_meta(img, "ssaoval.renderer", "ssao (OpenGL, design ssao/README.md)");
-    image_set_meta(img, "ssaoval.version", SSAOVAL_VERSION);
-    image_set_meta(img, "ssaoval.build", ssaoval_build_id);
-    image_set_meta(img, "ssaoval.method", ssao_method_name(d->method));
+    image_set_meta(img, META_RENDERER, "ssao (OpenGL, design ssao/README.md)");
+    image_set_meta(img, META_VERSION, SSAOVAL_VERSION);
+    image_set_meta(img, META_BUILD, ssaoval_build_id);
+    image_set_meta(img, META_METHOD, ssao_method_name(d->method));
     const ssao_method_info *mi = ssao_method_get(d->method);
     for (int k = 0; k < mi->param_count; k++) {
         char key[64], v[40];
@@ -940,38 +941,38 @@ static void record_settings(const ssao_renderer *r, image *img)
         image_set_meta(img, key, v);
     }
     if (d->bias_depth != 0)
-        image_set_metaf(img, "ssaoval.bias_depth", "%.9g", d->bias_depth);
+        image_set_metaf(img, META_BIAS_DEPTH, "%.9g", d->bias_depth);
     if (d->normal_offset != 0)
-        image_set_metaf(img, "ssaoval.normal_offset", "%.9g", d->normal_offset);
-    image_set_metaf(img, "ssaoval.radius", "%.9g", d->radius);
+        image_set_metaf(img, META_NORMAL_OFFSET, "%.9g", d->normal_offset);
+    image_set_metaf(img, META_RADIUS, "%.9g", d->radius);
     if (d->noise_size > 0)
-        image_set_metaf(img, "ssaoval.noise", "%d", d->noise_size);
+        image_set_metaf(img, META_NOISE, "%d", d->noise_size);
     else
-        image_set_meta(img, "ssaoval.noise", "off");
+        image_set_meta(img, META_NOISE, "off");
     if (d->blur_size > 0)
-        image_set_metaf(img, "ssaoval.blur", "%d (offsets %d..%d)", d->blur_size, -(d->blur_size / 2),
+        image_set_metaf(img, META_BLUR, "%d (offsets %d..%d)", d->blur_size, -(d->blur_size / 2),
                         d->blur_size - 1 - d->blur_size / 2);
     else
-        image_set_meta(img, "ssaoval.blur", "off");
-    image_set_metaf(img, "ssaoval.diffuse_k", "%.9g", d->diffuse_k);
-    image_set_meta(img, "ssaoval.depth_format", d->depth_format == SSAO_DEPTH_F32 ? "f32" : "u24");
-    image_set_meta(img, "ssaoval.reversed_z", d->reversed_z ? "yes" : "no");
-    image_set_meta(img, "ssaoval.normals", d->normal_method == SSAO_NORMAL_NEAREST ? "nearest" : "derivatives");
-    image_set_metaf(img, "ssaoval.seed", "%u", d->seed);
-    image_set_metaf(img, "ssaoval.repeat", "%d", d->repeat);
+        image_set_meta(img, META_BLUR, "off");
+    image_set_metaf(img, META_DIFFUSE_K, "%.9g", d->diffuse_k);
+    image_set_meta(img, META_DEPTH_FORMAT, d->depth_format == SSAO_DEPTH_F32 ? "f32" : "u24");
+    image_set_meta(img, META_REVERSED_Z, d->reversed_z ? "yes" : "no");
+    image_set_meta(img, META_NORMALS, d->normal_method == SSAO_NORMAL_NEAREST ? "nearest" : "derivatives");
+    image_set_metaf(img, META_SEED, "%u", d->seed);
+    image_set_metaf(img, META_REPEAT, "%d", d->repeat);
     char cam[1024];
     scene_describe_camera(r->s, &r->cam, cam, sizeof cam);
-    image_set_meta(img, "ssaoval.camera", cam);
+    image_set_meta(img, META_CAMERA, cam);
     scene_camera_flags(r->s, &r->cam, cam, sizeof cam);
-    image_set_meta(img, "ssaoval.camera_flags", cam);
-    image_set_metaf(img, "ssaoval.scene_hash", "%016llx", (unsigned long long)r->s->content_hash);
-    image_set_metaf(img, "ssaoval.shader_hash", "%016llx", (unsigned long long)ssao_source_hash());
-    image_set_meta(img, "ssaoval.pipe", r->d.pipe_path ? r->d.pipe_path : "built-in");
+    image_set_meta(img, META_CAMERA_FLAGS, cam);
+    image_set_metaf(img, META_SCENE_HASH, "%016llx", (unsigned long long)r->s->content_hash);
+    image_set_metaf(img, META_SHADER_HASH, "%016llx", (unsigned long long)ssao_source_hash());
+    image_set_meta(img, META_PIPE, r->d.pipe_path ? r->d.pipe_path : "built-in");
     for (int i = 0; i < r->pipe.pass_count; i++)
         if (r->keep[i] && r->pipe.passes[i].fragment[0]) {
             /* The user's shader is part of what produced the image. */
-            image_set_meta(img, "ssaoval.ao_fragment", r->pipe.passes[i].fragment);
-            image_set_metaf(img, "ssaoval.ao_fragment_hash", "%016llx",
+            image_set_meta(img, META_AO_FRAGMENT, r->pipe.passes[i].fragment);
+            image_set_metaf(img, META_AO_FRAGMENT_HASH, "%016llx",
                             (unsigned long long)scene_hash_file(SCENE_HASH_SEED,
                                                                 r->pipe.passes[i].fragment));
         }
@@ -985,16 +986,16 @@ static void record_settings(const ssao_renderer *r, image *img)
                                    r->pipe.passes[i].name, r->pipe.passes[i].uniform_names[u],
                                    r->pipe.passes[i].uniform_values[u]);
     if (uni[0])
-        image_set_meta(img, "ssaoval.pipe_uniforms", uni);
+        image_set_meta(img, META_PIPE_UNIFORMS, uni);
     if (r->d.pipe_path)
-        image_set_metaf(img, "ssaoval.pipe_hash", "%016llx",
+        image_set_metaf(img, META_PIPE_HASH, "%016llx",
                         (unsigned long long)scene_hash_file(SCENE_HASH_SEED, r->d.pipe_path));
     ssao_desc_flags(&r->d, cam, sizeof cam);
-    image_set_meta(img, "ssaoval.settings_flags", cam);
-    image_set_meta(img, "ssaoval.resources", r->resources);
-    image_set_meta(img, "ssaoval.gl_renderer", (const char *)gl->GetString(GL_RENDERER));
-    image_set_meta(img, "ssaoval.gl_version", (const char *)gl->GetString(GL_VERSION));
-    image_set_meta(img, "ssaoval.gl_backend", ssao_context_backend(r->ctx));
+    image_set_meta(img, META_SETTINGS_FLAGS, cam);
+    image_set_meta(img, META_RESOURCES, r->resources);
+    image_set_meta(img, META_GL_RENDERER, (const char *)gl->GetString(GL_RENDERER));
+    image_set_meta(img, META_GL_VERSION, (const char *)gl->GetString(GL_VERSION));
+    image_set_meta(img, META_GL_BACKEND, ssao_context_backend(r->ctx));
 }
 
 /* Texture fetches per pixel, per pass and in all: the cost that does not
@@ -1016,10 +1017,10 @@ static void record_fetches(ssao_renderer *r, image *img)
         pl += (size_t)snprintf(passes + pl, sizeof passes - pl, "%s%s", pl ? "," : "", ps->name);
         fl += (size_t)snprintf(fetches + fl, sizeof fetches - fl, "%s%s=%g", fl ? "," : "", ps->name, f);
     }
-    image_set_meta(img, "ssaoval.passes", passes);
-    image_set_meta(img, "ssaoval.fetches.by_pass", fetches);
-    image_set_metaf(img, "ssaoval.fetches.per_pixel", "%g", total);
-    image_set_metaf(img, "ssaoval.fetches.per_frame", "%.0f", total * (double)n);
+    image_set_meta(img, META_PASSES, passes);
+    image_set_meta(img, META_FETCHES_BY_PASS, fetches);
+    image_set_metaf(img, META_FETCHES_PER_PIXEL, "%g", total);
+    image_set_metaf(img, META_FETCHES_PER_FRAME, "%.0f", total * (double)n);
 }
 
 /* The median and the quartiles of n values (sorted in place; linear
@@ -1054,10 +1055,10 @@ void ssao_timing_write(image *img, const ssao_frame_time *frames, int n, const s
     double *v = malloc((size_t)(n > 0 ? n : 1) * sizeof *v), q[3];
     if (!v)
         return;
-    image_set_meta(img, "ssaoval.timing.method", clk->method);
-    image_set_meta(img, "ssaoval.timing.clock", clk->clock);
-    image_set_meta(img, "ssaoval.timing.order", order);
-    image_set_metaf(img, "ssaoval.timing.rounds", "%d", n);
+    image_set_meta(img, META_TIMING_METHOD, clk->method);
+    image_set_meta(img, META_TIMING_CLOCK, clk->clock);
+    image_set_meta(img, META_TIMING_ORDER, order);
+    image_set_metaf(img, META_TIMING_ROUNDS, "%d", n);
     /* Per frame, then the median and quartiles over frames: the spread is
      * the frames', not a sum of the passes'. */
     static const struct { const char *median, *quartile; size_t field; } keys[] = {
@@ -1089,7 +1090,7 @@ void ssao_timing_write(image *img, const ssao_frame_time *frames, int n, const s
                                clk->pass_names[i], q[1]);
     }
     if (clk->pass_count > 0)
-        image_set_meta(img, "ssaoval.timing.pass_seconds", timings);
+        image_set_meta(img, META_TIMING_PASS_SECONDS, timings);
     free(v);
 }
 
