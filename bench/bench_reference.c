@@ -366,33 +366,12 @@ static const char *const SCENES[] = {"corner",     "sphere_plane", "plates", "ro
                                      "room_1e-3",  "room_1e3",     "room_far", "trees",
                                      "open_plane", "thin_walls",   "degenerate"};
 
-int main(int argc, char **argv)
+/* Part 1: rtao against the bare loop. Returns 1 when a scene cannot be set up. */
+static int part1(const char *dir, int w, int h, int spp, int rounds, int threads,
+                 bench_report *rep_)
 {
-    const char *dir = SSAOVAL_SCENES_DIR, *json_path = NULL;
-    int w = 160, h = 90, spp = 256, rounds = 3;
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--scenes") && i + 1 < argc)
-            dir = argv[++i];
-        else if (!strcmp(argv[i], "--size") && i + 1 < argc)
-            sscanf(argv[++i], "%dx%d", &w, &h);
-        else if (!strcmp(argv[i], "--spp") && i + 1 < argc)
-            spp = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--rounds") && i + 1 < argc)
-            rounds = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--json") && i + 1 < argc)
-            json_path = argv[++i];
-        else {
-            fprintf(stderr, "usage: %s [--scenes DIR] [--size WxH] [--spp N] [--rounds N] "
-                            "[--json OUT]\n", argv[0]);
-            return 2;
-        }
-    }
-    int threads = (int)sysconf(_SC_NPROCESSORS_ONLN);
-    bench_report rep;
-    bench_report_begin(&rep, "bench_reference");
-    printf("reference benchmark: %dx%d, %d spp, %d threads, best of %d\n\n", w, h, spp, threads,
-           rounds);
-
+    bench_report *const rep = rep_;
+    (void)dir, (void)w, (void)h, (void)spp, (void)rounds, (void)threads;
     /* 1. rtao against the bare loop. */
     printf("%-12s %12s %12s %7s\n", "scene", "rtao Mray/s", "bare Mray/s", "ratio");
     double worst = INFINITY;
@@ -431,7 +410,7 @@ int main(int argc, char **argv)
         worst = fmin(worst, ratio);
         printf("%-12s %12.2f %12.2f %7.2f\n", SCENES[si], best_rtao / 1e6, best_bare / 1e6,
                ratio);
-        bench_report_row(&rep, "rays_per_second", SCENES[si], best_rtao, best_bare, ratio);
+        bench_report_row(rep, "rays_per_second", SCENES[si], best_rtao, best_bare, ratio);
         free(rays.org);
         free(rays.dirs);
         image_destroy(own);
@@ -440,8 +419,16 @@ int main(int argc, char **argv)
         scene_destroy(s);
     }
     printf("worst ratio %.2f (target >= 0.90)\n\n", worst);
-    bench_report_summary(&rep, "rays_per_second_worst_ratio", worst, 0.9, worst >= 0.9);
+    bench_report_summary(rep, "rays_per_second_worst_ratio", worst, 0.9, worst >= 0.9);
+    return 0;
+}
 
+/* Part 2: rays to a standard error of 0.005, by sampler. Returns 1 when a scene cannot be set up. */
+static int part2(const char *dir, int w, int h, int spp, int rounds, int threads,
+                 bench_report *rep_)
+{
+    bench_report *const rep = rep_;
+    (void)dir, (void)w, (void)h, (void)spp, (void)rounds, (void)threads;
     /* 2. Rays to a standard error of 0.005: Sobol'-Owen against random,
      * from three first passes. The first pass is paid by every pixel,
      * unoccluded ones included, and equally by both samplers, so a large one
@@ -478,15 +465,23 @@ int main(int argc, char **argv)
                    (unsigned long long)so.capped_pixels, (unsigned long long)ra.capped_pixels);
             char name[64];
             snprintf(name, sizeof name, "%s-first%d", se_scenes[si], starts[k]);
-            bench_report_row(&rep, "rays_to_stderr_0.005", name, (double)so.rays,
+            bench_report_row(rep, "rays_to_stderr_0.005", name, (double)so.rays,
                              (double)ra.rays, ratio);
         }
         rtao_scene_destroy(rs);
         scene_destroy(s);
     }
     printf("worst ratio from the default pilot of 64: %.2f (target >= 4)\n\n", worst_se);
-    bench_report_summary(&rep, "sobol_vs_random_worst_ratio", worst_se, 4.0, worst_se >= 4.0);
+    bench_report_summary(rep, "sobol_vs_random_worst_ratio", worst_se, 4.0, worst_se >= 4.0);
+    return 0;
+}
 
+/* Part 3: four radii from one pass. Returns 1 when a scene cannot be set up. */
+static int part3(const char *dir, int w, int h, int spp, int rounds, int threads,
+                 bench_report *rep_)
+{
+    bench_report *const rep = rep_;
+    (void)dir, (void)w, (void)h, (void)spp, (void)rounds, (void)threads;
     /* 3. Four radii from one pass against the largest alone. */
     {
         scene *s;
@@ -514,11 +509,20 @@ int main(int argc, char **argv)
         double ratio = t4 / t1;
         printf("room: 1 radius %.3f s, 4 radii %.3f s, ratio %.2f (target <= 1.3)\n", t1, t4,
                ratio);
-        bench_report_row(&rep, "four_radii_vs_one_seconds", "room", t4, t1, ratio);
-        bench_report_summary(&rep, "four_radii_vs_one_ratio", ratio, 1.3, ratio <= 1.3);
+        bench_report_row(rep, "four_radii_vs_one_seconds", "room", t4, t1, ratio);
+        bench_report_summary(rep, "four_radii_vs_one_ratio", ratio, 1.3, ratio <= 1.3);
         rtao_scene_destroy(rs);
         scene_destroy(s);
     }
+    return 0;
+}
+
+/* Part 4: the proof of no occlusion. Returns 1 when a scene cannot be set up. */
+static int part4(const char *dir, int w, int h, int spp, int rounds, int threads,
+                 bench_report *rep_)
+{
+    bench_report *const rep = rep_;
+    (void)dir, (void)w, (void)h, (void)spp, (void)rounds, (void)threads;
     /* 4. The proof of no occlusion: time with it against without it (every
      * surface pixel traced). */
     printf("%-12s %10s %10s %7s %s\n", "scene", "proof s", "no proof s", "speedup",
@@ -549,12 +553,20 @@ int main(int argc, char **argv)
         }
         printf("%-12s %10.3f %10.3f %7.2f %llu\n", SCENES[si], ta, tb, tb / ta,
                (unsigned long long)st.exact);
-        bench_report_row(&rep, "exact_proof_speedup", SCENES[si], tb, ta, tb / ta);
+        bench_report_row(rep, "exact_proof_speedup", SCENES[si], tb, ta, tb / ta);
         rtao_scene_destroy(rs);
         scene_destroy(s);
     }
     printf("\n");
+    return 0;
+}
 
+/* Part 5: replicates at equal rays. Returns 1 when a scene cannot be set up. */
+static int part5(const char *dir, int w, int h, int spp, int rounds, int threads,
+                 bench_report *rep_)
+{
+    bench_report *const rep = rep_;
+    (void)dir, (void)w, (void)h, (void)spp, (void)rounds, (void)threads;
     /* 5. Replicates at equal rays: per-image noise against a converged
      * truth (16 x 1024 samples) for 2, 4, 8 and 16 replicates and for one
      * long sequence, and the calibration of each error bar (fraction beyond
@@ -603,7 +615,7 @@ int main(int argc, char **argv)
                     char name[80];
                     snprintf(name, sizeof name, "%s-%d-rays-%d-%s", rs_scenes[si], n, reps,
                              blocks ? "blocks" : "independent");
-                    bench_report_row(&rep, "noise_vs_one_sequence", name, f.rmse, one.rmse, ratio);
+                    bench_report_row(rep, "noise_vs_one_sequence", name, f.rmse, one.rmse, ratio);
                     image_destroy(img);
                 }
             }
@@ -615,5 +627,40 @@ int main(int argc, char **argv)
         }
         printf("\n");
     }
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    const char *dir = SSAOVAL_SCENES_DIR, *json_path = NULL;
+    int w = 160, h = 90, spp = 256, rounds = 3;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--scenes") && i + 1 < argc)
+            dir = argv[++i];
+        else if (!strcmp(argv[i], "--size") && i + 1 < argc)
+            sscanf(argv[++i], "%dx%d", &w, &h);
+        else if (!strcmp(argv[i], "--spp") && i + 1 < argc)
+            spp = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--rounds") && i + 1 < argc)
+            rounds = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--json") && i + 1 < argc)
+            json_path = argv[++i];
+        else {
+            fprintf(stderr, "usage: %s [--scenes DIR] [--size WxH] [--spp N] [--rounds N] "
+                            "[--json OUT]\n", argv[0]);
+            return 2;
+        }
+    }
+    int threads = (int)sysconf(_SC_NPROCESSORS_ONLN);
+    bench_report rep;
+    bench_report_begin(&rep, "bench_reference");
+    printf("reference benchmark: %dx%d, %d spp, %d threads, best of %d\n\n", w, h, spp, threads,
+           rounds);
+
+    int (*const parts[])(const char *, int, int, int, int, int, bench_report *) = {
+        part1, part2, part3, part4, part5};
+    for (size_t k = 0; k < sizeof parts / sizeof *parts; k++)
+        if (parts[k](dir, w, h, spp, rounds, threads, &rep) != 0)
+            return 1;
     return bench_report_end(&rep, json_path) ? 0 : 1;
 }

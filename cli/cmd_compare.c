@@ -175,6 +175,76 @@ static const char *pick(const image *img, const char *want, const char *file, ao
     return NULL;
 }
 
+/* The numbers, one table on stdout; a warning where the test image looks
+ * like occlusion stored instead of visibility. */
+static void print_table(const metric_result *mr, const char *tp)
+{
+    const metric_result m = *mr;
+    printf("pixels   %ld valid, %ld excluded (%ld background, %ld edges, %ld non-finite)\n", m.valid_pixels,
+           m.excluded_pixels, m.excluded_background, m.excluded_edges, m.excluded_nonfinite);
+    printf("error    mae %s  rmse %s  bias %s  max %s  p95 %s  p99 %s\n", V(m.all.mae, "%.5f"),
+           V(m.all.rmse, "%.5f"), V(m.all.bias, "%+.5f"), V(m.all.max_abs, "%.4f"),
+           V(m.all.p95_abs, "%.4f"), V(m.all.p99_abs, "%.4f"));
+    printf("creases  rmse %s  bias %s (%ld px)   open  rmse %s  bias %s (%ld px)\n",
+           V(REGION(m.crease, rmse), "%.5f"), V(REGION(m.crease, bias), "%+.5f"), m.crease.pixels,
+           V(REGION(m.open, rmse), "%.5f"), V(REGION(m.open, bias), "%+.5f"), m.open.pixels);
+    printf("quality  psnr %s dB  ssim %s  banding %s  noise %s  periodic %s\n",
+           isinf(m.psnr) && m.psnr > 0 ? "inf (identical)" : V(m.psnr, "%.2f"), V(m.ssim, "%.4f"),
+           V(m.banding, "%.4f"), V(m.noise, "%.5f"), V(m.periodic_noise, "%.5f"));
+    if (!isnan(m.ref_noise))
+        printf("ref      noise %s  rmse_corrected %s\n", V(m.ref_noise, "%.5f"),
+               V(m.rmse_corrected, "%.5f"));
+    /* Where the reference is open (AO ~ 1), visibility should be near 1 too;
+     * an error near -1 there is occlusion stored instead of visibility. */
+    if (m.open.pixels > 0 && m.open.bias < -0.5)
+        fprintf(stderr, "ssaoval: compare: warning: %s looks inverted: mean error %.3f where the "
+                        "reference is unoccluded (occlusion stored instead of visibility? AO here "
+                        "is 1 = unoccluded)\n", tp, m.open.bias);
+}
+
+/* The heatmap, the banding map and the JSON: all or none. Returns the
+ * exit status. */
+static int write_outputs(const metric_images *inp, const metric_desc *mdp, const metric_result *mr,
+                         const char *tp, const char *rp, int force, const char *heat,
+                         const char *band, const char *json)
+{
+    const metric_images in = *inp;
+    const metric_desc md = *mdp;
+    const metric_result m = *mr;
+    ao_error err = {0};
+    int rc = CLI_OK;
+    /* The heatmap, the banding map and the JSON: all or none (fs_stage),
+     * and what a user already has is kept when one of them fails. */
+    fs_stage_begin();
+    if (heat) {
+        if (metric_write_heatmap(&in, m.all.max_abs, heat, &err) != 0)
+            rc = cli_fail(&err);
+        else
+            printf("heatmap  %s: test - ref, blue -%.4f .. white 0 .. red +%.4f (bar along the bottom)\n",
+                   heat, m.all.max_abs, m.all.max_abs);
+    }
+    if (rc == CLI_OK && band) {
+        if (metric_write_banding_map(&in, &md, band, &err) != 0)
+            rc = cli_fail(&err);
+        else
+            printf("banding  %s: band edges found, red in TEST, blue in REF\n", band);
+    }
+    if (rc == CLI_OK && json) {
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddStringToObject(o, "test", tp);
+        cJSON_AddStringToObject(o, "ref", rp);
+        cJSON_AddStringToObject(o, "version", SSAOVAL_VERSION);
+        cJSON_AddBoolToObject(o, "forced", force);
+        metric_result_to_json(&m, o);
+        if (jsonout_write(o, json, &err) != 0)
+            rc = cli_fail(&err);
+        cJSON_Delete(o);
+    }
+    if (fs_stage_end(rc == CLI_OK, &err) != 0)
+        rc = cli_fail(&err);
+    return rc;
+}
+
 int cmd_compare(int argc, char **argv)
 {
     static const struct option opts[] = {{"channel", required_argument, 0, 'c'},
@@ -298,55 +368,8 @@ int cmd_compare(int argc, char **argv)
         image_destroy(r);
         return cli_fail(&err);
     }
-    printf("pixels   %ld valid, %ld excluded (%ld background, %ld edges, %ld non-finite)\n", m.valid_pixels,
-           m.excluded_pixels, m.excluded_background, m.excluded_edges, m.excluded_nonfinite);
-    printf("error    mae %s  rmse %s  bias %s  max %s  p95 %s  p99 %s\n", V(m.all.mae, "%.5f"),
-           V(m.all.rmse, "%.5f"), V(m.all.bias, "%+.5f"), V(m.all.max_abs, "%.4f"),
-           V(m.all.p95_abs, "%.4f"), V(m.all.p99_abs, "%.4f"));
-    printf("creases  rmse %s  bias %s (%ld px)   open  rmse %s  bias %s (%ld px)\n",
-           V(REGION(m.crease, rmse), "%.5f"), V(REGION(m.crease, bias), "%+.5f"), m.crease.pixels,
-           V(REGION(m.open, rmse), "%.5f"), V(REGION(m.open, bias), "%+.5f"), m.open.pixels);
-    printf("quality  psnr %s dB  ssim %s  banding %s  noise %s  periodic %s\n",
-           isinf(m.psnr) && m.psnr > 0 ? "inf (identical)" : V(m.psnr, "%.2f"), V(m.ssim, "%.4f"),
-           V(m.banding, "%.4f"), V(m.noise, "%.5f"), V(m.periodic_noise, "%.5f"));
-    if (!isnan(m.ref_noise))
-        printf("ref      noise %s  rmse_corrected %s\n", V(m.ref_noise, "%.5f"),
-               V(m.rmse_corrected, "%.5f"));
-    /* Where the reference is open (AO ~ 1), visibility should be near 1 too;
-     * an error near -1 there is occlusion stored instead of visibility. */
-    if (m.open.pixels > 0 && m.open.bias < -0.5)
-        fprintf(stderr, "ssaoval: compare: warning: %s looks inverted: mean error %.3f where the "
-                        "reference is unoccluded (occlusion stored instead of visibility? AO here "
-                        "is 1 = unoccluded)\n", tp, m.open.bias);
-    /* The heatmap, the banding map and the JSON: all or none (fs_stage),
-     * and what a user already has is kept when one of them fails. */
-    fs_stage_begin();
-    if (heat) {
-        if (metric_write_heatmap(&in, m.all.max_abs, heat, &err) != 0)
-            rc = cli_fail(&err);
-        else
-            printf("heatmap  %s: test - ref, blue -%.4f .. white 0 .. red +%.4f (bar along the bottom)\n",
-                   heat, m.all.max_abs, m.all.max_abs);
-    }
-    if (rc == CLI_OK && band) {
-        if (metric_write_banding_map(&in, &md, band, &err) != 0)
-            rc = cli_fail(&err);
-        else
-            printf("banding  %s: band edges found, red in TEST, blue in REF\n", band);
-    }
-    if (rc == CLI_OK && json) {
-        cJSON *o = cJSON_CreateObject();
-        cJSON_AddStringToObject(o, "test", tp);
-        cJSON_AddStringToObject(o, "ref", rp);
-        cJSON_AddStringToObject(o, "version", SSAOVAL_VERSION);
-        cJSON_AddBoolToObject(o, "forced", force);
-        metric_result_to_json(&m, o);
-        if (jsonout_write(o, json, &err) != 0)
-            rc = cli_fail(&err);
-        cJSON_Delete(o);
-    }
-    if (fs_stage_end(rc == CLI_OK, &err) != 0)
-        rc = cli_fail(&err);
+    print_table(&m, tp);
+    rc = write_outputs(&in, &md, &m, tp, rp, force, heat, band, json);
     image_destroy(t);
     image_destroy(r);
     return rc;

@@ -696,6 +696,34 @@ void rtao_probe(const rtao_scene *rs, const double p[3], int *hits, int *backs, 
         *mean_hit = *hits ? sum / *hits : INFINITY;
 }
 
+/* A resolved desc the tracer can run: its replicates, radii and normals;
+ * *rmax gets the largest radius. */
+static int check_desc(const rtao_scene *rs, const rtao_desc *d, double *rmax, ao_error *err)
+{
+    if (d->replicates > 64) {
+        ao_error_set(err, AO_ERR_INPUT, "replicates: %d is above the limit of 64", d->replicates);
+        return -1;
+    }
+    if (d->radius_count < 0 || d->radius_count > RTAO_MAX_RADII) {
+        ao_error_set(err, AO_ERR_INPUT, "--radius: between 1 and %d radii", RTAO_MAX_RADII);
+        return -1;
+    }
+    for (int k = 0; k < d->radius_count; k++) {
+        if (!(d->radii[k] > 0) || !isfinite(d->radii[k])) {
+            ao_error_set(err, AO_ERR_INPUT, "--radius: %g is not a positive finite radius",
+                         d->radii[k]);
+            return -1;
+        }
+        if (d->radii[k] > *rmax)
+            *rmax = d->radii[k];
+    }
+    if (d->normal == RTAO_NORMAL_SHADING && !rs->src->normals) {
+        ao_error_set(err, AO_ERR_INPUT, "--normal shading: the scene was loaded without normals");
+        return -1;
+    }
+    return 0;
+}
+
 image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc_in,
                    rtao_stats *stats, ao_error *err)
 {
@@ -706,28 +734,7 @@ image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc_in,
     }
     job->d = rtao_desc_resolve(*desc_in);
     rtao_desc *d = &job->d;
-    if (d->replicates > 64) {
-        ao_error_set(err, AO_ERR_INPUT, "replicates: %d is above the limit of 64", d->replicates);
-        free(job);
-        return NULL;
-    }
-    if (d->radius_count < 0 || d->radius_count > RTAO_MAX_RADII) {
-        ao_error_set(err, AO_ERR_INPUT, "--radius: between 1 and %d radii", RTAO_MAX_RADII);
-        free(job);
-        return NULL;
-    }
-    for (int k = 0; k < d->radius_count; k++) {
-        if (!(d->radii[k] > 0) || !isfinite(d->radii[k])) {
-            ao_error_set(err, AO_ERR_INPUT, "--radius: %g is not a positive finite radius",
-                         d->radii[k]);
-            free(job);
-            return NULL;
-        }
-        if (d->radii[k] > job->rmax)
-            job->rmax = d->radii[k];
-    }
-    if (d->normal == RTAO_NORMAL_SHADING && !rs->src->normals) {
-        ao_error_set(err, AO_ERR_INPUT, "--normal shading: the scene was loaded without normals");
+    if (check_desc(rs, d, &job->rmax, err) != 0) {
         free(job);
         return NULL;
     }

@@ -232,6 +232,65 @@ sweep_plan *sweep_load(const char *path, ao_error *err)
 }
 
 
+/* "reference" and "converged": the reference's stopping rule and seed,
+ * the design's converged kernel. */
+static void read_reference(sweep_plan *p, const cJSON *root, const char *path, ao_error *e)
+{
+    static const char *const ref_keys[] = {"stderr", "max_spp", "seed", NULL};
+    static const char *const conv_keys[] = {"kernel", NULL};
+    const cJSON *v;
+    double x;
+    p->ref_stderr = 0.01, p->ref_max_spp = 1024, p->ref_seed = RTAO_DEFAULT_SEED, p->converged_kernel = 1024;
+    const cJSON *ref = cJSON_GetObjectItemCaseSensitive(root, "reference");
+    if (ref && jsonout_check_keys(ref, ref_keys, path, "reference", e)) {
+        if ((v = cJSON_GetObjectItemCaseSensitive(ref, "stderr")) &&
+            jsonout_get_number(v, 1e-5, 0.5, 0, path, "reference.stderr", &x, e))
+            p->ref_stderr = x;
+        if ((v = cJSON_GetObjectItemCaseSensitive(ref, "max_spp")) &&
+            jsonout_get_number(v, 16, 1 << 20, 1, path, "reference.max_spp", &x, e))
+            p->ref_max_spp = (int)x;
+        if ((v = cJSON_GetObjectItemCaseSensitive(ref, "seed")) &&
+            jsonout_get_number(v, 0, RNG_SEED_MAX, 1, path, "reference.seed", &x, e))
+            p->ref_seed = (uint32_t)x;
+    }
+    const cJSON *conv = cJSON_GetObjectItemCaseSensitive(root, "converged");
+    if (conv && jsonout_check_keys(conv, conv_keys, path, "converged", e) &&
+        (v = cJSON_GetObjectItemCaseSensitive(conv, "kernel")) &&
+        jsonout_get_number(v, 16, 65536, 1, path, "converged.kernel", &x, e))
+        p->converged_kernel = (int)x;
+}
+
+/* Each scene loaded, its view resolved and its declarations read (every
+ * problem of every scene at once, before anything is rendered or
+ * written), then every scene's points. */
+static int expand_plan(sweep_plan *p, axis axes[][AX_ALL], int max_points, const char *path,
+                       ao_error *err)
+{
+    snprintf(p->version, sizeof p->version, "%s", SSAOVAL_VERSION);
+    snprintf(p->build, sizeof p->build, "%s", ssaoval_build_id);
+    ao_error all = {0};
+    for (int si = 0; si < p->scene_count; si++)
+        if (sweep_describe_scene(p, si, &all) != 0 && all.code == AO_ERR_INTERNAL)
+            break;
+    if (all.code) {
+        ao_error_set(err, all.code, "%s", all.msg);
+        return -1;
+    }
+    point_set ps = {.max_points = max_points > 0 ? max_points : SWEEP_MAX_POINTS};
+    for (int si = 0; si < p->scene_count; si++)
+        if (!sweep_expand_scene(p, &ps, si, axes, &p->scenes[si])) {
+            if (ps.over)
+                ao_error_set(err, AO_ERR_INPUT, "%s: the plan has more than %d points (the "
+                             "limit; --max-points N allows more)", path, ps.max_points);
+            else
+                ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+            free(ps.slots);
+            return -1;
+        }
+    free(ps.slots);
+    return 0;
+}
+
 sweep_plan *sweep_load_max(const char *path, int max_points, ao_error *err)
 {
     cJSON *root = jsonout_read(path, FS_MAX_CONFIG, err);
@@ -256,8 +315,6 @@ sweep_plan *sweep_load_max(const char *path, int max_points, ao_error *err)
         ssao_keys[nk++] = SSAO_METHODS[SSAO_METHOD_SSAO].param[k].key;
     for (int m = SSAO_METHOD_SSAO + 1; m < SSAO_METHOD_COUNT; m++)
         ssao_keys[nk++] = SSAO_METHODS[m].name;
-    static const char *const ref_keys[] = {"stderr", "max_spp", "seed", NULL};
-    static const char *const conv_keys[] = {"kernel", NULL};
     snprintf(p->source, sizeof p->source, "%s", path);
     jsonout_check_keys(root, top_keys, path, "", &e);
     const cJSON *desc = cJSON_GetObjectItemCaseSensitive(root, "description");
@@ -314,25 +371,7 @@ sweep_plan *sweep_load_max(const char *path, int max_points, ao_error *err)
 
     read_gl(p, root, path, &e);
 
-    /* Reference and converged SSAO. */
-    p->ref_stderr = 0.01, p->ref_max_spp = 1024, p->ref_seed = RTAO_DEFAULT_SEED, p->converged_kernel = 1024;
-    const cJSON *ref = cJSON_GetObjectItemCaseSensitive(root, "reference");
-    if (ref && jsonout_check_keys(ref, ref_keys, path, "reference", &e)) {
-        if ((v = cJSON_GetObjectItemCaseSensitive(ref, "stderr")) &&
-            jsonout_get_number(v, 1e-5, 0.5, 0, path, "reference.stderr", &x, &e))
-            p->ref_stderr = x;
-        if ((v = cJSON_GetObjectItemCaseSensitive(ref, "max_spp")) &&
-            jsonout_get_number(v, 16, 1 << 20, 1, path, "reference.max_spp", &x, &e))
-            p->ref_max_spp = (int)x;
-        if ((v = cJSON_GetObjectItemCaseSensitive(ref, "seed")) &&
-            jsonout_get_number(v, 0, RNG_SEED_MAX, 1, path, "reference.seed", &x, &e))
-            p->ref_seed = (uint32_t)x;
-    }
-    const cJSON *conv = cJSON_GetObjectItemCaseSensitive(root, "converged");
-    if (conv && jsonout_check_keys(conv, conv_keys, path, "converged", &e) &&
-        (v = cJSON_GetObjectItemCaseSensitive(conv, "kernel")) &&
-        jsonout_get_number(v, 16, 65536, 1, path, "converged.kernel", &x, &e))
-        p->converged_kernel = (int)x;
+    read_reference(p, root, path, &e);
 
     /* Scenes: paths relative to the sweep file. */
     const cJSON *scenes = cJSON_GetObjectItemCaseSensitive(root, "scenes");
@@ -352,33 +391,10 @@ sweep_plan *sweep_load_max(const char *path, int max_points, ao_error *err)
         sweep_plan_destroy(p);
         return NULL;
     }
-    /* Each scene loaded, its view resolved and its declarations read, every
-     * problem of every scene at once, before anything is rendered or
-     * written. */
-    snprintf(p->version, sizeof p->version, "%s", SSAOVAL_VERSION);
-    snprintf(p->build, sizeof p->build, "%s", ssaoval_build_id);
-    ao_error all = {0};
-    for (int si = 0; si < p->scene_count; si++)
-        if (sweep_describe_scene(p, si, &all) != 0 && all.code == AO_ERR_INTERNAL)
-            break;
-    if (all.code) {
-        ao_error_set(err, all.code, "%s", all.msg);
+    if (expand_plan(p, axes, max_points, path, err) != 0) {
         sweep_plan_destroy(p);
         return NULL;
     }
-    point_set ps = {.max_points = max_points > 0 ? max_points : SWEEP_MAX_POINTS};
-    for (int si = 0; si < p->scene_count; si++)
-        if (!sweep_expand_scene(p, &ps, si, axes, &p->scenes[si])) {
-            if (ps.over)
-                ao_error_set(err, AO_ERR_INPUT, "%s: the plan has more than %d points (the "
-                             "limit; --max-points N allows more)", path, ps.max_points);
-            else
-                ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
-            free(ps.slots);
-            sweep_plan_destroy(p);
-            return NULL;
-        }
-    free(ps.slots);
     /* Every point through the same checks as a plan read back (and so as
      * render's flags): one validation path for settings. */
     if (sweep_check_plan(p, path, err) != 0) {

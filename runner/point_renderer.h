@@ -39,7 +39,8 @@ point_renderers *point_renderers_open(const sweep_plan *p, const scene_ctx *c, c
 void point_renderers_close(point_renderers *rs);
 
 typedef struct point_renderer {
-    const char *kind; /* a result's settings.renderer: "method", "shader", "command" */
+    const char *kind; /* "method", "shader", "command" (a sweep's own is named so in a
+                       * result's settings.renderer) */
     int runs_program; /* it runs a program of the user's (the sweep needs consent) */
     /* Draws q once: its image, *timed when its time counts (not a converged
      * twin), that run's time in *first (the first of its rounds). */

@@ -231,20 +231,13 @@ static int in_shard(int i, int shards, int shard)
     return shards <= 1 || i % shards == shard - 1;
 }
 
-static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
-                      sweep_run_stats *stats_out, ao_error *err)
+/* What --jobs workers hold at once, before any work: each keeps a batch
+ * of images (at least one point's, twelve float channels a pixel: the
+ * estimate run_batches uses), so 64 jobs at 16384x16384 is refused here,
+ * not by the kernel's OOM killer an hour in. */
+static int check_jobs_memory(const sweep_plan *p, int jobs_asked, ao_error *err)
 {
-    sweep_run_stats st = {0}, *stats = &st;
-    int shards = d->shard_count > 0 ? d->shard_count : 1, shard = d->shard_index;
-    if (shards > 1 && (shard < 1 || shard > shards)) {
-        ao_error_set(err, AO_ERR_INPUT, "--shard: %d/%d is not in 1..%d", shard, shards, shards);
-        return -1;
-    }
-    /* What --jobs workers hold at once, before any work: each keeps a
-     * batch of images (at least one point's, twelve float channels a
-     * pixel: the estimate run_batches uses), so 64 jobs at 16384x16384 is
-     * refused here, not by the kernel's OOM killer an hour in. */
-    int jobs = d->jobs > 1 ? d->jobs : 1;
+    int jobs = jobs_asked > 1 ? jobs_asked : 1;
     unsigned long long mem = fs_physical_memory(), worst = 0;
     for (int i = 0; i < p->scene_count; i++) {
         unsigned long long per = (unsigned long long)p->scenes[i].width * p->scenes[i].height * 12 *
@@ -263,6 +256,39 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
                      mem >> 20);
         return -1;
     }
+    return 0;
+}
+
+/* Every command renderer draws the bundled room first: one whose image is
+ * upside down or a pixel off is refused before it costs a sweep. */
+static int check_conventions(const sweep_plan *p, const sweep_run_desc *d, const char *done,
+                             int shards, int shard, const char *cache, ao_error *err)
+{
+    for (int k = 0; k < p->renderer_count; k++) {
+        int needed = 0;
+        for (int i = 0; i < p->point_count && !needed; i++)
+            needed = p->points[i].renderer == k + 1 && !done[i] &&
+                     in_shard(i, shards, shard);
+        const sweep_point own = {.renderer = k + 1};
+        if (needed && point_renderer_of(p, &own)->runs_program &&
+            ext_check_conventions(&p->renderers[k], d->scenes_dir ? d->scenes_dir : SWEEP_SCENES_DIR,
+                                  cache, err) != 0)
+            return -1;
+    }
+    return 0;
+}
+
+static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
+                      sweep_run_stats *stats_out, ao_error *err)
+{
+    sweep_run_stats st = {0}, *stats = &st;
+    int shards = d->shard_count > 0 ? d->shard_count : 1, shard = d->shard_index;
+    if (shards > 1 && (shard < 1 || shard > shards)) {
+        ao_error_set(err, AO_ERR_INPUT, "--shard: %d/%d is not in 1..%d", shard, shards, shards);
+        return -1;
+    }
+    if (check_jobs_memory(p, d->jobs, err) != 0)
+        return -1;
     char cache[1200], path[1400];
     if (d->cache)
         snprintf(cache, sizeof cache, "%s", d->cache);
@@ -322,21 +348,9 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
                  "first, %s): rendered again", stats->points_stale, stats->stale_first);
         d->warn(d->warn_ctx, line);
     }
-    /* Every command renderer draws the bundled room first: one whose
-     * image is upside down or a pixel off is refused before it costs a
-     * sweep. */
-    for (int k = 0; k < p->renderer_count; k++) {
-        int needed = 0;
-        for (int i = 0; i < p->point_count && !needed; i++)
-            needed = p->points[i].renderer == k + 1 && !done[i] &&
-                     in_shard(i, shards, shard);
-        const sweep_point own = {.renderer = k + 1};
-        if (needed && point_renderer_of(p, &own)->runs_program &&
-            ext_check_conventions(&p->renderers[k], d->scenes_dir ? d->scenes_dir : SWEEP_SCENES_DIR,
-                                  cache, err) != 0) {
-            free(todo), free(done);
-            return -1;
-        }
+    if (check_conventions(p, d, done, shards, shard, cache, err) != 0) {
+        free(todo), free(done);
+        return -1;
     }
     progress *prog = d->progress ? progress_begin("sweep", (uint64_t)(total ? total : 1)) : NULL;
     int rc = 0;

@@ -429,6 +429,43 @@ static int apply_desc_shader(pipe_pass *ps, const ssao_desc *d, const char *file
     return 0;
 }
 
+/* Pass i's textures and framebuffer, by its output's format (the AO pass
+ * with the normals' attachment when asked); returns the format's name. */
+static const char *make_targets(ssao_renderer *r, int i, int ao_pass)
+{
+    const ssao_gl *gl = r->gl;
+    const ssao_desc d = r->d;
+    const pipe_pass *ps = &r->pipe.passes[i];
+    const char *fmt = "";
+    if (ps->format == PIPE_FMT_DEPTH) {
+        int f32 = d.depth_format == SSAO_DEPTH_F32;
+        r->tex[i] = make_texture(gl, f32 ? GL_DEPTH_COMPONENT32F : GL_DEPTH_COMPONENT24,
+                                 GL_DEPTH_COMPONENT, f32 ? GL_FLOAT : GL_UNSIGNED_INT, r->width,
+                                 r->height, GL_NEAREST, GL_CLAMP_TO_EDGE, NULL);
+        r->fbo[i] = make_fbo(gl, 0, 0, r->tex[i]);
+        fmt = f32 ? "depth32f" : "depth24";
+    } else if (ps->format == PIPE_FMT_R32F) {
+        r->tex[i] = make_texture(gl, GL_R32F, GL_RED, GL_FLOAT, r->width, r->height, GL_NEAREST,
+                                 GL_CLAMP_TO_EDGE, NULL);
+        if (i == ao_pass && d.want_normals)
+            r->normal_tex = make_texture(gl, GL_RGBA32F, GL_RGBA, GL_FLOAT, r->width, r->height,
+                                         GL_NEAREST, GL_CLAMP_TO_EDGE, NULL);
+        r->fbo[i] = make_fbo(gl, r->tex[i], i == ao_pass ? r->normal_tex : 0, 0);
+        fmt = r->normal_tex && i == ao_pass ? "r32f+normals rgba32f" : "r32f";
+    } else {
+        r->tex[i] = make_texture(gl, GL_RGBA32F, GL_RGBA, GL_FLOAT, r->width, r->height,
+                                 GL_NEAREST, GL_CLAMP_TO_EDGE, NULL);
+        r->phong_depth = make_texture(gl, GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT, GL_FLOAT,
+                                      r->width, r->height, GL_NEAREST, GL_CLAMP_TO_EDGE, NULL);
+        r->fbo[i] = make_fbo(gl, r->tex[i], 0, r->phong_depth);
+        r->noao_tex = make_texture(gl, GL_RGBA32F, GL_RGBA, GL_FLOAT, r->width, r->height,
+                                   GL_NEAREST, GL_CLAMP_TO_EDGE, NULL);
+        r->noao_fbo = make_fbo(gl, r->noao_tex, 0, r->phong_depth);
+        fmt = "rgba32f";
+    }
+    return fmt;
+}
+
 ssao_renderer *ssao_renderer_create(const scene *s, const camera *cam, const ssao_desc *desc_in,
                                     ao_error *err)
 {
@@ -542,33 +579,7 @@ ssao_renderer *ssao_renderer_create(const scene *s, const camera *cam, const ssa
             ssao_renderer_destroy(r);
             return NULL;
         }
-        const char *fmt = "";
-        if (ps->format == PIPE_FMT_DEPTH) {
-            int f32 = d.depth_format == SSAO_DEPTH_F32;
-            r->tex[i] = make_texture(gl, f32 ? GL_DEPTH_COMPONENT32F : GL_DEPTH_COMPONENT24,
-                                     GL_DEPTH_COMPONENT, f32 ? GL_FLOAT : GL_UNSIGNED_INT, r->width,
-                                     r->height, GL_NEAREST, GL_CLAMP_TO_EDGE, NULL);
-            r->fbo[i] = make_fbo(gl, 0, 0, r->tex[i]);
-            fmt = f32 ? "depth32f" : "depth24";
-        } else if (ps->format == PIPE_FMT_R32F) {
-            r->tex[i] = make_texture(gl, GL_R32F, GL_RED, GL_FLOAT, r->width, r->height, GL_NEAREST,
-                                     GL_CLAMP_TO_EDGE, NULL);
-            if (i == ao_pass && d.want_normals)
-                r->normal_tex = make_texture(gl, GL_RGBA32F, GL_RGBA, GL_FLOAT, r->width, r->height,
-                                             GL_NEAREST, GL_CLAMP_TO_EDGE, NULL);
-            r->fbo[i] = make_fbo(gl, r->tex[i], i == ao_pass ? r->normal_tex : 0, 0);
-            fmt = r->normal_tex && i == ao_pass ? "r32f+normals rgba32f" : "r32f";
-        } else {
-            r->tex[i] = make_texture(gl, GL_RGBA32F, GL_RGBA, GL_FLOAT, r->width, r->height,
-                                     GL_NEAREST, GL_CLAMP_TO_EDGE, NULL);
-            r->phong_depth = make_texture(gl, GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT, GL_FLOAT,
-                                          r->width, r->height, GL_NEAREST, GL_CLAMP_TO_EDGE, NULL);
-            r->fbo[i] = make_fbo(gl, r->tex[i], 0, r->phong_depth);
-            r->noao_tex = make_texture(gl, GL_RGBA32F, GL_RGBA, GL_FLOAT, r->width, r->height,
-                                       GL_NEAREST, GL_CLAMP_TO_EDGE, NULL);
-            r->noao_fbo = make_fbo(gl, r->noao_tex, 0, r->phong_depth);
-            fmt = "rgba32f";
-        }
+        const char *fmt = make_targets(r, i, ao_pass);
         if (gl->CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
             ao_error_set(err, AO_ERR_INTERNAL, "framebuffer %s is incomplete", ps->output);
             ssao_renderer_destroy(r);
