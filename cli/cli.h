@@ -61,8 +61,7 @@ int cli_parse_double(const char *flag, const char *arg, double *out, ao_error *e
 int cli_parse_int(const char *flag, const char *arg, long lo, long hi, int *out, ao_error *err);
 /* A seed: 0..RNG_SEED_MAX (rng.h), the range a sweep file takes. */
 int cli_parse_seed(const char *flag, const char *arg, uint32_t *out, ao_error *err);
-/* "--range-check" of a setting's key "range_check". */
-void cli_flag_of(const char *key, char *out, size_t size);
+
 /* v by fmt into buf, or "n/a" where nothing was measured (never "nan"). */
 const char *cli_number(char *buf, size_t size, const char *fmt, double v);
 /* A comma-separated list of up to max doubles; returns the count or -1. */

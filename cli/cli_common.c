@@ -72,14 +72,6 @@ int cli_parse_seed(const char *flag, const char *arg, uint32_t *out, ao_error *e
     return 0;
 }
 
-void cli_flag_of(const char *key, char *out, size_t size)
-{
-    snprintf(out, size, "--%s", key);
-    for (char *c = out; *c; c++)
-        if (*c == '_')
-            *c = '-';
-}
-
 int cli_parse_list(const char *flag, const char *arg, double *out, int max, ao_error *err)
 {
     int n = 0;

@@ -46,7 +46,7 @@ static void print_help(void)
         for (int k = 0; k < mi->param_count; k++) {
             const ssao_param *sp = &mi->param[k];
             char flag[48], v[40];
-            cli_flag_of(sp->key, flag, sizeof flag);
+            ssao_param_flag(sp->key, flag, (int)sizeof flag);
             ssao_param_format(sp, sp->def, 0, v, sizeof v);
             printf("      %-16s %-7s %s (%s)\n", flag,
                    sp->type == SSAO_PARAM_RANGE ? "NAME" : sp->type == SSAO_PARAM_INT ? "N" : "X",
@@ -86,7 +86,7 @@ static void method_flags(const struct option *fixed, struct option *all, setting
                 seen |= strcmp(sf->key[i], key) == 0;
             if (seen || sf->count == MAX_SETTING_FLAGS)
                 continue;
-            cli_flag_of(key, sf->name[sf->count], sizeof sf->name[0]);
+            ssao_param_flag(key, sf->name[sf->count], (int)sizeof sf->name[0]);
             sf->key[sf->count] = key;
             all[n++] = (struct option){sf->name[sf->count] + 2, required_argument, 0,
                                        OPT_SETTING + sf->count};
@@ -125,7 +125,7 @@ static int apply_settings(const setting_flags *sf, int method_given, ssao_desc *
                 char own[160] = "";
                 for (int j = 0; j < mi->param_count; j++) {
                     char f[48];
-                    cli_flag_of(mi->param[j].key, f, sizeof f);
+                    ssao_param_flag(mi->param[j].key, f, (int)sizeof f);
                     snprintf(own + strlen(own), sizeof own - strlen(own), "%s%s", j ? ", " : "", f);
                 }
                 ao_error_set(err, AO_ERR_INPUT, "%s: not a setting of --method %s (it has %s)",

@@ -126,7 +126,7 @@ static int filter_words(char **args, int n, const char *file, ao_error *err)
         for (int m = 0; m < SSAO_METHOD_COUNT; m++)
             for (int k = 0; k < SSAO_METHODS[m].param_count; k++) {
                 char flag[48];
-                cli_flag_of(SSAO_METHODS[m].param[k].key, flag, sizeof flag);
+                ssao_param_flag(SSAO_METHODS[m].param[k].key, flag, (int)sizeof flag);
                 if (flag_is(a, len, flag) && SSAO_METHODS[m].param[k].type != SSAO_PARAM_RANGE)
                     pending_set(pending, SSAO_METHODS[m].param[k].key, atof(value));
             }

@@ -32,15 +32,11 @@ static int hex(char c)
     return c >= '0' && c <= '9' ? c - '0' : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1;
 }
 
-int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+/* HTML, URL and gnuplot escapes of s (len bytes, no NUL inside). */
+static void check_html_url_gnuplot(const char *s, size_t len)
 {
-    /* A C string: the input up to its first NUL. */
-    char *s = malloc(size + 1);
-    CHECK(s);
-    memcpy(s, data, size);
-    s[size] = '\0';
-    size_t len = strlen(s), n;
-
+    size_t n;
+    (void)len;
     /* HTML: no < > " ' and no control character but tab, CR, LF; every
      * & starts an entity. */
     char *h = written(esc_html, s, &n);
@@ -94,7 +90,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     CHECK(k == len);
     free(g);
+}
 
+/* The shell word and the CSV field of s (len bytes, no NUL inside). */
+static void check_shell_csv(const char *s, size_t len)
+{
+    size_t n;
+    (void)len;
     /* Shell: one word that a POSIX shell reads back as the input. */
     size_t cap = 4 * len + 3;
     char *w = malloc(cap);
@@ -155,7 +157,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     CHECK(formula ? field[0] == '\'' && strcmp(field + 1, s) == 0 : strcmp(field, s) == 0);
     free(field);
     free(c);
+}
 
+/* The file stem, the terminal line and the Markdown cell of s (len bytes, no NUL inside). */
+static void check_stem_terminal_markdown(const char *s, size_t len)
+{
+    size_t n;
+    (void)len;
     /* A file stem: plain bytes and '.', never empty. */
     char stem[64];
     esc_file_stem(stem, sizeof stem, s, 7);
@@ -166,7 +174,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     /* A terminal or a CI log: no control byte but tab, and the input read
      * back from its \\ and \\xNN escapes. */
     char *t = written(esc_terminal, s, &n);
-    k = 0;
+    size_t k = 0;
     for (size_t i = 0; i < n; i++, k++) {
         unsigned char c = (unsigned char)t[i];
         CHECK((c >= 0x20 && c != 0x7f) || c == '\t');
@@ -202,7 +210,20 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         }
     }
     free(md);
+}
 
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    /* A C string: the input up to its first NUL. */
+    char *s = malloc(size + 1);
+    CHECK(s);
+    memcpy(s, data, size);
+    s[size] = '\0';
+    size_t len = strlen(s);
+
+    check_html_url_gnuplot(s, len);
+    check_shell_csv(s, len);
+    check_stem_terminal_markdown(s, len);
     free(s);
     return 0;
 }

@@ -110,44 +110,63 @@ typedef enum metric_direction {
     METRIC_ZERO    /* a signed error: |value| lower */
 } metric_direction;
 
+/* The values a metric may take: what a results file is checked against. */
+typedef enum metric_domain {
+    METRIC_MAGNITUDE, /* an error magnitude or a spread: non-negative */
+    METRIC_SIGNED,    /* a signed error, psnr: any finite number */
+    METRIC_COUNT,     /* pixels: a non-negative integer */
+    METRIC_UNIT       /* ssim: in [-1, 1] */
+} metric_domain;
+
+/* The reference's noise a metric carries, which a gate's regression
+ * allows (its "sigmas"): ref_noise / sqrt(pixels) of the metric's region,
+ * or none (a metric whose noise has no such rule). */
+typedef enum metric_noise {
+    METRIC_NOISE_NONE,
+    METRIC_NOISE_ALL,    /* over the valid pixels */
+    METRIC_NOISE_CREASE, /* over the crease pixels */
+    METRIC_NOISE_OPEN    /* over the open pixels */
+} metric_noise;
+
 /* Every number of a result by name, one table for all who name them: the
- * JSON keys (metric_result_to_json), the metrics a gate may limit and which
- * way each is better, and results.csv's columns (those with csv 1, in this
- * order). A new metric is one line here. X(name, csv, direction, value of
+ * JSON keys (metric_result_to_json), the metrics a gate may limit, which
+ * way each is better, its domain and its noise allowance, and results.csv's
+ * columns (those with csv 1, in this order). A new metric is one line here
+ * and its function. X(name, csv, direction, domain, noise, value of
  * `const metric_result *m`); a region with no pixels has no values (NaN,
  * written as null). */
 #define METRIC_REGION_VALUE(g, f) ((g).pixels ? (g).f : NAN)
-#define METRIC_FIELDS(X)                                                               \
-    X(valid_pixels, 1, METRIC_NONE, (double)m->valid_pixels)                           \
-    X(mae, 1, METRIC_LOWER, METRIC_REGION_VALUE(m->all, mae))                          \
-    X(rmse, 1, METRIC_LOWER, METRIC_REGION_VALUE(m->all, rmse))                        \
-    X(bias, 1, METRIC_ZERO, METRIC_REGION_VALUE(m->all, bias))                         \
-    X(max_abs, 1, METRIC_LOWER, METRIC_REGION_VALUE(m->all, max_abs))                  \
-    X(p95_abs, 1, METRIC_LOWER, METRIC_REGION_VALUE(m->all, p95_abs))                  \
-    X(p99_abs, 1, METRIC_LOWER, METRIC_REGION_VALUE(m->all, p99_abs))                  \
-    X(pixels, 0, METRIC_NONE, (double)m->all.pixels)                                   \
-    X(psnr, 1, METRIC_HIGHER, m->psnr) /* null when the images are identical */       \
-    X(ssim, 1, METRIC_HIGHER, m->ssim)                                                 \
-    X(banding, 1, METRIC_LOWER, m->banding)                                            \
-    X(noise, 1, METRIC_LOWER, m->noise)                                                \
-    X(periodic_noise, 1, METRIC_LOWER, m->periodic_noise)                              \
-    X(ref_noise, 1, METRIC_LOWER, m->ref_noise)                                        \
-    X(rmse_corrected, 1, METRIC_LOWER, m->rmse_corrected)                              \
-    X(crease_mae, 0, METRIC_LOWER, METRIC_REGION_VALUE(m->crease, mae))                \
-    X(crease_rmse, 1, METRIC_LOWER, METRIC_REGION_VALUE(m->crease, rmse))              \
-    X(crease_bias, 1, METRIC_ZERO, METRIC_REGION_VALUE(m->crease, bias))               \
-    X(crease_max_abs, 0, METRIC_LOWER, METRIC_REGION_VALUE(m->crease, max_abs))        \
-    X(crease_p95_abs, 0, METRIC_LOWER, METRIC_REGION_VALUE(m->crease, p95_abs))        \
-    X(crease_p99_abs, 0, METRIC_LOWER, METRIC_REGION_VALUE(m->crease, p99_abs))        \
-    X(crease_pixels, 0, METRIC_NONE, (double)m->crease.pixels)                         \
-    X(open_rmse, 1, METRIC_LOWER, METRIC_REGION_VALUE(m->open, rmse))                  \
-    X(open_bias, 1, METRIC_ZERO, METRIC_REGION_VALUE(m->open, bias))                   \
-    X(open_mae, 1, METRIC_LOWER, METRIC_REGION_VALUE(m->open, mae))                    \
-    X(open_max_abs, 0, METRIC_LOWER, METRIC_REGION_VALUE(m->open, max_abs))            \
-    X(open_p95_abs, 0, METRIC_LOWER, METRIC_REGION_VALUE(m->open, p95_abs))            \
-    X(open_p99_abs, 0, METRIC_LOWER, METRIC_REGION_VALUE(m->open, p99_abs))            \
-    X(open_pixels, 0, METRIC_NONE, (double)m->open.pixels)                             \
-    X(mask_disagree, 0, METRIC_LOWER, (double)m->mask_disagree)
+#define METRIC_FIELDS(X)                                                                           \
+    X(valid_pixels, 1, METRIC_NONE, METRIC_COUNT, METRIC_NOISE_NONE, (double)m->valid_pixels)      \
+    X(mae, 1, METRIC_LOWER, METRIC_MAGNITUDE, METRIC_NOISE_ALL, METRIC_REGION_VALUE(m->all, mae))  \
+    X(rmse, 1, METRIC_LOWER, METRIC_MAGNITUDE, METRIC_NOISE_ALL, METRIC_REGION_VALUE(m->all, rmse)) \
+    X(bias, 1, METRIC_ZERO, METRIC_SIGNED, METRIC_NOISE_ALL, METRIC_REGION_VALUE(m->all, bias))    \
+    X(max_abs, 1, METRIC_LOWER, METRIC_MAGNITUDE, METRIC_NOISE_NONE, METRIC_REGION_VALUE(m->all, max_abs)) \
+    X(p95_abs, 1, METRIC_LOWER, METRIC_MAGNITUDE, METRIC_NOISE_NONE, METRIC_REGION_VALUE(m->all, p95_abs)) \
+    X(p99_abs, 1, METRIC_LOWER, METRIC_MAGNITUDE, METRIC_NOISE_NONE, METRIC_REGION_VALUE(m->all, p99_abs)) \
+    X(pixels, 0, METRIC_NONE, METRIC_COUNT, METRIC_NOISE_NONE, (double)m->all.pixels)              \
+    X(psnr, 1, METRIC_HIGHER, METRIC_SIGNED, METRIC_NOISE_NONE, m->psnr) /* null when the images are identical */ \
+    X(ssim, 1, METRIC_HIGHER, METRIC_UNIT, METRIC_NOISE_NONE, m->ssim)                             \
+    X(banding, 1, METRIC_LOWER, METRIC_MAGNITUDE, METRIC_NOISE_NONE, m->banding)                   \
+    X(noise, 1, METRIC_LOWER, METRIC_MAGNITUDE, METRIC_NOISE_NONE, m->noise)                       \
+    X(periodic_noise, 1, METRIC_LOWER, METRIC_MAGNITUDE, METRIC_NOISE_NONE, m->periodic_noise)     \
+    X(ref_noise, 1, METRIC_LOWER, METRIC_MAGNITUDE, METRIC_NOISE_NONE, m->ref_noise)               \
+    X(rmse_corrected, 1, METRIC_LOWER, METRIC_MAGNITUDE, METRIC_NOISE_ALL, m->rmse_corrected)      \
+    X(crease_mae, 0, METRIC_LOWER, METRIC_MAGNITUDE, METRIC_NOISE_CREASE, METRIC_REGION_VALUE(m->crease, mae)) \
+    X(crease_rmse, 1, METRIC_LOWER, METRIC_MAGNITUDE, METRIC_NOISE_CREASE, METRIC_REGION_VALUE(m->crease, rmse)) \
+    X(crease_bias, 1, METRIC_ZERO, METRIC_SIGNED, METRIC_NOISE_CREASE, METRIC_REGION_VALUE(m->crease, bias)) \
+    X(crease_max_abs, 0, METRIC_LOWER, METRIC_MAGNITUDE, METRIC_NOISE_NONE, METRIC_REGION_VALUE(m->crease, max_abs)) \
+    X(crease_p95_abs, 0, METRIC_LOWER, METRIC_MAGNITUDE, METRIC_NOISE_NONE, METRIC_REGION_VALUE(m->crease, p95_abs)) \
+    X(crease_p99_abs, 0, METRIC_LOWER, METRIC_MAGNITUDE, METRIC_NOISE_NONE, METRIC_REGION_VALUE(m->crease, p99_abs)) \
+    X(crease_pixels, 0, METRIC_NONE, METRIC_COUNT, METRIC_NOISE_NONE, (double)m->crease.pixels)    \
+    X(open_rmse, 1, METRIC_LOWER, METRIC_MAGNITUDE, METRIC_NOISE_OPEN, METRIC_REGION_VALUE(m->open, rmse)) \
+    X(open_bias, 1, METRIC_ZERO, METRIC_SIGNED, METRIC_NOISE_OPEN, METRIC_REGION_VALUE(m->open, bias)) \
+    X(open_mae, 1, METRIC_LOWER, METRIC_MAGNITUDE, METRIC_NOISE_OPEN, METRIC_REGION_VALUE(m->open, mae)) \
+    X(open_max_abs, 0, METRIC_LOWER, METRIC_MAGNITUDE, METRIC_NOISE_NONE, METRIC_REGION_VALUE(m->open, max_abs)) \
+    X(open_p95_abs, 0, METRIC_LOWER, METRIC_MAGNITUDE, METRIC_NOISE_NONE, METRIC_REGION_VALUE(m->open, p95_abs)) \
+    X(open_p99_abs, 0, METRIC_LOWER, METRIC_MAGNITUDE, METRIC_NOISE_NONE, METRIC_REGION_VALUE(m->open, p99_abs)) \
+    X(open_pixels, 0, METRIC_NONE, METRIC_COUNT, METRIC_NOISE_NONE, (double)m->open.pixels)        \
+    X(mask_disagree, 0, METRIC_LOWER, METRIC_COUNT, METRIC_NOISE_NONE, (double)m->mask_disagree)
 
 /* The most of the surface (the union of both masks) that two images may
  * disagree on before a comparison is no comparison: beyond it they do not
@@ -155,6 +174,10 @@ typedef enum metric_direction {
  * another scene, a flipped image), and compare and sweep refuse to score
  * them (metrics/README.md). Silhouettes alone disagree on far fewer. */
 #define METRIC_MAX_MASK_DISAGREE 0.01
+
+/* A metric's domain and noise rule by name; -1 when it is none. */
+int metric_domain_of(const char *name);
+int metric_noise_of(const char *name);
 
 /* The version of these definitions, in every result's provenance: a
  * baseline measured under another is not compared with (the gate refuses

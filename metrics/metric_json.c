@@ -11,7 +11,7 @@
 
 void metric_result_to_json(const metric_result *m, cJSON *o)
 {
-#define PUT(name, csv, dir, value) jsonout_number(o, #name, (value));
+#define PUT(name, csv, dir, domain, noise, value) jsonout_number(o, #name, (value));
     METRIC_FIELDS(PUT)
 #undef PUT
     cJSON *ex = cJSON_AddObjectToObject(o, "excluded_pixels");
@@ -23,7 +23,7 @@ void metric_result_to_json(const metric_result *m, cJSON *o)
 
 int metric_is_field(const char *name)
 {
-#define IS(n, csv, dir, value) if (strcmp(name, #n) == 0) return 1;
+#define IS(n, csv, dir, domain, noise, value) if (strcmp(name, #n) == 0) return 1;
     METRIC_FIELDS(IS)
 #undef IS
     return 0;
@@ -31,10 +31,26 @@ int metric_is_field(const char *name)
 
 metric_direction metric_direction_of(const char *name)
 {
-#define DIR(n, csv, dir, value) if (strcmp(name, #n) == 0) return dir;
+#define DIR(n, csv, dir, domain, noise, value) if (strcmp(name, #n) == 0) return dir;
     METRIC_FIELDS(DIR)
 #undef DIR
     return METRIC_NONE;
+}
+
+int metric_domain_of(const char *name)
+{
+#define DOMAIN(n, csv, dir, domain, noise, value) if (strcmp(name, #n) == 0) return domain;
+    METRIC_FIELDS(DOMAIN)
+#undef DOMAIN
+    return -1;
+}
+
+int metric_noise_of(const char *name)
+{
+#define NOISE(n, csv, dir, domain, noise, value) if (strcmp(name, #n) == 0) return noise;
+    METRIC_FIELDS(NOISE)
+#undef NOISE
+    return -1;
 }
 
 metric_images metric_images_of(const image *test, const char *test_channel, const image *ref,

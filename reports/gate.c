@@ -75,17 +75,17 @@ static double noise_of(const cJSON *row, const char *name)
         double between = v > 0 ? GATE_TIME_RUN_TO_RUN * v : 0;
         return sqrt(within * within + between * between);
     }
+    /* A metric's: the reference's noise over its region's pixels (its
+     * noise rule in metric.h's METRIC_FIELDS). */
+    static const char *const REGION_PIXELS[] = {[METRIC_NOISE_ALL] = "valid_pixels",
+                                                [METRIC_NOISE_CREASE] = "crease_pixels",
+                                                [METRIC_NOISE_OPEN] = "open_pixels"};
     const cJSON *m = cJSON_GetObjectItemCaseSensitive(row, "metrics");
     double rn = jsonout_num(m, "ref_noise");
-    const char *prefix = strncmp(name, "crease_", 7) == 0 ? "crease_"
-                         : strncmp(name, "open_", 5) == 0 ? "open_" : "";
-    const char *base = name + strlen(prefix);
-    if (!(rn >= 0) || (strcmp(base, "mae") && strcmp(base, "rmse") && strcmp(base, "bias") &&
-                       strcmp(base, "rmse_corrected")))
+    int rule = metric_noise_of(name);
+    if (!(rn >= 0) || rule <= METRIC_NOISE_NONE)
         return 0;
-    char key[32];
-    snprintf(key, sizeof key, "%spixels", prefix);
-    double n = prefix[0] ? jsonout_num(m, key) : jsonout_num(m, "valid_pixels");
+    double n = jsonout_num(m, REGION_PIXELS[rule]);
     return n > 0 ? rn / sqrt(n) : 0;
 }
 

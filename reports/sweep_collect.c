@@ -47,7 +47,7 @@ static int csv_settings(const char *keys[])
         keys[n++] = own[i];
     return n;
 }
-#define CSV_METRIC(name, csv, dir, value) csv ? #name : NULL,
+#define CSV_METRIC(name, csv, dir, domain, noise, value) csv ? #name : NULL,
 static const char *const CSV_METRICS[] = {METRIC_FIELDS(CSV_METRIC)};
 #undef CSV_METRIC
 #define NAME_OF(name, dir) #name,
@@ -227,22 +227,19 @@ int sweep_collect(const char *dir, ao_error *err)
 
 /* ---- results, checked on read -------------------------------------------- */
 
-/* A metric's domain: counts are non-negative integers; signed errors (bias)
- * and psnr any finite number; ssim in [-1, 1]; every other metric an error
- * magnitude or spread, non-negative. */
+/* A metric's domain (metric.h's METRIC_FIELDS): counts are non-negative
+ * integers; signed errors and psnr any finite number; ssim in [-1, 1];
+ * every other metric an error magnitude or spread, non-negative. */
 static const char *metric_domain_error(const char *key, double v)
 {
-    size_t n = strlen(key);
-    int count = strcmp(key, "valid_pixels") == 0 || (n >= 6 && strcmp(key + n - 6, "pixels") == 0) ||
-                strcmp(key, "mask_disagree") == 0;
-    int is_signed = strcmp(key, "psnr") == 0 || (n >= 4 && strcmp(key + n - 4, "bias") == 0);
+    int domain = metric_domain_of(key);
     if (!isfinite(v))
         return "not finite";
-    if (count && (v < 0 || v != floor(v)))
+    if (domain == METRIC_COUNT && (v < 0 || v != floor(v)))
         return "not a non-negative integer";
-    if (strcmp(key, "ssim") == 0 && !(v >= -1 && v <= 1))
+    if (domain == METRIC_UNIT && !(v >= -1 && v <= 1))
         return "outside [-1, 1]";
-    if (!count && !is_signed && strcmp(key, "ssim") != 0 && v < 0)
+    if ((domain == METRIC_MAGNITUDE || domain < 0) && v < 0)
         return "negative";
     return NULL;
 }

@@ -259,10 +259,12 @@ void sweep_read_scene(sweep_plan *p, const cJSON *s, int i, const char *file, co
     static const char *const scene_keys[] = {"file", "name", "camera", "views", "size", "radius",
                                              "radius_fraction", "params", "metrics", "measures",
                                              "description", NULL};
-    static const char *const PARAMS[] = {"kernel",     "radius", "noise",  "blur",
-                                         "range_check", "bias",  "directions", "slices",
-                                         "steps",      "angle_bias", "falloff", NULL};
-#define METRIC_NAME(name, csv, dir, value) #name,
+    /* What a scene may declare worth sweeping: the radius, noise and blur,
+     * and every method's settings (the method table's keys). */
+    static const char *PARAMS[4 + SSAO_SETTING_KEYS_MAX + 1] = {"radius", "noise", "blur"};
+    if (!PARAMS[3])
+        PARAMS[3 + ssao_method_setting_keys(PARAMS + 3)] = NULL;
+#define METRIC_NAME(name, csv, dir, domain, noise, value) #name,
     static const char *const METRICS[] = {METRIC_FIELDS(METRIC_NAME) NULL};
 #undef METRIC_NAME
     char where[32];

@@ -539,6 +539,60 @@ struct PrimitiveSource {
     }
 };
 
+// A primitive's normals in world space (its own, else smooth ones from its
+// faces), for vertices base .. base + nv; false when the file's are bad.
+static bool add_normals(Loader &L, const tinygltf::Primitive &p, PrimitiveSource &src,
+                        const std::string &where, const double xf[16],
+                        const std::vector<double> &pos, const std::vector<uint32_t> &tris,
+                        size_t base, size_t nv)
+{
+    L.normals.resize((base + nv) * 3, 0.0f);
+    auto nit = p.attributes.find("NORMAL");
+    std::vector<double> nrm;
+    bool have = nit != p.attributes.end();
+    if (have && !src.vec3("NORMAL", nit->second, nrm))
+        return false;
+    if (have && nrm.size() != pos.size()) {
+        L.fail("%s.attributes.NORMAL: count differs from POSITION", where.c_str());
+        return false;
+    }
+    // Normals transform by the inverse transpose A^-T of the upper 3x3 A.
+    // The cofactor matrix C equals det(A) A^-T, so C n, renormalised and
+    // multiplied by the sign of det(A), is the transformed normal. (Its
+    // transpose, the adjugate, is det(A) A^-1: right only for normals of
+    // unrotated nodes, mirrored for rotated ones.) xf is column-major:
+    // A[r][c] = xf[c * 4 + r]; cof[] below holds C column by column.
+    const double *m = xf;
+    double cof[9] = {m[5] * m[10] - m[6] * m[9],  m[6] * m[8] - m[4] * m[10],
+                     m[4] * m[9] - m[5] * m[8],   m[2] * m[9] - m[1] * m[10],
+                     m[0] * m[10] - m[2] * m[8],  m[1] * m[8] - m[0] * m[9],
+                     m[1] * m[6] - m[2] * m[5],   m[2] * m[4] - m[0] * m[6],
+                     m[0] * m[5] - m[1] * m[4]};
+    if (!have) {
+        // No normals in the file: smooth ones from the faces (area-weighted).
+        nrm.assign(pos.size(), 0.0);
+        for (size_t t = 0; t < tris.size(); t += 3) {
+            double n[3];
+            face_normal(&pos[tris[t] * 3], &pos[tris[t + 1] * 3], &pos[tris[t + 2] * 3], n);
+            for (int k = 0; k < 3; k++)
+                for (int r = 0; r < 3; r++)
+                    nrm[tris[t + k] * 3 + r] += n[r];
+        }
+    }
+    const double det = m[0] * cof[0] + m[4] * cof[3] + m[8] * cof[6];
+    const double sign = det < 0 ? -1.0 : 1.0;
+    for (size_t i = 0; i < nv; i++) {
+        const double *q = &nrm[i * 3];
+        double w[3];
+        for (int r = 0; r < 3; r++)
+            w[r] = sign * (cof[r] * q[0] + cof[3 + r] * q[1] + cof[6 + r] * q[2]);
+        double len = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+        for (int r = 0; r < 3; r++)
+            L.normals[(base + i) * 3 + r] = len > 0 ? (float)(w[r] / len) : (r == 1);
+    }
+    return true;
+}
+
 void add_primitive(Loader &L, int mesh_index, int prim_index, const double xf[16],
                    scene_entity &ent)
 {
@@ -643,52 +697,8 @@ void add_primitive(Loader &L, int mesh_index, int prim_index, const double xf[16
     }
     L.tri_mask.insert(L.tri_mask.end(), tris.size() / 3, mask);
 
-    if (L.desc.normals) {
-        L.normals.resize((base + nv) * 3, 0.0f);
-        auto nit = p.attributes.find("NORMAL");
-        std::vector<double> nrm;
-        bool have = nit != p.attributes.end();
-        if (have && !src.vec3("NORMAL", nit->second, nrm))
-            return;
-        if (have && nrm.size() != pos.size()) {
-            L.fail("%s.attributes.NORMAL: count differs from POSITION", where.c_str());
-            return;
-        }
-        // Normals transform by the inverse transpose A^-T of the upper 3x3 A.
-        // The cofactor matrix C equals det(A) A^-T, so C n, renormalised and
-        // multiplied by the sign of det(A), is the transformed normal. (Its
-        // transpose, the adjugate, is det(A) A^-1: right only for normals of
-        // unrotated nodes, mirrored for rotated ones.) xf is column-major:
-        // A[r][c] = xf[c * 4 + r]; cof[] below holds C column by column.
-        const double *m = xf;
-        double cof[9] = {m[5] * m[10] - m[6] * m[9],  m[6] * m[8] - m[4] * m[10],
-                         m[4] * m[9] - m[5] * m[8],   m[2] * m[9] - m[1] * m[10],
-                         m[0] * m[10] - m[2] * m[8],  m[1] * m[8] - m[0] * m[9],
-                         m[1] * m[6] - m[2] * m[5],   m[2] * m[4] - m[0] * m[6],
-                         m[0] * m[5] - m[1] * m[4]};
-        if (!have) {
-            // No normals in the file: smooth ones from the faces (area-weighted).
-            nrm.assign(pos.size(), 0.0);
-            for (size_t t = 0; t < tris.size(); t += 3) {
-                double n[3];
-                face_normal(&pos[tris[t] * 3], &pos[tris[t + 1] * 3], &pos[tris[t + 2] * 3], n);
-                for (int k = 0; k < 3; k++)
-                    for (int r = 0; r < 3; r++)
-                        nrm[tris[t + k] * 3 + r] += n[r];
-            }
-        }
-        const double det = m[0] * cof[0] + m[4] * cof[3] + m[8] * cof[6];
-        const double sign = det < 0 ? -1.0 : 1.0;
-        for (size_t i = 0; i < nv; i++) {
-            const double *q = &nrm[i * 3];
-            double w[3];
-            for (int r = 0; r < 3; r++)
-                w[r] = sign * (cof[r] * q[0] + cof[3 + r] * q[1] + cof[6 + r] * q[2]);
-            double len = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
-            for (int r = 0; r < 3; r++)
-                L.normals[(base + i) * 3 + r] = len > 0 ? (float)(w[r] / len) : (r == 1);
-        }
-    }
+    if (L.desc.normals && !add_normals(L, p, src, where, xf, pos, tris, base, nv))
+        return;
     if (L.desc.materials && ent.triangle_count == tris.size() / 3 && p.material >= 0 &&
         (size_t)p.material < L.model.materials.size()) {
         const auto &f = L.model.materials[p.material].pbrMetallicRoughness.baseColorFactor;
@@ -1040,6 +1050,89 @@ extern "C" scene *scene_load(const char *path, const scene_load_desc *desc_in, a
 
 namespace {
 
+// The scene of what the loader gathered: bounds and origin, positions
+// relative to it (float), indices, entities, cameras, normals and masks,
+// all owned by the scene.
+scene *make_scene(Loader &L, const scene_load_desc &desc, const char *path,
+                  const scene_defaults &defaults, uint64_t content, ao_error *err)
+{
+    scene *s = (scene *)std::calloc(1, sizeof *s);
+    size_t nv = L.world.size() / 3;
+    if (!s) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return nullptr;
+    }
+    for (int r = 0; r < 3; r++) {
+        s->bounds_min[r] = HUGE_VAL;
+        s->bounds_max[r] = -HUGE_VAL;
+    }
+    for (size_t i = 0; i < nv; i++)
+        for (int r = 0; r < 3; r++) {
+            s->bounds_min[r] = std::fmin(s->bounds_min[r], L.world[i * 3 + r]);
+            s->bounds_max[r] = std::fmax(s->bounds_max[r], L.world[i * 3 + r]);
+        }
+    for (int r = 0; r < 3; r++)
+        s->origin[r] = 0.5 * (s->bounds_min[r] + s->bounds_max[r]);
+    // One float of padding: Embree reads vertex buffers with 16-byte loads.
+    s->positions = (float *)std::malloc((nv * 3 + 1) * sizeof(float));
+    s->indices = (uint32_t *)std::malloc(L.indices.size() * sizeof(uint32_t));
+    s->entities = (scene_entity *)std::calloc(L.entities.size() + 1, sizeof(scene_entity));
+    s->cameras = (scene_camera *)std::calloc(L.cameras.size() + 1, sizeof(scene_camera));
+    if (desc.normals)
+        s->normals = (float *)std::malloc((nv * 3 + 1) * sizeof(float));
+    if (!s->positions || !s->indices || !s->entities || !s->cameras ||
+        (desc.normals && !s->normals)) {
+        scene_destroy(s);
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: out of memory", path);
+        return nullptr;
+    }
+    for (size_t i = 0; i < nv * 3; i++)
+        s->positions[i] = (float)(L.world[i] - s->origin[i % 3]);
+    s->positions[nv * 3] = 0.0f;
+    if (desc.normals) {
+        std::memcpy(s->normals, L.normals.data(), nv * 3 * sizeof(float));
+        s->normals[nv * 3] = 0.0f;
+    }
+    std::memcpy(s->indices, L.indices.data(), L.indices.size() * sizeof(uint32_t));
+    std::memcpy(s->entities, L.entities.data(), L.entities.size() * sizeof(scene_entity));
+    for (size_t i = 0; i < L.cameras.size(); i++) {
+        s->cameras[i] = L.cameras[i];
+        for (int r = 0; r < 3; r++)
+            s->cameras[i].eye[r] -= s->origin[r];
+    }
+    s->vertex_count = (uint32_t)nv;
+    s->triangle_count = (uint32_t)(L.indices.size() / 3);
+    s->entity_count = (uint32_t)L.entities.size();
+    s->camera_count = (uint32_t)L.cameras.size();
+    s->degenerate_count = L.degenerate;
+    s->skipped_primitives = L.skipped;
+    s->skipped_cameras = L.skipped_cameras;
+    s->defaults = defaults;
+    s->content_hash = content;
+    s->draco_position_step = L.draco_step;
+    if (!L.masks.empty()) {
+        L.uvs.resize(nv * 2, 0.0f);
+        s->uvs = (float *)std::malloc(nv * 2 * sizeof(float));
+        s->triangle_mask = (int32_t *)std::malloc(L.tri_mask.size() * sizeof(int32_t));
+        s->masks = (scene_mask *)std::calloc(L.masks.size(), sizeof(scene_mask));
+        if (!s->uvs || !s->triangle_mask || !s->masks) {
+            scene_destroy(s);
+            ao_error_set(err, AO_ERR_INTERNAL, "%s: out of memory", path);
+            return nullptr;
+        }
+        std::memcpy(s->uvs, L.uvs.data(), nv * 2 * sizeof(float));
+        std::memcpy(s->triangle_mask, L.tri_mask.data(), L.tri_mask.size() * sizeof(int32_t));
+        for (size_t i = 0; i < L.masks.size(); i++) {
+            s->masks[i] = L.masks[i];
+            L.masks[i].alpha = nullptr; // the scene owns it now
+        }
+        s->mask_count = (uint32_t)L.masks.size();
+        for (int32_t m : L.tri_mask)
+            s->masked_triangles += m >= 0;
+    }
+    return s;
+}
+
 scene *load(const char *path, const scene_load_desc &desc, ao_error *err)
 {
     ao_error oe = {};
@@ -1165,81 +1258,7 @@ scene *load(const char *path, const scene_load_desc &desc, ao_error *err)
         return nullptr;
     }
 
-    scene *s = (scene *)std::calloc(1, sizeof *s);
-    size_t nv = L.world.size() / 3;
-    if (!s) {
-        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
-        return nullptr;
-    }
-    for (int r = 0; r < 3; r++) {
-        s->bounds_min[r] = HUGE_VAL;
-        s->bounds_max[r] = -HUGE_VAL;
-    }
-    for (size_t i = 0; i < nv; i++)
-        for (int r = 0; r < 3; r++) {
-            s->bounds_min[r] = std::fmin(s->bounds_min[r], L.world[i * 3 + r]);
-            s->bounds_max[r] = std::fmax(s->bounds_max[r], L.world[i * 3 + r]);
-        }
-    for (int r = 0; r < 3; r++)
-        s->origin[r] = 0.5 * (s->bounds_min[r] + s->bounds_max[r]);
-    // One float of padding: Embree reads vertex buffers with 16-byte loads.
-    s->positions = (float *)std::malloc((nv * 3 + 1) * sizeof(float));
-    s->indices = (uint32_t *)std::malloc(L.indices.size() * sizeof(uint32_t));
-    s->entities = (scene_entity *)std::calloc(L.entities.size() + 1, sizeof(scene_entity));
-    s->cameras = (scene_camera *)std::calloc(L.cameras.size() + 1, sizeof(scene_camera));
-    if (desc.normals)
-        s->normals = (float *)std::malloc((nv * 3 + 1) * sizeof(float));
-    if (!s->positions || !s->indices || !s->entities || !s->cameras ||
-        (desc.normals && !s->normals)) {
-        scene_destroy(s);
-        ao_error_set(err, AO_ERR_INTERNAL, "%s: out of memory", path);
-        return nullptr;
-    }
-    for (size_t i = 0; i < nv * 3; i++)
-        s->positions[i] = (float)(L.world[i] - s->origin[i % 3]);
-    s->positions[nv * 3] = 0.0f;
-    if (desc.normals) {
-        std::memcpy(s->normals, L.normals.data(), nv * 3 * sizeof(float));
-        s->normals[nv * 3] = 0.0f;
-    }
-    std::memcpy(s->indices, L.indices.data(), L.indices.size() * sizeof(uint32_t));
-    std::memcpy(s->entities, L.entities.data(), L.entities.size() * sizeof(scene_entity));
-    for (size_t i = 0; i < L.cameras.size(); i++) {
-        s->cameras[i] = L.cameras[i];
-        for (int r = 0; r < 3; r++)
-            s->cameras[i].eye[r] -= s->origin[r];
-    }
-    s->vertex_count = (uint32_t)nv;
-    s->triangle_count = (uint32_t)(L.indices.size() / 3);
-    s->entity_count = (uint32_t)L.entities.size();
-    s->camera_count = (uint32_t)L.cameras.size();
-    s->degenerate_count = L.degenerate;
-    s->skipped_primitives = L.skipped;
-    s->skipped_cameras = L.skipped_cameras;
-    s->defaults = defaults;
-    s->content_hash = content;
-    s->draco_position_step = L.draco_step;
-    if (!L.masks.empty()) {
-        L.uvs.resize(nv * 2, 0.0f);
-        s->uvs = (float *)std::malloc(nv * 2 * sizeof(float));
-        s->triangle_mask = (int32_t *)std::malloc(L.tri_mask.size() * sizeof(int32_t));
-        s->masks = (scene_mask *)std::calloc(L.masks.size(), sizeof(scene_mask));
-        if (!s->uvs || !s->triangle_mask || !s->masks) {
-            scene_destroy(s);
-            ao_error_set(err, AO_ERR_INTERNAL, "%s: out of memory", path);
-            return nullptr;
-        }
-        std::memcpy(s->uvs, L.uvs.data(), nv * 2 * sizeof(float));
-        std::memcpy(s->triangle_mask, L.tri_mask.data(), L.tri_mask.size() * sizeof(int32_t));
-        for (size_t i = 0; i < L.masks.size(); i++) {
-            s->masks[i] = L.masks[i];
-            L.masks[i].alpha = nullptr; // the scene owns it now
-        }
-        s->mask_count = (uint32_t)L.masks.size();
-        for (int32_t m : L.tri_mask)
-            s->masked_triangles += m >= 0;
-    }
-    return s;
+    return make_scene(L, desc, path, defaults, content, err);
 }
 
 } // namespace

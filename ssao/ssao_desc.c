@@ -70,15 +70,6 @@ double ssao_desc_samples(const ssao_desc *d)
     return mi->samples(v);
 }
 
-/* "--range-check" of "range_check". */
-static void flag_of(const char *key, char *out, size_t size)
-{
-    snprintf(out, size, "--%s", key);
-    for (char *c = out; *c; c++)
-        if (*c == '_')
-            *c = '-';
-}
-
 int ssao_desc_check(const ssao_desc *d, ao_error *err)
 {
     ao_error all = {0}; /* every problem at once */
@@ -87,7 +78,7 @@ int ssao_desc_check(const ssao_desc *d, ao_error *err)
         ao_error_add(&all, AO_ERR_INPUT, "--method: unknown (%s)", ssao_method_names());
     for (int i = 0; mi && i < mi->param_count; i++) {
         char flag[48], why[96], v[32];
-        flag_of(mi->param[i].key, flag, sizeof flag);
+        ssao_param_flag(mi->param[i].key, flag, sizeof flag);
         ssao_param_format(&mi->param[i], d->param[i], 0, v, sizeof v);
         if (mi->param[i].type == SSAO_PARAM_REAL)
             snprintf(v, sizeof v, "%g", d->param[i]);
@@ -150,7 +141,7 @@ void ssao_desc_flags(const ssao_desc *d, char *buf, int size)
         n = snprintf(buf, (size_t)size, "--method %s ", mi->name);
     for (int i = 0; mi && i < mi->param_count && n >= 0 && n < size; i++) {
         char flag[48], v[40];
-        flag_of(mi->param[i].key, flag, sizeof flag);
+        ssao_param_flag(mi->param[i].key, flag, sizeof flag);
         ssao_param_format(&mi->param[i], d->param[i], 1, v, sizeof v);
         n += snprintf(buf + n, (size_t)(size - n), "%s %s ", flag, v);
     }

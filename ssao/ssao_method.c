@@ -137,6 +137,14 @@ int ssao_method_param(ssao_method m, const char *key)
     return -1;
 }
 
+void ssao_param_flag(const char *key, char *out, int size)
+{
+    snprintf(out, (size_t)size, "--%s", key);
+    for (char *c = out; *c; c++)
+        if (*c == '_')
+            *c = '-';
+}
+
 void ssao_param_format(const ssao_param *p, double v, int exact, char *out, int size)
 {
     if (p->type == SSAO_PARAM_RANGE)

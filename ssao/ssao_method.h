@@ -84,6 +84,8 @@ int ssao_method_setting_keys(const char *out[SSAO_SETTING_KEYS_MAX]);
 /* The index of a method's parameter of this key, or -1. */
 int ssao_method_param(ssao_method m, const char *key);
 
+/* A setting's flag: "--range-check" of the key "range_check". */
+void ssao_param_flag(const char *key, char *out, int size);
 /* A parameter's value as text: "%d" for counts, the name for a range
  * check, "%g" (or %.17g with exact) otherwise. */
 void ssao_param_format(const ssao_param *p, double v, int exact, char *out, int size);

@@ -84,6 +84,12 @@ expect_error "--bias-depth, --normal-offset: only for --method ssao" "$tmp/m5.ex
 "$bin" render "$scene" --size 64x36 --method gtao --slices 2 --reproducible -o "$tmp/g.exr" 2>/dev/null
 python3 -c "import json,sys; d=json.load(open('$tmp/g.json')); sys.exit(not (d['ssaoval.method'] == 'gtao' and d['ssaoval.slices'] == '2' and '--method gtao --slices 2' in d['ssaoval.settings_flags']))" \
   && ok || bad "gtao: OUT.json does not record the method, its slices and the flags"
+# A method of the table's, its settings by its keys: Alchemy AO.
+"$bin" render "$scene" --size 64x36 --method alchemy --samples 6 --sigma 1.5 --reproducible -o "$tmp/al.exr" 2>/dev/null
+python3 -c "import json,sys; d=json.load(open('$tmp/al.json')); sys.exit(not (d['ssaoval.method'] == 'alchemy' and d['ssaoval.samples'] == '6' and d['ssaoval.sigma'] == '1.5' and '--method alchemy --samples 6 --sigma 1.5 ' in d['ssaoval.settings_flags']))" \
+  && ok || bad "alchemy: OUT.json does not record the method and its settings"
+expect_error "--samples: '0' is not an integer in 1..1024" "$tmp/al2.exr" "$bin" render "$scene" --method alchemy --samples 0 -o "$tmp/al2.exr"
+expect_error "--sigma: only for --method alchemy" "$tmp/al3.exr" "$bin" render "$scene" --sigma 2 -o "$tmp/al3.exr"
 printf 'pass A shader=depth inputs=entities:ssao output=D:depth sparkle=1\n' > "$tmp/bad.pipe"
 expect_error "bad.pipe:1: key 'sparkle' is unknown" "$tmp/x6.exr" "$bin" render "$scene" --pipe "$tmp/bad.pipe" -o "$tmp/x6.exr"
 "$bin" reference "$scene" --size 32x18 --spp 16 -o "$tmp/small.exr" 2>/dev/null

@@ -291,6 +291,49 @@ static void test_plan_expansion(void)
     sweep_plan_destroy(p);
 }
 
+/* The method table is the sweep's: a method's block takes its settings'
+ * keys, the id carries each setting's tag, the converged twin its table's
+ * sample counts (Alchemy AO, added as one entry, included). */
+static void test_method_table(void)
+{
+    char json[1024];
+    snprintf(json, sizeof json,
+             "{\"size\": [32, 18], \"scenes\": [{\"file\": \"%s/corner.gltf\", "
+             "\"params\": [\"samples\", \"sigma\"]}], "
+             "\"ssao\": {\"kernel\": [20], \"noise\": [4], \"blur\": [4], "
+             "\"method\": [\"alchemy\"], \"alchemy\": {\"samples\": [8, 16], \"sigma\": [1, 2]}}}",
+             SSAOVAL_SCENES_DIR);
+    sweep_plan *p = plan_of(json);
+    if (!p)
+        return;
+    const ssao_method_info *mi = ssao_method_get(SSAO_METHOD_ALCHEMY);
+    int ids = 0, conv = 0, sigma2 = 0;
+    for (int i = 0; i < p->point_count; i++) {
+        const sweep_point *q = &p->points[i];
+        CHECK(q->method == SSAO_METHOD_ALCHEMY, "%s: method %d", q->id, (int)q->method);
+        if (q->converged) {
+            conv++;
+            CHECK(q->params[0] == mi->param[0].converged && q->noise < 0 && q->blur < 0 &&
+                      q->params[1] == mi->param[1].def,
+                  "converged twin: %g samples, sigma %g", q->params[0], q->params[1]);
+            CHECK(strcmp(q->id, "alchemy-converged-rs1") == 0, "converged id %s", q->id);
+        } else {
+            ids += strncmp(q->id, "alchemy-sa", 10) == 0 && strstr(q->id, "-sg") &&
+                   strstr(q->id, "-be") && strstr(q->id, "-ka");
+            sigma2 += q->params[1] == 2;
+        }
+        ao_error e = {0};
+        ssao_desc d = ssao_desc_resolve(sweep_point_desc(q));
+        CHECK(ssao_desc_check(&d, &e) == 0, "%s: %s", q->id, e.msg);
+    }
+    /* Samples 8, 12 (the default) and 16 in the grid; sigma 2 alone. */
+    CHECK(conv == 1 && ids == p->point_count - 1 && sigma2 == 1,
+          "%d points: %d converged, %d ids with every tag, %d at sigma 2", p->point_count, conv,
+          ids, sigma2);
+    CHECK(p->point_count == 1 + 3 + 1, "points: %d, want 5", p->point_count);
+    sweep_plan_destroy(p);
+}
+
 /* "method": each estimator's points from its own lists, its own converged
  * point per radius, one radius list for all; the design's SSAO points keep
  * their ids. Bad method settings are refused with the key named. */
@@ -356,7 +399,9 @@ static void test_methods_axis(void)
         {"\"method\": [\"gtao\"], \"gtao\": {\"directions\": [4]}", "ssao.gtao.directions: unknown"},
         {"\"method\": [\"gtao\"], \"gtao\": {\"slices\": [0]}", "ssao.gtao.slices[0]"},
         {"\"method\": [\"hbao\"], \"hbao\": {\"angle_bias\": [2]}", "ssao.hbao.angle_bias[0]"},
-        {"\"method\": [\"hbao\"], \"hbao\": {\"grid\": [\"kernel\"]}", "ssao.hbao.grid[0]: not one of"}};
+        {"\"method\": [\"hbao\"], \"hbao\": {\"grid\": [\"kernel\"]}", "ssao.hbao.grid[0]: not one of"},
+        {"\"method\": [\"alchemy\"], \"alchemy\": {\"samples\": [2000]}", "ssao.alchemy.samples[0]"},
+        {"\"method\": [\"alchemy\"], \"alchemy\": {\"slices\": [4]}", "ssao.alchemy.slices: unknown"}};
     for (size_t k = 0; k < sizeof bad_files / sizeof *bad_files; k++) {
         char path[512];
         snprintf(path, sizeof path, "%s/bad-method.json", check_tmpdir());
@@ -499,6 +544,7 @@ int main(void)
     test_seed_averaging();
     test_plan_expansion();
     test_methods_axis();
+    test_method_table();
     test_real_scene_declarations();
     return check_finish();
 }
