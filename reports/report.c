@@ -438,6 +438,26 @@ static int write_verdicts(const char *dir, const report_model *m, ao_error *err)
 
 /* DIR/index.html from the model: the header, the all-scenes section and a
  * section per scene, with the figures report_write drew. */
+/* "SSAO: kernel 1024; HBAO: 32 directions x 32 steps; ...": each
+ * method's converged sample counts, from its table (the design's kernel:
+ * the sweep's converged.kernel). */
+static void converged_settings(FILE *f, const sweep_plan *p)
+{
+    for (int m = 0; m < SSAO_METHOD_COUNT; m++) {
+        const ssao_method_info *mi = &SSAO_METHODS[m];
+        fprintf(f, "%s", m ? "; " : "");
+        esc_html(f, mi->name);
+        fputs(":", f);
+        for (int k = 0, first = 1; k < mi->param_count; k++)
+            if (mi->param[k].converged > 0) {
+                double v = mi->kernel && k == 0 && p ? p->converged_kernel : mi->param[k].converged;
+                fprintf(f, "%s %g ", first ? "" : " x", v);
+                esc_html(f, mi->param[k].key);
+                first = 0;
+            }
+    }
+}
+
 static int write_page(const char *dir, const report_model *m, int all_points, ao_error *err)
 {
     const sweep_plan *p = m->plan;
@@ -503,13 +523,14 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
         fputs(".</p>\n", f);
         fputs("<p>AO is visibility (1 = unoccluded); the signed error is SSAO minus reference "
               "(red: SSAO too bright, blue: too dark; the bar gives the range). "
-              "<em>Method</em> error is a method's converged setting (SSAO: a very large "
-              "kernel; HBAO, GTAO: 32 directions or 16 slices of 32 steps; no rotation, no "
-              "blur) against ray tracing: what no sample count removes. <em>Sampling</em> "
-              "error is a setting's distance from its method's converged setting. Settings "
-              "of HBAO and GTAO are labelled with their method (ssao/README.md); those of "
-              "the sweep's own methods (a shader of ssao.custom, a command of renderers) with "
-              "their name and parameters, their converged setting the sweep file's.</p>\n", f);
+              "<em>Method</em> error is a method's converged setting (", f);
+        converged_settings(f, m->plan);
+        fputs("; no rotation, no blur) against ray tracing: what no sample count removes. "
+              "<em>Sampling</em> error is a setting's distance from its method's converged "
+              "setting. Settings of the methods beside the design's are labelled with their "
+              "method (ssao/README.md); those of the sweep's own methods (a shader of "
+              "ssao.custom, a command of renderers) with their name and parameters, their "
+              "converged setting the sweep file's.</p>\n", f);
         char stab[1400];
         snprintf(stab, sizeof stab, "%s/stability.html", dir);
         if (fs_exists(stab))
