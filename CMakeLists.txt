@@ -122,7 +122,12 @@ target_link_libraries(ssaoval_metrics PUBLIC ssaoval_core)
 
 # reports: plan expansion, collect and merge, the HTML report and CI gates.
 # Plain C: no GL, no Embree (only the renderers' settings and names).
-add_library(ssaoval_reports STATIC reports/sweep_plan.c reports/sweep_points.c
+# The default sweep's grid, one spelling: reports/sweeps/default.json.
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/generated/sweep_default.h
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_SOURCE_DIR}/reports/sweeps/default.json
+          -DOUT=${CMAKE_BINARY_DIR}/generated/sweep_default.h -P ${CMAKE_SOURCE_DIR}/reports/embed_default.cmake
+  DEPENDS reports/sweeps/default.json reports/embed_default.cmake VERBATIM)
+add_library(ssaoval_reports STATIC ${CMAKE_BINARY_DIR}/generated/sweep_default.h reports/sweep_plan.c reports/sweep_points.c
   reports/sweep_scenes.c reports/sweep_own.c reports/sweep_load.c reports/sweep_collect.c reports/sweep_record.c
   reports/report_model.c reports/report.c reports/report_images.c reports/report_plots.c
   reports/report_svg.c reports/gate.c reports/gate_file.c reports/gate_output.c)

@@ -21,17 +21,8 @@
 #include "scene.h"
 #include "ssao_desc.h"
 
-/* The SSAO settings of a sweep file that has no "ssao" block: the design's
- * settings and a grid around them, HBAO and GTAO beside them, as
- * reports/sweeps/default.json. */
-#define SWEEP_DEFAULT_SSAO                                                                  \
-    "{\"kernel\": [8, 20, 64, 128], \"noise\": [4, \"off\"], \"blur\": [4, \"off\"],"       \
-    " \"grid\": [\"kernel\", \"noise\", \"blur\"], \"radius_scale\": [0.5, 1, 2],"           \
-    " \"range_check\": [\"smooth\", \"hard\", \"off\"], \"bias\": [0, 0.025, 0.1],"        \
-    " \"repeat\": 3, \"seed\": 1, \"method\": [\"ssao\", \"hbao\", \"gtao\", \"alchemy\"],"              \
-    " \"hbao\": {\"directions\": [4, 8], \"steps\": [4], \"radius_scale\": [1]},"            \
-    " \"gtao\": {\"slices\": [2, 4], \"steps\": [4], \"radius_scale\": [1]},"          \
-    " \"alchemy\": {\"samples\": [8, 16], \"radius_scale\": [1]}}"
+/* A sweep file that has no "ssao" block takes the default sweep's:
+ * reports/sweeps/default.json's, compiled in (sweep_load.c). */
 
 /* A sweep's own renderers (reports/README.md, "Your own AO"): a user AO
  * shader run by the built-in renderer ("ssao.custom"), or a command that

@@ -24,6 +24,7 @@
 #include "image.h"
 #include "version.h"
 
+#include "sweep_default.h"
 #include "sweep_internal.h"
 
 static void read_methods(sweep_plan *p, const cJSON *ss, const char *file, ao_error *err)
@@ -330,11 +331,11 @@ sweep_plan *sweep_load_max(const char *path, int max_points, ao_error *err)
     /* SSAO lists. */
     axis axes[KM_COUNT][AX_ALL] = {{{0}}};
     const cJSON *ss = cJSON_GetObjectItemCaseSensitive(root, "ssao");
-    /* No ssao block: the default sweep's grid (reports/sweeps/default.json
-     * spells out the same; a test holds them equal), not two points. */
-    cJSON *grid_default = ss ? NULL : cJSON_Parse(SWEEP_DEFAULT_SSAO);
+    /* No ssao block: the default sweep's grid (reports/sweeps/default.json,
+     * compiled in), not two points. */
+    cJSON *grid_default = ss ? NULL : cJSON_Parse(SWEEP_DEFAULT_JSON);
     if (!ss)
-        ss = grid_default;
+        ss = cJSON_GetObjectItemCaseSensitive(grid_default, "ssao");
     else
         jsonout_check_keys(ss, ssao_keys, path, "ssao", &e);
     char sweep_dir[1024];

@@ -21,14 +21,15 @@
 #ifndef SSAO_METHOD_H
 #define SSAO_METHOD_H
 
-/* The AO pass's estimator: an index into SSAO_METHODS (stored in files). */
+/* The AO pass's estimator: an index into SSAO_METHODS (stored in files:
+ * a new one goes last, before the count). */
 typedef enum ssao_method {
     SSAO_METHOD_SSAO = 0,
     SSAO_METHOD_HBAO = 1,
     SSAO_METHOD_GTAO = 2,
-    SSAO_METHOD_ALCHEMY = 3
+    SSAO_METHOD_ALCHEMY = 3,
+    SSAO_METHOD_COUNT
 } ssao_method;
-#define SSAO_METHOD_COUNT 4
 /* The most parameters a method has. */
 #define SSAO_METHOD_MAX_PARAMS 6
 

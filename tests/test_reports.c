@@ -453,9 +453,8 @@ static void test_real_scene_declarations(void)
     char def[512];
     snprintf(def, sizeof def, "%s/../../reports/sweeps/default.json", SSAOVAL_SCENES_DIR);
     ao_error err = {0};
-    cJSON *dj = jsonout_read(def, FS_MAX_CONFIG, &err), *builtin = cJSON_Parse(SWEEP_DEFAULT_SSAO);
-    CHECK(dj && builtin && cJSON_Compare(cJSON_GetObjectItemCaseSensitive(dj, "ssao"), builtin, 1),
-          "SWEEP_DEFAULT_SSAO is default.json's ssao block (%s)", err.msg);
+    cJSON *dj = jsonout_read(def, FS_MAX_CONFIG, &err);
+    CHECK(dj != NULL, "default.json: %s", err.msg);
     char *block = dj ? cJSON_PrintUnformatted(cJSON_GetObjectItemCaseSensitive(dj, "ssao")) : NULL;
     snprintf(json, sizeof json, "{\"scenes\": [{\"file\": \"%s/corner.gltf\"}], \"ssao\": %s}",
              SSAOVAL_SCENES_DIR, block ? block : "{}");
@@ -474,7 +473,6 @@ static void test_real_scene_declarations(void)
     sweep_plan_destroy(main_job);
     cJSON_free(block);
     cJSON_Delete(dj);
-    cJSON_Delete(builtin);
     sweep_plan_destroy(bare);
     sweep_plan_destroy(full);
 
