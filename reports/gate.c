@@ -1,5 +1,6 @@
 /* gate: thresholds and regression limits on sweep results. */
 #include "gate.h"
+#include "result_keys.h"
 
 #include <cjson/cJSON.h>
 #include <errno.h>
@@ -68,7 +69,7 @@ static double noise_of(const cJSON *row, const char *name)
          * 1.2533 sigma / sqrt(R) (0 for rows without quartiles); and what
          * no run's own rounds show, the movement of a point's time from
          * one identical run to the next (GATE_TIME_RUN_TO_RUN). */
-        const cJSON *t = cJSON_GetObjectItemCaseSensitive(row, "timing");
+        const cJSON *t = cJSON_GetObjectItemCaseSensitive(row, ROW_TIMING);
         double q1 = jsonout_num(t, "frame_q1"), q3 = jsonout_num(t, "frame_q3"), r = jsonout_num(t, "rounds");
         double v = jsonout_num(t, "frame_seconds");
         double within = q3 >= q1 && r >= 1 ? 1.2533 * (q3 - q1) / 1.349 / sqrt(r) : 0;
@@ -80,7 +81,7 @@ static double noise_of(const cJSON *row, const char *name)
     static const char *const REGION_PIXELS[] = {[METRIC_NOISE_ALL] = "valid_pixels",
                                                 [METRIC_NOISE_CREASE] = "crease_pixels",
                                                 [METRIC_NOISE_OPEN] = "open_pixels"};
-    const cJSON *m = cJSON_GetObjectItemCaseSensitive(row, "metrics");
+    const cJSON *m = cJSON_GetObjectItemCaseSensitive(row, ROW_METRICS);
     double rn = jsonout_num(m, "ref_noise");
     int rule = metric_noise_of(name);
     if (!(rn >= 0) || rule <= METRIC_NOISE_NONE)
@@ -321,7 +322,7 @@ static int read_inputs(gate_run_ctx *g, ao_error *err)
         ao_error_set(err, AO_ERR_INPUT, "%s: no results (run ssaoval sweep first)", path);
         return -1;
     }
-    g->rows = cJSON_GetObjectItemCaseSensitive(g->res, "rows");
+    g->rows = cJSON_GetObjectItemCaseSensitive(g->res, RESULTS_ROWS);
     ao_error perr = {0};
     g->plan = sweep_load_plan(g->dir, &perr);
     char first_missing[300] = "";
@@ -357,7 +358,7 @@ static int read_inputs(gate_run_ctx *g, ao_error *err)
     }
     if (!(g->base = jsonout_read(path, FS_MAX_JSON, err)))
         return -1;
-    g->base_rows = cJSON_GetObjectItemCaseSensitive(g->base, "rows");
+    g->base_rows = cJSON_GetObjectItemCaseSensitive(g->base, RESULTS_ROWS);
     g->have_base = 1;
     /* The baseline's values are checked as the results' are (its missing
      * points are named where a check needs them). */
@@ -402,7 +403,7 @@ static int read_inputs(gate_run_ctx *g, ao_error *err)
 static int check_limit(gate_run_ctx *g, const gate *gt, const limit *l, const cJSON *row,
                        const cJSON *brow, ao_error *err)
 {
-    const char *scene = jsonout_str(row, "scene"), *id = jsonout_str(row, "id");
+    const char *scene = jsonout_str(row, ROW_SCENE), *id = jsonout_str(row, ROW_ID);
     check *c = add_check(&g->cs, &g->n, &g->cap, gt->name, scene, id, err);
     if (!c)
         return -1;
@@ -440,8 +441,8 @@ static int check_limit(gate_run_ctx *g, const gate *gt, const limit *l, const cJ
         /* A slow frame has no picture: no heatmap for a time. */
         if (!c->note[0] && is_time(l->metric))
             snprintf(c->note, sizeof c->note, "frame time (%s clock)",
-                     jsonout_str(cJSON_GetObjectItemCaseSensitive(row, "timing"), "clock")
-                         ? jsonout_str(cJSON_GetObjectItemCaseSensitive(row, "timing"), "clock") : "unknown");
+                     jsonout_str(cJSON_GetObjectItemCaseSensitive(row, ROW_TIMING), "clock")
+                         ? jsonout_str(cJSON_GetObjectItemCaseSensitive(row, ROW_TIMING), "clock") : "unknown");
         else if (!c->note[0])
             gate_failure_heatmap(g->dir, row, c);
     }
@@ -461,7 +462,7 @@ static int evaluate(gate_run_ctx *g, ao_error *err)
             if (!gate_matches(gt, row))
                 continue;
             matched++;
-            const char *scene = jsonout_str(row, "scene"), *id = jsonout_str(row, "id");
+            const char *scene = jsonout_str(row, ROW_SCENE), *id = jsonout_str(row, ROW_ID);
             const cJSON *brow = g->have_base ? gate_find_row(g->base_rows, scene, id) : NULL;
             if (g->have_base && needs_base && !brow) {
                 ao_error_set(err, AO_ERR_INPUT, "%s/results.json: no point %s/%s, which %s: %s "
@@ -540,10 +541,10 @@ static int update_baseline(const gate_run_ctx *g, int *updated, ao_error *err)
     cJSON_Delete(plan);
     cJSON *res = rc ? NULL : cJSON_Duplicate(g->res, 1);
     const cJSON *row;
-    cJSON_ArrayForEach(row, cJSON_GetObjectItemCaseSensitive(res, "rows"))
+    cJSON_ArrayForEach(row, cJSON_GetObjectItemCaseSensitive(res, RESULTS_ROWS))
     {
         cJSON *owners[2] = {(cJSON *)row, cJSON_GetObjectItemCaseSensitive(
-                                              cJSON_GetObjectItemCaseSensitive(row, "provenance"),
+                                              cJSON_GetObjectItemCaseSensitive(row, ROW_PROVENANCE),
                                               "reference")};
         static const char *const keys[2] = {"reference", "path"};
         for (int k = 0; k < 2; k++) {

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "escape.h"
+#include "result_keys.h"
 #include "fsutil.h"
 #include "image.h"
 #include "jsonout.h"
@@ -166,13 +167,13 @@ static int matches_object(const cJSON *sel, const cJSON *row, const cJSON *set);
 /* Does a result row match the gate's scene and selector? */
 int gate_matches(const gate *g, const cJSON *row)
 {
-    const cJSON *sc = cJSON_GetObjectItemCaseSensitive(row, "scene");
+    const cJSON *sc = cJSON_GetObjectItemCaseSensitive(row, ROW_SCENE);
     if (strcmp(g->scene, "*") != 0 && (!cJSON_IsString(sc) || strcmp(sc->valuestring, g->scene)))
         return 0;
-    int conv = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(row, "converged"));
+    int conv = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(row, ROW_CONVERGED));
     if (!g->select)
         return !conv;
-    const cJSON *set = cJSON_GetObjectItemCaseSensitive(row, "settings");
+    const cJSON *set = cJSON_GetObjectItemCaseSensitive(row, ROW_SETTINGS);
     if (!cJSON_GetObjectItemCaseSensitive(g->select, "converged") && conv)
         return 0;
     return matches_object(g->select, row, set);

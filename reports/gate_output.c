@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "escape.h"
+#include "result_keys.h"
 #include "fsutil.h"
 #include "image.h"
 #include "jsonout.h"
@@ -21,20 +22,20 @@ void gate_failure_heatmap(const char *dir, const cJSON *row, check *c)
 {
     char exr[1400], out[1400];
     snprintf(exr, sizeof exr, "%s/points/%s/%s.exr", dir, c->scene, c->id);
-    const cJSON *refp = cJSON_GetObjectItemCaseSensitive(row, "reference");
+    const cJSON *refp = cJSON_GetObjectItemCaseSensitive(row, ROW_REFERENCE);
     ao_error e = {0};
     image *img = image_read(exr, &e);
     image *ref = img && cJSON_IsString(refp) ? image_read(refp->valuestring, &e) : NULL;
     if (img && ref) {
         char an[64], sn[64];
-        rtao_channels_of(ref, jsonout_num(cJSON_GetObjectItemCaseSensitive(row, "settings"), "radius"),
+        rtao_channels_of(ref, jsonout_num(cJSON_GetObjectItemCaseSensitive(row, ROW_SETTINGS), "radius"),
                          an, sn);
         metric_images in = metric_images_of(img, NULL, ref, an);
         snprintf(out, sizeof out, "%s/gate", dir);
         snprintf(c->note, sizeof c->note, "heatmap unavailable");
         if (in.test && in.ref && fs_mkdirs_real(dir, out, &e) == 0) {
             snprintf(out, sizeof out, "%s/gate/%s-%s-heat.png", dir, c->scene, c->id);
-            double range = jsonout_num(cJSON_GetObjectItemCaseSensitive(row, "metrics"), "max_abs");
+            double range = jsonout_num(cJSON_GetObjectItemCaseSensitive(row, ROW_METRICS), "max_abs");
             if (metric_write_heatmap(&in, range, out, &e) == 0)
                 snprintf(c->note, sizeof c->note, "heatmap: %s", out);
         }

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "escape.h"
+#include "result_keys.h"
 #include "meta_keys.h"
 #include "fsutil.h"
 #include "image.h"
@@ -89,15 +90,15 @@ int report_write_viewer_data(const char *dir, const char *key, const metric_imag
  * the page: a row naming another file of the machine is refused. */
 image *report_read_reference(const cJSON *row, ao_error *err)
 {
-    const cJSON *refp = cJSON_GetObjectItemCaseSensitive(row, "reference");
+    const cJSON *refp = cJSON_GetObjectItemCaseSensitive(row, ROW_REFERENCE);
     const char *path = cJSON_IsString(refp) ? refp->valuestring : NULL;
     const char *base = path ? strrchr(path, '/') : NULL;
     base = base ? base + 1 : path;
     size_t n = base ? strlen(base) : 0;
     if (!path || n < 9 || strncmp(base, "ref-", 4) != 0 || strcmp(base + n - 4, ".exr") != 0) {
         ao_error_set(err, AO_ERR_INPUT, "%s: %s/%s: reference: %s", "results.json",
-                     jsonout_str(row, "scene") ? jsonout_str(row, "scene") : "?",
-                     jsonout_str(row, "id") ? jsonout_str(row, "id") : "?",
+                     jsonout_str(row, ROW_SCENE) ? jsonout_str(row, ROW_SCENE) : "?",
+                     jsonout_str(row, ROW_ID) ? jsonout_str(row, ROW_ID) : "?",
                      path ? "not a reference of a sweep's cache (ref-*.exr)" : "none recorded");
         return NULL;
     }

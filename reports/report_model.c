@@ -1,5 +1,6 @@
 /* report_model: the report's numbers, from plan.json and results.json. */
 #include "report_model.h"
+#include "result_keys.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -301,7 +302,7 @@ report_model *report_model_load(const char *dir, ao_error *err)
     char path[1400];
     snprintf(path, sizeof path, "%s/results.json", dir);
     m->results = jsonout_read(path, FS_MAX_JSON, err);
-    const cJSON *rows_j = cJSON_GetObjectItemCaseSensitive(m->results, "rows");
+    const cJSON *rows_j = cJSON_GetObjectItemCaseSensitive(m->results, RESULTS_ROWS);
     /* Every value in its domain, every row a planned point, once: a report
      * of part of a plan would rank what happens to be there. */
     int missing = 0;

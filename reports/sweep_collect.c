@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "escape.h"
+#include "result_keys.h"
 #include "fsutil.h"
 #include "jsonout.h"
 #include "metric.h"
@@ -132,7 +133,7 @@ int sweep_collect(const char *dir, ao_error *err)
             while (k < nconv && (conv_r[k] != q->radius || conv_method[k] != q->method ||
                                  conv_renderer[k] != q->renderer))
                 k++;
-            cJSON *split = cJSON_AddObjectToObject(row, "error_split");
+            cJSON *split = cJSON_AddObjectToObject(row, ROW_ERROR_SPLIT);
             if (k < nconv && conv[k] && conv_m[k]) {
                 const cJSON *cm = cJSON_GetObjectItemCaseSensitive(conv_m[k], "metrics");
                 jsonout_number(split, "method_rmse", jsonout_num(cm, "rmse"));
@@ -156,14 +157,14 @@ int sweep_collect(const char *dir, ao_error *err)
             image_destroy(conv[k]), cJSON_Delete(conv_m[k]);
     }
     cJSON *root = cJSON_CreateObject();
-    cJSON_AddStringToObject(root, "version", SSAOVAL_VERSION);
-    cJSON_AddNumberToObject(root, "points_planned", p->point_count);
-    cJSON_AddNumberToObject(root, "points_missing", missing);
+    cJSON_AddStringToObject(root, RESULTS_VERSION, SSAOVAL_VERSION);
+    cJSON_AddNumberToObject(root, RESULTS_POINTS_PLANNED, p->point_count);
+    cJSON_AddNumberToObject(root, RESULTS_POINTS_MISSING, missing);
     if (foreign) { /* missing because their files are another plan's: say which */
-        cJSON_AddNumberToObject(root, "points_foreign", foreign);
-        cJSON_AddStringToObject(root, "first_foreign", foreign_first);
+        cJSON_AddNumberToObject(root, RESULTS_POINTS_FOREIGN, foreign);
+        cJSON_AddStringToObject(root, RESULTS_FIRST_FOREIGN, foreign_first);
     }
-    cJSON_AddItemToObject(root, "rows", rows);
+    cJSON_AddItemToObject(root, RESULTS_ROWS, rows);
     snprintf(path, sizeof path, "%s/results.json", dir);
     int rc = jsonout_write(root, path, err);
 
@@ -186,15 +187,15 @@ int sweep_collect(const char *dir, ao_error *err)
             fprintf(f, ",%s", CSV_SPLIT[i]);
         fputs(",frame_seconds,depth_seconds,ao_seconds,blur_seconds,fetches_per_pixel,params\n", f);
         for (const cJSON *row = rows->child; row; row = row->next) {
-            const cJSON *s = cJSON_GetObjectItemCaseSensitive(row, "settings");
-            const cJSON *m = cJSON_GetObjectItemCaseSensitive(row, "metrics");
-            const cJSON *cv = cJSON_GetObjectItemCaseSensitive(row, "error_split");
-            const cJSON *t = cJSON_GetObjectItemCaseSensitive(row, "timing");
+            const cJSON *s = cJSON_GetObjectItemCaseSensitive(row, ROW_SETTINGS);
+            const cJSON *m = cJSON_GetObjectItemCaseSensitive(row, ROW_METRICS);
+            const cJSON *cv = cJSON_GetObjectItemCaseSensitive(row, ROW_ERROR_SPLIT);
+            const cJSON *t = cJSON_GetObjectItemCaseSensitive(row, ROW_TIMING);
             const cJSON *ps = cJSON_GetObjectItemCaseSensitive(t, "pass_seconds");
-            esc_csv(f, jsonout_str(row, "scene") ? jsonout_str(row, "scene") : "");
-            csv_value(f, cJSON_GetObjectItemCaseSensitive(row, "id"));
-            fprintf(f, ",%d,%d", cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(row, "converged")),
-                    cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(row, "is_default")));
+            esc_csv(f, jsonout_str(row, ROW_SCENE) ? jsonout_str(row, ROW_SCENE) : "");
+            csv_value(f, cJSON_GetObjectItemCaseSensitive(row, ROW_ID));
+            fprintf(f, ",%d,%d", cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(row, ROW_CONVERGED)),
+                    cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(row, ROW_IS_DEFAULT)));
             for (int i = 0; i < nset; i++)
                 csv_value(f, cJSON_GetObjectItemCaseSensitive(s, settings[i]));
             for (size_t i = 0; i < sizeof CSV_METRICS / sizeof *CSV_METRICS; i++)
@@ -206,7 +207,7 @@ int sweep_collect(const char *dir, ao_error *err)
             static const char *const passes[] = {"DepthPrePass", "AOPass", "AOBlur"};
             for (int i = 0; i < 3; i++)
                 csv_value(f, cJSON_GetObjectItemCaseSensitive(ps, passes[i]));
-            csv_value(f, cJSON_GetObjectItemCaseSensitive(row, "fetches_per_pixel"));
+            csv_value(f, cJSON_GetObjectItemCaseSensitive(row, ROW_FETCHES_PER_PIXEL));
             /* A renderer of the sweep's own: its parameters, "NAME=VALUE ...". */
             char params[512] = "";
             const cJSON *pj = cJSON_GetObjectItemCaseSensitive(s, "params");
@@ -246,12 +247,12 @@ static const char *metric_domain_error(const char *key, double v)
 
 static int check_row(const cJSON *row, int i, const char *file, ao_error *err)
 {
-    if (!cJSON_IsObject(row) || !jsonout_str(row, "scene") || !jsonout_str(row, "id")) {
+    if (!cJSON_IsObject(row) || !jsonout_str(row, ROW_SCENE) || !jsonout_str(row, ROW_ID)) {
         ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d]: expected an object with a scene and an id",
                      file, i);
         return -1;
     }
-    const cJSON *m = cJSON_GetObjectItemCaseSensitive(row, "metrics");
+    const cJSON *m = cJSON_GetObjectItemCaseSensitive(row, ROW_METRICS);
     if (!cJSON_IsObject(m)) {
         ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d].metrics: expected an object", file, i);
         return -1;
@@ -275,7 +276,7 @@ static int check_row(const cJSON *row, int i, const char *file, ao_error *err)
             return -1;
         }
     }
-    const cJSON *t = cJSON_GetObjectItemCaseSensitive(row, "timing");
+    const cJSON *t = cJSON_GetObjectItemCaseSensitive(row, ROW_TIMING);
     const struct { const cJSON *obj; const char *key, *where; } nums[] = {
         {row, "fetches_per_pixel", ""}, {t, "frame_seconds", "timing."},
         {t, "wall_frame_seconds", "timing."}};
@@ -299,7 +300,7 @@ static int by_key(const void *a, const void *b)
 /* A row's provenance value as text (numbers too), NULL when absent. */
 static const char *prov_text(const cJSON *row, const char *key, char *buf, size_t size)
 {
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(row, "provenance"), key);
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(row, ROW_PROVENANCE), key);
     if (cJSON_IsNumber(v)) {
         snprintf(buf, size, "%g", v->valuedouble);
         return buf;
@@ -310,7 +311,7 @@ static const char *prov_text(const cJSON *row, const char *key, char *buf, size_
 int sweep_check_results(const sweep_plan *p, const cJSON *results, const char *file,
                         int *missing, char *first_missing, size_t first_size, ao_error *err)
 {
-    const cJSON *rows = cJSON_GetObjectItemCaseSensitive(results, "rows");
+    const cJSON *rows = cJSON_GetObjectItemCaseSensitive(results, RESULTS_ROWS);
     if (!cJSON_IsArray(rows)) {
         ao_error_set(err, AO_ERR_INPUT, "%s: rows: expected a list (not written by ssaoval "
                      "sweep?)", file);
@@ -348,7 +349,7 @@ int sweep_check_results(const sweep_plan *p, const cJSON *results, const char *f
         /* One result set, one build and one set of shaders: rows of two
          * (a resume or merge by hand) are two experiments. A command's
          * rows have no shaders of ours (their renderer_hash says theirs). */
-        const char *kind = jsonout_str(cJSON_GetObjectItemCaseSensitive(row, "settings"), "renderer");
+        const char *kind = jsonout_str(cJSON_GetObjectItemCaseSensitive(row, ROW_SETTINGS), "renderer");
         int command = kind && strcmp(kind, "command") == 0;
         if (!command && !first_gl)
             first_gl = row;
@@ -369,18 +370,18 @@ int sweep_check_results(const sweep_plan *p, const cJSON *results, const char *f
         if (rc)
             break;
         char want[sizeof p->scenes[0].name + sizeof p->points[0].id + 2];
-        snprintf(want, sizeof want, "%s\n%s", jsonout_str(row, "scene"), jsonout_str(row, "id"));
+        snprintf(want, sizeof want, "%s\n%s", jsonout_str(row, ROW_SCENE), jsonout_str(row, ROW_ID));
         const char *w = want;
         char **hit = np ? bsearch(&w, sorted, np, sizeof *sorted, by_key) : NULL;
         if (!hit) {
             ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d]: point %s/%s is not in plan.json", file,
-                         ri, jsonout_str(row, "scene"), jsonout_str(row, "id"));
+                         ri, jsonout_str(row, ROW_SCENE), jsonout_str(row, ROW_ID));
             rc = -1;
             break;
         }
         if (seen[hit - sorted]++) {
             ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d]: point %s/%s appears twice", file, ri,
-                         jsonout_str(row, "scene"), jsonout_str(row, "id"));
+                         jsonout_str(row, ROW_SCENE), jsonout_str(row, ROW_ID));
             rc = -1;
             break;
         }
@@ -389,11 +390,11 @@ int sweep_check_results(const sweep_plan *p, const cJSON *results, const char *f
          * happens to share its name. */
         const sweep_point *q = &p->points[(*hit - keys) / klen];
         char what[800];
-        if (sweep_point_record_check(p, q, cJSON_GetObjectItemCaseSensitive(row, "made_for"), what,
+        if (sweep_point_record_check(p, q, cJSON_GetObjectItemCaseSensitive(row, ROW_MADE_FOR), what,
                                      sizeof what) != 0) {
             ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d] (%s/%s): not made for plan.json's point: "
                          "%s (run the sweep again, or --resume, to render it for this plan)", file,
-                         ri, jsonout_str(row, "scene"), jsonout_str(row, "id"), what);
+                         ri, jsonout_str(row, ROW_SCENE), jsonout_str(row, ROW_ID), what);
             rc = -1;
             break;
         }

@@ -21,6 +21,7 @@
 #include "external.h"
 #include "meta_keys.h"
 #include "point_renderer.h"
+#include "result_keys.h"
 #include "fsutil.h"
 #include "jsonout.h"
 #include "metric.h"
@@ -212,28 +213,33 @@ int sweep_point_finish(const sweep_plan *p, const sweep_point *q, const scene_ct
     }
     if (rc == 0) {
         cJSON *o = cJSON_CreateObject();
-        cJSON_AddStringToObject(o, "scene", p->scenes[q->scene].name);
-        cJSON_AddStringToObject(o, "id", q->id);
-        cJSON_AddBoolToObject(o, "converged", q->converged);
-        cJSON_AddBoolToObject(o, "is_default", q->is_default);
-        cJSON_AddItemToObject(o, "settings", point_renderer_of(p, q)->settings(p, q));
-        cJSON *mj = cJSON_AddObjectToObject(o, "metrics");
+        cJSON_AddStringToObject(o, ROW_SCENE, p->scenes[q->scene].name);
+        cJSON_AddStringToObject(o, ROW_ID, q->id);
+        cJSON_AddBoolToObject(o, ROW_CONVERGED, q->converged);
+        cJSON_AddBoolToObject(o, ROW_IS_DEFAULT, q->is_default);
+        cJSON_AddItemToObject(o, ROW_SETTINGS, point_renderer_of(p, q)->settings(p, q));
+        cJSON *mj = cJSON_AddObjectToObject(o, ROW_METRICS);
         metric_result_to_json(&m, mj);
-        cJSON_AddItemToObject(o, "timing", timing_json(img, p));
-        cJSON_AddItemToObject(o, "machine", machine_json(img));
-        jsonout_number(o, "fetches_per_pixel", meta_num(img, META_FETCHES_PER_PIXEL));
+        cJSON_AddItemToObject(o, ROW_TIMING, timing_json(img, p));
+        cJSON_AddItemToObject(o, ROW_MACHINE, machine_json(img));
+        jsonout_number(o, ROW_FETCHES_PER_PIXEL, meta_num(img, META_FETCHES_PER_PIXEL));
         const char *gl = image_get_meta(img, META_GL_RENDERER);
-        cJSON_AddStringToObject(o, "gl_renderer", gl ? gl : "");
+        cJSON_AddStringToObject(o, ROW_GL_RENDERER, gl ? gl : "");
         const char *backend = image_get_meta(img, META_GL_BACKEND);
-        cJSON_AddStringToObject(o, "gl_backend", backend ? backend : "");
-        cJSON_AddStringToObject(o, "reference", c->ref_path);
-        cJSON_AddStringToObject(o, "version", SSAOVAL_VERSION);
+        cJSON_AddStringToObject(o, ROW_GL_BACKEND, backend ? backend : "");
+        cJSON_AddStringToObject(o, ROW_REFERENCE, c->ref_path);
+        /* Whose mask and depth the image was scored on: its own (its
+         * mask_disagree is measured), or the reference's (a command's, whose
+         * primary hits are not known: its mask_disagree is 0 by
+         * construction, not a measurement). */
+        cJSON_AddStringToObject(o, ROW_MASK, point_renderer_of(p, q)->own_mask ? "own" : "reference");
+        cJSON_AddStringToObject(o, ROW_VERSION, SSAOVAL_VERSION);
         const sweep_renderer *own = sweep_point_renderer(p, q);
         if (own) /* an edited shader or script is rendered again (made_for says it too) */
-            cJSON_AddStringToObject(o, "renderer_hash", own->source_hash);
+            cJSON_AddStringToObject(o, ROW_RENDERER_HASH, own->source_hash);
         /* What resume, collect, merge, gate and report check it against. */
-        cJSON_AddItemToObject(o, "made_for", sweep_point_record(p, q));
-        cJSON_AddItemToObject(o, "provenance", provenance_json(img, c->ref, c->ref_path));
+        cJSON_AddItemToObject(o, ROW_MADE_FOR, sweep_point_record(p, q));
+        cJSON_AddItemToObject(o, ROW_PROVENANCE, provenance_json(img, c->ref, c->ref_path));
         sweep_point_path(dir, p, q, ".json", path, sizeof path);
         rc = jsonout_write(o, path, err); /* last: its presence marks the point done */
         cJSON_Delete(o);

@@ -79,8 +79,12 @@ int ssao_desc_check(const ssao_desc *d, ao_error *err)
     for (int i = 0; mi && i < mi->param_count; i++) {
         char flag[48], why[96], v[32];
         ssao_param_flag(mi->param[i].key, flag, sizeof flag);
-        ssao_param_format(&mi->param[i], d->param[i], 0, v, sizeof v);
-        if (mi->param[i].type == SSAO_PARAM_REAL)
+        /* The value as given: a range check by its name, a number as %g
+         * (20.5 is not "20"). */
+        if (mi->param[i].type == SSAO_PARAM_RANGE && d->param[i] >= 0 && d->param[i] <= 2 &&
+            d->param[i] == (int)d->param[i])
+            ssao_param_format(&mi->param[i], d->param[i], 0, v, sizeof v);
+        else
             snprintf(v, sizeof v, "%g", d->param[i]);
         if (ssao_param_check(&mi->param[i], d->param[i], why, sizeof why) != 0)
             ao_error_add(&all, AO_ERR_INPUT, "%s: %s is not %s", flag, v, why);

@@ -109,6 +109,8 @@ assert t["order"].startswith("interleaved over") and t["wall_frame_seconds"] > 0
 assert rows["wrapped-converged-rs1"]["timing"]["rounds"] == 1
 assert rows["wrapped-rs1-kernel32"]["error_split"]["sampling_rmse"] >= 0
 assert w["provenance"]["renderer"] == "wrapped" and "ssao_wrapper.sh" in w["provenance"]["command"]
+# A command's image is scored on the reference's mask, and its row says so.
+assert w["mask"] == "reference" and b["mask"] == "own", (w.get("mask"), b.get("mask"))
 PY
 "$bin" report "$tmp/ext" > /dev/null 2>&1 && grep -q 'wrapped kernel=32' "$tmp/ext/index.html" \
   && grep -q 'wrapped: cpu' "$tmp/ext/index.html" && ok || bad "report of an external renderer"
