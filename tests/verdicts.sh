@@ -92,6 +92,13 @@ plan_edited "$tmp/p2" 'd["points"][1]["noise"] = 999'
 expect_error "--noise: 999 is outside 1..64" "" "$bin" report "$tmp/p2"
 plan_edited "$tmp/p4" 'd["points"][1]["params"][0] = 0'
 expect_error "--kernel: 0 is not an integer in 1..65536" "" "$bin" gate "$tmp/max.json" "$tmp/p4"
+# A setting's value as given (20.5, not "20"); a plan of another format
+# (before the method table, settings by field) refused by name.
+plan_edited "$tmp/p5" 'd["points"][1]["params"][0] = 20.5'
+expect_error "--kernel: 20.5 is not an integer in 1..65536" "" "$bin" report "$tmp/p5"
+plan_edited "$tmp/p6" 'del d["format"]'
+expect_error "plan.json: format: none, not 2" "" "$bin" gate "$tmp/max.json" "$tmp/p6"
+expect_error "plan.json: format: none, not 2" "$tmp/p6r" "$bin" sweep --resume "$tmp/toy.json" -o "$tmp/p6"
 plan_edited "$tmp/p3" 'd["scenes"][0]["width"] = 100000'
 expect_error "scenes[0].width, height: outside 1..16384" "$tmp/p3m" "$bin" sweep --merge "$tmp/p3" -o "$tmp/p3m"
 
