@@ -43,12 +43,16 @@ int ssao_desc_set(ssao_desc *d, const char *key, double v)
     return 0;
 }
 
+/* Setting i of the desc's method (mi): as given, else its default. */
+static double param_value(const ssao_desc *d, const ssao_method_info *mi, int i)
+{
+    return d->param_given & 1u << i ? d->param[i] : mi->param[i].def;
+}
+
 double ssao_desc_get(const ssao_desc *d, const char *key, double otherwise)
 {
     int i = ssao_method_param(d->method, key);
-    if (i < 0)
-        return otherwise;
-    return d->param_given & 1u << i ? d->param[i] : SSAO_METHODS[d->method].param[i].def;
+    return i < 0 ? otherwise : param_value(d, &SSAO_METHODS[d->method], i);
 }
 
 int ssao_desc_kernel(const ssao_desc *d)
@@ -56,7 +60,7 @@ int ssao_desc_kernel(const ssao_desc *d)
     const ssao_method_info *mi = ssao_method_get(d->method);
     if (!mi || !mi->kernel)
         return 1;
-    return (int)(d->param_given & 1u ? d->param[0] : mi->param[0].def);
+    return (int)param_value(d, mi, 0);
 }
 
 double ssao_desc_samples(const ssao_desc *d)
@@ -66,7 +70,7 @@ double ssao_desc_samples(const ssao_desc *d)
         return 0;
     double v[SSAO_METHOD_MAX_PARAMS];
     for (int i = 0; i < mi->param_count; i++)
-        v[i] = d->param_given & 1u << i ? d->param[i] : mi->param[i].def;
+        v[i] = param_value(d, mi, i);
     return mi->samples(v);
 }
 

@@ -9,12 +9,12 @@
 
 #include "ssao_desc.h"
 
-static double ssao_samples(const double *v) { return v[0]; }
+/* Its first setting: the design's kernel, Alchemy's samples. */
+static double first_count(const double *v) { return v[0]; }
 /* Every step of every direction. */
 static double hbao_samples(const double *v) { return v[0] * v[1]; }
 /* Every step of every slice, on both sides. */
 static double gtao_samples(const double *v) { return v[0] * v[1] * 2; }
-static double alchemy_samples(const double *v) { return v[0]; }
 
 /* Ranges are what the shaders hold: counts past them are minutes a frame on
  * llvmpipe, an angle bias of pi/2 leaves no horizon. */
@@ -22,7 +22,7 @@ const ssao_method_info SSAO_METHODS[SSAO_METHOD_COUNT] = {
     [SSAO_METHOD_SSAO] = {
         .name = "ssao", .id_prefix = "",
         .title = "the design's SSAO: a hemisphere kernel with a range check (ssao/README.md)",
-        .fragment = "ao.frag", .kernel = 1, .samples = ssao_samples, .param_count = 3,
+        .fragment = "ao.frag", .kernel = 1, .samples = first_count, .param_count = 3,
         .param = {
             {.key = "kernel", .tag = "k", .uniform = "u_kernel_size", .type = SSAO_PARAM_INT,
              .min = 1, .max = 65536, .def = 20, .converged = 1024,
@@ -68,7 +68,7 @@ const ssao_method_info SSAO_METHODS[SSAO_METHOD_COUNT] = {
     [SSAO_METHOD_ALCHEMY] = {
         .name = "alchemy", .id_prefix = "alchemy-",
         .title = "Alchemy AO: obscurance from a disk of depth samples (McGuire et al. 2011)",
-        .fragment = "alchemy.frag", .prelude = "horizon_common.glsl", .samples = alchemy_samples,
+        .fragment = "alchemy.frag", .prelude = "horizon_common.glsl", .samples = first_count,
         .param_count = 4,
         .param = {
             {.key = "samples", .tag = "sa", .uniform = "u_samples", .type = SSAO_PARAM_INT,
