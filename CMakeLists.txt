@@ -101,7 +101,7 @@ target_link_libraries(ssaoval_scenes PUBLIC ssaoval_core
 add_library(ssaoval_rtao_desc STATIC reference/rtao_desc.c)
 target_include_directories(ssaoval_rtao_desc PUBLIC reference)
 target_link_libraries(ssaoval_rtao_desc PUBLIC ssaoval_core)
-add_library(ssaoval_reference STATIC reference/rtao.c reference/rtao_sampling.c)
+add_library(ssaoval_reference STATIC reference/rtao.c reference/rtao_screen.c reference/rtao_sampling.c)
 target_include_directories(ssaoval_reference PUBLIC reference)
 target_link_libraries(ssaoval_reference PUBLIC ssaoval_scenes ssaoval_rtao_desc PRIVATE embree)
 # The sample generator is the reference's hot loop besides Embree; -O3 lets

@@ -1,5 +1,6 @@
 /* ssaoval reference: ray-traced ground-truth AO. */
 #include <cjson/cJSON.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -28,6 +29,14 @@ static const char help[] =
     "  --estimator cosine|uniform|obscurance   (cosine)\n"
     "  --sampler sobol|random                  (sobol: Owen-scrambled Sobol')\n"
     "  --normal face|shading                   (face)\n"
+    "  --screen-space      also the screen-space truth H: the same AO rays against only\n"
+    "                      what a depth buffer of the view holds (reference/README.md);\n"
+    "                      its variants are the product of the three lists below, each\n"
+    "                      channel SS_NAME.ao and SS_NAME.stderr (\"ss_tinf_g0_l1.ao\")\n"
+    "  --thickness T,...   inf (a height field: all behind a visible surface solid) or a\n"
+    "                      shell's view depth, scene units (inf)\n"
+    "  --guard-band G,...  the depth buffer G%% wider on each side of the frame (0)\n"
+    "  --layers L,...      1, or 2: the second-nearest surface as well (1)\n"
     "  --seed S (1, as a sweep's reference)  --threads T (all cores; output identical for any T)\n"
     "  --reproducible      leave timings out of the header: identical bytes\n" CLI_CAMERA_HELP;
 
@@ -43,8 +52,38 @@ enum {
     OPT_SEED,
     OPT_THREADS,
     OPT_REPRO,
-    OPT_PNG
+    OPT_PNG,
+    OPT_SCREEN_SPACE,
+    OPT_THICKNESS,
+    OPT_GUARD_BAND,
+    OPT_LAYERS
 };
+
+/* "inf,0.05": the thickness list (inf, or positive scene units). */
+static int parse_thickness(const char *arg, rtao_ss_desc *ss, ao_error *err)
+{
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", arg);
+    ss->thickness_count = 0;
+    for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        char *end;
+        double v = strcmp(tok, "inf") == 0 ? INFINITY : strtod(tok, &end);
+        if (!isinf(v) && (end == tok || *end != '\0' || !(v > 0) || !isfinite(v))) {
+            ao_error_set(err, AO_ERR_INPUT, "--thickness: '%s' is not inf or a positive number", tok);
+            return -1;
+        }
+        if (ss->thickness_count == RTAO_SS_MAX_LIST) {
+            ao_error_set(err, AO_ERR_INPUT, "--thickness: at most %d values", RTAO_SS_MAX_LIST);
+            return -1;
+        }
+        ss->thickness[ss->thickness_count++] = v;
+    }
+    if (ss->thickness_count == 0) {
+        ao_error_set(err, AO_ERR_INPUT, "--thickness: expected inf or numbers");
+        return -1;
+    }
+    return 0;
+}
 
 /* The image's record, its outputs (the PNG and the EXR: both or neither)
  * and the summary of what its error bars rest on. Returns the exit status. */
@@ -106,6 +145,10 @@ int cmd_reference(int argc, char **argv)
                                          {"threads", required_argument, 0, OPT_THREADS},
                                          {"reproducible", no_argument, 0, OPT_REPRO},
                                          {"png", required_argument, 0, OPT_PNG},
+                                         {"screen-space", no_argument, 0, OPT_SCREEN_SPACE},
+                                         {"thickness", required_argument, 0, OPT_THICKNESS},
+                                         {"guard-band", required_argument, 0, OPT_GUARD_BAND},
+                                         {"layers", required_argument, 0, OPT_LAYERS},
                                          {"output", required_argument, 0, 'o'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
@@ -184,6 +227,39 @@ int cmd_reference(int argc, char **argv)
         case OPT_PNG:
             png = optarg;
             break;
+        case OPT_SCREEN_SPACE:
+            d.ss.on = 1;
+            break;
+        case OPT_THICKNESS:
+            d.ss.on = 1;
+            bad = parse_thickness(optarg, &d.ss, &err);
+            break;
+        case OPT_GUARD_BAND:
+            d.ss.on = 1;
+            d.ss.guard_band_count = cli_parse_list("--guard-band", optarg, d.ss.guard_band,
+                                                   RTAO_SS_MAX_LIST, &err);
+            bad = d.ss.guard_band_count < 0;
+            for (int k = 0; !bad && k < d.ss.guard_band_count; k++)
+                if (!(d.ss.guard_band[k] >= 0 && d.ss.guard_band[k] <= RTAO_SS_MAX_GUARD)) {
+                    ao_error_set(&err, AO_ERR_INPUT, "--guard-band: %g is not a percentage in "
+                                 "[0, %d]", d.ss.guard_band[k], RTAO_SS_MAX_GUARD);
+                    bad = 1;
+                }
+            break;
+        case OPT_LAYERS: {
+            double l[RTAO_SS_MAX_LIST];
+            d.ss.on = 1;
+            d.ss.layers_count = cli_parse_list("--layers", optarg, l, RTAO_SS_MAX_LIST, &err);
+            bad = d.ss.layers_count < 0;
+            for (int k = 0; !bad && k < d.ss.layers_count; k++) {
+                if (l[k] != 1 && l[k] != 2) {
+                    ao_error_set(&err, AO_ERR_INPUT, "--layers: %g is not 1 or 2", l[k]);
+                    bad = 1;
+                }
+                d.ss.layers[k] = (int)l[k];
+            }
+            break;
+        }
         case 'o':
             out = optarg;
             break;
@@ -196,6 +272,9 @@ int cmd_reference(int argc, char **argv)
         if (bad)
             return cli_fail(&err);
     }
+    char why[256];
+    if (d.ss.on && rtao_ss_check(&d.ss, why, sizeof why) != 0)
+        return cli_usage_error("reference", "%s", why);
     if (optind != argc - 1 || !out)
         return cli_usage_error("reference", "expected SCENE and -o OUT.exr");
     if (cli_check_outputs(out, png, NULL, &err) != 0)

@@ -78,6 +78,9 @@
     X(FLOORED_PIXEL_RADII, "floored_pixel_radii", "pixel-radii whose spread was below the granularity floor")     \
     X(REPLICATES, "replicates", "replicates per pixel pass (their spread is the error bar)")                           \
     X(RAYS, "rays", "rays cast")                                                              \
+    X(SCREEN_SPACE, "screen_space", "the screen-space truth's variants: channel prefix, settings") \
+    X(SCREEN_SPACE_RULE, "screen_space_rule", "what the screen-space truth assumes")           \
+    X(SCREEN_SPACE_RAYS, "screen_space_rays", "of the rays, the screen-space truth's")        \
     X(SECONDS, "seconds", "its time")                                                         \
     X(BACKGROUND, "background", "what a background pixel holds")                              \
     X(EYE_BACKS, "eye_backs", "the eye's probe rays that met the back of a surface")

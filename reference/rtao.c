@@ -1,8 +1,7 @@
 #define _GNU_SOURCE
-#include "rtao.h"
+#include "rtao_internal.h"
 #include "meta_keys.h"
 
-#include <embree3/rtcore.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
@@ -19,16 +18,6 @@
 
 #define TILE 16
 #define PACKET 16
-
-struct rtao_scene {
-    RTCDevice device;
-    RTCScene bvh;
-    const scene *src;
-    uint32_t *indices;  /* SSAO-enabled triangles, compacted */
-    uint32_t *tri_map;  /* compacted triangle -> scene triangle */
-    uint32_t triangle_count;
-    char embree_error[256];
-};
 
 static void on_embree_error(void *user, enum RTCError code, const char *msg)
 {
@@ -141,6 +130,17 @@ void rtao_scene_destroy(rtao_scene *rs)
 
 /* ---- rendering -------------------------------------------------------- */
 
+/* What the AO rays are cast against: the scene (target 0, the truth T) or
+ * a variant's height field (the screen-space truth H), and the channels
+ * they fill. pos, idx and map give its triangles to the proof of no
+ * occlusion. */
+typedef struct ao_target {
+    RTCScene bvh;
+    const float *pos;
+    const uint32_t *idx, *map; /* map NULL: triangle i is idx[3 i ...] */
+    float *ao[RTAO_MAX_RADII], *se[RTAO_MAX_RADII];
+} ao_target;
+
 typedef struct render_job {
     rtao_scene *rs;
     const camera *cam;
@@ -148,7 +148,9 @@ typedef struct render_job {
     double rmax;
     int tiles_x, tile_count;
     atomic_int next_tile;
-    float *ao[RTAO_MAX_RADII], *se[RTAO_MAX_RADII];
+    ao_target tg[1 + RTAO_SS_MAX_VARIANTS];
+    int target_count;
+    rtao_heightfield hf[RTAO_SS_MAX_VARIANTS];
     float *mask, *depth, *nx, *ny, *nz;
     uint32_t *spp; /* per pixel */
     progress *prog;
@@ -161,12 +163,11 @@ typedef struct worker_stats {
     uint64_t exact;      /* pixel-radii proven unoccluded: no ray traced */
     uint64_t floored;    /* pixel-radii whose spread was below the granularity floor */
     double stderr_max;
+    uint64_t ss_rays;    /* of those rays, the screen-space truth's */
 } worker_stats;
 
-/* Face normal of a scene triangle, in double for accuracy, normalised. */
-/* The first surface along one ray, from tnear on (primary rays, probes). */
-static void first_hit(const rtao_scene *rs, const double org[3], const double dir[3], float tnear,
-                      struct RTCRayHit *rh)
+void rtao_first_hit(const rtao_scene *rs, const double org[3], const double dir[3], float tnear,
+                    struct RTCRayHit *rh)
 {
     struct RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
@@ -184,6 +185,17 @@ static void first_hit(const rtao_scene *rs, const double org[3], const double di
     rtcIntersect1(rs->bvh, &ctx, rh);
 }
 
+void rtao_hit_point(const rtao_scene *rs, const struct RTCRayHit *rh, double p[3])
+{
+    const scene *s = rs->src;
+    const uint32_t *ti = &s->indices[(size_t)rs->tri_map[rh->hit.primID] * 3];
+    double bu = rh->hit.u, bv = rh->hit.v, bw = 1.0 - bu - bv;
+    for (int k = 0; k < 3; k++)
+        p[k] = bw * s->positions[(size_t)ti[0] * 3 + k] + bu * s->positions[(size_t)ti[1] * 3 + k] +
+               bv * s->positions[(size_t)ti[2] * 3 + k];
+}
+
+/* Face normal of a scene triangle, in double for accuracy, normalised. */
 static void triangle_normal(const scene *s, uint32_t tri, double n[3])
 {
     const uint32_t *t = &s->indices[(size_t)tri * 3];
@@ -222,13 +234,14 @@ static int primary_hit(render_job *job, int x, int y, pixel_hit *h, worker_stats
     camera_ray(cam, x + 0.5, y + 0.5, org, dir);
 
     struct RTCRayHit rh;
-    first_hit(rs, org, dir, (float)cam->znear, &rh);
+    rtao_first_hit(rs, org, dir, (float)cam->znear, &rh);
     ws->rays++;
 
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
         job->mask[pix] = 0.0f;
-        for (int k = 0; k < job->d.radius_count; k++)
-            job->ao[k][pix] = 1.0f, job->se[k][pix] = 0.0f;
+        for (int t = 0; t < job->target_count; t++)
+            for (int k = 0; k < job->d.radius_count; k++)
+                job->tg[t].ao[k][pix] = 1.0f, job->tg[t].se[k][pix] = 0.0f;
         job->depth[pix] = 0.0f;
         job->nx[pix] = job->ny[pix] = job->nz[pix] = 0.0f;
         return 0;
@@ -344,7 +357,7 @@ static double point_triangle_dist2(const double p[3], const double a[3], const d
 }
 
 typedef struct clearance_query {
-    const rtao_scene *rs;
+    const ao_target *tg;
     double o[3], n[3];
     double below;  /* a triangle whose vertices all lie lower than this under o cannot be hit */
     double best2;  /* squared distance of the closest triangle that could block */
@@ -359,13 +372,13 @@ typedef struct clearance_query {
 static bool clearance_fn(struct RTCPointQueryFunctionArguments *a)
 {
     clearance_query *q = a->userPtr;
-    const scene *s = q->rs->src;
-    const uint32_t *t = &s->indices[(size_t)q->rs->tri_map[a->primID] * 3];
+    const ao_target *tg = q->tg;
+    const uint32_t *t = &tg->idx[(size_t)(tg->map ? tg->map[a->primID] : a->primID) * 3];
     double v[3][3], top = -INFINITY;
     for (int c = 0; c < 3; c++) {
         double hgt = 0;
         for (int k = 0; k < 3; k++) {
-            v[c][k] = s->positions[(size_t)t[c] * 3 + k];
+            v[c][k] = tg->pos[(size_t)t[c] * 3 + k];
             hgt += (v[c][k] - q->o[k]) * q->n[k];
         }
         top = fmax(top, hgt);
@@ -386,14 +399,14 @@ static bool clearance_fn(struct RTCPointQueryFunctionArguments *a)
  * occlude any direction of the hemisphere, searched up to rmax (INFINITY
  * when there is none within it). Every radius below it is exactly
  * unoccluded: AO 1, with no error at all. */
-static double clearance(const render_job *job, const pixel_hit *h)
+static double clearance(const render_job *job, const ao_target *tg, const pixel_hit *h)
 {
     /* Rays ignore what lies below `lift` (above o) when the hemisphere is
      * the face normal's; a shading normal's lets some rays run into the
      * surface, so there only the base plane itself counts. */
     int face = h->hn[0] == h->ng[0] && h->hn[1] == h->ng[1] && h->hn[2] == h->ng[2];
     double below = face && h->lift > 0 ? 0.5 * h->lift : -0.5 * h->offset;
-    clearance_query q = {.rs = job->rs, .below = below};
+    clearance_query q = {.tg = tg, .below = below};
     for (int k = 0; k < 3; k++)
         q.o[k] = h->o[k], q.n[k] = h->hn[k];
     double reach = job->rmax * (1 + 1e-5) + h->offset, rmin = job->rmax;
@@ -405,7 +418,7 @@ static double clearance(const render_job *job, const pixel_hit *h)
                                .radius = (float)reach};
     struct RTCPointQueryContext qc;
     rtcInitPointQueryContext(&qc);
-    rtcPointQuery(job->rs->bvh, &pq, &qc, clearance_fn, &q);
+    rtcPointQuery(tg->bvh, &pq, &qc, clearance_fn, &q);
     return q.best2 < reach * reach ? sqrt(q.best2) : INFINITY;
 }
 
@@ -414,7 +427,8 @@ static double clearance(const render_job *job, const pixel_hit *h)
 /* Traces the points of each replicate r, [r * stride, r * stride + per) of
  * the randomisation seeds[r], and sets, per radius, the replicate's sum of
  * visibilities in sums. */
-static void trace_replicates(const render_job *job, const pixel_hit *h, const uint32_t *seeds,
+static void trace_replicates(const render_job *job, const ao_target *tg, const pixel_hit *h,
+                             const uint32_t *seeds,
                              uint32_t stride, uint32_t per, double sums[][RTAO_MAX_RADII],
                              worker_stats *ws)
 {
@@ -464,7 +478,7 @@ static void trace_replicates(const render_job *job, const pixel_hit *h, const ui
                                pk.ray.dir_z[l] * ng[2];
                     pk.ray.tnear[l] = up > 0 ? fminf(lift / up, rmax) : 0.0f;
                 }
-            rtcIntersect16(valid, job->rs->bvh, &ctx, &pk);
+            rtcIntersect16(valid, tg->bvh, &ctx, &pk);
             ws->rays += lanes;
             /* Hit distance per lane; a miss (or an unused lane) is
              * unoccluded at every radius. */
@@ -545,8 +559,9 @@ static uint32_t replicate_seeds(const rtao_desc *d, size_t pix, uint64_t pass, u
  * reach the target from the pilot's spread (low discrepancy does better,
  * so most pixels end below it), and at least the one whose granularity
  * floor is below the target. */
-static uint32_t samples_per_replicate(const render_job *job, const pixel_hit *h, size_t pix,
-                                      const int *exact, worker_stats *ws)
+static uint32_t samples_per_replicate(const render_job *job, const ao_target *tg,
+                                      const pixel_hit *h, size_t pix, const int *exact,
+                                      worker_stats *ws)
 {
     const rtao_desc *d = &job->d;
     const int reps = d->replicates;
@@ -557,7 +572,7 @@ static uint32_t samples_per_replicate(const render_job *job, const pixel_hit *h,
     uint32_t seeds[64];
     double sums[64][RTAO_MAX_RADII];
     uint32_t stride = replicate_seeds(d, pix, 1, pilot, seeds);
-    trace_replicates(job, h, seeds, stride, pilot, sums, ws);
+    trace_replicates(job, tg, h, seeds, stride, pilot, sums, ws);
     double need = 0; /* samples per replicate */
     for (int k = 0; k < d->radius_count; k++) {
         if (exact[k])
@@ -573,12 +588,17 @@ static uint32_t samples_per_replicate(const render_job *job, const pixel_hit *h,
     return per < cap ? per : cap;
 }
 
-static void ao_estimate(render_job *job, const pixel_hit *h, size_t pix, worker_stats *ws)
+/* One target's AO at a pixel, by the same samples for every target (the
+ * same seeds, the same origin and frame): H and T differ in what the rays
+ * meet alone. Only T's (target 0's) sample count is the pixel's. */
+static void ao_estimate(render_job *job, const ao_target *tg, const pixel_hit *h, size_t pix,
+                        worker_stats *ws)
 {
+    const int main_target = tg == &job->tg[0];
     const rtao_desc *d = &job->d;
     const int reps = d->replicates, nr = d->radius_count;
     int exact[RTAO_MAX_RADII], all_exact = 1;
-    double clear = d->no_exact ? 0.0 : clearance(job, h);
+    double clear = d->no_exact ? 0.0 : clearance(job, tg, h);
     for (int k = 0; k < nr; k++) {
         exact[k] = d->radii[k] < clear;
         all_exact &= exact[k];
@@ -586,25 +606,26 @@ static void ao_estimate(render_job *job, const pixel_hit *h, size_t pix, worker_
     }
     if (all_exact) {
         for (int k = 0; k < nr; k++)
-            job->ao[k][pix] = 1.0f, job->se[k][pix] = 0.0f;
-        job->spp[pix] = 0;
+            tg->ao[k][pix] = 1.0f, tg->se[k][pix] = 0.0f;
+        if (main_target)
+            job->spp[pix] = 0;
         return;
     }
-    uint32_t per = samples_per_replicate(job, h, pix, exact, ws);
+    uint32_t per = samples_per_replicate(job, tg, h, pix, exact, ws);
     uint32_t seeds[64];
     double sums[64][RTAO_MAX_RADII];
     uint32_t stride = replicate_seeds(d, pix, 0, per, seeds);
-    trace_replicates(job, h, seeds, stride, per, sums, ws);
+    trace_replicates(job, tg, h, seeds, stride, per, sums, ws);
     double worst = 0;
     for (int k = 0; k < nr; k++) {
         if (exact[k]) {
-            job->ao[k][pix] = 1.0f, job->se[k][pix] = 0.0f;
+            tg->ao[k][pix] = 1.0f, tg->se[k][pix] = 0.0f;
             continue;
         }
         double mean, se;
         ws->floored += (uint64_t)estimate(sums, reps, per, k, &mean, &se);
-        job->ao[k][pix] = (float)mean;
-        job->se[k][pix] = (float)se;
+        tg->ao[k][pix] = (float)mean;
+        tg->se[k][pix] = (float)se;
         worst = fmax(worst, se);
     }
     if (d->target_stderr > 0 && worst > d->target_stderr) {
@@ -614,7 +635,8 @@ static void ao_estimate(render_job *job, const pixel_hit *h, size_t pix, worker_
             ws->over++;
     }
     ws->stderr_max = fmax(ws->stderr_max, worst);
-    job->spp[pix] = per * (uint32_t)reps;
+    if (main_target)
+        job->spp[pix] = per * (uint32_t)reps;
 }
 
 static void shade_pixel(render_job *job, int x, int y, worker_stats *ws)
@@ -624,7 +646,14 @@ static void shade_pixel(render_job *job, int x, int y, worker_stats *ws)
     job->spp[pix] = 0;
     if (!primary_hit(job, x, y, &h, ws) || job->d.radius_count == 0)
         return;
-    ao_estimate(job, &h, pix, ws);
+    ao_estimate(job, &job->tg[0], &h, pix, ws);
+    /* H's counts are its own: the header's figures speak of T. */
+    for (int t = 1; t < job->target_count; t++) {
+        worker_stats hs = {0};
+        ao_estimate(job, &job->tg[t], &h, pix, &hs);
+        ws->rays += hs.rays;
+        ws->ss_rays += hs.rays;
+    }
 }
 
 static void *worker(void *arg)
@@ -655,7 +684,7 @@ static const char *estimator_name(rtao_estimator e)
 double rtao_cast(const rtao_scene *rs, const double org[3], const double dir[3], int *back)
 {
     struct RTCRayHit rh;
-    first_hit(rs, org, dir, 0.0f, &rh);
+    rtao_first_hit(rs, org, dir, 0.0f, &rh);
     if (back)
         *back = 0;
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
@@ -721,7 +750,86 @@ static int check_desc(const rtao_scene *rs, const rtao_desc *d, double *rmax, ao
         ao_error_set(err, AO_ERR_INPUT, "--normal shading: the scene was loaded without normals");
         return -1;
     }
+    char why[256];
+    if (d->ss.on && rtao_ss_check(&d->ss, why, sizeof why) != 0) {
+        ao_error_set(err, AO_ERR_INPUT, "%s", why);
+        return -1;
+    }
     return 0;
+}
+
+/* The job's channels: T's, each variant's, then mask, depth and normals. */
+static int add_channels(render_job *job, image *img, const rtao_ss_variant *vs)
+{
+    const rtao_desc *d = &job->d;
+    int ok = 1;
+    for (int t = 0; t < job->target_count; t++)
+        for (int k = 0; k < d->radius_count; k++) {
+            char an[96], sn[96];
+            if (t == 0)
+                rtao_channel_names(d, k, an, sn);
+            else
+                rtao_ss_channel_names(d, &vs[t - 1], k, an, sn);
+            ok &= (job->tg[t].ao[k] = image_add_channel(img, an, 1.0f)) != NULL;
+            ok &= (job->tg[t].se[k] = image_add_channel(img, sn, 0.0f)) != NULL;
+        }
+    ok &= (job->mask = image_add_channel(img, "mask", 0.0f)) != NULL;
+    ok &= (job->depth = image_add_channel(img, "depth", 0.0f)) != NULL;
+    ok &= (job->nx = image_add_channel(img, "N.x", 0.0f)) != NULL;
+    ok &= (job->ny = image_add_channel(img, "N.y", 0.0f)) != NULL;
+    ok &= (job->nz = image_add_channel(img, "N.z", 0.0f)) != NULL;
+    return ok;
+}
+
+/* Target 0 is the scene; each variant's height field is one more. */
+static int make_targets(render_job *job, const rtao_ss_variant *vs, int nv, rtao_stats *st,
+                        ao_error *err)
+{
+    const rtao_scene *rs = job->rs;
+    job->tg[0] = (ao_target){.bvh = rs->bvh, .pos = rs->src->positions, .idx = rs->src->indices,
+                             .map = rs->tri_map};
+    job->target_count = 1;
+    double t0 = progress_now();
+    for (int v = 0; v < nv; v++) {
+        rtao_heightfield *hf = &job->hf[v];
+        if (rtao_heightfield_build(rs, job->cam, &vs[v], job->rmax, hf, err) != 0)
+            return -1;
+        job->tg[job->target_count++] = (ao_target){.bvh = hf->bvh, .pos = hf->pos, .idx = hf->idx};
+        st->rays += hf->rays;
+        st->ss_rays += hf->rays;
+    }
+    st->ss_build_seconds = progress_now() - t0;
+    return 0;
+}
+
+static void release_job(render_job *job)
+{
+    for (int v = 0; v < job->target_count - 1; v++)
+        rtao_heightfield_release(&job->hf[v]);
+    free(job->spp);
+    free(job);
+}
+
+/* The screen-space truth's record: each variant's channel prefix and what
+ * it assumes. */
+static void describe_ss(image *img, const rtao_ss_variant *vs, int nv, const rtao_stats *st)
+{
+    char buf[2048];
+    int n = 0;
+    buf[0] = '\0';
+    for (int v = 0; v < nv && n >= 0 && n < (int)sizeof buf; v++) {
+        char name[64], thick[32];
+        rtao_ss_name(&vs[v], name);
+        if (isinf(vs[v].thickness))
+            snprintf(thick, sizeof thick, "inf");
+        else
+            snprintf(thick, sizeof thick, "%.9g", vs[v].thickness);
+        n += snprintf(buf + n, sizeof buf - (size_t)n, "%s%s: thickness %s, guard band %.9g%%, "
+                      "layers %d", v ? "; " : "", name, thick, vs[v].guard_band, vs[v].layers);
+    }
+    image_set_meta(img, META_SCREEN_SPACE, buf);
+    image_set_meta(img, META_SCREEN_SPACE_RULE, RTAO_SS_RULE);
+    image_set_metaf(img, META_SCREEN_SPACE_RAYS, "%llu", (unsigned long long)st->ss_rays);
 }
 
 image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc_in,
@@ -743,28 +851,25 @@ image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc_in,
         free(job);
         return NULL;
     }
-    int ok = 1;
-    for (int k = 0; k < d->radius_count; k++) {
-        char an[64], sn[64];
-        rtao_channel_names(d, k, an, sn);
-        ok &= (job->ao[k] = image_add_channel(img, an, 1.0f)) != NULL;
-        ok &= (job->se[k] = image_add_channel(img, sn, 0.0f)) != NULL;
-    }
-    ok &= (job->mask = image_add_channel(img, "mask", 0.0f)) != NULL;
-    ok &= (job->depth = image_add_channel(img, "depth", 0.0f)) != NULL;
-    ok &= (job->nx = image_add_channel(img, "N.x", 0.0f)) != NULL;
-    ok &= (job->ny = image_add_channel(img, "N.y", 0.0f)) != NULL;
-    ok &= (job->nz = image_add_channel(img, "N.z", 0.0f)) != NULL;
-    job->spp = calloc((size_t)cam->width * cam->height, sizeof *job->spp);
-    if (!ok || !job->spp) {
-        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
-        image_destroy(img);
-        free(job->spp);
-        free(job);
-        return NULL;
-    }
+    rtao_ss_variant vs[RTAO_SS_MAX_VARIANTS];
+    int nv = rtao_ss_variants(d, vs);
     job->rs = rs;
     job->cam = cam;
+    rtao_stats st = {0};
+    st.spp_min = -1;
+    double t0 = progress_now();
+    if (make_targets(job, vs, nv, &st, err) != 0) {
+        image_destroy(img);
+        release_job(job);
+        return NULL;
+    }
+    job->spp = calloc((size_t)cam->width * cam->height, sizeof *job->spp);
+    if (!add_channels(job, img, vs) || !job->spp) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        image_destroy(img);
+        release_job(job);
+        return NULL;
+    }
     job->tiles_x = (cam->width + TILE - 1) / TILE;
     job->tile_count = job->tiles_x * ((cam->height + TILE - 1) / TILE);
     atomic_init(&job->next_tile, 0);
@@ -772,11 +877,8 @@ image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc_in,
                                              (uint64_t)job->tile_count)
                             : NULL;
 
-    double t0 = progress_now();
     int nthreads = d->threads > 64 ? 64 : d->threads;
     pthread_t th[64];
-    rtao_stats st = {0};
-    st.spp_min = -1;
     int started = 0;
     for (int i = 1; i < nthreads; i++)
         if (pthread_create(&th[started], NULL, worker, job) == 0)
@@ -794,6 +896,7 @@ image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc_in,
         if (!all[i])
             continue;
         st.rays += all[i]->rays;
+        st.ss_rays += all[i]->ss_rays;
         st.capped_pixels += all[i]->capped;
         st.over_target_pixels += all[i]->over;
         st.exact += all[i]->exact;
@@ -853,10 +956,11 @@ image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc_in,
     rtao_desc_flags(d, buf, sizeof buf);
     image_set_meta(img, META_SETTINGS_FLAGS, buf);
     image_set_metaf(img, META_RAYS, "%llu", (unsigned long long)st.rays);
+    if (nv > 0)
+        describe_ss(img, vs, nv, &st);
     image_set_meta(img, META_BACKGROUND, "mask=0 ao=1 stderr=0 depth=0 N=0");
     if (stats)
         *stats = st;
-    free(job->spp);
-    free(job);
+    release_job(job);
     return img;
 }

@@ -75,6 +75,8 @@ typedef struct rtao_stats {
     uint64_t over_target_pixels; /* below max_spp yet above the target (the pilot guessed low) */
     uint64_t exact;         /* pixel-radii proven unoccluded (stderr 0, no AO ray) */
     uint64_t floored;       /* pixel-radii whose stderr is the granularity floor */
+    uint64_t ss_rays;       /* of the rays, the screen-space truth's (its depth buffer's too) */
+    double ss_build_seconds; /* making its height fields (in seconds) */
 } rtao_stats;
 
 typedef struct rtao_scene rtao_scene;

@@ -40,6 +40,17 @@ rtao_desc rtao_desc_resolve(rtao_desc d)
     d.pilot_spp = whole_nets(d.pilot_spp, d.replicates);
     if (d.pilot_spp > d.max_spp)
         d.pilot_spp = d.max_spp;
+    if (d.ss.on) {
+        if (d.ss.thickness_count <= 0)
+            d.ss.thickness[0] = INFINITY, d.ss.thickness_count = 1;
+        for (int k = 0; k < d.ss.thickness_count; k++)
+            if (d.ss.thickness[k] == 0)
+                d.ss.thickness[k] = INFINITY;
+        if (d.ss.guard_band_count <= 0)
+            d.ss.guard_band[0] = 0, d.ss.guard_band_count = 1;
+        if (d.ss.layers_count <= 0)
+            d.ss.layers[0] = 1, d.ss.layers_count = 1;
+    }
     if (d.threads <= 0) {
         long n = sysconf(_SC_NPROCESSORS_ONLN);
         d.threads = n > 0 ? (int)n : 1;
@@ -56,6 +67,68 @@ void rtao_channel_names(const rtao_desc *d, int i, char ao[64], char se[64])
         snprintf(ao, 64, "ao_r%g", d->radii[i]);
         snprintf(se, 64, "stderr_r%g", d->radii[i]);
     }
+}
+
+int rtao_ss_variants(const rtao_desc *d, rtao_ss_variant out[RTAO_SS_MAX_VARIANTS])
+{
+    int n = 0;
+    if (!d->ss.on)
+        return 0;
+    for (int t = 0; t < d->ss.thickness_count; t++)
+        for (int g = 0; g < d->ss.guard_band_count; g++)
+            for (int l = 0; l < d->ss.layers_count && n < RTAO_SS_MAX_VARIANTS; l++)
+                out[n++] = (rtao_ss_variant){.thickness = d->ss.thickness[t],
+                                             .guard_band = d->ss.guard_band[g],
+                                             .layers = d->ss.layers[l]};
+    return n;
+}
+
+void rtao_ss_name(const rtao_ss_variant *v, char name[64])
+{
+    if (isinf(v->thickness))
+        snprintf(name, 64, "ss_tinf_g%g_l%d", v->guard_band, v->layers);
+    else
+        snprintf(name, 64, "ss_t%g_g%g_l%d", v->thickness, v->guard_band, v->layers);
+}
+
+void rtao_ss_channel_names(const rtao_desc *d, const rtao_ss_variant *v, int i, char ao[96],
+                           char se[96])
+{
+    char name[64], a[64], s[64];
+    rtao_ss_name(v, name);
+    rtao_channel_names(d, i, a, s);
+    snprintf(ao, 96, "%s.%s", name, a);
+    snprintf(se, 96, "%s.%s", name, s);
+}
+
+int rtao_ss_check(const rtao_ss_desc *ss, char *err, int size)
+{
+    int n = (ss->thickness_count > 0 ? ss->thickness_count : 1) *
+            (ss->guard_band_count > 0 ? ss->guard_band_count : 1) *
+            (ss->layers_count > 0 ? ss->layers_count : 1);
+    if (n > RTAO_SS_MAX_VARIANTS) {
+        snprintf(err, (size_t)size, "screen space: %d variants (thickness x guard band x "
+                 "layers), above the limit of %d", n, RTAO_SS_MAX_VARIANTS);
+        return -1;
+    }
+    for (int k = 0; k < ss->thickness_count; k++)
+        if (!(ss->thickness[k] > 0)) {
+            snprintf(err, (size_t)size, "thickness: %g is not positive (inf, or scene units)",
+                     ss->thickness[k]);
+            return -1;
+        }
+    for (int k = 0; k < ss->guard_band_count; k++)
+        if (!(ss->guard_band[k] >= 0 && ss->guard_band[k] <= RTAO_SS_MAX_GUARD)) {
+            snprintf(err, (size_t)size, "guard_band: %g is not a percentage in [0, %d]",
+                     ss->guard_band[k], RTAO_SS_MAX_GUARD);
+            return -1;
+        }
+    for (int k = 0; k < ss->layers_count; k++)
+        if (ss->layers[k] != 1 && ss->layers[k] != 2) {
+            snprintf(err, (size_t)size, "layers: %d is not 1 or 2", ss->layers[k]);
+            return -1;
+        }
+    return 0;
 }
 
 void rtao_channels_of(const image *ref, double r, char ao[64], char se[64])
@@ -104,6 +177,25 @@ void rtao_desc_flags(const rtao_desc *d, char *buf, int size)
                       d->target_stderr, d->max_spp);
     else
         n += snprintf(buf + n, (size_t)(size - n), " --spp %d", d->spp);
+    if (n > 0 && n < size && d->ss.on) {
+        const char *names[3] = {" --thickness ", " --guard-band ", " --layers "};
+        for (int list = 0; list < 3 && n > 0 && n < size; list++) {
+            n += snprintf(buf + n, (size_t)(size - n), "%s", names[list]);
+            int count = list == 0 ? d->ss.thickness_count
+                        : list == 1 ? d->ss.guard_band_count : d->ss.layers_count;
+            for (int k = 0; k < count && n > 0 && n < size; k++) {
+                const char *sep = k ? "," : "";
+                if (list == 0 && isinf(d->ss.thickness[k]))
+                    n += snprintf(buf + n, (size_t)(size - n), "%sinf", sep);
+                else if (list == 0)
+                    n += snprintf(buf + n, (size_t)(size - n), "%s%.17g", sep, d->ss.thickness[k]);
+                else if (list == 1)
+                    n += snprintf(buf + n, (size_t)(size - n), "%s%.17g", sep, d->ss.guard_band[k]);
+                else
+                    n += snprintf(buf + n, (size_t)(size - n), "%s%d", sep, d->ss.layers[k]);
+            }
+        }
+    }
     if (n > 0 && n < size)
         snprintf(buf + n, (size_t)(size - n),
                  " --replicates %d --estimator %s --sampler %s --normal %s --seed %u",

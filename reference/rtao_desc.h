@@ -27,6 +27,31 @@ typedef enum rtao_normal {
     RTAO_NORMAL_SHADING = 1 /* interpolated vertex normal (needs normals) */
 } rtao_normal;
 
+/* The screen-space truth H (reference/README.md, "The screen-space truth"):
+ * the same AO rays cast against only what a depth buffer of the view holds.
+ * Its variants are the product of three lists, thickness-major; the first
+ * of each list is the primary H. */
+#define RTAO_SS_MAX_LIST 4
+#define RTAO_SS_MAX_VARIANTS 16
+#define RTAO_SS_MAX_GUARD 100 /* percent of the frame on each side */
+typedef struct rtao_ss_desc {
+    int on;                                  /* 0 = no screen-space truth */
+    double thickness[RTAO_SS_MAX_LIST];      /* scene units; 0 or INFINITY -> inf (a height
+                                              * field: all behind a visible surface solid) */
+    int thickness_count;                     /* 0 -> one: inf */
+    double guard_band[RTAO_SS_MAX_LIST];     /* percent wider on each side; 0 -> none */
+    int guard_band_count;                    /* 0 -> one: 0 */
+    int layers[RTAO_SS_MAX_LIST];            /* 1, or 2 (the second-nearest surface too) */
+    int layers_count;                        /* 0 -> one: 1 */
+} rtao_ss_desc;
+
+/* One variant of H. */
+typedef struct rtao_ss_variant {
+    double thickness; /* INFINITY = inf */
+    double guard_band;
+    int layers;
+} rtao_ss_variant;
+
 /* The seed reference and a sweep's reference use when none is given. */
 #define RTAO_DEFAULT_SEED 1
 
@@ -49,6 +74,7 @@ typedef struct rtao_desc {
     rtao_estimator estimator;
     rtao_sampler sampler;
     rtao_normal normal;
+    rtao_ss_desc ss;              /* the screen-space truth's variants; off by default */
     int progress;                 /* 1 = progress bar (only on a terminal) */
     const char *progress_label;   /* its label; NULL = "reference" */
 } rtao_desc;
@@ -58,11 +84,32 @@ rtao_desc rtao_desc_resolve(rtao_desc d);
  * 256 ..."), for the header's record of how to reproduce an image. */
 void rtao_desc_flags(const rtao_desc *d, char *buf, int size);
 
+/* The variants of a resolved desc's screen-space truth, in channel order
+ * (thickness-major, then guard band, then layers); returns their count (0
+ * when off). */
+int rtao_ss_variants(const rtao_desc *d, rtao_ss_variant out[RTAO_SS_MAX_VARIANTS]);
+/* A variant's name, the prefix of its channels: "ss_tinf_g0_l1",
+ * "ss_t0.05_g10_l2". */
+void rtao_ss_name(const rtao_ss_variant *v, char name[64]);
+/* The channel names of variant v at radius i: "ss_tinf_g0_l1.ao",
+ * "ss_tinf_g0_l1.stderr" (".ao_r0.5" with several radii). */
+void rtao_ss_channel_names(const rtao_desc *d, const rtao_ss_variant *v, int i, char ao[96],
+                           char se[96]);
+/* Checks a desc's screen-space lists (the count of variants, each value's
+ * range); -1 with err naming the flag. */
+int rtao_ss_check(const rtao_ss_desc *ss, char *err, int size);
+
 /* The error-bar rule, as recorded in the EXR header. */
 #define RTAO_STDERR_RULE                                                                     \
     "stderr 0 = proven unoccluded (point query); else replicate spread, error/stderr ~ "    \
     "Student t(replicates-1), floor 1/(2 n sqrt(replicates)); adaptive: pilot decides n, "   \
     "fresh samples estimate"
+
+/* What the screen-space truth assumes, as recorded in the EXR header. */
+#define RTAO_SS_RULE                                                                         \
+    "the same AO rays against a depth buffer of the view (pixel centres, widened by the "    \
+    "guard band): thickness inf = all behind the deepest held layer solid, a nearer layer "  \
+    "a sheet; finite = every held layer a shell of that view depth; off-frame: empty"
 
 /* The channel names of radius i: "ao"/"stderr" for one radius. */
 void rtao_channel_names(const rtao_desc *d, int i, char ao[64], char se[64]);

@@ -19,6 +19,7 @@ set_tests_properties(test_draco PROPERTIES ENVIRONMENT "${TEST_ENV}")
 ssaoval_test(test_image ssaoval_core)
 ssaoval_test(test_metrics ssaoval_metrics)
 ssaoval_test(test_reference ssaoval_reference)
+ssaoval_test(test_screen_space ssaoval_reference)
 ssaoval_test(test_ssao ssaoval_ssao ssaoval_reference)
 # reports/ alone, no renderer: it links only if reports/ needs neither GL nor Embree.
 ssaoval_test(test_reports ssaoval_reports)

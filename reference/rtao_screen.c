@@ -1,0 +1,421 @@
+/* rtao_screen: the screen-space truth's geometry. A depth buffer of the
+ * view (its pixel centres, widened by the guard band, one or two layers)
+ * made into triangles, so that the same AO rays from the same primary hits
+ * meet only what that depth buffer holds: H and T differ in the geometry
+ * alone (reference/README.md, "The screen-space truth").
+ *
+ * Per layer k of L held layers, at the samples' hit points (view depth z):
+ * - a height field (thickness inf, the deepest held layer): every quad of
+ *   neighbouring samples, across depth jumps too (the jump's triangles are
+ *   the boundary of what the nearer surface hides), and samples without a
+ *   surface at a depth no AO ray reaches: what lies behind the held surface
+ *   and inside the frame (or guard band) is solid;
+ * - a shell (a finite thickness t): the quads of one surface (neighbours
+ *   joined where the surface between them is continuous), the same
+ *   triangles t further along each sample's camera ray, and walls where a
+ *   shell ends;
+ * - a sheet (thickness inf, a layer in front of the deepest): one
+ *   surface's quads alone. A second layer behind it shows that the space
+ *   between is free (a ray meeting a surface's front behind another went
+ *   through nothing solid), so only the surface itself is opaque. */
+#define _GNU_SOURCE
+#include "rtao_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct grid {
+    const rtao_scene *rs;
+    const camera *cam;
+    int w, h;          /* samples across and down */
+    int gx, gy;        /* guard pixels on each side */
+    int layers;
+    double *p;         /* [(j * w + i) * layers + k][3] hit points */
+    double *z;         /* view depth of each; 0 = no surface */
+    uint64_t rays;
+} grid;
+
+typedef struct mesh {
+    float *pos;
+    uint32_t *idx;
+    uint32_t tri_count, tri_cap;
+} mesh;
+
+/* The first `layers` surfaces along the camera ray through screen point
+ * (px, py) of the frame (outside [0, w) x [0, h) in the guard band): their
+ * points and view depths; returns how many there are. The next layer is
+ * looked for a little beyond the last (2^-14 of its distance), so that a
+ * triangle's neighbour at the same edge is not a layer of its own. */
+static int layer_hits(grid *g, double px, double py, int layers, double p[][3], double z[])
+{
+    double org[3], dir[3];
+    camera_ray(g->cam, px, py, org, dir);
+    double tnear = g->cam->znear;
+    int m = 0;
+    for (; m < layers; m++) {
+        struct RTCRayHit rh;
+        rtao_first_hit(g->rs, org, dir, (float)tnear, &rh);
+        g->rays++;
+        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
+            break;
+        rtao_hit_point(g->rs, &rh, p[m]);
+        z[m] = camera_view_depth(g->cam, p[m]);
+        tnear = rh.ray.tfar * (1.0 + 0x1p-14);
+    }
+    return m;
+}
+
+static size_t sample(const grid *g, int i, int j, int k)
+{
+    return ((size_t)j * g->w + i) * g->layers + k;
+}
+
+/* Is the surface of layer k continuous between samples a and b? The
+ * layer's depth at the screen point between them must lie near their mean
+ * in 1/z (linear in screen space over a plane, so a plane passes exactly);
+ * at a jump it is one side's (half the difference off), at a crease in
+ * between. */
+static int joined(grid *g, int ia, int ja, int ib, int jb, int k)
+{
+    double za = g->z[sample(g, ia, ja, k)], zb = g->z[sample(g, ib, jb, k)];
+    if (!(za > 0) || !(zb > 0))
+        return 0;
+    double p[2][3], z[2];
+    double px = 0.5 * (ia + ib) - g->gx + 0.5, py = 0.5 * (ja + jb) - g->gy + 0.5;
+    if (layer_hits(g, px, py, k + 1, p, z) <= k)
+        return 0;
+    double ia_ = 1 / za, ib_ = 1 / zb, im = 1 / z[k];
+    return fabs(im - 0.5 * (ia_ + ib_)) <= 0.25 * fabs(ia_ - ib_) + 0x1p-16 * fmax(ia_, ib_);
+}
+
+static int push_tri(mesh *m, uint32_t a, uint32_t b, uint32_t c)
+{
+    if (a == b || b == c || a == c)
+        return 0;
+    if (m->tri_count == m->tri_cap) {
+        uint32_t nc = m->tri_cap ? m->tri_cap * 2 : 4096;
+        uint32_t *ni = realloc(m->idx, (size_t)nc * 3 * sizeof *ni);
+        if (!ni)
+            return -1;
+        m->idx = ni, m->tri_cap = nc;
+    }
+    uint32_t *t = &m->idx[(size_t)m->tri_count++ * 3];
+    t[0] = a, t[1] = b, t[2] = c;
+    return 0;
+}
+
+static int push_quad(mesh *m, uint32_t a, uint32_t b, uint32_t c, uint32_t d)
+{
+    return push_tri(m, a, b, c) | push_tri(m, a, c, d);
+}
+
+/* Vertex numbers: a sample's layer-k point, the same pushed back by the
+ * shell's thickness, and the sample's far point. */
+typedef struct vert_ids {
+    const grid *g;
+    uint32_t back_base, far_base;
+} vert_ids;
+static uint32_t v_front(const vert_ids *v, int i, int j, int k) { return (uint32_t)sample(v->g, i, j, k); }
+static uint32_t v_back(const vert_ids *v, int i, int j, int k) { return v->back_base + (uint32_t)sample(v->g, i, j, k); }
+static uint32_t v_far(const vert_ids *v, int i, int j) { return v->far_base + (uint32_t)((size_t)j * v->g->w + i); }
+
+/* The triangles of quad (i, j): A = (i,j) (i+1,j) (i+1,j+1) with edges
+ * h(i,j), v(i+1,j), d(i,j); B = (i,j) (i+1,j+1) (i,j+1) with edges d(i,j),
+ * v(i,j), h(i,j+1). */
+typedef struct edges {
+    unsigned char *h, *v, *d; /* joined (1) per edge; then how many kept triangles share it */
+} edges;
+
+/* One sheet of triangles over the grid: which vertex a sample gives
+ * (its layer-k point, that point pushed back, or for a height field its
+ * point or its far point) and which triangles of each cell are kept. */
+enum { SHEET_FRONT, SHEET_BACK, SHEET_FIELD };
+typedef struct sheet {
+    const grid *g;
+    const vert_ids *vi;
+    const float *pos;            /* the vertices, to find flat blocks */
+    const unsigned char *kept;   /* [cell * 2 + t], t = 0 for A, 1 for B */
+    int k, kind;
+} sheet;
+
+static uint32_t vid(const sheet *s, int i, int j)
+{
+    if (s->kind == SHEET_BACK)
+        return v_back(s->vi, i, j, s->k);
+    if (s->kind == SHEET_FIELD && !(s->g->z[sample(s->g, i, j, s->k)] > 0))
+        return v_far(s->vi, i, j);
+    return v_front(s->vi, i, j, s->k);
+}
+
+/* Is the block of s x s cells at (i, j) whole, kept and flat: its corner,
+ * edge-middle and centre samples within 2^-19 of their magnitude of the
+ * plane of three corners? (Its sub-blocks are asked first.) */
+static int block_plane(const sheet *s, int i, int j, int size)
+{
+    const int w = s->g->w - 1, h = s->g->h - 1; /* cells */
+    if (i + size > w || j + size > h)
+        return 0;
+    const int half = size / 2;
+    const int pts[9][2] = {{0, 0}, {size, 0}, {size, size}, {0, size}, {half, 0},
+                           {size, half}, {half, size}, {0, half}, {half, half}};
+    double p[9][3], mag = 0;
+    for (int q = 0; q < 9; q++)
+        for (int c = 0; c < 3; c++) {
+            p[q][c] = s->pos[(size_t)vid(s, i + pts[q][0], j + pts[q][1]) * 3 + c];
+            mag = fmax(mag, fabs(p[q][c]));
+        }
+    double e1[3], e2[3], n[3];
+    for (int c = 0; c < 3; c++)
+        e1[c] = p[1][c] - p[0][c], e2[c] = p[2][c] - p[0][c];
+    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+    double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(len > 0))
+        return 0;
+    for (int q = 3; q < (size > 1 ? 9 : 4); q++) {
+        double dist = 0;
+        for (int c = 0; c < 3; c++)
+            dist += (p[q][c] - p[0][c]) * n[c];
+        if (fabs(dist) / len > 0x1p-19 * mag)
+            return 0;
+    }
+    return 1;
+}
+
+/* Emits block (i, j) of s x s cells: two triangles where it is flat,
+ * else its four halves (a cell: its kept triangles). A plane seen by many
+ * pixels becomes two triangles, so that a wall costs its rays and its
+ * proof of no occlusion what the scene's own wall costs. */
+static int emit_block(const sheet *s, unsigned char *const *flat, int level, int i, int j, mesh *m)
+{
+    const int w = s->g->w - 1, h = s->g->h - 1, size = 1 << level;
+    if (i >= w || j >= h)
+        return 0;
+    if (i + size <= w && j + size <= h && flat[level][(size_t)(j >> level) * ((w >> level) + 1) + (i >> level)])
+        return push_quad(m, vid(s, i, j), vid(s, i + size, j), vid(s, i + size, j + size),
+                         vid(s, i, j + size));
+    if (level == 0) {
+        int rc = 0;
+        if (s->kept[((size_t)j * w + i) * 2])
+            rc |= push_tri(m, vid(s, i, j), vid(s, i + 1, j), vid(s, i + 1, j + 1));
+        if (s->kept[((size_t)j * w + i) * 2 + 1])
+            rc |= push_tri(m, vid(s, i, j), vid(s, i + 1, j + 1), vid(s, i, j + 1));
+        return rc;
+    }
+    int half = size / 2, rc = 0;
+    for (int q = 0; q < 4; q++)
+        rc |= emit_block(s, flat, level - 1, i + (q & 1) * half, j + (q >> 1) * half, m);
+    return rc;
+}
+
+#define MAX_LEVELS 16
+static int emit_sheet(const sheet *s, mesh *m)
+{
+    const int w = s->g->w - 1, h = s->g->h - 1;
+    int levels = 0;
+    while ((1 << levels) < w || (1 << levels) < h)
+        levels++;
+    if (levels >= MAX_LEVELS)
+        levels = MAX_LEVELS - 1;
+    unsigned char *flat[MAX_LEVELS] = {0};
+    int rc = 0;
+    for (int l = 0; l <= levels && rc == 0; l++) {
+        int bw = (w >> l) + 1, bh = (h >> l) + 1;
+        flat[l] = calloc((size_t)bw * bh, 1);
+        if (!flat[l]) {
+            rc = -1;
+            break;
+        }
+        for (int bj = 0; bj < bh; bj++)
+            for (int bi = 0; bi < bw; bi++) {
+                int i = bi << l, j = bj << l, ok;
+                if (l == 0)
+                    ok = i < w && j < h && s->kept[((size_t)j * w + i) * 2] &&
+                         s->kept[((size_t)j * w + i) * 2 + 1];
+                else {
+                    int half = 1 << (l - 1), pb = (w >> (l - 1)) + 1;
+                    ok = 1;
+                    for (int q = 0; q < 4 && ok; q++) {
+                        int ci = (i + (q & 1) * half) >> (l - 1), cj = (j + (q >> 1) * half) >> (l - 1);
+                        ok = flat[l - 1][(size_t)cj * pb + ci];
+                    }
+                }
+                flat[l][(size_t)bj * bw + bi] = (unsigned char)(ok && block_plane(s, i, j, 1 << l));
+            }
+    }
+    if (rc == 0)
+        rc = emit_block(s, flat, levels, 0, 0, m);
+    for (int l = 0; l <= levels; l++)
+        free(flat[l]);
+    return rc;
+}
+
+/* Layer k as a sheet or (thickness finite) a shell. */
+static int surface_layer(grid *g, const vert_ids *vi, const float *pos, int k, int shell, mesh *m)
+{
+    const int w = g->w, h = g->h, cw = w - 1;
+    edges e = {calloc((size_t)w * h, 1), calloc((size_t)w * h, 1), calloc((size_t)w * h, 1)};
+    unsigned char *kept = calloc((size_t)w * h * 2, 1);
+    int rc = -1;
+    if (!e.h || !e.v || !e.d || !kept)
+        goto done;
+    for (int j = 0; j < h; j++)
+        for (int i = 0; i < w; i++) {
+            if (i + 1 < w)
+                e.h[j * w + i] = (unsigned char)joined(g, i, j, i + 1, j, k);
+            if (j + 1 < h)
+                e.v[j * w + i] = (unsigned char)joined(g, i, j, i, j + 1, k);
+            if (i + 1 < w && j + 1 < h)
+                e.d[j * w + i] = (unsigned char)joined(g, i, j, i + 1, j + 1, k);
+        }
+    for (int j = 0; j + 1 < h; j++)
+        for (int i = 0; i + 1 < w; i++) {
+            kept[(j * cw + i) * 2] = e.h[j * w + i] && e.v[j * w + i + 1] && e.d[j * w + i];
+            kept[(j * cw + i) * 2 + 1] = e.d[j * w + i] && e.v[j * w + i] && e.h[(j + 1) * w + i];
+        }
+    sheet front = {.g = g, .vi = vi, .pos = pos, .kept = kept, .k = k, .kind = SHEET_FRONT};
+    rc = emit_sheet(&front, m);
+    if (!shell || rc != 0)
+        goto done;
+    sheet back = front;
+    back.kind = SHEET_BACK;
+    rc = emit_sheet(&back, m);
+    /* Walls where a shell ends: edges that one kept triangle alone has. */
+#define KEPT(i, j, t) ((i) >= 0 && (j) >= 0 && (i) + 1 < w && (j) + 1 < h && kept[((j) * cw + (i)) * 2 + (t)])
+#define WALL(ia, ja, ib, jb)                                                                   \
+    rc |= push_quad(m, v_front(vi, ia, ja, k), v_front(vi, ib, jb, k), v_back(vi, ib, jb, k),  \
+                    v_back(vi, ia, ja, k))
+    for (int j = 0; j < h; j++)
+        for (int i = 0; i < w; i++) {
+            if (i + 1 < w && KEPT(i, j, 0) + KEPT(i, j - 1, 1) == 1)
+                WALL(i, j, i + 1, j);
+            if (j + 1 < h && KEPT(i, j, 1) + KEPT(i - 1, j, 0) == 1)
+                WALL(i, j, i, j + 1);
+            if (KEPT(i, j, 0) + KEPT(i, j, 1) == 1)
+                WALL(i, j, i + 1, j + 1);
+        }
+#undef WALL
+#undef KEPT
+done:
+    free(e.h), free(e.v), free(e.d), free(kept);
+    return rc;
+}
+
+/* Layer k as a height field: every cell, a missing surface at the far
+ * depth. The frame's edges need no walls: a ray from a pixel of the frame
+ * crosses a side of the frustum once, outwards, and cannot be behind the
+ * held surface there without having met it first. */
+static int field_layer(const grid *g, const vert_ids *vi, const float *pos, int k, mesh *m)
+{
+    size_t cells = (size_t)(g->w - 1) * (g->h - 1);
+    unsigned char *kept = malloc(cells * 2 + 1);
+    if (!kept)
+        return -1;
+    memset(kept, 1, cells * 2 + 1);
+    sheet s = {.g = g, .vi = vi, .pos = pos, .kept = kept, .k = k, .kind = SHEET_FIELD};
+    int rc = emit_sheet(&s, m);
+    free(kept);
+    return rc;
+}
+
+void rtao_heightfield_release(rtao_heightfield *hf)
+{
+    if (hf->bvh)
+        rtcReleaseScene(hf->bvh);
+    free(hf->pos);
+    free(hf->idx);
+    memset(hf, 0, sizeof *hf);
+}
+
+int rtao_heightfield_build(const rtao_scene *rs, const camera *cam, const rtao_ss_variant *v,
+                           double rmax, rtao_heightfield *hf, ao_error *err)
+{
+    memset(hf, 0, sizeof *hf);
+    grid g = {.rs = rs, .cam = cam, .layers = v->layers};
+    g.gx = (int)ceil(v->guard_band / 100.0 * cam->width);
+    g.gy = (int)ceil(v->guard_band / 100.0 * cam->height);
+    g.w = cam->width + 2 * g.gx, g.h = cam->height + 2 * g.gy;
+    size_t ns = (size_t)g.w * g.h * g.layers, cells = (size_t)g.w * g.h;
+    g.p = calloc(ns, sizeof(double[3]));
+    g.z = calloc(ns, sizeof(double));
+    mesh m = {0};
+    /* Vertices: front points, back points, far points. */
+    vert_ids vi = {.g = &g, .back_base = (uint32_t)ns, .far_base = (uint32_t)(2 * ns)};
+    size_t nv = 2 * ns + cells;
+    hf->pos = calloc(nv * 3 + 1, sizeof(float));
+    if (!g.p || !g.z || !hf->pos || nv >= UINT32_MAX)
+        goto oom;
+    double zmax = 0;
+    for (int j = 0; j < g.h; j++)
+        for (int i = 0; i < g.w; i++) {
+            size_t s0 = sample(&g, i, j, 0);
+            layer_hits(&g, i - g.gx + 0.5, j - g.gy + 0.5, g.layers, (double(*)[3])&g.p[s0 * 3],
+                       &g.z[s0]);
+            for (int k = 0; k < g.layers; k++)
+                zmax = fmax(zmax, g.z[s0 + k]);
+        }
+    /* Deeper than any AO ray reaches: from the deepest surface, twice the
+     * largest radius on. */
+    const double zfar = zmax * (1 + 1e-3) + 2 * rmax + 1e-6;
+    const int shell = isfinite(v->thickness);
+    for (int j = 0; j < g.h; j++)
+        for (int i = 0; i < g.w; i++) {
+            double org[3], dir[3];
+            camera_ray(cam, i - g.gx + 0.5, j - g.gy + 0.5, org, dir);
+            double along = 1.0 / fmax(dir[0] * cam->forward[0] + dir[1] * cam->forward[1] +
+                                          dir[2] * cam->forward[2], 1e-9);
+            for (int k = 0; k < g.layers; k++) {
+                size_t s = sample(&g, i, j, k);
+                for (int c = 0; c < 3; c++) {
+                    hf->pos[s * 3 + c] = (float)g.p[s * 3 + c];
+                    if (shell)
+                        hf->pos[(vi.back_base + s) * 3 + c] =
+                            (float)(g.p[s * 3 + c] + v->thickness * along * dir[c]);
+                }
+            }
+            size_t f = vi.far_base + (size_t)j * g.w + i;
+            for (int c = 0; c < 3; c++)
+                hf->pos[f * 3 + c] = (float)(org[c] + zfar * along * dir[c]);
+        }
+    int rc = 0;
+    for (int k = 0; k < g.layers; k++) {
+        if (shell)
+            rc |= surface_layer(&g, &vi, hf->pos, k, 1, &m);
+        else if (k + 1 < g.layers)
+            rc |= surface_layer(&g, &vi, hf->pos, k, 0, &m);
+        else
+            rc |= field_layer(&g, &vi, hf->pos, k, &m);
+    }
+    if (rc != 0)
+        goto oom;
+    hf->idx = m.idx, hf->tri_count = m.tri_count, hf->vert_count = (uint32_t)nv;
+    m.idx = NULL;
+    hf->rays = g.rays;
+    free(g.p), free(g.z);
+    hf->bvh = rtcNewScene(rs->device);
+    rtcSetSceneBuildQuality(hf->bvh, RTC_BUILD_QUALITY_MEDIUM);
+    if (hf->tri_count > 0) {
+        RTCGeometry geom = rtcNewGeometry(rs->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+        rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, hf->pos, 0,
+                                   3 * sizeof(float), hf->vert_count);
+        rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, hf->idx, 0,
+                                   3 * sizeof(uint32_t), hf->tri_count);
+        rtcCommitGeometry(geom);
+        rtcAttachGeometry(hf->bvh, geom);
+        rtcReleaseGeometry(geom);
+    }
+    rtcCommitScene(hf->bvh);
+    if (rtcGetDeviceError(rs->device) != RTC_ERROR_NONE) {
+        ao_error_set(err, AO_ERR_INTERNAL, "screen space: Embree could not build the height field");
+        rtao_heightfield_release(hf);
+        return -1;
+    }
+    return 0;
+oom:
+    free(g.p), free(g.z), free(m.idx);
+    rtao_heightfield_release(hf);
+    ao_error_set(err, AO_ERR_INTERNAL, "screen space: out of memory for the depth buffer");
+    return -1;
+}
