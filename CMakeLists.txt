@@ -114,7 +114,8 @@ set_source_files_properties(reference/rtao_sampling.c reference/rtao.c PROPERTIE
 add_subdirectory(ssao)
 
 # metrics: error, banding, noise (plain C, no GL, no Embree).
-add_library(ssaoval_metrics STATIC metrics/metric.c metrics/metric_banding.c metrics/metric_json.c)
+add_library(ssaoval_metrics STATIC metrics/metric.c metrics/metric_banding.c metrics/metric_json.c
+  metrics/metric_split.c)
 target_include_directories(ssaoval_metrics PUBLIC metrics)
 # bench/bench_metrics: -O3 vectorises the SSIM and banding loops (values unchanged).
 set_source_files_properties(metrics/metric.c metrics/metric_banding.c PROPERTIES COMPILE_OPTIONS "-O3")
@@ -128,8 +129,8 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/generated/sweep_default.h
           -DOUT=${CMAKE_BINARY_DIR}/generated/sweep_default.h -P ${CMAKE_SOURCE_DIR}/reports/embed_default.cmake
   DEPENDS reports/sweeps/default.json reports/embed_default.cmake VERBATIM)
 add_library(ssaoval_reports STATIC ${CMAKE_BINARY_DIR}/generated/sweep_default.h reports/sweep_plan.c reports/sweep_points.c
-  reports/sweep_scenes.c reports/sweep_own.c reports/sweep_load.c reports/sweep_collect.c reports/sweep_record.c reports/result_keys.c
-  reports/report_model.c reports/report.c reports/report_images.c reports/report_plots.c
+  reports/sweep_scenes.c reports/sweep_own.c reports/sweep_load.c reports/sweep_collect.c reports/sweep_split.c reports/sweep_record.c reports/result_keys.c
+  reports/report_model.c reports/report.c reports/report_images.c reports/report_plots.c reports/report_split.c
   reports/report_svg.c reports/gate.c reports/gate_file.c reports/gate_output.c)
 target_include_directories(ssaoval_reports PUBLIC reports)
 target_link_libraries(ssaoval_reports PUBLIC ssaoval_scenes ssaoval_metrics ssaoval_ssao_desc

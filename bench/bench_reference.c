@@ -630,6 +630,49 @@ static int part5(const char *dir, int w, int h, int spp, int rounds, int threads
     return 0;
 }
 
+/* Part 6: the screen-space truth H (thickness inf, one layer) beside T at
+ * the same samples: T alone against T with H, side by side, with the proof
+ * of no occlusion (as the sweep renders) and without it (every surface
+ * pixel traced in both, the same rays exactly). H's time is the
+ * difference. */
+static int part6(const char *dir, int w, int h, int spp, int rounds, int threads,
+                 bench_report *rep)
+{
+    printf("%-12s %9s %9s %7s %9s %9s %7s\n", "scene", "T s", "H s", "H/T", "T s (all)",
+           "H s (all)", "H/T");
+    for (size_t si = 0; si < sizeof SCENES / sizeof *SCENES; si++) {
+        scene *s;
+        camera cam;
+        if (!load(dir, SCENES[si], w, h, &s, &cam))
+            return 1;
+        ao_error err = {0};
+        rtao_scene *rs = rtao_scene_create(s, threads, &err);
+        if (!rs)
+            return 1;
+        double best[2][2] = {{INFINITY, INFINITY}, {INFINITY, INFINITY}}; /* [proof off][with H] */
+        for (int r = 0; r < rounds; r++)
+            for (int all = 0; all < 2; all++)
+                for (int with = 0; with < 2; with++) {
+                    rtao_desc d = {.radii = {scene_radius(s)}, .radius_count = 1, .spp = spp,
+                                   .threads = threads, .no_exact = all, .ss = {.on = with}};
+                    rtao_stats st;
+                    if (!render(rs, &cam, &d, &st))
+                        return 1;
+                    best[all][with] = fmin(best[all][with], st.seconds);
+                }
+        double h0 = fmax(best[0][1] - best[0][0], 0), h1 = fmax(best[1][1] - best[1][0], 0);
+        printf("%-12s %9.3f %9.3f %7.2f %9.3f %9.3f %7.2f\n", SCENES[si], best[0][0], h0,
+               h0 / best[0][0], best[1][0], h1, h1 / best[1][0]);
+        bench_report_row(rep, "screen_space_cost", SCENES[si], h0, best[0][0], h0 / best[0][0]);
+        bench_report_row(rep, "screen_space_cost_all_pixels", SCENES[si], h1, best[1][0],
+                         h1 / best[1][0]);
+        rtao_scene_destroy(rs);
+        scene_destroy(s);
+    }
+    printf("\n");
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     const char *dir = SSAOVAL_SCENES_DIR, *json_path = NULL;
@@ -658,7 +701,7 @@ int main(int argc, char **argv)
            rounds);
 
     int (*const parts[])(const char *, int, int, int, int, int, bench_report *) = {
-        part1, part2, part3, part4, part5};
+        part1, part2, part3, part4, part5, part6};
     for (size_t k = 0; k < sizeof parts / sizeof *parts; k++)
         if (parts[k](dir, w, h, spp, rounds, threads, &rep) != 0)
             return 1;

@@ -18,13 +18,19 @@ static const char help[] =
     "usage: ssaoval compare TEST.exr|.png REF.exr|.png [--channel NAME] [--ref-channel NAME]\n"
     "                       [--edges exclude|include] [--allow-nonfinite] [--json OUT.json]\n"
     "                       [--heatmap OUT.png] [--banding-map OUT.png] [--force]\n"
+    "                       [--twin TWIN.exr]\n"
     "Compares any AO image (visibility, 1 = unoccluded) with a reference of the same size.\n"
     "Channels default to 'ao' (EXR) or 'Y' (PNG); masks, depth and stderr are used when present.\n"
     "PNG/JPEG values are decoded from sRGB unless the file says linear (--decode auto|srgb|\n"
     "linear). When both images record what produced them (ssaoval's EXR headers), the scene's files,\n"
     "the camera and the radius must agree: a difference is an error (exit 2) unless --force.\n"
     "No valid pixel to compare is an error too. JSON keys: metrics/README.md.\n"
-    "--banding-map: where the banding index found band edges (red: TEST's, blue: REF's).\n";
+    "--banding-map: where the banding index found band edges (red: TEST's, blue: REF's).\n"
+    "--twin: the error split by its causes (metrics/README.md): TWIN is TEST's converged\n"
+    "twin (its sample counts converged, no rotation, no blur, the rest held: a sweep's\n"
+    "points/SCENE/*converged*.exr); with a reference holding the screen-space truth\n"
+    "(reference --screen-space) sampling, estimator and screen space apart, else sampling\n"
+    "and method.\n";
 
 /* A number for the screen, "n/a" when there is none (up to 16 per line). */
 static const char *fmt_value(double v, const char *fmt)
@@ -202,11 +208,121 @@ static void print_table(const metric_result *mr, const char *tp)
                         "is 1 = unoccluded)\n", tp, m.open.bias);
 }
 
+/* The screen-space truth's variants in a reference, by their channel
+ * prefixes in its header ("ss_tinf_g0_l1: ...; ss_tinf_g10_l1: ..."):
+ * the primary (the first), the widest guard band with the primary's
+ * thickness and layers, and that with two layers. */
+static void screen_channels(const image *r, const char *ch, const float *out[3])
+{
+    out[0] = out[1] = out[2] = NULL;
+    const char *list = image_get_meta(r, META_SCREEN_SPACE);
+    char first[64] = "", name[96];
+    double t0 = 0, g0 = 0, gbest = -1;
+    int l0 = 0, have_t0 = 0;
+    for (const char *q = list; q && *q;) {
+        char v[64];
+        int n = 0;
+        if (sscanf(q, " %63[^:]%n", v, &n) != 1)
+            break;
+        char ts[32];
+        double g;
+        int l;
+        if (sscanf(v, "ss_t%31[^_]_g%lf_l%d", ts, &g, &l) == 3) {
+            double t = strcmp(ts, "inf") == 0 ? INFINITY : atof(ts);
+            if (!first[0]) {
+                snprintf(first, sizeof first, "%s", v);
+                t0 = t, g0 = g, l0 = l, have_t0 = 1, gbest = g;
+            } else if (have_t0 && t == t0 && l == l0 && g > gbest) {
+                gbest = g;
+            }
+        }
+        const char *semi = strchr(q + n, ';');
+        q = semi ? semi + 1 : NULL;
+    }
+    if (!first[0])
+        return;
+    snprintf(name, sizeof name, "%s.%s", first, ch);
+    out[0] = image_channel(r, name);
+    char tn[32];
+    if (isinf(t0))
+        snprintf(tn, sizeof tn, "inf");
+    else
+        snprintf(tn, sizeof tn, "%g", t0);
+    if (gbest > g0) {
+        snprintf(name, sizeof name, "ss_t%s_g%g_l%d.%s", tn, gbest, l0, ch);
+        out[1] = image_channel(r, name);
+    }
+    if (l0 == 1) {
+        snprintf(name, sizeof name, "ss_t%s_g%g_l2.%s", tn, gbest, ch);
+        out[2] = image_channel(r, name);
+    }
+}
+
+/* The error split of TEST against its twin and the reference, on the
+ * pixels the comparison scored; printed, and kept for the JSON. */
+static int compare_split(const metric_images *in, const metric_desc *md, const image *t,
+                         const char *tp, const char *twin_path, const image *r, const char *rch,
+                         int force, metric_split *sp, ao_error *err)
+{
+    image *c = image_read(twin_path, err);
+    if (!c)
+        return -1;
+    int rc = -1;
+    ao_error perr = {0};
+    const float *twin = image_channel(c, "ao");
+    unsigned char *valid = NULL;
+    if (c->width != t->width || c->height != t->height || !twin) {
+        ao_error_set(err, AO_ERR_INPUT, "--twin %s: not an AO image (channel ao) of %s's size",
+                     twin_path, tp);
+    } else if (same_provenance(t, tp, c, twin_path, &perr) != 0 && !force) {
+        ao_error_set(err, perr.code, "--twin: %s", perr.msg);
+    } else if (!(valid = malloc((size_t)in->width * in->height)) ||
+               metric_valid_map(in, md, valid) != 0) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+    } else {
+        metric_split_images si = {.width = in->width, .height = in->height, .setting = in->test,
+                                  .twin = twin, .truth = in->ref, .valid = valid};
+        const float *h[3];
+        screen_channels(r, rch, h);
+        si.screen = h[0], si.screen_guard = h[0] ? h[1] : NULL, si.screen_layers = h[0] ? h[2] : NULL;
+        rc = metric_split_compute(&si, sp, NULL, err);
+        if (rc == 0) {
+            if (si.screen) {
+                printf("split    sampling rmse %s bias %s   estimator rmse %s bias %s   screen "
+                       "space rmse %s bias %s\n", V(sp->sampling.rmse, "%.5f"),
+                       V(sp->sampling.bias, "%+.5f"), V(sp->estimator.rmse, "%.5f"),
+                       V(sp->estimator.bias, "%+.5f"), V(sp->screen.rmse, "%.5f"),
+                       V(sp->screen.bias, "%+.5f"));
+                printf("shares   sampling %s  estimator %s  screen space %s  cross terms %s (of the "
+                       "squared error; correlated terms: no budget)\n",
+                       V(100 * sp->sampling.share, "%.0f%%"), V(100 * sp->estimator.share, "%.0f%%"),
+                       V(100 * sp->screen.share, "%.0f%%"), V(100 * sp->cross_share, "%.0f%%"));
+                if (si.screen_guard || si.screen_layers)
+                    printf("screen   off screen (the guard band recovers) rmse %s bias %s   hidden "
+                           "(the second layer recovers) rmse %s bias %s\n",
+                           V(sp->off_screen.rmse, "%.5f"), V(sp->off_screen.bias, "%+.5f"),
+                           V(sp->hidden.rmse, "%.5f"), V(sp->hidden.bias, "%+.5f"));
+            } else {
+                printf("split    sampling rmse %s bias %s   method rmse %s bias %s   (the reference "
+                       "holds no screen-space truth: reference --screen-space splits the method)\n",
+                       V(sp->sampling.rmse, "%.5f"), V(sp->sampling.bias, "%+.5f"),
+                       V(sp->method.rmse, "%.5f"), V(sp->method.bias, "%+.5f"));
+                printf("shares   sampling %s  method %s  cross terms %s\n",
+                       V(100 * sp->sampling.share, "%.0f%%"), V(100 * sp->method.share, "%.0f%%"),
+                       V(100 * sp->cross_share, "%.0f%%"));
+            }
+        }
+    }
+    free(valid);
+    image_destroy(c);
+    return rc;
+}
+
 /* The heatmap, the banding map and the JSON: all or none. Returns the
  * exit status. */
 static int write_outputs(const metric_images *inp, const metric_desc *mdp, const metric_result *mr,
-                         const char *tp, const char *rp, int force, const char *heat,
-                         const char *band, const char *json)
+                         const metric_split *split, const char *tp, const char *rp, int force,
+                         const char *heat, const char *band, const char *json)
 {
     const metric_images in = *inp;
     const metric_desc md = *mdp;
@@ -236,6 +352,8 @@ static int write_outputs(const metric_images *inp, const metric_desc *mdp, const
         cJSON_AddStringToObject(o, "version", SSAOVAL_VERSION);
         cJSON_AddBoolToObject(o, "forced", force);
         metric_result_to_json(&m, o);
+        if (split)
+            metric_split_to_json(split, cJSON_AddObjectToObject(o, "error_split"));
         if (jsonout_write(o, json, &err) != 0)
             rc = cli_fail(&err);
         cJSON_Delete(o);
@@ -256,9 +374,11 @@ int cmd_compare(int argc, char **argv)
                                          {"banding-map", required_argument, 0, 'b'},
                                          {"force", no_argument, 0, 'f'},
                                          {"decode", required_argument, 0, 'd'},
+                                         {"twin", required_argument, 0, 't'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
-    const char *tch = NULL, *rch = NULL, *json = NULL, *heat = NULL, *band = NULL;
+    const char *tch = NULL, *rch = NULL, *json = NULL, *heat = NULL, *band = NULL, *twin = NULL;
+    const char *ref_ch = NULL;
     metric_desc md = {0};
     int opt, force = 0, decode = 0;
     optind = 1;
@@ -276,6 +396,7 @@ int cmd_compare(int argc, char **argv)
         case 'm': heat = optarg; break;
         case 'b': band = optarg; break;
         case 'f': force = 1; break;
+        case 't': twin = optarg; break;
         case 'd':
             if (strcmp(optarg, "auto") == 0) decode = 0;
             else if (strcmp(optarg, "srgb") == 0) decode = 1;
@@ -333,6 +454,7 @@ int cmd_compare(int argc, char **argv)
             decode_channel(t, tc, tp, decode);
             decode_channel(r, rc2, rp, decode);
             in = metric_images_of(t, tc, r, rc2);
+            ref_ch = rc2;
         }
     }
     metric_result m;
@@ -369,7 +491,13 @@ int cmd_compare(int argc, char **argv)
         return cli_fail(&err);
     }
     print_table(&m, tp);
-    rc = write_outputs(&in, &md, &m, tp, rp, force, heat, band, json);
+    metric_split split;
+    if (twin && compare_split(&in, &md, t, tp, twin, r, ref_ch, force, &split, &err) != 0) {
+        image_destroy(t);
+        image_destroy(r);
+        return cli_fail(&err);
+    }
+    rc = write_outputs(&in, &md, &m, twin ? &split : NULL, tp, rp, force, heat, band, json);
     image_destroy(t);
     image_destroy(r);
     return rc;

@@ -126,6 +126,10 @@ static int write_outputs(image *img, const rtao_desc *dp, const rtao_stats *sp, 
                             "below the cap", (unsigned long long)st.capped_pixels,
                     (unsigned long long)st.over_target_pixels);
         fputc('\n', stderr);
+        if (d.ss.on)
+            fprintf(stderr, "ssaoval: reference: screen-space truth: %llu of the rays, its depth "
+                    "buffers and height fields made in %.2f s\n",
+                    (unsigned long long)st.ss_rays, st.ss_build_seconds);
     }
     return rc;
 }

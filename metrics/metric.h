@@ -193,6 +193,81 @@ metric_direction metric_direction_of(const char *name);
 /* Adds the result's keys (metrics/README.md) to a JSON object. */
 void metric_result_to_json(const metric_result *m, cJSON *obj);
 
+/* ---- the error split (metrics/README.md, "Why a setting is wrong") ----
+ *
+ * With S a setting's image, C its converged twin (the same setting, its
+ * sample counts converged, no rotation, no blur), H the screen-space truth
+ * (the reference's rays against only what a depth buffer holds) and T the
+ * truth, on the same pixels:
+ *   S - T = (S - C) + (C - H) + (H - T): sampling, estimator, screen space,
+ * and without H, S - T = (S - C) + (C - T): sampling and method. Where H
+ * was rendered with a guard band (Hg) and with a second layer too (Hgl),
+ * the screen-space term splits again: (H - Hg) off screen (what the guard
+ * band recovers), (Hg - Hgl) hidden (what the second layer recovers), and
+ * what neither recovers. A term's share is its mean square over the
+ * error's; the shares of sampling, estimator and screen space (or sampling
+ * and method) and cross_share (twice the cross terms' mean over the
+ * error's) add up to 1. The terms are correlated, so shares are no budget:
+ * each term's rmse and bias come first. */
+typedef struct metric_term {
+    double rmse, bias, share; /* NaN when the term was not measured */
+} metric_term;
+
+typedef struct metric_split {
+    long pixels;                  /* scored: valid and finite in every image */
+    double total_rmse, total_bias; /* S - T */
+    metric_term sampling, method, estimator, screen, off_screen, hidden;
+    metric_term screen_guarded, screen_layered; /* Hg - T, Hgl - T: the screen-space term
+                                                 * left with the guard band, and with both */
+    double cross_share;
+} metric_split;
+
+typedef struct metric_split_images {
+    int width, height;
+    const float *setting, *twin, *truth; /* S, C, T: required */
+    const float *screen;                 /* H; NULL: no screen-space truth */
+    const float *screen_guard;           /* H with a guard band; NULL: none */
+    const float *screen_layers;          /* H (with the guard band if given) and 2 layers; NULL */
+    const unsigned char *valid;          /* the pixels to score, w x h; NULL: all */
+} metric_split_images;
+
+/* Each term per pixel where maps[k] is given (w x h, NaN off the scored
+ * pixels): k = 0 sampling, 1 estimator (method without H), 2 screen space. */
+#define METRIC_SPLIT_MAPS 3
+int metric_split_compute(const metric_split_images *in, metric_split *out,
+                         float *maps[METRIC_SPLIT_MAPS], ao_error *err);
+
+/* A split's numbers by name, X(name, direction, domain, value of `const
+ * metric_split *s`): the keys of a row's "error_split" besides the
+ * sweep's own, the names a gate may limit, results.csv's columns. */
+#define METRIC_SPLIT_FIELDS(X)                                                                  \
+    X(sampling_rmse, METRIC_LOWER, METRIC_MAGNITUDE, s->sampling.rmse)                          \
+    X(sampling_bias, METRIC_ZERO, METRIC_SIGNED, s->sampling.bias)                              \
+    X(sampling_share, METRIC_NONE, METRIC_MAGNITUDE, s->sampling.share)                         \
+    X(method_rmse, METRIC_LOWER, METRIC_MAGNITUDE, s->method.rmse)                              \
+    X(method_bias, METRIC_ZERO, METRIC_SIGNED, s->method.bias)                                  \
+    X(method_share, METRIC_NONE, METRIC_MAGNITUDE, s->method.share)                             \
+    X(estimator_rmse, METRIC_LOWER, METRIC_MAGNITUDE, s->estimator.rmse)                        \
+    X(estimator_bias, METRIC_ZERO, METRIC_SIGNED, s->estimator.bias)                            \
+    X(estimator_share, METRIC_NONE, METRIC_MAGNITUDE, s->estimator.share)                       \
+    X(screen_rmse, METRIC_LOWER, METRIC_MAGNITUDE, s->screen.rmse)                              \
+    X(screen_bias, METRIC_ZERO, METRIC_SIGNED, s->screen.bias)                                  \
+    X(screen_share, METRIC_NONE, METRIC_MAGNITUDE, s->screen.share)                             \
+    X(cross_share, METRIC_NONE, METRIC_SIGNED, s->cross_share)                                  \
+    X(off_screen_rmse, METRIC_LOWER, METRIC_MAGNITUDE, s->off_screen.rmse)                      \
+    X(off_screen_bias, METRIC_ZERO, METRIC_SIGNED, s->off_screen.bias)                          \
+    X(off_screen_share, METRIC_NONE, METRIC_MAGNITUDE, s->off_screen.share)                     \
+    X(hidden_rmse, METRIC_LOWER, METRIC_MAGNITUDE, s->hidden.rmse)                              \
+    X(hidden_bias, METRIC_ZERO, METRIC_SIGNED, s->hidden.bias)                                  \
+    X(hidden_share, METRIC_NONE, METRIC_MAGNITUDE, s->hidden.share)                             \
+    X(screen_guarded_rmse, METRIC_LOWER, METRIC_MAGNITUDE, s->screen_guarded.rmse)              \
+    X(screen_guarded_bias, METRIC_ZERO, METRIC_SIGNED, s->screen_guarded.bias)                  \
+    X(screen_layered_rmse, METRIC_LOWER, METRIC_MAGNITUDE, s->screen_layered.rmse)              \
+    X(screen_layered_bias, METRIC_ZERO, METRIC_SIGNED, s->screen_layered.bias)
+
+/* Adds the measured terms' keys to obj (a term not measured is left out). */
+void metric_split_to_json(const metric_split *s, cJSON *obj);
+
 /* metric_heatmap() written as a PNG (atomically); range is the colour bar's
  * half-width, usually the result's max_abs. */
 int metric_write_heatmap(const metric_images *in, double range, const char *path, ao_error *err);

@@ -165,6 +165,38 @@ double rtao_t_tail(double x, int nu)
 }
 
 
+int rtao_ss_flags(const rtao_ss_desc *ss, char *buf, int size)
+{
+    int n = 0;
+    buf[0] = '\0';
+    if (!ss->on)
+        return 0;
+    rtao_ss_desc r = *ss;
+    if (r.thickness_count <= 0)
+        r.thickness[0] = INFINITY, r.thickness_count = 1;
+    if (r.guard_band_count <= 0)
+        r.guard_band[0] = 0, r.guard_band_count = 1;
+    if (r.layers_count <= 0)
+        r.layers[0] = 1, r.layers_count = 1;
+    const char *names[3] = {" --thickness ", " --guard-band ", " --layers "};
+    for (int list = 0; list < 3 && n >= 0 && n < size; list++) {
+        n += snprintf(buf + n, (size_t)(size - n), "%s", names[list]);
+        int count = list == 0 ? r.thickness_count : list == 1 ? r.guard_band_count : r.layers_count;
+        for (int k = 0; k < count && n >= 0 && n < size; k++) {
+            const char *sep = k ? "," : "";
+            if (list == 0 && (isinf(r.thickness[k]) || r.thickness[k] == 0))
+                n += snprintf(buf + n, (size_t)(size - n), "%sinf", sep);
+            else if (list == 0)
+                n += snprintf(buf + n, (size_t)(size - n), "%s%.17g", sep, r.thickness[k]);
+            else if (list == 1)
+                n += snprintf(buf + n, (size_t)(size - n), "%s%.17g", sep, r.guard_band[k]);
+            else
+                n += snprintf(buf + n, (size_t)(size - n), "%s%d", sep, r.layers[k]);
+        }
+    }
+    return n < 0 ? 0 : n < size ? n : size - 1;
+}
+
 void rtao_desc_flags(const rtao_desc *d, char *buf, int size)
 {
     int n = snprintf(buf, (size_t)size, "--radius ");
@@ -177,25 +209,8 @@ void rtao_desc_flags(const rtao_desc *d, char *buf, int size)
                       d->target_stderr, d->max_spp);
     else
         n += snprintf(buf + n, (size_t)(size - n), " --spp %d", d->spp);
-    if (n > 0 && n < size && d->ss.on) {
-        const char *names[3] = {" --thickness ", " --guard-band ", " --layers "};
-        for (int list = 0; list < 3 && n > 0 && n < size; list++) {
-            n += snprintf(buf + n, (size_t)(size - n), "%s", names[list]);
-            int count = list == 0 ? d->ss.thickness_count
-                        : list == 1 ? d->ss.guard_band_count : d->ss.layers_count;
-            for (int k = 0; k < count && n > 0 && n < size; k++) {
-                const char *sep = k ? "," : "";
-                if (list == 0 && isinf(d->ss.thickness[k]))
-                    n += snprintf(buf + n, (size_t)(size - n), "%sinf", sep);
-                else if (list == 0)
-                    n += snprintf(buf + n, (size_t)(size - n), "%s%.17g", sep, d->ss.thickness[k]);
-                else if (list == 1)
-                    n += snprintf(buf + n, (size_t)(size - n), "%s%.17g", sep, d->ss.guard_band[k]);
-                else
-                    n += snprintf(buf + n, (size_t)(size - n), "%s%d", sep, d->ss.layers[k]);
-            }
-        }
-    }
+    if (n > 0 && n < size)
+        n += rtao_ss_flags(&d->ss, buf + n, size - n);
     if (n > 0 && n < size)
         snprintf(buf + n, (size_t)(size - n),
                  " --replicates %d --estimator %s --sampler %s --normal %s --seed %u",

@@ -95,6 +95,11 @@ void rtao_ss_name(const rtao_ss_variant *v, char name[64]);
  * "ss_tinf_g0_l1.stderr" (".ao_r0.5" with several radii). */
 void rtao_ss_channel_names(const rtao_desc *d, const rtao_ss_variant *v, int i, char ao[96],
                            char se[96]);
+/* The flags that ask for these variants again (" --thickness inf,0.05
+ * --guard-band 0,10 --layers 1,2", defaults filled in; "" when off): the
+ * header's record, a sweep's cache key and its plans' comparison. Returns
+ * the length written. */
+int rtao_ss_flags(const rtao_ss_desc *ss, char *buf, int size);
 /* Checks a desc's screen-space lists (the count of variants, each value's
  * range); -1 with err naming the flag. */
 int rtao_ss_check(const rtao_ss_desc *ss, char *err, int size);

@@ -72,21 +72,34 @@ static size_t sample(const grid *g, int i, int j, int k)
 }
 
 /* Is the surface of layer k continuous between samples a and b? The
- * layer's depth at the screen point between them must lie near their mean
- * in 1/z (linear in screen space over a plane, so a plane passes exactly);
- * at a jump it is one side's (half the difference off), at a crease in
- * between. */
+ * camera rays at a quarter, half and three quarters of the way between
+ * them trace a path over that layer: over one surface (a plane, a curve, a
+ * crease) each of its four steps is a share of the whole; across a depth
+ * jump one step is nearly all of it. Joined when no step is more than 0.6
+ * of the path. */
 static int joined(grid *g, int ia, int ja, int ib, int jb, int k)
 {
-    double za = g->z[sample(g, ia, ja, k)], zb = g->z[sample(g, ib, jb, k)];
-    if (!(za > 0) || !(zb > 0))
+    size_t sa = sample(g, ia, ja, k), sb = sample(g, ib, jb, k);
+    if (!(g->z[sa] > 0) || !(g->z[sb] > 0))
         return 0;
-    double p[2][3], z[2];
-    double px = 0.5 * (ia + ib) - g->gx + 0.5, py = 0.5 * (ja + jb) - g->gy + 0.5;
-    if (layer_hits(g, px, py, k + 1, p, z) <= k)
-        return 0;
-    double ia_ = 1 / za, ib_ = 1 / zb, im = 1 / z[k];
-    return fabs(im - 0.5 * (ia_ + ib_)) <= 0.25 * fabs(ia_ - ib_) + 0x1p-16 * fmax(ia_, ib_);
+    double path[5][3], len = 0, most = 0;
+    memcpy(path[0], &g->p[sa * 3], sizeof path[0]);
+    memcpy(path[4], &g->p[sb * 3], sizeof path[4]);
+    for (int q = 1; q < 4; q++) {
+        double p[2][3], z[2], f = q / 4.0;
+        double px = ia + f * (ib - ia) - g->gx + 0.5, py = ja + f * (jb - ja) - g->gy + 0.5;
+        if (layer_hits(g, px, py, k + 1, p, z) <= k)
+            return 0;
+        memcpy(path[q], p[k], sizeof path[q]);
+    }
+    for (int q = 0; q < 4; q++) {
+        double d = 0;
+        for (int c = 0; c < 3; c++)
+            d += (path[q + 1][c] - path[q][c]) * (path[q + 1][c] - path[q][c]);
+        d = sqrt(d);
+        len += d, most = fmax(most, d);
+    }
+    return most <= 0.6 * len + 1e-12 * (fabs(path[0][0]) + fabs(path[0][1]) + fabs(path[0][2]));
 }
 
 static int push_tri(mesh *m, uint32_t a, uint32_t b, uint32_t c)
@@ -320,6 +333,59 @@ static int field_layer(const grid *g, const vert_ids *vi, const float *pos, int 
     return rc;
 }
 
+/* How deep a height field's far points must be, per sample: no AO ray
+ * goes deeper than its origin plus its length. An origin more than
+ * FAR_WINDOW samples away in the screen reaches this sample's column only
+ * if it is near the eye (its radius's ball spans that many samples: within
+ * `near` of it); every other origin is a surface sample in the window. So
+ * the far depth is the deepest surface in the window, or `near`, plus twice
+ * the radius, and never beyond zfar. Long triangles down to one far depth
+ * for all made every ray near a silhouette slow (their boxes overlap). */
+#define FAR_WINDOW 8
+static double *far_depths(const grid *g, double rmax, double zfar)
+{
+    const int w = g->w, h = g->h;
+    double *a = malloc((size_t)w * h * sizeof *a), *b = malloc((size_t)w * h * sizeof *b);
+    if (!a || !b) {
+        free(a), free(b);
+        return NULL;
+    }
+    for (int j = 0; j < h; j++)
+        for (int i = 0; i < w; i++) {
+            double z = 0;
+            for (int k = 0; k < g->layers; k++)
+                z = fmax(z, g->z[sample(g, i, j, k)]);
+            a[(size_t)j * w + i] = z;
+        }
+    /* The window's maximum, row then column. */
+    for (int j = 0; j < h; j++)
+        for (int i = 0; i < w; i++) {
+            double m = 0;
+            for (int d = -FAR_WINDOW; d <= FAR_WINDOW; d++)
+                if (i + d >= 0 && i + d < w)
+                    m = fmax(m, a[(size_t)j * w + i + d]);
+            b[(size_t)j * w + i] = m;
+        }
+    /* The smallest angle a sample spans (at the grid's corner) and the
+     * distance within which a ball of the radius spans the window (with a
+     * factor of 2 to spare). */
+    const camera *cam = g->cam;
+    double t = tan(cam->yfov * 0.5), aspect = (double)cam->width / cam->height;
+    double ux = t * aspect * (double)w / cam->width, uy = t * (double)h / cam->height;
+    double pix = (2 * t / cam->height) / (1 + ux * ux + uy * uy);
+    double near = rmax / sin(fmin(0.5 * FAR_WINDOW * pix, M_PI / 2));
+    for (int j = 0; j < h; j++)
+        for (int i = 0; i < w; i++) {
+            double m = 0;
+            for (int d = -FAR_WINDOW; d <= FAR_WINDOW; d++)
+                if (j + d >= 0 && j + d < h)
+                    m = fmax(m, b[(size_t)(j + d) * w + i]);
+            a[(size_t)j * w + i] = fmin(zfar, fmax(m, near) * (1 + 1e-3) + 2 * rmax + 1e-6);
+        }
+    free(b);
+    return a;
+}
+
 void rtao_heightfield_release(rtao_heightfield *hf)
 {
     if (hf->bvh)
@@ -341,6 +407,7 @@ int rtao_heightfield_build(const rtao_scene *rs, const camera *cam, const rtao_s
     g.p = calloc(ns, sizeof(double[3]));
     g.z = calloc(ns, sizeof(double));
     mesh m = {0};
+    double *reach = NULL;
     /* Vertices: front points, back points, far points. */
     vert_ids vi = {.g = &g, .back_base = (uint32_t)ns, .far_base = (uint32_t)(2 * ns)};
     size_t nv = 2 * ns + cells;
@@ -359,6 +426,9 @@ int rtao_heightfield_build(const rtao_scene *rs, const camera *cam, const rtao_s
     /* Deeper than any AO ray reaches: from the deepest surface, twice the
      * largest radius on. */
     const double zfar = zmax * (1 + 1e-3) + 2 * rmax + 1e-6;
+    reach = far_depths(&g, rmax, zfar);
+    if (!reach)
+        goto oom;
     const int shell = isfinite(v->thickness);
     for (int j = 0; j < g.h; j++)
         for (int i = 0; i < g.w; i++) {
@@ -377,7 +447,7 @@ int rtao_heightfield_build(const rtao_scene *rs, const camera *cam, const rtao_s
             }
             size_t f = vi.far_base + (size_t)j * g.w + i;
             for (int c = 0; c < 3; c++)
-                hf->pos[f * 3 + c] = (float)(org[c] + zfar * along * dir[c]);
+                hf->pos[f * 3 + c] = (float)(org[c] + reach[(size_t)j * g.w + i] * along * dir[c]);
         }
     int rc = 0;
     for (int k = 0; k < g.layers; k++) {
@@ -393,9 +463,9 @@ int rtao_heightfield_build(const rtao_scene *rs, const camera *cam, const rtao_s
     hf->idx = m.idx, hf->tri_count = m.tri_count, hf->vert_count = (uint32_t)nv;
     m.idx = NULL;
     hf->rays = g.rays;
-    free(g.p), free(g.z);
+    free(g.p), free(g.z), free(reach);
     hf->bvh = rtcNewScene(rs->device);
-    rtcSetSceneBuildQuality(hf->bvh, RTC_BUILD_QUALITY_MEDIUM);
+    rtcSetSceneBuildQuality(hf->bvh, RTC_BUILD_QUALITY_HIGH);
     if (hf->tri_count > 0) {
         RTCGeometry geom = rtcNewGeometry(rs->device, RTC_GEOMETRY_TYPE_TRIANGLE);
         rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, hf->pos, 0,
@@ -414,7 +484,7 @@ int rtao_heightfield_build(const rtao_scene *rs, const camera *cam, const rtao_s
     }
     return 0;
 oom:
-    free(g.p), free(g.z), free(m.idx);
+    free(g.p), free(g.z), free(m.idx), free(reach);
     rtao_heightfield_release(hf);
     ao_error_set(err, AO_ERR_INTERNAL, "screen space: out of memory for the depth buffer");
     return -1;

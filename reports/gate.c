@@ -24,8 +24,10 @@
  * sweep.h). */
 int gate_known_metric(const char *name)
 {
-#define IS(n, dir) if (strcmp(name, #n) == 0) return 1;
+#define IS(n, dir, domain, value) if (strcmp(name, #n) == 0) return 1;
     SWEEP_SPLIT_FIELDS(IS)
+#undef IS
+#define IS(n, dir) if (strcmp(name, #n) == 0) return 1;
     SWEEP_COST_FIELDS(IS)
 #undef IS
     return metric_is_field(name);
@@ -33,8 +35,10 @@ int gate_known_metric(const char *name)
 
 metric_direction gate_metric_direction(const char *name)
 {
-#define DIR(n, dir) if (strcmp(name, #n) == 0) return dir;
+#define DIR(n, dir, domain, value) if (strcmp(name, #n) == 0) return dir;
     SWEEP_SPLIT_FIELDS(DIR)
+#undef DIR
+#define DIR(n, dir) if (strcmp(name, #n) == 0) return dir;
     SWEEP_COST_FIELDS(DIR)
 #undef DIR
     return metric_direction_of(name);

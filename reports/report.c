@@ -277,7 +277,7 @@ static void machine_line(FILE *f)
 
 /* One shown point (the design default, k = 0, or the least error): its
  * images, the viewer and, for the default, the Phong composites. */
-static void point_section(FILE *f, const report_scene *s, const report_row *r, int k)
+static void point_section(FILE *f, const char *dir, const report_scene *s, const report_row *r, int k)
 {
     const char *n = s->sc->name;
     char img[800], link[1400], cap[512], lab[64];
@@ -326,6 +326,19 @@ static void point_section(FILE *f, const report_scene *s, const report_row *r, i
           "<canvas></canvas></div>\n", f);
     report_file_url(img, sizeof img, s->stem, r->pt->id, "-data.js");
     fprintf(f, "<script src=\"%s\"></script>\n", img);
+    /* Why it is wrong: the three terms of its error, pixel by pixel. */
+    static const char *const terms[3][2] = {
+        {"sampling", "sampling: this setting - its converged twin"},
+        {"estimator", "estimator: the converged twin - the screen-space truth"},
+        {"screen", "screen space: the screen-space truth - the truth"}};
+    for (int t = 0; k == 0 && t < 3; t++) {
+        char file[1600], stem[200];
+        snprintf(stem, sizeof stem, "-split-%s.png", terms[t][0]);
+        report_file_url(img, sizeof img, s->stem, r->pt->id, stem);
+        snprintf(file, sizeof file, "%s/report/%s-%s%s", dir, s->stem, r->pt->id, stem);
+        if (fs_exists(file))
+            figure(f, img, img, terms[t][1]);
+    }
     if (k == 0) {
         report_point_url(link, sizeof link, n, r->pt->id, ".phong_noao.png");
         figure(f, link, link, "Phong composite, SSAO off");
@@ -369,9 +382,9 @@ static void scene_section(FILE *f, const char *dir, const sweep_plan *p, const r
         return;
     }
     if (s->def >= 0)
-        point_section(f, s, &s->rows[s->def], 0);
+        point_section(f, dir, s, &s->rows[s->def], 0);
     if (s->best >= 0 && s->best != s->def)
-        point_section(f, s, &s->rows[s->best], 1);
+        point_section(f, dir, s, &s->rows[s->best], 1);
     fputs("<div>", f);
     static const char *const kinds[5] = {"time", "fetches", "kernel", "radius", "split"};
     for (int k = 0; k < 5; k++) {
@@ -383,6 +396,7 @@ static void scene_section(FILE *f, const char *dir, const sweep_plan *p, const r
                    "alt=\"%s\"></a></figure>", s->stem, s->stem, kinds[k], kinds[k]);
     }
     fputs("</div>\n", f);
+    report_split_section(f, p, s);
     report_svg_plot(f, dir, p, s);
     recommendations(f, s->rows, s->n, s->metric, n, s->def >= 0 ? &s->rows[s->def] : NULL, s->seeds);
 }
@@ -587,6 +601,8 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
         rc = report_write_scene_data(dir, s, blocks[si], err);
         if (rc == 0 && s->def >= 0)
             rc = report_point_images(dir, p, s, &s->rows[s->def], err);
+        if (rc == 0 && s->def >= 0)
+            rc = report_split_maps(dir, p, s, &s->rows[s->def], err);
         if (rc == 0 && s->best >= 0 && s->best != s->def)
             rc = report_point_images(dir, p, s, &s->rows[s->best], err);
         if (rc == 0)

@@ -39,6 +39,14 @@ int report_point_images(const char *dir, const sweep_plan *p, const report_scene
 int report_candidate_images(const char *dir, const sweep_plan *p, const report_scene *s,
                             ao_error *err);
 
+/* ---- report_split.c ---- */
+/* A view's error split: its sentence, the bars and their table. */
+void report_split_section(FILE *f, const sweep_plan *p, const report_scene *s);
+/* The three terms' maps of row r as PNGs in report/ (STEM-ID-split-TERM.png);
+ * nothing when the view has no reference copy or r no twin. */
+int report_split_maps(const char *dir, const sweep_plan *p, const report_scene *s,
+                      const report_row *r, ao_error *err);
+
 /* ---- report.c ---- */
 /* A file path as a URL the page can link (percent-encoded). */
 void report_path_url(char *out, size_t size, const char *path);

@@ -13,7 +13,7 @@
     X(IS_DEFAULT, "is_default", "the design's defaults")                                      \
     X(SETTINGS, "settings", "the method's or the renderer's settings, by name")               \
     X(METRICS, "metrics", "every metric (metric.h's METRIC_FIELDS)")                          \
-    X(ERROR_SPLIT, "error_split", "method and sampling error (sweep.h's SWEEP_SPLIT_FIELDS)") \
+    X(ERROR_SPLIT, "error_split", "the error by its causes (sweep.h's SWEEP_SPLIT_FIELDS)") \
     X(TIMING, "timing", "the frame's median and quartiles, rounds, clock, passes")            \
     X(MACHINE, "machine", "cpu, cores, llvmpipe threads, GL renderer and version")            \
     X(FETCHES_PER_PIXEL, "fetches_per_pixel", "the AO's texture fetches per pixel")           \
@@ -32,7 +32,9 @@
     X(POINTS_PLANNED, "points_planned", "the plan's points")                                  \
     X(POINTS_MISSING, "points_missing", "planned points without a row")                       \
     X(POINTS_FOREIGN, "points_foreign", "point files made for another plan, counted missing") \
-    X(FIRST_FOREIGN, "first_foreign", "the first of them, and what differs")
+    X(FIRST_FOREIGN, "first_foreign", "the first of them, and what differs")                  \
+    X(REFERENCES_REFUSED, "references_refused", "views whose reference copy is not the plan's: no split") \
+    X(FIRST_REFERENCE_REFUSED, "first_reference_refused", "the first of them, and what differs")
 
 #define RESULT_KEY_DECLARE(id, key, what) extern const char id[];
 #define ROW_DECLARE(id, key, what) RESULT_KEY_DECLARE(ROW_##id, key, what)

@@ -18,6 +18,9 @@
 #include <stdint.h>
 
 #include "ao_error.h"
+#include "image.h"
+#include "metric.h"
+#include "rtao_desc.h"
 #include "scene.h"
 #include "ssao_desc.h"
 
@@ -54,6 +57,8 @@ typedef struct sweep_renderer {
     double defaults[SWEEP_MAX_PARAMS];  /* each parameter's first value */
     int has_converged;           /* "converged": the method's own error apart */
     double converged[SWEEP_MAX_PARAMS]; /* the converged setting's values */
+    unsigned converged_given;    /* bit k: "converged" names params[k] (a sample count the
+                                  * twin sets); the others a twin holds at its point's value */
     int converged_kernel;        /* a shader's: u_kernel_size there (0: its default) */
     /* Shader: */
     char pipe[1024];             /* its pipe file (absolute); "" = the built-in pipe */
@@ -100,8 +105,9 @@ typedef struct sweep_point {
     X(converged) X(is_default) X(kernel) X(radius_scale) X(radius) X(noise) X(blur)        \
     X(seed) X(first_seed) X(method) X(renderer)
 /* plan.json's "format": a plan of another is refused by name (format 1,
- * before the method table, kept each method's settings by field). */
-#define SWEEP_PLAN_FORMAT 2
+ * before the method table, kept each method's settings by field; format 2
+ * gave every setting of a method one converged twin, at the defaults). */
+#define SWEEP_PLAN_FORMAT 3
 
 /* One view of one scene: every view of a sweep file's scene is its own
  * sweep_scene (its own reference, rows and images), named SCENE-VIEW. */
@@ -151,6 +157,8 @@ typedef struct sweep_plan {
     double ref_stderr;   /* reference target standard error */
     int ref_max_spp;
     uint32_t ref_seed;
+    rtao_ss_desc ref_ss; /* "reference.screen_space": the screen-space truth's variants (off
+                          * when absent); every view's reference holds them */
 } sweep_plan;
 
 /* Reads and expands a sweep file; every problem at once, naming the file
@@ -183,13 +191,17 @@ int sweep_plan_joinable(const sweep_plan *a, const sweep_plan *b, sweep_join how
 sweep_plan *sweep_load_plan(const char *dir, ao_error *err);
 void sweep_plan_destroy(sweep_plan *p);
 
-/* What a result row carries besides its metrics (metric.h's METRIC_FIELDS),
- * each X(name, metric_direction):
- * the error split (under "error_split") and the cost, each a name a gate
- * may limit and a column of results.csv, in this order. */
-#define SWEEP_SPLIT_FIELDS(X)                                                          \
-    X(method_rmse, METRIC_LOWER) X(method_bias, METRIC_ZERO) X(sampling_rmse, METRIC_LOWER) \
-    X(sampling_banding, METRIC_LOWER) X(sampling_noise, METRIC_LOWER)
+/* What a result row carries besides its metrics (metric.h's METRIC_FIELDS):
+ * the error split, under "error_split" (metric.h's METRIC_SPLIT_FIELDS,
+ * and what sampling does to banding and noise: the setting against its
+ * twin), each X(name, metric_direction, metric_domain, value), the value
+ * metric_split's (0 for the sweep's own), and the cost, X(name,
+ * metric_direction); each a name a gate may limit and a column of
+ * results.csv, in this order. */
+#define SWEEP_SPLIT_FIELDS(X)                                                                  \
+    METRIC_SPLIT_FIELDS(X)                                                                     \
+    X(sampling_banding, METRIC_LOWER, METRIC_MAGNITUDE, 0)                                     \
+    X(sampling_noise, METRIC_LOWER, METRIC_MAGNITUDE, 0)
 #define SWEEP_COST_FIELDS(X) X(frame_seconds, METRIC_LOWER) X(fetches_per_pixel, METRIC_LOWER)
 
 /* DIR/results.json and DIR/results.csv from the points present. Returns the
@@ -214,6 +226,14 @@ int sweep_check_results(const sweep_plan *p, const struct cJSON *results, const 
 
 /* The camera desc of a view (its glTF camera or its pose), at its size. */
 void sweep_scene_camera_desc(const sweep_scene *sc, scene_camera_desc *cd);
+
+/* A point's converged twin: its sample counts at their converged values,
+ * no rotation, no blur, every other setting held, the plan's first seed
+ * (sweep_points.c). Every point of a plan has its twin in the plan (a
+ * renderer of the sweep's own: when its "converged" is given). */
+sweep_point sweep_point_twin(const sweep_plan *p, const sweep_point *q);
+/* The index of q's twin in p, or -1. */
+int sweep_point_twin_index(const sweep_plan *p, const sweep_point *q);
 
 /* The design's settings (ssao_desc_resolve of a zero desc) as a point of
  * the given seed, radius scale 1, not converged. */
@@ -246,6 +266,24 @@ struct cJSON *sweep_point_record(const sweep_plan *p, const sweep_point *q);
  * file, 160x90 in plan.json"). */
 int sweep_point_record_check(const sweep_plan *p, const sweep_point *q,
                              const struct cJSON *record, char *what, size_t size);
+
+/* The reference settings of view si: the plan's stopping rule, seed and
+ * screen-space variants, and its points' radii in plan order, resolved
+ * (sweep_split.c). The runner renders it; collect checks a view's copy. */
+int sweep_reference_desc(const sweep_plan *p, int si, rtao_desc *rd, ao_error *err);
+/* 0 when ref (a view's DIR/points/SCENE/reference.exr) is the reference of
+ * view si of p: its size, scene, camera and settings; else -1 with why. */
+int sweep_reference_is(const sweep_plan *p, int si, const image *ref, char *why, size_t size);
+/* The file a view's reference is kept in beside its points:
+ * DIR/points/SCENE/reference.exr (what the split and compare read). */
+#define SWEEP_REFERENCE_FILE "reference.exr"
+/* Point q's error split (metric.h) from its image, its twin's and the
+ * view's reference, on the pixels the point was scored on; maps as
+ * metric_split_compute's. */
+struct metric_split;
+int sweep_point_split(const sweep_plan *p, const sweep_point *q, const image *s_img,
+                      const image *c_img, const image *ref, struct metric_split *out,
+                      float *maps[3], ao_error *err);
 
 /* "DIR/points/SCENE/ID" + suffix. */
 void sweep_point_path(const char *dir, const sweep_plan *p, const sweep_point *pt,

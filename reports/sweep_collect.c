@@ -51,7 +51,7 @@ static int csv_settings(const char *keys[])
 #define CSV_METRIC(name, csv, dir, domain, noise, value) csv ? #name : NULL,
 static const char *const CSV_METRICS[] = {METRIC_FIELDS(CSV_METRIC)};
 #undef CSV_METRIC
-#define NAME_OF(name, dir) #name,
+#define NAME_OF(name, dir, domain, value) #name,
 static const char *const CSV_SPLIT[] = {SWEEP_SPLIT_FIELDS(NAME_OF)};
 #undef NAME_OF
 
@@ -85,6 +85,52 @@ static cJSON *point_json(const sweep_plan *p, const sweep_point *q, const char *
     return o;
 }
 
+/* A twin's image, read once (NULL when it is not there or not this
+ * plan's: its JSON must be, as any point's). */
+static const image *twin_image(const char *dir, const sweep_plan *p, int t, image **twins)
+{
+    if (!twins[t]) {
+        char path[1400];
+        sweep_point_path(dir, p, &p->points[t], ".json", path, sizeof path);
+        cJSON *j = point_json(p, &p->points[t], path, NULL, NULL, 0);
+        sweep_point_path(dir, p, &p->points[t], ".exr", path, sizeof path);
+        ao_error e = {0};
+        twins[t] = j && fs_exists(path) ? image_read(path, &e) : NULL;
+        cJSON_Delete(j);
+    }
+    return twins[t];
+}
+
+/* A row's "error_split": its error split against its twin and the view's
+ * reference (metric.h), with the twin's banding and noise gap; nothing
+ * when the twin or the reference is missing. */
+static void split_row(const char *dir, const sweep_plan *p, const sweep_point *q, const image *ref,
+                      image **twins, cJSON *row)
+{
+    cJSON *split = cJSON_AddObjectToObject(row, ROW_ERROR_SPLIT);
+    int t = sweep_point_twin_index(p, q);
+    const image *twin = t >= 0 ? twin_image(dir, p, t, twins) : NULL;
+    if (!twin || !ref)
+        return;
+    char path[1400];
+    sweep_point_path(dir, p, q, ".exr", path, sizeof path);
+    ao_error e = {0};
+    image *img = image_read(path, &e);
+    metric_split sp;
+    if (img && sweep_point_split(p, q, img, twin, ref, &sp, NULL, &e) == 0)
+        metric_split_to_json(&sp, split);
+    /* What sampling does to banding and noise: this setting against its
+     * twin. */
+    metric_result m;
+    metric_images in = img ? metric_images_of(img, NULL, twin, NULL) : (metric_images){0};
+    metric_desc md = {0};
+    if (in.test && in.ref && metric_compare(&in, &md, &m, &e) == 0) {
+        jsonout_number(split, "sampling_banding", m.banding);
+        jsonout_number(split, "sampling_noise", m.noise);
+    }
+    image_destroy(img);
+}
+
 int sweep_collect(const char *dir, ao_error *err)
 {
     sweep_plan *p = sweep_load_plan(dir, err);
@@ -94,72 +140,58 @@ int sweep_collect(const char *dir, ao_error *err)
     int missing = 0, foreign = 0;
     char foreign_first[1200] = "";
     char path[1400];
+    /* Each point's twin, read once per view. */
+    image **twins = calloc((size_t)p->point_count + 1, sizeof *twins);
+    if (!twins) {
+        sweep_plan_destroy(p);
+        cJSON_Delete(rows);
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return -1;
+    }
+    int ref_refused = 0;
+    char ref_first[1400] = "";
     for (int si = 0; si < p->scene_count; si++) {
-        /* The converged image of each method and radius: the yardstick of
-         * sampling error, and the method's own error. */
-        enum { MAX_CONV = RTAO_MAX_RADII * (SSAO_METHOD_COUNT + SWEEP_MAX_RENDERERS) };
-        image *conv[MAX_CONV] = {0};
-        double conv_r[MAX_CONV];
-        ssao_method conv_method[MAX_CONV];
-        int conv_renderer[MAX_CONV];
-        cJSON *conv_m[MAX_CONV] = {0};
-        int nconv = 0;
-        for (int i = 0; i < p->point_count; i++) {
-            const sweep_point *q = &p->points[i];
-            if (q->scene != si || !q->converged || nconv == MAX_CONV)
-                continue;
-            conv_method[nconv] = q->method;
-            conv_renderer[nconv] = q->renderer;
-            sweep_point_path(dir, p, q, ".exr", path, sizeof path);
-            ao_error e = {0};
-            conv[nconv] = fs_exists(path) ? image_read(path, &e) : NULL;
-            sweep_point_path(dir, p, q, ".json", path, sizeof path);
-            conv_m[nconv] = point_json(p, q, path, NULL, NULL, 0);
-            conv_r[nconv++] = q->radius;
+        /* The view's reference beside its points, if it is this plan's
+         * (a stale or foreign copy splits nothing: its rows say so by
+         * lacking the terms). */
+        snprintf(path, sizeof path, "%s/points/%s/%s", dir, p->scenes[si].name,
+                 SWEEP_REFERENCE_FILE);
+        ao_error re = {0};
+        image *ref = fs_exists(path) ? image_read(path, &re) : NULL;
+        char why[1200];
+        if (ref && sweep_reference_is(p, si, ref, why, sizeof why) != 0) {
+            if (ref_refused++ == 0)
+                snprintf(ref_first, sizeof ref_first, "%s: %s", path, why);
+            image_destroy(ref);
+            ref = NULL;
         }
         for (int i = 0; i < p->point_count; i++) {
             const sweep_point *q = &p->points[i];
             if (q->scene != si)
                 continue;
             sweep_point_path(dir, p, q, ".json", path, sizeof path);
-            ao_error e = {0};
             cJSON *row = point_json(p, q, path, &foreign, foreign_first, sizeof foreign_first);
             if (!row) {
                 missing++;
                 continue;
             }
-            /* Bias and sampling error apart. */
-            int k = 0;
-            while (k < nconv && (conv_r[k] != q->radius || conv_method[k] != q->method ||
-                                 conv_renderer[k] != q->renderer))
-                k++;
-            cJSON *split = cJSON_AddObjectToObject(row, ROW_ERROR_SPLIT);
-            if (k < nconv && conv[k] && conv_m[k]) {
-                const cJSON *cm = cJSON_GetObjectItemCaseSensitive(conv_m[k], "metrics");
-                jsonout_number(split, "method_rmse", jsonout_num(cm, "rmse"));
-                jsonout_number(split, "method_bias", jsonout_num(cm, "bias"));
-                sweep_point_path(dir, p, q, ".exr", path, sizeof path);
-                image *img = image_read(path, &e);
-                metric_result m;
-                metric_images in = img ? metric_images_of(img, NULL, conv[k], NULL)
-                                       : (metric_images){0};
-                metric_desc md = {0};
-                if (in.test && in.ref && metric_compare(&in, &md, &m, &e) == 0) {
-                    jsonout_number(split, "sampling_rmse", m.all.rmse);
-                    jsonout_number(split, "sampling_banding", m.banding);
-                    jsonout_number(split, "sampling_noise", m.noise);
-                }
-                image_destroy(img);
-            }
             cJSON_AddItemToArray(rows, row);
+            split_row(dir, p, q, ref, twins, row);
         }
-        for (int k = 0; k < nconv; k++)
-            image_destroy(conv[k]), cJSON_Delete(conv_m[k]);
+        for (int i = 0; i < p->point_count; i++)
+            if (p->points[i].scene == si)
+                image_destroy(twins[i]), twins[i] = NULL;
+        image_destroy(ref);
     }
+    free(twins);
     cJSON *root = cJSON_CreateObject();
     cJSON_AddStringToObject(root, RESULTS_VERSION, SSAOVAL_VERSION);
     cJSON_AddNumberToObject(root, RESULTS_POINTS_PLANNED, p->point_count);
     cJSON_AddNumberToObject(root, RESULTS_POINTS_MISSING, missing);
+    if (ref_refused) { /* views whose reference copy is not this plan's: no split */
+        cJSON_AddNumberToObject(root, RESULTS_REFERENCES_REFUSED, ref_refused);
+        cJSON_AddStringToObject(root, RESULTS_FIRST_REFERENCE_REFUSED, ref_first);
+    }
     if (foreign) { /* missing because their files are another plan's: say which */
         cJSON_AddNumberToObject(root, RESULTS_POINTS_FOREIGN, foreign);
         cJSON_AddStringToObject(root, RESULTS_FIRST_FOREIGN, foreign_first);
@@ -276,6 +308,26 @@ static int check_row(const cJSON *row, int i, const char *file, ao_error *err)
             return -1;
         }
     }
+    /* The split's numbers, each in its domain (sweep.h's SWEEP_SPLIT_FIELDS). */
+    const cJSON *sp = cJSON_GetObjectItemCaseSensitive(row, ROW_ERROR_SPLIT);
+#define SPLIT_CHECK(name, dir, domain, value)                                                  \
+    {                                                                                          \
+        const cJSON *v = cJSON_GetObjectItemCaseSensitive(sp, #name);                          \
+        if (v && !cJSON_IsNull(v) &&                                                           \
+            !(cJSON_IsNumber(v) && isfinite(v->valuedouble) &&                                 \
+              (domain != METRIC_MAGNITUDE || v->valuedouble >= 0))) {                          \
+            ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d].error_split.%s: expected a %s or "    \
+                         "null", file, i, #name, domain == METRIC_MAGNITUDE                     \
+                         ? "non-negative number" : "finite number");                            \
+            return -1;                                                                         \
+        }                                                                                      \
+    }
+    if (sp && !cJSON_IsObject(sp)) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d].error_split: expected an object", file, i);
+        return -1;
+    }
+    SWEEP_SPLIT_FIELDS(SPLIT_CHECK)
+#undef SPLIT_CHECK
     const cJSON *t = cJSON_GetObjectItemCaseSensitive(row, ROW_TIMING);
     const struct { const cJSON *obj; const char *key, *where; } nums[] = {
         {row, "fetches_per_pixel", ""}, {t, "frame_seconds", "timing."},
@@ -520,6 +572,18 @@ int sweep_merge(const char *const *dirs, int count, const char *out, ao_error *e
                 continue;
             rc = merge_point(first, q, dirs[i], out, err);
         }
+    /* Each view's reference copy, from the first folder that has one (the
+     * split checks it is the plan's). */
+    for (int si = 0; rc == 0 && si < first->scene_count; si++) {
+        char to[1400];
+        snprintf(to, sizeof to, "%s/points/%s/%s", out, first->scenes[si].name, SWEEP_REFERENCE_FILE);
+        for (int i = 0; rc == 0 && i < count && !fs_exists(to); i++) {
+            snprintf(from, sizeof from, "%s/points/%s/%s", dirs[i], first->scenes[si].name,
+                     SWEEP_REFERENCE_FILE);
+            if (fs_exists(from) && strcmp(dirs[i], out) != 0 && fs_is_regular_inside(from, dirs[i]))
+                rc = fs_copy(from, to, err);
+        }
+    }
     int missing = rc == 0 ? sweep_collect(out, err) : -1;
     if (lock >= 0)
         close(lock); /* and with it the lock */

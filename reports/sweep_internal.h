@@ -56,6 +56,13 @@ int sweep_expand_scene(sweep_plan *p, point_set *cap, int si, axis axes[][AX_ALL
 
 /* ---- sweep_scenes.c ---- */
 void sweep_dir_of(const char *path, char *out, size_t size);
+/* "screen_space": {"thickness": ["inf", 0.05], "guard_band": [0, 10],
+ * "layers": [1, 2]} (each a list or one value; true: the defaults) into
+ * ss; problems added to e, naming file and where. */
+void sweep_read_screen_space(const cJSON *v, rtao_ss_desc *ss, const char *file,
+                             const char *where, ao_error *e);
+/* The same object for plan.json. */
+cJSON *sweep_screen_space_json(const rtao_ss_desc *ss);
 int sweep_read_size(const cJSON *v, const char *file, const char *where, int *w, int *h,
                     ao_error *err);
 void sweep_read_scene(sweep_plan *p, const cJSON *s, int i, const char *file, const char *base,

@@ -233,11 +233,75 @@ sweep_plan *sweep_load(const char *path, ao_error *err)
 }
 
 
+void sweep_read_screen_space(const cJSON *v, rtao_ss_desc *ss, const char *file,
+                             const char *where, ao_error *e)
+{
+    static const char *const keys[] = {"thickness", "guard_band", "layers", NULL};
+    memset(ss, 0, sizeof *ss);
+    if (cJSON_IsTrue(v)) {
+        ss->on = 1;
+        return;
+    }
+    if (cJSON_IsFalse(v))
+        return;
+    if (!cJSON_IsObject(v)) {
+        ao_error_add(e, AO_ERR_INPUT, "%s: %s: expected true or an object of thickness, "
+                     "guard_band and layers", file, where);
+        return;
+    }
+    if (!jsonout_check_keys(v, keys, file, where, e))
+        return;
+    ss->on = 1;
+    for (int list = 0; list < 3; list++) {
+        const cJSON *l = cJSON_GetObjectItemCaseSensitive(v, keys[list]);
+        if (!l)
+            continue;
+        char w[200];
+        int n = 0;
+        for (const cJSON *x = cJSON_IsArray(l) ? l->child : l; x; x = cJSON_IsArray(l) ? x->next : NULL) {
+            snprintf(w, sizeof w, "%s.%s[%d]", where, keys[list], n);
+            if (n == RTAO_SS_MAX_LIST) {
+                ao_error_add(e, AO_ERR_INPUT, "%s: %s.%s: at most %d values", file, where,
+                             keys[list], RTAO_SS_MAX_LIST);
+                break;
+            }
+            double d;
+            if (list == 0 && cJSON_IsString(x) && strcmp(x->valuestring, "inf") == 0)
+                ss->thickness[n++] = INFINITY;
+            else if (list == 0 && jsonout_get_number(x, 1e-12, 1e30, 0, file, w, &d, e))
+                ss->thickness[n++] = d;
+            else if (list == 1 && jsonout_get_number(x, 0, RTAO_SS_MAX_GUARD, 0, file, w, &d, e))
+                ss->guard_band[n++] = d;
+            else if (list == 2 && jsonout_get_number(x, 1, 2, 1, file, w, &d, e))
+                ss->layers[n++] = (int)d;
+        }
+        *(list == 0 ? &ss->thickness_count : list == 1 ? &ss->guard_band_count : &ss->layers_count) = n;
+    }
+    char why[256];
+    if (rtao_ss_check(ss, why, sizeof why) != 0)
+        ao_error_add(e, AO_ERR_INPUT, "%s: %s: %s", file, where, why);
+}
+
+cJSON *sweep_screen_space_json(const rtao_ss_desc *ss)
+{
+    cJSON *o = cJSON_CreateObject();
+    cJSON *t = cJSON_AddArrayToObject(o, "thickness"), *g = cJSON_AddArrayToObject(o, "guard_band"),
+          *l = cJSON_AddArrayToObject(o, "layers");
+    for (int k = 0; k < ss->thickness_count; k++)
+        cJSON_AddItemToArray(t, isinf(ss->thickness[k]) ? cJSON_CreateString("inf")
+                                                        : cJSON_CreateNumber(ss->thickness[k]));
+    for (int k = 0; k < ss->guard_band_count; k++)
+        cJSON_AddItemToArray(g, cJSON_CreateNumber(ss->guard_band[k]));
+    for (int k = 0; k < ss->layers_count; k++)
+        cJSON_AddItemToArray(l, cJSON_CreateNumber(ss->layers[k]));
+    return o;
+}
+
 /* "reference" and "converged": the reference's stopping rule and seed,
- * the design's converged kernel. */
+ * the screen-space truth, the design's converged kernel. */
 static void read_reference(sweep_plan *p, const cJSON *root, const char *path, ao_error *e)
 {
-    static const char *const ref_keys[] = {"stderr", "max_spp", "seed", NULL};
+    static const char *const ref_keys[] = {"stderr", "max_spp", "seed", "screen_space", NULL};
     static const char *const conv_keys[] = {"kernel", NULL};
     const cJSON *v;
     double x;
@@ -253,6 +317,8 @@ static void read_reference(sweep_plan *p, const cJSON *root, const char *path, a
         if ((v = cJSON_GetObjectItemCaseSensitive(ref, "seed")) &&
             jsonout_get_number(v, 0, RNG_SEED_MAX, 1, path, "reference.seed", &x, e))
             p->ref_seed = (uint32_t)x;
+        if ((v = cJSON_GetObjectItemCaseSensitive(ref, "screen_space")))
+            sweep_read_screen_space(v, &p->ref_ss, path, "reference.screen_space", e);
     }
     const cJSON *conv = cJSON_GetObjectItemCaseSensitive(root, "converged");
     if (conv && jsonout_check_keys(conv, conv_keys, path, "converged", e) &&

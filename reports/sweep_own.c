@@ -447,7 +447,7 @@ void sweep_read_renderer_converged(sweep_renderer *r, const cJSON *b, const axis
             continue;
         }
         if (jsonout_get_number(v, -1e30, 1e30, 0, file, wv, &x, e))
-            r->converged[k] = x;
+            r->converged[k] = x, r->converged_given |= 1u << k;
     }
 }
 

@@ -44,6 +44,7 @@
  * and reports name. Its command is kept to be read, never run from here
  * (a plan is read from a folder anyone may have edited). */
 #define RENDERER_NUMBERS(X) X(kind) X(param_count) X(has_converged) X(converged_kernel) \
+    X(converged_given) \
     X(argc) X(decode_srgb) X(timeout) X(repeat)
 #define RENDERER_STRINGS(X) X(name) X(pipe) X(fragment) X(output) X(channel) X(timing) \
     X(source_hash)
@@ -74,6 +75,8 @@ int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err)
         cJSON *j = o;
         const sweep_plan *q = p;
         cJSON_AddNumberToObject(j, "format", SWEEP_PLAN_FORMAT);
+        if (p->ref_ss.on)
+            cJSON_AddItemToObject(j, "ref_screen_space", sweep_screen_space_json(&p->ref_ss));
         PUT_STRING(source)
         PUT_STRING(description)
         PUT_STRING(version)
@@ -245,9 +248,12 @@ sweep_plan *sweep_load_plan(const char *dir, ao_error *err)
      * name, never half-read. */
     const cJSON *fv = cJSON_GetObjectItemCaseSensitive(o, "format");
     if (!cJSON_IsNumber(fv) || fv->valuedouble != SWEEP_PLAN_FORMAT) {
+        char was[32];
+        snprintf(was, sizeof was, cJSON_IsNumber(fv) ? "%g" : "none",
+                 cJSON_IsNumber(fv) ? fv->valuedouble : 0);
         ao_error_set(err, AO_ERR_INPUT, "%s: format: %s, not %d (plan.json of %s; this ssaoval "
                      "reads only its own: run the sweep again into a new folder)", path,
-                     cJSON_IsNumber(fv) ? "another" : "none", SWEEP_PLAN_FORMAT,
+                     was, SWEEP_PLAN_FORMAT,
                      cJSON_IsNumber(fv) ? "another ssaoval"
                                         : "an ssaoval before the method table");
         cJSON_Delete(o);
@@ -279,6 +285,17 @@ sweep_plan *sweep_load_plan(const char *dir, ao_error *err)
         GET_STRING(version)
         GET_STRING(build)
         PLAN_NUMBERS(GET_NUMBER)
+        const cJSON *ss = cJSON_GetObjectItemCaseSensitive(j, "ref_screen_space");
+        if (ss) { /* checked as a sweep file's: a bad one refuses the plan */
+            ao_error se = {0};
+            sweep_read_screen_space(ss, &q->ref_ss, path, "ref_screen_space", &se);
+            if (se.code) {
+                ao_error_set(err, AO_ERR_INPUT, "%s", se.msg);
+                cJSON_Delete(o);
+                sweep_plan_destroy(p);
+                return NULL;
+            }
+        }
         const cJSON *seeds = cJSON_GetObjectItemCaseSensitive(j, "seeds");
         for (const cJSON *k = cJSON_IsArray(seeds) ? seeds->child : NULL; k && q->seed_count < 16;
              k = k->next)
@@ -363,6 +380,12 @@ int sweep_plan_joinable(const sweep_plan *a, const sweep_plan *b, sweep_join how
         a->ref_seed != b->ref_seed)
         DIFF("reference: stderr %g, max_spp %d, seed %u here; %g, %d, %u there", a->ref_stderr,
              a->ref_max_spp, a->ref_seed, b->ref_stderr, b->ref_max_spp, b->ref_seed);
+    char ssa[512], ssb[512];
+    rtao_ss_flags(&a->ref_ss, ssa, sizeof ssa);
+    rtao_ss_flags(&b->ref_ss, ssb, sizeof ssb);
+    if (strcmp(ssa, ssb) != 0)
+        DIFF("reference.screen_space: '%s' here, '%s' there", ssa[0] ? ssa + 1 : "off",
+             ssb[0] ? ssb + 1 : "off");
     if (a->seed_count != b->seed_count || memcmp(a->seeds, b->seeds, (size_t)a->seed_count * sizeof *a->seeds))
         DIFF("ssao.seed: %d seeds from %u here, %d from %u there", a->seed_count, a->seeds[0],
              b->seed_count, b->seeds[0]);

@@ -247,6 +247,15 @@ static int scene_sweeps(const sweep_scene *d, int km, int a, const char *key)
     return mp && mp->scene_alias && strlist_has(d->params, mp->scene_alias);
 }
 
+/* Is point i's setting one a converged twin holds (not a sample count a
+ * twin sets)? Only those go into a twin's id. */
+static int held_setting(const sweep_plan *p, const sweep_point *pt, int k)
+{
+    if (pt->renderer)
+        return !(p->renderers[pt->renderer - 1].converged_given & (1u << k));
+    return !(SSAO_METHODS[pt->method].param[k].converged > 0);
+}
+
 /* "NAME-rs1-u_strength0.5": a sweep's own renderer's points say its name
  * and every parameter (a shader's kernel, noise and blur too). */
 static void renderer_point_id(const sweep_plan *p, sweep_point *pt)
@@ -256,6 +265,10 @@ static void renderer_point_id(const sweep_plan *p, sweep_point *pt)
 #define ADD(...) n += (size_t)snprintf(pt->id + n, n < size ? size - n : 0, __VA_ARGS__)
     if (pt->converged) {
         ADD("%s-converged-rs%g", r->name, pt->radius_scale);
+        /* What it holds, where it is not the renderer's default. */
+        for (int k = 0; k < r->param_count; k++)
+            if (held_setting(p, pt, k) && pt->params[k] != r->defaults[k])
+                ADD("-%s%g", r->params[k], pt->params[k]);
     } else {
         ADD("%s-rs%g", r->name, pt->radius_scale);
         if (r->kind == SWEEP_RENDERER_SHADER) {
@@ -286,6 +299,13 @@ static void point_id(const sweep_plan *p, sweep_point *pt)
     ADD("%s", mi->id_prefix);
     if (pt->converged) {
         ADD("converged-rs%g", pt->radius_scale);
+        /* What it holds, where it is not the method's default. */
+        for (int k = 0; k < mi->param_count; k++)
+            if (held_setting(p, pt, k) && pt->params[k] != mi->param[k].def) {
+                char v[40];
+                ssao_param_format(&mi->param[k], pt->params[k], 0, v, sizeof v);
+                ADD("-%s%s", mi->param[k].tag, v);
+            }
     } else {
         for (int late = 0; late < 2; late++) {
             if (late) {
@@ -407,31 +427,56 @@ static void set_axis(sweep_point *pt, int a, double x)
     }
 }
 
-/* The converged setting of a method: its sample counts far beyond any
- * setting's (the table's converged values; the sweep's converged.kernel
- * for the design's kernel), no rotation, no blur (the method's own error
- * alone). */
-static void make_converged(const sweep_plan *p, sweep_point *c)
+/* A point's converged twin: the same method and setting with its sample
+ * counts far beyond any setting's (the table's converged values; the
+ * sweep's converged.kernel for the design's kernel; a renderer's own, the
+ * values its "converged" names), no rotation and no blur, every other
+ * setting held (falloff, bias, range check, a shader's other uniforms):
+ * what this setting converges to, so that the distance to it is sampling
+ * alone. One seed: a yardstick needs one. */
+sweep_point sweep_point_twin(const sweep_plan *p, const sweep_point *q)
 {
-    c->converged = 1, c->noise = -1, c->blur = -1;
-    if (c->renderer) {
-        /* The sweep file's converged setting: its parameters, a shader's
-         * kernel, no rotation, no blur. */
-        const sweep_renderer *r = &p->renderers[c->renderer - 1];
-        memcpy(c->params, r->converged, sizeof c->params);
+    sweep_point c = *q;
+    c.converged = 1, c.noise = -1, c.blur = -1, c.is_default = 0;
+    c.seed = p->seeds[0], c.first_seed = 1;
+    if (c.renderer) {
+        const sweep_renderer *r = &p->renderers[c.renderer - 1];
+        for (int k = 0; k < r->param_count; k++)
+            if (r->converged_given & (1u << k))
+                c.params[k] = r->converged[k];
         if (r->kind == SWEEP_RENDERER_SHADER && r->converged_kernel > 0)
-            c->kernel = r->converged_kernel;
-        return;
+            c.kernel = r->converged_kernel;
+        return c;
     }
-    const ssao_method_info *mi = &SSAO_METHODS[c->method];
+    const ssao_method_info *mi = &SSAO_METHODS[c.method];
     for (int k = 0; k < mi->param_count; k++)
         if (mi->param[k].converged > 0)
-            c->params[k] = mi->kernel && k == 0 ? p->converged_kernel : mi->param[k].converged;
+            c.params[k] = mi->kernel && k == 0 ? p->converged_kernel : mi->param[k].converged;
+    return c;
 }
+
+int sweep_point_twin_index(const sweep_plan *p, const sweep_point *q)
+{
+    if (q->renderer && !p->renderers[q->renderer - 1].has_converged)
+        return -1;
+    sweep_point c = sweep_point_twin(p, q);
+    /* A scene's converged points come first (sweep_expand_scene). */
+    for (int i = 0; i < p->point_count; i++) {
+        const sweep_point *t = &p->points[i];
+        if (t->scene != q->scene)
+            continue;
+        if (!t->converged)
+            break;
+        if (sweep_same_settings(t, &c, 1))
+            return i;
+    }
+    return -1;
+}
+
 
 /* The points of one scene and method: the full product over the grid axes
  * (the others at the method's defaults), then each other axis varied alone
- * from those defaults; the converged point of every radius first. */
+ * from those defaults. */
 static int expand_method(sweep_plan *p, point_set *cap, int si, int km, const axis *axes_in,
                          const sweep_scene *sd)
 {
@@ -448,14 +493,6 @@ static int expand_method(sweep_plan *p, point_set *cap, int si, int km, const ax
             ax[a].v[0] = sweep_design_value(p, km, a), ax[a].n = 1;
     }
     const sweep_point design = kind_point(p, km, p->seeds[0]);
-    int converged = km < SSAO_METHOD_COUNT || p->renderers[km - SSAO_METHOD_COUNT].has_converged;
-    for (int i = 0; converged && i < ax[AX_RADIUS].n; i++) {
-        sweep_point c = design;
-        c.scene = si, c.radius_scale = ax[AX_RADIUS].v[i];
-        make_converged(p, &c);
-        if (!add_point(p, cap, &c))
-            return 0;
-    }
     sweep_point d = design;
     d.scene = si;
     if (!add_point(p, cap, &d))
@@ -494,8 +531,29 @@ static int expand_method(sweep_plan *p, point_set *cap, int si, int km, const ax
     return 1;
 }
 
+/* Moves the converged points of [first, count) before the others, in
+ * their order, and indexes the set again. */
+static int converged_first(sweep_plan *p, point_set *ps, int first)
+{
+    int n = p->point_count - first, at = 0;
+    sweep_point *tmp = malloc((size_t)(n > 0 ? n : 1) * sizeof *tmp);
+    if (!tmp)
+        return 0;
+    for (int pass = 0; pass < 2; pass++)
+        for (int i = first; i < p->point_count; i++)
+            if (p->points[i].converged == !pass)
+                tmp[at++] = p->points[i];
+    memcpy(&p->points[first], tmp, (size_t)n * sizeof *tmp);
+    free(tmp);
+    memset(ps->slots, 0, ps->nslots * sizeof *ps->slots);
+    for (int i = 0; i < p->point_count; i++)
+        ps->slots[find_slot(p, ps, &p->points[i])] = i + 1;
+    return 1;
+}
+
 /* Every method's points of one scene, then every setting again with each
- * further seed (not the converged points: a yardstick needs one). */
+ * further seed, then the converged twin of each (one seed: a yardstick
+ * needs one); the twins first. */
 int sweep_expand_scene(sweep_plan *p, point_set *cap, int si, axis axes[][AX_ALL],
                         const sweep_scene *sd)
 {
@@ -509,13 +567,25 @@ int sweep_expand_scene(sweep_plan *p, point_set *cap, int si, axis axes[][AX_ALL
     int last = p->point_count;
     for (int k = 1; k < p->seed_count; k++)
         for (int i = first; i < last; i++) {
-            if (p->points[i].converged)
-                continue;
             sweep_point pt = p->points[i];
             pt.seed = p->seeds[k], pt.first_seed = 0;
             if (!add_point(p, cap, &pt))
                 return 0;
         }
+    /* Every setting's converged twin (a renderer of the sweep's own only
+     * when its "converged" says what converged is). */
+    last = p->point_count;
+    for (int i = first; i < last; i++) {
+        const sweep_point *q = &p->points[i];
+        if (q->renderer && !p->renderers[q->renderer - 1].has_converged)
+            continue;
+        sweep_point c = sweep_point_twin(p, q);
+        if (!add_point(p, cap, &c))
+            return 0;
+    }
+    /* The converged points first: a scene's yardsticks before its settings. */
+    if (!converged_first(p, cap, first))
+        return 0;
     const sweep_point design = sweep_design_point(p->seeds[0]);
     for (int i = first; i < p->point_count; i++) {
         sweep_point *pt = &p->points[i];

@@ -50,8 +50,12 @@ static void record_value(const sweep_plan *p, const sweep_point *q, int k, char 
     case REC_SIZE: snprintf(out, size, "%dx%d", sc->width, sc->height); break;
     case REC_CAMERA: snprintf(out, size, "%s", sc->camera_world); break;
     case REC_REFERENCE:
-        snprintf(out, size, "stderr=%.17g max_spp=%d seed=%u", p->ref_stderr, p->ref_max_spp,
-                 p->ref_seed);
+    {
+        char ss[512];
+        rtao_ss_flags(&p->ref_ss, ss, sizeof ss);
+        snprintf(out, size, "stderr=%.17g max_spp=%d seed=%u%s%s", p->ref_stderr, p->ref_max_spp,
+                 p->ref_seed, ss[0] ? " screen_space=" : "", ss[0] ? ss + 1 : "");
+    }
         break;
     case REC_TIMING:
         snprintf(out, size, "repeat=%d gl=%d gpu=%d converged_kernel=%d", p->repeat, (int)p->gl,

@@ -359,15 +359,21 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
         for (int i = 0; i < p->point_count; i++)
             if (p->points[i].scene == si && in_shard(i, shards, shard) && !done[i])
                 todo[n++] = i;
-        if (n == 0)
-            continue;
+        /* The view's reference beside its points (the error split and
+         * compare read it): opened again for it alone when it is missing. */
+        char refcopy[1500];
         snprintf(path, sizeof path, "%s/points/%s", dir, p->scenes[si].name);
+        snprintf(refcopy, sizeof refcopy, "%s/%s", path, SWEEP_REFERENCE_FILE);
+        if (n == 0 && (shards > 1 || fs_exists(refcopy)))
+            continue;
         if (fs_mkdirs_real(dir, path, err) != 0) {
             rc = -1;
             break;
         }
         scene_ctx c;
         rc = sweep_scene_open(p, si, cache, &c, d, stats, err);
+        if (rc == 0)
+            rc = image_write_exr(c.ref, refcopy, err);
         /* Converged points found in the cache (counted here: with jobs they
          * are read in the children). */
         for (int i = 0; rc == 0 && i < n; i++)

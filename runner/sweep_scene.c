@@ -35,28 +35,6 @@
 
 /* ---- the reference cache ------------------------------------------------ */
 
-static int scene_radii(const sweep_plan *p, int si, rtao_desc *rd, ao_error *err)
-{
-    rd->radius_count = 0;
-    for (int i = 0; i < p->point_count; i++) {
-        const sweep_point *q = &p->points[i];
-        if (q->scene != si)
-            continue;
-        int seen = 0;
-        for (int k = 0; k < rd->radius_count; k++)
-            seen |= rd->radii[k] == q->radius;
-        if (seen)
-            continue;
-        if (rd->radius_count == RTAO_MAX_RADII) {
-            ao_error_set(err, AO_ERR_INPUT, "%s: ssao.radius_scale: more than %d radii",
-                         p->source, RTAO_MAX_RADII);
-            return -1;
-        }
-        rd->radii[rd->radius_count++] = q->radius;
-    }
-    return 0;
-}
-
 /* A view that sees almost no surface measures nothing: refused before any
  * SSAO point is rendered (SWEEP_MIN_SURFACE). */
 static int check_view_surface(const sweep_scene *sc, const image *ref, const sweep_run_desc *d,
@@ -135,9 +113,7 @@ int sweep_scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx *
         ao_error_prefix(err, "%s: ", sc->path);
         return -1;
     }
-    c->rd = (rtao_desc){.target_stderr = p->ref_stderr, .max_spp = p->ref_max_spp,
-                        .seed = p->ref_seed};
-    if (scene_radii(p, si, &c->rd, err) != 0)
+    if (sweep_reference_desc(p, si, &c->rd, err) != 0)
         return -1;
     /* Content hash of everything the reference depends on. */
     uint64_t h = c->s->content_hash;
@@ -152,6 +128,10 @@ int sweep_scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx *
                        SSAOVAL_VERSION);
     for (int k = 0; k < c->rd.radius_count && len < (int)sizeof key - 32; k++)
         len += snprintf(key + len, sizeof key - (size_t)len, "%.17g,", c->rd.radii[k]);
+    /* The screen-space truth's variants: a reference without them (or with
+     * others) is another entry. */
+    if (len < (int)sizeof key - 1)
+        rtao_ss_flags(&p->ref_ss, key + len, (int)sizeof key - len);
     h = scene_hash_bytes(h, key, strlen(key));
     snprintf(c->ref_path, sizeof c->ref_path, "%s/ref-%s-%016llx.exr", cache, sc->name,
              (unsigned long long)h);

@@ -171,6 +171,10 @@ methods = {r["method"] for r in rows}
 conv = {r["method"] for r in rows if r["converged"] == "1"}
 dat = open(d + "/report/corner.dat").read()  # every setting, labelled, for the plots
 html = open(d + "/index.html").read()
+# The error split names the methods' converged settings (as yardsticks); no
+# other part of the page offers them.
+import re
+html = re.sub(r'<p class="split">.*?<table class="split">.*?</table>', '', html, flags=re.S)
 split_ok = all(r["method_rmse"] for r in rows if r["converged"] == "0")
 ok = methods == {"ssao", "hbao", "gtao"} and conv == methods and split_ok
 ok = ok and "hbao d4x2" in dat and "gtao sl2x2" in dat and "hbao-converged-rs1" not in html

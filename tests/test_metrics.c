@@ -163,9 +163,84 @@ static void test_staircases(void)
     }
 }
 
+/* The error split's known answers: terms that add up to S - T at every
+ * pixel to float precision, shares and the cross term to 1, each term's
+ * rmse and bias the hand-computed ones, scored pixels only, and the terms
+ * a reference without a screen-space truth cannot have left out. */
+static void test_split(void)
+{
+    enum { N = 4096 };
+    static float S[N], C[N], T[N], Hs[N], Hg[N], Hl[N], m0[N], m1[N], m2[N];
+    static unsigned char valid[N];
+    rng_pcg32 r = rng_pcg32_seed(5, 9);
+    double sum = 0, sum2 = 0, est2 = 0;
+    long n = 0;
+    for (int i = 0; i < N; i++) {
+        T[i] = (float)(0.5 + 0.5 * rng_pcg32_float(&r));
+        Hl[i] = T[i] + (float)(0.01 * gauss(&r));
+        Hg[i] = Hl[i] - 0.02f * (i % 3 == 0);
+        Hs[i] = Hg[i] + 0.05f * (i % 7 == 0);
+        C[i] = Hs[i] + 0.04f + (float)(0.02 * gauss(&r));
+        S[i] = C[i] + (float)(0.03 * gauss(&r));
+        valid[i] = i % 11 != 0;
+        if (valid[i]) {
+            double e = (double)S[i] - T[i], est = (double)C[i] - Hs[i];
+            sum += e, sum2 += e * e, est2 += est * est, n++;
+        }
+    }
+    float *maps[METRIC_SPLIT_MAPS] = {m0, m1, m2};
+    metric_split_images in = {.width = 64, .height = 64, .setting = S, .twin = C, .truth = T,
+                              .screen = Hs, .screen_guard = Hg, .screen_layers = Hl,
+                              .valid = valid};
+    metric_split sp;
+    ao_error err = {0};
+    CHECK(metric_split_compute(&in, &sp, maps, &err) == 0, "split: %s", err.msg);
+    CHECK(sp.pixels == n, "split: %ld pixels scored, %ld valid", sp.pixels, n);
+    int worst_ulps = 0, nan_off = 1;
+    for (int i = 0; i < N; i++) {
+        if (!valid[i]) {
+            nan_off &= isnan(m0[i]) && isnan(m1[i]) && isnan(m2[i]);
+            continue;
+        }
+        float e = S[i] - T[i], parts = m0[i] + m1[i] + m2[i];
+        int ulps = (int)(fabsf(parts - e) / (nextafterf(fabsf(e), INFINITY) - fabsf(e)));
+        worst_ulps = ulps > worst_ulps ? ulps : worst_ulps;
+    }
+    CHECK(worst_ulps <= 4, "split: the three terms add up to S - T within %d float ULPs (4 allowed)",
+          worst_ulps);
+    CHECK(nan_off, "split: the maps are NaN off the scored pixels");
+    CHECK(fabs(sp.total_rmse - sqrt(sum2 / n)) < 1e-12 && fabs(sp.total_bias - sum / n) < 1e-12,
+          "split: the error's rmse and bias");
+    CHECK(fabs(sp.estimator.rmse - sqrt(est2 / n)) < 1e-12, "split: estimator rmse %g, want %g",
+          sp.estimator.rmse, sqrt(est2 / n));
+    CHECK(fabs(sp.sampling.bias + sp.estimator.bias + sp.screen.bias - sp.total_bias) < 1e-12,
+          "split: the biases add up to the error's");
+    CHECK(fabs(sp.sampling.share + sp.estimator.share + sp.screen.share + sp.cross_share - 1) < 1e-12,
+          "split: the shares and the cross term add up to 1");
+    CHECK(fabs(sp.off_screen.bias - 0.05 * ceil(N / 7.0) * 10 / 11 / n) < 2e-3 &&
+              fabs(sp.hidden.bias + 0.02 / 3) < 2e-3,
+          "split: off screen %+.4f (~+0.0071), hidden %+.4f (~-0.0067)", sp.off_screen.bias,
+          sp.hidden.bias);
+    CHECK(fabs(sp.screen_layered.rmse - 0.01) < 1e-3, "split: what neither recovers: rmse %.4f "
+          "(the added noise, 0.01)", sp.screen_layered.rmse);
+    /* Without the screen-space truth: sampling and method only. */
+    in.screen = in.screen_guard = in.screen_layers = NULL;
+    CHECK(metric_split_compute(&in, &sp, NULL, &err) == 0, "split without H: %s", err.msg);
+    CHECK(isnan(sp.estimator.rmse) && isnan(sp.screen.rmse) && isnan(sp.off_screen.rmse) &&
+              isfinite(sp.method.rmse) &&
+              fabs(sp.sampling.share + sp.method.share + sp.cross_share - 1) < 1e-12,
+          "split without H: sampling and method, no estimator or screen-space term");
+    cJSON *o = cJSON_CreateObject();
+    metric_split_to_json(&sp, o);
+    CHECK(!cJSON_GetObjectItem(o, "estimator_rmse") && cJSON_GetObjectItem(o, "method_rmse"),
+          "split without H: its JSON leaves the terms out rather than writing null");
+    cJSON_Delete(o);
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
+    test_split();
     test_edges();
     test_staircases();
     static float a[W * H], b[W * H];

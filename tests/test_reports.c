@@ -242,8 +242,11 @@ static void test_plan_expansion(void)
     char json[2048];
     /* Grid kernel x noise x blur (3 x 2 x 2 = 12, the design point among
      * them), then bias and range check varied alone from the design (2 new
-     * each), radius 0.5 and 1 (1 new point, 2 converged); the open plane
-     * declares no noise or blur, so its grid is the kernels alone. */
+     * each), radius 0.5 and 1 (1 new point); the open plane declares no
+     * noise or blur, so its grid is the kernels alone. Every setting's
+     * converged twin keeps what is not a sample count: one twin per radius,
+     * bias and range check (the design's at radius 0.5 and 1, bias 0 and
+     * 0.1, range check hard and off: 6). */
     snprintf(json, sizeof json,
              "{\"size\": [32, 18], \"scenes\": [{\"file\": \"%s/corner.gltf\"}, "
              "{\"file\": \"%s/open_plane.gltf\"}], \"ssao\": {\"kernel\": [8, 20, 64], "
@@ -253,8 +256,20 @@ static void test_plan_expansion(void)
     sweep_plan *p = plan_of(json);
     if (!p)
         return;
-    CHECK(count(p, 0, 1) == 2 && count(p, 1, 1) == 2, "a converged point per radius (%d, %d)",
-          count(p, 0, 1), count(p, 1, 1));
+    CHECK(count(p, 0, 1) == 6 && count(p, 1, 1) == 6, "a converged twin per radius, bias and "
+          "range check (%d, %d)", count(p, 0, 1), count(p, 1, 1));
+    /* Each setting's twin is in the plan, with its bias and range check. */
+    int twins_ok = 1;
+    for (int i = 0; i < p->point_count; i++) {
+        const sweep_point *q = &p->points[i];
+        int t = sweep_point_twin_index(p, q);
+        const ssao_method_info *mi = ssao_method_get(q->method);
+        twins_ok &= t >= 0 && p->points[t].converged && p->points[t].radius_scale == q->radius_scale;
+        for (int k = 0; t >= 0 && k < mi->param_count; k++)
+            if (mi->param[k].converged == 0)
+                twins_ok &= p->points[t].params[k] == q->params[k];
+    }
+    CHECK(twins_ok, "every point's twin is planned and holds its non-sample settings");
     CHECK(count(p, 0, 0) == 12 + 2 + 2 + 1, "corner: %d settings, want 17", count(p, 0, 0));
     CHECK(count(p, 1, 0) == 3 + 2 + 2 + 1, "open plane: %d settings, want 8", count(p, 1, 0));
     CHECK(p->points[0].converged && p->points[1].converged, "converged points first");
@@ -313,10 +328,14 @@ static void test_method_table(void)
         CHECK(q->method == SSAO_METHOD_ALCHEMY, "%s: method %d", q->id, (int)q->method);
         if (q->converged) {
             conv++;
+            /* sigma is held: a twin per sigma, named by it where it is not
+             * the default. */
+            int def = q->params[1] == mi->param[1].def;
             CHECK(q->params[0] == mi->param[0].converged && q->noise < 0 && q->blur < 0 &&
-                      q->params[1] == mi->param[1].def,
+                      (def || q->params[1] == 2),
                   "converged twin: %g samples, sigma %g", q->params[0], q->params[1]);
-            CHECK(strcmp(q->id, "alchemy-converged-rs1") == 0, "converged id %s", q->id);
+            CHECK(strcmp(q->id, def ? "alchemy-converged-rs1" : "alchemy-converged-rs1-sg2") == 0,
+                  "converged id %s", q->id);
         } else {
             ids += strncmp(q->id, "alchemy-sa", 10) == 0 && strstr(q->id, "-sg") &&
                    strstr(q->id, "-be") && strstr(q->id, "-ka");
@@ -327,10 +346,10 @@ static void test_method_table(void)
         CHECK(ssao_desc_check(&d, &e) == 0, "%s: %s", q->id, e.msg);
     }
     /* Samples 8, 12 (the default) and 16 in the grid; sigma 2 alone. */
-    CHECK(conv == 1 && ids == p->point_count - 1 && sigma2 == 1,
+    CHECK(conv == 2 && ids == p->point_count - 2 && sigma2 == 1,
           "%d points: %d converged, %d ids with every tag, %d at sigma 2", p->point_count, conv,
           ids, sigma2);
-    CHECK(p->point_count == 1 + 3 + 1, "points: %d, want 5", p->point_count);
+    CHECK(p->point_count == 2 + 3 + 1, "points: %d, want 6", p->point_count);
     sweep_plan_destroy(p);
 }
 
@@ -365,8 +384,10 @@ static void test_methods_axis(void)
             bad += strncmp(q->id, mn, strlen(mn)) != 0;
     }
     CHECK(bad == 0, "%d points are not valid descs of their method, or lack its name", bad);
-    CHECK(conv[0] == 2 && conv[1] == 2 && conv[2] == 2, "a converged point per method and "
-          "radius (%d %d %d)", conv[0], conv[1], conv[2]);
+    /* A twin per radius, and per angle bias (HBAO) and falloff (GTAO): those
+     * are held, not sample counts. */
+    CHECK(conv[0] == 2 && conv[1] == 3 && conv[2] == 3, "a converged twin per method, radius "
+          "and held setting (%d %d %d)", conv[0], conv[1], conv[2]);
     /* SSAO: kernels 8, 20 and radius 0.5 alone. HBAO: directions x steps
      * (4), angle bias 0.3 and radius 0.5 alone. GTAO: slices (2), falloff 1
      * and radius 0.5 alone. */

@@ -97,8 +97,11 @@ expect_error "--kernel: 0 is not an integer in 1..65536" "" "$bin" gate "$tmp/ma
 plan_edited "$tmp/p5" 'd["points"][1]["params"][0] = 20.5'
 expect_error "--kernel: 20.5 is not an integer in 1..65536" "" "$bin" report "$tmp/p5"
 plan_edited "$tmp/p6" 'del d["format"]'
-expect_error "plan.json: format: none, not 2" "" "$bin" gate "$tmp/max.json" "$tmp/p6"
-expect_error "plan.json: format: none, not 2" "$tmp/p6r" "$bin" sweep --resume "$tmp/toy.json" -o "$tmp/p6"
+expect_error "plan.json: format: none, not 3" "" "$bin" gate "$tmp/max.json" "$tmp/p6"
+expect_error "plan.json: format: none, not 3" "$tmp/p6r" "$bin" sweep --resume "$tmp/toy.json" -o "$tmp/p6"
+# Format 2 (one converged twin per method, settings at its defaults) by its number.
+plan_edited "$tmp/p7" 'd["format"] = 2'
+expect_error "plan.json: format: 2, not 3" "" "$bin" report "$tmp/p7"
 plan_edited "$tmp/p3" 'd["scenes"][0]["width"] = 100000'
 expect_error "scenes[0].width, height: outside 1..16384" "$tmp/p3m" "$bin" sweep --merge "$tmp/p3" -o "$tmp/p3m"
 

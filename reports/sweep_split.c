@@ -1,0 +1,147 @@
+/* sweep_split: why a point is wrong, from its image, its converged twin's
+ * and its view's reference (the truth T and the screen-space truth H):
+ * metric.h's error split, on exactly the pixels the point was scored on.
+ * Plain C: it reads images, renders nothing. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "meta_keys.h"
+#include "metric.h"
+#include "rtao_desc.h"
+#include "sweep.h"
+
+int sweep_reference_desc(const sweep_plan *p, int si, rtao_desc *rd, ao_error *err)
+{
+    memset(rd, 0, sizeof *rd);
+    rd->target_stderr = p->ref_stderr, rd->max_spp = p->ref_max_spp, rd->seed = p->ref_seed;
+    rd->ss = p->ref_ss;
+    for (int i = 0; i < p->point_count; i++) {
+        const sweep_point *q = &p->points[i];
+        if (q->scene != si)
+            continue;
+        int seen = 0;
+        for (int k = 0; k < rd->radius_count; k++)
+            seen |= rd->radii[k] == q->radius;
+        if (seen)
+            continue;
+        if (rd->radius_count == RTAO_MAX_RADII) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: ssao.radius_scale: more than %d radii",
+                         p->source, RTAO_MAX_RADII);
+            return -1;
+        }
+        rd->radii[rd->radius_count++] = q->radius;
+    }
+    *rd = rtao_desc_resolve(*rd);
+    return 0;
+}
+
+int sweep_reference_is(const sweep_plan *p, int si, const image *ref, char *why, size_t size)
+{
+    const sweep_scene *sc = &p->scenes[si];
+    rtao_desc rd;
+    ao_error e = {0};
+    char want[1024];
+    const char *hash = image_get_meta(ref, META_SCENE_HASH), *cam = image_get_meta(ref, META_CAMERA),
+               *flags = image_get_meta(ref, META_SETTINGS_FLAGS);
+    if (sweep_reference_desc(p, si, &rd, &e) != 0) {
+        snprintf(why, size, "%s", e.msg);
+        return -1;
+    }
+    rtao_desc_flags(&rd, want, sizeof want);
+    if (ref->width != sc->width || ref->height != sc->height)
+        snprintf(why, size, "size %dx%d, not the view's %dx%d", ref->width, ref->height,
+                 sc->width, sc->height);
+    else if (!hash || strcmp(hash, sc->scene_hash) != 0)
+        snprintf(why, size, "the scene's content hash %s, not %s", hash ? hash : "(none)",
+                 sc->scene_hash);
+    else if (!cam || strcmp(cam, sc->camera_world) != 0)
+        snprintf(why, size, "the camera %s, not the view's %s", cam ? cam : "(none)",
+                 sc->camera_world);
+    else if (!flags || strcmp(flags, want) != 0)
+        snprintf(why, size, "its settings '%s', not the plan's '%s'", flags ? flags : "(none)",
+                 want);
+    else
+        return 0;
+    return -1;
+}
+
+/* The variants of H the split reads: the primary (the first of each
+ * list), the same with the widest guard band, and that with two layers. */
+static int split_variants(const rtao_ss_desc *ss, rtao_ss_variant v[3], int have[3])
+{
+    have[0] = have[1] = have[2] = 0;
+    if (!ss->on)
+        return 0;
+    double t = ss->thickness_count ? ss->thickness[0] : INFINITY;
+    double g0 = ss->guard_band_count ? ss->guard_band[0] : 0, gmax = g0;
+    int l0 = ss->layers_count ? ss->layers[0] : 1, two = 0;
+    for (int k = 0; k < ss->guard_band_count; k++)
+        gmax = fmax(gmax, ss->guard_band[k]);
+    for (int k = 0; k < ss->layers_count; k++)
+        two |= ss->layers[k] == 2;
+    if (t == 0)
+        t = INFINITY;
+    v[0] = (rtao_ss_variant){t, g0, l0};
+    v[1] = (rtao_ss_variant){t, gmax, l0};
+    v[2] = (rtao_ss_variant){t, gmax, 2};
+    have[0] = 1, have[1] = gmax != g0, have[2] = two && l0 == 1;
+    return 1;
+}
+
+int sweep_point_split(const sweep_plan *p, const sweep_point *q, const image *s_img,
+                      const image *c_img, const image *ref, metric_split *out,
+                      float *maps[METRIC_SPLIT_MAPS], ao_error *err)
+{
+    rtao_desc rd;
+    if (sweep_reference_desc(p, q->scene, &rd, err) != 0)
+        return -1;
+    int ri = 0;
+    while (ri < rd.radius_count && rd.radii[ri] != q->radius)
+        ri++;
+    if (ri == rd.radius_count) {
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: radius %g is not the reference's", q->id, q->radius);
+        return -1;
+    }
+    char an[96], sn[96];
+    rtao_channel_names(&rd, ri, an, sn);
+    /* The pixels the point was scored on (sweep_point.c's metric_compare). */
+    metric_images in = metric_images_of(s_img, NULL, ref, an);
+    const float *twin = image_channel(c_img, "ao");
+    if (!in.test || !in.ref || !twin || c_img->width != s_img->width ||
+        c_img->height != s_img->height) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: the point, its twin and the reference (%s) are not "
+                     "images of one size with their channels", q->id, an);
+        return -1;
+    }
+    size_t n = (size_t)in.width * in.height;
+    unsigned char *valid = malloc(n);
+    metric_desc md = {0};
+    if (!valid || metric_valid_map(&in, &md, valid) != 0) {
+        free(valid);
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return -1;
+    }
+    metric_split_images si = {.width = in.width, .height = in.height, .setting = in.test,
+                              .twin = twin, .truth = in.ref, .valid = valid};
+    rtao_ss_variant v[3];
+    int have[3];
+    const float **hs[3] = {&si.screen, &si.screen_guard, &si.screen_layers};
+    int rc = 0;
+    if (split_variants(&rd.ss, v, have))
+        for (int k = 0; k < 3 && rc == 0; k++) {
+            if (!have[k])
+                continue;
+            rtao_ss_channel_names(&rd, &v[k], ri, an, sn);
+            if (!(*hs[k] = image_channel(ref, an))) {
+                ao_error_set(err, AO_ERR_INPUT, "the reference has no channel %s (its "
+                             "screen_space is the plan's?)", an);
+                rc = -1;
+            }
+        }
+    if (rc == 0)
+        rc = metric_split_compute(&si, out, maps, err);
+    free(valid);
+    return rc;
+}
