@@ -123,6 +123,11 @@ int rtao_ss_check(const rtao_ss_desc *ss, char *err, int size)
                      ss->guard_band[k], RTAO_SS_MAX_GUARD);
             return -1;
         }
+    if (ss->thickness_per_radius) {
+        snprintf(err, (size_t)size, "thickness: a multiple of the radius (\"0.5r\") is a "
+                 "sweep's, resolved per view");
+        return -1;
+    }
     for (int k = 0; k < ss->layers_count; k++)
         if (ss->layers[k] != 1 && ss->layers[k] != 2) {
             snprintf(err, (size_t)size, "layers: %d is not 1 or 2", ss->layers[k]);
@@ -186,6 +191,8 @@ int rtao_ss_flags(const rtao_ss_desc *ss, char *buf, int size)
             const char *sep = k ? "," : "";
             if (list == 0 && (isinf(r.thickness[k]) || r.thickness[k] == 0))
                 n += snprintf(buf + n, (size_t)(size - n), "%sinf", sep);
+            else if (list == 0 && (r.thickness_per_radius & (1u << k)))
+                n += snprintf(buf + n, (size_t)(size - n), "%s%.17gr", sep, r.thickness[k]);
             else if (list == 0)
                 n += snprintf(buf + n, (size_t)(size - n), "%s%.17g", sep, r.thickness[k]);
             else if (list == 1)

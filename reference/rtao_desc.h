@@ -43,6 +43,9 @@ typedef struct rtao_ss_desc {
     int guard_band_count;                    /* 0 -> one: 0 */
     int layers[RTAO_SS_MAX_LIST];            /* 1, or 2 (the second-nearest surface too) */
     int layers_count;                        /* 0 -> one: 1 */
+    unsigned thickness_per_radius;           /* bit k: thickness[k] is a multiple of the view's
+                                              * AO radius (a sweep's "0.5r"), resolved by the
+                                              * sweep per view; the renderer refuses it */
 } rtao_ss_desc;
 
 /* One variant of H. */

@@ -161,107 +161,95 @@ static uint32_t vid(const sheet *s, int i, int j)
     return v_front(s->vi, i, j, s->k);
 }
 
-/* Is the block of s x s cells at (i, j) whole, kept and flat: its corner,
- * edge-middle and centre samples within 2^-19 of their magnitude of the
- * plane of three corners? (Its sub-blocks are asked first.) */
-static int block_plane(const sheet *s, int i, int j, int size)
+/* The plane of cell (i, j)'s first three corners: unit normal n and
+ * offset d (n . x = d), and the tolerance its other points are held to:
+ * 2^-19 of the corners' magnitude. 0 when the cell is degenerate. */
+typedef struct plane {
+    double n[3], d, tol;
+} plane;
+
+static void corner(const sheet *s, int i, int j, double p[3])
 {
-    const int w = s->g->w - 1, h = s->g->h - 1; /* cells */
-    if (i + size > w || j + size > h)
-        return 0;
-    const int half = size / 2;
-    const int pts[9][2] = {{0, 0}, {size, 0}, {size, size}, {0, size}, {half, 0},
-                           {size, half}, {half, size}, {0, half}, {half, half}};
-    double p[9][3], mag = 0;
-    for (int q = 0; q < 9; q++)
-        for (int c = 0; c < 3; c++) {
-            p[q][c] = s->pos[(size_t)vid(s, i + pts[q][0], j + pts[q][1]) * 3 + c];
-            mag = fmax(mag, fabs(p[q][c]));
-        }
-    double e1[3], e2[3], n[3];
-    for (int c = 0; c < 3; c++)
-        e1[c] = p[1][c] - p[0][c], e2[c] = p[2][c] - p[0][c];
-    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
-    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
-    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
-    double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    const float *v = &s->pos[(size_t)vid(s, i, j) * 3];
+    p[0] = v[0], p[1] = v[1], p[2] = v[2];
+}
+
+static int cell_plane(const sheet *s, int i, int j, plane *pl)
+{
+    double a[3], b[3], c[3], mag = 0;
+    corner(s, i, j, a), corner(s, i + 1, j, b), corner(s, i + 1, j + 1, c);
+    double e1[3], e2[3];
+    for (int k = 0; k < 3; k++) {
+        e1[k] = b[k] - a[k], e2[k] = c[k] - a[k];
+        mag = fmax(mag, fmax(fabs(a[k]), fmax(fabs(b[k]), fabs(c[k]))));
+    }
+    pl->n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    pl->n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    pl->n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+    double len = sqrt(pl->n[0] * pl->n[0] + pl->n[1] * pl->n[1] + pl->n[2] * pl->n[2]);
     if (!(len > 0))
         return 0;
-    for (int q = 3; q < (size > 1 ? 9 : 4); q++) {
-        double dist = 0;
-        for (int c = 0; c < 3; c++)
-            dist += (p[q][c] - p[0][c]) * n[c];
-        if (fabs(dist) / len > 0x1p-19 * mag)
-            return 0;
-    }
+    for (int k = 0; k < 3; k++)
+        pl->n[k] /= len;
+    pl->d = pl->n[0] * a[0] + pl->n[1] * a[1] + pl->n[2] * a[2];
+    pl->tol = 0x1p-19 * mag;
     return 1;
 }
 
-/* Emits block (i, j) of s x s cells: two triangles where it is flat,
- * else its four halves (a cell: its kept triangles). A plane seen by many
- * pixels becomes two triangles, so that a wall costs its rays and its
- * proof of no occlusion what the scene's own wall costs. */
-static int emit_block(const sheet *s, unsigned char *const *flat, int level, int i, int j, mesh *m)
+static int on_plane(const sheet *s, const plane *pl, int i, int j)
 {
-    const int w = s->g->w - 1, h = s->g->h - 1, size = 1 << level;
-    if (i >= w || j >= h)
-        return 0;
-    if (i + size <= w && j + size <= h && flat[level][(size_t)(j >> level) * ((w >> level) + 1) + (i >> level)])
-        return push_quad(m, vid(s, i, j), vid(s, i + size, j), vid(s, i + size, j + size),
-                         vid(s, i, j + size));
-    if (level == 0) {
-        int rc = 0;
-        if (s->kept[((size_t)j * w + i) * 2])
-            rc |= push_tri(m, vid(s, i, j), vid(s, i + 1, j), vid(s, i + 1, j + 1));
-        if (s->kept[((size_t)j * w + i) * 2 + 1])
-            rc |= push_tri(m, vid(s, i, j), vid(s, i + 1, j + 1), vid(s, i, j + 1));
-        return rc;
-    }
-    int half = size / 2, rc = 0;
-    for (int q = 0; q < 4; q++)
-        rc |= emit_block(s, flat, level - 1, i + (q & 1) * half, j + (q >> 1) * half, m);
-    return rc;
+    double p[3];
+    corner(s, i, j, p);
+    return fabs(pl->n[0] * p[0] + pl->n[1] * p[1] + pl->n[2] * p[2] - pl->d) <= pl->tol;
 }
 
-#define MAX_LEVELS 16
+/* Cell (i, j) whole (both triangles kept), not yet emitted, and on pl. */
+static int cell_fits(const sheet *s, const unsigned char *done, const plane *pl, int i, int j)
+{
+    const int w = s->g->w - 1;
+    size_t c = (size_t)j * w + i;
+    return !done[c] && s->kept[c * 2] && s->kept[c * 2 + 1] && on_plane(s, pl, i, j) &&
+           on_plane(s, pl, i + 1, j) && on_plane(s, pl, i, j + 1) && on_plane(s, pl, i + 1, j + 1);
+}
+
+/* Emits the sheet: each flat run of whole cells on one plane as one quad
+ * (greedily, as wide as it goes, then as deep as the whole width goes), the
+ * other cells as their kept triangles. A plane seen by many pixels becomes
+ * a few quads, so that a wall costs its rays and its proof of no occlusion
+ * about what the scene's own wall costs. */
 static int emit_sheet(const sheet *s, mesh *m)
 {
     const int w = s->g->w - 1, h = s->g->h - 1;
-    int levels = 0;
-    while ((1 << levels) < w || (1 << levels) < h)
-        levels++;
-    if (levels >= MAX_LEVELS)
-        levels = MAX_LEVELS - 1;
-    unsigned char *flat[MAX_LEVELS] = {0};
+    unsigned char *done = calloc((size_t)w * h + 1, 1);
+    if (!done)
+        return -1;
     int rc = 0;
-    for (int l = 0; l <= levels && rc == 0; l++) {
-        int bw = (w >> l) + 1, bh = (h >> l) + 1;
-        flat[l] = calloc((size_t)bw * bh, 1);
-        if (!flat[l]) {
-            rc = -1;
-            break;
-        }
-        for (int bj = 0; bj < bh; bj++)
-            for (int bi = 0; bi < bw; bi++) {
-                int i = bi << l, j = bj << l, ok;
-                if (l == 0)
-                    ok = i < w && j < h && s->kept[((size_t)j * w + i) * 2] &&
-                         s->kept[((size_t)j * w + i) * 2 + 1];
-                else {
-                    int half = 1 << (l - 1), pb = (w >> (l - 1)) + 1;
-                    ok = 1;
-                    for (int q = 0; q < 4 && ok; q++) {
-                        int ci = (i + (q & 1) * half) >> (l - 1), cj = (j + (q >> 1) * half) >> (l - 1);
-                        ok = flat[l - 1][(size_t)cj * pb + ci];
-                    }
-                }
-                flat[l][(size_t)bj * bw + bi] = (unsigned char)(ok && block_plane(s, i, j, 1 << l));
+    for (int j = 0; j < h && rc == 0; j++)
+        for (int i = 0; i < w && rc == 0; i++) {
+            size_t c = (size_t)j * w + i;
+            if (done[c])
+                continue;
+            plane pl;
+            if (!cell_plane(s, i, j, &pl) || !cell_fits(s, done, &pl, i, j)) {
+                done[c] = 1;
+                if (s->kept[c * 2])
+                    rc |= push_tri(m, vid(s, i, j), vid(s, i + 1, j), vid(s, i + 1, j + 1));
+                if (s->kept[c * 2 + 1])
+                    rc |= push_tri(m, vid(s, i, j), vid(s, i + 1, j + 1), vid(s, i, j + 1));
+                continue;
             }
-    }
-    if (rc == 0)
-        rc = emit_block(s, flat, levels, 0, 0, m);
-    for (int l = 0; l <= levels; l++)
-        free(flat[l]);
+            int rw = 1, rh = 1;
+            while (i + rw < w && cell_fits(s, done, &pl, i + rw, j))
+                rw++;
+            for (int ok = 1; ok && j + rh < h; rh += ok)
+                for (int x = i; x < i + rw && ok; x++)
+                    ok = cell_fits(s, done, &pl, x, j + rh);
+            for (int y = j; y < j + rh; y++)
+                memset(&done[(size_t)y * w + i], 1, (size_t)rw);
+            rc |= push_quad(m, vid(s, i, j), vid(s, i + rw, j), vid(s, i + rw, j + rh),
+                            vid(s, i, j + rh));
+        }
+    free(done);
     return rc;
 }
 

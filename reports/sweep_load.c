@@ -266,9 +266,20 @@ void sweep_read_screen_space(const cJSON *v, rtao_ss_desc *ss, const char *file,
                 break;
             }
             double d;
-            if (list == 0 && cJSON_IsString(x) && strcmp(x->valuestring, "inf") == 0)
+            char *end = NULL;
+            if (list == 0 && cJSON_IsString(x) && strcmp(x->valuestring, "inf") == 0) {
                 ss->thickness[n++] = INFINITY;
-            else if (list == 0 && jsonout_get_number(x, 1e-12, 1e30, 0, file, w, &d, e))
+            } else if (list == 0 && cJSON_IsString(x) &&
+                       (d = strtod(x->valuestring, &end)) > 0 && isfinite(d) && end != x->valuestring &&
+                       strcmp(end, "r") == 0) {
+                /* A multiple of the view's radius: one setting for scenes of any scale. */
+                ss->thickness_per_radius |= 1u << n;
+                ss->thickness[n++] = d;
+            } else if (list == 0 && cJSON_IsString(x)) {
+                ao_error_add(e, AO_ERR_INPUT, "%s: %s: '%s' is not \"inf\", a number (scene "
+                             "units) or a multiple of the radius (\"0.5r\")", file, w,
+                             x->valuestring);
+            } else if (list == 0 && jsonout_get_number(x, 1e-12, 1e30, 0, file, w, &d, e))
                 ss->thickness[n++] = d;
             else if (list == 1 && jsonout_get_number(x, 0, RTAO_SS_MAX_GUARD, 0, file, w, &d, e))
                 ss->guard_band[n++] = d;
@@ -278,7 +289,9 @@ void sweep_read_screen_space(const cJSON *v, rtao_ss_desc *ss, const char *file,
         *(list == 0 ? &ss->thickness_count : list == 1 ? &ss->guard_band_count : &ss->layers_count) = n;
     }
     char why[256];
-    if (rtao_ss_check(ss, why, sizeof why) != 0)
+    rtao_ss_desc plain = *ss;
+    plain.thickness_per_radius = 0;
+    if (rtao_ss_check(&plain, why, sizeof why) != 0)
         ao_error_add(e, AO_ERR_INPUT, "%s: %s: %s", file, where, why);
 }
 
@@ -288,8 +301,13 @@ cJSON *sweep_screen_space_json(const rtao_ss_desc *ss)
     cJSON *t = cJSON_AddArrayToObject(o, "thickness"), *g = cJSON_AddArrayToObject(o, "guard_band"),
           *l = cJSON_AddArrayToObject(o, "layers");
     for (int k = 0; k < ss->thickness_count; k++)
+    {
+        char r[40];
+        snprintf(r, sizeof r, "%.17gr", ss->thickness[k]);
         cJSON_AddItemToArray(t, isinf(ss->thickness[k]) ? cJSON_CreateString("inf")
-                                                        : cJSON_CreateNumber(ss->thickness[k]));
+                                : ss->thickness_per_radius & (1u << k) ? cJSON_CreateString(r)
+                                                                       : cJSON_CreateNumber(ss->thickness[k]));
+    }
     for (int k = 0; k < ss->guard_band_count; k++)
         cJSON_AddItemToArray(g, cJSON_CreateNumber(ss->guard_band[k]));
     for (int k = 0; k < ss->layers_count; k++)

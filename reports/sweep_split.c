@@ -17,6 +17,11 @@ int sweep_reference_desc(const sweep_plan *p, int si, rtao_desc *rd, ao_error *e
     memset(rd, 0, sizeof *rd);
     rd->target_stderr = p->ref_stderr, rd->max_spp = p->ref_max_spp, rd->seed = p->ref_seed;
     rd->ss = p->ref_ss;
+    /* A thickness given per radius, in this view's scene units. */
+    for (int k = 0; k < rd->ss.thickness_count; k++)
+        if (rd->ss.thickness_per_radius & (1u << k))
+            rd->ss.thickness[k] *= p->scenes[si].ao_radius;
+    rd->ss.thickness_per_radius = 0;
     for (int i = 0; i < p->point_count; i++) {
         const sweep_point *q = &p->points[i];
         if (q->scene != si)

@@ -131,7 +131,7 @@ int sweep_scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx *
     /* The screen-space truth's variants: a reference without them (or with
      * others) is another entry. */
     if (len < (int)sizeof key - 1)
-        rtao_ss_flags(&p->ref_ss, key + len, (int)sizeof key - len);
+        rtao_ss_flags(&c->rd.ss, key + len, (int)sizeof key - len);
     h = scene_hash_bytes(h, key, strlen(key));
     snprintf(c->ref_path, sizeof c->ref_path, "%s/ref-%s-%016llx.exr", cache, sc->name,
              (unsigned long long)h);

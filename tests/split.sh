@@ -35,11 +35,14 @@ cat > "$tmp/toy.json" <<EOF
  "ssao": {"kernel": [8, 20], "noise": [4], "blur": [4], "bias": [0.025, 0.1], "repeat": 1,
           "method": ["ssao", "gtao"], "gtao": {"slices": [2], "falloff": [0.615, 0.1]}},
  "reference": {"stderr": 0.05, "max_spp": 64,
-               "screen_space": {"thickness": ["inf", 0.1], "guard_band": [0, 10], "layers": [1, 2]}},
+               "screen_space": {"thickness": ["0.5r", "inf"], "guard_band": [0, 10], "layers": [1, 2]}},
  "converged": {"kernel": 64}}
 EOF
 "$bin" sweep "$tmp/toy.json" -o "$tmp/s" > /dev/null 2> "$tmp/s.err" && ok || bad "sweep: $(cat "$tmp/s.err")"
 [ -s "$tmp/s/points/room/reference.exr" ] && ok || bad "sweep: no reference copy beside the points"
+# "0.5r": half the view's radius (the room's 0.5), in its scene units.
+oiiotool --info -v "$tmp/s/points/room/reference.exr" | grep -q 'ssaoval.screen_space: "ss_t0.25_g0_l1: thickness 0.25' \
+  && ok || bad "a thickness per radius is not the view's: $(oiiotool --info -v "$tmp/s/points/room/reference.exr" | grep screen_space:)"
 
 python3 - "$tmp/s/results.json" <<'PY' && ok || bad "twins and split: see above"
 import json, math, sys
@@ -109,6 +112,9 @@ PY
 # Bad screen_space in a sweep file: one line naming the key.
 sed 's/"layers": \[1, 2\]/"layers": [1, 3]/' "$tmp/toy.json" > "$tmp/bad.json"
 expect_error "reference.screen_space.layers[1]" "$tmp/bad" "$bin" sweep "$tmp/bad.json" -o "$tmp/bad"
-sed 's/"thickness": \["inf", 0.1\]/"thick": [1]/' "$tmp/toy.json" > "$tmp/bad2.json"
+sed 's/"thickness": \["0.5r", "inf"\]/"thick": [1]/' "$tmp/toy.json" > "$tmp/bad2.json"
 expect_error "reference.screen_space" "$tmp/bad2" "$bin" sweep "$tmp/bad2.json" -o "$tmp/bad2"
+sed 's/"0.5r"/"0.5m"/' "$tmp/toy.json" > "$tmp/bad3.json"
+expect_error "'0.5m' is not \"inf\", a number (scene units) or a multiple of the radius" "$tmp/bad3" \
+  "$bin" sweep "$tmp/bad3.json" -o "$tmp/bad3"
 finish
