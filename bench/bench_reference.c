@@ -17,7 +17,7 @@
  * The machine is shared and noisy: each pair is run alternately, best of N,
  * and only ratios are compared. Nothing here asserts a time.
  *
- *   bench_reference [--scenes DIR] [--size WxH] [--spp N] [--rounds N] [--json OUT]
+ *   bench_reference [--scenes DIR] [--size WxH] [--spp N] [--rounds N] [--json OUT] [--part K]
  */
 #include <embree3/rtcore.h>
 #include <math.h>
@@ -340,6 +340,19 @@ static int load(const char *dir, const char *name, int w, int h, scene **s, came
     return 1;
 }
 
+/* A bundled scene, its camera and its BVH (NULL when any fails). */
+static rtao_scene *load_traced(const char *dir, const char *name, int w, int h, int threads,
+                               scene **s, camera *cam)
+{
+    if (!load(dir, name, w, h, s, cam))
+        return NULL;
+    ao_error err = {0};
+    rtao_scene *rs = rtao_scene_create(*s, threads, &err);
+    if (!rs)
+        fprintf(stderr, "%s: %s\n", name, err.msg);
+    return rs;
+}
+
 static double scene_radius(const scene *s)
 {
     return s->defaults.has_ao_radius ? s->defaults.ao_radius
@@ -530,10 +543,7 @@ static int part4(const char *dir, int w, int h, int spp, int rounds, int threads
     for (size_t si = 0; si < sizeof SCENES / sizeof *SCENES; si++) {
         scene *s;
         camera cam;
-        if (!load(dir, SCENES[si], w, h, &s, &cam))
-            return 1;
-        ao_error err = {0};
-        rtao_scene *rs = rtao_scene_create(s, threads, &err);
+        rtao_scene *rs = load_traced(dir, SCENES[si], w, h, threads, &s, &cam);
         if (!rs)
             return 1;
         rtao_desc with = {.radii = {scene_radius(s)}, .radius_count = 1, .spp = spp,
@@ -643,10 +653,7 @@ static int part6(const char *dir, int w, int h, int spp, int rounds, int threads
     for (size_t si = 0; si < sizeof SCENES / sizeof *SCENES; si++) {
         scene *s;
         camera cam;
-        if (!load(dir, SCENES[si], w, h, &s, &cam))
-            return 1;
-        ao_error err = {0};
-        rtao_scene *rs = rtao_scene_create(s, threads, &err);
+        rtao_scene *rs = load_traced(dir, SCENES[si], w, h, threads, &s, &cam);
         if (!rs)
             return 1;
         double best[2][2] = {{INFINITY, INFINITY}, {INFINITY, INFINITY}}; /* [proof off][with H] */
@@ -676,7 +683,7 @@ static int part6(const char *dir, int w, int h, int spp, int rounds, int threads
 int main(int argc, char **argv)
 {
     const char *dir = SSAOVAL_SCENES_DIR, *json_path = NULL;
-    int w = 160, h = 90, spp = 256, rounds = 3;
+    int w = 160, h = 90, spp = 256, rounds = 3, only = 0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--scenes") && i + 1 < argc)
             dir = argv[++i];
@@ -688,9 +695,11 @@ int main(int argc, char **argv)
             rounds = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--json") && i + 1 < argc)
             json_path = argv[++i];
+        else if (!strcmp(argv[i], "--part") && i + 1 < argc)
+            only = atoi(argv[++i]);
         else {
             fprintf(stderr, "usage: %s [--scenes DIR] [--size WxH] [--spp N] [--rounds N] "
-                            "[--json OUT]\n", argv[0]);
+                            "[--json OUT] [--part K]\n", argv[0]);
             return 2;
         }
     }
@@ -703,7 +712,7 @@ int main(int argc, char **argv)
     int (*const parts[])(const char *, int, int, int, int, int, bench_report *) = {
         part1, part2, part3, part4, part5, part6};
     for (size_t k = 0; k < sizeof parts / sizeof *parts; k++)
-        if (parts[k](dir, w, h, spp, rounds, threads, &rep) != 0)
+        if ((only <= 0 || (size_t)only == k + 1) && parts[k](dir, w, h, spp, rounds, threads, &rep) != 0)
             return 1;
     return bench_report_end(&rep, json_path) ? 0 : 1;
 }

@@ -209,52 +209,44 @@ static void print_table(const metric_result *mr, const char *tp)
 }
 
 /* The screen-space truth's variants in a reference, by their channel
- * prefixes in its header ("ss_tinf_g0_l1: ...; ss_tinf_g10_l1: ..."):
+ * prefixes in its header ("H0: thickness inf, guard band 0%, layers 1;
+ * H1: ..."):
  * the primary (the first), the widest guard band with the primary's
  * thickness and layers, and that with two layers. */
 static void screen_channels(const image *r, const char *ch, const float *out[3])
 {
     out[0] = out[1] = out[2] = NULL;
     const char *list = image_get_meta(r, META_SCREEN_SPACE);
-    char first[64] = "", name[96];
-    double t0 = 0, g0 = 0, gbest = -1;
-    int l0 = 0, have_t0 = 0;
-    for (const char *q = list; q && *q;) {
-        char v[64];
-        int n = 0;
-        if (sscanf(q, " %63[^:]%n", v, &n) != 1)
+    enum { MAX = 64 };
+    int idx[MAX], layers[MAX], n = 0;
+    char thick[MAX][32];
+    double guard[MAX];
+    for (const char *q = list; q && *q && n < MAX;) {
+        int used = 0;
+        if (sscanf(q, " H%d: thickness %31[^,], guard band %lf%%, layers %d%n", &idx[n], thick[n],
+                   &guard[n], &layers[n], &used) != 4)
             break;
-        char ts[32];
-        double g;
-        int l;
-        if (sscanf(v, "ss_t%31[^_]_g%lf_l%d", ts, &g, &l) == 3) {
-            double t = strcmp(ts, "inf") == 0 ? INFINITY : atof(ts);
-            if (!first[0]) {
-                snprintf(first, sizeof first, "%s", v);
-                t0 = t, g0 = g, l0 = l, have_t0 = 1, gbest = g;
-            } else if (have_t0 && t == t0 && l == l0 && g > gbest) {
-                gbest = g;
-            }
-        }
-        const char *semi = strchr(q + n, ';');
+        n++;
+        const char *semi = strchr(q + used, ';');
         q = semi ? semi + 1 : NULL;
     }
-    if (!first[0])
+    if (n == 0)
         return;
-    snprintf(name, sizeof name, "%s.%s", first, ch);
-    out[0] = image_channel(r, name);
-    char tn[32];
-    if (isinf(t0))
-        snprintf(tn, sizeof tn, "inf");
-    else
-        snprintf(tn, sizeof tn, "%g", t0);
-    if (gbest > g0) {
-        snprintf(name, sizeof name, "ss_t%s_g%g_l%d.%s", tn, gbest, l0, ch);
-        out[1] = image_channel(r, name);
-    }
-    if (l0 == 1) {
-        snprintf(name, sizeof name, "ss_t%s_g%g_l2.%s", tn, gbest, ch);
-        out[2] = image_channel(r, name);
+    /* The primary is the first; the others share its thickness. */
+    int best_g = 0, layered = -1;
+    for (int k = 1; k < n; k++)
+        if (strcmp(thick[k], thick[0]) == 0 && layers[k] == layers[0] && guard[k] > guard[best_g])
+            best_g = k;
+    for (int k = 1; k < n && layers[0] == 1; k++)
+        if (strcmp(thick[k], thick[0]) == 0 && layers[k] == 2 && guard[k] == guard[best_g])
+            layered = k;
+    char name[96];
+    const int pick[3] = {0, best_g != 0 ? best_g : -1, layered};
+    for (int k = 0; k < 3; k++) {
+        if (pick[k] < 0)
+            continue;
+        snprintf(name, sizeof name, "H%d.%s", idx[pick[k]], ch);
+        out[k] = image_channel(r, name);
     }
 }
 

@@ -818,8 +818,8 @@ static void describe_ss(image *img, const rtao_ss_variant *vs, int nv, const rta
     int n = 0;
     buf[0] = '\0';
     for (int v = 0; v < nv && n >= 0 && n < (int)sizeof buf; v++) {
-        char name[64], thick[32];
-        rtao_ss_name(&vs[v], name);
+        char name[16], thick[32];
+        rtao_ss_name(v, name);
         if (isinf(vs[v].thickness))
             snprintf(thick, sizeof thick, "inf");
         else

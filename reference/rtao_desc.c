@@ -83,19 +83,25 @@ int rtao_ss_variants(const rtao_desc *d, rtao_ss_variant out[RTAO_SS_MAX_VARIANT
     return n;
 }
 
-void rtao_ss_name(const rtao_ss_variant *v, char name[64])
+void rtao_ss_name(int i, char name[16])
 {
-    if (isinf(v->thickness))
-        snprintf(name, 64, "ss_tinf_g%g_l%d", v->guard_band, v->layers);
-    else
-        snprintf(name, 64, "ss_t%g_g%g_l%d", v->thickness, v->guard_band, v->layers);
+    snprintf(name, 16, "H%d", i);
 }
 
 void rtao_ss_channel_names(const rtao_desc *d, const rtao_ss_variant *v, int i, char ao[96],
                            char se[96])
 {
-    char name[64], a[64], s[64];
-    rtao_ss_name(v, name);
+    char name[16], a[64], s[64];
+    rtao_desc r = rtao_desc_resolve(*d);
+    rtao_ss_variant all[RTAO_SS_MAX_VARIANTS];
+    int n = rtao_ss_variants(&r, all), k = 0;
+    while (k < n && !(all[k].thickness == v->thickness && all[k].guard_band == v->guard_band &&
+                      all[k].layers == v->layers))
+        k++;
+    ao[0] = se[0] = '\0';
+    if (k == n)
+        return;
+    rtao_ss_name(k, name);
     rtao_channel_names(d, i, a, s);
     snprintf(ao, 96, "%s.%s", name, a);
     snprintf(se, 96, "%s.%s", name, s);

@@ -91,11 +91,13 @@ void rtao_desc_flags(const rtao_desc *d, char *buf, int size);
  * (thickness-major, then guard band, then layers); returns their count (0
  * when off). */
 int rtao_ss_variants(const rtao_desc *d, rtao_ss_variant out[RTAO_SS_MAX_VARIANTS]);
-/* A variant's name, the prefix of its channels: "ss_tinf_g0_l1",
- * "ss_t0.05_g10_l2". */
-void rtao_ss_name(const rtao_ss_variant *v, char name[64]);
-/* The channel names of variant v at radius i: "ss_tinf_g0_l1.ao",
- * "ss_tinf_g0_l1.stderr" (".ao_r0.5" with several radii). */
+/* Variant i's name, the prefix of its channels: "H0", "H1", ... in the
+ * order of rtao_ss_variants (EXR channel names hold 31 characters: a name
+ * that spelled out the settings would not fit beside a radius); the
+ * header's ssaoval.screen_space says what each is. */
+void rtao_ss_name(int i, char name[16]);
+/* The channel names of variant v at radius i: "H0.ao", "H0.stderr"
+ * (".ao_r0.5" with several radii); "" when v is not one of d's. */
 void rtao_ss_channel_names(const rtao_desc *d, const rtao_ss_variant *v, int i, char ao[96],
                            char se[96]);
 /* The flags that ask for these variants again (" --thickness inf,0.05

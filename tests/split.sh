@@ -15,10 +15,10 @@ bin=$1 root=$2
 "$bin" reference "$root/scenes/bundled/corner.gltf" --size 48x27 --spp 32 -o "$tmp/t.exr" \
   > /dev/null 2>&1 || bad "reference failed"
 info=$(oiiotool --info -v "$tmp/h.exr")
-for ch in ss_tinf_g0_l1.ao ss_tinf_g10_l1.ao ss_tinf_g0_l2.stderr ss_tinf_g10_l2.ao; do
+for ch in H0.ao H1.ao H1.stderr H2.ao H3.ao H3.stderr; do
   echo "$info" | grep -q "$ch" && ok || bad "reference: no channel $ch"
 done
-echo "$info" | grep -q 'ssaoval.screen_space: "ss_tinf_g0_l1: thickness inf, guard band 0%' && ok \
+echo "$info" | grep -q 'ssaoval.screen_space: "H0: thickness inf, guard band 0%, layers 1; H1: thickness inf, guard band 0%, layers 2; H2: thickness inf, guard band 10%, layers 1; H3' && ok \
   || bad "reference: the header does not name the variants"
 oiiotool "$tmp/h.exr" --ch ao "$tmp/t.exr" --ch ao --diff > /dev/null 2>&1 && ok \
   || bad "reference: T's channel changed with the screen-space truth asked for"
@@ -41,7 +41,7 @@ EOF
 "$bin" sweep "$tmp/toy.json" -o "$tmp/s" > /dev/null 2> "$tmp/s.err" && ok || bad "sweep: $(cat "$tmp/s.err")"
 [ -s "$tmp/s/points/room/reference.exr" ] && ok || bad "sweep: no reference copy beside the points"
 # "0.5r": half the view's radius (the room's 0.5), in its scene units.
-oiiotool --info -v "$tmp/s/points/room/reference.exr" | grep -q 'ssaoval.screen_space: "ss_t0.25_g0_l1: thickness 0.25' \
+oiiotool --info -v "$tmp/s/points/room/reference.exr" | grep -q 'ssaoval.screen_space: "H0: thickness 0.25, guard band 0%, layers 1' \
   && ok || bad "a thickness per radius is not the view's: $(oiiotool --info -v "$tmp/s/points/room/reference.exr" | grep screen_space:)"
 
 python3 - "$tmp/s/results.json" <<'PY' && ok || bad "twins and split: see above"

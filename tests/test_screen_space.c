@@ -132,8 +132,7 @@ static void test_box_inside(void)
     image *img = render(s, &cam, d);
     in_frame_ctx c = {&cam, s, 0.6};
     if (img) {
-        agreement r = agree(img, s, &cam, "ss_tinf_g0_l1.ao", "ss_tinf_g0_l1.stderr", "ao",
-                            "stderr", ball_in_frame, &c);
+        agreement r = agree(img, s, &cam, "H0.ao", "H0.stderr", "ao", "stderr", ball_in_frame, &c);
         check_agree("box, from inside: H = T", r, 8, 1500);
     }
     image_destroy(img);
@@ -183,15 +182,16 @@ static void test_wall_off_frame(void)
         wall_at_ctx c = {{R, 0}, x0};
         result t = compare(img, s, &cam, "ao", "stderr", wall_at_ao, &c);
         check_result("wall off frame: T follows the closed form", t, 200);
-        result h = compare(img, s, &cam, "ss_tinf_g0_l1.ao", "ss_tinf_g0_l1.stderr", one_ao, NULL);
+        /* H0: no guard band; H1: 50%. */
+        result h = compare(img, s, &cam, "H0.ao", "H0.stderr", one_ao, NULL);
         CHECK(h.exact_pixels == 64 * 64 && h.exact_bad == 0,
               "wall off frame: H = 1, proven, at every pixel (%d exact, %d wrong)", h.exact_pixels,
               h.exact_bad);
-        agreement r = agree(img, s, &cam, "ss_tinf_g50_l1.ao", "ss_tinf_g50_l1.stderr", "ao",
-                            "stderr", floor_near_wall, NULL);
+        agreement r = agree(img, s, &cam, "H1.ao", "H1.stderr", "ao", "stderr", floor_near_wall,
+                            NULL);
         check_agree("wall off frame, guard band 50%: H = T", r, 8, 200);
-        agreement r0 = agree(img, s, &cam, "ss_tinf_g0_l1.ao", "ss_tinf_g0_l1.stderr", "ao",
-                             "stderr", floor_near_wall, NULL);
+        agreement r0 = agree(img, s, &cam, "H0.ao", "H0.stderr", "ao", "stderr", floor_near_wall,
+                             NULL);
         CHECK(r0.mean_diff > 0.05, "wall off frame: H without a guard band is brighter than T by "
               "%.3f on the floor near the edge", r0.mean_diff);
     }
@@ -233,8 +233,9 @@ static void test_floating_plate(void)
     image *img = render(s, &cam, d);
     if (img) {
         double half = 0.6;
-        agreement inf1 = agree(img, s, &cam, "ss_tinf_g0_l1.ao", "ss_tinf_g0_l1.stderr", "ao",
-                               "stderr", floor_beside_plate, &half);
+        /* H0: inf, 1 layer; H1: inf, 2 layers; H2: the thin shell. */
+        agreement inf1 = agree(img, s, &cam, "H0.ao", "H0.stderr", "ao", "stderr",
+                               floor_beside_plate, &half);
         /* H is never brighter: what it holds is the scene's, and more. */
         double p4 = rtao_t_tail(4, 7);
         CHECK(inf1.beyond4 - inf1.darker4 <= allowance(inf1.pixels, p4),
@@ -252,8 +253,8 @@ static void test_floating_plate(void)
         check_agree("plate, a shell thinner than the gap: H = T",
                     agree(img, s, &cam, an, sn, "ao", "stderr", NULL, NULL), 8, 3000);
         check_agree("plate, thickness inf, 2 layers: H = T",
-                    agree(img, s, &cam, "ss_tinf_g0_l2.ao", "ss_tinf_g0_l2.stderr", "ao",
-                          "stderr", NULL, NULL), 8, 3000);
+                    agree(img, s, &cam, "H1.ao", "H1.stderr", "ao", "stderr", NULL, NULL), 8,
+                    3000);
     }
     image_destroy(img);
     scene_destroy(s);
