@@ -99,7 +99,8 @@ static void split_sentence(FILE *f, const sweep_plan *p, const report_scene *s)
     if (isfinite(g))
         fprintf(f, " A %g%% guard band takes the screen-space term to %.3f", widest_guard(&p->ref_ss), g);
     if (isfinite(l))
-        fprintf(f, "%s a second layer to %.3f", isfinite(g) ? "," : " A second layer takes it to", l);
+        fprintf(f, "%s %.3f", isfinite(g) ? ", the guard band and a second layer to"
+                                          : " A second layer takes it to", l);
     if (isfinite(g) || isfinite(l))
         fputs(".", f);
     fputs("</p>\n", f);
@@ -119,13 +120,13 @@ static void split_bar(FILE *f, const report_row *r, double scale, int y)
     double x = 0;
     for (int k = 0; k < 3; k++) {
         double len = isfinite(parts[k]) ? parts[k] * parts[k] * scale * w : 0;
-        fprintf(f, "<rect x=\"%.1f\" y=\"%d\" width=\"%.1f\" height=\"12\" fill=\"%s\"/>", 230 + x,
+        fprintf(f, "<rect x=\"%.1f\" y=\"%d\" width=\"%.1f\" height=\"12\" fill=\"%s\"/>", 305 + x,
                 y, len, colour[k]);
         x += len;
     }
     fprintf(f, "<line x1=\"%.1f\" x2=\"%.1f\" y1=\"%d\" y2=\"%d\" stroke=\"black\" "
-               "stroke-width=\"2\"/>", 230 + r->rmse * r->rmse * scale * w,
-            230 + r->rmse * r->rmse * scale * w, y - 2, y + 14);
+               "stroke-width=\"2\"/>", 305 + r->rmse * r->rmse * scale * w,
+            305 + r->rmse * r->rmse * scale * w, y - 2, y + 14);
 }
 
 void report_split_section(FILE *f, const sweep_plan *p, const report_scene *s)
@@ -150,22 +151,21 @@ void report_split_section(FILE *f, const sweep_plan *p, const report_scene *s)
     if (!(most > 0))
         return;
     int h = 18 * n + 30;
-    fprintf(f, "<svg class=\"splitbars\" width=\"840\" height=\"%d\" role=\"img\" "
+    fprintf(f, "<svg class=\"splitbars\" width=\"920\" height=\"%d\" role=\"img\" "
                "aria-label=\"error split\">", h);
     for (int i = 0; i < n; i++) {
         int y = 8 + 18 * i;
-        fprintf(f, "<text x=\"225\" y=\"%d\" text-anchor=\"end\" font-size=\"11\">", y + 10);
+        fprintf(f, "<text x=\"300\" y=\"%d\" text-anchor=\"end\" font-size=\"11\">", y + 10);
         esc_html(f, rows[i]->pt->id);
         fputs("</text>", f);
         split_bar(f, rows[i], 1 / most, y);
-        fprintf(f, "<text x=\"596\" y=\"%d\" font-size=\"10\">rmse %.3f, cross %+.0f%%</text>",
+        fprintf(f, "<text x=\"672\" y=\"%d\" font-size=\"10\">rmse %.3f, cross %+.0f%%</text>",
                 y + 10, rows[i]->rmse, 100 * split_num(rows[i], "cross_share"));
     }
-    fprintf(f, "<text x=\"230\" y=\"%d\" font-size=\"10\"><tspan fill=\"#ee8866\">&#9632; "
-               "sampling</tspan> <tspan fill=\"#4477aa\">&#9632; estimator (method without "
-               "a screen-space truth)</tspan> <tspan fill=\"#44aa99\">&#9632; screen space</tspan> "
-               "| the error's own mean square; each bar its terms' mean squares</text></svg>\n",
-            h - 6);
+    fprintf(f, "<text x=\"305\" y=\"%d\" font-size=\"10\">mean squares: <tspan "
+               "fill=\"#ee8866\">&#9632; sampling</tspan> <tspan fill=\"#4477aa\">&#9632; "
+               "estimator (or method)</tspan> <tspan fill=\"#44aa99\">&#9632; screen space</tspan>"
+               "; | the error's own (the cross terms are the gap)</text></svg>\n", h - 6);
     /* The numbers behind the bars. */
     fputs("<table class=\"split\"><tr><th>setting</th><th>rmse</th><th>sampling rmse, bias</th>"
           "<th>estimator</th><th>screen space</th><th>off screen</th><th>hidden</th>"
