@@ -331,7 +331,7 @@ static void point_section(FILE *f, const char *dir, const report_scene *s, const
         {"sampling", "sampling: this setting - its converged twin"},
         {"estimator", "estimator: the converged twin - the screen-space truth"},
         {"screen", "screen space: the screen-space truth - the truth"}};
-    for (int t = 0; k == 0 && t < 3; t++) {
+    for (int t = 0; t < 3; t++) {
         char file[1600], stem[200];
         snprintf(stem, sizeof stem, "-split-%s.png", terms[t][0]);
         report_file_url(img, sizeof img, s->stem, r->pt->id, stem);
@@ -603,6 +603,8 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
             rc = report_point_images(dir, p, s, &s->rows[s->def], err);
         if (rc == 0 && s->def >= 0)
             rc = report_split_maps(dir, p, s, &s->rows[s->def], err);
+        if (rc == 0 && s->best >= 0 && s->best != s->def)
+            rc = report_split_maps(dir, p, s, &s->rows[s->best], err);
         if (rc == 0 && s->best >= 0 && s->best != s->def)
             rc = report_point_images(dir, p, s, &s->rows[s->best], err);
         if (rc == 0)
