@@ -250,6 +250,29 @@ static void screen_channels(const image *r, const char *ch, const float *out[3])
     }
 }
 
+/* Is c (by its header) a converged twin of t: the same method, no
+ * rotation, no blur? Images without ssaoval's headers pass; 0 with err
+ * naming the key otherwise. */
+static int twin_of(const image *t, const image *c, const char *cp, ao_error *err)
+{
+    const char *tm = image_get_meta(t, META_METHOD), *cm = image_get_meta(c, META_METHOD);
+    if (tm && cm && strcmp(tm, cm) != 0) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: %s is %s, the test's %s: not its twin; --force "
+                     "splits anyway", cp, META_METHOD, cm, tm);
+        return 0;
+    }
+    static const char *const off[] = {META_NOISE, META_BLUR};
+    for (int k = 0; k < 2; k++) {
+        const char *v = image_get_meta(c, off[k]);
+        if (v && strcmp(v, "off") != 0) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: %s is %s: a converged twin has none; --force "
+                         "splits anyway", cp, off[k], v);
+            return 0;
+        }
+    }
+    return 1;
+}
+
 /* The error split of TEST against its twin and the reference, on the
  * pixels the comparison scored; printed, and kept for the JSON. */
 static int compare_split(const metric_images *in, const metric_desc *md, const image *t,
@@ -267,6 +290,8 @@ static int compare_split(const metric_images *in, const metric_desc *md, const i
         ao_error_set(err, AO_ERR_INPUT, "--twin %s: not an AO image (channel ao) of %s's size",
                      twin_path, tp);
     } else if (same_provenance(t, tp, c, twin_path, &perr) != 0 && !force) {
+        ao_error_set(err, perr.code, "--twin: %s", perr.msg);
+    } else if (!twin_of(t, c, twin_path, &perr) && !force) {
         ao_error_set(err, perr.code, "--twin: %s", perr.msg);
     } else if (!(valid = malloc((size_t)in->width * in->height)) ||
                metric_valid_map(in, md, valid) != 0) {

@@ -67,8 +67,18 @@ int sweep_reference_is(const sweep_plan *p, int si, const image *ref, char *why,
     else if (!flags || strcmp(flags, want) != 0)
         snprintf(why, size, "its settings '%s', not the plan's '%s'", flags ? flags : "(none)",
                  want);
-    else
-        return 0;
+    else {
+        /* Its pixels as the cache wrote them: a copy edited with its
+         * headers kept splits nothing. */
+        const char *ph = image_get_meta(ref, META_PIXELS_HASH);
+        char pixels[17];
+        image_pixels_hash(ref, pixels);
+        if (!ph || strcmp(ph, pixels) != 0)
+            snprintf(why, size, "its pixels are not those it was written with (pixels hash %s, "
+                     "recorded %s)", pixels, ph ? ph : "none");
+        else
+            return 0;
+    }
     return -1;
 }
 

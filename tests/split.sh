@@ -93,6 +93,9 @@ PY
 expect_error "--twin" "" "$bin" compare "$p/gtao-sl4-st4-rs1-n4-b4-f0.1.exr" "$p/reference.exr" \
   --twin "$tmp/t.exr"
 
+expect_error "a converged twin has none" "$tmp/c2.json" "$bin" compare "$p/gtao-sl4-st4-rs1-n4-b4-f0.1.exr" \
+  "$p/reference.exr" --twin "$p/gtao-sl4-st4-rs1-n4-b4-f0.615.exr" --json "$tmp/c2.json"
+
 # A gate may limit each term.
 printf '{"gates": [{"select": {"is_default": true}, "max": {"screen_rmse": 1e-6}}]}' > "$tmp/g.json"
 out=$("$bin" gate "$tmp/g.json" "$tmp/s" 2>&1); rc=$?
@@ -106,6 +109,17 @@ python3 - "$tmp/x/results.json" <<'PY' && ok || bad "a foreign reference copy wa
 import json, sys
 d = json.load(open(sys.argv[1]))
 sys.exit(0 if d.get("references_refused") == 1 and "size" in d.get("first_reference_refused", "")
+         and all("estimator_rmse" not in r["error_split"] for r in d["rows"]) else 1)
+PY
+
+# Nor does a copy whose pixels were edited with its headers kept.
+cp -r "$tmp/s" "$tmp/y"
+oiiotool "$tmp/y/points/room/reference.exr" --mulc 0.5 -o "$tmp/y/points/room/reference.exr"
+"$bin" sweep "$tmp/toy.json" -o "$tmp/y" --resume > /dev/null 2>&1
+python3 - "$tmp/y/results.json" <<'PY' && ok || bad "an edited reference copy was used to split"
+import json, sys
+d = json.load(open(sys.argv[1]))
+sys.exit(0 if d.get("references_refused") == 1 and "pixels" in d.get("first_reference_refused", "")
          and all("estimator_rmse" not in r["error_split"] for r in d["rows"]) else 1)
 PY
 
