@@ -196,7 +196,7 @@ void rtao_hit_point(const rtao_scene *rs, const struct RTCRayHit *rh, double p[3
 }
 
 /* Face normal of a scene triangle, in double for accuracy, normalised. */
-static void triangle_normal(const scene *s, uint32_t tri, double n[3])
+void rtao_triangle_normal(const scene *s, uint32_t tri, double n[3])
 {
     const uint32_t *t = &s->indices[(size_t)tri * 3];
     const float *a = &s->positions[(size_t)t[0] * 3], *b = &s->positions[(size_t)t[1] * 3],
@@ -248,7 +248,7 @@ static int primary_hit(render_job *job, int x, int y, pixel_hit *h, worker_stats
     }
     uint32_t tri = rs->tri_map[rh.hit.primID];
     double n[3];
-    triangle_normal(s, tri, n);
+    rtao_triangle_normal(s, tri, n);
     if (n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2] > 0)
         n[0] = -n[0], n[1] = -n[1], n[2] = -n[2];
     /* The hit point from barycentrics: more accurate than org + t * dir. */
@@ -690,7 +690,7 @@ double rtao_cast(const rtao_scene *rs, const double org[3], const double dir[3],
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
         return INFINITY;
     double n[3];
-    triangle_normal(rs->src, rs->tri_map[rh.hit.primID], n);
+    rtao_triangle_normal(rs->src, rs->tri_map[rh.hit.primID], n);
     if (back)
         *back = n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2] > 0;
     return rh.ray.tfar;

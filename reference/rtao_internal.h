@@ -26,6 +26,8 @@ void rtao_first_hit(const rtao_scene *rs, const double org[3], const double dir[
 /* The point a hit found, from its barycentrics in double (more accurate
  * than org + t * dir). */
 void rtao_hit_point(const rtao_scene *rs, const struct RTCRayHit *rh, double p[3]);
+/* A scene triangle's unit normal by its winding, (b - a) x (c - a). */
+void rtao_triangle_normal(const scene *s, uint32_t tri, double n[3]);
 
 /* What a depth buffer of a view holds, as triangles Embree casts the AO rays
  * against (rtao_screen.c; reference/README.md, "The screen-space truth"). */

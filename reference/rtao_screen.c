@@ -13,7 +13,8 @@
  * - a shell (a finite thickness t): the quads of one surface (neighbours
  *   joined where the surface between them is continuous), the same
  *   triangles t further along each sample's camera ray, and walls where a
- *   shell ends;
+ *   shell ends; with two layers, an object whose back is the second layer
+ *   is a shell exactly its depth, and that back has none (shell_depth);
  * - a sheet (thickness inf, a layer in front of the deepest): one
  *   surface's quads alone. A second layer behind it shows that the space
  *   between is free (a ray meeting a surface's front behind another went
@@ -33,6 +34,7 @@ typedef struct grid {
     int layers;
     double *p;         /* [(j * w + i) * layers + k][3] hit points */
     double *z;         /* view depth of each; 0 = no surface */
+    unsigned char *back; /* 1: the camera ray meets that surface's back (by its winding) */
     uint64_t rays;
 } grid;
 
@@ -44,10 +46,12 @@ typedef struct mesh {
 
 /* The first `layers` surfaces along the camera ray through screen point
  * (px, py) of the frame (outside [0, w) x [0, h) in the guard band): their
- * points and view depths; returns how many there are. The next layer is
- * looked for a little beyond the last (2^-14 of its distance), so that a
- * triangle's neighbour at the same edge is not a layer of its own. */
-static int layer_hits(grid *g, double px, double py, int layers, double p[][3], double z[])
+ * points, view depths and (back, may be NULL) whether the ray meets each
+ * from behind; returns how many there are. The next layer is looked for a
+ * little beyond the last (2^-14 of its distance), so that a triangle's
+ * neighbour at the same edge is not a layer of its own. */
+static int layer_hits(grid *g, double px, double py, int layers, double p[][3], double z[],
+                      unsigned char *back)
 {
     double org[3], dir[3];
     camera_ray(g->cam, px, py, org, dir);
@@ -61,6 +65,11 @@ static int layer_hits(grid *g, double px, double py, int layers, double p[][3], 
             break;
         rtao_hit_point(g->rs, &rh, p[m]);
         z[m] = camera_view_depth(g->cam, p[m]);
+        if (back) {
+            double n[3];
+            rtao_triangle_normal(g->rs->src, g->rs->tri_map[rh.hit.primID], n);
+            back[m] = n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2] > 0;
+        }
         tnear = rh.ray.tfar * (1.0 + 0x1p-14);
     }
     return m;
@@ -88,7 +97,7 @@ static int joined(grid *g, int ia, int ja, int ib, int jb, int k)
     for (int q = 1; q < 4; q++) {
         double p[2][3], z[2], f = q / 4.0;
         double px = ia + f * (ib - ia) - g->gx + 0.5, py = ja + f * (jb - ja) - g->gy + 0.5;
-        if (layer_hits(g, px, py, k + 1, p, z) <= k)
+        if (layer_hits(g, px, py, k + 1, p, z, NULL) <= k)
             return 0;
         memcpy(path[q], p[k], sizeof path[q]);
     }
@@ -374,6 +383,21 @@ static double *far_depths(const grid *g, double rmax, double zfar)
     return a;
 }
 
+/* The view depth of sample s's shell at layer k (thickness t). With a
+ * second layer held, a surface whose next layer the camera ray meets from
+ * behind is an object whose back that is: its shell is exactly as deep as
+ * the object; a layer met from behind closes the object in front of it and
+ * has no shell of its own (behind a back lies the outside). One layer, or
+ * a front behind a front, keeps t. */
+static double shell_depth(const grid *g, size_t s, int k, double t)
+{
+    if (k + 1 < g->layers && g->z[s + 1] > 0 && g->back[s + 1])
+        return g->z[s + 1] - g->z[s];
+    if (k > 0 && g->back[s])
+        return 0;
+    return t;
+}
+
 void rtao_heightfield_release(rtao_heightfield *hf)
 {
     if (hf->bvh)
@@ -394,20 +418,21 @@ int rtao_heightfield_build(const rtao_scene *rs, const camera *cam, const rtao_s
     size_t ns = (size_t)g.w * g.h * g.layers, cells = (size_t)g.w * g.h;
     g.p = calloc(ns, sizeof(double[3]));
     g.z = calloc(ns, sizeof(double));
+    g.back = calloc(ns, 1);
     mesh m = {0};
     double *reach = NULL;
     /* Vertices: front points, back points, far points. */
     vert_ids vi = {.g = &g, .back_base = (uint32_t)ns, .far_base = (uint32_t)(2 * ns)};
     size_t nv = 2 * ns + cells;
     hf->pos = calloc(nv * 3 + 1, sizeof(float));
-    if (!g.p || !g.z || !hf->pos || nv >= UINT32_MAX)
+    if (!g.p || !g.z || !g.back || !hf->pos || nv >= UINT32_MAX)
         goto oom;
     double zmax = 0;
     for (int j = 0; j < g.h; j++)
         for (int i = 0; i < g.w; i++) {
             size_t s0 = sample(&g, i, j, 0);
             layer_hits(&g, i - g.gx + 0.5, j - g.gy + 0.5, g.layers, (double(*)[3])&g.p[s0 * 3],
-                       &g.z[s0]);
+                       &g.z[s0], &g.back[s0]);
             for (int k = 0; k < g.layers; k++)
                 zmax = fmax(zmax, g.z[s0 + k]);
         }
@@ -426,11 +451,12 @@ int rtao_heightfield_build(const rtao_scene *rs, const camera *cam, const rtao_s
                                           dir[2] * cam->forward[2], 1e-9);
             for (int k = 0; k < g.layers; k++) {
                 size_t s = sample(&g, i, j, k);
+                double t = shell_depth(&g, s, k, v->thickness);
                 for (int c = 0; c < 3; c++) {
                     hf->pos[s * 3 + c] = (float)g.p[s * 3 + c];
                     if (shell)
                         hf->pos[(vi.back_base + s) * 3 + c] =
-                            (float)(g.p[s * 3 + c] + v->thickness * along * dir[c]);
+                            (float)(g.p[s * 3 + c] + t * along * dir[c]);
                 }
             }
             size_t f = vi.far_base + (size_t)j * g.w + i;
@@ -451,7 +477,7 @@ int rtao_heightfield_build(const rtao_scene *rs, const camera *cam, const rtao_s
     hf->idx = m.idx, hf->tri_count = m.tri_count, hf->vert_count = (uint32_t)nv;
     m.idx = NULL;
     hf->rays = g.rays;
-    free(g.p), free(g.z), free(reach);
+    free(g.p), free(g.z), free(g.back), free(reach);
     hf->bvh = rtcNewScene(rs->device);
     rtcSetSceneBuildQuality(hf->bvh, RTC_BUILD_QUALITY_HIGH);
     if (hf->tri_count > 0) {
@@ -472,7 +498,7 @@ int rtao_heightfield_build(const rtao_scene *rs, const camera *cam, const rtao_s
     }
     return 0;
 oom:
-    free(g.p), free(g.z), free(m.idx), free(reach);
+    free(g.p), free(g.z), free(g.back), free(m.idx), free(reach);
     rtao_heightfield_release(hf);
     ao_error_set(err, AO_ERR_INTERNAL, "screen space: out of memory for the depth buffer");
     return -1;

@@ -84,15 +84,19 @@ static double one_ao(const double p[3], const double n[3], void *ctx)
     return 1.0;
 }
 
-static void box(scene_writer *w, double lo, double hi)
+/* A closed box from lo to hi, its faces wound outwards (add_quad takes a
+ * centre and half extents; the normal is u x v). */
+static void box(scene_writer *w, const double lo[3], const double hi[3])
 {
-    double e = hi - lo;
-    add_quad(w, "floor", (double[]){lo, lo, lo}, (double[]){0, 0, e}, (double[]){e, 0, 0});
-    add_quad(w, "ceiling", (double[]){lo, hi, lo}, (double[]){e, 0, 0}, (double[]){0, 0, e});
-    add_quad(w, "west", (double[]){lo, lo, lo}, (double[]){0, e, 0}, (double[]){0, 0, e});
-    add_quad(w, "east", (double[]){hi, lo, lo}, (double[]){0, 0, e}, (double[]){0, e, 0});
-    add_quad(w, "north", (double[]){lo, lo, lo}, (double[]){e, 0, 0}, (double[]){0, e, 0});
-    add_quad(w, "south", (double[]){lo, lo, hi}, (double[]){0, e, 0}, (double[]){e, 0, 0});
+    double m[3], e[3];
+    for (int k = 0; k < 3; k++)
+        m[k] = 0.5 * (lo[k] + hi[k]), e[k] = 0.5 * (hi[k] - lo[k]);
+    add_quad(w, "bottom", (double[]){m[0], lo[1], m[2]}, (double[]){e[0], 0, 0}, (double[]){0, 0, e[2]});
+    add_quad(w, "top", (double[]){m[0], hi[1], m[2]}, (double[]){0, 0, e[2]}, (double[]){e[0], 0, 0});
+    add_quad(w, "west", (double[]){lo[0], m[1], m[2]}, (double[]){0, 0, e[2]}, (double[]){0, e[1], 0});
+    add_quad(w, "east", (double[]){hi[0], m[1], m[2]}, (double[]){0, e[1], 0}, (double[]){0, 0, e[2]});
+    add_quad(w, "north", (double[]){m[0], m[1], lo[2]}, (double[]){0, e[1], 0}, (double[]){e[0], 0, 0});
+    add_quad(w, "south", (double[]){m[0], m[1], hi[2]}, (double[]){e[0], 0, 0}, (double[]){0, e[1], 0});
 }
 
 /* Pixels whose whole ball of radius R projects inside the frame. */
@@ -123,7 +127,7 @@ static int ball_in_frame(const double p[3], const double n[3], void *vctx)
 static void test_box_inside(void)
 {
     scene_writer *w = scene_writer_create();
-    box(w, 0, 4);
+    box(w, (double[]){0, 0, 0}, (double[]){4, 4, 4});
     scene *s = load(write("ss_box", w));
     if (!s)
         return;
@@ -166,8 +170,10 @@ static void test_wall_off_frame(void)
 {
     const double x0 = 2.5, R = 1.0;
     scene_writer *w = scene_writer_create();
-    add_quad(w, "floor", (double[]){-10, 0, -10}, (double[]){0, 0, 20}, (double[]){x0 + 10, 0, 0});
-    add_quad(w, "wall", (double[]){x0, 0, -10}, (double[]){0, 3, 0}, (double[]){0, 0, 20});
+    /* The floor from x = -10 to the wall, the wall 3 high (centres, half extents). */
+    add_quad(w, "floor", (double[]){0.5 * (x0 - 10), 0, 0}, (double[]){0, 0, 10},
+             (double[]){0.5 * (x0 + 10), 0, 0});
+    add_quad(w, "wall", (double[]){x0, 1.5, 0}, (double[]){0, 1.5, 0}, (double[]){0, 0, 10});
     scene *s = load(write("ss_wall", w));
     if (!s)
         return;
@@ -221,8 +227,8 @@ static void test_floating_plate(void)
 {
     const double gap = 0.3, R = 1.0;
     scene_writer *w = scene_writer_create();
-    add_quad(w, "floor", (double[]){-10, 0, -10}, (double[]){0, 0, 20}, (double[]){20, 0, 0});
-    add_quad(w, "plate", (double[]){-0.6, gap, -0.6}, (double[]){0, 0, 1.2}, (double[]){1.2, 0, 0});
+    add_quad(w, "floor", (double[]){0, 0, 0}, (double[]){0, 0, 10}, (double[]){10, 0, 0});
+    add_quad(w, "plate", (double[]){0, gap, 0}, (double[]){0, 0, 0.6}, (double[]){0.6, 0, 0});
     scene *s = load(write("ss_plate", w));
     if (!s)
         return;
@@ -260,13 +266,49 @@ static void test_floating_plate(void)
     scene_destroy(s);
 }
 
+/* A closed box floating above a floor, seen from above. A shell deeper
+ * than box and gap together makes the gap solid: the floor beside darkens
+ * where rays pass under the box (H < T). With a second layer the box's
+ * back (its bottom, met from behind) gives the box its exact depth and the
+ * gap is free again: H = T. */
+static void test_floating_box(void)
+{
+    const double gap = 0.3, R = 1.0, half = 0.6;
+    scene_writer *w = scene_writer_create();
+    add_quad(w, "floor", (double[]){0, 0, 0}, (double[]){0, 0, 10}, (double[]){10, 0, 0});
+    box(w, (double[]){-half, gap, -half}, (double[]){half, gap + 0.4, half});
+    scene *s = load(write("ss_box_floating", w));
+    if (!s)
+        return;
+    camera cam = look(s, 0.5, 5, 0.3, 0, 0, 0, -1, 80, 80, 60);
+    rtao_desc d = {.radii = {R}, .radius_count = 1, .spp = 256,
+                   .ss = {.on = 1, .thickness = {2.0}, .thickness_count = 1, .layers = {1, 2},
+                          .layers_count = 2}};
+    image *img = render(s, &cam, d);
+    if (img) {
+        /* H0: one layer; H1: two. */
+        agreement one = agree(img, s, &cam, "H0.ao", "H0.stderr", "ao", "stderr",
+                              floor_beside_plate, (void *)&half);
+        CHECK(one.pixels > 500 && one.mean_diff < -10 * one.mean_se,
+              "floating box, one layer, a deep shell: the floor beside it is %+.4f darker than "
+              "T on average (standard error %.4f, %d pixels)", one.mean_diff, one.mean_se,
+              one.pixels);
+        printf("  floating box, one layer, shell 2: the floor beside it H - T %+.4f +- %.4f\n",
+               one.mean_diff, one.mean_se);
+        check_agree("floating box, two layers: its exact depth, H = T",
+                    agree(img, s, &cam, "H1.ao", "H1.stderr", "ao", "stderr", NULL, NULL), 8, 3000);
+    }
+    image_destroy(img);
+    scene_destroy(s);
+}
+
 /* Asking for H changes nothing of T, and H's bytes do not depend on the
  * thread count. */
 static void test_invariants(void)
 {
     scene_writer *w = scene_writer_create();
-    box(w, 0, 4);
-    add_quad(w, "plate", (double[]){1, 1, 1}, (double[]){0, 0, 1}, (double[]){1, 0, 0});
+    box(w, (double[]){0, 0, 0}, (double[]){4, 4, 4});
+    add_quad(w, "plate", (double[]){1.5, 1, 1.5}, (double[]){0, 0, 0.5}, (double[]){0.5, 0, 0});
     scene *s = load(write("ss_inv", w));
     if (!s)
         return;
@@ -300,6 +342,7 @@ int main(void)
     test_box_inside();
     test_wall_off_frame();
     test_floating_plate();
+    test_floating_box();
     test_invariants();
     return check_finish();
 }
