@@ -101,6 +101,15 @@ printf '{"gates": [{"select": {"is_default": true}, "max": {"screen_rmse": 1e-6}
 out=$("$bin" gate "$tmp/g.json" "$tmp/s" 2>&1); rc=$?
 [ $rc = 1 ] && echo "$out" | grep -q 'screen_rmse' && ok || bad "gate on screen_rmse: exit $rc: $out"
 
+# Without a screen-space truth a limit on the estimator's term is not met
+# by silence: the term was not measured, and the gate fails.
+sed 's/"screen_space": {[^}]*}/"seed": 1/' "$tmp/toy.json" > "$tmp/noss.json"
+"$bin" sweep "$tmp/noss.json" -o "$tmp/n" > /dev/null 2>&1 || bad "sweep without screen_space failed"
+printf '{"gates": [{"select": {"is_default": true}, "max": {"estimator_rmse": 1}}]}' > "$tmp/g2.json"
+out=$("$bin" gate "$tmp/g2.json" "$tmp/n" 2>&1); rc=$?
+[ $rc = 1 ] && echo "$out" | grep -q 'estimator_rmse was not measured' && ok \
+  || bad "a gate on an unmeasured term: exit $rc: $out"
+
 # A reference copy that is not the plan's splits nothing, and says so.
 cp -r "$tmp/s" "$tmp/x"
 cp "$tmp/t.exr" "$tmp/x/points/room/reference.exr"
