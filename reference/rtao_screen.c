@@ -1,6 +1,7 @@
 /* rtao_screen: the screen-space truth's geometry. A depth buffer of the
  * view (its pixel centres, widened by the guard band, one or two layers)
- * made into triangles, so that the same AO rays from the same primary hits
+ * made into triangles (flat runs of one plane merged into quads), so that
+ * the same AO rays from the same primary hits
  * meet only what that depth buffer holds: H and T differ in the geometry
  * alone (reference/README.md, "The screen-space truth").
  *
@@ -146,7 +147,7 @@ static uint32_t v_far(const vert_ids *v, int i, int j) { return v->far_base + (u
  * h(i,j), v(i+1,j), d(i,j); B = (i,j) (i+1,j+1) (i,j+1) with edges d(i,j),
  * v(i,j), h(i,j+1). */
 typedef struct edges {
-    unsigned char *h, *v, *d; /* joined (1) per edge; then how many kept triangles share it */
+    unsigned char *h, *v, *d; /* 1 where the edge is joined (the same surface both ends) */
 } edges;
 
 /* One sheet of triangles over the grid: which vertex a sample gives
