@@ -1,9 +1,9 @@
 /* rtao_screen: the screen-space truth's geometry. A depth buffer of the
  * view (its pixel centres, widened by the guard band, one or two layers)
  * made into triangles (flat runs of one plane merged into quads), so that
- * the same AO rays from the same primary hits
- * meet only what that depth buffer holds: H and T differ in the geometry
- * alone (reference/README.md, "The screen-space truth").
+ * the same AO rays from the same primary hits meet only what that depth
+ * buffer holds: H and T differ in the geometry alone (reference/README.md,
+ * "The screen-space truth").
  *
  * Per layer k of L held layers, at the samples' hit points (view depth z):
  * - a height field (thickness inf, the deepest held layer): every quad of
