@@ -12,6 +12,7 @@
 #include "image.h"
 #include "jsonout.h"
 #include "metric.h"
+#include "rtao_desc.h"
 #include "version.h"
 
 static const char help[] =
@@ -217,36 +218,29 @@ static void screen_channels(const image *r, const char *ch, const float *out[3])
 {
     out[0] = out[1] = out[2] = NULL;
     const char *list = image_get_meta(r, META_SCREEN_SPACE);
-    enum { MAX = 64 };
-    int idx[MAX], layers[MAX], n = 0;
-    char thick[MAX][32];
-    double guard[MAX];
-    for (const char *q = list; q && *q && n < MAX;) {
+    int idx[RTAO_SS_MAX_VARIANTS], n = 0;
+    rtao_ss_variant vs[RTAO_SS_MAX_VARIANTS];
+    for (const char *q = list; q && *q && n < RTAO_SS_MAX_VARIANTS;) {
         int used = 0;
-        if (sscanf(q, " H%d: thickness %31[^,], guard band %lf%%, layers %d%n", &idx[n], thick[n],
-                   &guard[n], &layers[n], &used) != 4)
+        char thick[32];
+        rtao_ss_variant *v = &vs[n];
+        if (sscanf(q, " H%d: thickness %31[^,], guard band %lf%%, layers %d%n", &idx[n], thick,
+                   &v->guard_band, &v->layers, &used) != 4)
             break;
+        v->thickness = strcmp(thick, "inf") == 0 ? INFINITY : atof(thick);
         n++;
         const char *semi = strchr(q + used, ';');
         q = semi ? semi + 1 : NULL;
     }
-    if (n == 0)
-        return;
-    /* The primary is the first; the others share its thickness. */
-    int best_g = 0, layered = -1;
-    for (int k = 1; k < n; k++)
-        if (strcmp(thick[k], thick[0]) == 0 && layers[k] == layers[0] && guard[k] > guard[best_g])
-            best_g = k;
-    for (int k = 1; k < n && layers[0] == 1; k++)
-        if (strcmp(thick[k], thick[0]) == 0 && layers[k] == 2 && guard[k] == guard[best_g])
-            layered = k;
-    char name[96];
-    const int pick[3] = {0, best_g != 0 ? best_g : -1, layered};
+    int pick[3];
+    rtao_ss_split_picks(vs, n, pick);
     for (int k = 0; k < 3; k++) {
         if (pick[k] < 0)
             continue;
-        snprintf(name, sizeof name, "H%d.%s", idx[pick[k]], ch);
-        out[k] = image_channel(r, name);
+        char name[16], full[96];
+        rtao_ss_name(idx[pick[k]], name);
+        snprintf(full, sizeof full, "%s.%s", name, ch);
+        out[k] = image_channel(r, full);
     }
 }
 

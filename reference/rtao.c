@@ -257,8 +257,7 @@ static int primary_hit(render_job *job, int x, int y, pixel_hit *h, worker_stats
                          &s->positions[(size_t)ti[2] * 3]};
     double bu = rh.hit.u, bv = rh.hit.v, bw = 1.0 - bu - bv;
     double pd[3];
-    for (int k = 0; k < 3; k++)
-        pd[k] = bw * v[0][k] + bu * v[1][k] + bv * v[2][k];
+    rtao_hit_point(rs, &rh, pd);
     job->mask[pix] = 1.0f;
     job->depth[pix] = (float)camera_view_depth(cam, pd);
     job->nx[pix] = (float)(n[0] * cam->right[0] + n[1] * cam->right[1] + n[2] * cam->right[2]);
@@ -759,7 +758,7 @@ static int check_desc(const rtao_scene *rs, const rtao_desc *d, double *rmax, ao
 }
 
 /* The job's channels: T's, each variant's, then mask, depth and normals. */
-static int add_channels(render_job *job, image *img, const rtao_ss_variant *vs)
+static int add_channels(render_job *job, image *img)
 {
     const rtao_desc *d = &job->d;
     int ok = 1;
@@ -769,7 +768,7 @@ static int add_channels(render_job *job, image *img, const rtao_ss_variant *vs)
             if (t == 0)
                 rtao_channel_names(d, k, an, sn);
             else
-                rtao_ss_channel_names(d, &vs[t - 1], k, an, sn);
+                rtao_ss_channel_names_at(d, t - 1, k, an, sn);
             ok &= (job->tg[t].ao[k] = image_add_channel(img, an, 1.0f)) != NULL;
             ok &= (job->tg[t].se[k] = image_add_channel(img, sn, 0.0f)) != NULL;
         }
@@ -864,7 +863,7 @@ image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc_in,
         return NULL;
     }
     job->spp = calloc((size_t)cam->width * cam->height, sizeof *job->spp);
-    if (!add_channels(job, img, vs) || !job->spp) {
+    if (!add_channels(job, img) || !job->spp) {
         ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
         image_destroy(img);
         release_job(job);

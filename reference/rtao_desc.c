@@ -18,6 +18,22 @@ static int whole_nets(int n, int replicates)
     return per * replicates;
 }
 
+/* The screen-space lists with their defaults: one inf thickness, a guard
+ * band of 0, one layer; a thickness of 0 is inf. */
+static rtao_ss_desc ss_defaults(rtao_ss_desc ss)
+{
+    if (ss.thickness_count <= 0)
+        ss.thickness[0] = INFINITY, ss.thickness_count = 1;
+    for (int k = 0; k < ss.thickness_count; k++)
+        if (ss.thickness[k] == 0)
+            ss.thickness[k] = INFINITY;
+    if (ss.guard_band_count <= 0)
+        ss.guard_band[0] = 0, ss.guard_band_count = 1;
+    if (ss.layers_count <= 0)
+        ss.layers[0] = 1, ss.layers_count = 1;
+    return ss;
+}
+
 rtao_desc rtao_desc_resolve(rtao_desc d)
 {
     if (d.replicates <= 0)
@@ -40,17 +56,8 @@ rtao_desc rtao_desc_resolve(rtao_desc d)
     d.pilot_spp = whole_nets(d.pilot_spp, d.replicates);
     if (d.pilot_spp > d.max_spp)
         d.pilot_spp = d.max_spp;
-    if (d.ss.on) {
-        if (d.ss.thickness_count <= 0)
-            d.ss.thickness[0] = INFINITY, d.ss.thickness_count = 1;
-        for (int k = 0; k < d.ss.thickness_count; k++)
-            if (d.ss.thickness[k] == 0)
-                d.ss.thickness[k] = INFINITY;
-        if (d.ss.guard_band_count <= 0)
-            d.ss.guard_band[0] = 0, d.ss.guard_band_count = 1;
-        if (d.ss.layers_count <= 0)
-            d.ss.layers[0] = 1, d.ss.layers_count = 1;
-    }
+    if (d.ss.on)
+        d.ss = ss_defaults(d.ss);
     if (d.threads <= 0) {
         long n = sysconf(_SC_NPROCESSORS_ONLN);
         d.threads = n > 0 ? (int)n : 1;
@@ -88,10 +95,18 @@ void rtao_ss_name(int i, char name[16])
     snprintf(name, 16, "H%d", i);
 }
 
+void rtao_ss_channel_names_at(const rtao_desc *d, int v, int i, char ao[96], char se[96])
+{
+    char name[16], a[64], s[64];
+    rtao_ss_name(v, name);
+    rtao_channel_names(d, i, a, s);
+    snprintf(ao, 96, "%s.%s", name, a);
+    snprintf(se, 96, "%s.%s", name, s);
+}
+
 void rtao_ss_channel_names(const rtao_desc *d, const rtao_ss_variant *v, int i, char ao[96],
                            char se[96])
 {
-    char name[16], a[64], s[64];
     rtao_desc r = rtao_desc_resolve(*d);
     rtao_ss_variant all[RTAO_SS_MAX_VARIANTS];
     int n = rtao_ss_variants(&r, all), k = 0;
@@ -99,12 +114,26 @@ void rtao_ss_channel_names(const rtao_desc *d, const rtao_ss_variant *v, int i, 
                       all[k].layers == v->layers))
         k++;
     ao[0] = se[0] = '\0';
-    if (k == n)
+    if (k < n)
+        rtao_ss_channel_names_at(d, k, i, ao, se);
+}
+
+void rtao_ss_split_picks(const rtao_ss_variant *vs, int n, int pick[3])
+{
+    pick[0] = n > 0 ? 0 : -1, pick[1] = pick[2] = -1;
+    if (n <= 0)
         return;
-    rtao_ss_name(k, name);
-    rtao_channel_names(d, i, a, s);
-    snprintf(ao, 96, "%s.%s", name, a);
-    snprintf(se, 96, "%s.%s", name, s);
+    int g = 0;
+    for (int k = 1; k < n; k++)
+        if (vs[k].thickness == vs[0].thickness && vs[k].layers == vs[0].layers &&
+            vs[k].guard_band > vs[g].guard_band)
+            g = k;
+    if (g > 0)
+        pick[1] = g;
+    for (int k = 1; k < n && vs[0].layers == 1; k++)
+        if (vs[k].thickness == vs[0].thickness && vs[k].layers == 2 &&
+            vs[k].guard_band == vs[g].guard_band)
+            pick[2] = k;
 }
 
 int rtao_ss_check(const rtao_ss_desc *ss, char *err, int size)
@@ -182,20 +211,14 @@ int rtao_ss_flags(const rtao_ss_desc *ss, char *buf, int size)
     buf[0] = '\0';
     if (!ss->on)
         return 0;
-    rtao_ss_desc r = *ss;
-    if (r.thickness_count <= 0)
-        r.thickness[0] = INFINITY, r.thickness_count = 1;
-    if (r.guard_band_count <= 0)
-        r.guard_band[0] = 0, r.guard_band_count = 1;
-    if (r.layers_count <= 0)
-        r.layers[0] = 1, r.layers_count = 1;
+    const rtao_ss_desc r = ss_defaults(*ss);
     const char *names[3] = {" --thickness ", " --guard-band ", " --layers "};
     for (int list = 0; list < 3 && n >= 0 && n < size; list++) {
         n += snprintf(buf + n, (size_t)(size - n), "%s", names[list]);
         int count = list == 0 ? r.thickness_count : list == 1 ? r.guard_band_count : r.layers_count;
         for (int k = 0; k < count && n >= 0 && n < size; k++) {
             const char *sep = k ? "," : "";
-            if (list == 0 && (isinf(r.thickness[k]) || r.thickness[k] == 0))
+            if (list == 0 && isinf(r.thickness[k]))
                 n += snprintf(buf + n, (size_t)(size - n), "%sinf", sep);
             else if (list == 0 && (r.thickness_per_radius & (1u << k)))
                 n += snprintf(buf + n, (size_t)(size - n), "%s%.17gr", sep, r.thickness[k]);

@@ -96,8 +96,10 @@ int rtao_ss_variants(const rtao_desc *d, rtao_ss_variant out[RTAO_SS_MAX_VARIANT
  * that spelled out the settings would not fit beside a radius); the
  * header's ssaoval.screen_space says what each is. */
 void rtao_ss_name(int i, char name[16]);
-/* The channel names of variant v at radius i: "H0.ao", "H0.stderr"
- * (".ao_r0.5" with several radii); "" when v is not one of d's. */
+/* The channel names of variant index v at radius i: "H0.ao", "H0.stderr"
+ * (".ao_r0.5" with several radii). */
+void rtao_ss_channel_names_at(const rtao_desc *d, int v, int i, char ao[96], char se[96]);
+/* The same for variant v by its settings; "" when v is not one of d's. */
 void rtao_ss_channel_names(const rtao_desc *d, const rtao_ss_variant *v, int i, char ao[96],
                            char se[96]);
 /* The flags that ask for these variants again (" --thickness inf,0.05
@@ -105,6 +107,12 @@ void rtao_ss_channel_names(const rtao_desc *d, const rtao_ss_variant *v, int i, 
  * header's record, a sweep's cache key and its plans' comparison. Returns
  * the length written. */
 int rtao_ss_flags(const rtao_ss_desc *ss, char *buf, int size);
+/* The variants of vs[0..n) (in rtao_ss_variants' order) the error split
+ * reads (metric.h): pick[0] the primary (the first), pick[1] the widest
+ * guard band at the primary's thickness and layers (-1: none wider),
+ * pick[2] that guard band with two layers where the primary has one (-1:
+ * none). */
+void rtao_ss_split_picks(const rtao_ss_variant *vs, int n, int pick[3]);
 /* Checks a desc's screen-space lists (the count of variants, each value's
  * range); -1 with err naming the flag. */
 int rtao_ss_check(const rtao_ss_desc *ss, char *err, int size);

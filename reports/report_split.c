@@ -55,19 +55,22 @@ static int split_rows(const sweep_plan *p, const report_scene *s, const report_r
 /* The twin's row of r (NULL when absent). */
 static const report_row *twin_row(const sweep_plan *p, const report_scene *s, const report_row *r)
 {
-    sweep_point t = sweep_point_twin(p, r->pt);
-    for (int i = 0; i < s->n; i++)
-        if (s->rows[i].pt->converged && sweep_same_settings(s->rows[i].pt, &t, 0))
+    int t = sweep_point_twin_index(p, r->pt);
+    for (int i = 0; t >= 0 && i < s->n; i++)
+        if (s->rows[i].pt == &p->points[t])
             return &s->rows[i];
     return NULL;
 }
 
-static double widest_guard(const rtao_ss_desc *ss)
+/* The guard band the split's guarded term was rendered with. */
+static double split_guard(const sweep_plan *p)
 {
-    double g = 0;
-    for (int k = 0; k < ss->guard_band_count; k++)
-        g = fmax(g, ss->guard_band[k]);
-    return g;
+    rtao_desc d = {.ss = p->ref_ss};
+    d = rtao_desc_resolve(d);
+    rtao_ss_variant vs[RTAO_SS_MAX_VARIANTS];
+    int pick[3], n = rtao_ss_variants(&d, vs);
+    rtao_ss_split_picks(vs, n, pick);
+    return pick[1] >= 0 ? vs[pick[1]].guard_band : 0;
 }
 
 /* The view's sentence. */
@@ -97,7 +100,7 @@ static void split_sentence(FILE *f, const sweep_plan *p, const report_scene *s)
             split_num(d, "estimator_rmse"));
     double g = split_num(d, "screen_guarded_rmse"), l = split_num(d, "screen_layered_rmse");
     if (isfinite(g))
-        fprintf(f, " A %g%% guard band takes the screen-space term to %.3f", widest_guard(&p->ref_ss), g);
+        fprintf(f, " A %g%% guard band takes the screen-space term to %.3f", split_guard(p), g);
     if (isfinite(l))
         fprintf(f, "%s %.3f", isfinite(g) ? ", the guard band and a second layer to"
                                           : " A second layer takes it to", l);

@@ -82,29 +82,6 @@ int sweep_reference_is(const sweep_plan *p, int si, const image *ref, char *why,
     return -1;
 }
 
-/* The variants of H the split reads: the primary (the first of each
- * list), the same with the widest guard band, and that with two layers. */
-static int split_variants(const rtao_ss_desc *ss, rtao_ss_variant v[3], int have[3])
-{
-    have[0] = have[1] = have[2] = 0;
-    if (!ss->on)
-        return 0;
-    double t = ss->thickness_count ? ss->thickness[0] : INFINITY;
-    double g0 = ss->guard_band_count ? ss->guard_band[0] : 0, gmax = g0;
-    int l0 = ss->layers_count ? ss->layers[0] : 1, two = 0;
-    for (int k = 0; k < ss->guard_band_count; k++)
-        gmax = fmax(gmax, ss->guard_band[k]);
-    for (int k = 0; k < ss->layers_count; k++)
-        two |= ss->layers[k] == 2;
-    if (t == 0)
-        t = INFINITY;
-    v[0] = (rtao_ss_variant){t, g0, l0};
-    v[1] = (rtao_ss_variant){t, gmax, l0};
-    v[2] = (rtao_ss_variant){t, gmax, 2};
-    have[0] = 1, have[1] = gmax != g0, have[2] = two && l0 == 1;
-    return 1;
-}
-
 int sweep_point_split(const sweep_plan *p, const sweep_point *q, const image *s_img,
                       const image *c_img, const image *ref, metric_split *out,
                       float *maps[METRIC_SPLIT_MAPS], ao_error *err)
@@ -140,21 +117,22 @@ int sweep_point_split(const sweep_plan *p, const sweep_point *q, const image *s_
     }
     metric_split_images si = {.width = in.width, .height = in.height, .setting = in.test,
                               .twin = twin, .truth = in.ref, .valid = valid};
-    rtao_ss_variant v[3];
-    int have[3];
+    /* H, and where rendered H with the guard band and with two layers. */
+    rtao_ss_variant vs[RTAO_SS_MAX_VARIANTS];
+    int pick[3], nv = rtao_ss_variants(&rd, vs);
+    rtao_ss_split_picks(vs, nv, pick);
     const float **hs[3] = {&si.screen, &si.screen_guard, &si.screen_layers};
     int rc = 0;
-    if (split_variants(&rd.ss, v, have))
-        for (int k = 0; k < 3 && rc == 0; k++) {
-            if (!have[k])
-                continue;
-            rtao_ss_channel_names(&rd, &v[k], ri, an, sn);
-            if (!(*hs[k] = image_channel(ref, an))) {
-                ao_error_set(err, AO_ERR_INPUT, "the reference has no channel %s (its "
-                             "screen_space is the plan's?)", an);
-                rc = -1;
-            }
+    for (int k = 0; k < 3 && rc == 0; k++) {
+        if (pick[k] < 0)
+            continue;
+        rtao_ss_channel_names_at(&rd, pick[k], ri, an, sn);
+        if (!(*hs[k] = image_channel(ref, an))) {
+            ao_error_set(err, AO_ERR_INPUT, "the reference has no channel %s (its "
+                         "screen_space is the plan's?)", an);
+            rc = -1;
         }
+    }
     if (rc == 0)
         rc = metric_split_compute(&si, out, maps, err);
     free(valid);
