@@ -5,7 +5,9 @@
 # runs' orderings of the settings by time (by CPU time and by wall time,
 # both measured in each run), and whether the budget picks and the Pareto
 # front (up to marked ties) came out the same, for a report ranked by each
-# clock.
+# clock; and that the errors held still too: the same in both runs, and
+# no tie of a pick hiding an error difference beyond both spreads (the
+# reference's noise and the seeds').
 #
 #   bash bench/timing_stability.sh [SWEEP.json] [OUT] [BUSY_SECONDS]
 #
@@ -134,6 +136,38 @@ for s in scenes + ["all_scenes"]:
         print(f"{s:18} {line['tau_cpu']:8.3f} {line['tau_wall']:8.3f} {line['ratio_change_p90_cpu']:16.1%} "
               f"{line['ratio_change_p90_wall']:6.1%}   {yn(line['picks_same_cpu']):>4}/{yn(line['picks_same_wall']):<4}       "
               f"{yn(line['front_same_cpu']):>4}/{yn(line['front_same_wall'])}")
+# Errors: the same inputs and seeds give the same errors in both runs (the
+# settings' means over their seeds too), and no tie of a pick hides an error
+# difference larger than both spreads: within 2 standard uncertainties of
+# the difference (the reference's noise over the pixels and each setting's
+# seed standard error, from results.json's "seeds").
+def unc(r, metric="rmse"):
+    m, sd = r["metrics"], r.get("seeds") or {}
+    ref = m["ref_noise"] / m["valid_pixels"] ** 0.5 if m.get("ref_noise") is not None and m.get("valid_pixels") else 0
+    se = (sd.get("stderr") or {}).get(metric) or 0
+    return (ref * ref + se * se) ** 0.5
+def mean(r, metric="rmse"):
+    return ((r.get("seeds") or {}).get("mean") or {}).get(metric, r["metrics"][metric])
+errors_same = all(ra[k]["metrics"]["rmse"] == rb[k]["metrics"]["rmse"] and mean(ra[k]) == mean(rb[k])
+                  for k in ra if k in rb)
+hidden = []
+va = json.load(open(f"{out}/a-cpu/report/verdicts.json"))
+for s, v in va["scenes"].items():
+    for b in v["budgets"]:
+        if b["pick"] is None or (s, b["pick"]) not in ra:
+            continue
+        p = ra[(s, b["pick"])]
+        for t in b["ties"]:
+            q = ra.get((s, t))
+            # A tie may be better than the pick beyond the spreads (it might
+            # fit the budget: a tie of time); worse beyond them, it would be
+            # a difference called a tie.
+            if q and mean(q) - mean(p) > 2 * (unc(p) ** 2 + unc(q) ** 2) ** 0.5:
+                hidden.append((s, b["budget"], b["pick"], t))
+summary["errors_same"] = errors_same
+summary["ties_hiding_an_error_difference"] = hidden
+print(f"errors: the same in both runs: {errors_same}; ties hiding an error difference beyond both "
+      f"spreads: {len(hidden)}{' ' + str(hidden[:3]) if hidden else ''}")
 summary["worst_tau"] = worst
 summary["all_verdicts_same"] = same_all
 print(f"worst tau: cpu {worst['cpu']:.3f}, wall {worst['wall']:.3f}; every pick and front the same: "

@@ -10,7 +10,7 @@
 
 static const char help[] =
     "usage: ssaoval sweep SWEEP.json -o DIR [--jobs N] [--shard I/N] [--resume] [--cache DIR]\n"
-    "                     [--max-points N] [--allow-commands]\n"
+    "                     [--max-points N] [--allow-commands] [--dry-run]\n"
     "       ssaoval sweep --merge DIR... -o OUT\n"
     "Renders each scene's reference once (cached by content hash in DIR/cache, or --cache),\n"
     "then every point of the sweep: DIR/points/SCENE/ID.exr and .json, and DIR/results.json\n"
@@ -24,7 +24,11 @@ static const char help[] =
     "or wrong-fov image is refused). --resume renders the points of an edited one again.\n"
     "A sweep file with renderers runs their programs as you: it is refused unless\n"
     "--allow-commands (or SSAOVAL_ALLOW_COMMANDS=1) says you trust it. Never allow it for\n"
-    "a sweep file from a pull request: it would run whatever the request wrote.\n";
+    "a sweep file from a pull request: it would run whatever the request wrote.\n"
+    "--dry-run prints the plan (points by view and method, seeds, what the cache holds, a\n"
+    "time estimate) and writes, renders and runs nothing. Without a terminal, progress is a\n"
+    "line every 10 s and every 5% once the sweep has run 10 s (SSAOVAL_PROGRESS=0: none;\n"
+    "=log: lines from the start).\n";
 
 /* The runner's warnings, one line each. */
 static void print_warning(void *ctx, const char *line)
@@ -45,12 +49,13 @@ int cmd_sweep(int argc, char **argv)
                                          {"merge", no_argument, 0, 'm'},
                                          {"max-points", required_argument, 0, 'M'},
                                          {"allow-commands", no_argument, 0, 'A'},
+                                         {"dry-run", no_argument, 0, 'D'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
     sweep_run_desc d = {.progress = 1, .warn = print_warning};
     const char *out = NULL;
     const char *env = getenv("SSAOVAL_ALLOW_COMMANDS");
-    int merge = 0, max_points = SWEEP_MAX_POINTS, opt, allow_commands = env && strcmp(env, "1") == 0;
+    int merge = 0, dry_run = 0, max_points = SWEEP_MAX_POINTS, opt, allow_commands = env && strcmp(env, "1") == 0;
     ao_error err = {0};
     optind = 1;
     while ((opt = getopt_long(argc, argv, "o:h", opts, NULL)) != -1) {
@@ -76,6 +81,7 @@ int cmd_sweep(int argc, char **argv)
                 return cli_fail(&err);
             break;
         case 'A': allow_commands = 1; break;
+        case 'D': dry_run = 1; break;
         case 'h': fputs(help, stdout); return CLI_OK;
         default: return cli_usage_error("sweep", "unknown flag");
         }
@@ -100,6 +106,11 @@ int cmd_sweep(int argc, char **argv)
     sweep_plan *p = sweep_load_max(argv[optind], max_points, &err);
     if (!p)
         return cli_fail(&err);
+    if (dry_run) { /* runs no program: no consent needed */
+        int rc = sweep_dry_run(p, out, &d, stdout, &err);
+        sweep_plan_destroy(p);
+        return rc == 0 ? CLI_OK : cli_fail(&err);
+    }
     /* A sweep file is input from someone else (a pull request's): the
      * programs it names run only with the user's consent. */
     char commands[600] = "";

@@ -8,11 +8,18 @@
 #include <time.h>
 #include <unistd.h>
 
+/* A log hears from a long task at least this often (and at every 5%). */
+#define PROGRESS_LOG_SECONDS 10.0
+
 struct progress {
     char label[32];
     uint64_t total, done, rays;
     double start, last_draw;
-    int active;
+    int active;          /* a bar on a terminal */
+    int log;             /* lines for a log: every PROGRESS_LOG_SECONDS or 5% (1: once
+                          * the task has run PROGRESS_LOG_SECONDS; 2: from its start) */
+    int logged_step;     /* the last 5% step a line was written for */
+    int lines;           /* lines written: the last line only after one */
     pthread_mutex_t lock;
 };
 
@@ -29,10 +36,13 @@ progress *progress_begin(const char *label, uint64_t total)
     if (!p)
         return NULL;
     const char *env = getenv("SSAOVAL_PROGRESS");
-    p->active = isatty(2) && !(env && strcmp(env, "0") == 0);
+    int on = !(env && strcmp(env, "0") == 0), forced = env && strcmp(env, "log") == 0;
+    p->active = on && !forced && isatty(2);
+    p->log = forced ? 2 : on && !p->active;
     snprintf(p->label, sizeof p->label, "%s", label);
     p->total = total ? total : 1;
     p->start = progress_now();
+    p->last_draw = p->start;
     pthread_mutex_init(&p->lock, NULL);
     return p;
 }
@@ -52,6 +62,24 @@ static void draw(progress *p, double now)
     p->last_draw = now;
 }
 
+/* A log's line: a whole line each time, for a CI log or a file. */
+static void log_line(progress *p, double now, int final)
+{
+    double elapsed = now - p->start;
+    double frac = (double)p->done / (double)p->total;
+    if (final)
+        fprintf(stderr, "%s: %llu/%llu done in %.0f s\n", p->label, (unsigned long long)p->done,
+                (unsigned long long)p->total, elapsed);
+    else
+        fprintf(stderr, "%s: %llu/%llu (%.0f%%), %.0f s, about %.0f s left\n", p->label,
+                (unsigned long long)p->done, (unsigned long long)p->total, 100 * frac, elapsed,
+                frac > 0 ? elapsed * (1 - frac) / frac : 0);
+    fflush(stderr);
+    p->last_draw = now;
+    p->logged_step = (int)(frac * 20);
+    p->lines++;
+}
+
 void progress_add(progress *p, uint64_t done, uint64_t rays)
 {
     if (!p)
@@ -63,6 +91,15 @@ void progress_add(progress *p, uint64_t done, uint64_t rays)
         double now = progress_now();
         if (now - p->last_draw > 0.1 || p->done == p->total)
             draw(p, now);
+    } else if (p->log && p->done < p->total) {
+        /* A task shorter than PROGRESS_LOG_SECONDS says nothing (a log of
+         * many small ones stays readable); a longer one, every 5% and at
+         * least every PROGRESS_LOG_SECONDS. */
+        double now = progress_now();
+        int started = p->log == 2 || p->lines || now - p->start >= PROGRESS_LOG_SECONDS;
+        if (started && (now - p->last_draw >= PROGRESS_LOG_SECONDS ||
+                        (int)((double)p->done / (double)p->total * 20) > p->logged_step))
+            log_line(p, now, 0);
     }
     pthread_mutex_unlock(&p->lock);
 }
@@ -74,6 +111,8 @@ void progress_end(progress *p)
     if (p->active) {
         draw(p, progress_now());
         fputc('\n', stderr);
+    } else if (p->log && p->lines) {
+        log_line(p, progress_now(), 1);
     }
     pthread_mutex_destroy(&p->lock);
     free(p);

@@ -1,8 +1,12 @@
 /* progress: the one progress bar of the suite, on stderr.
  *
- * Silent unless stderr is a terminal (and SSAOVAL_PROGRESS is not "0"), so
- * logs and CI stay clean. Thread-safe: workers call progress_add() from any
- * thread; redraws are rate-limited to about 10 per second.
+ * On a terminal, a bar redrawn about 10 times a second; elsewhere (a CI
+ * log, a file), once a task has run 10 s, a line at least every 10 s and
+ * at every 5%, and a last line with the time taken, so that a log shows
+ * where a long run is (shorter tasks say nothing). SSAOVAL_PROGRESS=0
+ * silences both (the tests do); SSAOVAL_PROGRESS=log writes the lines
+ * from a task's start, terminal or not. Thread-safe: workers
+ * call progress_add() from any thread.
  */
 #ifndef PROGRESS_H
 #define PROGRESS_H

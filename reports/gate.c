@@ -60,6 +60,63 @@ static double value_of(const cJSON *row, const char *name)
     return jsonout_num(row, name);
 }
 
+/* A setting's numbers over its seeds (its rows' "seeds", sweep_seeds.c):
+ * the mean of a metric, and the mean's standard error. NAN / 0 where the
+ * row has none (a cost, a term of the split, results of an older sweep). */
+static double seeds_num(const cJSON *row, const char *group, const char *name)
+{
+    const cJSON *sd = cJSON_GetObjectItemCaseSensitive(row, ROW_SEEDS);
+    double v = jsonout_num(cJSON_GetObjectItemCaseSensitive(sd, group), name);
+    return isfinite(v) && (strcmp(group, "mean") == 0 || v >= 0) ? v : NAN;
+}
+
+static double seed_noise(const cJSON *row, const char *name)
+{
+    double se = seeds_num(row, "stderr", name);
+    return isfinite(se) ? se : 0;
+}
+
+/* A further seed of a setting measured over several: its regression is
+ * its setting's, checked once on the row of the first seed. */
+static int further_seed(const cJSON *row)
+{
+    const cJSON *sd = cJSON_GetObjectItemCaseSensitive(row, ROW_SEEDS);
+    const char *of = jsonout_str(sd, "of"), *id = jsonout_str(row, ROW_ID);
+    return of && id && strcmp(of, id) != 0;
+}
+
+/* A setting against its baseline over the seeds both measured: *v and
+ * *base become their means over those seeds; returns the standard error
+ * of the mean paired difference, or -1 when fewer than two seeds pair
+ * (*v and *base then stay the row's). */
+static double seed_pairs(const cJSON *rows, const cJSON *base_rows, const cJSON *row,
+                         const char *metric, double *v, double *base)
+{
+    const char *scene = jsonout_str(row, ROW_SCENE);
+    const cJSON *sd = cJSON_GetObjectItemCaseSensitive(row, ROW_SEEDS);
+    const char *id = jsonout_str(sd, "of"); /* the setting: its first seed's id */
+    if (!id || !(jsonout_num(sd, "count") >= 2))
+        return -1;
+    double sa = 0, sb = 0, sd1 = 0, sd2 = 0;
+    int n = 0;
+    for (const cJSON *r = rows->child; r; r = r->next) {
+        const char *of = jsonout_str(cJSON_GetObjectItemCaseSensitive(r, ROW_SEEDS), "of");
+        const char *rs = jsonout_str(r, ROW_SCENE), *rid = jsonout_str(r, ROW_ID);
+        if (!of || !rs || !rid || strcmp(of, id) != 0 || strcmp(rs, scene) != 0)
+            continue;
+        const cJSON *b = gate_find_row(base_rows, scene, rid);
+        double a = value_of(r, metric), c = b ? value_of(b, metric) : NAN;
+        if (!isfinite(a) || !isfinite(c))
+            continue;
+        sa += a, sb += c, sd1 += a - c, sd2 += (a - c) * (a - c), n++;
+    }
+    if (n < 2)
+        return -1;
+    *v = sa / n, *base = sb / n;
+    double mean = sd1 / n, var = fmax(0.0, (sd2 - sd1 * mean) / (n - 1));
+    return sqrt(var / n);
+}
+
 /* The standard error the reference's own noise puts on a mean-type error
  * metric: ref_noise / sqrt(pixels) (the mean of N errors, each carrying the
  * reference's per-pixel noise); for a frame time, its rounds' spread. 0
@@ -408,6 +465,14 @@ static int check_limit(gate_run_ctx *g, const gate *gt, const limit *l, const cJ
                        const cJSON *brow, ao_error *err)
 {
     const char *scene = jsonout_str(row, ROW_SCENE), *id = jsonout_str(row, ROW_ID);
+    if (!gate_is_absolute(l->kind) && further_seed(row)) {
+        /* Its setting's mean is checked on its first seed's row, when the
+         * gate selects that one too (else here: never unchecked). */
+        const char *of = jsonout_str(cJSON_GetObjectItemCaseSensitive(row, ROW_SEEDS), "of");
+        const cJSON *first = gate_find_row(g->rows, jsonout_str(row, ROW_SCENE), of);
+        if (first && gate_matches(gt, first))
+            return 0;
+    }
     check *c = add_check(&g->cs, &g->n, &g->cap, gt->name, scene, id, err);
     if (!c)
         return -1;
@@ -432,10 +497,19 @@ static int check_limit(gate_run_ctx *g, const gate *gt, const limit *l, const cJ
         snprintf(c->what, sizeof c->what, "%s %s", l->metric, GATE_LIMIT_KINDS[l->kind]);
         snprintf(c->note, sizeof c->note, "the baseline has no such point");
     } else {
+        double base = brow ? value_of(brow, l->metric) : NAN, seeds = 0;
+        if (brow && !gate_is_absolute(l->kind))
+            seeds = seed_pairs(g->rows, g->base_rows, row, l->metric, &v, &base);
+        /* The allowance: the reference's noise on each, and the seeds':
+         * measured, the spread of the paired differences (the same seed in
+         * both: an unchanged kernel cancels, a changed one shows); from
+         * one seed, the methods' typical spread on each side. */
         double noise = brow ? sqrt(pow(noise_of(row, l->metric), 2) +
-                                   pow(noise_of(brow, l->metric), 2)) : 0;
-        gate_evaluate(c, l->kind, l->metric, l->value, l->value, l->sigmas, v,
-                      brow ? value_of(brow, l->metric) : NAN, noise);
+                                   pow(noise_of(brow, l->metric), 2) +
+                                   (seeds >= 0 ? seeds * seeds
+                                               : pow(seed_noise(row, l->metric), 2) +
+                                                     pow(seed_noise(brow, l->metric), 2))) : 0;
+        gate_evaluate(c, l->kind, l->metric, l->value, l->value, l->sigmas, v, base, noise);
     }
     if (!c->pass && !c->note[0] && isnan(c->value))
         snprintf(c->note, sizeof c->note, "%s was not measured", l->metric);

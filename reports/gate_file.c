@@ -31,7 +31,8 @@ int gate_is_absolute(gate_kind k)
 /* What a gate may select on: a row's settings (every method's, by its
  * table), the point's flags and a renderer's parameters. */
 static const char *const SELECT_FIXED[] = {"id", "is_default", "converged", "method",
-                                           "radius_scale", "noise", "blur", "renderer", "params"};
+                                           "radius_scale", "noise", "blur", "seed", "renderer",
+                                           "params"};
 static const char *const *select_keys(void)
 {
     static const char *keys[16 + SSAO_SETTING_KEYS_MAX + 1];

@@ -147,6 +147,10 @@ static void err_cell(FILE *f, const report_row *r)
 {
     if (r->n > 1 && isfinite(r->err_sd))
         put_num(f, "%.4f", r->err), fputs(" &plusmn; ", f), put_num(f, "%.4f", r->err_sd);
+    else if (r->spread == SWEEP_SPREAD_TYPICAL && isfinite(r->err_sd))
+        put_num(f, "%.4f", r->err), fputs(" <span title=\"one seed: the method's typical spread over "
+                                          "seeds, not measured\">&plusmn;~", f),
+            put_num(f, "%.4f", r->err_sd), fputs("</span>", f);
     else
         put_num(f, "%.4f", r->err);
 }
@@ -179,11 +183,11 @@ static void setting_name(FILE *f, const report_row *r, const char *scene)
 static void recommendations(FILE *f, const report_row *rows, int n, const char *metric, const char *scene,
                             const report_row *def, int seeds)
 {
-    char head[96];
+    char head[128];
     if (seeds > 1)
         snprintf(head, sizeof head, "%s (mean &plusmn; sd over %d seeds)", metric, seeds);
     else
-        snprintf(head, sizeof head, "%s", metric);
+        snprintf(head, sizeof head, "%s (one seed: &plusmn;~ the typical seed spread)", metric);
     fprintf(f, "<table><tr><th>Pareto-optimal setting</th><th>%s</th><th>frame ms (interval)</th>"
                "<th>fetches/px</th><th>banding</th><th>noise</th></tr>\n", head);
     const report_row **front = malloc((size_t)(n ? n : 1) * sizeof *front);
@@ -237,12 +241,13 @@ static void recommendations(FILE *f, const report_row *rows, int n, const char *
             fputs("none fits with confidence</td><td></td><td>", f);
         }
         fputs("</td><td>", f);
-        for (int t = 0; t < pk.nties; t++) {
+        for (int t = 0; t < pk.nties && t < REPORT_PAGE_TIES; t++) {
             fputs(t ? ", " : "", f);
             setting_name(f, pk.ties[t], scene);
         }
-        if (pk.more_ties)
-            fprintf(f, " and %d more", pk.more_ties);
+        int more = pk.more_ties + (pk.nties > REPORT_PAGE_TIES ? pk.nties - REPORT_PAGE_TIES : 0);
+        if (more)
+            fprintf(f, " and %d more", more);
         fputs("</td></tr>\n", f);
     }
     fputs("</table>\n", f);
@@ -347,6 +352,86 @@ static void point_section(FILE *f, const char *dir, const report_scene *s, const
     }
 }
 
+/* A cell with its number for sorting (data-v; blank sorts last). */
+static void num_cell(FILE *f, const char *fmt, double v)
+{
+    if (isfinite(v))
+        fprintf(f, "<td data-v=\"%.9g\">", v);
+    else
+        fputs("<td data-v=\"\">", f);
+    put_num(f, fmt, v);
+    fputs("</td>", f);
+}
+
+/* A metric of a row's setting: its mean over the seeds where it has one. */
+static double setting_metric(const report_row *r, const char *key)
+{
+    const cJSON *sd = cJSON_GetObjectItemCaseSensitive(r->j, "seeds");
+    double v = jsonout_num(cJSON_GetObjectItemCaseSensitive(sd, "mean"), key);
+    return isfinite(v) ? v : jsonout_num(cJSON_GetObjectItemCaseSensitive(r->j, "metrics"), key);
+}
+
+/* Every setting of a scene (its converged twins aside) in one table,
+ * sortable by any column (a click on its head): the error over its seeds, where it goes wrong (creases,
+ * open surface), its time and clock, its cost; the front marked. */
+static void all_settings_table(FILE *f, const report_scene *s)
+{
+    fputs("<details><summary>All settings (a table to sort: click a column's head)</summary>\n"
+          "<table class=\"sortable\"><thead><tr><th>setting</th><th>method</th>", f);
+    fprintf(f, "<th>%s</th><th>&plusmn; sd over seeds</th><th>seeds</th><th>crease rmse</th>"
+               "<th>open rmse</th><th>frame ms</th><th>clock</th><th>fetches/px</th><th>banding</th>"
+               "<th>noise</th><th>front</th></tr></thead><tbody>\n", s->metric);
+    for (int i = 0; i < s->n; i++) {
+        const report_row *r = &s->rows[i];
+        if (r->pt->converged)
+            continue; /* a yardstick (the split names it), not a setting to pick */
+        fputs("<tr><td>", f);
+        settings_cell(f, r, s->sc->name);
+        fputs("</td><td>", f);
+        esc_html(f, sweep_point_method(r->plan, r->pt));
+        fputs("</td>", f);
+        num_cell(f, "%.4f", r->err);
+        num_cell(f, "%.4f", r->err_sd);
+        fprintf(f, "<td data-v=\"%d\">%d%s</td>", r->n, r->n,
+                r->spread == SWEEP_SPREAD_TYPICAL ? " (typical spread)"
+                : r->spread == SWEEP_SPREAD_NONE  ? " (the seed draws nothing)"
+                                                  : "");
+        num_cell(f, "%.4f", setting_metric(r, "crease_rmse"));
+        num_cell(f, "%.4f", setting_metric(r, "open_rmse"));
+        num_cell(f, "%.3f", r->seconds * 1e3);
+        fputs("<td>", f);
+        esc_html(f, r->clock ? r->clock : "");
+        fputs("</td>", f);
+        num_cell(f, "%g", r->fetches);
+        num_cell(f, "%.4f", r->banding);
+        num_cell(f, "%.4f", r->noise);
+        fprintf(f, "<td data-v=\"%d\">%s</td></tr>\n", r->pareto ? 3 - r->pareto : 0,
+                !report_candidate(r->pt) ? "" : r->pareto == 1 ? "front" : r->pareto == 2 ? "tie" : "");
+    }
+    fputs("</tbody></table></details>\n", f);
+}
+
+/* Sorts a table.sortable by the column whose head is clicked: by data-v as
+ * numbers where every cell has one, else as text; again, the other way. */
+static const char SORT_JS[] =
+    "<script>\n"
+    "document.querySelectorAll('table.sortable').forEach(function (t) {\n"
+    "  t.querySelectorAll('th').forEach(function (th, c) {\n"
+    "    th.style.cursor = 'pointer';\n"
+    "    th.addEventListener('click', function () {\n"
+    "      var body = t.tBodies[0], rows = Array.prototype.slice.call(body.rows);\n"
+    "      var up = th.getAttribute('data-up') !== '1'; th.setAttribute('data-up', up ? '1' : '0');\n"
+    "      function key(r) { var d = r.cells[c].getAttribute('data-v');\n"
+    "        return d === null ? r.cells[c].textContent : d === '' ? (up ? Infinity : -Infinity) : parseFloat(d); }\n"
+    "      rows.sort(function (a, b) { var x = key(a), y = key(b);\n"
+    "        var o = typeof x === 'number' && typeof y === 'number' ? x - y : String(x).localeCompare(String(y));\n"
+    "        return up ? o : -o; });\n"
+    "      rows.forEach(function (r) { body.appendChild(r); });\n"
+    "    });\n"
+    "  });\n"
+    "});\n"
+    "</script>\n";
+
 /* A scene's section: what it is, its shown points, its plots and tables. */
 static void scene_section(FILE *f, const char *dir, const sweep_plan *p, const report_scene *s)
 {
@@ -396,21 +481,55 @@ static void scene_section(FILE *f, const char *dir, const sweep_plan *p, const r
                    "alt=\"%s\"></a></figure>", s->stem, s->stem, kinds[k], kinds[k]);
     }
     fputs("</div>\n", f);
+    if (s->unmeasured)
+        fprintf(f, "<p class=\"warn\">Seeds: %s.</p>\n", report_seeds_note(1));
+    if (s->other_clocks && s->def >= 0) {
+        fprintf(f, "<p class=\"warn\">Clocks: %d settings are timed by another clock than the "
+                   "design default's (", s->other_clocks);
+        esc_html(f, s->rows[s->def].clock ? s->rows[s->def].clock : "?");
+        fputs("): each clock has its own front, they have no budget pick (a time of another "
+              "clock is no multiple of the default's), and \"least error\" is among the "
+              "settings timed as the default is. Their times:", f);
+        for (int i = 0, shown = 0; i < s->n && shown < 6; i++) {
+            const report_row *r = &s->rows[i];
+            if (!report_candidate(r->pt) || report_same_clock(r, &s->rows[s->def]))
+                continue;
+            char lab[64];
+            report_short_label(r->plan, r->pt, lab, sizeof lab);
+            fputs(shown++ ? ", " : " ", f);
+            esc_html(f, lab);
+            fputs(" (", f);
+            esc_html(f, r->clock ? r->clock : "?");
+            fputs(")", f);
+        }
+        fputs(".</p>\n", f);
+    }
     report_split_section(f, p, s);
     report_svg_plot(f, dir, p, s);
     recommendations(f, s->rows, s->n, s->metric, n, s->def >= 0 ? &s->rows[s->def] : NULL, s->seeds);
+    all_settings_table(f, s);
 }
 
 /* One table's verdicts as data: the front (ties marked) and each budget's
  * pick with its ties. */
-static cJSON *verdicts_json(const report_row *rows, int n, const report_row *def)
+static cJSON *verdicts_json(const report_row *rows, int n, const report_row *def, int seeds,
+                            int unmeasured)
 {
-    cJSON *o = cJSON_CreateObject(), *front = cJSON_AddArrayToObject(o, "front");
+    cJSON *o = cJSON_CreateObject();
+    /* What the ties below hold: the seeds' spread measured, or, from one
+     * seed, the methods' typical spread in its place. */
+    cJSON *sd = cJSON_AddObjectToObject(o, "seeds");
+    cJSON_AddNumberToObject(sd, "count", seeds);
+    cJSON_AddStringToObject(sd, "spread", unmeasured ? "unmeasured" : "measured");
+    cJSON_AddStringToObject(sd, "note", report_seeds_note(unmeasured));
+    cJSON *front = cJSON_AddArrayToObject(o, "front");
     for (int i = 0; i < n; i++)
         if (rows[i].pareto && report_candidate(rows[i].pt)) {
             cJSON *e = cJSON_CreateObject();
             cJSON_AddStringToObject(e, "id", rows[i].pt->id);
             cJSON_AddBoolToObject(e, "tie", rows[i].pareto == 2);
+            /* Each clock has its own front: a time of one is no rival of another's. */
+            cJSON_AddStringToObject(e, "clock", rows[i].clock ? rows[i].clock : "");
             cJSON_AddItemToArray(front, e);
         }
     cJSON *budgets = cJSON_AddArrayToObject(o, "budgets");
@@ -440,9 +559,14 @@ static int write_verdicts(const char *dir, const report_model *m, ao_error *err)
         const report_scene *s = &m->scenes[si];
         if (s->n > 0)
             cJSON_AddItemToObject(scenes, s->sc->name,
-                                  verdicts_json(s->rows, s->n, s->def >= 0 ? &s->rows[s->def] : NULL));
+                                  verdicts_json(s->rows, s->n, s->def >= 0 ? &s->rows[s->def] : NULL,
+                                                s->seeds, s->unmeasured));
     }
-    cJSON_AddItemToObject(o, "all_scenes", verdicts_json(m->all, m->nall, m->all_def));
+    int seeds = 0, unmeasured = 0;
+    for (int si = 0; si < m->plan->scene_count; si++)
+        seeds = m->scenes[si].seeds > seeds ? m->scenes[si].seeds : seeds,
+        unmeasured += m->scenes[si].unmeasured;
+    cJSON_AddItemToObject(o, "all_scenes", verdicts_json(m->all, m->nall, m->all_def, seeds, unmeasured));
     char path[1400];
     snprintf(path, sizeof path, "%s/report/verdicts.json", dir);
     int rc = jsonout_write(o, path, err);
@@ -562,6 +686,7 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
             scene_section(f, dir, p, &sr[si]);
         fputs(VIEWER_JS, f);
         fputs(REPORT_SVG_JS, f);
+        fputs(SORT_JS, f);
         fputs("<script>\n// For tests and for readers: count images that failed to load.\n"
               "window.addEventListener('load', function () {\n"
               "  var imgs = document.images, broken = 0;\n"

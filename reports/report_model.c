@@ -13,6 +13,25 @@
 
 const double REPORT_BUDGETS[REPORT_NBUDGETS] = {0.5, 1.0, 2.0, 8.0};
 
+const char *report_seeds_note(int unmeasured)
+{
+    static char text[512];
+    if (!unmeasured)
+        return "every setting whose image the seed decides was measured over its seeds: ties "
+               "hold their spread (the mean's standard error) and the reference's noise";
+    int n = snprintf(text, sizeof text, "the seed's spread is unmeasured (one seed): ties hold "
+                     "each method's typical spread in its place (");
+    for (int m = 0; m < SSAO_METHOD_COUNT && n > 0 && (size_t)n < sizeof text; m++)
+        n += snprintf(text + n, sizeof text - (size_t)n, "%s%s %.1f%%", m ? ", " : "",
+                      SSAO_METHODS[m].name, 100 * SSAO_METHODS[m].seed_spread);
+    if (n > 0 && (size_t)n < sizeof text)
+        snprintf(text + n, sizeof text - (size_t)n,
+                 " of its error; reports/README.md, \"Seeds\"), so that no pick rests on a "
+                 "difference another seed would undo; list seeds in ssao.seed (or leave it out: "
+                 "%d) to measure it", SWEEP_DEFAULT_SEEDS);
+    return text;
+}
+
 int report_candidate(const sweep_point *q)
 {
     return !q->converged && q->radius_scale == 1.0;
@@ -50,10 +69,21 @@ static int same_cost(const report_row *a, const report_row *b)
            a->pt->renderer == 0 && b->pt->renderer == 0 && (a->pt->blur < 0) == (b->pt->blur < 0);
 }
 
+/* Whether two rows' times are of one clock (a row of unknown clock is of
+ * the built-in renderer's, as results before clocks were recorded). */
+int report_same_clock(const report_row *a, const report_row *b)
+{
+    const char *x = a->clock ? a->clock : "", *y = b->clock ? b->clock : "";
+    return strcmp(x, y) == 0 || !x[0] || !y[0];
+}
+
 /* k beats i with confidence: no slower for sure (faster beyond the spread,
- * or the same cost) and no worse in error, better in one of them. */
+ * or the same cost) and no worse in error, better in one of them. Times
+ * of two clocks are not compared: each clock has its own front. */
 static int beats(const report_row *k, const report_row *i)
 {
+    if (!report_same_clock(k, i))
+        return 0;
     int t = report_time_cmp(k, i), e = report_err_cmp(k, i);
     if (same_cost(k, i))
         return e < 0;
@@ -69,7 +99,7 @@ void report_mark_pareto(report_row *r, int n)
                 continue;
             if (beats(&r[k], &r[i]))
                 r[i].pareto = 0;
-            else if (report_time_cmp(&r[k], &r[i]) <= 0 && report_err_cmp(&r[k], &r[i]) <= 0 &&
+            else if (report_same_clock(&r[k], &r[i]) && report_time_cmp(&r[k], &r[i]) <= 0 && report_err_cmp(&r[k], &r[i]) <= 0 &&
                      (r[k].seconds < r[i].seconds || r[k].err < r[i].err))
                 r[i].pareto = 2; /* no worse within the spread, better by a point value: a tie */
         }
@@ -88,6 +118,8 @@ static int tie_order(const report_row *a, const report_row *b)
  * for sure not, -1 within the spread of it. */
 static int fits_budget(const report_row *r, const report_row *def, double budget)
 {
+    if (def && !report_same_clock(r, def))
+        return 0; /* another clock's time is no multiple of the default's */
     if (!def)
         return r->t_hi <= budget ? 1 : r->t_lo > budget ? 0 : -1;
     if (r == def) /* the default against itself is exactly 1x */
@@ -116,17 +148,30 @@ report_pick report_budget_pick(const report_row *rows, int n, const report_row *
             pk.best = &rows[i];
     /* Its ties: the others among those, and the settings that might fit
      * (the budget within their spread) and are as good or better (all of
-     * them when none fits for sure). */
+     * them when none fits for sure); the best errors first, so that the
+     * ones listed are those a quieter run would pick (a setting far better
+     * whose time only might fit is never left among the unlisted). */
     for (int i = 0; i < n; i++) {
         int tie = &rows[i] != pk.best &&
                   ((fits[i] == 1 && least && report_err_cmp(&rows[i], least) == 0) ||
                    (fits[i] == -1 && (!least || report_err_cmp(&rows[i], least) <= 0)));
         if (!tie)
             continue;
-        if (pk.nties < REPORT_MAX_TIES)
-            pk.ties[pk.nties++] = &rows[i];
-        else
+        const report_row *r = &rows[i];
+        if (pk.nties == REPORT_MAX_TIES) {
             pk.more_ties++;
+            const report_row *worst = pk.ties[REPORT_MAX_TIES - 1];
+            if (!(r->err < worst->err || (r->err == worst->err && tie_order(r, worst) < 0)))
+                continue;
+            pk.nties--; /* the worst listed gives way */
+        }
+        int k = pk.nties++;
+        while (k > 0 && (pk.ties[k - 1]->err > r->err ||
+                         (pk.ties[k - 1]->err == r->err && tie_order(pk.ties[k - 1], r) > 0))) {
+            pk.ties[k] = pk.ties[k - 1];
+            k--;
+        }
+        pk.ties[k] = r;
     }
     free(fits);
     return pk;
@@ -162,8 +207,17 @@ void report_scene_finish(report_scene *s)
         r->err_sd = r->n > 1 ? sqrt(fmax(0.0, (r->err2 / c - r->err * r->err) * c / (c - 1)))
                              : NAN;
         /* The mean over seeds carries their spread / sqrt(seeds); the
-         * reference's noise is each seed's (err_u while adding). */
-        if (r->n > 1)
+         * reference's noise is each seed's (err_u while adding). One seed
+         * of a setting the seed decides: the method's typical spread,
+         * unmeasured, so that no pick rests on a difference it covers. */
+        double typical;
+        int seeded = sweep_point_seeded(r->plan, r->pt, &typical, NULL);
+        r->spread = r->n > 1 ? SWEEP_SPREAD_MEASURED : seeded ? SWEEP_SPREAD_TYPICAL : SWEEP_SPREAD_NONE;
+        if (r->spread == SWEEP_SPREAD_TYPICAL)
+            r->err_sd = typical * fabs(r->err), s->unmeasured += report_candidate(r->pt);
+        else if (r->spread == SWEEP_SPREAD_NONE)
+            r->err_sd = 0;
+        if (r->spread != SWEEP_SPREAD_NONE && isfinite(r->err_sd))
             r->err_u = sqrt(r->err_u * r->err_u + r->err_sd * r->err_sd / c);
         report_row_spread(r);
         if (r->n > s->seeds)
@@ -182,8 +236,20 @@ void report_scene_finish(report_scene *s)
         s->rows[i].err = keep[i];
         if (s->rows[i].pt->is_default)
             s->def = i;
-        if (report_candidate(s->rows[i].pt) && isfinite(s->rows[i].err) &&
-            (s->best < 0 || s->rows[i].err < s->rows[s->best].err))
+    }
+    /* "Least error" among the settings timed as the default is: another
+     * clock (a path tracer's whole-frame render) is not a real-time
+     * method's rival, and has its own front. */
+    const report_row *def = s->def >= 0 ? &s->rows[s->def] : NULL;
+    for (int i = 0; keep && i < s->n; i++) {
+        const report_row *r = &s->rows[i];
+        if (!report_candidate(r->pt))
+            continue;
+        if (def && !report_same_clock(r, def)) {
+            s->other_clocks++;
+            continue;
+        }
+        if (isfinite(r->err) && (s->best < 0 || r->err < s->rows[s->best].err))
             s->best = i;
     }
     free(keep);
@@ -226,6 +292,7 @@ static int load_scene(report_model *m, int si, const cJSON *rows_j)
         if (!(v.t_lo <= v.seconds && v.t_hi >= v.seconds)) /* results before the rounds' spread */
             v.t_lo = v.t_hi = v.seconds;
         v.fetches = jsonout_num(j, "fetches_per_pixel");
+        v.clock = jsonout_str(tj, "clock");
         /* A mean error over N pixels carries the reference's noise /
          * sqrt(N) (gate.c's allowance); a percentile or SSIM: unknown, 0. */
         double rn = jsonout_num(mj, "ref_noise"), px = jsonout_num(mj, "valid_pixels");
@@ -264,7 +331,8 @@ static int load_all_scenes(report_model *m)
                 k++;
             /* n counts the scenes here; err_sd NaN: no spread is shown. */
             if (k == nall)
-                all[nall++] = (report_row){.pt = r->pt, .plan = r->plan, .err_sd = NAN};
+                all[nall++] = (report_row){.pt = r->pt, .plan = r->plan, .err_sd = NAN,
+                                           .clock = r->clock};
             all[k].err += r->err, all[k].seconds += r->seconds;
             all[k].t_lo += r->t_lo, all[k].t_hi += r->t_hi, all[k].fetches += r->fetches;
             all[k].err_u += r->err_u * r->err_u;

@@ -17,6 +17,11 @@
 
 /* Run-time budgets of the recommendation table, in multiples of the design
  * default's frame time on the same scene and machine. */
+/* What a scene's verdicts say of the seeds (verdicts.json, the page): that
+ * their spread was measured, or that, from one seed, ties hold each
+ * method's typical spread (its table's seed_spread) in its place. */
+const char *report_seeds_note(int unmeasured);
+
 #define REPORT_NBUDGETS 4
 extern const double REPORT_BUDGETS[REPORT_NBUDGETS];
 
@@ -38,7 +43,11 @@ typedef struct report_row {
     double fetches;          /* texture fetches per pixel: the cost no machine changes */
     int pareto;              /* 1: on the front; 2: on it only within the spread (a tie) */
     int n;                   /* seeds averaged into this row (scenes, in the all-scenes table) */
-    double err2, err_sd;     /* sum of err^2 while adding; the spread over seeds */
+    double err2, err_sd;     /* sum of err^2 while adding; the spread over seeds (the
+                              * method's typical one when one seed, 0 when none) */
+    sweep_seed_spread spread; /* how err_sd was had */
+    const char *clock;       /* what its time is (timing.clock): times of two clocks
+                              * are never compared (fronts and budgets per clock) */
 } report_row;
 
 /* A budget's pick: the least error among the settings whose time is within
@@ -47,7 +56,9 @@ typedef struct report_row {
  * never decides it), and its ties: the others among those, and the settings
  * as good or better that might fit (their time within the spread of the
  * budget). */
-#define REPORT_MAX_TIES 8
+#define REPORT_MAX_TIES 64
+/* Ties the page lists (the best errors first; verdicts.json lists all). */
+#define REPORT_PAGE_TIES 8
 typedef struct report_pick {
     const report_row *best;  /* NULL: none fits */
     const report_row *ties[REPORT_MAX_TIES];
@@ -63,6 +74,10 @@ typedef struct report_scene {
     int n;
     int def, best;           /* indices into rows, -1 when absent */
     int seeds;               /* the most seeds behind one row */
+    int other_clocks;        /* candidate rows timed by another clock than the
+                              * default's: their own front, no budget pick, not "least error" */
+    int unmeasured;          /* rows of one seed whose image the seed decides: their
+                              * spread is the method's typical one, not measured */
 } report_scene;
 
 typedef struct report_model {
@@ -106,6 +121,8 @@ int report_err_cmp(const report_row *a, const report_row *b);
  * beats it with confidence, but one is no worse within the spread and better
  * by a point value). NaN never is. */
 void report_mark_pareto(report_row *r, int n);
+/* Whether two rows' times are of one clock (unknown: the built-in's). */
+int report_same_clock(const report_row *a, const report_row *b);
 /* The pick of a budget: budget times the default's time (def), with
  * confidence: a setting's upper time over the default's lower is at most
  * the budget. def NULL: budget is in seconds. */

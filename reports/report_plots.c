@@ -46,6 +46,13 @@ static int design_but_kernel(const sweep_point *q, const sweep_point *D)
     return 1;
 }
 
+/* A line's band: the error's spread over seeds (the typical one from one
+ * seed), 0 where the seed draws nothing of the image. */
+static double band_of(const report_row *r)
+{
+    return isfinite(r->err_sd) ? r->err_sd : 0;
+}
+
 static int by_kernel(const void *a, const void *b)
 {
     const report_row *x = *(const report_row *const *)a, *y = *(const report_row *const *)b;
@@ -115,12 +122,13 @@ int report_write_scene_data(const char *dir, const report_scene *s, int *blocks,
                 line[nl++] = &s->rows[i];
         }
         qsort(line, (size_t)nl, sizeof *line, by_kernel);
+        /* The fifth column: the error's spread over seeds (the band). */
         for (int i = 0; i < nl; i++)
-            fprintf(f, "%d %.6g %.6g %.6g\n", sample_count(line[i]->pt), line[i]->err,
-                    line[i]->banding, line[i]->noise);
+            fprintf(f, "%d %.6g %.6g %.6g %.6g\n", sample_count(line[i]->pt), line[i]->err,
+                    line[i]->banding, line[i]->noise, band_of(line[i]));
         blocks[BLOCK_KERNEL_FIRST + pi] = nl;
         if (nl == 0) /* keeps an empty block a block: gnuplot's index counts them */
-            fprintf(f, "NaN NaN NaN NaN\n");
+            fprintf(f, "NaN NaN NaN NaN NaN\n");
     }
     /* index 6: against radius, the design's other settings. */
     fprintf(f, "\n\n");
@@ -134,11 +142,11 @@ int report_write_scene_data(const char *dir, const report_scene *s, int *blocks,
     if (line)
         qsort(line, (size_t)nl, sizeof *line, by_radius);
     for (int i = 0; i < nl; i++)
-        fprintf(f, "%g %.6g %.6g %.6g\n", line[i]->pt->radius_scale, line[i]->err,
-                line[i]->banding, line[i]->noise);
+        fprintf(f, "%g %.6g %.6g %.6g %.6g\n", line[i]->pt->radius_scale, line[i]->err,
+                line[i]->banding, line[i]->noise, band_of(line[i]));
     blocks[BLOCK_RADIUS] = nl;
     if (nl == 0)
-        fprintf(f, "NaN NaN NaN NaN\n");
+        fprintf(f, "NaN NaN NaN NaN NaN\n");
     free(line);
     return fs_close_commit(f, tmp, path, err);
 }
@@ -158,8 +166,13 @@ static void plot_panels(FILE *g, const report_scene *s, const int *blocks, int f
         fputs("\nplot ", g);
         for (int k = 0, lead = 1; k < count; k++)
             if (blocks[first + k] > 0) {
-                fprintf(g, "%sdat index %d using 1:%s with linespoints pt 7 title ",
-                        lead ? "" : ", ", first + k, cols[c]);
+                /* The error's line in its band: mean ± sd over the seeds. */
+                if (c == 0)
+                    fprintf(g, "%sdat index %d using 1:($2-$5):($2+$5) with filledcurves "
+                               "fs transparent solid 0.2 noborder lc %d notitle",
+                            lead ? "" : ", ", first + k, k + 1), lead = 0;
+                fprintf(g, "%sdat index %d using 1:%s with linespoints pt 7 lc %d title ",
+                        lead ? "" : ", ", first + k, cols[c], k + 1);
                 esc_gnuplot(g, titles[k]);
                 lead = 0;
             }

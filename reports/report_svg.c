@@ -46,6 +46,9 @@ void report_svg_plot(FILE *f, const char *dir, const sweep_plan *p, const report
         return;
     }
     qsort(rows, (size_t)n, sizeof *rows, by_seconds);
+    int multi_clock = 0;
+    for (int i = 1; i < n; i++)
+        multi_clock |= !report_same_clock(rows[0], rows[i]);
     double lx0 = log10(t0 * 1e3) - 0.05, lx1 = log10(t1 * 1e3) + 0.05, pad = 0.05 * (e1 - e0 + 1e-9);
     e0 -= pad, e1 += pad;
     double pw = SVG_W - ML - MR, ph = SVG_H - MT - MB;
@@ -72,20 +75,68 @@ void report_svg_plot(FILE *f, const char *dir, const sweep_plan *p, const report
         fprintf(f, "<line x1=\"%d\" y1=\"%.1f\" x2=\"%d\" y2=\"%.1f\"/><text x=\"%d\" y=\"%.1f\" "
                    "stroke=\"none\" text-anchor=\"end\">%.3g</text>\n", ML, Y(e), SVG_W - MR, Y(e), ML - 4,
                 Y(e) + 3, e);
-    fprintf(f, "<text x=\"%d\" y=\"%d\" stroke=\"none\" text-anchor=\"middle\">frame time (ms, log)</text>"
+    fprintf(f, "<text x=\"%d\" y=\"%d\" stroke=\"none\" text-anchor=\"middle\">frame time (ms, log)%s</text>"
                "<text x=\"12\" y=\"%d\" stroke=\"none\" transform=\"rotate(-90 12 %d)\" text-anchor=\"middle\">",
-            ML + (int)pw / 2, SVG_H - 8, MT + (int)ph / 2, MT + (int)ph / 2);
+            ML + (int)pw / 2, SVG_H - 8, multi_clock ? "; a front per clock (dashed: not the first clock)" : "",
+            MT + (int)ph / 2, MT + (int)ph / 2);
     esc_html(f, s->metric);
     fputs("</text></g>\n", f);
     /* The front as a line, under the points: its confident members, which
-     * fall in error as time grows (the ties are hollow marks beside it). */
-    fputs("<polyline fill=\"none\" stroke=\"#cc2222\" stroke-width=\"1.5\" points=\"", f);
-    for (int i = 0; i < n; i++)
-        if (rows[i]->pareto == 1)
-            fprintf(f, "%.1f,%.1f ", X(rows[i]->seconds), Y(rows[i]->err));
-    fputs("\"/>\n", f);
+     * fall in error as time grows (the ties are hollow marks beside it);
+     * a line per clock, for times of two clocks are never compared. */
+    const report_row *clocks[4];
+    int nclocks = 0;
+    for (int i = 0; i < n; i++) {
+        int k = 0;
+        while (k < nclocks && !report_same_clock(clocks[k], rows[i]))
+            k++;
+        if (k == nclocks && nclocks < 4)
+            clocks[nclocks++] = rows[i];
+    }
+    for (int c = 0; c < nclocks; c++) {
+        fprintf(f, "<polyline fill=\"none\" stroke=\"#cc2222\" stroke-width=\"1.5\"%s points=\"",
+                c ? " stroke-dasharray=\"4 3\"" : "");
+        for (int i = 0; i < n; i++)
+            if (rows[i]->pareto == 1 && report_same_clock(rows[i], clocks[c]))
+                fprintf(f, "%.1f,%.1f ", X(rows[i]->seconds), Y(rows[i]->err));
+        fputs("\"/>\n", f);
+    }
+    /* Each point's bars: its error's standard uncertainty (the reference's
+     * noise and the seeds' spread) and its time's interval. */
+    fputs("<g stroke=\"#bbb\" stroke-width=\"1\">\n", f);
     for (int i = 0; i < n; i++) {
         const report_row *r = rows[i];
+        double x = X(r->seconds), y = Y(r->err);
+        if (r->err_u > 0)
+            fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"/>", x,
+                    Y(r->err - r->err_u), x, Y(r->err + r->err_u));
+        if (r->t_hi > r->t_lo && r->t_lo > 0)
+            fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"/>", X(r->t_lo), y,
+                    X(r->t_hi), y);
+    }
+    fputs("</g>\n", f);
+    /* Methods by colour, named in a legend: engines and methods of one's
+     * own are told apart from the built-in ones without hovering. */
+    static const char *const palette[] = {"#888", "#2a7", "#c70", "#77c", "#c4c", "#0aa", "#a52", "#555"};
+    int seen[SSAO_METHOD_COUNT + SWEEP_MAX_RENDERERS] = {0};
+    for (int i = 0; i < n; i++)
+        seen[rows[i]->pt->renderer ? SSAO_METHOD_COUNT + rows[i]->pt->renderer - 1
+                                   : (int)rows[i]->pt->method] = 1;
+    int ly = MT + 10;
+    for (int m = 0; m < SSAO_METHOD_COUNT + p->renderer_count; m++) {
+        if (!seen[m])
+            continue;
+        fprintf(f, "<circle cx=\"%d\" cy=\"%d\" r=\"4\" fill=\"%s\"/><text x=\"%d\" y=\"%d\" "
+                   "font-size=\"10\" fill=\"#333\">", SVG_W - MR - 110, ly,
+                palette[m % (int)(sizeof palette / sizeof *palette)], SVG_W - MR - 102, ly + 3);
+        esc_html(f, m < SSAO_METHOD_COUNT ? SSAO_METHODS[m].name : p->renderers[m - SSAO_METHOD_COUNT].name);
+        fputs("</text>\n", f);
+        ly += 13;
+    }
+    for (int i = 0; i < n; i++) {
+        const report_row *r = rows[i];
+        int mi = r->pt->renderer ? SSAO_METHOD_COUNT + r->pt->renderer - 1 : (int)r->pt->method;
+        const char *colour = palette[mi % (int)(sizeof palette / sizeof *palette)];
         char lab[64], json[700], img[700], ref[700];
         report_short_label(r->plan, r->pt, lab, sizeof lab);
         report_point_url(json, sizeof json, s->sc->name, r->pt->id, ".json");
@@ -112,8 +163,8 @@ void report_svg_plot(FILE *f, const char *dir, const sweep_plan *p, const report
             fprintf(f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"10\" height=\"10\" transform=\"rotate(45 %.1f %.1f)\" "
                        "fill=\"none\" stroke=\"#2255cc\" stroke-width=\"2\"/>", x - 5, y - 5, x, y);
         fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%d\" fill=\"%s\" stroke=\"%s\" stroke-width=\"1.5\"><title>",
-                x, y, r->pareto ? 5 : 3, r->pareto == 1 ? "#cc2222" : r->pareto == 2 ? "#fff" : "#888",
-                r->pareto ? "#cc2222" : "#888");
+                x, y, r->pareto ? 5 : 3, r->pareto == 2 ? "#fff" : colour,
+                r->pareto ? "#cc2222" : colour);
         esc_html(f, r->pt->id);
         fputs("</title></circle></a>\n", f);
     }
@@ -123,7 +174,9 @@ void report_svg_plot(FILE *f, const char *dir, const sweep_plan *p, const report
     int nbox = 0;
     for (int i = 0; box && i < n; i++) {
         const report_row *r = rows[i];
-        if (!r->pareto)
+        /* The front's points, and every point of a renderer of the
+         * sweep's own (an engine is what one looks for). */
+        if (!r->pareto && !r->pt->renderer)
             continue;
         char lab[64];
         report_short_label(r->plan, r->pt, lab, sizeof lab);

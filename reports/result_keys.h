@@ -20,6 +20,7 @@
     X(GL_RENDERER, "gl_renderer", "GL_RENDERER of the points' renderer")                      \
     X(GL_BACKEND, "gl_backend", "osmesa, or the EGL device")                                  \
     X(REFERENCE, "reference", "the reference image it was scored against")                    \
+    X(SEEDS, "seeds", "its setting over its seeds: count, mean, sd, stderr (sweep_seeds.c)") \
     X(MASK, "mask", "own or reference: whose mask and depth it was scored on")                \
     X(VERSION, "version", "the ssaoval that made it")                                         \
     X(RENDERER_HASH, "renderer_hash", "a sweep's own renderer's sources, hashed")             \

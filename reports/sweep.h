@@ -44,6 +44,14 @@
     "scene", "out", "camera", "width", "height", "look_from", "look_at", "up", "yfov",     \
         "yfov_deg", "near", "far", "view_matrix", "proj_matrix", "radius", "seed", "point"
 
+/* A sweep without "ssao.seed" renders every setting whose image depends
+ * on the seed this many times (seeds 1 to 4): the seed's spread is 100 to
+ * 1000 times the reference's noise on a mean error (reports/README.md,
+ * "Seeds"), and four resolve it (the mean's standard error half of one
+ * seed's) within the main job's time. */
+#define SWEEP_DEFAULT_SEEDS 4
+#define SWEEP_MAX_SEEDS 16
+
 typedef enum sweep_renderer_kind {
     SWEEP_RENDERER_SHADER = 1,  /* the built-in renderer with the user's AO pass */
     SWEEP_RENDERER_COMMAND = 2  /* an external program, run per point */
@@ -69,6 +77,8 @@ typedef struct sweep_renderer {
                                      * relative to the sweep file */
     char output[512];            /* the image it writes: "{out}.exr" */
     char channel[32];            /* the AO channel of that image */
+    char depth[32];              /* its channel of each pixel's first surface's view depth
+                                  * ("Z"; "" = none: scored on the reference's mask) */
     int decode_srgb;             /* "decode": "srgb" (else linear) */
     char timing[64];             /* "wall", "cpu" (its CPU time), "header:KEY" or "json:KEY" */
     double timeout;              /* seconds per run */
@@ -147,7 +157,7 @@ typedef struct sweep_plan {
     ssao_gl_backend gl;  /* "gl": "osmesa" (default) or "egl" */
     int gpu;             /* "gpu": the EGL device, -1 = "surfaceless" */
     uint32_t seed;       /* SSAO kernel and noise: seeds[0] */
-    uint32_t seeds[16];  /* every setting is rendered with each: a setting's spread */
+    uint32_t seeds[SWEEP_MAX_SEEDS]; /* every setting is rendered with each: a setting's spread */
     int seed_count;      /*   over seeds is how much one random kernel decides */
     int converged_kernel;
     ssao_method methods[SSAO_METHOD_COUNT]; /* "ssao.method": the estimators swept */
@@ -243,6 +253,33 @@ sweep_point sweep_method_point(ssao_method method, uint32_t seed);
 /* The SSAO settings of a point, at its radius (for the runner and the
  * report's labels). */
 ssao_desc sweep_point_desc(const sweep_point *q);
+
+/* What the seed decides of a point's image: 1 when another seed draws
+ * another image (a random kernel, the rotation noise on, a shader of the
+ * sweep's own, a command that reads {seed} or {camera}), 0 when every seed
+ * draws the same one; *why says which, in words. *typical (may be NULL):
+ * the typical spread of its error over seeds, a fraction of the error
+ * (the method table's seed_spread; the design's SSAO's for a renderer of
+ * the sweep's own, whose spread is not known beforehand), 0 when 0. */
+int sweep_point_seeded(const sweep_plan *p, const sweep_point *q, double *typical,
+                       const char **why);
+
+/* A setting's spread over seeds, in its rows' "seeds": measured over its
+ * seeds, the method's typical one (one seed of a seeded setting), or none
+ * (the seed draws nothing of its image). */
+typedef enum sweep_seed_spread {
+    SWEEP_SPREAD_MEASURED, SWEEP_SPREAD_TYPICAL, SWEEP_SPREAD_NONE, SWEEP_SPREAD_COUNT
+} sweep_seed_spread;
+extern const char *const SWEEP_SEED_SPREADS[SWEEP_SPREAD_COUNT];
+/* Adds "seeds" to every row (rows[i] the row of point point_of[i], in plan
+ * order): its setting's count, and each metric's mean, sd and stderr over
+ * the seeds (sweep_seeds.c). -1: out of memory. */
+struct cJSON;
+int sweep_seed_rows(const sweep_plan *p, const int *point_of, struct cJSON *const *rows, int n);
+/* Whether every row's "seeds" is what sweep_seed_rows makes of the rows
+ * (rows without one pass): 0, or -1 with err naming file and rows[i]. */
+int sweep_seed_rows_check(const sweep_plan *p, const int *point_of, const struct cJSON *const *rows,
+                          int n, const char *file, ao_error *err);
 
 /* Same settings: method, kernel (or directions and steps), radius scale,
  * noise, blur, range check, bias (or angle bias, falloff) and whether

@@ -148,6 +148,17 @@ int sweep_collect(const char *dir, ao_error *err)
         ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
         return -1;
     }
+    /* Each row's point, for the settings' numbers over their seeds. */
+    int *point_of = malloc((size_t)(p->point_count + 1) * sizeof *point_of);
+    cJSON **row_of = malloc((size_t)(p->point_count + 1) * sizeof *row_of);
+    int nrows = 0;
+    if (!point_of || !row_of) {
+        free(point_of), free(row_of), free(twins);
+        sweep_plan_destroy(p);
+        cJSON_Delete(rows);
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return -1;
+    }
     int ref_refused = 0;
     char ref_first[1400] = "";
     for (int si = 0; si < p->scene_count; si++) {
@@ -177,6 +188,7 @@ int sweep_collect(const char *dir, ao_error *err)
             }
             cJSON_AddItemToArray(rows, row);
             split_row(dir, p, q, ref, twins, row);
+            point_of[nrows] = i, row_of[nrows++] = row;
         }
         for (int i = 0; i < p->point_count; i++)
             if (p->points[i].scene == si)
@@ -184,6 +196,14 @@ int sweep_collect(const char *dir, ao_error *err)
         image_destroy(ref);
     }
     free(twins);
+    int rc = sweep_seed_rows(p, point_of, row_of, nrows);
+    free(point_of), free(row_of);
+    if (rc != 0) {
+        sweep_plan_destroy(p);
+        cJSON_Delete(rows);
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return -1;
+    }
     cJSON *root = cJSON_CreateObject();
     cJSON_AddStringToObject(root, RESULTS_VERSION, SSAOVAL_VERSION);
     cJSON_AddNumberToObject(root, RESULTS_POINTS_PLANNED, p->point_count);
@@ -198,7 +218,7 @@ int sweep_collect(const char *dir, ao_error *err)
     }
     cJSON_AddItemToObject(root, RESULTS_ROWS, rows);
     snprintf(path, sizeof path, "%s/results.json", dir);
-    int rc = jsonout_write(root, path, err);
+    rc = jsonout_write(root, path, err);
 
     /* The same rows, flat, for spreadsheets. */
     char tmp[1500];
@@ -217,7 +237,13 @@ int sweep_collect(const char *dir, ao_error *err)
                 fprintf(f, ",%s", CSV_METRICS[i]);
         for (size_t i = 0; i < sizeof CSV_SPLIT / sizeof *CSV_SPLIT; i++)
             fprintf(f, ",%s", CSV_SPLIT[i]);
-        fputs(",frame_seconds,depth_seconds,ao_seconds,blur_seconds,fetches_per_pixel,params\n", f);
+        fputs(",frame_seconds,depth_seconds,ao_seconds,blur_seconds,fetches_per_pixel,params", f);
+        /* The setting over its seeds (the same on each of its rows). */
+        fputs(",seeds,seed_spread", f);
+        for (size_t i = 0; i < sizeof CSV_METRICS / sizeof *CSV_METRICS; i++)
+            if (CSV_METRICS[i])
+                fprintf(f, ",%s_seed_mean,%s_seed_stderr", CSV_METRICS[i], CSV_METRICS[i]);
+        fputc('\n', f);
         for (const cJSON *row = rows->child; row; row = row->next) {
             const cJSON *s = cJSON_GetObjectItemCaseSensitive(row, ROW_SETTINGS);
             const cJSON *m = cJSON_GetObjectItemCaseSensitive(row, ROW_METRICS);
@@ -249,6 +275,16 @@ int sweep_collect(const char *dir, ao_error *err)
                              params[0] ? " " : "", v->string, v->valuedouble);
             fputc(',', f);
             esc_csv(f, params);
+            const cJSON *sd = cJSON_GetObjectItemCaseSensitive(row, ROW_SEEDS);
+            csv_value(f, cJSON_GetObjectItemCaseSensitive(sd, "count"));
+            csv_value(f, cJSON_GetObjectItemCaseSensitive(sd, "spread"));
+            const cJSON *mean = cJSON_GetObjectItemCaseSensitive(sd, "mean");
+            const cJSON *se = cJSON_GetObjectItemCaseSensitive(sd, "stderr");
+            for (size_t i = 0; i < sizeof CSV_METRICS / sizeof *CSV_METRICS; i++)
+                if (CSV_METRICS[i]) {
+                    csv_value(f, cJSON_GetObjectItemCaseSensitive(mean, CSV_METRICS[i]));
+                    csv_value(f, cJSON_GetObjectItemCaseSensitive(se, CSV_METRICS[i]));
+                }
             fputc('\n', f);
         }
         rc = fs_close_commit(f, tmp, path, err);
@@ -393,7 +429,13 @@ int sweep_check_results(const sweep_plan *p, const cJSON *results, const char *f
     }
     if (rc == 0)
         qsort(sorted, np, sizeof *sorted, by_key);
-    int ri = 0;
+    int ri = 0, nrows = cJSON_GetArraySize(rows);
+    int *point_of = malloc((size_t)(nrows + 1) * sizeof *point_of);
+    const cJSON **row_of = malloc((size_t)(nrows + 1) * sizeof *row_of);
+    if (rc == 0 && (!point_of || !row_of)) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        rc = -1;
+    }
     const cJSON *first_row = rows->child, *first_gl = NULL;
     for (const cJSON *row = rc == 0 ? rows->child : NULL; row; row = row->next, ri++) {
         if ((rc = check_row(row, ri, file, err)) != 0)
@@ -441,6 +483,7 @@ int sweep_check_results(const sweep_plan *p, const cJSON *results, const char *f
          * size, camera and settings: not a row of another experiment that
          * happens to share its name. */
         const sweep_point *q = &p->points[(*hit - keys) / klen];
+        point_of[ri] = (int)(q - p->points), row_of[ri] = row;
         char what[800];
         if (sweep_point_record_check(p, q, cJSON_GetObjectItemCaseSensitive(row, ROW_MADE_FOR), what,
                                      sizeof what) != 0) {
@@ -451,6 +494,11 @@ int sweep_check_results(const sweep_plan *p, const cJSON *results, const char *f
             break;
         }
     }
+    /* Each setting's numbers over its seeds are its rows'. */
+    if (rc == 0)
+        rc = sweep_seed_rows_check(p, point_of, row_of, ri, file, err);
+    free(point_of);
+    free(row_of);
     if (rc == 0) {
         *missing = 0;
         if (first_size)

@@ -291,6 +291,7 @@ static void read_command(sweep_renderer *r, const cJSON *b, const char *base, co
     static const struct { const char *key, *def; size_t off, size; } strs[] = {
         {"output", "{out}.exr", offsetof(sweep_renderer, output), sizeof r->output},
         {"channel", "R", offsetof(sweep_renderer, channel), sizeof r->channel},
+        {"depth", "", offsetof(sweep_renderer, depth), sizeof r->depth},
         {"timing", "wall", offsetof(sweep_renderer, timing), sizeof r->timing}};
     for (size_t k = 0; k < sizeof strs / sizeof *strs; k++) {
         const cJSON *v = cJSON_GetObjectItemCaseSensitive(b, strs[k].key);
@@ -332,7 +333,8 @@ static void read_command(sweep_renderer *r, const cJSON *b, const char *base, co
     h = read_inputs(b, base, file, where, h, e);
     /* How it is read and timed is part of what it is. */
     char how[700];
-    snprintf(how, sizeof how, "%s|%s|%d|%s", r->output, r->channel, r->decode_srgb, r->timing);
+    snprintf(how, sizeof how, "%s|%s|%d|%s|%s", r->output, r->channel, r->decode_srgb, r->timing,
+             r->depth);
     h = scene_hash_bytes(h, how, strlen(how));
     snprintf(r->source_hash, sizeof r->source_hash, "%016llx", (unsigned long long)h);
 }
@@ -346,7 +348,7 @@ void sweep_read_own_renderers(sweep_plan *p, const cJSON *custom, const cJSON *c
 {
     static const char *const shader_keys[] = {"fragment", "pipe", "uniforms", "grid", "converged",
                                               "kernel", "noise", "blur", "radius_scale", NULL};
-    static const char *const command_keys[] = {"command", "output", "channel", "decode",
+    static const char *const command_keys[] = {"command", "output", "channel", "depth", "decode",
                                                "params", "grid", "converged", "timing",
                                                "timeout", "repeat", "radius_scale", "inputs",
                                                NULL};

@@ -46,7 +46,7 @@
 #define RENDERER_NUMBERS(X) X(kind) X(param_count) X(has_converged) X(converged_kernel) \
     X(converged_given) \
     X(argc) X(decode_srgb) X(timeout) X(repeat)
-#define RENDERER_STRINGS(X) X(name) X(pipe) X(fragment) X(output) X(channel) X(timing) \
+#define RENDERER_STRINGS(X) X(name) X(pipe) X(fragment) X(output) X(channel) X(depth) X(timing) \
     X(source_hash)
 
 static cJSON *renderer_to_json(const sweep_renderer *q)

@@ -63,6 +63,45 @@ const sweep_renderer *sweep_point_renderer(const sweep_plan *p, const sweep_poin
                                                               : NULL;
 }
 
+/* Whether a command's words or image name {seed} or {camera} (whose JSON
+ * holds the seed). */
+static int command_reads_seed(const sweep_renderer *r)
+{
+    for (int k = 0; k <= r->argc; k++) {
+        const char *w = k < r->argc ? r->argv[k] : r->output;
+        if (strstr(w, "{seed}") || strstr(w, "{camera}"))
+            return 1;
+    }
+    return 0;
+}
+
+int sweep_point_seeded(const sweep_plan *p, const sweep_point *q, double *typical,
+                       const char **why)
+{
+    const sweep_renderer *r = sweep_point_renderer(p, q);
+    const ssao_method_info *mi = ssao_method_get(r ? SSAO_METHOD_SSAO : q->method);
+    int seeded;
+    const char *w;
+    if (r && r->kind == SWEEP_RENDERER_COMMAND) {
+        seeded = command_reads_seed(r);
+        w = seeded ? "its command reads the seed ({seed} or {camera})"
+                   : "its command reads neither {seed} nor {camera}: every seed runs the same command";
+    } else if (r) {
+        seeded = 1, w = "a shader of the sweep's own, given the seed's kernel and rotation noise";
+    } else if (mi->random_kernel) {
+        seeded = 1, w = "its hemisphere kernel is drawn from the seed";
+    } else {
+        seeded = q->noise > 0;
+        w = seeded ? "its 4x4 rotation noise is drawn from the seed"
+                   : "no random kernel and the rotation noise off: every seed draws the same image";
+    }
+    if (typical)
+        *typical = seeded ? mi->seed_spread : 0;
+    if (why)
+        *why = w;
+    return seeded;
+}
+
 const char *sweep_point_method(const sweep_plan *p, const sweep_point *q)
 {
     const sweep_renderer *r = sweep_point_renderer(p, q);
@@ -551,8 +590,8 @@ static int converged_first(sweep_plan *p, point_set *ps, int first)
     return 1;
 }
 
-/* Every method's points of one scene, then every setting again with each
- * further seed, then the converged twin of each (one seed: a yardstick
+/* Every method's points of one scene, then every setting whose image the
+ * seed decides again with each further seed, then the converged twin of each (one seed: a yardstick
  * needs one); the twins first. */
 int sweep_expand_scene(sweep_plan *p, point_set *cap, int si, axis axes[][AX_ALL],
                         const sweep_scene *sd)
@@ -565,8 +604,12 @@ int sweep_expand_scene(sweep_plan *p, point_set *cap, int si, axis axes[][AX_ALL
         if (!expand_method(p, cap, si, SSAO_METHOD_COUNT + k, axes[SSAO_METHOD_COUNT + k], sd))
             return 0;
     int last = p->point_count;
+    /* Further seeds only where a seed draws another image: elsewhere they
+     * would measure a spread of 0 at the price of the point. */
     for (int k = 1; k < p->seed_count; k++)
         for (int i = first; i < last; i++) {
+            if (!sweep_point_seeded(p, &p->points[i], NULL, NULL))
+                continue;
             sweep_point pt = p->points[i];
             pt.seed = p->seeds[k], pt.first_seed = 0;
             if (!add_point(p, cap, &pt))

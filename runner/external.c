@@ -328,6 +328,38 @@ static double reported_time(const sweep_renderer *r, const image *img, const cha
 
 /* The command's image as the suite's: checked, decoded, on the reference's
  * surface. */
+/* A command's depth channel (view depth along the view axis, as the
+ * reference's and Cycles' Z): its own mask and depth, a pixel surface where
+ * its first hit is there and is the reference's. Where its first surface is
+ * not the reference's (a sub-pixel fin one of them hits, an importer's own
+ * tessellation, the background), the two masks differ: the pixel is
+ * counted (mask_disagree) and not scored, as for the built-in renderer. */
+static int own_depth(const ext_job *j, const image *in, image *img, const char *path,
+                     ao_error *err)
+{
+    const float *z = image_channel(in, j->r->depth);
+    if (!z) {
+        ao_error_set(err, AO_ERR_INPUT, "%s has no channel %s (its \"depth\")", path, j->r->depth);
+        return -1;
+    }
+    size_t n = (size_t)img->width * img->height;
+    const float *rm = j->ref ? image_channel(j->ref, "mask") : NULL;
+    const float *rd = j->ref ? image_channel(j->ref, "depth") : NULL;
+    float *mask = image_add_channel(img, "mask", 0), *depth = image_add_channel(img, "depth", 0);
+    if (!mask || !depth) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return -1;
+    }
+    for (size_t i = 0; i < n; i++) {
+        int surface = isfinite(z[i]) && z[i] > 0 && z[i] < j->cam->zfar;
+        int ref_surface = rm && rm[i] > 0.5f;
+        int same = !ref_surface || !rd || fabsf(z[i] - rd[i]) <= EXT_DEPTH_AGREE * rd[i];
+        mask[i] = surface && same ? 1.0f : 0.0f;
+        depth[i] = surface ? z[i] : 0.0f;
+    }
+    return 0;
+}
+
 static image *take_image(const ext_job *j, const char *path, ao_error *err)
 {
     const sweep_renderer *r = j->r;
@@ -375,8 +407,13 @@ static image *take_image(const ext_job *j, const char *path, ao_error *err)
             image_destroy(img);
             img = NULL;
         }
+        if (img && r->depth[0] && own_depth(j, in, img, path, err) != 0) {
+            image_destroy(img);
+            img = NULL;
+        }
+        /* No depth of its own: scored on the reference's mask and depth. */
         static const char *const copy[] = {"mask", "depth"};
-        for (int k = 0; img && j->ref && k < 2; k++) {
+        for (int k = 0; img && j->ref && !r->depth[0] && k < 2; k++) {
             const float *c = image_channel(j->ref, copy[k]);
             float *d = c ? image_add_channel(img, copy[k], 0) : NULL;
             if (d)

@@ -61,4 +61,8 @@ void ext_record_times(const sweep_renderer *r, const ssao_frame_time *runs, int 
 int ext_check_conventions(const sweep_renderer *r, const char *scenes_dir, const char *cache_dir,
                           ao_error *err);
 
+/* A command's depth agrees with the reference's within this fraction of
+ * it: one first surface (Cycles' Z and the reference's: 1e-6 on the room). */
+#define EXT_DEPTH_AGREE 0.01
+
 #endif

@@ -116,6 +116,38 @@ static void score_mistakes(const float *img, const image *ref, const image *ref_
         score[m] = ii > 0 && ee[m] > 0 ? dot[m] / sqrt(ii * ee[m]) : NAN;
 }
 
+/* The image's agreement with the view in absolute terms: the correlation
+ * of its values with the reference's over the surface, both smoothed by a
+ * 5x5 box (a renderer's own noise averages out, its picture does not).
+ * The gradient fit compares readings of one image with each other; an
+ * image of something else (another field of view, another direction,
+ * another scene, a constant) fits none of them, and only this says so.
+ * NaN when the image is constant over the surface. */
+static double value_agreement(const float *img, const image *ref, double radius)
+{
+    int w = ref->width, h = ref->height;
+    char an[64], sn[64];
+    rtao_channels_of(ref, radius, an, sn);
+    const float *ra = image_channel(ref, an), *rm = image_channel(ref, "mask");
+    double n = 0, sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
+    for (int y = 2; y < h - 2; y++)
+        for (int x = 2; x < w - 2; x++) {
+            if (!(rm[y * w + x] > 0.5f))
+                continue;
+            double a = 0, b = 0, c = 0;
+            for (int dy = -2; dy <= 2; dy++)
+                for (int dx = -2; dx <= 2; dx++) {
+                    int i = (y + dy) * w + x + dx;
+                    if (rm[i] > 0.5f && isfinite(img[i]))
+                        a += img[i], b += ra[i], c++;
+                }
+            a /= c, b /= c;
+            n++, sa += a, sb += b, saa += a * a, sbb += b * b, sab += a * b;
+        }
+    double va = saa - sa * sa / n, vb = sbb - sb * sb / n, cab = sab - sa * sb / n;
+    return n > 1 && va > 1e-12 * n && vb > 0 ? cab / sqrt(va * vb) : NAN;
+}
+
 /* The check: the bundled room (its boxes put creases and contact lines
  * all over the image, off the centre: the corner's one crease through the
  * middle cannot tell a field-of-view axis or a pixel apart), at a size that
@@ -124,16 +156,38 @@ static void score_mistakes(const float *img, const image *ref, const image *ref_
 #define CHECK_W 120
 #define CHECK_H 80
 #define CHECK_MARGIN 0.05
+/* The floors an image of the view clears, whatever its renderer's own
+ * error: its best reading's gradient fit and its value agreement
+ * (measured: reports/README.md, "Conventions"). */
+#define CHECK_FLOOR_FIT 0.1
+#define CHECK_FLOOR_VALUES 0.2
 
 static const char *const VERDICT_KEYS[MISTAKE_COUNT] = {"as_is", "flipped", "mirrored", "left",
                                                          "right", "up", "down", "other_fov"};
 
+/* The verdict on the scores: -1 when the image is the view as drawn, else
+ * the mistake that explains it better (by the margin), or MISTAKE_COUNT
+ * when it is no reading of the view at all (under the floors, constant). */
+static int judge(const double score[MISTAKE_COUNT], double agreement)
+{
+    int best = AS_IS;
+    for (int m = 1; m < MISTAKE_COUNT; m++)
+        if (score[m] > score[best] + (best == AS_IS ? CHECK_MARGIN : 0))
+            best = m;
+    if (!(score[best] >= CHECK_FLOOR_FIT))
+        return MISTAKE_COUNT; /* nothing fits: a view of something else, or NaN */
+    if (best != AS_IS)
+        return best;
+    return agreement >= CHECK_FLOOR_VALUES ? -1 : MISTAKE_COUNT;
+}
+
 /* The checksum a verdict carries over what it says: the renderer, its
  * sources and every score (16 hex digits). */
-static void verdict_checksum(const sweep_renderer *r, const double score[MISTAKE_COUNT], char out[17])
+static void verdict_checksum(const sweep_renderer *r, const double score[MISTAKE_COUNT],
+                             double agreement, char out[17])
 {
     char text[1024];
-    int n = snprintf(text, sizeof text, "%s|%s", r->name, r->source_hash);
+    int n = snprintf(text, sizeof text, "%s|%s|%.17g", r->name, r->source_hash, agreement);
     for (int m = 0; m < MISTAKE_COUNT && n > 0 && (size_t)n < sizeof text; m++)
         n += snprintf(text + n, sizeof text - (size_t)n, "|%.17g", score[m]);
     snprintf(out, 17, "%016llx", (unsigned long long)scene_hash_bytes(SCENE_HASH_SEED, text, strlen(text)));
@@ -158,11 +212,11 @@ static int verdict_is(const char *path, const sweep_renderer *r)
     double score[MISTAKE_COUNT];
     for (int m = 0; same && m < MISTAKE_COUNT; m++)
         same = !isnan(score[m] = jsonout_num(fit, VERDICT_KEYS[m]));
-    for (int m = 1; same && m < MISTAKE_COUNT; m++)
-        same = !(score[m] > score[AS_IS] + CHECK_MARGIN);
+    double agreement = o ? jsonout_num(o, "value_agreement") : NAN;
+    same = same && judge(score, agreement) < 0;
     char want[17];
     if (same)
-        verdict_checksum(r, score, want), same = strcmp(want, sum) == 0;
+        verdict_checksum(r, score, agreement, want), same = strcmp(want, sum) == 0;
     cJSON_Delete(o);
     return same;
 }
@@ -214,15 +268,26 @@ int ext_check_conventions(const sweep_renderer *r, const char *scenes_dir, const
     }
     if (rc == 0) {
         double score[MISTAKE_COUNT];
-        score_mistakes(image_channel(img, "ao"), ref, ref_fov, radius, score);
+        const float *ao = image_channel(img, "ao");
+        score_mistakes(ao, ref, ref_fov, radius, score);
+        double agreement = value_agreement(ao, ref, radius);
         /* A mistake fits when it explains the image's structure better
          * than the image as drawn, beyond the margin an honest renderer's
-         * noise and bias leave (measured: reports/README.md, "Conventions"). */
-        int best = AS_IS;
-        for (int m = 1; m < MISTAKE_COUNT; m++)
-            if (score[m] > score[best] + (best == AS_IS ? CHECK_MARGIN : 0))
-                best = m;
-        if (best != AS_IS) {
+         * noise and bias leave; and whatever fits best must clear the
+         * floors, or the image is not of this view at all (measured:
+         * reports/README.md, "Conventions"). */
+        int best = judge(score, agreement);
+        if (best == MISTAKE_COUNT) {
+            ao_error_set(err, AO_ERR_INPUT, "renderers.%s: its image of the bundled room is not "
+                         "the view it was given: %s (gradient fit %.3f, floor %.2f; value "
+                         "agreement %.3f, floor %.2f); a field of view in other units or "
+                         "scaled (radians read as degrees?), a camera looking elsewhere or "
+                         "another scene? (reports/README.md, \"Conventions\")", r->name,
+                         isnan(agreement) ? "constant over the surface"
+                                          : "it fits no reading of the reference",
+                         score[AS_IS], CHECK_FLOOR_FIT, agreement, CHECK_FLOOR_VALUES);
+            rc = -1;
+        } else if (best >= 0) {
             ao_error_set(err, AO_ERR_INPUT, "renderers.%s: its image of the bundled room is %s: "
                          "its structure fits the reference read that way (%.3f) better than as "
                          "drawn (%.3f); fix the renderer's camera (reports/README.md, "
@@ -235,8 +300,9 @@ int ext_check_conventions(const sweep_renderer *r, const char *scenes_dir, const
             cJSON *ms = cJSON_AddObjectToObject(o, "gradient_fit");
             for (int m = 0; m < MISTAKE_COUNT; m++)
                 cJSON_AddNumberToObject(ms, VERDICT_KEYS[m], score[m]);
+            cJSON_AddNumberToObject(o, "value_agreement", agreement);
             char sum[17];
-            verdict_checksum(r, score, sum);
+            verdict_checksum(r, score, agreement, sum);
             cJSON_AddStringToObject(o, "checksum", sum);
             rc = jsonout_write(o, verdict, err);
             cJSON_Delete(o);

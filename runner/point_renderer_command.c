@@ -5,6 +5,7 @@
 #include "external.h"
 #include "meta_keys.h"
 #include "point_renderer.h"
+#include "scene.h"
 
 /* One run of q's command; img NULL: only its time is wanted (a round). */
 static int run_once(point_renderers *rs, const sweep_point *q, ssao_frame_time *t, image **img,
@@ -33,13 +34,28 @@ static image *command_render(point_renderers *rs, const sweep_point *q, int *tim
 {
     image *img = NULL;
     *timed = 0;
+    /* A converged twin is a yardstick (Cycles at 1024 samples: minutes):
+     * cached by the command's sources, parameters, scene and camera, as
+     * the built-in renderer's are. */
+    char conv_path[1400] = "", conv_key[POINT_CONV_KEY_SIZE] = "";
+    if (q->converged && (img = point_converged_cached(rs->p, q, rs->c, conv_path, sizeof conv_path,
+                                                      conv_key, NULL)))
+        return img;
     if (run_once(rs, q, first, &img, err) != 0)
         return NULL;
     *timed = !q->converged;
     image_set_meta(img, META_SCENE_HASH, rs->p->scenes[q->scene].scene_hash);
-    char camdesc[512];
-    camera_describe(&rs->c->cam, camdesc, sizeof camdesc);
-    image_set_meta(img, META_CAMERA, camdesc);
+    /* In world coordinates at full precision, as the reference's and the
+     * built-in renderer's: compare joins the point and its reference on it. */
+    char cam[1024];
+    scene_describe_camera(rs->c->s, &rs->c->cam, cam, sizeof cam);
+    image_set_meta(img, META_CAMERA, cam);
+    scene_camera_flags(rs->c->s, &rs->c->cam, cam, sizeof cam);
+    image_set_meta(img, META_CAMERA_FLAGS, cam);
+    if (conv_path[0] && sweep_cache_write(img, conv_key, conv_path, err) != 0) {
+        image_destroy(img);
+        return NULL;
+    }
     return img;
 }
 

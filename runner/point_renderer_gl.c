@@ -14,17 +14,22 @@ static void conv_cache_path(const sweep_plan *p, const sweep_point *q, const sce
                             char *out, size_t size, char key[POINT_CONV_KEY_SIZE])
 {
     /* The backend too: a GPU's converged image is the yardstick of that
-     * GPU's points (rasterisers may differ in their last bits). */
-    int n = snprintf(key, POINT_CONV_KEY_SIZE, "m%d|k%d|r%.17g|s%u|sh%016llx|v%s|gl%d.%d",
-                     (int)q->method, q->kernel, q->radius, q->seed,
-                     (unsigned long long)ssao_source_hash(), SSAOVAL_VERSION, (int)p->gl, p->gpu);
+     * GPU's points (rasterisers may differ in their last bits). A
+     * command's is its own: its sources (below), not the suite's shaders. */
+    const sweep_renderer *own = sweep_point_renderer(p, q);
+    int n = own && own->kind == SWEEP_RENDERER_COMMAND
+                ? snprintf(key, POINT_CONV_KEY_SIZE, "command|r%.17g|s%u|v%s", q->radius, q->seed,
+                           SSAOVAL_VERSION)
+                : snprintf(key, POINT_CONV_KEY_SIZE, "m%d|k%d|r%.17g|s%u|sh%016llx|v%s|gl%d.%d",
+                           (int)q->method, q->kernel, q->radius, q->seed,
+                           (unsigned long long)ssao_source_hash(), SSAOVAL_VERSION, (int)p->gl,
+                           p->gpu);
     /* The method's settings, every one (its table's). */
     for (int k = 0; q->renderer == 0 && k < SSAO_METHODS[q->method].param_count && n > 0 &&
                     (size_t)n < POINT_CONV_KEY_SIZE; k++)
         n += snprintf(key + n, POINT_CONV_KEY_SIZE - (size_t)n, "|%.17g", q->params[k]);
-    /* A user shader: its sources and uniforms (an edited shader is never
-     * taken from the cache). */
-    const sweep_renderer *own = sweep_point_renderer(p, q);
+    /* A user shader or command: its sources and parameters (an edited one
+     * is never taken from the cache). */
     if (own && n > 0 && (size_t)n < POINT_CONV_KEY_SIZE)
         n += snprintf(key + n, POINT_CONV_KEY_SIZE - (size_t)n, "|%s|%s", own->name, own->source_hash);
     for (int k = 0; own && k < own->param_count && n > 0 && (size_t)n < POINT_CONV_KEY_SIZE; k++)

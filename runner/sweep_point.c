@@ -229,10 +229,13 @@ int sweep_point_finish(const sweep_plan *p, const sweep_point *q, const scene_ct
         cJSON_AddStringToObject(o, ROW_GL_BACKEND, backend ? backend : "");
         cJSON_AddStringToObject(o, ROW_REFERENCE, c->ref_path);
         /* Whose mask and depth the image was scored on: its own (its
-         * mask_disagree is measured), or the reference's (a command's, whose
-         * primary hits are not known: its mask_disagree is 0 by
-         * construction, not a measurement). */
-        cJSON_AddStringToObject(o, ROW_MASK, point_renderer_of(p, q)->own_mask ? "own" : "reference");
+         * mask_disagree is measured; a command's with its "depth"), or the
+         * reference's (a command's without: its primary hits are not
+         * known, its mask_disagree is 0 by construction, not a
+         * measurement). */
+        const sweep_renderer *mr = sweep_point_renderer(p, q);
+        cJSON_AddStringToObject(o, ROW_MASK, point_renderer_of(p, q)->own_mask || (mr && mr->depth[0])
+                                                 ? "own" : "reference");
         cJSON_AddStringToObject(o, ROW_VERSION, SSAOVAL_VERSION);
         const sweep_renderer *own = sweep_point_renderer(p, q);
         if (own) /* an edited shader or script is rendered again (made_for says it too) */

@@ -403,3 +403,117 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
         *stats_out = st;
     return 0;
 }
+
+/* ---- the dry run ---------------------------------------------------------- */
+
+/* A point's AO samples per pixel, for the estimate: its method's count
+ * (a shader of the sweep's own: its kernel), 16 when unknown. */
+static double point_samples(const sweep_plan *p, const sweep_point *q)
+{
+    const sweep_renderer *own = sweep_point_renderer(p, q);
+    if (own)
+        return q->kernel > 0 ? q->kernel : 16;
+    double n = SSAO_METHODS[q->method].samples(q->params);
+    return n > 0 ? n : 16;
+}
+
+int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d, FILE *out,
+                  ao_error *err)
+{
+    char cache[1200];
+    snprintf(cache, sizeof cache, "%s", d->cache ? d->cache : "");
+    if (!d->cache)
+        snprintf(cache, sizeof cache, "%s/cache", dir);
+    sweep_run_desc dd = *d;
+    dd.dry_run = 1, dd.warn = NULL;
+    int shards = d->shard_count > 0 ? d->shard_count : 1, shard = d->shard_index;
+    int total = 0, done_total = 0, refs_cached = 0, refs_to = 0, conv_cached = 0, conv_to = 0;
+    int commands = 0;
+    double est_refs = 0, est_points = 0;
+    fprintf(out, "plan of %s: %d points on %d views, seeds", p->source, p->point_count,
+            p->scene_count);
+    for (int k = 0; k < p->seed_count; k++)
+        fprintf(out, "%s%u", k ? "," : " ", p->seeds[k]);
+    fprintf(out, "%s\n", p->seed_count == 1 ? " (one: the seed's spread unmeasured)" : "");
+    for (int si = 0; si < p->scene_count; si++) {
+        const sweep_scene *sc = &p->scenes[si];
+        /* Its points by method: settings, further seeds, converged twins. */
+        int count[SSAO_METHOD_COUNT + SWEEP_MAX_RENDERERS][3] = {{0}};
+        int mine = 0, done = 0;
+        for (int i = 0; i < p->point_count; i++) {
+            const sweep_point *q = &p->points[i];
+            if (q->scene != si || !in_shard(i, shards, shard))
+                continue;
+            int m = q->renderer ? SSAO_METHOD_COUNT + q->renderer - 1 : (int)q->method;
+            count[m][q->converged ? 2 : q->first_seed ? 0 : 1]++;
+            mine++;
+            int stale = 0;
+            char why[8];
+            if (d->resume && point_done(p, q, dir, &stale, why, sizeof why))
+                done++;
+        }
+        if (mine == 0)
+            continue;
+        fprintf(out, "  %s (%dx%d): %d points", sc->name, sc->width, sc->height, mine);
+        if (d->resume)
+            fprintf(out, ", %d done (--resume)", done);
+        fputc('\n', out);
+        for (int m = 0; m < SSAO_METHOD_COUNT + p->renderer_count; m++)
+            if (count[m][0] + count[m][1] + count[m][2])
+                fprintf(out, "    %-10s %d settings, %d further seeds, %d converged\n",
+                        m < SSAO_METHOD_COUNT ? SSAO_METHODS[m].name
+                                              : p->renderers[m - SSAO_METHOD_COUNT].name,
+                        count[m][0], count[m][1], count[m][2]);
+        total += mine, done_total += done;
+        /* Its reference and converged images: in the cache (proved) or not. */
+        scene_ctx c;
+        sweep_run_stats st = {0};
+        if (sweep_scene_open(p, si, cache, &c, &dd, &st, err) != 0) {
+            sweep_scene_close(&c);
+            return -1;
+        }
+        double px = (double)sc->width * sc->height;
+        int have_ref = c.ref != NULL;
+        refs_cached += have_ref, refs_to += !have_ref;
+        if (!have_ref)
+            est_refs += px / 1e6 * SWEEP_DRY_REF_SECONDS_PER_MPIXEL;
+        int cc = 0, ct = 0;
+        for (int i = 0; i < p->point_count; i++) {
+            const sweep_point *q = &p->points[i];
+            if (q->scene != si || !in_shard(i, shards, shard))
+                continue;
+            int stale = 0;
+            char why[8];
+            if (d->resume && point_done(p, q, dir, &stale, why, sizeof why))
+                continue;
+            const point_renderer *pr = point_renderer_of(p, q);
+            commands += pr->runs_program;
+            image *hit = NULL;
+            if (q->converged) {
+                char cp[1400], key[POINT_CONV_KEY_SIZE];
+                hit = point_converged_cached(p, q, &c, cp, sizeof cp, key, NULL);
+                cc += hit != NULL, ct += hit == NULL;
+            }
+            if (!hit && !pr->runs_program) {
+                int frames = q->converged ? 1 : p->repeat + 1;
+                est_points += SWEEP_DRY_POINT_OVERHEAD_SECONDS +
+                              px * point_samples(p, q) * frames / 1e9 *
+                                  SWEEP_DRY_POINT_SECONDS_PER_GSAMPLE;
+            }
+            image_destroy(hit);
+        }
+        conv_cached += cc, conv_to += ct;
+        fprintf(out, "    reference: %s; converged images: %d in the cache, %d to render\n",
+                have_ref ? "in the cache" : "to render", cc, ct);
+        sweep_scene_close(&c);
+    }
+    fprintf(out, "in all: %d points to render (%d done), references %d in the cache and %d to "
+                 "render, converged images %d in the cache and %d to render\n",
+            total - done_total, done_total, refs_cached, refs_to, conv_cached, conv_to);
+    fprintf(out, "estimate: about %.0f s (references %.0f s, points %.0f s, on a 2-core machine "
+                 "like the one the rates were measured on: sweep_run.h)%s\n",
+            est_refs + est_points, est_refs, est_points,
+            commands ? "; the commands' points are not in it (their time is theirs)" : "");
+    fprintf(out, "nothing was written or rendered (--dry-run)\n");
+    return 0;
+}

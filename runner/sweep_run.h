@@ -22,6 +22,7 @@ typedef struct sweep_run_desc {
     const char *scenes_dir; /* the bundled scenes (the convention check's room);
                              * NULL -> SWEEP_SCENES_DIR */
     int progress;
+    int dry_run;         /* sweep_dry_run: a reference not in the cache is not rendered */
     /* Where a warning goes (a view that starts inside geometry, point files
      * a resume renders again), one line each: the caller prints; NULL: none.
      * The runner itself prints nothing. */
@@ -58,5 +59,23 @@ int sweep_round_slot(int round, int j, int n);
  * first's pid); the lock dies with its process. stats may be NULL. */
 int sweep_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
               sweep_run_stats *stats, ao_error *err);
+
+/* sweep --dry-run: what a run would do, printed to out, nothing written
+ * and nothing rendered: the points by view and method (rendered once per
+ * seed or once), the references and converged images the cache holds or
+ * must render (each cache entry proved, as a run would), with --resume the
+ * points done, and an estimate of the time (SWEEP_DRY_RATES). */
+#include <stdio.h>
+int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d, FILE *out,
+                  ao_error *err);
+
+/* The time estimate of a dry run: seconds per million pixel-samples,
+ * measured on the default sweep on a 2-core machine (2026-12-20:
+ * references 66 s, the SSAO points 44 s cold): the reference's at its
+ * screen-space truths, a point's per AO sample of each timed frame. An
+ * order of magnitude, not a promise: the machine and the scenes decide. */
+#define SWEEP_DRY_REF_SECONDS_PER_MPIXEL 120.0
+#define SWEEP_DRY_POINT_SECONDS_PER_GSAMPLE 8.0
+#define SWEEP_DRY_POINT_OVERHEAD_SECONDS 0.05
 
 #endif

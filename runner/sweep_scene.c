@@ -145,6 +145,8 @@ int sweep_scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx *
         image_destroy(c->ref); /* unreadable or not this key: rendered again */
         c->ref = NULL;
     }
+    if (d->dry_run)
+        return 0; /* c->ref NULL: it would be rendered */
     rtao_scene *rs = rtao_scene_create(c->s, 0, err);
     if (!rs)
         return -1;

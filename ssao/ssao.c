@@ -119,6 +119,56 @@ static int is_sampler(GLenum type)
            type == GL_SAMPLER_3D || type == GL_INT_SAMPLER_2D || type == GL_UNSIGNED_INT_SAMPLER_2D;
 }
 
+/* A program's active uniform k: its name into name[PIPE_NAME_MAX + 16],
+ * its type returned. */
+static GLenum active_uniform(const ssao_gl *gl, GLuint prog, GLint k, char *name)
+{
+    GLint size = 0;
+    GLenum type = 0;
+    name[0] = '\0';
+    gl->GetActiveUniform(prog, (GLuint)k, PIPE_NAME_MAX + 16, NULL, &size, &type, name);
+    return type;
+}
+
+/* The type a program declares a uniform of (0 when it has none). */
+static GLenum uniform_type(const ssao_gl *gl, GLuint prog, const char *want)
+{
+    GLint count = 0;
+    gl->GetProgramiv(prog, GL_ACTIVE_UNIFORMS, &count);
+    char name[PIPE_NAME_MAX + 16];
+    for (GLint k = 0; k < count; k++) {
+        GLenum type = active_uniform(gl, prog, k, name);
+        if (strcmp(name, want) == 0)
+            return type;
+    }
+    return 0;
+}
+
+/* A pass's uniform.NAME by the type its shader declares: a float, or an
+ * int, uint or bool (a sample count need not be cast in the shader);
+ * check_user_uniforms has checked that the value is one. */
+static void set_pass_uniform(const ssao_gl *gl, GLuint prog, const char *name, float v)
+{
+    GLint at = gl->GetUniformLocation(prog, name);
+    switch (uniform_type(gl, prog, name)) {
+    case GL_INT: case GL_BOOL: gl->Uniform1i(at, (GLint)v); break;
+    case GL_UNSIGNED_INT: gl->Uniform1ui(at, (GLuint)v); break;
+    default: gl->Uniform1f(at, v); break;
+    }
+}
+
+/* A value a uniform of this type holds exactly: NULL, or what it is not. */
+static const char *uniform_value_error(GLenum type, float v)
+{
+    if (type == GL_BOOL && v != 0 && v != 1)
+        return "a bool: 0 or 1";
+    if ((type == GL_INT || type == GL_UNSIGNED_INT) && (v != floorf(v) || fabsf(v) > 16777216.0f))
+        return type == GL_INT ? "an int: a whole number" : "a uint: a whole number";
+    if (type == GL_UNSIGNED_INT && v < 0)
+        return "a uint: not negative";
+    return NULL;
+}
+
 /* A user shader's uniforms against the pipe's: every uniform.NAME the pipe
  * sets must be an active uniform of the linked program (a typo would set
  * nothing: AO 1 everywhere, silently), and every active uniform of the
@@ -127,20 +177,33 @@ static int is_sampler(GLenum type)
 static int check_user_uniforms(const ssao_gl *gl, const pipe_pass *ps, const char *pipe_file, GLuint prog,
                                ao_error *err)
 {
-    for (int u = 0; u < ps->uniform_count; u++)
+    for (int u = 0; u < ps->uniform_count; u++) {
         if (gl->GetUniformLocation(prog, ps->uniform_names[u]) < 0) {
             ao_error_set(err, AO_ERR_INPUT, "%s: pass %s: uniform.%s: %s has no active uniform of that "
                          "name (a typo? or declared and never used, which the compiler removes)",
                          pipe_file ? pipe_file : "the pipe", ps->name, ps->uniform_names[u], ps->fragment);
             return -1;
         }
+        GLenum type = uniform_type(gl, prog, ps->uniform_names[u]);
+        const char *bad = uniform_value_error(type, ps->uniform_values[u]);
+        if (bad) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: pass %s: uniform.%s: %g: %s declares it %s",
+                         pipe_file ? pipe_file : "the pipe", ps->name, ps->uniform_names[u],
+                         (double)ps->uniform_values[u], ps->fragment, bad);
+            return -1;
+        }
+        if (type != GL_FLOAT && type != GL_INT && type != GL_UNSIGNED_INT && type != GL_BOOL) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: pass %s: uniform.%s: %s declares it of a type a "
+                         "single number cannot set (float, int, uint or bool)",
+                         pipe_file ? pipe_file : "the pipe", ps->name, ps->uniform_names[u], ps->fragment);
+            return -1;
+        }
+    }
     GLint count = 0;
     gl->GetProgramiv(prog, GL_ACTIVE_UNIFORMS, &count);
     for (GLint k = 0; k < count; k++) {
-        char name[PIPE_NAME_MAX + 16] = "";
-        GLint size = 0;
-        GLenum type = 0;
-        gl->GetActiveUniform(prog, (GLuint)k, sizeof name, NULL, &size, &type, name);
+        char name[PIPE_NAME_MAX + 16];
+        GLenum type = active_uniform(gl, prog, k, name);
         if (is_sampler(type) || strncmp(name, "gl_", 3) == 0)
             continue;
         int set = 0;
@@ -677,8 +740,8 @@ static void draw_pass(ssao_renderer *r, int i, GLuint fbo, int ao_on)
         gl->Uniform1f(loc(gl, prog, "u_bias_depth"), (float)d->bias_depth);
         gl->Uniform1f(loc(gl, prog, "u_normal_offset"), (float)d->normal_offset);
         for (int u = 0; u < r->pipe.passes[i].uniform_count; u++)
-            gl->Uniform1f(loc(gl, prog, r->pipe.passes[i].uniform_names[u]),
-                          r->pipe.passes[i].uniform_values[u]);
+            set_pass_uniform(gl, prog, r->pipe.passes[i].uniform_names[u],
+                             r->pipe.passes[i].uniform_values[u]);
         gl->BindVertexArray(r->vao_empty);
         gl->DrawArrays(GL_TRIANGLES, 0, 3);
         break;

@@ -79,6 +79,7 @@
     X(GLint, GetUniformLocation, (GLuint, const GLchar *))                                   \
     X(void, GetActiveUniform, (GLuint, GLuint, GLsizei, GLsizei *, GLint *, GLenum *, GLchar *)) \
     X(void, Uniform1i, (GLint, GLint))                                                       \
+    X(void, Uniform1ui, (GLint, GLuint))                                                     \
     X(void, Uniform1f, (GLint, GLfloat))                                                     \
     X(void, Uniform2f, (GLint, GLfloat, GLfloat))                                            \
     X(void, Uniform3f, (GLint, GLfloat, GLfloat, GLfloat))                                   \

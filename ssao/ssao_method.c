@@ -23,6 +23,7 @@ const ssao_method_info SSAO_METHODS[SSAO_METHOD_COUNT] = {
         .name = "ssao", .id_prefix = "",
         .title = "the design's SSAO: a hemisphere kernel with a range check (ssao/README.md)",
         .fragment = "ao.frag", .kernel = 1, .samples = first_count, .param_count = 3,
+        .random_kernel = 1, .seed_spread = 0.045,
         .param = {
             {.key = "kernel", .tag = "k", .uniform = "u_kernel_size", .type = SSAO_PARAM_INT,
              .min = 1, .max = 65536, .def = 20, .converged = 1024,
@@ -37,7 +38,7 @@ const ssao_method_info SSAO_METHODS[SSAO_METHOD_COUNT] = {
         .name = "hbao", .id_prefix = "hbao-",
         .title = "HBAO: horizons per screen direction (Bavoil, Sainz and Dimitrov 2008)",
         .fragment = "hbao.frag", .prelude = "horizon_common.glsl", .samples = hbao_samples,
-        .param_count = 3,
+        .param_count = 3, .seed_spread = 0.003,
         .param = {
             {.key = "directions", .tag = "d", .uniform = "u_directions", .type = SSAO_PARAM_INT,
              .min = 1, .max = 64, .def = 8, .converged = 32, .scene_alias = "kernel",
@@ -53,7 +54,7 @@ const ssao_method_info SSAO_METHODS[SSAO_METHOD_COUNT] = {
         .name = "gtao", .id_prefix = "gtao-",
         .title = "GTAO: the cosine-weighted horizon integral per slice (Jimenez et al. 2016)",
         .fragment = "gtao.frag", .prelude = "horizon_common.glsl", .samples = gtao_samples,
-        .param_count = 3,
+        .param_count = 3, .seed_spread = 0.003,
         .param = {
             {.key = "slices", .tag = "sl", .uniform = "u_directions", .type = SSAO_PARAM_INT,
              .min = 1, .max = 64, .def = 4, .converged = 16, .scene_alias = "kernel",
@@ -69,7 +70,7 @@ const ssao_method_info SSAO_METHODS[SSAO_METHOD_COUNT] = {
         .name = "alchemy", .id_prefix = "alchemy-",
         .title = "Alchemy AO: obscurance from a disk of depth samples (McGuire et al. 2011)",
         .fragment = "alchemy.frag", .prelude = "horizon_common.glsl", .samples = first_count,
-        .param_count = 4,
+        .param_count = 4, .seed_spread = 0.014,
         .param = {
             {.key = "samples", .tag = "sa", .uniform = "u_samples", .type = SSAO_PARAM_INT,
              .min = 1, .max = 1024, .def = 12, .converged = 512, .scene_alias = "kernel",

@@ -66,6 +66,15 @@ typedef struct ssao_method_info {
     /* The AO pass's texture fetches per pixel besides the depth, normal and
      * noise reads every method makes, of its parameters' values. */
     double (*samples)(const double *v);
+    /* What the seed decides: random_kernel, its samples are drawn from the
+     * seed (every setting varies with it); otherwise only the 4x4 rotation
+     * noise is, and with the noise off every seed draws the same image. */
+    int random_kernel;
+    /* The typical spread of its error over seeds, as a fraction of the
+     * error: the median over the default sweep's settings (6 seeds,
+     * reports/README.md, "Seeds"). A one-seed sweep, which cannot measure
+     * it, holds its ties to this. */
+    double seed_spread;
 } ssao_method_info;
 
 extern const ssao_method_info SSAO_METHODS[SSAO_METHOD_COUNT];

@@ -50,6 +50,11 @@ python3 - "$tmp/bl/results.json" <<'PY' && ok || bad "EEVEE's row"
 import json, sys
 rows = {r["id"]: r for r in json.load(open(sys.argv[1]))["rows"]}
 e = rows["eevee-rs1-distance1-samples16"]
+# Both return their depth (Z): scored on their own first surfaces, which
+# are the reference's but at a few pixels (counted, not scored).
+for r in (e, rows["cycles-rs1-samples256"]):
+    m = r["metrics"]
+    assert r["mask"] == "own" and m["mask_disagree"] <= 0.02 * m["valid_pixels"], (r["id"], m)
 assert e["timing"]["clock"] == "json:render_cpu_seconds" and e["timing"]["frame_seconds"] > 0
 assert 0 < e["metrics"]["rmse"] < 0.5 and "eevee.sh" in e["provenance"]["command"]
 PY

@@ -26,6 +26,7 @@ import json, sys
 d = json.load(open(sys.argv[1]))
 for r in d["rows"]:
     r["metrics"]["rmse"] *= float(sys.argv[3])
+    r.pop("seeds", None)  # no longer these rows' numbers: a baseline without them
 json.dump(d, open(sys.argv[2], "w"))
 PY
 }
@@ -91,6 +92,43 @@ out=$(gate '{"gates": [{"stable": {"rmse": {"relative": 0.02}}}]}' "$tmp/r" --ba
 [ $rc = 1 ] && ok || bad "stability limit missed an improvement-looking move: exit $rc"
 out=$(gate "$reg" "$tmp/r" --baseline "$tmp/base"); rc=$?
 [ $rc = 0 ] && ok || bad "regression limit failed an improvement: $out"
+
+# Seeds (reports/README.md, "Seeds"): a regression compares a setting with
+# its baseline seed by seed. shifted_baseline A B: every seed's rmse in the
+# baseline times A (odd seeds) or B (even seeds, by their index in the plan).
+shifted_baseline() {
+  mkdir -p "$tmp/base" && cp "$tmp/r/plan.json" "$tmp/base/plan.json"
+  python3 - "$tmp/r/results.json" "$tmp/base/results.json" "$1" "$2" "$tmp/r/plan.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+seeds = json.load(open(sys.argv[5]))["seeds"]
+for r in d["rows"]:
+    k = seeds.index(r["settings"]["seed"])
+    r["metrics"]["rmse"] *= float(sys.argv[3] if k % 2 == 0 else sys.argv[4])
+    r.pop("seeds", None)  # the pairs are the results' seeds, by id
+json.dump(d, open(sys.argv[2], "w"))
+PY
+}
+tight='{"gates": [{"regression": {"rmse": {"relative": 0.01, "sigmas": 3}}}]}'
+# Every seed 2% better in the baseline: the same seeds moved alike, the
+# paired differences have no spread, a 2% regression fails a 1% limit (one
+# check per setting, on its first seed's row; a one-seed allowance of the
+# typical spread would have let it through).
+shifted_baseline 0.98 0.98
+out=$(gate "$tight" "$tmp/r" --baseline "$tmp/base"); rc=$?
+settings=$(python3 -c "import json; print(sum(1 for r in json.load(open('$tmp/r/results.json'))['rows'] if r['seeds']['of'] == r['id'] and not r['converged']))")
+[ $rc = 1 ] && [ "$(echo "$out" | grep -c 'rmse <= baseline')" = "$settings" ] \
+  && ! echo "$out" | grep -q -- '-s[0-9] ' && ok || bad "a 2% shift of every seed was not caught once per setting: exit $rc: $out"
+# A gate that selects a further seed alone still checks its setting (on
+# that row: never no check at all).
+out=$(gate '{"gates": [{"select": {"seed": 2}, "regression": {"rmse": {"relative": 0.01, "sigmas": 3}}}]}' "$tmp/r" --baseline "$tmp/base"); rc=$?
+[ $rc = 1 ] && [ "$(echo "$out" | grep -c -- '-s2 .*rmse <= baseline.*FAIL')" = "$settings" ] \
+  && ok || bad "a gate of seed 2 alone: exit $rc: $out"
+# Seeds moved either way by 3% (a changed kernel would): their mean holds,
+# the spread of the differences is the allowance, and it passes.
+shifted_baseline 0.97 1.03
+out=$(gate "$tight" "$tmp/r" --baseline "$tmp/base"); rc=$?
+[ $rc = 0 ] && ok || bad "seeds moved either way, their mean held, failed: exit $rc: $out"
 
 # --update-baseline: writes a baseline when the absolute limits pass (even
 # past a regression against the old one: that is what an intended change

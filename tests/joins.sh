@@ -19,7 +19,7 @@ corner=$root/scenes/bundled/corner.gltf
 sweep_file() { # SIZE_W SIZE_H OUT
   cat > "$3" <<JSON
 {"size": [$1, $2], "scenes": [{"file": "$corner"}],
- "ssao": {"kernel": [8, 20], "noise": [4], "blur": [4], "repeat": 1},
+ "ssao": {"kernel": [8, 20], "noise": [4], "blur": [4], "repeat": 1, "seed": 1},
  "reference": {"stderr": 0.05, "max_spp": 64}, "converged": {"kernel": 64}}
 JSON
 }
@@ -92,7 +92,7 @@ expect_error "not a regular file inside" "" "$bin" sweep --merge "$tmp/s1" "$tmp
 cat > "$tmp/slow.json" <<JSON
 {"size": [320, 180], "scenes": [{"file": "$corner"}, {"file": "$root/scenes/bundled/room.gltf"}],
  "ssao": {"kernel": [64, 128, 256], "noise": [4, "off"], "blur": [4, "off"], "grid": ["kernel", "noise", "blur"],
-          "repeat": 3},
+          "repeat": 3, "seed": 1},
  "reference": {"stderr": 0.05, "max_spp": 64}, "converged": {"kernel": 64}}
 JSON
 "$bin" sweep "$tmp/slow.json" -o "$tmp/k9" --jobs 2 > /dev/null 2>&1 &
@@ -124,7 +124,7 @@ printf '{"gates": [{"name": "g", "max": {"rmse": 1}, "max": {"rmse": 0.01}}]}\n'
 expect_error "dup.json: gates[0].max: a key given twice" "" "$bin" gate "$tmp/dup.json" "$tmp/a"
 printf '{"gates": [{"name": "g", "max": {"rmse": 1}}], "gates": []}\n' > "$tmp/dup2.json"
 expect_error "dup2.json: gates: a key given twice" "" "$bin" gate "$tmp/dup2.json" "$tmp/a"
-sed 's/"repeat": 1}/"repeat": 1, "kernel": [64]}/' "$tmp/small.json" > "$tmp/dup3.json"
+sed 's/"repeat": 1, "seed": 1}/"repeat": 1, "seed": 1, "kernel": [64]}/' "$tmp/small.json" > "$tmp/dup3.json"
 expect_error "dup3.json: ssao.kernel: a key given twice" "$tmp/d3" "$bin" sweep "$tmp/dup3.json" -o "$tmp/d3"
 
 # ---- 4. regression in each metric's direction, end to end -------------------
@@ -134,6 +134,7 @@ import json, sys
 o = json.load(open(sys.argv[1]))
 for r in o["rows"]:
     r["metrics"]["psnr"] -= 1; r["metrics"]["ssim"] -= 0.05
+    r.pop("seeds", None)  # no longer these rows' numbers
 json.dump(o, open(sys.argv[1], "w"))
 PY
 printf '{"gates": [{"name": "psnr", "regression": {"psnr": {"relative": 0.001}}}]}\n' > "$tmp/psnr.json"

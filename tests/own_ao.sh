@@ -3,7 +3,9 @@
 # over a uniform end to end (report, gate); a typo'd uniform refused; an
 # edited shader rendered again on resume; an external renderer that is a
 # small wrapper script; one that flips, mirrors, shifts or takes the other
-# field-of-view axis, refused by the convention check; one that fails,
+# field-of-view axis, or draws another view (its field of view in other
+# units or halved, looking away, a constant, another scene), refused by the
+# convention check; one that fails,
 # hangs, draws the wrong size or infinities, reported (exit 1, naming the
 # point and its last line of stderr) and timed out.
 set -uo pipefail
@@ -20,7 +22,7 @@ cp "$root/ssao/examples/ao_minimal.frag" "$tmp/mine.frag"
 cat > "$tmp/own.json" <<JSON
 {"size": [64, 36], "scenes": [{"file": "$corner"}],
  "reference": {"stderr": 0.05, "max_spp": 64},
- "ssao": {"method": ["ssao", "mine"], "kernel": [8], "noise": [4], "blur": [4], "repeat": 2,
+ "ssao": {"method": ["ssao", "mine"], "kernel": [8], "noise": [4], "blur": [4], "repeat": 2, "seed": 1,
    "custom": {"mine": {"fragment": "mine.frag", "uniforms": {"u_strength": [0.5, 1, 2]},
                        "converged": {"u_strength": 1}}}}}
 JSON
@@ -85,7 +87,7 @@ expect_error "mine: its sources differ" "$tmp/merged" "$bin" sweep --merge "$tmp
 ext_sweep() { # MODE FILE
   cat > "$2" <<JSON
 {"size": [64, 36], "scenes": [{"file": "$corner"}], "reference": {"stderr": 0.05, "max_spp": 64},
- "ssao": {"method": ["ssao", "wrapped"], "kernel": [8], "noise": [4], "blur": [4], "repeat": 1},
+ "ssao": {"method": ["ssao", "wrapped"], "kernel": [8], "noise": [4], "blur": [4], "repeat": 1, "seed": 1},
  "renderers": {"wrapped": {"command": ["$wrapper", "$1", "$bin", "{scene}", "{out}", "{look_from}",
     "{look_at}", "{up}", "{yfov_deg}", "{near}", "{far}", "{width}", "{height}", "{radius}", "{kernel}", "{camera}"],
     "channel": "ao", "params": {"kernel": [8, 32]}, "converged": {"kernel": 256}, "timeout": 120}}}
@@ -94,7 +96,7 @@ JSON
 ext_sweep ok "$tmp/ext.json"
 # Timed by its CPU time (its children's: the render it runs), in 3 rounds
 # interleaved with the other settings', for its spread.
-sed -i 's/"repeat": 1}/"repeat": 3}/; s/"timeout": 120/"timeout": 120, "timing": "cpu"/' "$tmp/ext.json"
+sed -i 's/"repeat": 1,/"repeat": 3,/; s/"timeout": 120/"timeout": 120, "timing": "cpu"/' "$tmp/ext.json"
 "$bin" sweep "$tmp/ext.json" -o "$tmp/ext" --jobs 2 > /dev/null 2> "$tmp/ext.err" && ok || bad "external sweep: $(cat "$tmp/ext.err")"
 python3 - "$tmp/ext/results.json" <<'PY' && ok || bad "external rows"
 import json, sys
@@ -114,6 +116,51 @@ assert w["mask"] == "reference" and b["mask"] == "own", (w.get("mask"), b.get("m
 PY
 "$bin" report "$tmp/ext" > /dev/null 2>&1 && grep -q 'wrapped kernel=32' "$tmp/ext/index.html" \
   && grep -q 'wrapped: cpu' "$tmp/ext/index.html" && ok || bad "report of an external renderer"
+# Its clock (cpu) is not the built-in one's (process-cpu): a front of its
+# own, no budget pick, not "least error", and the page says so.
+python3 - "$tmp/ext/report/verdicts.json" <<'PY' && grep -q 'Clocks: 2 settings are timed by another clock' "$tmp/ext/index.html" \
+  && ok || bad "two clocks shared a front or a budget"
+import json, sys
+v = json.load(open(sys.argv[1]))["scenes"]["corner"]
+clocks = {e["id"]: e["clock"] for e in v["front"]}
+assert any(c == "cpu" for c in clocks.values()) and any(c == "process-cpu" for c in clocks.values()), clocks
+assert all(b["pick"] is None or not b["pick"].startswith("wrapped") for b in v["budgets"]), v["budgets"]
+PY
+# The point's camera is recorded in world coordinates, as the reference's:
+# compare joins the sweep's own files.
+"$bin" compare "$tmp/ext/points/corner/wrapped-rs1-kernel8.exr" "$tmp/ext/points/corner/reference.exr" \
+  > /dev/null 2> "$tmp/cmp.err" && ok || bad "compare of a command's point and its reference: $(cat "$tmp/cmp.err")"
+# Its converged twin is cached like the built-in ones: another folder on the
+# same cache runs the command for its settings, not for the yardstick.
+"$bin" sweep "$tmp/ext.json" -o "$tmp/ext2" --cache "$tmp/ext/cache" > "$tmp/ext2.out" 2>&1 \
+  && grep -q 'converged points: 0 rendered, 2 from the cache' "$tmp/ext2.out" \
+  && cmp -s <(python3 -c "import json; print([r['metrics'] for r in json.load(open('$tmp/ext/results.json'))['rows'] if r['id'] == 'wrapped-converged-rs1'])") \
+            <(python3 -c "import json; print([r['metrics'] for r in json.load(open('$tmp/ext2/results.json'))['rows'] if r['id'] == 'wrapped-converged-rs1'])") \
+  && ok || bad "a command's converged twin rendered again: $(cat "$tmp/ext2.out")"
+
+# A command that returns its depth ("depth": its channel) is scored on its
+# own first surfaces: where they are not the reference's (a block of 16
+# pixels, "fin"), the pixels are counted and not scored, as for the
+# built-in renderer.
+for mode in ok fin; do
+  ext_sweep "$mode" "$tmp/dz-$mode.json"
+  sed -i 's/"channel": "ao",/"channel": "ao", "depth": "depth",/; s/"kernel": \[8, 32\]/"kernel": [8]/' "$tmp/dz-$mode.json"
+  "$bin" sweep "$tmp/dz-$mode.json" -o "$tmp/dz-$mode" --cache "$tmp/ext/cache" > /dev/null 2> "$tmp/dz.err" \
+    || bad "a command with its depth ($mode): $(cat "$tmp/dz.err")"
+done
+python3 - "$tmp/dz-ok/results.json" "$tmp/dz-fin/results.json" "$tmp/ext/results.json" <<'PY' && ok || bad "a command's own depth"
+import json, sys
+row = lambda f, i: next(r for r in json.load(open(f))["rows"] if r["id"] == i)
+ok, fin, ref = (row(f, "wrapped-rs1-kernel8") for f in sys.argv[1:])
+b = row(sys.argv[3], "k8-rs1-n4-b4-smooth-d0.025")
+assert ok["mask"] == "own" and fin["mask"] == "own" and ref["mask"] == "reference"
+# The built-in SSAO's depth through the command: what the built-in renderer
+# itself measures on its own mask.
+assert ok["metrics"]["mask_disagree"] == b["metrics"]["mask_disagree"], (ok["metrics"], b["metrics"])
+assert abs(ok["metrics"]["rmse"] - b["metrics"]["rmse"]) < 1e-6
+m, f = ok["metrics"], fin["metrics"]
+assert f["mask_disagree"] == m["mask_disagree"] + 16 and f["valid_pixels"] < m["valid_pixels"], (m, f)
+PY
 
 # A cached verdict proves itself: the passing one copied over a flipped
 # renderer's name is not taken, and the flipped one is refused again.
@@ -158,6 +205,17 @@ for case in "flip:upside down" "mirror:mirrored left to right" "shift:one pixel 
             "fov:drawn with yfov as the horizontal field of view"; do
   ext_sweep "${case%%:*}" "$tmp/c.json"
   expect_error "renderers.wrapped: its image of the bundled room is ${case#*:}" "$tmp/c/points" "$bin" sweep "$tmp/c.json" -o "$tmp/c"
+  rm -rf "$tmp/c"
+done
+# ... and one that draws something other than the view: it fits none of the
+# readings, and its agreement with the reference is under the floors.
+for case in "degrees:it fits no reading\|constant over" "half:it fits no reading" \
+            "away:it fits no reading\|constant over" "constant:constant over the surface" \
+            "scene:it fits no reading"; do
+  ext_sweep "${case%%:*}" "$tmp/c.json"
+  "$bin" sweep "$tmp/c.json" -o "$tmp/c" > /dev/null 2> "$tmp/c.err"; rc=$?
+  [ $rc = 2 ] && grep -q "renderers.wrapped: its image of the bundled room is not the view it was given: \(${case#*:}\)" "$tmp/c.err" \
+    && [ -z "$(ls "$tmp/c/points/corner" 2>/dev/null)" ] && ok || bad "${case%%:*}: exit $rc: $(cat "$tmp/c.err")"
   rm -rf "$tmp/c"
 done
 
@@ -230,4 +288,30 @@ expect_error "renderers.wrapped.output: expected {out} and an ending" "$tmp/o" "
 # A placeholder that is not one: refused at plan time.
 ext_sweep ok "$tmp/p.json" && sed -i 's/{kernel}"/{kernle}"/' "$tmp/p.json"
 expect_error "renderers.wrapped.command: {kernle}: not a placeholder" "$tmp/p" "$bin" sweep "$tmp/p.json" -o "$tmp/p"
+# ---- integer uniforms: an int sample count swept, set as an int -----------
+sed -e 's/^uniform float u_strength;.*/uniform float u_strength;\nuniform int u_taps;                               \/\/ its own: a sample count, an int/' \
+    -e 's/for (int i = 0; i < 4; i++) {/for (int i = 0; i < u_taps; i++) {/' \
+    -e 's/dirs\[i\] \* step/dirs[i % 4] * float(1 + i \/ 4) * step/' \
+    -e 's/u_strength \* occ \/ 4.0/u_strength * occ \/ float(u_taps)/' "$tmp/mine.frag" > "$tmp/taps.frag"
+grep -q 'uniform int u_taps' "$tmp/taps.frag" && grep -q 'i < u_taps' "$tmp/taps.frag" || bad "the int shader was not made"
+cat > "$tmp/taps.json" <<JSON
+{"size": [64, 36], "scenes": [{"file": "$corner"}], "reference": {"stderr": 0.05, "max_spp": 64},
+ "ssao": {"method": ["taps"], "noise": [4], "blur": [4], "repeat": 1, "seed": 1,
+   "custom": {"taps": {"fragment": "taps.frag", "uniforms": {"u_strength": [1], "u_taps": [2, 8]},
+                       "converged": {"u_taps": 64}}}}}
+JSON
+"$bin" sweep "$tmp/taps.json" -o "$tmp/taps" > /dev/null 2> "$tmp/taps.err" && ok || bad "int uniform sweep: $(cat "$tmp/taps.err")"
+python3 - "$tmp/taps/results.json" <<'PY' && ok || bad "int uniform rows"
+import json, sys
+rows = {r["settings"]["params"]["u_taps"]: r for r in json.load(open(sys.argv[1]))["rows"] if not r["converged"]}
+# 2 and 8 taps: set as ints (set as a float, an int uniform stays 0: no taps,
+# AO 1 in both, the same numbers)
+assert sorted(rows) == [2, 8], sorted(rows)
+two, eight = rows[2]["metrics"], rows[8]["metrics"]
+assert two["rmse"] != eight["rmse"], (two, eight)
+PY
+sed 's/"u_taps": \[2, 8\]/"u_taps": [2.5]/' "$tmp/taps.json" > "$tmp/taps25.json"
+expect_error "uniform.u_taps: 2.5: $tmp/taps.frag declares it an int: a whole number" "$tmp/taps25" \
+  "$bin" sweep "$tmp/taps25.json" -o "$tmp/taps25"
+
 finish

@@ -12,7 +12,7 @@ cat > "$tmp/toy.json" <<EOF
  "scenes": [{"file": "$root/scenes/bundled/corner.gltf"},
             {"file": "$root/scenes/bundled/open_plane.gltf", "name": "plane"}],
  "ssao": {"kernel": [8, 32], "noise": [4, "off"], "blur": [4, "off"], "radius_scale": [1, 2],
-          "repeat": 1},
+          "repeat": 1, "seed": 1},
  "reference": {"stderr": 0.05, "max_spp": 64},
  "converged": {"kernel": 64}}
 EOF
@@ -50,7 +50,7 @@ PY
 # Timing: the AO passes interleaved over each scene's settings in rounds,
 # with their quartiles; the composite apart; the converged yardstick one
 # consecutive frame.
-sed 's/"repeat": 1}/"repeat": 3}/' "$tmp/toy.json" > "$tmp/rounds.json"
+sed 's/"repeat": 1,/"repeat": 3,/' "$tmp/toy.json" > "$tmp/rounds.json"
 "$bin" sweep "$tmp/rounds.json" -o "$tmp/rd" --cache "$tmp/a/cache" > /dev/null 2>&1
 python3 - "$tmp/rd/results.json" <<'PY' && ok || bad "rounds: timing not interleaved, or no spread"
 import json, sys
@@ -72,7 +72,7 @@ PY
 
 # Several seeds: every setting once per seed (ids of further seeds end in
 # -sN), the converged points once; each row records its seed.
-sed 's/"repeat": 1}/"repeat": 1, "seed": [1, 5]}/' "$tmp/toy.json" > "$tmp/seeds.json"
+sed 's/"seed": 1}/"seed": [1, 5]}/' "$tmp/toy.json" > "$tmp/seeds.json"
 "$bin" sweep "$tmp/seeds.json" -o "$tmp/sd" --cache "$tmp/a/cache" > /dev/null 2>&1
 python3 - "$tmp/a/plan.json" "$tmp/sd/results.json" <<'PY' && ok || bad "two seeds: wrong points"
 import json, sys
@@ -85,6 +85,49 @@ ok = ok and all((r["id"].endswith("-s5")) == (r["settings"]["seed"] == 5) for r 
 ok = ok and all(r["settings"]["seed"] == 1 for r in rows if r["converged"])
 sys.exit(0 if ok and len(ids) == len(rows) else 1)
 PY
+# Each row carries its setting over its seeds: the mean, spread and the
+# mean's standard error of every metric, measured from the two seeds; one
+# seed says its spread is the method's typical one; results.csv the same.
+python3 - "$tmp/sd/results.json" "$tmp/a/results.json" "$tmp/sd/results.csv" <<'PY' && ok || bad "the settings over their seeds"
+import csv, json, math, sys
+rows = {(r["scene"], r["id"]): r for r in json.load(open(sys.argv[1]))["rows"]}
+k = ("corner", "k8-rs1-n4-b4-smooth-d0.025")
+a, b = rows[k], rows[(k[0], k[1] + "-s5")]
+s = a["seeds"]
+x, y = a["metrics"]["rmse"], b["metrics"]["rmse"]
+assert s == b["seeds"] and s["of"] == k[1] and s["count"] == 2 and s["spread"] == "measured", s
+assert abs(s["mean"]["rmse"] - (x + y) / 2) < 1e-12, (s["mean"], x, y)
+assert abs(s["sd"]["rmse"] - abs(x - y) / math.sqrt(2)) < 1e-12 and x != y
+assert abs(s["stderr"]["rmse"] - s["sd"]["rmse"] / math.sqrt(2)) < 1e-12
+one = json.load(open(sys.argv[2]))["rows"]
+t = next(r for r in one if r["id"] == k[1] and r["scene"] == "corner")["seeds"]
+assert t["count"] == 1 and t["spread"] == "typical" and abs(t["sd"]["rmse"] - t["typical"] * t["mean"]["rmse"]) < 1e-12, t
+c = {(r["scene"], r["id"]): r for r in csv.DictReader(open(sys.argv[3]))}
+assert float(c[k]["rmse_seed_mean"]) == float("%.9g" % s["mean"]["rmse"]) and c[k]["seeds"] == "2" \
+    and c[k]["seed_spread"] == "measured", c[k]
+PY
+
+# --dry-run: the plan and what the cache holds, nothing written. On a
+# fresh folder: every reference and converged image to render; on the
+# first run's folder: all of them in the cache, and with --resume every
+# point done.
+"$bin" sweep "$tmp/toy.json" -o "$tmp/dry" --dry-run > "$tmp/dry.out" 2>&1; rc=$?
+[ $rc = 0 ] && [ ! -e "$tmp/dry" ] && grep -q "plan of .*toy.json: $planned points on 2 views, seeds 1 (one" "$tmp/dry.out" \
+  && grep -q 'corner (64x36): .* points' "$tmp/dry.out" && grep -q 'ssao .* settings, 0 further seeds, [1-9][0-9]* converged' "$tmp/dry.out" \
+  && grep -q "references 0 in the cache and 2 to render" "$tmp/dry.out" && grep -q 'estimate: about' "$tmp/dry.out" \
+  && ok || bad "dry run on a fresh folder: exit $rc: $(cat "$tmp/dry.out")"
+before=$(find "$tmp/a" -newer "$tmp/a/results.json" | wc -l)
+"$bin" sweep "$tmp/toy.json" -o "$tmp/a" --resume --dry-run > "$tmp/dry2.out" 2>&1; rc=$?
+[ $rc = 0 ] && grep -q "in all: 0 points to render ($planned done), references 2 in the cache and 0 to render, converged images [0-9]* in the cache and 0 to render" "$tmp/dry2.out" \
+  && [ "$(find "$tmp/a" -newer "$tmp/a/results.json" | wc -l)" = "$before" ] \
+  && ok || bad "dry run on a done folder: exit $rc: $(cat "$tmp/dry2.out")"
+# Progress in a log (no terminal): a line at every 5% or 10 s, and the last
+# with the time taken (from the start with SSAOVAL_PROGRESS=log; a sweep
+# this short would otherwise say nothing: 10 s first).
+SSAOVAL_PROGRESS=log "$bin" sweep "$tmp/toy.json" -o "$tmp/log" --cache "$tmp/a/cache" > /dev/null 2> "$tmp/log.err"
+[ "$(grep -c '^sweep: [0-9]*/[0-9]* ([0-9]*%), [0-9]* s, about [0-9]* s left$' "$tmp/log.err")" -ge 10 ] \
+  && tail -1 "$tmp/log.err" | grep -q "^sweep: $planned/$planned done in [0-9]* s$" && ! grep -q $'\r' "$tmp/log.err" \
+  && ok || bad "no progress lines in a log: $(cat "$tmp/log.err")"
 
 # The reference cache: a second folder sharing it renders no reference.
 "$bin" sweep "$tmp/toy.json" -o "$tmp/b" --cache "$tmp/a/cache" --jobs 2 > "$tmp/b.out" 2> "$tmp/b.err"

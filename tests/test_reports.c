@@ -188,6 +188,29 @@ static void test_ties(void)
     CHECK(b2.best && strcmp(b2.best->pt->id, b.best->pt->id) == 0, "the pick does not depend on the order");
 }
 
+/* Ties beyond the listed ones: the best errors are listed first, so that
+ * a far better setting whose time only might fit is never unlisted. */
+static void test_ties_best_first(void)
+{
+    enum { N = REPORT_MAX_TIES + 4 };
+    sweep_point p[N];
+    report_row r[N];
+    for (int i = 0; i < N; i++) {
+        p[i] = pt(8 + i, 0, 1);
+        snprintf(p[i].id, sizeof p[i].id, "s%02d", i);
+        r[i] = (report_row){.pt = &p[i], .err = 0.30 - 0.002 * i, .seconds = 1.0, .t_lo = 0.5,
+                            .t_hi = 2.0, .fetches = 10};
+    }
+    report_pick b = report_budget_pick(r, N, NULL, 1.0); /* every time within the spread of it */
+    int sorted = 1;
+    for (int k = 1; k < b.nties; k++)
+        sorted &= b.ties[k - 1]->err <= b.ties[k]->err;
+    CHECK(!b.best && b.nties == REPORT_MAX_TIES && b.more_ties == N - REPORT_MAX_TIES &&
+              b.ties[0] == &r[N - 1] && sorted,
+          "ties: the best errors listed, in order (%d listed, %d more, first %s)", b.nties,
+          b.more_ties, b.nties ? b.ties[0]->pt->id : "-");
+}
+
 static void test_seed_averaging(void)
 {
     sweep_point a = pt(20, 0, 1), b = pt(20, 0, 1), c = pt(8, 0, 1);
@@ -204,8 +227,63 @@ static void test_seed_averaging(void)
           "the mean over seeds: err %g, seconds %g", rows[0].err, rows[0].seconds);
     /* sd of {0.10, 0.14} = 0.02 * sqrt(2) */
     CHECK(fabs(rows[0].err_sd - 0.02 * sqrt(2.0)) < 1e-12, "the spread over seeds: %g", rows[0].err_sd);
-    CHECK(isnan(rows[1].err_sd), "one seed: no spread");
+    /* One seed of a random kernel: the method's typical spread stands in,
+     * unmeasured, and the uncertainty holds it. */
+    double typ = SSAO_METHODS[SSAO_METHOD_SSAO].seed_spread;
+    CHECK(rows[1].spread == SWEEP_SPREAD_TYPICAL && fabs(rows[1].err_sd - typ * 0.30) < 1e-12 &&
+              fabs(rows[1].err_u - typ * 0.30) < 1e-12 && s.unmeasured == 1,
+          "one seed: the typical spread, unmeasured (sd %g, u %g, unmeasured %d)", rows[1].err_sd,
+          rows[1].err_u, s.unmeasured);
+    CHECK(rows[0].spread == SWEEP_SPREAD_MEASURED &&
+              fabs(rows[0].err_u - rows[0].err_sd / sqrt(2.0)) < 1e-12,
+          "two seeds: measured, the mean's standard error (u %g)", rows[0].err_u);
     CHECK(s.best == 0 && s.def == 0, "best and default: the kernel 20 row (best %d, def %d)", s.best, s.def);
+    /* HBAO with the noise off: every seed draws the same image, spread 0. */
+    sweep_point h = sweep_method_point(SSAO_METHOD_HBAO, 1);
+    h.noise = -1;
+    report_row hr[1];
+    report_scene hs = {.rows = hr};
+    report_scene_add(&hs, &(report_row){.pt = &h, .err = 0.2, .seconds = 1.0, .rmse = 0.2});
+    report_scene_finish(&hs);
+    CHECK(hr[0].spread == SWEEP_SPREAD_NONE && hr[0].err_sd == 0 && hr[0].err_u == 0 &&
+              hs.unmeasured == 0, "no random kernel, no noise: spread 0 (%g)", hr[0].err_sd);
+}
+
+static sweep_plan *plan_of(const char *json);
+
+/* Without ssao.seed, seeds 1 to SWEEP_DEFAULT_SEEDS: every setting the
+ * seed decides once per seed, the others (HBAO without noise) once. */
+static void test_default_seeds(void)
+{
+    char json[1024];
+    snprintf(json, sizeof json,
+             "{\"size\": [32, 18], \"scenes\": [{\"file\": \"%s/corner.gltf\"}], \"ssao\": "
+             "{\"method\": [\"ssao\", \"hbao\"], \"kernel\": [8], \"noise\": [\"off\"], "
+             "\"blur\": [\"off\"], \"hbao\": {\"noise\": [4, \"off\"]}}}", SSAOVAL_SCENES_DIR);
+    sweep_plan *p = plan_of(json);
+    if (!p)
+        return;
+    CHECK(p->seed_count == SWEEP_DEFAULT_SEEDS && p->seeds[0] == 1 && p->seeds[3] == 4,
+          "seeds 1 to %d (got %d)", SWEEP_DEFAULT_SEEDS, p->seed_count);
+    int ssao = 0, hbao_noise = 0, hbao_flat = 0, why_ok = 1;
+    for (int i = 0; i < p->point_count; i++) {
+        const sweep_point *q = &p->points[i];
+        if (q->converged)
+            continue;
+        const char *why = NULL;
+        int seeded = sweep_point_seeded(p, q, NULL, &why);
+        if (q->method == SSAO_METHOD_SSAO)
+            ssao++, why_ok &= seeded && strstr(why, "kernel") != NULL;
+        else if (q->noise > 0)
+            hbao_noise++, why_ok &= seeded && strstr(why, "rotation noise") != NULL;
+        else
+            hbao_flat++, why_ok &= !seeded && strstr(why, "same image") != NULL;
+    }
+    /* ssao: kernel 8 and the design default, each per seed. */
+    CHECK(ssao == 8 && hbao_noise == 4 && hbao_flat == 1 && why_ok,
+          "per seed where the seed decides: ssao %d (want 8), hbao with noise %d (4), without %d (1)",
+          ssao, hbao_noise, hbao_flat);
+    sweep_plan_destroy(p);
 }
 
 static sweep_plan *plan_of(const char *json)
@@ -249,7 +327,7 @@ static void test_plan_expansion(void)
      * 0.1, range check hard and off: 6). */
     snprintf(json, sizeof json,
              "{\"size\": [32, 18], \"scenes\": [{\"file\": \"%s/corner.gltf\"}, "
-             "{\"file\": \"%s/open_plane.gltf\"}], \"ssao\": {\"kernel\": [8, 20, 64], "
+             "{\"file\": \"%s/open_plane.gltf\"}], \"ssao\": {\"seed\": 1, \"kernel\": [8, 20, 64], "
              "\"noise\": [4, \"off\"], \"blur\": [4, \"off\"], \"bias\": [0, 0.025, 0.1], "
              "\"range_check\": [\"smooth\", \"hard\", \"off\"], \"radius_scale\": [0.5, 1]}}",
              SSAOVAL_SCENES_DIR, SSAOVAL_SCENES_DIR);
@@ -315,7 +393,7 @@ static void test_method_table(void)
     snprintf(json, sizeof json,
              "{\"size\": [32, 18], \"scenes\": [{\"file\": \"%s/corner.gltf\", "
              "\"params\": [\"samples\", \"sigma\"]}], "
-             "\"ssao\": {\"kernel\": [20], \"noise\": [4], \"blur\": [4], "
+             "\"ssao\": {\"seed\": 1, \"kernel\": [20], \"noise\": [4], \"blur\": [4], "
              "\"method\": [\"alchemy\"], \"alchemy\": {\"samples\": [8, 16], \"sigma\": [1, 2]}}}",
              SSAOVAL_SCENES_DIR);
     sweep_plan *p = plan_of(json);
@@ -361,7 +439,7 @@ static void test_methods_axis(void)
     char json[2048];
     snprintf(json, sizeof json,
              "{\"size\": [32, 18], \"scenes\": [{\"file\": \"%s/corner.gltf\"}], "
-             "\"ssao\": {\"kernel\": [8, 20], \"noise\": [4], \"blur\": [4], "
+             "\"ssao\": {\"seed\": 1, \"kernel\": [8, 20], \"noise\": [4], \"blur\": [4], "
              "\"radius_scale\": [0.5, 1], \"method\": [\"ssao\", \"hbao\", \"gtao\"], "
              "\"hbao\": {\"directions\": [4, 8], \"steps\": [2, 4], \"angle_bias\": [0.1, 0.3]}, "
              "\"gtao\": {\"slices\": [2, 4], \"steps\": [4], \"falloff\": [0.615, 1]}}}",
@@ -519,7 +597,7 @@ static void test_real_scene_declarations(void)
              "\"measures\": \"crease\", \"description\": \"a hall\", \"views\": ["
              "{\"name\": \"corner\", \"look_from\": [15, 2, 15], \"look_at\": [19, 0.5, 19]}, "
              "{\"name\": \"floor\", \"look_from\": [0, 3, 0], \"look_at\": [5, 0, 5], \"yfov\": 50}]}], "
-             "\"ssao\": {\"kernel\": [8, 20], \"noise\": [4, \"off\"], \"blur\": [4]}}", plain);
+             "\"ssao\": {\"seed\": 1, \"kernel\": [8, 20], \"noise\": [4, \"off\"], \"blur\": [4]}}", plain);
     p = plan_of(json);
     if (p) {
         CHECK(p->scene_count == 2 && strcmp(p->scenes[0].name, "hall-corner") == 0 &&
@@ -539,7 +617,7 @@ static void test_real_scene_declarations(void)
     }
     /* A glTF camera as a number, and a bad metric name. */
     snprintf(json, sizeof json, "{\"scenes\": [{\"file\": \"%s/room.gltf\", \"camera\": 0}], "
-             "\"ssao\": {\"kernel\": [8]}}", SSAOVAL_SCENES_DIR);
+             "\"ssao\": {\"seed\": 1, \"kernel\": [8]}}", SSAOVAL_SCENES_DIR);
     p = plan_of(json);
     CHECK(p && strcmp(p->scenes[0].camera, "0") == 0, "camera 0 as a number");
     sweep_plan_destroy(p);
@@ -561,6 +639,8 @@ int main(void)
     test_pareto_and_budgets();
     test_ties();
     test_seed_averaging();
+    test_default_seeds();
+    test_ties_best_first();
     test_plan_expansion();
     test_methods_axis();
     test_method_table();

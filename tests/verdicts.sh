@@ -12,7 +12,7 @@ corner=$root/scenes/bundled/corner.gltf
 
 cat > "$tmp/toy.json" <<JSON
 {"size": [48, 27], "scenes": [{"file": "$corner"}],
- "ssao": {"kernel": [8, 20], "noise": [4], "blur": [4], "repeat": 1},
+ "ssao": {"kernel": [8, 20], "noise": [4], "blur": [4], "repeat": 1, "seed": 1},
  "reference": {"stderr": 0.05, "max_spp": 32}, "converged": {"kernel": 32}}
 JSON
 "$bin" sweep "$tmp/toy.json" -o "$tmp/r" > /dev/null 2>&1 || bad "sweep failed"
@@ -43,6 +43,11 @@ expect_error "k99-not-planned is not in plan.json" "" "$bin" gate "$tmp/max.json
 expect_error "k99-not-planned is not in plan.json" "" "$bin" report "$tmp/extra"
 edited "$tmp/dup" 'd["rows"].append(d["rows"][0])'
 expect_error "appears twice" "" "$bin" gate "$tmp/max.json" "$tmp/dup"
+# A setting's numbers over its seeds are its rows': an edited spread (which
+# would widen a regression's allowance) is refused, by report and gate.
+edited "$tmp/spread" 'd["rows"][1]["seeds"]["stderr"]["rmse"] = 1'
+expect_error "rows[1].seeds (" "" "$bin" gate "$tmp/max.json" "$tmp/spread"
+expect_error "not its setting's numbers over its seeds' rows" "" "$bin" report "$tmp/spread"
 # A shard's half merged alone: merge writes and says so; gate refuses it.
 "$bin" sweep "$tmp/toy.json" -o "$tmp/s1" --shard 1/2 > /dev/null 2>&1
 "$bin" sweep --merge "$tmp/s1" -o "$tmp/m" > /dev/null 2> "$tmp/merge.err"
@@ -112,7 +117,7 @@ expect_error "scenes[0].width, height: outside 1..16384" "$tmp/p3m" "$bin" sweep
   && ok || bad "render refused --yfov 179.95"
 cat > "$tmp/wide.json" <<JSON
 {"size": [32, 18], "scenes": [{"file": "$corner", "views": [{"name": "w", "look_from": [1, 1, 1], "look_at": [0, 0, 0], "yfov": 179.95}]}],
- "ssao": {"kernel": [8], "repeat": 1}, "reference": {"stderr": 0.1, "max_spp": 16}, "converged": {"kernel": 16}}
+ "ssao": {"kernel": [8], "repeat": 1, "seed": 1}, "reference": {"stderr": 0.1, "max_spp": 16}, "converged": {"kernel": 16}}
 JSON
 expect_error "disagree on what is surface" "" "$bin" sweep "$tmp/wide.json" -o "$tmp/wide"
 
@@ -135,6 +140,7 @@ import json, sys
 d = json.load(open(sys.argv[1]))
 for r in d["rows"]:
     r["metrics"]["rmse"] *= 1.01
+    r.pop("seeds", None)  # no longer these rows' numbers
 json.dump(d, open(sys.argv[2], "w"))
 PY
 python3 -c 'import json, sys; json.dump({"gates": [{"name": "ctl\x01<&>\"", "max": {"rmse": 1}, "regression": {"rmse": {"relative": 0.5}}}]}, open(sys.argv[1], "w"))' "$tmp/j.json"
@@ -243,7 +249,7 @@ PY
 # ---- nothing measured, nothing passed ---------------------------------------------
 cat > "$tmp/sky.json" <<JSON
 {"size": [48, 27], "scenes": [{"file": "$corner", "views": [{"name": "sky", "look_from": [0, 1, 0], "look_at": [0, 50, 0.01]}]}],
- "ssao": {"kernel": [8], "repeat": 1}, "reference": {"stderr": 0.05, "max_spp": 16}, "converged": {"kernel": 16}}
+ "ssao": {"kernel": [8], "repeat": 1, "seed": 1}, "reference": {"stderr": 0.05, "max_spp": 16}, "converged": {"kernel": 16}}
 JSON
 expect_error "view 'sky' sees surface at" "" "$bin" sweep "$tmp/sky.json" -o "$tmp/sky"
 [ -z "$(ls "$tmp/sky/points"/*/*.json 2>/dev/null)" ] && ok || bad "a view that sees nothing was scored"
@@ -302,7 +308,7 @@ expect_error "channel 'stderr_r0.75' is not AO" "" "$bin" compare "$tmp/t75.exr"
 # ---- cache entries prove themselves ---------------------------------------------------
 cat > "$tmp/two_scenes.json" <<JSON
 {"size": [48, 27], "scenes": [{"file": "$corner"}, {"file": "$root/scenes/bundled/room.gltf"}],
- "ssao": {"kernel": [8], "repeat": 1}, "reference": {"stderr": 0.05, "max_spp": 16}, "converged": {"kernel": 16}}
+ "ssao": {"kernel": [8], "repeat": 1, "seed": 1}, "reference": {"stderr": 0.05, "max_spp": 16}, "converged": {"kernel": 16}}
 JSON
 "$bin" sweep "$tmp/two_scenes.json" -o "$tmp/c1" > /dev/null 2>&1
 a=$(ls "$tmp/c1/cache"/ref-corner-*.exr) b=$(ls "$tmp/c1/cache"/ref-room-*.exr)

@@ -8,7 +8,8 @@
 #       --up X,Y,Z --yfov RAD --near N --far F --width W --height H --radius R \
 #       [--samples N] [--distance D] [--seed S]
 #
-# Writes OUT.exr (channel R: AO, 1 = unoccluded) and OUT.json: the render
+# Writes OUT.exr (channel R: AO, 1 = unoccluded; Z: the depth of each
+# pixel's first surface, Blender's) and OUT.json: the render
 # alone (not Blender's start or the scene's import) by the wall clock
 # (render_seconds) and by the process's CPU time (render_cpu_seconds: every
 # thread's, llvmpipe's under EEVEE too; the clock the suite's own SSAO is
@@ -85,6 +86,11 @@ def main():
         scene.world = bpy.data.worlds.new("ssaoval")
     layer = scene.view_layers[0]
     layer.use_pass_ambient_occlusion = True
+    # The depth of each pixel's primary hit beside it (channel Z): the suite
+    # compares it with the reference's and counts, not scores, the pixels
+    # whose first surface is another (sub-pixel fins, an importer's own
+    # tessellation).
+    layer.use_pass_z = True
     if a.engine == "cycles":
         scene.render.engine = "CYCLES"
         scene.cycles.device = "CPU"
@@ -110,7 +116,9 @@ def main():
     rl = tree.nodes.new("CompositorNodeRLayers")
     comp = tree.nodes.new("CompositorNodeComposite")
     tree.links.new(rl.outputs["AO"], comp.inputs["Image"])
+    tree.links.new(rl.outputs["Depth"], comp.inputs["Z"])
     scene.render.image_settings.file_format = "OPEN_EXR"
+    scene.render.image_settings.use_zbuffer = True
     scene.render.image_settings.color_mode = "RGB"
     scene.render.image_settings.color_depth = "32"
     scene.render.filepath = a.out + ".exr"
