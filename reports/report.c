@@ -621,6 +621,7 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
               "table{border-collapse:collapse;margin:0.5em 1em 0.5em 0;display:inline-table;vertical-align:top}\n"
               "td,th{border:1px solid #ccc;padding:2px 6px;font-size:90%;text-align:left}\n"
               ".note{background:#f4f4e8;padding:0.5em;border-left:4px solid #aa8}\n"
+              ".warn{background:#fbefe6;padding:0.5em;border-left:4px solid #c73}\n"
               ".viewer{margin:0.3em 0 0.8em;outline:none}.viewer canvas{image-rendering:pixelated;"
               "border:1px solid #ccc;display:block;cursor:crosshair}"
               ".vbar button.on{background:#335;color:#fff}.readout{font-family:monospace;margin-left:1em}\n"
@@ -655,9 +656,18 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
         esc_html(f, m->timed_on[0] ? m->timed_on : "no GL renderer");
         if (m->timed_own[0]) {
             fputs(". Renderers of the sweep's own that are commands report their own time, "
-                  "in the same interleaved rounds, on the same axis: ", f);
+                  "in the same interleaved rounds, on the same plot; a clock other than the "
+                  "default's has its own front and no budget pick (reports/README.md, "
+                  "\"Clocks\"): ", f);
             esc_html(f, m->timed_own);
         }
+        fputs(". Seeds:", f);
+        for (int k = 0; k < p->seed_count; k++)
+            fprintf(f, "%s%u", k ? ", " : " ", p->seeds[k]);
+        fputs(p->seed_count > 1 ? " (every setting whose image the seed decides, once per seed; "
+                                  "a row is the mean over its seeds)"
+                                : " alone: the seed's spread is unmeasured, each method's typical "
+                                  "one stands in (reports/README.md, \"Seeds\")", f);
         fputs(".</p>\n", f);
         fputs("<p>AO is visibility (1 = unoccluded); the signed error is SSAO minus reference "
               "(red: SSAO too bright, blue: too dark; the bar gives the range). "
