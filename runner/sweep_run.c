@@ -209,6 +209,28 @@ static int run_points(const sweep_plan *p, const int *todo, int n, const scene_c
     return 0;
 }
 
+/* --resume into dir: its plan.json, if any, must be this plan's. */
+static int resume_joinable(const sweep_plan *p, const char *dir, ao_error *err)
+{
+    char path[1400];
+    snprintf(path, sizeof path, "%s/plan.json", dir);
+    if (!fs_exists(path))
+        return 0;
+    ao_error perr = {0};
+    sweep_plan *old = sweep_load_plan(dir, &perr);
+    char what[700] = "";
+    if (!old)
+        snprintf(what, sizeof what, "%s", perr.msg);
+    int joinable = old && sweep_plan_joinable(p, old, SWEEP_JOIN_RESUME, what, sizeof what) == 0;
+    sweep_plan_destroy(old);
+    if (!joinable) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: --resume: the folder holds another plan (%s); "
+                     "use a new folder", path, what);
+        return -1;
+    }
+    return 0;
+}
+
 static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
                       sweep_run_stats *stats_out, ao_error *err);
 
@@ -297,21 +319,8 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
     /* A folder holds one plan: resuming with another plan would mix
      * results. Anything that changes a number counts (size, seeds,
      * reference, scenes' files, cameras, radii, points, version). */
-    snprintf(path, sizeof path, "%s/plan.json", dir);
-    if (d->resume && fs_exists(path)) {
-        ao_error perr = {0};
-        sweep_plan *old = sweep_load_plan(dir, &perr);
-        char what[700] = "";
-        if (!old)
-            snprintf(what, sizeof what, "%s", perr.msg);
-        int joinable = old && sweep_plan_joinable(p, old, SWEEP_JOIN_RESUME, what, sizeof what) == 0;
-        sweep_plan_destroy(old);
-        if (!joinable) {
-            ao_error_set(err, AO_ERR_INPUT, "%s: --resume: the folder holds another plan (%s); "
-                         "use a new folder", path, what);
-            return -1;
-        }
-    }
+    if (d->resume && resume_joinable(p, dir, err) != 0)
+        return -1;
     if (fs_mkdirs(dir, err) != 0 || fs_mkdirs(cache, err) != 0)
         return -1;
     /* Points record their reference's path: absolute, so that a report
@@ -424,12 +433,23 @@ int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
     snprintf(cache, sizeof cache, "%s", d->cache ? d->cache : "");
     if (!d->cache)
         snprintf(cache, sizeof cache, "%s/cache", dir);
+    /* What a run would refuse, a dry run refuses alike. */
+    if (d->resume && resume_joinable(p, dir, err) != 0)
+        return -1;
     sweep_run_desc dd = *d;
     dd.dry_run = 1, dd.warn = NULL;
     int shards = d->shard_count > 0 ? d->shard_count : 1, shard = d->shard_index;
     int total = 0, done_total = 0, refs_cached = 0, refs_to = 0, conv_cached = 0, conv_to = 0;
     int commands = 0;
     double est_refs = 0, est_points = 0;
+    /* --resume: each point's file read once (done or to render); those
+     * made for another plan or build are counted, as a run warns of them. */
+    char *done_at = calloc((size_t)p->point_count + 1, 1), stale_first[900] = "";
+    int stale = 0;
+    if (!done_at) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return -1;
+    }
     fprintf(out, "plan of %s: %d points on %d views, seeds", p->source, p->point_count,
             p->scene_count);
     for (int k = 0; k < p->seed_count; k++)
@@ -447,10 +467,9 @@ int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
             int m = q->renderer ? SSAO_METHOD_COUNT + q->renderer - 1 : (int)q->method;
             count[m][q->converged ? 2 : q->first_seed ? 0 : 1]++;
             mine++;
-            int stale = 0;
-            char why[8];
-            if (d->resume && point_done(p, q, dir, &stale, why, sizeof why))
-                done++;
+            done_at[i] = (char)(d->resume && point_done(p, q, dir, &stale, stale_first,
+                                                        sizeof stale_first));
+            done += done_at[i];
         }
         if (mine == 0)
             continue;
@@ -470,6 +489,7 @@ int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
         sweep_run_stats st = {0};
         if (sweep_scene_open(p, si, cache, &c, &dd, &st, err) != 0) {
             sweep_scene_close(&c);
+            free(done_at);
             return -1;
         }
         double px = (double)sc->width * sc->height;
@@ -480,11 +500,7 @@ int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
         int cc = 0, ct = 0;
         for (int i = 0; i < p->point_count; i++) {
             const sweep_point *q = &p->points[i];
-            if (q->scene != si || !in_shard(i, shards, shard))
-                continue;
-            int stale = 0;
-            char why[8];
-            if (d->resume && point_done(p, q, dir, &stale, why, sizeof why))
+            if (q->scene != si || !in_shard(i, shards, shard) || done_at[i])
                 continue;
             const point_renderer *pr = point_renderer_of(p, q);
             commands += pr->runs_program;
@@ -510,10 +526,14 @@ int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
     fprintf(out, "in all: %d points to render (%d done), references %d in the cache and %d to "
                  "render, converged images %d in the cache and %d to render\n",
             total - done_total, done_total, refs_cached, refs_to, conv_cached, conv_to);
+    if (stale)
+        fprintf(out, "--resume: %d point files were not made for this plan (the first, %s): "
+                     "they would be rendered again\n", stale, stale_first);
     fprintf(out, "estimate: about %.0f s (references %.0f s, points %.0f s, on a 2-core machine "
                  "like the one the rates were measured on: sweep_run.h)%s\n",
             est_refs + est_points, est_refs, est_points,
             commands ? "; the commands' points are not in it (their time is theirs)" : "");
     fprintf(out, "nothing was written or rendered (--dry-run)\n");
+    free(done_at);
     return 0;
 }

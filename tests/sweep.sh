@@ -121,6 +121,10 @@ before=$(find "$tmp/a" -newer "$tmp/a/results.json" | wc -l)
 [ $rc = 0 ] && grep -q "in all: 0 points to render ($planned done), references 2 in the cache and 0 to render, converged images [0-9]* in the cache and 0 to render" "$tmp/dry2.out" \
   && [ "$(find "$tmp/a" -newer "$tmp/a/results.json" | wc -l)" = "$before" ] \
   && ok || bad "dry run on a done folder: exit $rc: $(cat "$tmp/dry2.out")"
+# What a run would refuse, a dry run refuses: --resume into a folder of
+# another plan.
+sed 's/"kernel": \[8, 32\]/"kernel": [8, 24]/' "$tmp/toy.json" > "$tmp/dryother.json"
+expect_error "--resume: the folder holds another plan" "" "$bin" sweep "$tmp/dryother.json" -o "$tmp/a" --resume --dry-run
 # Progress in a log (no terminal): a line at every 5% or 10 s, and the last
 # with the time taken (from the start with SSAOVAL_PROGRESS=log; a sweep
 # this short would otherwise say nothing: 10 s first).
