@@ -162,9 +162,10 @@ void report_svg_plot(FILE *f, const char *dir, const sweep_plan *p, const report
         if (r->pt->is_default)
             fprintf(f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"10\" height=\"10\" transform=\"rotate(45 %.1f %.1f)\" "
                        "fill=\"none\" stroke=\"#2255cc\" stroke-width=\"2\"/>", x - 5, y - 5, x, y);
-        fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%d\" fill=\"%s\" stroke=\"%s\" stroke-width=\"1.5\"><title>",
-                x, y, r->pareto ? 5 : 3, r->pareto == 2 ? "#fff" : colour,
-                r->pareto ? "#cc2222" : colour);
+        /* A tie of the front: its method's colour, faint (hollow-looking). */
+        fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%d\" fill=\"%s\"%s stroke=\"%s\" "
+                   "stroke-width=\"1.5\"><title>", x, y, r->pareto ? 5 : 3, colour,
+                r->pareto == 2 ? " fill-opacity=\"0.3\"" : "", r->pareto ? "#cc2222" : colour);
         esc_html(f, r->pt->id);
         fputs("</title></circle></a>\n", f);
     }
