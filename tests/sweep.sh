@@ -107,6 +107,20 @@ assert float(c[k]["rmse_seed_mean"]) == float("%.9g" % s["mean"]["rmse"]) and c[
     and c[k]["seed_spread"] == "measured", c[k]
 PY
 
+# The report says whether the seed's spread was measured: one seed, the
+# page and verdicts.json say it is not (the typical one stands in); two,
+# that it is.
+"$bin" report "$tmp/a" > /dev/null 2>&1 && "$bin" report "$tmp/sd" > /dev/null 2>&1 \
+  && python3 - "$tmp/a" "$tmp/sd" <<'PY' && ok || bad "the report does not say whether the seeds' spread was measured"
+import json, sys
+one, two = (json.load(open(d + "/report/verdicts.json"))["scenes"]["corner"]["seeds"] for d in sys.argv[1:])
+assert one["spread"] == "unmeasured" and one["count"] == 1 and "typical" in one["note"], one
+assert two["spread"] == "measured" and two["count"] == 2, two
+page = open(sys.argv[1] + "/index.html").read()
+assert "Seeds: the seed&#39;s spread is unmeasured" in page or "Seeds: the seed's spread is unmeasured" in page
+assert "Seeds: 1 alone" in page and "Seeds: 1, 5 (every setting" in open(sys.argv[2] + "/index.html").read()
+PY
+
 # --dry-run: the plan and what the cache holds, nothing written. On a
 # fresh folder: every reference and converged image to render; on the
 # first run's folder: all of them in the cache, and with --resume every
