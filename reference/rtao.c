@@ -938,10 +938,7 @@ image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc_in,
     image_set_metaf(img, META_TARGET_STDERR, "%.9g", d->target_stderr);
     image_set_metaf(img, META_MAX_SPP, "%d", d->max_spp);
     image_set_metaf(img, META_SEED, "%u", d->seed);
-    scene_describe_camera(rs->src, cam, buf, sizeof buf);
-    image_set_meta(img, META_CAMERA, buf);
-    scene_camera_flags(rs->src, cam, buf, sizeof buf);
-    image_set_meta(img, META_CAMERA_FLAGS, buf);
+    scene_camera_meta(rs->src, cam, img);
     image_set_metaf(img, META_SCENE_HASH, "%016llx", (unsigned long long)rs->src->content_hash);
     image_set_metaf(img, META_SPP_REACHED, "%d..%d", st.spp_min, st.spp_max);
     image_set_metaf(img, META_STDERR_MAX, "%.6g", st.stderr_max);

@@ -211,8 +211,7 @@ void report_scene_finish(report_scene *s)
          * of a setting the seed decides: the method's typical spread,
          * unmeasured, so that no pick rests on a difference it covers. */
         double typical;
-        int seeded = sweep_point_seeded(r->plan, r->pt, &typical, NULL);
-        r->spread = r->n > 1 ? SWEEP_SPREAD_MEASURED : seeded ? SWEEP_SPREAD_TYPICAL : SWEEP_SPREAD_NONE;
+        r->spread = sweep_setting_spread(r->plan, r->pt, r->n, &typical, NULL);
         if (r->spread == SWEEP_SPREAD_TYPICAL)
             r->err_sd = typical * fabs(r->err), s->unmeasured += report_candidate(r->pt);
         else if (r->spread == SWEEP_SPREAD_NONE)

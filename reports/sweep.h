@@ -271,6 +271,12 @@ typedef enum sweep_seed_spread {
     SWEEP_SPREAD_MEASURED, SWEEP_SPREAD_TYPICAL, SWEEP_SPREAD_NONE, SWEEP_SPREAD_COUNT
 } sweep_seed_spread;
 extern const char *const SWEEP_SEED_SPREADS[SWEEP_SPREAD_COUNT];
+/* How the spread of q's setting over its n seeds' rows is had: measured
+ * (n > 1), the method's typical one (one seed of a setting the seed
+ * decides) or none; *typical and *why (may be NULL) as sweep_point_seeded
+ * gives them. The one rule the rows' "seeds" and the report follow. */
+sweep_seed_spread sweep_setting_spread(const sweep_plan *p, const sweep_point *q, int n,
+                                       double *typical, const char **why);
 /* Adds "seeds" to every row (rows[i] the row of point point_of[i], in plan
  * order): its setting's count, and each metric's mean, sd and stderr over
  * the seeds (sweep_seeds.c). -1: out of memory. */

@@ -16,6 +16,14 @@ const char *const SWEEP_SEED_SPREADS[] = {
     [SWEEP_SPREAD_MEASURED] = "measured", [SWEEP_SPREAD_TYPICAL] = "typical",
     [SWEEP_SPREAD_NONE] = "none"};
 
+sweep_seed_spread sweep_setting_spread(const sweep_plan *p, const sweep_point *q, int n,
+                                       double *typical, const char **why)
+{
+    if (!sweep_point_seeded(p, q, typical, why))
+        return SWEEP_SPREAD_NONE;
+    return n > 1 ? SWEEP_SPREAD_MEASURED : SWEEP_SPREAD_TYPICAL;
+}
+
 /* One metric over the rows of a setting: adds KEY to mean, sd and stderr. */
 static void one_metric(const char *key, cJSON *const *rows, int n, sweep_seed_spread kind,
                        double typical, cJSON *mean, cJSON *sd, cJSON *se)
@@ -46,10 +54,7 @@ static cJSON *setting_json(const sweep_plan *p, const sweep_point *q, cJSON *con
 {
     double typical;
     const char *why;
-    int seeded = sweep_point_seeded(p, q, &typical, &why);
-    sweep_seed_spread kind = !seeded ? SWEEP_SPREAD_NONE
-                             : n > 1 ? SWEEP_SPREAD_MEASURED
-                                     : SWEEP_SPREAD_TYPICAL;
+    sweep_seed_spread kind = sweep_setting_spread(p, q, n, &typical, &why);
     cJSON *o = cJSON_CreateObject();
     cJSON_AddStringToObject(o, "of", q->id);
     cJSON_AddNumberToObject(o, "count", n);
@@ -84,7 +89,7 @@ int sweep_seed_rows(const sweep_plan *p, const int *point_of, cJSON *const *rows
         group[g++] = rows[i];
         for (int k = from; k < n && p->points[point_of[k]].scene == q->scene; k++) {
             const sweep_point *o = &p->points[point_of[k]];
-            if (k != i && !o->first_seed && o->scene == q->scene && sweep_same_settings(o, q, 0))
+            if (k != i && !o->first_seed && sweep_same_settings(o, q, 0))
                 group[g++] = rows[k];
         }
         cJSON *s = setting_json(p, q, group, g);

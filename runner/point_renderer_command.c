@@ -47,11 +47,7 @@ static image *command_render(point_renderers *rs, const sweep_point *q, int *tim
     image_set_meta(img, META_SCENE_HASH, rs->p->scenes[q->scene].scene_hash);
     /* In world coordinates at full precision, as the reference's and the
      * built-in renderer's: compare joins the point and its reference on it. */
-    char cam[1024];
-    scene_describe_camera(rs->c->s, &rs->c->cam, cam, sizeof cam);
-    image_set_meta(img, META_CAMERA, cam);
-    scene_camera_flags(rs->c->s, &rs->c->cam, cam, sizeof cam);
-    image_set_meta(img, META_CAMERA_FLAGS, cam);
+    scene_camera_meta(rs->c->s, &rs->c->cam, img);
     if (conv_path[0] && sweep_cache_write(img, conv_key, conv_path, err) != 0) {
         image_destroy(img);
         return NULL;

@@ -209,6 +209,15 @@ static int run_points(const sweep_plan *p, const int *todo, int n, const scene_c
     return 0;
 }
 
+/* The cache a run of dir uses: --cache, else DIR/cache. */
+static void cache_dir(const sweep_run_desc *d, const char *dir, char *out, size_t size)
+{
+    if (d->cache)
+        snprintf(out, size, "%s", d->cache);
+    else
+        snprintf(out, size, "%s/cache", dir);
+}
+
 /* --resume into dir: its plan.json, if any, must be this plan's. */
 static int resume_joinable(const sweep_plan *p, const char *dir, ao_error *err)
 {
@@ -312,10 +321,7 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
     if (check_jobs_memory(p, d->jobs, err) != 0)
         return -1;
     char cache[1200], path[1400];
-    if (d->cache)
-        snprintf(cache, sizeof cache, "%s", d->cache);
-    else
-        snprintf(cache, sizeof cache, "%s/cache", dir);
+    cache_dir(d, dir, cache, sizeof cache);
     /* A folder holds one plan: resuming with another plan would mix
      * results. Anything that changes a number counts (size, seeds,
      * reference, scenes' files, cameras, radii, points, version). */
@@ -430,9 +436,7 @@ int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
                   ao_error *err)
 {
     char cache[1200];
-    snprintf(cache, sizeof cache, "%s", d->cache ? d->cache : "");
-    if (!d->cache)
-        snprintf(cache, sizeof cache, "%s/cache", dir);
+    cache_dir(d, dir, cache, sizeof cache);
     /* What a run would refuse, a dry run refuses alike. */
     if (d->resume && resume_joinable(p, dir, err) != 0)
         return -1;

@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include "fsutil.h"
+#include "image.h"
+#include "meta_keys.h"
 
 void scene_destroy(scene *s)
 {
@@ -321,4 +323,13 @@ void scene_camera_flags(const scene *s, const camera *cam, char *buf, int size)
              "--yfov %.17g --near %.17g --far %.17g --size %dx%d",
              e[0], e[1], e[2], a[0], a[1], a[2], cam->up[0], cam->up[1], cam->up[2],
              cam->yfov * 180.0 / M_PI, cam->znear, cam->zfar, cam->width, cam->height);
+}
+
+void scene_camera_meta(const scene *s, const camera *cam, image *img)
+{
+    char buf[1024];
+    scene_describe_camera(s, cam, buf, sizeof buf);
+    image_set_meta(img, META_CAMERA, buf);
+    scene_camera_flags(s, cam, buf, sizeof buf);
+    image_set_meta(img, META_CAMERA_FLAGS, buf);
 }

@@ -155,6 +155,10 @@ void scene_describe_camera(const scene *s, const camera *cam, char *buf, int siz
  * "--look-from X,Y,Z --look-at X,Y,Z --up X,Y,Z --yfov D --near N --far F
  * --size WxH". */
 void scene_camera_flags(const scene *s, const camera *cam, char *buf, int size);
+/* Both into an image's metadata (ssaoval.camera, ssaoval.camera_flags), as
+ * every renderer's image records them: compare and reproduce join on them. */
+struct image;
+void scene_camera_meta(const scene *s, const camera *cam, struct image *img);
 
 /* Whether triangle `tri` is there at barycentrics (b1, b2) (the weights of
  * its second and third vertices, Embree's u and v): 1 for opaque triangles,

@@ -1034,11 +1034,7 @@ static void record_settings(const ssao_renderer *r, image *img)
     image_set_meta(img, META_NORMALS, d->normal_method == SSAO_NORMAL_NEAREST ? "nearest" : "derivatives");
     image_set_metaf(img, META_SEED, "%u", d->seed);
     image_set_metaf(img, META_REPEAT, "%d", d->repeat);
-    char cam[1024];
-    scene_describe_camera(r->s, &r->cam, cam, sizeof cam);
-    image_set_meta(img, META_CAMERA, cam);
-    scene_camera_flags(r->s, &r->cam, cam, sizeof cam);
-    image_set_meta(img, META_CAMERA_FLAGS, cam);
+    scene_camera_meta(r->s, &r->cam, img);
     image_set_metaf(img, META_SCENE_HASH, "%016llx", (unsigned long long)r->s->content_hash);
     image_set_metaf(img, META_SHADER_HASH, "%016llx", (unsigned long long)ssao_source_hash());
     image_set_meta(img, META_PIPE, r->d.pipe_path ? r->d.pipe_path : "built-in");
@@ -1064,8 +1060,9 @@ static void record_settings(const ssao_renderer *r, image *img)
     if (r->d.pipe_path)
         image_set_metaf(img, META_PIPE_HASH, "%016llx",
                         (unsigned long long)scene_hash_file(SCENE_HASH_SEED, r->d.pipe_path));
-    ssao_desc_flags(&r->d, cam, sizeof cam);
-    image_set_meta(img, META_SETTINGS_FLAGS, cam);
+    char flags[1024];
+    ssao_desc_flags(&r->d, flags, sizeof flags);
+    image_set_meta(img, META_SETTINGS_FLAGS, flags);
     image_set_meta(img, META_RESOURCES, r->resources);
     image_set_meta(img, META_GL_RENDERER, (const char *)gl->GetString(GL_RENDERER));
     image_set_meta(img, META_GL_VERSION, (const char *)gl->GetString(GL_VERSION));
