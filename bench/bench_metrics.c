@@ -1,5 +1,7 @@
 /* bench_metrics: the full metric set (errors, percentiles, SSIM, banding,
- * noise, edge band) on a 1920x1080 pair, on one core. Target: under 0.5 s.
+ * noise, edge band) on a 1920x1080 pair, on one core. Target: at most 150
+ * times a bare RMSE loop over the same pixels, timed beside it (a ratio, so
+ * that a busy machine does not decide it).
  *
  * The pair is synthetic but shaped like the real thing: a smooth AO field
  * with creases, a background region, depth with discontinuities, a test
@@ -72,14 +74,14 @@ int main(int argc, char **argv)
         best_bare = fmin(best_bare, bench_now() - t0);
     }
     printf("metrics benchmark: %dx%d, one core, best of %d\n", w, h, rounds);
-    printf("full metric set %.3f s (target < 0.5 s); bare RMSE loop %.4f s; ratio %.0f\n", best,
-           best_bare, best / best_bare);
+    printf("full metric set %.3f s; bare RMSE loop %.4f s; ratio %.0f (target <= 150)\n", best, best_bare,
+           best / best_bare);
     printf("(rmse %.4f, ssim %.4f, banding %.3f, noise %.4f, periodic %.4f; check %.3g)\n",
            res.all.rmse, res.ssim, res.banding, res.noise, res.periodic_noise, sink);
     bench_report rep;
     bench_report_begin(&rep, "bench_metrics");
     bench_report_row(&rep, "seconds_full_set", "1920x1080", best, best_bare, best / best_bare);
-    bench_report_summary(&rep, "seconds_full_set", best, 0.5, best < 0.5);
+    bench_report_summary(&rep, "ratio_to_bare_loop", best / best_bare, 150, best / best_bare <= 150);
     free(ref), free(test), free(mask), free(depth), free(se);
     return bench_report_end(&rep, json_path) ? 0 : 1;
 }

@@ -26,7 +26,8 @@ static const char help[] =
     "linear). When both images record what produced them (ssaoval's EXR headers), the scene's files,\n"
     "the camera and the radius must agree: a difference is an error (exit 2) unless --force.\n"
     "No valid pixel to compare is an error too. JSON keys: metrics/README.md.\n"
-    "--banding-map: where the banding index found band edges (red: TEST's, blue: REF's).\n"
+    "--banding-map: where the banding index found band edges in TEST (red: false ones, counted;\n"
+    "blue: ones REF rises with too, the scene's own, not counted).\n"
     "--twin: the error split by its causes (metrics/README.md): TWIN is TEST's converged\n"
     "twin (its sample counts converged, no rotation, no blur, the rest held: a sweep's\n"
     "points/SCENE/*converged*.exr); with a reference holding the screen-space truth\n"
@@ -354,7 +355,7 @@ static int write_outputs(const metric_images *inp, const metric_desc *mdp, const
         if (metric_write_banding_map(&in, &md, band, &err) != 0)
             rc = cli_fail(&err);
         else
-            printf("banding  %s: band edges found, red in TEST, blue in REF\n", band);
+            printf("banding  %s: TEST's band edges, red false (counted), blue the scene's (REF has them)\n", band);
     }
     if (rc == CLI_OK && json) {
         cJSON *o = cJSON_CreateObject();

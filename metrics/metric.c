@@ -365,9 +365,12 @@ int metric_compare(const metric_images *in, const metric_desc *desc_in, metric_r
         out->periodic_noise = used ? sqrt(s2 / used) : 0;
     }
     free(ph);
-    out->banding_test = metric_banding_map(in->test, in->ref, valid, w, h, NULL);
-    out->banding_ref = metric_banding(in->ref, valid, w, h);
-    out->banding = fmax(0, out->banding_test - out->banding_ref);
+    /* Against the reference, and nothing subtracted: the reference's own
+     * contours are the scene's (its creases, a shadow's rim), which the
+     * follow test already keeps out, and its noise can only hide an edge,
+     * never make one (metrics/README.md: 0.4% on the house's kitchen
+     * between 256 and 4096 samples a pixel). */
+    out->banding = metric_banding_map(in->test, in->ref, valid, w, h, NULL, NULL);
     out->ref_noise = NAN;
     if (in->ref_stderr && out->valid_pixels) {
         double s2 = 0;
@@ -382,7 +385,7 @@ int metric_compare(const metric_images *in, const metric_desc *desc_in, metric_r
         /* Nothing measured, nothing scored: an empty image is not a
          * perfect one (ssim 1, banding 0, noise 0 would pass any gate). */
         out->psnr = out->ssim = out->noise = out->periodic_noise = NAN;
-        out->banding = out->banding_test = out->banding_ref = NAN;
+        out->banding = NAN;
         out->ref_noise = out->rmse_corrected = NAN;
     }
     free(valid), free(edge), free(sel), free(scratch), free(e);

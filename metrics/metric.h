@@ -38,8 +38,7 @@ typedef struct metric_result {
     metric_region all, crease, open; /* crease: ref < 0.9; open: ref > 0.98 */
     double psnr;            /* dB, peak 1; +inf when identical */
     double ssim;
-    double banding;         /* banding(test) - banding(ref), floored at 0 */
-    double banding_test, banding_ref;
+    double banding;         /* the test's false contours, against the reference */
     double noise;           /* Immerkaer sigma of the error image */
     double periodic_noise;  /* RMS of the error's mean per tile phase */
     double ref_noise;       /* RMS of ref stderr over valid pixels; NaN without one */
@@ -65,9 +64,10 @@ double metric_banding(const float *img, const unsigned char *valid, int w, int h
  * rises by 3/4 as much over the same span is the scene's, not counted; and
  * where map (w x h) is given, where it found band edges: each counted edge's
  * contrast (times 1000, as the index) added over the pixels it stands for at
- * its scale. */
+ * its scale; where shared is given, the same for the edges the reference
+ * rises with (the scene's, not counted). */
 double metric_banding_map(const float *img, const float *ref, const unsigned char *valid, int w, int h,
-                          float *map);
+                          float *map, float *shared);
 
 /* A diverging heatmap of test - ref (blue negative, red positive, white 0,
  * background grey) with a colour bar along the bottom; rgb is w x (h + 12). */
@@ -88,9 +88,9 @@ metric_images metric_images_of(const image *test, const char *test_channel, cons
 int metric_valid_map(const metric_images *in, const metric_desc *desc, unsigned char *valid);
 
 /* Where the banding index found band edges, as a PNG (atomically): the
- * test image in grey, its band edges in red, the reference's (subtracted in
- * the full-reference index) in blue, the stronger the more opaque; over the
- * pixels desc scores. */
+ * test image in grey, its false band edges (counted) in red, its edges that
+ * the reference rises with too (the scene's, not counted) in blue, the
+ * stronger the more opaque; over the pixels desc scores. */
 int metric_write_banding_map(const metric_images *in, const metric_desc *desc, const char *path,
                              ao_error *err);
 
@@ -182,8 +182,10 @@ int metric_noise_of(const char *name);
 /* The version of these definitions, in every result's provenance: a
  * baseline measured under another is not compared with (the gate refuses
  * it). 1: the first; 2: banding sees band edges blurred over up to 12
- * pixels, against the reference's slope (metrics/README.md). */
-#define METRIC_DEFINITIONS 2
+ * pixels, against the reference's slope; 3: banding is the test's false
+ * edges alone, the reference's own banding no longer subtracted (its real
+ * contours cancelled the test's false ones on real scenes; metrics/README.md). */
+#define METRIC_DEFINITIONS 3
 
 /* 1 when name is a METRIC_FIELDS name. */
 int metric_is_field(const char *name);

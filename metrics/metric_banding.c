@@ -90,10 +90,20 @@ static inline float edge_at(const float *v, const unsigned char *ok, ptrdiff_t s
     return 0;
 }
 
-/* One scale: the pooled index, and where map is given, each counted edge's
- * contrast added to map (full size fw x fh) over the pixels it stands for. */
+/* Adds c over the full-size pixels that pixel (x, y) of a scale stands for. */
+static void mark(float *map, int x, int y, int scale, int fw, int fh, double c)
+{
+    for (int yy = y * scale; yy < (y + 1) * scale && yy < fh; yy++)
+        for (int xx = x * scale; xx < (x + 1) * scale && xx < fw; xx++)
+            map[(size_t)yy * fw + xx] += (float)(1000.0 * c);
+}
+
+/* One scale: the pooled index; where map is given, each counted edge's
+ * contrast added to map (full size fw x fh) over the pixels it stands for,
+ * and where shared is given, each edge the reference rises with too (the
+ * scene's, not counted) to shared. */
 static double one_scale(const float *img, const float *ref, const unsigned char *ok, const unsigned char *smooth, int w, int h,
-                        int scale, float *map, int fw, int fh)
+                        int scale, float *map, float *shared, int fw, int fh)
 {
     size_t n = (size_t)w * h;
     int block = BLOCK / scale, bw = (w + block - 1) / block, bh = (h + block - 1) / block;
@@ -122,14 +132,17 @@ static double one_scale(const float *img, const float *ref, const unsigned char 
                  * slope; where the reference rises nearly as much over the
                  * same span (a contact shadow's rim, a crease), the step is
                  * the scene's: error if drawn wrong, not banding. */
-                if (D && ref &&
-                    fabsf(ref[i + (size_t)L * s] - ref[i]) >= REF_FOLLOW * fabsf(D))
-                    D = 0;
-                if (D) {
-                    size_t c = i + (size_t)((L + 1) / 2) * s;
-                    edge[dir * n + c] = D;
-                    span[dir * n + c] = (unsigned char)L;
+                if (!D)
+                    continue;
+                size_t c = i + (size_t)((L + 1) / 2) * s;
+                if (ref && fabsf(ref[i + (size_t)L * s] - ref[i]) >= REF_FOLLOW * fabsf(D)) {
+                    if (shared && smooth[c])
+                        mark(shared, (int)(c % w), (int)(c / w), scale, fw, fh,
+                             (double)D * D * 4.0 / (3 + L) / scale);
+                    continue;
                 }
+                edge[dir * n + c] = D;
+                span[dir * n + c] = (unsigned char)L;
             }
     }
     for (size_t i = 0; i < n; i++)
@@ -162,9 +175,7 @@ static double one_scale(const float *img, const float *ref, const unsigned char 
                 double c = (double)D * D * 4.0 / (3 + span[dir * n + i]) / scale;
                 sum[(size_t)(y / block) * bw + x / block] += c;
                 if (map)
-                    for (int yy = y * scale; yy < (y + 1) * scale && yy < fh; yy++)
-                        for (int xx = x * scale; xx < (x + 1) * scale && xx < fw; xx++)
-                            map[(size_t)yy * fw + xx] += (float)(1000.0 * c);
+                    mark(map, x, y, scale, fw, fh, c);
             }
     }
     int blocks = 0;
@@ -186,7 +197,8 @@ done:
     return pooled;
 }
 
-double metric_banding_map(const float *img, const float *ref, const unsigned char *valid, int w, int h, float *map)
+double metric_banding_map(const float *img, const float *ref, const unsigned char *valid, int w, int h, float *map,
+                          float *shared)
 {
     int fw = w, fh = h;
     size_t n0 = (size_t)w * h;
@@ -196,6 +208,8 @@ double metric_banding_map(const float *img, const float *ref, const unsigned cha
     int scales = 0;
     if (map)
         memset(map, 0, n0 * sizeof *map);
+    if (shared)
+        memset(shared, 0, n0 * sizeof *shared);
     if (!cur || !ok || !smooth || !run || (ref && !cref))
         goto done;
     memcpy(cur, img, n0 * sizeof *cur);
@@ -221,7 +235,7 @@ double metric_banding_map(const float *img, const float *ref, const unsigned cha
                 size_t W = (size_t)w;
                 smooth[(size_t)y * w + x] = r[-2 * W] & r[-W] & r[0] & r[W] & r[2 * W];
             }
-        total += one_scale(cur, cref, ok, smooth, w, h, scale, map, fw, fh);
+        total += one_scale(cur, cref, ok, smooth, w, h, scale, map, shared, fw, fh);
         scales++;
         /* Box-downsample by 2; a coarse pixel is valid when all four are. */
         int nw = w / 2, nh = h / 2;
@@ -246,5 +260,5 @@ done:
 
 double metric_banding(const float *img, const unsigned char *valid, int w, int h)
 {
-    return metric_banding_map(img, NULL, valid, w, h, NULL);
+    return metric_banding_map(img, NULL, valid, w, h, NULL, NULL);
 }

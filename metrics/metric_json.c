@@ -104,8 +104,7 @@ int metric_write_banding_map(const metric_images *in, const metric_desc *desc, c
     if (!valid || !rgb || !mt || !mr || metric_valid_map(in, desc, valid) != 0) {
         ao_error_set(err, AO_ERR_INTERNAL, "%s: out of memory", path);
     } else {
-        metric_banding_map(in->test, in->ref, valid, w, h, mt);
-        metric_banding_map(in->ref, NULL, valid, w, h, mr);
+        metric_banding_map(in->test, in->ref, valid, w, h, mt, mr);
         for (size_t i = 0; i < n; i++) {
             unsigned char *o = &rgb[i * 3];
             if (!valid[i]) {

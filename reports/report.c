@@ -314,7 +314,7 @@ static void point_section(FILE *f, const char *dir, const report_scene *s, const
     figure(f, img, link, cap);
     if (s->has_banding) {
         report_file_url(img, sizeof img, s->stem, r->pt->id, "-band.png");
-        snprintf(cap, sizeof cap, "band edges found: red SSAO's, blue the reference's (banding %.3g)",
+        snprintf(cap, sizeof cap, "band edges found: red false ones (counted), blue the scene's own (the reference has them) (banding %.3g)",
                  jsonout_num(mj, "banding"));
         figure(f, img, img, cap);
     }
@@ -481,6 +481,9 @@ static void scene_section(FILE *f, const char *dir, const sweep_plan *p, const r
                    "alt=\"%s\"></a></figure>", s->stem, s->stem, kinds[k], kinds[k]);
     }
     fputs("</div>\n", f);
+    if (s->banding_zero)
+        fputs("<p>Banding: 0 at every setting of this scene (no false contours found), so its "
+              "panels are empty.</p>\n", f);
     if (s->unmeasured)
         fprintf(f, "<p class=\"warn\">Seeds: %s.</p>\n", report_seeds_note(1));
     if (s->other_clocks && s->def >= 0) {

@@ -222,6 +222,11 @@ void report_scene_finish(report_scene *s)
         if (r->n > s->seeds)
             s->seeds = r->n;
     }
+    /* The settings the panels plot: candidates (not the converged yardstick). */
+    s->banding_zero = s->has_banding;
+    for (int i = 0; i < s->n; i++)
+        if (report_candidate(s->rows[i].pt))
+            s->banding_zero &= !(s->rows[i].banding != 0); /* NaN (unscored): none found either */
     /* The Pareto front among the settings: the converged point is a
      * yardstick, not a candidate, so it sits out (err NaN) meanwhile. */
     double *keep = malloc((size_t)(s->n > 0 ? s->n : 1) * sizeof *keep);

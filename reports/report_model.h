@@ -70,6 +70,7 @@ typedef struct report_scene {
     char stem[64];           /* its files' names in report/ (esc_file_stem): never the raw name */
     char metric[32];         /* "rmse", or the scene's first meaningful metric */
     int has_banding;         /* banding is meaningful here */
+    int banding_zero;        /* ... and every candidate's banding is 0 (nothing to plot) */
     report_row *rows;
     int n;
     int def, best;           /* indices into rows, -1 when absent */

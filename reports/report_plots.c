@@ -163,6 +163,11 @@ static void plot_panels(FILE *g, const report_scene *s, const int *blocks, int f
             continue;
         fputs("set title ", g), esc_gnuplot(g, names[c]);
         fputs("; set ylabel ", g), esc_gnuplot(g, names[c]);
+        /* Every value 0: a fixed range and words, not an empty y range. */
+        int zero = c == 1 && s->banding_zero;
+        if (zero)
+            fputs("\nset yrange [-1:1]; set label 1 \"banding 0 at every setting:\\nno false contours found\" "
+                  "at graph 0.5, 0.75 center", g);
         fputs("\nplot ", g);
         for (int k = 0, lead = 1; k < count; k++)
             if (blocks[first + k] > 0) {
@@ -177,6 +182,8 @@ static void plot_panels(FILE *g, const report_scene *s, const int *blocks, int f
                 lead = 0;
             }
         fputc('\n', g);
+        if (zero)
+            fputs("unset label 1; set autoscale y\n", g);
     }
 }
 

@@ -48,6 +48,7 @@ add_test(NAME own_ao COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/own_ao.sh $<TARGET
 add_test(NAME engines COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/engines.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME verdicts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/verdicts.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME split COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/split.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
+add_test(NAME real_chain COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/real_chain.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME stability COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stability.sh $<TARGET_FILE:ssaoval>)
 set_tests_properties(cli_e2e corpus views bundled_scenes_regenerate sweep report_browser gate ci_gate stability provenance distributed validator hostile joins slurm verdicts own_ao engines split
   PROPERTIES ENVIRONMENT "${TEST_ENV}")

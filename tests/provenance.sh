@@ -188,6 +188,18 @@ out=$("$bin" report "$tmp/one" 2>&1); rc=$?
   && ok || bad "report of one setting: exit $rc: $out"
 ! ls "$tmp"/one/report/*-time.png "$tmp/one/report/all-time.png" >/dev/null 2>&1 && ok || bad "a plot of one point was drawn"
 
+# Banding 0 at every setting (the open plane has no contours to band): the
+# page says so, and gnuplot draws the panel without an "empty y range".
+cat > "$tmp/flat.json" <<EOF
+{"size": [64, 36], "scenes": [{"file": "$scenes/open_plane.gltf", "metrics": ["mae", "banding", "noise"]}],
+ "ssao": {"kernel": [8, 20], "noise": [4], "blur": [4], "seed": 1, "repeat": 1},
+ "reference": {"stderr": 0.05, "max_spp": 16}, "converged": {"kernel": 16}}
+EOF
+"$bin" sweep "$tmp/flat.json" -o "$tmp/flat" > /dev/null 2>&1 && "$bin" report "$tmp/flat" > /dev/null 2>&1 \
+  && grep -q "Banding: 0 at every setting" "$tmp/flat/index.html" && [ -e "$tmp/flat/report/open_plane-kernel.png" ] \
+  && ! grep -qi "empty y range" "$tmp/flat/report/gnuplot.log" && ok \
+  || bad "banding 0 everywhere: the page or the plot: $(grep -i empty "$tmp/flat/report/gnuplot.log")"
+
 # No nan or inf in anything a user reads.
 "$bin" report "$tmp/sw" > /dev/null 2>&1 && ok || bad "report failed"
 ! grep -qiw "nan\|inf" "$tmp/sw/index.html" "$tmp/sw/results.csv" && ok || bad "nan/inf in the report or CSV"

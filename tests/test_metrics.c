@@ -129,8 +129,44 @@ static void test_staircases(void)
      * the same pixels) is not a false contour, however sharp. */
     staircase(st, 0.05, 16);
     metric_result same = run(st, st, SW, SH, 0);
-    CHECK(metric_banding(st, valid, SW, SH) > 0.1 && same.banding == 0 && same.banding_test == 0,
-          "steps the reference has: banding %g (test's own %g) against itself", same.banding, same.banding_test);
+    CHECK(metric_banding(st, valid, SW, SH) > 0.1 && same.banding == 0,
+          "steps the reference has: banding %g against itself", same.banding);
+
+    /* What a real scene does (a house's walls): false bands where the truth
+     * is a gentle slope, beside the scene's own sharp contours, which the
+     * test draws as the reference does. The scene's contours must not
+     * cancel the false ones (definitions 2 subtracted the reference's own
+     * banding, and read 0 on the house): the index is the false bands'
+     * alone. Here the contours are upright, 16 pixels apart on the blocks'
+     * grid, so every block but the first column holds one whole edge (the
+     * last column's over fewer smooth pixels: the worst), and with the false
+     * bands on the right half the worst fifth of the blocks is the same
+     * blocks as with them everywhere. */
+    static float mixed_ref[SW * SH];
+    for (int y = 0; y < SH; y++)
+        for (int x = 0; x < SW; x++)
+            st[y * SW + x] = (float)(0.3 + 0.05 * floor(x / 16.0)),
+            ramp[y * SW + x] = (float)(0.3 + 0.05 * (x / 16.0 - 0.5)),
+            mixed_ref[y * SW + x] = x >= SW / 2 ? ramp[y * SW + x] : st[y * SW + x];
+    double alone = run(st, ramp, SW, SH, 0).banding, mixed = run(st, mixed_ref, SW, SH, 0).banding;
+    printf("  false bands beside the scene's contours: banding %.4f (%.4f with false bands everywhere)\n", mixed,
+           alone);
+    CHECK(fabs(mixed - alone) <= 1e-9 * alone && alone > 0.1 && metric_banding(mixed_ref, valid, SW, SH) > 0.05,
+          "the scene's own contours cancel false bands: %g beside them, %g alone", mixed, alone);
+
+    /* The reference's noise hides an edge only where it makes the reference
+     * rise by 3/4 of the step by chance: at sigma 0.01 (a 256-sample
+     * reference's rms standard error on the house) against a sharp step of
+     * 0.05, P(|N(0, sigma sqrt 2)| >= 0.0375) = 0.8% of the edges, and an
+     * edge also needs a coherent neighbour: at most about twice that. It
+     * never makes one. */
+    rng_pcg32 rn = rng_pcg32_seed(77, 3);
+    for (int i = 0; i < SW * SH; i++)
+        mixed_ref[i] = ramp[i] + (float)(0.01 * gauss(&rn));
+    double noisy_ref = run(st, mixed_ref, SW, SH, 0).banding;
+    printf("  against the ramp with noise sigma 0.01: banding %.4f (%.4f against the ramp)\n", noisy_ref, alone);
+    CHECK(noisy_ref <= alone && noisy_ref >= (1 - 2 * 0.008) * alone,
+          "a noisy reference moves the banding from %g to %g", alone, noisy_ref);
 
     /* Noise over the staircase hides it, the more the stronger; pure noise
      * is none. Noise of sigma adds 2 sigma^2 to an edge's contrast D^2 on

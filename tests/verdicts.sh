@@ -168,7 +168,7 @@ json.dump(d, open(sys.argv[2], "w"))
 PY
 expect_error "metrics follow definitions version 1" "" "$bin" gate "$tmp/j.json" "$tmp/r" --baseline "$tmp/b3"
 edited "$tmp/twodefs" 'd["rows"][1]["provenance"]["metrics"] = 1'
-expect_error "rows[1].provenance.metrics: 1, rows[0] has 2" "" "$bin" gate "$tmp/max.json" "$tmp/twodefs"
+expect_error "rows[1].provenance.metrics: 1, rows[0] has 3" "" "$bin" gate "$tmp/max.json" "$tmp/twodefs"
 
 # Timing gates: the allowance comes from the two runs' spreads; times of
 # another renderer or clock are not compared; a slow frame names no heatmap.
