@@ -118,10 +118,14 @@ int cmd_views(int argc, char **argv)
         return cli_fail(&err);
     }
     int rc = CLI_OK;
+    /* Fewer than asked: why, in numbers, and what to change. */
     if (vr.count < n)
-        fprintf(stderr, "ssaoval: views: %s: %d of the %d views asked for pass (the others see surface on "
-                        "under %.0f%% of their pixels, or stand too close to one chosen)\n", path, vr.count, n,
-                100 * VIEWS_MIN_VALID);
+        fprintf(stderr, "ssaoval: views: %s: %d of the %d views asked for: of %d candidates (%s) %d see "
+                        "surface on %.0f%% of their pixels with AO structure, and the others of those stand "
+                        "where a chosen one does; ask for -n %d, or try a wider --yfov or another --seed\n",
+                path, vr.count, n, vr.tried,
+                vr.inside_eyes ? "8 directions from each eye found inside" : "around the scene: no inside found",
+                vr.passing, 100 * VIEWS_MIN_VALID, vr.count);
     cJSON *views = cJSON_CreateArray();
     image *sheet_imgs[64];
     for (int k = 0; k < vr.count; k++) {
@@ -131,7 +135,7 @@ int cmd_views(int argc, char **argv)
         snprintf(name, sizeof name, "view%d", k + 1);
         if (!json) {
             printf("%s  --look-from %.4g,%.4g,%.4g --look-at %.4g,%.4g,%.4g --yfov %g\n", name, v->from[0],
-                   v->from[1], v->from[2], v->at[0], v->at[1], v->at[2], vr.yfov_deg);
+                   v->from[1], v->from[2], v->at[0], v->at[1], v->at[2], v->yfov_deg);
             if (v->inside)
                 printf("        valid %.0f%% at %dx%d; inside, %.3g above the floor, %.3g from the nearest "
                        "surface; %.0f%% of the pixels in crease or contact shadow\n",
@@ -145,7 +149,7 @@ int cmd_views(int argc, char **argv)
         cJSON_AddStringToObject(o, "name", name);
         cJSON_AddItemToObject(o, "look_from", cJSON_CreateDoubleArray(v->from, 3));
         cJSON_AddItemToObject(o, "look_at", cJSON_CreateDoubleArray(v->at, 3));
-        cJSON_AddNumberToObject(o, "yfov", vr.yfov_deg);
+        cJSON_AddNumberToObject(o, "yfov", v->yfov_deg);
         cJSON_AddItemToArray(views, o);
     }
     if (json) {

@@ -11,13 +11,17 @@
 /* An eye inside stands in a space whose probe rays meet surfaces this far
  * away on average, at least (a fraction of the scene's diagonal). */
 #define INSIDE_MIN_EXTENT 0.1
-enum { PROBE_W = 64, PROBE_H = 36, MAX_EYES = 48, YAWS = 8 };
+/* Points drawn in the bounds for inside eyes: enough that rooms filling 1%
+ * of a level's bounds (a house on open terrain) give a dozen eyes. */
+#define INSIDE_TRIES 20000
+enum { PROBE_W = 64, MAX_EYES = 48, YAWS = 8 };
 
 typedef struct view {
     double eye[3], dir[3];   /* scene-relative */
     double valid, structure; /* fractions of the probe's pixels */
     double score;
     double floor_gap, clearance;
+    double yfov;             /* 0: the finder's */
     int inside;
 } view;
 
@@ -31,7 +35,7 @@ static double dot3(const double a[3], const double b[3])
  * here is what the sweep renders. */
 static int make_cam(const scene *s, const view *v, double yfov_deg, int w, int h, camera *cam, ao_error *err)
 {
-    scene_camera_desc cd = {.has_look = 1, .yfov_deg = yfov_deg, .width = w, .height = h};
+    scene_camera_desc cd = {.has_look = 1, .yfov_deg = v->yfov > 0 ? v->yfov : yfov_deg, .width = w, .height = h};
     for (int a = 0; a < 3; a++)
         cd.look_from[a] = v->eye[a] + s->origin[a], cd.look_at[a] = cd.look_from[a] + v->dir[a];
     int used_auto = 0;
@@ -42,7 +46,7 @@ static int make_cam(const scene *s, const view *v, double yfov_deg, int w, int h
  * fraction of pixels whose AO is neither open nor black (0.02 < 1 - AO <
  * 0.9: creases, contact shadows, corners). The image when keep. */
 static image *judge(rtao_scene *rs, const scene *s, const view *v, double yfov, int w, int h, double radius,
-                    uint32_t seed, int spp, double *valid, double *structure, ao_error *err)
+                    uint32_t seed, int spp, double *valid, double *structure, camera *cam_out, ao_error *err)
 {
     camera cam;
     ao_error cerr = {0};
@@ -54,6 +58,8 @@ static image *judge(rtao_scene *rs, const scene *s, const view *v, double yfov, 
     image *img = rtao_render(rs, &cam, &d, NULL, err);
     if (!img)
         return NULL;
+    if (cam_out)
+        *cam_out = cam;
     const float *ao = image_channel(img, "ao"), *mask = image_channel(img, "mask");
     long surf = 0, st = 0;
     for (int i = 0; i < w * h; i++)
@@ -79,29 +85,39 @@ static int inside_eyes(const rtao_scene *rs, const scene *s, uint32_t seed, doub
     int n = 0;
     int tries = 0;
     double extent = 0;
-    for (; tries < 2000 && n < cap; tries++) {
+    for (; tries < INSIDE_TRIES && n < cap; tries++) {
         double p[3];
         for (int a = 0; a < 3; a++)
             p[a] = lo[a] + (hi[a] - lo[a]) * (rng_pcg32_next(&r) + 0.5) / 4294967296.0;
         int hits, backs;
         double nearest;
         rtao_probe(rs, p, &hits, &backs, &nearest, &extent);
-        if (hits < 12 || backs * 2 > hits || nearest < clearance)
-            continue; /* outside, inside a solid, or too close to a wall */
+        if (hits < 12 || backs * 2 > hits)
+            continue; /* outside, or inside a solid */
         const double down[3] = {0, -1, 0}, upv[3] = {0, 1, 0};
         double f = rtao_cast(rs, p, down, NULL), c = rtao_cast(rs, p, upv, NULL);
         if (!isfinite(f) || !isfinite(c))
             continue;
-        /* A person's eyes: 1.6 above the floor in a room of a person's
-         * size (2 to 20 tall: glTF is in metres), else halfway up (a model
-         * in other units). */
-        double gap = f + c, lift = gap >= 2.0 && gap <= 20.0 ? fmin(1.6, gap - clearance) : 0.5 * gap;
+        /* A storey: floor and ceiling 2 to 20 apart (a room of a person's
+         * size: glTF is in metres). It is a place to stand however large
+         * the level (a house on a wide terrain), so its clearance is the
+         * room's: a quarter of its height at most, not 2% of the level's
+         * diagonal, which may be more than the room has. */
+        double gap = f + c;
+        int storey = gap >= 2.0 && gap <= 20.0;
+        double need = storey ? fmin(clearance, 0.25 * gap) : clearance;
+        if (nearest < need)
+            continue; /* too close to a wall */
+        /* A person's eyes: 1.6 above the floor of a storey, else halfway up
+         * (a model in other units). */
+        double lift = storey ? fmin(1.6, gap - need) : 0.5 * gap;
         view v = {.eye = {p[0], p[1] - f + lift, p[2]}, .inside = 1, .floor_gap = lift};
         rtao_probe(rs, v.eye, &hits, &backs, &nearest, &extent);
-        /* A place to stand: an enclosure a good part of the scene across (a
-         * room of a level or a house), not a pocket of a machine (a
-         * cylinder's bore, seen from outside instead). */
-        if (hits < 12 || backs * 2 > hits || nearest < 0.5 * clearance || extent < INSIDE_MIN_EXTENT * diag)
+        /* Any other space must be an enclosure a good part of the scene
+         * across, not a pocket of a machine (a cylinder's bore, seen from
+         * outside instead). */
+        if (hits < 12 || backs * 2 > hits || nearest < 0.5 * need ||
+            (!storey && extent < INSIDE_MIN_EXTENT * diag))
             continue;
         v.clearance = nearest;
         out[n++] = v;
@@ -109,37 +125,155 @@ static int inside_eyes(const rtao_scene *rs, const scene *s, uint32_t seed, doub
     return n;
 }
 
-/* Candidate eyes around an object (no inside): on spheres about the bounds'
- * centre, from one that frames them to closer ones (a small object seen
- * whole leaves most pixels background), 8 azimuths at two elevations,
- * looking at the centre, each clear of every surface. */
-static int around_eyes(const rtao_scene *rs, const scene *s, double yfov_deg, double clearance, view *out, int cap)
+/* Up to FRAME_POINTS of the scene's vertices (scene-relative), evenly
+ * strided: what framing an object from a side measures. */
+enum { FRAME_POINTS = 20000, ELEVATIONS = 3, ZOOM_MAX = 50 };
+
+static void cross3(const double a[3], const double b[3], double o[3])
 {
-    double c[3], r = 0;
-    for (int a = 0; a < 3; a++) {
-        c[a] = 0.5 * (s->bounds_min[a] + s->bounds_max[a]) - s->origin[a];
-        r += pow(0.5 * (s->bounds_max[a] - s->bounds_min[a]), 2);
+    o[0] = a[1] * b[2] - a[2] * b[1], o[1] = a[2] * b[0] - a[0] * b[2], o[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* The eye on direction d (unit, from the object towards the eye) that
+ * frames the points: every point inside the frame and at least `near` in
+ * front of the eye, the target moved across the view until the points'
+ * extent is centred. Returns the eye's distance from the target, which it
+ * sets. */
+static double frame(const float *pts, int np, const double d[3], double tx, double ty, double near,
+                    double target[3])
+{
+    double f[3] = {-d[0], -d[1], -d[2]}, up[3] = {0, 1, 0}, r[3], u[3];
+    cross3(f, up, r);
+    double rl = sqrt(dot3(r, r));
+    for (int a = 0; a < 3; a++)
+        r[a] /= rl;
+    cross3(r, f, u);
+    double D = 0;
+    for (int pass = 0; pass < 4; pass++) {
+        D = 0;
+        for (int i = 0; i < np; i++) {
+            double q[3] = {pts[3 * i] - target[0], pts[3 * i + 1] - target[1], pts[3 * i + 2] - target[2]};
+            double x = fabs(dot3(q, r)), y = fabs(dot3(q, u)), sd = dot3(q, d);
+            D = fmax(D, sd + fmax(near, fmax(x / tx, y / ty)));
+        }
+        if (pass == 3)
+            break;
+        /* Centre the points' extent: the mean of its two edges' angles. */
+        double xlo = INFINITY, xhi = -INFINITY, ylo = INFINITY, yhi = -INFINITY;
+        for (int i = 0; i < np; i++) {
+            double q[3] = {pts[3 * i] - target[0], pts[3 * i + 1] - target[1], pts[3 * i + 2] - target[2]};
+            double z = D - dot3(q, d), x = dot3(q, r) / z, y = dot3(q, u) / z;
+            xlo = fmin(xlo, x), xhi = fmax(xhi, x), ylo = fmin(ylo, y), yhi = fmax(yhi, y);
+        }
+        double mx = 0.5 * (xlo + xhi) * D, my = 0.5 * (ylo + yhi) * D;
+        for (int a = 0; a < 3; a++)
+            target[a] += mx * r[a] + my * u[a];
     }
-    r = sqrt(r);
-    static const double scale[3] = {1.0, 0.7, 0.5};
+    return D;
+}
+
+/* Moves target (scene-relative) to the surface under the middle of the
+ * surface pixels of img, a view from eye (scene-relative) through cam;
+ * returns 0, target unchanged, when that ray meets nothing. */
+static int aim_at_surface(const rtao_scene *rs, const image *img, const camera *cam, const double eye[3],
+                          double target[3])
+{
+    const float *mask = image_channel(img, "mask");
+    double sx = 0, sy = 0, n = 0;
+    for (int y = 0; mask && y < img->height; y++)
+        for (int x = 0; x < img->width; x++)
+            if (mask[(size_t)y * img->width + x] > 0.5f)
+                sx += x + 0.5, sy += y + 0.5, n++;
+    if (n == 0)
+        return 0;
+    double org[3], dir[3];
+    camera_ray(cam, sx / n, sy / n, org, dir);
+    double t = rtao_cast(rs, eye, dir, NULL);
+    if (!isfinite(t))
+        return 0;
+    for (int a = 0; a < 3; a++)
+        target[a] = eye[a] + t * dir[a];
+    return 1;
+}
+
+/* The eye's least distance from target along d: every point at least
+ * clearance in front of it. */
+static double nearest_eye(const float *pts, int np, const double d[3], const double target[3], double clearance)
+{
+    double dmin = -INFINITY;
+    for (int i = 0; i < np; i++) {
+        double q[3] = {pts[3 * i] - target[0], pts[3 * i + 1] - target[1], pts[3 * i + 2] - target[2]};
+        dmin = fmax(dmin, dot3(q, d) + clearance);
+    }
+    return dmin;
+}
+
+/* Candidate views around an object (no inside): from 8 azimuths at 3
+ * elevations, each framed on the object's own vertices (so that an object
+ * of any size and shape fills the frame), then brought closer, cropping,
+ * until surface covers VIEWS_MIN_VALID of the probe with a margin (a thin
+ * or hollow object's silhouette covers less than its extent). Judged as
+ * the inside views are; each is clear of every surface by construction
+ * (every vertex at least the clearance in front of it). */
+static int around_views(rtao_scene *rs, const scene *s, double yfov_deg, int pw, int ph, double radius,
+                        uint32_t seed, double clearance, view *out, int cap, ao_error *err)
+{
+    int stride = (int)(s->vertex_count / FRAME_POINTS) + 1, np = 0;
+    float *pts = malloc(((size_t)s->vertex_count / stride + 1) * 3 * sizeof *pts);
+    if (!pts) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return -1;
+    }
+    for (uint32_t i = 0; i < s->vertex_count; i += (uint32_t)stride, np++)
+        memcpy(&pts[3 * np], &s->positions[3 * (size_t)i], 3 * sizeof *pts);
+    double c[3];
+    for (int a = 0; a < 3; a++)
+        c[a] = 0.5 * (s->bounds_min[a] + s->bounds_max[a]) - s->origin[a];
+    double ty = tan(0.5 * yfov_deg * M_PI / 180.0), tx = ty * pw / ph;
+    static const double elev[ELEVATIONS] = {10, 35, 60};
     int n = 0;
-    for (int z = 0; z < 3; z++)
-        for (int e = 0; e < 2; e++)
-            for (int k = 0; k < 8 && n < cap; k++) {
-                double dist = r / sin(0.5 * yfov_deg * M_PI / 180.0) * 0.8 * scale[z];
-                double el = (e ? 40.0 : 15.0) * M_PI / 180, az = (k + 0.5 * e) * M_PI / 4;
-                view v = {0};
-                double d[3] = {cos(el) * cos(az), sin(el), cos(el) * sin(az)};
+    for (int e = 0; e < ELEVATIONS; e++)
+        for (int k = 0; k < 8 && n < cap; k++) {
+            double el = elev[e] * M_PI / 180, az = (k + 0.5 * (e & 1)) * M_PI / 4;
+            double d[3] = {cos(el) * cos(az), sin(el), cos(el) * sin(az)};
+            double target[3] = {c[0], c[1], c[2]};
+            double D1 = frame(pts, np, d, tx, ty, clearance, target);
+            /* The nearest the eye may come: every vertex the clearance in
+             * front of it. */
+            double dmin = nearest_eye(pts, np, d, target, clearance);
+            view best = {0};
+            /* Closer each time, the frame a fifth narrower on the object,
+             * to a fiftieth of it: towards the middle of the surface seen
+             * first (a silhouette's middle, not its extent's, which may be
+             * a hole); where the eye may come no closer, by a narrower
+             * field of view (a thin object across a wide frame). */
+            for (double zoom = 1; zoom <= ZOOM_MAX; zoom *= 1.25) {
+                view v = {.clearance = fmax(D1 / zoom, dmin)};
+                if (D1 / zoom < dmin)
+                    v.yfov = 2 * atan(ty * D1 / (zoom * dmin)) * 180 / M_PI;
                 for (int a = 0; a < 3; a++)
-                    v.eye[a] = c[a] + dist * d[a], v.dir[a] = -d[a];
-                int hits, backs;
-                double nearest;
-                rtao_probe(rs, v.eye, &hits, &backs, &nearest, NULL);
-                if (nearest < clearance)
-                    continue;
-                v.clearance = isfinite(nearest) ? nearest : dist;
-                out[n++] = v;
+                    v.eye[a] = target[a] + v.clearance * d[a], v.dir[a] = -d[a];
+                camera cam;
+                image *img = judge(rs, s, &v, yfov_deg, pw, ph, radius, seed, 16, &v.valid, &v.structure, &cam,
+                                   err);
+                if (!img && err->code) {
+                    free(pts);
+                    return -1;
+                }
+                if (v.valid > best.valid)
+                    best = v;
+                if (zoom == 1 && img && v.valid < VIEWS_MIN_VALID + 0.1 &&
+                    aim_at_surface(rs, img, &cam, v.eye, target)) {
+                    double e[3] = {v.eye[0] - target[0], v.eye[1] - target[1], v.eye[2] - target[2]};
+                    D1 = dot3(e, d), dmin = nearest_eye(pts, np, d, target, clearance);
+                }
+                image_destroy(img);
+                if (v.valid >= VIEWS_MIN_VALID + 0.1)
+                    break;
             }
+            out[n++] = best;
+        }
+    free(pts);
     return n;
 }
 
@@ -204,55 +338,62 @@ int view_find(const scene *s, const view_finder_desc *d, view_finder_result *out
         ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
         return -1;
     }
+    /* The probe has the aspect of the size asked for. */
+    int pw = PROBE_W, ph = (int)lround(PROBE_W * (double)h / w);
+    ph = ph < 8 ? 8 : ph > 4 * PROBE_W ? 4 * PROBE_W : ph;
     int ne = inside_eyes(rs, s, d->seed, clearance, diag, eyes, MAX_EYES), nc = 0;
-    int inside = ne >= 1;
-    if (!inside)
-        ne = around_eyes(rs, s, yfov, clearance, eyes, MAX_EYES);
-    /* Each inside eye looks 8 ways, 15 degrees down; an outside one at the
-     * centre. Judged on a small probe. */
+    out->inside_eyes = ne;
     int rc = 0;
+    /* Each inside eye looks 8 ways, 15 degrees down; judged on a small
+     * probe. */
     for (int e = 0; e < ne && rc == 0; e++)
-        for (int k = 0; k < (inside ? YAWS : 1); k++) {
+        for (int k = 0; k < YAWS; k++) {
             view v = eyes[e];
-            if (inside) {
-                double yaw = 2 * M_PI * k / YAWS, pitch = -15 * M_PI / 180;
-                v.dir[0] = cos(pitch) * cos(yaw), v.dir[1] = sin(pitch), v.dir[2] = cos(pitch) * sin(yaw);
-            }
-            image *img = judge(rs, s, &v, yfov, PROBE_W, PROBE_H, radius, d->seed, 16, &v.valid,
-                               &v.structure, err);
+            double yaw = 2 * M_PI * k / YAWS, pitch = -15 * M_PI / 180;
+            v.dir[0] = cos(pitch) * cos(yaw), v.dir[1] = sin(pitch), v.dir[2] = cos(pitch) * sin(yaw);
+            image *img = judge(rs, s, &v, yfov, pw, ph, radius, d->seed, 16, &v.valid, &v.structure, NULL, err);
             if (!img && err->code) {
                 rc = -1;
                 break;
             }
             image_destroy(img);
-            v.score = v.valid >= VIEWS_MIN_VALID ? v.structure : 0;
             cand[nc++] = v;
         }
+    if (rc == 0 && ne == 0 && (nc = around_views(rs, s, yfov, pw, ph, radius, d->seed, clearance, cand,
+                                                 MAX_EYES * YAWS, err)) < 0)
+        rc = -1, nc = 0;
+    for (int i = 0; i < nc; i++) {
+        cand[i].score = cand[i].valid >= VIEWS_MIN_VALID ? cand[i].structure : 0;
+        out->passing += cand[i].score > 0;
+    }
     int np = rc == 0 ? choose(cand, nc, n, diag, pick) : 0;
     out->tried = nc;
     if (rc == 0 && np == 0) {
         ao_error_set(err, AO_ERR_INPUT, "no view sees surface on %.0f%% of its pixels with AO "
-                     "structure (tried %d)", 100 * VIEWS_MIN_VALID, nc);
+                     "structure (tried %d, %s): try a wider --yfov, or another --radius (AO structure is "
+                     "occlusion between 0.02 and 0.9 at it)", 100 * VIEWS_MIN_VALID, nc,
+                     ne ? "from inside" : "around the scene: no inside found");
         rc = -1;
     }
     for (int k = 0; rc == 0 && k < np; k++) {
         view *v = &cand[pick[k]];
         found_view *f = &out->views[out->count++];
         /* The valid fraction at the size asked for, as a sweep measures it. */
-        image *img = judge(rs, s, v, yfov, w, h, radius, d->seed, 32, &f->valid, &f->structure, err);
+        image *img = judge(rs, s, v, yfov, w, h, radius, d->seed, 32, &f->valid, &f->structure, NULL, err);
         if (!img) {
             rc = -1;
             break;
         }
         image_destroy(img);
         if (d->sheet && !(f->sheet = judge(rs, s, v, yfov, 160, 90, radius, d->seed, 32,
-                                           &(double){0}, &(double){0}, err))) {
+                                           &(double){0}, &(double){0}, NULL, err))) {
             rc = -1;
             break;
         }
         for (int a = 0; a < 3; a++)
             f->from[a] = v->eye[a] + s->origin[a], f->at[a] = f->from[a] + v->dir[a] * v->clearance;
         f->inside = v->inside, f->floor_gap = v->floor_gap, f->clearance = v->clearance;
+        f->yfov_deg = v->yfov > 0 ? v->yfov : yfov;
     }
     free(pick), free(cand), free(eyes);
     rtao_scene_destroy(rs);

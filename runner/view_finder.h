@@ -29,6 +29,7 @@ typedef struct view_finder_desc {
 
 typedef struct found_view {
     double from[3], at[3];     /* world coordinates: --look-from, --look-at */
+    double yfov_deg;           /* --yfov: the finder's, or narrower to fill the frame with a thin object */
     double valid;              /* surface fraction at width x height */
     double structure;          /* fraction of pixels in crease or contact shadow */
     int inside;                /* an eye inside the scene (else around it) */
@@ -40,6 +41,8 @@ typedef struct view_finder_result {
     found_view views[64];
     int count;                 /* at most desc.n; fewer when fewer pass */
     int tried;                 /* candidate views judged */
+    int passing;               /* of them, those seeing surface on VIEWS_MIN_VALID, with structure */
+    int inside_eyes;           /* eyes found inside (0: the views are around the scene) */
     double radius, yfov_deg;   /* as resolved */
     int width, height;
 } view_finder_result;

@@ -79,4 +79,34 @@ grep -q "view 'in_sphere' starts inside geometry" "$tmp/in.err" && ok || bad "a 
 
 expect_error "-n: " "" "$bin" views "$room" -n 0
 expect_error "$tmp/none.gltf" "" "$bin" views "$tmp/none.gltf"
+# A lone scanned object with no floor (the assimp corpus's Wuson figurine,
+# converted as scenes/real/ are) at three scales and four aspects: every
+# view proposed is around it, framed so that its surface covers at least
+# half of the frame, and all the views asked for are found.
+wuson=/usr/share/assimp/models/PLY/Wuson.ply
+if assimp export "$wuson" "$tmp/wuson.glb" -fglb2 > /dev/null 2>&1; then
+  for v in "1e-3 1e-3 1e-3" "1 1 1" "1e3 1e3 1e3" "10 1 1" "1 0.1 1" "0.3 3 0.3" "0.05 5 0.05"; do
+    python3 "$root/tests/views/rescale.py" "$tmp/wuson.glb" "$tmp/w.glb" $v
+    "$bin" views "$tmp/w.glb" -n 4 > "$tmp/w.out" 2>&1; rc=$?
+    [ $rc = 0 ] && valid_at_least "$tmp/w.out" 50 4 && [ "$(grep -c 'around the object' "$tmp/w.out")" = 4 ] && ok \
+      || bad "Wuson scaled $v: exit $rc: $(cat "$tmp/w.out")"
+  done
+else
+  skip "assimp cannot convert $wuson"
+fi
+
+# Procedurally made levels (tests/views/gen_level.py): rooms with doorways,
+# crates and pillars, alone and standing on open terrain up to 200 m wide
+# (the rooms 1% of the bounds): the views asked for, all from inside.
+for g in "4 3 1 0" "3 2 1 100" "3 2 2 200" "8 6 3 0"; do
+  python3 "$root/tests/views/gen_level.py" "$tmp/level.gltf" $g
+  "$bin" views "$tmp/level.gltf" -n 6 > "$tmp/l.out" 2>&1; rc=$?
+  [ $rc = 0 ] && valid_at_least "$tmp/l.out" 50 6 && [ "$(grep -c 'inside, 1.6 above the floor' "$tmp/l.out")" = 6 ] && ok \
+    || bad "level $g: exit $rc: $(cat "$tmp/l.out")"
+done
+# Asked for more views than it can find: fewer, and why, in numbers.
+python3 "$root/tests/views/gen_level.py" "$tmp/one.gltf" 1 1 1 0
+"$bin" views "$tmp/one.gltf" -n 64 > "$tmp/one.out" 2> "$tmp/one.err"; rc=$?
+[ $rc = 0 ] && grep -qE "[0-9]+ of the 64 views asked for: of [0-9]+ candidates \(8 directions from each eye found inside\) [0-9]+ see surface" "$tmp/one.err" \
+  && grep -q "ask for -n" "$tmp/one.err" && ok || bad "fewer views than asked: exit $rc: $(cat "$tmp/one.err")"
 finish
