@@ -120,14 +120,74 @@ void rtao_basis(const float n[3], float t[3], float b[3])
     b[2] = -n[1];
 }
 
-/* Built twice by GCC, for AVX2 and for the baseline, and picked at load
- * time: the lanes' 32-bit multiplies vectorise only from AVX2 on. (Clang 14
- * emits no symbol for a cloned extern function: one build there.) */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-__attribute__((target_clones("avx2", "default")))
+/* The Sobol' points' scrambled coordinates, 24 bits each as floats in
+ * [0, 1), of the points first + l (x: the index itself, reversed, is the
+ * van der Corput point) and of the reversed second dimensions yr[l]. */
+static inline void sobol_uv_lanes(uint32_t first, const uint32_t yr[RTAO_BLOCK], uint32_t sx, uint32_t sy,
+                                  float u[RTAO_BLOCK], float v[RTAO_BLOCK])
+{
+    /* Branch-free over the lanes, so that the compiler can vectorise. */
+    for (uint32_t l = 0; l < RTAO_BLOCK; l++) {
+        /* 24 bits, through int32 (exact, and SIMD-convertible). */
+        u[l] = (float)(int32_t)(reverse_bits(lk_permute(first + l, sx)) >> 8) * 0x1p-24f;
+        v[l] = (float)(int32_t)(reverse_bits(lk_permute(yr[l], sy)) >> 8) * 0x1p-24f;
+    }
+}
+
+#if defined(__GNUC__) && defined(__x86_64__)
+#define SAMPLING_AVX2 1
+#include <immintrin.h>
+
+/* reverse_bits of 8 lanes: the bytes of each lane swapped, then each
+ * byte's bits by a nibble table (two byte shuffles), which the compiler
+ * does not find itself: a third of the sampler's time. The same bits. */
+__attribute__((target("avx2"))) static inline __m256i reverse_bits8(__m256i x)
+{
+    const __m256i bswap = _mm256_setr_epi8(3, 2, 1, 0, 7, 6, 5, 4, 11, 10, 9, 8, 15, 14, 13, 12, 3, 2, 1, 0, 7, 6,
+                                           5, 4, 11, 10, 9, 8, 15, 14, 13, 12);
+    /* A nibble n reversed, in the low and in the high half of a byte. */
+    const __m256i low = _mm256_setr_epi8(0, 8, 4, 12, 2, 10, 6, 14, 1, 9, 5, 13, 3, 11, 7, 15, 0, 8, 4, 12, 2, 10,
+                                         6, 14, 1, 9, 5, 13, 3, 11, 7, 15);
+    const __m256i high = _mm256_slli_epi16(low, 4);
+    const __m256i m = _mm256_set1_epi8(0x0f);
+    x = _mm256_shuffle_epi8(x, bswap);
+    __m256i lo = _mm256_and_si256(x, m), hi = _mm256_and_si256(_mm256_srli_epi16(x, 4), m);
+    return _mm256_or_si256(_mm256_shuffle_epi8(high, lo), _mm256_shuffle_epi8(low, hi));
+}
+
+/* lk_permute of 8 lanes. */
+__attribute__((target("avx2"))) static inline __m256i lk_permute8(__m256i x, uint32_t seed)
+{
+    x = _mm256_add_epi32(x, _mm256_set1_epi32((int)seed));
+    x = _mm256_xor_si256(x, _mm256_mullo_epi32(x, _mm256_set1_epi32((int)0x6c50b47cu)));
+    x = _mm256_xor_si256(x, _mm256_mullo_epi32(x, _mm256_set1_epi32((int)0xb82f1e52u)));
+    x = _mm256_xor_si256(x, _mm256_mullo_epi32(x, _mm256_set1_epi32((int)0xc7afe638u)));
+    x = _mm256_xor_si256(x, _mm256_mullo_epi32(x, _mm256_set1_epi32((int)0x8d22f6e6u)));
+    return x;
+}
+
+/* sobol_uv_lanes in AVX2: the same floats. */
+__attribute__((target("avx2"))) static inline void sobol_uv_avx2(uint32_t first, const uint32_t yr[RTAO_BLOCK],
+                                                                 uint32_t sx, uint32_t sy, float u[RTAO_BLOCK],
+                                                                 float v[RTAO_BLOCK])
+{
+    const __m256 scale = _mm256_set1_ps(0x1p-24f);
+    for (int h = 0; h < RTAO_BLOCK; h += 8) {
+        __m256i i = _mm256_add_epi32(_mm256_set1_epi32((int)(first + (uint32_t)h)),
+                                     _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+        __m256i x = reverse_bits8(lk_permute8(i, sx));
+        __m256i y = reverse_bits8(lk_permute8(_mm256_loadu_si256((const __m256i *)(yr + h)), sy));
+        _mm256_storeu_ps(u + h, _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(x, 8)), scale));
+        _mm256_storeu_ps(v + h, _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(y, 8)), scale));
+    }
+}
+
 #endif
-void rtao_sample_block(rtao_sampler sampler, rtao_estimator estimator, uint32_t first,
-                       uint32_t count, uint32_t seed, float w[3][RTAO_BLOCK])
+
+/* The block, for each instruction set: avx2 is a constant in each copy. */
+static inline __attribute__((always_inline)) void sample_block(rtao_sampler sampler, rtao_estimator estimator,
+                                                               uint32_t first, uint32_t count, uint32_t seed,
+                                                               float w[3][RTAO_BLOCK], int avx2)
 {
     uint32_t sx = (uint32_t)rng_hash64(seed), sy = (uint32_t)rng_hash64((uint64_t)seed + 0x51ed27u);
     float u[RTAO_BLOCK], v[RTAO_BLOCK];
@@ -154,13 +214,14 @@ void rtao_sample_block(rtao_sampler sampler, rtao_estimator estimator, uint32_t 
             for (uint32_t l = 0; l < RTAO_BLOCK; l++)
                 yr[l] = sobol_y_reversed(first + l);
         }
-        /* Branch-free over the lanes, so that the compiler can vectorise. */
-        for (uint32_t l = 0; l < RTAO_BLOCK; l++) {
-            /* 24 bits, through int32 (exact, and SIMD-convertible). */
-            u[l] = (float)(int32_t)(reverse_bits(lk_permute(first + l, sx)) >> 8) * 0x1p-24f;
-            v[l] = (float)(int32_t)(reverse_bits(lk_permute(yr[l], sy)) >> 8) * 0x1p-24f;
-        }
+#ifdef SAMPLING_AVX2
+        if (avx2)
+            sobol_uv_avx2(first, yr, sx, sy, u, v);
+        else
+#endif
+            sobol_uv_lanes(first, yr, sx, sy, u, v);
     }
+    (void)avx2;
     float o[3];
     if (estimator == RTAO_UNIFORM) {
         for (uint32_t l = 0; l < RTAO_BLOCK; l++) {
@@ -173,4 +234,30 @@ void rtao_sample_block(rtao_sampler sampler, rtao_estimator estimator, uint32_t 
             w[0][l] = o[0], w[1][l] = o[1], w[2][l] = o[2];
         }
     }
+}
+
+/* Built twice, for AVX2 and for the baseline, and picked at run time: the
+ * lanes' 32-bit multiplies and byte shuffles vectorise only from AVX2 on. */
+#ifdef SAMPLING_AVX2
+__attribute__((target("avx2"))) static void sample_block_avx2(rtao_sampler sampler, rtao_estimator estimator,
+                                                              uint32_t first, uint32_t count, uint32_t seed,
+                                                              float w[3][RTAO_BLOCK])
+{
+    sample_block(sampler, estimator, first, count, seed, w, 1);
+}
+#endif
+
+void rtao_sample_block(rtao_sampler sampler, rtao_estimator estimator, uint32_t first,
+                       uint32_t count, uint32_t seed, float w[3][RTAO_BLOCK])
+{
+#ifdef SAMPLING_AVX2
+    static int avx2 = -1; /* benign race: every thread writes the same */
+    if (avx2 < 0)
+        avx2 = __builtin_cpu_supports("avx2") ? 1 : 0;
+    if (avx2) {
+        sample_block_avx2(sampler, estimator, first, count, seed, w);
+        return;
+    }
+#endif
+    sample_block(sampler, estimator, first, count, seed, w, 0);
 }
