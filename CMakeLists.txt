@@ -83,7 +83,7 @@ target_link_libraries(ssaoval_core PUBLIC OpenEXR::OpenEXRCore OpenImageIO::Open
 # scenes: glTF loading (tinygltf; Draco meshes through libdraco) and writing,
 # camera selection.
 add_library(ssaoval_scenes STATIC scenes/scene.c scenes/scene_gltf.cpp scenes/scene_draco.cpp
-  scenes/scene_schema.c scenes/scene_writer.c)
+  scenes/scene_schema.c scenes/scene_writer.c scenes/camera_path.c)
 target_include_directories(ssaoval_scenes PUBLIC scenes)
 # Draco links statically, after stb: Debian's libdraco carries its own copy of
 # tinygltf (another version, another layout) and of stb. Linked as a shared
@@ -115,7 +115,7 @@ add_subdirectory(ssao)
 
 # metrics: error, banding, noise (plain C, no GL, no Embree).
 add_library(ssaoval_metrics STATIC metrics/metric.c metrics/metric_banding.c metrics/metric_json.c
-  metrics/metric_split.c)
+  metrics/metric_split.c metrics/metric_motion.c)
 target_include_directories(ssaoval_metrics PUBLIC metrics)
 # bench/bench_metrics: -O3 vectorises the SSIM and banding loops (values unchanged).
 set_source_files_properties(metrics/metric.c metrics/metric_banding.c PROPERTIES COMPILE_OPTIONS "-O3")
@@ -149,7 +149,7 @@ target_link_libraries(ssaoval_runner PUBLIC ssaoval_reports ssaoval_reference ss
 add_executable(ssaoval cli/main.c cli/cli_common.c cli/cmd_scene.c cli/cmd_reference.c
   cli/cmd_render.c cli/cmd_compare.c cli/cmd_sweep.c cli/cmd_report.c cli/cmd_gate.c
   cli/cmd_stability.c cli/cmd_gl_info.c cli/cmd_reproduce.c
-  cli/cmd_views.c)
+  cli/cmd_views.c cli/cmd_motion.c cli/cli_path.c)
 target_include_directories(ssaoval PRIVATE cli)
 # The bundled scenes, where stability finds them by default (--scenes DIR otherwise).
 target_compile_definitions(ssaoval PRIVATE SSAOVAL_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes/bundled")

@@ -86,6 +86,26 @@ scene *cli_load_scene_camera(const char *path, const scene_load_desc *ld,
 struct image;
 void cli_record_reproduce(struct image *img, const char *cmd, const char *scene_path);
 
+/* A camera path's frames (scenes/README.md, "Camera paths"): reads the
+ * path file, makes each frame's camera for the scene (size, near and far
+ * from cd, which may give no other camera) and calls draw for it, which
+ * writes the frame to out (DIR/frame-NNNN.exr); then DIR/frames.json, last:
+ * the command, the scene, its hash, the size and the path, which is what
+ * `ssaoval motion` joins two folders on. 0, or -1 with err set. */
+typedef int (*cli_frame_fn)(void *ctx, int frame, const camera *cam, const char *out, ao_error *err);
+int cli_path_frames(const char *cmd, const char *path_file, const scene *s, const char *scene_path,
+                    const scene_camera_desc *cd, const char *dir, cli_frame_fn draw, void *ctx, ao_error *err);
+/* DIR/frame-NNNN.exr. */
+void cli_frame_file(const char *dir, int k, char *out, size_t size);
+
+/* Do two images measure the same thing? The scene files' hash and the
+ * camera, each checked when both headers have it (images from other
+ * engines carry none), and the test's radius among the reference's.
+ * Returns 0, or -1 with err naming the key and both values. */
+struct image;
+int cli_same_provenance(const struct image *t, const char *tp, const struct image *r, const char *rp,
+                        ao_error *err);
+
 /* Subcommands. */
 int cmd_scene_info(int argc, char **argv);
 int cmd_preview(int argc, char **argv);
@@ -99,5 +119,6 @@ int cmd_stability(int argc, char **argv);
 int cmd_gl_info(int argc, char **argv);
 int cmd_reproduce(int argc, char **argv);
 int cmd_views(int argc, char **argv);
+int cmd_motion(int argc, char **argv);
 
 #endif

@@ -11,6 +11,7 @@
 #include "image.h"
 #include "escape.h"
 #include "fsutil.h"
+#include "meta_keys.h"
 
 int cli_fail(const ao_error *err)
 {
@@ -261,3 +262,63 @@ const char *cli_number(char *buf, size_t size, const char *fmt, double v)
         snprintf(buf, size, "n/a");
     return buf;
 }
+
+/* Two recorded cameras agree when their words agree and their numbers
+ * agree to 1e-9 (a camera rebuilt from its recorded flags differs in the
+ * last bits of its basis, and renders the same pixels). */
+static int same_camera(const char *a, const char *b)
+{
+    while (*a && *b) {
+        char *ea, *eb;
+        double x = strtod(a, &ea), y = strtod(b, &eb);
+        if (ea != a && eb != b) {
+            if (fabs(x - y) > 1e-9 * fmax(1.0, fmax(fabs(x), fabs(y))))
+                return 0;
+            a = ea, b = eb;
+        } else if (ea != a || eb != b || *a != *b) {
+            return 0;
+        } else {
+            a++, b++;
+        }
+    }
+    return *a == *b;
+}
+
+/* Do the two images measure the same thing? Each key is checked when both
+ * headers have it (images from other engines carry none). Returns 0, or -1
+ * with err naming the key and both values. */
+int cli_same_provenance(const image *t, const char *tp, const image *r, const char *rp, ao_error *err)
+{
+    static const struct { const char *key, *what; } keys[] = {
+        {META_SCENE_HASH, "scene files (content hash)"},
+        {META_CAMERA, "camera"}};
+    for (size_t i = 0; i < sizeof keys / sizeof *keys; i++) {
+        const char *a = image_get_meta(t, keys[i].key), *b = image_get_meta(r, keys[i].key);
+        int differ = a && b && (i == 1 ? !same_camera(a, b) : strcmp(a, b) != 0);
+        if (differ) {
+            ao_error_set(err, AO_ERR_INPUT, "%s vs %s: %s differ (%s: %s; %s: %s); --force "
+                         "compares them anyway", tp, rp, keys[i].what, keys[i].key, a, keys[i].key,
+                         b);
+            return -1;
+        }
+    }
+    /* The test's radius must be one of the reference's. */
+    const char *tr = image_get_meta(t, META_RADIUS), *rr = image_get_meta(r, META_RADII);
+    if (tr && rr && rr[0]) {
+        double want = atof(tr);
+        int found = 0;
+        for (const char *q = rr; q && *q;) {
+            char *end;
+            double v = strtod(q, &end);
+            found |= fabs(v - want) <= 1e-6 * fabs(want);
+            q = *end == ',' ? end + 1 : NULL;
+        }
+        if (!found) {
+            ao_error_set(err, AO_ERR_INPUT, "%s vs %s: radius %s is not one of the reference's "
+                         "(%s); --force compares them anyway", tp, rp, tr, rr);
+            return -1;
+        }
+    }
+    return 0;
+}
+

@@ -44,27 +44,6 @@ static const char *fmt_value(double v, const char *fmt)
 #define V(v, fmt) fmt_value((v), (fmt))
 #define REGION(g, f) ((g).pixels ? (g).f : NAN)
 
-/* Two recorded cameras agree when their words agree and their numbers
- * agree to 1e-9 (a camera rebuilt from its recorded flags differs in the
- * last bits of its basis, and renders the same pixels). */
-static int same_camera(const char *a, const char *b)
-{
-    while (*a && *b) {
-        char *ea, *eb;
-        double x = strtod(a, &ea), y = strtod(b, &eb);
-        if (ea != a && eb != b) {
-            if (fabs(x - y) > 1e-9 * fmax(1.0, fmax(fabs(x), fabs(y))))
-                return 0;
-            a = ea, b = eb;
-        } else if (ea != a || eb != b || *a != *b) {
-            return 0;
-        } else {
-            a++, b++;
-        }
-    }
-    return *a == *b;
-}
-
 /* Images from other engines: 8-bit PNG and JPEG hold sRGB-encoded values
  * by convention. decode: 0 auto (sRGB unless the file says linear, as
  * ssaoval's own PNGs do), 1 sRGB, 2 as stored. Decodes the channel in
@@ -88,45 +67,6 @@ static void decode_channel(image *img, const char *ch, const char *file, int dec
         v[i] = image_srgb_to_linear(v[i]);
     printf("decode   %s: sRGB to linear (the %s convention; --decode linear keeps the stored "
            "values)\n", file, fmt);
-}
-
-/* Do the two images measure the same thing? Each key is checked when both
- * headers have it (images from other engines carry none). Returns 0, or -1
- * with err naming the key and both values. */
-static int same_provenance(const image *t, const char *tp, const image *r, const char *rp,
-                           ao_error *err)
-{
-    static const struct { const char *key, *what; } keys[] = {
-        {META_SCENE_HASH, "scene files (content hash)"},
-        {META_CAMERA, "camera"}};
-    for (size_t i = 0; i < sizeof keys / sizeof *keys; i++) {
-        const char *a = image_get_meta(t, keys[i].key), *b = image_get_meta(r, keys[i].key);
-        int differ = a && b && (i == 1 ? !same_camera(a, b) : strcmp(a, b) != 0);
-        if (differ) {
-            ao_error_set(err, AO_ERR_INPUT, "%s vs %s: %s differ (%s: %s; %s: %s); --force "
-                         "compares them anyway", tp, rp, keys[i].what, keys[i].key, a, keys[i].key,
-                         b);
-            return -1;
-        }
-    }
-    /* The test's radius must be one of the reference's. */
-    const char *tr = image_get_meta(t, META_RADIUS), *rr = image_get_meta(r, META_RADII);
-    if (tr && rr && rr[0]) {
-        double want = atof(tr);
-        int found = 0;
-        for (const char *q = rr; q && *q;) {
-            char *end;
-            double v = strtod(q, &end);
-            found |= fabs(v - want) <= 1e-6 * fabs(want);
-            q = *end == ',' ? end + 1 : NULL;
-        }
-        if (!found) {
-            ao_error_set(err, AO_ERR_INPUT, "%s vs %s: radius %s is not one of the reference's "
-                         "(%s); --force compares them anyway", tp, rp, tr, rr);
-            return -1;
-        }
-    }
-    return 0;
 }
 
 /* A channel that holds something other than AO (depth, a mask, a
@@ -284,7 +224,7 @@ static int compare_split(const metric_images *in, const metric_desc *md, const i
     if (c->width != t->width || c->height != t->height || !twin) {
         ao_error_set(err, AO_ERR_INPUT, "--twin %s: not an AO image (channel ao) of %s's size",
                      twin_path, tp);
-    } else if (same_provenance(t, tp, c, twin_path, &perr) != 0 && !force) {
+    } else if (cli_same_provenance(t, tp, c, twin_path, &perr) != 0 && !force) {
         ao_error_set(err, perr.code, "--twin: %s", perr.msg);
     } else if (!twin_of(t, c, twin_path, &perr) && !force) {
         ao_error_set(err, perr.code, "--twin: %s", perr.msg);
@@ -447,7 +387,7 @@ int cmd_compare(int argc, char **argv)
                      rp, r->width, r->height);
     } else if (t && r) {
         ao_error perr = {0};
-        if (same_provenance(t, tp, r, rp, &perr) != 0) {
+        if (cli_same_provenance(t, tp, r, rp, &perr) != 0) {
             if (!force)
                 ao_error_set(&err, perr.code, "%s", perr.msg);
             else

@@ -9,12 +9,14 @@
 #include "meta_keys.h"
 #include "fsutil.h"
 #include "jsonout.h"
+#include "rng.h"
 #include "rtao.h"
 #include "version.h"
 
 static const char help[] =
     "usage: ssaoval reference SCENE [camera flags] --radius R[,R2,...] [--spp N | --stderr E]\n"
     "                         [--seed S] [--threads T] -o OUT.exr [--png OUT.png]\n"
+    "       ssaoval reference SCENE --path PATH.json [--size WxH] [its flags] -o DIR\n"
     "AO(p) = 1/pi * int V_R(p,w) cos(theta) dw, 1 = unoccluded, by Embree rays on the\n"
     "same camera and pixels as the SSAO renderer, with a per-pixel standard error:\n"
     "stderr 0 only where no geometry within R can occlude (proven, no ray traced);\n"
@@ -39,7 +41,10 @@ static const char help[] =
     "  --guard-band G,...  the depth buffer G%% wider on each side of the frame (0)\n"
     "  --layers L,...      1, or 2: the second-nearest surface as well (1)\n"
     "  --seed S (1, as a sweep's reference)  --threads T (all cores; output identical for any T)\n"
-    "  --reproducible      leave timings out of the header: identical bytes\n" CLI_CAMERA_HELP;
+    "  --reproducible      leave timings out of the header: identical bytes\n"
+    "  --path PATH.json    a camera path (scenes/README.md): every frame, DIR/frame-NNNN.exr,\n"
+    "                      then DIR/frames.json; each camera its own samples (the seed and\n"
+    "                      the camera hashed: one camera twice, one image)\n" CLI_CAMERA_HELP;
 
 enum {
     OPT_RADIUS = CLI_OPT_FIRST_FREE,
@@ -57,7 +62,8 @@ enum {
     OPT_SCREEN_SPACE,
     OPT_THICKNESS,
     OPT_GUARD_BAND,
-    OPT_LAYERS
+    OPT_LAYERS,
+    OPT_PATH
 };
 
 /* "inf,0.05": the thickness list (inf, or positive scene units). */
@@ -135,6 +141,46 @@ static int write_outputs(image *img, const rtao_desc *dp, const rtao_stats *sp, 
     return rc;
 }
 
+/* Frames of a camera path: one traced scene, each frame's camera. */
+typedef struct ref_path_ctx {
+    rtao_scene *rs;
+    const rtao_desc *d;
+    const char *scene_path;
+    int repro;
+} ref_path_ctx;
+
+/* FNV-1a 64 of a string. */
+static uint64_t fnv1a(const char *s)
+{
+    uint64_t h = 1469598103934665603ULL;
+    for (; *s; s++)
+        h = (h ^ (unsigned char)*s) * 1099511628211ULL;
+    return h;
+}
+
+static int draw_frame(void *vctx, int k, const camera *cam, const char *out, ao_error *err)
+{
+    ref_path_ctx *c = vctx;
+    (void)k;
+    /* Each camera its own samples: frames from different cameras have
+     * independent noise (what the flicker's correction assumes), frames
+     * from the same camera the same image (a still camera's truth does not
+     * change at all). The seed is recorded, so a frame reproduces alone. */
+    rtao_desc d = *c->d;
+    char desc[512];
+    camera_describe(cam, desc, sizeof desc);
+    d.seed = (uint32_t)rng_hash64(((uint64_t)c->d->seed << 32) ^ fnv1a(desc));
+    rtao_stats st;
+    image *img = rtao_render(c->rs, cam, &d, &st, err);
+    if (!img)
+        return -1;
+    int rc = write_outputs(img, &d, &st, c->scene_path, out, NULL, c->repro);
+    image_destroy(img);
+    if (rc != CLI_OK) /* said already: the code alone goes back */
+        err->code = rc == CLI_USAGE ? AO_ERR_INPUT : AO_ERR_INTERNAL, err->msg[0] = '\0';
+    return rc == CLI_OK ? 0 : -1;
+}
+
 int cmd_reference(int argc, char **argv)
 {
     static const struct option opts[] = {CLI_CAMERA_OPTIONS,
@@ -154,12 +200,13 @@ int cmd_reference(int argc, char **argv)
                                          {"thickness", required_argument, 0, OPT_THICKNESS},
                                          {"guard-band", required_argument, 0, OPT_GUARD_BAND},
                                          {"layers", required_argument, 0, OPT_LAYERS},
+                                         {"path", required_argument, 0, OPT_PATH},
                                          {"output", required_argument, 0, 'o'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
     scene_camera_desc cd = {0};
     rtao_desc d = {0};
-    const char *out = NULL, *png = NULL;
+    const char *out = NULL, *png = NULL, *path_file = NULL;
     int repro = 0, opt;
     d.seed = RTAO_DEFAULT_SEED;
     ao_error err = {0};
@@ -268,6 +315,9 @@ int cmd_reference(int argc, char **argv)
         case 'o':
             out = optarg;
             break;
+        case OPT_PATH:
+            path_file = optarg;
+            break;
         case 'h':
             fputs(help, stdout);
             return CLI_OK;
@@ -281,13 +331,15 @@ int cmd_reference(int argc, char **argv)
     if (d.ss.on && rtao_ss_check(&d.ss, why, sizeof why) != 0)
         return cli_usage_error("reference", "%s", why);
     if (optind != argc - 1 || !out)
-        return cli_usage_error("reference", "expected SCENE and -o OUT.exr");
-    if (cli_check_outputs(out, png, NULL, &err) != 0)
+        return cli_usage_error("reference", path_file ? "expected SCENE and -o DIR" : "expected SCENE and -o OUT.exr");
+    if (path_file && png)
+        return cli_usage_error("reference", "--path writes EXR frames only: no --png");
+    if (!path_file && cli_check_outputs(out, png, NULL, &err) != 0)
         return cli_fail(&err);
     const char *path = argv[optind];
     camera cam;
     scene_load_desc ld = {.normals = d.normal == RTAO_NORMAL_SHADING};
-    scene *s = cli_load_scene_camera(path, &ld, &cd, &cam, &err);
+    scene *s = path_file ? scene_load(path, &ld, &err) : cli_load_scene_camera(path, &ld, &cd, &cam, &err);
     if (!s)
         return cli_fail(&err);
     if (d.radius_count == 0) {
@@ -309,6 +361,15 @@ int cmd_reference(int argc, char **argv)
         fprintf(stderr, "ssaoval: reference: notice: --max-spp %d is used as %d (%d blocks x "
                         "2^k, rounded down)\n", d.max_spp, rd.max_spp, rd.replicates);
     rtao_scene *rs = rtao_scene_create(s, d.threads, &err);
+    if (rs && path_file) {
+        ref_path_ctx c = {.rs = rs, .d = &d, .scene_path = path, .repro = repro};
+        int rc = cli_path_frames("reference", path_file, s, path, &cd, out, draw_frame, &c, &err) == 0 ? CLI_OK
+                 : err.msg[0] ? cli_fail(&err)
+                              : (err.code == AO_ERR_INPUT ? CLI_USAGE : CLI_FAIL);
+        rtao_scene_destroy(rs);
+        scene_destroy(s);
+        return rc;
+    }
     rtao_stats st;
     image *img = rs ? rtao_render(rs, &cam, &d, &st, &err) : NULL;
     int rc = CLI_OK;

@@ -15,6 +15,7 @@ static const char help_head[] =
     "usage: ssaoval render SCENE [camera flags] [--pipe FILE.pipe] [--method NAME] [its settings]\n"
     "                      [--radius R] [--noise N|off] [--blur N|off] [--seed S] [--repeat K]\n"
     "                      -o OUT.exr [--png OUT.png]\n"
+    "       ssaoval render SCENE --path PATH.json [--size WxH] [settings] [--noise-per-frame] -o DIR\n"
     "The SSAO of ssao/README.md in OpenGL on OSMesa (llvmpipe). Writes OUT.exr (ao, ao_raw,\n"
     "depth, mask, ...) and OUT.json (settings, per-pass median times, texture fetches).\n"
     "  --method NAME (ssao: the design's), and each method's settings (default):\n";
@@ -34,7 +35,12 @@ static const char help_tail[] =
     "  --gpu N|surfaceless (0: the first EGL device; ssaoval gl-info lists them)\n"
     "  --timer auto|cpu|finish|query (auto: GPU timer queries on hardware; on llvmpipe, whose\n"
     "                      timer queries do not measure its work, the process's CPU time (cpu);\n"
-    "                      finish: wall time between glFinish calls)\n" CLI_CAMERA_HELP;
+    "                      finish: wall time between glFinish calls)\n"
+    "  --path PATH.json (a camera path: keyframes, frames, fps; scenes/README.md): every frame,\n"
+    "                      DIR/frame-NNNN.exr and .json, then DIR/frames.json; ssaoval motion\n"
+    "                      judges them against reference --path frames\n"
+    "  --noise-per-frame (the rotation tile drawn anew each frame; the design's is fixed)\n"
+    "  --frame N (the frame whose tile --noise-per-frame draws; 0)\n" CLI_CAMERA_HELP;
 
 /* The help's method lines, from the method table. */
 static void print_help(void)
@@ -59,7 +65,8 @@ static void print_help(void)
 enum {
     OPT_PIPE = CLI_OPT_FIRST_FREE, OPT_RADIUS, OPT_NOISE, OPT_BLUR, OPT_SEED, OPT_REPEAT, OPT_DEPTH, OPT_REVERSED, OPT_NORMALS, OPT_DIFFK,
     OPT_THREADS, OPT_WITH_NORMALS, OPT_PHONG, OPT_PHONG_PNG, OPT_PNG, OPT_VERBOSE, OPT_REPRO, OPT_CLAMP_AO,
-    OPT_GL, OPT_GPU, OPT_TIMER, OPT_METHOD, OPT_BIAS_DEPTH, OPT_NORMAL_OFFSET,
+    OPT_GL, OPT_GPU, OPT_TIMER, OPT_METHOD, OPT_BIAS_DEPTH, OPT_NORMAL_OFFSET, OPT_PATH, OPT_NOISE_PER_FRAME,
+    OPT_FRAME,
     OPT_SETTING /* then each method setting's flag (method_flags) */
 };
 
@@ -223,6 +230,60 @@ static int write_outputs(image *img, const char *path, const char *out, const ch
     return rc;
 }
 
+/* Frames of a camera path: one renderer, its camera moved each frame (and
+ * with noise_per_frame its tile drawn anew). */
+typedef struct path_ctx {
+    const scene *s;
+    const char *scene_path;
+    ssao_desc d;
+    ssao_renderer *r;
+    int repro, verbose;
+} path_ctx;
+
+static int draw_frame(void *vctx, int k, const camera *cam, const char *out, ao_error *err)
+{
+    path_ctx *c = vctx;
+    c->d.frame = c->d.noise_per_frame ? (uint32_t)k : 0;
+    if (!c->r) {
+        if (!(c->r = ssao_renderer_create(c->s, cam, &c->d, err)))
+            return -1;
+    } else if (ssao_renderer_set_camera(c->r, cam, err) != 0 ||
+               (c->d.noise_per_frame && ssao_renderer_retune(c->r, &c->d, err) != 0)) {
+        return -1;
+    }
+    image *img = ssao_renderer_render(c->r, err);
+    if (!img)
+        return -1;
+    int rc = write_outputs(img, c->scene_path, out, NULL, NULL, c->repro, c->verbose);
+    image_destroy(img);
+    if (rc != CLI_OK) /* said already: the code alone goes back */
+        err->code = rc == CLI_USAGE ? AO_ERR_INPUT : AO_ERR_INTERNAL, err->msg[0] = '\0';
+    return rc == CLI_OK ? 0 : -1;
+}
+
+static int render_path(const char *path, const char *path_file, const scene_camera_desc *cd, const ssao_desc *d,
+                       int has_radius, const char *dir, int repro, int verbose)
+{
+    ao_error err = {0};
+    scene_load_desc ld = {0};
+    scene *s = scene_load(path, &ld, &err);
+    if (!s)
+        return cli_fail(&err);
+    path_ctx c = {.s = s, .scene_path = path, .d = *d, .repro = repro, .verbose = verbose};
+    if (!has_radius && s->defaults.has_ao_radius) {
+        c.d.radius = s->defaults.ao_radius;
+    } else if (!has_radius) {
+        scene_destroy(s);
+        return cli_usage_error("render", "%s declares no ao_radius: give --radius (world units)", path);
+    }
+    int rc = cli_path_frames("render", path_file, s, path, cd, dir, draw_frame, &c, &err) == 0 ? CLI_OK
+             : err.msg[0] ? cli_fail(&err)
+                          : (err.code == AO_ERR_INPUT ? CLI_USAGE : CLI_FAIL);
+    ssao_renderer_destroy(c.r);
+    scene_destroy(s);
+    return rc;
+}
+
 int cmd_render(int argc, char **argv)
 {
     static const struct option fixed[] = {
@@ -242,13 +303,15 @@ int cmd_render(int argc, char **argv)
         {"timer", required_argument, 0, OPT_TIMER}, {"method", required_argument, 0, OPT_METHOD},
         {"bias-depth", required_argument, 0, OPT_BIAS_DEPTH},
         {"normal-offset", required_argument, 0, OPT_NORMAL_OFFSET},
+        {"path", required_argument, 0, OPT_PATH}, {"noise-per-frame", no_argument, 0, OPT_NOISE_PER_FRAME},
+        {"frame", required_argument, 0, OPT_FRAME},
         {"output", required_argument, 0, 'o'}, {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
     struct option opts[sizeof fixed / sizeof *fixed + MAX_SETTING_FLAGS];
     setting_flags sf = {0};
     method_flags(fixed, opts, &sf);
     scene_camera_desc cd = {0};
     ssao_desc d = {0};
-    const char *out = NULL, *png = NULL, *phong_png = NULL;
+    const char *out = NULL, *png = NULL, *phong_png = NULL, *path_file = NULL;
     int verbose = 0, repro = 0, has_radius = 0, method_given = 0, opt;
     d.seed = SSAO_DEFAULT_SEED;
     ao_error err = {0};
@@ -314,6 +377,14 @@ int cmd_render(int argc, char **argv)
         case OPT_NORMAL_OFFSET: bad = cli_parse_double("--normal-offset", optarg, &d.normal_offset, &err); break;
         case OPT_REPRO: repro = 1; break;
         case OPT_CLAMP_AO: d.clamp_ao = 1; break;
+        case OPT_PATH: path_file = optarg; break;
+        case OPT_NOISE_PER_FRAME: d.noise_per_frame = 1; break;
+        case OPT_FRAME: {
+            int f = 0;
+            bad = cli_parse_int("--frame", optarg, 0, 1 << 30, &f, &err);
+            d.frame = (uint32_t)f;
+            break;
+        }
         case 'o': out = optarg; break;
         case 'h': print_help(); return CLI_OK;
         default:
@@ -327,9 +398,14 @@ int cmd_render(int argc, char **argv)
             return cli_fail(&err);
     }
     if (optind != argc - 1 || !out)
-        return cli_usage_error("render", "expected SCENE and -o OUT.exr");
+        return cli_usage_error("render", path_file ? "expected SCENE and -o DIR" : "expected SCENE and -o OUT.exr");
     if (apply_settings(&sf, method_given, &d, &err) != 0)
         return cli_usage_error("render", "%s", err.msg);
+    if (path_file) {
+        if (png || phong_png)
+            return cli_usage_error("render", "--path writes EXR frames only: no --png or --phong-png");
+        return render_path(argv[optind], path_file, &cd, &d, has_radius, out, repro, verbose);
+    }
     if (cli_check_outputs(out, png, phong_png, &err) != 0)
         return cli_fail(&err);
     const char *path = argv[optind];

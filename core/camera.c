@@ -170,3 +170,20 @@ int mat4_invert(const double m[16], double out[16])
             out[c * 4 + r] = a[r][c + 4];
     return 0;
 }
+
+int camera_parse(const char *desc, camera *cam)
+{
+    double e[3], f[3], u[3], yfov, zn, zf;
+    int w, h, used = 0;
+    if (!desc || sscanf(desc, "size=%dx%d eye=%lf,%lf,%lf forward=%lf,%lf,%lf up=%lf,%lf,%lf yfov_deg=%lf near=%lf "
+                              "far=%lf%n",
+                        &w, &h, &e[0], &e[1], &e[2], &f[0], &f[1], &f[2], &u[0], &u[1], &u[2], &yfov, &zn, &zf,
+                        &used) != 14 ||
+        desc[used] != '\0' || w < 1 || h < 1 || !(yfov > 0 && yfov < 180) || !(zn > 0) || !(zf > zn))
+        return -1;
+    double t[3] = {e[0] + f[0], e[1] + f[1], e[2] + f[2]};
+    if (camera_look_at(cam, e, t, u) != 0)
+        return -1;
+    cam->width = w, cam->height = h, cam->yfov = yfov * M_PI / 180.0, cam->znear = zn, cam->zfar = zf;
+    return 0;
+}

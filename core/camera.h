@@ -49,6 +49,11 @@ double camera_view_depth(const camera *cam, const double p[3]);
 /* A one-line description for metadata: "eye=... forward=... yfov=...". */
 void camera_describe(const camera *cam, char *buf, int size);
 
+/* The camera a description of camera_describe's form ("size=WxH eye=...
+ * forward=... up=... yfov_deg=... near=... far=...", as an image's header
+ * records it) stands for; -1 when it is not one. */
+int camera_parse(const char *desc, camera *cam);
+
 /* Small matrix helpers, column-major 4x4. */
 void mat4_mul(const double a[16], const double b[16], double out[16]);
 int mat4_invert(const double m[16], double out[16]);

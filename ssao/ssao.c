@@ -316,6 +316,20 @@ static void to_float16(const double *m, float *out)
         out[i] = (float)m[i];
 }
 
+/* The view and projection of cam into the renderer (its size unchanged). */
+static void set_matrices(ssao_renderer *r, const camera *cam)
+{
+    double v[16], p[16], vp[16], ip[16];
+    camera_view_matrix(cam, v);
+    camera_proj_matrix(cam, r->d.reversed_z, p);
+    mat4_mul(p, v, vp);
+    mat4_invert(p, ip);
+    to_float16(vp, r->view_proj);
+    to_float16(p, r->proj);
+    to_float16(ip, r->inv_proj);
+    r->cam = *cam;
+}
+
 /* Texture unit of the alpha masks: above every framebuffer input. */
 #define MASK_UNIT 7
 
@@ -452,7 +466,7 @@ static int upload_samples(ssao_renderer *r, ao_error *err)
     int ns = d->noise_size > 0 ? d->noise_size : 1;
     float noise[64 * 64 * 2] = {1, 0};
     if (d->noise_size > 0)
-        ssao_make_noise(ns, d->seed, noise);
+        ssao_make_noise(ns, ssao_noise_seed(d), noise);
     if (r->noise_tex)
         gl->DeleteTextures(1, &r->noise_tex);
     r->noise_tex = make_texture(gl, GL_RG32F, GL_RG, GL_FLOAT, ns, ns, GL_NEAREST, GL_REPEAT, noise);
@@ -618,14 +632,7 @@ ssao_renderer *ssao_renderer_create(const scene *s, const camera *cam, const ssa
     }
     if (d.reversed_z)
         gl->ClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
-    double v[16], p[16], vp[16], ip[16];
-    camera_view_matrix(cam, v);
-    camera_proj_matrix(cam, d.reversed_z, p);
-    mat4_mul(p, v, vp);
-    mat4_invert(p, ip);
-    to_float16(vp, r->view_proj);
-    to_float16(p, r->proj);
-    to_float16(ip, r->inv_proj);
+    set_matrices(r, cam);
     gl->GenVertexArrays(1, &r->vao_empty); /* a core profile needs a VAO even without attributes */
     if (upload_mesh(r, err) != 0) {
         ssao_renderer_destroy(r);
@@ -1033,6 +1040,8 @@ static void record_settings(const ssao_renderer *r, image *img)
     image_set_meta(img, META_REVERSED_Z, d->reversed_z ? "yes" : "no");
     image_set_meta(img, META_NORMALS, d->normal_method == SSAO_NORMAL_NEAREST ? "nearest" : "derivatives");
     image_set_metaf(img, META_SEED, "%u", d->seed);
+    if (d->noise_per_frame)
+        image_set_metaf(img, "ssaoval.noise_frame", "%u (the tile drawn for this frame)", d->frame);
     image_set_metaf(img, META_REPEAT, "%d", d->repeat);
     scene_camera_meta(r->s, &r->cam, img);
     image_set_metaf(img, META_SCENE_HASH, "%016llx", (unsigned long long)r->s->content_hash);
@@ -1287,6 +1296,17 @@ int ssao_renderer_retune(ssao_renderer *r, const ssao_desc *desc_in, ao_error *e
         ao_error_set(err, AO_ERR_INTERNAL, "OpenGL error while retuning");
         return -1;
     }
+    return 0;
+}
+
+int ssao_renderer_set_camera(ssao_renderer *r, const camera *cam, ao_error *err)
+{
+    if (cam->width != r->width || cam->height != r->height) {
+        ao_error_set(err, AO_ERR_INPUT, "set_camera: a camera of %dx%d for a renderer of %dx%d", cam->width,
+                     cam->height, r->width, r->height);
+        return -1;
+    }
+    set_matrices(r, cam);
     return 0;
 }
 

@@ -29,6 +29,9 @@
 /* The kernel (xyz + padding, 4 floats each) and the noise vectors (xy). */
 void ssao_make_kernel(int n, uint32_t seed, float *out4);
 void ssao_make_noise(int size, uint32_t seed, float *out2);
+/* The seed the rotation tile is drawn from: the desc's, or with
+ * noise_per_frame one of its own for each frame. */
+uint32_t ssao_noise_seed(const ssao_desc *d);
 
 typedef struct ssao_renderer ssao_renderer;
 
@@ -50,6 +53,9 @@ uint64_t ssao_source_hash(void);
  * on llvmpipe; the image is the same as a new renderer's (a test checks).
  * Returns -1 (err: "needs a new renderer") for any other change. */
 int ssao_renderer_retune(ssao_renderer *r, const ssao_desc *desc, ao_error *err);
+/* Moves the renderer's camera (a frame of a path): the same size, the
+ * shaders and the scene kept; the next render draws from cam. */
+int ssao_renderer_set_camera(ssao_renderer *r, const camera *cam, ao_error *err);
 void ssao_renderer_destroy(ssao_renderer *r);
 
 /* Timing that survives a shared machine (reports/README.md, "Timing"): a

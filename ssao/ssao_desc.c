@@ -163,6 +163,8 @@ void ssao_desc_flags(const ssao_desc *d, char *buf, int size)
                       d->repeat);
     if (d->reversed_z && n > 0 && n < size)
         n += snprintf(buf + n, (size_t)(size - n), " --reversed-z");
+    if (d->noise_per_frame && n > 0 && n < size)
+        n += snprintf(buf + n, (size_t)(size - n), " --noise-per-frame --frame %u", d->frame);
     if (d->bias_depth != 0 && n > 0 && n < size)
         n += snprintf(buf + n, (size_t)(size - n), " --bias-depth %.17g", d->bias_depth);
     if (d->normal_offset != 0 && n > 0 && n < size)

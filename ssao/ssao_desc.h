@@ -60,6 +60,13 @@ typedef struct ssao_desc {
     double normal_offset;   /* kernel origin moved along the normal by this * radius; 0..1 */
     uint32_t seed;          /* kernel and noise (any value, 0 included; render and a
                              * sweep default to SSAO_DEFAULT_SEED) */
+    /* A frame of a camera path (metrics/README.md, "In motion"): with
+     * noise_per_frame the 4x4 rotation tile is drawn anew for each frame
+     * (from the seed and the frame; the kernel stays the seed's), which a
+     * temporal filter averages; off in the design, whose tile is fixed to
+     * the screen. */
+    int noise_per_frame;
+    uint32_t frame;
     int repeat;             /* 0 -> 1 timed frame after one warm-up frame */
     int threads;            /* 0 -> llvmpipe's default */
     int want_normals;       /* output N.x, N.y, N.z */

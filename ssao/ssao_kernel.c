@@ -36,3 +36,10 @@ void ssao_make_noise(int size, uint32_t seed, float *out2)
         out2[i * 2 + 1] = sinf(a);
     }
 }
+
+uint32_t ssao_noise_seed(const ssao_desc *d)
+{
+    /* A tile per frame: the seed and the frame hashed together, so that
+     * neighbouring frames' tiles are unrelated. */
+    return d->noise_per_frame ? (uint32_t)rng_hash64(((uint64_t)d->seed << 32) | d->frame) : d->seed;
+}

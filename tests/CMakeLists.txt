@@ -18,6 +18,7 @@ add_test(NAME test_draco COMMAND test_draco)
 set_tests_properties(test_draco PROPERTIES ENVIRONMENT "${TEST_ENV}")
 ssaoval_test(test_image ssaoval_core)
 ssaoval_test(test_metrics ssaoval_metrics)
+ssaoval_test(test_motion ssaoval_metrics ssaoval_scenes)
 ssaoval_test(test_reference ssaoval_reference)
 ssaoval_test(test_screen_space ssaoval_reference)
 ssaoval_test(test_ssao ssaoval_ssao ssaoval_reference)
@@ -49,6 +50,7 @@ add_test(NAME engines COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/engines.sh $<TARG
 add_test(NAME verdicts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/verdicts.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME split COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/split.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME real_chain COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/real_chain.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
+add_test(NAME motion COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/motion.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME stability COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stability.sh $<TARGET_FILE:ssaoval>)
-set_tests_properties(cli_e2e corpus views bundled_scenes_regenerate sweep report_browser gate ci_gate stability provenance distributed validator hostile joins slurm verdicts own_ao engines split real_chain
+set_tests_properties(cli_e2e corpus views bundled_scenes_regenerate sweep report_browser gate ci_gate stability provenance distributed validator hostile joins slurm verdicts own_ao engines split real_chain motion
   PROPERTIES ENVIRONMENT "${TEST_ENV}")

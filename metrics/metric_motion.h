@@ -1,0 +1,69 @@
+/* metric_motion: how an AO image changes between two frames of a camera
+ * path, against how the truth changes (metrics/README.md, "In motion").
+ *
+ * The truth gives a surface point the same AO from every view; what a
+ * screen-space method gives it moves with the camera (what the depth buffer
+ * holds, a noise tile fixed to the screen). Each pixel of frame b is taken
+ * back to the surface point it shows (the reference's depth through b's
+ * camera), then into frame a (a's camera), where both images are sampled
+ * bilinearly; a pixel counts where that point is the one a shows there (its
+ * four neighbours hold surface at the point's depth: no disocclusion, no
+ * silhouette) and away from b's depth discontinuities. Then
+ *
+ *     change = rms over those pixels of (test_b - test_a) - (ref_b - ref_a)
+ *
+ * corrected for the truth's own noise as rmse_corrected is: the mean
+ * variance of ref_b - ref_a from the reference's standard errors (the
+ * bilinear weights' squares for a) is taken off the mean square, for two
+ * references of independent samples (another camera); two of the same
+ * samples (one camera twice) have no noise in their difference.
+ * Between consecutive frames it is the flicker; between frames far apart,
+ * the view consistency. */
+#ifndef METRIC_MOTION_H
+#define METRIC_MOTION_H
+
+#include "ao_error.h"
+#include "camera.h"
+
+/* One frame: borrowed pointers, w x h of the camera. */
+typedef struct metric_frame {
+    const camera *cam;
+    const float *test;       /* the AO under test */
+    const float *ref;        /* the truth's AO */
+    const float *ref_stderr; /* its standard error; NULL: exact */
+    const float *depth;      /* the reference's view depth (the camera's, along its axis) */
+    const float *mask;       /* the reference's surface mask; NULL: all surface */
+    const float *test_mask;  /* the test's; NULL: all surface */
+    /* Which samples the reference drew (its seed and camera, hashed): two
+     * frames of one id hold the same truth, whose noise then cancels in
+     * their difference and is not taken off; 0: unknown, independent. */
+    unsigned long long truth_samples;
+} metric_frame;
+
+typedef struct metric_change {
+    double change;        /* corrected rms of the test's change minus the truth's */
+    double raw;           /* the same, uncorrected */
+    double truth_noise;   /* rms standard error of the truth's change */
+    double truth_change;  /* rms of the truth's change (its noise and the reprojection's) */
+    double test_change;   /* rms of the test's change */
+    long pixels;          /* pixels of b that count */
+    long truth_rejected;  /* pixels the reprojection found but the truth's change ruled out */
+} metric_change;
+
+/* A pixel counts only where the truth's own change is within this many of
+ * its standard errors plus METRIC_MOTION_FLOOR (half an 8-bit level):
+ * elsewhere the truth itself says the reprojected sample is not the same
+ * AO (metric_motion.c). */
+#define METRIC_MOTION_TRUTH_SIGMAS 3.0
+#define METRIC_MOTION_FLOOR (1.0 / 512)
+
+/* A point is the one frame a shows when a's depth at its four neighbours
+ * is within this fraction of its own depth in a. */
+#define METRIC_MOTION_DEPTH_TOL 0.02
+
+/* The change from frame a to frame b (same size). -1 with err set on bad
+ * input (sizes, missing channels, out of memory); no pixel that counts is
+ * no error: pixels 0 and NaN values. */
+int metric_change_between(const metric_frame *a, const metric_frame *b, metric_change *out, ao_error *err);
+
+#endif

@@ -1,0 +1,143 @@
+/* camera_path: keyframed poses sampled at frames (camera_path.h). */
+#include "camera_path.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "jsonout.h"
+
+static int read_vec(const cJSON *o, const char *key, int required, const char *file, const char *where,
+                    double out[3], ao_error *err)
+{
+    const cJSON *a = cJSON_GetObjectItemCaseSensitive(o, key);
+    if (!a && !required)
+        return 1;
+    if (!cJSON_IsArray(a) || cJSON_GetArraySize(a) != 3) {
+        ao_error_add(err, AO_ERR_INPUT, "%s: %s.%s: expected [X, Y, Z]", file, where, key);
+        return 0;
+    }
+    int ok = 1;
+    for (int c = 0; c < 3; c++) {
+        char w[200];
+        snprintf(w, sizeof w, "%s.%s[%d]", where, key, c);
+        ok &= jsonout_get_number(cJSON_GetArrayItem(a, c), -SCENE_MAX_COORD, SCENE_MAX_COORD, 0, file, w,
+                                 &out[c], err);
+    }
+    return ok;
+}
+
+int camera_path_read(const cJSON *o, const char *file, const char *where, camera_path *out, ao_error *err)
+{
+    memset(out, 0, sizeof *out);
+    static const char *const keys[] = {"keyframes", "frames", "fps", "interpolation", NULL};
+    static const char *const key_keys[] = {"t", "look_from", "look_at", "up", "yfov", NULL};
+    if (!cJSON_IsObject(o)) {
+        ao_error_add(err, AO_ERR_INPUT, "%s: %s: expected a path {\"keyframes\", \"frames\", \"fps\"}", file,
+                     where);
+        return -1;
+    }
+    if (!jsonout_check_keys(o, keys, file, where, err))
+        return -1;
+    int ok = 1;
+    char w[200];
+    double v;
+    snprintf(w, sizeof w, "%s.frames", where);
+    const cJSON *f = cJSON_GetObjectItemCaseSensitive(o, "frames");
+    if (!f)
+        ao_error_add(err, AO_ERR_INPUT, "%s: %s: a path needs \"frames\"", file, where), ok = 0;
+    else if ((ok &= jsonout_get_number(f, 1, CAMERA_PATH_MAX_FRAMES, 1, file, w, &v, err)))
+        out->frames = (int)v;
+    snprintf(w, sizeof w, "%s.fps", where);
+    out->fps = 24;
+    const cJSON *r = cJSON_GetObjectItemCaseSensitive(o, "fps");
+    if (r && (ok &= jsonout_get_number(r, 1e-3, 1e4, 0, file, w, &v, err)))
+        out->fps = v;
+    const cJSON *in = cJSON_GetObjectItemCaseSensitive(o, "interpolation");
+    if (in) {
+        if (cJSON_IsString(in) && !strcmp(in->valuestring, "linear"))
+            out->interp = CAMERA_PATH_LINEAR;
+        else if (cJSON_IsString(in) && !strcmp(in->valuestring, "catmull-rom"))
+            out->interp = CAMERA_PATH_CATMULL_ROM;
+        else
+            ao_error_add(err, AO_ERR_INPUT, "%s: %s.interpolation: expected \"linear\" or \"catmull-rom\"", file,
+                         where), ok = 0;
+    }
+    const cJSON *ks = cJSON_GetObjectItemCaseSensitive(o, "keyframes");
+    int n = cJSON_IsArray(ks) ? cJSON_GetArraySize(ks) : 0;
+    if (n < 1 || n > CAMERA_PATH_MAX_KEYS) {
+        ao_error_add(err, AO_ERR_INPUT, "%s: %s.keyframes: expected a list of 1 to %d keyframes", file, where,
+                     CAMERA_PATH_MAX_KEYS);
+        return -1;
+    }
+    for (int k = 0; k < n; k++) {
+        const cJSON *e = cJSON_GetArrayItem(ks, k);
+        camera_key *key = &out->keys[k];
+        char kw[160];
+        snprintf(kw, sizeof kw, "%s.keyframes[%d]", where, k);
+        if (!cJSON_IsObject(e) || !jsonout_check_keys(e, key_keys, file, kw, err)) {
+            if (!cJSON_IsObject(e))
+                ao_error_add(err, AO_ERR_INPUT, "%s: %s: expected {\"t\", \"look_from\", \"look_at\"}", file, kw);
+            ok = 0;
+            continue;
+        }
+        snprintf(w, sizeof w, "%s.t", kw);
+        const cJSON *t = cJSON_GetObjectItemCaseSensitive(e, "t");
+        if (!t)
+            ao_error_add(err, AO_ERR_INPUT, "%s: %s: a keyframe needs \"t\" (seconds)", file, kw), ok = 0;
+        else
+            ok &= jsonout_get_number(t, -1e9, 1e9, 0, file, w, &key->t, err);
+        ok &= read_vec(e, "look_from", 1, file, kw, key->look_from, err);
+        ok &= read_vec(e, "look_at", 1, file, kw, key->look_at, err);
+        ok &= read_vec(e, "up", 0, file, kw, key->up, err);
+        const cJSON *y = cJSON_GetObjectItemCaseSensitive(e, "yfov");
+        snprintf(w, sizeof w, "%s.yfov", kw);
+        if (y)
+            ok &= jsonout_get_number(y, 1e-6, nextafter(SCENE_MAX_YFOV_DEG, 0), 0, file, w, &key->yfov_deg, err);
+        if (ok && k > 0 && !(key->t > out->keys[k - 1].t))
+            ao_error_add(err, AO_ERR_INPUT, "%s: %s.t: %g, not after the keyframe before (%g)", file, kw, key->t,
+                         out->keys[k - 1].t), ok = 0;
+    }
+    out->key_count = n;
+    return ok ? 0 : -1;
+}
+
+/* Uniform Catmull-Rom through p1 and p2 (p0, p3 their neighbours) at s. */
+static double catmull_rom(double p0, double p1, double p2, double p3, double s)
+{
+    double s2 = s * s, s3 = s2 * s;
+    return 0.5 * (2 * p1 + (p2 - p0) * s + (2 * p0 - 5 * p1 + 4 * p2 - p3) * s2 + (3 * p1 - p0 - 3 * p2 + p3) * s3);
+}
+
+void camera_path_frame(const camera_path *p, int k, int w, int h, scene_camera_desc *out)
+{
+    memset(out, 0, sizeof *out);
+    out->has_look = 1, out->width = w, out->height = h;
+    double t = p->keys[0].t + k / p->fps;
+    int n = p->key_count, i = 0;
+    while (i + 1 < n && p->keys[i + 1].t <= t)
+        i++;
+    const camera_key *a = &p->keys[i], *b = &p->keys[i + 1 < n ? i + 1 : i];
+    double s = b != a ? (t - a->t) / (b->t - a->t) : 0;
+    s = s < 0 ? 0 : s > 1 ? 1 : s;
+    const camera_key *a0 = &p->keys[i > 0 ? i - 1 : i], *b1 = &p->keys[i + 2 < n ? i + 2 : (i + 1 < n ? i + 1 : i)];
+    for (int c = 0; c < 3; c++) {
+        if (p->interp == CAMERA_PATH_CATMULL_ROM) {
+            out->look_from[c] = catmull_rom(a0->look_from[c], a->look_from[c], b->look_from[c], b1->look_from[c], s);
+            out->look_at[c] = catmull_rom(a0->look_at[c], a->look_at[c], b->look_at[c], b1->look_at[c], s);
+        } else {
+            out->look_from[c] = a->look_from[c] + s * (b->look_from[c] - a->look_from[c]);
+            out->look_at[c] = a->look_at[c] + s * (b->look_at[c] - a->look_at[c]);
+        }
+    }
+    /* up: the keys' (0,1,0 when unset), blended; yfov likewise. */
+    double ua[3], ub[3];
+    for (int c = 0; c < 3; c++) {
+        int za = !a->up[0] && !a->up[1] && !a->up[2], zb = !b->up[0] && !b->up[1] && !b->up[2];
+        ua[c] = za ? (c == 1) : a->up[c], ub[c] = zb ? (c == 1) : b->up[c];
+        out->up[c] = ua[c] + s * (ub[c] - ua[c]);
+    }
+    out->has_up = 1;
+    double ya = a->yfov_deg > 0 ? a->yfov_deg : 60, yb = b->yfov_deg > 0 ? b->yfov_deg : 60;
+    out->yfov_deg = ya + s * (yb - ya);
+}

@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# AO in motion (metrics/README.md, "In motion"): render --path and reference
+# --path through the bundled room, judged by ssaoval motion. A still camera
+# with the design's fixed tile reads flicker 0 exactly, and the tile drawn
+# anew each frame flickers; a pan measures flicker above what the truth's
+# own change leaves unresolved; a frame reproduces alone; and every join and
+# path file is checked.
+set -uo pipefail
+bin=$1 root=$2
+. "$(dirname "$0")/lib.sh"
+export SSAOVAL_PROGRESS=0
+room=$root/scenes/bundled/room.gltf
+cat > "$tmp/still.json" <<'JSON'
+{"keyframes": [{"t": 0, "look_from": [0, 1.6, 2.3], "look_at": [0, 1.0, 0]}], "frames": 3, "fps": 24}
+JSON
+cat > "$tmp/pan.json" <<'JSON'
+{"keyframes": [{"t": 0, "look_from": [-0.6, 1.6, 2.3], "look_at": [-0.3, 1.0, 0]},
+               {"t": 1, "look_from": [0.6, 1.6, 2.3], "look_at": [0.3, 1.0, 0]}],
+ "frames": 6, "fps": 5, "interpolation": "catmull-rom"}
+JSON
+val() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))" "$@"; }
+
+# A still camera: one reference (the same camera, the same samples), the
+# fixed tile draws the same image: 0 exactly; a tile per frame does not.
+"$bin" reference "$room" --path "$tmp/still.json" --size 96x54 --spp 64 -o "$tmp/sref" > /dev/null 2>&1 \
+  && "$bin" render "$room" --path "$tmp/still.json" --size 96x54 --blur off -o "$tmp/sfix" > /dev/null 2>&1 \
+  && "$bin" render "$room" --path "$tmp/still.json" --size 96x54 --blur off --noise-per-frame -o "$tmp/snpf" > /dev/null 2>&1 \
+  && "$bin" motion "$tmp/sfix" "$tmp/sref" --json "$tmp/sfix.json" > /dev/null \
+  && "$bin" motion "$tmp/snpf" "$tmp/sref" --json "$tmp/snpf.json" > /dev/null && ok || bad "the still path did not run"
+[ "$(val "$tmp/sfix.json" 'd["flicker"]["value"]')" = 0 ] && ok || bad "still camera, fixed tile: flicker $(val "$tmp/sfix.json" 'd["flicker"]')"
+python3 - "$tmp/snpf.json" <<'PY' && ok || bad "still camera, a tile per frame: $(cat "$tmp/snpf.json")"
+import json, sys
+f = json.load(open(sys.argv[1]))["flicker"]
+sys.exit(0 if f["value"] > 0.01 and len(f["pairs"]) == 2 else 1)
+PY
+
+# A pan: every frame scored, every pair of consecutive frames and of frames
+# half the path apart; the truth's own change resolved below the flicker.
+"$bin" reference "$room" --path "$tmp/pan.json" --size 96x54 --spp 128 -o "$tmp/ref" > /dev/null 2>&1 \
+  && "$bin" render "$room" --path "$tmp/pan.json" --size 96x54 -o "$tmp/def" > /dev/null 2>&1 \
+  && "$bin" motion "$tmp/def" "$tmp/ref" --json "$tmp/def.json" > "$tmp/def.out" && ok || bad "the pan did not run"
+python3 - "$tmp/def.json" <<'PY' && ok || bad "pan: $(head -c 600 "$tmp/def.json")"
+import json, sys
+d = json.load(open(sys.argv[1]))
+f, c = d["flicker"], d["consistency"]
+ok = d["frames"] == 6 and len(d["per_frame"]) == 6 and len(f["pairs"]) == 5 and len(c["pairs"]) == 3
+ok &= all(p["pixels"] > 1000 for p in f["pairs"]) and f["value"] > 0 and f["truth_excess"] < f["value"]
+ok &= all(0 < e["rmse"] < 1 for e in d["per_frame"]) and d["error"]["worst_rmse"] >= d["error"]["mean_rmse"]
+sys.exit(0 if ok else 1)
+PY
+grep -q "^flicker  " "$tmp/def.out" && ok || bad "motion prints no flicker: $(cat "$tmp/def.out")"
+# A frame reproduces alone (its camera and its tile are in its record).
+"$bin" render "$room" --path "$tmp/pan.json" --size 96x54 --noise-per-frame -o "$tmp/npf" > /dev/null 2>&1 \
+  && "$bin" reproduce "$tmp/npf/frame-0004.exr" -o "$tmp/again.exr" > /dev/null 2>&1 && ok \
+  || bad "a frame of --noise-per-frame does not reproduce"
+"$bin" reproduce "$tmp/ref/frame-0002.exr" -o "$tmp/again_ref.exr" > /dev/null 2>&1 && ok || bad "a reference frame does not reproduce"
+
+# Joins: a folder without its index, another path, a path file's fields.
+mkdir -p "$tmp/half" && cp "$tmp/def/frame-0000.exr" "$tmp/half/"
+expect_error "no frames.json" "$tmp/x.json" "$bin" motion "$tmp/half" "$tmp/ref" --json "$tmp/x.json"
+expect_error "has 6 frames" "$tmp/x.json" "$bin" motion "$tmp/def" "$tmp/sref" --json "$tmp/x.json"
+"$bin" render "$room" --path "$tmp/pan.json" --size 64x36 -o "$tmp/small" > /dev/null 2>&1
+expect_error "the size differs" "$tmp/x.json" "$bin" motion "$tmp/small" "$tmp/ref" --json "$tmp/x.json"
+cp -r "$tmp/def" "$tmp/other" && cp "$tmp/sref/frame-0000.exr" "$tmp/other/frame-0001.exr"
+expect_error "camera differ" "$tmp/x.json" "$bin" motion "$tmp/other" "$tmp/ref" --json "$tmp/x.json"
+printf '{"keyframes": [{"t": 0, "look_from": [0, 1.6, 2], "look_at": [0, 1, 0]}, {"t": 0, "look_from": [1, 1.6, 2], "look_at": [0, 1, 0]}], "frames": 2}' > "$tmp/walk.json"
+expect_error "walk.json: path.keyframes[1].t: 0, not after" "$tmp/w" "$bin" render "$room" --path "$tmp/walk.json" -o "$tmp/w"
+expect_error "no --camera, --look-from" "$tmp/w" "$bin" reference "$room" --path "$tmp/pan.json" --look-from 0,1,2 --look-at 0,1,0 -o "$tmp/w"
+finish
