@@ -40,7 +40,9 @@ static const char help_tail[] =
     "                      DIR/frame-NNNN.exr and .json, then DIR/frames.json; ssaoval motion\n"
     "                      judges them against reference --path frames\n"
     "  --noise-per-frame (the rotation tile drawn anew each frame; the design's is fixed)\n"
-    "  --frame N (the frame whose tile --noise-per-frame draws; 0)\n" CLI_CAMERA_HELP;
+    "  --frame N (the frame whose tile --noise-per-frame draws; 0)\n"
+    "  --accumulate A (with --path: each frame's AO blended with the last frame's, reprojected and\n"
+    "                      clamped to this frame's 3x3 range, this frame weighted A in (0, 1]; off)\n" CLI_CAMERA_HELP;
 
 /* The help's method lines, from the method table. */
 static void print_help(void)
@@ -66,7 +68,7 @@ enum {
     OPT_PIPE = CLI_OPT_FIRST_FREE, OPT_RADIUS, OPT_NOISE, OPT_BLUR, OPT_SEED, OPT_REPEAT, OPT_DEPTH, OPT_REVERSED, OPT_NORMALS, OPT_DIFFK,
     OPT_THREADS, OPT_WITH_NORMALS, OPT_PHONG, OPT_PHONG_PNG, OPT_PNG, OPT_VERBOSE, OPT_REPRO, OPT_CLAMP_AO,
     OPT_GL, OPT_GPU, OPT_TIMER, OPT_METHOD, OPT_BIAS_DEPTH, OPT_NORMAL_OFFSET, OPT_PATH, OPT_NOISE_PER_FRAME,
-    OPT_FRAME,
+    OPT_FRAME, OPT_ACCUMULATE,
     OPT_SETTING /* then each method setting's flag (method_flags) */
 };
 
@@ -190,6 +192,11 @@ static int write_outputs(image *img, const char *path, const char *out, const ch
     image_set_meta(img, META_VERSION, SSAOVAL_VERSION);
     image_set_meta(img, META_SCENE, path);
     cli_record_reproduce(img, "render", path);
+    /* A frame blended with the frames before it has no command of its own. */
+    const char *acc = image_get_meta(img, "ssaoval.accumulated");
+    if (acc && strcmp(acc, "first frame") != 0)
+        image_set_meta(img, META_REPRODUCE, "none alone: an accumulated frame, made from the frames before it "
+                                            "(render --path again)");
     if (repro)
         for (int i = img->meta_count - 1; i >= 0; i--)
             if (strncmp(img->meta[i].key, "ssaoval.timing.", 15) == 0)
@@ -304,7 +311,7 @@ int cmd_render(int argc, char **argv)
         {"bias-depth", required_argument, 0, OPT_BIAS_DEPTH},
         {"normal-offset", required_argument, 0, OPT_NORMAL_OFFSET},
         {"path", required_argument, 0, OPT_PATH}, {"noise-per-frame", no_argument, 0, OPT_NOISE_PER_FRAME},
-        {"frame", required_argument, 0, OPT_FRAME},
+        {"frame", required_argument, 0, OPT_FRAME}, {"accumulate", required_argument, 0, OPT_ACCUMULATE},
         {"output", required_argument, 0, 'o'}, {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
     struct option opts[sizeof fixed / sizeof *fixed + MAX_SETTING_FLAGS];
     setting_flags sf = {0};
@@ -378,6 +385,13 @@ int cmd_render(int argc, char **argv)
         case OPT_REPRO: repro = 1; break;
         case OPT_CLAMP_AO: d.clamp_ao = 1; break;
         case OPT_PATH: path_file = optarg; break;
+        case OPT_ACCUMULATE:
+            bad = cli_parse_double("--accumulate", optarg, &d.accumulate, &err);
+            if (!bad && !(d.accumulate > 0 && d.accumulate <= 1)) {
+                ao_error_set(&err, AO_ERR_INPUT, "--accumulate: %s is not in (0, 1] (this frame's weight)", optarg);
+                bad = 1;
+            }
+            break;
         case OPT_NOISE_PER_FRAME: d.noise_per_frame = 1; break;
         case OPT_FRAME: {
             int f = 0;

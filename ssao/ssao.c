@@ -39,7 +39,13 @@ struct ssao_renderer {
     int draw_count;
     GLuint *mask_tex;
     GLsizei mask_tex_count;
-    float view_proj[16], proj[16], inv_proj[16];
+    float view_proj[16], proj[16], inv_proj[16], inv_view_proj[16];
+    /* Temporal accumulation (desc.accumulate): the blend of this frame's AO
+     * map and the last frame's result, ping-ponged; the last frame's view
+     * and projection; whether there is a last frame. */
+    GLuint hist_prog, hist_tex[2], hist_fbo[2];
+    int hist_cur, hist_valid, ao_map_pass, depth_pass;
+    float prev_view_proj[16];
     ssao_frame_time *frames;          /* the last render's timed frames (repeat) */
     GLuint queries[PIPE_MAX_PASSES];  /* GL_TIME_ELAPSED, with timer queries */
     int use_queries;                  /* GPU timer queries are the measure */
@@ -80,6 +86,7 @@ static int pass_sources(pipe_shader s, int fragment, ssao_method method, const c
         return 2;
     case PIPE_BLUR: src[0] = fragment ? ssao_src_blur_frag : ssao_src_fullscreen_vert; return 1;
     case PIPE_PHONG: src[0] = fragment ? ssao_src_phong_frag : ssao_src_phong_vert; return 1;
+    case PIPE_HISTORY: src[0] = fragment ? ssao_src_history_frag : ssao_src_fullscreen_vert; return 1;
     }
     src[0] = "";
     return 1;
@@ -327,6 +334,9 @@ static void set_matrices(ssao_renderer *r, const camera *cam)
     to_float16(vp, r->view_proj);
     to_float16(p, r->proj);
     to_float16(ip, r->inv_proj);
+    double ivp[16];
+    mat4_invert(vp, ivp);
+    to_float16(ivp, r->inv_view_proj);
     r->cam = *cam;
 }
 
@@ -543,6 +553,38 @@ static const char *make_targets(ssao_renderer *r, int i, int ao_pass)
     return fmt;
 }
 
+/* The accumulation's program and its two targets, over the pipe's AO map
+ * (the last kept AO or blur pass, as the render reads it) and depth. */
+static int make_history(ssao_renderer *r, const char *file, ao_error *err)
+{
+    const ssao_gl *gl = r->gl;
+    r->ao_map_pass = r->depth_pass = -1;
+    for (int i = 0; i < r->pipe.pass_count; i++) {
+        pipe_shader sh = r->pipe.passes[i].shader;
+        if (r->keep[i] && (sh == PIPE_AO || sh == PIPE_BLUR))
+            r->ao_map_pass = i;
+        if (r->keep[i] && sh == PIPE_DEPTH && r->depth_pass < 0)
+            r->depth_pass = i;
+    }
+    if (r->ao_map_pass < 0 || r->depth_pass < 0) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: --accumulate needs a depth pass and an AO pass", file);
+        return -1;
+    }
+    pipe_pass hp = {.shader = PIPE_HISTORY};
+    if (!(r->hist_prog = compile(gl, &hp, r->d.method, err)))
+        return -1;
+    for (int k = 0; k < 2; k++) {
+        r->hist_tex[k] = make_texture(gl, GL_R32F, GL_RED, GL_FLOAT, r->width, r->height, GL_LINEAR,
+                                      GL_CLAMP_TO_EDGE, NULL);
+        r->hist_fbo[k] = make_fbo(gl, r->hist_tex[k], 0, 0);
+        if (gl->CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+            ao_error_set(err, AO_ERR_INTERNAL, "the accumulation's framebuffer is incomplete");
+            return -1;
+        }
+    }
+    return 0;
+}
+
 ssao_renderer *ssao_renderer_create(const scene *s, const camera *cam, const ssao_desc *desc_in,
                                     ao_error *err)
 {
@@ -662,6 +704,10 @@ ssao_renderer *ssao_renderer_create(const scene *s, const camera *cam, const ssa
             return NULL;
         }
     }
+    if (d.accumulate > 0 && make_history(r, file, err) != 0) {
+        ssao_renderer_destroy(r);
+        return NULL;
+    }
     if (gl->GetError() != GL_NO_ERROR) {
         ao_error_set(err, AO_ERR_INTERNAL, "OpenGL error while building the pipeline");
         ssao_renderer_destroy(r);
@@ -757,7 +803,37 @@ static void draw_pass(ssao_renderer *r, int i, GLuint fbo, int ao_on)
         gl->BindVertexArray(r->vao_empty);
         gl->DrawArrays(GL_TRIANGLES, 0, 3);
         break;
+    case PIPE_HISTORY: /* the renderer's own step: draw_history */
+        break;
     }
+}
+
+/* The temporal accumulation: this frame's AO map and depth, the last
+ * frame's result (hist_tex of the other index), into hist_fbo[hist_cur].
+ * Every draw of one render reads the same history, so the warm-up and the
+ * timed repeats draw the same image; the render then makes it the last
+ * frame's. */
+static void draw_history(ssao_renderer *r)
+{
+    const ssao_gl *gl = r->gl;
+    GLuint prog = r->hist_prog;
+    gl->BindFramebuffer(GL_FRAMEBUFFER, r->hist_fbo[r->hist_cur]);
+    gl->Viewport(0, 0, r->width, r->height);
+    gl->UseProgram(prog);
+    gl->Disable(GL_DEPTH_TEST);
+    gl->ActiveTexture(GL_TEXTURE0);
+    gl->BindTexture(GL_TEXTURE_2D, r->tex[r->ao_map_pass]);
+    gl->ActiveTexture(GL_TEXTURE1);
+    gl->BindTexture(GL_TEXTURE_2D, r->tex[r->depth_pass]);
+    gl->ActiveTexture(GL_TEXTURE2);
+    gl->BindTexture(GL_TEXTURE_2D, r->hist_tex[r->hist_cur ^ 1]);
+    gl->UniformMatrix4fv(loc(gl, prog, "u_inv_view_proj"), 1, GL_FALSE, r->inv_view_proj);
+    gl->UniformMatrix4fv(loc(gl, prog, "u_prev_view_proj"), 1, GL_FALSE, r->prev_view_proj);
+    gl->Uniform1f(loc(gl, prog, "u_alpha"), (float)r->d.accumulate);
+    gl->Uniform1i(loc(gl, prog, "u_has_history"), r->hist_valid);
+    gl->Uniform1i(loc(gl, prog, "u_reversed"), r->d.reversed_z);
+    gl->BindVertexArray(r->vao_empty);
+    gl->DrawArrays(GL_TRIANGLES, 0, 3);
 }
 
 /* Reads a framebuffer attachment as float rows, flipped so row 0 is the top. */
@@ -848,6 +924,16 @@ static void draw_frame(ssao_renderer *r, ssao_frame_time *t)
             t->composite_seconds += by;
         } else {
             t->seconds += by, t->wall += wall, t->cpu += cpu;
+        }
+    }
+    if (r->hist_prog) { /* part of the AO's frame, by the same clock (no query: no pass slot) */
+        gl->Finish();
+        double w0 = progress_now(), c0 = cpu_now();
+        draw_history(r);
+        gl->Finish();
+        if (t) {
+            double wall = progress_now() - w0, cpu = cpu_now() - c0;
+            t->seconds += r->use_cpu ? cpu : wall, t->wall += wall, t->cpu += cpu;
         }
     }
 }
@@ -1042,6 +1128,9 @@ static void record_settings(const ssao_renderer *r, image *img)
     image_set_metaf(img, META_SEED, "%u", d->seed);
     if (d->noise_per_frame)
         image_set_metaf(img, "ssaoval.noise_frame", "%u (the tile drawn for this frame)", d->frame);
+    if (d->accumulate > 0)
+        image_set_metaf(img, "ssaoval.accumulate", "%.9g (this frame's weight in the blend with the last's)",
+                        d->accumulate);
     image_set_metaf(img, META_REPEAT, "%d", d->repeat);
     scene_camera_meta(r->s, &r->cam, img);
     image_set_metaf(img, META_SCENE_HASH, "%016llx", (unsigned long long)r->s->content_hash);
@@ -1238,6 +1327,14 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
     image *img = read_outputs(r, ao_map, ao_pass, depth_pass, phong, err);
     if (!img)
         return NULL;
+    if (r->hist_prog) {
+        /* ao is the accumulated AO; this frame becomes the last one. */
+        read_back(r, r->hist_fbo[r->hist_cur], GL_COLOR_ATTACHMENT0, GL_RED, 1, image_channel(img, "ao"));
+        image_set_metaf(img, "ssaoval.accumulated", "%s", r->hist_valid ? "with the last frame's" : "first frame");
+        memcpy(r->prev_view_proj, r->view_proj, sizeof r->prev_view_proj);
+        r->hist_valid = 1;
+        r->hist_cur ^= 1;
+    }
     record_settings(r, img);
     record_fetches(r, img);
     ssao_renderer_record_timing(r, r->frames, d->repeat, "consecutive", img);
@@ -1275,7 +1372,8 @@ int ssao_renderer_retune(ssao_renderer *r, const ssao_desc *desc_in, ao_error *e
         o->depth_format != d.depth_format || o->reversed_z != d.reversed_z ||
         o->normal_method != d.normal_method || o->threads != d.threads ||
         o->want_normals != d.want_normals || o->want_phong != d.want_phong || o->gl != d.gl ||
-        o->gpu != d.gpu || o->timer != d.timer || o->method != d.method) {
+        o->gpu != d.gpu || o->timer != d.timer || o->method != d.method ||
+        (o->accumulate > 0) != (d.accumulate > 0)) {
         ao_error_set(err, AO_ERR_INPUT, "retune: the change needs a new renderer");
         return -1;
     }
@@ -1326,8 +1424,12 @@ void ssao_renderer_destroy(ssao_renderer *r)
             if (r->program[i])
                 gl->DeleteProgram(r->program[i]);
         }
-        GLuint t[4] = {r->normal_tex, r->phong_depth, r->noao_tex, r->noise_tex};
-        gl->DeleteTextures(4, t);
+        GLuint t[6] = {r->normal_tex, r->phong_depth, r->noao_tex, r->noise_tex, r->hist_tex[0], r->hist_tex[1]};
+        gl->DeleteTextures(6, t);
+        if (r->hist_fbo[0])
+            gl->DeleteFramebuffers(2, r->hist_fbo);
+        if (r->hist_prog)
+            gl->DeleteProgram(r->hist_prog);
         if (r->noao_fbo)
             gl->DeleteFramebuffers(1, &r->noao_fbo);
         gl->DeleteBuffers(4, r->vbo);

@@ -117,6 +117,8 @@ int ssao_desc_check(const ssao_desc *d, ao_error *err)
         ao_error_add(&all, AO_ERR_INPUT, "--bias-depth: %g is outside 0..1", d->bias_depth);
     if (!(d->normal_offset >= 0 && d->normal_offset <= 1))
         ao_error_add(&all, AO_ERR_INPUT, "--normal-offset: %g is outside 0..1", d->normal_offset);
+    if (!(d->accumulate >= 0 && d->accumulate <= 1))
+        ao_error_add(&all, AO_ERR_INPUT, "--accumulate: %g is outside (0, 1] (this frame's weight)", d->accumulate);
     if (d->repeat < 1 || d->repeat > SSAO_MAX_REPEAT)
         ao_error_add(&all, AO_ERR_INPUT, "--repeat: %d is outside 1..%d", d->repeat, SSAO_MAX_REPEAT);
     if (all.code) {
@@ -165,6 +167,8 @@ void ssao_desc_flags(const ssao_desc *d, char *buf, int size)
         n += snprintf(buf + n, (size_t)(size - n), " --reversed-z");
     if (d->noise_per_frame && n > 0 && n < size)
         n += snprintf(buf + n, (size_t)(size - n), " --noise-per-frame --frame %u", d->frame);
+    if (d->accumulate > 0 && n > 0 && n < size)
+        n += snprintf(buf + n, (size_t)(size - n), " --accumulate %.17g", d->accumulate);
     if (d->bias_depth != 0 && n > 0 && n < size)
         n += snprintf(buf + n, (size_t)(size - n), " --bias-depth %.17g", d->bias_depth);
     if (d->normal_offset != 0 && n > 0 && n < size)

@@ -67,6 +67,11 @@ typedef struct ssao_desc {
      * the screen. */
     int noise_per_frame;
     uint32_t frame;
+    /* Temporal accumulation (0: off, the design): each render blends its AO
+     * with the last render's, reprojected to this camera and clamped to
+     * this frame's 3x3 range (TAA's resolve), this frame weighted
+     * accumulate (0..1]; the first render has no last one. */
+    double accumulate;
     int repeat;             /* 0 -> 1 timed frame after one warm-up frame */
     int threads;            /* 0 -> llvmpipe's default */
     int want_normals;       /* output N.x, N.y, N.z */

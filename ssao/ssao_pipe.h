@@ -21,7 +21,9 @@
 #define PIPE_NAME_MAX 32
 #define PIPE_MAX_UNIFORMS SSAO_MAX_UNIFORMS
 
-typedef enum pipe_shader { PIPE_DEPTH, PIPE_AO, PIPE_BLUR, PIPE_PHONG } pipe_shader;
+/* PIPE_HISTORY is the renderer's own (the temporal accumulation, after the
+ * pipe's passes), never a .pipe file's. */
+typedef enum pipe_shader { PIPE_DEPTH, PIPE_AO, PIPE_BLUR, PIPE_PHONG, PIPE_HISTORY } pipe_shader;
 typedef enum pipe_format { PIPE_FMT_DEPTH, PIPE_FMT_R32F, PIPE_FMT_RGBA32F } pipe_format;
 
 typedef struct pipe_pass {

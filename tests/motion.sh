@@ -55,6 +55,23 @@ grep -q "^flicker  " "$tmp/def.out" && ok || bad "motion prints no flicker: $(ca
   || bad "a frame of --noise-per-frame does not reproduce"
 "$bin" reproduce "$tmp/ref/frame-0002.exr" -o "$tmp/again_ref.exr" > /dev/null 2>&1 && ok || bad "a reference frame does not reproduce"
 
+# Accumulation (off in the design): a tile per frame without blur
+# flickers; blended with the last frame's result (weight 0.3 for this
+# frame's) it flickers less. Its first frame reproduces; a later one, made
+# from the frames before it, says it cannot alone.
+"$bin" render "$room" --path "$tmp/pan.json" --size 96x54 --noise-per-frame --blur off -o "$tmp/raw" > /dev/null 2>&1 \
+  && "$bin" render "$room" --path "$tmp/pan.json" --size 96x54 --noise-per-frame --blur off --accumulate 0.3 -o "$tmp/acc" > /dev/null 2>&1 \
+  && "$bin" motion "$tmp/raw" "$tmp/ref" --json "$tmp/raw.json" > /dev/null && "$bin" motion "$tmp/acc" "$tmp/ref" --json "$tmp/acc.json" > /dev/null \
+  && ok || bad "accumulation did not run"
+python3 - "$tmp/raw.json" "$tmp/acc.json" <<'PY' && ok || bad "accumulation does not lower flicker: $(grep -o '"flicker": {"value": [^,]*' "$tmp/raw.json" "$tmp/acc.json")"
+import json, sys
+raw, acc = (json.load(open(f))["flicker"]["value"] for f in sys.argv[1:])
+sys.exit(0 if acc < 0.75 * raw else 1)
+PY
+"$bin" reproduce "$tmp/acc/frame-0000.exr" -o "$tmp/acc0.exr" > /dev/null 2>&1 && ok || bad "an accumulation's first frame does not reproduce"
+expect_error "not a command this ssaoval re-runs" "$tmp/acc3.exr" "$bin" reproduce "$tmp/acc/frame-0003.exr" -o "$tmp/acc3.exr"
+expect_error "--accumulate: 1.5 is not in (0, 1]" "$tmp/w" "$bin" render "$room" --path "$tmp/pan.json" --accumulate 1.5 -o "$tmp/w"
+
 # Joins: a folder without its index, another path, a path file's fields.
 mkdir -p "$tmp/half" && cp "$tmp/def/frame-0000.exr" "$tmp/half/"
 expect_error "no frames.json" "$tmp/x.json" "$bin" motion "$tmp/half" "$tmp/ref" --json "$tmp/x.json"

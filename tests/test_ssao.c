@@ -500,6 +500,102 @@ static void test_retune(void)
     scene_destroy(s);
 }
 
+/* Motion: a camera moved between renders draws what a new renderer at that
+ * camera draws; a tile drawn per frame is another tile, the kernel the
+ * seed's; and the accumulation is TAA's resolve, exactly: on a still
+ * camera each frame is the last result clamped to this frame's 3x3 range
+ * and blended with this frame (weight alpha), computed here from the same
+ * frames without accumulation; with alpha 1 it is this frame alone. */
+static void test_motion(void)
+{
+    enum { MW = 80, MH = 45 };
+    char path[512];
+    snprintf(path, sizeof path, "%s/room.gltf", SSAOVAL_SCENES_DIR);
+    scene *s = load(path, 0);
+    if (!s)
+        return;
+    camera a, b;
+    scene_make_camera(s, &(scene_camera_desc){.width = MW, .height = MH}, &a, NULL, NULL);
+    scene_make_camera(s, &(scene_camera_desc){.has_look = 1, .look_from = {0.4, 1.5, 2.0}, .look_at = {0, 1, 0},
+                                              .width = MW, .height = MH},
+                      &b, NULL, NULL);
+    ao_error err = {0};
+    ssao_desc d = {.blur_size = -1, .noise_per_frame = 1};
+    ssao_renderer *r = ssao_renderer_create(s, &a, &d, &err);
+    CHECK(r != NULL, "renderer: %s", err.msg);
+    if (!r) {
+        scene_destroy(s);
+        return;
+    }
+    image *moved = NULL, *fresh = NULL;
+    d.frame = 0;
+    if (ssao_renderer_set_camera(r, &b, &err) == 0)
+        moved = ssao_renderer_render(r, &err);
+    fresh = render(s, &b, d);
+    CHECK(moved && fresh && memcmp(image_channel(moved, "ao"), image_channel(fresh, "ao"), MW * MH * sizeof(float)) == 0,
+          "a moved camera draws what a new renderer there draws (%s)", err.msg);
+    d.frame = 1;
+    image *other = render(s, &b, d);
+    CHECK(other && memcmp(image_channel(other, "ao"), image_channel(fresh, "ao"), MW * MH * sizeof(float)) != 0,
+          "another frame's tile draws another image");
+    image_destroy(moved), image_destroy(fresh), image_destroy(other);
+    camera wrong = a;
+    wrong.width = MW / 2;
+    ao_error e2 = {0};
+    CHECK(ssao_renderer_set_camera(r, &wrong, &e2) != 0 && strstr(e2.msg, "set_camera"), "another size: %s", e2.msg);
+    ssao_renderer_destroy(r);
+
+    /* The resolve, four frames of a tile per frame on a still camera. */
+    for (int pass = 0; pass < 2; pass++) {
+        const double alpha = pass ? 1.0 : 0.25;
+        ssao_desc acc = {.blur_size = -1, .noise_per_frame = 1, .accumulate = alpha};
+        ssao_renderer *ra = ssao_renderer_create(s, &a, &acc, &err);
+        CHECK(ra != NULL, "accumulating renderer: %s", err.msg);
+        static float want[MW * MH];
+        double worst = 0;
+        for (int k = 0; ra && k < 4; k++) {
+            acc.frame = (uint32_t)k;
+            CHECK(ssao_renderer_retune(ra, &acc, &err) == 0, "retune frame %d: %s", k, err.msg);
+            image *got = ssao_renderer_render(ra, &err);
+            image *cur = render(s, &a, (ssao_desc){.blur_size = -1, .noise_per_frame = 1, .frame = (uint32_t)k});
+            if (!got || !cur) {
+                image_destroy(got), image_destroy(cur);
+                break;
+            }
+            const float *c = image_channel(cur, "ao"), *m = image_channel(cur, "mask"), *g = image_channel(got, "ao");
+            for (int y = 0; y < MH; y++)
+                for (int x = 0; x < MW; x++) {
+                    int i = y * MW + x;
+                    if (k == 0 || m[i] < 0.5f) {
+                        want[i] = c[i];
+                    } else {
+                        float lo = c[i], hi = c[i];
+                        for (int dy = -1; dy <= 1; dy++)
+                            for (int dx = -1; dx <= 1; dx++) {
+                                int xx = x + dx < 0 ? 0 : x + dx >= MW ? MW - 1 : x + dx;
+                                int yy = y + dy < 0 ? 0 : y + dy >= MH ? MH - 1 : y + dy;
+                                lo = fminf(lo, c[yy * MW + xx]), hi = fmaxf(hi, c[yy * MW + xx]);
+                            }
+                        float h = fminf(fmaxf(want[i], lo), hi);
+                        want[i] = (float)(h * (1 - alpha) + c[i] * alpha);
+                    }
+                    worst = fmax(worst, fabs((double)g[i] - want[i]));
+                }
+            image_destroy(got), image_destroy(cur);
+        }
+        /* The resolve samples the history bilinearly where the pixel's own
+         * centre reprojects, through the matrices in float: a few
+         * ten-thousandths of a texel off, which mixes in that much of a
+         * neighbour (noise up to 0.3 apart): 8.6e-5 measured on this room,
+         * 2.5e-4 allowed (a sixteenth of an 8-bit level). Alpha 1 keeps
+         * nothing of the history: this frame exactly. */
+        CHECK(worst < (alpha == 1 ? 1e-7 : 2.5e-4), "accumulation alpha %g: %g from TAA's resolve computed here",
+              alpha, worst);
+        ssao_renderer_destroy(ra);
+    }
+    scene_destroy(s);
+}
+
 /* The Phong composite lights a plane placed by a rotating, non-uniformly
  * scaling node exactly as its twin written in world space: both have the
  * same world positions, and normals transform by the inverse transpose (a
@@ -772,6 +868,7 @@ int main(void)
     test_room_corners();
     test_culling_and_determinism();
     test_retune();
+    test_motion();
     test_phong_rotated_node();
     test_gl_backends();
     test_user_shader();
