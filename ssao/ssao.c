@@ -1186,6 +1186,11 @@ static void record_fetches(ssao_renderer *r, image *img)
         pl += (size_t)snprintf(passes + pl, sizeof passes - pl, "%s%s", pl ? "," : "", ps->name);
         fl += (size_t)snprintf(fetches + fl, sizeof fetches - fl, "%s%s=%g", fl ? "," : "", ps->name, f);
     }
+    if (r->hist_prog) { /* the accumulation: the 3x3 range, the depth and the history */
+        total += 11;
+        pl += (size_t)snprintf(passes + pl, sizeof passes - pl, "%sAccumulate", pl ? "," : "");
+        fl += (size_t)snprintf(fetches + fl, sizeof fetches - fl, "%sAccumulate=11", fl ? "," : "");
+    }
     image_set_meta(img, META_PASSES, passes);
     image_set_meta(img, META_FETCHES_BY_PASS, fetches);
     image_set_metaf(img, META_FETCHES_PER_PIXEL, "%g", total);
