@@ -40,7 +40,7 @@ static const char help_tail[] =
     "                      DIR/frame-NNNN.exr and .json, then DIR/frames.json; ssaoval motion\n"
     "                      judges them against reference --path frames\n"
     "  --noise-per-frame (the rotation tile drawn anew each frame; the design's is fixed)\n"
-    "  --frame N (the frame whose tile --noise-per-frame draws; 0)\n"
+    "  --frame N (the frame of a path: a shader's u_frame, the tile --noise-per-frame draws; 0)\n"
     "  --accumulate A (with --path: each frame's AO blended with the last frame's, reprojected and\n"
     "                      clamped to this frame's 3x3 range, this frame weighted A in (0, 1]; off)\n" CLI_CAMERA_HELP;
 
@@ -250,12 +250,11 @@ typedef struct path_ctx {
 static int draw_frame(void *vctx, int k, const camera *cam, const char *out, ao_error *err)
 {
     path_ctx *c = vctx;
-    c->d.frame = c->d.noise_per_frame ? (uint32_t)k : 0;
+    c->d.frame = (uint32_t)k; /* u_frame; with noise_per_frame, the tile's too */
     if (!c->r) {
         if (!(c->r = ssao_renderer_create(c->s, cam, &c->d, err)))
             return -1;
-    } else if (ssao_renderer_set_camera(c->r, cam, err) != 0 ||
-               (c->d.noise_per_frame && ssao_renderer_retune(c->r, &c->d, err) != 0)) {
+    } else if (ssao_renderer_set_camera(c->r, cam, err) != 0 || ssao_renderer_retune(c->r, &c->d, err) != 0) {
         return -1;
     }
     image *img = ssao_renderer_render(c->r, err);

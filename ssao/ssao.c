@@ -46,6 +46,9 @@ struct ssao_renderer {
     GLuint hist_prog, hist_tex[2], hist_fbo[2];
     int hist_cur, hist_valid, ao_map_pass, depth_pass;
     float prev_view_proj[16];
+    /* The last render's world-to-clip, for a user shader's u_prev_view_proj. */
+    float last_view_proj[16];
+    int has_prev;
     ssao_frame_time *frames;          /* the last render's timed frames (repeat) */
     GLuint queries[PIPE_MAX_PASSES];  /* GL_TIME_ELAPSED, with timer queries */
     int use_queries;                  /* GPU timer queries are the measure */
@@ -118,7 +121,8 @@ static void user_shader_error(const char *file, const char *log, ao_error *err)
  * shader may use any of them, and needs none from the pipe. */
 static const char *const AO_UNIFORMS[] = {
     "u_proj",    "u_inv_proj",    "u_noise_scale", "u_texel",       "u_radius",
-    "u_noise_on", "u_reversed",   "u_normal_mode", "u_bias_depth",  "u_normal_offset"};
+    "u_noise_on", "u_reversed",   "u_normal_mode", "u_bias_depth",  "u_normal_offset",
+    "u_frame",   "u_view_proj",   "u_prev_view_proj"};
 
 static int is_sampler(GLenum type)
 {
@@ -792,6 +796,13 @@ static void draw_pass(ssao_renderer *r, int i, GLuint fbo, int ao_on)
         gl->Uniform1i(loc(gl, prog, "u_normal_mode"), (int)d->normal_method);
         gl->Uniform1f(loc(gl, prog, "u_bias_depth"), (float)d->bias_depth);
         gl->Uniform1f(loc(gl, prog, "u_normal_offset"), (float)d->normal_offset);
+        /* Motion, for a shader of its own that filters over time: the
+         * frame, this frame's and the last render's world-to-clip (this
+         * frame's again on the first). */
+        gl->Uniform1i(loc(gl, prog, "u_frame"), (int)d->frame);
+        gl->UniformMatrix4fv(loc(gl, prog, "u_view_proj"), 1, GL_FALSE, r->view_proj);
+        gl->UniformMatrix4fv(loc(gl, prog, "u_prev_view_proj"), 1, GL_FALSE,
+                             r->has_prev ? r->last_view_proj : r->view_proj);
         for (int u = 0; u < r->pipe.passes[i].uniform_count; u++)
             set_pass_uniform(gl, prog, r->pipe.passes[i].uniform_names[u],
                              r->pipe.passes[i].uniform_values[u]);
@@ -1332,6 +1343,8 @@ image *ssao_renderer_render(ssao_renderer *r, ao_error *err)
     image *img = read_outputs(r, ao_map, ao_pass, depth_pass, phong, err);
     if (!img)
         return NULL;
+    memcpy(r->last_view_proj, r->view_proj, sizeof r->last_view_proj);
+    r->has_prev = 1;
     if (r->hist_prog) {
         /* ao is the accumulated AO; this frame becomes the last one. */
         read_back(r, r->hist_fbo[r->hist_cur], GL_COLOR_ATTACHMENT0, GL_RED, 1, image_channel(img, "ao"));

@@ -166,7 +166,9 @@ void ssao_desc_flags(const ssao_desc *d, char *buf, int size)
     if (d->reversed_z && n > 0 && n < size)
         n += snprintf(buf + n, (size_t)(size - n), " --reversed-z");
     if (d->noise_per_frame && n > 0 && n < size)
-        n += snprintf(buf + n, (size_t)(size - n), " --noise-per-frame --frame %u", d->frame);
+        n += snprintf(buf + n, (size_t)(size - n), " --noise-per-frame");
+    if (d->frame && n > 0 && n < size)
+        n += snprintf(buf + n, (size_t)(size - n), " --frame %u", d->frame);
     if (d->accumulate > 0 && n > 0 && n < size)
         n += snprintf(buf + n, (size_t)(size - n), " --accumulate %.17g", d->accumulate);
     if (d->bias_depth != 0 && n > 0 && n < size)

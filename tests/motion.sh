@@ -72,6 +72,31 @@ PY
 expect_error "not a command this ssaoval re-runs" "$tmp/acc3.exr" "$bin" reproduce "$tmp/acc/frame-0003.exr" -o "$tmp/acc3.exr"
 expect_error "--accumulate: 1.5 is not in (0, 1]" "$tmp/w" "$bin" render "$room" --path "$tmp/pan.json" --accumulate 1.5 -o "$tmp/w"
 
+# A shader of one's own sees the frame and both frames' matrices: this one
+# writes u_frame / 10, plus 0.05 where the camera moved since the last
+# frame (on the first, the last frame's matrix is this frame's).
+cat > "$tmp/frame.frag" <<'GLSL'
+#version 450 core
+uniform int u_frame;
+uniform mat4 u_view_proj, u_prev_view_proj;
+in vec2 v_uv;
+layout(location = 0) out float o_ao;
+void main() { o_ao = 0.1 * float(u_frame) + (u_view_proj == u_prev_view_proj ? 0.0 : 0.05); }
+GLSL
+sed "s|shader=ao ao=yes inputs=DepthBuffer output=AORaw:r32f|shader=ao ao=yes inputs=DepthBuffer output=AORaw:r32f fragment=$tmp/frame.frag|" \
+  "$root/ssao/default.pipe" > "$tmp/frame.pipe"
+"$bin" render "$room" --path "$tmp/pan.json" --size 32x18 --pipe "$tmp/frame.pipe" -o "$tmp/uf" > /dev/null 2>&1 \
+  && python3 - "$tmp/uf" <<'PY' && ok || bad "u_frame and the matrices: $(oiiotool "$tmp/uf/frame-0002.exr" --ch ao --printstats 2>&1 | grep -i 'max')"
+import re, subprocess, sys
+for k, want in ((0, 0.0), (1, 0.15), (2, 0.25)):
+    out = subprocess.run(["oiiotool", f"{sys.argv[1]}/frame-{k:04d}.exr", "--ch", "ao", "--printstats"],
+                         capture_output=True, text=True).stdout
+    lo = float(re.search(r"Stats Min: ([-0-9.e]+)", out).group(1))
+    hi = float(re.search(r"Stats Max: ([-0-9.e]+)", out).group(1))
+    if abs(lo - want) > 1e-6 or abs(hi - want) > 1e-6:
+        sys.exit(1)
+PY
+
 # Joins: a folder without its index, another path, a path file's fields.
 mkdir -p "$tmp/half" && cp "$tmp/def/frame-0000.exr" "$tmp/half/"
 expect_error "no frames.json" "$tmp/x.json" "$bin" motion "$tmp/half" "$tmp/ref" --json "$tmp/x.json"
