@@ -14,7 +14,7 @@
 
 static const char help[] =
     "usage: ssaoval views SCENE [-n N] [--radius R] [--size WxH] [--yfov DEG] [--seed S]\n"
-    "                     [--json] [--sheet OUT.png]\n"
+    "                     [--json] [--sheet OUT.png] [--path OUT.json]\n"
     "Proposes N views (4) worth measuring AO in: eyes in free space inside the scene at a\n"
     "person's height (or around it, when it has no inside), looking where the ray-traced AO\n"
     "has structure, spread apart. Each is printed with its valid-pixel fraction and why it\n"
@@ -23,7 +23,10 @@ static const char help[] =
     "views. The rule: scenes/README.md, \"Views\".\n"
     "  --radius R   the AO radius the views are judged with (the scene's, else 1% of its size)\n"
     "  --size WxH   the size the valid fraction is measured at (224x126)\n"
-    "  --yfov DEG   the views' vertical field of view (60)\n";
+    "  --yfov DEG   the views' vertical field of view (60)\n"
+    "  --path OUT.json  a camera path walking through the views (render --path, reference --path):\n"
+    "               from the first, each time to the nearest one in sight, a second between views\n"
+    "               at 24 fps, linear\n";
 
 /* One contact sheet: the views' reference AO side by side, grey. */
 static int write_sheet(image **imgs, int n, int w, int h, const char *path, ao_error *err)
@@ -52,21 +55,56 @@ static int write_sheet(image **imgs, int n, int w, int h, const char *path, ao_e
     return rc;
 }
 
+/* The views as a camera path (scenes/README.md, "Camera paths"): the walk
+ * view_walk finds, a second between views at 24 fps. */
+static int write_walk(const scene *s, const view_finder_result *vr, const char *out, int quiet)
+{
+    ao_error err = {0};
+    int order[64];
+    int n = view_walk(s, vr, order, &err);
+    if (n < 0)
+        return cli_fail(&err);
+    cJSON *o = cJSON_CreateObject(), *keys = cJSON_AddArrayToObject(o, "keyframes");
+    for (int k = 0; k < n; k++) {
+        const found_view *v = &vr->views[order[k]];
+        cJSON *e = cJSON_CreateObject();
+        cJSON_AddNumberToObject(e, "t", k);
+        cJSON_AddItemToObject(e, "look_from", cJSON_CreateDoubleArray(v->from, 3));
+        cJSON_AddItemToObject(e, "look_at", cJSON_CreateDoubleArray(v->at, 3));
+        cJSON_AddNumberToObject(e, "yfov", v->yfov_deg);
+        cJSON_AddItemToArray(keys, e);
+    }
+    cJSON_AddNumberToObject(o, "frames", 24 * (n - 1) + 1);
+    cJSON_AddNumberToObject(o, "fps", 24);
+    cJSON_AddStringToObject(o, "interpolation", "linear");
+    int rc = jsonout_write(o, out, &err) == 0 ? CLI_OK : cli_fail(&err);
+    cJSON_Delete(o);
+    if (rc == CLI_OK && !quiet) {
+        printf("path     %s: a walk through %d of the %d views, a second apart (%d frames at 24 fps)", out, n,
+               vr->count, 24 * (n - 1) + 1);
+        if (n < vr->count)
+            printf("; the others are out of its sight (a surface between: a walk through doorways needs waypoints of your own)");
+        printf("\n");
+    }
+    return rc;
+}
+
 int cmd_views(int argc, char **argv)
 {
-    enum { OPT_N = CLI_OPT_FIRST_FREE, OPT_RADIUS, OPT_SEED, OPT_JSON, OPT_SHEET, OPT_HELP };
+    enum { OPT_N = CLI_OPT_FIRST_FREE, OPT_RADIUS, OPT_SEED, OPT_JSON, OPT_SHEET, OPT_PATH, OPT_HELP };
     static const struct option opts[] = {{"n", required_argument, 0, OPT_N},
                                          {"radius", required_argument, 0, OPT_RADIUS},
                                          {"seed", required_argument, 0, OPT_SEED},
                                          {"json", no_argument, 0, OPT_JSON},
                                          {"sheet", required_argument, 0, OPT_SHEET},
+                                         {"path", required_argument, 0, OPT_PATH},
                                          {"help", no_argument, 0, OPT_HELP},
                                          CLI_CAMERA_OPTIONS,
                                          {0, 0, 0, 0}};
     scene_camera_desc cd = {0};
     view_finder_desc vd = {.seed = 1};
     int json = 0, opt;
-    const char *sheet = NULL;
+    const char *sheet = NULL, *walk = NULL;
     ao_error err = {0};
     optind = 1;
     /* -n N as well as --n N */
@@ -93,6 +131,7 @@ int cmd_views(int argc, char **argv)
             break;
         case OPT_JSON: json = 1; break;
         case OPT_SHEET: sheet = optarg; break;
+        case OPT_PATH: walk = optarg; break;
         case OPT_HELP: fputs(help, stdout); return CLI_OK;
         case CLI_OPT_BAD: return cli_fail(&err);
         default:
@@ -104,7 +143,8 @@ int cmd_views(int argc, char **argv)
     }
     if (optind != argc - 1)
         return cli_usage_error("views", "expected one SCENE");
-    if (sheet && cli_check_outputs(NULL, sheet, NULL, &err) != 0)
+    if ((sheet && cli_check_outputs(NULL, sheet, NULL, &err) != 0) ||
+        (walk && (fs_check_ending(walk, ".json", "a path", &err) != 0 || fs_check_writable(walk, &err) != 0)))
         return cli_fail(&err);
     const char *path = argv[optind];
     vd.width = cd.width, vd.height = cd.height, vd.yfov_deg = cd.yfov_deg, vd.sheet = sheet != NULL;
@@ -168,6 +208,8 @@ int cmd_views(int argc, char **argv)
             printf("sheet    %s: the %d views' reference AO, left to right, top to bottom\n", sheet,
                    vr.count);
     }
+    if (walk && rc == CLI_OK)
+        rc = write_walk(s, &vr, walk, json);
     cJSON_Delete(views);
     view_finder_result_free(&vr);
     scene_destroy(s);

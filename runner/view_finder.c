@@ -408,3 +408,43 @@ void view_finder_result_free(view_finder_result *r)
         image_destroy(r->views[k].sheet), r->views[k].sheet = NULL;
     r->count = 0;
 }
+
+int view_walk(const scene *s, const view_finder_result *vr, int *order, ao_error *err)
+{
+    if (vr->count == 0)
+        return 0;
+    rtao_scene *rs = rtao_scene_create(s, 0, err);
+    if (!rs)
+        return -1;
+    unsigned char used[64] = {0};
+    int n = 0, at = 0;
+    order[n++] = 0, used[0] = 1;
+    for (;;) {
+        /* The nearest view not yet walked to whose eye this one sees: the
+         * straight line between the eyes meets no surface. */
+        int best = -1;
+        double best_d = INFINITY;
+        for (int k = 0; k < vr->count; k++) {
+            if (used[k])
+                continue;
+            double o[3], d[3], len = 0;
+            for (int a = 0; a < 3; a++) {
+                o[a] = vr->views[at].from[a] - s->origin[a];
+                d[a] = vr->views[k].from[a] - vr->views[at].from[a];
+                len += d[a] * d[a];
+            }
+            len = sqrt(len);
+            if (!(len > 0) || len >= best_d)
+                continue;
+            for (int a = 0; a < 3; a++)
+                d[a] /= len;
+            if (rtao_cast(rs, o, d, NULL) > len)
+                best = k, best_d = len;
+        }
+        if (best < 0)
+            break;
+        order[n++] = best, used[best] = 1, at = best;
+    }
+    rtao_scene_destroy(rs);
+    return n;
+}

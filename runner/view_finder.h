@@ -51,4 +51,10 @@ typedef struct view_finder_result {
 int view_find(const scene *s, const view_finder_desc *d, view_finder_result *out, ao_error *err);
 void view_finder_result_free(view_finder_result *r);
 
+/* A walk through the views: from the first, each time to the nearest view
+ * not yet walked to whose eye is in sight (the straight line between the
+ * eyes meets no surface, so the camera walks through no wall). Sets order
+ * (room for vr->count) and returns how many it reaches; -1 with err set. */
+int view_walk(const scene *s, const view_finder_result *vr, int *order, ao_error *err);
+
 #endif

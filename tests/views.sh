@@ -109,4 +109,11 @@ python3 "$root/tests/views/gen_level.py" "$tmp/one.gltf" 1 1 1 0
 "$bin" views "$tmp/one.gltf" -n 64 > "$tmp/one.out" 2> "$tmp/one.err"; rc=$?
 [ $rc = 0 ] && grep -qE "[0-9]+ of the 64 views asked for: of [0-9]+ candidates \(8 directions from each eye found inside\) [0-9]+ see surface" "$tmp/one.err" \
   && grep -q "ask for -n" "$tmp/one.err" && ok || bad "fewer views than asked: exit $rc: $(cat "$tmp/one.err")"
+# --path: a walk through the views, each in sight of the one before; a
+# path render --path takes.
+"$bin" views "$room" -n 4 --path "$tmp/walk.json" > "$tmp/walk.out" 2>&1 \
+  && grep -q "a walk through 4 of the 4 views" "$tmp/walk.out" \
+  && "$bin" render "$room" --path "$tmp/walk.json" --size 32x18 -o "$tmp/walk" > /dev/null 2>&1 \
+  && [ "$(python3 -c "import json; print(json.load(open('$tmp/walk/frames.json'))['frames'])")" = 73 ] && ok \
+  || bad "views --path: $(cat "$tmp/walk.out")"
 finish
