@@ -17,7 +17,7 @@
 #include "metric_motion.h"
 
 static const char help[] =
-    "usage: ssaoval motion TEST_DIR REF_DIR [--json OUT.json]\n"
+    "usage: ssaoval motion TEST_DIR REF_DIR [--json OUT.json] [--gif OUT.gif]\n"
     "Judges AO along a camera path: TEST_DIR from `render --path` (or any renderer's frames\n"
     "named frame-NNNN.exr beside a frames.json of the same path), REF_DIR from `reference\n"
     "--path` with the same path file and size. Per frame: the error against the reference.\n"
@@ -26,7 +26,9 @@ static const char help[] =
     "depth, into the frame before; disocclusions and silhouettes left out), corrected for\n"
     "the reference's noise. Between frames half the path apart: the view consistency, the\n"
     "same. The truth's own change beyond its noise is printed too: it should be near 0.\n"
-    "JSON keys: metrics/README.md (\"In motion\").\n";
+    "JSON keys: metrics/README.md (\"In motion\").\n"
+    "  --gif OUT.gif   the frames, playing: the test's AO, the reference's and the error (test -\n"
+    "                  ref: blue too dark, red too bright, full at 0.25), side by side\n";
 
 /* A folder of frames: its index (frames.json, which its command writes
  * last) and the frame count. */
@@ -206,6 +208,36 @@ static int changes(const frames_dir *td, const frames_dir *rd, int step, const c
     return 0;
 }
 
+/* One frame of the GIF: the test's AO, the reference's (grey) and the
+ * error (blue too dark through white to red too bright, full at 0.25),
+ * side by side; background dark grey. */
+static unsigned char *gif_frame(const frame_pair *p)
+{
+    int w = p->t->width, h = p->t->height;
+    unsigned char *rgb = malloc((size_t)w * 3 * h * 3);
+    if (!rgb)
+        return NULL;
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            size_t i = (size_t)y * w + x;
+            int surf = !p->f.mask || p->f.mask[i] > 0.5f;
+            float t = p->f.test[i], r = p->f.ref[i], e = (t - r) / 0.25f;
+            e = e < -1 ? -1 : e > 1 ? 1 : e;
+            unsigned char px[3][3];
+            for (int c = 0; c < 3; c++) {
+                px[0][c] = (unsigned char)(255 * fminf(1, fmaxf(0, t)) + 0.5f);
+                px[1][c] = (unsigned char)(255 * fminf(1, fmaxf(0, r)) + 0.5f);
+            }
+            px[2][0] = (unsigned char)(255 * (e < 0 ? 1 + e : 1) + 0.5f);
+            px[2][1] = (unsigned char)(255 * (1 - fabsf(e)) + 0.5f);
+            px[2][2] = (unsigned char)(255 * (e > 0 ? 1 - e : 1) + 0.5f);
+            for (int k = 0; k < 3; k++)
+                for (int c = 0; c < 3; c++)
+                    rgb[((size_t)y * 3 * w + (size_t)k * w + x) * 3 + c] = surf ? px[k][c] : 48;
+        }
+    return rgb;
+}
+
 static int cmp_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -214,14 +246,15 @@ static int cmp_double(const void *a, const void *b)
 
 int cmd_motion(int argc, char **argv)
 {
-    static const struct option opts[] = {{"json", required_argument, 0, 'j'}, {"help", no_argument, 0, 'h'},
-                                         {0, 0, 0, 0}};
-    const char *json = NULL;
+    static const struct option opts[] = {{"json", required_argument, 0, 'j'}, {"gif", required_argument, 0, 'g'},
+                                         {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
+    const char *json = NULL, *gif = NULL;
     int opt;
     optind = 1;
     while ((opt = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
         switch (opt) {
         case 'j': json = optarg; break;
+        case 'g': gif = optarg; break;
         case 'h': fputs(help, stdout); return CLI_OK;
         default: return cli_usage_error("motion", "unknown flag");
         }
@@ -229,12 +262,14 @@ int cmd_motion(int argc, char **argv)
     if (optind != argc - 2)
         return cli_usage_error("motion", "expected TEST_DIR and REF_DIR");
     ao_error err = {0};
-    if (json && fs_check_writable(json, &err) != 0)
+    if ((json && fs_check_writable(json, &err) != 0) ||
+        (gif && (fs_check_ending(gif, ".gif", "GIF", &err) != 0 || fs_check_writable(gif, &err) != 0)))
         return cli_fail(&err);
     frames_dir td = {.dir = argv[optind]}, rd = {.dir = argv[optind + 1]};
     int rc = CLI_OK;
     cJSON *o = NULL;
     double *times = NULL;
+    unsigned char **gframes = NULL;
     if (read_index(&td, &err) != 0 || read_index(&rd, &err) != 0 || same_run(&td, &rd, &err) != 0)
         goto fail;
     o = cJSON_CreateObject();
@@ -245,7 +280,9 @@ int cmd_motion(int argc, char **argv)
     /* Each frame's error, as compare measures it. */
     cJSON *per = cJSON_AddArrayToObject(o, "per_frame");
     double sum = 0, worst = -1;
+    int gw = 0, gh = 0;
     times = calloc((size_t)td.frames, sizeof *times);
+    gframes = gif ? calloc((size_t)td.frames, sizeof *gframes) : NULL;
     int timed = 0;
     if (!times) {
         ao_error_set(&err, AO_ERR_INTERNAL, "out of memory");
@@ -261,6 +298,12 @@ int cmd_motion(int argc, char **argv)
         int bad = metric_compare(&in, NULL, &m, &err);
         const char *fs = image_get_meta(p.t, META_TIMING_FRAME_SECONDS);
         double secs = fs ? atof(fs) : NAN;
+        if (gframes && !(gframes[k] = gif_frame(&p))) {
+            pair_free(&p);
+            ao_error_set(&err, AO_ERR_INTERNAL, "out of memory");
+            goto fail;
+        }
+        gw = p.t->width, gh = p.t->height;
         pair_free(&p);
         if (bad)
             goto fail;
@@ -310,12 +353,19 @@ int cmd_motion(int argc, char **argv)
     printf("consistency %s (frames %d apart; the truth's excess %s; %s ruled out)\n",
            cli_number(b[0], 32, "%.5f", consistency), half, cli_number(b[1], 32, "%.5f", cex),
            cli_number(b[2], 32, "%.1f%%", 100 * crej));
+    /* Both outputs, or neither: the GIF's frames are made before either is
+     * written, and the JSON last. */
+    if (gframes && image_write_gif((const unsigned char *const *)gframes, td.frames, 3 * gw, gh, 12, gif, &err) != 0)
+        goto fail;
     if (json && jsonout_write(o, json, &err) != 0)
         goto fail;
     goto done;
 fail:
     rc = cli_fail(&err);
 done:
+    for (int k = 0; gframes && k < td.frames; k++)
+        free(gframes[k]);
+    free(gframes);
     free(times);
     cJSON_Delete(o);
     cJSON_Delete(td.index);

@@ -78,6 +78,10 @@ int image_write_png_rgb8(const unsigned char *rgb, int width, int height,
                          const char *path, ao_error *err);
 /* PNG from interleaved 8-bit pixels of 1 to 4 channels (grey, grey+alpha,
  * RGB, RGBA). */
+/* An animated GIF (atomically) of count frames of 8-bit RGB, looping, at
+ * fps frames a second. */
+int image_write_gif(const unsigned char *const *frames, int count, int width, int height, int fps,
+                    const char *path, ao_error *err);
 int image_write_png8(const unsigned char *px, int width, int height, int channels,
                      const char *path, ao_error *err);
 

@@ -49,6 +49,36 @@ extern "C" int image_write_png8(const unsigned char *rgb, int width, int height,
     return fs_write_atomic(path, mem.buffer().data(), mem.buffer().size(), err);
 }
 
+extern "C" int image_write_gif(const unsigned char *const *frames, int count, int width, int height, int fps,
+                               const char *path, ao_error *err)
+{
+    if (fs_check_ending(path, ".gif", "GIF", err) != 0 || fs_check_writable(path, err) != 0)
+        return -1;
+    auto out = ImageOutput::create("gif");
+    if (!out || !out->supports("multiimage") || !out->supports("ioproxy")) {
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: OpenImageIO has no animated GIF writer", path);
+        return -1;
+    }
+    // Encoded in memory, then written atomically, as the PNGs are.
+    Filesystem::IOVecOutput mem;
+    ImageSpec spec(width, height, 3, TypeDesc::UINT8);
+    spec.attribute("FramesPerSecond", TypeRational, std::vector<int>{fps, 1}.data());
+    spec.attribute("oiio:Movie", 1);
+    spec.attribute("oiio:LoopCount", 0);
+    std::vector<ImageSpec> specs(count > 0 ? count : 1, spec);
+    bool ok = count > 0 && out->set_ioproxy(&mem) && out->open("frames.gif", count, specs.data());
+    for (int k = 0; ok && k < count; k++)
+        ok = (k == 0 || out->open("frames.gif", spec, ImageOutput::AppendSubimage)) &&
+             out->write_image(TypeDesc::UINT8, frames[k]);
+    ok = ok && out->close();
+    if (!ok) {
+        std::string msg = out->geterror();
+        ao_error_set(err, AO_ERR_INTERNAL, "%s: cannot encode GIF: %s", path, msg.c_str());
+        return -1;
+    }
+    return fs_write_atomic(path, mem.buffer().data(), mem.buffer().size(), err);
+}
+
 static int is_exr(const char *path)
 {
     unsigned char magic[4] = {0, 0, 0, 0};

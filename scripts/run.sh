@@ -5,7 +5,8 @@
 # real scenes of scenes/real/) and
 # writes its report, then judges a camera path through the room in motion.
 # Output in out/ (or $1): index.html (open it in a browser, offline),
-# results.csv, results.json, points/, report/, motion/ (frames, flicker).
+# results.csv, results.json, points/, report/, motion/ (frames, flicker,
+# and each setting's frames playing beside the reference's: motion/*.gif).
 # References are cached in out/cache by content hash: a rerun re-renders
 # every SSAO setting but no reference.
 set -euo pipefail
@@ -25,6 +26,6 @@ build/ssaoval render "$room" --path "$walk" --size 224x126 -o "$m/default" 2> /d
 build/ssaoval render "$room" --path "$walk" --size 224x126 --noise-per-frame --accumulate 0.2 -o "$m/accumulate" 2> /dev/null
 for s in default accumulate; do
   echo "motion: $s"
-  build/ssaoval motion "$m/$s" "$m/reference" --json "$m/$s.json"
+  build/ssaoval motion "$m/$s" "$m/reference" --json "$m/$s.json" --gif "$m/$s.gif"
 done
 echo "open $out/index.html"

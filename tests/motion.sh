@@ -49,6 +49,12 @@ ok &= all(0 < e["rmse"] < 1 for e in d["per_frame"]) and d["error"]["worst_rmse"
 sys.exit(0 if ok else 1)
 PY
 grep -q "^flicker  " "$tmp/def.out" && ok || bad "motion prints no flicker: $(cat "$tmp/def.out")"
+# --gif: the frames playing, SSAO, reference and error side by side.
+"$bin" motion "$tmp/def" "$tmp/ref" --gif "$tmp/def.gif" > /dev/null \
+  && oiiotool --info "$tmp/def.gif" 2>/dev/null | grep -qE "288 x +54" \
+  && [ "$(oiiotool --info -v "$tmp/def.gif" 2>/dev/null | grep -c '6 subimages')" = 1 ] && ok \
+  || bad "--gif: $(oiiotool --info -v "$tmp/def.gif" 2>&1 | head -3)"
+expect_error "GIF" "$tmp/x.png" "$bin" motion "$tmp/def" "$tmp/ref" --gif "$tmp/x.png"
 # A frame reproduces alone (its camera and its tile are in its record).
 "$bin" render "$room" --path "$tmp/pan.json" --size 96x54 --noise-per-frame -o "$tmp/npf" > /dev/null 2>&1 \
   && "$bin" reproduce "$tmp/npf/frame-0004.exr" -o "$tmp/again.exr" > /dev/null 2>&1 && ok \
