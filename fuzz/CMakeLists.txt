@@ -1,5 +1,5 @@
-# Fuzz targets for the readers of outside input: glTF, .pipe, sweep and gate
-# files. With SSAOVAL_FUZZ=ON (clang; scripts/fuzz.sh) they are libFuzzer
+# Fuzz targets for the readers of outside input: glTF, .pipe, sweep, gate
+# and results files, and camera paths. With SSAOVAL_FUZZ=ON (clang; scripts/fuzz.sh) they are libFuzzer
 # binaries fuzz_NAME; otherwise replay binaries fuzz_NAME_replay that the
 # test suite runs over tests/fuzz/NAME/ (the seeds and every crash found).
 set(FUZZ_LIBS_gltf ssaoval_scenes)
@@ -8,7 +8,8 @@ set(FUZZ_LIBS_sweep ssaoval_reports)
 set(FUZZ_LIBS_gate ssaoval_reports)
 set(FUZZ_LIBS_results ssaoval_reports)
 set(FUZZ_LIBS_escape ssaoval_core)
-foreach(t gltf pipe sweep gate results escape)
+set(FUZZ_LIBS_path ssaoval_scenes)
+foreach(t gltf pipe sweep gate results escape path)
   if(SSAOVAL_FUZZ)
     set(exe fuzz_${t})
     add_executable(${exe} fuzz_${t}.c fuzz_util.c)

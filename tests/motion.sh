@@ -46,6 +46,11 @@ f, c = d["flicker"], d["consistency"]
 ok = d["frames"] == 6 and len(d["per_frame"]) == 6 and len(f["pairs"]) == 5 and len(c["pairs"]) == 3
 ok &= all(p["pixels"] > 1000 for p in f["pairs"]) and f["value"] > 0 and f["truth_excess"] < f["value"]
 ok &= all(0 < e["rmse"] < 1 for e in d["per_frame"]) and d["error"]["worst_rmse"] >= d["error"]["mean_rmse"]
+# The truth is view-independent within its error bars: a point's reference
+# AO in two frames differs by more than 3 standard errors (plus 1/512) at
+# about as many points as noise alone makes (0.27%; 0.3% measured), 1% at
+# most with the room's creases at 96x54.
+ok &= f["truth_rejected"] <= 0.01 and c["truth_rejected"] <= 0.01
 sys.exit(0 if ok else 1)
 PY
 grep -q "^flicker  " "$tmp/def.out" && ok || bad "motion prints no flicker: $(cat "$tmp/def.out")"
