@@ -55,6 +55,14 @@ static int write_sheet(image **imgs, int n, int w, int h, const char *path, ao_e
     return rc;
 }
 
+/* A view's pose as a sweep view and a path's keyframe write it. */
+static void add_pose(cJSON *o, const found_view *v)
+{
+    cJSON_AddItemToObject(o, "look_from", cJSON_CreateDoubleArray(v->from, 3));
+    cJSON_AddItemToObject(o, "look_at", cJSON_CreateDoubleArray(v->at, 3));
+    cJSON_AddNumberToObject(o, "yfov", v->yfov_deg);
+}
+
 /* The views as a camera path (scenes/README.md, "Camera paths"): the walk
  * view_walk finds, a second between views at 24 fps. */
 static int write_walk(const scene *s, const view_finder_result *vr, const char *out, int quiet)
@@ -66,12 +74,9 @@ static int write_walk(const scene *s, const view_finder_result *vr, const char *
         return cli_fail(&err);
     cJSON *o = cJSON_CreateObject(), *keys = cJSON_AddArrayToObject(o, "keyframes");
     for (int k = 0; k < n; k++) {
-        const found_view *v = &vr->views[order[k]];
         cJSON *e = cJSON_CreateObject();
         cJSON_AddNumberToObject(e, "t", k);
-        cJSON_AddItemToObject(e, "look_from", cJSON_CreateDoubleArray(v->from, 3));
-        cJSON_AddItemToObject(e, "look_at", cJSON_CreateDoubleArray(v->at, 3));
-        cJSON_AddNumberToObject(e, "yfov", v->yfov_deg);
+        add_pose(e, &vr->views[order[k]]);
         cJSON_AddItemToArray(keys, e);
     }
     cJSON_AddNumberToObject(o, "frames", 24 * (n - 1) + 1);
@@ -187,9 +192,7 @@ int cmd_views(int argc, char **argv)
         }
         cJSON *o = cJSON_CreateObject();
         cJSON_AddStringToObject(o, "name", name);
-        cJSON_AddItemToObject(o, "look_from", cJSON_CreateDoubleArray(v->from, 3));
-        cJSON_AddItemToObject(o, "look_at", cJSON_CreateDoubleArray(v->at, 3));
-        cJSON_AddNumberToObject(o, "yfov", v->yfov_deg);
+        add_pose(o, v);
         cJSON_AddItemToArray(views, o);
     }
     if (json) {

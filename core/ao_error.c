@@ -4,6 +4,15 @@
 #include <stdio.h>
 #include <string.h>
 
+/* Messages are one line: a library's message, or a name from a file, with
+ * a newline is folded. */
+static void fold(char *msg)
+{
+    for (char *p = msg; *p; p++)
+        if (*p == '\n' || *p == '\r')
+            *p = ' ';
+}
+
 void ao_error_set(ao_error *err, int code, const char *fmt, ...)
 {
     if (!err || err->code != AO_OK)
@@ -13,10 +22,7 @@ void ao_error_set(ao_error *err, int code, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(err->msg, sizeof err->msg, fmt, ap);
     va_end(ap);
-    /* Messages are one line: a library message with a newline is folded. */
-    for (char *p = err->msg; *p; p++)
-        if (*p == '\n' || *p == '\r')
-            *p = ' ';
+    fold(err->msg);
 }
 
 void ao_error_add(ao_error *err, int code, const char *fmt, ...)
@@ -34,6 +40,7 @@ void ao_error_add(ao_error *err, int code, const char *fmt, ...)
     }
     size_t len = strlen(err->msg);
     snprintf(err->msg + len, sizeof err->msg - len, "; %s", buf);
+    fold(err->msg); /* the second problem's names too (a key with a newline) */
 }
 
 void ao_error_prefix(ao_error *err, const char *fmt, ...)
@@ -47,4 +54,5 @@ void ao_error_prefix(ao_error *err, const char *fmt, ...)
     va_end(ap);
     memcpy(old, err->msg, sizeof old);
     snprintf(err->msg, sizeof err->msg, "%s%s", prefix, old);
+    fold(err->msg);
 }

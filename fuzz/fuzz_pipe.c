@@ -7,11 +7,9 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    char *text = malloc(size + 1);
+    char *text = fuzz_text(data, size);
     if (!text)
         return 0;
-    memcpy(text, data, size);
-    text[size] = '\0';
     ssao_pipe p;
     ao_error err = {0};
     if (ssao_pipe_parse(text, "fuzz.pipe", &p, &err) == 0) {

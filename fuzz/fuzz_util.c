@@ -39,3 +39,13 @@ const char *fuzz_write_input(const uint8_t *data, size_t size, const char *name)
     }
     return path;
 }
+
+char *fuzz_text(const uint8_t *data, size_t size)
+{
+    char *text = malloc(size + 1);
+    if (text) {
+        memcpy(text, data, size);
+        text[size] = '\0';
+    }
+    return text;
+}

@@ -18,4 +18,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
  * returns the path. */
 const char *fuzz_write_input(const uint8_t *data, size_t size, const char *name);
 
+/* The input as a NUL-terminated string (the caller frees it); NULL when
+ * out of memory. */
+char *fuzz_text(const uint8_t *data, size_t size);
+
 #endif
