@@ -18,7 +18,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     ao_error err = {0};
     if (o && camera_path_read(o, "fuzz.json", "path", &p, &err) == 0) {
         /* Every frame's pose is finite, its size the one asked for. */
-        for (int k = 0; k < p.frames; k++) {
+        for (int k = 0; !p.gltf && k < p.frames; k++) {
             scene_camera_desc d;
             camera_path_frame(&p, k, 64, 36, &d);
             for (int a = 0; a < 3; a++)

@@ -30,7 +30,7 @@ static int read_vec(const cJSON *o, const char *key, int required, const char *f
 int camera_path_read(const cJSON *o, const char *file, const char *where, camera_path *out, ao_error *err)
 {
     memset(out, 0, sizeof *out);
-    static const char *const keys[] = {"keyframes", "frames", "fps", "interpolation", NULL};
+    static const char *const keys[] = {"keyframes", "frames", "fps", "interpolation", "camera", "animation", NULL};
     static const char *const key_keys[] = {"t", "look_from", "look_at", "up", "yfov", NULL};
     if (!cJSON_IsObject(o)) {
         ao_error_add(err, AO_ERR_INPUT, "%s: %s: expected a path {\"keyframes\", \"frames\", \"fps\"}", file,
@@ -63,7 +63,35 @@ int camera_path_read(const cJSON *o, const char *file, const char *where, camera
             ao_error_add(err, AO_ERR_INPUT, "%s: %s.interpolation: expected \"linear\" or \"catmull-rom\"", file,
                          where), ok = 0;
     }
+    const cJSON *cam = cJSON_GetObjectItemCaseSensitive(o, "camera"),
+                *anim = cJSON_GetObjectItemCaseSensitive(o, "animation");
     const cJSON *ks = cJSON_GetObjectItemCaseSensitive(o, "keyframes");
+    if (cam || anim) {
+        /* A glTF camera's animation: the scene says where it goes. */
+        if (ks || in) {
+            ao_error_add(err, AO_ERR_INPUT, "%s: %s: give keyframes, or a glTF camera and its animation, "
+                         "not both", file, where);
+            return -1;
+        }
+        out->gltf = 1, out->gltf_camera = -1;
+        if (cJSON_IsString(cam) && cam->valuestring[0] && strlen(cam->valuestring) < sizeof out->gltf_camera_name) {
+            snprintf(out->gltf_camera_name, sizeof out->gltf_camera_name, "%s", cam->valuestring);
+        } else {
+            snprintf(w, sizeof w, "%s.camera", where);
+            if (!cam)
+                ao_error_add(err, AO_ERR_INPUT, "%s: %s: an animation needs \"camera\" (an index or a name)", file,
+                             where), ok = 0;
+            else if ((ok &= jsonout_get_number(cam, 0, 1e6, 1, file, w, &v, err)))
+                out->gltf_camera = (int)v;
+        }
+        snprintf(w, sizeof w, "%s.animation", where);
+        if (!anim)
+            ao_error_add(err, AO_ERR_INPUT, "%s: %s: a camera path from the file needs \"animation\"", file,
+                         where), ok = 0;
+        else if ((ok &= jsonout_get_number(anim, 0, 1e6, 1, file, w, &v, err)))
+            out->gltf_animation = (int)v;
+        return ok ? 0 : -1;
+    }
     int n = cJSON_IsArray(ks) ? cJSON_GetArraySize(ks) : 0;
     if (n < 1 || n > CAMERA_PATH_MAX_KEYS) {
         ao_error_add(err, AO_ERR_INPUT, "%s: %s.keyframes: expected a list of 1 to %d keyframes", file, where,
@@ -109,11 +137,19 @@ static double catmull_rom(double p0, double p1, double p2, double p3, double s)
     return 0.5 * (2 * p1 + (p2 - p0) * s + (2 * p0 - 5 * p1 + 4 * p2 - p3) * s2 + (3 * p1 - p0 - 3 * p2 + p3) * s3);
 }
 
+double camera_path_time(const camera_path *p, int k)
+{
+    return (p->gltf ? 0 : p->keys[0].t) + k / p->fps;
+}
+
 void camera_path_frame(const camera_path *p, int k, int w, int h, scene_camera_desc *out)
 {
     memset(out, 0, sizeof *out);
-    out->has_look = 1, out->width = w, out->height = h;
-    double t = p->keys[0].t + k / p->fps;
+    out->width = w, out->height = h;
+    if (p->gltf) /* the scene's animation gives the pose (scene_load_desc.anim_*) */
+        return;
+    out->has_look = 1;
+    double t = camera_path_time(p, k);
     int n = p->key_count, i = 0;
     while (i + 1 < n && p->keys[i + 1].t <= t)
         i++;

@@ -25,20 +25,32 @@ typedef struct camera_key {
 
 typedef struct camera_path {
     camera_key keys[CAMERA_PATH_MAX_KEYS];
-    int key_count;
+    int key_count;               /* 0 for a glTF camera's animation: */
+    /* {"camera": INDEX|"NAME", "animation": A}: the scene's camera (its
+     * index among the scene's cameras, or its name) as animation A moves
+     * it, sampled at each frame's time (scene_load_desc.anim_*). */
+    int gltf;
+    int gltf_camera;             /* -1: by name */
+    char gltf_camera_name[64];
+    int gltf_animation;
     int frames;                        /* frame k is at time keys[0].t + k / fps */
     double fps;
     camera_path_interp interp;
 } camera_path;
 
 /* Reads {"keyframes": [{"t", "look_from", "look_at", "up", "yfov"}, ...],
- * "frames": N, "fps": F, "interpolation": "linear"|"catmull-rom"}: every
+ * "frames": N, "fps": F, "interpolation": "linear"|"catmull-rom"}, or
+ * {"camera": INDEX|"NAME", "animation": A, "frames": N, "fps": F}: every
  * problem at once (ao_error_add), "FILE: WHERE.KEY: ...". Returns 0 when it
  * is a path. */
 int camera_path_read(const cJSON *o, const char *file, const char *where, camera_path *out, ao_error *err);
 
-/* Frame k's pose (k in [0, frames)): a camera desc of size w x h for
- * scene_make_camera. Past the last keyframe the path holds still. */
+/* Frame k's time, seconds: keys[0].t (0 for a glTF animation) + k / fps. */
+double camera_path_time(const camera_path *p, int k);
+
+/* Frame k's pose (k in [0, frames)) of a keyframed path: a camera desc of
+ * size w x h for scene_make_camera. Past the last keyframe the path holds
+ * still. */
 void camera_path_frame(const camera_path *p, int k, int w, int h, scene_camera_desc *out);
 
 #endif

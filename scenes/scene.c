@@ -19,6 +19,7 @@ void scene_destroy(scene *s)
     free(s->indices);
     free(s->entities);
     free(s->cameras);
+    free(s->camera_poses);
     free(s->uvs);
     free(s->triangle_mask);
     for (uint32_t i = 0; i < s->mask_count; i++)

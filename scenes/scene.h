@@ -101,6 +101,11 @@ typedef struct scene {
                                   * is within half a step of what was encoded */
     uint64_t content_hash;       /* FNV-1a 64 of the file and every external buffer and
                                   * image it names: what outputs record and caches key on */
+    /* With scene_load_desc.anim_count: per camera, per time, the world
+     * eye, forward and up (9 doubles; world coordinates, not relative to
+     * origin), camera-major; NULL otherwise. */
+    double *camera_poses;
+    int camera_pose_count;       /* the times per camera */
 } scene;
 
 /* What to load beyond positions and indices (zero = the minimum). */
@@ -113,6 +118,13 @@ typedef struct scene_load_desc {
      * recorded scene hash must not depend on files no one sent). Also
      * on when SSAOVAL_ALLOW_OUTSIDE_FILES=1 (ssaoval --allow-outside-files). */
     int allow_outside;
+    /* A camera animation to sample (anim_count > 0): animation `animation`
+     * of the file at anim_count times (seconds), every camera's world pose
+     * at each into scene.camera_poses (the node hierarchy included; LINEAR,
+     * STEP and CUBICSPLINE as glTF 2.0 defines them, rotations by slerp). */
+    int animation;
+    const double *anim_times;
+    int anim_count;
 } scene_load_desc;
 
 /* An alpha mask's texture is decoded whole, as RGBA: at most this many

@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <array>
 #include <vector>
 
 #include <fcntl.h>
@@ -48,6 +49,16 @@ struct Loader {
     std::vector<scene_entity> entities;
     std::vector<scene_camera> cameras; // eye in world space until the origin is known
     std::vector<char> on_stack;
+    std::vector<int> chain;          // the nodes from the root to the one visited
+    // The animation asked for (desc.anim_count): per node, its animated
+    // translation, rotation and scale (channel index into tracks, -1 none).
+    struct Track {
+        std::vector<double> t, v;    // key times; values (3 per key for CUBICSPLINE: in, value, out)
+        int ncomp = 0, interp = 0;   // 0 LINEAR, 1 STEP, 2 CUBICSPLINE
+    };
+    std::vector<Track> tracks;
+    std::vector<std::array<int, 3>> node_tracks;
+    std::vector<double> camera_poses; // per camera, per time: eye, forward, up
     uint32_t degenerate = 0, skipped = 0, skipped_cameras = 0;
     double draco_step = 0;
     bool failed = false;
@@ -87,20 +98,21 @@ void mat_identity(double m[16])
         m[i] = (i % 5 == 0) ? 1.0 : 0.0;
 }
 
-void node_local(const tinygltf::Node &n, double m[16])
+// A node's rest translation, rotation (x, y, z, w) and scale.
+void node_trs(const tinygltf::Node &n, double t[3], double q[4], double s[3])
 {
-    if (n.matrix.size() == 16) {
-        for (int i = 0; i < 16; i++)
-            m[i] = n.matrix[i];
-        return;
-    }
-    double t[3] = {0, 0, 0}, s[3] = {1, 1, 1}, q[4] = {0, 0, 0, 1};
+    t[0] = t[1] = t[2] = 0, s[0] = s[1] = s[2] = 1, q[0] = q[1] = q[2] = 0, q[3] = 1;
     for (size_t i = 0; i < 3 && i < n.translation.size(); i++)
         t[i] = n.translation[i];
     for (size_t i = 0; i < 3 && i < n.scale.size(); i++)
         s[i] = n.scale[i];
     for (size_t i = 0; i < 4 && i < n.rotation.size(); i++)
         q[i] = n.rotation[i];
+}
+
+// T * R * S, column-major.
+void trs_matrix(const double t[3], const double q[4], const double s[3], double m[16])
+{
     double x = q[0], y = q[1], z = q[2], w = q[3];
     double r[9] = {1 - 2 * (y * y + z * z), 2 * (x * y + z * w),     2 * (x * z - y * w),
                    2 * (x * y - z * w),     1 - 2 * (x * x + z * z), 2 * (y * z + x * w),
@@ -110,6 +122,18 @@ void node_local(const tinygltf::Node &n, double m[16])
             m[c * 4 + row] = r[c * 3 + row] * s[c];
     m[3] = m[7] = m[11] = 0;
     m[12] = t[0], m[13] = t[1], m[14] = t[2], m[15] = 1;
+}
+
+void node_local(const tinygltf::Node &n, double m[16])
+{
+    if (n.matrix.size() == 16) {
+        for (int i = 0; i < 16; i++)
+            m[i] = n.matrix[i];
+        return;
+    }
+    double t[3], q[4], s[3];
+    node_trs(n, t, q, s);
+    trs_matrix(t, q, s, m);
 }
 
 // A checked view of an accessor's elements; `where` names it in errors.
@@ -212,6 +236,171 @@ bool read_vec3(Loader &L, int acc, const std::string &where, std::vector<double>
         }
     }
     return true;
+}
+
+// An accessor of FLOAT with ncomp components per element, finite.
+bool read_floats(Loader &L, int acc, int ncomp, const std::string &where, std::vector<double> &out)
+{
+    View v;
+    if (!accessor_view(L, acc, where, v))
+        return false;
+    if (v.ncomp != ncomp || v.component != TINYGLTF_COMPONENT_TYPE_FLOAT) {
+        L.fail("%s: must be %s of FLOAT", where.c_str(), ncomp == 1 ? "SCALAR" : ncomp == 3 ? "VEC3" : "VEC4");
+        return false;
+    }
+    out.resize(v.count * ncomp);
+    for (size_t i = 0; i < v.count; i++)
+        for (int k = 0; k < ncomp; k++) {
+            float f;
+            std::memcpy(&f, v.data + i * v.stride + k * sizeof f, sizeof f);
+            if (!std::isfinite(f)) {
+                L.fail("%s: element %zu is not finite", where.c_str(), i);
+                return false;
+            }
+            out[i * ncomp + k] = f;
+        }
+    return true;
+}
+
+// Animation desc.animation's channels of translation, rotation and scale,
+// checked (weights, which move no camera, are skipped).
+void read_animation(Loader &L)
+{
+    const tinygltf::Model &m = L.model;
+    int a = L.desc.animation;
+    if (a < 0 || (size_t)a >= m.animations.size()) {
+        L.fail("animations: animation %d does not exist (the file has %zu)", a, m.animations.size());
+        return;
+    }
+    L.node_tracks.assign(m.nodes.size(), {-1, -1, -1});
+    const tinygltf::Animation &an = m.animations[a];
+    for (size_t c = 0; c < an.channels.size() && !L.failed; c++) {
+        const tinygltf::AnimationChannel &ch = an.channels[c];
+        std::string w = "animations[" + std::to_string(a) + "].channels[" + std::to_string(c) + "]";
+        static const char *const paths[3] = {"translation", "rotation", "scale"};
+        int path = -1;
+        for (int k = 0; k < 3; k++)
+            if (ch.target_path == paths[k])
+                path = k;
+        if (path < 0)
+            continue;
+        if (ch.target_node < 0 || (size_t)ch.target_node >= m.nodes.size()) {
+            L.fail("%s.target.node: node %d does not exist", w.c_str(), ch.target_node);
+            return;
+        }
+        if (m.nodes[ch.target_node].matrix.size() == 16) {
+            L.fail("%s.target.node: node %d has a matrix, which glTF does not animate", w.c_str(), ch.target_node);
+            return;
+        }
+        if (ch.sampler < 0 || (size_t)ch.sampler >= an.samplers.size()) {
+            L.fail("%s.sampler: sampler %d does not exist", w.c_str(), ch.sampler);
+            return;
+        }
+        const tinygltf::AnimationSampler &sm = an.samplers[ch.sampler];
+        std::string sw = "animations[" + std::to_string(a) + "].samplers[" + std::to_string(ch.sampler) + "]";
+        Loader::Track tr;
+        tr.ncomp = path == 1 ? 4 : 3;
+        tr.interp = sm.interpolation == "STEP" ? 1 : sm.interpolation == "CUBICSPLINE" ? 2 : 0;
+        if (!sm.interpolation.empty() && sm.interpolation != "LINEAR" && tr.interp == 0) {
+            L.fail("%s.interpolation: '%s' is not LINEAR, STEP or CUBICSPLINE", sw.c_str(), sm.interpolation.c_str());
+            return;
+        }
+        if (!read_floats(L, sm.input, 1, sw + ".input", tr.t) ||
+            !read_floats(L, sm.output, tr.ncomp, sw + ".output", tr.v))
+            return;
+        size_t per = tr.interp == 2 ? 3 : 1;
+        if (tr.t.empty() || tr.v.size() != tr.t.size() * per * tr.ncomp) {
+            L.fail("%s: %zu key times and %zu values (%s wants %zu a key)", sw.c_str(), tr.t.size(),
+                   tr.v.size() / tr.ncomp, tr.interp == 2 ? "CUBICSPLINE" : "it", per);
+            return;
+        }
+        for (size_t i = 1; i < tr.t.size(); i++)
+            if (!(tr.t[i] > tr.t[i - 1])) {
+                L.fail("%s.input: key %zu at %g, not after %g", sw.c_str(), i, tr.t[i], tr.t[i - 1]);
+                return;
+            }
+        L.node_tracks[ch.target_node][path] = (int)L.tracks.size();
+        L.tracks.push_back(tr);
+    }
+}
+
+// A track's value at time t (before the first key its first value, after
+// the last its last), as glTF 2.0 defines its interpolations; rotations are
+// slerped (LINEAR) and normalised.
+void sample_track(const Loader::Track &k, double t, double *out)
+{
+    int c = k.ncomp, cubic = k.interp == 2;
+    size_t n = k.t.size();
+    auto value = [&](size_t i, int part) { return &k.v[((cubic ? 3 * i + part : i)) * c]; };
+    size_t i = 0;
+    while (i + 1 < n && k.t[i + 1] <= t)
+        i++;
+    if (t <= k.t[0] || i + 1 >= n || k.interp == 1) {
+        const double *v = value(t <= k.t[0] ? 0 : i, 1);
+        for (int j = 0; j < c; j++)
+            out[j] = v[j];
+        return;
+    }
+    double dt = k.t[i + 1] - k.t[i], s = (t - k.t[i]) / dt;
+    const double *a = value(i, 1), *b = value(i + 1, 1);
+    if (cubic) {
+        const double *ma = value(i, 2), *mb = value(i + 1, 0);
+        double s2 = s * s, s3 = s2 * s;
+        for (int j = 0; j < c; j++)
+            out[j] = (2 * s3 - 3 * s2 + 1) * a[j] + (s3 - 2 * s2 + s) * dt * ma[j] + (-2 * s3 + 3 * s2) * b[j] +
+                     (s3 - s2) * dt * mb[j];
+    } else if (c == 4) {
+        double d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3], sign = d < 0 ? -1 : 1;
+        d = std::fabs(d);
+        double wa = 1 - s, wb = s;
+        if (d < 1 - 1e-9) {
+            double th = std::acos(d), sn = std::sin(th);
+            wa = std::sin((1 - s) * th) / sn, wb = std::sin(s * th) / sn;
+        }
+        for (int j = 0; j < 4; j++)
+            out[j] = wa * a[j] + sign * wb * b[j];
+    } else {
+        for (int j = 0; j < c; j++)
+            out[j] = a[j] + s * (b[j] - a[j]);
+    }
+    if (c == 4) {
+        double l = std::sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2] + out[3] * out[3]);
+        for (int j = 0; l > 0 && j < 4; j++)
+            out[j] /= l;
+    }
+}
+
+// Every requested time's world pose of the camera the visit is at: the
+// chain's nodes, each at rest or as the animation moves it.
+void camera_poses(Loader &L)
+{
+    for (int k = 0; k < L.desc.anim_count; k++) {
+        double t = L.desc.anim_times[k], world[16];
+        mat_identity(world);
+        for (int node : L.chain) {
+            const tinygltf::Node &n = L.model.nodes[node];
+            double local[16], next[16];
+            if (n.matrix.size() == 16) {
+                node_local(n, local);
+            } else {
+                double tr[3], q[4], sc[3];
+                node_trs(n, tr, q, sc);
+                double *part[3] = {tr, q, sc};
+                for (int p = 0; p < 3; p++)
+                    if (L.node_tracks[node][p] >= 0)
+                        sample_track(L.tracks[L.node_tracks[node][p]], t, part[p]);
+                trs_matrix(tr, q, sc, local);
+            }
+            mat4_mul(world, local, next);
+            std::memcpy(world, next, sizeof world);
+        }
+        for (int r = 0; r < 3; r++)
+            L.camera_poses.push_back(world[12 + r]);
+        for (int r = 0; r < 3; r++)
+            L.camera_poses.push_back(-world[8 + r]);
+        for (int r = 0; r < 3; r++)
+            L.camera_poses.push_back(world[4 + r]);
+    }
 }
 
 bool read_indices(Loader &L, int acc, const std::string &where, std::vector<uint32_t> &out)
@@ -733,6 +922,7 @@ void visit_node(Loader &L, int index, const double parent[16], int parent_ssao, 
         return;
     }
     L.on_stack[index] = 1;
+    L.chain.push_back(index);
     const tinygltf::Node &n = m.nodes[index];
     double local[16], xf[16];
     node_local(n, local);
@@ -791,11 +981,14 @@ void visit_node(Loader &L, int index, const double parent[16], int parent_ssao, 
                 sc.up[r] = xf[4 + r];
             }
             L.cameras.push_back(sc);
+            if (L.desc.anim_count > 0)
+                camera_poses(L);
         }
     }
     for (int child : n.children)
         visit_node(L, child, xf, ssao, depth + 1);
     L.on_stack[index] = 0;
+    L.chain.pop_back();
 }
 
 // tinygltf decodes every image as it reads the file; the suite needs only
@@ -1095,6 +1288,15 @@ scene *make_scene(Loader &L, const scene_load_desc &desc, const char *path,
     }
     std::memcpy(s->indices, L.indices.data(), L.indices.size() * sizeof(uint32_t));
     std::memcpy(s->entities, L.entities.data(), L.entities.size() * sizeof(scene_entity));
+    if (!L.camera_poses.empty()) {
+        if (!(s->camera_poses = (double *)std::malloc(L.camera_poses.size() * sizeof(double)))) {
+            scene_destroy(s);
+            ao_error_set(err, AO_ERR_INTERNAL, "%s: out of memory", path);
+            return nullptr;
+        }
+        std::memcpy(s->camera_poses, L.camera_poses.data(), L.camera_poses.size() * sizeof(double));
+        s->camera_pose_count = desc.anim_count;
+    }
     for (size_t i = 0; i < L.cameras.size(); i++) {
         s->cameras[i] = L.cameras[i];
         for (int r = 0; r < 3; r++)
@@ -1243,8 +1445,10 @@ scene *load(const char *path, const scene_load_desc &desc, ao_error *err)
         size_t size;
         buffer_view_bytes(L, (int)i, "bufferViews[" + std::to_string(i) + "]", &bytes, &size);
     }
-    for (int r : roots)
-        visit_node(L, r, identity, 1, 0);
+    if (desc.anim_count > 0)
+        read_animation(L);
+    for (size_t r = 0; r < roots.size() && !L.failed; r++)
+        visit_node(L, roots[r], identity, 1, 0);
     if (L.failed)
         return nullptr;
     // Everything is copied out of the file's buffers: free them before the

@@ -108,6 +108,39 @@ for k, want in ((0, 0.0), (1, 0.15), (2, 0.25)):
         sys.exit(1)
 PY
 
+# A glTF camera's own animation as the path (tests/views/gen_animated.py):
+# its parent slides x from 0 to 2 over a second (LINEAR: 2t; CUBICSPLINE
+# with flat tangents: a smoothstep, 2(3t^2 - 2t^3)) and it turns 90 degrees
+# left at t = 0.5 (STEP); each frame records where the camera was.
+printf '{"camera": "cam", "animation": 0, "frames": 5, "fps": 4}' > "$tmp/anim_path.json"
+# With the turn LINEAR, it is slerped: 45 degrees at t = 0.25.
+for interp in "LINEAR STEP" "CUBICSPLINE STEP" "LINEAR LINEAR"; do
+  python3 "$root/tests/views/gen_animated.py" "$tmp/anim.gltf" $interp
+  rm -rf "$tmp/anim"
+  "$bin" render "$tmp/anim.gltf" --path "$tmp/anim_path.json" --size 32x18 --radius 0.3 -o "$tmp/anim" > /dev/null 2>&1 \
+    && python3 - "$tmp/anim" $interp <<'PY' && ok || bad "the glTF animation's poses ($interp): $(cat "$tmp/anim/frame-0001.json" 2>/dev/null | head -c 300)"
+import json, math, re, sys
+d, interp, turn = sys.argv[1:]
+for k in range(5):
+    t = k / 4
+    cam = json.load(open(f"{d}/frame-{k:04d}.json"))["ssaoval.camera"]
+    eye = [float(x) for x in re.search(r"eye=([^ ]+)", cam).group(1).split(",")]
+    fwd = [float(x) for x in re.search(r"forward=([^ ]+)", cam).group(1).split(",")]
+    x = 2 * t if interp == "LINEAR" else 2 * (3 * t * t - 2 * t ** 3)
+    a = (math.pi / 2) * (min(t / 0.5, 1) if turn == "LINEAR" else (0 if t < 0.5 else 1))
+    want_fwd = [-math.sin(a), 0, -math.cos(a)]
+    if abs(eye[0] - x) > 1e-9 or abs(eye[1] - 1.6) > 1e-9 or abs(eye[2] - 3) > 1e-9:
+        sys.exit(1)
+    # The file holds the turn's quaternion in float: sin 45 degrees to 6e-8.
+    if max(abs(a - b) for a, b in zip(fwd, want_fwd)) > 1e-6:
+        sys.exit(1)
+PY
+done
+printf '{"camera": "cam", "animation": 3, "frames": 5, "fps": 4}' > "$tmp/anim3.json"
+expect_error "animations: animation 3 does not exist" "$tmp/a3" "$bin" render "$tmp/anim.gltf" --path "$tmp/anim3.json" --radius 0.3 -o "$tmp/a3"
+printf '{"camera": "nope", "animation": 0, "frames": 5, "fps": 4}' > "$tmp/anim4.json"
+expect_error "has no camera named 'nope'" "$tmp/a4" "$bin" render "$tmp/anim.gltf" --path "$tmp/anim4.json" --radius 0.3 -o "$tmp/a4"
+
 # Joins: a folder without its index, another path, a path file's fields.
 mkdir -p "$tmp/half" && cp "$tmp/def/frame-0000.exr" "$tmp/half/"
 expect_error "no frames.json" "$tmp/x.json" "$bin" motion "$tmp/half" "$tmp/ref" --json "$tmp/x.json"
