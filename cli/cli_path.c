@@ -29,17 +29,14 @@ static scene *animated(const char *scene_path, const camera_path *path, int *ind
     }
     for (int k = 0; k < path->frames; k++)
         times[k] = camera_path_time(path, k);
-    scene_load_desc ld = {.animation = path->gltf_animation, .anim_times = times, .anim_count = path->frames};
+    scene_load_desc ld = {.animation = path->gltf_animation, .anim_times = times, .anim_count = path->frames,
+                          .anim_camera = path->gltf_camera, .anim_camera_name = path->gltf_camera_name};
     scene *s = scene_load(scene_path, &ld, err);
     free(times);
     if (!s)
         return NULL;
-    *index = path->gltf_camera;
-    if (*index < 0)
-        for (uint32_t i = 0; i < s->camera_count && *index < 0; i++)
-            if (strcmp(s->cameras[i].name, path->gltf_camera_name) == 0)
-                *index = (int)i;
-    if (*index < 0 || (uint32_t)*index >= s->camera_count || !s->camera_poses) {
+    *index = s->camera_poses ? s->camera_pose_index : -1;
+    if (*index < 0) {
         if (path->gltf_camera >= 0)
             ao_error_set(err, AO_ERR_INPUT, "path.camera: %s has no camera %d (it has %u)", scene_path,
                          path->gltf_camera, s->camera_count);
@@ -91,7 +88,7 @@ int cli_path_frames(const char *cmd, const char *path_file, const scene *s, cons
         scene_camera_desc fd;
         if (anim) {
             /* The file's camera where its animation has it at this time. */
-            const double *pose = &anim->camera_poses[((size_t)cam_index * path.frames + k) * 9];
+            const double *pose = &anim->camera_poses[(size_t)k * 9];
             fd = (scene_camera_desc){.has_look = 1, .has_up = 1, .width = w, .height = h,
                                      .yfov_deg = anim->cameras[cam_index].yfov * 180 / M_PI};
             for (int a = 0; a < 3; a++)

@@ -101,11 +101,12 @@ typedef struct scene {
                                   * is within half a step of what was encoded */
     uint64_t content_hash;       /* FNV-1a 64 of the file and every external buffer and
                                   * image it names: what outputs record and caches key on */
-    /* With scene_load_desc.anim_count: per camera, per time, the world
+    /* With scene_load_desc.anim_count: per time, the asked camera's world
      * eye, forward and up (9 doubles; world coordinates, not relative to
-     * origin), camera-major; NULL otherwise. */
+     * origin); NULL when the scene has no such camera (or none was asked). */
     double *camera_poses;
-    int camera_pose_count;       /* the times per camera */
+    int camera_pose_count;       /* the times */
+    int camera_pose_index;       /* which of cameras they are */
 } scene;
 
 /* What to load beyond positions and indices (zero = the minimum). */
@@ -119,13 +120,19 @@ typedef struct scene_load_desc {
      * on when SSAOVAL_ALLOW_OUTSIDE_FILES=1 (ssaoval --allow-outside-files). */
     int allow_outside;
     /* A camera animation to sample (anim_count > 0): animation `animation`
-     * of the file at anim_count times (seconds), every camera's world pose
-     * at each into scene.camera_poses (the node hierarchy included; LINEAR,
-     * STEP and CUBICSPLINE as glTF 2.0 defines them, rotations by slerp). */
+     * of the file at anim_count times (seconds, at most
+     * SCENE_MAX_ANIM_TIMES), the world pose of one camera at each into
+     * scene.camera_poses (the node hierarchy included; LINEAR, STEP and
+     * CUBICSPLINE as glTF 2.0 defines them, rotations by slerp): camera
+     * anim_camera of the scene's cameras, or with anim_camera -1 the first
+     * named anim_camera_name. */
     int animation;
     const double *anim_times;
     int anim_count;
+    int anim_camera;
+    const char *anim_camera_name;
 } scene_load_desc;
+#define SCENE_MAX_ANIM_TIMES 100000
 
 /* An alpha mask's texture is decoded whole, as RGBA: at most this many
  * texels a side (256 MiB), checked in the file's header before decoding. */

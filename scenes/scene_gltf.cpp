@@ -58,7 +58,8 @@ struct Loader {
     };
     std::vector<Track> tracks;
     std::vector<std::array<int, 3>> node_tracks;
-    std::vector<double> camera_poses; // per camera, per time: eye, forward, up
+    std::vector<double> camera_poses; // the asked camera's, per time: eye, forward, up
+    int pose_camera = -1;             // its index among the cameras
     uint32_t degenerate = 0, skipped = 0, skipped_cameras = 0;
     double draco_step = 0;
     bool failed = false;
@@ -332,9 +333,10 @@ void sample_track(const Loader::Track &k, double t, double *out)
     int c = k.ncomp, cubic = k.interp == 2;
     size_t n = k.t.size();
     auto value = [&](size_t i, int part) { return &k.v[((cubic ? 3 * i + part : i)) * c]; };
-    size_t i = 0;
-    while (i + 1 < n && k.t[i + 1] <= t)
-        i++;
+    /* The last key at or before t (a binary search: a file may hold
+     * millions of keys). */
+    size_t i = (size_t)(std::upper_bound(k.t.begin(), k.t.end(), t) - k.t.begin());
+    i = i > 0 ? i - 1 : 0;
     if (t <= k.t[0] || i + 1 >= n || k.interp == 1) {
         const double *v = value(t <= k.t[0] ? 0 : i, 1);
         for (int j = 0; j < c; j++)
@@ -981,8 +983,15 @@ void visit_node(Loader &L, int index, const double parent[16], int parent_ssao, 
                 sc.up[r] = xf[4 + r];
             }
             L.cameras.push_back(sc);
-            if (L.desc.anim_count > 0)
+            /* Only the camera asked for: a file of many cameras must not
+             * make a pose for each at every frame. */
+            int index = (int)L.cameras.size() - 1;
+            bool asked = L.desc.anim_camera >= 0 ? index == L.desc.anim_camera
+                         : L.desc.anim_camera_name && std::strcmp(sc.name, L.desc.anim_camera_name) == 0;
+            if (L.desc.anim_count > 0 && asked && L.pose_camera < 0) {
+                L.pose_camera = index;
                 camera_poses(L);
+            }
         }
     }
     for (int child : n.children)
@@ -1296,6 +1305,7 @@ scene *make_scene(Loader &L, const scene_load_desc &desc, const char *path,
         }
         std::memcpy(s->camera_poses, L.camera_poses.data(), L.camera_poses.size() * sizeof(double));
         s->camera_pose_count = desc.anim_count;
+        s->camera_pose_index = L.pose_camera;
     }
     for (size_t i = 0; i < L.cameras.size(); i++) {
         s->cameras[i] = L.cameras[i];
@@ -1444,6 +1454,11 @@ scene *load(const char *path, const scene_load_desc &desc, ao_error *err)
         const unsigned char *bytes;
         size_t size;
         buffer_view_bytes(L, (int)i, "bufferViews[" + std::to_string(i) + "]", &bytes, &size);
+    }
+    if (desc.anim_count > SCENE_MAX_ANIM_TIMES) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: %d animation times asked, at most %d", path, desc.anim_count,
+                     SCENE_MAX_ANIM_TIMES);
+        return nullptr;
     }
     if (desc.anim_count > 0)
         read_animation(L);
