@@ -10,27 +10,17 @@ For tests/motion.sh, which knows the poses that makes.
 The third argument is the turn's interpolation (STEP; LINEAR slerps it
 over the half second).
 """
-import base64, json, math, struct, sys
+import base64, json, math, os, struct, sys
+
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from boxes import box_mesh  # noqa: E402
 
 out = sys.argv[1]
 interp = sys.argv[2] if len(sys.argv) > 2 else "LINEAR"
 turn_interp = sys.argv[3] if len(sys.argv) > 3 else "STEP"
 boxes = [((-5, -0.2, -5), (5, 0, 5)), ((-0.5, 0, -1.5), (0.5, 1, -0.5))]
-pos, idx = [], []
-for a, b in boxes:
-    for axis in range(3):
-        for side in (0, 1):
-            u, v = (axis + 1) % 3, (axis + 2) % 3
-            corners = []
-            for du, dv in ((0, 0), (1, 0), (1, 1), (0, 1)):
-                p = [0.0] * 3
-                p[axis] = (a, b)[side][axis]
-                p[u] = (a, b)[du][u]
-                p[v] = (a, b)[dv][v]
-                corners.append(p)
-            base = len(pos)
-            pos += corners
-            idx += [base + q for q in ([0, 1, 2, 0, 2, 3] if side else [0, 2, 1, 0, 3, 2])]
+pos, idx = box_mesh(boxes)
 blob = bytearray()
 views, accessors = [], []
 

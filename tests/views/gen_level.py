@@ -10,7 +10,11 @@ brushes are.
 GROUND (0: none) is the side of open terrain the rooms stand in, in metres:
 a level whose rooms are a small part of its bounds.
 """
-import base64, json, random, struct, sys
+import base64, json, os, random, struct, sys
+
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from boxes import box_mesh  # noqa: E402
 
 out = sys.argv[1]
 cols, rows = (int(sys.argv[2]), int(sys.argv[3])) if len(sys.argv) > 3 else (4, 3)
@@ -66,23 +70,7 @@ for r in range(rows):
         if rng.random() < 0.5:  # a pillar
             box(x + 2.3, 0, z + 2.3, x + 2.7, HEIGHT, z + 2.7)
 
-pos, idx = [], []
-for (a, b) in boxes:
-    for axis in range(3):
-        for side in (0, 1):
-            u, v = (axis + 1) % 3, (axis + 2) % 3
-            corners = []
-            for du, dv in ((0, 0), (1, 0), (1, 1), (0, 1)):
-                p = [0.0] * 3
-                p[axis] = (a, b)[side][axis]
-                p[u] = (a, b)[du][u]
-                p[v] = (a, b)[dv][v]
-                corners.append(p)
-            base = len(pos)
-            pos += corners
-            # (u, v) order faces +axis; flip for the min side.
-            quad = [0, 1, 2, 0, 2, 3] if side else [0, 2, 1, 0, 3, 2]
-            idx += [base + q for q in quad]
+pos, idx = box_mesh(boxes)
 blob = b"".join(struct.pack("<3f", *p) for p in pos)
 ioff = len(blob)
 blob += b"".join(struct.pack("<I", i) for i in idx)
