@@ -208,6 +208,9 @@ static int changes(const frames_dir *td, const frames_dir *rd, int step, const c
     return 0;
 }
 
+/* What the GIF's frames may hold in memory. */
+#define GIF_MAX_BYTES (1024.0 * 1024 * 1024)
+
 /* One frame of the GIF: the test's AO, the reference's (grey) and the
  * error (blue too dark through white to red too bright, full at 0.25),
  * side by side; background dark grey. */
@@ -298,6 +301,14 @@ int cmd_motion(int argc, char **argv)
         int bad = metric_compare(&in, NULL, &m, &err);
         const char *fs = image_get_meta(p.t, META_TIMING_FRAME_SECONDS);
         double secs = fs ? atof(fs) : NAN;
+        /* The GIF's frames are held until all are made: bounded. */
+        if (gframes && k == 0 && (double)td.frames * 9 * p.t->width * p.t->height > GIF_MAX_BYTES) {
+            ao_error_set(&err, AO_ERR_INPUT, "--gif: %d frames of %dx%d would hold %.0f MiB; at most %.0f MiB (a "
+                         "shorter path or a smaller size)", td.frames, p.t->width, p.t->height,
+                         (double)td.frames * 9 * p.t->width * p.t->height / (1 << 20), GIF_MAX_BYTES / (1 << 20));
+            pair_free(&p);
+            goto fail;
+        }
         if (gframes && !(gframes[k] = gif_frame(&p))) {
             pair_free(&p);
             ao_error_set(&err, AO_ERR_INTERNAL, "out of memory");

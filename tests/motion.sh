@@ -60,6 +60,13 @@ grep -q "^flicker  " "$tmp/def.out" && ok || bad "motion prints no flicker: $(ca
   && [ "$(oiiotool --info -v "$tmp/def.gif" 2>/dev/null | grep -c '6 subimages')" = 1 ] && ok \
   || bad "--gif: $(oiiotool --info -v "$tmp/def.gif" 2>&1 | head -3)"
 expect_error "GIF" "$tmp/x.png" "$bin" motion "$tmp/def" "$tmp/ref" --gif "$tmp/x.png"
+# ... held in memory until written: a folder that says 100000 frames is
+# refused before it takes 4 GiB.
+for d in def ref; do
+  cp -r "$tmp/$d" "$tmp/big$d"
+  python3 -c "import json,sys; f=sys.argv[1]; d=json.load(open(f)); d['frames']=100000; json.dump(d, open(f,'w'))" "$tmp/big$d/frames.json"
+done
+expect_error "--gif: 100000 frames of 96x54 would hold" "$tmp/big.gif" "$bin" motion "$tmp/bigdef" "$tmp/bigref" --gif "$tmp/big.gif"
 # A frame reproduces alone (its camera and its tile are in its record).
 "$bin" render "$room" --path "$tmp/pan.json" --size 96x54 --noise-per-frame -o "$tmp/npf" > /dev/null 2>&1 \
   && "$bin" reproduce "$tmp/npf/frame-0004.exr" -o "$tmp/again.exr" > /dev/null 2>&1 && ok \
