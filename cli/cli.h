@@ -91,10 +91,12 @@ void cli_record_reproduce(struct image *img, const char *cmd, const char *scene_
  * from cd, which may give no other camera) and calls draw for it, which
  * writes the frame to out (DIR/frame-NNNN.exr); then DIR/frames.json, last:
  * the command, the scene, its hash, the size and the path, which is what
- * `ssaoval motion` joins two folders on. 0, or -1 with err set. */
+ * `ssaoval motion` joins two folders on. Returns the exit status, the
+ * error said; a draw that says its own error itself sets only err->code
+ * and leaves err->msg empty. */
 typedef int (*cli_frame_fn)(void *ctx, int frame, const camera *cam, const char *out, ao_error *err);
 int cli_path_frames(const char *cmd, const char *path_file, const scene *s, const char *scene_path,
-                    const scene_camera_desc *cd, const char *dir, cli_frame_fn draw, void *ctx, ao_error *err);
+                    const scene_camera_desc *cd, const char *dir, cli_frame_fn draw, void *ctx);
 /* DIR/frame-NNNN.exr. */
 void cli_frame_file(const char *dir, int k, char *out, size_t size);
 

@@ -49,8 +49,25 @@ static scene *animated(const char *scene_path, const camera_path *path, int *ind
     return s;
 }
 
+/* The exit status of a failure: err said once (a draw that printed its own
+ * error leaves the message empty, the code alone). */
+static int path_fail(const ao_error *err)
+{
+    return err->msg[0] ? cli_fail(err) : err->code == AO_ERR_INPUT ? CLI_USAGE : CLI_FAIL;
+}
+
+static int frames(const char *cmd, const char *path_file, const scene *s, const char *scene_path,
+                  const scene_camera_desc *cd, const char *dir, cli_frame_fn draw, void *ctx, ao_error *err);
+
 int cli_path_frames(const char *cmd, const char *path_file, const scene *s, const char *scene_path,
-                    const scene_camera_desc *cd, const char *dir, cli_frame_fn draw, void *ctx, ao_error *err)
+                    const scene_camera_desc *cd, const char *dir, cli_frame_fn draw, void *ctx)
+{
+    ao_error err = {0};
+    return frames(cmd, path_file, s, scene_path, cd, dir, draw, ctx, &err) == 0 ? CLI_OK : path_fail(&err);
+}
+
+static int frames(const char *cmd, const char *path_file, const scene *s, const char *scene_path,
+                  const scene_camera_desc *cd, const char *dir, cli_frame_fn draw, void *ctx, ao_error *err)
 {
     if (cd->has_look || cd->camera || cd->auto_camera) {
         ao_error_set(err, AO_ERR_INPUT, "--path %s: the path gives every frame's camera: no --camera, "

@@ -282,9 +282,7 @@ static int render_path(const char *path, const char *path_file, const scene_came
         scene_destroy(s);
         return cli_usage_error("render", "%s declares no ao_radius: give --radius (world units)", path);
     }
-    int rc = cli_path_frames("render", path_file, s, path, cd, dir, draw_frame, &c, &err) == 0 ? CLI_OK
-             : err.msg[0] ? cli_fail(&err)
-                          : (err.code == AO_ERR_INPUT ? CLI_USAGE : CLI_FAIL);
+    int rc = cli_path_frames("render", path_file, s, path, cd, dir, draw_frame, &c);
     ssao_renderer_destroy(c.r);
     scene_destroy(s);
     return rc;
