@@ -149,15 +149,6 @@ typedef struct ref_path_ctx {
     int repro;
 } ref_path_ctx;
 
-/* FNV-1a 64 of a string. */
-static uint64_t fnv1a(const char *s)
-{
-    uint64_t h = 1469598103934665603ULL;
-    for (; *s; s++)
-        h = (h ^ (unsigned char)*s) * 1099511628211ULL;
-    return h;
-}
-
 static int draw_frame(void *vctx, int k, const camera *cam, const char *out, ao_error *err)
 {
     ref_path_ctx *c = vctx;
@@ -169,7 +160,7 @@ static int draw_frame(void *vctx, int k, const camera *cam, const char *out, ao_
     rtao_desc d = *c->d;
     char desc[512];
     camera_describe(cam, desc, sizeof desc);
-    d.seed = (uint32_t)rng_hash64(((uint64_t)c->d->seed << 32) ^ fnv1a(desc));
+    d.seed = (uint32_t)rng_hash64(((uint64_t)c->d->seed << 32) ^ scene_hash_bytes(SCENE_HASH_SEED, desc, strlen(desc)));
     rtao_stats st;
     image *img = rtao_render(c->rs, cam, &d, &st, err);
     if (!img)
@@ -363,9 +354,7 @@ int cmd_reference(int argc, char **argv)
     rtao_scene *rs = rtao_scene_create(s, d.threads, &err);
     if (rs && path_file) {
         ref_path_ctx c = {.rs = rs, .d = &d, .scene_path = path, .repro = repro};
-        int rc = cli_path_frames("reference", path_file, s, path, &cd, out, draw_frame, &c, &err) == 0 ? CLI_OK
-                 : err.msg[0] ? cli_fail(&err)
-                              : (err.code == AO_ERR_INPUT ? CLI_USAGE : CLI_FAIL);
+        int rc = cli_path_frames("reference", path_file, s, path, &cd, out, draw_frame, &c);
         rtao_scene_destroy(rs);
         scene_destroy(s);
         return rc;
