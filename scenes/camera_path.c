@@ -27,6 +27,22 @@ static int read_vec(const cJSON *o, const char *key, int required, const char *f
     return ok;
 }
 
+/* o's number `key` in [lo, hi] into *out: 1 when good. Missing, it is the
+ * problem `need` says, or with need NULL optional (1, *out as it was). */
+static int read_number(const cJSON *o, const char *key, const char *need, double lo, double hi, int integer,
+                       const char *file, const char *where, double *out, ao_error *err)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
+    if (!v) {
+        if (need)
+            ao_error_add(err, AO_ERR_INPUT, "%s: %s: %s", file, where, need);
+        return !need;
+    }
+    char w[200];
+    snprintf(w, sizeof w, "%s.%s", where, key);
+    return jsonout_get_number(v, lo, hi, integer, file, w, out, err);
+}
+
 int camera_path_read(const cJSON *o, const char *file, const char *where, camera_path *out, ao_error *err)
 {
     memset(out, 0, sizeof *out);
@@ -39,20 +55,11 @@ int camera_path_read(const cJSON *o, const char *file, const char *where, camera
     }
     if (!jsonout_check_keys(o, keys, file, where, err))
         return -1;
-    int ok = 1;
-    char w[200];
-    double v;
-    snprintf(w, sizeof w, "%s.frames", where);
-    const cJSON *f = cJSON_GetObjectItemCaseSensitive(o, "frames");
-    if (!f)
-        ao_error_add(err, AO_ERR_INPUT, "%s: %s: a path needs \"frames\"", file, where), ok = 0;
-    else if ((ok &= jsonout_get_number(f, 1, CAMERA_PATH_MAX_FRAMES, 1, file, w, &v, err)))
-        out->frames = (int)v;
-    snprintf(w, sizeof w, "%s.fps", where);
+    double v = 0;
+    int ok = read_number(o, "frames", "a path needs \"frames\"", 1, CAMERA_PATH_MAX_FRAMES, 1, file, where, &v, err);
+    out->frames = (int)v;
     out->fps = 24;
-    const cJSON *r = cJSON_GetObjectItemCaseSensitive(o, "fps");
-    if (r && (ok &= jsonout_get_number(r, 1e-3, 1e4, 0, file, w, &v, err)))
-        out->fps = v;
+    ok &= read_number(o, "fps", NULL, 1e-3, 1e4, 0, file, where, &out->fps, err);
     const cJSON *in = cJSON_GetObjectItemCaseSensitive(o, "interpolation");
     if (in) {
         if (cJSON_IsString(in) && !strcmp(in->valuestring, "linear"))
@@ -77,19 +84,15 @@ int camera_path_read(const cJSON *o, const char *file, const char *where, camera
         if (cJSON_IsString(cam) && cam->valuestring[0] && strlen(cam->valuestring) < sizeof out->gltf_camera_name) {
             snprintf(out->gltf_camera_name, sizeof out->gltf_camera_name, "%s", cam->valuestring);
         } else {
-            snprintf(w, sizeof w, "%s.camera", where);
-            if (!cam)
-                ao_error_add(err, AO_ERR_INPUT, "%s: %s: an animation needs \"camera\" (an index or a name)", file,
-                             where), ok = 0;
-            else if ((ok &= jsonout_get_number(cam, 0, 1e6, 1, file, w, &v, err)))
-                out->gltf_camera = (int)v;
+            v = -1;
+            ok &= read_number(o, "camera", "an animation needs \"camera\" (an index or a name)", 0, 1e6, 1, file,
+                              where, &v, err);
+            out->gltf_camera = (int)v;
         }
-        snprintf(w, sizeof w, "%s.animation", where);
-        if (!anim)
-            ao_error_add(err, AO_ERR_INPUT, "%s: %s: a camera path from the file needs \"animation\"", file,
-                         where), ok = 0;
-        else if ((ok &= jsonout_get_number(anim, 0, 1e6, 1, file, w, &v, err)))
-            out->gltf_animation = (int)v;
+        v = 0;
+        ok &= read_number(o, "animation", "a camera path from the file needs \"animation\"", 0, 1e6, 1, file,
+                          where, &v, err);
+        out->gltf_animation = (int)v;
         return ok ? 0 : -1;
     }
     int n = cJSON_IsArray(ks) ? cJSON_GetArraySize(ks) : 0;
@@ -109,19 +112,11 @@ int camera_path_read(const cJSON *o, const char *file, const char *where, camera
             ok = 0;
             continue;
         }
-        snprintf(w, sizeof w, "%s.t", kw);
-        const cJSON *t = cJSON_GetObjectItemCaseSensitive(e, "t");
-        if (!t)
-            ao_error_add(err, AO_ERR_INPUT, "%s: %s: a keyframe needs \"t\" (seconds)", file, kw), ok = 0;
-        else
-            ok &= jsonout_get_number(t, -1e9, 1e9, 0, file, w, &key->t, err);
+        ok &= read_number(e, "t", "a keyframe needs \"t\" (seconds)", -1e9, 1e9, 0, file, kw, &key->t, err);
         ok &= read_vec(e, "look_from", 1, file, kw, key->look_from, err);
         ok &= read_vec(e, "look_at", 1, file, kw, key->look_at, err);
         ok &= read_vec(e, "up", 0, file, kw, key->up, err);
-        const cJSON *y = cJSON_GetObjectItemCaseSensitive(e, "yfov");
-        snprintf(w, sizeof w, "%s.yfov", kw);
-        if (y)
-            ok &= jsonout_get_number(y, 1e-6, nextafter(SCENE_MAX_YFOV_DEG, 0), 0, file, w, &key->yfov_deg, err);
+        ok &= read_number(e, "yfov", NULL, 1e-6, nextafter(SCENE_MAX_YFOV_DEG, 0), 0, file, kw, &key->yfov_deg, err);
         if (ok && k > 0 && !(key->t > out->keys[k - 1].t))
             ao_error_add(err, AO_ERR_INPUT, "%s: %s.t: %g, not after the keyframe before (%g)", file, kw, key->t,
                          out->keys[k - 1].t), ok = 0;
