@@ -15,6 +15,7 @@
 #include "meta_keys.h"
 #include "metric.h"
 #include "metric_motion.h"
+#include "ssao.h"
 
 static const char help[] =
     "usage: ssaoval motion TEST_DIR REF_DIR [--json OUT.json] [--gif OUT.gif]\n"
@@ -123,12 +124,9 @@ static int load_pair(const frames_dir *td, const frames_dir *rd, int k, frame_pa
     /* The reference's samples: its seed and camera (reference --path draws
      * one camera's samples once). */
     const char *seed = image_get_meta(p->r, META_SEED), *cam = image_get_meta(p->r, META_CAMERA);
-    unsigned long long id = 1469598103934665603ULL;
-    for (const char *q = seed ? seed : ""; *q; q++)
-        id = (id ^ (unsigned char)*q) * 1099511628211ULL;
-    id = (id ^ '|') * 1099511628211ULL;
-    for (const char *q = cam; *q; q++)
-        id = (id ^ (unsigned char)*q) * 1099511628211ULL;
+    uint64_t id = scene_hash_bytes(SCENE_HASH_SEED, seed ? seed : "", seed ? strlen(seed) : 0);
+    id = scene_hash_bytes(id, "|", 1);
+    id = scene_hash_bytes(id, cam, strlen(cam));
     p->f = (metric_frame){.cam = &p->cam, .test = in.test, .ref = in.ref, .ref_stderr = in.ref_stderr,
                           .depth = image_channel(p->r, "depth"), .mask = in.ref_mask, .test_mask = in.test_mask,
                           .truth_samples = seed ? id : 0};
@@ -150,9 +148,14 @@ static int changes(const frames_dir *td, const frames_dir *rd, int step, const c
     double s2 = 0, worst = -1, tn2 = 0, tc2 = 0;
     int worst_at = -1, used = 0;
     long counted = 0, rejected = 0;
+    /* Consecutive frames (step 1) read each frame once: the later of a
+     * pair is the earlier of the next. */
+    frame_pair p = {0}, q = {0};
     for (int a = 0; a + step < td->frames; a++) {
-        frame_pair p, q;
-        if (load_pair(td, rd, a, &p, err) != 0) {
+        if (step == 1 && a > 0) {
+            p = q;
+            p.f.cam = &p.cam; /* the frame's camera moved with it */
+        } else if (load_pair(td, rd, a, &p, err) != 0) {
             cJSON_Delete(arr);
             return -1;
         }
@@ -163,7 +166,9 @@ static int changes(const frames_dir *td, const frames_dir *rd, int step, const c
         }
         metric_change c;
         int rc = metric_change_between(&p.f, &q.f, &c, err);
-        pair_free(&p), pair_free(&q);
+        pair_free(&p);
+        if (step != 1 || rc != 0 || a + step + 1 >= td->frames)
+            pair_free(&q);
         if (rc != 0) {
             cJSON_Delete(arr);
             return -1;
@@ -224,27 +229,18 @@ static unsigned char *gif_frame(const frame_pair *p)
         for (int x = 0; x < w; x++) {
             size_t i = (size_t)y * w + x;
             int surf = !p->f.mask || p->f.mask[i] > 0.5f;
-            float t = p->f.test[i], r = p->f.ref[i], e = (t - r) / 0.25f;
-            e = e < -1 ? -1 : e > 1 ? 1 : e;
+            float t = p->f.test[i], r = p->f.ref[i];
             unsigned char px[3][3];
             for (int c = 0; c < 3; c++) {
                 px[0][c] = (unsigned char)(255 * fminf(1, fmaxf(0, t)) + 0.5f);
                 px[1][c] = (unsigned char)(255 * fminf(1, fmaxf(0, r)) + 0.5f);
             }
-            px[2][0] = (unsigned char)(255 * (e < 0 ? 1 + e : 1) + 0.5f);
-            px[2][1] = (unsigned char)(255 * (1 - fabsf(e)) + 0.5f);
-            px[2][2] = (unsigned char)(255 * (e > 0 ? 1 - e : 1) + 0.5f);
+            metric_diverging_rgb(((double)t - r) / 0.25, px[2]); /* as compare's heatmap, full at 0.25 */
             for (int k = 0; k < 3; k++)
                 for (int c = 0; c < 3; c++)
                     rgb[((size_t)y * 3 * w + (size_t)k * w + x) * 3 + c] = surf ? px[k][c] : 48;
         }
     return rgb;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
 }
 
 int cmd_motion(int argc, char **argv)
@@ -338,8 +334,9 @@ int cmd_motion(int argc, char **argv)
     /* The median frame time over the frames, as the renderer timed them. */
     double median = NAN;
     if (timed > 0) {
-        qsort(times, (size_t)timed, sizeof *times, cmp_double);
-        median = timed % 2 ? times[timed / 2] : 0.5 * (times[timed / 2 - 1] + times[timed / 2]);
+        double q[3];
+        ssao_quartiles(times, timed, q);
+        median = q[1];
         jsonout_number(o, "frame_seconds", median);
     }
     cJSON *er = cJSON_AddObjectToObject(o, "error");

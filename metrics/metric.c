@@ -415,10 +415,15 @@ void metric_heatmap(const metric_images *in, const unsigned char *valid, double 
                 o[0] = o[1] = o[2] = 96;
                 continue;
             }
-            /* Blue (too dark: false occlusion) - white - red (too bright). */
-            double r = t > 0 ? 1 : 1 + t, g = 1 - fabs(t), b = t < 0 ? 1 : 1 - t;
-            o[0] = (unsigned char)(255 * r + 0.5);
-            o[1] = (unsigned char)(255 * g + 0.5);
-            o[2] = (unsigned char)(255 * b + 0.5);
+            metric_diverging_rgb(t, o);
         }
+}
+
+void metric_diverging_rgb(double t, unsigned char o[3])
+{
+    t = fmax(-1, fmin(1, t));
+    double r = t > 0 ? 1 : 1 + t, g = 1 - fabs(t), b = t < 0 ? 1 : 1 - t;
+    o[0] = (unsigned char)(255 * r + 0.5);
+    o[1] = (unsigned char)(255 * g + 0.5);
+    o[2] = (unsigned char)(255 * b + 0.5);
 }

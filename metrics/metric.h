@@ -69,6 +69,10 @@ double metric_banding(const float *img, const unsigned char *valid, int w, int h
 double metric_banding_map(const float *img, const float *ref, const unsigned char *valid, int w, int h,
                           float *map, float *shared);
 
+/* The diverging colour of t in [-1, 1] (clamped): blue (too dark, false
+ * occlusion) through white (0) to red (too bright), 8-bit RGB. */
+void metric_diverging_rgb(double t, unsigned char rgb[3]);
+
 /* A diverging heatmap of test - ref (blue negative, red positive, white 0,
  * background grey) with a colour bar along the bottom; rgb is w x (h + 12). */
 void metric_heatmap(const metric_images *in, const unsigned char *valid, double range,
