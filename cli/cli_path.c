@@ -18,37 +18,6 @@ void cli_frame_file(const char *dir, int k, char *out, size_t size)
     snprintf(out, size, "%s/frame-%04d.exr", dir, k);
 }
 
-/* The scene again, with its cameras' poses at every frame's time under
- * the path's animation; the camera's index among them. */
-static scene *animated(const char *scene_path, const camera_path *path, int *index, ao_error *err)
-{
-    double *times = malloc((size_t)path->frames * sizeof *times);
-    if (!times) {
-        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
-        return NULL;
-    }
-    for (int k = 0; k < path->frames; k++)
-        times[k] = camera_path_time(path, k);
-    scene_load_desc ld = {.animation = path->gltf_animation, .anim_times = times, .anim_count = path->frames,
-                          .anim_camera = path->gltf_camera, .anim_camera_name = path->gltf_camera_name};
-    scene *s = scene_load(scene_path, &ld, err);
-    free(times);
-    if (!s)
-        return NULL;
-    *index = s->camera_poses ? s->camera_pose_index : -1;
-    if (*index < 0) {
-        if (path->gltf_camera >= 0)
-            ao_error_set(err, AO_ERR_INPUT, "path.camera: %s has no camera %d (it has %u)", scene_path,
-                         path->gltf_camera, s->camera_count);
-        else
-            ao_error_set(err, AO_ERR_INPUT, "path.camera: %s has no camera named '%s'", scene_path,
-                         path->gltf_camera_name);
-        scene_destroy(s);
-        return NULL;
-    }
-    return s;
-}
-
 /* The exit status of a failure: err said once (a draw that printed its own
  * error leaves the message empty, the code alone). */
 static int path_fail(const ao_error *err)
@@ -94,25 +63,17 @@ static int frames(const char *cmd, const char *path_file, const scene *s, const 
      * folder that reads as complete with frames of two runs. */
     unlink(idx);
     int w = cd->width > 0 ? cd->width : 640, h = cd->height > 0 ? cd->height : 360;
-    scene *anim = NULL;
-    int cam_index = 0;
-    if (path.gltf && !(anim = animated(scene_path, &path, &cam_index, err))) {
+    scene_camera_desc *fds = calloc((size_t)path.frames, sizeof *fds);
+    if (!fds || camera_path_descs(&path, scene_path, w, h, fds, err) != 0) {
+        if (!fds)
+            ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
         ao_error_prefix(err, "--path %s: ", path_file);
+        free(fds);
         cJSON_Delete(pj);
         return -1;
     }
     for (int k = 0; k < path.frames; k++) {
-        scene_camera_desc fd;
-        if (anim) {
-            /* The file's camera where its animation has it at this time. */
-            const double *pose = &anim->camera_poses[(size_t)k * 9];
-            fd = (scene_camera_desc){.has_look = 1, .has_up = 1, .width = w, .height = h,
-                                     .yfov_deg = anim->cameras[cam_index].yfov * 180 / M_PI};
-            for (int a = 0; a < 3; a++)
-                fd.look_from[a] = pose[a], fd.look_at[a] = pose[a] + pose[3 + a], fd.up[a] = pose[6 + a];
-        } else {
-            camera_path_frame(&path, k, w, h, &fd);
-        }
+        scene_camera_desc fd = fds[k];
         fd.znear = cd->znear, fd.zfar = cd->zfar;
         camera cam;
         int used_auto = 0;
@@ -120,17 +81,17 @@ static int frames(const char *cmd, const char *path_file, const scene *s, const 
         cli_frame_file(dir, k, out, sizeof out);
         if (scene_make_camera(s, &fd, &cam, &used_auto, err) != 0) {
             ao_error_prefix(err, "%s: frame %d: ", path_file, k);
-            scene_destroy(anim);
+            free(fds);
             cJSON_Delete(pj);
             return -1;
         }
         if (draw(ctx, k, &cam, out, err) != 0) {
-            scene_destroy(anim);
+            free(fds);
             cJSON_Delete(pj);
             return -1;
         }
     }
-    scene_destroy(anim);
+    free(fds);
     cJSON *o = cJSON_CreateObject();
     cJSON_AddStringToObject(o, "command", cmd);
     cJSON_AddStringToObject(o, "scene", scene_path);

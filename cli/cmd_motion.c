@@ -145,9 +145,7 @@ static int changes(const frames_dir *td, const frames_dir *rd, int step, const c
                    double *rms_out, double *excess_out, double *rejected_out, ao_error *err)
 {
     cJSON *arr = cJSON_CreateArray();
-    double s2 = 0, worst = -1, tn2 = 0, tc2 = 0;
-    int worst_at = -1, used = 0;
-    long counted = 0, rejected = 0;
+    metric_change_sum sum = {0};
     /* Consecutive frames (step 1) read each frame once: the later of a
      * pair is the earlier of the next. */
     frame_pair p = {0}, q = {0};
@@ -184,64 +182,29 @@ static int changes(const frames_dir *td, const frames_dir *rd, int step, const c
         cJSON_AddNumberToObject(e, "pixels", (double)c.pixels);
         cJSON_AddNumberToObject(e, "truth_rejected", (double)c.truth_rejected);
         cJSON_AddItemToArray(arr, e);
-        counted += c.pixels, rejected += c.truth_rejected;
-        if (c.pixels > 0) {
-            s2 += c.change * c.change, tn2 += c.truth_noise * c.truth_noise, tc2 += c.truth_change * c.truth_change;
-            used++;
-            if (c.change > worst)
-                worst = c.change, worst_at = a;
-        }
+        metric_change_add(&sum, &c, a);
     }
+    metric_path_change t = metric_change_total(&sum);
     cJSON *g = cJSON_AddObjectToObject(o, name);
-    double rms = used ? sqrt(s2 / used) : NAN;
+    jsonout_number(g, "value", t.value);
+    jsonout_number(g, "worst", t.worst);
+    if (t.worst_from >= 0)
+        cJSON_AddNumberToObject(g, "worst_from", t.worst_from);
+    cJSON_AddNumberToObject(g, "step", step);
+    jsonout_number(g, "truth_noise", t.truth_noise);
     /* The truth's change beyond its own noise: a view-independent truth
      * and an exact reprojection make it 0. */
-    double excess = used ? sqrt(fmax(0, tc2 - tn2) / used) : NAN;
-    jsonout_number(g, "value", rms);
-    jsonout_number(g, "worst", used ? worst : NAN);
-    if (worst_at >= 0)
-        cJSON_AddNumberToObject(g, "worst_from", worst_at);
-    cJSON_AddNumberToObject(g, "step", step);
-    jsonout_number(g, "truth_noise", used ? sqrt(tn2 / used) : NAN);
-    jsonout_number(g, "truth_excess", excess);
+    jsonout_number(g, "truth_excess", t.truth_excess);
     /* Where the truth ruled the reprojected sample out (creases, rims at
      * this resolution): the share of the pixels the reprojection found. */
-    jsonout_number(g, "truth_rejected", counted + rejected ? (double)rejected / (counted + rejected) : NAN);
-    *rejected_out = counted + rejected ? (double)rejected / (counted + rejected) : NAN;
+    jsonout_number(g, "truth_rejected", t.truth_rejected);
     cJSON_AddItemToObject(g, "pairs", arr);
-    *rms_out = rms, *excess_out = excess;
+    *rms_out = t.value, *excess_out = t.truth_excess, *rejected_out = t.truth_rejected;
     return 0;
 }
 
 /* What the GIF's frames may hold in memory. */
 #define GIF_MAX_BYTES (1024.0 * 1024 * 1024)
-
-/* One frame of the GIF: the test's AO, the reference's (grey) and the
- * error (blue too dark through white to red too bright, full at 0.25),
- * side by side; background dark grey. */
-static unsigned char *gif_frame(const frame_pair *p)
-{
-    int w = p->t->width, h = p->t->height;
-    unsigned char *rgb = malloc((size_t)w * 3 * h * 3);
-    if (!rgb)
-        return NULL;
-    for (int y = 0; y < h; y++)
-        for (int x = 0; x < w; x++) {
-            size_t i = (size_t)y * w + x;
-            int surf = !p->f.mask || p->f.mask[i] > 0.5f;
-            float t = p->f.test[i], r = p->f.ref[i];
-            unsigned char px[3][3];
-            for (int c = 0; c < 3; c++) {
-                px[0][c] = (unsigned char)(255 * fminf(1, fmaxf(0, t)) + 0.5f);
-                px[1][c] = (unsigned char)(255 * fminf(1, fmaxf(0, r)) + 0.5f);
-            }
-            metric_diverging_rgb(((double)t - r) / 0.25, px[2]); /* as compare's heatmap, full at 0.25 */
-            for (int k = 0; k < 3; k++)
-                for (int c = 0; c < 3; c++)
-                    rgb[((size_t)y * 3 * w + (size_t)k * w + x) * 3 + c] = surf ? px[k][c] : 48;
-        }
-    return rgb;
-}
 
 int cmd_motion(int argc, char **argv)
 {
@@ -305,7 +268,7 @@ int cmd_motion(int argc, char **argv)
             pair_free(&p);
             goto fail;
         }
-        if (gframes && !(gframes[k] = gif_frame(&p))) {
+        if (gframes && !(gframes[k] = metric_motion_gif_frame(&p.f, p.t->width, p.t->height))) {
             pair_free(&p);
             ao_error_set(&err, AO_ERR_INTERNAL, "out of memory");
             goto fail;

@@ -158,9 +158,7 @@ static int draw_frame(void *vctx, int k, const camera *cam, const char *out, ao_
      * from the same camera the same image (a still camera's truth does not
      * change at all). The seed is recorded, so a frame reproduces alone. */
     rtao_desc d = *c->d;
-    char desc[512];
-    camera_describe(cam, desc, sizeof desc);
-    d.seed = (uint32_t)rng_hash64(((uint64_t)c->d->seed << 32) ^ scene_hash_bytes(SCENE_HASH_SEED, desc, strlen(desc)));
+    d.seed = rtao_camera_seed(c->d->seed, cam);
     rtao_stats st;
     image *img = rtao_render(c->rs, cam, &d, &st, err);
     if (!img)

@@ -13,6 +13,13 @@ cJSON *jsonout_number(cJSON *obj, const char *name, double v)
     return cJSON_AddNumberToObject(obj, name, v);
 }
 
+cJSON *jsonout_add_number(cJSON *array, double v)
+{
+    cJSON *n = isfinite(v) ? cJSON_CreateNumber(v) : cJSON_CreateNull();
+    cJSON_AddItemToArray(array, n);
+    return n;
+}
+
 int jsonout_write(const cJSON *root, const char *path, ao_error *err)
 {
     char *text = cJSON_Print(root);

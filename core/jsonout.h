@@ -9,7 +9,10 @@
 #include "ao_error.h"
 #include "fsutil.h" /* the size caps of jsonout_read */
 
+/* A number, or null when not finite (JSON has no NaN); into an object by
+ * name, or onto the end of an array. */
 cJSON *jsonout_number(cJSON *obj, const char *name, double v);
+cJSON *jsonout_add_number(cJSON *array, double v);
 /* obj's number `name`; NaN when obj or the key is missing or not a number
  * (null included). */
 double jsonout_num(const cJSON *obj, const char *name);

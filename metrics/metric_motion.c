@@ -110,3 +110,54 @@ int metric_change_between(const metric_frame *a, const metric_frame *b, metric_c
     }
     return 0;
 }
+
+void metric_change_add(metric_change_sum *s, const metric_change *c, int from)
+{
+    if (s->used == 0 && s->counted == 0 && s->rejected == 0)
+        s->worst = -1, s->worst_from = -1;
+    s->counted += c->pixels, s->rejected += c->truth_rejected;
+    if (c->pixels <= 0)
+        return;
+    s->s2 += c->change * c->change, s->tn2 += c->truth_noise * c->truth_noise;
+    s->tc2 += c->truth_change * c->truth_change;
+    s->used++;
+    if (c->change > s->worst)
+        s->worst = c->change, s->worst_from = from;
+}
+
+metric_path_change metric_change_total(const metric_change_sum *s)
+{
+    metric_path_change t = {NAN, NAN, -1, NAN, NAN, NAN};
+    if (s->counted + s->rejected > 0)
+        t.truth_rejected = (double)s->rejected / (double)(s->counted + s->rejected);
+    if (s->used == 0)
+        return t;
+    t.value = sqrt(s->s2 / s->used);
+    t.worst = s->worst, t.worst_from = s->worst_from;
+    t.truth_noise = sqrt(s->tn2 / s->used);
+    t.truth_excess = sqrt(fmax(0, s->tc2 - s->tn2) / s->used);
+    return t;
+}
+
+unsigned char *metric_motion_gif_frame(const metric_frame *f, int w, int h)
+{
+    unsigned char *rgb = malloc((size_t)w * 3 * h * 3);
+    if (!rgb)
+        return NULL;
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            size_t i = (size_t)y * w + x;
+            int surf = !f->mask || f->mask[i] > 0.5f;
+            float t = f->test[i], r = f->ref[i];
+            unsigned char px[3][3];
+            for (int c = 0; c < 3; c++) {
+                px[0][c] = (unsigned char)(255 * fminf(1, fmaxf(0, t)) + 0.5f);
+                px[1][c] = (unsigned char)(255 * fminf(1, fmaxf(0, r)) + 0.5f);
+            }
+            metric_diverging_rgb(((double)t - r) / 0.25, px[2]);
+            for (int k = 0; k < 3; k++)
+                for (int c = 0; c < 3; c++)
+                    rgb[((size_t)y * 3 * w + (size_t)k * w + x) * 3 + c] = surf ? px[k][c] : 48;
+        }
+    return rgb;
+}

@@ -66,4 +66,32 @@ typedef struct metric_change {
  * no error: pixels 0 and NaN values. */
 int metric_change_between(const metric_frame *a, const metric_frame *b, metric_change *out, ao_error *err);
 
+/* The changes of a path's pairs (consecutive frames: the flicker; frames
+ * half the path apart: the view consistency), summed as they come. */
+typedef struct metric_change_sum {
+    double s2, tn2, tc2, worst;
+    int used, worst_from;
+    long counted, rejected;
+} metric_change_sum;
+typedef struct metric_path_change {
+    double value;          /* rms over the pairs with pixels that count of their change */
+    double worst;          /*   the worst pair's, from frame worst_from */
+    int worst_from;        /*   (-1: none) */
+    double truth_noise;    /* rms of the pairs' truth_noise */
+    double truth_excess;   /* the truth's change beyond its noise: 0 for a view-independent
+                            * truth and an exact reprojection */
+    double truth_rejected; /* the share of the reprojected points the truth ruled out */
+} metric_path_change;
+/* Adds the change of the pair (from, from + step); a pair without pixels
+ * that count adds nothing to the rms. */
+void metric_change_add(metric_change_sum *s, const metric_change *c, int from);
+/* NaN where no pair counted. */
+metric_path_change metric_change_total(const metric_change_sum *s);
+
+/* One frame of a path's animated image: the test's AO, the reference's
+ * (grey) and the error (blue too dark through white to red too bright,
+ * full at 0.25, as compare's heatmap), side by side, background dark
+ * grey: 3w x h RGB bytes (free them), or NULL when out of memory. */
+unsigned char *metric_motion_gif_frame(const metric_frame *f, int w, int h);
+
 #endif

@@ -960,3 +960,10 @@ image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc_in,
     release_job(job);
     return img;
 }
+
+uint32_t rtao_camera_seed(uint32_t seed, const camera *cam)
+{
+    char desc[512];
+    camera_describe(cam, desc, sizeof desc);
+    return (uint32_t)rng_hash64(((uint64_t)seed << 32) ^ scene_hash_bytes(SCENE_HASH_SEED, desc, strlen(desc)));
+}

@@ -87,6 +87,12 @@ void rtao_scene_destroy(rtao_scene *rs);
 /* Renders channels ao, stderr (one per radius when several: "ao_r0.5"),
  * mask, depth, N.x, N.y, N.z, with the resolved settings in the metadata.
  * `stats` may be NULL. */
+/* The seed of one camera's samples along a camera path: the run's seed
+ * and the camera, hashed. One camera twice draws the same samples; two
+ * cameras draw independent ones, which the flicker's correction for the
+ * truth's noise assumes (metrics/README.md, "In motion"). */
+uint32_t rtao_camera_seed(uint32_t seed, const camera *cam);
+
 image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc, rtao_stats *stats,
                    ao_error *err);
 

@@ -20,8 +20,8 @@
 #include "gate_internal.h"
 
 /* The metrics a gate may name: the point's metrics, its bias/sampling
- * split, its frame time and texture fetches (one table each, metric.h and
- * sweep.h). */
+ * split, its frame time and texture fetches, a path view's motion (one
+ * table each, metric.h and sweep.h). */
 int gate_known_metric(const char *name)
 {
 #define IS(n, dir, domain, value) if (strcmp(name, #n) == 0) return 1;
@@ -29,6 +29,7 @@ int gate_known_metric(const char *name)
 #undef IS
 #define IS(n, dir) if (strcmp(name, #n) == 0) return 1;
     SWEEP_COST_FIELDS(IS)
+    SWEEP_MOTION_FIELDS(IS)
 #undef IS
     return metric_is_field(name);
 }
@@ -40,6 +41,7 @@ metric_direction gate_metric_direction(const char *name)
 #undef DIR
 #define DIR(n, dir) if (strcmp(name, #n) == 0) return dir;
     SWEEP_COST_FIELDS(DIR)
+    SWEEP_MOTION_FIELDS(DIR)
 #undef DIR
     return metric_direction_of(name);
 }

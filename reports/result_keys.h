@@ -14,6 +14,7 @@
     X(SETTINGS, "settings", "the method's or the renderer's settings, by name")               \
     X(METRICS, "metrics", "every metric (metric.h's METRIC_FIELDS)")                          \
     X(ERROR_SPLIT, "error_split", "the error by its causes (sweep.h's SWEEP_SPLIT_FIELDS)") \
+    X(MOTION, "motion", "a path view's: per-frame error, flicker, consistency, the truth's own") \
     X(TIMING, "timing", "the frame's median and quartiles, rounds, clock, passes")            \
     X(MACHINE, "machine", "cpu, cores, llvmpipe threads, GL renderer and version")            \
     X(FETCHES_PER_PIXEL, "fetches_per_pixel", "the AO's texture fetches per pixel")           \

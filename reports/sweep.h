@@ -42,7 +42,8 @@
  * parameters ({NAME}); reports/README.md says what each is. */
 #define SWEEP_PLACEHOLDERS                                                                 \
     "scene", "out", "camera", "width", "height", "look_from", "look_at", "up", "yfov",     \
-        "yfov_deg", "near", "far", "view_matrix", "proj_matrix", "radius", "seed", "point"
+        "yfov_deg", "near", "far", "view_matrix", "proj_matrix", "radius", "seed", "point",    \
+        "frame", "time"
 
 /* A sweep without "ssao.seed" renders every setting whose image depends
  * on the seed this many times (seeds 1 to 4): the seed's spread is 100 to
@@ -106,6 +107,11 @@ typedef struct sweep_point {
     int noise, blur;     /* -1 = off */
     uint32_t seed;       /* kernel and noise; one of plan->seeds */
     int first_seed;      /* seed == plan->seeds[0]: the point that speaks for its settings */
+    /* In motion (a path view's points only; 0 elsewhere, and off in the
+     * design): the TAA resolve's weight of this frame (ssao_desc.accumulate;
+     * 0: off), and the rotation tile drawn anew each frame. */
+    double accumulate;
+    int noise_per_frame;
 } sweep_point;
 
 /* A point's numbers as plan.json keeps them (its scene index, id and
@@ -118,6 +124,20 @@ typedef struct sweep_point {
  * before the method table, kept each method's settings by field; format 2
  * gave every setting of a method one converged twin, at the defaults). */
 #define SWEEP_PLAN_FORMAT 3
+/* A path view's point's motion settings: in plan.json and its record only
+ * when set (a plan or a record without them has them off, as every plan
+ * before paths did). */
+#define SWEEP_POINT_MOTION(X) X(accumulate) X(noise_per_frame)
+
+/* A path view's frames' references unless the sweep file says: a
+ * standard error of 0.0025 puts the truth's noise on a frame-to-frame
+ * difference at 0.0035, under the design's flicker on the room (0.006 to
+ * 0.009) and half the fixed tile's without blur. */
+#define SWEEP_PATH_STDERR 0.0025
+#define SWEEP_PATH_MAX_SPP 4096
+
+/* A path view's path, as plan.json keeps it (canonical JSON). */
+#define SWEEP_PATH_JSON_MAX 16384
 
 /* One view of one scene: every view of a sweep file's scene is its own
  * sweep_scene (its own reference, rows and images), named SCENE-VIEW. */
@@ -142,6 +162,13 @@ typedef struct sweep_scene {
     char params[256];    /* its meaningful parameters; "" = all */
     char scene_hash[20]; /* content hash of the scene's files (scene.content_hash, hex) */
     char camera_world[512]; /* the resolved camera, world coordinates (scene_describe_camera) */
+    /* A path view ({"name", "path": FILE or {...}}, scenes/README.md,
+     * "Camera paths"): the path, as canonical JSON; "" for a still view.
+     * Its points draw every frame; their image, reference and still
+     * metrics are its last frame's (whose pose `pose` holds), and their
+     * row's "motion" the path's (metrics/README.md, "In motion"). */
+    char path_json[SWEEP_PATH_JSON_MAX];
+    int frames;          /* the path's frames; 0 for a still view */
 } sweep_scene;
 
 typedef struct sweep_plan {
@@ -167,6 +194,11 @@ typedef struct sweep_plan {
     double ref_stderr;   /* reference target standard error */
     int ref_max_spp;
     uint32_t ref_seed;
+    /* A path view's frames' references ("reference.path_stderr",
+     * "path_max_spp"): the flicker is a difference of two frames, so the
+     * truth's noise must sit well below it (metrics/README.md, "In motion"). */
+    double ref_path_stderr;
+    int ref_path_max_spp;
     rtao_ss_desc ref_ss; /* "reference.screen_space": the screen-space truth's variants (off
                           * when absent); every view's reference holds them */
 } sweep_plan;
@@ -213,6 +245,14 @@ void sweep_plan_destroy(sweep_plan *p);
     X(sampling_banding, METRIC_LOWER, METRIC_MAGNITUDE, 0)                                     \
     X(sampling_noise, METRIC_LOWER, METRIC_MAGNITUDE, 0)
 #define SWEEP_COST_FIELDS(X) X(frame_seconds, METRIC_LOWER) X(fetches_per_pixel, METRIC_LOWER)
+/* A path view's row carries, under "motion" (metrics/README.md, "In
+ * motion"), X(name, metric_direction): the flicker (consecutive frames),
+ * the view consistency (frames half the path apart), the mean and worst
+ * frame's rmse over the path; each a name a gate may limit, a column of
+ * results.csv, null on a still view's row. */
+#define SWEEP_MOTION_FIELDS(X)                                                                 \
+    X(flicker, METRIC_LOWER) X(consistency, METRIC_LOWER) X(path_rmse, METRIC_LOWER)          \
+    X(path_rmse_worst, METRIC_LOWER)
 
 /* DIR/results.json and DIR/results.csv from the points present. Returns the
  * number of points missing, or -1 with err set. */
@@ -233,6 +273,12 @@ int sweep_merge(const char *const *dirs, int count, const char *out, ao_error *e
 struct cJSON;
 int sweep_check_results(const sweep_plan *p, const struct cJSON *results, const char *file,
                         int *missing, char *first_missing, size_t first_size, ao_error *err);
+
+/* A path view's frames' camera descs, at its size: *out (free it) gets
+ * them, *t0 and *fps (may be NULL) the first frame's time and the rate;
+ * returns their count, or -1 with err set. */
+int sweep_path_descs(const sweep_scene *sc, scene_camera_desc **out, double *t0, double *fps,
+                     ao_error *err);
 
 /* The camera desc of a view (its glTF camera or its pose), at its size. */
 void sweep_scene_camera_desc(const sweep_scene *sc, scene_camera_desc *cd);

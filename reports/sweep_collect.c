@@ -24,7 +24,7 @@
 /* The columns of results.csv: settings (what all methods share, then
  * every method's by its table), then metrics, then cost. */
 static const char *const CSV_COMMON[] = {"method", "radius_scale", "radius", "noise", "blur",
-                                         "seed"};
+                                         "accumulate", "noise_per_frame", "seed"};
 /* A setting's column where a metric has its name (noise, bias). */
 static const char *csv_column(const char *key)
 {
@@ -54,6 +54,9 @@ static const char *const CSV_METRICS[] = {METRIC_FIELDS(CSV_METRIC)};
 #define NAME_OF(name, dir, domain, value) #name,
 static const char *const CSV_SPLIT[] = {SWEEP_SPLIT_FIELDS(NAME_OF)};
 #undef NAME_OF
+#define NAME_OF(name, dir) #name,
+static const char *const CSV_MOTION[] = {SWEEP_MOTION_FIELDS(NAME_OF)};
+#undef NAME_OF
 
 /* ",VALUE": a number as itself, a string as an RFC 4180 field (esc_csv). */
 static void csv_value(FILE *f, const cJSON *v)
@@ -63,6 +66,8 @@ static void csv_value(FILE *f, const cJSON *v)
         fprintf(f, "%.9g", v->valuedouble);
     else if (cJSON_IsString(v))
         esc_csv(f, v->valuestring);
+    else if (cJSON_IsBool(v))
+        fputs(cJSON_IsTrue(v) ? "1" : "0", f);
 }
 
 /* A point's JSON if it is there and was made for this point of the plan
@@ -237,6 +242,8 @@ int sweep_collect(const char *dir, ao_error *err)
                 fprintf(f, ",%s", CSV_METRICS[i]);
         for (size_t i = 0; i < sizeof CSV_SPLIT / sizeof *CSV_SPLIT; i++)
             fprintf(f, ",%s", CSV_SPLIT[i]);
+        for (size_t i = 0; i < sizeof CSV_MOTION / sizeof *CSV_MOTION; i++)
+            fprintf(f, ",%s", CSV_MOTION[i]);
         fputs(",frame_seconds,depth_seconds,ao_seconds,blur_seconds,fetches_per_pixel,params", f);
         /* The setting over its seeds (the same on each of its rows). */
         fputs(",seeds,seed_spread", f);
@@ -261,6 +268,8 @@ int sweep_collect(const char *dir, ao_error *err)
                     csv_value(f, cJSON_GetObjectItemCaseSensitive(m, CSV_METRICS[i]));
             for (size_t i = 0; i < sizeof CSV_SPLIT / sizeof *CSV_SPLIT; i++)
                 csv_value(f, cJSON_GetObjectItemCaseSensitive(cv, CSV_SPLIT[i]));
+            for (size_t i = 0; i < sizeof CSV_MOTION / sizeof *CSV_MOTION; i++)
+                csv_value(f, cJSON_GetObjectItemCaseSensitive(m, CSV_MOTION[i]));
             csv_value(f, cJSON_GetObjectItemCaseSensitive(t, "frame_seconds"));
             static const char *const passes[] = {"DepthPrePass", "AOPass", "AOBlur"};
             for (int i = 0; i < 3; i++)

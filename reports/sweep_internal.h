@@ -22,7 +22,11 @@ typedef struct axis {
 /* A method's axes: what every method has, a user shader's kernel, then
  * the point's params[] (a built-in method's settings, by its table; a
  * renderer's own parameters). */
-enum { AX_RADIUS, AX_NOISE, AX_BLUR, AX_KERNEL, AX_PARAM, AX_ALL = AX_PARAM + SWEEP_MAX_PARAMS };
+enum { AX_RADIUS, AX_NOISE, AX_BLUR, AX_KERNEL, AX_ACCUM, AX_NPF, AX_PARAM,
+       AX_ALL = AX_PARAM + SWEEP_MAX_PARAMS };
+/* The axes only a path view's points vary (accumulate, noise_per_frame):
+ * a still frame has no last frame to blend, no next tile to draw. */
+#define AX_MOTION(a) ((a) == AX_ACCUM || (a) == AX_NPF)
 /* What a plan's methods are while it is read: the built-in estimators
  * (0 .. SSAO_METHOD_COUNT - 1), then the sweep's own renderers. */
 #define KM_COUNT (SSAO_METHOD_COUNT + SWEEP_MAX_RENDERERS)

@@ -96,9 +96,10 @@ static void read_method_axes(const sweep_plan *p, int km, const cJSON *block, co
     if (km > SSAO_METHOD_SSAO && km < SSAO_METHOD_COUNT && block) {
         /* Its own block ("ssao.hbao"): its settings and what all share. */
         const ssao_method_info *mi = &SSAO_METHODS[km];
-        const char *keys[SSAO_METHOD_MAX_PARAMS + 5] = {"noise", "blur", "radius_scale", "grid"};
+        const char *keys[SSAO_METHOD_MAX_PARAMS + 7] = {"noise", "blur", "radius_scale", "grid",
+                                                        "accumulate", "noise_per_frame"};
         for (int k = 0; k < mi->param_count; k++)
-            keys[4 + k] = mi->param[k].key;
+            keys[6 + k] = mi->param[k].key;
         if (!cJSON_IsObject(block))
             ao_error_add(err, AO_ERR_INPUT, "%s: %s: expected an object of lists", file, name);
         else
@@ -323,11 +324,13 @@ cJSON *sweep_screen_space_json(const rtao_ss_desc *ss)
  * the screen-space truth, the design's converged kernel. */
 static void read_reference(sweep_plan *p, const cJSON *root, const char *path, ao_error *e)
 {
-    static const char *const ref_keys[] = {"stderr", "max_spp", "seed", "screen_space", NULL};
+    static const char *const ref_keys[] = {"stderr", "max_spp", "seed", "screen_space",
+                                           "path_stderr", "path_max_spp", NULL};
     static const char *const conv_keys[] = {"kernel", NULL};
     const cJSON *v;
     double x;
     p->ref_stderr = 0.01, p->ref_max_spp = 1024, p->ref_seed = RTAO_DEFAULT_SEED, p->converged_kernel = 1024;
+    p->ref_path_stderr = SWEEP_PATH_STDERR, p->ref_path_max_spp = SWEEP_PATH_MAX_SPP;
     const cJSON *ref = cJSON_GetObjectItemCaseSensitive(root, "reference");
     if (ref && jsonout_check_keys(ref, ref_keys, path, "reference", e)) {
         if ((v = cJSON_GetObjectItemCaseSensitive(ref, "stderr")) &&
@@ -336,6 +339,12 @@ static void read_reference(sweep_plan *p, const cJSON *root, const char *path, a
         if ((v = cJSON_GetObjectItemCaseSensitive(ref, "max_spp")) &&
             jsonout_get_number(v, 16, 1 << 20, 1, path, "reference.max_spp", &x, e))
             p->ref_max_spp = (int)x;
+        if ((v = cJSON_GetObjectItemCaseSensitive(ref, "path_stderr")) &&
+            jsonout_get_number(v, 1e-5, 0.5, 0, path, "reference.path_stderr", &x, e))
+            p->ref_path_stderr = x;
+        if ((v = cJSON_GetObjectItemCaseSensitive(ref, "path_max_spp")) &&
+            jsonout_get_number(v, 16, 1 << 20, 1, path, "reference.path_max_spp", &x, e))
+            p->ref_path_max_spp = (int)x;
         if ((v = cJSON_GetObjectItemCaseSensitive(ref, "seed")) &&
             jsonout_get_number(v, 0, RNG_SEED_MAX, 1, path, "reference.seed", &x, e))
             p->ref_seed = (uint32_t)x;
@@ -398,8 +407,9 @@ sweep_plan *sweep_load_max(const char *path, int max_points, ao_error *err)
     /* The ssao block: the design's settings, what all methods share, and
      * each other method's block by its name. */
     const char *ssao_keys[16 + 2 * SSAO_METHOD_COUNT] = {"radius_scale", "noise", "blur", "grid",
-                                                         "repeat", "seed", "method", "custom"};
-    int nk = 8;
+                                                         "repeat", "seed", "method", "custom",
+                                                         "accumulate", "noise_per_frame"};
+    int nk = 10;
     for (int k = 0; k < SSAO_METHODS[SSAO_METHOD_SSAO].param_count; k++)
         ssao_keys[nk++] = SSAO_METHODS[SSAO_METHOD_SSAO].param[k].key;
     for (int m = SSAO_METHOD_SSAO + 1; m < SSAO_METHOD_COUNT; m++)

@@ -22,6 +22,7 @@
 #include "strlist.h"
 #include "sweep.h"
 #include "build_id.h"
+#include "camera_path.h"
 #include "image.h"
 #include "version.h"
 
@@ -31,11 +32,12 @@
 
 /* Its fields, each written and read back through one table. */
 #define PLAN_NUMBERS(X) \
-    X(repeat) X(seed) X(converged_kernel) X(ref_stderr) X(ref_max_spp) X(ref_seed) X(gl) X(gpu)
-#define SCENE_NUMBERS(X) X(width) X(height) X(ao_radius)
+    X(repeat) X(seed) X(converged_kernel) X(ref_stderr) X(ref_max_spp) X(ref_seed) X(gl) X(gpu) \
+    X(ref_path_stderr) X(ref_path_max_spp)
+#define SCENE_NUMBERS(X) X(width) X(height) X(ao_radius) X(frames)
 #define SCENE_STRINGS(X) \
     X(name) X(path) X(view) X(camera) X(pose) X(measures) X(metrics) X(params) X(description) \
-    X(scene_hash) X(camera_world)
+    X(scene_hash) X(camera_world) X(path_json)
 #define POINT_NUMBERS(X) X(scene) SWEEP_POINT_NUMBERS(X)
 #define PUT_NUMBER(f) cJSON_AddNumberToObject(j, #f, (double)q->f);
 #define PUT_STRING(f) cJSON_AddStringToObject(j, #f, q->f);
@@ -106,6 +108,9 @@ int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err)
         cJSON *j = cJSON_CreateObject();
         PUT_STRING(id)
         POINT_NUMBERS(PUT_NUMBER)
+#define PUT_SET(f) if (q->f) PUT_NUMBER(f)
+        SWEEP_POINT_MOTION(PUT_SET)
+#undef PUT_SET
         const sweep_renderer *r = sweep_point_renderer(p, q);
         int n = r ? r->param_count : SSAO_METHODS[q->method].param_count;
         cJSON *pa = cJSON_AddArrayToObject(j, "params");
@@ -154,6 +159,9 @@ int sweep_check_plan(const sweep_plan *p, const char *path, ao_error *err)
                                   s->height > IMAGE_MAX_SIDE
                               ? "width, height: outside 1..16384"
                           : !(s->ao_radius > 0 && s->ao_radius <= 1e9) ? "ao_radius: not in (0, 1e9]"
+                          : s->frames < 0 || s->frames > CAMERA_PATH_MAX_FRAMES ||
+                                  (s->frames > 0) != (s->path_json[0] != '\0')
+                              ? "frames: not the path's"
                                                                         : NULL;
         if (why) {
             ao_error_set(err, AO_ERR_INPUT, "%s: scenes[%d].%s", path, i, why);
@@ -176,6 +184,14 @@ int sweep_check_plan(const sweep_plan *p, const char *path, ao_error *err)
         const sweep_point *q = &p->points[i];
         if (!file_name_safe(q->id)) {
             ao_error_set(err, AO_ERR_INPUT, "%s: points[%d].id: not a file name", path, i);
+            return -1;
+        }
+        /* Motion settings belong to a path view's points, in their range. */
+        if (!(q->accumulate >= 0 && q->accumulate <= 1) ||
+            (q->noise_per_frame != 0 && q->noise_per_frame != 1) ||
+            ((q->accumulate > 0 || q->noise_per_frame) && !p->scenes[q->scene].frames)) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: points[%d] (%s): accumulate, noise_per_frame: "
+                         "outside [0, 1] and {0, 1}, or set on a still view", path, i, q->id);
             return -1;
         }
         if (q->renderer < 0 || q->renderer > p->renderer_count) {
@@ -322,6 +338,7 @@ sweep_plan *sweep_load_plan(const char *dir, ao_error *err)
         sweep_point *q = &p->points[p->point_count++];
         GET_STRING(id)
         POINT_NUMBERS(GET_NUMBER)
+        SWEEP_POINT_MOTION(GET_NUMBER)
         const cJSON *pa = cJSON_GetObjectItemCaseSensitive(j, "params");
         int k = 0;
         for (const cJSON *v = cJSON_IsArray(pa) ? pa->child : NULL; v && k < SWEEP_MAX_PARAMS;
@@ -372,6 +389,8 @@ int sweep_plan_joinable(const sweep_plan *a, const sweep_plan *b, sweep_join how
         if (strcmp(x->camera_world, y->camera_world) != 0)
             DIFF("scenes[%d] (%s): the camera differs (%s here, %s there)", i, x->name,
                  x->camera_world, y->camera_world);
+        if (strcmp(x->path_json, y->path_json) != 0)
+            DIFF("scenes[%d] (%s): the camera path differs", i, x->name);
         if (x->ao_radius != y->ao_radius)
             DIFF("scenes[%d] (%s): radius %.9g here, %.9g there", i, x->name, x->ao_radius,
                  y->ao_radius);
@@ -380,6 +399,12 @@ int sweep_plan_joinable(const sweep_plan *a, const sweep_plan *b, sweep_join how
         a->ref_seed != b->ref_seed)
         DIFF("reference: stderr %g, max_spp %d, seed %u here; %g, %d, %u there", a->ref_stderr,
              a->ref_max_spp, a->ref_seed, b->ref_stderr, b->ref_max_spp, b->ref_seed);
+    int paths = 0;
+    for (int i = 0; i < a->scene_count; i++)
+        paths |= a->scenes[i].frames > 0;
+    if (paths && (a->ref_path_stderr != b->ref_path_stderr || a->ref_path_max_spp != b->ref_path_max_spp))
+        DIFF("reference.path_stderr, path_max_spp: %g, %d here; %g, %d there", a->ref_path_stderr,
+             a->ref_path_max_spp, b->ref_path_stderr, b->ref_path_max_spp);
     char ssa[512], ssb[512];
     rtao_ss_flags(&a->ref_ss, ssa, sizeof ssa);
     rtao_ss_flags(&b->ref_ss, ssb, sizeof ssb);

@@ -117,7 +117,8 @@ sweep_point sweep_design_point(uint32_t seed)
 ssao_desc sweep_point_desc(const sweep_point *q)
 {
     ssao_desc d = {.method = q->method, .radius = q->radius, .noise_size = q->noise,
-                   .blur_size = q->blur, .seed = q->seed};
+                   .blur_size = q->blur, .seed = q->seed, .accumulate = q->accumulate,
+                   .noise_per_frame = q->noise_per_frame};
     const ssao_method_info *mi = ssao_method_get(q->method);
     if (q->renderer == 0 && mi) {
         for (int k = 0; k < mi->param_count; k++)
@@ -134,10 +135,12 @@ int sweep_same_settings(const sweep_point *a, const sweep_point *b, int with_see
     return a->converged == b->converged && a->method == b->method && a->kernel == b->kernel &&
            a->radius_scale == b->radius_scale && a->noise == b->noise && a->blur == b->blur &&
            a->renderer == b->renderer && memcmp(a->params, b->params, sizeof a->params) == 0 &&
+           a->accumulate == b->accumulate && a->noise_per_frame == b->noise_per_frame &&
            (!with_seed || a->seed == b->seed);
 }
 
-static const char *const AXIS_KEYS[AX_PARAM] = {"radius_scale", "noise", "blur", "kernel"};
+static const char *const AXIS_KEYS[AX_PARAM] = {"radius_scale", "noise", "blur", "kernel",
+                                                "accumulate", "noise_per_frame"};
 
 /* The built-in method's table parameter of axis a, or NULL. */
 const ssao_param *sweep_method_param(int km, int a)
@@ -160,7 +163,8 @@ int sweep_has_axis(const sweep_plan *p, int km, int a)
          * a command draws what it draws. */
         return a == AX_RADIUS || r->kind == SWEEP_RENDERER_SHADER;
     }
-    return a == AX_RADIUS || a == AX_NOISE || a == AX_BLUR || sweep_method_param(km, a) != NULL;
+    return a == AX_RADIUS || a == AX_NOISE || a == AX_BLUR || AX_MOTION(a) ||
+           sweep_method_param(km, a) != NULL;
 }
 
 const char *sweep_axis_key(const sweep_plan *p, int km, int a)
@@ -180,6 +184,8 @@ static double point_value(const sweep_point *d, int a)
     case AX_NOISE: return d->noise;
     case AX_BLUR: return d->blur;
     case AX_KERNEL: return d->kernel;
+    case AX_ACCUM: return d->accumulate;
+    case AX_NPF: return d->noise_per_frame;
     default: return d->params[a - AX_PARAM];
     }
 }
@@ -227,6 +233,23 @@ void sweep_read_axis(const sweep_plan *p, const cJSON *v, int km, int a, const c
                 continue;
             }
             x = k;
+        } else if (a == AX_NPF) {
+            if (!cJSON_IsBool(e)) {
+                ao_error_add(err, AO_ERR_INPUT, "%s: %s: expected true or false", file, w);
+                continue;
+            }
+            x = cJSON_IsTrue(e);
+        } else if (a == AX_ACCUM && cJSON_IsString(e)) {
+            if (strcmp(e->valuestring, "off") != 0) {
+                ao_error_add(err, AO_ERR_INPUT, "%s: %s: expected this frame's weight in (0, 1] "
+                             "or \"off\"", file, w);
+                continue;
+            }
+            x = 0;
+        } else if (a == AX_ACCUM) {
+            /* The weight --accumulate takes: this frame's, in (0, 1]. */
+            if (!jsonout_get_number(e, DBL_MIN, 1, 0, file, w, &x, err))
+                continue;
         } else if ((a == AX_NOISE || a == AX_BLUR) && cJSON_IsString(e)) {
             if (strcmp(e->valuestring, "off") != 0) {
                 ao_error_add(err, AO_ERR_INPUT, "%s: %s: expected a size or \"off\"", file, w);
@@ -314,6 +337,10 @@ static void renderer_point_id(const sweep_plan *p, sweep_point *pt)
             ADD("-k%d", pt->kernel);
             ADD(pt->noise < 0 ? "-noff" : "-n%d", pt->noise);
             ADD(pt->blur < 0 ? "-boff" : "-b%d", pt->blur);
+            if (pt->noise_per_frame)
+                ADD("-npf");
+            if (pt->accumulate > 0)
+                ADD("-acc%g", pt->accumulate);
         }
         for (int k = 0; k < r->param_count; k++)
             ADD("-%s%g", r->params[k], pt->params[k]);
@@ -351,6 +378,11 @@ static void point_id(const sweep_plan *p, sweep_point *pt)
                 ADD("-rs%g", pt->radius_scale);
                 ADD(pt->noise < 0 ? "-noff" : "-n%d", pt->noise);
                 ADD(pt->blur < 0 ? "-boff" : "-b%d", pt->blur);
+                /* A path view's motion settings, where set. */
+                if (pt->noise_per_frame)
+                    ADD("-npf");
+                if (pt->accumulate > 0)
+                    ADD("-acc%g", pt->accumulate);
             }
             for (int k = 0, first = 1; k < mi->param_count; k++) {
                 if (mi->param[k].late != late)
@@ -390,6 +422,7 @@ static uint64_t point_hash(const sweep_point *q)
     h = mix(h, (uint64_t)q->kernel), h = mix(h, dbits(q->radius_scale));
     h = mix(h, (uint64_t)(int64_t)q->noise), h = mix(h, (uint64_t)(int64_t)q->blur);
     h = mix(h, (uint64_t)q->renderer);
+    h = mix(h, dbits(q->accumulate)), h = mix(h, (uint64_t)q->noise_per_frame);
     for (int k = 0; k < SWEEP_MAX_PARAMS; k++)
         h = mix(h, dbits(q->params[k]));
     /* mix() moves a double's high bits (where 0.5, 1, 1.5 differ) little
@@ -434,6 +467,12 @@ static int add_point(sweep_plan *p, point_set *ps, const sweep_point *pt)
 {
     if ((size_t)p->point_count * 2 >= ps->nslots && !grow_set(p, ps))
         return 0;
+    /* A tile drawn anew each frame is no tile when the rotation is off:
+     * one point, not two of the same image. */
+    sweep_point canon = *pt;
+    if (canon.noise < 0)
+        canon.noise_per_frame = 0;
+    pt = &canon;
     size_t slot = find_slot(p, ps, pt);
     if (ps->slots[slot])
         return 1;
@@ -462,6 +501,8 @@ static void set_axis(sweep_point *pt, int a, double x)
     case AX_NOISE: pt->noise = (int)x; break;
     case AX_BLUR: pt->blur = (int)x; break;
     case AX_KERNEL: pt->kernel = (int)x; break;
+    case AX_ACCUM: pt->accumulate = x; break;
+    case AX_NPF: pt->noise_per_frame = (int)x; break;
     default: pt->params[a - AX_PARAM] = x; break;
     }
 }
@@ -476,7 +517,10 @@ static void set_axis(sweep_point *pt, int a, double x)
 sweep_point sweep_point_twin(const sweep_plan *p, const sweep_point *q)
 {
     sweep_point c = *q;
+    /* Accumulation is a filter over frames, as the blur is over pixels:
+     * the twin has neither (nor a tile to draw anew). */
     c.converged = 1, c.noise = -1, c.blur = -1, c.is_default = 0;
+    c.accumulate = 0, c.noise_per_frame = 0;
     c.seed = p->seeds[0], c.first_seed = 1;
     if (c.renderer) {
         const sweep_renderer *r = &p->renderers[c.renderer - 1];
@@ -524,6 +568,9 @@ static int expand_method(sweep_plan *p, point_set *cap, int si, int km, const ax
         ax[a] = axes_in[a];
         if (!sweep_has_axis(p, km, a) && a != AX_RADIUS)
             ax[a].v[0] = sweep_design_value(p, km, a), ax[a].n = 1, ax[a].in_grid = 0;
+        /* The motion settings only on a path view. */
+        if (AX_MOTION(a) && !sd->frames)
+            ax[a].v[0] = 0, ax[a].n = 1, ax[a].in_grid = 0;
         /* A scene's "params" speak of the built-in settings; a renderer's
          * own are swept wherever it is. */
         if (sweep_has_axis(p, km, a) &&

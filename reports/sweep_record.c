@@ -20,6 +20,9 @@ static void point_text(const sweep_plan *p, const sweep_point *q, char *out, siz
     if (at < size)                                                                          \
         at += (size_t)snprintf(out + at, size - at, "%s" #f "=%.17g", at ? " " : "", (double)q->f);
     SWEEP_POINT_NUMBERS(ADD)
+#define ADD_SET(f) if (q->f) ADD(f)
+    SWEEP_POINT_MOTION(ADD_SET)
+#undef ADD_SET
 #undef ADD
     const sweep_renderer *r = sweep_point_renderer(p, q);
     const ssao_method_info *mi = r ? NULL : ssao_method_get(q->method);
@@ -48,13 +51,26 @@ static void record_value(const sweep_plan *p, const sweep_point *q, int k, char 
     case REC_SCENE: snprintf(out, size, "%s/%s", sc->name, q->id); break;
     case REC_SCENE_HASH: snprintf(out, size, "%s", sc->scene_hash); break;
     case REC_SIZE: snprintf(out, size, "%dx%d", sc->width, sc->height); break;
-    case REC_CAMERA: snprintf(out, size, "%s", sc->camera_world); break;
+    case REC_CAMERA:
+        /* A path view's: the last frame's, and the path (hashed) that
+         * leads there. */
+        if (sc->path_json[0])
+            snprintf(out, size, "%s path=%016llx", sc->camera_world,
+                     (unsigned long long)scene_hash_bytes(SCENE_HASH_SEED, sc->path_json,
+                                                          strlen(sc->path_json)));
+        else
+            snprintf(out, size, "%s", sc->camera_world);
+        break;
     case REC_REFERENCE:
     {
         char ss[512];
         rtao_ss_flags(&p->ref_ss, ss, sizeof ss);
-        snprintf(out, size, "stderr=%.17g max_spp=%d seed=%u%s%s", p->ref_stderr, p->ref_max_spp,
-                 p->ref_seed, ss[0] ? " screen_space=" : "", ss[0] ? ss + 1 : "");
+        int n = snprintf(out, size, "stderr=%.17g max_spp=%d seed=%u%s%s", p->ref_stderr,
+                         p->ref_max_spp, p->ref_seed, ss[0] ? " screen_space=" : "", ss[0] ? ss + 1 : "");
+        /* A path view's frames' references too. */
+        if (sc->frames && n > 0 && (size_t)n < size)
+            snprintf(out + n, size - (size_t)n, " path_stderr=%.17g path_max_spp=%d",
+                     p->ref_path_stderr, p->ref_path_max_spp);
     }
         break;
     case REC_TIMING:

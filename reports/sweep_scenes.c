@@ -22,6 +22,7 @@
 #include "strlist.h"
 #include "sweep.h"
 #include "build_id.h"
+#include "camera_path.h"
 #include "image.h"
 #include "version.h"
 
@@ -75,6 +76,55 @@ void sweep_scene_camera_desc(const sweep_scene *sc, scene_camera_desc *cd)
     }
 }
 
+int sweep_path_descs(const sweep_scene *sc, scene_camera_desc **out, double *t0, double *fps,
+                     ao_error *err)
+{
+    *out = NULL;
+    cJSON *j = cJSON_Parse(sc->path_json);
+    camera_path path;
+    ao_error pe = {0};
+    if (!j || camera_path_read(j, sc->name, "path", &path, &pe) != 0) {
+        cJSON_Delete(j);
+        ao_error_set(err, AO_ERR_INPUT, "%s", j ? pe.msg : "the path is not JSON");
+        return -1;
+    }
+    cJSON_Delete(j);
+    if (t0)
+        *t0 = camera_path_time(&path, 0);
+    if (fps)
+        *fps = path.fps;
+    scene_camera_desc *d = calloc((size_t)path.frames, sizeof *d);
+    if (!d) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return -1;
+    }
+    if (camera_path_descs(&path, sc->path, sc->width, sc->height, d, err) != 0) {
+        free(d);
+        return -1;
+    }
+    *out = d;
+    return path.frames;
+}
+
+/* A path view's still pose: its last frame's (what its points' image,
+ * reference and still metrics are of). */
+static int sweep_path_pose(sweep_scene *sc, ao_error *err)
+{
+    scene_camera_desc *d;
+    int n = sweep_path_descs(sc, &d, NULL, NULL, err);
+    if (n < 1)
+        return -1;
+    const scene_camera_desc *l = &d[n - 1];
+    snprintf(sc->pose, sizeof sc->pose,
+             "from=%.17g,%.17g,%.17g at=%.17g,%.17g,%.17g up=%.17g,%.17g,%.17g yfov=%.17g "
+             "near=0 far=0", l->look_from[0], l->look_from[1], l->look_from[2], l->look_at[0],
+             l->look_at[1], l->look_at[2], l->up[0], l->up[1], l->up[2], l->yfov_deg);
+    sc->camera[0] = '\0';
+    sc->frames = n;
+    free(d);
+    return 0;
+}
+
 /* Loads scene si: its content hash, its camera in world coordinates, its
  * declared radius, parameters, metrics and purpose. A problem is added to
  * all, named by the sweep file and key. */
@@ -86,6 +136,11 @@ int sweep_describe_scene(sweep_plan *p, int si, ao_error *all)
     if (!s) {
         ao_error_add(all, e.code, "%s: %.*s.file: %s", p->source, (int)strcspn(sc->where, "."),
                      sc->where, e.msg);
+        return -1;
+    }
+    if (sc->path_json[0] && sweep_path_pose(sc, &e) != 0) {
+        ao_error_add(all, e.code, "%s: %s.path: %s", p->source, sc->where, e.msg);
+        scene_destroy(s);
         return -1;
     }
     scene_camera_desc cd;
@@ -138,8 +193,51 @@ int sweep_describe_scene(sweep_plan *p, int si, ao_error *all)
 
 /* A view of a sweep file's scene: a glTF camera (a name, or an index as a
  * number or a string) or a pose. Fills sc->camera or sc->pose. */
-static int read_view(const cJSON *v, const char *file, const char *where, sweep_scene *sc,
-                     char *name, size_t name_size, ao_error *e)
+/* A view's "path": a path file (relative to the sweep file) or the path
+ * itself, checked as --path checks one; kept as canonical JSON. */
+static int read_path(const cJSON *v, const char *file, const char *base, const char *where,
+                     sweep_scene *sc, ao_error *e)
+{
+    cJSON *owned = NULL;
+    char pfile[2048];
+    const char *named = file;
+    if (cJSON_IsString(v)) {
+        if (v->valuestring[0] == '/')
+            snprintf(pfile, sizeof pfile, "%s", v->valuestring);
+        else
+            snprintf(pfile, sizeof pfile, "%s/%s", base, v->valuestring);
+        ao_error re = {0};
+        if (!(owned = jsonout_read(pfile, FS_MAX_CONFIG, &re))) {
+            ao_error_add(e, AO_ERR_INPUT, "%s: %s: %s", file, where, re.msg);
+            return -1;
+        }
+        v = owned, named = pfile;
+    } else if (!cJSON_IsObject(v)) {
+        ao_error_add(e, AO_ERR_INPUT, "%s: %s: expected a path file or a path {\"keyframes\", "
+                     "\"frames\", \"fps\"}", file, where);
+        return -1;
+    }
+    camera_path path;
+    ao_error pe = {0};
+    int rc = camera_path_read(v, named, owned ? "path" : where, &path, &pe);
+    char *text = rc == 0 ? cJSON_PrintUnformatted(v) : NULL;
+    if (rc != 0) {
+        ao_error_add(e, pe.code ? pe.code : AO_ERR_INPUT, "%s", pe.msg);
+    } else if (!text || strlen(text) >= sizeof sc->path_json) {
+        ao_error_add(e, AO_ERR_INPUT, "%s: %s: a path of over %zu bytes of JSON", named, where,
+                     sizeof sc->path_json - 1);
+        rc = -1;
+    } else {
+        snprintf(sc->path_json, sizeof sc->path_json, "%s", text);
+        sc->frames = path.frames;
+    }
+    free(text);
+    cJSON_Delete(owned);
+    return rc == 0 ? 0 : -1;
+}
+
+static int read_view(const cJSON *v, const char *file, const char *base, const char *where,
+                     sweep_scene *sc, char *name, size_t name_size, ao_error *e)
 {
     if (cJSON_IsString(v) || cJSON_IsNumber(v)) {
         if (cJSON_IsNumber(v) && (v->valuedouble < 0 || v->valuedouble != (int)v->valuedouble)) {
@@ -154,7 +252,7 @@ static int read_view(const cJSON *v, const char *file, const char *where, sweep_
         return 0;
     }
     static const char *const keys[] = {"name", "camera", "look_from", "look_at", "up", "yfov",
-                                       "near", "far", NULL};
+                                       "near", "far", "path", NULL};
     if (!cJSON_IsObject(v)) {
         ao_error_add(e, AO_ERR_INPUT, "%s: %s: expected a camera name or index, or a pose "
                      "{\"name\", \"look_from\", \"look_at\", \"up\", \"yfov\", \"near\", \"far\"}",
@@ -172,12 +270,29 @@ static int read_view(const cJSON *v, const char *file, const char *where, sweep_
     }
     if (nm)
         snprintf(name, name_size, "%s", nm->valuestring);
+    const cJSON *path = cJSON_GetObjectItemCaseSensitive(v, "path");
+    if (path) {
+        /* The path gives every frame's camera: nothing beside it but a name. */
+        for (const cJSON *k = v->child; k; k = k->next)
+            if (strcmp(k->string, "name") != 0 && strcmp(k->string, "path") != 0) {
+                ao_error_add(e, AO_ERR_INPUT, "%s: %s.%s: a path view has a name and a path "
+                             "only (the path gives every frame's camera)", file, where, k->string);
+                return -1;
+            }
+        if (!nm) {
+            ao_error_add(e, AO_ERR_INPUT, "%s: %s.name: a path view needs a name", file, where);
+            return -1;
+        }
+        char w[160];
+        snprintf(w, sizeof w, "%s.path", where);
+        return read_path(path, file, base, w, sc, e);
+    }
     const cJSON *cam = cJSON_GetObjectItemCaseSensitive(v, "camera");
     if (cam) {
         char w[160];
         snprintf(w, sizeof w, "%s.camera", where);
         char dummy[64];
-        return read_view(cam, file, w, sc, nm ? dummy : name, nm ? sizeof dummy : name_size, e);
+        return read_view(cam, file, base, w, sc, nm ? dummy : name, nm ? sizeof dummy : name_size, e);
     }
     double vec[3][3] = {{0}}, yfov = 0, znear = 0, zfar = 0;
     static const char *const vk[3] = {"look_from", "look_at", "up"};
@@ -261,9 +376,10 @@ void sweep_read_scene(sweep_plan *p, const cJSON *s, int i, const char *file, co
                                              "description", NULL};
     /* What a scene may declare worth sweeping: the radius, noise and blur,
      * and every method's settings (the method table's keys). */
-    static const char *PARAMS[4 + SSAO_SETTING_KEYS_MAX + 1] = {"radius", "noise", "blur"};
-    if (!PARAMS[3])
-        PARAMS[3 + ssao_method_setting_keys(PARAMS + 3)] = NULL;
+    static const char *PARAMS[6 + SSAO_SETTING_KEYS_MAX + 1] = {"radius", "noise", "blur",
+                                                                "accumulate", "noise_per_frame"};
+    if (!PARAMS[5])
+        PARAMS[5 + ssao_method_setting_keys(PARAMS + 5)] = NULL;
 #define METRIC_NAME(name, csv, dir, domain, noise, value) #name,
     static const char *const METRICS[] = {METRIC_FIELDS(METRIC_NAME) NULL};
 #undef METRIC_NAME
@@ -361,7 +477,7 @@ void sweep_read_scene(sweep_plan *p, const cJSON *s, int i, const char *file, co
             snprintf(w, sizeof w, "%s.camera", where);
         /* What errors about this view name: the element that made it. */
         snprintf(one.where, sizeof one.where, "%s", views || cam ? w : where);
-        if (view && read_view(view, file, w, &one, vname, sizeof vname, e) != 0)
+        if (view && read_view(view, file, base, w, &one, vname, sizeof vname, e) != 0)
             continue;
         if (views) {
             if (!vname[0])

@@ -90,6 +90,8 @@ static void fill_values(const ext_job *j, const char *out, const char *camera_js
     put(v, "radius", "%.17g", j->radius);
     put(v, "seed", "%u", j->seed);
     put(v, "point", "%s", j->point);
+    put(v, "frame", "%d", j->frame);
+    put(v, "time", "%.17g", j->frame_time);
     for (int k = 0; k < j->r->param_count; k++)
         put(v, j->r->params[k], "%.17g", j->params[k]);
 }

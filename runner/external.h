@@ -38,6 +38,8 @@ typedef struct ext_job {
     const char *work;         /* a folder of its own: {out}, camera.json, stdout, stderr */
     const image *ref;         /* its mask and depth are the result's; NULL: none */
     ssao_frame_time *time;    /* NULL, or gets the run's times: reported, wall, CPU */
+    int frame;                /* a path view's frame, for {frame}; 0 for a still view */
+    double frame_time;        /* its time on the path (seconds), for {time} */
 } ext_job;
 
 /* Runs the job; *out gets the image ("ao", "mask", "depth" and metadata:

@@ -26,13 +26,13 @@
 /* The renderers of one scene's points while a batch is drawn: the GL
  * renderers kept across points (their shaders compile once per scene),
  * the scene, its reference, and the sweep's folder. */
-#define POINT_RENDERER_SLOTS (4 * (SSAO_METHOD_COUNT + SWEEP_MAX_RENDERERS))
+#define POINT_RENDERER_SLOTS (8 * (SSAO_METHOD_COUNT + SWEEP_MAX_RENDERERS))
 typedef struct point_renderers {
     const sweep_plan *p;
     const scene_ctx *c;
     const char *dir;
-    /* By method (or user shader), Phong composite or not, blur or not: the
-     * others are retuned (ssao_renderer_retune). */
+    /* By method (or user shader), Phong composite or not, blur or not,
+     * accumulation or not: the others are retuned (ssao_renderer_retune). */
     ssao_renderer *slot[POINT_RENDERER_SLOTS];
 } point_renderers;
 point_renderers *point_renderers_open(const sweep_plan *p, const scene_ctx *c, const char *dir);
@@ -46,7 +46,12 @@ typedef struct point_renderer {
      * twin), that run's time in *first (the first of its rounds). */
     image *(*render)(point_renderers *rs, const sweep_point *q, int *timed, ssao_frame_time *first,
                      ao_error *err);
-    /* One more timed round of q (after render). */
+    /* A path view's point: every frame in order, frames[k] drawn from the
+     * view's c->cams[k] (the last is its image); *timed and *first as
+     * render's, of the last frame. */
+    int (*render_path)(point_renderers *rs, const sweep_point *q, image **frames, int *timed,
+                       ssao_frame_time *first, ao_error *err);
+    /* One more timed round of q (after render or render_path). */
     int (*time_round)(point_renderers *rs, const sweep_point *q, ssao_frame_time *t, ao_error *err);
     /* How many of the plan's `rounds` q is timed in. */
     int (*rounds)(const sweep_plan *p, const sweep_point *q, int rounds);
@@ -71,6 +76,10 @@ extern const point_renderer POINT_RENDERER_METHOD, POINT_RENDERER_SHADER, POINT_
 /* A sweep's own renderer's settings (its name, radius, parameters; a
  * shader's kernel, noise and blur too). */
 cJSON *point_renderer_own_settings(const sweep_plan *p, const sweep_point *q, int shader);
+
+/* A path view's point's motion settings into a result's "settings"
+ * (accumulate, "off" or its weight; noise_per_frame); nothing elsewhere. */
+void point_motion_settings(const sweep_plan *p, const sweep_point *q, cJSON *s);
 
 /* The converged twin of q from the cache, or NULL (path and key get the
  * entry's; *refused counts an entry that did not prove itself). */

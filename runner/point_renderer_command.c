@@ -8,15 +8,22 @@
 #include "scene.h"
 
 /* One run of q's command; img NULL: only its time is wanted (a round). */
-static int run_once(point_renderers *rs, const sweep_point *q, ssao_frame_time *t, image **img,
-                    ao_error *err)
+/* One run of q's command at frame k of a path (-1: the view's still
+ * camera); img NULL: only its time is wanted (a round). */
+static int run_frame(point_renderers *rs, const sweep_point *q, int k, ssao_frame_time *t,
+                     image **img, ao_error *err)
 {
     const sweep_plan *p = rs->p;
+    const scene_ctx *c = rs->c;
     char work[1400];
     sweep_point_path(rs->dir, p, q, ".work", work, sizeof work);
+    int last = c->frames ? c->frames - 1 : 0;
     ext_job j = {.r = sweep_point_renderer(p, q), .scene_path = p->scenes[q->scene].path,
-                 .s = rs->c->s, .cam = &rs->c->cam, .radius = q->radius, .seed = q->seed,
-                 .params = q->params, .point = q->id, .work = work, .ref = rs->c->ref, .time = t};
+                 .s = c->s, .cam = k >= 0 ? &c->cams[k] : &c->cam, .radius = q->radius,
+                 .seed = q->seed, .params = q->params, .point = q->id, .work = work,
+                 .ref = k >= 0 ? c->frame_refs[k] : c->ref, .time = t,
+                 .frame = k >= 0 ? k : last,
+                 .frame_time = c->frames ? c->t0 + (k >= 0 ? k : last) / c->fps : 0};
     image *out = NULL;
     if (ext_render(&j, &out, err) != 0)
         return -1;
@@ -24,6 +31,37 @@ static int run_once(point_renderers *rs, const sweep_point *q, ssao_frame_time *
         *img = out;
     else
         image_destroy(out);
+    return 0;
+}
+
+static int run_once(point_renderers *rs, const sweep_point *q, ssao_frame_time *t, image **img,
+                    ao_error *err)
+{
+    return run_frame(rs, q, -1, t, img, err);
+}
+
+/* The recorded scene and camera a point's image carries: what compare
+ * joins it and its reference on. */
+static void record_camera(point_renderers *rs, const sweep_point *q, const camera *cam, image *img)
+{
+    image_set_meta(img, META_SCENE_HASH, rs->p->scenes[q->scene].scene_hash);
+    /* In world coordinates at full precision, as the reference's and the
+     * built-in renderer's. */
+    scene_camera_meta(rs->c->s, cam, img);
+}
+
+/* Every frame of a path, the command run once per frame with its camera,
+ * {frame} and {time}; the last run's time is the first round's. */
+static int command_render_path(point_renderers *rs, const sweep_point *q, image **frames,
+                               int *timed, ssao_frame_time *first, ao_error *err)
+{
+    *timed = 0;
+    for (int k = 0; k < rs->c->frames; k++) {
+        if (run_frame(rs, q, k, first, &frames[k], err) != 0)
+            return -1;
+        record_camera(rs, q, &rs->c->cams[k], frames[k]);
+    }
+    *timed = !q->converged;
     return 0;
 }
 
@@ -44,10 +82,7 @@ static image *command_render(point_renderers *rs, const sweep_point *q, int *tim
     if (run_once(rs, q, first, &img, err) != 0)
         return NULL;
     *timed = !q->converged;
-    image_set_meta(img, META_SCENE_HASH, rs->p->scenes[q->scene].scene_hash);
-    /* In world coordinates at full precision, as the reference's and the
-     * built-in renderer's: compare joins the point and its reference on it. */
-    scene_camera_meta(rs->c->s, &rs->c->cam, img);
+    record_camera(rs, q, &rs->c->cam, img);
     if (conv_path[0] && sweep_cache_write(img, conv_key, conv_path, err) != 0) {
         image_destroy(img);
         return NULL;
@@ -89,6 +124,7 @@ static cJSON *command_settings(const sweep_plan *p, const sweep_point *q)
 
 const point_renderer POINT_RENDERER_COMMAND = {
     .kind = "command", .runs_program = 1, .render = command_render,
+    .render_path = command_render_path,
     .time_round = command_time_round, .rounds = command_rounds,
     .record_timing = command_record_timing, .record_provenance = command_provenance,
     .settings = command_settings, .own_mask = 0};

@@ -57,7 +57,7 @@ image *point_converged_cached(const sweep_plan *p, const sweep_point *q, const s
 static ssao_renderer **slot_of(point_renderers *rs, const sweep_point *q)
 {
     int m = q->renderer ? SSAO_METHOD_COUNT + q->renderer - 1 : (int)q->method;
-    return &rs->slot[4 * m + (q->is_default ? 2 : 0) + (q->blur < 0)];
+    return &rs->slot[8 * m + (q->accumulate > 0 ? 4 : 0) + (q->is_default ? 2 : 0) + (q->blur < 0)];
 }
 
 static ssao_desc point_desc(const sweep_plan *p, const sweep_point *q)
@@ -117,6 +117,41 @@ static image *gl_render(point_renderers *rs, const sweep_point *q, int *timed,
     return img;
 }
 
+/* The frames of a path: one renderer, its camera moved each frame, its
+ * history begun anew at the first (accumulation blends this point's
+ * frames only). A converged twin is drawn along the path too: its flicker
+ * is what screen space alone does in motion (not cached: a yardstick per
+ * frame). */
+static int gl_render_path(point_renderers *rs, const sweep_point *q, image **frames, int *timed,
+                          ssao_frame_time *first, ao_error *err)
+{
+    const sweep_plan *p = rs->p;
+    const scene_ctx *c = rs->c;
+    ssao_desc d = point_desc(p, q);
+    ssao_renderer **r = slot_of(rs, q);
+    *timed = 0;
+    for (int k = 0; k < c->frames; k++) {
+        d.frame = (uint32_t)k; /* u_frame; with noise_per_frame, the tile's too */
+        if (*r && (ssao_renderer_set_camera(*r, &c->cams[k], err) != 0 ||
+                   ssao_renderer_retune(*r, &d, err) != 0))
+            return -1;
+        if (!*r && !(*r = ssao_renderer_create(c->s, &c->cams[k], &d, err))) {
+            const sweep_renderer *own = sweep_point_renderer(p, q);
+            if (own)
+                ao_error_prefix(err, "%s: ssao.custom.%s: ", p->source, own->name);
+            return -1;
+        }
+        if (k == 0)
+            ssao_renderer_reset_history(*r);
+        if (!(frames[k] = ssao_renderer_render(*r, err)))
+            return -1;
+    }
+    *timed = !q->converged;
+    if (*timed)
+        *first = ssao_renderer_frames(*r)[0];
+    return 0;
+}
+
 static int gl_time_round(point_renderers *rs, const sweep_point *q, ssao_frame_time *t,
                          ao_error *err)
 {
@@ -159,6 +194,17 @@ static void add_size(cJSON *s, const char *key, int v)
         cJSON_AddNumberToObject(s, key, v);
 }
 
+void point_motion_settings(const sweep_plan *p, const sweep_point *q, cJSON *s)
+{
+    if (!p->scenes[q->scene].frames)
+        return;
+    if (q->accumulate > 0)
+        cJSON_AddNumberToObject(s, "accumulate", q->accumulate);
+    else
+        cJSON_AddStringToObject(s, "accumulate", "off");
+    cJSON_AddBoolToObject(s, "noise_per_frame", q->noise_per_frame);
+}
+
 /* The method's settings by their keys (its table), then what all share. */
 static cJSON *method_settings(const sweep_plan *p, const sweep_point *q)
 {
@@ -175,6 +221,7 @@ static cJSON *method_settings(const sweep_plan *p, const sweep_point *q)
     cJSON_AddNumberToObject(s, "radius", q->radius);
     add_size(s, "noise", q->noise);
     add_size(s, "blur", q->blur);
+    point_motion_settings(p, q, s);
     cJSON_AddNumberToObject(s, "seed", q->seed);
     return s;
 }
@@ -194,6 +241,7 @@ cJSON *point_renderer_own_settings(const sweep_plan *p, const sweep_point *q, in
         cJSON_AddNumberToObject(s, "kernel", q->kernel);
         add_size(s, "noise", q->noise);
         add_size(s, "blur", q->blur);
+        point_motion_settings(p, q, s);
     }
     cJSON *pj = cJSON_AddObjectToObject(s, "params");
     for (int k = 0; k < r->param_count; k++)
@@ -208,11 +256,11 @@ static cJSON *shader_settings(const sweep_plan *p, const sweep_point *q)
 }
 
 const point_renderer POINT_RENDERER_METHOD = {
-    .kind = "method", .render = gl_render, .time_round = gl_time_round, .rounds = gl_rounds,
+    .kind = "method", .render = gl_render, .render_path = gl_render_path, .time_round = gl_time_round, .rounds = gl_rounds,
     .record_timing = gl_record_timing, .record_provenance = method_provenance,
     .settings = method_settings, .own_mask = 1};
 
 const point_renderer POINT_RENDERER_SHADER = {
-    .kind = "shader", .render = gl_render, .time_round = gl_time_round, .rounds = gl_rounds,
+    .kind = "shader", .render = gl_render, .render_path = gl_render_path, .time_round = gl_time_round, .rounds = gl_rounds,
     .record_timing = gl_record_timing, .record_provenance = shader_provenance,
     .settings = shader_settings, .own_mask = 1};

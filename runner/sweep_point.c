@@ -25,6 +25,7 @@
 #include "fsutil.h"
 #include "jsonout.h"
 #include "metric.h"
+#include "metric_motion.h"
 #include "progress.h"
 #include "rtao.h"
 #include "ssao.h"
@@ -179,10 +180,103 @@ static cJSON *provenance_json(const image *img, const image *ref, const char *re
     return o;
 }
 
+/* A path view's point in motion (metrics/README.md, "In motion"): each
+ * frame's error against its own reference, the flicker (consecutive
+ * frames) and the view consistency (frames half the path apart), into the
+ * row's metrics (sweep.h's SWEEP_MOTION_FIELDS) and, in full, "motion";
+ * with gif, the frames playing beside the reference's and the error. */
+static int motion_json(const sweep_plan *p, const sweep_point *q, const scene_ctx *c,
+                       image *const *frames, cJSON *metrics, cJSON *row, const char *gif,
+                       ao_error *err)
+{
+    int n = c->frames, w = p->scenes[q->scene].width, h = p->scenes[q->scene].height;
+    metric_frame *f = calloc((size_t)n, sizeof *f);
+    unsigned char **g = gif ? calloc((size_t)n, sizeof *g) : NULL;
+    cJSON *mo = cJSON_CreateObject();
+    cJSON *curve = cJSON_AddArrayToObject(mo, "per_frame_rmse");
+    int rc = f && (g || !gif) ? 0 : -1;
+    if (rc)
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+    double sum = 0, worst = -1;
+    int worst_at = 0;
+    for (int k = 0; rc == 0 && k < n; k++) {
+        const image *ref = c->frame_refs[k];
+        char an[64], sn[64];
+        rtao_channels_of(ref, q->radius, an, sn);
+        metric_images in = metric_images_of(frames[k], NULL, ref, an);
+        const float *depth = image_channel(ref, "depth");
+        if (!in.test || !in.ref || !depth) {
+            ao_error_set(err, AO_ERR_INTERNAL, "frame %d: the AO, the reference's %s or its depth "
+                         "is missing", k, an);
+            rc = -1;
+            break;
+        }
+        metric_result m;
+        metric_desc md = {0};
+        if ((rc = metric_compare(&in, &md, &m, err)) != 0) {
+            ao_error_prefix(err, "frame %d: ", k);
+            break;
+        }
+        jsonout_add_number(curve, m.all.rmse);
+        sum += m.all.rmse;
+        if (m.all.rmse > worst)
+            worst = m.all.rmse, worst_at = k;
+        f[k] = (metric_frame){.cam = &c->cams[k], .test = in.test, .ref = in.ref,
+                              .ref_stderr = in.ref_stderr, .depth = depth, .mask = in.ref_mask,
+                              .test_mask = in.test_mask, .truth_samples = c->frame_samples[k]};
+        if (g && !(g[k] = metric_motion_gif_frame(&f[k], w, h))) {
+            ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+            rc = -1;
+        }
+    }
+    metric_path_change ch[2] = {{NAN, NAN, -1, NAN, NAN, NAN}, {NAN, NAN, -1, NAN, NAN, NAN}};
+    static const char *const names[2] = {"flicker", "consistency"};
+    for (int s = 0; rc == 0 && s < 2; s++) {
+        int step = s == 0 ? 1 : n / 2;
+        if (s == 1 && step < 2)
+            break; /* too short a path for frames far apart */
+        metric_change_sum cs = {0};
+        cJSON *pairs = s == 0 ? cJSON_AddArrayToObject(mo, "per_pair_flicker") : NULL;
+        for (int a = 0; rc == 0 && a + step < n; a++) {
+            metric_change mc;
+            if ((rc = metric_change_between(&f[a], &f[a + step], &mc, err)) != 0)
+                break;
+            metric_change_add(&cs, &mc, a);
+            if (pairs)
+                jsonout_add_number(pairs, mc.pixels > 0 ? mc.change : NAN);
+        }
+        ch[s] = metric_change_total(&cs);
+        cJSON *o = cJSON_AddObjectToObject(mo, names[s]);
+        jsonout_number(o, "value", ch[s].value);
+        jsonout_number(o, "worst", ch[s].worst);
+        cJSON_AddNumberToObject(o, "step", step);
+        jsonout_number(o, "truth_noise", ch[s].truth_noise);
+        jsonout_number(o, "truth_excess", ch[s].truth_excess);
+        jsonout_number(o, "truth_rejected", ch[s].truth_rejected);
+    }
+    if (rc == 0) {
+        cJSON_AddNumberToObject(mo, "frames", n);
+        cJSON_AddNumberToObject(mo, "worst_frame", worst_at);
+        jsonout_number(metrics, "flicker", ch[0].value);
+        jsonout_number(metrics, "consistency", ch[1].value);
+        jsonout_number(metrics, "path_rmse", sum / n);
+        jsonout_number(metrics, "path_rmse_worst", worst);
+        cJSON_AddItemToObject(row, ROW_MOTION, mo);
+        mo = NULL;
+        if (g)
+            rc = image_write_gif((const unsigned char *const *)g, n, 3 * w, h, 12, gif, err);
+    }
+    cJSON_Delete(mo);
+    for (int k = 0; g && k < n; k++)
+        free(g[k]);
+    free(g), free(f);
+    return rc;
+}
+
 /* Scores a point's image against the reference and writes it: its PNGs,
  * EXR and JSON, all or none. */
 int sweep_point_finish(const sweep_plan *p, const sweep_point *q, const scene_ctx *c, image *img,
-                        const char *dir, ao_error *err)
+                       image *const *frames, const char *dir, ao_error *err)
 {
     char path[1400];
     int rc = 0;
@@ -220,6 +314,12 @@ int sweep_point_finish(const sweep_plan *p, const sweep_point *q, const scene_ct
         cJSON_AddItemToObject(o, ROW_SETTINGS, point_renderer_of(p, q)->settings(p, q));
         cJSON *mj = cJSON_AddObjectToObject(o, ROW_METRICS);
         metric_result_to_json(&m, mj);
+        if (frames) {
+            /* The first seed's frames play in the report. */
+            char gif[1400];
+            sweep_point_path(dir, p, q, ".motion.gif", gif, sizeof gif);
+            rc = motion_json(p, q, c, frames, mj, o, q->first_seed ? gif : NULL, err);
+        }
         cJSON_AddItemToObject(o, ROW_TIMING, timing_json(img, p));
         cJSON_AddItemToObject(o, ROW_MACHINE, machine_json(img));
         jsonout_number(o, ROW_FETCHES_PER_PIXEL, meta_num(img, META_FETCHES_PER_PIXEL));
@@ -244,7 +344,8 @@ int sweep_point_finish(const sweep_plan *p, const sweep_point *q, const scene_ct
         cJSON_AddItemToObject(o, ROW_MADE_FOR, sweep_point_record(p, q));
         cJSON_AddItemToObject(o, ROW_PROVENANCE, provenance_json(img, c->ref, c->ref_path));
         sweep_point_path(dir, p, q, ".json", path, sizeof path);
-        rc = jsonout_write(o, path, err); /* last: its presence marks the point done */
+        if (rc == 0)
+            rc = jsonout_write(o, path, err); /* last: its presence marks the point done */
         cJSON_Delete(o);
     }
     if (fs_stage_end(rc == 0, err) != 0)

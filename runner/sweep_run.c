@@ -69,27 +69,40 @@ static int run_batches(const sweep_plan *p, const int *todo, int n, int stride, 
                        const scene_ctx *c, const char *dir, progress *prog, ao_error *err)
 {
     const sweep_scene *sc = &p->scenes[p->points[todo[0]].scene]; /* one scene's points */
-    size_t per = (size_t)sc->width * sc->height * 12 * sizeof(float);
+    /* A path view's point holds every frame until it is scored. */
+    int nf = c->frames > 0 ? c->frames : 1;
+    size_t per = (size_t)sc->width * sc->height * 12 * sizeof(float) * (size_t)nf;
     int batch = (int)(BATCH_BYTES / (per ? per : 1));
     batch = batch < 1 ? 1 : batch > 256 ? 256 : batch;
     int rounds = p->repeat > 0 ? p->repeat : 1;
     const sweep_point **pts = malloc((size_t)batch * sizeof *pts);
     image **imgs = calloc((size_t)batch, sizeof *imgs);
+    /* frames[k * nf + f]: point k's frame f (the last is imgs[k]). */
+    image **frames = c->frames ? calloc((size_t)batch * nf, sizeof *frames) : NULL;
     int *timed = calloc((size_t)batch, sizeof *timed);
-    ssao_frame_time *frames = calloc((size_t)batch * rounds, sizeof *frames);
+    ssao_frame_time *times = calloc((size_t)batch * rounds, sizeof *times);
     point_renderers *rs = point_renderers_open(p, c, dir);
-    int rc = pts && imgs && timed && frames && rs ? 0 : -1;
+    int rc = pts && imgs && timed && times && rs && (frames || !c->frames) ? 0 : -1;
     if (rc)
         ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
     for (int i0 = first; rc == 0 && i0 < n; i0 += batch * stride) {
         int m = 0;
         for (int i = i0; i < n && m < batch; i += stride)
             pts[m++] = &p->points[todo[i]];
-        for (int k = 0; k < m && rc == 0; k++)
-            if (!(imgs[k] = point_renderer_of(p, pts[k])->render(rs, pts[k], &timed[k],
-                                                                 &frames[(size_t)k * rounds], err)))
-                rc = -1, ao_error_prefix(err, "%s: ", pts[k]->id);
-        rc = rc ? rc : time_rounds(p, pts, timed, m, rs, rounds, frames, err);
+        for (int k = 0; k < m && rc == 0; k++) {
+            const point_renderer *pr = point_renderer_of(p, pts[k]);
+            if (c->frames) {
+                rc = pr->render_path(rs, pts[k], &frames[(size_t)k * nf], &timed[k],
+                                     &times[(size_t)k * rounds], err);
+                imgs[k] = rc == 0 ? frames[(size_t)k * nf + nf - 1] : NULL;
+            } else {
+                imgs[k] = pr->render(rs, pts[k], &timed[k], &times[(size_t)k * rounds], err);
+                rc = imgs[k] ? 0 : -1;
+            }
+            if (rc)
+                ao_error_prefix(err, "%s: ", pts[k]->id);
+        }
+        rc = rc ? rc : time_rounds(p, pts, timed, m, rs, rounds, times, err);
         int nt = 0;
         for (int k = 0; k < m; k++)
             nt += timed[k];
@@ -98,17 +111,25 @@ static int run_batches(const sweep_plan *p, const int *todo, int n, int stride, 
         for (int k = 0; k < m && rc == 0; k++) {
             const point_renderer *pr = point_renderer_of(p, pts[k]);
             if (timed[k])
-                pr->record_timing(rs, pts[k], &frames[(size_t)k * rounds],
+                pr->record_timing(rs, pts[k], &times[(size_t)k * rounds],
                                   pr->rounds(p, pts[k], rounds), order, imgs[k]);
-            if ((rc = sweep_point_finish(p, pts[k], c, imgs[k], dir, err)) != 0)
+            if ((rc = sweep_point_finish(p, pts[k], c, imgs[k],
+                                         frames ? &frames[(size_t)k * nf] : NULL, dir, err)) != 0)
                 ao_error_prefix(err, "%s: ", pts[k]->id);
             progress_add(prog, 1, 0);
         }
-        for (int k = 0; k < m; k++)
+        for (int k = 0; k < m; k++) {
+            for (int f = 0; frames && f < nf; f++) {
+                image *fi = frames[(size_t)k * nf + f];
+                if (fi != imgs[k])
+                    image_destroy(fi);
+                frames[(size_t)k * nf + f] = NULL;
+            }
             image_destroy(imgs[k]), imgs[k] = NULL;
+        }
     }
     point_renderers_close(rs);
-    free(pts), free(imgs), free(timed), free(frames);
+    free(pts), free(imgs), free(timed), free(times), free(frames);
     return rc;
 }
 
@@ -272,7 +293,7 @@ static int check_jobs_memory(const sweep_plan *p, int jobs_asked, ao_error *err)
     unsigned long long mem = fs_physical_memory(), worst = 0;
     for (int i = 0; i < p->scene_count; i++) {
         unsigned long long per = (unsigned long long)p->scenes[i].width * p->scenes[i].height * 12 *
-                                 sizeof(float);
+                                 sizeof(float) * (unsigned long long)(p->scenes[i].frames > 0 ? p->scenes[i].frames : 1);
         unsigned long long batch = per ? BATCH_BYTES / per : 1, points = 0;
         for (int k = 0; k < p->point_count; k++)
             points += p->points[k].scene == i;
@@ -390,8 +411,8 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
         if (rc == 0)
             rc = image_write_exr(c.ref, refcopy, err);
         /* Converged points found in the cache (counted here: with jobs they
-         * are read in the children). */
-        for (int i = 0; rc == 0 && i < n; i++)
+         * are read in the children; a path view's are drawn along it). */
+        for (int i = 0; rc == 0 && !c.frames && i < n; i++)
             if (p->points[todo[i]].converged) {
                 char cp[1400], key[POINT_CONV_KEY_SIZE];
                 image *hit = point_converged_cached(p, &p->points[todo[i]], &c, cp, sizeof cp, key,

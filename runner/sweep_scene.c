@@ -96,6 +96,111 @@ int sweep_cache_write(image *entry, const char *key, const char *path, ao_error 
     return image_write_exr(entry, path, err);
 }
 
+/* A cache entry of a reference: the key (everything it depends on) and
+ * its file. */
+static void ref_key(const sweep_plan *p, const sweep_scene *sc, const scene *s, const camera *cam,
+                    const rtao_desc *rd, const char *cache, const char *tag, char *key, size_t ksize,
+                    char *path, size_t psize)
+{
+    char camdesc[512];
+    camera_describe(cam, camdesc, sizeof camdesc);
+    (void)p;
+    int len = snprintf(key, ksize, "%s|%dx%d|stderr=%.9g|max=%d|seed=%u|v=%s|", camdesc, sc->width,
+                       sc->height, rd->target_stderr, rd->max_spp, rd->seed, SSAOVAL_VERSION);
+    for (int k = 0; k < rd->radius_count && len < (int)ksize - 32; k++)
+        len += snprintf(key + len, ksize - (size_t)len, "%.17g,", rd->radii[k]);
+    /* The screen-space truth's variants: a reference without them (or with
+     * others) is another entry. */
+    if (len < (int)ksize - 1)
+        rtao_ss_flags(&rd->ss, key + len, (int)ksize - len);
+    uint64_t h = scene_hash_bytes(s->content_hash, key, strlen(key));
+    snprintf(path, psize, "%s/%s-%s-%016llx.exr", cache, tag, sc->name, (unsigned long long)h);
+}
+
+/* Which samples a reference drew: its seed and camera, hashed (as
+ * ssaoval motion reads them from a frame's header). */
+static unsigned long long samples_id(uint32_t seed, const camera *cam)
+{
+    char sd[16], desc[512];
+    snprintf(sd, sizeof sd, "%u", seed);
+    camera_describe(cam, desc, sizeof desc);
+    uint64_t id = scene_hash_bytes(SCENE_HASH_SEED, sd, strlen(sd));
+    id = scene_hash_bytes(id, "|", 1);
+    return scene_hash_bytes(id, desc, strlen(desc));
+}
+
+/* A path view's frames: their cameras, and each frame's reference from
+ * the cache or rendered: the view's radii, the path's standard error
+ * (reference.path_stderr: the flicker is a difference of two frames), no
+ * screen-space truth (the motion metrics read the truth alone), each
+ * camera's own samples (rtao_camera_seed). */
+static int open_path(const sweep_plan *p, int si, const char *cache, scene_ctx *c,
+                     const sweep_run_desc *d, sweep_run_stats *stats, ao_error *err)
+{
+    const sweep_scene *sc = &p->scenes[si];
+    scene_camera_desc *cds = NULL;
+    int n = sweep_path_descs(sc, &cds, &c->t0, &c->fps, err);
+    if (n < 1)
+        return -1;
+    c->cams = calloc((size_t)n, sizeof *c->cams);
+    c->frame_refs = calloc((size_t)n, sizeof *c->frame_refs);
+    c->frame_samples = calloc((size_t)n, sizeof *c->frame_samples);
+    if (!c->cams || !c->frame_refs || !c->frame_samples) {
+        free(cds);
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return -1;
+    }
+    c->frames = n;
+    int rc = 0;
+    for (int k = 0; k < n && rc == 0; k++) {
+        int used_auto = 0;
+        if ((rc = scene_make_camera(c->s, &cds[k], &c->cams[k], &used_auto, err)) != 0)
+            ao_error_prefix(err, "%s: frame %d: ", sc->name, k);
+    }
+    free(cds);
+    if (rc != 0)
+        return -1;
+    rtao_scene *rs = NULL;
+    for (int k = 0; k < n; k++) {
+        rtao_desc rd = c->rd;
+        rd.ss.on = 0;
+        rd.target_stderr = p->ref_path_stderr, rd.max_spp = p->ref_path_max_spp;
+        rd.seed = rtao_camera_seed(c->rd.seed, &c->cams[k]);
+        c->frame_samples[k] = samples_id(rd.seed, &c->cams[k]);
+        char key[2048], path[1400];
+        ref_key(p, sc, c->s, &c->cams[k], &rd, cache, "frame", key, sizeof key, path, sizeof path);
+        ao_error rerr = {0};
+        image *img = fs_exists(path) ? image_read(path, &rerr) : NULL;
+        if (img && sweep_cache_entry_is(img, key, c->s)) {
+            c->frame_refs[k] = img;
+            continue;
+        }
+        if (img)
+            stats->references_refused++;
+        image_destroy(img);
+        if (d->dry_run)
+            continue;
+        if (!rs && !(rs = rtao_scene_create(c->s, 0, err)))
+            return -1;
+        rtao_stats st;
+        rd.progress = 0;
+        if (!(img = rtao_render(rs, &c->cams[k], &rd, &st, err))) {
+            rtao_scene_destroy(rs);
+            return -1;
+        }
+        stats->reference_seconds += st.seconds;
+        image_set_meta(img, META_VERSION, SSAOVAL_VERSION);
+        image_set_meta(img, META_SCENE, sc->path);
+        c->frame_refs[k] = img;
+        if (sweep_cache_write(img, key, path, err) != 0) {
+            rtao_scene_destroy(rs);
+            return -1;
+        }
+    }
+    rtao_scene_destroy(rs);
+    return 0;
+}
+
 /* Loads the scene and its camera, and finds or renders its reference. */
 int sweep_scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx *c,
                       const sweep_run_desc *d, sweep_run_stats *stats, ao_error *err)
@@ -116,30 +221,24 @@ int sweep_scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx *
     if (sweep_reference_desc(p, si, &c->rd, err) != 0)
         return -1;
     /* Content hash of everything the reference depends on. */
-    uint64_t h = c->s->content_hash;
     char key[2048];
     char camdesc[512];
     camera_describe(&c->cam, camdesc, sizeof camdesc);
-    c->scene_hash = scene_hash_bytes(scene_hash_bytes(h, camdesc, strlen(camdesc)), &sc->width, sizeof sc->width);
+    c->scene_hash = scene_hash_bytes(scene_hash_bytes(c->s->content_hash, camdesc, strlen(camdesc)),
+                                     &sc->width, sizeof sc->width);
     c->scene_hash = scene_hash_bytes(c->scene_hash, &sc->height, sizeof sc->height);
     snprintf(c->cache, sizeof c->cache, "%s", cache);
-    int len = snprintf(key, sizeof key, "%s|%dx%d|stderr=%.9g|max=%d|seed=%u|v=%s|", camdesc,
-                       sc->width, sc->height, p->ref_stderr, p->ref_max_spp, p->ref_seed,
-                       SSAOVAL_VERSION);
-    for (int k = 0; k < c->rd.radius_count && len < (int)sizeof key - 32; k++)
-        len += snprintf(key + len, sizeof key - (size_t)len, "%.17g,", c->rd.radii[k]);
-    /* The screen-space truth's variants: a reference without them (or with
-     * others) is another entry. */
-    if (len < (int)sizeof key - 1)
-        rtao_ss_flags(&c->rd.ss, key + len, (int)sizeof key - len);
-    h = scene_hash_bytes(h, key, strlen(key));
-    snprintf(c->ref_path, sizeof c->ref_path, "%s/ref-%s-%016llx.exr", cache, sc->name,
-             (unsigned long long)h);
+    ref_key(p, sc, c->s, &c->cam, &c->rd, cache, "ref", key, sizeof key, c->ref_path,
+            sizeof c->ref_path);
     if (fs_exists(c->ref_path)) {
         ao_error rerr = {0};
         c->ref = image_read(c->ref_path, &rerr);
-        if (c->ref && sweep_cache_entry_is(c->ref, key, c->s))
-            return check_view_surface(sc, c->ref, d, err) != 0 ? -1 : (stats->references_cached++, 0);
+        if (c->ref && sweep_cache_entry_is(c->ref, key, c->s)) {
+            if (check_view_surface(sc, c->ref, d, err) != 0)
+                return -1;
+            stats->references_cached++;
+            return sc->frames ? open_path(p, si, cache, c, d, stats, err) : 0;
+        }
         if (c->ref)
             stats->references_refused++;
         image_destroy(c->ref); /* unreadable or not this key: rendered again */
@@ -166,13 +265,17 @@ int sweep_scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx *
     stats->reference_seconds += st.seconds;
     image_set_meta(c->ref, META_VERSION, SSAOVAL_VERSION);
     image_set_meta(c->ref, META_SCENE, sc->path);
-    if (check_view_surface(sc, c->ref, d, err) != 0)
+    if (check_view_surface(sc, c->ref, d, err) != 0 ||
+        sweep_cache_write(c->ref, key, c->ref_path, err) != 0)
         return -1;
-    return sweep_cache_write(c->ref, key, c->ref_path, err);
+    return sc->frames ? open_path(p, si, cache, c, d, stats, err) : 0;
 }
 
 void sweep_scene_close(scene_ctx *c)
 {
+    for (int k = 0; k < c->frames; k++)
+        image_destroy(c->frame_refs[k]);
+    free(c->frame_refs), free(c->cams), free(c->frame_samples);
     image_destroy(c->ref);
     scene_destroy(c->s);
 }

@@ -20,6 +20,13 @@ typedef struct scene_ctx {
     char ref_path[1400];
     char cache[1200];
     uint64_t scene_hash; /* scene bytes and camera */
+    /* A path view: every frame's camera and reference (the last frame's
+     * is cam and ref), and which samples each reference drew. */
+    int frames;          /* 0: a still view */
+    double t0, fps;      /* frame k is at time t0 + k / fps (a command's {time}) */
+    camera *cams;
+    image **frame_refs;
+    unsigned long long *frame_samples;
 } scene_ctx;
 
 /* A cache entry proves itself: the key it records, the scene's content
@@ -39,8 +46,11 @@ int sweep_scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx *
 void sweep_scene_close(scene_ctx *c);
 
 /* Scores a point's image against the view's reference and writes it: its
- * PNGs, EXR and JSON, all or none (sweep_point.c). */
+ * PNGs, EXR and JSON, all or none (sweep_point.c). A path view's point
+ * brings its frames (frames[c->frames - 1] is img): its row's "motion",
+ * and for the first seed of a setting the frames playing beside the
+ * reference's (ID.motion.gif). */
 int sweep_point_finish(const sweep_plan *p, const sweep_point *q, const scene_ctx *c, image *img,
-                       const char *dir, ao_error *err);
+                       image *const *frames, const char *dir, ao_error *err);
 
 #endif

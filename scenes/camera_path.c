@@ -3,6 +3,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "jsonout.h"
@@ -171,4 +172,50 @@ void camera_path_frame(const camera_path *p, int k, int w, int h, scene_camera_d
     out->has_up = 1;
     double ya = a->yfov_deg > 0 ? a->yfov_deg : 60, yb = b->yfov_deg > 0 ? b->yfov_deg : 60;
     out->yfov_deg = ya + s * (yb - ya);
+}
+
+int camera_path_descs(const camera_path *p, const char *scene_path, int w, int h, scene_camera_desc *out,
+                      ao_error *err)
+{
+    if (!p->gltf) {
+        for (int k = 0; k < p->frames; k++)
+            camera_path_frame(p, k, w, h, &out[k]);
+        return 0;
+    }
+    /* The scene again, its cameras' poses at every frame's time under the
+     * path's animation. */
+    double *times = malloc((size_t)p->frames * sizeof *times);
+    if (!times) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return -1;
+    }
+    for (int k = 0; k < p->frames; k++)
+        times[k] = camera_path_time(p, k);
+    scene_load_desc ld = {.animation = p->gltf_animation, .anim_times = times, .anim_count = p->frames,
+                          .anim_camera = p->gltf_camera, .anim_camera_name = p->gltf_camera_name};
+    scene *s = scene_load(scene_path, &ld, err);
+    free(times);
+    if (!s)
+        return -1;
+    int index = s->camera_poses ? s->camera_pose_index : -1;
+    if (index < 0) {
+        if (p->gltf_camera >= 0)
+            ao_error_set(err, AO_ERR_INPUT, "path.camera: %s has no camera %d (it has %u)", scene_path,
+                         p->gltf_camera, s->camera_count);
+        else
+            ao_error_set(err, AO_ERR_INPUT, "path.camera: %s has no camera named '%s'", scene_path,
+                         p->gltf_camera_name);
+        scene_destroy(s);
+        return -1;
+    }
+    for (int k = 0; k < p->frames; k++) {
+        /* The file's camera where its animation has it at this time. */
+        const double *pose = &s->camera_poses[(size_t)k * 9];
+        out[k] = (scene_camera_desc){.has_look = 1, .has_up = 1, .width = w, .height = h,
+                                     .yfov_deg = s->cameras[index].yfov * 180 / M_PI};
+        for (int a = 0; a < 3; a++)
+            out[k].look_from[a] = pose[a], out[k].look_at[a] = pose[a] + pose[3 + a], out[k].up[a] = pose[6 + a];
+    }
+    scene_destroy(s);
+    return 0;
 }

@@ -53,4 +53,10 @@ double camera_path_time(const camera_path *p, int k);
  * still. */
 void camera_path_frame(const camera_path *p, int k, int w, int h, scene_camera_desc *out);
 
+/* Every frame's camera desc (out: path->frames of them), w x h: a
+ * keyframed path's poses, or the scene's camera as the path's animation
+ * moves it (the scene loaded again with scene_load_desc.anim_*). */
+int camera_path_descs(const camera_path *p, const char *scene_path, int w, int h, scene_camera_desc *out,
+                      ao_error *err);
+
 #endif

@@ -1415,6 +1415,11 @@ int ssao_renderer_retune(ssao_renderer *r, const ssao_desc *desc_in, ao_error *e
     return 0;
 }
 
+void ssao_renderer_reset_history(ssao_renderer *r)
+{
+    r->hist_valid = 0;
+}
+
 int ssao_renderer_set_camera(ssao_renderer *r, const camera *cam, ao_error *err)
 {
     if (cam->width != r->width || cam->height != r->height) {

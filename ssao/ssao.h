@@ -56,6 +56,9 @@ int ssao_renderer_retune(ssao_renderer *r, const ssao_desc *desc, ao_error *err)
 /* Moves the renderer's camera (a frame of a path): the same size, the
  * shaders and the scene kept; the next render draws from cam. */
 int ssao_renderer_set_camera(ssao_renderer *r, const camera *cam, ao_error *err);
+/* Forgets the accumulation's history: the next render is a path's first
+ * frame (blended with nothing). */
+void ssao_renderer_reset_history(ssao_renderer *r);
 void ssao_renderer_destroy(ssao_renderer *r);
 
 /* Timing that survives a shared machine (reports/README.md, "Timing"): a
