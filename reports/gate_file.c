@@ -32,7 +32,7 @@ int gate_is_absolute(gate_kind k)
  * table), the point's flags and a renderer's parameters. */
 static const char *const SELECT_FIXED[] = {"id", "is_default", "converged", "method",
                                            "radius_scale", "noise", "blur", "seed", "renderer",
-                                           "params"};
+                                           "params", "accumulate", "noise_per_frame"};
 static const char *const *select_keys(void)
 {
     static const char *keys[16 + SSAO_SETTING_KEYS_MAX + 1];

@@ -380,7 +380,8 @@ static void all_settings_table(FILE *f, const report_scene *s)
           "<table class=\"sortable\"><thead><tr><th>setting</th><th>method</th>", f);
     fprintf(f, "<th>%s</th><th>&plusmn; sd over seeds</th><th>seeds</th><th>crease rmse</th>"
                "<th>open rmse</th><th>frame ms</th><th>clock</th><th>fetches/px</th><th>banding</th>"
-               "<th>noise</th><th>front</th></tr></thead><tbody>\n", s->metric);
+               "<th>noise</th>%s<th>front</th></tr></thead><tbody>\n", s->metric,
+            s->sc->frames ? "<th>flicker</th><th>consistency</th><th>path rmse</th>" : "");
     for (int i = 0; i < s->n; i++) {
         const report_row *r = &s->rows[i];
         if (r->pt->converged)
@@ -405,6 +406,7 @@ static void all_settings_table(FILE *f, const report_scene *s)
         num_cell(f, "%g", r->fetches);
         num_cell(f, "%.4f", r->banding);
         num_cell(f, "%.4f", r->noise);
+        report_motion_columns(f, s, r);
         fprintf(f, "<td data-v=\"%d\">%s</td></tr>\n", r->pareto ? 3 - r->pareto : 0,
                 !report_candidate(r->pt) ? "" : r->pareto == 1 ? "front" : r->pareto == 2 ? "tie" : "");
     }
@@ -508,6 +510,7 @@ static void scene_section(FILE *f, const char *dir, const sweep_plan *p, const r
         fputs(".</p>\n", f);
     }
     report_split_section(f, p, s);
+    report_motion_section(f, p, s);
     report_svg_plot(f, dir, p, s);
     recommendations(f, s->rows, s->n, s->metric, n, s->def >= 0 ? &s->rows[s->def] : NULL, s->seeds);
     all_settings_table(f, s);

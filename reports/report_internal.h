@@ -47,6 +47,14 @@ void report_split_section(FILE *f, const sweep_plan *p, const report_scene *s);
 int report_split_maps(const char *dir, const sweep_plan *p, const report_scene *s,
                       const report_row *r, ao_error *err);
 
+/* ---- report_motion.c ---- */
+/* A path view's section: flicker, consistency and error along the path,
+ * the least-flicker pick and its ties, the frames playing, the curves. */
+void report_motion_section(FILE *f, const sweep_plan *p, const report_scene *s);
+/* A path view's columns of the all-settings table (flicker, consistency,
+ * path rmse); nothing for a still view. */
+void report_motion_columns(FILE *f, const report_scene *s, const report_row *r);
+
 /* ---- report.c ---- */
 /* A file path as a URL the page can link (percent-encoded). */
 void report_path_url(char *out, size_t size, const char *path);

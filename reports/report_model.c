@@ -477,6 +477,7 @@ void report_short_label(const sweep_plan *p, const sweep_point *q, char *out, si
         for (int i = 0; i < own->param_count; i++)
             k += (size_t)snprintf(out + k, k < size ? size - k : 0, " %s=%g", own->params[i],
                                   q->params[i]);
+        report_motion_label(q, out + (k < size ? k : size), k < size ? size - k : 0);
         return;
     }
     /* A built-in method: its name (not the design's), its early settings
@@ -502,6 +503,18 @@ void report_short_label(const sweep_plan *p, const sweep_point *q, char *out, si
             ssao_param_format(&mi->param[i], q->params[i], 0, v, sizeof v);
             k += (size_t)snprintf(out + k, k < size ? size - k : 0, " %s%s", mi->param[i].tag, v);
         }
+    report_motion_label(q, out + (k < size ? k : size), k < size ? size - k : 0);
+}
+
+void report_motion_label(const sweep_point *q, char *out, size_t size)
+{
+    size_t k = 0;
+    if (size)
+        out[0] = '\0';
+    if (q->noise_per_frame)
+        k += (size_t)snprintf(out + k, k < size ? size - k : 0, " npf");
+    if (q->accumulate > 0)
+        snprintf(out + k, k < size ? size - k : 0, " acc%g", q->accumulate);
 }
 
 /* "points/SCENE/IDSUFFIX", the scene's name and the id percent-encoded. */

@@ -133,6 +133,8 @@ report_pick report_budget_pick(const report_row *rows, int n, const report_row *
  * (what differs across a scene, short); plots and tables use it, the full
  * id on hover. */
 void report_short_label(const sweep_plan *p, const sweep_point *q, char *out, size_t size);
+/* Its motion settings where set: " npf acc0.2" (a path view's points). */
+void report_motion_label(const sweep_point *q, char *out, size_t size);
 /* "points/SCENE/IDSUFFIX", each component percent-encoded. */
 void report_point_url(char *out, size_t size, const char *scene, const char *id, const char *suffix);
 /* "report/STEM-IDSUFFIX": the stem is plain already, the id is encoded. */

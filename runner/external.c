@@ -133,19 +133,28 @@ static int write_camera_json(const ext_values *v, const char *path, ao_error *er
         if (vector) {
             char buf[1100];
             snprintf(buf, sizeof buf, s[0] == '[' ? "%s" : "[%s]", s);
-            cJSON *a = cJSON_Parse(buf);
-            if (a) {
-                cJSON_AddItemToObject(o, v->names[i], a);
+            cJSON *a = cJSON_ParseWithOpts(buf, NULL, 1);
+            int numbers = cJSON_IsArray(a);
+            for (const cJSON *e = a ? a->child : NULL; e; e = e->next)
+                numbers &= cJSON_IsNumber(e) && isfinite(e->valuedouble);
+            cJSON_Delete(a);
+            /* As the words have them, digit for digit: cJSON prints a
+             * number to 15 digits when it is near enough (1.6000000000000003
+             * as 1.6), and a command that checks its camera against its
+             * words, or reprojects by it, must get the same double. */
+            if (numbers) {
+                cJSON_AddRawToObject(o, v->names[i], buf);
                 continue;
             }
         }
         /* A path or an id is a string whatever it looks like. */
         int text = strcmp(v->names[i], "point") == 0 || strcmp(v->names[i], "scene") == 0 ||
                    strcmp(v->names[i], "out") == 0 || strcmp(v->names[i], "camera") == 0;
-        char *end = NULL;
-        double x = strtod(s, &end);
-        if (s[0] && end && !*end && !text)
-            cJSON_AddNumberToObject(o, v->names[i], x);
+        cJSON *num = text ? NULL : cJSON_ParseWithOpts(s, NULL, 1);
+        int number = cJSON_IsNumber(num) && isfinite(num->valuedouble);
+        cJSON_Delete(num);
+        if (number)
+            cJSON_AddRawToObject(o, v->names[i], s); /* digit for digit, as above */
         else
             cJSON_AddStringToObject(o, v->names[i], s);
     }

@@ -520,8 +520,8 @@ int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
         double px = (double)sc->width * sc->height;
         int have_ref = c.ref != NULL;
         refs_cached += have_ref, refs_to += !have_ref;
-        if (!have_ref)
-            est_refs += px / 1e6 * SWEEP_DRY_REF_SECONDS_PER_MPIXEL;
+        if (!have_ref) /* a path view's frames have references of their own */
+            est_refs += px / 1e6 * SWEEP_DRY_REF_SECONDS_PER_MPIXEL * (1 + sc->frames);
         int cc = 0, ct = 0;
         for (int i = 0; i < p->point_count; i++) {
             const sweep_point *q = &p->points[i];
@@ -536,7 +536,8 @@ int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
                 cc += hit != NULL, ct += hit == NULL;
             }
             if (!hit && !pr->runs_program) {
-                int frames = q->converged ? 1 : p->repeat + 1;
+                /* A path view's point draws every frame, then its rounds. */
+                int frames = (q->converged ? 1 : p->repeat + 1) + (sc->frames > 1 ? sc->frames - 1 : 0);
                 est_points += SWEEP_DRY_POINT_OVERHEAD_SECONDS +
                               px * point_samples(p, q) * frames / 1e9 *
                                   SWEEP_DRY_POINT_SECONDS_PER_GSAMPLE;

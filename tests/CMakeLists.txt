@@ -51,6 +51,7 @@ add_test(NAME verdicts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/verdicts.sh $<TA
 add_test(NAME split COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/split.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME real_chain COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/real_chain.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME motion COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/motion.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
+add_test(NAME sweep_motion COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_motion.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME stability COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stability.sh $<TARGET_FILE:ssaoval>)
-set_tests_properties(cli_e2e corpus views bundled_scenes_regenerate sweep report_browser gate ci_gate stability provenance distributed validator hostile joins slurm verdicts own_ao engines split real_chain motion
+set_tests_properties(cli_e2e corpus views bundled_scenes_regenerate sweep report_browser gate ci_gate stability provenance distributed validator hostile joins slurm verdicts own_ao engines split real_chain motion sweep_motion
   PROPERTIES ENVIRONMENT "${TEST_ENV}")

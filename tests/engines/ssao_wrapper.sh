@@ -24,6 +24,9 @@ assert all(len(c[k]) == 3 for k in ("look_from", "look_at", "up"))
 assert all(len(c[k]) == 16 and all(isinstance(x, (int, float)) for x in c[k]) for k in ("view_matrix", "proj_matrix"))
 assert isinstance(c["point"], str) and isinstance(c["yfov"], float) and c["kernel"] >= 1
 PY
+  # WRAPPER_FRAMELOG: each run's {frame} and {time} (a path view's), as told.
+  [ -z "${WRAPPER_FRAMELOG:-}" ] || python3 -c "import json, sys; c = json.load(open(sys.argv[1])); print(c['frame'], c['time'])" \
+    "$camera" >> "$WRAPPER_FRAMELOG"
 fi
 if [ "$kernel" = 32 ]; then
   case "$mode" in
