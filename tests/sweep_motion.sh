@@ -143,4 +143,26 @@ expect_error "ssao.accumulate[0]" "$tmp/b4" "$bin" sweep "$tmp/b4.json" -o "$tmp
 sweep_file "$tmp/b5.json" ""
 sed -i 's/"noise_per_frame": \[false, true\]/"noise_per_frame": [0]/' "$tmp/b5.json"
 expect_error "ssao.noise_per_frame[0]: expected true or false" "$tmp/b5" "$bin" sweep "$tmp/b5.json" -o "$tmp/b5"
+
+# A glTF camera's own animation as a path view (tests/views/gen_animated.py:
+# its parent slides x from 0 to 2 over a second, and it turns 90 degrees
+# left at half a second): the view's still camera is the last frame's.
+python3 "$root/tests/views/gen_animated.py" "$tmp/anim.gltf" LINEAR STEP
+cat > "$tmp/anim.json" <<JSON
+{"size": [48, 27], "scenes": [{"file": "$tmp/anim.gltf", "radius": 0.3, "params": ["blur"],
+  "views": [{"name": "rig", "path": {"camera": "cam", "animation": 0, "frames": 5, "fps": 4}}]}],
+ "ssao": {"kernel": [8], "noise": [4], "blur": [4], "repeat": 1, "seed": 1},
+ "reference": {"stderr": 0.05, "max_spp": 64, "path_stderr": 0.02, "path_max_spp": 256}}
+JSON
+"$bin" sweep "$tmp/anim.json" -o "$tmp/anim" > /dev/null 2> "$tmp/err" && python3 - "$tmp/anim" <<'PY' && ok || bad "a glTF animation as a path view: $(cat "$tmp/err")"
+import json, re, sys
+plan = json.load(open(sys.argv[1] + "/plan.json"))
+sc = plan["scenes"][0]
+f = [float(x) for x in re.search(r"from=([^ ]+)", sc["pose"]).group(1).split(",")]
+a = [float(x) for x in re.search(r"at=([^ ]+)", sc["pose"]).group(1).split(",")]
+assert sc["frames"] == 5 and max(abs(x - y) for x, y in zip(f, [2, 1.6, 3])) < 1e-6, sc["pose"]
+assert max(abs(x - y) for x, y in zip(a, [1, 1.6, 3])) < 1e-6, sc["pose"]  # facing -x: turned left
+rows = json.load(open(sys.argv[1] + "/results.json"))["rows"]
+assert all(r["motion"]["frames"] == 5 for r in rows)
+PY
 finish

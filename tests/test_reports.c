@@ -565,10 +565,12 @@ static void test_real_scene_declarations(void)
           bare ? bare->point_count : -1);
     /* The default sweep itself loads, real scenes and their views included. */
     sweep_plan *main_job = plan_of_file(def);
-    int views = 0;
+    int views = 0, paths = 0;
     for (int i = 0; main_job && i < main_job->scene_count; i++)
-        views += main_job->scenes[i].view[0] != 0;
+        views += main_job->scenes[i].view[0] != 0 && !main_job->scenes[i].frames,
+        paths += main_job->scenes[i].frames == 24;
     CHECK(main_job && views == 4, "default.json: %d real views (want haus and engine, two each)", views);
+    CHECK(main_job && paths == 1, "default.json: %d paths of 24 frames (want the room's walk)", paths);
     sweep_plan_destroy(main_job);
     cJSON_free(block);
     cJSON_Delete(dj);
@@ -632,9 +634,75 @@ static void test_real_scene_declarations(void)
     sweep_plan_destroy(p);
 }
 
+/* A path view: the motion axes are swept there alone, a tile drawn anew
+ * with the rotation off is one point, the twins have neither, and
+ * plan.json keeps the path and the motion settings (a plan without them,
+ * every plan before paths, reads them off). */
+static void test_path_views(void)
+{
+    char json[4096], path[512];
+    snprintf(path, sizeof path, "%s/walk.json", check_tmpdir());
+    FILE *f = fopen(path, "w");
+    fputs("{\"keyframes\": [{\"t\": 0, \"look_from\": [0, 1.6, 2.3], \"look_at\": [0, 1, 0]},"
+          " {\"t\": 1, \"look_from\": [0.5, 1.6, 2.3], \"look_at\": [0, 1, 0]}], \"frames\": 4, \"fps\": 3}", f);
+    fclose(f);
+    snprintf(json, sizeof json,
+             "{\"scenes\": [{\"file\": \"%s/room.gltf\", \"params\": [\"noise\", \"noise_per_frame\", \"accumulate\"],"
+             " \"views\": [{\"name\": \"walk\", \"path\": \"%s\"}, {\"name\": \"still\", \"look_from\": [0, 1.6, 2.3],"
+             " \"look_at\": [0, 1, 0]}]}], \"ssao\": {\"kernel\": [20], \"noise\": [4, \"off\"], \"blur\": [4],"
+             " \"noise_per_frame\": [false, true], \"accumulate\": [\"off\", 0.25], \"grid\": [\"noise\","
+             " \"noise_per_frame\", \"accumulate\"], \"seed\": 1}}", SSAOVAL_SCENES_DIR, path);
+    sweep_plan *p = plan_of(json);
+    if (!p)
+        return;
+    /* walk: noise 4 x npf x acc (4) + noise off x acc (2, npf folded) + a
+     * twin; still: noise 4 and off, and a twin. */
+    int walk[2] = {0}, still[2] = {0}, motion_on_still = 0, npf_off = 0, twin_motion = 0;
+    for (int i = 0; i < p->point_count; i++) {
+        const sweep_point *q = &p->points[i];
+        int *n = p->scenes[q->scene].frames ? walk : still;
+        n[q->converged]++;
+        motion_on_still += !p->scenes[q->scene].frames && (q->accumulate > 0 || q->noise_per_frame);
+        npf_off += q->noise < 0 && q->noise_per_frame;
+        twin_motion += q->converged && (q->accumulate > 0 || q->noise_per_frame);
+    }
+    CHECK(p->scenes[0].frames == 4 && p->scenes[1].frames == 0 && strstr(p->scenes[0].pose, "from=0.5,"),
+          "the path view: 4 frames, the last frame's pose (%s)", p->scenes[0].pose);
+    CHECK(walk[0] == 6 && walk[1] == 1 && still[0] == 2 && still[1] == 1,
+          "points: walk %d + %d twins, still %d + %d (want 6 + 1, 2 + 1)", walk[0], walk[1], still[0], still[1]);
+    CHECK(!motion_on_still && !npf_off && !twin_motion, "motion settings where they mean nothing: %d %d %d",
+          motion_on_still, npf_off, twin_motion);
+    int acc_id = 0;
+    for (int i = 0; i < p->point_count; i++)
+        acc_id += strcmp(p->points[i].id, "k20-rs1-n4-b4-npf-acc0.25-smooth-d0.025") == 0;
+    CHECK(acc_id == 1, "the ids say the motion settings");
+    ao_error err = {0};
+    CHECK(sweep_write_plan(p, check_tmpdir(), &err) == 0, "plan.json: %s", err.msg);
+    sweep_plan *back = sweep_load_plan(check_tmpdir(), &err);
+    char what[512] = "";
+    CHECK(back && sweep_plan_joinable(p, back, SWEEP_JOIN_SAME, what, sizeof what) == 0 &&
+              strcmp(back->scenes[0].path_json, p->scenes[0].path_json) == 0 && back->scenes[0].frames == 4,
+          "plan.json round trip: %s %s", err.msg, what);
+    for (int i = 0; back && i < p->point_count; i++)
+        if (back->points[i].accumulate != p->points[i].accumulate ||
+            back->points[i].noise_per_frame != p->points[i].noise_per_frame) {
+            CHECK(0, "plan.json lost %s's motion settings", p->points[i].id);
+            break;
+        }
+    /* Another path is another plan. */
+    if (back) {
+        back->scenes[0].path_json[2] ^= 1;
+        CHECK(sweep_plan_joinable(p, back, SWEEP_JOIN_BASELINE, what, sizeof what) != 0 &&
+                  strstr(what, "camera path"), "a changed path joins: %s", what);
+    }
+    sweep_plan_destroy(back);
+    sweep_plan_destroy(p);
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
+    test_path_views();
     test_gate_arithmetic();
     test_pareto_and_budgets();
     test_ties();
