@@ -333,21 +333,23 @@ static void read_reference(sweep_plan *p, const cJSON *root, const char *path, a
     p->ref_path_stderr = SWEEP_PATH_STDERR, p->ref_path_max_spp = SWEEP_PATH_MAX_SPP;
     const cJSON *ref = cJSON_GetObjectItemCaseSensitive(root, "reference");
     if (ref && jsonout_check_keys(ref, ref_keys, path, "reference", e)) {
-        if ((v = cJSON_GetObjectItemCaseSensitive(ref, "stderr")) &&
-            jsonout_get_number(v, 1e-5, 0.5, 0, path, "reference.stderr", &x, e))
-            p->ref_stderr = x;
-        if ((v = cJSON_GetObjectItemCaseSensitive(ref, "max_spp")) &&
-            jsonout_get_number(v, 16, 1 << 20, 1, path, "reference.max_spp", &x, e))
-            p->ref_max_spp = (int)x;
-        if ((v = cJSON_GetObjectItemCaseSensitive(ref, "path_stderr")) &&
-            jsonout_get_number(v, 1e-5, 0.5, 0, path, "reference.path_stderr", &x, e))
-            p->ref_path_stderr = x;
-        if ((v = cJSON_GetObjectItemCaseSensitive(ref, "path_max_spp")) &&
-            jsonout_get_number(v, 16, 1 << 20, 1, path, "reference.path_max_spp", &x, e))
-            p->ref_path_max_spp = (int)x;
-        if ((v = cJSON_GetObjectItemCaseSensitive(ref, "seed")) &&
-            jsonout_get_number(v, 0, RNG_SEED_MAX, 1, path, "reference.seed", &x, e))
-            p->ref_seed = (uint32_t)x;
+        /* The numbers, each in the range its reference flag takes. */
+        const struct { const char *key, *where; double lo, hi; double *d; int *i; uint32_t *u; } nums[] = {
+            {"stderr", "reference.stderr", 1e-5, 0.5, &p->ref_stderr, NULL, NULL},
+            {"max_spp", "reference.max_spp", 16, 1 << 20, NULL, &p->ref_max_spp, NULL},
+            {"path_stderr", "reference.path_stderr", 1e-5, 0.5, &p->ref_path_stderr, NULL, NULL},
+            {"path_max_spp", "reference.path_max_spp", 16, 1 << 20, NULL, &p->ref_path_max_spp, NULL},
+            {"seed", "reference.seed", 0, RNG_SEED_MAX, NULL, NULL, &p->ref_seed}};
+        for (size_t k = 0; k < sizeof nums / sizeof *nums; k++)
+            if ((v = cJSON_GetObjectItemCaseSensitive(ref, nums[k].key)) &&
+                jsonout_get_number(v, nums[k].lo, nums[k].hi, !nums[k].d, path, nums[k].where, &x, e)) {
+                if (nums[k].d)
+                    *nums[k].d = x;
+                else if (nums[k].i)
+                    *nums[k].i = (int)x;
+                else
+                    *nums[k].u = (uint32_t)x;
+            }
         if ((v = cJSON_GetObjectItemCaseSensitive(ref, "screen_space")))
             sweep_read_screen_space(v, &p->ref_ss, path, "reference.screen_space", e);
     }
