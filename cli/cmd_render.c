@@ -191,12 +191,7 @@ static int write_outputs(image *img, const char *path, const char *out, const ch
     int rc = CLI_OK;
     image_set_meta(img, META_VERSION, SSAOVAL_VERSION);
     image_set_meta(img, META_SCENE, path);
-    cli_record_reproduce(img, "render", path);
-    /* A frame blended with the frames before it has no command of its own. */
-    const char *acc = image_get_meta(img, "ssaoval.accumulated");
-    if (acc && strcmp(acc, "first frame") != 0)
-        image_set_meta(img, META_REPRODUCE, "none alone: an accumulated frame, made from the frames before it "
-                                            "(render --path again)");
+    cli_record_reproduce(img, "render", path); /* an accumulated frame: "none alone" */
     if (repro)
         for (int i = img->meta_count - 1; i >= 0; i--)
             if (strncmp(img->meta[i].key, "ssaoval.timing.", 15) == 0)

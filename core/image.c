@@ -214,6 +214,12 @@ void image_record_reproduce(image *img, const char *cmd, const char *scene_path)
     esc_shell(quoted, sizeof quoted, realpath(scene_path, abs) ? abs : scene_path);
     const char *cam = image_get_meta(img, META_CAMERA_FLAGS);
     const char *set = image_get_meta(img, META_SETTINGS_FLAGS);
-    image_set_metaf(img, META_REPRODUCE, "ssaoval %s %s %s %s", cmd, quoted, cam ? cam : "",
-                    set ? set : "");
+    /* A frame blended with the frames before it has no command of its own. */
+    const char *acc = image_get_meta(img, "ssaoval.accumulated");
+    if (acc && strcmp(acc, "first frame") != 0)
+        image_set_meta(img, META_REPRODUCE, "none alone: an accumulated frame, made from the frames before it "
+                                            "(render --path again)");
+    else
+        image_set_metaf(img, META_REPRODUCE, "ssaoval %s %s %s %s", cmd, quoted, cam ? cam : "",
+                        set ? set : "");
 }

@@ -64,7 +64,9 @@ const char *image_get_meta(const image *img, const char *key);
  * the command that makes img again (from its ssaoval.camera_flags and
  * ssaoval.settings_flags), the scene as an absolute path and every word
  * shell-quoted, so that it runs from any folder and runs nothing else
- * (ssaoval reproduce FILE.exr re-runs and checks it). */
+ * (ssaoval reproduce FILE.exr re-runs and checks it). A frame accumulated
+ * from the frames before it (ssaoval.accumulated) records that it has no
+ * command alone. */
 void image_record_reproduce(image *img, const char *cmd, const char *scene_path);
 
 /* EXR: every channel as 32-bit float, ZIP, metadata as string attributes. */
