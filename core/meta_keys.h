@@ -37,6 +37,7 @@
     X(NORMAL_OFFSET, "normal_offset", "the remedy: the kernel's origin along the normal")     \
     X(SEED, "seed", "the kernel's and noise's seed (the reference's: its sampler's)")         \
     X(REPEAT, "repeat", "timed frames")                                                       \
+    X(FRAMES, "frames", "a path's frames stacked in one image (a sweep point's .frames.exr)") \
     X(PIPE, "pipe", "the pipe file, or built-in")                                             \
     X(PIPE_HASH, "pipe_hash", "the pipe file's bytes, hashed")                                \
     X(PIPE_UNIFORMS, "pipe_uniforms", "the pipe's own uniforms, PASS.NAME=VALUE")             \

@@ -750,6 +750,8 @@ int report_write(const char *dir, const report_desc *d, ao_error *err)
             rc = report_point_images(dir, p, s, &s->rows[s->best], err);
         if (rc == 0)
             rc = report_candidate_images(dir, p, s, err);
+        if (rc == 0)
+            rc = report_motion_images(dir, p, s, err);
     }
     if (rc == 0) {
         snprintf(path, sizeof path, "%s/report/all.dat", dir);

@@ -5,10 +5,14 @@
  * and the error), and the curves per frame. */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "escape.h"
+#include "fsutil.h"
 #include "jsonout.h"
+#include "meta_keys.h"
+#include "metric_motion.h"
 #include "report_internal.h"
 
 /* A metric of a row's setting over its seeds: the mean, and the mean's
@@ -90,11 +94,84 @@ static void curves(FILE *f, const report_scene *s, const report_row *const *rows
     fputs("</svg></figure>\n", f);
 }
 
+/* The rows a path view's section speaks of: the design default, the
+ * least flicker (a candidate's, over its seeds) and the converged SSAO;
+ * 0 when no candidate has a flicker. */
+static int motion_rows(const report_scene *s, const report_row **def, const report_row **best,
+                       const report_row **conv)
+{
+    *def = s->def >= 0 ? &s->rows[s->def] : NULL, *best = NULL, *conv = NULL;
+    if (!s->sc->frames)
+        return 0;
+    for (int i = 0; i < s->n; i++) {
+        const report_row *r = &s->rows[i];
+        double v = seeds_of(r, "flicker", NULL);
+        if (r->pt->converged && r->pt->radius_scale == 1.0 && r->pt->renderer == 0 &&
+            r->pt->method == SSAO_METHOD_SSAO && !*conv)
+            *conv = r;
+        if (!report_candidate(r->pt) || !isfinite(v))
+            continue;
+        if (!*best || v < seeds_of(*best, "flicker", NULL))
+            *best = r;
+    }
+    return *best != NULL;
+}
+
+/* report/STEM-ID-motion.gif from the point's frames (SWEEP_FRAMES_SUFFIX):
+ * its AO, the reference's and the error, each frame of the path. */
+static int write_gif(const char *dir, const sweep_plan *p, const report_scene *s, const report_row *r,
+                     ao_error *err)
+{
+    char in[1400], out[1600];
+    sweep_point_path(dir, p, r->pt, SWEEP_FRAMES_SUFFIX, in, sizeof in);
+    snprintf(out, sizeof out, "%s/report/%s-%s-motion.gif", dir, s->stem, r->pt->id);
+    int w = s->sc->width, h = s->sc->height, n = s->sc->frames;
+    image *st = image_read(in, err);
+    if (!st)
+        return -1;
+    const char *nf = image_get_meta(st, META_FRAMES);
+    const float *ao = image_channel(st, "ao"), *ref = image_channel(st, "ref"), *mask = image_channel(st, "mask");
+    if (!nf || atoi(nf) != n || st->width != w || st->height != h * n || !ao || !ref || !mask) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: not this view's %d frames of %dx%d (ao, ref, mask)", in, n, w, h);
+        image_destroy(st);
+        return -1;
+    }
+    unsigned char **g = calloc((size_t)n, sizeof *g);
+    int rc = g ? 0 : -1;
+    for (int k = 0; rc == 0 && k < n; k++) {
+        size_t o = (size_t)k * w * h;
+        metric_frame f = {.test = ao + o, .ref = ref + o, .mask = mask + o};
+        if (!(g[k] = metric_motion_gif_frame(&f, w, h)))
+            rc = -1;
+    }
+    if (rc)
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+    /* The path's own rate, at most the GIF's 50 a second. */
+    if (rc == 0)
+        rc = image_write_gif((const unsigned char *const *)g, n, 3 * w, h, 12, out, err);
+    for (int k = 0; g && k < n; k++)
+        free(g[k]);
+    free(g);
+    image_destroy(st);
+    return rc;
+}
+
+int report_motion_images(const char *dir, const sweep_plan *p, const report_scene *s, ao_error *err)
+{
+    const report_row *def, *best, *conv;
+    if (!motion_rows(s, &def, &best, &conv))
+        return 0;
+    int rc = def ? write_gif(dir, p, s, def, err) : 0;
+    if (rc == 0 && best != def)
+        rc = write_gif(dir, p, s, best, err);
+    return rc;
+}
+
 /* The frames playing: SSAO, the reference and the error, side by side. */
 static void playing(FILE *f, const report_scene *s, const report_row *r, const char *what)
 {
     char url[1200], lab[96];
-    report_point_url(url, sizeof url, s->sc->name, r->pt->id, ".motion.gif");
+    report_file_url(url, sizeof url, s->stem, r->pt->id, "-motion.gif");
     report_short_label(r->plan, r->pt, lab, sizeof lab);
     fprintf(f, "<figure><img src=\"%s\" alt=\"the frames playing\" style=\"max-width:100%%\">"
                "<figcaption>", url);
@@ -108,20 +185,8 @@ static void playing(FILE *f, const report_scene *s, const report_row *r, const c
 void report_motion_section(FILE *f, const sweep_plan *p, const report_scene *s)
 {
     (void)p;
-    if (!s->sc->frames || s->n == 0)
-        return;
-    const report_row *def = s->def >= 0 ? &s->rows[s->def] : NULL, *best = NULL, *conv = NULL;
-    for (int i = 0; i < s->n; i++) {
-        const report_row *r = &s->rows[i];
-        double v = seeds_of(r, "flicker", NULL);
-        if (r->pt->converged && r->pt->radius_scale == 1.0 && !conv)
-            conv = r;
-        if (!report_candidate(r->pt) || !isfinite(v))
-            continue;
-        if (!best || v < seeds_of(best, "flicker", NULL))
-            best = r;
-    }
-    if (!best)
+    const report_row *def, *best, *conv;
+    if (s->n == 0 || !motion_rows(s, &def, &best, &conv))
         return;
     fprintf(f, "<h3>In motion</h3>\n<p>A camera path of %d frames; each setting drew every frame "
                "(its image above is the last). <b>Flicker</b>: between consecutive frames, the rms of "

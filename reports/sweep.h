@@ -374,6 +374,12 @@ int sweep_point_split(const sweep_plan *p, const sweep_point *q, const image *s_
                       const image *c_img, const image *ref, struct metric_split *out,
                       float *maps[3], ao_error *err);
 
+/* A path view's point's frames beside its files (the first seed's, what
+ * the report plays): every frame's AO ("ao"), its reference's at the
+ * point's radius ("ref") and the reference's mask ("mask"), frame k in rows
+ * k*h to (k+1)*h - 1; its header ssaoval.frames says how many. */
+#define SWEEP_FRAMES_SUFFIX ".frames.exr"
+
 /* "DIR/points/SCENE/ID" + suffix. */
 void sweep_point_path(const char *dir, const sweep_plan *p, const sweep_point *pt,
                       const char *suffix, char *out, size_t size);

@@ -184,17 +184,22 @@ static cJSON *provenance_json(const image *img, const image *ref, const char *re
  * frame's error against its own reference, the flicker (consecutive
  * frames) and the view consistency (frames half the path apart), into the
  * row's metrics (sweep.h's SWEEP_MOTION_FIELDS) and, in full, "motion";
- * with gif, the frames playing beside the reference's and the error. */
+ * with strip, every frame's AO, its reference's and the mask, one frame
+ * below the other (SWEEP_FRAMES_SUFFIX: what the report plays). */
 static int motion_json(const sweep_plan *p, const sweep_point *q, const scene_ctx *c,
-                       image *const *frames, cJSON *metrics, cJSON *row, const char *gif,
+                       image *const *frames, cJSON *metrics, cJSON *row, const char *strip,
                        ao_error *err)
 {
     int n = c->frames, w = p->scenes[q->scene].width, h = p->scenes[q->scene].height;
     metric_frame *f = calloc((size_t)n, sizeof *f);
-    unsigned char **g = gif ? calloc((size_t)n, sizeof *g) : NULL;
+    image *st = strip ? image_create(w, h * n, err) : NULL;
+    float *sch[3] = {0};
+    static const char *const STRIP[3] = {"ao", "ref", "mask"};
+    for (int k = 0; st && k < 3; k++)
+        sch[k] = image_add_channel(st, STRIP[k], 1);
     cJSON *mo = cJSON_CreateObject();
     cJSON *curve = cJSON_AddArrayToObject(mo, "per_frame_rmse");
-    int rc = f && (g || !gif) ? 0 : -1;
+    int rc = f && (st || !strip) && (!st || (sch[0] && sch[1] && sch[2])) ? 0 : -1;
     if (rc)
         ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
     double sum = 0, worst = -1;
@@ -224,9 +229,9 @@ static int motion_json(const sweep_plan *p, const sweep_point *q, const scene_ct
         f[k] = (metric_frame){.cam = &c->cams[k], .test = in.test, .ref = in.ref,
                               .ref_stderr = in.ref_stderr, .depth = depth, .mask = in.ref_mask,
                               .test_mask = in.test_mask, .truth_samples = c->frame_samples[k]};
-        if (g && !(g[k] = metric_motion_gif_frame(&f[k], w, h))) {
-            ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
-            rc = -1;
+        for (size_t i = 0, o = (size_t)k * w * h; st && i < (size_t)w * h; i++) {
+            sch[0][o + i] = in.test[i], sch[1][o + i] = in.ref[i];
+            sch[2][o + i] = in.ref_mask ? in.ref_mask[i] : 1;
         }
     }
     metric_path_change ch[2] = {{NAN, NAN, -1, NAN, NAN, NAN}, {NAN, NAN, -1, NAN, NAN, NAN}};
@@ -263,13 +268,14 @@ static int motion_json(const sweep_plan *p, const sweep_point *q, const scene_ct
         jsonout_number(metrics, "path_rmse_worst", worst);
         cJSON_AddItemToObject(row, ROW_MOTION, mo);
         mo = NULL;
-        if (g)
-            rc = image_write_gif((const unsigned char *const *)g, n, 3 * w, h, 12, gif, err);
+        if (st) {
+            image_set_metaf(st, META_FRAMES, "%d", n);
+            rc = image_write_exr(st, strip, err);
+        }
     }
     cJSON_Delete(mo);
-    for (int k = 0; g && k < n; k++)
-        free(g[k]);
-    free(g), free(f);
+    image_destroy(st);
+    free(f);
     return rc;
 }
 
@@ -315,10 +321,10 @@ int sweep_point_finish(const sweep_plan *p, const sweep_point *q, const scene_ct
         cJSON *mj = cJSON_AddObjectToObject(o, ROW_METRICS);
         metric_result_to_json(&m, mj);
         if (frames) {
-            /* The first seed's frames play in the report. */
-            char gif[1400];
-            sweep_point_path(dir, p, q, ".motion.gif", gif, sizeof gif);
-            rc = motion_json(p, q, c, frames, mj, o, q->first_seed ? gif : NULL, err);
+            /* The first seed's frames are what the report plays. */
+            char strip[1400];
+            sweep_point_path(dir, p, q, SWEEP_FRAMES_SUFFIX, strip, sizeof strip);
+            rc = motion_json(p, q, c, frames, mj, o, q->first_seed ? strip : NULL, err);
         }
         cJSON_AddItemToObject(o, ROW_TIMING, timing_json(img, p));
         cJSON_AddItemToObject(o, ROW_MACHINE, machine_json(img));

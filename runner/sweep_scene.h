@@ -48,8 +48,8 @@ void sweep_scene_close(scene_ctx *c);
 /* Scores a point's image against the view's reference and writes it: its
  * PNGs, EXR and JSON, all or none (sweep_point.c). A path view's point
  * brings its frames (frames[c->frames - 1] is img): its row's "motion",
- * and for the first seed of a setting the frames playing beside the
- * reference's (ID.motion.gif). */
+ * and for the first seed of a setting its frames and their references'
+ * (ID.frames.exr, SWEEP_FRAMES_SUFFIX: what the report plays). */
 int sweep_point_finish(const sweep_plan *p, const sweep_point *q, const scene_ctx *c, image *img,
                        image *const *frames, const char *dir, ao_error *err);
 

@@ -99,10 +99,16 @@ for k in ("flicker", "consistency", "path_rmse", "path_rmse_worst", "accumulate"
 assert all(r["flicker"] == "" for r in rows if r["scene"] == "corner")
 assert all(r["flicker"] != "" for r in rows if r["scene"] == "room-pan")
 PY
-# The GIF of each setting's first seed, a GIF.
-gif=$tmp/out/points/room-pan/k20-rs1-n4-b4-smooth-d0.025.motion.gif
-[ "$(head -c 6 "$gif")" = GIF89a ] && ok || bad "no GIF of the design default's frames"
-[ ! -e "$tmp/out/points/room-pan/k20-rs1-n4-b4-smooth-d0.025-s2.motion.gif" ] && ok || bad "a further seed's GIF"
+# Each setting's first seed keeps its frames (what the report plays).
+python3 - "$tmp/out" <<'PY' && ok || bad "the frames of the design default"
+import re, subprocess, sys
+d = sys.argv[1] + "/points/room-pan/"
+info = subprocess.run(["oiiotool", "--info", "-v", d + "k20-rs1-n4-b4-smooth-d0.025.frames.exr"],
+                      capture_output=True, text=True).stdout
+size = re.search(r":\s*(\d+)\s*x\s*(\d+), 3 channel", info)
+assert size and size.groups() == ("96", "432") and 'ssaoval.frames: "8"' in info, info
+PY
+[ ! -e "$tmp/out/points/room-pan/k20-rs1-n4-b4-smooth-d0.025-s2.frames.exr" ] && ok || bad "a further seed's frames"
 
 # The gate: flicker a metric like any, measured on path views alone.
 cat > "$tmp/g.json" <<'JSON'
@@ -119,7 +125,8 @@ JSON
 
 # The report: its motion section, the frames playing, the curves.
 "$bin" report "$tmp/out" > /dev/null 2>&1 && grep -q "In motion" "$tmp/out/index.html" \
-  && grep -q 'points/room-pan/k20-rs1-n4-b4-smooth-d0.025.motion.gif' "$tmp/out/index.html" \
+  && grep -q 'report/room-pan-k20-rs1-n4-b4-smooth-d0.025-motion.gif' "$tmp/out/index.html" \
+  && [ "$(head -c 6 "$tmp/out/report/room-pan-k20-rs1-n4-b4-smooth-d0.025-motion.gif")" = GIF89a ] \
   && grep -q "flicker per pair of frames" "$tmp/out/index.html" && ok || bad "the report's motion section"
 
 # Resume: nothing again; another path is another plan.
