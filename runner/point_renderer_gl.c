@@ -53,6 +53,35 @@ image *point_converged_cached(const sweep_plan *p, const sweep_point *q, const s
     return img;
 }
 
+/* Frame k of a path view's converged twin in the cache: an entry of its
+ * own, keyed by the twin's and the frame's camera (hashed: a key is
+ * bounded, and a truncated camera would be another frame's). */
+static void conv_frame_key(const sweep_plan *p, const sweep_point *q, const scene_ctx *c, int k,
+                           char *path, size_t size, char key[POINT_CONV_KEY_SIZE])
+{
+    conv_cache_path(p, q, c, path, size, key);
+    char cam[512];
+    camera_describe(&c->cams[k], cam, sizeof cam);
+    size_t n = strlen(key);
+    snprintf(key + n, POINT_CONV_KEY_SIZE - n, "|frame%d|cam%016llx", k,
+             (unsigned long long)scene_hash_bytes(SCENE_HASH_SEED, cam, strlen(cam)));
+    snprintf(path, size, "%s/conv-%s-%016llx.exr", c->cache, p->scenes[q->scene].name,
+             (unsigned long long)scene_hash_bytes(c->scene_hash, key, strlen(key)));
+}
+
+static image *conv_frame_cached(const sweep_plan *p, const sweep_point *q, const scene_ctx *c, int k)
+{
+    char path[1400], key[POINT_CONV_KEY_SIZE];
+    conv_frame_key(p, q, c, k, path, sizeof path, key);
+    ao_error cerr = {0};
+    image *img = fs_exists(path) ? image_read(path, &cerr) : NULL;
+    if (img && !sweep_cache_entry_is(img, key, c->s)) {
+        image_destroy(img);
+        img = NULL;
+    }
+    return img;
+}
+
 /* The renderer slot of a point: one per method and pipeline shape. */
 static ssao_renderer **slot_of(point_renderers *rs, const sweep_point *q)
 {
@@ -119,9 +148,9 @@ static image *gl_render(point_renderers *rs, const sweep_point *q, int *timed,
 
 /* The frames of a path: one renderer, its camera moved each frame, its
  * history begun anew at the first (accumulation blends this point's
- * frames only). A converged twin is drawn along the path too: its flicker
- * is what screen space alone does in motion (not cached: a yardstick per
- * frame). */
+ * frames only). A converged twin is drawn along the path too (its flicker
+ * is what screen space alone does in motion), each of its frames cached
+ * as the still twin is: all from the cache, or all drawn. */
 static int gl_render_path(point_renderers *rs, const sweep_point *q, image **frames, int *timed,
                           ssao_frame_time *first, ao_error *err)
 {
@@ -130,6 +159,13 @@ static int gl_render_path(point_renderers *rs, const sweep_point *q, image **fra
     ssao_desc d = point_desc(p, q);
     ssao_renderer **r = slot_of(rs, q);
     *timed = 0;
+    int hits = 0;
+    for (int k = 0; q->converged && k < c->frames; k++)
+        hits += (frames[k] = conv_frame_cached(p, q, c, k)) != NULL;
+    if (q->converged && hits == c->frames)
+        return 0;
+    for (int k = 0; k < c->frames; k++)
+        image_destroy(frames[k]), frames[k] = NULL;
     for (int k = 0; k < c->frames; k++) {
         d.frame = (uint32_t)k; /* u_frame; with noise_per_frame, the tile's too */
         if (*r && (ssao_renderer_set_camera(*r, &c->cams[k], err) != 0 ||
@@ -145,6 +181,12 @@ static int gl_render_path(point_renderers *rs, const sweep_point *q, image **fra
             ssao_renderer_reset_history(*r);
         if (!(frames[k] = ssao_renderer_render(*r, err)))
             return -1;
+        if (q->converged) {
+            char path[1400], key[POINT_CONV_KEY_SIZE];
+            conv_frame_key(p, q, c, k, path, sizeof path, key);
+            if (sweep_cache_write(frames[k], key, path, err) != 0)
+                return -1;
+        }
     }
     *timed = !q->converged;
     if (*timed)
