@@ -129,6 +129,15 @@ JSON
   && [ "$(head -c 6 "$tmp/out/report/room-pan-k20-rs1-n4-b4-smooth-d0.025-motion.gif")" = GIF89a ] \
   && grep -q "flicker per pair of frames" "$tmp/out/index.html" && ok || bad "the report's motion section"
 
+# From the cache (the references of every frame, the converged twin's
+# frames): the same numbers, every one.
+"$bin" sweep "$tmp/s.json" -o "$tmp/again" --cache "$tmp/out/cache" > /dev/null 2>&1 && python3 - "$tmp/out" "$tmp/again" <<'PY' && ok || bad "a path view from the cache differs"
+import json, sys
+rows = [{(r["scene"], r["id"]): (r["metrics"], r.get("motion")) for r in json.load(open(d + "/results.json"))["rows"]}
+        for d in sys.argv[1:]]
+assert rows[0] == rows[1]
+PY
+
 # Resume: nothing again; another path is another plan.
 "$bin" sweep "$tmp/s.json" -o "$tmp/out" --resume > "$tmp/resume.out" 2>&1 \
   && grep -q "0 rendered" "$tmp/resume.out" && ok || bad "resume: $(cat "$tmp/resume.out")"
