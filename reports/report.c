@@ -510,7 +510,7 @@ static void scene_section(FILE *f, const char *dir, const sweep_plan *p, const r
         fputs(".</p>\n", f);
     }
     report_split_section(f, p, s);
-    report_motion_section(f, p, s);
+    report_motion_section(f, dir, p, s);
     report_svg_plot(f, dir, p, s);
     recommendations(f, s->rows, s->n, s->metric, n, s->def >= 0 ? &s->rows[s->def] : NULL, s->seeds);
     all_settings_table(f, s);

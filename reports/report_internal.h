@@ -50,7 +50,7 @@ int report_split_maps(const char *dir, const sweep_plan *p, const report_scene *
 /* ---- report_motion.c ---- */
 /* A path view's section: flicker, consistency and error along the path,
  * the least-flicker pick and its ties, the frames playing, the curves. */
-void report_motion_section(FILE *f, const sweep_plan *p, const report_scene *s);
+void report_motion_section(FILE *f, const char *dir, const sweep_plan *p, const report_scene *s);
 /* The GIFs that section plays (report/STEM-ID-motion.gif, the design
  * default's and the least flicker's), from their points' frames. */
 int report_motion_images(const char *dir, const sweep_plan *p, const report_scene *s, ao_error *err);

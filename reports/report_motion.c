@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "escape.h"
 #include "fsutil.h"
@@ -126,6 +127,10 @@ static int write_gif(const char *dir, const sweep_plan *p, const report_scene *s
     sweep_point_path(dir, p, r->pt, SWEEP_FRAMES_SUFFIX, in, sizeof in);
     snprintf(out, sizeof out, "%s/report/%s-%s-motion.gif", dir, s->stem, r->pt->id);
     int w = s->sc->width, h = s->sc->height, n = s->sc->frames;
+    if (!fs_exists(in)) {
+        unlink(out); /* an older report's GIF is not of these frames */
+        return 0;    /* no frames kept (results from elsewhere): the section says so */
+    }
     image *st = image_read(in, err);
     if (!st)
         return -1;
@@ -168,11 +173,22 @@ int report_motion_images(const char *dir, const sweep_plan *p, const report_scen
 }
 
 /* The frames playing: SSAO, the reference and the error, side by side. */
-static void playing(FILE *f, const report_scene *s, const report_row *r, const char *what)
+static void playing(FILE *f, const char *dir, const report_scene *s, const report_row *r, const char *what)
 {
-    char url[1200], lab[96];
+    char url[1200], lab[96], file[1600];
     report_file_url(url, sizeof url, s->stem, r->pt->id, "-motion.gif");
     report_short_label(r->plan, r->pt, lab, sizeof lab);
+    snprintf(file, sizeof file, "%s/report/%s-%s-motion.gif", dir, s->stem, r->pt->id);
+    if (!fs_exists(file)) {
+        fputs("<p class=\"note\">", f);
+        esc_html(f, what);
+        fputs(" (", f);
+        esc_html(f, lab);
+        fputs("): its frames are not in this folder (", f);
+        esc_html(f, r->pt->id);
+        fputs(SWEEP_FRAMES_SUFFIX "), so they do not play here.</p>\n", f);
+        return;
+    }
     fprintf(f, "<figure><img src=\"%s\" alt=\"the frames playing\" style=\"max-width:100%%\">"
                "<figcaption>", url);
     esc_html(f, what);
@@ -182,7 +198,7 @@ static void playing(FILE *f, const report_scene *s, const report_row *r, const c
           "0.25), each frame of the path</figcaption></figure>\n", f);
 }
 
-void report_motion_section(FILE *f, const sweep_plan *p, const report_scene *s)
+void report_motion_section(FILE *f, const char *dir, const sweep_plan *p, const report_scene *s)
 {
     (void)p;
     const report_row *def, *best, *conv;
@@ -226,9 +242,9 @@ void report_motion_section(FILE *f, const sweep_plan *p, const report_scene *s)
                 seeds_of(conv, "flicker", NULL));
     fputs(".</p>\n", f);
     if (def)
-        playing(f, s, def, "The design default");
+        playing(f, dir, s, def, "The design default");
     if (best != def)
-        playing(f, s, best, "Least flicker");
+        playing(f, dir, s, best, "Least flicker");
     const report_row *cr[3];
     const char *names[3];
     int nc = 0;

@@ -546,8 +546,9 @@ static int merge_point(const sweep_plan *p, const sweep_point *q, const char *sh
     }
     snprintf(path, sizeof path, "%s/points/%s", out, p->scenes[q->scene].name);
     rc = rc ? rc : fs_mkdirs_real(out, path, err);
-    static const char *const suffixes[] = {".exr", ".ao.png", ".phong.png", ".phong_noao.png"};
-    for (int s = 0; rc == 0 && s < 4; s++) {
+    static const char *const suffixes[] = {".exr", ".ao.png", ".phong.png", ".phong_noao.png",
+                                           SWEEP_FRAMES_SUFFIX};
+    for (int s = 0; rc == 0 && s < (int)(sizeof suffixes / sizeof *suffixes); s++) {
         sweep_point_path(shard, p, q, suffixes[s], from, sizeof from);
         sweep_point_path(out, p, q, suffixes[s], path, sizeof path);
         struct stat st;

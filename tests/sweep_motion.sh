@@ -138,6 +138,18 @@ rows = [{(r["scene"], r["id"]): (r["metrics"], r.get("motion")) for r in json.lo
 assert rows[0] == rows[1]
 PY
 
+# Shards merged: the frames come along, and the merged report plays them;
+# a folder without a point's frames says so and plays no older GIF.
+for k in 1 2; do
+  "$bin" sweep "$tmp/s.json" -o "$tmp/sh$k" --shard $k/2 --cache "$tmp/out/cache" > /dev/null 2>&1 || bad "shard $k"
+done
+"$bin" sweep --merge "$tmp/sh1" "$tmp/sh2" -o "$tmp/merged" > /dev/null 2>&1 \
+  && "$bin" report "$tmp/merged" > /dev/null 2>&1 \
+  && [ -s "$tmp/merged/report/room-pan-k20-rs1-n4-b4-smooth-d0.025-motion.gif" ] && ok || bad "merged shards' frames"
+rm "$tmp/merged/points/room-pan/k20-rs1-n4-b4-smooth-d0.025.frames.exr"
+"$bin" report "$tmp/merged" > /dev/null 2>&1 && grep -q "its frames are not in this folder" "$tmp/merged/index.html" \
+  && [ ! -e "$tmp/merged/report/room-pan-k20-rs1-n4-b4-smooth-d0.025-motion.gif" ] && ok || bad "frames missing: not said, or an old GIF kept"
+
 # Resume: nothing again; another path is another plan.
 "$bin" sweep "$tmp/s.json" -o "$tmp/out" --resume > "$tmp/resume.out" 2>&1 \
   && grep -q "0 rendered" "$tmp/resume.out" && ok || bad "resume: $(cat "$tmp/resume.out")"
