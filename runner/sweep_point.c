@@ -216,9 +216,10 @@ static int motion_json(const sweep_plan *p, const sweep_point *q, const scene_ct
             rc = -1;
             break;
         }
+        /* Scored as the still frame is: a frame whose surface is not the
+         * reference's is refused, not measured. */
         metric_result m;
-        metric_desc md = {0};
-        if ((rc = metric_compare(&in, &md, &m, err)) != 0) {
+        if ((rc = compare_to_ref(frames[k], ref, q->radius, &m, err)) != 0) {
             ao_error_prefix(err, "frame %d: ", k);
             break;
         }
