@@ -231,6 +231,9 @@ void report_motion_section(FILE *f, const char *dir, const sweep_plan *p, const 
         fputs(ties++ ? ", " : "; a tie (within 2 standard errors over the seeds) with ", f);
         esc_html(f, lab);
     }
+    if (s->seeds < 2)
+        fputs(" (<b>one seed</b>: the flicker's spread over seeds is not measured, so no tie can be "
+              "told and another seed may pick another setting; ssao.seed lists seeds to measure it)", f);
     if (def && def != best) {
         double dv = seeds_of(def, "flicker", NULL);
         fprintf(f, "; the design default's is %.4f", dv);

@@ -193,4 +193,7 @@ assert max(abs(x - y) for x, y in zip(a, [1, 1.6, 3])) < 1e-6, sc["pose"]  # fac
 rows = json.load(open(sys.argv[1] + "/results.json"))["rows"]
 assert all(r["motion"]["frames"] == 5 for r in rows)
 PY
+# One seed: the page says the flicker's spread is not measured.
+"$bin" report "$tmp/anim" > /dev/null 2>&1 && grep -q "<b>one seed</b>: the flicker's spread over seeds is not measured" \
+  "$tmp/anim/index.html" && ok || bad "one seed's flicker pick not qualified"
 finish
