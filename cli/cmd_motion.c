@@ -15,6 +15,7 @@
 #include "meta_keys.h"
 #include "metric.h"
 #include "metric_motion.h"
+#include "rtao.h"
 #include "ssao.h"
 
 static const char help[] =
@@ -124,9 +125,7 @@ static int load_pair(const frames_dir *td, const frames_dir *rd, int k, frame_pa
     /* The reference's samples: its seed and camera (reference --path draws
      * one camera's samples once). */
     const char *seed = image_get_meta(p->r, META_SEED), *cam = image_get_meta(p->r, META_CAMERA);
-    uint64_t id = scene_hash_bytes(SCENE_HASH_SEED, seed ? seed : "", seed ? strlen(seed) : 0);
-    id = scene_hash_bytes(id, "|", 1);
-    id = scene_hash_bytes(id, cam, strlen(cam));
+    unsigned long long id = seed ? rtao_samples_id(seed, cam) : 0;
     p->f = (metric_frame){.cam = &p->cam, .test = in.test, .ref = in.ref, .ref_stderr = in.ref_stderr,
                           .depth = image_channel(p->r, "depth"), .mask = in.ref_mask, .test_mask = in.test_mask,
                           .truth_samples = seed ? id : 0};

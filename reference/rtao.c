@@ -967,3 +967,10 @@ uint32_t rtao_camera_seed(uint32_t seed, const camera *cam)
     camera_describe(cam, desc, sizeof desc);
     return (uint32_t)rng_hash64(((uint64_t)seed << 32) ^ scene_hash_bytes(SCENE_HASH_SEED, desc, strlen(desc)));
 }
+
+unsigned long long rtao_samples_id(const char *seed, const char *camera)
+{
+    uint64_t id = scene_hash_bytes(SCENE_HASH_SEED, seed, strlen(seed));
+    id = scene_hash_bytes(id, "|", 1);
+    return scene_hash_bytes(id, camera, strlen(camera));
+}

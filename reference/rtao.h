@@ -92,6 +92,10 @@ void rtao_scene_destroy(rtao_scene *rs);
  * cameras draw independent ones, which the flicker's correction for the
  * truth's noise assumes (metrics/README.md, "In motion"). */
 uint32_t rtao_camera_seed(uint32_t seed, const camera *cam);
+/* Which samples a reference drew, for metric_frame.truth_samples: its seed
+ * and camera as text (its header's), hashed; one id for one camera and
+ * seed. */
+unsigned long long rtao_samples_id(const char *seed, const char *camera);
 
 image *rtao_render(rtao_scene *rs, const camera *cam, const rtao_desc *desc, rtao_stats *stats,
                    ao_error *err);

@@ -42,15 +42,7 @@ image *point_converged_cached(const sweep_plan *p, const sweep_point *q, const s
                               char *path, size_t size, char key[POINT_CONV_KEY_SIZE], int *refused)
 {
     conv_cache_path(p, q, c, path, size, key);
-    ao_error cerr = {0};
-    image *img = fs_exists(path) ? image_read(path, &cerr) : NULL;
-    if (img && !sweep_cache_entry_is(img, key, c->s)) {
-        image_destroy(img);
-        img = NULL;
-        if (refused)
-            (*refused)++;
-    }
-    return img;
+    return sweep_cache_read(path, key, c->s, refused);
 }
 
 /* Frame k of a path view's converged twin in the cache: an entry of its
@@ -73,13 +65,7 @@ static image *conv_frame_cached(const sweep_plan *p, const sweep_point *q, const
 {
     char path[1400], key[POINT_CONV_KEY_SIZE];
     conv_frame_key(p, q, c, k, path, sizeof path, key);
-    ao_error cerr = {0};
-    image *img = fs_exists(path) ? image_read(path, &cerr) : NULL;
-    if (img && !sweep_cache_entry_is(img, key, c->s)) {
-        image_destroy(img);
-        img = NULL;
-    }
-    return img;
+    return sweep_cache_read(path, key, c->s, NULL);
 }
 
 /* The renderer slot of a point: one per method and pipeline shape. */
@@ -298,11 +284,13 @@ static cJSON *shader_settings(const sweep_plan *p, const sweep_point *q)
 }
 
 const point_renderer POINT_RENDERER_METHOD = {
-    .kind = "method", .render = gl_render, .render_path = gl_render_path, .time_round = gl_time_round, .rounds = gl_rounds,
+    .kind = "method", .render = gl_render, .render_path = gl_render_path,
+    .time_round = gl_time_round, .rounds = gl_rounds,
     .record_timing = gl_record_timing, .record_provenance = method_provenance,
     .settings = method_settings, .own_mask = 1};
 
 const point_renderer POINT_RENDERER_SHADER = {
-    .kind = "shader", .render = gl_render, .render_path = gl_render_path, .time_round = gl_time_round, .rounds = gl_rounds,
+    .kind = "shader", .render = gl_render, .render_path = gl_render_path,
+    .time_round = gl_time_round, .rounds = gl_rounds,
     .record_timing = gl_record_timing, .record_provenance = shader_provenance,
     .settings = shader_settings, .own_mask = 1};

@@ -45,11 +45,13 @@ static double meta_num(const image *img, const char *key)
 
 /* Compares channel ao of test with the reference channels of radius r. */
 static int compare_to_ref(const image *test, const image *ref, double r, metric_result *m,
-                          ao_error *err)
+                          metric_images *scored, ao_error *err)
 {
     char an[64], sn[64];
     rtao_channels_of(ref, r, an, sn);
     metric_images in = metric_images_of(test, NULL, ref, an);
+    if (scored)
+        *scored = in;
     if (!in.test || !in.ref) {
         ao_error_set(err, AO_ERR_INTERNAL, "reference channel %s missing or size differs", an);
         return -1;
@@ -206,21 +208,18 @@ static int motion_json(const sweep_plan *p, const sweep_point *q, const scene_ct
     int worst_at = 0;
     for (int k = 0; rc == 0 && k < n; k++) {
         const image *ref = c->frame_refs[k];
-        char an[64], sn[64];
-        rtao_channels_of(ref, q->radius, an, sn);
-        metric_images in = metric_images_of(frames[k], NULL, ref, an);
-        const float *depth = image_channel(ref, "depth");
-        if (!in.test || !in.ref || !depth) {
-            ao_error_set(err, AO_ERR_INTERNAL, "frame %d: the AO, the reference's %s or its depth "
-                         "is missing", k, an);
-            rc = -1;
-            break;
-        }
         /* Scored as the still frame is: a frame whose surface is not the
          * reference's is refused, not measured. */
         metric_result m;
-        if ((rc = compare_to_ref(frames[k], ref, q->radius, &m, err)) != 0) {
+        metric_images in;
+        if ((rc = compare_to_ref(frames[k], ref, q->radius, &m, &in, err)) != 0) {
             ao_error_prefix(err, "frame %d: ", k);
+            break;
+        }
+        const float *depth = image_channel(ref, "depth");
+        if (!depth) {
+            ao_error_set(err, AO_ERR_INTERNAL, "frame %d: the reference has no depth", k);
+            rc = -1;
             break;
         }
         jsonout_add_number(curve, m.all.rmse);
@@ -304,7 +303,7 @@ int sweep_point_finish(const sweep_plan *p, const sweep_point *q, const scene_ct
         rc |= image_write_png(img, ao, 1, path, err);
     }
     metric_result m;
-    rc = rc ? rc : compare_to_ref(img, c->ref, q->radius, &m, err);
+    rc = rc ? rc : compare_to_ref(img, c->ref, q->radius, &m, NULL, err);
     if (rc == 0) {
         image_set_meta(img, META_VERSION, SSAOVAL_VERSION);
         image_set_meta(img, META_SCENE, p->scenes[q->scene].path);

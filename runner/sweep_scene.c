@@ -96,15 +96,29 @@ int sweep_cache_write(image *entry, const char *key, const char *path, ao_error 
     return image_write_exr(entry, path, err);
 }
 
+image *sweep_cache_read(const char *path, const char *key, const scene *s, int *refused)
+{
+    if (!fs_exists(path))
+        return NULL;
+    ao_error rerr = {0};
+    image *img = image_read(path, &rerr);
+    if (img && !sweep_cache_entry_is(img, key, s)) {
+        image_destroy(img); /* not this key: rendered again */
+        img = NULL;
+        if (refused)
+            (*refused)++;
+    }
+    return img;
+}
+
 /* A cache entry of a reference: the key (everything it depends on) and
  * its file. */
-static void ref_key(const sweep_plan *p, const sweep_scene *sc, const scene *s, const camera *cam,
-                    const rtao_desc *rd, const char *cache, const char *tag, char *key, size_t ksize,
-                    char *path, size_t psize)
+static void ref_key(const sweep_scene *sc, const scene *s, const camera *cam, const rtao_desc *rd,
+                    const char *cache, const char *tag, char *key, size_t ksize, char *path,
+                    size_t psize)
 {
     char camdesc[512];
     camera_describe(cam, camdesc, sizeof camdesc);
-    (void)p;
     int len = snprintf(key, ksize, "%s|%dx%d|stderr=%.9g|max=%d|seed=%u|v=%s|", camdesc, sc->width,
                        sc->height, rd->target_stderr, rd->max_spp, rd->seed, SSAOVAL_VERSION);
     for (int k = 0; k < rd->radius_count && len < (int)ksize - 32; k++)
@@ -117,16 +131,13 @@ static void ref_key(const sweep_plan *p, const sweep_scene *sc, const scene *s, 
     snprintf(path, psize, "%s/%s-%s-%016llx.exr", cache, tag, sc->name, (unsigned long long)h);
 }
 
-/* Which samples a reference drew: its seed and camera, hashed (as
- * ssaoval motion reads them from a frame's header). */
+/* Which samples a reference drew: its seed and camera (rtao_samples_id). */
 static unsigned long long samples_id(uint32_t seed, const camera *cam)
 {
     char sd[16], desc[512];
     snprintf(sd, sizeof sd, "%u", seed);
     camera_describe(cam, desc, sizeof desc);
-    uint64_t id = scene_hash_bytes(SCENE_HASH_SEED, sd, strlen(sd));
-    id = scene_hash_bytes(id, "|", 1);
-    return scene_hash_bytes(id, desc, strlen(desc));
+    return rtao_samples_id(sd, desc);
 }
 
 /* A path view's frames: their cameras, and each frame's reference from
@@ -168,16 +179,12 @@ static int open_path(const sweep_plan *p, int si, const char *cache, scene_ctx *
         rd.seed = rtao_camera_seed(c->rd.seed, &c->cams[k]);
         c->frame_samples[k] = samples_id(rd.seed, &c->cams[k]);
         char key[2048], path[1400];
-        ref_key(p, sc, c->s, &c->cams[k], &rd, cache, "frame", key, sizeof key, path, sizeof path);
-        ao_error rerr = {0};
-        image *img = fs_exists(path) ? image_read(path, &rerr) : NULL;
-        if (img && sweep_cache_entry_is(img, key, c->s)) {
+        ref_key(sc, c->s, &c->cams[k], &rd, cache, "frame", key, sizeof key, path, sizeof path);
+        image *img = sweep_cache_read(path, key, c->s, &stats->references_refused);
+        if (img) {
             c->frame_refs[k] = img;
             continue;
         }
-        if (img)
-            stats->references_refused++;
-        image_destroy(img);
         if (d->dry_run)
             continue;
         if (!rs && !(rs = rtao_scene_create(c->s, 0, err)))
@@ -228,21 +235,13 @@ int sweep_scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx *
                                      &sc->width, sizeof sc->width);
     c->scene_hash = scene_hash_bytes(c->scene_hash, &sc->height, sizeof sc->height);
     snprintf(c->cache, sizeof c->cache, "%s", cache);
-    ref_key(p, sc, c->s, &c->cam, &c->rd, cache, "ref", key, sizeof key, c->ref_path,
+    ref_key(sc, c->s, &c->cam, &c->rd, cache, "ref", key, sizeof key, c->ref_path,
             sizeof c->ref_path);
-    if (fs_exists(c->ref_path)) {
-        ao_error rerr = {0};
-        c->ref = image_read(c->ref_path, &rerr);
-        if (c->ref && sweep_cache_entry_is(c->ref, key, c->s)) {
-            if (check_view_surface(sc, c->ref, d, err) != 0)
-                return -1;
-            stats->references_cached++;
-            return sc->frames ? open_path(p, si, cache, c, d, stats, err) : 0;
-        }
-        if (c->ref)
-            stats->references_refused++;
-        image_destroy(c->ref); /* unreadable or not this key: rendered again */
-        c->ref = NULL;
+    if ((c->ref = sweep_cache_read(c->ref_path, key, c->s, &stats->references_refused))) {
+        if (check_view_surface(sc, c->ref, d, err) != 0)
+            return -1;
+        stats->references_cached++;
+        return sc->frames ? open_path(p, si, cache, c, d, stats, err) : 0;
     }
     if (d->dry_run)
         return 0; /* c->ref NULL: it would be rendered */

@@ -34,6 +34,10 @@ typedef struct scene_ctx {
  * (a file copied over another's name, a stale entry, a hash collision is
  * rendered again). */
 int sweep_cache_entry_is(const image *entry, const char *key, const scene *s);
+/* The entry at path if it is there and proves itself (sweep_cache_entry_is);
+ * else NULL, counting in *refused (may be NULL) one that is there but not
+ * this key's. */
+image *sweep_cache_read(const char *path, const char *key, const scene *s, int *refused);
 /* Writes a cache entry with its key and the checksum of its pixels. */
 int sweep_cache_write(image *entry, const char *key, const char *path, ao_error *err);
 
