@@ -148,7 +148,7 @@ target_link_libraries(ssaoval_runner PUBLIC ssaoval_reports ssaoval_reference ss
 
 add_executable(ssaoval cli/main.c cli/cli_common.c cli/cmd_scene.c cli/cmd_reference.c
   cli/cmd_render.c cli/cmd_compare.c cli/cmd_sweep.c cli/cmd_report.c cli/cmd_gate.c
-  cli/cmd_stability.c cli/cmd_gl_info.c cli/cmd_reproduce.c
+  cli/cmd_stability.c cli/cmd_gl_info.c cli/cmd_reproduce.c cli/cli_record.c
   cli/cmd_views.c cli/cmd_motion.c cli/cli_path.c)
 target_include_directories(ssaoval PRIVATE cli)
 # The bundled scenes, where stability finds them by default (--scenes DIR otherwise).

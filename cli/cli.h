@@ -45,6 +45,12 @@ enum {
 /* Handles one camera option; returns 1 if it was one, 0 if not, -1 (with
  * err set) when its value is bad. */
 int cli_camera_option(int opt, const char *arg, scene_camera_desc *cam, ao_error *err);
+/* getopt_long, with every flag spelled out in full (a prefix such as
+ * "--pn" for "--png" is refused, not taken) and no message of getopt's
+ * own: a '?' it returns is said by cli_unknown_flag(cmd), one line that
+ * names the flag. Every subcommand parses its flags through it. */
+int cli_getopt_long(int argc, char **argv, const char *shortopts, const struct option *opts);
+int cli_unknown_flag(const char *cmd);
 /* getopt_long for the rendering subcommands (short options -o FILE, -h):
  * takes the camera flags into cam itself and returns the next other option,
  * -1 at the end, or CLI_OPT_BAD with err set when a camera flag's value is

@@ -165,11 +165,85 @@ int cli_camera_option(int opt, const char *arg, scene_camera_desc *cam, ao_error
     }
 }
 
+/* What the last refused flag was, for cli_unknown_flag. */
+static char bad_flag[200];
+
+static const struct option *long_option(const struct option *opts, const char *name, size_t len)
+{
+    for (; opts->name; opts++)
+        if (strlen(opts->name) == len && strncmp(opts->name, name, len) == 0)
+            return opts;
+    return NULL;
+}
+
+/* Every flag of argv spelled out in full: getopt_long takes any unique
+ * prefix ("--pn" for "--png"), and a record, a sweep's words or a script
+ * that abbreviates means what the next flag added makes it mean. Values
+ * are skipped as getopt_long would take them, so "--look-from -1,0,0"
+ * is one flag. */
+static int exact_flags(int argc, char **argv, const char *shortopts, const struct option *opts)
+{
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (strcmp(a, "--") == 0)
+            return 0;
+        if (a[0] != '-' || a[1] == '\0')
+            continue;
+        if (a[1] == '-') {
+            const char *eq = strchr(a + 2, '=');
+            size_t len = eq ? (size_t)(eq - a - 2) : strlen(a + 2);
+            const struct option *o = long_option(opts, a + 2, len);
+            if (!o) {
+                snprintf(bad_flag, sizeof bad_flag, "unknown flag '%.*s' (flags are written in "
+                         "full, never abbreviated)", (int)(len + 2 < 120 ? len + 2 : 120), a);
+                return -1;
+            }
+            i += !eq && o->has_arg == required_argument;
+            continue;
+        }
+        for (const char *c = a + 1; *c; c++) {
+            const char *s = strchr(shortopts, *c);
+            if (s && s[1] == ':') {
+                i += c[1] == '\0';
+                break;
+            }
+        }
+    }
+    return 0;
+}
+
+int cli_getopt_long(int argc, char **argv, const char *shortopts, const struct option *opts)
+{
+    opterr = 0; /* one line of ours names the flag (cli_unknown_flag) */
+    if (optind <= 1 && exact_flags(argc, argv, shortopts, opts) != 0)
+        return '?';
+    int opt = getopt_long(argc, argv, shortopts, opts, NULL);
+    if (opt == '?' || opt == ':') {
+        const char *a = optind > 0 && optind <= argc ? argv[optind - 1] : "?";
+        const char *eq = strchr(a, '=');
+        size_t len = eq ? (size_t)(eq - a) : strlen(a);
+        int known = strncmp(a, "--", 2) == 0 && long_option(opts, a + 2, len - 2);
+        if (optopt && optopt < 256 && strchr(shortopts, optopt))
+            snprintf(bad_flag, sizeof bad_flag, "-%c: needs a value", optopt);
+        else if (known)
+            snprintf(bad_flag, sizeof bad_flag, "%.*s: %s", (int)(len < 120 ? len : 120), a,
+                     eq ? "takes no value" : "needs a value");
+        else
+            snprintf(bad_flag, sizeof bad_flag, "unknown flag '%.*s'", (int)(len < 120 ? len : 120), a);
+    }
+    return opt;
+}
+
+int cli_unknown_flag(const char *cmd)
+{
+    return cli_usage_error(cmd, "%s", bad_flag[0] ? bad_flag : "unknown flag");
+}
+
 int cli_getopt(int argc, char **argv, const struct option *opts, scene_camera_desc *cam,
                ao_error *err)
 {
     for (;;) {
-        int opt = getopt_long(argc, argv, "o:h", opts, NULL);
+        int opt = cli_getopt_long(argc, argv, "o:h", opts);
         if (opt == -1)
             return -1;
         int r = cli_camera_option(opt, optarg, cam, err);

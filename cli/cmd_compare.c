@@ -334,7 +334,7 @@ int cmd_compare(int argc, char **argv)
     metric_desc md = {0};
     int opt, force = 0, decode = 0;
     optind = 1;
-    while ((opt = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
+    while ((opt = cli_getopt_long(argc, argv, "h", opts)) != -1) {
         switch (opt) {
         case 'c': tch = optarg; break;
         case 'r': rch = optarg; break;
@@ -356,7 +356,7 @@ int cmd_compare(int argc, char **argv)
             else return cli_usage_error("compare", "--decode: '%s' is not auto, srgb or linear", optarg);
             break;
         case 'h': fputs(help, stdout); return CLI_OK;
-        default: return cli_usage_error("compare", "unknown flag");
+        default: return cli_unknown_flag("compare");
         }
     }
     if (optind != argc - 2)

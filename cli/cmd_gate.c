@@ -70,7 +70,7 @@ int cmd_gate(int argc, char **argv)
     gate_desc d = {0};
     int opt;
     optind = 1;
-    while ((opt = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
+    while ((opt = cli_getopt_long(argc, argv, "h", opts)) != -1) {
         switch (opt) {
         case 'b': d.baseline = optarg; break;
         case 'j': d.junit = optarg; break;
@@ -79,7 +79,7 @@ int cmd_gate(int argc, char **argv)
         case 's': d.skip_regression = 1; break;
         case 'S': d.summary_md = optarg; break;
         case 'h': fputs(help, stdout); return CLI_OK;
-        default: return cli_usage_error("gate", "unknown flag");
+        default: return cli_unknown_flag("gate");
         }
     }
     if (optind != argc - 2)

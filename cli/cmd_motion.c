@@ -38,6 +38,7 @@ typedef struct frames_dir {
     const char *dir;
     cJSON *index;
     int frames;
+    int width, height; /* its "size": every frame's */
 } frames_dir;
 
 static int read_index(frames_dir *f, ao_error *err)
@@ -58,6 +59,36 @@ static int read_index(frames_dir *f, ao_error *err)
         return -1;
     }
     f->frames = (int)n->valuedouble;
+    const cJSON *sz = cJSON_GetObjectItemCaseSensitive(f->index, "size");
+    const cJSON *w = cJSON_GetArrayItem(sz, 0), *h = cJSON_GetArrayItem(sz, 1);
+    if (!cJSON_IsArray(sz) || cJSON_GetArraySize(sz) != 2 || !cJSON_IsNumber(w) || !cJSON_IsNumber(h) ||
+        image_check_size(p, (int)fmin(w->valuedouble, 1e9), (int)fmin(h->valuedouble, 1e9), err) != 0 ||
+        w->valuedouble != floor(w->valuedouble) || h->valuedouble != floor(h->valuedouble)) {
+        if (!err->code)
+            ao_error_set(err, AO_ERR_INPUT, "%s: size: expected [WIDTH, HEIGHT]", p);
+        return -1;
+    }
+    f->width = (int)w->valuedouble, f->height = (int)h->valuedouble;
+    return 0;
+}
+
+/* Every frame of both folders at the size their index says, from the
+ * headers alone: a frame that declares another size is refused before any
+ * frame is decoded (and before any GIF frame is made). */
+static int check_frame_headers(const frames_dir *d, ao_error *err)
+{
+    for (int k = 0; k < d->frames; k++) {
+        char p[4200];
+        int w = 0, h = 0, c = 0;
+        cli_frame_file(d->dir, k, p, sizeof p);
+        if (image_read_info(p, &w, &h, &c, err) != 0)
+            return -1;
+        if (w != d->width || h != d->height) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: %dx%d in its header, where frames.json says %dx%d", p, w, h,
+                         d->width, d->height);
+            return -1;
+        }
+    }
     return 0;
 }
 
@@ -103,7 +134,8 @@ static int load_pair(const frames_dir *td, const frames_dir *rd, int k, frame_pa
     cli_frame_file(td->dir, k, tp, sizeof tp);
     cli_frame_file(rd->dir, k, rp, sizeof rp);
     memset(p, 0, sizeof *p);
-    if (!(p->t = image_read(tp, err)) || !(p->r = image_read(rp, err)) ||
+    if (!(p->t = image_read_sized(tp, td->width, td->height, err)) ||
+        !(p->r = image_read_sized(rp, rd->width, rd->height, err)) ||
         cli_same_provenance(p->t, tp, p->r, rp, err) != 0) {
         pair_free(p);
         return -1;
@@ -173,7 +205,7 @@ static int changes(const frames_dir *td, const frames_dir *rd, int step, const c
         cJSON *e = cJSON_CreateObject();
         cJSON_AddNumberToObject(e, "from", a);
         cJSON_AddNumberToObject(e, "to", a + step);
-        jsonout_number(e, "change", c.change);
+        jsonout_number(e, "change", c.resolved ? c.change : NAN);
         jsonout_number(e, "raw", c.raw);
         jsonout_number(e, "truth_noise", c.truth_noise);
         jsonout_number(e, "truth_change", c.truth_change);
@@ -197,6 +229,14 @@ static int changes(const frames_dir *td, const frames_dir *rd, int step, const c
     /* Where the truth ruled the reprojected sample out (creases, rims at
      * this resolution): the share of the pixels the reprojection found. */
     jsonout_number(g, "truth_rejected", t.truth_rejected);
+    if (!t.resolved && isfinite(t.truth_noise)) {
+        cJSON_AddStringToObject(g, "not_measured", "the reference's noise on a frame difference is over "
+                                "half the raw change's mean square");
+        fprintf(stderr, "ssaoval: motion: warning: %s not measured: the reference's noise on a frame "
+                "difference (%.5f) is over half the raw change's mean square (raw %.5f); render the "
+                "reference with more samples (reference --path --spp)\n", name, t.truth_noise,
+                sqrt(sum.r2 / sum.used));
+    }
     cJSON_AddItemToObject(g, "pairs", arr);
     *rms_out = t.value, *excess_out = t.truth_excess, *rejected_out = t.truth_rejected;
     return 0;
@@ -212,12 +252,12 @@ int cmd_motion(int argc, char **argv)
     const char *json = NULL, *gif = NULL;
     int opt;
     optind = 1;
-    while ((opt = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
+    while ((opt = cli_getopt_long(argc, argv, "h", opts)) != -1) {
         switch (opt) {
         case 'j': json = optarg; break;
         case 'g': gif = optarg; break;
         case 'h': fputs(help, stdout); return CLI_OK;
-        default: return cli_usage_error("motion", "unknown flag");
+        default: return cli_unknown_flag("motion");
         }
     }
     if (optind != argc - 2)
@@ -231,8 +271,17 @@ int cmd_motion(int argc, char **argv)
     cJSON *o = NULL;
     double *times = NULL;
     unsigned char **gframes = NULL;
-    if (read_index(&td, &err) != 0 || read_index(&rd, &err) != 0 || same_run(&td, &rd, &err) != 0)
+    if (read_index(&td, &err) != 0 || read_index(&rd, &err) != 0 || same_run(&td, &rd, &err) != 0 ||
+        check_frame_headers(&td, &err) != 0 || check_frame_headers(&rd, &err) != 0)
         goto fail;
+    /* The GIF's frames are held until all are made: bounded, by the size
+     * every frame was just checked to have. */
+    if (gif && (double)td.frames * 9 * td.width * td.height > GIF_MAX_BYTES) {
+        ao_error_set(&err, AO_ERR_INPUT, "--gif: %d frames of %dx%d would hold %.0f MiB; at most %.0f MiB (a "
+                     "shorter path or a smaller size)", td.frames, td.width, td.height,
+                     (double)td.frames * 9 * td.width * td.height / (1 << 20), GIF_MAX_BYTES / (1 << 20));
+        goto fail;
+    }
     o = cJSON_CreateObject();
     cJSON_AddStringToObject(o, "test", td.dir);
     cJSON_AddStringToObject(o, "ref", rd.dir);
@@ -259,14 +308,6 @@ int cmd_motion(int argc, char **argv)
         int bad = metric_compare(&in, NULL, &m, &err);
         const char *fs = image_get_meta(p.t, META_TIMING_FRAME_SECONDS);
         double secs = fs ? atof(fs) : NAN;
-        /* The GIF's frames are held until all are made: bounded. */
-        if (gframes && k == 0 && (double)td.frames * 9 * p.t->width * p.t->height > GIF_MAX_BYTES) {
-            ao_error_set(&err, AO_ERR_INPUT, "--gif: %d frames of %dx%d would hold %.0f MiB; at most %.0f MiB (a "
-                         "shorter path or a smaller size)", td.frames, p.t->width, p.t->height,
-                         (double)td.frames * 9 * p.t->width * p.t->height / (1 << 20), GIF_MAX_BYTES / (1 << 20));
-            pair_free(&p);
-            goto fail;
-        }
         if (gframes && !(gframes[k] = metric_motion_gif_frame(&p.f, p.t->width, p.t->height))) {
             pair_free(&p);
             ao_error_set(&err, AO_ERR_INTERNAL, "out of memory");

@@ -311,7 +311,7 @@ int cmd_reference(int argc, char **argv)
             fputs(help, stdout);
             return CLI_OK;
         default:
-            return cli_usage_error("reference", "unknown flag");
+            return cli_unknown_flag("reference");
         }
         if (bad)
             return cli_fail(&err);

@@ -398,7 +398,7 @@ int cmd_render(int argc, char **argv)
                 sf.arg[opt - OPT_SETTING] = optarg;
                 break;
             }
-            return cli_usage_error("render", "unknown flag");
+            return cli_unknown_flag("render");
         }
         if (bad)
             return cli_fail(&err);

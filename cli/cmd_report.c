@@ -15,12 +15,12 @@ int cmd_report(int argc, char **argv)
     static const struct option opts[] = {{"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
     int opt;
     optind = 1;
-    while ((opt = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
+    while ((opt = cli_getopt_long(argc, argv, "h", opts)) != -1) {
         if (opt == 'h') {
             fputs(help, stdout);
             return CLI_OK;
         }
-        return cli_usage_error("report", "unknown flag");
+        return cli_unknown_flag("report");
     }
     if (optind != argc - 1)
         return cli_usage_error("report", "expected one sweep folder");

@@ -8,10 +8,12 @@
 #include <string.h>
 
 #include "cli.h"
+#include "cli_record.h"
 #include "meta_keys.h"
 #include "fsutil.h"
 #include "image.h"
 #include "ssao.h"
+#include "ssao_pipe.h"
 
 static const char help[] =
     "usage: ssaoval reproduce FILE.exr -o OUT.exr\n"
@@ -23,135 +25,58 @@ static const char help[] =
     "written: outputs the record names (--png, --phong-png) are dropped, and a record that\n"
     "asks for more work than a sweep's largest points is refused.\n";
 
-#define MAX_WORDS 96
-
-/* Splits a command as esc_shell quotes it: words separated by spaces, each
- * plain or '...' parts joined by \' (no other shell syntax is accepted, so
- * nothing in a record can do more than name arguments). Returns the count,
- * or -1. Words point into buf (a copy of cmd, modified). */
-static int split_words(char *buf, char **words, int max)
+/* The value of flag in words (--pipe F or --pipe=F), or NULL. */
+static const char *word_value(char **words, int n, const char *flag)
 {
-    int n = 0;
-    char *r = buf, *w = buf;
-    while (*r) {
-        while (*r == ' ')
-            r++;
-        if (!*r)
-            break;
-        if (n == max)
-            return -1;
-        words[n++] = w;
-        while (*r && *r != ' ') {
-            if (*r == '\'') {
-                for (r++; *r && *r != '\''; r++)
-                    *w++ = *r;
-                if (*r != '\'')
-                    return -1; /* unclosed */
-                r++;
-            } else if (r[0] == '\\' && r[1] == '\'') {
-                *w++ = '\'';
-                r += 2;
-            } else if (strchr("\"\\$`;&|<>()*?[]#~{}!\t\n", *r)) {
-                return -1; /* shell syntax esc_shell never writes */
-            } else {
-                *w++ = *r++;
-            }
-        }
-        if (*r)
-            r++;
-        *w++ = '\0';
-    }
-    return n;
+    size_t len = strlen(flag);
+    for (int i = 0; i < n; i++)
+        if (strncmp(words[i], flag, len) == 0 && (words[i][len] == '=' || !words[i][len]))
+            return words[i][len] == '=' ? words[i] + len + 1 : i + 1 < n ? words[i + 1] : "";
+    return NULL;
 }
 
-/* The recorded words that name outputs (dropped: reproduce writes -o
- * alone, never a path a received file chose) or timings (dropped: the
- * run is --reproducible), each followed by its value. */
-static const char *const DROPPED[] = {"-o", "--output", "--png", "--phong-png", "--repeat", NULL};
-
-/* The most work a record may ask for (README, "Input from someone else"):
- * pixels x kernel samples (SSAO) or pixels x samples per pixel (the
- * reference). A sweep's default points are far below: 640x360 at kernel
- * 512 is 1.2e8 fetches, a reference of 1024 spp 2.4e8 rays. */
-#define REPRODUCE_MAX_FETCHES 8.6e9
-#define REPRODUCE_MAX_RAYS 2.2e9
-
-/* The word a (its name: len bytes, before any '=') is the flag name. */
-static int flag_is(const char *a, size_t len, const char *name)
+/* A record's pipe file and every shader it runs must be the ones that made
+ * the image (ssaoval.pipe_hash, ssaoval.ao_fragment_hash): the built-in
+ * shaders' hash says nothing of a user's, and running a shader a record
+ * only names is running a stranger's code. 0, or -1 with err set. */
+static int check_pipe(const image *was, const char *file, char **words, int n, ao_error *err)
 {
-    return strlen(name) == len && strncmp(a, name, len) == 0;
-}
-
-/* Drops DROPPED from the words in place and checks the work they ask for:
- * the pixels times the most samples a pixel takes (the method's, by its
- * table: SSAO's kernel, HBAO's directions x steps, ...; the reference's
- * samples); the new count, or -1 with err set. */
-typedef struct pending_settings {
-    int n;
-    const char *key[SSAO_SETTING_KEYS_MAX];
-    double v[SSAO_SETTING_KEYS_MAX];
-} pending_settings;
-
-static void pending_set(pending_settings *p, const char *key, double v)
-{
-    for (int i = 0; i < p->n; i++)
-        if (strcmp(p->key[i], key) == 0) {
-            p->v[i] = v;
-            return;
-        }
-    if (p->n < SSAO_SETTING_KEYS_MAX)
-        p->key[p->n] = key, p->v[p->n++] = v;
-}
-
-static int filter_words(char **args, int n, const char *file, ao_error *err)
-{
-    pending_settings pend = {0}, *pending = &pend;
-    int w = 0, width = 640, height = 360;
-    double samples = 1;
-    ssao_desc d = {0}; /* the method's settings the words give */
-    for (int i = 0; i < n; i++) {
-        char *a = args[i], *eq = strchr(a, '=');
-        size_t len = eq ? (size_t)(eq - a) : strlen(a);
-        int dropped = 0;
-        for (int k = 0; DROPPED[k] && !dropped; k++)
-            dropped = flag_is(a, len, DROPPED[k]);
-        const char *value = eq ? eq + 1 : i + 1 < n ? args[i + 1] : "";
-        int takes_next = !eq && a[0] == '-' && i + 1 < n && args[i + 1][0] != '-';
-        if (flag_is(a, len, "--size") && sscanf(value, "%dx%d", &width, &height) != 2)
-            width = height = 0;
-        if (flag_is(a, len, "--spp") || flag_is(a, len, "--max-spp"))
-            samples = fmax(samples, atof(value));
-        if (flag_is(a, len, "--method") && ssao_method_from_name(value, &d.method) != 0)
-            d.method = SSAO_METHOD_SSAO;
-        for (int m = 0; m < SSAO_METHOD_COUNT; m++)
-            for (int k = 0; k < SSAO_METHODS[m].param_count; k++) {
-                char flag[48];
-                ssao_param_flag(SSAO_METHODS[m].param[k].key, flag, (int)sizeof flag);
-                if (flag_is(a, len, flag) && SSAO_METHODS[m].param[k].type != SSAO_PARAM_RANGE)
-                    pending_set(pending, SSAO_METHODS[m].param[k].key, atof(value));
-            }
-        if (dropped) {
-            i += takes_next;
-            continue;
-        }
-        args[w++] = a;
-    }
-    /* The words' settings onto the method they name (in any order). */
-    for (int k = 0; k < pending->n; k++)
-        ssao_desc_set(&d, pending->key[k], pending->v[k]);
-    samples = fmax(samples, ssao_desc_samples(&d));
-    int reference = strcmp(args[0], "reference") == 0;
-    if (reference && samples == 1)
-        samples = 1024; /* --stderr's default max_spp */
-    double work = (double)width * height * samples, most = reference ? REPRODUCE_MAX_RAYS
-                                                                   : REPRODUCE_MAX_FETCHES;
-    if (!(work <= most)) {
-        ao_error_set(err, AO_ERR_INPUT, "%s: ssaoval.reproduce: asks for %.3g %s (%dx%d, %g "
-                     "samples), over the %.3g reproduce runs", file, work,
-                     reference ? "rays" : "texel fetches", width, height, samples, most);
+    const char *pipe = word_value(words, n, "--pipe");
+    if (!pipe)
+        return 0;
+    const char *was_pipe = image_get_meta(was, META_PIPE_HASH),
+               *was_frag = image_get_meta(was, META_AO_FRAGMENT_HASH);
+    char now[20];
+    size_t size = 0;
+    char *text = fs_read_all(pipe, FS_MAX_CONFIG, &size, err);
+    if (!text)
         return -1;
+    snprintf(now, sizeof now, "%016llx",
+             (unsigned long long)scene_hash_bytes(SCENE_HASH_SEED, text, size));
+    ssao_pipe sp;
+    int rc = 0;
+    if (!was_pipe || strcmp(was_pipe, now) != 0) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: %s: the pipe file is not the one that made it "
+                     "(ssaoval.pipe_hash %s, now %s)", file, pipe, was_pipe ? was_pipe : "none recorded",
+                     now);
+        rc = -1;
+    } else if (ssao_pipe_parse(text, pipe, &sp, err) != 0) {
+        rc = -1;
     }
-    return w;
+    for (int i = 0; rc == 0 && i < sp.pass_count; i++) {
+        if (!sp.passes[i].fragment[0])
+            continue;
+        snprintf(now, sizeof now, "%016llx",
+                 (unsigned long long)scene_hash_file(SCENE_HASH_SEED, sp.passes[i].fragment));
+        if (!was_frag || strcmp(was_frag, now) != 0) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: %s: the AO shader is not the one that made it "
+                         "(ssaoval.ao_fragment_hash %s, now %s)", file, sp.passes[i].fragment,
+                         was_frag ? was_frag : "none recorded", now);
+            rc = -1;
+        }
+    }
+    free(text);
+    return rc;
 }
 
 /* 0 when header key of a equals the same key of b (or b lacks it). */
@@ -208,11 +133,11 @@ int cmd_reproduce(int argc, char **argv)
     const char *out = NULL;
     int opt;
     optind = 1;
-    while ((opt = getopt_long(argc, argv, "o:h", opts, NULL)) != -1) {
+    while ((opt = cli_getopt_long(argc, argv, "o:h", opts)) != -1) {
         switch (opt) {
         case 'o': out = optarg; break;
         case 'h': fputs(help, stdout); return CLI_OK;
-        default: return cli_usage_error("reproduce", "unknown flag");
+        default: return cli_unknown_flag("reproduce");
         }
     }
     if (optind != argc - 1 || !out)
@@ -228,7 +153,7 @@ int cmd_reproduce(int argc, char **argv)
     char buf[8192];
     char *words[MAX_WORDS + 4];
     int n = rec && strlen(rec) < sizeof buf ? (snprintf(buf, sizeof buf, "%s", rec),
-                                               split_words(buf, words, MAX_WORDS))
+                                               cli_record_words(buf, words, MAX_WORDS))
                                             : -1;
     int known = n >= 3 && strcmp(words[0], "ssaoval") == 0 &&
                 (strcmp(words[1], "render") == 0 || strcmp(words[1], "reference") == 0 ||
@@ -263,6 +188,8 @@ int cmd_reproduce(int argc, char **argv)
         strcmp(was_shader, shader) != 0)
         ao_error_set(&err, AO_ERR_INPUT, "%s: made by other SSAO shaders (ssaoval.shader_hash "
                      "%s, this build's %s)", file, was_shader, shader);
+    if (!err.code)
+        check_pipe(was, file, words, n, &err);
     if (err.code) {
         image_destroy(was);
         return cli_fail(&err);
@@ -270,7 +197,7 @@ int cmd_reproduce(int argc, char **argv)
     /* The recorded command, with this output alone; timings left out. */
     char o[] = "-o", repro[] = "--reproducible";
     char **args = words + 1;
-    int wc = filter_words(args, n - 1, file, &err);
+    int wc = cli_record_filter(args, n - 1, file, &err);
     if (wc < 0) {
         image_destroy(was);
         return cli_fail(&err);

@@ -136,7 +136,7 @@ int cmd_scene_info(int argc, char **argv)
         {"json", no_argument, 0, 'j'}, {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
     int json = 0, opt;
     optind = 1;
-    while ((opt = getopt_long(argc, argv, "jh", opts, NULL)) != -1) {
+    while ((opt = cli_getopt_long(argc, argv, "jh", opts)) != -1) {
         if (opt == 'j')
             json = 1;
         else if (opt == 'h') {
@@ -145,7 +145,7 @@ int cmd_scene_info(int argc, char **argv)
                    "entities with SSAO on or off, and the scene's declared defaults.\n");
             return CLI_OK;
         } else
-            return cli_usage_error("scene-info", "unknown flag");
+            return cli_unknown_flag("scene-info");
     }
     if (optind != argc - 1)
         return cli_usage_error("scene-info", "expected one SCENE");
@@ -191,7 +191,7 @@ int cmd_preview(int argc, char **argv)
                    "mask, by Embree primary rays. The PNG shows the normals as colour.\n" CLI_CAMERA_HELP);
             return CLI_OK;
         } else
-            return cli_usage_error("preview", "unknown flag");
+            return cli_unknown_flag("preview");
     }
     if (optind != argc - 1 || !out)
         return cli_usage_error("preview", "expected SCENE and -o OUT.exr");

@@ -32,7 +32,7 @@ int cmd_stability(int argc, char **argv)
     int opt;
     ao_error err = {0};
     optind = 1;
-    while ((opt = getopt_long(argc, argv, "o:h", opts, NULL)) != -1) {
+    while ((opt = cli_getopt_long(argc, argv, "o:h", opts)) != -1) {
         switch (opt) {
         case 'o': out = optarg; break;
         case 's': {
@@ -57,7 +57,7 @@ int cmd_stability(int argc, char **argv)
             break;
         }
         case 'h': fputs(help, stdout); return CLI_OK;
-        default: return cli_usage_error("stability", "unknown flag");
+        default: return cli_unknown_flag("stability");
         }
     }
     if (!out || optind != argc)

@@ -58,7 +58,7 @@ int cmd_sweep(int argc, char **argv)
     int merge = 0, dry_run = 0, max_points = SWEEP_MAX_POINTS, opt, allow_commands = env && strcmp(env, "1") == 0;
     ao_error err = {0};
     optind = 1;
-    while ((opt = getopt_long(argc, argv, "o:h", opts, NULL)) != -1) {
+    while ((opt = cli_getopt_long(argc, argv, "o:h", opts)) != -1) {
         switch (opt) {
         case 'o': out = optarg; break;
         case 'j':
@@ -83,7 +83,7 @@ int cmd_sweep(int argc, char **argv)
         case 'A': allow_commands = 1; break;
         case 'D': dry_run = 1; break;
         case 'h': fputs(help, stdout); return CLI_OK;
-        default: return cli_usage_error("sweep", "unknown flag");
+        default: return cli_unknown_flag("sweep");
         }
     }
     if (!out)

@@ -143,7 +143,7 @@ int cmd_views(int argc, char **argv)
             if (opt >= CLI_OPT_CAMERA && opt < CLI_OPT_FIRST_FREE && opt != CLI_OPT_SIZE && opt != CLI_OPT_YFOV)
                 return cli_usage_error("views", "only --size and --yfov of the camera flags apply");
             if (opt < CLI_OPT_CAMERA || opt >= CLI_OPT_FIRST_FREE)
-                return cli_usage_error("views", "unknown flag");
+                return cli_unknown_flag("views");
         }
     }
     if (optind != argc - 1)

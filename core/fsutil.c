@@ -13,6 +13,8 @@
 #include <strings.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <sys/vfs.h>
+#include <linux/magic.h>
 #include <unistd.h>
 
 /* The last temporary names handed out, for the signal handler: on SIGINT,
@@ -197,6 +199,16 @@ int fs_open_regular(const char *path, size_t max, size_t *size, ao_error *err)
                      : S_ISFIFO(st.st_mode) ? "a FIFO"
                      : S_ISSOCK(st.st_mode) ? "a socket"
                                             : "a device");
+        close(fd);
+        return -1;
+    }
+    /* /proc and /sys hold "regular" files of size 0 that read on for ever
+     * (/proc/self/pagemap) or change as read: nothing a user hands over. */
+    struct statfs sf;
+    if (fstatfs(fd, &sf) == 0 && (sf.f_type == PROC_SUPER_MAGIC || sf.f_type == SYSFS_MAGIC ||
+                                  sf.f_type == DEBUGFS_MAGIC || sf.f_type == TRACEFS_MAGIC)) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: not a regular file (a /proc or /sys entry, whose size "
+                     "says nothing of what it reads)", path);
         close(fd);
         return -1;
     }
@@ -419,22 +431,30 @@ unsigned long long fs_physical_memory(void)
 
 int fs_mkdirs_real(const char *root, const char *path, ao_error *err)
 {
-    if (fs_mkdirs(path, err) != 0)
-        return -1;
     size_t n = strlen(root);
     if (strncmp(path, root, n) != 0 || (path[n] && path[n] != '/'))
-        return 0; /* not under root: the user's own folders */
+        return fs_mkdirs(path, err); /* not under root: the user's own folders */
+    if (fs_mkdirs(root, err) != 0)
+        return -1;
+    /* Each folder below root made or checked in turn, before the next is
+     * made in it: a link planted at any of them is refused before anything
+     * is made through it. */
     char buf[4096];
     snprintf(buf, sizeof buf, "%s", path);
-    for (size_t i = n + 1; i <= strlen(path); i++) {
+    size_t len = strlen(buf);
+    for (size_t i = n + 1; i <= len; i++) {
         if (buf[i] != '/' && buf[i] != '\0')
             continue;
         char c = buf[i];
         buf[i] = '\0';
         struct stat st;
+        int made = lstat(buf, &st) != 0 && errno == ENOENT && mkdir(buf, 0777) == 0;
         if (lstat(buf, &st) != 0 || !S_ISDIR(st.st_mode)) {
-            ao_error_set(err, AO_ERR_INPUT, "%s: %s where ssaoval keeps a folder of its own: "
-                         "remove it", buf, S_ISLNK(st.st_mode) ? "a symbolic link" : "not a folder");
+            int missing = !made && errno == ENOENT;
+            ao_error_set(err, AO_ERR_INPUT, "%s: %s where ssaoval keeps a folder of its own%s",
+                         buf, missing ? "cannot be made" : S_ISLNK(st.st_mode) ? "a symbolic link"
+                                                                               : "not a folder",
+                         missing ? "" : ": remove it");
             return -1;
         }
         buf[i] = c;

@@ -113,5 +113,9 @@ int image_check_budget(const char *path, int64_t width, int64_t height, int chan
 /* A file's size and channel count from its header alone (nothing decoded):
  * what a reader of two images checks of both before decoding either. */
 int image_read_info(const char *path, int *width, int *height, int *channels, ao_error *err);
+/* image_read of a file that must be width x height: its header is checked
+ * first, so a file that declares another size (a 16384x16384 header where
+ * a 48x27 frame belongs) is refused before a pixel is decoded. */
+image *image_read_sized(const char *path, int width, int height, ao_error *err);
 
 #endif

@@ -188,3 +188,16 @@ static image *read_oiio(const char *path, ao_error *err)
     in->close();
     return img;
 }
+
+extern "C" image *image_read_sized(const char *path, int width, int height, ao_error *err)
+{
+    int w = 0, h = 0, c = 0;
+    if (image_read_info(path, &w, &h, &c, err) != 0)
+        return nullptr;
+    if (w != width || h != height) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: its size in its header is %dx%d, where a %dx%d image belongs", path,
+                     w, h, width, height);
+        return nullptr;
+    }
+    return image_read(path, err);
+}

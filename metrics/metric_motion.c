@@ -105,6 +105,7 @@ int metric_change_between(const metric_frame *a, const metric_frame *b, metric_c
         out->raw = sqrt(e2 / count);
         out->truth_noise = sqrt(var / count);
         out->change = sqrt(fmax(0, e2 / count - var / count));
+        out->resolved = !(var > METRIC_MOTION_MAX_NOISE_SHARE * e2);
         out->truth_change = sqrt(t2 / count);
         out->test_change = sqrt(a2 / count);
     }
@@ -119,6 +120,7 @@ void metric_change_add(metric_change_sum *s, const metric_change *c, int from)
     if (c->pixels <= 0)
         return;
     s->s2 += c->change * c->change, s->tn2 += c->truth_noise * c->truth_noise;
+    s->r2 += c->raw * c->raw;
     s->tc2 += c->truth_change * c->truth_change;
     s->used++;
     if (c->change > s->worst)
@@ -127,15 +129,18 @@ void metric_change_add(metric_change_sum *s, const metric_change *c, int from)
 
 metric_path_change metric_change_total(const metric_change_sum *s)
 {
-    metric_path_change t = {NAN, NAN, -1, NAN, NAN, NAN};
+    metric_path_change t = {NAN, NAN, -1, NAN, NAN, NAN, 0};
     if (s->counted + s->rejected > 0)
         t.truth_rejected = (double)s->rejected / (double)(s->counted + s->rejected);
     if (s->used == 0)
         return t;
-    t.value = sqrt(s->s2 / s->used);
-    t.worst = s->worst, t.worst_from = s->worst_from;
     t.truth_noise = sqrt(s->tn2 / s->used);
     t.truth_excess = sqrt(fmax(0, s->tc2 - s->tn2) / s->used);
+    t.resolved = !(s->tn2 > METRIC_MOTION_MAX_NOISE_SHARE * s->r2);
+    if (!t.resolved)
+        return t; /* not measured at this truth's noise: never a 0 */
+    t.value = sqrt(s->s2 / s->used);
+    t.worst = s->worst, t.worst_from = s->worst_from;
     return t;
 }
 

@@ -48,6 +48,7 @@ typedef struct metric_change {
     double test_change;   /* rms of the test's change */
     long pixels;          /* pixels of b that count */
     long truth_rejected;  /* pixels the reprojection found but the truth's change ruled out */
+    int resolved;         /* 0: the truth's noise is too large to tell (change is NaN) */
 } metric_change;
 
 /* A pixel counts only where the truth's own change is within this many of
@@ -61,6 +62,16 @@ typedef struct metric_change {
  * is within this fraction of its own depth in a. */
 #define METRIC_MOTION_DEPTH_TOL 0.02
 
+/* What the truth's noise can resolve: a change is measured only where the
+ * variance taken off (the truth's noise on the difference) is at most this
+ * share of the raw mean square. Past it, the corrected change is smaller
+ * than the noise it subtracted, and its value is the error of that noise's
+ * estimate (the reference's block spread, conservative by up to 2x:
+ * reference/README.md): a too-noisy truth would read every setting's
+ * flicker as 0. Such a change is not measured (NaN, resolved 0), never 0.
+ * Two frames of one truth (no noise in their difference) always resolve. */
+#define METRIC_MOTION_MAX_NOISE_SHARE 0.5
+
 /* The change from frame a to frame b (same size). -1 with err set on bad
  * input (sizes, missing channels, out of memory); no pixel that counts is
  * no error: pixels 0 and NaN values. */
@@ -69,7 +80,7 @@ int metric_change_between(const metric_frame *a, const metric_frame *b, metric_c
 /* The changes of a path's pairs (consecutive frames: the flicker; frames
  * half the path apart: the view consistency), summed as they come. */
 typedef struct metric_change_sum {
-    double s2, tn2, tc2, worst;
+    double s2, tn2, tc2, r2, worst;
     int used, worst_from;
     long counted, rejected;
 } metric_change_sum;
@@ -81,6 +92,8 @@ typedef struct metric_path_change {
     double truth_excess;   /* the truth's change beyond its noise: 0 for a view-independent
                             * truth and an exact reprojection */
     double truth_rejected; /* the share of the reprojected points the truth ruled out */
+    int resolved;          /* 0: the truth's noise over the pairs was too large to tell a
+                            * change (METRIC_MOTION_MAX_NOISE_SHARE): value and worst NaN */
 } metric_path_change;
 /* Adds the change of the pair (from, from + step); a pair without pixels
  * that count adds nothing to the rms. */

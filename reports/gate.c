@@ -513,8 +513,13 @@ static int check_limit(gate_run_ctx *g, const gate *gt, const limit *l, const cJ
                                                      pow(seed_noise(brow, l->metric), 2))) : 0;
         gate_evaluate(c, l->kind, l->metric, l->value, l->value, l->sigmas, v, base, noise);
     }
-    if (!c->pass && !c->note[0] && isnan(c->value))
-        snprintf(c->note, sizeof c->note, "%s was not measured", l->metric);
+    if (!c->pass && !c->note[0] && isnan(c->value)) {
+        /* A path's change the truth's noise cannot resolve says why. */
+        const cJSON *mo = cJSON_GetObjectItemCaseSensitive(
+            cJSON_GetObjectItemCaseSensitive(row, ROW_MOTION), l->metric);
+        snprintf(c->note, sizeof c->note, "%s was not measured%s", l->metric,
+                 jsonout_str(mo, SWEEP_NOT_MEASURED_KEY) ? " at this reference's noise" : "");
+    }
     if (!c->pass) {
         g->failed++;
         g->failed_absolute += gate_is_absolute(l->kind);
@@ -524,7 +529,7 @@ static int check_limit(gate_run_ctx *g, const gate *gt, const limit *l, const cJ
                      jsonout_str(cJSON_GetObjectItemCaseSensitive(row, ROW_TIMING), "clock")
                          ? jsonout_str(cJSON_GetObjectItemCaseSensitive(row, ROW_TIMING), "clock") : "unknown");
         else if (!c->note[0])
-            gate_failure_heatmap(g->dir, row, c);
+            gate_failure_heatmap(g->dir, g->plan, row, c);
     }
     return 0;
 }

@@ -41,7 +41,7 @@ int gate_matches(const gate *g, const cJSON *row);
 const cJSON *gate_find_row(const cJSON *rows, const char *scene, const char *id);
 
 /* ---- gate_output.c ---- */
-void gate_failure_heatmap(const char *dir, const cJSON *row, check *c);
+void gate_failure_heatmap(const char *dir, const sweep_plan *p, const cJSON *row, check *c);
 int gate_skipped_of(const check *cs, int n);
 int gate_write_junit(const char *path, const check *cs, int n, int failed, ao_error *err);
 int gate_write_summary_md(const char *path, const check *cs, int n, int failed, ao_error *err);

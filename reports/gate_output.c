@@ -18,14 +18,20 @@
 #include "sweep.h"
 #include "gate_internal.h"
 
-void gate_failure_heatmap(const char *dir, const cJSON *row, check *c)
+void gate_failure_heatmap(const char *dir, const sweep_plan *p, const cJSON *row, check *c)
 {
-    char exr[1400], out[1400];
-    snprintf(exr, sizeof exr, "%s/points/%s/%s.exr", dir, c->scene, c->id);
-    const cJSON *refp = cJSON_GetObjectItemCaseSensitive(row, ROW_REFERENCE);
+    char out[1400];
     ao_error e = {0};
-    image *img = image_read(exr, &e);
-    image *ref = img && cJSON_IsString(refp) ? image_read(refp->valuestring, &e) : NULL;
+    /* The point and its view's reference, from the results folder alone
+     * (never a path the row names): sweep_point_image, sweep_view_reference. */
+    const sweep_point *q = NULL;
+    for (int i = 0; !q && i < p->point_count; i++)
+        if (strcmp(p->points[i].id, c->id) == 0 && strcmp(p->scenes[p->points[i].scene].name, c->scene) == 0)
+            q = &p->points[i];
+    image *img = q ? sweep_point_image(dir, p, q, ".exr", &e) : NULL;
+    image *ref = img ? sweep_view_reference(dir, p, q->scene, &e) : NULL;
+    if (!q)
+        snprintf(e.msg, sizeof e.msg, "%s/%s is not in plan.json", c->scene, c->id);
     if (img && ref) {
         char an[64], sn[64];
         rtao_channels_of(ref, jsonout_num(cJSON_GetObjectItemCaseSensitive(row, ROW_SETTINGS), "radius"),

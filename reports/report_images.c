@@ -84,45 +84,15 @@ int report_write_viewer_data(const char *dir, const char *key, const metric_imag
     return fs_close_commit(f, tmp, path, err);
 }
 
-/* A row's reference: only a file the sweep's cache would hold (a regular
- * file named ref-*.exr, an image that records its cache key). A results
- * folder is input from someone else, and the reference's pixels go into
- * the page: a row naming another file of the machine is refused. */
-image *report_read_reference(const cJSON *row, ao_error *err)
-{
-    const cJSON *refp = cJSON_GetObjectItemCaseSensitive(row, ROW_REFERENCE);
-    const char *path = cJSON_IsString(refp) ? refp->valuestring : NULL;
-    const char *base = path ? strrchr(path, '/') : NULL;
-    base = base ? base + 1 : path;
-    size_t n = base ? strlen(base) : 0;
-    if (!path || n < 9 || strncmp(base, "ref-", 4) != 0 || strcmp(base + n - 4, ".exr") != 0) {
-        ao_error_set(err, AO_ERR_INPUT, "%s: %s/%s: reference: %s", "results.json",
-                     jsonout_str(row, ROW_SCENE) ? jsonout_str(row, ROW_SCENE) : "?",
-                     jsonout_str(row, ROW_ID) ? jsonout_str(row, ROW_ID) : "?",
-                     path ? "not a reference of a sweep's cache (ref-*.exr)" : "none recorded");
-        return NULL;
-    }
-    image *ref = image_read(path, err);
-    if (ref && !image_get_meta(ref, META_CACHE_KEY)) {
-        ao_error_set(err, AO_ERR_INPUT, "%s: not a reference of a sweep's cache (no "
-                     "ssaoval.cache_key)", path);
-        image_destroy(ref);
-        ref = NULL;
-    }
-    return ref;
-}
-
 /* SSAO, reference and signed error of one point, as PNGs in report/. */
 int report_point_images(const char *dir, const sweep_plan *p, const report_scene *s,
                         const report_row *r, ao_error *err)
 {
-    char path[1400], out[1400];
-    sweep_point_path(dir, p, r->pt, ".exr", path, sizeof path);
-    image *img = image_read(path, err);
+    char out[1400];
+    image *img = sweep_point_image(dir, p, r->pt, ".exr", err);
     if (!img)
         return -1;
-    const cJSON *refp = cJSON_GetObjectItemCaseSensitive(r->j, "reference");
-    image *ref = report_read_reference(r->j, err);
+    image *ref = sweep_view_reference(dir, p, r->pt->scene, err);
     if (!ref) {
         image_destroy(img);
         return -1;
@@ -140,7 +110,8 @@ int report_point_images(const char *dir, const sweep_plan *p, const report_scene
     metric_images in = metric_images_of(img, NULL, ref, an);
     snprintf(out, sizeof out, "%s/report/%s-%s-heat.png", dir, name, r->pt->id);
     if (rc == 0 && (!in.test || !in.ref)) {
-        ao_error_set(err, AO_ERR_INPUT, "%s: channel %s missing", refp->valuestring, an);
+        ao_error_set(err, AO_ERR_INPUT, "%s/points/%s/%s: channel %s missing", dir,
+                     p->scenes[r->pt->scene].name, SWEEP_REFERENCE_FILE, an);
         rc = -1;
     }
     rc = rc ? rc : metric_write_heatmap(&in, jsonout_num(cJSON_GetObjectItemCaseSensitive(r->j, "metrics"), "max_abs"), out, err);
@@ -159,7 +130,7 @@ int report_point_images(const char *dir, const sweep_plan *p, const report_scene
  * is made in report/) and the reference at the scene's radius (report_svg.h). */
 int report_candidate_images(const char *dir, const sweep_plan *p, const report_scene *s, ao_error *err)
 {
-    char path[1400], out[1400];
+    char out[1400];
     int rc = 0, have_ref = 0;
     static const char *const ao[1] = {"ao"};
     for (int i = 0; rc == 0 && i < s->n; i++) {
@@ -171,8 +142,7 @@ int report_candidate_images(const char *dir, const sweep_plan *p, const report_s
         snprintf(out, sizeof out, "%s/report/%s-%s-ssao.png", dir, s->stem, r->pt->id);
         need_png &= !fs_exists(out);
         if (need_png) {
-            sweep_point_path(dir, p, r->pt, ".exr", path, sizeof path);
-            image *img = image_read(path, err);
+            image *img = sweep_point_image(dir, p, r->pt, ".exr", err);
             if (!img)
                 return -1;
             rc = image_write_png(img, ao, 1, out, err);
@@ -180,7 +150,7 @@ int report_candidate_images(const char *dir, const sweep_plan *p, const report_s
         }
         const cJSON *refp = cJSON_GetObjectItemCaseSensitive(r->j, "reference");
         if (rc == 0 && !have_ref && cJSON_IsString(refp)) {
-            image *ref = report_read_reference(r->j, err);
+            image *ref = sweep_view_reference(dir, p, r->pt->scene, err);
             if (!ref)
                 return -1;
             char an[64], sn[64];

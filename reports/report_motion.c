@@ -131,7 +131,7 @@ static int write_gif(const char *dir, const sweep_plan *p, const report_scene *s
         unlink(out); /* an older report's GIF is not of these frames */
         return 0;    /* no frames kept (results from elsewhere): the section says so */
     }
-    image *st = image_read(in, err);
+    image *st = sweep_point_image(dir, p, r->pt, SWEEP_FRAMES_SUFFIX, err);
     if (!st)
         return -1;
     const char *nf = image_get_meta(st, META_FRAMES);
@@ -202,6 +202,18 @@ void report_motion_section(FILE *f, const char *dir, const sweep_plan *p, const 
 {
     (void)p;
     const report_row *def, *best, *conv;
+    if (s->n > 0 && s->sc->frames && !motion_rows(s, &def, &best, &conv)) {
+        /* Flicker the truth could not resolve is no number, and no pick. */
+        double tn = NAN;
+        for (int i = 0; i < s->n && !isfinite(tn); i++)
+            tn = motion_num(&s->rows[i], "flicker", "truth_noise");
+        fprintf(f, "<h3>In motion</h3>\n<p class=\"note\">A camera path of %d frames, whose flicker "
+                   "and consistency are <b>not measured</b> for any setting: the reference's noise on a "
+                   "frame-to-frame difference (%.4f) is over half of the raw change it must be taken "
+                   "off. Lower <code>reference.path_stderr</code> (reports/README.md, \"The sweep "
+                   "file\").</p>\n", s->sc->frames, tn);
+        return;
+    }
     if (s->n == 0 || !motion_rows(s, &def, &best, &conv))
         return;
     fprintf(f, "<h3>In motion</h3>\n<p>A camera path of %d frames; each setting drew every frame "

@@ -1,6 +1,9 @@
 /* report_plots: a scene's plot data (.dat) and its gnuplot script. */
 #include <cjson/cJSON.h>
+#include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -294,32 +297,74 @@ void report_plot_scene(FILE *g, const report_scene *s, const int *blocks)
     }
 }
 
+/* Moves every regular file of the private folder into folder (rename:
+ * whatever had the name there, a planted link or FIFO, loses it, and its
+ * target is never opened), then removes the private folder. */
+static int move_out(const char *priv, const char *folder, int keep, ao_error *err)
+{
+    DIR *d = opendir(priv);
+    int rc = 0;
+    for (struct dirent *e; d && (e = readdir(d)) != NULL;) {
+        char from[2400], to[2400];
+        struct stat st;
+        snprintf(from, sizeof from, "%s/%s", priv, e->d_name);
+        snprintf(to, sizeof to, "%s/%s", folder, e->d_name);
+        if (lstat(from, &st) != 0 || S_ISDIR(st.st_mode))
+            continue;
+        if (keep && S_ISREG(st.st_mode) && rename(from, to) == 0)
+            continue;
+        if (keep && S_ISREG(st.st_mode) && rc == 0) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: cannot replace: %s", to, strerror(errno));
+            rc = -1;
+        }
+        unlink(from);
+    }
+    if (d)
+        closedir(d);
+    rmdir(priv);
+    return rc;
+}
+
 /* Runs gnuplot on the script with its output in log (warnings are for the
  * log, not the terminal); a failure is an error naming gnuplot's last line.
- * gnuplot runs inside the script's folder, so that the script names its
- * files by the stems report/ gives them, never by a path from outside. */
+ * gnuplot runs in a fresh private folder inside the script's (mkdtemp:
+ * nothing planted can be there), reads the script and its data from the
+ * script's folder by its load path, and writes only into the private
+ * folder; its PNGs and its log are then renamed into place. So a link or
+ * FIFO planted at a plot's or the log's name is replaced, never written
+ * through or waited on, and the script names no path from outside. */
 int report_run_gnuplot(const char *gnuplot, const char *folder, const char *script,
                        const char *log, ao_error *err)
 {
+    char priv[1400], plog[1500];
+    snprintf(priv, sizeof priv, "%s/.gnuplot.XXXXXX", folder);
+    if (!mkdtemp(priv)) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: cannot make a folder for gnuplot: %s", folder,
+                     strerror(errno));
+        return -1;
+    }
+    snprintf(plog, sizeof plog, "%s/gnuplot.log", priv);
+    int lfd = open(plog, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
     fflush(NULL);
-    pid_t pid = fork();
+    pid_t pid = lfd < 0 ? -1 : fork();
     if (pid == 0) {
-        FILE *l = freopen(log, "w", stderr);
-        if (l)
-            dup2(fileno(stderr), STDOUT_FILENO);
-        if (chdir(folder) != 0) {
-            fprintf(stderr, "cannot enter %s: %s\n", folder, strerror(errno));
+        dup2(lfd, STDERR_FILENO);
+        dup2(lfd, STDOUT_FILENO);
+        if (chdir(priv) != 0) {
+            fprintf(stderr, "cannot enter %s: %s\n", priv, strerror(errno));
             _exit(127);
         }
-        execlp(gnuplot, gnuplot, "plots.gp", (char *)NULL);
+        execlp(gnuplot, gnuplot, "-e", "set loadpath '..'", "../plots.gp", (char *)NULL);
         fprintf(stderr, "cannot run %s: %s\n", gnuplot, strerror(errno));
         _exit(127);
     }
+    if (lfd >= 0)
+        close(lfd);
     int status = 0;
     if (pid < 0 || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) ||
         WEXITSTATUS(status) != 0) {
         char last[300] = "";
-        FILE *l = fopen(log, "r");
+        FILE *l = fopen(plog, "r");
         char line[300];
         while (l && fgets(line, sizeof line, l))
             if (line[0] != '\n')
@@ -327,10 +372,15 @@ int report_run_gnuplot(const char *gnuplot, const char *folder, const char *scri
         if (l)
             fclose(l);
         last[strcspn(last, "\n")] = '\0';
+        /* The log alone is kept, for the reader of the message. */
+        if (rename(plog, log) != 0)
+            unlink(plog);
+        move_out(priv, folder, 0, NULL);
         ao_error_set(err, AO_ERR_INTERNAL, "%s: gnuplot failed (exit %d): %s (the whole log: %s)",
                      script, WIFEXITED(status) ? WEXITSTATUS(status) : -1,
                      last[0] ? last : "no output; is gnuplot installed?", log);
         return -1;
     }
-    return 0;
+    (void)log; /* moved in with the PNGs, under its own name */
+    return move_out(priv, folder, 1, err);
 }

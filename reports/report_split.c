@@ -209,16 +209,11 @@ int report_split_maps(const char *dir, const sweep_plan *p, const report_scene *
     if (!c || !fs_exists(path))
         return 0; /* nothing to split: the section says so */
     ao_error e = {0};
-    image *ref = image_read(path, &e), *img = NULL, *twin = NULL;
-    char why[1200];
-    if (ref && sweep_reference_is(p, r->pt->scene, ref, why, sizeof why) != 0) {
-        image_destroy(ref);
-        return 0;
-    }
-    sweep_point_path(dir, p, r->pt, ".exr", path, sizeof path);
-    img = ref ? image_read(path, err) : NULL;
-    sweep_point_path(dir, p, c->pt, ".exr", path, sizeof path);
-    twin = img ? image_read(path, err) : NULL;
+    image *ref = sweep_view_reference(dir, p, r->pt->scene, &e), *img = NULL, *twin = NULL;
+    if (!ref)
+        return 0; /* not this plan's: the rows lack the split, and the section says so */
+    img = sweep_point_image(dir, p, r->pt, ".exr", err);
+    twin = img ? sweep_point_image(dir, p, c->pt, ".exr", err) : NULL;
     size_t n = ref ? (size_t)ref->width * ref->height : 0;
     float *maps[METRIC_SPLIT_MAPS] = {0}, *zero = n ? calloc(n, sizeof *zero) : NULL;
     int rc = twin && zero ? 0 : -1;

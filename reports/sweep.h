@@ -135,6 +135,7 @@ typedef struct sweep_point {
  * 0.009) and half the fixed tile's without blur. */
 #define SWEEP_PATH_STDERR 0.0025
 #define SWEEP_PATH_MAX_SPP 4096
+#define SWEEP_PATH_STDERR_MAX 0.05 /* the most reference.path_stderr may be */
 
 /* A path view's path, as plan.json keeps it (canonical JSON). */
 #define SWEEP_PATH_JSON_MAX 16384
@@ -380,8 +381,33 @@ int sweep_point_split(const sweep_plan *p, const sweep_point *q, const image *s_
  * k*h to (k+1)*h - 1; its header ssaoval.frames says how many. */
 #define SWEEP_FRAMES_SUFFIX ".frames.exr"
 
+/* A path view's flicker or consistency that the truth's noise cannot
+ * resolve (metric_motion.h, METRIC_MOTION_MAX_NOISE_SHARE): its value is
+ * null, and its block in the row's "motion" says why under this key. */
+#define SWEEP_NOT_MEASURED_KEY "not_measured"
+#define SWEEP_NOT_MEASURED_WHY                                                            \
+    "the reference's noise on a frame difference is over half the raw change's mean "    \
+    "square: not measured at this reference's noise (lower reference.path_stderr)"
+
 /* "DIR/points/SCENE/ID" + suffix. */
 void sweep_point_path(const char *dir, const sweep_plan *p, const sweep_point *pt,
                       const char *suffix, char *out, size_t size);
+
+/* The readers of a results folder's images (README, "Input from someone
+ * else"): a file is read only when it is a regular file inside dir (a link
+ * leaving the folder is refused), and only when its header declares the
+ * size it must have (the view's, or its frames stacked for
+ * SWEEP_FRAMES_SUFFIX); NULL with err naming the file otherwise.
+ * sweep_point_image reads a point's file; sweep_view_reference the view's
+ * reference copy (SWEEP_REFERENCE_FILE), which must also be the plan's
+ * (sweep_reference_is): every reference the page, a gate or a merge uses is
+ * that one, never a path a row names. */
+image *sweep_point_image(const char *dir, const sweep_plan *p, const sweep_point *q,
+                         const char *suffix, ao_error *err);
+image *sweep_view_reference(const char *dir, const sweep_plan *p, int si, ao_error *err);
+/* 1 when path's file name is one the cache gives a reference of the view
+ * named scene ("ref-SCENE-" 16 hex digits ".exr"): what a row's "reference"
+ * must name, checked wherever results are read, though no reader opens it. */
+int sweep_reference_named(const char *path, const char *scene);
 
 #endif

@@ -100,7 +100,7 @@ static const image *twin_image(const char *dir, const sweep_plan *p, int t, imag
         cJSON *j = point_json(p, &p->points[t], path, NULL, NULL, 0);
         sweep_point_path(dir, p, &p->points[t], ".exr", path, sizeof path);
         ao_error e = {0};
-        twins[t] = j && fs_exists(path) ? image_read(path, &e) : NULL;
+        twins[t] = j && fs_exists(path) ? sweep_point_image(dir, p, &p->points[t], ".exr", &e) : NULL;
         cJSON_Delete(j);
     }
     return twins[t];
@@ -117,10 +117,8 @@ static void split_row(const char *dir, const sweep_plan *p, const sweep_point *q
     const image *twin = t >= 0 ? twin_image(dir, p, t, twins) : NULL;
     if (!twin || !ref)
         return;
-    char path[1400];
-    sweep_point_path(dir, p, q, ".exr", path, sizeof path);
     ao_error e = {0};
-    image *img = image_read(path, &e);
+    image *img = sweep_point_image(dir, p, q, ".exr", &e);
     metric_split sp;
     if (img && sweep_point_split(p, q, img, twin, ref, &sp, NULL, &e) == 0)
         metric_split_to_json(&sp, split);
@@ -173,14 +171,9 @@ int sweep_collect(const char *dir, ao_error *err)
         snprintf(path, sizeof path, "%s/points/%s/%s", dir, p->scenes[si].name,
                  SWEEP_REFERENCE_FILE);
         ao_error re = {0};
-        image *ref = fs_exists(path) ? image_read(path, &re) : NULL;
-        char why[1200];
-        if (ref && sweep_reference_is(p, si, ref, why, sizeof why) != 0) {
-            if (ref_refused++ == 0)
-                snprintf(ref_first, sizeof ref_first, "%s: %s", path, why);
-            image_destroy(ref);
-            ref = NULL;
-        }
+        image *ref = fs_exists(path) ? sweep_view_reference(dir, p, si, &re) : NULL;
+        if (fs_exists(path) && !ref && ref_refused++ == 0)
+            snprintf(ref_first, sizeof ref_first, "%s", re.msg);
         for (int i = 0; i < p->point_count; i++) {
             const sweep_point *q = &p->points[i];
             if (q->scene != si)
@@ -329,11 +322,19 @@ static int check_row(const cJSON *row, int i, const char *file, ao_error *err)
                      file, i);
         return -1;
     }
+    /* The blocks every row has (a point's JSON, as the runner writes it):
+     * a row without one is incomplete, refused by name, never read as if
+     * its numbers were absent by design. */
+    static const char *const blocks[] = {ROW_METRICS, ROW_SETTINGS, ROW_TIMING, ROW_MADE_FOR,
+                                         ROW_PROVENANCE};
+    for (size_t k = 0; k < sizeof blocks / sizeof *blocks; k++)
+        if (!cJSON_IsObject(cJSON_GetObjectItemCaseSensitive(row, blocks[k]))) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d].%s: %s", file, i, blocks[k],
+                         cJSON_GetObjectItemCaseSensitive(row, blocks[k]) ? "expected an object"
+                                                                           : "missing: the row is incomplete");
+            return -1;
+        }
     const cJSON *m = cJSON_GetObjectItemCaseSensitive(row, ROW_METRICS);
-    if (!cJSON_IsObject(m)) {
-        ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d].metrics: expected an object", file, i);
-        return -1;
-    }
     for (const cJSON *v = m->child; v; v = v->next) {
         /* excluded_pixels: {total, background, edges, nonfinite}, counts. */
         if (strcmp(v->string, "excluded_pixels") == 0 && cJSON_IsObject(v)) {
@@ -502,6 +503,14 @@ int sweep_check_results(const sweep_plan *p, const cJSON *results, const char *f
             rc = -1;
             break;
         }
+        const char *ref = jsonout_str(row, ROW_REFERENCE);
+        if (!sweep_reference_named(ref, p->scenes[q->scene].name)) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d] (%s/%s).reference: %s", file, ri,
+                         jsonout_str(row, ROW_SCENE), jsonout_str(row, ROW_ID),
+                         ref ? "not a reference of a sweep's cache (ref-VIEW-HASH.exr)" : "none recorded");
+            rc = -1;
+            break;
+        }
     }
     /* Each setting's numbers over its seeds are its rows'. */
     if (rc == 0)
@@ -562,23 +571,31 @@ static int merge_point(const sweep_plan *p, const sweep_point *q, const char *sh
             rc = fs_copy(from, path, err);
         }
     }
-    /* The reference: a regular file, named as the cache names them. */
+    /* The reference: the shard's own copy of its view's, when it is the
+     * plan's (sweep_view_reference), copied under the name the cache gives
+     * it. The path the point's JSON names is never opened: a shard is input
+     * from someone else, and it could name any file of this machine. */
     const char *ref = jsonout_str(o, "reference");
     const char *base = ref ? strrchr(ref, '/') : NULL;
     base = base ? base + 1 : ref;
     if (rc == 0 && ref) {
-        char cache[1400], to[1400], abs_to[PATH_MAX];
-        snprintf(cache, sizeof cache, "%s/cache", out);
-        snprintf(to, sizeof to, "%s/%s", cache, base);
-        struct stat st;
-        if (strncmp(base, "ref-", 4) != 0 || strlen(base) < 9 || strcmp(base + strlen(base) - 4, ".exr") != 0 ||
-            lstat(ref, &st) != 0 || !S_ISREG(st.st_mode)) {
-            ao_error_set(err, AO_ERR_INPUT, "%s: reference %s: not a regular file", from, ref);
+        char cache[1400], to[1400], abs_to[PATH_MAX], copy[1400];
+        const char *scene = p->scenes[q->scene].name;
+        if (!sweep_reference_named(ref, scene)) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: reference: '%s' is not a name the cache gives a "
+                         "reference of %s (ref-%s-HASH.exr)", from, ref, scene, scene);
             rc = -1;
         }
+        image *vr = rc == 0 ? sweep_view_reference(shard, p, q->scene, err) : NULL;
+        if (rc == 0 && !vr)
+            rc = -1;
+        image_destroy(vr);
+        snprintf(cache, sizeof cache, "%s/cache", out);
+        snprintf(to, sizeof to, "%s/%s", cache, base);
+        snprintf(copy, sizeof copy, "%s/points/%s/%s", shard, scene, SWEEP_REFERENCE_FILE);
         rc = rc ? rc : fs_mkdirs_real(out, cache, err);
         if (rc == 0 && !fs_exists(to))
-            rc = fs_copy(ref, to, err);
+            rc = fs_copy(copy, to, err);
         if (rc == 0 && realpath(to, abs_to))
             cJSON_ReplaceItemInObjectCaseSensitive(o, "reference", cJSON_CreateString(abs_to));
     }

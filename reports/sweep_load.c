@@ -337,8 +337,13 @@ static void read_reference(sweep_plan *p, const cJSON *root, const char *path, a
         const struct { const char *key, *where; double lo, hi; double *d; int *i; uint32_t *u; } nums[] = {
             {"stderr", "reference.stderr", 1e-5, 0.5, &p->ref_stderr, NULL, NULL},
             {"max_spp", "reference.max_spp", 16, 1 << 20, NULL, &p->ref_max_spp, NULL},
-            {"path_stderr", "reference.path_stderr", 1e-5, 0.5, &p->ref_path_stderr, NULL, NULL},
-            {"path_max_spp", "reference.path_max_spp", 16, 1 << 20, NULL, &p->ref_path_max_spp, NULL},
+            /* A path's frames' truth must resolve a flicker: at 0.05 a frame
+             * difference holds noise of 0.07, over every flicker the bundled
+             * paths show (0.005 to 0.045); below 64 samples (the pilot's own)
+             * no pixel reaches its target. A row whose change the truth still
+             * cannot resolve says so (SWEEP_NOT_MEASURED_KEY), never 0. */
+            {"path_stderr", "reference.path_stderr", 1e-5, SWEEP_PATH_STDERR_MAX, &p->ref_path_stderr, NULL, NULL},
+            {"path_max_spp", "reference.path_max_spp", 64, 1 << 20, NULL, &p->ref_path_max_spp, NULL},
             {"seed", "reference.seed", 0, RNG_SEED_MAX, NULL, NULL, &p->ref_seed}};
         for (size_t k = 0; k < sizeof nums / sizeof *nums; k++)
             if ((v = cJSON_GetObjectItemCaseSensitive(ref, nums[k].key)) &&

@@ -181,6 +181,11 @@ static uint64_t read_inputs(const cJSON *b, const char *base, const char *file, 
                          where, i, path);
             continue;
         }
+        ao_error fe = {0};
+        if (S_ISREG(st.st_mode) && fs_check_regular(path, (size_t)-1, &fe) != 0) {
+            ao_error_add(e, AO_ERR_INPUT, "%s: %s.inputs[%d]: %s", file, where, i, fe.msg);
+            continue; /* a /proc entry: it would be read for ever */
+        }
         h = scene_hash_bytes(h, c->valuestring, strlen(c->valuestring) + 1);
         int files = 0, too_many = 0;
         h = S_ISDIR(st.st_mode) ? hash_folder(h, path, 0, &files, &too_many) : hash_named_file(h, path);

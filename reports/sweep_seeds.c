@@ -114,12 +114,18 @@ int sweep_seed_rows_check(const sweep_plan *p, const int *point_of, const cJSON 
         rc = sweep_seed_rows(p, point_of, copy, n);
     if (rc != 0)
         ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
-    /* A row's "seeds" is what its setting's rows say, or absent (results
-     * of a build before it): an edited spread would widen a gate. */
+    /* A row's "seeds" is what its setting's rows say: an edited spread
+     * would widen a gate, and a deleted one would send a regression check
+     * to its first seed's far wider allowance. */
     for (int i = 0; rc == 0 && i < n; i++) {
         const cJSON *have = cJSON_GetObjectItemCaseSensitive(rows[i], ROW_SEEDS);
         const cJSON *want = cJSON_GetObjectItemCaseSensitive(copy[i], ROW_SEEDS);
-        if (have && !cJSON_Compare(have, want, 1)) {
+        if (!have && want) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d] (%s): no \"seeds\" block: the rows are "
+                         "incomplete (collect them again with this ssaoval)", file, i,
+                         p->points[point_of[i]].id);
+            rc = -1;
+        } else if (have && !cJSON_Compare(have, want, 1)) {
             ao_error_set(err, AO_ERR_INPUT, "%s: rows[%d].seeds (%s): not its setting's numbers "
                          "over its seeds' rows (edited?)", file, i, p->points[point_of[i]].id);
             rc = -1;

@@ -7,6 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fsutil.h"
+#include "image.h"
 #include "meta_keys.h"
 #include "metric.h"
 #include "rtao_desc.h"
@@ -80,6 +82,52 @@ int sweep_reference_is(const sweep_plan *p, int si, const image *ref, char *why,
             return 0;
     }
     return -1;
+}
+
+/* A file of the results folder, at the size it must be. */
+static image *folder_image(const char *dir, const char *path, int w, int h, ao_error *err)
+{
+    if (!fs_is_regular_inside(path, dir)) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: not a regular file inside %s (a link leaving it?): "
+                     "not read", path, dir);
+        return NULL;
+    }
+    return image_read_sized(path, w, h, err);
+}
+
+image *sweep_point_image(const char *dir, const sweep_plan *p, const sweep_point *q,
+                         const char *suffix, ao_error *err)
+{
+    char path[1400];
+    const sweep_scene *sc = &p->scenes[q->scene];
+    int frames = strcmp(suffix, SWEEP_FRAMES_SUFFIX) == 0 && sc->frames > 0 ? sc->frames : 1;
+    sweep_point_path(dir, p, q, suffix, path, sizeof path);
+    return folder_image(dir, path, sc->width, sc->height * frames, err);
+}
+
+image *sweep_view_reference(const char *dir, const sweep_plan *p, int si, ao_error *err)
+{
+    char path[1400], why[1200];
+    snprintf(path, sizeof path, "%s/points/%s/%s", dir, p->scenes[si].name, SWEEP_REFERENCE_FILE);
+    image *ref = folder_image(dir, path, p->scenes[si].width, p->scenes[si].height, err);
+    if (ref && sweep_reference_is(p, si, ref, why, sizeof why) != 0) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: not this plan's reference: %s", path, why);
+        image_destroy(ref);
+        ref = NULL;
+    }
+    return ref;
+}
+
+int sweep_reference_named(const char *path, const char *scene)
+{
+    const char *base = path ? strrchr(path, '/') : NULL;
+    base = base ? base + 1 : path;
+    if (!base)
+        return 0;
+    size_t n = strlen(scene), bl = strlen(base);
+    return bl == 4 + n + 1 + 16 + 4 && strncmp(base, "ref-", 4) == 0 &&
+           strncmp(base + 4, scene, n) == 0 && base[4 + n] == '-' &&
+           strspn(base + 5 + n, "0123456789abcdef") == 16 && strcmp(base + 5 + n + 16, ".exr") == 0;
 }
 
 int sweep_point_split(const sweep_plan *p, const sweep_point *q, const image *s_img,

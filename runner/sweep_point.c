@@ -234,7 +234,7 @@ static int motion_json(const sweep_plan *p, const sweep_point *q, const scene_ct
             sch[2][o + i] = in.ref_mask ? in.ref_mask[i] : 1;
         }
     }
-    metric_path_change ch[2] = {{NAN, NAN, -1, NAN, NAN, NAN}, {NAN, NAN, -1, NAN, NAN, NAN}};
+    metric_path_change ch[2] = {{NAN, NAN, -1, NAN, NAN, NAN, 0}, {NAN, NAN, -1, NAN, NAN, NAN, 0}};
     static const char *const names[2] = {"flicker", "consistency"};
     for (int s = 0; rc == 0 && s < 2; s++) {
         int step = s == 0 ? 1 : n / 2;
@@ -248,7 +248,7 @@ static int motion_json(const sweep_plan *p, const sweep_point *q, const scene_ct
                 break;
             metric_change_add(&cs, &mc, a);
             if (pairs)
-                jsonout_add_number(pairs, mc.pixels > 0 ? mc.change : NAN);
+                jsonout_add_number(pairs, mc.pixels > 0 && mc.resolved ? mc.change : NAN);
         }
         ch[s] = metric_change_total(&cs);
         cJSON *o = cJSON_AddObjectToObject(mo, names[s]);
@@ -258,6 +258,8 @@ static int motion_json(const sweep_plan *p, const sweep_point *q, const scene_ct
         jsonout_number(o, "truth_noise", ch[s].truth_noise);
         jsonout_number(o, "truth_excess", ch[s].truth_excess);
         jsonout_number(o, "truth_rejected", ch[s].truth_rejected);
+        if (!ch[s].resolved && isfinite(ch[s].truth_noise))
+            cJSON_AddStringToObject(o, SWEEP_NOT_MEASURED_KEY, SWEEP_NOT_MEASURED_WHY);
     }
     if (rc == 0) {
         cJSON_AddNumberToObject(mo, "frames", n);

@@ -348,7 +348,9 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
      * reference, scenes' files, cameras, radii, points, version). */
     if (d->resume && resume_joinable(p, dir, err) != 0)
         return -1;
-    if (fs_mkdirs(dir, err) != 0 || fs_mkdirs(cache, err) != 0)
+    /* The default cache, OUT/cache, is a folder of ours: a link planted
+     * there would receive every reference. */
+    if (fs_mkdirs(dir, err) != 0 || fs_mkdirs_real(dir, cache, err) != 0)
         return -1;
     /* Points record their reference's path: absolute, so that a report
      * or a gate run from another folder finds it. */

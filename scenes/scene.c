@@ -289,13 +289,17 @@ uint64_t scene_hash_file(uint64_t h, const char *path)
 {
     /* Only regular files, never waited on: the loader has refused any other
      * before the hash is taken, but the hash must not hang either. */
-    int fd = fs_open_regular(path, FS_MAX_SCENE_FILE, NULL, NULL);
+    size_t size = 0, left;
+    int fd = fs_open_regular(path, FS_MAX_SCENE_FILE, &size, NULL);
     if (fd < 0)
         return scene_hash_bytes(h, "missing:", 8); /* a missing buffer changes the hash too */
     static const size_t CHUNK = 1 << 20;
     unsigned char *buf = malloc(CHUNK);
     ssize_t n;
-    while (buf && (n = read(fd, buf, CHUNK)) > 0)
+    /* The size the file had when opened, and no byte past it: a file that
+     * grows while read is hashed as what it was, and never read for ever. */
+    for (left = size; buf && left > 0 && (n = read(fd, buf, left < CHUNK ? left : CHUNK)) > 0;
+         left -= (size_t)n)
         h = scene_hash_bytes(h, buf, (size_t)n);
     free(buf);
     close(fd);

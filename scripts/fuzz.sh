@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Fuzzes the readers of outside input (glTF, .pipe, sweep, gate and results files,
-# camera paths)
+# camera paths, an image's record for reproduce)
 # and the escapes of the strings the report, CSV and reproduce write
 # with libFuzzer, SECONDS each (default 15; CI runs the default, a longer
 # run is e.g. `bash scripts/fuzz.sh 3600`). Seeds: tests/fuzz/NAME/, plus
@@ -14,11 +14,11 @@ seconds=${1:-15}
 build=build-fuzz
 CC=clang CXX=clang++ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSSAOVAL_FUZZ=ON \
   -DBUILD_TESTING=OFF > /dev/null
-cmake --build "$build" -j"$(nproc)" --target fuzz_gltf fuzz_pipe fuzz_sweep fuzz_gate fuzz_results fuzz_escape fuzz_path > /dev/null
+cmake --build "$build" -j"$(nproc)" --target fuzz_gltf fuzz_pipe fuzz_sweep fuzz_gate fuzz_results fuzz_escape fuzz_path fuzz_record > /dev/null
 mkdir -p "$build/crashes"
 export ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp SSAOVAL_PROGRESS=0
 status=0
-for t in gltf pipe sweep gate results escape path; do
+for t in gltf pipe sweep gate results escape path record; do
   corpus=$build/corpus/$t
   mkdir -p "$corpus"
   seeds=(tests/fuzz/$t)

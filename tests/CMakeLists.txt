@@ -45,6 +45,7 @@ add_test(NAME validator COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/validator.sh $<
 add_test(NAME joins COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/joins.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME hostile COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
+add_test(NAME trust COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/trust.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME own_ao COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/own_ao.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME engines COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/engines.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME verdicts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/verdicts.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})

@@ -128,15 +128,18 @@ sed 's/"repeat": 1, "seed": 1}/"repeat": 1, "seed": 1, "kernel": [64]}/' "$tmp/s
 expect_error "dup3.json: ssao.kernel: a key given twice" "$tmp/d3" "$bin" sweep "$tmp/dup3.json" -o "$tmp/d3"
 
 # ---- 4. regression in each metric's direction, end to end -------------------
-cp -r "$tmp/a" "$tmp/worse"
-python3 - "$tmp/worse/results.json" <<'PY'
-import json, sys
-o = json.load(open(sys.argv[1]))
-for r in o["rows"]:
+# Each point's own record edited, then collected again (a merge of the one
+# folder): the rows' seeds blocks are then their numbers' (a row without
+# its block is refused as incomplete).
+cp -r "$tmp/a" "$tmp/worse_src"
+python3 - "$tmp/worse_src" <<'PY'
+import glob, json, sys
+for f in glob.glob(sys.argv[1] + "/points/*/*.json"):
+    r = json.load(open(f))
     r["metrics"]["psnr"] -= 1; r["metrics"]["ssim"] -= 0.05
-    r.pop("seeds", None)  # no longer these rows' numbers
-json.dump(o, open(sys.argv[1], "w"))
+    json.dump(r, open(f, "w"))
 PY
+"$bin" sweep --merge "$tmp/worse_src" -o "$tmp/worse" > /dev/null 2>&1 || bad "merge of the edited points"
 printf '{"gates": [{"name": "psnr", "regression": {"psnr": {"relative": 0.001}}}]}\n' > "$tmp/psnr.json"
 printf '{"gates": [{"name": "ssim", "regression": {"ssim": {"relative": 0.001}}}]}\n' > "$tmp/ssim.json"
 for g in psnr ssim; do
