@@ -271,17 +271,18 @@ int cmd_motion(int argc, char **argv)
     cJSON *o = NULL;
     double *times = NULL;
     unsigned char **gframes = NULL;
-    if (read_index(&td, &err) != 0 || read_index(&rd, &err) != 0 || same_run(&td, &rd, &err) != 0 ||
-        check_frame_headers(&td, &err) != 0 || check_frame_headers(&rd, &err) != 0)
+    if (read_index(&td, &err) != 0 || read_index(&rd, &err) != 0 || same_run(&td, &rd, &err) != 0)
         goto fail;
     /* The GIF's frames are held until all are made: bounded, by the size
-     * every frame was just checked to have. */
+     * the index gives every frame (checked next, before any is decoded). */
     if (gif && (double)td.frames * 9 * td.width * td.height > GIF_MAX_BYTES) {
         ao_error_set(&err, AO_ERR_INPUT, "--gif: %d frames of %dx%d would hold %.0f MiB; at most %.0f MiB (a "
                      "shorter path or a smaller size)", td.frames, td.width, td.height,
                      (double)td.frames * 9 * td.width * td.height / (1 << 20), GIF_MAX_BYTES / (1 << 20));
         goto fail;
     }
+    if (check_frame_headers(&td, &err) != 0 || check_frame_headers(&rd, &err) != 0)
+        goto fail;
     o = cJSON_CreateObject();
     cJSON_AddStringToObject(o, "test", td.dir);
     cJSON_AddStringToObject(o, "ref", rd.dir);

@@ -20,15 +20,23 @@ gate() { printf '%s' "$1" > "$tmp/g.json"; shift; "$bin" gate "$tmp/g.json" "$@"
 # scaled_baseline F: $tmp/base/results.json is the results with every rmse times F
 # (beside the plan they came from).
 scaled_baseline() {
-  mkdir -p "$tmp/base" && cp "$tmp/r/plan.json" "$tmp/base/plan.json"
-  python3 - "$tmp/r/results.json" "$tmp/base/results.json" "$1" <<'PY'
-import json, sys
-d = json.load(open(sys.argv[1]))
-for r in d["rows"]:
-    r["metrics"]["rmse"] *= float(sys.argv[3])
-    r.pop("seeds", None)  # no longer these rows' numbers: a baseline without them
-json.dump(d, open(sys.argv[2], "w"))
+  edited_baseline "r['metrics']['rmse'] *= float(sys.argv[2])" "$1"
+}
+# edited_baseline PYTHON ARG: $tmp/base holds $tmp/r's points, each point's
+# JSON r edited by PYTHON (sys.argv[2] is ARG, seeds the plan's seed list),
+# collected again by a merge: its rows' seeds blocks are their numbers'
+# (a row without its block is refused as incomplete).
+edited_baseline() {
+  rm -rf "$tmp/base" "$tmp/base_src" && cp -r "$tmp/r" "$tmp/base_src"
+  python3 - "$tmp/base_src" "$2" "${3:-}" <<PY
+import glob, json, sys
+seeds = json.load(open(sys.argv[1] + "/plan.json"))["seeds"]
+for f in glob.glob(sys.argv[1] + "/points/*/*.json"):
+    r = json.load(open(f))
+    $1
+    json.dump(r, open(f, "w"))
 PY
+  "$bin" sweep --merge "$tmp/base_src" -o "$tmp/base" > /dev/null 2>&1 || bad "merge of the edited baseline"
 }
 
 out=$(gate '{"gates": [{"select": {"is_default": true}, "max": {"rmse": 0.9}, "min": {"ssim": 0.1}}]}' "$tmp/r"); rc=$?
@@ -97,17 +105,7 @@ out=$(gate "$reg" "$tmp/r" --baseline "$tmp/base"); rc=$?
 # its baseline seed by seed. shifted_baseline A B: every seed's rmse in the
 # baseline times A (odd seeds) or B (even seeds, by their index in the plan).
 shifted_baseline() {
-  mkdir -p "$tmp/base" && cp "$tmp/r/plan.json" "$tmp/base/plan.json"
-  python3 - "$tmp/r/results.json" "$tmp/base/results.json" "$1" "$2" "$tmp/r/plan.json" <<'PY'
-import json, sys
-d = json.load(open(sys.argv[1]))
-seeds = json.load(open(sys.argv[5]))["seeds"]
-for r in d["rows"]:
-    k = seeds.index(r["settings"]["seed"])
-    r["metrics"]["rmse"] *= float(sys.argv[3] if k % 2 == 0 else sys.argv[4])
-    r.pop("seeds", None)  # the pairs are the results' seeds, by id
-json.dump(d, open(sys.argv[2], "w"))
-PY
+  edited_baseline "r['metrics']['rmse'] *= float(sys.argv[2] if seeds.index(r['settings']['seed']) % 2 == 0 else sys.argv[3])" "$1" "$2"
 }
 tight='{"gates": [{"regression": {"rmse": {"relative": 0.01, "sigmas": 3}}}]}'
 # Every seed 2% better in the baseline: the same seeds moved alike, the

@@ -75,11 +75,15 @@ expect_error "--gif: 100000 frames of 96x54 would hold" "$tmp/big.gif" "$bin" mo
 
 # Accumulation (off in the design): a tile per frame without blur
 # flickers; blended with the last frame's result (weight 0.3 for this
-# frame's) it flickers less. Its first frame reproduces; a later one, made
+# frame's) it flickers less, against a truth fine enough to resolve it (at
+# 128 spp the truth's noise on a frame difference, 0.0085, is most of the
+# accumulation's raw change, 0.0096: not measured; at 1024 spp it reads
+# 0.0079, where 128 spp had taken off too much and read 0.0045). Its first frame reproduces; a later one, made
 # from the frames before it, says it cannot alone.
 "$bin" render "$room" --path "$tmp/pan.json" --size 96x54 --noise-per-frame --blur off -o "$tmp/raw" > /dev/null 2>&1 \
   && "$bin" render "$room" --path "$tmp/pan.json" --size 96x54 --noise-per-frame --blur off --accumulate 0.3 -o "$tmp/acc" > /dev/null 2>&1 \
-  && "$bin" motion "$tmp/raw" "$tmp/ref" --json "$tmp/raw.json" > /dev/null && "$bin" motion "$tmp/acc" "$tmp/ref" --json "$tmp/acc.json" > /dev/null \
+  && "$bin" reference "$room" --path "$tmp/pan.json" --size 96x54 --spp 1024 -o "$tmp/ref1024" > /dev/null 2>&1 \
+  && "$bin" motion "$tmp/raw" "$tmp/ref1024" --json "$tmp/raw.json" > /dev/null && "$bin" motion "$tmp/acc" "$tmp/ref1024" --json "$tmp/acc.json" > /dev/null \
   && ok || bad "accumulation did not run"
 python3 - "$tmp/raw.json" "$tmp/acc.json" <<'PY' && ok || bad "accumulation does not lower flicker: $(grep -o '"flicker": {"value": [^,]*' "$tmp/raw.json" "$tmp/acc.json")"
 import json, sys

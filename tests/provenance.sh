@@ -139,9 +139,9 @@ expect_error "the baseline comes from another plan" "" "$bin" gate "$tmp/g.json"
 mkdir -p "$tmp/lack" && cp "$tmp/sw/plan.json" "$tmp/lack/"
 python3 - "$tmp/sw/results.json" "$tmp/lack/results.json" <<'PY'
 import json, sys
-d = json.load(open(sys.argv[1])); d["rows"] = [r for r in d["rows"] if not r["is_default"]]
-for r in d["rows"]:
-    r.pop("seeds", None)  # its settings' seeds are no longer these rows'
+d = json.load(open(sys.argv[1]))
+default = {r["id"] for r in d["rows"] if r["is_default"]}  # the default's setting, every seed
+d["rows"] = [r for r in d["rows"] if r["seeds"]["of"] not in default]
 json.dump(d, open(sys.argv[2], "w"))
 PY
 expect_error "no point" "" "$bin" gate "$tmp/g.json" "$tmp/sw" --baseline "$tmp/lack"

@@ -180,7 +180,7 @@ cat > "$tmp/anim.json" <<JSON
 {"size": [48, 27], "scenes": [{"file": "$tmp/anim.gltf", "radius": 0.3, "params": ["blur"],
   "views": [{"name": "rig", "path": {"camera": "cam", "animation": 0, "frames": 5, "fps": 4}}]}],
  "ssao": {"kernel": [8], "noise": [4], "blur": [4], "repeat": 1, "seed": 1},
- "reference": {"stderr": 0.05, "max_spp": 64, "path_stderr": 0.02, "path_max_spp": 256}}
+ "reference": {"stderr": 0.05, "max_spp": 64, "path_stderr": 0.004, "path_max_spp": 2048}}
 JSON
 "$bin" sweep "$tmp/anim.json" -o "$tmp/anim" > /dev/null 2> "$tmp/err" && python3 - "$tmp/anim" <<'PY' && ok || bad "a glTF animation as a path view: $(cat "$tmp/err")"
 import json, re, sys

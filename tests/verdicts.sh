@@ -135,14 +135,15 @@ mkdir -p "$tmp/b1" "$tmp/b2"
 for b in b1 b2; do cp "$tmp/r/plan.json" "$tmp/$b/"; done
 edited "$tmp/b1" 'pass'; rm -rf "$tmp/b1/points"
 cp "$tmp/r/results.json" "$tmp/b1/results.json"
-python3 - "$tmp/r/results.json" "$tmp/b2/results.json" <<'PY'
-import json, sys
-d = json.load(open(sys.argv[1]))
-for r in d["rows"]:
-    r["metrics"]["rmse"] *= 1.01
-    r.pop("seeds", None)  # no longer these rows' numbers
-json.dump(d, open(sys.argv[2], "w"))
+# Every point's rmse 1% higher, collected again (a merge of the edited
+# points): its seeds blocks are its rows' numbers.
+cp -r "$tmp/r" "$tmp/b2src"
+python3 - "$tmp/b2src" <<'PY'
+import glob, json, sys
+for f in glob.glob(sys.argv[1] + "/points/*/*.json"):
+    r = json.load(open(f)); r["metrics"]["rmse"] *= 1.01; json.dump(r, open(f, "w"))
 PY
+rm -rf "$tmp/b2"; "$bin" sweep --merge "$tmp/b2src" -o "$tmp/b2" > /dev/null 2>&1 || bad "merge of the edited points"
 python3 -c 'import json, sys; json.dump({"gates": [{"name": "ctl\x01<&>\"", "max": {"rmse": 1}, "regression": {"rmse": {"relative": 0.5}}}]}, open(sys.argv[1], "w"))' "$tmp/j.json"
 "$bin" gate "$tmp/j.json" "$tmp/r" --baseline "$tmp/b1" --junit "$tmp/j1.xml" > /dev/null
 "$bin" gate "$tmp/j.json" "$tmp/r" --baseline "$tmp/b2" --junit "$tmp/j2.xml" > /dev/null
@@ -278,8 +279,8 @@ kill -9 $holder; wait $holder 2>/dev/null
 # reproduce re-runs it and finds the same pixels; a changed pixel is exit
 # 1; a changed scene file is exit 2 before anything runs.
 pt=$(ls "$tmp"/r/points/corner/k8-*.exr | head -1)
-(cd / && "$bin" reproduce "$pt" -o "$tmp/again.exr" > "$tmp/rep.out" 2>/dev/null) && grep -q '^identical' "$tmp/rep.out" \
-  && ok || bad "reproduce of a sweep point: $(cat "$tmp/rep.out")"
+(cd / && "$bin" reproduce "$pt" -o "$tmp/again.exr" > "$tmp/rep.out" 2>"$tmp/rep.err") && grep -q '^identical' "$tmp/rep.out" \
+  && ok || bad "reproduce of a sweep point: $(cat "$tmp/rep.out" "$tmp/rep.err")"
 oiiotool "$pt" --addc 0.001 -o "$tmp/tampered.exr"
 "$bin" reproduce "$tmp/tampered.exr" -o "$tmp/again2.exr" > "$tmp/rep2.out" 2>/dev/null; rc=$?
 [ $rc = 1 ] && grep -q '^differs: channel ao' "$tmp/rep2.out" && ok || bad "reproduce missed a changed pixel (exit $rc)"
