@@ -128,7 +128,7 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/generated/sweep_default.h
   COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_SOURCE_DIR}/reports/sweeps/default.json
           -DOUT=${CMAKE_BINARY_DIR}/generated/sweep_default.h -P ${CMAKE_SOURCE_DIR}/reports/embed_default.cmake
   DEPENDS reports/sweeps/default.json reports/embed_default.cmake VERBATIM)
-add_library(ssaoval_reports STATIC ${CMAKE_BINARY_DIR}/generated/sweep_default.h reports/sweep_plan.c reports/sweep_points.c
+add_library(ssaoval_reports STATIC ${CMAKE_BINARY_DIR}/generated/sweep_default.h reports/sweep_race.c reports/sweep_plan.c reports/sweep_points.c
   reports/sweep_scenes.c reports/sweep_own.c reports/sweep_load.c reports/sweep_collect.c reports/sweep_split.c reports/sweep_seeds.c reports/sweep_record.c reports/result_keys.c
   reports/report_model.c reports/report.c reports/report_images.c reports/report_plots.c reports/report_split.c reports/report_motion.c
   reports/report_svg.c reports/gate.c reports/gate_file.c reports/gate_output.c)

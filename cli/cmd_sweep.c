@@ -39,6 +39,18 @@ static void print_warning(void *ctx, const char *line)
     fputc('\n', stderr);
 }
 
+/* Its news (a race's rounds), as progress lines are: not with SSAOVAL_PROGRESS=0. */
+static void print_note(void *ctx, const char *line)
+{
+    (void)ctx;
+    const char *pv = getenv("SSAOVAL_PROGRESS");
+    if (pv && strcmp(pv, "0") == 0)
+        return;
+    fputs("ssaoval: sweep: ", stderr);
+    esc_terminal(stderr, line);
+    fputc('\n', stderr);
+}
+
 int cmd_sweep(int argc, char **argv)
 {
     static const struct option opts[] = {{"output", required_argument, 0, 'o'},
@@ -52,7 +64,7 @@ int cmd_sweep(int argc, char **argv)
                                          {"dry-run", no_argument, 0, 'D'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
-    sweep_run_desc d = {.progress = 1, .warn = print_warning};
+    sweep_run_desc d = {.progress = 1, .warn = print_warning, .note = print_note};
     const char *out = NULL;
     const char *env = getenv("SSAOVAL_ALLOW_COMMANDS");
     int merge = 0, dry_run = 0, max_points = SWEEP_MAX_POINTS, opt, allow_commands = env && strcmp(env, "1") == 0;

@@ -16,6 +16,7 @@
 #include "fsutil.h"
 #include "image.h"
 #include "jsonout.h"
+#include "result_keys.h"
 #include "metric.h"
 #include "report_model.h"
 #include "report_svg.h"
@@ -573,6 +574,10 @@ static int write_verdicts(const char *dir, const report_model *m, ao_error *err)
         seeds = m->scenes[si].seeds > seeds ? m->scenes[si].seeds : seeds,
         unmeasured += m->scenes[si].unmeasured;
     cJSON_AddItemToObject(o, "all_scenes", verdicts_json(m->all, m->nall, m->all_def, seeds, unmeasured));
+    /* A raced sweep says so: its verdicts rest on the seeds each setting got. */
+    const cJSON *race = cJSON_GetObjectItemCaseSensitive(m->results, RESULTS_RACE);
+    if (race)
+        cJSON_AddItemToObject(o, "raced", cJSON_Duplicate(race, 1));
     char path[1400];
     snprintf(path, sizeof path, "%s/report/verdicts.json", dir);
     int rc = jsonout_write(o, path, err);
@@ -667,13 +672,25 @@ static int write_page(const char *dir, const report_model *m, int all_points, ao
                   "\"Clocks\"): ", f);
             esc_html(f, m->timed_own);
         }
-        fputs(". Seeds:", f);
-        for (int k = 0; k < p->seed_count; k++)
-            fprintf(f, "%s%u", k ? ", " : " ", p->seeds[k]);
-        fputs(p->seed_count > 1 ? " (every setting whose image the seed decides, once per seed; "
-                                  "a row is the mean over its seeds)"
-                                : " alone: the seed's spread is unmeasured, each method's typical "
-                                  "one stands in (reports/README.md, \"Seeds\")", f);
+        const cJSON *race = cJSON_GetObjectItemCaseSensitive(m->results, RESULTS_RACE);
+        if (race) {
+            /* Raced: each setting got the seeds its verdict needed. */
+            fprintf(f, ". Seeds: <b>raced</b>, 1 to %d a setting, as many as its verdict needed "
+                       "(%.0f rendered of the %.0f planned; a setting whose first seeds put it off the "
+                       "front by %g combined standard errors got no more, ties of the front got up "
+                       "to %d; the design default %d; reports/README.md, \"Racing\"); a row is the "
+                       "mean over its seeds, its count beside it", p->seed_count,
+                    jsonout_num(race, "rendered"), (double)p->point_count, SWEEP_RACE_SIGMAS,
+                    p->seed_count, SWEEP_DEFAULT_SEEDS);
+        } else {
+            fputs(". Seeds:", f);
+            for (int k = 0; k < p->seed_count; k++)
+                fprintf(f, "%s%u", k ? ", " : " ", p->seeds[k]);
+            fputs(p->seed_count > 1 ? " (every setting whose image the seed decides, once per seed; "
+                                      "a row is the mean over its seeds)"
+                                    : " alone: the seed's spread is unmeasured, each method's typical "
+                                      "one stands in (reports/README.md, \"Seeds\")", f);
+        }
         fputs(".</p>\n", f);
         fputs("<p>AO is visibility (1 = unoccluded); the signed error is SSAO minus reference "
               "(red: SSAO too bright, blue: too dark; the bar gives the range). "

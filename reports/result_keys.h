@@ -36,7 +36,8 @@
     X(POINTS_FOREIGN, "points_foreign", "point files made for another plan, counted missing") \
     X(FIRST_FOREIGN, "first_foreign", "the first of them, and what differs")                  \
     X(REFERENCES_REFUSED, "references_refused", "views whose reference copy is not the plan's: no split") \
-    X(FIRST_REFERENCE_REFUSED, "first_reference_refused", "the first of them, and what differs")
+    X(FIRST_REFERENCE_REFUSED, "first_reference_refused", "the first of them, and what differs") \
+    X(RACE, "race", "a raced sweep: its cap, rule and the renders it spent (sweep_race)")
 
 #define RESULT_KEY_DECLARE(id, key, what) extern const char id[];
 #define ROW_DECLARE(id, key, what) RESULT_KEY_DECLARE(ROW_##id, key, what)

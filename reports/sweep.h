@@ -51,6 +51,14 @@
  * "Seeds"), and four resolve it (the mean's standard error half of one
  * seed's) within the main job's time. */
 #define SWEEP_DEFAULT_SEEDS 4
+/* A sweep without an explicit ssao.seed races its seeds (reports/README.md,
+ * "Racing"): each setting the seed decides gets up to SWEEP_RACE_CAP, the
+ * first one first, and a further one only while a verdict can still change
+ * with it (sweep_race). */
+#define SWEEP_RACE_CAP 8
+#define SWEEP_RACE_SIGMAS 3.0
+#define SWEEP_RACE_TIE 0.03  /* two errors within 3% of each other, told to that: a tie */
+#define SWEEP_RACE_PRIOR 2.0 /* the typical spread counts as two seeds' worth */
 #define SWEEP_MAX_SEEDS 16
 
 typedef enum sweep_renderer_kind {
@@ -161,6 +169,7 @@ typedef struct sweep_scene {
     char description[256]; /* its extras' description */
     char metrics[256];   /* its meaningful metrics; "" = all */
     char params[256];    /* its meaningful parameters; "" = all */
+    char methods[256];   /* the methods swept here (of ssao.method and renderers); "" = all */
     char scene_hash[20]; /* content hash of the scene's files (scene.content_hash, hex) */
     char camera_world[512]; /* the resolved camera, world coordinates (scene_describe_camera) */
     /* A path view ({"name", "path": FILE or {...}}, scenes/README.md,
@@ -185,6 +194,8 @@ typedef struct sweep_plan {
     ssao_gl_backend gl;  /* "gl": "osmesa" (default) or "egl" */
     int gpu;             /* "gpu": the EGL device, -1 = "surfaceless" */
     uint32_t seed;       /* SSAO kernel and noise: seeds[0] */
+    int race;            /* 0: every setting rendered with each seed (an explicit ssao.seed);
+                          * 1: the seeds raced (sweep_race), seeds the race's cap */
     uint32_t seeds[SWEEP_MAX_SEEDS]; /* every setting is rendered with each: a setting's spread */
     int seed_count;      /*   over seeds is how much one random kernel decides */
     int converged_kernel;
@@ -333,6 +344,41 @@ int sweep_seed_rows(const sweep_plan *p, const int *point_of, struct cJSON *cons
  * (rows without one pass): 0, or -1 with err naming file and rows[i]. */
 int sweep_seed_rows_check(const sweep_plan *p, const int *point_of, const struct cJSON *const *rows,
                           int n, const char *file, ao_error *err);
+
+/* Racing (reports/README.md, "Racing"): given the rows a raced sweep has
+ * (rows[i] the row of point point_of[i]), which points it renders, and
+ * where each setting stands. Per view, every setting the seed decides has
+ * its rendered seeds (a prefix of plan->seeds), their mean error (and a
+ * path view's flicker) and its uncertainty: the spread over them, never
+ * below the method's typical spread, over sqrt(seeds), with the
+ * reference's noise. A setting is off the front when one of no more
+ * texture fetches (the cost no machine changes, so that the race is the
+ * same on every machine) is better by more than SWEEP_RACE_SIGMAS combined
+ * uncertainties; on it when it is better so than every setting of no more
+ * fetches; either way decided, and it stops. Undecided, it gets its next
+ * seed, up to the cap. The design default gets every seed; a setting of
+ * unknown cost (a command), SWEEP_DEFAULT_SEEDS; a point the seed does not
+ * decide, its one. Not raced (p->race 0): every point. out[] per plan
+ * point; -1 when out of memory. The runner renders what is needed and
+ * asks again until nothing more is; a results folder is complete when
+ * every needed point has its row. */
+typedef enum sweep_race_status {
+    SWEEP_RACE_RUNNING, SWEEP_RACE_OFF_FRONT, SWEEP_RACE_ON_FRONT, SWEEP_RACE_AT_CAP,
+    SWEEP_RACE_EVERY_SEED, SWEEP_RACE_NOT_RACED, SWEEP_RACE_STATUS_COUNT
+} sweep_race_status;
+extern const char *const SWEEP_RACE_STATUS[SWEEP_RACE_STATUS_COUNT];
+typedef struct sweep_race_out {
+    int needed;               /* the race renders this point */
+    sweep_race_status status; /* its setting's standing */
+    int by;                   /* off the front: the point of the setting that is better */
+    int seeds;                /* its setting's seeds rendered */
+} sweep_race_out;
+struct cJSON;
+int sweep_race(const sweep_plan *p, const int *point_of, const struct cJSON *const *rows, int nrows,
+               sweep_race_out *out);
+/* A setting's standing in words ("off the front after 1 seed: ID, of no
+ * more fetches, is better by more than 3 combined standard errors"). */
+void sweep_race_why(const sweep_plan *p, const sweep_race_out *o, char *buf, size_t size);
 
 /* Same settings: method, kernel (or directions and steps), radius scale,
  * noise, blur, range check, bias (or angle bias, falloff) and whether

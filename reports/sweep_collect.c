@@ -134,6 +134,26 @@ static void split_row(const char *dir, const sweep_plan *p, const sweep_point *q
     image_destroy(img);
 }
 
+/* A raced plan's missing points: those its race needs (sweep_race) and
+ * has no row of; *left_out the planned points it does not need. */
+static int race_missing(const sweep_plan *p, const int *point_of, const cJSON *const *rows, int n,
+                        int *missing, int *left_out)
+{
+    sweep_race_out *race = malloc(((size_t)p->point_count + 1) * sizeof *race);
+    char *have = calloc((size_t)p->point_count + 1, 1);
+    int rc = race && have && sweep_race(p, point_of, rows, n, race) == 0 ? 0 : -1;
+    for (int i = 0; rc == 0 && i < n; i++)
+        have[point_of[i]] = 1;
+    *missing = *left_out = 0;
+    for (int i = 0; rc == 0 && i < p->point_count; i++)
+        if (!have[i]) {
+            *missing += race[i].needed;
+            *left_out += !race[i].needed;
+        }
+    free(race), free(have);
+    return rc;
+}
+
 int sweep_collect(const char *dir, ao_error *err)
 {
     sweep_plan *p = sweep_load_plan(dir, err);
@@ -195,6 +215,11 @@ int sweep_collect(const char *dir, ao_error *err)
     }
     free(twins);
     int rc = sweep_seed_rows(p, point_of, row_of, nrows);
+    /* A raced sweep misses only the points its race still needs; the
+     * others it left out by design, and says how many. */
+    int left_out = 0;
+    if (rc == 0 && p->race)
+        rc = race_missing(p, point_of, (const cJSON *const *)row_of, nrows, &missing, &left_out);
     free(point_of), free(row_of);
     if (rc != 0) {
         sweep_plan_destroy(p);
@@ -206,6 +231,13 @@ int sweep_collect(const char *dir, ao_error *err)
     cJSON_AddStringToObject(root, RESULTS_VERSION, SSAOVAL_VERSION);
     cJSON_AddNumberToObject(root, RESULTS_POINTS_PLANNED, p->point_count);
     cJSON_AddNumberToObject(root, RESULTS_POINTS_MISSING, missing);
+    if (p->race) {
+        cJSON *r = cJSON_AddObjectToObject(root, RESULTS_RACE);
+        cJSON_AddNumberToObject(r, "cap", p->seed_count);
+        cJSON_AddNumberToObject(r, "sigmas", SWEEP_RACE_SIGMAS);
+        cJSON_AddNumberToObject(r, "rendered", nrows);
+        cJSON_AddNumberToObject(r, "left_out", left_out);
+    }
     if (ref_refused) { /* views whose reference copy is not this plan's: no split */
         cJSON_AddNumberToObject(root, RESULTS_REFERENCES_REFUSED, ref_refused);
         cJSON_AddStringToObject(root, RESULTS_FIRST_REFERENCE_REFUSED, ref_first);
@@ -515,6 +547,17 @@ int sweep_check_results(const sweep_plan *p, const cJSON *results, const char *f
     /* Each setting's numbers over its seeds are its rows'. */
     if (rc == 0)
         rc = sweep_seed_rows_check(p, point_of, row_of, ri, file, err);
+    /* A raced plan's points its race left out are no missing points: the
+     * race, run again on these rows, would not render them either. */
+    sweep_race_out *race = rc == 0 && p->race ? malloc(((size_t)p->point_count + 1) * sizeof *race) : NULL;
+    if (race && sweep_race(p, point_of, row_of, ri, race) != 0) {
+        free(race);
+        race = NULL;
+    }
+    if (rc == 0 && p->race && !race) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        rc = -1;
+    }
     free(point_of);
     free(row_of);
     if (rc == 0) {
@@ -522,7 +565,8 @@ int sweep_check_results(const sweep_plan *p, const cJSON *results, const char *f
         if (first_size)
             first_missing[0] = '\0';
         for (size_t i = 0; i < np; i++)
-            if (!seen[i] && (*missing)++ < 3 && first_size) {
+            if (!seen[i] && (!race || race[(sorted[i] - keys) / klen].needed) && (*missing)++ < 3 &&
+                first_size) {
                 size_t at = strlen(first_missing);
                 snprintf(first_missing + at, first_size - at, "%s%.*s/%s", at ? ", " : "",
                          (int)strcspn(sorted[i], "\n"), sorted[i],
@@ -531,6 +575,7 @@ int sweep_check_results(const sweep_plan *p, const cJSON *results, const char *f
         /* The rows are the truth: a stale points_missing (rows deleted
          * by hand) does not hide a missing point. */
     }
+    free(race);
     free(keys), free(sorted), free(seen);
     return rc;
 }

@@ -178,13 +178,16 @@ static void method_radii(int m, const cJSON *block, const char *name, const char
 }
 
 /* "ssao.seed": one seed, or a list: every setting is rendered with each;
- * absent, SWEEP_DEFAULT_SEEDS of them from SSAO_DEFAULT_SEED on. */
+ * absent, the seeds are raced: SWEEP_RACE_CAP of them from
+ * SSAO_DEFAULT_SEED on are planned, and each setting gets as many as its
+ * verdict needs (sweep_race). */
 static void read_seeds(sweep_plan *p, const cJSON *v, const char *path, ao_error *err)
 {
     double x;
     p->seeds[0] = SSAO_DEFAULT_SEED, p->seed_count = 1;
+    p->race = !v;
     if (!v)
-        for (p->seed_count = 0; p->seed_count < SWEEP_DEFAULT_SEEDS; p->seed_count++)
+        for (p->seed_count = 0; p->seed_count < SWEEP_RACE_CAP; p->seed_count++)
             p->seeds[p->seed_count] = SSAO_DEFAULT_SEED + (uint32_t)p->seed_count;
     if (v && cJSON_IsArray(v)) {
         int n = cJSON_GetArraySize(v), i = 0;

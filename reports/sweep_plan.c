@@ -36,7 +36,7 @@
     X(ref_path_stderr) X(ref_path_max_spp)
 #define SCENE_NUMBERS(X) X(width) X(height) X(ao_radius) X(frames)
 #define SCENE_STRINGS(X) \
-    X(name) X(path) X(view) X(camera) X(pose) X(measures) X(metrics) X(params) X(description) \
+    X(name) X(path) X(view) X(camera) X(pose) X(measures) X(metrics) X(params) X(methods) X(description) \
     X(scene_hash) X(camera_world) X(path_json)
 #define POINT_NUMBERS(X) X(scene) SWEEP_POINT_NUMBERS(X)
 #define PUT_NUMBER(f) cJSON_AddNumberToObject(j, #f, (double)q->f);
@@ -84,6 +84,8 @@ int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err)
         PUT_STRING(version)
         PUT_STRING(build)
         PLAN_NUMBERS(PUT_NUMBER)
+        if (q->race) /* only when raced: a plan of listed seeds is as it was */
+            cJSON_AddNumberToObject(j, "race", q->race);
         cJSON *seeds = cJSON_AddArrayToObject(j, "seeds");
         for (int k = 0; k < q->seed_count; k++)
             cJSON_AddItemToArray(seeds, cJSON_CreateNumber(q->seeds[k]));
@@ -312,6 +314,8 @@ sweep_plan *sweep_load_plan(const char *dir, ao_error *err)
                 return NULL;
             }
         }
+        const cJSON *race = cJSON_GetObjectItemCaseSensitive(j, "race");
+        q->race = cJSON_IsNumber(race) && race->valuedouble == 1;
         const cJSON *seeds = cJSON_GetObjectItemCaseSensitive(j, "seeds");
         for (const cJSON *k = cJSON_IsArray(seeds) ? seeds->child : NULL; k && q->seed_count < 16;
              k = k->next)
@@ -414,6 +418,8 @@ int sweep_plan_joinable(const sweep_plan *a, const sweep_plan *b, sweep_join how
     if (a->seed_count != b->seed_count || memcmp(a->seeds, b->seeds, (size_t)a->seed_count * sizeof *a->seeds))
         DIFF("ssao.seed: %d seeds from %u here, %d from %u there", a->seed_count, a->seeds[0],
              b->seed_count, b->seeds[0]);
+    if (a->race != b->race)
+        DIFF("ssao.seed: %s here, %s there", a->race ? "raced" : "listed", b->race ? "raced" : "listed");
     if (a->converged_kernel != b->converged_kernel)
         DIFF("converged.kernel: %d here, %d there", a->converged_kernel, b->converged_kernel);
     if (how == SWEEP_JOIN_BASELINE)

@@ -644,11 +644,16 @@ int sweep_expand_scene(sweep_plan *p, point_set *cap, int si, axis axes[][AX_ALL
                         const sweep_scene *sd)
 {
     int first = p->point_count;
+    /* The scene's own "methods", when it names them: the others are not
+     * swept here. */
+    const char *only = p->scenes[si].methods;
     for (int k = 0; k < p->method_count; k++)
-        if (!expand_method(p, cap, si, (int)p->methods[k], axes[p->methods[k]], sd))
+        if ((!only[0] || strlist_has(only, ssao_method_name(p->methods[k]))) &&
+            !expand_method(p, cap, si, (int)p->methods[k], axes[p->methods[k]], sd))
             return 0;
     for (int k = 0; k < p->renderer_count; k++)
-        if (!expand_method(p, cap, si, SSAO_METHOD_COUNT + k, axes[SSAO_METHOD_COUNT + k], sd))
+        if ((!only[0] || strlist_has(only, p->renderers[k].name)) &&
+            !expand_method(p, cap, si, SSAO_METHOD_COUNT + k, axes[SSAO_METHOD_COUNT + k], sd))
             return 0;
     int last = p->point_count;
     /* Further seeds only where a seed draws another image: elsewhere they

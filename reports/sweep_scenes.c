@@ -373,7 +373,7 @@ void sweep_read_scene(sweep_plan *p, const cJSON *s, int i, const char *file, co
 {
     static const char *const scene_keys[] = {"file", "name", "camera", "views", "size", "radius",
                                              "radius_fraction", "params", "metrics", "measures",
-                                             "description", NULL};
+                                             "description", "methods", NULL};
     /* What a scene may declare worth sweeping: the radius, noise and blur,
      * and every method's settings (the method table's keys). */
     static const char *PARAMS[6 + SSAO_SETTING_KEYS_MAX + 1] = {"radius", "noise", "blur",
@@ -437,6 +437,19 @@ void sweep_read_scene(sweep_plan *p, const cJSON *s, int i, const char *file, co
         snprintf(w, sizeof w, "%s.params", where);
         read_names(v, PARAMS, file, w, sc.params, sizeof sc.params, e);
         sc.declared |= DECL_PARAMS;
+    }
+    if ((v = cJSON_GetObjectItemCaseSensitive(s, "methods"))) {
+        /* Of the sweep's methods, those meaningful here (a path view or a
+         * lone object sweeps only what means something there). */
+        const char *names[SSAO_METHOD_COUNT + SWEEP_MAX_RENDERERS + 1];
+        int nn = 0;
+        for (int k = 0; k < p->method_count; k++)
+            names[nn++] = ssao_method_name(p->methods[k]);
+        for (int k = 0; k < p->renderer_count; k++)
+            names[nn++] = p->renderers[k].name;
+        names[nn] = NULL;
+        snprintf(w, sizeof w, "%s.methods", where);
+        read_names(v, names, file, w, sc.methods, sizeof sc.methods, e);
     }
     if ((v = cJSON_GetObjectItemCaseSensitive(s, "metrics"))) {
         snprintf(w, sizeof w, "%s.metrics", where);

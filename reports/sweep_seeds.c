@@ -50,7 +50,8 @@ static void one_metric(const char *key, cJSON *const *rows, int n, sweep_seed_sp
 
 /* The "seeds" of one setting: q its first seed's point, rows[0..n) its
  * rows (the first seed's first). */
-static cJSON *setting_json(const sweep_plan *p, const sweep_point *q, cJSON *const *rows, int n)
+static cJSON *setting_json(const sweep_plan *p, const sweep_point *q, cJSON *const *rows, int n,
+                           const sweep_race_out *race)
 {
     double typical;
     const char *why;
@@ -64,6 +65,15 @@ static cJSON *setting_json(const sweep_plan *p, const sweep_point *q, cJSON *con
                                             "not measured (ssao.seed lists seeds to measure it)"
                                           : why);
     cJSON_AddNumberToObject(o, "typical", typical);
+    if (race) { /* a raced sweep: how many seeds the race gave it, and why no more */
+        char why[400];
+        sweep_race_why(p, race, why, sizeof why);
+        cJSON *r = cJSON_AddObjectToObject(o, "race");
+        cJSON_AddStringToObject(r, "status", SWEEP_RACE_STATUS[race->status]);
+        cJSON_AddStringToObject(r, "why", why);
+        if (race->by >= 0)
+            cJSON_AddStringToObject(r, "by", p->points[race->by].id);
+    }
     cJSON *mean = cJSON_AddObjectToObject(o, "mean"), *sd = cJSON_AddObjectToObject(o, "sd");
     cJSON *se = cJSON_AddObjectToObject(o, "stderr");
     const cJSON *m0 = cJSON_GetObjectItemCaseSensitive(rows[0], ROW_METRICS);
@@ -76,8 +86,11 @@ static cJSON *setting_json(const sweep_plan *p, const sweep_point *q, cJSON *con
 int sweep_seed_rows(const sweep_plan *p, const int *point_of, cJSON *const *rows, int n)
 {
     cJSON **group = malloc((size_t)(n > 0 ? n : 1) * sizeof *group);
-    if (!group)
+    sweep_race_out *race = p->race ? malloc(((size_t)p->point_count + 1) * sizeof *race) : NULL;
+    if (!group || (p->race && (!race || sweep_race(p, point_of, (const cJSON *const *)rows, n, race) != 0))) {
+        free(group), free(race);
         return -1;
+    }
     /* Rows come a view at a time: a setting's seeds are in its view's run. */
     for (int i = 0, from = 0; i < n; i++) {
         const sweep_point *q = &p->points[point_of[i]];
@@ -92,11 +105,11 @@ int sweep_seed_rows(const sweep_plan *p, const int *point_of, cJSON *const *rows
             if (k != i && !o->first_seed && sweep_same_settings(o, q, 0))
                 group[g++] = rows[k];
         }
-        cJSON *s = setting_json(p, q, group, g);
+        cJSON *s = setting_json(p, q, group, g, race ? &race[point_of[i]] : NULL);
         for (int k = 0; k < g; k++)
             cJSON_AddItemToObject(group[k], ROW_SEEDS, k + 1 < g ? cJSON_Duplicate(s, 1) : s);
     }
-    free(group);
+    free(group), free(race);
     return 0;
 }
 

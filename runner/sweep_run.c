@@ -264,6 +264,42 @@ static int resume_joinable(const sweep_plan *p, const char *dir, ao_error *err)
 static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
                       sweep_run_stats *stats_out, ao_error *err);
 
+/* What a raced plan's race needs of the points not done (needed[i]),
+ * given the rows of those done; *more their count. */
+static int race_needed(const sweep_plan *p, const char *dir, const char *done, char *needed, int *more,
+                       ao_error *err)
+{
+    int np = p->point_count, n = 0, rc = 0;
+    cJSON **rows = calloc((size_t)np + 1, sizeof *rows);
+    int *point_of = malloc(((size_t)np + 1) * sizeof *point_of);
+    sweep_race_out *race = malloc(((size_t)np + 1) * sizeof *race);
+    if (!rows || !point_of || !race)
+        rc = -1;
+    for (int i = 0; rc == 0 && i < np; i++) {
+        if (!done[i])
+            continue;
+        char path[1400];
+        sweep_point_path(dir, p, &p->points[i], ".json", path, sizeof path);
+        if (!(rows[n] = jsonout_read(path, FS_MAX_JSON, err)))
+            rc = -2;
+        else
+            point_of[n++] = i;
+    }
+    if (rc == 0 && sweep_race(p, point_of, (const cJSON *const *)rows, n, race) != 0)
+        rc = -1;
+    *more = 0;
+    for (int i = 0; rc == 0 && i < np; i++) {
+        needed[i] = (char)(race[i].needed && !done[i]);
+        *more += needed[i];
+    }
+    if (rc == -1)
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+    for (int i = 0; rows && i < n; i++)
+        cJSON_Delete(rows[i]);
+    free(rows), free(point_of), free(race);
+    return rc ? -1 : 0;
+}
+
 int sweep_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
               sweep_run_stats *stats_out, ao_error *err)
 {
@@ -339,6 +375,12 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
         ao_error_set(err, AO_ERR_INPUT, "--shard: %d/%d is not in 1..%d", shard, shards, shards);
         return -1;
     }
+    if (shards > 1 && p->race) {
+        ao_error_set(err, AO_ERR_INPUT, "--shard: this sweep's seeds are raced (its ssao.seed is "
+                     "absent), and a race decides from every setting's rows: list the seeds to shard "
+                     "it (\"seed\": [1, 2, 3, 4] is the exhaustive default)");
+        return -1;
+    }
     if (check_jobs_memory(p, d->jobs, err) != 0)
         return -1;
     char cache[1200], path[1400];
@@ -390,12 +432,24 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
         free(todo), free(done);
         return -1;
     }
-    progress *prog = d->progress ? progress_begin("sweep", (uint64_t)(total ? total : 1)) : NULL;
-    int rc = 0;
+    /* A raced plan renders in rounds: what its race needs of the points
+     * done so far, until it needs nothing more (sweep_race). */
+    char *needed = p->race ? calloc((size_t)p->point_count + 1, 1) : NULL;
+    int rc = p->race && !needed ? -1 : 0, round = 0;
+    if (rc)
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+    if (rc == 0 && p->race && (rc = race_needed(p, dir, done, needed, &total, err)) == 0 && d->note) {
+        char line[200];
+        snprintf(line, sizeof line, "the seeds are raced (ssao.seed absent): round 1, %d points", total);
+        d->note(d->warn_ctx, line);
+    }
+    progress *prog = rc == 0 && d->progress ? progress_begin("sweep", (uint64_t)(total ? total : 1)) : NULL;
+next_round:
     for (int si = 0; si < p->scene_count && rc == 0; si++) {
         int n = 0;
         for (int i = 0; i < p->point_count; i++)
-            if (p->points[i].scene == si && in_shard(i, shards, shard) && !done[i])
+            if (p->points[i].scene == si && in_shard(i, shards, shard) && !done[i] &&
+                (!needed || needed[i]))
                 todo[n++] = i;
         /* The view's reference beside its points (the error split and
          * compare read it): opened again for it alone when it is missing. */
@@ -426,9 +480,27 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
         stats->points_run += n;
         if (rc == 0)
             rc = run_points(p, todo, n, &c, dir, d->jobs, prog, err);
+        for (int i = 0; rc == 0 && i < n; i++)
+            done[todo[i]] = 1;
         sweep_scene_close(&c);
     }
+    if (rc == 0 && needed) {
+        int more = 0;
+        rc = race_needed(p, dir, done, needed, &more, err);
+        if (rc == 0 && more > 0) {
+            progress_end(prog);
+            round++;
+            if (d->note) {
+                char line[200];
+                snprintf(line, sizeof line, "the race's round %d: %d more points", round + 1, more);
+                d->note(d->warn_ctx, line);
+            }
+            prog = d->progress ? progress_begin("sweep", (uint64_t)more) : NULL;
+            goto next_round;
+        }
+    }
     progress_end(prog);
+    free(needed);
     free(todo);
     free(done);
     if (rc != 0)
@@ -482,6 +554,20 @@ int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
     for (int k = 0; k < p->seed_count; k++)
         fprintf(out, "%s%u", k ? "," : " ", p->seeds[k]);
     fprintf(out, "%s\n", p->seed_count == 1 ? " (one: the seed's spread unmeasured)" : "");
+    if (p->race) {
+        /* What the race's first round renders; the rest only as verdicts need. */
+        sweep_race_out *race = malloc(((size_t)p->point_count + 1) * sizeof *race);
+        int first = 0;
+        if (race && sweep_race(p, NULL, NULL, 0, race) == 0)
+            for (int i = 0; i < p->point_count; i++)
+                first += race[i].needed;
+        free(race);
+        fprintf(out, "  the seeds are raced (ssao.seed absent; reports/README.md, \"Racing\"): the "
+                     "first round renders %d of the %d points (every setting's first seed, the design "
+                     "default's %d), the later ones only what a verdict still needs, up to %d seeds a "
+                     "setting; the times below are for all %d\n",
+                first, p->point_count, SWEEP_DEFAULT_SEEDS, SWEEP_RACE_CAP, p->point_count);
+    }
     for (int si = 0; si < p->scene_count; si++) {
         const sweep_scene *sc = &p->scenes[si];
         /* Its points by method: settings, further seeds, converged twins. */

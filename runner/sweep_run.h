@@ -28,6 +28,9 @@ typedef struct sweep_run_desc {
      * The runner itself prints nothing. */
     void (*warn)(void *ctx, const char *line);
     void *warn_ctx;
+    /* Where the run's news goes (a raced sweep's rounds), one line each, to
+     * warn_ctx; NULL: none. */
+    void (*note)(void *ctx, const char *line);
 } sweep_run_desc;
 
 /* What a run did, for the caller to report and the tests to check. */

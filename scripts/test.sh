@@ -5,7 +5,7 @@
 # default 15 each; 0 skips it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh --engines
+bash scripts/setup.sh runtime tests engines
 export MESA_SHADER_CACHE_DISABLE=true SSAOVAL_PROGRESS=0
 # Each test ends "N passed, N failed, N skipped": the skips (a check whose
 # tool is missing, allowed only with SSAOVAL_ALLOW_SKIP=1) are summed here.

@@ -68,7 +68,7 @@ cat > "$tmp/sweep.json" <<JSON
 {"size": [48, 27],
  "scenes": [{"file": "$root/scenes/bundled/corner.gltf"}, {"file": "$root/scenes/bundled/room.gltf"}],
  "ssao": {"kernel": [8, 20], "noise": [4, "off"], "blur": [4, "off"], "grid": ["kernel", "noise", "blur"],
-          "repeat": 1},
+          "repeat": 1, "seed": [1, 2, 3, 4]},
  "reference": {"stderr": 0.05, "max_spp": 64}, "converged": {"kernel": 64}}
 JSON
 # The script as the README prints it (the first sh block after "A Slurm job
