@@ -46,6 +46,7 @@ find_package(draco REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 find_package(Threads REQUIRED)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
+find_package(NLopt REQUIRED) # runner/tune.c: target NLopt::nlopt
 
 # Debian's OpenImageIO target names an opencv4 include folder that does not
 # exist; CMake refuses to generate until it is filtered out.
@@ -141,15 +142,15 @@ target_link_libraries(ssaoval_reports PUBLIC ssaoval_scenes ssaoval_metrics ssao
 add_library(ssaoval_runner STATIC runner/sweep_run.c runner/sweep_scene.c runner/sweep_point.c
   runner/point_renderer.c
   runner/point_renderer_gl.c runner/point_renderer_command.c runner/stability.c runner/external.c
-  runner/external_check.c runner/view_finder.c)
+  runner/external_check.c runner/view_finder.c runner/tune.c)
 target_compile_definitions(ssaoval_runner PRIVATE SWEEP_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes/bundled")
 target_include_directories(ssaoval_runner PUBLIC runner)
-target_link_libraries(ssaoval_runner PUBLIC ssaoval_reports ssaoval_reference ssaoval_ssao)
+target_link_libraries(ssaoval_runner PUBLIC ssaoval_reports ssaoval_reference ssaoval_ssao NLopt::nlopt)
 
 add_executable(ssaoval cli/main.c cli/cli_common.c cli/cmd_scene.c cli/cmd_reference.c
   cli/cmd_render.c cli/cmd_compare.c cli/cmd_sweep.c cli/cmd_report.c cli/cmd_gate.c
   cli/cmd_stability.c cli/cmd_gl_info.c cli/cmd_reproduce.c cli/cli_record.c
-  cli/cmd_views.c cli/cmd_motion.c cli/cli_path.c)
+  cli/cmd_views.c cli/cmd_motion.c cli/cli_path.c cli/cmd_tune.c)
 target_include_directories(ssaoval PRIVATE cli)
 # The bundled scenes, where stability finds them by default (--scenes DIR otherwise).
 target_compile_definitions(ssaoval PRIVATE SSAOVAL_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes/bundled")

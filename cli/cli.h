@@ -128,5 +128,6 @@ int cmd_gl_info(int argc, char **argv);
 int cmd_reproduce(int argc, char **argv);
 int cmd_views(int argc, char **argv);
 int cmd_motion(int argc, char **argv);
+int cmd_tune(int argc, char **argv);
 
 #endif

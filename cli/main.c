@@ -21,6 +21,7 @@ static const command commands[] = {
     {"render", cmd_render, "the SSAO renderer under test (OpenGL on OSMesa, or EGL)"},
     {"compare", cmd_compare, "error, banding and noise of an AO image against a reference"},
     {"motion", cmd_motion, "AO along a camera path: per-frame error, flicker, view consistency"},
+    {"tune", cmd_tune, "a method's continuous settings searched (NLopt), checked on held-out seeds and scenes"},
     {"sweep", cmd_sweep, "every SSAO setting of a sweep file: metrics and timings"},
     {"report", cmd_report, "the static HTML report of a sweep folder"},
     {"gate", cmd_gate, "pass or fail a sweep's results against thresholds and a baseline"},

@@ -28,6 +28,7 @@ runtime=(
   libopenimageio-dev   # image/: PNG I/O
   libopenexr-dev       # image/: EXR I/O (C API)
   libcjson-dev         # settings files (sweep, gate) and JSON outputs
+  libnlopt-dev         # runner/tune.c: derivative-free optimisers (ssaoval tune)
   gnuplot-nox          # reports/: plots
 )
 tests=(

@@ -1,0 +1,620 @@
+/* tune: NLopt proposes, a one-setting sweep evaluates (tune.h). */
+#include "tune.h"
+
+#include <cjson/cJSON.h>
+#include <limits.h>
+#include <math.h>
+#include <nlopt.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "fsutil.h"
+#include "jsonout.h"
+#include "metric.h"
+#include "scene.h"
+#include "ssao_method.h"
+#include "sweep.h"
+#include "sweep_run.h"
+#include "version.h"
+
+#define TUNE_MAX_PARAMS SSAO_METHOD_MAX_PARAMS
+#define TUNE_DEFAULT_EVALS 30
+#define TUNE_MAX_EVALS 500
+#define TUNE_MAX_TRACE TUNE_MAX_EVALS
+
+/* A parameter searched: its index in the method's table and its range,
+ * searched on a log scale where it spans two decades or more of positive
+ * values (a falloff of 0.001 to 1), else linearly; an integer is rounded to
+ * the nearest count before it is rendered (an evaluation of a count
+ * already rendered is the cache's). */
+typedef struct tuned_param {
+    int k;
+    double lo, hi;
+    int log, integer;
+} tuned_param;
+
+typedef struct tune_ctx {
+    const char *out, *base_json; /* the sweep file's keys, scenes absolute (JSON text) */
+    const cJSON *held_scenes;    /* NULL: none */
+    ssao_method m;
+    double v[SSAO_METHOD_MAX_PARAMS]; /* every parameter's value: the fixed ones, the searched ones */
+    tuned_param tp[TUNE_MAX_PARAMS];
+    int ntp;
+    uint32_t seeds[SWEEP_MAX_SEEDS], held[SWEEP_MAX_SEEDS];
+    int nseeds, nheld;
+    char metric[32];
+    metric_direction dir;
+    int evals, evals_cap, renders, jobs, progress;
+    double trace[TUNE_MAX_TRACE];
+    double best, best_v[SSAO_METHOD_MAX_PARAMS];
+    ao_error *err;
+    int failed;
+} tune_ctx;
+
+/* What one evaluation measured over views and seeds. */
+typedef struct measured {
+    double mean;      /* over seeds of the mean over views: the objective's value */
+    double stderr;    /* of that mean, over seeds */
+    double per_seed[SWEEP_MAX_SEEDS];
+    int seeds;
+    double fetches;   /* texture fetches per pixel (the budget) */
+} measured;
+
+static double to_value(const tuned_param *t, double x)
+{
+    double v = t->log ? t->lo * pow(t->hi / t->lo, x) : t->lo + x * (t->hi - t->lo);
+    v = fmin(t->hi, fmax(t->lo, v));
+    return t->integer ? round(v) : v;
+}
+
+static double to_unit(const tuned_param *t, double v)
+{
+    double x = t->log ? log(v / t->lo) / log(t->hi / t->lo) : (v - t->lo) / (t->hi - t->lo);
+    return fmin(1, fmax(0, x));
+}
+
+/* The sweep of one setting: the file's scenes (or the held-out ones), its
+ * seeds, the method with every parameter at one value. */
+static char *setting_sweep(const tune_ctx *c, const double *v, const uint32_t *seeds, int nseeds,
+                           int held)
+{
+    cJSON *root = cJSON_Parse(c->base_json);
+    if (!root)
+        return NULL;
+    if (held) {
+        cJSON_DeleteItemFromObjectCaseSensitive(root, "scenes");
+        cJSON_AddItemToObject(root, "scenes", cJSON_Duplicate(c->held_scenes, 1));
+    }
+    cJSON_DeleteItemFromObjectCaseSensitive(root, "ssao");
+    cJSON *ss = cJSON_AddObjectToObject(root, "ssao");
+    const ssao_method_info *mi = &SSAO_METHODS[c->m];
+    cJSON *meth = cJSON_AddArrayToObject(ss, "method");
+    cJSON_AddItemToArray(meth, cJSON_CreateString(mi->name));
+    cJSON *block = c->m == SSAO_METHOD_SSAO ? ss : cJSON_AddObjectToObject(ss, mi->name);
+    for (int k = 0; k < mi->param_count; k++) {
+        cJSON *a = cJSON_AddArrayToObject(block, mi->param[k].key);
+        if (mi->param[k].type == SSAO_PARAM_RANGE) {
+            static const char *const modes[] = {"smooth", "hard", "off"};
+            int r = (int)v[k];
+            cJSON_AddItemToArray(a, cJSON_CreateString(modes[r >= 0 && r < 3 ? r : 0]));
+        } else {
+            cJSON_AddItemToArray(a, cJSON_CreateNumber(v[k]));
+        }
+    }
+    cJSON *sd = cJSON_AddArrayToObject(ss, "seed");
+    for (int k = 0; k < nseeds; k++)
+        cJSON_AddItemToArray(sd, cJSON_CreateNumber(seeds[k]));
+    cJSON_AddNumberToObject(ss, "repeat", 1);
+    char *text = cJSON_PrintUnformatted(root);
+    cJSON_Delete(root);
+    return text;
+}
+
+/* Evaluates the setting v: its sweep, in OUT/evals/METHOD-HASH (its
+ * content's hash: a rerun finds it done), the design default's and the
+ * converged twins' points left out. */
+static int evaluate(tune_ctx *c, const double *v, const uint32_t *seeds, int nseeds, int held,
+                    measured *out)
+{
+    memset(out, 0, sizeof *out);
+    char *text = setting_sweep(c, v, seeds, nseeds, held);
+    if (!text) {
+        ao_error_set(c->err, AO_ERR_INTERNAL, "out of memory");
+        return -1;
+    }
+    char key[64], dir[1400], path[1500];
+    uint64_t h = scene_hash_bytes(SCENE_HASH_SEED, text, strlen(text));
+    h = scene_hash_bytes(h, SSAOVAL_VERSION, strlen(SSAOVAL_VERSION));
+    snprintf(key, sizeof key, "%s-%016llx", SSAO_METHODS[c->m].name, (unsigned long long)h);
+    snprintf(dir, sizeof dir, "%s/evals/%s", c->out, key);
+    snprintf(path, sizeof path, "%s/sweep.json", dir);
+    int rc = fs_mkdirs_real(c->out, dir, c->err);
+    if (rc == 0 && !fs_exists(path))
+        rc = fs_write_atomic(path, text, strlen(text), c->err);
+    free(text);
+    char res[1500];
+    snprintf(res, sizeof res, "%s/results.json", dir);
+    cJSON *r = rc == 0 && fs_exists(res) ? jsonout_read(res, FS_MAX_JSON, NULL) : NULL;
+    if (r && jsonout_num(r, "points_missing") != 0) {
+        cJSON_Delete(r);
+        r = NULL;
+    }
+    if (rc == 0 && !r) { /* not done before: its sweep */
+        sweep_plan *p = sweep_load(path, c->err);
+        if (!p)
+            return -1;
+        int w = 0;
+        for (int i = 0; i < p->point_count; i++) {
+            const sweep_point *q = &p->points[i];
+            int same = !q->converged && q->renderer == 0 && q->method == c->m;
+            for (int k = 0; same && k < SSAO_METHODS[c->m].param_count; k++)
+                same = fabs(q->params[k] - v[k]) <= 1e-6 * fmax(1e-12, fabs(v[k])); /* a float default */
+            if (same)
+                p->points[w++] = *q;
+        }
+        p->point_count = w;
+        sweep_run_desc rd = {.jobs = c->jobs};
+        char cache[1400];
+        snprintf(cache, sizeof cache, "%s/cache", c->out);
+        rd.cache = cache;
+        sweep_run_stats st = {0};
+        rc = w > 0 ? sweep_run(p, dir, &rd, &st, c->err) : -1;
+        if (w == 0)
+            ao_error_set(c->err, AO_ERR_INTERNAL, "%s: the setting planned no point", path);
+        c->renders += st.points_run;
+        sweep_plan_destroy(p);
+        r = rc == 0 ? jsonout_read(res, FS_MAX_JSON, c->err) : NULL;
+        if (rc == 0 && !r)
+            rc = -1;
+    }
+    if (rc != 0)
+        return -1;
+    /* Per seed, the mean over views; then over seeds. */
+    double sum[SWEEP_MAX_SEEDS] = {0};
+    int views[SWEEP_MAX_SEEDS] = {0};
+    const cJSON *rows = cJSON_GetObjectItemCaseSensitive(r, "rows");
+    for (const cJSON *row = rows ? rows->child : NULL; row; row = row->next) {
+        double seed = jsonout_num(cJSON_GetObjectItemCaseSensitive(row, "settings"), "seed");
+        double x = jsonout_num(cJSON_GetObjectItemCaseSensitive(row, "metrics"), c->metric);
+        for (int k = 0; k < nseeds; k++)
+            if (seed == seeds[k] && isfinite(x))
+                sum[k] += c->dir == METRIC_ZERO ? fabs(x) : x, views[k]++;
+        if (!(out->fetches > 0))
+            out->fetches = jsonout_num(row, "fetches_per_pixel");
+    }
+    cJSON_Delete(r);
+    double s = 0, s2 = 0;
+    for (int k = 0; k < nseeds; k++) {
+        if (views[k] == 0) {
+            ao_error_set(c->err, AO_ERR_INPUT, "%s: no %s measured for seed %u", dir, c->metric, seeds[k]);
+            return -1;
+        }
+        out->per_seed[k] = sum[k] / views[k];
+        s += out->per_seed[k], s2 += out->per_seed[k] * out->per_seed[k];
+    }
+    out->seeds = nseeds;
+    out->mean = s / nseeds;
+    out->stderr = nseeds > 1 ? sqrt(fmax(0, (s2 - s * out->mean) / (nseeds - 1)) / nseeds) : NAN;
+    return 0;
+}
+
+/* NLopt's objective: the training mean, signed so that less is better. */
+static double objective(unsigned n, const double *x, double *grad, void *data)
+{
+    (void)grad;
+    tune_ctx *c = data;
+    if (c->failed)
+        return HUGE_VAL;
+    double v[SSAO_METHOD_MAX_PARAMS];
+    memcpy(v, c->v, sizeof v);
+    for (unsigned i = 0; i < n; i++)
+        v[c->tp[i].k] = to_value(&c->tp[i], x[i]);
+    measured m;
+    if (evaluate(c, v, c->seeds, c->nseeds, 0, &m) != 0) {
+        c->failed = 1;
+        return HUGE_VAL;
+    }
+    double f = c->dir == METRIC_HIGHER ? -m.mean : m.mean;
+    if (c->evals < TUNE_MAX_TRACE)
+        c->trace[c->evals] = m.mean;
+    c->evals++;
+    if (f < c->best) {
+        c->best = f;
+        memcpy(c->best_v, v, sizeof v);
+    }
+    if (c->progress)
+        fprintf(stderr, "ssaoval: tune: %s evaluation %d: %s %.6g\n", SSAO_METHODS[c->m].name,
+                c->evals, c->metric, m.mean);
+    return f;
+}
+
+static int seeds_of(const cJSON *t, const char *key, const uint32_t *def, int ndef, uint32_t *out,
+                    const char *file, ao_error *e)
+{
+    const cJSON *a = cJSON_GetObjectItemCaseSensitive(t, key);
+    if (!a) {
+        memcpy(out, def, (size_t)ndef * sizeof *out);
+        return ndef;
+    }
+    int n = 0;
+    for (const cJSON *s = cJSON_IsArray(a) ? a->child : NULL; s; s = s->next) {
+        double x;
+        char w[64];
+        snprintf(w, sizeof w, "tune.%s[%d]", key, n);
+        if (n == SWEEP_MAX_SEEDS || !jsonout_get_number(s, 0, 4294967295.0, 1, file, w, &x, e))
+            return -1;
+        out[n++] = (uint32_t)x;
+    }
+    if (n == 0)
+        ao_error_add(e, AO_ERR_INPUT, "%s: tune.%s: expected a list of 1 to %d seeds", file, key,
+                     SWEEP_MAX_SEEDS);
+    return n ? n : -1;
+}
+
+/* The parameters tune.params names for method m (each [lo, hi] within the
+ * table's range), or, when it names none, every real parameter of m over
+ * the table's range, at most 10 times its default. */
+static int read_params(tune_ctx *c, const cJSON *t, const char *file, ao_error *e)
+{
+    const ssao_method_info *mi = &SSAO_METHODS[c->m];
+    const cJSON *all = cJSON_GetObjectItemCaseSensitive(t, "params");
+    const cJSON *mine = all ? cJSON_GetObjectItemCaseSensitive(all, mi->name) : NULL;
+    c->ntp = 0;
+    for (int k = 0; k < mi->param_count; k++) {
+        const ssao_param *pa = &mi->param[k];
+        c->v[k] = pa->def;
+        const cJSON *r = mine ? cJSON_GetObjectItemCaseSensitive(mine, pa->key) : NULL;
+        if (mine && !r)
+            continue;
+        if (!mine && pa->type != SSAO_PARAM_REAL)
+            continue;
+        tuned_param tp = {.k = k, .lo = pa->min, .hi = pa->max, .integer = pa->type == SSAO_PARAM_INT};
+        if (pa->type == SSAO_PARAM_RANGE) {
+            ao_error_add(e, AO_ERR_INPUT, "%s: tune.params.%s.%s: a range check is a choice, not a "
+                         "number to tune (sweep it)", file, mi->name, pa->key);
+            return -1;
+        }
+        if (!r && pa->def > 0 && tp.hi > 10 * pa->def)
+            tp.hi = 10 * pa->def;
+        if (r) {
+            char w[96];
+            snprintf(w, sizeof w, "tune.params.%s.%s", mi->name, pa->key);
+            double lo, hi;
+            if (!cJSON_IsArray(r) || cJSON_GetArraySize(r) != 2 ||
+                !jsonout_get_number(cJSON_GetArrayItem(r, 0), pa->min, pa->max, 0, file, w, &lo, e) ||
+                !jsonout_get_number(cJSON_GetArrayItem(r, 1), pa->min, pa->max, 0, file, w, &hi, e) ||
+                !(lo < hi)) {
+                if (!e->code)
+                    ao_error_add(e, AO_ERR_INPUT, "%s: %s: expected [LOW, HIGH], LOW < HIGH, within "
+                                 "%g..%g", file, w, pa->min, pa->max);
+                return -1;
+            }
+            tp.lo = lo, tp.hi = hi;
+        }
+        tp.log = tp.lo > 0 && tp.hi / tp.lo >= 100;
+        c->tp[c->ntp++] = tp;
+    }
+    if (mine)
+        for (const cJSON *x = mine->child; x; x = x->next) {
+            int found = 0;
+            for (int k = 0; k < mi->param_count; k++)
+                found |= strcmp(x->string, mi->param[k].key) == 0;
+            if (!found) {
+                ao_error_add(e, AO_ERR_INPUT, "%s: tune.params.%s.%s: not a setting of %s", file,
+                             mi->name, x->string, mi->name);
+                return -1;
+            }
+        }
+    if (c->ntp == 0) {
+        ao_error_add(e, AO_ERR_INPUT, "%s: tune.params.%s: nothing to tune", file, mi->name);
+        return -1;
+    }
+    return 0;
+}
+
+/* Scene entries' files and path views made absolute (the evaluations'
+ * sweep files live elsewhere). */
+static void absolute_paths(cJSON *scenes, const char *base)
+{
+    for (cJSON *s = cJSON_IsArray(scenes) ? scenes->child : NULL; s; s = s->next) {
+        cJSON *f = cJSON_GetObjectItemCaseSensitive(s, "file");
+        char abs[PATH_MAX], rel[PATH_MAX + 2048];
+        if (cJSON_IsString(f) && f->valuestring[0] != '/') {
+            snprintf(rel, sizeof rel, "%s/%s", base, f->valuestring);
+            if (realpath(rel, abs))
+                cJSON_SetValuestring(f, abs);
+        }
+        cJSON_DeleteItemFromObjectCaseSensitive(s, "params"); /* every setting applies */
+        cJSON_DeleteItemFromObjectCaseSensitive(s, "methods");
+        cJSON *views = cJSON_GetObjectItemCaseSensitive(s, "views");
+        for (cJSON *v = cJSON_IsArray(views) ? views->child : NULL; v; v = v->next) {
+            cJSON *pth = cJSON_GetObjectItemCaseSensitive(v, "path");
+            if (cJSON_IsString(pth) && pth->valuestring[0] != '/') {
+                snprintf(rel, sizeof rel, "%s/%s", base, pth->valuestring);
+                if (realpath(rel, abs))
+                    cJSON_SetValuestring(pth, abs);
+            }
+        }
+    }
+}
+
+static cJSON *measured_json(const measured *m)
+{
+    cJSON *o = cJSON_CreateObject();
+    jsonout_number(o, "mean", m->mean);
+    jsonout_number(o, "stderr", m->stderr);
+    cJSON_AddNumberToObject(o, "seeds", m->seeds);
+    return o;
+}
+
+/* tuned - default over the same seeds: its mean and standard error. */
+static cJSON *paired_json(const measured *t, const measured *d)
+{
+    double s = 0, s2 = 0;
+    int n = t->seeds;
+    for (int k = 0; k < n; k++) {
+        double x = t->per_seed[k] - d->per_seed[k];
+        s += x, s2 += x * x;
+    }
+    cJSON *o = cJSON_CreateObject();
+    jsonout_number(o, "mean", s / n);
+    jsonout_number(o, "stderr", n > 1 ? sqrt(fmax(0, (s2 - s * s / n) / (n - 1)) / n) : NAN);
+    return o;
+}
+
+/* The setting as render flags and as a sweep block to sweep around. */
+static void setting_outputs(const tune_ctx *c, const double *v, cJSON *o)
+{
+    const ssao_method_info *mi = &SSAO_METHODS[c->m];
+    char flags[512];
+    int n = snprintf(flags, sizeof flags, "--method %s", mi->name);
+    cJSON *set = cJSON_AddObjectToObject(o, "settings");
+    cJSON *block = cJSON_CreateObject();
+    for (int k = 0; k < mi->param_count && n < (int)sizeof flags; k++) {
+        char flag[48];
+        ssao_param_flag(mi->param[k].key, flag, (int)sizeof flag);
+        if (mi->param[k].type == SSAO_PARAM_RANGE) {
+            static const char *const modes[] = {"smooth", "hard", "off"};
+            const char *mode = modes[(int)v[k] >= 0 && (int)v[k] < 3 ? (int)v[k] : 0];
+            n += snprintf(flags + n, sizeof flags - (size_t)n, " %s %s", flag, mode);
+            cJSON_AddStringToObject(set, mi->param[k].key, mode);
+            cJSON *a = cJSON_AddArrayToObject(block, mi->param[k].key);
+            cJSON_AddItemToArray(a, cJSON_CreateString(mode));
+            continue;
+        }
+        n += snprintf(flags + n, sizeof flags - (size_t)n, " %s %.9g", flag, v[k]);
+        cJSON_AddNumberToObject(set, mi->param[k].key, v[k]);
+        cJSON *a = cJSON_AddArrayToObject(block, mi->param[k].key);
+        cJSON_AddItemToArray(a, cJSON_CreateNumber(v[k]));
+    }
+    cJSON_AddStringToObject(o, "render_flags", flags);
+    cJSON *sb = cJSON_AddObjectToObject(o, "sweep_block");
+    cJSON *meth = cJSON_AddArrayToObject(sb, "method");
+    cJSON_AddItemToArray(meth, cJSON_CreateString(mi->name));
+    if (c->m == SSAO_METHOD_SSAO) {
+        for (cJSON *x = block->child; x; x = x->next)
+            cJSON_AddItemToObject(sb, x->string, cJSON_Duplicate(x, 1));
+        cJSON_Delete(block);
+    } else {
+        cJSON_AddItemToObject(sb, mi->name, block);
+    }
+}
+
+static int tune_method(tune_ctx *c, cJSON *methods_out)
+{
+    const ssao_method_info *mi = &SSAO_METHODS[c->m];
+    double x[TUNE_MAX_PARAMS], lo[TUNE_MAX_PARAMS], hi[TUNE_MAX_PARAMS];
+    for (int i = 0; i < c->ntp; i++) {
+        x[i] = to_unit(&c->tp[i], mi->param[c->tp[i].k].def);
+        lo[i] = 0, hi[i] = 1;
+    }
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    c->best = HUGE_VAL, c->evals = 0, c->renders = 0, c->failed = 0;
+    memcpy(c->best_v, c->v, sizeof c->v);
+    /* BOBYQA (Powell): a quadratic model of a smooth objective inside the
+     * bounds, from the design default; COBYLA for one parameter, which
+     * BOBYQA does not take. Deterministic: the same seeds, the same steps. */
+    nlopt_algorithm alg = c->ntp >= 2 ? NLOPT_LN_BOBYQA : NLOPT_LN_COBYLA;
+    nlopt_opt o = nlopt_create(alg, (unsigned)c->ntp);
+    nlopt_set_lower_bounds(o, lo);
+    nlopt_set_upper_bounds(o, hi);
+    nlopt_set_min_objective(o, objective, c);
+    nlopt_set_maxeval(o, c->evals_cap);
+    nlopt_set_xtol_abs1(o, 1e-3);
+    double step[TUNE_MAX_PARAMS];
+    for (int i = 0; i < c->ntp; i++)
+        step[i] = 0.25;
+    nlopt_set_initial_step(o, step);
+    double f = 0;
+    nlopt_result nr = nlopt_optimize(o, x, &f);
+    nlopt_destroy(o);
+    if (c->failed)
+        return -1;
+    (void)nr;
+    int evals = c->evals, renders = c->renders;
+    /* The found setting and the design default, on what they were tuned
+     * on and on what they were not. */
+    double def[SSAO_METHOD_MAX_PARAMS];
+    for (int k = 0; k < mi->param_count; k++)
+        def[k] = mi->param[k].def;
+    measured tr_t, tr_d, ho_t, ho_d, hs_t = {0}, hs_d = {0};
+    if (evaluate(c, c->best_v, c->seeds, c->nseeds, 0, &tr_t) != 0 ||
+        evaluate(c, def, c->seeds, c->nseeds, 0, &tr_d) != 0 ||
+        evaluate(c, c->best_v, c->held, c->nheld, 0, &ho_t) != 0 ||
+        evaluate(c, def, c->held, c->nheld, 0, &ho_d) != 0 ||
+        (c->held_scenes && (evaluate(c, c->best_v, c->held, c->nheld, 1, &hs_t) != 0 ||
+                            evaluate(c, def, c->held, c->nheld, 1, &hs_d) != 0)))
+        return -1;
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    cJSON *o_m = cJSON_AddObjectToObject(methods_out, mi->name);
+    cJSON_AddStringToObject(o_m, "optimiser", alg == NLOPT_LN_BOBYQA ? "NLopt LN_BOBYQA" : "NLopt LN_COBYLA");
+    setting_outputs(c, c->best_v, o_m);
+    cJSON *dflt = cJSON_AddObjectToObject(o_m, "default");
+    setting_outputs(c, def, dflt);
+    cJSON *searched = cJSON_AddArrayToObject(o_m, "searched");
+    for (int i = 0; i < c->ntp; i++) {
+        const tuned_param *t = &c->tp[i];
+        double v = c->best_v[t->k];
+        cJSON *s = cJSON_CreateObject();
+        cJSON_AddStringToObject(s, "key", mi->param[t->k].key);
+        cJSON_AddNumberToObject(s, "low", t->lo);
+        cJSON_AddNumberToObject(s, "high", t->hi);
+        cJSON_AddStringToObject(s, "scale", t->log ? "log" : "linear");
+        cJSON_AddBoolToObject(s, "integer", t->integer);
+        /* What a setting at its range's end trades: it buys back what the
+         * estimate misses (a bias of 0, a falloff at its floor) rather than
+         * estimating better; the split of the two says which. */
+        if (v <= t->lo || v >= t->hi)
+            cJSON_AddStringToObject(s, "note", v <= t->lo ? "at the low end of its range"
+                                                          : "at the high end of its range");
+        cJSON_AddItemToArray(searched, s);
+    }
+    cJSON_AddStringToObject(o_m, "objective", c->metric);
+    jsonout_number(o_m, "fetches_per_pixel", tr_t.fetches);
+    jsonout_number(o_m, "default_fetches_per_pixel", tr_d.fetches);
+    cJSON *tr = cJSON_AddObjectToObject(o_m, "training");
+    cJSON_AddItemToObject(tr, "tuned", measured_json(&tr_t));
+    cJSON_AddItemToObject(tr, "default", measured_json(&tr_d));
+    cJSON *ho = cJSON_AddObjectToObject(o_m, "held_out_seeds");
+    cJSON_AddItemToObject(ho, "tuned", measured_json(&ho_t));
+    cJSON_AddItemToObject(ho, "default", measured_json(&ho_d));
+    cJSON_AddItemToObject(ho, "tuned_minus_default", paired_json(&ho_t, &ho_d));
+    if (c->held_scenes) {
+        cJSON *hs = cJSON_AddObjectToObject(o_m, "held_out_scenes");
+        cJSON_AddItemToObject(hs, "tuned", measured_json(&hs_t));
+        cJSON_AddItemToObject(hs, "default", measured_json(&hs_d));
+        cJSON_AddItemToObject(hs, "tuned_minus_default", paired_json(&hs_t, &hs_d));
+    }
+    cJSON_AddNumberToObject(o_m, "evaluations", evals);
+    cJSON_AddNumberToObject(o_m, "renders", c->renders);
+    cJSON_AddNumberToObject(o_m, "search_renders", renders);
+    cJSON_AddNumberToObject(o_m, "seconds", (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec));
+    cJSON *trace = cJSON_AddArrayToObject(o_m, "trace");
+    for (int i = 0; i < evals && i < TUNE_MAX_TRACE; i++)
+        jsonout_add_number(trace, c->trace[i]);
+    return 0;
+}
+
+int tune_run(const char *file, const char *out, const tune_desc *d, ao_error *err)
+{
+    cJSON *root = jsonout_read(file, FS_MAX_CONFIG, err);
+    if (!root)
+        return -1;
+    ao_error e = {0};
+    const cJSON *t = cJSON_GetObjectItemCaseSensitive(root, "tune");
+    static const char *const keys[] = {"methods", "params", "seeds", "held_out_seeds", "held_out_scenes",
+                                       "evaluations", "objective", NULL};
+    tune_ctx *c = calloc(1, sizeof *c);
+    char base[PATH_MAX], absfile[PATH_MAX];
+    int rc = c ? 0 : -1;
+    if (!c)
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+    if (rc == 0 && !cJSON_IsObject(t)) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: tune: expected the tune block (reports/README.md, \"Tuning\")", file);
+        rc = -1;
+    }
+    if (rc == 0 && !jsonout_check_keys(t, keys, file, "tune", &e))
+        rc = -1;
+    if (rc == 0) {
+        static const uint32_t train[] = {1, 2}, held[] = {3, 4};
+        c->nseeds = seeds_of(t, "seeds", train, 2, c->seeds, file, &e);
+        c->nheld = seeds_of(t, "held_out_seeds", held, 2, c->held, file, &e);
+        const cJSON *ev = cJSON_GetObjectItemCaseSensitive(t, "evaluations");
+        double x = TUNE_DEFAULT_EVALS;
+        if (ev)
+            jsonout_get_number(ev, 3, TUNE_MAX_EVALS, 1, file, "tune.evaluations", &x, &e);
+        c->evals_cap = (int)x;
+        const cJSON *ob = cJSON_GetObjectItemCaseSensitive(t, "objective");
+        snprintf(c->metric, sizeof c->metric, "%s", cJSON_IsString(ob) ? ob->valuestring : "rmse");
+        c->dir = metric_direction_of(c->metric);
+        if (ob && (!cJSON_IsString(ob) || c->dir == METRIC_NONE))
+            ao_error_add(&e, AO_ERR_INPUT, "%s: tune.objective: expected a metric with a better "
+                         "direction (rmse, mae, ssim, flicker, ...)", file);
+        const cJSON *hs = cJSON_GetObjectItemCaseSensitive(t, "held_out_scenes");
+        if (hs && (!cJSON_IsArray(hs) || cJSON_GetArraySize(hs) < 1))
+            ao_error_add(&e, AO_ERR_INPUT, "%s: tune.held_out_scenes: expected a list of scene entries",
+                         file);
+        if (e.code || c->nseeds < 0 || c->nheld < 0)
+            rc = -1;
+    }
+    if (rc == 0 && (!realpath(file, absfile) || snprintf(base, sizeof base, "%s", absfile) < 0)) {
+        ao_error_set(err, AO_ERR_INPUT, "%s: cannot resolve", file);
+        rc = -1;
+    }
+    cJSON *sweep_part = NULL, *held_scenes = NULL, *result = NULL;
+    char *base_json = NULL;
+    if (rc == 0) {
+        char *slash = strrchr(base, '/');
+        if (slash)
+            *slash = '\0';
+        sweep_part = cJSON_Duplicate(root, 1);
+        cJSON_DeleteItemFromObjectCaseSensitive(sweep_part, "tune");
+        absolute_paths(cJSON_GetObjectItemCaseSensitive(sweep_part, "scenes"), base);
+        base_json = cJSON_PrintUnformatted(sweep_part);
+        const cJSON *hs = cJSON_GetObjectItemCaseSensitive(t, "held_out_scenes");
+        if (hs) {
+            held_scenes = cJSON_Duplicate(hs, 1);
+            absolute_paths(held_scenes, base);
+        }
+        c->out = out, c->base_json = base_json, c->held_scenes = held_scenes, c->err = err;
+        c->jobs = d && d->jobs > 0 ? d->jobs : 1, c->progress = d && d->progress;
+        rc = base_json && fs_mkdirs(out, err) == 0 ? 0 : -1;
+    }
+    if (rc == 0) {
+        result = cJSON_CreateObject();
+        cJSON_AddStringToObject(result, "version", SSAOVAL_VERSION);
+        cJSON_AddStringToObject(result, "file", absfile);
+        cJSON_AddStringToObject(result, "objective", c->metric);
+        cJSON *seeds = cJSON_AddArrayToObject(result, "seeds"), *held = cJSON_AddArrayToObject(result, "held_out_seeds");
+        for (int k = 0; k < c->nseeds; k++)
+            cJSON_AddItemToArray(seeds, cJSON_CreateNumber(c->seeds[k]));
+        for (int k = 0; k < c->nheld; k++)
+            cJSON_AddItemToArray(held, cJSON_CreateNumber(c->held[k]));
+        cJSON *methods_out = cJSON_AddObjectToObject(result, "methods");
+        const cJSON *ms = cJSON_GetObjectItemCaseSensitive(t, "methods");
+        cJSON *def_methods = NULL;
+        if (!ms) {
+            def_methods = cJSON_CreateArray();
+            cJSON_AddItemToArray(def_methods, cJSON_CreateString("ssao"));
+            ms = def_methods;
+        }
+        int i = 0;
+        for (const cJSON *m = cJSON_IsArray(ms) ? ms->child : NULL; rc == 0 && m; m = m->next, i++) {
+            if (!cJSON_IsString(m) || ssao_method_from_name(m->valuestring, &c->m) != 0) {
+                ao_error_set(err, AO_ERR_INPUT, "%s: tune.methods[%d]: expected a built-in method's name",
+                             file, i);
+                rc = -1;
+                break;
+            }
+            ao_error pe = {0};
+            if (read_params(c, t, file, &pe) != 0) {
+                *err = pe;
+                rc = -1;
+                break;
+            }
+            rc = tune_method(c, methods_out);
+        }
+        if (rc == 0 && !cJSON_IsArray(ms)) {
+            ao_error_set(err, AO_ERR_INPUT, "%s: tune.methods: expected a list of method names", file);
+            rc = -1;
+        }
+        cJSON_Delete(def_methods);
+    }
+    if (rc == 0) {
+        char path[1400];
+        snprintf(path, sizeof path, "%s/tune.json", out);
+        rc = jsonout_write(result, path, err);
+    }
+    if (rc != 0 && e.code && !err->code)
+        *err = e;
+    cJSON_Delete(result);
+    cJSON_Delete(sweep_part);
+    cJSON_Delete(held_scenes);
+    free(base_json);
+    cJSON_Delete(root);
+    free(c);
+    return rc;
+}

@@ -1,0 +1,110 @@
+#!/usr/bin/env bash
+# ssaoval tune (reports/README.md, "Tuning"): NLopt searches a method's
+# continuous settings, each evaluation a cached sweep of one setting.
+# Known answers: GTAO's falloff on the corner and the room agrees with a
+# fine grid's best within its error bars (and halves the default's error,
+# as measured by hand on a game level); SSAO's depth bias on the open plane
+# reaches the region of no false occlusion (as good as the grid's best,
+# better than the design's bias). Then: the same seeds give the same
+# result, a rerun resumes from its cache (no render), the held-out seeds and
+# scenes are measured beside the default, and bad tune blocks are one line.
+set -uo pipefail
+bin=$1 root=$2
+. "$(dirname "$0")/lib.sh"
+export SSAOVAL_PROGRESS=0
+b=$root/scenes/bundled
+cat > "$tmp/gtao.json" <<EOF
+{"size": [96, 54], "scenes": [{"file": "$b/corner.gltf"}, {"file": "$b/room.gltf"}],
+ "reference": {"stderr": 0.03, "max_spp": 128},
+ "tune": {"methods": ["gtao"], "params": {"gtao": {"falloff": [0.001, 1]}}, "evaluations": 12,
+          "held_out_scenes": [{"file": "$b/trees.gltf"}]}}
+EOF
+"$bin" tune "$tmp/gtao.json" -o "$tmp/t" > /dev/null 2> "$tmp/t.err" && ok || bad "tune gtao: $(cat "$tmp/t.err")"
+# The grid: the same views and seeds, falloff from 0.001 to 1.
+cat > "$tmp/grid.json" <<EOF
+{"size": [96, 54], "scenes": [{"file": "$b/corner.gltf"}, {"file": "$b/room.gltf"}],
+ "reference": {"stderr": 0.03, "max_spp": 128},
+ "ssao": {"method": ["gtao"], "gtao": {"falloff": [0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.615, 1]},
+          "seed": [1, 2], "repeat": 1}}
+EOF
+"$bin" sweep "$tmp/grid.json" -o "$tmp/g" --cache "$tmp/t/cache" > /dev/null 2>&1 || bad "the grid"
+python3 - "$tmp/t/tune.json" "$tmp/g/results.json" <<'PY' && ok || bad "GTAO's tuned falloff against the grid's best"
+import json, math, sys
+t = json.load(open(sys.argv[1]))["methods"]["gtao"]
+rows = json.load(open(sys.argv[2]))["rows"]
+by = {}
+for r in rows:
+    if r["converged"] or r["settings"].get("method") != "gtao":
+        continue
+    by.setdefault(r["settings"]["falloff"], []).append(r["metrics"]["rmse"])
+grid = {f: sum(v) / len(v) for f, v in by.items() if len(v) == 4}  # 2 views x 2 seeds
+best_f = min(grid, key=grid.get)
+tr = t["training"]["tuned"]
+# The tuned objective within two standard errors of the grid's best (its
+# own stderr over the seeds), and far below the design default's.
+assert tr["mean"] <= grid[best_f] + 2 * max(tr["stderr"], 1e-4), (tr, best_f, grid[best_f])
+assert tr["mean"] < 0.75 * t["training"]["default"]["mean"], t["training"]
+# Held out: seeds and scenes it was not tuned on, beside the default.
+for k in ("held_out_seeds", "held_out_scenes"):
+    d = t[k]["tuned_minus_default"]
+    assert d["mean"] < 0 and d["mean"] + 2 * d["stderr"] < 0, (k, d)
+assert t["evaluations"] <= 12 and t["render_flags"].startswith("--method gtao") and t["sweep_block"]["gtao"]["falloff"]
+assert t["fetches_per_pixel"] == t["default_fetches_per_pixel"], t
+assert len(t["trace"]) == t["evaluations"] and t["trace"][0] == t["training"]["default"]["mean"]
+PY
+# Same seeds, same result; a rerun renders nothing (its evaluations are cached).
+"$bin" tune "$tmp/gtao.json" -o "$tmp/t2" > /dev/null 2>&1
+"$bin" tune "$tmp/gtao.json" -o "$tmp/t" > /dev/null 2>&1
+python3 - "$tmp/t/tune.json" "$tmp/t2/tune.json" <<'PY' && ok || bad "tune is not deterministic, or a rerun rendered again"
+import json, sys
+a, b = (json.load(open(f))["methods"]["gtao"] for f in sys.argv[1:])
+assert a["settings"] == b["settings"] and a["trace"] == b["trace"], (a["settings"], b["settings"])
+assert a["renders"] == 0, a["renders"]  # the rerun into t found every evaluation done
+PY
+# The rendered flags render the tuned setting.
+flags=$(python3 -c "import json; print(json.load(open('$tmp/t/tune.json'))['methods']['gtao']['render_flags'])")
+"$bin" render "$b/corner.gltf" --size 32x18 $flags -o "$tmp/tuned.exr" > /dev/null 2>&1 && ok || bad "render $flags"
+
+# SSAO's depth bias on the open plane: the truth is 1 everywhere; a bias
+# too small occludes the plane by itself.
+cat > "$tmp/bias.json" <<EOF
+{"size": [96, 54], "scenes": [{"file": "$b/open_plane.gltf"}],
+ "reference": {"stderr": 0.03, "max_spp": 64},
+ "tune": {"methods": ["ssao"], "params": {"ssao": {"bias": [0, 0.2]}}, "evaluations": 12}}
+EOF
+"$bin" tune "$tmp/bias.json" -o "$tmp/b" > /dev/null 2> "$tmp/b.err" && ok || bad "tune ssao bias: $(cat "$tmp/b.err")"
+cat > "$tmp/bgrid.json" <<EOF
+{"size": [96, 54], "scenes": [{"file": "$b/open_plane.gltf"}],
+ "reference": {"stderr": 0.03, "max_spp": 64},
+ "ssao": {"bias": [0, 0.001, 0.005, 0.01, 0.025, 0.05, 0.1, 0.2], "seed": [1, 2], "repeat": 1}}
+EOF
+"$bin" sweep "$tmp/bgrid.json" -o "$tmp/bg" --cache "$tmp/b/cache" > /dev/null 2>&1 || bad "the bias grid"
+python3 - "$tmp/b/tune.json" "$tmp/bg/results.json" <<'PY' && ok || bad "SSAO's tuned bias on the open plane"
+import json, sys
+t = json.load(open(sys.argv[1]))["methods"]["ssao"]
+rows = json.load(open(sys.argv[2]))["rows"]
+by = {}
+for r in rows:
+    if not r["converged"] and r["settings"]["kernel"] == 20 and r["settings"]["noise"] == 4 and r["settings"]["blur"] == 4:
+        by.setdefault(r["settings"]["bias"], []).append(r["metrics"]["rmse"])
+grid = {k: sum(v) / len(v) for k, v in by.items() if len(v) == 2}
+floor = min(grid.values())
+tr = t["training"]["tuned"]
+assert tr["mean"] <= floor + 2 * max(tr["stderr"], 1e-4), (tr, grid)
+# The region of no false occlusion: a bias at least the smallest of the
+# grid's whose error is within 10% of the floor, and better than bias 0.
+enough = min(k for k, v in grid.items() if v <= 1.1 * floor)
+assert t["settings"]["bias"] >= 0.5 * enough and tr["mean"] < grid[0], (t["settings"], grid)
+PY
+# Bad tune blocks: one line, naming the field.
+printf '{"scenes": [{"file": "%s"}]}\n' "$b/corner.gltf" > "$tmp/no.json"
+expect_error "tune: expected the tune block" "" "$bin" tune "$tmp/no.json" -o "$tmp/no"
+printf '{"scenes": [{"file": "%s"}], "tune": {"methods": ["gtao"], "params": {"gtao": {"falof": [0, 1]}}}}\n' "$b/corner.gltf" > "$tmp/bad1.json"
+expect_error "tune.params.gtao.falof: not a setting of gtao" "" "$bin" tune "$tmp/bad1.json" -o "$tmp/bad1"
+printf '{"scenes": [{"file": "%s"}], "tune": {"methods": ["gtao"], "params": {"gtao": {"falloff": [0.5, 0.1]}}}}\n' "$b/corner.gltf" > "$tmp/bad2.json"
+expect_error "tune.params.gtao.falloff: expected [LOW, HIGH]" "" "$bin" tune "$tmp/bad2.json" -o "$tmp/bad2"
+printf '{"scenes": [{"file": "%s"}], "tune": {"methods": ["gtao"], "objective": "valid_pixels"}}\n' "$b/corner.gltf" > "$tmp/bad3.json"
+expect_error "tune.objective" "" "$bin" tune "$tmp/bad3.json" -o "$tmp/bad3"
+printf '{"scenes": [{"file": "%s"}], "tune": {"methods": ["gtao"], "wat": 1}}\n' "$b/corner.gltf" > "$tmp/bad4.json"
+expect_error "tune.wat" "" "$bin" tune "$tmp/bad4.json" -o "$tmp/bad4"
+finish
