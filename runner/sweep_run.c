@@ -435,7 +435,7 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
     /* A raced plan renders in rounds: what its race needs of the points
      * done so far, until it needs nothing more (sweep_race). */
     char *needed = p->race ? calloc((size_t)p->point_count + 1, 1) : NULL;
-    int rc = p->race && !needed ? -1 : 0, round = 0;
+    int rc = p->race && !needed ? -1 : 0, round = 0, refs_cached = -1;
     if (rc)
         ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
     if (rc == 0 && p->race && (rc = race_needed(p, dir, done, needed, &total, err)) == 0 && d->note) {
@@ -489,6 +489,8 @@ next_round:
         rc = race_needed(p, dir, done, needed, &more, err);
         if (rc == 0 && more > 0) {
             progress_end(prog);
+            if (round == 0) /* later rounds open the views again: their references were counted */
+                refs_cached = stats->references_cached;
             round++;
             if (d->note) {
                 char line[200];
@@ -500,6 +502,8 @@ next_round:
         }
     }
     progress_end(prog);
+    if (refs_cached >= 0)
+        stats->references_cached = refs_cached;
     free(needed);
     free(todo);
     free(done);

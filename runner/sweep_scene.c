@@ -111,6 +111,15 @@ image *sweep_cache_read(const char *path, const char *key, const scene *s, int *
     return img;
 }
 
+/* A reference's progress: lines in a log (a CI's, at least every 10 s
+ * once it has run 10 s: a minute's reference says where it is), never a
+ * bar on a terminal, where the sweep's own bar is drawn. */
+static void reference_progress(rtao_desc *rd, const sweep_run_desc *d, const char *label)
+{
+    rd->progress = d->progress && !isatty(2);
+    rd->progress_label = label;
+}
+
 /* A cache entry of a reference: the key (everything it depends on) and
  * its file. */
 static void ref_key(const sweep_scene *sc, const scene *s, const camera *cam, const rtao_desc *rd,
@@ -190,7 +199,9 @@ static int open_path(const sweep_plan *p, int si, const char *cache, scene_ctx *
         if (!rs && !(rs = rtao_scene_create(c->s, 0, err)))
             return -1;
         rtao_stats st;
-        rd.progress = 0;
+        char label[96];
+        snprintf(label, sizeof label, "reference %.40s frame %d", sc->name, k);
+        reference_progress(&rd, d, label);
         if (!(img = rtao_render(rs, &c->cams[k], &rd, &st, err))) {
             rtao_scene_destroy(rs);
             return -1;
@@ -249,8 +260,11 @@ int sweep_scene_open(const sweep_plan *p, int si, const char *cache, scene_ctx *
     if (!rs)
         return -1;
     rtao_stats st;
-    c->rd.progress = 0;
+    char label[96];
+    snprintf(label, sizeof label, "reference %.60s", sc->name);
+    reference_progress(&c->rd, d, label);
     c->ref = rtao_render(rs, &c->cam, &c->rd, &st, err);
+    c->rd.progress = 0, c->rd.progress_label = NULL; /* the label was this frame's */
     int hits = 0, backs = 0;
     double nearest;
     rtao_probe(rs, c->cam.eye, &hits, &backs, &nearest, NULL);

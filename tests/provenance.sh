@@ -97,8 +97,8 @@ expect_error "scenes[0].extras.ssaoval.ao_radius" "$tmp/big.exr" "$bin" render "
 # ---- sweeps: everything checked before anything is written ----------------
 cat > "$tmp/s.json" <<JSON
 {"size": [48, 27], "scenes": [{"file": "$scenes/corner.gltf"}, {"file": "$scenes/room.gltf", "camera": "nope"}],
- "ssao": {"kernel": [8], "noise": [4], "blur": [4], "repeat": 1}, "reference": {"stderr": 0.05, "max_spp": 64},
- "converged": {"kernel": 64}}
+ "ssao": {"kernel": [8], "noise": [4], "blur": [4], "repeat": 1, "seed": [1, 2, 3, 4]},
+ "reference": {"stderr": 0.05, "max_spp": 64}, "converged": {"kernel": 64}}
 JSON
 expect_error "s.json: scenes[1].camera" "$tmp/sw" "$bin" sweep "$tmp/s.json" -o "$tmp/sw"
 sed 's/, "camera": "nope"//' "$tmp/s.json" > "$tmp/ok.json"
@@ -115,7 +115,7 @@ PY
 # --resume refuses a plan that differs in anything that changes results.
 sed 's/\[48, 27\]/[32, 18]/' "$tmp/ok.json" > "$tmp/size.json"
 expect_error "size: 32x18 here, 48x27 there" "" "$bin" sweep "$tmp/size.json" -o "$tmp/sw" --resume
-sed 's/"repeat": 1}/"repeat": 1, "seed": 7}/' "$tmp/ok.json" > "$tmp/seed.json"
+sed 's/"seed": \[1, 2, 3, 4\]/"seed": 7/' "$tmp/ok.json" > "$tmp/seed.json"
 expect_error "ssao.seed" "" "$bin" sweep "$tmp/seed.json" -o "$tmp/sw" --resume
 sed 's/"stderr": 0.05/"stderr": 0.04/' "$tmp/ok.json" > "$tmp/ref.json"
 expect_error "reference: stderr" "" "$bin" sweep "$tmp/ref.json" -o "$tmp/sw" --resume

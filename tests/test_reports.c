@@ -263,8 +263,9 @@ static void test_default_seeds(void)
     sweep_plan *p = plan_of(json);
     if (!p)
         return;
-    CHECK(p->seed_count == SWEEP_DEFAULT_SEEDS && p->seeds[0] == 1 && p->seeds[3] == 4,
-          "seeds 1 to %d (got %d)", SWEEP_DEFAULT_SEEDS, p->seed_count);
+    /* Absent, the seeds are raced: the race's cap of them planned. */
+    CHECK(p->race && p->seed_count == SWEEP_RACE_CAP && p->seeds[0] == 1 && p->seeds[7] == 8,
+          "raced, seeds 1 to %d planned (got %d, race %d)", SWEEP_RACE_CAP, p->seed_count, p->race);
     int ssao = 0, hbao_noise = 0, hbao_flat = 0, why_ok = 1;
     for (int i = 0; i < p->point_count; i++) {
         const sweep_point *q = &p->points[i];
@@ -280,8 +281,8 @@ static void test_default_seeds(void)
             hbao_flat++, why_ok &= !seeded && strstr(why, "same image") != NULL;
     }
     /* ssao: kernel 8 and the design default, each per seed. */
-    CHECK(ssao == 8 && hbao_noise == 4 && hbao_flat == 1 && why_ok,
-          "per seed where the seed decides: ssao %d (want 8), hbao with noise %d (4), without %d (1)",
+    CHECK(ssao == 16 && hbao_noise == 8 && hbao_flat == 1 && why_ok,
+          "per seed where the seed decides: ssao %d (want 16), hbao with noise %d (8), without %d (1)",
           ssao, hbao_noise, hbao_flat);
     sweep_plan_destroy(p);
 }

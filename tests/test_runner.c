@@ -44,7 +44,8 @@ int main(void)
     snprintf(cache, sizeof cache, "%s/cache", a);
     FILE *f = fopen(path, "w");
     fprintf(f, "{\"size\": [32, 18], \"scenes\": [{\"file\": \"%s/corner.gltf\"}],"
-               " \"ssao\": {\"kernel\": [8, 20], \"noise\": [4], \"blur\": [4], \"repeat\": 1},"
+               " \"ssao\": {\"kernel\": [8, 20], \"noise\": [4], \"blur\": [4], \"repeat\": 1,"
+               " \"seed\": [1, 2, 3, 4]},"
                " \"reference\": {\"stderr\": 0.05, \"max_spp\": 64}, \"converged\": {\"kernel\": 64}}",
             SSAOVAL_SCENES_DIR);
     fclose(f);
