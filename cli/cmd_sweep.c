@@ -5,12 +5,14 @@
 #include <string.h>
 
 #include "cli.h"
+#include "gate.h"
+#include "point_renderer.h"
 #include "escape.h"
 #include "sweep_run.h"
 
 static const char help[] =
     "usage: ssaoval sweep SWEEP.json -o DIR [--jobs N] [--shard I/N] [--resume] [--cache DIR]\n"
-    "                     [--max-points N] [--allow-commands] [--dry-run]\n"
+    "                     [--max-points N] [--allow-commands] [--dry-run] [--gate GATES.json]\n"
     "       ssaoval sweep --merge DIR... -o OUT\n"
     "Renders each scene's reference once (cached by content hash in DIR/cache, or --cache),\n"
     "then every point of the sweep: DIR/points/SCENE/ID.exr and .json, and DIR/results.json\n"
@@ -28,7 +30,9 @@ static const char help[] =
     "--dry-run prints the plan (points by view and method, seeds, what the cache holds, a\n"
     "time estimate) and writes, renders and runs nothing. Without a terminal, progress is a\n"
     "line every 10 s and every 5% once the sweep has run 10 s (SSAOVAL_PROGRESS=0: none;\n"
-    "=log: lines from the start).\n";
+    "=log: lines from the start). Without ssao.seed the seeds are raced: each setting gets\n"
+    "as many as its verdict needs, up to 8 (reports/README.md, \"Racing\"); --gate GATES.json\n"
+    "gives every setting those gates select the exhaustive 4, as the design default gets.\n";
 
 /* The runner's warnings, one line each. */
 static void print_warning(void *ctx, const char *line)
@@ -37,6 +41,29 @@ static void print_warning(void *ctx, const char *line)
     fputs("ssaoval: warning: ", stderr);
     esc_terminal(stderr, line);
     fputc('\n', stderr);
+}
+
+/* --gate GATES.json: every setting the gates select gets every seed of a
+ * race (what a gate checks is measured as an exhaustive sweep would). */
+static cJSON *point_settings(const sweep_plan *p, const sweep_point *q)
+{
+    return point_renderer_of(p, q)->settings(p, q);
+}
+
+static int race_gate_points(sweep_plan *p, const char *gate_file, ao_error *err)
+{
+    unsigned char *sel = calloc((size_t)p->point_count + 1, 1);
+    if (!sel) {
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return -1;
+    }
+    int rc = gate_select_points(gate_file, p, point_settings, sel, err);
+    for (int i = 0; rc == 0 && p->race && i < p->point_count; i++)
+        for (int j = 0; sel[i] && j < p->point_count; j++)
+            if (p->points[j].scene == p->points[i].scene && sweep_same_settings(&p->points[j], &p->points[i], 0))
+                p->points[j].race_every = 1; /* the setting, every seed of it */
+    free(sel);
+    return rc;
 }
 
 /* Its news (a race's rounds), as progress lines are: not with SSAOVAL_PROGRESS=0. */
@@ -62,10 +89,11 @@ int cmd_sweep(int argc, char **argv)
                                          {"max-points", required_argument, 0, 'M'},
                                          {"allow-commands", no_argument, 0, 'A'},
                                          {"dry-run", no_argument, 0, 'D'},
+                                         {"gate", required_argument, 0, 'g'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
     sweep_run_desc d = {.progress = 1, .warn = print_warning, .note = print_note};
-    const char *out = NULL;
+    const char *out = NULL, *gate_file = NULL;
     const char *env = getenv("SSAOVAL_ALLOW_COMMANDS");
     int merge = 0, dry_run = 0, max_points = SWEEP_MAX_POINTS, opt, allow_commands = env && strcmp(env, "1") == 0;
     ao_error err = {0};
@@ -94,6 +122,7 @@ int cmd_sweep(int argc, char **argv)
             break;
         case 'A': allow_commands = 1; break;
         case 'D': dry_run = 1; break;
+        case 'g': gate_file = optarg; break;
         case 'h': fputs(help, stdout); return CLI_OK;
         default: return cli_unknown_flag("sweep");
         }
@@ -118,6 +147,10 @@ int cmd_sweep(int argc, char **argv)
     sweep_plan *p = sweep_load_max(argv[optind], max_points, &err);
     if (!p)
         return cli_fail(&err);
+    if (gate_file && race_gate_points(p, gate_file, &err) != 0) {
+        sweep_plan_destroy(p);
+        return cli_fail(&err);
+    }
     if (dry_run) { /* runs no program: no consent needed */
         int rc = sweep_dry_run(p, out, &d, stdout, &err);
         sweep_plan_destroy(p);

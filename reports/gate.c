@@ -231,6 +231,37 @@ int gate_check_file(const char *gate_path, ao_error *err)
     return rc;
 }
 
+int gate_select_points(const char *gate_path, const sweep_plan *p,
+                       cJSON *(*settings)(const sweep_plan *, const sweep_point *),
+                       unsigned char *selected, ao_error *err)
+{
+    cJSON *root = jsonout_read(gate_path, FS_MAX_CONFIG, err);
+    if (!root)
+        return -1;
+    int n = 0;
+    gate *gates = gate_read_file(root, gate_path, &n, err);
+    int rc = gates ? 0 : -1;
+    for (int i = 0; rc == 0 && i < p->point_count; i++) {
+        const sweep_point *q = &p->points[i];
+        /* The row the point will have, as far as a selector reads it. */
+        cJSON *row = cJSON_CreateObject();
+        cJSON_AddStringToObject(row, ROW_SCENE, p->scenes[q->scene].name);
+        cJSON_AddStringToObject(row, ROW_ID, q->id);
+        cJSON_AddBoolToObject(row, ROW_CONVERGED, q->converged);
+        cJSON_AddBoolToObject(row, ROW_IS_DEFAULT, q->is_default);
+        cJSON_AddItemToObject(row, ROW_SETTINGS, settings(p, q));
+        selected[i] = 0;
+        for (int g = 0; g < n && !selected[i]; g++)
+            selected[i] = (unsigned char)gate_matches(&gates[g], row);
+        cJSON_Delete(row);
+    }
+    for (int i = 0; gates && i < n; i++)
+        free(gates[i].limits);
+    free(gates);
+    cJSON_Delete(root);
+    return rc;
+}
+
 /* The baseline must come from a plan whose results can be compared with
  * these: the same scenes (files), views, sizes, seeds and reference. */
 static int has_regression_limits(const gate *gates, int ngates)

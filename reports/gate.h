@@ -15,6 +15,7 @@
 #define GATE_H
 
 #include "ao_error.h"
+#include "sweep.h"
 
 typedef struct gate_desc {
     const char *baseline;        /* NULL: regression limits are an error, unless skip_regression */
@@ -86,6 +87,15 @@ void gate_evaluate(gate_check *c, gate_kind kind, const char *metric, double lim
  * sweep.h's for the split and the cost): what a "regression" of it is. */
 #include "metric.h"
 metric_direction gate_metric_direction(const char *name);
+
+/* Which of a plan's points the gates of gate_path select (selected[i]),
+ * each judged on the row it will have (its scene, id, converged,
+ * is_default and settings(p, q), the renderer's settings object): what
+ * `sweep --gate` gives every seed of a race. 0, or -1 with err set. */
+struct cJSON;
+int gate_select_points(const char *gate_path, const sweep_plan *p,
+                       struct cJSON *(*settings)(const sweep_plan *, const sweep_point *),
+                       unsigned char *selected, ao_error *err);
 
 /* Reads and checks a gate file alone (every problem at once): 0 or -1. */
 int gate_check_file(const char *gate_path, ao_error *err);

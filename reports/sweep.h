@@ -120,6 +120,9 @@ typedef struct sweep_point {
      * 0: off), and the rotation tile drawn anew each frame. */
     double accumulate;
     int noise_per_frame;
+    /* A raced plan: a gate selects this setting (sweep --gate), so it gets
+     * every seed, as the design default does; in plan.json only when set. */
+    int race_every;
 } sweep_point;
 
 /* A point's numbers as plan.json keeps them (its scene index, id and

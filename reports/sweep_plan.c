@@ -112,6 +112,8 @@ int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err)
         POINT_NUMBERS(PUT_NUMBER)
 #define PUT_SET(f) if (q->f) PUT_NUMBER(f)
         SWEEP_POINT_MOTION(PUT_SET)
+        if (q->race_every)
+            cJSON_AddNumberToObject(j, "race_every", 1);
 #undef PUT_SET
         const sweep_renderer *r = sweep_point_renderer(p, q);
         int n = r ? r->param_count : SSAO_METHODS[q->method].param_count;
@@ -343,6 +345,7 @@ sweep_plan *sweep_load_plan(const char *dir, ao_error *err)
         GET_STRING(id)
         POINT_NUMBERS(GET_NUMBER)
         SWEEP_POINT_MOTION(GET_NUMBER)
+        GET_NUMBER(race_every)
         const cJSON *pa = cJSON_GetObjectItemCaseSensitive(j, "params");
         int k = 0;
         for (const cJSON *v = cJSON_IsArray(pa) ? pa->child : NULL; v && k < SWEEP_MAX_PARAMS;

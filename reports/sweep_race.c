@@ -16,7 +16,7 @@ const char *const SWEEP_RACE_STATUS[SWEEP_RACE_STATUS_COUNT] = {
     [SWEEP_RACE_OFF_FRONT] = "off the front",
     [SWEEP_RACE_ON_FRONT] = "decided",
     [SWEEP_RACE_AT_CAP] = "at the cap",
-    [SWEEP_RACE_EVERY_SEED] = "design default",
+    [SWEEP_RACE_EVERY_SEED] = "every seed",
     [SWEEP_RACE_NOT_RACED] = "not raced",
 };
 
@@ -160,7 +160,7 @@ static void race_view(const sweep_plan *p, int si, const cJSON *const *row_of_po
             continue;
         setting *g = &s[n++];
         memset(g, 0, sizeof *g);
-        g->first = i, g->every = q->is_default;
+        g->first = i, g->every = q->is_default || q->race_every;
         /* Its seeds, in the plan's order. */
         for (int k = 0; k < p->seed_count; k++)
             for (int j = 0; j < p->point_count; j++) {
@@ -278,7 +278,7 @@ void sweep_race_why(const sweep_plan *p, const sweep_race_out *o, char *buf, siz
         snprintf(buf, size, "undecided at the cap of %d seeds", o->seeds);
         break;
     case SWEEP_RACE_EVERY_SEED:
-        snprintf(buf, size, "the design default: the exhaustive count (%d seeds)", o->seeds);
+        snprintf(buf, size, "the design default or a gate's: the exhaustive count (%d seeds)", o->seeds);
         break;
     case SWEEP_RACE_NOT_RACED:
         snprintf(buf, size, "not raced (%d seed%s)", o->seeds, o->seeds == 1 ? "" : "s");

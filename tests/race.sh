@@ -37,7 +37,7 @@ for x in firsts:
     s = x["seeds"]
     race = s["race"]
     if x["is_default"]:
-        assert race["status"] == "design default" and s["count"] == 4, (x["id"], s)
+        assert race["status"] == "every seed" and s["count"] == 4, (x["id"], s)
     elif x["converged"]:
         assert race["status"] == "not raced" and s["count"] == 1, (x["id"], s)
     elif race["status"] == "off the front":
@@ -51,6 +51,20 @@ counts = [x["seeds"]["count"] for x in firsts if not x["converged"] and not x["i
 # Settings this far apart are told at a seed or two: fewer renders than
 # four seeds each, and some stopped at one.
 assert sum(counts) < 4 * len(counts) and min(counts) == 1, counts
+PY
+# --gate: the settings a gate selects get every seed (kernel 4, off the
+# front after a seed above), and the folder then passes that gate.
+printf '{"gates": [{"select": {"kernel": 4, "noise": 4, "blur": 4, "radius_scale": 1}, "max": {"rmse": 1}}]}\n' > "$tmp/sel.json"
+"$bin" sweep "$tmp/race.json" -o "$tmp/rg" --cache "$tmp/r/cache" --gate "$tmp/sel.json" > /dev/null 2> "$tmp/rg.err" \
+  && "$bin" gate "$tmp/sel.json" "$tmp/rg" > /dev/null 2>&1 && ok || bad "sweep --gate: $(cat "$tmp/rg.err")"
+python3 - "$tmp/r/results.json" "$tmp/rg/results.json" <<'PY' && ok || bad "the gate's settings did not get every seed"
+import json, sys
+def counts(f):
+    return {(x["scene"], x["id"]): x["seeds"]["count"] for x in json.load(open(f))["rows"] if x["seeds"]["of"] == x["id"]}
+a, b = counts(sys.argv[1]), counts(sys.argv[2])
+sel = [k for k in b if k[1] == "k4-rs1-n4-b4-smooth-d0.025"]
+assert sel and all(b[k] == 4 for k in sel), {k: (a.get(k), b[k]) for k in sel}
+assert any(a[k] < 4 for k in sel), {k: a[k] for k in sel}  # raced alone, it stopped earlier
 PY
 # Deterministic: the race reads errors and fetches, not times.
 "$bin" sweep "$tmp/race.json" -o "$tmp/r2" --cache "$tmp/r/cache" > /dev/null 2>&1
