@@ -558,19 +558,23 @@ int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
     for (int k = 0; k < p->seed_count; k++)
         fprintf(out, "%s%u", k ? "," : " ", p->seeds[k]);
     fprintf(out, "%s\n", p->seed_count == 1 ? " (one: the seed's spread unmeasured)" : "");
-    if (p->race) {
-        /* What the race's first round renders; the rest only as verdicts need. */
-        sweep_race_out *race = malloc(((size_t)p->point_count + 1) * sizeof *race);
-        int first = 0;
-        if (race && sweep_race(p, NULL, NULL, 0, race) == 0)
-            for (int i = 0; i < p->point_count; i++)
-                first += race[i].needed;
+    /* A raced plan: what its first round renders; the rest only as
+     * verdicts need, estimated at SWEEP_DRY_RACE_FACTOR times the first
+     * round's settings. */
+    sweep_race_out *race = p->race ? malloc(((size_t)p->point_count + 1) * sizeof *race) : NULL;
+    if (race && sweep_race(p, NULL, NULL, 0, race) != 0) {
         free(race);
+        race = NULL;
+    }
+    if (race) {
+        int first = 0;
+        for (int i = 0; i < p->point_count; i++)
+            first += race[i].needed;
         fprintf(out, "  the seeds are raced (ssao.seed absent; reports/README.md, \"Racing\"): the "
                      "first round renders %d of the %d points (every setting's first seed, the design "
                      "default's %d), the later ones only what a verdict still needs, up to %d seeds a "
-                     "setting; the times below are for all %d\n",
-                first, p->point_count, SWEEP_DEFAULT_SEEDS, SWEEP_RACE_CAP, p->point_count);
+                     "setting; the estimate below takes %.1f times the first round's settings\n",
+                first, p->point_count, SWEEP_DEFAULT_SEEDS, SWEEP_RACE_CAP, SWEEP_DRY_RACE_FACTOR);
     }
     for (int si = 0; si < p->scene_count; si++) {
         const sweep_scene *sc = &p->scenes[si];
@@ -607,6 +611,7 @@ int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
         if (sweep_scene_open(p, si, cache, &c, &dd, &st, err) != 0) {
             sweep_scene_close(&c);
             free(done_at);
+            free(race);
             return -1;
         }
         double px = (double)sc->width * sc->height;
@@ -627,12 +632,15 @@ int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
                 hit = point_converged_cached(p, q, &c, cp, sizeof cp, key, NULL);
                 cc += hit != NULL, ct += hit == NULL;
             }
-            if (!hit && !pr->runs_program) {
+            if (!hit && !pr->runs_program && (!race || race[i].needed)) {
                 /* A path view's point draws every frame, then its rounds. */
                 int frames = (q->converged ? 1 : p->repeat + 1) + (sc->frames > 1 ? sc->frames - 1 : 0);
-                est_points += SWEEP_DRY_POINT_OVERHEAD_SECONDS +
-                              px * point_samples(p, q) * frames / 1e9 *
-                                  SWEEP_DRY_POINT_SECONDS_PER_GSAMPLE;
+                double raced = race && !q->converged && race[i].status != SWEEP_RACE_NOT_RACED &&
+                                       race[i].status != SWEEP_RACE_EVERY_SEED
+                                   ? SWEEP_DRY_RACE_FACTOR : 1;
+                est_points += raced * (SWEEP_DRY_POINT_OVERHEAD_SECONDS +
+                                       px * point_samples(p, q) * frames / 1e9 *
+                                           SWEEP_DRY_POINT_SECONDS_PER_GSAMPLE);
             }
             image_destroy(hit);
         }
@@ -653,5 +661,6 @@ int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
             commands ? "; the commands' points are not in it (their time is theirs)" : "");
     fprintf(out, "nothing was written or rendered (--dry-run)\n");
     free(done_at);
+    free(race);
     return 0;
 }

@@ -73,12 +73,17 @@ int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
                   ao_error *err);
 
 /* The time estimate of a dry run: seconds per million pixel-samples,
- * measured on the default sweep on a 2-core machine (2026-12-20:
- * references 66 s, the SSAO points 44 s cold): the reference's at its
- * screen-space truths, a point's per AO sample of each timed frame. An
- * order of magnitude, not a promise: the machine and the scenes decide. */
-#define SWEEP_DRY_REF_SECONDS_PER_MPIXEL 120.0
-#define SWEEP_DRY_POINT_SECONDS_PER_GSAMPLE 8.0
-#define SWEEP_DRY_POINT_OVERHEAD_SECONDS 0.05
+ * measured on the raced default sweep on a 2-core machine (2026-12-25:
+ * references 66 s cold, the sweep 125 s cold and 49 s warm): the
+ * reference's at its screen-space truths, a point's per AO sample of each
+ * timed frame. An order of magnitude, not a promise: the machine and the
+ * scenes decide. (The rates of 2026-12-20, 120 and 8.0 with 0.05 s a
+ * point, read 242 s and 78 s for that run.) */
+#define SWEEP_DRY_REF_SECONDS_PER_MPIXEL 55.0
+#define SWEEP_DRY_POINT_SECONDS_PER_GSAMPLE 5.0
+#define SWEEP_DRY_POINT_OVERHEAD_SECONDS 0.03
+/* A raced plan's renders per setting of its first round: the default sweep
+ * (2026-12-25) rendered 607 seeded points for 301 such settings. */
+#define SWEEP_DRY_RACE_FACTOR 2.0
 
 #endif
