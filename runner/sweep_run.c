@@ -161,7 +161,11 @@ static int point_done(const sweep_plan *p, const sweep_point *q, const char *dir
 static int run_points(const sweep_plan *p, const int *todo, int n, const scene_ctx *c,
                       const char *dir, int jobs, progress *prog, ao_error *err)
 {
-    if (jobs <= 1 || n <= 1) {
+    /* With jobs, GL is never made in this process, not even for one point:
+     * llvmpipe's threads do not survive a fork, and a later sweep_run of
+     * this process (a tune's next evaluation) would fork a worker that
+     * waits for ever on a lock they held. */
+    if (jobs <= 1) {
         int rc = run_batches(p, todo, n, 1, 0, c, dir, prog, err);
         if (rc)
             ao_error_prefix(err, "%s: ", p->scenes[p->points[todo[0]].scene].name);

@@ -90,6 +90,15 @@ static char *setting_sweep(const tune_ctx *c, const double *v, const uint32_t *s
     cJSON_DeleteItemFromObjectCaseSensitive(root, "ssao");
     cJSON *ss = cJSON_AddObjectToObject(root, "ssao");
     const ssao_method_info *mi = &SSAO_METHODS[c->m];
+    /* Every scene sweeps the method's settings, whatever its extras call
+     * meaningful (a scene's params would hold the others at the design's). */
+    const cJSON *scenes = cJSON_GetObjectItemCaseSensitive(root, "scenes");
+    for (cJSON *sc = cJSON_IsArray(scenes) ? scenes->child : NULL; sc; sc = sc->next) {
+        cJSON_DeleteItemFromObjectCaseSensitive(sc, "params");
+        cJSON *pa = cJSON_AddArrayToObject(sc, "params");
+        for (int k = 0; k < mi->param_count; k++)
+            cJSON_AddItemToArray(pa, cJSON_CreateString(mi->param[k].key));
+    }
     cJSON *meth = cJSON_AddArrayToObject(ss, "method");
     cJSON_AddItemToArray(meth, cJSON_CreateString(mi->name));
     cJSON *block = c->m == SSAO_METHOD_SSAO ? ss : cJSON_AddObjectToObject(ss, mi->name);
@@ -103,6 +112,11 @@ static char *setting_sweep(const tune_ctx *c, const double *v, const uint32_t *s
             cJSON_AddItemToArray(a, cJSON_CreateNumber(v[k]));
         }
     }
+    /* Every setting crossed (one value each: the one setting), not varied
+     * one at a time from the design's defaults. */
+    cJSON *grid = cJSON_AddArrayToObject(block, "grid");
+    for (int k = 0; k < mi->param_count; k++)
+        cJSON_AddItemToArray(grid, cJSON_CreateString(mi->param[k].key));
     cJSON *sd = cJSON_AddArrayToObject(ss, "seed");
     for (int k = 0; k < nseeds; k++)
         cJSON_AddItemToArray(sd, cJSON_CreateNumber(seeds[k]));
@@ -326,7 +340,6 @@ static void absolute_paths(cJSON *scenes, const char *base)
             if (realpath(rel, abs))
                 cJSON_SetValuestring(f, abs);
         }
-        cJSON_DeleteItemFromObjectCaseSensitive(s, "params"); /* every setting applies */
         cJSON_DeleteItemFromObjectCaseSensitive(s, "methods");
         cJSON *views = cJSON_GetObjectItemCaseSensitive(s, "views");
         for (cJSON *v = cJSON_IsArray(views) ? views->child : NULL; v; v = v->next) {

@@ -61,6 +61,15 @@ a, b = (json.load(open(f))["methods"]["gtao"] for f in sys.argv[1:])
 assert a["settings"] == b["settings"] and a["trace"] == b["trace"], (a["settings"], b["settings"])
 assert a["renders"] == 0, a["renders"]  # the rerun into t found every evaluation done
 PY
+# --jobs 2: the same result (each evaluation's sweep over two workers; a
+# later evaluation's workers once waited for ever on a lock llvmpipe's
+# threads held in the parent, had a one-point batch been drawn there).
+timeout 300 "$bin" tune "$tmp/gtao.json" -o "$tmp/t3" --jobs 2 > /dev/null 2> "$tmp/t3.err"
+python3 - "$tmp/t/tune.json" "$tmp/t3/tune.json" <<'PY' && ok || bad "tune --jobs 2: $(cat "$tmp/t3.err")"
+import json, sys
+a, b = (json.load(open(f))["methods"]["gtao"] for f in sys.argv[1:])
+assert a["settings"] == b["settings"] and a["trace"] == b["trace"], (a["settings"], b["settings"])
+PY
 # The rendered flags render the tuned setting.
 flags=$(python3 -c "import json; print(json.load(open('$tmp/t/tune.json'))['methods']['gtao']['render_flags'])")
 "$bin" render "$b/corner.gltf" --size 32x18 $flags -o "$tmp/tuned.exr" > /dev/null 2>&1 && ok || bad "render $flags"
@@ -96,6 +105,16 @@ assert tr["mean"] <= floor + 2 * max(tr["stderr"], 1e-4), (tr, grid)
 enough = min(k for k, v in grid.items() if v <= 1.1 * floor)
 assert t["settings"]["bias"] >= 0.5 * enough and tr["mean"] < grid[0], (t["settings"], grid)
 PY
+# Two settings at once (Alchemy's sigma and beta): each evaluation is the
+# one setting of both, not each varied alone from the design's.
+cat > "$tmp/al.json" <<EOF
+{"size": [64, 36], "scenes": [{"file": "$b/corner.gltf"}], "reference": {"stderr": 0.05, "max_spp": 64},
+ "tune": {"methods": ["alchemy"], "params": {"alchemy": {"sigma": [0.1, 10], "beta": [0, 0.001]}},
+          "evaluations": 8, "seeds": [1], "held_out_seeds": [2]}}
+EOF
+"$bin" tune "$tmp/al.json" -o "$tmp/al" > /dev/null 2> "$tmp/al.err" \
+  && python3 -c "import json,sys; m=json.load(open('$tmp/al/tune.json'))['methods']['alchemy']; sys.exit(0 if m['optimiser'] == 'NLopt LN_BOBYQA' and m['training']['tuned']['mean'] <= m['training']['default']['mean'] else 1)" \
+  && ok || bad "tune of two settings: $(cat "$tmp/al.err")"
 # Bad tune blocks: one line, naming the field.
 printf '{"scenes": [{"file": "%s"}]}\n' "$b/corner.gltf" > "$tmp/no.json"
 expect_error "tune: expected the tune block" "" "$bin" tune "$tmp/no.json" -o "$tmp/no"
