@@ -340,13 +340,17 @@ sweep_seed_spread sweep_setting_spread(const sweep_plan *p, const sweep_point *q
                                        double *typical, const char **why);
 /* Adds "seeds" to every row (rows[i] the row of point point_of[i], in plan
  * order): its setting's count, and each metric's mean, sd and stderr over
- * the seeds (sweep_seeds.c). -1: out of memory. */
+ * the seeds (sweep_seeds.c); a raced plan's, where each setting stands in
+ * its race (race: sweep_race of these rows, NULL when not raced). -1: out
+ * of memory. */
 struct cJSON;
-int sweep_seed_rows(const sweep_plan *p, const int *point_of, struct cJSON *const *rows, int n);
+struct sweep_race_out;
+int sweep_seed_rows(const sweep_plan *p, const int *point_of, struct cJSON *const *rows, int n,
+                    const struct sweep_race_out *race);
 /* Whether every row's "seeds" is what sweep_seed_rows makes of the rows
  * (rows without one pass): 0, or -1 with err naming file and rows[i]. */
 int sweep_seed_rows_check(const sweep_plan *p, const int *point_of, const struct cJSON *const *rows,
-                          int n, const char *file, ao_error *err);
+                          int n, const struct sweep_race_out *race, const char *file, ao_error *err);
 
 /* Racing (reports/README.md, "Racing"): given the rows a raced sweep has
  * (rows[i] the row of point point_of[i]), which points it renders, and

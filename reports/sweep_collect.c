@@ -134,24 +134,39 @@ static void split_row(const char *dir, const sweep_plan *p, const sweep_point *q
     image_destroy(img);
 }
 
-/* A raced plan's missing points: those its race needs (sweep_race) and
- * has no row of; *left_out the planned points it does not need. */
-static int race_missing(const sweep_plan *p, const int *point_of, const cJSON *const *rows, int n,
+/* The race of a raced plan's rows (sweep_race; NULL when not raced, or
+ * with *failed set when out of memory): run once, read by the rows' seeds
+ * blocks and by the count of missing points. */
+static sweep_race_out *race_of(const sweep_plan *p, const int *point_of, const cJSON *const *rows,
+                               int n, int *failed)
+{
+    sweep_race_out *race = p->race ? malloc(((size_t)p->point_count + 1) * sizeof *race) : NULL;
+    if (race && sweep_race(p, point_of, rows, n, race) != 0) {
+        free(race);
+        race = NULL;
+    }
+    *failed = p->race && !race;
+    return race;
+}
+
+/* A raced plan's missing points: those its race needs and has no row of;
+ * *left_out the planned points it does not need. */
+static int race_missing(const sweep_plan *p, const sweep_race_out *race, const int *point_of, int n,
                         int *missing, int *left_out)
 {
-    sweep_race_out *race = malloc(((size_t)p->point_count + 1) * sizeof *race);
     char *have = calloc((size_t)p->point_count + 1, 1);
-    int rc = race && have && sweep_race(p, point_of, rows, n, race) == 0 ? 0 : -1;
-    for (int i = 0; rc == 0 && i < n; i++)
+    if (!have)
+        return -1;
+    for (int i = 0; i < n; i++)
         have[point_of[i]] = 1;
     *missing = *left_out = 0;
-    for (int i = 0; rc == 0 && i < p->point_count; i++)
+    for (int i = 0; i < p->point_count; i++)
         if (!have[i]) {
             *missing += race[i].needed;
             *left_out += !race[i].needed;
         }
-    free(race), free(have);
-    return rc;
+    free(have);
+    return 0;
 }
 
 int sweep_collect(const char *dir, ao_error *err)
@@ -214,12 +229,15 @@ int sweep_collect(const char *dir, ao_error *err)
         image_destroy(ref);
     }
     free(twins);
-    int rc = sweep_seed_rows(p, point_of, row_of, nrows);
+    int rc = 0;
+    sweep_race_out *race = race_of(p, point_of, (const cJSON *const *)row_of, nrows, &rc);
+    rc = rc ? -1 : sweep_seed_rows(p, point_of, row_of, nrows, race);
     /* A raced sweep misses only the points its race still needs; the
      * others it left out by design, and says how many. */
     int left_out = 0;
-    if (rc == 0 && p->race)
-        rc = race_missing(p, point_of, (const cJSON *const *)row_of, nrows, &missing, &left_out);
+    if (rc == 0 && race)
+        rc = race_missing(p, race, point_of, nrows, &missing, &left_out);
+    free(race);
     free(point_of), free(row_of);
     if (rc != 0) {
         sweep_plan_destroy(p);
@@ -544,20 +562,17 @@ int sweep_check_results(const sweep_plan *p, const cJSON *results, const char *f
             break;
         }
     }
-    /* Each setting's numbers over its seeds are its rows'. */
-    if (rc == 0)
-        rc = sweep_seed_rows_check(p, point_of, row_of, ri, file, err);
-    /* A raced plan's points its race left out are no missing points: the
-     * race, run again on these rows, would not render them either. */
-    sweep_race_out *race = rc == 0 && p->race ? malloc(((size_t)p->point_count + 1) * sizeof *race) : NULL;
-    if (race && sweep_race(p, point_of, row_of, ri, race) != 0) {
-        free(race);
-        race = NULL;
-    }
-    if (rc == 0 && p->race && !race) {
+    /* The race, run again on these rows: what their seeds blocks say of
+     * it, and which planned points it left out (no missing points). */
+    int no_memory = 0;
+    sweep_race_out *race = rc == 0 ? race_of(p, point_of, row_of, ri, &no_memory) : NULL;
+    if (no_memory) {
         ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
         rc = -1;
     }
+    /* Each setting's numbers over its seeds are its rows'. */
+    if (rc == 0)
+        rc = sweep_seed_rows_check(p, point_of, row_of, ri, race, file, err);
     free(point_of);
     free(row_of);
     if (rc == 0) {

@@ -142,13 +142,16 @@ static sweep_race_status judged(const setting *s, int n, int g, int *by)
 }
 
 static void race_view(const sweep_plan *p, int si, const cJSON *const *row_of_point,
-                      sweep_race_out *out, setting *s)
+                      sweep_race_out *out, setting *s, int *view)
 {
-    int n = 0;
-    for (int i = 0; i < p->point_count; i++) {
+    /* The view's points: a setting's seeds are found among them alone. */
+    int nv = 0, n = 0;
+    for (int i = 0; i < p->point_count; i++)
+        if (p->points[i].scene == si)
+            view[nv++] = i;
+    for (int vi = 0; vi < nv; vi++) {
+        int i = view[vi];
         const sweep_point *q = &p->points[i];
-        if (q->scene != si)
-            continue;
         double typical = 0;
         int seeded = !q->converged && sweep_point_seeded(p, q, &typical, NULL);
         if (!seeded) { /* one image whatever the seed: rendered once */
@@ -163,10 +166,10 @@ static void race_view(const sweep_plan *p, int si, const cJSON *const *row_of_po
         g->first = i, g->every = q->is_default || q->race_every;
         /* Its seeds, in the plan's order. */
         for (int k = 0; k < p->seed_count; k++)
-            for (int j = 0; j < p->point_count; j++) {
-                const sweep_point *o = &p->points[j];
-                if (o->scene == si && o->seed == p->seeds[k] && sweep_same_settings(o, q, 0)) {
-                    g->members[g->count++] = j;
+            for (int vj = 0; vj < nv; vj++) {
+                const sweep_point *o = &p->points[view[vj]];
+                if (o->seed == p->seeds[k] && sweep_same_settings(o, q, 0)) {
+                    g->members[g->count++] = view[vj];
                     break;
                 }
             }
@@ -240,8 +243,9 @@ int sweep_race(const sweep_plan *p, const int *point_of, const cJSON *const *row
 {
     const cJSON **row_of_point = calloc((size_t)p->point_count + 1, sizeof *row_of_point);
     setting *s = malloc(((size_t)p->point_count + 1) * sizeof *s);
-    if (!row_of_point || !s) {
-        free(row_of_point), free(s);
+    int *view = malloc(((size_t)p->point_count + 1) * sizeof *view);
+    if (!row_of_point || !s || !view) {
+        free(row_of_point), free(s), free(view);
         return -1;
     }
     for (int i = 0; i < nrows; i++)
@@ -253,9 +257,9 @@ int sweep_race(const sweep_plan *p, const int *point_of, const cJSON *const *row
                                       .seeds = row_of_point[i] != NULL};
     } else {
         for (int si = 0; si < p->scene_count; si++)
-            race_view(p, si, row_of_point, out, s);
+            race_view(p, si, row_of_point, out, s, view);
     }
-    free(row_of_point), free(s);
+    free(row_of_point), free(s), free(view);
     return 0;
 }
 

@@ -83,14 +83,12 @@ static cJSON *setting_json(const sweep_plan *p, const sweep_point *q, cJSON *con
     return o;
 }
 
-int sweep_seed_rows(const sweep_plan *p, const int *point_of, cJSON *const *rows, int n)
+int sweep_seed_rows(const sweep_plan *p, const int *point_of, cJSON *const *rows, int n,
+                    const sweep_race_out *race)
 {
     cJSON **group = malloc((size_t)(n > 0 ? n : 1) * sizeof *group);
-    sweep_race_out *race = p->race ? malloc(((size_t)p->point_count + 1) * sizeof *race) : NULL;
-    if (!group || (p->race && (!race || sweep_race(p, point_of, (const cJSON *const *)rows, n, race) != 0))) {
-        free(group), free(race);
+    if (!group)
         return -1;
-    }
     /* Rows come a view at a time: a setting's seeds are in its view's run. */
     for (int i = 0, from = 0; i < n; i++) {
         const sweep_point *q = &p->points[point_of[i]];
@@ -109,12 +107,12 @@ int sweep_seed_rows(const sweep_plan *p, const int *point_of, cJSON *const *rows
         for (int k = 0; k < g; k++)
             cJSON_AddItemToObject(group[k], ROW_SEEDS, k + 1 < g ? cJSON_Duplicate(s, 1) : s);
     }
-    free(group), free(race);
+    free(group);
     return 0;
 }
 
 int sweep_seed_rows_check(const sweep_plan *p, const int *point_of, const cJSON *const *rows,
-                          int n, const char *file, ao_error *err)
+                          int n, const sweep_race_out *race, const char *file, ao_error *err)
 {
     cJSON **copy = calloc((size_t)(n > 0 ? n : 1), sizeof *copy);
     int rc = copy ? 0 : -1;
@@ -124,7 +122,7 @@ int sweep_seed_rows_check(const sweep_plan *p, const int *point_of, const cJSON 
         else
             cJSON_DeleteItemFromObjectCaseSensitive(copy[i], ROW_SEEDS);
     if (rc == 0)
-        rc = sweep_seed_rows(p, point_of, copy, n);
+        rc = sweep_seed_rows(p, point_of, copy, n, race);
     if (rc != 0)
         ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
     /* A row's "seeds" is what its setting's rows say: an edited spread
