@@ -148,8 +148,7 @@ int report_candidate_images(const char *dir, const sweep_plan *p, const report_s
             rc = image_write_png(img, ao, 1, out, err);
             image_destroy(img);
         }
-        const cJSON *refp = cJSON_GetObjectItemCaseSensitive(r->j, "reference");
-        if (rc == 0 && !have_ref && cJSON_IsString(refp)) {
+        if (rc == 0 && !have_ref) { /* the view's own copy (every row names one: checked) */
             image *ref = sweep_view_reference(dir, p, r->pt->scene, err);
             if (!ref)
                 return -1;

@@ -14,6 +14,7 @@
 #include "jsonout.h"
 #include "meta_keys.h"
 #include "metric_motion.h"
+#include "result_keys.h"
 #include "report_internal.h"
 
 /* A metric of a row's setting over its seeds: the mean, and the mean's
@@ -198,24 +199,33 @@ static void playing(FILE *f, const char *dir, const report_scene *s, const repor
           "0.25), each frame of the path</figcaption></figure>\n", f);
 }
 
-void report_motion_section(FILE *f, const char *dir, const sweep_plan *p, const report_scene *s)
+/* A path view whose flicker the truth could not resolve for any setting
+ * (its rows say not_measured): no number, and no pick, but a sentence. */
+static void not_measured_note(FILE *f, const report_scene *s)
 {
-    (void)p;
-    const report_row *def, *best, *conv;
-    if (s->n > 0 && s->sc->frames && !motion_rows(s, &def, &best, &conv)) {
-        /* Flicker the truth could not resolve is no number, and no pick. */
-        double tn = NAN;
-        for (int i = 0; i < s->n && !isfinite(tn); i++)
-            tn = motion_num(&s->rows[i], "flicker", "truth_noise");
+    for (int i = 0; i < s->n; i++) {
+        const cJSON *fl = cJSON_GetObjectItemCaseSensitive(
+            cJSON_GetObjectItemCaseSensitive(s->rows[i].j, ROW_MOTION), "flicker");
+        if (!jsonout_str(fl, SWEEP_NOT_MEASURED_KEY))
+            continue;
         fprintf(f, "<h3>In motion</h3>\n<p class=\"note\">A camera path of %d frames, whose flicker "
                    "and consistency are <b>not measured</b> for any setting: the reference's noise on a "
                    "frame-to-frame difference (%.4f) is over half of the raw change it must be taken "
                    "off. Lower <code>reference.path_stderr</code> (reports/README.md, \"The sweep "
-                   "file\").</p>\n", s->sc->frames, tn);
+                   "file\").</p>\n", s->sc->frames, jsonout_num(fl, "truth_noise"));
         return;
     }
-    if (s->n == 0 || !motion_rows(s, &def, &best, &conv))
+}
+
+void report_motion_section(FILE *f, const char *dir, const sweep_plan *p, const report_scene *s)
+{
+    (void)p;
+    const report_row *def, *best, *conv;
+    if (s->n == 0 || !motion_rows(s, &def, &best, &conv)) {
+        if (s->n > 0 && s->sc->frames)
+            not_measured_note(f, s);
         return;
+    }
     fprintf(f, "<h3>In motion</h3>\n<p>A camera path of %d frames; each setting drew every frame "
                "(its image above is the last). <b>Flicker</b>: between consecutive frames, the rms of "
                "the setting's change minus the truth's at the same surface points (each pixel taken "

@@ -337,13 +337,14 @@ int report_run_gnuplot(const char *gnuplot, const char *folder, const char *scri
                        const char *log, ao_error *err)
 {
     char priv[1400], plog[1500];
+    const char *logname = strrchr(log, '/') ? strrchr(log, '/') + 1 : log;
     snprintf(priv, sizeof priv, "%s/.gnuplot.XXXXXX", folder);
     if (!mkdtemp(priv)) {
         ao_error_set(err, AO_ERR_INPUT, "%s: cannot make a folder for gnuplot: %s", folder,
                      strerror(errno));
         return -1;
     }
-    snprintf(plog, sizeof plog, "%s/gnuplot.log", priv);
+    snprintf(plog, sizeof plog, "%s/%s", priv, logname); /* renamed to log with the PNGs */
     int lfd = open(plog, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
     fflush(NULL);
     pid_t pid = lfd < 0 ? -1 : fork();
@@ -381,6 +382,5 @@ int report_run_gnuplot(const char *gnuplot, const char *folder, const char *scri
                      last[0] ? last : "no output; is gnuplot installed?", log);
         return -1;
     }
-    (void)log; /* moved in with the PNGs, under its own name */
     return move_out(priv, folder, 1, err);
 }

@@ -214,7 +214,7 @@ int report_split_maps(const char *dir, const sweep_plan *p, const report_scene *
         return 0; /* not this plan's: the rows lack the split, and the section says so */
     img = sweep_point_image(dir, p, r->pt, ".exr", err);
     twin = img ? sweep_point_image(dir, p, c->pt, ".exr", err) : NULL;
-    size_t n = ref ? (size_t)ref->width * ref->height : 0;
+    size_t n = (size_t)ref->width * ref->height;
     float *maps[METRIC_SPLIT_MAPS] = {0}, *zero = n ? calloc(n, sizeof *zero) : NULL;
     int rc = twin && zero ? 0 : -1;
     for (int k = 0; rc == 0 && k < METRIC_SPLIT_MAPS; k++)
