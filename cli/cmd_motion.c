@@ -59,16 +59,21 @@ static int read_index(frames_dir *f, ao_error *err)
         return -1;
     }
     f->frames = (int)n->valuedouble;
+    /* Every frame's size, each side an integer in 1..IMAGE_MAX_SIDE (as
+     * --size takes it), checked before it is cast. */
     const cJSON *sz = cJSON_GetObjectItemCaseSensitive(f->index, "size");
-    const cJSON *w = cJSON_GetArrayItem(sz, 0), *h = cJSON_GetArrayItem(sz, 1);
-    if (!cJSON_IsArray(sz) || cJSON_GetArraySize(sz) != 2 || !cJSON_IsNumber(w) || !cJSON_IsNumber(h) ||
-        image_check_size(p, (int)fmin(w->valuedouble, 1e9), (int)fmin(h->valuedouble, 1e9), err) != 0 ||
-        w->valuedouble != floor(w->valuedouble) || h->valuedouble != floor(h->valuedouble)) {
-        if (!err->code)
+    double w, h;
+    ao_error se = {0};
+    if (!cJSON_IsArray(sz) || cJSON_GetArraySize(sz) != 2 ||
+        !jsonout_get_number(cJSON_GetArrayItem(sz, 0), 1, IMAGE_MAX_SIDE, 1, p, "size[0]", &w, &se) ||
+        !jsonout_get_number(cJSON_GetArrayItem(sz, 1), 1, IMAGE_MAX_SIDE, 1, p, "size[1]", &h, &se)) {
+        if (se.code)
+            *err = se;
+        else
             ao_error_set(err, AO_ERR_INPUT, "%s: size: expected [WIDTH, HEIGHT]", p);
         return -1;
     }
-    f->width = (int)w->valuedouble, f->height = (int)h->valuedouble;
+    f->width = (int)w, f->height = (int)h;
     return 0;
 }
 
@@ -230,8 +235,7 @@ static int changes(const frames_dir *td, const frames_dir *rd, int step, const c
      * this resolution): the share of the pixels the reprojection found. */
     jsonout_number(g, "truth_rejected", t.truth_rejected);
     if (!t.resolved && isfinite(t.truth_noise)) {
-        cJSON_AddStringToObject(g, "not_measured", "the reference's noise on a frame difference is over "
-                                "half the raw change's mean square");
+        cJSON_AddStringToObject(g, METRIC_MOTION_NOT_MEASURED, METRIC_MOTION_NOT_MEASURED_WHY);
         fprintf(stderr, "ssaoval: motion: warning: %s not measured: the reference's noise on a frame "
                 "difference (%.5f) is over half the raw change's mean square (raw %.5f); render the "
                 "reference with more samples (reference --path --spp)\n", name, t.truth_noise,

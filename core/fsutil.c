@@ -447,7 +447,7 @@ int fs_mkdirs_real(const char *root, const char *path, ao_error *err)
             continue;
         char c = buf[i];
         buf[i] = '\0';
-        struct stat st;
+        struct stat st = {0};
         int made = lstat(buf, &st) != 0 && errno == ENOENT && mkdir(buf, 0777) == 0;
         if (lstat(buf, &st) != 0 || !S_ISDIR(st.st_mode)) {
             int missing = !made && errno == ENOENT;

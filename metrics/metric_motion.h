@@ -71,6 +71,11 @@ typedef struct metric_change {
  * flicker as 0. Such a change is not measured (NaN, resolved 0), never 0.
  * Two frames of one truth (no noise in their difference) always resolve. */
 #define METRIC_MOTION_MAX_NOISE_SHARE 0.5
+/* Where such a change is written (motion's JSON, a row's motion block),
+ * the key that says so and why. */
+#define METRIC_MOTION_NOT_MEASURED "not_measured"
+#define METRIC_MOTION_NOT_MEASURED_WHY \
+    "the reference's noise on a frame difference is over half the raw change's mean square"
 
 /* The change from frame a to frame b (same size). -1 with err set on bad
  * input (sizes, missing channels, out of memory); no pixel that counts is

@@ -20,6 +20,7 @@
 #include "ao_error.h"
 #include "image.h"
 #include "metric.h"
+#include "metric_motion.h"
 #include "rtao_desc.h"
 #include "scene.h"
 #include "ssao_desc.h"
@@ -437,10 +438,9 @@ int sweep_point_split(const sweep_plan *p, const sweep_point *q, const image *s_
 /* A path view's flicker or consistency that the truth's noise cannot
  * resolve (metric_motion.h, METRIC_MOTION_MAX_NOISE_SHARE): its value is
  * null, and its block in the row's "motion" says why under this key. */
-#define SWEEP_NOT_MEASURED_KEY "not_measured"
-#define SWEEP_NOT_MEASURED_WHY                                                            \
-    "the reference's noise on a frame difference is over half the raw change's mean "    \
-    "square: not measured at this reference's noise (lower reference.path_stderr)"
+#define SWEEP_NOT_MEASURED_KEY METRIC_MOTION_NOT_MEASURED
+#define SWEEP_NOT_MEASURED_WHY \
+    METRIC_MOTION_NOT_MEASURED_WHY ": not measured at this reference's noise (lower reference.path_stderr)"
 
 /* "DIR/points/SCENE/ID" + suffix. */
 void sweep_point_path(const char *dir, const sweep_plan *p, const sweep_point *pt,

@@ -112,8 +112,7 @@ int sweep_write_plan(const sweep_plan *p, const char *dir, ao_error *err)
         POINT_NUMBERS(PUT_NUMBER)
 #define PUT_SET(f) if (q->f) PUT_NUMBER(f)
         SWEEP_POINT_MOTION(PUT_SET)
-        if (q->race_every)
-            cJSON_AddNumberToObject(j, "race_every", 1);
+        PUT_SET(race_every)
 #undef PUT_SET
         const sweep_renderer *r = sweep_point_renderer(p, q);
         int n = r ? r->param_count : SSAO_METHODS[q->method].param_count;

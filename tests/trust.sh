@@ -176,6 +176,13 @@ cp -r "$tmp/mt" "$tmp/mt2"; cp -r "$tmp/mr2" "$tmp/mr3"
 cp "$tmp/huge.exr" "$tmp/mt2/frame-0003.exr"; cp "$tmp/huge.exr" "$tmp/mr3/frame-0003.exr"
 expect_error "frame-0003.exr: 1024x1024 in its header, where frames.json says 48x27" "$tmp/g.gif" \
   "$bin" motion "$tmp/mt2" "$tmp/mr3" --gif "$tmp/g.gif"
+# A frames.json whose size no image has is refused by name, never cast.
+cp -r "$tmp/mt" "$tmp/mt4"
+python3 - "$tmp/mt4/frames.json" <<'PY'
+import json, sys
+o = json.load(open(sys.argv[1])); o["size"] = [-1e300, 27]; json.dump(o, open(sys.argv[1], "w"))
+PY
+expect_error "frames.json: size[0]" "" "$bin" motion "$tmp/mt4" "$tmp/mr2"
 # A sweep point's frames, and its image, in a results folder.
 "$bin" report "$tmp/noisy" > /dev/null 2>&1 && grep -q "are <b>not measured</b> for any setting" "$tmp/noisy/index.html" \
   && ok || bad "the page does not say the flicker was not measured"
