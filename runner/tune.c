@@ -126,6 +126,51 @@ static char *setting_sweep(const tune_ctx *c, const double *v, const uint32_t *s
     return text;
 }
 
+/* The plan of one setting's sweep file: its points of the setting alone
+ * (the design default's and the converged twins' left out); NULL with
+ * c->err set. */
+static sweep_plan *setting_plan(tune_ctx *c, const char *path, const double *v)
+{
+    sweep_plan *p = sweep_load(path, c->err);
+    if (!p)
+        return NULL;
+    int w = 0;
+    for (int i = 0; i < p->point_count; i++) {
+        const sweep_point *q = &p->points[i];
+        int same = !q->converged && q->renderer == 0 && q->method == c->m;
+        for (int k = 0; same && k < SSAO_METHODS[c->m].param_count; k++)
+            same = fabs(q->params[k] - v[k]) <= 1e-6 * fmax(1e-12, fabs(v[k])); /* a float default */
+        if (same)
+            p->points[w++] = *q;
+    }
+    p->point_count = w;
+    if (w == 0) {
+        ao_error_set(c->err, AO_ERR_INTERNAL, "%s: the setting planned no point", path);
+        sweep_plan_destroy(p);
+        return NULL;
+    }
+    return p;
+}
+
+/* An evaluation done before: its results, when its folder holds this
+ * plan (as --resume joins) and every row is one of its points, checked as
+ * report and gate check them, none missing; else NULL (rendered again). */
+static cJSON *done_results(const sweep_plan *p, const char *dir, const char *res)
+{
+    ao_error e = {0};
+    char what[800];
+    int missing = 1;
+    sweep_plan *old = sweep_load_plan(dir, &e);
+    cJSON *r = old && sweep_plan_joinable(p, old, SWEEP_JOIN_SAME, what, sizeof what) == 0
+                   ? jsonout_read(res, FS_MAX_JSON, &e) : NULL;
+    if (r && (sweep_check_results(old, r, res, &missing, NULL, 0, &e) != 0 || missing != 0)) {
+        cJSON_Delete(r);
+        r = NULL;
+    }
+    sweep_plan_destroy(old);
+    return r;
+}
+
 /* Evaluates the setting v: its sweep, in OUT/evals/METHOD-HASH (its
  * content's hash: a rerun finds it done), the design default's and the
  * converged twins' points left out. */
@@ -144,45 +189,31 @@ static int evaluate(tune_ctx *c, const double *v, const uint32_t *seeds, int nse
     snprintf(key, sizeof key, "%s-%016llx", SSAO_METHODS[c->m].name, (unsigned long long)h);
     snprintf(dir, sizeof dir, "%s/evals/%s", c->out, key);
     snprintf(path, sizeof path, "%s/sweep.json", dir);
+    /* Written every time: the folder's name is the hash of this text, and a
+     * sweep.json left there (edited, planted) is not what it names. */
     int rc = fs_mkdirs_real(c->out, dir, c->err);
-    if (rc == 0 && !fs_exists(path))
+    if (rc == 0)
         rc = fs_write_atomic(path, text, strlen(text), c->err);
     free(text);
+    sweep_plan *p = rc == 0 ? setting_plan(c, path, v) : NULL;
+    if (!p)
+        return -1;
     char res[1500];
     snprintf(res, sizeof res, "%s/results.json", dir);
-    cJSON *r = rc == 0 && fs_exists(res) ? jsonout_read(res, FS_MAX_JSON, NULL) : NULL;
-    if (r && jsonout_num(r, "points_missing") != 0) {
-        cJSON_Delete(r);
-        r = NULL;
-    }
-    if (rc == 0 && !r) { /* not done before: its sweep */
-        sweep_plan *p = sweep_load(path, c->err);
-        if (!p)
-            return -1;
-        int w = 0;
-        for (int i = 0; i < p->point_count; i++) {
-            const sweep_point *q = &p->points[i];
-            int same = !q->converged && q->renderer == 0 && q->method == c->m;
-            for (int k = 0; same && k < SSAO_METHODS[c->m].param_count; k++)
-                same = fabs(q->params[k] - v[k]) <= 1e-6 * fmax(1e-12, fabs(v[k])); /* a float default */
-            if (same)
-                p->points[w++] = *q;
-        }
-        p->point_count = w;
+    cJSON *r = fs_exists(res) ? done_results(p, dir, res) : NULL;
+    if (!r) { /* not done before (or not this setting's): its sweep */
         sweep_run_desc rd = {.jobs = c->jobs};
         char cache[1400];
         snprintf(cache, sizeof cache, "%s/cache", c->out);
         rd.cache = cache;
         sweep_run_stats st = {0};
-        rc = w > 0 ? sweep_run(p, dir, &rd, &st, c->err) : -1;
-        if (w == 0)
-            ao_error_set(c->err, AO_ERR_INTERNAL, "%s: the setting planned no point", path);
+        rc = sweep_run(p, dir, &rd, &st, c->err);
         c->renders += st.points_run;
-        sweep_plan_destroy(p);
         r = rc == 0 ? jsonout_read(res, FS_MAX_JSON, c->err) : NULL;
         if (rc == 0 && !r)
             rc = -1;
     }
+    sweep_plan_destroy(p);
     if (rc != 0)
         return -1;
     /* Per seed, the mean over views; then over seeds. */

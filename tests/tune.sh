@@ -61,6 +61,23 @@ a, b = (json.load(open(f))["methods"]["gtao"] for f in sys.argv[1:])
 assert a["settings"] == b["settings"] and a["trace"] == b["trace"], (a["settings"], b["settings"])
 assert a["renders"] == 0, a["renders"]  # the rerun into t found every evaluation done
 PY
+# An evaluation's results edited in its folder (every rmse 0, the folder a
+# stranger's) are not taken: the check report and gate make refuses them,
+# and the evaluation is rendered again, to the same result.
+python3 - "$tmp/t/evals" <<'PY'
+import glob, json, sys
+for f in glob.glob(sys.argv[1] + "/*/results.json"):
+    o = json.load(open(f))
+    for r in o["rows"]:
+        r["metrics"]["rmse"] = 0.0
+    json.dump(o, open(f, "w"))
+PY
+"$bin" tune "$tmp/gtao.json" -o "$tmp/t" > /dev/null 2>&1
+python3 - "$tmp/t/tune.json" "$tmp/t2/tune.json" <<'PY' && ok || bad "tune took an evaluation's edited results"
+import json, sys
+a, b = (json.load(open(f))["methods"]["gtao"] for f in sys.argv[1:])
+assert a["settings"] == b["settings"] and a["trace"] == b["trace"] and a["renders"] > 0, (a["renders"], a["trace"])
+PY
 # --jobs 2: the same result (each evaluation's sweep over two workers; a
 # later evaluation's workers once waited for ever on a lock llvmpipe's
 # threads held in the parent, had a one-point batch been drawn there).
