@@ -132,7 +132,7 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/generated/sweep_default.h
 add_library(ssaoval_reports STATIC ${CMAKE_BINARY_DIR}/generated/sweep_default.h reports/sweep_race.c reports/sweep_plan.c reports/sweep_points.c
   reports/sweep_scenes.c reports/sweep_own.c reports/sweep_load.c reports/sweep_collect.c reports/sweep_split.c reports/sweep_seeds.c reports/sweep_record.c reports/result_keys.c
   reports/report_model.c reports/report.c reports/report_images.c reports/report_plots.c reports/report_split.c reports/report_motion.c
-  reports/report_svg.c reports/gate.c reports/gate_file.c reports/gate_output.c)
+  reports/report_svg.c reports/gate.c reports/gate_file.c reports/gate_output.c reports/tune_page.c)
 target_include_directories(ssaoval_reports PUBLIC reports)
 target_link_libraries(ssaoval_reports PUBLIC ssaoval_scenes ssaoval_metrics ssaoval_ssao_desc
   ssaoval_rtao_desc)
@@ -142,7 +142,7 @@ target_link_libraries(ssaoval_reports PUBLIC ssaoval_scenes ssaoval_metrics ssao
 add_library(ssaoval_runner STATIC runner/sweep_run.c runner/sweep_scene.c runner/sweep_point.c
   runner/point_renderer.c
   runner/point_renderer_gl.c runner/point_renderer_command.c runner/stability.c runner/external.c
-  runner/external_check.c runner/view_finder.c runner/tune.c)
+  runner/external_check.c runner/view_finder.c runner/tune.c runner/tune_grid.c)
 target_compile_definitions(ssaoval_runner PRIVATE SWEEP_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes/bundled")
 target_include_directories(ssaoval_runner PUBLIC runner)
 target_link_libraries(ssaoval_runner PUBLIC ssaoval_reports ssaoval_reference ssaoval_ssao NLopt::nlopt)

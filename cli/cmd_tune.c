@@ -7,23 +7,27 @@
 #include "tune.h"
 
 static const char help[] =
-    "usage: ssaoval tune TUNE.json -o OUT [--jobs N]\n"
-    "For each method of TUNE.json's \"tune\" block, finds the setting of its continuous\n"
-    "parameters (each within its range; by default every real parameter of the method) with\n"
-    "the least mean objective (rmse unless \"objective\" names another metric) over the file's\n"
-    "views and training seeds, its sample counts held at the design default's (the budget in\n"
-    "fetches per pixel). NLopt's BOBYQA proposes (COBYLA for one parameter), from the design\n"
-    "default, at most \"evaluations\" times; each evaluation is a sweep of one setting, cached\n"
-    "in OUT/evals/ (a rerun resumes). The setting found and the design default are then\n"
-    "measured on held-out seeds and held-out scenes. Writes OUT/tune.json: per method the\n"
-    "setting, as render flags and as a sweep block, its training and held-out objective with\n"
-    "standard errors beside the default's, the evaluations, renders, time and the trace.\n"
-    "reports/README.md, \"Tuning\".\n";
+    "usage: ssaoval tune TUNE.json -o OUT [--jobs N] [--grid SWEEP_OUT]\n"
+    "For each method of TUNE.json's \"tune\" block, finds the setting of its parameters\n"
+    "(each within its range; by default every real parameter of the method) with the least\n"
+    "mean objective (rmse unless \"objective\" names another metric) over the file's views\n"
+    "and training seeds, within a budget (\"budget\": fetches per pixel, \"default\" for the\n"
+    "design default's, or a frame time on a named clock). NLopt proposes: BOBYQA from the\n"
+    "design default (COBYLA for one parameter or with a budget), or with \"optimiser\":\n"
+    "\"global\" DIRECT-L; at most \"evaluations\" times. Each evaluation is a sweep of one\n"
+    "setting, cached in OUT/evals/ (a rerun resumes; --jobs N renders its points N at once).\n"
+    "The setting found, the design default and, with --grid, the best setting of a sweep's\n"
+    "output folder at the same budget are then measured on held-out seeds and scenes.\n"
+    "Writes OUT/tune.json (per method the setting as render flags and as a sweep block, its\n"
+    "training and held-out objective with standard errors beside the others', the error\n"
+    "split and what the setting trades, evaluations, renders, time and the trace) and\n"
+    "OUT/index.html. reports/README.md, \"Tuning\".\n";
 
 int cmd_tune(int argc, char **argv)
 {
     static const struct option opts[] = {{"output", required_argument, 0, 'o'},
                                          {"jobs", required_argument, 0, 'j'},
+                                         {"grid", required_argument, 0, 'g'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
     const char *out = NULL;
@@ -31,13 +35,14 @@ int cmd_tune(int argc, char **argv)
     ao_error err = {0};
     int opt;
     optind = 1;
-    while ((opt = cli_getopt_long(argc, argv, "o:j:h", opts)) != -1) {
+    while ((opt = cli_getopt_long(argc, argv, "o:j:g:h", opts)) != -1) {
         switch (opt) {
         case 'o': out = optarg; break;
         case 'j':
             if (cli_parse_int("--jobs", optarg, 1, 64, &d.jobs, &err) != 0)
                 return cli_fail(&err);
             break;
+        case 'g': d.grid = optarg; break;
         case 'h': fputs(help, stdout); return CLI_OK;
         default: return cli_unknown_flag("tune");
         }

@@ -1,5 +1,6 @@
 /* tune: NLopt proposes, a one-setting sweep evaluates (tune.h). */
 #include "tune.h"
+#include "tune_internal.h"
 
 #include <cjson/cJSON.h>
 #include <limits.h>
@@ -17,6 +18,7 @@
 #include "ssao_method.h"
 #include "sweep.h"
 #include "sweep_run.h"
+#include "tune_page.h"
 #include "version.h"
 
 #define TUNE_MAX_PARAMS SSAO_METHOD_MAX_PARAMS
@@ -35,9 +37,25 @@ typedef struct tuned_param {
     int log, integer;
 } tuned_param;
 
+/* What one evaluation measured over views and seeds. */
+typedef struct measured {
+    double mean;      /* over seeds of the mean over views: the objective's value */
+    double stderr;    /* of that mean, over seeds */
+    double per_seed[SWEEP_MAX_SEEDS];
+    int seeds;
+    double fetches;   /* texture fetches per pixel (the budget) */
+    double frame;     /* the mean over rows of the frame time, seconds, on `clock` */
+    char clock[32];
+    /* The error split's terms, means over rows (reports/README.md, "The
+     * error split"): what screen space misses and what the estimator adds. */
+    double screen_bias, estimator_bias, screen_rmse, estimator_rmse;
+    char image[1600]; /* the first point's AO image, relative to OUT; "" none */
+} measured;
+
 typedef struct tune_ctx {
     const char *out, *base_json; /* the sweep file's keys, scenes absolute (JSON text) */
     const cJSON *held_scenes;    /* NULL: none */
+    const char *grid;            /* a sweep's folder whose best setting is compared; NULL none */
     ssao_method m;
     double v[SSAO_METHOD_MAX_PARAMS]; /* every parameter's value: the fixed ones, the searched ones */
     tuned_param tp[TUNE_MAX_PARAMS];
@@ -46,21 +64,27 @@ typedef struct tune_ctx {
     int nseeds, nheld;
     char metric[32];
     metric_direction dir;
-    int evals, evals_cap, renders, jobs, progress;
+    int global; /* "optimiser": "global" */
+    /* The budget a setting must keep: fetches per pixel (known before it
+     * renders: the design default's, measured, plus the difference of the
+     * method's samples; "default": the design default's own), or a frame
+     * time on a named clock (known once rendered). */
+    tune_budget budget_kind;
+    double budget_asked; /* fetches, seconds; 0 with budget_default */
+    int budget_default;
+    char clock[32];
+    double budget, def_fetches, def_samples; /* per method */
+    int evals, evals_cap, renders, jobs, progress, skipped;
     double trace[TUNE_MAX_TRACE];
     double best, best_v[SSAO_METHOD_MAX_PARAMS];
+    /* The last evaluation, for the constraint NLopt asks of the same x. */
+    double last_v[SSAO_METHOD_MAX_PARAMS];
+    measured last;
+    int have_last;
     ao_error *err;
     int failed;
+    nlopt_opt opt; /* the search under way: stopped at the cap */
 } tune_ctx;
-
-/* What one evaluation measured over views and seeds. */
-typedef struct measured {
-    double mean;      /* over seeds of the mean over views: the objective's value */
-    double stderr;    /* of that mean, over seeds */
-    double per_seed[SWEEP_MAX_SEEDS];
-    int seeds;
-    double fetches;   /* texture fetches per pixel (the budget) */
-} measured;
 
 static double to_value(const tuned_param *t, double x)
 {
@@ -127,9 +151,10 @@ static char *setting_sweep(const tune_ctx *c, const double *v, const uint32_t *s
 }
 
 /* The plan of one setting's sweep file: its points of the setting alone
- * (the design default's and the converged twins' left out); NULL with
+ * (the design default's left out), with the converged twins only where
+ * the error split is wanted (its estimator term is the twin's); NULL with
  * c->err set. */
-static sweep_plan *setting_plan(tune_ctx *c, const char *path, const double *v)
+static sweep_plan *setting_plan(tune_ctx *c, const char *path, const double *v, int twins)
 {
     sweep_plan *p = sweep_load(path, c->err);
     if (!p)
@@ -140,7 +165,7 @@ static sweep_plan *setting_plan(tune_ctx *c, const char *path, const double *v)
         int same = !q->converged && q->renderer == 0 && q->method == c->m;
         for (int k = 0; same && k < SSAO_METHODS[c->m].param_count; k++)
             same = fabs(q->params[k] - v[k]) <= 1e-6 * fmax(1e-12, fabs(v[k])); /* a float default */
-        if (same)
+        if (same || (twins && q->converged))
             p->points[w++] = *q;
     }
     p->point_count = w;
@@ -173,9 +198,10 @@ static cJSON *done_results(const sweep_plan *p, const char *dir, const char *res
 
 /* Evaluates the setting v: its sweep, in OUT/evals/METHOD-HASH (its
  * content's hash: a rerun finds it done), the design default's and the
- * converged twins' points left out. */
+ * converged twins' points left out unless twins (the split's). With
+ * rows_out, its results' rows are handed over (the caller's to delete). */
 static int evaluate(tune_ctx *c, const double *v, const uint32_t *seeds, int nseeds, int held,
-                    measured *out)
+                    int twins, measured *out, cJSON **rows_out)
 {
     memset(out, 0, sizeof *out);
     char *text = setting_sweep(c, v, seeds, nseeds, held);
@@ -186,6 +212,8 @@ static int evaluate(tune_ctx *c, const double *v, const uint32_t *seeds, int nse
     char key[64], dir[1400], path[1500];
     uint64_t h = scene_hash_bytes(SCENE_HASH_SEED, text, strlen(text));
     h = scene_hash_bytes(h, SSAOVAL_VERSION, strlen(SSAOVAL_VERSION));
+    if (twins) /* another plan of the same file: another folder */
+        h = scene_hash_bytes(h, "twins", 5);
     snprintf(key, sizeof key, "%s-%016llx", SSAO_METHODS[c->m].name, (unsigned long long)h);
     snprintf(dir, sizeof dir, "%s/evals/%s", c->out, key);
     snprintf(path, sizeof path, "%s/sweep.json", dir);
@@ -195,7 +223,7 @@ static int evaluate(tune_ctx *c, const double *v, const uint32_t *seeds, int nse
     if (rc == 0)
         rc = fs_write_atomic(path, text, strlen(text), c->err);
     free(text);
-    sweep_plan *p = rc == 0 ? setting_plan(c, path, v) : NULL;
+    sweep_plan *p = rc == 0 ? setting_plan(c, path, v, twins) : NULL;
     if (!p)
         return -1;
     char res[1500];
@@ -213,14 +241,27 @@ static int evaluate(tune_ctx *c, const double *v, const uint32_t *seeds, int nse
         if (rc == 0 && !r)
             rc = -1;
     }
+    int first = 0;
+    while (first < p->point_count - 1 && p->points[first].converged)
+        first++;
+    if (rc == 0) { /* the first point's image, for the page */
+        char img[1500];
+        sweep_point_path(dir, p, &p->points[first], ".ao.png", img, sizeof img);
+        if (fs_exists(img))
+            snprintf(out->image, sizeof out->image, "evals/%s/%s", key, img + strlen(dir) + 1);
+    }
     sweep_plan_destroy(p);
     if (rc != 0)
         return -1;
     /* Per seed, the mean over views; then over seeds. */
-    double sum[SWEEP_MAX_SEEDS] = {0};
-    int views[SWEEP_MAX_SEEDS] = {0};
+    double sum[SWEEP_MAX_SEEDS] = {0}, split[4] = {0};
+    int views[SWEEP_MAX_SEEDS] = {0}, rows_n = 0, split_n = 0;
+    static const char *const split_keys[4] = {"screen_bias", "estimator_bias", "screen_rmse",
+                                              "estimator_rmse"};
     const cJSON *rows = cJSON_GetObjectItemCaseSensitive(r, "rows");
     for (const cJSON *row = rows ? rows->child : NULL; row; row = row->next) {
+        if (cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(row, "converged")))
+            continue; /* a twin: its split's, not the setting's */
         double seed = jsonout_num(cJSON_GetObjectItemCaseSensitive(row, "settings"), "seed");
         double x = jsonout_num(cJSON_GetObjectItemCaseSensitive(row, "metrics"), c->metric);
         for (int k = 0; k < nseeds; k++)
@@ -228,12 +269,39 @@ static int evaluate(tune_ctx *c, const double *v, const uint32_t *seeds, int nse
                 sum[k] += c->dir == METRIC_ZERO ? fabs(x) : x, views[k]++;
         if (!(out->fetches > 0))
             out->fetches = jsonout_num(row, "fetches_per_pixel");
+        const cJSON *t = cJSON_GetObjectItemCaseSensitive(row, "timing");
+        const cJSON *ck = cJSON_GetObjectItemCaseSensitive(t, "clock");
+        double fs = jsonout_num(t, "frame_seconds");
+        if (isfinite(fs)) {
+            out->frame += fs, rows_n++;
+            if (cJSON_IsString(ck))
+                snprintf(out->clock, sizeof out->clock, "%s", ck->valuestring);
+        }
+        const cJSON *es = cJSON_GetObjectItemCaseSensitive(row, "error_split");
+        double y[4];
+        int all = es != NULL;
+        for (int k = 0; k < 4 && all; k++)
+            all = isfinite(y[k] = jsonout_num(es, split_keys[k]));
+        for (int k = 0; k < 4 && all; k++)
+            split[k] += y[k];
+        split_n += all;
     }
+    out->frame = rows_n ? out->frame / rows_n : NAN;
+    out->screen_bias = split_n ? split[0] / split_n : NAN;
+    out->estimator_bias = split_n ? split[1] / split_n : NAN;
+    out->screen_rmse = split_n ? split[2] / split_n : NAN;
+    out->estimator_rmse = split_n ? split[3] / split_n : NAN;
+    if (rows_out)
+        *rows_out = cJSON_DetachItemFromObjectCaseSensitive(r, "rows");
     cJSON_Delete(r);
     double s = 0, s2 = 0;
     for (int k = 0; k < nseeds; k++) {
         if (views[k] == 0) {
             ao_error_set(c->err, AO_ERR_INPUT, "%s: no %s measured for seed %u", dir, c->metric, seeds[k]);
+            if (rows_out) {
+                cJSON_Delete(*rows_out);
+                *rows_out = NULL;
+            }
             return -1;
         }
         out->per_seed[k] = sum[k] / views[k];
@@ -245,33 +313,100 @@ static int evaluate(tune_ctx *c, const double *v, const uint32_t *seeds, int nse
     return 0;
 }
 
-/* NLopt's objective: the training mean, signed so that less is better. */
+/* The fetches per pixel of v: the design default's, measured, and the
+ * difference of the method's samples (its other passes do not change). */
+static double fetches_of(const tune_ctx *c, const double *v)
+{
+    return c->def_fetches + SSAO_METHODS[c->m].samples(v) - c->def_samples;
+}
+
+/* The training evaluation of the point x, once for the objective and the
+ * constraint NLopt asks of it. */
+static const measured *evaluate_at(tune_ctx *c, const double *x, double *v)
+{
+    memcpy(v, c->v, sizeof c->v);
+    for (int i = 0; i < c->ntp; i++)
+        v[c->tp[i].k] = to_value(&c->tp[i], x[i]);
+    if (c->have_last && memcmp(v, c->last_v, sizeof c->last_v) == 0)
+        return &c->last;
+    if (evaluate(c, v, c->seeds, c->nseeds, 0, 0, &c->last, NULL) != 0) {
+        c->failed = 1;
+        return NULL;
+    }
+    memcpy(c->last_v, v, sizeof c->last_v);
+    c->have_last = 1;
+    return &c->last;
+}
+
+/* A setting within the budget, and by how much (<= 0) or not (> 0): the
+ * budget's share exceeded. */
+static double over_budget(const tune_ctx *c, const double *v, const measured *m)
+{
+    switch (c->budget_kind) {
+    case BUDGET_FETCHES: return (fetches_of(c, v) - c->budget) / c->budget;
+    case BUDGET_FRAME: return m ? (m->frame - c->budget) / c->budget : 0;
+    default: return -1;
+    }
+}
+
+/* NLopt's constraint: <= 0 within the budget. A fetch budget is known
+ * before anything renders; a frame time is the evaluation's. */
+static double constraint(unsigned n, const double *x, double *grad, void *data)
+{
+    (void)n, (void)grad;
+    tune_ctx *c = data;
+    double v[SSAO_METHOD_MAX_PARAMS];
+    if (c->failed)
+        return 0;
+    if (c->budget_kind == BUDGET_FETCHES) {
+        memcpy(v, c->v, sizeof v);
+        for (int i = 0; i < c->ntp; i++)
+            v[c->tp[i].k] = to_value(&c->tp[i], x[i]);
+        return over_budget(c, v, NULL);
+    }
+    const measured *m = evaluate_at(c, x, v);
+    return m ? over_budget(c, v, m) : 0;
+}
+
+/* NLopt's objective: the training mean, signed so that less is better. A
+ * setting over a fetch budget is not rendered: its value is the best so
+ * far and its excess (the constraint keeps the optimiser away; the best
+ * is only ever a setting within the budget). */
 static double objective(unsigned n, const double *x, double *grad, void *data)
 {
-    (void)grad;
+    (void)n, (void)grad;
     tune_ctx *c = data;
     if (c->failed)
         return HUGE_VAL;
     double v[SSAO_METHOD_MAX_PARAMS];
     memcpy(v, c->v, sizeof v);
-    for (unsigned i = 0; i < n; i++)
+    for (int i = 0; i < c->ntp; i++)
         v[c->tp[i].k] = to_value(&c->tp[i], x[i]);
-    measured m;
-    if (evaluate(c, v, c->seeds, c->nseeds, 0, &m) != 0) {
-        c->failed = 1;
-        return HUGE_VAL;
+    /* The cap, whatever the algorithm's own count (DIRECT checks its own
+     * only between its rounds). */
+    if (c->evals >= c->evals_cap) {
+        nlopt_force_stop(c->opt);
+        return isfinite(c->best) ? c->best : HUGE_VAL;
     }
-    double f = c->dir == METRIC_HIGHER ? -m.mean : m.mean;
+    if (c->budget_kind == BUDGET_FETCHES && over_budget(c, v, NULL) > 0) {
+        c->skipped++;
+        return (isfinite(c->best) ? c->best : 1) + over_budget(c, v, NULL);
+    }
+    const measured *m = evaluate_at(c, x, v);
+    if (!m)
+        return HUGE_VAL;
+    double f = c->dir == METRIC_HIGHER ? -m->mean : m->mean;
     if (c->evals < TUNE_MAX_TRACE)
-        c->trace[c->evals] = m.mean;
+        c->trace[c->evals] = m->mean;
     c->evals++;
-    if (f < c->best) {
+    int within = over_budget(c, v, m) <= 0;
+    if (f < c->best && within) {
         c->best = f;
         memcpy(c->best_v, v, sizeof v);
     }
     if (c->progress)
-        fprintf(stderr, "ssaoval: tune: %s evaluation %d: %s %.6g\n", SSAO_METHODS[c->m].name,
-                c->evals, c->metric, m.mean);
+        fprintf(stderr, "ssaoval: tune: %s evaluation %d: %s %.6g%s\n", SSAO_METHODS[c->m].name,
+                c->evals, c->metric, m->mean, within ? "" : " (over the budget)");
     return f;
 }
 
@@ -393,6 +528,37 @@ static cJSON *measured_json(const measured *m)
     return o;
 }
 
+static cJSON *split_json(const measured *m)
+{
+    cJSON *o = cJSON_CreateObject();
+    jsonout_number(o, "screen_bias", m->screen_bias);
+    jsonout_number(o, "estimator_bias", m->estimator_bias);
+    jsonout_number(o, "screen_rmse", m->screen_rmse);
+    jsonout_number(o, "estimator_rmse", m->estimator_rmse);
+    jsonout_number(o, "fetches_per_pixel", m->fetches);
+    jsonout_number(o, "frame_ms", 1e3 * m->frame);
+    cJSON_AddStringToObject(o, "clock", m->clock);
+    return o;
+}
+
+/* What the tuned setting trades, from the two splits: whether its
+ * estimator's bias moved against screen space's (it buys back what screen
+ * space misses: a setting that fits this scene's holes, not a better
+ * estimate) or its estimator term shrank. */
+static void trade_of(const measured *t, const measured *d, char *out, size_t size)
+{
+    double s = t->screen_bias, et = t->estimator_bias, ed = d->estimator_bias;
+    if (!isfinite(s) || !isfinite(et) || !isfinite(ed))
+        snprintf(out, size, "no error split measured (the reference has no screen-space truth)");
+    else if (s * et < 0 && fabs(et) > fabs(ed) + 0.005)
+        snprintf(out, size, "it buys back what screen space misses rather than estimating better: its "
+                 "estimator's bias %+.3f (the default's %+.3f) offsets screen space's %+.3f", et, ed, s);
+    else
+        snprintf(out, size, "its estimator term's rmse %.3f against the default's %.3f (bias %+.3f "
+                 "against %+.3f); screen space's bias %+.3f is common to both", t->estimator_rmse,
+                 d->estimator_rmse, et, ed, s);
+}
+
 /* tuned - default over the same seeds: its mean and standard error. */
 static cJSON *paired_json(const measured *t, const measured *d)
 {
@@ -446,55 +612,155 @@ static void setting_outputs(const tune_ctx *c, const double *v, cJSON *o)
     }
 }
 
+/* The optimiser for what c searches, and why (tune.json says it). */
+static nlopt_algorithm choose(const tune_ctx *c, const char **why)
+{
+    if (c->global) {
+        *why = "DIRECT-L (Gablonsky's locally biased DIRECT, NLopt's original, which takes the budget "
+               "as an inequality constraint): global and deterministic, it divides the box of the "
+               "searched settings, for an objective with several minima";
+        return NLOPT_GN_ORIG_DIRECT_L;
+    }
+    if (c->budget_kind != BUDGET_NONE) {
+        *why = "COBYLA (Powell): a linear model of the objective and of the budget, an inequality "
+               "constraint, from the design default";
+        return NLOPT_LN_COBYLA;
+    }
+    if (c->ntp >= 2) {
+        *why = "BOBYQA (Powell): a quadratic model of a smooth objective inside the bounds, from the "
+               "design default";
+        return NLOPT_LN_BOBYQA;
+    }
+    *why = "COBYLA (Powell): BOBYQA takes no single parameter; a linear model from the design default";
+    return NLOPT_LN_COBYLA;
+}
+
+/* The budget for method m, from its design default's training evaluation
+ * d: 0, or -1 with err set. */
+static int resolve_budget(tune_ctx *c, const measured *d, const double *def)
+{
+    c->def_fetches = d->fetches, c->def_samples = SSAO_METHODS[c->m].samples(def);
+    c->budget = c->budget_default ? d->fetches : c->budget_asked;
+    if (c->budget_kind == BUDGET_FETCHES && !(c->budget > 0)) {
+        ao_error_set(c->err, AO_ERR_INPUT, "tune.budget.fetches_per_pixel: the design default of %s "
+                     "has no measured fetches per pixel", SSAO_METHODS[c->m].name);
+        return -1;
+    }
+    if (c->budget_kind == BUDGET_FRAME && strcmp(d->clock, c->clock) != 0) {
+        ao_error_set(c->err, AO_ERR_INPUT, "tune.budget.clock: \"%s\", but the evaluations measure "
+                     "\"%s\" (the sweep's timing)", c->clock, d->clock);
+        return -1;
+    }
+    return 0;
+}
+
+/* A setting measured on the training seeds, the held-out seeds and the
+ * held-out scenes. */
+typedef struct measured3 {
+    measured train, held, scenes;
+} measured3;
+
+static int measure3(tune_ctx *c, const double *v, measured3 *m)
+{
+    memset(m, 0, sizeof *m);
+    return evaluate(c, v, c->seeds, c->nseeds, 0, 1, &m->train, NULL) != 0 ||
+                   evaluate(c, v, c->held, c->nheld, 0, 0, &m->held, NULL) != 0 ||
+                   (c->held_scenes && evaluate(c, v, c->held, c->nheld, 1, 0, &m->scenes, NULL) != 0)
+               ? -1 : 0;
+}
+
+/* training, held_out_seeds and held_out_scenes: each setting's, and the
+ * paired differences with the default's. */
+static void measured3_json(const tune_ctx *c, cJSON *o, const char *name, const measured3 *m,
+                           const measured3 *d)
+{
+    static const char *const blocks[] = {"training", "held_out_seeds", "held_out_scenes"};
+    for (int b = 0; b < 3; b++) {
+        if (b == 2 && !c->held_scenes)
+            continue;
+        const measured *x = b == 0 ? &m->train : b == 1 ? &m->held : &m->scenes;
+        const measured *y = b == 0 ? &d->train : b == 1 ? &d->held : &d->scenes;
+        cJSON *blk = cJSON_GetObjectItemCaseSensitive(o, blocks[b]);
+        if (!blk)
+            blk = cJSON_AddObjectToObject(o, blocks[b]);
+        cJSON_AddItemToObject(blk, name, measured_json(x));
+        if (m != d && b > 0) {
+            char key[64];
+            snprintf(key, sizeof key, "%s_minus_default", name);
+            cJSON_AddItemToObject(blk, key, paired_json(x, y));
+        }
+    }
+}
+
 static int tune_method(tune_ctx *c, cJSON *methods_out)
 {
     const ssao_method_info *mi = &SSAO_METHODS[c->m];
-    double x[TUNE_MAX_PARAMS], lo[TUNE_MAX_PARAMS], hi[TUNE_MAX_PARAMS];
+    double x[TUNE_MAX_PARAMS], lo[TUNE_MAX_PARAMS], hi[TUNE_MAX_PARAMS], def[SSAO_METHOD_MAX_PARAMS];
+    for (int k = 0; k < mi->param_count; k++)
+        def[k] = mi->param[k].def;
     for (int i = 0; i < c->ntp; i++) {
         x[i] = to_unit(&c->tp[i], mi->param[c->tp[i].k].def);
         lo[i] = 0, hi[i] = 1;
     }
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
-    c->best = HUGE_VAL, c->evals = 0, c->renders = 0, c->failed = 0;
+    c->best = HUGE_VAL, c->evals = 0, c->renders = 0, c->failed = 0, c->skipped = 0, c->have_last = 0;
     memcpy(c->best_v, c->v, sizeof c->v);
-    /* BOBYQA (Powell): a quadratic model of a smooth objective inside the
-     * bounds, from the design default; COBYLA for one parameter, which
-     * BOBYQA does not take. Deterministic: the same seeds, the same steps. */
-    nlopt_algorithm alg = c->ntp >= 2 ? NLOPT_LN_BOBYQA : NLOPT_LN_COBYLA;
+    /* The design default first: what a fetch budget is measured from, and
+     * the search's start (its first evaluation, then, the cache's). */
+    measured3 d3, t3, g3;
+    cJSON *def_rows = NULL;
+    if (evaluate(c, def, c->seeds, c->nseeds, 0, 0, &d3.train, &def_rows) != 0)
+        return -1;
+    if (resolve_budget(c, &d3.train, def) != 0) {
+        cJSON_Delete(def_rows);
+        return -1;
+    }
+    const char *why;
+    nlopt_algorithm alg = choose(c, &why);
     nlopt_opt o = nlopt_create(alg, (unsigned)c->ntp);
+    c->opt = o;
     nlopt_set_lower_bounds(o, lo);
     nlopt_set_upper_bounds(o, hi);
     nlopt_set_min_objective(o, objective, c);
+    if (c->budget_kind != BUDGET_NONE)
+        nlopt_add_inequality_constraint(o, constraint, c, 0);
     nlopt_set_maxeval(o, c->evals_cap);
     nlopt_set_xtol_abs1(o, 1e-3);
     double step[TUNE_MAX_PARAMS];
     for (int i = 0; i < c->ntp; i++)
         step[i] = 0.25;
-    nlopt_set_initial_step(o, step);
+    if (!c->global)
+        nlopt_set_initial_step(o, step);
     double f = 0;
-    nlopt_result nr = nlopt_optimize(o, x, &f);
+    nlopt_optimize(o, x, &f); /* its result code: the evaluations' cap, a tolerance; c->failed says more */
     nlopt_destroy(o);
-    if (c->failed)
-        return -1;
-    (void)nr;
-    int evals = c->evals, renders = c->renders;
-    /* The found setting and the design default, on what they were tuned
-     * on and on what they were not. */
-    double def[SSAO_METHOD_MAX_PARAMS];
-    for (int k = 0; k < mi->param_count; k++)
-        def[k] = mi->param[k].def;
-    measured tr_t, tr_d, ho_t, ho_d, hs_t = {0}, hs_d = {0};
-    if (evaluate(c, c->best_v, c->seeds, c->nseeds, 0, &tr_t) != 0 ||
-        evaluate(c, def, c->seeds, c->nseeds, 0, &tr_d) != 0 ||
-        evaluate(c, c->best_v, c->held, c->nheld, 0, &ho_t) != 0 ||
-        evaluate(c, def, c->held, c->nheld, 0, &ho_d) != 0 ||
-        (c->held_scenes && (evaluate(c, c->best_v, c->held, c->nheld, 1, &hs_t) != 0 ||
-                            evaluate(c, def, c->held, c->nheld, 1, &hs_d) != 0)))
+    c->opt = NULL;
+    if (!c->failed && !isfinite(c->best))
+        ao_error_set(c->err, AO_ERR_INPUT, "tune.budget: no setting of %s within it was evaluated "
+                     "(the design default's fetches per pixel %g, frame %.3g ms)", mi->name,
+                     d3.train.fetches, 1e3 * d3.train.frame);
+    int evals = c->evals, renders = c->renders, rc = c->failed || !isfinite(c->best) ? -1 : 0;
+    /* The found setting, the design default and the grid's best, on what
+     * they were tuned on and on what they were not. */
+    tune_grid_best gb = {0};
+    if (rc == 0)
+        rc = measure3(c, c->best_v, &t3) != 0 || measure3(c, def, &d3) != 0 ? -1 : 0;
+    if (rc == 0 && c->grid) {
+        tune_grid_query q = {.dir = c->grid, .m = c->m, .rows = def_rows, .seeds = c->seeds,
+                             .nseeds = c->nseeds, .metric = c->metric, .better = c->dir,
+                             .kind = c->budget_kind, .budget = c->budget, .clock = c->clock};
+        rc = tune_grid_find(&q, &gb, c->err) != 0 || measure3(c, gb.v, &g3) != 0 ? -1 : 0;
+    }
+    cJSON_Delete(def_rows);
+    if (rc != 0)
         return -1;
     clock_gettime(CLOCK_MONOTONIC, &t1);
     cJSON *o_m = cJSON_AddObjectToObject(methods_out, mi->name);
-    cJSON_AddStringToObject(o_m, "optimiser", alg == NLOPT_LN_BOBYQA ? "NLopt LN_BOBYQA" : "NLopt LN_COBYLA");
+    cJSON_AddStringToObject(o_m, "optimiser", alg == NLOPT_LN_BOBYQA   ? "NLopt LN_BOBYQA"
+                                              : alg == NLOPT_LN_COBYLA ? "NLopt LN_COBYLA"
+                                                                       : "NLopt GN_ORIG_DIRECT_L");
+    cJSON_AddStringToObject(o_m, "optimiser_why", why);
     setting_outputs(c, c->best_v, o_m);
     cJSON *dflt = cJSON_AddObjectToObject(o_m, "default");
     setting_outputs(c, def, dflt);
@@ -508,31 +774,55 @@ static int tune_method(tune_ctx *c, cJSON *methods_out)
         cJSON_AddNumberToObject(s, "high", t->hi);
         cJSON_AddStringToObject(s, "scale", t->log ? "log" : "linear");
         cJSON_AddBoolToObject(s, "integer", t->integer);
-        /* What a setting at its range's end trades: it buys back what the
-         * estimate misses (a bias of 0, a falloff at its floor) rather than
-         * estimating better; the split of the two says which. */
+        /* A setting at its range's end buys back what the estimate misses
+         * (a bias of 0, a falloff at its floor) more often than it
+         * estimates better: "trades" says which. */
         if (v <= t->lo || v >= t->hi)
             cJSON_AddStringToObject(s, "note", v <= t->lo ? "at the low end of its range"
                                                           : "at the high end of its range");
         cJSON_AddItemToArray(searched, s);
     }
     cJSON_AddStringToObject(o_m, "objective", c->metric);
-    jsonout_number(o_m, "fetches_per_pixel", tr_t.fetches);
-    jsonout_number(o_m, "default_fetches_per_pixel", tr_d.fetches);
-    cJSON *tr = cJSON_AddObjectToObject(o_m, "training");
-    cJSON_AddItemToObject(tr, "tuned", measured_json(&tr_t));
-    cJSON_AddItemToObject(tr, "default", measured_json(&tr_d));
-    cJSON *ho = cJSON_AddObjectToObject(o_m, "held_out_seeds");
-    cJSON_AddItemToObject(ho, "tuned", measured_json(&ho_t));
-    cJSON_AddItemToObject(ho, "default", measured_json(&ho_d));
-    cJSON_AddItemToObject(ho, "tuned_minus_default", paired_json(&ho_t, &ho_d));
-    if (c->held_scenes) {
-        cJSON *hs = cJSON_AddObjectToObject(o_m, "held_out_scenes");
-        cJSON_AddItemToObject(hs, "tuned", measured_json(&hs_t));
-        cJSON_AddItemToObject(hs, "default", measured_json(&hs_d));
-        cJSON_AddItemToObject(hs, "tuned_minus_default", paired_json(&hs_t, &hs_d));
+    cJSON *bud = cJSON_AddObjectToObject(o_m, "budget");
+    static const char *const kinds[] = {"none", "fetches_per_pixel", "frame_ms"};
+    cJSON_AddStringToObject(bud, "kind", kinds[c->budget_kind]);
+    if (c->budget_kind != BUDGET_NONE)
+        jsonout_number(bud, "value", c->budget_kind == BUDGET_FRAME ? 1e3 * c->budget : c->budget);
+    if (c->budget_kind == BUDGET_FRAME)
+        cJSON_AddStringToObject(bud, "clock", c->clock);
+    if (c->budget_default)
+        cJSON_AddStringToObject(bud, "of", "the design default's");
+    jsonout_number(o_m, "fetches_per_pixel", t3.train.fetches);
+    jsonout_number(o_m, "default_fetches_per_pixel", d3.train.fetches);
+    measured3_json(c, o_m, "tuned", &t3, &d3);
+    measured3_json(c, o_m, "default", &d3, &d3);
+    cJSON *sp = cJSON_AddObjectToObject(o_m, "split");
+    cJSON_AddItemToObject(sp, "tuned", split_json(&t3.train));
+    cJSON_AddItemToObject(sp, "default", split_json(&d3.train));
+    char trade[400];
+    trade_of(&t3.train, &d3.train, trade, sizeof trade);
+    cJSON_AddStringToObject(o_m, "trades", trade);
+    cJSON *img = cJSON_AddObjectToObject(o_m, "images");
+    cJSON_AddStringToObject(img, "tuned", t3.train.image);
+    cJSON_AddStringToObject(img, "default", d3.train.image);
+    if (c->grid) {
+        measured3_json(c, o_m, "grid", &g3, &d3);
+        cJSON *gj = cJSON_AddObjectToObject(o_m, "grid");
+        setting_outputs(c, gb.v, gj);
+        cJSON_AddStringToObject(gj, "folder", c->grid);
+        jsonout_number(gj, "grid_mean", gb.value);
+        cJSON_AddNumberToObject(gj, "settings_compared", gb.settings);
+        cJSON_AddNumberToObject(gj, "renders", gb.renders);
+        jsonout_number(gj, "search_share", gb.renders ? (double)renders / gb.renders : NAN);
+        cJSON_AddItemToObject(sp, "grid", split_json(&g3.train));
+        cJSON *ho = cJSON_GetObjectItemCaseSensitive(o_m, "held_out_seeds");
+        cJSON_AddItemToObject(ho, "tuned_minus_grid", paired_json(&t3.held, &g3.held));
+        cJSON *hs = cJSON_GetObjectItemCaseSensitive(o_m, "held_out_scenes");
+        if (hs)
+            cJSON_AddItemToObject(hs, "tuned_minus_grid", paired_json(&t3.scenes, &g3.scenes));
     }
     cJSON_AddNumberToObject(o_m, "evaluations", evals);
+    cJSON_AddNumberToObject(o_m, "over_budget_skipped", c->skipped);
     cJSON_AddNumberToObject(o_m, "renders", c->renders);
     cJSON_AddNumberToObject(o_m, "search_renders", renders);
     cJSON_AddNumberToObject(o_m, "seconds", (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec));
@@ -540,6 +830,48 @@ static int tune_method(tune_ctx *c, cJSON *methods_out)
     for (int i = 0; i < evals && i < TUNE_MAX_TRACE; i++)
         jsonout_add_number(trace, c->trace[i]);
     return 0;
+}
+
+/* tune.budget: {"fetches_per_pixel": N or "default"} or {"frame_ms": X,
+ * "clock": NAME}; absent: none. */
+static void read_budget(tune_ctx *c, const cJSON *b, const char *file, ao_error *e)
+{
+    static const char *const keys[] = {"fetches_per_pixel", "frame_ms", "clock", NULL};
+    c->budget_kind = BUDGET_NONE;
+    if (!b)
+        return;
+    if (!cJSON_IsObject(b) || !jsonout_check_keys(b, keys, file, "tune.budget", e)) {
+        if (!e->code)
+            ao_error_add(e, AO_ERR_INPUT, "%s: tune.budget: expected {\"fetches_per_pixel\": N} or "
+                         "{\"frame_ms\": X, \"clock\": NAME}", file);
+        return;
+    }
+    const cJSON *f = cJSON_GetObjectItemCaseSensitive(b, "fetches_per_pixel");
+    const cJSON *ms = cJSON_GetObjectItemCaseSensitive(b, "frame_ms");
+    const cJSON *ck = cJSON_GetObjectItemCaseSensitive(b, "clock");
+    if (!f == !ms) {
+        ao_error_add(e, AO_ERR_INPUT, "%s: tune.budget: expected one of fetches_per_pixel and frame_ms",
+                     file);
+        return;
+    }
+    if (f) {
+        c->budget_kind = BUDGET_FETCHES;
+        if (cJSON_IsString(f) && strcmp(f->valuestring, "default") == 0)
+            c->budget_default = 1;
+        else
+            jsonout_get_number(f, 1, 1e9, 0, file, "tune.budget.fetches_per_pixel", &c->budget_asked, e);
+        if (ck)
+            ao_error_add(e, AO_ERR_INPUT, "%s: tune.budget.clock: only with frame_ms", file);
+        return;
+    }
+    c->budget_kind = BUDGET_FRAME;
+    if (jsonout_get_number(ms, 1e-6, 1e6, 0, file, "tune.budget.frame_ms", &c->budget_asked, e))
+        c->budget_asked *= 1e-3;
+    if (!cJSON_IsString(ck) || !ck->valuestring[0] || strlen(ck->valuestring) >= sizeof c->clock)
+        ao_error_add(e, AO_ERR_INPUT, "%s: tune.budget.clock: expected the clock the frame time is "
+                     "on (a row's timing.clock: \"process-cpu\", \"wall\", \"gpu\")", file);
+    else
+        snprintf(c->clock, sizeof c->clock, "%s", ck->valuestring);
 }
 
 int tune_run(const char *file, const char *out, const tune_desc *d, ao_error *err)
@@ -550,7 +882,7 @@ int tune_run(const char *file, const char *out, const tune_desc *d, ao_error *er
     ao_error e = {0};
     const cJSON *t = cJSON_GetObjectItemCaseSensitive(root, "tune");
     static const char *const keys[] = {"methods", "params", "seeds", "held_out_seeds", "held_out_scenes",
-                                       "evaluations", "objective", NULL};
+                                       "evaluations", "objective", "budget", "optimiser", NULL};
     tune_ctx *c = calloc(1, sizeof *c);
     char base[PATH_MAX], absfile[PATH_MAX];
     int rc = c ? 0 : -1;
@@ -577,6 +909,12 @@ int tune_run(const char *file, const char *out, const tune_desc *d, ao_error *er
         if (ob && (!cJSON_IsString(ob) || c->dir == METRIC_NONE))
             ao_error_add(&e, AO_ERR_INPUT, "%s: tune.objective: expected a metric with a better "
                          "direction (rmse, mae, ssim, flicker, ...)", file);
+        const cJSON *op = cJSON_GetObjectItemCaseSensitive(t, "optimiser");
+        c->global = cJSON_IsString(op) && strcmp(op->valuestring, "global") == 0;
+        if (op && !c->global && !(cJSON_IsString(op) && strcmp(op->valuestring, "local") == 0))
+            ao_error_add(&e, AO_ERR_INPUT, "%s: tune.optimiser: expected \"local\" (BOBYQA, COBYLA) "
+                         "or \"global\" (DIRECT-L)", file);
+        read_budget(c, cJSON_GetObjectItemCaseSensitive(t, "budget"), file, &e);
         const cJSON *hs = cJSON_GetObjectItemCaseSensitive(t, "held_out_scenes");
         if (hs && (!cJSON_IsArray(hs) || cJSON_GetArraySize(hs) < 1))
             ao_error_add(&e, AO_ERR_INPUT, "%s: tune.held_out_scenes: expected a list of scene entries",
@@ -605,6 +943,7 @@ int tune_run(const char *file, const char *out, const tune_desc *d, ao_error *er
         }
         c->out = out, c->base_json = base_json, c->held_scenes = held_scenes, c->err = err;
         c->jobs = d && d->jobs > 0 ? d->jobs : 1, c->progress = d && d->progress;
+        c->grid = d ? d->grid : NULL;
         rc = base_json && fs_mkdirs(out, err) == 0 ? 0 : -1;
     }
     if (rc == 0) {
@@ -651,6 +990,8 @@ int tune_run(const char *file, const char *out, const tune_desc *d, ao_error *er
         char path[1400];
         snprintf(path, sizeof path, "%s/tune.json", out);
         rc = jsonout_write(result, path, err);
+        if (rc == 0)
+            rc = tune_page_write(out, result, err);
     }
     if (rc != 0 && e.code && !err->code)
         *err = e;

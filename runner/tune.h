@@ -18,6 +18,7 @@
 typedef struct tune_desc {
     int jobs;        /* each evaluation's sweep --jobs; 0 -> 1 */
     int progress;    /* a line per evaluation on stderr */
+    const char *grid; /* a sweep's output folder: its best setting measured beside the tuned one */
 } tune_desc;
 
 /* Tunes what FILE asks into OUT (tune.json, evals/, cache/). 0, or -1 with

@@ -12,7 +12,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh runtime
-bash scripts/build.sh
+bash scripts/build.sh ssaoval  # the tool alone: the test command builds the rest
 export MESA_SHADER_CACHE_DIR=${MESA_SHADER_CACHE_DIR:-$PWD/build/mesa-cache}
 out=${1:-out}
 build/ssaoval sweep reports/sweeps/default.json -o "$out"

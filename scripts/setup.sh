@@ -26,13 +26,14 @@ runtime=(
   libdraco-dev         # scenes/: KHR_draco_mesh_compression (decoding, in the loader only)
   libstb-dev           # scenes/: stb for libtinygltf, linked ahead of the Draco archive
   libopenimageio-dev   # image/: PNG I/O
+  openimageio-tools    # OpenImageIO's CMake config names its tools (iconvert): without them
+                       # find_package(OpenImageIO) fails; tests read our files with iinfo/idiff
   libopenexr-dev       # image/: EXR I/O (C API)
   libcjson-dev         # settings files (sweep, gate) and JSON outputs
   libnlopt-dev         # runner/tune.c: derivative-free optimisers (ssaoval tune)
   gnuplot-nox          # reports/: plots
 )
 tests=(
-  openimageio-tools    # iinfo/idiff, used by tests to read our files independently
   assimp-testmodels    # tests/: third-party glTF corpus; scenes/real/ comes from it
   assimp-utils         # scripts/convert-scenes.sh: the IFC house to glTF
   python3              # tests/: independent checks (corpus counts)

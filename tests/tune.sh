@@ -15,7 +15,7 @@ export SSAOVAL_PROGRESS=0
 b=$root/scenes/bundled
 cat > "$tmp/gtao.json" <<EOF
 {"size": [96, 54], "scenes": [{"file": "$b/corner.gltf"}, {"file": "$b/room.gltf"}],
- "reference": {"stderr": 0.03, "max_spp": 128},
+ "reference": {"stderr": 0.03, "max_spp": 128, "screen_space": {"thickness": ["0.5r"]}},
  "tune": {"methods": ["gtao"], "params": {"gtao": {"falloff": [0.001, 1]}}, "evaluations": 12,
           "held_out_scenes": [{"file": "$b/trees.gltf"}]}}
 EOF
@@ -23,7 +23,7 @@ EOF
 # The grid: the same views and seeds, falloff from 0.001 to 1.
 cat > "$tmp/grid.json" <<EOF
 {"size": [96, 54], "scenes": [{"file": "$b/corner.gltf"}, {"file": "$b/room.gltf"}],
- "reference": {"stderr": 0.03, "max_spp": 128},
+ "reference": {"stderr": 0.03, "max_spp": 128, "screen_space": {"thickness": ["0.5r"]}},
  "ssao": {"method": ["gtao"], "gtao": {"falloff": [0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.615, 1]},
           "seed": [1, 2], "repeat": 1}}
 EOF
@@ -87,6 +87,37 @@ import json, sys
 a, b = (json.load(open(f))["methods"]["gtao"] for f in sys.argv[1:])
 assert a["settings"] == b["settings"] and a["trace"] == b["trace"], (a["settings"], b["settings"])
 PY
+# Beside the grid's best at the same budget (--grid: the sweep's folder;
+# its best chosen on the same training views and seeds, then measured on
+# the held-out ones as the tuned setting is), and the page.
+"$bin" tune "$tmp/gtao.json" -o "$tmp/t" --grid "$tmp/g" > /dev/null 2> "$tmp/tg.err" && ok || bad "tune --grid: $(cat "$tmp/tg.err")"
+python3 - "$tmp/t" "$tmp/g/results.json" <<'PY' && ok || bad "tune --grid: the grid's best, or the page"
+import json, os, re, sys
+t = json.load(open(sys.argv[1] + "/tune.json"))["methods"]["gtao"]
+rows = [r for r in json.load(open(sys.argv[2]))["rows"] if not r["converged"] and r["settings"].get("method") == "gtao"]
+by = {}
+for r in rows:
+    by.setdefault(r["settings"]["falloff"], []).append(r["metrics"]["rmse"])
+grid = {f: sum(v) / len(v) for f, v in by.items() if len(v) == 4}
+best_f = min(grid, key=grid.get)
+g = t["grid"]
+assert g["settings"]["falloff"] == best_f and g["renders"] == len(rows) and g["settings_compared"] == len(grid), g
+assert abs(g["grid_mean"] - grid[best_f]) < 1e-9, (g["grid_mean"], grid[best_f])
+assert abs(g["search_share"] - t["search_renders"] / len(rows)) < 1e-9, g
+for k in ("held_out_seeds", "held_out_scenes"):
+    d = t[k]["tuned_minus_grid"]
+    assert "grid" in t[k] and abs(d["mean"] - (t[k]["tuned"]["mean"] - t[k]["grid"]["mean"])) < 1e-9, (k, d)
+# The splits and what the setting trades.
+for s in ("tuned", "default", "grid"):
+    sp = t["split"][s]
+    assert all(isinstance(sp[k], float) for k in ("screen_bias", "estimator_bias", "estimator_rmse")), sp
+assert t["trades"] and t["budget"]["kind"] == "none", t["trades"]
+# The page: the trace, the table, the images it names exist.
+page = open(sys.argv[1] + "/index.html").read()
+assert "<svg" in page and "the grid's best" in page and "held-out scenes" in page, page[:400]
+srcs = re.findall(r'<img src="([^"]+)"', page)
+assert len(srcs) == 2 and all(os.path.isfile(os.path.join(sys.argv[1], s)) for s in srcs), srcs
+PY
 # The rendered flags render the tuned setting.
 flags=$(python3 -c "import json; print(json.load(open('$tmp/t/tune.json'))['methods']['gtao']['render_flags'])")
 "$bin" render "$b/corner.gltf" --size 32x18 $flags -o "$tmp/tuned.exr" > /dev/null 2>&1 && ok || bad "render $flags"
@@ -122,6 +153,39 @@ assert tr["mean"] <= floor + 2 * max(tr["stderr"], 1e-4), (tr, grid)
 enough = min(k for k, v in grid.items() if v <= 1.1 * floor)
 assert t["settings"]["bias"] >= 0.5 * enough and tr["mean"] < grid[0], (t["settings"], grid)
 PY
+# A budget in fetches per pixel (the design default's): the kernel and the
+# bias searched together by COBYLA, the kernel never above the design's 20
+# (a candidate over the budget is not rendered); and DIRECT-L, the global
+# optimiser, on the bias alone finds the same region.
+cat > "$tmp/bud.json" <<EOF
+{"size": [96, 54], "scenes": [{"file": "$b/open_plane.gltf"}],
+ "reference": {"stderr": 0.03, "max_spp": 64},
+ "tune": {"methods": ["ssao"], "params": {"ssao": {"kernel": [4, 64], "bias": [0, 0.2]}},
+          "budget": {"fetches_per_pixel": "default"}, "evaluations": 10}}
+EOF
+"$bin" tune "$tmp/bud.json" -o "$tmp/bud" > /dev/null 2> "$tmp/bud.err" && ok || bad "tune with a budget: $(cat "$tmp/bud.err")"
+sed 's/"kernel": \[4, 64\], //; s/"budget": {"fetches_per_pixel": "default"}/"optimiser": "global"/' "$tmp/bud.json" > "$tmp/glob.json"
+"$bin" tune "$tmp/glob.json" -o "$tmp/glob" > /dev/null 2> "$tmp/glob.err" && ok || bad "tune, global: $(cat "$tmp/glob.err")"
+python3 - "$tmp/bud/tune.json" "$tmp/glob/tune.json" "$tmp/bg/results.json" <<'PY' && ok || bad "the budget, or the global optimiser"
+import json, sys
+t = json.load(open(sys.argv[1]))["methods"]["ssao"]
+g = json.load(open(sys.argv[2]))["methods"]["ssao"]
+assert t["optimiser"] == "NLopt LN_COBYLA" and t["budget"] == {"kind": "fetches_per_pixel", "value": t["default_fetches_per_pixel"], "of": "the design default's"}, t["budget"]
+assert t["settings"]["kernel"] <= 20 and t["fetches_per_pixel"] <= t["default_fetches_per_pixel"], t["settings"]
+assert t["training"]["tuned"]["mean"] < t["training"]["default"]["mean"], t["training"]
+assert g["optimiser"] == "NLopt GN_ORIG_DIRECT_L" and g["evaluations"] <= 10, g["optimiser"]
+rows = json.load(open(sys.argv[3]))["rows"]
+zero = [r["metrics"]["rmse"] for r in rows if not r["converged"] and r["settings"]["bias"] == 0 and r["settings"]["kernel"] == 20 and r["settings"]["noise"] == 4 and r["settings"]["blur"] == 4]
+assert g["training"]["tuned"]["mean"] < sum(zero) / len(zero) and g["settings"]["bias"] > 0.005, (g["settings"], zero)
+PY
+# A frame-time budget nothing meets, on the clock the evaluations measure;
+# a clock they do not; a budget of both kinds.
+sed 's/"budget": {"fetches_per_pixel": "default"}/"budget": {"frame_ms": 0.000001, "clock": "process-cpu"}/; s/"evaluations": 10/"evaluations": 3/' "$tmp/bud.json" > "$tmp/fr.json"
+expect_error "tune.budget: no setting of ssao within it was evaluated" "" "$bin" tune "$tmp/fr.json" -o "$tmp/fr"
+sed 's/process-cpu/sundial/' "$tmp/fr.json" > "$tmp/fr2.json"
+expect_error 'tune.budget.clock: "sundial", but the evaluations measure' "" "$bin" tune "$tmp/fr2.json" -o "$tmp/fr"
+sed 's/"budget": {"fetches_per_pixel": "default"}/"budget": {"fetches_per_pixel": 30, "frame_ms": 1}/' "$tmp/bud.json" > "$tmp/fr3.json"
+expect_error "tune.budget: expected one of fetches_per_pixel and frame_ms" "" "$bin" tune "$tmp/fr3.json" -o "$tmp/fr"
 # Two settings at once (Alchemy's sigma and beta): each evaluation is the
 # one setting of both, not each varied alone from the design's.
 cat > "$tmp/al.json" <<EOF
