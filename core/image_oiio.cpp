@@ -39,6 +39,9 @@ extern "C" int image_write_png8(const unsigned char *rgb, int width, int height,
     ImageSpec spec(width, height, channels, TypeDesc::UINT8);
     spec.attribute("oiio:ColorSpace", "linear");
     spec.attribute("Software", "ssaoval (8-bit, value = round(255 * v), no transfer curve)");
+    // zlib's fastest level: the page's and the points' PNGs were most of a
+    // report's time at OpenImageIO's default (6), for files a few % smaller.
+    spec.attribute("png:compressionLevel", 1);
     bool ok = out->set_ioproxy(&mem) && out->open("image.png", spec) &&
               out->write_image(TypeDesc::UINT8, rgb) && out->close();
     if (!ok) {

@@ -12,9 +12,10 @@
 #define PROGRESS_LOG_SECONDS 10.0
 
 struct progress {
-    char label[32];
+    char label[64];
     uint64_t total, done, rays;
     double start, last_draw;
+    double aside, aside_more; /* progress_aside: seconds spent and still expected */
     int active;          /* a bar on a terminal */
     int log;             /* lines for a log: every PROGRESS_LOG_SECONDS or 5% (1: once
                           * the task has run PROGRESS_LOG_SECONDS; 2: from its start) */
@@ -47,11 +48,20 @@ progress *progress_begin(const char *label, uint64_t total)
     return p;
 }
 
+/* The time left: the counted units' measured rate (the time aside kept
+ * out of it) over what is left of them, and the work aside still expected. */
+static double time_left(const progress *p, double now)
+{
+    double frac = (double)p->done / (double)p->total;
+    double counted = now - p->start - p->aside;
+    return (frac > 0 ? (counted > 0 ? counted : 0) * (1 - frac) / frac : 0) + p->aside_more;
+}
+
 static void draw(progress *p, double now)
 {
     double elapsed = now - p->start;
     double frac = (double)p->done / (double)p->total;
-    double left = frac > 0 ? elapsed * (1 - frac) / frac : 0;
+    double left = time_left(p, now);
     int bar = (int)(frac * 30);
     char rays[48] = "";
     if (p->rays)
@@ -73,7 +83,7 @@ static void log_line(progress *p, double now, int final)
     else
         fprintf(stderr, "%s: %llu/%llu (%.0f%%), %.0f s, about %.0f s left\n", p->label,
                 (unsigned long long)p->done, (unsigned long long)p->total, 100 * frac, elapsed,
-                frac > 0 ? elapsed * (1 - frac) / frac : 0);
+                time_left(p, now));
     fflush(stderr);
     p->last_draw = now;
     p->logged_step = (int)(frac * 20);
@@ -101,6 +111,16 @@ void progress_add(progress *p, uint64_t done, uint64_t rays)
                         (int)((double)p->done / (double)p->total * 20) > p->logged_step))
             log_line(p, now, 0);
     }
+    pthread_mutex_unlock(&p->lock);
+}
+
+void progress_aside(progress *p, double seconds, double more)
+{
+    if (!p)
+        return;
+    pthread_mutex_lock(&p->lock);
+    p->aside += seconds;
+    p->aside_more = more > 0 ? more : 0;
     pthread_mutex_unlock(&p->lock);
 }
 

@@ -20,6 +20,11 @@ progress *progress_begin(const char *label, uint64_t total);
 /* Adds done units and `rays` to the counters (rays may be 0). */
 void progress_add(progress *p, uint64_t done, uint64_t rays);
 void progress_end(progress *p);
+/* Work beside the counted units (a sweep's references, rendered as it
+ * reaches each view): `seconds` more of it done, kept out of the rate the
+ * time left is estimated from, and `more` seconds of it still expected,
+ * added to that estimate. */
+void progress_aside(progress *p, double seconds, double more);
 
 /* Monotonic wall clock, seconds. */
 double progress_now(void);

@@ -448,9 +448,16 @@ static int run_locked(const sweep_plan *p, const char *dir, const sweep_run_desc
         d->note(d->warn_ctx, line);
     }
     progress *prog = rc == 0 && d->progress ? progress_begin("sweep", (uint64_t)(total ? total : 1)) : NULL;
-next_round:
+next_round:;
+    /* The time left is the points' measured rate over the points left, and
+     * the views' opening (their references, as each view is reached) at
+     * its own measured rate over the views left: the first view's
+     * reference is no point's. */
+    int views_left = p->scene_count, opened = 0;
+    double open_seconds = 0;
     for (int si = 0; si < p->scene_count && rc == 0; si++) {
         int n = 0;
+        views_left--;
         for (int i = 0; i < p->point_count; i++)
             if (p->points[i].scene == si && in_shard(i, shards, shard) && !done[i] &&
                 (!needed || needed[i]))
@@ -467,7 +474,10 @@ next_round:
             break;
         }
         scene_ctx c;
+        double t0 = progress_now();
         rc = sweep_scene_open(p, si, cache, &c, d, stats, err);
+        open_seconds += progress_now() - t0, opened++;
+        progress_aside(prog, progress_now() - t0, open_seconds / opened * views_left);
         if (rc == 0)
             rc = image_write_exr(c.ref, refcopy, err);
         /* Converged points found in the cache (counted here: with jobs they
@@ -549,6 +559,15 @@ int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
     int total = 0, done_total = 0, refs_cached = 0, refs_to = 0, conv_cached = 0, conv_to = 0;
     int commands = 0;
     double est_refs = 0, est_points = 0;
+    /* The screen-space variants' work in frames of the view's size: each
+     * over its guard band's wider frame. */
+    rtao_desc rd = {0};
+    rd.ss = p->ref_ss;
+    rtao_ss_variant vs[RTAO_SS_MAX_VARIANTS];
+    int variants = p->ref_ss.on ? rtao_ss_variants(&rd, vs) : 0;
+    double variant_weight = 0;
+    for (int i = 0; i < variants; i++)
+        variant_weight += (1 + 2 * vs[i].guard_band / 100) * (1 + 2 * vs[i].guard_band / 100);
     /* --resume: each point's file read once (done or to render); those
      * made for another plan or build are counted, as a run warns of them. */
     char *done_at = calloc((size_t)p->point_count + 1, 1), stale_first[900] = "";
@@ -622,7 +641,9 @@ int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
         int have_ref = c.ref != NULL;
         refs_cached += have_ref, refs_to += !have_ref;
         if (!have_ref) /* a path view's frames have references of their own */
-            est_refs += px / 1e6 * SWEEP_DRY_REF_SECONDS_PER_MPIXEL * (1 + sc->frames);
+            est_refs += px / 1e6 * (SWEEP_DRY_REF_SECONDS_PER_MPIXEL +
+                                    SWEEP_DRY_VARIANT_SECONDS_PER_MPIXEL * variant_weight +
+                                    SWEEP_DRY_FRAME_SECONDS_PER_MPIXEL * (sc->frames > 1 ? sc->frames : 0));
         int cc = 0, ct = 0;
         for (int i = 0; i < p->point_count; i++) {
             const sweep_point *q = &p->points[i];
@@ -659,9 +680,10 @@ int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
     if (stale)
         fprintf(out, "--resume: %d point files were not made for this plan (the first, %s): "
                      "they would be rendered again\n", stale, stale_first);
-    fprintf(out, "estimate: about %.0f s (references %.0f s, points %.0f s, on a 2-core machine "
-                 "like the one the rates were measured on: sweep_run.h)%s\n",
-            est_refs + est_points, est_refs, est_points,
+    fprintf(out, "estimate: about %.0f s (references %.3g s: the truth and %d screen-space "
+                 "variants a view, and a path's frames; points %.3g s; on a 2-core machine like the "
+                 "one the rates were measured on: sweep_run.h)%s\n",
+            est_refs + est_points, est_refs, variants, est_points,
             commands ? "; the commands' points are not in it (their time is theirs)" : "");
     fprintf(out, "nothing was written or rendered (--dry-run)\n");
     free(done_at);

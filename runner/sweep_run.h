@@ -72,14 +72,19 @@ int sweep_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
 int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d, FILE *out,
                   ao_error *err);
 
-/* The time estimate of a dry run: seconds per million pixel-samples,
- * measured on the raced default sweep on a 2-core machine (2026-12-25:
- * references 66 s cold, the sweep 125 s cold and 49 s warm): the
- * reference's at its screen-space truths, a point's per AO sample of each
- * timed frame. An order of magnitude, not a promise: the machine and the
- * scenes decide. (The rates of 2026-12-20, 120 and 8.0 with 0.05 s a
- * point, read 242 s and 78 s for that run.) */
-#define SWEEP_DRY_REF_SECONDS_PER_MPIXEL 55.0
+/* The time estimate of a dry run, measured on the raced default sweep on
+ * a 2-core machine (2026-12-25: references 66 s cold, 12 s of them the
+ * walk's 24 frames; the sweep 134 s cold and 50 s warm). A view's
+ * reference costs its ray-traced truth and each screen-space variant over
+ * its guard band's wider frame (a variant at about twice the truth's
+ * time: bench_reference --part 6 measured 1.5 to 16 times with the proof
+ * of no occlusion), and a path view's every frame its own truth at the
+ * path's stderr; a point, per AO sample of each timed frame. An order of
+ * magnitude, not a promise: the machine and the scenes decide (per view
+ * the reference's rate spans 50 times). */
+#define SWEEP_DRY_REF_SECONDS_PER_MPIXEL 9.9
+#define SWEEP_DRY_VARIANT_SECONDS_PER_MPIXEL 19.8
+#define SWEEP_DRY_FRAME_SECONDS_PER_MPIXEL 17.7
 #define SWEEP_DRY_POINT_SECONDS_PER_GSAMPLE 5.0
 #define SWEEP_DRY_POINT_OVERHEAD_SECONDS 0.03
 /* A raced plan's renders per setting of its first round: the default sweep

@@ -727,6 +727,9 @@ static int tune_method(tune_ctx *c, cJSON *methods_out)
         nlopt_add_inequality_constraint(o, constraint, c, 0);
     nlopt_set_maxeval(o, c->evals_cap);
     nlopt_set_xtol_abs1(o, 1e-3);
+    /* A step that changes the objective by under 0.1% changes no verdict
+     * (a seed's spread is a few %): the search has converged. */
+    nlopt_set_ftol_rel(o, 1e-3);
     double step[TUNE_MAX_PARAMS];
     for (int i = 0; i < c->ntp; i++)
         step[i] = 0.25;

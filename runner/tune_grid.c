@@ -16,8 +16,7 @@
 #define GRID_MAX_SETTINGS 4096
 
 typedef struct grid_setting {
-    char *key; /* its settings but the seed, as JSON text */
-    double v[SSAO_METHOD_MAX_PARAMS];
+    double v[SSAO_METHOD_MAX_PARAMS]; /* its method's parameters */
     double sum[SWEEP_MAX_SEEDS];
     int n[SWEEP_MAX_SEEDS];
 } grid_setting;
@@ -43,10 +42,19 @@ static int params_of(const ssao_method_info *mi, const cJSON *set, double *v)
     return 0;
 }
 
-/* 1 when the row's settings hold every fixed setting of the default's. */
-static int fixed_match(const ssao_method_info *mi, const cJSON *def, const cJSON *set)
+/* 1 when the row's settings hold every fixed setting of the design
+ * default's row on the same view (a view's radius is its own). */
+static int fixed_match(const ssao_method_info *mi, const cJSON *rows, const char *scene, const cJSON *set)
 {
-    for (const cJSON *x = def ? def->child : NULL; x; x = x->next) {
+    const cJSON *def = NULL;
+    for (const cJSON *r = rows ? rows->child : NULL; r && !def; r = r->next) {
+        const cJSON *s = cJSON_GetObjectItemCaseSensitive(r, "scene");
+        if (cJSON_IsString(s) && strcmp(s->valuestring, scene) == 0)
+            def = cJSON_GetObjectItemCaseSensitive(r, "settings");
+    }
+    if (!def)
+        return 0;
+    for (const cJSON *x = def->child; x; x = x->next) {
         if (strcmp(x->string, "seed") == 0 || ssao_method_param((ssao_method)(mi - SSAO_METHODS), x->string) >= 0)
             continue;
         if (!cJSON_Compare(x, cJSON_GetObjectItemCaseSensitive(set, x->string), 1))
@@ -68,16 +76,6 @@ static int within(const tune_grid_query *q, const cJSON *row)
     return 1;
 }
 
-static int is_view(const cJSON *rows, const char *scene)
-{
-    for (const cJSON *r = rows ? rows->child : NULL; r; r = r->next) {
-        const cJSON *s = cJSON_GetObjectItemCaseSensitive(r, "scene");
-        if (cJSON_IsString(s) && strcmp(s->valuestring, scene) == 0)
-            return 1;
-    }
-    return 0;
-}
-
 static int view_count(const cJSON *rows)
 {
     int n = 0;
@@ -94,30 +92,24 @@ static int view_count(const cJSON *rows)
 }
 
 /* Adds the row to its setting's sums (a new setting when none has its
- * settings); -1 when the table is full. */
+ * method's parameters: the fixed settings were matched view by view);
+ * -1 when the table is full. */
 static int add_row(grid_setting *g, int *ng, const ssao_method_info *mi, const cJSON *set,
                    int seed_k, double x)
 {
-    cJSON *copy = cJSON_Duplicate(set, 1);
-    cJSON_DeleteItemFromObjectCaseSensitive(copy, "seed");
-    char *key = cJSON_PrintUnformatted(copy);
-    cJSON_Delete(copy);
-    if (!key)
-        return -1;
+    double v[SSAO_METHOD_MAX_PARAMS] = {0};
+    if (params_of(mi, set, v) != 0)
+        return 0; /* not a setting the tuner could render */
     int i = 0;
-    while (i < *ng && strcmp(g[i].key, key) != 0)
+    while (i < *ng && memcmp(g[i].v, v, sizeof v) != 0)
         i++;
     if (i == *ng) {
-        if (*ng == GRID_MAX_SETTINGS || params_of(mi, set, g[i].v) != 0) {
-            free(key);
-            return *ng == GRID_MAX_SETTINGS ? -1 : 0;
-        }
-        g[i].key = key, key = NULL;
-        memset(g[i].sum, 0, sizeof g[i].sum);
-        memset(g[i].n, 0, sizeof g[i].n);
+        if (*ng == GRID_MAX_SETTINGS)
+            return -1;
+        memset(&g[i], 0, sizeof g[i]);
+        memcpy(g[i].v, v, sizeof v);
         (*ng)++;
     }
-    free(key);
     g[i].sum[seed_k] += x, g[i].n[seed_k]++;
     return 0;
 }
@@ -140,7 +132,6 @@ int tune_grid_find(const tune_grid_query *q, tune_grid_best *out, ao_error *err)
         return -1;
     grid_setting *g = calloc(GRID_MAX_SETTINGS, sizeof *g);
     int ng = 0, rc = g ? 0 : -1;
-    const cJSON *def = cJSON_GetObjectItemCaseSensitive(q->rows ? q->rows->child : NULL, "settings");
     const cJSON *rows = cJSON_GetObjectItemCaseSensitive(r, "rows");
     for (const cJSON *row = rows ? rows->child : NULL; rc == 0 && row; row = row->next) {
         const cJSON *set = cJSON_GetObjectItemCaseSensitive(row, "settings");
@@ -150,7 +141,7 @@ int tune_grid_find(const tune_grid_query *q, tune_grid_best *out, ao_error *err)
             strcmp(meth->valuestring, mi->name) != 0 || !cJSON_IsString(sc))
             continue;
         out->renders++;
-        if (!fixed_match(mi, def, set) || !within(q, row) || !is_view(q->rows, sc->valuestring))
+        if (!fixed_match(mi, q->rows, sc->valuestring, set) || !within(q, row))
             continue;
         double seed = jsonout_num(set, "seed");
         double x = jsonout_num(cJSON_GetObjectItemCaseSensitive(row, "metrics"), q->metric);
@@ -187,8 +178,6 @@ int tune_grid_find(const tune_grid_query *q, tune_grid_best *out, ao_error *err)
     }
     if (rc == 0)
         memcpy(out->v, g[best].v, sizeof out->v);
-    for (int i = 0; i < ng; i++)
-        free(g[i].key);
     free(g);
     cJSON_Delete(r);
     return rc;

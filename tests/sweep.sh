@@ -130,6 +130,23 @@ PY
   && grep -q 'corner (64x36): .* points' "$tmp/dry.out" && grep -q 'ssao .* settings, 0 further seeds, [1-9][0-9]* converged' "$tmp/dry.out" \
   && grep -q "references 0 in the cache and 2 to render" "$tmp/dry.out" && grep -q 'estimate: about' "$tmp/dry.out" \
   && ok || bad "dry run on a fresh folder: exit $rc: $(cat "$tmp/dry.out")"
+# The estimate counts the screen-space variants: four of them (two over a
+# guard band's wider frame) cost more than none.
+python3 - "$tmp/toy.json" "$tmp/toyss.json" <<'PY'
+import json, sys
+t = json.load(open(sys.argv[1]))
+t.setdefault("reference", {})["screen_space"] = {"thickness": ["0.5r"], "guard_band": [0, 10], "layers": [1, 2]}
+json.dump(t, open(sys.argv[2], "w"))
+PY
+"$bin" sweep "$tmp/toyss.json" -o "$tmp/dry" --dry-run > "$tmp/dryss.out" 2>&1
+python3 - "$tmp/dry.out" "$tmp/dryss.out" <<'PY' && ok || bad "the dry run's estimate does not count the screen-space variants: $(cat "$tmp/dryss.out")"
+import re, sys
+def refs(f):
+    m = re.search(r"references ([0-9.e+-]+) s: the truth and ([0-9]+) screen-space variants", open(f).read())
+    return float(m.group(1)), int(m.group(2))
+(a, na), (b, nb) = refs(sys.argv[1]), refs(sys.argv[2])
+assert na == 0 and nb == 4 and b > 2 * a > 0, (a, na, b, nb)
+PY
 before=$(find "$tmp/a" -newer "$tmp/a/results.json" | wc -l)
 "$bin" sweep "$tmp/toy.json" -o "$tmp/a" --resume --dry-run > "$tmp/dry2.out" 2>&1; rc=$?
 [ $rc = 0 ] && grep -q "in all: 0 points to render ($planned done), references 2 in the cache and 0 to render, converged images [0-9]* in the cache and 0 to render" "$tmp/dry2.out" \
