@@ -29,7 +29,7 @@ static void mean_cell(FILE *f, const cJSON *m)
     if (!isfinite(mean))
         fputs("<td>–</td>", f);
     else if (isfinite(se))
-        fprintf(f, "<td>%.4f ± %.4f</td>", mean, se);
+        fprintf(f, se >= 1e-4 ? "<td>%.4f ± %.4f</td>" : "<td>%.4f ± %.1e</td>", mean, se);
     else
         fprintf(f, "<td>%.4f</td>", mean);
 }
@@ -140,7 +140,8 @@ static void difference(FILE *f, const cJSON *m, const char *block, const char *k
         return;
     fprintf(f, "<li>%s: %+.4f", what, mean);
     if (isfinite(se) && se > 0)
-        fprintf(f, " ± %.4f (%.1f standard errors)", se, fabs(mean) / se);
+        fprintf(f, se >= 1e-4 ? " ± %.4f (%.1f standard errors)" : " ± %.1e (%.1f standard errors)", se,
+                fabs(mean) / se);
     fputs("</li>\n", f);
 }
 
