@@ -304,6 +304,24 @@ static int race_needed(const sweep_plan *p, const char *dir, const char *done, c
     return rc ? -1 : 0;
 }
 
+/* A view's reference work, in seconds at the dry run's rates (sweep_run.h):
+ * its truth, each screen-space variant over its guard band's wider frame,
+ * and a path's frames at the path's stderr. */
+static double reference_estimate(const sweep_plan *p, int si)
+{
+    rtao_desc rd = {0};
+    rd.ss = p->ref_ss;
+    rtao_ss_variant vs[RTAO_SS_MAX_VARIANTS];
+    int variants = p->ref_ss.on ? rtao_ss_variants(&rd, vs) : 0;
+    double w = 0;
+    for (int i = 0; i < variants; i++)
+        w += (1 + 2 * vs[i].guard_band / 100) * (1 + 2 * vs[i].guard_band / 100);
+    const sweep_scene *sc = &p->scenes[si];
+    double px = (double)sc->width * sc->height;
+    return px / 1e6 * (SWEEP_DRY_REF_SECONDS_PER_MPIXEL + SWEEP_DRY_VARIANT_SECONDS_PER_MPIXEL * w +
+                       SWEEP_DRY_FRAME_SECONDS_PER_MPIXEL * (sc->frames > 1 ? sc->frames : 0));
+}
+
 int sweep_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
               sweep_run_stats *stats_out, ao_error *err)
 {
@@ -453,11 +471,13 @@ next_round:;
      * the views' opening (their references, as each view is reached) at
      * its own measured rate over the views left: the first view's
      * reference is no point's. */
-    int views_left = p->scene_count, opened = 0;
-    double open_seconds = 0;
+    double open_seconds = 0, opened_work = 0, work_left = 0;
+    for (int si = 0; si < p->scene_count; si++)
+        work_left += reference_estimate(p, si);
     for (int si = 0; si < p->scene_count && rc == 0; si++) {
         int n = 0;
-        views_left--;
+        double work = reference_estimate(p, si);
+        work_left -= work;
         for (int i = 0; i < p->point_count; i++)
             if (p->points[i].scene == si && in_shard(i, shards, shard) && !done[i] &&
                 (!needed || needed[i]))
@@ -476,8 +496,8 @@ next_round:;
         scene_ctx c;
         double t0 = progress_now();
         rc = sweep_scene_open(p, si, cache, &c, d, stats, err);
-        open_seconds += progress_now() - t0, opened++;
-        progress_aside(prog, progress_now() - t0, open_seconds / opened * views_left);
+        open_seconds += progress_now() - t0, opened_work += work;
+        progress_aside(prog, progress_now() - t0, open_seconds / opened_work * work_left);
         if (rc == 0)
             rc = image_write_exr(c.ref, refcopy, err);
         /* Converged points found in the cache (counted here: with jobs they
@@ -559,15 +579,13 @@ int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
     int total = 0, done_total = 0, refs_cached = 0, refs_to = 0, conv_cached = 0, conv_to = 0;
     int commands = 0;
     double est_refs = 0, est_points = 0;
-    /* The screen-space variants' work in frames of the view's size: each
-     * over its guard band's wider frame. */
-    rtao_desc rd = {0};
-    rd.ss = p->ref_ss;
-    rtao_ss_variant vs[RTAO_SS_MAX_VARIANTS];
-    int variants = p->ref_ss.on ? rtao_ss_variants(&rd, vs) : 0;
-    double variant_weight = 0;
-    for (int i = 0; i < variants; i++)
-        variant_weight += (1 + 2 * vs[i].guard_band / 100) * (1 + 2 * vs[i].guard_band / 100);
+    int variants = 0;
+    if (p->ref_ss.on) {
+        rtao_desc rd = {0};
+        rd.ss = p->ref_ss;
+        rtao_ss_variant vs[RTAO_SS_MAX_VARIANTS];
+        variants = rtao_ss_variants(&rd, vs);
+    }
     /* --resume: each point's file read once (done or to render); those
      * made for another plan or build are counted, as a run warns of them. */
     char *done_at = calloc((size_t)p->point_count + 1, 1), stale_first[900] = "";
@@ -641,9 +659,7 @@ int sweep_dry_run(const sweep_plan *p, const char *dir, const sweep_run_desc *d,
         int have_ref = c.ref != NULL;
         refs_cached += have_ref, refs_to += !have_ref;
         if (!have_ref) /* a path view's frames have references of their own */
-            est_refs += px / 1e6 * (SWEEP_DRY_REF_SECONDS_PER_MPIXEL +
-                                    SWEEP_DRY_VARIANT_SECONDS_PER_MPIXEL * variant_weight +
-                                    SWEEP_DRY_FRAME_SECONDS_PER_MPIXEL * (sc->frames > 1 ? sc->frames : 0));
+            est_refs += reference_estimate(p, si);
         int cc = 0, ct = 0;
         for (int i = 0; i < p->point_count; i++) {
             const sweep_point *q = &p->points[i];
