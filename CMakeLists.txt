@@ -116,7 +116,7 @@ add_subdirectory(ssao)
 
 # metrics: error, banding, noise (plain C, no GL, no Embree).
 add_library(ssaoval_metrics STATIC metrics/metric.c metrics/metric_banding.c metrics/metric_json.c
-  metrics/metric_split.c metrics/metric_motion.c)
+  metrics/metric_split.c metrics/metric_motion.c metrics/metric_conventions.c)
 target_include_directories(ssaoval_metrics PUBLIC metrics)
 # bench/bench_metrics: -O3 vectorises the SSIM and banding loops (values unchanged).
 set_source_files_properties(metrics/metric.c metrics/metric_banding.c PROPERTIES COMPILE_OPTIONS "-O3")

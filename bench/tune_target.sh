@@ -31,7 +31,7 @@ held = [entry(by[n]) for n in ("sphere_plane", "plates", "thin_walls", "haus", "
 # The seed draws SSAO's kernel: it trains on two seeds, the others on one.
 plan = {"gtao": ([1], [2, 3, 4], 11, None), "hbao": ([1], [2, 3, 4], 11, None),
         "alchemy": ([1], [2, 3, 4], 16, None),
-        "ssao": ([1, 2], [3, 4], 30, {"ssao": {"kernel": [4, 64], "bias": [0, 0.2]}})}
+        "ssao": ([1, 2], [3, 4], 30, None)}
 for m, (seeds, held_seeds, evals, params) in plan.items():
     t = {"size": d["size"], "scenes": train, "reference": d["reference"],
          "tune": {"methods": [m], "budget": {"fetches_per_pixel": "default"}, "seeds": seeds,

@@ -12,6 +12,7 @@
 #include "image.h"
 #include "jsonout.h"
 #include "metric.h"
+#include "metric_conventions.h"
 #include "rtao_desc.h"
 #include "version.h"
 
@@ -26,6 +27,10 @@ static const char help[] =
     "linear). When both images record what produced them (ssaoval's EXR headers), the scene's files,\n"
     "the camera and the radius must agree: a difference is an error (exit 2) unless --force.\n"
     "No valid pixel to compare is an error too. JSON keys: metrics/README.md.\n"
+    "Where REF has a mask, TEST is read against it as drawn and as the likely camera mistakes\n"
+    "would draw it: upside down, mirrored or of the other field-of-view axis is an error (exit\n"
+    "2) unless --force; a pixel's shift, no fitting reading, or a TEST with no ssaoval record\n"
+    "of its view is a warning.\n"
     "--banding-map: where the banding index found band edges in TEST (red: false ones, counted;\n"
     "blue: ones REF rises with too, the scene's own, not counted).\n"
     "--twin: the error split by its causes (metrics/README.md): TWIN is TEST's converged\n"
@@ -148,6 +153,72 @@ static void print_table(const metric_result *mr, const char *tp)
         fprintf(stderr, "ssaoval: compare: warning: %s looks inverted: mean error %.3f where the "
                         "reference is unoccluded (occlusion stored instead of visibility? AO here "
                         "is 1 = unoccluded)\n", tp, m.open.bias);
+}
+
+/* Is TEST the reference's view as drawn (metrics/metric_conventions.h), as
+ * a command renderer's image of the bundled room is checked? Where the
+ * reference has a mask: an image that fits the reference upside down,
+ * mirrored or of the other field-of-view axis better than as drawn is an
+ * error unless --force (a number against the wrong pixels means nothing);
+ * a pixel's shift, or an image that fits no reading, is a warning (a
+ * comparison of anything with anything is compare's to make). And a test
+ * image with no record of what drew it is said to be one. 0, or -1 with
+ * err set. */
+static int check_view(const image *t, const char *tc, const char *tp, const image *r,
+                      const char *rc, const char *rp, int force, ao_error *err)
+{
+    int bare = !image_get_meta(t, META_VERSION);
+    const float *ra = image_channel(r, rc), *rm = image_channel(r, "mask"), *img = image_channel(t, tc);
+    int w = r->width, h = r->height;
+    if (!ra || !rm || !img || w < 8 || h < 8) {
+        if (bare) /* no mask: no surface to read the view by */
+            fprintf(stderr, "ssaoval: compare: warning: %s has no ssaoval record of the scene, "
+                            "camera and radius it shows, and %s no mask to read its view by\n", tp, rp);
+        return 0;
+    }
+    float *fa = malloc((size_t)w * h * sizeof *fa), *fm = malloc((size_t)w * h * sizeof *fm);
+    if (!fa || !fm) {
+        free(fa), free(fm);
+        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+        return -1;
+    }
+    /* The other axis is the narrower field of view: zoomed in by the
+     * aspect (tall frames: by its inverse, the same mistake). */
+    if (w >= h) {
+        metric_other_fov(ra, rm, w, h, fa, fm);
+    } else {
+        for (int i = 0; i < w * h; i++)
+            fa[i] = ra[i], fm[i] = rm[i];
+    }
+    double score[MISTAKE_COUNT];
+    metric_mistake_scores(img, ra, rm, fa, fm, w, h, score);
+    free(fa), free(fm);
+    double agreement = metric_value_agreement(img, ra, rm, w, h);
+    int best = metric_mistake_judge(score, agreement);
+    int refused = best == MISTAKE_FLIPPED || best == MISTAKE_MIRRORED || best == MISTAKE_OTHER_FOV;
+    if (refused && !force) {
+        ao_error_set(err, AO_ERR_INPUT, "%s vs %s: %s is %s: its structure fits the reference "
+                     "read that way (gradient fit %.3f) better than as drawn (%.3f); --force "
+                     "compares it anyway", tp, rp, tp, METRIC_MISTAKE_TEXT[best], score[best],
+                     score[MISTAKE_AS_IS]);
+        return -1;
+    }
+    if (bare)
+        fprintf(stderr, "ssaoval: compare: warning: %s has no ssaoval record of the scene, camera "
+                        "and radius it shows: only its pixels say it is %s's view\n", tp, rp);
+    if (best >= 0 && best < MISTAKE_COUNT)
+        fprintf(stderr, "ssaoval: compare: warning: %s looks %s: gradient fit %.3f that way, %.3f "
+                        "as drawn\n", tp, METRIC_MISTAKE_TEXT[best], score[best], score[MISTAKE_AS_IS]);
+    else if (best == MISTAKE_COUNT)
+        fprintf(stderr, "ssaoval: compare: warning: %s fits no reading of %s's view (gradient fit "
+                        "%.3f, floor %.2f; value agreement %.3f, floor %.2f): another view?\n", tp,
+                rp, score[MISTAKE_AS_IS], METRIC_MISTAKE_FLOOR_FIT, agreement,
+                METRIC_MISTAKE_FLOOR_VALUES);
+    else
+        printf("view     as drawn (gradient fit %.3f; flipped %.3f, mirrored %.3f, other field of "
+               "view %.3f; value agreement %.3f)\n", score[MISTAKE_AS_IS], score[MISTAKE_FLIPPED],
+               score[MISTAKE_MIRRORED], score[MISTAKE_OTHER_FOV], agreement);
+    return 0;
 }
 
 /* The screen-space truth's variants in a reference, by their channel
@@ -405,6 +476,10 @@ int cmd_compare(int argc, char **argv)
         if (tc && rc2) {
             decode_channel(t, tc, tp, decode);
             decode_channel(r, rc2, rp, decode);
+            if (check_view(t, tc, tp, r, rc2, rp, force, &err) != 0)
+                tc = NULL;
+        }
+        if (tc && rc2) {
             in = metric_images_of(t, tc, r, rc2);
             ref_ch = rc2;
         }

@@ -20,132 +20,20 @@
 #include "external.h"
 #include "fsutil.h"
 #include "jsonout.h"
+#include "metric_conventions.h"
 #include "progress.h"
 #include "rtao.h"
 #include "ssao.h"
 #include <sys/resource.h>
 
-/* ---- conventions -------------------------------------------------------- */
+/* ---- conventions (metrics/metric_conventions.h) ------------------------ */
 
-/* A likely mistake: how the renderer's image would relate to the truth. */
-typedef enum mistake {
-    AS_IS, FLIPPED, MIRRORED, LEFT, RIGHT, UP, DOWN, OTHER_FOV, MISTAKE_COUNT
-} mistake;
-
-static const char *const MISTAKE_TEXT[MISTAKE_COUNT] = {
-    [AS_IS] = "as it is",
-    [FLIPPED] = "upside down: its row 0 is the bottom (the suite's row 0 is the top of the image)",
-    [MIRRORED] = "mirrored left to right (a handedness or an x axis the other way)",
-    [LEFT] = "one pixel to the left (pixel centres at x, not x + 0.5?)",
-    [RIGHT] = "one pixel to the right (pixel centres at x, not x + 0.5?)",
-    [UP] = "one pixel up (pixel centres at y, not y + 0.5?)",
-    [DOWN] = "one pixel down (pixel centres at y, not y + 0.5?)",
-    [OTHER_FOV] = "drawn with yfov as the horizontal field of view (the suite's yfov is vertical)"};
-
-/* The value the renderer's image would hold at (x, y) if it made mistake m
- * and were otherwise right: the reference there. -1 when out of the image. */
-static int source_pixel(mistake m, int x, int y, int w, int h)
+/* The reference's AO and mask of a radius. */
+static void ref_channels(const image *ref, double radius, const float **ao, const float **mask)
 {
-    switch (m) {
-    case FLIPPED: y = h - 1 - y; break;
-    case MIRRORED: x = w - 1 - x; break;
-    case LEFT: x = x + 1; break;
-    case RIGHT: x = x - 1; break;
-    case UP: y = y + 1; break;
-    case DOWN: y = y - 1; break;
-    default: break;
-    }
-    return x < 0 || y < 0 || x >= w || y >= h ? -1 : y * w + x;
-}
-
-/* How well the image's structure fits each mistake's expectation: the
- * cosine between the image's gradient field and the expected image's,
- * over interior pixels that are surface (and away from its edge) under
- * every reading. Gradients, not values: a renderer's own error (a bias,
- * a smooth over- or under-darkening) is smooth and adds little gradient,
- * while a crease or contact line moved by a pixel, or drawn upside down,
- * moves the largest gradients of the image. */
-static void score_mistakes(const float *img, const image *ref, const image *ref_fov, double radius,
-                           double score[])
-{
-    int w = ref->width, h = ref->height;
     char an[64], sn[64];
     rtao_channels_of(ref, radius, an, sn);
-    const float *ra = image_channel(ref, an), *rm = image_channel(ref, "mask");
-    const float *fa = image_channel(ref_fov, an), *fm = image_channel(ref_fov, "mask");
-    double dot[MISTAKE_COUNT] = {0}, ee[MISTAKE_COUNT] = {0}, ii = 0;
-    for (int y = 2; y < h - 2; y++)
-        for (int x = 2; x < w - 2; x++) {
-            /* The pixel and its four neighbours: surface under every reading. */
-            int ok = 1;
-            for (int dy = -1; dy <= 1 && ok; dy++)
-                for (int dx = -1; dx <= 1 && ok; dx++) {
-                    if (dx && dy)
-                        continue;
-                    int i = (y + dy) * w + x + dx;
-                    ok = fm[i] > 0.5f && rm[i] > 0.5f;
-                    for (int m = 0; ok && m < MISTAKE_COUNT; m++) {
-                        int k = m == OTHER_FOV ? i : source_pixel((mistake)m, x + dx, y + dy, w, h);
-                        ok = k >= 0 && rm[k] > 0.5f;
-                    }
-                }
-            if (!ok)
-                continue;
-            int i = y * w + x;
-            double gx = img[i + 1] - img[i - 1], gy = img[i + w] - img[i - w];
-            ii += gx * gx + gy * gy;
-            for (int m = 0; m < MISTAKE_COUNT; m++) {
-                double ex, ey;
-                if (m == OTHER_FOV) {
-                    ex = fa[i + 1] - fa[i - 1], ey = fa[i + w] - fa[i - w];
-                } else {
-                    /* The expectation at (x, y) is the reference at the
-                     * mistake's source pixel; its gradient by differences
-                     * of the expectation itself. */
-                    double xp = ra[source_pixel((mistake)m, x + 1, y, w, h)];
-                    double xm = ra[source_pixel((mistake)m, x - 1, y, w, h)];
-                    double yp = ra[source_pixel((mistake)m, x, y + 1, w, h)];
-                    double ym = ra[source_pixel((mistake)m, x, y - 1, w, h)];
-                    ex = xp - xm, ey = yp - ym;
-                }
-                dot[m] += gx * ex + gy * ey;
-                ee[m] += ex * ex + ey * ey;
-            }
-        }
-    for (int m = 0; m < MISTAKE_COUNT; m++)
-        score[m] = ii > 0 && ee[m] > 0 ? dot[m] / sqrt(ii * ee[m]) : NAN;
-}
-
-/* The image's agreement with the view in absolute terms: the correlation
- * of its values with the reference's over the surface, both smoothed by a
- * 5x5 box (a renderer's own noise averages out, its picture does not).
- * The gradient fit compares readings of one image with each other; an
- * image of something else (another field of view, another direction,
- * another scene, a constant) fits none of them, and only this says so.
- * NaN when the image is constant over the surface. */
-static double value_agreement(const float *img, const image *ref, double radius)
-{
-    int w = ref->width, h = ref->height;
-    char an[64], sn[64];
-    rtao_channels_of(ref, radius, an, sn);
-    const float *ra = image_channel(ref, an), *rm = image_channel(ref, "mask");
-    double n = 0, sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
-    for (int y = 2; y < h - 2; y++)
-        for (int x = 2; x < w - 2; x++) {
-            if (!(rm[y * w + x] > 0.5f))
-                continue;
-            double a = 0, b = 0, c = 0;
-            for (int dy = -2; dy <= 2; dy++)
-                for (int dx = -2; dx <= 2; dx++) {
-                    int i = (y + dy) * w + x + dx;
-                    if (rm[i] > 0.5f && isfinite(img[i]))
-                        a += img[i], b += ra[i], c++;
-                }
-            a /= c, b /= c;
-            n++, sa += a, sb += b, saa += a * a, sbb += b * b, sab += a * b;
-        }
-    double va = saa - sa * sa / n, vb = sbb - sb * sb / n, cab = sab - sa * sb / n;
-    return n > 1 && va > 1e-12 * n && vb > 0 ? cab / sqrt(va * vb) : NAN;
+    *ao = image_channel(ref, an), *mask = image_channel(ref, "mask");
 }
 
 /* The check: the bundled room (its boxes put creases and contact lines
@@ -155,32 +43,6 @@ static double value_agreement(const float *img, const image *ref, double radius)
  * reference. */
 #define CHECK_W 120
 #define CHECK_H 80
-#define CHECK_MARGIN 0.05
-/* The floors an image of the view clears, whatever its renderer's own
- * error: its best reading's gradient fit and its value agreement
- * (measured: reports/README.md, "Conventions"). */
-#define CHECK_FLOOR_FIT 0.1
-#define CHECK_FLOOR_VALUES 0.2
-
-static const char *const VERDICT_KEYS[MISTAKE_COUNT] = {"as_is", "flipped", "mirrored", "left",
-                                                         "right", "up", "down", "other_fov"};
-
-/* The verdict on the scores: -1 when the image is the view as drawn, else
- * the mistake that explains it better (by the margin), or MISTAKE_COUNT
- * when it is no reading of the view at all (under the floors, constant). */
-static int judge(const double score[MISTAKE_COUNT], double agreement)
-{
-    int best = AS_IS;
-    for (int m = 1; m < MISTAKE_COUNT; m++)
-        if (score[m] > score[best] + (best == AS_IS ? CHECK_MARGIN : 0))
-            best = m;
-    if (!(score[best] >= CHECK_FLOOR_FIT))
-        return MISTAKE_COUNT; /* nothing fits: a view of something else, or NaN */
-    if (best != AS_IS)
-        return best;
-    return agreement >= CHECK_FLOOR_VALUES ? -1 : MISTAKE_COUNT;
-}
-
 /* The checksum a verdict carries over what it says: the renderer, its
  * sources and every score (16 hex digits). */
 static void verdict_checksum(const sweep_renderer *r, const double score[MISTAKE_COUNT],
@@ -211,9 +73,9 @@ static int verdict_is(const char *path, const sweep_renderer *r)
     const cJSON *fit = o ? cJSON_GetObjectItemCaseSensitive(o, "gradient_fit") : NULL;
     double score[MISTAKE_COUNT];
     for (int m = 0; same && m < MISTAKE_COUNT; m++)
-        same = !isnan(score[m] = jsonout_num(fit, VERDICT_KEYS[m]));
+        same = !isnan(score[m] = jsonout_num(fit, METRIC_MISTAKE_KEYS[m]));
     double agreement = o ? jsonout_num(o, "value_agreement") : NAN;
-    same = same && judge(score, agreement) < 0;
+    same = same && metric_mistake_judge(score, agreement) < 0;
     char want[17];
     if (same)
         verdict_checksum(r, score, agreement, want), same = strcmp(want, sum) == 0;
@@ -268,15 +130,17 @@ int ext_check_conventions(const sweep_renderer *r, const char *scenes_dir, const
     }
     if (rc == 0) {
         double score[MISTAKE_COUNT];
-        const float *ao = image_channel(img, "ao");
-        score_mistakes(ao, ref, ref_fov, radius, score);
-        double agreement = value_agreement(ao, ref, radius);
+        const float *ao = image_channel(img, "ao"), *ra, *rm, *fa, *fm;
+        ref_channels(ref, radius, &ra, &rm);
+        ref_channels(ref_fov, radius, &fa, &fm);
+        metric_mistake_scores(ao, ra, rm, fa, fm, ref->width, ref->height, score);
+        double agreement = metric_value_agreement(ao, ra, rm, ref->width, ref->height);
         /* A mistake fits when it explains the image's structure better
          * than the image as drawn, beyond the margin an honest renderer's
          * noise and bias leave; and whatever fits best must clear the
          * floors, or the image is not of this view at all (measured:
          * reports/README.md, "Conventions"). */
-        int best = judge(score, agreement);
+        int best = metric_mistake_judge(score, agreement);
         if (best == MISTAKE_COUNT) {
             ao_error_set(err, AO_ERR_INPUT, "renderers.%s: its image of the bundled room is not "
                          "the view it was given: %s (gradient fit %.3f, floor %.2f; value "
@@ -285,13 +149,13 @@ int ext_check_conventions(const sweep_renderer *r, const char *scenes_dir, const
                          "another scene? (reports/README.md, \"Conventions\")", r->name,
                          isnan(agreement) ? "constant over the surface"
                                           : "it fits no reading of the reference",
-                         score[AS_IS], CHECK_FLOOR_FIT, agreement, CHECK_FLOOR_VALUES);
+                         score[MISTAKE_AS_IS], METRIC_MISTAKE_FLOOR_FIT, agreement, METRIC_MISTAKE_FLOOR_VALUES);
             rc = -1;
         } else if (best >= 0) {
             ao_error_set(err, AO_ERR_INPUT, "renderers.%s: its image of the bundled room is %s: "
                          "its structure fits the reference read that way (%.3f) better than as "
                          "drawn (%.3f); fix the renderer's camera (reports/README.md, "
-                         "\"Conventions\")", r->name, MISTAKE_TEXT[best], score[best], score[AS_IS]);
+                         "\"Conventions\")", r->name, METRIC_MISTAKE_TEXT[best], score[best], score[MISTAKE_AS_IS]);
             rc = -1;
         } else {
             cJSON *o = cJSON_CreateObject();
@@ -299,7 +163,7 @@ int ext_check_conventions(const sweep_renderer *r, const char *scenes_dir, const
             cJSON_AddStringToObject(o, "source_hash", r->source_hash);
             cJSON *ms = cJSON_AddObjectToObject(o, "gradient_fit");
             for (int m = 0; m < MISTAKE_COUNT; m++)
-                cJSON_AddNumberToObject(ms, VERDICT_KEYS[m], score[m]);
+                cJSON_AddNumberToObject(ms, METRIC_MISTAKE_KEYS[m], score[m]);
             cJSON_AddNumberToObject(o, "value_agreement", agreement);
             char sum[17];
             verdict_checksum(r, score, agreement, sum);
