@@ -1,5 +1,5 @@
 /* gate_file: a gate file read and checked: its gates, their selections and
- * limits (reports/README.md, "Gates"). */
+ * limits (reports/README.md, "The gate file"). */
 #include <cjson/cJSON.h>
 #include <errno.h>
 #include <math.h>

@@ -46,8 +46,8 @@ typedef struct measured {
     double fetches;   /* texture fetches per pixel (the budget) */
     double frame;     /* the mean over rows of the frame time, seconds, on `clock` */
     char clock[32];
-    /* The error split's terms, means over rows (reports/README.md, "The
-     * error split"): what screen space misses and what the estimator adds. */
+    /* The error split's terms, means over rows (metrics/README.md, "Why a
+     * setting is wrong"): what screen space misses and what the estimator adds. */
     double screen_bias, estimator_bias, screen_rmse, estimator_rmse;
     char image[1600]; /* the first point's AO image, relative to OUT; "" none */
 } measured;

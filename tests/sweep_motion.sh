@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# A sweep's camera paths (reports/README.md, "The sweep file"; metrics/
-# README.md, "In motion"): path views of the bundled room, their points
+# A sweep's camera paths (reports/README.md, "The sweep file";
+# metrics/README.md, "In motion"): path views of the bundled room, their points
 # drawn along the path by the built-in renderer and by a command, scored
 # frame by frame against references of their own. A still path with the
 # fixed tile reads flicker 0 exactly, a tile per frame flickers, the blur
