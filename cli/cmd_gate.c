@@ -1,4 +1,5 @@
 /* ssaoval gate: sweep results against thresholds and a baseline, for CI. */
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -24,19 +25,22 @@ static const char help[] =
 /* One row per check; a failure's note (its heatmap, or why) under it. */
 static void print_result(const gate_result *r, const gate_desc *d)
 {
-    printf("%-14s %-34s %-38s %10s %10s %10s  %s\n", "scene", "point", "check", "value",
-           "limit", "margin", "result");
+    printf("%-14s %-34s %-38s %10s %10s %10s %10s  %s\n", "scene", "point", "check", "value",
+           "limit", "margin", "detects", "result");
     for (int i = 0; i < r->count; i++) {
         const gate_check *c = &r->checks[i];
-        char v[32], l[32], m[32];
+        char v[32], l[32], m[32], det[32];
         if (i == 0 || strcmp(c->gate, r->checks[i - 1].gate) != 0) {
             fputs("gate: ", stdout);
             esc_terminal(stdout, c->gate);
             fputs("\n", stdout);
         }
-        printf("%-14s %-34s %-38s %10s %10s %10s  %s\n", c->scene, c->id, c->what,
+        /* detects: the smallest change a regression or stable check fails
+         * on, at its seeds and sigmas (gate.h); "-" for a max or min. */
+        printf("%-14s %-34s %-38s %10s %10s %10s %10s  %s\n", c->scene, c->id, c->what,
                cli_number(v, sizeof v, "%.5g", c->value), cli_number(l, sizeof l, "%.5g", c->limit),
                cli_number(m, sizeof m, "%+.4g", c->margin),
+               isfinite(c->detect) ? cli_number(det, sizeof det, "%.3g", c->detect) : "-",
                c->skipped ? "skipped" : c->pass ? "pass" : "FAIL");
         if (!c->pass && c->note[0])
             printf("%-14s   %s\n", "", c->note);

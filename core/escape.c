@@ -35,6 +35,15 @@ void esc_url(FILE *f, const char *s)
             fprintf(f, "%%%02X", *c);
 }
 
+void esc_url_path(FILE *f, const char *path)
+{
+    for (const unsigned char *c = (const unsigned char *)path; *c; c++)
+        if (url_plain(*c) || *c == '/')
+            fputc(*c, f);
+        else
+            fprintf(f, "%%%02X", *c);
+}
+
 int esc_url_to(char *out, size_t size, const char *s)
 {
     size_t n = 0;

@@ -30,6 +30,9 @@ void esc_url(FILE *f, const char *s);
 /* The same into out (size bytes); returns 0, or -1 when it does not fit
  * (out then holds as much as fits of whole escapes). */
 int esc_url_to(char *out, size_t size, const char *s);
+/* A relative path as a URL: each component as esc_url writes it, the '/'
+ * between them kept (an image's src, a Markdown image). */
+void esc_url_path(FILE *f, const char *path);
 /* ' doubled (gnuplot's only escape inside '...'); control characters,
  * which would end the command, as '?'. Writes the quotes too. */
 void esc_gnuplot(FILE *f, const char *s);

@@ -161,6 +161,7 @@ void gate_evaluate(gate_check *c, gate_kind kind, const char *metric, double lim
 {
     c->kind = kind;
     c->value = value;
+    c->detect = c->noise = NAN;
     snprintf(c->metric, sizeof c->metric, "%s", metric);
     if (kind == GATE_MAX) {
         c->limit = limit_value;
@@ -174,6 +175,7 @@ void gate_evaluate(gate_check *c, gate_kind kind, const char *metric, double lim
         /* Allowed change: the larger of the relative limit and sigmas times
          * the noise of the two measurements. */
         double allowed = fmax(relative * fabs(base), sigmas * noise);
+        c->detect = allowed, c->noise = noise;
         metric_direction dir = gate_metric_direction(metric);
         if (kind == GATE_REGRESSION && dir == METRIC_HIGHER) {
             /* psnr, ssim: a regression is a fall. A baseline of +inf
@@ -289,6 +291,7 @@ static check *add_check(check **cs, int *n, int *cap, const char *gate, const ch
     }
     check *c = &(*cs)[(*n)++];
     memset(c, 0, sizeof *c);
+    c->detect = c->noise = NAN;
     snprintf(c->gate, sizeof c->gate, "%s", gate);
     snprintf(c->scene, sizeof c->scene, "%s", scene);
     snprintf(c->id, sizeof c->id, "%s", id);
@@ -510,6 +513,9 @@ static int check_limit(gate_run_ctx *g, const gate *gt, const limit *l, const cJ
     if (!c)
         return -1;
     snprintf(c->metric, sizeof c->metric, "%s", l->metric);
+    const cJSON *tj = cJSON_GetObjectItemCaseSensitive(row, ROW_TIMING);
+    double wall = jsonout_num(tj, "wall_frame_seconds"), rounds = jsonout_num(tj, "repeat");
+    c->seconds = isfinite(wall) && wall > 0 ? wall * (isfinite(rounds) && rounds >= 1 ? rounds : 1) : 0;
     double v = value_of(row, l->metric);
     if (!gate_is_absolute(l->kind) && !g->have_base) {
         /* Asked for (--skip-regression) or nothing to compare with yet: a

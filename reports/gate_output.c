@@ -64,6 +64,56 @@ static void check_numbers(const check *c, char v[32], char l[32], char m[32])
         snprintf(m, 32, "%+.6g", c->margin);
 }
 
+/* The smallest change a regression or stable check fails on, as text
+ * ("0.0031 (4.2%)"); "" for a max or min. */
+static void detect_text(const check *c, double base, char out[48])
+{
+    out[0] = '\0';
+    if (!isfinite(c->detect))
+        return;
+    if (isfinite(base) && fabs(base) > 0)
+        snprintf(out, 48, "%.3g (%.1f%%)", c->detect, 100 * c->detect / fabs(base));
+    else
+        snprintf(out, 48, "%.3g", c->detect);
+}
+
+/* The baseline a regression or stable check compared with, from its
+ * limit and allowance. */
+static double base_of(const check *c)
+{
+    if (c->kind == GATE_REGRESSION)
+        return gate_metric_direction(c->metric) == METRIC_HIGHER ? c->limit + c->detect
+               : gate_metric_direction(c->metric) == METRIC_ZERO ? c->limit - c->detect
+                                                                 : c->limit - c->detect;
+    return NAN; /* a stable check's value is already a difference */
+}
+
+/* Seconds as JUnit's schema takes them: digits and a point. */
+static void seconds_text(double s, char out[32])
+{
+    snprintf(out, 32, "%.6f", isfinite(s) && s > 0 ? s : 0.0);
+}
+
+/* The time of the run the checks judge: each point's once. */
+static double points_seconds(const check *cs, int n)
+{
+    double t = 0;
+    for (int i = 0; i < n; i++) {
+        int seen = 0;
+        for (int k = 0; k < i && !seen; k++)
+            seen = strcmp(cs[k].scene, cs[i].scene) == 0 && strcmp(cs[k].id, cs[i].id) == 0;
+        if (!seen)
+            t += cs[i].seconds;
+    }
+    return t;
+}
+
+/* A failure's heatmap, from its note ("heatmap: PATH"); NULL when none. */
+static const char *heatmap_of(const check *c)
+{
+    return strncmp(c->note, "heatmap: ", 9) == 0 ? c->note + 9 : NULL;
+}
+
 static const char *const CHECK_KINDS[] = {[GATE_MAX] = "max", [GATE_MIN] = "min",
                                           [GATE_REGRESSION] = "regression",
                                           [GATE_STABLE] = "stable"};
@@ -92,10 +142,13 @@ int gate_write_junit(const char *path, const check *cs, int n, int failed, ao_er
     if (!f)
         return -1;
     int skipped = gate_skipped_of(cs, n);
+    char total[32];
+    seconds_text(points_seconds(cs, n), total);
     fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     fprintf(f, "<testsuites name=\"ssaoval gate\" tests=\"%d\" failures=\"%d\" errors=\"0\" "
-               "time=\"0\">\n<testsuite name=\"ssaoval gate\" tests=\"%d\" failures=\"%d\" "
-               "errors=\"0\" skipped=\"%d\" time=\"0\">\n", n, failed, n, failed, skipped);
+               "time=\"%s\">\n<testsuite name=\"ssaoval gate\" tests=\"%d\" failures=\"%d\" "
+               "errors=\"0\" skipped=\"%d\" time=\"%s\">\n", n, failed, total, n, failed, skipped,
+            total);
     /* Names that stay the same from run to run and baseline to baseline
      * (gate, scene, point, metric and kind: no value), so that a CI's test
      * history follows each check; the values go in the messages. */
@@ -109,7 +162,12 @@ int gate_write_junit(const char *path, const check *cs, int n, int failed, ao_er
         esc_html(f, c->id);
         fputs(": ", f);
         esc_html(f, c->metric);
-        fprintf(f, " %s\" time=\"0\">", check_kind(c));
+        char secs[32], det[48];
+        seconds_text(c->seconds, secs);
+        detect_text(c, base_of(c), det);
+        /* The point's own render time: a CI's slowest-tests view shows
+         * where the gated run's time went. */
+        fprintf(f, " %s\" time=\"%s\">", check_kind(c), secs);
         if (c->skipped) {
             fputs("<skipped message=\"", f);
             esc_html(f, c->note);
@@ -117,15 +175,17 @@ int gate_write_junit(const char *path, const check *cs, int n, int failed, ao_er
         } else if (!c->pass) {
             char v[32], l[32], m[32];
             check_numbers(c, v, l, m);
-            fprintf(f, "<failure type=\"%s\" message=\"", check_kind(c));
-            esc_html(f, c->metric);
-            fprintf(f, " %s: value %s, limit %s, margin %s\">", check_kind(c), v, l, m);
             char point[sizeof c->scene + sizeof c->id + 1];
             snprintf(point, sizeof point, "%s/%s", c->scene, c->id);
+            fprintf(f, "<failure type=\"%s\" message=\"", check_kind(c));
+            esc_html(f, point);
+            fputs(": ", f);
+            esc_html(f, c->metric);
+            fprintf(f, " %s: value %s, limit %s, margin %s\">", check_kind(c), v, l, m);
             const char *const lines[][2] = {{"gate: ", c->gate}, {"point: ", point},
                                             {"check: ", c->what}, {"value: ", v},
                                             {"limit: ", l},       {"margin: ", m},
-                                            {"", c->note}};
+                                            {"detects: ", det},   {"", c->note}};
             for (size_t k = 0; k < sizeof lines / sizeof *lines; k++)
                 if (lines[k][1][0]) {
                     fputs(lines[k][0], f);
@@ -133,6 +193,17 @@ int gate_write_junit(const char *path, const check *cs, int n, int failed, ao_er
                     fputs("\n", f);
                 }
             fputs("</failure>", f);
+            /* GitLab shows a test's attachment from its output in this form. */
+            if (heatmap_of(c)) {
+                fputs("<system-out>[[ATTACHMENT|", f);
+                esc_html(f, heatmap_of(c));
+                fputs("]]</system-out>", f);
+            }
+        } else if (det[0]) {
+            /* A passing regression check says what it could have caught. */
+            fputs("<system-out>detects: ", f);
+            esc_html(f, det);
+            fputs("</system-out>", f);
         }
         fputs("</testcase>\n", f);
     }
@@ -140,8 +211,56 @@ int gate_write_junit(const char *path, const check *cs, int n, int failed, ao_er
     return fs_close_commit(f, tmp, path, err);
 }
 
-/* A Markdown summary for a CI job's page (GitHub's $GITHUB_STEP_SUMMARY):
- * the totals, then every failed check with its numbers. */
+/* A relative path from the summary's folder to a file (a heatmap in the
+ * results folder), for an image a CI page or a pull-request comment
+ * resolves within the artifact; the path as given where none can be made. */
+static void relative_to(const char *summary, const char *file, char *out, size_t size)
+{
+    char dir[1400];
+    snprintf(dir, sizeof dir, "%s", summary);
+    char *slash = strrchr(dir, '/');
+    if (slash)
+        *slash = '\0';
+    else
+        snprintf(dir, sizeof dir, ".");
+    if (fs_relative(dir, file, out, size) != 0)
+        snprintf(out, size, "%s", file);
+}
+
+/* One row of the summary's table. */
+static void summary_row(FILE *f, const check *c, const char *summary)
+{
+    char v[32], l[32], m[32], det[48];
+    check_numbers(c, v, l, m);
+    detect_text(c, base_of(c), det);
+    const char *cells[] = {c->gate, c->scene, c->id, c->what};
+    fputs("| ", f);
+    for (int k = 0; k < 4; k++) {
+        if (k == 2)
+            fputs("/", f);
+        else if (k)
+            fputs(" | ", f);
+        esc_markdown_cell(f, cells[k]);
+    }
+    fprintf(f, " | %s | %s | %s | %s | ", v, l, m, det[0] ? det : "-");
+    const char *heat = heatmap_of(c);
+    if (heat) {
+        char rel[1400];
+        relative_to(summary, heat, rel, sizeof rel);
+        fputs("![heatmap](", f);
+        esc_url_path(f, rel);
+        fputs(")", f);
+    } else {
+        esc_markdown_cell(f, c->note);
+    }
+    fputs(" |\n", f);
+}
+
+/* A Markdown summary for a CI job's page (GitHub's $GITHUB_STEP_SUMMARY)
+ * or a pull-request comment: the totals; then every failed check with its
+ * numbers, what it detects and its heatmap as an image (relative to the
+ * summary, as the artifact holds both); on a pass, each gate's tightest
+ * check: how much headroom the change left. */
 int gate_write_summary_md(const char *path, const check *cs, int n, int failed, ao_error *err)
 {
     char tmp[1500];
@@ -151,27 +270,30 @@ int gate_write_summary_md(const char *path, const check *cs, int n, int failed, 
     int skipped = gate_skipped_of(cs, n);
     fprintf(f, "### ssaoval gate: %s\n\n%d checks: %d passed, %d failed, %d skipped.\n",
             failed ? "FAIL" : "pass", n, n - failed - skipped, failed, skipped);
+    static const char head[] = "\n| gate | point | check | value | limit | margin | detects | note |\n"
+                               "|---|---|---|---|---|---|---|---|\n";
     if (failed) {
-        fputs("\n| gate | point | check | value | limit | margin | note |\n"
-              "|---|---|---|---|---|---|---|\n", f);
+        fputs(head, f);
+        for (int i = 0; i < n; i++)
+            if (!cs[i].pass)
+                summary_row(f, &cs[i], path);
+    } else if (n > skipped) {
+        /* Headroom: per gate, the check with the least margin relative to
+         * its limit. */
+        fputs("\nThe tightest check of each gate (its headroom: the margin):\n", f);
+        fputs(head, f);
         for (int i = 0; i < n; i++) {
-            const check *c = &cs[i];
-            if (c->pass)
+            if (cs[i].skipped || (i > 0 && strcmp(cs[i].gate, cs[i - 1].gate) == 0))
                 continue;
-            char v[32], l[32], m[32];
-            check_numbers(c, v, l, m);
-            const char *cells[] = {c->gate, c->scene, c->id, c->what, c->note};
-            fputs("| ", f);
-            for (int k = 0; k < 5; k++) {
-                if (k == 2)
-                    fputs("/", f);
-                else if (k)
-                    fputs(" | ", f);
-                esc_markdown_cell(f, cells[k]);
-                if (k == 3)
-                    fprintf(f, " | %s | %s | %s", v, l, m);
+            int best = -1;
+            double best_r = HUGE_VAL;
+            for (int k = i; k < n && strcmp(cs[k].gate, cs[i].gate) == 0; k++) {
+                double r = cs[k].margin / fmax(fabs(cs[k].limit), 1e-12);
+                if (!cs[k].skipped && isfinite(r) && r < best_r)
+                    best_r = r, best = k;
             }
-            fputs(" |\n", f);
+            if (best >= 0)
+                summary_row(f, &cs[best], path);
         }
     }
     return fs_close_commit(f, tmp, path, err);

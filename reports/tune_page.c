@@ -45,20 +45,6 @@ static void num_cell(FILE *f, double v, const char *fmt)
     fputs("</td>", f);
 }
 
-/* A relative path from tune.json, each component URL-encoded. */
-static void path_attr(FILE *f, const char *p)
-{
-    char part[1024];
-    while (*p) {
-        size_t n = strcspn(p, "/");
-        snprintf(part, sizeof part, "%.*s", (int)(n < sizeof part ? n : sizeof part - 1), p);
-        esc_url(f, part);
-        p += n;
-        if (*p == '/')
-            fputc(*p++, f);
-    }
-}
-
 /* The objective per evaluation, the design default's and the grid's best
  * as lines across. */
 static void trace_svg(FILE *f, const cJSON *m)
@@ -231,7 +217,7 @@ static void method_section(FILE *f, const cJSON *m)
         if (!cJSON_IsString(p) || !p->valuestring[0])
             continue;
         fprintf(f, "<figure style=\"display:inline-block\"><img src=\"");
-        path_attr(f, p->valuestring);
+        esc_url_path(f, p->valuestring);
         fprintf(f, "\" alt=\"%s\"><figcaption>%s: the first training view at the first training "
                    "seed</figcaption></figure>\n", which[i], which[i]);
     }

@@ -73,6 +73,21 @@ out=$(gate '{"gates": [{"select": {"is_default": true}, "max": {"rmse": 0.001}},
 grep -q '3 checks: 0 passed, 1 failed, 2 skipped' "$tmp/sum.md" && grep -qF '| gates\[0\] | corner/' "$tmp/sum.md" \
   && ok || bad "summary-md: $(cat "$tmp/sum.md")"
 xmllint --noout --schema "$root/tests/junit/jenkins-junit.xsd" "$tmp/j2.xml" 2> /dev/null && ok || bad "JUnit with a skip fails the schema"
+mkdir -p "$tmp/md"
+# A failure's JUnit message names its point; GitLab's attachment form
+# carries its heatmap; the summary shows it as an image relative to the
+# summary file (the artifact holds both).
+out=$(gate '{"gates": [{"select": {"is_default": true}, "max": {"rmse": 0.001}}]}' "$tmp/r" --junit "$tmp/jf.xml" --summary-md "$tmp/md/fail.md"); rc=$?
+python3 - "$tmp/jf.xml" "$tmp/md/fail.md" <<'PY' && ok || bad "a failure's point, attachment or image: $out"
+import os, re, sys, xml.etree.ElementTree as E
+c = E.parse(sys.argv[1]).getroot().find("testsuite").find("testcase")
+assert c.find("failure").get("message").startswith("corner/"), c.find("failure").get("message")
+att = re.fullmatch(r"\[\[ATTACHMENT\|(.+)\]\]", c.find("system-out").text).group(1)
+assert os.path.isfile(att), att
+img = re.search(r"!\[heatmap\]\(([^)]+)\)", open(sys.argv[2]).read()).group(1)
+assert os.path.isfile(os.path.join(os.path.dirname(sys.argv[2]), img)) and not img.startswith("/"), img
+PY
+xmllint --noout --schema "$root/tests/junit/jenkins-junit.xsd" "$tmp/jf.xml" 2> /dev/null && ok || bad "a failure's JUnit with its attachment fails the schema"
 expect_error "gates[1].name: 'a' is the name of gates[0] too" "" \
   gate '{"gates": [{"name": "a", "max": {"rmse": 1}}, {"name": "a", "max": {"rmse": 2}}]}' "$tmp/r"
 long=$(printf 'n%.0s' $(seq 120))
@@ -94,6 +109,30 @@ out=$(gate "$reg" "$tmp/r" --baseline "$tmp/base"); rc=$?
 scaled_baseline 0.98
 out=$(gate "$reg" "$tmp/r" --baseline "$tmp/base"); rc=$?
 [ $rc = 0 ] && ok || bad "a 2% change failed a 5% regression limit: $out"
+# What a CI page shows of a pass: every regression check's smallest
+# detectable change (its allowance at its seeds and sigmas: the console's
+# "detects" column, JUnit's output, the summary), each check's real time
+# (its point's timed frames), and the summary's headroom: each gate's
+# tightest check.
+out=$(gate "$reg" "$tmp/r" --baseline "$tmp/base" --junit "$tmp/jp.xml" --summary-md "$tmp/pass.md"); rc=$?
+python3 - "$tmp/jp.xml" "$tmp/pass.md" "$tmp/r/results.json" <<'PY' && ok || bad "the pass's detectable change, times or headroom: $out"
+import json, re, sys, xml.etree.ElementTree as E
+s = E.parse(sys.argv[1]).getroot().find("testsuite")
+cases = s.findall("testcase")
+rows = {(r["scene"], r["id"]): r for r in json.load(open(sys.argv[3]))["rows"]}
+for c in cases:
+    scene = c.get("classname").split(".", 1)[1]
+    point = c.get("name").split(": ")[0]
+    t = rows[(scene, point)]["timing"]
+    assert abs(float(c.get("time")) - t["wall_frame_seconds"] * t["repeat"]) < 1e-5, (c.get("time"), t)
+    det = c.find("system-out").text
+    assert re.match(r"detects: [0-9.e-]+ \([0-9.]+%\)$", det), det
+assert float(s.get("time")) > 0
+md = open(sys.argv[2]).read()
+assert "The tightest check of each gate" in md and "| detects |" in md and "%)" in md, md
+PY
+echo "$out" | grep -q "detects  result$" && ok || bad "the console has no detects column: $out"
+xmllint --noout --schema "$root/tests/junit/jenkins-junit.xsd" "$tmp/jp.xml" 2> /dev/null && ok || bad "a pass's JUnit fails the schema"
 # A stability limit catches a move either way: a 10% higher baseline.
 scaled_baseline 1.1
 out=$(gate '{"gates": [{"stable": {"rmse": {"relative": 0.02}}}]}' "$tmp/r" --baseline "$tmp/base"); rc=$?
