@@ -37,6 +37,8 @@ tests=(
   assimp-testmodels    # tests/: third-party glTF corpus; scenes/real/ comes from it
   assimp-utils         # scripts/convert-scenes.sh: the IFC house to glTF
   python3              # tests/: independent checks (corpus counts)
+  python3-yaml         # tests/ci_examples.sh: the CI examples' steps read from their YAML
+  git                  # tests/ci_examples.sh: a local remote, its base and pull-request branches
   libxml2-utils        # tests/: xmllint checks the gate's JUnit against tests/junit/
   chromium             # tests/: the HTML report loaded in a real, headless browser
   parallel             # tests/: shards of a sweep run through GNU parallel, then merged
