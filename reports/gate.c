@@ -92,7 +92,7 @@ static int further_seed(const cJSON *row)
  * of the mean paired difference, or -1 when fewer than two seeds pair
  * (*v and *base then stay the row's). */
 static double seed_pairs(const cJSON *rows, const cJSON *base_rows, const cJSON *row,
-                         const char *metric, double *v, double *base)
+                         const char *metric, double *v, double *base, int *pairs)
 {
     const char *scene = jsonout_str(row, ROW_SCENE);
     const cJSON *sd = cJSON_GetObjectItemCaseSensitive(row, ROW_SEEDS);
@@ -114,6 +114,7 @@ static double seed_pairs(const cJSON *rows, const cJSON *base_rows, const cJSON 
     }
     if (n < 2)
         return -1;
+    *pairs = n;
     *v = sa / n, *base = sb / n;
     double mean = sd1 / n, var = fmax(0.0, (sd2 - sd1 * mean) / (n - 1));
     return sqrt(var / n);
@@ -496,6 +497,39 @@ static int read_inputs(gate_run_ctx *g, ao_error *err)
     return rc;
 }
 
+/* A limit that asks to see a change of l->detect (relative to the
+ * baseline) and cannot at the seeds it has: bad input (exit 2), naming
+ * the seeds it would need, or what no number of seeds removes (the
+ * relative allowance, the reference's noise). fixed: the noise seeds do
+ * not shrink; spread: the seeds' part at `pairs` seeds (< 0: one seed).
+ * 1 with err set, else 0. */
+static int undetectable(const gate_run_ctx *g, const gate *gt, const limit *l, const check *c,
+                        double base, double fixed, double spread, int pairs, ao_error *err)
+{
+    double want = l->detect * fabs(base);
+    if (!(c->detect > want))
+        return 0;
+    char where[400];
+    snprintf(where, sizeof where, "%s: gate \"%s\": %s.%s.detect %g: on %s/%s it detects %.3g "
+             "(%.1f%% of the baseline %.4g)", g->gate_path, gt->name, GATE_LIMIT_KINDS[l->kind],
+             l->metric, l->detect, c->scene, c->id, c->detect, 100 * c->detect / fabs(base), base);
+    if (l->value * fabs(base) > want)
+        ao_error_set(err, AO_ERR_INPUT, "%s: its relative allowance %g alone is more: lower it",
+                     where, l->value);
+    else if (!(spread > 0) || l->sigmas * fixed >= want)
+        ao_error_set(err, AO_ERR_INPUT, "%s: %s", where, spread > 0
+                     ? "the reference's noise alone is more (lower reference.stderr)"
+                     : "its seeds' spread is unmeasured (give the setting two seeds or more)");
+    else {
+        /* The seeds' part shrinks as 1/sqrt(n): the count whose part fits. */
+        double room = want / l->sigmas;
+        int need = (int)ceil(pairs * spread * spread / (room * room - fixed * fixed));
+        ao_error_set(err, AO_ERR_INPUT, "%s at %d seeds: about %d seeds needed (the sweep's "
+                     "ssao.seed)", where, pairs, need);
+    }
+    return 1;
+}
+
 /* One limit of a gate on one row: a check, evaluated (or skipped). */
 static int check_limit(gate_run_ctx *g, const gate *gt, const limit *l, const cJSON *row,
                        const cJSON *brow, ao_error *err)
@@ -537,8 +571,9 @@ static int check_limit(gate_run_ctx *g, const gate *gt, const limit *l, const cJ
         snprintf(c->note, sizeof c->note, "the baseline has no such point");
     } else {
         double base = brow ? value_of(brow, l->metric) : NAN, seeds = 0;
+        int pairs = 1;
         if (brow && !gate_is_absolute(l->kind))
-            seeds = seed_pairs(g->rows, g->base_rows, row, l->metric, &v, &base);
+            seeds = seed_pairs(g->rows, g->base_rows, row, l->metric, &v, &base, &pairs);
         /* The allowance: the reference's noise on each, and the seeds':
          * measured, the spread of the paired differences (the same seed in
          * both: an unchanged kernel cancels, a changed one shows); from
@@ -549,6 +584,19 @@ static int check_limit(gate_run_ctx *g, const gate *gt, const limit *l, const cJ
                                                : pow(seed_noise(row, l->metric), 2) +
                                                      pow(seed_noise(brow, l->metric), 2))) : 0;
         gate_evaluate(c, l->kind, l->metric, l->value, l->value, l->sigmas, v, base, noise);
+        if (brow && !gate_is_absolute(l->kind)) {
+            /* What it can see: its allowance were the change to decorrelate
+             * the seeds (a new kernel: the paired spread becomes the two
+             * sides' own), not only this comparison's (an unchanged
+             * renderer's pairs do not spread at all). */
+            double unpaired = sqrt(pow(seed_noise(row, l->metric), 2) + pow(seed_noise(brow, l->metric), 2));
+            double fixed2 = fmax(0, noise * noise - (seeds > 0 ? seeds * seeds : 0));
+            double spread = seeds >= 0 ? fmax(seeds, unpaired) : seeds;
+            c->noise = sqrt(fixed2 + (spread > 0 ? spread * spread : 0));
+            c->detect = fmax(l->value * fabs(base), l->sigmas * c->noise);
+            if (l->detect > 0 && undetectable(g, gt, l, c, base, sqrt(fixed2), spread, pairs, err))
+                return -1;
+        }
     }
     if (!c->pass && !c->note[0] && isnan(c->value)) {
         /* A path's change the truth's noise cannot resolve says why. */

@@ -51,8 +51,9 @@ typedef struct gate_check {
     int skipped;         /* a regression/stable check with nothing to compare with */
     char note[300];      /* why it failed, or its heatmap */
     /* REGRESSION and STABLE: the smallest change of the value it fails on
-     * (its allowance, at its seeds and sigmas: a true change of detect + 2
-     * standard errors fails 97.7% of the time); NaN for a max or min. */
+     * at its seeds and sigmas, were the change to decorrelate the seeds (a
+     * new kernel: the paired spread then the two sides' own), and that
+     * noise; NaN for a max or min. */
     double detect, noise;
     double seconds;      /* the point's timed frames, wall clock (JUnit's time); 0 unknown */
 } gate_check;

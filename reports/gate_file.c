@@ -73,7 +73,7 @@ static void read_limits(const cJSON *obj, gate_kind kind, const char *file, cons
             if (!jsonout_get_number(c, -1e300, 1e300, 0, file, w, &l.value, e))
                 continue;
         } else {
-            static const char *const reg_keys[] = {"relative", "sigmas", NULL};
+            static const char *const reg_keys[] = {"relative", "sigmas", "detect", NULL};
             if (!jsonout_check_keys(c, reg_keys, file, w, e))
                 continue;
             const cJSON *r = cJSON_GetObjectItemCaseSensitive(c, "relative");
@@ -85,8 +85,12 @@ static void read_limits(const cJSON *obj, gate_kind kind, const char *file, cons
                 ao_error_add(e, AO_ERR_INPUT, "%s: %s: give relative, sigmas or both", file, w);
                 continue;
             }
+            const cJSON *dt = cJSON_GetObjectItemCaseSensitive(c, "detect");
+            char wd[200];
+            snprintf(wd, sizeof wd, "%s.detect", w);
             if ((r && !jsonout_get_number(r, 0, 1e6, 0, file, wr, &l.value, e)) ||
-                (s && !jsonout_get_number(s, 0, 1e6, 0, file, ws, &l.sigmas, e)))
+                (s && !jsonout_get_number(s, 0, 1e6, 0, file, ws, &l.sigmas, e)) ||
+                (dt && !jsonout_get_number(dt, 1e-9, 10, 0, file, wd, &l.detect, e)))
                 continue;
         }
         limit *nl = realloc(g->limits, (size_t)(g->nlimits + 1) * sizeof *nl);

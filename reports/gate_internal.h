@@ -14,6 +14,9 @@ typedef struct limit {
     gate_kind kind;
     double value;        /* max/min: the limit; regression, stable: relative change */
     double sigmas;       /* regression, stable: allowed multiples of the noise */
+    double detect;       /* regression, stable: the change it must be able to see
+                          * (its allowance at most this, relative to the baseline);
+                          * 0 none */
 } limit;
 
 typedef struct gate {
