@@ -39,7 +39,7 @@ for f in (x for x in tracked if x.endswith(".md")):
         # A corpus file of Debian's assimp-testmodels, named by its folder there.
         if not exists(d, t) and not os.path.exists("/usr/share/assimp/models/glTF2/" + t):
             bad.append(f"{f}: path {t}")
-cite = re.compile(r'(?<![\w$/.-])((?:[a-z_]+/)?[A-Za-z_]+\.md),\s*\\?"([^"\\]+)\\?"')
+cite = re.compile(r'(?<![\w$/.-])((?:[a-z_]+/)?(?:README|[a-z_][A-Za-z_]*)\.md),\s*\\?"([^"\\]+)\\?"')
 heads = {}
 def headings(md):
     if md not in heads:
@@ -59,6 +59,16 @@ for f in tracked:
             bad.append(f"{f}: cites {md}, which does not exist")
         elif not any(h == sec or h.startswith(sec) for h in headings(found)):
             bad.append(f'{f}: cites {md}, "{sec}": no such heading there')
+# The methods' names where the docs list them (`--method a|b|c`) are the
+# table's (ssao/ssao_method.c), every one of them, the design's first
+# where it is listed.
+table = re.findall(r'\.name = "(\w+)"', open(os.path.join(root, "ssao/ssao_method.c")).read())
+for f in (x for x in tracked if x.endswith(".md")):
+    for m in re.finditer(r"--method ([a-z]+(?:\|[a-z]+)+)", open(os.path.join(root, f)).read()):
+        names = m.group(1).split("|")
+        want = table if names[0] == table[0] else table[1:]
+        if names != want:
+            bad.append(f"{f}: --method {m.group(1)}, the table's: {'|'.join(want)}")
 for d in sorted({x.split("/")[0] for x in tracked if "/" in x and x.endswith((".c", ".h", ".cpp", ".sh", ".py", ".json"))}):
     if not d.startswith(".") and not os.path.isfile(os.path.join(root, d, "README.md")):
         bad.append(f"{d}/: no README.md saying what it holds")

@@ -253,6 +253,15 @@ static void test_method_error_corner(void)
     static const struct { ssao_method m; double falloff; double gap; } runs[] = {
         {SSAO_METHOD_SSAO, 0, 0.0195}, {SSAO_METHOD_HBAO, 0, 0.0144}, {SSAO_METHOD_GTAO, 0, 0.0186},
         {SSAO_METHOD_GTAO, 0.01, 0.0017}, {SSAO_METHOD_ALCHEMY, 0, 0.0117}};
+    /* Every method of the table has its case here: a new method's corner
+     * gap is learnt by adding it (ssao/README.md, "Adding a method"). */
+    for (int m = 0; m < SSAO_METHOD_COUNT; m++) {
+        int found = 0;
+        for (size_t k = 0; k < sizeof runs / sizeof *runs; k++)
+            found |= runs[k].m == (ssao_method)m;
+        CHECK(found, "method %s has no case in test_method_error_corner's runs[]",
+              ssao_method_name((ssao_method)m));
+    }
     for (size_t k = 0; k < sizeof runs / sizeof *runs; k++) {
         ssao_desc d = {.method = runs[k].m, .radius = R, .noise_size = -1, .blur_size = -1};
         /* The converged setting: every sample count at the table's value
