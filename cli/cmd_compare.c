@@ -155,6 +155,13 @@ static void print_table(const metric_result *mr, const char *tp)
                         "is 1 = unoccluded)\n", tp, m.open.bias);
 }
 
+/* The lead over "as drawn" a mistaken reading needs before compare refuses
+ * an image (a warning below it): honest renders led by their best wrong
+ * reading by at most 0.078 (a command's kernel-8 SSAO on the corner, the
+ * other field-of-view axis), real mistakes on the room by 0.32 to 0.50
+ * (reports/README.md, "Conventions"). */
+#define COMPARE_REFUSE_MARGIN 0.2
+
 /* Is TEST the reference's view as drawn (metrics/metric_conventions.h), as
  * a command renderer's image of the bundled room is checked? Where the
  * reference has a mask: an image that fits the reference upside down,
@@ -162,18 +169,25 @@ static void print_table(const metric_result *mr, const char *tp)
  * error unless --force (a number against the wrong pixels means nothing);
  * a pixel's shift, or an image that fits no reading, is a warning (a
  * comparison of anything with anything is compare's to make). And a test
- * image with no record of what drew it is said to be one. 0, or -1 with
- * err set. */
+ * image with no record of what drew it is said to be one. What it says
+ * waits in vr until the comparison has a number (an error stays one
+ * line). 0, or -1 with err set. */
+typedef struct view_report {
+    char warn[2][600]; /* stderr lines, without the "ssaoval: compare: warning: " */
+    int nwarn;
+    char out[300];     /* the stdout line; "" none */
+} view_report;
+
 static int check_view(const image *t, const char *tc, const char *tp, const image *r,
-                      const char *rc, const char *rp, int force, ao_error *err)
+                      const char *rc, const char *rp, int force, view_report *vr, ao_error *err)
 {
     int bare = !image_get_meta(t, META_VERSION);
     const float *ra = image_channel(r, rc), *rm = image_channel(r, "mask"), *img = image_channel(t, tc);
     int w = r->width, h = r->height;
     if (!ra || !rm || !img || w < 8 || h < 8) {
         if (bare) /* no mask: no surface to read the view by */
-            fprintf(stderr, "ssaoval: compare: warning: %s has no ssaoval record of the scene, "
-                            "camera and radius it shows, and %s no mask to read its view by\n", tp, rp);
+            snprintf(vr->warn[vr->nwarn++], sizeof vr->warn[0], "%s has no ssaoval record of the "
+                     "scene, camera and radius it shows, and %s no mask to read its view by", tp, rp);
         return 0;
     }
     float *fa = malloc((size_t)w * h * sizeof *fa), *fm = malloc((size_t)w * h * sizeof *fm);
@@ -195,7 +209,12 @@ static int check_view(const image *t, const char *tc, const char *tp, const imag
     free(fa), free(fm);
     double agreement = metric_value_agreement(img, ra, rm, w, h);
     int best = metric_mistake_judge(score, agreement);
-    int refused = best == MISTAKE_FLIPPED || best == MISTAKE_MIRRORED || best == MISTAKE_OTHER_FOV;
+    /* Refused only where the reading leads by COMPARE_REFUSE_MARGIN: a
+     * view with its structure about the centre (the corner's one crease)
+     * fits the other field-of-view axis nearly as well as drawn, and an
+     * honest image's blur or noise can tip it (measured: by up to 0.078). */
+    int refused = (best == MISTAKE_FLIPPED || best == MISTAKE_MIRRORED || best == MISTAKE_OTHER_FOV) &&
+                  score[best] - score[MISTAKE_AS_IS] >= COMPARE_REFUSE_MARGIN;
     if (refused && !force) {
         ao_error_set(err, AO_ERR_INPUT, "%s vs %s: %s is %s: its structure fits the reference "
                      "read that way (gradient fit %.3f) better than as drawn (%.3f); --force "
@@ -203,21 +222,22 @@ static int check_view(const image *t, const char *tc, const char *tp, const imag
                      score[MISTAKE_AS_IS]);
         return -1;
     }
+    size_t ws = sizeof vr->warn[0];
     if (bare)
-        fprintf(stderr, "ssaoval: compare: warning: %s has no ssaoval record of the scene, camera "
-                        "and radius it shows: only its pixels say it is %s's view\n", tp, rp);
+        snprintf(vr->warn[vr->nwarn++], ws, "%s has no ssaoval record of the scene, camera and "
+                 "radius it shows: only its pixels say it is %s's view", tp, rp);
     if (best >= 0 && best < MISTAKE_COUNT)
-        fprintf(stderr, "ssaoval: compare: warning: %s looks %s: gradient fit %.3f that way, %.3f "
-                        "as drawn\n", tp, METRIC_MISTAKE_TEXT[best], score[best], score[MISTAKE_AS_IS]);
-    else if (best == MISTAKE_COUNT)
-        fprintf(stderr, "ssaoval: compare: warning: %s fits no reading of %s's view (gradient fit "
-                        "%.3f, floor %.2f; value agreement %.3f, floor %.2f): another view?\n", tp,
-                rp, score[MISTAKE_AS_IS], METRIC_MISTAKE_FLOOR_FIT, agreement,
-                METRIC_MISTAKE_FLOOR_VALUES);
-    else
-        printf("view     as drawn (gradient fit %.3f; flipped %.3f, mirrored %.3f, other field of "
-               "view %.3f; value agreement %.3f)\n", score[MISTAKE_AS_IS], score[MISTAKE_FLIPPED],
-               score[MISTAKE_MIRRORED], score[MISTAKE_OTHER_FOV], agreement);
+        snprintf(vr->warn[vr->nwarn++], ws, "%s looks %s: gradient fit %.3f that way, %.3f as "
+                 "drawn", tp, METRIC_MISTAKE_TEXT[best], score[best], score[MISTAKE_AS_IS]);
+    else if (best == MISTAKE_COUNT && !isnan(score[MISTAKE_AS_IS])) /* NaN: nothing to read by */
+        snprintf(vr->warn[vr->nwarn++], ws, "%s fits no reading of %s's view (gradient fit %.3f, "
+                 "floor %.2f; value agreement %.3f, floor %.2f): another view?", tp, rp,
+                 score[MISTAKE_AS_IS], METRIC_MISTAKE_FLOOR_FIT, agreement, METRIC_MISTAKE_FLOOR_VALUES);
+    else if (best < 0)
+        snprintf(vr->out, sizeof vr->out, "view     as drawn (gradient fit %.3f; flipped %.3f, "
+                 "mirrored %.3f, other field of view %.3f; value agreement %.3f)",
+                 score[MISTAKE_AS_IS], score[MISTAKE_FLIPPED], score[MISTAKE_MIRRORED],
+                 score[MISTAKE_OTHER_FOV], agreement);
     return 0;
 }
 
@@ -453,6 +473,7 @@ int cmd_compare(int argc, char **argv)
     image *r = t ? image_read(rp, &err) : NULL;
     int rc = CLI_OK;
     metric_images in = {0};
+    view_report vr = {0};
     if (t && r && (t->width != r->width || t->height != r->height)) {
         ao_error_set(&err, AO_ERR_INPUT, "%s: size %dx%d differs from %s (%dx%d)", tp, t->width, t->height,
                      rp, r->width, r->height);
@@ -476,7 +497,7 @@ int cmd_compare(int argc, char **argv)
         if (tc && rc2) {
             decode_channel(t, tc, tp, decode);
             decode_channel(r, rc2, rp, decode);
-            if (check_view(t, tc, tp, r, rc2, rp, force, &err) != 0)
+            if (check_view(t, tc, tp, r, rc2, rp, force, &vr, &err) != 0)
                 tc = NULL;
         }
         if (tc && rc2) {
@@ -517,6 +538,10 @@ int cmd_compare(int argc, char **argv)
         image_destroy(r);
         return cli_fail(&err);
     }
+    for (int i = 0; i < vr.nwarn; i++)
+        fprintf(stderr, "ssaoval: compare: warning: %s\n", vr.warn[i]);
+    if (vr.out[0])
+        printf("%s\n", vr.out);
     print_table(&m, tp);
     metric_split split;
     if (twin && compare_split(&in, &md, t, tp, twin, r, ref_ch, force, &split, &err) != 0) {

@@ -181,7 +181,13 @@ static int open_path(const sweep_plan *p, int si, const char *cache, scene_ctx *
     if (rc != 0)
         return -1;
     rtao_scene *rs = NULL;
+    /* One progress for the frames (each is short: a log would hear nothing
+     * of them for the whole walk). */
+    char label[96];
+    snprintf(label, sizeof label, "reference %.40s frames", sc->name);
+    progress *fp = d->progress && !d->dry_run ? progress_begin(label, (uint64_t)n) : NULL;
     for (int k = 0; k < n; k++) {
+        progress_add(fp, k > 0, 0);
         rtao_desc rd = c->rd;
         rd.ss.on = 0;
         rd.target_stderr = p->ref_path_stderr, rd.max_spp = p->ref_path_max_spp;
@@ -199,11 +205,10 @@ static int open_path(const sweep_plan *p, int si, const char *cache, scene_ctx *
         if (!rs && !(rs = rtao_scene_create(c->s, 0, err)))
             return -1;
         rtao_stats st;
-        char label[96];
-        snprintf(label, sizeof label, "reference %.40s frame %d", sc->name, k);
-        reference_progress(&rd, d, label);
+        rd.progress = 0;
         if (!(img = rtao_render(rs, &c->cams[k], &rd, &st, err))) {
             rtao_scene_destroy(rs);
+            progress_end(fp);
             return -1;
         }
         stats->reference_seconds += st.seconds;
@@ -212,9 +217,12 @@ static int open_path(const sweep_plan *p, int si, const char *cache, scene_ctx *
         c->frame_refs[k] = img;
         if (sweep_cache_write(img, key, path, err) != 0) {
             rtao_scene_destroy(rs);
+            progress_end(fp);
             return -1;
         }
     }
+    progress_add(fp, n > 0, 0);
+    progress_end(fp);
     rtao_scene_destroy(rs);
     return 0;
 }
