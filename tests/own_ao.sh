@@ -167,7 +167,9 @@ PY
 ext_sweep flip "$tmp/cf.json"
 "$bin" sweep "$tmp/cf.json" -o "$tmp/cf" > /dev/null 2>&1 # refused, its plan written
 flip_hash=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['renderers'][0]['source_hash'])" "$tmp/cf/plan.json")
-cp "$tmp"/ext/cache/conventions-wrapped-*.json "$tmp/cf/cache/conventions-wrapped-$flip_hash.json"
+# (ext's cache holds a verdict for each of its sources: the first will do.)
+passed=$(ls "$tmp"/ext/cache/conventions-wrapped-*.json | head -1)
+cp "$passed" "$tmp/cf/cache/conventions-wrapped-$flip_hash.json" && ok || bad "no passing verdict to plant"
 expect_error "renderers.wrapped: its image of the bundled room is upside down" "$tmp/cf/points/corner/wrapped" \
   "$bin" sweep "$tmp/cf.json" -o "$tmp/cf"
 # A hand-written verdict (its name and sources right, scores and checksum
