@@ -142,7 +142,7 @@ target_link_libraries(ssaoval_reports PUBLIC ssaoval_scenes ssaoval_metrics ssao
 add_library(ssaoval_runner STATIC runner/sweep_run.c runner/sweep_scene.c runner/sweep_point.c
   runner/point_renderer.c
   runner/point_renderer_gl.c runner/point_renderer_command.c runner/stability.c runner/external.c
-  runner/external_check.c runner/view_finder.c runner/tune.c runner/tune_grid.c)
+  runner/external_check.c runner/view_finder.c runner/tune.c runner/tune_eval.c runner/tune_output.c runner/tune_grid.c)
 target_compile_definitions(ssaoval_runner PRIVATE SWEEP_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes/bundled")
 target_include_directories(ssaoval_runner PUBLIC runner)
 target_link_libraries(ssaoval_runner PUBLIC ssaoval_reports ssaoval_reference ssaoval_ssao NLopt::nlopt)
