@@ -48,7 +48,11 @@ add_test(NAME hostile COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile.sh $<TARG
 add_test(NAME trust COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/trust.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME race COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/race.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME tune COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tune.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
-add_test(NAME ci_examples COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ci_examples.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
+# The CI examples build the project themselves (normal builds, in clones):
+# run once, not again under the sanitizers, which they would not touch.
+if(NOT SSAOVAL_SANITIZE)
+  add_test(NAME ci_examples COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ci_examples.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
+endif()
 add_test(NAME docs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME compare_view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/compare_view.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME own_ao COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/own_ao.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
@@ -59,5 +63,5 @@ add_test(NAME real_chain COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/real_chain.sh 
 add_test(NAME motion COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/motion.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME sweep_motion COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_motion.sh $<TARGET_FILE:ssaoval> ${CMAKE_SOURCE_DIR})
 add_test(NAME stability COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stability.sh $<TARGET_FILE:ssaoval>)
-set_tests_properties(cli_e2e compare_view docs ci_examples corpus views bundled_scenes_regenerate sweep report_browser gate ci_gate stability provenance distributed validator hostile trust race tune joins slurm verdicts own_ao engines split real_chain motion sweep_motion
+set_tests_properties(cli_e2e compare_view docs corpus views bundled_scenes_regenerate sweep report_browser gate ci_gate stability provenance distributed validator hostile trust race tune joins slurm verdicts own_ao engines split real_chain motion sweep_motion
   PROPERTIES ENVIRONMENT "${TEST_ENV}")
