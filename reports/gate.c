@@ -162,7 +162,9 @@ void gate_evaluate(gate_check *c, gate_kind kind, const char *metric, double lim
 {
     c->kind = kind;
     c->value = value;
-    c->detect = c->noise = NAN;
+    c->detect = c->noise = c->base = NAN;
+    if (kind == GATE_REGRESSION || kind == GATE_STABLE)
+        c->base = base;
     snprintf(c->metric, sizeof c->metric, "%s", metric);
     if (kind == GATE_MAX) {
         c->limit = limit_value;
@@ -292,7 +294,7 @@ static check *add_check(check **cs, int *n, int *cap, const char *gate, const ch
     }
     check *c = &(*cs)[(*n)++];
     memset(c, 0, sizeof *c);
-    c->detect = c->noise = NAN;
+    c->detect = c->noise = c->base = NAN;
     snprintf(c->gate, sizeof c->gate, "%s", gate);
     snprintf(c->scene, sizeof c->scene, "%s", scene);
     snprintf(c->id, sizeof c->id, "%s", id);

@@ -55,6 +55,7 @@ typedef struct gate_check {
      * new kernel: the paired spread then the two sides' own), and that
      * noise; NaN for a max or min. */
     double detect, noise;
+    double base;         /* REGRESSION and STABLE: the baseline's value; NaN otherwise */
     double seconds;      /* the point's timed frames, wall clock (JUnit's time); 0 unknown */
 } gate_check;
 

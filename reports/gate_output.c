@@ -77,17 +77,6 @@ static void detect_text(const check *c, double base, char out[48])
         snprintf(out, 48, "%.3g", c->detect);
 }
 
-/* The baseline a regression or stable check compared with, from its
- * limit and allowance. */
-static double base_of(const check *c)
-{
-    if (c->kind == GATE_REGRESSION)
-        return gate_metric_direction(c->metric) == METRIC_HIGHER ? c->limit + c->detect
-               : gate_metric_direction(c->metric) == METRIC_ZERO ? c->limit - c->detect
-                                                                 : c->limit - c->detect;
-    return NAN; /* a stable check's value is already a difference */
-}
-
 /* Seconds as JUnit's schema takes them: digits and a point. */
 static void seconds_text(double s, char out[32])
 {
@@ -164,7 +153,7 @@ int gate_write_junit(const char *path, const check *cs, int n, int failed, ao_er
         esc_html(f, c->metric);
         char secs[32], det[48];
         seconds_text(c->seconds, secs);
-        detect_text(c, base_of(c), det);
+        detect_text(c, c->base, det);
         /* The point's own render time: a CI's slowest-tests view shows
          * where the gated run's time went. */
         fprintf(f, " %s\" time=\"%s\">", check_kind(c), secs);
@@ -232,7 +221,7 @@ static void summary_row(FILE *f, const check *c, const char *summary)
 {
     char v[32], l[32], m[32], det[48];
     check_numbers(c, v, l, m);
-    detect_text(c, base_of(c), det);
+    detect_text(c, c->base, det);
     const char *cells[] = {c->gate, c->scene, c->id, c->what};
     fputs("| ", f);
     for (int k = 0; k < 4; k++) {
