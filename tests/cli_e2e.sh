@@ -11,10 +11,10 @@ bin=$1 root=$2
 lib=$(dirname "$0")/lib.sh
 out=$(SSAOVAL_ALLOW_SKIP=0 bash -c ". '$lib'; skip 'a tool is missing'; finish")
 rc=$?
-[ $rc != 0 ] && echo "$out" | grep -q '0 passed, 1 failed, 0 skipped' && ok || bad "a missing tool passed: $out"
+[ $rc != 0 ] && echo "$out" | grep >/dev/null '0 passed, 1 failed, 0 skipped' && ok || bad "a missing tool passed: $out"
 out=$(SSAOVAL_ALLOW_SKIP=1 bash -c ". '$lib'; skip 'a tool is missing'; finish")
 rc=$?
-[ $rc = 0 ] && echo "$out" | grep -q '0 passed, 0 failed, 1 skipped' && ok || bad "SSAOVAL_ALLOW_SKIP=1 did not skip: $out"
+[ $rc = 0 ] && echo "$out" | grep >/dev/null '0 passed, 0 failed, 1 skipped' && ok || bad "SSAOVAL_ALLOW_SKIP=1 did not skip: $out"
 
 "$bin" --version | grep -q '^ssaoval ' && ok || bad "--version"
 "$bin" help | grep -q 'render' && ok || bad "help"
@@ -101,9 +101,9 @@ expect_error "--size: '3x3'" "$tmp/st" "$bin" stability -o "$tmp/st" --size 3x3
 expect_error "nowhere/plan.json: cannot open" "$tmp/merged" "$bin" sweep --merge "$tmp/nowhere" -o "$tmp/merged"
 # gl-info lists OSMesa, and Mesa's EGL software device where EGL is there.
 out=$("$bin" gl-info)
-echo "$out" | grep -q -- '--gl osmesa .*llvmpipe.*4\.5' && ok || bad "gl-info: no OSMesa line: $out"
+echo "$out" | grep >/dev/null -- '--gl osmesa .*llvmpipe.*4\.5' && ok || bad "gl-info: no OSMesa line: $out"
 if ldconfig -p | grep -q 'libEGL_mesa'; then
-  echo "$out" | grep -q -- '--gl egl --gpu 0 .*llvmpipe' && echo "$out" | grep -q -- '--gl egl --gpu surfaceless .*llvmpipe' \
+  echo "$out" | grep >/dev/null -- '--gl egl --gpu 0 .*llvmpipe' && echo "$out" | grep >/dev/null -- '--gl egl --gpu surfaceless .*llvmpipe' \
     && ok || bad "gl-info: Mesa's EGL device or surfaceless platform missing: $out"
 else
   skip "libEGL_mesa is missing (libegl-mesa0): gl-info's EGL lines are not checked"

@@ -40,10 +40,10 @@ PY
 }
 
 out=$(gate '{"gates": [{"select": {"is_default": true}, "max": {"rmse": 0.9}, "min": {"ssim": 0.1}}]}' "$tmp/r"); rc=$?
-[ $rc = 0 ] && echo "$out" | grep -q '2 checks, 2 passed, 0 failed, 0 skipped: pass' && ok || bad "pass: exit $rc: $out"
+[ $rc = 0 ] && echo "$out" | grep >/dev/null '2 checks, 2 passed, 0 failed, 0 skipped: pass' && ok || bad "pass: exit $rc: $out"
 
 out=$(gate '{"gates": [{"select": {"is_default": true}, "max": {"rmse": 0.001}}]}' "$tmp/r" --junit "$tmp/j.xml"); rc=$?
-[ $rc = 1 ] && echo "$out" | grep -q 'FAIL' && ok || bad "fail: exit $rc: $out"
+[ $rc = 1 ] && echo "$out" | grep >/dev/null 'FAIL' && ok || bad "fail: exit $rc: $out"
 heat=$(echo "$out" | sed -n 's/.*heatmap: //p')
 [ -n "$heat" ] && [ -s "$heat" ] && ok || bad "a failure names no heatmap file: $out"
 python3 - "$tmp/j.xml" <<'PY' && ok || bad "JUnit XML"
@@ -67,9 +67,9 @@ sys.exit(0 if all(k in t for k in ("gate: gates[0]", "point: corner/", "check: r
                                    "value: 0.", "limit: 0.001", "margin: -"))
          and "margin" in f.get("message") else 1)
 PY
-echo "$out" | grep -q '^gate: gates\[0\]$' && ok || bad "the console does not name the gate: $out"
+echo "$out" | grep >/dev/null '^gate: gates\[0\]$' && ok || bad "the console does not name the gate: $out"
 out=$(gate '{"gates": [{"select": {"is_default": true}, "max": {"rmse": 0.001}}, {"name": "later", "regression": {"rmse": {"relative": 0.1}}}]}' "$tmp/r" --skip-regression --summary-md "$tmp/sum.md" --junit "$tmp/j2.xml"); rc=$?
-[ $rc = 1 ] && echo "$out" | grep -q '3 checks, 0 passed, 1 failed, 2 skipped: FAIL' && ok || bad "skips counted: $out"
+[ $rc = 1 ] && echo "$out" | grep >/dev/null '3 checks, 0 passed, 1 failed, 2 skipped: FAIL' && ok || bad "skips counted: $out"
 grep -q '3 checks: 0 passed, 1 failed, 2 skipped' "$tmp/sum.md" && grep -qF '| gates\[0\] | corner/' "$tmp/sum.md" \
   && ok || bad "summary-md: $(cat "$tmp/sum.md")"
 xmllint --noout --schema "$root/tests/junit/jenkins-junit.xsd" "$tmp/j2.xml" 2> /dev/null && ok || bad "JUnit with a skip fails the schema"
@@ -104,7 +104,7 @@ mkdir -p "$tmp/base"
 scaled_baseline 0.9
 reg='{"gates": [{"regression": {"rmse": {"relative": 0.05, "sigmas": 3}}}]}'
 out=$(gate "$reg" "$tmp/r" --baseline "$tmp/base"); rc=$?
-[ $rc = 1 ] && echo "$out" | grep -q 'rmse <= baseline' && ok || bad "regression not caught: exit $rc: $out"
+[ $rc = 1 ] && echo "$out" | grep >/dev/null 'rmse <= baseline' && ok || bad "regression not caught: exit $rc: $out"
 # Within the allowance (2% lower baseline) it passes.
 scaled_baseline 0.98
 out=$(gate "$reg" "$tmp/r" --baseline "$tmp/base"); rc=$?
@@ -131,7 +131,7 @@ assert float(s.get("time")) > 0
 md = open(sys.argv[2]).read()
 assert "The tightest check of each gate" in md and "| detects |" in md and "%)" in md, md
 PY
-echo "$out" | grep -q "detects  result$" && ok || bad "the console has no detects column: $out"
+echo "$out" | grep >/dev/null "detects  result$" && ok || bad "the console has no detects column: $out"
 xmllint --noout --schema "$root/tests/junit/jenkins-junit.xsd" "$tmp/jp.xml" 2> /dev/null && ok || bad "a pass's JUnit fails the schema"
 # A stability limit catches a move either way: a 10% higher baseline.
 scaled_baseline 1.1
@@ -155,7 +155,7 @@ shifted_baseline 0.98 0.98
 out=$(gate "$tight" "$tmp/r" --baseline "$tmp/base"); rc=$?
 settings=$(python3 -c "import json; print(sum(1 for r in json.load(open('$tmp/r/results.json'))['rows'] if r['seeds']['of'] == r['id'] and not r['converged']))")
 [ $rc = 1 ] && [ "$(echo "$out" | grep -c 'rmse <= baseline')" = "$settings" ] \
-  && ! echo "$out" | grep -q -- '-s[0-9] ' && ok || bad "a 2% shift of every seed was not caught once per setting: exit $rc: $out"
+  && ! echo "$out" | grep >/dev/null -- '-s[0-9] ' && ok || bad "a 2% shift of every seed was not caught once per setting: exit $rc: $out"
 # A gate that selects a further seed alone still checks its setting (on
 # that row: never no check at all).
 out=$(gate '{"gates": [{"select": {"seed": 2}, "regression": {"rmse": {"relative": 0.01, "sigmas": 3}}}]}' "$tmp/r" --baseline "$tmp/base"); rc=$?

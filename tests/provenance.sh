@@ -67,7 +67,7 @@ png(tmp + "/engine.png", [srgb(v) for v in px])
 png(tmp + "/inverted.png", [srgb(1 - v) for v in px])
 PY
 out=$("$bin" compare "$tmp/engine.png" "$tmp/cref.exr" 2>&1)
-echo "$out" | grep -q "sRGB to linear" && ok || bad "compare did not say it decodes sRGB: $out"
+echo "$out" | grep >/dev/null "sRGB to linear" && ok || bad "compare did not say it decodes sRGB: $out"
 rmse=$(echo "$out" | sed -n 's/.*rmse \([0-9.]*\) .*/\1/p' | head -1)
 lin=$("$bin" compare "$tmp/engine.png" "$tmp/cref.exr" --decode linear 2>&1 | sed -n 's/.*rmse \([0-9.]*\) .*/\1/p' | head -1)
 python3 -c "import sys; a, b = float('$rmse'), float('$lin'); sys.exit(0 if a < 0.01 and b > 3 * a else 1)" \
@@ -80,7 +80,7 @@ expect_error "--yfov" "$tmp/y.exr" "$bin" preview "$scenes/room.gltf" --look-fro
 expect_error "must end in .exr" "$tmp/a.txt" "$bin" render "$scenes/room.gltf" -o "$tmp/a.txt"
 expect_error "must end in .png" "$tmp/q.exr" "$bin" reference "$scenes/corner.gltf" --size 8x8 --png "$tmp/q.jpg" -o "$tmp/q.exr"
 msg=$("$bin" reference "$scenes/corner.gltf" --size 16x9 --stderr 0.1 --max-spp 100 -o "$tmp/m.exr" 2>&1 >/dev/null)
-echo "$msg" | grep -q -- "--max-spp 100 is used as 64" && ok || bad "--max-spp rounding not announced: $msg"
+echo "$msg" | grep >/dev/null -- "--max-spp 100 is used as 64" && ok || bad "--max-spp rounding not announced: $msg"
 
 # ---- extras are validated -------------------------------------------------
 python3 - "$scenes/corner.gltf" "$tmp/big.gltf" <<'PY'
@@ -127,7 +127,7 @@ expect_error "reference: stderr" "" "$bin" sweep "$tmp/ref.json" -o "$tmp/sw" --
 "$bin" sweep "$tmp/size.json" -o "$tmp/s2" --shard 2/2 --cache "$tmp/sw/cache" > /dev/null 2>&1
 expect_error "not the plan of" "$tmp/m" "$bin" sweep --merge "$tmp/s1" "$tmp/s2" -o "$tmp/m"
 msg=$("$bin" sweep --merge "$tmp/s1" -o "$tmp/m1" 2>&1 >/dev/null)
-echo "$msg" | grep -q "planned points are missing" && ok || bad "merge of one shard says nothing: $msg"
+echo "$msg" | grep >/dev/null "planned points are missing" && ok || bad "merge of one shard says nothing: $msg"
 # report refuses a folder with missing points, and writes nothing.
 expect_error "points are missing" "$tmp/m1/index.html" "$bin" report "$tmp/m1"
 [ ! -e "$tmp/m1/report" ] && ok || bad "report left report/ behind"

@@ -89,7 +89,7 @@ rm "$tmp"/del/points/corner/k20-rs1-n4-b4-smooth-d0.025-s4.json
 grep -q "missing" "$tmp/del.out" && ok || bad "a raced folder without a needed point: $(cat "$tmp/del.out")"
 printf '{"gates": [{"max": {"rmse": 1}}]}\n' > "$tmp/g.json"
 out=$("$bin" gate "$tmp/g.json" "$tmp/del2" 2>&1); rc=$?
-[ $rc = 2 ] && echo "$out" | grep -q "k20-rs1-n4-b4-smooth-d0.025-s4" && ok || bad "gate of a raced folder missing a needed point: exit $rc: $out"
+[ $rc = 2 ] && echo "$out" | grep >/dev/null "k20-rs1-n4-b4-smooth-d0.025-s4" && ok || bad "gate of a raced folder missing a needed point: exit $rc: $out"
 out=$("$bin" gate "$tmp/g.json" "$tmp/r" 2>&1); rc=$?
 [ $rc = 0 ] && ok || bad "gate of a complete raced folder: exit $rc: $out"
 # Listed seeds: exhaustive, no race.

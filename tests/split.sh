@@ -16,9 +16,9 @@ bin=$1 root=$2
   > /dev/null 2>&1 || bad "reference failed"
 info=$(oiiotool --info -v "$tmp/h.exr")
 for ch in H0.ao H1.ao H1.stderr H2.ao H3.ao H3.stderr; do
-  echo "$info" | grep -q "$ch" && ok || bad "reference: no channel $ch"
+  echo "$info" | grep >/dev/null "$ch" && ok || bad "reference: no channel $ch"
 done
-echo "$info" | grep -q 'ssaoval.screen_space: "H0: thickness inf, guard band 0%, layers 1; H1: thickness inf, guard band 0%, layers 2; H2: thickness inf, guard band 10%, layers 1; H3' && ok \
+echo "$info" | grep >/dev/null 'ssaoval.screen_space: "H0: thickness inf, guard band 0%, layers 1; H1: thickness inf, guard band 0%, layers 2; H2: thickness inf, guard band 10%, layers 1; H3' && ok \
   || bad "reference: the header does not name the variants"
 oiiotool "$tmp/h.exr" --ch ao "$tmp/t.exr" --ch ao --diff > /dev/null 2>&1 && ok \
   || bad "reference: T's channel changed with the screen-space truth asked for"
@@ -99,7 +99,7 @@ expect_error "a converged twin has none" "$tmp/c2.json" "$bin" compare "$p/gtao-
 # A gate may limit each term.
 printf '{"gates": [{"select": {"is_default": true}, "max": {"screen_rmse": 1e-6}}]}' > "$tmp/g.json"
 out=$("$bin" gate "$tmp/g.json" "$tmp/s" 2>&1); rc=$?
-[ $rc = 1 ] && echo "$out" | grep -q 'screen_rmse' && ok || bad "gate on screen_rmse: exit $rc: $out"
+[ $rc = 1 ] && echo "$out" | grep >/dev/null 'screen_rmse' && ok || bad "gate on screen_rmse: exit $rc: $out"
 
 # Without a screen-space truth a limit on the estimator's term is not met
 # by silence: the term was not measured, and the gate fails.
@@ -107,7 +107,7 @@ sed 's/"screen_space": {[^}]*}/"seed": 1/' "$tmp/toy.json" > "$tmp/noss.json"
 "$bin" sweep "$tmp/noss.json" -o "$tmp/n" > /dev/null 2>&1 || bad "sweep without screen_space failed"
 printf '{"gates": [{"select": {"is_default": true}, "max": {"estimator_rmse": 1}}]}' > "$tmp/g2.json"
 out=$("$bin" gate "$tmp/g2.json" "$tmp/n" 2>&1); rc=$?
-[ $rc = 1 ] && echo "$out" | grep -q 'estimator_rmse was not measured' && ok \
+[ $rc = 1 ] && echo "$out" | grep >/dev/null 'estimator_rmse was not measured' && ok \
   || bad "a gate on an unmeasured term: exit $rc: $out"
 
 # A reference copy that is not the plan's splits nothing, and says so.

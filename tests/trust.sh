@@ -155,7 +155,7 @@ for r in rows:
 PY
 printf '{"gates": [{"name": "still", "max": {"flicker": 1e-6}}]}\n' > "$tmp/fg.json"
 out=$("$bin" gate "$tmp/fg.json" "$tmp/noisy" 2>&1); rc=$?
-[ $rc = 1 ] && echo "$out" | grep -q "flicker was not measured at this reference's noise" && ok \
+[ $rc = 1 ] && echo "$out" | grep >/dev/null "flicker was not measured at this reference's noise" && ok \
   || bad "a gate on an unresolved flicker: exit $rc: $out"
 # motion: the same, and a warning.
 "$bin" render "$room" --path "$tmp/pan.json" --size 48x27 -o "$tmp/mt" > /dev/null 2>&1 || bad "render --path"
@@ -227,7 +227,7 @@ cp -r "$tmp/a" "$tmp/z"
 cp "$tmp/z/points/corner/reference.exr" "$tmp/ref-out.exr"
 ln -sf "$tmp/ref-out.exr" "$tmp/z/points/corner/reference.exr"
 out=$("$bin" gate "$tmp/tight.json" "$tmp/z" 2>&1); rc=$?
-[ $rc = 1 ] && echo "$out" | grep -q "heatmap unavailable: .*not a regular file inside" && [ ! -d "$tmp/z/gate" ] && ok \
+[ $rc = 1 ] && echo "$out" | grep >/dev/null "heatmap unavailable: .*not a regular file inside" && [ ! -d "$tmp/z/gate" ] && ok \
   || bad "the gate read a reference through a link: exit $rc: $out"
 
 # ---- 44.10 rows with a block deleted are refused by name -------------------

@@ -36,7 +36,7 @@ edited "$tmp/gone" 'del d["rows"][1]'
 expect_error "1 of 3 planned points have no result" "" "$bin" gate "$tmp/max.json" "$tmp/gone"
 expect_error "1 of 3 planned points are missing" "" "$bin" report "$tmp/gone"
 out=$("$bin" gate "$tmp/max.json" "$tmp/gone" --allow-missing --junit "$tmp/gone.xml"); rc=$?
-[ $rc = 1 ] && echo "$out" | grep -q 'measured.*FAIL' && grep -q '<failure' "$tmp/gone.xml" && ok \
+[ $rc = 1 ] && echo "$out" | grep >/dev/null 'measured.*FAIL' && grep -q '<failure' "$tmp/gone.xml" && ok \
   || bad "--allow-missing: a missing point is not a failed check (exit $rc)"
 edited "$tmp/extra" 'r = dict(d["rows"][0]); r["id"] = "k99-not-planned"; d["rows"].append(r)'
 expect_error "k99-not-planned is not in plan.json" "" "$bin" gate "$tmp/max.json" "$tmp/extra"
