@@ -190,22 +190,22 @@ static int check_view(const image *t, const char *tc, const char *tp, const imag
                      "scene, camera and radius it shows, and %s no mask to read its view by", tp, rp);
         return 0;
     }
-    float *fa = malloc((size_t)w * h * sizeof *fa), *fm = malloc((size_t)w * h * sizeof *fm);
-    if (!fa || !fm) {
-        free(fa), free(fm);
-        ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
-        return -1;
-    }
-    /* The other axis is the narrower field of view: zoomed in by the
-     * aspect (tall frames: by its inverse, the same mistake). */
+    /* The other axis: in a wide frame the narrower field of view, the
+     * reference zoomed in by the aspect. In a tall one the mistake widens
+     * the view past what the reference holds: no such reading, so it is
+     * read as drawn (its fit then equals as drawn's and never leads). */
+    float *fa = NULL, *fm = NULL;
     if (w >= h) {
+        fa = malloc((size_t)w * h * sizeof *fa), fm = malloc((size_t)w * h * sizeof *fm);
+        if (!fa || !fm) {
+            free(fa), free(fm);
+            ao_error_set(err, AO_ERR_INTERNAL, "out of memory");
+            return -1;
+        }
         metric_other_fov(ra, rm, w, h, fa, fm);
-    } else {
-        for (int i = 0; i < w * h; i++)
-            fa[i] = ra[i], fm[i] = rm[i];
     }
     double score[MISTAKE_COUNT];
-    metric_mistake_scores(img, ra, rm, fa, fm, w, h, score);
+    metric_mistake_scores(img, ra, rm, fa ? fa : ra, fm ? fm : rm, w, h, score);
     free(fa), free(fm);
     double agreement = metric_value_agreement(img, ra, rm, w, h);
     int best = metric_mistake_judge(score, agreement);
